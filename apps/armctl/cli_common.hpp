@@ -1,0 +1,44 @@
+#pragma once
+
+// Shared pieces of the armctl command-line program: the scenario option, exit codes, and the
+// plain-text formatting of matrices. The commands themselves are thin: they call the library
+// and print.
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+
+namespace armctl::cli {
+
+/// Exit codes of every command.
+enum ExitCode : int {
+  kOk = 0,
+  kInternalError = 1,    ///< a bug: please report
+  kBadInput = 2,         ///< bad command line or scenario file; nothing written
+  kNumericalRefusal = 3  ///< the request is well-formed but has no valid answer
+};
+
+/// Options every command shares.
+struct GlobalOptions {
+  std::string scenario_path;  ///< empty: the embedded thesis scenario
+};
+
+/// Loads the selected scenario. @throws scenario::ScenarioError.
+scenario::Scenario LoadSelectedScenario(const GlobalOptions& options);
+
+/// A subcommand's body, run after parsing; returns an exit code.
+using CommandBody = std::function<int()>;
+
+/// Registers the model commands: scenario, equilibria, linearize, reproduce.
+void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
+                           std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
+/// Right-aligned matrix rows with a label line, for the readable reports.
+std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
+                         int precision = 4);
+
+}  // namespace armctl::cli

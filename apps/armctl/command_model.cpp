@@ -1,0 +1,223 @@
+// Commands about the model itself: scenario, equilibria, linearize (thesis ch. 2 and 3.1).
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include "armctl/io/json.hpp"
+#include "armctl/linear/analysis.hpp"
+#include "armctl/linear/equilibria.hpp"
+#include "armctl/linear/linearization.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+std::string FormatComplex(const std::complex<double>& z) {
+  if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
+}
+
+std::string FormatEigenvalues(const Eigen::VectorXcd& eig) {
+  std::string out;
+  for (Eigen::Index i = 0; i < eig.size(); ++i) {
+    out += (i > 0 ? ", " : "") + FormatComplex(eig(i));
+  }
+  return out;
+}
+
+nlohmann::json StructuralJson(const linear::StructuralTest& t) {
+  nlohmann::json pbh = nlohmann::json::array();
+  for (const auto& e : t.pbh) {
+    pbh.push_back({{"eigenvalue", {e.eigenvalue.real(), e.eigenvalue.imag()}},
+                   {"min_singular_value", e.min_singular_value},
+                   {"relative_min_singular_value", e.relative_min_singular_value},
+                   {"passes", e.passes}});
+  }
+  return {{"rank_tolerance", t.rank.tolerance},
+          {"pbh", pbh},
+          {"pbh_passes", t.pbh_passes},
+          {"warnings", t.warnings}};
+}
+
+std::string StructuralText(const char* name, const linear::StructuralTest& t, int n) {
+  std::string out =
+      fmt::format("{}: Kalman rank {} of {} (tolerance {:.3g}), PBH {}\n", name, t.rank.rank, n,
+                  t.rank.tolerance, t.pbh_passes ? "passes at every eigenvalue" : "FAILS");
+  out += "  singular values:";
+  for (Eigen::Index i = 0; i < t.rank.singular_values.size(); ++i) {
+    out += fmt::format(" {:.6g}", t.rank.singular_values(i));
+  }
+  out += "\n  PBH sigma_min/||[A B]|| per eigenvalue:";
+  for (const auto& e : t.pbh) {
+    out += fmt::format(" {}: {:.3g}", FormatComplex(e.eigenvalue), e.relative_min_singular_value);
+  }
+  out += "\n";
+  for (const auto& w : t.warnings) out += fmt::format("  warning: {}\n", w);
+  return out;
+}
+
+int RunScenario(const GlobalOptions& global) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  fmt::print("{}", scenario::ToToml(s));
+  return kOk;
+}
+
+int RunEquilibria(const GlobalOptions& global, bool json) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  const linear::EquilibriumSet set = linear::ZeroInputEquilibria(s.plant);
+  if (json) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& e : set.points) {
+      points.push_back({{"x", io::VectorToJson(e.x)},
+                        {"description", e.description},
+                        {"stability", linear::ToString(e.stability)},
+                        {"eigenvalues", io::ComplexVectorToJson(e.eigenvalues)}});
+    }
+    nlohmann::json out = {{"equilibria", points}, {"continuum", set.continuum}};
+    if (!set.note.empty()) out["note"] = set.note;
+    fmt::print("{}\n", out.dump(2));
+    return kOk;
+  }
+  std::string text = "Zero-input equilibria of (2.12) (q in rad, velocities zero):\n";
+  for (const auto& e : set.points) {
+    text +=
+        fmt::format("  q = [{:.4f}, {:.4f}]  {:<36} {}\n    eigenvalues: {}\n", e.x(0), e.x(1),
+                    e.description, linear::ToString(e.stability), FormatEigenvalues(e.eigenvalues));
+  }
+  if (!set.note.empty()) text += fmt::format("note: {}\n", set.note);
+  fmt::print("{}", text);
+  return kOk;
+}
+
+int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, bool json) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  if (at.size() != 2 || !std::isfinite(at[0]) || !std::isfinite(at[1])) {
+    throw std::invalid_argument("--at: expected two finite angles q1,q2 in rad");
+  }
+  const linear::ArmLinearization lin =
+      linear::LinearizeAtConfiguration(s.plant, Eigen::Vector2d(at[0], at[1]));
+  const linear::StateSpace& sys = lin.sys;
+  const Eigen::VectorXcd eig = sys.A.eigenvalues();
+  const linear::StructuralTest ctrb = linear::AnalyzeControllability(sys.A, sys.B);
+  const linear::StructuralTest obsv = linear::AnalyzeObservability(sys.A, sys.C);
+
+  if (json) {
+    const nlohmann::json out = {
+        {"scenario", s.name},
+        {"A", io::MatrixToJson(sys.A)},
+        {"B", io::MatrixToJson(sys.B)},
+        {"C", io::MatrixToJson(sys.C)},
+        {"D", io::MatrixToJson(sys.D)},
+        {"x0", io::VectorToJson(lin.x0)},
+        {"u0", io::VectorToJson(lin.u0)},
+        {"eigenvalues", io::ComplexVectorToJson(eig)},
+        {"ctrb", io::MatrixToJson(ctrb.matrix)},
+        {"obsv", io::MatrixToJson(obsv.matrix)},
+        {"ctrb_rank", ctrb.rank.rank},
+        {"obsv_rank", obsv.rank.rank},
+        {"ctrb_singular_values", io::VectorToJson(ctrb.rank.singular_values)},
+        {"obsv_singular_values", io::VectorToJson(obsv.rank.singular_values)},
+        {"ctrb_details", StructuralJson(ctrb)},
+        {"obsv_details", StructuralJson(obsv)},
+    };
+    fmt::print("{}\n", out.dump(2));
+    return kOk;
+  }
+
+  std::string text = fmt::format(
+      "Linearisation of scenario '{}' about x0 = [{:.6g}, {:.6g}, 0, 0], u0 = G(q0) = [{:.6g}, "
+      "{:.6g}] N m\n(deviation model dxdot = A dx + B du, y = C dx; thesis (3.5)-(3.8))\n\n",
+      s.name, lin.x0(0), lin.x0(1), lin.u0(0) + 0.0, lin.u0(1) + 0.0);
+  text += FormatMatrix("A", sys.A) + "\n" + FormatMatrix("B", sys.B) + "\n" +
+          FormatMatrix("C", sys.C, 0) + "\n";
+  text += fmt::format("eigenvalues of A: {}\n\n", FormatEigenvalues(eig));
+  text += FormatMatrix("controllability matrix Pc = [B AB A^2B A^3B]", ctrb.matrix, 2) + "\n";
+  text += StructuralText("controllability", ctrb, sys.states()) + "\n";
+  text += FormatMatrix("observability matrix Oo = [C; CA; CA^2; CA^3]", obsv.matrix, 2) + "\n";
+  text += StructuralText("observability", obsv, sys.states());
+  fmt::print("{}", text);
+  return kOk;
+}
+
+int RunReproduce(const GlobalOptions& global) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  fmt::print(stderr, "reproduce: scenario '{}'\n", s.name);
+  fmt::print(stderr, "[1/1] model: equilibria and linearisation at the upright position\n");
+  RunEquilibria(global, false);
+  fmt::print("\n");
+  RunLinearize(global, {0.0, 0.0}, false);
+  fmt::print(stderr,
+             "reproduce: not yet available: controller design, simulation, TS-fuzzy design, "
+             "MuJoCo validation, figures and report\n");
+  return kOk;
+}
+
+}  // namespace
+
+scenario::Scenario LoadSelectedScenario(const GlobalOptions& options) {
+  if (options.scenario_path.empty()) return scenario::ThesisScenario();
+  return scenario::LoadScenarioFile(options.scenario_path);
+}
+
+std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
+                         int precision) {
+  std::vector<std::string> cells(static_cast<size_t>(M.size()));
+  size_t width = 1;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      std::string& c = cells[static_cast<size_t>(i * M.cols() + j)];
+      const double v = M(i, j);
+      c = std::abs(v) >= 1e7 || (v != 0.0 && std::abs(v) < std::pow(10.0, -precision))
+              ? fmt::format("{:.{}e}", v, std::max(precision, 3))
+              : fmt::format("{:.{}f}", v, precision);
+      width = std::max(width, c.size());
+    }
+  }
+  std::string out = fmt::format("{} ({}x{}):\n", label, M.rows(), M.cols());
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    out += " ";
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      out += fmt::format(" {:>{}}", cells[static_cast<size_t>(i * M.cols() + j)], width);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
+                           std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  CLI::App* scenario =
+      app.add_subcommand("scenario", "print the resolved scenario (defaults filled in) as TOML");
+  commands.emplace_back(scenario, [&global] { return RunScenario(global); });
+
+  auto equilibria_json = std::make_shared<bool>(false);
+  CLI::App* equilibria =
+      app.add_subcommand("equilibria", "the four zero-input equilibria and their stability");
+  equilibria->add_flag("--json", *equilibria_json, "one JSON object on stdout");
+  commands.emplace_back(
+      equilibria, [&global, equilibria_json] { return RunEquilibria(global, *equilibria_json); });
+
+  auto at = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0});
+  auto linearize_json = std::make_shared<bool>(false);
+  CLI::App* linearize = app.add_subcommand(
+      "linearize", "A, B, C, D about a configuration; controllability and observability");
+  linearize->add_option("--at", *at, "configuration q1,q2 in rad (default 0,0: upright)")
+      ->delimiter(',')
+      ->expected(2);
+  linearize->add_flag("--json", *linearize_json, "one JSON object on stdout");
+  commands.emplace_back(linearize, [&global, at, linearize_json] {
+    return RunLinearize(global, *at, *linearize_json);
+  });
+
+  CLI::App* reproduce =
+      app.add_subcommand("reproduce", "recompute the whole thesis from the scenario");
+  commands.emplace_back(reproduce, [&global] { return RunReproduce(global); });
+}
+
+}  // namespace armctl::cli

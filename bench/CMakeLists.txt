@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+add_executable(armctl_bench
+  model_bench.cpp
+)
+target_link_libraries(armctl_bench PRIVATE armctl benchmark::benchmark_main)

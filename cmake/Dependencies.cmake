@@ -1,0 +1,16 @@
+# Every dependency is a Debian package installed by scripts/install-deps.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint
+find_package(Threads REQUIRED)
+
+# LAPACKE (ordered real Schur forms) has no CMake package on Debian.
+find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+find_package(LAPACK REQUIRED)
+add_library(armctl_lapacke INTERFACE)
+target_include_directories(armctl_lapacke INTERFACE ${LAPACKE_INCLUDE_DIR})
+target_link_libraries(armctl_lapacke INTERFACE ${LAPACKE_LIBRARY} LAPACK::LAPACK)

@@ -1,0 +1,28 @@
+# The thesis scenario is compiled into the library so every command works without a file.
+set(ARMCTL_THESIS_SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/thesis.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARMCTL_THESIS_SCENARIO})
+file(READ ${ARMCTL_THESIS_SCENARIO} ARMCTL_THESIS_TOML)
+configure_file(scenario/embedded_scenarios.cpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
+
+add_library(armctl
+  model/arm_parameters.cpp
+  model/arm_dynamics.cpp
+  linear/analysis.cpp
+  linear/equilibria.cpp
+  linear/linearization.cpp
+  scenario/scenario.cpp
+  scenario/scenario_error.cpp
+  scenario/table_reader.cpp
+  io/json.cpp
+  io/atomic_file.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
+)
+add_library(armctl::armctl ALIAS armctl)
+target_include_directories(armctl PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(armctl
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus armctl_lapacke Threads::Threads)
+set_target_properties(armctl PROPERTIES POSITION_INDEPENDENT_CODE ON)

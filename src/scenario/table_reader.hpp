@@ -1,0 +1,60 @@
+#pragma once
+
+// Strict, typed access to one TOML table of a scenario file. Every key read is remembered, so
+// RejectUnknownKeys() can refuse a typo instead of silently ignoring it. Every failure throws
+// ScenarioError with the file, the line of the offending node and the dotted key.
+
+#include <toml++/toml.h>
+
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "armctl/scenario/scenario_error.hpp"
+
+namespace armctl::scenario::internal {
+
+class TableReader {
+ public:
+  /// `prefix` is the dotted path of the table ("plant", "controller[2]"), empty at top level.
+  TableReader(const toml::table& table, std::string prefix, std::string file);
+
+  /// The node at `key`, or nullptr when absent; marks the key as known.
+  const toml::node* Get(std::string_view key);
+
+  /// A finite number (TOML integer or float). nullopt when absent.
+  std::optional<double> Number(std::string_view key);
+  /// A string. nullopt when absent.
+  std::optional<std::string> String(std::string_view key);
+  /// A boolean. nullopt when absent.
+  std::optional<bool> Bool(std::string_view key);
+  /// An array of finite numbers; `size` > 0 demands that length. nullopt when absent.
+  std::optional<std::vector<double>> NumberList(std::string_view key, size_t size = 0);
+
+  /// Throws for the first key of the table that no getter asked for.
+  void RejectUnknownKeys() const;
+
+  /// Throws ScenarioError for `key` (its line when present, else the table's).
+  [[noreturn]] void Fail(std::string_view key, const std::string& reason) const;
+
+  /// "prefix.key", or "key" at top level.
+  std::string Dotted(std::string_view key) const;
+
+  const std::string& file() const { return file_; }
+
+ private:
+  int LineOf(std::string_view key) const;
+  double FiniteNumber(std::string_view key, const toml::node& node) const;
+
+  const toml::table& table_;
+  std::string prefix_;
+  std::string file_;
+  std::set<std::string, std::less<>> known_;
+};
+
+/// Name of a TOML node's type for messages: "string", "integer", "array", ...
+std::string_view TypeName(const toml::node& node);
+
+}  // namespace armctl::scenario::internal

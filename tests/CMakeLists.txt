@@ -1,0 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# armctl_add_test(NAME SOURCES...): one gtest executable, each test case its own ctest entry.
+function(armctl_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE armctl armctl_test_support GTest::gtest_main fmt::fmt)
+  target_compile_definitions(${name} PRIVATE
+    ARMCTL_CLI_PATH="$<TARGET_FILE:armctl_cli>"
+    ARMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+add_library(armctl_test_support STATIC support/test_support.cpp)
+target_include_directories(armctl_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(armctl_test_support PUBLIC armctl GTest::gtest fmt::fmt)
+target_compile_definitions(armctl_test_support PRIVATE ARMCTL_CLI_PATH="$<TARGET_FILE:armctl_cli>")
+
+armctl_add_test(model_test
+  model/arm_parameters_test.cpp
+  model/arm_dynamics_test.cpp)
+armctl_add_test(linear_test
+  linear/linearization_test.cpp
+  linear/analysis_test.cpp
+  linear/equilibria_test.cpp)
+armctl_add_test(scenario_test
+  scenario/scenario_test.cpp)
+armctl_add_test(cli_test
+  cli/cli_model_test.cpp)
+add_dependencies(cli_test armctl_cli)
+
+# The installed package works for another project (not under sanitizers: the consumer is a
+# plain build).
+if(NOT ARMCTL_SANITIZE)
+  add_test(NAME install.find_package_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+  set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,122 @@
+#include "test_support.hpp"
+
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace armctl::testing {
+
+Eigen::MatrixXd ThesisA() {
+  Eigen::MatrixXd A(4, 4);
+  A << 0, 0, 1, 0,                        //
+      0, 0, 0, 1,                         //
+      16.9502, -0.6888, -2.2928, 4.1778,  //
+      -12.9630, 19.1776, 4.1778, -56.6612;
+  return A;
+}
+
+Eigen::MatrixXd ThesisB() {
+  Eigen::MatrixXd B(4, 2);
+  B << 0, 0, 0, 0, 0.4586, -0.8356, -0.8356, 11.3322;
+  return B;
+}
+
+model::ArmParameters OtherArm() {
+  model::ArmParameters p;
+  p.m1 = 2.5;
+  p.m2 = 1.7;
+  p.l1 = 0.8;
+  p.l2 = 0.6;
+  p.lc1 = 0.35;
+  p.lc2 = 0.27;
+  p.I1 = 0.14;
+  p.I2 = 0.05;
+  p.g = 9.81;
+  p.d1 = 0.4;
+  p.d2 = 0.9;
+  return p;
+}
+
+Eigen::MatrixXd NumericJacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                const Eigen::VectorXd& x, double h) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd J(f0.size(), x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp(i) += h;
+    xm(i) -= h;
+    J.col(i) = (f(xp) - f(xm)) / (2.0 * h);
+  }
+  return J;
+}
+
+Eigen::VectorXd Rk4(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                    Eigen::VectorXd x, double t_end, double dt) {
+  const long steps = std::lround(t_end / dt);
+  for (long k = 0; k < steps; ++k) {
+    const Eigen::VectorXd k1 = f(x);
+    const Eigen::VectorXd k2 = f(x + 0.5 * dt * k1);
+    const Eigen::VectorXd k3 = f(x + 0.5 * dt * k2);
+    const Eigen::VectorXd k4 = f(x + dt * k3);
+    x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return x;
+}
+
+std::filesystem::path MakeTempDir(const std::string& tag) {
+  std::random_device rd;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   fmt::format("armctl-test-{}-{}-{:x}", tag, ::getpid(), rd());
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+namespace {
+
+std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
+  const std::filesystem::path dir = cwd.empty() ? MakeTempDir("cli") : cwd;
+  const auto out_path = dir / ".stdout";
+  const auto err_path = dir / ".stderr";
+  const std::string command =
+      fmt::format("cd '{}' && '{}' {} > '{}' 2> '{}' < /dev/null", dir.string(), ARMCTL_CLI_PATH,
+                  args, out_path.string(), err_path.string());
+  const int status = std::system(command.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out_path);
+  r.err = ReadText(err_path);
+  std::filesystem::remove(out_path);
+  std::filesystem::remove(err_path);
+  if (cwd.empty()) std::filesystem::remove_all(dir);
+  return r;
+}
+
+int CountLines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  if (!s.empty() && s.back() != '\n') ++n;
+  return n;
+}
+
+}  // namespace armctl::testing

@@ -1,0 +1,52 @@
+#pragma once
+
+// Helpers shared by the tests: reference data quoted from THESIS_NOTES.md, a numerical
+// differentiator, a plain RK4 stepper independent of the library's integrators, and a runner
+// for the CLI binary.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "armctl/model/arm_parameters.hpp"
+
+namespace armctl::testing {
+
+/// THESIS_NOTES.md: the linearisation at the upright position, 4 decimals.
+Eigen::MatrixXd ThesisA();
+Eigen::MatrixXd ThesisB();
+
+/// A second, clearly different, valid parameter set (no symmetry with the thesis's).
+model::ArmParameters OtherArm();
+
+/// Central finite-difference Jacobian of f at x, step h per coordinate.
+Eigen::MatrixXd NumericJacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                const Eigen::VectorXd& x, double h = 1e-6);
+
+/// Classic fixed-step RK4 of xdot = f(x) from x0 over [0, t_end], written here so the tests
+/// do not rely on the integrators under test.
+Eigen::VectorXd Rk4(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                    Eigen::VectorXd x0, double t_end, double dt);
+
+/// Result of running the armctl binary.
+struct CliResult {
+  int exit_code = -1;
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+/// Runs build/bin/armctl with `args` (a shell-quoted string) in `cwd` (default: a fresh temp
+/// dir) and collects exit code, stdout and stderr.
+CliResult RunCli(const std::string& args, const std::filesystem::path& cwd = {});
+
+/// A fresh empty directory under the system temp dir, removed by the caller or at exit.
+std::filesystem::path MakeTempDir(const std::string& tag);
+
+/// Writes text to a file (test fixtures).
+void WriteText(const std::filesystem::path& path, const std::string& text);
+
+/// Number of lines in s (a final line without '\n' counts).
+int CountLines(const std::string& s);
+
+}  // namespace armctl::testing
