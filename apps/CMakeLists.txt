@@ -1,5 +1,6 @@
 add_executable(armctl_cli
   armctl/main.cpp
+  armctl/command_design.cpp
   armctl/command_model.cpp
 )
 set_target_properties(armctl_cli PROPERTIES OUTPUT_NAME armctl)

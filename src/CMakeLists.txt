@@ -8,12 +8,19 @@ configure_file(scenario/embedded_scenarios.cpp.in
 add_library(armctl
   model/arm_parameters.cpp
   model/arm_dynamics.cpp
+  control/lqr.cpp
+  control/observer_design.cpp
+  control/ordered_qz.cpp
+  control/pole_placement.cpp
   linear/analysis.cpp
+  linear/discretization.cpp
   linear/equilibria.cpp
   linear/linearization.cpp
+  report/json_export.cpp
   scenario/scenario.cpp
   scenario/scenario_error.cpp
   scenario/table_reader.cpp
+  study/design.cpp
   io/json.cpp
   io/atomic_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp

@@ -26,6 +26,7 @@ armctl_add_test(linear_test
 armctl_add_test(scenario_test
   scenario/scenario_test.cpp)
 armctl_add_test(cli_test
+  cli/cli_design_test.cpp
   cli/cli_model_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
@@ -39,3 +40,8 @@ if(NOT ARMCTL_SANITIZE)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)
 endif()
+
+armctl_add_test(control_test
+  control/lqr_test.cpp
+  control/pole_placement_test.cpp
+  control/observer_design_test.cpp)

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,13 @@ enum ExitCode : int {
   kInternalError = 1,    ///< a bug: please report
   kBadInput = 2,         ///< bad command line or scenario file; nothing written
   kNumericalRefusal = 3  ///< the request is well-formed but has no valid answer
+};
+
+/// A well-formed request without a valid answer (uncontrollable, no stabilising solution, ...).
+/// main() prints what() on one line and exits with kNumericalRefusal.
+class NumericalRefusal : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// Options every command shares.
@@ -36,6 +44,16 @@ using CommandBody = std::function<int()>;
 /// Registers the model commands: scenario, equilibria, linearize, reproduce.
 void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
                            std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
+/// Registers the design command.
+void RegisterDesignCommands(CLI::App& app, const GlobalOptions& global,
+                            std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
+/// "a+bj" / "a" with 6 significant digits.
+std::string FormatComplex(const std::complex<double>& z);
+
+/// Comma-separated FormatComplex of each entry.
+std::string FormatComplexList(const Eigen::VectorXcd& v);
 
 /// Right-aligned matrix rows with a label line, for the readable reports.
 std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,

@@ -18,19 +18,6 @@ namespace armctl::cli {
 
 namespace {
 
-std::string FormatComplex(const std::complex<double>& z) {
-  if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
-  return fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
-}
-
-std::string FormatEigenvalues(const Eigen::VectorXcd& eig) {
-  std::string out;
-  for (Eigen::Index i = 0; i < eig.size(); ++i) {
-    out += (i > 0 ? ", " : "") + FormatComplex(eig(i));
-  }
-  return out;
-}
-
 nlohmann::json StructuralJson(const linear::StructuralTest& t) {
   nlohmann::json pbh = nlohmann::json::array();
   for (const auto& e : t.pbh) {
@@ -53,7 +40,7 @@ std::string StructuralText(const char* name, const linear::StructuralTest& t, in
   for (Eigen::Index i = 0; i < t.rank.singular_values.size(); ++i) {
     out += fmt::format(" {:.6g}", t.rank.singular_values(i));
   }
-  out += "\n  PBH sigma_min/||[A B]|| per eigenvalue:";
+  out += "\n  PBH sigma_min/||[A B]||_F per eigenvalue:";
   for (const auto& e : t.pbh) {
     out += fmt::format(" {}: {:.3g}", FormatComplex(e.eigenvalue), e.relative_min_singular_value);
   }
@@ -88,7 +75,7 @@ int RunEquilibria(const GlobalOptions& global, bool json) {
   for (const auto& e : set.points) {
     text +=
         fmt::format("  q = [{:.4f}, {:.4f}]  {:<36} {}\n    eigenvalues: {}\n", e.x(0), e.x(1),
-                    e.description, linear::ToString(e.stability), FormatEigenvalues(e.eigenvalues));
+                    e.description, linear::ToString(e.stability), FormatComplexList(e.eigenvalues));
   }
   if (!set.note.empty()) text += fmt::format("note: {}\n", set.note);
   fmt::print("{}", text);
@@ -136,7 +123,7 @@ int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, boo
       s.name, lin.x0(0), lin.x0(1), lin.u0(0) + 0.0, lin.u0(1) + 0.0);
   text += FormatMatrix("A", sys.A) + "\n" + FormatMatrix("B", sys.B) + "\n" +
           FormatMatrix("C", sys.C, 0) + "\n";
-  text += fmt::format("eigenvalues of A: {}\n\n", FormatEigenvalues(eig));
+  text += fmt::format("eigenvalues of A: {}\n\n", FormatComplexList(eig));
   text += FormatMatrix("controllability matrix Pc = [B AB A^2B A^3B]", ctrb.matrix, 2) + "\n";
   text += StructuralText("controllability", ctrb, sys.states()) + "\n";
   text += FormatMatrix("observability matrix Oo = [C; CA; CA^2; CA^3]", obsv.matrix, 2) + "\n";
@@ -159,6 +146,17 @@ int RunReproduce(const GlobalOptions& global) {
 }
 
 }  // namespace
+
+std::string FormatComplex(const std::complex<double>& z) {
+  if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
+}
+
+std::string FormatComplexList(const Eigen::VectorXcd& v) {
+  std::string out;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i > 0 ? ", " : "") + FormatComplex(v(i));
+  return out;
+}
 
 scenario::Scenario LoadSelectedScenario(const GlobalOptions& options) {
   if (options.scenario_path.empty()) return scenario::ThesisScenario();

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 
   std::vector<std::pair<CLI::App*, CommandBody>> commands;
   RegisterModelCommands(app, global, commands);
+  RegisterDesignCommands(app, global, commands);
 
   try {
     app.parse(argc, argv);
@@ -44,6 +45,9 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       return kBadInput;
+    } catch (const NumericalRefusal& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      return kNumericalRefusal;
     } catch (const std::exception& e) {
       fmt::print(stderr, "internal error: {}\n", e.what());
       return kInternalError;

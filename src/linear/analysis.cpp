@@ -25,25 +25,29 @@ void CheckPair(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
 }
 
-// PBH rank test of [A - lambda I, B] at each eigenvalue of A.
+// PBH rank test of [A - lambda I, B] at each eigenvalue of A. Real eigenvalues are tested in
+// real arithmetic (several times cheaper than the complex SVD).
 std::vector<PbhEigenvalueTest> PbhTests(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                         double relative_tolerance) {
   const Eigen::Index n = A.rows();
   Eigen::MatrixXd AB(n, n + B.cols());
   AB << A, B;
-  const double scale =
-      std::max(AB.jacobiSvd().singularValues()(0), std::numeric_limits<double>::min());
+  const double scale = std::max(AB.norm(), std::numeric_limits<double>::min());
   const Eigen::VectorXcd eig = A.eigenvalues();
   std::vector<PbhEigenvalueTest> tests;
   tests.reserve(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
-    Eigen::MatrixXcd pencil(n, n + B.cols());
-    pencil << A.cast<std::complex<double>>() - eig(i) * Eigen::MatrixXcd::Identity(n, n),
-        B.cast<std::complex<double>>();
-    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(pencil);
     PbhEigenvalueTest t;
     t.eigenvalue = eig(i);
-    t.min_singular_value = svd.singularValues()(n - 1);
+    if (eig(i).imag() == 0.0) {
+      Eigen::MatrixXd pencil = AB;
+      pencil.leftCols(n).diagonal().array() -= eig(i).real();
+      t.min_singular_value = pencil.jacobiSvd().singularValues()(n - 1);
+    } else {
+      Eigen::MatrixXcd pencil = AB.cast<std::complex<double>>();
+      pencil.leftCols(n).diagonal().array() -= eig(i);
+      t.min_singular_value = pencil.jacobiSvd().singularValues()(n - 1);
+    }
     t.relative_min_singular_value = t.min_singular_value / scale;
     t.passes = t.relative_min_singular_value > relative_tolerance;
     tests.push_back(t);

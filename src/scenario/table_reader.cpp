@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
 
 namespace armctl::scenario::internal {
 
@@ -111,6 +112,119 @@ std::optional<std::vector<double>> TableReader::NumberList(std::string_view key,
     values.push_back(v);
   }
   return values;
+}
+
+std::optional<Eigen::MatrixXd> TableReader::SquareOrDiagonal(std::string_view key, int n) {
+  const toml::node* node = Get(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* array = node->as_array();
+  const std::string expected =
+      fmt::format("expected {} numbers (the diagonal) or {} rows of {} numbers", n, n, n);
+  if (array == nullptr) Fail(key, fmt::format("{}, got {}", expected, TypeName(*node)));
+  if (!array->empty() && array->get(0)->is_array()) return Matrix(key, n, n);
+  const auto diagonal = NumberList(key, static_cast<size_t>(n));
+  if (!diagonal) Fail(key, expected);
+  return Eigen::Map<const Eigen::VectorXd>(diagonal->data(), n).asDiagonal().toDenseMatrix();
+}
+
+std::optional<Eigen::MatrixXd> TableReader::Matrix(std::string_view key, int rows, int cols) {
+  const toml::node* node = Get(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* array = node->as_array();
+  const std::string expected = fmt::format("expected {} rows of {} numbers", rows, cols);
+  if (array == nullptr || array->size() != static_cast<size_t>(rows)) {
+    Fail(key,
+         fmt::format("{}, got {}", expected,
+                     array ? fmt::format("{} rows", array->size()) : std::string(TypeName(*node))));
+  }
+  Eigen::MatrixXd M(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    const auto* row = array->get(static_cast<size_t>(i))->as_array();
+    if (row == nullptr || row->size() != static_cast<size_t>(cols)) {
+      Fail(key, fmt::format("{}: row {} is not a list of {} numbers", expected, i + 1, cols));
+    }
+    for (int j = 0; j < cols; ++j) {
+      const toml::node& element = *row->get(static_cast<size_t>(j));
+      if (!element.is_number()) {
+        Fail(key, fmt::format("row {}, column {} must be a number, got {}", i + 1, j + 1,
+                              TypeName(element)));
+      }
+      M(i, j) = element.value<double>().value_or(0.0);
+      if (!std::isfinite(M(i, j))) {
+        Fail(key, fmt::format("row {}, column {} must be finite, got {}", i + 1, j + 1, M(i, j)));
+      }
+    }
+  }
+  return M;
+}
+
+std::optional<Eigen::VectorXcd> TableReader::ComplexList(std::string_view key, size_t size) {
+  const toml::node* node = Get(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* array = node->as_array();
+  if (array == nullptr)
+    Fail(key, fmt::format("expected a list of {} poles, got {}", size, TypeName(*node)));
+  if (array->size() != size) {
+    Fail(key, fmt::format("expected {} poles, got {}", size, array->size()));
+  }
+  Eigen::VectorXcd values(static_cast<Eigen::Index>(size));
+  for (size_t i = 0; i < size; ++i) {
+    const toml::node& element = *array->get(i);
+    std::optional<std::complex<double>> z;
+    if (element.is_number()) {
+      z = std::complex<double>(element.value<double>().value_or(0.0), 0.0);
+    } else if (const auto* str = element.as_string()) {
+      z = ParseComplex(str->get());
+    }
+    if (!z || !std::isfinite(z->real()) || !std::isfinite(z->imag())) {
+      Fail(key,
+           fmt::format("element {} must be a finite number or a string like \"-3+2j\"", i + 1));
+    }
+    values(static_cast<Eigen::Index>(i)) = *z;
+  }
+  return values;
+}
+
+void TableReader::Forbid(std::string_view key, std::string_view why) {
+  if (Get(key) != nullptr) Fail(key, fmt::format("not used by {}", why));
+}
+
+std::optional<std::complex<double>> ParseComplex(std::string_view text) {
+  std::string s;
+  for (char c : text) {
+    if (c != ' ') s += c;
+  }
+  if (s.empty()) return std::nullopt;
+  // Reads a whole real number; nullopt unless every character is used.
+  const auto real_number = [](const std::string& t) -> std::optional<double> {
+    if (t.empty()) return std::nullopt;
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size()) return std::nullopt;
+    return v;
+  };
+  const char last = s.back();
+  if (last != 'j' && last != 'i') {
+    if (auto re = real_number(s)) return std::complex<double>(*re, 0.0);
+    return std::nullopt;
+  }
+  s.pop_back();
+  // The sign that starts the imaginary part: the last + or - not at the front and not part of
+  // an exponent.
+  size_t split = std::string::npos;
+  for (size_t k = s.size(); k-- > 1;) {
+    if ((s[k] == '+' || s[k] == '-') && s[k - 1] != 'e' && s[k - 1] != 'E') {
+      split = k;
+      break;
+    }
+  }
+  const std::string re_text = split == std::string::npos ? "" : s.substr(0, split);
+  std::string im_text = split == std::string::npos ? s : s.substr(split);
+  if (im_text == "+" || im_text == "-" || im_text.empty()) im_text += "1";
+  const auto im = real_number(im_text);
+  const auto re = re_text.empty() ? std::optional<double>(0.0) : real_number(re_text);
+  if (!re || !im) return std::nullopt;
+  return std::complex<double>(*re, *im);
 }
 
 void TableReader::RejectUnknownKeys() const {

@@ -6,6 +6,8 @@
 
 #include <toml++/toml.h>
 
+#include <Eigen/Core>
+#include <complex>
 #include <optional>
 #include <set>
 #include <string>
@@ -33,6 +35,16 @@ class TableReader {
   /// An array of finite numbers; `size` > 0 demands that length. nullopt when absent.
   std::optional<std::vector<double>> NumberList(std::string_view key, size_t size = 0);
 
+  /// An n x n matrix given as a list of n numbers (its diagonal) or as n rows of n numbers.
+  std::optional<Eigen::MatrixXd> SquareOrDiagonal(std::string_view key, int n);
+  /// A rows x cols matrix given as rows of numbers.
+  std::optional<Eigen::MatrixXd> Matrix(std::string_view key, int rows, int cols);
+  /// A list of `size` complex numbers: numbers, or strings such as "-3+2j", "-3-2.5i", "4j".
+  std::optional<Eigen::VectorXcd> ComplexList(std::string_view key, size_t size);
+
+  /// Refuses `key` when present: "not used by <why>".
+  void Forbid(std::string_view key, std::string_view why);
+
   /// Throws for the first key of the table that no getter asked for.
   void RejectUnknownKeys() const;
 
@@ -53,6 +65,9 @@ class TableReader {
   std::string file_;
   std::set<std::string, std::less<>> known_;
 };
+
+/// Parses "a", "a+bj", "a-bi", "bj" (j or i); nullopt when malformed.
+std::optional<std::complex<double>> ParseComplex(std::string_view text);
 
 /// Name of a TOML node's type for messages: "string", "integer", "array", ...
 std::string_view TypeName(const toml::node& node);

@@ -86,7 +86,74 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"g < 0", "[plant]\ng = -9.81\n", "plant.g: must be >= 0"},
         BadInput{"d < 0", "[plant]\n\nd2 = -5\n", "bad.toml:3: plant.d2: must be >= 0"},
         BadInput{"name type", "name = 3\n", "bad.toml:1: name: expected a string"},
-        BadInput{"empty name", "name = \"\"\n", "name: must not be empty"}),
+        BadInput{"empty name", "name = \"\"\n", "name: must not be empty"},
+        BadInput{"controller type", "[[controller]]\nname = \"a\"\ntype = \"pid\"\n",
+                 "bad.toml:3: controller[1].type: unknown type \"pid\""},
+        BadInput{"controller no type", "[[controller]]\nname = \"a\"\n",
+                 "controller[1].type: required"},
+        BadInput{"controller no name", "[[controller]]\ntype = \"lqr\"\n",
+                 "controller[1].name: a non-empty name is required"},
+        BadInput{"lqr without Q", "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nR = [1, 1]\n",
+                 "controller[1].Q: required for type \"lqr\""},
+        BadInput{"Q size",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = [1, 1, 1]\nR = [1, 1]\n",
+                 "bad.toml:4: controller[1].Q: expected 4 numbers, got 3"},
+        BadInput{"Q rows",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = [[1, 0], [0, 1]]\nR = [1, 1]\n",
+                 "controller[1].Q: expected 4 rows of 4 numbers, got 2 rows"},
+        BadInput{"Q not PSD",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = [1, -1, 1, 1]\nR = [1, 1]\n",
+                 "controller[1].Q: must be positive semidefinite"},
+        BadInput{"Q asymmetric",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = "
+                 "[[1,1,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\nR = [1, 1]\n",
+                 "controller[1].Q: must be symmetric"},
+        BadInput{"R not PD",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 0]\n",
+                 "controller[1].R: must be positive definite"},
+        BadInput{"R size",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1]\n",
+                 "controller[1].R: expected 2 numbers, got 1"},
+        BadInput{"poles on lqr",
+                 "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, "
+                 "1]\npoles = [-1, -2, -3, -4]\n",
+                 "controller[1].poles: not used by type \"lqr\""},
+        BadInput{"place without poles", "[[controller]]\nname = \"a\"\ntype = \"place\"\n",
+                 "controller[1].poles: required for type \"place\""},
+        BadInput{"pole count", "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2]\n",
+                 "controller[1].poles: expected 4 poles, got 2"},
+        BadInput{"pole text",
+                 "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, \"fast\"]\n",
+                 "controller[1].poles: element 4 must be a finite number or a string"},
+        BadInput{
+            "unpaired pole",
+            "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [\"-1+2j\", -2, -3, -4]\n",
+            "controller[1].poles: complex pole -1+2j has no conjugate partner"},
+        BadInput{"multiplicity",
+                 "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -1, -1, -4]\n",
+                 "controller[1].poles: pole -1 is repeated 3 times; at most 2"},
+        BadInput{"Q on place",
+                 "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\nQ = "
+                 "[1, 1, 1, 1]\n",
+                 "controller[1].Q: not used by type \"place\""},
+        BadInput{
+            "controller unknown key",
+            "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\npole = 3\n",
+            "bad.toml:5: controller[1].pole: unknown key"},
+        BadInput{"duplicate name",
+                 "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"
+                 "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n",
+                 "bad.toml:6: controller[2].name: duplicate controller name \"a\""},
+        BadInput{"observer N",
+                 "[[observer]]\nname = \"o\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\nN = "
+                 "[[0, 0], [0, 0], [0, 0], [0, 0]]\n",
+                 "observer[1].N: not used by observers"},
+        BadInput{"controller not array", "controller = 3\n",
+                 "controller: expected [[controller]] tables"},
+        BadInput{
+            "at size",
+            "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\nat = [0]\n",
+            "controller[1].at: expected 2 numbers, got 1"}),
     [](const auto& info) {
       std::string s = info.param.label;
       for (char& ch : s) {
@@ -94,6 +161,53 @@ INSTANTIATE_TEST_SUITE_P(
       }
       return s;
     });
+
+TEST(ScenarioTest, ThesisDefinesTheFiveLinearDesigns) {
+  const Scenario s = ThesisScenario();
+  ASSERT_EQ(s.controllers.size(), 4u);
+  ASSERT_EQ(s.observers.size(), 1u);
+  const LinearDesignSpec* lqr2 = s.FindController("lqr2");
+  ASSERT_NE(lqr2, nullptr);
+  EXPECT_EQ(lqr2->Q(2, 2), 1e-18);
+  EXPECT_EQ(s.FindController("pp1")->poles(0), std::complex<double>(-50.0, 0.0));
+  EXPECT_EQ(s.FindObserver("obs")->Q(3, 3), 1e6);
+  EXPECT_EQ(s.FindController("nope"), nullptr);
+}
+
+TEST(ScenarioTest, ComplexPolesFullMatricesAndCrossTermsRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"c\"\ntype = \"place\"\npoles = [\"-3+2j\", \"-3-2j\", -1, "
+      "\"-4.5e1\"]\nat = [0.1, -0.2]\n"
+      "[[controller]]\nname = \"d\"\ntype = \"lqr\"\n"
+      "Q = [[2, 1, 0, 0], [1, 2, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\nR = [[2, 0.5], [0.5, 1]]\n"
+      "N = [[0.1, 0], [0, 0.1], [0, 0], [0, 0]]\n"
+      "[[observer]]\nname = \"o\"\ntype = \"place\"\npoles = [\"-10+1i\", \"-10-1i\", -20, -20]\n",
+      "c.toml");
+  EXPECT_EQ(s.controllers[0].poles(0), std::complex<double>(-3.0, 2.0));
+  EXPECT_EQ(s.controllers[0].poles(3), std::complex<double>(-45.0, 0.0));
+  EXPECT_EQ(s.controllers[1].Q(0, 1), 1.0);
+  EXPECT_EQ(s.controllers[1].R(0, 1), 0.5);
+  ASSERT_TRUE(s.controllers[1].N.has_value());
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  ASSERT_EQ(back.controllers.size(), 2u);
+  EXPECT_EQ(back.controllers[0].poles, s.controllers[0].poles);
+  EXPECT_EQ(back.controllers[0].at, s.controllers[0].at);
+  EXPECT_EQ(back.controllers[1].Q, s.controllers[1].Q);
+  EXPECT_EQ(back.controllers[1].R, s.controllers[1].R);
+  EXPECT_EQ(*back.controllers[1].N, *s.controllers[1].N);
+  EXPECT_EQ(back.observers[0].poles, s.observers[0].poles);
+}
+
+TEST(ScenarioTest, ParseComplexForms) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"c\"\ntype = \"place\"\npoles = [\"2j\", \"-2j\", \"-1e-1-0j\", \" "
+      "-3 \"]\n",
+      "p.toml");
+  EXPECT_EQ(s.controllers[0].poles(0), std::complex<double>(0.0, 2.0));
+  EXPECT_EQ(s.controllers[0].poles(1), std::complex<double>(0.0, -2.0));
+  EXPECT_EQ(s.controllers[0].poles(2), std::complex<double>(-0.1, 0.0));
+  EXPECT_EQ(s.controllers[0].poles(3), std::complex<double>(-3.0, 0.0));
+}
 
 TEST(ScenarioTest, MissingFileIsAScenarioError) {
   EXPECT_THROW(LoadScenarioFile("/nonexistent/armctl.toml"), ScenarioError);

@@ -37,11 +37,11 @@ Eigen::MatrixXd ObservabilityMatrix(const Eigen::Ref<const Eigen::MatrixXd>& A,
 struct PbhEigenvalueTest {
   std::complex<double> eigenvalue;
   double min_singular_value = 0.0;           ///< smallest singular value of the PBH pencil
-  double relative_min_singular_value = 0.0;  ///< divided by the norm of [A, B]
+  double relative_min_singular_value = 0.0;  ///< divided by ||[A, B]||_F
   bool passes = false;                       ///< relative value above the tolerance
 };
 
-/// The PBH test of (A, B) at every eigenvalue of A, with sigma_min relative to ||[A B]||.
+/// The PBH test of (A, B) at every eigenvalue of A, with sigma_min relative to ||[A B]||_F.
 /// @throws std::invalid_argument on shapes.
 std::vector<PbhEigenvalueTest> PbhControllabilityTests(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                                        const Eigen::Ref<const Eigen::MatrixXd>& B,
@@ -49,7 +49,7 @@ std::vector<PbhEigenvalueTest> PbhControllabilityTests(const Eigen::Ref<const Ei
 
 /// Thresholds of the structural tests.
 struct StructuralOptions {
-  /// PBH: an eigenvalue passes when sigma_min / ||[A B]|| exceeds this.
+  /// PBH: an eigenvalue passes when sigma_min / ||[A B]||_F exceeds this.
   double pbh_relative_tolerance = 1e-10;
   /// Kalman matrix: a full rank with sigma_min / sigma_max below this draws a warning.
   double weak_rank_warning_ratio = 1e-9;

@@ -3,20 +3,43 @@
 // A scenario is a whole study in one TOML file: the plant, and (in later modules) the
 // controllers, observers and simulations run on it. See README.md for the format.
 
+#include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario_error.hpp"
 
 namespace armctl::scenario {
 
+/// A linear design request: a [[controller]] or [[observer]] table of type "lqr" or "place".
+/// Designed on the linearisation at `at` (a configuration held by gravity torque).
+struct LinearDesignSpec {
+  std::string name;
+  std::string type;                  ///< "lqr" or "place"
+  Eigen::MatrixXd Q;                 ///< lqr: state weight, n x n symmetric PSD
+  Eigen::MatrixXd R;                 ///< lqr: input (controller) or output (observer) weight, SPD
+  std::optional<Eigen::MatrixXd> N;  ///< lqr (controller only): cross weight, n x m
+  Eigen::VectorXcd poles;            ///< place: requested poles (conjugate pairs, each at most
+                                     ///< 2 times)
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
+  int line = 0;                                  ///< where the table starts, for messages
+};
+
 struct Scenario {
-  std::string name = "unnamed";  ///< short identifier, used in reports
-  std::string description;       ///< free text
-  model::ArmParameters plant;    ///< the [plant] table, defaults from Table 2.2
-  std::string source;            ///< where it was read from, for messages
+  std::string name = "unnamed";               ///< short identifier, used in reports
+  std::string description;                    ///< free text
+  model::ArmParameters plant;                 ///< the [plant] table, defaults from Table 2.2
+  std::vector<LinearDesignSpec> controllers;  ///< [[controller]] tables, in file order
+  std::vector<LinearDesignSpec> observers;    ///< [[observer]] tables, in file order
+  std::string source;                         ///< where it was read from, for messages
+
+  /// The controller or observer called `name`, or nullptr.
+  const LinearDesignSpec* FindController(std::string_view name) const;
+  const LinearDesignSpec* FindObserver(std::string_view name) const;
 };
 
 /// Parses scenario text. `source_name` is used in error messages.

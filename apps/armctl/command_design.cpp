@@ -1,0 +1,98 @@
+// armctl design: every linear controller and observer of the scenario (thesis 3.2-3.5).
+
+#include <fmt/format.h>
+
+#include <cstdio>
+
+#include "armctl/report/json_export.hpp"
+#include "armctl/study/design.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+std::string ControllerText(const study::LinearControllerDesign& d) {
+  std::string out = fmt::format("controller '{}' ({}, linearised at q = [{}, {}])\n", d.name,
+                                d.type, d.linearization.x0(0), d.linearization.x0(1));
+  out += FormatMatrix("  K", d.K, 4);
+  out += fmt::format("  closed-loop poles: {}\n", FormatComplexList(d.closed_loop_poles));
+  if (d.type == "lqr") {
+    out += fmt::format("  relative Riccati residual: {:.2e}\n", d.riccati_residual);
+  } else {
+    out += fmt::format("  eigenvector condition number: {:.4g}, largest pole error: {:.2e}\n",
+                       d.eigenvector_condition, d.max_relative_pole_error);
+  }
+  for (const auto& w : d.warnings) out += fmt::format("  warning: {}\n", w);
+  return out;
+}
+
+std::string ObserverText(const study::LinearObserverDesign& d) {
+  std::string out = fmt::format("observer '{}' ({}, linearised at q = [{}, {}])\n", d.name, d.type,
+                                d.linearization.x0(0), d.linearization.x0(1));
+  out += FormatMatrix("  L", d.L, 4);
+  out += fmt::format("  error poles eig(A - LC): {}\n", FormatComplexList(d.poles));
+  if (d.type == "lqr") {
+    out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", d.riccati_residual);
+  }
+  for (const auto& w : d.warnings) out += fmt::format("  warning: {}\n", w);
+  return out;
+}
+
+int RunDesign(const GlobalOptions& global, const std::string& only, bool json) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  if (!only.empty() && s.FindController(only) == nullptr && s.FindObserver(only) == nullptr) {
+    throw std::invalid_argument(
+        fmt::format("--only: no controller or observer named '{}' in {}", only, s.source));
+  }
+  const auto wanted = [&only](const std::string& name) { return only.empty() || name == only; };
+
+  // Design first, print after: a refusal leaves nothing half-printed.
+  std::vector<study::LinearControllerDesign> controllers;
+  std::vector<study::LinearObserverDesign> observers;
+  for (const auto& spec : s.controllers) {
+    if (!wanted(spec.name)) continue;
+    controllers.push_back(study::DesignController(s.plant, spec));
+    if (!controllers.back().ok) {
+      throw NumericalRefusal(
+          fmt::format("controller '{}': {}", spec.name, controllers.back().message));
+    }
+  }
+  for (const auto& spec : s.observers) {
+    if (!wanted(spec.name)) continue;
+    observers.push_back(study::DesignObserver(s.plant, spec));
+    if (!observers.back().ok) {
+      throw NumericalRefusal(fmt::format("observer '{}': {}", spec.name, observers.back().message));
+    }
+  }
+
+  if (json) {
+    nlohmann::json out = {{"controllers", nlohmann::json::object()},
+                          {"observers", nlohmann::json::object()}};
+    for (const auto& d : controllers) out["controllers"][d.name] = report::ToJson(d);
+    for (const auto& d : observers) out["observers"][d.name] = report::ToJson(d);
+    fmt::print("{}\n", out.dump(2));
+    return kOk;
+  }
+  std::string text;
+  for (const auto& d : controllers) text += ControllerText(d) + "\n";
+  for (const auto& d : observers) text += ObserverText(d) + "\n";
+  if (text.empty()) text = "the scenario defines no controllers or observers\n";
+  fmt::print("{}", text);
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterDesignCommands(CLI::App& app, const GlobalOptions& global,
+                            std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  auto only = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* design =
+      app.add_subcommand("design", "design every controller and observer of the scenario");
+  design->add_option("--only", *only, "design only the controller or observer of this name");
+  design->add_flag("--json", *json, "one JSON object on stdout");
+  commands.emplace_back(design, [&global, only, json] { return RunDesign(global, *only, *json); });
+}
+
+}  // namespace armctl::cli

@@ -1,0 +1,58 @@
+#include "armctl/control/observer_design.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace armctl::control {
+
+namespace {
+
+// Dual wording: "(A, B) is not stabilisable" becomes a statement about (A, C).
+std::string Dualise(const std::string& message) {
+  std::string out = message;
+  const auto replace = [&out](const std::string& from, const std::string& to) {
+    for (size_t pos = out.find(from); pos != std::string::npos; pos = out.find(from, pos)) {
+      out.replace(pos, from.size(), to);
+      pos += to.size();
+    }
+  };
+  replace("(A, B) is not stabilisable", "(A, C) is not detectable");
+  replace("(A, B) is not controllable", "(A, C) is not observable");
+  replace("uncontrollable", "unobservable");
+  replace("||[A B]||_F", "||[A' C']||_F");
+  return out;
+}
+
+}  // namespace
+
+ObserverDesign LqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                           const Eigen::Ref<const Eigen::MatrixXd>& C,
+                           const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                           const Eigen::Ref<const Eigen::MatrixXd>& R) {
+  const LqrResult dual = Lqr(A.transpose(), C.transpose(), Q.transpose(), R.transpose());
+  ObserverDesign d;
+  d.ok = dual.ok();
+  d.message = Dualise(dual.message);
+  if (!d.ok) return d;
+  d.L = dual.K.transpose();
+  d.P = dual.P;
+  d.relative_residual = dual.relative_residual;
+  d.poles = (A - d.L * C).eigenvalues();
+  return d;
+}
+
+ObserverDesign PlaceObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                             const Eigen::Ref<const Eigen::MatrixXd>& C,
+                             const Eigen::Ref<const Eigen::VectorXcd>& poles) {
+  const PlacementResult dual = PlacePoles(A.transpose(), C.transpose(), poles);
+  ObserverDesign d;
+  d.ok = dual.ok();
+  d.message = Dualise(dual.message);
+  d.warnings = dual.warnings;
+  if (!d.ok) return d;
+  d.L = dual.K.transpose();
+  d.eigenvector_condition = dual.eigenvector_condition;
+  d.poles = MatchPoles(poles, (A - d.L * C).eigenvalues());
+  return d;
+}
+
+}  // namespace armctl::control

@@ -1,0 +1,73 @@
+#include "armctl/study/design.hpp"
+
+#include "armctl/control/lqr.hpp"
+#include "armctl/control/observer_design.hpp"
+#include "armctl/control/pole_placement.hpp"
+
+namespace armctl::study {
+
+LinearControllerDesign DesignController(const model::ArmParameters& plant,
+                                        const scenario::LinearDesignSpec& spec) {
+  LinearControllerDesign d;
+  d.name = spec.name;
+  d.type = spec.type;
+  d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
+  const linear::StateSpace& sys = d.linearization.sys;
+  if (spec.type == "lqr") {
+    control::LqrOptions options;
+    options.N = spec.N;
+    const control::LqrResult r = control::Lqr(sys.A, sys.B, spec.Q, spec.R, options);
+    d.ok = r.ok();
+    d.message = r.message;
+    d.K = r.K;
+    d.P = r.P;
+    d.riccati_residual = r.relative_residual;
+    d.closed_loop_poles = r.closed_loop_poles;
+  } else {
+    const control::PlacementResult r = control::PlacePoles(sys.A, sys.B, spec.poles);
+    d.ok = r.ok();
+    d.message = r.message;
+    d.K = r.K;
+    d.requested_poles = r.requested;
+    d.closed_loop_poles = r.achieved;
+    d.eigenvector_condition = r.eigenvector_condition;
+    d.max_relative_pole_error = r.max_relative_error;
+    d.warnings = r.warnings;
+  }
+  return d;
+}
+
+LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
+                                    const scenario::LinearDesignSpec& spec) {
+  LinearObserverDesign d;
+  d.name = spec.name;
+  d.type = spec.type;
+  d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
+  const linear::StateSpace& sys = d.linearization.sys;
+  const control::ObserverDesign r = spec.type == "lqr"
+                                        ? control::LqrObserver(sys.A, sys.C, spec.Q, spec.R)
+                                        : control::PlaceObserver(sys.A, sys.C, spec.poles);
+  d.ok = r.ok;
+  d.message = r.message;
+  d.L = r.L;
+  d.poles = r.poles;
+  d.P = r.P;
+  d.riccati_residual = r.relative_residual;
+  d.requested_poles = spec.poles;
+  d.eigenvector_condition = r.eigenvector_condition;
+  d.warnings = r.warnings;
+  return d;
+}
+
+DesignSet DesignAll(const scenario::Scenario& scenario) {
+  DesignSet set;
+  for (const auto& spec : scenario.controllers) {
+    set.controllers.push_back(DesignController(scenario.plant, spec));
+  }
+  for (const auto& spec : scenario.observers) {
+    set.observers.push_back(DesignObserver(scenario.plant, spec));
+  }
+  return set;
+}
+
+}  // namespace armctl::study
