@@ -20,7 +20,13 @@ add_library(armctl
   scenario/scenario.cpp
   scenario/scenario_error.cpp
   scenario/table_reader.cpp
+  sim/controller.cpp
+  sim/metrics.cpp
+  sim/observer.cpp
+  sim/plant.cpp
+  sim/simulator.cpp
   study/design.cpp
+  study/simulate.cpp
   io/json.cpp
   io/atomic_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp

@@ -27,7 +27,8 @@ armctl_add_test(scenario_test
   scenario/scenario_test.cpp)
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
-  cli/cli_model_test.cpp)
+  cli/cli_model_test.cpp
+  cli/cli_simulate_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
 # The installed package works for another project (not under sanitizers: the consumer is a
@@ -45,3 +46,6 @@ armctl_add_test(control_test
   control/lqr_test.cpp
   control/pole_placement_test.cpp
   control/observer_design_test.cpp)
+
+armctl_add_test(sim_test
+  sim/simulator_test.cpp)

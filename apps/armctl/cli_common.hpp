@@ -49,6 +49,10 @@ void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterDesignCommands(CLI::App& app, const GlobalOptions& global,
                             std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// Registers the simulate command.
+void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
+                              std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
 /// "a+bj" / "a" with 6 significant digits.
 std::string FormatComplex(const std::complex<double>& z);
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<CLI::App*, CommandBody>> commands;
   RegisterModelCommands(app, global, commands);
   RegisterDesignCommands(app, global, commands);
+  RegisterSimulateCommands(app, global, commands);
 
   try {
     app.parse(argc, argv);

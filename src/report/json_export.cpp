@@ -37,4 +37,55 @@ nlohmann::json ToJson(const study::LinearObserverDesign& d) {
   return j;
 }
 
+namespace {
+
+nlohmann::json Optional(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+nlohmann::json ToJson(const sim::RunMetrics& m) {
+  nlohmann::json settling = nlohmann::json::array(), iae = nlohmann::json::array(),
+                 ise = nlohmann::json::array(), overshoot = nlohmann::json::array();
+  for (size_t i = 0; i < 4; ++i) {
+    settling.push_back(Optional(m.states[i].settling_time));
+    iae.push_back(m.states[i].iae);
+    ise.push_back(m.states[i].ise);
+    if (i < 2) overshoot.push_back(Optional(m.states[i].overshoot_percent));
+  }
+  return {{"settling_time", settling},
+          {"overshoot_percent", overshoot},
+          {"iae", iae},
+          {"ise", ise},
+          {"norm_settling_time", Optional(m.norm_settling_time)},
+          {"control_energy", m.control_energy},
+          {"peak_torque", io::VectorToJson(m.peak_torque)},
+          {"peak_velocity", io::VectorToJson(m.peak_velocity)},
+          {"time_at_velocity_limit", io::VectorToJson(m.time_at_velocity_limit)},
+          {"estimation_settling_time", Optional(m.estimation_settling_time)},
+          {"final_error_norm", m.final_error_norm}};
+}
+
+nlohmann::json ToJson(const study::SimulationRun& run) {
+  const sim::SimulationResult& r = run.result;
+  nlohmann::json j = {{"status", sim::ToString(r.status)},
+                      {"message", r.message},
+                      {"end_time", r.end_time},
+                      {"plant", run.spec->plant},
+                      {"controller", run.spec->controller},
+                      {"observer", run.spec->observer ? nlohmann::json(*run.spec->observer)
+                                                      : nlohmann::json(nullptr)},
+                      {"steps", r.steps},
+                      {"rhs_evaluations", r.rhs_evaluations},
+                      {"velocity_limit_switches", r.velocity_limit_switches},
+                      {"final_state", nullptr},
+                      {"metrics", nullptr}};
+  if (r.ok() && r.x.rows() > 0) {
+    j["final_state"] = io::VectorToJson(r.x.bottomRows(1).transpose());
+    if (run.metrics) j["metrics"] = ToJson(*run.metrics);
+  }
+  return j;
+}
+
 }  // namespace armctl::report

@@ -143,6 +143,90 @@ std::vector<LinearDesignSpec> ReadSpecs(TableReader& root, std::string_view key,
   return specs;
 }
 
+// One [[simulation]] table; controller and observer names must exist in the scenario.
+SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
+  SimulationSpec spec;
+  const auto name = reader.String("name");
+  if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
+  spec.name = *name;
+  if (auto plant = reader.String("plant")) spec.plant = *plant;
+  if (spec.plant != "linear" && spec.plant != "nonlinear") {
+    reader.Fail("plant", fmt::format("unknown plant \"{}\" (expected \"linear\" or "
+                                     "\"nonlinear\")",
+                                     spec.plant));
+  }
+  if (auto controller = reader.String("controller")) spec.controller = *controller;
+  if (spec.controller != "none" && scenario.FindController(spec.controller) == nullptr) {
+    reader.Fail("controller", fmt::format("no controller named \"{}\"", spec.controller));
+  }
+  spec.observer = reader.String("observer");
+  if (spec.observer && scenario.FindObserver(*spec.observer) == nullptr) {
+    reader.Fail("observer", fmt::format("no observer named \"{}\"", *spec.observer));
+  }
+  const auto vector4 = [&reader](std::string_view key, model::Vector4d* out) {
+    if (auto v = reader.NumberList(key, 4)) *out = Eigen::Map<const model::Vector4d>(v->data());
+  };
+  vector4("x0", &spec.x0);
+  vector4("xhat0", &spec.xhat0);
+  if (reader.Get("xhat0") != nullptr && !spec.observer) {
+    reader.Fail("xhat0", "given without an observer");
+  }
+  sim::SimulationOptions& o = spec.options;
+  if (auto v = reader.Number("t_end")) o.t_end = *v;
+  if (auto v = reader.Number("output_dt")) o.output_dt = *v;
+  if (auto v = reader.Number("rel_tol")) o.rel_tol = *v;
+  if (auto v = reader.Number("abs_tol")) o.abs_tol = *v;
+  if (auto v = reader.Number("max_step")) o.max_step = *v;
+  if (auto v = reader.Number("dt")) o.dt = *v;
+  if (auto v = reader.Number("velocity_limit")) o.velocity_limit = *v;
+  if (auto v = reader.NumberList("torque_limit", 2))
+    o.torque_limit = Eigen::Vector2d((*v)[0], (*v)[1]);
+  if (auto integrator = reader.String("integrator")) {
+    if (*integrator == "dopri5") {
+      o.integrator = sim::Integrator::kDopri5;
+    } else if (*integrator == "rk4") {
+      o.integrator = sim::Integrator::kRk4;
+    } else {
+      reader.Fail("integrator", fmt::format("unknown integrator \"{}\" (expected \"dopri5\" or "
+                                            "\"rk4\")",
+                                            *integrator));
+    }
+  }
+  if (reader.Get("dt") != nullptr && o.integrator != sim::Integrator::kRk4) {
+    reader.Fail("dt", "only used by integrator \"rk4\"");
+  }
+  // The options' own validation names the field first ("t_end: must be > 0 ...").
+  if (std::string why; !o.Validate(&why)) {
+    const std::string field = why.substr(0, why.find(':'));
+    reader.Fail(field.find(',') == std::string::npos ? field : "rel_tol",
+                why.substr(why.find(':') + 2));
+  }
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
+std::vector<SimulationSpec> ReadSimulations(TableReader& root, const Scenario& scenario) {
+  std::vector<SimulationSpec> specs;
+  const toml::node* node = root.Get("simulation");
+  if (node == nullptr) return specs;
+  const toml::array* array = node->as_array();
+  if (array == nullptr || !array->is_homogeneous<toml::table>()) {
+    root.Fail("simulation", "expected [[simulation]] tables");
+  }
+  std::set<std::string> names;
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::table& table = *array->get(i)->as_table();
+    TableReader reader(table, fmt::format("simulation[{}]", i + 1), root.file());
+    SimulationSpec spec = ReadSimulation(reader, scenario);
+    spec.line = static_cast<int>(table.source().begin.line);
+    if (!names.insert(spec.name).second) {
+      reader.Fail("name", fmt::format("duplicate simulation name \"{}\"", spec.name));
+    }
+    specs.push_back(std::move(spec));
+  }
+  return specs;
+}
+
 // A sub-table that must be a table; refuses e.g. `plant = 3` or `[[plant]]`.
 const toml::table& RequireTable(TableReader& reader, std::string_view key, const toml::node& node) {
   const toml::table* t = node.as_table();
@@ -207,6 +291,37 @@ std::string SpecToToml(std::string_view kind, const LinearDesignSpec& spec) {
   return out;
 }
 
+std::string VectorToToml(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + TomlValue(v(i));
+  return out + "]";
+}
+
+std::string SimulationToToml(const SimulationSpec& spec) {
+  const sim::SimulationOptions& o = spec.options;
+  std::string out =
+      fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
+                  TomlValue(spec.name), TomlValue(spec.plant), TomlValue(spec.controller));
+  if (spec.observer) out += fmt::format("observer = {}\n", TomlValue(*spec.observer));
+  out += fmt::format("x0 = {}\n", VectorToToml(spec.x0));
+  if (spec.observer) out += fmt::format("xhat0 = {}\n", VectorToToml(spec.xhat0));
+  out += fmt::format("t_end = {}  # s\noutput_dt = {}  # s\n", TomlValue(o.t_end),
+                     TomlValue(o.output_dt));
+  if (o.integrator == sim::Integrator::kDopri5) {
+    out += fmt::format(
+        "integrator = \"dopri5\"\nrel_tol = {}\nabs_tol = {}\nmax_step = {}  # s, 0: "
+        "none\n",
+        TomlValue(o.rel_tol), TomlValue(o.abs_tol), TomlValue(o.max_step));
+  } else {
+    out += fmt::format("integrator = \"rk4\"\ndt = {}  # s\n", TomlValue(o.dt));
+  }
+  if (o.velocity_limit)
+    out += fmt::format("velocity_limit = {}  # rad/s\n", TomlValue(*o.velocity_limit));
+  if (o.torque_limit)
+    out += fmt::format("torque_limit = {}  # N m\n", VectorToToml(*o.torque_limit));
+  return out;
+}
+
 }  // namespace
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
@@ -232,6 +347,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   }
   scenario.controllers = ReadSpecs(reader, "controller", SpecKind::kController);
   scenario.observers = ReadSpecs(reader, "observer", SpecKind::kObserver);
+  scenario.simulations = ReadSimulations(reader, scenario);
   reader.RejectUnknownKeys();
   return scenario;
 }
@@ -259,11 +375,19 @@ std::string ToToml(const Scenario& scenario) {
   }
   for (const LinearDesignSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
   for (const LinearDesignSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
+  for (const SimulationSpec& spec : scenario.simulations) out += SimulationToToml(spec);
   return out;
 }
 
 const LinearDesignSpec* Scenario::FindController(std::string_view wanted) const {
   for (const LinearDesignSpec& spec : controllers) {
+    if (spec.name == wanted) return &spec;
+  }
+  return nullptr;
+}
+
+const SimulationSpec* Scenario::FindSimulation(std::string_view wanted) const {
+  for (const SimulationSpec& spec : simulations) {
     if (spec.name == wanted) return &spec;
   }
   return nullptr;

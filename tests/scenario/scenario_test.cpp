@@ -198,6 +198,34 @@ TEST(ScenarioTest, ComplexPolesFullMatricesAndCrossTermsRoundTrip) {
   EXPECT_EQ(back.observers[0].poles, s.observers[0].poles);
 }
 
+TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
+  const Scenario s = ThesisScenario();
+  ASSERT_EQ(s.simulations.size(), 19u);
+  const SimulationSpec* fig = s.FindSimulation("fig3_8b");
+  ASSERT_NE(fig, nullptr);
+  EXPECT_EQ(fig->plant, "nonlinear");
+  EXPECT_EQ(fig->controller, "lqr2");
+  EXPECT_EQ(*fig->observer, "obs");
+  EXPECT_EQ(*fig->options.velocity_limit, 5.0);
+  EXPECT_EQ(fig->options.t_end, 2.0);
+  EXPECT_EQ(s.FindSimulation("fig2_5a")->options.t_end, 8.0);
+  EXPECT_EQ(s.FindSimulation("fig3_2a")->plant, "linear");
+}
+
+TEST(ScenarioTest, SimulationsRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"c\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"
+      "[[simulation]]\nname = \"r\"\nplant = \"linear\"\ncontroller = \"c\"\n"
+      "integrator = \"rk4\"\ndt = 0.0005\ntorque_limit = [10, 20]\nx0 = [0.1, 0, 0, 0]\n",
+      "a.toml");
+  const Scenario back = ParseScenario(ToToml(s), "b.toml");
+  ASSERT_EQ(back.simulations.size(), 1u);
+  EXPECT_EQ(back.simulations[0].options.integrator, sim::Integrator::kRk4);
+  EXPECT_EQ(back.simulations[0].options.dt, 0.0005);
+  EXPECT_EQ(*back.simulations[0].options.torque_limit, Eigen::Vector2d(10, 20));
+  EXPECT_EQ(back.simulations[0].x0, s.simulations[0].x0);
+}
+
 TEST(ScenarioTest, ParseComplexForms) {
   const Scenario s = ParseScenario(
       "[[controller]]\nname = \"c\"\ntype = \"place\"\npoles = [\"2j\", \"-2j\", \"-1e-1-0j\", \" "

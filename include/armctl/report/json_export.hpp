@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
 
 namespace armctl::report {
 
@@ -14,5 +15,15 @@ nlohmann::json ToJson(const study::LinearControllerDesign& d);
 
 /// {"type", "L", "poles", "at", ...type-specific keys}.
 nlohmann::json ToJson(const study::LinearObserverDesign& d);
+
+/// {"settling_time": [4, null when not settled], "overshoot_percent": [q1, q2], "iae", "ise",
+///  "norm_settling_time", "control_energy", "peak_torque", "peak_velocity",
+///  "time_at_velocity_limit", "estimation_settling_time", "final_error_norm"}.
+nlohmann::json ToJson(const sim::RunMetrics& m);
+
+/// {"status", "message", "end_time", "plant", "controller", "observer", "final_state",
+///  "metrics", "steps", "rhs_evaluations", "velocity_limit_switches"}; final_state and metrics
+/// are null for a run that did not finish.
+nlohmann::json ToJson(const study::SimulationRun& run);
 
 }  // namespace armctl::report

@@ -12,6 +12,7 @@
 
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario_error.hpp"
+#include "armctl/sim/simulator.hpp"
 
 namespace armctl::scenario {
 
@@ -29,17 +30,31 @@ struct LinearDesignSpec {
   int line = 0;                                  ///< where the table starts, for messages
 };
 
+/// A [[simulation]] table: one closed-loop run.
+struct SimulationSpec {
+  std::string name;
+  std::string plant = "nonlinear";                  ///< "linear" or "nonlinear"
+  std::string controller = "none";                  ///< a controller's name, or "none"
+  std::optional<std::string> observer;              ///< an observer's name
+  model::Vector4d x0 = model::Vector4d::Zero();     ///< [rad, rad, rad/s, rad/s]
+  model::Vector4d xhat0 = model::Vector4d::Zero();  ///< observer's initial estimate
+  sim::SimulationOptions options;                   ///< t_end, integrator, limits, tolerances
+  int line = 0;
+};
+
 struct Scenario {
   std::string name = "unnamed";               ///< short identifier, used in reports
   std::string description;                    ///< free text
   model::ArmParameters plant;                 ///< the [plant] table, defaults from Table 2.2
   std::vector<LinearDesignSpec> controllers;  ///< [[controller]] tables, in file order
   std::vector<LinearDesignSpec> observers;    ///< [[observer]] tables, in file order
+  std::vector<SimulationSpec> simulations;    ///< [[simulation]] tables, in file order
   std::string source;                         ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.
   const LinearDesignSpec* FindController(std::string_view name) const;
   const LinearDesignSpec* FindObserver(std::string_view name) const;
+  const SimulationSpec* FindSimulation(std::string_view name) const;
 };
 
 /// Parses scenario text. `source_name` is used in error messages.

@@ -1,0 +1,103 @@
+// armctl simulate: the scenario's [[simulation]] runs (thesis 2.3, 3.5), in parallel.
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "armctl/io/atomic_file.hpp"
+#include "armctl/report/json_export.hpp"
+#include "armctl/study/simulate.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+std::string OptionalTime(const std::optional<double>& t) {
+  return t ? fmt::format("{:.3f}", *t) : std::string("never");
+}
+
+struct SimulateArgs {
+  std::vector<std::string> only;
+  std::string out;
+  bool json = false;
+  unsigned threads = 0;
+};
+
+int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  const study::DesignSet designs = study::DesignAll(s);
+  std::vector<study::SimulationRun> runs;
+  try {
+    runs = study::RunSimulations(s, designs, args.only, args.threads);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const std::invalid_argument*>(&e) != nullptr) throw;
+    throw NumericalRefusal(e.what());
+  }
+  // A run that did not finish is a refusal: report it, write nothing.
+  std::string failures;
+  for (const auto& run : runs) {
+    if (!run.result.ok()) {
+      failures +=
+          fmt::format("{}simulation '{}' {}", failures.empty() ? "" : "\nerror: ", run.spec->name,
+                      run.result.message);
+    }
+  }
+  if (!failures.empty()) throw NumericalRefusal(failures);
+
+  // Files: all or nothing, each written atomically.
+  std::map<std::string, std::string> csv_paths;
+  if (!args.out.empty()) {
+    std::filesystem::create_directories(args.out);
+    for (const auto& run : runs) {
+      const auto path = std::filesystem::path(args.out) / (run.spec->name + ".csv");
+      io::WriteFileAtomically(path, study::ToCsv(run.result));
+      csv_paths[run.spec->name] = path.string();
+    }
+  }
+
+  if (args.json) {
+    nlohmann::json out = {{"simulations", nlohmann::json::object()}};
+    for (const auto& run : runs) {
+      nlohmann::json j = report::ToJson(run);
+      j["csv"] = csv_paths.contains(run.spec->name) ? nlohmann::json(csv_paths[run.spec->name])
+                                                    : nlohmann::json(nullptr);
+      out["simulations"][run.spec->name] = std::move(j);
+    }
+    fmt::print("{}\n", out.dump(2));
+    return kOk;
+  }
+  std::string text = fmt::format("{:<14} {:<9} {:<5} {:<4} {:>8} {:>8} {:>8} {:>11} {:>11} {:>9}\n",
+                                 "simulation", "plant", "ctrl", "obs", "ts_q1", "ts_q2", "ts_|x|",
+                                 "peak|u1|", "peak|u2|", "energy");
+  for (const auto& run : runs) {
+    const auto& m = *run.metrics;
+    text += fmt::format("{:<14} {:<9} {:<5} {:<4} {:>8} {:>8} {:>8} {:>11.4g} {:>11.4g} {:>9.3g}\n",
+                        run.spec->name, run.spec->plant, run.spec->controller,
+                        run.spec->observer ? "yes" : "no", OptionalTime(m.states[0].settling_time),
+                        OptionalTime(m.states[1].settling_time), OptionalTime(m.norm_settling_time),
+                        m.peak_torque(0), m.peak_torque(1), m.control_energy);
+  }
+  text +=
+      "settling times in s (2% of the peak error, MATLAB lsiminfo); torques N m; energy "
+      "integral |u|^2 dt\n";
+  fmt::print("{}", text);
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
+                              std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* simulate = app.add_subcommand("simulate", "run the scenario's closed-loop simulations");
+  simulate->add_option("--only", args->only, "run only these simulations (repeatable)");
+  simulate->add_option("--out", args->out, "write one CSV per run into this folder");
+  simulate->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  simulate->add_flag("--json", args->json, "one JSON object on stdout");
+  commands.emplace_back(simulate, [&global, args] { return RunSimulate(global, *args); });
+}
+
+}  // namespace armctl::cli

@@ -1,0 +1,49 @@
+// Benchmarks of the closed-loop simulations.
+#include <benchmark/benchmark.h>
+
+#include <numbers>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+
+namespace {
+
+using namespace armctl;
+
+struct ThesisSet {
+  scenario::Scenario s = scenario::ThesisScenario();
+  study::DesignSet designs = study::DesignAll(s);
+};
+
+const ThesisSet& Thesis() {
+  static const ThesisSet set;
+  return set;
+}
+
+// One run of the thesis scenario by name (design excluded; the plant and controller are built
+// inside RunSimulations, as the CLI does).
+void BM_SimulateOne(benchmark::State& state, const char* name) {
+  const ThesisSet& t = Thesis();
+  for (auto _ : state) {
+    auto runs = study::RunSimulations(t.s, t.designs, {name}, 1);
+    benchmark::DoNotOptimize(runs.front().result.x.data());
+  }
+}
+// Figure 3.6a: nonlinear plant, LQR1, velocity limit, 2 s.
+BENCHMARK_CAPTURE(BM_SimulateOne, fig3_6a_nonlinear_lqr1, "fig3_6a")->Unit(benchmark::kMillisecond);
+// Figure 3.8a: the same with the Luenberger observer (poles near -1000).
+BENCHMARK_CAPTURE(BM_SimulateOne, fig3_8a_nonlinear_lqr1_observer, "fig3_8a")
+    ->Unit(benchmark::kMillisecond);
+
+// The whole 19-run thesis set on all cores, wall time.
+void BM_SimulateThesisSet(benchmark::State& state) {
+  const ThesisSet& t = Thesis();
+  for (auto _ : state) {
+    auto runs = study::RunSimulations(t.s, t.designs, {}, 0);
+    benchmark::DoNotOptimize(runs.data());
+  }
+}
+BENCHMARK(BM_SimulateThesisSet)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

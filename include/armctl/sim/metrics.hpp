@@ -1,0 +1,60 @@
+#pragma once
+
+// Performance figures of one closed-loop run, computed on the output grid. Every definition
+// is stated here because the thesis never defines "settling time" (THESIS_NOTES.md, item 8).
+//
+// With the error e(t) = x(t) - target (target: the controller's operating point; for a
+// natural response, the final sample, as MATLAB's lsiminfo uses by default):
+// - settling time (lsiminfo's definition): the time after which |e(t)| stays within 2% of its
+//   peak max |e|, linearly interpolated between the last sample outside the band and the
+//   next; none when the last sample is still outside; 0 when e is identically 0.
+// - overshoot (positions only): how far q_i goes past the target on the side opposite to
+//   where it started, in % of the initial error |e_i(0)|; none when e_i(0) = 0.
+// - IAE = integral |e_i| dt, ISE = integral e_i^2 dt (trapezoidal rule).
+// - control energy = integral |u|^2 dt, N^2 m^2 s; peak |u_i|; peak |qdot_i|.
+// - time at the velocity limit per joint: the time held by the saturated integrator, summed
+//   between the located switches (exact, not sampled).
+// - with an observer, the estimation error's settling time: of ||x - xhat||, 2% of its peak.
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+
+#include "armctl/sim/simulator.hpp"
+
+namespace armctl::sim {
+
+struct StateMetrics {
+  std::optional<double> settling_time;      ///< s
+  std::optional<double> overshoot_percent;  ///< %, positions only
+  double iae = 0.0;
+  double ise = 0.0;
+  double peak_abs_error = 0.0;
+};
+
+struct RunMetrics {
+  std::array<StateMetrics, 4> states;
+  std::optional<double> norm_settling_time;                          ///< of ||x - target||
+  double control_energy = 0.0;                                       ///< N^2 m^2 s
+  Eigen::Vector2d peak_torque = Eigen::Vector2d::Zero();             ///< N m
+  Eigen::Vector2d peak_velocity = Eigen::Vector2d::Zero();           ///< rad/s
+  Eigen::Vector2d time_at_velocity_limit = Eigen::Vector2d::Zero();  ///< s
+  std::optional<double> estimation_settling_time;                    ///< s, with an observer
+  double final_error_norm = 0.0;                                     ///< ||x(t_end) - target||
+};
+
+struct MetricsOptions {
+  double settling_band = 0.02;  ///< fraction of the peak error
+};
+
+/// Settling time of a sampled error signal (lsiminfo's definition, see above).
+std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
+                                   const Eigen::Ref<const Eigen::VectorXd>& error, double band);
+
+/// Metrics of a finished run. `target` of nullopt means the final sample.
+/// @throws std::invalid_argument for an empty or failed result.
+RunMetrics ComputeMetrics(const SimulationResult& result,
+                          const std::optional<model::Vector4d>& target,
+                          const MetricsOptions& options = {});
+
+}  // namespace armctl::sim

@@ -1,0 +1,82 @@
+#pragma once
+
+// Closed-loop simulation of plant + controller (+ observer) (thesis sections 2.3, 3.5, 4.6).
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "armctl/sim/controller.hpp"
+#include "armctl/sim/observer.hpp"
+#include "armctl/sim/plant.hpp"
+
+namespace armctl::sim {
+
+enum class Integrator {
+  kDopri5,  ///< adaptive Dormand-Prince 5(4) with dense output (Boost.Odeint)
+  kRk4,     ///< classic fixed-step Runge-Kutta 4
+};
+
+struct SimulationOptions {
+  double t_end = 2.0;       ///< s, > 0
+  double output_dt = 1e-3;  ///< s, uniform output grid
+  Integrator integrator = Integrator::kDopri5;
+  double rel_tol = 1e-8;                        ///< dopri5
+  double abs_tol = 1e-10;                       ///< dopri5
+  double max_step = 0.0;                        ///< s, dopri5; 0 means no limit
+  double dt = 1e-4;                             ///< s, rk4 step; output_dt must be a multiple of it
+  std::optional<double> velocity_limit;         ///< rad/s, both joints: saturated integrator
+  std::optional<Eigen::Vector2d> torque_limit;  ///< N m per joint: |u_i| <= limit_i
+  double state_bound = 1e6;                     ///< |x_i| beyond this ends the run as diverged
+  long max_steps = 5'000'000;
+
+  /// False, with *why naming the field, value and rule, when an option is out of range.
+  bool Validate(std::string* why = nullptr) const;
+};
+
+enum class SimulationStatus {
+  kOk,
+  kDiverged,  ///< non-finite state, state beyond state_bound, or too many steps
+  kFailed,    ///< the plant engine reported an error
+};
+
+const char* ToString(SimulationStatus status);
+
+/// The closed loop to simulate. controller and observer may be null (natural response; state
+/// feedback on the true state). The plant is mutable because a stepped plant has state.
+struct ClosedLoop {
+  Plant* plant = nullptr;
+  const Controller* controller = nullptr;
+  const Observer* observer = nullptr;
+  model::Vector4d x0 = model::Vector4d::Zero();
+  model::Vector4d xhat0 = model::Vector4d::Zero();
+};
+
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kOk;
+  std::string message;    ///< one line, when not ok
+  double end_time = 0.0;  ///< s: t_end, or when it diverged
+  Eigen::VectorXd t;      ///< output grid up to end_time
+  Eigen::MatrixXd x;      ///< rows of [q1, q2, q1dot, q2dot]
+  Eigen::MatrixXd u;      ///< rows of [tau1, tau2] (after saturation)
+  Eigen::MatrixXd xhat;   ///< rows of the estimate; empty without observer
+  long steps = 0;         ///< accepted integrator (or physics) steps
+  long rhs_evaluations = 0;
+  Eigen::Vector2d time_at_velocity_limit = Eigen::Vector2d::Zero();  ///< s, per joint
+  long velocity_limit_switches = 0;  ///< located entries into and exits from the limit
+  bool ok() const { return status == SimulationStatus::kOk; }
+};
+
+/// Runs the closed loop from x0 (and xhat0) over [0, t_end].
+/// ODE plants are integrated together with the observer; the controller acts in continuous
+/// time. Stepped plants advance by their physics step with the input held (zero-order hold),
+/// the observer following by RK4 over each step with y interpolated linearly.
+/// The velocity limit is a saturated integrator: a joint that reaches +-limit is held there
+/// (zero acceleration) until its free acceleration turns inward. The switches are events,
+/// located by bisection on the dense output (dopri5) or on shortened steps (rk4), and the
+/// integration restarts at each, so no step straddles a discontinuity. An initial velocity
+/// beyond the limit is projected onto it.
+/// @throws std::invalid_argument when the options are invalid or the plant is null.
+SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& options);
+
+}  // namespace armctl::sim

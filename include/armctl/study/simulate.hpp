@@ -1,0 +1,42 @@
+#pragma once
+
+// Runs the [[simulation]] tables of a scenario: builds each closed loop from the designs, runs
+// them in parallel (each run is independent and deterministic, so the results do not depend on
+// the number of threads), and computes their metrics.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/sim/metrics.hpp"
+#include "armctl/study/design.hpp"
+
+namespace armctl::study {
+
+struct SimulationRun {
+  const scenario::SimulationSpec* spec = nullptr;
+  sim::SimulationResult result;
+  std::optional<sim::RunMetrics> metrics;            ///< when the run finished
+  model::Vector4d target = model::Vector4d::Zero();  ///< the metrics' reference state
+  bool target_is_final_sample = false;               ///< natural responses: lsiminfo's default
+};
+
+/// Runs the named simulations (all when `only` is empty) on `threads` threads (0: all cores).
+/// Designs are taken from `designs` (DesignAll of the same scenario).
+/// @throws std::invalid_argument for an unknown name in `only`; std::runtime_error when a
+///         design a run needs has failed (the caller reports it as a numerical refusal).
+std::vector<SimulationRun> RunSimulations(const scenario::Scenario& scenario,
+                                          const DesignSet& designs,
+                                          const std::vector<std::string>& only = {},
+                                          unsigned threads = 0);
+
+/// The run's CSV: header t,q1,q2,dq1,dq2,u1,u2 (then qh1,qh2,dqh1,dqh2 with an observer), one
+/// row per output time, numbers in shortest round-trip form.
+std::string ToCsv(const sim::SimulationResult& result);
+
+/// Runs body(i) for i in [0, count) on `threads` threads (0: all cores), each index once.
+void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t)>& body);
+
+}  // namespace armctl::study

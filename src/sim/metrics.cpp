@@ -1,0 +1,74 @@
+#include "armctl/sim/metrics.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace armctl::sim {
+
+namespace {
+
+double Trapezoid(const Eigen::VectorXd& t, const Eigen::VectorXd& f) {
+  double sum = 0.0;
+  for (Eigen::Index k = 1; k < t.size(); ++k) sum += 0.5 * (t(k) - t(k - 1)) * (f(k) + f(k - 1));
+  return sum;
+}
+
+}  // namespace
+
+std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
+                                   const Eigen::Ref<const Eigen::VectorXd>& error, double band) {
+  const Eigen::VectorXd magnitude = error.cwiseAbs();
+  const double peak = magnitude.maxCoeff();
+  if (peak == 0.0) return 0.0;
+  const double limit = band * peak;
+  Eigen::Index last = -1;  // last sample outside the band
+  for (Eigen::Index k = magnitude.size(); k-- > 0;) {
+    if (magnitude(k) > limit) {
+      last = k;
+      break;
+    }
+  }
+  if (last < 0) return t(0);
+  if (last == magnitude.size() - 1) return std::nullopt;
+  // Interpolate where |e| crosses the band between samples `last` and `last + 1`.
+  const double a = magnitude(last), b = magnitude(last + 1);
+  const double s = (a - limit) / (a - b);
+  return t(last) + s * (t(last + 1) - t(last));
+}
+
+RunMetrics ComputeMetrics(const SimulationResult& result,
+                          const std::optional<model::Vector4d>& target,
+                          const MetricsOptions& options) {
+  if (!result.ok() || result.t.size() < 2) {
+    throw std::invalid_argument("ComputeMetrics: needs a finished run with at least 2 samples");
+  }
+  const Eigen::Index n = result.t.size();
+  const model::Vector4d ref = target.value_or(model::Vector4d(result.x.row(n - 1).transpose()));
+  const Eigen::MatrixXd e = result.x.rowwise() - ref.transpose();
+  RunMetrics m;
+  for (int i = 0; i < 4; ++i) {
+    StateMetrics& s = m.states[static_cast<size_t>(i)];
+    const Eigen::VectorXd ei = e.col(i);
+    s.settling_time = SettlingTime(result.t, ei, options.settling_band);
+    s.iae = Trapezoid(result.t, ei.cwiseAbs());
+    s.ise = Trapezoid(result.t, ei.cwiseAbs2());
+    s.peak_abs_error = ei.cwiseAbs().maxCoeff();
+    if (i < 2 && ei(0) != 0.0) {
+      const double beyond = (-std::copysign(1.0, ei(0)) * ei.array()).maxCoeff();
+      s.overshoot_percent = std::max(0.0, beyond) / std::abs(ei(0)) * 100.0;
+    }
+  }
+  m.norm_settling_time = SettlingTime(result.t, e.rowwise().norm(), options.settling_band);
+  m.control_energy = Trapezoid(result.t, result.u.rowwise().squaredNorm());
+  m.peak_torque = result.u.cwiseAbs().colwise().maxCoeff().transpose();
+  m.peak_velocity = result.x.rightCols(2).cwiseAbs().colwise().maxCoeff().transpose();
+  m.time_at_velocity_limit = result.time_at_velocity_limit;
+  if (result.xhat.rows() == n) {
+    m.estimation_settling_time =
+        SettlingTime(result.t, (result.x - result.xhat).rowwise().norm(), options.settling_band);
+  }
+  m.final_error_norm = e.row(n - 1).norm();
+  return m;
+}
+
+}  // namespace armctl::sim

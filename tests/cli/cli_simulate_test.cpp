@@ -1,0 +1,102 @@
+// End-to-end tests of `armctl simulate`.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/test_support.hpp"
+
+namespace armctl {
+namespace {
+
+using testing::RunCli;
+
+std::string ReadFile(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
+  const auto dir = testing::MakeTempDir("sim");
+  const auto r = RunCli("simulate --json --out runs", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["simulations"].size(), 19u);
+  for (const auto& [name, run] : j["simulations"].items()) {
+    EXPECT_EQ(run["status"], "ok") << name;
+    ASSERT_TRUE(run["csv"].is_string()) << name;
+    EXPECT_TRUE(std::filesystem::exists(dir / run["csv"].get<std::string>())) << name;
+    EXPECT_EQ(run["final_state"].size(), 4u);
+    EXPECT_TRUE(run["metrics"].contains("settling_time"));
+  }
+  // The velocity limit holds in every chapter-3 file; observer runs have 11 columns.
+  const std::string csv = ReadFile(dir / "runs" / "fig3_8a.csv");
+  EXPECT_EQ(csv.rfind("t,q1,q2,dq1,dq2,u1,u2,qh1,qh2,dqh1,dqh2\n", 0), 0u);
+  EXPECT_EQ(testing::CountLines(csv), 2002);
+  const auto& m = j["simulations"]["fig3_6a"]["metrics"];
+  EXPECT_LE(m["peak_velocity"][0].get<double>(), 5.0);
+  EXPECT_GT(m["time_at_velocity_limit"][1].get<double>(), 0.1);
+  // LQR1 settles faster than LQR2 on the nonlinear plant (section 3.5).
+  ASSERT_TRUE(m["norm_settling_time"].is_number());
+  const auto& soft = j["simulations"]["fig3_6b"]["metrics"]["norm_settling_time"];
+  EXPECT_TRUE(soft.is_null() || soft.get<double>() > m["norm_settling_time"].get<double>());
+  // No temporary files are left behind.
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "runs")) {
+    EXPECT_EQ(entry.path().extension(), ".csv") << entry.path();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliSimulateTest, ResultsDoNotDependOnThreadCount) {
+  const auto one = RunCli("simulate --json --threads 1");
+  const auto two = RunCli("simulate --json --threads 2");
+  ASSERT_EQ(one.exit_code, 0);
+  ASSERT_EQ(two.exit_code, 0);
+  EXPECT_EQ(one.out, two.out);
+}
+
+TEST(CliSimulateTest, OnlySelectsRuns) {
+  const auto r = RunCli("simulate --json --only fig2_5a --only fig3_2b");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["simulations"].size(), 2u);
+  EXPECT_TRUE(j["simulations"]["fig2_5a"]["csv"].is_null());
+  const auto bad = RunCli("simulate --only fig9_9");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("no simulation named 'fig9_9'"), std::string::npos) << bad.err;
+}
+
+TEST(CliSimulateTest, BadEntryExitsTwo) {
+  const auto dir = testing::MakeTempDir("sim-bad");
+  testing::WriteText(dir / "s.toml", "[[simulation]]\nname = \"x\"\nt_end = -1\n");
+  const auto r = RunCli("simulate --scenario s.toml --out runs", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("s.toml:3: simulation[1].t_end: must be > 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
+  std::filesystem::remove_all(dir);
+}
+
+// The uncontrolled upright linear model grows like exp(3.13 t): the run diverges, the command
+// says so on one line, exits 3 and writes nothing.
+TEST(CliSimulateTest, DivergedRunExitsThreeWithoutFiles) {
+  const auto dir = testing::MakeTempDir("sim-div");
+  testing::WriteText(dir / "s.toml",
+                     "[[simulation]]\nname = \"ok\"\nt_end = 1\n"
+                     "[[simulation]]\nname = \"boom\"\nplant = \"linear\"\nx0 = [0.01, 0, 0, 0]\n"
+                     "t_end = 100\n");
+  const auto r = RunCli("simulate --scenario s.toml --out runs --json", dir);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("simulation 'boom' diverged at t = "), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs" / "ok.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace armctl
