@@ -14,3 +14,12 @@ find_package(LAPACK REQUIRED)
 add_library(armctl_lapacke INTERFACE)
 target_include_directories(armctl_lapacke INTERFACE ${LAPACKE_INCLUDE_DIR})
 target_link_libraries(armctl_lapacke INTERFACE ${LAPACKE_LIBRARY} LAPACK::LAPACK)
+
+# SDP backends: CSDP (libsdp-dev) and DSDP (libdsdp-dev), no CMake packages on Debian.
+find_path(CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
+find_library(CSDP_LIBRARY sdp REQUIRED)
+find_path(DSDP_INCLUDE_DIR dsdp/dsdp5.h REQUIRED)
+find_library(DSDP_LIBRARY dsdp REQUIRED)
+add_library(armctl_sdp INTERFACE)
+target_include_directories(armctl_sdp INTERFACE ${CSDP_INCLUDE_DIR} ${DSDP_INCLUDE_DIR})
+target_link_libraries(armctl_sdp INTERFACE ${CSDP_LIBRARY} ${DSDP_LIBRARY} LAPACK::LAPACK)

@@ -12,6 +12,10 @@ add_library(armctl
   control/observer_design.cpp
   control/ordered_qz.cpp
   control/pole_placement.cpp
+  lmi/csdp_backend.cpp
+  lmi/dsdp_backend.cpp
+  lmi/expression.cpp
+  lmi/problem.cpp
   linear/analysis.cpp
   linear/discretization.cpp
   linear/equilibria.cpp
@@ -37,5 +41,5 @@ target_include_directories(armctl PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armctl
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus armctl_lapacke Threads::Threads)
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus armctl_lapacke armctl_sdp Threads::Threads)
 set_target_properties(armctl PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -49,3 +49,6 @@ armctl_add_test(control_test
 
 armctl_add_test(sim_test
   sim/simulator_test.cpp)
+
+armctl_add_test(lmi_test
+  lmi/lmi_test.cpp)

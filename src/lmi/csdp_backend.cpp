@@ -1,0 +1,299 @@
+// CSDP 6.2 backend. CSDP solves  max tr(C X) s.t. tr(A_i X) = a_i, X >= 0  and its dual
+//   min a'y  s.t.  sum_i y_i A_i - C = Z >= 0,
+// which is our LMI form with A_i = F_i, C = -F0, a = c. The variable bound is one diagonal
+// block of size 2N, scaled to O(1) data: 1 - y_i / bound >= 0 and 1 + y_i / bound >= 0.
+// (Written unscaled, bound - y_i >= 0, its 1e6 entries set the scale of CSDP's relative
+// tolerances, and solutions then violated the other LMIs by 1e-3: measured.)
+//
+// sdp() is called directly (not easy_sdp()) so the print level is ours (easy_sdp reads it from
+// a param.csdp file in the working directory and prints to stdout), the parameters are fixed
+// here rather than read from that file, and the constraint cross-links are built in linear
+// time.
+
+extern "C" {
+#include <csdp/declarations.h>
+}
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <new>
+
+#include "sdp_data.hpp"
+
+namespace armctl::lmi::internal {
+
+namespace {
+
+// The early-exit test of the solve running on this thread (CSDP calls user_exit below).
+struct EarlyExit {
+  const AcceptIterate* accept = nullptr;
+  int k = 0;
+  int iterations = 0;
+  bool stopped = false;
+};
+thread_local EarlyExit t_early_exit;
+
+template <typename T>
+T* Allocate(size_t count) {
+  void* p = std::malloc(sizeof(T) * (count == 0 ? 1 : count));
+  if (p == nullptr) throw std::bad_alloc();
+  return static_cast<T*>(p);
+}
+
+const char* CsdpMeaning(int code) {
+  switch (code) {
+    case 0:
+      return "solved";
+    case 1:
+      return "primal infeasible (the LMI problem is unbounded)";
+    case 2:
+      return "dual infeasible (the LMIs are infeasible)";
+    case 3:
+      return "solved to reduced accuracy";
+    case 4:
+      return "maximum iterations reached";
+    case 5:
+      return "stuck at the edge of primal feasibility";
+    case 6:
+      return "stuck at the edge of dual feasibility";
+    case 7:
+      return "lack of progress";
+    case 8:
+      return "X, Z or O singular";
+    case 9:
+      return "NaN or Inf detected";
+    default:
+      return "unknown return code";
+  }
+}
+
+// CSDP's default parameters (its User's Guide), set explicitly.
+paramstruc Parameters(int max_iterations) {
+  paramstruc p;
+  p.axtol = 1e-8;
+  p.atytol = 1e-8;
+  p.objtol = 1e-8;
+  p.pinftol = 1e8;
+  p.dinftol = 1e8;
+  p.maxiter = max_iterations;
+  p.minstepfrac = 0.90;
+  p.maxstepfrac = 0.97;
+  p.minstepp = 1e-8;
+  p.minstepd = 1e-8;
+  p.usexzgap = 1;
+  p.tweakgap = 0;
+  p.affine = 0;
+  p.perturbobj = 1;
+  p.fastmode = 1;  // 7% faster on the PDC problem; every answer is re-checked anyway
+  return p;
+}
+
+}  // namespace
+
+SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
+                          const AcceptIterate& accept) {
+  const int k = data.num_vars;
+  const int num_sdp = static_cast<int>(data.blocks.size());
+  const int nblocks = num_sdp + 1;  // + the diagonal bound block
+  int n = 2 * k;
+  for (const SdpBlock& b : data.blocks) n += b.size;
+
+  // C: -F0 per SDP block, then -bound on the diagonal block (1-based blocks, Fortran storage).
+  blockmatrix C;
+  C.nblocks = nblocks;
+  C.blocks = Allocate<blockrec>(static_cast<size_t>(nblocks) + 1);
+  for (int j = 1; j <= num_sdp; ++j) {
+    const SdpBlock& b = data.blocks[static_cast<size_t>(j - 1)];
+    C.blocks[j].blockcategory = MATRIX;
+    C.blocks[j].blocksize = b.size;
+    C.blocks[j].data.mat = Allocate<double>(static_cast<size_t>(b.size * b.size));
+    for (int c = 0; c < b.size; ++c) {
+      for (int r = 0; r < b.size; ++r) C.blocks[j].data.mat[c * b.size + r] = -b.F0(r, c);
+    }
+  }
+  C.blocks[nblocks].blockcategory = DIAG;
+  C.blocks[nblocks].blocksize = 2 * k;
+  C.blocks[nblocks].data.vec = Allocate<double>(static_cast<size_t>(2 * k) + 1);
+  for (int i = 1; i <= 2 * k; ++i) C.blocks[nblocks].data.vec[i] = -1.0;
+
+  double* a = Allocate<double>(static_cast<size_t>(k) + 1);
+  for (int i = 1; i <= k; ++i) a[i] = data.c(i - 1);
+
+  // A_i: one sparse block per (variable, block) with a nonzero coefficient (upper triangle,
+  // 1-based), listed by variable; cross-linked by block in increasing variable order.
+  constraintmatrix* constraints = Allocate<constraintmatrix>(static_cast<size_t>(k) + 1);
+  std::vector<sparseblock*> tail(static_cast<size_t>(k) + 1, nullptr);
+  std::vector<sparseblock*> last_in_block(static_cast<size_t>(nblocks) + 1, nullptr);
+  sparseblock** byblocks = Allocate<sparseblock*>(static_cast<size_t>(nblocks) + 1);
+  for (int j = 0; j <= nblocks; ++j) byblocks[j] = nullptr;
+  for (int i = 0; i <= k; ++i) constraints[i].blocks = nullptr;
+  const auto append = [&](int var, int block, int size,
+                          std::vector<std::tuple<int, int, double>>&& entries) {
+    auto* sb = Allocate<sparseblock>(1);
+    const int nnz = static_cast<int>(entries.size());
+    sb->next = nullptr;
+    sb->nextbyblock = nullptr;
+    sb->entries = Allocate<double>(static_cast<size_t>(nnz) + 1);
+    sb->iindices = Allocate<int>(static_cast<size_t>(nnz) + 1);
+    sb->jindices = Allocate<int>(static_cast<size_t>(nnz) + 1);
+    for (int e = 0; e < nnz; ++e) {
+      sb->iindices[e + 1] = std::get<0>(entries[static_cast<size_t>(e)]);
+      sb->jindices[e + 1] = std::get<1>(entries[static_cast<size_t>(e)]);
+      sb->entries[e + 1] = std::get<2>(entries[static_cast<size_t>(e)]);
+    }
+    sb->numentries = nnz;
+    sb->blocknum = block;
+    sb->blocksize = size;
+    sb->constraintnum = var;
+    // CSDP's own rule, in short: with many constraints, blocks of more than 5 entries are
+    // faster in dense form (diagonal blocks are always sparse).
+    sb->issparse = block == nblocks || nnz <= 5 ? 1 : 0;
+    if (tail[static_cast<size_t>(var)] == nullptr) {
+      constraints[var].blocks = sb;
+    } else {
+      tail[static_cast<size_t>(var)]->next = sb;
+    }
+    tail[static_cast<size_t>(var)] = sb;
+    if (last_in_block[static_cast<size_t>(block)] == nullptr) {
+      byblocks[block] = sb;
+    } else {
+      last_in_block[static_cast<size_t>(block)]->nextbyblock = sb;
+    }
+    last_in_block[static_cast<size_t>(block)] = sb;
+  };
+  // Per variable, its coefficient blocks in increasing block order: gather by variable first.
+  std::vector<std::vector<std::pair<int, const Eigen::MatrixXd*>>> by_var(static_cast<size_t>(k));
+  for (int j = 0; j < num_sdp; ++j) {
+    for (const auto& [var, coeff] : data.blocks[static_cast<size_t>(j)].F) {
+      by_var[static_cast<size_t>(var)].push_back({j + 1, &coeff});
+    }
+  }
+  for (int i = 0; i < k; ++i) {
+    for (const auto& [block, coeff] : by_var[static_cast<size_t>(i)]) {
+      const int size = data.blocks[static_cast<size_t>(block - 1)].size;
+      std::vector<std::tuple<int, int, double>> entries;
+      for (int c = 0; c < size; ++c) {
+        for (int r = 0; r <= c; ++r) {
+          if ((*coeff)(r, c) != 0.0) entries.emplace_back(r + 1, c + 1, (*coeff)(r, c));
+        }
+      }
+      if (!entries.empty()) append(i + 1, block, size, std::move(entries));
+    }
+    const double inv = 1.0 / data.bound;
+    append(i + 1, nblocks, 2 * k, {{i + 1, i + 1, -inv}, {k + i + 1, k + i + 1, inv}});
+  }
+
+  // Working storage, as sdp() expects it.
+  blockmatrix X, Z, work1, work2, work3, bestx, bestz, cholxinv, cholzinv, Zi, dZ, dX;
+  double* y = nullptr;
+  initsoln(n, k, C, a, constraints, &X, &y, &Z);
+  alloc_mat(C, &work1);
+  alloc_mat(C, &work2);
+  alloc_mat(C, &work3);
+  alloc_mat_packed(C, &bestx);
+  alloc_mat_packed(C, &bestz);
+  alloc_mat_packed(C, &cholxinv);
+  alloc_mat_packed(C, &cholzinv);
+  alloc_mat(C, &Zi);
+  alloc_mat(C, &dZ);
+  alloc_mat(C, &dX);
+  const size_t nk = static_cast<size_t>(std::max(n, k)) + 1;
+  std::vector<double*> workvecs;
+  for (int w = 0; w < 9; ++w) workvecs.push_back(Allocate<double>(nk));  // 8 + diagO
+  double* besty = Allocate<double>(static_cast<size_t>(k) + 1);
+  double* rhs = Allocate<double>(static_cast<size_t>(k) + 1);
+  double* dy = Allocate<double>(static_cast<size_t>(k) + 1);
+  double* dy1 = Allocate<double>(static_cast<size_t>(k) + 1);
+  double* Fp = Allocate<double>(static_cast<size_t>(k) + 1);
+  const int ldam = k % 2 == 0 ? k + 1 : k;
+  double* O = Allocate<double>(static_cast<size_t>(ldam) * static_cast<size_t>(ldam));
+  constraintmatrix fill;
+  makefill(k, C, constraints, &fill, work1, 0);
+  sort_entries(k, C, constraints);
+
+  double pobj = 0.0, dobj = 0.0;
+  const int printlevel = verbose ? 1 : 0;
+  t_early_exit = EarlyExit{accept ? &accept : nullptr, k, 0, false};
+  const int ret =
+      sdp(n, k, C, a, 0.0, constraints, byblocks, fill, X, y, Z, cholxinv, cholzinv, &pobj, &dobj,
+          work1, work2, work3, workvecs[0], workvecs[1], workvecs[2], workvecs[3], workvecs[4],
+          workvecs[5], workvecs[6], workvecs[7], workvecs[8], bestx, besty, bestz, Zi, O, rhs, dZ,
+          dX, dy, dy1, Fp, printlevel, Parameters(max_iterations));
+
+  SdpSolution sol;
+  sol.y.resize(k);
+  for (int i = 0; i < k; ++i) sol.y(i) = y[i + 1];
+  sol.message = fmt::format("CSDP return code {}: {}", ret, CsdpMeaning(ret));
+  switch (ret) {
+    case 0:
+      sol.outcome = SdpOutcome::kSolved;
+      break;
+    case 3:
+      sol.outcome = SdpOutcome::kReducedAccuracy;
+      break;
+    case 2:
+      sol.outcome = SdpOutcome::kInfeasible;
+      break;
+    case 1:
+      sol.outcome = SdpOutcome::kUnbounded;
+      break;
+    case 4:
+      sol.outcome = SdpOutcome::kIterationLimit;
+      break;
+    default:
+      sol.outcome = SdpOutcome::kFailed;
+  }
+  sol.iterations = t_early_exit.iterations;
+  sol.stopped_early = t_early_exit.stopped;
+  if (sol.stopped_early) sol.message += " (stopped early: the iterate is certified)";
+  t_early_exit = EarlyExit{};
+
+  // Free everything: the problem (C, a, constraints, X, y, Z), the work space, fill.
+  free_mat(work1);
+  free_mat(work2);
+  free_mat(work3);
+  free_mat_packed(bestx);
+  free_mat_packed(bestz);
+  free_mat_packed(cholxinv);
+  free_mat_packed(cholzinv);
+  free_mat(Zi);
+  free_mat(dZ);
+  free_mat(dX);
+  for (double* w : workvecs) std::free(w);
+  std::free(besty);
+  std::free(rhs);
+  std::free(dy);
+  std::free(dy1);
+  std::free(Fp);
+  std::free(O);
+  std::free(byblocks);
+  for (sparseblock* p = fill.blocks; p != nullptr;) {
+    sparseblock* next = p->next;
+    std::free(p->entries);
+    std::free(p->iindices);
+    std::free(p->jindices);
+    std::free(p);
+    p = next;
+  }
+  free_prob(n, k, C, a, constraints, X, y, Z);
+  return sol;
+}
+
+}  // namespace armctl::lmi::internal
+
+// CSDP's documented hook, called at the top of every iteration; the library's default returns 0.
+// This definition takes its place (the library calls it through its PLT). Returning 2 ends the
+// solve with success and the current iterate.
+extern "C" int user_exit(int /*n*/, int k, blockmatrix /*C*/, double* /*a*/, double /*dobj*/,
+                         double /*pobj*/, double /*constant_offset*/,
+                         constraintmatrix* /*constraints*/, blockmatrix /*X*/, double* y,
+                         blockmatrix /*Z*/, paramstruc /*params*/) {
+  using armctl::lmi::internal::t_early_exit;
+  ++t_early_exit.iterations;
+  if (t_early_exit.accept == nullptr || k != t_early_exit.k) return 0;
+  const Eigen::VectorXd current = Eigen::Map<const Eigen::VectorXd>(y + 1, k);
+  if (!(*t_early_exit.accept)(current)) return 0;
+  t_early_exit.stopped = true;
+  return 2;
+}

@@ -1,0 +1,137 @@
+// DSDP 5.8 backend. DSDP solves  max b'y  s.t.  C - sum_i y_i A_i >= 0 (dual scaling), which
+// is our LMI form with C = F0, A_i = -F_i, b = -c. The variable bound is DSDP's own box on y.
+// DSDP keeps pointers to the index and value arrays until DSDPDestroy: they live in `storage`.
+
+extern "C" {
+#include <dsdp/dsdp5.h>
+}
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <deque>
+#include <vector>
+
+#include "sdp_data.hpp"
+
+namespace armctl::lmi::internal {
+
+namespace {
+
+// A symmetric matrix in DSDP's packed lower-triangular form: (r, c), r >= c, at r (r+1)/2 + c.
+struct PackedMatrix {
+  std::vector<int> index;
+  std::vector<double> value;
+};
+
+PackedMatrix Pack(const Eigen::MatrixXd& M, double sign) {
+  PackedMatrix p;
+  for (int r = 0; r < M.rows(); ++r) {
+    for (int c = 0; c <= r; ++c) {
+      if (M(r, c) != 0.0) {
+        p.index.push_back(r * (r + 1) / 2 + c);
+        p.value.push_back(sign * M(r, c));
+      }
+    }
+  }
+  return p;
+}
+
+const char* StopMeaning(DSDPTerminationReason reason) {
+  switch (reason) {
+    case DSDP_CONVERGED:
+      return "converged";
+    case DSDP_INFEASIBLE_START:
+      return "infeasible start";
+    case DSDP_SMALL_STEPS:
+      return "short steps (numerical difficulties)";
+    case DSDP_INDEFINITE_SCHUR_MATRIX:
+      return "indefinite Schur matrix";
+    case DSDP_MAX_IT:
+      return "maximum iterations reached";
+    case DSDP_NUMERICAL_ERROR:
+      return "numerical error";
+    case DSDP_UPPERBOUND:
+      return "objective bound reached";
+    case DSDP_USER_TERMINATION:
+      return "terminated by the user";
+    case CONTINUE_ITERATING:
+      return "still iterating";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose) {
+  SdpSolution sol;
+  const int m = data.num_vars;
+  const int nblocks = static_cast<int>(data.blocks.size());
+  DSDP dsdp = nullptr;
+  SDPCone cone = nullptr;
+  std::deque<PackedMatrix> storage;  // stable addresses
+  int info = DSDPCreate(m, &dsdp);
+  if (info == 0) info = DSDPCreateSDPCone(dsdp, nblocks, &cone);
+  for (int j = 0; j < nblocks && info == 0; ++j) {
+    const SdpBlock& b = data.blocks[static_cast<size_t>(j)];
+    info = SDPConeSetBlockSize(cone, j, b.size);
+    if (info == 0) info = SDPConeSetSparsity(cone, j, static_cast<int>(b.F.size()) + 1);
+    if (info == 0 && b.F0.cwiseAbs().maxCoeff() > 0.0) {
+      PackedMatrix& p = storage.emplace_back(Pack(b.F0, 1.0));
+      info = SDPConeSetASparseVecMat(cone, j, 0, b.size, 1.0, 0, p.index.data(), p.value.data(),
+                                     static_cast<int>(p.index.size()));
+    }
+    for (const auto& [var, coeff] : b.F) {
+      if (info != 0) break;
+      PackedMatrix& p = storage.emplace_back(Pack(coeff, -1.0));
+      if (p.index.empty()) continue;
+      info = SDPConeSetASparseVecMat(cone, j, var + 1, b.size, 1.0, 0, p.index.data(),
+                                     p.value.data(), static_cast<int>(p.index.size()));
+    }
+  }
+  for (int i = 0; i < m && info == 0; ++i) info = DSDPSetDualObjective(dsdp, i + 1, -data.c(i));
+  if (info == 0) info = DSDPSetYBounds(dsdp, -data.bound, data.bound);
+  if (info == 0) info = DSDPSetMaxIts(dsdp, max_iterations);
+  if (info == 0) info = DSDPSetGapTolerance(dsdp, 1e-8);
+  if (info == 0 && verbose) info = DSDPSetStandardMonitor(dsdp, 1);
+  if (info == 0) info = DSDPSetup(dsdp);
+  if (info == 0) info = DSDPSolve(dsdp);
+  if (info != 0) {
+    sol.outcome = SdpOutcome::kFailed;
+    sol.message = fmt::format("DSDP error code {}", info);
+    if (dsdp != nullptr) DSDPDestroy(dsdp);
+    return sol;
+  }
+  DSDPTerminationReason reason = CONTINUE_ITERATING;
+  DSDPSolutionType type = DSDP_PDUNKNOWN;
+  DSDPStopReason(dsdp, &reason);
+  DSDPGetSolutionType(dsdp, &type);
+  sol.y.resize(m);
+  DSDPGetY(dsdp, sol.y.data(), m);
+  DSDPGetIts(dsdp, &sol.iterations);
+  // DSDP starts infeasible and carries a penalty variable r (C - A'y + r I >= 0); the LMIs
+  // hold only when r has been driven to 0.
+  double r = 0.0;
+  DSDPGetR(dsdp, &r);
+  DSDPDestroy(dsdp);
+
+  sol.message =
+      fmt::format("DSDP stop reason {} ({}), solution type {}, r = {:.3g}",
+                  static_cast<int>(reason), StopMeaning(reason), static_cast<int>(type), r);
+  if (type == DSDP_INFEASIBLE || r > 1e-8) {
+    sol.outcome = SdpOutcome::kInfeasible;
+  } else if (type == DSDP_UNBOUNDED) {
+    sol.outcome = SdpOutcome::kUnbounded;
+  } else if (reason == DSDP_CONVERGED) {
+    sol.outcome = SdpOutcome::kSolved;
+  } else if (reason == DSDP_MAX_IT) {
+    sol.outcome = SdpOutcome::kIterationLimit;
+  } else if (reason == DSDP_SMALL_STEPS || reason == DSDP_UPPERBOUND) {
+    sol.outcome = SdpOutcome::kReducedAccuracy;
+  } else {
+    sol.outcome = SdpOutcome::kFailed;
+  }
+  return sol;
+}
+
+}  // namespace armctl::lmi::internal
