@@ -83,16 +83,18 @@ void BM_LmiPdcSolve(benchmark::State& state) {
   const auto p = PdcProblem(v, 0.5);
   lmi::LmiOptions o;
   o.backend = state.range(0) == 0 ? lmi::SdpBackend::kCsdp : lmi::SdpBackend::kDsdp;
+  o.shift_nonstrict = state.range(1) != 0;
   lmi::LmiResult r;
   for (auto _ : state) {
     r = lmi::Solve(p, o);
     benchmark::DoNotOptimize(r.values.data());
   }
-  state.SetLabel(std::string(lmi::ToString(o.backend)) + " " + lmi::ToString(r.status) +
-                 (r.certified ? " certified" : ""));
+  state.SetLabel(std::string(lmi::ToString(o.backend)) + (o.shift_nonstrict ? " shift-all " : " ") +
+                 lmi::ToString(r.status) + (r.certified ? " certified" : ""));
+  state.counters["iterations"] = r.iterations;
   state.counters["solve_ms"] = 1e3 * r.solve_seconds;
   state.counters["assembly_ms"] = 1e3 * r.assembly_seconds;
 }
-BENCHMARK(BM_LmiPdcSolve)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LmiPdcSolve)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace

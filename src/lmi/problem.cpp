@@ -45,7 +45,7 @@ internal::SdpData Assemble(const LmiProblem& problem, const LmiOptions& options,
       if (t.coeff.cwiseAbs().maxCoeff() > 0.0)
         b.F.emplace_back(t.var, 0.5 * (t.coeff + t.coeff.transpose()));
     }
-    if (feasibility && c.strict) {
+    if (feasibility && (c.strict || options.shift_nonstrict)) {
       b.F.emplace_back(n_vars - 1, Eigen::MatrixXd::Identity(b.size, b.size));
     }
     data.blocks.push_back(std::move(b));

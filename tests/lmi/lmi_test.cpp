@@ -194,3 +194,31 @@ TEST(LmiExpressionTest, AlgebraMatchesMatrices) {
 
 }  // namespace
 }  // namespace armctl::lmi
+
+namespace armctl::lmi {
+namespace {
+
+// Shifting the non-strict LMIs as feasp does: the same verdicts on these problems, and the
+// non-strict constraint is then met strictly.
+TEST(LmiTest, ShiftNonstrictKeepsVerdicts) {
+  LmiOptions o;
+  o.shift_nonstrict = true;
+  LmiProblem p;
+  const auto P = p.NewSymmetric(3, "P");
+  const MatrixXd A = StableA();
+  p.Add(P > 0);
+  p.Add(A.transpose() * AffineExpr(P) + AffineExpr(P) * A <= 0);
+  const LmiResult r = Solve(p, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_GT(r.checks[1].min_eigenvalue, 0.0);
+  MatrixXd U = A;
+  U(2, 2) = 0.4;
+  LmiProblem q;
+  const auto Q = q.NewSymmetric(3, "Q");
+  q.Add(Q > 0);
+  q.Add(U.transpose() * AffineExpr(Q) + AffineExpr(Q) * U <= 0);
+  EXPECT_EQ(Solve(q, o).status, LmiStatus::kInfeasible);
+}
+
+}  // namespace
+}  // namespace armctl::lmi

@@ -67,6 +67,11 @@ struct LmiOptions {
   /// |v_k| <= bound for every scalar variable, so the solver cannot run off (lmilab's R).
   double variable_bound = 1e6;
   int max_iterations = 100;
+  /// Feasibility problems: shift the non-strict LMIs by t I as well, as lmilab's feasp does
+  /// (it treats every LMI as strict). The point then satisfies them strictly; a problem whose
+  /// only solutions lie on the boundary of a non-strict LMI reads infeasible. On the 32-rule
+  /// PDC problem: 19 instead of 30 iterations (BENCHMARKS.md). Certification is unchanged.
+  bool shift_nonstrict = false;
   bool verbose = false;  ///< let the solver print its iterations
 };
 
