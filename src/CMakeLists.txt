@@ -24,6 +24,9 @@ add_library(armctl
   scenario/scenario.cpp
   scenario/scenario_error.cpp
   scenario/table_reader.cpp
+  fuzzy/fuzzy_loop.cpp
+  fuzzy/pdc_design.cpp
+  fuzzy/ts_model.cpp
   sim/controller.cpp
   sim/metrics.cpp
   sim/observer.cpp

@@ -52,3 +52,6 @@ armctl_add_test(sim_test
 
 armctl_add_test(lmi_test
   lmi/lmi_test.cpp)
+
+armctl_add_test(fuzzy_test
+  fuzzy/fuzzy_test.cpp)

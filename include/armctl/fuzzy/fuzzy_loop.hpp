@@ -1,0 +1,49 @@
+#pragma once
+
+// The fuzzy controller and observer as simulation blocks (thesis 4.6), behind the interfaces
+// of the simulation module.
+
+#include <memory>
+#include <vector>
+
+#include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/sim/controller.hpp"
+#include "armctl/sim/observer.hpp"
+
+namespace armctl::fuzzy {
+
+/// u = G(q) - sum h_i(z(x)) F_i x, with z from the state it is given (true or estimated).
+class PdcController final : public sim::Controller {
+ public:
+  PdcController(std::shared_ptr<const TsModel> model, std::vector<Eigen::Matrix<double, 2, 4>> F);
+  Eigen::Vector2d Control(const model::Vector4d& x) const override;
+
+ private:
+  std::shared_ptr<const TsModel> model_;
+  std::vector<Eigen::Matrix<double, 2, 4>> F_;
+};
+
+/// Where the observer's premises come from.
+enum class PremiseSource {
+  kEstimate,  ///< z(xhat): implementable (velocities are not measured), but the separation
+              ///< argument of the LMI design no longer holds
+  kPlant,     ///< z(x): what the thesis's simulation does; the design's guarantee holds
+};
+
+/// xhat' = sum h_i (A_i xhat + B_i (u - G(y)) + K_i (y - C xhat)): the TS model is the
+/// gravity-compensated arm, and G(y) is exact because q is measured.
+class TsObserver final : public sim::Observer {
+ public:
+  TsObserver(std::shared_ptr<const TsModel> model, std::vector<Eigen::Matrix<double, 4, 2>> K,
+             PremiseSource source);
+  model::Vector4d Derivative(const model::Vector4d& xhat, const Eigen::Vector2d& u,
+                             const Eigen::Vector2d& y,
+                             const model::Vector4d& x_true) const override;
+
+ private:
+  std::shared_ptr<const TsModel> model_;
+  std::vector<Eigen::Matrix<double, 4, 2>> K_;
+  PremiseSource source_;
+};
+
+}  // namespace armctl::fuzzy

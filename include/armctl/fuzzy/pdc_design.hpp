@@ -1,0 +1,78 @@
+#pragma once
+
+// Parallel distributed compensation and the fuzzy observer by LMIs (thesis 4.3-4.5).
+//
+// Controller, in X = P^-1 and W_i = F_i X:
+//   X > 0
+//   (4.26)  X A_i' + A_i X - B_i W_i - W_i' B_i' + 2 alpha X < 0
+//   (4.27)  X (A_i + A_j)' + (A_i + A_j) X - B_i W_j - W_j' B_i' - B_j W_i - W_i' B_j'
+//           + 4 alpha X <= 0                                            (i < j)
+//   state bounds   [X, X e_k; e_k' X, b_k^2] >= 0   (|x_k| <= b_k on x' X^-1 x <= 1)
+//   initial state  [1, x0'; x0, X] >= 0             (4.29)-(4.30)
+//   input bound    [X, W_i'; W_i, mu^2 I] >= 0      (4.31)
+// and u = G(q) - sum h_i(z) F_i x with F_i = W_i X^-1. The relaxed conditions of Tuan et al.
+// (2001) replace (4.27) by  (2 / (r - 1)) G_ii + G_ij + G_ji < 0 for all i != j.
+//
+// Observer, in Q (= P) and N_i = Q K_i:
+//   Q > 0,  A_i' Q + Q A_i - C' N_i' - N_i C + 2 alpha Q < 0,
+//   (A_i + A_j)' Q + Q (A_i + A_j) - C' (N_i + N_j)' - (N_i + N_j) C + 4 alpha Q <= 0  (i < j)
+// and xhat' = sum h_i (A_i xhat + B_i u + K_i (y - C xhat)), K_i = Q^-1 N_i.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/lmi/problem.hpp"
+
+namespace armctl::fuzzy {
+
+enum class PdcConditions {
+  kThesis,    ///< (4.26)-(4.27)
+  kTuan2001,  ///< Tuan, Apkarian, Narikiyo, Yamamoto (2001), Theorem 2.2
+};
+
+struct PdcOptions {
+  double decay = 0.0;  ///< alpha of (4.28), >= 0
+  PdcConditions conditions = PdcConditions::kThesis;
+  bool state_bounds = true;           ///< the box as Schur-complement LMIs
+  std::optional<Vector4d> x0;         ///< initial state inside the invariant ellipsoid
+  std::optional<double> input_bound;  ///< mu of (4.31), N m
+  lmi::LmiOptions lmi;                ///< solver, margins, variable bound
+};
+
+struct FuzzyDesign {
+  bool ok = false;
+  lmi::LmiStatus status = lmi::LmiStatus::kNumericalTrouble;
+  std::string message;                          ///< one line when !ok
+  std::vector<Eigen::Matrix<double, 2, 4>> F;   ///< controller gains (empty for an observer)
+  std::vector<Eigen::Matrix<double, 4, 2>> K;   ///< observer gains (empty for a controller)
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();  ///< Lyapunov matrix (controller: X^-1)
+  double decay = 0.0;
+  bool certified = false;
+  double lmi_max_eigenvalue = 0.0;  ///< max over the LMIs (as "< 0") of lambda_max; < 0 when met
+  double max_gain_norm = 0.0;       ///< max_i ||F_i||_2 (or ||K_i||_2)
+  double cond_X = 0.0;              ///< condition number of X (controller) or Q (observer)
+  std::string solver;
+  double solve_time_s = 0.0;
+  int solves = 1;  ///< > 1 when the decay rate was maximised
+};
+
+/// A PDC design at the given decay rate. Infeasibility is a status, never gains.
+FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options);
+
+/// The largest decay rate in [0, upper] to `tolerance` (the generalized eigenvalue problem, by
+/// bisection), and its certified design.
+FuzzyDesign MaximizePdcDecay(const TsModel& model, PdcOptions options, double upper = 5.0,
+                             double tolerance = 1e-3);
+
+struct ObserverOptions {
+  double decay = 0.0;
+  lmi::LmiOptions lmi;
+};
+
+/// The fuzzy observer at the given decay rate (C = [I 0]).
+FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& options);
+
+}  // namespace armctl::fuzzy

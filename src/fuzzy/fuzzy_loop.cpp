@@ -1,0 +1,50 @@
+#include "armctl/fuzzy/fuzzy_loop.hpp"
+
+#include <array>
+#include <stdexcept>
+
+namespace armctl::fuzzy {
+
+PdcController::PdcController(std::shared_ptr<const TsModel> model,
+                             std::vector<Eigen::Matrix<double, 2, 4>> F)
+    : model_(std::move(model)), F_(std::move(F)) {
+  if (static_cast<int>(F_.size()) != model_->rules()) {
+    throw std::invalid_argument("PdcController: one gain per rule is needed");
+  }
+}
+
+Eigen::Vector2d PdcController::Control(const model::Vector4d& x) const {
+  std::array<double, 128> h{};
+  model_->Weights(x, h.data());
+  Eigen::Vector2d u = model::GravityVector(model_->parameters(), x.head<2>());
+  for (size_t i = 0; i < F_.size(); ++i) {
+    if (h[i] != 0.0) u.noalias() -= h[i] * (F_[i] * x);
+  }
+  return u;
+}
+
+TsObserver::TsObserver(std::shared_ptr<const TsModel> model,
+                       std::vector<Eigen::Matrix<double, 4, 2>> K, PremiseSource source)
+    : model_(std::move(model)), K_(std::move(K)), source_(source) {
+  if (static_cast<int>(K_.size()) != model_->rules()) {
+    throw std::invalid_argument("TsObserver: one gain per rule is needed");
+  }
+}
+
+model::Vector4d TsObserver::Derivative(const model::Vector4d& xhat, const Eigen::Vector2d& u,
+                                       const Eigen::Vector2d& y,
+                                       const model::Vector4d& x_true) const {
+  std::array<double, 128> h{};
+  model_->Weights(source_ == PremiseSource::kPlant ? x_true : xhat, h.data());
+  const Eigen::Vector2d u_model = u - model::GravityVector(model_->parameters(), y);
+  const Eigen::Vector2d innovation = y - xhat.head<2>();
+  model::Vector4d d = model::Vector4d::Zero();
+  const auto& v = model_->vertices();
+  for (size_t i = 0; i < K_.size(); ++i) {
+    if (h[i] == 0.0) continue;
+    d.noalias() += h[i] * (v[i].A * xhat + v[i].B * u_model + K_[i] * innovation);
+  }
+  return d;
+}
+
+}  // namespace armctl::fuzzy

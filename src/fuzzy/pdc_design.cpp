@@ -1,0 +1,200 @@
+#include "armctl/fuzzy/pdc_design.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
+namespace armctl::fuzzy {
+
+namespace {
+
+using Eigen::MatrixXd;
+using lmi::AffineExpr;
+
+MatrixXd Unit(int k) { return MatrixXd::Identity(4, 4).row(k); }
+
+double Condition(const Eigen::Matrix4d& M) {
+  const Eigen::Vector4d sv = Eigen::JacobiSVD<Eigen::Matrix4d>(M).singularValues();
+  return sv(0) / sv(3);
+}
+
+// Fills the fields common to both designs from a solve.
+void Summarise(const lmi::LmiResult& r, FuzzyDesign* d) {
+  d->status = r.status;
+  d->ok = r.ok();
+  d->certified = r.certified;
+  d->solver = r.solver;
+  d->solve_time_s = r.solve_seconds;
+  d->message = r.message;
+  d->lmi_max_eigenvalue = -std::numeric_limits<double>::infinity();
+  for (const auto& c : r.checks)
+    d->lmi_max_eigenvalue = std::max(d->lmi_max_eigenvalue, -c.min_eigenvalue);
+}
+
+lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::SymmetricVariable* X_out,
+                           std::vector<lmi::MatrixVariable>* W_out) {
+  const auto& v = model.vertices();
+  const int r = model.rules();
+  const double alpha = o.decay;
+  lmi::LmiProblem p;
+  const auto X = p.NewSymmetric(4, "X");
+  std::vector<lmi::MatrixVariable> W;
+  for (int i = 0; i < r; ++i) W.push_back(p.NewMatrix(2, 4, fmt::format("W{}", i + 1)));
+  const AffineExpr Xe(X);
+  p.Add(X > 0, "X > 0");
+  // G_ij = X A_i' + A_i X - B_i W_j - W_j' B_i' + 2 alpha X (decay included).
+  const auto G = [&](int i, int j) {
+    const AffineExpr BW = v[static_cast<size_t>(i)].B * AffineExpr(W[static_cast<size_t>(j)]);
+    return Xe * MatrixXd(v[static_cast<size_t>(i)].A.transpose()) +
+           MatrixXd(v[static_cast<size_t>(i)].A) * Xe - BW - Transpose(BW) + 2.0 * alpha * Xe;
+  };
+  std::vector<AffineExpr> Gii;
+  for (int i = 0; i < r; ++i) {
+    Gii.push_back(G(i, i));
+    p.Add(Gii.back() < 0, fmt::format("(4.26) rule {}", i + 1));
+  }
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j < r; ++j) {
+      if (i == j) continue;
+      if (o.conditions == PdcConditions::kThesis) {
+        if (j < i) p.Add(G(i, j) + G(j, i) <= 0, fmt::format("(4.27) rules {},{}", i + 1, j + 1));
+      } else if (r > 1) {
+        p.Add((2.0 / (r - 1)) * Gii[static_cast<size_t>(i)] + G(i, j) + G(j, i) < 0,
+              fmt::format("Tuan rules {},{}", i + 1, j + 1));
+      }
+    }
+  }
+  if (o.state_bounds) {
+    for (int k = 0; k < 4; ++k) {
+      const double b = model.box()(k);
+      p.Add(lmi::Block({{Xe, Xe * Unit(k).transpose()},
+                        {Unit(k) * Xe, lmi::Constant(MatrixXd::Constant(1, 1, b * b))}}) >= 0,
+            fmt::format("state bound x{}", k + 1));
+    }
+  }
+  if (o.x0) {
+    p.Add(lmi::Block(
+              {{lmi::Constant(MatrixXd::Ones(1, 1)), lmi::Constant(MatrixXd(o.x0->transpose()))},
+               {lmi::Constant(MatrixXd(*o.x0)), Xe}}) >= 0,
+          "initial state (4.29)-(4.30)");
+  }
+  if (o.input_bound) {
+    const double mu2 = *o.input_bound * *o.input_bound;
+    for (int i = 0; i < r; ++i) {
+      const AffineExpr We(W[static_cast<size_t>(i)]);
+      p.Add(lmi::Block(
+                {{Xe, Transpose(We)}, {We, lmi::Constant(mu2 * MatrixXd::Identity(2, 2))}}) >= 0,
+            fmt::format("input bound (4.31) rule {}", i + 1));
+    }
+  }
+  *X_out = X;
+  *W_out = W;
+  return p;
+}
+
+}  // namespace
+
+FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
+  if (!(options.decay >= 0.0)) throw std::invalid_argument("decay: must be >= 0");
+  if (options.input_bound && !(*options.input_bound > 0.0)) {
+    throw std::invalid_argument("input_bound: must be > 0");
+  }
+  lmi::SymmetricVariable X;
+  std::vector<lmi::MatrixVariable> W;
+  const lmi::LmiProblem problem = PdcProblem(model, options, &X, &W);
+  const lmi::LmiResult r = lmi::Solve(problem, options.lmi);
+  FuzzyDesign d;
+  d.decay = options.decay;
+  Summarise(r, &d);
+  if (!d.ok) {
+    d.message = fmt::format("no PDC design at decay rate {}: {}", options.decay, r.message);
+    return d;
+  }
+  const Eigen::Matrix4d Xv = r.Value(X);
+  d.P = Xv.inverse();
+  d.cond_X = Condition(Xv);
+  for (const auto& w : W) {
+    const Eigen::Matrix<double, 2, 4> F = r.Value(w) * d.P;
+    d.F.push_back(F);
+    d.max_gain_norm = std::max(
+        d.max_gain_norm, Eigen::JacobiSVD<Eigen::Matrix<double, 2, 4>>(F).singularValues()(0));
+  }
+  return d;
+}
+
+FuzzyDesign MaximizePdcDecay(const TsModel& model, PdcOptions options, double upper,
+                             double tolerance) {
+  // Bisection on feasibility; the design is recomputed at the best rate for its gains.
+  const lmi::BisectionResult b = lmi::MaximizeByBisection(
+      [&](double alpha) {
+        PdcOptions o = options;
+        o.decay = alpha;
+        lmi::SymmetricVariable X;
+        std::vector<lmi::MatrixVariable> W;
+        return PdcProblem(model, o, &X, &W);
+      },
+      0.0, upper, tolerance, options.lmi);
+  if (!b.best) {
+    FuzzyDesign d;
+    Summarise(b.at_best, &d);
+    d.ok = false;
+    d.message = fmt::format("no PDC design even at decay rate 0: {}", b.at_best.message);
+    d.solves = b.solves;
+    return d;
+  }
+  options.decay = *b.best;
+  FuzzyDesign d = DesignPdc(model, options);
+  d.solves = b.solves + 1;
+  return d;
+}
+
+FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& options) {
+  if (!(options.decay >= 0.0)) throw std::invalid_argument("decay: must be >= 0");
+  const auto& v = model.vertices();
+  const int r = model.rules();
+  MatrixXd C = MatrixXd::Zero(2, 4);
+  C(0, 0) = C(1, 1) = 1.0;
+  lmi::LmiProblem p;
+  const auto Q = p.NewSymmetric(4, "Q");
+  std::vector<lmi::MatrixVariable> N;
+  for (int i = 0; i < r; ++i) N.push_back(p.NewMatrix(4, 2, fmt::format("N{}", i + 1)));
+  const AffineExpr Qe(Q);
+  p.Add(Q > 0, "Q > 0");
+  const auto H = [&](int i) {  // A_i' Q + Q A_i - C' N_i' - N_i C (without decay)
+    const AffineExpr NC = AffineExpr(N[static_cast<size_t>(i)]) * C;
+    return MatrixXd(v[static_cast<size_t>(i)].A.transpose()) * Qe +
+           Qe * MatrixXd(v[static_cast<size_t>(i)].A) - NC - Transpose(NC);
+  };
+  for (int i = 0; i < r; ++i) {
+    p.Add(H(i) + 2.0 * options.decay * Qe < 0, fmt::format("observer rule {}", i + 1));
+  }
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j < i; ++j) {
+      p.Add(H(i) + H(j) + 4.0 * options.decay * Qe <= 0,
+            fmt::format("observer rules {},{}", i + 1, j + 1));
+    }
+  }
+  const lmi::LmiResult res = lmi::Solve(p, options.lmi);
+  FuzzyDesign d;
+  d.decay = options.decay;
+  Summarise(res, &d);
+  if (!d.ok) {
+    d.message = fmt::format("no fuzzy observer at decay rate {}: {}", options.decay, res.message);
+    return d;
+  }
+  const Eigen::Matrix4d Qv = res.Value(Q);
+  d.P = Qv;
+  d.cond_X = Condition(Qv);
+  const Eigen::Matrix4d Qinv = Qv.inverse();
+  for (const auto& n : N) {
+    const Eigen::Matrix<double, 4, 2> K = Qinv * res.Value(n);
+    d.K.push_back(K);
+    d.max_gain_norm = std::max(
+        d.max_gain_norm, Eigen::JacobiSVD<Eigen::Matrix<double, 4, 2>>(K).singularValues()(0));
+  }
+  return d;
+}
+
+}  // namespace armctl::fuzzy
