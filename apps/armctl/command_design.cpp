@@ -12,7 +12,22 @@ namespace armctl::cli {
 
 namespace {
 
+std::string FuzzyText(const char* kind, const std::string& name, const std::string& type,
+                      const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& f) {
+  std::string out = fmt::format("{} '{}' ({}, {} model, {} rules)\n", kind, name, type,
+                                fuzzy::ToString(m.kind()), m.rules());
+  out += "  premise bounds over the box:";
+  for (const auto& b : m.premise_bounds())
+    out += fmt::format(" {} [{:.5g}, {:.5g}]", b.name, b.lo, b.hi);
+  out += fmt::format("\n  decay rate {:.4g}, certified {}, largest LMI eigenvalue {:.3g}\n",
+                     f.decay, f.certified ? "yes" : "no", f.lmi_max_eigenvalue);
+  out += fmt::format("  largest gain norm {:.4g}, cond(X) {:.4g}, {} in {:.3f} s ({} solves)\n",
+                     f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s, f.solves);
+  return out;
+}
+
 std::string ControllerText(const study::LinearControllerDesign& d) {
+  if (d.ts_model) return FuzzyText("controller", d.name, d.type, *d.ts_model, d.fuzzy);
   std::string out = fmt::format("controller '{}' ({}, linearised at q = [{}, {}])\n", d.name,
                                 d.type, d.linearization.x0(0), d.linearization.x0(1));
   out += FormatMatrix("  K", d.K, 4);
@@ -28,6 +43,7 @@ std::string ControllerText(const study::LinearControllerDesign& d) {
 }
 
 std::string ObserverText(const study::LinearObserverDesign& d) {
+  if (d.ts_model) return FuzzyText("observer", d.name, d.type, *d.ts_model, d.fuzzy);
   std::string out = fmt::format("observer '{}' ({}, linearised at q = [{}, {}])\n", d.name, d.type,
                                 d.linearization.x0(0), d.linearization.x0(1));
   out += FormatMatrix("  L", d.L, 4);

@@ -4,7 +4,49 @@
 
 namespace armctl::report {
 
+namespace {
+
+// The TS model and a fuzzy design's figures (the JSON of ts-pdc controllers and ts observers).
+nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, bool controller) {
+  nlohmann::json bounds = nlohmann::json::array(), names = nlohmann::json::array(),
+                 vertices = nlohmann::json::array(), gains = nlohmann::json::array();
+  for (const auto& b : m.premise_bounds()) {
+    bounds.push_back({b.lo, b.hi});
+    names.push_back(b.name);
+  }
+  for (const auto& v : m.vertices()) {
+    vertices.push_back({{"A", io::MatrixToJson(v.A)}, {"B", io::MatrixToJson(v.B)}});
+  }
+  if (controller) {
+    for (const auto& F : d.F) gains.push_back(io::MatrixToJson(F));
+  } else {
+    for (const auto& K : d.K) gains.push_back(io::MatrixToJson(K));
+  }
+  return {{"model", fuzzy::ToString(m.kind())},
+          {"rules", m.rules()},
+          {"premises", names},
+          {"premise_bounds", bounds},
+          {"vertices", vertices},
+          {controller ? "F" : "K", gains},
+          {"P", io::MatrixToJson(d.P)},
+          {"decay", d.decay},
+          {"certified", d.certified},
+          {"lmi_max_eigenvalue", d.lmi_max_eigenvalue},
+          {"max_gain_norm", d.max_gain_norm},
+          {"cond_X", d.cond_X},
+          {"solver", d.solver},
+          {"solve_time_s", d.solve_time_s},
+          {"lmi_solves", d.solves}};
+}
+
+}  // namespace
+
 nlohmann::json ToJson(const study::LinearControllerDesign& d) {
+  if (d.ts_model) {
+    nlohmann::json j = FuzzyJson(*d.ts_model, d.fuzzy, true);
+    j["type"] = d.type;
+    return j;
+  }
   nlohmann::json j = {{"type", d.type},
                       {"K", io::MatrixToJson(d.K)},
                       {"closed_loop_poles", io::ComplexVectorToJson(d.closed_loop_poles)},
@@ -22,6 +64,11 @@ nlohmann::json ToJson(const study::LinearControllerDesign& d) {
 }
 
 nlohmann::json ToJson(const study::LinearObserverDesign& d) {
+  if (d.ts_model) {
+    nlohmann::json j = FuzzyJson(*d.ts_model, d.fuzzy, false);
+    j["type"] = d.type;
+    return j;
+  }
   nlohmann::json j = {{"type", d.type},
                       {"L", io::MatrixToJson(d.L)},
                       {"poles", io::ComplexVectorToJson(d.poles)},

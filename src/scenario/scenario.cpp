@@ -80,6 +80,59 @@ void RequireAdmissiblePoles(TableReader& reader, const Eigen::VectorXcd& poles,
   }
 }
 
+// The keys of a fuzzy controller ("ts-pdc") or observer ("ts").
+void ReadFuzzySpec(TableReader& reader, SpecKind kind, LinearDesignSpec* spec) {
+  if (auto m = reader.String("model")) spec->ts_model = *m;
+  if (spec->ts_model != "thesis" && spec->ts_model != "exact" && spec->ts_model != "naive") {
+    reader.Fail("model", fmt::format("unknown model \"{}\" (expected \"thesis\", \"exact\" or "
+                                     "\"naive\")",
+                                     spec->ts_model));
+  }
+  if (auto b = reader.NumberList("box", 4)) {
+    for (int k = 0; k < 4; ++k) {
+      if (!((*b)[static_cast<size_t>(k)] > 0.0)) reader.Fail("box", "every entry must be > 0");
+    }
+    if (!((*b)[1] < 1.5707963267948966)) reader.Fail("box", "the |q2| bound must be < pi/2");
+    spec->box = Eigen::Map<const model::Vector4d>(b->data());
+  }
+  if (const toml::node* d = reader.Get("decay")) {
+    if (d->is_string()) {
+      if (d->as_string()->get() != "max") reader.Fail("decay", "expected a number >= 0 or \"max\"");
+    } else {
+      const auto v = reader.Number("decay");
+      if (!(*v >= 0.0)) reader.Fail("decay", fmt::format("must be >= 0 (got {})", *v));
+      spec->decay = *v;
+    }
+  } else {
+    spec->decay = 0.0;
+  }
+  if (kind == SpecKind::kController) {
+    if (auto mu = reader.Number("input_bound")) {
+      if (!(*mu > 0.0)) reader.Fail("input_bound", fmt::format("must be > 0 (got {})", *mu));
+      spec->input_bound = *mu;
+    }
+    if (auto x0 = reader.NumberList("x0", 4))
+      spec->ts_x0 = Eigen::Map<const model::Vector4d>(x0->data());
+    if (auto c = reader.String("conditions")) spec->conditions = *c;
+    if (spec->conditions != "thesis" && spec->conditions != "tuan2001") {
+      reader.Fail("conditions", fmt::format("unknown conditions \"{}\" (expected \"thesis\" or "
+                                            "\"tuan2001\")",
+                                            spec->conditions));
+    }
+    reader.Forbid("premises_from", "controllers");
+  } else {
+    if (auto f = reader.String("premises_from")) spec->premises_from = *f;
+    if (spec->premises_from != "estimate" && spec->premises_from != "plant") {
+      reader.Fail("premises_from", fmt::format("expected \"estimate\" or \"plant\" (got \"{}\")",
+                                               spec->premises_from));
+    }
+    for (const char* key : {"input_bound", "x0", "conditions"}) reader.Forbid(key, "observers");
+  }
+  for (const char* key : {"Q", "R", "N", "poles", "at"}) {
+    reader.Forbid(key, fmt::format("type \"{}\"", spec->type));
+  }
+}
+
 // One [[controller]] or [[observer]] table of a linear type.
 LinearDesignSpec ReadLinearSpec(TableReader& reader, SpecKind kind) {
   LinearDesignSpec spec;
@@ -87,8 +140,20 @@ LinearDesignSpec ReadLinearSpec(TableReader& reader, SpecKind kind) {
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
   spec.name = *name;
   const auto type = reader.String("type");
-  if (!type) reader.Fail("type", "required: \"lqr\" or \"place\"");
+  const char* types = kind == SpecKind::kController ? "\"lqr\", \"place\" or \"ts-pdc\""
+                                                    : "\"lqr\", \"place\" or \"ts\"";
+  if (!type) reader.Fail("type", fmt::format("required: {}", types));
   spec.type = *type;
+  const std::string fuzzy_type = kind == SpecKind::kController ? "ts-pdc" : "ts";
+  if (spec.type == fuzzy_type) {
+    ReadFuzzySpec(reader, kind, &spec);
+    reader.RejectUnknownKeys();
+    return spec;
+  }
+  for (const char* key :
+       {"model", "box", "decay", "input_bound", "x0", "conditions", "premises_from"}) {
+    reader.Forbid(key, fmt::format("type \"{}\"", spec.type));
+  }
   if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
   const int weight_size = kind == SpecKind::kController ? kInputs : kOutputs;
   if (spec.type == "lqr") {
@@ -251,6 +316,12 @@ std::string TomlValue(double value) {
   return s;
 }
 
+std::string VectorToToml(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + TomlValue(v(i));
+  return out + "]";
+}
+
 // A matrix as TOML: its diagonal when it is diagonal, else rows.
 std::string MatrixToToml(const Eigen::MatrixXd& M) {
   const bool diagonal = M.rows() == M.cols() && M.isDiagonal(0.0);
@@ -282,19 +353,25 @@ std::string SpecToToml(std::string_view kind, const LinearDesignSpec& spec) {
   std::string out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\nat = [{}, {}]  # rad\n", kind,
                                 TomlValue(spec.name), TomlValue(spec.type), TomlValue(spec.at(0)),
                                 TomlValue(spec.at(1)));
-  if (spec.type == "lqr") {
+  if (spec.type == "ts-pdc" || spec.type == "ts") {
+    out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\nmodel = {}\nbox = {}\ndecay = {}\n", kind,
+                      TomlValue(spec.name), TomlValue(spec.type), TomlValue(spec.ts_model),
+                      VectorToToml(spec.box),
+                      spec.decay ? TomlValue(*spec.decay) : std::string("\"max\""));
+    if (spec.input_bound) out += fmt::format("input_bound = {}\n", TomlValue(*spec.input_bound));
+    if (spec.ts_x0) out += fmt::format("x0 = {}\n", VectorToToml(*spec.ts_x0));
+    if (spec.type == "ts-pdc") {
+      out += fmt::format("conditions = {}\n", TomlValue(spec.conditions));
+    } else {
+      out += fmt::format("premises_from = {}\n", TomlValue(spec.premises_from));
+    }
+  } else if (spec.type == "lqr") {
     out += fmt::format("Q = {}\nR = {}\n", MatrixToToml(spec.Q), MatrixToToml(spec.R));
     if (spec.N) out += fmt::format("N = {}\n", MatrixToToml(*spec.N));
   } else {
     out += fmt::format("poles = {}\n", PolesToToml(spec.poles));
   }
   return out;
-}
-
-std::string VectorToToml(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::string out = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + TomlValue(v(i));
-  return out + "]";
 }
 
 std::string SimulationToToml(const SimulationSpec& spec) {

@@ -6,6 +6,20 @@
 
 namespace armctl::study {
 
+std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& plant,
+                                                  const scenario::LinearDesignSpec& spec) {
+  const fuzzy::TsModelKind kind = spec.ts_model == "exact"   ? fuzzy::TsModelKind::kExact
+                                  : spec.ts_model == "naive" ? fuzzy::TsModelKind::kNaive
+                                                             : fuzzy::TsModelKind::kThesis;
+  return std::make_shared<const fuzzy::TsModel>(plant, kind, spec.box);
+}
+
+lmi::LmiOptions FuzzyLmiOptions() {
+  lmi::LmiOptions o;
+  o.shift_nonstrict = true;
+  return o;
+}
+
 LinearControllerDesign DesignController(const model::ArmParameters& plant,
                                         const scenario::LinearDesignSpec& spec) {
   LinearControllerDesign d;
@@ -13,6 +27,24 @@ LinearControllerDesign DesignController(const model::ArmParameters& plant,
   d.type = spec.type;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
   const linear::StateSpace& sys = d.linearization.sys;
+  if (spec.type == "ts-pdc") {
+    d.ts_model = MakeTsModel(plant, spec);
+    fuzzy::PdcOptions o;
+    o.conditions = spec.conditions == "tuan2001" ? fuzzy::PdcConditions::kTuan2001
+                                                 : fuzzy::PdcConditions::kThesis;
+    o.x0 = spec.ts_x0;
+    o.input_bound = spec.input_bound;
+    o.lmi = FuzzyLmiOptions();
+    if (spec.decay) {
+      o.decay = *spec.decay;
+      d.fuzzy = fuzzy::DesignPdc(*d.ts_model, o);
+    } else {
+      d.fuzzy = fuzzy::MaximizePdcDecay(*d.ts_model, o);
+    }
+    d.ok = d.fuzzy.ok;
+    d.message = d.fuzzy.message;
+    return d;
+  }
   if (spec.type == "lqr") {
     control::LqrOptions options;
     options.N = spec.N;
@@ -44,6 +76,16 @@ LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
   d.type = spec.type;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
   const linear::StateSpace& sys = d.linearization.sys;
+  if (spec.type == "ts") {
+    d.ts_model = MakeTsModel(plant, spec);
+    fuzzy::ObserverOptions o;
+    o.decay = spec.decay.value_or(0.0);
+    o.lmi = FuzzyLmiOptions();
+    d.fuzzy = fuzzy::DesignFuzzyObserver(*d.ts_model, o);
+    d.ok = d.fuzzy.ok;
+    d.message = d.fuzzy.message;
+    return d;
+  }
   const control::ObserverDesign r = spec.type == "lqr"
                                         ? control::LqrObserver(sys.A, sys.C, spec.Q, spec.R)
                                         : control::PlaceObserver(sys.A, sys.C, spec.poles);

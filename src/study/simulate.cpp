@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "armctl/fuzzy/fuzzy_loop.hpp"
+
 namespace armctl::study {
 
 namespace {
@@ -56,14 +58,27 @@ LoopParts Build(const scenario::Scenario& s, const DesignSet& designs,
     parts.plant = std::make_unique<sim::NonlinearPlant>(s.plant);
   }
   if (design != nullptr) {
-    parts.controller = std::make_unique<sim::StateFeedbackController>(
-        design->K, design->linearization.x0, design->linearization.u0);
-    parts.target = design->linearization.x0;
+    if (design->ts_model) {
+      parts.controller = std::make_unique<fuzzy::PdcController>(design->ts_model, design->fuzzy.F);
+      parts.target = model::Vector4d::Zero();
+    } else {
+      parts.controller = std::make_unique<sim::StateFeedbackController>(
+          design->K, design->linearization.x0, design->linearization.u0);
+      parts.target = design->linearization.x0;
+    }
     parts.has_target = true;
   }
   if (spec.observer) {
     const LinearObserverDesign& od = FindObserverDesign(designs, *spec.observer);
-    parts.observer = std::make_unique<sim::LuenbergerObserver>(od.linearization, od.L);
+    const scenario::LinearDesignSpec* os = s.FindObserver(*spec.observer);
+    if (od.ts_model) {
+      parts.observer = std::make_unique<fuzzy::TsObserver>(od.ts_model, od.fuzzy.K,
+                                                           os->premises_from == "plant"
+                                                               ? fuzzy::PremiseSource::kPlant
+                                                               : fuzzy::PremiseSource::kEstimate);
+    } else {
+      parts.observer = std::make_unique<sim::LuenbergerObserver>(od.linearization, od.L);
+    }
   }
   return parts;
 }

@@ -29,6 +29,15 @@ TEST(CliDesignTest, JsonHasEveryThesisDesign) {
   EXPECT_NEAR(j["controllers"]["lqr1"]["K"][0][0].get<double>(), 31663.09, 0.011);
   EXPECT_NEAR(j["controllers"]["pp2"]["K"][0][0].get<double>(), 10117.04, 0.011);
   EXPECT_LT(j["controllers"]["lqr2"]["riccati_residual"].get<double>(), 1e-10);
+  // The fuzzy designs (section 4): certified, with the computed premise bounds.
+  const auto& ts = j["controllers"]["ts"];
+  EXPECT_EQ(ts["rules"], 32);
+  EXPECT_EQ(ts["F"].size(), 32u);
+  EXPECT_EQ(ts["vertices"].size(), 32u);
+  EXPECT_TRUE(ts["certified"].get<bool>());
+  EXPECT_NEAR(ts["premise_bounds"][0][0].get<double>(), -2.515, 1e-3);
+  EXPECT_NEAR(ts["decay"].get<double>(), 0.51, 1e-12);
+  EXPECT_EQ(j["observers"]["tso"]["K"].size(), 32u);
   const auto& obs = j["observers"]["obs"];
   EXPECT_NEAR(obs["L"][2][0].get<double>(), 253.99, 0.011);
   EXPECT_EQ(obs["poles"].size(), 4u);

@@ -26,7 +26,7 @@ TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
   const auto r = RunCli("simulate --json --out runs", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j["simulations"].size(), 19u);
+  ASSERT_EQ(j["simulations"].size(), 21u);
   for (const auto& [name, run] : j["simulations"].items()) {
     EXPECT_EQ(run["status"], "ok") << name;
     ASSERT_TRUE(run["csv"].is_string()) << name;
@@ -35,6 +35,8 @@ TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
     EXPECT_TRUE(run["metrics"].contains("settling_time"));
   }
   // The velocity limit holds in every chapter-3 file; observer runs have 11 columns.
+  // Chapter 4's runs are there too, with the fuzzy controller.
+  EXPECT_EQ(j["simulations"]["fig4_3b"]["controller"], "ts");
   const std::string csv = ReadFile(dir / "runs" / "fig3_8a.csv");
   EXPECT_EQ(csv.rfind("t,q1,q2,dq1,dq2,u1,u2,qh1,qh2,dqh1,dqh2\n", 0), 0u);
   EXPECT_EQ(testing::CountLines(csv), 2002);

@@ -164,8 +164,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ScenarioTest, ThesisDefinesTheFiveLinearDesigns) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.controllers.size(), 4u);
-  ASSERT_EQ(s.observers.size(), 1u);
+  ASSERT_EQ(s.controllers.size(), 5u);
+  ASSERT_EQ(s.observers.size(), 2u);
   const LinearDesignSpec* lqr2 = s.FindController("lqr2");
   ASSERT_NE(lqr2, nullptr);
   EXPECT_EQ(lqr2->Q(2, 2), 1e-18);
@@ -200,7 +200,7 @@ TEST(ScenarioTest, ComplexPolesFullMatricesAndCrossTermsRoundTrip) {
 
 TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.simulations.size(), 19u);
+  ASSERT_EQ(s.simulations.size(), 21u);
   const SimulationSpec* fig = s.FindSimulation("fig3_8b");
   ASSERT_NE(fig, nullptr);
   EXPECT_EQ(fig->plant, "nonlinear");
@@ -224,6 +224,25 @@ TEST(ScenarioTest, SimulationsRoundTrip) {
   EXPECT_EQ(back.simulations[0].options.dt, 0.0005);
   EXPECT_EQ(*back.simulations[0].options.torque_limit, Eigen::Vector2d(10, 20));
   EXPECT_EQ(back.simulations[0].x0, s.simulations[0].x0);
+}
+
+TEST(ScenarioTest, FuzzySpecsRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"t\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\ndecay = \"max\"\n"
+      "input_bound = 500\nx0 = [0.2, 0.1, 0, 0]\nconditions = \"tuan2001\"\nbox = [0.4, 0.4, 3, "
+      "3]\n"
+      "[[observer]]\nname = \"o\"\ntype = \"ts\"\ndecay = 0.3\npremises_from = \"plant\"\n",
+      "f.toml");
+  const Scenario back = ParseScenario(ToToml(s), "g.toml");
+  const LinearDesignSpec& c = back.controllers[0];
+  EXPECT_EQ(c.ts_model, "exact");
+  EXPECT_FALSE(c.decay.has_value());
+  EXPECT_EQ(*c.input_bound, 500.0);
+  EXPECT_EQ(*c.ts_x0, model::Vector4d(0.2, 0.1, 0, 0));
+  EXPECT_EQ(c.conditions, "tuan2001");
+  EXPECT_EQ(c.box, model::Vector4d(0.4, 0.4, 3, 3));
+  EXPECT_EQ(*back.observers[0].decay, 0.3);
+  EXPECT_EQ(back.observers[0].premises_from, "plant");
 }
 
 TEST(ScenarioTest, ParseComplexForms) {

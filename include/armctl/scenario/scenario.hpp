@@ -16,18 +16,27 @@
 
 namespace armctl::scenario {
 
-/// A linear design request: a [[controller]] or [[observer]] table of type "lqr" or "place".
-/// Designed on the linearisation at `at` (a configuration held by gravity torque).
+/// A design request: a [[controller]] or [[observer]] table. Linear types ("lqr", "place")
+/// are designed on the linearisation at `at` (a configuration held by gravity torque); the
+/// fuzzy types ("ts-pdc" for controllers, "ts" for observers) on a TS model over `box`.
 struct LinearDesignSpec {
   std::string name;
-  std::string type;                  ///< "lqr" or "place"
+  std::string type;                  ///< "lqr", "place", "ts-pdc" or "ts"
   Eigen::MatrixXd Q;                 ///< lqr: state weight, n x n symmetric PSD
   Eigen::MatrixXd R;                 ///< lqr: input (controller) or output (observer) weight, SPD
   std::optional<Eigen::MatrixXd> N;  ///< lqr (controller only): cross weight, n x m
   Eigen::VectorXcd poles;            ///< place: requested poles (conjugate pairs, each at most
                                      ///< 2 times)
   Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
-  int line = 0;                                  ///< where the table starts, for messages
+  // types "ts-pdc" and "ts"
+  std::string ts_model = "thesis";          ///< "thesis", "exact" or "naive"
+  model::Vector4d box{0.5, 0.5, 3.5, 3.5};  ///< |q1|, |q2| rad, |q1dot|, |q2dot| rad/s
+  std::optional<double> decay;              ///< alpha; nullopt means "max" (bisection)
+  std::optional<double> input_bound;        ///< N m, (4.31)
+  std::optional<model::Vector4d> ts_x0;     ///< initial-state condition (4.29)-(4.30)
+  std::string conditions = "thesis";        ///< "thesis" or "tuan2001"
+  std::string premises_from = "estimate";   ///< observers: "estimate" or "plant"
+  int line = 0;                             ///< where the table starts, for messages
 };
 
 /// A [[simulation]] table: one closed-loop run.

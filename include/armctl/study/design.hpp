@@ -4,10 +4,13 @@
 // designed on the arm's linearisation at its configuration.
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "armctl/fuzzy/pdc_design.hpp"
+#include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/scenario/scenario.hpp"
 
@@ -30,6 +33,9 @@ struct LinearControllerDesign {
   double eigenvector_condition = 0.0;
   double max_relative_pole_error = 0.0;
   std::vector<std::string> warnings;
+  // type "ts-pdc"
+  std::shared_ptr<const fuzzy::TsModel> ts_model;
+  fuzzy::FuzzyDesign fuzzy;
 };
 
 /// A designed Luenberger observer xhat' = A xhat + B u + L (y - C xhat).
@@ -46,12 +52,22 @@ struct LinearObserverDesign {
   Eigen::VectorXcd requested_poles;  ///< place
   double eigenvector_condition = 0.0;
   std::vector<std::string> warnings;
+  // type "ts"
+  std::shared_ptr<const fuzzy::TsModel> ts_model;
+  fuzzy::FuzzyDesign fuzzy;
 };
 
 LinearControllerDesign DesignController(const model::ArmParameters& plant,
                                         const scenario::LinearDesignSpec& spec);
 LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
                                     const scenario::LinearDesignSpec& spec);
+
+/// The TS model of a fuzzy spec.
+std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& plant,
+                                                  const scenario::LinearDesignSpec& spec);
+
+/// The LMI options of the fuzzy designs: lmilab's semantics (every LMI shifted in feasp).
+lmi::LmiOptions FuzzyLmiOptions();
 
 /// Every design of the scenario, in file order.
 struct DesignSet {
