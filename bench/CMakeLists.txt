@@ -1,6 +1,7 @@
 find_package(benchmark REQUIRED)
 add_executable(armctl_bench
   control_bench.cpp
+  fuzzy_bench.cpp
   lmi_bench.cpp
   model_bench.cpp
   sim_bench.cpp

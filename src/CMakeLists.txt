@@ -34,6 +34,7 @@ add_library(armctl
   sim/simulator.cpp
   study/design.cpp
   study/simulate.cpp
+  study/sweep.cpp
   io/json.cpp
   io/atomic_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp

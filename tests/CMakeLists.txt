@@ -28,7 +28,8 @@ armctl_add_test(scenario_test
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_model_test.cpp
-  cli/cli_simulate_test.cpp)
+  cli/cli_simulate_test.cpp
+  cli/cli_sweep_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
 # The installed package works for another project (not under sanitizers: the consumer is a

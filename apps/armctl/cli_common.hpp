@@ -53,6 +53,10 @@ void RegisterDesignCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
                               std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// Registers the sweep command.
+void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
+                           std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
 /// "a+bj" / "a" with 6 significant digits.
 std::string FormatComplex(const std::complex<double>& z);
 

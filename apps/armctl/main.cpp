@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   RegisterModelCommands(app, global, commands);
   RegisterDesignCommands(app, global, commands);
   RegisterSimulateCommands(app, global, commands);
+  RegisterSweepCommands(app, global, commands);
 
   try {
     app.parse(argc, argv);

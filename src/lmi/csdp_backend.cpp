@@ -17,6 +17,7 @@ extern "C" {
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <mutex>
 #include <new>
 
 #include "sdp_data.hpp"
@@ -33,6 +34,10 @@ struct EarlyExit {
   bool stopped = false;
 };
 thread_local EarlyExit t_early_exit;
+
+// CSDP is not reentrant: concurrent solves crashed inside op_o (seen in a parallel sweep), so
+// every solve holds this lock. Simulations and DSDP solves still run in parallel.
+std::mutex g_csdp_mutex;
 
 template <typename T>
 T* Allocate(size_t count) {
@@ -93,6 +98,7 @@ paramstruc Parameters(int max_iterations) {
 
 SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
                           const AcceptIterate& accept) {
+  const std::lock_guard lock(g_csdp_mutex);
   const int k = data.num_vars;
   const int num_sdp = static_cast<int>(data.blocks.size());
   const int nblocks = num_sdp + 1;  // + the diagonal bound block

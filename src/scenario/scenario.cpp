@@ -292,6 +292,51 @@ std::vector<SimulationSpec> ReadSimulations(TableReader& root, const Scenario& s
   return specs;
 }
 
+// The [sweep] table.
+SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
+  SweepSpec spec;
+  spec.options.t_end = 1.0;
+  const auto controller = reader.String("controller");
+  if (!controller) reader.Fail("controller", "required: the name of a \"ts-pdc\" controller");
+  const LinearDesignSpec* c = scenario.FindController(*controller);
+  if (c == nullptr || c->type != "ts-pdc") {
+    reader.Fail("controller", fmt::format("no \"ts-pdc\" controller named \"{}\"", *controller));
+  }
+  spec.controller = *controller;
+  if (auto observer = reader.String("observer")) {
+    const LinearDesignSpec* o = scenario.FindObserver(*observer);
+    if (o == nullptr || o->type != "ts") {
+      reader.Fail("observer", fmt::format("no \"ts\" observer named \"{}\"", *observer));
+    }
+    spec.observer = *observer;
+  }
+  const auto grid = [&reader](std::string_view key, Eigen::Vector3d* out) {
+    if (auto g = reader.NumberList(key, 3)) {
+      if (!((*g)[0] >= 0.0 && (*g)[1] >= (*g)[0] && (*g)[2] > 0.0)) {
+        reader.Fail(key, "expected [from, to, step] with 0 <= from <= to and step > 0");
+      }
+      if (((*g)[1] - (*g)[0]) / (*g)[2] > 10000.0) reader.Fail(key, "more than 10001 grid points");
+      *out = Eigen::Vector3d((*g)[0], (*g)[1], (*g)[2]);
+    }
+  };
+  grid("controller_decay", &spec.controller_decay);
+  grid("observer_decay", &spec.observer_decay);
+  if (auto plant = reader.String("plant")) spec.plant = *plant;
+  if (spec.plant != "linear" && spec.plant != "nonlinear") {
+    reader.Fail("plant", fmt::format("unknown plant \"{}\"", spec.plant));
+  }
+  if (auto v = reader.NumberList("x0", 4)) spec.x0 = Eigen::Map<const model::Vector4d>(v->data());
+  if (auto v = reader.NumberList("xhat0", 4))
+    spec.xhat0 = Eigen::Map<const model::Vector4d>(v->data());
+  if (auto v = reader.Number("t_end")) spec.options.t_end = *v;
+  if (auto v = reader.Number("velocity_limit")) spec.options.velocity_limit = *v;
+  if (std::string why; !spec.options.Validate(&why)) {
+    reader.Fail(why.substr(0, why.find(':')), why.substr(why.find(':') + 2));
+  }
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
 // A sub-table that must be a table; refuses e.g. `plant = 3` or `[[plant]]`.
 const toml::table& RequireTable(TableReader& reader, std::string_view key, const toml::node& node) {
   const toml::table* t = node.as_table();
@@ -425,6 +470,11 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   scenario.controllers = ReadSpecs(reader, "controller", SpecKind::kController);
   scenario.observers = ReadSpecs(reader, "observer", SpecKind::kObserver);
   scenario.simulations = ReadSimulations(reader, scenario);
+  if (const toml::node* sweep = reader.Get("sweep")) {
+    TableReader sweep_reader(RequireTable(reader, "sweep", *sweep), "sweep", file);
+    scenario.sweep = ReadSweep(sweep_reader, scenario);
+    scenario.sweep->line = static_cast<int>(sweep->source().begin.line);
+  }
   reader.RejectUnknownKeys();
   return scenario;
 }
@@ -453,6 +503,18 @@ std::string ToToml(const Scenario& scenario) {
   for (const LinearDesignSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
   for (const LinearDesignSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
   for (const SimulationSpec& spec : scenario.simulations) out += SimulationToToml(spec);
+  if (const auto& sw = scenario.sweep) {
+    out += fmt::format("\n[sweep]\ncontroller = {}\n", TomlValue(sw->controller));
+    if (sw->observer) out += fmt::format("observer = {}\n", TomlValue(*sw->observer));
+    out += fmt::format(
+        "controller_decay = {}  # from, to, step\nobserver_decay = {}\nplant = {}\n"
+        "x0 = {}\nxhat0 = {}\nt_end = {}\n",
+        VectorToToml(sw->controller_decay), VectorToToml(sw->observer_decay), TomlValue(sw->plant),
+        VectorToToml(sw->x0), VectorToToml(sw->xhat0), TomlValue(sw->options.t_end));
+    if (sw->options.velocity_limit) {
+      out += fmt::format("velocity_limit = {}\n", TomlValue(*sw->options.velocity_limit));
+    }
+  }
   return out;
 }
 

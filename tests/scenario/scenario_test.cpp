@@ -164,8 +164,12 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ScenarioTest, ThesisDefinesTheFiveLinearDesigns) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.controllers.size(), 5u);
-  ASSERT_EQ(s.observers.size(), 2u);
+  ASSERT_EQ(s.controllers.size(), 6u);
+  ASSERT_EQ(s.observers.size(), 3u);
+  ASSERT_TRUE(s.sweep.has_value());
+  EXPECT_EQ(s.sweep->controller, "ts_sweep");
+  // The resolved form keeps the sweep.
+  EXPECT_TRUE(ParseScenario(ToToml(s), "again.toml").sweep.has_value());
   const LinearDesignSpec* lqr2 = s.FindController("lqr2");
   ASSERT_NE(lqr2, nullptr);
   EXPECT_EQ(lqr2->Q(2, 2), 1e-18);

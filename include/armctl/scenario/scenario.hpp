@@ -51,6 +51,20 @@ struct SimulationSpec {
   int line = 0;
 };
 
+/// The [sweep] table (thesis 4.6): decay rates of a fuzzy controller and observer over grids,
+/// every pair simulated. Grids are [from, to, step].
+struct SweepSpec {
+  std::string controller;               ///< a "ts-pdc" controller, its decay replaced
+  std::optional<std::string> observer;  ///< a "ts" observer, its decay replaced
+  Eigen::Vector3d controller_decay{0.0, 1.0, 0.01};
+  Eigen::Vector3d observer_decay{0.0, 1.0, 0.01};
+  std::string plant = "nonlinear";
+  model::Vector4d x0{0.5, 0.5, 0.0, 0.0};
+  model::Vector4d xhat0 = model::Vector4d::Zero();
+  sim::SimulationOptions options;  ///< t_end 1 s by default
+  int line = 0;
+};
+
 struct Scenario {
   std::string name = "unnamed";               ///< short identifier, used in reports
   std::string description;                    ///< free text
@@ -58,6 +72,7 @@ struct Scenario {
   std::vector<LinearDesignSpec> controllers;  ///< [[controller]] tables, in file order
   std::vector<LinearDesignSpec> observers;    ///< [[observer]] tables, in file order
   std::vector<SimulationSpec> simulations;    ///< [[simulation]] tables, in file order
+  std::optional<SweepSpec> sweep;             ///< the [sweep] table
   std::string source;                         ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.

@@ -1,0 +1,164 @@
+#include "armctl/study/sweep.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "armctl/fuzzy/fuzzy_loop.hpp"
+#include "armctl/fuzzy/pdc_design.hpp"
+#include "armctl/sim/metrics.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+
+namespace armctl::study {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Settled runs first (by time), then by the integral of ||x||.
+bool Better(const SweepRun& a, const SweepRun& b) {
+  if (a.status != "ok") return false;
+  if (b.status != "ok") return true;
+  if (a.settling_time.has_value() != b.settling_time.has_value())
+    return a.settling_time.has_value();
+  if (a.settling_time && *a.settling_time != *b.settling_time)
+    return *a.settling_time < *b.settling_time;
+  return a.iae_norm < b.iae_norm;
+}
+
+}  // namespace
+
+std::vector<double> GridValues(const Eigen::Vector3d& g) {
+  std::vector<double> v;
+  const long n = std::lround(std::floor((g(1) - g(0)) / g(2) + 1e-6));
+  for (long k = 0; k <= n; ++k) v.push_back(g(0) + static_cast<double>(k) * g(2));
+  return v;
+}
+
+SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
+                     const std::function<void(size_t, size_t)>& progress, double coarsening) {
+  if (!s.sweep) throw std::invalid_argument("the scenario has no [sweep] table");
+  const scenario::SweepSpec& sw = *s.sweep;
+  SweepResult result;
+  Eigen::Vector3d cg = sw.controller_decay, og = sw.observer_decay;
+  cg(2) *= coarsening;
+  og(2) *= coarsening;
+  result.controller_decays = GridValues(cg);
+  if (sw.observer) result.observer_decays = GridValues(og);
+
+  // Designs: one TS model each, every rate designed in parallel.
+  const scenario::LinearDesignSpec& cspec = *s.FindController(sw.controller);
+  const auto cmodel = MakeTsModel(s.plant, cspec);
+  const size_t nc = result.controller_decays.size(), no = result.observer_decays.size();
+  std::vector<fuzzy::FuzzyDesign> cdesigns(nc), odesigns(no);
+  std::shared_ptr<const fuzzy::TsModel> omodel;
+  const scenario::LinearDesignSpec* ospec = sw.observer ? s.FindObserver(*sw.observer) : nullptr;
+  if (ospec) omodel = MakeTsModel(s.plant, *ospec);
+  const auto t0 = Clock::now();
+  ParallelFor(nc + no, threads, [&](size_t i) {
+    if (i < nc) {
+      fuzzy::PdcOptions o;
+      o.decay = result.controller_decays[i];
+      o.conditions = cspec.conditions == "tuan2001" ? fuzzy::PdcConditions::kTuan2001
+                                                    : fuzzy::PdcConditions::kThesis;
+      o.x0 = cspec.ts_x0;
+      o.input_bound = cspec.input_bound;
+      o.lmi = FuzzyLmiOptions();
+      cdesigns[i] = fuzzy::DesignPdc(*cmodel, o);
+    } else {
+      fuzzy::ObserverOptions o;
+      o.decay = result.observer_decays[i - nc];
+      o.lmi = FuzzyLmiOptions();
+      odesigns[i - nc] = fuzzy::DesignFuzzyObserver(*omodel, o);
+    }
+  });
+  result.design_seconds = Since(t0);
+  for (const auto& d : cdesigns) result.controller_ok.push_back(d.ok);
+  for (const auto& d : odesigns) result.observer_ok.push_back(d.ok);
+
+  // Runs: every controller alone, then with every observer.
+  for (size_t i = 0; i < nc; ++i)
+    result.runs.push_back({static_cast<int>(i), -1, "", {}, 0.0, 0.0});
+  for (size_t i = 0; i < nc; ++i) {
+    for (size_t j = 0; j < no; ++j) {
+      result.runs.push_back({static_cast<int>(i), static_cast<int>(j), "", {}, 0.0, 0.0});
+    }
+  }
+  const linear::ArmLinearization upright = linear::LinearizeAtConfiguration(s.plant, {0.0, 0.0});
+  const bool from_plant = ospec && ospec->premises_from == "plant";
+  std::mutex progress_mutex;
+  size_t done = 0;
+  const auto t1 = Clock::now();
+  ParallelFor(result.runs.size(), threads, [&](size_t k) {
+    SweepRun& run = result.runs[k];
+    const fuzzy::FuzzyDesign& cd = cdesigns[static_cast<size_t>(run.controller)];
+    const fuzzy::FuzzyDesign* od =
+        run.observer >= 0 ? &odesigns[static_cast<size_t>(run.observer)] : nullptr;
+    if (!cd.ok || (od && !od->ok)) {
+      run.status = "no design";
+    } else {
+      std::unique_ptr<sim::Plant> plant;
+      if (sw.plant == "linear") {
+        plant = std::make_unique<sim::LinearPlant>(upright);
+      } else {
+        plant = std::make_unique<sim::NonlinearPlant>(s.plant);
+      }
+      fuzzy::PdcController ctrl(cmodel, cd.F);
+      std::unique_ptr<fuzzy::TsObserver> obs;
+      if (od) {
+        obs = std::make_unique<fuzzy::TsObserver>(
+            omodel, od->K,
+            from_plant ? fuzzy::PremiseSource::kPlant : fuzzy::PremiseSource::kEstimate);
+      }
+      const sim::SimulationResult r =
+          sim::Simulate({plant.get(), &ctrl, obs.get(), sw.x0, sw.xhat0}, sw.options);
+      run.status = sim::ToString(r.status);
+      if (r.ok() && r.t.size() >= 2) {
+        const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());
+        run.settling_time = m.norm_settling_time;
+        const Eigen::VectorXd norm = r.x.rowwise().norm();
+        for (Eigen::Index q = 1; q < r.t.size(); ++q) {
+          run.iae_norm += 0.5 * (r.t(q) - r.t(q - 1)) * (norm(q) + norm(q - 1));
+        }
+        run.peak_torque = m.peak_torque.maxCoeff();
+      }
+    }
+    if (progress) {
+      const std::lock_guard lock(progress_mutex);
+      progress(++done, result.runs.size());
+    }
+  });
+  result.simulation_seconds = Since(t1);
+
+  // Ranking.
+  for (size_t k = 0; k < result.runs.size(); ++k) {
+    const bool paired = result.runs[k].observer >= 0;
+    std::optional<size_t>& best = paired ? result.best_pair : result.best_without_observer;
+    if (result.runs[k].status == "ok" && (!best || Better(result.runs[k], result.runs[*best])))
+      best = k;
+  }
+  return result;
+}
+
+std::string SweepCsv(const SweepResult& r) {
+  std::string out = "alpha_cl,alpha_obs,status,settling_time,iae_norm,peak_torque\n";
+  for (const SweepRun& run : r.runs) {
+    out += fmt::format(
+        "{},{},{},{},{},{}\n", r.controller_decays[static_cast<size_t>(run.controller)],
+        run.observer >= 0 ? fmt::format("{}", r.observer_decays[static_cast<size_t>(run.observer)])
+                          : "",
+        run.status, run.settling_time ? fmt::format("{}", *run.settling_time) : "", run.iae_norm,
+        run.peak_torque);
+  }
+  return out;
+}
+
+}  // namespace armctl::study
