@@ -47,3 +47,19 @@ void BM_SimulateThesisSet(benchmark::State& state) {
 BENCHMARK(BM_SimulateThesisSet)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
+
+namespace {
+
+// The same 2 s closed-loop run (pp1, velocity limit) on the analytic plant and on MuJoCo at
+// 1e-4 s (20,000 physics steps; the compiled model is shared, not reloaded per run).
+void BM_SimulatePlant(benchmark::State& state, const char* name) {
+  const ThesisSet& t = Thesis();
+  for (auto _ : state) {
+    auto runs = study::RunSimulations(t.s, t.designs, {name}, 1);
+    benchmark::DoNotOptimize(runs.front().result.x.data());
+  }
+}
+BENCHMARK_CAPTURE(BM_SimulatePlant, fig3_7a_analytic, "fig3_7a")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimulatePlant, fig5_4a_mujoco, "fig5_4a")->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -6,6 +6,13 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint
 find_package(Threads REQUIRED)
+# MuJoCo (libmujoco-dev): the multibody plant of chapter 5. Found by header and library: the
+# Debian package's CMake config names /usr/include/libqhull_r/, which it does not install.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+add_library(armctl_mujoco INTERFACE)
+target_include_directories(armctl_mujoco INTERFACE ${MUJOCO_INCLUDE_DIR})
+target_link_libraries(armctl_mujoco INTERFACE ${MUJOCO_LIBRARY})
 
 # LAPACKE (ordered real Schur forms) has no CMake package on Debian.
 find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)

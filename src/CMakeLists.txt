@@ -27,6 +27,7 @@ add_library(armctl
   fuzzy/fuzzy_loop.cpp
   fuzzy/pdc_design.cpp
   fuzzy/ts_model.cpp
+  mujoco/mujoco_plant.cpp
   sim/controller.cpp
   sim/metrics.cpp
   sim/observer.cpp
@@ -35,6 +36,7 @@ add_library(armctl
   study/design.cpp
   study/simulate.cpp
   study/sweep.cpp
+  study/validate.cpp
   io/json.cpp
   io/atomic_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
@@ -45,5 +47,5 @@ target_include_directories(armctl PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armctl
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus armctl_lapacke armctl_sdp Threads::Threads)
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus armctl_lapacke armctl_sdp armctl_mujoco Threads::Threads)
 set_target_properties(armctl PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -56,3 +56,7 @@ armctl_add_test(lmi_test
 
 armctl_add_test(fuzzy_test
   fuzzy/fuzzy_test.cpp)
+
+armctl_add_test(mujoco_test
+  mujoco/mujoco_plant_test.cpp)
+add_dependencies(mujoco_test armctl_cli)

@@ -57,6 +57,10 @@ void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
                            std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// Registers the mjcf and validate commands.
+void RegisterValidateCommands(CLI::App& app, const GlobalOptions& global,
+                              std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
 /// "a+bj" / "a" with 6 significant digits.
 std::string FormatComplex(const std::complex<double>& z);
 

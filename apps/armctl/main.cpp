@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   RegisterDesignCommands(app, global, commands);
   RegisterSimulateCommands(app, global, commands);
   RegisterSweepCommands(app, global, commands);
+  RegisterValidateCommands(app, global, commands);
 
   try {
     app.parse(argc, argv);

@@ -215,10 +215,15 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
   spec.name = *name;
   if (auto plant = reader.String("plant")) spec.plant = *plant;
-  if (spec.plant != "linear" && spec.plant != "nonlinear") {
-    reader.Fail("plant", fmt::format("unknown plant \"{}\" (expected \"linear\" or "
-                                     "\"nonlinear\")",
+  if (spec.plant != "linear" && spec.plant != "nonlinear" && spec.plant != "mujoco") {
+    reader.Fail("plant", fmt::format("unknown plant \"{}\" (expected \"linear\", \"nonlinear\" or "
+                                     "\"mujoco\")",
                                      spec.plant));
+  }
+  if (auto dt = reader.Number("mujoco_timestep")) {
+    if (spec.plant != "mujoco") reader.Fail("mujoco_timestep", "only used by plant \"mujoco\"");
+    if (!(*dt > 0.0)) reader.Fail("mujoco_timestep", fmt::format("must be > 0 (got {})", *dt));
+    spec.mujoco_timestep = *dt;
   }
   if (auto controller = reader.String("controller")) spec.controller = *controller;
   if (spec.controller != "none" && scenario.FindController(spec.controller) == nullptr) {
@@ -259,6 +264,13 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   }
   if (reader.Get("dt") != nullptr && o.integrator != sim::Integrator::kRk4) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
+  }
+  if (spec.plant == "mujoco") {
+    const double k = std::round(o.output_dt / spec.mujoco_timestep);
+    if (k < 1.0 || std::abs(o.output_dt - k * spec.mujoco_timestep) > 1e-9 * o.output_dt) {
+      reader.Fail("mujoco_timestep", fmt::format("output_dt ({}) must be a multiple of it ({})",
+                                                 o.output_dt, spec.mujoco_timestep));
+    }
   }
   // The options' own validation names the field first ("t_end: must be > 0 ...").
   if (std::string why; !o.Validate(&why)) {
@@ -425,6 +437,8 @@ std::string SimulationToToml(const SimulationSpec& spec) {
       fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
                   TomlValue(spec.name), TomlValue(spec.plant), TomlValue(spec.controller));
   if (spec.observer) out += fmt::format("observer = {}\n", TomlValue(*spec.observer));
+  if (spec.plant == "mujoco")
+    out += fmt::format("mujoco_timestep = {}  # s\n", TomlValue(spec.mujoco_timestep));
   out += fmt::format("x0 = {}\n", VectorToToml(spec.x0));
   if (spec.observer) out += fmt::format("xhat0 = {}\n", VectorToToml(spec.xhat0));
   out += fmt::format("t_end = {}  # s\noutput_dt = {}  # s\n", TomlValue(o.t_end),

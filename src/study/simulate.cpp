@@ -5,12 +5,14 @@
 #include <atomic>
 #include <exception>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "armctl/fuzzy/fuzzy_loop.hpp"
+#include "armctl/mujoco/mujoco_plant.hpp"
 
 namespace armctl::study {
 
@@ -45,8 +47,11 @@ struct LoopParts {
   bool has_target = false;
 };
 
+// Compiled MuJoCo models, one per time step: loaded once for all runs of a call.
+using MujocoModels = std::map<double, std::shared_ptr<const mujoco::MujocoModel>>;
+
 LoopParts Build(const scenario::Scenario& s, const DesignSet& designs,
-                const scenario::SimulationSpec& spec) {
+                const scenario::SimulationSpec& spec, MujocoModels* models) {
   LoopParts parts;
   const LinearControllerDesign* design =
       spec.controller == "none" ? nullptr : &FindDesign(designs, spec.controller);
@@ -54,6 +59,10 @@ LoopParts Build(const scenario::Scenario& s, const DesignSet& designs,
     // Linearised where the controller was designed (the upright position without one).
     parts.plant = std::make_unique<sim::LinearPlant>(
         design ? design->linearization : linear::LinearizeAtConfiguration(s.plant, {0.0, 0.0}));
+  } else if (spec.plant == "mujoco") {
+    auto& m = (*models)[spec.mujoco_timestep];
+    if (!m) m = std::make_shared<const mujoco::MujocoModel>(s.plant, spec.mujoco_timestep);
+    parts.plant = std::make_unique<mujoco::MujocoPlant>(m);
   } else {
     parts.plant = std::make_unique<sim::NonlinearPlant>(s.plant);
   }
@@ -127,7 +136,8 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
   // Build every loop first (serially: a failed design stops everything before any run).
   std::vector<LoopParts> parts;
   parts.reserve(selected.size());
-  for (const auto* spec : selected) parts.push_back(Build(s, designs, *spec));
+  MujocoModels models;
+  for (const auto* spec : selected) parts.push_back(Build(s, designs, *spec, &models));
 
   std::vector<SimulationRun> runs(selected.size());
   ParallelFor(selected.size(), threads, [&](size_t i) {

@@ -164,8 +164,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ScenarioTest, ThesisDefinesTheFiveLinearDesigns) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.controllers.size(), 6u);
-  ASSERT_EQ(s.observers.size(), 3u);
+  ASSERT_EQ(s.controllers.size(), 7u);
+  ASSERT_EQ(s.observers.size(), 4u);
   ASSERT_TRUE(s.sweep.has_value());
   EXPECT_EQ(s.sweep->controller, "ts_sweep");
   // The resolved form keeps the sweep.
@@ -204,7 +204,9 @@ TEST(ScenarioTest, ComplexPolesFullMatricesAndCrossTermsRoundTrip) {
 
 TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.simulations.size(), 21u);
+  ASSERT_EQ(s.simulations.size(), 31u);
+  EXPECT_EQ(s.FindSimulation("fig5_5b")->plant, "mujoco");
+  EXPECT_EQ(*s.FindSimulation("fig5_5b")->observer, "obs");
   const SimulationSpec* fig = s.FindSimulation("fig3_8b");
   ASSERT_NE(fig, nullptr);
   EXPECT_EQ(fig->plant, "nonlinear");

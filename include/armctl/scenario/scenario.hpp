@@ -42,7 +42,8 @@ struct LinearDesignSpec {
 /// A [[simulation]] table: one closed-loop run.
 struct SimulationSpec {
   std::string name;
-  std::string plant = "nonlinear";                  ///< "linear" or "nonlinear"
+  std::string plant = "nonlinear";                  ///< "linear", "nonlinear" or "mujoco"
+  double mujoco_timestep = 1e-4;                    ///< s, the physics step of "mujoco"
   std::string controller = "none";                  ///< a controller's name, or "none"
   std::optional<std::string> observer;              ///< an observer's name
   model::Vector4d x0 = model::Vector4d::Zero();     ///< [rad, rad, rad/s, rad/s]

@@ -1,0 +1,80 @@
+// armctl mjcf and armctl validate: the MuJoCo plant of chapter 5.
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "armctl/mujoco/mujoco_plant.hpp"
+#include "armctl/study/validate.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+int RunMjcf(const GlobalOptions& global, double timestep) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  if (!(timestep > 0.0)) throw std::invalid_argument("--timestep: must be > 0");
+  const std::string xml = mujoco::ArmMjcf(s.plant, timestep);
+  mujoco::MujocoModel check(s.plant, timestep);  // it must compile before it is printed
+  fmt::print("{}", xml);
+  return kOk;
+}
+
+int RunValidate(const GlobalOptions& global, bool json) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  const study::DesignSet designs = study::DesignAll(s);
+  for (const auto& d : designs.controllers) {
+    if (!d.ok) throw NumericalRefusal(fmt::format("controller '{}': {}", d.name, d.message));
+  }
+  for (const auto& d : designs.observers) {
+    if (!d.ok) throw NumericalRefusal(fmt::format("observer '{}': {}", d.name, d.message));
+  }
+  const auto entries = study::RunValidation(s, designs);
+  if (json) {
+    nlohmann::json out = {{"mujoco_version", mujoco::MujocoVersion()},
+                          {"validation", nlohmann::json::object()}};
+    for (const auto& e : entries) {
+      out["validation"][e.name] = {{"status", e.status},
+                                   {"message", e.message},
+                                   {"max_abs_diff", e.max_abs_diff ? nlohmann::json(*e.max_abs_diff)
+                                                                   : nlohmann::json(nullptr)}};
+    }
+    fmt::print("{}\n", out.dump(2));
+    return kOk;
+  }
+  std::string text = fmt::format(
+      "MuJoCo {} against the Euler-Lagrange model: largest |difference| over each run\n"
+      "{:<14} {:<7} {:>11} {:>11} {:>11} {:>11}\n",
+      mujoco::MujocoVersion(), "simulation", "status", "q1 [rad]", "q2 [rad]", "dq1 [rad/s]",
+      "dq2 [rad/s]");
+  for (const auto& e : entries) {
+    if (e.max_abs_diff) {
+      const auto& d = *e.max_abs_diff;
+      text += fmt::format("{:<14} {:<7} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e}\n", e.name,
+                          e.status, d[0], d[1], d[2], d[3]);
+    } else {
+      text += fmt::format("{:<14} {:<7} {}\n", e.name, e.status, e.message);
+    }
+  }
+  fmt::print("{}", text);
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterValidateCommands(CLI::App& app, const GlobalOptions& global,
+                              std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  auto timestep = std::make_shared<double>(1e-4);
+  CLI::App* mjcf = app.add_subcommand("mjcf", "print the arm as a MuJoCo MJCF model");
+  mjcf->add_option("--timestep", *timestep, "physics time step, s (default 1e-4)");
+  commands.emplace_back(mjcf, [&global, timestep] { return RunMjcf(global, *timestep); });
+  auto json = std::make_shared<bool>(false);
+  CLI::App* validate = app.add_subcommand(
+      "validate", "every nonlinear run on the analytic model and on MuJoCo, side by side");
+  validate->add_flag("--json", *json, "one JSON object on stdout");
+  commands.emplace_back(validate, [&global, json] { return RunValidate(global, *json); });
+}
+
+}  // namespace armctl::cli

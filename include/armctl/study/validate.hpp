@@ -1,0 +1,29 @@
+#pragma once
+
+// Chapter 5's validation: every run of the scenario on a nonlinear plant is repeated on the
+// analytic Euler-Lagrange plant and on the MuJoCo multibody plant, and the largest difference
+// of each state over the run is reported.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+
+namespace armctl::study {
+
+struct ValidationEntry {
+  std::string name;
+  std::string status;  ///< "ok", or "failed" when a plant failed (message says which)
+  std::string message;
+  std::optional<std::array<double, 4>> max_abs_diff;  ///< |x_mujoco - x_model|, per state
+};
+
+/// For every [[simulation]] whose plant is "nonlinear" or "mujoco" (MuJoCo's time step from the
+/// spec, 1e-4 s by default).
+std::vector<ValidationEntry> RunValidation(const scenario::Scenario& scenario,
+                                           const DesignSet& designs, unsigned threads = 0);
+
+}  // namespace armctl::study

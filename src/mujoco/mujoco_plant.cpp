@@ -1,0 +1,154 @@
+#include "armctl/mujoco/mujoco_plant.hpp"
+
+#include <fmt/format.h>
+#include <mujoco/mujoco.h>
+
+#include <csetjmp>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+
+namespace armctl::mujoco {
+
+namespace {
+
+// MuJoCo's error handler is one process-wide pointer, and by default it exits the process. Ours
+// jumps back to the guarded call of this thread (no C++ object lives between the setjmp and
+// the MuJoCo call), and otherwise only records the message. Warnings are recorded.
+thread_local std::jmp_buf* t_guard = nullptr;
+thread_local char t_message[512] = {0};
+
+void OnError(const char* msg) {
+  std::snprintf(t_message, sizeof(t_message), "%s", msg);
+  if (t_guard != nullptr) std::longjmp(*t_guard, 1);
+}
+
+void OnWarning(const char* msg) { std::snprintf(t_message, sizeof(t_message), "%s", msg); }
+
+void InstallHandlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = OnError;
+    mju_user_warning = OnWarning;
+  });
+}
+
+// mj_step under the guard: false when MuJoCo raised an error.
+bool GuardedStep(const mjModel* m, mjData* d) {
+  std::jmp_buf env;
+  t_guard = &env;
+  if (setjmp(env) != 0) {
+    t_guard = nullptr;
+    return false;
+  }
+  mj_step(m, d);
+  t_guard = nullptr;
+  return true;
+}
+
+}  // namespace
+
+std::string ArmMjcf(const model::ArmParameters& p, double timestep) {
+  return fmt::format(R"(<mujoco model="armctl two-link arm">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{dt}" integrator="RK4" gravity="0 0 {mg}">
+    <flag contact="disable"/>
+  </option>
+  <default>
+    <geom contype="0" conaffinity="0" density="0"/>
+  </default>
+  <worldbody>
+    <body name="link1" pos="0 0 0">
+      <joint name="q1" type="hinge" axis="0 -1 0" damping="{d1}" limited="false"/>
+      <inertial pos="0 0 {lc1}" mass="{m1}" diaginertia="{I1} {I1} {I1}"/>
+      <geom type="capsule" fromto="0 0 0 0 0 {l1}" size="0.02" rgba="0.2 0.4 0.8 1"/>
+      <body name="link2" pos="0 0 {l1}">
+        <joint name="q2" type="hinge" axis="0 -1 0" damping="{d2}" limited="false"/>
+        <inertial pos="0 0 {lc2}" mass="{m2}" diaginertia="{I2} {I2} {I2}"/>
+        <geom type="capsule" fromto="0 0 0 0 0 {l2}" size="0.015" rgba="0.8 0.4 0.2 1"/>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="tau1" joint="q1" gear="1" ctrllimited="false"/>
+    <motor name="tau2" joint="q2" gear="1" ctrllimited="false"/>
+  </actuator>
+</mujoco>
+)",
+                     fmt::arg("dt", timestep), fmt::arg("mg", -p.g), fmt::arg("d1", p.d1),
+                     fmt::arg("d2", p.d2), fmt::arg("lc1", p.lc1), fmt::arg("m1", p.m1),
+                     fmt::arg("I1", p.I1), fmt::arg("l1", p.l1), fmt::arg("lc2", p.lc2),
+                     fmt::arg("m2", p.m2), fmt::arg("I2", p.I2), fmt::arg("l2", p.l2));
+}
+
+MujocoModel::MujocoModel(const model::ArmParameters& p, double timestep) : timestep_(timestep) {
+  if (!(timestep > 0.0)) throw std::invalid_argument("mujoco_timestep: must be > 0");
+  InstallHandlers();
+  const std::string xml = ArmMjcf(p, timestep);
+  auto vfs = std::make_unique<mjVFS>();  // large: not on the stack
+  mj_defaultVFS(vfs.get());
+  const char* name = "armctl_arm.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+    throw std::runtime_error("MuJoCo: cannot create the in-memory model file");
+  }
+  const int index = mj_findFileVFS(vfs.get(), name);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char error[1000] = {0};
+  model_ = mj_loadXML(name, vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (model_ == nullptr)
+    throw std::runtime_error(fmt::format("MuJoCo could not load the arm: {}", error));
+}
+
+MujocoModel::~MujocoModel() { mj_deleteModel(static_cast<mjModel*>(model_)); }
+
+MujocoPlant::MujocoPlant(std::shared_ptr<const MujocoModel> model) : model_(std::move(model)) {
+  data_ = mj_makeData(static_cast<const mjModel*>(model_->raw()));
+  if (data_ == nullptr) throw std::runtime_error("MuJoCo: cannot allocate mjData");
+}
+
+MujocoPlant::~MujocoPlant() { mj_deleteData(static_cast<mjData*>(data_)); }
+
+void MujocoPlant::Reset(const sim::Vector4d& x0) {
+  const auto* m = static_cast<const mjModel*>(model_->raw());
+  auto* d = static_cast<mjData*>(data_);
+  mj_resetData(m, d);
+  d->qpos[0] = x0(0);
+  d->qpos[1] = x0(1);
+  d->qvel[0] = x0(2);
+  d->qvel[1] = x0(3);
+  mj_forward(m, d);
+}
+
+bool MujocoPlant::Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* error) {
+  const auto* m = static_cast<const mjModel*>(model_->raw());
+  auto* d = static_cast<mjData*>(data_);
+  d->ctrl[0] = u(0);
+  d->ctrl[1] = u(1);
+  t_message[0] = '\0';
+  if (!GuardedStep(m, d)) {
+    *error = fmt::format("MuJoCo error: {}", t_message);
+    return false;
+  }
+  // MuJoCo resets the state after a bad qacc/qvel/qpos and only warns: that ends the run.
+  for (int w : {mjWARN_BADQACC, mjWARN_BADQVEL, mjWARN_BADQPOS, mjWARN_BADCTRL}) {
+    if (d->warning[w].number > 0) {
+      *error = t_message[0] != '\0' ? fmt::format("MuJoCo warning: {}", t_message)
+                                    : std::string("MuJoCo: the simulation became unstable");
+      return false;
+    }
+  }
+  *x << d->qpos[0], d->qpos[1], d->qvel[0], d->qvel[1];
+  return true;
+}
+
+void MujocoPlant::ClampVelocity(double limit) {
+  auto* d = static_cast<mjData*>(data_);
+  for (int i = 0; i < 2; ++i) d->qvel[i] = std::clamp(d->qvel[i], -limit, limit);
+}
+
+std::string MujocoVersion() {
+  return fmt::format("{}.{}.{}", mj_version() / 100, mj_version() / 10 % 10, mj_version() % 10);
+}
+
+}  // namespace armctl::mujoco

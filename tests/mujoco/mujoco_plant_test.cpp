@@ -1,0 +1,95 @@
+#include "armctl/mujoco/mujoco_plant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "armctl/control/pole_placement.hpp"
+#include "armctl/linear/linearization.hpp"
+#include "armctl/sim/simulator.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl::mujoco {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// MuJoCo knows nothing of our Euler-Lagrange derivation: agreement is evidence for both.
+TEST(MujocoPlantTest, NaturalResponseAgreesWithTheModel) {
+  for (const auto& p : {model::ArmParameters{}, testing::OtherArm()}) {
+    auto m = std::make_shared<const MujocoModel>(p, 1e-4);
+    MujocoPlant mj(m);
+    sim::NonlinearPlant analytic(p);
+    sim::SimulationOptions o;
+    o.t_end = 1.0;
+    o.rel_tol = o.abs_tol = 1e-12;
+    for (const model::Vector4d& x0 :
+         {model::Vector4d(0.1, 0, 0, 0), model::Vector4d(kPi / 2, kPi / 2, 0, 0),
+          model::Vector4d(0.0, kPi / 2, 1.0, -2.0)}) {
+      const sim::SimulationResult a = sim::Simulate({&mj, nullptr, nullptr, x0}, o);
+      const sim::SimulationResult b = sim::Simulate({&analytic, nullptr, nullptr, x0}, o);
+      ASSERT_TRUE(a.ok() && b.ok()) << a.message;
+      EXPECT_LT((a.x.leftCols(2) - b.x.leftCols(2)).cwiseAbs().maxCoeff(), 1e-6) << x0.transpose();
+      EXPECT_GT((a.x - a.x.row(0).replicate(a.x.rows(), 1)).cwiseAbs().maxCoeff(),
+                0.1);  // it moved
+    }
+  }
+}
+
+// Closed loop: the input is held over each physics step (zero-order hold), a first-order
+// error in the step h. The tolerance is justified by that convergence: the difference must
+// shrink at least 5x from h = 1e-3 to 1e-4, and be below 1e-3 rad at 1e-4.
+TEST(MujocoPlantTest, ClosedLoopConvergesToTheModelAsTheStepShrinks) {
+  const model::ArmParameters p;
+  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});
+  Eigen::VectorXcd poles(4);
+  poles << -50, -50, -5, -5;
+  const auto K = control::PlacePoles(lin.sys.A, lin.sys.B, poles).K;
+  sim::StateFeedbackController ctrl(K, lin.x0, lin.u0);
+  sim::NonlinearPlant analytic(p);
+  sim::SimulationOptions o;
+  o.t_end = 2.0;
+  const model::Vector4d x0(0.6, -0.4, 0, 0);
+  const sim::SimulationResult ref = sim::Simulate({&analytic, &ctrl, nullptr, x0}, o);
+  double previous = 1e300;
+  for (double h : {1e-3, 1e-4}) {
+    MujocoPlant mj(std::make_shared<const MujocoModel>(p, h));
+    const sim::SimulationResult r = sim::Simulate({&mj, &ctrl, nullptr, x0}, o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const double err = (r.x.leftCols(2) - ref.x.leftCols(2)).cwiseAbs().maxCoeff();
+    EXPECT_LT(err, previous / 5.0) << "h = " << h;
+    previous = err;
+  }
+  EXPECT_LT(previous, 1e-3);
+}
+
+// An absurd gain makes MuJoCo's integration blow up: the run ends as failed with MuJoCo's
+// message, and the process is still here.
+TEST(MujocoPlantTest, EngineFailureIsAStatusNotAnExit) {
+  const model::ArmParameters p;
+  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});
+  Eigen::Matrix<double, 2, 4> K = Eigen::Matrix<double, 2, 4>::Zero();
+  K(0, 0) = K(1, 1) = 1e12;
+  sim::StateFeedbackController ctrl(K, lin.x0, lin.u0);
+  MujocoPlant mj(std::make_shared<const MujocoModel>(p, 1e-3));
+  sim::SimulationOptions o;
+  o.t_end = 1.0;
+  const sim::SimulationResult r =
+      sim::Simulate({&mj, &ctrl, nullptr, model::Vector4d(0.3, 0.3, 0, 0)}, o);
+  EXPECT_EQ(r.status, sim::SimulationStatus::kFailed);
+  EXPECT_NE(r.message.find("MuJoCo"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.x.allFinite());
+}
+
+TEST(MujocoCliTest, MjcfAndValidate) {
+  const auto mjcf = testing::RunCli("mjcf");
+  ASSERT_EQ(mjcf.exit_code, 0) << mjcf.err;
+  EXPECT_NE(mjcf.out.find("<mujoco"), std::string::npos);
+  EXPECT_NE(mjcf.out.find("name=\"q2\""), std::string::npos);
+  EXPECT_NE(mjcf.out.find("mass=\"23.902\""), std::string::npos);
+  EXPECT_EQ(testing::RunCli("mjcf --timestep -1").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace armctl::mujoco
