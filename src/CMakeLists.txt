@@ -21,6 +21,7 @@ add_library(armctl
   linear/equilibria.cpp
   linear/linearization.cpp
   report/json_export.cpp
+  report/reproduce.cpp
   scenario/scenario.cpp
   scenario/scenario_error.cpp
   scenario/table_reader.cpp

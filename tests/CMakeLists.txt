@@ -60,3 +60,7 @@ armctl_add_test(fuzzy_test
 armctl_add_test(mujoco_test
   mujoco/mujoco_plant_test.cpp)
 add_dependencies(mujoco_test armctl_cli)
+
+armctl_add_test(report_test
+  report/reproduce_test.cpp)
+add_dependencies(report_test armctl_cli)

@@ -12,6 +12,7 @@
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/equilibria.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/report/reproduce.hpp"
 #include "cli_common.hpp"
 
 namespace armctl::cli {
@@ -132,16 +133,26 @@ int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, boo
   return kOk;
 }
 
-int RunReproduce(const GlobalOptions& global) {
+struct ReproduceArgs {
+  std::string out = "out/thesis";
+  bool force = false;
+  bool quick = false;
+  unsigned threads = 0;
+};
+
+int RunReproduce(const GlobalOptions& global, const ReproduceArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
-  fmt::print(stderr, "reproduce: scenario '{}'\n", s.name);
-  fmt::print(stderr, "[1/1] model: equilibria and linearisation at the upright position\n");
-  RunEquilibria(global, false);
-  fmt::print("\n");
-  RunLinearize(global, {0.0, 0.0}, false);
-  fmt::print(stderr,
-             "reproduce: not yet available: controller design, simulation, TS-fuzzy design, "
-             "MuJoCo validation, figures and report\n");
+  report::ReproduceOptions o;
+  o.out = args.out;
+  o.force = args.force;
+  o.quick = args.quick;
+  o.threads = args.threads;
+  fmt::print(stderr, "reproduce: scenario '{}' into {}\n", s.name, o.out.string());
+  const report::ReproduceResult r =
+      report::Reproduce(s, o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); });
+  for (const auto& m : r.missing) fmt::print(stderr, "reproduce: missing: {}\n", m);
+  fmt::print("{}: report.md, report.html, summary.json and {} figures ({:.1f} s)\n", r.out.string(),
+             r.figures, r.seconds);
   return kOk;
 }
 
@@ -213,9 +224,14 @@ void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
     return RunLinearize(global, *at, *linearize_json);
   });
 
-  CLI::App* reproduce =
-      app.add_subcommand("reproduce", "recompute the whole thesis from the scenario");
-  commands.emplace_back(reproduce, [&global] { return RunReproduce(global); });
+  auto rargs = std::make_shared<ReproduceArgs>();
+  CLI::App* reproduce = app.add_subcommand(
+      "reproduce", "recompute the whole thesis: figures, report.md, report.html, summary.json");
+  reproduce->add_option("--out", rargs->out, "output folder (default out/thesis)");
+  reproduce->add_flag("--force", rargs->force, "replace an existing folder armctl did not write");
+  reproduce->add_flag("--quick", rargs->quick, "a 10 times coarser sweep");
+  reproduce->add_option("--threads", rargs->threads, "worker threads (default: all cores)");
+  commands.emplace_back(reproduce, [&global, rargs] { return RunReproduce(global, *rargs); });
 }
 
 }  // namespace armctl::cli

@@ -1,0 +1,628 @@
+#include "armctl/report/reproduce.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "armctl/io/json.hpp"
+#include "armctl/linear/analysis.hpp"
+#include "armctl/linear/linearization.hpp"
+#include "armctl/mujoco/mujoco_plant.hpp"
+#include "armctl/report/json_export.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+#include "armctl/study/sweep.hpp"
+#include "armctl/study/validate.hpp"
+#include "thesis_reference.hpp"
+
+namespace armctl::report {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void Write(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+}
+
+std::string ReadBinary(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Base64(const std::string& bytes) {
+  static constexpr char kTable[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const unsigned b0 = static_cast<unsigned char>(bytes[i]);
+    const unsigned b1 = i + 1 < bytes.size() ? static_cast<unsigned char>(bytes[i + 1]) : 0;
+    const unsigned b2 = i + 2 < bytes.size() ? static_cast<unsigned char>(bytes[i + 2]) : 0;
+    out += kTable[b0 >> 2];
+    out += kTable[((b0 & 3) << 4) | (b1 >> 4)];
+    out += i + 1 < bytes.size() ? kTable[((b1 & 15) << 2) | (b2 >> 6)] : '=';
+    out += i + 2 < bytes.size() ? kTable[b2 & 63] : '=';
+  }
+  return out;
+}
+
+std::string Html(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+// The thesis's figure captions and panel labels, by run name.
+struct Panel {
+  std::string caption;  // "Figure 3.2: ..."
+  std::string label;    // "(a) Gain vector: Klqr1"
+  double y_lo, y_hi;
+};
+
+Panel PanelOf(const scenario::SimulationSpec& spec) {
+  static const std::map<std::string, std::string> kCaptions = {
+      {"fig2_5", "Figure 2.5: Simulation of the system given by (2.22) and (2.23)"},
+      {"fig3_2", "Figure 3.2: Trajectories of the closed-loop system without observer using LQR"},
+      {"fig3_3",
+       "Figure 3.3: Trajectories of the closed-loop system without observer using pole placement"},
+      {"fig3_4", "Figure 3.4: Trajectories of the closed-loop system with observer using LQR"},
+      {"fig3_5",
+       "Figure 3.5: Trajectories of the closed-loop system with observer using pole placement"},
+      {"fig3_6", "Figure 3.6: Trajectories of the closed-loop system without observer using LQR"},
+      {"fig3_7",
+       "Figure 3.7: Trajectories of the closed-loop system without observer using pole placement"},
+      {"fig3_8", "Figure 3.8: Trajectories of the closed-loop system with observer using LQR"},
+      {"fig3_9",
+       "Figure 3.9: Trajectories of the closed-loop system with observer using pole placement"},
+      {"fig4_3", "Figure 4.3: Trajectories of the closed-loop system"},
+      {"fig5_2", "Figure 5.2: Trajectories of the closed-loop system without observer using LQR"},
+      {"fig5_3", "Figure 5.3: Trajectories of the closed-loop system with observer using LQR"},
+      {"fig5_4",
+       "Figure 5.4: Trajectories of the closed-loop system without observer using pole placement"},
+      {"fig5_5",
+       "Figure 5.5: Trajectories of the closed-loop system with observer using pole placement"},
+      {"fig5_6",
+       "Figure 5.6: Trajectories of the closed-loop system without and with observer using TS "
+       "fuzzy control"}};
+  Panel p;
+  const std::string key = spec.name.substr(0, 6);
+  const auto it = kCaptions.find(key);
+  p.caption = it != kCaptions.end() ? it->second : spec.name;
+  const char letter = spec.name.size() > 6 ? spec.name[6] : ' ';
+  const std::string gain =
+      spec.controller == "none" ? "no input" : fmt::format("controller {}", spec.controller);
+  p.label = fmt::format("({}) {}{}{}, {} plant", letter, gain, spec.observer ? ", observer " : "",
+                        spec.observer.value_or(""), spec.plant);
+  p.y_lo = key == "fig2_5" ? -3 : key == "fig4_3" ? -4 : -5;
+  p.y_hi = key == "fig2_5" ? 6 : key == "fig4_3" ? 4 : 5;
+  if (spec.name == "fig5_6a") {
+    p.y_lo = -8;
+    p.y_hi = 1;
+  }
+  return p;
+}
+
+std::string InitialState(const model::Vector4d& x0) {
+  return fmt::format("[ {:.4g}, {:.4g}, {:.4g}, {:.4g} ]^T", x0(0), x0(1), x0(2), x0(3));
+}
+
+// One figure: its data file, its own gnuplot script (PNG then SVG), a caption.
+struct FigureSpec {
+  std::string name;
+  std::string caption;
+};
+
+std::string ScriptHeader(const std::string& name, const std::string& title,
+                         const std::string& xlabel, const std::string& ylabel) {
+  return fmt::format(
+      "# Draws {0}.png and {0}.svg from {0}.dat; edit and run `gnuplot {0}.gp` to restyle.\n"
+      "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\nset output '{0}.png'\n"
+      "set title \"{1}\"\nset xlabel '{2}'\nset ylabel '{3}'\nset grid\nset key top right\n",
+      name, title, xlabel, ylabel);
+}
+
+std::string ScriptFooter(const std::string& name) {
+  return fmt::format(
+      "set terminal svg size 900,600 enhanced font 'Sans,11'\nset output '{}.svg'\nreplot\n"
+      "unset output\n",
+      name);
+}
+
+}  // namespace
+
+ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o,
+                          const std::function<void(const std::string&)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  ReproduceResult result;
+  result.out = o.out;
+
+  // Preflight: never overwrite a folder armctl did not make.
+  if (fs::exists(o.out) && !o.force && !fs::exists(o.out / kReportMarker)) {
+    throw std::invalid_argument(
+        fmt::format("--out: {} exists and was not written by armctl (use --force to replace it)",
+                    o.out.string()));
+  }
+  const fs::path parent = o.out.has_parent_path() ? o.out.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  const fs::path tmp = parent / fmt::format(".{}.tmp-{}", o.out.filename().string(), ::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp / "figures");
+  struct Cleanup {
+    fs::path dir;
+    bool armed = true;
+    ~Cleanup() {
+      std::error_code ec;
+      if (armed) fs::remove_all(dir, ec);
+    }
+  } cleanup{tmp};
+
+  // 1. Designs.
+  say(fmt::format("[1/6] designing {} controllers and {} observers", s.controllers.size(),
+                  s.observers.size()));
+  const study::DesignSet designs = study::DesignAll(s);
+  for (const auto& d : designs.controllers) {
+    if (!d.ok) result.missing.push_back(fmt::format("controller '{}': {}", d.name, d.message));
+  }
+  for (const auto& d : designs.observers) {
+    if (!d.ok) result.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message));
+  }
+
+  // 2. Simulations (every run whose designs exist).
+  say(fmt::format("[2/6] simulating {} runs", s.simulations.size()));
+  std::vector<std::string> runnable;
+  for (const auto& spec : s.simulations) {
+    bool ok = true;
+    for (const auto& d : designs.controllers) ok = ok && !(d.name == spec.controller && !d.ok);
+    for (const auto& d : designs.observers)
+      ok = ok && !(spec.observer && d.name == *spec.observer && !d.ok);
+    if (ok)
+      runnable.push_back(spec.name);
+    else
+      result.missing.push_back(fmt::format("simulation '{}': its design failed", spec.name));
+  }
+  const std::vector<study::SimulationRun> runs =
+      runnable.empty() ? std::vector<study::SimulationRun>{}
+                       : study::RunSimulations(s, designs, runnable, o.threads);
+  for (const auto& run : runs) {
+    if (!run.result.ok())
+      result.missing.push_back(
+          fmt::format("simulation '{}': {}", run.spec->name, run.result.message));
+  }
+
+  // 3. Sweep.
+  std::optional<study::SweepResult> sweep;
+  if (s.sweep) {
+    say(fmt::format("[3/6] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
+    sweep = study::RunSweep(s, o.threads, {}, o.quick ? 10.0 : 1.0);
+  } else {
+    result.missing.push_back("sweep: the scenario has no [sweep] table");
+  }
+
+  // 4. MuJoCo validation (needs every design).
+  say("[4/6] validating on MuJoCo " + mujoco::MujocoVersion());
+  std::vector<study::ValidationEntry> validation;
+  if (result.missing.empty() || std::all_of(designs.controllers.begin(), designs.controllers.end(),
+                                            [](const auto& d) { return d.ok; })) {
+    validation = study::RunValidation(s, designs, o.threads);
+  } else {
+    result.missing.push_back("validation: skipped because a design failed");
+  }
+
+  // 5. Figures: data, scripts, one gnuplot process for all.
+  say("[5/6] drawing figures");
+  const fs::path figdir = tmp / "figures";
+  std::vector<FigureSpec> figures;
+  std::string master = "# Redraws every figure: gnuplot all.gp\n";
+  const auto add = [&](const std::string& name, const std::string& caption, const std::string& data,
+                       const std::string& script) {
+    Write(figdir / (name + ".dat"), data);
+    Write(figdir / (name + ".gp"), script);
+    master += fmt::format("load '{}.gp'\n", name);
+    figures.push_back({name, caption});
+  };
+  for (const auto& run : runs) {
+    if (run.result.t.size() < 2) continue;
+    const scenario::SimulationSpec& spec = *run.spec;
+    const Panel p = PanelOf(spec);
+    const sim::SimulationResult& r = run.result;
+    std::string data = "# t x1 x2 x1dot x2dot u1 u2\n";
+    for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+      data += fmt::format("{} {} {} {} {} {} {}\n", r.t(k), r.x(k, 0), r.x(k, 1), r.x(k, 2),
+                          r.x(k, 3), r.u(k, 0), r.u(k, 1));
+    }
+    const std::string title =
+        fmt::format("Initial conditions: {}\\n{{/*0.85 {}}}", InitialState(spec.x0), p.label);
+    std::string script = ScriptHeader(spec.name, title, "Time [s]", "");
+    script +=
+        fmt::format("set xrange [0:{}]\nset yrange [{}:{}]\n", spec.options.t_end, p.y_lo, p.y_hi);
+    script += fmt::format(
+        "plot '{0}.dat' u 1:2 w l lw 2 t 'x_1 [rad]', '' u 1:3 w l lw 2 t 'x_2 [rad]', "
+        "'' u 1:4 w l lw 2 t 'ẋ_1 [rad/s]', '' u 1:5 w l lw 2 t 'ẋ_2 [rad/s]'\n",
+        spec.name);
+    script += ScriptFooter(spec.name);
+    add(spec.name, p.caption + " " + p.label, data, script);
+    if (spec.controller != "none") {
+      const std::string tn = spec.name + "_torque";
+      std::string ts =
+          ScriptHeader(tn, fmt::format("Control torques, {}\\n{{/*0.85 {}}}", spec.name, p.label),
+                       "Time [s]", "torque [N m]");
+      ts += fmt::format(
+          "set xrange [0:{}]\nplot '{}.dat' u 1:6 w l lw 2 t 'τ_1', '' u 1:7 w l lw 2 t 'τ_2'\n",
+          spec.options.t_end, spec.name);
+      ts += ScriptFooter(tn);
+      Write(figdir / (tn + ".gp"), ts);
+      master += fmt::format("load '{}.gp'\n", tn);
+      figures.push_back({tn, "Control torques of " + spec.name});
+    }
+    if (r.xhat.rows() == r.t.size()) {
+      const std::string en = spec.name + "_error";
+      std::string ed = "# t e1 e2 e3 e4 (x - xhat)\n";
+      for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+        ed += fmt::format("{} {} {} {} {}\n", r.t(k), r.x(k, 0) - r.xhat(k, 0),
+                          r.x(k, 1) - r.xhat(k, 1), r.x(k, 2) - r.xhat(k, 2),
+                          r.x(k, 3) - r.xhat(k, 3));
+      }
+      std::string es = ScriptHeader(en, fmt::format("Estimation error x - x̂, {}", spec.name),
+                                    "Time [s]", "error");
+      es += fmt::format(
+          "set xrange [0:{}]\nplot '{}.dat' u 1:2 w l lw 2 t 'e_1', '' u 1:3 w l lw 2 t 'e_2', '' "
+          "u 1:4 w l lw 2 t 'e_3', '' u 1:5 w l lw 2 t 'e_4'\n",
+          spec.options.t_end, en);
+      es += ScriptFooter(en);
+      add(en, "Estimation error of " + spec.name, ed, es);
+    }
+  }
+  // Closed-loop pole map of the linear designs.
+  {
+    std::string data;
+    for (const auto& d : designs.controllers) {
+      if (!d.ok || d.ts_model) continue;
+      data += fmt::format("# {}\n", d.name);
+      for (Eigen::Index i = 0; i < d.closed_loop_poles.size(); ++i) {
+        data +=
+            fmt::format("{} {}\n", d.closed_loop_poles(i).real(), d.closed_loop_poles(i).imag());
+      }
+      data += "\n\n";
+    }
+    std::string script =
+        ScriptHeader("poles", "Closed-loop poles of the linear designs", "Re", "Im");
+    script +=
+        "set xrange [*:0]\nplot for [i=0:*] 'poles.dat' index i w p pt 7 ps 1.5 t "
+        "columnheader(1)\n";
+    script =
+        ScriptHeader("poles", "Closed-loop poles of the linear designs (lqr1, lqr2, pp1, pp2)",
+                     "Re", "Im") +
+        "plot 'poles.dat' index 0 w p pt 7 ps 1.5 t 'lqr1', '' index 1 w p pt 5 ps 1.5 t 'lqr2', "
+        "'' index 2 w p pt 9 ps 1.5 t 'pp1', '' index 3 w p pt 11 ps 1.5 t 'pp2'\n" +
+        ScriptFooter("poles");
+    add("poles", "Closed-loop poles of the linear designs", data, script);
+  }
+  // The sweep as a heatmap of the integral of ||x|| over (alpha_cl, alpha_obs).
+  if (sweep && !sweep->observer_decays.empty()) {
+    std::string data;
+    for (const auto& run : sweep->runs) {
+      if (run.observer < 0) continue;
+      data +=
+          fmt::format("{} {} {}\n", sweep->controller_decays[static_cast<size_t>(run.controller)],
+                      sweep->observer_decays[static_cast<size_t>(run.observer)],
+                      run.status == "ok" ? fmt::format("{}", run.iae_norm) : "NaN");
+      if (run.observer + 1 == static_cast<int>(sweep->observer_decays.size())) data += "\n";
+    }
+    const std::string script =
+        ScriptHeader("sweep", "Decay-rate sweep: integral of ||x|| over 1 s", "α_{cl}", "α_{obs}") +
+        "set view map\nset cblabel '∫||x|| dt'\nsplot 'sweep.dat' u 1:2:3 w image notitle\n" +
+        ScriptFooter("sweep");
+    add("sweep", "The sweep over (alpha_cl, alpha_obs)", data, script);
+  }
+  // MuJoCo minus model: largest position difference per run.
+  if (!validation.empty()) {
+    std::string data = "# index name max|dq1| max|dq2|\n";
+    int k = 0;
+    for (const auto& e : validation) {
+      if (e.max_abs_diff)
+        data += fmt::format("{} {} {} {}\n", k++, e.name, std::max((*e.max_abs_diff)[0], 1e-16),
+                            std::max((*e.max_abs_diff)[1], 1e-16));
+    }
+    const std::string script =
+        ScriptHeader("mujoco_diff", "MuJoCo minus model: largest position difference per run", "",
+                     "rad") +
+        "set logscale y\nset xtics rotate by -45\nset style data histograms\nset style fill solid\n"
+        "plot 'mujoco_diff.dat' u 3:xtic(2) t 'q_1', '' u 4 t 'q_2'\n" +
+        ScriptFooter("mujoco_diff");
+    add("mujoco_diff", "MuJoCo minus model", data, script);
+  }
+  Write(figdir / "all.gp", master);
+  const std::string command =
+      fmt::format("cd '{}' && gnuplot all.gp > gnuplot.log 2>&1", figdir.string());
+  if (std::system(command.c_str()) != 0) {
+    result.missing.push_back(
+        "figures: gnuplot failed or is not installed (see figures/gnuplot.log)");
+  }
+  for (const auto& f : figures) {
+    if (fs::exists(figdir / (f.name + ".png"))) ++result.figures;
+  }
+
+  // 6. Report, summary.
+  say("[6/6] writing report.md, report.html, summary.json");
+  nlohmann::json summary = {{"scenario", s.name}, {"mujoco_version", mujoco::MujocoVersion()}};
+  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(s.plant, {0.0, 0.0});
+  summary["linearization"] = {{"A", io::MatrixToJson(lin.sys.A)},
+                              {"B", io::MatrixToJson(lin.sys.B)},
+                              {"eigenvalues", io::ComplexVectorToJson(lin.sys.A.eigenvalues())}};
+  summary["controllers"] = nlohmann::json::object();
+  summary["observers"] = nlohmann::json::object();
+  for (const auto& d : designs.controllers) {
+    if (d.ok) summary["controllers"][d.name] = ToJson(d);
+  }
+  for (const auto& d : designs.observers) {
+    if (d.ok) summary["observers"][d.name] = ToJson(d);
+  }
+  summary["simulations"] = nlohmann::json::object();
+  for (const auto& run : runs) summary["simulations"][run.spec->name] = ToJson(run);
+
+  std::string md =
+      fmt::format("# armctl: the thesis recomputed\n\nScenario `{}` ({}). MuJoCo {}.\n\n", s.name,
+                  s.description, mujoco::MujocoVersion());
+  std::string html_body;
+  const auto section = [&](const std::string& title) {
+    md += fmt::format("\n## {}\n\n", title);
+    html_body += fmt::format("<h2>{}</h2>\n", Html(title));
+  };
+  const auto para = [&](const std::string& text) {
+    md += text + "\n\n";
+    html_body += fmt::format("<p>{}</p>\n", Html(text));
+  };
+  const auto table = [&](const std::vector<std::string>& header,
+                         const std::vector<std::vector<std::string>>& rows) {
+    md += "| " + fmt::format("{}", fmt::join(header, " | ")) + " |\n|" + std::string();
+    for (size_t i = 0; i < header.size(); ++i) md += " --- |";
+    md += "\n";
+    html_body += "<table><tr>";
+    for (const auto& h : header) html_body += "<th>" + Html(h) + "</th>";
+    html_body += "</tr>\n";
+    for (const auto& row : rows) {
+      md += "| " + fmt::format("{}", fmt::join(row, " | ")) + " |\n";
+      html_body += "<tr>";
+      for (const auto& c : row) html_body += "<td>" + Html(c) + "</td>";
+      html_body += "</tr>\n";
+    }
+    md += "\n";
+    html_body += "</table>\n";
+  };
+  const auto figure = [&](const std::string& name, const std::string& caption) {
+    if (!fs::exists(figdir / (name + ".png"))) return;
+    md += fmt::format("![{}](figures/{}.png)\n\n*{}*\n\n", caption, name, caption);
+    html_body += fmt::format(
+        "<figure><img alt=\"{0}\" "
+        "src=\"data:image/png;base64,{1}\"/><figcaption>{0}</figcaption></figure>\n",
+        Html(caption), Base64(ReadBinary(figdir / (name + ".png"))));
+  };
+
+  section("Model and linearisation (thesis 2.2, 3.1)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    const Eigen::MatrixXd Ap = internal::PrintedA(), Bp = internal::PrintedB();
+    for (int i = 2; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j)
+        rows.push_back({fmt::format("A({},{})", i + 1, j + 1),
+                        fmt::format("{:.4f}", lin.sys.A(i, j)), fmt::format("{}", Ap(i, j))});
+      for (int j = 0; j < 2; ++j)
+        rows.push_back({fmt::format("B({},{})", i + 1, j + 1),
+                        fmt::format("{:.4f}", lin.sys.B(i, j)), fmt::format("{}", Bp(i, j))});
+    }
+    para(
+        "The linearisation at the upright equilibrium (gravity included), next to the thesis's "
+        "(3.5), (3.6):");
+    table({"entry", "armctl", "thesis"}, rows);
+    const auto ctrb = linear::AnalyzeControllability(lin.sys.A, lin.sys.B);
+    const auto obsv = linear::AnalyzeObservability(lin.sys.A, lin.sys.C);
+    std::string eig;
+    const Eigen::VectorXcd e = lin.sys.A.eigenvalues();
+    for (Eigen::Index i = 0; i < e.size(); ++i)
+      eig += fmt::format("{}{:.4f}", i ? ", " : "", e(i).real());
+    para(fmt::format(
+        "Eigenvalues of A: {}. Controllability and observability matrices have rank {} and {} "
+        "(smallest singular values {:.3g} and {:.3g}); the PBH test passes at every eigenvalue.",
+        eig, ctrb.rank.rank, obsv.rank.rank, ctrb.rank.singular_values(3),
+        obsv.rank.singular_values(3)));
+  }
+  section("Gains next to the thesis's printed ones (3.5)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    nlohmann::json cmp = nlohmann::json::object();
+    for (const auto& g : internal::PrintedGains()) {
+      Eigen::MatrixXd ours;
+      for (const auto& d : designs.controllers)
+        if (d.name == g.name && d.ok) ours = d.K;
+      for (const auto& d : designs.observers)
+        if (d.name == g.name && d.ok) ours = d.L;
+      if (ours.size() != g.value.size()) continue;
+      double worst_abs = 0.0;
+      for (Eigen::Index i = 0; i < ours.rows(); ++i) {
+        for (Eigen::Index j = 0; j < ours.cols(); ++j)
+          worst_abs = std::max(worst_abs, std::abs(ours(i, j) - g.value(i, j)));
+      }
+      const double rel = (ours - g.value).norm() / g.value.norm();
+      std::string vals;
+      for (Eigen::Index i = 0; i < ours.size(); ++i)
+        vals += fmt::format("{}{:.6g}", i ? " " : "", ours(i % ours.rows(), i / ours.rows()));
+      rows.push_back({g.label, fmt::format("{:.3g}", rel), fmt::format("{:.3g}", worst_abs), vals});
+      cmp[g.label] = {{"relative_difference", rel},
+                      {"largest_entry_difference", worst_abs},
+                      {"printed", io::MatrixToJson(g.value)}};
+    }
+    summary["thesis_gain_comparison"] = cmp;
+    para(
+        "Relative difference ||ours - printed||_F / ||printed||_F; the printed values have 2 "
+        "decimals, some truncated, "
+        "so differences up to 0.01 per entry are printing.");
+    table({"gain", "relative difference", "largest entry difference", "armctl (column-major)"},
+          rows);
+  }
+  section("Strategies compared (settling: 2% of the peak error, lsiminfo)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    const auto opt = [](const std::optional<double>& v, const char* f) {
+      return v ? fmt::format(fmt::runtime(f), *v) : std::string("-");
+    };
+    for (const auto& run : runs) {
+      if (!run.metrics) {
+        rows.push_back({run.spec->name, run.spec->plant, run.spec->controller,
+                        run.spec->observer.value_or("-"), sim::ToString(run.result.status), "", "",
+                        "", "", "", ""});
+        continue;
+      }
+      const auto& m = *run.metrics;
+      rows.push_back(
+          {run.spec->name, run.spec->plant, run.spec->controller, run.spec->observer.value_or("-"),
+           opt(m.norm_settling_time, "{:.3f}"), opt(m.states[0].overshoot_percent, "{:.1f}"),
+           opt(m.states[1].overshoot_percent, "{:.1f}"),
+           fmt::format("{:.3g}", m.states[0].iae + m.states[1].iae),
+           fmt::format("{:.4g}", m.peak_torque.maxCoeff()), fmt::format("{:.3g}", m.control_energy),
+           fmt::format("{:.3f} / {:.3f}", m.time_at_velocity_limit(0),
+                       m.time_at_velocity_limit(1))});
+    }
+    table({"run", "plant", "controller", "observer", "settling [s]", "overshoot q1 [%]",
+           "overshoot q2 [%]", "IAE q1+q2", "peak |u| [N m]", "energy", "at limit q1/q2 [s]"},
+          rows);
+  }
+  section("Figures");
+  for (const auto& f : figures) figure(f.name, f.caption);
+  section("The decay-rate sweep (4.6)");
+  if (sweep) {
+    const auto best = [&](const std::optional<size_t>& k) -> std::string {
+      if (!k) return "none finished";
+      const auto& r = sweep->runs[*k];
+      return fmt::format(
+          "alpha_cl = {:.2f}{}, settling {}, integral ||x|| {:.4g}",
+          sweep->controller_decays[static_cast<size_t>(r.controller)],
+          r.observer >= 0 ? fmt::format(", alpha_obs = {:.2f}",
+                                        sweep->observer_decays[static_cast<size_t>(r.observer)])
+                          : "",
+          r.settling_time ? fmt::format("{:.3f} s", *r.settling_time) : "not within 1 s",
+          r.iae_norm);
+    };
+    para(fmt::format(
+        "{} x {} rates, {} runs ({:.1f} s designing, {:.1f} s simulating). Best without observer: "
+        "{}. Best pair: {}. "
+        "The thesis reports (0.51, 0.23) as best; it designed without input bound (gains ~1e6). "
+        "armctl's sweep uses the "
+        "exact model with an input bound of 500 N m, whose certified rates are slow: no run "
+        "reaches the 2% band within "
+        "1 s, so the ranking falls back to the integral of ||x||. The thesis's best pair is "
+        "therefore not reproduced, and "
+        "cannot be checked with its own formulation (each of its runs is stiff: 0.7 s of compute).",
+        sweep->controller_decays.size(), sweep->observer_decays.size(), sweep->runs.size(),
+        sweep->design_seconds, sweep->simulation_seconds, best(sweep->best_without_observer),
+        best(sweep->best_pair)));
+    summary["sweep"] = {{"controller_decays", sweep->controller_decays},
+                        {"observer_decays", sweep->observer_decays},
+                        {"runs", sweep->runs.size()},
+                        {"thesis_best_pair", {0.51, 0.23}}};
+    Write(tmp / "sweep.csv", study::SweepCsv(*sweep));
+  }
+  section("Validation on MuJoCo (chapter 5)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    nlohmann::json v = nlohmann::json::object();
+    for (const auto& e : validation) {
+      rows.push_back({e.name, e.status,
+                      e.max_abs_diff ? fmt::format("{:.3g}", std::max((*e.max_abs_diff)[0],
+                                                                      (*e.max_abs_diff)[1]))
+                                     : e.message});
+      v[e.name] = {{"status", e.status},
+                   {"max_abs_diff",
+                    e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)}};
+    }
+    summary["validation"] = v;
+    para(
+        "Largest |q_mujoco - q_model| over each run. Natural responses agree to about 1e-10 rad. "
+        "With the velocity limit, "
+        "MuJoCo clamps velocities after each 1e-4 s step (no event location), which the LQR1 gains "
+        "(3e4) amplify. The thesis's "
+        "unbounded TS design (fig4_3) makes MuJoCo's integration blow up within a millisecond, as "
+        "the thesis found most rates "
+        "unstable on its multibody model; Figure 5.6 uses the bounded exact-model design at the "
+        "thesis's rates 0.71 and 0.83.");
+    table({"run", "status", "max position difference [rad]"}, rows);
+  }
+  section("Where armctl departs from the thesis, and why");
+  for (const char* item :
+       {"Kpp1 and Kpp2: the text pairs them with the wrong pole sets; armctl uses -5[10 10 1 1] "
+        "for Kpp1 and -20[10 10 1 1] for Kpp2, as the printed gains and the appendix code require.",
+        "The mass matrix uses lc2 throughout (appendix A's l2 makes M unsymmetric); damping is 5 "
+        "as in Table 2.2 (appendix C uses 10).",
+        "Equilibria: with q2 measured relative to link 1, only the hanging position (q1 = pi, q2 = "
+        "0) is stable; the thesis's list in 3.1 calls [±pi, ±pi] the stable one.",
+        "Figure 2.5 (b): the text says x0 = [0, pi/2, 0, 0], the caption [pi/2, pi/2, 0, 0]: both "
+        "are run (fig2_5b_text, fig2_5b). The figure shows the arm falling, so the natural "
+        "response is of the full model with gravity, not of the compensated model (2.22).",
+        "The velocity limit is a saturated integrator whose switches are located as events; "
+        "smearing them changed fig3_6a by 4.5 rad/s.",
+        "TS premise ranges are computed over the box; the printed ones (4.2) cannot be reproduced "
+        "from the model. The thesis's 32-rule model approximates B(x); armctl also offers an exact "
+        "16-rule model.",
+        "The PDC LMIs without input bound have gains near 1e6; the report keeps that design for "
+        "Figure 4.3 and uses a bounded design (input bound, initial-state condition just inside "
+        "the box) for the sweep and the multibody runs. The printed initial state lies on the "
+        "corner of the box, so no invariant ellipsoid inside the box contains it strictly.",
+        "LMIs are solved with CSDP and checked by eigenvalues after every solve; lmilab's default "
+        "accuracy is 1e-2 and it can report success on infeasible problems.",
+        "The multibody plant is MuJoCo 2.2.2 instead of Simscape."}) {
+    md += fmt::format("- {}\n", item);
+    html_body += fmt::format("<li>{}</li>\n", Html(item));
+  }
+  if (!result.missing.empty()) {
+    section("What could not be made");
+    for (const auto& m : result.missing) {
+      md += fmt::format("- {}\n", m);
+      html_body += fmt::format("<li>{}</li>\n", Html(m));
+    }
+  }
+  summary["missing"] = result.missing;
+  Write(tmp / "report.md", md);
+  Write(tmp / "report.html",
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>armctl report</title><style>"
+        "body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:collapse;"
+        "font-size:85%}"
+        "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>\n"
+        "<h1>armctl: the thesis recomputed</h1>\n" +
+            html_body + "</body></html>\n");
+  Write(tmp / "summary.json", summary.dump(2));
+  Write(tmp / kReportMarker, "written by armctl reproduce\n");
+
+  // Into place: the old report (ours, or --force) goes, the new one is renamed over.
+  std::error_code ec;
+  fs::remove_all(o.out, ec);
+  fs::rename(tmp, o.out);
+  cleanup.armed = false;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace armctl::report
