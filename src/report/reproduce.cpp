@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "armctl/io/json.hpp"
 #include "armctl/linear/analysis.hpp"
@@ -228,7 +229,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   std::vector<study::ValidationEntry> validation;
   if (result.missing.empty() || std::all_of(designs.controllers.begin(), designs.controllers.end(),
                                             [](const auto& d) { return d.ok; })) {
-    validation = study::RunValidation(s, designs, o.threads);
+    validation = study::RunValidation(s, designs, o.threads, &runs);
   } else {
     result.missing.push_back("validation: skipped because a design failed");
   }
@@ -357,11 +358,34 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     add("mujoco_diff", "MuJoCo minus model", data, script);
   }
   Write(figdir / "all.gp", master);
-  const std::string command =
-      fmt::format("cd '{}' && gnuplot all.gp > gnuplot.log 2>&1", figdir.string());
-  if (std::system(command.c_str()) != 0) {
-    result.missing.push_back(
-        "figures: gnuplot failed or is not installed (see figures/gnuplot.log)");
+  // Rendering: the figure scripts are independent, so one gnuplot process per core draws a
+  // share of them (all.gp stays for the user: it redraws everything in one process).
+  {
+    const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
+    const unsigned parts = std::clamp(cores, 1u, 8u);
+    std::vector<std::string> scripts(parts);
+    for (size_t i = 0; i < figures.size(); ++i) {
+      scripts[i % parts] += fmt::format("load '{}.gp'\n", figures[i].name);
+    }
+    std::vector<int> codes(parts, 0);
+    study::ParallelFor(parts, parts, [&](size_t k) {
+      const std::string part = fmt::format(".part{}.gp", k);
+      Write(figdir / part, scripts[k]);
+      const std::string command =
+          fmt::format("cd '{}' && gnuplot {} > .gnuplot{}.log 2>&1", figdir.string(), part, k);
+      codes[k] = std::system(command.c_str());
+    });
+    std::string log;
+    for (unsigned k = 0; k < parts; ++k) {
+      log += ReadBinary(figdir / fmt::format(".gnuplot{}.log", k));
+      fs::remove(figdir / fmt::format(".part{}.gp", k));
+      fs::remove(figdir / fmt::format(".gnuplot{}.log", k));
+    }
+    Write(figdir / "gnuplot.log", log);
+    if (std::any_of(codes.begin(), codes.end(), [](int c) { return c != 0; })) {
+      result.missing.push_back(
+          "figures: gnuplot failed or is not installed (see figures/gnuplot.log)");
+    }
   }
   for (const auto& f : figures) {
     if (fs::exists(figdir / (f.name + ".png"))) ++result.figures;

@@ -20,6 +20,17 @@ lmi::LmiOptions FuzzyLmiOptions() {
   return o;
 }
 
+fuzzy::PdcOptions PdcOptionsFor(const scenario::LinearDesignSpec& spec) {
+  fuzzy::PdcOptions o;
+  o.decay = spec.decay.value_or(0.0);
+  o.conditions = spec.conditions == "tuan2001" ? fuzzy::PdcConditions::kTuan2001
+                                               : fuzzy::PdcConditions::kThesis;
+  o.x0 = spec.ts_x0;
+  o.input_bound = spec.input_bound;
+  o.lmi = FuzzyLmiOptions();
+  return o;
+}
+
 LinearControllerDesign DesignController(const model::ArmParameters& plant,
                                         const scenario::LinearDesignSpec& spec) {
   LinearControllerDesign d;
@@ -29,14 +40,8 @@ LinearControllerDesign DesignController(const model::ArmParameters& plant,
   const linear::StateSpace& sys = d.linearization.sys;
   if (spec.type == "ts-pdc") {
     d.ts_model = MakeTsModel(plant, spec);
-    fuzzy::PdcOptions o;
-    o.conditions = spec.conditions == "tuan2001" ? fuzzy::PdcConditions::kTuan2001
-                                                 : fuzzy::PdcConditions::kThesis;
-    o.x0 = spec.ts_x0;
-    o.input_bound = spec.input_bound;
-    o.lmi = FuzzyLmiOptions();
+    const fuzzy::PdcOptions o = PdcOptionsFor(spec);
     if (spec.decay) {
-      o.decay = *spec.decay;
       d.fuzzy = fuzzy::DesignPdc(*d.ts_model, o);
     } else {
       d.fuzzy = fuzzy::MaximizePdcDecay(*d.ts_model, o);

@@ -65,13 +65,8 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   const auto t0 = Clock::now();
   ParallelFor(nc + no, threads, [&](size_t i) {
     if (i < nc) {
-      fuzzy::PdcOptions o;
+      fuzzy::PdcOptions o = PdcOptionsFor(cspec);
       o.decay = result.controller_decays[i];
-      o.conditions = cspec.conditions == "tuan2001" ? fuzzy::PdcConditions::kTuan2001
-                                                    : fuzzy::PdcConditions::kThesis;
-      o.x0 = cspec.ts_x0;
-      o.input_bound = cspec.input_bound;
-      o.lmi = FuzzyLmiOptions();
       cdesigns[i] = fuzzy::DesignPdc(*cmodel, o);
     } else {
       fuzzy::ObserverOptions o;

@@ -1,40 +1,54 @@
 #include "armctl/study/validate.hpp"
 
-#include "armctl/study/simulate.hpp"
+#include <map>
 
 namespace armctl::study {
 
 std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const DesignSet& designs,
-                                           unsigned threads) {
-  // The same runs twice, once per plant, in one parallel batch.
-  scenario::Scenario pairs = s;
-  pairs.simulations.clear();
+                                           unsigned threads,
+                                           const std::vector<SimulationRun>* done) {
+  // Results already made, by name (their plant is the spec's own).
+  std::map<std::string, const sim::SimulationResult*> known;
+  if (done != nullptr) {
+    for (const SimulationRun& run : *done) known[run.spec->name] = &run.result;
+  }
+  // The missing side of every pair, all in one parallel batch.
+  scenario::Scenario missing = s;
+  missing.simulations.clear();
   std::vector<std::string> names;
   for (const auto& spec : s.simulations) {
     if (spec.plant == "linear") continue;
     names.push_back(spec.name);
-    scenario::SimulationSpec analytic = spec, multibody = spec;
-    analytic.name = spec.name + "@model";
-    analytic.plant = "nonlinear";
-    multibody.name = spec.name + "@mujoco";
-    multibody.plant = "mujoco";
-    pairs.simulations.push_back(analytic);
-    pairs.simulations.push_back(multibody);
+    for (const char* plant : {"nonlinear", "mujoco"}) {
+      if (spec.plant == plant && known.count(spec.name) > 0) continue;
+      scenario::SimulationSpec twin = spec;
+      twin.name = spec.name + "@" + plant;
+      twin.plant = plant;
+      missing.simulations.push_back(twin);
+    }
   }
-  const std::vector<SimulationRun> runs = RunSimulations(pairs, designs, {}, threads);
+  const std::vector<SimulationRun> runs = missing.simulations.empty()
+                                              ? std::vector<SimulationRun>{}
+                                              : RunSimulations(missing, designs, {}, threads);
+  for (const SimulationRun& run : runs) known[run.spec->name] = &run.result;
+
   std::vector<ValidationEntry> out;
-  for (size_t i = 0; i < names.size(); ++i) {
-    const SimulationRun& a = runs[2 * i];
-    const SimulationRun& b = runs[2 * i + 1];
+  for (const auto& name : names) {
+    const scenario::SimulationSpec& spec = *s.FindSimulation(name);
+    const auto side = [&](const char* plant) {
+      return spec.plant == plant && known.count(name) > 0 ? known[name] : known[name + "@" + plant];
+    };
+    const sim::SimulationResult& a = *side("nonlinear");
+    const sim::SimulationResult& b = *side("mujoco");
     ValidationEntry e;
-    e.name = names[i];
-    if (a.result.ok() && b.result.ok()) {
+    e.name = name;
+    if (a.ok() && b.ok()) {
       e.status = "ok";
-      const Eigen::VectorXd diff = (b.result.x - a.result.x).cwiseAbs().colwise().maxCoeff();
+      const Eigen::VectorXd diff = (b.x - a.x).cwiseAbs().colwise().maxCoeff();
       e.max_abs_diff = std::array<double, 4>{diff(0), diff(1), diff(2), diff(3)};
     } else {
       e.status = "failed";
-      e.message = !a.result.ok() ? "model: " + a.result.message : "mujoco: " + b.result.message;
+      e.message = !a.ok() ? "model: " + a.message : "mujoco: " + b.message;
     }
     out.push_back(std::move(e));
   }

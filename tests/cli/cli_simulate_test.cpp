@@ -14,13 +14,6 @@ namespace {
 
 using testing::RunCli;
 
-std::string ReadFile(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
   const auto dir = testing::MakeTempDir("sim");
   const auto r = RunCli("simulate --json --out runs", dir);
@@ -37,7 +30,7 @@ TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
   // The velocity limit holds in every chapter-3 file; observer runs have 11 columns.
   // Chapter 4's runs are there too, with the fuzzy controller.
   EXPECT_EQ(j["simulations"]["fig4_3b"]["controller"], "ts");
-  const std::string csv = ReadFile(dir / "runs" / "fig3_8a.csv");
+  const std::string csv = testing::ReadText(dir / "runs" / "fig3_8a.csv");
   EXPECT_EQ(csv.rfind("t,q1,q2,dq1,dq2,u1,u2,qh1,qh2,dqh1,dqh2\n", 0), 0u);
   EXPECT_EQ(testing::CountLines(csv), 2002);
   const auto& m = j["simulations"]["fig3_6a"]["metrics"];

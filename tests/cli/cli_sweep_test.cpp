@@ -13,13 +13,6 @@ namespace {
 
 using testing::RunCli;
 
-std::string Read(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(CliSweepTest, QuickSweepRanksEveryPairIndependentlyOfThreads) {
   const auto dir = testing::MakeTempDir("sweep");
   const auto one = RunCli("sweep --quick --json --threads 1 --out one", dir);
@@ -33,10 +26,10 @@ TEST(CliSweepTest, QuickSweepRanksEveryPairIndependentlyOfThreads) {
   EXPECT_EQ(j["certified_designs"], 22);
   ASSERT_TRUE(j["best_pair"].is_object());
   ASSERT_TRUE(j["best_without_observer"].is_object());
-  const std::string csv = Read(dir / "one" / "sweep.csv");
+  const std::string csv = testing::ReadText(dir / "one" / "sweep.csv");
   EXPECT_EQ(csv.rfind("alpha_cl,alpha_obs,status,settling_time,iae_norm,peak_torque\n", 0), 0u);
   EXPECT_EQ(testing::CountLines(csv), 1 + 132);
-  EXPECT_EQ(csv, Read(dir / "two" / "sweep.csv"));  // identical for 1 and 2 threads
+  EXPECT_EQ(csv, testing::ReadText(dir / "two" / "sweep.csv"));  // identical for 1 and 2 threads
   std::filesystem::remove_all(dir);
 }
 

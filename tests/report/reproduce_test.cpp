@@ -20,13 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 class ReproduceTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -57,10 +50,10 @@ TEST_F(ReproduceTest, WritesEveryPanelAsPngAndSvg) {
     for (char p : {'a', 'b'}) panels.push_back(fmt::format("fig5_{}{}", f, p));
   }
   for (const auto& name : panels) {
-    const std::string png = Read(figures / (name + ".png"));
+    const std::string png = testing::ReadText(figures / (name + ".png"));
     ASSERT_GT(png.size(), 1000u) << name;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << name;
-    const std::string svg = Read(figures / (name + ".svg"));
+    const std::string svg = testing::ReadText(figures / (name + ".svg"));
     EXPECT_NE(svg.find("<svg"), std::string::npos) << name;
     EXPECT_TRUE(fs::exists(figures / (name + ".gp"))) << name;  // the script that drew it
   }
@@ -68,21 +61,23 @@ TEST_F(ReproduceTest, WritesEveryPanelAsPngAndSvg) {
 
 TEST_F(ReproduceTest, HtmlIsSelfContained) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const std::string html = Read(*dir_ / "report" / "report.html");
+  const std::string html = testing::ReadText(*dir_ / "report" / "report.html");
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_EQ(html.find("src=\"figures"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
-  EXPECT_NE(Read(*dir_ / "report" / "report.md").find("Where armctl departs from the thesis"),
+  EXPECT_NE(testing::ReadText(*dir_ / "report" / "report.md")
+                .find("Where armctl departs from the thesis"),
             std::string::npos);
 }
 
 // THESIS_NOTES.md: every printed gain reproduced (2 printed decimals, some truncated).
 TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const nlohmann::json j = nlohmann::json::parse(Read(*dir_ / "report" / "summary.json"));
+  const nlohmann::json j =
+      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
   for (const auto& [label, entry] : j["thesis_gain_comparison"].items()) {
     EXPECT_LT(entry["largest_entry_difference"].get<double>(), 0.011) << label;
   }
@@ -99,7 +94,7 @@ TEST(ReproduceRefusalTest, ForeignFolderIsRefused) {
   const auto r = testing::RunCli("reproduce --quick --out mine", dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("was not written by armctl"), std::string::npos) << r.err;
-  EXPECT_EQ(Read(dir / "mine" / "notes.txt"), "precious");
+  EXPECT_EQ(testing::ReadText(dir / "mine" / "notes.txt"), "precious");
   fs::remove_all(dir);
 }
 

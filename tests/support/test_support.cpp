@@ -83,16 +83,12 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-namespace {
-
 std::string ReadText(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
 }
-
-}  // namespace
 
 CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
   const std::filesystem::path dir = cwd.empty() ? MakeTempDir("cli") : cwd;

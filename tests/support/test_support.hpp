@@ -43,6 +43,9 @@ CliResult RunCli(const std::string& args, const std::filesystem::path& cwd = {})
 /// A fresh empty directory under the system temp dir, removed by the caller or at exit.
 std::filesystem::path MakeTempDir(const std::string& tag);
 
+/// The whole file as a string (empty when it cannot be read).
+std::string ReadText(const std::filesystem::path& path);
+
 /// Writes text to a file (test fixtures).
 void WriteText(const std::filesystem::path& path, const std::string& text);
 

@@ -69,6 +69,9 @@ std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& pl
 /// The LMI options of the fuzzy designs: lmilab's semantics (every LMI shifted in feasp).
 lmi::LmiOptions FuzzyLmiOptions();
 
+/// The PDC options of a "ts-pdc" spec (decay 0 when it is "max": the caller bisects).
+fuzzy::PdcOptions PdcOptionsFor(const scenario::LinearDesignSpec& spec);
+
 /// Every design of the scenario, in file order.
 struct DesignSet {
   std::vector<LinearControllerDesign> controllers;

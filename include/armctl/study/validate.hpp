@@ -11,6 +11,7 @@
 
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
 
 namespace armctl::study {
 
@@ -22,8 +23,10 @@ struct ValidationEntry {
 };
 
 /// For every [[simulation]] whose plant is "nonlinear" or "mujoco" (MuJoCo's time step from the
-/// spec, 1e-4 s by default).
+/// spec, 1e-4 s by default). Runs of the scenario already made (`done`, e.g. by
+/// RunSimulations) are reused for their own plant, so each pair costs one new run.
 std::vector<ValidationEntry> RunValidation(const scenario::Scenario& scenario,
-                                           const DesignSet& designs, unsigned threads = 0);
+                                           const DesignSet& designs, unsigned threads = 0,
+                                           const std::vector<SimulationRun>* done = nullptr);
 
 }  // namespace armctl::study
