@@ -61,6 +61,10 @@ void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterValidateCommands(CLI::App& app, const GlobalOptions& global,
                               std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// A progress callback (done, total) that draws a bar on stderr when stderr is a terminal,
+/// and does nothing otherwise.
+std::function<void(size_t, size_t)> TerminalProgressBar(std::string label);
+
 /// "a+bj" / "a" with 6 significant digits.
 std::string FormatComplex(const std::complex<double>& z);
 

@@ -147,6 +147,7 @@ int RunReproduce(const GlobalOptions& global, const ReproduceArgs& args) {
   o.force = args.force;
   o.quick = args.quick;
   o.threads = args.threads;
+  o.sweep_progress = TerminalProgressBar("sweep");
   fmt::print(stderr, "reproduce: scenario '{}' into {}\n", s.name, o.out.string());
   const report::ReproduceResult r =
       report::Reproduce(s, o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); });

@@ -39,16 +39,8 @@ int RunSweepCommand(const GlobalOptions& global, const SweepArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   if (!s.sweep)
     throw std::invalid_argument(fmt::format("{}: the scenario has no [sweep] table", s.source));
-  const bool bar = ::isatty(STDERR_FILENO) == 1;
-  const auto progress = [bar](size_t done, size_t total) {
-    if (!bar || (done % 50 != 0 && done != total)) return;
-    const int width = 40;
-    const int filled = static_cast<int>(width * done / total);
-    fmt::print(stderr, "\rsweep [{:<{}}] {}/{} runs", std::string(static_cast<size_t>(filled), '#'),
-               width, done, total);
-    if (done == total) fmt::print(stderr, "\n");
-  };
-  const study::SweepResult r = study::RunSweep(s, args.threads, progress, args.quick ? 10.0 : 1.0);
+  const study::SweepResult r =
+      study::RunSweep(s, args.threads, TerminalProgressBar("sweep"), args.quick ? 10.0 : 1.0);
   size_t designs_ok = 0;
   for (bool ok : r.controller_ok) designs_ok += ok;
   for (bool ok : r.observer_ok) designs_ok += ok;
@@ -96,6 +88,18 @@ int RunSweepCommand(const GlobalOptions& global, const SweepArgs& args) {
 }
 
 }  // namespace
+
+std::function<void(size_t, size_t)> TerminalProgressBar(std::string label) {
+  if (::isatty(STDERR_FILENO) != 1) return {};
+  return [label = std::move(label)](size_t done, size_t total) {
+    if (done % 50 != 0 && done != total) return;
+    const int width = 40;
+    const int filled = static_cast<int>(width * done / total);
+    fmt::print(stderr, "\r{} [{:<{}}] {}/{} runs", label,
+               std::string(static_cast<size_t>(filled), '#'), width, done, total);
+    if (done == total) fmt::print(stderr, "\n");
+  };
+}
 
 void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
                            std::vector<std::pair<CLI::App*, CommandBody>>& commands) {

@@ -219,7 +219,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   std::optional<study::SweepResult> sweep;
   if (s.sweep) {
     say(fmt::format("[3/6] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
-    sweep = study::RunSweep(s, o.threads, {}, o.quick ? 10.0 : 1.0);
+    sweep = study::RunSweep(s, o.threads, o.sweep_progress, o.quick ? 10.0 : 1.0);
   } else {
     result.missing.push_back("sweep: the scenario has no [sweep] table");
   }

@@ -20,6 +20,8 @@ struct ReproduceOptions {
   bool force = false;    ///< replace a DIR that armctl did not make
   bool quick = false;    ///< a 10x coarser sweep grid
   unsigned threads = 0;  ///< 0: all cores
+  /// Called as sweep runs finish (done, total), e.g. for a progress bar.
+  std::function<void(size_t, size_t)> sweep_progress;
 };
 
 struct ReproduceResult {
