@@ -5,6 +5,12 @@
 // (Written unscaled, bound - y_i >= 0, its 1e6 entries set the scale of CSDP's relative
 // tolerances, and solutions then violated the other LMIs by 1e-3: measured.)
 //
+// With a start y0 (SdpData::start_y), Z = F(y0) and X = mu Z^-1: a point on the central path
+// that is dual feasible, so CSDP spends no iterations reaching dual feasibility (on the 32-rule
+// PDC problem: 4 iterations instead of 19). CSDP's perturbation of C is then off: it moves the
+// dual off feasibility and CSDP refuses every step ("stuck at the edge of dual feasibility",
+// measured).
+//
 // sdp() is called directly (not easy_sdp()) so the print level is ours (easy_sdp reads it from
 // a param.csdp file in the working directory and prints to stdout), the parameters are fixed
 // here rather than read from that file, and the constraint cross-links are built in linear
@@ -16,6 +22,7 @@ extern "C" {
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
 #include <cstdlib>
 #include <mutex>
 #include <new>
@@ -73,8 +80,8 @@ const char* CsdpMeaning(int code) {
   }
 }
 
-// CSDP's default parameters (its User's Guide), set explicitly.
-paramstruc Parameters(int max_iterations) {
+// CSDP's default parameters (its User's Guide), set explicitly; see above for perturbobj.
+paramstruc Parameters(int max_iterations, bool warm_start) {
   paramstruc p;
   p.axtol = 1e-8;
   p.atytol = 1e-8;
@@ -89,9 +96,38 @@ paramstruc Parameters(int max_iterations) {
   p.usexzgap = 1;
   p.tweakgap = 0;
   p.affine = 0;
-  p.perturbobj = 1;
+  p.perturbobj = warm_start ? 0 : 1;
   p.fastmode = 1;  // 7% faster on the PDC problem; every answer is re-checked anyway
   return p;
+}
+
+// Overwrites initsoln's point: y = y0, Z = F(y0) per block (1 -+ y0_i / bound on the bound
+// block), X = mu Z^-1.
+void SetCentredStart(const SdpData& data, double* y, blockmatrix* X, blockmatrix* Z) {
+  const int k = data.num_vars;
+  for (int i = 1; i <= k; ++i) y[i] = data.start_y(i - 1);
+  const int num_sdp = static_cast<int>(data.blocks.size());
+  for (int j = 1; j <= num_sdp; ++j) {
+    const SdpBlock& b = data.blocks[static_cast<size_t>(j - 1)];
+    const Eigen::MatrixXd F = b.Evaluate(data.start_y);
+    const Eigen::MatrixXd Xj =
+        data.start_mu * F.llt().solve(Eigen::MatrixXd::Identity(b.size, b.size));
+    for (int c = 0; c < b.size; ++c) {
+      for (int r = 0; r < b.size; ++r) {
+        Z->blocks[j].data.mat[c * b.size + r] = F(r, c);
+        X->blocks[j].data.mat[c * b.size + r] = 0.5 * (Xj(r, c) + Xj(c, r));
+      }
+    }
+  }
+  const int bound_block = num_sdp + 1;
+  for (int i = 1; i <= k; ++i) {
+    const double lower = 1.0 - data.start_y(i - 1) / data.bound;
+    const double upper = 1.0 + data.start_y(i - 1) / data.bound;
+    Z->blocks[bound_block].data.vec[i] = lower;
+    Z->blocks[bound_block].data.vec[k + i] = upper;
+    X->blocks[bound_block].data.vec[i] = data.start_mu / lower;
+    X->blocks[bound_block].data.vec[k + i] = data.start_mu / upper;
+  }
 }
 
 }  // namespace
@@ -190,10 +226,12 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
     append(i + 1, nblocks, 2 * k, {{i + 1, i + 1, -inv}, {k + i + 1, k + i + 1, inv}});
   }
 
+  const bool warm_start = data.HasUsableStart();
   // Working storage, as sdp() expects it.
   blockmatrix X, Z, work1, work2, work3, bestx, bestz, cholxinv, cholzinv, Zi, dZ, dX;
   double* y = nullptr;
   initsoln(n, k, C, a, constraints, &X, &y, &Z);
+  if (warm_start) SetCentredStart(data, y, &X, &Z);
   alloc_mat(C, &work1);
   alloc_mat(C, &work2);
   alloc_mat(C, &work3);
@@ -225,7 +263,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
       sdp(n, k, C, a, 0.0, constraints, byblocks, fill, X, y, Z, cholxinv, cholzinv, &pobj, &dobj,
           work1, work2, work3, workvecs[0], workvecs[1], workvecs[2], workvecs[3], workvecs[4],
           workvecs[5], workvecs[6], workvecs[7], workvecs[8], bestx, besty, bestz, Zi, O, rhs, dZ,
-          dX, dy, dy1, Fp, printlevel, Parameters(max_iterations));
+          dX, dy, dy1, Fp, printlevel, Parameters(max_iterations, warm_start));
 
   SdpSolution sol;
   sol.y.resize(k);
@@ -250,6 +288,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
     default:
       sol.outcome = SdpOutcome::kFailed;
   }
+  if (warm_start) sol.message += " (centred start)";
   sol.iterations = t_early_exit.iterations;
   sol.stopped_early = t_early_exit.stopped;
   if (sol.stopped_early) sol.message += " (stopped early: the iterate is certified)";

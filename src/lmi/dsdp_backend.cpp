@@ -61,9 +61,30 @@ const char* StopMeaning(DSDPTerminationReason reason) {
   return "unknown";
 }
 
+// feasp's early exit, as a DSDP monitor (called once per iteration): the first y that
+// `accept` takes ends the solve as a user termination.
+struct EarlyExit {
+  const AcceptIterate* accept = nullptr;
+  Eigen::VectorXd y;
+  bool stopped = false;
+};
+
+int EarlyExitMonitor(DSDP dsdp, void* context) {
+  auto* exit = static_cast<EarlyExit*>(context);
+  if (exit->stopped || DSDPGetY(dsdp, exit->y.data(), static_cast<int>(exit->y.size())) != 0) {
+    return 0;
+  }
+  if ((*exit->accept)(exit->y)) {
+    exit->stopped = true;
+    DSDPSetConvergenceFlag(dsdp, DSDP_USER_TERMINATION);
+  }
+  return 0;
+}
+
 }  // namespace
 
-SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose) {
+SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
+                          const AcceptIterate& accept) {
   SdpSolution sol;
   const int m = data.num_vars;
   const int nblocks = static_cast<int>(data.blocks.size());
@@ -94,6 +115,15 @@ SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose)
   if (info == 0) info = DSDPSetMaxIts(dsdp, max_iterations);
   if (info == 0) info = DSDPSetGapTolerance(dsdp, 1e-8);
   if (info == 0 && verbose) info = DSDPSetStandardMonitor(dsdp, 1);
+  // The centred start is dual feasible, so no infeasibility penalty (r0 = 0). On the 32-rule
+  // PDC problem: 46 iterations with it, 72 with DSDP's default r0, 100+ from DSDP's own start.
+  const bool warm_start = data.HasUsableStart();
+  for (int i = 0; i < m && info == 0 && warm_start; ++i) {
+    info = DSDPSetY0(dsdp, i + 1, data.start_y(i));
+  }
+  if (info == 0 && warm_start) info = DSDPSetR0(dsdp, 0.0);
+  EarlyExit early_exit{accept ? &accept : nullptr, Eigen::VectorXd::Zero(m), false};
+  if (info == 0 && accept) info = DSDPSetMonitor(dsdp, EarlyExitMonitor, &early_exit);
   if (info == 0) info = DSDPSetup(dsdp);
   if (info == 0) info = DSDPSolve(dsdp);
   if (info != 0) {
@@ -118,7 +148,13 @@ SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose)
   sol.message =
       fmt::format("DSDP stop reason {} ({}), solution type {}, r = {:.3g}",
                   static_cast<int>(reason), StopMeaning(reason), static_cast<int>(type), r);
-  if (type == DSDP_INFEASIBLE || r > 1e-8) {
+  if (warm_start) sol.message += " (centred start)";
+  sol.stopped_early = early_exit.stopped;
+  if (sol.stopped_early) {
+    sol.y = early_exit.y;
+    sol.outcome = SdpOutcome::kSolved;
+    sol.message += " (stopped early: the iterate is certified)";
+  } else if (type == DSDP_INFEASIBLE || r > 1e-8) {
     sol.outcome = SdpOutcome::kInfeasible;
   } else if (type == DSDP_UNBOUNDED) {
     sol.outcome = SdpOutcome::kUnbounded;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -20,21 +21,37 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// The standard form: each constraint one block, strict ones shifted by their margin (and by
-// the feasibility variable t, index num_scalars, in a feasibility problem).
-internal::SdpData Assemble(const LmiProblem& problem, const LmiOptions& options, bool feasibility,
-                           double strict_margin) {
+// How a problem is handed to the backend.
+struct Formulation {
+  bool feasibility = false;  ///< minimise t (feasp) instead of the objective
+  bool shift_all = false;    ///< feasibility: shift the non-strict LMIs by t as well
+  bool centred_start = false;
+};
+
+// feasp's centred start: v = 0 and t0 = deficit + kStartOffset, where the deficit is the most
+// negative eigenvalue of the constant parts, so every block F_j(0) + t0 I is positive definite;
+// the other iterate is kStartMu F_j^-1. Measured on the 32-rule PDC problem: offset 0.1 takes
+// 3-6 iterations for mu from 0.03 to 100, offset 10 takes 10-18, mu = 1e-3 takes 39; on the
+// fuzzy designs (0.1, 1) was the fastest pair tried (BENCHMARKS.md).
+constexpr double kStartOffset = 0.1;
+constexpr double kStartMu = 1.0;
+
+// The standard form: each constraint one block, strict ones shifted by their margin (and, in a
+// feasibility problem, by the feasibility variable t, index num_scalars).
+internal::SdpData Assemble(const LmiProblem& problem, const LmiOptions& options,
+                           const Formulation& form, double strict_margin) {
   internal::SdpData data;
-  const int n_vars = problem.num_scalars() + (feasibility ? 1 : 0);
+  const int n_vars = problem.num_scalars() + (form.feasibility ? 1 : 0);
   data.num_vars = n_vars;
   data.bound = options.variable_bound;
   data.c = Eigen::VectorXd::Zero(n_vars);
-  if (feasibility) {
+  if (form.feasibility) {
     data.c(n_vars - 1) = 1.0;
   } else {
     for (const auto& t : problem.objective()->terms()) data.c(t.var) += t.coeff(0, 0);
   }
   data.blocks.reserve(problem.constraints().size());
+  double deficit = 0.0;
   for (const LmiConstraint& c : problem.constraints()) {
     internal::SdpBlock b;
     b.size = static_cast<int>(c.F.rows());
@@ -45,10 +62,20 @@ internal::SdpData Assemble(const LmiProblem& problem, const LmiOptions& options,
       if (t.coeff.cwiseAbs().maxCoeff() > 0.0)
         b.F.emplace_back(t.var, 0.5 * (t.coeff + t.coeff.transpose()));
     }
-    if (feasibility && (c.strict || options.shift_nonstrict)) {
+    if (form.feasibility && (c.strict || form.shift_all)) {
       b.F.emplace_back(n_vars - 1, Eigen::MatrixXd::Identity(b.size, b.size));
     }
+    if (form.centred_start) {
+      deficit = std::max(
+          deficit, -Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(b.F0, Eigen::EigenvaluesOnly)
+                        .eigenvalues()(0));
+    }
     data.blocks.push_back(std::move(b));
+  }
+  if (form.centred_start) {
+    data.start_y = Eigen::VectorXd::Zero(n_vars);
+    data.start_y(n_vars - 1) = deficit + kStartOffset;
+    data.start_mu = kStartMu;  // a start the backend finds unusable (t0 >= bound) is ignored
   }
   return data;
 }
@@ -171,22 +198,19 @@ Eigen::MatrixXd LmiResult::Value(const MatrixVariable& W) const {
 }
 double LmiResult::Value(const ScalarVariable& s) const { return values(s.index); }
 
-LmiResult Solve(const LmiProblem& problem, const LmiOptions& options) {
-  if (problem.constraints().empty())
-    throw std::invalid_argument("the LMI problem has no constraints");
-  if (!(options.strict_margin > 0.0) || !(options.variable_bound > 0.0)) {
-    throw std::invalid_argument("strict_margin and variable_bound must be > 0");
-  }
-  const bool feasibility = !problem.objective().has_value();
+namespace {
+
+// One solve in one formulation, with its verdict and certificate.
+LmiResult SolveAs(const LmiProblem& problem, const LmiOptions& options, const Formulation& form) {
+  const bool feasibility = form.feasibility;
   LmiResult r;
   r.solver = ToString(options.backend);
 
   // Assemble. With an objective, strict LMIs are imposed with twice the margin they are
   // certified with, so the solver's last digits cannot cost the certificate.
   const auto t0 = Clock::now();
-  const internal::SdpData data =
-      Assemble(problem, options, feasibility,
-               feasibility ? options.strict_margin : 2.0 * options.strict_margin);
+  const internal::SdpData data = Assemble(
+      problem, options, form, feasibility ? options.strict_margin : 2.0 * options.strict_margin);
   r.assembly_seconds = Seconds(t0);
 
   // Solve.
@@ -206,7 +230,7 @@ LmiResult Solve(const LmiProblem& problem, const LmiOptions& options) {
   const internal::SdpSolution sol =
       options.backend == SdpBackend::kCsdp
           ? internal::SolveWithCsdp(data, options.max_iterations, options.verbose, accept)
-          : internal::SolveWithDsdp(data, options.max_iterations, options.verbose);
+          : internal::SolveWithDsdp(data, options.max_iterations, options.verbose, accept);
   r.solve_seconds = Seconds(t1);
   r.iterations = sol.iterations;
   r.solver_message = sol.message;
@@ -266,6 +290,37 @@ LmiResult Solve(const LmiProblem& problem, const LmiOptions& options) {
   }
   r.status = LmiStatus::kFeasible;
   return r;
+}
+
+}  // namespace
+
+LmiResult Solve(const LmiProblem& problem, const LmiOptions& options) {
+  if (problem.constraints().empty())
+    throw std::invalid_argument("the LMI problem has no constraints");
+  if (!(options.strict_margin > 0.0) || !(options.variable_bound > 0.0)) {
+    throw std::invalid_argument("strict_margin and variable_bound must be > 0");
+  }
+  if (problem.objective().has_value()) return SolveAs(problem, options, Formulation{});
+
+  // Feasibility. First every LMI shifted by t, from the centred start: a point found there
+  // satisfies the strict LMIs with their margin and the non-strict ones strictly, so it is a
+  // certificate for either formulation.
+  LmiResult first = SolveAs(problem, options, Formulation{true, true, true});
+  if (first.ok()) return first;
+  // Then, as asked and from the solver's own start, when that can decide differently: the
+  // non-strict LMIs unshifted (their solutions may all lie on the boundary), or the first
+  // solve failed numerically.
+  const bool has_nonstrict = std::any_of(problem.constraints().begin(), problem.constraints().end(),
+                                         [](const LmiConstraint& c) { return !c.strict; });
+  const bool same_formulation = options.shift_nonstrict || !has_nonstrict;
+  if (same_formulation && first.status == LmiStatus::kInfeasible) return first;
+  LmiResult second = SolveAs(problem, options, Formulation{true, options.shift_nonstrict, false});
+  second.iterations += first.iterations;
+  second.assembly_seconds += first.assembly_seconds;
+  second.solve_seconds += first.solve_seconds;
+  second.solver_message =
+      fmt::format("{}; first, every LMI shifted: {}", second.solver_message, first.solver_message);
+  return second;
 }
 
 BisectionResult MaximizeByBisection(const std::function<LmiProblem(double)>& make, double lo,

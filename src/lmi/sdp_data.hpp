@@ -5,6 +5,7 @@
 //                             -bound <= y_i <= bound.
 // Only this module's backend files include solver headers.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <functional>
 #include <string>
@@ -16,6 +17,12 @@ struct SdpBlock {
   int size = 0;
   Eigen::MatrixXd F0;
   std::vector<std::pair<int, Eigen::MatrixXd>> F;  ///< (variable, coefficient), sorted
+
+  Eigen::MatrixXd Evaluate(const Eigen::VectorXd& y) const {
+    Eigen::MatrixXd value = F0;
+    for (const auto& [var, coeff] : F) value += y(var) * coeff;
+    return value;
+  }
 };
 
 struct SdpData {
@@ -23,6 +30,21 @@ struct SdpData {
   Eigen::VectorXd c;
   std::vector<SdpBlock> blocks;
   double bound = 1e6;
+  /// A dual-feasible start: every block F_j(start_y) > 0 and |start_y| < bound. Empty: the
+  /// solver's own (infeasible) start. The solver's other iterate starts centred on it,
+  /// X_j = start_mu F_j(start_y)^-1.
+  Eigen::VectorXd start_y;
+  double start_mu = 1.0;
+
+  /// Whether start_y is given and strictly dual feasible (Cholesky of every F_j(start_y)).
+  bool HasUsableStart() const {
+    if (start_y.size() != num_vars || !(start_mu > 0.0)) return false;
+    if (!(start_y.array().abs() < bound).all()) return false;
+    for (const SdpBlock& b : blocks) {
+      if (Eigen::LLT<Eigen::MatrixXd>(b.Evaluate(start_y)).info() != Eigen::Success) return false;
+    }
+    return true;
+  }
 };
 
 enum class SdpOutcome {
@@ -48,6 +70,7 @@ using AcceptIterate = std::function<bool(const Eigen::VectorXd& y)>;
 
 SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
                           const AcceptIterate& accept = {});
-SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose);
+SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
+                          const AcceptIterate& accept = {});
 
 }  // namespace armctl::lmi::internal

@@ -150,6 +150,52 @@ TEST_P(LmiBackendTest, ClearlyInfeasibleWithAnObjective) {
   EXPECT_EQ(Solve(q, Options()).status, LmiStatus::kInfeasible);
 }
 
+// Feasibility is solved first with every LMI shifted, from the centred start: the Lyapunov
+// problem is decided there, in one pass.
+TEST_P(LmiBackendTest, FeasibilityStartsCentred) {
+  const LmiResult r = Solve(Lyapunov(StableA()), Options());
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NE(r.solver_message.find("centred start"), std::string::npos) << r.solver_message;
+  EXPECT_EQ(r.solver_message.find("first, every LMI shifted"), std::string::npos);
+}
+
+// x >= 0 and -x >= 0 leave only x = 0, on the boundary of both: no point satisfies them
+// shifted, so the problem as stated (y > 0 the only strict LMI) needs the second pass, and with
+// lmilab's semantics (shift_nonstrict) it is infeasible.
+TEST_P(LmiBackendTest, BoundarySolutionsNeedTheSecondPass) {
+  LmiProblem p;
+  const auto x = p.NewScalar("x");
+  const auto y = p.NewScalar("y");
+  p.Add(AffineExpr(x) >= 0, "x >= 0");
+  p.Add(-1.0 * AffineExpr(x) >= 0, "-x >= 0");
+  p.Add(AffineExpr(y) > 0, "y > 0");
+  LmiOptions o = Options();
+  const LmiResult r = Solve(p, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NE(r.solver_message.find("first, every LMI shifted"), std::string::npos)
+      << r.solver_message;
+  EXPECT_NEAR(r.Value(x), 0.0, 1e-6);
+  EXPECT_GT(r.Value(y), o.strict_margin);
+  o.shift_nonstrict = true;
+  EXPECT_EQ(Solve(p, o).status, LmiStatus::kInfeasible);
+}
+
+// x + y > 150 with |x|, |y| <= 100: the centred start (t0 > 150) lies outside the bound, so the
+// solver's own start is used, and the problem is still found feasible.
+TEST_P(LmiBackendTest, StartOutsideTheBoundIsNotUsed) {
+  LmiProblem p;
+  const auto x = p.NewScalar("x");
+  const auto y = p.NewScalar("y");
+  p.Add(AffineExpr(x) + AffineExpr(y) + Constant(MatrixXd::Constant(1, 1, -150.0)) > 0);
+  LmiOptions o = Options();
+  o.variable_bound = 100.0;
+  const LmiResult r = Solve(p, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.solver_message.find("centred start"), std::string::npos) << r.solver_message;
+  EXPECT_GT(r.Value(x) + r.Value(y), 150.0);
+  EXPECT_LE(std::max(std::abs(r.Value(x)), std::abs(r.Value(y))), 100.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, LmiBackendTest,
                          ::testing::Values(SdpBackend::kCsdp, SdpBackend::kDsdp),
                          [](const auto& info) { return std::string(ToString(info.param)); });

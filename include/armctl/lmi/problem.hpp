@@ -68,9 +68,9 @@ struct LmiOptions {
   double variable_bound = 1e6;
   int max_iterations = 100;
   /// Feasibility problems: shift the non-strict LMIs by t I as well, as lmilab's feasp does
-  /// (it treats every LMI as strict). The point then satisfies them strictly; a problem whose
-  /// only solutions lie on the boundary of a non-strict LMI reads infeasible. On the 32-rule
-  /// PDC problem: 19 instead of 30 iterations (BENCHMARKS.md). Certification is unchanged.
+  /// (it treats every LMI as strict), and only so. Without it, a problem that has no such
+  /// point is solved a second time with the non-strict LMIs unshifted, whose solutions may all
+  /// lie on their boundary (see Solve). Certification is the same either way.
   bool shift_nonstrict = false;
   bool verbose = false;  ///< let the solver print its iterations
 };
@@ -107,8 +107,14 @@ struct LmiResult {
 
 /// Feasibility as lmilab's feasp: minimise t subject to F_j(v) + t I >= margin I for the
 /// strict constraints and F_j(v) >= 0 for the others, |v| <= bound; feasible when
-/// t* < -margin and the certificate holds, infeasible when t* >= -margin. With an objective in the
-/// problem: minimise it subject to F_j >= margin I (strict), F_j >= 0.
+/// t* < -margin and the certificate holds, infeasible when t* >= -margin. Solved in up to two
+/// passes: first with every LMI shifted by t, from a centred dual-feasible start (v = 0, t
+/// just large enough) and stopping at the first certified iterate; a point found there
+/// satisfies every constraint, so it is returned. Only when that pass finds none and the
+/// formulations differ (non-strict LMIs present, shift_nonstrict off), or it fails
+/// numerically, is the problem solved again as stated, from the solver's own start; the
+/// result then reports both passes' iterations and time. With an objective in the problem:
+/// minimise it subject to F_j >= margin I (strict), F_j >= 0, in one pass.
 LmiResult Solve(const LmiProblem& problem, const LmiOptions& options = {});
 
 /// The generalized eigenvalue problem of a decay rate: the largest alpha in [lo, hi] for which
