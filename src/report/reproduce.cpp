@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -41,6 +42,17 @@ std::string ReadBinary(const fs::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// One sentence on the validation runs that did not finish on MuJoCo, from their statuses.
+std::string ValidationFailures(const std::vector<study::ValidationEntry>& validation) {
+  std::vector<std::string> failed;
+  for (const auto& e : validation) {
+    if (e.status != "ok") failed.push_back(fmt::format("{} ({})", e.name, e.status));
+  }
+  if (failed.empty()) return fmt::format("All {} runs finished on both plants.", validation.size());
+  return fmt::format("{} of {} runs did not finish: {}.", failed.size(), validation.size(),
+                     fmt::join(failed, ", "));
 }
 
 std::string Base64(const std::string& bytes) {
@@ -535,6 +547,31 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
            "overshoot q2 [%]", "IAE q1+q2", "peak |u| [N m]", "energy", "at limit q1/q2 [s]"},
           rows);
   }
+  section("TS-fuzzy designs (4.2-4.5)");
+  {
+    // A feasibility design fixes no gain magnitude: without an input bound the gains are
+    // whatever certified point the solver stops at, so they are reported, never assumed.
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& d : designs.controllers) {
+      if (d.type != "ts-pdc" || !d.ok || !d.ts_model) continue;
+      const auto& spec = *std::find_if(s.controllers.begin(), s.controllers.end(),
+                                       [&](const auto& c) { return c.name == d.name; });
+      rows.push_back({d.name, fuzzy::ToString(d.ts_model->kind()),
+                      fmt::format("{}", d.ts_model->rules()), fmt::format("{:.3g}", d.fuzzy.decay),
+                      spec.input_bound ? fmt::format("{:g}", *spec.input_bound) : "none",
+                      fmt::format("{:.4g}", d.fuzzy.max_gain_norm),
+                      fmt::format("{:.4g}", d.fuzzy.cond_X), d.fuzzy.certified ? "yes" : "no",
+                      fmt::format("{:.0f}", 1e3 * d.fuzzy.solve_time_s)});
+    }
+    para(
+        "PDC controllers. Without an input bound (the thesis's formulation) nothing in the LMIs "
+        "limits the gains: they are those of the first certified point the solver reaches "
+        "(THESIS_NOTES.md item 7 saw 1e5 to 1e20 across formulations). The input bound and the "
+        "initial-state condition make them a design choice instead.");
+    table({"design", "model", "rules", "decay", "input bound [N m]", "largest gain norm", "cond(X)",
+           "certified", "solve [ms]"},
+          rows);
+  }
   section("Figures");
   for (const auto& f : figures) figure(f.name, f.caption);
   section("The decay-rate sweep (4.6)");
@@ -554,16 +591,17 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     para(fmt::format(
         "{} x {} rates, {} runs ({:.1f} s designing, {:.1f} s simulating). Best without observer: "
         "{}. Best pair: {}. "
-        "The thesis reports (0.51, 0.23) as best; it designed without input bound (gains ~1e6). "
-        "armctl's sweep uses the "
-        "exact model with an input bound of 500 N m, whose certified rates are slow: no run "
-        "reaches the 2% band within "
-        "1 s, so the ranking falls back to the integral of ||x||. The thesis's best pair is "
-        "therefore not reproduced, and "
-        "cannot be checked with its own formulation (each of its runs is stiff: 0.7 s of compute).",
+        "The thesis reports (0.51, 0.23) as best; it designed without input bound, so its "
+        "ranking rests on the gains its solver happened to return (see the TS-fuzzy designs). "
+        "armctl's sweep uses the exact model with an input bound of 500 N m; a run that does not "
+        "reach the 2% band within 1 s is ranked by the integral of ||x||. {}",
         sweep->controller_decays.size(), sweep->observer_decays.size(), sweep->runs.size(),
         sweep->design_seconds, sweep->simulation_seconds, best(sweep->best_without_observer),
-        best(sweep->best_pair)));
+        best(sweep->best_pair),
+        sweep->best_pair && sweep->runs[*sweep->best_pair].settling_time
+            ? "Some runs settle within 1 s: compare the best pair with the thesis's."
+            : "No run settles within 1 s: a certified rate alpha below 1 guarantees only a factor "
+              "e^-alpha on ||x|| in 1 s, so the thesis's best pair is not reproduced."));
     summary["sweep"] = {{"controller_decays", sweep->controller_decays},
                         {"observer_decays", sweep->observer_decays},
                         {"runs", sweep->runs.size()},
@@ -588,11 +626,9 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
         "Largest |q_mujoco - q_model| over each run. Natural responses agree to about 1e-10 rad. "
         "With the velocity limit, "
         "MuJoCo clamps velocities after each 1e-4 s step (no event location), which the LQR1 gains "
-        "(3e4) amplify. The thesis's "
-        "unbounded TS design (fig4_3) makes MuJoCo's integration blow up within a millisecond, as "
-        "the thesis found most rates "
-        "unstable on its multibody model; Figure 5.6 uses the bounded exact-model design at the "
-        "thesis's rates 0.71 and 0.83.");
+        "(3e4) amplify. The thesis found most decay rates unstable on its multibody model; "
+        "Figure 5.6 uses the bounded exact-model design at the thesis's rates 0.71 and 0.83. " +
+        ValidationFailures(validation));
     table({"run", "status", "max position difference [rad]"}, rows);
   }
   section("Where armctl departs from the thesis, and why");
@@ -611,10 +647,11 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
         "TS premise ranges are computed over the box; the printed ones (4.2) cannot be reproduced "
         "from the model. The thesis's 32-rule model approximates B(x); armctl also offers an exact "
         "16-rule model.",
-        "The PDC LMIs without input bound have gains near 1e6; the report keeps that design for "
-        "Figure 4.3 and uses a bounded design (input bound, initial-state condition just inside "
-        "the box) for the sweep and the multibody runs. The printed initial state lies on the "
-        "corner of the box, so no invariant ellipsoid inside the box contains it strictly.",
+        "The PDC LMIs without input bound leave the gains to the solver (the TS-fuzzy designs "
+        "table); the report keeps that design for Figure 4.3 and uses a bounded design (input "
+        "bound, initial-state condition just inside the box) for the sweep and the multibody runs. "
+        "The printed initial state lies on the corner of the box, so no invariant ellipsoid "
+        "inside the box contains it strictly.",
         "LMIs are solved with CSDP and checked by eigenvalues after every solve; lmilab's default "
         "accuracy is 1e-2 and it can report success on infeasible problems.",
         "The multibody plant is MuJoCo 2.2.2 instead of Simscape."}) {

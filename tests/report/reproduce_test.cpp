@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -71,6 +72,24 @@ TEST_F(ReproduceTest, HtmlIsSelfContained) {
   EXPECT_NE(testing::ReadText(*dir_ / "report" / "report.md")
                 .find("Where armctl departs from the thesis"),
             std::string::npos);
+}
+
+// The TS-fuzzy designs table: one well-formed row per ts-pdc controller of the scenario (the
+// gains of an unbounded design are the solver's, so they are printed, never assumed).
+TEST_F(ReproduceTest, ListsEveryTsDesignWithItsGainNorm) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const std::string md = testing::ReadText(*dir_ / "report" / "report.md");
+  const size_t at = md.find("## TS-fuzzy designs");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  for (const std::string name : {"ts", "ts_sweep", "ts_mb"}) {
+    const size_t row = section.find("\n| " + name + " |");
+    ASSERT_NE(row, std::string::npos) << name;
+    const std::string line = section.substr(row + 1, section.find('\n', row + 1) - row - 1);
+    EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 10) << line;
+    EXPECT_NE(line.find("| yes |"), std::string::npos) << line;
+    EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+  }
 }
 
 // THESIS_NOTES.md: every printed gain reproduced (2 printed decimals, some truncated).
