@@ -23,6 +23,7 @@ std::string FuzzyText(const char* kind, const std::string& name, const std::stri
                      f.decay, f.certified ? "yes" : "no", f.lmi_max_eigenvalue);
   out += fmt::format("  largest gain norm {:.4g}, cond(X) {:.4g}, {} in {:.3f} s ({} solves)\n",
                      f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s, f.solves);
+  if (f.gain_bound) out += fmt::format("  certified gain bound {:.4g}\n", *f.gain_bound);
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <cmath>
 
 namespace armctl::fuzzy {
 
@@ -89,6 +90,18 @@ lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::Symme
             fmt::format("input bound (4.31) rule {}", i + 1));
     }
   }
+  if (o.gain_bound) {
+    const lmi::ScalarVariable phi = p.NewScalar("phi");
+    const double kappa = *o.gain_bound;
+    p.Add(AffineExpr(phi) > 0, "gain bound: phi > 0");
+    p.Add(Xe - phi * MatrixXd::Identity(4, 4) >= 0, "gain bound: X >= phi I");
+    for (int i = 0; i < r; ++i) {
+      const AffineExpr We(W[static_cast<size_t>(i)]);
+      p.Add(lmi::Block({{phi * (kappa * MatrixXd::Identity(4, 4)), Transpose(We)},
+                        {We, phi * (kappa * MatrixXd::Identity(2, 2))}}) >= 0,
+            fmt::format("gain bound rule {}", i + 1));
+    }
+  }
   *X_out = X;
   *W_out = W;
   return p;
@@ -101,6 +114,9 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   if (options.input_bound && !(*options.input_bound > 0.0)) {
     throw std::invalid_argument("input_bound: must be > 0");
   }
+  if (options.gain_bound && !(*options.gain_bound > 0.0 && std::isfinite(*options.gain_bound))) {
+    throw std::invalid_argument("gain_bound: must be > 0 and finite");
+  }
   lmi::SymmetricVariable X;
   std::vector<lmi::MatrixVariable> W;
   const lmi::LmiProblem problem = PdcProblem(model, options, &X, &W);
@@ -112,6 +128,7 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
     d.message = fmt::format("no PDC design at decay rate {}: {}", options.decay, r.message);
     return d;
   }
+  d.gain_bound = options.gain_bound;
   const Eigen::Matrix4d Xv = r.Value(X);
   d.P = Xv.inverse();
   d.cond_X = Condition(Xv);
@@ -148,6 +165,64 @@ FuzzyDesign MaximizePdcDecay(const TsModel& model, PdcOptions options, double up
   FuzzyDesign d = DesignPdc(model, options);
   d.solves = b.solves + 1;
   return d;
+}
+
+FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tolerance) {
+  if (!(tolerance > 0.0 && tolerance < 1.0)) {
+    throw std::invalid_argument("gain tolerance: must be in (0, 1)");
+  }
+  options.gain_bound.reset();
+  FuzzyDesign best = DesignPdc(model, options);
+  if (!best.ok) return best;
+  int solves = 1;
+  // A bound the free design already meets: phi = lambda_min(X), kappa = max ||W_i|| / phi
+  // (W_i = F_i X), widened until the solver certifies it.
+  const Eigen::Matrix4d X = best.P.inverse();
+  const double phi = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(X).eigenvalues()(0);
+  double w_max = 0.0;
+  for (const auto& F : best.F) {
+    w_max =
+        std::max(w_max, Eigen::JacobiSVD<Eigen::Matrix<double, 2, 4>>(F * X).singularValues()(0));
+  }
+  // (Zero gains already meet the decay rate when the open loop does: any kappa > 0 is then
+  // certifiable, and the bisection below stops at a bound 1e9 times below this start.)
+  double hi = std::max(1.01 * w_max / phi, 1e-6);
+  const double floor = 1e-9 * hi;
+  FuzzyDesign at_hi;
+  for (int widen = 0; widen < 10; ++widen, hi *= 2.0) {
+    options.gain_bound = hi;
+    at_hi = DesignPdc(model, options);
+    ++solves;
+    if (at_hi.ok) break;
+  }
+  if (!at_hi.ok) {
+    best.solves = solves;
+    best.ok = false;
+    best.F.clear();
+    best.status = at_hi.status;
+    best.message = fmt::format("no certified gain bound up to {:.4g}: {}", hi / 2.0, at_hi.message);
+    return best;
+  }
+  // Bisection on kappa in (lo, hi]: geometric while the bracket spans decades (lo = 0 is
+  // known infeasible only in the limit), then arithmetic to the relative tolerance.
+  double lo = 0.0;
+  while (hi - lo > tolerance * hi && hi > floor && solves < 60) {
+    const double mid =
+        lo > 0.0 && hi / lo < 4.0 ? 0.5 * (lo + hi) : (lo > 0.0 ? std::sqrt(lo * hi) : hi / 8.0);
+    options.gain_bound = mid;
+    FuzzyDesign trial = DesignPdc(model, options);
+    ++solves;
+    if (trial.ok) {
+      hi = mid;
+      at_hi = std::move(trial);
+    } else if (trial.status == lmi::LmiStatus::kInfeasible) {
+      lo = mid;
+    } else {
+      break;  // numerical trouble: keep the certified bracket end
+    }
+  }
+  at_hi.solves = solves;
+  return at_hi;
 }
 
 FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& options) {

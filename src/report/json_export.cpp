@@ -36,7 +36,8 @@ nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, b
           {"cond_X", d.cond_X},
           {"solver", d.solver},
           {"solve_time_s", d.solve_time_s},
-          {"lmi_solves", d.solves}};
+          {"lmi_solves", d.solves},
+          {"gain_bound", d.gain_bound ? nlohmann::json(*d.gain_bound) : nlohmann::json(nullptr)}};
 }
 
 }  // namespace

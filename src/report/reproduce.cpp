@@ -560,6 +560,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
                       fmt::format("{}", d.ts_model->rules()), fmt::format("{:.3g}", d.fuzzy.decay),
                       spec.input_bound ? fmt::format("{:g}", *spec.input_bound) : "none",
                       fmt::format("{:.4g}", d.fuzzy.max_gain_norm),
+                      d.fuzzy.gain_bound ? fmt::format("{:.4g}", *d.fuzzy.gain_bound) : "-",
                       fmt::format("{:.4g}", d.fuzzy.cond_X), d.fuzzy.certified ? "yes" : "no",
                       fmt::format("{:.0f}", 1e3 * d.fuzzy.solve_time_s)});
     }
@@ -567,9 +568,10 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
         "PDC controllers. Without an input bound (the thesis's formulation) nothing in the LMIs "
         "limits the gains: they are those of the first certified point the solver reaches "
         "(THESIS_NOTES.md item 7 saw 1e5 to 1e20 across formulations). The input bound and the "
-        "initial-state condition make them a design choice instead.");
-    table({"design", "model", "rules", "decay", "input bound [N m]", "largest gain norm", "cond(X)",
-           "certified", "solve [ms]"},
+        "initial-state condition make them a design choice instead, as does a certified gain "
+        "bound (gain_bound, or gain_bound = \"min\" for the smallest one).");
+    table({"design", "model", "rules", "decay", "input bound [N m]", "largest gain norm",
+           "gain bound", "cond(X)", "certified", "solve [ms]"},
           rows);
   }
   section("Figures");

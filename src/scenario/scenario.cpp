@@ -111,6 +111,21 @@ void ReadFuzzySpec(TableReader& reader, SpecKind kind, LinearDesignSpec* spec) {
       if (!(*mu > 0.0)) reader.Fail("input_bound", fmt::format("must be > 0 (got {})", *mu));
       spec->input_bound = *mu;
     }
+    if (const toml::node* g = reader.Get("gain_bound")) {
+      if (g->is_string()) {
+        if (g->as_string()->get() != "min") {
+          reader.Fail("gain_bound", "expected a number > 0 or \"min\"");
+        }
+        if (!spec->decay) {
+          reader.Fail("gain_bound", "\"min\" needs a fixed decay rate (decay is \"max\")");
+        }
+        spec->minimize_gain = true;
+      } else {
+        const auto k = reader.Number("gain_bound");
+        if (!(*k > 0.0)) reader.Fail("gain_bound", fmt::format("must be > 0 (got {})", *k));
+        spec->gain_bound = *k;
+      }
+    }
     if (auto x0 = reader.NumberList("x0", 4))
       spec->ts_x0 = Eigen::Map<const model::Vector4d>(x0->data());
     if (auto c = reader.String("conditions")) spec->conditions = *c;
@@ -126,7 +141,9 @@ void ReadFuzzySpec(TableReader& reader, SpecKind kind, LinearDesignSpec* spec) {
       reader.Fail("premises_from", fmt::format("expected \"estimate\" or \"plant\" (got \"{}\")",
                                                spec->premises_from));
     }
-    for (const char* key : {"input_bound", "x0", "conditions"}) reader.Forbid(key, "observers");
+    for (const char* key : {"input_bound", "gain_bound", "x0", "conditions"}) {
+      reader.Forbid(key, "observers");
+    }
   }
   for (const char* key : {"Q", "R", "N", "poles", "at"}) {
     reader.Forbid(key, fmt::format("type \"{}\"", spec->type));
@@ -150,8 +167,8 @@ LinearDesignSpec ReadLinearSpec(TableReader& reader, SpecKind kind) {
     reader.RejectUnknownKeys();
     return spec;
   }
-  for (const char* key :
-       {"model", "box", "decay", "input_bound", "x0", "conditions", "premises_from"}) {
+  for (const char* key : {"model", "box", "decay", "input_bound", "gain_bound", "x0", "conditions",
+                          "premises_from"}) {
     reader.Forbid(key, fmt::format("type \"{}\"", spec.type));
   }
   if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
@@ -416,6 +433,8 @@ std::string SpecToToml(std::string_view kind, const LinearDesignSpec& spec) {
                       VectorToToml(spec.box),
                       spec.decay ? TomlValue(*spec.decay) : std::string("\"max\""));
     if (spec.input_bound) out += fmt::format("input_bound = {}\n", TomlValue(*spec.input_bound));
+    if (spec.gain_bound) out += fmt::format("gain_bound = {}\n", TomlValue(*spec.gain_bound));
+    if (spec.minimize_gain) out += "gain_bound = \"min\"\n";
     if (spec.ts_x0) out += fmt::format("x0 = {}\n", VectorToToml(*spec.ts_x0));
     if (spec.type == "ts-pdc") {
       out += fmt::format("conditions = {}\n", TomlValue(spec.conditions));

@@ -27,6 +27,7 @@ fuzzy::PdcOptions PdcOptionsFor(const scenario::LinearDesignSpec& spec) {
                                                : fuzzy::PdcConditions::kThesis;
   o.x0 = spec.ts_x0;
   o.input_bound = spec.input_bound;
+  o.gain_bound = spec.gain_bound;
   o.lmi = FuzzyLmiOptions();
   return o;
 }
@@ -41,7 +42,9 @@ LinearControllerDesign DesignController(const model::ArmParameters& plant,
   if (spec.type == "ts-pdc") {
     d.ts_model = MakeTsModel(plant, spec);
     const fuzzy::PdcOptions o = PdcOptionsFor(spec);
-    if (spec.decay) {
+    if (spec.minimize_gain) {
+      d.fuzzy = fuzzy::MinimizePdcGain(*d.ts_model, o);
+    } else if (spec.decay) {
       d.fuzzy = fuzzy::DesignPdc(*d.ts_model, o);
     } else {
       d.fuzzy = fuzzy::MaximizePdcDecay(*d.ts_model, o);

@@ -67,7 +67,8 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
     if (i < nc) {
       fuzzy::PdcOptions o = PdcOptionsFor(cspec);
       o.decay = result.controller_decays[i];
-      cdesigns[i] = fuzzy::DesignPdc(*cmodel, o);
+      cdesigns[i] =
+          cspec.minimize_gain ? fuzzy::MinimizePdcGain(*cmodel, o) : fuzzy::DesignPdc(*cmodel, o);
     } else {
       fuzzy::ObserverOptions o;
       o.decay = result.observer_decays[i - nc];

@@ -73,6 +73,26 @@ TEST(CliDesignTest, BadScenarioEntryExitsTwo) {
   std::filesystem::remove_all(dir);
 }
 
+// The gain-norm objective from a scenario file: the JSON carries the certified bound, which
+// every rule's gain respects; the thesis's design states none.
+TEST(CliDesignTest, GainObjectiveReportsItsBound) {
+  const auto dir = testing::MakeTempDir("design-gain");
+  testing::WriteText(dir / "s.toml",
+                     "[[controller]]\nname = \"tg\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                     "decay = 0.3\ngain_bound = \"min\"\n");
+  const auto r = RunCli("design --json --scenario s.toml", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const auto& tg = j["controllers"]["tg"];
+  ASSERT_TRUE(tg["gain_bound"].is_number()) << tg.dump();
+  const double bound = tg["gain_bound"].get<double>();
+  EXPECT_LE(tg["max_gain_norm"].get<double>(), bound * (1.0 + 1e-6));
+  EXPECT_GT(tg["lmi_solves"].get<int>(), 2);
+  const nlohmann::json thesis = nlohmann::json::parse(RunCli("design --json --only ts").out);
+  EXPECT_TRUE(thesis["controllers"]["ts"]["gain_bound"].is_null()) << thesis.dump();
+  std::filesystem::remove_all(dir);
+}
+
 // Without gravity and damping the arm is a pair of double integrators: its zero eigenvalues
 // stay on the axis when Q = 0, so no stabilising Riccati solution exists (exit 3).
 TEST(CliDesignTest, NumericalRefusalExitsThree) {

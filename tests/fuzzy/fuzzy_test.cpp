@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -175,6 +177,48 @@ TEST(PdcDesignTest, TuanConditionsAreAtLeastAsFeasible) {
   const FuzzyDesign a = DesignPdc(m, thesis), b = DesignPdc(m, tuan);
   ASSERT_TRUE(a.ok) << a.message;
   EXPECT_TRUE(b.ok) << b.message;
+}
+
+// The gain-norm objective: every ||F_i||_2 within the certified bound, the bound minimal to the
+// bisection's tolerance (infeasible just below it), and never above the free design's.
+TEST(PdcDesignTest, GainObjectiveCertifiesItsBound) {
+  const TsModel m({}, TsModelKind::kExact, kBox);
+  PdcOptions o;
+  o.decay = 0.3;
+  o.lmi.shift_nonstrict = true;
+  const FuzzyDesign free = DesignPdc(m, o);
+  ASSERT_TRUE(free.ok) << free.message;
+  const double tolerance = 0.02;
+  const FuzzyDesign d = MinimizePdcGain(m, o, tolerance);
+  ASSERT_TRUE(d.ok) << d.message;
+  ASSERT_TRUE(d.gain_bound.has_value());
+  EXPECT_TRUE(d.certified);
+  EXPECT_GT(d.solves, 2);
+  const auto norm2 = [](const Eigen::MatrixXd& M) {
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues()(0);
+  };
+  for (const auto& F : d.F) EXPECT_LE(norm2(F), *d.gain_bound * (1.0 + 1e-6));
+  // The bound of the free design (phi = lambda_min(X)) is where the bisection started.
+  const Eigen::Matrix4d X = free.P.inverse();
+  double w_max = 0.0;
+  for (const auto& F : free.F) {
+    w_max =
+        std::max(w_max, Eigen::JacobiSVD<Eigen::Matrix<double, 2, 4>>(F * X).singularValues()(0));
+  }
+  EXPECT_LE(*d.gain_bound,
+            1.01 * w_max / Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(X).eigenvalues()(0));
+  PdcOptions below = o;
+  below.gain_bound = *d.gain_bound * (1.0 - 2.0 * tolerance);
+  const FuzzyDesign tighter = DesignPdc(m, below);
+  EXPECT_FALSE(tighter.ok);
+  EXPECT_EQ(tighter.status, lmi::LmiStatus::kInfeasible) << tighter.message;
+  EXPECT_TRUE(tighter.F.empty());
+  // The decay certificate still holds for the gain-limited closed loop on the TS model: every
+  // vertex pair's LMI was re-checked, and the closed loop at each vertex is stable.
+  for (size_t i = 0; i < d.F.size(); ++i) {
+    const Eigen::Matrix4d Acl = m.vertices()[i].A - m.vertices()[i].B * d.F[i];
+    EXPECT_LT(Acl.eigenvalues().real().maxCoeff(), -o.decay + 1e-9) << "rule " << i + 1;
+  }
 }
 
 // With premises from the plant, the estimation error obeys the TS error dynamics and

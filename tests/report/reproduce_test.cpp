@@ -86,7 +86,7 @@ TEST_F(ReproduceTest, ListsEveryTsDesignWithItsGainNorm) {
     const size_t row = section.find("\n| " + name + " |");
     ASSERT_NE(row, std::string::npos) << name;
     const std::string line = section.substr(row + 1, section.find('\n', row + 1) - row - 1);
-    EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 10) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 11) << line;
     EXPECT_NE(line.find("| yes |"), std::string::npos) << line;
     EXPECT_EQ(line.find("nan"), std::string::npos) << line;
   }

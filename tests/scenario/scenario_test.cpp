@@ -153,7 +153,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{
             "at size",
             "[[controller]]\nname = \"a\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\nat = [0]\n",
-            "controller[1].at: expected 2 numbers, got 1"}),
+            "controller[1].at: expected 2 numbers, got 1"},
+        BadInput{"gain bound negative",
+                 "[[controller]]\nname = \"t\"\ntype = \"ts-pdc\"\ngain_bound = -3\n",
+                 "bad.toml:4: controller[1].gain_bound: must be > 0 (got -3)"},
+        BadInput{"gain bound word",
+                 "[[controller]]\nname = \"t\"\ntype = \"ts-pdc\"\ngain_bound = \"max\"\n",
+                 "controller[1].gain_bound: expected a number > 0 or \"min\""},
+        BadInput{"gain min with decay max",
+                 "[[controller]]\nname = \"t\"\ntype = \"ts-pdc\"\ndecay = \"max\"\n"
+                 "gain_bound = \"min\"\n",
+                 "controller[1].gain_bound: \"min\" needs a fixed decay rate"},
+        BadInput{"gain bound on an observer",
+                 "[[observer]]\nname = \"o\"\ntype = \"ts\"\ngain_bound = 5\n",
+                 "observer[1].gain_bound: not used by observers"}),
     [](const auto& info) {
       std::string s = info.param.label;
       for (char& ch : s) {
@@ -249,6 +262,18 @@ TEST(ScenarioTest, FuzzySpecsRoundTrip) {
   EXPECT_EQ(c.box, model::Vector4d(0.4, 0.4, 3, 3));
   EXPECT_EQ(*back.observers[0].decay, 0.3);
   EXPECT_EQ(back.observers[0].premises_from, "plant");
+}
+
+TEST(ScenarioTest, GainBoundsRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"a\"\ntype = \"ts-pdc\"\ndecay = 0.4\ngain_bound = 50\n"
+      "[[controller]]\nname = \"b\"\ntype = \"ts-pdc\"\ndecay = 0.4\ngain_bound = \"min\"\n",
+      "k.toml");
+  const Scenario back = ParseScenario(ToToml(s), "l.toml");
+  EXPECT_EQ(*back.controllers[0].gain_bound, 50.0);
+  EXPECT_FALSE(back.controllers[0].minimize_gain);
+  EXPECT_FALSE(back.controllers[1].gain_bound.has_value());
+  EXPECT_TRUE(back.controllers[1].minimize_gain);
 }
 
 TEST(ScenarioTest, ParseComplexForms) {

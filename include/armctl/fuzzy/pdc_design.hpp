@@ -10,6 +10,8 @@
 //   state bounds   [X, X e_k; e_k' X, b_k^2] >= 0   (|x_k| <= b_k on x' X^-1 x <= 1)
 //   initial state  [1, x0'; x0, X] >= 0             (4.29)-(4.30)
 //   input bound    [X, W_i'; W_i, mu^2 I] >= 0      (4.31)
+//   gain bound     X >= phi I,  [kappa phi I, W_i'; W_i, kappa phi I] >= 0   (a scalar phi > 0)
+//                  so ||F_i|| <= ||W_i|| ||X^-1|| <= kappa phi / phi = kappa for every rule
 // and u = G(q) - sum h_i(z) F_i x with F_i = W_i X^-1. The relaxed conditions of Tuan et al.
 // (2001) replace (4.27) by  (2 / (r - 1)) G_ii + G_ij + G_ji < 0 for all i != j.
 //
@@ -39,6 +41,7 @@ struct PdcOptions {
   bool state_bounds = true;           ///< the box as Schur-complement LMIs
   std::optional<Vector4d> x0;         ///< initial state inside the invariant ellipsoid
   std::optional<double> input_bound;  ///< mu of (4.31), N m
+  std::optional<double> gain_bound;   ///< kappa: certify ||F_i||_2 <= kappa for every rule
   lmi::LmiOptions lmi;                ///< solver, margins, variable bound
 };
 
@@ -56,7 +59,8 @@ struct FuzzyDesign {
   double cond_X = 0.0;              ///< condition number of X (controller) or Q (observer)
   std::string solver;
   double solve_time_s = 0.0;
-  int solves = 1;  ///< > 1 when the decay rate was maximised
+  int solves = 1;  ///< > 1 when the decay rate was maximised or the gain bound minimised
+  std::optional<double> gain_bound;  ///< the certified kappa >= max_i ||F_i||_2, when imposed
 };
 
 /// A PDC design at the given decay rate. Infeasibility is a status, never gains.
@@ -66,6 +70,11 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options);
 /// bisection), and its certified design.
 FuzzyDesign MaximizePdcDecay(const TsModel& model, PdcOptions options, double upper = 5.0,
                              double tolerance = 1e-3);
+
+/// The gain-norm objective: the smallest certified gain bound kappa (see the header) at the
+/// options' decay rate and constraints, by bisection to a relative `tolerance`, and its design.
+/// The starting bound comes from the design without one, so the result is never worse.
+FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tolerance = 1e-2);
 
 struct ObserverOptions {
   double decay = 0.0;

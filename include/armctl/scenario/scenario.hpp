@@ -33,6 +33,8 @@ struct LinearDesignSpec {
   model::Vector4d box{0.5, 0.5, 3.5, 3.5};  ///< |q1|, |q2| rad, |q1dot|, |q2dot| rad/s
   std::optional<double> decay;              ///< alpha; nullopt means "max" (bisection)
   std::optional<double> input_bound;        ///< N m, (4.31)
+  std::optional<double> gain_bound;         ///< certified bound on every ||F_i||_2
+  bool minimize_gain = false;               ///< gain_bound = "min": the gain-norm objective
   std::optional<model::Vector4d> ts_x0;     ///< initial-state condition (4.29)-(4.30)
   std::string conditions = "thesis";        ///< "thesis" or "tuan2001"
   std::string premises_from = "estimate";   ///< observers: "estimate" or "plant"
