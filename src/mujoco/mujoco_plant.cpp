@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <csetjmp>
 #include <cstring>
 #include <mutex>
@@ -33,14 +36,37 @@ void InstallHandlers() {
   });
 }
 
-// mj_step under the guard: false when MuJoCo raised an error.
-bool GuardedStep(const mjModel* m, mjData* d) {
+// The velocity limit's holding force, with the semantics of the ODE plants' saturated
+// integrator: a joint at +-limit whose free acceleration (current ctrl, no applied force)
+// points outward gets zero acceleration, and the other joint keeps its free acceleration.
+// So the change of acceleration is da = -qacc_i e_i for the held joints, and the generalised
+// force f = M da (on both joints: the arm's inertia couples them). Uses mj_forward's qacc and M.
+// Returns which joints are held; their velocities stay at the limit over the step (the
+// integrator is frozen), which the caller restores after it.
+std::array<bool, 2> HoldSaturatedJoints(const mjModel* m, mjData* d, double limit) {
+  d->qfrc_applied[0] = d->qfrc_applied[1] = 0.0;
+  mj_forward(m, d);
+  double da[2] = {0.0, 0.0};
+  std::array<bool, 2> held = {false, false};
+  for (int i = 0; i < 2; ++i) {
+    held[static_cast<size_t>(i)] = std::abs(d->qvel[i]) >= limit && d->qacc[i] * d->qvel[i] > 0.0;
+    if (held[static_cast<size_t>(i)]) da[i] = -d->qacc[i];
+  }
+  if (held[0] || held[1]) mj_mulM(m, d, d->qfrc_applied, da);
+  return held;
+}
+
+// mj_step under the guard (with the velocity limit's holding force first, when there is a
+// limit): false when MuJoCo raised an error.
+bool GuardedStep(const mjModel* m, mjData* d, const std::optional<double>& velocity_limit,
+                 std::array<bool, 2>* held) {
   std::jmp_buf env;
   t_guard = &env;
   if (setjmp(env) != 0) {
     t_guard = nullptr;
     return false;
   }
+  if (velocity_limit) *held = HoldSaturatedJoints(m, d, *velocity_limit);
   mj_step(m, d);
   t_guard = nullptr;
   return true;
@@ -126,7 +152,8 @@ bool MujocoPlant::Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* 
   d->ctrl[0] = u(0);
   d->ctrl[1] = u(1);
   t_message[0] = '\0';
-  if (!GuardedStep(m, d)) {
+  std::array<bool, 2> held = {false, false};
+  if (!GuardedStep(m, d, velocity_limit_, &held)) {
     *error = fmt::format("MuJoCo error: {}", t_message);
     return false;
   }
@@ -138,13 +165,15 @@ bool MujocoPlant::Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* 
       return false;
     }
   }
+  if (velocity_limit_) {
+    const double v = *velocity_limit_;
+    for (int i = 0; i < 2; ++i) {
+      d->qvel[i] = held[static_cast<size_t>(i)] ? std::copysign(v, d->qvel[i])
+                                                : std::clamp(d->qvel[i], -v, v);
+    }
+  }
   *x << d->qpos[0], d->qpos[1], d->qvel[0], d->qvel[1];
   return true;
-}
-
-void MujocoPlant::ClampVelocity(double limit) {
-  auto* d = static_cast<mjData*>(data_);
-  for (int i = 0; i < 2; ++i) d->qvel[i] = std::clamp(d->qvel[i], -limit, limit);
 }
 
 std::string MujocoVersion() {

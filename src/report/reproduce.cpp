@@ -626,9 +626,9 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     summary["validation"] = v;
     para(
         "Largest |q_mujoco - q_model| over each run. Natural responses agree to about 1e-10 rad. "
-        "With the velocity limit, "
-        "MuJoCo clamps velocities after each 1e-4 s step (no event location), which the LQR1 gains "
-        "(3e4) amplify. The thesis found most decay rates unstable on its multibody model; "
+        "With the velocity limit, a saturated joint is held by a generalised force at the start "
+        "of each 1e-4 s step, so its switches fall on step boundaries rather than on located "
+        "events. The thesis found most decay rates unstable on its multibody model; "
         "Figure 5.6 uses the bounded exact-model design at the thesis's rates 0.71 and 0.83. " +
         ValidationFailures(validation));
     table({"run", "status", "max position difference [rad]"}, rows);

@@ -12,7 +12,9 @@ void Plant::Reset(const Vector4d&) { throw std::logic_error("Reset() called on a
 bool Plant::Step(const Eigen::Vector2d&, Vector4d*, std::string*) {
   throw std::logic_error("Step() called on an ODE plant");
 }
-void Plant::ClampVelocity(double) { throw std::logic_error("ClampVelocity() on an ODE plant"); }
+void Plant::SetVelocityLimit(std::optional<double>) {
+  throw std::logic_error("SetVelocityLimit() on an ODE plant");
+}
 
 LinearPlant::LinearPlant(const linear::ArmLinearization& lin)
     : A_(lin.sys.A), B_(lin.sys.B), x0_(lin.x0), u0_(lin.u0), residual_(lin.residual) {}

@@ -318,13 +318,15 @@ SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOption
 
 // A stepped plant: the input is held over each physics step; the observer follows by RK4 over
 // the step with the measurement interpolated linearly between its two ends. The velocity
-// limit clamps the engine's velocities after each step.
+// limit is the plant's own (SetVelocityLimit); the modes for the held-time metric are read
+// from the velocities after each step.
 SimulationResult RunStepped(Loop& loop, const ClosedLoop& cl, const SimulationOptions& o,
                             Recorder& rec, long* evals) {
   Plant& plant = *cl.plant;
   const double h = plant.step_size();
   const long per_output = std::lround(o.output_dt / h);
   plant.Reset(cl.x0);
+  plant.SetVelocityLimit(o.velocity_limit);
   State z = Initial(cl);
   rec.Record(z);
   long steps = 0;
@@ -348,8 +350,6 @@ SimulationResult RunStepped(Loop& loop, const ClosedLoop& cl, const SimulationOp
         for (int i = 0; i < 2; ++i) {
           loop.mode[static_cast<size_t>(i)] = std::abs(x(2 + i)) >= v ? (x(2 + i) > 0 ? 1 : -1) : 0;
         }
-        plant.ClampVelocity(v);
-        x.tail<2>() = x.tail<2>().cwiseMax(-v).cwiseMin(v);
       }
       rec.Held(static_cast<double>(steps) * h, static_cast<double>(steps + 1) * h);
       ++steps;

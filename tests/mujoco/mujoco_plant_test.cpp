@@ -66,6 +66,43 @@ TEST(MujocoPlantTest, ClosedLoopConvergesToTheModelAsTheStepShrinks) {
 
 // An absurd gain makes MuJoCo's integration blow up: the run ends as failed with MuJoCo's
 // message, and the process is still here.
+// The velocity limit on MuJoCo has the semantics of the ODE plants' saturated integrator
+// (held joint: zero acceleration, the other joint its free one), so a run that rides the limit
+// converges to the event-located analytic run as the physics step shrinks, never exceeds the
+// limit, and spends the same time at it. (A clamp after each step instead was 8e-4 rad off on
+// fig3_7a at 1e-4 s, and 0.95 rad on the thesis's LQR1 run fig3_6a; now 1.3e-4 and 2e-3.)
+TEST(MujocoPlantTest, VelocityLimitConvergesToTheSaturatedIntegrator) {
+  const model::ArmParameters p;
+  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});
+  Eigen::VectorXcd poles(4);
+  poles << -50, -50, -5, -5;
+  const auto K = control::PlacePoles(lin.sys.A, lin.sys.B, poles).K;
+  sim::StateFeedbackController ctrl(K, lin.x0, lin.u0);
+  sim::NonlinearPlant analytic(p);
+  sim::SimulationOptions o;
+  o.t_end = 1.0;
+  o.velocity_limit = 5.0;
+  const model::Vector4d x0(1.5707963267948966, 1.5707963267948966, 0, 0);
+  const sim::SimulationResult ref = sim::Simulate({&analytic, &ctrl, nullptr, x0}, o);
+  ASSERT_TRUE(ref.ok()) << ref.message;
+  ASSERT_GT(ref.time_at_velocity_limit.maxCoeff(), 0.05);  // the run does ride the limit
+  double previous = 1e300;
+  for (double h : {1e-3, 1e-4}) {
+    MujocoPlant mj(std::make_shared<const MujocoModel>(p, h));
+    const sim::SimulationResult r = sim::Simulate({&mj, &ctrl, nullptr, x0}, o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LE(r.x.rightCols(2).cwiseAbs().maxCoeff(), 5.0);
+    const double err = (r.x.leftCols(2) - ref.x.leftCols(2)).cwiseAbs().maxCoeff();
+    EXPECT_LT(err, previous / 3.0) << "h = " << h;
+    previous = err;
+    if (h == 1e-4) {
+      EXPECT_LT((r.time_at_velocity_limit - ref.time_at_velocity_limit).cwiseAbs().maxCoeff(),
+                1e-3);
+    }
+  }
+  EXPECT_LT(previous, 5e-4);
+}
+
 TEST(MujocoPlantTest, EngineFailureIsAStatusNotAnExit) {
   const model::ArmParameters p;
   const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});

@@ -198,7 +198,9 @@ class SteppedArm final : public Plant {
     *x = x_;
     return true;
   }
-  void ClampVelocity(double v) override { x_.tail<2>() = x_.tail<2>().cwiseMax(-v).cwiseMin(v); }
+  void SetVelocityLimit(std::optional<double> v) override {
+    if (v) throw std::logic_error("not used by these tests");
+  }
 
  private:
   model::ArmParameters p_;

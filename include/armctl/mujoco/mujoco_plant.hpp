@@ -4,6 +4,7 @@
 // copy, chapter 5). Only src/mujoco/ includes MuJoCo's headers.
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "armctl/model/arm_parameters.hpp"
@@ -36,7 +37,9 @@ class MujocoModel {
 
 /// The stepped plant: control held over each physics step; engine errors and warnings (bad
 /// qacc, an unstable simulation) end the run with a failed status and MuJoCo's message. Its
-/// error handler never lets MuJoCo exit the process.
+/// error handler never lets MuJoCo exit the process. The velocity limit holds a saturated
+/// joint by a generalised force (qfrc_applied) that zeroes its acceleration at the start of
+/// each step, and clamps a velocity that crosses the limit within the step.
 class MujocoPlant final : public sim::Plant {
  public:
   explicit MujocoPlant(std::shared_ptr<const MujocoModel> model);
@@ -46,11 +49,12 @@ class MujocoPlant final : public sim::Plant {
   double step_size() const override { return model_->timestep(); }
   void Reset(const sim::Vector4d& x0) override;
   bool Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* error) override;
-  void ClampVelocity(double limit) override;
+  void SetVelocityLimit(std::optional<double> limit) override { velocity_limit_ = limit; }
 
  private:
   std::shared_ptr<const MujocoModel> model_;
   void* data_ = nullptr;  // mjData*
+  std::optional<double> velocity_limit_;
 };
 
 /// "2.2.2" etc.

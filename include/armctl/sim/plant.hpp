@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -37,8 +38,11 @@ class Plant {
   virtual void Reset(const Vector4d& x0);
   /// kStepped: advances one step with u held; false (with *error) when the engine fails.
   virtual bool Step(const Eigen::Vector2d& u, Vector4d* x, std::string* error);
-  /// kStepped: clamps the engine's joint velocities to +-limit (the velocity limit).
-  virtual void ClampVelocity(double limit);
+  /// kStepped: the velocity limit for the steps that follow (nullopt: none). A joint at +-limit
+  /// whose free acceleration pushes outward is held there (zero acceleration), as the ODE
+  /// plants' saturated integrator holds it; a velocity crossing the limit within a step ends
+  /// the step at the limit.
+  virtual void SetVelocityLimit(std::optional<double> limit);
 };
 
 /// The linear model about an operating point: xdot = A (x - x0) + B (u - u0) (+ f(x0, u0)),
