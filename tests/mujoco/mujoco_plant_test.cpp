@@ -15,6 +15,15 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// The thesis's Kpp1 (poles -5 [10 10 1 1]) about the upright position.
+sim::StateFeedbackController Kpp1Controller(const model::ArmParameters& p) {
+  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});
+  Eigen::VectorXcd poles(4);
+  poles << -50, -50, -5, -5;
+  return sim::StateFeedbackController(control::PlacePoles(lin.sys.A, lin.sys.B, poles).K, lin.x0,
+                                      lin.u0);
+}
+
 // MuJoCo knows nothing of our Euler-Lagrange derivation: agreement is evidence for both.
 TEST(MujocoPlantTest, NaturalResponseAgreesWithTheModel) {
   for (const auto& p : {model::ArmParameters{}, testing::OtherArm()}) {
@@ -42,11 +51,7 @@ TEST(MujocoPlantTest, NaturalResponseAgreesWithTheModel) {
 // shrink at least 5x from h = 1e-3 to 1e-4, and be below 1e-3 rad at 1e-4.
 TEST(MujocoPlantTest, ClosedLoopConvergesToTheModelAsTheStepShrinks) {
   const model::ArmParameters p;
-  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});
-  Eigen::VectorXcd poles(4);
-  poles << -50, -50, -5, -5;
-  const auto K = control::PlacePoles(lin.sys.A, lin.sys.B, poles).K;
-  sim::StateFeedbackController ctrl(K, lin.x0, lin.u0);
+  const sim::StateFeedbackController ctrl = Kpp1Controller(p);
   sim::NonlinearPlant analytic(p);
   sim::SimulationOptions o;
   o.t_end = 2.0;
@@ -73,11 +78,7 @@ TEST(MujocoPlantTest, ClosedLoopConvergesToTheModelAsTheStepShrinks) {
 // fig3_7a at 1e-4 s, and 0.95 rad on the thesis's LQR1 run fig3_6a; now 1.3e-4 and 2e-3.)
 TEST(MujocoPlantTest, VelocityLimitConvergesToTheSaturatedIntegrator) {
   const model::ArmParameters p;
-  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, {0.0, 0.0});
-  Eigen::VectorXcd poles(4);
-  poles << -50, -50, -5, -5;
-  const auto K = control::PlacePoles(lin.sys.A, lin.sys.B, poles).K;
-  sim::StateFeedbackController ctrl(K, lin.x0, lin.u0);
+  const sim::StateFeedbackController ctrl = Kpp1Controller(p);
   sim::NonlinearPlant analytic(p);
   sim::SimulationOptions o;
   o.t_end = 1.0;
