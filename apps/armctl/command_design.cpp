@@ -21,8 +21,9 @@ std::string FuzzyText(const char* kind, const std::string& name, const std::stri
     out += fmt::format(" {} [{:.5g}, {:.5g}]", b.name, b.lo, b.hi);
   out += fmt::format("\n  decay rate {:.4g}, certified {}, largest LMI eigenvalue {:.3g}\n",
                      f.decay, f.certified ? "yes" : "no", f.lmi_max_eigenvalue);
-  out += fmt::format("  largest gain norm {:.4g}, cond(X) {:.4g}, {} in {:.3f} s ({} solves)\n",
-                     f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s, f.solves);
+  out += fmt::format("  largest gain norm {:.4g}, cond(X) {:.4g}, {} in {:.3f} s ({})\n",
+                     f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s,
+                     f.solves > 1 ? fmt::format("the last of {} solves", f.solves) : "1 solve");
   if (f.gain_bound) out += fmt::format("  certified gain bound {:.4g}\n", *f.gain_bound);
   return out;
 }

@@ -58,8 +58,8 @@ struct FuzzyDesign {
   double max_gain_norm = 0.0;       ///< max_i ||F_i||_2 (or ||K_i||_2)
   double cond_X = 0.0;              ///< condition number of X (controller) or Q (observer)
   std::string solver;
-  double solve_time_s = 0.0;
-  int solves = 1;  ///< > 1 when the decay rate was maximised or the gain bound minimised
+  double solve_time_s = 0.0;  ///< of the last LMI solve (the one that gave these gains)
+  int solves = 1;             ///< > 1 when the decay rate was maximised or the gain bound minimised
   std::optional<double> gain_bound;  ///< the certified kappa >= max_i ||F_i||_2, when imposed
 };
 
