@@ -16,6 +16,8 @@ using lmi::AffineExpr;
 
 MatrixXd Unit(int k) { return MatrixXd::Identity(4, 4).row(k); }
 
+double SpectralNorm(const MatrixXd& M) { return Eigen::JacobiSVD<MatrixXd>(M).singularValues()(0); }
+
 double Condition(const Eigen::Matrix4d& M) {
   const Eigen::Vector4d sv = Eigen::JacobiSVD<Eigen::Matrix4d>(M).singularValues();
   return sv(0) / sv(3);
@@ -135,8 +137,7 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   for (const auto& w : W) {
     const Eigen::Matrix<double, 2, 4> F = r.Value(w) * d.P;
     d.F.push_back(F);
-    d.max_gain_norm = std::max(
-        d.max_gain_norm, Eigen::JacobiSVD<Eigen::Matrix<double, 2, 4>>(F).singularValues()(0));
+    d.max_gain_norm = std::max(d.max_gain_norm, SpectralNorm(F));
   }
   return d;
 }
@@ -181,8 +182,7 @@ FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tol
   const double phi = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(X).eigenvalues()(0);
   double w_max = 0.0;
   for (const auto& F : best.F) {
-    w_max =
-        std::max(w_max, Eigen::JacobiSVD<Eigen::Matrix<double, 2, 4>>(F * X).singularValues()(0));
+    w_max = std::max(w_max, SpectralNorm(F * X));
   }
   // (Zero gains already meet the decay rate when the open loop does: any kappa > 0 is then
   // certifiable, and the bisection below stops at a bound 1e9 times below this start.)
@@ -266,8 +266,7 @@ FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& opt
   for (const auto& n : N) {
     const Eigen::Matrix<double, 4, 2> K = Qinv * res.Value(n);
     d.K.push_back(K);
-    d.max_gain_norm = std::max(
-        d.max_gain_norm, Eigen::JacobiSVD<Eigen::Matrix<double, 4, 2>>(K).singularValues()(0));
+    d.max_gain_norm = std::max(d.max_gain_norm, SpectralNorm(K));
   }
   return d;
 }

@@ -45,9 +45,11 @@ void InstallHandlers() {
 // integrator is frozen), which the caller restores after it.
 std::array<bool, 2> HoldSaturatedJoints(const mjModel* m, mjData* d, double limit) {
   d->qfrc_applied[0] = d->qfrc_applied[1] = 0.0;
+  std::array<bool, 2> held = {false, false};
+  // Only a joint at the limit can be held: the extra mj_forward is paid only then.
+  if (std::abs(d->qvel[0]) < limit && std::abs(d->qvel[1]) < limit) return held;
   mj_forward(m, d);
   double da[2] = {0.0, 0.0};
-  std::array<bool, 2> held = {false, false};
   for (int i = 0; i < 2; ++i) {
     held[static_cast<size_t>(i)] = std::abs(d->qvel[i]) >= limit && d->qacc[i] * d->qvel[i] > 0.0;
     if (held[static_cast<size_t>(i)]) da[i] = -d->qacc[i];

@@ -554,8 +554,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     std::vector<std::vector<std::string>> rows;
     for (const auto& d : designs.controllers) {
       if (d.type != "ts-pdc" || !d.ok || !d.ts_model) continue;
-      const auto& spec = *std::find_if(s.controllers.begin(), s.controllers.end(),
-                                       [&](const auto& c) { return c.name == d.name; });
+      const scenario::LinearDesignSpec& spec = *s.FindController(d.name);
       rows.push_back({d.name, fuzzy::ToString(d.ts_model->kind()),
                       fmt::format("{}", d.ts_model->rules()), fmt::format("{:.3g}", d.fuzzy.decay),
                       spec.input_bound ? fmt::format("{:g}", *spec.input_bound) : "none",
