@@ -1,13 +1,19 @@
 #include "armctl/scenario/scenario.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
-#include <fstream>
+#include <cerrno>
+#include <cstring>
+#include <regex>
 #include <set>
 #include <sstream>
 
+#include "armctl/model/arm_dynamics.hpp"
 #include "table_reader.hpp"
 
 namespace armctl::scenario {
@@ -17,6 +23,51 @@ namespace {
 using internal::TableReader;
 
 constexpr std::string_view kThesisSourceName = "scenarios/thesis.toml (embedded)";
+
+// The MuJoCo physics step: below 1e-6 s a run of seconds takes millions of steps, above 1e-2 s
+// RK4 on the arm is far from the model.
+constexpr double kMinMujocoTimestep = 1e-6;
+constexpr double kMaxMujocoTimestep = 1e-2;
+
+// Each value in its own range can still make an arm nobody can compute with: masses of 1e300
+// overflow M, masses and inertias of 1e-300 make it singular. The mass matrix must be finite
+// and well conditioned over every configuration (it depends on q only through cos q2, and its
+// extremes are at cos q2 = +-1) and gravity finite.
+void RequireAdmissibleArm(const TableReader& reader, const model::ArmParameters& p) {
+  constexpr double kMaxCondition = 1e12;
+  for (const double q2 : {0.0, 3.141592653589793}) {
+    const Eigen::Vector2d q(0.0, q2);
+    const Eigen::Matrix2d M = model::MassMatrix(p, q);
+    const Eigen::Vector2d G = model::GravityVector(p, Eigen::Vector2d(1.0, 1.0));
+    const Eigen::Vector2d lambda =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(M, Eigen::EigenvaluesOnly).eigenvalues();
+    const bool finite = M.allFinite() && G.allFinite() && lambda.allFinite();
+    const bool invertible = model::MassMatrixInverse(p, q).allFinite();
+    if (!finite || !invertible || !(lambda(0) > 0.0) || !(lambda(1) <= kMaxCondition * lambda(0))) {
+      reader.Fail("",
+                  fmt::format("these masses, lengths and inertias give a mass matrix that is "
+                              "{} (eigenvalues {:.3g} and {:.3g} kg m^2 at q2 = {}): "
+                              "check the units",
+                              !finite       ? "not finite"
+                              : !invertible ? "singular in double precision (its inverse overflows)"
+                                            : "singular or too ill conditioned (cond > 1e12)",
+                              lambda(0), lambda(1), q2));
+    }
+  }
+}
+
+// Names become file names and figure names: identifiers only, never paths.
+void RequireIdentifier(const TableReader& reader, std::string_view key, const std::string& name) {
+  static const std::regex kIdentifier("[A-Za-z0-9][A-Za-z0-9_.-]{0,63}");
+  if (!std::regex_match(name, kIdentifier)) {
+    std::string shown;
+    for (char c : name.substr(0, 40))
+      shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+    reader.Fail(key, fmt::format("\"{}\" is not a name: use 1 to 64 letters, digits, '_', '.' or "
+                                 "'-', starting with a letter or digit",
+                                 shown));
+  }
+}
 
 // The [plant] table: every ArmParameters field, each optional, each range-checked.
 model::ArmParameters ReadPlant(const toml::table& table, const std::string& file) {
@@ -29,6 +80,7 @@ model::ArmParameters ReadPlant(const toml::table& table, const std::string& file
     }
   }
   reader.RejectUnknownKeys();
+  RequireAdmissibleArm(reader, p);
   return p;
 }
 
@@ -98,6 +150,9 @@ void ReadFuzzySpec(TableReader& reader, SpecKind kind, LinearDesignSpec* spec) {
   if (const toml::node* d = reader.Get("decay")) {
     if (d->is_string()) {
       if (d->as_string()->get() != "max") reader.Fail("decay", "expected a number >= 0 or \"max\"");
+      if (kind == SpecKind::kObserver) {
+        reader.Fail("decay", "\"max\" is for controllers: give an observer its decay rate");
+      }
     } else {
       const auto v = reader.Number("decay");
       if (!(*v >= 0.0)) reader.Fail("decay", fmt::format("must be >= 0 (got {})", *v));
@@ -155,6 +210,7 @@ LinearDesignSpec ReadLinearSpec(TableReader& reader, SpecKind kind) {
   LinearDesignSpec spec;
   const auto name = reader.String("name");
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
+  RequireIdentifier(reader, "name", *name);
   spec.name = *name;
   const auto type = reader.String("type");
   const char* types = kind == SpecKind::kController ? "\"lqr\", \"place\" or \"ts-pdc\""
@@ -230,6 +286,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   SimulationSpec spec;
   const auto name = reader.String("name");
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
+  RequireIdentifier(reader, "name", *name);
   spec.name = *name;
   if (auto plant = reader.String("plant")) spec.plant = *plant;
   if (spec.plant != "linear" && spec.plant != "nonlinear" && spec.plant != "mujoco") {
@@ -239,7 +296,10 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   }
   if (auto dt = reader.Number("mujoco_timestep")) {
     if (spec.plant != "mujoco") reader.Fail("mujoco_timestep", "only used by plant \"mujoco\"");
-    if (!(*dt > 0.0)) reader.Fail("mujoco_timestep", fmt::format("must be > 0 (got {})", *dt));
+    if (!(*dt >= kMinMujocoTimestep && *dt <= kMaxMujocoTimestep)) {
+      reader.Fail("mujoco_timestep", fmt::format("must be in [{:g}, {:g}] s (got {:g})",
+                                                 kMinMujocoTimestep, kMaxMujocoTimestep, *dt));
+    }
     spec.mujoco_timestep = *dt;
   }
   if (auto controller = reader.String("controller")) spec.controller = *controller;
@@ -283,6 +343,12 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
   }
   if (spec.plant == "mujoco") {
+    if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
+      reader.Fail("mujoco_timestep",
+                  fmt::format("t_end / mujoco_timestep = {:.3g} physics steps, more than the bound "
+                              "{} of a run",
+                              o.t_end / spec.mujoco_timestep, o.max_steps));
+    }
     const double k = std::round(o.output_dt / spec.mujoco_timestep);
     if (k < 1.0 || std::abs(o.output_dt - k * spec.mujoco_timestep) > 1e-9 * o.output_dt) {
       reader.Fail("mujoco_timestep", fmt::format("output_dt ({}) must be a multiple of it ({})",
@@ -375,11 +441,38 @@ const toml::table& RequireTable(TableReader& reader, std::string_view key, const
   return *t;
 }
 
-// A string as a TOML literal, quoted and escaped by toml++.
+// A string as a TOML basic string: quotes, backslashes and every control character escaped,
+// so no content can end the string or start a table (toml++ prints some strings as ''' literals,
+// which a ''' inside ends).
 std::string TomlValue(const std::string& value) {
-  std::ostringstream out;
-  out << toml::value<std::string>(value);
-  return out.str();
+  std::string out = "\"";
+  for (const char ch : value) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          out += fmt::format("\\u{:04X}", c);
+        } else {
+          out += ch;  // UTF-8 passes through: the parser has validated it
+        }
+    }
+  }
+  return out + "\"";
 }
 
 // A float as TOML in its shortest form that reads back to the same double (fmt's default),
@@ -481,6 +574,13 @@ std::string SimulationToToml(const SimulationSpec& spec) {
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   const std::string file(source_name);
+  if (text.size() > kMaxScenarioBytes) {
+    throw ScenarioError(file, 0, "",
+                        fmt::format("larger than {} bytes: not a scenario", kMaxScenarioBytes));
+  }
+  if (auto why = internal::CheckStructure(text, kMaxKeyParts, kMaxNesting)) {
+    throw ScenarioError(file, why->first, "", why->second);
+  }
   toml::table root;
   try {
     root = toml::parse(text, source_name);
@@ -513,12 +613,44 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
 }
 
 Scenario LoadScenarioFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path.string(), 0, "", "cannot open the file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path.string(), 0, "", "error while reading the file");
-  return ParseScenario(buffer.str(), path.string());
+  const std::string file = path.string();
+  // Opened first, then inspected: what is read is what was checked. Only regular files of a
+  // bounded size (a folder, /dev/zero or a FIFO is not a scenario).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    throw ScenarioError(file, 0, "", fmt::format("cannot open it ({})", std::strerror(errno)));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    throw ScenarioError(file, 0, "", fmt::format("cannot inspect it ({})", std::strerror(errno)));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    throw ScenarioError(file, 0, "",
+                        S_ISDIR(st.st_mode) ? "is a folder, not a scenario file"
+                                            : "is not a regular file (a device, FIFO or socket)");
+  }
+  if (static_cast<uintmax_t>(st.st_size) > kMaxScenarioBytes) {
+    throw ScenarioError(
+        file, 0, "",
+        fmt::format("is {} bytes; a scenario is at most {} bytes", st.st_size, kMaxScenarioBytes));
+  }
+  std::string text(static_cast<size_t>(st.st_size), '\0');
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      throw ScenarioError(file, 0, "", fmt::format("cannot read it ({})", std::strerror(errno)));
+    }
+    if (n == 0) break;  // shrank while read
+    done += static_cast<size_t>(n);
+  }
+  text.resize(done);
+  return ParseScenario(text, file);
 }
 
 Scenario ThesisScenario() { return ParseScenario(ThesisScenarioText(), kThesisSourceName); }

@@ -31,11 +31,24 @@ std::string_view TypeName(const toml::node& node) {
   return "nothing";
 }
 
+std::optional<double> ExactNumber(const toml::node& node) {
+  if (const auto* i = node.as_integer()) {
+    // Every integer up to 2^53 in magnitude is a double exactly; beyond, only some are.
+    const int64_t v = i->get();
+    constexpr int64_t kExact = int64_t{1} << 53;
+    if (v > kExact || v < -kExact) return std::nullopt;
+    return static_cast<double>(v);
+  }
+  if (const auto* f = node.as_floating_point()) return f->get();
+  return std::nullopt;
+}
+
 TableReader::TableReader(const toml::table& table, std::string prefix, std::string file)
     : table_(table), prefix_(std::move(prefix)), file_(std::move(file)) {}
 
 std::string TableReader::Dotted(std::string_view key) const {
   if (prefix_.empty()) return std::string(key);
+  if (key.empty()) return prefix_;
   return fmt::format("{}.{}", prefix_, key);
 }
 
@@ -56,16 +69,11 @@ const toml::node* TableReader::Get(std::string_view key) {
 }
 
 double TableReader::FiniteNumber(std::string_view key, const toml::node& node) const {
-  double value = 0.0;
-  if (const auto* i = node.as_integer()) {
-    value = static_cast<double>(i->get());
-  } else if (const auto* f = node.as_floating_point()) {
-    value = f->get();
-  } else {
-    Fail(key, fmt::format("expected a number, got {}", TypeName(node)));
-  }
-  if (!std::isfinite(value)) Fail(key, fmt::format("expected a finite number, got {}", value));
-  return value;
+  if (!node.is_number()) Fail(key, fmt::format("expected a number, got {}", TypeName(node)));
+  const std::optional<double> value = ExactNumber(node);
+  if (!value) Fail(key, "integer beyond 2^53 is not exactly a double: write it as a float");
+  if (!std::isfinite(*value)) Fail(key, fmt::format("expected a finite number, got {}", *value));
+  return *value;
 }
 
 std::optional<double> TableReader::Number(std::string_view key) {
@@ -107,9 +115,11 @@ std::optional<std::vector<double>> TableReader::NumberList(std::string_view key,
     if (!element.is_number()) {
       Fail(key, fmt::format("element {} must be a number, got {}", i + 1, TypeName(element)));
     }
-    const double v = element.value<double>().value_or(0.0);
-    if (!std::isfinite(v)) Fail(key, fmt::format("element {} must be finite, got {}", i + 1, v));
-    values.push_back(v);
+    const std::optional<double> v = ExactNumber(element);
+    if (!v)
+      Fail(key, fmt::format("element {} is an integer beyond 2^53: write it as a float", i + 1));
+    if (!std::isfinite(*v)) Fail(key, fmt::format("element {} must be finite, got {}", i + 1, *v));
+    values.push_back(*v);
   }
   return values;
 }
@@ -149,7 +159,12 @@ std::optional<Eigen::MatrixXd> TableReader::Matrix(std::string_view key, int row
         Fail(key, fmt::format("row {}, column {} must be a number, got {}", i + 1, j + 1,
                               TypeName(element)));
       }
-      M(i, j) = element.value<double>().value_or(0.0);
+      const std::optional<double> v = ExactNumber(element);
+      if (!v) {
+        Fail(key, fmt::format("row {}, column {} is an integer beyond 2^53: write it as a float",
+                              i + 1, j + 1));
+      }
+      M(i, j) = *v;
       if (!std::isfinite(M(i, j))) {
         Fail(key, fmt::format("row {}, column {} must be finite, got {}", i + 1, j + 1, M(i, j)));
       }
@@ -172,7 +187,7 @@ std::optional<Eigen::VectorXcd> TableReader::ComplexList(std::string_view key, s
     const toml::node& element = *array->get(i);
     std::optional<std::complex<double>> z;
     if (element.is_number()) {
-      z = std::complex<double>(element.value<double>().value_or(0.0), 0.0);
+      if (const std::optional<double> v = ExactNumber(element)) z = std::complex<double>(*v, 0.0);
     } else if (const auto* str = element.as_string()) {
       z = ParseComplex(str->get());
     }
@@ -225,6 +240,98 @@ std::optional<std::complex<double>> ParseComplex(std::string_view text) {
   const auto re = re_text.empty() ? std::optional<double>(0.0) : real_number(re_text);
   if (!re || !im) return std::nullopt;
   return std::complex<double>(*re, *im);
+}
+
+std::optional<std::pair<int, std::string>> CheckStructure(std::string_view text, int max_key_parts,
+                                                          int max_nesting) {
+  // A small lexer that knows TOML's strings and comments: enough to count the parts of a
+  // dotted key (or table header) and the nesting of brackets and braces, which toml++ parses
+  // recursively.
+  enum class Mode { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
+  Mode mode = Mode::kCode;
+  bool key_context = true;  // at the start of a line, in a header, after '{' or ','
+  int parts = 1, depth = 0, line = 1;
+  const auto at = [&](size_t i, std::string_view what) {
+    return text.substr(i, what.size()) == what;
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      if (mode == Mode::kComment) mode = Mode::kCode;
+      if (mode == Mode::kCode && depth == 0) {
+        key_context = true;
+        parts = 1;
+      }
+      continue;
+    }
+    switch (mode) {
+      case Mode::kComment:
+        continue;
+      case Mode::kBasic:
+        if (c == '\\')
+          ++i;
+        else if (c == '"')
+          mode = Mode::kCode;
+        continue;
+      case Mode::kLiteral:
+        if (c == '\'') mode = Mode::kCode;
+        continue;
+      case Mode::kMultiBasic:
+        if (c == '\\')
+          ++i;
+        else if (at(i, "\"\"\"")) {
+          mode = Mode::kCode;
+          i += 2;
+        }
+        continue;
+      case Mode::kMultiLiteral:
+        if (at(i, "'''")) {
+          mode = Mode::kCode;
+          i += 2;
+        }
+        continue;
+      case Mode::kCode:
+        break;
+    }
+    if (c == '#') {
+      mode = Mode::kComment;
+    } else if (at(i, "\"\"\"")) {
+      mode = Mode::kMultiBasic;
+      i += 2;
+    } else if (at(i, "'''")) {
+      mode = Mode::kMultiLiteral;
+      i += 2;
+    } else if (c == '"') {
+      mode = Mode::kBasic;
+    } else if (c == '\'') {
+      mode = Mode::kLiteral;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_nesting) {
+        return std::pair(line,
+                         fmt::format("arrays or tables nested deeper than {} levels", max_nesting));
+      }
+      if (c == '{') {
+        key_context = true;
+        parts = 1;
+      }
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      if (depth == 0) key_context = false;
+    } else if (c == '=') {
+      key_context = false;
+      parts = 1;
+    } else if (c == ',' && depth > 0) {
+      key_context = true;
+      parts = 1;
+    } else if (c == '.' && key_context) {
+      if (++parts > max_key_parts) {
+        return std::pair(
+            line, fmt::format("a dotted key or table name of more than {} parts", max_key_parts));
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 void TableReader::RejectUnknownKeys() const {

@@ -69,6 +69,16 @@ class TableReader {
 /// Parses "a", "a+bj", "a-bi", "bj" (j or i); nullopt when malformed.
 std::optional<std::complex<double>> ParseComplex(std::string_view text);
 
+/// The value of a TOML integer or float as a double, or nullopt when it is not exactly one
+/// (an integer beyond 2^53) or not a number.
+std::optional<double> ExactNumber(const toml::node& node);
+
+/// Bounds the structure of TOML text before it is parsed (toml++ recurses on dotted keys and
+/// nested arrays and tables, so a hostile file can overflow the stack): the reason it is
+/// refused and its line, or nullopt.
+std::optional<std::pair<int, std::string>> CheckStructure(std::string_view text, int max_key_parts,
+                                                          int max_nesting);
+
 /// Name of a TOML node's type for messages: "string", "integer", "array", ...
 std::string_view TypeName(const toml::node& node);
 

@@ -84,12 +84,18 @@ struct Scenario {
   const SimulationSpec* FindSimulation(std::string_view name) const;
 };
 
+/// Bounds on scenario text, checked before it is parsed: a scenario is a small file.
+inline constexpr size_t kMaxScenarioBytes = 1 << 20;  ///< 1 MiB
+inline constexpr int kMaxKeyParts = 16;               ///< parts of a dotted key or table header
+inline constexpr int kMaxNesting = 32;                ///< depth of nested arrays and tables
+
 /// Parses scenario text. `source_name` is used in error messages.
 /// @throws ScenarioError naming file, line, key and reason for any bad input: TOML syntax,
 ///         unknown keys, wrong types, non-finite numbers, out-of-range parameters.
 Scenario ParseScenario(std::string_view text, std::string_view source_name);
 
-/// Reads and parses a scenario file. @throws ScenarioError, also when it cannot be read.
+/// Reads and parses a scenario file: a regular file of at most kMaxScenarioBytes.
+/// @throws ScenarioError, also when it cannot be read or is a folder, device or FIFO.
 Scenario LoadScenarioFile(const std::filesystem::path& path);
 
 /// The thesis scenario (scenarios/thesis.toml) as compiled into the library.
