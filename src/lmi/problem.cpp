@@ -268,8 +268,9 @@ LmiResult SolveAs(const LmiProblem& problem, const LmiOptions& options, const Fo
   // the margin of 0 (the solver's last digits) establishes nothing either.
   if (feasibility && r.objective >= -options.strict_margin) {
     r.status = LmiStatus::kInfeasible;
-    r.message = fmt::format("no strictly feasible point with |v| <= {:g}: min t = {:.3g} >= -{:g}",
-                            options.variable_bound, r.objective, options.strict_margin);
+    r.message = fmt::format(
+        "infeasible: no strictly feasible point with |v| <= {:g} (min t = {:.3g} >= -{:g})",
+        options.variable_bound, r.objective, options.strict_margin);
     Certify(problem, options, &r);
     r.certified = false;
     r.values.resize(0);

@@ -124,8 +124,10 @@ MujocoModel::MujocoModel(const model::ArmParameters& p, double timestep) : times
   char error[1000] = {0};
   model_ = mj_loadXML(name, vfs.get(), error, sizeof(error));
   mj_deleteVFS(vfs.get());
-  if (model_ == nullptr)
-    throw std::runtime_error(fmt::format("MuJoCo could not load the arm: {}", error));
+  // The arm comes from the scenario's [plant]: a model MuJoCo refuses is bad input.
+  if (model_ == nullptr) {
+    throw std::invalid_argument(fmt::format("plant: MuJoCo cannot build this arm: {}", error));
+  }
 }
 
 MujocoModel::~MujocoModel() { mj_deleteModel(static_cast<mjModel*>(model_)); }

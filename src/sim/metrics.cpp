@@ -68,6 +68,13 @@ RunMetrics ComputeMetrics(const SimulationResult& result,
         SettlingTime(result.t, (result.x - result.xhat).rowwise().norm(), options.settling_band);
   }
   m.final_error_norm = e.row(n - 1).norm();
+  if (options.validity_box) {
+    for (Eigen::Index k = 0; k < n && !m.left_box_time; ++k) {
+      if ((result.x.row(k).cwiseAbs().transpose().array() > options.validity_box->array()).any()) {
+        m.left_box_time = result.t(k);
+      }
+    }
+  }
   return m;
 }
 

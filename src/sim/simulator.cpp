@@ -395,6 +395,12 @@ bool SimulationOptions::Validate(std::string* why) const {
   if (!positive(output_dt) || output_dt > t_end) {
     return fail(fmt::format("output_dt: must be > 0 and <= t_end (got {})", output_dt));
   }
+  if (t_end / output_dt + 1.0 > kMaxOutputSamples) {
+    return fail(fmt::format(
+        "t_end: t_end / output_dt = {:.3g} output samples, more than the bound {:g} of a run "
+        "(raise output_dt or shorten the run)",
+        t_end / output_dt, kMaxOutputSamples));
+  }
   if (!positive(rel_tol) || !positive(abs_tol)) {
     return fail(fmt::format("rel_tol, abs_tol: must be > 0 (got {}, {})", rel_tol, abs_tol));
   }
@@ -405,6 +411,10 @@ bool SimulationOptions::Validate(std::string* why) const {
     if (!positive(dt)) return fail(fmt::format("dt: must be > 0 (got {})", dt));
     if (!IsMultiple(output_dt, dt)) {
       return fail(fmt::format("dt: output_dt ({}) must be a multiple of dt ({})", output_dt, dt));
+    }
+    if (t_end / dt > static_cast<double>(max_steps)) {
+      return fail(fmt::format("dt: t_end / dt = {:.3g} steps, more than the bound {} of a run",
+                              t_end / dt, max_steps));
     }
   }
   if (velocity_limit && !positive(*velocity_limit)) {

@@ -15,6 +15,7 @@
 // - time at the velocity limit per joint: the time held by the saturated integrator, summed
 //   between the located switches (exact, not sampled).
 // - with an observer, the estimation error's settling time: of ||x - xhat||, 2% of its peak.
+// - with a validity box (a TS model's), the first time the state leaves it.
 
 #include <Eigen/Core>
 #include <array>
@@ -41,10 +42,14 @@ struct RunMetrics {
   Eigen::Vector2d time_at_velocity_limit = Eigen::Vector2d::Zero();  ///< s
   std::optional<double> estimation_settling_time;                    ///< s, with an observer
   double final_error_norm = 0.0;                                     ///< ||x(t_end) - target||
+  /// With a validity box: the first output time at which some |x_i| exceeds box_i (a TS-fuzzy
+  /// loop outside the box its model is exact in, where the design guarantees nothing).
+  std::optional<double> left_box_time;
 };
 
 struct MetricsOptions {
-  double settling_band = 0.02;  ///< fraction of the peak error
+  double settling_band = 0.02;                  ///< fraction of the peak error
+  std::optional<model::Vector4d> validity_box;  ///< |x_i| <= box_i where a model holds
 };
 
 /// Settling time of a sampled error signal (lsiminfo's definition, see above).

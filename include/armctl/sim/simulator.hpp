@@ -30,6 +30,10 @@ struct SimulationOptions {
   double state_bound = 1e6;                     ///< |x_i| beyond this ends the run as diverged
   long max_steps = 5'000'000;
 
+  /// Runs whose output would exceed this many samples (t_end / output_dt + 1; 80 bytes each
+  /// with an observer) are refused by Validate: about 80 MB, never an out-of-memory.
+  static constexpr double kMaxOutputSamples = 1e6;
+
   /// False, with *why naming the field, value and rule, when an option is out of range.
   bool Validate(std::string* why = nullptr) const;
 };
