@@ -1,3 +1,23 @@
+# The versions of the SDP solvers come from their Debian packages (neither library exports one).
+function(armctl_package_version package out)
+  execute_process(COMMAND dpkg-query -W -f=\${Version} ${package}
+                  OUTPUT_VARIABLE v RESULT_VARIABLE rc ERROR_QUIET)
+  if(NOT rc EQUAL 0)
+    set(v "unknown")
+  endif()
+  set(${out} "${v}" PARENT_SCOPE)
+endfunction()
+armctl_package_version(libsdp-dev ARMCTL_CSDP_VERSION)
+armctl_package_version(libdsdp-dev ARMCTL_DSDP_VERSION)
+
+set(ARMCTL_BUILD_INFO ${CMAKE_CURRENT_BINARY_DIR}/generated/armctl_build_info.hpp)
+add_custom_target(armctl_build_info ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${ARMCTL_BUILD_INFO}
+          -DVERSION=${PROJECT_VERSION} -DCSDP_VERSION=${ARMCTL_CSDP_VERSION}
+          -DDSDP_VERSION=${ARMCTL_DSDP_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+  BYPRODUCTS ${ARMCTL_BUILD_INFO}
+  COMMENT "armctl build info (git commit, solver versions)")
+
 add_executable(armctl_cli
   armctl/main.cpp
   armctl/command_design.cpp
@@ -6,5 +26,7 @@ add_executable(armctl_cli
   armctl/command_sweep.cpp
   armctl/command_validate.cpp
 )
+add_dependencies(armctl_cli armctl_build_info)
 set_target_properties(armctl_cli PROPERTIES OUTPUT_NAME armctl)
+target_include_directories(armctl_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armctl_cli PRIVATE armctl fmt::fmt CLI11::CLI11)

@@ -20,6 +20,7 @@ add_library(armctl
   linear/discretization.cpp
   linear/equilibria.cpp
   linear/linearization.cpp
+  report/figures.cpp
   report/json_export.cpp
   report/reproduce.cpp
   scenario/scenario.cpp
@@ -40,6 +41,7 @@ add_library(armctl
   study/validate.cpp
   io/json.cpp
   io/atomic_file.cpp
+  io/output_folder.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
 )
 add_library(armctl::armctl ALIAS armctl)

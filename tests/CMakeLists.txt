@@ -24,12 +24,16 @@ armctl_add_test(linear_test
   linear/analysis_test.cpp
   linear/equilibria_test.cpp)
 armctl_add_test(scenario_test
-  scenario/scenario_test.cpp)
+  scenario/scenario_test.cpp
+  scenario/scenario_hostile_test.cpp)
+armctl_add_test(io_test
+  io/output_folder_test.cpp)
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_model_test.cpp
   cli/cli_simulate_test.cpp
-  cli/cli_sweep_test.cpp)
+  cli/cli_sweep_test.cpp
+  cli/cli_output_safety_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
 # The installed package works for another project (not under sanitizers: the consumer is a

@@ -28,12 +28,21 @@ std::string FuzzyText(const char* kind, const std::string& name, const std::stri
   return out;
 }
 
+std::string Warnings(const std::vector<std::string>& warnings) {
+  std::string out;
+  for (const auto& w : warnings) out += fmt::format("  warning: {}\n", w);
+  return out;
+}
+
 std::string ControllerText(const study::LinearControllerDesign& d) {
-  if (d.ts_model) return FuzzyText("controller", d.name, d.type, *d.ts_model, d.fuzzy);
+  if (d.ts_model) {
+    return FuzzyText("controller", d.name, d.type, *d.ts_model, d.fuzzy) + Warnings(d.warnings);
+  }
   std::string out = fmt::format("controller '{}' ({}, linearised at q = [{}, {}])\n", d.name,
                                 d.type, d.linearization.x0(0), d.linearization.x0(1));
   out += FormatMatrix("  K", d.K, 4);
-  out += fmt::format("  closed-loop poles: {}\n", FormatComplexList(d.closed_loop_poles));
+  out += fmt::format("  closed-loop poles: {} ({})\n", FormatComplexList(d.closed_loop_poles),
+                     d.stable ? "stable" : "UNSTABLE");
   if (d.type == "lqr") {
     out += fmt::format("  relative Riccati residual: {:.2e}\n", d.riccati_residual);
   } else {
@@ -49,7 +58,8 @@ std::string ObserverText(const study::LinearObserverDesign& d) {
   std::string out = fmt::format("observer '{}' ({}, linearised at q = [{}, {}])\n", d.name, d.type,
                                 d.linearization.x0(0), d.linearization.x0(1));
   out += FormatMatrix("  L", d.L, 4);
-  out += fmt::format("  error poles eig(A - LC): {}\n", FormatComplexList(d.poles));
+  out += fmt::format("  error poles eig(A - LC): {} ({})\n", FormatComplexList(d.poles),
+                     d.stable ? "stable" : "UNSTABLE");
   if (d.type == "lqr") {
     out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", d.riccati_residual);
   }

@@ -9,9 +9,11 @@
 #include <sstream>
 
 #include "armctl/io/json.hpp"
+#include "armctl/io/output_folder.hpp"
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/equilibria.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/report/figures.hpp"
 #include "armctl/report/reproduce.hpp"
 #include "cli_common.hpp"
 
@@ -135,16 +137,30 @@ int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, boo
 
 struct ReproduceArgs {
   std::string out = "out/thesis";
-  bool force = false;
+  bool force = false;  // accepted; it never widens what may be replaced (see the help)
+  bool no_figures = false;
   bool quick = false;
   unsigned threads = 0;
 };
 
 int RunReproduce(const GlobalOptions& global, const ReproduceArgs& args) {
+  // gnuplot first: a missing program is found before any computation.
+  std::optional<std::filesystem::path> gnuplot;
+  if (!args.no_figures) {
+    gnuplot = report::FindGnuplot();
+    if (!gnuplot) {
+      throw std::invalid_argument(
+          "gnuplot: not found on PATH; install the Debian package gnuplot-nox "
+          "(scripts/install-deps does), or pass --no-figures");
+    }
+  }
+  if (const std::string why = io::OutputFolderRefusal(args.out); !why.empty()) {
+    throw io::FilesystemError(args.out, why);
+  }
   const scenario::Scenario s = LoadSelectedScenario(global);
   report::ReproduceOptions o;
   o.out = args.out;
-  o.force = args.force;
+  o.gnuplot = gnuplot;
   o.quick = args.quick;
   o.threads = args.threads;
   o.sweep_progress = TerminalProgressBar("sweep");
@@ -229,7 +245,11 @@ void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
   CLI::App* reproduce = app.add_subcommand(
       "reproduce", "recompute the whole thesis: figures, report.md, report.html, summary.json");
   reproduce->add_option("--out", rargs->out, "output folder (default out/thesis)");
-  reproduce->add_flag("--force", rargs->force, "replace an existing folder armctl did not write");
+  reproduce->add_flag("--force", rargs->force,
+                      "accepted for old scripts; armctl replaces only a folder it wrote (its "
+                      ".armctl-output marker) or an empty one, with or without --force");
+  reproduce->add_flag("--no-figures", rargs->no_figures,
+                      "write the figures' data and gnuplot scripts but draw nothing (no gnuplot)");
   reproduce->add_flag("--quick", rargs->quick, "a 10 times coarser sweep");
   reproduce->add_option("--threads", rargs->threads, "worker threads (default: all cores)");
   commands.emplace_back(reproduce, [&global, rargs] { return RunReproduce(global, *rargs); });

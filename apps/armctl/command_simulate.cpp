@@ -5,8 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
-#include "armctl/io/atomic_file.hpp"
+#include "armctl/io/output_folder.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/simulate.hpp"
 #include "cli_common.hpp"
@@ -26,8 +27,20 @@ struct SimulateArgs {
   unsigned threads = 0;
 };
 
+// The run's status for the table: "ok", "ok, left the TS box at 0.3 s", "diverged".
+std::string StatusText(const study::SimulationRun& run) {
+  if (!run.result.ok()) return sim::ToString(run.result.status);
+  if (run.metrics && run.metrics->left_box_time) {
+    return fmt::format("ok, left TS box at {:.3g} s", *run.metrics->left_box_time);
+  }
+  return "ok";
+}
+
 int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
+  // The output folder is checked (and staged) before any work.
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "simulate");
   const study::DesignSet designs = study::DesignAll(s);
   std::vector<study::SimulationRun> runs;
   try {
@@ -36,26 +49,25 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
     if (dynamic_cast<const std::invalid_argument*>(&e) != nullptr) throw;
     throw NumericalRefusal(e.what());
   }
-  // A run that did not finish is a refusal: report it, write nothing.
+  // A run that did not finish makes the command a refusal (exit 3): every run is still
+  // reported with its status, and no file is written.
   std::string failures;
   for (const auto& run : runs) {
     if (!run.result.ok()) {
-      failures +=
-          fmt::format("{}simulation '{}' {}", failures.empty() ? "" : "\nerror: ", run.spec->name,
-                      run.result.message);
+      failures += fmt::format("{}simulation '{}' {}", failures.empty() ? "" : "; ", run.spec->name,
+                              run.result.message);
     }
   }
-  if (!failures.empty()) throw NumericalRefusal(failures);
 
-  // Files: all or nothing, each written atomically.
+  // Files: all or nothing, in a staged folder swapped into place at the end.
   std::map<std::string, std::string> csv_paths;
-  if (!args.out.empty()) {
-    std::filesystem::create_directories(args.out);
+  if (folder && failures.empty()) {
     for (const auto& run : runs) {
-      const auto path = std::filesystem::path(args.out) / (run.spec->name + ".csv");
-      io::WriteFileAtomically(path, study::ToCsv(run.result));
-      csv_paths[run.spec->name] = path.string();
+      folder->Write(run.spec->name + ".csv", study::ToCsv(run.result));
+      csv_paths[run.spec->name] =
+          (std::filesystem::path(args.out) / (run.spec->name + ".csv")).string();
     }
+    folder->Commit();
   }
 
   if (args.json) {
@@ -67,23 +79,33 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
       out["simulations"][run.spec->name] = std::move(j);
     }
     fmt::print("{}\n", out.dump(2));
-    return kOk;
+  } else {
+    std::string text =
+        fmt::format("{:<14} {:<9} {:<8} {:<8} {:<26} {:>8} {:>8} {:>8} {:>11} {:>11} {:>9}\n",
+                    "simulation", "plant", "ctrl", "obs", "status", "ts_q1", "ts_q2", "ts_|x|",
+                    "peak|u1|", "peak|u2|", "energy");
+    for (const auto& run : runs) {
+      const std::string head =
+          fmt::format("{:<14} {:<9} {:<8} {:<8} {:<26}", run.spec->name, run.spec->plant,
+                      run.spec->controller, run.spec->observer.value_or("-"), StatusText(run));
+      if (!run.metrics) {
+        text += head + "\n";
+        continue;
+      }
+      const auto& m = *run.metrics;
+      text += fmt::format(
+          "{} {:>8} {:>8} {:>8} {:>11.4g} {:>11.4g} {:>9.3g}\n", head,
+          OptionalTime(m.states[0].settling_time), OptionalTime(m.states[1].settling_time),
+          OptionalTime(m.norm_settling_time), m.peak_torque(0), m.peak_torque(1), m.control_energy);
+    }
+    text +=
+        "settling times in s (2% of the peak error, MATLAB lsiminfo); torques N m; energy "
+        "integral |u|^2 dt\n";
+    fmt::print("{}", text);
   }
-  std::string text = fmt::format("{:<14} {:<9} {:<5} {:<4} {:>8} {:>8} {:>8} {:>11} {:>11} {:>9}\n",
-                                 "simulation", "plant", "ctrl", "obs", "ts_q1", "ts_q2", "ts_|x|",
-                                 "peak|u1|", "peak|u2|", "energy");
-  for (const auto& run : runs) {
-    const auto& m = *run.metrics;
-    text += fmt::format("{:<14} {:<9} {:<5} {:<4} {:>8} {:>8} {:>8} {:>11.4g} {:>11.4g} {:>9.3g}\n",
-                        run.spec->name, run.spec->plant, run.spec->controller,
-                        run.spec->observer ? "yes" : "no", OptionalTime(m.states[0].settling_time),
-                        OptionalTime(m.states[1].settling_time), OptionalTime(m.norm_settling_time),
-                        m.peak_torque(0), m.peak_torque(1), m.control_energy);
+  if (!failures.empty()) {
+    throw NumericalRefusal(failures + (folder ? " (no file written)" : ""));
   }
-  text +=
-      "settling times in s (2% of the peak error, MATLAB lsiminfo); torques N m; energy "
-      "integral |u|^2 dt\n";
-  fmt::print("{}", text);
   return kOk;
 }
 
@@ -94,7 +116,9 @@ void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* simulate = app.add_subcommand("simulate", "run the scenario's closed-loop simulations");
   simulate->add_option("--only", args->only, "run only these simulations (repeatable)");
-  simulate->add_option("--out", args->out, "write one CSV per run into this folder");
+  simulate->add_option("--out", args->out,
+                       "write one CSV per run into this folder (a new, empty or armctl-written "
+                       "folder, replaced whole; nothing is written when a run fails)");
   simulate->add_option("--threads", args->threads, "worker threads (default: all cores)");
   simulate->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(simulate, [&global, args] { return RunSimulate(global, *args); });

@@ -6,8 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 
-#include "armctl/io/atomic_file.hpp"
+#include "armctl/io/output_folder.hpp"
 #include "armctl/study/sweep.hpp"
 #include "cli_common.hpp"
 
@@ -39,14 +40,16 @@ int RunSweepCommand(const GlobalOptions& global, const SweepArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   if (!s.sweep)
     throw std::invalid_argument(fmt::format("{}: the scenario has no [sweep] table", s.source));
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "sweep");
   const study::SweepResult r =
       study::RunSweep(s, args.threads, TerminalProgressBar("sweep"), args.quick ? 10.0 : 1.0);
   size_t designs_ok = 0;
   for (bool ok : r.controller_ok) designs_ok += ok;
   for (bool ok : r.observer_ok) designs_ok += ok;
-  if (!args.out.empty()) {
-    std::filesystem::create_directories(args.out);
-    io::WriteFileAtomically(std::filesystem::path(args.out) / "sweep.csv", study::SweepCsv(r));
+  if (folder) {
+    folder->Write("sweep.csv", study::SweepCsv(r));
+    folder->Commit();
   }
   if (args.json) {
     const nlohmann::json out = {
@@ -106,7 +109,9 @@ void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<SweepArgs>();
   CLI::App* sweep =
       app.add_subcommand("sweep", "the decay-rate sweep of section 4.6 ([sweep] table)");
-  sweep->add_option("--out", args->out, "write sweep.csv (the whole grid) into this folder");
+  sweep->add_option("--out", args->out,
+                    "write sweep.csv (the whole grid) into this folder (a new, empty or "
+                    "armctl-written folder, replaced whole)");
   sweep->add_option("--threads", args->threads, "worker threads (default: all cores)");
   sweep->add_flag("--quick", args->quick, "a 10 times coarser grid");
   sweep->add_flag("--json", args->json, "one JSON object on stdout");

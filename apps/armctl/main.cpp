@@ -2,22 +2,66 @@
 // This file only parses the command line and maps failures to exit codes; see cli_common.hpp.
 
 #include <fmt/format.h>
+#include <signal.h>
+#include <unistd.h>
 
+#include <Eigen/Core>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
+#include <thread>
 
+#include "armctl/io/output_folder.hpp"
+#include "armctl/mujoco/mujoco_plant.hpp"
+#include "armctl/report/figures.hpp"
+#include "armctl_build_info.hpp"
 #include "cli_common.hpp"
+
+namespace {
+
+// SIGINT and SIGTERM are blocked in every thread and taken by one thread that removes the
+// staging folders of this run before the process ends: an interrupted run leaves nothing.
+void StartSignalThread() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) return;  // then the default: no cleanup
+  std::thread([set] {
+    int signal = 0;
+    if (sigwait(&set, &signal) != 0) return;
+    armctl::io::RemoveStagingFolders();
+    const char message[] = "armctl: interrupted; temporary files removed\n";
+    (void)!::write(STDERR_FILENO, message, sizeof(message) - 1);
+    ::_exit(128 + signal);
+  }).detach();
+}
+
+std::string VersionText() {
+  const std::string commit = ARMCTL_GIT_COMMIT;
+  return fmt::format("armctl {}{}\nMuJoCo {}, CSDP {}, DSDP {}, Eigen {}.{}.{} (Debian packages)\n",
+                     ARMCTL_VERSION, commit.empty() ? "" : fmt::format(" (git {})", commit),
+                     armctl::mujoco::MujocoVersion(), ARMCTL_CSDP_VERSION, ARMCTL_DSDP_VERSION,
+                     EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace armctl::cli;
+  StartSignalThread();
   CLI::App app{
       "armctl: model, design, simulate and compare controllers for a two-link robot arm.\n"
-      "Every command works on the embedded thesis scenario unless --scenario names a file."};
+      "Every command works on the embedded thesis scenario unless --scenario names a file.\n"
+      "Exit codes: 0 success; 1 internal error; 2 bad input (command line, scenario file, an\n"
+      "output path armctl may not write, a missing program); 3 a well-formed request without a\n"
+      "valid answer (a failed design, a diverged run, gnuplot failing on a figure)."};
   app.require_subcommand(0, 1);  // an unknown word is then reported by name
   app.fallthrough();
   GlobalOptions global;
   app.add_option("--scenario", global.scenario_path, "scenario TOML file (default: the thesis)");
+  bool version = false;
+  app.add_flag("--version", version, "print the version, git commit and library versions");
 
   std::vector<std::pair<CLI::App*, CommandBody>> commands;
   RegisterModelCommands(app, global, commands);
@@ -36,6 +80,10 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kBadInput;
   }
+  if (version) {
+    fmt::print("{}", VersionText());
+    return kOk;
+  }
 
   if (app.get_subcommands().empty()) {
     fmt::print(stderr, "error: a command is required (see armctl --help)\n");
@@ -48,7 +96,13 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       return kBadInput;
+    } catch (const armctl::io::FilesystemError& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      return kBadInput;
     } catch (const NumericalRefusal& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      return kNumericalRefusal;
+    } catch (const armctl::report::RenderError& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       return kNumericalRefusal;
     } catch (const std::exception& e) {

@@ -46,11 +46,14 @@ nlohmann::json ToJson(const study::LinearControllerDesign& d) {
   if (d.ts_model) {
     nlohmann::json j = FuzzyJson(*d.ts_model, d.fuzzy, true);
     j["type"] = d.type;
+    j["stable"] = d.stable;
+    j["warnings"] = d.warnings;
     return j;
   }
   nlohmann::json j = {{"type", d.type},
                       {"K", io::MatrixToJson(d.K)},
                       {"closed_loop_poles", io::ComplexVectorToJson(d.closed_loop_poles)},
+                      {"stable", d.stable},
                       {"at", io::VectorToJson(d.linearization.x0.head<2>())},
                       {"warnings", d.warnings}};
   if (d.type == "lqr") {
@@ -68,11 +71,13 @@ nlohmann::json ToJson(const study::LinearObserverDesign& d) {
   if (d.ts_model) {
     nlohmann::json j = FuzzyJson(*d.ts_model, d.fuzzy, false);
     j["type"] = d.type;
+    j["stable"] = d.stable;
     return j;
   }
   nlohmann::json j = {{"type", d.type},
                       {"L", io::MatrixToJson(d.L)},
                       {"poles", io::ComplexVectorToJson(d.poles)},
+                      {"stable", d.stable},
                       {"at", io::VectorToJson(d.linearization.x0.head<2>())},
                       {"warnings", d.warnings}};
   if (d.type == "lqr") {
@@ -112,7 +117,8 @@ nlohmann::json ToJson(const sim::RunMetrics& m) {
           {"peak_velocity", io::VectorToJson(m.peak_velocity)},
           {"time_at_velocity_limit", io::VectorToJson(m.time_at_velocity_limit)},
           {"estimation_settling_time", Optional(m.estimation_settling_time)},
-          {"final_error_norm", m.final_error_norm}};
+          {"final_error_norm", m.final_error_norm},
+          {"left_box_time", Optional(m.left_box_time)}};
 }
 
 nlohmann::json ToJson(const study::SimulationRun& run) {

@@ -1,23 +1,24 @@
 #include "armctl/report/reproduce.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "armctl/io/json.hpp"
+#include "armctl/io/output_folder.hpp"
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"
+#include "armctl/report/figures.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
@@ -30,12 +31,6 @@ namespace armctl::report {
 namespace {
 
 namespace fs = std::filesystem;
-
-void Write(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
-}
 
 std::string ReadBinary(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -91,7 +86,6 @@ std::string Html(const std::string& s) {
 struct Panel {
   std::string caption;  // "Figure 3.2: ..."
   std::string label;    // "(a) Gain vector: Klqr1"
-  double y_lo, y_hi;
 };
 
 Panel PanelOf(const scenario::SimulationSpec& spec) {
@@ -128,39 +122,27 @@ Panel PanelOf(const scenario::SimulationSpec& spec) {
       spec.controller == "none" ? "no input" : fmt::format("controller {}", spec.controller);
   p.label = fmt::format("({}) {}{}{}, {} plant", letter, gain, spec.observer ? ", observer " : "",
                         spec.observer.value_or(""), spec.plant);
-  p.y_lo = key == "fig2_5" ? -3 : key == "fig4_3" ? -4 : -5;
-  p.y_hi = key == "fig2_5" ? 6 : key == "fig4_3" ? 4 : 5;
-  if (spec.name == "fig5_6a") {
-    p.y_lo = -8;
-    p.y_hi = 1;
-  }
   return p;
 }
 
-std::string InitialState(const model::Vector4d& x0) {
-  return fmt::format("[ {:.4g}, {:.4g}, {:.4g}, {:.4g} ]^T", x0(0), x0(1), x0(2), x0(3));
+// Figure names must not collide: a simulation called "poles" or "x_torque" next to "x" would
+// overwrite another figure's files.
+void RequireDistinctFigureNames(const scenario::Scenario& s) {
+  std::set<std::string> taken = {"poles", "sweep", "mujoco_diff", "all", "gnuplot"};
+  for (const auto& spec : s.simulations) {
+    for (const std::string& name : {spec.name, spec.name + "_torque", spec.name + "_error"}) {
+      if (!taken.insert(name).second) {
+        throw std::invalid_argument(fmt::format(
+            "{}:{}: simulation[{}].name: \"{}\" collides with the figure '{}' of the report",
+            s.source, spec.line, &spec - s.simulations.data() + 1, spec.name, name));
+      }
+    }
+  }
 }
 
-// One figure: its data file, its own gnuplot script (PNG then SVG), a caption.
-struct FigureSpec {
-  std::string name;
-  std::string caption;
-};
-
-std::string ScriptHeader(const std::string& name, const std::string& title,
-                         const std::string& xlabel, const std::string& ylabel) {
-  return fmt::format(
-      "# Draws {0}.png and {0}.svg from {0}.dat; edit and run `gnuplot {0}.gp` to restyle.\n"
-      "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\nset output '{0}.png'\n"
-      "set title \"{1}\"\nset xlabel '{2}'\nset ylabel '{3}'\nset grid\nset key top right\n",
-      name, title, xlabel, ylabel);
-}
-
-std::string ScriptFooter(const std::string& name) {
-  return fmt::format(
-      "set terminal svg size 900,600 enhanced font 'Sans,11'\nset output '{}.svg'\nreplot\n"
-      "unset output\n",
-      name);
+// The time a fuzzy run first left its TS model's box, when it did.
+std::optional<double> LeftBox(const study::SimulationRun& run) {
+  return run.metrics ? run.metrics->left_box_time : std::nullopt;
 }
 
 }  // namespace
@@ -174,25 +156,13 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   ReproduceResult result;
   result.out = o.out;
 
-  // Preflight: never overwrite a folder armctl did not make.
-  if (fs::exists(o.out) && !o.force && !fs::exists(o.out / kReportMarker)) {
-    throw std::invalid_argument(
-        fmt::format("--out: {} exists and was not written by armctl (use --force to replace it)",
-                    o.out.string()));
-  }
-  const fs::path parent = o.out.has_parent_path() ? o.out.parent_path() : fs::path(".");
-  fs::create_directories(parent);
-  const fs::path tmp = parent / fmt::format(".{}.tmp-{}", o.out.filename().string(), ::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp / "figures");
-  struct Cleanup {
-    fs::path dir;
-    bool armed = true;
-    ~Cleanup() {
-      std::error_code ec;
-      if (armed) fs::remove_all(dir, ec);
-    }
-  } cleanup{tmp};
+  // Preflight: names, then the output folder (checked and staged before any work).
+  RequireDistinctFigureNames(s);
+  io::OutputFolder out(o.out, "reproduce");
+  const fs::path tmp = out.staging();
+  const auto Write = [&out](const fs::path& relative, const std::string& text) {
+    out.Write(relative, text);
+  };
 
   // 1. Designs.
   say(fmt::format("[1/6] designing {} controllers and {} observers", s.controllers.size(),
@@ -246,161 +216,42 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     result.missing.push_back("validation: skipped because a design failed");
   }
 
-  // 5. Figures: data, scripts, one gnuplot process for all.
-  say("[5/6] drawing figures");
+  // 5. Figures: data and self-contained scripts, drawn by gnuplot processes in parallel.
+  say(o.gnuplot ? "[5/6] drawing figures" : "[5/6] figures skipped (no gnuplot requested)");
   const fs::path figdir = tmp / "figures";
-  std::vector<FigureSpec> figures;
-  std::string master = "# Redraws every figure: gnuplot all.gp\n";
-  const auto add = [&](const std::string& name, const std::string& caption, const std::string& data,
-                       const std::string& script) {
-    Write(figdir / (name + ".dat"), data);
-    Write(figdir / (name + ".gp"), script);
-    master += fmt::format("load '{}.gp'\n", name);
-    figures.push_back({name, caption});
-  };
+  std::vector<Figure> figures;
   for (const auto& run : runs) {
     if (run.result.t.size() < 2) continue;
     const scenario::SimulationSpec& spec = *run.spec;
     const Panel p = PanelOf(spec);
-    const sim::SimulationResult& r = run.result;
-    std::string data = "# t x1 x2 x1dot x2dot u1 u2\n";
-    for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-      data += fmt::format("{} {} {} {} {} {} {}\n", r.t(k), r.x(k, 0), r.x(k, 1), r.x(k, 2),
-                          r.x(k, 3), r.u(k, 0), r.u(k, 1));
-    }
-    const std::string title =
-        fmt::format("Initial conditions: {}\\n{{/*0.85 {}}}", InitialState(spec.x0), p.label);
-    std::string script = ScriptHeader(spec.name, title, "Time [s]", "");
-    script +=
-        fmt::format("set xrange [0:{}]\nset yrange [{}:{}]\n", spec.options.t_end, p.y_lo, p.y_hi);
-    script += fmt::format(
-        "plot '{0}.dat' u 1:2 w l lw 2 t 'x_1 [rad]', '' u 1:3 w l lw 2 t 'x_2 [rad]', "
-        "'' u 1:4 w l lw 2 t 'ẋ_1 [rad/s]', '' u 1:5 w l lw 2 t 'ẋ_2 [rad/s]'\n",
-        spec.name);
-    script += ScriptFooter(spec.name);
-    add(spec.name, p.caption + " " + p.label, data, script);
-    if (spec.controller != "none") {
-      const std::string tn = spec.name + "_torque";
-      std::string ts =
-          ScriptHeader(tn, fmt::format("Control torques, {}\\n{{/*0.85 {}}}", spec.name, p.label),
-                       "Time [s]", "torque [N m]");
-      ts += fmt::format(
-          "set xrange [0:{}]\nplot '{}.dat' u 1:6 w l lw 2 t 'τ_1', '' u 1:7 w l lw 2 t 'τ_2'\n",
-          spec.options.t_end, spec.name);
-      ts += ScriptFooter(tn);
-      Write(figdir / (tn + ".gp"), ts);
-      master += fmt::format("load '{}.gp'\n", tn);
-      figures.push_back({tn, "Control torques of " + spec.name});
-    }
-    if (r.xhat.rows() == r.t.size()) {
-      const std::string en = spec.name + "_error";
-      std::string ed = "# t e1 e2 e3 e4 (x - xhat)\n";
-      for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-        ed += fmt::format("{} {} {} {} {}\n", r.t(k), r.x(k, 0) - r.xhat(k, 0),
-                          r.x(k, 1) - r.xhat(k, 1), r.x(k, 2) - r.xhat(k, 2),
-                          r.x(k, 3) - r.xhat(k, 3));
-      }
-      std::string es = ScriptHeader(en, fmt::format("Estimation error x - x̂, {}", spec.name),
-                                    "Time [s]", "error");
-      es += fmt::format(
-          "set xrange [0:{}]\nplot '{}.dat' u 1:2 w l lw 2 t 'e_1', '' u 1:3 w l lw 2 t 'e_2', '' "
-          "u 1:4 w l lw 2 t 'e_3', '' u 1:5 w l lw 2 t 'e_4'\n",
-          spec.options.t_end, en);
-      es += ScriptFooter(en);
-      add(en, "Estimation error of " + spec.name, ed, es);
+    figures.push_back(
+        StateFigure(spec, run.result, p.caption + " " + p.label, p.label, LeftBox(run)));
+    if (spec.controller != "none") figures.push_back(TorqueFigure(spec, p.label));
+    if (run.result.xhat.rows() == run.result.t.size()) {
+      figures.push_back(ErrorFigure(spec, run.result));
     }
   }
-  // Closed-loop pole map of the linear designs.
-  {
-    std::string data;
-    for (const auto& d : designs.controllers) {
-      if (!d.ok || d.ts_model) continue;
-      data += fmt::format("# {}\n", d.name);
-      for (Eigen::Index i = 0; i < d.closed_loop_poles.size(); ++i) {
-        data +=
-            fmt::format("{} {}\n", d.closed_loop_poles(i).real(), d.closed_loop_poles(i).imag());
-      }
-      data += "\n\n";
-    }
-    std::string script =
-        ScriptHeader("poles", "Closed-loop poles of the linear designs", "Re", "Im");
-    script +=
-        "set xrange [*:0]\nplot for [i=0:*] 'poles.dat' index i w p pt 7 ps 1.5 t "
-        "columnheader(1)\n";
-    script =
-        ScriptHeader("poles", "Closed-loop poles of the linear designs (lqr1, lqr2, pp1, pp2)",
-                     "Re", "Im") +
-        "plot 'poles.dat' index 0 w p pt 7 ps 1.5 t 'lqr1', '' index 1 w p pt 5 ps 1.5 t 'lqr2', "
-        "'' index 2 w p pt 9 ps 1.5 t 'pp1', '' index 3 w p pt 11 ps 1.5 t 'pp2'\n" +
-        ScriptFooter("poles");
-    add("poles", "Closed-loop poles of the linear designs", data, script);
+  if (auto f = PoleMap(designs.controllers)) figures.push_back(std::move(*f));
+  if (sweep) {
+    if (auto f = SweepHeatmap(*sweep)) figures.push_back(std::move(*f));
   }
-  // The sweep as a heatmap of the integral of ||x|| over (alpha_cl, alpha_obs).
-  if (sweep && !sweep->observer_decays.empty()) {
-    std::string data;
-    for (const auto& run : sweep->runs) {
-      if (run.observer < 0) continue;
-      data +=
-          fmt::format("{} {} {}\n", sweep->controller_decays[static_cast<size_t>(run.controller)],
-                      sweep->observer_decays[static_cast<size_t>(run.observer)],
-                      run.status == "ok" ? fmt::format("{}", run.iae_norm) : "NaN");
-      if (run.observer + 1 == static_cast<int>(sweep->observer_decays.size())) data += "\n";
-    }
-    const std::string script =
-        ScriptHeader("sweep", "Decay-rate sweep: integral of ||x|| over 1 s", "α_{cl}", "α_{obs}") +
-        "set view map\nset cblabel '∫||x|| dt'\nsplot 'sweep.dat' u 1:2:3 w image notitle\n" +
-        ScriptFooter("sweep");
-    add("sweep", "The sweep over (alpha_cl, alpha_obs)", data, script);
+  if (auto f = MujocoDifference(validation)) figures.push_back(std::move(*f));
+  std::string master = "# Redraws every figure in one gnuplot process: gnuplot all.gp\n";
+  std::vector<std::string> names;
+  for (const Figure& f : figures) {
+    if (!f.data.empty()) Write(fs::path("figures") / f.data_file, f.data);
+    Write(fs::path("figures") / (f.name + ".gp"), f.script);
+    master += fmt::format("load '{}.gp'\n", f.name);
+    names.push_back(f.name);
   }
-  // MuJoCo minus model: largest position difference per run.
-  if (!validation.empty()) {
-    std::string data = "# index name max|dq1| max|dq2|\n";
-    int k = 0;
-    for (const auto& e : validation) {
-      if (e.max_abs_diff)
-        data += fmt::format("{} {} {} {}\n", k++, e.name, std::max((*e.max_abs_diff)[0], 1e-16),
-                            std::max((*e.max_abs_diff)[1], 1e-16));
-    }
-    const std::string script =
-        ScriptHeader("mujoco_diff", "MuJoCo minus model: largest position difference per run", "",
-                     "rad") +
-        "set logscale y\nset xtics rotate by -45\nset style data histograms\nset style fill solid\n"
-        "plot 'mujoco_diff.dat' u 3:xtic(2) t 'q_1', '' u 4 t 'q_2'\n" +
-        ScriptFooter("mujoco_diff");
-    add("mujoco_diff", "MuJoCo minus model", data, script);
-  }
-  Write(figdir / "all.gp", master);
-  // Rendering: the figure scripts are independent, so one gnuplot process per core draws a
-  // share of them (all.gp stays for the user: it redraws everything in one process).
-  {
+  Write(fs::path("figures") / "all.gp", master);
+  if (o.gnuplot) {
     const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
-    const unsigned parts = std::clamp(cores, 1u, 8u);
-    std::vector<std::string> scripts(parts);
-    for (size_t i = 0; i < figures.size(); ++i) {
-      scripts[i % parts] += fmt::format("load '{}.gp'\n", figures[i].name);
-    }
-    std::vector<int> codes(parts, 0);
-    study::ParallelFor(parts, parts, [&](size_t k) {
-      const std::string part = fmt::format(".part{}.gp", k);
-      Write(figdir / part, scripts[k]);
-      const std::string command =
-          fmt::format("cd '{}' && gnuplot {} > .gnuplot{}.log 2>&1", figdir.string(), part, k);
-      codes[k] = std::system(command.c_str());
-    });
-    std::string log;
-    for (unsigned k = 0; k < parts; ++k) {
-      log += ReadBinary(figdir / fmt::format(".gnuplot{}.log", k));
-      fs::remove(figdir / fmt::format(".part{}.gp", k));
-      fs::remove(figdir / fmt::format(".gnuplot{}.log", k));
-    }
-    Write(figdir / "gnuplot.log", log);
-    if (std::any_of(codes.begin(), codes.end(), [](int c) { return c != 0; })) {
-      result.missing.push_back(
-          "figures: gnuplot failed or is not installed (see figures/gnuplot.log)");
-    }
-  }
-  for (const auto& f : figures) {
-    if (fs::exists(figdir / (f.name + ".png"))) ++result.figures;
+    RenderFigures(*o.gnuplot, figdir, names, std::clamp(cores, 1u, 8u));
+    result.figures = static_cast<int>(figures.size());
+  } else {
+    result.missing.push_back(
+        "figures: not drawn (no gnuplot requested); the scripts are in figures/");
   }
 
   // 6. Report, summary.
@@ -529,8 +380,8 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     for (const auto& run : runs) {
       if (!run.metrics) {
         rows.push_back({run.spec->name, run.spec->plant, run.spec->controller,
-                        run.spec->observer.value_or("-"), sim::ToString(run.result.status), "", "",
-                        "", "", "", ""});
+                        run.spec->observer.value_or("-"), "-", "", "", "", "", "", "",
+                        sim::ToString(run.result.status)});
         continue;
       }
       const auto& m = *run.metrics;
@@ -540,11 +391,12 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
            opt(m.states[1].overshoot_percent, "{:.1f}"),
            fmt::format("{:.3g}", m.states[0].iae + m.states[1].iae),
            fmt::format("{:.4g}", m.peak_torque.maxCoeff()), fmt::format("{:.3g}", m.control_energy),
-           fmt::format("{:.3f} / {:.3f}", m.time_at_velocity_limit(0),
-                       m.time_at_velocity_limit(1))});
+           fmt::format("{:.3f} / {:.3f}", m.time_at_velocity_limit(0), m.time_at_velocity_limit(1)),
+           m.left_box_time ? fmt::format("left the TS box at {:.3g} s", *m.left_box_time) : "ok"});
     }
     table({"run", "plant", "controller", "observer", "settling [s]", "overshoot q1 [%]",
-           "overshoot q2 [%]", "IAE q1+q2", "peak |u| [N m]", "energy", "at limit q1/q2 [s]"},
+           "overshoot q2 [%]", "IAE q1+q2", "peak |u| [N m]", "energy", "at limit q1/q2 [s]",
+           "status"},
           rows);
   }
   section("TS-fuzzy designs (4.2-4.5)");
@@ -575,6 +427,20 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   }
   section("Figures");
   for (const auto& f : figures) figure(f.name, f.caption);
+  {
+    std::vector<std::string> left;
+    for (const auto& run : runs) {
+      if (const auto t = LeftBox(run)) {
+        left.push_back(fmt::format("{} at t = {:.3g} s", run.spec->name, *t));
+      }
+    }
+    if (!left.empty()) {
+      para(fmt::format(
+          "These TS-fuzzy runs leave the box in which their TS model is valid (the dashed line in "
+          "their figures); after that the PDC's guarantee no longer applies: {}.",
+          fmt::join(left, ", ")));
+    }
+  }
   section("The decay-rate sweep (4.6)");
   if (sweep) {
     const auto best = [&](const std::optional<size_t>& k) -> std::string {
@@ -607,7 +473,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
                         {"observer_decays", sweep->observer_decays},
                         {"runs", sweep->runs.size()},
                         {"thesis_best_pair", {0.51, 0.23}}};
-    Write(tmp / "sweep.csv", study::SweepCsv(*sweep));
+    Write("sweep.csv", study::SweepCsv(*sweep));
   }
   section("Validation on MuJoCo (chapter 5)");
   {
@@ -667,22 +533,18 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     }
   }
   summary["missing"] = result.missing;
-  Write(tmp / "report.md", md);
-  Write(tmp / "report.html",
+  Write("report.md", md);
+  Write("report.html",
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>armctl report</title><style>"
         "body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:collapse;"
         "font-size:85%}"
         "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>\n"
         "<h1>armctl: the thesis recomputed</h1>\n" +
             html_body + "</body></html>\n");
-  Write(tmp / "summary.json", summary.dump(2));
-  Write(tmp / kReportMarker, "written by armctl reproduce\n");
+  Write("summary.json", summary.dump(2));
 
-  // Into place: the old report (ours, or --force) goes, the new one is renamed over.
-  std::error_code ec;
-  fs::remove_all(o.out, ec);
-  fs::rename(tmp, o.out);
-  cleanup.armed = false;
+  // Into place: the staging folder is swapped with the old report (armctl's, re-checked).
+  out.Commit();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -1,10 +1,38 @@
 #include "armctl/study/design.hpp"
 
+#include <fmt/format.h>
+
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pole_placement.hpp"
 
 namespace armctl::study {
+
+namespace {
+
+// The bisection's upper end for decay = "max" (MaximizePdcDecay's default).
+constexpr double kMaxDecaySearched = 5.0;
+
+// True when every pole lies in the open left half plane.
+bool Hurwitz(const Eigen::VectorXcd& poles) {
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    if (!(poles(i).real() < 0.0)) return false;
+  }
+  return poles.size() > 0;
+}
+
+// A warning for poles that leave the loop unstable (a placement does what it is asked).
+void WarnUnstable(const Eigen::VectorXcd& poles, const char* what, std::vector<std::string>* out) {
+  int unstable = 0;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) unstable += !(poles(i).real() < 0.0);
+  if (unstable > 0) {
+    out->push_back(
+        fmt::format("{} of the {} {} have Re >= 0: the {} is unstable", unstable, poles.size(),
+                    what, std::string(what) == "error poles" ? "estimation error" : "closed loop"));
+  }
+}
+
+}  // namespace
 
 std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& plant,
                                                   const scenario::LinearDesignSpec& spec) {
@@ -47,10 +75,15 @@ LinearControllerDesign DesignController(const model::ArmParameters& plant,
     } else if (spec.decay) {
       d.fuzzy = fuzzy::DesignPdc(*d.ts_model, o);
     } else {
-      d.fuzzy = fuzzy::MaximizePdcDecay(*d.ts_model, o);
+      d.fuzzy = fuzzy::MaximizePdcDecay(*d.ts_model, o, kMaxDecaySearched);
     }
     d.ok = d.fuzzy.ok;
     d.message = d.fuzzy.message;
+    d.stable = d.ok;
+    if (d.ok && !spec.decay && !spec.minimize_gain && d.fuzzy.decay >= kMaxDecaySearched - 1e-2) {
+      d.warnings.push_back(
+          fmt::format("decay: at least {:g}: the upper end of the search", kMaxDecaySearched));
+    }
     return d;
   }
   if (spec.type == "lqr") {
@@ -74,6 +107,8 @@ LinearControllerDesign DesignController(const model::ArmParameters& plant,
     d.max_relative_pole_error = r.max_relative_error;
     d.warnings = r.warnings;
   }
+  d.stable = d.ok && Hurwitz(d.closed_loop_poles);
+  if (d.ok) WarnUnstable(d.closed_loop_poles, "closed-loop poles", &d.warnings);
   return d;
 }
 
@@ -92,6 +127,7 @@ LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
     d.fuzzy = fuzzy::DesignFuzzyObserver(*d.ts_model, o);
     d.ok = d.fuzzy.ok;
     d.message = d.fuzzy.message;
+    d.stable = d.ok;
     return d;
   }
   const control::ObserverDesign r = spec.type == "lqr"
@@ -106,6 +142,8 @@ LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
   d.requested_poles = spec.poles;
   d.eigenvector_condition = r.eigenvector_condition;
   d.warnings = r.warnings;
+  d.stable = d.ok && Hurwitz(d.poles);
+  if (d.ok) WarnUnstable(d.poles, "error poles", &d.warnings);
   return d;
 }
 

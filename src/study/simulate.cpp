@@ -45,6 +45,7 @@ struct LoopParts {
   std::unique_ptr<sim::Observer> observer;
   model::Vector4d target = model::Vector4d::Zero();
   bool has_target = false;
+  std::optional<model::Vector4d> validity_box;  ///< a TS-fuzzy controller's model box
 };
 
 // Compiled MuJoCo models, one per time step: loaded once for all runs of a call.
@@ -70,6 +71,7 @@ LoopParts Build(const scenario::Scenario& s, const DesignSet& designs,
     if (design->ts_model) {
       parts.controller = std::make_unique<fuzzy::PdcController>(design->ts_model, design->fuzzy.F);
       parts.target = model::Vector4d::Zero();
+      parts.validity_box = design->ts_model->box();
     } else {
       parts.controller = std::make_unique<sim::StateFeedbackController>(
           design->K, design->linearization.x0, design->linearization.u0);
@@ -150,8 +152,10 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
     run.target = p.target;
     run.target_is_final_sample = !p.has_target;
     if (run.result.ok() && run.result.t.size() >= 2) {
+      sim::MetricsOptions mo;
+      mo.validity_box = p.validity_box;
       run.metrics = sim::ComputeMetrics(
-          run.result, p.has_target ? std::optional<model::Vector4d>(p.target) : std::nullopt);
+          run.result, p.has_target ? std::optional<model::Vector4d>(p.target) : std::nullopt, mo);
       if (run.target_is_final_sample) run.target = run.result.x.bottomRows(1).transpose();
     }
   });

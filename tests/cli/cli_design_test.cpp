@@ -111,5 +111,27 @@ TEST(CliDesignTest, NumericalRefusalExitsThree) {
   std::filesystem::remove_all(dir);
 }
 
+// Scripts grep for "infeasible"; "max" capped by the search bound says so.
+TEST(CliDesignTest, InfeasibleAndCappedDesignsSaySo) {
+  const auto dir = testing::MakeTempDir("design-lmi");
+  testing::WriteText(dir / "inf.toml",
+                     "[[controller]]\nname = \"t\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                     "decay = 0.5\ninput_bound = 1e-3\nx0 = [0.4, 0.4, 0, 0]\n");
+  const auto inf = testing::RunCli("design --scenario inf.toml", dir);
+  EXPECT_EQ(inf.exit_code, 3);
+  EXPECT_NE(inf.err.find("infeasible"), std::string::npos) << inf.err;
+  EXPECT_EQ(testing::CountLines(inf.err), 1) << inf.err;
+  testing::WriteText(dir / "max.toml",
+                     "[[controller]]\nname = \"t\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                     "decay = \"max\"\n");
+  const auto max = testing::RunCli("design --scenario max.toml --json", dir);
+  ASSERT_EQ(max.exit_code, 0) << max.err;
+  const nlohmann::json j = nlohmann::json::parse(max.out);
+  EXPECT_EQ(j["controllers"]["t"]["decay"].get<double>(), 5.0);
+  ASSERT_EQ(j["controllers"]["t"]["warnings"].size(), 1u);
+  EXPECT_EQ(j["controllers"]["t"]["warnings"][0], "decay: at least 5: the upper end of the search");
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace armctl

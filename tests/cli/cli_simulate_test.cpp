@@ -42,6 +42,7 @@ TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
   EXPECT_TRUE(soft.is_null() || soft.get<double>() > m["norm_settling_time"].get<double>());
   // No temporary files are left behind.
   for (const auto& entry : std::filesystem::directory_iterator(dir / "runs")) {
+    if (entry.path().filename() == ".armctl-output") continue;  // the folder's marker
     EXPECT_EQ(entry.path().extension(), ".csv") << entry.path();
   }
   std::filesystem::remove_all(dir);
@@ -76,9 +77,10 @@ TEST(CliSimulateTest, BadEntryExitsTwo) {
   std::filesystem::remove_all(dir);
 }
 
-// The uncontrolled upright linear model grows like exp(3.13 t): the run diverges, the command
-// says so on one line, exits 3 and writes nothing.
-TEST(CliSimulateTest, DivergedRunExitsThreeWithoutFiles) {
+// The uncontrolled upright linear model grows like exp(3.13 t): the run diverges. The command
+// still prints every run with its status, says on stderr which one failed (one line), exits 3
+// and writes no file.
+TEST(CliSimulateTest, DivergedRunExitsThreeWithEveryStatusAndNoFiles) {
   const auto dir = testing::MakeTempDir("sim-div");
   testing::WriteText(dir / "s.toml",
                      "[[simulation]]\nname = \"ok\"\nt_end = 1\n"
@@ -88,9 +90,57 @@ TEST(CliSimulateTest, DivergedRunExitsThreeWithoutFiles) {
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("simulation 'boom' diverged at t = "), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty());
-  EXPECT_FALSE(std::filesystem::exists(dir / "runs" / "ok.csv"));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["simulations"]["ok"]["status"], "ok");
+  EXPECT_EQ(j["simulations"]["boom"]["status"], "diverged");
+  EXPECT_TRUE(j["simulations"]["boom"]["final_state"].is_null());
+  EXPECT_TRUE(j["simulations"]["ok"]["csv"].is_null());
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
+  // The table says the same.
+  const auto t = RunCli("simulate --scenario s.toml", dir);
+  EXPECT_EQ(t.exit_code, 3);
+  EXPECT_NE(t.out.find("boom"), std::string::npos);
+  EXPECT_NE(t.out.find("diverged"), std::string::npos) << t.out;
   std::filesystem::remove_all(dir);
+}
+
+// Placement does what it is asked, even unstable poles; the design says so and the run shows it.
+TEST(CliSimulateTest, UnstablePlacementIsFlaggedAndItsRunDiverges) {
+  const auto dir = testing::MakeTempDir("sim-unstable");
+  testing::WriteText(dir / "s.toml",
+                     "[[controller]]\nname = \"p\"\ntype = \"place\"\npoles = [1, 2, -3, -4]\n"
+                     "[[simulation]]\nname = \"s\"\nplant = \"linear\"\ncontroller = \"p\"\n"
+                     "x0 = [0.1, 0, 0, 0]\nt_end = 20\n");
+  const auto d = RunCli("design --scenario s.toml --json", dir);
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  const nlohmann::json j = nlohmann::json::parse(d.out);
+  EXPECT_FALSE(j["controllers"]["p"]["stable"].get<bool>());
+  ASSERT_EQ(j["controllers"]["p"]["warnings"].size(), 1u);
+  EXPECT_NE(j["controllers"]["p"]["warnings"][0].get<std::string>().find("unstable"),
+            std::string::npos);
+  const auto r = RunCli("simulate --scenario s.toml", dir);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("simulation 's' diverged"), std::string::npos) << r.err;
+  // The thesis's designs are all stable.
+  const nlohmann::json thesis = nlohmann::json::parse(RunCli("design --json").out);
+  for (const auto& [name, c] : thesis["controllers"].items()) EXPECT_TRUE(c["stable"]) << name;
+  std::filesystem::remove_all(dir);
+}
+
+// Figure 4.3 (b) starts on the corner of the TS model's box and leaves it: the run finishes, but
+// the metrics and the table say when it left, since the PDC guarantees nothing outside.
+TEST(CliSimulateTest, LeavingTheTsBoxIsReported) {
+  const auto r = RunCli("simulate --json --only fig4_3b --only fig3_6a");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const auto& left = j["simulations"]["fig4_3b"]["metrics"]["left_box_time"];
+  ASSERT_TRUE(left.is_number());
+  EXPECT_GT(left.get<double>(), 0.0);
+  EXPECT_LT(left.get<double>(), 1.0);
+  EXPECT_GT(std::abs(j["simulations"]["fig4_3b"]["final_state"][1].get<double>()), 0.5);
+  EXPECT_TRUE(j["simulations"]["fig3_6a"]["metrics"]["left_box_time"].is_null());  // no TS model
+  const auto t = RunCli("simulate --only fig4_3b");
+  EXPECT_NE(t.out.find("left TS box at"), std::string::npos) << t.out;
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -58,6 +59,132 @@ TEST_F(ReproduceTest, WritesEveryPanelAsPngAndSvg) {
     EXPECT_NE(svg.find("<svg"), std::string::npos) << name;
     EXPECT_TRUE(fs::exists(figures / (name + ".gp"))) << name;  // the script that drew it
   }
+}
+
+// Runs gnuplot on `scripts` in `dir` (no shell) and returns its stdout; -1 exit on failure.
+std::pair<int, std::string> Gnuplot(const fs::path& dir, const std::vector<std::string>& scripts) {
+  const fs::path out = dir / ".gnuplot.out";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    ::chdir(dir.c_str());
+    ::freopen(out.c_str(), "w", stdout);
+    ::freopen("/dev/null", "w", stderr);
+    std::vector<char*> argv = {const_cast<char*>("gnuplot")};
+    for (const auto& s : scripts) argv.push_back(const_cast<char*>(s.c_str()));
+    argv.push_back(nullptr);
+    ::execvp("gnuplot", argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string text = testing::ReadText(out);
+  fs::remove(out);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+}
+
+// The figures' scripts (every .gp but all.gp).
+std::vector<std::string> FigureNames(const fs::path& figures) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(figures)) {
+    if (e.path().extension() == ".gp" && e.path().stem() != "all") {
+      names.push_back(e.path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// What the reader sees: each figure drawn alone (its own gnuplot process) is byte-identical to
+// the one the report shipped (drawn in a batch with others), and gnuplot's own account of every
+// plot says that the data it plotted lie inside the axis ranges it drew, and that there were data.
+// (The suite this replaces checked only that PNG files exist, while three figures were empty and
+// every torque plot was clipped to the previous figure's range.)
+TEST_F(ReproduceTest, EveryFigureAloneEqualsTheBatchAndShowsAllItsData) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const fs::path shipped = *dir_ / "report" / "figures";
+  const fs::path alone = *dir_ / "alone";
+  fs::copy(shipped, alone, fs::copy_options::recursive);
+  testing::WriteText(alone / "check.gp",
+                     "set print '-'\n"
+                     "print sprintf('%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g', "
+                     "GPVAL_DATA_X_MIN, GPVAL_DATA_X_MAX, GPVAL_X_MIN, GPVAL_X_MAX, "
+                     "GPVAL_DATA_Y_MIN, GPVAL_DATA_Y_MAX, GPVAL_Y_MIN, GPVAL_Y_MAX)\n");
+  const std::vector<std::string> names = FigureNames(shipped);
+  ASSERT_GE(names.size(), 70u);
+  for (const std::string& name : names) {
+    fs::remove(alone / (name + ".png"));
+    const auto [code, printed] = Gnuplot(alone, {name + ".gp", "check.gp"});
+    ASSERT_EQ(code, 0) << name;
+    EXPECT_EQ(testing::ReadText(alone / (name + ".png")),
+              testing::ReadText(shipped / (name + ".png")))
+        << name << ": drawn alone, it differs from the report's";
+    std::istringstream in(printed);
+    double dx0, dx1, x0, x1, dy0, dy1, y0, y1;
+    ASSERT_TRUE(in >> dx0 >> dx1 >> x0 >> x1 >> dy0 >> dy1 >> y0 >> y1) << name << ": " << printed;
+    for (double v : {dx0, dx1, dy0, dy1}) EXPECT_TRUE(std::isfinite(v)) << name << ": no data";
+    EXPECT_LT(dx0, dx1) << name;
+    const auto inside = [](double lo, double hi, double a, double b) {
+      const double slack = 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
+      return std::min(a, b) - slack <= lo && hi <= std::max(a, b) + slack;
+    };
+    EXPECT_TRUE(inside(dx0, dx1, x0, x1)) << name << ": x data [" << dx0 << ", " << dx1
+                                          << "] outside the axis [" << x0 << ", " << x1 << "]";
+    EXPECT_TRUE(inside(dy0, dy1, y0, y1)) << name << ": y data [" << dy0 << ", " << dy1
+                                          << "] outside the axis [" << y0 << ", " << y1 << "]";
+    // Literal names and units on the axes.
+    const std::string script = testing::ReadText(shipped / (name + ".gp"));
+    EXPECT_EQ(script.find("reset session"), script.find('\n') + 1) << name;
+    EXPECT_NE(script.find("pngcairo size 900,600 noenhanced"), std::string::npos) << name;
+    EXPECT_NE(script.find("svg size 900,600 noenhanced"), std::string::npos) << name;
+    const size_t ylabel = script.find("set ylabel '");
+    ASSERT_NE(ylabel, std::string::npos) << name;
+    EXPECT_NE(script.substr(ylabel, script.find('\n', ylabel) - ylabel).find('['),
+              std::string::npos)
+        << name << ": the y axis has no unit";
+    const size_t xlabel = script.find("set xlabel '");
+    if (name != "mujoco_diff") {  // its x axis is the list of runs
+      EXPECT_NE(script.substr(xlabel, script.find('\n', xlabel) - xlabel).find('['),
+                std::string::npos)
+          << name << ": the x axis has no unit";
+    }
+  }
+}
+
+// all.gp redraws everything in one process: the same pictures again.
+TEST_F(ReproduceTest, AllGpRedrawsTheSameFigures) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const fs::path shipped = *dir_ / "report" / "figures";
+  const fs::path batch = *dir_ / "batch";
+  fs::copy(shipped, batch, fs::copy_options::recursive);
+  for (const std::string& name : FigureNames(shipped)) fs::remove(batch / (name + ".png"));
+  ASSERT_EQ(Gnuplot(batch, {"all.gp"}).first, 0);
+  for (const std::string& name : FigureNames(shipped)) {
+    EXPECT_EQ(testing::ReadText(batch / (name + ".png")),
+              testing::ReadText(shipped / (name + ".png")))
+        << name;
+  }
+}
+
+// The pole map shows every pole of every linear design, named as the scenario names them.
+TEST_F(ReproduceTest, PoleMapHasEveryPoleAndTheScenariosNames) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const nlohmann::json j =
+      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
+  const std::string data = testing::ReadText(*dir_ / "report" / "figures" / "poles.dat");
+  const std::string script = testing::ReadText(*dir_ / "report" / "figures" / "poles.gp");
+  int designs = 0;
+  for (const auto& [name, c] : j["controllers"].items()) {
+    if (!c.contains("closed_loop_poles")) continue;
+    ++designs;
+    EXPECT_NE(data.find("# " + name + "\n"), std::string::npos) << name;
+    EXPECT_NE(script.find("t '" + name + "'"), std::string::npos) << name;
+    for (const auto& pole : c["closed_loop_poles"]) {
+      EXPECT_NE(data.find(fmt::format("{} {}\n", pole[0].get<double>(), pole[1].get<double>())),
+                std::string::npos)
+          << name;
+    }
+  }
+  EXPECT_EQ(designs, 4);
 }
 
 TEST_F(ReproduceTest, HtmlIsSelfContained) {

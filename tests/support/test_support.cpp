@@ -108,6 +108,37 @@ CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
   return r;
 }
 
+CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem::path& cwd,
+                     const std::vector<std::string>& env) {
+  const auto out_path = std::filesystem::temp_directory_path() /
+                        fmt::format("armctl-cli-{}-{:x}.out", ::getpid(), std::random_device{}());
+  const auto err_path = std::filesystem::path(out_path.string() + ".err");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    if (::chdir(cwd.c_str()) != 0) ::_exit(126);
+    if (!::freopen("/dev/null", "r", stdin) || !::freopen(out_path.c_str(), "w", stdout) ||
+        !::freopen(err_path.c_str(), "w", stderr)) {
+      ::_exit(126);
+    }
+    for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv = {const_cast<char*>("armctl")};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ARMCTL_CLI_PATH, argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out_path);
+  r.err = ReadText(err_path);
+  std::filesystem::remove(out_path);
+  std::filesystem::remove(err_path);
+  return r;
+}
+
 int CountLines(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "armctl/model/arm_parameters.hpp"
 
@@ -39,6 +40,11 @@ struct CliResult {
 /// Runs build/bin/armctl with `args` (a shell-quoted string) in `cwd` (default: a fresh temp
 /// dir) and collects exit code, stdout and stderr.
 CliResult RunCli(const std::string& args, const std::filesystem::path& cwd = {});
+
+/// Runs build/bin/armctl with an argument vector (no shell: any byte may be in an argument) in
+/// `cwd`, with `env` entries ("NAME=value") added to or replacing the environment.
+CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem::path& cwd,
+                     const std::vector<std::string>& env = {});
 
 /// A fresh empty directory under the system temp dir, removed by the caller or at exit.
 std::filesystem::path MakeTempDir(const std::string& tag);

@@ -3,12 +3,13 @@
 // The main job (armctl reproduce): designs every controller and observer of a scenario, runs
 // every simulation, the sweep and the MuJoCo validation, and writes one folder with a figure per
 // thesis panel (PNG, SVG, the data and the gnuplot script that drew it), report.md, a
-// self-contained report.html and summary.json. The folder is written beside DIR under a
-// temporary name and renamed into place at the end: an interrupted run never leaves a half
-// report.
+// self-contained report.html and summary.json. The folder is staged beside DIR and swapped
+// into place at the end (io::OutputFolder): an interrupted run never leaves a half report, and
+// only a folder armctl wrote (or an empty one) is ever replaced.
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "armctl/scenario/scenario.hpp"
@@ -17,7 +18,8 @@ namespace armctl::report {
 
 struct ReproduceOptions {
   std::filesystem::path out = "out/thesis";
-  bool force = false;    ///< replace a DIR that armctl did not make
+  /// gnuplot's path (report::FindGnuplot); nullopt: write the scripts and data, draw nothing.
+  std::optional<std::filesystem::path> gnuplot;
   bool quick = false;    ///< a 10x coarser sweep grid
   unsigned threads = 0;  ///< 0: all cores
   /// Called as sweep runs finish (done, total), e.g. for a progress bar.
@@ -31,11 +33,9 @@ struct ReproduceResult {
   double seconds = 0.0;
 };
 
-/// Name of the marker file that identifies a folder written by armctl.
-inline constexpr const char* kReportMarker = ".armctl-report";
-
-/// @throws std::invalid_argument when DIR exists and is not armctl's (without force);
-///         std::runtime_error on I/O failure (the temporary folder is removed).
+/// @throws io::FilesystemError when DIR may not be written (see io::OutputFolder) or on I/O
+///         failure; std::invalid_argument when two simulations' figures would share a name;
+///         RenderError when gnuplot fails on a script. The staging folder is removed then.
 ReproduceResult Reproduce(const scenario::Scenario& scenario, const ReproduceOptions& options,
                           const std::function<void(const std::string&)>& progress = {});
 

@@ -25,6 +25,9 @@ struct LinearControllerDesign {
   linear::ArmLinearization linearization;  ///< the model it was designed on
   Eigen::MatrixXd K;                       ///< 2 x 4
   Eigen::VectorXcd closed_loop_poles;      ///< eig(A - B K)
+  /// Linear: every closed-loop pole in the open left half plane; TS-fuzzy: certified by the
+  /// LMIs (inside the box). An unstable placement is designed as asked, with a warning.
+  bool stable = false;
   // type "lqr"
   Eigen::MatrixXd P;              ///< Riccati solution
   double riccati_residual = 0.0;  ///< relative
@@ -47,6 +50,7 @@ struct LinearObserverDesign {
   linear::ArmLinearization linearization;
   Eigen::MatrixXd L;       ///< 4 x 2
   Eigen::VectorXcd poles;  ///< eig(A - L C)
+  bool stable = false;     ///< the estimation error decays (every pole in the open LHP)
   Eigen::MatrixXd P;       ///< lqr: dual Riccati solution
   double riccati_residual = 0.0;
   Eigen::VectorXcd requested_poles;  ///< place

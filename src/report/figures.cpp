@@ -1,0 +1,389 @@
+#include "armctl/report/figures.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <sstream>
+
+extern char** environ;
+
+namespace armctl::report {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kSize = "size 900,600";
+constexpr const char* kFont = "font 'Sans,11'";
+
+// The common head of every script: nothing inherited from an earlier script in a batch.
+std::string Head(const std::string& name, const std::string& data_file,
+                 const std::vector<std::string>& title, const std::string& xlabel,
+                 const std::string& ylabel) {
+  std::string t;
+  for (size_t i = 0; i < title.size(); ++i)
+    t += (i ? "." + std::string("\"\\n\".") : "") + GnuplotString(title[i]);
+  return fmt::format(
+      "# Draws {0}.png and {0}.svg from {1}; run `gnuplot {0}.gp` in this folder to redraw.\n"
+      "reset session\n"
+      "set encoding utf8\n"
+      "set terminal pngcairo {2} noenhanced {3}\n"
+      "set output '{0}.png'\n"
+      "set title {4}\n"
+      "set xlabel {5}\n"
+      "set ylabel {6}\n"
+      "set grid\n"
+      "set key top right\n",
+      name, data_file, kSize, kFont, t, GnuplotString(xlabel), GnuplotString(ylabel));
+}
+
+std::string Tail(const std::string& name) {
+  return fmt::format(
+      "set terminal svg {} noenhanced {}\nset output '{}.svg'\nreplot\nunset output\n", kSize,
+      kFont, name);
+}
+
+std::string InitialState(const model::Vector4d& x0) {
+  return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x0(0), x0(1), x0(2), x0(3));
+}
+
+// The symmetric logarithm y = sgn(x) log10(1 + |x|) and its inverse.
+double SymLog(double x) { return std::copysign(std::log10(1.0 + std::abs(x)), x); }
+double SymExp(double y) { return std::copysign(std::pow(10.0, std::abs(y)) - 1.0, y); }
+
+// [lo, hi] widened by `fraction` of its span on each side (by 1 when it is a point).
+std::pair<double, double> Padded(double lo, double hi, double fraction) {
+  const double span = hi > lo ? hi - lo : std::max(1.0, std::abs(lo));
+  return {lo - fraction * span, hi + fraction * span};
+}
+
+}  // namespace
+
+std::string GnuplotString(std::string_view text) {
+  std::string out = "'";
+  for (const char c : text) {
+    if (c == '\'') {
+      out += "''";
+    } else if (c == '`' || c == '@' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += '?';
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& r,
+                   const std::string& caption, const std::string& label,
+                   std::optional<double> left_box_time) {
+  Figure f;
+  f.name = spec.name;
+  f.caption = caption;
+  f.data_file = spec.name + ".dat";
+  f.data = "# t q1 q2 dq1 dq2 u1 u2  (s, rad, rad, rad/s, rad/s, N m, N m)\n";
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    fmt::format_to(std::back_inserter(f.data), "{} {} {} {} {} {} {}\n", r.t(k), r.x(k, 0),
+                   r.x(k, 1), r.x(k, 2), r.x(k, 3), r.u(k, 0), r.u(k, 1));
+  }
+  f.script = Head(f.name, f.data_file,
+                  {fmt::format("{}: initial state {}", spec.name, InitialState(spec.x0)), label},
+                  "time [s]", "angle [rad], angular velocity [rad/s]");
+  f.script += fmt::format(
+      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, "
+      "graph 0.05\n",
+      spec.options.t_end);
+  if (left_box_time) {
+    f.script += fmt::format(
+        "set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dashtype 2 lw 2 lc rgb 'red'\n"
+        "set label 1 {1} at {0}, graph 0.95 offset 0.5, 0 textcolor rgb 'red'\n",
+        *left_box_time,
+        GnuplotString(fmt::format("leaves the TS model's box at t = {:.3g} s", *left_box_time)));
+  }
+  f.script += fmt::format(
+      "plot '{0}' u 1:2 w l lw 2 t 'q1 [rad]', '' u 1:3 w l lw 2 t 'q2 [rad]', "
+      "'' u 1:4 w l lw 2 t 'dq1/dt [rad/s]', '' u 1:5 w l lw 2 t 'dq2/dt [rad/s]'\n",
+      f.data_file);
+  f.script += Tail(f.name);
+  return f;
+}
+
+Figure TorqueFigure(const scenario::SimulationSpec& spec, const std::string& label) {
+  Figure f;
+  f.name = spec.name + "_torque";
+  f.caption = "Control torques of " + spec.name;
+  f.data_file = spec.name + ".dat";
+  f.script = Head(f.name, f.data_file, {fmt::format("Control torques, {}", spec.name), label},
+                  "time [s]", "torque [N m]");
+  f.script += fmt::format(
+      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n"
+      "plot '{}' u 1:6 w l lw 2 t 'tau1 [N m]', '' u 1:7 w l lw 2 t 'tau2 [N m]'\n",
+      spec.options.t_end, f.data_file);
+  f.script += Tail(f.name);
+  return f;
+}
+
+Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& r) {
+  Figure f;
+  f.name = spec.name + "_error";
+  f.caption = "Estimation error of " + spec.name;
+  f.data_file = f.name + ".dat";
+  f.data = "# t e1 e2 e3 e4  (x - xhat: rad, rad, rad/s, rad/s)\n";
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    fmt::format_to(std::back_inserter(f.data), "{} {} {} {} {}\n", r.t(k), r.x(k, 0) - r.xhat(k, 0),
+                   r.x(k, 1) - r.xhat(k, 1), r.x(k, 2) - r.xhat(k, 2), r.x(k, 3) - r.xhat(k, 3));
+  }
+  f.script = Head(f.name, f.data_file, {fmt::format("Estimation error x - xhat, {}", spec.name)},
+                  "time [s]", "error [rad], [rad/s]");
+  f.script += fmt::format(
+      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n"
+      "plot '{}' u 1:2 w l lw 2 t 'q1 - qh1 [rad]', '' u 1:3 w l lw 2 t 'q2 - qh2 [rad]', "
+      "'' u 1:4 w l lw 2 t 'dq1 - dqh1 [rad/s]', '' u 1:5 w l lw 2 t 'dq2 - dqh2 [rad/s]'\n",
+      spec.options.t_end, f.data_file);
+  f.script += Tail(f.name);
+  return f;
+}
+
+std::optional<Figure> PoleMap(const std::vector<study::LinearControllerDesign>& designs) {
+  Figure f;
+  f.name = "poles";
+  f.caption = "Closed-loop poles of the linear designs (symmetric-log real axis)";
+  f.data_file = "poles.dat";
+  f.data = "# Re(s) [1/s] Im(s) [rad/s], one block per design\n";
+  std::vector<std::string> names;
+  double re_lo = std::numeric_limits<double>::infinity(), re_hi = -re_lo;
+  double im_lo = re_lo, im_hi = re_hi;
+  for (const auto& d : designs) {
+    if (!d.ok || d.ts_model || d.closed_loop_poles.size() == 0) continue;
+    if (!names.empty()) f.data += "\n\n";
+    f.data += fmt::format("# {}\n", d.name);
+    for (Eigen::Index i = 0; i < d.closed_loop_poles.size(); ++i) {
+      const std::complex<double> z = d.closed_loop_poles(i);
+      f.data += fmt::format("{} {}\n", z.real(), z.imag());
+      re_lo = std::min(re_lo, z.real());
+      re_hi = std::max(re_hi, z.real());
+      im_lo = std::min(im_lo, z.imag());
+      im_hi = std::max(im_hi, z.imag());
+    }
+    names.push_back(d.name);
+  }
+  if (names.empty()) return std::nullopt;
+  // The real axis in symmetric-log coordinates, padded there, with a tic at every decade.
+  const auto [x_lo, x_hi] = Padded(SymLog(re_lo), SymLog(re_hi), 0.05);
+  const auto [y_lo, y_hi] = Padded(im_lo, im_hi, 0.08);
+  std::string tics;
+  for (int e = 0; e <= static_cast<int>(std::ceil(std::max(std::abs(x_lo), std::abs(x_hi)))); ++e) {
+    for (const double v : {-std::pow(10.0, e), e == 0 ? 0.0 : std::pow(10.0, e)}) {
+      if (SymLog(v) < x_lo || SymLog(v) > x_hi) continue;
+      tics += fmt::format("{}'{:g}' {}", tics.empty() ? "" : ", ", v, v);
+    }
+  }
+  f.script = Head(f.name, f.data_file, {"Closed-loop poles of the linear designs"},
+                  "Re(s) [1/s] (symmetric log: sgn(x) log10(1 + |x|))", "Im(s) [rad/s]");
+  f.script += fmt::format(
+      "set nonlinear x via sgn(x)*log10(1+abs(x)) inverse sgn(x)*(10**abs(x)-1)\n"
+      "set xrange [{}:{}]\nset yrange [{}:{}]\nset xtics ({})\n"
+      "set arrow 1 from 0, graph 0 to 0, graph 1 nohead dashtype 2 lc rgb 'gray40'\n",
+      SymExp(x_lo), SymExp(x_hi), y_lo, y_hi, tics);
+  std::string plot = "plot ";
+  for (size_t i = 0; i < names.size(); ++i) {
+    plot += fmt::format("{}'{}' index {} w p pt {} ps 1.6 t {}", i ? ", " : "", f.data_file, i,
+                        5 + 2 * static_cast<int>(i % 6), GnuplotString(names[i]));
+  }
+  f.script += plot + "\n" + Tail(f.name);
+  return f;
+}
+
+std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep) {
+  if (sweep.observer_decays.empty() || sweep.controller_decays.empty()) return std::nullopt;
+  Figure f;
+  f.name = "sweep";
+  f.caption = "The sweep over (alpha_cl, alpha_obs): integral of ||x|| dt (blank: no finished run)";
+  f.data_file = "sweep.dat";
+  f.data = "# alpha_cl [1/s] alpha_obs [1/s] integral ||x|| dt\n";
+  bool any = false;
+  for (const auto& run : sweep.runs) {
+    if (run.observer < 0) continue;
+    const bool ok = run.status == "ok";
+    any = any || ok;
+    f.data +=
+        fmt::format("{} {} {}\n", sweep.controller_decays[static_cast<size_t>(run.controller)],
+                    sweep.observer_decays[static_cast<size_t>(run.observer)],
+                    ok ? fmt::format("{}", run.iae_norm) : "NaN");
+    if (run.observer + 1 == static_cast<int>(sweep.observer_decays.size())) f.data += "\n";
+  }
+  if (!any) return std::nullopt;
+  // The image's cells are centred on the grid: the axes span it with half a cell each side.
+  const auto span = [](const std::vector<double>& v) {
+    const double half = v.size() > 1 ? 0.5 * (v[1] - v[0]) : 0.5;
+    return std::pair<double, double>(v.front() - half, v.back() + half);
+  };
+  const auto [x_lo, x_hi] = span(sweep.controller_decays);
+  const auto [y_lo, y_hi] = span(sweep.observer_decays);
+  f.script = Head(f.name, f.data_file, {"Decay-rate sweep: integral of ||x|| dt over the run"},
+                  "alpha_cl [1/s]", "alpha_obs [1/s]");
+  f.script += fmt::format(
+      "set xrange [{}:{}]\nset yrange [{}:{}]\nset cblabel 'integral of ||x|| dt [rad s, rad]'\n"
+      "set palette rgbformulae 33,13,10\n"
+      "plot '{}' u 1:2:3 with image notitle\n",
+      x_lo, x_hi, y_lo, y_hi, f.data_file);
+  f.script += Tail(f.name);
+  return f;
+}
+
+std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>& validation) {
+  Figure f;
+  f.name = "mujoco_diff";
+  f.caption =
+      "MuJoCo minus model: largest position difference per run (log axis; a difference below "
+      "1e-16 rad is drawn at 1e-16)";
+  f.data_file = "mujoco_diff.dat";
+  f.data = "# index run max|q1 diff| max|q2 diff| [rad]\n";
+  int k = 0;
+  for (const auto& e : validation) {
+    if (!e.max_abs_diff) continue;
+    f.data += fmt::format("{} {} {} {}\n", k++, e.name, std::max((*e.max_abs_diff)[0], 1e-16),
+                          std::max((*e.max_abs_diff)[1], 1e-16));
+  }
+  if (k == 0) return std::nullopt;
+  f.script = Head(f.name, f.data_file, {"MuJoCo minus model: largest position difference per run"},
+                  "run", "max |q_mujoco - q_model| [rad]");
+  f.script += fmt::format(
+      "set key outside right top\nset logscale y\nset autoscale y\nset xrange [-0.5:{}]\n"
+      "set xtics rotate by -45\n"
+      "set offsets 0, 0, graph 0.05, graph 0.05\n"
+      "plot '{}' u 1:3:xtic(2) w p pt 7 ps 1.4 t 'q1', '' u 1:4 w p pt 5 ps 1.4 t 'q2'\n",
+      k - 0.5, f.data_file);
+  f.script += Tail(f.name);
+  return f;
+}
+
+std::optional<fs::path> FindGnuplot() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return std::nullopt;
+  std::stringstream dirs(path);
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) continue;
+    const fs::path candidate = fs::path(dir) / "gnuplot";
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0) {
+      return candidate;
+    }
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// Starts gnuplot on `scripts` in `folder` with stdout and stderr to `log`; returns its pid.
+pid_t Spawn(const fs::path& gnuplot, const fs::path& folder,
+            const std::vector<std::string>& scripts, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, folder.c_str());
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<std::string> args = {"gnuplot"};
+  args.insert(args.end(), scripts.begin(), scripts.end());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  // The CLI blocks SIGINT and SIGTERM in its threads; gnuplot gets the default mask back.
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, &attributes, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+  if (rc != 0) {
+    throw RenderError(
+        fmt::format("figures: cannot start {} ({})", gnuplot.string(), std::strerror(rc)));
+  }
+  return pid;
+}
+
+// gnuplot's first error, as "NAME.gp: message", from its log.
+std::string FirstError(const std::string& log) {
+  static const std::regex kWhere("\"([^\"]+\\.gp)\" line ([0-9]+): (.*)");
+  std::istringstream lines(log);
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, kWhere)) {
+      return fmt::format("{} (line {}): {}", m[1].str(), m[2].str(), m[3].str());
+    }
+  }
+  std::istringstream again(log);
+  while (std::getline(again, line)) {
+    if (!line.empty()) return line;
+  }
+  return "no message";
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+void RenderFigures(const fs::path& gnuplot, const fs::path& folder_in,
+                   const std::vector<std::string>& names, unsigned processes) {
+  if (names.empty()) return;
+  // Absolute: the spawned process changes into the folder before it opens its log.
+  const fs::path folder = fs::absolute(folder_in);
+  const size_t parts = std::clamp<size_t>(processes, 1, names.size());
+  std::vector<std::vector<std::string>> shares(parts);
+  for (size_t i = 0; i < names.size(); ++i) shares[i % parts].push_back(names[i] + ".gp");
+  std::vector<pid_t> pids;
+  std::vector<fs::path> logs;
+  for (size_t k = 0; k < parts; ++k) {
+    logs.push_back(folder / fmt::format(".gnuplot{}.log", k));
+    pids.push_back(Spawn(gnuplot, folder, shares[k], logs.back()));
+  }
+  std::string log, failure;
+  for (size_t k = 0; k < parts; ++k) {
+    int status = 0;
+    while (::waitpid(pids[k], &status, 0) < 0 && errno == EINTR) {
+    }
+    const std::string part = Slurp(logs[k]);
+    log += part;
+    std::error_code ec;
+    fs::remove(logs[k], ec);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!ok && failure.empty()) {
+      failure = WIFEXITED(status) && WEXITSTATUS(status) == 127
+                    ? fmt::format("{} could not be run", gnuplot.string())
+                    : FirstError(part);
+    }
+  }
+  if (!failure.empty()) throw RenderError(fmt::format("figures: gnuplot failed on {}", failure));
+  if (!log.empty()) {  // warnings of a successful run, kept for the reader
+    std::ofstream out(folder / "gnuplot.log", std::ios::binary);
+    out << log;
+    if (!out)
+      throw RenderError(fmt::format("figures: cannot write {}", (folder / "gnuplot.log").string()));
+  }
+}
+
+}  // namespace armctl::report

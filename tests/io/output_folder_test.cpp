@@ -1,0 +1,99 @@
+#include "armctl/io/output_folder.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "armctl/report/figures.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+class OutputFolderTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("output-folder"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(OutputFolderTest, NewFolderAppearsOnlyAtCommit) {
+  {
+    OutputFolder out(dir_ / "a" / "b", "test");
+    out.Write("x/y.txt", "hello");
+    EXPECT_FALSE(fs::exists(dir_ / "a" / "b"));
+    out.Commit();
+  }
+  EXPECT_EQ(testing::ReadText(dir_ / "a" / "b" / "x" / "y.txt"), "hello");
+  EXPECT_EQ(testing::ReadText(dir_ / "a" / "b" / kOutputMarker).rfind("written by armctl test", 0),
+            0u);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "a"), fs::directory_iterator()), 1);
+}
+
+TEST_F(OutputFolderTest, UncommittedLeavesNothing) {
+  {
+    OutputFolder out(dir_ / "c", "test");
+    out.Write("f", "x");
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(OutputFolderTest, ReplacesOnlyItsOwnOrEmptyFolders) {
+  fs::create_directories(dir_ / "empty");
+  {
+    OutputFolder out(dir_ / "empty", "test");
+    out.Write("f", "1");
+    out.Commit();
+  }
+  EXPECT_EQ(testing::ReadText(dir_ / "empty" / "f"), "1");
+  {
+    OutputFolder out(dir_ / "empty", "test");
+    out.Write("g", "2");
+    out.Commit();
+  }  // ours now
+  EXPECT_FALSE(fs::exists(dir_ / "empty" / "f"));
+  EXPECT_EQ(testing::ReadText(dir_ / "empty" / "g"), "2");
+  fs::create_directories(dir_ / "foreign");
+  testing::WriteText(dir_ / "foreign" / "keep", "k");
+  EXPECT_THROW(OutputFolder(dir_ / "foreign", "test"), FilesystemError);
+  testing::WriteText(dir_ / "foreign" / kOutputMarker, "forged but not armctl's text");
+  EXPECT_THROW(OutputFolder(dir_ / "foreign", "test"), FilesystemError);
+  EXPECT_EQ(testing::ReadText(dir_ / "foreign" / "keep"), "k");
+}
+
+// The target changing into a foreign folder during the run is noticed at Commit, and the
+// foreign folder survives untouched.
+TEST_F(OutputFolderTest, ATargetThatTurnedForeignIsNotReplaced) {
+  OutputFolder out(dir_ / "t", "test");
+  fs::create_directories(dir_ / "t");
+  testing::WriteText(dir_ / "t" / "keep", "k");
+  EXPECT_THROW(out.Commit(), FilesystemError);
+  EXPECT_EQ(testing::ReadText(dir_ / "t" / "keep"), "k");
+}
+
+TEST_F(OutputFolderTest, StaleStagingOfDeadProcessesIsRemoved) {
+  const fs::path stale = dir_ / ".r.tmp-999999999-abcdef";  // no such process
+  const fs::path alive = dir_ / fmt::format(".r.tmp-{}-abcdef", static_cast<long>(::getppid()));
+  fs::create_directories(stale);
+  fs::create_directories(alive);
+  testing::WriteText(dir_ / ".r.tmp-notapid", "x");
+  { OutputFolder out(dir_ / "r", "test"); }
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(alive));
+  EXPECT_TRUE(fs::exists(dir_ / ".r.tmp-notapid"));
+}
+
+TEST(GnuplotStringTest, NothingCanEndTheStringOrSubstitute) {
+  EXPECT_EQ(report::GnuplotString("plain"), "'plain'");
+  EXPECT_EQ(report::GnuplotString("it's"), "'it''s'");
+  EXPECT_EQ(report::GnuplotString("a`rm`@m\nb"), "'a?rm??m?b'");
+  EXPECT_EQ(report::GnuplotString("poles.gp'; system(\"touch p\"); x='"),
+            "'poles.gp''; system(\"touch p\"); x='''");
+}
+
+}  // namespace
+}  // namespace armctl::io
