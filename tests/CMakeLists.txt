@@ -47,6 +47,22 @@ if(NOT ARMCTL_SANITIZE)
   set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)
 endif()
 
+# The libFuzzer harness (fuzz/): built with clang and run for 60 s on the scenario corpus. Not
+# under the sanitizer build (the harness carries its own sanitizers).
+if(NOT ARMCTL_SANITIZE)
+  find_program(ARMCTL_CLANGXX NAMES clang++ clang++-14)
+  if(ARMCTL_CLANGXX)
+    add_test(NAME fuzz.scenario
+             COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz -DSECONDS=60
+                     -DCLANGXX=${ARMCTL_CLANGXX} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+    set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 900)
+  else()
+    message(WARNING "clang++ not found: the fuzz.scenario test is not built (scripts/install-deps "
+                    "installs clang and libclang-rt-dev)")
+  endif()
+endif()
+
 armctl_add_test(control_test
   control/lqr_test.cpp
   control/pole_placement_test.cpp

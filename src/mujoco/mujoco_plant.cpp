@@ -126,7 +126,10 @@ MujocoModel::MujocoModel(const model::ArmParameters& p, double timestep) : times
   mj_deleteVFS(vfs.get());
   // The arm comes from the scenario's [plant]: a model MuJoCo refuses is bad input.
   if (model_ == nullptr) {
-    throw std::invalid_argument(fmt::format("plant: MuJoCo cannot build this arm: {}", error));
+    std::string why = error;  // MuJoCo's message spans lines: one line here
+    for (char& c : why) c = c == '\n' ? ';' : c;
+    while (!why.empty() && (why.back() == ';' || why.back() == ' ')) why.pop_back();
+    throw std::invalid_argument(fmt::format("plant: MuJoCo cannot build this arm: {}", why));
   }
 }
 

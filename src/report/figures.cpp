@@ -32,9 +32,12 @@ constexpr const char* kFont = "font 'Sans,11'";
 std::string Head(const std::string& name, const std::string& data_file,
                  const std::vector<std::string>& title, const std::string& xlabel,
                  const std::string& ylabel) {
+  // Lines joined by gnuplot's string concatenation: 'a'."\n".'b'.
   std::string t;
-  for (size_t i = 0; i < title.size(); ++i)
-    t += (i ? "." + std::string("\"\\n\".") : "") + GnuplotString(title[i]);
+  for (size_t i = 0; i < title.size(); ++i) {
+    if (i > 0) t.append(".\"\\n\".");
+    t.append(GnuplotString(title[i]));
+  }
   return fmt::format(
       "# Draws {0}.png and {0}.svg from {1}; run `gnuplot {0}.gp` in this folder to redraw.\n"
       "reset session\n"

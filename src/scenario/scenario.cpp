@@ -251,8 +251,7 @@ LinearDesignSpec ReadLinearSpec(TableReader& reader, SpecKind kind) {
     spec.poles = *poles;
     for (const char* key : {"Q", "R", "N"}) reader.Forbid(key, "type \"place\"");
   } else {
-    reader.Fail("type",
-                fmt::format("unknown type \"{}\" (expected \"lqr\" or \"place\")", spec.type));
+    reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", spec.type, types));
   }
   reader.RejectUnknownKeys();
   return spec;

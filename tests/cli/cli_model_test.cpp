@@ -124,7 +124,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadCli{nullptr, "linearize --scenario missing.toml", "missing.toml: cannot open"},
         BadCli{nullptr, "linearize --at 1", "--at"}, BadCli{nullptr, "linearize --at 1,x", "--at"},
         BadCli{nullptr, "frobnicate", "frobnicate"},
-        BadCli{nullptr, "linearize --bogus", "--bogus"}));
+        BadCli{nullptr, "linearize --bogus", "--bogus"},
+        // Found by an adversarial battery: each was exit 1 "internal error" or exit 2 without
+        // the field.
+        BadCli{"[plant]\nm1 = 1e300\nm2 = 1e300\nl1 = 1e300\n", "linearize --scenario s.toml",
+               "s.toml:1: plant: these masses, lengths and inertias give a mass matrix that is "
+               "not finite"},
+        BadCli{"[plant]\nm1 = 1e-300\nm2 = 1e-300\nI1 = 1e-300\nI2 = 1e-300\n",
+               "design --scenario s.toml", "plant: these masses"},
+        BadCli{"[plant]\nm1 = 1e-20\nm2 = 1e-20\n", "mjcf --scenario s.toml",
+               "plant: MuJoCo cannot build this arm"},
+        BadCli{nullptr, "--scenario . linearize", ".: is a folder, not a scenario file"}));
 
 }  // namespace
 }  // namespace armctl

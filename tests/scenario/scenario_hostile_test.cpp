@@ -139,6 +139,15 @@ TEST(ScenarioRunBoundsTest, RunsThatCannotFitOrFinishAreRefused) {
             std::string::npos);
 }
 
+TEST(ScenarioTypesTest, UnknownTypeListsEveryKind) {
+  EXPECT_NE(Refusal("[[controller]]\nname = \"c\"\ntype = \"pid\"\n")
+                .find("unknown type \"pid\" (expected \"lqr\", \"place\" or \"ts-pdc\")"),
+            std::string::npos);
+  EXPECT_NE(Refusal("[[observer]]\nname = \"o\"\ntype = \"kalman\"\n")
+                .find("unknown type \"kalman\" (expected \"lqr\", \"place\" or \"ts\")"),
+            std::string::npos);
+}
+
 TEST(ScenarioDecayTest, MaxIsForControllersOnly) {
   EXPECT_NE(Refusal("[[observer]]\nname = \"o\"\ntype = \"ts\"\ndecay = \"max\"\n")
                 .find("observer[1].decay: \"max\" is for controllers"),

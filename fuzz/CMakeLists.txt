@@ -1,0 +1,47 @@
+# The libFuzzer harness of scenario loading and linear design (clang only). It compiles just
+# the modules it exercises, instrumented with -fsanitize=fuzzer,address,undefined. Built and run
+# by the ctest entry fuzz.scenario (tests/fuzz/run_fuzzer.cmake); see README.md to run it longer.
+cmake_minimum_required(VERSION 3.25)
+project(armctl_fuzz LANGUAGES C CXX)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "the fuzzer needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(top ${CMAKE_CURRENT_SOURCE_DIR}/..)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(LAPACK REQUIRED)
+find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+
+file(READ ${top}/scenarios/thesis.toml ARMCTL_THESIS_TOML)
+configure_file(${top}/src/scenario/embedded_scenarios.cpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
+
+set(flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+          -fno-omit-frame-pointer -g -O1)
+add_executable(scenario_fuzzer
+  scenario_fuzzer.cpp
+  ${top}/src/model/arm_parameters.cpp
+  ${top}/src/model/arm_dynamics.cpp
+  ${top}/src/linear/analysis.cpp
+  ${top}/src/linear/linearization.cpp
+  ${top}/src/control/lqr.cpp
+  ${top}/src/control/ordered_qz.cpp
+  ${top}/src/control/pole_placement.cpp
+  ${top}/src/control/observer_design.cpp
+  ${top}/src/scenario/scenario.cpp
+  ${top}/src/scenario/scenario_error.cpp
+  ${top}/src/scenario/table_reader.cpp
+  ${top}/src/sim/plant.cpp
+  ${top}/src/sim/simulator.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
+target_include_directories(scenario_fuzzer PRIVATE ${top}/include ${LAPACKE_INCLUDE_DIR})
+target_compile_options(scenario_fuzzer PRIVATE ${flags})
+target_link_options(scenario_fuzzer PRIVATE ${flags})
+target_link_libraries(scenario_fuzzer PRIVATE Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
+                      Boost::headers ${LAPACKE_LIBRARY} LAPACK::LAPACK)
