@@ -1,7 +1,7 @@
 // Benchmarks of the LMI layer on the thesis-sized PDC problem: 32 rules, X (10 scalars) and
 // W_1..W_32 (8 each): 266 scalars; (4.26) for each rule and (4.27) for each pair: 528 blocks of
 // 4x4; X > 0 and four state-bound blocks of 5x5. The vertex systems come from the premise
-// bounds recomputed in THESIS_NOTES.md (d = 5, |q2| <= 0.5, |qdot| <= 3.5).
+// bounds recomputed in docs/thesis-notes.md (d = 5, |q2| <= 0.5, |qdot| <= 3.5).
 #include <benchmark/benchmark.h>
 
 #include <array>

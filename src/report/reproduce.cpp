@@ -418,7 +418,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     para(
         "PDC controllers. Without an input bound (the thesis's formulation) nothing in the LMIs "
         "limits the gains: they are those of the first certified point the solver reaches "
-        "(THESIS_NOTES.md item 7 saw 1e5 to 1e20 across formulations). The input bound and the "
+        "(docs/thesis-notes.md item 7 saw 1e5 to 1e20 across formulations). The input bound and the "
         "initial-state condition make them a design choice instead, as does a certified gain "
         "bound (gain_bound, or gain_bound = \"min\" for the smallest one).");
     table({"design", "model", "rules", "decay", "input bound [N m]", "largest gain norm",

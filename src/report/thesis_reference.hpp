@@ -1,7 +1,7 @@
 #pragma once
 
 // Numbers printed in the thesis, for the report's side-by-side tables (section 3.5; the pole
-// pairing of Kpp1 and Kpp2 corrected as in THESIS_NOTES.md item 1).
+// pairing of Kpp1 and Kpp2 corrected as in docs/thesis-notes.md item 1).
 
 #include <Eigen/Core>
 #include <string>

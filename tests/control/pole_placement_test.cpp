@@ -25,7 +25,7 @@ struct PlacementThesisTest : ::testing::Test {
   linear::StateSpace sys = linear::LinearizeAtConfiguration({}, {0.0, 0.0}).sys;
 };
 
-// Section 3.5 with the corrected pairing (THESIS_NOTES.md, item 1): a pole repeated rank(B)
+// Section 3.5 with the corrected pairing (docs/thesis-notes.md, item 1): a pole repeated rank(B)
 // times fixes its eigenvectors' span, so Kpp is unique and any correct method reproduces it.
 TEST_F(PlacementThesisTest, Kpp1AndKpp2) {
   const PlacementResult pp1 = PlacePoles(sys.A, sys.B, Poles({-50, -50, -5, -5}));

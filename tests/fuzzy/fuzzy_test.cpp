@@ -35,7 +35,7 @@ TEST(TsModelTest, ExactAndNaiveModelsAreExactInTheBox) {
   }
 }
 
-// The thesis's model is exact in A but not in B (THESIS_NOTES.md, item 5).
+// The thesis's model is exact in A but not in B (docs/thesis-notes.md, item 5).
 TEST(TsModelTest, ThesisModelApproximatesB) {
   const TsModel m({}, TsModelKind::kThesis, kBox);
   EXPECT_EQ(m.rules(), 32);
@@ -95,7 +95,7 @@ TEST(TsModelTest, PremiseBoundsReallyBound) {
   }
 }
 
-// THESIS_NOTES.md, item 4: the recomputed ranges with d = 5 (the printed ones are wrong).
+// docs/thesis-notes.md, item 4: the recomputed ranges with d = 5 (the printed ones are wrong).
 TEST(TsModelTest, ThesisPremiseRangesAsRecomputed) {
   const TsModel m({}, TsModelKind::kThesis, kBox);
   const auto& b = m.premise_bounds();

@@ -10,7 +10,7 @@
 namespace armctl::linear {
 namespace {
 
-// Thesis (3.5)-(3.6), as recomputed in THESIS_NOTES.md, to 4 decimals.
+// Thesis (3.5)-(3.6), as recomputed in docs/thesis-notes.md, to 4 decimals.
 TEST(LinearizationTest, UprightMatchesThesisNotes) {
   const ArmLinearization lin = LinearizeAtConfiguration(model::ArmParameters{}, {0.0, 0.0});
   const Eigen::MatrixXd A = testing::ThesisA();
@@ -27,7 +27,7 @@ TEST(LinearizationTest, UprightMatchesThesisNotes) {
   EXPECT_EQ(lin.sys.D, Eigen::MatrixXd::Zero(2, 2));
 }
 
-// THESIS_NOTES.md: eig(A) = {-57.3328, -5.0954, 3.1282, 0.3459}.
+// docs/thesis-notes.md: eig(A) = {-57.3328, -5.0954, 3.1282, 0.3459}.
 TEST(LinearizationTest, UprightEigenvalues) {
   const ArmLinearization lin = LinearizeAtConfiguration(model::ArmParameters{}, {0.0, 0.0});
   Eigen::VectorXd re = lin.sys.A.eigenvalues().real();

@@ -219,7 +219,7 @@ TEST_F(ReproduceTest, ListsEveryTsDesignWithItsGainNorm) {
   }
 }
 
-// THESIS_NOTES.md: every printed gain reproduced (2 printed decimals, some truncated).
+// docs/thesis-notes.md: every printed gain reproduced (2 printed decimals, some truncated).
 TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   const nlohmann::json j =

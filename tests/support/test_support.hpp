@@ -1,6 +1,6 @@
 #pragma once
 
-// Helpers shared by the tests: reference data quoted from THESIS_NOTES.md, a numerical
+// Helpers shared by the tests: reference data quoted from docs/thesis-notes.md, a numerical
 // differentiator, a plain RK4 stepper independent of the library's integrators, and a runner
 // for the CLI binary.
 
@@ -14,7 +14,7 @@
 
 namespace armctl::testing {
 
-/// THESIS_NOTES.md: the linearisation at the upright position, 4 decimals.
+/// docs/thesis-notes.md: the linearisation at the upright position, 4 decimals.
 Eigen::MatrixXd ThesisA();
 Eigen::MatrixXd ThesisB();
 

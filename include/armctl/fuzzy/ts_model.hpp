@@ -22,7 +22,7 @@ using model::Vector4d;
 
 enum class TsModelKind {
   /// The thesis's 5 premises: a33, a34, a43, a44 of A(x) and cos(q2); B_i = M^-1 at the two
-  /// extremes of cos(q2). 32 rules. Approximates B(x) (THESIS_NOTES.md, item 5).
+  /// extremes of cos(q2). 32 rules. Approximates B(x) (docs/thesis-notes.md, item 5).
   kThesis,
   /// A(x), B(x) are multilinear in w = 1/det M, c = cos q2, p = q1dot sin q2, r = q2dot sin q2,
   /// and the tensor-product vertex model is exact for multilinear maps: 4 premises, 16 rules,

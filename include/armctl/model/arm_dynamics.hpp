@@ -4,7 +4,7 @@
 //
 //   tau = M(q) qdd + Cr(q, qd) qd + Dc qd + G(q)
 //
-// Conventions (THESIS_NOTES.md): q = [q1, q2] in rad, measured from the vertical upright
+// Conventions (docs/thesis-notes.md): q = [q1, q2] in rad, measured from the vertical upright
 // position, q2 relative to link 1; state x = [q1, q2, q1dot, q2dot]; input u = [tau1, tau2] in
 // N m. The plane is (horizontal, vertical) with gravity along -vertical.
 

@@ -1,7 +1,7 @@
 #pragma once
 
 // Performance figures of one closed-loop run, computed on the output grid. Every definition
-// is stated here because the thesis never defines "settling time" (THESIS_NOTES.md, item 8).
+// is stated here because the thesis never defines "settling time" (docs/thesis-notes.md, item 8).
 //
 // With the error e(t) = x(t) - target (target: the controller's operating point; for a
 // natural response, the final sample, as MATLAB's lsiminfo uses by default):
