@@ -82,5 +82,6 @@ armctl_add_test(mujoco_test
 add_dependencies(mujoco_test armctl_cli)
 
 armctl_add_test(report_test
-  report/reproduce_test.cpp)
+  report/reproduce_test.cpp
+  report/behaviour_reference_test.cpp)
 add_dependencies(report_test armctl_cli)

@@ -12,16 +12,10 @@ namespace armctl::fuzzy {
 
 namespace {
 
-// The nonlinear quantities of A(x), B(x) (see the header): M = [[a + 2bc, d + bc], [d + bc, d]],
-// adj M = [[d, -(d + bc)], [-(d + bc), a + 2bc]], det M = d (a - d) - b^2 c^2.
-struct Inertia {
-  double a, b, d;
-};
-
-Inertia InertiaOf(const model::ArmParameters& p) {
-  return {p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2) + p.I1 + p.I2,
-          p.m2 * p.l1 * p.lc2, p.m2 * p.lc2 * p.lc2 + p.I2};
-}
+// The nonlinear quantities of A(x), B(x) (see the header), from the model's inertia constants:
+// M = [[a + 2bc, d + bc], [d + bc, d]], adj M = [[d, -(d + bc)], [-(d + bc), a + 2bc]],
+// det M = d (a - d) - b^2 c^2.
+using Inertia = model::InertiaConstants;
 
 Eigen::Matrix2d Adjugate(const Inertia& k, double c) {
   Eigen::Matrix2d adj;
@@ -129,7 +123,7 @@ TsModel::TsModel(const model::ArmParameters& p, TsModelKind kind, const Vector4d
     throw std::invalid_argument(
         fmt::format("box: |q2| bound must be < pi/2 so cos q2 is monotone (got {})", box(1)));
   }
-  const Inertia k = InertiaOf(p);
+  const Inertia k = model::Inertia(p);
   const double c_lo = std::cos(box(1)), c_hi = 1.0;
   const double s_hi = std::sin(box(1));
   // Entries of -M^-1 (Cr + Dc) and of M^-1 as functions of (q2, q1dot, q2dot).
@@ -210,7 +204,7 @@ TsModel::TsModel(const model::ArmParameters& p, TsModelKind kind, const Vector4d
 }
 
 void TsModel::Premises(const Vector4d& x, double* z) const {
-  const Inertia k = InertiaOf(p_);
+  const Inertia k = model::Inertia(p_);
   const StateTerms t = TermsAt(k, x);
   switch (kind_) {
     case TsModelKind::kExact:
@@ -281,7 +275,7 @@ Eigen::Matrix<double, 4, 2> TsModel::BlendedB(const Vector4d& x) const {
 }
 
 Eigen::Matrix4d TsModel::TrueA(const Vector4d& x) const {
-  const Inertia k = InertiaOf(p_);
+  const Inertia k = model::Inertia(p_);
   const StateTerms t = TermsAt(k, x);
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
   A.block<2, 2>(0, 2).setIdentity();

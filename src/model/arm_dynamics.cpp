@@ -6,18 +6,6 @@ namespace armctl::model {
 
 namespace {
 
-// The three inertia constants of the arm: M = [[a + 2 b c2, d + b c2], [d + b c2, d]].
-struct InertiaConstants {
-  double a;  // m1 lc1^2 + m2 l1^2 + m2 lc2^2 + I1 + I2
-  double b;  // m2 l1 lc2
-  double d;  // m2 lc2^2 + I2
-};
-
-InertiaConstants Inertia(const ArmParameters& p) {
-  return {p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2) + p.I1 + p.I2,
-          p.m2 * p.l1 * p.lc2, p.m2 * p.lc2 * p.lc2 + p.I2};
-}
-
 Eigen::Matrix2d MassFromConstants(const InertiaConstants& k, double c2) {
   Eigen::Matrix2d M;
   M << k.a + 2.0 * k.b * c2, k.d + k.b * c2, k.d + k.b * c2, k.d;
@@ -39,6 +27,11 @@ Eigen::Vector2d CoriolisVector(double b, double s2, const Eigen::Vector2d& qd) {
 }
 
 }  // namespace
+
+InertiaConstants Inertia(const ArmParameters& p) {
+  return {p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2) + p.I1 + p.I2,
+          p.m2 * p.l1 * p.lc2, p.m2 * p.lc2 * p.lc2 + p.I2};
+}
 
 Eigen::Matrix2d MassMatrix(const ArmParameters& p, const Eigen::Vector2d& q) {
   return MassFromConstants(Inertia(p), std::cos(q(1)));

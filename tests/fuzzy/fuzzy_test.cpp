@@ -11,6 +11,7 @@
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/sim/simulator.hpp"
+#include "support/test_support.hpp"
 
 namespace armctl::fuzzy {
 namespace {
@@ -31,6 +32,27 @@ TEST(TsModelTest, ExactAndNaiveModelsAreExactInTheBox) {
       const Vector4d x = RandomInBox(rng, kBox);
       EXPECT_LT((m.BlendedA(x) - m.TrueA(x)).norm(), 1e-12) << ToString(kind);
       EXPECT_LT((m.BlendedB(x) - m.TrueB(x)).norm(), 1e-12) << ToString(kind);
+    }
+  }
+}
+
+// Independently of the TS module's own algebra: the blended vertices reproduce the
+// gravity-compensated dynamics built from the model module's M, Cr and Dc,
+// xdot = [qd; M^-1 (u - Cr qd - Dc qd)], on two different arms.
+TEST(TsModelTest, ExactVerticesReproduceTheModelsDynamics) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> torque(-50.0, 50.0);
+  for (const model::ArmParameters& p : {model::ArmParameters{}, testing::OtherArm()}) {
+    const TsModel m(p, TsModelKind::kExact, kBox);
+    for (int trial = 0; trial < 300; ++trial) {
+      const Vector4d x = RandomInBox(rng, kBox);
+      const Eigen::Vector2d u(torque(rng), torque(rng));
+      const Eigen::Vector2d q = x.head<2>(), qd = x.tail<2>();
+      Vector4d want;
+      want << qd, model::MassMatrix(p, q).inverse() *
+                      (u - model::CoriolisMatrix(p, q, qd) * qd - model::DampingMatrix(p) * qd);
+      const Vector4d got = m.BlendedA(x) * x + m.BlendedB(x) * u;
+      EXPECT_LT((got - want).norm(), 1e-10 * (1.0 + want.norm())) << trial;
     }
   }
 }

@@ -18,6 +18,18 @@ using Vector4d = Eigen::Matrix<double, 4, 1>;
 using Matrix4d = Eigen::Matrix<double, 4, 4>;
 using Matrix42d = Eigen::Matrix<double, 4, 2>;
 
+/// The three constants the mass matrix is made of:
+///   M(q) = [[a + 2 b cos q2, d + b cos q2], [d + b cos q2, d]],  kg m^2,
+/// a = m1 lc1^2 + m2 (l1^2 + lc2^2) + I1 + I2, b = m2 l1 lc2, d = m2 lc2^2 + I2. b also scales the
+/// Coriolis terms (Cr = b sin q2 [...]). Derived here once for every module that needs them.
+struct InertiaConstants {
+  double a;
+  double b;
+  double d;
+};
+
+InertiaConstants Inertia(const ArmParameters& p);
+
 /// Mass (inertia) matrix M(q), 2x2, symmetric positive definite for admissible parameters.
 /// Depends on q only through cos(q2). Units kg m^2.
 Eigen::Matrix2d MassMatrix(const ArmParameters& p, const Eigen::Vector2d& q);
