@@ -23,8 +23,7 @@ void BM_FuzzyPdcDesign(benchmark::State& state) {
     d = fuzzy::DesignPdc(m, o);
     benchmark::DoNotOptimize(d.F.data());
   }
-  state.SetLabel(std::string(fuzzy::ToString(kind)) +
-                 (d.certified ? " certified" : " NOT certified") +
+  state.SetLabel(std::string(fuzzy::ToString(kind)) + (d.ok() ? " certified" : " NOT certified") +
                  (state.range(1) ? " bounded" : ""));
 }
 // (thesis | exact) x (as the thesis: no bound | input bound + initial state)

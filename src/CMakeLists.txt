@@ -38,6 +38,7 @@ add_library(armctl
   study/design.cpp
   study/simulate.cpp
   study/sweep.cpp
+  study/closed_loop.cpp
   study/validate.cpp
   io/json.cpp
   io/atomic_file.cpp

@@ -4,14 +4,18 @@
 // plain-text formatting of matrices. The commands themselves are thin: they call the library
 // and print.
 
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
 
 namespace armctl::cli {
 
@@ -29,6 +33,18 @@ class NumericalRefusal : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The one mapping of a design's status to the command's outcome: a design that did not
+/// succeed (whatever the algorithm's status: not stabilisable, infeasible LMIs, ...) is a
+/// numerical refusal, exit 3, with the design's own one-line message.
+template <typename Design>
+void RequireDesigned(const Design& d) {
+  constexpr bool controller = std::is_same_v<Design, study::ControllerDesign>;
+  if (!d.ok()) {
+    throw NumericalRefusal(fmt::format("{} '{}': {} ({})", controller ? "controller" : "observer",
+                                       d.name, d.message(), study::ToString(d.status())));
+  }
+}
 
 /// Options every command shares.
 struct GlobalOptions {

@@ -20,7 +20,7 @@ std::string FuzzyText(const char* kind, const std::string& name, const std::stri
   for (const auto& b : m.premise_bounds())
     out += fmt::format(" {} [{:.5g}, {:.5g}]", b.name, b.lo, b.hi);
   out += fmt::format("\n  decay rate {:.4g}, certified {}, largest LMI eigenvalue {:.3g}\n",
-                     f.decay, f.certified ? "yes" : "no", f.lmi_max_eigenvalue);
+                     f.decay, f.ok() ? "yes" : "no", f.lmi_max_eigenvalue);
   out += fmt::format("  largest gain norm {:.4g}, cond(X) {:.4g}, {} in {:.3f} s ({})\n",
                      f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s,
                      f.solves > 1 ? fmt::format("the last of {} solves", f.solves) : "1 solve");
@@ -34,37 +34,38 @@ std::string Warnings(const std::vector<std::string>& warnings) {
   return out;
 }
 
-std::string ControllerText(const study::LinearControllerDesign& d) {
-  if (d.ts_model) {
-    return FuzzyText("controller", d.name, d.type, *d.ts_model, d.fuzzy) + Warnings(d.warnings);
+std::string ControllerText(const study::ControllerDesign& d) {
+  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
+    return FuzzyText("controller", d.name, d.type(), *f->ts_model, f->fuzzy) + Warnings(d.warnings);
   }
   std::string out = fmt::format("controller '{}' ({}, linearised at q = [{}, {}])\n", d.name,
-                                d.type, d.linearization.x0(0), d.linearization.x0(1));
-  out += FormatMatrix("  K", d.K, 4);
-  out += fmt::format("  closed-loop poles: {} ({})\n", FormatComplexList(d.closed_loop_poles),
+                                d.type(), d.linearization.x0(0), d.linearization.x0(1));
+  out += FormatMatrix("  K", *d.K(), 4);
+  out += fmt::format("  closed-loop poles: {} ({})\n", FormatComplexList(*d.closed_loop_poles()),
                      d.stable ? "stable" : "UNSTABLE");
-  if (d.type == "lqr") {
-    out += fmt::format("  relative Riccati residual: {:.2e}\n", d.riccati_residual);
-  } else {
+  if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
+    out += fmt::format("  relative Riccati residual: {:.2e}\n", r->relative_residual);
+  } else if (const auto* p = std::get_if<control::PlacementResult>(&d.result)) {
     out += fmt::format("  eigenvector condition number: {:.4g}, largest pole error: {:.2e}\n",
-                       d.eigenvector_condition, d.max_relative_pole_error);
+                       p->eigenvector_condition, p->max_relative_error);
   }
-  for (const auto& w : d.warnings) out += fmt::format("  warning: {}\n", w);
-  return out;
+  return out + Warnings(d.warnings);
 }
 
-std::string ObserverText(const study::LinearObserverDesign& d) {
-  if (d.ts_model) return FuzzyText("observer", d.name, d.type, *d.ts_model, d.fuzzy);
-  std::string out = fmt::format("observer '{}' ({}, linearised at q = [{}, {}])\n", d.name, d.type,
-                                d.linearization.x0(0), d.linearization.x0(1));
-  out += FormatMatrix("  L", d.L, 4);
-  out += fmt::format("  error poles eig(A - LC): {} ({})\n", FormatComplexList(d.poles),
-                     d.stable ? "stable" : "UNSTABLE");
-  if (d.type == "lqr") {
-    out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", d.riccati_residual);
+std::string ObserverText(const study::ObserverDesign& d) {
+  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
+    return FuzzyText("observer", d.name, d.type(), *f->ts_model, f->fuzzy);
   }
-  for (const auto& w : d.warnings) out += fmt::format("  warning: {}\n", w);
-  return out;
+  const control::ObserverDesign& l = *d.luenberger();
+  std::string out = fmt::format("observer '{}' ({}, linearised at q = [{}, {}])\n", d.name,
+                                d.type(), d.linearization.x0(0), d.linearization.x0(1));
+  out += FormatMatrix("  L", l.L, 4);
+  out += fmt::format("  error poles eig(A - LC): {} ({})\n", FormatComplexList(l.poles),
+                     d.stable ? "stable" : "UNSTABLE");
+  if (std::string(d.type()) == "lqr") {
+    out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", l.relative_residual);
+  }
+  return out + Warnings(d.warnings);
 }
 
 int RunDesign(const GlobalOptions& global, const std::string& only, bool json) {
@@ -76,22 +77,17 @@ int RunDesign(const GlobalOptions& global, const std::string& only, bool json) {
   const auto wanted = [&only](const std::string& name) { return only.empty() || name == only; };
 
   // Design first, print after: a refusal leaves nothing half-printed.
-  std::vector<study::LinearControllerDesign> controllers;
-  std::vector<study::LinearObserverDesign> observers;
+  std::vector<study::ControllerDesign> controllers;
+  std::vector<study::ObserverDesign> observers;
   for (const auto& spec : s.controllers) {
     if (!wanted(spec.name)) continue;
     controllers.push_back(study::DesignController(s.plant, spec));
-    if (!controllers.back().ok) {
-      throw NumericalRefusal(
-          fmt::format("controller '{}': {}", spec.name, controllers.back().message));
-    }
+    RequireDesigned(controllers.back());
   }
   for (const auto& spec : s.observers) {
     if (!wanted(spec.name)) continue;
     observers.push_back(study::DesignObserver(s.plant, spec));
-    if (!observers.back().ok) {
-      throw NumericalRefusal(fmt::format("observer '{}': {}", spec.name, observers.back().message));
-    }
+    RequireDesigned(observers.back());
   }
 
   if (json) {

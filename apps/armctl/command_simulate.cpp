@@ -27,35 +27,27 @@ struct SimulateArgs {
   unsigned threads = 0;
 };
 
-// The run's status for the table: "ok", "ok, left the TS box at 0.3 s", "diverged".
-std::string StatusText(const study::SimulationRun& run) {
-  if (!run.result.ok()) return sim::ToString(run.result.status);
-  if (run.metrics && run.metrics->left_box_time) {
-    return fmt::format("ok, left TS box at {:.3g} s", *run.metrics->left_box_time);
-  }
-  return "ok";
-}
-
 int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   // The output folder is checked (and staged) before any work.
   std::optional<io::OutputFolder> folder;
   if (!args.out.empty()) folder.emplace(args.out, "simulate");
   const study::DesignSet designs = study::DesignAll(s);
-  std::vector<study::SimulationRun> runs;
-  try {
-    runs = study::RunSimulations(s, designs, args.only, args.threads);
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const std::invalid_argument*>(&e) != nullptr) throw;
-    throw NumericalRefusal(e.what());
+  for (const auto& name : args.only) {
+    if (s.FindSimulation(name) == nullptr) {
+      throw std::invalid_argument(fmt::format("--only: no simulation named '{}'", name));
+    }
   }
-  // A run that did not finish makes the command a refusal (exit 3): every run is still
-  // reported with its status, and no file is written.
+  const std::vector<study::SimulationRun> runs =
+      study::RunSimulations(s, designs, args.only, args.threads);
+  // A run that was not made or did not finish makes the command a refusal (exit 3): every run
+  // is still reported with its status, and no file is written.
   std::string failures;
   for (const auto& run : runs) {
-    if (!run.result.ok()) {
-      failures += fmt::format("{}simulation '{}' {}", failures.empty() ? "" : "; ", run.spec->name,
-                              run.result.message);
+    if (!study::Finished(run)) {
+      failures +=
+          fmt::format("{}simulation '{}' {}", failures.empty() ? "" : "; ", run.spec->name,
+                      run.skipped ? "needs a failed design: " + *run.skipped : run.result.message);
     }
   }
 
@@ -86,8 +78,9 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
                     "peak|u1|", "peak|u2|", "energy");
     for (const auto& run : runs) {
       const std::string head =
-          fmt::format("{:<14} {:<9} {:<8} {:<8} {:<26}", run.spec->name, run.spec->plant,
-                      run.spec->controller, run.spec->observer.value_or("-"), StatusText(run));
+          fmt::format("{:<14} {:<9} {:<8} {:<8} {:<26}", run.spec->name,
+                      scenario::ToString(run.spec->plant), run.spec->controller.value_or("none"),
+                      run.spec->observer.value_or("-"), study::StatusText(run));
       if (!run.metrics) {
         text += head + "\n";
         continue;

@@ -25,12 +25,8 @@ int RunMjcf(const GlobalOptions& global, double timestep) {
 int RunValidate(const GlobalOptions& global, bool json) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   const study::DesignSet designs = study::DesignAll(s);
-  for (const auto& d : designs.controllers) {
-    if (!d.ok) throw NumericalRefusal(fmt::format("controller '{}': {}", d.name, d.message));
-  }
-  for (const auto& d : designs.observers) {
-    if (!d.ok) throw NumericalRefusal(fmt::format("observer '{}': {}", d.name, d.message));
-  }
+  for (const auto& d : designs.controllers) RequireDesigned(d);
+  for (const auto& d : designs.observers) RequireDesigned(d);
   const auto entries = study::RunValidation(s, designs);
   if (json) {
     nlohmann::json out = {{"mujoco_version", mujoco::MujocoVersion()},

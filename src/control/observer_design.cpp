@@ -30,9 +30,9 @@ ObserverDesign LqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
                            const Eigen::Ref<const Eigen::MatrixXd>& R) {
   const LqrResult dual = Lqr(A.transpose(), C.transpose(), Q.transpose(), R.transpose());
   ObserverDesign d;
-  d.ok = dual.ok();
+  d.status = dual.status;
   d.message = Dualise(dual.message);
-  if (!d.ok) return d;
+  if (!d.ok()) return d;
   d.L = dual.K.transpose();
   d.P = dual.P;
   d.relative_residual = dual.relative_residual;
@@ -45,10 +45,10 @@ ObserverDesign PlaceObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
                              const Eigen::Ref<const Eigen::VectorXcd>& poles) {
   const PlacementResult dual = PlacePoles(A.transpose(), C.transpose(), poles);
   ObserverDesign d;
-  d.ok = dual.ok();
+  d.status = dual.status;
   d.message = Dualise(dual.message);
   d.warnings = dual.warnings;
-  if (!d.ok) return d;
+  if (!d.ok()) return d;
   d.L = dual.K.transpose();
   d.eigenvector_condition = dual.eigenvector_condition;
   d.poles = MatchPoles(poles, (A - d.L * C).eigenvalues());

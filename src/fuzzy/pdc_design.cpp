@@ -25,9 +25,9 @@ double Condition(const Eigen::Matrix4d& M) {
 
 // Fills the fields common to both designs from a solve.
 void Summarise(const lmi::LmiResult& r, FuzzyDesign* d) {
-  d->status = r.status;
-  d->ok = r.ok();
-  d->certified = r.certified;
+  // Solve() reports kFeasible only for a certified point.
+  d->status = r.ok() && r.certified ? lmi::LmiStatus::kFeasible
+                                    : (r.ok() ? lmi::LmiStatus::kNumericalTrouble : r.status);
   d->solver = r.solver;
   d->solve_time_s = r.solve_seconds;
   d->message = r.message;
@@ -111,6 +111,10 @@ lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::Symme
 
 }  // namespace
 
+const char* ToString(PdcConditions conditions) {
+  return conditions == PdcConditions::kTuan2001 ? "tuan2001" : "thesis";
+}
+
 FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   if (!(options.decay >= 0.0)) throw std::invalid_argument("decay: must be >= 0");
   if (options.input_bound && !(*options.input_bound > 0.0)) {
@@ -126,7 +130,7 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   FuzzyDesign d;
   d.decay = options.decay;
   Summarise(r, &d);
-  if (!d.ok) {
+  if (!d.ok()) {
     d.message = fmt::format("no PDC design at decay rate {}: {}", options.decay, r.message);
     return d;
   }
@@ -157,7 +161,7 @@ FuzzyDesign MaximizePdcDecay(const TsModel& model, PdcOptions options, double up
   if (!b.best) {
     FuzzyDesign d;
     Summarise(b.at_best, &d);
-    d.ok = false;
+    if (d.ok()) d.status = lmi::LmiStatus::kInfeasible;
     d.message = fmt::format("no PDC design even at decay rate 0: {}", b.at_best.message);
     d.solves = b.solves;
     return d;
@@ -174,7 +178,7 @@ FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tol
   }
   options.gain_bound.reset();
   FuzzyDesign best = DesignPdc(model, options);
-  if (!best.ok) return best;
+  if (!best.ok()) return best;
   int solves = 1;
   // A bound the free design already meets: phi = lambda_min(X), kappa = max ||W_i|| / phi
   // (W_i = F_i X), widened until the solver certifies it.
@@ -193,11 +197,10 @@ FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tol
     options.gain_bound = hi;
     at_hi = DesignPdc(model, options);
     ++solves;
-    if (at_hi.ok) break;
+    if (at_hi.ok()) break;
   }
-  if (!at_hi.ok) {
+  if (!at_hi.ok()) {
     best.solves = solves;
-    best.ok = false;
     best.F.clear();
     best.status = at_hi.status;
     best.message = fmt::format("no certified gain bound up to {:.4g}: {}", hi / 2.0, at_hi.message);
@@ -212,7 +215,7 @@ FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tol
     options.gain_bound = mid;
     FuzzyDesign trial = DesignPdc(model, options);
     ++solves;
-    if (trial.ok) {
+    if (trial.ok()) {
       hi = mid;
       at_hi = std::move(trial);
     } else if (trial.status == lmi::LmiStatus::kInfeasible) {
@@ -255,7 +258,7 @@ FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& opt
   FuzzyDesign d;
   d.decay = options.decay;
   Summarise(res, &d);
-  if (!d.ok) {
+  if (!d.ok()) {
     d.message = fmt::format("no fuzzy observer at decay rate {}: {}", options.decay, res.message);
     return d;
   }

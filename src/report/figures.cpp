@@ -158,7 +158,7 @@ Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
   return f;
 }
 
-std::optional<Figure> PoleMap(const std::vector<study::LinearControllerDesign>& designs) {
+std::optional<Figure> PoleMap(const std::vector<study::ControllerDesign>& designs) {
   Figure f;
   f.name = "poles";
   f.caption = "Closed-loop poles of the linear designs (symmetric-log real axis)";
@@ -168,11 +168,11 @@ std::optional<Figure> PoleMap(const std::vector<study::LinearControllerDesign>& 
   double re_lo = std::numeric_limits<double>::infinity(), re_hi = -re_lo;
   double im_lo = re_lo, im_hi = re_hi;
   for (const auto& d : designs) {
-    if (!d.ok || d.ts_model || d.closed_loop_poles.size() == 0) continue;
+    if (!d.ok() || d.closed_loop_poles() == nullptr || d.closed_loop_poles()->size() == 0) continue;
     if (!names.empty()) f.data += "\n\n";
     f.data += fmt::format("# {}\n", d.name);
-    for (Eigen::Index i = 0; i < d.closed_loop_poles.size(); ++i) {
-      const std::complex<double> z = d.closed_loop_poles(i);
+    for (Eigen::Index i = 0; i < d.closed_loop_poles()->size(); ++i) {
+      const std::complex<double> z = (*d.closed_loop_poles())(i);
       f.data += fmt::format("{} {}\n", z.real(), z.imag());
       re_lo = std::min(re_lo, z.real());
       re_hi = std::max(re_hi, z.real());

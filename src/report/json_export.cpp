@@ -30,7 +30,7 @@ nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, b
           {controller ? "F" : "K", gains},
           {"P", io::MatrixToJson(d.P)},
           {"decay", d.decay},
-          {"certified", d.certified},
+          {"certified", d.ok()},
           {"lmi_max_eigenvalue", d.lmi_max_eigenvalue},
           {"max_gain_norm", d.max_gain_norm},
           {"cond_X", d.cond_X},
@@ -42,50 +42,50 @@ nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, b
 
 }  // namespace
 
-nlohmann::json ToJson(const study::LinearControllerDesign& d) {
-  if (d.ts_model) {
-    nlohmann::json j = FuzzyJson(*d.ts_model, d.fuzzy, true);
-    j["type"] = d.type;
-    j["stable"] = d.stable;
-    j["warnings"] = d.warnings;
-    return j;
-  }
-  nlohmann::json j = {{"type", d.type},
-                      {"K", io::MatrixToJson(d.K)},
-                      {"closed_loop_poles", io::ComplexVectorToJson(d.closed_loop_poles)},
-                      {"stable", d.stable},
-                      {"at", io::VectorToJson(d.linearization.x0.head<2>())},
-                      {"warnings", d.warnings}};
-  if (d.type == "lqr") {
-    j["P"] = io::MatrixToJson(d.P);
-    j["riccati_residual"] = d.riccati_residual;
+nlohmann::json ToJson(const study::ControllerDesign& d) {
+  nlohmann::json j;
+  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
+    j = FuzzyJson(*f->ts_model, f->fuzzy, true);
   } else {
-    j["requested_poles"] = io::ComplexVectorToJson(d.requested_poles);
-    j["eigenvector_condition"] = d.eigenvector_condition;
-    j["max_relative_pole_error"] = d.max_relative_pole_error;
+    j = {{"K", io::MatrixToJson(*d.K())},
+         {"closed_loop_poles", io::ComplexVectorToJson(*d.closed_loop_poles())},
+         {"at", io::VectorToJson(d.linearization.x0.head<2>())}};
+  }
+  j["type"] = d.type();
+  j["stable"] = d.stable;
+  j["warnings"] = d.warnings;
+  if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
+    j["P"] = io::MatrixToJson(r->P);
+    j["riccati_residual"] = r->relative_residual;
+  } else if (const auto* r = std::get_if<control::PlacementResult>(&d.result)) {
+    j["requested_poles"] = io::ComplexVectorToJson(r->requested);
+    j["eigenvector_condition"] = r->eigenvector_condition;
+    j["max_relative_pole_error"] = r->max_relative_error;
   }
   return j;
 }
 
-nlohmann::json ToJson(const study::LinearObserverDesign& d) {
-  if (d.ts_model) {
-    nlohmann::json j = FuzzyJson(*d.ts_model, d.fuzzy, false);
-    j["type"] = d.type;
+nlohmann::json ToJson(const study::ObserverDesign& d) {
+  nlohmann::json j;
+  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
+    j = FuzzyJson(*f->ts_model, f->fuzzy, false);
+    j["type"] = d.type();
     j["stable"] = d.stable;
     return j;
   }
-  nlohmann::json j = {{"type", d.type},
-                      {"L", io::MatrixToJson(d.L)},
-                      {"poles", io::ComplexVectorToJson(d.poles)},
-                      {"stable", d.stable},
-                      {"at", io::VectorToJson(d.linearization.x0.head<2>())},
-                      {"warnings", d.warnings}};
-  if (d.type == "lqr") {
-    j["P"] = io::MatrixToJson(d.P);
-    j["riccati_residual"] = d.riccati_residual;
+  const control::ObserverDesign& l = *d.luenberger();
+  j = {{"type", d.type()},
+       {"L", io::MatrixToJson(l.L)},
+       {"poles", io::ComplexVectorToJson(l.poles)},
+       {"stable", d.stable},
+       {"at", io::VectorToJson(d.linearization.x0.head<2>())},
+       {"warnings", d.warnings}};
+  if (std::string(d.type()) == "lqr") {
+    j["P"] = io::MatrixToJson(l.P);
+    j["riccati_residual"] = l.relative_residual;
   } else {
     j["requested_poles"] = io::ComplexVectorToJson(d.requested_poles);
-    j["eigenvector_condition"] = d.eigenvector_condition;
+    j["eigenvector_condition"] = l.eigenvector_condition;
   }
   return j;
 }
@@ -123,11 +123,11 @@ nlohmann::json ToJson(const sim::RunMetrics& m) {
 
 nlohmann::json ToJson(const study::SimulationRun& run) {
   const sim::SimulationResult& r = run.result;
-  nlohmann::json j = {{"status", sim::ToString(r.status)},
-                      {"message", r.message},
+  nlohmann::json j = {{"status", run.skipped ? "no design" : sim::ToString(r.status)},
+                      {"message", run.skipped ? *run.skipped : r.message},
                       {"end_time", r.end_time},
-                      {"plant", run.spec->plant},
-                      {"controller", run.spec->controller},
+                      {"plant", scenario::ToString(run.spec->plant)},
+                      {"controller", run.spec->controller.value_or("none")},
                       {"observer", run.spec->observer ? nlohmann::json(*run.spec->observer)
                                                       : nlohmann::json(nullptr)},
                       {"steps", r.steps},
@@ -135,7 +135,7 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
                       {"velocity_limit_switches", r.velocity_limit_switches},
                       {"final_state", nullptr},
                       {"metrics", nullptr}};
-  if (r.ok() && r.x.rows() > 0) {
+  if (study::Finished(run) && r.x.rows() > 0) {
     j["final_state"] = io::VectorToJson(r.x.bottomRows(1).transpose());
     if (run.metrics) j["metrics"] = ToJson(*run.metrics);
   }

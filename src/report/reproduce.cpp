@@ -119,9 +119,9 @@ Panel PanelOf(const scenario::SimulationSpec& spec) {
   p.caption = it != kCaptions.end() ? it->second : spec.name;
   const char letter = spec.name.size() > 6 ? spec.name[6] : ' ';
   const std::string gain =
-      spec.controller == "none" ? "no input" : fmt::format("controller {}", spec.controller);
+      spec.controller ? fmt::format("controller {}", *spec.controller) : std::string("no input");
   p.label = fmt::format("({}) {}{}{}, {} plant", letter, gain, spec.observer ? ", observer " : "",
-                        spec.observer.value_or(""), spec.plant);
+                        spec.observer.value_or(""), scenario::ToString(spec.plant));
   return p;
 }
 
@@ -169,32 +169,22 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
                   s.observers.size()));
   const study::DesignSet designs = study::DesignAll(s);
   for (const auto& d : designs.controllers) {
-    if (!d.ok) result.missing.push_back(fmt::format("controller '{}': {}", d.name, d.message));
+    if (!d.ok()) result.missing.push_back(fmt::format("controller '{}': {}", d.name, d.message()));
   }
   for (const auto& d : designs.observers) {
-    if (!d.ok) result.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message));
+    if (!d.ok()) result.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message()));
   }
 
   // 2. Simulations (every run whose designs exist).
   say(fmt::format("[2/6] simulating {} runs", s.simulations.size()));
-  std::vector<std::string> runnable;
-  for (const auto& spec : s.simulations) {
-    bool ok = true;
-    for (const auto& d : designs.controllers) ok = ok && !(d.name == spec.controller && !d.ok);
-    for (const auto& d : designs.observers)
-      ok = ok && !(spec.observer && d.name == *spec.observer && !d.ok);
-    if (ok)
-      runnable.push_back(spec.name);
-    else
-      result.missing.push_back(fmt::format("simulation '{}': its design failed", spec.name));
-  }
-  const std::vector<study::SimulationRun> runs =
-      runnable.empty() ? std::vector<study::SimulationRun>{}
-                       : study::RunSimulations(s, designs, runnable, o.threads);
+  const std::vector<study::SimulationRun> runs = study::RunSimulations(s, designs, {}, o.threads);
   for (const auto& run : runs) {
-    if (!run.result.ok())
+    if (run.skipped) {
+      result.missing.push_back(fmt::format("simulation '{}': {}", run.spec->name, *run.skipped));
+    } else if (!run.result.ok()) {
       result.missing.push_back(
           fmt::format("simulation '{}': {}", run.spec->name, run.result.message));
+    }
   }
 
   // 3. Sweep.
@@ -210,7 +200,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   say("[4/6] validating on MuJoCo " + mujoco::MujocoVersion());
   std::vector<study::ValidationEntry> validation;
   if (result.missing.empty() || std::all_of(designs.controllers.begin(), designs.controllers.end(),
-                                            [](const auto& d) { return d.ok; })) {
+                                            [](const auto& d) { return d.ok(); })) {
     validation = study::RunValidation(s, designs, o.threads, &runs);
   } else {
     result.missing.push_back("validation: skipped because a design failed");
@@ -226,7 +216,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     const Panel p = PanelOf(spec);
     figures.push_back(
         StateFigure(spec, run.result, p.caption + " " + p.label, p.label, LeftBox(run)));
-    if (spec.controller != "none") figures.push_back(TorqueFigure(spec, p.label));
+    if (spec.controller) figures.push_back(TorqueFigure(spec, p.label));
     if (run.result.xhat.rows() == run.result.t.size()) {
       figures.push_back(ErrorFigure(spec, run.result));
     }
@@ -264,10 +254,10 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   summary["controllers"] = nlohmann::json::object();
   summary["observers"] = nlohmann::json::object();
   for (const auto& d : designs.controllers) {
-    if (d.ok) summary["controllers"][d.name] = ToJson(d);
+    if (d.ok()) summary["controllers"][d.name] = ToJson(d);
   }
   for (const auto& d : designs.observers) {
-    if (d.ok) summary["observers"][d.name] = ToJson(d);
+    if (d.ok()) summary["observers"][d.name] = ToJson(d);
   }
   summary["simulations"] = nlohmann::json::object();
   for (const auto& run : runs) summary["simulations"][run.spec->name] = ToJson(run);
@@ -345,9 +335,9 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     for (const auto& g : internal::PrintedGains()) {
       Eigen::MatrixXd ours;
       for (const auto& d : designs.controllers)
-        if (d.name == g.name && d.ok) ours = d.K;
+        if (d.name == g.name && d.ok() && d.K()) ours = *d.K();
       for (const auto& d : designs.observers)
-        if (d.name == g.name && d.ok) ours = d.L;
+        if (d.name == g.name && d.ok() && d.luenberger()) ours = d.luenberger()->L;
       if (ours.size() != g.value.size()) continue;
       double worst_abs = 0.0;
       for (Eigen::Index i = 0; i < ours.rows(); ++i) {
@@ -379,14 +369,15 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     };
     for (const auto& run : runs) {
       if (!run.metrics) {
-        rows.push_back({run.spec->name, run.spec->plant, run.spec->controller,
-                        run.spec->observer.value_or("-"), "-", "", "", "", "", "", "",
-                        sim::ToString(run.result.status)});
+        rows.push_back({run.spec->name, scenario::ToString(run.spec->plant),
+                        run.spec->controller.value_or("none"), run.spec->observer.value_or("-"),
+                        "-", "", "", "", "", "", "", study::StatusText(run)});
         continue;
       }
       const auto& m = *run.metrics;
       rows.push_back(
-          {run.spec->name, run.spec->plant, run.spec->controller, run.spec->observer.value_or("-"),
+          {run.spec->name, scenario::ToString(run.spec->plant),
+           run.spec->controller.value_or("none"), run.spec->observer.value_or("-"),
            opt(m.norm_settling_time, "{:.3f}"), opt(m.states[0].overshoot_percent, "{:.1f}"),
            opt(m.states[1].overshoot_percent, "{:.1f}"),
            fmt::format("{:.3g}", m.states[0].iae + m.states[1].iae),
@@ -405,20 +396,23 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     // whatever certified point the solver stops at, so they are reported, never assumed.
     std::vector<std::vector<std::string>> rows;
     for (const auto& d : designs.controllers) {
-      if (d.type != "ts-pdc" || !d.ok || !d.ts_model) continue;
-      const scenario::LinearDesignSpec& spec = *s.FindController(d.name);
-      rows.push_back({d.name, fuzzy::ToString(d.ts_model->kind()),
-                      fmt::format("{}", d.ts_model->rules()), fmt::format("{:.3g}", d.fuzzy.decay),
+      const study::FuzzyDesignOn* f = d.fuzzy();
+      if (f == nullptr || !d.ok()) continue;
+      const auto& spec = std::get<scenario::TsPdcSpec>(s.FindController(d.name)->kind);
+      rows.push_back({d.name, fuzzy::ToString(f->ts_model->kind()),
+                      fmt::format("{}", f->ts_model->rules()),
+                      fmt::format("{:.3g}", f->fuzzy.decay),
                       spec.input_bound ? fmt::format("{:g}", *spec.input_bound) : "none",
-                      fmt::format("{:.4g}", d.fuzzy.max_gain_norm),
-                      d.fuzzy.gain_bound ? fmt::format("{:.4g}", *d.fuzzy.gain_bound) : "-",
-                      fmt::format("{:.4g}", d.fuzzy.cond_X), d.fuzzy.certified ? "yes" : "no",
-                      fmt::format("{:.0f}", 1e3 * d.fuzzy.solve_time_s)});
+                      fmt::format("{:.4g}", f->fuzzy.max_gain_norm),
+                      f->fuzzy.gain_bound ? fmt::format("{:.4g}", *f->fuzzy.gain_bound) : "-",
+                      fmt::format("{:.4g}", f->fuzzy.cond_X), f->fuzzy.ok() ? "yes" : "no",
+                      fmt::format("{:.0f}", 1e3 * f->fuzzy.solve_time_s)});
     }
     para(
         "PDC controllers. Without an input bound (the thesis's formulation) nothing in the LMIs "
         "limits the gains: they are those of the first certified point the solver reaches "
-        "(docs/thesis-notes.md item 7 saw 1e5 to 1e20 across formulations). The input bound and the "
+        "(docs/thesis-notes.md item 7 saw 1e5 to 1e20 across formulations). The input bound and "
+        "the "
         "initial-state condition make them a design choice instead, as does a certified gain "
         "bound (gain_bound, or gain_bound = \"min\" for the smallest one).");
     table({"design", "model", "rules", "decay", "input bound [N m]", "largest gain norm",

@@ -12,6 +12,8 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "armctl/model/arm_dynamics.hpp"
 #include "table_reader.hpp"
@@ -132,134 +134,182 @@ void RequireAdmissiblePoles(TableReader& reader, const Eigen::VectorXcd& poles,
   }
 }
 
-// The keys of a fuzzy controller ("ts-pdc") or observer ("ts").
-void ReadFuzzySpec(TableReader& reader, SpecKind kind, LinearDesignSpec* spec) {
-  if (auto m = reader.String("model")) spec->ts_model = *m;
-  if (spec->ts_model != "thesis" && spec->ts_model != "exact" && spec->ts_model != "naive") {
-    reader.Fail("model", fmt::format("unknown model \"{}\" (expected \"thesis\", \"exact\" or "
-                                     "\"naive\")",
-                                     spec->ts_model));
+// One of a fixed set of words, decoded once into its enum.
+template <typename Enum>
+Enum ReadWord(TableReader& reader, std::string_view key,
+              const std::vector<std::pair<std::string_view, Enum>>& words, Enum fallback) {
+  const auto word = reader.String(key);
+  if (!word) return fallback;
+  std::string expected;
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (words[i].first == *word) return words[i].second;
+    expected += fmt::format("{}\"{}\"",
+                            i == 0                  ? ""
+                            : i + 1 == words.size() ? " or "
+                                                    : ", ",
+                            words[i].first);
   }
+  reader.Fail(key, fmt::format("unknown {} \"{}\" (expected {})", key, *word, expected));
+}
+
+// The keys both fuzzy kinds share: the TS model and its box.
+TsModelSpec ReadTsModel(TableReader& reader) {
+  TsModelSpec ts;
+  ts.model = ReadWord<fuzzy::TsModelKind>(reader, "model",
+                                          {{"thesis", fuzzy::TsModelKind::kThesis},
+                                           {"exact", fuzzy::TsModelKind::kExact},
+                                           {"naive", fuzzy::TsModelKind::kNaive}},
+                                          fuzzy::TsModelKind::kThesis);
   if (auto b = reader.NumberList("box", 4)) {
     for (int k = 0; k < 4; ++k) {
       if (!((*b)[static_cast<size_t>(k)] > 0.0)) reader.Fail("box", "every entry must be > 0");
     }
     if (!((*b)[1] < 1.5707963267948966)) reader.Fail("box", "the |q2| bound must be < pi/2");
-    spec->box = Eigen::Map<const model::Vector4d>(b->data());
+    ts.box = Eigen::Map<const model::Vector4d>(b->data());
   }
-  if (const toml::node* d = reader.Get("decay")) {
-    if (d->is_string()) {
-      if (d->as_string()->get() != "max") reader.Fail("decay", "expected a number >= 0 or \"max\"");
-      if (kind == SpecKind::kObserver) {
-        reader.Fail("decay", "\"max\" is for controllers: give an observer its decay rate");
-      }
-    } else {
-      const auto v = reader.Number("decay");
-      if (!(*v >= 0.0)) reader.Fail("decay", fmt::format("must be >= 0 (got {})", *v));
-      spec->decay = *v;
-    }
-  } else {
-    spec->decay = 0.0;
-  }
-  if (kind == SpecKind::kController) {
-    if (auto mu = reader.Number("input_bound")) {
-      if (!(*mu > 0.0)) reader.Fail("input_bound", fmt::format("must be > 0 (got {})", *mu));
-      spec->input_bound = *mu;
-    }
-    if (const toml::node* g = reader.Get("gain_bound")) {
-      if (g->is_string()) {
-        if (g->as_string()->get() != "min") {
-          reader.Fail("gain_bound", "expected a number > 0 or \"min\"");
-        }
-        if (!spec->decay) {
-          reader.Fail("gain_bound", "\"min\" needs a fixed decay rate (decay is \"max\")");
-        }
-        spec->minimize_gain = true;
-      } else {
-        const auto k = reader.Number("gain_bound");
-        if (!(*k > 0.0)) reader.Fail("gain_bound", fmt::format("must be > 0 (got {})", *k));
-        spec->gain_bound = *k;
-      }
-    }
-    if (auto x0 = reader.NumberList("x0", 4))
-      spec->ts_x0 = Eigen::Map<const model::Vector4d>(x0->data());
-    if (auto c = reader.String("conditions")) spec->conditions = *c;
-    if (spec->conditions != "thesis" && spec->conditions != "tuan2001") {
-      reader.Fail("conditions", fmt::format("unknown conditions \"{}\" (expected \"thesis\" or "
-                                            "\"tuan2001\")",
-                                            spec->conditions));
-    }
-    reader.Forbid("premises_from", "controllers");
-  } else {
-    if (auto f = reader.String("premises_from")) spec->premises_from = *f;
-    if (spec->premises_from != "estimate" && spec->premises_from != "plant") {
-      reader.Fail("premises_from", fmt::format("expected \"estimate\" or \"plant\" (got \"{}\")",
-                                               spec->premises_from));
-    }
-    for (const char* key : {"input_bound", "gain_bound", "x0", "conditions"}) {
-      reader.Forbid(key, "observers");
-    }
-  }
-  for (const char* key : {"Q", "R", "N", "poles", "at"}) {
-    reader.Forbid(key, fmt::format("type \"{}\"", spec->type));
-  }
+  return ts;
 }
 
-// One [[controller]] or [[observer]] table of a linear type.
-LinearDesignSpec ReadLinearSpec(TableReader& reader, SpecKind kind) {
-  LinearDesignSpec spec;
+// decay: a rate >= 0, or "max" where `max_allowed`.
+std::optional<double> ReadDecay(TableReader& reader, bool max_allowed) {
+  const toml::node* d = reader.Get("decay");
+  if (d == nullptr) return 0.0;
+  if (d->is_string()) {
+    if (d->as_string()->get() != "max") reader.Fail("decay", "expected a number >= 0 or \"max\"");
+    if (!max_allowed) {
+      reader.Fail("decay", "\"max\" is for controllers: give an observer its decay rate");
+    }
+    return std::nullopt;
+  }
+  const auto v = reader.Number("decay");
+  if (!(*v >= 0.0)) reader.Fail("decay", fmt::format("must be >= 0 (got {})", *v));
+  return *v;
+}
+
+// The keys of a "ts-pdc" controller.
+TsPdcSpec ReadTsPdc(TableReader& reader) {
+  TsPdcSpec spec;
+  spec.ts = ReadTsModel(reader);
+  spec.decay = ReadDecay(reader, true);
+  if (auto mu = reader.Number("input_bound")) {
+    if (!(*mu > 0.0)) reader.Fail("input_bound", fmt::format("must be > 0 (got {})", *mu));
+    spec.input_bound = *mu;
+  }
+  if (const toml::node* g = reader.Get("gain_bound")) {
+    if (g->is_string()) {
+      if (g->as_string()->get() != "min") {
+        reader.Fail("gain_bound", "expected a number > 0 or \"min\"");
+      }
+      if (!spec.decay) {
+        reader.Fail("gain_bound", "\"min\" needs a fixed decay rate (decay is \"max\")");
+      }
+      spec.minimize_gain = true;
+    } else {
+      const auto k = reader.Number("gain_bound");
+      if (!(*k > 0.0)) reader.Fail("gain_bound", fmt::format("must be > 0 (got {})", *k));
+      spec.gain_bound = *k;
+    }
+  }
+  if (auto x0 = reader.NumberList("x0", 4)) spec.x0 = Eigen::Map<const model::Vector4d>(x0->data());
+  spec.conditions = ReadWord<fuzzy::PdcConditions>(
+      reader, "conditions",
+      {{"thesis", fuzzy::PdcConditions::kThesis}, {"tuan2001", fuzzy::PdcConditions::kTuan2001}},
+      fuzzy::PdcConditions::kThesis);
+  reader.Forbid("premises_from", "controllers");
+  return spec;
+}
+
+// The keys of a "ts" observer.
+TsObserverSpec ReadTsObserver(TableReader& reader) {
+  TsObserverSpec spec;
+  spec.ts = ReadTsModel(reader);
+  spec.decay = *ReadDecay(reader, false);
+  spec.premises_from = ReadWord<fuzzy::PremiseSource>(
+      reader, "premises_from",
+      {{"estimate", fuzzy::PremiseSource::kEstimate}, {"plant", fuzzy::PremiseSource::kPlant}},
+      fuzzy::PremiseSource::kEstimate);
+  for (const char* key : {"input_bound", "gain_bound", "x0", "conditions"}) {
+    reader.Forbid(key, "observers");
+  }
+  return spec;
+}
+
+// The keys of a linear kind: "lqr" (Q, R, and N for controllers) or "place" (poles).
+LqrSpec ReadLqr(TableReader& reader, SpecKind kind) {
+  const int weight_size = kind == SpecKind::kController ? kInputs : kOutputs;
+  LqrSpec spec;
+  auto Q = reader.SquareOrDiagonal("Q", kStates);
+  if (!Q) reader.Fail("Q", "required for type \"lqr\"");
+  RequireSymmetricDefinite(reader, "Q", *Q, false);
+  auto R = reader.SquareOrDiagonal("R", weight_size);
+  if (!R) reader.Fail("R", "required for type \"lqr\"");
+  RequireSymmetricDefinite(reader, "R", *R, true);
+  spec.Q = *Q;
+  spec.R = *R;
+  if (kind == SpecKind::kController) {
+    spec.N = reader.Matrix("N", kStates, kInputs);
+  } else {
+    reader.Forbid("N", "observers");
+  }
+  reader.Forbid("poles", "type \"lqr\"");
+  return spec;
+}
+
+PlaceSpec ReadPlace(TableReader& reader, SpecKind kind) {
+  auto poles = reader.ComplexList("poles", kStates);
+  if (!poles) reader.Fail("poles", "required for type \"place\"");
+  RequireAdmissiblePoles(reader, *poles, kind == SpecKind::kController ? kInputs : kOutputs);
+  for (const char* key : {"Q", "R", "N"}) reader.Forbid(key, "type \"place\"");
+  return {*poles};
+}
+
+// One [[controller]] or [[observer]] table: the name, the type, then the keys of that type.
+template <typename Spec>
+Spec ReadDesignSpec(TableReader& reader) {
+  constexpr SpecKind kind =
+      std::is_same_v<Spec, ControllerSpec> ? SpecKind::kController : SpecKind::kObserver;
+  constexpr std::string_view fuzzy_type = kind == SpecKind::kController ? "ts-pdc" : "ts";
+  Spec spec;
   const auto name = reader.String("name");
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
   RequireIdentifier(reader, "name", *name);
   spec.name = *name;
   const auto type = reader.String("type");
-  const char* types = kind == SpecKind::kController ? "\"lqr\", \"place\" or \"ts-pdc\""
-                                                    : "\"lqr\", \"place\" or \"ts\"";
+  const std::string types = fmt::format("\"lqr\", \"place\" or \"{}\"", fuzzy_type);
   if (!type) reader.Fail("type", fmt::format("required: {}", types));
-  spec.type = *type;
-  const std::string fuzzy_type = kind == SpecKind::kController ? "ts-pdc" : "ts";
-  if (spec.type == fuzzy_type) {
-    ReadFuzzySpec(reader, kind, &spec);
+  if (*type == fuzzy_type) {
+    if constexpr (kind == SpecKind::kController) {
+      spec.kind = ReadTsPdc(reader);
+    } else {
+      spec.kind = ReadTsObserver(reader);
+    }
+    for (const char* key : {"Q", "R", "N", "poles", "at"}) {
+      reader.Forbid(key, fmt::format("type \"{}\"", *type));
+    }
     reader.RejectUnknownKeys();
     return spec;
   }
+  if (*type != "lqr" && *type != "place") {
+    reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, types));
+  }
   for (const char* key : {"model", "box", "decay", "input_bound", "gain_bound", "x0", "conditions",
                           "premises_from"}) {
-    reader.Forbid(key, fmt::format("type \"{}\"", spec.type));
+    reader.Forbid(key, fmt::format("type \"{}\"", *type));
   }
   if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
-  const int weight_size = kind == SpecKind::kController ? kInputs : kOutputs;
-  if (spec.type == "lqr") {
-    auto Q = reader.SquareOrDiagonal("Q", kStates);
-    if (!Q) reader.Fail("Q", "required for type \"lqr\"");
-    RequireSymmetricDefinite(reader, "Q", *Q, false);
-    auto R = reader.SquareOrDiagonal("R", weight_size);
-    if (!R) reader.Fail("R", "required for type \"lqr\"");
-    RequireSymmetricDefinite(reader, "R", *R, true);
-    spec.Q = *Q;
-    spec.R = *R;
-    if (kind == SpecKind::kController) {
-      spec.N = reader.Matrix("N", kStates, kInputs);
-    } else {
-      reader.Forbid("N", "observers");
-    }
-    reader.Forbid("poles", "type \"lqr\"");
-  } else if (spec.type == "place") {
-    auto poles = reader.ComplexList("poles", kStates);
-    if (!poles) reader.Fail("poles", "required for type \"place\"");
-    RequireAdmissiblePoles(reader, *poles, weight_size);
-    spec.poles = *poles;
-    for (const char* key : {"Q", "R", "N"}) reader.Forbid(key, "type \"place\"");
+  if (*type == "lqr") {
+    spec.kind = ReadLqr(reader, kind);
   } else {
-    reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", spec.type, types));
+    spec.kind = ReadPlace(reader, kind);
   }
   reader.RejectUnknownKeys();
   return spec;
 }
 
 // An array of tables ([[controller]], [[observer]]); names must be unique within it.
-std::vector<LinearDesignSpec> ReadSpecs(TableReader& root, std::string_view key, SpecKind kind) {
-  std::vector<LinearDesignSpec> specs;
+template <typename Spec>
+std::vector<Spec> ReadSpecs(TableReader& root, std::string_view key) {
+  std::vector<Spec> specs;
   const toml::node* node = root.Get(key);
   if (node == nullptr) return specs;
   const toml::array* array = node->as_array();
@@ -270,7 +320,7 @@ std::vector<LinearDesignSpec> ReadSpecs(TableReader& root, std::string_view key,
   for (size_t i = 0; i < array->size(); ++i) {
     const toml::table& table = *array->get(i)->as_table();
     TableReader reader(table, fmt::format("{}[{}]", key, i + 1), root.file());
-    LinearDesignSpec spec = ReadLinearSpec(reader, kind);
+    Spec spec = ReadDesignSpec<Spec>(reader);
     spec.line = static_cast<int>(table.source().begin.line);
     if (!names.insert(spec.name).second) {
       reader.Fail("name", fmt::format("duplicate {} name \"{}\"", key, spec.name));
@@ -280,6 +330,13 @@ std::vector<LinearDesignSpec> ReadSpecs(TableReader& root, std::string_view key,
   return specs;
 }
 
+PlantKind ReadPlantKind(TableReader& reader, bool mujoco_allowed) {
+  std::vector<std::pair<std::string_view, PlantKind>> words = {
+      {"linear", PlantKind::kLinear}, {"nonlinear", PlantKind::kNonlinear}};
+  if (mujoco_allowed) words.emplace_back("mujoco", PlantKind::kMujoco);
+  return ReadWord<PlantKind>(reader, "plant", words, PlantKind::kNonlinear);
+}
+
 // One [[simulation]] table; controller and observer names must exist in the scenario.
 SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   SimulationSpec spec;
@@ -287,23 +344,22 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
   RequireIdentifier(reader, "name", *name);
   spec.name = *name;
-  if (auto plant = reader.String("plant")) spec.plant = *plant;
-  if (spec.plant != "linear" && spec.plant != "nonlinear" && spec.plant != "mujoco") {
-    reader.Fail("plant", fmt::format("unknown plant \"{}\" (expected \"linear\", \"nonlinear\" or "
-                                     "\"mujoco\")",
-                                     spec.plant));
-  }
+  spec.plant = ReadPlantKind(reader, true);
   if (auto dt = reader.Number("mujoco_timestep")) {
-    if (spec.plant != "mujoco") reader.Fail("mujoco_timestep", "only used by plant \"mujoco\"");
+    if (spec.plant != PlantKind::kMujoco) {
+      reader.Fail("mujoco_timestep", "only used by plant \"mujoco\"");
+    }
     if (!(*dt >= kMinMujocoTimestep && *dt <= kMaxMujocoTimestep)) {
       reader.Fail("mujoco_timestep", fmt::format("must be in [{:g}, {:g}] s (got {:g})",
                                                  kMinMujocoTimestep, kMaxMujocoTimestep, *dt));
     }
     spec.mujoco_timestep = *dt;
   }
-  if (auto controller = reader.String("controller")) spec.controller = *controller;
-  if (spec.controller != "none" && scenario.FindController(spec.controller) == nullptr) {
-    reader.Fail("controller", fmt::format("no controller named \"{}\"", spec.controller));
+  if (auto controller = reader.String("controller"); controller && *controller != "none") {
+    if (scenario.FindController(*controller) == nullptr) {
+      reader.Fail("controller", fmt::format("no controller named \"{}\"", *controller));
+    }
+    spec.controller = *controller;
   }
   spec.observer = reader.String("observer");
   if (spec.observer && scenario.FindObserver(*spec.observer) == nullptr) {
@@ -341,7 +397,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   if (reader.Get("dt") != nullptr && o.integrator != sim::Integrator::kRk4) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
   }
-  if (spec.plant == "mujoco") {
+  if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",
                   fmt::format("t_end / mujoco_timestep = {:.3g} physics steps, more than the bound "
@@ -392,14 +448,14 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   spec.options.t_end = 1.0;
   const auto controller = reader.String("controller");
   if (!controller) reader.Fail("controller", "required: the name of a \"ts-pdc\" controller");
-  const LinearDesignSpec* c = scenario.FindController(*controller);
-  if (c == nullptr || c->type != "ts-pdc") {
+  const ControllerSpec* c = scenario.FindController(*controller);
+  if (c == nullptr || !std::holds_alternative<TsPdcSpec>(c->kind)) {
     reader.Fail("controller", fmt::format("no \"ts-pdc\" controller named \"{}\"", *controller));
   }
   spec.controller = *controller;
   if (auto observer = reader.String("observer")) {
-    const LinearDesignSpec* o = scenario.FindObserver(*observer);
-    if (o == nullptr || o->type != "ts") {
+    const ObserverSpec* o = scenario.FindObserver(*observer);
+    if (o == nullptr || !std::holds_alternative<TsObserverSpec>(o->kind)) {
       reader.Fail("observer", fmt::format("no \"ts\" observer named \"{}\"", *observer));
     }
     spec.observer = *observer;
@@ -415,10 +471,7 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   };
   grid("controller_decay", &spec.controller_decay);
   grid("observer_decay", &spec.observer_decay);
-  if (auto plant = reader.String("plant")) spec.plant = *plant;
-  if (spec.plant != "linear" && spec.plant != "nonlinear") {
-    reader.Fail("plant", fmt::format("unknown plant \"{}\"", spec.plant));
-  }
+  spec.plant = ReadPlantKind(reader, false);
   if (auto v = reader.NumberList("x0", 4)) spec.x0 = Eigen::Map<const model::Vector4d>(v->data());
   if (auto v = reader.NumberList("xhat0", 4))
     spec.xhat0 = Eigen::Map<const model::Vector4d>(v->data());
@@ -515,40 +568,55 @@ std::string PolesToToml(const Eigen::VectorXcd& poles) {
   return out + "]";
 }
 
-std::string SpecToToml(std::string_view kind, const LinearDesignSpec& spec) {
-  std::string out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\nat = [{}, {}]  # rad\n", kind,
-                                TomlValue(spec.name), TomlValue(spec.type), TomlValue(spec.at(0)),
-                                TomlValue(spec.at(1)));
-  if (spec.type == "ts-pdc" || spec.type == "ts") {
-    out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\nmodel = {}\nbox = {}\ndecay = {}\n", kind,
-                      TomlValue(spec.name), TomlValue(spec.type), TomlValue(spec.ts_model),
-                      VectorToToml(spec.box),
-                      spec.decay ? TomlValue(*spec.decay) : std::string("\"max\""));
-    if (spec.input_bound) out += fmt::format("input_bound = {}\n", TomlValue(*spec.input_bound));
-    if (spec.gain_bound) out += fmt::format("gain_bound = {}\n", TomlValue(*spec.gain_bound));
-    if (spec.minimize_gain) out += "gain_bound = \"min\"\n";
-    if (spec.ts_x0) out += fmt::format("x0 = {}\n", VectorToToml(*spec.ts_x0));
-    if (spec.type == "ts-pdc") {
-      out += fmt::format("conditions = {}\n", TomlValue(spec.conditions));
-    } else {
-      out += fmt::format("premises_from = {}\n", TomlValue(spec.premises_from));
-    }
-  } else if (spec.type == "lqr") {
-    out += fmt::format("Q = {}\nR = {}\n", MatrixToToml(spec.Q), MatrixToToml(spec.R));
-    if (spec.N) out += fmt::format("N = {}\n", MatrixToToml(*spec.N));
-  } else {
-    out += fmt::format("poles = {}\n", PolesToToml(spec.poles));
-  }
+std::string TsModelToToml(const TsModelSpec& ts) {
+  return fmt::format("model = {}\nbox = {}\n", TomlValue(fuzzy::ToString(ts.model)),
+                     VectorToToml(ts.box));
+}
+
+// The keys of each kind, as ReadDesignSpec reads them.
+std::string KindToToml(const LqrSpec& k) {
+  std::string out = fmt::format("Q = {}\nR = {}\n", MatrixToToml(k.Q), MatrixToToml(k.R));
+  if (k.N) out += fmt::format("N = {}\n", MatrixToToml(*k.N));
   return out;
+}
+
+std::string KindToToml(const PlaceSpec& k) {
+  return fmt::format("poles = {}\n", PolesToToml(k.poles));
+}
+
+std::string KindToToml(const TsPdcSpec& k) {
+  std::string out =
+      TsModelToToml(k.ts) + fmt::format("decay = {}\n", k.decay ? TomlValue(*k.decay) : "\"max\"");
+  if (k.input_bound) out += fmt::format("input_bound = {}\n", TomlValue(*k.input_bound));
+  if (k.gain_bound) out += fmt::format("gain_bound = {}\n", TomlValue(*k.gain_bound));
+  if (k.minimize_gain) out += "gain_bound = \"min\"\n";
+  if (k.x0) out += fmt::format("x0 = {}\n", VectorToToml(*k.x0));
+  return out + fmt::format("conditions = {}\n", TomlValue(fuzzy::ToString(k.conditions)));
+}
+
+std::string KindToToml(const TsObserverSpec& k) {
+  return TsModelToToml(k.ts) + fmt::format("decay = {}\npremises_from = {}\n", TomlValue(k.decay),
+                                           TomlValue(fuzzy::ToString(k.premises_from)));
+}
+
+template <typename Spec>
+std::string SpecToToml(std::string_view table, const Spec& spec) {
+  std::string out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\n", table, TomlValue(spec.name),
+                                TomlValue(spec.type()));
+  const bool fuzzy = spec.kind.index() == 2;  // ts-pdc / ts: the fuzzy kind, last of both
+  if (!fuzzy) {
+    out += fmt::format("at = [{}, {}]  # rad\n", TomlValue(spec.at(0)), TomlValue(spec.at(1)));
+  }
+  return out + std::visit([](const auto& k) { return KindToToml(k); }, spec.kind);
 }
 
 std::string SimulationToToml(const SimulationSpec& spec) {
   const sim::SimulationOptions& o = spec.options;
-  std::string out =
-      fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
-                  TomlValue(spec.name), TomlValue(spec.plant), TomlValue(spec.controller));
+  std::string out = fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
+                                TomlValue(spec.name), TomlValue(ToString(spec.plant)),
+                                TomlValue(spec.controller.value_or("none")));
   if (spec.observer) out += fmt::format("observer = {}\n", TomlValue(*spec.observer));
-  if (spec.plant == "mujoco")
+  if (spec.plant == PlantKind::kMujoco)
     out += fmt::format("mujoco_timestep = {}  # s\n", TomlValue(spec.mujoco_timestep));
   out += fmt::format("x0 = {}\n", VectorToToml(spec.x0));
   if (spec.observer) out += fmt::format("xhat0 = {}\n", VectorToToml(spec.xhat0));
@@ -599,8 +667,8 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   if (const toml::node* plant = reader.Get("plant")) {
     scenario.plant = ReadPlant(RequireTable(reader, "plant", *plant), file);
   }
-  scenario.controllers = ReadSpecs(reader, "controller", SpecKind::kController);
-  scenario.observers = ReadSpecs(reader, "observer", SpecKind::kObserver);
+  scenario.controllers = ReadSpecs<ControllerSpec>(reader, "controller");
+  scenario.observers = ReadSpecs<ObserverSpec>(reader, "observer");
   scenario.simulations = ReadSimulations(reader, scenario);
   if (const toml::node* sweep = reader.Get("sweep")) {
     TableReader sweep_reader(RequireTable(reader, "sweep", *sweep), "sweep", file);
@@ -664,8 +732,8 @@ std::string ToToml(const Scenario& scenario) {
     out += fmt::format("{} = {}  # {}, {}\n", field.name, TomlValue(scenario.plant.*field.member),
                        field.unit, field.description);
   }
-  for (const LinearDesignSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
-  for (const LinearDesignSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
+  for (const ControllerSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
+  for (const ObserverSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
   for (const SimulationSpec& spec : scenario.simulations) out += SimulationToToml(spec);
   if (const auto& sw = scenario.sweep) {
     out += fmt::format("\n[sweep]\ncontroller = {}\n", TomlValue(sw->controller));
@@ -673,8 +741,9 @@ std::string ToToml(const Scenario& scenario) {
     out += fmt::format(
         "controller_decay = {}  # from, to, step\nobserver_decay = {}\nplant = {}\n"
         "x0 = {}\nxhat0 = {}\nt_end = {}\n",
-        VectorToToml(sw->controller_decay), VectorToToml(sw->observer_decay), TomlValue(sw->plant),
-        VectorToToml(sw->x0), VectorToToml(sw->xhat0), TomlValue(sw->options.t_end));
+        VectorToToml(sw->controller_decay), VectorToToml(sw->observer_decay),
+        TomlValue(ToString(sw->plant)), VectorToToml(sw->x0), VectorToToml(sw->xhat0),
+        TomlValue(sw->options.t_end));
     if (sw->options.velocity_limit) {
       out += fmt::format("velocity_limit = {}\n", TomlValue(*sw->options.velocity_limit));
     }
@@ -682,8 +751,8 @@ std::string ToToml(const Scenario& scenario) {
   return out;
 }
 
-const LinearDesignSpec* Scenario::FindController(std::string_view wanted) const {
-  for (const LinearDesignSpec& spec : controllers) {
+const ControllerSpec* Scenario::FindController(std::string_view wanted) const {
+  for (const ControllerSpec& spec : controllers) {
     if (spec.name == wanted) return &spec;
   }
   return nullptr;
@@ -696,11 +765,33 @@ const SimulationSpec* Scenario::FindSimulation(std::string_view wanted) const {
   return nullptr;
 }
 
-const LinearDesignSpec* Scenario::FindObserver(std::string_view wanted) const {
-  for (const LinearDesignSpec& spec : observers) {
+const ObserverSpec* Scenario::FindObserver(std::string_view wanted) const {
+  for (const ObserverSpec& spec : observers) {
     if (spec.name == wanted) return &spec;
   }
   return nullptr;
+}
+
+const char* ToString(PlantKind kind) {
+  switch (kind) {
+    case PlantKind::kLinear:
+      return "linear";
+    case PlantKind::kNonlinear:
+      return "nonlinear";
+    case PlantKind::kMujoco:
+      return "mujoco";
+  }
+  return "?";
+}
+
+const char* ControllerSpec::type() const {
+  constexpr const char* kNames[] = {"lqr", "place", "ts-pdc"};
+  return kNames[kind.index()];
+}
+
+const char* ObserverSpec::type() const {
+  constexpr const char* kNames[] = {"lqr", "place", "ts"};
+  return kNames[kind.index()];
 }
 
 }  // namespace armctl::scenario

@@ -4,9 +4,11 @@
 
 #include <array>
 #include <boost/numeric/odeint.hpp>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 #include <tuple>
+#include <variant>
 
 namespace armctl::sim {
 
@@ -23,7 +25,7 @@ using Mode = std::array<int, 2>;
 
 // The closed-loop right-hand side and the pieces shared by every integration path.
 struct Loop {
-  const Plant& plant;
+  const OdePlant* plant;  // null for a stepped plant: Input() only
   const Controller* controller;
   const Observer* observer;
   const SimulationOptions& options;
@@ -44,7 +46,7 @@ struct Loop {
     ++*evaluations;
     const Eigen::Map<const Vector4d> x(z.data());
     const Eigen::Map<const Vector4d> xhat(z.data() + 4);
-    return plant.Derivative(x, Input(x, xhat));
+    return plant->Derivative(x, Input(x, xhat));
   }
 
   void operator()(const State& z, State& dz, double /*t*/) const {
@@ -52,7 +54,7 @@ struct Loop {
     const Eigen::Map<const Vector4d> x(z.data());
     const Eigen::Map<const Vector4d> xhat(z.data() + 4);
     const Eigen::Vector2d u = Input(x, xhat);
-    Vector4d xdot = plant.Derivative(x, u);
+    Vector4d xdot = plant->Derivative(x, u);
     // A held joint keeps its velocity exactly: zero acceleration in every stage.
     for (int i = 0; i < 2; ++i) {
       if (mode[static_cast<size_t>(i)] != 0) xdot(2 + i) = 0.0;
@@ -320,9 +322,8 @@ SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOption
 // the step with the measurement interpolated linearly between its two ends. The velocity
 // limit is the plant's own (SetVelocityLimit); the modes for the held-time metric are read
 // from the velocities after each step.
-SimulationResult RunStepped(Loop& loop, const ClosedLoop& cl, const SimulationOptions& o,
-                            Recorder& rec, long* evals) {
-  Plant& plant = *cl.plant;
+SimulationResult RunStepped(SteppedPlant& plant, Loop& loop, const ClosedLoop& cl,
+                            const SimulationOptions& o, Recorder& rec, long* evals) {
   const double h = plant.step_size();
   const long per_output = std::lround(o.output_dt / h);
   plant.Reset(cl.x0);
@@ -445,22 +446,27 @@ const char* ToString(SimulationStatus status) {
 SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& options) {
   std::string why;
   if (!options.Validate(&why)) throw std::invalid_argument(why);
-  if (loop.plant == nullptr) throw std::invalid_argument("Simulate: no plant");
+  const bool null_plant = std::visit([](const auto* p) { return p == nullptr; }, loop.plant);
+  assert(!null_plant && "Simulate: the closed loop has no plant");
+  if (null_plant) throw std::logic_error("Simulate: no plant");
   if (!loop.x0.allFinite() || !loop.xhat0.allFinite()) {
     throw std::invalid_argument("x0, xhat0: must be finite");
   }
   long evaluations = 0;
-  Loop rhs{*loop.plant, loop.controller, loop.observer, options, &evaluations};
-  Recorder recorder(rhs, options, loop.observer != nullptr);
-  if (loop.plant->kind() == Plant::Kind::kStepped) {
-    const double h = loop.plant->step_size();
+  if (SteppedPlant* const* stepped = std::get_if<SteppedPlant*>(&loop.plant)) {
+    const double h = (*stepped)->step_size();
     if (!IsMultiple(options.output_dt, h)) {
       throw std::invalid_argument(
           fmt::format("output_dt: must be a multiple of the plant's physics step {} (got {})", h,
                       options.output_dt));
     }
-    return RunStepped(rhs, loop, options, recorder, &evaluations);
+    Loop rhs{nullptr, loop.controller, loop.observer, options, &evaluations};
+    Recorder recorder(rhs, options, loop.observer != nullptr);
+    return RunStepped(**stepped, rhs, loop, options, recorder, &evaluations);
   }
+  Loop rhs{std::get<const OdePlant*>(loop.plant), loop.controller, loop.observer, options,
+           &evaluations};
+  Recorder recorder(rhs, options, loop.observer != nullptr);
   return options.integrator == Integrator::kDopri5
              ? RunDopri5(rhs, loop, options, recorder, &evaluations)
              : RunRk4(rhs, loop, options, recorder, &evaluations);

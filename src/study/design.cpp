@@ -2,9 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "armctl/control/lqr.hpp"
-#include "armctl/control/observer_design.hpp"
-#include "armctl/control/pole_placement.hpp"
+#include <type_traits>
 
 namespace armctl::study {
 
@@ -22,24 +20,105 @@ bool Hurwitz(const Eigen::VectorXcd& poles) {
 }
 
 // A warning for poles that leave the loop unstable (a placement does what it is asked).
-void WarnUnstable(const Eigen::VectorXcd& poles, const char* what, std::vector<std::string>* out) {
+void WarnUnstable(const Eigen::VectorXcd& poles, bool observer, std::vector<std::string>* out) {
   int unstable = 0;
   for (Eigen::Index i = 0; i < poles.size(); ++i) unstable += !(poles(i).real() < 0.0);
   if (unstable > 0) {
-    out->push_back(
-        fmt::format("{} of the {} {} have Re >= 0: the {} is unstable", unstable, poles.size(),
-                    what, std::string(what) == "error poles" ? "estimation error" : "closed loop"));
+    out->push_back(fmt::format("{} of the {} {} have Re >= 0: the {} is unstable", unstable,
+                               poles.size(), observer ? "error poles" : "closed-loop poles",
+                               observer ? "estimation error" : "closed loop"));
   }
+}
+
+// The design of each controller kind.
+ControllerDesign::Result Design(const linear::StateSpace& sys, const scenario::LqrSpec& k) {
+  control::LqrOptions options;
+  options.N = k.N;
+  return control::Lqr(sys.A, sys.B, k.Q, k.R, options);
+}
+
+ControllerDesign::Result Design(const linear::StateSpace& sys, const scenario::PlaceSpec& k) {
+  return control::PlacePoles(sys.A, sys.B, k.poles);
 }
 
 }  // namespace
 
+bool Succeeded(const DesignStatus& status) {
+  return std::visit(
+      [](auto s) {
+        if constexpr (std::is_same_v<decltype(s), lmi::LmiStatus>) {
+          return s == lmi::LmiStatus::kFeasible;
+        } else {
+          return s == decltype(s)::kSuccess;
+        }
+      },
+      status);
+}
+
+const char* ToString(const DesignStatus& status) {
+  return std::visit([](auto s) { return ToString(s); }, status);
+}
+
+DesignStatus ControllerDesign::status() const {
+  return std::visit(
+      [](const auto& r) -> DesignStatus {
+        if constexpr (std::is_same_v<std::decay_t<decltype(r)>, FuzzyDesignOn>) {
+          return r.fuzzy.status;
+        } else {
+          return r.status;
+        }
+      },
+      result);
+}
+
+const std::string& ControllerDesign::message() const {
+  return std::visit(
+      [](const auto& r) -> const std::string& {
+        if constexpr (std::is_same_v<std::decay_t<decltype(r)>, FuzzyDesignOn>) {
+          return r.fuzzy.message;
+        } else {
+          return r.message;
+        }
+      },
+      result);
+}
+
+const char* ControllerDesign::type() const {
+  constexpr const char* kNames[] = {"lqr", "place", "ts-pdc"};
+  return kNames[result.index()];
+}
+
+const Eigen::MatrixXd* ControllerDesign::K() const {
+  if (const auto* r = std::get_if<control::LqrResult>(&result)) return &r->K;
+  if (const auto* r = std::get_if<control::PlacementResult>(&result)) return &r->K;
+  return nullptr;
+}
+
+const Eigen::VectorXcd* ControllerDesign::closed_loop_poles() const {
+  if (const auto* r = std::get_if<control::LqrResult>(&result)) return &r->closed_loop_poles;
+  if (const auto* r = std::get_if<control::PlacementResult>(&result)) return &r->achieved;
+  return nullptr;
+}
+
+DesignStatus ObserverDesign::status() const {
+  if (const auto* l = luenberger()) {
+    return std::visit([](auto s) -> DesignStatus { return s; }, l->status);
+  }
+  return fuzzy()->fuzzy.status;
+}
+
+const std::string& ObserverDesign::message() const {
+  return luenberger() ? luenberger()->message : fuzzy()->fuzzy.message;
+}
+
+const char* ObserverDesign::type() const {
+  if (fuzzy()) return "ts";
+  return std::holds_alternative<control::PlacementStatus>(luenberger()->status) ? "place" : "lqr";
+}
+
 std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& plant,
-                                                  const scenario::LinearDesignSpec& spec) {
-  const fuzzy::TsModelKind kind = spec.ts_model == "exact"   ? fuzzy::TsModelKind::kExact
-                                  : spec.ts_model == "naive" ? fuzzy::TsModelKind::kNaive
-                                                             : fuzzy::TsModelKind::kThesis;
-  return std::make_shared<const fuzzy::TsModel>(plant, kind, spec.box);
+                                                  const scenario::TsModelSpec& spec) {
+  return std::make_shared<const fuzzy::TsModel>(plant, spec.model, spec.box);
 }
 
 lmi::LmiOptions FuzzyLmiOptions() {
@@ -48,103 +127,112 @@ lmi::LmiOptions FuzzyLmiOptions() {
   return o;
 }
 
-fuzzy::PdcOptions PdcOptionsFor(const scenario::LinearDesignSpec& spec) {
+fuzzy::PdcOptions PdcOptionsFor(const scenario::TsPdcSpec& spec) {
   fuzzy::PdcOptions o;
   o.decay = spec.decay.value_or(0.0);
-  o.conditions = spec.conditions == "tuan2001" ? fuzzy::PdcConditions::kTuan2001
-                                               : fuzzy::PdcConditions::kThesis;
-  o.x0 = spec.ts_x0;
+  o.conditions = spec.conditions;
+  o.x0 = spec.x0;
   o.input_bound = spec.input_bound;
   o.gain_bound = spec.gain_bound;
   o.lmi = FuzzyLmiOptions();
   return o;
 }
 
-LinearControllerDesign DesignController(const model::ArmParameters& plant,
-                                        const scenario::LinearDesignSpec& spec) {
-  LinearControllerDesign d;
+fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsPdcSpec& spec,
+                                std::optional<double> decay) {
+  fuzzy::PdcOptions o = PdcOptionsFor(spec);
+  if (decay) o.decay = *decay;
+  if (spec.minimize_gain) return fuzzy::MinimizePdcGain(model, o);
+  if (decay || spec.decay) return fuzzy::DesignPdc(model, o);
+  return fuzzy::MaximizePdcDecay(model, o, kMaxDecaySearched);
+}
+
+fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
+                                          const scenario::TsObserverSpec& spec,
+                                          std::optional<double> decay) {
+  fuzzy::ObserverOptions o;
+  o.decay = decay.value_or(spec.decay);
+  o.lmi = FuzzyLmiOptions();
+  return fuzzy::DesignFuzzyObserver(model, o);
+}
+
+ControllerDesign DesignController(const model::ArmParameters& plant,
+                                  const scenario::ControllerSpec& spec) {
+  ControllerDesign d;
   d.name = spec.name;
-  d.type = spec.type;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
-  const linear::StateSpace& sys = d.linearization.sys;
-  if (spec.type == "ts-pdc") {
-    d.ts_model = MakeTsModel(plant, spec);
-    const fuzzy::PdcOptions o = PdcOptionsFor(spec);
-    if (spec.minimize_gain) {
-      d.fuzzy = fuzzy::MinimizePdcGain(*d.ts_model, o);
-    } else if (spec.decay) {
-      d.fuzzy = fuzzy::DesignPdc(*d.ts_model, o);
-    } else {
-      d.fuzzy = fuzzy::MaximizePdcDecay(*d.ts_model, o, kMaxDecaySearched);
-    }
-    d.ok = d.fuzzy.ok;
-    d.message = d.fuzzy.message;
-    d.stable = d.ok;
-    if (d.ok && !spec.decay && !spec.minimize_gain && d.fuzzy.decay >= kMaxDecaySearched - 1e-2) {
+  if (const auto* ts = std::get_if<scenario::TsPdcSpec>(&spec.kind)) {
+    FuzzyDesignOn f{MakeTsModel(plant, ts->ts), {}};
+    f.fuzzy = DesignPdcFor(*f.ts_model, *ts);
+    const bool capped = f.fuzzy.ok() && !ts->decay && !ts->minimize_gain &&
+                        f.fuzzy.decay >= kMaxDecaySearched - 1e-2;
+    d.result = std::move(f);
+    d.stable = d.ok();
+    if (capped) {
       d.warnings.push_back(
           fmt::format("decay: at least {:g}: the upper end of the search", kMaxDecaySearched));
     }
     return d;
   }
-  if (spec.type == "lqr") {
-    control::LqrOptions options;
-    options.N = spec.N;
-    const control::LqrResult r = control::Lqr(sys.A, sys.B, spec.Q, spec.R, options);
-    d.ok = r.ok();
-    d.message = r.message;
-    d.K = r.K;
-    d.P = r.P;
-    d.riccati_residual = r.relative_residual;
-    d.closed_loop_poles = r.closed_loop_poles;
-  } else {
-    const control::PlacementResult r = control::PlacePoles(sys.A, sys.B, spec.poles);
-    d.ok = r.ok();
-    d.message = r.message;
-    d.K = r.K;
-    d.requested_poles = r.requested;
-    d.closed_loop_poles = r.achieved;
-    d.eigenvector_condition = r.eigenvector_condition;
-    d.max_relative_pole_error = r.max_relative_error;
-    d.warnings = r.warnings;
+  d.result = std::visit(
+      [&](const auto& k) -> ControllerDesign::Result {
+        if constexpr (std::is_same_v<std::decay_t<decltype(k)>, scenario::TsPdcSpec>) {
+          return FuzzyDesignOn{};  // handled above
+        } else {
+          return Design(d.linearization.sys, k);
+        }
+      },
+      spec.kind);
+  if (const auto* r = std::get_if<control::PlacementResult>(&d.result)) d.warnings = r->warnings;
+  if (d.ok()) {
+    d.stable = Hurwitz(*d.closed_loop_poles());
+    WarnUnstable(*d.closed_loop_poles(), false, &d.warnings);
   }
-  d.stable = d.ok && Hurwitz(d.closed_loop_poles);
-  if (d.ok) WarnUnstable(d.closed_loop_poles, "closed-loop poles", &d.warnings);
   return d;
 }
 
-LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
-                                    const scenario::LinearDesignSpec& spec) {
-  LinearObserverDesign d;
+ObserverDesign DesignObserver(const model::ArmParameters& plant,
+                              const scenario::ObserverSpec& spec) {
+  ObserverDesign d;
   d.name = spec.name;
-  d.type = spec.type;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
   const linear::StateSpace& sys = d.linearization.sys;
-  if (spec.type == "ts") {
-    d.ts_model = MakeTsModel(plant, spec);
-    fuzzy::ObserverOptions o;
-    o.decay = spec.decay.value_or(0.0);
-    o.lmi = FuzzyLmiOptions();
-    d.fuzzy = fuzzy::DesignFuzzyObserver(*d.ts_model, o);
-    d.ok = d.fuzzy.ok;
-    d.message = d.fuzzy.message;
-    d.stable = d.ok;
+  if (const auto* ts = std::get_if<scenario::TsObserverSpec>(&spec.kind)) {
+    FuzzyDesignOn f{MakeTsModel(plant, ts->ts), {}};
+    f.fuzzy = DesignFuzzyObserverFor(*f.ts_model, *ts);
+    d.result = std::move(f);
+    d.premises_from = ts->premises_from;
+    d.stable = d.ok();
     return d;
   }
-  const control::ObserverDesign r = spec.type == "lqr"
-                                        ? control::LqrObserver(sys.A, sys.C, spec.Q, spec.R)
-                                        : control::PlaceObserver(sys.A, sys.C, spec.poles);
-  d.ok = r.ok;
-  d.message = r.message;
-  d.L = r.L;
-  d.poles = r.poles;
-  d.P = r.P;
-  d.riccati_residual = r.relative_residual;
-  d.requested_poles = spec.poles;
-  d.eigenvector_condition = r.eigenvector_condition;
+  control::ObserverDesign r;
+  if (const auto* lqr = std::get_if<scenario::LqrSpec>(&spec.kind)) {
+    r = control::LqrObserver(sys.A, sys.C, lqr->Q, lqr->R);
+  } else {
+    d.requested_poles = std::get<scenario::PlaceSpec>(spec.kind).poles;
+    r = control::PlaceObserver(sys.A, sys.C, d.requested_poles);
+  }
   d.warnings = r.warnings;
-  d.stable = d.ok && Hurwitz(d.poles);
-  if (d.ok) WarnUnstable(d.poles, "error poles", &d.warnings);
+  d.result = std::move(r);
+  if (d.ok()) {
+    d.stable = Hurwitz(d.luenberger()->poles);
+    WarnUnstable(d.luenberger()->poles, true, &d.warnings);
+  }
   return d;
+}
+
+const ControllerDesign* DesignSet::FindController(std::string_view name) const {
+  for (const auto& d : controllers) {
+    if (d.name == name) return &d;
+  }
+  return nullptr;
+}
+
+const ObserverDesign* DesignSet::FindObserver(std::string_view name) const {
+  for (const auto& d : observers) {
+    if (d.name == name) return &d;
+  }
+  return nullptr;
 }
 
 DesignSet DesignAll(const scenario::Scenario& scenario) {

@@ -7,9 +7,8 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "armctl/fuzzy/fuzzy_loop.hpp"
-#include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/sim/metrics.hpp"
+#include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
 
@@ -54,31 +53,39 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   result.controller_decays = GridValues(cg);
   if (sw.observer) result.observer_decays = GridValues(og);
 
-  // Designs: one TS model each, every rate designed in parallel.
-  const scenario::LinearDesignSpec& cspec = *s.FindController(sw.controller);
-  const auto cmodel = MakeTsModel(s.plant, cspec);
+  // Designs: one TS model each, every rate designed in parallel, each wrapped as the study's
+  // design so that the runs are built as every other run is.
+  const auto& cspec = *s.FindController(sw.controller);
+  const auto& cts = std::get<scenario::TsPdcSpec>(cspec.kind);
+  const auto cmodel = MakeTsModel(s.plant, cts.ts);
   const size_t nc = result.controller_decays.size(), no = result.observer_decays.size();
-  std::vector<fuzzy::FuzzyDesign> cdesigns(nc), odesigns(no);
-  std::shared_ptr<const fuzzy::TsModel> omodel;
-  const scenario::LinearDesignSpec* ospec = sw.observer ? s.FindObserver(*sw.observer) : nullptr;
-  if (ospec) omodel = MakeTsModel(s.plant, *ospec);
+  std::vector<ControllerDesign> cdesigns(nc);
+  std::vector<ObserverDesign> odesigns(no);
+  const scenario::ObserverSpec* ospec = sw.observer ? s.FindObserver(*sw.observer) : nullptr;
+  const scenario::TsObserverSpec* ots =
+      ospec ? &std::get<scenario::TsObserverSpec>(ospec->kind) : nullptr;
+  const auto omodel = ots ? MakeTsModel(s.plant, ots->ts) : nullptr;
+  const linear::ArmLinearization upright =
+      linear::LinearizeAtConfiguration(s.plant, UprightConfiguration());
   const auto t0 = Clock::now();
   ParallelFor(nc + no, threads, [&](size_t i) {
     if (i < nc) {
-      fuzzy::PdcOptions o = PdcOptionsFor(cspec);
-      o.decay = result.controller_decays[i];
-      cdesigns[i] =
-          cspec.minimize_gain ? fuzzy::MinimizePdcGain(*cmodel, o) : fuzzy::DesignPdc(*cmodel, o);
+      cdesigns[i].name = cspec.name;
+      cdesigns[i].linearization = upright;
+      cdesigns[i].result =
+          FuzzyDesignOn{cmodel, DesignPdcFor(*cmodel, cts, result.controller_decays[i])};
     } else {
-      fuzzy::ObserverOptions o;
-      o.decay = result.observer_decays[i - nc];
-      o.lmi = FuzzyLmiOptions();
-      odesigns[i - nc] = fuzzy::DesignFuzzyObserver(*omodel, o);
+      ObserverDesign& o = odesigns[i - nc];
+      o.name = ospec->name;
+      o.linearization = upright;
+      o.premises_from = ots->premises_from;
+      o.result = FuzzyDesignOn{
+          omodel, DesignFuzzyObserverFor(*omodel, *ots, result.observer_decays[i - nc])};
     }
   });
   result.design_seconds = Since(t0);
-  for (const auto& d : cdesigns) result.controller_ok.push_back(d.ok);
-  for (const auto& d : odesigns) result.observer_ok.push_back(d.ok);
+  for (const auto& d : cdesigns) result.controller_ok.push_back(d.ok());
+  for (const auto& d : odesigns) result.observer_ok.push_back(d.ok());
 
   // Runs: every controller alone, then with every observer.
   for (size_t i = 0; i < nc; ++i)
@@ -88,34 +95,19 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
       result.runs.push_back({static_cast<int>(i), static_cast<int>(j), "", {}, 0.0, 0.0});
     }
   }
-  const linear::ArmLinearization upright = linear::LinearizeAtConfiguration(s.plant, {0.0, 0.0});
-  const bool from_plant = ospec && ospec->premises_from == "plant";
   std::mutex progress_mutex;
   size_t done = 0;
   const auto t1 = Clock::now();
   ParallelFor(result.runs.size(), threads, [&](size_t k) {
     SweepRun& run = result.runs[k];
-    const fuzzy::FuzzyDesign& cd = cdesigns[static_cast<size_t>(run.controller)];
-    const fuzzy::FuzzyDesign* od =
+    const ControllerDesign& cd = cdesigns[static_cast<size_t>(run.controller)];
+    const ObserverDesign* od =
         run.observer >= 0 ? &odesigns[static_cast<size_t>(run.observer)] : nullptr;
-    if (!cd.ok || (od && !od->ok)) {
+    if (!cd.ok() || (od && !od->ok())) {
       run.status = "no design";
     } else {
-      std::unique_ptr<sim::Plant> plant;
-      if (sw.plant == "linear") {
-        plant = std::make_unique<sim::LinearPlant>(upright);
-      } else {
-        plant = std::make_unique<sim::NonlinearPlant>(s.plant);
-      }
-      fuzzy::PdcController ctrl(cmodel, cd.F);
-      std::unique_ptr<fuzzy::TsObserver> obs;
-      if (od) {
-        obs = std::make_unique<fuzzy::TsObserver>(
-            omodel, od->K,
-            from_plant ? fuzzy::PremiseSource::kPlant : fuzzy::PremiseSource::kEstimate);
-      }
-      const sim::SimulationResult r =
-          sim::Simulate({plant.get(), &ctrl, obs.get(), sw.x0, sw.xhat0}, sw.options);
+      const BuiltLoop loop = BuildLoop(s.plant, {sw.plant, 1e-4, &cd, od}, nullptr);
+      const sim::SimulationResult r = sim::Simulate(loop.View(sw.x0, sw.xhat0), sw.options);
       run.status = sim::ToString(r.status);
       if (r.ok() && r.t.size() >= 2) {
         const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());

@@ -8,21 +8,22 @@ std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const De
                                            unsigned threads,
                                            const std::vector<SimulationRun>* done) {
   // Results already made, by name (their plant is the spec's own).
-  std::map<std::string, const sim::SimulationResult*> known;
+  using scenario::PlantKind;
+  std::map<std::string, const SimulationRun*> known;
   if (done != nullptr) {
-    for (const SimulationRun& run : *done) known[run.spec->name] = &run.result;
+    for (const SimulationRun& run : *done) known[run.spec->name] = &run;
   }
   // The missing side of every pair, all in one parallel batch.
   scenario::Scenario missing = s;
   missing.simulations.clear();
   std::vector<std::string> names;
   for (const auto& spec : s.simulations) {
-    if (spec.plant == "linear") continue;
+    if (spec.plant == PlantKind::kLinear) continue;
     names.push_back(spec.name);
-    for (const char* plant : {"nonlinear", "mujoco"}) {
+    for (const PlantKind plant : {PlantKind::kNonlinear, PlantKind::kMujoco}) {
       if (spec.plant == plant && known.count(spec.name) > 0) continue;
       scenario::SimulationSpec twin = spec;
-      twin.name = spec.name + "@" + plant;
+      twin.name = spec.name + "@" + scenario::ToString(plant);
       twin.plant = plant;
       missing.simulations.push_back(twin);
     }
@@ -30,19 +31,26 @@ std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const De
   const std::vector<SimulationRun> runs = missing.simulations.empty()
                                               ? std::vector<SimulationRun>{}
                                               : RunSimulations(missing, designs, {}, threads);
-  for (const SimulationRun& run : runs) known[run.spec->name] = &run.result;
+  for (const SimulationRun& run : runs) known[run.spec->name] = &run;
 
   std::vector<ValidationEntry> out;
   for (const auto& name : names) {
     const scenario::SimulationSpec& spec = *s.FindSimulation(name);
-    const auto side = [&](const char* plant) {
-      return spec.plant == plant && known.count(name) > 0 ? known[name] : known[name + "@" + plant];
+    const auto side = [&](PlantKind plant) {
+      return spec.plant == plant && known.count(name) > 0
+                 ? known[name]
+                 : known[name + "@" + scenario::ToString(plant)];
     };
-    const sim::SimulationResult& a = *side("nonlinear");
-    const sim::SimulationResult& b = *side("mujoco");
+    const SimulationRun& ra = *side(PlantKind::kNonlinear);
+    const SimulationRun& rb = *side(PlantKind::kMujoco);
+    const sim::SimulationResult& a = ra.result;
+    const sim::SimulationResult& b = rb.result;
     ValidationEntry e;
     e.name = name;
-    if (a.ok() && b.ok()) {
+    if (ra.skipped) {
+      e.status = "failed";
+      e.message = *ra.skipped;
+    } else if (a.ok() && b.ok()) {
       e.status = "ok";
       const Eigen::VectorXd diff = (b.x - a.x).cwiseAbs().colwise().maxCoeff();
       e.max_abs_diff = std::array<double, 4>{diff(0), diff(1), diff(2), diff(3)};

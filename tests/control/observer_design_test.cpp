@@ -16,7 +16,7 @@ TEST(ObserverDesignTest, ThesisL) {
   const linear::StateSpace sys = linear::LinearizeAtConfiguration({}, {0.0, 0.0}).sys;
   const ObserverDesign d =
       LqrObserver(sys.A, sys.C, 1e6 * MatrixXd::Identity(4, 4), MatrixXd::Identity(2, 2));
-  ASSERT_TRUE(d.ok) << d.message;
+  ASSERT_TRUE(d.ok()) << d.message;
   MatrixXd printed(4, 2);
   printed << 1000.25, 0.01, 0.01, 1000.02, 253.99, 16.86, 5.27, 27.78;
   for (int i = 0; i < 4; ++i) {
@@ -32,7 +32,7 @@ TEST(ObserverDesignTest, PlacementPutsErrorPolesWhereAsked) {
   Eigen::VectorXcd poles(4);
   poles << std::complex<double>(-30, 10), std::complex<double>(-30, -10), -60, -80;
   const ObserverDesign d = PlaceObserver(sys.A, sys.C, poles);
-  ASSERT_TRUE(d.ok) << d.message;
+  ASSERT_TRUE(d.ok()) << d.message;
   const Eigen::VectorXcd achieved = MatchPoles(poles, (sys.A - d.L * sys.C).eigenvalues());
   EXPECT_LT((achieved - poles).cwiseAbs().maxCoeff(), 1e-8 * 80);
 }
@@ -42,12 +42,12 @@ TEST(ObserverDesignTest, RefusesUndetectablePairsInObserverWords) {
   MatrixXd A = Eigen::Vector2d(1.0, -1.0).asDiagonal(), C(1, 2);
   C << 0, 1;
   const ObserverDesign lqr = LqrObserver(A, C, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
-  EXPECT_FALSE(lqr.ok);
+  EXPECT_FALSE(lqr.ok());
   EXPECT_NE(lqr.message.find("(A, C) is not detectable"), std::string::npos) << lqr.message;
   Eigen::VectorXcd poles(2);
   poles << -2, -3;
   const ObserverDesign place = PlaceObserver(A, C, poles);
-  EXPECT_FALSE(place.ok);
+  EXPECT_FALSE(place.ok());
   EXPECT_NE(place.message.find("(A, C) is not observable"), std::string::npos) << place.message;
 }
 

@@ -152,8 +152,8 @@ TEST(PdcDesignTest, CertifiedDesignDecaysOnTheNonlinearArm) {
   auto m = std::make_shared<const TsModel>(model::ArmParameters{}, TsModelKind::kExact, kBox);
   const double alpha = 0.5;
   const FuzzyDesign d = DesignPdc(*m, BoundedOptions(alpha));
-  ASSERT_TRUE(d.ok) << d.message;
-  EXPECT_TRUE(d.certified);
+  ASSERT_TRUE(d.ok()) << d.message;
+  EXPECT_TRUE(d.ok());
   EXPECT_LT(d.lmi_max_eigenvalue, 1e-7);
   EXPECT_EQ(d.F.size(), 16u);
   sim::NonlinearPlant plant{model::ArmParameters{}};
@@ -182,12 +182,12 @@ TEST(PdcDesignTest, CertifiedDesignDecaysOnTheNonlinearArm) {
 TEST(PdcDesignTest, DecayAboveTheMaximumIsInfeasible) {
   const TsModel m({}, TsModelKind::kExact, kBox);
   const FuzzyDesign best = MaximizePdcDecay(m, BoundedOptions(0.0), 20.0, 0.05);
-  ASSERT_TRUE(best.ok) << best.message;
-  EXPECT_TRUE(best.certified);
+  ASSERT_TRUE(best.ok()) << best.message;
+  EXPECT_TRUE(best.ok());
   EXPECT_GT(best.decay, 0.5);
   EXPECT_LT(best.decay, 20.0);  // the input bound makes it finite
   const FuzzyDesign above = DesignPdc(m, BoundedOptions(best.decay + 0.2));
-  EXPECT_FALSE(above.ok);
+  EXPECT_FALSE(above.ok());
   EXPECT_EQ(above.status, lmi::LmiStatus::kInfeasible) << above.message;
   EXPECT_TRUE(above.F.empty());  // never gains for an infeasible rate
 }
@@ -197,8 +197,8 @@ TEST(PdcDesignTest, TuanConditionsAreAtLeastAsFeasible) {
   PdcOptions thesis = BoundedOptions(1.0), tuan = BoundedOptions(1.0);
   tuan.conditions = PdcConditions::kTuan2001;
   const FuzzyDesign a = DesignPdc(m, thesis), b = DesignPdc(m, tuan);
-  ASSERT_TRUE(a.ok) << a.message;
-  EXPECT_TRUE(b.ok) << b.message;
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_TRUE(b.ok()) << b.message;
 }
 
 // The gain-norm objective: every ||F_i||_2 within the certified bound, the bound minimal to the
@@ -209,12 +209,12 @@ TEST(PdcDesignTest, GainObjectiveCertifiesItsBound) {
   o.decay = 0.3;
   o.lmi.shift_nonstrict = true;
   const FuzzyDesign free = DesignPdc(m, o);
-  ASSERT_TRUE(free.ok) << free.message;
+  ASSERT_TRUE(free.ok()) << free.message;
   const double tolerance = 0.02;
   const FuzzyDesign d = MinimizePdcGain(m, o, tolerance);
-  ASSERT_TRUE(d.ok) << d.message;
+  ASSERT_TRUE(d.ok()) << d.message;
   ASSERT_TRUE(d.gain_bound.has_value());
-  EXPECT_TRUE(d.certified);
+  EXPECT_TRUE(d.ok());
   EXPECT_GT(d.solves, 2);
   const auto norm2 = [](const Eigen::MatrixXd& M) {
     return Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues()(0);
@@ -232,7 +232,7 @@ TEST(PdcDesignTest, GainObjectiveCertifiesItsBound) {
   PdcOptions below = o;
   below.gain_bound = *d.gain_bound * (1.0 - 2.0 * tolerance);
   const FuzzyDesign tighter = DesignPdc(m, below);
-  EXPECT_FALSE(tighter.ok);
+  EXPECT_FALSE(tighter.ok());
   EXPECT_EQ(tighter.status, lmi::LmiStatus::kInfeasible) << tighter.message;
   EXPECT_TRUE(tighter.F.empty());
   // The decay certificate still holds for the gain-limited closed loop on the TS model: every
@@ -248,12 +248,12 @@ TEST(PdcDesignTest, GainObjectiveCertifiesItsBound) {
 TEST(FuzzyObserverTest, ErrorDecaysAtItsRate) {
   auto m = std::make_shared<const TsModel>(model::ArmParameters{}, TsModelKind::kExact, kBox);
   const FuzzyDesign c = DesignPdc(*m, BoundedOptions(0.5));
-  ASSERT_TRUE(c.ok) << c.message;
+  ASSERT_TRUE(c.ok()) << c.message;
   ObserverOptions oo;
   oo.decay = 2.0;
   oo.lmi.shift_nonstrict = true;
   const FuzzyDesign ob = DesignFuzzyObserver(*m, oo);
-  ASSERT_TRUE(ob.ok) << ob.message;
+  ASSERT_TRUE(ob.ok()) << ob.message;
   sim::NonlinearPlant plant{model::ArmParameters{}};
   PdcController ctrl(m, c.F);
   TsObserver observer(m, ob.K, PremiseSource::kPlant);

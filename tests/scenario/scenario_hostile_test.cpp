@@ -75,7 +75,7 @@ TEST(ScenarioNumbersTest, IntegersBeyond2To53AreRefusedNotZero) {
   const Scenario exact = ParseScenario(
       "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [9007199254740992, 1, 1, 1]\nR = [1, 1]\n",
       "ok");
-  EXPECT_EQ(exact.controllers[0].Q(0, 0), 9007199254740992.0);
+  EXPECT_EQ(std::get<LqrSpec>(exact.controllers[0].kind).Q(0, 0), 9007199254740992.0);
 }
 
 TEST(ScenarioStructureTest, DeepKeysAndNestingAreRefusedBeforeParsing) {

@@ -7,6 +7,16 @@
 namespace armctl::scenario {
 namespace {
 
+// The kind-specific part of a spec.
+template <typename Spec>
+const LqrSpec& Lqr(const Spec& spec) {
+  return std::get<LqrSpec>(spec.kind);
+}
+template <typename Spec>
+const PlaceSpec& Place(const Spec& spec) {
+  return std::get<PlaceSpec>(spec.kind);
+}
+
 void ExpectSameParameters(const model::ArmParameters& a, const model::ArmParameters& b) {
   for (const model::ParameterField& f : model::ArmParameterFields()) {
     EXPECT_EQ(a.*f.member, b.*f.member) << f.name;
@@ -183,11 +193,11 @@ TEST(ScenarioTest, ThesisDefinesTheFiveLinearDesigns) {
   EXPECT_EQ(s.sweep->controller, "ts_sweep");
   // The resolved form keeps the sweep.
   EXPECT_TRUE(ParseScenario(ToToml(s), "again.toml").sweep.has_value());
-  const LinearDesignSpec* lqr2 = s.FindController("lqr2");
+  const ControllerSpec* lqr2 = s.FindController("lqr2");
   ASSERT_NE(lqr2, nullptr);
-  EXPECT_EQ(lqr2->Q(2, 2), 1e-18);
-  EXPECT_EQ(s.FindController("pp1")->poles(0), std::complex<double>(-50.0, 0.0));
-  EXPECT_EQ(s.FindObserver("obs")->Q(3, 3), 1e6);
+  EXPECT_EQ(Lqr(*lqr2).Q(2, 2), 1e-18);
+  EXPECT_EQ(Place(*s.FindController("pp1")).poles(0), std::complex<double>(-50.0, 0.0));
+  EXPECT_EQ(Lqr(*s.FindObserver("obs")).Q(3, 3), 1e6);
   EXPECT_EQ(s.FindController("nope"), nullptr);
 }
 
@@ -200,35 +210,35 @@ TEST(ScenarioTest, ComplexPolesFullMatricesAndCrossTermsRoundTrip) {
       "N = [[0.1, 0], [0, 0.1], [0, 0], [0, 0]]\n"
       "[[observer]]\nname = \"o\"\ntype = \"place\"\npoles = [\"-10+1i\", \"-10-1i\", -20, -20]\n",
       "c.toml");
-  EXPECT_EQ(s.controllers[0].poles(0), std::complex<double>(-3.0, 2.0));
-  EXPECT_EQ(s.controllers[0].poles(3), std::complex<double>(-45.0, 0.0));
-  EXPECT_EQ(s.controllers[1].Q(0, 1), 1.0);
-  EXPECT_EQ(s.controllers[1].R(0, 1), 0.5);
-  ASSERT_TRUE(s.controllers[1].N.has_value());
+  EXPECT_EQ(Place(s.controllers[0]).poles(0), std::complex<double>(-3.0, 2.0));
+  EXPECT_EQ(Place(s.controllers[0]).poles(3), std::complex<double>(-45.0, 0.0));
+  EXPECT_EQ(Lqr(s.controllers[1]).Q(0, 1), 1.0);
+  EXPECT_EQ(Lqr(s.controllers[1]).R(0, 1), 0.5);
+  ASSERT_TRUE(Lqr(s.controllers[1]).N.has_value());
   const Scenario back = ParseScenario(ToToml(s), "back.toml");
   ASSERT_EQ(back.controllers.size(), 2u);
-  EXPECT_EQ(back.controllers[0].poles, s.controllers[0].poles);
+  EXPECT_EQ(Place(back.controllers[0]).poles, Place(s.controllers[0]).poles);
   EXPECT_EQ(back.controllers[0].at, s.controllers[0].at);
-  EXPECT_EQ(back.controllers[1].Q, s.controllers[1].Q);
-  EXPECT_EQ(back.controllers[1].R, s.controllers[1].R);
-  EXPECT_EQ(*back.controllers[1].N, *s.controllers[1].N);
-  EXPECT_EQ(back.observers[0].poles, s.observers[0].poles);
+  EXPECT_EQ(Lqr(back.controllers[1]).Q, Lqr(s.controllers[1]).Q);
+  EXPECT_EQ(Lqr(back.controllers[1]).R, Lqr(s.controllers[1]).R);
+  EXPECT_EQ(*Lqr(back.controllers[1]).N, *Lqr(s.controllers[1]).N);
+  EXPECT_EQ(Place(back.observers[0]).poles, Place(s.observers[0]).poles);
 }
 
 TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
   const Scenario s = ThesisScenario();
   ASSERT_EQ(s.simulations.size(), 31u);
-  EXPECT_EQ(s.FindSimulation("fig5_5b")->plant, "mujoco");
+  EXPECT_EQ(s.FindSimulation("fig5_5b")->plant, PlantKind::kMujoco);
   EXPECT_EQ(*s.FindSimulation("fig5_5b")->observer, "obs");
   const SimulationSpec* fig = s.FindSimulation("fig3_8b");
   ASSERT_NE(fig, nullptr);
-  EXPECT_EQ(fig->plant, "nonlinear");
-  EXPECT_EQ(fig->controller, "lqr2");
+  EXPECT_EQ(fig->plant, PlantKind::kNonlinear);
+  EXPECT_EQ(*fig->controller, "lqr2");
   EXPECT_EQ(*fig->observer, "obs");
   EXPECT_EQ(*fig->options.velocity_limit, 5.0);
   EXPECT_EQ(fig->options.t_end, 2.0);
   EXPECT_EQ(s.FindSimulation("fig2_5a")->options.t_end, 8.0);
-  EXPECT_EQ(s.FindSimulation("fig3_2a")->plant, "linear");
+  EXPECT_EQ(s.FindSimulation("fig3_2a")->plant, PlantKind::kLinear);
 }
 
 TEST(ScenarioTest, SimulationsRoundTrip) {
@@ -253,15 +263,16 @@ TEST(ScenarioTest, FuzzySpecsRoundTrip) {
       "[[observer]]\nname = \"o\"\ntype = \"ts\"\ndecay = 0.3\npremises_from = \"plant\"\n",
       "f.toml");
   const Scenario back = ParseScenario(ToToml(s), "g.toml");
-  const LinearDesignSpec& c = back.controllers[0];
-  EXPECT_EQ(c.ts_model, "exact");
+  const TsPdcSpec& c = std::get<TsPdcSpec>(back.controllers[0].kind);
+  EXPECT_EQ(c.ts.model, fuzzy::TsModelKind::kExact);
   EXPECT_FALSE(c.decay.has_value());
   EXPECT_EQ(*c.input_bound, 500.0);
-  EXPECT_EQ(*c.ts_x0, model::Vector4d(0.2, 0.1, 0, 0));
-  EXPECT_EQ(c.conditions, "tuan2001");
-  EXPECT_EQ(c.box, model::Vector4d(0.4, 0.4, 3, 3));
-  EXPECT_EQ(*back.observers[0].decay, 0.3);
-  EXPECT_EQ(back.observers[0].premises_from, "plant");
+  EXPECT_EQ(*c.x0, model::Vector4d(0.2, 0.1, 0, 0));
+  EXPECT_EQ(c.conditions, fuzzy::PdcConditions::kTuan2001);
+  EXPECT_EQ(c.ts.box, model::Vector4d(0.4, 0.4, 3, 3));
+  const TsObserverSpec& o = std::get<TsObserverSpec>(back.observers[0].kind);
+  EXPECT_EQ(o.decay, 0.3);
+  EXPECT_EQ(o.premises_from, fuzzy::PremiseSource::kPlant);
 }
 
 TEST(ScenarioTest, GainBoundsRoundTrip) {
@@ -270,10 +281,12 @@ TEST(ScenarioTest, GainBoundsRoundTrip) {
       "[[controller]]\nname = \"b\"\ntype = \"ts-pdc\"\ndecay = 0.4\ngain_bound = \"min\"\n",
       "k.toml");
   const Scenario back = ParseScenario(ToToml(s), "l.toml");
-  EXPECT_EQ(*back.controllers[0].gain_bound, 50.0);
-  EXPECT_FALSE(back.controllers[0].minimize_gain);
-  EXPECT_FALSE(back.controllers[1].gain_bound.has_value());
-  EXPECT_TRUE(back.controllers[1].minimize_gain);
+  const auto& a = std::get<TsPdcSpec>(back.controllers[0].kind);
+  const auto& b = std::get<TsPdcSpec>(back.controllers[1].kind);
+  EXPECT_EQ(*a.gain_bound, 50.0);
+  EXPECT_FALSE(a.minimize_gain);
+  EXPECT_FALSE(b.gain_bound.has_value());
+  EXPECT_TRUE(b.minimize_gain);
 }
 
 TEST(ScenarioTest, ParseComplexForms) {
@@ -281,10 +294,10 @@ TEST(ScenarioTest, ParseComplexForms) {
       "[[controller]]\nname = \"c\"\ntype = \"place\"\npoles = [\"2j\", \"-2j\", \"-1e-1-0j\", \" "
       "-3 \"]\n",
       "p.toml");
-  EXPECT_EQ(s.controllers[0].poles(0), std::complex<double>(0.0, 2.0));
-  EXPECT_EQ(s.controllers[0].poles(1), std::complex<double>(0.0, -2.0));
-  EXPECT_EQ(s.controllers[0].poles(2), std::complex<double>(-0.1, 0.0));
-  EXPECT_EQ(s.controllers[0].poles(3), std::complex<double>(-3.0, 0.0));
+  EXPECT_EQ(Place(s.controllers[0]).poles(0), std::complex<double>(0.0, 2.0));
+  EXPECT_EQ(Place(s.controllers[0]).poles(1), std::complex<double>(0.0, -2.0));
+  EXPECT_EQ(Place(s.controllers[0]).poles(2), std::complex<double>(-0.1, 0.0));
+  EXPECT_EQ(Place(s.controllers[0]).poles(3), std::complex<double>(-3.0, 0.0));
 }
 
 TEST(ScenarioTest, MissingFileIsAScenarioError) {

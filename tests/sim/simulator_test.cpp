@@ -183,10 +183,9 @@ TEST(SimulatorTest, UnstableRunEndsAsDiverged) {
 
 // A stepped plant with the input held over each physics step (what MuJoCo will be): as the
 // step shrinks, the zero-order-hold run converges to the continuous-time one.
-class SteppedArm final : public Plant {
+class SteppedArm final : public SteppedPlant {
  public:
   SteppedArm(const model::ArmParameters& p, double h) : p_(p), h_(h) {}
-  Kind kind() const override { return Kind::kStepped; }
   std::string_view name() const override { return "stepped"; }
   double step_size() const override { return h_; }
   void Reset(const Vector4d& x0) override { x_ = x0; }

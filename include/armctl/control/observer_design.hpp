@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "armctl/control/lqr.hpp"
@@ -13,7 +14,8 @@
 namespace armctl::control {
 
 struct ObserverDesign {
-  bool ok = false;
+  /// The dual design's own status: LqrStatus (LqrObserver) or PlacementStatus (PlaceObserver).
+  std::variant<LqrStatus, PlacementStatus> status = LqrStatus::kNoStabilizingSolution;
   std::string message;                 ///< empty on success, else why not (one line)
   Eigen::MatrixXd L;                   ///< n x p observer gain
   Eigen::VectorXcd poles;              ///< eig(A - L C)
@@ -21,6 +23,9 @@ struct ObserverDesign {
   double relative_residual = 0.0;      ///< lqr: of the dual Riccati equation
   double eigenvector_condition = 0.0;  ///< place: of the dual placement
   std::vector<std::string> warnings;
+  bool ok() const {
+    return std::visit([](auto s) { return s == decltype(s)::kSuccess; }, status);
+  }
 };
 
 /// L = K' with K = lqr(A', C', Q, R) (the thesis's duality design; Q n x n, R p x p).

@@ -30,6 +30,9 @@ enum class PremiseSource {
   kPlant,     ///< z(x): what the thesis's simulation does; the design's guarantee holds
 };
 
+/// "estimate" or "plant" (the scenario's spelling).
+const char* ToString(PremiseSource source);
+
 /// xhat' = sum h_i (A_i xhat + B_i (u - G(y)) + K_i (y - C xhat)): the TS model is the
 /// gravity-compensated arm, and G(y) is exact because q is measured.
 class TsObserver final : public sim::Observer {

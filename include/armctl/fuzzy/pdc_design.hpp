@@ -35,6 +35,9 @@ enum class PdcConditions {
   kTuan2001,  ///< Tuan, Apkarian, Narikiyo, Yamamoto (2001), Theorem 2.2
 };
 
+/// "thesis" or "tuan2001" (the scenario's spelling).
+const char* ToString(PdcConditions conditions);
+
 struct PdcOptions {
   double decay = 0.0;  ///< alpha of (4.28), >= 0
   PdcConditions conditions = PdcConditions::kThesis;
@@ -46,14 +49,14 @@ struct PdcOptions {
 };
 
 struct FuzzyDesign {
-  bool ok = false;
+  /// kFeasible: the gains come from a point whose LMIs passed the eigenvalue re-check (the
+  /// certificate); anything else: no gains.
   lmi::LmiStatus status = lmi::LmiStatus::kNumericalTrouble;
-  std::string message;                          ///< one line when !ok
+  std::string message;                          ///< one line when !ok()
   std::vector<Eigen::Matrix<double, 2, 4>> F;   ///< controller gains (empty for an observer)
   std::vector<Eigen::Matrix<double, 4, 2>> K;   ///< observer gains (empty for a controller)
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();  ///< Lyapunov matrix (controller: X^-1)
   double decay = 0.0;
-  bool certified = false;
   double lmi_max_eigenvalue = 0.0;  ///< max over the LMIs (as "< 0") of lambda_max; < 0 when met
   double max_gain_norm = 0.0;       ///< max_i ||F_i||_2 (or ||K_i||_2)
   double cond_X = 0.0;              ///< condition number of X (controller) or Q (observer)
@@ -61,6 +64,7 @@ struct FuzzyDesign {
   double solve_time_s = 0.0;  ///< of the last LMI solve (the one that gave these gains)
   int solves = 1;             ///< > 1 when the decay rate was maximised or the gain bound minimised
   std::optional<double> gain_bound;  ///< the certified kappa >= max_i ||F_i||_2, when imposed
+  bool ok() const { return status == lmi::LmiStatus::kFeasible; }
 };
 
 /// A PDC design at the given decay rate. Infeasibility is a status, never gains.

@@ -40,11 +40,10 @@ class MujocoModel {
 /// error handler never lets MuJoCo exit the process. The velocity limit holds a saturated
 /// joint by a generalised force (qfrc_applied) that zeroes its acceleration at the start of
 /// each step, and clamps a velocity that crosses the limit within the step.
-class MujocoPlant final : public sim::Plant {
+class MujocoPlant final : public sim::SteppedPlant {
  public:
   explicit MujocoPlant(std::shared_ptr<const MujocoModel> model);
   ~MujocoPlant() override;
-  Kind kind() const override { return Kind::kStepped; }
   std::string_view name() const override { return "mujoco"; }
   double step_size() const override { return model_->timestep(); }
   void Reset(const sim::Vector4d& x0) override;

@@ -50,7 +50,7 @@ Figure TorqueFigure(const scenario::SimulationSpec& spec, const std::string& lab
 Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& result);
 /// The closed-loop poles of the linear designs on a symmetric-log real axis (every pole shown,
 /// stable or not). nullopt when no linear design succeeded.
-std::optional<Figure> PoleMap(const std::vector<study::LinearControllerDesign>& designs);
+std::optional<Figure> PoleMap(const std::vector<study::ControllerDesign>& designs);
 /// The sweep's integral of ||x|| over (alpha_cl, alpha_obs). nullopt without observer grid.
 std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep);
 /// The largest position difference MuJoCo - model per run, on a log axis. nullopt when no

@@ -11,10 +11,10 @@
 namespace armctl::report {
 
 /// {"type", "K", "closed_loop_poles", "at", ...type-specific keys}.
-nlohmann::json ToJson(const study::LinearControllerDesign& d);
+nlohmann::json ToJson(const study::ControllerDesign& d);
 
 /// {"type", "L", "poles", "at", ...type-specific keys}.
-nlohmann::json ToJson(const study::LinearObserverDesign& d);
+nlohmann::json ToJson(const study::ObserverDesign& d);
 
 /// {"settling_time": [4, null when not settled], "overshoot_percent": [q1, q2], "iae", "ise",
 ///  "norm_settling_time", "control_energy", "peak_torque", "peak_velocity",

@@ -8,45 +8,93 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
+#include "armctl/fuzzy/fuzzy_loop.hpp"
+#include "armctl/fuzzy/pdc_design.hpp"
+#include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario_error.hpp"
 #include "armctl/sim/simulator.hpp"
 
 namespace armctl::scenario {
 
-/// A design request: a [[controller]] or [[observer]] table. Linear types ("lqr", "place")
-/// are designed on the linearisation at `at` (a configuration held by gravity torque); the
-/// fuzzy types ("ts-pdc" for controllers, "ts" for observers) on a TS model over `box`.
-struct LinearDesignSpec {
-  std::string name;
-  std::string type;                  ///< "lqr", "place", "ts-pdc" or "ts"
-  Eigen::MatrixXd Q;                 ///< lqr: state weight, n x n symmetric PSD
-  Eigen::MatrixXd R;                 ///< lqr: input (controller) or output (observer) weight, SPD
-  std::optional<Eigen::MatrixXd> N;  ///< lqr (controller only): cross weight, n x m
-  Eigen::VectorXcd poles;            ///< place: requested poles (conjugate pairs, each at most
-                                     ///< 2 times)
-  Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
-  // types "ts-pdc" and "ts"
-  std::string ts_model = "thesis";          ///< "thesis", "exact" or "naive"
+/// Where a simulation runs.
+enum class PlantKind {
+  kLinear,     ///< the linearisation at the controller's operating point
+  kNonlinear,  ///< the Euler-Lagrange model (2.12)
+  kMujoco,     ///< the MuJoCo multibody plant
+};
+
+/// "linear", "nonlinear", "mujoco" (the scenario's spelling).
+const char* ToString(PlantKind kind);
+
+/// Linear-quadratic design (controller: lqr(A, B, Q, R, N); observer: by duality with C).
+struct LqrSpec {
+  Eigen::MatrixXd Q;                 ///< state weight, n x n symmetric PSD
+  Eigen::MatrixXd R;                 ///< input (controller) or output (observer) weight, SPD
+  std::optional<Eigen::MatrixXd> N;  ///< controllers only: cross weight, n x m
+};
+
+/// Pole placement (conjugate pairs, each pole at most 2 times).
+struct PlaceSpec {
+  Eigen::VectorXcd poles;
+};
+
+/// The TS model both fuzzy designs are made on.
+struct TsModelSpec {
+  fuzzy::TsModelKind model = fuzzy::TsModelKind::kThesis;
   model::Vector4d box{0.5, 0.5, 3.5, 3.5};  ///< |q1|, |q2| rad, |q1dot|, |q2dot| rad/s
-  std::optional<double> decay;              ///< alpha; nullopt means "max" (bisection)
-  std::optional<double> input_bound;        ///< N m, (4.31)
-  std::optional<double> gain_bound;         ///< certified bound on every ||F_i||_2
-  bool minimize_gain = false;               ///< gain_bound = "min": the gain-norm objective
-  std::optional<model::Vector4d> ts_x0;     ///< initial-state condition (4.29)-(4.30)
-  std::string conditions = "thesis";        ///< "thesis" or "tuan2001"
-  std::string premises_from = "estimate";   ///< observers: "estimate" or "plant"
-  int line = 0;                             ///< where the table starts, for messages
+};
+
+/// A TS-fuzzy PDC controller by LMIs (type "ts-pdc").
+struct TsPdcSpec {
+  TsModelSpec ts;
+  std::optional<double> decay;        ///< alpha; nullopt means "max" (bisection)
+  std::optional<double> input_bound;  ///< N m, (4.31)
+  std::optional<double> gain_bound;   ///< certified bound on every ||F_i||_2
+  bool minimize_gain = false;         ///< gain_bound = "min": the gain-norm objective
+  std::optional<model::Vector4d> x0;  ///< initial-state condition (4.29)-(4.30)
+  fuzzy::PdcConditions conditions = fuzzy::PdcConditions::kThesis;
+};
+
+/// A TS-fuzzy observer by LMIs (type "ts").
+struct TsObserverSpec {
+  TsModelSpec ts;
+  double decay = 0.0;  ///< alpha
+  fuzzy::PremiseSource premises_from = fuzzy::PremiseSource::kEstimate;
+};
+
+/// A [[controller]] table: linear kinds are designed on the linearisation at `at` (a
+/// configuration held by gravity torque), the fuzzy kind on a TS model over its box.
+struct ControllerSpec {
+  std::string name;
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
+  std::variant<LqrSpec, PlaceSpec, TsPdcSpec> kind;
+  int line = 0;  ///< where the table starts, for messages
+
+  /// "lqr", "place" or "ts-pdc".
+  const char* type() const;
+};
+
+/// An [[observer]] table.
+struct ObserverSpec {
+  std::string name;
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();
+  std::variant<LqrSpec, PlaceSpec, TsObserverSpec> kind;
+  int line = 0;
+
+  /// "lqr", "place" or "ts".
+  const char* type() const;
 };
 
 /// A [[simulation]] table: one closed-loop run.
 struct SimulationSpec {
   std::string name;
-  std::string plant = "nonlinear";                  ///< "linear", "nonlinear" or "mujoco"
+  PlantKind plant = PlantKind::kNonlinear;
   double mujoco_timestep = 1e-4;                    ///< s, the physics step of "mujoco"
-  std::string controller = "none";                  ///< a controller's name, or "none"
+  std::optional<std::string> controller;            ///< a controller's name; none: natural response
   std::optional<std::string> observer;              ///< an observer's name
   model::Vector4d x0 = model::Vector4d::Zero();     ///< [rad, rad, rad/s, rad/s]
   model::Vector4d xhat0 = model::Vector4d::Zero();  ///< observer's initial estimate
@@ -61,7 +109,7 @@ struct SweepSpec {
   std::optional<std::string> observer;  ///< a "ts" observer, its decay replaced
   Eigen::Vector3d controller_decay{0.0, 1.0, 0.01};
   Eigen::Vector3d observer_decay{0.0, 1.0, 0.01};
-  std::string plant = "nonlinear";
+  PlantKind plant = PlantKind::kNonlinear;  ///< linear or nonlinear
   model::Vector4d x0{0.5, 0.5, 0.0, 0.0};
   model::Vector4d xhat0 = model::Vector4d::Zero();
   sim::SimulationOptions options;  ///< t_end 1 s by default
@@ -69,18 +117,18 @@ struct SweepSpec {
 };
 
 struct Scenario {
-  std::string name = "unnamed";               ///< short identifier, used in reports
-  std::string description;                    ///< free text
-  model::ArmParameters plant;                 ///< the [plant] table, defaults from Table 2.2
-  std::vector<LinearDesignSpec> controllers;  ///< [[controller]] tables, in file order
-  std::vector<LinearDesignSpec> observers;    ///< [[observer]] tables, in file order
-  std::vector<SimulationSpec> simulations;    ///< [[simulation]] tables, in file order
-  std::optional<SweepSpec> sweep;             ///< the [sweep] table
-  std::string source;                         ///< where it was read from, for messages
+  std::string name = "unnamed";             ///< short identifier, used in reports
+  std::string description;                  ///< free text
+  model::ArmParameters plant;               ///< the [plant] table, defaults from Table 2.2
+  std::vector<ControllerSpec> controllers;  ///< [[controller]] tables, in file order
+  std::vector<ObserverSpec> observers;      ///< [[observer]] tables, in file order
+  std::vector<SimulationSpec> simulations;  ///< [[simulation]] tables, in file order
+  std::optional<SweepSpec> sweep;           ///< the [sweep] table
+  std::string source;                       ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.
-  const LinearDesignSpec* FindController(std::string_view name) const;
-  const LinearDesignSpec* FindObserver(std::string_view name) const;
+  const ControllerSpec* FindController(std::string_view name) const;
+  const ObserverSpec* FindObserver(std::string_view name) const;
   const SimulationSpec* FindSimulation(std::string_view name) const;
 };
 

@@ -47,9 +47,9 @@ enum class SimulationStatus {
 const char* ToString(SimulationStatus status);
 
 /// The closed loop to simulate. controller and observer may be null (natural response; state
-/// feedback on the true state). The plant is mutable because a stepped plant has state.
+/// feedback on the true state).
 struct ClosedLoop {
-  Plant* plant = nullptr;
+  PlantRef plant = static_cast<const OdePlant*>(nullptr);
   const Controller* controller = nullptr;
   const Observer* observer = nullptr;
   model::Vector4d x0 = model::Vector4d::Zero();
@@ -80,7 +80,8 @@ struct SimulationResult {
 /// located by bisection on the dense output (dopri5) or on shortened steps (rk4), and the
 /// integration restarts at each, so no step straddles a discontinuity. An initial velocity
 /// beyond the limit is projected onto it.
-/// @throws std::invalid_argument when the options are invalid or the plant is null.
+/// @throws std::invalid_argument when the options or the initial states are invalid. A loop
+/// without a plant is a contract violation (asserted).
 SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& options);
 
 }  // namespace armctl::sim

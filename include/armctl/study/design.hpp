@@ -1,14 +1,19 @@
 #pragma once
 
-// Designs every controller and observer of a scenario (thesis sections 3.2-3.5): each spec is
-// designed on the arm's linearisation at its configuration.
+// Designs every controller and observer of a scenario (thesis sections 3.2-3.5, 4.3-4.5). Each
+// result mirrors its spec: the variant alternative of a result is the algorithm that made it,
+// with that algorithm's own result struct and status.
 
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "armctl/control/lqr.hpp"
+#include "armctl/control/observer_design.hpp"
+#include "armctl/control/pole_placement.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/linear/linearization.hpp"
@@ -16,70 +21,94 @@
 
 namespace armctl::study {
 
-/// A designed linear state-feedback controller u = -K (x - x0) (+ u0 about the operating point).
-struct LinearControllerDesign {
+/// The status of a design, as the algorithm that made it reports it.
+using DesignStatus = std::variant<control::LqrStatus, control::PlacementStatus, lmi::LmiStatus>;
+
+/// True for LqrStatus::kSuccess, PlacementStatus::kSuccess and LmiStatus::kFeasible.
+bool Succeeded(const DesignStatus& status);
+const char* ToString(const DesignStatus& status);
+
+/// A TS-fuzzy design: its model and the LMI design on it.
+struct FuzzyDesignOn {
+  std::shared_ptr<const fuzzy::TsModel> ts_model;
+  fuzzy::FuzzyDesign fuzzy;
+};
+
+/// A designed controller: u = u0 - K (x - x0) about its operating point (linear kinds), or the
+/// PDC u = G(q) - sum h_i F_i x (fuzzy).
+struct ControllerDesign {
   std::string name;
-  std::string type;  ///< "lqr" or "place"
-  bool ok = false;
-  std::string message;                     ///< why not, when !ok (one line)
-  linear::ArmLinearization linearization;  ///< the model it was designed on
-  Eigen::MatrixXd K;                       ///< 2 x 4
-  Eigen::VectorXcd closed_loop_poles;      ///< eig(A - B K)
-  /// Linear: every closed-loop pole in the open left half plane; TS-fuzzy: certified by the
-  /// LMIs (inside the box). An unstable placement is designed as asked, with a warning.
+  linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
+  using Result = std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn>;
+  Result result;
+  /// Linear: every closed-loop pole in the open left half plane; fuzzy: certified by the LMIs
+  /// (inside the box). An unstable placement is designed as asked, with a warning.
   bool stable = false;
-  // type "lqr"
-  Eigen::MatrixXd P;              ///< Riccati solution
-  double riccati_residual = 0.0;  ///< relative
-  // type "place"
-  Eigen::VectorXcd requested_poles;
-  double eigenvector_condition = 0.0;
-  double max_relative_pole_error = 0.0;
   std::vector<std::string> warnings;
-  // type "ts-pdc"
-  std::shared_ptr<const fuzzy::TsModel> ts_model;
-  fuzzy::FuzzyDesign fuzzy;
+
+  DesignStatus status() const;
+  bool ok() const { return Succeeded(status()); }
+  const std::string& message() const;  ///< empty on success, else one line
+  const char* type() const;            ///< "lqr", "place" or "ts-pdc"
+  /// Linear kinds: the 2 x 4 gain and eig(A - B K); nullptr for the fuzzy kind.
+  const Eigen::MatrixXd* K() const;
+  const Eigen::VectorXcd* closed_loop_poles() const;
+  const FuzzyDesignOn* fuzzy() const { return std::get_if<FuzzyDesignOn>(&result); }
 };
 
-/// A designed Luenberger observer xhat' = A xhat + B u + L (y - C xhat).
-struct LinearObserverDesign {
+/// A designed observer: Luenberger xhat' = A xhat + B u + L (y - C xhat) (linear kinds), or the
+/// fuzzy observer.
+struct ObserverDesign {
   std::string name;
-  std::string type;
-  bool ok = false;
-  std::string message;
   linear::ArmLinearization linearization;
-  Eigen::MatrixXd L;       ///< 4 x 2
-  Eigen::VectorXcd poles;  ///< eig(A - L C)
-  bool stable = false;     ///< the estimation error decays (every pole in the open LHP)
-  Eigen::MatrixXd P;       ///< lqr: dual Riccati solution
-  double riccati_residual = 0.0;
-  Eigen::VectorXcd requested_poles;  ///< place
-  double eigenvector_condition = 0.0;
+  std::variant<control::ObserverDesign, FuzzyDesignOn> result;
+  Eigen::VectorXcd requested_poles;                                      ///< type "place"
+  fuzzy::PremiseSource premises_from = fuzzy::PremiseSource::kEstimate;  ///< type "ts"
+  bool stable = false;  ///< the estimation error decays (every pole in the open LHP)
   std::vector<std::string> warnings;
-  // type "ts"
-  std::shared_ptr<const fuzzy::TsModel> ts_model;
-  fuzzy::FuzzyDesign fuzzy;
+
+  DesignStatus status() const;
+  bool ok() const { return Succeeded(status()); }
+  const std::string& message() const;
+  const char* type() const;  ///< "lqr", "place" or "ts"
+  const control::ObserverDesign* luenberger() const {
+    return std::get_if<control::ObserverDesign>(&result);
+  }
+  const FuzzyDesignOn* fuzzy() const { return std::get_if<FuzzyDesignOn>(&result); }
 };
 
-LinearControllerDesign DesignController(const model::ArmParameters& plant,
-                                        const scenario::LinearDesignSpec& spec);
-LinearObserverDesign DesignObserver(const model::ArmParameters& plant,
-                                    const scenario::LinearDesignSpec& spec);
+ControllerDesign DesignController(const model::ArmParameters& plant,
+                                  const scenario::ControllerSpec& spec);
+ObserverDesign DesignObserver(const model::ArmParameters& plant,
+                              const scenario::ObserverSpec& spec);
 
 /// The TS model of a fuzzy spec.
 std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& plant,
-                                                  const scenario::LinearDesignSpec& spec);
+                                                  const scenario::TsModelSpec& spec);
 
 /// The LMI options of the fuzzy designs: lmilab's semantics (every LMI shifted in feasp).
 lmi::LmiOptions FuzzyLmiOptions();
 
 /// The PDC options of a "ts-pdc" spec (decay 0 when it is "max": the caller bisects).
-fuzzy::PdcOptions PdcOptionsFor(const scenario::LinearDesignSpec& spec);
+fuzzy::PdcOptions PdcOptionsFor(const scenario::TsPdcSpec& spec);
+
+/// The PDC design a spec asks for at its decay rate (or `decay` when given): the gain-norm
+/// objective, a fixed rate, or the largest rate by bisection.
+fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsPdcSpec& spec,
+                                std::optional<double> decay = std::nullopt);
+
+/// The fuzzy observer a spec asks for (at `decay` when given).
+fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
+                                          const scenario::TsObserverSpec& spec,
+                                          std::optional<double> decay = std::nullopt);
 
 /// Every design of the scenario, in file order.
 struct DesignSet {
-  std::vector<LinearControllerDesign> controllers;
-  std::vector<LinearObserverDesign> observers;
+  std::vector<ControllerDesign> controllers;
+  std::vector<ObserverDesign> observers;
+
+  const ControllerDesign* FindController(std::string_view name) const;
+  const ObserverDesign* FindObserver(std::string_view name) const;
 };
 
 DesignSet DesignAll(const scenario::Scenario& scenario);

@@ -17,6 +17,8 @@ namespace armctl::study {
 
 struct SimulationRun {
   const scenario::SimulationSpec* spec = nullptr;
+  /// Why the run was not made (a design it needs failed), or nullopt: then `result` holds it.
+  std::optional<std::string> skipped;
   sim::SimulationResult result;
   std::optional<sim::RunMetrics> metrics;            ///< when the run finished
   model::Vector4d target = model::Vector4d::Zero();  ///< the metrics' reference state
@@ -24,13 +26,19 @@ struct SimulationRun {
 };
 
 /// Runs the named simulations (all when `only` is empty) on `threads` threads (0: all cores).
-/// Designs are taken from `designs` (DesignAll of the same scenario).
-/// @throws std::invalid_argument for an unknown name in `only`; std::runtime_error when a
-///         design a run needs has failed (the caller reports it as a numerical refusal).
+/// Designs are taken from `designs` (DesignAll of the same scenario); a run whose design failed
+/// is returned with `skipped` set.
+/// @throws std::invalid_argument for an unknown name in `only`.
 std::vector<SimulationRun> RunSimulations(const scenario::Scenario& scenario,
                                           const DesignSet& designs,
                                           const std::vector<std::string>& only = {},
                                           unsigned threads = 0);
+
+/// True when the run was made and finished.
+inline bool Finished(const SimulationRun& run) { return !run.skipped && run.result.ok(); }
+
+/// The run's status for people: "ok", "ok, left TS box at 0.3 s", "diverged", "no design".
+std::string StatusText(const SimulationRun& run);
 
 /// The run's CSV: header t,q1,q2,dq1,dq2,u1,u2 (then qh1,qh2,dqh1,dqh2 with an observer), one
 /// row per output time, numbers in shortest round-trip form.

@@ -1,0 +1,95 @@
+#include "armctl/study/closed_loop.hpp"
+
+#include <fmt/format.h>
+
+#include <cassert>
+
+#include "armctl/fuzzy/fuzzy_loop.hpp"
+
+namespace armctl::study {
+
+std::shared_ptr<const mujoco::MujocoModel> MujocoModelCache::Get(const model::ArmParameters& arm,
+                                                                 double timestep) {
+  const std::lock_guard lock(mutex_);
+  auto& model = models_[timestep];
+  if (!model) model = std::make_shared<const mujoco::MujocoModel>(arm, timestep);
+  return model;
+}
+
+sim::ClosedLoop BuiltLoop::View(const model::Vector4d& x0, const model::Vector4d& xhat0) const {
+  sim::ClosedLoop loop;
+  if (stepped_plant) {
+    loop.plant = stepped_plant.get();
+  } else {
+    loop.plant = static_cast<const sim::OdePlant*>(ode_plant.get());
+  }
+  loop.controller = controller.get();
+  loop.observer = observer.get();
+  loop.x0 = x0;
+  loop.xhat0 = xhat0;
+  return loop;
+}
+
+BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
+                    MujocoModelCache* mujoco) {
+  assert(!request.controller || request.controller->ok());
+  assert(!request.observer || request.observer->ok());
+  BuiltLoop loop;
+  // The plant. The linear one is linearised where the controller was designed (upright
+  // without one).
+  switch (request.plant) {
+    case scenario::PlantKind::kLinear:
+      loop.ode_plant = std::make_unique<sim::LinearPlant>(
+          request.controller ? request.controller->linearization
+                             : linear::LinearizeAtConfiguration(arm, UprightConfiguration()));
+      break;
+    case scenario::PlantKind::kNonlinear:
+      loop.ode_plant = std::make_unique<sim::NonlinearPlant>(arm);
+      break;
+    case scenario::PlantKind::kMujoco:
+      loop.stepped_plant =
+          std::make_unique<mujoco::MujocoPlant>(mujoco->Get(arm, request.mujoco_timestep));
+      break;
+  }
+  // The controller and the reference its metrics are measured against.
+  if (const ControllerDesign* c = request.controller) {
+    if (const FuzzyDesignOn* f = c->fuzzy()) {
+      loop.controller = std::make_unique<fuzzy::PdcController>(f->ts_model, f->fuzzy.F);
+      loop.target = model::Vector4d::Zero();  // the TS model is of the arm about upright
+      loop.validity_box = f->ts_model->box();
+    } else {
+      loop.controller = std::make_unique<sim::StateFeedbackController>(*c->K(), c->linearization.x0,
+                                                                       c->linearization.u0);
+      loop.target = c->linearization.x0;
+    }
+  }
+  // The observer.
+  if (const ObserverDesign* o = request.observer) {
+    if (const FuzzyDesignOn* f = o->fuzzy()) {
+      loop.observer =
+          std::make_unique<fuzzy::TsObserver>(f->ts_model, f->fuzzy.K, o->premises_from);
+    } else {
+      loop.observer =
+          std::make_unique<sim::LuenbergerObserver>(o->linearization, o->luenberger()->L);
+    }
+  }
+  return loop;
+}
+
+std::optional<std::string> MissingDesign(const DesignSet& designs,
+                                         const std::optional<std::string>& controller,
+                                         const std::optional<std::string>& observer) {
+  if (controller) {
+    const ControllerDesign* c = designs.FindController(*controller);
+    if (c == nullptr) return fmt::format("controller '{}': not designed", *controller);
+    if (!c->ok()) return fmt::format("controller '{}': {}", *controller, c->message());
+  }
+  if (observer) {
+    const ObserverDesign* o = designs.FindObserver(*observer);
+    if (o == nullptr) return fmt::format("observer '{}': not designed", *observer);
+    if (!o->ok()) return fmt::format("observer '{}': {}", *observer, o->message());
+  }
+  return std::nullopt;
+}
+
+}  // namespace armctl::study
