@@ -20,9 +20,11 @@ add_library(armctl
   linear/discretization.cpp
   linear/equilibria.cpp
   linear/linearization.cpp
+  report/document.cpp
   report/figures.cpp
   report/json_export.cpp
   report/reproduce.cpp
+  report/thesis_comparison.cpp
   scenario/scenario.cpp
   scenario/scenario_error.cpp
   scenario/table_reader.cpp

@@ -29,6 +29,11 @@ inline std::vector<PrintedMatrix> PrintedGains() {
           {"obs", "L", L}};
 }
 
+/// Section 4.6: the best (alpha_cl, alpha_obs) of the thesis's sweep.
+inline constexpr double kThesisBestPair[2] = {0.51, 0.23};
+/// Chapter 5: the only pair the thesis found stable on its multibody model.
+inline constexpr double kThesisMultibodyPair[2] = {0.71, 0.83};
+
 /// (3.5), (3.6) as printed (2 decimals).
 inline Eigen::MatrixXd PrintedA() {
   Eigen::MatrixXd A(4, 4);

@@ -411,11 +411,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
     }
   }
   // The options' own validation names the field first ("t_end: must be > 0 ...").
-  if (std::string why; !o.Validate(&why)) {
-    const std::string field = why.substr(0, why.find(':'));
-    reader.Fail(field.find(',') == std::string::npos ? field : "rel_tol",
-                why.substr(why.find(':') + 2));
-  }
+  if (const auto bad = o.Check()) reader.Fail(bad->field, bad->reason);
   reader.RejectUnknownKeys();
   return spec;
 }
@@ -477,9 +473,7 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
     spec.xhat0 = Eigen::Map<const model::Vector4d>(v->data());
   if (auto v = reader.Number("t_end")) spec.options.t_end = *v;
   if (auto v = reader.Number("velocity_limit")) spec.options.velocity_limit = *v;
-  if (std::string why; !spec.options.Validate(&why)) {
-    reader.Fail(why.substr(0, why.find(':')), why.substr(why.find(':') + 2));
-  }
+  if (const auto bad = spec.options.Check()) reader.Fail(bad->field, bad->reason);
   reader.RejectUnknownKeys();
   return spec;
 }

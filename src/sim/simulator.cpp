@@ -386,49 +386,53 @@ bool IsMultiple(double a, double b) {
 
 }  // namespace
 
-bool SimulationOptions::Validate(std::string* why) const {
-  const auto fail = [why](std::string message) {
-    if (why != nullptr) *why = std::move(message);
-    return false;
+std::optional<InvalidOption> SimulationOptions::Check() const {
+  const auto bad = [](std::string field, std::string reason) {
+    return std::optional<InvalidOption>(InvalidOption{std::move(field), std::move(reason)});
   };
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(t_end)) return fail(fmt::format("t_end: must be > 0 (got {})", t_end));
+  if (!positive(t_end)) return bad("t_end", fmt::format("must be > 0 (got {})", t_end));
   if (!positive(output_dt) || output_dt > t_end) {
-    return fail(fmt::format("output_dt: must be > 0 and <= t_end (got {})", output_dt));
+    return bad("output_dt", fmt::format("must be > 0 and <= t_end (got {})", output_dt));
   }
   if (t_end / output_dt + 1.0 > kMaxOutputSamples) {
-    return fail(fmt::format(
-        "t_end: t_end / output_dt = {:.3g} output samples, more than the bound {:g} of a run "
-        "(raise output_dt or shorten the run)",
-        t_end / output_dt, kMaxOutputSamples));
+    return bad("t_end", fmt::format("t_end / output_dt = {:.3g} output samples, more than the "
+                                    "bound {:g} of a run (raise output_dt or shorten the run)",
+                                    t_end / output_dt, kMaxOutputSamples));
   }
-  if (!positive(rel_tol) || !positive(abs_tol)) {
-    return fail(fmt::format("rel_tol, abs_tol: must be > 0 (got {}, {})", rel_tol, abs_tol));
-  }
+  if (!positive(rel_tol)) return bad("rel_tol", fmt::format("must be > 0 (got {})", rel_tol));
+  if (!positive(abs_tol)) return bad("abs_tol", fmt::format("must be > 0 (got {})", abs_tol));
   if (!(std::isfinite(max_step) && max_step >= 0.0)) {
-    return fail(fmt::format("max_step: must be >= 0 (got {})", max_step));
+    return bad("max_step", fmt::format("must be >= 0 (got {})", max_step));
   }
   if (integrator == Integrator::kRk4) {
-    if (!positive(dt)) return fail(fmt::format("dt: must be > 0 (got {})", dt));
+    if (!positive(dt)) return bad("dt", fmt::format("must be > 0 (got {})", dt));
     if (!IsMultiple(output_dt, dt)) {
-      return fail(fmt::format("dt: output_dt ({}) must be a multiple of dt ({})", output_dt, dt));
+      return bad("dt", fmt::format("output_dt ({}) must be a multiple of dt ({})", output_dt, dt));
     }
     if (t_end / dt > static_cast<double>(max_steps)) {
-      return fail(fmt::format("dt: t_end / dt = {:.3g} steps, more than the bound {} of a run",
-                              t_end / dt, max_steps));
+      return bad("dt", fmt::format("t_end / dt = {:.3g} steps, more than the bound {} of a run",
+                                   t_end / dt, max_steps));
     }
   }
   if (velocity_limit && !positive(*velocity_limit)) {
-    return fail(fmt::format("velocity_limit: must be > 0 (got {})", *velocity_limit));
+    return bad("velocity_limit", fmt::format("must be > 0 (got {})", *velocity_limit));
   }
   if (torque_limit && !(positive((*torque_limit)(0)) && positive((*torque_limit)(1)))) {
-    return fail(fmt::format("torque_limit: both must be > 0 (got [{}, {}])", (*torque_limit)(0),
-                            (*torque_limit)(1)));
+    return bad("torque_limit", fmt::format("both must be > 0 (got [{}, {}])", (*torque_limit)(0),
+                                           (*torque_limit)(1)));
   }
-  if (!positive(state_bound))
-    return fail(fmt::format("state_bound: must be > 0 (got {})", state_bound));
-  if (max_steps <= 0) return fail(fmt::format("max_steps: must be > 0 (got {})", max_steps));
-  return true;
+  if (!positive(state_bound)) {
+    return bad("state_bound", fmt::format("must be > 0 (got {})", state_bound));
+  }
+  if (max_steps <= 0) return bad("max_steps", fmt::format("must be > 0 (got {})", max_steps));
+  return std::nullopt;
+}
+
+bool SimulationOptions::Validate(std::string* why) const {
+  const std::optional<InvalidOption> bad = Check();
+  if (bad && why != nullptr) *why = fmt::format("{}: {}", bad->field, bad->reason);
+  return !bad;
 }
 
 const char* ToString(SimulationStatus status) {

@@ -47,9 +47,9 @@ std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const De
     const sim::SimulationResult& b = rb.result;
     ValidationEntry e;
     e.name = name;
-    if (ra.skipped) {
+    if (ra.skipped || rb.skipped) {
       e.status = "failed";
-      e.message = *ra.skipped;
+      e.message = ra.skipped ? *ra.skipped : *rb.skipped;
     } else if (a.ok() && b.ok()) {
       e.status = "ok";
       const Eigen::VectorXd diff = (b.x - a.x).cwiseAbs().colwise().maxCoeff();

@@ -267,3 +267,33 @@ TEST(ReproduceRefusalTest, KilledRunLeavesNoFolder) {
 
 }  // namespace
 }  // namespace armctl
+
+namespace armctl {
+namespace {
+
+// A scenario that is not the thesis gets a report about itself alone: its own title, no thesis
+// tables, captions or claims, even when its names are the thesis's.
+TEST(ReproduceOtherScenarioTest, ComparesWithNothingItDoesNotHave) {
+  const auto dir = testing::MakeTempDir("reproduce-other");
+  testing::WriteText(dir / "other.toml",
+                     "name = \"bench-arm\"\n[plant]\nm1 = 2.5\nm2 = 1.7\nl1 = 0.8\nlc1 = 0.35\n"
+                     "lc2 = 0.27\nI1 = 0.14\nI2 = 0.05\nd1 = 0.4\nd2 = 0.9\n"
+                     "[[controller]]\nname = \"lqr1\"\ntype = \"lqr\"\nQ = [1e9, 1e9, 1e3, 1e3]\n"
+                     "R = [1, 1]\n"
+                     "[[simulation]]\nname = \"fig3_2a\"\ncontroller = \"lqr1\"\n"
+                     "x0 = [0.3, 0.2, 0, 0]\nt_end = 1.0\n");
+  const auto r = testing::RunCli("reproduce --no-figures --scenario other.toml --out rep", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string md = testing::ReadText(dir / "rep" / "report.md");
+  EXPECT_EQ(md.rfind("# armctl: bench-arm\n", 0), 0u) << md.substr(0, 200);
+  for (const char* thesis_only : {"thesis", "Figure 3.2", "Kpp1", "Simscape", "0.51"}) {
+    EXPECT_EQ(md.find(thesis_only), std::string::npos) << thesis_only;
+  }
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(dir / "rep" / "summary.json"));
+  EXPECT_FALSE(j.contains("thesis_gain_comparison"));
+  EXPECT_EQ(j["simulations"]["fig3_2a"]["status"], "ok");
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace armctl

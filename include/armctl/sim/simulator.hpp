@@ -17,6 +17,12 @@ enum class Integrator {
   kRk4,     ///< classic fixed-step Runge-Kutta 4
 };
 
+/// An option out of its range: the field, named as a scenario names it, and why.
+struct InvalidOption {
+  std::string field;
+  std::string reason;
+};
+
 struct SimulationOptions {
   double t_end = 2.0;       ///< s, > 0
   double output_dt = 1e-3;  ///< s, uniform output grid
@@ -34,7 +40,9 @@ struct SimulationOptions {
   /// with an observer) are refused by Validate: about 80 MB, never an out-of-memory.
   static constexpr double kMaxOutputSamples = 1e6;
 
-  /// False, with *why naming the field, value and rule, when an option is out of range.
+  /// The first option out of its range, or nullopt.
+  std::optional<InvalidOption> Check() const;
+  /// False, with *why = "field: reason", when an option is out of range.
   bool Validate(std::string* why = nullptr) const;
 };
 

@@ -1,0 +1,53 @@
+#pragma once
+
+// Everything in the report that compares with the thesis: its printed numbers, its figure
+// captions, its claims and armctl's departures from it. Each part appears only where the
+// scenario has what it compares (the thesis's arm, a design specified as the thesis's), so a
+// report on another scenario compares with nothing it does not have.
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/report/document.hpp"
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+#include "armctl/study/sweep.hpp"
+
+namespace armctl::report::internal {
+
+/// The scenario's arm is Table 2.2's.
+bool HasThesisArm(const scenario::Scenario& s);
+
+/// The scenario is the thesis's own (named "thesis", on Table 2.2's arm).
+bool IsThesisScenario(const scenario::Scenario& s);
+
+/// A run's caption and panel label: the thesis figure's caption when the scenario is the
+/// thesis and the run is named after a panel ("fig3_2a"), else one built from the run.
+struct Panel {
+  std::string caption;
+  std::string label;
+};
+Panel PanelOf(const scenario::Scenario& s, const scenario::SimulationSpec& spec);
+
+/// The linearisation at the upright position and its structure; beside the thesis's (3.5),
+/// (3.6) on Table 2.2's arm.
+void AddModelSection(Document& doc, const scenario::Scenario& s);
+
+/// The printed gains next to armctl's, for each design specified as the thesis specifies it.
+/// Writes `thesis_gain_comparison` into the summary. Nothing when no design compares.
+void AddGainComparison(Document& doc, const scenario::Scenario& s, const study::DesignSet& designs,
+                       nlohmann::json* summary);
+
+/// What the thesis says of its sweep, beside armctl's (thesis scenario only), or empty.
+std::string SweepComparison(const scenario::Scenario& s, const study::SweepResult& sweep);
+
+/// The thesis's chapter-5 finding beside armctl's multibody runs (thesis only), or empty.
+std::string MultibodyComparison(const scenario::Scenario& s);
+
+/// Where armctl departs from the thesis and why (thesis scenario only; empty otherwise).
+std::vector<std::string> Departures(const scenario::Scenario& s);
+
+}  // namespace armctl::report::internal
