@@ -130,18 +130,11 @@ void SetCentredStart(const SdpData& data, double* y, blockmatrix* X, blockmatrix
   }
 }
 
-}  // namespace
-
-SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
-                          const AcceptIterate& accept) {
-  const std::lock_guard lock(g_csdp_mutex);
+// C: -F0 per SDP block, then -1 on the diagonal bound block (1-based blocks, Fortran storage).
+blockmatrix ObjectiveMatrix(const SdpData& data) {
   const int k = data.num_vars;
   const int num_sdp = static_cast<int>(data.blocks.size());
-  const int nblocks = num_sdp + 1;  // + the diagonal bound block
-  int n = 2 * k;
-  for (const SdpBlock& b : data.blocks) n += b.size;
-
-  // C: -F0 per SDP block, then -bound on the diagonal block (1-based blocks, Fortran storage).
+  const int nblocks = num_sdp + 1;
   blockmatrix C;
   C.nblocks = nblocks;
   C.blocks = Allocate<blockrec>(static_cast<size_t>(nblocks) + 1);
@@ -158,12 +151,17 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
   C.blocks[nblocks].blocksize = 2 * k;
   C.blocks[nblocks].data.vec = Allocate<double>(static_cast<size_t>(2 * k) + 1);
   for (int i = 1; i <= 2 * k; ++i) C.blocks[nblocks].data.vec[i] = -1.0;
+  return C;
+}
 
-  double* a = Allocate<double>(static_cast<size_t>(k) + 1);
-  for (int i = 1; i <= k; ++i) a[i] = data.c(i - 1);
-
-  // A_i: one sparse block per (variable, block) with a nonzero coefficient (upper triangle,
-  // 1-based), listed by variable; cross-linked by block in increasing variable order.
+// The constraint matrices A_i: one sparse block per (variable, block) with a nonzero
+// coefficient (upper triangle, 1-based), listed by variable and cross-linked by block in
+// increasing variable order (in linear time: easy_sdp's loop is quadratic). *byblocks receives
+// the heads of the by-block lists.
+constraintmatrix* ConstraintMatrices(const SdpData& data, sparseblock*** byblocks_out) {
+  const int k = data.num_vars;
+  const int num_sdp = static_cast<int>(data.blocks.size());
+  const int nblocks = num_sdp + 1;
   constraintmatrix* constraints = Allocate<constraintmatrix>(static_cast<size_t>(k) + 1);
   std::vector<sparseblock*> tail(static_cast<size_t>(k) + 1, nullptr);
   std::vector<sparseblock*> last_in_block(static_cast<size_t>(nblocks) + 1, nullptr);
@@ -225,102 +223,130 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
     const double inv = 1.0 / data.bound;
     append(i + 1, nblocks, 2 * k, {{i + 1, i + 1, -inv}, {k + i + 1, k + i + 1, inv}});
   }
+  *byblocks_out = byblocks;
+  return constraints;
+}
 
+// The working storage sdp() expects, allocated as easy_sdp does and freed with it.
+struct Workspace {
+  blockmatrix work1, work2, work3, bestx, bestz, cholxinv, cholzinv, Zi, dZ, dX;
+  std::vector<double*> workvecs;  // 8 + diagO
+  double *besty, *rhs, *dy, *dy1, *Fp, *O;
+  constraintmatrix fill;
+
+  Workspace(const blockmatrix& C, constraintmatrix* constraints, int n, int k) {
+    alloc_mat(C, &work1);
+    alloc_mat(C, &work2);
+    alloc_mat(C, &work3);
+    alloc_mat_packed(C, &bestx);
+    alloc_mat_packed(C, &bestz);
+    alloc_mat_packed(C, &cholxinv);
+    alloc_mat_packed(C, &cholzinv);
+    alloc_mat(C, &Zi);
+    alloc_mat(C, &dZ);
+    alloc_mat(C, &dX);
+    const size_t nk = static_cast<size_t>(std::max(n, k)) + 1;
+    for (int w = 0; w < 9; ++w) workvecs.push_back(Allocate<double>(nk));
+    besty = Allocate<double>(static_cast<size_t>(k) + 1);
+    rhs = Allocate<double>(static_cast<size_t>(k) + 1);
+    dy = Allocate<double>(static_cast<size_t>(k) + 1);
+    dy1 = Allocate<double>(static_cast<size_t>(k) + 1);
+    Fp = Allocate<double>(static_cast<size_t>(k) + 1);
+    const int ldam = k % 2 == 0 ? k + 1 : k;
+    O = Allocate<double>(static_cast<size_t>(ldam) * static_cast<size_t>(ldam));
+    makefill(k, C, constraints, &fill, work1, 0);
+    sort_entries(k, C, constraints);
+  }
+  ~Workspace() {
+    free_mat(work1);
+    free_mat(work2);
+    free_mat(work3);
+    free_mat_packed(bestx);
+    free_mat_packed(bestz);
+    free_mat_packed(cholxinv);
+    free_mat_packed(cholzinv);
+    free_mat(Zi);
+    free_mat(dZ);
+    free_mat(dX);
+    for (double* w : workvecs) std::free(w);
+    for (double* v : {besty, rhs, dy, dy1, Fp, O}) std::free(v);
+    for (sparseblock* p = fill.blocks; p != nullptr;) {
+      sparseblock* next = p->next;
+      std::free(p->entries);
+      std::free(p->iindices);
+      std::free(p->jindices);
+      std::free(p);
+      p = next;
+    }
+  }
+  Workspace(const Workspace&) = delete;
+  Workspace& operator=(const Workspace&) = delete;
+};
+
+SdpOutcome OutcomeOf(int code) {
+  switch (code) {
+    case 0:
+      return SdpOutcome::kSolved;
+    case 3:
+      return SdpOutcome::kReducedAccuracy;
+    case 2:
+      return SdpOutcome::kInfeasible;
+    case 1:
+      return SdpOutcome::kUnbounded;
+    case 4:
+      return SdpOutcome::kIterationLimit;
+    default:
+      return SdpOutcome::kFailed;
+  }
+}
+
+}  // namespace
+
+SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
+                          const AcceptIterate& accept) {
+  const std::lock_guard lock(g_csdp_mutex);
+  const int k = data.num_vars;
+  int n = 2 * k;  // the bound block
+  for (const SdpBlock& b : data.blocks) n += b.size;
+
+  // The problem in CSDP's form, a start (CSDP's, or the centred one), the working storage.
+  blockmatrix C = ObjectiveMatrix(data);
+  double* a = Allocate<double>(static_cast<size_t>(k) + 1);
+  for (int i = 1; i <= k; ++i) a[i] = data.c(i - 1);
+  sparseblock** byblocks = nullptr;
+  constraintmatrix* constraints = ConstraintMatrices(data, &byblocks);
   const bool warm_start = data.HasUsableStart();
-  // Working storage, as sdp() expects it.
-  blockmatrix X, Z, work1, work2, work3, bestx, bestz, cholxinv, cholzinv, Zi, dZ, dX;
+  blockmatrix X, Z;
   double* y = nullptr;
   initsoln(n, k, C, a, constraints, &X, &y, &Z);
   if (warm_start) SetCentredStart(data, y, &X, &Z);
-  alloc_mat(C, &work1);
-  alloc_mat(C, &work2);
-  alloc_mat(C, &work3);
-  alloc_mat_packed(C, &bestx);
-  alloc_mat_packed(C, &bestz);
-  alloc_mat_packed(C, &cholxinv);
-  alloc_mat_packed(C, &cholzinv);
-  alloc_mat(C, &Zi);
-  alloc_mat(C, &dZ);
-  alloc_mat(C, &dX);
-  const size_t nk = static_cast<size_t>(std::max(n, k)) + 1;
-  std::vector<double*> workvecs;
-  for (int w = 0; w < 9; ++w) workvecs.push_back(Allocate<double>(nk));  // 8 + diagO
-  double* besty = Allocate<double>(static_cast<size_t>(k) + 1);
-  double* rhs = Allocate<double>(static_cast<size_t>(k) + 1);
-  double* dy = Allocate<double>(static_cast<size_t>(k) + 1);
-  double* dy1 = Allocate<double>(static_cast<size_t>(k) + 1);
-  double* Fp = Allocate<double>(static_cast<size_t>(k) + 1);
-  const int ldam = k % 2 == 0 ? k + 1 : k;
-  double* O = Allocate<double>(static_cast<size_t>(ldam) * static_cast<size_t>(ldam));
-  constraintmatrix fill;
-  makefill(k, C, constraints, &fill, work1, 0);
-  sort_entries(k, C, constraints);
-
+  int ret = 0;
   double pobj = 0.0, dobj = 0.0;
-  const int printlevel = verbose ? 1 : 0;
-  t_early_exit = EarlyExit{accept ? &accept : nullptr, k, 0, false};
-  const int ret =
-      sdp(n, k, C, a, 0.0, constraints, byblocks, fill, X, y, Z, cholxinv, cholzinv, &pobj, &dobj,
-          work1, work2, work3, workvecs[0], workvecs[1], workvecs[2], workvecs[3], workvecs[4],
-          workvecs[5], workvecs[6], workvecs[7], workvecs[8], bestx, besty, bestz, Zi, O, rhs, dZ,
-          dX, dy, dy1, Fp, printlevel, Parameters(max_iterations, warm_start));
+  {
+    Workspace w(C, constraints, n, k);
+    // The solve, with feasp's early exit through user_exit (below).
+    t_early_exit = EarlyExit{accept ? &accept : nullptr, k, 0, false};
+    ret = sdp(n, k, C, a, 0.0, constraints, byblocks, w.fill, X, y, Z, w.cholxinv, w.cholzinv,
+              &pobj, &dobj, w.work1, w.work2, w.work3, w.workvecs[0], w.workvecs[1], w.workvecs[2],
+              w.workvecs[3], w.workvecs[4], w.workvecs[5], w.workvecs[6], w.workvecs[7],
+              w.workvecs[8], w.bestx, w.besty, w.bestz, w.Zi, w.O, w.rhs, w.dZ, w.dX, w.dy, w.dy1,
+              w.Fp, verbose ? 1 : 0, Parameters(max_iterations, warm_start));
+  }
 
+  // The answer and what CSDP said of it.
   SdpSolution sol;
   sol.y.resize(k);
   for (int i = 0; i < k; ++i) sol.y(i) = y[i + 1];
+  sol.outcome = OutcomeOf(ret);
   sol.message = fmt::format("CSDP return code {}: {}", ret, CsdpMeaning(ret));
-  switch (ret) {
-    case 0:
-      sol.outcome = SdpOutcome::kSolved;
-      break;
-    case 3:
-      sol.outcome = SdpOutcome::kReducedAccuracy;
-      break;
-    case 2:
-      sol.outcome = SdpOutcome::kInfeasible;
-      break;
-    case 1:
-      sol.outcome = SdpOutcome::kUnbounded;
-      break;
-    case 4:
-      sol.outcome = SdpOutcome::kIterationLimit;
-      break;
-    default:
-      sol.outcome = SdpOutcome::kFailed;
-  }
   if (warm_start) sol.message += " (centred start)";
   sol.iterations = t_early_exit.iterations;
   sol.stopped_early = t_early_exit.stopped;
   if (sol.stopped_early) sol.message += " (stopped early: the iterate is certified)";
   t_early_exit = EarlyExit{};
 
-  // Free everything: the problem (C, a, constraints, X, y, Z), the work space, fill.
-  free_mat(work1);
-  free_mat(work2);
-  free_mat(work3);
-  free_mat_packed(bestx);
-  free_mat_packed(bestz);
-  free_mat_packed(cholxinv);
-  free_mat_packed(cholzinv);
-  free_mat(Zi);
-  free_mat(dZ);
-  free_mat(dX);
-  for (double* w : workvecs) std::free(w);
-  std::free(besty);
-  std::free(rhs);
-  std::free(dy);
-  std::free(dy1);
-  std::free(Fp);
-  std::free(O);
+  // The problem and its start go back to CSDP's allocator.
   std::free(byblocks);
-  for (sparseblock* p = fill.blocks; p != nullptr;) {
-    sparseblock* next = p->next;
-    std::free(p->entries);
-    std::free(p->iindices);
-    std::free(p->jindices);
-    std::free(p);
-    p = next;
-  }
   free_prob(n, k, C, a, constraints, X, y, Z);
   return sol;
 }
