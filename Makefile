@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 ASAN_BUILD_DIR ?= build-asan
 JOBS ?= $(shell nproc)
 
-.PHONY: deps configure build test reproduce asan-test bench format clean
+.PHONY: deps configure build test reproduce asan-test bench format format-check clean
 
 deps:
 	scripts/install-deps
@@ -32,6 +32,10 @@ bench: build
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+# Fails when a tracked C++ file is not formatted as .clang-format says (CI runs it).
+format-check: deps
+	git ls-files '*.cpp' '*.hpp' '*.h' | xargs clang-format --dry-run --Werror
 
 clean:
 	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR)
