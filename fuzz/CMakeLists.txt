@@ -36,6 +36,7 @@ add_executable(scenario_fuzzer
   ${top}/src/control/observer_design.cpp
   ${top}/src/scenario/scenario.cpp
   ${top}/src/scenario/scenario_error.cpp
+  ${top}/src/scenario/scenario_toml.cpp
   ${top}/src/scenario/table_reader.cpp
   ${top}/src/sim/plant.cpp
   ${top}/src/sim/simulator.cpp

@@ -27,6 +27,7 @@ add_library(armctl
   report/thesis_comparison.cpp
   scenario/scenario.cpp
   scenario/scenario_error.cpp
+  scenario/scenario_toml.cpp
   scenario/table_reader.cpp
   fuzzy/fuzzy_loop.cpp
   fuzzy/pdc_design.cpp

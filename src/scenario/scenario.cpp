@@ -11,7 +11,6 @@
 #include <cstring>
 #include <regex>
 #include <set>
-#include <sstream>
 #include <type_traits>
 #include <variant>
 
@@ -487,150 +486,6 @@ const toml::table& RequireTable(TableReader& reader, std::string_view key, const
   return *t;
 }
 
-// A string as a TOML basic string: quotes, backslashes and every control character escaped,
-// so no content can end the string or start a table (toml++ prints some strings as ''' literals,
-// which a ''' inside ends).
-std::string TomlValue(const std::string& value) {
-  std::string out = "\"";
-  for (const char ch : value) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          out += fmt::format("\\u{:04X}", c);
-        } else {
-          out += ch;  // UTF-8 passes through: the parser has validated it
-        }
-    }
-  }
-  return out + "\"";
-}
-
-// A float as TOML in its shortest form that reads back to the same double (fmt's default),
-// always with a decimal point or exponent so it stays a TOML float.
-std::string TomlValue(double value) {
-  std::string s = fmt::format("{}", value);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-
-std::string VectorToToml(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::string out = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + TomlValue(v(i));
-  return out + "]";
-}
-
-// A matrix as TOML: its diagonal when it is diagonal, else rows.
-std::string MatrixToToml(const Eigen::MatrixXd& M) {
-  const bool diagonal = M.rows() == M.cols() && M.isDiagonal(0.0);
-  std::string out = "[";
-  if (diagonal) {
-    for (Eigen::Index i = 0; i < M.rows(); ++i) out += (i ? ", " : "") + TomlValue(M(i, i));
-  } else {
-    for (Eigen::Index i = 0; i < M.rows(); ++i) {
-      out += i ? ", [" : "[";
-      for (Eigen::Index j = 0; j < M.cols(); ++j) out += (j ? ", " : "") + TomlValue(M(i, j));
-      out += "]";
-    }
-  }
-  return out + "]";
-}
-
-std::string PolesToToml(const Eigen::VectorXcd& poles) {
-  std::string out = "[";
-  for (Eigen::Index i = 0; i < poles.size(); ++i) {
-    out += i ? ", " : "";
-    out += poles(i).imag() == 0.0 ? TomlValue(poles(i).real())
-                                  : fmt::format("\"{}{}{}j\"", poles(i).real(),
-                                                poles(i).imag() < 0 ? "" : "+", poles(i).imag());
-  }
-  return out + "]";
-}
-
-std::string TsModelToToml(const TsModelSpec& ts) {
-  return fmt::format("model = {}\nbox = {}\n", TomlValue(fuzzy::ToString(ts.model)),
-                     VectorToToml(ts.box));
-}
-
-// The keys of each kind, as ReadDesignSpec reads them.
-std::string KindToToml(const LqrSpec& k) {
-  std::string out = fmt::format("Q = {}\nR = {}\n", MatrixToToml(k.Q), MatrixToToml(k.R));
-  if (k.N) out += fmt::format("N = {}\n", MatrixToToml(*k.N));
-  return out;
-}
-
-std::string KindToToml(const PlaceSpec& k) {
-  return fmt::format("poles = {}\n", PolesToToml(k.poles));
-}
-
-std::string KindToToml(const TsPdcSpec& k) {
-  std::string out =
-      TsModelToToml(k.ts) + fmt::format("decay = {}\n", k.decay ? TomlValue(*k.decay) : "\"max\"");
-  if (k.input_bound) out += fmt::format("input_bound = {}\n", TomlValue(*k.input_bound));
-  if (k.gain_bound) out += fmt::format("gain_bound = {}\n", TomlValue(*k.gain_bound));
-  if (k.minimize_gain) out += "gain_bound = \"min\"\n";
-  if (k.x0) out += fmt::format("x0 = {}\n", VectorToToml(*k.x0));
-  return out + fmt::format("conditions = {}\n", TomlValue(fuzzy::ToString(k.conditions)));
-}
-
-std::string KindToToml(const TsObserverSpec& k) {
-  return TsModelToToml(k.ts) + fmt::format("decay = {}\npremises_from = {}\n", TomlValue(k.decay),
-                                           TomlValue(fuzzy::ToString(k.premises_from)));
-}
-
-template <typename Spec>
-std::string SpecToToml(std::string_view table, const Spec& spec) {
-  std::string out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\n", table, TomlValue(spec.name),
-                                TomlValue(spec.type()));
-  const bool fuzzy = spec.kind.index() == 2;  // ts-pdc / ts: the fuzzy kind, last of both
-  if (!fuzzy) {
-    out += fmt::format("at = [{}, {}]  # rad\n", TomlValue(spec.at(0)), TomlValue(spec.at(1)));
-  }
-  return out + std::visit([](const auto& k) { return KindToToml(k); }, spec.kind);
-}
-
-std::string SimulationToToml(const SimulationSpec& spec) {
-  const sim::SimulationOptions& o = spec.options;
-  std::string out = fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
-                                TomlValue(spec.name), TomlValue(ToString(spec.plant)),
-                                TomlValue(spec.controller.value_or("none")));
-  if (spec.observer) out += fmt::format("observer = {}\n", TomlValue(*spec.observer));
-  if (spec.plant == PlantKind::kMujoco)
-    out += fmt::format("mujoco_timestep = {}  # s\n", TomlValue(spec.mujoco_timestep));
-  out += fmt::format("x0 = {}\n", VectorToToml(spec.x0));
-  if (spec.observer) out += fmt::format("xhat0 = {}\n", VectorToToml(spec.xhat0));
-  out += fmt::format("t_end = {}  # s\noutput_dt = {}  # s\n", TomlValue(o.t_end),
-                     TomlValue(o.output_dt));
-  if (o.integrator == sim::Integrator::kDopri5) {
-    out += fmt::format(
-        "integrator = \"dopri5\"\nrel_tol = {}\nabs_tol = {}\nmax_step = {}  # s, 0: "
-        "none\n",
-        TomlValue(o.rel_tol), TomlValue(o.abs_tol), TomlValue(o.max_step));
-  } else {
-    out += fmt::format("integrator = \"rk4\"\ndt = {}  # s\n", TomlValue(o.dt));
-  }
-  if (o.velocity_limit)
-    out += fmt::format("velocity_limit = {}  # rad/s\n", TomlValue(*o.velocity_limit));
-  if (o.torque_limit)
-    out += fmt::format("torque_limit = {}  # N m\n", VectorToToml(*o.torque_limit));
-  return out;
-}
-
 }  // namespace
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
@@ -715,35 +570,6 @@ Scenario LoadScenarioFile(const std::filesystem::path& path) {
 }
 
 Scenario ThesisScenario() { return ParseScenario(ThesisScenarioText(), kThesisSourceName); }
-
-std::string ToToml(const Scenario& scenario) {
-  std::string out;
-  out += fmt::format("# armctl scenario, resolved (every default filled in)\n");
-  out += fmt::format("name = {}\n", TomlValue(scenario.name));
-  out += fmt::format("description = {}\n", TomlValue(scenario.description));
-  out += "\n[plant]\n";
-  for (const model::ParameterField& field : model::ArmParameterFields()) {
-    out += fmt::format("{} = {}  # {}, {}\n", field.name, TomlValue(scenario.plant.*field.member),
-                       field.unit, field.description);
-  }
-  for (const ControllerSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
-  for (const ObserverSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
-  for (const SimulationSpec& spec : scenario.simulations) out += SimulationToToml(spec);
-  if (const auto& sw = scenario.sweep) {
-    out += fmt::format("\n[sweep]\ncontroller = {}\n", TomlValue(sw->controller));
-    if (sw->observer) out += fmt::format("observer = {}\n", TomlValue(*sw->observer));
-    out += fmt::format(
-        "controller_decay = {}  # from, to, step\nobserver_decay = {}\nplant = {}\n"
-        "x0 = {}\nxhat0 = {}\nt_end = {}\n",
-        VectorToToml(sw->controller_decay), VectorToToml(sw->observer_decay),
-        TomlValue(ToString(sw->plant)), VectorToToml(sw->x0), VectorToToml(sw->xhat0),
-        TomlValue(sw->options.t_end));
-    if (sw->options.velocity_limit) {
-      out += fmt::format("velocity_limit = {}\n", TomlValue(*sw->options.velocity_limit));
-    }
-  }
-  return out;
-}
 
 const ControllerSpec* Scenario::FindController(std::string_view wanted) const {
   for (const ControllerSpec& spec : controllers) {
