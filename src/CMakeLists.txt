@@ -1,3 +1,9 @@
+# One static library per module, armctl_<module>, linked the way the layers depend on each
+# other (README: architecture), and the umbrella armctl::armctl. The layering is enforced at
+# configure time: a source or header of a module that includes a module outside its declared
+# dependencies stops the build (armctl_check_layers below); the link lines mirror the same
+# dependencies, so a call into an undeclared module does not link either.
+
 # The thesis scenario is compiled into the library so every command works without a file.
 set(ARMCTL_THESIS_SCENARIO ${PROJECT_SOURCE_DIR}/scenarios/thesis.toml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARMCTL_THESIS_SCENARIO})
@@ -5,54 +11,103 @@ file(READ ${ARMCTL_THESIS_SCENARIO} ARMCTL_THESIS_TOML)
 configure_file(scenario/embedded_scenarios.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
 
-add_library(armctl
-  model/arm_parameters.cpp
-  model/arm_dynamics.cpp
-  control/lqr.cpp
-  control/observer_design.cpp
-  control/ordered_qz.cpp
-  control/pole_placement.cpp
-  lmi/csdp_backend.cpp
-  lmi/dsdp_backend.cpp
-  lmi/expression.cpp
-  lmi/problem.cpp
-  linear/analysis.cpp
-  linear/discretization.cpp
-  linear/equilibria.cpp
-  linear/linearization.cpp
-  report/document.cpp
-  report/figures.cpp
-  report/json_export.cpp
-  report/reproduce.cpp
-  report/thesis_comparison.cpp
-  scenario/scenario.cpp
-  scenario/scenario_error.cpp
-  scenario/scenario_toml.cpp
-  scenario/table_reader.cpp
-  fuzzy/fuzzy_loop.cpp
-  fuzzy/pdc_design.cpp
-  fuzzy/ts_model.cpp
-  mujoco/mujoco_plant.cpp
-  sim/controller.cpp
-  sim/metrics.cpp
-  sim/observer.cpp
-  sim/plant.cpp
-  sim/simulator.cpp
-  study/design.cpp
-  study/simulate.cpp
-  study/sweep.cpp
-  study/closed_loop.cpp
-  study/validate.cpp
-  io/json.cpp
-  io/atomic_file.cpp
-  io/output_folder.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-)
+# armctl_module(NAME SOURCES ... MODULES <armctl modules it uses> PUBLIC ... PRIVATE ...)
+function(armctl_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;MODULES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(armctl_${name} STATIC ${M_SOURCES})
+  add_library(armctl::armctl_${name} ALIAS armctl_${name})
+  target_include_directories(armctl_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set(modules)
+  foreach(m IN LISTS M_MODULES)
+    list(APPEND modules armctl_${m})
+  endforeach()
+  target_link_libraries(armctl_${name} PUBLIC ${modules} ${M_PUBLIC} PRIVATE ${M_PRIVATE})
+  set_target_properties(armctl_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_property(GLOBAL APPEND PROPERTY ARMCTL_MODULE_TARGETS armctl_${name})
+  set_property(GLOBAL PROPERTY ARMCTL_MODULE_DEPS_${name} ${M_MODULES})
+endfunction()
+
+armctl_module(io
+  SOURCES io/json.cpp io/atomic_file.cpp io/output_folder.cpp
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+armctl_module(model
+  SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp
+  PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+armctl_module(linear
+  SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp
+          linear/linearization.cpp
+  MODULES model PRIVATE fmt::fmt)
+armctl_module(control
+  SOURCES control/lqr.cpp control/observer_design.cpp control/ordered_qz.cpp
+          control/pole_placement.cpp
+  MODULES linear PRIVATE fmt::fmt armctl::dep_lapacke)
+armctl_module(lmi
+  SOURCES lmi/csdp_backend.cpp lmi/dsdp_backend.cpp lmi/expression.cpp lmi/problem.cpp
+  PUBLIC Eigen3::Eigen PRIVATE fmt::fmt armctl::dep_sdp Threads::Threads)
+armctl_module(sim
+  SOURCES sim/controller.cpp sim/metrics.cpp sim/observer.cpp sim/plant.cpp sim/simulator.cpp
+  MODULES linear model PRIVATE fmt::fmt Boost::headers)
+armctl_module(fuzzy
+  SOURCES fuzzy/fuzzy_loop.cpp fuzzy/pdc_design.cpp fuzzy/ts_model.cpp
+  MODULES lmi model sim PRIVATE fmt::fmt)
+armctl_module(mujoco
+  SOURCES mujoco/mujoco_plant.cpp
+  MODULES model sim PRIVATE fmt::fmt armctl::dep_mujoco)
+armctl_module(scenario
+  SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
+          scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
+  MODULES fuzzy model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+armctl_module(study
+  SOURCES study/closed_loop.cpp study/design.cpp study/simulate.cpp study/sweep.cpp
+          study/validate.cpp
+  MODULES control fuzzy linear mujoco scenario sim PRIVATE fmt::fmt Threads::Threads)
+armctl_module(report
+  SOURCES report/document.cpp report/figures.cpp report/json_export.cpp report/reproduce.cpp
+          report/thesis_comparison.cpp
+  MODULES io linear mujoco scenario sim study PRIVATE fmt::fmt)
+
+# The umbrella: every module.
+add_library(armctl INTERFACE)
 add_library(armctl::armctl ALIAS armctl)
-target_include_directories(armctl PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(armctl
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus armctl_lapacke armctl_sdp armctl_mujoco Threads::Threads)
-set_target_properties(armctl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+get_property(ARMCTL_MODULE_TARGETS GLOBAL PROPERTY ARMCTL_MODULE_TARGETS)
+target_link_libraries(armctl INTERFACE ${ARMCTL_MODULE_TARGETS})
+
+# The layering check: every `#include "armctl/<m>/..."` of a module's files names the module
+# itself or one of its declared dependencies (transitively).
+function(armctl_check_layers)
+  get_property(targets GLOBAL PROPERTY ARMCTL_MODULE_TARGETS)
+  foreach(target IN LISTS targets)
+    string(REPLACE "armctl_" "" module ${target})
+    # The allowed modules: the closure of the declared dependencies.
+    set(allowed ${module})
+    set(queue ${module})
+    while(queue)
+      list(POP_FRONT queue current)
+      get_property(deps GLOBAL PROPERTY ARMCTL_MODULE_DEPS_${current})
+      foreach(d IN LISTS deps)
+        if(NOT d IN_LIST allowed)
+          list(APPEND allowed ${d})
+          list(APPEND queue ${d})
+        endif()
+      endforeach()
+    endwhile()
+    file(GLOB files ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.hpp
+         ${PROJECT_SOURCE_DIR}/include/armctl/${module}/*.hpp)
+    foreach(f IN LISTS files)
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
+      file(STRINGS ${f} includes REGEX "^#include \"armctl/[a-z_]+/")
+      foreach(line IN LISTS includes)
+        string(REGEX REPLACE "^#include \"armctl/([a-z_]+)/.*" "\\1" used "${line}")
+        if(NOT used IN_LIST allowed)
+          message(FATAL_ERROR "layering: ${f} includes armctl/${used}/, but module '${module}' "
+                              "may use only: ${allowed}")
+        endif()
+      endforeach()
+    endforeach()
+  endforeach()
+endfunction()
+armctl_check_layers()
+
+set(ARMCTL_MODULE_TARGETS ${ARMCTL_MODULE_TARGETS} PARENT_SCOPE)
