@@ -62,6 +62,12 @@ std::string InitialState(const model::Vector4d& x0) {
   return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x0(0), x0(1), x0(2), x0(3));
 }
 
+// The axes of a plot over a run's time: the run's span, y from the data with 5% padding.
+std::string TimeAxes(double t_end) {
+  return fmt::format(
+      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n", t_end);
+}
+
 // The symmetric logarithm y = sgn(x) log10(1 + |x|) and its inverse.
 double SymLog(double x) { return std::copysign(std::log10(1.0 + std::abs(x)), x); }
 double SymExp(double y) { return std::copysign(std::pow(10.0, std::abs(y)) - 1.0, y); }
@@ -103,10 +109,7 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
   f.script = Head(f.name, f.data_file,
                   {fmt::format("{}: initial state {}", spec.name, InitialState(spec.x0)), label},
                   "time [s]", "angle [rad], angular velocity [rad/s]");
-  f.script += fmt::format(
-      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, "
-      "graph 0.05\n",
-      spec.options.t_end);
+  f.script += TimeAxes(spec.options.t_end);
   if (left_box_time) {
     f.script += fmt::format(
         "set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dashtype 2 lw 2 lc rgb 'red'\n"
@@ -129,10 +132,9 @@ Figure TorqueFigure(const scenario::SimulationSpec& spec, const std::string& lab
   f.data_file = spec.name + ".dat";
   f.script = Head(f.name, f.data_file, {fmt::format("Control torques, {}", spec.name), label},
                   "time [s]", "torque [N m]");
+  f.script += TimeAxes(spec.options.t_end);
   f.script += fmt::format(
-      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n"
-      "plot '{}' u 1:6 w l lw 2 t 'tau1 [N m]', '' u 1:7 w l lw 2 t 'tau2 [N m]'\n",
-      spec.options.t_end, f.data_file);
+      "plot '{}' u 1:6 w l lw 2 t 'tau1 [N m]', '' u 1:7 w l lw 2 t 'tau2 [N m]'\n", f.data_file);
   f.script += Tail(f.name);
   return f;
 }
@@ -149,11 +151,11 @@ Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
   }
   f.script = Head(f.name, f.data_file, {fmt::format("Estimation error x - xhat, {}", spec.name)},
                   "time [s]", "error [rad], [rad/s]");
+  f.script += TimeAxes(spec.options.t_end);
   f.script += fmt::format(
-      "set xrange [0:{}]\nset autoscale y\nset offsets 0, 0, graph 0.05, graph 0.05\n"
       "plot '{}' u 1:2 w l lw 2 t 'q1 - qh1 [rad]', '' u 1:3 w l lw 2 t 'q2 - qh2 [rad]', "
       "'' u 1:4 w l lw 2 t 'dq1 - dqh1 [rad/s]', '' u 1:5 w l lw 2 t 'dq2 - dqh2 [rad/s]'\n",
-      spec.options.t_end, f.data_file);
+      f.data_file);
   f.script += Tail(f.name);
   return f;
 }
