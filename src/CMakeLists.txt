@@ -30,7 +30,7 @@ function(armctl_module name)
 endfunction()
 
 armctl_module(io
-  SOURCES io/json.cpp io/atomic_file.cpp io/output_folder.cpp
+  SOURCES io/json.cpp io/output_folder.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 armctl_module(model
   SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp

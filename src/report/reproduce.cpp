@@ -41,10 +41,12 @@ struct Results {
   std::vector<std::string> missing;
 };
 
+// A figure gnuplot drew, to inline into the HTML. @throws io::FilesystemError.
 std::string ReadBinary(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
+  if (!in.good() && !in.eof()) throw io::FilesystemError(path, "cannot be read back");
   return s.str();
 }
 
