@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string_view>
+#include <variant>
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
@@ -23,26 +24,28 @@ void Abort(const char* what) {
 }
 
 void DesignLinear(const armctl::scenario::Scenario& s) {
-  using armctl::scenario::LinearDesignSpec;
-  for (const LinearDesignSpec& spec : s.controllers) {
-    if (spec.type != "lqr" && spec.type != "place") continue;
+  namespace sc = armctl::scenario;
+  for (const sc::ControllerSpec& spec : s.controllers) {
+    if (spec.kind.index() == 2) continue;  // the fuzzy kind: not linear
     const auto lin = armctl::linear::LinearizeAtConfiguration(s.plant, spec.at);
     if (!lin.sys.A.allFinite() || !lin.sys.B.allFinite()) Abort("non-finite linearisation");
-    if (spec.type == "lqr") {
+    if (const auto* lqr = std::get_if<sc::LqrSpec>(&spec.kind)) {
       armctl::control::LqrOptions o;
-      o.N = spec.N;
-      (void)armctl::control::Lqr(lin.sys.A, lin.sys.B, spec.Q, spec.R, o);
+      o.N = lqr->N;
+      (void)armctl::control::Lqr(lin.sys.A, lin.sys.B, lqr->Q, lqr->R, o);
     } else {
-      (void)armctl::control::PlacePoles(lin.sys.A, lin.sys.B, spec.poles);
+      (void)armctl::control::PlacePoles(lin.sys.A, lin.sys.B,
+                                        std::get<sc::PlaceSpec>(spec.kind).poles);
     }
   }
-  for (const LinearDesignSpec& spec : s.observers) {
-    if (spec.type != "lqr" && spec.type != "place") continue;
+  for (const sc::ObserverSpec& spec : s.observers) {
+    if (spec.kind.index() == 2) continue;
     const auto lin = armctl::linear::LinearizeAtConfiguration(s.plant, spec.at);
-    if (spec.type == "lqr") {
-      (void)armctl::control::LqrObserver(lin.sys.A, lin.sys.C, spec.Q, spec.R);
+    if (const auto* lqr = std::get_if<sc::LqrSpec>(&spec.kind)) {
+      (void)armctl::control::LqrObserver(lin.sys.A, lin.sys.C, lqr->Q, lqr->R);
     } else {
-      (void)armctl::control::PlaceObserver(lin.sys.A, lin.sys.C, spec.poles);
+      (void)armctl::control::PlaceObserver(lin.sys.A, lin.sys.C,
+                                           std::get<sc::PlaceSpec>(spec.kind).poles);
     }
   }
 }

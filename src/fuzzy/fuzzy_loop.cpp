@@ -23,10 +23,6 @@ Eigen::Vector2d PdcController::Control(const model::Vector4d& x) const {
   return u;
 }
 
-const char* ToString(PremiseSource source) {
-  return source == PremiseSource::kPlant ? "plant" : "estimate";
-}
-
 TsObserver::TsObserver(std::shared_ptr<const TsModel> model,
                        std::vector<Eigen::Matrix<double, 4, 2>> K, PremiseSource source)
     : model_(std::move(model)), K_(std::move(K)), source_(source) {

@@ -111,10 +111,6 @@ lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::Symme
 
 }  // namespace
 
-const char* ToString(PdcConditions conditions) {
-  return conditions == PdcConditions::kTuan2001 ? "tuan2001" : "thesis";
-}
-
 FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   if (!(options.decay >= 0.0)) throw std::invalid_argument("decay: must be >= 0");
   if (options.input_bound && !(*options.input_bound > 0.0)) {

@@ -100,18 +100,6 @@ std::pair<double, double> BoundsOverBox(const std::function<double(double, doubl
 
 }  // namespace
 
-const char* ToString(TsModelKind kind) {
-  switch (kind) {
-    case TsModelKind::kThesis:
-      return "thesis";
-    case TsModelKind::kExact:
-      return "exact";
-    case TsModelKind::kNaive:
-      return "naive";
-  }
-  return "?";
-}
-
 TsModel::TsModel(const model::ArmParameters& p, TsModelKind kind, const Vector4d& box)
     : p_(p), kind_(kind), box_(box) {
   for (int i = 0; i < 4; ++i) {
