@@ -90,6 +90,22 @@ std::string ReadText(const std::filesystem::path& path) {
   return s.str();
 }
 
+namespace {
+
+// The exit code of a wait status and the captured output, whose files are then removed.
+CliResult Collect(int status, const std::filesystem::path& out_path,
+                  const std::filesystem::path& err_path) {
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out_path);
+  r.err = ReadText(err_path);
+  std::filesystem::remove(out_path);
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+}  // namespace
+
 CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
   const std::filesystem::path dir = cwd.empty() ? MakeTempDir("cli") : cwd;
   const auto out_path = dir / ".stdout";
@@ -97,13 +113,7 @@ CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
   const std::string command =
       fmt::format("cd '{}' && '{}' {} > '{}' 2> '{}' < /dev/null", dir.string(), ARMCTL_CLI_PATH,
                   args, out_path.string(), err_path.string());
-  const int status = std::system(command.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadText(out_path);
-  r.err = ReadText(err_path);
-  std::filesystem::remove(out_path);
-  std::filesystem::remove(err_path);
+  const CliResult r = Collect(std::system(command.c_str()), out_path, err_path);
   if (cwd.empty()) std::filesystem::remove_all(dir);
   return r;
 }
@@ -130,13 +140,7 @@ CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem
   }
   int status = 0;
   ::waitpid(pid, &status, 0);
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadText(out_path);
-  r.err = ReadText(err_path);
-  std::filesystem::remove(out_path);
-  std::filesystem::remove(err_path);
-  return r;
+  return Collect(status, out_path, err_path);
 }
 
 int CountLines(const std::string& s) {
