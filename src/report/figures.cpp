@@ -14,7 +14,6 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <sstream>
 
 extern char** environ;
@@ -325,22 +324,28 @@ pid_t Spawn(const fs::path& gnuplot, const fs::path& folder,
   return pid;
 }
 
-// gnuplot's first error, as "NAME.gp: message", from its log.
+// gnuplot's first error, as "NAME.gp (line N): message", from its log, whose error lines read
+// `"NAME.gp" line N: message`.
 std::string FirstError(const std::string& log) {
-  static const std::regex kWhere("\"([^\"]+\\.gp)\" line ([0-9]+): (.*)");
   std::istringstream lines(log);
-  std::string line;
+  std::string line, first;
   while (std::getline(lines, line)) {
-    std::smatch m;
-    if (std::regex_search(line, m, kWhere)) {
-      return fmt::format("{} (line {}): {}", m[1].str(), m[2].str(), m[3].str());
+    if (first.empty() && !line.empty()) first = line;
+    const size_t open = line.find('"');
+    const size_t close = open == std::string::npos ? open : line.find("\" line ", open + 1);
+    if (close == std::string::npos) continue;
+    const std::string script = line.substr(open + 1, close - open - 1);
+    const size_t colon = line.find(':', close);
+    if (script.size() < 4 || script.substr(script.size() - 3) != ".gp" ||
+        colon == std::string::npos) {
+      continue;
     }
+    const std::string number = line.substr(close + 7, colon - close - 7);
+    const size_t text = line.find_first_not_of(' ', colon + 1);
+    return fmt::format("{} (line {}): {}", script, number,
+                       text == std::string::npos ? "" : line.substr(text));
   }
-  std::istringstream again(log);
-  while (std::getline(again, line)) {
-    if (!line.empty()) return line;
-  }
-  return "no message";
+  return first.empty() ? "no message" : first;
 }
 
 std::string Slurp(const fs::path& p) {

@@ -7,9 +7,10 @@
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
-#include <regex>
 #include <set>
 #include <type_traits>
 #include <variant>
@@ -57,10 +58,19 @@ void RequireAdmissibleArm(const TableReader& reader, const model::ArmParameters&
   }
 }
 
-// Names become file names and figure names: identifiers only, never paths.
+// Names become file names and figure names: identifiers only, never paths:
+// [A-Za-z0-9][A-Za-z0-9_.-]{0,63}.
+bool IsIdentifier(std::string_view name) {
+  const auto alnum = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+  };
+  if (name.empty() || name.size() > 64 || !alnum(name[0])) return false;
+  return std::all_of(name.begin(), name.end(),
+                     [&](char c) { return alnum(c) || c == '_' || c == '.' || c == '-'; });
+}
+
 void RequireIdentifier(const TableReader& reader, std::string_view key, const std::string& name) {
-  static const std::regex kIdentifier("[A-Za-z0-9][A-Za-z0-9_.-]{0,63}");
-  if (!std::regex_match(name, kIdentifier)) {
+  if (!IsIdentifier(name)) {
     std::string shown;
     for (char c : name.substr(0, 40))
       shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
