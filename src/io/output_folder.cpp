@@ -9,8 +9,10 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <system_error>
 
 namespace armctl::io {
@@ -236,6 +238,14 @@ void OutputFolder::Commit() {
                                                 "could not be removed ({})",
                                                 ec.message()));
   }
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream content;
+  if (in) content << in.rdbuf();
+  if (!in || in.bad()) throw FilesystemError(path, "cannot be read");
+  return content.str();
 }
 
 void RemoveStagingFolders() {

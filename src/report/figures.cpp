@@ -16,6 +16,8 @@
 #include <limits>
 #include <sstream>
 
+#include "armctl/io/output_folder.hpp"
+
 extern char** environ;
 
 namespace armctl::report {
@@ -348,13 +350,6 @@ std::string FirstError(const std::string& log) {
   return first.empty() ? "no message" : first;
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 }  // namespace
 
 void RenderFigures(const fs::path& gnuplot, const fs::path& folder_in,
@@ -376,7 +371,7 @@ void RenderFigures(const fs::path& gnuplot, const fs::path& folder_in,
     int status = 0;
     while (::waitpid(pids[k], &status, 0) < 0 && errno == EINTR) {
     }
-    const std::string part = Slurp(logs[k]);
+    const std::string part = io::ReadFile(logs[k]);
     log += part;
     std::error_code ec;
     fs::remove(logs[k], ec);

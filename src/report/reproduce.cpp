@@ -5,10 +5,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "armctl/io/json.hpp"
@@ -40,15 +38,6 @@ struct Results {
   std::vector<study::ValidationEntry> validation;
   std::vector<std::string> missing;
 };
-
-// A figure gnuplot drew, to inline into the HTML. @throws io::FilesystemError.
-std::string ReadBinary(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (!in.good() && !in.eof()) throw io::FilesystemError(path, "cannot be read back");
-  return s.str();
-}
 
 // Figure names must not collide: a simulation called "poles" or "x_torque" next to "x" would
 // overwrite another figure's files.
@@ -203,7 +192,7 @@ void AddFigures(Document& doc, const std::vector<Figure>& figures, const Results
   doc.Section("Figures");
   for (const auto& f : figures) {
     const fs::path png = figdir / (f.name + ".png");
-    if (fs::exists(png)) doc.Figure("figures/" + f.name + ".png", f.caption, ReadBinary(png));
+    if (fs::exists(png)) doc.Figure("figures/" + f.name + ".png", f.caption, io::ReadFile(png));
   }
   std::vector<std::string> left;
   for (const auto& run : r.runs) {

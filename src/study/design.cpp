@@ -174,15 +174,11 @@ ControllerDesign DesignController(const model::ArmParameters& plant,
     }
     return d;
   }
-  d.result = std::visit(
-      [&](const auto& k) -> ControllerDesign::Result {
-        if constexpr (std::is_same_v<std::decay_t<decltype(k)>, scenario::TsPdcSpec>) {
-          return FuzzyDesignOn{};  // handled above
-        } else {
-          return Design(d.linearization.sys, k);
-        }
-      },
-      spec.kind);
+  if (const auto* lqr = std::get_if<scenario::LqrSpec>(&spec.kind)) {
+    d.result = Design(d.linearization.sys, *lqr);
+  } else {
+    d.result = Design(d.linearization.sys, std::get<scenario::PlaceSpec>(spec.kind));
+  }
   if (const auto* r = std::get_if<control::PlacementResult>(&d.result)) d.warnings = r->warnings;
   if (d.ok()) {
     d.stable = Hurwitz(*d.closed_loop_poles());

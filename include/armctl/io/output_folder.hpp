@@ -69,6 +69,10 @@ class OutputFolder {
   bool committed_ = false;
 };
 
+/// The whole content of a regular file (a figure, a log). @throws FilesystemError when it
+/// cannot be read.
+std::string ReadFile(const std::filesystem::path& path);
+
 /// Removes every staging folder of this process that is not committed yet. Async-signal use is
 /// not safe: call it from a normal thread (the CLI's signal thread does).
 void RemoveStagingFolders();
