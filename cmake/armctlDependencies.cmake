@@ -1,32 +1,48 @@
 # The libraries armctl needs that Debian ships without a CMake package: found by name (never by
 # a path written into armctl's package) and wrapped as imported targets. Included by the build
 # and, installed beside armctlConfig.cmake, by every project that uses an installed armctl.
+#
+# LAPACKE, CSDP, DSDP and MuJoCo are not linked: armctl opens them on first use by their soname
+# (include/armctl/platform/shared_library.hpp), so that a command that needs none of them does
+# not pay for loading them (BENCHMARKS.md: start-up). Each target gives its headers and, as
+# ARMCTL_<NAME>_SONAME, the soname to open.
+
+# The soname of `library` (its SONAME entry; the file's own name when objdump cannot say).
+function(armctl_soname library out)
+  get_filename_component(real "${library}" REALPATH)
+  get_filename_component(name "${real}" NAME)
+  if(CMAKE_OBJDUMP)
+    execute_process(COMMAND "${CMAKE_OBJDUMP}" -p "${real}" OUTPUT_VARIABLE dump
+                    ERROR_QUIET RESULT_VARIABLE rc)
+    if(rc EQUAL 0 AND dump MATCHES "SONAME +([^\n ]+)")
+      set(name "${CMAKE_MATCH_1}")
+    endif()
+  endif()
+  set(${out} "${name}" PARENT_SCOPE)
+endfunction()
+
+# armctl_opened_library(TARGET NAME HEADER LIBRARY): the imported target armctl::<TARGET> with
+# the folder of HEADER and the definition ARMCTL_<NAME>_SONAME of LIBRARY.
+function(armctl_opened_library target name header library)
+  find_path(ARMCTL_${name}_INCLUDE_DIR ${header} REQUIRED)
+  find_library(ARMCTL_${name}_LIBRARY ${library} REQUIRED)
+  armctl_soname("${ARMCTL_${name}_LIBRARY}" soname)
+  if(NOT TARGET armctl::${target})
+    add_library(armctl::${target} INTERFACE IMPORTED)
+  endif()
+  set_property(TARGET armctl::${target} APPEND PROPERTY
+    INTERFACE_INCLUDE_DIRECTORIES "${ARMCTL_${name}_INCLUDE_DIR}")
+  set_property(TARGET armctl::${target} APPEND PROPERTY
+    INTERFACE_COMPILE_DEFINITIONS "ARMCTL_${name}_SONAME=\"${soname}\"")
+endfunction()
+
 if(NOT TARGET armctl::dep_lapacke)
-  # LAPACKE (ordered real Schur forms) over LAPACK.
-  find_package(LAPACK REQUIRED)
-  find_path(ARMCTL_LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
-  find_library(ARMCTL_LAPACKE_LIBRARY lapacke REQUIRED)
-  add_library(armctl::dep_lapacke INTERFACE IMPORTED)
-  set_target_properties(armctl::dep_lapacke PROPERTIES
-    INTERFACE_INCLUDE_DIRECTORIES "${ARMCTL_LAPACKE_INCLUDE_DIR}"
-    INTERFACE_LINK_LIBRARIES "${ARMCTL_LAPACKE_LIBRARY};LAPACK::LAPACK")
-
+  # LAPACKE (ordered real Schur forms), over Debian's LAPACK and BLAS (OpenBLAS, serial).
+  armctl_opened_library(dep_lapacke LAPACKE lapacke.h lapacke)
   # The SDP backends: CSDP (libsdp-dev) and DSDP (libdsdp-dev).
-  find_path(ARMCTL_CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
-  find_library(ARMCTL_CSDP_LIBRARY sdp REQUIRED)
-  find_path(ARMCTL_DSDP_INCLUDE_DIR dsdp/dsdp5.h REQUIRED)
-  find_library(ARMCTL_DSDP_LIBRARY dsdp REQUIRED)
-  add_library(armctl::dep_sdp INTERFACE IMPORTED)
-  set_target_properties(armctl::dep_sdp PROPERTIES
-    INTERFACE_INCLUDE_DIRECTORIES "${ARMCTL_CSDP_INCLUDE_DIR};${ARMCTL_DSDP_INCLUDE_DIR}"
-    INTERFACE_LINK_LIBRARIES "${ARMCTL_CSDP_LIBRARY};${ARMCTL_DSDP_LIBRARY};LAPACK::LAPACK")
-
+  armctl_opened_library(dep_sdp CSDP csdp/declarations.h sdp)
+  armctl_opened_library(dep_sdp DSDP dsdp/dsdp5.h dsdp)
   # MuJoCo (libmujoco-dev): by header and library, since the Debian package's CMake config
   # names /usr/include/libqhull_r/, which it does not install.
-  find_path(ARMCTL_MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
-  find_library(ARMCTL_MUJOCO_LIBRARY mujoco REQUIRED)
-  add_library(armctl::dep_mujoco INTERFACE IMPORTED)
-  set_target_properties(armctl::dep_mujoco PROPERTIES
-    INTERFACE_INCLUDE_DIRECTORIES "${ARMCTL_MUJOCO_INCLUDE_DIR}"
-    INTERFACE_LINK_LIBRARIES "${ARMCTL_MUJOCO_LIBRARY}")
+  armctl_opened_library(dep_mujoco MUJOCO mujoco/mujoco.h mujoco)
 endif()

@@ -14,9 +14,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Boost 1.74 REQUIRED)
-find_package(LAPACK REQUIRED)
-find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
-find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+include(${top}/cmake/armctlDependencies.cmake)  # LAPACKE, opened at run time
 
 file(READ ${top}/scenarios/thesis.toml ARMCTL_THESIS_TOML)
 configure_file(${top}/src/scenario/embedded_scenarios.cpp.in
@@ -30,6 +28,7 @@ add_executable(scenario_fuzzer
   ${top}/src/model/arm_dynamics.cpp
   ${top}/src/linear/analysis.cpp
   ${top}/src/linear/linearization.cpp
+  ${top}/src/platform/shared_library.cpp
   ${top}/src/control/lqr.cpp
   ${top}/src/control/ordered_qz.cpp
   ${top}/src/control/pole_placement.cpp
@@ -42,8 +41,8 @@ add_executable(scenario_fuzzer
   ${top}/src/sim/plant.cpp
   ${top}/src/sim/simulator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
-target_include_directories(scenario_fuzzer PRIVATE ${top}/include ${LAPACKE_INCLUDE_DIR})
+target_include_directories(scenario_fuzzer PRIVATE ${top}/include)
 target_compile_options(scenario_fuzzer PRIVATE ${flags})
 target_link_options(scenario_fuzzer PRIVATE ${flags})
 target_link_libraries(scenario_fuzzer PRIVATE Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
-                      Boost::headers ${LAPACKE_LIBRARY} LAPACK::LAPACK)
+                      Boost::headers armctl::dep_lapacke ${CMAKE_DL_LIBS})

@@ -29,6 +29,9 @@ function(armctl_module name)
   set_property(GLOBAL PROPERTY ARMCTL_MODULE_DEPS_${name} ${M_MODULES})
 endfunction()
 
+armctl_module(platform
+  SOURCES platform/shared_library.cpp
+  PRIVATE ${CMAKE_DL_LIBS})
 armctl_module(io
   SOURCES io/json.cpp io/output_folder.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
@@ -42,10 +45,13 @@ armctl_module(linear
 armctl_module(control
   SOURCES control/lqr.cpp control/observer_design.cpp control/ordered_qz.cpp
           control/pole_placement.cpp
-  MODULES linear PRIVATE fmt::fmt armctl::dep_lapacke)
+  MODULES linear platform PRIVATE fmt::fmt armctl::dep_lapacke)
 armctl_module(lmi
   SOURCES lmi/csdp_backend.cpp lmi/dsdp_backend.cpp lmi/expression.cpp lmi/problem.cpp
-  PUBLIC Eigen3::Eigen PRIVATE fmt::fmt armctl::dep_sdp Threads::Threads)
+  MODULES platform PUBLIC Eigen3::Eigen PRIVATE fmt::fmt armctl::dep_sdp Threads::Threads)
+# CSDP, opened at run time, finds armctl's user_exit hook by name in the global scope: every
+# executable that links armctl_lmi exports it.
+target_link_options(armctl_lmi INTERFACE "LINKER:--export-dynamic-symbol=user_exit")
 armctl_module(sim
   SOURCES sim/controller.cpp sim/metrics.cpp sim/observer.cpp sim/plant.cpp sim/simulator.cpp
   MODULES linear model PRIVATE fmt::fmt Boost::headers)
@@ -54,7 +60,7 @@ armctl_module(fuzzy
   MODULES lmi model sim PRIVATE fmt::fmt)
 armctl_module(mujoco
   SOURCES mujoco/mujoco_plant.cpp
-  MODULES model sim PRIVATE fmt::fmt armctl::dep_mujoco)
+  MODULES model platform sim PRIVATE fmt::fmt armctl::dep_mujoco)
 armctl_module(scenario
   SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
           scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp

@@ -29,6 +29,10 @@ armctl_add_test(scenario_test
   scenario/scenario_hostile_test.cpp)
 armctl_add_test(io_test
   io/output_folder_test.cpp)
+armctl_add_test(platform_test
+  platform/shared_library_test.cpp)
+add_dependencies(platform_test armctl_cli)
+target_link_options(platform_test PRIVATE "LINKER:--export-dynamic-symbol=armctl_test_exported_hook")
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_model_test.cpp

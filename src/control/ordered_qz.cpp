@@ -4,9 +4,28 @@
 
 #include <limits>
 
+#include "armctl/platform/shared_library.hpp"
+
 namespace armctl::control::internal {
 
 namespace {
+
+// The three LAPACKE routines armctl uses, from LAPACKE opened on first use.
+struct Lapacke {
+  decltype(&LAPACKE_dgees) dgees;
+  decltype(&LAPACKE_dgges) dgges;
+  decltype(&LAPACKE_dgebal) dgebal;
+};
+
+const Lapacke& LoadLapacke() {
+  static const Lapacke api = [] {
+    const platform::SharedLibrary lib(ARMCTL_LAPACKE_SONAME);
+    return Lapacke{ARMCTL_LIBRARY_SYMBOL(lib, LAPACKE_dgees),
+                   ARMCTL_LIBRARY_SYMBOL(lib, LAPACKE_dgges),
+                   ARMCTL_LIBRARY_SYMBOL(lib, LAPACKE_dgebal)};
+  }();
+  return api;
+}
 
 lapack_logical InLeftHalfPlane(const double* alphar, const double* /*alphai*/, const double* beta) {
   // beta >= 0 in dgges, so Re(alpha / beta) < 0 <=> alphar < 0 for finite eigenvalues.
@@ -31,10 +50,10 @@ OrderedQzResult OrderedSchur(Eigen::MatrixXd H, EigenvalueRegion region) {
   r.Z.resize(n, n);
   Eigen::VectorXd wr(n), wi(n);
   lapack_int sdim = 0;
-  r.info =
-      LAPACKE_dgees(LAPACK_COL_MAJOR, 'V', 'S',
-                    region == EigenvalueRegion::kOpenLeftHalfPlane ? LeftHalfPlane2 : UnitDisk2, n,
-                    H.data(), n, &sdim, wr.data(), wi.data(), r.Z.data(), n);
+  r.info = LoadLapacke().dgees(
+      LAPACK_COL_MAJOR, 'V', 'S',
+      region == EigenvalueRegion::kOpenLeftHalfPlane ? LeftHalfPlane2 : UnitDisk2, n, H.data(), n,
+      &sdim, wr.data(), wi.data(), r.Z.data(), n);
   r.selected = static_cast<int>(sdim);
   r.eigenvalues.resize(n);
   for (lapack_int i = 0; i < n; ++i) r.eigenvalues(i) = {wr(i), wi(i)};
@@ -48,7 +67,7 @@ OrderedQzResult OrderedQz(Eigen::MatrixXd H, Eigen::MatrixXd J, EigenvalueRegion
   Eigen::MatrixXd Q(n, n);
   Eigen::VectorXd alphar(n), alphai(n), beta(n);
   lapack_int sdim = 0;
-  r.info = LAPACKE_dgges(
+  r.info = LoadLapacke().dgges(
       LAPACK_COL_MAJOR, 'N', 'V', 'S',
       region == EigenvalueRegion::kOpenLeftHalfPlane ? InLeftHalfPlane : InUnitDisk, n, H.data(), n,
       J.data(), n, &sdim, alphar.data(), alphai.data(), beta.data(), Q.data(), n, r.Z.data(), n);
@@ -66,7 +85,7 @@ Eigen::VectorXd BalancingScales(Eigen::MatrixXd M) {
   const lapack_int n = static_cast<lapack_int>(M.rows());
   Eigen::VectorXd scale(n);
   lapack_int ilo = 0, ihi = 0;
-  if (LAPACKE_dgebal(LAPACK_COL_MAJOR, 'S', n, M.data(), n, &ilo, &ihi, scale.data()) != 0) {
+  if (LoadLapacke().dgebal(LAPACK_COL_MAJOR, 'S', n, M.data(), n, &ilo, &ihi, scale.data()) != 0) {
     return Eigen::VectorXd::Ones(n);
   }
   return scale;

@@ -27,11 +27,40 @@ extern "C" {
 #include <mutex>
 #include <new>
 
+#include "armctl/platform/shared_library.hpp"
 #include "sdp_data.hpp"
 
 namespace armctl::lmi::internal {
 
 namespace {
+
+// The CSDP functions this backend calls, from CSDP opened on first use.
+struct CsdpApi {
+  decltype(&::alloc_mat) alloc_mat;
+  decltype(&::alloc_mat_packed) alloc_mat_packed;
+  decltype(&::free_mat) free_mat;
+  decltype(&::free_mat_packed) free_mat_packed;
+  decltype(&::free_prob) free_prob;
+  decltype(&::initsoln) initsoln;
+  decltype(&::makefill) makefill;
+  decltype(&::sdp) sdp;
+  decltype(&::sort_entries) sort_entries;
+};
+
+const CsdpApi& Csdp() {
+  static const CsdpApi api = [] {
+    // CSDP calls user_exit by name (below): ours must be what its lookup finds.
+    platform::RequireGlobalDefinition("user_exit", reinterpret_cast<void*>(&::user_exit));
+    const platform::SharedLibrary lib(ARMCTL_CSDP_SONAME);
+    return CsdpApi{
+        ARMCTL_LIBRARY_SYMBOL(lib, alloc_mat),   ARMCTL_LIBRARY_SYMBOL(lib, alloc_mat_packed),
+        ARMCTL_LIBRARY_SYMBOL(lib, free_mat),    ARMCTL_LIBRARY_SYMBOL(lib, free_mat_packed),
+        ARMCTL_LIBRARY_SYMBOL(lib, free_prob),   ARMCTL_LIBRARY_SYMBOL(lib, initsoln),
+        ARMCTL_LIBRARY_SYMBOL(lib, makefill),    ARMCTL_LIBRARY_SYMBOL(lib, sdp),
+        ARMCTL_LIBRARY_SYMBOL(lib, sort_entries)};
+  }();
+  return api;
+}
 
 // The early-exit test of the solve running on this thread (CSDP calls user_exit below).
 struct EarlyExit {
@@ -235,16 +264,16 @@ struct Workspace {
   constraintmatrix fill;
 
   Workspace(const blockmatrix& C, constraintmatrix* constraints, int n, int k) {
-    alloc_mat(C, &work1);
-    alloc_mat(C, &work2);
-    alloc_mat(C, &work3);
-    alloc_mat_packed(C, &bestx);
-    alloc_mat_packed(C, &bestz);
-    alloc_mat_packed(C, &cholxinv);
-    alloc_mat_packed(C, &cholzinv);
-    alloc_mat(C, &Zi);
-    alloc_mat(C, &dZ);
-    alloc_mat(C, &dX);
+    Csdp().alloc_mat(C, &work1);
+    Csdp().alloc_mat(C, &work2);
+    Csdp().alloc_mat(C, &work3);
+    Csdp().alloc_mat_packed(C, &bestx);
+    Csdp().alloc_mat_packed(C, &bestz);
+    Csdp().alloc_mat_packed(C, &cholxinv);
+    Csdp().alloc_mat_packed(C, &cholzinv);
+    Csdp().alloc_mat(C, &Zi);
+    Csdp().alloc_mat(C, &dZ);
+    Csdp().alloc_mat(C, &dX);
     const size_t nk = static_cast<size_t>(std::max(n, k)) + 1;
     for (int w = 0; w < 9; ++w) workvecs.push_back(Allocate<double>(nk));
     besty = Allocate<double>(static_cast<size_t>(k) + 1);
@@ -254,20 +283,20 @@ struct Workspace {
     Fp = Allocate<double>(static_cast<size_t>(k) + 1);
     const int ldam = k % 2 == 0 ? k + 1 : k;
     O = Allocate<double>(static_cast<size_t>(ldam) * static_cast<size_t>(ldam));
-    makefill(k, C, constraints, &fill, work1, 0);
-    sort_entries(k, C, constraints);
+    Csdp().makefill(k, C, constraints, &fill, work1, 0);
+    Csdp().sort_entries(k, C, constraints);
   }
   ~Workspace() {
-    free_mat(work1);
-    free_mat(work2);
-    free_mat(work3);
-    free_mat_packed(bestx);
-    free_mat_packed(bestz);
-    free_mat_packed(cholxinv);
-    free_mat_packed(cholzinv);
-    free_mat(Zi);
-    free_mat(dZ);
-    free_mat(dX);
+    Csdp().free_mat(work1);
+    Csdp().free_mat(work2);
+    Csdp().free_mat(work3);
+    Csdp().free_mat_packed(bestx);
+    Csdp().free_mat_packed(bestz);
+    Csdp().free_mat_packed(cholxinv);
+    Csdp().free_mat_packed(cholzinv);
+    Csdp().free_mat(Zi);
+    Csdp().free_mat(dZ);
+    Csdp().free_mat(dX);
     for (double* w : workvecs) std::free(w);
     for (double* v : {besty, rhs, dy, dy1, Fp, O}) std::free(v);
     for (sparseblock* p = fill.blocks; p != nullptr;) {
@@ -318,7 +347,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
   const bool warm_start = data.HasUsableStart();
   blockmatrix X, Z;
   double* y = nullptr;
-  initsoln(n, k, C, a, constraints, &X, &y, &Z);
+  Csdp().initsoln(n, k, C, a, constraints, &X, &y, &Z);
   if (warm_start) SetCentredStart(data, y, &X, &Z);
   int ret = 0;
   double pobj = 0.0, dobj = 0.0;
@@ -326,11 +355,12 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
     Workspace w(C, constraints, n, k);
     // The solve, with feasp's early exit through user_exit (below).
     t_early_exit = EarlyExit{accept ? &accept : nullptr, k, 0, false};
-    ret = sdp(n, k, C, a, 0.0, constraints, byblocks, w.fill, X, y, Z, w.cholxinv, w.cholzinv,
-              &pobj, &dobj, w.work1, w.work2, w.work3, w.workvecs[0], w.workvecs[1], w.workvecs[2],
-              w.workvecs[3], w.workvecs[4], w.workvecs[5], w.workvecs[6], w.workvecs[7],
-              w.workvecs[8], w.bestx, w.besty, w.bestz, w.Zi, w.O, w.rhs, w.dZ, w.dX, w.dy, w.dy1,
-              w.Fp, verbose ? 1 : 0, Parameters(max_iterations, warm_start));
+    ret = Csdp().sdp(n, k, C, a, 0.0, constraints, byblocks, w.fill, X, y, Z, w.cholxinv,
+                     w.cholzinv, &pobj, &dobj, w.work1, w.work2, w.work3, w.workvecs[0],
+                     w.workvecs[1], w.workvecs[2], w.workvecs[3], w.workvecs[4], w.workvecs[5],
+                     w.workvecs[6], w.workvecs[7], w.workvecs[8], w.bestx, w.besty, w.bestz, w.Zi,
+                     w.O, w.rhs, w.dZ, w.dX, w.dy, w.dy1, w.Fp, verbose ? 1 : 0,
+                     Parameters(max_iterations, warm_start));
   }
 
   // The answer and what CSDP said of it.
@@ -347,7 +377,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
 
   // The problem and its start go back to CSDP's allocator.
   std::free(byblocks);
-  free_prob(n, k, C, a, constraints, X, y, Z);
+  Csdp().free_prob(n, k, C, a, constraints, X, y, Z);
   return sol;
 }
 

@@ -12,11 +12,67 @@ extern "C" {
 #include <deque>
 #include <vector>
 
+#include "armctl/platform/shared_library.hpp"
 #include "sdp_data.hpp"
 
 namespace armctl::lmi::internal {
 
 namespace {
+
+// The DSDP functions this backend calls, from DSDP opened on first use.
+struct DsdpApi {
+  decltype(&::DSDPCreate) DSDPCreate;
+  decltype(&::DSDPCreateSDPCone) DSDPCreateSDPCone;
+  decltype(&::DSDPDestroy) DSDPDestroy;
+  decltype(&::DSDPGetIts) DSDPGetIts;
+  decltype(&::DSDPGetR) DSDPGetR;
+  decltype(&::DSDPGetSolutionType) DSDPGetSolutionType;
+  decltype(&::DSDPGetY) DSDPGetY;
+  decltype(&::DSDPSetConvergenceFlag) DSDPSetConvergenceFlag;
+  decltype(&::DSDPSetDualObjective) DSDPSetDualObjective;
+  decltype(&::DSDPSetGapTolerance) DSDPSetGapTolerance;
+  decltype(&::DSDPSetMaxIts) DSDPSetMaxIts;
+  decltype(&::DSDPSetMonitor) DSDPSetMonitor;
+  decltype(&::DSDPSetR0) DSDPSetR0;
+  decltype(&::DSDPSetStandardMonitor) DSDPSetStandardMonitor;
+  decltype(&::DSDPSetY0) DSDPSetY0;
+  decltype(&::DSDPSetYBounds) DSDPSetYBounds;
+  decltype(&::DSDPSetup) DSDPSetup;
+  decltype(&::DSDPSolve) DSDPSolve;
+  decltype(&::DSDPStopReason) DSDPStopReason;
+  decltype(&::SDPConeSetASparseVecMat) SDPConeSetASparseVecMat;
+  decltype(&::SDPConeSetBlockSize) SDPConeSetBlockSize;
+  decltype(&::SDPConeSetSparsity) SDPConeSetSparsity;
+};
+
+const DsdpApi& Dsdp() {
+  static const DsdpApi api = [] {
+    const platform::SharedLibrary lib(ARMCTL_DSDP_SONAME);
+    return DsdpApi{ARMCTL_LIBRARY_SYMBOL(lib, DSDPCreate),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPCreateSDPCone),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPDestroy),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPGetIts),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPGetR),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPGetSolutionType),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPGetY),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetConvergenceFlag),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetDualObjective),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetGapTolerance),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetMaxIts),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetMonitor),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetR0),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetStandardMonitor),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetY0),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetYBounds),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSetup),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPSolve),
+                   ARMCTL_LIBRARY_SYMBOL(lib, DSDPStopReason),
+                   ARMCTL_LIBRARY_SYMBOL(lib, SDPConeSetASparseVecMat),
+                   ARMCTL_LIBRARY_SYMBOL(lib, SDPConeSetBlockSize),
+                   ARMCTL_LIBRARY_SYMBOL(lib, SDPConeSetSparsity)};
+  }();
+  return api;
+}
 
 // A symmetric matrix in DSDP's packed lower-triangular form: (r, c), r >= c, at r (r+1)/2 + c.
 struct PackedMatrix {
@@ -71,12 +127,13 @@ struct EarlyExit {
 
 int EarlyExitMonitor(DSDP dsdp, void* context) {
   auto* exit = static_cast<EarlyExit*>(context);
-  if (exit->stopped || DSDPGetY(dsdp, exit->y.data(), static_cast<int>(exit->y.size())) != 0) {
+  if (exit->stopped ||
+      Dsdp().DSDPGetY(dsdp, exit->y.data(), static_cast<int>(exit->y.size())) != 0) {
     return 0;
   }
   if ((*exit->accept)(exit->y)) {
     exit->stopped = true;
-    DSDPSetConvergenceFlag(dsdp, DSDP_USER_TERMINATION);
+    Dsdp().DSDPSetConvergenceFlag(dsdp, DSDP_USER_TERMINATION);
   }
   return 0;
 }
@@ -91,59 +148,60 @@ SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
   DSDP dsdp = nullptr;
   SDPCone cone = nullptr;
   std::deque<PackedMatrix> storage;  // stable addresses
-  int info = DSDPCreate(m, &dsdp);
-  if (info == 0) info = DSDPCreateSDPCone(dsdp, nblocks, &cone);
+  int info = Dsdp().DSDPCreate(m, &dsdp);
+  if (info == 0) info = Dsdp().DSDPCreateSDPCone(dsdp, nblocks, &cone);
   for (int j = 0; j < nblocks && info == 0; ++j) {
     const SdpBlock& b = data.blocks[static_cast<size_t>(j)];
-    info = SDPConeSetBlockSize(cone, j, b.size);
-    if (info == 0) info = SDPConeSetSparsity(cone, j, static_cast<int>(b.F.size()) + 1);
+    info = Dsdp().SDPConeSetBlockSize(cone, j, b.size);
+    if (info == 0) info = Dsdp().SDPConeSetSparsity(cone, j, static_cast<int>(b.F.size()) + 1);
     if (info == 0 && b.F0.cwiseAbs().maxCoeff() > 0.0) {
       PackedMatrix& p = storage.emplace_back(Pack(b.F0, 1.0));
-      info = SDPConeSetASparseVecMat(cone, j, 0, b.size, 1.0, 0, p.index.data(), p.value.data(),
-                                     static_cast<int>(p.index.size()));
+      info = Dsdp().SDPConeSetASparseVecMat(cone, j, 0, b.size, 1.0, 0, p.index.data(),
+                                            p.value.data(), static_cast<int>(p.index.size()));
     }
     for (const auto& [var, coeff] : b.F) {
       if (info != 0) break;
       PackedMatrix& p = storage.emplace_back(Pack(coeff, -1.0));
       if (p.index.empty()) continue;
-      info = SDPConeSetASparseVecMat(cone, j, var + 1, b.size, 1.0, 0, p.index.data(),
-                                     p.value.data(), static_cast<int>(p.index.size()));
+      info = Dsdp().SDPConeSetASparseVecMat(cone, j, var + 1, b.size, 1.0, 0, p.index.data(),
+                                            p.value.data(), static_cast<int>(p.index.size()));
     }
   }
-  for (int i = 0; i < m && info == 0; ++i) info = DSDPSetDualObjective(dsdp, i + 1, -data.c(i));
-  if (info == 0) info = DSDPSetYBounds(dsdp, -data.bound, data.bound);
-  if (info == 0) info = DSDPSetMaxIts(dsdp, max_iterations);
-  if (info == 0) info = DSDPSetGapTolerance(dsdp, 1e-8);
-  if (info == 0 && verbose) info = DSDPSetStandardMonitor(dsdp, 1);
+  for (int i = 0; i < m && info == 0; ++i)
+    info = Dsdp().DSDPSetDualObjective(dsdp, i + 1, -data.c(i));
+  if (info == 0) info = Dsdp().DSDPSetYBounds(dsdp, -data.bound, data.bound);
+  if (info == 0) info = Dsdp().DSDPSetMaxIts(dsdp, max_iterations);
+  if (info == 0) info = Dsdp().DSDPSetGapTolerance(dsdp, 1e-8);
+  if (info == 0 && verbose) info = Dsdp().DSDPSetStandardMonitor(dsdp, 1);
   // The centred start is dual feasible, so no infeasibility penalty (r0 = 0). On the 32-rule
   // PDC problem: 46 iterations with it, 72 with DSDP's default r0, 100+ from DSDP's own start.
   const bool warm_start = data.HasUsableStart();
   for (int i = 0; i < m && info == 0 && warm_start; ++i) {
-    info = DSDPSetY0(dsdp, i + 1, data.start_y(i));
+    info = Dsdp().DSDPSetY0(dsdp, i + 1, data.start_y(i));
   }
-  if (info == 0 && warm_start) info = DSDPSetR0(dsdp, 0.0);
+  if (info == 0 && warm_start) info = Dsdp().DSDPSetR0(dsdp, 0.0);
   EarlyExit early_exit{accept ? &accept : nullptr, Eigen::VectorXd::Zero(m), false};
-  if (info == 0 && accept) info = DSDPSetMonitor(dsdp, EarlyExitMonitor, &early_exit);
-  if (info == 0) info = DSDPSetup(dsdp);
-  if (info == 0) info = DSDPSolve(dsdp);
+  if (info == 0 && accept) info = Dsdp().DSDPSetMonitor(dsdp, EarlyExitMonitor, &early_exit);
+  if (info == 0) info = Dsdp().DSDPSetup(dsdp);
+  if (info == 0) info = Dsdp().DSDPSolve(dsdp);
   if (info != 0) {
     sol.outcome = SdpOutcome::kFailed;
     sol.message = fmt::format("DSDP error code {}", info);
-    if (dsdp != nullptr) DSDPDestroy(dsdp);
+    if (dsdp != nullptr) Dsdp().DSDPDestroy(dsdp);
     return sol;
   }
   DSDPTerminationReason reason = CONTINUE_ITERATING;
   DSDPSolutionType type = DSDP_PDUNKNOWN;
-  DSDPStopReason(dsdp, &reason);
-  DSDPGetSolutionType(dsdp, &type);
+  Dsdp().DSDPStopReason(dsdp, &reason);
+  Dsdp().DSDPGetSolutionType(dsdp, &type);
   sol.y.resize(m);
-  DSDPGetY(dsdp, sol.y.data(), m);
-  DSDPGetIts(dsdp, &sol.iterations);
+  Dsdp().DSDPGetY(dsdp, sol.y.data(), m);
+  Dsdp().DSDPGetIts(dsdp, &sol.iterations);
   // DSDP starts infeasible and carries a penalty variable r (C - A'y + r I >= 0); the LMIs
   // hold only when r has been driven to 0.
   double r = 0.0;
-  DSDPGetR(dsdp, &r);
-  DSDPDestroy(dsdp);
+  Dsdp().DSDPGetR(dsdp, &r);
+  Dsdp().DSDPDestroy(dsdp);
 
   sol.message =
       fmt::format("DSDP stop reason {} ({}), solution type {}, r = {:.3g}",

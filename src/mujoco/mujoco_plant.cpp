@@ -8,8 +8,9 @@
 #include <cmath>
 #include <csetjmp>
 #include <cstring>
-#include <mutex>
 #include <stdexcept>
+
+#include "armctl/platform/shared_library.hpp"
 
 namespace armctl::mujoco {
 
@@ -28,12 +29,39 @@ void OnError(const char* msg) {
 
 void OnWarning(const char* msg) { std::snprintf(t_message, sizeof(t_message), "%s", msg); }
 
-void InstallHandlers() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mju_user_error = OnError;
-    mju_user_warning = OnWarning;
-  });
+// The MuJoCo functions armctl calls, from MuJoCo opened on first use; opening it also installs
+// the handlers above.
+struct MujocoApi {
+  decltype(&::mj_defaultVFS) mj_defaultVFS;
+  decltype(&::mj_deleteData) mj_deleteData;
+  decltype(&::mj_deleteModel) mj_deleteModel;
+  decltype(&::mj_deleteVFS) mj_deleteVFS;
+  decltype(&::mj_findFileVFS) mj_findFileVFS;
+  decltype(&::mj_forward) mj_forward;
+  decltype(&::mj_loadXML) mj_loadXML;
+  decltype(&::mj_makeData) mj_makeData;
+  decltype(&::mj_makeEmptyFileVFS) mj_makeEmptyFileVFS;
+  decltype(&::mj_mulM) mj_mulM;
+  decltype(&::mj_resetData) mj_resetData;
+  decltype(&::mj_step) mj_step;
+  decltype(&::mj_version) mj_version;
+};
+
+const MujocoApi& Mujoco() {
+  static const MujocoApi api = [] {
+    const platform::SharedLibrary lib(ARMCTL_MUJOCO_SONAME);
+    *ARMCTL_LIBRARY_SYMBOL(lib, mju_user_error) = OnError;
+    *ARMCTL_LIBRARY_SYMBOL(lib, mju_user_warning) = OnWarning;
+    return MujocoApi{
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_defaultVFS),       ARMCTL_LIBRARY_SYMBOL(lib, mj_deleteData),
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_deleteModel),      ARMCTL_LIBRARY_SYMBOL(lib, mj_deleteVFS),
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_findFileVFS),      ARMCTL_LIBRARY_SYMBOL(lib, mj_forward),
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_loadXML),          ARMCTL_LIBRARY_SYMBOL(lib, mj_makeData),
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_makeEmptyFileVFS), ARMCTL_LIBRARY_SYMBOL(lib, mj_mulM),
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_resetData),        ARMCTL_LIBRARY_SYMBOL(lib, mj_step),
+        ARMCTL_LIBRARY_SYMBOL(lib, mj_version)};
+  }();
+  return api;
 }
 
 // The velocity limit's holding force, with the semantics of the ODE plants' saturated
@@ -48,13 +76,13 @@ std::array<bool, 2> HoldSaturatedJoints(const mjModel* m, mjData* d, double limi
   std::array<bool, 2> held = {false, false};
   // Only a joint at the limit can be held: the extra mj_forward is paid only then.
   if (std::abs(d->qvel[0]) < limit && std::abs(d->qvel[1]) < limit) return held;
-  mj_forward(m, d);
+  Mujoco().mj_forward(m, d);
   double da[2] = {0.0, 0.0};
   for (int i = 0; i < 2; ++i) {
     held[static_cast<size_t>(i)] = std::abs(d->qvel[i]) >= limit && d->qacc[i] * d->qvel[i] > 0.0;
     if (held[static_cast<size_t>(i)]) da[i] = -d->qacc[i];
   }
-  if (held[0] || held[1]) mj_mulM(m, d, d->qfrc_applied, da);
+  if (held[0] || held[1]) Mujoco().mj_mulM(m, d, d->qfrc_applied, da);
   return held;
 }
 
@@ -69,7 +97,7 @@ bool GuardedStep(const mjModel* m, mjData* d, const std::optional<double>& veloc
     return false;
   }
   if (velocity_limit) *held = HoldSaturatedJoints(m, d, *velocity_limit);
-  mj_step(m, d);
+  Mujoco().mj_step(m, d);
   t_guard = nullptr;
   return true;
 }
@@ -111,19 +139,18 @@ std::string ArmMjcf(const model::ArmParameters& p, double timestep) {
 
 MujocoModel::MujocoModel(const model::ArmParameters& p, double timestep) : timestep_(timestep) {
   if (!(timestep > 0.0)) throw std::invalid_argument("mujoco_timestep: must be > 0");
-  InstallHandlers();
   const std::string xml = ArmMjcf(p, timestep);
   auto vfs = std::make_unique<mjVFS>();  // large: not on the stack
-  mj_defaultVFS(vfs.get());
+  Mujoco().mj_defaultVFS(vfs.get());
   const char* name = "armctl_arm.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+  if (Mujoco().mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
     throw std::runtime_error("MuJoCo: cannot create the in-memory model file");
   }
-  const int index = mj_findFileVFS(vfs.get(), name);
+  const int index = Mujoco().mj_findFileVFS(vfs.get(), name);
   std::memcpy(vfs->filedata[index], xml.data(), xml.size());
   char error[1000] = {0};
-  model_ = mj_loadXML(name, vfs.get(), error, sizeof(error));
-  mj_deleteVFS(vfs.get());
+  model_ = Mujoco().mj_loadXML(name, vfs.get(), error, sizeof(error));
+  Mujoco().mj_deleteVFS(vfs.get());
   // The arm comes from the scenario's [plant]: a model MuJoCo refuses is bad input.
   if (model_ == nullptr) {
     std::string why = error;  // MuJoCo's message spans lines: one line here
@@ -133,24 +160,24 @@ MujocoModel::MujocoModel(const model::ArmParameters& p, double timestep) : times
   }
 }
 
-MujocoModel::~MujocoModel() { mj_deleteModel(static_cast<mjModel*>(model_)); }
+MujocoModel::~MujocoModel() { Mujoco().mj_deleteModel(static_cast<mjModel*>(model_)); }
 
 MujocoPlant::MujocoPlant(std::shared_ptr<const MujocoModel> model) : model_(std::move(model)) {
-  data_ = mj_makeData(static_cast<const mjModel*>(model_->raw()));
+  data_ = Mujoco().mj_makeData(static_cast<const mjModel*>(model_->raw()));
   if (data_ == nullptr) throw std::runtime_error("MuJoCo: cannot allocate mjData");
 }
 
-MujocoPlant::~MujocoPlant() { mj_deleteData(static_cast<mjData*>(data_)); }
+MujocoPlant::~MujocoPlant() { Mujoco().mj_deleteData(static_cast<mjData*>(data_)); }
 
 void MujocoPlant::Reset(const sim::Vector4d& x0) {
   const auto* m = static_cast<const mjModel*>(model_->raw());
   auto* d = static_cast<mjData*>(data_);
-  mj_resetData(m, d);
+  Mujoco().mj_resetData(m, d);
   d->qpos[0] = x0(0);
   d->qpos[1] = x0(1);
   d->qvel[0] = x0(2);
   d->qvel[1] = x0(3);
-  mj_forward(m, d);
+  Mujoco().mj_forward(m, d);
 }
 
 bool MujocoPlant::Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* error) {
@@ -184,7 +211,8 @@ bool MujocoPlant::Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* 
 }
 
 std::string MujocoVersion() {
-  return fmt::format("{}.{}.{}", mj_version() / 100, mj_version() / 10 % 10, mj_version() % 10);
+  const int version = Mujoco().mj_version();
+  return fmt::format("{}.{}.{}", version / 100, version / 10 % 10, version % 10);
 }
 
 }  // namespace armctl::mujoco
