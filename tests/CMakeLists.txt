@@ -29,6 +29,8 @@ armctl_add_test(scenario_test
   scenario/scenario_hostile_test.cpp)
 armctl_add_test(io_test
   io/output_folder_test.cpp)
+armctl_add_test(study_test
+  study/closed_loop_test.cpp)
 armctl_add_test(platform_test
   platform/shared_library_test.cpp)
 add_dependencies(platform_test armctl_cli)

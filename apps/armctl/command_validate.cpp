@@ -32,7 +32,7 @@ int RunValidate(const GlobalOptions& global, bool json) {
     nlohmann::json out = {{"mujoco_version", mujoco::MujocoVersion()},
                           {"validation", nlohmann::json::object()}};
     for (const auto& e : entries) {
-      out["validation"][e.name] = {{"status", e.status},
+      out["validation"][e.name] = {{"status", study::ToString(e.status)},
                                    {"message", e.message},
                                    {"max_abs_diff", e.max_abs_diff ? nlohmann::json(*e.max_abs_diff)
                                                                    : nlohmann::json(nullptr)}};
@@ -49,9 +49,9 @@ int RunValidate(const GlobalOptions& global, bool json) {
     if (e.max_abs_diff) {
       const auto& d = *e.max_abs_diff;
       text += fmt::format("{:<14} {:<7} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e}\n", e.name,
-                          e.status, d[0], d[1], d[2], d[3]);
+                          study::ToString(e.status), d[0], d[1], d[2], d[3]);
     } else {
-      text += fmt::format("{:<14} {:<7} {}\n", e.name, e.status, e.message);
+      text += fmt::format("{:<14} {:<7} {}\n", e.name, study::ToString(e.status), e.message);
     }
   }
   fmt::print("{}", text);

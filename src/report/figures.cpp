@@ -221,7 +221,7 @@ std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep) {
   bool any = false;
   for (const auto& run : sweep.runs) {
     if (run.observer < 0) continue;
-    const bool ok = run.status == "ok";
+    const bool ok = run.status == study::RunStatus::kOk;
     any = any || ok;
     f.data +=
         fmt::format("{} {} {}\n", sweep.controller_decays[static_cast<size_t>(run.controller)],

@@ -123,7 +123,7 @@ nlohmann::json ToJson(const sim::RunMetrics& m) {
 
 nlohmann::json ToJson(const study::SimulationRun& run) {
   const sim::SimulationResult& r = run.result;
-  nlohmann::json j = {{"status", run.skipped ? "no design" : sim::ToString(r.status)},
+  nlohmann::json j = {{"status", study::ToString(study::StatusOf(run))},
                       {"message", run.skipped ? *run.skipped : r.message},
                       {"end_time", r.end_time},
                       {"plant", scenario::ToString(run.spec->plant)},

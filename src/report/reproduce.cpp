@@ -253,11 +253,13 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
   std::vector<std::string> failed;
   for (const auto& e : r.validation) {
     const double diff = e.max_abs_diff ? std::max((*e.max_abs_diff)[0], (*e.max_abs_diff)[1]) : 0.0;
-    rows.push_back({e.name, e.status, e.max_abs_diff ? fmt::format("{:.3g}", diff) : e.message});
-    v[e.name] = {{"status", e.status},
+    rows.push_back({e.name, study::ToString(e.status),
+                    e.max_abs_diff ? fmt::format("{:.3g}", diff) : e.message});
+    v[e.name] = {{"status", study::ToString(e.status)},
                  {"max_abs_diff",
                   e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)}};
-    if (e.status != "ok") failed.push_back(fmt::format("{} ({})", e.name, e.status));
+    if (e.status != study::RunStatus::kOk)
+      failed.push_back(fmt::format("{} ({})", e.name, study::ToString(e.status)));
     if (!s.FindSimulation(e.name)->controller) natural = std::max(natural, diff);
   }
   (*summary)["validation"] = v;

@@ -85,9 +85,38 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
   return runs;
 }
 
+const char* ToString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kFailed:
+      return "failed";
+    case RunStatus::kNoDesign:
+      return "no design";
+  }
+  return "unknown";
+}
+
+RunStatus StatusOf(sim::SimulationStatus status) {
+  switch (status) {
+    case sim::SimulationStatus::kOk:
+      return RunStatus::kOk;
+    case sim::SimulationStatus::kDiverged:
+      return RunStatus::kDiverged;
+    case sim::SimulationStatus::kFailed:
+      return RunStatus::kFailed;
+  }
+  return RunStatus::kFailed;
+}
+
+RunStatus StatusOf(const SimulationRun& run) {
+  return run.skipped ? RunStatus::kNoDesign : StatusOf(run.result.status);
+}
+
 std::string StatusText(const SimulationRun& run) {
-  if (run.skipped) return "no design";
-  if (!run.result.ok()) return sim::ToString(run.result.status);
+  if (!Finished(run)) return ToString(StatusOf(run));
   if (run.metrics && run.metrics->left_box_time) {
     return fmt::format("ok, left TS box at {:.3g} s", *run.metrics->left_box_time);
   }

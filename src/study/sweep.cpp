@@ -24,8 +24,8 @@ double Since(Clock::time_point t0) {
 
 // Settled runs first (by time), then by the integral of ||x||.
 bool Better(const SweepRun& a, const SweepRun& b) {
-  if (a.status != "ok") return false;
-  if (b.status != "ok") return true;
+  if (a.status != RunStatus::kOk) return false;
+  if (b.status != RunStatus::kOk) return true;
   if (a.settling_time.has_value() != b.settling_time.has_value())
     return a.settling_time.has_value();
   if (a.settling_time && *a.settling_time != *b.settling_time)
@@ -89,10 +89,11 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
 
   // Runs: every controller alone, then with every observer.
   for (size_t i = 0; i < nc; ++i)
-    result.runs.push_back({static_cast<int>(i), -1, "", {}, 0.0, 0.0});
+    result.runs.push_back({static_cast<int>(i), -1, RunStatus::kNoDesign, {}, 0.0, 0.0});
   for (size_t i = 0; i < nc; ++i) {
     for (size_t j = 0; j < no; ++j) {
-      result.runs.push_back({static_cast<int>(i), static_cast<int>(j), "", {}, 0.0, 0.0});
+      result.runs.push_back(
+          {static_cast<int>(i), static_cast<int>(j), RunStatus::kNoDesign, {}, 0.0, 0.0});
     }
   }
   std::mutex progress_mutex;
@@ -104,11 +105,11 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
     const ObserverDesign* od =
         run.observer >= 0 ? &odesigns[static_cast<size_t>(run.observer)] : nullptr;
     if (!cd.ok() || (od && !od->ok())) {
-      run.status = "no design";
+      run.status = RunStatus::kNoDesign;
     } else {
       const BuiltLoop loop = BuildLoop(s.plant, {sw.plant, 1e-4, &cd, od}, nullptr);
       const sim::SimulationResult r = sim::Simulate(loop.View(sw.x0, sw.xhat0), sw.options);
-      run.status = sim::ToString(r.status);
+      run.status = StatusOf(r.status);
       if (r.ok() && r.t.size() >= 2) {
         const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());
         run.settling_time = m.norm_settling_time;
@@ -130,7 +131,8 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   for (size_t k = 0; k < result.runs.size(); ++k) {
     const bool paired = result.runs[k].observer >= 0;
     std::optional<size_t>& best = paired ? result.best_pair : result.best_without_observer;
-    if (result.runs[k].status == "ok" && (!best || Better(result.runs[k], result.runs[*best])))
+    if (result.runs[k].status == RunStatus::kOk &&
+        (!best || Better(result.runs[k], result.runs[*best])))
       best = k;
   }
   return result;
@@ -143,8 +145,8 @@ std::string SweepCsv(const SweepResult& r) {
         "{},{},{},{},{},{}\n", r.controller_decays[static_cast<size_t>(run.controller)],
         run.observer >= 0 ? fmt::format("{}", r.observer_decays[static_cast<size_t>(run.observer)])
                           : "",
-        run.status, run.settling_time ? fmt::format("{}", *run.settling_time) : "", run.iae_norm,
-        run.peak_torque);
+        ToString(run.status), run.settling_time ? fmt::format("{}", *run.settling_time) : "",
+        run.iae_norm, run.peak_torque);
   }
   return out;
 }

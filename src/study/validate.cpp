@@ -48,14 +48,14 @@ std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const De
     ValidationEntry e;
     e.name = name;
     if (ra.skipped || rb.skipped) {
-      e.status = "failed";
+      e.status = RunStatus::kNoDesign;
       e.message = ra.skipped ? *ra.skipped : *rb.skipped;
     } else if (a.ok() && b.ok()) {
-      e.status = "ok";
+      e.status = RunStatus::kOk;
       const Eigen::VectorXd diff = (b.x - a.x).cwiseAbs().colwise().maxCoeff();
       e.max_abs_diff = std::array<double, 4>{diff(0), diff(1), diff(2), diff(3)};
     } else {
-      e.status = "failed";
+      e.status = StatusOf(!a.ok() ? a.status : b.status);
       e.message = !a.ok() ? "model: " + a.message : "mujoco: " + b.message;
     }
     out.push_back(std::move(e));

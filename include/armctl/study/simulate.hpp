@@ -15,6 +15,21 @@
 
 namespace armctl::study {
 
+/// A closed-loop run's outcome in a study: the simulator's status, or that a design the run
+/// needs failed (then it was not made).
+enum class RunStatus {
+  kOk,
+  kDiverged,  ///< sim::SimulationStatus::kDiverged
+  kFailed,    ///< sim::SimulationStatus::kFailed
+  kNoDesign,  ///< a controller or observer design it needs failed
+};
+
+/// "ok", "diverged", "failed", "no design" (the JSON and CSV spelling).
+const char* ToString(RunStatus status);
+
+/// The simulator's status as a study outcome.
+RunStatus StatusOf(sim::SimulationStatus status);
+
 struct SimulationRun {
   const scenario::SimulationSpec* spec = nullptr;
   /// Why the run was not made (a design it needs failed), or nullopt: then `result` holds it.
@@ -36,6 +51,9 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& scenario,
 
 /// True when the run was made and finished.
 inline bool Finished(const SimulationRun& run) { return !run.skipped && run.result.ok(); }
+
+/// The run's outcome: kNoDesign when it was skipped, else the simulator's status.
+RunStatus StatusOf(const SimulationRun& run);
 
 /// The run's status for people: "ok", "ok, left TS box at 0.3 s", "diverged", "no design".
 std::string StatusText(const SimulationRun& run);

@@ -10,13 +10,14 @@
 #include <vector>
 
 #include "armctl/scenario/scenario.hpp"
+#include "armctl/study/simulate.hpp"
 
 namespace armctl::study {
 
 struct SweepRun {
-  int controller = -1;                  ///< index into controller_decays
-  int observer = -1;                    ///< index into observer_decays; -1: without observer
-  std::string status;                   ///< "ok", "diverged", "failed", "no design"
+  int controller = -1;  ///< index into controller_decays
+  int observer = -1;    ///< index into observer_decays; -1: without observer
+  RunStatus status = RunStatus::kNoDesign;
   std::optional<double> settling_time;  ///< of ||x||, s (2% of the peak, lsiminfo)
   double iae_norm = 0.0;                ///< integral of ||x|| dt, the tie-breaker
   double peak_torque = 0.0;             ///< max |u_i|, N m

@@ -17,7 +17,8 @@ namespace armctl::study {
 
 struct ValidationEntry {
   std::string name;
-  std::string status;  ///< "ok", or "failed" when a plant failed (message says which)
+  RunStatus status = RunStatus::kOk;  ///< of the side that did not finish, when one did not
+  ///< (the message says which)
   std::string message;
   std::optional<std::array<double, 4>> max_abs_diff;  ///< |x_mujoco - x_model|, per state
 };
