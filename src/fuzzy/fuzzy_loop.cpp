@@ -1,16 +1,15 @@
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 
 #include <array>
-#include <stdexcept>
+#include <cassert>
 
 namespace armctl::fuzzy {
 
 PdcController::PdcController(std::shared_ptr<const TsModel> model,
                              std::vector<Eigen::Matrix<double, 2, 4>> F)
     : model_(std::move(model)), F_(std::move(F)) {
-  if (static_cast<int>(F_.size()) != model_->rules()) {
-    throw std::invalid_argument("PdcController: one gain per rule is needed");
-  }
+  // Built from a design on the same model (a contract, not input); Control's weights fit 128.
+  assert(static_cast<int>(F_.size()) == model_->rules() && F_.size() <= 128);
 }
 
 Eigen::Vector2d PdcController::Control(const model::Vector4d& x) const {
@@ -26,9 +25,7 @@ Eigen::Vector2d PdcController::Control(const model::Vector4d& x) const {
 TsObserver::TsObserver(std::shared_ptr<const TsModel> model,
                        std::vector<Eigen::Matrix<double, 4, 2>> K, PremiseSource source)
     : model_(std::move(model)), K_(std::move(K)), source_(source) {
-  if (static_cast<int>(K_.size()) != model_->rules()) {
-    throw std::invalid_argument("TsObserver: one gain per rule is needed");
-  }
+  assert(static_cast<int>(K_.size()) == model_->rules() && K_.size() <= 128);
 }
 
 model::Vector4d TsObserver::Derivative(const model::Vector4d& xhat, const Eigen::Vector2d& u,

@@ -1,7 +1,7 @@
 #include "armctl/sim/metrics.hpp"
 
+#include <cassert>
 #include <cmath>
-#include <stdexcept>
 
 namespace armctl::sim {
 
@@ -39,9 +39,7 @@ std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
 RunMetrics ComputeMetrics(const SimulationResult& result,
                           const std::optional<model::Vector4d>& target,
                           const MetricsOptions& options) {
-  if (!result.ok() || result.t.size() < 2) {
-    throw std::invalid_argument("ComputeMetrics: needs a finished run with at least 2 samples");
-  }
+  assert(result.ok() && result.t.size() >= 2);  // the caller's contract (metrics.hpp)
   const Eigen::Index n = result.t.size();
   const model::Vector4d ref = target.value_or(model::Vector4d(result.x.row(n - 1).transpose()));
   const Eigen::MatrixXd e = result.x.rowwise() - ref.transpose();

@@ -15,6 +15,7 @@ namespace armctl::fuzzy {
 /// u = G(q) - sum h_i(z(x)) F_i x, with z from the state it is given (true or estimated).
 class PdcController final : public sim::Controller {
  public:
+  /// Precondition: one gain per rule of `model` (as a design on that model returns them).
   PdcController(std::shared_ptr<const TsModel> model, std::vector<Eigen::Matrix<double, 2, 4>> F);
   Eigen::Vector2d Control(const model::Vector4d& x) const override;
 
@@ -37,6 +38,7 @@ const char* ToString(PremiseSource source);
 /// gravity-compensated arm, and G(y) is exact because q is measured.
 class TsObserver final : public sim::Observer {
  public:
+  /// Precondition: one gain per rule of `model`.
   TsObserver(std::shared_ptr<const TsModel> model, std::vector<Eigen::Matrix<double, 4, 2>> K,
              PremiseSource source);
   model::Vector4d Derivative(const model::Vector4d& xhat, const Eigen::Vector2d& u,

@@ -56,8 +56,8 @@ struct MetricsOptions {
 std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
                                    const Eigen::Ref<const Eigen::VectorXd>& error, double band);
 
-/// Metrics of a finished run. `target` of nullopt means the final sample.
-/// @throws std::invalid_argument for an empty or failed result.
+/// Metrics of a finished run (precondition: result.ok() and at least 2 samples). `target` of
+/// nullopt means the final sample.
 RunMetrics ComputeMetrics(const SimulationResult& result,
                           const std::optional<model::Vector4d>& target,
                           const MetricsOptions& options = {});
