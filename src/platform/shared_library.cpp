@@ -16,7 +16,7 @@ std::string LoaderError() {
 }  // namespace
 
 SharedLibrary::SharedLibrary(std::string soname) : soname_(std::move(soname)) {
-  handle_ = dlopen(soname_.c_str(), RTLD_NOW | RTLD_LOCAL);
+  handle_ = dlopen(soname_.c_str(), RTLD_LAZY | RTLD_LOCAL);
   if (handle_ == nullptr) {
     throw LibraryUnavailable("cannot load " + soname_ + ": " + LoaderError());
   }
@@ -36,7 +36,7 @@ void RequireGlobalDefinition(const char* name, void* address) {
   Dl_info info;
   if (dladdr(address, &info) != 0 && info.dli_fname != nullptr) {
     // Already loaded: RTLD_NOLOAD only changes its scope to global.
-    dlopen(info.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_GLOBAL);
+    dlopen(info.dli_fname, RTLD_LAZY | RTLD_NOLOAD | RTLD_GLOBAL);
   }
   if (dlsym(RTLD_DEFAULT, name) != address) {
     throw LibraryUnavailable(std::string("the process does not export armctl's ") + name +

@@ -17,9 +17,10 @@ class LibraryUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// One shared library, opened by its soname (RTLD_NOW | RTLD_LOCAL: its symbols resolve when it
-// opens and stay out of the global namespace). It is never closed: the addresses it hands out
-// stay valid for the whole process. Thread-safe (dlopen and dlsym are).
+// One shared library, opened by its soname (RTLD_LAZY | RTLD_LOCAL: its functions bind on first
+// call, as for a linked library, and its symbols stay out of the global namespace; RTLD_NOW
+// made `armctl design` 4 ms slower by binding all of LAPACK at once). It is never closed: the
+// addresses it hands out stay valid for the whole process. Thread-safe (dlopen and dlsym are).
 class SharedLibrary {
  public:
   // Throws LibraryUnavailable when the library cannot be opened.
