@@ -13,16 +13,22 @@ endif()
 option(ARMCTL_BUILD_TESTS "Build the unit and CLI tests" ON)
 option(ARMCTL_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(ARMCTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ARMCTL_WERROR "Treat compiler warnings as errors (the CI's release build)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(ARMCTL_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(ARMCTL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # The sanitizer build also checks the assertions (internal invariants) that Release drops.
+  add_compile_options(-UNDEBUG)
 endif()
 
 include(cmake/Dependencies.cmake)

@@ -2,14 +2,16 @@
 BUILD_DIR ?= build
 ASAN_BUILD_DIR ?= build-asan
 JOBS ?= $(shell nproc)
+# ON in CI (.ci/run): a compiler warning fails the release build.
+WERROR ?= OFF
 
-.PHONY: deps configure build test reproduce asan-test bench format format-check clean
+.PHONY: deps configure build test reproduce asan-test bench format format-check tidy clean
 
 deps:
 	scripts/install-deps
 
 configure: deps
-	cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release -DARMCTL_WERROR=$(WERROR)
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -36,6 +38,13 @@ format:
 # Fails when a tracked C++ file is not formatted as .clang-format says (CI runs it).
 format-check: deps
 	git ls-files '*.cpp' '*.hpp' '*.h' | xargs clang-format --dry-run --Werror
+
+# clang-tidy (.clang-tidy) on every source of src/ and apps/, with the build's compile commands;
+# any finding fails.
+tidy: build
+	run-clang-tidy-14 -p $(BUILD_DIR) -j $(JOBS) -quiet '$(CURDIR)/(src|apps)/.*\.cpp$$' > $(BUILD_DIR)/tidy.log 2>&1 \
+	  || { grep -E 'error:|warning:' $(BUILD_DIR)/tidy.log | sort -u; exit 1; }
+	@echo "tidy: clean"
 
 clean:
 	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR)

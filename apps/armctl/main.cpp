@@ -45,9 +45,8 @@ std::string VersionText() {
                      EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line, parsed and run; failures of the command mapped to exit codes.
+int Run(int argc, char** argv) {
   using namespace armctl::cli;
   StartSignalThread();
   CLI::App app{
@@ -111,4 +110,19 @@ int main(int argc, char** argv) {
     }
   }
   return kInternalError;
+}
+
+}  // namespace
+
+// Only what escapes Run (a failure while the command line is built: out of memory, a thread
+// that cannot start) reaches here: reported without allocating, exit 1.
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s\n", e.what());
+  } catch (...) {
+    std::fputs("internal error: unknown exception\n", stderr);
+  }
+  return armctl::cli::kInternalError;
 }

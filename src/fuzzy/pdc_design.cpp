@@ -44,6 +44,7 @@ lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::Symme
   lmi::LmiProblem p;
   const auto X = p.NewSymmetric(4, "X");
   std::vector<lmi::MatrixVariable> W;
+  W.reserve(static_cast<size_t>(r));
   for (int i = 0; i < r; ++i) W.push_back(p.NewMatrix(2, 4, fmt::format("W{}", i + 1)));
   const AffineExpr Xe(X);
   p.Add(X > 0, "X > 0");
@@ -233,6 +234,7 @@ FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& opt
   lmi::LmiProblem p;
   const auto Q = p.NewSymmetric(4, "Q");
   std::vector<lmi::MatrixVariable> N;
+  N.reserve(static_cast<size_t>(r));
   for (int i = 0; i < r; ++i) N.push_back(p.NewMatrix(4, 2, fmt::format("N{}", i + 1)));
   const AffineExpr Qe(Q);
   p.Add(Q > 0, "Q > 0");

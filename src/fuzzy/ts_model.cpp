@@ -236,7 +236,7 @@ void TsModel::Weights(const Vector4d& x, double* h) const {
   h[0] = 1.0;
   for (int j = 0; j < np; ++j) {
     const double m2 = up[static_cast<size_t>(j)], m1 = 1.0 - m2;
-    for (int i = count - 1; i >= 0; --i) {
+    for (std::ptrdiff_t i = count - 1; i >= 0; --i) {
       h[2 * i + 1] = h[i] * m2;
       h[2 * i] = h[i] * m1;
     }

@@ -77,7 +77,9 @@ std::mutex g_csdp_mutex;
 
 template <typename T>
 T* Allocate(size_t count) {
-  void* p = std::malloc(sizeof(T) * (count == 0 ? 1 : count));
+  // T is also a pointer type (CSDP's arrays of sparse blocks): its size is the one meant.
+  void* p =
+      std::malloc(sizeof(T) * (count == 0 ? 1 : count));  // NOLINT(bugprone-sizeof-expression)
   if (p == nullptr) throw std::bad_alloc();
   return static_cast<T*>(p);
 }
@@ -171,7 +173,8 @@ blockmatrix ObjectiveMatrix(const SdpData& data) {
     const SdpBlock& b = data.blocks[static_cast<size_t>(j - 1)];
     C.blocks[j].blockcategory = MATRIX;
     C.blocks[j].blocksize = b.size;
-    C.blocks[j].data.mat = Allocate<double>(static_cast<size_t>(b.size * b.size));
+    C.blocks[j].data.mat =
+        Allocate<double>(static_cast<size_t>(b.size) * static_cast<size_t>(b.size));
     for (int c = 0; c < b.size; ++c) {
       for (int r = 0; r < b.size; ++r) C.blocks[j].data.mat[c * b.size + r] = -b.F0(r, c);
     }

@@ -55,7 +55,7 @@ AffineExpr::AffineExpr(const SymmetricVariable& X) : constant_(Eigen::MatrixXd::
 
 AffineExpr::AffineExpr(const MatrixVariable& W) : constant_(Eigen::MatrixXd::Zero(W.rows, W.cols)) {
   int k = W.first;
-  terms_.reserve(static_cast<size_t>(W.rows * W.cols));
+  terms_.reserve(static_cast<size_t>(W.rows) * static_cast<size_t>(W.cols));
   for (int c = 0; c < W.cols; ++c) {
     for (int r = 0; r < W.rows; ++r) {
       Eigen::MatrixXd E = Eigen::MatrixXd::Zero(W.rows, W.cols);

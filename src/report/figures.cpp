@@ -306,6 +306,7 @@ pid_t Spawn(const fs::path& gnuplot, const fs::path& folder,
   std::vector<std::string> args = {"gnuplot"};
   args.insert(args.end(), scripts.begin(), scripts.end());
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   // The CLI blocks SIGINT and SIGTERM in its threads; gnuplot gets the default mask back.

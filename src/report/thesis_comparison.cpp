@@ -217,6 +217,8 @@ std::string MultibodyComparison(const scenario::Scenario& s) {
 
 std::vector<std::string> Departures(const scenario::Scenario& s) {
   if (!IsThesisScenario(s)) return {};
+  // Each departure is one paragraph split over lines: the adjacent literals are meant.
+  // NOLINTBEGIN(bugprone-suspicious-missing-comma)
   return {
       "Kpp1 and Kpp2: the text pairs them with the wrong pole sets; armctl uses -5[10 10 1 1] for "
       "Kpp1 and -20[10 10 1 1] for Kpp2, as the printed gains and the appendix code require "
@@ -243,6 +245,7 @@ std::vector<std::string> Departures(const scenario::Scenario& s) {
       "accuracy is 1e-2 and it can report success on infeasible problems.",
       fmt::format("The multibody plant is MuJoCo {} instead of Simscape.",
                   mujoco::MujocoVersion())};
+  // NOLINTEND(bugprone-suspicious-missing-comma)
 }
 
 }  // namespace armctl::report::internal
