@@ -40,7 +40,7 @@ armctl_module(model
   PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 armctl_module(linear
   SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp
-          linear/linearization.cpp
+          linear/linearization.cpp linear/sampled_loop.cpp
   MODULES model PRIVATE fmt::fmt)
 armctl_module(control
   SOURCES control/lqr.cpp control/observer_design.cpp control/ordered_qz.cpp
@@ -53,7 +53,8 @@ armctl_module(lmi
 # executable that links armctl_lmi exports it.
 target_link_options(armctl_lmi INTERFACE "LINKER:--export-dynamic-symbol=user_exit")
 armctl_module(sim
-  SOURCES sim/controller.cpp sim/metrics.cpp sim/observer.cpp sim/plant.cpp sim/simulator.cpp
+  SOURCES sim/controller.cpp sim/metrics.cpp sim/observer.cpp sim/plant.cpp sim/sampling.cpp
+          sim/simulator.cpp
   MODULES linear model PRIVATE fmt::fmt Boost::headers)
 armctl_module(fuzzy
   SOURCES fuzzy/fuzzy_loop.cpp fuzzy/names.cpp fuzzy/pdc_design.cpp fuzzy/ts_model.cpp

@@ -23,7 +23,8 @@ armctl_add_test(linear_test
   linear/linearization_test.cpp
   linear/analysis_test.cpp
   linear/equilibria_test.cpp
-  linear/discretization_test.cpp)
+  linear/discretization_test.cpp
+  linear/sampled_loop_test.cpp)
 armctl_add_test(scenario_test
   scenario/scenario_test.cpp
   scenario/scenario_hostile_test.cpp)
@@ -77,7 +78,8 @@ armctl_add_test(control_test
 
 armctl_add_test(sim_test
   sim/simulator_test.cpp
-  sim/metrics_test.cpp)
+  sim/metrics_test.cpp
+  sim/sampling_test.cpp)
 
 armctl_add_test(lmi_test
   lmi/lmi_test.cpp)

@@ -346,6 +346,51 @@ PlantKind ReadPlantKind(TableReader& reader, bool mujoco_allowed) {
   return ReadWord<PlantKind>(reader, "plant", words, PlantKind::kNonlinear);
 }
 
+// A sub-table that must be a table; refuses e.g. `plant = 3` or `[[plant]]`.
+const toml::table& RequireTable(TableReader& reader, std::string_view key, const toml::node& node) {
+  const toml::table* t = node.as_table();
+  if (t == nullptr) {
+    reader.Fail(key, fmt::format("expected a table, got {}", internal::TypeName(node)));
+  }
+  return *t;
+}
+
+// A simulation's digital controller: sample_time, delay and the [simulation.sensor] table
+// (none of them without sample_time).
+std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
+  const auto sample_time = reader.Number("sample_time");
+  if (!sample_time) {
+    for (const char* key : {"delay", "sensor"}) {
+      if (reader.Get(key) != nullptr) reader.Fail(key, "only used with sample_time");
+    }
+    return std::nullopt;
+  }
+  sim::Sampling sampling;
+  sampling.sample_time = *sample_time;
+  if (auto v = reader.Number("delay")) sampling.delay = *v;
+  if (const toml::node* node = reader.Get("sensor")) {
+    TableReader sensor(RequireTable(reader, "sensor", *node), reader.Dotted("sensor"),
+                       reader.file());
+    sim::SensorModel& m = sampling.sensor;
+    if (auto v = sensor.Number("q_resolution")) m.q_resolution = *v;
+    if (auto v = sensor.NumberList("noise_std", 4)) {
+      m.noise_std = Eigen::Map<const model::Vector4d>(v->data());
+    }
+    if (auto v = sensor.Number("seed")) {
+      if (!(*v >= 0.0 && std::floor(*v) == *v)) {
+        sensor.Fail("seed", fmt::format("must be a whole number >= 0 (got {})", *v));
+      }
+      m.seed = static_cast<std::uint64_t>(*v);
+    }
+    m.velocity = ReadWord<sim::VelocitySource>(sensor, "velocity",
+                                               {{"measured", sim::VelocitySource::kMeasured},
+                                                {"difference", sim::VelocitySource::kDifference}},
+                                               sim::VelocitySource::kMeasured);
+    sensor.RejectUnknownKeys();
+  }
+  return sampling;
+}
+
 // One [[simulation]] table; controller and observer names must exist in the scenario.
 SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   SimulationSpec spec;
@@ -406,6 +451,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   if (reader.Get("dt") != nullptr && o.integrator != sim::Integrator::kRk4) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
   }
+  o.sampling = ReadSampling(reader);
   if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",
@@ -413,10 +459,22 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
                               "{} of a run",
                               o.t_end / spec.mujoco_timestep, o.max_steps));
     }
-    const double k = std::round(o.output_dt / spec.mujoco_timestep);
-    if (k < 1.0 || std::abs(o.output_dt - k * spec.mujoco_timestep) > 1e-9 * o.output_dt) {
+    const auto multiple = [&](double a) {
+      const double k = std::round(a / spec.mujoco_timestep);
+      return k >= 1.0 && std::abs(a - k * spec.mujoco_timestep) <= 1e-9 * a;
+    };
+    if (!multiple(o.output_dt)) {
       reader.Fail("mujoco_timestep", fmt::format("output_dt ({}) must be a multiple of it ({})",
                                                  o.output_dt, spec.mujoco_timestep));
+    }
+    // The digital controller's instants fall on physics steps.
+    if (o.sampling && !multiple(o.sampling->sample_time)) {
+      reader.Fail("sample_time", fmt::format("must be a multiple of mujoco_timestep ({}) (got {})",
+                                             spec.mujoco_timestep, o.sampling->sample_time));
+    }
+    if (o.sampling && o.sampling->delay > 0.0 && !multiple(o.sampling->delay)) {
+      reader.Fail("delay", fmt::format("must be 0 or a multiple of mujoco_timestep ({}) (got {})",
+                                       spec.mujoco_timestep, o.sampling->delay));
     }
   }
   // The options' own validation names the field first ("t_end: must be > 0 ...").
@@ -485,15 +543,6 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   if (const auto bad = spec.options.Check()) reader.Fail(bad->field, bad->reason);
   reader.RejectUnknownKeys();
   return spec;
-}
-
-// A sub-table that must be a table; refuses e.g. `plant = 3` or `[[plant]]`.
-const toml::table& RequireTable(TableReader& reader, std::string_view key, const toml::node& node) {
-  const toml::table* t = node.as_table();
-  if (t == nullptr) {
-    reader.Fail(key, fmt::format("expected a table, got {}", internal::TypeName(node)));
-  }
-  return *t;
 }
 
 }  // namespace

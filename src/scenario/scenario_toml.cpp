@@ -128,6 +128,16 @@ std::string SpecToToml(std::string_view table, const Spec& spec) {
   return out + std::visit([](const auto& k) { return KindToToml(k); }, spec.kind);
 }
 
+// A digital controller's keys, after the simulation's own (the sensor table closes it).
+std::string SamplingToToml(const sim::Sampling& s) {
+  const sim::SensorModel& m = s.sensor;
+  return fmt::format(
+      "sample_time = {}  # s\ndelay = {}  # s\n[simulation.sensor]\nq_resolution = {}  # rad\n"
+      "noise_std = {}\nseed = {}\nvelocity = {}\n",
+      TomlValue(s.sample_time), TomlValue(s.delay), TomlValue(m.q_resolution),
+      VectorToToml(m.noise_std), m.seed, TomlValue(std::string(sim::ToString(m.velocity))));
+}
+
 std::string SimulationToToml(const SimulationSpec& spec) {
   const sim::SimulationOptions& o = spec.options;
   std::string out = fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
@@ -152,6 +162,7 @@ std::string SimulationToToml(const SimulationSpec& spec) {
     out += fmt::format("velocity_limit = {}  # rad/s\n", TomlValue(*o.velocity_limit));
   if (o.torque_limit)
     out += fmt::format("torque_limit = {}  # N m\n", VectorToToml(*o.torque_limit));
+  if (o.sampling) out += SamplingToToml(*o.sampling);
   return out;
 }
 

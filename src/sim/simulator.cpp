@@ -23,6 +23,22 @@ using model::Vector4d;
 // Velocity-limit mode of each joint: 0 free, +1 / -1 held at +limit / -limit.
 using Mode = std::array<int, 2>;
 
+struct Loop;
+
+// The digital controller of a sampled loop: when its instants fall, its sensor's last reading
+// (the observer's measurement until the next sample) and the torque it holds.
+struct DigitalController {
+  SampleClock clock;
+  Sensor sensor;
+  Vector4d measured = Vector4d::Zero();
+
+  explicit DigitalController(const Sampling& s) : clock(s), sensor(s.sensor, s.sample_time) {}
+
+  // Handles the instant clock.next(), where the loop's state is z: at a sample, the sensors
+  // are read and the controller computes its torque from the reading (or the estimate).
+  void Fire(const Loop& loop, const State& z);
+};
+
 // The closed-loop right-hand side and the pieces shared by every integration path.
 struct Loop {
   const OdePlant* plant;  // null for a stepped plant: Input() only
@@ -30,15 +46,31 @@ struct Loop {
   const Observer* observer;
   const SimulationOptions& options;
   long* evaluations;
-  Mode mode{0, 0};  // changed only between steps, at located events
+  DigitalController* digital = nullptr;  // set for a sampled loop
+  Mode mode{0, 0};                       // changed only between steps, at located events
 
-  Eigen::Vector2d Input(const Vector4d& x, const Vector4d& xhat) const {
+  // The controller's torque from the state it is given (the estimate with an observer), within
+  // the torque limit.
+  Eigen::Vector2d Command(const Vector4d& x, const Vector4d& xhat) const {
     if (controller == nullptr) return Eigen::Vector2d::Zero();
     Eigen::Vector2d u = controller->Control(observer != nullptr ? xhat : x);
     if (options.torque_limit) {
       u = u.cwiseMax(-*options.torque_limit).cwiseMin(*options.torque_limit);
     }
     return u;
+  }
+
+  // The torque the plant sees: commanded continuously, or held by the digital controller.
+  Eigen::Vector2d Input(const Vector4d& x, const Vector4d& xhat) const {
+    return digital != nullptr ? digital->clock.applied() : Command(x, xhat);
+  }
+
+  // The observer's measurement and premise state: the plant's own, or the last sample's.
+  Eigen::Vector2d Measurement(const Vector4d& x) const {
+    return digital != nullptr ? Eigen::Vector2d(digital->measured.head<2>()) : x.head<2>();
+  }
+  const Vector4d& PremiseState(const Vector4d& x) const {
+    return digital != nullptr ? digital->measured : x;
   }
 
   // The plant's own (unlimited) state derivative at z.
@@ -61,9 +93,19 @@ struct Loop {
     }
     Eigen::Map<Vector4d>(dz.data()) = xdot;
     Eigen::Map<Vector4d>(dz.data() + 4) =
-        observer != nullptr ? observer->Derivative(xhat, u, x.head<2>(), x) : Vector4d::Zero();
+        observer != nullptr ? observer->Derivative(xhat, u, Measurement(x), PremiseState(x))
+                            : Vector4d::Zero();
   }
 };
+
+void DigitalController::Fire(const Loop& loop, const State& z) {
+  std::optional<Eigen::Vector2d> u;
+  if (clock.next_is_sample()) {
+    measured = sensor.Measure(Eigen::Map<const Vector4d>(z.data()));
+    u = loop.Command(measured, Eigen::Map<const Vector4d>(z.data() + 4));
+  }
+  clock.Fire(u);
+}
 
 // Switching of the saturated integrators. A free joint enters the limit when |qdot_i| reaches
 // it; a held joint leaves when its free acceleration turns inward. Event functions are
@@ -167,6 +209,13 @@ class Recorder {
     while (!done() && next_time() <= t1 * (1.0 + 1e-14)) Record(state_at(next_time()));
   }
 
+  // Records every grid time before the instant t (one at t is recorded after the instant, with
+  // the torque it brings).
+  template <typename StateAt>
+  void RecordBefore(double t, const StateAt& state_at) {
+    while (!done() && next_time() < t * (1.0 - 1e-12)) Record(state_at(next_time()));
+  }
+
   // Time held at the limit: accumulated over [t0, t1] in the current modes.
   void Held(double t0, double t1) {
     for (int i = 0; i < 2; ++i) {
@@ -229,13 +278,15 @@ SimulationResult Diverged(Recorder& rec, const std::string& why, double t, long 
 }
 
 // Adaptive Dormand-Prince with dense output; velocity-limit switches are located on the dense
-// output and the stepper restarts there in the new mode.
+// output and the stepper restarts there in the new mode. A sampled loop's instants end steps
+// the same way: the state there is the dense output's, the stepper restarts after the instant.
 SimulationResult RunDopri5(Loop& loop, const ClosedLoop& cl, const SimulationOptions& o,
                            Recorder& rec, long* evals) {
   const double max_dt = o.max_step > 0.0 ? o.max_step : o.t_end;
   auto stepper =
       odeint::make_dense_output(o.abs_tol, o.rel_tol, max_dt, odeint::runge_kutta_dopri5<State>());
   State z = Initial(cl);
+  if (loop.digital != nullptr) loop.digital->Fire(loop, z);  // the sample at t = 0
   std::optional<VelocityLimit> vl;
   if (o.velocity_limit) {
     vl.emplace(VelocityLimit{loop, *o.velocity_limit});
@@ -255,13 +306,24 @@ SimulationResult RunDopri5(Loop& loop, const ClosedLoop& cl, const SimulationOpt
     if (std::string why = rec.Guard(stepper.current_state(), steps); !why.empty()) {
       return Diverged(rec, why, t1, steps, *evals);
     }
-    if (vl && vl->Due(stepper.current_state()) >= 0) {
-      auto [te, joint, ze] = LocateSwitch(*vl, t0, t1, state_at);
+    // The step ends at the digital controller's next instant when that falls inside it.
+    const bool instant = loop.digital != nullptr && loop.digital->clock.next() <= t1;
+    const double t_stop = instant ? loop.digital->clock.next() : t1;
+    if (vl && vl->Due(instant ? state_at(t_stop) : stepper.current_state()) >= 0) {
+      auto [te, joint, ze] = LocateSwitch(*vl, t0, t_stop, state_at);
       rec.RecordUpTo(te, state_at);
       rec.Held(t0, te);
       vl->Switch(&ze, joint, &loop);
       ++rec.switches;
       stepper.initialize(ze, te, std::max(stepper.current_time_step(), 1e-12));
+      continue;
+    }
+    if (instant) {
+      State zi = state_at(t_stop);
+      rec.RecordBefore(t_stop, state_at);
+      rec.Held(t0, t_stop);
+      loop.digital->Fire(loop, zi);
+      stepper.initialize(zi, t_stop, std::max(stepper.current_time_step(), 1e-12));
       continue;
     }
     rec.RecordUpTo(t1, state_at);
@@ -270,11 +332,13 @@ SimulationResult RunDopri5(Loop& loop, const ClosedLoop& cl, const SimulationOpt
   return rec.Finish(SimulationStatus::kOk, "", o.t_end, steps, *evals);
 }
 
-// Classic RK4 with step dt, shortened to land on output times and on located switches.
+// Classic RK4 with step dt, shortened to land on output times, on a sampled loop's instants
+// and on located switches.
 SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOptions& o, Recorder& rec,
                         long* evals) {
   odeint::runge_kutta4<State> stepper;
   State z = Initial(cl);
+  if (loop.digital != nullptr) loop.digital->Fire(loop, z);  // the sample at t = 0
   std::optional<VelocityLimit> vl;
   if (o.velocity_limit) {
     vl.emplace(VelocityLimit{loop, *o.velocity_limit});
@@ -285,7 +349,8 @@ SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOption
   double t = 0.0;
   while (!rec.done()) {
     const double t_target = rec.next_time();
-    const double h = std::min(o.dt, t_target - t);
+    const double t_instant = loop.digital != nullptr ? loop.digital->clock.next() : t_target;
+    const double h = std::min({o.dt, t_target - t, t_instant - t});
     const State z0 = z;
     const auto state_at = [&](double s) {
       State out = z0;
@@ -310,6 +375,10 @@ SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOption
     rec.Held(t, t + h);
     z = z1;
     t += h;
+    if (loop.digital != nullptr && t_instant <= t_target && t >= t_instant * (1.0 - 1e-14)) {
+      t = t_instant;
+      loop.digital->Fire(loop, z);
+    }
     if (t >= t_target * (1.0 - 1e-14)) {
       t = t_target;
       rec.Record(z);
@@ -329,11 +398,21 @@ SimulationResult RunStepped(SteppedPlant& plant, Loop& loop, const ClosedLoop& c
   plant.Reset(cl.x0);
   plant.SetVelocityLimit(o.velocity_limit);
   State z = Initial(cl);
-  rec.Record(z);
   long steps = 0;
+  // The digital controller's instants fall on physics steps (Simulate checks): those due at
+  // the current step's start.
+  const auto fire_due = [&] {
+    while (loop.digital != nullptr &&
+           loop.digital->clock.next() <= (static_cast<double>(steps) + 0.5) * h) {
+      loop.digital->Fire(loop, z);
+    }
+  };
+  fire_due();
+  rec.Record(z);
   std::string error;
   while (!rec.done()) {
     for (long k = 0; k < per_output; ++k) {
+      fire_due();
       Vector4d x = Eigen::Map<const Vector4d>(z.data());
       Vector4d xhat = Eigen::Map<const Vector4d>(z.data() + 4);
       const Eigen::Vector2d u = loop.Input(x, xhat);
@@ -356,8 +435,12 @@ SimulationResult RunStepped(SteppedPlant& plant, Loop& loop, const ClosedLoop& c
       ++steps;
       if (cl.observer != nullptr) {
         const Eigen::Vector2d y1 = x.head<2>();
+        // Continuous: the measurement interpolated over the step; sampled: the last reading.
         const auto f = [&](const Vector4d& e, double s) {
           ++*evals;
+          if (loop.digital != nullptr) {
+            return cl.observer->Derivative(e, u, loop.Measurement(x), loop.PremiseState(x));
+          }
           return cl.observer->Derivative(e, u, y0 + s * (y1 - y0), s < 0.5 ? x_start : x);
         };
         const Vector4d k1 = f(xhat, 0.0);
@@ -373,6 +456,7 @@ SimulationResult RunStepped(SteppedPlant& plant, Loop& loop, const ClosedLoop& c
     if (std::string why = rec.Guard(z, steps); !why.empty()) {
       return Diverged(rec, why, t, steps, *evals);
     }
+    fire_due();
     rec.Record(z);
   }
   return rec.Finish(SimulationStatus::kOk, "", o.t_end, steps, *evals);
@@ -426,6 +510,39 @@ std::optional<InvalidOption> SimulationOptions::Check() const {
     return bad("state_bound", fmt::format("must be > 0 (got {})", state_bound));
   }
   if (max_steps <= 0) return bad("max_steps", fmt::format("must be > 0 (got {})", max_steps));
+  if (sampling) return CheckSampling(*sampling);
+  return std::nullopt;
+}
+
+std::optional<InvalidOption> SimulationOptions::CheckSampling(const Sampling& s) const {
+  const auto bad = [](std::string field, std::string reason) {
+    return std::optional<InvalidOption>(InvalidOption{std::move(field), std::move(reason)});
+  };
+  const double T = s.sample_time;
+  if (!(std::isfinite(T) && T > 0.0 && T <= t_end)) {
+    return bad("sample_time", fmt::format("must be > 0 and <= t_end (got {})", T));
+  }
+  // Every instant restarts the integrator: as many steps at least.
+  if (t_end / T > static_cast<double>(max_steps)) {
+    return bad("sample_time", fmt::format("t_end / sample_time = {:.3g} samples, more than the "
+                                          "bound {} of a run",
+                                          t_end / T, max_steps));
+  }
+  if (!(std::isfinite(s.delay) && s.delay >= 0.0 && s.delay <= T)) {
+    return bad("delay", fmt::format("must be in [0, sample_time = {}] (got {})", T, s.delay));
+  }
+  const SensorModel& m = s.sensor;
+  if (!(std::isfinite(m.q_resolution) && m.q_resolution >= 0.0)) {
+    return bad("sensor.q_resolution", fmt::format("must be >= 0 (got {})", m.q_resolution));
+  }
+  if (!(m.noise_std.allFinite() && m.noise_std.minCoeff() >= 0.0)) {
+    return bad("sensor.noise_std", "every entry must be >= 0 and finite");
+  }
+  if (m.velocity == VelocitySource::kDifference && m.noise_std.tail<2>().norm() > 0.0) {
+    return bad("sensor.noise_std",
+               "velocities differenced from the angles have no noise of "
+               "their own: the last two entries must be 0");
+  }
   return std::nullopt;
 }
 
@@ -457,6 +574,8 @@ SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& optio
     throw std::invalid_argument("x0, xhat0: must be finite");
   }
   long evaluations = 0;
+  std::optional<DigitalController> digital;
+  if (options.sampling) digital.emplace(*options.sampling);
   if (SteppedPlant* const* stepped = std::get_if<SteppedPlant*>(&loop.plant)) {
     const double h = (*stepped)->step_size();
     if (!IsMultiple(options.output_dt, h)) {
@@ -464,12 +583,21 @@ SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& optio
           fmt::format("output_dt: must be a multiple of the plant's physics step {} (got {})", h,
                       options.output_dt));
     }
+    if (options.sampling &&
+        !(IsMultiple(options.sampling->sample_time, h) &&
+          (options.sampling->delay == 0.0 || IsMultiple(options.sampling->delay, h)))) {
+      throw std::invalid_argument(fmt::format(
+          "sample_time, delay: must be multiples of the plant's physics step {} (got {}, {})", h,
+          options.sampling->sample_time, options.sampling->delay));
+    }
     Loop rhs{nullptr, loop.controller, loop.observer, options, &evaluations};
+    if (digital) rhs.digital = &*digital;
     Recorder recorder(rhs, options, loop.observer != nullptr);
     return RunStepped(**stepped, rhs, loop, options, recorder, &evaluations);
   }
   Loop rhs{std::get<const OdePlant*>(loop.plant), loop.controller, loop.observer, options,
            &evaluations};
+  if (digital) rhs.digital = &*digital;
   Recorder recorder(rhs, options, loop.observer != nullptr);
   return options.integrator == Integrator::kDopri5
              ? RunDopri5(rhs, loop, options, recorder, &evaluations)

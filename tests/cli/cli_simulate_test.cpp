@@ -56,6 +56,63 @@ TEST(CliSimulateTest, ResultsDoNotDependOnThreadCount) {
   EXPECT_EQ(one.out, two.out);
 }
 
+// A noisy, quantised digital controller: the CSVs are bit-identical on 1 and 2 threads for one
+// seed, and another seed gives another run; the applied torque is held between samples.
+TEST(CliSimulateTest, SampledNoisyRunsAreReproducibleBySeed) {
+  const auto dir = testing::MakeTempDir("sim-sampled");
+  const std::string sim = R"(
+[[simulation]]
+name = "{name}"
+plant = "nonlinear"
+controller = "lqr2"
+x0 = [0.3, 0.2, 0, 0]
+t_end = 1.0
+output_dt = 0.001
+sample_time = 0.005
+delay = 0.001
+[simulation.sensor]
+q_resolution = 0.0005
+noise_std = [0.001, 0.001, 0.01, 0.01]
+seed = {seed}
+)";
+  std::string text =
+      "[[controller]]\nname = \"lqr2\"\ntype = \"lqr\"\nQ = [100, 100, 1, 1]\nR = [1, 1]\n";
+  for (const auto& [name, seed] : {std::pair{"a", 1}, std::pair{"b", 1}, std::pair{"c", 2}}) {
+    text += fmt::format(fmt::runtime(sim), fmt::arg("name", name), fmt::arg("seed", seed));
+  }
+  testing::WriteText(dir / "s.toml", text);
+  const auto one = RunCli("simulate --scenario s.toml --threads 1 --out one", dir);
+  const auto two = RunCli("simulate --scenario s.toml --threads 2 --out two", dir);
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  for (const char* run : {"a.csv", "b.csv", "c.csv"}) {
+    EXPECT_EQ(testing::ReadText(dir / "one" / run), testing::ReadText(dir / "two" / run)) << run;
+  }
+  // Same seed, same noise: runs a and b are one run; c has other noise.
+  const std::string a = testing::ReadText(dir / "one" / "a.csv");
+  EXPECT_EQ(a, testing::ReadText(dir / "one" / "b.csv"));
+  EXPECT_NE(a, testing::ReadText(dir / "one" / "c.csv"));
+  // The torque changes only at arrivals, t = 0.001 + 0.005 k: rows (t, ..., u1, u2) between two
+  // arrivals repeat the same u.
+  std::istringstream lines(a);
+  std::string line;
+  std::getline(lines, line);  // header
+  int changes = 0;
+  std::string previous_u;
+  while (std::getline(lines, line)) {
+    const auto comma = [&](int k) {
+      size_t at = 0;
+      for (int i = 0; i < k; ++i) at = line.find(',', at) + 1;
+      return at;
+    };
+    const std::string u = line.substr(comma(5));
+    if (!previous_u.empty() && u != previous_u) ++changes;
+    previous_u = u;
+  }
+  EXPECT_EQ(changes, 200) << "one change per arrival in (0, 1] s";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliSimulateTest, OnlySelectsRuns) {
   const auto r = RunCli("simulate --json --only fig2_5a --only fig3_2b");
   ASSERT_EQ(r.exit_code, 0) << r.err;

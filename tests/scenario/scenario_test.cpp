@@ -79,6 +79,29 @@ INSTANTIATE_TEST_SUITE_P(
     AllRules, ScenarioRefusalTest,
     ::testing::Values(
         BadInput{"syntax", "[plant\nm1 = 1\n", "bad.toml:1: TOML syntax error"},
+        BadInput{"delay beyond the period",
+                 "[[simulation]]\nname = \"s\"\nsample_time = 0.001\ndelay = 0.002\n",
+                 "simulation[1].delay: must be in [0, sample_time = 0.001]"},
+        BadInput{"delay without sampling", "[[simulation]]\nname = \"s\"\ndelay = 0.001\n",
+                 "bad.toml:3: simulation[1].delay: only used with sample_time"},
+        BadInput{"sensor without sampling",
+                 "[[simulation]]\nname = \"s\"\n[simulation.sensor]\nseed = 1\n",
+                 "simulation[1].sensor: only used with sample_time"},
+        BadInput{"unknown sensor key",
+                 "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
+                 "bias = 1\n",
+                 "bad.toml:5: simulation[1].sensor.bias: unknown key"},
+        BadInput{"fractional seed",
+                 "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
+                 "seed = 1.5\n",
+                 "simulation[1].sensor.seed: must be a whole number"},
+        BadInput{"unknown velocity source",
+                 "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
+                 "velocity = \"tacho\"\n",
+                 "simulation[1].sensor.velocity: unknown velocity \"tacho\""},
+        BadInput{"sampling off the MuJoCo step",
+                 "[[simulation]]\nname = \"s\"\nplant = \"mujoco\"\nsample_time = 0.00015\n",
+                 "simulation[1].sample_time: must be a multiple of mujoco_timestep"},
         BadInput{"unknown key", "[plant]\nm1 = 1\nmass1 = 2\n",
                  "bad.toml:3: plant.mass1: unknown key"},
         BadInput{"unknown table", "[plantt]\nm1 = 1\n", "bad.toml:1: plantt: unknown key"},
@@ -253,6 +276,29 @@ TEST(ScenarioTest, SimulationsRoundTrip) {
   EXPECT_EQ(back.simulations[0].options.dt, 0.0005);
   EXPECT_EQ(*back.simulations[0].options.torque_limit, Eigen::Vector2d(10, 20));
   EXPECT_EQ(back.simulations[0].x0, s.simulations[0].x0);
+}
+
+TEST(ScenarioTest, SampledSimulationsRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[[simulation]]\nname = \"d\"\nsample_time = 0.002\ndelay = 0.0005\n"
+      "[simulation.sensor]\nq_resolution = 1e-4\nnoise_std = [1e-4, 1e-4, 0, 0]\nseed = 42\n"
+      "velocity = \"difference\"\n"
+      "[[simulation]]\nname = \"c\"\n",
+      "a.toml");
+  ASSERT_EQ(s.simulations.size(), 2u);
+  ASSERT_TRUE(s.simulations[0].options.sampling.has_value());
+  EXPECT_FALSE(s.simulations[1].options.sampling.has_value());
+  const Scenario back = ParseScenario(ToToml(s), "b.toml");
+  ASSERT_EQ(back.simulations.size(), 2u);
+  ASSERT_TRUE(back.simulations[0].options.sampling.has_value());
+  EXPECT_FALSE(back.simulations[1].options.sampling.has_value());
+  const sim::Sampling& d = *back.simulations[0].options.sampling;
+  EXPECT_EQ(d.sample_time, 0.002);
+  EXPECT_EQ(d.delay, 0.0005);
+  EXPECT_EQ(d.sensor.q_resolution, 1e-4);
+  EXPECT_EQ(d.sensor.noise_std, model::Vector4d(1e-4, 1e-4, 0, 0));
+  EXPECT_EQ(d.sensor.seed, 42u);
+  EXPECT_EQ(d.sensor.velocity, sim::VelocitySource::kDifference);
 }
 
 TEST(ScenarioTest, FuzzySpecsRoundTrip) {

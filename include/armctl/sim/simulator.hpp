@@ -9,6 +9,7 @@
 #include "armctl/sim/controller.hpp"
 #include "armctl/sim/observer.hpp"
 #include "armctl/sim/plant.hpp"
+#include "armctl/sim/sampling.hpp"
 
 namespace armctl::sim {
 
@@ -35,6 +36,9 @@ struct SimulationOptions {
   std::optional<Eigen::Vector2d> torque_limit;  ///< N m per joint: |u_i| <= limit_i
   double state_bound = 1e6;                     ///< |x_i| beyond this ends the run as diverged
   long max_steps = 5'000'000;
+  /// A digital controller (sampling.hpp): the controller and observer act at the sample
+  /// instants and the torque is held. nullopt: a continuous loop.
+  std::optional<Sampling> sampling;
 
   /// Runs whose output would exceed this many samples (t_end / output_dt + 1; 80 bytes each
   /// with an observer) are refused by Validate: about 80 MB, never an out-of-memory.
@@ -42,6 +46,8 @@ struct SimulationOptions {
 
   /// The first option out of its range, or nullopt.
   std::optional<InvalidOption> Check() const;
+  /// The sampling's fields (part of Check).
+  std::optional<InvalidOption> CheckSampling(const Sampling& sampling) const;
   /// False, with *why = "field: reason", when an option is out of range.
   bool Validate(std::string* why = nullptr) const;
 };
@@ -70,7 +76,7 @@ struct SimulationResult {
   double end_time = 0.0;  ///< s: t_end, or when it diverged
   Eigen::VectorXd t;      ///< output grid up to end_time
   Eigen::MatrixXd x;      ///< rows of [q1, q2, q1dot, q2dot]
-  Eigen::MatrixXd u;      ///< rows of [tau1, tau2] (after saturation)
+  Eigen::MatrixXd u;      ///< rows of [tau1, tau2] as applied (after saturation; held when sampled)
   Eigen::MatrixXd xhat;   ///< rows of the estimate; empty without observer
   long steps = 0;         ///< accepted integrator (or physics) steps
   long rhs_evaluations = 0;

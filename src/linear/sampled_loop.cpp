@@ -1,0 +1,121 @@
+#include "armctl/linear/sampled_loop.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <cassert>
+#include <cmath>
+
+#include "armctl/linear/discretization.hpp"
+
+namespace armctl::linear {
+
+namespace {
+
+using Eigen::MatrixXd;
+
+// exp([[F, G], [0, 0]] h) = [[E, H], [0, I]]: the continuous part over h with w held.
+std::pair<MatrixXd, MatrixXd> Hold(const MatrixXd& F, const MatrixXd& G, double h) {
+  if (h <= 0.0) {
+    return {MatrixXd::Identity(F.rows(), F.cols()), MatrixXd::Zero(G.rows(), G.cols())};
+  }
+  DiscreteModel d = ZeroOrderHold(F, G, h);
+  return {std::move(d.Ad), std::move(d.Bd)};
+}
+
+// The loop's continuous part, z = [x] or [x; xhat], driven by the held w = [u] or [u; y]:
+// z' = F z + G w.
+struct ContinuousPart {
+  MatrixXd F, G;
+};
+
+ContinuousPart Continuous(const SampledLoop& loop) {
+  const auto n = loop.A.rows(), m = loop.B.cols();
+  if (!loop.C) return {loop.A, loop.B};
+  const MatrixXd& C = *loop.C;
+  const MatrixXd& L = *loop.L;
+  const auto p = C.rows();
+  ContinuousPart c{MatrixXd::Zero(2 * n, 2 * n), MatrixXd::Zero(2 * n, m + p)};
+  c.F.topLeftCorner(n, n) = loop.A;
+  c.F.bottomRightCorner(n, n) = loop.A - L * C;
+  c.G.topLeftCorner(n, m) = loop.B;
+  c.G.bottomLeftCorner(n, m) = loop.B;
+  c.G.bottomRightCorner(n, p) = L;
+  return c;
+}
+
+}  // namespace
+
+MatrixXd SampledLoopMap(const SampledLoop& loop, double T, double delay) {
+  assert(T > 0.0 && delay >= 0.0 && delay <= T);
+  assert(loop.C.has_value() == loop.L.has_value());
+  const auto n = loop.A.rows(), m = loop.B.cols();
+  const bool observer = loop.C.has_value();
+  const auto p = observer ? loop.C->rows() : 0;
+  const ContinuousPart c = Continuous(loop);
+  const auto nz = c.F.rows(), nw = m + p, ns = nz + m;
+
+  // Read off s_k = [z_k; u_{k-1}]: the torque computed now, and the held inputs before and
+  // after it arrives.
+  MatrixXd U = MatrixXd::Zero(m, ns);  // u_k = -K (xhat_k or x_k)
+  U.middleCols(observer ? n : 0, n) = -loop.K;
+  MatrixXd w_before = MatrixXd::Zero(nw, ns);  // [u_{k-1}; y_k]
+  MatrixXd w_after = MatrixXd::Zero(nw, ns);   // [u_k; y_k]
+  w_before.topRightCorner(m, m).setIdentity();
+  w_after.topRows(m) = U;
+  if (observer) {
+    w_before.bottomLeftCorner(p, n) = *loop.C;
+    w_after.bottomLeftCorner(p, n) = *loop.C;
+  }
+  MatrixXd z_of_s = MatrixXd::Zero(nz, ns);
+  z_of_s.leftCols(nz).setIdentity();
+
+  // [t_k, t_k + delay) with the previous torque, then the rest of the period with the new one.
+  const auto [E1, H1] = Hold(c.F, c.G, delay);
+  const auto [E2, H2] = Hold(c.F, c.G, T - delay);
+  const MatrixXd z_mid = E1 * z_of_s + H1 * w_before;
+  MatrixXd M(ns, ns);
+  M.topRows(nz) = E2 * z_mid + H2 * w_after;
+  M.bottomRows(m) = U;
+  return M;
+}
+
+double SampledSpectralRadius(const SampledLoop& loop, double T, double delay) {
+  const Eigen::VectorXcd ev =
+      Eigen::EigenSolver<MatrixXd>(SampledLoopMap(loop, T, delay), false).eigenvalues();
+  return ev.cwiseAbs().maxCoeff();
+}
+
+MaxSampleTime FindMaxStableSampleTime(const SampledLoop& loop, double lower, double upper,
+                                      int points, std::optional<double> delay, double tolerance) {
+  assert(lower > 0.0 && upper > lower && points >= 2 && tolerance > 0.0);
+  if (delay) lower = std::max(lower, *delay);
+  const auto radius = [&](double T) { return SampledSpectralRadius(loop, T, delay.value_or(0.0)); };
+  MaxSampleTime r;
+  r.method = fmt::format(
+      "spectral radius of the exact sampled loop (matrix exponentials, {}); {} periods "
+      "log-spaced in [{:g}, {:g}] s, then bisection on the first crossing of 1 to {:g} relative; "
+      "stability between stable scan points is assumed",
+      loop.C ? "controller on the Luenberger estimate" : "state feedback", points, lower, upper,
+      tolerance);
+  for (int i = 0; i < points; ++i) {
+    const double T = lower * std::pow(upper / lower, static_cast<double>(i) / (points - 1));
+    const double rho = radius(T);
+    r.scan.emplace_back(T, rho);
+    if (rho < 1.0) continue;
+    if (i == 0) return r;  // unstable already at the smallest period
+    // Bisection between the last stable period and this one.
+    double lo = r.scan[static_cast<size_t>(i - 1)].first, hi = T;
+    while (hi - lo > tolerance * hi) {
+      const double mid = 0.5 * (lo + hi);
+      (radius(mid) < 1.0 ? lo : hi) = mid;
+    }
+    r.max_stable_sample_time = lo;
+    return r;
+  }
+  r.stable_over_scan = true;
+  r.max_stable_sample_time = upper;
+  return r;
+}
+
+}  // namespace armctl::linear

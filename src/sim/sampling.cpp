@@ -1,0 +1,79 @@
+#include "armctl/sim/sampling.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace armctl::sim {
+
+const char* ToString(VelocitySource source) {
+  switch (source) {
+    case VelocitySource::kMeasured:
+      return "measured";
+    case VelocitySource::kDifference:
+      return "difference";
+  }
+  return "?";
+}
+
+Sensor::Sensor(const SensorModel& model, double sample_time)
+    : model_(model), sample_time_(sample_time), rng_(model.seed) {}
+
+model::Vector4d Sensor::Measure(const model::Vector4d& x) {
+  // Four draws per sample whatever the deviations: the stream depends on the seed alone.
+  model::Vector4d noise;
+  for (int i = 0; i < 4; ++i) noise(i) = normal_(rng_);
+  model::Vector4d y = x + model_.noise_std.cwiseProduct(noise);
+  // The encoder reads the (noisy) angle to the nearest count.
+  if (model_.q_resolution > 0.0) {
+    for (int i = 0; i < 2; ++i) y(i) = std::round(y(i) / model_.q_resolution) * model_.q_resolution;
+  }
+  if (model_.velocity == VelocitySource::kDifference) {
+    const Eigen::Vector2d q = y.head<2>();
+    y.tail<2>() =
+        previous_q_ ? Eigen::Vector2d((q - *previous_q_) / sample_time_) : Eigen::Vector2d::Zero();
+    previous_q_ = q;
+  }
+  return y;
+}
+
+namespace {
+
+// Instants closer than this fraction of T are one instant (a delay of T lands on the next
+// sample whatever the rounding of k T + T).
+constexpr double kSameInstant = 1e-9;
+
+}  // namespace
+
+SampleClock::SampleClock(const Sampling& sampling) : sampling_(sampling) {}
+
+double SampleClock::next() const {
+  const double sample = static_cast<double>(next_sample_) * sampling_.sample_time;
+  if (arrival_ && *arrival_ < sample - kSameInstant * sampling_.sample_time) return *arrival_;
+  return sample;
+}
+
+bool SampleClock::next_is_sample() const {
+  const double sample = static_cast<double>(next_sample_) * sampling_.sample_time;
+  return !(arrival_ && *arrival_ < sample - kSameInstant * sampling_.sample_time);
+}
+
+void SampleClock::Fire(const std::optional<Eigen::Vector2d>& u) {
+  const bool sample = next_is_sample();
+  const double t = next();
+  // A torque that arrives now (before the sample of the same instant is taken).
+  if (arrival_ && *arrival_ <= t + kSameInstant * sampling_.sample_time) {
+    applied_ = pending_;
+    arrival_.reset();
+  }
+  if (!sample) return;
+  const Eigen::Vector2d computed = u.value_or(Eigen::Vector2d::Zero());
+  if (sampling_.delay <= 0.0) {
+    applied_ = computed;
+  } else {
+    pending_ = computed;
+    arrival_ = t + sampling_.delay;
+  }
+  ++next_sample_;
+}
+
+}  // namespace armctl::sim
