@@ -31,7 +31,8 @@ armctl_add_test(scenario_test
 armctl_add_test(io_test
   io/output_folder_test.cpp)
 armctl_add_test(study_test
-  study/closed_loop_test.cpp)
+  study/closed_loop_test.cpp
+  study/sampling_test.cpp)
 armctl_add_test(platform_test
   platform/shared_library_test.cpp)
 add_dependencies(platform_test armctl_cli)
@@ -41,7 +42,8 @@ armctl_add_test(cli_test
   cli/cli_model_test.cpp
   cli/cli_simulate_test.cpp
   cli/cli_sweep_test.cpp
-  cli/cli_output_safety_test.cpp)
+  cli/cli_output_safety_test.cpp
+  cli/cli_sampling_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
 # The installed package works for another project (not under sanitizers: the consumer is a

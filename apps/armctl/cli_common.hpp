@@ -73,6 +73,10 @@ void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
                            std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// Registers the sampling command.
+void RegisterSamplingCommands(CLI::App& app, const GlobalOptions& global,
+                              std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
 /// Registers the mjcf and validate commands.
 void RegisterValidateCommands(CLI::App& app, const GlobalOptions& global,
                               std::vector<std::pair<CLI::App*, CommandBody>>& commands);

@@ -67,6 +67,7 @@ int Run(int argc, char** argv) {
   RegisterDesignCommands(app, global, commands);
   RegisterSimulateCommands(app, global, commands);
   RegisterSweepCommands(app, global, commands);
+  RegisterSamplingCommands(app, global, commands);
   RegisterValidateCommands(app, global, commands);
 
   try {

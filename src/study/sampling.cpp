@@ -1,0 +1,190 @@
+#include "armctl/study/sampling.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "armctl/sim/metrics.hpp"
+#include "armctl/study/closed_loop.hpp"
+#include "armctl/study/simulate.hpp"
+
+namespace armctl::study {
+
+namespace {
+
+// The periods the spectral radius is scanned over, s.
+constexpr double kShortestPeriod = 1e-5;
+constexpr double kLongestPeriod = 1.0;
+constexpr int kScanPoints = 60;
+// The degradation is simulated from this period up (shorter ones cost 1e4 restarts a second
+// and change nothing a 10 % criterion sees).
+constexpr double kShortestSimulatedPeriod = 1e-4;
+constexpr int kSimulatedScanPoints = 12;
+constexpr int kSimulatedBisections = 8;
+
+// The entries asked for: every selected controller, then each pair a simulation runs.
+std::vector<SamplingEntry> Entries(const scenario::Scenario& s, const SamplingOptions& o) {
+  for (const auto& name : o.only) {
+    if (s.FindController(name) == nullptr) {
+      throw std::invalid_argument(fmt::format("no controller named '{}'", name));
+    }
+  }
+  std::vector<SamplingEntry> entries;
+  for (const scenario::ControllerSpec& c : s.controllers) {
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c.name) == o.only.end()) {
+      continue;
+    }
+    entries.push_back({c.name, c.name, std::nullopt, {}, {}, {}, {}, {}});
+    std::vector<std::string> observers;
+    for (const scenario::SimulationSpec& sim : s.simulations) {
+      if (sim.controller == c.name && sim.observer &&
+          std::find(observers.begin(), observers.end(), *sim.observer) == observers.end()) {
+        observers.push_back(*sim.observer);
+        entries.push_back(
+            {c.name + "+" + *sim.observer, c.name, *sim.observer, {}, {}, {}, {}, {}});
+      }
+    }
+  }
+  return entries;
+}
+
+// The linear designs the entries need (the fuzzy ones are not analysed).
+DesignSet LinearDesigns(const scenario::Scenario& s, const std::vector<SamplingEntry>& entries) {
+  DesignSet designs;
+  for (const scenario::ControllerSpec& c : s.controllers) {
+    const bool used = std::any_of(entries.begin(), entries.end(),
+                                  [&](const SamplingEntry& e) { return e.controller == c.name; });
+    if (used && !std::holds_alternative<scenario::TsPdcSpec>(c.kind)) {
+      designs.controllers.push_back(DesignController(s.plant, c));
+    }
+  }
+  for (const scenario::ObserverSpec& o : s.observers) {
+    const bool used = std::any_of(entries.begin(), entries.end(),
+                                  [&](const SamplingEntry& e) { return e.observer == o.name; });
+    if (used && !std::holds_alternative<scenario::TsObserverSpec>(o.kind)) {
+      designs.observers.push_back(DesignObserver(s.plant, o));
+    }
+  }
+  return designs;
+}
+
+// The spectral-radius analysis of a linear controller (with its observer's gain).
+void AnalyseLinear(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {
+  const ControllerDesign* c = designs.FindController(e->controller);
+  const ObserverDesign* obs = e->observer ? designs.FindObserver(*e->observer) : nullptr;
+  if (c == nullptr) {
+    e->skipped =
+        "a TS-fuzzy controller: the vertex analysis of its sampled loop is not "
+        "implemented yet";
+    return;
+  }
+  if (e->observer && obs == nullptr) {
+    e->skipped =
+        "a TS-fuzzy observer: the vertex analysis of its sampled loop is not "
+        "implemented yet";
+    return;
+  }
+  if (const auto why = MissingDesign(designs, e->controller, e->observer)) {
+    e->skipped = *why;
+    return;
+  }
+  linear::SampledLoop loop{c->linearization.sys.A, c->linearization.sys.B, *c->K(), {}, {}};
+  if (obs != nullptr) {
+    loop.C = obs->linearization.sys.C;
+    loop.L = obs->luenberger()->L;
+  }
+  e->analysis =
+      linear::FindMaxStableSampleTime(loop, kShortestPeriod, kLongestPeriod, kScanPoints, o.delay);
+}
+
+// The simulation the degradation is measured on, moved to the nonlinear plant.
+std::optional<scenario::SimulationSpec> DegradationRun(const scenario::Scenario& s,
+                                                       const SamplingEntry& e) {
+  for (const scenario::SimulationSpec& sim : s.simulations) {
+    if (sim.controller == e.controller && sim.observer == e.observer) {
+      scenario::SimulationSpec run = sim;
+      run.plant = scenario::PlantKind::kNonlinear;
+      run.options.sampling.reset();
+      return run;
+    }
+  }
+  return std::nullopt;
+}
+
+// The settling time of ||x|| of `spec` sampled at T (continuous without T); nullopt when the
+// run does not finish or does not settle.
+std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& designs,
+                                 const scenario::SimulationSpec& spec, std::optional<double> T,
+                                 std::optional<double> delay) {
+  scenario::SimulationSpec run = spec;
+  if (T) run.options.sampling = sim::Sampling{*T, std::min(delay.value_or(0.0), *T), {}};
+  const BuiltLoop loop =
+      BuildLoop(s.plant,
+                {run.plant, run.mujoco_timestep, designs.FindController(*run.controller),
+                 run.observer ? designs.FindObserver(*run.observer) : nullptr},
+                nullptr);
+  const sim::SimulationResult r = sim::Simulate(loop.View(run.x0, run.xhat0), run.options);
+  if (!r.ok() || r.t.size() < 2) return std::nullopt;
+  return sim::ComputeMetrics(r, loop.target).norm_settling_time;
+}
+
+// The smallest simulated period (up to T*) whose settling time is 10 % beyond the continuous.
+void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
+                        const SamplingOptions& o, SamplingEntry* e) {
+  if (e->skipped || !e->analysis || !e->analysis->max_stable_sample_time) return;
+  const auto spec = DegradationRun(s, *e);
+  if (!spec) return;
+  e->simulation = spec->name;
+  e->continuous_settling_time = SettlingAt(s, designs, *spec, std::nullopt, std::nullopt);
+  if (!e->continuous_settling_time) return;
+  const double limit = 1.1 * *e->continuous_settling_time;
+  const auto degraded = [&](double T) {
+    const auto settling = SettlingAt(s, designs, *spec, T, o.delay);
+    return !settling || *settling > limit;
+  };
+  const double lower = std::max(kShortestSimulatedPeriod, o.delay.value_or(0.0));
+  const double upper = std::min(*e->analysis->max_stable_sample_time, spec->options.t_end);
+  if (!(upper > lower)) return;
+  double previous = lower;
+  for (int i = 0; i < kSimulatedScanPoints; ++i) {
+    const double T =
+        lower * std::pow(upper / lower, static_cast<double>(i) / (kSimulatedScanPoints - 1));
+    if (!degraded(T)) {
+      previous = T;
+      continue;
+    }
+    if (i == 0) {
+      e->degraded_10pct_sample_time = T;
+      return;
+    }
+    double lo = previous, hi = T;
+    for (int k = 0; k < kSimulatedBisections; ++k) {
+      const double mid = std::sqrt(lo * hi);
+      (degraded(mid) ? hi : lo) = mid;
+    }
+    e->degraded_10pct_sample_time = hi;
+    return;
+  }
+}
+
+}  // namespace
+
+std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
+                                           DesignSet* designs_out) {
+  if (o.delay && !(std::isfinite(*o.delay) && *o.delay >= 0.0 && *o.delay < kLongestPeriod)) {
+    throw std::invalid_argument(
+        fmt::format("delay: must be in [0, {:g}) s (got {})", kLongestPeriod, *o.delay));
+  }
+  std::vector<SamplingEntry> entries = Entries(s, o);
+  *designs_out = LinearDesigns(s, entries);
+  const DesignSet& designs = *designs_out;
+  ParallelFor(entries.size(), o.threads, [&](size_t i) {
+    AnalyseLinear(designs, o, &entries[i]);
+    MeasureDegradation(s, designs, o, &entries[i]);
+  });
+  return entries;
+}
+
+}  // namespace armctl::study

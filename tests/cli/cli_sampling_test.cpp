@@ -1,0 +1,86 @@
+// End-to-end tests of `armctl sampling`: its JSON contract on the thesis, and bad input.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+
+namespace armctl {
+namespace {
+
+using testing::RunCli;
+
+TEST(CliSamplingTest, JsonContractOnTheThesis) {
+  const auto r = RunCli("sampling --json --only lqr1 --only ts");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& all = j["sampling"];
+  ASSERT_TRUE(all.contains("lqr1") && all.contains("lqr1+obs") && all.contains("ts"));
+  for (const char* name : {"lqr1", "lqr1+obs", "ts"}) {
+    for (const char* key :
+         {"max_stable_sample_time", "method", "observer", "degraded_10pct_sample_time", "scan"}) {
+      EXPECT_TRUE(all[name].contains(key)) << name << " lacks " << key;
+    }
+  }
+  EXPECT_TRUE(all["lqr1"]["observer"].is_null());
+  EXPECT_EQ(all["lqr1+obs"]["observer"], "obs");
+  const double t_star = all["lqr1"]["max_stable_sample_time"].get<double>();
+  EXPECT_GT(t_star, 1e-4);
+  // The scan brackets T*: radius below 1 before it, at or above 1 after it.
+  double previous_T = 0.0;
+  for (const auto& point : all["lqr1"]["scan"]) {
+    const double T = point[0].get<double>(), rho = point[1].get<double>();
+    EXPECT_GT(T, previous_T);
+    previous_T = T;
+    if (T < t_star) {
+      EXPECT_LT(rho, 1.0) << T;
+    }
+  }
+  EXPECT_GE(all["lqr1"]["scan"].back()[1].get<double>(), 1.0);
+  // The fuzzy kind is not analysed, and says so.
+  EXPECT_TRUE(all["ts"]["max_stable_sample_time"].is_null());
+  EXPECT_EQ(all["ts"]["method"].get<std::string>().rfind("not analysed", 0), 0u);
+}
+
+// With a delay, T* moves (for pp1's fast poles it grows: the delay's phase happens to help at
+// these periods), and the sampled simulation on the linear plant confirms it: stable just
+// below T*, diverging just above.
+TEST(CliSamplingTest, TheDelayedLimitIsWhereSimulatedRunsTurnUnstable) {
+  const auto delayed = RunCli("sampling --json --only pp1 --delay 0.005");
+  ASSERT_EQ(delayed.exit_code, 0) << delayed.err;
+  const double t_star =
+      nlohmann::json::parse(delayed.out)["sampling"]["pp1"]["max_stable_sample_time"];
+  EXPECT_GE(t_star, 0.005);  // no period shorter than the delay is scanned
+  const auto dir = testing::MakeTempDir("sampling-delay");
+  std::string text =
+      "[[controller]]\nname = \"pp1\"\ntype = \"place\"\npoles = [-50, -50, -5, -5]\n";
+  for (const auto& [name, factor] : {std::pair{"below", 0.95}, std::pair{"above", 1.05}}) {
+    const double T = factor * t_star;
+    text += fmt::format(
+        "[[simulation]]\nname = \"{}\"\nplant = \"linear\"\ncontroller = \"pp1\"\n"
+        "x0 = [0.1, 0, 0, 0]\nt_end = {}\noutput_dt = {}\nsample_time = {}\ndelay = 0.005\n",
+        name, 600 * T, T, T);
+  }
+  testing::WriteText(dir / "s.toml", text);
+  // simulate exits 3 when a run diverges, naming it on stderr.
+  const auto text_run = RunCli("simulate --scenario s.toml", dir);
+  EXPECT_EQ(text_run.exit_code, 3) << text_run.out << text_run.err;
+  EXPECT_NE(text_run.err.find("simulation 'above' diverged"), std::string::npos) << text_run.err;
+  EXPECT_EQ(text_run.err.find("'below'"), std::string::npos) << text_run.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliSamplingTest, BadInputIsExitTwoOnOneLine) {
+  for (const char* args : {"sampling --only nope", "sampling --delay -1", "sampling --delay x"}) {
+    const auto r = RunCli(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(testing::CountLines(r.err), 1) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+}
+
+}  // namespace
+}  // namespace armctl
