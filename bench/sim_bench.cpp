@@ -63,3 +63,21 @@ BENCHMARK_CAPTURE(BM_SimulatePlant, fig3_7a_analytic, "fig3_7a")->Unit(benchmark
 BENCHMARK_CAPTURE(BM_SimulatePlant, fig5_4a_mujoco, "fig5_4a")->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+namespace {
+
+// Figure 3.6a (nonlinear arm, LQR1, velocity limit, 2 s) run by a digital controller at 1 kHz
+// with zero-order hold: 2,000 instants, the integrator restarted at each.
+void BM_SimulateSampled1kHz(benchmark::State& state) {
+  const ThesisSet& t = Thesis();
+  scenario::Scenario s = t.s;
+  s.simulations = {*t.s.FindSimulation("fig3_6a")};
+  s.simulations[0].options.sampling = sim::Sampling{1e-3, 0.0, {}};
+  for (auto _ : state) {
+    auto runs = study::RunSimulations(s, t.designs, {}, 1);
+    benchmark::DoNotOptimize(runs.front().result.x.data());
+  }
+}
+BENCHMARK(BM_SimulateSampled1kHz)->Unit(benchmark::kMillisecond);
+
+}  // namespace

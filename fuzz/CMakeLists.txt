@@ -39,6 +39,7 @@ add_executable(scenario_fuzzer
   ${top}/src/scenario/scenario_toml.cpp
   ${top}/src/scenario/table_reader.cpp
   ${top}/src/sim/plant.cpp
+  ${top}/src/sim/sampling.cpp
   ${top}/src/sim/simulator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
 target_include_directories(scenario_fuzzer PRIVATE ${top}/include)
