@@ -32,24 +32,33 @@ int RunValidate(const GlobalOptions& global, bool json) {
     nlohmann::json out = {{"mujoco_version", mujoco::MujocoVersion()},
                           {"validation", nlohmann::json::object()}};
     for (const auto& e : entries) {
-      out["validation"][e.name] = {{"status", study::ToString(e.status)},
-                                   {"message", e.message},
-                                   {"max_abs_diff", e.max_abs_diff ? nlohmann::json(*e.max_abs_diff)
-                                                                   : nlohmann::json(nullptr)}};
+      out["validation"][e.name] = {
+          {"status", study::ToString(e.status)},
+          {"message", e.message},
+          {"sample_time", e.sample_time},
+          {"max_abs_diff",
+           e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)},
+          {"sampling_diff",
+           e.sampling_diff ? nlohmann::json(*e.sampling_diff) : nlohmann::json(nullptr)}};
     }
     fmt::print("{}\n", out.dump(2));
     return kOk;
   }
   std::string text = fmt::format(
-      "MuJoCo {} against the Euler-Lagrange model: largest |difference| over each run\n"
-      "{:<14} {:<7} {:>11} {:>11} {:>11} {:>11}\n",
-      mujoco::MujocoVersion(), "simulation", "status", "q1 [rad]", "q2 [rad]", "dq1 [rad/s]",
-      "dq2 [rad/s]");
+      "MuJoCo {} against the Euler-Lagrange model, both under the same sampled controller: "
+      "largest |difference| over each run; the last two columns are what sampling alone changes "
+      "on the model (sampled against continuous)\n"
+      "{:<14} {:<7} {:>9} {:>11} {:>11} {:>11} {:>11} {:>12} {:>12}\n",
+      mujoco::MujocoVersion(), "simulation", "status", "T [s]", "q1 [rad]", "q2 [rad]",
+      "dq1 [rad/s]", "dq2 [rad/s]", "ZOH q [rad]", "ZOH dq [r/s]");
   for (const auto& e : entries) {
-    if (e.max_abs_diff) {
+    if (e.max_abs_diff && e.sampling_diff) {
       const auto& d = *e.max_abs_diff;
-      text += fmt::format("{:<14} {:<7} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e}\n", e.name,
-                          study::ToString(e.status), d[0], d[1], d[2], d[3]);
+      const auto& z = *e.sampling_diff;
+      text += fmt::format(
+          "{:<14} {:<7} {:>9.3g} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e} {:>12.3e} {:>12.3e}\n",
+          e.name, study::ToString(e.status), e.sample_time, d[0], d[1], d[2], d[3],
+          std::max(z[0], z[1]), std::max(z[2], z[3]));
     } else {
       text += fmt::format("{:<14} {:<7} {}\n", e.name, study::ToString(e.status), e.message);
     }

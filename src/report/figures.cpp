@@ -252,8 +252,8 @@ std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>
   Figure f;
   f.name = "mujoco_diff";
   f.caption =
-      "MuJoCo minus model: largest position difference per run (log axis; a difference below "
-      "1e-16 rad is drawn at 1e-16)";
+      "MuJoCo minus model under the same sampled controller: largest position difference per run "
+      "(log axis; a difference below 1e-16 rad is drawn at 1e-16)";
   f.data_file = "mujoco_diff.dat";
   f.data = "# index run max|q1 diff| max|q2 diff| [rad]\n";
   int k = 0;
@@ -263,8 +263,10 @@ std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>
                           std::max((*e.max_abs_diff)[1], 1e-16));
   }
   if (k == 0) return std::nullopt;
-  f.script = Head(f.name, f.data_file, {"MuJoCo minus model: largest position difference per run"},
-                  "run", "max |q_mujoco - q_model| [rad]");
+  f.script =
+      Head(f.name, f.data_file,
+           {"MuJoCo minus model, one sampled controller: largest position difference per run"},
+           "run", "max |q_mujoco - q_model| [rad]");
   f.script += fmt::format(
       "set key outside right top\nset logscale y\nset autoscale y\nset xrange [-0.5:{}]\n"
       "set xtics rotate by -45\n"

@@ -253,18 +253,27 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
   std::vector<std::string> failed;
   for (const auto& e : r.validation) {
     const double diff = e.max_abs_diff ? std::max((*e.max_abs_diff)[0], (*e.max_abs_diff)[1]) : 0.0;
+    const double zoh =
+        e.sampling_diff ? std::max((*e.sampling_diff)[0], (*e.sampling_diff)[1]) : 0.0;
     rows.push_back({e.name, study::ToString(e.status),
-                    e.max_abs_diff ? fmt::format("{:.3g}", diff) : e.message});
+                    e.max_abs_diff ? fmt::format("{:.3g}", diff) : e.message,
+                    e.sampling_diff ? fmt::format("{:.3g}", zoh) : ""});
     v[e.name] = {{"status", study::ToString(e.status)},
+                 {"sample_time", e.sample_time},
                  {"max_abs_diff",
-                  e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)}};
+                  e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)},
+                 {"sampling_diff",
+                  e.sampling_diff ? nlohmann::json(*e.sampling_diff) : nlohmann::json(nullptr)}};
     if (e.status != study::RunStatus::kOk)
       failed.push_back(fmt::format("{} ({})", e.name, study::ToString(e.status)));
     if (!s.FindSimulation(e.name)->controller) natural = std::max(natural, diff);
   }
   (*summary)["validation"] = v;
   doc.Paragraph(fmt::format(
-      "Largest |q_mujoco - q_model| over each run, MuJoCo {} against the Euler-Lagrange model. "
+      "Largest |q_mujoco - q_model| over each run, MuJoCo {} against the Euler-Lagrange model, "
+      "both plants under the same digital controller (zero-order hold at the MuJoCo step unless "
+      "the run is sampled), so that the difference is the plants' alone; the last column is what "
+      "that sampling changes on the model against the continuous controller. "
       "{}With the velocity limit, a saturated joint is held by a generalised force at the start "
       "of each physics step, so its switches fall on step boundaries rather than on located "
       "events. {} {}",
@@ -274,7 +283,7 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
                      : fmt::format("{} of {} runs did not finish: {}.", failed.size(),
                                    r.validation.size(), fmt::join(failed, ", ")),
       internal::MultibodyComparison(s)));
-  doc.Table({"run", "status", "max position difference [rad]"}, rows);
+  doc.Table({"run", "status", "max position difference [rad]", "sampling alone [rad]"}, rows);
 }
 
 // Stage 6: the document and the summary, from the scenario and the results only.

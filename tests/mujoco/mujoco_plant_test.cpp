@@ -7,6 +7,7 @@
 
 #include "armctl/control/pole_placement.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/simulator.hpp"
 #include "support/test_support.hpp"
 
@@ -127,6 +128,37 @@ TEST(MujocoCliTest, MjcfAndValidate) {
   EXPECT_NE(mjcf.out.find("name=\"q2\""), std::string::npos);
   EXPECT_NE(mjcf.out.find("mass=\"23.902\""), std::string::npos);
   EXPECT_EQ(testing::RunCli("mjcf --timestep -1").exit_code, 2);
+}
+
+// validate runs both plants under one sampled controller (ZOH at the MuJoCo step): on every
+// thesis run whose velocity stays free (no velocity limit), the plants then agree to 1e-6 rad
+// and 1e-4 rad/s, and the controlled runs show that sampling alone moves the model more than the
+// plant does. (With the velocity limit MuJoCo's switches fall on step boundaries: first order
+// in the step, reported, not bounded here.)
+TEST(MujocoCliTest, ValidateSeparatesThePlantFromTheSampling) {
+  const auto r = testing::RunCli("validate --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const scenario::Scenario thesis = scenario::ThesisScenario();
+  int free_runs = 0;
+  for (const auto& [name, entry] : j["validation"].items()) {
+    ASSERT_EQ(entry["status"], "ok") << name << ": " << entry["message"];
+    EXPECT_EQ(entry["sample_time"].get<double>(), 1e-4) << name;
+    const auto plant = entry["max_abs_diff"].get<std::vector<double>>();
+    const auto sampling = entry["sampling_diff"].get<std::vector<double>>();
+    ASSERT_EQ(plant.size(), 4u);
+    ASSERT_EQ(sampling.size(), 4u);
+    const scenario::SimulationSpec* spec = thesis.FindSimulation(name);
+    ASSERT_NE(spec, nullptr) << name;
+    if (spec->options.velocity_limit) continue;
+    ++free_runs;
+    EXPECT_LT(std::max(plant[0], plant[1]), 1e-6) << name;
+    EXPECT_LT(std::max(plant[2], plant[3]), 1e-4) << name;
+    if (spec->controller) {
+      EXPECT_GT(sampling[0] + sampling[1], plant[0] + plant[1]) << name;
+    }
+  }
+  EXPECT_GE(free_runs, 5);
 }
 
 }  // namespace
