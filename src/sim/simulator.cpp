@@ -323,7 +323,11 @@ SimulationResult RunDopri5(Loop& loop, const ClosedLoop& cl, const SimulationOpt
       rec.RecordBefore(t_stop, state_at);
       rec.Held(t0, t_stop);
       loop.digital->Fire(loop, zi);
-      stepper.initialize(zi, t_stop, std::max(stepper.current_time_step(), 1e-12));
+      // The next step ends at the next instant at the latest: one step per period when the
+      // error allows, none wasted beyond it.
+      const double to_next = loop.digital->clock.next() - t_stop;
+      stepper.initialize(zi, t_stop,
+                         std::max(std::min(stepper.current_time_step(), to_next), 1e-12));
       continue;
     }
     rec.RecordUpTo(t1, state_at);
