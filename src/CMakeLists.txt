@@ -57,7 +57,8 @@ armctl_module(sim
           sim/simulator.cpp
   MODULES linear model PRIVATE fmt::fmt Boost::headers)
 armctl_module(fuzzy
-  SOURCES fuzzy/fuzzy_loop.cpp fuzzy/names.cpp fuzzy/pdc_design.cpp fuzzy/ts_model.cpp
+  SOURCES fuzzy/fuzzy_loop.cpp fuzzy/names.cpp fuzzy/pdc_design.cpp fuzzy/sampled_pdc.cpp
+          fuzzy/ts_model.cpp
   MODULES lmi model sim PRIVATE fmt::fmt)
 armctl_module(mujoco
   SOURCES mujoco/mujoco_plant.cpp

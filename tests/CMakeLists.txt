@@ -87,7 +87,8 @@ armctl_add_test(lmi_test
   lmi/lmi_test.cpp)
 
 armctl_add_test(fuzzy_test
-  fuzzy/fuzzy_test.cpp)
+  fuzzy/fuzzy_test.cpp
+  fuzzy/sampled_pdc_test.cpp)
 
 armctl_add_test(mujoco_test
   mujoco/mujoco_plant_test.cpp)

@@ -28,6 +28,7 @@ nlohmann::json EntryJson(const study::SamplingEntry& e) {
   bool stable_over_scan = false;
   if (e.analysis) {
     for (const auto& [T, rho] : e.analysis->scan) scan.push_back({T, rho});
+    for (const auto& [T, certified] : e.certified_scan) scan.push_back({T, certified});
     t_max = e.analysis->max_stable_sample_time;
     method = e.analysis->method;
     stable_over_scan = e.analysis->stable_over_scan;

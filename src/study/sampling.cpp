@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "armctl/fuzzy/sampled_pdc.hpp"
 #include "armctl/sim/metrics.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/simulate.hpp"
@@ -23,6 +24,10 @@ constexpr int kScanPoints = 60;
 constexpr double kShortestSimulatedPeriod = 1e-4;
 constexpr int kSimulatedScanPoints = 12;
 constexpr int kSimulatedBisections = 8;
+// The TS-PDC vertex LMIs cost a solve per period: a coarser scan, bisection to 1e-3.
+constexpr double kShortestFuzzyPeriod = 1e-4;
+constexpr int kFuzzyScanPoints = 10;
+constexpr double kFuzzyTolerance = 1e-3;
 
 // The entries asked for: every selected controller, then each pair a simulation runs.
 std::vector<SamplingEntry> Entries(const scenario::Scenario& s, const SamplingOptions& o) {
@@ -36,58 +41,92 @@ std::vector<SamplingEntry> Entries(const scenario::Scenario& s, const SamplingOp
     if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c.name) == o.only.end()) {
       continue;
     }
-    entries.push_back({c.name, c.name, std::nullopt, {}, {}, {}, {}, {}});
+    const auto entry = [&](std::string name, std::optional<std::string> observer) {
+      SamplingEntry e;
+      e.name = std::move(name);
+      e.controller = c.name;
+      e.observer = std::move(observer);
+      return e;
+    };
+    entries.push_back(entry(c.name, std::nullopt));
     std::vector<std::string> observers;
     for (const scenario::SimulationSpec& sim : s.simulations) {
       if (sim.controller == c.name && sim.observer &&
           std::find(observers.begin(), observers.end(), *sim.observer) == observers.end()) {
         observers.push_back(*sim.observer);
-        entries.push_back(
-            {c.name + "+" + *sim.observer, c.name, *sim.observer, {}, {}, {}, {}, {}});
+        entries.push_back(entry(c.name + "+" + *sim.observer, *sim.observer));
       }
     }
   }
   return entries;
 }
 
-// The linear designs the entries need (the fuzzy ones are not analysed).
-DesignSet LinearDesigns(const scenario::Scenario& s, const std::vector<SamplingEntry>& entries) {
-  DesignSet designs;
+// The designs the entries need, in parallel (the fuzzy ones solve LMIs).
+DesignSet Designs(const scenario::Scenario& s, const std::vector<SamplingEntry>& entries,
+                  unsigned threads) {
+  std::vector<const scenario::ControllerSpec*> controllers;
   for (const scenario::ControllerSpec& c : s.controllers) {
-    const bool used = std::any_of(entries.begin(), entries.end(),
-                                  [&](const SamplingEntry& e) { return e.controller == c.name; });
-    if (used && !std::holds_alternative<scenario::TsPdcSpec>(c.kind)) {
-      designs.controllers.push_back(DesignController(s.plant, c));
+    if (std::any_of(entries.begin(), entries.end(),
+                    [&](const SamplingEntry& e) { return e.controller == c.name; })) {
+      controllers.push_back(&c);
     }
   }
+  std::vector<const scenario::ObserverSpec*> observers;
   for (const scenario::ObserverSpec& o : s.observers) {
-    const bool used = std::any_of(entries.begin(), entries.end(),
-                                  [&](const SamplingEntry& e) { return e.observer == o.name; });
-    if (used && !std::holds_alternative<scenario::TsObserverSpec>(o.kind)) {
-      designs.observers.push_back(DesignObserver(s.plant, o));
+    if (std::any_of(entries.begin(), entries.end(),
+                    [&](const SamplingEntry& e) { return e.observer == o.name; })) {
+      observers.push_back(&o);
     }
   }
+  DesignSet designs;
+  designs.controllers.resize(controllers.size());
+  designs.observers.resize(observers.size());
+  ParallelFor(controllers.size() + observers.size(), threads, [&](size_t i) {
+    if (i < controllers.size()) {
+      designs.controllers[i] = DesignController(s.plant, *controllers[i]);
+    } else {
+      const size_t k = i - controllers.size();
+      designs.observers[k] = DesignObserver(s.plant, *observers[k]);
+    }
+  });
   return designs;
 }
 
-// The spectral-radius analysis of a linear controller (with its observer's gain).
-void AnalyseLinear(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {
+// A TS-PDC controller: the largest period its discretised vertices are certified at.
+void AnalyseFuzzy(const ControllerDesign& c, SamplingEntry* e) {
+  const FuzzyDesignOn& f = *c.fuzzy();
+  const fuzzy::SampledPdcLimit limit = fuzzy::FindMaxCertifiedSampleTime(
+      *f.ts_model, f.fuzzy.F, kShortestFuzzyPeriod, kLongestPeriod, kFuzzyScanPoints,
+      kFuzzyTolerance, FuzzyLmiOptions());
+  linear::MaxSampleTime a;
+  a.max_stable_sample_time = limit.max_certified_sample_time;
+  a.stable_over_scan = limit.certified_over_scan;
+  a.method = fmt::format(
+      "one quadratic Lyapunov function certifies the PDC on the ZOH-discretised TS vertices "
+      "(Tanaka-Wang discrete-time conditions, LMIs re-checked by eigenvalues); {} periods "
+      "log-spaced in [{:g}, {:g}] s, then bisection to {:g} relative ({} solves); the "
+      "discretised vertices approximate the arm (premises and gravity compensation held over a "
+      "period)",
+      kFuzzyScanPoints, kShortestFuzzyPeriod, kLongestPeriod, kFuzzyTolerance, limit.solves);
+  e->analysis = std::move(a);
+  e->certified_scan = limit.scan;
+}
+
+// The stability analysis of an entry: the spectral radius of a linear controller (with its
+// observer's gain), the vertex LMIs of a TS-PDC.
+void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {
   const ControllerDesign* c = designs.FindController(e->controller);
   const ObserverDesign* obs = e->observer ? designs.FindObserver(*e->observer) : nullptr;
-  if (c == nullptr) {
-    e->skipped =
-        "a TS-fuzzy controller: the vertex analysis of its sampled loop is not "
-        "implemented yet";
-    return;
-  }
-  if (e->observer && obs == nullptr) {
-    e->skipped =
-        "a TS-fuzzy observer: the vertex analysis of its sampled loop is not "
-        "implemented yet";
-    return;
-  }
   if (const auto why = MissingDesign(designs, e->controller, e->observer)) {
     e->skipped = *why;
+    return;
+  }
+  if (c->fuzzy() != nullptr) {
+    AnalyseFuzzy(*c, e);
+    return;
+  }
+  if (obs != nullptr && obs->luenberger() == nullptr) {
+    e->skipped = "a linear controller with a TS-fuzzy observer: not analysed";
     return;
   }
   linear::SampledLoop loop{c->linearization.sys.A, c->linearization.sys.B, *c->K(), {}, {}};
@@ -178,12 +217,29 @@ std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const Sa
         fmt::format("delay: must be in [0, {:g}) s (got {})", kLongestPeriod, *o.delay));
   }
   std::vector<SamplingEntry> entries = Entries(s, o);
-  *designs_out = LinearDesigns(s, entries);
+  *designs_out = Designs(s, entries, o.threads);
   const DesignSet& designs = *designs_out;
+  // A TS-PDC's certificate does not involve its observer: solved once per controller, on the
+  // entry without observer (listed first), and copied to its pairs.
+  const auto shares_certificate = [&](const SamplingEntry& e) {
+    const ControllerDesign* c = designs.FindController(e.controller);
+    return e.observer && c != nullptr && c->ok() && c->fuzzy() != nullptr;
+  };
   ParallelFor(entries.size(), o.threads, [&](size_t i) {
-    AnalyseLinear(designs, o, &entries[i]);
-    MeasureDegradation(s, designs, o, &entries[i]);
+    if (!shares_certificate(entries[i])) Analyse(designs, o, &entries[i]);
   });
+  for (SamplingEntry& e : entries) {
+    if (!shares_certificate(e)) continue;
+    const auto own = std::find_if(entries.begin(), entries.end(), [&](const SamplingEntry& x) {
+      return x.controller == e.controller && !x.observer;
+    });
+    e.analysis = own->analysis;
+    e.certified_scan = own->certified_scan;
+    e.skipped = own->skipped;
+    if (e.analysis) e.analysis->method += "; the observer is not part of the certificate";
+  }
+  ParallelFor(entries.size(), o.threads,
+              [&](size_t i) { MeasureDegradation(s, designs, o, &entries[i]); });
   return entries;
 }
 

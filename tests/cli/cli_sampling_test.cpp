@@ -40,9 +40,13 @@ TEST(CliSamplingTest, JsonContractOnTheThesis) {
     }
   }
   EXPECT_GE(all["lqr1"]["scan"].back()[1].get<double>(), 1.0);
-  // The fuzzy kind is not analysed, and says so.
-  EXPECT_TRUE(all["ts"]["max_stable_sample_time"].is_null());
-  EXPECT_EQ(all["ts"]["method"].get<std::string>().rfind("not analysed", 0), 0u);
+  // The TS-PDC: certified on its discretised vertices by LMIs; its scan holds (T, certified),
+  // certified below the limit and not at the first period beyond it.
+  EXPECT_NE(all["ts"]["method"].get<std::string>().find("Tanaka-Wang"), std::string::npos);
+  const double ts_limit = all["ts"]["max_stable_sample_time"].get<double>();
+  for (const auto& point : all["ts"]["scan"]) {
+    EXPECT_EQ(point[1].get<bool>(), point[0].get<double>() <= ts_limit) << point.dump();
+  }
 }
 
 // With a delay, T* moves (for pp1's fast poles it grows: the delay's phase happens to help at

@@ -75,8 +75,8 @@ TEST(SamplingAnalysisTest, TStarSeparatesDecayingFromGrowingSampledRuns) {
   EXPECT_EQ(entries[0].name, "fast");
   EXPECT_EQ(entries[1].name, "fast+obs");
   EXPECT_EQ(entries[2].name, "fuzzy");
-  ASSERT_TRUE(entries[2].skipped.has_value());
-  EXPECT_NE(entries[2].skipped->find("TS-fuzzy"), std::string::npos);
+  ASSERT_TRUE(entries[2].analysis.has_value()) << entries[2].skipped.value_or("");
+  EXPECT_FALSE(entries[2].certified_scan.empty());
   for (size_t i = 0; i < 2; ++i) {
     const SamplingEntry& e = entries[i];
     ASSERT_TRUE(e.analysis && e.analysis->max_stable_sample_time) << e.name;
@@ -97,7 +97,8 @@ TEST(SamplingAnalysisTest, BadSelectionsAreInputErrors) {
   EXPECT_THROW(AnalyseSampling(s, {{}, -1.0, 0}, &designs), std::invalid_argument);
   const auto only = AnalyseSampling(s, {{"fuzzy"}, std::nullopt, 0}, &designs);
   ASSERT_EQ(only.size(), 1u);
-  EXPECT_TRUE(designs.controllers.empty()) << "the fuzzy design is not made";
+  ASSERT_EQ(designs.controllers.size(), 1u) << "only the selected controller is designed";
+  EXPECT_EQ(designs.controllers[0].name, "fuzzy");
 }
 
 }  // namespace

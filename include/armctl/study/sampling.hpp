@@ -19,8 +19,12 @@ struct SamplingEntry {
   std::string name;  ///< the controller's, or "controller+observer" for a pair
   std::string controller;
   std::optional<std::string> observer;
-  /// The spectral-radius analysis; nullopt when not made (then `skipped` says why).
+  /// The stability analysis; nullopt when not made (then `skipped` says why). Linear
+  /// controllers: the spectral radius, `scan` of (T, radius). TS-PDC controllers: the
+  /// discrete-time vertex LMIs (fuzzy/sampled_pdc.hpp), `scan` empty and `certified_scan` of
+  /// (T, certified) instead.
   std::optional<linear::MaxSampleTime> analysis;
+  std::vector<std::pair<double, bool>> certified_scan;
   std::optional<std::string> skipped;
   /// The simulation the degradation is measured on (the first that runs this controller and
   /// observer, moved to the nonlinear plant), or nullopt when none runs them.
@@ -38,8 +42,8 @@ struct SamplingOptions {
 };
 
 /// The analysis of every selected controller, in scenario order, each followed by its pairs.
-/// Only the linear controllers and observers of the entries are designed (into `designs`);
-/// TS-fuzzy ones are skipped, saying so.
+/// The controllers and observers of the entries are designed (into `designs`); a pair with a
+/// TS-fuzzy observer is analysed as its controller's state-feedback loop, saying so.
 /// @throws std::invalid_argument for an unknown name in `only` or a delay out of [0, 1) s.
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& scenario,
                                            const SamplingOptions& options, DesignSet* designs);

@@ -1,0 +1,67 @@
+#include "armctl/fuzzy/sampled_pdc.hpp"
+
+#include <cassert>
+#include <cmath>
+
+#include "armctl/linear/discretization.hpp"
+
+namespace armctl::fuzzy {
+
+using Eigen::MatrixXd;
+
+lmi::LmiResult CertifySampledPdc(const TsModel& model,
+                                 const std::vector<Eigen::Matrix<double, 2, 4>>& F, double T,
+                                 const lmi::LmiOptions& options) {
+  assert(static_cast<int>(F.size()) == model.rules() && T > 0.0);
+  const size_t r = F.size();
+  // The discretised vertices, and the closed-loop ones G_ij = Phi_i - Gamma_i F_j.
+  std::vector<linear::DiscreteModel> zoh;
+  zoh.reserve(r);
+  for (const Vertex& v : model.vertices()) zoh.push_back(linear::ZeroOrderHold(v.A, v.B, T));
+  const auto G = [&](size_t i, size_t j) -> MatrixXd { return zoh[i].Ad - zoh[i].Bd * F[j]; };
+
+  lmi::LmiProblem p;
+  const auto P = p.NewSymmetric(4, "P");
+  const lmi::AffineExpr Pe(P);
+  p.Add(Pe > 0, "P > 0");
+  for (size_t i = 0; i < r; ++i) {
+    const MatrixXd Gii = G(i, i);
+    p.Add(Gii.transpose() * Pe * Gii - Pe < 0, "G_ii' P G_ii - P < 0");
+    for (size_t j = i + 1; j < r; ++j) {
+      const MatrixXd S = 0.5 * (G(i, j) + G(j, i));
+      p.Add(S.transpose() * Pe * S - Pe <= 0, "S_ij' P S_ij - P <= 0");
+    }
+  }
+  return lmi::Solve(p, options);
+}
+
+SampledPdcLimit FindMaxCertifiedSampleTime(const TsModel& model,
+                                           const std::vector<Eigen::Matrix<double, 2, 4>>& F,
+                                           double lower, double upper, int points, double tolerance,
+                                           const lmi::LmiOptions& options) {
+  assert(lower > 0.0 && upper > lower && points >= 2 && tolerance > 0.0);
+  SampledPdcLimit out;
+  const auto certified = [&](double T) {
+    ++out.solves;
+    return CertifySampledPdc(model, F, T, options).ok();
+  };
+  for (int i = 0; i < points; ++i) {
+    const double T = lower * std::pow(upper / lower, static_cast<double>(i) / (points - 1));
+    const bool ok = certified(T);
+    out.scan.emplace_back(T, ok);
+    if (ok) continue;
+    if (i == 0) return out;
+    double lo = out.scan[static_cast<size_t>(i - 1)].first, hi = T;
+    while (hi - lo > tolerance * hi) {
+      const double mid = std::sqrt(lo * hi);
+      (certified(mid) ? lo : hi) = mid;
+    }
+    out.max_certified_sample_time = lo;
+    return out;
+  }
+  out.certified_over_scan = true;
+  out.max_certified_sample_time = upper;
+  return out;
+}
+
+}  // namespace armctl::fuzzy
