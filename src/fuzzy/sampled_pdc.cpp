@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "armctl/linear/discretization.hpp"
+#include "armctl/linear/limit_scan.hpp"
 
 namespace armctl::fuzzy {
 
@@ -39,28 +40,15 @@ SampledPdcLimit FindMaxCertifiedSampleTime(const TsModel& model,
                                            const std::vector<Eigen::Matrix<double, 2, 4>>& F,
                                            double lower, double upper, int points, double tolerance,
                                            const lmi::LmiOptions& options) {
-  assert(lower > 0.0 && upper > lower && points >= 2 && tolerance > 0.0);
+  const auto scan = linear::FindLimit(
+      lower, upper, points, tolerance,
+      [&](double T) { return CertifySampledPdc(model, F, T, options).ok(); },
+      [](bool certified) { return certified; });
   SampledPdcLimit out;
-  const auto certified = [&](double T) {
-    ++out.solves;
-    return CertifySampledPdc(model, F, T, options).ok();
-  };
-  for (int i = 0; i < points; ++i) {
-    const double T = lower * std::pow(upper / lower, static_cast<double>(i) / (points - 1));
-    const bool ok = certified(T);
-    out.scan.emplace_back(T, ok);
-    if (ok) continue;
-    if (i == 0) return out;
-    double lo = out.scan[static_cast<size_t>(i - 1)].first, hi = T;
-    while (hi - lo > tolerance * hi) {
-      const double mid = std::sqrt(lo * hi);
-      (certified(mid) ? lo : hi) = mid;
-    }
-    out.max_certified_sample_time = lo;
-    return out;
-  }
-  out.certified_over_scan = true;
-  out.max_certified_sample_time = upper;
+  out.max_certified_sample_time = scan.limit;
+  out.certified_over_scan = scan.holds_over_scan;
+  out.scan = scan.scan;
+  out.solves = scan.evaluations;
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "armctl/linear/discretization.hpp"
+#include "armctl/linear/limit_scan.hpp"
 
 namespace armctl::linear {
 
@@ -98,23 +99,11 @@ MaxSampleTime FindMaxStableSampleTime(const SampledLoop& loop, double lower, dou
       "stability between stable scan points is assumed",
       loop.C ? "controller on the Luenberger estimate" : "state feedback", points, lower, upper,
       tolerance);
-  for (int i = 0; i < points; ++i) {
-    const double T = lower * std::pow(upper / lower, static_cast<double>(i) / (points - 1));
-    const double rho = radius(T);
-    r.scan.emplace_back(T, rho);
-    if (rho < 1.0) continue;
-    if (i == 0) return r;  // unstable already at the smallest period
-    // Bisection between the last stable period and this one.
-    double lo = r.scan[static_cast<size_t>(i - 1)].first, hi = T;
-    while (hi - lo > tolerance * hi) {
-      const double mid = 0.5 * (lo + hi);
-      (radius(mid) < 1.0 ? lo : hi) = mid;
-    }
-    r.max_stable_sample_time = lo;
-    return r;
-  }
-  r.stable_over_scan = true;
-  r.max_stable_sample_time = upper;
+  const auto scan =
+      FindLimit(lower, upper, points, tolerance, radius, [](double rho) { return rho < 1.0; });
+  r.max_stable_sample_time = scan.limit;
+  r.stable_over_scan = scan.holds_over_scan;
+  r.scan = scan.scan;
   return r;
 }
 
