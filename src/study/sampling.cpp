@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "armctl/fuzzy/sampled_pdc.hpp"
+#include "armctl/linear/limit_scan.hpp"
 #include "armctl/sim/metrics.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/simulate.hpp"
@@ -23,7 +24,7 @@ constexpr int kScanPoints = 60;
 // and change nothing a 10 % criterion sees).
 constexpr double kShortestSimulatedPeriod = 1e-4;
 constexpr int kSimulatedScanPoints = 12;
-constexpr int kSimulatedBisections = 8;
+constexpr double kSimulatedTolerance = 2e-3;
 // The TS-PDC vertex LMIs cost a solve per period: a coarser scan, bisection to 1e-3.
 constexpr double kShortestFuzzyPeriod = 1e-4;
 constexpr int kFuzzyScanPoints = 10;
@@ -186,26 +187,10 @@ void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
   const double lower = std::max(kShortestSimulatedPeriod, o.delay.value_or(0.0));
   const double upper = std::min(*e->analysis->max_stable_sample_time, spec->options.t_end);
   if (!(upper > lower)) return;
-  double previous = lower;
-  for (int i = 0; i < kSimulatedScanPoints; ++i) {
-    const double T =
-        lower * std::pow(upper / lower, static_cast<double>(i) / (kSimulatedScanPoints - 1));
-    if (!degraded(T)) {
-      previous = T;
-      continue;
-    }
-    if (i == 0) {
-      e->degraded_10pct_sample_time = T;
-      return;
-    }
-    double lo = previous, hi = T;
-    for (int k = 0; k < kSimulatedBisections; ++k) {
-      const double mid = std::sqrt(lo * hi);
-      (degraded(mid) ? hi : lo) = mid;
-    }
-    e->degraded_10pct_sample_time = hi;
-    return;
-  }
+  e->degraded_10pct_sample_time =
+      linear::FindLimit(lower, upper, kSimulatedScanPoints, kSimulatedTolerance, degraded,
+                        [](bool is_degraded) { return !is_degraded; })
+          .first_loss;
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
+#include "armctl/linear/limit_scan.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/sim/controller.hpp"
 #include "armctl/sim/observer.hpp"
@@ -38,6 +39,28 @@ TEST(SampledLoopTest, DoubleIntegratorMatchesJurysClosedForm) {
     EXPECT_LT(SampledSpectralRadius(loop, 0.99 * expected, 0.0), 1.0);
     EXPECT_GT(SampledSpectralRadius(loop, 1.01 * expected, 0.0), 1.0);
   }
+}
+
+// The shared search: the limit and the first loss bracket the threshold to the tolerance, and
+// the two ends of the grid are reported as such.
+TEST(FindLimitTest, BracketsTheThresholdAndReportsTheEnds) {
+  const auto below = [](double threshold) {
+    return [threshold](double x) { return x < threshold; };
+  };
+  const auto identity = [](double x) { return x; };
+  const auto r = FindLimit(0.01, 1.0, 9, 1e-6, identity, below(0.3));
+  ASSERT_TRUE(r.limit && r.first_loss);
+  EXPECT_LT(*r.limit, 0.3);
+  EXPECT_GE(*r.first_loss, 0.3);
+  EXPECT_LE(*r.first_loss - *r.limit, 1e-6 * *r.first_loss);
+  EXPECT_EQ(r.scan.size(), 7u);  // the grid up to its first loss: 0.01, 0.0178, ..., 0.316
+  const auto all = FindLimit(0.01, 1.0, 9, 1e-6, identity, below(2.0));
+  EXPECT_TRUE(all.holds_over_scan);
+  EXPECT_EQ(all.limit, 1.0);
+  EXPECT_FALSE(all.first_loss.has_value());
+  const auto none = FindLimit(0.01, 1.0, 9, 1e-6, identity, below(0.001));
+  EXPECT_FALSE(none.limit.has_value());
+  EXPECT_EQ(none.first_loss, 0.01);
 }
 
 struct Arm {

@@ -16,6 +16,9 @@ struct LimitScan {
   /// The largest grid or bisection point where the property held before the first loss;
   /// nullopt when it fails at `lower`; `upper` when it holds on the whole grid.
   std::optional<double> limit;
+  /// The smallest point found where it fails (`lower`, or the bisection's upper end); nullopt
+  /// when it holds on the whole grid.
+  std::optional<double> first_loss;
   bool holds_over_scan = false;
   std::vector<std::pair<double, Value>> scan;  ///< (x, evaluate(x)) on the grid, x increasing
   int evaluations = 0;
@@ -39,13 +42,17 @@ auto FindLimit(double lower, double upper, int points, double tolerance, const E
     const double x = lower * std::pow(upper / lower, static_cast<double>(i) / (points - 1));
     out.scan.emplace_back(x, value(x));
     if (holds(out.scan.back().second)) continue;
-    if (i == 0) return out;
+    if (i == 0) {
+      out.first_loss = x;
+      return out;
+    }
     double lo = out.scan[static_cast<size_t>(i - 1)].first, hi = x;
     while (hi - lo > tolerance * hi) {
       const double mid = std::sqrt(lo * hi);
       (holds(value(mid)) ? lo : hi) = mid;
     }
     out.limit = lo;
+    out.first_loss = hi;
     return out;
   }
   out.holds_over_scan = true;
