@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <variant>
@@ -13,6 +14,7 @@
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pole_placement.hpp"
+#include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/scenario/scenario.hpp"
 
@@ -23,29 +25,51 @@ void Abort(const char* what) {
   std::abort();
 }
 
+// The model a linear kind is designed on (ZOH-discretised for a discrete design), and its
+// placement poles in that model's plane.
+struct Model {
+  Eigen::MatrixXd A, B, C;
+};
+
+Model DesignModel(const armctl::linear::ArmLinearization& lin, std::optional<double> T) {
+  if (!T) return {lin.sys.A, lin.sys.B, lin.sys.C};
+  const auto d = armctl::linear::ZeroOrderHold(lin.sys.A, lin.sys.B, *T);
+  return {d.Ad, d.Bd, lin.sys.C};
+}
+
+Eigen::VectorXcd Poles(const armctl::scenario::PlaceSpec& k, std::optional<double> T) {
+  if (!T || k.z_plane) return k.poles;
+  return (k.poles * *T).array().exp().matrix();
+}
+
 void DesignLinear(const armctl::scenario::Scenario& s) {
   namespace sc = armctl::scenario;
+  namespace ctl = armctl::control;
   for (const sc::ControllerSpec& spec : s.controllers) {
     if (spec.kind.index() == 2) continue;  // the fuzzy kind: not linear
     const auto lin = armctl::linear::LinearizeAtConfiguration(s.plant, spec.at);
     if (!lin.sys.A.allFinite() || !lin.sys.B.allFinite()) Abort("non-finite linearisation");
+    const Model m = DesignModel(lin, spec.sample_time);
     if (const auto* lqr = std::get_if<sc::LqrSpec>(&spec.kind)) {
-      armctl::control::LqrOptions o;
+      ctl::LqrOptions o;
       o.N = lqr->N;
-      (void)armctl::control::Lqr(lin.sys.A, lin.sys.B, lqr->Q, lqr->R, o);
+      (void)(spec.sample_time ? ctl::DiscreteLqr(m.A, m.B, lqr->Q, lqr->R, o)
+                              : ctl::Lqr(m.A, m.B, lqr->Q, lqr->R, o));
     } else {
-      (void)armctl::control::PlacePoles(lin.sys.A, lin.sys.B,
-                                        std::get<sc::PlaceSpec>(spec.kind).poles);
+      (void)ctl::PlacePoles(m.A, m.B, Poles(std::get<sc::PlaceSpec>(spec.kind), spec.sample_time));
     }
   }
   for (const sc::ObserverSpec& spec : s.observers) {
     if (spec.kind.index() == 2) continue;
     const auto lin = armctl::linear::LinearizeAtConfiguration(s.plant, spec.at);
+    const Model m = DesignModel(lin, spec.sample_time);
     if (const auto* lqr = std::get_if<sc::LqrSpec>(&spec.kind)) {
-      (void)armctl::control::LqrObserver(lin.sys.A, lin.sys.C, lqr->Q, lqr->R);
+      (void)(spec.sample_time ? ctl::DiscreteLqrObserver(m.A, m.C, lqr->Q, lqr->R, spec.form)
+                              : ctl::LqrObserver(m.A, m.C, lqr->Q, lqr->R));
     } else {
-      (void)armctl::control::PlaceObserver(lin.sys.A, lin.sys.C,
-                                           std::get<sc::PlaceSpec>(spec.kind).poles);
+      const Eigen::VectorXcd poles = Poles(std::get<sc::PlaceSpec>(spec.kind), spec.sample_time);
+      (void)(spec.sample_time ? ctl::DiscretePlaceObserver(m.A, m.C, poles, spec.form)
+                              : ctl::PlaceObserver(m.A, m.C, poles));
     }
   }
 }

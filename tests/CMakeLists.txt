@@ -32,7 +32,8 @@ armctl_add_test(io_test
   io/output_folder_test.cpp)
 armctl_add_test(study_test
   study/closed_loop_test.cpp
-  study/sampling_test.cpp)
+  study/sampling_test.cpp
+  study/discrete_design_test.cpp)
 armctl_add_test(platform_test
   platform/shared_library_test.cpp)
 add_dependencies(platform_test armctl_cli)

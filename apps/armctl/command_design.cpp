@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "armctl/report/json_export.hpp"
@@ -21,11 +22,20 @@ std::string FuzzyText(const char* kind, const std::string& name, const std::stri
     out += fmt::format(" {} [{:.5g}, {:.5g}]", b.name, b.lo, b.hi);
   out += fmt::format("\n  decay rate {:.4g}, certified {}, largest LMI eigenvalue {:.3g}\n",
                      f.decay, f.ok() ? "yes" : "no", f.lmi_max_eigenvalue);
+  if (f.sample_time) {
+    out += fmt::format("  discrete design at T = {:g} s on the ZOH vertices: decay radius {:.6g}\n",
+                       *f.sample_time, std::exp(-f.decay * *f.sample_time));
+  }
   out += fmt::format("  largest gain norm {:.4g}, cond(X) {:.4g}, {} in {:.3f} s ({})\n",
                      f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s,
                      f.solves > 1 ? fmt::format("the last of {} solves", f.solves) : "1 solve");
   if (f.gain_bound) out += fmt::format("  certified gain bound {:.4g}\n", *f.gain_bound);
   return out;
+}
+
+// ", discrete at T = ... s" for a direct discrete design.
+std::string DiscreteNote(const std::optional<double>& T) {
+  return T ? fmt::format(", discrete at T = {:g} s", *T) : std::string();
 }
 
 std::string Warnings(const std::vector<std::string>& warnings) {
@@ -38,11 +48,12 @@ std::string ControllerText(const study::ControllerDesign& d) {
   if (const study::FuzzyDesignOn* f = d.fuzzy()) {
     return FuzzyText("controller", d.name, d.type(), *f->ts_model, f->fuzzy) + Warnings(d.warnings);
   }
-  std::string out = fmt::format("controller '{}' ({}, linearised at q = [{}, {}])\n", d.name,
-                                d.type(), d.linearization.x0(0), d.linearization.x0(1));
+  std::string out =
+      fmt::format("controller '{}' ({}, linearised at q = [{}, {}]{})\n", d.name, d.type(),
+                  d.linearization.x0(0), d.linearization.x0(1), DiscreteNote(d.sample_time));
   out += FormatMatrix("  K", *d.K(), 4);
-  out += fmt::format("  closed-loop poles: {} ({})\n", FormatComplexList(*d.closed_loop_poles()),
-                     d.stable ? "stable" : "UNSTABLE");
+  out += fmt::format("  closed-loop poles{}: {} ({})\n", d.sample_time ? " (z-plane)" : "",
+                     FormatComplexList(*d.closed_loop_poles()), d.stable ? "stable" : "UNSTABLE");
   if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
     out += fmt::format("  relative Riccati residual: {:.2e}\n", r->relative_residual);
   } else if (const auto* p = std::get_if<control::PlacementResult>(&d.result)) {
@@ -57,11 +68,15 @@ std::string ObserverText(const study::ObserverDesign& d) {
     return FuzzyText("observer", d.name, d.type(), *f->ts_model, f->fuzzy);
   }
   const control::ObserverDesign& l = *d.luenberger();
-  std::string out = fmt::format("observer '{}' ({}, linearised at q = [{}, {}])\n", d.name,
-                                d.type(), d.linearization.x0(0), d.linearization.x0(1));
+  std::string out = fmt::format(
+      "observer '{}' ({}, linearised at q = [{}, {}]{})\n", d.name, d.type(), d.linearization.x0(0),
+      d.linearization.x0(1),
+      d.sample_time
+          ? fmt::format("{}, {} form", DiscreteNote(d.sample_time), linear::ToString(d.form))
+          : std::string());
   out += FormatMatrix("  L", l.L, 4);
-  out += fmt::format("  error poles eig(A - LC): {} ({})\n", FormatComplexList(l.poles),
-                     d.stable ? "stable" : "UNSTABLE");
+  out += fmt::format("  error poles {}: {} ({})\n", d.sample_time ? "(z-plane)" : "eig(A - LC)",
+                     FormatComplexList(l.poles), d.stable ? "stable" : "UNSTABLE");
   if (std::string(d.type()) == "lqr") {
     out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", l.relative_residual);
   }

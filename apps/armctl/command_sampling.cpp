@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "armctl/report/json_export.hpp"
 #include "armctl/study/sampling.hpp"
 #include "cli_common.hpp"
 
@@ -17,36 +18,16 @@ struct SamplingArgs {
   bool json = false;
 };
 
-nlohmann::json OrNull(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-nlohmann::json EntryJson(const study::SamplingEntry& e) {
-  nlohmann::json scan = nlohmann::json::array();
-  std::optional<double> t_max;
-  std::string method = e.skipped ? "not analysed: " + *e.skipped : std::string();
-  bool stable_over_scan = false;
-  if (e.analysis) {
-    for (const auto& [T, rho] : e.analysis->scan) scan.push_back({T, rho});
-    for (const auto& [T, certified] : e.certified_scan) scan.push_back({T, certified});
-    t_max = e.analysis->max_stable_sample_time;
-    method = e.analysis->method;
-    stable_over_scan = e.analysis->stable_over_scan;
-  }
-  return {{"controller", e.controller},
-          {"observer", e.observer ? nlohmann::json(*e.observer) : nlohmann::json(nullptr)},
-          {"max_stable_sample_time", OrNull(t_max)},
-          {"stable_over_scan", stable_over_scan},
-          {"method", method},
-          {"simulation", e.simulation ? nlohmann::json(*e.simulation) : nlohmann::json(nullptr)},
-          {"continuous_settling_time", OrNull(e.continuous_settling_time)},
-          {"degraded_10pct_sample_time", OrNull(e.degraded_10pct_sample_time)},
-          {"scan", scan}};
-}
-
 std::string EntryText(const study::SamplingEntry& e) {
   if (e.skipped) return fmt::format("{:<18} not analysed: {}\n", e.name, *e.skipped);
   const auto& a = *e.analysis;
+  if (e.design_sample_time) {
+    const std::string radius =
+        a.scan.empty() ? std::string() : fmt::format(" (spectral radius {:.6g})", a.scan[0].second);
+    return fmt::format("{:<18} a discrete design at T = {:g} s: {} there{}\n", e.name,
+                       *e.design_sample_time, a.max_stable_sample_time ? "stable" : "NOT stable",
+                       radius);
+  }
   const std::string t_max =
       !a.max_stable_sample_time ? std::string("unstable at every period scanned")
       : a.stable_over_scan
@@ -70,7 +51,7 @@ int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {
   for (const auto& d : designs.observers) RequireDesigned(d);
   if (args.json) {
     nlohmann::json out = {{"sampling", nlohmann::json::object()}};
-    for (const auto& e : entries) out["sampling"][e.name] = EntryJson(e);
+    for (const auto& e : entries) out["sampling"][e.name] = report::ToJson(e);
     fmt::print("{}\n", out.dump(2));
     return kOk;
   }

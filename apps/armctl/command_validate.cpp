@@ -52,13 +52,16 @@ int RunValidate(const GlobalOptions& global, bool json) {
       mujoco::MujocoVersion(), "simulation", "status", "T [s]", "q1 [rad]", "q2 [rad]",
       "dq1 [rad/s]", "dq2 [rad/s]", "ZOH q [rad]", "ZOH dq [r/s]");
   for (const auto& e : entries) {
-    if (e.max_abs_diff && e.sampling_diff) {
+    if (e.max_abs_diff) {
       const auto& d = *e.max_abs_diff;
-      const auto& z = *e.sampling_diff;
-      text += fmt::format(
-          "{:<14} {:<7} {:>9.3g} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e} {:>12.3e} {:>12.3e}\n",
-          e.name, study::ToString(e.status), e.sample_time, d[0], d[1], d[2], d[3],
-          std::max(z[0], z[1]), std::max(z[2], z[3]));
+      const auto& z = e.sampling_diff;
+      // A discrete design has no continuous run to compare with.
+      const std::string zoh = z ? fmt::format("{:>12.3e} {:>12.3e}", std::max((*z)[0], (*z)[1]),
+                                              std::max((*z)[2], (*z)[3]))
+                                : fmt::format("{:>12} {:>12}", "discrete", "design");
+      text +=
+          fmt::format("{:<14} {:<7} {:>9.3g} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e} {}\n", e.name,
+                      study::ToString(e.status), e.sample_time, d[0], d[1], d[2], d[3], zoh);
     } else {
       text += fmt::format("{:<14} {:<7} {}\n", e.name, study::ToString(e.status), e.message);
     }

@@ -1,6 +1,7 @@
 #include "armctl/control/observer_design.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 namespace armctl::control {
 
@@ -22,7 +23,46 @@ std::string Dualise(const std::string& message) {
   return out;
 }
 
+// The discrete forms from a predictor design: the current form's gain is Ad^-1 L_p, and the
+// error map is Ad - L_p C in both (similar matrices), recomputed here from the final gain.
+void ToForm(const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& C,
+            DiscreteObserverForm form, ObserverDesign* d) {
+  if (!d->ok()) return;
+  if (form == DiscreteObserverForm::kCurrent) {
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Ad);
+    d->L = lu.solve(d->L);
+    d->poles = MatchPoles(d->poles, (Ad - Ad * d->L * C).eigenvalues());
+  }
+}
+
 }  // namespace
+
+ObserverDesign DiscreteLqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& R,
+                                   DiscreteObserverForm form) {
+  const LqrResult dual = DiscreteLqr(Ad.transpose(), C.transpose(), Q.transpose(), R.transpose());
+  ObserverDesign d;
+  d.status = dual.status;
+  d.message = Dualise(dual.message);
+  if (!d.ok()) return d;
+  d.L = dual.K.transpose();
+  d.P = dual.P;
+  d.relative_residual = dual.relative_residual;
+  d.poles = (Ad - d.L * C).eigenvalues();
+  ToForm(Ad, C, form, &d);
+  return d;
+}
+
+ObserverDesign DiscretePlaceObserver(const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                     const Eigen::Ref<const Eigen::VectorXcd>& poles_z,
+                                     DiscreteObserverForm form) {
+  ObserverDesign d = PlaceObserver(Ad, C, poles_z);
+  ToForm(Ad, C, form, &d);
+  return d;
+}
 
 ObserverDesign LqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
                            const Eigen::Ref<const Eigen::MatrixXd>& C,

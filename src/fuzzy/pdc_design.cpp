@@ -7,6 +7,8 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include "armctl/linear/discretization.hpp"
+
 namespace armctl::fuzzy {
 
 namespace {
@@ -36,9 +38,115 @@ void Summarise(const lmi::LmiResult& r, FuzzyDesign* d) {
     d->lmi_max_eigenvalue = std::max(d->lmi_max_eigenvalue, -c.min_eigenvalue);
 }
 
+// The vertices a design works on: the model's own, or their ZOH discretisations at T.
+std::vector<Vertex> DesignVertices(const TsModel& model, std::optional<double> T) {
+  if (!T) return model.vertices();
+  std::vector<Vertex> out;
+  out.reserve(model.vertices().size());
+  for (const Vertex& v : model.vertices()) {
+    const linear::DiscreteModel d = linear::ZeroOrderHold(v.A, v.B, *T);
+    out.push_back({d.Ad, d.Bd});
+  }
+  return out;
+}
+
+// The decay radius of a discrete design: exp(-alpha T), the rate alpha per second.
+double Radius(double alpha, double T) { return std::exp(-alpha * T); }
+
+// The thesis's continuous conditions (4.26)-(4.27), or Tuan et al.'s relaxation, in X and W_j
+// with G_ij = X A_i' + A_i X - B_i W_j - W_j' B_i' + 2 alpha X.
+void AddContinuousPdcStability(const std::vector<Vertex>& v, const PdcOptions& o,
+                               const AffineExpr& Xe, const std::vector<lmi::MatrixVariable>& W,
+                               lmi::LmiProblem* p) {
+  const size_t r = v.size();
+  const auto G = [&](size_t i, size_t j) {
+    const AffineExpr BW = v[i].B * AffineExpr(W[j]);
+    return Xe * MatrixXd(v[i].A.transpose()) + MatrixXd(v[i].A) * Xe - BW - Transpose(BW) +
+           2.0 * o.decay * Xe;
+  };
+  std::vector<AffineExpr> Gii;
+  for (size_t i = 0; i < r; ++i) {
+    Gii.push_back(G(i, i));
+    p->Add(Gii.back() < 0, fmt::format("(4.26) rule {}", i + 1));
+  }
+  for (size_t i = 0; i < r; ++i) {
+    for (size_t j = 0; j < r; ++j) {
+      if (i == j) continue;
+      if (o.conditions == PdcConditions::kThesis) {
+        if (j < i) p->Add(G(i, j) + G(j, i) <= 0, fmt::format("(4.27) rules {},{}", i + 1, j + 1));
+      } else if (r > 1) {
+        p->Add((2.0 / static_cast<double>(r - 1)) * Gii[i] + G(i, j) + G(j, i) < 0,
+               fmt::format("Tuan rules {},{}", i + 1, j + 1));
+      }
+    }
+  }
+}
+
+// The constraints that do not involve the dynamics: the state box, the initial state, the
+// input and gain bounds.
+void AddBounds(const TsModel& model, const PdcOptions& o, const AffineExpr& Xe,
+               const std::vector<lmi::MatrixVariable>& W, lmi::LmiProblem* p) {
+  if (o.state_bounds) {
+    for (int k = 0; k < 4; ++k) {
+      const double b = model.box()(k);
+      p->Add(lmi::Block({{Xe, Xe * Unit(k).transpose()},
+                         {Unit(k) * Xe, lmi::Constant(MatrixXd::Constant(1, 1, b * b))}}) >= 0,
+             fmt::format("state bound x{}", k + 1));
+    }
+  }
+  if (o.x0) {
+    p->Add(lmi::Block(
+               {{lmi::Constant(MatrixXd::Ones(1, 1)), lmi::Constant(MatrixXd(o.x0->transpose()))},
+                {lmi::Constant(MatrixXd(*o.x0)), Xe}}) >= 0,
+           "initial state (4.29)-(4.30)");
+  }
+  if (o.input_bound) {
+    const double mu2 = *o.input_bound * *o.input_bound;
+    for (size_t i = 0; i < W.size(); ++i) {
+      const AffineExpr We(W[i]);
+      p->Add(lmi::Block(
+                 {{Xe, Transpose(We)}, {We, lmi::Constant(mu2 * MatrixXd::Identity(2, 2))}}) >= 0,
+             fmt::format("input bound (4.31) rule {}", i + 1));
+    }
+  }
+  if (o.gain_bound) {
+    const lmi::ScalarVariable phi = p->NewScalar("phi");
+    const double kappa = *o.gain_bound;
+    p->Add(AffineExpr(phi) > 0, "gain bound: phi > 0");
+    p->Add(Xe - phi * MatrixXd::Identity(4, 4) >= 0, "gain bound: X >= phi I");
+    for (size_t i = 0; i < W.size(); ++i) {
+      const AffineExpr We(W[i]);
+      p->Add(lmi::Block({{phi * (kappa * MatrixXd::Identity(4, 4)), Transpose(We)},
+                         {We, phi * (kappa * MatrixXd::Identity(2, 2))}}) >= 0,
+             fmt::format("gain bound rule {}", i + 1));
+    }
+  }
+}
+
+// The discrete conditions in X and W_j (Tanaka & Wang, with a decay radius rho): with
+// H_ij = Ad_i X - Bd_i W_j,  [rho^2 X, H_ii'; H_ii, X] > 0  and, for i < j,
+// [rho^2 X, S_ij'; S_ij, X] >= 0 with S_ij = (H_ij + H_ji) / 2.
+void AddDiscretePdcStability(const std::vector<Vertex>& v, double rho, const AffineExpr& Xe,
+                             const std::vector<lmi::MatrixVariable>& W, lmi::LmiProblem* p) {
+  const size_t r = v.size();
+  const auto H = [&](size_t i, size_t j) {
+    return MatrixXd(v[i].A) * Xe - v[i].B * AffineExpr(W[j]);
+  };
+  const auto lyapunov = [&](const AffineExpr& S) {
+    return lmi::Block({{rho * rho * Xe, Transpose(S)}, {S, Xe}});
+  };
+  for (size_t i = 0; i < r; ++i) {
+    p->Add(lyapunov(H(i, i)) > 0, fmt::format("discrete rule {}", i + 1));
+    for (size_t j = i + 1; j < r; ++j) {
+      p->Add(lyapunov(0.5 * (H(i, j) + H(j, i))) >= 0,
+             fmt::format("discrete rules {},{}", i + 1, j + 1));
+    }
+  }
+}
+
 lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::SymmetricVariable* X_out,
                            std::vector<lmi::MatrixVariable>* W_out) {
-  const auto& v = model.vertices();
+  const std::vector<Vertex> v = DesignVertices(model, o.sample_time);
   const int r = model.rules();
   const double alpha = o.decay;
   lmi::LmiProblem p;
@@ -48,66 +156,21 @@ lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::Symme
   for (int i = 0; i < r; ++i) W.push_back(p.NewMatrix(2, 4, fmt::format("W{}", i + 1)));
   const AffineExpr Xe(X);
   p.Add(X > 0, "X > 0");
-  // G_ij = X A_i' + A_i X - B_i W_j - W_j' B_i' + 2 alpha X (decay included).
-  const auto G = [&](int i, int j) {
-    const AffineExpr BW = v[static_cast<size_t>(i)].B * AffineExpr(W[static_cast<size_t>(j)]);
-    return Xe * MatrixXd(v[static_cast<size_t>(i)].A.transpose()) +
-           MatrixXd(v[static_cast<size_t>(i)].A) * Xe - BW - Transpose(BW) + 2.0 * alpha * Xe;
-  };
-  std::vector<AffineExpr> Gii;
-  for (int i = 0; i < r; ++i) {
-    Gii.push_back(G(i, i));
-    p.Add(Gii.back() < 0, fmt::format("(4.26) rule {}", i + 1));
+  if (o.sample_time) {
+    AddDiscretePdcStability(v, Radius(alpha, *o.sample_time), Xe, W, &p);
+  } else {
+    AddContinuousPdcStability(v, o, Xe, W, &p);
   }
-  for (int i = 0; i < r; ++i) {
-    for (int j = 0; j < r; ++j) {
-      if (i == j) continue;
-      if (o.conditions == PdcConditions::kThesis) {
-        if (j < i) p.Add(G(i, j) + G(j, i) <= 0, fmt::format("(4.27) rules {},{}", i + 1, j + 1));
-      } else if (r > 1) {
-        p.Add((2.0 / (r - 1)) * Gii[static_cast<size_t>(i)] + G(i, j) + G(j, i) < 0,
-              fmt::format("Tuan rules {},{}", i + 1, j + 1));
-      }
-    }
-  }
-  if (o.state_bounds) {
-    for (int k = 0; k < 4; ++k) {
-      const double b = model.box()(k);
-      p.Add(lmi::Block({{Xe, Xe * Unit(k).transpose()},
-                        {Unit(k) * Xe, lmi::Constant(MatrixXd::Constant(1, 1, b * b))}}) >= 0,
-            fmt::format("state bound x{}", k + 1));
-    }
-  }
-  if (o.x0) {
-    p.Add(lmi::Block(
-              {{lmi::Constant(MatrixXd::Ones(1, 1)), lmi::Constant(MatrixXd(o.x0->transpose()))},
-               {lmi::Constant(MatrixXd(*o.x0)), Xe}}) >= 0,
-          "initial state (4.29)-(4.30)");
-  }
-  if (o.input_bound) {
-    const double mu2 = *o.input_bound * *o.input_bound;
-    for (int i = 0; i < r; ++i) {
-      const AffineExpr We(W[static_cast<size_t>(i)]);
-      p.Add(lmi::Block(
-                {{Xe, Transpose(We)}, {We, lmi::Constant(mu2 * MatrixXd::Identity(2, 2))}}) >= 0,
-            fmt::format("input bound (4.31) rule {}", i + 1));
-    }
-  }
-  if (o.gain_bound) {
-    const lmi::ScalarVariable phi = p.NewScalar("phi");
-    const double kappa = *o.gain_bound;
-    p.Add(AffineExpr(phi) > 0, "gain bound: phi > 0");
-    p.Add(Xe - phi * MatrixXd::Identity(4, 4) >= 0, "gain bound: X >= phi I");
-    for (int i = 0; i < r; ++i) {
-      const AffineExpr We(W[static_cast<size_t>(i)]);
-      p.Add(lmi::Block({{phi * (kappa * MatrixXd::Identity(4, 4)), Transpose(We)},
-                        {We, phi * (kappa * MatrixXd::Identity(2, 2))}}) >= 0,
-            fmt::format("gain bound rule {}", i + 1));
-    }
-  }
+  AddBounds(model, o, Xe, W, &p);
   *X_out = X;
   *W_out = W;
   return p;
+}
+
+void RequireSampleTime(std::optional<double> T) {
+  if (T && !(std::isfinite(*T) && *T > 0.0)) {
+    throw std::invalid_argument("sample_time: must be > 0 and finite");
+  }
 }
 
 }  // namespace
@@ -120,12 +183,17 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   if (options.gain_bound && !(*options.gain_bound > 0.0 && std::isfinite(*options.gain_bound))) {
     throw std::invalid_argument("gain_bound: must be > 0 and finite");
   }
+  RequireSampleTime(options.sample_time);
+  if (options.sample_time && options.conditions != PdcConditions::kThesis) {
+    throw std::invalid_argument("conditions: a discrete design uses Tanaka & Wang's conditions");
+  }
   lmi::SymmetricVariable X;
   std::vector<lmi::MatrixVariable> W;
   const lmi::LmiProblem problem = PdcProblem(model, options, &X, &W);
   const lmi::LmiResult r = lmi::Solve(problem, options.lmi);
   FuzzyDesign d;
   d.decay = options.decay;
+  d.sample_time = options.sample_time;
   Summarise(r, &d);
   if (!d.ok()) {
     d.message = fmt::format("no PDC design at decay rate {}: {}", options.decay, r.message);
@@ -227,7 +295,8 @@ FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tol
 
 FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& options) {
   if (!(options.decay >= 0.0)) throw std::invalid_argument("decay: must be >= 0");
-  const auto& v = model.vertices();
+  RequireSampleTime(options.sample_time);
+  const std::vector<Vertex> v = DesignVertices(model, options.sample_time);
   const int r = model.rules();
   MatrixXd C = MatrixXd::Zero(2, 4);
   C(0, 0) = C(1, 1) = 1.0;
@@ -243,18 +312,31 @@ FuzzyDesign DesignFuzzyObserver(const TsModel& model, const ObserverOptions& opt
     return MatrixXd(v[static_cast<size_t>(i)].A.transpose()) * Qe +
            Qe * MatrixXd(v[static_cast<size_t>(i)].A) - NC - Transpose(NC);
   };
-  for (int i = 0; i < r; ++i) {
-    p.Add(H(i) + 2.0 * options.decay * Qe < 0, fmt::format("observer rule {}", i + 1));
-  }
-  for (int i = 0; i < r; ++i) {
-    for (int j = 0; j < i; ++j) {
-      p.Add(H(i) + H(j) + 4.0 * options.decay * Qe <= 0,
-            fmt::format("observer rules {},{}", i + 1, j + 1));
+  if (options.sample_time) {
+    // Discrete: [rho^2 Q, S_i'; S_i, Q] > 0 with S_i = Q Ad_i - N_i C. The error map is the
+    // single sum sum h_i (Ad_i - K_i C) (premises shared with the plant), so no pair terms.
+    const double rho = Radius(options.decay, *options.sample_time);
+    for (int i = 0; i < r; ++i) {
+      const AffineExpr S =
+          Qe * MatrixXd(v[static_cast<size_t>(i)].A) - AffineExpr(N[static_cast<size_t>(i)]) * C;
+      p.Add(lmi::Block({{rho * rho * Qe, Transpose(S)}, {S, Qe}}) > 0,
+            fmt::format("discrete observer rule {}", i + 1));
+    }
+  } else {
+    for (int i = 0; i < r; ++i) {
+      p.Add(H(i) + 2.0 * options.decay * Qe < 0, fmt::format("observer rule {}", i + 1));
+    }
+    for (int i = 0; i < r; ++i) {
+      for (int j = 0; j < i; ++j) {
+        p.Add(H(i) + H(j) + 4.0 * options.decay * Qe <= 0,
+              fmt::format("observer rules {},{}", i + 1, j + 1));
+      }
     }
   }
   const lmi::LmiResult res = lmi::Solve(p, options.lmi);
   FuzzyDesign d;
   d.decay = options.decay;
+  d.sample_time = options.sample_time;
   Summarise(res, &d);
   if (!d.ok()) {
     d.message = fmt::format("no fuzzy observer at decay rate {}: {}", options.decay, res.message);

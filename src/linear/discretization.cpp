@@ -28,4 +28,8 @@ DiscreteModel ZeroOrderHold(const Eigen::Ref<const Eigen::MatrixXd>& A,
   return {e.topLeftCorner(n, n), e.topRightCorner(n, m), T};
 }
 
+const char* ToString(DiscreteObserverForm form) {
+  return form == DiscreteObserverForm::kPredictor ? "predictor" : "current";
+}
+
 }  // namespace armctl::linear

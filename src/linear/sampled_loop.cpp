@@ -45,11 +45,38 @@ ContinuousPart Continuous(const SampledLoop& loop) {
   return c;
 }
 
+// A discrete observer's loop: the plant alone is continuous; s_k = [x_k; xhat_k; u_{k-1}]
+// with xhat_k the estimate used at sample k.
+MatrixXd DiscreteObserverLoopMap(const SampledLoop& loop, double T, double delay) {
+  const auto n = loop.A.rows(), m = loop.B.cols();
+  const MatrixXd& C = *loop.C;
+  const MatrixXd& L = *loop.L;
+  const auto ns = 2 * n + m;
+  const auto [E1, H1] = Hold(loop.A, loop.B, delay);
+  const auto [E2, H2] = Hold(loop.A, loop.B, T - delay);
+  const DiscreteModel model = ZeroOrderHold(loop.A, loop.B, T);  // the observer's own model
+  MatrixXd X = MatrixXd::Zero(n, ns), Xhat = MatrixXd::Zero(n, ns), Uprev = MatrixXd::Zero(m, ns);
+  X.leftCols(n).setIdentity();
+  Xhat.middleCols(n, n).setIdentity();
+  Uprev.rightCols(m).setIdentity();
+  const MatrixXd U = -loop.K * Xhat;
+  const MatrixXd x_next = E2 * (E1 * X + H1 * Uprev) + H2 * U;
+  const MatrixXd predicted = model.Ad * Xhat + model.Bd * U;
+  MatrixXd M(ns, ns);
+  M.topRows(n) = x_next;
+  M.middleRows(n, n) = *loop.discrete_observer == DiscreteObserverForm::kCurrent
+                           ? MatrixXd(predicted + L * C * (x_next - predicted))
+                           : MatrixXd(predicted + L * C * (X - Xhat));
+  M.bottomRows(m) = U;
+  return M;
+}
+
 }  // namespace
 
 MatrixXd SampledLoopMap(const SampledLoop& loop, double T, double delay) {
   assert(T > 0.0 && delay >= 0.0 && delay <= T);
   assert(loop.C.has_value() == loop.L.has_value());
+  if (loop.C && loop.discrete_observer) return DiscreteObserverLoopMap(loop, T, delay);
   const auto n = loop.A.rows(), m = loop.B.cols();
   const bool observer = loop.C.has_value();
   const auto p = observer ? loop.C->rows() : 0;
@@ -97,8 +124,10 @@ MaxSampleTime FindMaxStableSampleTime(const SampledLoop& loop, double lower, dou
       "spectral radius of the exact sampled loop (matrix exponentials, {}); {} periods "
       "log-spaced in [{:g}, {:g}] s, then bisection on the first crossing of 1 to {:g} relative; "
       "stability between stable scan points is assumed",
-      loop.C ? "controller on the Luenberger estimate" : "state feedback", points, lower, upper,
-      tolerance);
+      !loop.C                  ? "state feedback"
+      : loop.discrete_observer ? "controller on the discrete observer's estimate"
+                               : "controller on the Luenberger estimate",
+      points, lower, upper, tolerance);
   const auto scan =
       FindLimit(lower, upper, points, tolerance, radius, [](double rho) { return rho < 1.0; });
   r.max_stable_sample_time = scan.limit;

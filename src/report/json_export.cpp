@@ -1,5 +1,7 @@
 #include "armctl/report/json_export.hpp"
 
+#include <cmath>
+
 #include "armctl/io/json.hpp"
 
 namespace armctl::report {
@@ -37,7 +39,16 @@ nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, b
           {"solver", d.solver},
           {"solve_time_s", d.solve_time_s},
           {"lmi_solves", d.solves},
-          {"gain_bound", d.gain_bound ? nlohmann::json(*d.gain_bound) : nlohmann::json(nullptr)}};
+          {"gain_bound", d.gain_bound ? nlohmann::json(*d.gain_bound) : nlohmann::json(nullptr)},
+          {"decay_radius", d.sample_time ? nlohmann::json(std::exp(-d.decay * *d.sample_time))
+                                         : nlohmann::json(nullptr)}};
+}
+
+// A design's period: the sample_time of a direct discrete design (its poles are in the
+// z-plane), null for a continuous one.
+void AddSampleTime(const std::optional<double>& T, nlohmann::json* j) {
+  (*j)["sample_time"] = T ? nlohmann::json(*T) : nlohmann::json(nullptr);
+  (*j)["pole_plane"] = T ? "z" : "s";
 }
 
 }  // namespace
@@ -54,6 +65,7 @@ nlohmann::json ToJson(const study::ControllerDesign& d) {
   j["type"] = d.type();
   j["stable"] = d.stable;
   j["warnings"] = d.warnings;
+  AddSampleTime(d.sample_time, &j);
   if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
     j["P"] = io::MatrixToJson(r->P);
     j["riccati_residual"] = r->relative_residual;
@@ -71,6 +83,8 @@ nlohmann::json ToJson(const study::ObserverDesign& d) {
     j = FuzzyJson(*f->ts_model, f->fuzzy, false);
     j["type"] = d.type();
     j["stable"] = d.stable;
+    AddSampleTime(d.sample_time, &j);
+    if (d.sample_time) j["form"] = linear::ToString(d.form);
     return j;
   }
   const control::ObserverDesign& l = *d.luenberger();
@@ -80,6 +94,8 @@ nlohmann::json ToJson(const study::ObserverDesign& d) {
        {"stable", d.stable},
        {"at", io::VectorToJson(d.linearization.x0.head<2>())},
        {"warnings", d.warnings}};
+  AddSampleTime(d.sample_time, &j);
+  if (d.sample_time) j["form"] = linear::ToString(d.form);
   if (std::string(d.type()) == "lqr") {
     j["P"] = io::MatrixToJson(l.P);
     j["riccati_residual"] = l.relative_residual;
@@ -140,6 +156,45 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
     if (run.metrics) j["metrics"] = ToJson(*run.metrics);
   }
   return j;
+}
+
+nlohmann::json ToJson(const study::SamplingEntry& e) {
+  nlohmann::json scan = nlohmann::json::array();
+  std::optional<double> t_max;
+  std::string method = e.skipped ? "not analysed: " + *e.skipped : std::string();
+  bool stable_over_scan = false;
+  if (e.analysis) {
+    for (const auto& [T, rho] : e.analysis->scan) scan.push_back({T, rho});
+    for (const auto& [T, certified] : e.certified_scan) scan.push_back({T, certified});
+    t_max = e.analysis->max_stable_sample_time;
+    method = e.analysis->method;
+    stable_over_scan = e.analysis->stable_over_scan;
+  }
+  return {{"controller", e.controller},
+          {"observer", e.observer ? nlohmann::json(*e.observer) : nlohmann::json(nullptr)},
+          {"max_stable_sample_time", Optional(t_max)},
+          {"stable_over_scan", stable_over_scan},
+          {"method", method},
+          {"simulation", e.simulation ? nlohmann::json(*e.simulation) : nlohmann::json(nullptr)},
+          {"continuous_settling_time", Optional(e.continuous_settling_time)},
+          {"degraded_10pct_sample_time", Optional(e.degraded_10pct_sample_time)},
+          {"design_sample_time", Optional(e.design_sample_time)},
+          {"scan", scan}};
+}
+
+nlohmann::json ToJson(const study::PeriodStudy& st) {
+  const auto run = [](const study::PeriodRun& r) -> nlohmann::json {
+    return {{"sample_time", Optional(r.sample_time)},
+            {"status", study::ToString(r.status)},
+            {"settling_time", Optional(r.settling_time)},
+            {"peak_torque", r.peak_torque}};
+  };
+  nlohmann::json sampled = nlohmann::json::array();
+  for (const auto& r : st.sampled) sampled.push_back(run(r));
+  return {{"simulation", st.simulation},
+          {"plant", scenario::ToString(st.plant)},
+          {"continuous", run(st.continuous)},
+          {"sampled", sampled}};
 }
 
 }  // namespace armctl::report

@@ -117,8 +117,8 @@ void RequireSymmetricDefinite(TableReader& reader, std::string_view key, const E
 }
 
 // Poles for placement: conjugate pairs, each at most `max_multiplicity` times.
-void RequireAdmissiblePoles(TableReader& reader, const Eigen::VectorXcd& poles,
-                            int max_multiplicity) {
+void RequireAdmissiblePoles(TableReader& reader, std::string_view key,
+                            const Eigen::VectorXcd& poles, int max_multiplicity) {
   const auto same = [](std::complex<double> a, std::complex<double> b) {
     return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(a));
   };
@@ -132,13 +132,13 @@ void RequireAdmissiblePoles(TableReader& reader, const Eigen::VectorXcd& poles,
                                  ? fmt::format("{}", poles(i).real())
                                  : fmt::format("{}{:+}j", poles(i).real(), poles(i).imag());
     if (poles(i).imag() != 0.0 && copies != conjugates) {
-      reader.Fail("poles", fmt::format("complex pole {} has no conjugate partner", pole));
+      reader.Fail(key, fmt::format("complex pole {} has no conjugate partner", pole));
     }
     if (copies > max_multiplicity) {
-      reader.Fail("poles", fmt::format("pole {} is repeated {} times; at most {} (the number of "
-                                       "{}) is possible",
-                                       pole, copies, max_multiplicity,
-                                       max_multiplicity == kInputs ? "inputs" : "outputs"));
+      reader.Fail(key, fmt::format("pole {} is repeated {} times; at most {} (the number of "
+                                   "{}) is possible",
+                                   pole, copies, max_multiplicity,
+                                   max_multiplicity == kInputs ? "inputs" : "outputs"));
     }
   }
 }
@@ -261,15 +261,50 @@ LqrSpec ReadLqr(TableReader& reader, SpecKind kind) {
     reader.Forbid("N", "observers");
   }
   reader.Forbid("poles", "type \"lqr\"");
+  reader.Forbid("poles_z", "type \"lqr\"");
   return spec;
 }
 
-PlaceSpec ReadPlace(TableReader& reader, SpecKind kind) {
-  auto poles = reader.ComplexList("poles", kStates);
-  if (!poles) reader.Fail("poles", "required for type \"place\"");
-  RequireAdmissiblePoles(reader, *poles, kind == SpecKind::kController ? kInputs : kOutputs);
-  for (const char* key : {"Q", "R", "N"}) reader.Forbid(key, "type \"place\"");
-  return {*poles};
+// "place": poles (s-plane), or for a discrete design poles_z (z-plane) instead.
+PlaceSpec ReadPlace(TableReader& reader, SpecKind kind, bool discrete) {
+  const bool z_plane = reader.Get("poles_z") != nullptr;
+  if (z_plane && !discrete) reader.Fail("poles_z", "only for a discrete design (sample_time)");
+  if (z_plane && reader.Get("poles") != nullptr) {
+    reader.Fail("poles_z", "give poles (s-plane) or poles_z (z-plane), not both");
+  }
+  const char* key = z_plane ? "poles_z" : "poles";
+  auto poles = reader.ComplexList(key, kStates);
+  if (!poles) reader.Fail("poles", "required for type \"place\" (or poles_z)");
+  RequireAdmissiblePoles(reader, key, *poles, kind == SpecKind::kController ? kInputs : kOutputs);
+  for (const char* k : {"Q", "R", "N"}) reader.Forbid(k, "type \"place\"");
+  return {*poles, z_plane};
+}
+
+// A direct discrete design's period: sample_time in (0, 1] s.
+std::optional<double> ReadDesignSampleTime(TableReader& reader) {
+  const auto T = reader.Number("sample_time");
+  if (T && !(*T > 0.0 && *T <= 1.0)) {
+    reader.Fail("sample_time", fmt::format("must be in (0, 1] s (got {})", *T));
+  }
+  return T;
+}
+
+// A discrete observer's form: "predictor" or "current"; only with sample_time, and "ts"
+// observers are predictors.
+linear::DiscreteObserverForm ReadObserverForm(TableReader& reader, bool discrete, bool fuzzy) {
+  const auto fallback =
+      fuzzy ? linear::DiscreteObserverForm::kPredictor : linear::DiscreteObserverForm::kCurrent;
+  if (reader.Get("form") == nullptr) return fallback;
+  if (!discrete) reader.Fail("form", "only for a discrete design (sample_time)");
+  const auto form = ReadWord<linear::DiscreteObserverForm>(
+      reader, "form",
+      {{"predictor", linear::DiscreteObserverForm::kPredictor},
+       {"current", linear::DiscreteObserverForm::kCurrent}},
+      fallback);
+  if (fuzzy && form != linear::DiscreteObserverForm::kPredictor) {
+    reader.Fail("form", "a discrete \"ts\" observer is a predictor");
+  }
+  return form;
 }
 
 // One [[controller]] or [[observer]] table: the name, the type, then the keys of that type.
@@ -286,13 +321,24 @@ Spec ReadDesignSpec(TableReader& reader) {
   const auto type = reader.String("type");
   const std::string types = fmt::format("\"lqr\", \"place\" or \"{}\"", fuzzy_type);
   if (!type) reader.Fail("type", fmt::format("required: {}", types));
+  spec.sample_time = ReadDesignSampleTime(reader);
+  const bool discrete = spec.sample_time.has_value();
+  if constexpr (kind == SpecKind::kObserver) {
+    spec.form = ReadObserverForm(reader, discrete, *type == fuzzy_type);
+  } else {
+    reader.Forbid("form", "controllers");
+  }
   if (*type == fuzzy_type) {
     if constexpr (kind == SpecKind::kController) {
       spec.kind = ReadTsPdc(reader);
+      if (discrete && std::get<TsPdcSpec>(spec.kind).conditions != fuzzy::PdcConditions::kThesis) {
+        reader.Fail("conditions",
+                    "a discrete design (sample_time) uses Tanaka & Wang's conditions: \"thesis\"");
+      }
     } else {
       spec.kind = ReadTsObserver(reader);
     }
-    for (const char* key : {"Q", "R", "N", "poles", "at"}) {
+    for (const char* key : {"Q", "R", "N", "poles", "poles_z", "at"}) {
       reader.Forbid(key, fmt::format("type \"{}\"", *type));
     }
     reader.RejectUnknownKeys();
@@ -309,7 +355,7 @@ Spec ReadDesignSpec(TableReader& reader) {
   if (*type == "lqr") {
     spec.kind = ReadLqr(reader, kind);
   } else {
-    spec.kind = ReadPlace(reader, kind);
+    spec.kind = ReadPlace(reader, kind, discrete);
   }
   reader.RejectUnknownKeys();
   return spec;
@@ -391,6 +437,27 @@ std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
   return sampling;
 }
 
+// A direct discrete design runs at its own period only.
+void RequireDesignPeriods(const TableReader& reader, const Scenario& scenario,
+                          const SimulationSpec& spec) {
+  const std::optional<sim::Sampling>& sampling = spec.options.sampling;
+  const auto check = [&](const char* what, const std::string& name, std::optional<double> T) {
+    if (!T || (sampling && std::abs(sampling->sample_time - *T) <= 1e-12 * *T)) return;
+    reader.Fail("sample_time",
+                fmt::format("{} \"{}\" is a discrete design at {} s: the simulation must sample at "
+                            "that period ({})",
+                            what, name, *T,
+                            sampling ? fmt::format("got {}", sampling->sample_time)
+                                     : std::string("it has no sample_time")));
+  };
+  if (spec.controller) {
+    check("controller", *spec.controller, scenario.FindController(*spec.controller)->sample_time);
+  }
+  if (spec.observer) {
+    check("observer", *spec.observer, scenario.FindObserver(*spec.observer)->sample_time);
+  }
+}
+
 // One [[simulation]] table; controller and observer names must exist in the scenario.
 SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   SimulationSpec spec;
@@ -452,6 +519,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
   }
   o.sampling = ReadSampling(reader);
+  RequireDesignPeriods(reader, scenario, spec);
   if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",
@@ -515,11 +583,21 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   if (c == nullptr || !std::holds_alternative<TsPdcSpec>(c->kind)) {
     reader.Fail("controller", fmt::format("no \"ts-pdc\" controller named \"{}\"", *controller));
   }
+  if (c->sample_time) {
+    reader.Fail("controller", fmt::format("\"{}\" is a discrete design: the sweep runs continuous "
+                                          "ones",
+                                          *controller));
+  }
   spec.controller = *controller;
   if (auto observer = reader.String("observer")) {
     const ObserverSpec* o = scenario.FindObserver(*observer);
     if (o == nullptr || !std::holds_alternative<TsObserverSpec>(o->kind)) {
       reader.Fail("observer", fmt::format("no \"ts\" observer named \"{}\"", *observer));
+    }
+    if (o->sample_time) {
+      reader.Fail("observer", fmt::format("\"{}\" is a discrete design: the sweep runs continuous "
+                                          "ones",
+                                          *observer));
     }
     spec.observer = *observer;
   }

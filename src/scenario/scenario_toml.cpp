@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <string>
+#include <type_traits>
 #include <variant>
 
 #include "armctl/scenario/scenario.hpp"
@@ -99,7 +100,7 @@ std::string KindToToml(const LqrSpec& k) {
 }
 
 std::string KindToToml(const PlaceSpec& k) {
-  return fmt::format("poles = {}\n", PolesToToml(k.poles));
+  return fmt::format("{} = {}\n", k.z_plane ? "poles_z" : "poles", PolesToToml(k.poles));
 }
 
 std::string KindToToml(const TsPdcSpec& k) {
@@ -124,6 +125,13 @@ std::string SpecToToml(std::string_view table, const Spec& spec) {
   const bool fuzzy = spec.kind.index() == 2;  // ts-pdc / ts: the fuzzy kind, last of both
   if (!fuzzy) {
     out += fmt::format("at = [{}, {}]  # rad\n", TomlValue(spec.at(0)), TomlValue(spec.at(1)));
+  }
+  if (spec.sample_time) {
+    out += fmt::format("sample_time = {}  # s: a direct discrete design\n",
+                       TomlValue(*spec.sample_time));
+    if constexpr (std::is_same_v<Spec, ObserverSpec>) {
+      out += fmt::format("form = {}\n", TomlValue(linear::ToString(spec.form)));
+    }
   }
   return out + std::visit([](const auto& k) { return KindToToml(k); }, spec.kind);
 }

@@ -31,12 +31,20 @@ struct DigitalController {
   SampleClock clock;
   Sensor sensor;
   Vector4d measured = Vector4d::Zero();
+  // A discrete observer's estimate is updated here, from the previous sample's torque.
+  const DiscreteObserver* discrete_observer = nullptr;
+  bool sampled_once = false;
+  Eigen::Vector2d commanded = Eigen::Vector2d::Zero();
 
-  explicit DigitalController(const Sampling& s) : clock(s), sensor(s.sensor, s.sample_time) {}
+  DigitalController(const Sampling& s, const Observer* observer)
+      : clock(s),
+        sensor(s.sensor, s.sample_time),
+        discrete_observer(dynamic_cast<const DiscreteObserver*>(observer)) {}
 
   // Handles the instant clock.next(), where the loop's state is z: at a sample, the sensors
-  // are read and the controller computes its torque from the reading (or the estimate).
-  void Fire(const Loop& loop, const State& z);
+  // are read, a discrete observer updates its estimate (in z), and the controller computes its
+  // torque from the reading (or the estimate).
+  void Fire(const Loop& loop, State* z);
 };
 
 // The closed-loop right-hand side and the pieces shared by every integration path.
@@ -98,11 +106,19 @@ struct Loop {
   }
 };
 
-void DigitalController::Fire(const Loop& loop, const State& z) {
+void DigitalController::Fire(const Loop& loop, State* z) {
   std::optional<Eigen::Vector2d> u;
   if (clock.next_is_sample()) {
-    measured = sensor.Measure(Eigen::Map<const Vector4d>(z.data()));
-    u = loop.Command(measured, Eigen::Map<const Vector4d>(z.data() + 4));
+    const Vector4d reading = sensor.Measure(Eigen::Map<const Vector4d>(z->data()));
+    Eigen::Map<Vector4d> xhat(z->data() + 4);
+    if (discrete_observer != nullptr) {
+      xhat = sampled_once ? discrete_observer->Update(xhat, commanded, measured, reading)
+                          : discrete_observer->Start(xhat, reading);
+    }
+    measured = reading;
+    u = loop.Command(measured, xhat);
+    commanded = *u;
+    sampled_once = true;
   }
   clock.Fire(u);
 }
@@ -286,7 +302,7 @@ SimulationResult RunDopri5(Loop& loop, const ClosedLoop& cl, const SimulationOpt
   auto stepper =
       odeint::make_dense_output(o.abs_tol, o.rel_tol, max_dt, odeint::runge_kutta_dopri5<State>());
   State z = Initial(cl);
-  if (loop.digital != nullptr) loop.digital->Fire(loop, z);  // the sample at t = 0
+  if (loop.digital != nullptr) loop.digital->Fire(loop, &z);  // the sample at t = 0
   std::optional<VelocityLimit> vl;
   if (o.velocity_limit) {
     vl.emplace(VelocityLimit{loop, *o.velocity_limit});
@@ -322,7 +338,7 @@ SimulationResult RunDopri5(Loop& loop, const ClosedLoop& cl, const SimulationOpt
       State zi = state_at(t_stop);
       rec.RecordBefore(t_stop, state_at);
       rec.Held(t0, t_stop);
-      loop.digital->Fire(loop, zi);
+      loop.digital->Fire(loop, &zi);
       // The next step ends at the next instant at the latest: one step per period when the
       // error allows, none wasted beyond it.
       const double to_next = loop.digital->clock.next() - t_stop;
@@ -342,7 +358,7 @@ SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOption
                         long* evals) {
   odeint::runge_kutta4<State> stepper;
   State z = Initial(cl);
-  if (loop.digital != nullptr) loop.digital->Fire(loop, z);  // the sample at t = 0
+  if (loop.digital != nullptr) loop.digital->Fire(loop, &z);  // the sample at t = 0
   std::optional<VelocityLimit> vl;
   if (o.velocity_limit) {
     vl.emplace(VelocityLimit{loop, *o.velocity_limit});
@@ -381,7 +397,7 @@ SimulationResult RunRk4(Loop& loop, const ClosedLoop& cl, const SimulationOption
     t += h;
     if (loop.digital != nullptr && t_instant <= t_target && t >= t_instant * (1.0 - 1e-14)) {
       t = t_instant;
-      loop.digital->Fire(loop, z);
+      loop.digital->Fire(loop, &z);
     }
     if (t >= t_target * (1.0 - 1e-14)) {
       t = t_target;
@@ -408,7 +424,7 @@ SimulationResult RunStepped(SteppedPlant& plant, Loop& loop, const ClosedLoop& c
   const auto fire_due = [&] {
     while (loop.digital != nullptr &&
            loop.digital->clock.next() <= (static_cast<double>(steps) + 0.5) * h) {
-      loop.digital->Fire(loop, z);
+      loop.digital->Fire(loop, &z);
     }
   };
   fire_due();
@@ -578,8 +594,16 @@ SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& optio
     throw std::invalid_argument("x0, xhat0: must be finite");
   }
   long evaluations = 0;
+  if (const auto* d = dynamic_cast<const DiscreteObserver*>(loop.observer)) {
+    const double T = d->sample_time();
+    if (!options.sampling || !(std::abs(options.sampling->sample_time - T) <= 1e-12 * T)) {
+      throw std::invalid_argument(fmt::format(
+          "sample_time: the observer is a discrete design at {} s and runs at no other period{}", T,
+          options.sampling ? fmt::format(" (got {})", options.sampling->sample_time) : ""));
+    }
+  }
   std::optional<DigitalController> digital;
-  if (options.sampling) digital.emplace(*options.sampling);
+  if (options.sampling) digital.emplace(*options.sampling, loop.observer);
   if (SteppedPlant* const* stepped = std::get_if<SteppedPlant*>(&loop.plant)) {
     const double h = (*stepped)->step_size();
     if (!IsMultiple(options.output_dt, h)) {

@@ -30,6 +30,27 @@ sim::ClosedLoop BuiltLoop::View(const model::Vector4d& x0, const model::Vector4d
   return loop;
 }
 
+namespace {
+
+// The observer block of a design: continuous, or run at the samples of a discrete design.
+std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& o) {
+  const FuzzyDesignOn* f = o.fuzzy();
+  if (o.sample_time && f != nullptr) {
+    return std::make_unique<fuzzy::DiscreteTsObserver>(f->ts_model, *o.sample_time, f->fuzzy.K,
+                                                       o.premises_from);
+  }
+  if (o.sample_time) {
+    return std::make_unique<sim::DiscreteLuenbergerObserver>(o.linearization, *o.sample_time,
+                                                             o.luenberger()->L, o.form);
+  }
+  if (f != nullptr) {
+    return std::make_unique<fuzzy::TsObserver>(f->ts_model, f->fuzzy.K, o.premises_from);
+  }
+  return std::make_unique<sim::LuenbergerObserver>(o.linearization, o.luenberger()->L);
+}
+
+}  // namespace
+
 BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
                     MujocoModelCache* mujoco) {
   assert(!request.controller || request.controller->ok());
@@ -64,15 +85,7 @@ BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
     }
   }
   // The observer.
-  if (const ObserverDesign* o = request.observer) {
-    if (const FuzzyDesignOn* f = o->fuzzy()) {
-      loop.observer =
-          std::make_unique<fuzzy::TsObserver>(f->ts_model, f->fuzzy.K, o->premises_from);
-    } else {
-      loop.observer =
-          std::make_unique<sim::LuenbergerObserver>(o->linearization, o->luenberger()->L);
-    }
-  }
+  if (const ObserverDesign* o = request.observer) loop.observer = MakeObserver(*o);
   return loop;
 }
 

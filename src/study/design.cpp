@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <complex>
 #include <type_traits>
+
+#include "armctl/linear/discretization.hpp"
 
 namespace armctl::study {
 
@@ -11,34 +14,61 @@ namespace {
 // The bisection's upper end for decay = "max" (MaximizePdcDecay's default).
 constexpr double kMaxDecaySearched = 5.0;
 
-// True when every pole lies in the open left half plane.
-bool Hurwitz(const Eigen::VectorXcd& poles) {
-  for (Eigen::Index i = 0; i < poles.size(); ++i) {
-    if (!(poles(i).real() < 0.0)) return false;
-  }
-  return poles.size() > 0;
+// A pole is stable: in the open left half plane, or inside the unit circle when discrete.
+bool StablePole(std::complex<double> p, bool discrete) {
+  return discrete ? std::abs(p) < 1.0 : p.real() < 0.0;
+}
+
+int UnstablePoles(const Eigen::VectorXcd& poles, bool discrete) {
+  int unstable = 0;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) unstable += !StablePole(poles(i), discrete);
+  return unstable;
+}
+
+bool Stable(const Eigen::VectorXcd& poles, bool discrete) {
+  return poles.size() > 0 && UnstablePoles(poles, discrete) == 0;
 }
 
 // A warning for poles that leave the loop unstable (a placement does what it is asked).
-void WarnUnstable(const Eigen::VectorXcd& poles, bool observer, std::vector<std::string>* out) {
-  int unstable = 0;
-  for (Eigen::Index i = 0; i < poles.size(); ++i) unstable += !(poles(i).real() < 0.0);
-  if (unstable > 0) {
-    out->push_back(fmt::format("{} of the {} {} have Re >= 0: the {} is unstable", unstable,
+void WarnUnstable(const Eigen::VectorXcd& poles, bool observer, bool discrete,
+                  std::vector<std::string>* out) {
+  if (const int unstable = UnstablePoles(poles, discrete); unstable > 0) {
+    out->push_back(fmt::format("{} of the {} {} have {}: the {} is unstable", unstable,
                                poles.size(), observer ? "error poles" : "closed-loop poles",
+                               discrete ? "|z| >= 1" : "Re >= 0",
                                observer ? "estimation error" : "closed loop"));
   }
 }
 
-// The design of each controller kind.
-ControllerDesign::Result Design(const linear::StateSpace& sys, const scenario::LqrSpec& k) {
-  control::LqrOptions options;
-  options.N = k.N;
-  return control::Lqr(sys.A, sys.B, k.Q, k.R, options);
+// The model a linear kind is designed on: the linearisation, or its ZOH discretisation.
+struct DesignModel {
+  Eigen::MatrixXd A, B, C;
+  std::optional<double> sample_time;
+};
+
+DesignModel ModelFor(const linear::StateSpace& sys, std::optional<double> sample_time) {
+  if (!sample_time) return {sys.A, sys.B, sys.C, std::nullopt};
+  linear::DiscreteModel d = linear::ZeroOrderHold(sys.A, sys.B, *sample_time);
+  return {std::move(d.Ad), std::move(d.Bd), sys.C, sample_time};
 }
 
-ControllerDesign::Result Design(const linear::StateSpace& sys, const scenario::PlaceSpec& k) {
-  return control::PlacePoles(sys.A, sys.B, k.poles);
+// The poles a placement asks for in the design model's plane: s-plane poles of a discrete
+// design map to z = exp(s T).
+Eigen::VectorXcd PolesFor(const DesignModel& m, const scenario::PlaceSpec& k) {
+  if (!m.sample_time || k.z_plane) return k.poles;
+  return (k.poles * *m.sample_time).array().exp().matrix();
+}
+
+// The design of each controller kind: dlqr (DARE) and z-plane placement when discrete.
+ControllerDesign::Result Design(const DesignModel& m, const scenario::LqrSpec& k) {
+  control::LqrOptions options;
+  options.N = k.N;
+  return m.sample_time ? control::DiscreteLqr(m.A, m.B, k.Q, k.R, options)
+                       : control::Lqr(m.A, m.B, k.Q, k.R, options);
+}
+
+ControllerDesign::Result Design(const DesignModel& m, const scenario::PlaceSpec& k) {
+  return control::PlacePoles(m.A, m.B, PolesFor(m, k));
 }
 
 }  // namespace
@@ -139,9 +169,10 @@ fuzzy::PdcOptions PdcOptionsFor(const scenario::TsPdcSpec& spec) {
 }
 
 fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsPdcSpec& spec,
-                                std::optional<double> decay) {
+                                std::optional<double> decay, std::optional<double> sample_time) {
   fuzzy::PdcOptions o = PdcOptionsFor(spec);
   if (decay) o.decay = *decay;
+  o.sample_time = sample_time;
   if (spec.minimize_gain) return fuzzy::MinimizePdcGain(model, o);
   if (decay || spec.decay) return fuzzy::DesignPdc(model, o);
   return fuzzy::MaximizePdcDecay(model, o, kMaxDecaySearched);
@@ -149,9 +180,11 @@ fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsP
 
 fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
                                           const scenario::TsObserverSpec& spec,
-                                          std::optional<double> decay) {
+                                          std::optional<double> decay,
+                                          std::optional<double> sample_time) {
   fuzzy::ObserverOptions o;
   o.decay = decay.value_or(spec.decay);
+  o.sample_time = sample_time;
   o.lmi = FuzzyLmiOptions();
   return fuzzy::DesignFuzzyObserver(model, o);
 }
@@ -161,9 +194,10 @@ ControllerDesign DesignController(const model::ArmParameters& plant,
   ControllerDesign d;
   d.name = spec.name;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
+  d.sample_time = spec.sample_time;
   if (const auto* ts = std::get_if<scenario::TsPdcSpec>(&spec.kind)) {
     FuzzyDesignOn f{MakeTsModel(plant, ts->ts), {}};
-    f.fuzzy = DesignPdcFor(*f.ts_model, *ts);
+    f.fuzzy = DesignPdcFor(*f.ts_model, *ts, std::nullopt, spec.sample_time);
     const bool capped = f.fuzzy.ok() && !ts->decay && !ts->minimize_gain &&
                         f.fuzzy.decay >= kMaxDecaySearched - 1e-2;
     d.result = std::move(f);
@@ -174,15 +208,17 @@ ControllerDesign DesignController(const model::ArmParameters& plant,
     }
     return d;
   }
+  const DesignModel m = ModelFor(d.linearization.sys, spec.sample_time);
   if (const auto* lqr = std::get_if<scenario::LqrSpec>(&spec.kind)) {
-    d.result = Design(d.linearization.sys, *lqr);
+    d.result = Design(m, *lqr);
   } else {
-    d.result = Design(d.linearization.sys, std::get<scenario::PlaceSpec>(spec.kind));
+    d.result = Design(m, std::get<scenario::PlaceSpec>(spec.kind));
   }
   if (const auto* r = std::get_if<control::PlacementResult>(&d.result)) d.warnings = r->warnings;
   if (d.ok()) {
-    d.stable = Hurwitz(*d.closed_loop_poles());
-    WarnUnstable(*d.closed_loop_poles(), false, &d.warnings);
+    const bool discrete = spec.sample_time.has_value();
+    d.stable = Stable(*d.closed_loop_poles(), discrete);
+    WarnUnstable(*d.closed_loop_poles(), false, discrete, &d.warnings);
   }
   return d;
 }
@@ -192,27 +228,32 @@ ObserverDesign DesignObserver(const model::ArmParameters& plant,
   ObserverDesign d;
   d.name = spec.name;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
-  const linear::StateSpace& sys = d.linearization.sys;
+  d.sample_time = spec.sample_time;
+  d.form = spec.form;
+  const DesignModel m = ModelFor(d.linearization.sys, spec.sample_time);
   if (const auto* ts = std::get_if<scenario::TsObserverSpec>(&spec.kind)) {
     FuzzyDesignOn f{MakeTsModel(plant, ts->ts), {}};
-    f.fuzzy = DesignFuzzyObserverFor(*f.ts_model, *ts);
+    f.fuzzy = DesignFuzzyObserverFor(*f.ts_model, *ts, std::nullopt, spec.sample_time);
     d.result = std::move(f);
     d.premises_from = ts->premises_from;
     d.stable = d.ok();
     return d;
   }
+  const bool discrete = spec.sample_time.has_value();
   control::ObserverDesign r;
   if (const auto* lqr = std::get_if<scenario::LqrSpec>(&spec.kind)) {
-    r = control::LqrObserver(sys.A, sys.C, lqr->Q, lqr->R);
+    r = discrete ? control::DiscreteLqrObserver(m.A, m.C, lqr->Q, lqr->R, spec.form)
+                 : control::LqrObserver(m.A, m.C, lqr->Q, lqr->R);
   } else {
-    d.requested_poles = std::get<scenario::PlaceSpec>(spec.kind).poles;
-    r = control::PlaceObserver(sys.A, sys.C, d.requested_poles);
+    d.requested_poles = PolesFor(m, std::get<scenario::PlaceSpec>(spec.kind));
+    r = discrete ? control::DiscretePlaceObserver(m.A, m.C, d.requested_poles, spec.form)
+                 : control::PlaceObserver(m.A, m.C, d.requested_poles);
   }
   d.warnings = r.warnings;
   d.result = std::move(r);
   if (d.ok()) {
-    d.stable = Hurwitz(d.luenberger()->poles);
-    WarnUnstable(d.luenberger()->poles, true, &d.warnings);
+    d.stable = Stable(d.luenberger()->poles, discrete);
+    WarnUnstable(d.luenberger()->poles, true, discrete, &d.warnings);
   }
   return d;
 }

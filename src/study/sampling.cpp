@@ -113,6 +113,23 @@ void AnalyseFuzzy(const ControllerDesign& c, SamplingEntry* e) {
   e->certified_scan = limit.scan;
 }
 
+// A direct discrete design's loop at its own period T: the radius (or the certificate) there.
+linear::MaxSampleTime AtDesignPeriod(double T, bool stable, const char* what) {
+  linear::MaxSampleTime a;
+  if (stable) a.max_stable_sample_time = T;
+  a.method = fmt::format(
+      "a direct discrete design at T = {:g} s: {} at that period alone (the gains are for it; "
+      "no other period is analysed)",
+      T, what);
+  return a;
+}
+
+// The period an entry's design fixes, when its controller or observer is a discrete design.
+std::optional<double> DesignPeriod(const ControllerDesign& c, const ObserverDesign* obs) {
+  if (c.sample_time) return c.sample_time;
+  return obs != nullptr ? obs->sample_time : std::nullopt;
+}
+
 // The stability analysis of an entry: the spectral radius of a linear controller (with its
 // observer's gain), the vertex LMIs of a TS-PDC.
 void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {
@@ -122,18 +139,37 @@ void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* 
     e->skipped = *why;
     return;
   }
+  e->design_sample_time = DesignPeriod(*c, obs);
+  const std::optional<double>& T = e->design_sample_time;
   if (c->fuzzy() != nullptr) {
-    AnalyseFuzzy(*c, e);
+    if (!T) {
+      AnalyseFuzzy(*c, e);
+      return;
+    }
+    const FuzzyDesignOn& f = *c->fuzzy();
+    const bool certified =
+        fuzzy::CertifySampledPdc(*f.ts_model, f.fuzzy.F, *T, FuzzyLmiOptions()).ok();
+    e->analysis =
+        AtDesignPeriod(*T, certified, "the discrete vertex LMIs (Tanaka-Wang, no decay radius)");
+    e->certified_scan = {{*T, certified}};
     return;
   }
   if (obs != nullptr && obs->luenberger() == nullptr) {
     e->skipped = "a linear controller with a TS-fuzzy observer: not analysed";
     return;
   }
-  linear::SampledLoop loop{c->linearization.sys.A, c->linearization.sys.B, *c->K(), {}, {}};
+  linear::SampledLoop loop{c->linearization.sys.A, c->linearization.sys.B, *c->K(), {}, {}, {}};
   if (obs != nullptr) {
     loop.C = obs->linearization.sys.C;
     loop.L = obs->luenberger()->L;
+    if (obs->sample_time) loop.discrete_observer = obs->form;
+  }
+  if (T) {
+    const double delay = std::min(o.delay.value_or(0.0), *T);
+    const double radius = linear::SampledSpectralRadius(loop, *T, delay);
+    e->analysis = AtDesignPeriod(*T, radius < 1.0, "the spectral radius of the exact sampled loop");
+    e->analysis->scan = {{*T, radius}};
+    return;
   }
   e->analysis =
       linear::FindMaxStableSampleTime(loop, kShortestPeriod, kLongestPeriod, kScanPoints, o.delay);
@@ -173,7 +209,9 @@ std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& d
 // The smallest simulated period (up to T*) whose settling time is 10 % beyond the continuous.
 void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
                         const SamplingOptions& o, SamplingEntry* e) {
-  if (e->skipped || !e->analysis || !e->analysis->max_stable_sample_time) return;
+  if (e->skipped || !e->analysis || !e->analysis->max_stable_sample_time || e->design_sample_time) {
+    return;
+  }
   const auto spec = DegradationRun(s, *e);
   if (!spec) return;
   e->simulation = spec->name;
@@ -195,20 +233,92 @@ void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
 
 }  // namespace
 
-std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
-                                           DesignSet* designs_out) {
+namespace {
+
+// Two simulations that make the same run (the scenario may repeat one for another figure).
+bool SameRun(const scenario::SimulationSpec& a, const scenario::SimulationSpec& b) {
+  const sim::SimulationOptions &x = a.options, &y = b.options;
+  return a.plant == b.plant && a.controller == b.controller && a.observer == b.observer &&
+         a.x0 == b.x0 && a.xhat0 == b.xhat0 && x.t_end == y.t_end &&
+         x.velocity_limit == y.velocity_limit && x.torque_limit == y.torque_limit &&
+         x.integrator == y.integrator && x.dt == y.dt && x.rel_tol == y.rel_tol &&
+         x.abs_tol == y.abs_tol && x.output_dt == y.output_dt;
+}
+
+}  // namespace
+
+std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const DesignSet& designs,
+                                            const std::vector<double>& periods, unsigned threads) {
+  const auto discrete = [&](const scenario::SimulationSpec& spec) {
+    const scenario::ControllerSpec* c = s.FindController(*spec.controller);
+    const scenario::ObserverSpec* o = spec.observer ? s.FindObserver(*spec.observer) : nullptr;
+    return c->sample_time || (o != nullptr && o->sample_time);
+  };
+  // The runs: each simulation on its own plant (MuJoCo's moved to the analytic one), its own
+  // sampling dropped, each distinct run once.
+  std::vector<scenario::SimulationSpec> distinct;
+  for (const scenario::SimulationSpec& spec : s.simulations) {
+    if (!spec.controller || discrete(spec)) continue;
+    scenario::SimulationSpec run = spec;
+    if (run.plant == scenario::PlantKind::kMujoco) run.plant = scenario::PlantKind::kNonlinear;
+    run.options.sampling.reset();
+    if (std::none_of(distinct.begin(), distinct.end(),
+                     [&](const scenario::SimulationSpec& d) { return SameRun(d, run); })) {
+      distinct.push_back(std::move(run));
+    }
+  }
+  // Every variant of every run in one parallel batch: continuous first, then by period.
+  scenario::Scenario variants = s;
+  variants.simulations.clear();
+  std::vector<PeriodStudy> out;
+  for (scenario::SimulationSpec& run : distinct) {
+    out.push_back({run.name, run.plant, {}, {}});
+    variants.simulations.push_back(run);
+    for (const double T : periods) {
+      run.options.sampling = sim::Sampling{T, 0.0, {}};
+      variants.simulations.push_back(run);
+    }
+  }
+  const std::vector<SimulationRun> runs = RunSimulations(variants, designs, {}, threads);
+  const auto summarise = [](const SimulationRun& run) {
+    PeriodRun p;
+    if (run.spec->options.sampling) p.sample_time = run.spec->options.sampling->sample_time;
+    p.status = StatusOf(run);
+    if (run.metrics) {
+      p.settling_time = run.metrics->norm_settling_time;
+      p.peak_torque = run.metrics->peak_torque.maxCoeff();
+    }
+    return p;
+  };
+  const size_t per = periods.size() + 1;
+  for (size_t i = 0; i < out.size(); ++i) {
+    out[i].continuous = summarise(runs[i * per]);
+    for (size_t k = 1; k < per; ++k) out[i].sampled.push_back(summarise(runs[i * per + k]));
+  }
+  return out;
+}
+
+namespace {
+
+void RequireDelay(const SamplingOptions& o) {
   if (o.delay && !(std::isfinite(*o.delay) && *o.delay >= 0.0 && *o.delay < kLongestPeriod)) {
     throw std::invalid_argument(
         fmt::format("delay: must be in [0, {:g}) s (got {})", kLongestPeriod, *o.delay));
   }
-  std::vector<SamplingEntry> entries = Entries(s, o);
-  *designs_out = Designs(s, entries, o.threads);
-  const DesignSet& designs = *designs_out;
+}
+
+// The analyses and degradations of the entries, from designs that hold every one they need.
+void AnalyseEntries(const scenario::Scenario& s, const SamplingOptions& o, const DesignSet& designs,
+                    std::vector<SamplingEntry>* entries_out) {
+  std::vector<SamplingEntry>& entries = *entries_out;
   // A TS-PDC's certificate does not involve its observer: solved once per controller, on the
-  // entry without observer (listed first), and copied to its pairs.
+  // entry without observer (listed first), and copied to its pairs, unless a discrete observer
+  // fixes the pair's period.
   const auto shares_certificate = [&](const SamplingEntry& e) {
     const ControllerDesign* c = designs.FindController(e.controller);
-    return e.observer && c != nullptr && c->ok() && c->fuzzy() != nullptr;
+    const ObserverDesign* obs = e.observer ? designs.FindObserver(*e.observer) : nullptr;
+    return obs != nullptr && c != nullptr && c->ok() && c->fuzzy() != nullptr &&
+           DesignPeriod(*c, obs) == c->sample_time;
   };
   ParallelFor(entries.size(), o.threads, [&](size_t i) {
     if (!shares_certificate(entries[i])) Analyse(designs, o, &entries[i]);
@@ -221,10 +331,29 @@ std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const Sa
     e.analysis = own->analysis;
     e.certified_scan = own->certified_scan;
     e.skipped = own->skipped;
+    e.design_sample_time = own->design_sample_time;
     if (e.analysis) e.analysis->method += "; the observer is not part of the certificate";
   }
   ParallelFor(entries.size(), o.threads,
               [&](size_t i) { MeasureDegradation(s, designs, o, &entries[i]); });
+}
+
+}  // namespace
+
+std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
+                                           DesignSet* designs_out) {
+  RequireDelay(o);
+  std::vector<SamplingEntry> entries = Entries(s, o);
+  *designs_out = Designs(s, entries, o.threads);
+  AnalyseEntries(s, o, *designs_out, &entries);
+  return entries;
+}
+
+std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
+                                           const DesignSet& designs) {
+  RequireDelay(o);
+  std::vector<SamplingEntry> entries = Entries(s, o);
+  AnalyseEntries(s, o, designs, &entries);
   return entries;
 }
 

@@ -18,7 +18,16 @@ sim::Sampling CommonSampling(const scenario::SimulationSpec& spec) {
 // controller, and the analytic plant under the continuous one.
 std::string Twin(const std::string& name, const char* what) { return name + "@" + what; }
 
-void AddRuns(const scenario::SimulationSpec& spec, bool continuous_known,
+// A run of a direct discrete design: it has no continuous counterpart.
+bool RunsDiscreteDesign(const scenario::Scenario& s, const scenario::SimulationSpec& spec) {
+  const scenario::ControllerSpec* c =
+      spec.controller ? s.FindController(*spec.controller) : nullptr;
+  const scenario::ObserverSpec* o = spec.observer ? s.FindObserver(*spec.observer) : nullptr;
+  return (c != nullptr && c->sample_time) || (o != nullptr && o->sample_time);
+}
+
+// `continuous_needed`: the continuous run on the analytic plant is to be made too.
+void AddRuns(const scenario::SimulationSpec& spec, bool continuous_needed,
              std::vector<scenario::SimulationSpec>* runs) {
   for (const PlantKind plant : {PlantKind::kNonlinear, PlantKind::kMujoco}) {
     scenario::SimulationSpec twin = spec;
@@ -27,7 +36,7 @@ void AddRuns(const scenario::SimulationSpec& spec, bool continuous_known,
     twin.options.sampling = CommonSampling(spec);
     runs->push_back(std::move(twin));
   }
-  if (!continuous_known) {
+  if (continuous_needed) {
     scenario::SimulationSpec twin = spec;
     twin.name = Twin(spec.name, "model");
     twin.plant = PlantKind::kNonlinear;
@@ -42,23 +51,23 @@ std::array<double, 4> MaxAbsDifference(const sim::SimulationResult& a,
   return {diff(0), diff(1), diff(2), diff(3)};
 }
 
-// One pair's entry from its three runs.
+// One pair's entry from its three runs (two for a discrete design: `model` is null).
 ValidationEntry Compare(const scenario::SimulationSpec& spec, const SimulationRun& model_zoh,
-                        const SimulationRun& mujoco_zoh, const SimulationRun& model) {
+                        const SimulationRun& mujoco_zoh, const SimulationRun* model) {
   ValidationEntry e;
   e.name = spec.name;
   e.sample_time = CommonSampling(spec).sample_time;
-  for (const SimulationRun* run : {&model_zoh, &mujoco_zoh, &model}) {
-    if (run->skipped) {
+  for (const SimulationRun* run : {&model_zoh, &mujoco_zoh, model}) {
+    if (run != nullptr && run->skipped) {
       e.status = RunStatus::kNoDesign;
       e.message = *run->skipped;
       return e;
     }
   }
   const std::pair<const SimulationRun*, const char*> sides[] = {
-      {&model_zoh, "model"}, {&mujoco_zoh, "mujoco"}, {&model, "continuous model"}};
+      {&model_zoh, "model"}, {&mujoco_zoh, "mujoco"}, {model, "continuous model"}};
   for (const auto& [run, label] : sides) {
-    if (!run->result.ok()) {
+    if (run != nullptr && !run->result.ok()) {
       e.status = StatusOf(run->result.status);
       e.message = std::string(label) + ": " + run->result.message;
       return e;
@@ -66,7 +75,7 @@ ValidationEntry Compare(const scenario::SimulationSpec& spec, const SimulationRu
   }
   e.status = RunStatus::kOk;
   e.max_abs_diff = MaxAbsDifference(model_zoh.result, mujoco_zoh.result);
-  e.sampling_diff = MaxAbsDifference(model.result, model_zoh.result);
+  if (model != nullptr) e.sampling_diff = MaxAbsDifference(model->result, model_zoh.result);
   return e;
 }
 
@@ -91,7 +100,7 @@ std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const De
   for (const auto& spec : s.simulations) {
     if (spec.plant == PlantKind::kLinear) continue;
     pairs.push_back(&spec);
-    AddRuns(spec, continuous_known(spec), &missing.simulations);
+    AddRuns(spec, !continuous_known(spec) && !RunsDiscreteDesign(s, spec), &missing.simulations);
   }
   const std::vector<SimulationRun> runs = missing.simulations.empty()
                                               ? std::vector<SimulationRun>{}
@@ -101,8 +110,9 @@ std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const De
 
   std::vector<ValidationEntry> out;
   for (const scenario::SimulationSpec* spec : pairs) {
-    const SimulationRun& model =
-        continuous_known(*spec) ? *known[spec->name] : *made[Twin(spec->name, "model")];
+    const SimulationRun* model = RunsDiscreteDesign(s, *spec) ? nullptr
+                                 : continuous_known(*spec)    ? known[spec->name]
+                                                              : made[Twin(spec->name, "model")];
     out.push_back(Compare(*spec, *made[Twin(spec->name, "model-zoh")],
                           *made[Twin(spec->name, "mujoco-zoh")], model));
   }

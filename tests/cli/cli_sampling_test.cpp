@@ -86,5 +86,62 @@ TEST(CliSamplingTest, BadInputIsExitTwoOnOneLine) {
   }
 }
 
+// A direct discrete design: `sampling` analyses it at its own period only (design_sample_time
+// in the JSON), and a simulation that would run it at another period is refused, exit 2, with
+// the field named and nothing written.
+TEST(CliSamplingTest, DiscreteDesignsAreAnalysedAtTheirPeriodAndRunOnlyThere) {
+  const auto dir = testing::MakeTempDir("sampling-discrete");
+  const std::string designs = R"(
+[[controller]]
+name = "k"
+type = "lqr"
+Q = [10, 10, 1, 1]
+R = [1, 1]
+sample_time = 0.005
+
+[[observer]]
+name = "o"
+type = "place"
+poles = [-30, -31, -32, -33]
+sample_time = 0.005
+)";
+  testing::WriteText(dir / "ok.toml", designs + R"(
+[[simulation]]
+name = "run"
+controller = "k"
+observer = "o"
+x0 = [0.1, 0, 0, 0]
+t_end = 1
+sample_time = 0.005
+)");
+  const auto r = RunCli("sampling --json --scenario ok.toml", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json all = nlohmann::json::parse(r.out)["sampling"];
+  for (const char* name : {"k", "k+o"}) {
+    ASSERT_TRUE(all.contains(name)) << r.out;
+    EXPECT_EQ(all[name]["design_sample_time"], 0.005) << name;
+    EXPECT_EQ(all[name]["max_stable_sample_time"], 0.005) << name;
+    ASSERT_EQ(all[name]["scan"].size(), 1u) << name;
+    EXPECT_LT(all[name]["scan"][0][1].get<double>(), 1.0) << name;
+    EXPECT_TRUE(all[name]["degraded_10pct_sample_time"].is_null()) << name;
+  }
+  testing::WriteText(dir / "bad.toml", designs + R"(
+[[simulation]]
+name = "run"
+controller = "k"
+x0 = [0.1, 0, 0, 0]
+sample_time = 0.001
+)");
+  const auto bad = RunCli("simulate --scenario bad.toml --out runs", dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("simulation[1].sample_time: controller \"k\" is a discrete design at "
+                         "0.005 s"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_EQ(testing::CountLines(bad.err), 1) << bad.err;
+  EXPECT_TRUE(bad.out.empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs"));
+}
+
 }  // namespace
 }  // namespace armctl

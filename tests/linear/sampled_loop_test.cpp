@@ -27,7 +27,7 @@ using Eigen::MatrixXd;
 // T < min(2 k2 / k1, 2 / k2) when k2^2 < 4 k1 (a0 > -1 holds for every T then).
 TEST(SampledLoopTest, DoubleIntegratorMatchesJurysClosedForm) {
   for (const auto& [k1, k2] : {std::pair{4.0, 1.0}, std::pair{1.0, 1.5}, std::pair{10.0, 2.0}}) {
-    SampledLoop loop{MatrixXd(2, 2), MatrixXd(2, 1), MatrixXd(1, 2), {}, {}};
+    SampledLoop loop{MatrixXd(2, 2), MatrixXd(2, 1), MatrixXd(1, 2), {}, {}, {}};
     loop.A << 0, 1, 0, 0;
     loop.B << 0, 1;
     loop.K << k1, k2;
@@ -86,7 +86,7 @@ TEST(SampledLoopTest, OnePeriodMapAgreesWithTheSampledSimulator) {
   const double T = 0.01;
   for (bool with_observer : {false, true}) {
     for (double delay : {0.0, 0.6 * T}) {
-      SampledLoop loop{arm.lin.sys.A, arm.lin.sys.B, arm.K, {}, {}};
+      SampledLoop loop{arm.lin.sys.A, arm.lin.sys.B, arm.K, {}, {}, {}};
       if (with_observer) {
         loop.C = arm.lin.sys.C;
         loop.L = arm.L;
@@ -120,7 +120,7 @@ TEST(SampledLoopTest, OnePeriodMapAgreesWithTheSampledSimulator) {
 // As T -> 0, rho(T) = exp(T max Re eig(A - B K)) + O(T^2).
 TEST(SampledLoopTest, SpectralRadiusTendsToTheContinuousDecay) {
   const Arm arm;
-  const SampledLoop loop{arm.lin.sys.A, arm.lin.sys.B, arm.K, {}, {}};
+  const SampledLoop loop{arm.lin.sys.A, arm.lin.sys.B, arm.K, {}, {}, {}};
   const double slowest = Eigen::EigenSolver<MatrixXd>(arm.lin.sys.A - arm.lin.sys.B * arm.K)
                              .eigenvalues()
                              .real()

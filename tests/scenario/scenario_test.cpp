@@ -82,6 +82,45 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"delay beyond the period",
                  "[[simulation]]\nname = \"s\"\nsample_time = 0.001\ndelay = 0.002\n",
                  "simulation[1].delay: must be in [0, sample_time = 0.001]"},
+        BadInput{"discrete design run continuously",
+                 "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"
+                 "sample_time = 0.01\n[[simulation]]\nname = \"s\"\ncontroller = \"k\"\n",
+                 "simulation[1].sample_time: controller \"k\" is a discrete design at 0.01 s: the "
+                 "simulation must sample at that period (it has no sample_time)"},
+        BadInput{
+            "discrete observer run at another period",
+            "[[observer]]\nname = \"o\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"
+            "sample_time = 0.01\n[[simulation]]\nname = \"s\"\nobserver = \"o\"\n"
+            "sample_time = 0.005\n",
+            "observer \"o\" is a discrete design at 0.01 s: the simulation must sample at that "
+            "period (got 0.005)"},
+        BadInput{"poles_z of a continuous design",
+                 "[[controller]]\nname = \"k\"\ntype = \"place\"\npoles_z = [0.1, 0.2, 0.3, 0.4]\n",
+                 "controller[1].poles_z: only for a discrete design (sample_time)"},
+        BadInput{"poles and poles_z",
+                 "[[controller]]\nname = \"k\"\ntype = \"place\"\nsample_time = 0.01\n"
+                 "poles = [-1, -2, -3, -4]\npoles_z = [0.1, 0.2, 0.3, 0.4]\n",
+                 "controller[1].poles_z: give poles (s-plane) or poles_z (z-plane), not both"},
+        BadInput{"design period out of range",
+                 "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"
+                 "sample_time = 0\n",
+                 "controller[1].sample_time: must be in (0, 1] s (got 0)"},
+        BadInput{"observer form without a period",
+                 "[[observer]]\nname = \"o\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"
+                 "form = \"current\"\n",
+                 "observer[1].form: only for a discrete design (sample_time)"},
+        BadInput{"a current-form fuzzy observer",
+                 "[[observer]]\nname = \"o\"\ntype = \"ts\"\nsample_time = 0.01\n"
+                 "form = \"current\"\n",
+                 "observer[1].form: a discrete \"ts\" observer is a predictor"},
+        BadInput{"discrete relaxed PDC",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nsample_time = 0.01\n"
+                 "conditions = \"tuan2001\"\n",
+                 "controller[1].conditions: a discrete design (sample_time) uses Tanaka & Wang's"},
+        BadInput{"a discrete design swept",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nsample_time = 0.01\n"
+                 "[sweep]\ncontroller = \"k\"\n",
+                 "sweep.controller: \"k\" is a discrete design: the sweep runs continuous ones"},
         BadInput{"delay without sampling", "[[simulation]]\nname = \"s\"\ndelay = 0.001\n",
                  "bad.toml:3: simulation[1].delay: only used with sample_time"},
         BadInput{"sensor without sampling",
@@ -299,6 +338,30 @@ TEST(ScenarioTest, SampledSimulationsRoundTrip) {
   EXPECT_EQ(d.sensor.noise_std, model::Vector4d(1e-4, 1e-4, 0, 0));
   EXPECT_EQ(d.sensor.seed, 42u);
   EXPECT_EQ(d.sensor.velocity, sim::VelocitySource::kDifference);
+}
+
+TEST(ScenarioTest, DiscreteDesignsRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"z\"\ntype = \"place\"\nsample_time = 0.01\n"
+      "poles_z = [0.9, 0.8, \"0.7+0.1j\", \"0.7-0.1j\"]\n"
+      "[[controller]]\nname = \"p\"\ntype = \"ts-pdc\"\nsample_time = 0.005\n"
+      "[[observer]]\nname = \"o\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"
+      "sample_time = 0.01\nform = \"predictor\"\n"
+      "[[observer]]\nname = \"c\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"
+      "[[simulation]]\nname = \"s\"\ncontroller = \"z\"\nobserver = \"o\"\n"
+      "sample_time = 0.01\n",
+      "d.toml");
+  const Scenario back = ParseScenario(ToToml(s), "e.toml");
+  ASSERT_EQ(back.controllers.size(), 2u);
+  EXPECT_EQ(back.controllers[0].sample_time, 0.01);
+  const PlaceSpec& z = std::get<PlaceSpec>(back.controllers[0].kind);
+  EXPECT_TRUE(z.z_plane);
+  EXPECT_EQ(z.poles, std::get<PlaceSpec>(s.controllers[0].kind).poles);
+  EXPECT_EQ(back.controllers[1].sample_time, 0.005);
+  EXPECT_EQ(back.observers[0].sample_time, 0.01);
+  EXPECT_EQ(back.observers[0].form, linear::DiscreteObserverForm::kPredictor);
+  EXPECT_FALSE(back.observers[1].sample_time.has_value());
+  EXPECT_FALSE(std::get<PlaceSpec>(back.observers[1].kind).z_plane);
 }
 
 TEST(ScenarioTest, FuzzySpecsRoundTrip) {

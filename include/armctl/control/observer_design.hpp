@@ -10,6 +10,7 @@
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/pole_placement.hpp"
+#include "armctl/linear/discretization.hpp"
 
 namespace armctl::control {
 
@@ -40,5 +41,21 @@ ObserverDesign LqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
 ObserverDesign PlaceObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
                              const Eigen::Ref<const Eigen::MatrixXd>& C,
                              const Eigen::Ref<const Eigen::VectorXcd>& poles);
+
+using linear::DiscreteObserverForm;
+
+/// The discrete observers: L_p = K' with K = dlqr(Ad', C', Q, R) or K placing eig(Ad' - C' K)
+/// at `poles_z`; then L = L_p (predictor) or Ad^-1 L_p (current). `poles` is eig of the error
+/// map. Ad must be invertible for the current form (a ZOH discretisation always is).
+/// @throws std::invalid_argument on shapes.
+ObserverDesign DiscreteLqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& R,
+                                   DiscreteObserverForm form);
+ObserverDesign DiscretePlaceObserver(const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                     const Eigen::Ref<const Eigen::VectorXcd>& poles_z,
+                                     DiscreteObserverForm form);
 
 }  // namespace armctl::control

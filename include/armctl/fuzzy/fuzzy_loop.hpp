@@ -51,4 +51,25 @@ class TsObserver final : public sim::Observer {
   PremiseSource source_;
 };
 
+/// The discrete fuzzy observer of a direct discrete design (predictor form) on the vertices
+/// discretised at its period: xhat_k = sum h_i (Ad_i xhat_{k-1} + Bd_i (u_{k-1} - G(y_{k-1}))
+/// + K_i (y_{k-1} - C xhat_{k-1})), the premises from xhat_{k-1} or the reading at k - 1.
+class DiscreteTsObserver final : public sim::DiscreteObserver {
+ public:
+  /// Precondition: one gain per rule of `model`, sample_time > 0.
+  DiscreteTsObserver(std::shared_ptr<const TsModel> model, double sample_time,
+                     std::vector<Eigen::Matrix<double, 4, 2>> K, PremiseSource source);
+  model::Vector4d Start(const model::Vector4d& xhat0,
+                        const model::Vector4d& reading) const override;
+  model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
+                         const model::Vector4d& reading_prev,
+                         const model::Vector4d& reading) const override;
+
+ private:
+  std::shared_ptr<const TsModel> model_;
+  std::vector<Vertex> discrete_;  // (Ad_i, Bd_i)
+  std::vector<Eigen::Matrix<double, 4, 2>> K_;
+  PremiseSource source_;
+};
+
 }  // namespace armctl::fuzzy

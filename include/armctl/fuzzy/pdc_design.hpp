@@ -19,6 +19,18 @@
 //   Q > 0,  A_i' Q + Q A_i - C' N_i' - N_i C + 2 alpha Q < 0,
 //   (A_i + A_j)' Q + Q (A_i + A_j) - C' (N_i + N_j)' - (N_i + N_j) C + 4 alpha Q <= 0  (i < j)
 // and xhat' = sum h_i (A_i xhat + B_i u + K_i (y - C xhat)), K_i = Q^-1 N_i.
+//
+// Direct discrete designs (a sample_time T): the same unknowns on the ZOH-discretised vertices
+// (Ad_i, Bd_i) = c2d(A_i, B_i, T), with Tanaka & Wang's discrete-time conditions and the decay
+// radius rho = exp(-alpha T) (the rate keeps its meaning, per second):
+//   controller  [rho^2 X, H_ii'; H_ii, X] > 0,  [rho^2 X, S_ij'; S_ij, X] >= 0 (i < j),
+//               H_ij = Ad_i X - Bd_i W_j, S_ij = (H_ij + H_ji) / 2; the bounds as above;
+//   observer    [rho^2 Q, S_i'; S_i, Q] > 0, S_i = Q Ad_i - N_i C (a single sum: the error map
+//               is sum h_i (Ad_i - K_i C) when the premises are shared), the predictor
+//               xhat_{k+1} = sum h_i (Ad_i xhat_k + Bd_i u_k + K_i (y_k - C xhat_k)).
+// They certify x_{k+1} = sum h_i h_j (Ad_i - Bd_i F_j) x_k, the discretised TS model: an
+// approximation of the sampled arm (the exact TS embedding holds in continuous time; the
+// premises are read only at the samples and G(q_k) is held while q moves).
 
 #include <Eigen/Core>
 #include <optional>
@@ -45,6 +57,7 @@ struct PdcOptions {
   std::optional<Vector4d> x0;         ///< initial state inside the invariant ellipsoid
   std::optional<double> input_bound;  ///< mu of (4.31), N m
   std::optional<double> gain_bound;   ///< kappa: certify ||F_i||_2 <= kappa for every rule
+  std::optional<double> sample_time;  ///< s: a direct discrete design (thesis conditions only)
   lmi::LmiOptions lmi;                ///< solver, margins, variable bound
 };
 
@@ -57,9 +70,10 @@ struct FuzzyDesign {
   std::vector<Eigen::Matrix<double, 4, 2>> K;   ///< observer gains (empty for a controller)
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();  ///< Lyapunov matrix (controller: X^-1)
   double decay = 0.0;
-  double lmi_max_eigenvalue = 0.0;  ///< max over the LMIs (as "< 0") of lambda_max; < 0 when met
-  double max_gain_norm = 0.0;       ///< max_i ||F_i||_2 (or ||K_i||_2)
-  double cond_X = 0.0;              ///< condition number of X (controller) or Q (observer)
+  std::optional<double> sample_time;  ///< s, of a direct discrete design (radius exp(-decay T))
+  double lmi_max_eigenvalue = 0.0;    ///< max over the LMIs (as "< 0") of lambda_max; < 0 when met
+  double max_gain_norm = 0.0;         ///< max_i ||F_i||_2 (or ||K_i||_2)
+  double cond_X = 0.0;                ///< condition number of X (controller) or Q (observer)
   std::string solver;
   double solve_time_s = 0.0;  ///< of the last LMI solve (the one that gave these gains)
   int solves = 1;             ///< > 1 when the decay rate was maximised or the gain bound minimised
@@ -82,6 +96,7 @@ FuzzyDesign MinimizePdcGain(const TsModel& model, PdcOptions options, double tol
 
 struct ObserverOptions {
   double decay = 0.0;
+  std::optional<double> sample_time;  ///< s: a direct discrete design
   lmi::LmiOptions lmi;
 };
 

@@ -12,12 +12,18 @@
 #include <utility>
 #include <vector>
 
+#include "armctl/linear/discretization.hpp"
+
 namespace armctl::linear {
 
 /// The linear loop: A (n x n), B (n x m), K (m x n); with an observer, C (p x n) and L (n x p).
 struct SampledLoop {
   Eigen::MatrixXd A, B, K;
   std::optional<Eigen::MatrixXd> C, L;  ///< both or neither
+  /// With C and L: the observer is a direct discrete design in this form, run at the samples
+  /// on its own ZOH model at the period (linear/discretization.hpp), with u_{k-1} as computed;
+  /// nullopt: the continuous observer above, integrated on the held y_k.
+  std::optional<DiscreteObserverForm> discrete_observer;
 };
 
 /// The map s_{k+1} = M s_k of one period, s_k = [x_k; xhat_k (with an observer); u_{k-1}].

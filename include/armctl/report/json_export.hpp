@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "armctl/study/design.hpp"
+#include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 
 namespace armctl::report {
@@ -25,5 +26,14 @@ nlohmann::json ToJson(const sim::RunMetrics& m);
 ///  "metrics", "steps", "rhs_evaluations", "velocity_limit_switches"}; final_state and metrics
 /// are null for a run that did not finish.
 nlohmann::json ToJson(const study::SimulationRun& run);
+
+/// The `armctl sampling --json` entry: {"controller", "observer", "max_stable_sample_time",
+///  "stable_over_scan", "method", "simulation", "continuous_settling_time",
+///  "degraded_10pct_sample_time", "design_sample_time", "scan": [[T, rho or certified], ...]}.
+nlohmann::json ToJson(const study::SamplingEntry& e);
+
+/// {"simulation", "continuous": RUN, "sampled": [RUN, ...]}, RUN = {"sample_time" (null when
+/// continuous), "status", "settling_time", "peak_torque"}.
+nlohmann::json ToJson(const study::PeriodStudy& study);
 
 }  // namespace armctl::report

@@ -14,6 +14,7 @@
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario_error.hpp"
 #include "armctl/sim/simulator.hpp"
@@ -40,6 +41,9 @@ struct LqrSpec {
 /// Pole placement (conjugate pairs, each pole at most 2 times).
 struct PlaceSpec {
   Eigen::VectorXcd poles;
+  /// Discrete designs: `poles` are z-plane poles (the key poles_z) rather than s-plane poles
+  /// mapped by z = exp(s T).
+  bool z_plane = false;
 };
 
 /// The TS model both fuzzy designs are made on.
@@ -72,6 +76,9 @@ struct ControllerSpec {
   std::string name;
   Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
   std::variant<LqrSpec, PlaceSpec, TsPdcSpec> kind;
+  /// s: a direct discrete design at this period (ZOH model; DARE, z-plane placement, discrete
+  /// LMIs); its simulations must sample at it. nullopt: a continuous design.
+  std::optional<double> sample_time;
   int line = 0;  ///< where the table starts, for messages
 
   /// "lqr", "place" or "ts-pdc".
@@ -83,6 +90,9 @@ struct ObserverSpec {
   std::string name;
   Eigen::Vector2d at = Eigen::Vector2d::Zero();
   std::variant<LqrSpec, PlaceSpec, TsObserverSpec> kind;
+  std::optional<double> sample_time;  ///< s: a direct discrete design, as for controllers
+  /// Discrete Luenberger observers: predictor or current (the default); "ts" is predictor.
+  linear::DiscreteObserverForm form = linear::DiscreteObserverForm::kCurrent;
   int line = 0;
 
   /// "lqr", "place" or "ts".

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
 
 namespace armctl::sim {
@@ -34,6 +35,55 @@ class LuenbergerObserver final : public Observer {
   Eigen::Matrix<double, 4, 2> L_;
   model::Vector4d x0_;
   Eigen::Vector2d u0_;
+};
+
+/// An observer that runs only at the samples of a digital controller (a direct discrete
+/// design): its estimate is held between samples, so its derivative is zero. A reading is the
+/// sensor's four numbers (y is its first two; observers whose premises come from the plant
+/// take them from the reading).
+class DiscreteObserver : public Observer {
+ public:
+  explicit DiscreteObserver(double sample_time) : sample_time_(sample_time) {}
+  /// The period the observer was designed for, s: it runs at no other (Simulate refuses).
+  double sample_time() const { return sample_time_; }
+  /// The estimate the controller uses at the first sample, from the initial guess.
+  virtual model::Vector4d Start(const model::Vector4d& xhat0,
+                                const model::Vector4d& reading) const = 0;
+  /// The estimate at sample k from the one at k - 1, the torque commanded then (u_{k-1}) and
+  /// the readings at k - 1 and k.
+  virtual model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
+                                 const model::Vector4d& reading_prev,
+                                 const model::Vector4d& reading) const = 0;
+  model::Vector4d Derivative(const model::Vector4d& /*xhat*/, const Eigen::Vector2d& /*u*/,
+                             const Eigen::Vector2d& /*y*/,
+                             const model::Vector4d& /*x_true*/) const final {
+    return model::Vector4d::Zero();
+  }
+
+ private:
+  double sample_time_;
+};
+
+/// The discrete Luenberger observer on the ZOH model (Ad, Bd) about (x0, u0), in either form
+/// of linear::DiscreteObserverForm (deviations from x0, u0 throughout).
+class DiscreteLuenbergerObserver final : public DiscreteObserver {
+ public:
+  DiscreteLuenbergerObserver(const linear::ArmLinearization& lin, double sample_time,
+                             const Eigen::Matrix<double, 4, 2>& L,
+                             linear::DiscreteObserverForm form);
+  model::Vector4d Start(const model::Vector4d& xhat0,
+                        const model::Vector4d& reading) const override;
+  model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
+                         const model::Vector4d& reading_prev,
+                         const model::Vector4d& reading) const override;
+
+ private:
+  Eigen::Matrix4d Ad_;
+  Eigen::Matrix<double, 4, 2> Bd_;
+  Eigen::Matrix<double, 4, 2> L_;
+  model::Vector4d x0_;
+  Eigen::Vector2d u0_;
+  bool current_;
 };
 
 }  // namespace armctl::sim

@@ -41,8 +41,12 @@ struct ControllerDesign {
   linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
   using Result = std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn>;
   Result result;
-  /// Linear: every closed-loop pole in the open left half plane; fuzzy: certified by the LMIs
-  /// (inside the box). An unstable placement is designed as asked, with a warning.
+  /// s: a direct discrete design on the ZOH model at this period (its poles are then z-plane
+  /// poles, eig(Ad - Bd K)); nullopt: continuous.
+  std::optional<double> sample_time;
+  /// Linear: every closed-loop pole in the open left half plane (inside the unit circle when
+  /// discrete); fuzzy: certified by the LMIs (inside the box). An unstable placement is
+  /// designed as asked, with a warning.
   bool stable = false;
   std::vector<std::string> warnings;
 
@@ -64,7 +68,10 @@ struct ObserverDesign {
   std::variant<control::ObserverDesign, FuzzyDesignOn> result;
   Eigen::VectorXcd requested_poles;                                      ///< type "place"
   fuzzy::PremiseSource premises_from = fuzzy::PremiseSource::kEstimate;  ///< type "ts"
-  bool stable = false;  ///< the estimation error decays (every pole in the open LHP)
+  /// s: a direct discrete design (poles in the z-plane), in `form`; nullopt: continuous.
+  std::optional<double> sample_time;
+  control::DiscreteObserverForm form = control::DiscreteObserverForm::kCurrent;
+  bool stable = false;  ///< the estimation error decays (every pole in the open LHP, or |z| < 1)
   std::vector<std::string> warnings;
 
   DesignStatus status() const;
@@ -93,14 +100,16 @@ lmi::LmiOptions FuzzyLmiOptions();
 fuzzy::PdcOptions PdcOptionsFor(const scenario::TsPdcSpec& spec);
 
 /// The PDC design a spec asks for at its decay rate (or `decay` when given): the gain-norm
-/// objective, a fixed rate, or the largest rate by bisection.
+/// objective, a fixed rate, or the largest rate by bisection; discrete at `sample_time`.
 fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsPdcSpec& spec,
-                                std::optional<double> decay = std::nullopt);
+                                std::optional<double> decay = std::nullopt,
+                                std::optional<double> sample_time = std::nullopt);
 
-/// The fuzzy observer a spec asks for (at `decay` when given).
+/// The fuzzy observer a spec asks for (at `decay` when given; discrete at `sample_time`).
 fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
                                           const scenario::TsObserverSpec& spec,
-                                          std::optional<double> decay = std::nullopt);
+                                          std::optional<double> decay = std::nullopt,
+                                          std::optional<double> sample_time = std::nullopt);
 
 /// Every design of the scenario, in file order.
 struct DesignSet {

@@ -12,6 +12,7 @@
 #include "armctl/linear/sampled_loop.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
 
 namespace armctl::study {
 
@@ -26,6 +27,10 @@ struct SamplingEntry {
   std::optional<linear::MaxSampleTime> analysis;
   std::vector<std::pair<double, bool>> certified_scan;
   std::optional<std::string> skipped;
+  /// s: the controller or observer is a direct discrete design at this period, so the loop is
+  /// analysed there alone (its gains are for it): T* is that period when the loop is stable
+  /// there, nullopt when not; the scan has that one point, and no degradation is measured.
+  std::optional<double> design_sample_time;
   /// The simulation the degradation is measured on (the first that runs this controller and
   /// observer, moved to the nonlinear plant), or nullopt when none runs them.
   std::optional<std::string> simulation;
@@ -41,11 +46,42 @@ struct SamplingOptions {
   unsigned threads = 0;           ///< 0: all cores
 };
 
+/// One run sampled at one period (or continuous).
+struct PeriodRun {
+  std::optional<double> sample_time;  ///< s; nullopt: the continuous run
+  RunStatus status = RunStatus::kOk;
+  std::optional<double> settling_time;  ///< s, of ||x||; nullopt when it does not settle
+  double peak_torque = 0.0;             ///< N m, the larger of max |u_1|, max |u_2|
+};
+
+/// A simulation of the scenario on its plant (MuJoCo's moved to the analytic model; its own
+/// sampling dropped), run continuously and as an ideal digital controller at each period.
+struct PeriodStudy {
+  std::string simulation;  ///< the first simulation of the scenario that makes this run
+  scenario::PlantKind plant = scenario::PlantKind::kNonlinear;
+  PeriodRun continuous;
+  std::vector<PeriodRun> sampled;  ///< in the order of the periods asked for
+};
+
+/// Every distinct run of the simulations of `scenario` with a controller, none of whose designs
+/// is discrete, at `periods` (s, each > 0); the designs come from `designs` (DesignAll of the
+/// scenario). A simulation repeating an earlier one's run (same plant, designs, start and
+/// options) is not run again.
+std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& scenario,
+                                            const DesignSet& designs,
+                                            const std::vector<double>& periods,
+                                            unsigned threads = 0);
+
 /// The analysis of every selected controller, in scenario order, each followed by its pairs.
 /// The controllers and observers of the entries are designed (into `designs`); a pair with a
 /// TS-fuzzy observer is analysed as its controller's state-feedback loop, saying so.
 /// @throws std::invalid_argument for an unknown name in `only` or a delay out of [0, 1) s.
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& scenario,
                                            const SamplingOptions& options, DesignSet* designs);
+
+/// The same from designs already made (DesignAll of the scenario).
+std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& scenario,
+                                           const SamplingOptions& options,
+                                           const DesignSet& designs);
 
 }  // namespace armctl::study

@@ -24,7 +24,8 @@ struct ValidationEntry {
   /// |x_mujoco - x_model| per state, both plants under the same sampled controller: the
   /// difference of the plants alone.
   std::optional<std::array<double, 4>> max_abs_diff;
-  /// |x_model,sampled - x_model,continuous| per state: what sampling alone changes.
+  /// |x_model,sampled - x_model,continuous| per state: what sampling alone changes (nullopt
+  /// for a direct discrete design, which has no continuous run).
   std::optional<std::array<double, 4>> sampling_diff;
 };
 
