@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <complex>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -175,16 +176,22 @@ std::optional<Figure> PoleMap(const std::vector<study::ControllerDesign>& design
     if (!names.empty()) f.data += "\n\n";
     f.data += fmt::format("# {}\n", d.name);
     for (Eigen::Index i = 0; i < d.closed_loop_poles()->size(); ++i) {
-      const std::complex<double> z = (*d.closed_loop_poles())(i);
+      const std::complex<double> p = (*d.closed_loop_poles())(i);
+      // A discrete design's pole z is drawn as its continuous equivalent ln(z) / T (z = 0, a
+      // deadbeat pole, has none and is left out).
+      const std::complex<double> z = d.sample_time ? std::log(p) / *d.sample_time : p;
+      if (!std::isfinite(z.real()) || !std::isfinite(z.imag())) continue;
       f.data += fmt::format("{} {}\n", z.real(), z.imag());
       re_lo = std::min(re_lo, z.real());
       re_hi = std::max(re_hi, z.real());
       im_lo = std::min(im_lo, z.imag());
       im_hi = std::max(im_hi, z.imag());
     }
-    names.push_back(d.name);
+    names.push_back(
+        d.sample_time ? fmt::format("{} (discrete, T = {:g} s: ln(z) / T)", d.name, *d.sample_time)
+                      : d.name);
   }
-  if (names.empty()) return std::nullopt;
+  if (names.empty() || !std::isfinite(re_lo)) return std::nullopt;
   // The real axis in symmetric-log coordinates, padded there, with a tic at every decade.
   const auto [x_lo, x_hi] = Padded(SymLog(re_lo), SymLog(re_hi), 0.05);
   const auto [y_lo, y_hi] = Padded(im_lo, im_hi, 0.08);
@@ -209,6 +216,71 @@ std::optional<Figure> PoleMap(const std::vector<study::ControllerDesign>& design
   }
   f.script += plot + "\n" + Tail(f.name);
   return f;
+}
+
+namespace {
+
+// One sample-period figure: a block per simulation of (T, value) for the runs `value` has a
+// number for, drawn on a log T axis.
+template <typename Value>
+std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& studies,
+                                         const std::string& name, const std::string& what,
+                                         const std::string& ylabel, bool log_y,
+                                         const Value& value) {
+  Figure f;
+  f.name = name;
+  f.data_file = name + ".dat";
+  f.data = fmt::format("# T [s] {}, one block per simulation (finished runs only)\n", ylabel);
+  std::vector<std::string> names;
+  double t_lo = std::numeric_limits<double>::infinity(), t_hi = 0.0;
+  for (const auto& st : studies) {
+    std::string block;
+    for (const auto& run : st.sampled) {
+      const std::optional<double> v = value(run);
+      if (run.status != study::RunStatus::kOk || !v || !run.sample_time) continue;
+      block += fmt::format("{} {}\n", *run.sample_time, *v);
+      t_lo = std::min(t_lo, *run.sample_time);
+      t_hi = std::max(t_hi, *run.sample_time);
+    }
+    if (block.empty()) continue;
+    f.data += fmt::format("{}# {}\n{}", names.empty() ? "" : "\n\n", st.simulation, block);
+    names.push_back(st.simulation);
+  }
+  if (names.empty()) return std::nullopt;
+  f.caption = fmt::format(
+      "{} against the sample period: each distinct run on its plant (MuJoCo's on the analytic "
+      "model) under an ideal digital controller (ZOH, no delay or sensor error); continuous "
+      "values in the table",
+      what);
+  f.script = Head(f.name, f.data_file, {what + " against the sample period"}, "sample period T [s]",
+                  ylabel);
+  f.script += fmt::format(
+      "set key outside right top\nset logscale x{}\nset xrange [{}:{}]\nset autoscale y\n"
+      "set offsets 0, 0, graph 0.05, graph 0.05\n",
+      log_y ? "y" : "", t_lo / 1.5, t_hi * 1.5);
+  std::string plot = "plot ";
+  for (size_t i = 0; i < names.size(); ++i) {
+    plot += fmt::format("{}'{}' index {} u 1:2 w lp pt {} ps 1.2 t {}", i ? ", " : "", f.data_file,
+                        i, 5 + 2 * static_cast<int>(i % 6), GnuplotString(names[i]));
+  }
+  f.script += plot + "\n" + Tail(f.name);
+  return f;
+}
+
+}  // namespace
+
+std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies) {
+  return SamplePeriodFigure(studies, "sampling_settling", "Settling time of ||x||",
+                            "settling time of ||x|| [s]", false,
+                            [](const study::PeriodRun& r) { return r.settling_time; });
+}
+
+std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies) {
+  return SamplePeriodFigure(studies, "sampling_torque", "Peak torque", "peak |u| [N m] (log scale)",
+                            true, [](const study::PeriodRun& r) {
+                              return r.peak_torque > 0.0 ? std::optional<double>(r.peak_torque)
+                                                         : std::nullopt;
+                            });
 }
 
 std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep) {

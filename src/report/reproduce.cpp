@@ -18,6 +18,7 @@
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 #include "armctl/study/sweep.hpp"
 #include "armctl/study/validate.hpp"
@@ -36,13 +37,21 @@ struct Results {
   std::vector<study::SimulationRun> runs;
   std::optional<study::SweepResult> sweep;
   std::vector<study::ValidationEntry> validation;
+  std::vector<study::SamplingEntry> sampling;
+  std::vector<study::PeriodStudy> periods;
   std::vector<std::string> missing;
 };
+
+// The sample periods every simulation is run at in the report (1 kHz and 100 Hz among them).
+const std::vector<double> kReportPeriods = {2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2};
+constexpr double kFast = 1e-3;
+constexpr double kSlow = 1e-2;
 
 // Figure names must not collide: a simulation called "poles" or "x_torque" next to "x" would
 // overwrite another figure's files.
 void RequireDistinctFigureNames(const scenario::Scenario& s) {
-  std::set<std::string> taken = {"poles", "sweep", "mujoco_diff", "all", "gnuplot"};
+  std::set<std::string> taken = {
+      "poles", "sweep", "mujoco_diff", "all", "gnuplot", "sampling_settling", "sampling_torque"};
   for (const auto& spec : s.simulations) {
     for (const std::string& name : {spec.name, spec.name + "_torque", spec.name + "_error"}) {
       if (!taken.insert(name).second) {
@@ -58,10 +67,10 @@ std::optional<double> LeftBox(const study::SimulationRun& run) {
   return run.metrics ? run.metrics->left_box_time : std::nullopt;
 }
 
-// Stages 1-4: designs, simulations, the sweep, the MuJoCo validation.
+// Stages 1-5: designs, simulations, the sweep, the MuJoCo validation, sampled-data control.
 Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say) {
   Results r;
-  say(fmt::format("[1/6] designing {} controllers and {} observers", s.controllers.size(),
+  say(fmt::format("[1/7] designing {} controllers and {} observers", s.controllers.size(),
                   s.observers.size()));
   r.designs = study::DesignAll(s);
   for (const auto& d : r.designs.controllers) {
@@ -70,7 +79,7 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
   for (const auto& d : r.designs.observers) {
     if (!d.ok()) r.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message()));
   }
-  say(fmt::format("[2/6] simulating {} runs", s.simulations.size()));
+  say(fmt::format("[2/7] simulating {} runs", s.simulations.size()));
   r.runs = study::RunSimulations(s, r.designs, {}, o.threads);
   for (const auto& run : r.runs) {
     if (run.skipped || !run.result.ok()) {
@@ -79,13 +88,19 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
     }
   }
   if (s.sweep) {
-    say(fmt::format("[3/6] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
+    say(fmt::format("[3/7] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
     r.sweep = study::RunSweep(s, o.threads, o.sweep_progress, o.quick ? 10.0 : 1.0);
   } else {
     r.missing.push_back("sweep: the scenario has no [sweep] table");
   }
-  say("[4/6] validating on MuJoCo " + mujoco::MujocoVersion());
+  say("[4/7] validating on MuJoCo " + mujoco::MujocoVersion());
   r.validation = study::RunValidation(s, r.designs, o.threads, &r.runs);
+  say(fmt::format("[5/7] sampled-data control: T* of every controller, each run at {} periods",
+                  kReportPeriods.size()));
+  study::SamplingOptions so;
+  so.threads = o.threads;
+  r.sampling = study::AnalyseSampling(s, so, r.designs);
+  r.periods = study::RunAtSamplePeriods(s, r.designs, kReportPeriods, o.threads);
   return r;
 }
 
@@ -107,6 +122,8 @@ std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r) 
     if (auto f = SweepHeatmap(*r.sweep)) figures.push_back(std::move(*f));
   }
   if (auto f = MujocoDifference(r.validation)) figures.push_back(std::move(*f));
+  if (auto f = SamplePeriodSettling(r.periods)) figures.push_back(std::move(*f));
+  if (auto f = SamplePeriodTorque(r.periods)) figures.push_back(std::move(*f));
   return figures;
 }
 
@@ -257,7 +274,9 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
         e.sampling_diff ? std::max((*e.sampling_diff)[0], (*e.sampling_diff)[1]) : 0.0;
     rows.push_back({e.name, study::ToString(e.status),
                     e.max_abs_diff ? fmt::format("{:.3g}", diff) : e.message,
-                    e.sampling_diff ? fmt::format("{:.3g}", zoh) : ""});
+                    e.sampling_diff  ? fmt::format("{:.3g}", zoh)
+                    : e.max_abs_diff ? "- (a discrete design: no continuous run)"
+                                     : ""});
     v[e.name] = {{"status", study::ToString(e.status)},
                  {"sample_time", e.sample_time},
                  {"max_abs_diff",
@@ -286,7 +305,96 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
   doc.Table({"run", "status", "max position difference [rad]", "sampling alone [rad]"}, rows);
 }
 
-// Stage 6: the document and the summary, from the scenario and the results only.
+// The T* table: how slowly each strategy may sample.
+std::vector<std::vector<std::string>> SampleTimeRows(const Results& r) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : r.sampling) {
+    std::string t_star, how;
+    if (e.skipped) {
+      t_star = "-";
+      how = "not analysed: " + *e.skipped;
+    } else if (e.design_sample_time) {
+      t_star = fmt::format("{:g} ({})", *e.design_sample_time,
+                           e.analysis->max_stable_sample_time ? "stable" : "UNSTABLE");
+      how = "direct discrete design: its own period only";
+    } else {
+      const auto& a = *e.analysis;
+      t_star = !a.max_stable_sample_time ? std::string("unstable at 1e-05")
+               : a.stable_over_scan      ? fmt::format(">= {:.4g}", *a.max_stable_sample_time)
+                                         : fmt::format("{:.4g}", *a.max_stable_sample_time);
+      how = e.certified_scan.empty() ? "spectral radius of the exact sampled loop"
+                                     : "discrete vertex LMIs (certificate)";
+    }
+    rows.push_back({e.name, t_star, how,
+                    e.degraded_10pct_sample_time
+                        ? fmt::format("{:.3g} on {}", *e.degraded_10pct_sample_time, *e.simulation)
+                        : (e.simulation ? "not up to T*" : "-")});
+  }
+  return rows;
+}
+
+// The runs at 1 kHz and 100 Hz beside the continuous ones.
+std::vector<std::vector<std::string>> PeriodRows(const Results& r) {
+  const auto at = [](const study::PeriodStudy& st, double T) -> const study::PeriodRun* {
+    for (const auto& run : st.sampled) {
+      if (run.sample_time && std::abs(*run.sample_time - T) <= 1e-12) return &run;
+    }
+    return nullptr;
+  };
+  const auto settling = [](const study::PeriodRun* run) {
+    if (run == nullptr) return std::string("-");
+    if (run->status != study::RunStatus::kOk) return std::string(study::ToString(run->status));
+    return run->settling_time ? fmt::format("{:.3f}", *run->settling_time) : std::string("never");
+  };
+  const auto peak = [](const study::PeriodRun* run) {
+    return run != nullptr && run->status == study::RunStatus::kOk
+               ? fmt::format("{:.4g}", run->peak_torque)
+               : std::string("-");
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& st : r.periods) {
+    const study::PeriodRun* fast = at(st, kFast);
+    const study::PeriodRun* slow = at(st, kSlow);
+    rows.push_back({st.simulation, scenario::ToString(st.plant), settling(&st.continuous),
+                    settling(fast), settling(slow), peak(&st.continuous), peak(fast), peak(slow)});
+  }
+  return rows;
+}
+
+void AddSampling(Document& doc, const Results& r, bool thesis, nlohmann::json* summary) {
+  doc.Section("Sampled-data control");
+  doc.Paragraph(
+      "Every strategy as a digital controller would run it: the sensors read at each sample, the "
+      "torque held until the next (zero-order hold). T* is the largest sample period for which "
+      "the sampled linearised loop is stable at every shorter period: the spectral radius of the "
+      "exact discrete loop (matrix exponentials) crossing 1, found by a scan and bisection. For "
+      "TS-PDC controllers it is the largest period at which one quadratic Lyapunov function "
+      "certifies the ZOH-discretised TS vertices (Tanaka & Wang's discrete conditions): a "
+      "certificate of the discretised model, which holds the premises and the gravity "
+      "compensation over a period, not of the sampled arm itself." +
+      std::string(thesis ? " The thesis simulates every controller in continuous time and does "
+                           "not ask this question."
+                         : ""));
+  doc.Table({"strategy", "T* [s]", "how", "settling +10 % at T [s]"}, SampleTimeRows(r));
+  if (!r.periods.empty()) {
+    doc.Paragraph(
+        "Each distinct run with a continuous design, on its plant (MuJoCo's on the analytic "
+        "model), continuous and sampled at 1 kHz and 100 Hz (ideal sensors, no delay); the "
+        "figures sampling_settling and sampling_torque draw the whole range from 5 kHz to "
+        "20 Hz. Settling of ||x||, 2% of its peak; a run repeated for another figure is listed "
+        "once, under its first simulation.");
+    doc.Table({"run", "plant", "settling, continuous [s]", "at 1 kHz", "at 100 Hz",
+               "peak |u|, continuous [N m]", "at 1 kHz", "at 100 Hz"},
+              PeriodRows(r));
+  }
+  nlohmann::json sampling = nlohmann::json::object(), periods = nlohmann::json::object();
+  for (const auto& e : r.sampling) sampling[e.name] = ToJson(e);
+  for (const auto& st : r.periods) periods[st.simulation] = ToJson(st);
+  (*summary)["sampling"] = std::move(sampling);
+  (*summary)["sample_periods"] = std::move(periods);
+}
+
+// Stage 7: the document and the summary, from the scenario and the results only.
 Document BuildDocument(const scenario::Scenario& s, const Results& r,
                        const std::vector<Figure>& figures, const fs::path& figdir,
                        nlohmann::json* summary) {
@@ -302,6 +410,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r,
   AddFigures(doc, figures, r, figdir);
   if (r.sweep) AddSweep(doc, s, *r.sweep, summary);
   if (!r.validation.empty()) AddValidation(doc, s, r, summary);
+  AddSampling(doc, r, thesis, summary);
   if (const auto departures = internal::Departures(s); !departures.empty()) {
     doc.Section("Where armctl departs from the thesis, and why");
     doc.List(departures);
@@ -347,14 +456,14 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
 
   Results r = RunStudies(s, o, say);
 
-  say(o.gnuplot ? "[5/6] drawing figures" : "[5/6] figures written, not drawn (no gnuplot)");
+  say(o.gnuplot ? "[6/7] drawing figures" : "[6/7] figures written, not drawn (no gnuplot)");
   const std::vector<Figure> figures = BuildFigures(s, r);
   WriteFigures(figures, o, out);
   if (!o.gnuplot) {
     r.missing.push_back("figures: not drawn (no gnuplot requested); the scripts are in figures/");
   }
 
-  say("[6/6] writing report.md, report.html, summary.json");
+  say("[7/7] writing report.md, report.html, summary.json");
   nlohmann::json summary = Summary(s, r);
   const Document doc = BuildDocument(s, r, figures, out.staging() / "figures", &summary);
   summary["missing"] = r.missing;

@@ -219,6 +219,63 @@ TEST_F(ReproduceTest, ListsEveryTsDesignWithItsGainNorm) {
   }
 }
 
+// The sampled-data section: a T* row for every `sampling` entry, the 1 kHz and 100 Hz columns
+// from the runs in summary.json, and those runs converging to the continuous one as T -> 0.
+TEST_F(ReproduceTest, SamplingSectionTabulatesItsRuns) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const std::string md = testing::ReadText(*dir_ / "report" / "report.md");
+  const size_t at = md.find("## Sampled-data control");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  const nlohmann::json j =
+      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
+  ASSERT_GE(j["sampling"].size(), 8u);
+  for (const auto& [name, e] : j["sampling"].items()) {
+    const size_t row = section.find("\n| " + name + " |");
+    ASSERT_NE(row, std::string::npos) << name;
+    const std::string line = section.substr(row + 1, section.find('\n', row + 1) - row - 1);
+    if (e["max_stable_sample_time"].is_number() && !e["stable_over_scan"].get<bool>()) {
+      EXPECT_NE(line.find(fmt::format("| {:.4g} |", e["max_stable_sample_time"].get<double>())),
+                std::string::npos)
+          << line;
+    }
+  }
+  ASSERT_GE(j["sample_periods"].size(), 10u);
+  int compared = 0;
+  for (const auto& [name, st] : j["sample_periods"].items()) {
+    const nlohmann::json& sampled = st["sampled"];
+    ASSERT_EQ(sampled.size(), 8u) << name;
+    for (size_t k = 1; k < sampled.size(); ++k) {
+      EXPECT_GT(sampled[k]["sample_time"].get<double>(),
+                sampled[k - 1]["sample_time"].get<double>());
+    }
+    const size_t row = section.find("\n| " + name + " |");
+    ASSERT_NE(row, std::string::npos) << name;
+    const std::string line = section.substr(row + 1, section.find('\n', row + 1) - row - 1);
+    for (const auto& run : sampled) {
+      const double T = run["sample_time"].get<double>();
+      if ((T == 1e-3 || T == 1e-2) && run["status"] == "ok" && run["settling_time"].is_number()) {
+        EXPECT_NE(line.find(fmt::format("| {:.3f} |", run["settling_time"].get<double>())),
+                  std::string::npos)
+            << line << " at " << T;
+      }
+    }
+    // At 5 kHz every run that settles continuously settles within 2 % of that time.
+    const auto& fast = sampled[0];
+    ASSERT_EQ(fast["sample_time"].get<double>(), 2e-4);
+    if (st["continuous"]["settling_time"].is_number() && fast["settling_time"].is_number()) {
+      const double tc = st["continuous"]["settling_time"].get<double>();
+      EXPECT_NEAR(fast["settling_time"].get<double>(), tc, 0.02 * tc) << name;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 8);
+  for (const char* figure : {"sampling_settling", "sampling_torque"}) {
+    EXPECT_TRUE(fs::exists(*dir_ / "report" / "figures" / (std::string(figure) + ".png")))
+        << figure;
+  }
+}
+
 // docs/thesis-notes.md: every printed gain reproduced (2 printed decimals, some truncated).
 TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;

@@ -20,6 +20,7 @@
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/simulator.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/sampling.hpp"
 #include "armctl/study/sweep.hpp"
 #include "armctl/study/validate.hpp"
 
@@ -49,8 +50,14 @@ Figure TorqueFigure(const scenario::SimulationSpec& spec, const std::string& lab
 /// The estimation error x - xhat of a run with an observer.
 Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& result);
 /// The closed-loop poles of the linear designs on a symmetric-log real axis (every pole shown,
-/// stable or not). nullopt when no linear design succeeded.
+/// stable or not; a discrete design's z-plane poles mapped to s = ln(z) / T, its equivalent
+/// continuous poles, and named so in the key). nullopt when no linear design succeeded.
 std::optional<Figure> PoleMap(const std::vector<study::ControllerDesign>& designs);
+/// What a digital implementation costs: each simulation's settling time of ||x|| and its peak
+/// torque against the sample period (log axis), one line per simulation, finished runs only
+/// (a run that does not settle has no settling point). nullopt when nothing is left to draw.
+std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies);
+std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies);
 /// The sweep's integral of ||x|| over (alpha_cl, alpha_obs). nullopt without observer grid.
 std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep);
 /// The largest position difference MuJoCo - model per run, on a log axis. nullopt when no
