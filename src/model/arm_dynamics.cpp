@@ -72,11 +72,17 @@ Vector4d ForwardDynamics(const ArmParameters& p, const Vector4d& x, const Eigen:
   const InertiaConstants k = Inertia(p);
   const Eigen::Vector2d q = x.head<2>();
   const Eigen::Vector2d qd = x.tail<2>();
-  const double s2 = std::sin(q(1));
-  const double c2 = std::cos(q(1));
+  const double s1 = std::sin(q(0)), c1 = std::cos(q(0));
+  const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
+  // Gravity from the same four values (sin(q1 + q2) by its addition formula: two sincos per
+  // evaluation instead of three sines; libm was a quarter of a simulation's time).
+  const double g1 = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g;
+  const double g2 = p.m2 * p.lc2 * p.g;
+  const double s12 = s1 * c2 + c1 * s2;
+  const Eigen::Vector2d gravity(-g1 * s1 - g2 * s12, -g2 * s12);
   // Generalised force left after Coriolis, damping and gravity; then qdd = M^-1 r.
-  const Eigen::Vector2d r = u - CoriolisVector(k.b, s2, qd) -
-                            Eigen::Vector2d(p.d1 * qd(0), p.d2 * qd(1)) - GravityVector(p, q);
+  const Eigen::Vector2d r =
+      u - CoriolisVector(k.b, s2, qd) - Eigen::Vector2d(p.d1 * qd(0), p.d2 * qd(1)) - gravity;
   Vector4d xdot;
   xdot << qd, InverseFromConstants(k, c2) * r;
   return xdot;

@@ -16,13 +16,20 @@ const char* ToString(VelocitySource source) {
 }
 
 Sensor::Sensor(const SensorModel& model, double sample_time)
-    : model_(model), sample_time_(sample_time), rng_(model.seed) {}
+    : model_(model),
+      sample_time_(sample_time),
+      noisy_(model.noise_std.cwiseAbs().maxCoeff() > 0.0),
+      rng_(model.seed) {}
 
 model::Vector4d Sensor::Measure(const model::Vector4d& x) {
-  // Four draws per sample whatever the deviations: the stream depends on the seed alone.
-  model::Vector4d noise;
-  for (int i = 0; i < 4; ++i) noise(i) = normal_(rng_);
-  model::Vector4d y = x + model_.noise_std.cwiseProduct(noise);
+  // Four draws per sample whatever the deviations, so that the stream depends on the seed
+  // alone; a noiseless sensor draws none (its readings cannot depend on them).
+  model::Vector4d y = x;
+  if (noisy_) {
+    model::Vector4d noise;
+    for (int i = 0; i < 4; ++i) noise(i) = normal_(rng_);
+    y += model_.noise_std.cwiseProduct(noise);
+  }
   // The encoder reads the (noisy) angle to the nearest count.
   if (model_.q_resolution > 0.0) {
     for (int i = 0; i < 2; ++i) y(i) = std::round(y(i) / model_.q_resolution) * model_.q_resolution;

@@ -20,9 +20,11 @@ namespace {
 constexpr double kShortestPeriod = 1e-5;
 constexpr double kLongestPeriod = 1.0;
 constexpr int kScanPoints = 60;
-// The degradation is simulated from this period up (shorter ones cost 1e4 restarts a second
-// and change nothing a 10 % criterion sees).
+// The degradation is simulated from this period up, and from T* / kSimulatedSpan (shorter ones
+// cost up to 1e4 restarts a second and change nothing a 10 % criterion sees: the sampled run
+// converges to the continuous one at first order in T).
 constexpr double kShortestSimulatedPeriod = 1e-4;
+constexpr double kSimulatedSpan = 100.0;
 constexpr int kSimulatedScanPoints = 12;
 constexpr double kSimulatedTolerance = 2e-3;
 // The TS-PDC vertex LMIs cost a solve per period: a coarser scan, bisection to 1e-3.
@@ -222,8 +224,9 @@ void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
     const auto settling = SettlingAt(s, designs, *spec, T, o.delay);
     return !settling || *settling > limit;
   };
-  const double lower = std::max(kShortestSimulatedPeriod, o.delay.value_or(0.0));
   const double upper = std::min(*e->analysis->max_stable_sample_time, spec->options.t_end);
+  const double lower =
+      std::max({kShortestSimulatedPeriod, upper / kSimulatedSpan, o.delay.value_or(0.0)});
   if (!(upper > lower)) return;
   e->degraded_10pct_sample_time =
       linear::FindLimit(lower, upper, kSimulatedScanPoints, kSimulatedTolerance, degraded,

@@ -51,6 +51,7 @@ class Sensor {
  private:
   SensorModel model_;
   double sample_time_;
+  bool noisy_;  // some deviation is > 0
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::optional<Eigen::Vector2d> previous_q_;
