@@ -23,6 +23,20 @@ std::string Dualise(const std::string& message) {
   return out;
 }
 
+// The observer of an LQR design on the dual pair (A', C'): L = K', error poles eig(A - L C).
+ObserverDesign FromDualLqr(const LqrResult& dual, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                           const Eigen::Ref<const Eigen::MatrixXd>& C) {
+  ObserverDesign d;
+  d.status = dual.status;
+  d.message = Dualise(dual.message);
+  if (!d.ok()) return d;
+  d.L = dual.K.transpose();
+  d.P = dual.P;
+  d.relative_residual = dual.relative_residual;
+  d.poles = (A - d.L * C).eigenvalues();
+  return d;
+}
+
 // The discrete forms from a predictor design: the current form's gain is Ad^-1 L_p, and the
 // error map is Ad - L_p C in both (similar matrices), recomputed here from the final gain.
 void ToForm(const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& C,
@@ -42,15 +56,8 @@ ObserverDesign DiscreteLqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& Ad,
                                    const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                    const Eigen::Ref<const Eigen::MatrixXd>& R,
                                    DiscreteObserverForm form) {
-  const LqrResult dual = DiscreteLqr(Ad.transpose(), C.transpose(), Q.transpose(), R.transpose());
-  ObserverDesign d;
-  d.status = dual.status;
-  d.message = Dualise(dual.message);
-  if (!d.ok()) return d;
-  d.L = dual.K.transpose();
-  d.P = dual.P;
-  d.relative_residual = dual.relative_residual;
-  d.poles = (Ad - d.L * C).eigenvalues();
+  ObserverDesign d =
+      FromDualLqr(DiscreteLqr(Ad.transpose(), C.transpose(), Q.transpose(), R.transpose()), Ad, C);
   ToForm(Ad, C, form, &d);
   return d;
 }
@@ -68,16 +75,7 @@ ObserverDesign LqrObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
                            const Eigen::Ref<const Eigen::MatrixXd>& C,
                            const Eigen::Ref<const Eigen::MatrixXd>& Q,
                            const Eigen::Ref<const Eigen::MatrixXd>& R) {
-  const LqrResult dual = Lqr(A.transpose(), C.transpose(), Q.transpose(), R.transpose());
-  ObserverDesign d;
-  d.status = dual.status;
-  d.message = Dualise(dual.message);
-  if (!d.ok()) return d;
-  d.L = dual.K.transpose();
-  d.P = dual.P;
-  d.relative_residual = dual.relative_residual;
-  d.poles = (A - d.L * C).eigenvalues();
-  return d;
+  return FromDualLqr(Lqr(A.transpose(), C.transpose(), Q.transpose(), R.transpose()), A, C);
 }
 
 ObserverDesign PlaceObserver(const Eigen::Ref<const Eigen::MatrixXd>& A,
