@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -72,15 +73,22 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
     }
     fmt::print("{}\n", out.dump(2));
   } else {
+    // The name columns as wide as their longest entry, so that long names keep the columns.
+    size_t name_w = 14, ctrl_w = 8, obs_w = 8;
+    for (const auto& run : runs) {
+      name_w = std::max(name_w, run.spec->name.size());
+      ctrl_w = std::max(ctrl_w, run.spec->controller.value_or("none").size());
+      obs_w = std::max(obs_w, run.spec->observer.value_or("-").size());
+    }
     std::string text =
-        fmt::format("{:<14} {:<9} {:<8} {:<8} {:<26} {:>8} {:>8} {:>8} {:>11} {:>11} {:>9}\n",
-                    "simulation", "plant", "ctrl", "obs", "status", "ts_q1", "ts_q2", "ts_|x|",
-                    "peak|u1|", "peak|u2|", "energy");
+        fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26} {:>8} {:>8} {:>8} {:>11} {:>11} {:>9}\n",
+                    "simulation", name_w, "plant", "ctrl", ctrl_w, "obs", obs_w, "status", "ts_q1",
+                    "ts_q2", "ts_|x|", "peak|u1|", "peak|u2|", "energy");
     for (const auto& run : runs) {
       const std::string head =
-          fmt::format("{:<14} {:<9} {:<8} {:<8} {:<26}", run.spec->name,
+          fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26}", run.spec->name, name_w,
                       scenario::ToString(run.spec->plant), run.spec->controller.value_or("none"),
-                      run.spec->observer.value_or("-"), study::StatusText(run));
+                      ctrl_w, run.spec->observer.value_or("-"), obs_w, study::StatusText(run));
       if (!run.metrics) {
         text += head + "\n";
         continue;

@@ -200,5 +200,46 @@ TEST(CliSimulateTest, LeavingTheTsBoxIsReported) {
   EXPECT_NE(t.out.find("left TS box at"), std::string::npos) << t.out;
 }
 
+// Every shipped scenario designs and runs cleanly; the digital example makes the point its
+// comment makes: the stiff designs' emulations need short periods (T* below 10 ms), their direct
+// discrete designs at 100 Hz are stable and every run settles.
+TEST(CliSimulateTest, ShippedScenariosDesignAndRun) {
+  const std::filesystem::path dir = std::filesystem::path(ARMCTL_SOURCE_DIR) / "scenarios";
+  const std::filesystem::path cwd = testing::MakeTempDir("shipped");
+  int scenarios = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml" || entry.path().filename() == "thesis.toml") continue;
+    ++scenarios;
+    const std::string file = entry.path().string();
+    const auto design = testing::RunCliArgs({"--scenario", file, "design", "--json"}, cwd);
+    ASSERT_EQ(design.exit_code, 0) << file << ": " << design.err;
+    for (const auto& [name, d] : nlohmann::json::parse(design.out)["controllers"].items()) {
+      EXPECT_TRUE(d["stable"].get<bool>()) << file << ": " << name;
+    }
+    const auto run = testing::RunCliArgs({"--scenario", file, "simulate", "--json"}, cwd);
+    ASSERT_EQ(run.exit_code, 0) << file << ": " << run.err;
+    for (const auto& [name, r] : nlohmann::json::parse(run.out)["simulations"].items()) {
+      EXPECT_EQ(r["status"], "ok") << file << ": " << name;
+      EXPECT_TRUE(r["metrics"]["norm_settling_time"].is_number()) << file << ": " << name;
+    }
+  }
+  EXPECT_GE(scenarios, 1);
+  const std::string digital = (dir / "digital.toml").string();
+  const auto sampling =
+      testing::RunCliArgs({"--scenario", digital, "sampling", "--json", "--only", "lqr1", "--only",
+                           "pp2", "--only", "lqr1_100hz", "--only", "pp2_100hz"},
+                          cwd);
+  ASSERT_EQ(sampling.exit_code, 0) << sampling.err;
+  const nlohmann::json all = nlohmann::json::parse(sampling.out)["sampling"];
+  for (const char* emulated : {"lqr1", "pp2"}) {
+    EXPECT_LT(all[emulated]["max_stable_sample_time"].get<double>(), 0.01) << emulated;
+  }
+  for (const char* direct : {"lqr1_100hz", "pp2_100hz"}) {
+    EXPECT_EQ(all[direct]["design_sample_time"], 0.01) << direct;
+    EXPECT_EQ(all[direct]["max_stable_sample_time"], 0.01) << direct;
+  }
+  std::filesystem::remove_all(cwd);
+}
+
 }  // namespace
 }  // namespace armctl
