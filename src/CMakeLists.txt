@@ -63,14 +63,17 @@ armctl_module(fuzzy
 armctl_module(mujoco
   SOURCES mujoco/mujoco_plant.cpp
   MODULES model platform sim PRIVATE fmt::fmt armctl::dep_mujoco)
+armctl_module(roa
+  SOURCES roa/certified_region.cpp
+  MODULES fuzzy lmi linear model PRIVATE fmt::fmt)
 armctl_module(scenario
   SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
           scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
   MODULES fuzzy model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
-  SOURCES study/closed_loop.cpp study/design.cpp study/sampling.cpp study/simulate.cpp
-          study/sweep.cpp study/validate.cpp
-  MODULES control fuzzy linear mujoco scenario sim PRIVATE fmt::fmt Threads::Threads)
+  SOURCES study/closed_loop.cpp study/design.cpp study/roa.cpp study/sampling.cpp
+          study/simulate.cpp study/sweep.cpp study/validate.cpp
+  MODULES control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(report
   SOURCES report/document.cpp report/figures.cpp report/json_export.cpp report/reproduce.cpp
           report/thesis_comparison.cpp

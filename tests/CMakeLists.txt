@@ -34,6 +34,8 @@ armctl_add_test(study_test
   study/closed_loop_test.cpp
   study/sampling_test.cpp
   study/discrete_design_test.cpp)
+armctl_add_test(roa_test
+  roa/certified_region_test.cpp)
 armctl_add_test(platform_test
   platform/shared_library_test.cpp)
 add_dependencies(platform_test armctl_cli)
@@ -44,7 +46,8 @@ armctl_add_test(cli_test
   cli/cli_simulate_test.cpp
   cli/cli_sweep_test.cpp
   cli/cli_output_safety_test.cpp
-  cli/cli_sampling_test.cpp)
+  cli/cli_sampling_test.cpp
+  cli/cli_roa_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
 # The installed package works for another project (not under sanitizers: the consumer is a

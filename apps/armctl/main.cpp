@@ -68,6 +68,7 @@ int Run(int argc, char** argv) {
   RegisterSimulateCommands(app, global, commands);
   RegisterSweepCommands(app, global, commands);
   RegisterSamplingCommands(app, global, commands);
+  RegisterRoaCommands(app, global, commands);
   RegisterValidateCommands(app, global, commands);
 
   try {

@@ -1,0 +1,140 @@
+// armctl roa: certified and measured regions of attraction of every controller
+// (study/roa.hpp).
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "armctl/io/json.hpp"
+#include "armctl/io/output_folder.hpp"
+#include "armctl/study/roa.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+struct RoaArgs {
+  std::vector<std::string> only;
+  int samples = 1000;
+  int grid = 21;
+  std::uint64_t seed = 1;
+  std::string plant = "nonlinear";
+  unsigned threads = 0;
+  std::string out;
+  bool json = false;
+};
+
+nlohmann::json CertificateJson(const roa::Certificate& c, const model::Vector4d& box) {
+  const roa::Ellipsoid& E = *c.region;
+  return {{"P", io::MatrixToJson(E.P)},
+          {"level", E.level},
+          {"box", io::VectorToJson(box)},
+          {"volume", E.volume},
+          {"method", c.method},
+          {"certificate", {{"min_eigenvalue", c.min_eigenvalue}, {"solves", c.solves}}}};
+}
+
+nlohmann::json EntryJson(const study::RoaEntry& e, const study::RoaOptions& o) {
+  const int n = static_cast<int>(e.samples.size());
+  return {{"certified", e.certified ? CertificateJson(*e.certified, e.box) : nullptr},
+          {"reason", e.certified ? nlohmann::json(nullptr) : nlohmann::json(e.reason)},
+          {"riccati_level", e.riccati_level ? CertificateJson(*e.riccati_level, e.box) : nullptr},
+          {"sampled",
+           {{"samples", n},
+            {"grid", o.grid},
+            {"converged", e.converged},
+            {"fraction", n > 0 ? static_cast<double>(e.converged) / n : 0.0},
+            {"seed", o.seed},
+            {"t_end", o.t_end},
+            {"plant", scenario::ToString(o.plant)}}},
+          {"certified_violations", e.certified_violations},
+          {"certify_seconds", e.certify_seconds},
+          {"sample_seconds", e.sample_seconds}};
+}
+
+std::string EntryText(const study::RoaEntry& e) {
+  const int n = static_cast<int>(e.samples.size());
+  const std::string certified = e.certified
+                                    ? fmt::format("volume {:.4g}", e.certified->region->volume)
+                                    : "none (" + e.reason + ")";
+  return fmt::format(
+      "{:<14} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.controller, certified,
+      e.converged, n, n > 0 ? 100.0 * e.converged / n : 0.0,
+      e.riccati_level ? fmt::format("; Riccati level {:.4g}, volume {:.4g}",
+                                    e.riccati_level->region->level, e.riccati_level->region->volume)
+                      : "");
+}
+
+int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  study::RoaOptions o;
+  o.only = args.only;
+  o.samples = args.samples;
+  o.grid = args.grid;
+  o.seed = args.seed;
+  o.threads = args.threads;
+  if (args.plant == "nonlinear") {
+    o.plant = scenario::PlantKind::kNonlinear;
+  } else if (args.plant == "mujoco") {
+    o.plant = scenario::PlantKind::kMujoco;
+  } else {
+    throw std::invalid_argument(
+        fmt::format("--plant: \"nonlinear\" or \"mujoco\" (got \"{}\")", args.plant));
+  }
+  // The output folder is checked (and staged) before any work.
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "roa");
+  study::DesignSet designs;
+  const std::vector<study::RoaEntry> entries = study::AnalyseRegions(s, o, &designs);
+  // The promise that binds the two estimates: a violation is a refusal, loudly.
+  std::string violations;
+  for (const auto& e : entries) {
+    if (e.certified_violations > 0) {
+      violations += fmt::format(
+          "{}{}: {} runs from inside the certified set break it (diverge, leave "
+          "it or do not decrease V)",
+          violations.empty() ? "" : "; ", e.controller, e.certified_violations);
+    }
+  }
+  if (args.json) {
+    nlohmann::json out = {{"roa", nlohmann::json::object()}};
+    for (const auto& e : entries) out["roa"][e.controller] = EntryJson(e, o);
+    fmt::print("{}\n", out.dump(2));
+  } else {
+    std::string text = fmt::format(
+        "regions of attraction about upright: certified ellipsoids (volume in rad^2 (rad/s)^2) "
+        "and {} sampled initial states on the {} plant, {:g} s each\n",
+        entries.empty() ? 0 : entries.front().samples.size(), scenario::ToString(o.plant), o.t_end);
+    for (const auto& e : entries) text += EntryText(e);
+    fmt::print("{}", text);
+  }
+  if (!violations.empty()) throw NumericalRefusal(violations);
+  if (folder) {
+    folder->Write("samples.csv", study::RoaCsv(entries));
+    folder->Commit();
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
+                         std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  auto args = std::make_shared<RoaArgs>();
+  CLI::App* roa =
+      app.add_subcommand("roa", "certified and measured regions of attraction of every controller");
+  roa->add_option("--only", args->only, "analyse only these controllers (repeatable)");
+  roa->add_option("--samples", args->samples, "seeded random initial states in the box (1000)");
+  roa->add_option("--grid", args->grid, "grid x grid states on (q1, q2) at rest (21; 0: none)");
+  roa->add_option("--seed", args->seed, "seed of the random states (1)");
+  roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
+  roa->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  roa->add_option("--out", args->out,
+                  "write the samples as CSV into this folder (a new, empty or armctl-written "
+                  "folder, replaced whole)");
+  roa->add_flag("--json", args->json, "one JSON object on stdout");
+  commands.emplace_back(roa, [&global, args] { return RunRoa(global, *args); });
+}
+
+}  // namespace armctl::cli

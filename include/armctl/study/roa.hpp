@@ -1,0 +1,76 @@
+#pragma once
+
+// From where does each strategy bring the arm back? For every controller of a scenario: a
+// certified inner estimate of its region of attraction (roa/certified_region.hpp) and a
+// measured one (initial states on a (q1, q2) grid at zero velocity and seeded random states in
+// the box, each simulated), and the check that binds them: no sampled state inside the
+// certified set may fail to converge.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/roa/certified_region.hpp"
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+
+namespace armctl::study {
+
+struct RoaOptions {
+  std::vector<std::string> only;  ///< controller names; empty: all
+  int samples = 1000;             ///< seeded random initial states in the box
+  int grid = 21;                  ///< grid x grid states on (q1, q2) at zero velocity; 0: none
+  std::uint64_t seed = 1;
+  scenario::PlantKind plant = scenario::PlantKind::kNonlinear;  ///< or kMujoco
+  double t_end = 3.0;                                           ///< s, each sampled run
+  double converged_radius = 1e-2;  ///< converged: ||x(t_end)|| at most this (rad, rad/s)
+  unsigned threads = 0;
+};
+
+/// Where a sampled run ended.
+enum class RoaOutcome { kConverged, kNotConverged, kDiverged };
+
+/// "converged", "not converged", "diverged".
+const char* ToString(RoaOutcome outcome);
+
+struct RoaSample {
+  model::Vector4d x0 = model::Vector4d::Zero();
+  bool on_grid = false;
+  RoaOutcome outcome = RoaOutcome::kDiverged;
+  std::optional<double> time_to_converge;  ///< s: when ||x|| last entered the radius
+  bool inside_certified = false;           ///< x0' P x0 <= level of the certified set
+  /// Inside the certified set: V = x' P x never rose above V(x0) along the run (so it stayed in
+  /// the set) and fell by the end. What the certificate promises, checked on the plant.
+  bool kept_certificate = true;
+};
+
+struct RoaEntry {
+  std::string controller;
+  /// The certified set, or nullopt with `reason`.
+  std::optional<roa::Certificate> certified;
+  std::string reason;
+  /// For an LQR, the classical estimate with its Riccati P (level by bisection), when certified.
+  std::optional<roa::Certificate> riccati_level;
+  model::Vector4d box = model::Vector4d::Zero();  ///< where the samples and the certificate live
+  std::vector<RoaSample> samples;                 ///< grid first, then the random states
+  int converged = 0;  ///< within the run's t_end (a slow loop converges later: see below)
+  /// Samples inside the certified set whose run diverged, left the set (V above its start) or
+  /// did not decrease V: each breaks the certificate's promise.
+  int certified_violations = 0;
+  double certify_seconds = 0.0;
+  double sample_seconds = 0.0;
+};
+
+/// The analysis of every selected controller, in scenario order. The designs are made here
+/// (into `designs`). Torque and velocity limits come from the first simulation that runs the
+/// controller (none without one); linear designs are certified about upright only.
+/// @throws std::invalid_argument for an unknown name in `only` or options out of range.
+std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& scenario, const RoaOptions& options,
+                                     DesignSet* designs);
+
+/// The samples as CSV: controller,q1,q2,dq1,dq2,grid,outcome,time_to_converge,inside_certified.
+std::string RoaCsv(const std::vector<RoaEntry>& entries);
+
+}  // namespace armctl::study

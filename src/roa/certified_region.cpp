@@ -1,0 +1,345 @@
+#include "armctl/roa/certified_region.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "armctl/model/arm_dynamics.hpp"
+
+namespace armctl::roa {
+
+namespace {
+
+using Eigen::MatrixXd;
+using model::Vector4d;
+
+// The fraction of each bound's square the LMIs leave unused.
+constexpr double kBoundRoom = 1e-3;
+// The solver's own re-check of the bounds: they need only hold to its accuracy there, since the
+// level is fitted to them exactly afterwards and the region re-checked (CheckEllipsoid).
+constexpr double kBoundTolerance = 1e-4;
+
+double Sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
+
+double MinEigenvalue(const MatrixXd& S) {
+  return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly)
+      .eigenvalues()(0);
+}
+
+// The box's gravity premise bounds: s1 = sinc q1 over |q1| <= b1, s12 = sinc(q1 + q2) over
+// |q1 + q2| <= b1 + b2 (sinc decreases on [0, pi]).
+struct GravityPremises {
+  double s1_lo, s12_lo;
+};
+
+GravityPremises GravityBounds(const Vector4d& box) {
+  if (!(box(0) + box(1) < std::numbers::pi)) {
+    throw std::invalid_argument(
+        fmt::format("box: |q1| + |q2| bounds must stay below pi (got {} + {})", box(0), box(1)));
+  }
+  return {Sinc(box(0)), Sinc(box(0) + box(1))};
+}
+
+// -B G(q) = B Gamma [q1; q2]: Gamma at the premises (s1, s12).
+Eigen::Matrix2d Gamma(const model::ArmParameters& p, double s1, double s12) {
+  const double g1 = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g;
+  const double g2 = p.m2 * p.lc2 * p.g;
+  Eigen::Matrix2d G;
+  G << g1 * s1 + g2 * s12, g2 * s12, g2 * s12, g2 * s12;
+  return G;
+}
+
+}  // namespace
+
+double EllipsoidVolume(const MatrixXd& P, double level) {
+  const double n = static_cast<double>(P.rows());
+  const double unit_ball = std::pow(std::numbers::pi, n / 2.0) / std::tgamma(n / 2.0 + 1.0);
+  return unit_ball * std::pow(level, n / 2.0) / std::sqrt(P.determinant());
+}
+
+Certificate LargestInvariantEllipsoid(const PolytopicLoop& loop, const lmi::LmiOptions& options) {
+  if (loop.vertices.empty()) throw std::invalid_argument("a polytopic loop needs a vertex");
+  const Eigen::Index n = loop.vertices.front().rows();
+  lmi::LmiProblem p;
+  const auto X = p.NewSymmetric(static_cast<int>(n), "X");
+  const lmi::AffineExpr Xe(X);
+  p.Add(Xe > 0, "X > 0");
+  const auto lyapunov = [&](const MatrixXd& A) { return A * Xe + Xe * MatrixXd(A.transpose()); };
+  for (size_t v = 0; v < loop.vertices.size(); ++v) {
+    p.Add(lyapunov(loop.vertices[v]) < 0, fmt::format("decrease on vertex {}", v + 1));
+  }
+  for (size_t v = 0; v < loop.pair_sums.size(); ++v) {
+    p.Add(lyapunov(loop.pair_sums[v]) <= 0, fmt::format("decrease on pair {}", v + 1));
+  }
+  // The bounds with a little room (the objective pushes the ellipsoid onto them, and a solver's
+  // point is on a boundary only to its accuracy); the level is fitted to them exactly below.
+  for (const Bound& b : loop.bounds) {
+    const MatrixXd c = b.c;
+    const double room = (1.0 - kBoundRoom) * b.limit * b.limit;
+    // c X c' <= limit^2 is linear in X: a 1 x 1 LMI (the 5 x 5 Schur block is equivalent but
+    // ill-conditioned where the ellipsoid is flat).
+    p.Add(lmi::Constant(MatrixXd::Constant(1, 1, room)) - c * Xe * MatrixXd(c.transpose()) >= 0,
+          b.name);
+  }
+  p.Minimize(-1.0 * lmi::Trace(Xe));
+  lmi::LmiOptions o = options;
+  o.nonstrict_tolerance = std::max(o.nonstrict_tolerance, kBoundTolerance);
+  const lmi::LmiResult r = lmi::Solve(p, o);
+  Certificate out;
+  out.solves = 1;
+  out.method = fmt::format(
+      "largest-trace ellipsoid {{x' X^-1 x <= 1}} with A_v X + X A_v' < 0 on {} vertices{} and "
+      "{} bounds, by LMIs ({}), re-checked by eigenvalues",
+      loop.vertices.size(),
+      loop.pair_sums.empty() ? "" : fmt::format(" and {} pair sums", loop.pair_sums.size()),
+      loop.bounds.size(), r.solver);
+  if (!(r.ok() && r.certified)) {
+    out.status = r.ok() ? lmi::LmiStatus::kNumericalTrouble : r.status;
+    out.message = fmt::format("no certified ellipsoid: {}", r.message);
+    return out;
+  }
+  // The region from the solution, at the largest level its bounds allow (the vertex conditions
+  // do not depend on the level), then the same eigenvalue check a given ellipsoid gets.
+  const MatrixXd Xv = r.Value(X);
+  double level = 1.0;
+  for (const Bound& b : loop.bounds) {
+    level = std::min(level, b.limit * b.limit / (b.c * Xv * b.c.transpose())(0, 0));
+  }
+  Certificate checked = CheckEllipsoid(loop, Xv.inverse(), level);
+  checked.method = out.method;
+  checked.solves = 1;
+  if (!checked.ok()) checked.message = "the solver's point fails the re-check: " + checked.message;
+  return checked;
+}
+
+Certificate CheckEllipsoid(const PolytopicLoop& loop, const MatrixXd& P, double level) {
+  Certificate out;
+  out.method = "a given ellipsoid, checked by eigenvalues";
+  double worst = std::numeric_limits<double>::infinity();
+  std::string failed;
+  const auto check = [&](double value, bool strict, const std::string& what) {
+    worst = std::min(worst, value);
+    if ((strict ? !(value > 0.0) : value < -1e-9) && failed.empty()) failed = what;
+  };
+  check(MinEigenvalue(P), true, "P > 0");
+  // Scaled by ||P|| so the strictness is relative to the matrix, not its units.
+  const double scale = P.norm();
+  for (size_t v = 0; v < loop.vertices.size(); ++v) {
+    const MatrixXd& A = loop.vertices[v];
+    check(MinEigenvalue(-(A.transpose() * P + P * A)) / scale, true,
+          fmt::format("decrease on vertex {}", v + 1));
+  }
+  for (size_t v = 0; v < loop.pair_sums.size(); ++v) {
+    const MatrixXd& S = loop.pair_sums[v];
+    check(MinEigenvalue(-(S.transpose() * P + P * S)) / scale, false,
+          fmt::format("decrease on pair {}", v + 1));
+  }
+  const MatrixXd Pinv = P.inverse();
+  for (const Bound& b : loop.bounds) {
+    // max of |c x| on the ellipsoid is sqrt(level c P^-1 c').
+    const double reach = std::sqrt(level * (b.c * Pinv * b.c.transpose())(0, 0));
+    check((b.limit - reach) / b.limit, false, b.name);
+  }
+  out.min_eigenvalue = worst;
+  if (!failed.empty()) {
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = fmt::format("not certified: {} fails", failed);
+    return out;
+  }
+  out.status = lmi::LmiStatus::kFeasible;
+  out.region = Ellipsoid{P, level, EllipsoidVolume(P, level)};
+  return out;
+}
+
+std::vector<Bound> StateBounds(const Vector4d& box, std::optional<double> velocity_limit) {
+  static const char* kNames[] = {"|q1|", "|q2|", "|q1dot|", "|q2dot|"};
+  std::vector<Bound> out;
+  for (int k = 0; k < 4; ++k) {
+    double limit = box(k);
+    if (k >= 2 && velocity_limit) limit = std::min(limit, *velocity_limit);
+    out.push_back(
+        {Eigen::RowVector4d::Unit(k), limit, fmt::format("{} <= {:g}", kNames[k], limit)});
+  }
+  return out;
+}
+
+std::vector<MatrixXd> StateFeedbackVertices(const model::ArmParameters& arm,
+                                            const Eigen::Matrix<double, 2, 4>& K,
+                                            const Vector4d& box) {
+  const GravityPremises g = GravityBounds(box);
+  const fuzzy::TsModel model(arm, fuzzy::TsModelKind::kExact, box);
+  std::vector<MatrixXd> out;
+  out.reserve(static_cast<size_t>(model.rules()) * 4);
+  for (const fuzzy::Vertex& v : model.vertices()) {
+    for (int corner = 0; corner < 4; ++corner) {
+      const double s1 = (corner & 2) ? 1.0 : g.s1_lo;
+      const double s12 = (corner & 1) ? 1.0 : g.s12_lo;
+      Eigen::Matrix<double, 2, 4> feedback = -K;
+      feedback.leftCols<2>() += Gamma(arm, s1, s12);
+      out.push_back(v.A + v.B * feedback);
+    }
+  }
+  return out;
+}
+
+std::array<double, 4> GravityWeights(const Vector4d& box, const Vector4d& x) {
+  const GravityPremises g = GravityBounds(box);
+  const auto membership = [](double z, double lo) {  // weight of the upper bound 1
+    return lo < 1.0 ? std::clamp((z - lo) / (1.0 - lo), 0.0, 1.0) : 0.5;
+  };
+  const double m1 = membership(Sinc(x(0)), g.s1_lo);
+  const double m12 = membership(Sinc(x(0) + x(1)), g.s12_lo);
+  return {(1.0 - m1) * (1.0 - m12), (1.0 - m1) * m12, m1 * (1.0 - m12), m1 * m12};
+}
+
+namespace {
+
+// The bounds of u = -K x: |K_j x| <= limit_j.
+void AddTorqueBounds(const Eigen::Matrix<double, 2, 4>& K, const ArmLimits& limits,
+                     std::vector<Bound>* bounds) {
+  if (!limits.torque_limit) return;
+  for (int j = 0; j < 2; ++j) {
+    bounds->push_back({K.row(j), (*limits.torque_limit)(j),
+                       fmt::format("|u{}| <= {:g}", j + 1, (*limits.torque_limit)(j))});
+  }
+}
+
+}  // namespace
+
+Certificate CertifyStateFeedback(const model::ArmParameters& arm,
+                                 const Eigen::Matrix<double, 2, 4>& K, const ArmLimits& limits,
+                                 const lmi::LmiOptions& options) {
+  PolytopicLoop loop;
+  loop.vertices = StateFeedbackVertices(arm, K, limits.box);
+  loop.bounds = StateBounds(limits.box, limits.velocity_limit);
+  AddTorqueBounds(K, limits, &loop.bounds);
+  Certificate c = LargestInvariantEllipsoid(loop, options);
+  c.method =
+      "u = -K x on the exact TS embedding of the arm with gravity (64 vertices): " + c.method;
+  return c;
+}
+
+Certificate CertifyLevel(const model::ArmParameters& arm, const Eigen::Matrix<double, 2, 4>& K,
+                         const Eigen::Matrix4d& P, const ArmLimits& limits, double tolerance) {
+  const MatrixXd Pinv = MatrixXd(P).inverse();  // the inverse CheckEllipsoid uses
+  // The level set's bounding box at level c (a hair wider, so that the set is inside it to
+  // rounding; the vertices over a wider box are conservative), clipped to the limits' box.
+  const auto box_at = [&](double c) {
+    Vector4d b;
+    for (int k = 0; k < 4; ++k) {
+      b(k) = std::min(std::sqrt(c * Pinv(k, k)) * (1.0 + 1e-9), limits.box(k));
+    }
+    return b;
+  };
+  const auto certified_at = [&](double c) {
+    const Vector4d b = box_at(c);
+    if (!(b(1) < 0.999 * std::numbers::pi / 2 && b(0) + b(1) < 0.999 * std::numbers::pi)) {
+      return Certificate{};
+    }
+    PolytopicLoop loop;
+    loop.vertices = StateFeedbackVertices(arm, K, b);
+    loop.bounds = StateBounds(b, limits.velocity_limit);
+    AddTorqueBounds(K, limits, &loop.bounds);
+    return CheckEllipsoid(loop, P, c);
+  };
+  // A bracket [lo certified, hi not], geometric from the largest level the box admits.
+  double hi = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) hi = std::min(hi, limits.box(k) * limits.box(k) / Pinv(k, k));
+  int solves = 0;
+  Certificate best;
+  double lo = 0.0;
+  Certificate at_hi = certified_at(hi);
+  ++solves;
+  if (at_hi.ok()) {
+    best = at_hi;
+    lo = hi;
+  } else {
+    double c = hi;
+    for (int i = 0; i < 60 && !best.ok(); ++i) {
+      c /= 4.0;
+      best = certified_at(c);
+      ++solves;
+      if (best.ok()) {
+        lo = c;
+      } else {
+        hi = c;
+      }
+    }
+    while (best.ok() && hi - lo > tolerance * hi) {
+      const double mid = 0.5 * (lo + hi);
+      Certificate trial = certified_at(mid);
+      ++solves;
+      if (trial.ok()) {
+        lo = mid;
+        best = std::move(trial);
+      } else {
+        hi = mid;
+      }
+    }
+  }
+  best.solves = solves;
+  best.method = fmt::format(
+      "the given P (an LQR's Riccati solution): the largest level c to {:g} relative with "
+      "A_v' P + P A_v < 0 on the 64 vertices over the level set's own bounding box, by "
+      "bisection ({} eigenvalue checks, no solver)",
+      tolerance, solves);
+  if (!best.ok()) best.message = "no level of P is certified down to 1e-36 of the box's";
+  return best;
+}
+
+Certificate CertifyPdc(const fuzzy::TsModel& model,
+                       const std::vector<Eigen::Matrix<double, 2, 4>>& F, const ArmLimits& limits,
+                       const lmi::LmiOptions& options) {
+  Certificate out;
+  if (model.kind() != fuzzy::TsModelKind::kExact) {
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = fmt::format(
+        "the {} TS model does not embed the arm exactly (its B(x) is approximated): only an "
+        "\"exact\" model's PDC is certified",
+        fuzzy::ToString(model.kind()));
+    return out;
+  }
+  const auto& v = model.vertices();
+  PolytopicLoop loop;
+  const auto G = [&](size_t i, size_t j) -> MatrixXd { return v[i].A - v[i].B * F[j]; };
+  for (size_t i = 0; i < v.size(); ++i) {
+    loop.vertices.push_back(G(i, i));
+    for (size_t j = i + 1; j < v.size(); ++j) loop.pair_sums.push_back(G(i, j) + G(j, i));
+  }
+  const Vector4d box = model.box();
+  loop.bounds = StateBounds(box, limits.velocity_limit);
+  if (limits.torque_limit) {
+    // The largest |G_j(q)| over the box: each |sin| at its largest angle, capped at pi/2.
+    const model::ArmParameters& arm = model.parameters();
+    const double g1 = (arm.m1 * arm.lc1 + arm.m2 * arm.l1) * arm.g;
+    const double g2 = arm.m2 * arm.lc2 * arm.g;
+    const double half_pi = std::numbers::pi / 2;
+    const double s12 = std::sin(std::min(box(0) + box(1), half_pi));
+    const Eigen::Vector2d g(g1 * std::sin(std::min(box(0), half_pi)) + g2 * s12, g2 * s12);
+    for (size_t i = 0; i < F.size(); ++i) {
+      for (int j = 0; j < 2; ++j) {
+        const double room = (*limits.torque_limit)(j)-g(j);
+        if (!(room > 0.0)) {
+          out.status = lmi::LmiStatus::kInfeasible;
+          out.message = fmt::format("the torque limit {:g} N m of joint {} is below gravity's {:g}",
+                                    (*limits.torque_limit)(j), j + 1, g(j));
+          return out;
+        }
+        loop.bounds.push_back(
+            {F[i].row(j), room, fmt::format("|F{} row {} x| <= {:g}", i + 1, j + 1, room)});
+      }
+    }
+  }
+  out = LargestInvariantEllipsoid(loop, options);
+  out.method = "the PDC on its exact TS model (gravity compensated): " + out.method;
+  return out;
+}
+
+}  // namespace armctl::roa
