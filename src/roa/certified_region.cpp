@@ -106,9 +106,10 @@ Certificate LargestInvariantEllipsoid(const PolytopicLoop& loop, const lmi::LmiO
     return out;
   }
   // The region from the solution, at the largest level its bounds allow (the vertex conditions
-  // do not depend on the level), then the same eigenvalue check a given ellipsoid gets.
+  // do not depend on the level: the LMIs' room is given back), then the same eigenvalue check
+  // a given ellipsoid gets.
   const MatrixXd Xv = r.Value(X);
-  double level = 1.0;
+  double level = loop.bounds.empty() ? 1.0 : std::numeric_limits<double>::infinity();
   for (const Bound& b : loop.bounds) {
     level = std::min(level, b.limit * b.limit / (b.c * Xv * b.c.transpose())(0, 0));
   }
@@ -125,7 +126,7 @@ Certificate CheckEllipsoid(const PolytopicLoop& loop, const MatrixXd& P, double 
   double worst = std::numeric_limits<double>::infinity();
   std::string failed;
   const auto check = [&](double value, bool strict, const std::string& what) {
-    worst = std::min(worst, value);
+    if (strict) worst = std::min(worst, value);
     if ((strict ? !(value > 0.0) : value < -1e-9) && failed.empty()) failed = what;
   };
   check(MinEigenvalue(P), true, "P > 0");

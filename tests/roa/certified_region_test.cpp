@@ -57,6 +57,25 @@ TEST(CertifiedRegionTest, LargestTraceEllipsoidOfAStableLinearSystemFillsItsBox)
   EXPECT_FALSE(none.message.empty());
 }
 
+// x' = -x + x^3, whose region of attraction is (-1, 1) exactly: over |x| <= b it is the
+// polytope x' in co{-x, (-1 + b^2) x}, certified for every b < 1 (then the whole interval, up
+// to the LMIs' room) and for no b >= 1 (the vertex -1 + b^2 is not stable).
+TEST(CertifiedRegionTest, ScalarCubicRegionApproachesItsExactInterval) {
+  const auto certify = [](double b) {
+    PolytopicLoop loop;
+    loop.vertices = {MatrixXd::Constant(1, 1, -1.0), MatrixXd::Constant(1, 1, -1.0 + b * b)};
+    loop.bounds = {{Eigen::RowVectorXd::Ones(1), b, "|x| <= b"}};
+    return LargestInvariantEllipsoid(loop, {});
+  };
+  for (const double b : {0.5, 0.9, 0.99}) {
+    const Certificate c = certify(b);
+    ASSERT_TRUE(c.ok()) << b << ": " << c.message;
+    // The set {p x^2 <= level} is the interval |x| <= sqrt(level / p): the whole box.
+    EXPECT_NEAR(std::sqrt(c.region->level / c.region->P(0, 0)), b, 1e-9 * b) << b;
+  }
+  for (const double b : {1.0, 1.01, 2.0}) EXPECT_FALSE(certify(b).ok()) << b;
+}
+
 // The designs the arm's certificates are made for: a moderate LQR, a placement, a PDC on the
 // exact model.
 const scenario::Scenario& Designs() {

@@ -59,8 +59,8 @@ struct Certificate {
   lmi::LmiStatus status = lmi::LmiStatus::kNumericalTrouble;
   std::string message;              ///< one line when there is no region
   std::optional<Ellipsoid> region;  ///< set only when certified
-  /// The smallest eigenvalue over the re-checked conditions, each as "> 0" or ">= 0"
-  /// (-(A_v' P + P A_v), the bounds' Schur complements); > 0 for strict ones when certified.
+  /// The certificate's margin: the smallest eigenvalue of P and of every -(A_v' P + P A_v) / ||P||
+  /// (the strict conditions); > 0 when certified. (The bounds are met exactly, by the level.)
   double min_eigenvalue = 0.0;
   std::string method;
   int solves = 0;
@@ -73,7 +73,8 @@ double EllipsoidVolume(const Eigen::MatrixXd& P, double level);
 /// The largest-trace ellipsoid {x' X^-1 x <= 1} certified for `loop`: in X = P^-1,
 /// A_v X + X A_v' < 0, S_ij X + X S_ij' <= 0, c X c' <= limit^2, maximising tr X (the LMI layer
 /// has a linear objective only: the trace, not log det, so the set is the one with the largest
-/// sum of squared semi-axes). Re-checked by eigenvalues as every LMI design.
+/// sum of squared semi-axes); the level is then raised to touch the tightest bound exactly (the
+/// LMIs keep a 1e-3 room from them). Re-checked by eigenvalues as every LMI design.
 Certificate LargestInvariantEllipsoid(const PolytopicLoop& loop, const lmi::LmiOptions& options);
 
 /// Checks a given ellipsoid {x' P x <= level} for `loop` by eigenvalues alone (no solver):
