@@ -314,7 +314,7 @@ Certificate CertifyPdc(const fuzzy::TsModel& model,
     loop.vertices.push_back(G(i, i));
     for (size_t j = i + 1; j < v.size(); ++j) loop.pair_sums.push_back(G(i, j) + G(j, i));
   }
-  const Vector4d box = model.box();
+  const Vector4d& box = model.box();
   loop.bounds = StateBounds(box, limits.velocity_limit);
   if (limits.torque_limit) {
     // The largest |G_j(q)| over the box: each |sin| at its largest angle, capped at pi/2.
