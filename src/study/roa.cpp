@@ -106,14 +106,17 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
   e->certify_seconds = Seconds(t0);
 }
 
-// The initial states: the (q1, q2) grid at zero velocity, then seeded uniform states in the box.
-std::vector<RoaSample> InitialStates(const Vector4d& box, const RoaOptions& o) {
+// The initial states about the operating point `center`: the (q1, q2) grid at zero velocity,
+// then seeded uniform states in the box.
+std::vector<RoaSample> InitialStates(const Vector4d& center, const Vector4d& box,
+                                     const RoaOptions& o) {
   std::vector<RoaSample> out;
   for (int i = 0; i < o.grid; ++i) {
     for (int j = 0; j < o.grid; ++j) {
       RoaSample s;
-      s.x0(0) = box(0) * (-1.0 + 2.0 * i / (o.grid - 1));
-      s.x0(1) = box(1) * (-1.0 + 2.0 * j / (o.grid - 1));
+      s.x0 = center;
+      s.x0(0) += box(0) * (-1.0 + 2.0 * i / (o.grid - 1));
+      s.x0(1) += box(1) * (-1.0 + 2.0 * j / (o.grid - 1));
       s.on_grid = true;
       out.push_back(s);
     }
@@ -122,7 +125,7 @@ std::vector<RoaSample> InitialStates(const Vector4d& box, const RoaOptions& o) {
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   for (int n = 0; n < o.samples; ++n) {
     RoaSample s;
-    for (int k = 0; k < 4; ++k) s.x0(k) = box(k) * unit(rng);
+    for (int k = 0; k < 4; ++k) s.x0(k) = center(k) + box(k) * unit(rng);
     out.push_back(s);
   }
   return out;
@@ -143,15 +146,15 @@ bool KeptCertificate(const sim::SimulationResult& r, const roa::Ellipsoid& E) {
   return v0 <= slack || V(r.t.size() - 1) < v0;
 }
 
-// Where a finished run ended, and when ||x|| last entered the radius.
-void Classify(const sim::SimulationResult& r, double radius, RoaSample* s) {
+// Where a finished run ended, and when ||x - center|| last entered the radius.
+void Classify(const sim::SimulationResult& r, const Vector4d& center, double radius, RoaSample* s) {
   if (!r.ok() || r.t.size() < 2) {
     s->outcome = RoaOutcome::kDiverged;
     return;
   }
   Eigen::Index last_outside = -1;
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    if (r.x.row(k).norm() > radius) last_outside = k;
+    if ((r.x.row(k).transpose() - center).norm() > radius) last_outside = k;
   }
   if (last_outside + 1 >= r.t.size()) {
     s->outcome = RoaOutcome::kNotConverged;
@@ -166,7 +169,9 @@ void Classify(const sim::SimulationResult& r, double radius, RoaSample* s) {
 void Sample(const scenario::Scenario& s, const ControllerDesign& c,
             const scenario::SimulationSpec* first, const RoaOptions& o, RoaEntry* e) {
   const auto t0 = std::chrono::steady_clock::now();
-  e->samples = InitialStates(e->box, o);
+  // The design's operating point: upright for the TS kinds, its linearisation point else.
+  const Vector4d center = c.fuzzy() != nullptr ? Vector4d::Zero() : c.linearization.x0;
+  e->samples = InitialStates(center, e->box, o);
   sim::SimulationOptions so;
   so.t_end = o.t_end;
   so.output_dt = o.t_end / 300.0;
@@ -182,7 +187,7 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c,
     RoaSample& sample = e->samples[i];
     const auto run = [&](const BuiltLoop& loop) {
       const sim::SimulationResult r = sim::Simulate(loop.View(sample.x0, Vector4d::Zero()), so);
-      Classify(r, o.converged_radius, &sample);
+      Classify(r, center, o.converged_radius, &sample);
       if (e->certified) {
         const roa::Ellipsoid& E = *e->certified->region;
         sample.inside_certified = sample.x0.dot(E.P * sample.x0) <= E.level;

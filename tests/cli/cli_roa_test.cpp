@@ -79,6 +79,22 @@ TEST(CliRoaTest, SamplesAreReproducibleBySeedOnAnyThreadCount) {
   std::filesystem::remove_all(dir);
 }
 
+// A design away from upright is not certified (the certificate is about upright), and its
+// samples are taken, and judged, about its own operating point.
+TEST(CliRoaTest, ADesignAwayFromUprightIsSampledAboutItsOwnPoint) {
+  const auto dir = testing::MakeTempDir("roa-offset");
+  testing::WriteText(dir / "s.toml",
+                     "[[controller]]\nname = \"k\"\ntype = \"place\"\nat = [0.3, -0.2]\n"
+                     "poles = [-8, -9, -10, -11]\n");
+  const auto r = RunCli("roa --json --scenario s.toml --samples 100 --grid 3", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json e = nlohmann::json::parse(r.out)["roa"]["k"];
+  EXPECT_TRUE(e["certified"].is_null());
+  EXPECT_NE(e["reason"].get<std::string>().find("upright only"), std::string::npos);
+  EXPECT_GT(e["sampled"]["fraction"].get<double>(), 0.9);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliRoaTest, BadOptionsExitTwoWithOneLine) {
   for (const char* args : {"roa --plant linear", "roa --samples -1", "roa --grid 1",
                            "roa --only nosuch", "roa --samples 0 --grid 0"}) {

@@ -20,7 +20,8 @@ namespace armctl::study {
 
 struct RoaOptions {
   std::vector<std::string> only;  ///< controller names; empty: all
-  int samples = 1000;             ///< seeded random initial states in the box
+  int samples = 1000;             ///< seeded random initial states in the box (about the
+                                  ///< design's operating point)
   int grid = 21;                  ///< grid x grid states on (q1, q2) at zero velocity; 0: none
   std::uint64_t seed = 1;
   scenario::PlantKind plant = scenario::PlantKind::kNonlinear;  ///< or kMujoco
