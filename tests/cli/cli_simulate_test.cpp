@@ -213,12 +213,14 @@ TEST(CliSimulateTest, ShippedScenariosDesignAndRun) {
     const std::string file = entry.path().string();
     const auto design = testing::RunCliArgs({"--scenario", file, "design", "--json"}, cwd);
     ASSERT_EQ(design.exit_code, 0) << file << ": " << design.err;
-    for (const auto& [name, d] : nlohmann::json::parse(design.out)["controllers"].items()) {
+    const nlohmann::json designs = nlohmann::json::parse(design.out);
+    for (const auto& [name, d] : designs["controllers"].items()) {
       EXPECT_TRUE(d["stable"].get<bool>()) << file << ": " << name;
     }
     const auto run = testing::RunCliArgs({"--scenario", file, "simulate", "--json"}, cwd);
     ASSERT_EQ(run.exit_code, 0) << file << ": " << run.err;
-    for (const auto& [name, r] : nlohmann::json::parse(run.out)["simulations"].items()) {
+    const nlohmann::json runs = nlohmann::json::parse(run.out);
+    for (const auto& [name, r] : runs["simulations"].items()) {
       EXPECT_EQ(r["status"], "ok") << file << ": " << name;
       EXPECT_TRUE(r["metrics"]["norm_settling_time"].is_number()) << file << ": " << name;
     }
