@@ -57,9 +57,13 @@ Eigen::Matrix2d ChristoffelCoriolisMatrix(const ArmParameters& p, const Eigen::V
   return C;
 }
 
+Eigen::Vector2d GravityCoefficients(const ArmParameters& p) {
+  return {(p.m1 * p.lc1 + p.m2 * p.l1) * p.g, p.m2 * p.lc2 * p.g};
+}
+
 Eigen::Vector2d GravityVector(const ArmParameters& p, const Eigen::Vector2d& q) {
-  const double g1 = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g;
-  const double g2 = p.m2 * p.lc2 * p.g;
+  const Eigen::Vector2d gc = GravityCoefficients(p);
+  const double g1 = gc(0), g2 = gc(1);
   const double s12 = std::sin(q(0) + q(1));
   return {-g1 * std::sin(q(0)) - g2 * s12, -g2 * s12};
 }
@@ -76,8 +80,8 @@ Vector4d ForwardDynamics(const ArmParameters& p, const Vector4d& x, const Eigen:
   const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
   // Gravity from the same four values (sin(q1 + q2) by its addition formula: two sincos per
   // evaluation instead of three sines; libm was a quarter of a simulation's time).
-  const double g1 = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g;
-  const double g2 = p.m2 * p.lc2 * p.g;
+  const Eigen::Vector2d gc = GravityCoefficients(p);
+  const double g1 = gc(0), g2 = gc(1);
   const double s12 = s1 * c2 + c1 * s2;
   const Eigen::Vector2d gravity(-g1 * s1 - g2 * s12, -g2 * s12);
   // Generalised force left after Coriolis, damping and gravity; then qdd = M^-1 r.
@@ -103,8 +107,8 @@ DynamicsJacobian ForwardDynamicsJacobian(const ArmParameters& p, const Vector4d&
   const double c2 = std::cos(q(1));
   const double c1 = std::cos(q(0));
   const double c12 = std::cos(q(0) + q(1));
-  const double g1 = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g;
-  const double g2 = p.m2 * p.lc2 * p.g;
+  const Eigen::Vector2d gc = GravityCoefficients(p);
+  const double g1 = gc(0), g2 = gc(1);
   const Eigen::Matrix2d Minv = InverseFromConstants(k, c2);
   const Eigen::Vector2d qdd = ForwardDynamics(p, x, u).tail<2>();
 

@@ -49,8 +49,8 @@ GravityPremises GravityBounds(const Vector4d& box) {
 
 // -B G(q) = B Gamma [q1; q2]: Gamma at the premises (s1, s12).
 Eigen::Matrix2d Gamma(const model::ArmParameters& p, double s1, double s12) {
-  const double g1 = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g;
-  const double g2 = p.m2 * p.lc2 * p.g;
+  const Eigen::Vector2d gc = model::GravityCoefficients(p);
+  const double g1 = gc(0), g2 = gc(1);
   Eigen::Matrix2d G;
   G << g1 * s1 + g2 * s12, g2 * s12, g2 * s12, g2 * s12;
   return G;
@@ -318,9 +318,8 @@ Certificate CertifyPdc(const fuzzy::TsModel& model,
   loop.bounds = StateBounds(box, limits.velocity_limit);
   if (limits.torque_limit) {
     // The largest |G_j(q)| over the box: each |sin| at its largest angle, capped at pi/2.
-    const model::ArmParameters& arm = model.parameters();
-    const double g1 = (arm.m1 * arm.lc1 + arm.m2 * arm.l1) * arm.g;
-    const double g2 = arm.m2 * arm.lc2 * arm.g;
+    const Eigen::Vector2d gc = model::GravityCoefficients(model.parameters());
+    const double g1 = gc(0), g2 = gc(1);
     const double half_pi = std::numbers::pi / 2;
     const double s12 = std::sin(std::min(box(0) + box(1), half_pi));
     const Eigen::Vector2d g(g1 * std::sin(std::min(box(0), half_pi)) + g2 * s12, g2 * s12);

@@ -49,6 +49,10 @@ Eigen::Matrix2d CoriolisMatrix(const ArmParameters& p, const Eigen::Vector2d& q,
 Eigen::Matrix2d ChristoffelCoriolisMatrix(const ArmParameters& p, const Eigen::Vector2d& q,
                                           const Eigen::Vector2d& qd);
 
+/// The gravity coefficients [g1, g2], N m: G(q) = -[g1 sin q1 + g2 sin(q1 + q2);
+/// g2 sin(q1 + q2)] with g1 = (m1 lc1 + m2 l1) g and g2 = m2 lc2 g.
+Eigen::Vector2d GravityCoefficients(const ArmParameters& p);
+
 /// Gravity vector G(q) = dU/dq, N m. Zero at the four equilibria q1, q2 in {0, pi}.
 Eigen::Vector2d GravityVector(const ArmParameters& p, const Eigen::Vector2d& q);
 
