@@ -127,7 +127,8 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
   roa->add_option("--only", args->only, "analyse only these controllers (repeatable)");
   roa->add_option("--samples", args->samples, "seeded random initial states in the box (1000)");
   roa->add_option("--grid", args->grid, "grid x grid states on (q1, q2) at rest (21; 0: none)");
-  roa->add_option("--seed", args->seed, "seed of the random states (1)");
+  roa->add_option("--seed", args->seed, "seed of the random states (1)")
+      ->check(CLI::NonNegativeNumber);  // an unsigned option would wrap -1 silently
   roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
   roa->add_option("--threads", args->threads, "worker threads (default: all cores)");
   roa->add_option("--out", args->out,

@@ -97,7 +97,7 @@ TEST(CliRoaTest, ADesignAwayFromUprightIsSampledAboutItsOwnPoint) {
 
 TEST(CliRoaTest, BadOptionsExitTwoWithOneLine) {
   for (const char* args : {"roa --plant linear", "roa --samples -1", "roa --grid 1",
-                           "roa --only nosuch", "roa --samples 0 --grid 0"}) {
+                           "roa --only nosuch", "roa --samples 0 --grid 0", "roa --seed -1"}) {
     const auto r = RunCli(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(testing::CountLines(r.err), 1) << args << ": " << r.err;
