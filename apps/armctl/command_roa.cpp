@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 
 #include "armctl/io/json.hpp"
@@ -18,7 +19,7 @@ struct RoaArgs {
   std::vector<std::string> only;
   int samples = 1000;
   int grid = 21;
-  std::uint64_t seed = 1;
+  std::int64_t seed = 1;  // signed: an unsigned option would wrap -1 silently
   std::string plant = "nonlinear";
   unsigned threads = 0;
   std::string out;
@@ -72,7 +73,10 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   o.only = args.only;
   o.samples = args.samples;
   o.grid = args.grid;
-  o.seed = args.seed;
+  if (args.seed < 0) {
+    throw std::invalid_argument(fmt::format("--seed: must be >= 0 (got {})", args.seed));
+  }
+  o.seed = static_cast<std::uint64_t>(args.seed);
   o.threads = args.threads;
   if (args.plant == "nonlinear") {
     o.plant = scenario::PlantKind::kNonlinear;
@@ -127,8 +131,7 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
   roa->add_option("--only", args->only, "analyse only these controllers (repeatable)");
   roa->add_option("--samples", args->samples, "seeded random initial states in the box (1000)");
   roa->add_option("--grid", args->grid, "grid x grid states on (q1, q2) at rest (21; 0: none)");
-  roa->add_option("--seed", args->seed, "seed of the random states (1)")
-      ->check(CLI::NonNegativeNumber);  // an unsigned option would wrap -1 silently
+  roa->add_option("--seed", args->seed, "seed of the random states (1)");
   roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
   roa->add_option("--threads", args->threads, "worker threads (default: all cores)");
   roa->add_option("--out", args->out,
