@@ -89,11 +89,25 @@ Certificate LargestInvariantEllipsoid(const PolytopicLoop& loop, const lmi::LmiO
           b.name);
   }
   p.Minimize(-1.0 * lmi::Trace(Xe));
+  // A point the solver returns counts only when it passes the LMI layer's re-check. One that
+  // misses it by the solver's accuracy (the largest ellipsoid sits on the boundary of the
+  // feasible set) is solved again with more room: a 1000x larger strict margin, then also the
+  // other backend.
   lmi::LmiOptions o = options;
   o.nonstrict_tolerance = std::max(o.nonstrict_tolerance, kBoundTolerance);
-  const lmi::LmiResult r = lmi::Solve(p, o);
+  lmi::LmiResult r = lmi::Solve(p, o);
+  int solves = 1;
+  for (int retry = 0; retry < 2 && r.status == lmi::LmiStatus::kNumericalTrouble; ++retry) {
+    o.strict_margin *= 1e3;
+    if (retry == 1) {
+      o.backend =
+          o.backend == lmi::SdpBackend::kCsdp ? lmi::SdpBackend::kDsdp : lmi::SdpBackend::kCsdp;
+    }
+    r = lmi::Solve(p, o);
+    ++solves;
+  }
   Certificate out;
-  out.solves = 1;
+  out.solves = solves;
   out.method = fmt::format(
       "largest-trace ellipsoid {{x' X^-1 x <= 1}} with A_v X + X A_v' < 0 on {} vertices{} and "
       "{} bounds, by LMIs ({}), re-checked by eigenvalues",
@@ -115,7 +129,7 @@ Certificate LargestInvariantEllipsoid(const PolytopicLoop& loop, const lmi::LmiO
   }
   Certificate checked = CheckEllipsoid(loop, Xv.inverse(), level);
   checked.method = out.method;
-  checked.solves = 1;
+  checked.solves = solves;
   if (!checked.ok()) checked.message = "the solver's point fails the re-check: " + checked.message;
   return checked;
 }
@@ -314,7 +328,7 @@ Certificate CertifyPdc(const fuzzy::TsModel& model,
     loop.vertices.push_back(G(i, i));
     for (size_t j = i + 1; j < v.size(); ++j) loop.pair_sums.push_back(G(i, j) + G(j, i));
   }
-  const Vector4d& box = model.box();
+  const Vector4d box = limits.box.cwiseMin(model.box());
   loop.bounds = StateBounds(box, limits.velocity_limit);
   if (limits.torque_limit) {
     // The largest |G_j(q)| over the box: each |sin| at its largest angle, capped at pi/2.

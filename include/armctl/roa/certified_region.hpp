@@ -116,9 +116,10 @@ Certificate CertifyLevel(const model::ArmParameters& arm, const Eigen::Matrix<do
                          const Eigen::Matrix4d& P, const ArmLimits& limits,
                          double tolerance = 1e-3);
 
-/// The certified region of a PDC u = G(q) - sum h_i F_i x on its (exact) TS model's box. With
+/// The certified region of a PDC u = G(q) - sum h_i F_i x by its (exact) TS model's vertices;
+/// the set lies inside `limits.box` clipped to the model's box (where the vertices hold). With
 /// a torque limit, each rule's |F_i,j x| is kept below limit_j minus the largest |G_j(q)| over
-/// the box (sufficient, not necessary).
+/// that box (sufficient, not necessary).
 Certificate CertifyPdc(const fuzzy::TsModel& model,
                        const std::vector<Eigen::Matrix<double, 2, 4>>& F, const ArmLimits& limits,
                        const lmi::LmiOptions& options);
