@@ -8,6 +8,8 @@
 
 #include "armctl/io/json.hpp"
 #include "armctl/io/output_folder.hpp"
+#include "armctl/report/figures.hpp"
+#include "armctl/report/json_export.hpp"
 #include "armctl/study/roa.hpp"
 #include "cli_common.hpp"
 
@@ -26,41 +28,13 @@ struct RoaArgs {
   bool json = false;
 };
 
-nlohmann::json CertificateJson(const roa::Certificate& c, const model::Vector4d& box) {
-  const roa::Ellipsoid& E = *c.region;
-  return {{"P", io::MatrixToJson(E.P)},
-          {"level", E.level},
-          {"box", io::VectorToJson(box)},
-          {"volume", E.volume},
-          {"method", c.method},
-          {"certificate", {{"min_eigenvalue", c.min_eigenvalue}, {"solves", c.solves}}}};
-}
-
-nlohmann::json EntryJson(const study::RoaEntry& e, const study::RoaOptions& o) {
-  const int n = static_cast<int>(e.samples.size());
-  return {{"certified", e.certified ? CertificateJson(*e.certified, e.box) : nullptr},
-          {"reason", e.certified ? nlohmann::json(nullptr) : nlohmann::json(e.reason)},
-          {"riccati_level", e.riccati_level ? CertificateJson(*e.riccati_level, e.box) : nullptr},
-          {"sampled",
-           {{"samples", n},
-            {"grid", o.grid},
-            {"converged", e.converged},
-            {"fraction", n > 0 ? static_cast<double>(e.converged) / n : 0.0},
-            {"seed", o.seed},
-            {"t_end", o.t_end},
-            {"plant", scenario::ToString(o.plant)}}},
-          {"certified_violations", e.certified_violations},
-          {"certify_seconds", e.certify_seconds},
-          {"sample_seconds", e.sample_seconds}};
-}
-
 std::string EntryText(const study::RoaEntry& e) {
   const int n = static_cast<int>(e.samples.size());
   const std::string certified = e.certified
                                     ? fmt::format("volume {:.4g}", e.certified->region->volume)
                                     : "none (" + e.reason + ")";
   return fmt::format(
-      "{:<14} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.controller, certified,
+      "{:<18} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.name, certified,
       e.converged, n, n > 0 ? 100.0 * e.converged / n : 0.0,
       e.riccati_level ? fmt::format("; Riccati level {:.4g}, volume {:.4g}",
                                     e.riccati_level->region->level, e.riccati_level->region->volume)
@@ -98,12 +72,12 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
       violations += fmt::format(
           "{}{}: {} runs from inside the certified set break it (diverge, leave "
           "it or do not decrease V)",
-          violations.empty() ? "" : "; ", e.controller, e.certified_violations);
+          violations.empty() ? "" : "; ", e.name, e.certified_violations);
     }
   }
   if (args.json) {
     nlohmann::json out = {{"roa", nlohmann::json::object()}};
-    for (const auto& e : entries) out["roa"][e.controller] = EntryJson(e, o);
+    for (const auto& e : entries) out["roa"][e.name] = report::ToJson(e, o);
     fmt::print("{}\n", out.dump(2));
   } else {
     std::string text = fmt::format(
@@ -116,6 +90,13 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   if (!violations.empty()) throw NumericalRefusal(violations);
   if (folder) {
     folder->Write("samples.csv", study::RoaCsv(entries));
+    std::vector<report::Figure> figures;
+    for (const auto& e : entries) {
+      if (auto f = report::RoaBasinMap(e, report::RoaMarks(s, e))) figures.push_back(std::move(*f));
+    }
+    if (auto f = report::RoaCertifiedSlices(entries)) figures.push_back(std::move(*f));
+    // Drawn when gnuplot is installed; the scripts and data are written either way.
+    report::WriteFigures(figures, *folder, report::FindGnuplot(), 2);
     folder->Commit();
   }
   return kOk;
@@ -128,15 +109,17 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<RoaArgs>();
   CLI::App* roa =
       app.add_subcommand("roa", "certified and measured regions of attraction of every controller");
-  roa->add_option("--only", args->only, "analyse only these controllers (repeatable)");
+  roa->add_option("--only", args->only,
+                  "analyse only these: a controller, or CONTROLLER+OBSERVER for a pair that a "
+                  "simulation runs (repeatable)");
   roa->add_option("--samples", args->samples, "seeded random initial states in the box (1000)");
   roa->add_option("--grid", args->grid, "grid x grid states on (q1, q2) at rest (21; 0: none)");
   roa->add_option("--seed", args->seed, "seed of the random states (1)");
   roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
   roa->add_option("--threads", args->threads, "worker threads (default: all cores)");
   roa->add_option("--out", args->out,
-                  "write the samples as CSV into this folder (a new, empty or armctl-written "
-                  "folder, replaced whole)");
+                  "write the samples as CSV (samples.csv) and the basin maps (figures/) into "
+                  "this folder (a new, empty or armctl-written folder, replaced whole)");
   roa->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(roa, [&global, args] { return RunRoa(global, *args); });
 }

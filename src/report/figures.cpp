@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -349,6 +350,173 @@ std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>
   return f;
 }
 
+std::string RoaFigureName(const std::string& entry) { return "roa_" + entry; }
+
+std::vector<RoaMark> RoaMarks(const scenario::Scenario& s, const study::RoaEntry& e) {
+  std::vector<RoaMark> marks;
+  for (const auto& spec : s.simulations) {
+    if (spec.controller != e.controller || spec.observer != e.observer) continue;
+    // Runs from the same angles share one mark, their names joined.
+    const auto same = std::find_if(marks.begin(), marks.end(), [&](const RoaMark& m) {
+      return m.q1 == spec.x0(0) && m.q2 == spec.x0(1);
+    });
+    if (same != marks.end()) {
+      same->label += "," + spec.name;
+    } else {
+      marks.push_back({spec.name, spec.x0(0), spec.x0(1)});
+    }
+  }
+  return marks;
+}
+
+std::vector<std::pair<double, double>> CertifiedSlice(const roa::Ellipsoid& E, int points) {
+  // q = sqrt(level) L^-T (cos t, sin t) with P_qq = L L' lies on q' P_qq q = level.
+  const Eigen::LLT<Eigen::Matrix2d> llt(E.P.topLeftCorner<2, 2>());
+  const Eigen::Matrix2d Linv_t = llt.matrixU().solve(Eigen::Matrix2d::Identity());
+  std::vector<std::pair<double, double>> out;
+  for (int k = 0; k <= points; ++k) {
+    const double t = 2.0 * M_PI * (k % points) / points;
+    const Eigen::Vector2d q =
+        std::sqrt(E.level) * Linv_t * Eigen::Vector2d(std::cos(t), std::sin(t));
+    out.emplace_back(q(0), q(1));
+  }
+  return out;
+}
+
+namespace {
+
+// The span of every point drawn, widened by 5 %; both axes at the same scale (size ratio -1).
+struct PlaneRange {
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  void Add(double x, double y) {
+    x_lo = std::min(x_lo, x);
+    x_hi = std::max(x_hi, x);
+    y_lo = std::min(y_lo, y);
+    y_hi = std::max(y_hi, y);
+  }
+  std::string Script() const {
+    const auto [xl, xh] = Padded(x_lo, x_hi, 0.05);
+    const auto [yl, yh] = Padded(y_lo, y_hi, 0.05);
+    return fmt::format("set size ratio -1\nset xrange [{}:{}]\nset yrange [{}:{}]\n", xl, xh, yl,
+                       yh);
+  }
+};
+
+}  // namespace
+
+std::optional<Figure> RoaBasinMap(const study::RoaEntry& e, const std::vector<RoaMark>& marks) {
+  Figure f;
+  f.name = RoaFigureName(e.name);
+  f.data_file = f.name + ".dat";
+  f.data = "# q1 [rad] q2 [rad]: one block per layer (named in its first line)\n";
+  PlaneRange range;
+  std::vector<std::string> plot;
+  const auto block = [&](const std::string& what, std::string points, const std::string& style) {
+    if (points.empty()) return;
+    f.data += fmt::format("{}# {}\n{}", plot.empty() ? "" : "\n\n", what, points);
+    plot.push_back(
+        fmt::format("'{}' index {} {} t {}", f.data_file, plot.size(), style, GnuplotString(what)));
+  };
+  const std::pair<study::RoaOutcome, const char*> outcomes[] = {
+      {study::RoaOutcome::kConverged, "pt 5 ps 1.1 lc rgb '#2ca02c'"},
+      {study::RoaOutcome::kNotConverged, "pt 5 ps 1.1 lc rgb '#ff7f0e'"},
+      {study::RoaOutcome::kDiverged, "pt 5 ps 1.1 lc rgb '#d62728'"}};
+  for (const auto& [outcome, style] : outcomes) {
+    std::string points;
+    for (const study::RoaSample& sample : e.samples) {
+      if (!sample.on_grid || sample.outcome != outcome) continue;
+      points += fmt::format("{} {}\n", sample.x0(0), sample.x0(1));
+      range.Add(sample.x0(0), sample.x0(1));
+    }
+    block(study::ToString(outcome), points, "w p " + std::string(style));
+  }
+  if (plot.empty()) return std::nullopt;
+  if (e.certified) {
+    std::string points;
+    for (const auto& [q1, q2] : CertifiedSlice(*e.certified->region, 120)) {
+      points += fmt::format("{} {}\n", e.center(0) + q1, e.center(1) + q2);
+      range.Add(e.center(0) + q1, e.center(1) + q2);
+    }
+    block("certified set at dq = 0", points, "w l lw 2.5 lc rgb 'black'");
+  }
+  std::string marked;
+  for (const RoaMark& m : marks) {
+    marked += fmt::format("{} {}\n", m.q1, m.q2);
+    range.Add(m.q1, m.q2);
+  }
+  if (!marked.empty()) {
+    f.data += fmt::format("\n\n# the scenario's initial states\n{}", marked);
+    plot.push_back(fmt::format(
+        "'{}' index {} u 1:2 w p pt 3 ps 2.5 lw 2 lc rgb '#1f77b4' t 'initial states of its runs'",
+        f.data_file, plot.size()));
+  }
+  // Each mark named beside it, on the side towards the middle of the plot (inside the axes).
+  std::string labels;
+  for (size_t k = 0; k < marks.size(); ++k) {
+    const bool right_half = marks[k].q1 > 0.5 * (range.x_lo + range.x_hi);
+    const bool top_half = marks[k].q2 > 0.5 * (range.y_lo + range.y_hi);
+    labels +=
+        fmt::format("set label {} {} at {}, {} offset {}, {} {} tc rgb '#1f77b4'\n", k + 1,
+                    GnuplotString(marks[k].label), marks[k].q1, marks[k].q2, right_half ? -1 : 1,
+                    top_half ? -1.2 : 1.2, right_half ? "right" : "left");
+  }
+  const std::string strategy =
+      e.observer ? fmt::format("{} with observer {}", e.controller, *e.observer) : e.controller;
+  f.caption = fmt::format(
+      "Region of attraction of {}: initial states at zero velocity on the (q1, q2) grid, "
+      "coloured by where the run ended{}{}",
+      strategy, e.certified ? "; the black ellipse bounds the certified set's slice at dq = 0" : "",
+      marks.empty() ? "" : "; crosses: the initial states of the scenario's runs (their angles)");
+  const std::string certified =
+      e.certified  ? fmt::format("certified volume {:.3g}", e.certified->region->volume)
+      : e.observer ? fmt::format("not certified (only {}'s state feedback is)", e.controller)
+                   : std::string("no certified set");
+  const double fraction =
+      e.samples.empty() ? 0.0 : 100.0 * e.converged / static_cast<double>(e.samples.size());
+  f.script = Head(f.name, f.data_file,
+                  {fmt::format("Region of attraction: {}", strategy),
+                   fmt::format("{}; {:.1f} % of all {} sampled states converge", certified,
+                               fraction, e.samples.size())},
+                  "q1 [rad]", "q2 [rad]");
+  f.script += "set key outside right top\n" + range.Script() + labels;
+  f.script += "plot " + fmt::format("{}", fmt::join(plot, ", ")) + "\n" + Tail(f.name);
+  return f;
+}
+
+std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& entries) {
+  Figure f;
+  f.name = "roa_certified";
+  f.data_file = "roa_certified.dat";
+  f.data = "# q1 [rad] q2 [rad]: the slice at dq = 0 of each certified set, one block each\n";
+  f.caption =
+      "The certified regions of attraction compared: each certified set's slice at zero velocity "
+      "on the (q1, q2) plane (a larger ellipse is certified from further away)";
+  PlaneRange range;
+  std::vector<std::string> plot;
+  for (const study::RoaEntry& e : entries) {
+    if (!e.certified) continue;
+    std::string points;
+    for (const auto& [q1, q2] : CertifiedSlice(*e.certified->region, 120)) {
+      points += fmt::format("{} {}\n", e.center(0) + q1, e.center(1) + q2);
+      range.Add(e.center(0) + q1, e.center(1) + q2);
+    }
+    f.data += fmt::format("{}# {}\n{}", plot.empty() ? "" : "\n\n", e.name, points);
+    // Eight distinct colours (no yellow on white), then the same with dashes.
+    static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                     "#ff7f0e", "#17becf", "#8c564b", "#e377c2"};
+    plot.push_back(fmt::format(
+        "'{}' index {} w l lw 2 lc rgb '{}' dt {} t {}", f.data_file, plot.size(),
+        kColours[plot.size() % 8], 1 + static_cast<int>(plot.size() / 8),
+        GnuplotString(fmt::format("{} (volume {:.3g})", e.name, e.certified->region->volume))));
+  }
+  if (plot.empty()) return std::nullopt;
+  f.script = Head(f.name, f.data_file, {"Certified regions of attraction at zero velocity"},
+                  "q1 [rad]", "q2 [rad]");
+  f.script += "set key outside right top\n" + range.Script();
+  f.script += "plot " + fmt::format("{}", fmt::join(plot, ", ")) + "\n" + Tail(f.name);
+  return f;
+}
+
 std::optional<fs::path> FindGnuplot() {
   const char* path = std::getenv("PATH");
   if (path == nullptr) return std::nullopt;
@@ -464,6 +632,20 @@ void RenderFigures(const fs::path& gnuplot, const fs::path& folder_in,
     if (!out)
       throw RenderError(fmt::format("figures: cannot write {}", (folder / "gnuplot.log").string()));
   }
+}
+
+void WriteFigures(const std::vector<Figure>& figures, const io::OutputFolder& out,
+                  const std::optional<fs::path>& gnuplot, unsigned processes) {
+  std::string master = "# Redraws every figure in one gnuplot process: gnuplot all.gp\n";
+  std::vector<std::string> names;
+  for (const Figure& f : figures) {
+    if (!f.data.empty()) out.Write(fs::path("figures") / f.data_file, f.data);
+    out.Write(fs::path("figures") / (f.name + ".gp"), f.script);
+    master += fmt::format("load '{}.gp'\n", f.name);
+    names.push_back(f.name);
+  }
+  out.Write(fs::path("figures") / "all.gp", master);
+  if (gnuplot) RenderFigures(*gnuplot, out.staging() / "figures", names, processes);
 }
 
 }  // namespace armctl::report

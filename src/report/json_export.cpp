@@ -197,4 +197,43 @@ nlohmann::json ToJson(const study::PeriodStudy& st) {
           {"sampled", sampled}};
 }
 
+namespace {
+
+nlohmann::json CertifiedJson(const roa::Certificate& c, const model::Vector4d& box) {
+  const roa::Ellipsoid& E = *c.region;
+  return {{"P", io::MatrixToJson(E.P)},
+          {"level", E.level},
+          {"box", io::VectorToJson(box)},
+          {"volume", E.volume},
+          {"method", c.method},
+          {"certificate", {{"min_eigenvalue", c.min_eigenvalue}, {"solves", c.solves}}}};
+}
+
+}  // namespace
+
+nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
+  const int n = static_cast<int>(e.samples.size());
+  const auto certified = [&](const std::optional<roa::Certificate>& c) {
+    return c ? CertifiedJson(*c, e.certified_box) : nlohmann::json(nullptr);
+  };
+  return {{"controller", e.controller},
+          {"observer", e.observer ? nlohmann::json(*e.observer) : nlohmann::json(nullptr)},
+          {"center", io::VectorToJson(e.center)},
+          {"certified", certified(e.certified)},
+          {"reason", e.certified ? nlohmann::json(nullptr) : nlohmann::json(e.reason)},
+          {"riccati_level", certified(e.riccati_level)},
+          {"sampled",
+           {{"samples", n},
+            {"grid", o.grid},
+            {"converged", e.converged},
+            {"fraction", n > 0 ? static_cast<double>(e.converged) / n : 0.0},
+            {"seed", o.seed},
+            {"t_end", o.t_end},
+            {"plant", scenario::ToString(o.plant)},
+            {"box", io::VectorToJson(e.box)}}},
+          {"certified_violations", e.certified_violations},
+          {"certify_seconds", e.certify_seconds},
+          {"sample_seconds", e.sample_seconds}};
+}
+
 }  // namespace armctl::report

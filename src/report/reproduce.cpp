@@ -18,6 +18,7 @@
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/roa.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 #include "armctl/study/sweep.hpp"
@@ -39,6 +40,8 @@ struct Results {
   std::vector<study::ValidationEntry> validation;
   std::vector<study::SamplingEntry> sampling;
   std::vector<study::PeriodStudy> periods;
+  study::RoaOptions roa_options;
+  std::vector<study::RoaEntry> regions;
   std::vector<std::string> missing;
 };
 
@@ -46,12 +49,19 @@ struct Results {
 const std::vector<double> kReportPeriods = {2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2};
 constexpr double kFast = 1e-3;
 constexpr double kSlow = 1e-2;
+// Initial states per strategy in the report's region-of-attraction study: random ones and the
+// side of the (q1, q2) grid; `armctl roa` samples 1000 and a 21 x 21 grid by default. --quick
+// takes a quarter as many.
+constexpr int kRoaSamples = 500, kRoaGrid = 21;
+constexpr int kQuickRoaSamples = 120, kQuickRoaGrid = 11;
 
 // Figure names must not collide: a simulation called "poles" or "x_torque" next to "x" would
 // overwrite another figure's files.
 void RequireDistinctFigureNames(const scenario::Scenario& s) {
   std::set<std::string> taken = {
-      "poles", "sweep", "mujoco_diff", "all", "gnuplot", "sampling_settling", "sampling_torque"};
+      "poles",           "sweep",        "mujoco_diff", "all", "gnuplot", "sampling_settling",
+      "sampling_torque", "roa_certified"};
+  for (const auto& c : s.controllers) taken.insert(RoaFigureName(c.name));
   for (const auto& spec : s.simulations) {
     for (const std::string& name : {spec.name, spec.name + "_torque", spec.name + "_error"}) {
       if (!taken.insert(name).second) {
@@ -67,10 +77,11 @@ std::optional<double> LeftBox(const study::SimulationRun& run) {
   return run.metrics ? run.metrics->left_box_time : std::nullopt;
 }
 
-// Stages 1-5: designs, simulations, the sweep, the MuJoCo validation, sampled-data control.
+// Stages 1-6: designs, simulations, the sweep, the MuJoCo validation, sampled-data control,
+// regions of attraction.
 Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say) {
   Results r;
-  say(fmt::format("[1/7] designing {} controllers and {} observers", s.controllers.size(),
+  say(fmt::format("[1/8] designing {} controllers and {} observers", s.controllers.size(),
                   s.observers.size()));
   r.designs = study::DesignAll(s);
   for (const auto& d : r.designs.controllers) {
@@ -79,7 +90,7 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
   for (const auto& d : r.designs.observers) {
     if (!d.ok()) r.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message()));
   }
-  say(fmt::format("[2/7] simulating {} runs", s.simulations.size()));
+  say(fmt::format("[2/8] simulating {} runs", s.simulations.size()));
   r.runs = study::RunSimulations(s, r.designs, {}, o.threads);
   for (const auto& run : r.runs) {
     if (run.skipped || !run.result.ok()) {
@@ -88,23 +99,38 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
     }
   }
   if (s.sweep) {
-    say(fmt::format("[3/7] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
+    say(fmt::format("[3/8] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
     r.sweep = study::RunSweep(s, o.threads, o.sweep_progress, o.quick ? 10.0 : 1.0);
   } else {
     r.missing.push_back("sweep: the scenario has no [sweep] table");
   }
-  say("[4/7] validating on MuJoCo " + mujoco::MujocoVersion());
+  say("[4/8] validating on MuJoCo " + mujoco::MujocoVersion());
   r.validation = study::RunValidation(s, r.designs, o.threads, &r.runs);
-  say(fmt::format("[5/7] sampled-data control: T* of every controller, each run at {} periods",
+  say(fmt::format("[5/8] sampled-data control: T* of every controller, each run at {} periods",
                   kReportPeriods.size()));
   study::SamplingOptions so;
   so.threads = o.threads;
   r.sampling = study::AnalyseSampling(s, so, r.designs);
   r.periods = study::RunAtSamplePeriods(s, r.designs, kReportPeriods, o.threads);
+  r.roa_options.samples = o.quick ? kQuickRoaSamples : kRoaSamples;
+  r.roa_options.grid = o.quick ? kQuickRoaGrid : kRoaGrid;
+  r.roa_options.threads = o.threads;
+  say(
+      fmt::format("[6/8] regions of attraction: certified sets, {} x {} grid and {} random "
+                  "initial states per strategy",
+                  r.roa_options.grid, r.roa_options.grid, r.roa_options.samples));
+  r.regions = study::AnalyseRegions(s, r.roa_options, r.designs);
+  for (const auto& e : r.regions) {
+    if (e.certified_violations > 0) {
+      r.missing.push_back(fmt::format(
+          "region of attraction of '{}': {} runs from inside the certified set break it", e.name,
+          e.certified_violations));
+    }
+  }
   return r;
 }
 
-// Stage 5a: every figure's data and script.
+// Stage 7a: every figure's data and script.
 std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r) {
   std::vector<Figure> figures;
   for (const auto& run : r.runs) {
@@ -124,24 +150,11 @@ std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r) 
   if (auto f = MujocoDifference(r.validation)) figures.push_back(std::move(*f));
   if (auto f = SamplePeriodSettling(r.periods)) figures.push_back(std::move(*f));
   if (auto f = SamplePeriodTorque(r.periods)) figures.push_back(std::move(*f));
-  return figures;
-}
-
-// Stage 5b: the files of the figures, then gnuplot draws them (when asked).
-void WriteFigures(const std::vector<Figure>& figures, const ReproduceOptions& o,
-                  const io::OutputFolder& out) {
-  std::string master = "# Redraws every figure in one gnuplot process: gnuplot all.gp\n";
-  std::vector<std::string> names;
-  for (const Figure& f : figures) {
-    if (!f.data.empty()) out.Write(fs::path("figures") / f.data_file, f.data);
-    out.Write(fs::path("figures") / (f.name + ".gp"), f.script);
-    master += fmt::format("load '{}.gp'\n", f.name);
-    names.push_back(f.name);
+  for (const auto& e : r.regions) {
+    if (auto f = RoaBasinMap(e, RoaMarks(s, e))) figures.push_back(std::move(*f));
   }
-  out.Write(fs::path("figures") / "all.gp", master);
-  if (!o.gnuplot) return;
-  const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
-  RenderFigures(*o.gnuplot, out.staging() / "figures", names, std::clamp(cores, 1u, 8u));
+  if (auto f = RoaCertifiedSlices(r.regions)) figures.push_back(std::move(*f));
+  return figures;
 }
 
 // The strategies table: one row per run.
@@ -394,7 +407,81 @@ void AddSampling(Document& doc, const Results& r, bool thesis, nlohmann::json* s
   (*summary)["sample_periods"] = std::move(periods);
 }
 
-// Stage 7: the document and the summary, from the scenario and the results only.
+// The regions of attraction, ranked by certified volume (then by measured fraction).
+void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r,
+                nlohmann::json* summary) {
+  if (r.regions.empty()) return;
+  const auto fraction = [](const study::RoaEntry& e) {
+    return e.samples.empty() ? 0.0 : static_cast<double>(e.converged) / e.samples.size();
+  };
+  const auto volume = [](const study::RoaEntry& e) {
+    return e.certified ? e.certified->region->volume : -1.0;
+  };
+  std::vector<const study::RoaEntry*> by_volume;
+  for (const auto& e : r.regions) by_volume.push_back(&e);
+  std::stable_sort(by_volume.begin(), by_volume.end(), [&](const auto* a, const auto* b) {
+    return volume(*a) != volume(*b) ? volume(*a) > volume(*b) : fraction(*a) > fraction(*b);
+  });
+  // Ties share a rank: 1 + the number of strategies strictly better.
+  const auto rank_of = [&](const study::RoaEntry* e) {
+    return 1 + std::count_if(r.regions.begin(), r.regions.end(),
+                             [&](const study::RoaEntry& o) { return fraction(o) > fraction(*e); });
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 0; i < by_volume.size(); ++i) {
+    const study::RoaEntry& e = *by_volume[i];
+    // The scenario's runs of this strategy that start inside its certified set.
+    int inside = 0, runs = 0;
+    for (const auto& spec : s.simulations) {
+      if (spec.controller != e.controller || spec.observer != e.observer) continue;
+      ++runs;
+      if (e.certified) {
+        const roa::Ellipsoid& E = *e.certified->region;
+        const model::Vector4d dx = spec.x0 - e.center;
+        inside += dx.dot(E.P * dx) <= E.level;
+      }
+    }
+    rows.push_back({e.certified ? fmt::format("{}", i + 1) : "-", fmt::format("{}", rank_of(&e)),
+                    e.name,
+                    e.certified ? fmt::format("{:.3g}", e.certified->region->volume) : "none",
+                    e.riccati_level ? fmt::format("{:.3g}", e.riccati_level->region->volume) : "-",
+                    fmt::format("{:.1f} % of {}", 100.0 * fraction(e), e.samples.size()),
+                    fmt::format("{}", e.certified_violations),
+                    e.certified ? fmt::format("{} of {}", inside, runs)
+                                : fmt::format("- ({} run{})", runs, runs == 1 ? "" : "s"),
+                    e.certified ? e.certified->method : e.reason});
+  }
+  const study::RoaOptions& o = r.roa_options;
+  doc.Section("Regions of attraction: from where each strategy brings the arm back");
+  doc.Paragraph(fmt::format(
+      "Certified: the largest ellipsoid {{x' P x <= c}} on which V = x' P x provably decreases, "
+      "from the exact TS embedding of the arm in its box (every vertex of the polytopic "
+      "inclusion, trace of P^-1 maximised by the LMIs, the level raised to the box, torque and "
+      "velocity limits, re-checked by eigenvalues); volume in rad^2 (rad/s)^2. For an LQR also "
+      "the classical estimate with its Riccati P. Measured: {0} x {0} initial states on the "
+      "(q1, q2) grid at rest and {1} seeded random states (seed {2}) in the box, each run {3:g} "
+      "s on the {4} plant; converged: within {5:g} of the operating point at the end. Every "
+      "sampled state inside a certified set must converge and decrease V along its run "
+      "(violations, which would fail the report loudly). Observer-based strategies start their "
+      "observer at the operating point; only their state-feedback loop is certified. The "
+      "figures roa_NAME draw each basin with the certified slice and the scenario's initial "
+      "states; roa_certified overlays the certified slices.{6}",
+      o.grid, o.samples, o.seed, o.t_end, scenario::ToString(o.plant), o.converged_radius,
+      internal::IsThesisScenario(s)
+          ? " The thesis compares strategies from one or two initial states each and does not ask "
+            "this question; the last columns but one say whether its runs start inside the "
+            "certified sets."
+          : ""));
+  doc.Table({"rank by certified volume", "rank by measured fraction", "strategy",
+             "certified volume", "Riccati-level volume", "converged (measured)", "violations",
+             "runs starting inside", "method or reason"},
+            rows);
+  nlohmann::json roa = nlohmann::json::object();
+  for (const auto& e : r.regions) roa[e.name] = ToJson(e, o);
+  (*summary)["roa"] = std::move(roa);
+}
+
+// Stage 8: the document and the summary, from the scenario and the results only.
 Document BuildDocument(const scenario::Scenario& s, const Results& r,
                        const std::vector<Figure>& figures, const fs::path& figdir,
                        nlohmann::json* summary) {
@@ -411,6 +498,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r,
   if (r.sweep) AddSweep(doc, s, *r.sweep, summary);
   if (!r.validation.empty()) AddValidation(doc, s, r, summary);
   AddSampling(doc, r, thesis, summary);
+  AddRegions(doc, s, r, summary);
   if (const auto departures = internal::Departures(s); !departures.empty()) {
     doc.Section("Where armctl departs from the thesis, and why");
     doc.List(departures);
@@ -456,14 +544,15 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
 
   Results r = RunStudies(s, o, say);
 
-  say(o.gnuplot ? "[6/7] drawing figures" : "[6/7] figures written, not drawn (no gnuplot)");
+  say(o.gnuplot ? "[7/8] drawing figures" : "[7/8] figures written, not drawn (no gnuplot)");
   const std::vector<Figure> figures = BuildFigures(s, r);
-  WriteFigures(figures, o, out);
+  const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
+  WriteFigures(figures, out, o.gnuplot, std::clamp(cores, 1u, 8u));
   if (!o.gnuplot) {
     r.missing.push_back("figures: not drawn (no gnuplot requested); the scripts are in figures/");
   }
 
-  say("[7/7] writing report.md, report.html, summary.json");
+  say("[8/8] writing report.md, report.html, summary.json");
   nlohmann::json summary = Summary(s, r);
   const Document doc = BuildDocument(s, r, figures, out.staging() / "figures", &summary);
   summary["missing"] = r.missing;

@@ -623,6 +623,25 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   return spec;
 }
 
+// The [roa] table.
+RoaSpec ReadRoa(TableReader& reader) {
+  RoaSpec spec;
+  if (auto b = reader.NumberList("box", 4)) {
+    for (int k = 0; k < 4; ++k) {
+      if (!((*b)[static_cast<size_t>(k)] > 0.0 && (*b)[static_cast<size_t>(k)] <= 100.0)) {
+        reader.Fail("box", "every entry must be in (0, 100]");
+      }
+    }
+    // The exact embedding of gravity needs the angles of both links inside (-pi, pi).
+    if (!((*b)[0] + (*b)[1] < 3.141592653589793)) {
+      reader.Fail("box", "the q1 and q2 bounds must add up to less than pi");
+    }
+    spec.box = Eigen::Map<const model::Vector4d>(b->data());
+  }
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
 }  // namespace
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
@@ -660,6 +679,11 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     TableReader sweep_reader(RequireTable(reader, "sweep", *sweep), "sweep", file);
     scenario.sweep = ReadSweep(sweep_reader, scenario);
     scenario.sweep->line = static_cast<int>(sweep->source().begin.line);
+  }
+  if (const toml::node* roa = reader.Get("roa")) {
+    TableReader roa_reader(RequireTable(reader, "roa", *roa), "roa", file);
+    scenario.roa = ReadRoa(roa_reader);
+    scenario.roa->line = static_cast<int>(roa->source().begin.line);
   }
   reader.RejectUnknownKeys();
   return scenario;

@@ -202,6 +202,10 @@ std::string ToToml(const Scenario& scenario) {
       out += fmt::format("velocity_limit = {}\n", TomlValue(*sw->options.velocity_limit));
     }
   }
+  if (const auto& roa = scenario.roa) {
+    out += fmt::format("\n[roa]\nbox = {}  # q1, q2 [rad], dq1, dq2 [rad/s]\n",
+                       VectorToToml(roa->box));
+  }
   return out;
 }
 

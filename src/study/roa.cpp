@@ -25,20 +25,81 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-std::vector<const scenario::ControllerSpec*> Selected(const scenario::Scenario& s,
-                                                      const RoaOptions& o) {
-  for (const auto& name : o.only) {
-    if (s.FindController(name) == nullptr) {
-      throw std::invalid_argument(fmt::format("no controller named '{}'", name));
+// One entry to analyse: a controller alone, or a pair a simulation runs.
+struct Strategy {
+  std::string name;
+  const scenario::ControllerSpec* controller = nullptr;
+  const scenario::ObserverSpec* observer = nullptr;  ///< null: feedback of the true state
+  const scenario::SimulationSpec* first = nullptr;   ///< the first simulation that runs it
+};
+
+std::string PairName(const std::string& controller, const std::string& observer) {
+  return controller + "+" + observer;
+}
+
+// Every controller in scenario order, then every pair in the order simulations first run them;
+// only those named in `only` when it is not empty.
+std::vector<Strategy> Strategies(const scenario::Scenario& s, const RoaOptions& o) {
+  std::vector<Strategy> all;
+  for (const auto& c : s.controllers) {
+    Strategy st{c.name, &c, nullptr, nullptr};
+    for (const auto& sim : s.simulations) {
+      if (sim.controller == c.name) {
+        st.first = &sim;
+        break;
+      }
+    }
+    all.push_back(st);
+  }
+  for (const auto& sim : s.simulations) {
+    if (!sim.controller || !sim.observer) continue;
+    const std::string name = PairName(*sim.controller, *sim.observer);
+    const bool seen =
+        std::any_of(all.begin(), all.end(), [&](const Strategy& st) { return st.name == name; });
+    if (!seen) {
+      all.push_back({name, s.FindController(*sim.controller), s.FindObserver(*sim.observer), &sim});
     }
   }
-  std::vector<const scenario::ControllerSpec*> out;
-  for (const auto& c : s.controllers) {
-    if (o.only.empty() || std::find(o.only.begin(), o.only.end(), c.name) != o.only.end()) {
-      out.push_back(&c);
+  const auto named = [&](const std::string& name) {
+    return std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+  };
+  for (const auto& name : o.only) {
+    if (std::none_of(all.begin(), all.end(), [&](const Strategy& st) { return st.name == name; })) {
+      throw std::invalid_argument(fmt::format(
+          "only: no controller or simulated controller+observer pair named '{}'", name));
     }
+  }
+  std::vector<Strategy> out;
+  for (const Strategy& st : all) {
+    if (o.only.empty() || named(st.name)) out.push_back(st);
   }
   return out;
+}
+
+// Each controller and observer the strategies use, designed once.
+void DesignStrategies(const scenario::Scenario& s, const std::vector<Strategy>& strategies,
+                      unsigned threads, DesignSet* designs) {
+  std::vector<const scenario::ControllerSpec*> controllers;
+  std::vector<const scenario::ObserverSpec*> observers;
+  for (const Strategy& st : strategies) {
+    if (std::find(controllers.begin(), controllers.end(), st.controller) == controllers.end()) {
+      controllers.push_back(st.controller);
+    }
+    if (st.observer != nullptr &&
+        std::find(observers.begin(), observers.end(), st.observer) == observers.end()) {
+      observers.push_back(st.observer);
+    }
+  }
+  designs->controllers.resize(controllers.size());
+  designs->observers.resize(observers.size());
+  ParallelFor(controllers.size() + observers.size(), threads, [&](size_t i) {
+    if (i < controllers.size()) {
+      designs->controllers[i] = DesignController(s.plant, *controllers[i]);
+    } else {
+      const size_t k = i - controllers.size();
+      designs->observers[k] = DesignObserver(s.plant, *observers[k]);
+    }
+  });
 }
 
 void RequireOptions(const RoaOptions& o) {
@@ -59,15 +120,7 @@ void RequireOptions(const RoaOptions& o) {
   }
 }
 
-// The limits a controller runs under: those of the first simulation that runs it.
-const scenario::SimulationSpec* FirstRun(const scenario::Scenario& s, const std::string& name) {
-  for (const auto& sim : s.simulations) {
-    if (sim.controller == name) return &sim;
-  }
-  return nullptr;
-}
-
-// Stage 1: the certified set of one controller (or why there is none).
+// Stage 1: the certified set of one controller's state-feedback loop (or why there is none).
 void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::ArmLimits limits,
              RoaEntry* e) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -79,13 +132,11 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
     e->reason = "a direct discrete design: the certificate is of continuous-time loops";
     return;
   }
+  limits.box = e->certified_box;
   roa::Certificate cert;
   if (const FuzzyDesignOn* f = c.fuzzy()) {
-    e->box = f->ts_model->box();
-    limits.box = e->box;
     cert = roa::CertifyPdc(*f->ts_model, f->fuzzy.F, limits, FuzzyLmiOptions());
   } else {
-    e->box = limits.box;
     if (!c.linearization.x0.isZero()) {
       e->reason =
           fmt::format("designed at q = [{:g}, {:g}]: regions are certified about upright only",
@@ -104,6 +155,15 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
     e->reason = cert.message;
   }
   e->certify_seconds = Seconds(t0);
+}
+
+// Why a pair has no certificate of its own, or why it cannot run at all.
+std::string PairReason(const Strategy& st, const ObserverDesign& o) {
+  if (!o.ok()) return fmt::format("no observer design: {}", o.message());
+  return fmt::format(
+      "observer-based loop: only the state-feedback loop is certified (entry '{}'); the "
+      "estimation error x - xhat is not part of any certificate",
+      st.controller->name);
 }
 
 // The initial states about the operating point `center`: the (q1, q2) grid at zero velocity,
@@ -164,14 +224,19 @@ void Classify(const sim::SimulationResult& r, const Vector4d& center, double rad
   s->time_to_converge = last_outside < 0 ? 0.0 : r.t(last_outside + 1);
 }
 
-// Stage 2: every sample simulated (one shared loop on the analytic plant; MuJoCo's plant has
-// state, so one loop per sample there).
-void Sample(const scenario::Scenario& s, const ControllerDesign& c,
+// The period a strategy's digital parts fix, if any (a direct discrete design runs only at its
+// own period; the scenario keeps a pair's two periods equal).
+std::optional<double> DesignPeriod(const ControllerDesign& c, const ObserverDesign* o) {
+  if (c.sample_time) return c.sample_time;
+  return o != nullptr ? o->sample_time : std::nullopt;
+}
+
+// Stage 2: every sample simulated, the observer (for a pair) started at the operating point.
+// One shared loop on the analytic plant; MuJoCo's plant has state, so one loop per sample there.
+void Sample(const scenario::Scenario& s, const ControllerDesign& c, const ObserverDesign* obs,
             const scenario::SimulationSpec* first, const RoaOptions& o, RoaEntry* e) {
   const auto t0 = std::chrono::steady_clock::now();
-  // The design's operating point: upright for the TS kinds, its linearisation point else.
-  const Vector4d center = c.fuzzy() != nullptr ? Vector4d::Zero() : c.linearization.x0;
-  e->samples = InitialStates(center, e->box, o);
+  e->samples = InitialStates(e->center, e->box, o);
   sim::SimulationOptions so;
   so.t_end = o.t_end;
   so.output_dt = o.t_end / 300.0;
@@ -179,15 +244,16 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c,
     so.velocity_limit = first->options.velocity_limit;
     so.torque_limit = first->options.torque_limit;
   }
-  const LoopRequest request{o.plant, 1e-4, &c, nullptr};
+  if (const auto T = DesignPeriod(c, obs)) so.sampling = sim::Sampling{*T, 0.0, {}};
+  const LoopRequest request{o.plant, 1e-4, &c, obs};
   MujocoModelCache mujoco;
   std::optional<BuiltLoop> shared;
   if (o.plant == scenario::PlantKind::kNonlinear) shared = BuildLoop(s.plant, request, &mujoco);
   ParallelFor(e->samples.size(), o.threads, [&](size_t i) {
     RoaSample& sample = e->samples[i];
     const auto run = [&](const BuiltLoop& loop) {
-      const sim::SimulationResult r = sim::Simulate(loop.View(sample.x0, Vector4d::Zero()), so);
-      Classify(r, center, o.converged_radius, &sample);
+      const sim::SimulationResult r = sim::Simulate(loop.View(sample.x0, e->center), so);
+      Classify(r, e->center, o.converged_radius, &sample);
       if (e->certified) {
         const roa::Ellipsoid& E = *e->certified->region;
         sample.inside_certified = sample.x0.dot(E.P * sample.x0) <= E.level;
@@ -221,41 +287,72 @@ const char* ToString(RoaOutcome outcome) {
   return "?";
 }
 
-std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
-                                     DesignSet* designs) {
-  RequireOptions(o);
-  const std::vector<const scenario::ControllerSpec*> selected = Selected(s, o);
-  designs->controllers.resize(selected.size());
-  ParallelFor(selected.size(), o.threads,
-              [&](size_t i) { designs->controllers[i] = DesignController(s.plant, *selected[i]); });
-  std::vector<RoaEntry> entries(selected.size());
-  for (size_t i = 0; i < selected.size(); ++i) {
-    const ControllerDesign& c = designs->controllers[i];
-    RoaEntry& e = entries[i];
-    e.controller = c.name;
-    const scenario::SimulationSpec* first = FirstRun(s, c.name);
-    roa::ArmLimits limits;
-    limits.box = kLinearBox;
-    if (first != nullptr) {
-      limits.torque_limit = first->options.torque_limit;
-      limits.velocity_limit = first->options.velocity_limit;
+namespace {
+
+// Every entry analysed with the designs at hand.
+std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
+                              const std::vector<Strategy>& strategies, const DesignSet& designs) {
+  std::vector<RoaEntry> entries(strategies.size());
+  for (size_t i = 0; i < strategies.size(); ++i) {
+    const Strategy& st = strategies[i];
+    const ControllerDesign* found = designs.FindController(st.controller->name);
+    const ObserverDesign* obs =
+        st.observer != nullptr ? designs.FindObserver(st.observer->name) : nullptr;
+    if (found == nullptr || (st.observer != nullptr && obs == nullptr)) {
+      throw std::invalid_argument(fmt::format("{}: not designed", st.name));
     }
-    Certify(s.plant, c, limits, &e);
-    if (e.box.isZero()) e.box = c.fuzzy() ? c.fuzzy()->ts_model->box() : kLinearBox;
-    if (c.ok()) Sample(s, c, first, o, &e);
+    const ControllerDesign& c = *found;
+    RoaEntry& e = entries[i];
+    e.name = st.name;
+    e.controller = c.name;
+    if (obs != nullptr) e.observer = obs->name;
+    // The TS model is of the arm about upright; a linear design about its linearisation point.
+    const FuzzyDesignOn* f = c.fuzzy();
+    e.center = f != nullptr ? Vector4d::Zero() : c.linearization.x0;
+    e.box = s.roa ? s.roa->box : f != nullptr ? f->ts_model->box() : kLinearBox;
+    e.certified_box = f != nullptr ? e.box.cwiseMin(f->ts_model->box()) : e.box;
+    roa::ArmLimits limits;
+    if (st.first != nullptr) {
+      limits.torque_limit = st.first->options.torque_limit;
+      limits.velocity_limit = st.first->options.velocity_limit;
+    }
+    if (obs == nullptr) {
+      Certify(s.plant, c, limits, &e);
+    } else {
+      e.reason = c.ok() ? PairReason(st, *obs) : "no design: " + c.message();
+    }
+    if (c.ok() && (obs == nullptr || obs->ok())) Sample(s, c, obs, st.first, o, &e);
   }
   return entries;
 }
 
+}  // namespace
+
+std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
+                                     DesignSet* designs) {
+  RequireOptions(o);
+  const std::vector<Strategy> strategies = Strategies(s, o);
+  DesignStrategies(s, strategies, o.threads, designs);
+  return Analyse(s, o, strategies, *designs);
+}
+
+std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
+                                     const DesignSet& designs) {
+  RequireOptions(o);
+  return Analyse(s, o, Strategies(s, o), designs);
+}
+
 std::string RoaCsv(const std::vector<RoaEntry>& entries) {
   std::string out =
-      "controller,q1,q2,dq1,dq2,grid,outcome,time_to_converge,inside_certified,kept_certificate\n";
+      "controller,q1,q2,dq1,dq2,grid,outcome,time_to_converge,inside_certified,kept_certificate,"
+      "observer\n";
   for (const RoaEntry& e : entries) {
     for (const RoaSample& s : e.samples) {
-      fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{},{},{},{}\n", e.controller,
+      fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{},{},{},{},{}\n", e.controller,
                      s.x0(0), s.x0(1), s.x0(2), s.x0(3), s.on_grid ? 1 : 0, ToString(s.outcome),
                      s.time_to_converge ? fmt::format("{}", *s.time_to_converge) : "",
-                     s.inside_certified ? 1 : 0, s.kept_certificate ? 1 : 0);
+                     s.inside_certified ? 1 : 0, s.kept_certificate ? 1 : 0,
+                     e.observer.value_or(""));
     }
   }
   return out;

@@ -276,6 +276,54 @@ TEST_F(ReproduceTest, SamplingSectionTabulatesItsRuns) {
   }
 }
 
+// The regions section ranks what summary.json holds: every controller and every simulated pair,
+// the certified ones by volume, each basin drawn, and no certificate broken by a sampled run.
+TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const std::string md = testing::ReadText(*dir_ / "report" / "report.md");
+  const size_t at = md.find("## Regions of attraction");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  const nlohmann::json j =
+      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
+  const nlohmann::json& roa = j["roa"];
+  for (const char* name : {"lqr1", "lqr2", "pp1", "pp2", "ts", "lqr1+obs", "ts+tso"}) {
+    ASSERT_TRUE(roa.contains(name)) << name;
+  }
+  // Rows in the order of the table, with the volume each shows.
+  std::vector<std::pair<std::string, double>> certified;
+  for (const auto& [name, e] : roa.items()) {
+    EXPECT_EQ(e["certified_violations"], 0) << name;
+    // --quick: 120 random states and an 11 x 11 grid per strategy.
+    EXPECT_EQ(e["sampled"]["samples"], 120 + 11 * 11) << name;
+    EXPECT_EQ(e["sampled"]["grid"], 11) << name;
+    const size_t row = section.find(" | " + name + " | ");
+    ASSERT_NE(row, std::string::npos) << name;
+    if (e["certified"].is_object()) {
+      const double v = e["certified"]["volume"].get<double>();
+      EXPECT_NE(section.find(fmt::format(" | {} | {:.3g} | ", name, v)), std::string::npos) << name;
+      certified.emplace_back(name, v);
+    }
+    if (e["observer"].is_string()) {
+      EXPECT_TRUE(e["certified"].is_null()) << name;
+      EXPECT_NE(e["reason"].get<std::string>().find("only the state-feedback loop"),
+                std::string::npos)
+          << name;
+    }
+    EXPECT_TRUE(fs::exists(*dir_ / "report" / "figures" / ("roa_" + name + ".png"))) << name;
+  }
+  ASSERT_GE(certified.size(), 4u);
+  std::sort(certified.begin(), certified.end(),
+            [](const auto& a, const auto& b) { return a.second > b.second; });
+  for (size_t k = 0; k + 1 < certified.size(); ++k) {
+    EXPECT_LT(section.find(" | " + certified[k].first + " | "),
+              section.find(" | " + certified[k + 1].first + " | "))
+        << certified[k].first << " (volume " << certified[k].second << ") is ranked below "
+        << certified[k + 1].first;
+  }
+  EXPECT_TRUE(fs::exists(*dir_ / "report" / "figures" / "roa_certified.png"));
+}
+
 // docs/thesis-notes.md: every printed gain reproduced (2 printed decimals, some truncated).
 TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;

@@ -121,6 +121,15 @@ INSTANTIATE_TEST_SUITE_P(
                  "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nsample_time = 0.01\n"
                  "[sweep]\ncontroller = \"k\"\n",
                  "sweep.controller: \"k\" is a discrete design: the sweep runs continuous ones"},
+        BadInput{"roa box of three entries", "[roa]\nbox = [0.5, 0.5, 3]\n",
+                 "bad.toml:2: roa.box: expected 4 numbers, got 3"},
+        BadInput{"roa box with a zero", "[roa]\nbox = [0.5, 0, 3, 3]\n",
+                 "roa.box: every entry must be in (0, 100]"},
+        BadInput{"roa box past the gravity embedding", "[roa]\nbox = [2, 1.2, 3, 3]\n",
+                 "roa.box: the q1 and q2 bounds must add up to less than pi"},
+        BadInput{"unknown roa key", "[roa]\nbox = [0.5, 0.5, 3, 3]\nsamples = 10\n",
+                 "bad.toml:3: roa.samples: unknown key"},
+        BadInput{"roa not a table", "roa = 1\n", "roa: expected a table"},
         BadInput{"delay without sampling", "[[simulation]]\nname = \"s\"\ndelay = 0.001\n",
                  "bad.toml:3: simulation[1].delay: only used with sample_time"},
         BadInput{"sensor without sampling",
@@ -301,6 +310,17 @@ TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
   EXPECT_EQ(fig->options.t_end, 2.0);
   EXPECT_EQ(s.FindSimulation("fig2_5a")->options.t_end, 8.0);
   EXPECT_EQ(s.FindSimulation("fig3_2a")->plant, PlantKind::kLinear);
+}
+
+TEST(ScenarioTest, RoaBoxRoundTrips) {
+  EXPECT_FALSE(ParseScenario("", "a.toml").roa.has_value());
+  const Scenario s = ParseScenario("\n[roa]\nbox = [0.25, 0.75, 2, 4.5]\n", "a.toml");
+  ASSERT_TRUE(s.roa.has_value());
+  EXPECT_EQ(s.roa->box, model::Vector4d(0.25, 0.75, 2.0, 4.5));
+  EXPECT_EQ(s.roa->line, 2);
+  const Scenario back = ParseScenario(ToToml(s), "b.toml");
+  ASSERT_TRUE(back.roa.has_value());
+  EXPECT_EQ(back.roa->box, s.roa->box);
 }
 
 TEST(ScenarioTest, SimulationsRoundTrip) {

@@ -17,9 +17,11 @@
 #include <string_view>
 #include <vector>
 
+#include "armctl/io/output_folder.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/simulator.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/roa.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/sweep.hpp"
 #include "armctl/study/validate.hpp"
@@ -64,6 +66,27 @@ std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep);
 /// validation entry has a difference.
 std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>& validation);
 
+/// An initial state of one of the scenario's runs, marked on a basin map by its angles.
+struct RoaMark {
+  std::string label;  ///< the simulation's name
+  double q1 = 0.0, q2 = 0.0;
+};
+
+/// The figure name of a strategy's basin map: "roa_" + the entry's name ("roa_CONTROLLER" or
+/// "roa_CONTROLLER+OBSERVER": '+' is in no scenario name, so no two entries share one).
+std::string RoaFigureName(const std::string& entry);
+/// The initial states of the scenario's runs of a strategy (same controller and observer).
+std::vector<RoaMark> RoaMarks(const scenario::Scenario& s, const study::RoaEntry& e);
+/// One strategy's basin on the (q1, q2) plane at zero velocity: the grid's initial states by
+/// outcome, the slice of the certified set at dq = 0 (an ellipse, when certified) and `marks`.
+/// Equal axis scales, ranges from all of it. nullopt without grid samples.
+std::optional<Figure> RoaBasinMap(const study::RoaEntry& e, const std::vector<RoaMark>& marks);
+/// Every certified set's slice at dq = 0 in one figure. nullopt when nothing is certified.
+std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& entries);
+/// The points of a certified set's slice at dq = 0, {q : q' P_qq q = level} about the origin,
+/// as a closed polygon of `points` + 1 vertices (the first repeated).
+std::vector<std::pair<double, double>> CertifiedSlice(const roa::Ellipsoid& E, int points);
+
 /// gnuplot's path on PATH, or nullopt.
 std::optional<std::filesystem::path> FindGnuplot();
 
@@ -78,5 +101,10 @@ class RenderError : public std::runtime_error {
 /// goes to `folder`/gnuplot.log. @throws RenderError when gnuplot fails or cannot start.
 void RenderFigures(const std::filesystem::path& gnuplot, const std::filesystem::path& folder,
                    const std::vector<std::string>& names, unsigned processes);
+
+/// Writes every figure's data and script into `out`'s figures/ folder with all.gp (redraws
+/// them all in one process), then draws them with RenderFigures when `gnuplot` is given.
+void WriteFigures(const std::vector<Figure>& figures, const io::OutputFolder& out,
+                  const std::optional<std::filesystem::path>& gnuplot, unsigned processes);
 
 }  // namespace armctl::report

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "armctl/study/design.hpp"
+#include "armctl/study/roa.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 
@@ -35,5 +36,12 @@ nlohmann::json ToJson(const study::SamplingEntry& e);
 /// {"simulation", "continuous": RUN, "sampled": [RUN, ...]}, RUN = {"sample_time" (null when
 /// continuous), "status", "settling_time", "peak_torque"}.
 nlohmann::json ToJson(const study::PeriodStudy& study);
+
+/// The `armctl roa --json` entry: {"controller", "observer" (null for the state-feedback loop),
+///  "center", "certified": {"P", "level", "box", "volume", "method", "certificate":
+///  {"min_eigenvalue", "solves"}} or null, "reason" (null when certified), "riccati_level" (as
+///  certified, or null), "sampled": {"samples", "grid", "converged", "fraction", "seed", "t_end",
+///  "plant", "box"}, "certified_violations", "certify_seconds", "sample_seconds"}.
+nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& options);
 
 }  // namespace armctl::report

@@ -126,6 +126,15 @@ struct SweepSpec {
   int line = 0;
 };
 
+/// The [roa] table: where regions of attraction are certified and sampled (armctl roa).
+struct RoaSpec {
+  /// Half-widths [q1, q2, dq1, dq2] of the box about each design's operating point (rad,
+  /// rad/s): the random initial states and the (q1, q2) grid lie in it, and every certified set
+  /// inside it (a TS-PDC's also inside its model's box, where its TS model holds).
+  model::Vector4d box{0.5, 0.5, 3.5, 3.5};
+  int line = 0;
+};
+
 struct Scenario {
   std::string name = "unnamed";             ///< short identifier, used in reports
   std::string description;                  ///< free text
@@ -134,6 +143,7 @@ struct Scenario {
   std::vector<ObserverSpec> observers;      ///< [[observer]] tables, in file order
   std::vector<SimulationSpec> simulations;  ///< [[simulation]] tables, in file order
   std::optional<SweepSpec> sweep;           ///< the [sweep] table
+  std::optional<RoaSpec> roa;               ///< the [roa] table
   std::string source;                       ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.

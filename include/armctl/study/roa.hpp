@@ -19,10 +19,12 @@
 namespace armctl::study {
 
 struct RoaOptions {
-  std::vector<std::string> only;  ///< controller names; empty: all
-  int samples = 1000;             ///< seeded random initial states in the box (about the
-                                  ///< design's operating point)
-  int grid = 21;                  ///< grid x grid states on (q1, q2) at zero velocity; 0: none
+  /// Entry names: a controller's (its state-feedback loop) or a pair's "CONTROLLER+OBSERVER";
+  /// empty: every controller, then every pair a simulation runs.
+  std::vector<std::string> only;
+  int samples = 1000;  ///< seeded random initial states in the box (about the
+                       ///< design's operating point)
+  int grid = 21;       ///< grid x grid states on (q1, q2) at zero velocity; 0: none
   std::uint64_t seed = 1;
   scenario::PlantKind plant = scenario::PlantKind::kNonlinear;  ///< or kMujoco
   double t_end = 3.0;                                           ///< s, each sampled run
@@ -47,15 +49,25 @@ struct RoaSample {
   bool kept_certificate = true;
 };
 
+/// One strategy: a controller on the true state, or a controller with the observer a
+/// simulation pairs it with (the observer started at the operating point, knowing nothing).
 struct RoaEntry {
+  std::string name;  ///< the controller's, or "CONTROLLER+OBSERVER"
   std::string controller;
-  /// The certified set, or nullopt with `reason`.
+  std::optional<std::string> observer;
+  /// The certified set, or nullopt with `reason`. A pair has none: only the state-feedback loop
+  /// is certified (the estimation error is not part of the certificate), and the reason says so.
   std::optional<roa::Certificate> certified;
   std::string reason;
   /// For an LQR, the classical estimate with its Riccati P (level by bisection), when certified.
   std::optional<roa::Certificate> riccati_level;
-  model::Vector4d box = model::Vector4d::Zero();  ///< where the samples and the certificate live
-  std::vector<RoaSample> samples;                 ///< grid first, then the random states
+  model::Vector4d center = model::Vector4d::Zero();  ///< the design's operating point
+  /// Half-widths of the box about `center` where the samples lie ([roa] box, else the TS
+  /// model's box for a TS-PDC and the thesis's TS box for the others).
+  model::Vector4d box = model::Vector4d::Zero();
+  /// Where the certificate holds: `box`, for a TS-PDC clipped to its model's box.
+  model::Vector4d certified_box = model::Vector4d::Zero();
+  std::vector<RoaSample> samples;  ///< grid first, then the random states
   int converged = 0;  ///< within the run's t_end (a slow loop converges later: see below)
   /// Samples inside the certified set whose run diverged, left the set (V above its start) or
   /// did not decrease V: each breaks the certificate's promise.
@@ -64,14 +76,21 @@ struct RoaEntry {
   double sample_seconds = 0.0;
 };
 
-/// The analysis of every selected controller, in scenario order. The designs are made here
-/// (into `designs`). Torque and velocity limits come from the first simulation that runs the
-/// controller (none without one); linear designs are certified about upright only.
+/// The analysis of every selected entry: controllers in scenario order, then the pairs in the
+/// order simulations first run them. The designs are made here (into `designs`). Torque and
+/// velocity limits come from the first simulation that runs the controller (or the pair; none
+/// without one); linear designs are certified about upright only.
 /// @throws std::invalid_argument for an unknown name in `only` or options out of range.
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& scenario, const RoaOptions& options,
                                      DesignSet* designs);
+/// The same with the designs already made (`designs` holds every controller and observer the
+/// selected entries use, e.g. DesignAll's).
+/// @throws std::invalid_argument as above, or when a design is missing from `designs`.
+std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& scenario, const RoaOptions& options,
+                                     const DesignSet& designs);
 
-/// The samples as CSV: controller,q1,q2,dq1,dq2,grid,outcome,time_to_converge,inside_certified.
+/// The samples as CSV: controller,q1,q2,dq1,dq2,grid,outcome,time_to_converge,inside_certified,
+/// kept_certificate,observer (empty for the state-feedback loop).
 std::string RoaCsv(const std::vector<RoaEntry>& entries);
 
 }  // namespace armctl::study
