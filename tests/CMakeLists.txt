@@ -61,6 +61,23 @@ if(NOT ARMCTL_SANITIZE)
   set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)
 endif()
 
+# Peers: scipy (Debian python3-scipy, installed by scripts/install-deps) run against the system
+# interpreter explicitly (PATH may put a python3 without numpy first).
+set(ARMCTL_SYSTEM_PYTHON /usr/bin/python3)
+execute_process(COMMAND ${ARMCTL_SYSTEM_PYTHON} -c "import numpy, scipy"
+                RESULT_VARIABLE armctl_no_scipy OUTPUT_QUIET ERROR_QUIET)
+if(armctl_no_scipy)
+  message(WARNING "${ARMCTL_SYSTEM_PYTHON} cannot import numpy and scipy: the peer.roa_scipy test "
+                  "is not built (scripts/install-deps installs python3-numpy and python3-scipy)")
+else()
+  add_test(NAME peer.roa_scipy
+           COMMAND ${CMAKE_COMMAND} -DARMCTL=$<TARGET_FILE:armctl_cli>
+                   -DPYTHON=${ARMCTL_SYSTEM_PYTHON} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/peer_roa_scipy
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/peer/roa_scipy_peer.cmake)
+  set_tests_properties(peer.roa_scipy PROPERTIES TIMEOUT 300)
+endif()
+
 # The libFuzzer harness (fuzz/): built with clang and run for 60 s on the scenario corpus. Not
 # under the sanitizer build (the harness carries its own sanitizers).
 if(NOT ARMCTL_SANITIZE)
