@@ -56,4 +56,14 @@ bool ArmParameters::Validate(std::string* why) const {
   return true;
 }
 
+ArmParameters WithPayload(const ArmParameters& p, double mass) {
+  if (mass == 0.0) return p;
+  ArmParameters out = p;
+  out.m2 = p.m2 + mass;
+  out.lc2 = (p.m2 * p.lc2 + mass * p.l2) / out.m2;
+  const double link = p.lc2 - out.lc2, tip = p.l2 - out.lc2;
+  out.I2 = p.I2 + p.m2 * link * link + mass * tip * tip;
+  return out;
+}
+
 }  // namespace armctl::model

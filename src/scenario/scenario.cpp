@@ -81,14 +81,27 @@ void RequireIdentifier(const TableReader& reader, std::string_view key, const st
 }
 
 // The [plant] table: every ArmParameters field, each optional, each range-checked.
-model::ArmParameters ReadPlant(const toml::table& table, const std::string& file) {
-  TableReader reader(table, "plant", file);
-  model::ArmParameters p;
+// A payload beyond this is not a payload of this arm (link 2 weighs 3.88 kg).
+constexpr double kMaxPayload = 1e4;
+
+// An arm: [plant] (from Table 2.2's values), or a simulation's own arm (from [plant]'s).
+model::ArmParameters ReadPlant(const toml::table& table, const std::string& prefix,
+                               const std::string& file, const model::ArmParameters& base) {
+  TableReader reader(table, prefix, file);
+  model::ArmParameters p = base;
   for (const model::ParameterField& field : model::ArmParameterFields()) {
     if (auto value = reader.Number(field.name)) {
       if (auto reason = model::CheckParameterValue(field, *value)) reader.Fail(field.name, *reason);
       p.*field.member = *value;
     }
+  }
+  // A point mass at the tip of link 2, folded into link 2's parameters (model::WithPayload).
+  if (auto payload = reader.Number("payload")) {
+    if (!(*payload >= 0.0 && *payload <= kMaxPayload)) {
+      reader.Fail("payload",
+                  fmt::format("must be in [0, {:g}] kg (got {})", kMaxPayload, *payload));
+    }
+    p = model::WithPayload(p, *payload);
   }
   reader.RejectUnknownKeys();
   RequireAdmissibleArm(reader, p);
@@ -520,6 +533,10 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   }
   o.sampling = ReadSampling(reader);
   RequireDesignPeriods(reader, scenario, spec);
+  if (const toml::node* arm = reader.Get("arm")) {
+    spec.arm = ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(),
+                         scenario.plant);
+  }
   if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",
@@ -642,7 +659,85 @@ RoaSpec ReadRoa(TableReader& reader) {
   return spec;
 }
 
+// One entry of [uncertainty]: { rel = r } about the nominal value, or { min = a, max = b }.
+UncertainParameter ReadUncertainParameter(TableReader& reader, std::string_view key,
+                                          const model::ParameterField* field, double nominal) {
+  TableReader entry(RequireTable(reader, key, *reader.Get(key)), reader.Dotted(key), reader.file());
+  UncertainParameter u{std::string(key), nominal, nominal};
+  const auto rel = entry.Number("rel");
+  const auto min = entry.Number("min"), max = entry.Number("max");
+  if (rel) {
+    if (min || max) entry.Fail("rel", "give rel or min and max, not both");
+    if (field == nullptr) entry.Fail("rel", "the payload is nominally 0 kg: give min and max");
+    // Positive parameters stay positive: rel < 1.
+    const double top = field->bound == model::ParameterBound::kPositive ? 1.0 : 1e6;
+    if (!(*rel >= 0.0 && *rel < top)) {
+      entry.Fail("rel", fmt::format("must be in [0, {:g}) (got {})", top, *rel));
+    }
+    u.min = nominal - *rel * std::abs(nominal);
+    u.max = nominal + *rel * std::abs(nominal);
+  } else {
+    if (!min || !max) entry.Fail(min ? "max" : "min", "required: give rel, or min and max");
+    u.min = *min;
+    u.max = *max;
+    if (!(u.min <= u.max)) {
+      entry.Fail("min", fmt::format("must be <= max (got {} > {})", u.min, u.max));
+    }
+  }
+  for (const auto& [name, value] : {std::pair{"min", u.min}, std::pair{"max", u.max}}) {
+    std::optional<std::string> reason;
+    if (field != nullptr) {
+      reason = model::CheckParameterValue(*field, value);
+    } else if (!(value >= 0.0 && value <= kMaxPayload)) {
+      reason = fmt::format("must be in [0, {:g}] kg (got {})", kMaxPayload, value);
+    }
+    if (reason) entry.Fail(rel ? "rel" : name, fmt::format("{} bound {}", name, *reason));
+  }
+  entry.RejectUnknownKeys();
+  return u;
+}
+
+// The [uncertainty] table.
+UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters& plant) {
+  UncertaintySpec spec;
+  for (const model::ParameterField& field : model::ArmParameterFields()) {
+    if (reader.Get(field.name) != nullptr) {
+      spec.parameters.push_back(
+          ReadUncertainParameter(reader, field.name, &field, plant.*field.member));
+    }
+  }
+  if (reader.Get("payload") != nullptr) {
+    spec.parameters.push_back(ReadUncertainParameter(reader, "payload", nullptr, 0.0));
+  }
+  spec.distribution = ReadWord<Distribution>(
+      reader, "distribution",
+      {{"uniform", Distribution::kUniform}, {"normal", Distribution::kNormal}},
+      Distribution::kUniform);
+  if (auto v = reader.Number("samples")) {
+    if (!(*v >= 1.0 && *v <= 1e6 && std::floor(*v) == *v)) {
+      reader.Fail("samples", fmt::format("must be a whole number in [1, 1000000] (got {})", *v));
+    }
+    spec.samples = static_cast<int>(*v);
+  }
+  if (auto v = reader.Number("seed")) {
+    if (!(*v >= 0.0 && *v <= 9007199254740992.0 && std::floor(*v) == *v)) {
+      reader.Fail("seed", fmt::format("must be a whole number >= 0 (got {})", *v));
+    }
+    spec.seed = static_cast<std::uint64_t>(*v);
+  }
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
 }  // namespace
+
+const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec) {
+  return spec.arm ? *spec.arm : scenario.plant;
+}
+
+const char* ToString(Distribution distribution) {
+  return distribution == Distribution::kNormal ? "normal" : "uniform";
+}
 
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   const std::string file(source_name);
@@ -670,7 +765,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   }
   if (auto description = reader.String("description")) scenario.description = *description;
   if (const toml::node* plant = reader.Get("plant")) {
-    scenario.plant = ReadPlant(RequireTable(reader, "plant", *plant), file);
+    scenario.plant = ReadPlant(RequireTable(reader, "plant", *plant), "plant", file, {});
   }
   scenario.controllers = ReadSpecs<ControllerSpec>(reader, "controller");
   scenario.observers = ReadSpecs<ObserverSpec>(reader, "observer");
@@ -684,6 +779,14 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     TableReader roa_reader(RequireTable(reader, "roa", *roa), "roa", file);
     scenario.roa = ReadRoa(roa_reader);
     scenario.roa->line = static_cast<int>(roa->source().begin.line);
+  }
+  if (const toml::node* u = reader.Get("uncertainty")) {
+    TableReader u_reader(RequireTable(reader, "uncertainty", *u), "uncertainty", file);
+    scenario.uncertainty = ReadUncertainty(u_reader, scenario.plant);
+    scenario.uncertainty->line = static_cast<int>(u->source().begin.line);
+    if (scenario.uncertainty->parameters.empty()) {
+      reader.Fail("uncertainty", "names no parameter: give at least one [plant] key or payload");
+    }
   }
   reader.RejectUnknownKeys();
   return scenario;

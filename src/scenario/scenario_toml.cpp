@@ -146,6 +146,16 @@ std::string SamplingToToml(const sim::Sampling& s) {
       VectorToToml(m.noise_std), m.seed, TomlValue(std::string(sim::ToString(m.velocity))));
 }
 
+// Every field of an arm, one key per line with its unit.
+std::string ParametersToToml(const model::ArmParameters& p) {
+  std::string out;
+  for (const model::ParameterField& field : model::ArmParameterFields()) {
+    out += fmt::format("{} = {}  # {}, {}\n", field.name, TomlValue(p.*field.member), field.unit,
+                       field.description);
+  }
+  return out;
+}
+
 std::string SimulationToToml(const SimulationSpec& spec) {
   const sim::SimulationOptions& o = spec.options;
   std::string out = fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
@@ -171,6 +181,7 @@ std::string SimulationToToml(const SimulationSpec& spec) {
   if (o.torque_limit)
     out += fmt::format("torque_limit = {}  # N m\n", VectorToToml(*o.torque_limit));
   if (o.sampling) out += SamplingToToml(*o.sampling);
+  if (spec.arm) out += "[simulation.arm]\n" + ParametersToToml(*spec.arm);
   return out;
 }
 
@@ -181,11 +192,7 @@ std::string ToToml(const Scenario& scenario) {
   out += fmt::format("# armctl scenario, resolved (every default filled in)\n");
   out += fmt::format("name = {}\n", TomlValue(scenario.name));
   out += fmt::format("description = {}\n", TomlValue(scenario.description));
-  out += "\n[plant]\n";
-  for (const model::ParameterField& field : model::ArmParameterFields()) {
-    out += fmt::format("{} = {}  # {}, {}\n", field.name, TomlValue(scenario.plant.*field.member),
-                       field.unit, field.description);
-  }
+  out += "\n[plant]\n" + ParametersToToml(scenario.plant);
   for (const ControllerSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
   for (const ObserverSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
   for (const SimulationSpec& spec : scenario.simulations) out += SimulationToToml(spec);
@@ -201,6 +208,15 @@ std::string ToToml(const Scenario& scenario) {
     if (sw->options.velocity_limit) {
       out += fmt::format("velocity_limit = {}\n", TomlValue(*sw->options.velocity_limit));
     }
+  }
+  if (const auto& u = scenario.uncertainty) {
+    out += "\n[uncertainty]\n";
+    for (const UncertainParameter& p : u->parameters) {
+      out += fmt::format("{} = {{ min = {}, max = {} }}\n", p.name, TomlValue(p.min),
+                         TomlValue(p.max));
+    }
+    out += fmt::format("distribution = {}\nsamples = {}\nseed = {}\n",
+                       TomlValue(ToString(u->distribution)), u->samples, u->seed);
   }
   if (const auto& roa = scenario.roa) {
     out += fmt::format("\n[roa]\nbox = {}  # q1, q2 [rad], dq1, dq2 [rad/s]\n",

@@ -60,9 +60,11 @@ BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
   // without one).
   switch (request.plant) {
     case scenario::PlantKind::kLinear:
-      loop.ode_plant = std::make_unique<sim::LinearPlant>(
-          request.controller ? request.controller->linearization
-                             : linear::LinearizeAtConfiguration(arm, UprightConfiguration()));
+      // `arm` linearised (the arm of the run, which a robustness study varies; for the design's
+      // own arm this is the design's linearisation, bit for bit).
+      loop.ode_plant = std::make_unique<sim::LinearPlant>(linear::LinearizeAtConfiguration(
+          arm, request.controller ? Eigen::Vector2d(request.controller->linearization.x0.head<2>())
+                                  : UprightConfiguration()));
       break;
     case scenario::PlantKind::kNonlinear:
       loop.ode_plant = std::make_unique<sim::NonlinearPlant>(arm);

@@ -199,7 +199,7 @@ std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& d
   scenario::SimulationSpec run = spec;
   if (T) run.options.sampling = sim::Sampling{*T, std::min(delay.value_or(0.0), *T), {}};
   const BuiltLoop loop =
-      BuildLoop(s.plant,
+      BuildLoop(scenario::PlantOf(s, spec),
                 {run.plant, run.mujoco_timestep, designs.FindController(*run.controller),
                  run.observer ? designs.FindObserver(*run.observer) : nullptr},
                 nullptr);

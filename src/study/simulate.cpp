@@ -67,22 +67,23 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
     LoopRequest request{spec.plant, spec.mujoco_timestep,
                         spec.controller ? designs.FindController(*spec.controller) : nullptr,
                         spec.observer ? designs.FindObserver(*spec.observer) : nullptr};
-    loops[i] = BuildLoop(s.plant, request, &mujoco);
+    loops[i] = BuildLoop(scenario::PlantOf(s, spec), request, &mujoco);
   }
   ParallelFor(selected.size(), threads, [&](size_t i) {
-    SimulationRun& run = runs[i];
-    if (run.skipped) return;
-    const BuiltLoop& loop = loops[i];
-    run.result = sim::Simulate(loop.View(run.spec->x0, run.spec->xhat0), run.spec->options);
-    run.target_is_final_sample = !loop.target;
-    if (run.result.ok() && run.result.t.size() >= 2) {
-      sim::MetricsOptions mo;
-      mo.validity_box = loop.validity_box;
-      run.metrics = sim::ComputeMetrics(run.result, loop.target, mo);
-      run.target = loop.target.value_or(model::Vector4d(run.result.x.bottomRows(1).transpose()));
-    }
+    if (!runs[i].skipped) RunOn(loops[i], &runs[i]);
   });
   return runs;
+}
+
+void RunOn(const BuiltLoop& loop, SimulationRun* run) {
+  run->result = sim::Simulate(loop.View(run->spec->x0, run->spec->xhat0), run->spec->options);
+  run->target_is_final_sample = !loop.target;
+  if (run->result.ok() && run->result.t.size() >= 2) {
+    sim::MetricsOptions mo;
+    mo.validity_box = loop.validity_box;
+    run->metrics = sim::ComputeMetrics(run->result, loop.target, mo);
+    run->target = loop.target.value_or(model::Vector4d(run->result.x.bottomRows(1).transpose()));
+  }
 }
 
 const char* ToString(RunStatus status) {

@@ -190,3 +190,37 @@ INSTANTIATE_TEST_SUITE_P(ThesisAndOtherArm, ArmDynamicsTest,
 
 }  // namespace
 }  // namespace armctl::model
+
+namespace armctl::model {
+namespace {
+
+// A point mass mp at the tip of link 2 adds mp J' J to the mass matrix (J the tip's Jacobian)
+// and the gradient of its potential mp g (l1 cos q1 + l2 cos(q1 + q2)) to gravity: an
+// independent account of the payload from the tip's kinematics.
+TEST(PayloadTest, AddsThePointMassKineticAndPotentialEnergy) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  for (const ArmParameters& p : {ArmParameters{}, testing::OtherArm()}) {
+    for (const double mp : {0.5, 2.0, 15.0}) {
+      const ArmParameters loaded = WithPayload(p, mp);
+      EXPECT_TRUE(loaded.Validate());
+      for (int k = 0; k < 50; ++k) {
+        const Eigen::Vector2d q(angle(rng), angle(rng));
+        const double c1 = std::cos(q(0)), c12 = std::cos(q(0) + q(1));
+        const double s1 = std::sin(q(0)), s12 = std::sin(q(0) + q(1));
+        Eigen::Matrix2d J;
+        J << p.l1 * c1 + p.l2 * c12, p.l2 * c12, -p.l1 * s1 - p.l2 * s12, -p.l2 * s12;
+        const Eigen::Matrix2d expected_M = MassMatrix(p, q) + mp * J.transpose() * J;
+        EXPECT_LT((MassMatrix(loaded, q) - expected_M).norm(), 1e-12 * expected_M.norm());
+        const Eigen::Vector2d expected_G =
+            GravityVector(p, q) - mp * p.g * Eigen::Vector2d(p.l1 * s1 + p.l2 * s12, p.l2 * s12);
+        EXPECT_LT((GravityVector(loaded, q) - expected_G).norm(),
+                  1e-12 * std::max(1.0, expected_G.norm()));
+      }
+    }
+  }
+  EXPECT_EQ(WithPayload(ArmParameters{}, 0.0).I2, ArmParameters{}.I2);
+}
+
+}  // namespace
+}  // namespace armctl::model

@@ -130,6 +130,39 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"unknown roa key", "[roa]\nbox = [0.5, 0.5, 3, 3]\nsamples = 10\n",
                  "bad.toml:3: roa.samples: unknown key"},
         BadInput{"roa not a table", "roa = 1\n", "roa: expected a table"},
+        BadInput{"negative mass bound", "[uncertainty]\nm1 = { min = -1.0, max = 30.0 }\n",
+                 "bad.toml:2: uncertainty.m1.min: min bound must be > 0 (got -1)"},
+        BadInput{"min above max", "[uncertainty]\nd1 = { min = 8.0, max = 2.0 }\n",
+                 "uncertainty.d1.min: must be <= max (got 8 > 2)"},
+        BadInput{"unknown uncertain parameter", "[uncertainty]\nm3 = { rel = 0.1 }\n",
+                 "bad.toml:2: uncertainty.m3: unknown key"},
+        BadInput{"relative spread of 100 %", "[uncertainty]\nm2 = { rel = 1.0 }\n",
+                 "uncertainty.m2.rel: must be in [0, 1) (got 1)"},
+        BadInput{"relative payload", "[uncertainty]\npayload = { rel = 0.1 }\n",
+                 "uncertainty.payload.rel: the payload is nominally 0 kg: give min and max"},
+        BadInput{"negative payload", "[uncertainty]\npayload = { min = -0.5, max = 1.0 }\n",
+                 "uncertainty.payload.min: min bound must be in [0, 10000] kg (got -0.5)"},
+        BadInput{"rel and min", "[uncertainty]\nm1 = { rel = 0.1, min = 1.0 }\n",
+                 "uncertainty.m1.rel: give rel or min and max, not both"},
+        BadInput{"half an interval", "[uncertainty]\nm1 = { min = 1.0 }\n",
+                 "uncertainty.m1.max: required: give rel, or min and max"},
+        BadInput{"unknown distribution",
+                 "[uncertainty]\nm1 = { rel = 0.1 }\ndistribution = \"cauchy\"\n",
+                 "uncertainty.distribution: unknown"},
+        BadInput{"fractional samples", "[uncertainty]\nm1 = { rel = 0.1 }\nsamples = 2.5\n",
+                 "uncertainty.samples: must be a whole number in [1, 1000000] (got 2.5)"},
+        BadInput{"no parameter", "[uncertainty]\nsamples = 10\n",
+                 "uncertainty: names no parameter"},
+        BadInput{"uncertain parameter not a table", "[uncertainty]\nm1 = 0.1\n",
+                 "uncertainty.m1: expected a table"},
+        BadInput{"negative plant payload", "[plant]\npayload = -1.0\n",
+                 "plant.payload: must be in [0, 10000] kg (got -1)"},
+        BadInput{"unknown key of a simulation's arm",
+                 "[[simulation]]\nname = \"s\"\n[simulation.arm]\nm3 = 1.0\n",
+                 "bad.toml:4: simulation[1].arm.m3: unknown key"},
+        BadInput{"negative mass of a simulation's arm",
+                 "[[simulation]]\nname = \"s\"\n[simulation.arm]\nm2 = -1.0\n",
+                 "simulation[1].arm.m2: must be > 0 (got -1)"},
         BadInput{"delay without sampling", "[[simulation]]\nname = \"s\"\ndelay = 0.001\n",
                  "bad.toml:3: simulation[1].delay: only used with sample_time"},
         BadInput{"sensor without sampling",
@@ -321,6 +354,74 @@ TEST(ScenarioTest, RoaBoxRoundTrips) {
   const Scenario back = ParseScenario(ToToml(s), "b.toml");
   ASSERT_TRUE(back.roa.has_value());
   EXPECT_EQ(back.roa->box, s.roa->box);
+}
+
+TEST(ScenarioTest, UncertaintyResolvesToIntervalsAndRoundTrips) {
+  const Scenario s = ParseScenario(
+      "[plant]\nm1 = 20.0\n"
+      "[uncertainty]\npayload = { min = 0.0, max = 2.0 }\nd1 = { min = 2.0, max = 8.0 }\n"
+      "m1 = { rel = 0.1 }\ndistribution = \"normal\"\nsamples = 50\nseed = 7\n",
+      "u.toml");
+  ASSERT_TRUE(s.uncertainty.has_value());
+  const UncertaintySpec& u = *s.uncertainty;
+  // [plant]'s order, then the payload; rel about the scenario's own nominal value.
+  ASSERT_EQ(u.parameters.size(), 3u);
+  EXPECT_EQ(u.parameters[0].name, "m1");
+  EXPECT_DOUBLE_EQ(u.parameters[0].min, 18.0);
+  EXPECT_DOUBLE_EQ(u.parameters[0].max, 22.0);
+  EXPECT_EQ(u.parameters[1].name, "d1");
+  EXPECT_EQ(u.parameters[2].name, "payload");
+  EXPECT_EQ(u.distribution, Distribution::kNormal);
+  EXPECT_EQ(u.samples, 50);
+  EXPECT_EQ(u.seed, 7u);
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  ASSERT_TRUE(back.uncertainty.has_value());
+  ASSERT_EQ(back.uncertainty->parameters.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(back.uncertainty->parameters[k].name, u.parameters[k].name);
+    EXPECT_EQ(back.uncertainty->parameters[k].min, u.parameters[k].min);
+    EXPECT_EQ(back.uncertainty->parameters[k].max, u.parameters[k].max);
+  }
+  EXPECT_EQ(back.uncertainty->distribution, u.distribution);
+  EXPECT_EQ(back.uncertainty->seed, u.seed);
+}
+
+// A payload in [plant] is folded into link 2 (model::WithPayload), and the resolved scenario
+// keeps the same arm without it.
+TEST(ScenarioTest, PlantPayloadFoldsIntoLinkTwo) {
+  const Scenario s = ParseScenario("[plant]\npayload = 1.5\n", "p.toml");
+  const model::ArmParameters nominal;
+  EXPECT_DOUBLE_EQ(s.plant.m2, nominal.m2 + 1.5);
+  EXPECT_DOUBLE_EQ(s.plant.m2 * s.plant.lc2, nominal.m2 * nominal.lc2 + 1.5 * nominal.l2);
+  EXPECT_DOUBLE_EQ(
+      s.plant.I2 + s.plant.m2 * s.plant.lc2 * s.plant.lc2,
+      nominal.I2 + nominal.m2 * nominal.lc2 * nominal.lc2 + 1.5 * nominal.l2 * nominal.l2);
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  EXPECT_EQ(back.plant.m2, s.plant.m2);
+  EXPECT_EQ(back.plant.lc2, s.plant.lc2);
+  EXPECT_EQ(back.plant.I2, s.plant.I2);
+}
+
+// [simulation.arm]: the run's plant differs from [plant] in the keys given, and keeps the rest
+// of [plant] (not Table 2.2's values).
+TEST(ScenarioTest, ASimulationsOwnArmStartsFromThePlantAndRoundTrips) {
+  const Scenario s = ParseScenario(
+      "[plant]\nm1 = 20.0\n[[simulation]]\nname = \"a\"\n[simulation.arm]\nd1 = 7.0\n"
+      "payload = 1.0\n[[simulation]]\nname = \"b\"\n",
+      "a.toml");
+  ASSERT_TRUE(s.simulations[0].arm.has_value());
+  EXPECT_FALSE(s.simulations[1].arm.has_value());
+  const model::ArmParameters& arm = PlantOf(s, s.simulations[0]);
+  EXPECT_EQ(arm.m1, 20.0);
+  EXPECT_EQ(arm.d1, 7.0);
+  EXPECT_DOUBLE_EQ(arm.m2, model::ArmParameters{}.m2 + 1.0);
+  EXPECT_EQ(&PlantOf(s, s.simulations[1]), &s.plant);
+  const Scenario back = ParseScenario(ToToml(s), "b.toml");
+  ASSERT_TRUE(back.simulations[0].arm.has_value());
+  for (const model::ParameterField& f : model::ArmParameterFields()) {
+    EXPECT_EQ((*back.simulations[0].arm).*f.member, arm.*f.member) << f.name;
+  }
+  EXPECT_FALSE(back.simulations[1].arm.has_value());
 }
 
 TEST(ScenarioTest, SimulationsRoundTrip) {

@@ -27,6 +27,12 @@ struct ArmParameters {
   bool Validate(std::string* why = nullptr) const;
 };
 
+/// The arm carrying a point mass of `mass` kg at the tip of link 2 (distance l2 from joint 2):
+/// link 2's mass, centre of mass and inertia about it become those of link and payload together
+/// (the inertia by the parallel-axis theorem), so m2, m2 lc2 and I2 + m2 lc2^2 each gain the
+/// payload's share. `mass` = 0 returns `p` unchanged. Precondition: mass >= 0 and finite.
+ArmParameters WithPayload(const ArmParameters& p, double mass);
+
 /// The admissible range of a parameter.
 enum class ParameterBound {
   kPositive,     ///< > 0

@@ -4,6 +4,7 @@
 // controllers, observers and simulations run on it. See README.md for the format.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -109,6 +110,9 @@ struct SimulationSpec {
   model::Vector4d x0 = model::Vector4d::Zero();     ///< [rad, rad, rad/s, rad/s]
   model::Vector4d xhat0 = model::Vector4d::Zero();  ///< observer's initial estimate
   sim::SimulationOptions options;                   ///< t_end, integrator, limits, tolerances
+  /// [simulation.arm]: the arm this run's plant is, where it differs from the one the designs
+  /// were made for ([plant] keys and payload, the rest from [plant]). nullopt: [plant].
+  std::optional<model::ArmParameters> arm;
   int line = 0;
 };
 
@@ -135,16 +139,47 @@ struct RoaSpec {
   int line = 0;
 };
 
+/// One uncertain parameter of [uncertainty]: a [plant] key, or "payload" (a point mass in kg at
+/// the tip of link 2, model::WithPayload; nominally none).
+struct UncertainParameter {
+  std::string name;
+  double min = 0.0, max = 0.0;  ///< the interval; `rel` gives nominal * (1 -+ rel)
+};
+
+enum class Distribution {
+  kUniform,  ///< uniform on [min, max]
+  kNormal,   ///< mean (min + max) / 2, sigma (max - min) / 6, truncated to [min, max]
+};
+
+/// "uniform", "normal".
+const char* ToString(Distribution distribution);
+
+/// The [uncertainty] table: the arms a robustness study samples (armctl robustness).
+struct UncertaintySpec {
+  /// In the order of [plant]'s keys (model::ArmParameterFields), then payload.
+  std::vector<UncertainParameter> parameters;
+  Distribution distribution = Distribution::kUniform;
+  int samples = 1000;
+  std::uint64_t seed = 1;
+  int line = 0;
+};
+
+struct Scenario;
+
+/// The arm a simulation's plant is: its own [simulation.arm], else [plant].
+const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec);
+
 struct Scenario {
-  std::string name = "unnamed";             ///< short identifier, used in reports
-  std::string description;                  ///< free text
-  model::ArmParameters plant;               ///< the [plant] table, defaults from Table 2.2
-  std::vector<ControllerSpec> controllers;  ///< [[controller]] tables, in file order
-  std::vector<ObserverSpec> observers;      ///< [[observer]] tables, in file order
-  std::vector<SimulationSpec> simulations;  ///< [[simulation]] tables, in file order
-  std::optional<SweepSpec> sweep;           ///< the [sweep] table
-  std::optional<RoaSpec> roa;               ///< the [roa] table
-  std::string source;                       ///< where it was read from, for messages
+  std::string name = "unnamed";                ///< short identifier, used in reports
+  std::string description;                     ///< free text
+  model::ArmParameters plant;                  ///< the [plant] table, defaults from Table 2.2
+  std::vector<ControllerSpec> controllers;     ///< [[controller]] tables, in file order
+  std::vector<ObserverSpec> observers;         ///< [[observer]] tables, in file order
+  std::vector<SimulationSpec> simulations;     ///< [[simulation]] tables, in file order
+  std::optional<SweepSpec> sweep;              ///< the [sweep] table
+  std::optional<RoaSpec> roa;                  ///< the [roa] table
+  std::optional<UncertaintySpec> uncertainty;  ///< the [uncertainty] table
+  std::string source;                          ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.
   const ControllerSpec* FindController(std::string_view name) const;

@@ -11,6 +11,7 @@
 
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/metrics.hpp"
+#include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
 
 namespace armctl::study {
@@ -48,6 +49,10 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& scenario,
                                           const DesignSet& designs,
                                           const std::vector<std::string>& only = {},
                                           unsigned threads = 0);
+
+/// Runs `run->spec` on `loop` (BuildLoop of its designs) and measures it: the step every study
+/// of simulations shares.
+void RunOn(const BuiltLoop& loop, SimulationRun* run);
 
 /// True when the run was made and finished.
 inline bool Finished(const SimulationRun& run) { return !run.skipped && run.result.ok(); }
