@@ -23,6 +23,7 @@ add_executable(armctl_cli
   armctl/command_design.cpp
   armctl/command_model.cpp
   armctl/command_roa.cpp
+  armctl/command_robustness.cpp
   armctl/command_sampling.cpp
   armctl/command_simulate.cpp
   armctl/command_sweep.cpp

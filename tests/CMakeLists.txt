@@ -33,7 +33,8 @@ armctl_add_test(io_test
 armctl_add_test(study_test
   study/closed_loop_test.cpp
   study/sampling_test.cpp
-  study/discrete_design_test.cpp)
+  study/discrete_design_test.cpp
+  study/robustness_test.cpp)
 armctl_add_test(roa_test
   roa/certified_region_test.cpp)
 armctl_add_test(platform_test
@@ -47,7 +48,8 @@ armctl_add_test(cli_test
   cli/cli_sweep_test.cpp
   cli/cli_output_safety_test.cpp
   cli/cli_sampling_test.cpp
-  cli/cli_roa_test.cpp)
+  cli/cli_roa_test.cpp
+  cli/cli_robustness_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
 # The installed package works for another project (not under sanitizers: the consumer is a
@@ -67,8 +69,9 @@ set(ARMCTL_SYSTEM_PYTHON /usr/bin/python3)
 execute_process(COMMAND ${ARMCTL_SYSTEM_PYTHON} -c "import numpy, scipy"
                 RESULT_VARIABLE armctl_no_scipy OUTPUT_QUIET ERROR_QUIET)
 if(armctl_no_scipy)
-  message(WARNING "${ARMCTL_SYSTEM_PYTHON} cannot import numpy and scipy: the peer.roa_scipy test "
-                  "is not built (scripts/install-deps installs python3-numpy and python3-scipy)")
+  message(WARNING "${ARMCTL_SYSTEM_PYTHON} cannot import numpy and scipy: the peer.*_scipy "
+                  "tests are not built (scripts/install-deps installs python3-numpy and "
+                  "python3-scipy)")
 else()
   add_test(NAME peer.roa_scipy
            COMMAND ${CMAKE_COMMAND} -DARMCTL=$<TARGET_FILE:armctl_cli>
@@ -76,6 +79,12 @@ else()
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/peer_roa_scipy
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/peer/roa_scipy_peer.cmake)
   set_tests_properties(peer.roa_scipy PROPERTIES TIMEOUT 300)
+  add_test(NAME peer.robustness_scipy
+           COMMAND ${CMAKE_COMMAND} -DARMCTL=$<TARGET_FILE:armctl_cli>
+                   -DPYTHON=${ARMCTL_SYSTEM_PYTHON} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/peer_robustness_scipy
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/peer/robustness_scipy_peer.cmake)
+  set_tests_properties(peer.robustness_scipy PROPERTIES TIMEOUT 300)
 endif()
 
 # The libFuzzer harness (fuzz/): built with clang and run for 60 s on the scenario corpus. Not

@@ -77,6 +77,10 @@ void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterSamplingCommands(CLI::App& app, const GlobalOptions& global,
                               std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// Registers the robustness command.
+void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
+                                std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
 /// Registers the roa command.
 void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
                          std::vector<std::pair<CLI::App*, CommandBody>>& commands);

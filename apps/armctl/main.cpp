@@ -69,6 +69,7 @@ int Run(int argc, char** argv) {
   RegisterSweepCommands(app, global, commands);
   RegisterSamplingCommands(app, global, commands);
   RegisterRoaCommands(app, global, commands);
+  RegisterRobustnessCommands(app, global, commands);
   RegisterValidateCommands(app, global, commands);
 
   try {

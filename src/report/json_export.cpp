@@ -236,4 +236,45 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
           {"sample_seconds", e.sample_seconds}};
 }
 
+nlohmann::json ToJson(const study::RobustnessStudy& study) {
+  const auto optional = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
+  const auto summary = [](const study::MetricSummary& m) -> nlohmann::json {
+    if (m.count == 0)
+      return {{"count", 0}, {"median", nullptr}, {"p95", nullptr}, {"max", nullptr}};
+    return {{"count", m.count}, {"median", m.median}, {"p95", m.p95}, {"max", m.max}};
+  };
+  nlohmann::json out = nlohmann::json::object();
+  for (const study::RobustnessEntry& e : study.entries) {
+    const int n = static_cast<int>(e.samples.size());
+    nlohmann::json worst = nullptr;
+    if (e.worst >= 0) {
+      const study::RobustnessSample& w = e.samples[static_cast<size_t>(e.worst)];
+      nlohmann::json parameters = nlohmann::json::object();
+      for (size_t k = 0; k < study.spec->parameters.size(); ++k) {
+        parameters[study.spec->parameters[k].name] =
+            study.parameters[static_cast<size_t>(e.worst)][k];
+      }
+      worst = {{"sample", w.index},
+               {"parameters", std::move(parameters)},
+               {"status", study::ToString(w.status)},
+               {"settling_time", optional(w.settling_time)},
+               {"final_error_norm", optional(w.final_error_norm)}};
+    }
+    out[e.simulation] = {
+        {"samples", n},
+        {"succeeded", e.succeeded},
+        {"success_rate", n > 0 ? static_cast<double>(e.succeeded) / n : 0.0},
+        {"seed", study.seed},
+        {"skipped", e.skipped ? nlohmann::json(*e.skipped) : nlohmann::json(nullptr)},
+        {"metrics",
+         {{"settling_time", summary(e.settling_time)},
+          {"iae", summary(e.iae)},
+          {"peak_torque", summary(e.peak_torque)}}},
+        {"worst", std::move(worst)}};
+  }
+  return out;
+}
+
 }  // namespace armctl::report

@@ -7,6 +7,7 @@
 
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 
@@ -43,5 +44,11 @@ nlohmann::json ToJson(const study::PeriodStudy& study);
 ///  certified, or null), "sampled": {"samples", "grid", "converged", "fraction", "seed", "t_end",
 ///  "plant", "box"}, "certified_violations", "certify_seconds", "sample_seconds"}.
 nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& options);
+
+/// The `armctl robustness --json` entries, keyed by simulation: {"samples", "succeeded",
+///  "success_rate", "seed", "skipped" (null or why), "metrics": {"settling_time" | "iae" |
+///  "peak_torque": {"count", "median", "p95", "max"} (null values without runs)}, "worst":
+///  {"sample", "parameters": {NAME: value}, "status", "settling_time", "final_error_norm"}}.
+nlohmann::json ToJson(const study::RobustnessStudy& study);
 
 }  // namespace armctl::report

@@ -1,0 +1,113 @@
+// armctl robustness: every simulation on arms sampled from [uncertainty]
+// (study/robustness.hpp).
+
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+
+#include "armctl/io/output_folder.hpp"
+#include "armctl/report/json_export.hpp"
+#include "armctl/study/robustness.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+struct RobustnessArgs {
+  std::vector<std::string> only;
+  std::optional<int> samples;
+  std::optional<std::int64_t> seed;  // signed: an unsigned option would wrap -1 silently
+  unsigned threads = 0;
+  std::string out;
+  bool json = false;
+};
+
+std::string EntryText(const study::RobustnessEntry& e) {
+  if (e.skipped) return fmt::format("{:<16} not run: {}\n", e.simulation, *e.skipped);
+  const int n = static_cast<int>(e.samples.size());
+  const auto value = [](const study::MetricSummary& m, const char* format) {
+    return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
+                       : std::string("-");
+  };
+  return fmt::format("{:<16} {:>5}/{:<5} ({:5.1f} %)  settling {}  peak |u| {}\n", e.simulation,
+                     e.succeeded, n, n > 0 ? 100.0 * e.succeeded / n : 0.0,
+                     value(e.settling_time, "{:.3f} / {:.3f} / {:.3f} s"),
+                     value(e.peak_torque, "{:.4g} / {:.4g} / {:.4g} N m"));
+}
+
+int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  study::RobustnessOptions o;
+  o.only = args.only;
+  o.samples = args.samples;
+  if (args.seed) {
+    if (*args.seed < 0) {
+      throw std::invalid_argument(fmt::format("--seed: must be >= 0 (got {})", *args.seed));
+    }
+    o.seed = static_cast<std::uint64_t>(*args.seed);
+  }
+  o.threads = args.threads;
+  if (!s.uncertainty) {
+    throw std::invalid_argument(
+        fmt::format("{}: the scenario has no [uncertainty] table: nothing to sample", s.source));
+  }
+  // The output folder is checked (and staged) before any work.
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "robustness");
+  const study::DesignSet designs = study::DesignAll(s);
+  const study::RobustnessStudy study = study::AnalyseRobustness(s, designs, o);
+  // A design a selected run needs that failed is a refusal, as in simulate.
+  for (const auto& e : study.entries) {
+    if (!e.skipped) continue;
+    const scenario::SimulationSpec& spec = *s.FindSimulation(e.simulation);
+    if (spec.controller) RequireDesigned(*designs.FindController(*spec.controller));
+    if (spec.observer) RequireDesigned(*designs.FindObserver(*spec.observer));
+  }
+  if (args.json) {
+    fmt::print("{}\n", nlohmann::json{{"robustness", report::ToJson(study)}}.dump(2));
+  } else {
+    std::string text = fmt::format(
+        "{} arms sampled ({}, seed {}) over {}; each simulation's controllers and observers "
+        "designed on the nominal arm. Succeeded: settled within t_end and ended within 2 % of "
+        "the initial error. Metrics: median / p95 / max\n",
+        study.samples, scenario::ToString(study.spec->distribution), study.seed,
+        fmt::join(
+            [&] {
+              std::vector<std::string> names;
+              for (const auto& p : study.spec->parameters) {
+                names.push_back(fmt::format("{} in [{:g}, {:g}]", p.name, p.min, p.max));
+              }
+              return names;
+            }(),
+            ", "));
+    for (const auto& e : study.entries) text += EntryText(e);
+    fmt::print("{}", text);
+  }
+  if (folder) {
+    folder->Write("samples.csv", study::RobustnessCsv(study));
+    folder->Commit();
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
+                                std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  auto args = std::make_shared<RobustnessArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "robustness", "every simulation on arms sampled from the scenario's [uncertainty] table");
+  cmd->add_option("--only", args->only, "run only these simulations (repeatable)");
+  cmd->add_option("--samples", args->samples, "sampled arms (default: [uncertainty] samples)");
+  cmd->add_option("--seed", args->seed, "seed of the sampled arms (default: [uncertainty] seed)");
+  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->add_option("--out", args->out,
+                  "write samples.csv (one row per simulation and arm) into this folder (a new, "
+                  "empty or armctl-written folder, replaced whole)");
+  cmd->add_flag("--json", args->json, "one JSON object on stdout");
+  commands.emplace_back(cmd, [&global, args] { return RunRobustness(global, *args); });
+}
+
+}  // namespace armctl::cli

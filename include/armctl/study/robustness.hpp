@@ -1,0 +1,93 @@
+#pragma once
+
+// How each strategy fares on arms that are not quite the model: every simulation re-run on arms
+// sampled from the scenario's [uncertainty] table, the controllers and observers designed once
+// on the nominal arm. Each sample's arm depends on (seed, sample index) only, and sample i is the
+// same arm for every simulation (common random numbers: strategies are compared on the same
+// arms), so the results do not depend on the number of threads.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+
+namespace armctl::study {
+
+struct RobustnessOptions {
+  std::vector<std::string> only;      ///< simulation names; empty: all
+  std::optional<int> samples;         ///< overrides [uncertainty] samples
+  std::optional<std::uint64_t> seed;  ///< overrides [uncertainty] seed
+  unsigned threads = 0;               ///< 0: all cores
+};
+
+/// The value of every uncertain parameter of sample `index`, in the spec's order: uniform or
+/// truncated normal on each interval, drawn from a generator seeded by (seed, index) alone.
+std::vector<double> SampleParameters(const scenario::UncertaintySpec& spec, std::uint64_t seed,
+                                     int index);
+
+/// The nominal arm (a run's PlantOf) with `values` (SampleParameters' order) set, the payload
+/// folded in last.
+model::ArmParameters SampledArm(const model::ArmParameters& nominal,
+                                const scenario::UncertaintySpec& spec,
+                                const std::vector<double>& values);
+
+/// One run on one sampled arm.
+struct RobustnessSample {
+  int index = 0;
+  RunStatus status = RunStatus::kFailed;
+  /// Finished, settled (||x - target|| inside its 2 % band by t_end and staying there) and
+  /// converged (||x(t_end) - target|| at most 2 % of ||x0 - target||). The torque and velocity
+  /// limits, where set, are enforced by the plant: a run never exceeds them, one that needs
+  /// more settles late or not at all.
+  bool success = false;
+  std::optional<double> settling_time;     ///< s, of ||x - target||
+  std::optional<double> iae;               ///< IAE of q1 plus q2, rad s (finished runs)
+  std::optional<double> peak_torque;       ///< max |u_j|, N m (finished runs)
+  std::optional<double> final_error_norm;  ///< ||x(t_end) - target|| (finished runs)
+};
+
+/// Median, 95th percentile (nearest rank) and maximum of a metric over the runs that have it.
+struct MetricSummary {
+  int count = 0;
+  double median = 0.0, p95 = 0.0, max = 0.0;
+};
+
+/// One simulation over every sampled arm.
+struct RobustnessEntry {
+  std::string simulation;
+  /// Why it was not run (a design it needs failed), or nullopt.
+  std::optional<std::string> skipped;
+  std::vector<RobustnessSample> samples;
+  int succeeded = 0;
+  MetricSummary settling_time, iae, peak_torque;
+  /// The worst sample: a run that did not finish before one that finished without settling,
+  /// before the latest to settle; ties by the larger final error. -1 without samples.
+  int worst = -1;
+};
+
+struct RobustnessStudy {
+  const scenario::UncertaintySpec* spec = nullptr;
+  int samples = 0;
+  std::uint64_t seed = 0;
+  std::vector<std::vector<double>> parameters;  ///< per sample, SampleParameters
+  std::vector<RobustnessEntry> entries;         ///< in scenario order
+  double seconds = 0.0;                         ///< the runs' wall time
+};
+
+/// Every selected simulation on every sampled arm, with the designs of `designs` (DesignAll of
+/// the same scenario).
+/// @throws std::invalid_argument without an [uncertainty] table, for an unknown name in
+///         `only` or for options out of range.
+RobustnessStudy AnalyseRobustness(const scenario::Scenario& scenario, const DesignSet& designs,
+                                  const RobustnessOptions& options);
+
+/// One row per (simulation, sample): simulation,sample,<each sampled parameter>,status,success,
+/// settling_time,iae,peak_torque,final_error_norm; numbers in shortest round-trip form (a row's
+/// parameters in [plant] re-run it exactly), empty where a metric does not exist.
+std::string RobustnessCsv(const RobustnessStudy& study);
+
+}  // namespace armctl::study

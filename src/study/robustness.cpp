@@ -1,0 +1,223 @@
+#include "armctl/study/robustness.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <tuple>
+
+#include "armctl/study/closed_loop.hpp"
+
+namespace armctl::study {
+
+namespace {
+
+constexpr int kMaxSamples = 1'000'000;
+constexpr double kSettlingBand = 0.02;  // sim::MetricsOptions' default
+
+// SplitMix64's finaliser: decorrelates neighbouring (seed, index) pairs.
+std::uint64_t Mix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// One draw on [lo, hi]: uniform, or normal about the middle with sigma = width / 6 truncated
+// to the interval by rejection (0.27 % of draws; bounded, then the middle).
+double Draw(scenario::Distribution distribution, double lo, double hi, std::mt19937_64& rng) {
+  if (distribution == scenario::Distribution::kUniform) {
+    return lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+  }
+  const double mid = 0.5 * (lo + hi);
+  if (!(hi > lo)) return mid;
+  std::normal_distribution<double> normal(mid, (hi - lo) / 6.0);
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const double v = normal(rng);
+    if (v >= lo && v <= hi) return v;
+  }
+  return mid;
+}
+
+std::vector<const scenario::SimulationSpec*> Selected(const scenario::Scenario& s,
+                                                      const RobustnessOptions& o) {
+  std::vector<const scenario::SimulationSpec*> out;
+  for (const auto& name : o.only) {
+    if (s.FindSimulation(name) == nullptr) {
+      throw std::invalid_argument(fmt::format("only: no simulation named '{}'", name));
+    }
+  }
+  for (const auto& spec : s.simulations) {
+    if (o.only.empty() || std::find(o.only.begin(), o.only.end(), spec.name) != o.only.end()) {
+      out.push_back(&spec);
+    }
+  }
+  return out;
+}
+
+// A run measured for the study: what succeeded, and the metrics that exist. Settled alone is
+// not enough: lsiminfo's band is 2 % of the peak error, which a run that swings far out and is
+// still 2.6 rad away at the end can pass (a 400 kg payload did); the final error must also be
+// within 2 % of the initial one.
+RobustnessSample Measure(int index, const SimulationRun& run) {
+  RobustnessSample out;
+  out.index = index;
+  out.status = StatusOf(run);
+  if (const auto& m = run.metrics) {
+    out.settling_time = m->norm_settling_time;
+    out.iae = m->states[0].iae + m->states[1].iae;
+    out.peak_torque = m->peak_torque.maxCoeff();
+    out.final_error_norm = m->final_error_norm;
+    const double initial = (run.spec->x0 - run.target).norm();
+    out.success = out.status == RunStatus::kOk && m->norm_settling_time.has_value() &&
+                  m->final_error_norm <= kSettlingBand * initial;
+  }
+  return out;
+}
+
+MetricSummary Summarise(std::vector<double> values) {
+  MetricSummary s;
+  s.count = static_cast<int>(values.size());
+  if (values.empty()) return s;
+  std::sort(values.begin(), values.end());
+  const auto rank = [&](double p) {  // nearest rank: the ceil(p n)-th smallest
+    const auto k = static_cast<size_t>(std::ceil(p * static_cast<double>(values.size())));
+    return values[std::clamp<size_t>(k, 1, values.size()) - 1];
+  };
+  s.median = rank(0.5);
+  s.p95 = rank(0.95);
+  s.max = values.back();
+  return s;
+}
+
+// How bad a sample is, for the worst-case pick: larger is worse.
+std::tuple<int, double, double> Badness(const RobustnessSample& s) {
+  if (!s.final_error_norm) return {2, 0.0, 0.0};
+  const double error = *s.final_error_norm;
+  if (!s.success) return {1, error, 0.0};
+  return {0, s.settling_time.value_or(0.0), error};
+}
+
+// Stage 3: the entry's success count, metric distributions and worst sample.
+void Reduce(RobustnessEntry* e) {
+  std::vector<double> settling, iae, peak;
+  for (const RobustnessSample& s : e->samples) {
+    e->succeeded += s.success;
+    if (s.settling_time) settling.push_back(*s.settling_time);
+    if (s.iae) iae.push_back(*s.iae);
+    if (s.peak_torque) peak.push_back(*s.peak_torque);
+    if (e->worst < 0 || Badness(s) > Badness(e->samples[static_cast<size_t>(e->worst)])) {
+      e->worst = s.index;
+    }
+  }
+  e->settling_time = Summarise(std::move(settling));
+  e->iae = Summarise(std::move(iae));
+  e->peak_torque = Summarise(std::move(peak));
+}
+
+}  // namespace
+
+std::vector<double> SampleParameters(const scenario::UncertaintySpec& spec, std::uint64_t seed,
+                                     int index) {
+  std::mt19937_64 rng(Mix(seed ^ Mix(static_cast<std::uint64_t>(index))));
+  std::vector<double> values;
+  values.reserve(spec.parameters.size());
+  for (const scenario::UncertainParameter& p : spec.parameters) {
+    values.push_back(Draw(spec.distribution, p.min, p.max, rng));
+  }
+  return values;
+}
+
+model::ArmParameters SampledArm(const model::ArmParameters& nominal,
+                                const scenario::UncertaintySpec& spec,
+                                const std::vector<double>& values) {
+  model::ArmParameters arm = nominal;
+  double payload = 0.0;
+  for (size_t k = 0; k < spec.parameters.size(); ++k) {
+    const std::string& name = spec.parameters[k].name;
+    if (name == "payload") {
+      payload = values[k];
+      continue;
+    }
+    for (const model::ParameterField& field : model::ArmParameterFields()) {
+      if (field.name == name) arm.*field.member = values[k];
+    }
+  }
+  return model::WithPayload(arm, payload);
+}
+
+RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& designs,
+                                  const RobustnessOptions& o) {
+  if (!s.uncertainty) {
+    throw std::invalid_argument("the scenario has no [uncertainty] table: nothing to sample");
+  }
+  RobustnessStudy study;
+  study.spec = &*s.uncertainty;
+  study.samples = o.samples.value_or(s.uncertainty->samples);
+  study.seed = o.seed.value_or(s.uncertainty->seed);
+  if (!(study.samples >= 1 && study.samples <= kMaxSamples)) {
+    throw std::invalid_argument(
+        fmt::format("samples: must be in [1, {}] (got {})", kMaxSamples, study.samples));
+  }
+  const std::vector<const scenario::SimulationSpec*> selected = Selected(s, o);
+  // Stage 1: the sampled values, one set per sample index.
+  for (int i = 0; i < study.samples; ++i) {
+    study.parameters.push_back(SampleParameters(*study.spec, study.seed, i));
+  }
+  // Stage 2: every (simulation, arm) run, each into its own slot.
+  study.entries.resize(selected.size());
+  for (size_t k = 0; k < selected.size(); ++k) {
+    RobustnessEntry& e = study.entries[k];
+    e.simulation = selected[k]->name;
+    e.skipped = MissingDesign(designs, selected[k]->controller, selected[k]->observer);
+    if (!e.skipped) e.samples.resize(static_cast<size_t>(study.samples));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t n = static_cast<size_t>(study.samples);
+  ParallelFor(selected.size() * n, o.threads, [&](size_t job) {
+    const size_t k = job / n, i = job % n;
+    if (study.entries[k].skipped) return;
+    const scenario::SimulationSpec& spec = *selected[k];
+    const LoopRequest request{spec.plant, spec.mujoco_timestep,
+                              spec.controller ? designs.FindController(*spec.controller) : nullptr,
+                              spec.observer ? designs.FindObserver(*spec.observer) : nullptr};
+    // The run's own arm ([simulation.arm] or [plant]) with sample i's values.
+    const model::ArmParameters arm =
+        SampledArm(scenario::PlantOf(s, spec), *study.spec, study.parameters[i]);
+    MujocoModelCache mujoco;  // per arm: a compiled model is of one arm
+    SimulationRun run;
+    run.spec = &spec;
+    RunOn(BuildLoop(arm, request, &mujoco), &run);
+    study.entries[k].samples[i] = Measure(static_cast<int>(i), run);
+  });
+  study.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (RobustnessEntry& e : study.entries) Reduce(&e);
+  return study;
+}
+
+std::string RobustnessCsv(const RobustnessStudy& study) {
+  std::string out = "simulation,sample";
+  for (const auto& p : study.spec->parameters) out += "," + p.name;
+  out += ",status,success,settling_time,iae,peak_torque,final_error_norm\n";
+  const auto opt = [](const std::optional<double>& v) {
+    return v ? fmt::format("{}", *v) : std::string();
+  };
+  for (const RobustnessEntry& e : study.entries) {
+    for (const RobustnessSample& s : e.samples) {
+      out += fmt::format("{},{}", e.simulation, s.index);
+      for (const double v : study.parameters[static_cast<size_t>(s.index)]) {
+        out += fmt::format(",{}", v);
+      }
+      out += fmt::format(",{},{},{},{},{},{}\n", ToString(s.status), s.success ? 1 : 0,
+                         opt(s.settling_time), opt(s.iae), opt(s.peak_torque),
+                         opt(s.final_error_norm));
+    }
+  }
+  return out;
+}
+
+}  // namespace armctl::study
