@@ -20,6 +20,24 @@ void Document::Figure(std::string path, std::string caption, std::string png) {
   blocks_.emplace_back(FigureBlock{std::move(path), std::move(caption), std::move(png)});
 }
 
+namespace {
+
+// Table cells for Markdown: a '|' in a cell (as in "peak |u|") would end it, so it is escaped.
+std::vector<std::string> CellsOf(const std::vector<std::string>& cells) {
+  std::vector<std::string> out;
+  for (const std::string& cell : cells) {
+    std::string escaped;
+    for (const char c : cell) {
+      if (c == '|') escaped += '\\';
+      escaped += c;
+    }
+    out.push_back(std::move(escaped));
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string Document::Markdown() const {
   std::string md = fmt::format("# {}\n\n", title_);
   for (const Block& block : blocks_) {
@@ -31,10 +49,12 @@ std::string Document::Markdown() const {
           } else if constexpr (std::is_same_v<B, ParagraphBlock>) {
             md += b.text + "\n\n";
           } else if constexpr (std::is_same_v<B, TableBlock>) {
-            md += fmt::format("| {} |\n|", fmt::join(b.header, " | "));
+            md += fmt::format("| {} |\n|", fmt::join(CellsOf(b.header), " | "));
             for (size_t i = 0; i < b.header.size(); ++i) md += " --- |";
             md += "\n";
-            for (const auto& row : b.rows) md += fmt::format("| {} |\n", fmt::join(row, " | "));
+            for (const auto& row : b.rows) {
+              md += fmt::format("| {} |\n", fmt::join(CellsOf(row), " | "));
+            }
             md += "\n";
           } else if constexpr (std::is_same_v<B, ListBlock>) {
             for (const auto& item : b.items) md += fmt::format("- {}\n", item);
