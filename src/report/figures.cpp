@@ -517,6 +517,48 @@ std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& ent
   return f;
 }
 
+std::optional<Figure> RobustnessSettling(const study::RobustnessStudy& study) {
+  Figure f;
+  f.name = "robustness_settling";
+  f.data_file = "robustness_settling.dat";
+  f.data = "# settling time [s], arms succeeded by then [%]: one block per simulation\n";
+  f.caption = fmt::format(
+      "Settling time over {} sampled arms: the share of all arms on which each run has succeeded "
+      "(settled and within 2 % of its initial error) by a given time; a curve ends at its "
+      "success rate",
+      study.samples);
+  double t_lo = std::numeric_limits<double>::infinity(), t_hi = 0.0;
+  std::vector<std::string> plot;
+  for (const study::RobustnessEntry& e : study.entries) {
+    std::vector<double> times;
+    for (const study::RobustnessSample& r : e.samples) {
+      if (r.success && r.settling_time) times.push_back(*r.settling_time);
+    }
+    if (times.empty()) continue;
+    std::sort(times.begin(), times.end());
+    std::string block;
+    const double n = static_cast<double>(e.samples.size());
+    for (size_t k = 0; k < times.size(); ++k) {
+      block += fmt::format("{} {}\n", times[k], 100.0 * static_cast<double>(k + 1) / n);
+    }
+    t_lo = std::min(t_lo, times.front());
+    t_hi = std::max(t_hi, times.back());
+    f.data += fmt::format("{}# {}\n{}", plot.empty() ? "" : "\n\n", e.simulation, block);
+    plot.push_back(fmt::format("'{}' index {} u 1:2 w steps lw 2 t {}", f.data_file, plot.size(),
+                               GnuplotString(e.simulation)));
+  }
+  if (plot.empty()) return std::nullopt;
+  const auto [x_lo, x_hi] = Padded(t_lo, t_hi, 0.05);
+  f.script = Head(f.name, f.data_file, {"Settling time over the sampled arms"},
+                  "settling time of ||x - target|| [s]", "arms succeeded by then [%]");
+  f.script += fmt::format(
+      "set key outside right top\nset xrange [{}:{}]\nset yrange [0:105]\n"
+      "plot {}\n",
+      x_lo, x_hi, fmt::join(plot, ", "));
+  f.script += Tail(f.name);
+  return f;
+}
+
 std::optional<fs::path> FindGnuplot() {
   const char* path = std::getenv("PATH");
   if (path == nullptr) return std::nullopt;

@@ -19,6 +19,7 @@
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 #include "armctl/study/sweep.hpp"
@@ -42,6 +43,7 @@ struct Results {
   std::vector<study::PeriodStudy> periods;
   study::RoaOptions roa_options;
   std::vector<study::RoaEntry> regions;
+  std::optional<study::RobustnessStudy> robustness;
   std::vector<std::string> missing;
 };
 
@@ -54,13 +56,21 @@ constexpr double kSlow = 1e-2;
 // takes a quarter as many.
 constexpr int kRoaSamples = 500, kRoaGrid = 21;
 constexpr int kQuickRoaSamples = 120, kQuickRoaGrid = 11;
+// --quick samples at most this many arms of [uncertainty].
+constexpr int kQuickRobustnessSamples = 100;
 
 // Figure names must not collide: a simulation called "poles" or "x_torque" next to "x" would
 // overwrite another figure's files.
 void RequireDistinctFigureNames(const scenario::Scenario& s) {
-  std::set<std::string> taken = {
-      "poles",           "sweep",        "mujoco_diff", "all", "gnuplot", "sampling_settling",
-      "sampling_torque", "roa_certified"};
+  std::set<std::string> taken = {"poles",
+                                 "sweep",
+                                 "mujoco_diff",
+                                 "all",
+                                 "gnuplot",
+                                 "sampling_settling",
+                                 "sampling_torque",
+                                 "roa_certified",
+                                 "robustness_settling"};
   for (const auto& c : s.controllers) taken.insert(RoaFigureName(c.name));
   for (const auto& spec : s.simulations) {
     for (const std::string& name : {spec.name, spec.name + "_torque", spec.name + "_error"}) {
@@ -77,11 +87,54 @@ std::optional<double> LeftBox(const study::SimulationRun& run) {
   return run.metrics ? run.metrics->left_box_time : std::nullopt;
 }
 
-// Stages 1-6: designs, simulations, the sweep, the MuJoCo validation, sampled-data control,
-// regions of attraction.
+// Stage 6: regions of attraction of every strategy.
+void RunRegions(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say,
+                Results* r) {
+  r->roa_options.samples = o.quick ? kQuickRoaSamples : kRoaSamples;
+  r->roa_options.grid = o.quick ? kQuickRoaGrid : kRoaGrid;
+  r->roa_options.threads = o.threads;
+  say(
+      fmt::format("[6/9] regions of attraction: certified sets, {} x {} grid and {} random "
+                  "initial states per strategy",
+                  r->roa_options.grid, r->roa_options.grid, r->roa_options.samples));
+  r->regions = study::AnalyseRegions(s, r->roa_options, r->designs);
+  for (const auto& e : r->regions) {
+    if (e.certified_violations > 0) {
+      r->missing.push_back(fmt::format(
+          "region of attraction of '{}': {} runs from inside the certified set break it", e.name,
+          e.certified_violations));
+    }
+  }
+}
+
+// Stage 7: the runs on sampled arms, where the scenario has [uncertainty]. MuJoCo runs are left
+// to `armctl robustness` (a model compile per arm).
+void RunRobustness(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say,
+                   Results* r) {
+  if (!s.uncertainty) {
+    say("[7/9] robustness: no [uncertainty] table, skipped");
+    return;
+  }
+  study::RobustnessOptions ro;
+  for (const auto& spec : s.simulations) {
+    if (spec.plant != scenario::PlantKind::kMujoco) ro.only.push_back(spec.name);
+  }
+  if (ro.only.empty()) {
+    r->missing.push_back("robustness: every simulation runs on MuJoCo (see armctl robustness)");
+    return;
+  }
+  ro.samples =
+      o.quick ? std::min(s.uncertainty->samples, kQuickRobustnessSamples) : s.uncertainty->samples;
+  ro.threads = o.threads;
+  say(fmt::format("[7/9] robustness: {} runs on {} sampled arms", ro.only.size(), *ro.samples));
+  r->robustness = study::AnalyseRobustness(s, r->designs, ro);
+}
+
+// Stages 1-7: designs, simulations, the sweep, the MuJoCo validation, sampled-data control,
+// regions of attraction, robustness.
 Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say) {
   Results r;
-  say(fmt::format("[1/8] designing {} controllers and {} observers", s.controllers.size(),
+  say(fmt::format("[1/9] designing {} controllers and {} observers", s.controllers.size(),
                   s.observers.size()));
   r.designs = study::DesignAll(s);
   for (const auto& d : r.designs.controllers) {
@@ -90,7 +143,7 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
   for (const auto& d : r.designs.observers) {
     if (!d.ok()) r.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message()));
   }
-  say(fmt::format("[2/8] simulating {} runs", s.simulations.size()));
+  say(fmt::format("[2/9] simulating {} runs", s.simulations.size()));
   r.runs = study::RunSimulations(s, r.designs, {}, o.threads);
   for (const auto& run : r.runs) {
     if (run.skipped || !run.result.ok()) {
@@ -99,38 +152,25 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
     }
   }
   if (s.sweep) {
-    say(fmt::format("[3/8] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
+    say(fmt::format("[3/9] decay-rate sweep{}", o.quick ? " (quick: 10x coarser grid)" : ""));
     r.sweep = study::RunSweep(s, o.threads, o.sweep_progress, o.quick ? 10.0 : 1.0);
   } else {
     r.missing.push_back("sweep: the scenario has no [sweep] table");
   }
-  say("[4/8] validating on MuJoCo " + mujoco::MujocoVersion());
+  say("[4/9] validating on MuJoCo " + mujoco::MujocoVersion());
   r.validation = study::RunValidation(s, r.designs, o.threads, &r.runs);
-  say(fmt::format("[5/8] sampled-data control: T* of every controller, each run at {} periods",
+  say(fmt::format("[5/9] sampled-data control: T* of every controller, each run at {} periods",
                   kReportPeriods.size()));
   study::SamplingOptions so;
   so.threads = o.threads;
   r.sampling = study::AnalyseSampling(s, so, r.designs);
   r.periods = study::RunAtSamplePeriods(s, r.designs, kReportPeriods, o.threads);
-  r.roa_options.samples = o.quick ? kQuickRoaSamples : kRoaSamples;
-  r.roa_options.grid = o.quick ? kQuickRoaGrid : kRoaGrid;
-  r.roa_options.threads = o.threads;
-  say(
-      fmt::format("[6/8] regions of attraction: certified sets, {} x {} grid and {} random "
-                  "initial states per strategy",
-                  r.roa_options.grid, r.roa_options.grid, r.roa_options.samples));
-  r.regions = study::AnalyseRegions(s, r.roa_options, r.designs);
-  for (const auto& e : r.regions) {
-    if (e.certified_violations > 0) {
-      r.missing.push_back(fmt::format(
-          "region of attraction of '{}': {} runs from inside the certified set break it", e.name,
-          e.certified_violations));
-    }
-  }
+  RunRegions(s, o, say, &r);
+  RunRobustness(s, o, say, &r);
   return r;
 }
 
-// Stage 7a: every figure's data and script.
+// Stage 8a: every figure's data and script.
 std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r) {
   std::vector<Figure> figures;
   for (const auto& run : r.runs) {
@@ -154,6 +194,9 @@ std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r) 
     if (auto f = RoaBasinMap(e, RoaMarks(s, e))) figures.push_back(std::move(*f));
   }
   if (auto f = RoaCertifiedSlices(r.regions)) figures.push_back(std::move(*f));
+  if (r.robustness) {
+    if (auto f = RobustnessSettling(*r.robustness)) figures.push_back(std::move(*f));
+  }
   return figures;
 }
 
@@ -481,7 +524,57 @@ void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r,
   (*summary)["roa"] = std::move(roa);
 }
 
-// Stage 8: the document and the summary, from the scenario and the results only.
+// The robustness study: per run its success rate, settling distribution and worst arm.
+void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st,
+                   nlohmann::json* summary) {
+  const auto summary_text = [](const study::MetricSummary& m, const char* format) {
+    return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
+                       : std::string("-");
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (const study::RobustnessEntry& e : st.entries) {
+    const scenario::SimulationSpec& spec = *s.FindSimulation(e.simulation);
+    std::string worst = "-";
+    if (e.worst >= 0) {
+      std::vector<std::string> values;
+      for (size_t k = 0; k < st.spec->parameters.size(); ++k) {
+        values.push_back(fmt::format("{} = {:.4g}", st.spec->parameters[k].name,
+                                     st.parameters[static_cast<size_t>(e.worst)][k]));
+      }
+      const study::RobustnessSample& w = e.samples[static_cast<size_t>(e.worst)];
+      worst = fmt::format("#{} ({}): {}", e.worst,
+                          !w.final_error_norm ? study::ToString(w.status)
+                          : w.success         ? fmt::format("settles at {:.3f} s", *w.settling_time)
+                                      : fmt::format("ends {:.3g} away", *w.final_error_norm),
+                          fmt::join(values, ", "));
+    }
+    const int n = static_cast<int>(e.samples.size());
+    rows.push_back({e.simulation, spec.controller.value_or("none"), spec.observer.value_or("-"),
+                    e.skipped ? "not run: " + *e.skipped
+                              : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
+                    summary_text(e.settling_time, "{:.3f} / {:.3f} / {:.3f}"),
+                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"), worst});
+  }
+  std::vector<std::string> intervals;
+  for (const auto& p : st.spec->parameters) {
+    intervals.push_back(fmt::format("{} in [{:g}, {:g}]", p.name, p.min, p.max));
+  }
+  doc.Section("Robustness: each strategy on arms that are not quite the model");
+  doc.Paragraph(fmt::format(
+      "{} arms sampled ({}, seed {}) over {}; every run's controller and observer designed on "
+      "the nominal arm, sample i the same arm in every run. A run succeeds when it settles "
+      "(||x - target|| inside 2 % of its peak by t_end) and ends within 2 % of its initial "
+      "error. Settling time [s] and peak torque [N m]: median / p95 / max over the runs that "
+      "have them. The figure robustness_settling draws the settling times' distributions. "
+      "MuJoCo runs are not repeated here (armctl robustness runs them).",
+      st.samples, scenario::ToString(st.spec->distribution), st.seed, fmt::join(intervals, ", ")));
+  doc.Table(
+      {"run", "controller", "observer", "succeeded", "settling [s]", "peak |u| [N m]", "worst arm"},
+      rows);
+  (*summary)["robustness"] = ToJson(st);
+}
+
+// Stage 9: the document and the summary, from the scenario and the results only.
 Document BuildDocument(const scenario::Scenario& s, const Results& r,
                        const std::vector<Figure>& figures, const fs::path& figdir,
                        nlohmann::json* summary) {
@@ -499,6 +592,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r,
   if (!r.validation.empty()) AddValidation(doc, s, r, summary);
   AddSampling(doc, r, thesis, summary);
   AddRegions(doc, s, r, summary);
+  if (r.robustness) AddRobustness(doc, s, *r.robustness, summary);
   if (const auto departures = internal::Departures(s); !departures.empty()) {
     doc.Section("Where armctl departs from the thesis, and why");
     doc.List(departures);
@@ -544,7 +638,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
 
   Results r = RunStudies(s, o, say);
 
-  say(o.gnuplot ? "[7/8] drawing figures" : "[7/8] figures written, not drawn (no gnuplot)");
+  say(o.gnuplot ? "[8/9] drawing figures" : "[8/9] figures written, not drawn (no gnuplot)");
   const std::vector<Figure> figures = BuildFigures(s, r);
   const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
   WriteFigures(figures, out, o.gnuplot, std::clamp(cores, 1u, 8u));
@@ -552,7 +646,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
     r.missing.push_back("figures: not drawn (no gnuplot requested); the scripts are in figures/");
   }
 
-  say("[8/8] writing report.md, report.html, summary.json");
+  say("[9/9] writing report.md, report.html, summary.json");
   nlohmann::json summary = Summary(s, r);
   const Document doc = BuildDocument(s, r, figures, out.staging() / "figures", &summary);
   summary["missing"] = r.missing;

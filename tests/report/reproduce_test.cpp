@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -397,6 +398,89 @@ TEST(ReproduceOtherScenarioTest, ComparesWithNothingItDoesNotHave) {
   const nlohmann::json j = nlohmann::json::parse(testing::ReadText(dir / "rep" / "summary.json"));
   EXPECT_FALSE(j.contains("thesis_gain_comparison"));
   EXPECT_EQ(j["simulations"]["fig3_2a"]["status"], "ok");
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace armctl
+
+namespace armctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every Markdown table keeps its columns: a '|' inside a cell ("peak |u|") is escaped, so each
+// row has as many unescaped separators as the header.
+TEST(ReproduceMarkdownTest, EveryTableRowHasTheHeadersColumns) {
+  const auto dir = testing::MakeTempDir("reproduce-md");
+  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/robustness.toml";
+  const auto r = testing::RunCliArgs(
+      {"--scenario", file, "reproduce", "--quick", "--no-figures", "--out", "out"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream md(testing::ReadText(dir / "out" / "report.md"));
+  const auto separators = [](const std::string& line) {
+    int n = 0;
+    for (size_t k = 0; k < line.size(); ++k) n += line[k] == '|' && (k == 0 || line[k - 1] != '\\');
+    return n;
+  };
+  int header = -1, tables = 0;
+  for (std::string line; std::getline(md, line);) {
+    if (line.rfind("|", 0) != 0) {
+      header = -1;
+      continue;
+    }
+    if (header < 0) {
+      header = separators(line);
+      ++tables;
+    } else {
+      EXPECT_EQ(separators(line), header) << line;
+    }
+  }
+  EXPECT_GE(tables, 3);
+  fs::remove_all(dir);
+}
+
+// The robustness section shows what the study computed: each run's success rate as in
+// summary.json (the `robustness --json` entries), and the settling figure's curve ending at it.
+TEST(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
+  const auto dir = testing::MakeTempDir("reproduce-robust");
+  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/robustness.toml";
+  const auto r =
+      testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string md = testing::ReadText(dir / "out" / "report.md");
+  const size_t at = md.find("## Robustness");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  const nlohmann::json all =
+      nlohmann::json::parse(testing::ReadText(dir / "out" / "summary.json"))["robustness"];
+  ASSERT_EQ(all.size(), 4u);
+  // The curve of each run: its last point's y is the run's success rate in percent.
+  std::map<std::string, double> last;
+  {
+    std::istringstream data(testing::ReadText(dir / "out" / "figures" / "robustness_settling.dat"));
+    std::string name;
+    for (std::string line; std::getline(data, line);) {
+      if (line.rfind("# ", 0) == 0) {
+        name = line.substr(2);
+      } else if (!line.empty() && !name.empty()) {
+        std::istringstream xy(line);
+        double t = 0.0, y = 0.0;
+        xy >> t >> y;
+        last[name] = y;
+      }
+    }
+  }
+  for (const auto& [name, e] : all.items()) {
+    EXPECT_EQ(e["samples"], 100) << name;  // --quick: at most 100 arms
+    const double rate = e["success_rate"].get<double>();
+    EXPECT_NE(section.find(fmt::format("| {} | ", name)), std::string::npos) << name;
+    EXPECT_NE(section.find(fmt::format(" | {:.1f} % | ", 100.0 * rate)), std::string::npos) << name;
+    if (rate > 0.0) {
+      EXPECT_NEAR(last[name], 100.0 * rate, 1e-9) << name;
+    }
+  }
+  EXPECT_GT(fs::file_size(dir / "out" / "figures" / "robustness_settling.png"), 1000u);
   fs::remove_all(dir);
 }
 

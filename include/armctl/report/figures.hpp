@@ -22,6 +22,7 @@
 #include "armctl/sim/simulator.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/sweep.hpp"
 #include "armctl/study/validate.hpp"
@@ -86,6 +87,11 @@ std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& ent
 /// The points of a certified set's slice at dq = 0, {q : q' P_qq q = level} about the origin,
 /// as a closed polygon of `points` + 1 vertices (the first repeated).
 std::vector<std::pair<double, double>> CertifiedSlice(const roa::Ellipsoid& E, int points);
+
+/// The robustness study's settling times as empirical distributions: per simulation, the
+/// percentage of all sampled arms on which the run has succeeded (settled and converged) by a
+/// given settling time; a curve ends at its success rate. nullopt when no run succeeded.
+std::optional<Figure> RobustnessSettling(const study::RobustnessStudy& study);
 
 /// gnuplot's path on PATH, or nullopt.
 std::optional<std::filesystem::path> FindGnuplot();
