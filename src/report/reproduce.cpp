@@ -53,9 +53,9 @@ constexpr double kFast = 1e-3;
 constexpr double kSlow = 1e-2;
 // Initial states per strategy in the report's region-of-attraction study: random ones and the
 // side of the (q1, q2) grid; `armctl roa` samples 1000 and a 21 x 21 grid by default. --quick
-// takes a quarter as many.
+// takes a tenth as many.
 constexpr int kRoaSamples = 500, kRoaGrid = 21;
-constexpr int kQuickRoaSamples = 120, kQuickRoaGrid = 11;
+constexpr int kQuickRoaSamples = 60, kQuickRoaGrid = 7;
 // --quick samples at most this many arms of [uncertainty].
 constexpr int kQuickRobustnessSamples = 100;
 

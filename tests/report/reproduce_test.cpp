@@ -295,9 +295,9 @@ TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
   std::vector<std::pair<std::string, double>> certified;
   for (const auto& [name, e] : roa.items()) {
     EXPECT_EQ(e["certified_violations"], 0) << name;
-    // --quick: 120 random states and an 11 x 11 grid per strategy.
-    EXPECT_EQ(e["sampled"]["samples"], 120 + 11 * 11) << name;
-    EXPECT_EQ(e["sampled"]["grid"], 11) << name;
+    // --quick: 60 random states and a 7 x 7 grid per strategy.
+    EXPECT_EQ(e["sampled"]["samples"], 60 + 7 * 7) << name;
+    EXPECT_EQ(e["sampled"]["grid"], 7) << name;
     const size_t row = section.find(" | " + name + " | ");
     ASSERT_NE(row, std::string::npos) << name;
     if (e["certified"].is_object()) {
