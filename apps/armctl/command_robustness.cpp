@@ -20,6 +20,7 @@ struct RobustnessArgs {
   std::optional<int> samples;
   std::optional<std::int64_t> seed;  // signed: an unsigned option would wrap -1 silently
   unsigned threads = 0;
+  int search_runs = 200;
   std::string out;
   bool json = false;
 };
@@ -31,10 +32,16 @@ std::string EntryText(const study::RobustnessEntry& e) {
     return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
                        : std::string("-");
   };
-  return fmt::format("{:<16} {:>5}/{:<5} ({:5.1f} %)  settling {}  peak |u| {}\n", e.simulation,
-                     e.succeeded, n, n > 0 ? 100.0 * e.succeeded / n : 0.0,
-                     value(e.settling_time, "{:.3f} / {:.3f} / {:.3f} s"),
-                     value(e.peak_torque, "{:.4g} / {:.4g} / {:.4g} N m"));
+  std::string text = fmt::format(
+      "{:<16} {:>5}/{:<5} ({:5.1f} %)  settling {}  peak |u| {}\n", e.simulation, e.succeeded, n,
+      n > 0 ? 100.0 * e.succeeded / n : 0.0, value(e.settling_time, "{:.3f} / {:.3f} / {:.3f} s"),
+      value(e.peak_torque, "{:.4g} / {:.4g} / {:.4g} N m"));
+  if (const auto& w = e.worst_case) {
+    text += fmt::format(
+        "{:<16} worst arm of the local search ({} runs): {}\n", "", w->runs,
+        study::OutcomeText(w->status, w->success, w->settling_time, w->final_error_norm));
+  }
+  return text;
 }
 
 int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
@@ -49,6 +56,7 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
     o.seed = static_cast<std::uint64_t>(*args.seed);
   }
   o.threads = args.threads;
+  o.worst_case_runs = args.search_runs;
   if (!s.uncertainty) {
     throw std::invalid_argument(
         fmt::format("{}: the scenario has no [uncertainty] table: nothing to sample", s.source));
@@ -103,6 +111,8 @@ void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--samples", args->samples, "sampled arms (default: [uncertainty] samples)");
   cmd->add_option("--seed", args->seed, "seed of the sampled arms (default: [uncertainty] seed)");
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->add_option("--search-runs", args->search_runs,
+                  "runs of the worst-case search per simulation (200; 0: no search)");
   cmd->add_option("--out", args->out,
                   "write samples.csv (one row per simulation and arm) into this folder (a new, "
                   "empty or armctl-written folder, replaced whole)");

@@ -272,7 +272,21 @@ nlohmann::json ToJson(const study::RobustnessStudy& study) {
          {{"settling_time", summary(e.settling_time)},
           {"iae", summary(e.iae)},
           {"peak_torque", summary(e.peak_torque)}}},
-        {"worst", std::move(worst)}};
+        {"worst", std::move(worst)},
+        {"worst_case", nullptr}};
+    if (const auto& w = e.worst_case) {
+      nlohmann::json parameters = nlohmann::json::object();
+      for (size_t k = 0; k < study.spec->parameters.size(); ++k) {
+        parameters[study.spec->parameters[k].name] = w->parameters[k];
+      }
+      out[e.simulation]["worst_case"] = {{"parameters", std::move(parameters)},
+                                         {"status", study::ToString(w->status)},
+                                         {"success", w->success},
+                                         {"settling_time", optional(w->settling_time)},
+                                         {"final_error_norm", optional(w->final_error_norm)},
+                                         {"runs", w->runs},
+                                         {"method", "compass search from the 3 worst samples"}};
+    }
   }
   return out;
 }

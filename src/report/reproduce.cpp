@@ -534,26 +534,33 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
   std::vector<std::vector<std::string>> rows;
   for (const study::RobustnessEntry& e : st.entries) {
     const scenario::SimulationSpec& spec = *s.FindSimulation(e.simulation);
-    std::string worst = "-";
-    if (e.worst >= 0) {
-      std::vector<std::string> values;
+    const auto arm = [&](const std::vector<double>& values) {
+      std::vector<std::string> named;
       for (size_t k = 0; k < st.spec->parameters.size(); ++k) {
-        values.push_back(fmt::format("{} = {:.4g}", st.spec->parameters[k].name,
-                                     st.parameters[static_cast<size_t>(e.worst)][k]));
+        named.push_back(fmt::format("{} = {:.4g}", st.spec->parameters[k].name, values[k]));
       }
+      return fmt::format("{}", fmt::join(named, ", "));
+    };
+    std::string worst = "-", searched = "-";
+    if (e.worst >= 0) {
       const study::RobustnessSample& w = e.samples[static_cast<size_t>(e.worst)];
-      worst = fmt::format("#{} ({}): {}", e.worst,
-                          !w.final_error_norm ? study::ToString(w.status)
-                          : w.success         ? fmt::format("settles at {:.3f} s", *w.settling_time)
-                                      : fmt::format("ends {:.3g} away", *w.final_error_norm),
-                          fmt::join(values, ", "));
+      worst =
+          fmt::format("#{} ({}): {}", e.worst,
+                      study::OutcomeText(w.status, w.success, w.settling_time, w.final_error_norm),
+                      arm(st.parameters[static_cast<size_t>(e.worst)]));
+    }
+    if (const auto& w = e.worst_case) {
+      searched = fmt::format(
+          "{} after {} runs: {}",
+          study::OutcomeText(w->status, w->success, w->settling_time, w->final_error_norm), w->runs,
+          arm(w->parameters));
     }
     const int n = static_cast<int>(e.samples.size());
     rows.push_back({e.simulation, spec.controller.value_or("none"), spec.observer.value_or("-"),
                     e.skipped ? "not run: " + *e.skipped
                               : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
                     summary_text(e.settling_time, "{:.3f} / {:.3f} / {:.3f}"),
-                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"), worst});
+                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"), worst, searched});
   }
   std::vector<std::string> intervals;
   for (const auto& p : st.spec->parameters) {
@@ -565,12 +572,14 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
       "the nominal arm, sample i the same arm in every run. A run succeeds when it settles "
       "(||x - target|| inside 2 % of its peak by t_end) and ends within 2 % of its initial "
       "error. Settling time [s] and peak torque [N m]: median / p95 / max over the runs that "
-      "have them. The figure robustness_settling draws the settling times' distributions. "
+      "have them. The local search is a compass search over the parameter box from the three "
+      "worst samples: an arm at least as bad as each, not the proven worst. The figure "
+      "robustness_settling draws the settling times' distributions. "
       "MuJoCo runs are not repeated here (armctl robustness runs them).",
       st.samples, scenario::ToString(st.spec->distribution), st.seed, fmt::join(intervals, ", ")));
-  doc.Table(
-      {"run", "controller", "observer", "succeeded", "settling [s]", "peak |u| [N m]", "worst arm"},
-      rows);
+  doc.Table({"run", "controller", "observer", "succeeded", "settling [s]", "peak |u| [N m]",
+             "worst sampled arm", "worst arm of a local search"},
+            rows);
   (*summary)["robustness"] = ToJson(st);
 }
 

@@ -17,6 +17,7 @@ namespace armctl::study {
 namespace {
 
 constexpr int kMaxSamples = 1'000'000;
+constexpr int kMaxSearchRuns = 100'000;
 constexpr double kSettlingBand = 0.02;  // sim::MetricsOptions' default
 
 // SplitMix64's finaliser: decorrelates neighbouring (seed, index) pairs.
@@ -102,6 +103,78 @@ std::tuple<int, double, double> Badness(const RobustnessSample& s) {
   return {0, s.settling_time.value_or(0.0), error};
 }
 
+// One run of `spec` on the arm of `values`.
+RobustnessSample RunArm(const scenario::Scenario& s, const DesignSet& designs,
+                        const scenario::SimulationSpec& spec, const scenario::UncertaintySpec& u,
+                        const std::vector<double>& values, int index) {
+  const LoopRequest request{spec.plant, spec.mujoco_timestep,
+                            spec.controller ? designs.FindController(*spec.controller) : nullptr,
+                            spec.observer ? designs.FindObserver(*spec.observer) : nullptr};
+  // The run's own arm ([simulation.arm] or [plant]) with these values.
+  const model::ArmParameters arm = SampledArm(scenario::PlantOf(s, spec), u, values);
+  MujocoModelCache mujoco;  // per arm: a compiled model is of one arm
+  SimulationRun run;
+  run.spec = &spec;
+  RunOn(BuildLoop(arm, request, &mujoco), &run);
+  return Measure(index, run);
+}
+
+// Stage 4: the compass search from the `starts` worst samples: each parameter moved by +-step
+// (a quarter of its interval at first, clamped to it), the first move that makes the run worse
+// taken, the step halved when none does, until it is below 1 % of the interval or the budget
+// is spent. Deterministic: the order of moves is fixed.
+WorstCase SearchWorstCase(const scenario::Scenario& s, const DesignSet& designs,
+                          const scenario::SimulationSpec& spec, const RobustnessStudy& study,
+                          const RobustnessEntry& e, int budget) {
+  const scenario::UncertaintySpec& u = *study.spec;
+  std::vector<int> order(e.samples.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return Badness(e.samples[static_cast<size_t>(a)]) > Badness(e.samples[static_cast<size_t>(b)]);
+  });
+  WorstCase best;
+  std::optional<RobustnessSample> best_run;
+  const int starts = std::min<int>(3, static_cast<int>(order.size()));
+  for (int k = 0; k < starts && best.runs < budget; ++k) {
+    std::vector<double> x = study.parameters[static_cast<size_t>(order[static_cast<size_t>(k)])];
+    RobustnessSample here = e.samples[static_cast<size_t>(order[static_cast<size_t>(k)])];
+    double scale = 0.25;
+    while (scale >= 0.01 && best.runs < budget) {
+      bool moved = false;
+      for (size_t j = 0; j < x.size() && !moved && best.runs < budget; ++j) {
+        const double width = u.parameters[j].max - u.parameters[j].min;
+        if (!(width > 0.0)) continue;
+        for (const double sign : {1.0, -1.0}) {
+          std::vector<double> y = x;
+          y[j] = std::clamp(x[j] + sign * scale * width, u.parameters[j].min, u.parameters[j].max);
+          if (y[j] == x[j]) continue;
+          const RobustnessSample r = RunArm(s, designs, spec, u, y, -1);
+          ++best.runs;
+          if (Badness(r) > Badness(here)) {
+            x = std::move(y);
+            here = r;
+            moved = true;
+            break;
+          }
+          if (best.runs >= budget) break;
+        }
+      }
+      if (!moved) scale *= 0.5;
+    }
+    if (!best_run || Badness(here) > Badness(*best_run)) {
+      best_run = here;
+      best.parameters = x;
+    }
+  }
+  if (best_run) {
+    best.status = best_run->status;
+    best.success = best_run->success;
+    best.settling_time = best_run->settling_time;
+    best.final_error_norm = best_run->final_error_norm;
+  }
+  return best;
+}
+
 // Stage 3: the entry's success count, metric distributions and worst sample.
 void Reduce(RobustnessEntry* e) {
   std::vector<double> settling, iae, peak;
@@ -120,6 +193,13 @@ void Reduce(RobustnessEntry* e) {
 }
 
 }  // namespace
+
+std::string OutcomeText(RunStatus status, bool success, const std::optional<double>& settling_time,
+                        const std::optional<double>& final_error_norm) {
+  if (!final_error_norm) return ToString(status);
+  if (success && settling_time) return fmt::format("settles at {:.3f} s", *settling_time);
+  return fmt::format("ends {:.3g} away", *final_error_norm);
+}
 
 std::vector<double> SampleParameters(const scenario::UncertaintySpec& spec, std::uint64_t seed,
                                      int index) {
@@ -163,6 +243,10 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
     throw std::invalid_argument(
         fmt::format("samples: must be in [1, {}] (got {})", kMaxSamples, study.samples));
   }
+  if (!(o.worst_case_runs >= 0 && o.worst_case_runs <= kMaxSearchRuns)) {
+    throw std::invalid_argument(fmt::format("worst-case runs: must be in [0, {}] (got {})",
+                                            kMaxSearchRuns, o.worst_case_runs));
+  }
   const std::vector<const scenario::SimulationSpec*> selected = Selected(s, o);
   // Stage 1: the sampled values, one set per sample index.
   for (int i = 0; i < study.samples; ++i) {
@@ -181,21 +265,18 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
   ParallelFor(selected.size() * n, o.threads, [&](size_t job) {
     const size_t k = job / n, i = job % n;
     if (study.entries[k].skipped) return;
-    const scenario::SimulationSpec& spec = *selected[k];
-    const LoopRequest request{spec.plant, spec.mujoco_timestep,
-                              spec.controller ? designs.FindController(*spec.controller) : nullptr,
-                              spec.observer ? designs.FindObserver(*spec.observer) : nullptr};
-    // The run's own arm ([simulation.arm] or [plant]) with sample i's values.
-    const model::ArmParameters arm =
-        SampledArm(scenario::PlantOf(s, spec), *study.spec, study.parameters[i]);
-    MujocoModelCache mujoco;  // per arm: a compiled model is of one arm
-    SimulationRun run;
-    run.spec = &spec;
-    RunOn(BuildLoop(arm, request, &mujoco), &run);
-    study.entries[k].samples[i] = Measure(static_cast<int>(i), run);
+    study.entries[k].samples[i] =
+        RunArm(s, designs, *selected[k], *study.spec, study.parameters[i], static_cast<int>(i));
   });
   study.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (RobustnessEntry& e : study.entries) Reduce(&e);
+  if (o.worst_case_runs > 0) {
+    ParallelFor(selected.size(), o.threads, [&](size_t k) {
+      RobustnessEntry& e = study.entries[k];
+      if (e.skipped || e.samples.empty()) return;
+      e.worst_case = SearchWorstCase(s, designs, *selected[k], study, e, o.worst_case_runs);
+    });
+  }
   return study;
 }
 

@@ -167,6 +167,44 @@ TEST(RobustnessTest, APayloadTheGainsCannotHoldIsFoundFailing) {
   EXPECT_FALSE(worst.success);
 }
 
+// The worst-case search ends on an arm at least as bad as the worst sample, inside the box,
+// within its budget; re-run by hand on that arm, the simulation ends as the search says.
+TEST(RobustnessTest, TheWorstCaseSearchFindsAnArmNoBetterThanTheWorstSample) {
+  const scenario::Scenario s = WithUncertainty(
+      "m2 = { rel = 0.1 }\npayload = { min = 0.0, max = 1.0 }\nsamples = 20\nseed = 4\n");
+  const DesignSet designs = DesignAll(s);
+  RobustnessOptions o;
+  o.only = {"nonlinear"};
+  o.worst_case_runs = 60;
+  const RobustnessStudy study = AnalyseRobustness(s, designs, o);
+  const RobustnessEntry& e = study.entries[0];
+  ASSERT_EQ(e.succeeded, 20);  // every sample settles: the search looks for the latest
+  ASSERT_TRUE(e.worst_case.has_value());
+  const WorstCase& w = *e.worst_case;
+  EXPECT_GT(w.runs, 0);
+  EXPECT_LE(w.runs, 60);
+  ASSERT_EQ(w.parameters.size(), 2u);
+  for (size_t j = 0; j < 2; ++j) {
+    EXPECT_GE(w.parameters[j], study.spec->parameters[j].min);
+    EXPECT_LE(w.parameters[j], study.spec->parameters[j].max);
+  }
+  const RobustnessSample& worst = e.samples[static_cast<size_t>(e.worst)];
+  ASSERT_TRUE(w.settling_time && worst.settling_time);
+  if (w.success) {
+    EXPECT_GE(*w.settling_time, *worst.settling_time);
+  }
+  // By hand: the scenario with its plant replaced by the arm found.
+  scenario::Scenario by_hand = s;
+  by_hand.plant = SampledArm(s.plant, *study.spec, w.parameters);
+  const std::vector<SimulationRun> run = RunSimulations(by_hand, designs, {"nonlinear"});
+  ASSERT_TRUE(run[0].metrics.has_value());
+  EXPECT_EQ(run[0].metrics->norm_settling_time, w.settling_time);
+  EXPECT_EQ(run[0].metrics->final_error_norm, *w.final_error_norm);
+  // No search when asked for none.
+  o.worst_case_runs = 0;
+  EXPECT_FALSE(AnalyseRobustness(s, designs, o).entries[0].worst_case.has_value());
+}
+
 TEST(RobustnessTest, ResultsDoNotDependOnTheThreadCount) {
   const scenario::Scenario s = WithUncertainty(
       "m2 = { rel = 0.2 }\nd2 = { min = 0.0, max = 10.0 }\npayload = { min = 0.0, max = 5.0 }\n"

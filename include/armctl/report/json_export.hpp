@@ -48,7 +48,9 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& options
 /// The `armctl robustness --json` entries, keyed by simulation: {"samples", "succeeded",
 ///  "success_rate", "seed", "skipped" (null or why), "metrics": {"settling_time" | "iae" |
 ///  "peak_torque": {"count", "median", "p95", "max"} (null values without runs)}, "worst":
-///  {"sample", "parameters": {NAME: value}, "status", "settling_time", "final_error_norm"}}.
+///  {"sample", "parameters": {NAME: value}, "status", "settling_time", "final_error_norm"},
+///  "worst_case": {"parameters", "status", "success", "settling_time", "final_error_norm",
+///  "runs", "method"} or null (study::WorstCase)}.
 nlohmann::json ToJson(const study::RobustnessStudy& study);
 
 }  // namespace armctl::report

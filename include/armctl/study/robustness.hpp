@@ -22,6 +22,22 @@ struct RobustnessOptions {
   std::optional<int> samples;         ///< overrides [uncertainty] samples
   std::optional<std::uint64_t> seed;  ///< overrides [uncertainty] seed
   unsigned threads = 0;               ///< 0: all cores
+  /// Runs the worst-case search may make per simulation (WorstCase below); 0: no search.
+  int worst_case_runs = 200;
+};
+
+/// A local search's worst arm: a compass (pattern) search over the parameter box started from
+/// the worst Monte Carlo samples, maximising the badness of the run (a run that does not
+/// finish is worst, then one that does not succeed by its final error, then the latest to
+/// settle). Local: it finds an arm at least as bad as every sample it starts from, not the
+/// global worst.
+struct WorstCase {
+  std::vector<double> parameters;  ///< in the spec's order
+  RunStatus status = RunStatus::kFailed;
+  bool success = false;
+  std::optional<double> settling_time;
+  std::optional<double> final_error_norm;
+  int runs = 0;  ///< simulations the search made
 };
 
 /// The value of every uncertain parameter of sample `index`, in the spec's order: uniform or
@@ -56,6 +72,11 @@ struct MetricSummary {
   double median = 0.0, p95 = 0.0, max = 0.0;
 };
 
+/// How a run ended, for people: "settles at 0.906 s", "ends 0.114 away" (did not succeed),
+/// or its status when it did not finish.
+std::string OutcomeText(RunStatus status, bool success, const std::optional<double>& settling_time,
+                        const std::optional<double>& final_error_norm);
+
 /// One simulation over every sampled arm.
 struct RobustnessEntry {
   std::string simulation;
@@ -67,6 +88,8 @@ struct RobustnessEntry {
   /// The worst sample: a run that did not finish before one that finished without settling,
   /// before the latest to settle; ties by the larger final error. -1 without samples.
   int worst = -1;
+  /// The worst-case search from the worst samples (nullopt without samples or search).
+  std::optional<WorstCase> worst_case;
 };
 
 struct RobustnessStudy {
