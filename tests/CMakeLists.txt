@@ -1,14 +1,29 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# armctl_add_test(NAME SOURCES...): one gtest executable, each test case its own ctest entry.
+# armctl_add_test(NAME SOURCES... [ONE_ENTRY SUITE...]): one gtest executable, each test case its
+# own ctest entry, except the suites after ONE_ENTRY: each of those is one entry (named as the
+# suite), so that the expensive run its SetUpTestSuite makes (reproduce --quick: minutes under
+# the sanitizers) is made once, not once per test case.
 function(armctl_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "ONE_ENTRY")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE armctl armctl_test_support GTest::gtest_main fmt::fmt)
   target_compile_definitions(${name} PRIVATE
     ARMCTL_CLI_PATH="$<TARGET_FILE:armctl_cli>"
     ARMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(discovered "*")
+  if(arg_ONE_ENTRY)
+    list(TRANSFORM arg_ONE_ENTRY APPEND ".*" OUTPUT_VARIABLE patterns)
+    list(JOIN patterns ":" joined)
+    set(discovered "-${joined}")
+    foreach(suite IN LISTS arg_ONE_ENTRY)
+      add_test(NAME ${suite} COMMAND ${name} --gtest_filter=${suite}.*)
+      set_tests_properties(${suite} PROPERTIES TIMEOUT 900)
+    endforeach()
+  endif()
+  gtest_discover_tests(${name} NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 TEST_FILTER "${discovered}"
+                       PROPERTIES TIMEOUT 300)
 endfunction()
 
 add_library(armctl_test_support STATIC support/test_support.cpp)
@@ -126,5 +141,6 @@ add_dependencies(mujoco_test armctl_cli)
 
 armctl_add_test(report_test
   report/reproduce_test.cpp
-  report/behaviour_reference_test.cpp)
+  report/behaviour_reference_test.cpp
+  ONE_ENTRY ReproduceTest)
 add_dependencies(report_test armctl_cli)

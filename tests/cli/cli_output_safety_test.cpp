@@ -42,9 +42,37 @@ std::vector<std::string> StagingLeftovers(const fs::path& dir) {
   return out;
 }
 
+// A two-run scenario: what these tests try is where a report goes and how it gets there, which
+// does not need the thesis's 31 runs (each reproduce --quick of those takes minutes under the
+// sanitizers).
+constexpr const char* kSmallScenario = R"(name = "small-arm"
+[[controller]]
+name = "k"
+type = "lqr"
+Q = [1e4, 1e4, 1e2, 1e2]
+R = [1, 1]
+
+[[simulation]]
+name = "fig2_5a"
+plant = "linear"
+controller = "k"
+x0 = [0.3, 0.2, 0, 0]
+t_end = 1.0
+
+[[simulation]]
+name = "fig3_2a"
+plant = "nonlinear"
+controller = "k"
+x0 = [0.3, 0.2, 0, 0]
+t_end = 1.0
+)";
+
 class OutputSafetyTest : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = testing::MakeTempDir("safety"); }
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("safety");
+    testing::WriteText(dir_ / "small.toml", kSmallScenario);
+  }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
@@ -107,7 +135,7 @@ TEST_F(OutputSafetyTest, AnUnwritablePlaceIsBadInputNamingThePath) {
 // A quote in --out reached a shell command line once: now no shell is involved at all.
 TEST_F(OutputSafetyTest, QuotesInTheOutputPathRunNothing) {
   const std::string out = "q'; touch INJECTED; '";
-  const auto r = RunCliArgs({"reproduce", "--quick", "--out", out}, dir_);
+  const auto r = RunCliArgs({"reproduce", "--scenario", "small.toml", "--out", out}, dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "INJECTED"));
   EXPECT_TRUE(fs::exists(dir_ / out / "figures" / "fig3_2a.png"));
@@ -130,7 +158,8 @@ TEST_F(OutputSafetyTest, ConcurrentRunsLeaveOneCompleteReport) {
   for (int k = 0; k < 2; ++k) {
     runs.emplace_back([&, k] {
       codes[static_cast<size_t>(k)] =
-          RunCliArgs({"reproduce", "--quick", "--no-figures", "--threads", "1", "--out", "same"},
+          RunCliArgs({"reproduce", "--scenario", "small.toml", "--no-figures", "--threads", "1",
+                      "--out", "same"},
                      dir_)
               .exit_code;
     });
@@ -140,7 +169,7 @@ TEST_F(OutputSafetyTest, ConcurrentRunsLeaveOneCompleteReport) {
   EXPECT_EQ(codes[1], 0);
   const nlohmann::json summary =
       nlohmann::json::parse(testing::ReadText(dir_ / "same" / "summary.json"));
-  EXPECT_EQ(summary["simulations"].size(), 31u);
+  EXPECT_EQ(summary["simulations"].size(), 2u);
   EXPECT_TRUE(fs::exists(dir_ / "same" / ".armctl-output"));
   EXPECT_TRUE(StagingLeftovers(dir_).empty());
 }
@@ -193,8 +222,9 @@ TEST_F(OutputSafetyTest, MissingGnuplotIsFoundBeforeAnyWork) {
   EXPECT_LT(seconds, 1.0);  // the full job takes seconds: nothing was computed
   EXPECT_FALSE(fs::exists(dir_ / "rep"));
   // Without figures the job runs and ships the scripts and data, no pictures.
-  const auto n = RunCliArgs({"reproduce", "--quick", "--no-figures", "--out", "rep"}, dir_,
-                            {"PATH=" + bin.string()});
+  const auto n =
+      RunCliArgs({"reproduce", "--scenario", "small.toml", "--no-figures", "--out", "rep"}, dir_,
+                 {"PATH=" + bin.string()});
   ASSERT_EQ(n.exit_code, 0) << n.err;
   EXPECT_TRUE(fs::exists(dir_ / "rep" / "figures" / "fig3_2a.gp"));
   EXPECT_TRUE(fs::exists(dir_ / "rep" / "figures" / "fig3_2a.dat"));
@@ -207,7 +237,7 @@ TEST_F(OutputSafetyTest, FailingGnuplotIsExitThreeNamingTheScript) {
   testing::WriteText(bin / "gnuplot",
                      "#!/bin/sh\necho '\"fig2_5a.gp\" line 7: invalid command' >&2\nexit 1\n");
   fs::permissions(bin / "gnuplot", fs::perms::owner_all);
-  const auto r = RunCliArgs({"reproduce", "--quick", "--out", "rep"}, dir_,
+  const auto r = RunCliArgs({"reproduce", "--scenario", "small.toml", "--out", "rep"}, dir_,
                             {"PATH=" + bin.string() + ":/usr/bin:/bin"});
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("gnuplot failed on fig2_5a.gp (line 7): invalid command"), std::string::npos)
