@@ -58,7 +58,7 @@ armctl_module(sim
   MODULES linear model PRIVATE fmt::fmt Boost::headers)
 armctl_module(fuzzy
   SOURCES fuzzy/fuzzy_loop.cpp fuzzy/names.cpp fuzzy/pdc_design.cpp fuzzy/sampled_pdc.cpp
-          fuzzy/ts_model.cpp
+          fuzzy/ts_model.cpp fuzzy/uncertain_model.cpp
   MODULES lmi model sim PRIVATE fmt::fmt)
 armctl_module(mujoco
   SOURCES mujoco/mujoco_plant.cpp

@@ -51,7 +51,8 @@ armctl_add_test(study_test
   study/discrete_design_test.cpp
   study/robustness_test.cpp)
 armctl_add_test(roa_test
-  roa/certified_region_test.cpp)
+  roa/certified_region_test.cpp
+  roa/robust_region_test.cpp)
 armctl_add_test(platform_test
   platform/shared_library_test.cpp)
 add_dependencies(platform_test armctl_cli)
@@ -133,7 +134,8 @@ armctl_add_test(lmi_test
 
 armctl_add_test(fuzzy_test
   fuzzy/fuzzy_test.cpp
-  fuzzy/sampled_pdc_test.cpp)
+  fuzzy/sampled_pdc_test.cpp
+  fuzzy/uncertain_model_test.cpp)
 
 armctl_add_test(mujoco_test
   mujoco/mujoco_plant_test.cpp)

@@ -30,6 +30,12 @@ std::string FuzzyText(const char* kind, const std::string& name, const std::stri
                      f.max_gain_norm, f.cond_X, f.solver, f.solve_time_s,
                      f.solves > 1 ? fmt::format("the last of {} solves", f.solves) : "1 solve");
   if (f.gain_bound) out += fmt::format("  certified gain bound {:.4g}\n", *f.gain_bound);
+  if (f.robust_vertices > 0) {
+    out += fmt::format(
+        "  robust: stability and decay certified on every arm of [uncertainty] ({} plant "
+        "vertices)\n",
+        f.robust_vertices);
+  }
   return out;
 }
 
@@ -96,7 +102,8 @@ int RunDesign(const GlobalOptions& global, const std::string& only, bool json) {
   std::vector<study::ObserverDesign> observers;
   for (const auto& spec : s.controllers) {
     if (!wanted(spec.name)) continue;
-    controllers.push_back(study::DesignController(s.plant, spec));
+    controllers.push_back(
+        study::DesignController(s.plant, spec, s.uncertainty ? &*s.uncertainty : nullptr));
     RequireDesigned(controllers.back());
   }
   for (const auto& spec : s.observers) {

@@ -21,6 +21,7 @@ struct RobustnessArgs {
   std::optional<std::int64_t> seed;  // signed: an unsigned option would wrap -1 silently
   unsigned threads = 0;
   int search_runs = 200;
+  bool no_certify = false;
   std::string out;
   bool json = false;
 };
@@ -41,6 +42,9 @@ std::string EntryText(const study::RobustnessEntry& e) {
         "{:<16} worst arm of the local search ({} runs): {}\n", "", w->runs,
         study::OutcomeText(w->status, w->success, w->settling_time, w->final_error_norm));
   }
+  if (const auto& c = e.certificate) {
+    text += fmt::format("{:<16} robust stability: {}\n", "", study::CertificateText(*c));
+  }
   return text;
 }
 
@@ -57,6 +61,7 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
   }
   o.threads = args.threads;
   o.worst_case_runs = args.search_runs;
+  o.certify = !args.no_certify;
   if (!s.uncertainty) {
     throw std::invalid_argument(
         fmt::format("{}: the scenario has no [uncertainty] table: nothing to sample", s.source));
@@ -113,6 +118,8 @@ void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
   cmd->add_option("--search-runs", args->search_runs,
                   "runs of the worst-case search per simulation (200; 0: no search)");
+  cmd->add_flag("--no-certify", args->no_certify,
+                "skip certified robust stability (one LMI problem per controller)");
   cmd->add_option("--out", args->out,
                   "write samples.csv (one row per simulation and arm) into this folder (a new, "
                   "empty or armctl-written folder, replaced whole)");

@@ -144,6 +144,31 @@ void AddDiscretePdcStability(const std::vector<Vertex>& v, double rho, const Aff
   }
 }
 
+// The robust conditions (see the header) over an uncertain polytope, rules 4 a + s.
+void AddRobustPdcStability(const UncertainArmModel& arm, const PdcOptions& o, const AffineExpr& Xe,
+                           const std::vector<lmi::MatrixVariable>& W, lmi::LmiProblem* p) {
+  constexpr int kShared = UncertainArmModel::kSharedCorners;
+  const int rule_groups = static_cast<int>(W.size()) / kShared;
+  for (int u = 0; u < arm.unshared_corners(); ++u) {
+    for (int a = 0; a < rule_groups; ++a) {
+      const auto G = [&](int s, int s2) {
+        const Vertex& v = arm.vertex(s, u);
+        const int rule = a * kShared + s2;
+        const AffineExpr BW = v.B * AffineExpr(W[static_cast<size_t>(rule)]);
+        return Xe * MatrixXd(v.A.transpose()) + MatrixXd(v.A) * Xe - BW - Transpose(BW) +
+               2.0 * o.decay * Xe;
+      };
+      for (int s = 0; s < kShared; ++s) {
+        p->Add(G(s, s) < 0, fmt::format("robust corner {} rule {}", u + 1, a * kShared + s + 1));
+        for (int s2 = s + 1; s2 < kShared; ++s2) {
+          p->Add(G(s, s2) + G(s2, s) <= 0, fmt::format("robust corner {} rules {},{}", u + 1,
+                                                       a * kShared + s + 1, a * kShared + s2 + 1));
+        }
+      }
+    }
+  }
+}
+
 lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::SymmetricVariable* X_out,
                            std::vector<lmi::MatrixVariable>* W_out) {
   const std::vector<Vertex> v = DesignVertices(model, o.sample_time);
@@ -156,7 +181,9 @@ lmi::LmiProblem PdcProblem(const TsModel& model, const PdcOptions& o, lmi::Symme
   for (int i = 0; i < r; ++i) W.push_back(p.NewMatrix(2, 4, fmt::format("W{}", i + 1)));
   const AffineExpr Xe(X);
   p.Add(X > 0, "X > 0");
-  if (o.sample_time) {
+  if (o.robust) {
+    AddRobustPdcStability(*o.robust, o, Xe, W, &p);
+  } else if (o.sample_time) {
     AddDiscretePdcStability(v, Radius(alpha, *o.sample_time), Xe, W, &p);
   } else {
     AddContinuousPdcStability(v, o, Xe, W, &p);
@@ -187,6 +214,19 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
   if (options.sample_time && options.conditions != PdcConditions::kThesis) {
     throw std::invalid_argument("conditions: a discrete design uses Tanaka & Wang's conditions");
   }
+  if (const auto& r = options.robust) {
+    if (model.kind() != TsModelKind::kExact) {
+      throw std::invalid_argument("robust: needs model = \"exact\" (its rules share p and r)");
+    }
+    if (r->box() != model.box() || r->gravity() != GravityCompensation::kNominal) {
+      throw std::invalid_argument(
+          "robust: the uncertain polytope must be over the model's box, gravity compensated");
+    }
+    if (options.sample_time || options.conditions != PdcConditions::kThesis) {
+      throw std::invalid_argument(
+          "robust: a continuous design with the thesis's conditions (no sample_time, tuan2001)");
+    }
+  }
   lmi::SymmetricVariable X;
   std::vector<lmi::MatrixVariable> W;
   const lmi::LmiProblem problem = PdcProblem(model, options, &X, &W);
@@ -200,6 +240,9 @@ FuzzyDesign DesignPdc(const TsModel& model, const PdcOptions& options) {
     return d;
   }
   d.gain_bound = options.gain_bound;
+  if (options.robust) {
+    d.robust_vertices = UncertainArmModel::kSharedCorners * options.robust->unshared_corners();
+  }
   const Eigen::Matrix4d Xv = r.Value(X);
   d.P = Xv.inverse();
   d.cond_X = Condition(Xv);

@@ -57,6 +57,7 @@ nlohmann::json ToJson(const study::ControllerDesign& d) {
   nlohmann::json j;
   if (const study::FuzzyDesignOn* f = d.fuzzy()) {
     j = FuzzyJson(*f->ts_model, f->fuzzy, true);
+    j["robust_vertices"] = f->fuzzy.robust_vertices;  // 0: designed on the nominal arm
   } else {
     j = {{"K", io::MatrixToJson(*d.K())},
          {"closed_loop_poles", io::ComplexVectorToJson(*d.closed_loop_poles())},
@@ -273,7 +274,23 @@ nlohmann::json ToJson(const study::RobustnessStudy& study) {
           {"iae", summary(e.iae)},
           {"peak_torque", summary(e.peak_torque)}}},
         {"worst", std::move(worst)},
-        {"worst_case", nullptr}};
+        {"worst_case", nullptr},
+        {"certified_robust", nullptr},
+        {"certificate", nullptr},
+        {"certificate_reason", nullptr},
+        {"certificate_seconds", nullptr}};
+    if (const auto& c = e.certificate) {
+      nlohmann::json& j = out[e.simulation];
+      if (c->analysed) {
+        j["certified_robust"] = c->certified;
+        j["certificate_seconds"] = c->seconds;
+      }
+      if (c->found) {
+        j["certificate"] = CertifiedJson(*c->found, c->box);
+      } else {
+        j["certificate_reason"] = c->reason;
+      }
+    }
     if (const auto& w = e.worst_case) {
       nlohmann::json parameters = nlohmann::json::object();
       for (size_t k = 0; k < study.spec->parameters.size(); ++k) {

@@ -560,7 +560,8 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
                     e.skipped ? "not run: " + *e.skipped
                               : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
                     summary_text(e.settling_time, "{:.3f} / {:.3f} / {:.3f}"),
-                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"), worst, searched});
+                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"),
+                    e.certificate ? study::CertificateText(*e.certificate) : "-", worst, searched});
   }
   std::vector<std::string> intervals;
   for (const auto& p : st.spec->parameters) {
@@ -573,12 +574,15 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
       "(||x - target|| inside 2 % of its peak by t_end) and ends within 2 % of its initial "
       "error. Settling time [s] and peak torque [N m]: median / p95 / max over the runs that "
       "have them. The local search is a compass search over the parameter box from the three "
-      "worst samples: an arm at least as bad as each, not the proven worst. The figure "
+      "worst samples: an arm at least as bad as each, not the proven worst. Certified robust "
+      "stability: one Lyapunov matrix for every arm of the box at once, by LMIs on an exact "
+      "polytopic embedding of the uncertain arm over the state box (sufficient conditions: "
+      "'not certified' is not 'unstable'; the region volume is in rad^2 rad^2/s^2). The figure "
       "robustness_settling draws the settling times' distributions. "
       "MuJoCo runs are not repeated here (armctl robustness runs them).",
       st.samples, scenario::ToString(st.spec->distribution), st.seed, fmt::join(intervals, ", ")));
   doc.Table({"run", "controller", "observer", "succeeded", "settling [s]", "peak |u| [N m]",
-             "worst sampled arm", "worst arm of a local search"},
+             "certified robust stability", "worst sampled arm", "worst arm of a local search"},
             rows);
   (*summary)["robustness"] = ToJson(st);
 }

@@ -226,6 +226,59 @@ void AddTorqueBounds(const Eigen::Matrix<double, 2, 4>& K, const ArmLimits& limi
   }
 }
 
+// A necessary condition of a common P (A_v' P + P A_v < 0 needs A_v Hurwitz; a pair sum's
+// <= 0 needs no eigenvalue in the open right half-plane), checked by eigenvalues before any
+// solve: a box with an arm the gains cannot hold is refused in microseconds, not after an SDP
+// over thousands of blocks. Returns why not, or nullopt.
+std::optional<std::string> UnstableVertex(const PolytopicLoop& loop) {
+  for (size_t v = 0; v < loop.vertices.size(); ++v) {
+    const double growth = loop.vertices[v].eigenvalues().real().maxCoeff();
+    if (!(growth < 0.0)) {
+      return fmt::format(
+          "vertex {} of {} is not Hurwitz (an eigenvalue with real part {:.3g}): no common "
+          "Lyapunov matrix exists",
+          v + 1, loop.vertices.size(), growth);
+    }
+  }
+  for (size_t v = 0; v < loop.pair_sums.size(); ++v) {
+    const double growth = loop.pair_sums[v].eigenvalues().real().maxCoeff();
+    if (growth > 1e-12 * std::max(1.0, loop.pair_sums[v].norm())) {
+      return fmt::format(
+          "pair sum {} of {} has an eigenvalue with real part {:.3g} > 0: no common Lyapunov "
+          "matrix exists",
+          v + 1, loop.pair_sums.size(), growth);
+    }
+  }
+  return std::nullopt;
+}
+
+// A PDC's torque, G(q) - F_i x, within the limits: each rule's |F_i,j x| below limit_j minus
+// the largest |G_j(q)| over the box (each |sin| at its largest angle, capped at pi/2).
+// Returns why not when gravity alone exceeds a limit.
+std::optional<std::string> AddPdcTorqueBounds(const model::ArmParameters& arm,
+                                              const std::vector<Eigen::Matrix<double, 2, 4>>& F,
+                                              const Vector4d& box, const ArmLimits& limits,
+                                              std::vector<Bound>* bounds) {
+  if (!limits.torque_limit) return std::nullopt;
+  const Eigen::Vector2d gc = model::GravityCoefficients(arm);
+  const double g1 = gc(0), g2 = gc(1);
+  const double half_pi = std::numbers::pi / 2;
+  const double s12 = std::sin(std::min(box(0) + box(1), half_pi));
+  const Eigen::Vector2d g(g1 * std::sin(std::min(box(0), half_pi)) + g2 * s12, g2 * s12);
+  for (size_t i = 0; i < F.size(); ++i) {
+    for (int j = 0; j < 2; ++j) {
+      const double room = (*limits.torque_limit)(j)-g(j);
+      if (!(room > 0.0)) {
+        return fmt::format("the torque limit {:g} N m of joint {} is below gravity's {:g}",
+                           (*limits.torque_limit)(j), j + 1, g(j));
+      }
+      bounds->push_back(
+          {F[i].row(j), room, fmt::format("|F{} row {} x| <= {:g}", i + 1, j + 1, room)});
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Certificate CertifyStateFeedback(const model::ArmParameters& arm,
@@ -330,29 +383,96 @@ Certificate CertifyPdc(const fuzzy::TsModel& model,
   }
   const Vector4d box = limits.box.cwiseMin(model.box());
   loop.bounds = StateBounds(box, limits.velocity_limit);
-  if (limits.torque_limit) {
-    // The largest |G_j(q)| over the box: each |sin| at its largest angle, capped at pi/2.
-    const Eigen::Vector2d gc = model::GravityCoefficients(model.parameters());
-    const double g1 = gc(0), g2 = gc(1);
-    const double half_pi = std::numbers::pi / 2;
-    const double s12 = std::sin(std::min(box(0) + box(1), half_pi));
-    const Eigen::Vector2d g(g1 * std::sin(std::min(box(0), half_pi)) + g2 * s12, g2 * s12);
-    for (size_t i = 0; i < F.size(); ++i) {
-      for (int j = 0; j < 2; ++j) {
-        const double room = (*limits.torque_limit)(j)-g(j);
-        if (!(room > 0.0)) {
-          out.status = lmi::LmiStatus::kInfeasible;
-          out.message = fmt::format("the torque limit {:g} N m of joint {} is below gravity's {:g}",
-                                    (*limits.torque_limit)(j), j + 1, g(j));
-          return out;
-        }
-        loop.bounds.push_back(
-            {F[i].row(j), room, fmt::format("|F{} row {} x| <= {:g}", i + 1, j + 1, room)});
-      }
-    }
+  if (auto why = AddPdcTorqueBounds(model.parameters(), F, box, limits, &loop.bounds)) {
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = std::move(*why);
+    return out;
   }
   out = LargestInvariantEllipsoid(loop, options);
   out.method = "the PDC on its exact TS model (gravity compensated): " + out.method;
+  return out;
+}
+
+Certificate CertifyRobustStateFeedback(const fuzzy::UncertainArmModel& arm,
+                                       const Eigen::Matrix<double, 2, 4>& K,
+                                       const ArmLimits& limits, const lmi::LmiOptions& options) {
+  if (arm.gravity() != fuzzy::GravityCompensation::kNone || arm.box() != limits.box) {
+    throw std::invalid_argument(
+        "robust state feedback: the polytope must be over the limits' box, gravity uncompensated");
+  }
+  PolytopicLoop loop;
+  for (int s = 0; s < fuzzy::UncertainArmModel::kSharedCorners; ++s) {
+    for (int u = 0; u < arm.unshared_corners(); ++u) {
+      const fuzzy::Vertex& v = arm.vertex(s, u);
+      loop.vertices.push_back(v.A - v.B * K);
+    }
+  }
+  loop.bounds = StateBounds(limits.box, limits.velocity_limit);
+  AddTorqueBounds(K, limits, &loop.bounds);
+  if (auto why = UnstableVertex(loop)) {
+    Certificate out;
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = std::move(*why);
+    return out;
+  }
+  Certificate c = LargestInvariantEllipsoid(loop, options);
+  c.method = fmt::format(
+      "u = -K x on every arm of the parameter box: one P for the {} vertices of the uncertain "
+      "arm's embedding with gravity: {}",
+      loop.vertices.size(), c.method);
+  return c;
+}
+
+Certificate CertifyRobustPdc(const fuzzy::TsModel& model,
+                             const std::vector<Eigen::Matrix<double, 2, 4>>& F,
+                             const fuzzy::UncertainArmModel& arm, const ArmLimits& limits,
+                             const lmi::LmiOptions& options) {
+  if (arm.gravity() != fuzzy::GravityCompensation::kNominal) {
+    throw std::invalid_argument("robust PDC: the polytope must compensate the nominal gravity");
+  }
+  constexpr int kShared = fuzzy::UncertainArmModel::kSharedCorners;
+  // The exact model's rules 4 a + s share the (p, r) memberships with the polytope when both
+  // are over the same box; any other rule set is a blend unrelated to the arm's corners.
+  const bool shared = model.kind() == fuzzy::TsModelKind::kExact && model.box() == arm.box();
+  PolytopicLoop loop;
+  for (int u = 0; u < arm.unshared_corners(); ++u) {
+    if (shared) {
+      for (int a = 0; a < model.rules() / kShared; ++a) {
+        const auto M = [&](int s, int s2) -> MatrixXd {
+          const fuzzy::Vertex& v = arm.vertex(s, u);
+          const int rule = a * kShared + s2;
+          return v.A - v.B * F[static_cast<size_t>(rule)];
+        };
+        for (int s = 0; s < kShared; ++s) {
+          loop.vertices.push_back(M(s, s));
+          for (int s2 = s + 1; s2 < kShared; ++s2) loop.pair_sums.push_back(M(s, s2) + M(s2, s));
+        }
+      }
+    } else {
+      for (int s = 0; s < kShared; ++s) {
+        const fuzzy::Vertex& v = arm.vertex(s, u);
+        for (const auto& Fj : F) loop.vertices.push_back(v.A - v.B * Fj);
+      }
+    }
+  }
+  const Vector4d box = limits.box.cwiseMin(arm.box());
+  loop.bounds = StateBounds(box, limits.velocity_limit);
+  Certificate out;
+  auto why = AddPdcTorqueBounds(arm.ranges().nominal, F, box, limits, &loop.bounds);
+  if (!why) why = UnstableVertex(loop);
+  if (why) {
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = std::move(*why);
+    return out;
+  }
+  out = LargestInvariantEllipsoid(loop, options);
+  out.method = fmt::format(
+      "the PDC on every arm of the parameter box: one P for {} vertices and {} pair sums of the "
+      "uncertain arm's embedding ({}): {}",
+      loop.vertices.size(), loop.pair_sums.size(),
+      shared ? "the rules' (p, r) memberships shared, the rest in every combination"
+             : "every rule with every vertex",
+      out.method);
   return out;
 }
 

@@ -237,6 +237,13 @@ TsPdcSpec ReadTsPdc(TableReader& reader) {
       reader, "conditions",
       {{"thesis", fuzzy::PdcConditions::kThesis}, {"tuan2001", fuzzy::PdcConditions::kTuan2001}},
       fuzzy::PdcConditions::kThesis);
+  spec.robust = reader.Bool("robust").value_or(false);
+  if (spec.robust && spec.ts.model != fuzzy::TsModelKind::kExact) {
+    reader.Fail("robust", "needs model = \"exact\" (its rules share the arm's p and r premises)");
+  }
+  if (spec.robust && spec.conditions != fuzzy::PdcConditions::kThesis) {
+    reader.Fail("robust", "uses the thesis's pair conditions: conditions = \"thesis\"");
+  }
   reader.Forbid("premises_from", "controllers");
   return spec;
 }
@@ -250,7 +257,7 @@ TsObserverSpec ReadTsObserver(TableReader& reader) {
       reader, "premises_from",
       {{"estimate", fuzzy::PremiseSource::kEstimate}, {"plant", fuzzy::PremiseSource::kPlant}},
       fuzzy::PremiseSource::kEstimate);
-  for (const char* key : {"input_bound", "gain_bound", "x0", "conditions"}) {
+  for (const char* key : {"input_bound", "gain_bound", "x0", "conditions", "robust"}) {
     reader.Forbid(key, "observers");
   }
   return spec;
@@ -348,6 +355,9 @@ Spec ReadDesignSpec(TableReader& reader) {
         reader.Fail("conditions",
                     "a discrete design (sample_time) uses Tanaka & Wang's conditions: \"thesis\"");
       }
+      if (discrete && std::get<TsPdcSpec>(spec.kind).robust) {
+        reader.Fail("robust", "a continuous design only (no sample_time)");
+      }
     } else {
       spec.kind = ReadTsObserver(reader);
     }
@@ -361,7 +371,7 @@ Spec ReadDesignSpec(TableReader& reader) {
     reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, types));
   }
   for (const char* key : {"model", "box", "decay", "input_bound", "gain_bound", "x0", "conditions",
-                          "premises_from"}) {
+                          "premises_from", "robust"}) {
     reader.Forbid(key, fmt::format("type \"{}\"", *type));
   }
   if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
@@ -739,6 +749,48 @@ const char* ToString(Distribution distribution) {
   return distribution == Distribution::kNormal ? "normal" : "uniform";
 }
 
+namespace {
+
+// A robust PDC is designed on the [uncertainty] box: it needs one, narrow enough to bound the
+// inverse mass matrix.
+void RequireRobustDesignsHaveTheirBox(const Scenario& s) {
+  for (const ControllerSpec& c : s.controllers) {
+    const auto* ts = std::get_if<TsPdcSpec>(&c.kind);
+    if (ts == nullptr || !ts->robust) continue;
+    if (!s.uncertainty) {
+      throw ScenarioError(s.source, c.line, "robust",
+                          fmt::format("controller '{}': needs an [uncertainty] table", c.name));
+    }
+    try {
+      fuzzy::UncertainArmModel(RangesOf(s.plant, *s.uncertainty), ts->ts.box,
+                               fuzzy::GravityCompensation::kNominal);
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(s.source, c.line, "robust",
+                          fmt::format("controller '{}': {}", c.name, e.what()));
+    }
+  }
+}
+
+}  // namespace
+
+fuzzy::ArmRanges RangesOf(const model::ArmParameters& nominal, const UncertaintySpec& spec) {
+  model::ArmParameters lowest = nominal, highest = nominal;
+  fuzzy::Interval payload;
+  for (const UncertainParameter& p : spec.parameters) {
+    if (p.name == "payload") {
+      payload = {p.min, p.max};
+      continue;
+    }
+    for (const model::ParameterField& field : model::ArmParameterFields()) {
+      if (field.name == p.name) {
+        lowest.*field.member = p.min;
+        highest.*field.member = p.max;
+      }
+    }
+  }
+  return fuzzy::ArmRanges::Between(nominal, lowest, highest, payload);
+}
+
 Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   const std::string file(source_name);
   if (text.size() > kMaxScenarioBytes) {
@@ -788,6 +840,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
       reader.Fail("uncertainty", "names no parameter: give at least one [plant] key or payload");
     }
   }
+  RequireRobustDesignsHaveTheirBox(scenario);
   reader.RejectUnknownKeys();
   return scenario;
 }

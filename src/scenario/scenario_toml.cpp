@@ -110,6 +110,7 @@ std::string KindToToml(const TsPdcSpec& k) {
   if (k.gain_bound) out += fmt::format("gain_bound = {}\n", TomlValue(*k.gain_bound));
   if (k.minimize_gain) out += "gain_bound = \"min\"\n";
   if (k.x0) out += fmt::format("x0 = {}\n", VectorToToml(*k.x0));
+  if (k.robust) out += "robust = true\n";
   return out + fmt::format("conditions = {}\n", TomlValue(fuzzy::ToString(k.conditions)));
 }
 

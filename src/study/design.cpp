@@ -169,10 +169,12 @@ fuzzy::PdcOptions PdcOptionsFor(const scenario::TsPdcSpec& spec) {
 }
 
 fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsPdcSpec& spec,
-                                std::optional<double> decay, std::optional<double> sample_time) {
+                                std::optional<double> decay, std::optional<double> sample_time,
+                                std::shared_ptr<const fuzzy::UncertainArmModel> robust) {
   fuzzy::PdcOptions o = PdcOptionsFor(spec);
   if (decay) o.decay = *decay;
   o.sample_time = sample_time;
+  o.robust = std::move(robust);
   if (spec.minimize_gain) return fuzzy::MinimizePdcGain(model, o);
   if (decay || spec.decay) return fuzzy::DesignPdc(model, o);
   return fuzzy::MaximizePdcDecay(model, o, kMaxDecaySearched);
@@ -190,14 +192,25 @@ fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
 }
 
 ControllerDesign DesignController(const model::ArmParameters& plant,
-                                  const scenario::ControllerSpec& spec) {
+                                  const scenario::ControllerSpec& spec,
+                                  const scenario::UncertaintySpec* uncertainty) {
   ControllerDesign d;
   d.name = spec.name;
   d.linearization = linear::LinearizeAtConfiguration(plant, spec.at);
   d.sample_time = spec.sample_time;
   if (const auto* ts = std::get_if<scenario::TsPdcSpec>(&spec.kind)) {
     FuzzyDesignOn f{MakeTsModel(plant, ts->ts), {}};
-    f.fuzzy = DesignPdcFor(*f.ts_model, *ts, std::nullopt, spec.sample_time);
+    std::shared_ptr<const fuzzy::UncertainArmModel> robust;
+    if (ts->robust) {
+      if (uncertainty == nullptr) {
+        throw std::invalid_argument(
+            fmt::format("controller '{}': robust needs an [uncertainty] table", spec.name));
+      }
+      robust = std::make_shared<const fuzzy::UncertainArmModel>(
+          scenario::RangesOf(plant, *uncertainty), ts->ts.box,
+          fuzzy::GravityCompensation::kNominal);
+    }
+    f.fuzzy = DesignPdcFor(*f.ts_model, *ts, std::nullopt, spec.sample_time, std::move(robust));
     const bool capped = f.fuzzy.ok() && !ts->decay && !ts->minimize_gain &&
                         f.fuzzy.decay >= kMaxDecaySearched - 1e-2;
     d.result = std::move(f);
@@ -275,7 +288,8 @@ const ObserverDesign* DesignSet::FindObserver(std::string_view name) const {
 DesignSet DesignAll(const scenario::Scenario& scenario) {
   DesignSet set;
   for (const auto& spec : scenario.controllers) {
-    set.controllers.push_back(DesignController(scenario.plant, spec));
+    set.controllers.push_back(DesignController(
+        scenario.plant, spec, scenario.uncertainty ? &*scenario.uncertainty : nullptr));
   }
   for (const auto& spec : scenario.observers) {
     set.observers.push_back(DesignObserver(scenario.plant, spec));

@@ -175,6 +175,68 @@ WorstCase SearchWorstCase(const scenario::Scenario& s, const DesignSet& designs,
   return best;
 }
 
+// The state box of a robust certificate (as in the regions-of-attraction study).
+model::Vector4d CertificateBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {
+  const model::Vector4d linear_box(0.5, 0.5, 3.5, 3.5);
+  const model::Vector4d box = s.roa ? s.roa->box : f != nullptr ? f->ts_model->box() : linear_box;
+  return f != nullptr ? model::Vector4d(box.cwiseMin(f->ts_model->box())) : box;
+}
+
+// Stage 5: certified robust stability of one run's state-feedback loop on every arm of the
+// box about the run's arm (the controller compensates the design arm's gravity, [plant]).
+RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& designs,
+                                const scenario::SimulationSpec& spec) {
+  RobustCertificate out;
+  const ControllerDesign* c = spec.controller ? designs.FindController(*spec.controller) : nullptr;
+  if (c == nullptr) {
+    out.reason = "no controller runs";
+    return out;
+  }
+  if (spec.observer) {
+    out.reason = "an observer runs: only state-feedback loops are certified";
+    return out;
+  }
+  if (c->sample_time || spec.options.sampling) {
+    out.reason = "a sampled controller: the certificate is of continuous-time loops";
+    return out;
+  }
+  const FuzzyDesignOn* f = c->fuzzy();
+  if (f == nullptr && !c->linearization.x0.isZero()) {
+    out.reason = "designed away from upright: certified about upright only";
+    return out;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  out.analysed = true;
+  out.box = CertificateBox(s, f);
+  roa::ArmLimits limits;
+  limits.box = out.box;
+  limits.torque_limit = spec.options.torque_limit;
+  limits.velocity_limit = spec.options.velocity_limit;
+  roa::Certificate cert;
+  try {
+    fuzzy::ArmRanges ranges = scenario::RangesOf(scenario::PlantOf(s, spec), *s.uncertainty);
+    ranges.nominal = s.plant;  // the arm whose gravity the PDC compensates
+    if (f != nullptr) {
+      const fuzzy::UncertainArmModel arm(ranges, f->ts_model->box(),
+                                         fuzzy::GravityCompensation::kNominal);
+      cert = roa::CertifyRobustPdc(*f->ts_model, f->fuzzy.F, arm, limits, FuzzyLmiOptions());
+    } else {
+      const fuzzy::UncertainArmModel arm(ranges, out.box, fuzzy::GravityCompensation::kNone);
+      cert = roa::CertifyRobustStateFeedback(arm, *c->K(), limits, {});
+    }
+  } catch (const std::invalid_argument& e) {
+    cert.message = e.what();
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.certified = cert.ok();
+  if (cert.ok()) {
+    out.found = std::move(cert);
+  } else {
+    out.reason = cert.message.empty() ? "no common Lyapunov matrix found" : cert.message;
+  }
+  return out;
+}
+
 // Stage 3: the entry's success count, metric distributions and worst sample.
 void Reduce(RobustnessEntry* e) {
   std::vector<double> settling, iae, peak;
@@ -199,6 +261,12 @@ std::string OutcomeText(RunStatus status, bool success, const std::optional<doub
   if (!final_error_norm) return ToString(status);
   if (success && settling_time) return fmt::format("settles at {:.3f} s", *settling_time);
   return fmt::format("ends {:.3g} away", *final_error_norm);
+}
+
+std::string CertificateText(const RobustCertificate& c) {
+  if (!c.analysed) return "not analysed: " + c.reason;
+  if (!c.found) return "not certified: " + c.reason;
+  return fmt::format("certified on every arm (region volume {:.3g})", c.found->region->volume);
 }
 
 std::vector<double> SampleParameters(const scenario::UncertaintySpec& spec, std::uint64_t seed,
@@ -275,6 +343,12 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
       RobustnessEntry& e = study.entries[k];
       if (e.skipped || e.samples.empty()) return;
       e.worst_case = SearchWorstCase(s, designs, *selected[k], study, e, o.worst_case_runs);
+    });
+  }
+  if (o.certify) {
+    ParallelFor(selected.size(), o.threads, [&](size_t k) {
+      RobustnessEntry& e = study.entries[k];
+      if (!e.skipped) e.certificate = CertifyRobust(s, designs, *selected[k]);
     });
   }
   return study;

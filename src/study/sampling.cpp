@@ -86,7 +86,8 @@ DesignSet Designs(const scenario::Scenario& s, const std::vector<SamplingEntry>&
   designs.observers.resize(observers.size());
   ParallelFor(controllers.size() + observers.size(), threads, [&](size_t i) {
     if (i < controllers.size()) {
-      designs.controllers[i] = DesignController(s.plant, *controllers[i]);
+      designs.controllers[i] =
+          DesignController(s.plant, *controllers[i], s.uncertainty ? &*s.uncertainty : nullptr);
     } else {
       const size_t k = i - controllers.size();
       designs.observers[k] = DesignObserver(s.plant, *observers[k]);

@@ -57,6 +57,11 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   // design so that the runs are built as every other run is.
   const auto& cspec = *s.FindController(sw.controller);
   const auto& cts = std::get<scenario::TsPdcSpec>(cspec.kind);
+  if (cts.robust) {
+    throw std::invalid_argument(
+        fmt::format("sweep: controller '{}' is robust; the sweep designs nominal PDCs at each rate",
+                    cspec.name));
+  }
   const auto cmodel = MakeTsModel(s.plant, cts.ts);
   const size_t nc = result.controller_decays.size(), no = result.observer_decays.size();
   std::vector<ControllerDesign> cdesigns(nc);

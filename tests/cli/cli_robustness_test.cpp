@@ -99,7 +99,24 @@ TEST(CliRobustnessTest, JsonAndCsvContract) {
       EXPECT_TRUE(e["worst"]["parameters"][p].is_number()) << name << " " << p;
     }
     EXPECT_TRUE(e["worst"]["final_error_norm"].is_number()) << name;
+    // The local search, and the certified robust stability (a boolean, with its certificate or
+    // the reason there is none).
+    EXPECT_LE(e["worst_case"]["runs"].get<int>(), 200) << name;
+    EXPECT_TRUE(e["worst_case"]["parameters"]["payload"].is_number()) << name;
+    ASSERT_TRUE(e["certified_robust"].is_boolean()) << name;
+    if (e["certified_robust"].get<bool>()) {
+      EXPECT_TRUE(e["certificate_reason"].is_null()) << name;
+      EXPECT_GT(e["certificate"]["certificate"]["min_eigenvalue"].get<double>(), 0.0) << name;
+      EXPECT_GT(e["certificate"]["volume"].get<double>(), 0.0) << name;
+      EXPECT_EQ(e["certificate"]["P"].size(), 4u) << name;
+      EXPECT_NE(e["certificate"]["method"].get<std::string>().find("every arm"), std::string::npos)
+          << name;
+    } else {
+      EXPECT_FALSE(e["certificate_reason"].get<std::string>().empty()) << name;
+    }
   }
+  // pp1 holds every arm of this box with one Lyapunov matrix (its Monte Carlo runs all succeed).
+  EXPECT_TRUE(all["pp1_run"]["certified_robust"].get<bool>());
   const std::string csv = testing::ReadText(dir / "out" / "samples.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "simulation,sample,m1,d1,payload,status,success,settling_time,iae,peak_torque,"
@@ -129,7 +146,7 @@ TEST(CliRobustnessTest, JsonAndCsvContract) {
 TEST(CliRobustnessTest, ARowReRunByHandReproducesItsMetrics) {
   const auto dir = testing::MakeTempDir("robust-rerun");
   testing::WriteText(dir / "s.toml", std::string(kScenario) + kUncertainty);
-  ASSERT_EQ(RunCli("--scenario s.toml robustness --out out", dir).exit_code, 0);
+  ASSERT_EQ(RunCli("--scenario s.toml robustness --no-certify --out out", dir).exit_code, 0);
   auto rows = ParseCsv(testing::ReadText(dir / "out" / "samples.csv"));
   // [simulation.arm] after the scenario belongs to its last simulation, lqr_run (rows 60-119).
   for (const size_t pick : {size_t{60 + 7}, size_t{60 + 41}}) {
@@ -159,10 +176,14 @@ TEST(CliRobustnessTest, ARowReRunByHandReproducesItsMetrics) {
 TEST(CliRobustnessTest, SameSeedSameResultsOnAnyThreadCount) {
   const auto dir = testing::MakeTempDir("robust-seed");
   testing::WriteText(dir / "s.toml", std::string(kScenario) + kUncertainty);
-  ASSERT_EQ(RunCli("--scenario s.toml robustness --threads 1 --out one", dir).exit_code, 0);
-  ASSERT_EQ(RunCli("--scenario s.toml robustness --threads 2 --out two", dir).exit_code, 0);
-  ASSERT_EQ(RunCli("--scenario s.toml robustness --seed 2 --samples 30 --out other", dir).exit_code,
-            0);
+  ASSERT_EQ(
+      RunCli("--scenario s.toml robustness --no-certify --threads 1 --out one", dir).exit_code, 0);
+  ASSERT_EQ(
+      RunCli("--scenario s.toml robustness --no-certify --threads 2 --out two", dir).exit_code, 0);
+  ASSERT_EQ(
+      RunCli("--scenario s.toml robustness --no-certify --seed 2 --samples 30 --out other", dir)
+          .exit_code,
+      0);
   const std::string one = testing::ReadText(dir / "one" / "samples.csv");
   EXPECT_EQ(one, testing::ReadText(dir / "two" / "samples.csv"));
   const std::string other = testing::ReadText(dir / "other" / "samples.csv");

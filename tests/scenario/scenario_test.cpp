@@ -153,6 +153,34 @@ INSTANTIATE_TEST_SUITE_P(
                  "uncertainty.samples: must be a whole number in [1, 1000000] (got 2.5)"},
         BadInput{"no parameter", "[uncertainty]\nsamples = 10\n",
                  "uncertainty: names no parameter"},
+        BadInput{"robust PDC without uncertainty",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                 "robust = true\n",
+                 "bad.toml:1: robust: controller 'k': needs an [uncertainty] table"},
+        BadInput{"robust PDC on the thesis model",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nrobust = true\n",
+                 "controller[1].robust: needs model = \"exact\""},
+        BadInput{"robust discrete PDC",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                 "sample_time = 0.01\nrobust = true\n",
+                 "controller[1].robust: a continuous design only"},
+        BadInput{"robust relaxed PDC",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                 "conditions = \"tuan2001\"\nrobust = true\n",
+                 "controller[1].robust: uses the thesis's pair conditions"},
+        BadInput{"robust not a boolean",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                 "robust = 1\n",
+                 "controller[1].robust: expected true or false, got integer"},
+        BadInput{"robust linear design",
+                 "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"
+                 "robust = true\n",
+                 "controller[1].robust: not used by type \"lqr\""},
+        BadInput{
+            "a robust PDC over a box too wide for its bounds",
+            "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+            "robust = true\n[uncertainty]\nl2 = { rel = 0.1 }\npayload = { min = 0, max = 1 }\n",
+            "robust: controller 'k': uncertainty: a payload that varies needs l1 and l2 certain"},
         BadInput{"uncertain parameter not a table", "[uncertainty]\nm1 = 0.1\n",
                  "uncertainty.m1: expected a table"},
         BadInput{"negative plant payload", "[plant]\npayload = -1.0\n",
@@ -383,6 +411,13 @@ TEST(ScenarioTest, UncertaintyResolvesToIntervalsAndRoundTrips) {
     EXPECT_EQ(back.uncertainty->parameters[k].max, u.parameters[k].max);
   }
   EXPECT_EQ(back.uncertainty->distribution, u.distribution);
+  // A robust PDC keeps its flag.
+  const Scenario r = ParseScenario(
+      "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\nrobust = true\n"
+      "[uncertainty]\nd1 = { min = 2.0, max = 8.0 }\n",
+      "r.toml");
+  EXPECT_TRUE(std::get<TsPdcSpec>(r.controllers[0].kind).robust);
+  EXPECT_TRUE(std::get<TsPdcSpec>(ParseScenario(ToToml(r), "r2.toml").controllers[0].kind).robust);
   EXPECT_EQ(back.uncertainty->seed, u.seed);
 }
 

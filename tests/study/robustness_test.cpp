@@ -176,6 +176,7 @@ TEST(RobustnessTest, TheWorstCaseSearchFindsAnArmNoBetterThanTheWorstSample) {
   RobustnessOptions o;
   o.only = {"nonlinear"};
   o.worst_case_runs = 60;
+  o.certify = false;
   const RobustnessStudy study = AnalyseRobustness(s, designs, o);
   const RobustnessEntry& e = study.entries[0];
   ASSERT_EQ(e.succeeded, 20);  // every sample settles: the search looks for the latest
@@ -213,6 +214,7 @@ TEST(RobustnessTest, ResultsDoNotDependOnTheThreadCount) {
   RobustnessOptions one, two;
   one.threads = 1;
   two.threads = 2;
+  one.certify = two.certify = false;  // an LMI problem, not a sampled run: tested in roa/
   EXPECT_EQ(RobustnessCsv(AnalyseRobustness(s, designs, one)),
             RobustnessCsv(AnalyseRobustness(s, designs, two)));
 }

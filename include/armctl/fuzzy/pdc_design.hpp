@@ -20,6 +20,16 @@
 //   (A_i + A_j)' Q + Q (A_i + A_j) - C' (N_i + N_j)' - (N_i + N_j) C + 4 alpha Q <= 0  (i < j)
 // and xhat' = sum h_i (A_i xhat + B_i u + K_i (y - C xhat)), K_i = Q^-1 N_i.
 //
+// Robust design (PdcOptions::robust): the controller keeps the exact model's 16 rules, its
+// memberships computed on the nominal arm; the arm is any of an uncertain polytope
+// (fuzzy/uncertain_model.hpp) whose premises p, r are the rule's last two, so the plant and the
+// controller share those memberships but not the others. With rule j = 4 a + s (a: the (1/det M,
+// cos q2) corner, s: the (p, r) corner) and, for every unshared corner u and every a,
+//   G(s, s') = X A_su' + A_su X - B_u W_{4a+s'} - W_{4a+s'}' B_u' + 2 alpha X,
+// the conditions are G(s, s) < 0 and G(s, s') + G(s', s) <= 0 (s < s'): the thesis's pairs over
+// the shared memberships, every combination over the rest. Certifies decay alpha on every arm
+// and state of the boxes, at 40 nu LMIs (nu unshared corners).
+//
 // Direct discrete designs (a sample_time T): the same unknowns on the ZOH-discretised vertices
 // (Ad_i, Bd_i) = c2d(A_i, B_i, T), with Tanaka & Wang's discrete-time conditions and the decay
 // radius rho = exp(-alpha T) (the rate keeps its meaning, per second):
@@ -33,11 +43,13 @@
 // premises are read only at the samples and G(q_k) is held while q moves).
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/fuzzy/uncertain_model.hpp"
 #include "armctl/lmi/problem.hpp"
 
 namespace armctl::fuzzy {
@@ -58,7 +70,11 @@ struct PdcOptions {
   std::optional<double> input_bound;  ///< mu of (4.31), N m
   std::optional<double> gain_bound;   ///< kappa: certify ||F_i||_2 <= kappa for every rule
   std::optional<double> sample_time;  ///< s: a direct discrete design (thesis conditions only)
-  lmi::LmiOptions lmi;                ///< solver, margins, variable bound
+  /// A robust design: stability and decay on every arm of this polytope (see below) instead of
+  /// the model's own vertices. Needs the exact model, the same box, the nominal gravity
+  /// compensation, the thesis conditions and continuous time.
+  std::shared_ptr<const UncertainArmModel> robust;
+  lmi::LmiOptions lmi;  ///< solver, margins, variable bound
 };
 
 struct FuzzyDesign {
@@ -78,6 +94,7 @@ struct FuzzyDesign {
   double solve_time_s = 0.0;  ///< of the last LMI solve (the one that gave these gains)
   int solves = 1;             ///< > 1 when the decay rate was maximised or the gain bound minimised
   std::optional<double> gain_bound;  ///< the certified kappa >= max_i ||F_i||_2, when imposed
+  int robust_vertices = 0;           ///< plant vertices of a robust design's polytope (0: nominal)
   bool ok() const { return status == lmi::LmiStatus::kFeasible; }
 };
 

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/fuzzy/uncertain_model.hpp"
 #include "armctl/lmi/problem.hpp"
 #include "armctl/model/arm_parameters.hpp"
 
@@ -123,5 +124,26 @@ Certificate CertifyLevel(const model::ArmParameters& arm, const Eigen::Matrix<do
 Certificate CertifyPdc(const fuzzy::TsModel& model,
                        const std::vector<Eigen::Matrix<double, 2, 4>>& F, const ArmLimits& limits,
                        const lmi::LmiOptions& options);
+
+// Certified robust stability (issue 16): one P for every arm of a parameter box at once. The
+// loop is embedded in the uncertain arm's polytope (fuzzy/uncertain_model.hpp), whose vertices
+// hold for every state of the box and every arm of the parameter box, so a certified ellipsoid
+// is invariant and attracting on each of those arms: quadratic stability over the box, with a
+// region that holds for all of them. Not found is a status: the conditions are sufficient.
+
+/// u = -K x about upright; `arm` without gravity compensation, over `limits.box`.
+/// @throws std::invalid_argument when the polytope is not of that kind or box.
+Certificate CertifyRobustStateFeedback(const fuzzy::UncertainArmModel& arm,
+                                       const Eigen::Matrix<double, 2, 4>& K,
+                                       const ArmLimits& limits, const lmi::LmiOptions& options);
+
+/// A PDC u = G_nominal(q) - sum h_j F_j x; `arm` with the nominal gravity compensation. An exact
+/// model over `arm`'s box shares its (p, r) memberships with the polytope (the pair conditions
+/// of DesignRobustPdc); another model's rules pair with every vertex (each rule's loop must
+/// decrease V). The region lies in limits.box clipped to the polytope's box.
+Certificate CertifyRobustPdc(const fuzzy::TsModel& model,
+                             const std::vector<Eigen::Matrix<double, 2, 4>>& F,
+                             const fuzzy::UncertainArmModel& arm, const ArmLimits& limits,
+                             const lmi::LmiOptions& options);
 
 }  // namespace armctl::roa

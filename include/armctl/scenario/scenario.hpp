@@ -15,6 +15,7 @@
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/fuzzy/uncertain_model.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario_error.hpp"
@@ -62,6 +63,9 @@ struct TsPdcSpec {
   bool minimize_gain = false;         ///< gain_bound = "min": the gain-norm objective
   std::optional<model::Vector4d> x0;  ///< initial-state condition (4.29)-(4.30)
   fuzzy::PdcConditions conditions = fuzzy::PdcConditions::kThesis;
+  /// robust = true: designed on every arm of the [uncertainty] box (fuzzy::PdcOptions::robust);
+  /// needs model = "exact", a continuous design, the thesis's conditions and [uncertainty].
+  bool robust = false;
 };
 
 /// A TS-fuzzy observer by LMIs (type "ts").
@@ -165,6 +169,10 @@ struct UncertaintySpec {
 };
 
 struct Scenario;
+
+/// The ranges of the dynamics' constants over the [uncertainty] box about `nominal` (the arm
+/// with every parameter at its minimum, and at its maximum, and the payload interval).
+fuzzy::ArmRanges RangesOf(const model::ArmParameters& nominal, const UncertaintySpec& spec);
 
 /// The arm a simulation's plant is: its own [simulation.arm], else [plant].
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec);

@@ -84,8 +84,11 @@ struct ObserverDesign {
   const FuzzyDesignOn* fuzzy() const { return std::get_if<FuzzyDesignOn>(&result); }
 };
 
+/// A controller designed on `plant`; a robust PDC (robust = true) on every arm of
+/// `uncertainty`'s box about it. @throws std::invalid_argument for a robust spec without one.
 ControllerDesign DesignController(const model::ArmParameters& plant,
-                                  const scenario::ControllerSpec& spec);
+                                  const scenario::ControllerSpec& spec,
+                                  const scenario::UncertaintySpec* uncertainty = nullptr);
 ObserverDesign DesignObserver(const model::ArmParameters& plant,
                               const scenario::ObserverSpec& spec);
 
@@ -101,9 +104,11 @@ fuzzy::PdcOptions PdcOptionsFor(const scenario::TsPdcSpec& spec);
 
 /// The PDC design a spec asks for at its decay rate (or `decay` when given): the gain-norm
 /// objective, a fixed rate, or the largest rate by bisection; discrete at `sample_time`.
+/// `robust`: the uncertain polytope of a robust spec (fuzzy::PdcOptions::robust).
 fuzzy::FuzzyDesign DesignPdcFor(const fuzzy::TsModel& model, const scenario::TsPdcSpec& spec,
                                 std::optional<double> decay = std::nullopt,
-                                std::optional<double> sample_time = std::nullopt);
+                                std::optional<double> sample_time = std::nullopt,
+                                std::shared_ptr<const fuzzy::UncertainArmModel> robust = nullptr);
 
 /// The fuzzy observer a spec asks for (at `decay` when given; discrete at `sample_time`).
 fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/roa/certified_region.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
@@ -24,6 +25,24 @@ struct RobustnessOptions {
   unsigned threads = 0;               ///< 0: all cores
   /// Runs the worst-case search may make per simulation (WorstCase below); 0: no search.
   int worst_case_runs = 200;
+  /// Decide certified robust stability of each run's controller (RobustCertificate below).
+  bool certify = true;
+};
+
+/// Certified robust stability of a run's loop on every arm of the [uncertainty] box at once
+/// (roa::CertifyRobustStateFeedback / CertifyRobustPdc): one Lyapunov matrix for the uncertain
+/// arm's polytope over the state box ([roa] box, else a PDC's model box, else the linear
+/// designs' [0.5, 0.5, 3.5, 3.5]) and the run's torque and velocity limits. `analysed` is false
+/// where the loop is not one the certificate covers (an observer or a sampled controller runs,
+/// a discrete or off-upright design), with the reason.
+struct RobustCertificate {
+  bool analysed = false;
+  bool certified = false;
+  std::string reason;                     ///< why not analysed, or not certified
+  std::optional<roa::Certificate> found;  ///< the certificate, when certified
+  model::Vector4d box = model::Vector4d::Zero();
+  int vertices = 0;      ///< of the closed loop's polytope
+  double seconds = 0.0;  ///< of the analysis
 };
 
 /// A local search's worst arm: a compass (pattern) search over the parameter box started from
@@ -77,6 +96,10 @@ struct MetricSummary {
 std::string OutcomeText(RunStatus status, bool success, const std::optional<double>& settling_time,
                         const std::optional<double>& final_error_norm);
 
+/// For people: "certified on every arm (region volume 9.91)", "not certified: <why>" or
+/// "not analysed: <why>".
+std::string CertificateText(const RobustCertificate& certificate);
+
 /// One simulation over every sampled arm.
 struct RobustnessEntry {
   std::string simulation;
@@ -90,6 +113,8 @@ struct RobustnessEntry {
   int worst = -1;
   /// The worst-case search from the worst samples (nullopt without samples or search).
   std::optional<WorstCase> worst_case;
+  /// Certified robust stability (nullopt when not asked for, or the run was skipped).
+  std::optional<RobustCertificate> certificate;
 };
 
 struct RobustnessStudy {
