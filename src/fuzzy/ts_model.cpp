@@ -100,8 +100,7 @@ std::pair<double, double> BoundsOverBox(const std::function<double(double, doubl
 
 }  // namespace
 
-TsModel::TsModel(const model::ArmParameters& p, TsModelKind kind, const Vector4d& box)
-    : p_(p), kind_(kind), box_(box) {
+void RequireSectorBox(const Vector4d& box) {
   for (int i = 0; i < 4; ++i) {
     if (!(box(i) > 0.0) || !std::isfinite(box(i))) {
       throw std::invalid_argument(fmt::format("box: entry {} must be > 0 (got {})", i + 1, box(i)));
@@ -111,6 +110,11 @@ TsModel::TsModel(const model::ArmParameters& p, TsModelKind kind, const Vector4d
     throw std::invalid_argument(
         fmt::format("box: |q2| bound must be < pi/2 so cos q2 is monotone (got {})", box(1)));
   }
+}
+
+TsModel::TsModel(const model::ArmParameters& p, TsModelKind kind, const Vector4d& box)
+    : p_(p), kind_(kind), box_(box) {
+  RequireSectorBox(box);
   const Inertia k = model::Inertia(p);
   const double c_lo = std::cos(box(1)), c_hi = 1.0;
   const double s_hi = std::sin(box(1));

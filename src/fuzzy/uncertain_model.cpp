@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
 #include "armctl/model/arm_dynamics.hpp"
@@ -145,15 +144,7 @@ bool ArmRanges::Contains(const model::ArmParameters& link, double mp) const {
 UncertainArmModel::UncertainArmModel(const ArmRanges& ranges, const Vector4d& box,
                                      GravityCompensation gravity)
     : ranges_(ranges), box_(box), gravity_(gravity) {
-  for (int i = 0; i < 4; ++i) {
-    if (!(box(i) > 0.0) || !std::isfinite(box(i))) {
-      throw std::invalid_argument(fmt::format("box: entry {} must be > 0 (got {})", i + 1, box(i)));
-    }
-  }
-  if (box(1) >= std::numbers::pi / 2) {
-    throw std::invalid_argument(
-        fmt::format("box: |q2| bound must be < pi/2 so cos q2 > 0 (got {})", box(1)));
-  }
+  RequireSectorBox(box);
   // Stage 1: the premise bounds.
   const double s_hi = std::sin(box(1)), c_lo = std::cos(box(1));
   shared_ = {{"q1dot sin q2", -box(2) * s_hi, box(2) * s_hi},

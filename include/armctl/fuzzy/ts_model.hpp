@@ -46,6 +46,10 @@ struct PremiseBound {
   double hi = 0.0;
 };
 
+/// The state box of a sector-nonlinearity model: every entry > 0 and finite, |q2| < pi/2 (so
+/// cos q2 > 0 and monotone in |q2|). @throws std::invalid_argument naming the entry otherwise.
+void RequireSectorBox(const Vector4d& box);
+
 class TsModel {
  public:
   /// Builds the model over the box |q1| <= box(0), |q2| <= box(1), |q1dot| <= box(2),
