@@ -35,6 +35,7 @@ add_executable(scenario_fuzzer
   ${top}/src/control/pole_placement.cpp
   ${top}/src/control/observer_design.cpp
   ${top}/src/fuzzy/names.cpp
+  ${top}/src/fuzzy/ts_model.cpp
   ${top}/src/fuzzy/uncertain_model.cpp
   ${top}/src/scenario/scenario.cpp
   ${top}/src/scenario/scenario_error.cpp
