@@ -202,7 +202,9 @@ TEST(CliRobustnessTest, BadInputExitsTwoWithOneLineAndNoOutput) {
                            "--scenario s.toml robustness --samples 0 --out out",
                            "--scenario s.toml robustness --seed -1 --out out",
                            "--scenario s.toml robustness --only nosuch --out out",
-                           "--scenario neg.toml robustness --out out"}) {
+                           "--scenario neg.toml robustness --out out",
+                           "--scenario s.toml robustness --search-runs -1 --out out",
+                           "--scenario s.toml robustness --search-runs many --out out"}) {
     const auto r = RunCli(args, dir);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(testing::CountLines(r.err), 1) << args << ": " << r.err;
