@@ -615,6 +615,11 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
                                           "ones",
                                           *controller));
   }
+  if (std::get<TsPdcSpec>(c->kind).robust) {
+    reader.Fail("controller", fmt::format("\"{}\" is robust: the sweep designs nominal PDCs at "
+                                          "each rate",
+                                          *controller));
+  }
   spec.controller = *controller;
   if (auto observer = reader.String("observer")) {
     const ObserverSpec* o = scenario.FindObserver(*observer);

@@ -121,6 +121,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nsample_time = 0.01\n"
                  "[sweep]\ncontroller = \"k\"\n",
                  "sweep.controller: \"k\" is a discrete design: the sweep runs continuous ones"},
+        BadInput{"a robust design swept",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                 "robust = true\n[sweep]\ncontroller = \"k\"\n"
+                 "[uncertainty]\nd1 = { min = 2.0, max = 8.0 }\n",
+                 "sweep.controller: \"k\" is robust: the sweep designs nominal PDCs"},
         BadInput{"roa box of three entries", "[roa]\nbox = [0.5, 0.5, 3]\n",
                  "bad.toml:2: roa.box: expected 4 numbers, got 3"},
         BadInput{"roa box with a zero", "[roa]\nbox = [0.5, 0, 3, 3]\n",
