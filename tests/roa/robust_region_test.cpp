@@ -175,19 +175,17 @@ TEST(RobustPdcTest, CertificateHoldsAtEveryVertexAndCornerArmsDecayAtTheRate) {
   ASSERT_LE(v0, 1.0 + 1e-9);
   for (const double f1 : {0.9, 1.1}) {
     for (const double d1 : {2.0, 8.0}) {
-      for (const double payload : {0.0}) {
-        const ArmParameters corner = Arm(f1, d1, payload);
-        ASSERT_TRUE(r.Contains(Arm(f1, d1), payload));
-        sim::NonlinearPlant plant{corner};
-        sim::SimulationOptions so;
-        so.t_end = 3.0;
-        const sim::SimulationResult run = sim::Simulate({&plant, &ctrl, nullptr, x0}, so);
-        ASSERT_TRUE(run.ok()) << run.message;
-        for (Eigen::Index k = 0; k < run.t.size(); ++k) {
-          const Vector4d x = run.x.row(k).transpose();
-          EXPECT_LE(x.dot(d.P * x), v0 * std::exp(-2.0 * o.decay * run.t(k)) * (1.0 + 1e-6) + 1e-12)
-              << "m1 x " << f1 << ", d1 " << d1 << ", payload " << payload << ", t " << run.t(k);
-        }
+      const ArmParameters corner = Arm(f1, d1);
+      ASSERT_TRUE(r.Contains(corner, 0.0));
+      sim::NonlinearPlant plant{corner};
+      sim::SimulationOptions so;
+      so.t_end = 3.0;
+      const sim::SimulationResult run = sim::Simulate({&plant, &ctrl, nullptr, x0}, so);
+      ASSERT_TRUE(run.ok()) << run.message;
+      for (Eigen::Index k = 0; k < run.t.size(); ++k) {
+        const Vector4d x = run.x.row(k).transpose();
+        EXPECT_LE(x.dot(d.P * x), v0 * std::exp(-2.0 * o.decay * run.t(k)) * (1.0 + 1e-6) + 1e-12)
+            << "m1 x " << f1 << ", d1 " << d1 << ", t " << run.t(k);
       }
     }
   }
