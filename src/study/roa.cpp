@@ -310,8 +310,8 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
     // The TS model is of the arm about upright; a linear design about its linearisation point.
     const FuzzyDesignOn* f = c.fuzzy();
     e.center = f != nullptr ? Vector4d::Zero() : c.linearization.x0;
-    e.box = s.roa ? s.roa->box : f != nullptr ? f->ts_model->box() : kLinearBox;
-    e.certified_box = f != nullptr ? e.box.cwiseMin(f->ts_model->box()) : e.box;
+    e.box = SampledBox(s, f);
+    e.certified_box = CertifiedBox(s, f);
     roa::ArmLimits limits;
     if (st.first != nullptr) {
       limits.torque_limit = st.first->options.torque_limit;
@@ -341,6 +341,15 @@ std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptio
                                      const DesignSet& designs) {
   RequireOptions(o);
   return Analyse(s, o, Strategies(s, o), designs);
+}
+
+Vector4d SampledBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {
+  return s.roa ? s.roa->box : f != nullptr ? f->ts_model->box() : kLinearBox;
+}
+
+Vector4d CertifiedBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {
+  const Vector4d box = SampledBox(s, f);
+  return f != nullptr ? Vector4d(box.cwiseMin(f->ts_model->box())) : box;
 }
 
 std::string RoaCsv(const std::vector<RoaEntry>& entries) {

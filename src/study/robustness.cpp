@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "armctl/study/closed_loop.hpp"
+#include "armctl/study/roa.hpp"
 
 namespace armctl::study {
 
@@ -175,13 +176,6 @@ WorstCase SearchWorstCase(const scenario::Scenario& s, const DesignSet& designs,
   return best;
 }
 
-// The state box of a robust certificate (as in the regions-of-attraction study).
-model::Vector4d CertificateBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {
-  const model::Vector4d linear_box(0.5, 0.5, 3.5, 3.5);
-  const model::Vector4d box = s.roa ? s.roa->box : f != nullptr ? f->ts_model->box() : linear_box;
-  return f != nullptr ? model::Vector4d(box.cwiseMin(f->ts_model->box())) : box;
-}
-
 // Stage 5: certified robust stability of one run's state-feedback loop on every arm of the
 // box about the run's arm (the controller compensates the design arm's gravity, [plant]).
 RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& designs,
@@ -207,7 +201,7 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
   }
   const auto t0 = std::chrono::steady_clock::now();
   out.analysed = true;
-  out.box = CertificateBox(s, f);
+  out.box = CertifiedBox(s, f);  // the regions study's box
   roa::ArmLimits limits;
   limits.box = out.box;
   limits.torque_limit = spec.options.torque_limit;
@@ -346,10 +340,35 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
     });
   }
   if (o.certify) {
+    // Once per distinct loop: simulations that run the same controller on the same arm with
+    // the same limits share one LMI problem (the thesis runs a controller up to six times).
+    const auto same_loop = [&](size_t a, size_t b) {
+      const scenario::SimulationSpec &x = *selected[a], &y = *selected[b];
+      return x.controller == y.controller && x.observer.has_value() == y.observer.has_value() &&
+             x.options.sampling.has_value() == y.options.sampling.has_value() &&
+             &scenario::PlantOf(s, x) == &scenario::PlantOf(s, y) &&
+             x.options.torque_limit == y.options.torque_limit &&
+             x.options.velocity_limit == y.options.velocity_limit;
+    };
+    std::vector<size_t> first(selected.size());
+    for (size_t k = 0; k < selected.size(); ++k) {
+      first[k] = k;
+      for (size_t j = 0; j < k; ++j) {
+        if (!study.entries[j].skipped && same_loop(j, k)) {
+          first[k] = j;
+          break;
+        }
+      }
+    }
     ParallelFor(selected.size(), o.threads, [&](size_t k) {
       RobustnessEntry& e = study.entries[k];
-      if (!e.skipped) e.certificate = CertifyRobust(s, designs, *selected[k]);
+      if (!e.skipped && first[k] == k) e.certificate = CertifyRobust(s, designs, *selected[k]);
     });
+    for (size_t k = 0; k < selected.size(); ++k) {
+      if (!study.entries[k].skipped && first[k] != k) {
+        study.entries[k].certificate = study.entries[first[k]].certificate;
+      }
+    }
   }
   return study;
 }

@@ -76,6 +76,13 @@ struct RoaEntry {
   double sample_seconds = 0.0;
 };
 
+/// The state box a controller's regions are sampled in: [roa] box, else a PDC's model box, else
+/// [0.5, 0.5, 3.5, 3.5] (the thesis's TS box) for a linear design (f null).
+model::Vector4d SampledBox(const scenario::Scenario& scenario, const FuzzyDesignOn* f);
+/// The box its certificates lie in: SampledBox clipped to a PDC's model box (where its vertices
+/// hold). The robustness study certifies in the same box.
+model::Vector4d CertifiedBox(const scenario::Scenario& scenario, const FuzzyDesignOn* f);
+
 /// The analysis of every selected entry: controllers in scenario order, then the pairs in the
 /// order simulations first run them. The designs are made here (into `designs`). Torque and
 /// velocity limits come from the first simulation that runs the controller (or the pair; none
