@@ -72,7 +72,8 @@ armctl_module(scenario
   MODULES fuzzy model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/roa.cpp study/robustness.cpp
-          study/sampling.cpp study/simulate.cpp study/sweep.cpp study/validate.cpp
+          study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
+          study/validate.cpp
   MODULES control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(report
   SOURCES report/document.cpp report/figures.cpp report/json_export.cpp report/reproduce.cpp

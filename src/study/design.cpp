@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <complex>
 #include <type_traits>
 
@@ -286,13 +287,21 @@ const ObserverDesign* DesignSet::FindObserver(std::string_view name) const {
 }
 
 DesignSet DesignAll(const scenario::Scenario& scenario) {
+  const auto timed = [](auto&& design) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto d = design();
+    d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return d;
+  };
   DesignSet set;
   for (const auto& spec : scenario.controllers) {
-    set.controllers.push_back(DesignController(
-        scenario.plant, spec, scenario.uncertainty ? &*scenario.uncertainty : nullptr));
+    set.controllers.push_back(timed([&] {
+      return DesignController(scenario.plant, spec,
+                              scenario.uncertainty ? &*scenario.uncertainty : nullptr);
+    }));
   }
   for (const auto& spec : scenario.observers) {
-    set.observers.push_back(DesignObserver(scenario.plant, spec));
+    set.observers.push_back(timed([&] { return DesignObserver(scenario.plant, spec); }));
   }
   return set;
 }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "armctl/study/closed_loop.hpp"
+#include "armctl/study/strategies.hpp"
 
 namespace armctl::study {
 
@@ -26,23 +27,19 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }
 
 // One entry to analyse: a controller alone, or a pair a simulation runs.
-struct Strategy {
+struct RoaCandidate {
   std::string name;
   const scenario::ControllerSpec* controller = nullptr;
   const scenario::ObserverSpec* observer = nullptr;  ///< null: feedback of the true state
   const scenario::SimulationSpec* first = nullptr;   ///< the first simulation that runs it
 };
 
-std::string PairName(const std::string& controller, const std::string& observer) {
-  return controller + "+" + observer;
-}
-
 // Every controller in scenario order, then every pair in the order simulations first run them;
 // only those named in `only` when it is not empty.
-std::vector<Strategy> Strategies(const scenario::Scenario& s, const RoaOptions& o) {
-  std::vector<Strategy> all;
+std::vector<RoaCandidate> Candidates(const scenario::Scenario& s, const RoaOptions& o) {
+  std::vector<RoaCandidate> all;
   for (const auto& c : s.controllers) {
-    Strategy st{c.name, &c, nullptr, nullptr};
+    RoaCandidate st{c.name, &c, nullptr, nullptr};
     for (const auto& sim : s.simulations) {
       if (sim.controller == c.name) {
         st.first = &sim;
@@ -53,9 +50,9 @@ std::vector<Strategy> Strategies(const scenario::Scenario& s, const RoaOptions& 
   }
   for (const auto& sim : s.simulations) {
     if (!sim.controller || !sim.observer) continue;
-    const std::string name = PairName(*sim.controller, *sim.observer);
-    const bool seen =
-        std::any_of(all.begin(), all.end(), [&](const Strategy& st) { return st.name == name; });
+    const std::string name = StrategyName(*sim.controller, sim.observer);
+    const bool seen = std::any_of(all.begin(), all.end(),
+                                  [&](const RoaCandidate& st) { return st.name == name; });
     if (!seen) {
       all.push_back({name, s.FindController(*sim.controller), s.FindObserver(*sim.observer), &sim});
     }
@@ -64,24 +61,25 @@ std::vector<Strategy> Strategies(const scenario::Scenario& s, const RoaOptions& 
     return std::find(o.only.begin(), o.only.end(), name) != o.only.end();
   };
   for (const auto& name : o.only) {
-    if (std::none_of(all.begin(), all.end(), [&](const Strategy& st) { return st.name == name; })) {
+    if (std::none_of(all.begin(), all.end(),
+                     [&](const RoaCandidate& st) { return st.name == name; })) {
       throw std::invalid_argument(fmt::format(
           "only: no controller or simulated controller+observer pair named '{}'", name));
     }
   }
-  std::vector<Strategy> out;
-  for (const Strategy& st : all) {
+  std::vector<RoaCandidate> out;
+  for (const RoaCandidate& st : all) {
     if (o.only.empty() || named(st.name)) out.push_back(st);
   }
   return out;
 }
 
 // Each controller and observer the strategies use, designed once.
-void DesignStrategies(const scenario::Scenario& s, const std::vector<Strategy>& strategies,
+void DesignStrategies(const scenario::Scenario& s, const std::vector<RoaCandidate>& strategies,
                       unsigned threads, DesignSet* designs) {
   std::vector<const scenario::ControllerSpec*> controllers;
   std::vector<const scenario::ObserverSpec*> observers;
-  for (const Strategy& st : strategies) {
+  for (const RoaCandidate& st : strategies) {
     if (std::find(controllers.begin(), controllers.end(), st.controller) == controllers.end()) {
       controllers.push_back(st.controller);
     }
@@ -159,7 +157,7 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
 }
 
 // Why a pair has no certificate of its own, or why it cannot run at all.
-std::string PairReason(const Strategy& st, const ObserverDesign& o) {
+std::string PairReason(const RoaCandidate& st, const ObserverDesign& o) {
   if (!o.ok()) return fmt::format("no observer design: {}", o.message());
   return fmt::format(
       "observer-based loop: only the state-feedback loop is certified (entry '{}'); the "
@@ -292,10 +290,11 @@ namespace {
 
 // Every entry analysed with the designs at hand.
 std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
-                              const std::vector<Strategy>& strategies, const DesignSet& designs) {
+                              const std::vector<RoaCandidate>& strategies,
+                              const DesignSet& designs) {
   std::vector<RoaEntry> entries(strategies.size());
   for (size_t i = 0; i < strategies.size(); ++i) {
-    const Strategy& st = strategies[i];
+    const RoaCandidate& st = strategies[i];
     const ControllerDesign* found = designs.FindController(st.controller->name);
     const ObserverDesign* obs =
         st.observer != nullptr ? designs.FindObserver(st.observer->name) : nullptr;
@@ -332,7 +331,7 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
                                      DesignSet* designs) {
   RequireOptions(o);
-  const std::vector<Strategy> strategies = Strategies(s, o);
+  const std::vector<RoaCandidate> strategies = Candidates(s, o);
   DesignStrategies(s, strategies, o.threads, designs);
   return Analyse(s, o, strategies, *designs);
 }
@@ -340,7 +339,7 @@ std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptio
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
                                      const DesignSet& designs) {
   RequireOptions(o);
-  return Analyse(s, o, Strategies(s, o), designs);
+  return Analyse(s, o, Candidates(s, o), designs);
 }
 
 Vector4d SampledBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {

@@ -19,7 +19,6 @@ namespace {
 
 constexpr int kMaxSamples = 1'000'000;
 constexpr int kMaxSearchRuns = 100'000;
-constexpr double kSettlingBand = 0.02;  // sim::MetricsOptions' default
 
 // SplitMix64's finaliser: decorrelates neighbouring (seed, index) pairs.
 std::uint64_t Mix(std::uint64_t z) {
@@ -74,9 +73,7 @@ RobustnessSample Measure(int index, const SimulationRun& run) {
     out.iae = m->states[0].iae + m->states[1].iae;
     out.peak_torque = m->peak_torque.maxCoeff();
     out.final_error_norm = m->final_error_norm;
-    const double initial = (run.spec->x0 - run.target).norm();
-    out.success = out.status == RunStatus::kOk && m->norm_settling_time.has_value() &&
-                  m->final_error_norm <= kSettlingBand * initial;
+    out.success = RunSucceeded(run);
   }
   return out;
 }

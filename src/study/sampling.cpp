@@ -11,6 +11,7 @@
 #include "armctl/sim/metrics.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/simulate.hpp"
+#include "armctl/study/strategies.hpp"
 
 namespace armctl::study {
 
@@ -57,7 +58,7 @@ std::vector<SamplingEntry> Entries(const scenario::Scenario& s, const SamplingOp
       if (sim.controller == c.name && sim.observer &&
           std::find(observers.begin(), observers.end(), *sim.observer) == observers.end()) {
         observers.push_back(*sim.observer);
-        entries.push_back(entry(c.name + "+" + *sim.observer, *sim.observer));
+        entries.push_back(entry(StrategyName(c.name, sim.observer), *sim.observer));
       }
     }
   }

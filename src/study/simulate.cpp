@@ -75,6 +75,12 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
   return runs;
 }
 
+bool RunSucceeded(const SimulationRun& run) {
+  constexpr double kBand = 0.02;
+  if (!Finished(run) || !run.metrics || !run.metrics->norm_settling_time) return false;
+  return run.metrics->final_error_norm <= kBand * (run.spec->x0 - run.target).norm();
+}
+
 void RunOn(const BuiltLoop& loop, SimulationRun* run) {
   run->result = sim::Simulate(loop.View(run->spec->x0, run->spec->xhat0), run->spec->options);
   run->target_is_final_sample = !loop.target;

@@ -49,6 +49,7 @@ struct ControllerDesign {
   /// designed as asked, with a warning.
   bool stable = false;
   std::vector<std::string> warnings;
+  double seconds = 0.0;  ///< wall time of the design (DesignAll), s
 
   DesignStatus status() const;
   bool ok() const { return Succeeded(status()); }
@@ -73,6 +74,7 @@ struct ObserverDesign {
   control::DiscreteObserverForm form = control::DiscreteObserverForm::kCurrent;
   bool stable = false;  ///< the estimation error decays (every pole in the open LHP, or |z| < 1)
   std::vector<std::string> warnings;
+  double seconds = 0.0;  ///< wall time of the design (DesignAll), s
 
   DesignStatus status() const;
   bool ok() const { return Succeeded(status()); }
@@ -116,7 +118,7 @@ fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
                                           std::optional<double> decay = std::nullopt,
                                           std::optional<double> sample_time = std::nullopt);
 
-/// Every design of the scenario, in file order.
+/// Every design of the scenario, in file order, each timed (`seconds`).
 struct DesignSet {
   std::vector<ControllerDesign> controllers;
   std::vector<ObserverDesign> observers;

@@ -57,6 +57,11 @@ void RunOn(const BuiltLoop& loop, SimulationRun* run);
 /// True when the run was made and finished.
 inline bool Finished(const SimulationRun& run) { return !run.skipped && run.result.ok(); }
 
+/// The run succeeded: it finished, ||x - target|| settled inside 2 % of its peak (lsiminfo) and
+/// the final error is within 2 % of the initial one (a run that swings far out can pass the
+/// first test while still far away at the end).
+bool RunSucceeded(const SimulationRun& run);
+
 /// The run's outcome: kNoDesign when it was skipped, else the simulator's status.
 RunStatus StatusOf(const SimulationRun& run);
 

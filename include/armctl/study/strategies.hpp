@@ -1,0 +1,63 @@
+#pragma once
+
+// The strategies a scenario compares, and every one of them run from the same initial states:
+// the scenario's own runs start each strategy where its thesis figure did, which says nothing
+// about which is better; the comparison needs them side by side.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+
+namespace armctl::study {
+
+/// A strategy: a controller, with the observer a simulation pairs it with (or none).
+struct Strategy {
+  std::string name;  ///< "CONTROLLER" or "CONTROLLER+OBSERVER" (as RoaEntry and SamplingEntry)
+  std::string controller;
+  std::optional<std::string> observer;
+  /// Its first simulation in the scenario: the options its comparison runs take.
+  const scenario::SimulationSpec* first = nullptr;
+};
+
+/// The strategy's name: the controller's, or "controller+observer".
+std::string StrategyName(const std::string& controller, const std::optional<std::string>& observer);
+
+/// Every (controller, observer) pair the scenario's simulations run, in order of first
+/// appearance. Natural responses (no controller) are not strategies.
+std::vector<Strategy> Strategies(const scenario::Scenario& scenario);
+
+/// The distinct initial states x0 of the scenario's controlled simulations, in file order.
+std::vector<model::Vector4d> CommonInitialStates(const scenario::Scenario& scenario);
+
+/// Every strategy from every common initial state, on the nonlinear model of [plant] (the arm
+/// the designs were made for), each with its first simulation's options (limits, sampling,
+/// observer start) and the longest t_end of the scenario's controlled simulations.
+struct CommonStartRuns {
+  std::vector<Strategy> strategies;
+  std::vector<model::Vector4d> initial_states;
+  double t_end = 0.0;  ///< s
+  /// The runs' specs (named "STRATEGY_xK", K from 1), owned here: runs point at them.
+  std::vector<std::unique_ptr<const scenario::SimulationSpec>> specs;
+  /// runs[i * initial_states.size() + k]: strategy i from initial state k.
+  std::vector<SimulationRun> runs;
+  std::vector<double> seconds;  ///< each run's wall time, s
+
+  const SimulationRun& At(size_t strategy, size_t start) const {
+    return runs[strategy * initial_states.size() + start];
+  }
+  double SecondsAt(size_t strategy, size_t start) const {
+    return seconds[strategy * initial_states.size() + start];
+  }
+};
+
+/// Runs them on `threads` threads (0: all cores). A strategy whose design failed has its runs
+/// skipped, with the reason.
+CommonStartRuns RunFromCommonStarts(const scenario::Scenario& scenario, const DesignSet& designs,
+                                    unsigned threads = 0);
+
+}  // namespace armctl::study

@@ -1,0 +1,86 @@
+#include "armctl/study/strategies.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "armctl/study/closed_loop.hpp"
+
+namespace armctl::study {
+
+std::string StrategyName(const std::string& controller,
+                         const std::optional<std::string>& observer) {
+  return observer ? controller + "+" + *observer : controller;
+}
+
+std::vector<Strategy> Strategies(const scenario::Scenario& s) {
+  std::vector<Strategy> out;
+  for (const auto& spec : s.simulations) {
+    if (!spec.controller) continue;
+    const std::string name = StrategyName(*spec.controller, spec.observer);
+    const bool seen =
+        std::any_of(out.begin(), out.end(), [&](const Strategy& st) { return st.name == name; });
+    if (!seen) out.push_back({name, *spec.controller, spec.observer, &spec});
+  }
+  return out;
+}
+
+std::vector<model::Vector4d> CommonInitialStates(const scenario::Scenario& s) {
+  std::vector<model::Vector4d> out;
+  for (const auto& spec : s.simulations) {
+    if (!spec.controller) continue;
+    if (std::none_of(out.begin(), out.end(),
+                     [&](const model::Vector4d& x0) { return x0 == spec.x0; })) {
+      out.push_back(spec.x0);
+    }
+  }
+  return out;
+}
+
+CommonStartRuns RunFromCommonStarts(const scenario::Scenario& s, const DesignSet& designs,
+                                    unsigned threads) {
+  CommonStartRuns out;
+  out.strategies = Strategies(s);
+  out.initial_states = CommonInitialStates(s);
+  for (const auto& spec : s.simulations) {
+    if (spec.controller) out.t_end = std::max(out.t_end, spec.options.t_end);
+  }
+  // The specs: each strategy's first simulation moved to the nonlinear model of [plant], from
+  // each common initial state, for the common duration.
+  for (const Strategy& st : out.strategies) {
+    for (size_t k = 0; k < out.initial_states.size(); ++k) {
+      auto spec = std::make_unique<scenario::SimulationSpec>(*st.first);
+      spec->name = fmt::format("{}_x{}", st.name, k + 1);
+      spec->plant = scenario::PlantKind::kNonlinear;
+      spec->arm.reset();
+      spec->x0 = out.initial_states[k];
+      spec->options.t_end = out.t_end;
+      out.specs.push_back(std::move(spec));
+    }
+  }
+  // The loops, built serially; then the runs in parallel, each timed.
+  const size_t n = out.specs.size();
+  out.runs.resize(n);
+  out.seconds.assign(n, 0.0);
+  std::vector<BuiltLoop> loops(n);
+  for (size_t i = 0; i < n; ++i) {
+    const scenario::SimulationSpec& spec = *out.specs[i];
+    out.runs[i].spec = &spec;
+    out.runs[i].skipped = MissingDesign(designs, spec.controller, spec.observer);
+    if (out.runs[i].skipped) continue;
+    const LoopRequest request{spec.plant, spec.mujoco_timestep,
+                              designs.FindController(*spec.controller),
+                              spec.observer ? designs.FindObserver(*spec.observer) : nullptr};
+    loops[i] = BuildLoop(s.plant, request, nullptr);
+  }
+  ParallelFor(n, threads, [&](size_t i) {
+    if (out.runs[i].skipped) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    RunOn(loops[i], &out.runs[i]);
+    out.seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+  return out;
+}
+
+}  // namespace armctl::study
