@@ -76,8 +76,9 @@ armctl_module(study
           study/validate.cpp
   MODULES control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(report
-  SOURCES report/document.cpp report/figures.cpp report/json_export.cpp report/reproduce.cpp
-          report/thesis_comparison.cpp
+  SOURCES report/arm_player.cpp report/comparison_section.cpp report/document.cpp
+          report/figures.cpp report/json_export.cpp report/reproduce.cpp
+          report/thesis_comparison.cpp report/verdict.cpp
   MODULES io linear mujoco scenario sim study PRIVATE fmt::fmt)
 
 # The umbrella: every module.

@@ -68,6 +68,15 @@ armctl_add_test(cli_test
   cli/cli_robustness_test.cpp)
 add_dependencies(cli_test armctl_cli)
 
+# report.html in a real browser: Debian's Chromium driven by playwright-core (npm ci in
+# tests/browser by scripts/install-deps). Not under the sanitizers: it tests the page.
+if(NOT ARMCTL_SANITIZE)
+  add_test(NAME browser.report_page
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_report_page_test.sh
+                   $<TARGET_FILE:armctl_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser ${PROJECT_SOURCE_DIR})
+  set_tests_properties(browser.report_page PROPERTIES TIMEOUT 600)
+endif()
+
 # The installed package works for another project (not under sanitizers: the consumer is a
 # plain build).
 if(NOT ARMCTL_SANITIZE)
@@ -144,5 +153,7 @@ add_dependencies(mujoco_test armctl_cli)
 armctl_add_test(report_test
   report/reproduce_test.cpp
   report/behaviour_reference_test.cpp
+  report/document_test.cpp
+  report/verdict_test.cpp
   ONE_ENTRY ReproduceTest)
 add_dependencies(report_test armctl_cli)

@@ -28,6 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr const char* kSize = "size 900,600";
 constexpr const char* kFont = "font 'Sans,11'";
 
@@ -346,6 +347,83 @@ std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>
       "set offsets 0, 0, graph 0.05, graph 0.05\n"
       "plot '{}' u 1:3:xtic(2) w p pt 7 ps 1.4 t 'q1', '' u 1:4 w p pt 5 ps 1.4 t 'q2'\n",
       k - 0.5, f.data_file);
+  f.script += Tail(f.name);
+  return f;
+}
+
+std::optional<Figure> ParetoFigure(const Verdict& v) {
+  const auto settling = v.AxisIndex("settling_time"), torque = v.AxisIndex("peak_torque");
+  if (!settling || !torque) return std::nullopt;
+  // The marker's measure: the certified volume where some strategy has one, else the fraction.
+  std::optional<size_t> size_axis;
+  std::string size_name = "equal markers";
+  for (const char* key : {"certified_volume", "measured_fraction"}) {
+    const auto k = v.AxisIndex(key);
+    if (!k || size_axis) continue;
+    double largest = 0.0;
+    for (const auto& s : v.strategies) largest = std::max(largest, s.values[*k].value_or(0.0));
+    if (largest > 0.0) {
+      size_axis = k;
+      size_name = "marker area by " + v.axes[*k].name;
+    }
+  }
+  double largest = 0.0;
+  if (size_axis) {
+    for (const auto& s : v.strategies)
+      largest = std::max(largest, s.values[*size_axis].value_or(0.0));
+  }
+  Figure f;
+  f.name = "pareto";
+  f.data_file = "pareto.dat";
+  f.data = "# strategy settling_time[s] peak_torque[N_m] point_size pareto(1/0)\n";
+  double x_lo = kInf, x_hi = -kInf, y_lo = kInf, y_hi = -kInf;
+  std::vector<std::string> unplaced;
+  for (const auto& s : v.strategies) {
+    const auto& x = s.values[*settling];
+    const auto& y = s.values[*torque];
+    if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y) || *x <= 0.0 || *y <= 0.0) {
+      unplaced.push_back(s.strategy.name);
+      continue;
+    }
+    // Area proportional to the measure: the point size (a length) goes with its square root.
+    const double size =
+        size_axis ? 0.8 + 3.2 * std::sqrt(s.values[*size_axis].value_or(0.0) / largest) : 1.8;
+    f.data += fmt::format("\"{}\" {} {} {} {}\n", s.strategy.name, *x, *y, size, s.pareto ? 1 : 0);
+    x_lo = std::min(x_lo, *x), x_hi = std::max(x_hi, *x);
+    y_lo = std::min(y_lo, *y), y_hi = std::max(y_hi, *y);
+  }
+  if (x_lo > x_hi) return std::nullopt;
+  f.caption = fmt::format(
+      "Trade-off of the strategies from the common initial states: settling time against peak "
+      "torque (the worst over the initial states; an axis spanning more than a decade is "
+      "logarithmic), {}{}; filled: Pareto-optimal{}",
+      size_name, size_axis ? " (smallest: none)" : "",
+      unplaced.empty()
+          ? std::string()
+          : fmt::format("; not drawn (no settling time): {}", fmt::join(unplaced, ", ")));
+  // An axis spanning more than a decade is logarithmic, padded by a tenth of its decades (a
+  // quarter decade when all points share a value); a shorter one linear, padded by 8 %.
+  const auto axis = [](const char* name, double lo, double hi) {
+    if (hi <= 10.0 * lo) {
+      const auto [a, b] = Padded(lo, hi, 0.08);
+      return fmt::format("set {}range [{}:{}]\n", name, std::max(a, 0.0), b);
+    }
+    const double a = std::log10(lo), b = std::log10(hi);
+    const double pad = 0.1 * (b - a) + 0.05;
+    return fmt::format("set logscale {0}\nset {0}range [{1}:{2}]\n", name, std::pow(10.0, a - pad),
+                       std::pow(10.0, b + pad));
+  };
+  f.script =
+      Head(f.name, f.data_file, {"Strategies: settling time against peak torque", size_name},
+           "settling time of ||x|| [s] (worst over the common initial states)", "peak |u| [N m]");
+  f.script += fmt::format(
+      "{}{}set key outside right top\n"
+      "plot '{}' u ($5 == 1 ? $2 : NaN):3:4 w p pt 7 ps variable lc rgb '#1f5fbf' "
+      "t 'Pareto-optimal', \\\n"
+      "     '' u ($5 == 0 ? $2 : NaN):3:4 w p pt 6 ps variable lw 2 lc rgb '#888888' "
+      "t 'dominated', \\\n"
+      "     '' u 2:3:1 w labels offset char 1.2, char 0.8 left notitle\n",
+      axis("x", x_lo, x_hi), axis("y", y_lo, y_hi), f.data_file);
   f.script += Tail(f.name);
   return f;
 }

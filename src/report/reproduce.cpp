@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -13,17 +14,21 @@
 #include "armctl/io/output_folder.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"
+#include "armctl/report/arm_player.hpp"
 #include "armctl/report/document.hpp"
 #include "armctl/report/figures.hpp"
 #include "armctl/report/json_export.hpp"
+#include "armctl/report/verdict.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
+#include "armctl/study/strategies.hpp"
 #include "armctl/study/sweep.hpp"
 #include "armctl/study/validate.hpp"
+#include "comparison_section.hpp"
 #include "thesis_comparison.hpp"
 
 namespace armctl::report {
@@ -37,6 +42,7 @@ using Progress = std::function<void(const std::string&)>;
 struct Results {
   study::DesignSet designs;
   std::vector<study::SimulationRun> runs;
+  study::CommonStartRuns starts;  ///< every strategy from the same initial states
   std::optional<study::SweepResult> sweep;
   std::vector<study::ValidationEntry> validation;
   std::vector<study::SamplingEntry> sampling;
@@ -70,7 +76,8 @@ void RequireDistinctFigureNames(const scenario::Scenario& s) {
                                  "sampling_settling",
                                  "sampling_torque",
                                  "roa_certified",
-                                 "robustness_settling"};
+                                 "robustness_settling",
+                                 "pareto"};
   for (const auto& c : s.controllers) taken.insert(RoaFigureName(c.name));
   for (const auto& spec : s.simulations) {
     for (const std::string& name : {spec.name, spec.name + "_torque", spec.name + "_error"}) {
@@ -143,7 +150,10 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
   for (const auto& d : r.designs.observers) {
     if (!d.ok()) r.missing.push_back(fmt::format("observer '{}': {}", d.name, d.message()));
   }
-  say(fmt::format("[2/9] simulating {} runs", s.simulations.size()));
+  r.starts = study::RunFromCommonStarts(s, r.designs, o.threads);
+  say(fmt::format("[2/9] simulating {} runs, and {} strategies from {} common initial states",
+                  s.simulations.size(), r.starts.strategies.size(),
+                  r.starts.initial_states.size()));
   r.runs = study::RunSimulations(s, r.designs, {}, o.threads);
   for (const auto& run : r.runs) {
     if (run.skipped || !run.result.ok()) {
@@ -170,9 +180,22 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
   return r;
 }
 
-// Stage 8a: every figure's data and script.
-std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r) {
+// Stage 8a: the comparison of the strategies on every axis the studies computed.
+Verdict CompareStrategies(const scenario::Scenario& s, const Results& r) {
+  VerdictInputs in;
+  in.starts = &r.starts;
+  in.designs = &r.designs;
+  in.regions = &r.regions;
+  in.sampling = &r.sampling;
+  in.robustness = r.robustness ? &*r.robustness : nullptr;
+  in.scenario = &s;
+  return Compare(in);
+}
+
+// Stage 8b: every figure's data and script.
+std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r, const Verdict& v) {
   std::vector<Figure> figures;
+  if (auto f = ParetoFigure(v)) figures.push_back(std::move(*f));
   for (const auto& run : r.runs) {
     if (run.skipped || run.result.t.size() < 2) continue;
     const scenario::SimulationSpec& spec = *run.spec;
@@ -260,12 +283,40 @@ void AddFuzzyDesigns(Document& doc, const scenario::Scenario& s, const Results& 
             rows);
 }
 
-void AddFigures(Document& doc, const std::vector<Figure>& figures, const Results& r,
-                const fs::path& figdir) {
+// A drawn figure for the document, or nullopt when it was not drawn (no gnuplot).
+std::optional<Document::FigureRef> Drawn(const Figure& f, const fs::path& figdir) {
+  const fs::path png = figdir / (f.name + ".png");
+  std::error_code ec;
+  if (!fs::exists(png, ec)) return std::nullopt;
+  return Document::FigureRef{"figures/" + f.name + ".png", f.caption, io::ReadFile(png)};
+}
+
+// The runs' figures grouped by the figure they belong to (a thesis figure's panels with their
+// torques and estimation errors, else a group per run), then the studies' figures.
+void AddFigures(Document& doc, const scenario::Scenario& s, const std::vector<Figure>& figures,
+                const Results& r, const fs::path& figdir) {
   doc.Section("Figures");
+  std::map<std::string, const Figure*> by_name;
+  for (const auto& f : figures) by_name[f.name] = &f;
+  std::vector<std::pair<std::string, std::vector<Document::FigureRef>>> groups;
+  std::set<std::string> grouped = {"pareto"};  // drawn in the comparison section
+  for (const auto& run : r.runs) {
+    const internal::Panel p = internal::PanelOf(s, *run.spec);
+    for (const std::string& name :
+         {run.spec->name, run.spec->name + "_torque", run.spec->name + "_error"}) {
+      const auto it = by_name.find(name);
+      if (it == by_name.end()) continue;
+      grouped.insert(name);
+      const auto ref = Drawn(*it->second, figdir);
+      if (!ref) continue;
+      if (groups.empty() || groups.back().first != p.group) groups.push_back({p.group, {}});
+      groups.back().second.push_back(*ref);
+    }
+  }
+  for (auto& [title, refs] : groups) doc.FigureGroup(title, std::move(refs));
   for (const auto& f : figures) {
-    const fs::path png = figdir / (f.name + ".png");
-    if (fs::exists(png)) doc.Figure("figures/" + f.name + ".png", f.caption, io::ReadFile(png));
+    if (grouped.count(f.name) > 0) continue;
+    if (const auto ref = Drawn(f, figdir)) doc.Figure(ref->path, ref->caption, ref->png);
   }
   std::vector<std::string> left;
   for (const auto& run : r.runs) {
@@ -587,8 +638,9 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
   (*summary)["robustness"] = ToJson(st);
 }
 
-// Stage 9: the document and the summary, from the scenario and the results only.
-Document BuildDocument(const scenario::Scenario& s, const Results& r,
+// Stage 9: the document and the summary, from the scenario and the results only: the answer
+// first (the comparison, the thesis's claims, the animation), then the studies behind it.
+Document BuildDocument(const scenario::Scenario& s, const Results& r, const Verdict& verdict,
                        const std::vector<Figure>& figures, const fs::path& figdir,
                        nlohmann::json* summary) {
   const bool thesis = internal::IsThesisScenario(s);
@@ -596,11 +648,18 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r,
   doc.Paragraph(fmt::format("Scenario `{}`{}. MuJoCo {}.", s.name,
                             s.description.empty() ? "" : " (" + s.description + ")",
                             mujoco::MujocoVersion()));
+  std::optional<Document::FigureRef> pareto;
+  for (const auto& f : figures) {
+    if (f.name == "pareto") pareto = Drawn(f, figdir);
+  }
+  internal::AddComparison(doc, verdict, pareto, summary);
+  internal::AddClaims(doc, internal::ThesisClaims(s, r.runs, r.validation), summary);
+  internal::AddArmPlayer(doc, s, r.runs, r.starts);
   internal::AddModelSection(doc, s);
   internal::AddGainComparison(doc, s, r.designs, summary);
   AddStrategies(doc, r);
   AddFuzzyDesigns(doc, s, r);
-  AddFigures(doc, figures, r, figdir);
+  AddFigures(doc, s, figures, r, figdir);
   if (r.sweep) AddSweep(doc, s, *r.sweep, summary);
   if (!r.validation.empty()) AddValidation(doc, s, r, summary);
   AddSampling(doc, r, thesis, summary);
@@ -615,6 +674,20 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r,
     doc.List(r.missing);
   }
   return doc;
+}
+
+// Every run's samples: runs/NAME.csv, and the comparison's runs in runs/common/.
+void WriteRunCsvs(const Results& r, const io::OutputFolder& out) {
+  for (const auto& run : r.runs) {
+    if (!run.skipped && run.result.t.size() > 0) {
+      out.Write(internal::RunCsvPath(run, false), study::ToCsv(run.result));
+    }
+  }
+  for (const auto& run : r.starts.runs) {
+    if (!run.skipped && run.result.t.size() > 0) {
+      out.Write(internal::RunCsvPath(run, true), study::ToCsv(run.result));
+    }
+  }
 }
 
 nlohmann::json Summary(const scenario::Scenario& s, const Results& r) {
@@ -651,8 +724,10 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
 
   Results r = RunStudies(s, o, say);
 
-  say(o.gnuplot ? "[8/9] drawing figures" : "[8/9] figures written, not drawn (no gnuplot)");
-  const std::vector<Figure> figures = BuildFigures(s, r);
+  say(o.gnuplot ? "[8/9] comparing, drawing figures"
+                : "[8/9] comparing; figures written, not drawn (no gnuplot)");
+  const Verdict verdict = CompareStrategies(s, r);
+  const std::vector<Figure> figures = BuildFigures(s, r, verdict);
   const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
   WriteFigures(figures, out, o.gnuplot, std::clamp(cores, 1u, 8u));
   if (!o.gnuplot) {
@@ -661,9 +736,10 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
 
   say("[9/9] writing report.md, report.html, summary.json");
   nlohmann::json summary = Summary(s, r);
-  const Document doc = BuildDocument(s, r, figures, out.staging() / "figures", &summary);
+  const Document doc = BuildDocument(s, r, verdict, figures, out.staging() / "figures", &summary);
   summary["missing"] = r.missing;
   if (r.sweep) out.Write("sweep.csv", study::SweepCsv(*r.sweep));
+  WriteRunCsvs(r, out);
   out.Write("report.md", doc.Markdown());
   out.Write("report.html", doc.Html());
   out.Write("summary.json", summary.dump(2));

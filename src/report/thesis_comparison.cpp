@@ -4,6 +4,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <type_traits>
 
@@ -104,10 +106,13 @@ Panel PanelOf(const scenario::Scenario& s, const scenario::SimulationSpec& spec)
   const std::string loop = fmt::format("{}{}{}, {} plant", what, spec.observer ? ", observer " : "",
                                        spec.observer.value_or(""), scenario::ToString(spec.plant));
   const auto it = IsThesisScenario(s) ? kCaptions.find(spec.name.substr(0, 6)) : kCaptions.end();
-  if (it == kCaptions.end()) return {fmt::format("Run {}: {}", spec.name, loop), loop};
+  if (it == kCaptions.end()) {
+    const std::string caption = fmt::format("Run {}: {}", spec.name, loop);
+    return {caption, loop, caption};
+  }
   const char letter = spec.name.size() > 6 ? spec.name[6] : ' ';
   const std::string label = fmt::format("({}) {}", letter, loop);
-  return {it->second + " " + label, label};
+  return {it->second + " " + label, label, it->second};
 }
 
 void AddModelSection(Document& doc, const scenario::Scenario& s) {
@@ -213,6 +218,300 @@ std::string MultibodyComparison(const scenario::Scenario& s) {
       "MuJoCo runs here use the TS-fuzzy designs {}.",
       kThesisMultibodyPair[0], kThesisMultibodyPair[1],
       used.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(used, ", ")));
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The words' thresholds: "much faster" is a settling-time ratio of at least 1.5, "slightly"
+// below it, "similar" (or "not remarkable") within 20 % of each other.
+constexpr double kMuch = 1.5;
+constexpr double kSimilar = 1.2;
+// "Similar results" on two plants: positions within this much of each other over every run.
+constexpr double kSamePlantRad = 0.01;
+
+enum class Relation { kMuchFaster, kSlightlyFaster, kFaster, kSimilar };
+
+// The thesis scenario's runs by name: settling time of ||x|| (+infinity when the run does not
+// settle and converge; nullopt when it is absent or did not finish) and peak torque.
+class RunBook {
+ public:
+  explicit RunBook(const std::vector<study::SimulationRun>& runs) : runs_(runs) {}
+
+  std::optional<double> Settling(const std::string& name) const {
+    const study::SimulationRun* run = Find(name);
+    if (run == nullptr || !study::Finished(*run) || !run->metrics) return std::nullopt;
+    return study::RunSucceeded(*run) ? *run->metrics->norm_settling_time : kInf;
+  }
+  double EndTime(const std::string& name) const {
+    const study::SimulationRun* run = Find(name);
+    return run == nullptr ? 0.0 : run->spec->options.t_end;
+  }
+  std::optional<double> FinalError(const std::string& name) const {
+    const study::SimulationRun* run = Find(name);
+    if (run == nullptr || !run->metrics) return std::nullopt;
+    return run->metrics->final_error_norm;
+  }
+  std::optional<double> Peak(const std::string& name) const {
+    const study::SimulationRun* run = Find(name);
+    if (run == nullptr || !run->metrics) return std::nullopt;
+    return run->metrics->peak_torque.maxCoeff();
+  }
+
+ private:
+  const study::SimulationRun* Find(const std::string& name) const {
+    for (const auto& r : runs_) {
+      if (r.spec->name == name) return &r;
+    }
+    return nullptr;
+  }
+  const std::vector<study::SimulationRun>& runs_;
+};
+
+std::string Seconds(double t) {
+  return std::isinf(t) ? std::string("does not settle") : fmt::format("{:.3f} s", t);
+}
+
+// Run a relates to run b as the words say (a faster than b, or the two similar).
+struct Pair {
+  std::string a, b;
+};
+
+// How a's decay compares with b's: the ratio of the settling times (> 1: a is faster), or,
+// when neither settles within its run, of the final errors ||x(t_end) - x*|| (the decay over
+// the same horizon). nullopt when a run is absent or did not finish, or neither settles and
+// their horizons differ.
+struct Comparison {
+  double ratio = 1.0;
+  std::string numbers;
+};
+std::optional<Comparison> Compare(const RunBook& book, const Pair& p) {
+  const auto ta = book.Settling(p.a), tb = book.Settling(p.b);
+  if (!ta || !tb) return std::nullopt;
+  if (std::isinf(*ta) && std::isinf(*tb)) {
+    if (book.EndTime(p.a) != book.EndTime(p.b)) return std::nullopt;  // different horizons
+    const double ea = *book.FinalError(p.a), eb = *book.FinalError(p.b);
+    const double ratio = ea > 0.0 ? eb / ea : (eb > 0.0 ? kInf : 1.0);
+    return Comparison{ratio, fmt::format("neither settles; final error {} {:.3g}, {} {:.3g} "
+                                         "(ratio {:.2f})",
+                                         p.a, ea, p.b, eb, ratio)};
+  }
+  const double ratio = *tb / *ta;
+  return Comparison{
+      ratio, fmt::format(
+                 "{} {}, {} {}{}", p.a, Seconds(*ta), p.b, Seconds(*tb),
+                 std::isfinite(ratio) && ratio > 0.0 ? fmt::format(" (ratio {:.2f})", ratio) : "")};
+}
+
+bool Holds(Relation rel, double ratio) {
+  switch (rel) {
+    case Relation::kMuchFaster:
+      return ratio >= kMuch;
+    case Relation::kSlightlyFaster:
+      return ratio > 1.0 && ratio < kMuch;
+    case Relation::kFaster:
+      return ratio > 1.0;
+    case Relation::kSimilar:
+      return ratio > 0.0 && std::max(ratio, 1.0 / ratio) <= kSimilar;
+  }
+  return false;
+}
+
+// One pair against the relation is a counterexample: contradicted. Else a pair that cannot be
+// compared (a run absent or unfinished): not reproducible. Else reproduced.
+std::pair<ClaimVerdict, std::string> Check(const RunBook& book, const std::vector<Pair>& pairs,
+                                           Relation rel) {
+  bool contradicted = false, incomparable = false;
+  std::vector<std::string> numbers;
+  for (const Pair& p : pairs) {
+    const auto c = Compare(book, p);
+    if (!c) {
+      numbers.push_back(
+          fmt::format("{} and {} cannot be compared (a run did not finish, or "
+                      "neither settles and their durations differ)",
+                      p.a, p.b));
+      incomparable = true;
+      continue;
+    }
+    numbers.push_back(c->numbers);
+    contradicted = contradicted || !Holds(rel, c->ratio);
+  }
+  const ClaimVerdict verdict = contradicted   ? ClaimVerdict::kContradicted
+                               : incomparable ? ClaimVerdict::kNotReproducible
+                                              : ClaimVerdict::kReproduced;
+  return {verdict, fmt::format("{}", fmt::join(numbers, "; "))};
+}
+
+Claim Checked(std::string where, std::string words, std::string test, const RunBook& book,
+              const std::vector<Pair>& pairs, Relation rel) {
+  auto [verdict, numbers] = Check(book, pairs, rel);
+  return {std::move(where), std::move(words), std::move(test), verdict, std::move(numbers)};
+}
+
+// Figure 3.3: panel (a) faster than (b), by less than Figure 3.2's (a) over (b).
+Claim LessRemarkable(const RunBook& book) {
+  Claim c{"Figure 3.3",
+          "We can notice a similar behavior in case of the system from Figure 3.3, however, the "
+          "difference is not as remarkable as in the previous case.",
+          "fig3_3a faster than fig3_3b, by a smaller ratio than fig3_2a over fig3_2b",
+          ClaimVerdict::kNotReproducible, "a run did not finish"};
+  const auto c2 = Compare(book, {"fig3_2a", "fig3_2b"});
+  const auto c3 = Compare(book, {"fig3_3a", "fig3_3b"});
+  if (!c2 || !c3) return c;
+  c.verdict = c3->ratio > 1.0 && c3->ratio < c2->ratio ? ClaimVerdict::kReproduced
+                                                       : ClaimVerdict::kContradicted;
+  c.numbers = fmt::format("{}; against {}", c3->numbers, c2->numbers);
+  return c;
+}
+
+// Section 3.5: Klqr1's effort is higher and it settles faster, with and without observer.
+Claim LqrEffort(const RunBook& book) {
+  auto c = Checked("Section 3.5",
+                   "in case of the LQR control, when the Klqr1 gain vector is used, the control "
+                   "effort is high due to high values of Klqr1, thus the system decays faster "
+                   "(has smaller settling time) than in the case of the system where the Klqr2 "
+                   "gain was used, in both cases (with and without observer).",
+                   "peak torque of fig3_2a above fig3_2b's, and fig3_2a, fig3_4a faster than "
+                   "fig3_2b, fig3_4b",
+                   book, {{"fig3_2a", "fig3_2b"}, {"fig3_4a", "fig3_4b"}}, Relation::kFaster);
+  const auto p1 = book.Peak("fig3_2a"), p2 = book.Peak("fig3_2b");
+  if (!p1 || !p2) {
+    c.verdict = ClaimVerdict::kNotReproducible;
+    return c;
+  }
+  c.numbers += fmt::format("; peak |u| {:.4g} against {:.4g} N m", *p1, *p2);
+  if (*p1 <= *p2 && c.verdict == ClaimVerdict::kReproduced) c.verdict = ClaimVerdict::kContradicted;
+  return c;
+}
+
+// Chapter 5: "similar results" on the multibody plant: every validated run within kSamePlantRad.
+Claim SameOnMultibody(const std::vector<study::ValidationEntry>& validation) {
+  Claim c{"Chapter 5",
+          "We have obtained similar results as in case of the analytically obtained models.",
+          fmt::format("every run on MuJoCo within {:g} rad of the analytic model under the same "
+                      "controller",
+                      kSamePlantRad),
+          ClaimVerdict::kNotReproducible, "no run was validated on MuJoCo"};
+  double worst = 0.0;
+  int runs = 0;
+  for (const auto& e : validation) {
+    if (!e.max_abs_diff) continue;
+    ++runs;
+    worst = std::max({worst, (*e.max_abs_diff)[0], (*e.max_abs_diff)[1]});
+  }
+  if (runs == 0) return c;
+  c.verdict = worst <= kSamePlantRad ? ClaimVerdict::kReproduced : ClaimVerdict::kContradicted;
+  c.numbers = fmt::format("largest position difference over {} runs: {:.3g} rad", runs, worst);
+  return c;
+}
+
+}  // namespace
+
+const char* ToString(ClaimVerdict v) {
+  switch (v) {
+    case ClaimVerdict::kReproduced:
+      return "reproduced";
+    case ClaimVerdict::kContradicted:
+      return "contradicted";
+    case ClaimVerdict::kNotReproducible:
+      return "not reproducible";
+  }
+  return "not reproducible";
+}
+
+std::vector<Claim> ThesisClaims(const scenario::Scenario& s,
+                                const std::vector<study::SimulationRun>& runs,
+                                const std::vector<study::ValidationEntry>& validation) {
+  if (!IsThesisScenario(s)) return {};
+  const RunBook book(runs);
+  const std::string much = fmt::format("settling-time ratio of at least {:g}", kMuch);
+  const std::string slightly = fmt::format("settling-time ratio between 1 and {:g}", kMuch);
+  const std::string similar =
+      fmt::format("settling times within {:.0f} % of each other", 100.0 * (kSimilar - 1.0));
+  std::vector<Claim> claims;
+  claims.push_back(Checked("Figure 3.2",
+                           "in case of the system from subfigure (a) [Klqr1] the decay rate is "
+                           "much faster than in the case of the system from subfigure (b) [Klqr2]",
+                           "fig3_2a faster than fig3_2b: " + much, book, {{"fig3_2a", "fig3_2b"}},
+                           Relation::kMuchFaster));
+  claims.push_back(LessRemarkable(book));
+  claims.push_back(
+      Checked("Figures 3.4, 3.5",
+              "we can see how the observer slows the dynamics of the system [...] "
+              "Figure 3.5 shows, how the observer slows the dynamics of both systems",
+              "fig3_2a faster than fig3_4a (the thesis: hard to see in (b)), and fig3_3a, fig3_3b "
+              "faster than fig3_5a, fig3_5b",
+              book, {{"fig3_2a", "fig3_4a"}, {"fig3_3a", "fig3_5a"}, {"fig3_3b", "fig3_5b"}},
+              Relation::kFaster));
+  claims.push_back(LqrEffort(book));
+  claims.push_back(Checked("Section 3.5",
+                           "The system response in case of pole placement control is similar "
+                           "using either of the two gains Kpp1 and Kpp2 when comparing alike "
+                           "systems (with or without observer).",
+                           "fig3_3a and fig3_3b, fig3_5a and fig3_5b: " + similar, book,
+                           {{"fig3_3a", "fig3_3b"}, {"fig3_5a", "fig3_5b"}}, Relation::kSimilar));
+  claims.push_back(Checked("Figure 3.6",
+                           "in case of the system from subfigure (a) the decay rate is slightly "
+                           "faster than in the case of the system from subfigure (b)",
+                           "fig3_6a faster than fig3_6b: " + slightly, book,
+                           {{"fig3_6a", "fig3_6b"}}, Relation::kSlightlyFaster));
+  claims.push_back(Checked("Figure 3.8",
+                           "The effect introduced by the observer is not remarkable in terms of "
+                           "decay rate.",
+                           "fig3_8a beside fig3_6a and fig3_8b beside fig3_6b: " + similar, book,
+                           {{"fig3_6a", "fig3_8a"}, {"fig3_6b", "fig3_8b"}}, Relation::kSimilar));
+  claims.push_back(Checked("Figure 3.9",
+                           "figure 3.9 shows, how the observer slows the dynamics of both systems",
+                           "fig3_7a faster than fig3_9a and fig3_7b faster than fig3_9b", book,
+                           {{"fig3_7a", "fig3_9a"}, {"fig3_7b", "fig3_9b"}}, Relation::kFaster));
+  claims.push_back(Checked("Section 3.6",
+                           "Both control techniques, however, perform slightly better in terms of "
+                           "decay rate on the linear system than on the nonlinear one, since they "
+                           "were designed for the linear system.",
+                           "each gain faster on the linear plant (fig3_2, fig3_3) than on the "
+                           "nonlinear one (fig3_6, fig3_7)",
+                           book,
+                           {{"fig3_2a", "fig3_6a"},
+                            {"fig3_2b", "fig3_6b"},
+                            {"fig3_3a", "fig3_7a"},
+                            {"fig3_3b", "fig3_7b"}},
+                           Relation::kFaster));
+  claims.push_back(Checked("Figure 4.3",
+                           "the settling time of the system without observer is slightly less, "
+                           "than that of with observer.",
+                           "fig4_3a faster than fig4_3b: " + slightly, book,
+                           {{"fig4_3a", "fig4_3b"}}, Relation::kSlightlyFaster));
+  claims.push_back({"Section 4.6",
+                    fmt::format("alpha_cl = {}, alpha_obs = {} gave the best settling time",
+                                kThesisBestPair[0], kThesisBestPair[1]),
+                    "the sweep's best pair", ClaimVerdict::kNotReproducible,
+                    "the thesis's PDC LMIs have no input bound, so its gains (and any ranking "
+                    "by settling time) are the ones its solver happened to return; armctl's "
+                    "sweep is of a bounded design (the decay-rate sweep section)"});
+  claims.push_back(Checked("Figures 5.2, 5.4",
+                           "in case of the system from subfigure (a) the decay rate is much "
+                           "faster compared to the system from subfigure (b)",
+                           "fig5_2a faster than fig5_2b and fig5_4a faster than fig5_4b: " + much,
+                           book, {{"fig5_2a", "fig5_2b"}, {"fig5_4a", "fig5_4b"}},
+                           Relation::kMuchFaster));
+  claims.push_back(Checked("Figure 5.3",
+                           "we can see how the observer slows the dynamics of the system",
+                           "fig5_2a faster than fig5_3a and fig5_2b faster than fig5_3b", book,
+                           {{"fig5_2a", "fig5_3a"}, {"fig5_2b", "fig5_3b"}}, Relation::kFaster));
+  claims.push_back(Checked("Figure 5.6",
+                           "the effect of the observer [...] is beneficial, providing no "
+                           "vibration, and smaller settling time",
+                           "fig5_6b (with observer) faster than fig5_6a", book,
+                           {{"fig5_6b", "fig5_6a"}}, Relation::kFaster));
+  claims.push_back({"Chapter 5",
+                    fmt::format("only alpha_cl = {}, alpha_obs = {} were found stable on the "
+                                "multibody model",
+                                kThesisMultibodyPair[0], kThesisMultibodyPair[1]),
+                    "a search of the stable pairs on MuJoCo", ClaimVerdict::kNotReproducible,
+                    "stability at a pair depends on the gains the unbounded LMIs return (see "
+                    "Section 4.6); armctl's MuJoCo runs use bounded designs"});
+  claims.push_back(SameOnMultibody(validation));
+  return claims;
 }
 
 std::vector<std::string> Departures(const scenario::Scenario& s) {

@@ -15,6 +15,7 @@
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
 #include "armctl/study/sweep.hpp"
+#include "armctl/study/validate.hpp"
 
 namespace armctl::report::internal {
 
@@ -29,6 +30,7 @@ bool IsThesisScenario(const scenario::Scenario& s);
 struct Panel {
   std::string caption;
   std::string label;
+  std::string group;  ///< the figure the panel belongs to (the thesis figure, or the run)
 };
 Panel PanelOf(const scenario::Scenario& s, const scenario::SimulationSpec& spec);
 
@@ -46,6 +48,28 @@ std::string SweepComparison(const scenario::Scenario& s, const study::SweepResul
 
 /// The thesis's chapter-5 finding beside armctl's multibody runs (thesis only), or empty.
 std::string MultibodyComparison(const scenario::Scenario& s);
+
+/// A claim of the thesis checked against armctl's runs.
+enum class ClaimVerdict { kReproduced, kContradicted, kNotReproducible };
+
+/// "reproduced", "contradicted", "not reproducible" (the words the checklist marks claims with).
+const char* ToString(ClaimVerdict v);
+
+struct Claim {
+  std::string where;  ///< "Figure 3.2", "Section 3.5", ...
+  std::string words;  ///< the thesis's words
+  std::string test;   ///< what armctl checks, with its threshold
+  ClaimVerdict verdict = ClaimVerdict::kNotReproducible;
+  std::string numbers;  ///< armctl's numbers beside them
+};
+
+/// The thesis's claims (its conclusions and the comparisons of chapters 3-5), each checked
+/// against the runs of the thesis scenario (settling of ||x||, lsiminfo's 2 % band, counted when
+/// the run also ends within 2 % of its initial error; the final errors where neither run of a
+/// pair settles). Empty for any other scenario.
+std::vector<Claim> ThesisClaims(const scenario::Scenario& s,
+                                const std::vector<study::SimulationRun>& runs,
+                                const std::vector<study::ValidationEntry>& validation);
 
 /// Where armctl departs from the thesis and why (thesis scenario only; empty otherwise).
 std::vector<std::string> Departures(const scenario::Scenario& s);

@@ -10,8 +10,10 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -192,11 +194,23 @@ TEST_F(ReproduceTest, HtmlIsSelfContained) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   const std::string html = testing::ReadText(*dir_ / "report" / "report.html");
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
-  EXPECT_EQ(html.find("http://"), std::string::npos);
+  // No address but the SVG namespace's name (an identifier, never fetched; the browser test
+  // checks that the page makes no request at all).
+  const auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("http://"), count("'http://www.w3.org/2000/svg'"));
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_EQ(html.find("src=\"figures"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<script src"), std::string::npos);
+  EXPECT_EQ(html.find("<iframe"), std::string::npos);
+  // The anchors scripts rely on.
+  EXPECT_NE(html.find("id=\"comparison\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"arm-player\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"claims\""), std::string::npos);
   EXPECT_NE(testing::ReadText(*dir_ / "report" / "report.md")
                 .find("Where armctl departs from the thesis"),
             std::string::npos);
@@ -326,6 +340,140 @@ TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
 }
 
 // docs/thesis-notes.md: every printed gain reproduced (2 printed decimals, some truncated).
+// The comparison in summary.json re-checked from its own values: the best on each axis is the
+// extreme of the values, the Pareto set is the brute-force one, and each strategy's settling
+// time is the worst of its common runs' CSVs (re-measured from runs/common/).
+TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const fs::path rep = *dir_ / "report";
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(rep / "summary.json"));
+  const nlohmann::json& c = j["comparison"];
+  const size_t starts = c["initial_states"].size();
+  ASSERT_EQ(starts, 2u);  // [pi/2, pi/2, 0, 0] and [0.5, 0.5, 0, 0]
+  ASSERT_GE(c["strategies"].size(), 10u);
+  for (const char* axis :
+       {"settling_time", "iae", "peak_torque", "control_energy", "certified_volume",
+        "measured_fraction", "max_sample_period", "design_seconds"}) {
+    EXPECT_TRUE(c["best"].contains(axis)) << axis;
+  }
+  EXPECT_FALSE(c["best"].contains("success_rate")) << "the thesis has no [uncertainty]";
+  // A value: null on a settling axis of a strategy that does not settle from every start is
+  // +infinity; any other null is no value.
+  const auto value = [&](const nlohmann::json& s,
+                         const nlohmann::json& axis) -> std::optional<double> {
+    const auto& x = s["values"][axis["key"].get<std::string>()];
+    if (!x.is_null()) return x.get<double>();
+    if (axis["key"] == "settling_time" && s["settled_starts"] < starts) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return std::nullopt;
+  };
+  for (const auto& axis : c["axes"]) {
+    const bool higher = axis["better"] == "higher";
+    std::optional<double> best;
+    for (const auto& [name, s] : c["strategies"].items()) {
+      const auto x = value(s, axis);
+      if (x && std::isfinite(*x) && (!best || (higher ? *x > *best : *x < *best))) best = x;
+    }
+    for (const auto& name : c["best"][axis["key"].get<std::string>()]) {
+      EXPECT_DOUBLE_EQ(*value(c["strategies"][name.get<std::string>()], axis), *best)
+          << axis["key"] << " " << name;
+    }
+  }
+  std::set<std::string> pareto;
+  for (const auto& [name, s] : c["strategies"].items()) {
+    bool dominated = false;
+    for (const auto& [other, o] : c["strategies"].items()) {
+      bool no_worse = true, better = false;
+      for (const auto& axis : c["axes"]) {
+        const auto a = value(o, axis), b = value(s, axis);
+        if (!axis["in_pareto"].get<bool>() || !a || !b) continue;
+        const bool higher = axis["better"] == "higher";
+        const double scale = 1e-9 * std::max(std::abs(*a), std::abs(*b));
+        const bool tie =
+            *a == *b || (std::isfinite(*a) && std::isfinite(*b) && std::abs(*a - *b) <= scale);
+        if (tie) continue;
+        no_worse = no_worse && (higher ? *a > *b : *a < *b);
+        better = better || (higher ? *a > *b : *a < *b);
+      }
+      dominated = dominated || (other != name && no_worse && better);
+    }
+    if (!dominated) pareto.insert(name);
+    EXPECT_EQ(s["pareto"].get<bool>(), !dominated) << name;
+  }
+  EXPECT_FALSE(pareto.empty());
+  // lqr1's settling time from the common starts, re-measured from its CSVs: ||x|| stays
+  // within 2 % of its peak from the settling time on, and not from the sample before.
+  double worst = 0.0;
+  for (size_t k = 1; k <= starts; ++k) {
+    std::istringstream csv(
+        testing::ReadText(rep / "runs" / "common" / fmt::format("lqr1_x{}.csv", k)));
+    std::string line;
+    std::getline(csv, line);
+    std::vector<double> t, norm;
+    while (std::getline(csv, line)) {
+      std::istringstream row(line);
+      std::string cell;
+      std::vector<double> v;
+      while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
+      t.push_back(v[0]);
+      norm.push_back(std::hypot(std::hypot(v[1], v[2]), std::hypot(v[3], v[4])));
+    }
+    const double band = 0.02 * *std::max_element(norm.begin(), norm.end());
+    size_t last_out = 0;
+    for (size_t i = 0; i < norm.size(); ++i) {
+      if (norm[i] > band) last_out = i;
+    }
+    ASSERT_LT(last_out + 1, t.size()) << "lqr1 does not settle from start " << k;
+    worst = std::max(worst, t[last_out + 1]);
+  }
+  const double reported = c["strategies"]["lqr1"]["values"]["settling_time"].get<double>();
+  EXPECT_GE(reported, worst - 1e-3) << "lsiminfo interpolates inside the last sample interval";
+  EXPECT_LE(reported, worst + 1e-12);
+  // Every strategy has its sentence, naming it first.
+  for (const auto& [name, s] : c["strategies"].items()) {
+    EXPECT_EQ(s["summary"].get<std::string>().rfind(name + ": ", 0), 0u) << s["summary"];
+  }
+}
+
+// The claims checklist: every claim marked with one of the three words, and two verdicts
+// re-derived from the runs' own metrics in summary.json.
+TEST_F(ReproduceTest, ClaimsChecklistFollowsTheRuns) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const fs::path rep = *dir_ / "report";
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(rep / "summary.json"));
+  const nlohmann::json& claims = j["comparison"]["thesis_claims"];
+  ASSERT_GE(claims.size(), 12u);
+  std::map<std::string, int> counts;
+  for (const auto& c : claims) ++counts[c["verdict"].get<std::string>()];
+  EXPECT_EQ(counts["reproduced"] + counts["contradicted"] + counts["not reproducible"],
+            static_cast<int>(claims.size()));
+  EXPECT_GT(counts["reproduced"], 0);
+  EXPECT_GT(counts["contradicted"], 0);
+  const auto settling = [&](const char* run) {
+    return j["simulations"][run]["metrics"]["norm_settling_time"].get<double>();
+  };
+  const auto verdict_of = [&](const std::string& where, const std::string& words) {
+    for (const auto& c : claims) {
+      if (c["where"] == where && c["words"].get<std::string>().find(words) != std::string::npos) {
+        return c["verdict"].get<std::string>();
+      }
+    }
+    return std::string("absent");
+  };
+  // Section 3.6: "perform slightly better [...] on the linear system than on the nonlinear one":
+  // Klqr1's linear run (fig3_2a) against its nonlinear one (fig3_6a).
+  EXPECT_EQ(verdict_of("Section 3.6", "on the linear system"),
+            settling("fig3_2a") < settling("fig3_6a") ? "reproduced" : "contradicted");
+  // Section 3.5: "similar using either of the two gains Kpp1 and Kpp2": within 20 %.
+  const double r = settling("fig3_3a") / settling("fig3_3b");
+  if (std::max(r, 1 / r) > 1.2) {
+    EXPECT_EQ(verdict_of("Section 3.5", "Kpp1 and Kpp2"), "contradicted");
+  }
+  const std::string md = testing::ReadText(rep / "report.md");
+  EXPECT_NE(md.find("| contradicted |"), std::string::npos);
+}
+
 TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   const nlohmann::json j =
@@ -398,6 +546,18 @@ TEST(ReproduceOtherScenarioTest, ComparesWithNothingItDoesNotHave) {
   const nlohmann::json j = nlohmann::json::parse(testing::ReadText(dir / "rep" / "summary.json"));
   EXPECT_FALSE(j.contains("thesis_gain_comparison"));
   EXPECT_EQ(j["simulations"]["fig3_2a"]["status"], "ok");
+  // Its own comparison: its one strategy, from its own initial state; no thesis claims.
+  ASSERT_TRUE(j.contains("comparison"));
+  EXPECT_EQ(j["comparison"]["strategies"].size(), 1u);
+  EXPECT_TRUE(j["comparison"]["strategies"].contains("lqr1"));
+  EXPECT_EQ(j["comparison"]["initial_states"], nlohmann::json::parse("[[0.3, 0.2, 0, 0]]"));
+  EXPECT_FALSE(j["comparison"].contains("thesis_claims"));
+  EXPECT_EQ(md.find("id=\"claims\""), std::string::npos);
+  const std::string html = testing::ReadText(dir / "rep" / "report.html");
+  EXPECT_NE(html.find("id=\"comparison\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"arm-player\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "rep" / "runs" / "fig3_2a.csv"));
+  EXPECT_TRUE(fs::exists(dir / "rep" / "runs" / "common" / "lqr1_x1.csv"));
   fs::remove_all(dir);
 }
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "armctl/io/output_folder.hpp"
+#include "armctl/report/verdict.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/simulator.hpp"
 #include "armctl/study/design.hpp"
@@ -92,6 +93,13 @@ std::vector<std::pair<double, double>> CertifiedSlice(const roa::Ellipsoid& E, i
 /// percentage of all sampled arms on which the run has succeeded (settled and converged) by a
 /// given settling time; a curve ends at its success rate. nullopt when no run succeeded.
 std::optional<Figure> RobustnessSettling(const study::RobustnessStudy& study);
+
+/// The comparison's trade-off: each strategy's settling time against its peak torque (log
+/// axes, from the common initial states), marker area by its region of attraction (certified
+/// volume, else measured fraction; equal markers when neither was computed), the Pareto-optimal
+/// strategies filled. Strategies that do not settle cannot be placed: the caption names them.
+/// nullopt when no strategy settles.
+std::optional<Figure> ParetoFigure(const Verdict& verdict);
 
 /// gnuplot's path on PATH, or nullopt.
 std::optional<std::filesystem::path> FindGnuplot();

@@ -1,0 +1,171 @@
+#include "comparison_section.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "armctl/report/arm_player.hpp"
+
+namespace armctl::report::internal {
+
+namespace {
+
+std::string StateText(const model::Vector4d& x) {
+  return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x(0), x(1), x(2), x(3));
+}
+
+std::string AxisHeader(const Axis& a) {
+  return a.unit.empty() ? a.name : fmt::format("{} [{}]", a.name, a.unit);
+}
+
+// The scores table: a row per strategy, a column per axis; the best marked.
+std::vector<std::vector<std::string>> ScoreRows(const Verdict& v) {
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 0; i < v.strategies.size(); ++i) {
+    const StrategyScore& s = v.strategies[i];
+    std::vector<std::string> row = {s.strategy.name, s.strategy.controller,
+                                    s.strategy.observer.value_or("-")};
+    for (size_t k = 0; k < v.axes.size(); ++k) {
+      const bool best = std::find(v.best[k].begin(), v.best[k].end(), i) != v.best[k].end();
+      row.push_back(FormatValue(s.values[k]) + (best ? " (best)" : ""));
+    }
+    row.push_back(fmt::format("{} of {}", s.settled_starts, v.initial_states.size()));
+    row.push_back(s.pareto ? "yes" : "no");
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<std::string> BestItems(const Verdict& v) {
+  std::vector<std::string> items;
+  for (size_t k = 0; k < v.axes.size(); ++k) {
+    const Axis& a = v.axes[k];
+    if (v.best[k].empty()) {
+      items.push_back(fmt::format("{}: none (no strategy has a finite value)", a.name));
+      continue;
+    }
+    std::vector<std::string> names;
+    for (size_t i : v.best[k]) names.push_back(v.strategies[i].strategy.name);
+    items.push_back(fmt::format(
+        "{} ({} is better): {} ({}{}){}", a.name, a.higher_is_better ? "higher" : "lower",
+        fmt::join(names, ", "), FormatValue(v.strategies[v.best[k].front()].values[k]),
+        a.unit.empty() ? "" : " " + a.unit, a.in_pareto ? "" : "; not part of the Pareto set"));
+  }
+  return items;
+}
+
+}  // namespace
+
+void AddComparison(Document& doc, const Verdict& v,
+                   const std::optional<Document::FigureRef>& pareto, nlohmann::json* summary) {
+  doc.Section("Comparison: which strategy is better, for what, and by how much", "comparison");
+  std::vector<std::string> starts;
+  for (const auto& x0 : v.initial_states) starts.push_back(StateText(x0));
+  std::vector<std::string> pareto_names;
+  for (const auto& s : v.strategies) {
+    if (s.pareto) pareto_names.push_back(s.strategy.name);
+  }
+  if (v.strategies.empty()) {
+    doc.Paragraph("The scenario runs no controller, so there is nothing to compare.");
+    (*summary)["comparison"] = ToJson(v);
+    return;
+  }
+  doc.Paragraph(fmt::format(
+      "{} strategies (a controller, with the observer a simulation pairs it with), each run from "
+      "the same {} initial state{} ({}) on the nonlinear model of the scenario's arm for {:g} s, "
+      "with the options (limits, sampling, observer start) of its first simulation: the "
+      "scenario's own runs start each strategy where its figure does, which does not compare "
+      "them. The other axes come from the studies of the sections below; an axis the scenario "
+      "did not compute is absent, and '-' marks a strategy a study did not cover. "
+      "Pareto-optimal: no other strategy is at least as good on every compared axis and better "
+      "on one (values within 1e-9 relative are ties); wall times are shown but not compared, "
+      "since they change from run to run.",
+      v.strategies.size(), v.initial_states.size(), v.initial_states.size() == 1 ? "" : "s",
+      fmt::join(starts, ", "), v.t_end));
+  std::vector<std::vector<std::string>> axes;
+  for (const Axis& a : v.axes) {
+    axes.push_back({a.name, a.group, a.unit.empty() ? "-" : a.unit,
+                    a.higher_is_better ? "higher" : "lower", a.definition});
+  }
+  doc.Table({"axis", "group", "unit", "better", "definition"}, axes);
+  std::vector<std::string> header = {"strategy", "controller", "observer"};
+  for (const Axis& a : v.axes) header.push_back(AxisHeader(a));
+  header.push_back("settles from");
+  header.push_back("Pareto-optimal");
+  doc.Table(header, ScoreRows(v));
+  doc.Paragraph("The best on each axis:");
+  doc.List(BestItems(v));
+  doc.Paragraph(pareto_names.empty()
+                    ? std::string("No strategy is Pareto-optimal (every design failed).")
+                    : fmt::format("Pareto-optimal: {}.", fmt::join(pareto_names, ", ")));
+  std::vector<std::string> sentences;
+  for (const auto& s : v.strategies) sentences.push_back(s.summary);
+  doc.List(sentences);
+  if (pareto) doc.Figure(pareto->path, pareto->caption, pareto->png);
+  (*summary)["comparison"] = ToJson(v);
+}
+
+void AddClaims(Document& doc, const std::vector<Claim>& claims, nlohmann::json* summary) {
+  if (claims.empty()) return;
+  int count[3] = {0, 0, 0};
+  std::vector<std::vector<std::string>> rows;
+  nlohmann::json j = nlohmann::json::array();
+  for (const Claim& c : claims) {
+    ++count[static_cast<int>(c.verdict)];
+    rows.push_back({c.where, c.words, c.test, ToString(c.verdict), c.numbers});
+    j.push_back({{"where", c.where},
+                 {"words", c.words},
+                 {"test", c.test},
+                 {"verdict", ToString(c.verdict)},
+                 {"numbers", c.numbers}});
+  }
+  doc.Section("The thesis's claims, checked", "claims");
+  doc.Paragraph(fmt::format(
+      "Each comparison the thesis draws in chapters 3-5 and its conclusions, checked against "
+      "armctl's runs of the same figures. Settling: of ||x||, 2 % of its peak (lsiminfo), "
+      "counted when the run also ends within 2 % of its initial error; where neither run of a "
+      "pair settles, their final errors ||x(t_end)|| are compared instead (the decay over the "
+      "same horizon). 'Much faster': a ratio of at least 1.5; 'slightly': between 1 and 1.5; "
+      "'similar' or 'not remarkable': within 20 %. One pair against the words contradicts the "
+      "claim. {} reproduced, {} contradicted, {} not reproducible.",
+      count[0], count[1], count[2]));
+  doc.Table({"where", "the thesis says", "armctl checks", "verdict", "armctl's numbers"}, rows);
+  (*summary)["comparison"]["thesis_claims"] = std::move(j);
+}
+
+std::string RunCsvPath(const study::SimulationRun& run, bool common) {
+  return fmt::format("runs/{}{}.csv", common ? "common/" : "", run.spec->name);
+}
+
+void AddArmPlayer(Document& doc, const scenario::Scenario& s,
+                  const std::vector<study::SimulationRun>& runs,
+                  const study::CommonStartRuns& starts) {
+  std::vector<PlayerRun> offered;
+  const auto offer = [&](const study::SimulationRun& run, const std::string& label, bool common,
+                         bool selected) {
+    if (run.skipped || run.result.t.size() < 2) return;
+    offered.push_back({(common ? "common/" : "") + run.spec->name, label, &run.result, selected});
+  };
+  for (size_t i = 0; i < starts.strategies.size(); ++i) {
+    for (size_t k = 0; k < starts.initial_states.size(); ++k) {
+      offer(
+          starts.At(i, k),
+          fmt::format("{} from {}", starts.strategies[i].name, StateText(starts.initial_states[k])),
+          true, k == 0);
+    }
+  }
+  for (const auto& run : runs) offer(run, PanelOf(s, *run.spec).caption, false, false);
+  if (offered.empty()) return;
+  doc.Section("The arm, animated", "animation");
+  doc.Paragraph(fmt::format(
+      "Both links to scale (l1 = {:g} m, l2 = {:g} m; q from the upright, counter-clockwise "
+      "positive), at the angles of the runs' output samples, linearly interpolated; the trace "
+      "beside each arm is q1, q2 over the run. Shown first: every strategy from the first "
+      "common initial state; the list holds every run of the report. Each run's samples are in "
+      "runs/NAME.csv (runs/common/ for the comparison's runs).",
+      s.plant.l1, s.plant.l2));
+  doc.Embed(ArmPlayerHtml(s.plant, offered),
+            "The animation of the arm is in report.html (it needs JavaScript).");
+}
+
+}  // namespace armctl::report::internal

@@ -1,0 +1,420 @@
+#include "armctl/report/verdict.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace armctl::report {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTieTolerance = 1e-9;
+
+using Values = std::vector<std::optional<double>>;
+
+// An axis and how each strategy scores on it (nullopt: no value).
+struct Candidate {
+  Axis axis;
+  std::function<std::optional<double>(size_t strategy)> value;
+};
+
+bool Tie(double a, double b) {
+  if (a == b) return true;  // also both infinite
+  if (std::isinf(a) || std::isinf(b)) return false;
+  return std::abs(a - b) <= kTieTolerance * std::max(std::abs(a), std::abs(b));
+}
+
+// a is strictly better than b on the axis.
+bool Better(const Axis& axis, double a, double b) {
+  if (Tie(a, b)) return false;
+  return axis.higher_is_better ? a > b : a < b;
+}
+
+// --- Stage 1: the axes the scenario computed, and every strategy's value on each. ----------
+
+// Performance and effort, from the common-start runs: the worst over the initial states.
+void AddRunAxes(const study::CommonStartRuns& st, std::vector<Candidate>* out) {
+  const size_t starts = st.initial_states.size();
+  if (starts == 0) return;
+  // The worst of f over a strategy's runs; a run that did not finish counts as +infinity, a
+  // strategy whose design failed has no value.
+  const auto worst = [&st, starts](const std::function<double(const study::SimulationRun&)>& f) {
+    return [&st, starts, f](size_t i) -> std::optional<double> {
+      double w = -kInf;
+      for (size_t k = 0; k < starts; ++k) {
+        const study::SimulationRun& run = st.At(i, k);
+        if (run.skipped) return std::nullopt;
+        w = std::max(w, study::Finished(run) && run.metrics ? f(run) : kInf);
+      }
+      return w;
+    };
+  };
+  const std::string over =
+      fmt::format("the largest over the {} common initial state{} (nonlinear model, {:g} s)",
+                  starts, starts == 1 ? "" : "s", st.t_end);
+  out->push_back({{"settling_time", "performance", "settling time", "s",
+                   "time for ||x - x*|| to stay within 2 % of its peak (lsiminfo), counted only "
+                   "when the run also ends within 2 % of its initial error; " +
+                       over + "; a run that does not settle counts as infinitely slow"},
+                  worst([](const study::SimulationRun& r) {
+                    return study::RunSucceeded(r) ? *r.metrics->norm_settling_time : kInf;
+                  })});
+  out->push_back({{"iae", "performance", "IAE", "rad s",
+                   "integral of |q1| + |q2| (their errors from the operating point); " + over},
+                  worst([](const study::SimulationRun& r) {
+                    return r.metrics->states[0].iae + r.metrics->states[1].iae;
+                  })});
+  out->push_back(
+      {{"peak_torque", "effort", "peak torque", "N m", "largest |u_i| of either joint; " + over},
+       worst([](const study::SimulationRun& r) { return r.metrics->peak_torque.maxCoeff(); })});
+  out->push_back(
+      {{"control_energy", "effort", "control energy", "N^2 m^2 s", "integral of u' u; " + over},
+       worst([](const study::SimulationRun& r) { return r.metrics->control_energy; })});
+}
+
+const study::RoaEntry* FindRegion(const std::vector<study::RoaEntry>& regions,
+                                  const std::string& name) {
+  for (const auto& e : regions) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
+void AddRegionAxes(const std::vector<study::Strategy>& strategies,
+                   const std::vector<study::RoaEntry>& regions, std::vector<Candidate>* out) {
+  const auto region = [&](size_t i) { return FindRegion(regions, strategies[i].name); };
+  out->push_back(
+      {{"certified_volume", "region of attraction", "certified volume", "rad^2 rad^2/s^2",
+        "volume of the largest certified invariant ellipsoid in which V = x' P x "
+        "provably decreases (0 when nothing is certified); only state feedback is "
+        "certified, so an observer-based pair has no value",
+        true},
+       [region](size_t i) -> std::optional<double> {
+         const study::RoaEntry* e = region(i);
+         if (e == nullptr || e->observer) return std::nullopt;
+         return e->certified ? e->certified->region->volume : 0.0;
+       }});
+  out->push_back({{"measured_fraction", "region of attraction", "measured fraction", "%",
+                   "share of the sampled initial states (grid at rest and random states in the "
+                   "box) from which the run converges",
+                   true},
+                  [region](size_t i) -> std::optional<double> {
+                    const study::RoaEntry* e = region(i);
+                    if (e == nullptr || e->samples.empty()) return std::nullopt;
+                    return 100.0 * e->converged / static_cast<double>(e->samples.size());
+                  }});
+}
+
+// The robustness entries of a strategy's simulations.
+std::vector<const study::RobustnessEntry*> EntriesOf(const study::RobustnessStudy& rs,
+                                                     const scenario::Scenario& s,
+                                                     const study::Strategy& st) {
+  std::vector<const study::RobustnessEntry*> out;
+  for (const auto& e : rs.entries) {
+    const scenario::SimulationSpec* spec = s.FindSimulation(e.simulation);
+    if (spec != nullptr && !e.skipped && !e.samples.empty() && spec->controller == st.controller &&
+        spec->observer == st.observer) {
+      out.push_back(&e);
+    }
+  }
+  return out;
+}
+
+void AddRobustnessAxes(const std::vector<study::Strategy>& strategies,
+                       const study::RobustnessStudy& rs, const scenario::Scenario& s,
+                       std::vector<Candidate>* out) {
+  const std::string over = fmt::format(
+      "over {} sampled arms; the worst of the strategy's runs in the study", rs.samples);
+  out->push_back(
+      {{"success_rate", "robustness", "success rate", "%",
+        "share of the sampled arms on which the run settles and converges, " + over, true},
+       [&, over](size_t i) -> std::optional<double> {
+         const auto entries = EntriesOf(rs, s, strategies[i]);
+         if (entries.empty()) return std::nullopt;
+         double w = kInf;
+         for (const auto* e : entries) {
+           w = std::min(w, 100.0 * e->succeeded / static_cast<double>(e->samples.size()));
+         }
+         return w;
+       }});
+  out->push_back({{"p95_settling", "robustness", "p95 settling time", "s",
+                   "95th percentile of the settling time over the arms on which the run "
+                   "succeeds, " +
+                       over},
+                  [&](size_t i) -> std::optional<double> {
+                    const auto entries = EntriesOf(rs, s, strategies[i]);
+                    if (entries.empty()) return std::nullopt;
+                    double w = -kInf;
+                    for (const auto* e : entries) {
+                      w = std::max(w, e->settling_time.count > 0 ? e->settling_time.p95 : kInf);
+                    }
+                    return w;
+                  }});
+}
+
+void AddSamplingAxis(const std::vector<study::Strategy>& strategies,
+                     const std::vector<study::SamplingEntry>& sampling,
+                     std::vector<Candidate>* out) {
+  out->push_back(
+      {{"max_sample_period", "digital implementation", "largest stable sample period", "s",
+        "T*: the loop under zero-order hold is stable at every period up to it (a direct "
+        "discrete design: its own period when stable there, else 0; a lower bound when stable "
+        "over the whole scan)",
+        true},
+       [&](size_t i) -> std::optional<double> {
+         for (const auto& e : sampling) {
+           if (e.name != strategies[i].name || e.skipped || !e.analysis) continue;
+           if (e.design_sample_time) {
+             return e.analysis->max_stable_sample_time ? *e.design_sample_time : 0.0;
+           }
+           return e.analysis->max_stable_sample_time.value_or(0.0);
+         }
+         return std::nullopt;
+       }});
+}
+
+void AddCostAxes(const study::CommonStartRuns& st, const study::DesignSet& designs,
+                 std::vector<Candidate>* out) {
+  out->push_back({{"design_seconds", "cost", "design time", "s",
+                   "wall time of the controller's and the observer's designs (LMI solves, "
+                   "Riccati equations)",
+                   false, false},
+                  [&st, &designs](size_t i) -> std::optional<double> {
+                    const study::Strategy& strategy = st.strategies[i];
+                    const auto* c = designs.FindController(strategy.controller);
+                    if (c == nullptr) return std::nullopt;
+                    double t = c->seconds;
+                    if (strategy.observer) {
+                      const auto* o = designs.FindObserver(*strategy.observer);
+                      if (o != nullptr) t += o->seconds;
+                    }
+                    return t;
+                  }});
+  if (st.initial_states.empty() || st.t_end <= 0.0) return;
+  out->push_back({{"run_seconds", "cost", "run time", "s/s",
+                   "wall time per simulated second of the common runs (the controller's "
+                   "and observer's arithmetic with the plant's integration)",
+                   false, false},
+                  [&st](size_t i) -> std::optional<double> {
+                    double t = 0.0;
+                    for (size_t k = 0; k < st.initial_states.size(); ++k) {
+                      if (st.At(i, k).skipped) return std::nullopt;
+                      t += st.SecondsAt(i, k);
+                    }
+                    return t / (static_cast<double>(st.initial_states.size()) * st.t_end);
+                  }});
+}
+
+std::vector<Candidate> Candidates(const VerdictInputs& in) {
+  std::vector<Candidate> out;
+  AddRunAxes(*in.starts, &out);
+  if (in.regions != nullptr && !in.regions->empty()) {
+    AddRegionAxes(in.starts->strategies, *in.regions, &out);
+  }
+  if (in.robustness != nullptr && in.scenario != nullptr) {
+    AddRobustnessAxes(in.starts->strategies, *in.robustness, *in.scenario, &out);
+  }
+  if (in.sampling != nullptr && !in.sampling->empty()) {
+    AddSamplingAxis(in.starts->strategies, *in.sampling, &out);
+  }
+  if (in.designs != nullptr) AddCostAxes(*in.starts, *in.designs, &out);
+  return out;
+}
+
+// --- Stage 2: the best on each axis. --------------------------------------------------------
+
+std::vector<size_t> BestOn(const Verdict& v, size_t axis) {
+  std::optional<double> best;
+  for (const auto& s : v.strategies) {
+    const auto& x = s.values[axis];
+    if (x && std::isfinite(*x) && (!best || Better(v.axes[axis], *x, *best))) best = x;
+  }
+  std::vector<size_t> out;
+  if (!best) return out;
+  for (size_t i = 0; i < v.strategies.size(); ++i) {
+    const auto& x = v.strategies[i].values[axis];
+    if (x && Tie(*x, *best)) out.push_back(i);
+  }
+  return out;
+}
+
+// --- Stage 3: the Pareto-optimal set. --------------------------------------------------------
+
+// a dominates b: at least as good on every compared axis both have, better on one.
+bool Dominates(const Verdict& v, const StrategyScore& a, const StrategyScore& b) {
+  bool better_somewhere = false;
+  for (size_t k = 0; k < v.axes.size(); ++k) {
+    if (!v.axes[k].in_pareto || !a.values[k] || !b.values[k]) continue;
+    if (Better(v.axes[k], *b.values[k], *a.values[k])) return false;
+    better_somewhere = better_somewhere || Better(v.axes[k], *a.values[k], *b.values[k]);
+  }
+  return better_somewhere;
+}
+
+void MarkPareto(Verdict* v) {
+  for (size_t i = 0; i < v->strategies.size(); ++i) {
+    StrategyScore& s = v->strategies[i];
+    const bool scored =
+        std::any_of(s.values.begin(), s.values.end(), [](const auto& x) { return x.has_value(); });
+    for (size_t j = 0; j < v->strategies.size(); ++j) {
+      if (j != i && Dominates(*v, v->strategies[j], s)) s.dominated_by.push_back(j);
+    }
+    s.pareto = scored && s.dominated_by.empty();
+  }
+}
+
+// --- Stage 4: a sentence per strategy. -------------------------------------------------------
+
+std::string WithUnit(const Axis& a, double x) {
+  if (std::isinf(x)) return a.key.find("settling") != std::string::npos ? "does not settle" : "-";
+  return a.unit.empty() ? FormatValue(x, 3) : FormatValue(x, 3) + " " + a.unit;
+}
+
+std::string Summarise(const Verdict& v, size_t i) {
+  const StrategyScore& s = v.strategies[i];
+  std::vector<std::string> best, worst;
+  for (size_t k = 0; k < v.axes.size(); ++k) {
+    const Axis& a = v.axes[k];
+    if (!s.values[k]) continue;
+    const double x = *s.values[k];
+    int valued = 0, better = 0, worse = 0;
+    for (const auto& o : v.strategies) {
+      if (!o.values[k]) continue;
+      ++valued;
+      better += Better(a, *o.values[k], x);
+      worse += Better(a, x, *o.values[k]);
+    }
+    if (valued < 2 || (better == 0 && worse == 0)) continue;  // alone, or all tied
+    if (better == 0) {
+      best.push_back(fmt::format("{} ({})", a.name, WithUnit(a, x)));
+    } else if (worse == 0) {
+      const auto& leaders = v.best[k];
+      std::string factor;
+      if (!leaders.empty() && std::isfinite(x)) {
+        const double b = *v.strategies[leaders.front()].values[k];
+        const double ratio = a.higher_is_better ? (x > 0.0 ? b / x : kInf) : (b > 0 ? x / b : kInf);
+        if (std::isfinite(ratio)) factor = fmt::format(", {:.3g}x the best", ratio);
+      }
+      worst.push_back(fmt::format("{} ({}{})", a.name, WithUnit(a, x), factor));
+    }
+  }
+  std::vector<std::string> parts;
+  if (!best.empty()) parts.push_back(fmt::format("best on {}", fmt::join(best, ", ")));
+  if (!worst.empty()) parts.push_back(fmt::format("worst on {}", fmt::join(worst, ", ")));
+  const size_t starts = v.initial_states.size();
+  if (starts > 0 && s.settled_starts < static_cast<int>(starts)) {
+    parts.push_back(
+        fmt::format("settles from {} of the {} common initial states", s.settled_starts, starts));
+  }
+  if (s.pareto) {
+    parts.push_back("Pareto-optimal");
+  } else if (!s.dominated_by.empty()) {
+    std::vector<std::string> names;
+    for (size_t j : s.dominated_by) names.push_back(v.strategies[j].strategy.name);
+    parts.push_back(fmt::format("dominated by {}", fmt::join(names, ", ")));
+  } else {
+    parts.push_back("not scored (its design failed)");
+  }
+  if (best.empty() && worst.empty())
+    parts.insert(parts.begin(), "neither best nor worst on any axis");
+  return fmt::format("{}: {}.", s.strategy.name, fmt::join(parts, "; "));
+}
+
+}  // namespace
+
+std::optional<size_t> Verdict::AxisIndex(const std::string& key) const {
+  for (size_t k = 0; k < axes.size(); ++k) {
+    if (axes[k].key == key) return k;
+  }
+  return std::nullopt;
+}
+
+Verdict Compare(const VerdictInputs& in) {
+  const study::CommonStartRuns& st = *in.starts;
+  Verdict v;
+  v.initial_states = st.initial_states;
+  v.t_end = st.t_end;
+  for (const auto& s : st.strategies) {
+    StrategyScore score;
+    score.strategy = s;
+    v.strategies.push_back(std::move(score));
+  }
+  // Stage 1: keep the axes on which some strategy has a value.
+  for (const Candidate& c : Candidates(in)) {
+    Values values;
+    for (size_t i = 0; i < st.strategies.size(); ++i) values.push_back(c.value(i));
+    if (std::none_of(values.begin(), values.end(), [](const auto& x) { return x.has_value(); })) {
+      continue;
+    }
+    v.axes.push_back(c.axis);
+    for (size_t i = 0; i < values.size(); ++i) v.strategies[i].values.push_back(values[i]);
+  }
+  for (size_t i = 0; i < st.strategies.size(); ++i) {
+    for (size_t k = 0; k < st.initial_states.size(); ++k) {
+      v.strategies[i].settled_starts += study::RunSucceeded(st.At(i, k));
+    }
+  }
+  // Stages 2-4.
+  for (size_t k = 0; k < v.axes.size(); ++k) v.best.push_back(BestOn(v, k));
+  MarkPareto(&v);
+  for (size_t i = 0; i < v.strategies.size(); ++i) v.strategies[i].summary = Summarise(v, i);
+  return v;
+}
+
+std::string FormatValue(const std::optional<double>& value, int digits) {
+  if (!value || std::isnan(*value)) return "-";
+  if (std::isinf(*value)) return "does not settle";
+  return fmt::format("{:.{}g}", *value, digits);
+}
+
+nlohmann::json ToJson(const Verdict& v) {
+  nlohmann::json out;
+  out["initial_states"] = nlohmann::json::array();
+  for (const auto& x0 : v.initial_states) {
+    out["initial_states"].push_back(std::vector<double>(x0.data(), x0.data() + x0.size()));
+  }
+  out["t_end"] = v.t_end;
+  out["axes"] = nlohmann::json::array();
+  for (const Axis& a : v.axes) {
+    out["axes"].push_back({{"key", a.key},
+                           {"group", a.group},
+                           {"name", a.name},
+                           {"unit", a.unit},
+                           {"definition", a.definition},
+                           {"better", a.higher_is_better ? "higher" : "lower"},
+                           {"in_pareto", a.in_pareto}});
+  }
+  out["strategies"] = nlohmann::json::object();
+  out["pareto"] = nlohmann::json::array();
+  for (const StrategyScore& s : v.strategies) {
+    nlohmann::json values = nlohmann::json::object();
+    for (size_t k = 0; k < v.axes.size(); ++k) {
+      const auto& x = s.values[k];
+      values[v.axes[k].key] = x && std::isfinite(*x) ? nlohmann::json(*x) : nlohmann::json();
+    }
+    std::vector<std::string> dominated_by;
+    for (size_t j : s.dominated_by) dominated_by.push_back(v.strategies[j].strategy.name);
+    out["strategies"][s.strategy.name] = {
+        {"controller", s.strategy.controller},
+        {"observer", s.strategy.observer ? nlohmann::json(*s.strategy.observer) : nlohmann::json()},
+        {"values", values},
+        {"settled_starts", s.settled_starts},
+        {"pareto", s.pareto},
+        {"dominated_by", dominated_by},
+        {"summary", s.summary}};
+    if (s.pareto) out["pareto"].push_back(s.strategy.name);
+  }
+  out["best"] = nlohmann::json::object();
+  for (size_t k = 0; k < v.axes.size(); ++k) {
+    std::vector<std::string> names;
+    for (size_t i : v.best[k]) names.push_back(v.strategies[i].strategy.name);
+    out["best"][v.axes[k].key] = names;
+  }
+  return out;
+}
+
+}  // namespace armctl::report

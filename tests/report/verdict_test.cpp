@@ -1,0 +1,252 @@
+// The verdict: axes, best strategies, the Pareto set and the sentences, against values made by
+// hand (where every expected answer is known by construction) and against a real scenario's
+// runs re-run one by one.
+
+#include "armctl/report/verdict.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/strategies.hpp"
+
+namespace armctl::report {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A strategy's runs, made by hand: settling time (nullopt: does not settle), IAE of q1 + q2,
+// peak torque and energy, the same from every initial state.
+struct Made {
+  std::string name;
+  std::optional<double> settling;
+  double iae, peak, energy;
+};
+
+// Common-start runs whose metrics are those given; every run finished and, when it settles,
+// ends at the operating point.
+study::CommonStartRuns MadeRuns(const std::vector<Made>& made, int starts) {
+  study::CommonStartRuns st;
+  st.t_end = 2.0;
+  for (int k = 0; k < starts; ++k)
+    st.initial_states.push_back(model::Vector4d::Constant(0.1 * (k + 1)));
+  for (const Made& m : made) {
+    auto first = std::make_unique<scenario::SimulationSpec>();
+    first->name = m.name;
+    first->controller = m.name;
+    st.strategies.push_back({m.name, m.name, std::nullopt, first.get()});
+    st.specs.push_back(std::move(first));
+    for (int k = 0; k < starts; ++k) {
+      auto spec = std::make_unique<scenario::SimulationSpec>(*st.specs.back());
+      spec->x0 = st.initial_states[static_cast<size_t>(k)];
+      study::SimulationRun run;
+      run.spec = spec.get();
+      run.result.t = Eigen::VectorXd::LinSpaced(3, 0.0, 2.0);
+      sim::RunMetrics metrics;
+      metrics.norm_settling_time = m.settling;
+      metrics.states[0].iae = 0.5 * m.iae;
+      metrics.states[1].iae = 0.5 * m.iae;
+      metrics.peak_torque = Eigen::Vector2d(m.peak, 0.5 * m.peak);
+      metrics.control_energy = m.energy;
+      metrics.final_error_norm = m.settling ? 0.0 : 1.0;
+      run.metrics = metrics;
+      st.runs.push_back(std::move(run));
+      st.seconds.push_back(0.0);
+      st.specs.push_back(std::move(spec));
+    }
+  }
+  return st;
+}
+
+size_t IndexOf(const Verdict& v, const std::string& name) {
+  for (size_t i = 0; i < v.strategies.size(); ++i) {
+    if (v.strategies[i].strategy.name == name) return i;
+  }
+  ADD_FAILURE() << "no strategy " << name;
+  return 0;
+}
+
+TEST(VerdictTest, DominatedStrategyIsNotParetoAndTiesAreNotDomination) {
+  // fast dominates slow everywhere; twin equals fast; cheap trades settling for effort; never
+  // does not settle at all.
+  const auto st = MadeRuns({{"fast", 0.5, 1.0, 100.0, 10.0},
+                            {"slow", 0.9, 2.0, 150.0, 20.0},
+                            {"twin", 0.5, 1.0, 100.0, 10.0},
+                            {"cheap", 1.5, 3.0, 20.0, 2.0},
+                            {"never", std::nullopt, 9.0, 500.0, 90.0}},
+                           2);
+  VerdictInputs in;
+  in.starts = &st;
+  const Verdict v = Compare(in);
+  // Only what was computed: no regions, robustness, sampling or designs were given.
+  ASSERT_EQ(v.axes.size(), 4u);
+  for (const char* absent :
+       {"certified_volume", "success_rate", "max_sample_period", "design_seconds", "run_seconds"}) {
+    EXPECT_FALSE(v.AxisIndex(absent)) << absent;
+  }
+  const size_t settling = *v.AxisIndex("settling_time");
+  const auto& fast = v.strategies[IndexOf(v, "fast")];
+  const auto& slow = v.strategies[IndexOf(v, "slow")];
+  const auto& twin = v.strategies[IndexOf(v, "twin")];
+  const auto& cheap = v.strategies[IndexOf(v, "cheap")];
+  const auto& never = v.strategies[IndexOf(v, "never")];
+  EXPECT_TRUE(fast.pareto);
+  EXPECT_TRUE(twin.pareto) << "equal on every axis is not dominated";
+  EXPECT_TRUE(cheap.pareto);
+  EXPECT_FALSE(slow.pareto);
+  EXPECT_FALSE(never.pareto);
+  EXPECT_EQ(slow.dominated_by, (std::vector<size_t>{IndexOf(v, "fast"), IndexOf(v, "twin")}));
+  // The best settling time is shared by the twins; a run that does not settle is +inf, never
+  // best, counted as settling from none of the starts.
+  EXPECT_EQ(v.best[settling], (std::vector<size_t>{IndexOf(v, "fast"), IndexOf(v, "twin")}));
+  EXPECT_EQ(*never.values[settling], kInf);
+  EXPECT_EQ(never.settled_starts, 0);
+  EXPECT_EQ(fast.settled_starts, 2);
+  EXPECT_EQ(v.best[*v.AxisIndex("peak_torque")], std::vector<size_t>{IndexOf(v, "cheap")});
+  EXPECT_DOUBLE_EQ(*cheap.values[*v.AxisIndex("peak_torque")], 20.0);
+  EXPECT_DOUBLE_EQ(*slow.values[*v.AxisIndex("iae")], 2.0);
+  // The sentences say it from the numbers.
+  EXPECT_NE(cheap.summary.find("best on peak torque (20 N m)"), std::string::npos) << cheap.summary;
+  EXPECT_NE(never.summary.find("worst on settling time (does not settle)"), std::string::npos)
+      << never.summary;
+  EXPECT_NE(never.summary.find("settles from 0 of the 2"), std::string::npos) << never.summary;
+  EXPECT_NE(slow.summary.find("dominated by fast, twin"), std::string::npos) << slow.summary;
+  EXPECT_NE(never.summary.find("IAE (9 rad s, 9x the best)"), std::string::npos) << never.summary;
+  EXPECT_EQ(never.dominated_by.size(), 4u);
+  // JSON: a value that does not settle is null; the Pareto list is the set.
+  const nlohmann::json j = ToJson(v);
+  EXPECT_TRUE(j["strategies"]["never"]["values"]["settling_time"].is_null());
+  EXPECT_EQ(j["strategies"]["fast"]["values"]["settling_time"], 0.5);
+  EXPECT_EQ(j["pareto"], (nlohmann::json{"fast", "twin", "cheap"}));
+  EXPECT_EQ(j["best"]["settling_time"], (nlohmann::json{"fast", "twin"}));
+  EXPECT_EQ(j["axes"][0]["better"], "lower");
+}
+
+// The worst over the starts: a strategy that settles from one start only does not settle.
+TEST(VerdictTest, AStrategyIsAsGoodAsItsWorstStart) {
+  auto st = MadeRuns({{"a", 0.5, 1.0, 100.0, 10.0}, {"b", 0.7, 1.0, 100.0, 10.0}}, 2);
+  st.runs[1].metrics->norm_settling_time = std::nullopt;  // "a" from the second start
+  st.runs[1].metrics->peak_torque(0) = 300.0;
+  VerdictInputs in;
+  in.starts = &st;
+  const Verdict v = Compare(in);
+  EXPECT_EQ(*v.strategies[0].values[*v.AxisIndex("settling_time")], kInf);
+  EXPECT_DOUBLE_EQ(*v.strategies[0].values[*v.AxisIndex("peak_torque")], 300.0);
+  EXPECT_EQ(v.strategies[0].settled_starts, 1);
+  EXPECT_FALSE(v.strategies[0].pareto);
+  EXPECT_TRUE(v.strategies[1].pareto);
+}
+
+// A real scenario: the strategies are the simulations' (controller, observer) pairs, each run
+// from every controlled simulation's initial state on the nonlinear model; a common run equals
+// the same loop run as a simulation of its own.
+TEST(VerdictTest, CommonStartsRunEveryStrategyFromEveryInitialState) {
+  const scenario::Scenario s = scenario::ParseScenario(R"(
+name = "bench"
+[plant]
+m1 = 2.0
+m2 = 1.2
+l1 = 0.6
+lc1 = 0.3
+lc2 = 0.25
+I1 = 0.06
+I2 = 0.03
+d1 = 1.0
+d2 = 1.0
+[[controller]]
+name = "fast"
+type = "lqr"
+Q = [1e4, 1e4, 10, 10]
+R = [1, 1]
+[[controller]]
+name = "gentle"
+type = "lqr"
+Q = [10, 10, 1, 1]
+R = [1, 1]
+[[observer]]
+name = "obs"
+type = "lqr"
+Q = [1e4, 1e4, 1e4, 1e4]
+R = [1, 1]
+[[simulation]]
+name = "a"
+plant = "linear"
+controller = "fast"
+x0 = [0.3, 0.1, 0, 0]
+t_end = 1.5
+[[simulation]]
+name = "b"
+controller = "gentle"
+x0 = [0.1, -0.2, 0, 0]
+t_end = 3.0
+[[simulation]]
+name = "c"
+controller = "fast"
+observer = "obs"
+x0 = [0.3, 0.1, 0, 0]
+t_end = 1.0
+[[simulation]]
+name = "natural"
+x0 = [0.05, 0, 0, 0]
+)",
+                                                       "verdict test");
+  const study::DesignSet designs = study::DesignAll(s);
+  const study::CommonStartRuns st = study::RunFromCommonStarts(s, designs, 2);
+  ASSERT_EQ(st.strategies.size(), 3u);
+  EXPECT_EQ(st.strategies[0].name, "fast");
+  EXPECT_EQ(st.strategies[1].name, "gentle");
+  EXPECT_EQ(st.strategies[2].name, "fast+obs");
+  ASSERT_EQ(st.initial_states.size(), 2u);  // "natural" is not a strategy's run
+  EXPECT_EQ(st.t_end, 3.0);
+  for (size_t i = 0; i < 3; ++i) {
+    for (size_t k = 0; k < 2; ++k) {
+      const study::SimulationRun& run = st.At(i, k);
+      ASSERT_TRUE(study::Finished(run)) << run.spec->name;
+      EXPECT_EQ(run.spec->plant, scenario::PlantKind::kNonlinear);
+      EXPECT_EQ(run.spec->x0, st.initial_states[k]);
+      EXPECT_DOUBLE_EQ(run.result.t(run.result.t.size() - 1), 3.0);
+    }
+  }
+  // gentle from the first start, as a simulation of its own: the same samples.
+  scenario::Scenario alone = s;
+  alone.simulations[1].x0 = st.initial_states[0];
+  const auto direct = study::RunSimulations(alone, designs, {"b"}, 1);
+  ASSERT_EQ(direct.size(), 1u);
+  EXPECT_EQ(direct[0].result.x, st.At(1, 0).result.x);
+  // The verdict over them: the strong LQR settles faster than the gentle one, with more torque.
+  VerdictInputs in;
+  in.starts = &st;
+  in.designs = &designs;
+  const Verdict v = Compare(in);
+  const size_t settling = *v.AxisIndex("settling_time"), peak = *v.AxisIndex("peak_torque");
+  EXPECT_LT(*v.strategies[0].values[settling], *v.strategies[1].values[settling]);
+  EXPECT_GT(*v.strategies[0].values[peak], *v.strategies[1].values[peak]);
+  double worst_peak = 0.0;
+  for (size_t k = 0; k < 2; ++k) {
+    worst_peak = std::max(worst_peak, st.At(0, k).metrics->peak_torque.maxCoeff());
+  }
+  EXPECT_DOUBLE_EQ(*v.strategies[0].values[peak], worst_peak);
+  EXPECT_TRUE(v.AxisIndex("design_seconds"));
+  EXPECT_FALSE(v.axes[*v.AxisIndex("design_seconds")].in_pareto);
+  // The Pareto set by brute force over the compared axes.
+  for (size_t i = 0; i < v.strategies.size(); ++i) {
+    bool dominated = false;
+    for (size_t j = 0; j < v.strategies.size() && !dominated; ++j) {
+      bool no_worse = true, better = false;
+      for (size_t k = 0; k < v.axes.size(); ++k) {
+        if (!v.axes[k].in_pareto) continue;
+        const double a = *v.strategies[j].values[k], b = *v.strategies[i].values[k];
+        const bool hi = v.axes[k].higher_is_better;
+        no_worse = no_worse && (hi ? a >= b : a <= b);
+        better = better || (hi ? a > b : a < b);
+      }
+      dominated = j != i && no_worse && better;
+    }
+    EXPECT_EQ(v.strategies[i].pareto, !dominated) << v.strategies[i].strategy.name;
+  }
+}
+
+}  // namespace
+}  // namespace armctl::report
