@@ -6,6 +6,7 @@
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
+#include "armctl/study/strategies.hpp"
 
 namespace {
 
@@ -45,6 +46,17 @@ void BM_SimulateThesisSet(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SimulateThesisSet)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The comparison's runs of the report: the thesis's 12 strategies from its 2 common initial
+// states (24 runs of 2 s on the nonlinear model), on all cores, wall time.
+void BM_CommonStartRuns(benchmark::State& state) {
+  const ThesisSet& t = Thesis();
+  for (auto _ : state) {
+    auto starts = study::RunFromCommonStarts(t.s, t.designs, 0);
+    benchmark::DoNotOptimize(starts.runs.data());
+  }
+}
+BENCHMARK(BM_CommonStartRuns)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

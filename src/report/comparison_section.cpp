@@ -140,11 +140,22 @@ std::string RunCsvPath(const study::SimulationRun& run, bool common) {
 void AddArmPlayer(Document& doc, const scenario::Scenario& s,
                   const std::vector<study::SimulationRun>& runs,
                   const study::CommonStartRuns& starts) {
+  // The page holds every sample of the runs it animates (about 25 bytes each): beyond this
+  // many in all, the longer runs stay in their CSVs only.
+  constexpr Eigen::Index kMaxSamples = 1'000'000;
+  Eigen::Index samples = 0;
   std::vector<PlayerRun> offered;
+  std::vector<std::string> left_out;
   const auto offer = [&](const study::SimulationRun& run, const std::string& label, bool common,
                          bool selected) {
     if (run.skipped || run.result.t.size() < 2) return;
-    offered.push_back({(common ? "common/" : "") + run.spec->name, label, &run.result, selected});
+    const std::string name = (common ? "common/" : "") + run.spec->name;
+    if (samples + run.result.t.size() > kMaxSamples) {
+      left_out.push_back(name);
+      return;
+    }
+    samples += run.result.t.size();
+    offered.push_back({name, label, &run.result, selected});
   };
   for (size_t i = 0; i < starts.strategies.size(); ++i) {
     for (size_t k = 0; k < starts.initial_states.size(); ++k) {
@@ -162,8 +173,12 @@ void AddArmPlayer(Document& doc, const scenario::Scenario& s,
       "positive), at the angles of the runs' output samples, linearly interpolated; the trace "
       "beside each arm is q1, q2 over the run. Shown first: every strategy from the first "
       "common initial state; the list holds every run of the report. Each run's samples are in "
-      "runs/NAME.csv (runs/common/ for the comparison's runs).",
-      s.plant.l1, s.plant.l2));
+      "runs/NAME.csv (runs/common/ for the comparison's runs).{}",
+      s.plant.l1, s.plant.l2,
+      left_out.empty()
+          ? std::string()
+          : fmt::format(" Not animated (the page would hold more than {} samples): {}.",
+                        kMaxSamples, fmt::join(left_out, ", "))));
   doc.Embed(ArmPlayerHtml(s.plant, offered),
             "The animation of the arm is in report.html (it needs JavaScript).");
 }
