@@ -40,6 +40,8 @@ if(ARMCTL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module (python/: build/python/armctl), after the tests so that its tests register.
+add_subdirectory(python)
 if(ARMCTL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

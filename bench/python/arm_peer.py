@@ -36,25 +36,30 @@ def with_payload(p, mass):
     return out
 
 
-def closed_loop(p, K, torque_limit=None):
-    """x' = f(x, -K x) on the arm `p`, the torque clipped to +-torque_limit when given."""
+def forward_dynamics(p, x, u):
+    """x' = f(x, u) of the arm `p` (a dict of [plant] keys): x = [q1, q2, qd1, qd2], u (2,)."""
     a = p["m1"] * p["lc1"] ** 2 + p["m2"] * (p["l1"] ** 2 + p["lc2"] ** 2) + p["I1"] + p["I2"]
     b = p["m2"] * p["l1"] * p["lc2"]
     d = p["m2"] * p["lc2"] ** 2 + p["I2"]
     g1 = (p["m1"] * p["lc1"] + p["m2"] * p["l1"]) * p["g"]
     g2 = p["m2"] * p["lc2"] * p["g"]
+    q1, q2, w1, w2 = x
+    s1, s2, c2, s12 = np.sin(q1), np.sin(q2), np.cos(q2), np.sin(q1 + q2)
+    m11, m12 = a + 2 * b * c2, d + b * c2
+    r1 = u[0] + b * s2 * (2 * w1 * w2 + w2 * w2) - p["d1"] * w1 + g1 * s1 + g2 * s12
+    r2 = u[1] - b * s2 * w1 * w1 - p["d2"] * w2 + g2 * s12
+    det = m11 * d - m12 * m12
+    return [w1, w2, (d * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det]
+
+
+def closed_loop(p, K, torque_limit=None):
+    """x' = f(x, -K x) on the arm `p`, the torque clipped to +-torque_limit when given."""
     limit = None if torque_limit is None else np.asarray(torque_limit, dtype=float)
 
     def rhs(_, x):
-        q1, q2, w1, w2 = x
         u = -K @ x
         if limit is not None:
             u = np.clip(u, -limit, limit)
-        s1, s2, c2, s12 = np.sin(q1), np.sin(q2), np.cos(q2), np.sin(q1 + q2)
-        m11, m12 = a + 2 * b * c2, d + b * c2
-        r1 = u[0] + b * s2 * (2 * w1 * w2 + w2 * w2) - p["d1"] * w1 + g1 * s1 + g2 * s12
-        r2 = u[1] - b * s2 * w1 * w1 - p["d2"] * w2 + g2 * s12
-        det = m11 * d - m12 * m12
-        return [w1, w2, (d * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det]
+        return forward_dynamics(p, x, u)
 
     return rhs
