@@ -3,8 +3,10 @@
 // armctl's Python module (_core, re-exported by the armctl package): the pieces each binding
 // file adds, and the conversions they share.
 
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -17,6 +19,16 @@ class NumericalError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// A float64 array argument (converted from any array-like; C order).
+using Array = pybind11::array_t<double, pybind11::array::c_style | pybind11::array::forcecast>;
+
+/// "(4,)", "(5, 3)": an array's shape as numpy prints it.
+std::string ShapeOf(const Array& a);
+
+/// A vector argument of exactly n entries. @throws std::invalid_argument (ValueError) naming
+/// `name` and the shapes otherwise.
+Eigen::VectorXd VectorArg(const Array& a, pybind11::ssize_t n, const char* name);
 
 /// A JSON value as the Python object json.loads would give (dict, list, float, int, str, None).
 pybind11::object ToPython(const nlohmann::json& j);

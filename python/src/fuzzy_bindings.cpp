@@ -57,9 +57,9 @@ void BindFuzzy(py::module_& m) {
           })
       .def(
           "weights",
-          [](const TsModel& t, const Eigen::Vector4d& x) {
+          [](const TsModel& t, const Array& x) {
             Eigen::VectorXd h(t.rules());
-            t.Weights(x, h.data());
+            t.Weights(Eigen::Vector4d(VectorArg(x, 4, "x")), h.data());
             return h;
           },
           py::arg("x"), "h(x): the rules' normalised weights at the state x (4,).")
@@ -68,8 +68,9 @@ void BindFuzzy(py::module_& m) {
       });
   m.def(
       "ts_model",
-      [](const model::ArmParameters& p, const Eigen::Vector4d& box, const std::string& kind) {
-        return std::make_shared<TsModel>(p, KindOf(kind), box);
+      [](const model::ArmParameters& p, const Array& box, const std::string& kind) {
+        return std::make_shared<TsModel>(p, KindOf(kind),
+                                         Eigen::Vector4d(VectorArg(box, 4, "box")));
       },
       py::arg("p"), py::arg("box"), py::arg("kind") = "exact",
       "The TS model of the arm over |q1| <= box[0], |q2| <= box[1] (< pi/2), |dq1| <= box[2],\n"
@@ -102,7 +103,7 @@ void BindFuzzy(py::module_& m) {
   m.def(
       "pdc_design",
       [](const TsModel& model, double decay, const std::string& conditions,
-         std::optional<double> input_bound, std::optional<Eigen::Vector4d> x0,
+         std::optional<double> input_bound, const std::optional<Array>& x0,
          std::optional<double> gain_bound, bool state_bounds) {
         if (!(decay >= 0.0) || !std::isfinite(decay)) {
           throw std::invalid_argument(fmt::format("decay: must be >= 0 (got {})", decay));
@@ -111,7 +112,7 @@ void BindFuzzy(py::module_& m) {
         o.decay = decay;
         o.conditions = ConditionsOf(conditions);
         o.input_bound = input_bound;
-        o.x0 = x0;
+        if (x0) o.x0 = Eigen::Vector4d(VectorArg(*x0, 4, "x0"));
         o.gain_bound = gain_bound;
         o.state_bounds = state_bounds;
         o.lmi = study::FuzzyLmiOptions();

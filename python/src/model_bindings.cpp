@@ -17,23 +17,6 @@ namespace py = pybind11;
 
 namespace {
 
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-std::string ShapeOf(const Array& a) {
-  std::vector<std::string> dims;
-  for (py::ssize_t k = 0; k < a.ndim(); ++k) dims.push_back(std::to_string(a.shape(k)));
-  return "(" + fmt::format("{}", fmt::join(dims, ", ")) + (a.ndim() == 1 ? ",)" : ")");
-}
-
-// A vector argument of exactly n entries, else ValueError naming it.
-Eigen::VectorXd VectorArg(const Array& a, py::ssize_t n, const char* name) {
-  if (a.ndim() != 1 || a.shape(0) != n) {
-    throw std::invalid_argument(
-        fmt::format("{}: expected an array of shape ({},), got shape {}", name, n, ShapeOf(a)));
-  }
-  return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
-}
-
 // f(p, x, u) for one state (x (4,), u (2,)) or a batch (x (N, 4), u (N, 2) or (2,)): (4,) or
 // (N, 4). The batch loop runs without the GIL.
 py::array ForwardDynamicsPy(const model::ArmParameters& p, const Array& x, const Array& u) {

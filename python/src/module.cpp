@@ -1,7 +1,11 @@
 // The armctl._core extension module: numpy in and out, errors as Python exceptions
 // (std::invalid_argument, armctl's bad-input error, becomes ValueError with the same message).
 
+#include <fmt/format.h>
 #include <pybind11/pybind11.h>
+
+#include <string>
+#include <vector>
 
 #include "bindings.hpp"
 
@@ -12,6 +16,20 @@ pybind11::object ToPython(const nlohmann::json& j) {
   // released after the interpreter has finalised.
   static const auto* loads = new pybind11::object(pybind11::module_::import("json").attr("loads"));
   return (*loads)(j.dump());
+}
+
+std::string ShapeOf(const Array& a) {
+  std::vector<std::string> dims;
+  for (pybind11::ssize_t k = 0; k < a.ndim(); ++k) dims.push_back(std::to_string(a.shape(k)));
+  return "(" + fmt::format("{}", fmt::join(dims, ", ")) + (a.ndim() == 1 ? ",)" : ")");
+}
+
+Eigen::VectorXd VectorArg(const Array& a, pybind11::ssize_t n, const char* name) {
+  if (a.ndim() != 1 || a.shape(0) != n) {
+    throw std::invalid_argument(
+        fmt::format("{}: expected an array of shape ({},), got shape {}", name, n, ShapeOf(a)));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
 }
 
 }  // namespace armctl::python

@@ -120,3 +120,9 @@ def test_pdc_design_certificate_holds_at_every_vertex(other_arm):
         armctl.ts_model(p, [0.4, 0.4, 2.0, 2.0], kind="other")
     with pytest.raises(ValueError, match="decay"):
         armctl.pdc_design(model, decay=-1.0)
+    with pytest.raises(ValueError, match=r"^box: expected an array of shape \(4,\), got shape \(3,\)"):
+        armctl.ts_model(p, [0.4, 0.4, 2.0])
+    with pytest.raises(ValueError, match=r"^x0: expected"):
+        armctl.pdc_design(model, decay=0.5, input_bound=200.0, x0=[0.3, 0.3])
+    with pytest.raises(ValueError, match=r"box\[1\]|q2|pi/2"):
+        armctl.ts_model(p, [0.4, 1.6, 2.0, 2.0])
