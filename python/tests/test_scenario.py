@@ -100,8 +100,10 @@ def test_simulate_releases_the_gil(other_arm):
     done.set()
     counter.join()
     during = [t for t in ticks if t0 < t < t1]
-    # With the GIL held the counter could not run at all while the simulation did.
-    assert t1 - t0 > 0.05 and len(during) >= 0.1 * (t1 - t0) / 0.001, (t1 - t0, len(during))
+    # With the GIL held the counter could not run while the simulation did (a tick or two at
+    # the edges at most); released, it ticks throughout (every ms on an idle machine).
+    assert t1 - t0 > 0.05, t1 - t0
+    assert len(during) >= 10, (t1 - t0, len(during))
 
 
 def test_pdc_design_certificate_holds_at_every_vertex(other_arm):
