@@ -5,14 +5,11 @@
 #include <cmath>
 
 #include "armctl/report/arm_player.hpp"
+#include "armctl/report/figures.hpp"
 
 namespace armctl::report::internal {
 
 namespace {
-
-std::string StateText(const model::Vector4d& x) {
-  return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x(0), x(1), x(2), x(3));
-}
 
 std::string AxisHeader(const Axis& a) {
   return a.unit.empty() ? a.name : fmt::format("{} [{}]", a.name, a.unit);

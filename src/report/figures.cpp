@@ -62,10 +62,6 @@ std::string Tail(const std::string& name) {
       kFont, name);
 }
 
-std::string InitialState(const model::Vector4d& x0) {
-  return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x0(0), x0(1), x0(2), x0(3));
-}
-
 // The axes of a plot over a run's time: the run's span, y from the data with 5% padding.
 std::string TimeAxes(double t_end) {
   return fmt::format(
@@ -83,6 +79,10 @@ std::pair<double, double> Padded(double lo, double hi, double fraction) {
 }
 
 }  // namespace
+
+std::string StateText(const model::Vector4d& x) {
+  return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x(0), x(1), x(2), x(3));
+}
 
 std::string GnuplotString(std::string_view text) {
   std::string out = "'";
@@ -111,7 +111,7 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
                    r.x(k, 1), r.x(k, 2), r.x(k, 3), r.u(k, 0), r.u(k, 1));
   }
   f.script = Head(f.name, f.data_file,
-                  {fmt::format("{}: initial state {}", spec.name, InitialState(spec.x0)), label},
+                  {fmt::format("{}: initial state {}", spec.name, StateText(spec.x0)), label},
                   "time [s]", "angle [rad], angular velocity [rad/s]");
   f.script += TimeAxes(spec.options.t_end);
   if (left_box_time) {

@@ -44,6 +44,9 @@ struct Figure {
 /// characters of gnuplot's substitutions (backquote, @) replaced by '?'.
 std::string GnuplotString(std::string_view text);
 
+/// A state for people, as captions print it: "[q1, q2, dq1, dq2]" to 4 significant digits.
+std::string StateText(const model::Vector4d& x);
+
 /// The states of a run over time. `left_box_time`: when a TS-fuzzy loop first left its model's
 /// validity box (drawn as a dashed line).
 Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& result,
