@@ -29,6 +29,9 @@ function(armctl_module name)
   set_property(GLOBAL PROPERTY ARMCTL_MODULE_DEPS_${name} ${M_MODULES})
 endfunction()
 
+armctl_module(cluster
+  SOURCES cluster/cluster.cpp
+  PUBLIC Eigen3::Eigen)
 armctl_module(platform
   SOURCES platform/shared_library.cpp
   PRIVATE ${CMAKE_DL_LIBS})
@@ -74,7 +77,7 @@ armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/roa.cpp study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
-  MODULES control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
+  MODULES cluster control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(report
   SOURCES report/arm_player.cpp report/comparison_section.cpp report/document.cpp
           report/figures.cpp report/json_export.cpp report/reproduce.cpp
