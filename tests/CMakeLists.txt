@@ -57,6 +57,8 @@ armctl_add_test(platform_test
   platform/shared_library_test.cpp)
 add_dependencies(platform_test armctl_cli)
 target_link_options(platform_test PRIVATE "LINKER:--export-dynamic-symbol=armctl_test_exported_hook")
+armctl_add_test(cluster_test
+  cluster/cluster_test.cpp)
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_model_test.cpp

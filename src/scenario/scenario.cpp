@@ -851,6 +851,10 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
 }
 
 Scenario LoadScenarioFile(const std::filesystem::path& path) {
+  return ParseScenario(ReadScenarioFile(path), path.string());
+}
+
+std::string ReadScenarioFile(const std::filesystem::path& path) {
   const std::string file = path.string();
   // Opened first, then inspected: what is read is what was checked. Only regular files of a
   // bounded size (a folder, /dev/zero or a FIFO is not a scenario).
@@ -888,7 +892,7 @@ Scenario LoadScenarioFile(const std::filesystem::path& path) {
     done += static_cast<size_t>(n);
   }
   text.resize(done);
-  return ParseScenario(text, file);
+  return text;
 }
 
 Scenario ThesisScenario() { return ParseScenario(ThesisScenarioText(), kThesisSourceName); }

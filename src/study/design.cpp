@@ -6,7 +6,9 @@
 #include <complex>
 #include <type_traits>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/linear/discretization.hpp"
+#include "messages.hpp"
 
 namespace armctl::study {
 
@@ -286,23 +288,49 @@ const ObserverDesign* DesignSet::FindObserver(std::string_view name) const {
   return nullptr;
 }
 
-DesignSet DesignAll(const scenario::Scenario& scenario) {
+void ShareDesigns(const cluster::Cluster& cluster, DesignSet* designs) {
+  const size_t nc = designs->controllers.size();
+  const size_t count = nc + designs->observers.size();
+  // Each design travels in the same order both ways: controllers, then observers.
+  const auto each = [&](int rank, auto&& archive) {
+    for (const size_t job : cluster::JobsOf(count, rank, cluster.size())) {
+      if (job < nc) {
+        archive(designs->controllers[job]);
+      } else {
+        archive(designs->observers[job - nc]);
+      }
+    }
+  };
+  cluster::AllGatherShares(cluster, each);
+}
+
+DesignSet DesignAll(const scenario::Scenario& scenario, const cluster::Cluster& cluster) {
   const auto timed = [](auto&& design) {
     const auto t0 = std::chrono::steady_clock::now();
     auto d = design();
     d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return d;
   };
+  // Each rank designs its share (controllers, then observers, as one list of jobs); every rank
+  // then has every design, each made once.
   DesignSet set;
-  for (const auto& spec : scenario.controllers) {
-    set.controllers.push_back(timed([&] {
-      return DesignController(scenario.plant, spec,
-                              scenario.uncertainty ? &*scenario.uncertainty : nullptr);
-    }));
-  }
-  for (const auto& spec : scenario.observers) {
-    set.observers.push_back(timed([&] { return DesignObserver(scenario.plant, spec); }));
-  }
+  set.controllers.resize(scenario.controllers.size());
+  set.observers.resize(scenario.observers.size());
+  const size_t nc = set.controllers.size();
+  cluster::Phase(cluster, [&] {
+    for (const size_t job : cluster::JobsOf(nc + set.observers.size(), cluster)) {
+      if (job < nc) {
+        set.controllers[job] = timed([&] {
+          return DesignController(scenario.plant, scenario.controllers[job],
+                                  scenario.uncertainty ? &*scenario.uncertainty : nullptr);
+        });
+      } else {
+        set.observers[job - nc] =
+            timed([&] { return DesignObserver(scenario.plant, scenario.observers[job - nc]); });
+      }
+    }
+  });
+  ShareDesigns(cluster, &set);
   return set;
 }
 

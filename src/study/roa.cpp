@@ -8,8 +8,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "armctl/cluster/archive.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/strategies.hpp"
+#include "messages.hpp"
 
 namespace armctl::study {
 
@@ -74,9 +76,10 @@ std::vector<RoaCandidate> Candidates(const scenario::Scenario& s, const RoaOptio
   return out;
 }
 
-// Each controller and observer the strategies use, designed once.
+// Each controller and observer the strategies use, designed once (over the ranks: each rank
+// its share, then every rank all of them).
 void DesignStrategies(const scenario::Scenario& s, const std::vector<RoaCandidate>& strategies,
-                      unsigned threads, DesignSet* designs) {
+                      unsigned threads, const cluster::Cluster& cluster, DesignSet* designs) {
   std::vector<const scenario::ControllerSpec*> controllers;
   std::vector<const scenario::ObserverSpec*> observers;
   for (const RoaCandidate& st : strategies) {
@@ -90,15 +93,20 @@ void DesignStrategies(const scenario::Scenario& s, const std::vector<RoaCandidat
   }
   designs->controllers.resize(controllers.size());
   designs->observers.resize(observers.size());
-  ParallelFor(controllers.size() + observers.size(), threads, [&](size_t i) {
-    if (i < controllers.size()) {
-      designs->controllers[i] =
-          DesignController(s.plant, *controllers[i], s.uncertainty ? &*s.uncertainty : nullptr);
-    } else {
-      const size_t k = i - controllers.size();
-      designs->observers[k] = DesignObserver(s.plant, *observers[k]);
-    }
+  const std::vector<size_t> mine = cluster::JobsOf(controllers.size() + observers.size(), cluster);
+  cluster::Phase(cluster, [&] {
+    ParallelFor(mine.size(), threads, [&](size_t j) {
+      const size_t i = mine[j];
+      if (i < controllers.size()) {
+        designs->controllers[i] =
+            DesignController(s.plant, *controllers[i], s.uncertainty ? &*s.uncertainty : nullptr);
+      } else {
+        const size_t k = i - controllers.size();
+        designs->observers[k] = DesignObserver(s.plant, *observers[k]);
+      }
+    });
   });
+  ShareDesigns(cluster, designs);
 }
 
 void RequireOptions(const RoaOptions& o) {
@@ -230,12 +238,13 @@ std::optional<double> DesignPeriod(const ControllerDesign& c, const ObserverDesi
   return o != nullptr ? o->sample_time : std::nullopt;
 }
 
-// Stage 2: every sample simulated, the observer (for a pair) started at the operating point.
-// One shared loop on the analytic plant; MuJoCo's plant has state, so one loop per sample there.
+// Stage 2: this rank's share of the samples simulated (their initial states already in
+// e->samples), the observer (for a pair) started at the operating point. One shared loop on
+// the analytic plant; MuJoCo's plant has state, so one loop per sample there.
 void Sample(const scenario::Scenario& s, const ControllerDesign& c, const ObserverDesign* obs,
-            const scenario::SimulationSpec* first, const RoaOptions& o, RoaEntry* e) {
+            const scenario::SimulationSpec* first, const RoaOptions& o,
+            const std::vector<size_t>& mine, RoaEntry* e) {
   const auto t0 = std::chrono::steady_clock::now();
-  e->samples = InitialStates(e->center, e->box, o);
   sim::SimulationOptions so;
   so.t_end = o.t_end;
   so.output_dt = o.t_end / 300.0;
@@ -248,8 +257,8 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
   MujocoModelCache mujoco;
   std::optional<BuiltLoop> shared;
   if (o.plant == scenario::PlantKind::kNonlinear) shared = BuildLoop(s.plant, request, &mujoco);
-  ParallelFor(e->samples.size(), o.threads, [&](size_t i) {
-    RoaSample& sample = e->samples[i];
+  ParallelFor(mine.size(), o.threads, [&](size_t j) {
+    RoaSample& sample = e->samples[mine[j]];
     const auto run = [&](const BuiltLoop& loop) {
       const sim::SimulationResult r = sim::Simulate(loop.View(sample.x0, e->center), so);
       Classify(r, e->center, o.converged_radius, &sample);
@@ -265,11 +274,20 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
       run(BuildLoop(s.plant, request, &mujoco));
     }
   });
+  e->sample_seconds = Seconds(t0);
+}
+
+// Stage 3: the counts of an entry's samples.
+void Count(RoaEntry* e) {
   for (const RoaSample& sample : e->samples) {
     e->converged += sample.outcome == RoaOutcome::kConverged;
     e->certified_violations += !sample.kept_certificate;
   }
-  e->sample_seconds = Seconds(t0);
+}
+
+// Whether an entry's loop runs at all (its designs succeeded).
+bool Runs(const ControllerDesign& c, const ObserverDesign* obs) {
+  return c.ok() && (obs == nullptr || obs->ok());
 }
 
 }  // namespace
@@ -288,40 +306,91 @@ const char* ToString(RoaOutcome outcome) {
 
 namespace {
 
-// Every entry analysed with the designs at hand.
+// Rank 0 gets every rank's share of the entries' samples (their outcomes).
+void GatherSamples(const cluster::Cluster& cluster, std::vector<RoaEntry>* entries) {
+  cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
+    for (RoaEntry& e : *entries) {
+      for (const size_t k : cluster::JobsOf(e.samples.size(), rank, cluster.size())) {
+        archive(e.samples[k]);
+      }
+    }
+  });
+}
+
+// An entry's designs, looked up.
+struct EntryDesigns {
+  const ControllerDesign* controller = nullptr;
+  const ObserverDesign* observer = nullptr;  ///< null: the state-feedback loop
+};
+
+// Every entry analysed with the designs at hand: each rank certifies its share of the entries
+// and every rank learns every certificate (a sample is checked against its entry's); then each
+// rank runs its share of every entry's samples and rank 0 gathers them.
 std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
-                              const std::vector<RoaCandidate>& strategies,
-                              const DesignSet& designs) {
+                              const std::vector<RoaCandidate>& strategies, const DesignSet& designs,
+                              const cluster::Cluster& cluster) {
   std::vector<RoaEntry> entries(strategies.size());
+  std::vector<EntryDesigns> found(strategies.size());
+  std::vector<roa::ArmLimits> limits(strategies.size());
+  // Stage 0: every entry's designs, centre and boxes (on every rank: cheap).
   for (size_t i = 0; i < strategies.size(); ++i) {
     const RoaCandidate& st = strategies[i];
-    const ControllerDesign* found = designs.FindController(st.controller->name);
-    const ObserverDesign* obs =
-        st.observer != nullptr ? designs.FindObserver(st.observer->name) : nullptr;
-    if (found == nullptr || (st.observer != nullptr && obs == nullptr)) {
+    found[i].controller = designs.FindController(st.controller->name);
+    found[i].observer = st.observer != nullptr ? designs.FindObserver(st.observer->name) : nullptr;
+    if (found[i].controller == nullptr ||
+        (st.observer != nullptr && found[i].observer == nullptr)) {
       throw std::invalid_argument(fmt::format("{}: not designed", st.name));
     }
-    const ControllerDesign& c = *found;
+    const ControllerDesign& c = *found[i].controller;
     RoaEntry& e = entries[i];
     e.name = st.name;
     e.controller = c.name;
-    if (obs != nullptr) e.observer = obs->name;
+    if (found[i].observer != nullptr) e.observer = found[i].observer->name;
     // The TS model is of the arm about upright; a linear design about its linearisation point.
     const FuzzyDesignOn* f = c.fuzzy();
     e.center = f != nullptr ? Vector4d::Zero() : c.linearization.x0;
     e.box = SampledBox(s, f);
     e.certified_box = CertifiedBox(s, f);
-    roa::ArmLimits limits;
     if (st.first != nullptr) {
-      limits.torque_limit = st.first->options.torque_limit;
-      limits.velocity_limit = st.first->options.velocity_limit;
+      limits[i].torque_limit = st.first->options.torque_limit;
+      limits[i].velocity_limit = st.first->options.velocity_limit;
     }
-    if (obs == nullptr) {
-      Certify(s.plant, c, limits, &e);
-    } else {
-      e.reason = c.ok() ? PairReason(st, *obs) : "no design: " + c.message();
+    if (found[i].observer != nullptr) {
+      e.reason = c.ok() ? PairReason(st, *found[i].observer) : "no design: " + c.message();
     }
-    if (c.ok() && (obs == nullptr || obs->ok())) Sample(s, c, obs, st.first, o, &e);
+  }
+  // Stage 1: the certificates, each entry's on one rank, then on every rank.
+  const std::vector<size_t> mine = cluster::JobsOf(entries.size(), cluster);
+  cluster::Phase(cluster, [&] {
+    for (const size_t i : mine) {
+      if (found[i].observer == nullptr)
+        Certify(s.plant, *found[i].controller, limits[i], &entries[i]);
+    }
+  });
+  cluster::AllGatherShares(cluster, [&](int rank, auto&& archive) {
+    for (const size_t i : cluster::JobsOf(entries.size(), rank, cluster.size())) {
+      RoaEntry& e = entries[i];
+      archive(e.certified, e.reason, e.riccati_level, e.certify_seconds);
+    }
+  });
+  // Stage 2: the samples of every loop that runs, each entry's shared over the ranks.
+  for (size_t i = 0; i < entries.size(); ++i) {
+    RoaEntry& e = entries[i];
+    if (Runs(*found[i].controller, found[i].observer)) {
+      e.samples = InitialStates(e.center, e.box, o);
+    }
+  }
+  cluster::Phase(cluster, [&] {
+    for (size_t i = 0; i < entries.size(); ++i) {
+      if (entries[i].samples.empty()) continue;
+      Sample(s, *found[i].controller, found[i].observer, strategies[i].first, o,
+             cluster::JobsOf(entries[i].samples.size(), cluster), &entries[i]);
+    }
+  });
+  GatherSamples(cluster, &entries);
+  // Stage 3: the counts, where every sample is.
+  if (cluster.root()) {
+    for (RoaEntry& e : entries) Count(&e);
   }
   return entries;
 }
@@ -329,17 +398,17 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
 }  // namespace
 
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
-                                     DesignSet* designs) {
+                                     DesignSet* designs, const cluster::Cluster& cluster) {
   RequireOptions(o);
   const std::vector<RoaCandidate> strategies = Candidates(s, o);
-  DesignStrategies(s, strategies, o.threads, designs);
-  return Analyse(s, o, strategies, *designs);
+  DesignStrategies(s, strategies, o.threads, cluster, designs);
+  return Analyse(s, o, strategies, *designs, cluster);
 }
 
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
-                                     const DesignSet& designs) {
+                                     const DesignSet& designs, const cluster::Cluster& cluster) {
   RequireOptions(o);
-  return Analyse(s, o, Candidates(s, o), designs);
+  return Analyse(s, o, Candidates(s, o), designs, cluster);
 }
 
 Vector4d SampledBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {

@@ -10,8 +10,10 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "armctl/cluster/archive.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/roa.hpp"
+#include "messages.hpp"
 
 namespace armctl::study {
 
@@ -42,6 +44,15 @@ double Draw(scenario::Distribution distribution, double lo, double hi, std::mt19
     if (v >= lo && v <= hi) return v;
   }
   return mid;
+}
+
+// The root gathers every rank's share of `values` (rank r computed the indices JobsOf(count,
+// r, size)); the other ranks keep their own.
+template <class T>
+void MergeAtRoot(const cluster::Cluster& cluster, size_t count, std::vector<T>* values) {
+  cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
+    for (const size_t k : cluster::JobsOf(count, rank, cluster.size())) archive((*values)[k]);
+  });
 }
 
 std::vector<const scenario::SimulationSpec*> Selected(const scenario::Scenario& s,
@@ -117,25 +128,29 @@ RobustnessSample RunArm(const scenario::Scenario& s, const DesignSet& designs,
   return Measure(index, run);
 }
 
-// Stage 4: the compass search from the `starts` worst samples: each parameter moved by +-step
+// The samples a worst-case search starts from: the three worst, worst first.
+std::vector<RobustnessSample> WorstSamples(const RobustnessEntry& e) {
+  std::vector<RobustnessSample> order = e.samples;
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return Badness(a) > Badness(b); });
+  order.resize(std::min<size_t>(3, order.size()));
+  return order;
+}
+
+// Stage 4: the compass search from the worst samples `starts`: each parameter moved by +-step
 // (a quarter of its interval at first, clamped to it), the first move that makes the run worse
 // taken, the step halved when none does, until it is below 1 % of the interval or the budget
 // is spent. Deterministic: the order of moves is fixed.
 WorstCase SearchWorstCase(const scenario::Scenario& s, const DesignSet& designs,
                           const scenario::SimulationSpec& spec, const RobustnessStudy& study,
-                          const RobustnessEntry& e, int budget) {
+                          const std::vector<RobustnessSample>& starts, int budget) {
   const scenario::UncertaintySpec& u = *study.spec;
-  std::vector<int> order(e.samples.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return Badness(e.samples[static_cast<size_t>(a)]) > Badness(e.samples[static_cast<size_t>(b)]);
-  });
   WorstCase best;
   std::optional<RobustnessSample> best_run;
-  const int starts = std::min<int>(3, static_cast<int>(order.size()));
-  for (int k = 0; k < starts && best.runs < budget; ++k) {
-    std::vector<double> x = study.parameters[static_cast<size_t>(order[static_cast<size_t>(k)])];
-    RobustnessSample here = e.samples[static_cast<size_t>(order[static_cast<size_t>(k)])];
+  for (const RobustnessSample& start : starts) {
+    if (best.runs >= budget) break;
+    std::vector<double> x = study.parameters[static_cast<size_t>(start.index)];
+    RobustnessSample here = start;
     double scale = 0.25;
     while (scale >= 0.01 && best.runs < budget) {
       bool moved = false;
@@ -245,6 +260,102 @@ void Reduce(RobustnessEntry* e) {
   e->peak_torque = Summarise(std::move(peak));
 }
 
+// Stage 2: every (simulation, arm) run of this rank's share, each into its own slot; the
+// root then holds every run.
+void RunSamples(const scenario::Scenario& s, const DesignSet& designs,
+                const std::vector<const scenario::SimulationSpec*>& selected, unsigned threads,
+                const cluster::Cluster& cluster, RobustnessStudy* study) {
+  const size_t n = static_cast<size_t>(study->samples);
+  const size_t jobs = selected.size() * n;
+  const auto slot = [&](size_t job) -> RobustnessSample* {
+    RobustnessEntry& e = study->entries[job / n];
+    return e.skipped ? nullptr : &e.samples[job % n];
+  };
+  const std::vector<size_t> mine = cluster::JobsOf(jobs, cluster);
+  cluster::Phase(cluster, [&] {
+    ParallelFor(mine.size(), threads, [&](size_t j) {
+      const size_t job = mine[j];
+      if (RobustnessSample* out = slot(job)) {
+        *out = RunArm(s, designs, *selected[job / n], *study->spec, study->parameters[job % n],
+                      static_cast<int>(job % n));
+      }
+    });
+  });
+  cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
+    for (const size_t job : cluster::JobsOf(jobs, rank, cluster.size())) {
+      if (RobustnessSample* sample = slot(job)) archive(*sample);
+    }
+  });
+}
+
+// Stage 4 for every entry with samples, the entries shared over the ranks: the root sends
+// each entry's worst samples, every rank searches from those of its entries.
+void SearchWorstCases(const scenario::Scenario& s, const DesignSet& designs,
+                      const std::vector<const scenario::SimulationSpec*>& selected,
+                      const RobustnessOptions& o, const cluster::Cluster& cluster,
+                      RobustnessStudy* study) {
+  std::vector<std::vector<RobustnessSample>> starts(study->entries.size());
+  if (cluster.root()) {
+    for (size_t k = 0; k < starts.size(); ++k) starts[k] = WorstSamples(study->entries[k]);
+  }
+  if (cluster.size() > 1) {
+    std::string bytes = cluster::Pack(starts);
+    cluster.Broadcast(&bytes);
+    cluster::Unpack(bytes, starts);
+  }
+  std::vector<std::optional<WorstCase>> found(starts.size());
+  const std::vector<size_t> mine = cluster::JobsOf(starts.size(), cluster);
+  cluster::Phase(cluster, [&] {
+    ParallelFor(mine.size(), o.threads, [&](size_t j) {
+      const size_t k = mine[j];
+      if (study->entries[k].skipped || starts[k].empty()) return;
+      found[k] = SearchWorstCase(s, designs, *selected[k], *study, starts[k], o.worst_case_runs);
+    });
+  });
+  MergeAtRoot(cluster, starts.size(), &found);
+  for (size_t k = 0; k < found.size(); ++k) study->entries[k].worst_case = std::move(found[k]);
+}
+
+// Stage 5: the certificate of each distinct loop, the loops shared over the ranks. Simulations
+// that run the same controller on the same arm with the same limits share one LMI problem (the
+// thesis runs a controller up to six times).
+void CertifyLoops(const scenario::Scenario& s, const DesignSet& designs,
+                  const std::vector<const scenario::SimulationSpec*>& selected, unsigned threads,
+                  const cluster::Cluster& cluster, RobustnessStudy* study) {
+  const auto same_loop = [&](size_t a, size_t b) {
+    const scenario::SimulationSpec &x = *selected[a], &y = *selected[b];
+    return x.controller == y.controller && x.observer.has_value() == y.observer.has_value() &&
+           x.options.sampling.has_value() == y.options.sampling.has_value() &&
+           &scenario::PlantOf(s, x) == &scenario::PlantOf(s, y) &&
+           x.options.torque_limit == y.options.torque_limit &&
+           x.options.velocity_limit == y.options.velocity_limit;
+  };
+  std::vector<size_t> first(selected.size());
+  for (size_t k = 0; k < selected.size(); ++k) {
+    first[k] = k;
+    for (size_t j = 0; j < k; ++j) {
+      if (!study->entries[j].skipped && same_loop(j, k)) {
+        first[k] = j;
+        break;
+      }
+    }
+  }
+  std::vector<std::optional<RobustCertificate>> found(selected.size());
+  const std::vector<size_t> mine = cluster::JobsOf(selected.size(), cluster);
+  cluster::Phase(cluster, [&] {
+    ParallelFor(mine.size(), threads, [&](size_t j) {
+      const size_t k = mine[j];
+      if (!study->entries[k].skipped && first[k] == k) {
+        found[k] = CertifyRobust(s, designs, *selected[k]);
+      }
+    });
+  });
+  MergeAtRoot(cluster, selected.size(), &found);
+  for (size_t k = 0; k < selected.size(); ++k) {
+    if (!study->entries[k].skipped) study->entries[k].certificate = found[first[k]];
+  }
+}
+
 }  // namespace
 
 std::string OutcomeText(RunStatus status, bool success, const std::optional<double>& settling_time,
@@ -290,7 +401,7 @@ model::ArmParameters SampledArm(const model::ArmParameters& nominal,
 }
 
 RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& designs,
-                                  const RobustnessOptions& o) {
+                                  const RobustnessOptions& o, const cluster::Cluster& cluster) {
   if (!s.uncertainty) {
     throw std::invalid_argument("the scenario has no [uncertainty] table: nothing to sample");
   }
@@ -311,7 +422,7 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
   for (int i = 0; i < study.samples; ++i) {
     study.parameters.push_back(SampleParameters(*study.spec, study.seed, i));
   }
-  // Stage 2: every (simulation, arm) run, each into its own slot.
+  // The entries, each with a slot per sample (a skipped one has none); stage 2 fills them.
   study.entries.resize(selected.size());
   for (size_t k = 0; k < selected.size(); ++k) {
     RobustnessEntry& e = study.entries[k];
@@ -320,53 +431,13 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
     if (!e.skipped) e.samples.resize(static_cast<size_t>(study.samples));
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const size_t n = static_cast<size_t>(study.samples);
-  ParallelFor(selected.size() * n, o.threads, [&](size_t job) {
-    const size_t k = job / n, i = job % n;
-    if (study.entries[k].skipped) return;
-    study.entries[k].samples[i] =
-        RunArm(s, designs, *selected[k], *study.spec, study.parameters[i], static_cast<int>(i));
-  });
+  RunSamples(s, designs, selected, o.threads, cluster, &study);
   study.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (RobustnessEntry& e : study.entries) Reduce(&e);
-  if (o.worst_case_runs > 0) {
-    ParallelFor(selected.size(), o.threads, [&](size_t k) {
-      RobustnessEntry& e = study.entries[k];
-      if (e.skipped || e.samples.empty()) return;
-      e.worst_case = SearchWorstCase(s, designs, *selected[k], study, e, o.worst_case_runs);
-    });
+  if (cluster.root()) {
+    for (RobustnessEntry& e : study.entries) Reduce(&e);
   }
-  if (o.certify) {
-    // Once per distinct loop: simulations that run the same controller on the same arm with
-    // the same limits share one LMI problem (the thesis runs a controller up to six times).
-    const auto same_loop = [&](size_t a, size_t b) {
-      const scenario::SimulationSpec &x = *selected[a], &y = *selected[b];
-      return x.controller == y.controller && x.observer.has_value() == y.observer.has_value() &&
-             x.options.sampling.has_value() == y.options.sampling.has_value() &&
-             &scenario::PlantOf(s, x) == &scenario::PlantOf(s, y) &&
-             x.options.torque_limit == y.options.torque_limit &&
-             x.options.velocity_limit == y.options.velocity_limit;
-    };
-    std::vector<size_t> first(selected.size());
-    for (size_t k = 0; k < selected.size(); ++k) {
-      first[k] = k;
-      for (size_t j = 0; j < k; ++j) {
-        if (!study.entries[j].skipped && same_loop(j, k)) {
-          first[k] = j;
-          break;
-        }
-      }
-    }
-    ParallelFor(selected.size(), o.threads, [&](size_t k) {
-      RobustnessEntry& e = study.entries[k];
-      if (!e.skipped && first[k] == k) e.certificate = CertifyRobust(s, designs, *selected[k]);
-    });
-    for (size_t k = 0; k < selected.size(); ++k) {
-      if (!study.entries[k].skipped && first[k] != k) {
-        study.entries[k].certificate = study.entries[first[k]].certificate;
-      }
-    }
-  }
+  if (o.worst_case_runs > 0) SearchWorstCases(s, designs, selected, o, cluster, &study);
+  if (o.certify) CertifyLoops(s, designs, selected, o.threads, cluster, &study);
   return study;
 }
 

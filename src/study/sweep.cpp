@@ -7,10 +7,12 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "armctl/cluster/archive.hpp"
 #include "armctl/sim/metrics.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
+#include "messages.hpp"
 
 namespace armctl::study {
 
@@ -33,6 +35,15 @@ bool Better(const SweepRun& a, const SweepRun& b) {
   return a.iae_norm < b.iae_norm;
 }
 
+// Rank 0 gets every rank's share of the runs.
+void GatherRuns(const cluster::Cluster& cluster, SweepResult* result) {
+  cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
+    for (const size_t k : cluster::JobsOf(result->runs.size(), rank, cluster.size())) {
+      archive(result->runs[k]);
+    }
+  });
+}
+
 }  // namespace
 
 std::vector<double> GridValues(const Eigen::Vector3d& g) {
@@ -43,7 +54,8 @@ std::vector<double> GridValues(const Eigen::Vector3d& g) {
 }
 
 SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
-                     const std::function<void(size_t, size_t)>& progress, double coarsening) {
+                     const std::function<void(size_t, size_t)>& progress, double coarsening,
+                     const cluster::Cluster& cluster) {
   if (!s.sweep) throw std::invalid_argument("the scenario has no [sweep] table");
   const scenario::SweepSpec& sw = *s.sweep;
   SweepResult result;
@@ -64,8 +76,11 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   }
   const auto cmodel = MakeTsModel(s.plant, cts.ts);
   const size_t nc = result.controller_decays.size(), no = result.observer_decays.size();
-  std::vector<ControllerDesign> cdesigns(nc);
-  std::vector<ObserverDesign> odesigns(no);
+  DesignSet designs;  // every controller rate, then every observer rate
+  designs.controllers.resize(nc);
+  designs.observers.resize(no);
+  std::vector<ControllerDesign>& cdesigns = designs.controllers;
+  std::vector<ObserverDesign>& odesigns = designs.observers;
   const scenario::ObserverSpec* ospec = sw.observer ? s.FindObserver(*sw.observer) : nullptr;
   const scenario::TsObserverSpec* ots =
       ospec ? &std::get<scenario::TsObserverSpec>(ospec->kind) : nullptr;
@@ -73,21 +88,26 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   const linear::ArmLinearization upright =
       linear::LinearizeAtConfiguration(s.plant, UprightConfiguration());
   const auto t0 = Clock::now();
-  ParallelFor(nc + no, threads, [&](size_t i) {
-    if (i < nc) {
-      cdesigns[i].name = cspec.name;
-      cdesigns[i].linearization = upright;
-      cdesigns[i].result =
-          FuzzyDesignOn{cmodel, DesignPdcFor(*cmodel, cts, result.controller_decays[i])};
-    } else {
-      ObserverDesign& o = odesigns[i - nc];
-      o.name = ospec->name;
-      o.linearization = upright;
-      o.premises_from = ots->premises_from;
-      o.result = FuzzyDesignOn{
-          omodel, DesignFuzzyObserverFor(*omodel, *ots, result.observer_decays[i - nc])};
-    }
+  const std::vector<size_t> my_designs = cluster::JobsOf(nc + no, cluster);
+  cluster::Phase(cluster, [&] {
+    ParallelFor(my_designs.size(), threads, [&](size_t j) {
+      const size_t i = my_designs[j];
+      if (i < nc) {
+        cdesigns[i].name = cspec.name;
+        cdesigns[i].linearization = upright;
+        cdesigns[i].result =
+            FuzzyDesignOn{cmodel, DesignPdcFor(*cmodel, cts, result.controller_decays[i])};
+      } else {
+        ObserverDesign& o = odesigns[i - nc];
+        o.name = ospec->name;
+        o.linearization = upright;
+        o.premises_from = ots->premises_from;
+        o.result = FuzzyDesignOn{
+            omodel, DesignFuzzyObserverFor(*omodel, *ots, result.observer_decays[i - nc])};
+      }
+    });
   });
+  ShareDesigns(cluster, &designs);
   result.design_seconds = Since(t0);
   for (const auto& d : cdesigns) result.controller_ok.push_back(d.ok());
   for (const auto& d : odesigns) result.observer_ok.push_back(d.ok());
@@ -104,33 +124,38 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   std::mutex progress_mutex;
   size_t done = 0;
   const auto t1 = Clock::now();
-  ParallelFor(result.runs.size(), threads, [&](size_t k) {
-    SweepRun& run = result.runs[k];
-    const ControllerDesign& cd = cdesigns[static_cast<size_t>(run.controller)];
-    const ObserverDesign* od =
-        run.observer >= 0 ? &odesigns[static_cast<size_t>(run.observer)] : nullptr;
-    if (!cd.ok() || (od && !od->ok())) {
-      run.status = RunStatus::kNoDesign;
-    } else {
-      const BuiltLoop loop = BuildLoop(s.plant, {sw.plant, 1e-4, &cd, od}, nullptr);
-      const sim::SimulationResult r = sim::Simulate(loop.View(sw.x0, sw.xhat0), sw.options);
-      run.status = StatusOf(r.status);
-      if (r.ok() && r.t.size() >= 2) {
-        const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());
-        run.settling_time = m.norm_settling_time;
-        const Eigen::VectorXd norm = r.x.rowwise().norm();
-        for (Eigen::Index q = 1; q < r.t.size(); ++q) {
-          run.iae_norm += 0.5 * (r.t(q) - r.t(q - 1)) * (norm(q) + norm(q - 1));
+  const std::vector<size_t> my_runs = cluster::JobsOf(result.runs.size(), cluster);
+  cluster::Phase(cluster, [&] {
+    ParallelFor(my_runs.size(), threads, [&](size_t j) {
+      SweepRun& run = result.runs[my_runs[j]];
+      const ControllerDesign& cd = cdesigns[static_cast<size_t>(run.controller)];
+      const ObserverDesign* od =
+          run.observer >= 0 ? &odesigns[static_cast<size_t>(run.observer)] : nullptr;
+      if (!cd.ok() || (od && !od->ok())) {
+        run.status = RunStatus::kNoDesign;
+      } else {
+        const BuiltLoop loop = BuildLoop(s.plant, {sw.plant, 1e-4, &cd, od}, nullptr);
+        const sim::SimulationResult r = sim::Simulate(loop.View(sw.x0, sw.xhat0), sw.options);
+        run.status = StatusOf(r.status);
+        if (r.ok() && r.t.size() >= 2) {
+          const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());
+          run.settling_time = m.norm_settling_time;
+          const Eigen::VectorXd norm = r.x.rowwise().norm();
+          for (Eigen::Index q = 1; q < r.t.size(); ++q) {
+            run.iae_norm += 0.5 * (r.t(q) - r.t(q - 1)) * (norm(q) + norm(q - 1));
+          }
+          run.peak_torque = m.peak_torque.maxCoeff();
         }
-        run.peak_torque = m.peak_torque.maxCoeff();
       }
-    }
-    if (progress) {
-      const std::lock_guard lock(progress_mutex);
-      progress(++done, result.runs.size());
-    }
+      if (progress) {
+        const std::lock_guard lock(progress_mutex);
+        progress(++done, my_runs.size());
+      }
+    });
   });
+  GatherRuns(cluster, &result);
   result.simulation_seconds = Since(t1);
+  if (!cluster.root()) return result;
 
   // Ranking.
   for (size_t k = 0; k < result.runs.size(); ++k) {

@@ -209,6 +209,11 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name);
 /// @throws ScenarioError, also when it cannot be read or is a folder, device or FIFO.
 Scenario LoadScenarioFile(const std::filesystem::path& path);
 
+/// The text of a scenario file, read as LoadScenarioFile reads it (ParseScenario(text,
+/// path.string()) then loads it): rank 0 of a distributed study reads, the others parse.
+/// @throws ScenarioError when it cannot be read or is not a regular file of a bounded size.
+std::string ReadScenarioFile(const std::filesystem::path& path);
+
 /// The thesis scenario (scenarios/thesis.toml) as compiled into the library.
 std::string_view ThesisScenarioText();
 

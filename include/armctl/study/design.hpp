@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pole_placement.hpp"
@@ -127,6 +128,9 @@ struct DesignSet {
   const ObserverDesign* FindObserver(std::string_view name) const;
 };
 
-DesignSet DesignAll(const scenario::Scenario& scenario);
+/// With a cluster of several ranks each rank designs every size()-th of them and every rank
+/// returns the whole set (cluster/cluster.hpp): each design is made once.
+DesignSet DesignAll(const scenario::Scenario& scenario,
+                    const cluster::Cluster& cluster = cluster::LocalCluster());
 
 }  // namespace armctl::study

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/roa/certified_region.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
@@ -87,14 +88,20 @@ model::Vector4d CertifiedBox(const scenario::Scenario& scenario, const FuzzyDesi
 /// order simulations first run them. The designs are made here (into `designs`). Torque and
 /// velocity limits come from the first simulation that runs the controller (or the pair; none
 /// without one); linear designs are certified about upright only.
+/// With a cluster of several ranks (every rank calls it with the same arguments) the designs,
+/// certificates and samples are shared over the ranks: every rank gets every design, rank 0
+/// every entry whole, bit-identical to the one-process result (timings aside); the other
+/// ranks' entries hold only their share of the samples and no counts.
 /// @throws std::invalid_argument for an unknown name in `only` or options out of range.
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& scenario, const RoaOptions& options,
-                                     DesignSet* designs);
+                                     DesignSet* designs,
+                                     const cluster::Cluster& cluster = cluster::LocalCluster());
 /// The same with the designs already made (`designs` holds every controller and observer the
 /// selected entries use, e.g. DesignAll's).
 /// @throws std::invalid_argument as above, or when a design is missing from `designs`.
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& scenario, const RoaOptions& options,
-                                     const DesignSet& designs);
+                                     const DesignSet& designs,
+                                     const cluster::Cluster& cluster = cluster::LocalCluster());
 
 /// The samples as CSV: controller,q1,q2,dq1,dq2,grid,outcome,time_to_converge,inside_certified,
 /// kept_certificate,observer (empty for the state-feedback loop).

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/roa/certified_region.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
@@ -127,11 +128,15 @@ struct RobustnessStudy {
 };
 
 /// Every selected simulation on every sampled arm, with the designs of `designs` (DesignAll of
-/// the same scenario).
+/// the same scenario). With a cluster of several ranks (every rank calls it with the same
+/// arguments) the runs, the worst-case searches and the certificates are shared over the ranks
+/// and rank 0 returns the whole study, bit-identical to the one-process one (timings aside);
+/// the other ranks return only their share.
 /// @throws std::invalid_argument without an [uncertainty] table, for an unknown name in
 ///         `only` or for options out of range.
 RobustnessStudy AnalyseRobustness(const scenario::Scenario& scenario, const DesignSet& designs,
-                                  const RobustnessOptions& options);
+                                  const RobustnessOptions& options,
+                                  const cluster::Cluster& cluster = cluster::LocalCluster());
 
 /// One row per (simulation, sample): simulation,sample,<each sampled parameter>,status,success,
 /// settling_time,iae,peak_torque,final_error_norm; numbers in shortest round-trip form (a row's

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/simulate.hpp"
 
@@ -40,11 +41,15 @@ std::vector<double> GridValues(const Eigen::Vector3d& grid);
 
 /// Runs the scenario's [sweep] on `threads` threads (0: all cores). `progress(done, total)`
 /// is called as runs finish (from any thread, serialised). The ranking prefers runs that
-/// settle, by settling time, then the smaller integral of ||x||.
+/// settle, by settling time, then the smaller integral of ||x||. With a cluster of several
+/// ranks (every rank calls it alike) the designs and runs are shared over the ranks and rank 0
+/// returns the whole result, bit-identical to the one-process one (timings aside); `progress`
+/// then counts this rank's runs, and the other ranks' results hold only their share.
 /// @throws std::invalid_argument when the scenario has no [sweep].
 SweepResult RunSweep(const scenario::Scenario& scenario, unsigned threads = 0,
                      const std::function<void(size_t, size_t)>& progress = {},
-                     double grid_coarsening = 1.0);
+                     double grid_coarsening = 1.0,
+                     const cluster::Cluster& cluster = cluster::LocalCluster());
 
 /// CSV: alpha_cl,alpha_obs,status,settling_time,iae_norm,peak_torque (alpha_obs empty without
 /// observer, settling_time empty when not settled).
