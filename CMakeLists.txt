@@ -33,6 +33,21 @@ endif()
 
 include(cmake/Dependencies.cmake)
 
+# MPI for the studies beyond one machine (robustness, roa, sweep under mpirun or srun): on by
+# default when Open MPI's development package is installed, except in the sanitizer build (an
+# instrumented process cannot load the uninstrumented libmpi's components cleanly; the studies'
+# split is tested there in one process). Only the CLI uses it, opening libmpi at run time.
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND AND NOT ARMCTL_SANITIZE)
+  set(ARMCTL_MPI_DEFAULT ON)
+else()
+  set(ARMCTL_MPI_DEFAULT OFF)
+endif()
+option(ARMCTL_MPI "Run robustness, roa and sweep over MPI ranks (Open MPI)" ${ARMCTL_MPI_DEFAULT})
+if(ARMCTL_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "ARMCTL_MPI=ON needs Open MPI (Debian: libopenmpi-dev openmpi-bin)")
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps)
 

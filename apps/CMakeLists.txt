@@ -28,8 +28,21 @@ add_executable(armctl_cli
   armctl/command_simulate.cpp
   armctl/command_sweep.cpp
   armctl/command_validate.cpp
+  armctl/mpi_cluster.cpp
 )
 add_dependencies(armctl_cli armctl_build_info)
 set_target_properties(armctl_cli PROPERTIES OUTPUT_NAME armctl)
 target_include_directories(armctl_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armctl_cli PRIVATE armctl fmt::fmt CLI11::CLI11)
+
+# MPI: the headers at build time, libmpi opened by soname at run time (mpi_cluster.cpp).
+if(ARMCTL_MPI)
+  list(GET MPI_C_LIBRARIES 0 ARMCTL_MPI_LIBRARY)
+  armctl_soname("${ARMCTL_MPI_LIBRARY}" ARMCTL_MPI_SONAME)
+  target_include_directories(armctl_cli SYSTEM PRIVATE ${MPI_C_INCLUDE_DIRS})
+  target_compile_definitions(armctl_cli PRIVATE ARMCTL_WITH_MPI
+                                                ARMCTL_MPI_SONAME="${ARMCTL_MPI_SONAME}")
+  message(STATUS "armctl: MPI on (${ARMCTL_MPI_SONAME}, mpiexec ${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "armctl: MPI off")
+endif()

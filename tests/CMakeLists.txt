@@ -59,6 +59,13 @@ add_dependencies(platform_test armctl_cli)
 target_link_options(platform_test PRIVATE "LINKER:--export-dynamic-symbol=armctl_test_exported_hook")
 armctl_add_test(cluster_test
   cluster/cluster_test.cpp)
+# The CLI under mpirun (two ranks on this machine), where the build has MPI.
+if(ARMCTL_MPI)
+  armctl_add_test(cli_mpi_test
+    cli/cli_mpi_test.cpp)
+  target_compile_definitions(cli_mpi_test PRIVATE ARMCTL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(cli_mpi_test armctl_cli)
+endif()
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_model_test.cpp

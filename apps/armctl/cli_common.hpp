@@ -14,6 +14,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 
@@ -49,10 +50,36 @@ void RequireDesigned(const Design& d) {
 /// Options every command shares.
 struct GlobalOptions {
   std::string scenario_path;  ///< empty: the embedded thesis scenario
+  /// The MPI job a distributed command (robustness, roa, sweep) runs in, set by main() when a
+  /// launcher started the process; null: this process alone.
+  const cluster::Cluster* cluster = nullptr;
 };
 
-/// Loads the selected scenario. @throws scenario::ScenarioError.
+/// The ranks a command's study is shared over: the MPI job, or this process alone.
+const cluster::Cluster& ClusterOf(const GlobalOptions& options);
+
+/// The --threads help of the commands that run studies.
+inline constexpr const char* kThreadsHelp =
+    "worker threads per process (default: the cores, shared among the MPI ranks of a node)";
+
+/// Loads the selected scenario. Over several ranks rank 0 reads the file and sends its text
+/// (the others may not see the file), and a file it cannot read is reported by rank 0 alone.
+/// @throws scenario::ScenarioError; cluster::RootFailed on the other ranks.
 scenario::Scenario LoadSelectedScenario(const GlobalOptions& options);
+
+/// Runs `stage` on rank 0 only (checking and staging the output folder, say) and tells every
+/// rank how it ended: rank 0 rethrows its failure, the others throw cluster::RootFailed with
+/// the exit code of that failure. Collective; on one process just stage().
+void OnRoot(const cluster::Cluster& cluster, const std::function<void()>& stage);
+
+/// How a failure ends a command: the exit code (the one table, ExitCode above), the line to
+/// print, and whether it is internal (a bug or the machine, not the input).
+struct Failure {
+  int exit_code = kInternalError;
+  std::string message;
+  bool internal = true;
+};
+Failure FailureOf(const std::exception_ptr& error);
 
 /// A subcommand's body, run after parsing; returns an exit code.
 using CommandBody = std::function<int()>;

@@ -186,9 +186,38 @@ std::string FormatComplexList(const Eigen::VectorXcd& v) {
   return out;
 }
 
+const cluster::Cluster& ClusterOf(const GlobalOptions& options) {
+  return options.cluster != nullptr ? *options.cluster : cluster::LocalCluster();
+}
+
 scenario::Scenario LoadSelectedScenario(const GlobalOptions& options) {
   if (options.scenario_path.empty()) return scenario::ThesisScenario();
-  return scenario::LoadScenarioFile(options.scenario_path);
+  const cluster::Cluster& cluster = ClusterOf(options);
+  if (cluster.size() == 1) return scenario::LoadScenarioFile(options.scenario_path);
+  std::string text;
+  OnRoot(cluster, [&] { text = scenario::ReadScenarioFile(options.scenario_path); });
+  cluster.Broadcast(&text);
+  return scenario::ParseScenario(text, options.scenario_path);
+}
+
+void OnRoot(const cluster::Cluster& cluster, const std::function<void()>& stage) {
+  if (cluster.size() == 1) {
+    stage();
+    return;
+  }
+  std::exception_ptr failure;
+  std::string code = "0";
+  if (cluster.root()) {
+    try {
+      stage();
+    } catch (...) {
+      failure = std::current_exception();
+      code = std::to_string(FailureOf(failure).exit_code);
+    }
+  }
+  cluster.Broadcast(&code);
+  if (failure) std::rethrow_exception(failure);
+  if (code != "0") throw cluster::RootFailed(std::stoi(code));
 }
 
 std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,

@@ -42,6 +42,7 @@ std::string EntryText(const study::RoaEntry& e) {
 }
 
 int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
+  const cluster::Cluster& cluster = ClusterOf(global);
   const scenario::Scenario s = LoadSelectedScenario(global);
   study::RoaOptions o;
   o.only = args.only;
@@ -51,7 +52,7 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     throw std::invalid_argument(fmt::format("--seed: must be >= 0 (got {})", args.seed));
   }
   o.seed = static_cast<std::uint64_t>(args.seed);
-  o.threads = args.threads;
+  o.threads = cluster::ThreadsPerRank(args.threads);
   if (args.plant == "nonlinear") {
     o.plant = scenario::PlantKind::kNonlinear;
   } else if (args.plant == "mujoco") {
@@ -60,11 +61,14 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     throw std::invalid_argument(
         fmt::format("--plant: \"nonlinear\" or \"mujoco\" (got \"{}\")", args.plant));
   }
-  // The output folder is checked (and staged) before any work.
+  // The output folder is checked (and staged) before any work, by the rank that writes it.
   std::optional<io::OutputFolder> folder;
-  if (!args.out.empty()) folder.emplace(args.out, "roa");
+  OnRoot(cluster, [&] {
+    if (!args.out.empty()) folder.emplace(args.out, "roa");
+  });
   study::DesignSet designs;
-  const std::vector<study::RoaEntry> entries = study::AnalyseRegions(s, o, &designs);
+  const std::vector<study::RoaEntry> entries = study::AnalyseRegions(s, o, &designs, cluster);
+  if (!cluster.root()) return kOk;  // rank 0 holds every entry and writes them
   // The promise that binds the two estimates: a violation is a refusal, loudly.
   std::string violations;
   for (const auto& e : entries) {
@@ -116,7 +120,7 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
   roa->add_option("--grid", args->grid, "grid x grid states on (q1, q2) at rest (21; 0: none)");
   roa->add_option("--seed", args->seed, "seed of the random states (1)");
   roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
-  roa->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  roa->add_option("--threads", args->threads, kThreadsHelp);
   roa->add_option("--out", args->out,
                   "write the samples as CSV (samples.csv) and the basin maps (figures/) into "
                   "this folder (a new, empty or armctl-written folder, replaced whole)");

@@ -49,6 +49,7 @@ std::string EntryText(const study::RobustnessEntry& e) {
 }
 
 int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
+  const cluster::Cluster& cluster = ClusterOf(global);
   const scenario::Scenario s = LoadSelectedScenario(global);
   study::RobustnessOptions o;
   o.only = args.only;
@@ -59,18 +60,20 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
     }
     o.seed = static_cast<std::uint64_t>(*args.seed);
   }
-  o.threads = args.threads;
+  o.threads = cluster::ThreadsPerRank(args.threads);
   o.worst_case_runs = args.search_runs;
   o.certify = !args.no_certify;
   if (!s.uncertainty) {
     throw std::invalid_argument(
         fmt::format("{}: the scenario has no [uncertainty] table: nothing to sample", s.source));
   }
-  // The output folder is checked (and staged) before any work.
+  // The output folder is checked (and staged) before any work, by the rank that writes it.
   std::optional<io::OutputFolder> folder;
-  if (!args.out.empty()) folder.emplace(args.out, "robustness");
-  const study::DesignSet designs = study::DesignAll(s);
-  const study::RobustnessStudy study = study::AnalyseRobustness(s, designs, o);
+  OnRoot(cluster, [&] {
+    if (!args.out.empty()) folder.emplace(args.out, "robustness");
+  });
+  const study::DesignSet designs = study::DesignAll(s, cluster);
+  const study::RobustnessStudy study = study::AnalyseRobustness(s, designs, o, cluster);
   // A design a selected run needs that failed is a refusal, as in simulate.
   for (const auto& e : study.entries) {
     if (!e.skipped) continue;
@@ -78,6 +81,7 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
     if (spec.controller) RequireDesigned(*designs.FindController(*spec.controller));
     if (spec.observer) RequireDesigned(*designs.FindObserver(*spec.observer));
   }
+  if (!cluster.root()) return kOk;  // rank 0 holds the whole study and writes it
   if (args.json) {
     fmt::print("{}\n", nlohmann::json{{"robustness", report::ToJson(study)}}.dump(2));
   } else {
@@ -115,7 +119,7 @@ void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--only", args->only, "run only these simulations (repeatable)");
   cmd->add_option("--samples", args->samples, "sampled arms (default: [uncertainty] samples)");
   cmd->add_option("--seed", args->seed, "seed of the sampled arms (default: [uncertainty] seed)");
-  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  cmd->add_option("--threads", args->threads, kThreadsHelp);
   cmd->add_option("--search-runs", args->search_runs,
                   "runs of the worst-case search per simulation (200; 0: no search)");
   cmd->add_flag("--no-certify", args->no_certify,

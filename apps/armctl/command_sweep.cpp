@@ -37,13 +37,20 @@ nlohmann::json RunJson(const study::SweepResult& r, const std::optional<size_t>&
 }
 
 int RunSweepCommand(const GlobalOptions& global, const SweepArgs& args) {
+  const cluster::Cluster& cluster = ClusterOf(global);
   const scenario::Scenario s = LoadSelectedScenario(global);
   if (!s.sweep)
     throw std::invalid_argument(fmt::format("{}: the scenario has no [sweep] table", s.source));
   std::optional<io::OutputFolder> folder;
-  if (!args.out.empty()) folder.emplace(args.out, "sweep");
-  const study::SweepResult r =
-      study::RunSweep(s, args.threads, TerminalProgressBar("sweep"), args.quick ? 10.0 : 1.0);
+  OnRoot(cluster, [&] {
+    if (!args.out.empty()) folder.emplace(args.out, "sweep");
+  });
+  // The progress bar counts this rank's runs; it is drawn by rank 0 alone.
+  const study::SweepResult r = study::RunSweep(
+      s, cluster::ThreadsPerRank(args.threads),
+      cluster.root() ? TerminalProgressBar("sweep") : std::function<void(size_t, size_t)>(),
+      args.quick ? 10.0 : 1.0, cluster);
+  if (!cluster.root()) return kOk;  // rank 0 holds every run and writes them
   size_t designs_ok = 0;
   for (bool ok : r.controller_ok) designs_ok += ok;
   for (bool ok : r.observer_ok) designs_ok += ok;
@@ -112,7 +119,7 @@ void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
   sweep->add_option("--out", args->out,
                     "write sweep.csv (the whole grid) into this folder (a new, empty or "
                     "armctl-written folder, replaced whole)");
-  sweep->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  sweep->add_option("--threads", args->threads, kThreadsHelp);
   sweep->add_flag("--quick", args->quick, "a 10 times coarser grid");
   sweep->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(sweep, [&global, args] { return RunSweepCommand(global, *args); });

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdio>
 #include <exception>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
@@ -16,6 +17,7 @@
 #include "armctl/report/figures.hpp"
 #include "armctl_build_info.hpp"
 #include "cli_common.hpp"
+#include "mpi_cluster.hpp"
 
 namespace {
 
@@ -43,6 +45,53 @@ std::string VersionText() {
                      ARMCTL_VERSION, commit.empty() ? "" : fmt::format(" (git {})", commit),
                      armctl::mujoco::MujocoVersion(), ARMCTL_CSDP_VERSION, ARMCTL_DSDP_VERSION,
                      EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
+}
+
+// The commands whose studies are shared over the ranks of an MPI job.
+bool Distributed(const std::string& command) {
+  return command == "robustness" || command == "roa" || command == "sweep";
+}
+
+// One command run, its failure mapped to an exit code. Under a launcher a distributed command
+// joins the MPI job first (cluster/cluster.hpp says how the ranks learn of each other's
+// failures).
+int RunCommand(const std::string& name, const armctl::cli::CommandBody& body,
+               armctl::cli::GlobalOptions* global) {
+  using namespace armctl::cli;
+  std::unique_ptr<MpiJob> job;
+  try {
+    if (Distributed(name)) {
+      job = JoinMpiJob();
+      global->cluster = job.get();
+    } else if (armctl::cluster::LaunchedRanks() > 1) {
+      throw std::invalid_argument(fmt::format(
+          "{}: runs as one process; under MPI only robustness, roa and sweep share their work "
+          "over ranks ({} were started)",
+          name, armctl::cluster::LaunchedRanks()));
+    }
+    return body();
+  } catch (const armctl::cluster::RootFailed& e) {
+    return e.exit_code();  // rank 0 reported it
+  } catch (const armctl::cluster::PeerFailed& e) {
+    // Another rank's share failed where this one's did not: rank 0 reports it for that rank.
+    if (job->root()) {
+      fmt::print(stderr, "{}: rank {} of {}: {}\n", e.bad_input() ? "error" : "internal error",
+                 e.rank(), job->size(), e.what());
+    }
+    return e.bad_input() ? kBadInput : kInternalError;
+  } catch (...) {
+    // Bad input every rank meets alike is printed once, by rank 0; an internal failure by the
+    // rank it happened on, which then ends the job (the others may be waiting for it).
+    const Failure failure = FailureOf(std::current_exception());
+    const bool alone = job == nullptr || job->size() == 1;
+    if (failure.internal && !alone) {
+      fmt::print(stderr, "rank {} of {}: {}\n", job->rank(), job->size(), failure.message);
+    } else if (alone ? armctl::cluster::LaunchedRank() == 0 : job->root()) {
+      fmt::print(stderr, "{}\n", failure.message);
+    }
+    if (!alone && failure.internal) job->Abort(failure.exit_code);
+    return failure.exit_code;
+  }
 }
 
 // The command line, parsed and run; failures of the command mapped to exit codes.
@@ -93,29 +142,34 @@ int Run(int argc, char** argv) {
   }
   for (const auto& [sub, body] : commands) {
     if (!sub->parsed()) continue;
-    try {
-      return body();
-    } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return kBadInput;
-    } catch (const armctl::io::FilesystemError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return kBadInput;
-    } catch (const NumericalRefusal& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return kNumericalRefusal;
-    } catch (const armctl::report::RenderError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return kNumericalRefusal;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "internal error: {}\n", e.what());
-      return kInternalError;
-    }
+    return RunCommand(sub->get_name(), body, &global);
   }
   return kInternalError;
 }
 
 }  // namespace
+
+namespace armctl::cli {
+
+Failure FailureOf(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const std::invalid_argument& e) {
+    return {kBadInput, fmt::format("error: {}", e.what()), false};
+  } catch (const armctl::io::FilesystemError& e) {
+    return {kBadInput, fmt::format("error: {}", e.what()), false};
+  } catch (const NumericalRefusal& e) {
+    return {kNumericalRefusal, fmt::format("error: {}", e.what()), false};
+  } catch (const armctl::report::RenderError& e) {
+    return {kNumericalRefusal, fmt::format("error: {}", e.what()), false};
+  } catch (const std::exception& e) {
+    return {kInternalError, fmt::format("internal error: {}", e.what()), true};
+  } catch (...) {
+    return {kInternalError, "internal error: unknown exception", true};
+  }
+}
+
+}  // namespace armctl::cli
 
 // Only what escapes Run (a failure while the command line is built: out of memory, a thread
 // that cannot start) reaches here: reported without allocating, exit 1.

@@ -15,8 +15,9 @@ std::string LoaderError() {
 
 }  // namespace
 
-SharedLibrary::SharedLibrary(std::string soname) : soname_(std::move(soname)) {
-  handle_ = dlopen(soname_.c_str(), RTLD_LAZY | RTLD_LOCAL);
+SharedLibrary::SharedLibrary(std::string soname, SymbolScope scope) : soname_(std::move(soname)) {
+  handle_ = dlopen(soname_.c_str(),
+                   RTLD_LAZY | (scope == SymbolScope::kGlobal ? RTLD_GLOBAL : RTLD_LOCAL));
   if (handle_ == nullptr) {
     throw LibraryUnavailable("cannot load " + soname_ + ": " + LoaderError());
   }

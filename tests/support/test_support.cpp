@@ -118,29 +118,39 @@ CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
   return r;
 }
 
-CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem::path& cwd,
-                     const std::vector<std::string>& env) {
-  const auto out_path = std::filesystem::temp_directory_path() /
-                        fmt::format("armctl-cli-{}-{:x}.out", ::getpid(), std::random_device{}());
-  const auto err_path = std::filesystem::path(out_path.string() + ".err");
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
+StartedProgram StartProgram(const std::string& program, const std::vector<std::string>& args,
+                            const std::filesystem::path& cwd, const std::vector<std::string>& env) {
+  StartedProgram p;
+  p.out = std::filesystem::temp_directory_path() /
+          fmt::format("armctl-cli-{}-{:x}.out", ::getpid(), std::random_device{}());
+  p.err = std::filesystem::path(p.out.string() + ".err");
+  p.pid = ::fork();
+  if (p.pid < 0) throw std::runtime_error("fork failed");
+  if (p.pid == 0) {
     if (::chdir(cwd.c_str()) != 0) ::_exit(126);
-    if (!::freopen("/dev/null", "r", stdin) || !::freopen(out_path.c_str(), "w", stdout) ||
-        !::freopen(err_path.c_str(), "w", stderr)) {
+    if (!::freopen("/dev/null", "r", stdin) || !::freopen(p.out.c_str(), "w", stdout) ||
+        !::freopen(p.err.c_str(), "w", stderr)) {
       ::_exit(126);
     }
     for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
-    std::vector<char*> argv = {const_cast<char*>("armctl")};
+    std::vector<char*> argv = {const_cast<char*>(program.c_str())};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    ::execv(ARMCTL_CLI_PATH, argv.data());
+    ::execv(program.c_str(), argv.data());
     ::_exit(127);
   }
+  return p;
+}
+
+CliResult WaitProgram(const StartedProgram& p) {
   int status = 0;
-  ::waitpid(pid, &status, 0);
-  return Collect(status, out_path, err_path);
+  ::waitpid(p.pid, &status, 0);
+  return Collect(status, p.out, p.err);
+}
+
+CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem::path& cwd,
+                     const std::vector<std::string>& env) {
+  return WaitProgram(StartProgram(ARMCTL_CLI_PATH, args, cwd, env));
 }
 
 int CountLines(const std::string& s) {

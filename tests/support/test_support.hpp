@@ -46,6 +46,19 @@ CliResult RunCli(const std::string& args, const std::filesystem::path& cwd = {})
 CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem::path& cwd,
                      const std::vector<std::string>& env = {});
 
+/// A program started by StartProgram: its pid and where its stdout and stderr go.
+struct StartedProgram {
+  int pid = -1;
+  std::filesystem::path out, err;
+};
+
+/// Starts `program` (an absolute path) with `args` in `cwd`, `env` added to the environment,
+/// stdin from /dev/null; WaitProgram collects it.
+StartedProgram StartProgram(const std::string& program, const std::vector<std::string>& args,
+                            const std::filesystem::path& cwd,
+                            const std::vector<std::string>& env = {});
+CliResult WaitProgram(const StartedProgram& program);
+
 /// A fresh empty directory under the system temp dir, removed by the caller or at exit.
 std::filesystem::path MakeTempDir(const std::string& tag);
 

@@ -17,14 +17,19 @@ class LibraryUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// One shared library, opened by its soname (RTLD_LAZY | RTLD_LOCAL: its functions bind on first
-// call, as for a linked library, and its symbols stay out of the global namespace; RTLD_NOW
-// made `armctl design` 4 ms slower by binding all of LAPACK at once). It is never closed: the
-// addresses it hands out stay valid for the whole process. Thread-safe (dlopen and dlsym are).
+// How a library's symbols are seen. kGlobal: they join the global scope (RTLD_GLOBAL), for a
+// library whose own plugins look them up there (Open MPI's components resolve libmpi's so).
+enum class SymbolScope { kLocal, kGlobal };
+
+// One shared library, opened by its soname (RTLD_LAZY, and RTLD_LOCAL unless asked: its
+// functions bind on first call, as for a linked library, and its symbols stay out of the global
+// namespace; RTLD_NOW made `armctl design` 4 ms slower by binding all of LAPACK at once). It is
+// never closed: the addresses it hands out stay valid for the whole process. Thread-safe
+// (dlopen and dlsym are).
 class SharedLibrary {
  public:
   // Throws LibraryUnavailable when the library cannot be opened.
-  explicit SharedLibrary(std::string soname);
+  explicit SharedLibrary(std::string soname, SymbolScope scope = SymbolScope::kLocal);
 
   // The address of a function or object of the library; throws LibraryUnavailable when the
   // library does not define it.
