@@ -20,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::CliResult;
+using testing::WithoutTimings;
 
 constexpr const char* kScenario = R"(
 [[controller]]
@@ -78,22 +79,6 @@ CliResult Alone(const std::vector<std::string>& args, const fs::path& cwd) {
 
 CliResult OverTwoRanks(const std::vector<std::string>& args, const fs::path& cwd) {
   return testing::WaitProgram(testing::StartProgram(ARMCTL_MPIEXEC, MpiRun(args), cwd));
-}
-
-// The JSON without its wall times.
-nlohmann::json WithoutTimings(nlohmann::json j) {
-  if (j.is_object()) {
-    nlohmann::json out = nlohmann::json::object();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if (it.key().find("seconds") != std::string::npos || it.key() == "solve_time_s") continue;
-      out[it.key()] = WithoutTimings(it.value());
-    }
-    return out;
-  }
-  if (j.is_array()) {
-    for (auto& x : j) x = WithoutTimings(x);
-  }
-  return j;
 }
 
 class CliMpiTest : public ::testing::Test {

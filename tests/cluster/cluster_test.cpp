@@ -20,12 +20,14 @@
 #include "armctl/study/roa.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sweep.hpp"
+#include "support/test_support.hpp"
 #include "support/thread_cluster.hpp"
 
 namespace armctl {
 namespace {
 
 using testing::RunRanks;
+using testing::WithoutTimings;
 
 // A linear and a fuzzy controller, an observer pair, an arm of uncertain mass and damping.
 constexpr const char* kScenario = R"(
@@ -83,23 +85,6 @@ d2 = { min = 2.0, max = 8.0 }
 samples = 23
 seed = 5
 )";
-
-// The JSON without its wall times: the one difference a split run may have.
-nlohmann::json WithoutTimings(nlohmann::json j) {
-  if (j.is_object()) {
-    nlohmann::json out = nlohmann::json::object();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      const std::string& key = it.key();
-      if (key.find("seconds") != std::string::npos || key == "solve_time_s") continue;
-      out[key] = WithoutTimings(it.value());
-    }
-    return out;
-  }
-  if (j.is_array()) {
-    for (auto& x : j) x = WithoutTimings(x);
-  }
-  return j;
-}
 
 nlohmann::json DesignsJson(const study::DesignSet& d) {
   nlohmann::json out = nlohmann::json::array();

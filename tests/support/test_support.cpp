@@ -153,6 +153,21 @@ CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem
   return WaitProgram(StartProgram(ARMCTL_CLI_PATH, args, cwd, env));
 }
 
+nlohmann::json WithoutTimings(nlohmann::json j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.key().find("seconds") != std::string::npos || it.key() == "solve_time_s") continue;
+      out[it.key()] = WithoutTimings(it.value());
+    }
+    return out;
+  }
+  if (j.is_array()) {
+    for (auto& x : j) x = WithoutTimings(x);
+  }
+  return j;
+}
+
 int CountLines(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';

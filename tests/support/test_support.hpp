@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,10 @@ std::string ReadText(const std::filesystem::path& path);
 
 /// Writes text to a file (test fixtures).
 void WriteText(const std::filesystem::path& path, const std::string& text);
+
+/// `j` without its wall times (every key holding "seconds", and "solve_time_s"), at any depth:
+/// what may differ between two runs of the same study.
+nlohmann::json WithoutTimings(nlohmann::json j);
 
 /// Number of lines in s (a final line without '\n' counts).
 int CountLines(const std::string& s);
