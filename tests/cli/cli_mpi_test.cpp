@@ -22,46 +22,11 @@ namespace fs = std::filesystem;
 using testing::CliResult;
 using testing::WithoutTimings;
 
-constexpr const char* kScenario = R"(
-[[controller]]
-name = "pp"
-type = "place"
-poles = [-40, -40, -6, -6]
-
-[[controller]]
-name = "lqr"
-type = "lqr"
-Q = [1e4, 1e4, 1e2, 1e2]
-R = [1, 1]
-
-[[observer]]
-name = "obs"
-type = "place"
-poles = [-60, -61, -62, -63]
-
-[[simulation]]
-name = "pp_run"
-plant = "nonlinear"
-controller = "pp"
-x0 = [0.4, 0.3, 0.0, 0.0]
-t_end = 1.5
-
-[[simulation]]
-name = "lqr_obs"
-plant = "nonlinear"
-controller = "lqr"
-observer = "obs"
-x0 = [0.4, 0.3, 0.0, 0.0]
-torque_limit = [300.0, 300.0]
-t_end = 1.5
-
-[uncertainty]
-m2 = { rel = 0.2 }
-d2 = { min = 2.0, max = 8.0 }
-payload = { min = 0.0, max = 1.5 }
-samples = 41
-seed = 3
-)";
+// tests/data/scenarios/cluster.toml: a linear and a fuzzy controller, an observer pair, an arm
+// of uncertain mass and damping (23 arms).
+std::string ClusterScenario() {
+  return testing::ReadText(fs::path(ARMCTL_SOURCE_DIR) / "tests/data/scenarios/cluster.toml");
+}
 
 // mpirun with two ranks on this machine, over loopback and shared memory only.
 std::vector<std::string> MpiRun(const std::vector<std::string>& args) {
@@ -86,7 +51,7 @@ class CliMpiTest : public ::testing::Test {
   void SetUp() override {
     alone_ = testing::MakeTempDir("mpi-alone");
     ranks_ = testing::MakeTempDir("mpi-ranks");
-    for (const fs::path& d : {alone_, ranks_}) testing::WriteText(d / "s.toml", kScenario);
+    for (const fs::path& d : {alone_, ranks_}) testing::WriteText(d / "s.toml", ClusterScenario());
   }
   void TearDown() override {
     fs::remove_all(alone_);
@@ -120,16 +85,16 @@ TEST_F(CliMpiTest, RobustnessOverTwoRanksEqualsOneProcess) {
   // The certificates' split is tested in one process (cluster_test): here they would cost
   // seconds of LMI solves.
   ExpectSameOutputs({"--scenario", "s.toml", "robustness", "--search-runs", "20", "--no-certify",
-                     "--json", "--out", "out"});
+                     "--samples", "41", "--json", "--out", "out"});
   // The study ran: every simulation on every arm, the CSV a row each.
-  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 2 * 41);
+  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 3 * 41);
 }
 
 TEST_F(CliMpiTest, RegionsOverTwoRanksEqualOneProcess) {
   ExpectSameOutputs(
       {"--scenario", "s.toml", "roa", "--samples", "60", "--grid", "4", "--json", "--out", "out"});
-  // Both controllers and the pair, each with its 76 samples.
-  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 3 * 76);
+  // The three controllers and the pair, each with its 76 samples.
+  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 4 * 76);
 }
 
 TEST_F(CliMpiTest, SweepOverTwoRanksEqualsOneProcess) {
@@ -148,7 +113,7 @@ TEST_F(CliMpiTest, BadInputIsReportedOnceWithTheExitCode) {
   // A folder that rank 0 may not write: refused before any work, no rank writes anything.
   const CliResult folder = OverTwoRanks({"--scenario", "s.toml", "roa", "--out", "s.toml"}, ranks_);
   EXPECT_EQ(folder.exit_code, 2) << folder.err;
-  EXPECT_EQ(testing::ReadText(ranks_ / "s.toml"), kScenario);
+  EXPECT_EQ(testing::ReadText(ranks_ / "s.toml"), ClusterScenario());
 
   // A command that does not share its work refuses to run as several copies.
   const CliResult design = OverTwoRanks({"design"}, ranks_);

@@ -30,61 +30,10 @@ using testing::RunRanks;
 using testing::WithoutTimings;
 
 // A linear and a fuzzy controller, an observer pair, an arm of uncertain mass and damping.
-constexpr const char* kScenario = R"(
-[[controller]]
-name = "pp"
-type = "place"
-poles = [-40, -40, -6, -6]
-
-[[controller]]
-name = "lqr"
-type = "lqr"
-Q = [1e4, 1e4, 1e2, 1e2]
-R = [1, 1]
-
-[[controller]]
-name = "pdc"
-type = "ts-pdc"
-model = "exact"
-box = [0.6, 0.6, 3.0, 3.0]
-decay = 0.5
-input_bound = 400.0
-x0 = [0.5, 0.5, 0.0, 0.0]
-
-[[observer]]
-name = "obs"
-type = "place"
-poles = [-60, -61, -62, -63]
-
-[[simulation]]
-name = "pp_run"
-plant = "nonlinear"
-controller = "pp"
-x0 = [0.4, 0.3, 0.0, 0.0]
-t_end = 1.5
-
-[[simulation]]
-name = "lqr_obs"
-plant = "nonlinear"
-controller = "lqr"
-observer = "obs"
-x0 = [0.4, 0.3, 0.0, 0.0]
-t_end = 1.5
-
-[[simulation]]
-name = "pdc_run"
-plant = "nonlinear"
-controller = "pdc"
-x0 = [0.3, 0.3, 0.0, 0.0]
-torque_limit = [300.0, 300.0]
-t_end = 1.5
-
-[uncertainty]
-m1 = { rel = 0.1 }
-d2 = { min = 2.0, max = 8.0 }
-samples = 23
-seed = 5
-)";
+scenario::Scenario ClusterScenario() {
+  return scenario::LoadScenarioFile(std::string(ARMCTL_SOURCE_DIR) +
+                                    "/tests/data/scenarios/cluster.toml");
+}
 
 nlohmann::json DesignsJson(const study::DesignSet& d) {
   nlohmann::json out = nlohmann::json::array();
@@ -172,7 +121,7 @@ TEST(ClusterTest, AFailureOnOneRankReachesEveryRank) {
 }
 
 TEST(ClusterTest, DesignsMadeOnceEachEqualTheOneProcessDesigns) {
-  const scenario::Scenario s = scenario::ParseScenario(kScenario, "c.toml");
+  const scenario::Scenario s = ClusterScenario();
   const nlohmann::json reference = DesignsJson(study::DesignAll(s));
   for (const int ranks : {2, 3, 5}) {  // 5 ranks for 4 designs: one rank designs nothing
     RunRanks(ranks, [&](const cluster::Cluster& c) {
@@ -200,7 +149,7 @@ TEST(ClusterTest, EveryScenarioDesignCrossesRanksWhole) {
 }
 
 TEST(ClusterTest, RobustnessOverRanksEqualsTheOneProcessStudy) {
-  const scenario::Scenario s = scenario::ParseScenario(kScenario, "c.toml");
+  const scenario::Scenario s = ClusterScenario();
   study::RobustnessOptions o;
   o.threads = 2;
   o.worst_case_runs = 12;
@@ -227,7 +176,7 @@ TEST(ClusterTest, RobustnessOverRanksEqualsTheOneProcessStudy) {
 }
 
 TEST(ClusterTest, RegionsOverRanksEqualTheOneProcessAnalysis) {
-  const scenario::Scenario s = scenario::ParseScenario(kScenario, "c.toml");
+  const scenario::Scenario s = ClusterScenario();
   study::RoaOptions o;
   o.samples = 40;
   o.grid = 4;
