@@ -93,7 +93,7 @@ class Writer {
       for (const auto& x : v) Put(x);
     } else if constexpr (detail::IsVariant<T>::value) {
       Count(v.index());
-      std::visit([this](const auto& x) { Put(x); }, v);
+      std::visit([this](const auto& x) { this->Put(x); }, v);
     } else {
       Fields(*this, const_cast<T&>(v));  // NOLINT: Fields only reads when writing
     }
