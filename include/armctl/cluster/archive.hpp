@@ -68,7 +68,10 @@ class Writer {
   std::string Take() { return std::move(bytes_); }
 
  private:
-  void Raw(const void* p, size_t n) { bytes_.append(static_cast<const char*>(p), n); }
+  // An empty matrix's data() may be null: nothing to copy then (memcpy of null is undefined).
+  void Raw(const void* p, size_t n) {
+    if (n > 0) bytes_.append(static_cast<const char*>(p), n);
+  }
   void Count(size_t n) {
     const auto v = static_cast<std::uint64_t>(n);
     Raw(&v, sizeof v);
@@ -120,6 +123,7 @@ class Reader {
  private:
   void Raw(void* p, size_t n) {
     if (n > bytes_.size() - at_) throw MessageError("cluster: a message ends early");
+    if (n == 0) return;
     std::memcpy(p, bytes_.data() + at_, n);
     at_ += n;
   }
