@@ -46,15 +46,6 @@ double Draw(scenario::Distribution distribution, double lo, double hi, std::mt19
   return mid;
 }
 
-// The root gathers every rank's share of `values` (rank r computed the indices JobsOf(count,
-// r, size)); the other ranks keep their own.
-template <class T>
-void MergeAtRoot(const cluster::Cluster& cluster, size_t count, std::vector<T>* values) {
-  cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
-    for (const size_t k : cluster::JobsOf(count, rank, cluster.size())) archive((*values)[k]);
-  });
-}
-
 std::vector<const scenario::SimulationSpec*> Selected(const scenario::Scenario& s,
                                                       const RobustnessOptions& o) {
   std::vector<const scenario::SimulationSpec*> out;
@@ -312,7 +303,7 @@ void SearchWorstCases(const scenario::Scenario& s, const DesignSet& designs,
       found[k] = SearchWorstCase(s, designs, *selected[k], *study, starts[k], o.worst_case_runs);
     });
   });
-  MergeAtRoot(cluster, starts.size(), &found);
+  cluster::GatherJobs(cluster, &found);
   for (size_t k = 0; k < found.size(); ++k) study->entries[k].worst_case = std::move(found[k]);
 }
 
@@ -350,7 +341,7 @@ void CertifyLoops(const scenario::Scenario& s, const DesignSet& designs,
       }
     });
   });
-  MergeAtRoot(cluster, selected.size(), &found);
+  cluster::GatherJobs(cluster, &found);
   for (size_t k = 0; k < selected.size(); ++k) {
     if (!study->entries[k].skipped) study->entries[k].certificate = found[first[k]];
   }

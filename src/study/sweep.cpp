@@ -35,15 +35,6 @@ bool Better(const SweepRun& a, const SweepRun& b) {
   return a.iae_norm < b.iae_norm;
 }
 
-// Rank 0 gets every rank's share of the runs.
-void GatherRuns(const cluster::Cluster& cluster, SweepResult* result) {
-  cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
-    for (const size_t k : cluster::JobsOf(result->runs.size(), rank, cluster.size())) {
-      archive(result->runs[k]);
-    }
-  });
-}
-
 }  // namespace
 
 std::vector<double> GridValues(const Eigen::Vector3d& g) {
@@ -153,7 +144,7 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
       }
     });
   });
-  GatherRuns(cluster, &result);
+  cluster::GatherJobs(cluster, &result.runs);
   result.simulation_seconds = Since(t1);
   if (!cluster.root()) return result;
 

@@ -219,6 +219,15 @@ void GatherShares(const Cluster& cluster, Each&& each) {
   }
 }
 
+/// GatherShares of one vector whose index k rank r computed when k is in JobsOf(size, r):
+/// rank 0 then holds every entry, the others keep their own.
+template <class T>
+void GatherJobs(const Cluster& cluster, std::vector<T>* values) {
+  GatherShares(cluster, [&](int rank, auto&& archive) {
+    for (const size_t k : JobsOf(values->size(), rank, cluster.size())) archive((*values)[k]);
+  });
+}
+
 /// GatherShares, but every rank gets every share.
 template <class Each>
 void AllGatherShares(const Cluster& cluster, Each&& each) {
