@@ -46,18 +46,38 @@ model::Vector4d TsObserver::Derivative(const model::Vector4d& xhat, const Eigen:
   return d;
 }
 
+namespace {
+
+// sum h_i (A_i xhat + B_i (u - G(y)) + K_i v), the memberships of the premise state, y the
+// previous reading's angles.
+model::Vector4d BlendedUpdate(const TsModel& model, PremiseSource source,
+                              const std::vector<SampledRule>& rules,
+                              const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
+                              const model::Vector4d& reading_prev, const Eigen::Vector2d& v) {
+  std::array<double, 128> h{};
+  model.Weights(source == PremiseSource::kPlant ? reading_prev : xhat_prev, h.data());
+  const Eigen::Vector2d u_model =
+      u_prev - model::GravityVector(model.parameters(), reading_prev.head<2>());
+  model::Vector4d next = model::Vector4d::Zero();
+  for (size_t i = 0; i < rules.size(); ++i) {
+    if (h[i] == 0.0) continue;
+    next.noalias() += h[i] * (rules[i].A * xhat_prev + rules[i].B * u_model + rules[i].K * v);
+  }
+  return next;
+}
+
+}  // namespace
+
 DiscreteTsObserver::DiscreteTsObserver(std::shared_ptr<const TsModel> model, double sample_time,
                                        std::vector<Eigen::Matrix<double, 4, 2>> K,
                                        PremiseSource source)
-    : sim::DiscreteObserver(sample_time),
-      model_(std::move(model)),
-      K_(std::move(K)),
-      source_(source) {
-  assert(static_cast<int>(K_.size()) == model_->rules() && K_.size() <= 128);
-  discrete_.reserve(K_.size());
-  for (const Vertex& v : model_->vertices()) {
+    : sim::DiscreteObserver(sample_time), model_(std::move(model)), source_(source) {
+  assert(static_cast<int>(K.size()) == model_->rules() && K.size() <= 128);
+  rules_.reserve(K.size());
+  for (size_t i = 0; i < K.size(); ++i) {
+    const Vertex& v = model_->vertices()[i];
     const linear::DiscreteModel d = linear::ZeroOrderHold(v.A, v.B, sample_time);
-    discrete_.push_back({d.Ad, d.Bd});
+    rules_.push_back({d.Ad, d.Bd, K[i]});
   }
 }
 
@@ -70,18 +90,38 @@ model::Vector4d DiscreteTsObserver::Update(const model::Vector4d& xhat_prev,
                                            const Eigen::Vector2d& u_prev,
                                            const model::Vector4d& reading_prev,
                                            const model::Vector4d& /*reading*/) const {
-  std::array<double, 128> h{};
-  model_->Weights(source_ == PremiseSource::kPlant ? reading_prev : xhat_prev, h.data());
-  const Eigen::Vector2d y = reading_prev.head<2>();
-  const Eigen::Vector2d u_model = u_prev - model::GravityVector(model_->parameters(), y);
-  const Eigen::Vector2d innovation = y - xhat_prev.head<2>();
-  model::Vector4d next = model::Vector4d::Zero();
-  for (size_t i = 0; i < K_.size(); ++i) {
-    if (h[i] == 0.0) continue;
-    next.noalias() +=
-        h[i] * (discrete_[i].A * xhat_prev + discrete_[i].B * u_model + K_[i] * innovation);
+  const Eigen::Vector2d innovation = reading_prev.head<2>() - xhat_prev.head<2>();
+  return BlendedUpdate(*model_, source_, rules_, xhat_prev, u_prev, reading_prev, innovation);
+}
+
+ZohTsObserver::ZohTsObserver(std::shared_ptr<const TsModel> model,
+                             std::vector<Eigen::Matrix<double, 4, 2>> K, PremiseSource source,
+                             double sample_time)
+    : sim::DiscreteObserver(sample_time), model_(std::move(model)), source_(source) {
+  assert(static_cast<int>(K.size()) == model_->rules() && K.size() <= 128);
+  Eigen::Matrix<double, 2, 4> C = Eigen::Matrix<double, 2, 4>::Zero();
+  C.leftCols<2>().setIdentity();
+  rules_.reserve(K.size());
+  for (size_t i = 0; i < K.size(); ++i) {
+    const Vertex& v = model_->vertices()[i];
+    Eigen::Matrix4d inputs;
+    inputs << v.B, K[i];
+    const linear::DiscreteModel d = linear::ZeroOrderHold(v.A - K[i] * C, inputs, sample_time);
+    rules_.push_back({d.Ad, d.Bd.leftCols<2>(), d.Bd.rightCols<2>()});
   }
-  return next;
+}
+
+model::Vector4d ZohTsObserver::Start(const model::Vector4d& xhat0,
+                                     const model::Vector4d& /*reading*/) const {
+  return xhat0;
+}
+
+model::Vector4d ZohTsObserver::Update(const model::Vector4d& xhat_prev,
+                                      const Eigen::Vector2d& u_prev,
+                                      const model::Vector4d& reading_prev,
+                                      const model::Vector4d& /*reading*/) const {
+  return BlendedUpdate(*model_, source_, rules_, xhat_prev, u_prev, reading_prev,
+                       reading_prev.head<2>());
 }
 
 }  // namespace armctl::fuzzy

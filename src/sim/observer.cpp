@@ -43,4 +43,30 @@ model::Vector4d DiscreteLuenbergerObserver::Update(const model::Vector4d& xhat_p
   return predicted + L_ * (reading_prev.head<2>() - xhat_prev.head<2>());
 }
 
+ZohLuenbergerObserver::ZohLuenbergerObserver(const linear::ArmLinearization& lin,
+                                             const Eigen::Matrix<double, 4, 2>& L,
+                                             double sample_time)
+    : DiscreteObserver(sample_time), x0_(lin.x0), u0_(lin.u0), y0_(lin.sys.C * lin.x0) {
+  const Eigen::Matrix4d A_obs = lin.sys.A - L * lin.sys.C;
+  Eigen::Matrix<double, 4, 4> inputs;
+  inputs << lin.sys.B, L;
+  const linear::DiscreteModel d = linear::ZeroOrderHold(A_obs, inputs, sample_time);
+  Phi_ = d.Ad;
+  Gu_ = d.Bd.leftCols<2>();
+  Gy_ = d.Bd.rightCols<2>();
+}
+
+model::Vector4d ZohLuenbergerObserver::Start(const model::Vector4d& xhat0,
+                                             const model::Vector4d& /*reading*/) const {
+  return xhat0;
+}
+
+model::Vector4d ZohLuenbergerObserver::Update(const model::Vector4d& xhat_prev,
+                                              const Eigen::Vector2d& u_prev,
+                                              const model::Vector4d& reading_prev,
+                                              const model::Vector4d& /*reading*/) const {
+  return x0_ + Phi_ * (xhat_prev - x0_) + Gu_ * (u_prev - u0_) +
+         Gy_ * (reading_prev.head<2>() - y0_);
+}
+
 }  // namespace armctl::sim

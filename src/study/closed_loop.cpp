@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cassert>
+#include <cmath>
 
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 
@@ -34,16 +35,8 @@ namespace {
 
 // The observer block of a design: continuous, or run at the samples of a discrete design.
 std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& o) {
-  const FuzzyDesignOn* f = o.fuzzy();
-  if (o.sample_time && f != nullptr) {
-    return std::make_unique<fuzzy::DiscreteTsObserver>(f->ts_model, *o.sample_time, f->fuzzy.K,
-                                                       o.premises_from);
-  }
-  if (o.sample_time) {
-    return std::make_unique<sim::DiscreteLuenbergerObserver>(o.linearization, *o.sample_time,
-                                                             o.luenberger()->L, o.form);
-  }
-  if (f != nullptr) {
+  if (o.sample_time) return DigitalObserver(o, *o.sample_time);
+  if (const FuzzyDesignOn* f = o.fuzzy()) {
     return std::make_unique<fuzzy::TsObserver>(f->ts_model, f->fuzzy.K, o.premises_from);
   }
   return std::make_unique<sim::LuenbergerObserver>(o.linearization, o.luenberger()->L);
@@ -89,6 +82,27 @@ BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
   // The observer.
   if (const ObserverDesign* o = request.observer) loop.observer = MakeObserver(*o);
   return loop;
+}
+
+std::unique_ptr<sim::DiscreteObserver> DigitalObserver(const ObserverDesign& design,
+                                                       double sample_time) {
+  assert(design.ok());
+  const FuzzyDesignOn* f = design.fuzzy();
+  if (design.sample_time) {
+    assert(std::abs(*design.sample_time - sample_time) <= 1e-12 * sample_time);
+    if (f != nullptr) {
+      return std::make_unique<fuzzy::DiscreteTsObserver>(f->ts_model, *design.sample_time,
+                                                         f->fuzzy.K, design.premises_from);
+    }
+    return std::make_unique<sim::DiscreteLuenbergerObserver>(
+        design.linearization, *design.sample_time, design.luenberger()->L, design.form);
+  }
+  if (f != nullptr) {
+    return std::make_unique<fuzzy::ZohTsObserver>(f->ts_model, f->fuzzy.K, design.premises_from,
+                                                  sample_time);
+  }
+  return std::make_unique<sim::ZohLuenbergerObserver>(design.linearization, design.luenberger()->L,
+                                                      sample_time);
 }
 
 std::optional<std::string> MissingDesign(const DesignSet& designs,

@@ -51,6 +51,14 @@ class TsObserver final : public sim::Observer {
   PremiseSource source_;
 };
 
+/// One rule of a fuzzy observer run at samples: xhat_k += h_i (A xhat_{k-1} + B (u_{k-1} -
+/// G(y_{k-1})) + K v), v the injected measurement of the observer's form.
+struct SampledRule {
+  Eigen::Matrix4d A;
+  Eigen::Matrix<double, 4, 2> B;
+  Eigen::Matrix<double, 4, 2> K;
+};
+
 /// The discrete fuzzy observer of a direct discrete design (predictor form) on the vertices
 /// discretised at its period: xhat_k = sum h_i (Ad_i xhat_{k-1} + Bd_i (u_{k-1} - G(y_{k-1}))
 /// + K_i (y_{k-1} - C xhat_{k-1})), the premises from xhat_{k-1} or the reading at k - 1.
@@ -67,8 +75,30 @@ class DiscreteTsObserver final : public sim::DiscreteObserver {
 
  private:
   std::shared_ptr<const TsModel> model_;
-  std::vector<Vertex> discrete_;  // (Ad_i, Bd_i)
-  std::vector<Eigen::Matrix<double, 4, 2>> K_;
+  std::vector<SampledRule> rules_;  // (Ad_i, Bd_i, K_i); v = y - C xhat
+  PremiseSource source_;
+};
+
+/// A continuous fuzzy observer (TsObserver) as a digital controller runs it at period T: the
+/// memberships held over each period at the values of sample k - 1 (from xhat_{k-1} or the
+/// reading), and each rule's observer with u and y held solved exactly,
+///   xhat_k = sum h_i (Phi_i xhat_{k-1} + Gu_i (u_{k-1} - G(y_{k-1})) + Gy_i y_{k-1}),
+/// [Phi_i, Gu_i, Gy_i] = ZeroOrderHold(A_i - K_i C, [B_i K_i], T). Exact for one rule; with
+/// several, sum h_i exp(M_i T) stands for exp(sum h_i M_i T), which differs by O(T^2) per period.
+class ZohTsObserver final : public sim::DiscreteObserver {
+ public:
+  /// Precondition: one gain per rule of `model`, sample_time > 0.
+  ZohTsObserver(std::shared_ptr<const TsModel> model, std::vector<Eigen::Matrix<double, 4, 2>> K,
+                PremiseSource source, double sample_time);
+  model::Vector4d Start(const model::Vector4d& xhat0,
+                        const model::Vector4d& reading) const override;
+  model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
+                         const model::Vector4d& reading_prev,
+                         const model::Vector4d& reading) const override;
+
+ private:
+  std::shared_ptr<const TsModel> model_;
+  std::vector<SampledRule> rules_;  // (Phi_i, Gu_i, Gy_i); v = y
   PremiseSource source_;
 };
 

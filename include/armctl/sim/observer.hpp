@@ -86,4 +86,29 @@ class DiscreteLuenbergerObserver final : public DiscreteObserver {
   bool current_;
 };
 
+/// A continuous Luenberger observer as a digital controller runs it at period T: its equation
+/// with u and y held over each period (what a zero-order hold gives it) solved exactly,
+///   xhat_k = x0 + Phi (xhat_{k-1} - x0) + Gu (u_{k-1} - u0) + Gy (y_{k-1} - C x0),
+/// [Phi, Gu, Gy] = ZeroOrderHold(A - L C, [B L], T): the continuous estimate at the samples
+/// when the torque applies for the whole period (no delay).
+class ZohLuenbergerObserver final : public DiscreteObserver {
+ public:
+  /// Precondition: sample_time > 0.
+  ZohLuenbergerObserver(const linear::ArmLinearization& lin, const Eigen::Matrix<double, 4, 2>& L,
+                        double sample_time);
+  model::Vector4d Start(const model::Vector4d& xhat0,
+                        const model::Vector4d& reading) const override;
+  model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
+                         const model::Vector4d& reading_prev,
+                         const model::Vector4d& reading) const override;
+
+ private:
+  Eigen::Matrix4d Phi_;
+  Eigen::Matrix<double, 4, 2> Gu_;
+  Eigen::Matrix<double, 4, 2> Gy_;
+  model::Vector4d x0_;
+  Eigen::Vector2d u0_;
+  Eigen::Vector2d y0_;  // C x0
+};
+
 }  // namespace armctl::sim

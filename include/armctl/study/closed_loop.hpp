@@ -63,6 +63,13 @@ struct BuiltLoop {
 BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
                     MujocoModelCache* mujoco);
 
+/// The observer of `design` as a digital controller sampling at `sample_time` runs it: a
+/// direct discrete design as it is (it must be designed for that period: asserted), a
+/// continuous one discretised (sim::ZohLuenbergerObserver, fuzzy::ZohTsObserver). The design
+/// must have succeeded.
+std::unique_ptr<sim::DiscreteObserver> DigitalObserver(const ObserverDesign& design,
+                                                       double sample_time);
+
 /// Why a run cannot be made (a design it needs failed: "controller 'k': ..."), or nullopt.
 std::optional<std::string> MissingDesign(const DesignSet& designs,
                                          const std::optional<std::string>& controller,
