@@ -78,6 +78,9 @@ armctl_module(study
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
   MODULES cluster control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
+armctl_module(codegen
+  SOURCES codegen/c_writer.cpp codegen/export_plan.cpp
+  MODULES fuzzy linear model scenario study PRIVATE fmt::fmt)
 armctl_module(report
   SOURCES report/arm_player.cpp report/comparison_section.cpp report/document.cpp
           report/figures.cpp report/json_export.cpp report/reproduce.cpp

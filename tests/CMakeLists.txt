@@ -66,8 +66,23 @@ if(ARMCTL_MPI)
   target_compile_definitions(cli_mpi_test PRIVATE ARMCTL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(cli_mpi_test armctl_cli)
 endif()
+# Exported C compiled by the C compilers a controller board's build would use, and for an ARM
+# Cortex-M where the cross compiler and qemu-user are installed (the test says when skipped).
+armctl_add_test(codegen_test
+  codegen/c_export_test.cpp
+  codegen/export_plan_test.cpp
+  codegen/compiled_unit.cpp)
+find_program(ARMCTL_TEST_GCC gcc REQUIRED)
+find_program(ARMCTL_TEST_CLANG clang REQUIRED)
+find_program(ARMCTL_ARM_GCC arm-none-eabi-gcc)
+find_program(ARMCTL_QEMU_ARM qemu-arm)
+target_compile_definitions(codegen_test PRIVATE
+  ARMCTL_TEST_GCC="${ARMCTL_TEST_GCC}" ARMCTL_TEST_CLANG="${ARMCTL_TEST_CLANG}"
+  ARMCTL_ARM_GCC="$<$<BOOL:${ARMCTL_ARM_GCC}>:${ARMCTL_ARM_GCC}>"
+  ARMCTL_QEMU_ARM="$<$<BOOL:${ARMCTL_QEMU_ARM}>:${ARMCTL_QEMU_ARM}>")
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
+  cli/cli_export_test.cpp
   cli/cli_model_test.cpp
   cli/cli_simulate_test.cpp
   cli/cli_sweep_test.cpp
@@ -76,6 +91,7 @@ armctl_add_test(cli_test
   cli/cli_roa_test.cpp
   cli/cli_robustness_test.cpp)
 add_dependencies(cli_test armctl_cli)
+target_compile_definitions(cli_test PRIVATE ARMCTL_TEST_GCC="${ARMCTL_TEST_GCC}")
 
 # report.html in a real browser: Debian's Chromium driven by playwright-core (npm ci in
 # tests/browser by scripts/install-deps). Not under the sanitizers: it tests the page.

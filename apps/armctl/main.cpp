@@ -120,6 +120,7 @@ int Run(int argc, char** argv) {
   RegisterRoaCommands(app, global, commands);
   RegisterRobustnessCommands(app, global, commands);
   RegisterValidateCommands(app, global, commands);
+  RegisterExportCommands(app, global, commands);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,130 @@
+// armctl export: every controller (and controller-observer pair) as C99 (codegen/c_export.hpp).
+
+#include <fmt/format.h>
+
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "armctl/codegen/c_export.hpp"
+#include "armctl/io/output_folder.hpp"
+#include "armctl_build_info.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+namespace {
+
+struct ExportArgs {
+  std::vector<std::string> only;
+  std::string out;
+  std::optional<double> sample_time;
+  std::vector<double> torque_limit;
+  bool json = false;
+};
+
+codegen::ExportRequest RequestOf(const ExportArgs& args) {
+  codegen::ExportRequest request;
+  request.only = args.only;
+  request.sample_time = args.sample_time;
+  if (!args.torque_limit.empty()) {
+    request.torque_limit = Eigen::Vector2d(args.torque_limit[0], args.torque_limit[1]);
+  }
+  return request;
+}
+
+codegen::Provenance ProvenanceOf(const GlobalOptions& global) {
+  const std::string commit = ARMCTL_GIT_COMMIT;
+  return {fmt::format("armctl {}{}", ARMCTL_VERSION,
+                      commit.empty() ? "" : fmt::format(" (git {})", commit)),
+          global.scenario_path.empty() ? std::string("the embedded thesis scenario")
+                                       : global.scenario_path};
+}
+
+// The designs the units need, each made once, in the order the units name them.
+struct UnitDesigns {
+  std::map<std::string, study::ControllerDesign> controllers;
+  std::map<std::string, study::ObserverDesign> observers;
+};
+
+UnitDesigns DesignUnits(const scenario::Scenario& s,
+                        const std::vector<codegen::ExportUnit>& units) {
+  UnitDesigns designs;
+  for (const auto& unit : units) {
+    if (!designs.controllers.contains(unit.controller)) {
+      const study::ControllerDesign d = study::DesignController(
+          s.plant, *s.FindController(unit.controller), s.uncertainty ? &*s.uncertainty : nullptr);
+      RequireDesigned(d);
+      designs.controllers.emplace(unit.controller, d);
+    }
+    if (unit.observer && !designs.observers.contains(*unit.observer)) {
+      const study::ObserverDesign d =
+          study::DesignObserver(s.plant, *s.FindObserver(*unit.observer));
+      RequireDesigned(d);
+      designs.observers.emplace(*unit.observer, d);
+    }
+  }
+  return designs;
+}
+
+int RunExport(const GlobalOptions& global, const ExportArgs& args) {
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  const std::vector<codegen::ExportUnit> units = codegen::PlanExport(s, RequestOf(args));
+  io::OutputFolder folder(args.out, "export");  // checked and staged before any design
+  const UnitDesigns designs = DesignUnits(s, units);
+  const codegen::Provenance provenance = ProvenanceOf(global);
+  nlohmann::json listed = nlohmann::json::object();
+  std::string text;
+  for (const auto& unit : units) {
+    const study::ObserverDesign* observer =
+        unit.observer ? &designs.observers.at(*unit.observer) : nullptr;
+    const codegen::CFiles files =
+        codegen::ExportC(unit, s, designs.controllers.at(unit.controller), observer, provenance);
+    folder.Write(unit.name + ".h", files.header);
+    folder.Write(unit.name + ".c", files.source);
+    listed[unit.name] = {
+        {"controller", unit.controller},
+        {"observer", unit.observer ? nlohmann::json(*unit.observer) : nlohmann::json(nullptr)},
+        {"sample_time", unit.sample_time},
+        {"readings", unit.readings},
+        {"torque_limit", unit.torque_limit
+                             ? nlohmann::json({(*unit.torque_limit)(0), (*unit.torque_limit)(1)})
+                             : nlohmann::json(nullptr)},
+        {"files", {unit.name + ".h", unit.name + ".c"}}};
+    text += fmt::format("{:<20} {:<28} T = {:g} s, {} readings{}\n", unit.name,
+                        unit.observer ? unit.controller + " + " + *unit.observer : unit.controller,
+                        unit.sample_time, unit.readings,
+                        unit.torque_limit
+                            ? fmt::format(", |u| <= [{:g}, {:g}] N m", (*unit.torque_limit)(0),
+                                          (*unit.torque_limit)(1))
+                            : "");
+  }
+  folder.Commit();
+  if (args.json) {
+    fmt::print("{}\n",
+               nlohmann::json({{"export", {{"folder", args.out}, {"units", listed}}}}).dump(2));
+  } else {
+    fmt::print("{} units as C99 in {} (NAME.h, NAME.c each):\n{}", units.size(), args.out, text);
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void RegisterExportCommands(CLI::App& app, const GlobalOptions& global,
+                            std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "export", "every controller (and controller+observer pair) as dependency-free C99");
+  cmd->add_option("--only", args->only,
+                  "export only these units: a controller, or controller+observer (repeatable)");
+  cmd->add_option("--out", args->out, "the folder to write NAME.h and NAME.c into")->required();
+  cmd->add_option("--sample-time", args->sample_time,
+                  "s: the period of continuous designs (default: a simulation's, else 0.001)");
+  cmd->add_option("--torque-limit", args->torque_limit,
+                  "N m per joint: clamp the torques (default: the simulations' limit)")
+      ->expected(2);
+  cmd->add_flag("--json", args->json, "one JSON object on stdout");
+  commands.emplace_back(cmd, [&global, args] { return RunExport(global, *args); });
+}
+
+}  // namespace armctl::cli

@@ -1,0 +1,195 @@
+// Which units armctl export writes, under which names, at which period and torque limit.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "armctl/codegen/c_export.hpp"
+
+namespace armctl::codegen {
+
+namespace {
+
+using scenario::Scenario;
+using scenario::SimulationSpec;
+
+// A unit before its period and limit are chosen.
+struct Candidate {
+  std::string name;
+  std::string controller;
+  std::optional<std::string> observer;
+};
+
+// Each controller alone, then each distinct pair the simulations run.
+std::vector<Candidate> Candidates(const Scenario& s) {
+  std::vector<Candidate> all;
+  for (const auto& c : s.controllers) all.push_back({CIdentifier(c.name), c.name, std::nullopt});
+  for (const auto& sim : s.simulations) {
+    if (!sim.controller || !sim.observer) continue;
+    const bool seen = std::any_of(all.begin(), all.end(), [&](const Candidate& u) {
+      return u.controller == *sim.controller && u.observer == sim.observer;
+    });
+    if (!seen) {
+      all.push_back(
+          {CIdentifier(*sim.controller + "_" + *sim.observer), *sim.controller, *sim.observer});
+    }
+  }
+  return all;
+}
+
+// Two units may not share a file name.
+void RequireDistinctNames(const std::vector<Candidate>& all) {
+  std::map<std::string, const Candidate*> by_name;
+  const auto label = [](const Candidate& u) {
+    return u.observer ? u.controller + "+" + *u.observer : u.controller;
+  };
+  for (const auto& u : all) {
+    const auto [it, inserted] = by_name.emplace(u.name, &u);
+    if (!inserted) {
+      throw std::invalid_argument(fmt::format(
+          "export: '{}' and '{}' both become the C name '{}': rename one in the scenario",
+          label(*it->second), label(u), u.name));
+    }
+  }
+}
+
+// The units --only names (by C name, scenario name, or "controller+observer"), in its order.
+std::vector<Candidate> Select(const std::vector<Candidate>& all,
+                              const std::vector<std::string>& only) {
+  if (only.empty()) return all;
+  std::vector<Candidate> chosen;
+  for (const auto& want : only) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const Candidate& u) {
+      return u.name == want || (!u.observer && u.controller == want) ||
+             (u.observer && u.controller + "+" + *u.observer == want);
+    });
+    if (it == all.end()) {
+      std::string names;
+      for (const auto& u : all) names += (names.empty() ? "" : ", ") + u.name;
+      throw std::invalid_argument(
+          fmt::format("--only: no controller or controller+observer pair '{}' (units: {})",
+                      want.substr(0, 64), names));
+    }
+    const bool twice = std::any_of(chosen.begin(), chosen.end(),
+                                   [&](const Candidate& u) { return u.name == it->name; });
+    if (!twice) chosen.push_back(*it);
+  }
+  return chosen;
+}
+
+bool Runs(const SimulationSpec& sim, const ExportUnit& u) {
+  return sim.controller == u.controller && sim.observer == u.observer;
+}
+
+bool SamePeriod(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(a, b); }
+
+// The unit's period: its discrete designs', else --sample-time, a simulation's, the default.
+void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* unit) {
+  const scenario::ControllerSpec& c = *s.FindController(unit->controller);
+  const scenario::ObserverSpec* o = unit->observer ? s.FindObserver(*unit->observer) : nullptr;
+  std::optional<double> designed = c.sample_time;
+  if (o != nullptr && o->sample_time) {
+    if (designed && !SamePeriod(*designed, *o->sample_time)) {
+      throw std::invalid_argument(
+          fmt::format("export: '{}': controller '{}' is designed at {} s, observer '{}' at {} s",
+                      unit->name, c.name, *designed, o->name, *o->sample_time));
+    }
+    designed = o->sample_time;
+  }
+  if (designed) {
+    if (request.sample_time && !SamePeriod(*request.sample_time, *designed)) {
+      throw std::invalid_argument(fmt::format(
+          "--sample-time: '{}' is a direct discrete design at {} s and runs at no other period "
+          "(leave it out with --only, or drop --sample-time)",
+          unit->name, *designed));
+    }
+    unit->sample_time = *designed;
+    unit->sample_time_from = "the period its discrete design was made for";
+    return;
+  }
+  if (request.sample_time) {
+    unit->sample_time = *request.sample_time;
+    unit->sample_time_from = "--sample-time";
+    return;
+  }
+  for (const auto& sim : s.simulations) {
+    if (Runs(sim, *unit) && sim.options.sampling) {
+      unit->sample_time = sim.options.sampling->sample_time;
+      unit->sample_time_from = fmt::format("simulation '{}', which samples at it", sim.name);
+      return;
+    }
+  }
+  unit->sample_time = kDefaultSampleTime;
+  unit->sample_time_from = "armctl's default for a continuous design (1 kHz)";
+}
+
+void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUnit* unit) {
+  if (request.torque_limit) {
+    unit->torque_limit = request.torque_limit;
+    unit->torque_limit_from = "--torque-limit";
+    return;
+  }
+  for (const auto& sim : s.simulations) {
+    if (Runs(sim, *unit) && sim.options.torque_limit) {
+      unit->torque_limit = sim.options.torque_limit;
+      unit->torque_limit_from = fmt::format("simulation '{}'", sim.name);
+      return;
+    }
+  }
+}
+
+int Readings(const Scenario& s, const ExportUnit& unit) {
+  if (!unit.observer) return 4;
+  const scenario::ObserverSpec& o = *s.FindObserver(*unit.observer);
+  const auto* ts = std::get_if<scenario::TsObserverSpec>(&o.kind);
+  return ts != nullptr && ts->premises_from == fuzzy::PremiseSource::kPlant ? 4 : 2;
+}
+
+void CheckRequest(const ExportRequest& request) {
+  if (request.sample_time && !(*request.sample_time > 0.0 && *request.sample_time <= 10.0)) {
+    throw std::invalid_argument(
+        fmt::format("--sample-time: must be in (0, 10] s (got {})", *request.sample_time));
+  }
+  if (request.torque_limit) {
+    for (int i = 0; i < 2; ++i) {
+      const double limit = (*request.torque_limit)(i);
+      if (!(limit > 0.0) || !std::isfinite(limit)) {
+        throw std::invalid_argument(
+            fmt::format("--torque-limit: joint {} must be > 0 and finite (got {})", i + 1, limit));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::string CIdentifier(const std::string& name) {
+  std::string id = name;
+  std::replace_if(
+      id.begin(), id.end(), [](char c) { return c == '.' || c == '-'; }, '_');
+  if (!id.empty() && id[0] >= '0' && id[0] <= '9') id = "c_" + id;
+  return id;
+}
+
+std::vector<ExportUnit> PlanExport(const Scenario& scenario, const ExportRequest& request) {
+  CheckRequest(request);
+  const std::vector<Candidate> all = Candidates(scenario);
+  RequireDistinctNames(all);
+  std::vector<ExportUnit> units;
+  for (const Candidate& c : Select(all, request.only)) {
+    ExportUnit unit;
+    unit.name = c.name;
+    unit.controller = c.controller;
+    unit.observer = c.observer;
+    ChoosePeriod(scenario, request, &unit);
+    ChooseTorqueLimit(scenario, request, &unit);
+    unit.readings = Readings(scenario, unit);
+    units.push_back(std::move(unit));
+  }
+  return units;
+}
+
+}  // namespace armctl::codegen

@@ -1,0 +1,98 @@
+#include "codegen/compiled_unit.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "support/test_support.hpp"
+
+namespace armctl::testing {
+
+void WriteUnit(const std::filesystem::path& dir, const std::string& name,
+               const codegen::CFiles& files) {
+  WriteText(dir / (name + ".h"), files.header);
+  WriteText(dir / (name + ".c"), files.source);
+}
+
+void RunCompiler(const std::string& compiler, const std::vector<std::string>& args,
+                 const std::filesystem::path& dir) {
+  const CliResult r = WaitProgram(StartProgram(compiler, args, dir));
+  if (r.exit_code != 0) {
+    throw std::runtime_error(
+        fmt::format("{} {} failed ({}):\n{}", compiler, fmt::join(args, " "), r.exit_code, r.err));
+  }
+}
+
+namespace {
+
+// Generic entry points over the unit's own, in double whatever the unit's precision.
+std::string Wrapper(const std::string& name) {
+  return fmt::format(
+      "#include \"{0}.h\"\n"
+      "size_t unit_state_size(void);\n"
+      "int unit_readings(void);\n"
+      "void unit_init(void* s);\n"
+      "void unit_init_estimate(void* s, const double* x);\n"
+      "void unit_step(void* s, const double* y, double* u);\n"
+      "size_t unit_state_size(void) {{ return sizeof({0}_state); }}\n"
+      "int unit_readings(void) {{ return {0}_NY; }}\n"
+      "void unit_init(void* s) {{ {0}_init(({0}_state*)s); }}\n"
+      "void unit_init_estimate(void* s, const double* x) {{\n"
+      "  {0}_real xr[4];\n"
+      "  int i;\n"
+      "  for (i = 0; i < 4; ++i) xr[i] = ({0}_real)x[i];\n"
+      "  {0}_init_estimate(({0}_state*)s, xr);\n"
+      "}}\n"
+      "void unit_step(void* s, const double* y, double* u) {{\n"
+      "  {0}_real yr[{0}_NY], ur[2];\n"
+      "  int i;\n"
+      "  for (i = 0; i < {0}_NY; ++i) yr[i] = ({0}_real)y[i];\n"
+      "  {0}_step(({0}_state*)s, yr, ur);\n"
+      "  u[0] = ur[0];\n"
+      "  u[1] = ur[1];\n"
+      "}}\n",
+      name);
+}
+
+}  // namespace
+
+CompiledUnit::CompiledUnit(const std::filesystem::path& dir, const std::string& name,
+                           const std::string& compiler, bool use_float) {
+  const std::string tag =
+      fmt::format("{}-{}{}", name, std::filesystem::path(compiler).filename().string(),
+                  use_float ? "-float" : "");
+  WriteText(dir / (tag + "-wrapper.c"), Wrapper(name));
+  std::vector<std::string> args = kStrictC99;
+  args.insert(args.end(), {"-O2", "-fPIC", "-shared"});
+  if (use_float) args.push_back(fmt::format("-D{}_USE_FLOAT", name));
+  args.insert(args.end(), {name + ".c", tag + "-wrapper.c", "-o", "lib" + tag + ".so", "-lm"});
+  RunCompiler(compiler, args, dir);
+  library_ = std::make_unique<platform::SharedLibrary>((dir / ("lib" + tag + ".so")).string());
+  const auto size = library_->Get<size_t()>("unit_state_size")();
+  readings_ = library_->Get<int()>("unit_readings")();
+  init_ = library_->Get<void(void*)>("unit_init");
+  init_estimate_ = library_->Get<void(void*, const double*)>("unit_init_estimate");
+  step_ = library_->Get<void(void*, const double*, double*)>("unit_step");
+  state_.assign(size / sizeof(double) + 1, 0.0);
+}
+
+void CompiledUnit::Init() { init_(state_.data()); }
+
+void CompiledUnit::InitEstimate(const Eigen::Vector4d& xhat0) {
+  init_estimate_(state_.data(), xhat0.data());
+}
+
+Eigen::Vector2d CompiledUnit::Step(const Eigen::Vector4d& reading) {
+  Eigen::Vector2d u;
+  step_(state_.data(), reading.data(), u.data());
+  return u;
+}
+
+Eigen::Vector2d CompiledController::Control(const Eigen::Vector4d& reading) const {
+  const Eigen::Vector2d u = unit_->Step(reading);
+  readings_.push_back(reading);
+  torques_.push_back(u);
+  return u;
+}
+
+}  // namespace armctl::testing
