@@ -1,5 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(armctl_bench
+  codegen_bench.cpp
   control_bench.cpp
   fuzzy_bench.cpp
   lmi_bench.cpp
@@ -7,3 +8,23 @@ add_executable(armctl_bench
   sim_bench.cpp
 )
 target_link_libraries(armctl_bench PRIVATE armctl benchmark::benchmark_main)
+
+# The units BM_ExportedStep* time, exported by the CLI at build time and compiled as C (the way a
+# controller board's build would take them).
+set(ARMCTL_EXPORTED ${CMAKE_CURRENT_BINARY_DIR}/exported)
+add_custom_command(
+  OUTPUT ${ARMCTL_EXPORTED}/pdc16/pdc16_tso16.c ${ARMCTL_EXPORTED}/pdc16/pdc16_tso16.h
+  COMMAND armctl_cli --scenario ${PROJECT_SOURCE_DIR}/tests/data/scenarios/export.toml export
+          --only pdc16+tso16 --out ${ARMCTL_EXPORTED}/pdc16
+  DEPENDS armctl_cli ${PROJECT_SOURCE_DIR}/tests/data/scenarios/export.toml
+  COMMENT "armctl export: the 16-rule PDC and fuzzy observer of the benchmark")
+add_custom_command(
+  OUTPUT ${ARMCTL_EXPORTED}/thesis/ts_tso.c ${ARMCTL_EXPORTED}/thesis/ts_tso.h
+  COMMAND armctl_cli export --only ts+tso --out ${ARMCTL_EXPORTED}/thesis
+  DEPENDS armctl_cli
+  COMMENT "armctl export: the thesis's 32-rule PDC and fuzzy observer")
+target_sources(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16/pdc16_tso16.c
+                                    ${ARMCTL_EXPORTED}/thesis/ts_tso.c)
+target_include_directories(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16 ${ARMCTL_EXPORTED}/thesis)
+target_compile_definitions(armctl_bench PRIVATE
+  ARMCTL_EXPORT_SCENARIO="${PROJECT_SOURCE_DIR}/tests/data/scenarios/export.toml")
