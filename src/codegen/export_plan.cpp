@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -40,13 +41,30 @@ std::vector<Candidate> Candidates(const Scenario& s) {
   return all;
 }
 
-// Two units may not share a file name.
+// The C standard library's headers (C99 and C11): a unit named like one would be found for it
+// by a build that puts the unit's folder on the include path.
+bool IsStandardHeader(std::string_view name) {
+  static constexpr std::array<std::string_view, 29> kHeaders = {
+      "assert",   "complex",   "ctype",       "errno",   "fenv",   "float",  "inttypes", "iso646",
+      "limits",   "locale",    "math",        "setjmp",  "signal", "stdarg", "stdbool",  "stddef",
+      "stdint",   "stdio",     "stdlib",      "string",  "tgmath", "time",   "wchar",    "wctype",
+      "stdalign", "stdatomic", "stdnoreturn", "threads", "uchar"};
+  return std::find(kHeaders.begin(), kHeaders.end(), name) != kHeaders.end();
+}
+
+// Two units may not share a file name, nor take a standard header's.
 void RequireDistinctNames(const std::vector<Candidate>& all) {
   std::map<std::string, const Candidate*> by_name;
   const auto label = [](const Candidate& u) {
     return u.observer ? u.controller + "+" + *u.observer : u.controller;
   };
   for (const auto& u : all) {
+    if (IsStandardHeader(u.name)) {
+      throw std::invalid_argument(fmt::format(
+          "export: '{}' would be written as {}.h, the name of a standard C header: rename it in "
+          "the scenario",
+          label(u), u.name));
+    }
     const auto [it, inserted] = by_name.emplace(u.name, &u);
     if (!inserted) {
       throw std::invalid_argument(fmt::format(

@@ -81,6 +81,12 @@ TEST(ExportPlanTest, TwoNamesThatBecomeOneCNameAreRefused) {
       std::invalid_argument);
 }
 
+TEST(ExportPlanTest, ANameOfAStandardHeaderIsRefused) {
+  const auto s = scenario::ParseScenario(
+      "[[controller]]\nname = \"math\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n", "math.toml");
+  EXPECT_THROW(PlanExport(s, {}), std::invalid_argument);
+}
+
 TEST(ExportPlanTest, PeriodOfADiscreteDesignASimulationOrTheOption) {
   const auto s = Digital();
   const auto units = PlanExport(s, {});
