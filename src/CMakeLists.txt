@@ -39,7 +39,7 @@ armctl_module(io
   SOURCES io/json.cpp io/output_folder.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 armctl_module(model
-  SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp
+  SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp model/base_parameters.cpp
   PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 armctl_module(linear
   SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp

@@ -33,7 +33,8 @@ target_compile_definitions(armctl_test_support PRIVATE ARMCTL_CLI_PATH="$<TARGET
 
 armctl_add_test(model_test
   model/arm_parameters_test.cpp
-  model/arm_dynamics_test.cpp)
+  model/arm_dynamics_test.cpp
+  model/base_parameters_test.cpp)
 armctl_add_test(linear_test
   linear/linearization_test.cpp
   linear/analysis_test.cpp
