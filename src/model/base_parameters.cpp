@@ -65,18 +65,20 @@ std::optional<ArmParameters> Realize(const BaseParameters& base, const ArmParame
   const auto link1_inertia = [&](double lc2) { return J1 - J2 - J12 * p.l1 / lc2; };
   p.lc2 = like.lc2 < lc2_max && link1_inertia(like.lc2) > 0.0 ? like.lc2 : 0.99 * lc2_max;
   if (!(link1_inertia(p.lc2) > 0.0)) {
-    return refuse(fmt::format("J1 = {:.6g} is below what link 2 alone gives joint 1 (J2 + J12^2 / J2 "
-                              "= {:.6g}): no physical arm",
-                              J1, J2 + J12 * J12 / J2));
+    return refuse(
+        fmt::format("J1 = {:.6g} is below what link 2 alone gives joint 1 (J2 + J12^2 / J2 "
+                    "= {:.6g}): no physical arm",
+                    J1, J2 + J12 * J12 / J2));
   }
   p.m2 = m2lc2 / p.lc2;
   p.I2 = J2 - m2lc2 * p.lc2;
   // Link 1: m1 lc1 from the gravity moment; lc1 free where I1 stays > 0.
   const double m1lc1 = base(3) / p.g - p.m2 * p.l1;
   if (!(m1lc1 > 0.0)) {
-    return refuse(fmt::format("mg1 = {:.6g} N m is not above link 2's share m2 l1 g = {:.6g}: no "
-                              "physical arm",
-                              base(3), p.m2 * p.l1 * p.g));
+    return refuse(
+        fmt::format("mg1 = {:.6g} N m is not above link 2's share m2 l1 g = {:.6g}: no "
+                    "physical arm",
+                    base(3), p.m2 * p.l1 * p.g));
   }
   const double rest = link1_inertia(p.lc2);  // m1 lc1^2 + I1
   const double lc1_max = rest / m1lc1;

@@ -16,6 +16,7 @@
 #include <variant>
 
 #include "armctl/model/arm_dynamics.hpp"
+#include "armctl/model/base_parameters.hpp"
 #include "table_reader.hpp"
 
 namespace armctl::scenario {
@@ -84,17 +85,56 @@ void RequireIdentifier(const TableReader& reader, std::string_view key, const st
 // A payload beyond this is not a payload of this arm (link 2 weighs 3.88 kg).
 constexpr double kMaxPayload = 1e4;
 
+// The arm given by its base parameters (model/base_parameters.hpp: J1, J12, J2, mg1, mg2 with
+// d1, d2), realised as a full arm with those dynamics; the keys they fix may not be given too.
+void ReadBaseParameters(TableReader& reader, const std::vector<std::string_view>& given,
+                        model::ArmParameters* p) {
+  const auto& infos = model::BaseParameterInfos();
+  model::BaseParameters pi = model::BaseOf(*p);
+  std::vector<std::string_view> present, missing;
+  for (int i = 0; i < 5; ++i) {  // J1 .. mg2; d1, d2 are [plant]'s own keys
+    const std::string_view name = infos[static_cast<size_t>(i)].name;
+    if (auto value = reader.Number(name)) {
+      pi(i) = *value;
+      present.push_back(name);
+    } else {
+      missing.push_back(name);
+    }
+  }
+  if (present.empty()) return;
+  if (!missing.empty()) {
+    reader.Fail(present.front(), fmt::format("base parameters come as a set: give {} too",
+                                             fmt::join(missing, ", ")));
+  }
+  for (const std::string_view fixed : {"m1", "m2", "l1", "lc1", "lc2", "I1", "I2"}) {
+    if (std::find(given.begin(), given.end(), fixed) != given.end()) {
+      reader.Fail(fixed,
+                  "cannot be given with the base parameters J1, J12, J2, mg1, mg2, which "
+                  "fix the arm's dynamics (give l2, g, d1, d2 only)");
+    }
+  }
+  pi(5) = p->d1;
+  pi(6) = p->d2;
+  std::string why;
+  const auto realized = model::Realize(pi, *p, &why);
+  if (!realized) reader.Fail("J1", why);
+  *p = *realized;
+}
+
 // An arm: [plant] (from Table 2.2's values), or a simulation's own arm (from [plant]'s).
 model::ArmParameters ReadPlant(const toml::table& table, const std::string& prefix,
                                const std::string& file, const model::ArmParameters& base) {
   TableReader reader(table, prefix, file);
   model::ArmParameters p = base;
+  std::vector<std::string_view> given;
   for (const model::ParameterField& field : model::ArmParameterFields()) {
     if (auto value = reader.Number(field.name)) {
       if (auto reason = model::CheckParameterValue(field, *value)) reader.Fail(field.name, *reason);
       p.*field.member = *value;
+      given.push_back(field.name);
     }
   }
+  ReadBaseParameters(reader, given, &p);
   // A point mass at the tip of link 2, folded into link 2's parameters (model::WithPayload).
   if (auto payload = reader.Number("payload")) {
     if (!(*payload >= 0.0 && *payload <= kMaxPayload)) {

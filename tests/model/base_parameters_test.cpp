@@ -44,8 +44,7 @@ TEST_P(BaseParametersTest, RealizedArmHasTheSameBaseParameters) {
   const auto realized = Realize(BaseOf(p), ArmParameters{}, &why);
   ASSERT_TRUE(realized) << why;
   EXPECT_TRUE(realized->Validate());
-  EXPECT_LE((BaseOf(*realized) - BaseOf(p)).cwiseQuotient(BaseOf(p)).cwiseAbs().maxCoeff(),
-            1e-13);
+  EXPECT_LE((BaseOf(*realized) - BaseOf(p)).cwiseQuotient(BaseOf(p)).cwiseAbs().maxCoeff(), 1e-13);
   const auto itself = Realize(BaseOf(p), p);
   ASSERT_TRUE(itself);
   for (double ArmParameters::*field :
@@ -70,8 +69,8 @@ TEST(BaseParametersRealizeTest, BaseSetsOfNoPhysicalArmAreRefused) {
   refused(0, -1.0, "J1");
   refused(2, 0.0, "J2");
   refused(5, -0.1, "d1");
-  refused(0, 0.15, "no physical arm");   // J1 below link 2's own share
-  refused(3, 0.5, "no physical arm");    // mg1 below link 2's share
+  refused(0, 0.15, "no physical arm");  // J1 below link 2's own share
+  refused(3, 0.5, "no physical arm");   // mg1 below link 2's share
   refused(4, std::nan(""), "mg2");
 }
 

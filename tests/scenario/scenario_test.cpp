@@ -1,7 +1,9 @@
 #include "armctl/scenario/scenario.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "armctl/model/base_parameters.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl::scenario {
@@ -36,6 +38,22 @@ TEST(ScenarioTest, EmbeddedTextIsTheRepositoryFile) {
 
 TEST(ScenarioTest, EmptyFileGivesDefaults) {
   ExpectSameParameters(ParseScenario("", "empty.toml").plant, model::ArmParameters{});
+}
+
+// A [plant] by its base parameters (model/base_parameters.hpp) is an arm with exactly those
+// dynamics, and the resolved scenario prints it as a full set that loads back to it.
+TEST(ScenarioTest, PlantByBaseParametersHasThoseDynamics) {
+  const model::ArmParameters other = testing::OtherArm();
+  const model::BaseParameters pi = model::BaseOf(other);
+  const std::string text = fmt::format(
+      "[plant]\nJ1 = {:.17g}\nJ12 = {:.17g}\nJ2 = {:.17g}\nmg1 = {:.17g}\nmg2 = {:.17g}\n"
+      "d1 = {:.17g}\nd2 = {:.17g}\nl2 = {:.17g}\n",
+      pi(0), pi(1), pi(2), pi(3), pi(4), pi(5), pi(6), other.l2);
+  const Scenario s = ParseScenario(text, "base.toml");
+  EXPECT_LE((model::BaseOf(s.plant) - pi).cwiseQuotient(pi).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_EQ(s.plant.l2, other.l2);
+  const Scenario again = ParseScenario(ToToml(s), "again.toml");
+  EXPECT_LE((model::BaseOf(again.plant) - pi).cwiseQuotient(pi).cwiseAbs().maxCoeff(), 1e-13);
 }
 
 TEST(ScenarioTest, IntegersAreAcceptedAsNumbers) {
@@ -79,6 +97,17 @@ INSTANTIATE_TEST_SUITE_P(
     AllRules, ScenarioRefusalTest,
     ::testing::Values(
         BadInput{"syntax", "[plant\nm1 = 1\n", "bad.toml:1: TOML syntax error"},
+        BadInput{"a part of the base parameters", "[plant]\nJ1 = 2.4\nJ2 = 0.1\n",
+                 "plant.J1: base parameters come as a set: give J12, mg1, mg2 too"},
+        BadInput{"a base parameter and a key it fixes",
+                 "[plant]\nJ1 = 2.4\nJ12 = 0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\nm2 = 4\n",
+                 "plant.m2: cannot be given with the base parameters"},
+        BadInput{"base parameters of no physical arm",
+                 "[plant]\nJ1 = 0.1\nJ12 = 0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
+                 "plant.J1: J1 = 0.1 is below what link 2 alone gives joint 1"},
+        BadInput{"a negative base parameter",
+                 "[plant]\nJ1 = 2.4\nJ12 = -0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
+                 "plant.J1: J12 = -0.08: a physical arm has J12 > 0"},
         BadInput{"delay beyond the period",
                  "[[simulation]]\nname = \"s\"\nsample_time = 0.001\ndelay = 0.002\n",
                  "simulation[1].delay: must be in [0, sample_time = 0.001]"},
