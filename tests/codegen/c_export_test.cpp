@@ -160,6 +160,8 @@ TEST_P(ExportedUnitTest, EveryUnitRunsAsTheLibrarysOwnDigitalController) {
     // A unit that did nothing would compare nothing: each moves the arm by tens of N m.
     EXPECT_GT(MaxAbs(library.u), 10.0);
     EXPECT_LE(MaxAbs(library.x - compiled.x), 1e-12);
+    RecordProperty(u.name + "_state_difference",
+                   fmt::format("{:.3g}", MaxAbs(library.x - compiled.x)));
     EXPECT_LE(MaxAbs(library.u - compiled.u), 1e-12 * std::max(1.0, MaxAbs(library.u)));
     if (u.torque_limit) {  // the C's own clamp, before the simulator's
       for (const auto& torque : controller.torques()) {
