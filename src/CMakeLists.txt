@@ -41,6 +41,9 @@ armctl_module(io
 armctl_module(model
   SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp model/base_parameters.cpp
   PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+armctl_module(ident
+  SOURCES ident/identification.cpp ident/motion_data.cpp
+  MODULES model PRIVATE fmt::fmt)
 armctl_module(linear
   SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp
           linear/linearization.cpp linear/sampled_loop.cpp

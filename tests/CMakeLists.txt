@@ -35,6 +35,8 @@ armctl_add_test(model_test
   model/arm_parameters_test.cpp
   model/arm_dynamics_test.cpp
   model/base_parameters_test.cpp)
+armctl_add_test(ident_test
+  ident/identification_test.cpp)
 armctl_add_test(linear_test
   linear/linearization_test.cpp
   linear/analysis_test.cpp

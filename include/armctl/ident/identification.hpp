@@ -1,0 +1,85 @@
+#pragma once
+
+// The base parameters of an arm (model/base_parameters.hpp) from its measured motion: joint
+// velocities and accelerations by a Savitzky-Golay differentiator, then weighted least squares
+// on tau = Y(q, qd, qdd) pi, with each parameter's standard deviation.
+//
+// The differentiator fits a polynomial of degree 4 to each window of 2m + 1 samples and takes
+// its value and derivatives at the centre (m samples at each end of a file are dropped). The
+// half-width m is given, or chosen from the data: the m whose derivatives explain the
+// measured torques best (the smallest residual of the fit below over a geometric ladder of m),
+// but no wider than the acceleration filter stays exact to 0.1 % up to twice the motion's
+// effective frequency rms(qdd) / rms(qd). A wider window removes more noise from the
+// accelerations and attenuates more of their signal, which the torques alone do not see: the
+// fit absorbs it into biased inertias (cross-validating the smoothed angles chose windows half
+// a period of the highest harmonic wide and biased J1 by 0.4 %). Noise-free data get the
+// narrowest window.
+//
+// The fit is two-stage: ordinary least squares gives each joint's residual variance, and the
+// final fit weights each joint's equations by its inverse. The covariance of the estimate is
+// sigma^2 (A' W A)^-1, the standard deviations its diagonal's roots; the condition number is
+// that of the weighted regressor with its columns scaled to unit norm (so that units do not
+// count). An estimate whose regressor is ill conditioned, or any of whose parameters is not
+// distinguished from zero (std above half its value), is reported as not identified.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/ident/motion_data.hpp"
+#include "armctl/model/arm_parameters.hpp"
+#include "armctl/model/base_parameters.hpp"
+
+namespace armctl::ident {
+
+struct IdentifyOptions {
+  std::optional<int> half_window;  ///< m of the differentiator; nullopt: by cross-validation
+  /// Above this condition number of the scaled regressor the data do not excite every
+  /// parameter: the estimate is reported as ill conditioned.
+  double max_condition = 1e3;
+};
+
+/// The velocities and accelerations of one file's interior samples.
+struct Derivatives {
+  Eigen::MatrixX2d q, qd, qdd, u;
+  int half_window = 0;
+};
+
+/// Savitzky-Golay derivatives of `data` with half-width m (see the header): velocities from
+/// the angles, or from the measured velocities when the file has them; accelerations from the
+/// same. Precondition: 2m + 1 <= samples, m >= 2.
+Derivatives Differentiate(const MotionData& data, int half_window);
+
+/// Derivatives of every file with one half-width.
+std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, int half_window);
+
+/// The half-width m (3 up to a quarter of the shortest file's samples, at most 200) whose
+/// derivatives explain the measured torques best: the smallest residual of the least-squares
+/// fit (see the header).
+int ChooseHalfWindow(const std::vector<MotionData>& data);
+
+struct Identification {
+  model::BaseParameters value = model::BaseParameters::Zero();
+  model::BaseParameters std = model::BaseParameters::Zero();
+  Eigen::Matrix<double, model::kBaseParameterCount, model::kBaseParameterCount> covariance;
+  double condition_number = 0.0;
+  Eigen::Vector2d residual_rms = Eigen::Vector2d::Zero();  ///< N m, per joint
+  long samples = 0;                                        ///< the samples fitted (all files)
+  std::vector<int> half_windows;                           ///< per file
+  /// The data do not determine every parameter (condition number or a parameter's std).
+  bool ill_conditioned = false;
+  /// One line per problem: ill conditioning, a parameter not distinguished from zero, a
+  /// physically impossible value (a negative inertia or damping, no arm with these values).
+  std::vector<std::string> flags;
+  /// A full arm with the identified dynamics (model::Realize), like `like`; nullopt when no
+  /// physical arm has them.
+  std::optional<model::ArmParameters> arm;
+};
+
+/// Identifies the base parameters from every file of `data` together.
+/// @throws DataError when a file is too short for the differentiator's window.
+Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
+                        const IdentifyOptions& options = {});
+
+}  // namespace armctl::ident

@@ -1,0 +1,262 @@
+#include "armctl/ident/identification.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace armctl::ident {
+
+namespace {
+
+constexpr int kDegree = 4;         // of the Savitzky-Golay polynomial
+constexpr int kMinHalfWindow = 3;  // 2m + 1 > kDegree + 1: a smoother, not an interpolant
+constexpr int kMaxHalfWindow = 200;
+
+// The Savitzky-Golay weights: row d gives the d-th coefficient of the polynomial fitted to a
+// window, in the window's own unit (the offset divided by m), at its centre.
+Eigen::MatrixXd SavitzkyGolayWeights(int m) {
+  Eigen::MatrixXd V(2 * m + 1, kDegree + 1);
+  for (int j = -m; j <= m; ++j) {
+    const double x = static_cast<double>(j) / m;
+    for (int k = 0; k <= kDegree; ++k) V(j + m, k) = std::pow(x, k);
+  }
+  // (V'V)^-1 V' by QR: the least-squares solution for every window at once.
+  return V.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(2 * m + 1, 2 * m + 1));
+}
+
+// sum_j w_j x(k - m + j), for each column of x.
+Eigen::RowVector2d Apply(const Eigen::RowVectorXd& w, const Eigen::MatrixX2d& x, long k, int m) {
+  return w * x.middleRows(k - m, 2 * m + 1);
+}
+
+struct Fit {
+  model::BaseParameters value;
+  Eigen::Matrix<double, model::kBaseParameterCount, model::kBaseParameterCount> covariance;
+  double condition_number;
+  Eigen::VectorXd residual;
+};
+
+// Least squares A x = b with the columns scaled to unit norm; the covariance is s^2 (A'A)^-1
+// with s^2 the residual variance. A singular regressor gives infinite variances, never NaN.
+Fit LeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  constexpr int n = model::kBaseParameterCount;
+  Eigen::Matrix<double, n, 1> scale = A.colwise().norm().transpose();
+  for (int i = 0; i < n; ++i) {
+    if (!(scale(i) > 0.0)) scale(i) = 1.0;  // a column of zeros: not excited at all
+  }
+  const Eigen::MatrixXd As = A * scale.cwiseInverse().asDiagonal();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(As);
+  const Eigen::Matrix<double, n, n> R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd qtb = (qr.householderQ().transpose() * b).head(n);
+  const Eigen::JacobiSVD<Eigen::Matrix<double, n, n>> svd(
+      R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix<double, n, 1>& sigma = svd.singularValues();
+  const double tolerance = sigma(0) * 1e-14;
+  Eigen::Matrix<double, n, 1> inverse;
+  for (int i = 0; i < n; ++i) {
+    inverse(i) = sigma(i) > tolerance ? 1.0 / sigma(i) : 0.0;
+  }
+  const Eigen::Matrix<double, n, 1> xs =
+      svd.matrixV() * inverse.asDiagonal() * svd.matrixU().transpose() * qtb;
+  Fit fit;
+  fit.value = xs.cwiseQuotient(scale);
+  fit.residual = b - A * fit.value;
+  const double dof = std::max<double>(1.0, static_cast<double>(A.rows() - n));
+  const double s2 = fit.residual.squaredNorm() / dof;
+  fit.condition_number =
+      sigma(n - 1) > tolerance ? sigma(0) / sigma(n - 1) : std::numeric_limits<double>::infinity();
+  Eigen::Matrix<double, n, 1> variance_scale;
+  for (int i = 0; i < n; ++i) {
+    variance_scale(i) = sigma(i) > tolerance ? 1.0 / (sigma(i) * sigma(i))
+                                             : std::numeric_limits<double>::infinity();
+  }
+  const Eigen::Matrix<double, n, n> cov_scaled =
+      svd.matrixV() * variance_scale.asDiagonal() * svd.matrixV().transpose();
+  fit.covariance =
+      s2 * scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal();
+  if (sigma(n - 1) <= tolerance) {
+    fit.covariance.setConstant(std::numeric_limits<double>::infinity());
+  }
+  return fit;
+}
+
+// The stacked regressor and torques of every file's interior samples: joint 1's equation,
+// then joint 2's, per sample; each joint's rows divided by `joint_scale`.
+void Stack(const std::vector<Derivatives>& files, const Eigen::Vector2d& joint_scale,
+           Eigen::MatrixXd* A, Eigen::VectorXd* b) {
+  long rows = 0;
+  for (const auto& d : files) rows += 2 * d.q.rows();
+  A->resize(rows, model::kBaseParameterCount);
+  b->resize(rows);
+  long r = 0;
+  for (const auto& d : files) {
+    for (long k = 0; k < d.q.rows(); ++k, r += 2) {
+      const auto Y = model::Regressor(d.q.row(k).transpose(), d.qd.row(k).transpose(),
+                                      d.qdd.row(k).transpose());
+      A->row(r) = Y.row(0) / joint_scale(0);
+      A->row(r + 1) = Y.row(1) / joint_scale(1);
+      (*b)(r) = d.u(k, 0) / joint_scale(0);
+      (*b)(r + 1) = d.u(k, 1) / joint_scale(1);
+    }
+  }
+}
+
+Eigen::Vector2d JointRms(const Eigen::VectorXd& residual) {
+  const long n = residual.size() / 2;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (long k = 0; k < n; ++k) {
+    sum(0) += residual(2 * k) * residual(2 * k);
+    sum(1) += residual(2 * k + 1) * residual(2 * k + 1);
+  }
+  return (sum / static_cast<double>(std::max<long>(1, n))).cwiseSqrt();
+}
+
+// The problems of an estimate, one line each.
+void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Identification* id) {
+  const auto& infos = model::BaseParameterInfos();
+  if (!(id->condition_number <= options.max_condition)) {
+    id->ill_conditioned = true;
+    id->flags.push_back(fmt::format(
+        "ill conditioned: the scaled regressor's condition number is {} (above {:g}): the data "
+        "do not excite every parameter; move every joint over its range, fast and slow",
+        std::isfinite(id->condition_number) ? fmt::format("{:.3g}", id->condition_number)
+                                            : std::string("infinite"),
+        options.max_condition));
+  }
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const auto& info = infos[static_cast<size_t>(i)];
+    const double v = id->value(i), s = id->std(i);
+    if (!(s <= 0.5 * std::abs(v))) {
+      id->ill_conditioned = true;
+      id->flags.push_back(fmt::format("{} = {:.4g} +- {}: not distinguished from zero", info.name,
+                                      v, std::isfinite(s) ? fmt::format("{:.2g}", s) : "inf"));
+    }
+  }
+  std::string why;
+  id->arm = model::Realize(id->value, like, &why);
+  if (!id->arm) id->flags.push_back("physically impossible: " + why);
+}
+
+}  // namespace
+
+Derivatives Differentiate(const MotionData& data, int m) {
+  const long n = data.t.size();
+  const Eigen::MatrixXd W = SavitzkyGolayWeights(m);
+  const double h = data.sample_time() * m;  // the window's unit of time
+  const long interior = n - 2L * m;
+  Derivatives d;
+  d.half_window = m;
+  d.q.resize(interior, 2);
+  d.qd.resize(interior, 2);
+  d.qdd.resize(interior, 2);
+  d.u = data.u.middleRows(m, interior);
+  for (long k = m; k < n - m; ++k) {
+    const long i = k - m;
+    d.q.row(i) = Apply(W.row(0), data.q, k, m);
+    if (data.qd) {
+      d.qd.row(i) = Apply(W.row(0), *data.qd, k, m);
+      d.qdd.row(i) = Apply(W.row(1), *data.qd, k, m) / h;
+    } else {
+      d.qd.row(i) = Apply(W.row(1), data.q, k, m) / h;
+      d.qdd.row(i) = 2.0 * Apply(W.row(2), data.q, k, m) / (h * h);
+    }
+  }
+  return d;
+}
+
+std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, int m) {
+  std::vector<Derivatives> files;
+  files.reserve(data.size());
+  for (const MotionData& file : data) files.push_back(Differentiate(file, m));
+  return files;
+}
+
+// The gain of the acceleration filter of half-width m at angular frequency w (1 is exact).
+double AccelerationGain(int m, double h, double w) {
+  const Eigen::RowVectorXd w2 = SavitzkyGolayWeights(m).row(2);
+  double response = 0.0;
+  for (int j = -m; j <= m; ++j) response += w2(j + m) * std::cos(w * j * h);
+  return 2.0 * response / ((m * h) * (m * h)) / (-w * w);
+}
+
+// The motion's effective angular frequency, rms(qdd) / rms(qd), at half-width m.
+double EffectiveFrequency(const std::vector<Derivatives>& files) {
+  double qd2 = 0.0, qdd2 = 0.0;
+  for (const auto& d : files) {
+    qd2 += d.qd.squaredNorm();
+    qdd2 += d.qdd.squaredNorm();
+  }
+  return qd2 > 0.0 ? std::sqrt(qdd2 / qd2) : 0.0;
+}
+
+int ChooseHalfWindow(const std::vector<MotionData>& data) {
+  long shortest = std::numeric_limits<long>::max();
+  for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
+  const int top = static_cast<int>(std::min<long>(kMaxHalfWindow, shortest / 4));
+  int best = kMinHalfWindow;
+  double best_rms = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  for (int m = kMinHalfWindow; m <= top; m = std::max(m + 1, static_cast<int>(m * 1.3))) {
+    Stack(DifferentiateAll(data, m), Eigen::Vector2d::Ones(), &A, &b);
+    const double rms =
+        LeastSquares(A, b).residual.norm() / std::sqrt(static_cast<double>(b.size()));
+    if (rms < best_rms) {
+      best_rms = rms;
+      best = m;
+    }
+  }
+  // No wider than the acceleration filter stays exact (0.1 %) up to twice the motion's
+  // effective frequency: the torques alone would accept an attenuated, biasing window.
+  const double h = data.front().sample_time();
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    const double w = 2.0 * EffectiveFrequency(DifferentiateAll(data, best));
+    if (!(w > 0.0)) break;
+    while (best > kMinHalfWindow && std::abs(AccelerationGain(best, h, w) - 1.0) > 1e-3) {
+      best = std::max(kMinHalfWindow, static_cast<int>(best / 1.3));
+    }
+  }
+  return best;
+}
+
+Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
+                        const IdentifyOptions& options) {
+  // Stage 1: the differentiator's window, and the derivatives of each file.
+  long shortest = std::numeric_limits<long>::max();
+  for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
+  const int m = options.half_window ? *options.half_window : ChooseHalfWindow(data);
+  if (m < kMinHalfWindow || 2L * m + 1 + model::kBaseParameterCount > shortest) {
+    throw DataError(fmt::format("{} samples are too few for a differentiator window of {}",
+                                shortest, 2 * m + 1));
+  }
+  const std::vector<Derivatives> files = DifferentiateAll(data, m);
+  Identification id;
+  for (const auto& d : files) {
+    id.half_windows.push_back(m);
+    id.samples += d.q.rows();
+  }
+  // Stage 2: ordinary least squares, for each joint's residual level.
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  Stack(files, Eigen::Vector2d::Ones(), &A, &b);
+  const Eigen::Vector2d ols_rms = JointRms(LeastSquares(A, b).residual);
+  // Stage 3: each joint weighted by its residual level (a floor keeps noise-free data finite).
+  const double floor = 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
+  const Eigen::Vector2d joint_scale = ols_rms.cwiseMax(floor);
+  Stack(files, joint_scale, &A, &b);
+  const Fit fit = LeastSquares(A, b);
+  id.value = fit.value;
+  id.covariance = fit.covariance;
+  id.std = fit.covariance.diagonal().cwiseSqrt();
+  id.condition_number = fit.condition_number;
+  id.residual_rms = JointRms(fit.residual).cwiseProduct(joint_scale);
+  // Stage 4: what the estimate can be trusted for.
+  Judge(options, like, &id);
+  return id;
+}
+
+}  // namespace armctl::ident

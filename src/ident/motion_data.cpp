@@ -1,0 +1,179 @@
+#include "armctl/ident/motion_data.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <vector>
+
+namespace armctl::ident {
+
+namespace {
+
+// The columns a motion file has, in the order MotionData holds them.
+constexpr std::array<std::string_view, 7> kColumns = {"t", "q1", "q2", "u1", "u2", "dq1", "dq2"};
+constexpr int kRequired = 5;  // t .. u2
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  return s;
+}
+
+// Printable, bounded: a field of the user's in a message.
+std::string Shown(std::string_view s) {
+  std::string out;
+  for (char c : s.substr(0, 32)) out += (c >= ' ' && c <= '~') ? c : '?';
+  return out;
+}
+
+// The fields of one line.
+std::vector<std::string_view> Fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  size_t start = 0;
+  for (size_t comma = line.find(',');; comma = line.find(',', start)) {
+    fields.push_back(
+        Trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+// Where each of kColumns is in the header (-1: absent).
+std::array<int, kColumns.size()> HeaderColumns(std::string_view header, const std::string& source) {
+  std::array<int, kColumns.size()> where;
+  where.fill(-1);
+  const std::vector<std::string_view> names = Fields(header);
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto it = std::find(kColumns.begin(), kColumns.end(), names[i]);
+    if (it == kColumns.end()) {
+      throw DataError(
+          fmt::format("{}:1: column {}: unknown column '{}' (expected t,q1,q2,u1,u2 "
+                      "and optionally dq1,dq2)",
+                      source, i + 1, Shown(names[i])));
+    }
+    int& slot = where[static_cast<size_t>(it - kColumns.begin())];
+    if (slot >= 0) {
+      throw DataError(fmt::format("{}:1: column {}: '{}' appears twice", source, i + 1, *it));
+    }
+    slot = static_cast<int>(i);
+  }
+  for (int c = 0; c < kRequired; ++c) {
+    if (where[static_cast<size_t>(c)] < 0) {
+      throw DataError(fmt::format("{}:1: missing column '{}' (the header needs t,q1,q2,u1,u2)",
+                                  source, kColumns[static_cast<size_t>(c)]));
+    }
+  }
+  if ((where[5] < 0) != (where[6] < 0)) {
+    throw DataError(fmt::format("{}:1: give both dq1 and dq2, or neither", source));
+  }
+  return where;
+}
+
+double Number(std::string_view field, const std::string& source, long line,
+              std::string_view column) {
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
+  if (ec != std::errc() || end != field.data() + field.size() || field.empty()) {
+    throw DataError(
+        fmt::format("{}:{}: column {}: '{}' is not a number", source, line, column, Shown(field)));
+  }
+  if (!std::isfinite(v)) {
+    throw DataError(
+        fmt::format("{}:{}: column {}: {} is not finite", source, line, column, Shown(field)));
+  }
+  return v;
+}
+
+// The times increase at one rate.
+void RequireFixedRate(const Eigen::VectorXd& t, const std::string& source) {
+  const long n = t.size();
+  const double dt = (t(n - 1) - t(0)) / static_cast<double>(n - 1);
+  for (long k = 1; k < n; ++k) {
+    const double step = t(k) - t(k - 1);
+    if (!(step > 0.0)) {
+      throw DataError(fmt::format("{}:{}: column t: {} does not increase (after {})", source, k + 2,
+                                  t(k), t(k - 1)));
+    }
+    if (std::abs(step - dt) > kRateTolerance * dt) {
+      throw DataError(
+          fmt::format("{}:{}: column t: a step of {:.6g} s where the rate is {:.6g} s: "
+                      "resample the data to a fixed rate",
+                      source, k + 2, step, dt));
+    }
+  }
+}
+
+}  // namespace
+
+MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
+  std::vector<std::string_view> lines;
+  for (size_t start = 0; start < text.size();) {
+    const size_t end = std::min(text.find('\n', start), text.size());
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  while (!lines.empty() && Trim(lines.back()).empty()) lines.pop_back();
+  if (lines.empty()) throw DataError(fmt::format("{}: empty: no header t,q1,q2,u1,u2", source));
+  const auto where = HeaderColumns(lines[0], source);
+  const size_t width = Fields(lines[0]).size();
+  const long n = static_cast<long>(lines.size()) - 1;
+  if (n < kMinMotionSamples) {
+    throw DataError(fmt::format("{}: {} samples: at least {} are needed to identify the arm",
+                                source, n, kMinMotionSamples));
+  }
+  const bool velocities = where[5] >= 0;
+  MotionData data;
+  data.source = source;
+  data.t.resize(n);
+  data.q.resize(n, 2);
+  data.u.resize(n, 2);
+  if (velocities) data.qd = Eigen::MatrixX2d(n, 2);
+  for (long k = 0; k < n; ++k) {
+    const long line = k + 2;
+    const std::vector<std::string_view> fields = Fields(lines[static_cast<size_t>(k + 1)]);
+    if (fields.size() != width) {
+      throw DataError(fmt::format("{}:{}: {} fields where the header has {}", source, line,
+                                  fields.size(), width));
+    }
+    const auto value = [&](int c) {
+      return Number(fields[static_cast<size_t>(where[static_cast<size_t>(c)])], source, line,
+                    kColumns[static_cast<size_t>(c)]);
+    };
+    data.t(k) = value(0);
+    data.q.row(k) << value(1), value(2);
+    data.u.row(k) << value(3), value(4);
+    if (velocities) data.qd->row(k) << value(5), value(6);
+  }
+  RequireFixedRate(data.t, source);
+  return data;
+}
+
+MotionData ReadMotionCsv(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::is_regular_file(status)) {
+    throw DataError(
+        fmt::format("{}: {}", path.string(),
+                    ec ? "cannot be read (" + ec.message() + ")" : "not a regular file"));
+  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxMotionBytes) {
+    throw DataError(fmt::format(
+        "{}: {}", path.string(),
+        ec ? "cannot be read" : fmt::format("larger than {} MiB", kMaxMotionBytes >> 20)));
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in.good() && !in.eof()) throw DataError(fmt::format("{}: cannot be read", path.string()));
+  return ParseMotionCsv(text.str(), path.string());
+}
+
+}  // namespace armctl::ident
