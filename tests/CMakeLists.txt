@@ -86,6 +86,7 @@ target_compile_definitions(codegen_test PRIVATE
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_export_test.cpp
+  cli/cli_identify_test.cpp
   cli/cli_model_test.cpp
   cli/cli_simulate_test.cpp
   cli/cli_sweep_test.cpp

@@ -112,6 +112,10 @@ void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
 void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
                          std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
+/// Registers the identify command.
+void RegisterIdentifyCommands(CLI::App& app, const GlobalOptions& global,
+                              std::vector<std::pair<CLI::App*, CommandBody>>& commands);
+
 /// Registers the export command.
 void RegisterExportCommands(CLI::App& app, const GlobalOptions& global,
                             std::vector<std::pair<CLI::App*, CommandBody>>& commands);

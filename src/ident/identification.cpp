@@ -15,6 +15,7 @@ namespace {
 constexpr int kDegree = 4;         // of the Savitzky-Golay polynomial
 constexpr int kMinHalfWindow = 3;  // 2m + 1 > kDegree + 1: a smoother, not an interpolant
 constexpr int kMaxHalfWindow = 200;
+constexpr long kChoiceSamples = 20000;  // the window is chosen on about this many samples
 
 // The Savitzky-Golay weights: row d gives the d-th coefficient of the polynomial fitted to a
 // window, in the window's own unit (the offset divided by m), at its centre.
@@ -143,19 +144,20 @@ void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Ide
 
 }  // namespace
 
-Derivatives Differentiate(const MotionData& data, int m) {
+Derivatives Differentiate(const MotionData& data, int m, long stride) {
   const long n = data.t.size();
   const Eigen::MatrixXd W = SavitzkyGolayWeights(m);
   const double h = data.sample_time() * m;  // the window's unit of time
-  const long interior = n - 2L * m;
+  const long interior = (n - 2L * m + stride - 1) / stride;
   Derivatives d;
   d.half_window = m;
   d.q.resize(interior, 2);
   d.qd.resize(interior, 2);
   d.qdd.resize(interior, 2);
-  d.u = data.u.middleRows(m, interior);
-  for (long k = m; k < n - m; ++k) {
-    const long i = k - m;
+  d.u.resize(interior, 2);
+  for (long i = 0; i < interior; ++i) {
+    const long k = m + i * stride;
+    d.u.row(i) = data.u.row(k);
     d.q.row(i) = Apply(W.row(0), data.q, k, m);
     if (data.qd) {
       d.qd.row(i) = Apply(W.row(0), *data.qd, k, m);
@@ -168,10 +170,10 @@ Derivatives Differentiate(const MotionData& data, int m) {
   return d;
 }
 
-std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, int m) {
+std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, int m, long stride) {
   std::vector<Derivatives> files;
   files.reserve(data.size());
-  for (const MotionData& file : data) files.push_back(Differentiate(file, m));
+  for (const MotionData& file : data) files.push_back(Differentiate(file, m, stride));
   return files;
 }
 
@@ -197,12 +199,16 @@ int ChooseHalfWindow(const std::vector<MotionData>& data) {
   long shortest = std::numeric_limits<long>::max();
   for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
   const int top = static_cast<int>(std::min<long>(kMaxHalfWindow, shortest / 4));
+  // The choice is judged on every stride-th sample: about kChoiceSamples in all.
+  long total = 0;
+  for (const MotionData& file : data) total += file.t.size();
+  const long stride = std::max<long>(1, total / kChoiceSamples);
   int best = kMinHalfWindow;
   double best_rms = std::numeric_limits<double>::infinity();
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
   for (int m = kMinHalfWindow; m <= top; m = std::max(m + 1, static_cast<int>(m * 1.3))) {
-    Stack(DifferentiateAll(data, m), Eigen::Vector2d::Ones(), &A, &b);
+    Stack(DifferentiateAll(data, m, stride), Eigen::Vector2d::Ones(), &A, &b);
     const double rms =
         LeastSquares(A, b).residual.norm() / std::sqrt(static_cast<double>(b.size()));
     if (rms < best_rms) {
@@ -211,14 +217,13 @@ int ChooseHalfWindow(const std::vector<MotionData>& data) {
     }
   }
   // No wider than the acceleration filter stays exact (0.1 %) up to twice the motion's
-  // effective frequency: the torques alone would accept an attenuated, biasing window.
+  // effective frequency: the torques alone would accept an attenuated, biasing window. The
+  // frequency is measured at the chosen (widest, least noisy) window: narrower ones would
+  // count their noise as motion.
   const double h = data.front().sample_time();
-  for (int iteration = 0; iteration < 3; ++iteration) {
-    const double w = 2.0 * EffectiveFrequency(DifferentiateAll(data, best));
-    if (!(w > 0.0)) break;
-    while (best > kMinHalfWindow && std::abs(AccelerationGain(best, h, w) - 1.0) > 1e-3) {
-      best = std::max(kMinHalfWindow, static_cast<int>(best / 1.3));
-    }
+  const double w = 2.0 * EffectiveFrequency(DifferentiateAll(data, best, stride));
+  while (w > 0.0 && best > kMinHalfWindow && std::abs(AccelerationGain(best, h, w) - 1.0) > 1e-3) {
+    best = std::max(kMinHalfWindow, static_cast<int>(best / 1.3));
   }
   return best;
 }
@@ -233,7 +238,7 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
     throw DataError(fmt::format("{} samples are too few for a differentiator window of {}",
                                 shortest, 2 * m + 1));
   }
-  const std::vector<Derivatives> files = DifferentiateAll(data, m);
+  const std::vector<Derivatives> files = DifferentiateAll(data, m, 1);
   Identification id;
   for (const auto& d : files) {
     id.half_windows.push_back(m);

@@ -18,42 +18,9 @@
 namespace armctl::ident {
 namespace {
 
-// A finite Fourier series per joint (base frequency 0.2 Hz, 5 harmonics) and its derivatives.
-struct Trajectory {
-  Eigen::Vector2d q, qd, qdd;
-};
-Trajectory FourierAt(double t) {
-  const double w = 2.0 * std::numbers::pi * 0.2;
-  Trajectory x{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
-  for (int j = 0; j < 2; ++j) {
-    for (int l = 1; l <= 5; ++l) {
-      const double a = 0.25 / l * (j == 0 ? 1.0 : -0.8), b = 0.15 / l * (j == 0 ? 0.7 : 1.0);
-      const double wl = w * l, phase = wl * t + 0.3 * j;
-      x.q(j) += a * std::sin(phase) + b * std::cos(phase);
-      x.qd(j) += wl * (a * std::cos(phase) - b * std::sin(phase));
-      x.qdd(j) += -wl * wl * (a * std::sin(phase) + b * std::cos(phase));
-    }
-  }
-  return x;
-}
-
-// A CSV of the arm following the series for `seconds` at `rate` Hz, torques from the model's
-// inverse dynamics, noise of the given deviations on q and u.
 std::string Csv(const model::ArmParameters& arm, double seconds, double rate, double q_noise,
                 double u_noise, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
-  std::string csv = "t,q1,q2,u1,u2\n";
-  const long n = static_cast<long>(seconds * rate);
-  for (long k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / rate;
-    const Trajectory x = FourierAt(t);
-    const Eigen::Vector2d u = model::InverseDynamics(arm, x.q, x.qd, x.qdd);
-    csv += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", t,
-                       x.q(0) + q_noise * normal(rng), x.q(1) + q_noise * normal(rng),
-                       u(0) + u_noise * normal(rng), u(1) + u_noise * normal(rng));
-  }
-  return csv;
+  return testing::FourierMotionCsv(arm, seconds, rate, q_noise, u_noise, seed);
 }
 
 class IdentifyArmTest : public ::testing::TestWithParam<model::ArmParameters> {};

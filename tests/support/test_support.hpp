@@ -5,6 +5,7 @@
 // for the CLI binary.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -72,6 +73,12 @@ void WriteText(const std::filesystem::path& path, const std::string& text);
 /// `j` without its wall times (every key holding "seconds", and "solve_time_s"), at any depth:
 /// what may differ between two runs of the same study.
 nlohmann::json WithoutTimings(nlohmann::json j);
+
+/// A motion file (t,q1,q2,u1,u2) of `arm` following a finite Fourier series per joint (base
+/// frequency 0.2 Hz, 5 harmonics, |q| < 1 rad) for `seconds` at `rate` Hz, the torques from the
+/// model's inverse dynamics, Gaussian noise of the given deviations on q and u.
+std::string FourierMotionCsv(const model::ArmParameters& arm, double seconds, double rate,
+                             double q_noise, double u_noise, std::uint64_t seed);
 
 /// Number of lines in s (a final line without '\n' counts).
 int CountLines(const std::string& s);

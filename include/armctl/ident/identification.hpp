@@ -46,13 +46,14 @@ struct Derivatives {
   int half_window = 0;
 };
 
-/// Savitzky-Golay derivatives of `data` with half-width m (see the header): velocities from
-/// the angles, or from the measured velocities when the file has them; accelerations from the
-/// same. Precondition: 2m + 1 <= samples, m >= 2.
-Derivatives Differentiate(const MotionData& data, int half_window);
+/// Savitzky-Golay derivatives of `data` with half-width m (see the header) at every
+/// stride-th interior sample: velocities from the angles, or from the measured velocities when
+/// the file has them; accelerations from the same. Precondition: 2m + 1 <= samples, m >= 3.
+Derivatives Differentiate(const MotionData& data, int half_window, long stride = 1);
 
 /// Derivatives of every file with one half-width.
-std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, int half_window);
+std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, int half_window,
+                                          long stride = 1);
 
 /// The half-width m (3 up to a quarter of the shortest file's samples, at most 200) whose
 /// derivatives explain the measured torques best: the smallest residual of the least-squares

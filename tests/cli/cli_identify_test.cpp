@@ -1,0 +1,84 @@
+// End-to-end tests of `armctl identify`: its JSON contract, the identified scenario it writes
+// (which loads as it is, with the arm's dynamics), and bad input.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "armctl/model/base_parameters.hpp"
+#include "armctl/scenario/scenario.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl {
+namespace {
+
+using testing::RunCliArgs;
+
+TEST(CliIdentifyTest, JsonContractAndAScenarioThatLoads) {
+  const auto dir = testing::MakeTempDir("cli-identify");
+  const model::ArmParameters arm = testing::OtherArm();
+  testing::WriteText(dir / "a.csv", testing::FourierMotionCsv(arm, 6.0, 500.0, 0.0, 0.0, 1));
+  testing::WriteText(dir / "b.csv", testing::FourierMotionCsv(arm, 6.0, 500.0, 0.0, 0.0, 2));
+  const auto r = RunCliArgs(
+      {"identify", "--data", "a.csv", "--data", "b.csv", "--json", "--out", "ident"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out)["identification"];
+  const model::BaseParameters truth = model::BaseOf(arm);
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const std::string name(model::BaseParameterInfos()[static_cast<size_t>(i)].name);
+    ASSERT_TRUE(j["base_parameters"].contains(name)) << name;
+    EXPECT_NEAR(j["base_parameters"][name]["value"].get<double>(), truth(i), 1e-6 * truth(i))
+        << name;
+    EXPECT_TRUE(j["base_parameters"][name]["std"].is_number()) << name;
+    EXPECT_DOUBLE_EQ(j["plant"][name].get<double>(),
+                     j["base_parameters"][name]["value"].get<double>());
+  }
+  for (const char* key : {"condition_number", "residual_rms", "samples"}) {
+    EXPECT_TRUE(j[key].is_number()) << key;
+  }
+  EXPECT_LT(j["condition_number"].get<double>(), 1e3);
+  EXPECT_EQ(j["samples"].get<long>(), 2 * (3000 - 2 * j["half_window"].get<long>()));
+  EXPECT_FALSE(j["ill_conditioned"].get<bool>());
+  // The scenario loads as it is, and its arm has the identified dynamics.
+  const scenario::Scenario s = scenario::LoadScenarioFile(dir / "ident/identified.toml");
+  EXPECT_EQ(s.name, "identified");
+  EXPECT_NE(s.description.find("a.csv, b.csv"), std::string::npos);
+  EXPECT_LE((model::BaseOf(s.plant) - truth).cwiseQuotient(truth).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(dir / "ident/.armctl-output"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliIdentifyTest, BadFilesAndDataThatDetermineNothing) {
+  const auto dir = testing::MakeTempDir("cli-identify-bad");
+  std::string bad = "t,q1,q2,u1,u2\n";
+  for (int k = 0; k < 60; ++k)
+    bad += k == 30 ? "0.3,0.1,nan,1,2\n" : fmt::format("{},0.1,0.2,1,2\n", k * 0.01);
+  testing::WriteText(dir / "bad.csv", bad);
+  auto r = RunCliArgs({"identify", "--data", "bad.csv", "--out", "ident"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.csv:32: column q2: nan is not finite"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "ident"));
+  r = RunCliArgs({"identify", "--data", "missing.csv"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing.csv"), std::string::npos) << r.err;
+  // An arm held still: printed, flagged, refused (exit 3), nothing written.
+  std::string still = "t,q1,q2,u1,u2\n";
+  for (int k = 0; k < 2000; ++k) {
+    still += fmt::format("{},{},{},{},{}\n", k * 1e-3, 0.3 + 1e-5 * ((k * 7919) % 13 - 6),
+                         -0.2 + 1e-5 * ((k * 104729) % 11 - 5), 10.0 + 0.01 * ((k * 31) % 7 - 3),
+                         1.0 + 0.01 * ((k * 17) % 5 - 2));
+  }
+  testing::WriteText(dir / "still.csv", still);
+  r = RunCliArgs({"identify", "--data", "still.csv", "--json", "--out", "ident"}, dir);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["identification"]["ill_conditioned"].get<bool>());
+  EXPECT_NE(r.err.find("do not determine a physical arm"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "ident"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace armctl
