@@ -96,6 +96,18 @@ std::string IdentifiedToml(const ident::Identification& id, const model::ArmPara
   }
   s += fmt::format("l2 = {}  # m, not identifiable from joint motion: as given\n", like.l2);
   s += fmt::format("g = {}  # m/s^2\n", like.g);
+  // The robustness study's arms: each parameter normal about its estimate with its standard
+  // deviation ([uncertainty]'s normal has sigma = (max - min) / 6), truncated at 3 sigma.
+  s += "\n# The estimate's uncertainty, for armctl robustness: normal, sigma = the std.\n"
+       "[uncertainty]\n";
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
+    const double lo =
+        i >= 5 ? std::max(0.0, id.value(i) - 3.0 * id.std(i)) : id.value(i) - 3.0 * id.std(i);
+    s += fmt::format("{} = {{ min = {}, max = {} }}\n", info.name, lo,
+                     id.value(i) + 3.0 * id.std(i));
+  }
+  s += "distribution = \"normal\"\nsamples = 1000\n";
   return s;
 }
 
@@ -123,7 +135,16 @@ int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
                                        id.flags.front(), folder ? ": nothing written" : ""));
   }
   if (folder) {
-    folder->Write("identified.toml", IdentifiedToml(id, s.plant, args.data));
+    const std::string toml = IdentifiedToml(id, s.plant, args.data);
+    try {  // what is written must load as it is
+      (void)scenario::ParseScenario(toml, "identified.toml");
+    } catch (const scenario::ScenarioError& e) {
+      throw NumericalRefusal(
+          fmt::format("identify: the identified arm's scenario would not load "
+                      "({}): nothing written",
+                      e.what()));
+    }
+    folder->Write("identified.toml", toml);
     folder->Commit();
   }
   return kOk;

@@ -131,10 +131,11 @@ void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Ide
   for (int i = 0; i < model::kBaseParameterCount; ++i) {
     const auto& info = infos[static_cast<size_t>(i)];
     const double v = id->value(i), s = id->std(i);
-    if (!(s <= 0.5 * std::abs(v))) {
+    if (!(3.0 * s < std::abs(v))) {
       id->ill_conditioned = true;
-      id->flags.push_back(fmt::format("{} = {:.4g} +- {}: not distinguished from zero", info.name,
-                                      v, std::isfinite(s) ? fmt::format("{:.2g}", s) : "inf"));
+      id->flags.push_back(fmt::format("{} = {:.4g} +- {}: not distinguished from zero at 3 sigma",
+                                      info.name, v,
+                                      std::isfinite(s) ? fmt::format("{:.2g}", s) : "inf"));
     }
   }
   std::string why;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -752,6 +753,53 @@ UncertainParameter ReadUncertainParameter(TableReader& reader, std::string_view 
   return u;
 }
 
+// The base parameters an [uncertainty] table may vary instead of the physical ones (an
+// identified arm's intervals); d1 and d2 are [plant] keys already.
+const std::array<model::ParameterField, 5>& BaseUncertaintyFields() {
+  static const std::array<model::ParameterField, 5> fields = {{
+      {"J1", nullptr, "kg m^2", "base parameter", model::ParameterBound::kPositive},
+      {"J12", nullptr, "kg m^2", "base parameter", model::ParameterBound::kPositive},
+      {"J2", nullptr, "kg m^2", "base parameter", model::ParameterBound::kPositive},
+      {"mg1", nullptr, "N m", "base parameter", model::ParameterBound::kPositive},
+      {"mg2", nullptr, "N m", "base parameter", model::ParameterBound::kPositive},
+  }};
+  return fields;
+}
+
+// Base parameters in [uncertainty]: not beside the physical keys they combine, and every
+// corner of their box an arm that exists (model::Realize).
+void RequireRealisableBaseBox(TableReader& reader, const UncertaintySpec& spec,
+                              const model::ArmParameters& plant) {
+  std::vector<std::pair<int, const UncertainParameter*>> base;
+  for (const UncertainParameter& p : spec.parameters) {
+    for (size_t i = 0; i < BaseUncertaintyFields().size(); ++i) {
+      if (p.name == BaseUncertaintyFields()[i].name) base.emplace_back(static_cast<int>(i), &p);
+    }
+  }
+  if (base.empty()) return;
+  for (const UncertainParameter& p : spec.parameters) {
+    for (const std::string_view physical :
+         {"m1", "m2", "l1", "lc1", "lc2", "I1", "I2", "payload"}) {
+      if (p.name == physical) {
+        reader.Fail(p.name,
+                    "cannot vary beside base parameters (J1, J12, J2, mg1, mg2): give the "
+                    "uncertainty by one kind");
+      }
+    }
+  }
+  for (unsigned corner = 0; corner < (1U << base.size()); ++corner) {
+    model::BaseParameters pi = model::BaseOf(plant);
+    for (size_t k = 0; k < base.size(); ++k) {
+      pi(base[k].first) = (corner >> k) & 1U ? base[k].second->max : base[k].second->min;
+    }
+    std::string why;
+    if (!model::Realize(pi, plant, &why)) {
+      reader.Fail(base.front().second->name,
+                  fmt::format("the box reaches base parameters of no physical arm: {}", why));
+    }
+  }
+}
+
 // The [uncertainty] table.
 UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters& plant) {
   UncertaintySpec spec;
@@ -759,6 +807,14 @@ UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters&
     if (reader.Get(field.name) != nullptr) {
       spec.parameters.push_back(
           ReadUncertainParameter(reader, field.name, &field, plant.*field.member));
+    }
+  }
+  const model::BaseParameters nominal_base = model::BaseOf(plant);
+  for (size_t i = 0; i < BaseUncertaintyFields().size(); ++i) {
+    const model::ParameterField& field = BaseUncertaintyFields()[i];
+    if (reader.Get(field.name) != nullptr) {
+      spec.parameters.push_back(
+          ReadUncertainParameter(reader, field.name, &field, nominal_base(static_cast<int>(i))));
     }
   }
   if (reader.Get("payload") != nullptr) {
@@ -781,6 +837,7 @@ UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters&
     spec.seed = static_cast<std::uint64_t>(*v);
   }
   reader.RejectUnknownKeys();
+  RequireRealisableBaseBox(reader, spec, plant);
   return spec;
 }
 
@@ -805,6 +862,17 @@ void RequireRobustDesignsHaveTheirBox(const Scenario& s) {
     if (!s.uncertainty) {
       throw ScenarioError(s.source, c.line, "robust",
                           fmt::format("controller '{}': needs an [uncertainty] table", c.name));
+    }
+    for (const UncertainParameter& p : s.uncertainty->parameters) {
+      for (const auto& base : BaseUncertaintyFields()) {
+        if (p.name == base.name) {
+          throw ScenarioError(s.source, c.line, "robust",
+                              fmt::format("controller '{}': a robust PDC over base-parameter "
+                                          "uncertainty ({}) is not supported: give the box by "
+                                          "[plant] keys",
+                                          c.name, p.name));
+        }
+      }
     }
     try {
       fuzzy::UncertainArmModel(RangesOf(s.plant, *s.uncertainty), ts->ts.box,

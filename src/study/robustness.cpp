@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "armctl/cluster/archive.hpp"
+#include "armctl/model/base_parameters.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/roa.hpp"
 #include "messages.hpp"
@@ -378,6 +379,8 @@ model::ArmParameters SampledArm(const model::ArmParameters& nominal,
                                 const std::vector<double>& values) {
   model::ArmParameters arm = nominal;
   double payload = 0.0;
+  model::BaseParameters base = model::BaseParameters::Zero();
+  bool by_base = false;
   for (size_t k = 0; k < spec.parameters.size(); ++k) {
     const std::string& name = spec.parameters[k].name;
     if (name == "payload") {
@@ -387,6 +390,28 @@ model::ArmParameters SampledArm(const model::ArmParameters& nominal,
     for (const model::ParameterField& field : model::ArmParameterFields()) {
       if (field.name == name) arm.*field.member = values[k];
     }
+    for (int i = 0; i < 5; ++i) {  // J1 .. mg2: the arm by its base parameters
+      if (model::BaseParameterInfos()[static_cast<size_t>(i)].name == name) {
+        if (!by_base) base = model::BaseOf(nominal);
+        base(i) = values[k];
+        by_base = true;
+      }
+    }
+  }
+  if (by_base) {
+    base(5) = arm.d1;
+    base(6) = arm.d2;
+    std::string why;
+    const auto realized = model::Realize(base, arm, &why);
+    // The scenario checked every corner of the box; the realisation's constraints are not all
+    // convex, so an interior point may still have no arm: the box is then too wide.
+    if (!realized) {
+      throw std::invalid_argument(
+          "uncertainty: a sampled set of base parameters has no physical "
+          "arm (" +
+          why + "): narrow the box");
+    }
+    arm = *realized;
   }
   return model::WithPayload(arm, payload);
 }

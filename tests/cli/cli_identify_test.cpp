@@ -47,6 +47,20 @@ TEST(CliIdentifyTest, JsonContractAndAScenarioThatLoads) {
   EXPECT_NE(s.description.find("a.csv, b.csv"), std::string::npos);
   EXPECT_LE((model::BaseOf(s.plant) - truth).cwiseQuotient(truth).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_TRUE(std::filesystem::exists(dir / "ident/.armctl-output"));
+  // Its [uncertainty]: each base parameter normal about its estimate with its std.
+  ASSERT_TRUE(s.uncertainty);
+  EXPECT_EQ(s.uncertainty->distribution, scenario::Distribution::kNormal);
+  ASSERT_EQ(s.uncertainty->parameters.size(), 7u);
+  for (const auto& p : s.uncertainty->parameters) {
+    const auto& estimate = j["base_parameters"][p.name];
+    EXPECT_NEAR(0.5 * (p.min + p.max), estimate["value"].get<double>(),
+                1e-9 * std::abs(estimate["value"].get<double>()))
+        << p.name;
+    EXPECT_NEAR((p.max - p.min) / 6.0, estimate["std"].get<double>(),
+                1e-9 * estimate["std"].get<double>() +
+                    1e-15 * std::abs(estimate["value"].get<double>()))  // min, max rounded
+        << p.name;
+  }
   std::filesystem::remove_all(dir);
 }
 

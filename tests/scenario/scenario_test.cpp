@@ -56,6 +56,17 @@ TEST(ScenarioTest, PlantByBaseParametersHasThoseDynamics) {
   EXPECT_LE((model::BaseOf(again.plant) - pi).cwiseQuotient(pi).cwiseAbs().maxCoeff(), 1e-13);
 }
 
+// An [uncertainty] by base parameters round-trips, its nominal values the plant's base set.
+TEST(ScenarioTest, UncertaintyByBaseParametersRoundTrips) {
+  const Scenario s = ParseScenario(
+      "[uncertainty]\nJ12 = { rel = 0.1 }\nmg1 = { min = 38, max = 39 }\n", "base.toml");
+  ASSERT_EQ(s.uncertainty->parameters.size(), 2u);
+  EXPECT_EQ(s.uncertainty->parameters[0].name, "J12");
+  EXPECT_DOUBLE_EQ(s.uncertainty->parameters[0].min, 0.9 * model::BaseOf(s.plant)(1));
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  EXPECT_EQ(ToToml(back), ToToml(s));
+}
+
 TEST(ScenarioTest, IntegersAreAcceptedAsNumbers) {
   const Scenario s = ParseScenario("[plant]\nm1 = 20\nd1 = 0\n", "int.toml");
   EXPECT_EQ(s.plant.m1, 20.0);
@@ -105,6 +116,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"base parameters of no physical arm",
                  "[plant]\nJ1 = 0.1\nJ12 = 0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
                  "plant.J1: J1 = 0.1 is below what link 2 alone gives joint 1"},
+        BadInput{"base parameters varied beside physical ones",
+                 "[uncertainty]\nJ1 = { rel = 0.1 }\nm2 = { rel = 0.1 }\n",
+                 "uncertainty.m2: cannot vary beside base parameters"},
+        BadInput{"a base box reaching no physical arm",
+                 "[uncertainty]\nJ1 = { min = 0.1, max = 2.5 }\n",
+                 "uncertainty.J1: the box reaches base parameters of no physical arm"},
+        BadInput{"a robust PDC over base parameters",
+                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
+                 "robust = true\n[uncertainty]\nJ1 = { rel = 0.01 }\n",
+                 "a robust PDC over base-parameter uncertainty (J1) is not supported"},
         BadInput{"a negative base parameter",
                  "[plant]\nJ1 = 2.4\nJ12 = -0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
                  "plant.J1: J12 = -0.08: a physical arm has J12 > 0"},

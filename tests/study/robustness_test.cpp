@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "armctl/linear/linearization.hpp"
+#include "armctl/model/base_parameters.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/simulate.hpp"
@@ -97,6 +98,31 @@ TEST(RobustnessTest, SamplesFollowTheirDistributionAndDependOnSeedAndIndexOnly) 
   // Normal with sigma = width / 6 truncated at 3 sigma: its sigma is 0.9866 of the untruncated.
   EXPECT_NEAR(sum / n, 25.0, 5.0 * (10.0 / 6.0) / std::sqrt(n));
   EXPECT_NEAR(std::sqrt(squares / n), 0.9866 * 10.0 / 6.0, 0.02);
+}
+
+// An uncertainty given by base parameters (an identified arm's) samples arms with exactly the
+// sampled base values, the others at their nominal ones.
+TEST(RobustnessTest, BaseParameterUncertaintySamplesArmsWithThoseDynamics) {
+  const scenario::Scenario s = scenario::ParseScenario(
+      "[uncertainty]\nJ1 = { rel = 0.05 }\nmg2 = { min = 1.7, max = 1.9 }\nd2 = { rel = 0.2 }\n"
+      "distribution = \"normal\"\n",
+      "base.toml");
+  const model::BaseParameters nominal = model::BaseOf(s.plant);
+  for (int index = 0; index < 50; ++index) {
+    const std::vector<double> values = study::SampleParameters(*s.uncertainty, 1, index);
+    const model::ArmParameters arm = study::SampledArm(s.plant, *s.uncertainty, values);
+    ASSERT_TRUE(arm.Validate());
+    model::BaseParameters expected = nominal;
+    for (size_t k = 0; k < values.size(); ++k) {
+      const std::string& name = s.uncertainty->parameters[k].name;
+      for (int i = 0; i < model::kBaseParameterCount; ++i) {
+        if (model::BaseParameterInfos()[static_cast<size_t>(i)].name == name)
+          expected(i) = values[k];
+      }
+    }
+    EXPECT_LE((model::BaseOf(arm) - expected).cwiseQuotient(expected).cwiseAbs().maxCoeff(), 1e-13)
+        << index;
+  }
 }
 
 TEST(RobustnessTest, AZeroWidthUncertaintyIsTheNominalRunForEverySample) {

@@ -20,7 +20,7 @@
 // sigma^2 (A' W A)^-1, the standard deviations its diagonal's roots; the condition number is
 // that of the weighted regressor with its columns scaled to unit norm (so that units do not
 // count). An estimate whose regressor is ill conditioned, or any of whose parameters is not
-// distinguished from zero (std above half its value), is reported as not identified.
+// distinguished from zero (3 std at least its value), is reported as not identified.
 
 #include <Eigen/Core>
 #include <optional>
