@@ -22,31 +22,30 @@ std::array<double, 4> Reading(long k) {
           -2.0 * std::sin(2.0 * t)};
 }
 
-void BM_ExportedStep16RulePdcWithFuzzyObserver(benchmark::State& state) {
-  pdc16_tso16_state s;
-  pdc16_tso16_init(&s);
+// Steps an exported unit (its state type, init and step) on the sweeping readings.
+template <typename State, void (*Init)(State*), void (*Step)(State*, const double*, double*)>
+void StepExported(benchmark::State& state, const char* label) {
+  State s;
+  Init(&s);
   long k = 0;
   double u[2];
   for (auto _ : state) {
     const std::array<double, 4> y = Reading(k++);
-    pdc16_tso16_step(&s, y.data(), u);  // NY = 2: y = [q1, q2]
+    Step(&s, y.data(), u);  // a unit reads the first NAME_NY entries
     benchmark::DoNotOptimize(u);
   }
-  state.SetLabel("16-rule exact PDC + 16-rule fuzzy observer (premises of the estimate)");
+  state.SetLabel(label);
+}
+
+void BM_ExportedStep16RulePdcWithFuzzyObserver(benchmark::State& state) {
+  StepExported<pdc16_tso16_state, pdc16_tso16_init, pdc16_tso16_step>(
+      state, "16-rule exact PDC + 16-rule fuzzy observer (premises of the estimate)");
 }
 BENCHMARK(BM_ExportedStep16RulePdcWithFuzzyObserver)->Unit(benchmark::kNanosecond);
 
 void BM_ExportedStep32RuleThesisPdcWithFuzzyObserver(benchmark::State& state) {
-  ts_tso_state s;
-  ts_tso_init(&s);
-  long k = 0;
-  double u[2];
-  for (auto _ : state) {
-    const std::array<double, 4> y = Reading(k++);
-    ts_tso_step(&s, y.data(), u);  // NY = 4: premises of the measured state
-    benchmark::DoNotOptimize(u);
-  }
-  state.SetLabel("the thesis's 32-rule PDC + 32-rule fuzzy observer");
+  StepExported<ts_tso_state, ts_tso_init, ts_tso_step>(
+      state, "the thesis's 32-rule PDC + 32-rule fuzzy observer (premises of the reading)");
 }
 BENCHMARK(BM_ExportedStep32RuleThesisPdcWithFuzzyObserver)->Unit(benchmark::kNanosecond);
 
