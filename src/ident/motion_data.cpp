@@ -146,10 +146,16 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
       return Number(fields[static_cast<size_t>(where[static_cast<size_t>(c)])], source, line,
                     kColumns[static_cast<size_t>(c)]);
     };
+    // Each value read before it is stored: a field that throws must not leave an Eigen comma
+    // initializer half-filled (its destructor asserts).
     data.t(k) = value(0);
-    data.q.row(k) << value(1), value(2);
-    data.u.row(k) << value(3), value(4);
-    if (velocities) data.qd->row(k) << value(5), value(6);
+    const double q1 = value(1), q2 = value(2), u1 = value(3), u2 = value(4);
+    data.q.row(k) = Eigen::RowVector2d(q1, q2);
+    data.u.row(k) = Eigen::RowVector2d(u1, u2);
+    if (velocities) {
+      const double dq1 = value(5), dq2 = value(6);
+      data.qd->row(k) = Eigen::RowVector2d(dq1, dq2);
+    }
   }
   RequireFixedRate(data.t, source);
   return data;

@@ -135,6 +135,15 @@ std::string Rows(int n, const std::string& extra_row = "", int at = -1) {
   return s;
 }
 
+// A file with velocities whose row `bad` has an infinite dq2.
+std::string VelocityRows(int n, int bad) {
+  std::string s = "t,q1,q2,u1,u2,dq1,dq2\n";
+  for (int k = 0; k < n; ++k) {
+    s += fmt::format("{},0.1,0.2,1,2,0.5,{}\n", k * 0.01, k == bad ? "inf" : "0.5");
+  }
+  return s;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Files, MotionCsvRefusalTest,
     ::testing::Values(
@@ -147,6 +156,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCsv{"a single row", Rows(1), "run.csv: 1 samples: at least 50"},
         BadCsv{"NaN", Rows(60, "0.2,nan,0.2,1,2\n", 20),
                "run.csv:22: column q1: nan is not finite"},
+        BadCsv{"NaN in a later column", Rows(60, "0.2,0.1,nan,1,2\n", 20),
+               "run.csv:22: column q2: nan is not finite"},
+        BadCsv{"infinite velocity", VelocityRows(60, 20),
+               "run.csv:22: column dq2: inf is not finite"},
         BadCsv{"text", Rows(60, "0.2,0.1,0.2,x,2\n", 20),
                "run.csv:22: column u1: 'x' is not a number"},
         BadCsv{"short row", Rows(60, "0.2,0.1,0.2,1\n", 20),
