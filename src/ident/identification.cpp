@@ -231,7 +231,17 @@ int ChooseHalfWindow(const std::vector<MotionData>& data) {
 
 Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
                         const IdentifyOptions& options) {
-  // Stage 1: the differentiator's window, and the derivatives of each file.
+  // Stage 1: the differentiator's window (one, in samples, for files of one rate), and the
+  // derivatives of each file.
+  for (const MotionData& file : data) {
+    const double T = file.sample_time(), T0 = data.front().sample_time();
+    if (std::abs(T - T0) > kRateTolerance * T0) {
+      throw DataError(
+          fmt::format("{}: sampled every {:.6g} s, {} every {:.6g} s: identify files "
+                      "of one rate together (resample one)",
+                      file.source, T, data.front().source, T0));
+    }
+  }
   long shortest = std::numeric_limits<long>::max();
   for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
   const int m = options.half_window ? *options.half_window : ChooseHalfWindow(data);

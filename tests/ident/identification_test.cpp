@@ -106,6 +106,16 @@ TEST(IdentifyTest, TwoFilesTogether) {
   const Identification one = Identify({a}, arm), both = Identify({a, b}, arm);
   EXPECT_GT(both.samples, one.samples + a.t.size() / 2);
   EXPECT_LT(both.std.maxCoeff() / one.std.maxCoeff(), 0.85);
+  // Files of two rates share no window in samples: refused, naming both.
+  const MotionData slow = ParseMotionCsv(Csv(arm, 4.0, 250.0, 2e-4, 0.05, 13), "slow.csv");
+  try {
+    Identify({a, slow}, arm);
+    FAIL() << "two rates were accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("slow.csv: sampled every 0.004 s, a.csv every 0.002 s"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 struct BadCsv {
