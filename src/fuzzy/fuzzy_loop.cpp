@@ -81,11 +81,6 @@ DiscreteTsObserver::DiscreteTsObserver(std::shared_ptr<const TsModel> model, dou
   }
 }
 
-model::Vector4d DiscreteTsObserver::Start(const model::Vector4d& xhat0,
-                                          const model::Vector4d& /*reading*/) const {
-  return xhat0;
-}
-
 model::Vector4d DiscreteTsObserver::Update(const model::Vector4d& xhat_prev,
                                            const Eigen::Vector2d& u_prev,
                                            const model::Vector4d& reading_prev,
@@ -109,11 +104,6 @@ ZohTsObserver::ZohTsObserver(std::shared_ptr<const TsModel> model,
     const linear::DiscreteModel d = linear::ZeroOrderHold(v.A - K[i] * C, inputs, sample_time);
     rules_.push_back({d.Ad, d.Bd.leftCols<2>(), d.Bd.rightCols<2>()});
   }
-}
-
-model::Vector4d ZohTsObserver::Start(const model::Vector4d& xhat0,
-                                     const model::Vector4d& /*reading*/) const {
-  return xhat0;
 }
 
 model::Vector4d ZohTsObserver::Update(const model::Vector4d& xhat_prev,

@@ -56,11 +56,6 @@ ZohLuenbergerObserver::ZohLuenbergerObserver(const linear::ArmLinearization& lin
   Gy_ = d.Bd.rightCols<2>();
 }
 
-model::Vector4d ZohLuenbergerObserver::Start(const model::Vector4d& xhat0,
-                                             const model::Vector4d& /*reading*/) const {
-  return xhat0;
-}
-
 model::Vector4d ZohLuenbergerObserver::Update(const model::Vector4d& xhat_prev,
                                               const Eigen::Vector2d& u_prev,
                                               const model::Vector4d& reading_prev,

@@ -67,8 +67,6 @@ class DiscreteTsObserver final : public sim::DiscreteObserver {
   /// Precondition: one gain per rule of `model`, sample_time > 0.
   DiscreteTsObserver(std::shared_ptr<const TsModel> model, double sample_time,
                      std::vector<Eigen::Matrix<double, 4, 2>> K, PremiseSource source);
-  model::Vector4d Start(const model::Vector4d& xhat0,
-                        const model::Vector4d& reading) const override;
   model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
                          const model::Vector4d& reading_prev,
                          const model::Vector4d& reading) const override;
@@ -90,8 +88,6 @@ class ZohTsObserver final : public sim::DiscreteObserver {
   /// Precondition: one gain per rule of `model`, sample_time > 0.
   ZohTsObserver(std::shared_ptr<const TsModel> model, std::vector<Eigen::Matrix<double, 4, 2>> K,
                 PremiseSource source, double sample_time);
-  model::Vector4d Start(const model::Vector4d& xhat0,
-                        const model::Vector4d& reading) const override;
   model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
                          const model::Vector4d& reading_prev,
                          const model::Vector4d& reading) const override;

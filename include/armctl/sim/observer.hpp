@@ -46,9 +46,12 @@ class DiscreteObserver : public Observer {
   explicit DiscreteObserver(double sample_time) : sample_time_(sample_time) {}
   /// The period the observer was designed for, s: it runs at no other (Simulate refuses).
   double sample_time() const { return sample_time_; }
-  /// The estimate the controller uses at the first sample, from the initial guess.
+  /// The estimate the controller uses at the first sample, from the initial guess: by
+  /// default the guess itself (forms that correct it with the first reading override this).
   virtual model::Vector4d Start(const model::Vector4d& xhat0,
-                                const model::Vector4d& reading) const = 0;
+                                const model::Vector4d& /*reading*/) const {
+    return xhat0;
+  }
   /// The estimate at sample k from the one at k - 1, the torque commanded then (u_{k-1}) and
   /// the readings at k - 1 and k.
   virtual model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
@@ -96,8 +99,6 @@ class ZohLuenbergerObserver final : public DiscreteObserver {
   /// Precondition: sample_time > 0.
   ZohLuenbergerObserver(const linear::ArmLinearization& lin, const Eigen::Matrix<double, 4, 2>& L,
                         double sample_time);
-  model::Vector4d Start(const model::Vector4d& xhat0,
-                        const model::Vector4d& reading) const override;
   model::Vector4d Update(const model::Vector4d& xhat_prev, const Eigen::Vector2d& u_prev,
                          const model::Vector4d& reading_prev,
                          const model::Vector4d& reading) const override;
