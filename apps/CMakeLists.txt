@@ -22,6 +22,7 @@ add_executable(armctl_cli
   armctl/main.cpp
   armctl/command_design.cpp
   armctl/command_export.cpp
+  armctl/command_excite.cpp
   armctl/command_identify.cpp
   armctl/command_model.cpp
   armctl/command_roa.cpp

@@ -42,7 +42,7 @@ armctl_module(model
   SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp model/base_parameters.cpp
   PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 armctl_module(ident
-  SOURCES ident/identification.cpp ident/motion_data.cpp
+  SOURCES ident/excitation.cpp ident/identification.cpp ident/motion_data.cpp
   MODULES model PRIVATE fmt::fmt)
 armctl_module(linear
   SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp
@@ -75,12 +75,13 @@ armctl_module(roa
 armctl_module(scenario
   SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
           scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-  MODULES fuzzy model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+  MODULES fuzzy ident model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
-  SOURCES study/closed_loop.cpp study/design.cpp study/roa.cpp study/robustness.cpp
+  SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
+          study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
-  MODULES cluster control fuzzy linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
+  MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(codegen
   SOURCES codegen/c_writer.cpp codegen/export_plan.cpp
   MODULES fuzzy linear model scenario study PRIVATE fmt::fmt)

@@ -36,7 +36,7 @@ armctl_add_test(model_test
   model/arm_dynamics_test.cpp
   model/base_parameters_test.cpp)
 armctl_add_test(ident_test
-  ident/identification_test.cpp)
+  ident/excitation_test.cpp ident/identification_test.cpp)
 armctl_add_test(linear_test
   linear/linearization_test.cpp
   linear/analysis_test.cpp
@@ -52,6 +52,7 @@ armctl_add_test(study_test
   study/closed_loop_test.cpp
   study/sampling_test.cpp
   study/discrete_design_test.cpp
+  study/identification_test.cpp
   study/robustness_test.cpp)
 armctl_add_test(roa_test
   roa/certified_region_test.cpp

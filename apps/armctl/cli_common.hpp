@@ -113,6 +113,8 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
                          std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 
 /// Registers the identify command.
+void RegisterExciteCommands(CLI::App& app, const GlobalOptions& global,
+                            std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 void RegisterIdentifyCommands(CLI::App& app, const GlobalOptions& global,
                               std::vector<std::pair<CLI::App*, CommandBody>>& commands);
 

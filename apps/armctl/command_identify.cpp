@@ -5,8 +5,12 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "armctl/ident/excitation.hpp"
 #include "armctl/ident/identification.hpp"
 #include "armctl/io/output_folder.hpp"
+#include "armctl/report/json_export.hpp"
+#include "armctl/study/identification.hpp"
+#include "armctl/study/robustness.hpp"
 #include "armctl_build_info.hpp"
 #include "cli_common.hpp"
 
@@ -19,42 +23,12 @@ struct IdentifyArgs {
   std::optional<int> window;
   std::string out;
   bool json = false;
+  bool validate = false;
+  unsigned threads = 0;
 };
-
-// A number, or null where it is not finite (an unexcited parameter's deviation).
-nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 // 95 % interval half-width of a normal estimate.
 constexpr double kZ95 = 1.959964;
-
-nlohmann::json ToJson(const ident::Identification& id, const model::ArmParameters& like) {
-  nlohmann::json base = nlohmann::json::object(), plant = nlohmann::json::object();
-  for (int i = 0; i < model::kBaseParameterCount; ++i) {
-    const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
-    base[std::string(info.name)] = {
-        {"value", id.value(i)}, {"std", Finite(id.std(i))}, {"unit", info.unit}};
-    plant[std::string(info.name)] = id.value(i);
-  }
-  plant["l2"] = like.l2;
-  plant["g"] = like.g;
-  nlohmann::json arm = nullptr;
-  if (id.arm) {
-    arm = nlohmann::json::object();
-    for (const auto& f : model::ArmParameterFields())
-      arm[std::string(f.name)] = (*id.arm).*f.member;
-  }
-  return {{"identification",
-           {{"base_parameters", base},
-            {"plant", plant},
-            {"arm", arm},
-            {"condition_number", Finite(id.condition_number)},
-            {"residual_rms", std::sqrt(id.residual_rms.squaredNorm() / 2.0)},
-            {"residual_rms_per_joint", {id.residual_rms(0), id.residual_rms(1)}},
-            {"samples", id.samples},
-            {"half_window", id.half_windows.empty() ? 0 : id.half_windows.front()},
-            {"ill_conditioned", id.ill_conditioned},
-            {"flags", id.flags}}}};
-}
 
 std::string Text(const ident::Identification& id) {
   std::string s = fmt::format(
@@ -111,8 +85,99 @@ std::string IdentifiedToml(const ident::Identification& id, const model::ArmPara
   return s;
 }
 
+// IdentifiedToml, parsed before it is written: what is written must load as it is.
+std::string CheckedIdentifiedToml(const ident::Identification& id, const model::ArmParameters& like,
+                                  const std::vector<std::string>& files) {
+  const std::string toml = IdentifiedToml(id, like, files);
+  try {
+    (void)scenario::ParseScenario(toml, "identified.toml");
+  } catch (const scenario::ScenarioError& e) {
+    throw NumericalRefusal(fmt::format(
+        "identify: the identified arm's scenario would not load ({}): nothing written", e.what()));
+  }
+  return toml;
+}
+
+// The recorded test as identify reads it (t,q1,q2,u1,u2), shortest round-trip numbers.
+std::string MotionCsv(const ident::MotionData& d) {
+  std::string out = "t,q1,q2,u1,u2\n";
+  for (long k = 0; k < d.t.size(); ++k) {
+    fmt::format_to(std::back_inserter(out), "{},{},{},{},{}\n", d.t(k), d.q(k, 0), d.q(k, 1),
+                   d.u(k, 0), d.u(k, 1));
+  }
+  return out;
+}
+
+// A run's outcome in a few words, for the comparison table.
+std::string Outcome(const study::SimulationRun& run) {
+  return study::OutcomeText(
+      study::StatusOf(run), study::RunSucceeded(run),
+      run.metrics ? run.metrics->norm_settling_time : std::nullopt,
+      run.metrics ? std::optional<double>(run.metrics->final_error_norm) : std::nullopt);
+}
+
+std::string ValidationText(const study::IdentificationStudy& st) {
+  const auto& spec = *st.spec;
+  std::string s = fmt::format(
+      "identification test on the true arm ({}): excitation of {} harmonics, {:g} s x {}, "
+      "condition number {:.3g}; {} samples at {:g} s, encoders of {:.3g} rad; tracking error "
+      "<= {:.3g} / {:.3g} rad\n",
+      scenario::ToString(spec.plant), spec.harmonics, spec.duration, spec.periods,
+      st.excitation.condition_number, st.data.t.size(), spec.sampling.sample_time,
+      spec.sampling.sensor.q_resolution, st.tracking_error(0), st.tracking_error(1));
+  s += "  parameter         truth      estimate  error / std\n";
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
+    s += fmt::format("  {:<4} {:>16.6g} {:>13.6g} {:>+12.2f}\n", info.name, st.truth(i),
+                     st.identification.value(i), st.error_in_std(i));
+  }
+  if (st.skipped) return s + "  closed loops not compared: " + *st.skipped + "\n";
+  s += "  each simulation on the true arm, designed on: [plant] | the identified arm | the "
+       "true arm\n";
+  for (const auto& c : st.runs) {
+    s += fmt::format("  {:<20} {} | {} | {}\n", c.simulation, Outcome(c.nominal),
+                     Outcome(c.identified), Outcome(c.truth));
+  }
+  return s;
+}
+
+// --validate: the [identification] table's test, identified and compared (study/identification).
+int RunValidation(const scenario::Scenario& s, const IdentifyArgs& args) {
+  if (!s.identification) {
+    throw std::invalid_argument(
+        "--validate: the scenario has no [identification] table (the true arm and the test)");
+  }
+  if (!args.data.empty()) throw std::invalid_argument("--validate: not used with --data");
+  if (args.window) throw std::invalid_argument("--window: not used with --validate");
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the work
+  const study::IdentificationStudy st = study::RunIdentificationStudy(s, args.threads);
+  const ident::Identification& id = st.identification;
+  if (args.json) {
+    nlohmann::json j = report::ToJson(id, s.plant);
+    j["validation"] = report::ToJson(st);
+    fmt::print("{}\n", j.dump(2));
+  } else {
+    fmt::print("{}{}", Text(id), ValidationText(st));
+  }
+  if (id.ill_conditioned || !id.arm) {
+    throw NumericalRefusal(
+        fmt::format("identify: the test does not determine a physical arm "
+                    "({}){}",
+                    id.flags.front(), folder ? ": nothing written" : ""));
+  }
+  if (folder) {
+    folder->Write("identified.toml", CheckedIdentifiedToml(id, s.plant, {st.data.source}));
+    folder->Write("excitation.csv", ident::ExcitationCsv(st.excitation, s.plant));
+    folder->Write("motion.csv", MotionCsv(st.data));
+    folder->Commit();
+  }
+  return kOk;
+}
+
 int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
+  if (args.validate) return RunValidation(s, args);
   if (args.data.empty()) throw std::invalid_argument("--data: give at least one motion file");
   if (args.window && !(*args.window >= 3 && *args.window <= 10000)) {
     throw std::invalid_argument(fmt::format(
@@ -126,7 +191,7 @@ int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
   options.half_window = args.window;
   const ident::Identification id = ident::Identify(data, s.plant, options);
   if (args.json) {
-    fmt::print("{}\n", ToJson(id, s.plant).dump(2));
+    fmt::print("{}\n", report::ToJson(id, s.plant).dump(2));
   } else {
     fmt::print("{}", Text(id));
   }
@@ -135,16 +200,7 @@ int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
                                        id.flags.front(), folder ? ": nothing written" : ""));
   }
   if (folder) {
-    const std::string toml = IdentifiedToml(id, s.plant, args.data);
-    try {  // what is written must load as it is
-      (void)scenario::ParseScenario(toml, "identified.toml");
-    } catch (const scenario::ScenarioError& e) {
-      throw NumericalRefusal(
-          fmt::format("identify: the identified arm's scenario would not load "
-                      "({}): nothing written",
-                      e.what()));
-    }
-    folder->Write("identified.toml", toml);
+    folder->Write("identified.toml", CheckedIdentifiedToml(id, s.plant, args.data));
     folder->Commit();
   }
   return kOk;
@@ -157,8 +213,11 @@ void RegisterIdentifyCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* cmd = app.add_subcommand(
       "identify", "the arm's base parameters from measured motion (CSV t,q1,q2,u1,u2)");
-  cmd->add_option("--data", args->data, "a motion file (repeatable: identified together)")
-      ->required();
+  cmd->add_option("--data", args->data, "a motion file (repeatable: identified together)");
+  cmd->add_flag("--validate", args->validate,
+                "simulate the scenario's [identification] test on its true arm, identify it, "
+                "compare with the truth and the designs on each arm");
+  cmd->add_option("--threads", args->threads, kThreadsHelp);
   cmd->add_option("--window", args->window,
                   "the differentiator's half-width in samples (default: chosen from the data)");
   cmd->add_option("--out", args->out,

@@ -121,6 +121,7 @@ int Run(int argc, char** argv) {
   RegisterRobustnessCommands(app, global, commands);
   RegisterValidateCommands(app, global, commands);
   RegisterExportCommands(app, global, commands);
+  RegisterExciteCommands(app, global, commands);
   RegisterIdentifyCommands(app, global, commands);
 
   try {

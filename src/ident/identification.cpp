@@ -85,23 +85,31 @@ Fit LeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
   return fit;
 }
 
-// The stacked regressor and torques of every file's interior samples: joint 1's equation,
-// then joint 2's, per sample; each joint's rows divided by `joint_scale`.
-void Stack(const std::vector<Derivatives>& files, const Eigen::Vector2d& joint_scale,
+// The stacked regressor and torques of every file's interior samples, both averaged over
+// blocks of `block` consecutive samples (the same linear filter on both sides keeps
+// tau = Y pi exact): joint 1's equation, then joint 2's, per block; each joint's rows divided
+// by `joint_scale`.
+void Stack(const std::vector<Derivatives>& files, const Eigen::Vector2d& joint_scale, long block,
            Eigen::MatrixXd* A, Eigen::VectorXd* b) {
+  constexpr int n = model::kBaseParameterCount;
   long rows = 0;
-  for (const auto& d : files) rows += 2 * d.q.rows();
-  A->resize(rows, model::kBaseParameterCount);
+  for (const auto& d : files) rows += 2 * (d.q.rows() / block);
+  A->resize(rows, n);
   b->resize(rows);
   long r = 0;
   for (const auto& d : files) {
-    for (long k = 0; k < d.q.rows(); ++k, r += 2) {
-      const auto Y = model::Regressor(d.q.row(k).transpose(), d.qd.row(k).transpose(),
-                                      d.qdd.row(k).transpose());
-      A->row(r) = Y.row(0) / joint_scale(0);
-      A->row(r + 1) = Y.row(1) / joint_scale(1);
-      (*b)(r) = d.u(k, 0) / joint_scale(0);
-      (*b)(r + 1) = d.u(k, 1) / joint_scale(1);
+    for (long start = 0; start + block <= d.q.rows(); start += block, r += 2) {
+      Eigen::Matrix<double, 2, n> Y = Eigen::Matrix<double, 2, n>::Zero();
+      Eigen::Vector2d u = Eigen::Vector2d::Zero();
+      for (long k = start; k < start + block; ++k) {
+        Y += model::Regressor(d.q.row(k).transpose(), d.qd.row(k).transpose(),
+                              d.qdd.row(k).transpose());
+        u += d.u.row(k).transpose();
+      }
+      A->row(r) = Y.row(0) / (joint_scale(0) * static_cast<double>(block));
+      A->row(r + 1) = Y.row(1) / (joint_scale(1) * static_cast<double>(block));
+      (*b)(r) = u(0) / (joint_scale(0) * static_cast<double>(block));
+      (*b)(r + 1) = u(1) / (joint_scale(1) * static_cast<double>(block));
     }
   }
 }
@@ -196,38 +204,75 @@ double EffectiveFrequency(const std::vector<Derivatives>& files) {
   return qd2 > 0.0 ? std::sqrt(qdd2 / qd2) : 0.0;
 }
 
-int ChooseHalfWindow(const std::vector<MotionData>& data) {
-  long shortest = std::numeric_limits<long>::max();
-  for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
+namespace {
+
+struct WindowChoice {
+  int half_window = kMinHalfWindow;
+  long block = 1;  ///< samples averaged per equation
+};
+
+// The samples of a block: the motion's effective frequency w moves by at most about 1 rad
+// over it (the average attenuates it by 4 % at most; both sides alike, so the fit is not
+// biased by it), and at least 10 equations per parameter remain.
+long BlockLength(double w, double T, long interior) {
+  const double by_motion = w > 0.0 ? 1.0 / (w * T) : 1.0;
+  const double by_count = static_cast<double>(interior) / (10.0 * model::kBaseParameterCount);
+  return std::max<long>(1, static_cast<long>(std::min(by_motion, by_count)));
+}
+
+// See ChooseHalfWindow. The cap first: from the widest window (the least noisy), the motion's
+// effective frequency and the widest window exact to 0.1 % at twice it, repeated at that
+// window until it stays; then the window of the smallest residual up to the cap.
+WindowChoice ChooseWindow(const std::vector<MotionData>& data) {
+  long shortest = std::numeric_limits<long>::max(), total = 0;
+  for (const MotionData& file : data) {
+    shortest = std::min<long>(shortest, file.t.size());
+    total += file.t.size();
+  }
   const int top = static_cast<int>(std::min<long>(kMaxHalfWindow, shortest / 4));
-  // The choice is judged on every stride-th sample: about kChoiceSamples in all.
-  long total = 0;
-  for (const MotionData& file : data) total += file.t.size();
-  const long stride = std::max<long>(1, total / kChoiceSamples);
-  int best = kMinHalfWindow;
+  const long stride = std::max<long>(1, total / kChoiceSamples);  // ~kChoiceSamples judged
+  const double h = data.front().sample_time();
+  std::vector<int> ladder;
+  for (int m = kMinHalfWindow; m <= top; m = std::max(m + 1, static_cast<int>(m * 1.3))) {
+    ladder.push_back(m);
+  }
+  if (ladder.empty()) ladder.push_back(kMinHalfWindow);
+  // The cap, at a fixed point of the frequency it is measured with.
+  size_t cap = ladder.size() - 1;
+  double w = 0.0;
+  for (int pass = 0; pass < 8; ++pass) {
+    w = EffectiveFrequency(DifferentiateAll(data, ladder[cap], stride));
+    size_t next = cap;
+    while (w > 0.0 && next > 0 &&
+           std::abs(AccelerationGain(ladder[next], h, 2.0 * w) - 1.0) > 1e-3) {
+      --next;
+    }
+    if (next == cap) break;
+    cap = next;
+  }
+  WindowChoice choice;
+  choice.block = BlockLength(w, h, total / static_cast<long>(data.size()));
+  // The smallest residual up to the cap.
+  const long strided_block = std::max<long>(1, choice.block / stride);
   double best_rms = std::numeric_limits<double>::infinity();
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
-  for (int m = kMinHalfWindow; m <= top; m = std::max(m + 1, static_cast<int>(m * 1.3))) {
-    Stack(DifferentiateAll(data, m, stride), Eigen::Vector2d::Ones(), &A, &b);
+  for (size_t i = 0; i <= cap; ++i) {
+    Stack(DifferentiateAll(data, ladder[i], stride), Eigen::Vector2d::Ones(), strided_block, &A,
+          &b);
     const double rms =
         LeastSquares(A, b).residual.norm() / std::sqrt(static_cast<double>(b.size()));
     if (rms < best_rms) {
       best_rms = rms;
-      best = m;
+      choice.half_window = ladder[i];
     }
   }
-  // No wider than the acceleration filter stays exact (0.1 %) up to twice the motion's
-  // effective frequency: the torques alone would accept an attenuated, biasing window. The
-  // frequency is measured at the chosen (widest, least noisy) window: narrower ones would
-  // count their noise as motion.
-  const double h = data.front().sample_time();
-  const double w = 2.0 * EffectiveFrequency(DifferentiateAll(data, best, stride));
-  while (w > 0.0 && best > kMinHalfWindow && std::abs(AccelerationGain(best, h, w) - 1.0) > 1e-3) {
-    best = std::max(kMinHalfWindow, static_cast<int>(best / 1.3));
-  }
-  return best;
+  return choice;
 }
+
+}  // namespace
+
+int ChooseHalfWindow(const std::vector<MotionData>& data) { return ChooseWindow(data).half_window; }
 
 Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
                         const IdentifyOptions& options) {
@@ -244,7 +289,8 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   }
   long shortest = std::numeric_limits<long>::max();
   for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
-  const int m = options.half_window ? *options.half_window : ChooseHalfWindow(data);
+  const WindowChoice choice = ChooseWindow(data);
+  const int m = options.half_window ? *options.half_window : choice.half_window;
   if (m < kMinHalfWindow || 2L * m + 1 + model::kBaseParameterCount > shortest) {
     throw DataError(fmt::format("{} samples are too few for a differentiator window of {}",
                                 shortest, 2 * m + 1));
@@ -255,15 +301,16 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
     id.half_windows.push_back(m);
     id.samples += d.q.rows();
   }
+  id.block = choice.block;
   // Stage 2: ordinary least squares, for each joint's residual level.
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
-  Stack(files, Eigen::Vector2d::Ones(), &A, &b);
+  Stack(files, Eigen::Vector2d::Ones(), choice.block, &A, &b);
   const Eigen::Vector2d ols_rms = JointRms(LeastSquares(A, b).residual);
   // Stage 3: each joint weighted by its residual level (a floor keeps noise-free data finite).
   const double floor = 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
   const Eigen::Vector2d joint_scale = ols_rms.cwiseMax(floor);
-  Stack(files, joint_scale, &A, &b);
+  Stack(files, joint_scale, choice.block, &A, &b);
   const Fit fit = LeastSquares(A, b);
   id.value = fit.value;
   id.covariance = fit.covariance;

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <signal.h>
 #include <stdio.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -238,6 +239,61 @@ void OutputFolder::Commit() {
                                                 "could not be removed ({})",
                                                 ec.message()));
   }
+}
+
+std::string NewFileRefusal(const fs::path& path) {
+  std::error_code ec;
+  if (path.empty() || !path.has_filename()) return "names no file";
+  if (fs::symlink_status(path, ec).type() != fs::file_type::not_found) {
+    return "exists; armctl writes a new file and never replaces one";
+  }
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) {
+    return fmt::format("its folder {} does not exist", parent.string());
+  }
+  return {};
+}
+
+void WriteNewFile(const fs::path& path, std::string_view content) {
+  if (std::string why = NewFileRefusal(path); !why.empty()) throw FilesystemError(path, why);
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::string pattern = (parent / fmt::format(".{}.tmp-{}-XXXXXX", path.filename().string(),
+                                              static_cast<long>(::getpid())))
+                            .string();
+  const int fd = ::mkstemp(pattern.data());
+  if (fd < 0)
+    throw FilesystemError(parent, fmt::format("cannot create a file in it ({})", Errno()));
+  const fs::path staging = pattern;
+  Register(staging);
+  struct Cleanup {  // our own temporary file, unless it was renamed into place
+    const fs::path& staging;
+    bool keep = false;
+    ~Cleanup() {
+      if (!keep) ::unlink(staging.c_str());
+      Unregister(staging);
+    }
+  } cleanup{staging};
+  size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = n < 0 ? Errno() : std::string("no progress");
+      ::close(fd);
+      throw FilesystemError(path, fmt::format("cannot write ({})", reason));
+    }
+    done += static_cast<size_t>(n);
+  }
+  const bool readable = ::fchmod(fd, 0644) == 0;  // mkstemp's 0600 is for the staging alone
+  if (::close(fd) != 0 || !readable) {
+    throw FilesystemError(path, fmt::format("cannot write ({})", Errno()));
+  }
+  if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, path.c_str(), RENAME_NOREPLACE) != 0) {
+    throw FilesystemError(path, errno == EEXIST
+                                    ? std::string("appeared during the run; it is left as it is")
+                                    : fmt::format("cannot move the file into place ({})", Errno()));
+  }
+  cleanup.keep = true;
 }
 
 std::string ReadFile(const fs::path& path) {

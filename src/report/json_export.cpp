@@ -8,6 +8,9 @@ namespace armctl::report {
 
 namespace {
 
+// A number, or null where it is not finite (an unexcited parameter's deviation).
+nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
 // The TS model and a fuzzy design's figures (the JSON of ts-pdc controllers and ts observers).
 nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, bool controller) {
   nlohmann::json bounds = nlohmann::json::array(), names = nlohmann::json::array(),
@@ -306,6 +309,73 @@ nlohmann::json ToJson(const study::RobustnessStudy& study) {
     }
   }
   return out;
+}
+
+nlohmann::json ToJson(const ident::Identification& id, const model::ArmParameters& like) {
+  nlohmann::json base = nlohmann::json::object(), plant = nlohmann::json::object();
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
+    base[std::string(info.name)] = {
+        {"value", id.value(i)}, {"std", Finite(id.std(i))}, {"unit", info.unit}};
+    plant[std::string(info.name)] = id.value(i);
+  }
+  plant["l2"] = like.l2;
+  plant["g"] = like.g;
+  nlohmann::json arm = nullptr;
+  if (id.arm) {
+    arm = nlohmann::json::object();
+    for (const auto& f : model::ArmParameterFields())
+      arm[std::string(f.name)] = (*id.arm).*f.member;
+  }
+  return {{"identification",
+           {{"base_parameters", base},
+            {"plant", plant},
+            {"arm", arm},
+            {"condition_number", Finite(id.condition_number)},
+            {"residual_rms", std::sqrt(id.residual_rms.squaredNorm() / 2.0)},
+            {"residual_rms_per_joint", {id.residual_rms(0), id.residual_rms(1)}},
+            {"samples", id.samples},
+            {"half_window", id.half_windows.empty() ? 0 : id.half_windows.front()},
+            {"ill_conditioned", id.ill_conditioned},
+            {"flags", id.flags}}}};
+}
+
+nlohmann::json ToJson(const study::IdentificationStudy& st) {
+  nlohmann::json truth = nlohmann::json::object(), z = nlohmann::json::object();
+  bool within = true;
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const std::string name(model::BaseParameterInfos()[static_cast<size_t>(i)].name);
+    truth[name] = st.truth(i);
+    z[name] = Finite(st.error_in_std(i));
+    within = within && std::abs(st.error_in_std(i)) <= 3.0;
+  }
+  nlohmann::json arm = nlohmann::json::object();
+  for (const auto& f : model::ArmParameterFields())
+    arm[std::string(f.name)] = st.true_arm.*f.member;
+  nlohmann::json runs = nlohmann::json::object();
+  const auto run = [](const study::SimulationRun& r) {
+    nlohmann::json j = ToJson(r);
+    j["succeeded"] = study::RunSucceeded(r);
+    return j;
+  };
+  for (const auto& c : st.runs) {
+    runs[c.simulation] = {
+        {"nominal", run(c.nominal)}, {"identified", run(c.identified)}, {"truth", run(c.truth)}};
+  }
+  return {{"true_arm", arm},
+          {"truth", truth},
+          {"error_in_std", z},
+          {"within_3_std", within},
+          {"tracking_error", {st.tracking_error(0), st.tracking_error(1)}},
+          {"samples", st.data.t.size()},
+          {"excitation",
+           {{"condition_number", st.excitation.condition_number},
+            {"duration", st.excitation.duration},
+            {"periods", st.spec->periods},
+            {"harmonics", st.excitation.trajectory.a.cols()},
+            {"sample_time", st.excitation.sample_time}}},
+          {"skipped", st.skipped ? nlohmann::json(*st.skipped) : nlohmann::json(nullptr)},
+          {"simulations", runs}};
 }
 
 }  // namespace armctl::report

@@ -465,6 +465,8 @@ const toml::table& RequireTable(TableReader& reader, std::string_view key, const
   return *t;
 }
 
+void ReadSensor(TableReader& reader, sim::SensorModel* out);
+
 // A simulation's digital controller: sample_time, delay and the [simulation.sensor] table
 // (none of them without sample_time).
 std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
@@ -478,10 +480,16 @@ std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
   sim::Sampling sampling;
   sampling.sample_time = *sample_time;
   if (auto v = reader.Number("delay")) sampling.delay = *v;
+  ReadSensor(reader, &sampling.sensor);
+  return sampling;
+}
+
+// The [*.sensor] table of a digital controller: the keys given replace those of *m.
+void ReadSensor(TableReader& reader, sim::SensorModel* out) {
   if (const toml::node* node = reader.Get("sensor")) {
     TableReader sensor(RequireTable(reader, "sensor", *node), reader.Dotted("sensor"),
                        reader.file());
-    sim::SensorModel& m = sampling.sensor;
+    sim::SensorModel& m = *out;
     if (auto v = sensor.Number("q_resolution")) m.q_resolution = *v;
     if (auto v = sensor.NumberList("noise_std", 4)) {
       m.noise_std = Eigen::Map<const model::Vector4d>(v->data());
@@ -495,10 +503,9 @@ std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
     m.velocity = ReadWord<sim::VelocitySource>(sensor, "velocity",
                                                {{"measured", sim::VelocitySource::kMeasured},
                                                 {"difference", sim::VelocitySource::kDifference}},
-                                               sim::VelocitySource::kMeasured);
+                                               m.velocity);
     sensor.RejectUnknownKeys();
   }
-  return sampling;
 }
 
 // A direct discrete design runs at its own period only.
@@ -800,6 +807,100 @@ void RequireRealisableBaseBox(TableReader& reader, const UncertaintySpec& spec,
   }
 }
 
+// [identification]'s limits = { q1 = [lo, hi], q2 = [lo, hi], dq1, dq2, u1, u2 }.
+ident::ExcitationLimits ReadExcitationLimits(TableReader& reader) {
+  ident::ExcitationLimits limits;
+  const toml::node* node = reader.Get("limits");
+  if (node == nullptr) return limits;
+  TableReader table(RequireTable(reader, "limits", *node), reader.Dotted("limits"), reader.file());
+  for (int j = 0; j < 2; ++j) {
+    const std::string joint = std::to_string(j + 1);
+    if (auto range = table.NumberList("q" + joint, 2)) {
+      limits.q_min(j) = (*range)[0];
+      limits.q_max(j) = (*range)[1];
+    }
+    if (auto v = table.Number("dq" + joint)) limits.qd_max(j) = *v;
+    if (auto v = table.Number("u" + joint)) limits.u_max(j) = *v;
+  }
+  table.RejectUnknownKeys();
+  if (std::string why = limits.Validate(); !why.empty()) {
+    const std::string key = why.substr(0, why.find(':'));
+    table.Fail(key, why.substr(why.find(':') + 2));
+  }
+  return limits;
+}
+
+// The [identification] table.
+IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParameters& plant) {
+  IdentificationSpec spec;
+  const auto plant_kind = reader.String("plant");
+  if (plant_kind) {
+    if (*plant_kind == "mujoco") {
+      spec.plant = PlantKind::kMujoco;
+    } else if (*plant_kind == "nonlinear") {
+      spec.plant = PlantKind::kNonlinear;
+    } else {
+      reader.Fail("plant", fmt::format("unknown plant \"{}\" (expected \"mujoco\" or "
+                                       "\"nonlinear\")",
+                                       *plant_kind));
+    }
+  }
+  if (auto dt = reader.Number("mujoco_timestep")) {
+    if (!(*dt >= kMinMujocoTimestep && *dt <= kMaxMujocoTimestep)) {
+      reader.Fail("mujoco_timestep", fmt::format("must be in [{:g}, {:g}] s (got {:g})",
+                                                 kMinMujocoTimestep, kMaxMujocoTimestep, *dt));
+    }
+    spec.mujoco_timestep = *dt;
+  }
+  spec.limits = ReadExcitationLimits(reader);
+  if (auto v = reader.Number("duration")) spec.duration = *v;
+  const auto whole = [&reader](std::string_view key, double lo, double hi, int* out) {
+    if (auto v = reader.Number(key)) {
+      if (!(*v >= lo && *v <= hi && std::floor(*v) == *v)) {
+        reader.Fail(key,
+                    fmt::format("must be a whole number in [{:g}, {:g}] (got {})", lo, hi, *v));
+      }
+      *out = static_cast<int>(*v);
+    }
+  };
+  whole("harmonics", 2, 20, &spec.harmonics);
+  whole("periods", 1, 100, &spec.periods);
+  if (auto v = reader.Number("sample_time")) spec.sampling.sample_time = *v;
+  ReadSensor(reader, &spec.sampling.sensor);
+  {
+    ident::ExcitationOptions o;
+    o.duration = spec.duration;
+    o.harmonics = spec.harmonics;
+    o.sample_time = spec.sampling.sample_time;
+    if (std::string why = o.Validate(); !why.empty()) {
+      const std::string key = why.substr(0, why.find(':'));
+      reader.Fail(key, why.substr(why.find(':') + 2));
+    }
+  }
+  const double steps = spec.sampling.sample_time / spec.mujoco_timestep;
+  if (!(std::abs(steps - std::round(steps)) <= 1e-9 * steps && std::round(steps) >= 1.0)) {
+    reader.Fail("sample_time", fmt::format("must be a whole number of physics steps of {:g} s "
+                                           "(got {:g} s)",
+                                           spec.mujoco_timestep, spec.sampling.sample_time));
+  }
+  if (spec.periods * spec.duration / spec.mujoco_timestep > 1e8) {
+    reader.Fail("periods", "periods x duration / mujoco_timestep exceeds 1e8 physics steps");
+  }
+  if (auto v = reader.Number("tracking_bandwidth")) {
+    if (!(*v > 0.0 && *v * spec.sampling.sample_time <= 0.5)) {
+      reader.Fail("tracking_bandwidth",
+                  fmt::format("must be > 0 and at most 0.5 / sample_time rad/s (got {})", *v));
+    }
+    spec.tracking_bandwidth = *v;
+  }
+  if (const toml::node* arm = reader.Get("arm")) {
+    spec.arm =
+        ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(), plant);
+  }
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
 // The [uncertainty] table.
 UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters& plant) {
   UncertaintySpec spec;
@@ -842,6 +943,14 @@ UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters&
 }
 
 }  // namespace
+
+sim::Sampling DefaultIdentificationSampling() {
+  sim::Sampling sampling;
+  sampling.sample_time = 1e-3;
+  sampling.sensor.q_resolution = 2.0 * std::numbers::pi / 65536.0;
+  sampling.sensor.velocity = sim::VelocitySource::kDifference;
+  return sampling;
+}
 
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec) {
   return spec.arm ? *spec.arm : scenario.plant;
@@ -952,6 +1061,11 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     if (scenario.uncertainty->parameters.empty()) {
       reader.Fail("uncertainty", "names no parameter: give at least one [plant] key or payload");
     }
+  }
+  if (const toml::node* id = reader.Get("identification")) {
+    TableReader id_reader(RequireTable(reader, "identification", *id), "identification", file);
+    scenario.identification = ReadIdentification(id_reader, scenario.plant);
+    scenario.identification->line = static_cast<int>(id->source().begin.line);
   }
   RequireRobustDesignsHaveTheirBox(scenario);
   reader.RejectUnknownKeys();

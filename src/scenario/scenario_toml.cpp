@@ -138,13 +138,17 @@ std::string SpecToToml(std::string_view table, const Spec& spec) {
 }
 
 // A digital controller's keys, after the simulation's own (the sensor table closes it).
-std::string SamplingToToml(const sim::Sampling& s) {
-  const sim::SensorModel& m = s.sensor;
+std::string SensorToToml(const sim::SensorModel& m, std::string_view table) {
   return fmt::format(
-      "sample_time = {}  # s\ndelay = {}  # s\n[simulation.sensor]\nq_resolution = {}  # rad\n"
-      "noise_std = {}\nseed = {}\nvelocity = {}\n",
-      TomlValue(s.sample_time), TomlValue(s.delay), TomlValue(m.q_resolution),
-      VectorToToml(m.noise_std), m.seed, TomlValue(std::string(sim::ToString(m.velocity))));
+      "[{}.sensor]\nq_resolution = {}  # rad\nnoise_std = {}\nseed = {}\nvelocity = {}\n", table,
+      TomlValue(m.q_resolution), VectorToToml(m.noise_std), m.seed,
+      TomlValue(std::string(sim::ToString(m.velocity))));
+}
+
+std::string SamplingToToml(const sim::Sampling& s) {
+  return fmt::format("sample_time = {}  # s\ndelay = {}  # s\n", TomlValue(s.sample_time),
+                     TomlValue(s.delay)) +
+         SensorToToml(s.sensor, "simulation");
 }
 
 // Every field of an arm, one key per line with its unit.
@@ -186,6 +190,22 @@ std::string SimulationToToml(const SimulationSpec& spec) {
   return out;
 }
 
+std::string IdentificationToToml(const IdentificationSpec& id) {
+  const ident::ExcitationLimits& l = id.limits;
+  std::string out = fmt::format(
+      "\n[identification]\nplant = {}\nmujoco_timestep = {}  # s\nduration = {}  # s\n"
+      "harmonics = {}\nperiods = {}\nsample_time = {}  # s\ntracking_bandwidth = {}  # rad/s\n"
+      "limits = {{ q1 = [{}, {}], q2 = [{}, {}], dq1 = {}, dq2 = {}, u1 = {}, u2 = {} }}\n",
+      TomlValue(ToString(id.plant)), TomlValue(id.mujoco_timestep), TomlValue(id.duration),
+      id.harmonics, id.periods, TomlValue(id.sampling.sample_time),
+      TomlValue(id.tracking_bandwidth), TomlValue(l.q_min(0)), TomlValue(l.q_max(0)),
+      TomlValue(l.q_min(1)), TomlValue(l.q_max(1)), TomlValue(l.qd_max(0)), TomlValue(l.qd_max(1)),
+      TomlValue(l.u_max(0)), TomlValue(l.u_max(1)));
+  out += SensorToToml(id.sampling.sensor, "identification");
+  if (id.arm) out += "[identification.arm]\n" + ParametersToToml(*id.arm);
+  return out;
+}
+
 }  // namespace
 
 std::string ToToml(const Scenario& scenario) {
@@ -219,6 +239,7 @@ std::string ToToml(const Scenario& scenario) {
     out += fmt::format("distribution = {}\nsamples = {}\nseed = {}\n",
                        TomlValue(ToString(u->distribution)), u->samples, u->seed);
   }
+  if (const auto& id = scenario.identification) out += IdentificationToToml(*id);
   if (const auto& roa = scenario.roa) {
     out += fmt::format("\n[roa]\nbox = {}  # q1, q2 [rad], dq1, dq2 [rad/s]\n",
                        VectorToToml(roa->box));

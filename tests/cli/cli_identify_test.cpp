@@ -94,5 +94,84 @@ TEST(CliIdentifyTest, BadFilesAndDataThatDetermineNothing) {
   std::filesystem::remove_all(dir);
 }
 
+// armctl excite: the JSON contract, a reference within the limits asked for, and a file that
+// is never replaced.
+TEST(CliExciteTest, ReferenceWithinTheLimitsAndNeverReplaced) {
+  const auto dir = testing::MakeTempDir("cli-excite");
+  auto r = RunCliArgs({"excite", "--out", "ref.csv", "--duration", "6", "--harmonics", "4",
+                       "--limits", "q1=-0.6:0.9", "q2=0.7", "u1=60", "dq2=2", "--json"},
+                      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out)["excitation"];
+  EXPECT_EQ(j["file"], "ref.csv");
+  EXPECT_LT(j["condition_number"].get<double>(), 100.0);
+  EXPECT_EQ(j["harmonics"].get<int>(), 4);
+  EXPECT_GE(j["q_range"][0][0].get<double>(), -0.6 - 1e-12);
+  EXPECT_LE(j["q_range"][0][1].get<double>(), 0.9 + 1e-12);
+  EXPECT_LE(j["q_range"][1][1].get<double>(), 0.7 + 1e-12);
+  EXPECT_LE(j["qd_peak"][1].get<double>(), 2.0 + 1e-12);
+  EXPECT_LE(j["u_peak"][0].get<double>(), 60.0 * (1 + 1e-12));
+  const std::string csv = testing::ReadText(dir / "ref.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,q1,q2,dq1,dq2,ddq1,ddq2,u1,u2");
+  EXPECT_EQ(testing::CountLines(csv), 1 + j["samples"].get<long>());
+  // The file is there: a second run refuses to replace it, and leaves it as it was.
+  r = RunCliArgs({"excite", "--out", "ref.csv"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("ref.csv: exists"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::ReadText(dir / "ref.csv"), csv);
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--limits", "q1=1:-1"},
+                                              {"--limits", "u3=1"},
+                                              {"--limits", "dq1=fast"},
+                                              {"--duration", "nan"},
+                                              {"--harmonics", "1"},
+                                              {"--limits", "q1=0.1:0.2", "u1=1"}}) {
+    std::vector<std::string> args = {"excite", "--out", "new.csv"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    r = RunCliArgs(args, dir);
+    EXPECT_EQ(r.exit_code, 2) << bad.back() << ": " << r.err;
+    EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "new.csv")) << bad.back();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// identify --validate on the shipped scenario: the estimate within 3 sigma of the true arm,
+// the comparison of designs, and the files of the test, which identify reads back to the same
+// estimate.
+TEST(CliIdentifyTest, ValidateInTheLoopWritesTheTestAndItsIdentification) {
+  const auto dir = testing::MakeTempDir("cli-identify-validate");
+  const std::string scenario = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/identification.toml";
+  auto r =
+      RunCliArgs({"--scenario", scenario, "identify", "--validate", "--json", "--out", "v"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& v = j["validation"];
+  EXPECT_TRUE(v["within_3_std"].get<bool>()) << v["error_in_std"].dump();
+  EXPECT_TRUE(v["skipped"].is_null());
+  for (const char* run : {"lqr_tilted_run", "pdc_run"}) {
+    for (const char* on : {"nominal", "identified", "truth"}) {
+      EXPECT_TRUE(v["simulations"][run][on]["succeeded"].is_boolean()) << run << " " << on;
+    }
+    EXPECT_TRUE(v["simulations"][run]["identified"]["succeeded"].get<bool>()) << run;
+  }
+  EXPECT_FALSE(v["simulations"]["lqr_tilted_run"]["nominal"]["succeeded"].get<bool>());
+  for (const char* file : {"identified.toml", "excitation.csv", "motion.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "v" / file)) << file;
+  }
+  r = RunCliArgs({"identify", "--data", "v/motion.csv", "--json"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json again = nlohmann::json::parse(r.out)["identification"];
+  for (const auto& [name, estimate] : j["identification"]["base_parameters"].items()) {
+    EXPECT_NEAR(again["base_parameters"][name]["value"].get<double>(),
+                estimate["value"].get<double>(), 1e-9 * std::abs(estimate["value"].get<double>()))
+        << name;
+  }
+  // Without an [identification] table: exit 2, one line.
+  r = RunCliArgs({"identify", "--validate"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("[identification]"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace armctl

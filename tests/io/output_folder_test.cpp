@@ -87,6 +87,28 @@ TEST_F(OutputFolderTest, StaleStagingOfDeadProcessesIsRemoved) {
   EXPECT_TRUE(fs::exists(dir_ / ".r.tmp-notapid"));
 }
 
+// A new file appears whole or not at all, and nothing already at the path is replaced: a file,
+// a folder, a dangling link.
+TEST_F(OutputFolderTest, WriteNewFileNeverReplacesAnything) {
+  const fs::path file = dir_ / "ref.csv";
+  WriteNewFile(file, "t,q1\n0,1\n");
+  EXPECT_EQ(ReadFile(file), "t,q1\n0,1\n");
+  EXPECT_EQ(fs::status(file).permissions() & fs::perms::others_read, fs::perms::others_read);
+  EXPECT_THROW(WriteNewFile(file, "other"), FilesystemError);
+  EXPECT_EQ(ReadFile(file), "t,q1\n0,1\n");
+  fs::create_directories(dir_ / "folder");
+  EXPECT_THROW(WriteNewFile(dir_ / "folder", "x"), FilesystemError);
+  fs::create_symlink(dir_ / "nowhere", dir_ / "link");
+  EXPECT_THROW(WriteNewFile(dir_ / "link", "x"), FilesystemError);
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
+  EXPECT_THROW(WriteNewFile(dir_ / "missing" / "ref.csv", "x"), FilesystemError);
+  EXPECT_FALSE(fs::exists(dir_ / "missing"));
+  // No staging file is left behind by any of these.
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_)) ++entries;
+  EXPECT_EQ(entries, 3);  // ref.csv, folder, link
+}
+
 TEST(GnuplotStringTest, NothingCanEndTheStringOrSubstitute) {
   EXPECT_EQ(report::GnuplotString("plain"), "'plain'");
   EXPECT_EQ(report::GnuplotString("it's"), "'it''s'");

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "armctl/model/base_parameters.hpp"
 #include "support/test_support.hpp"
 
@@ -65,6 +67,56 @@ TEST(ScenarioTest, UncertaintyByBaseParametersRoundTrips) {
   EXPECT_DOUBLE_EQ(s.uncertainty->parameters[0].min, 0.9 * model::BaseOf(s.plant)(1));
   const Scenario back = ParseScenario(ToToml(s), "back.toml");
   EXPECT_EQ(ToToml(back), ToToml(s));
+}
+
+// [identification]: its keys read, printed and read back; its defaults a 16-bit encoder.
+TEST(ScenarioTest, IdentificationTableRoundTrips) {
+  const Scenario s = ParseScenario(
+      "[identification]\nplant = \"nonlinear\"\nduration = 6\nperiods = 3\n"
+      "limits = { q1 = [-0.5, 0.8], u2 = 12 }\n[identification.sensor]\nnoise_std = [1e-5, "
+      "1e-5, 0, 0]\n[identification.arm]\nm2 = 5\n",
+      "id.toml");
+  ASSERT_TRUE(s.identification);
+  const IdentificationSpec& id = *s.identification;
+  EXPECT_EQ(id.plant, PlantKind::kNonlinear);
+  EXPECT_EQ(id.periods, 3);
+  EXPECT_EQ(id.limits.q_min(0), -0.5);
+  EXPECT_EQ(id.limits.q_max(0), 0.8);
+  EXPECT_EQ(id.limits.u_max(1), 12.0);
+  EXPECT_EQ(id.limits.u_max(0), ident::ExcitationLimits{}.u_max(0));
+  EXPECT_DOUBLE_EQ(id.sampling.sensor.q_resolution, 2.0 * std::numbers::pi / 65536.0);
+  EXPECT_EQ(id.sampling.sensor.velocity, sim::VelocitySource::kDifference);
+  EXPECT_EQ(id.sampling.sensor.noise_std(0), 1e-5);
+  ASSERT_TRUE(id.arm);
+  EXPECT_EQ(id.arm->m2, 5.0);
+  EXPECT_EQ(id.arm->m1, s.plant.m1);
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  EXPECT_EQ(ToToml(back), ToToml(s));
+}
+
+TEST(ScenarioTest, BadIdentificationKeysAreNamed) {
+  const auto message = [](const std::string& table) {
+    try {
+      (void)ParseScenario("[identification]\n" + table, "id.toml");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("loaded");
+  };
+  EXPECT_NE(message("plant = \"linear\"\n").find("identification.plant"), std::string::npos);
+  EXPECT_NE(message("limits = { q1 = [1, -1] }\n").find("identification.limits.q1"),
+            std::string::npos)
+      << message("limits = { q1 = [1, -1] }\n");
+  EXPECT_NE(message("limits = { w = 1 }\n").find("identification.limits.w"), std::string::npos);
+  EXPECT_NE(message("harmonics = 1\n").find("identification.harmonics"), std::string::npos);
+  EXPECT_NE(message("sample_time = 1.5e-4\n").find("identification.sample_time"),
+            std::string::npos);
+  EXPECT_NE(message("delay = 1e-4\n").find("identification.delay"), std::string::npos);
+  EXPECT_NE(message("tracking_bandwidth = 1e4\n").find("identification.tracking_bandwidth"),
+            std::string::npos);
+  EXPECT_NE(message("[identification.arm]\nm1 = -1\n").find("identification.arm.m1"),
+            std::string::npos)
+      << message("[identification.arm]\nm1 = -1\n");
 }
 
 TEST(ScenarioTest, IntegersAreAcceptedAsNumbers) {

@@ -6,14 +6,22 @@
 //
 // The differentiator fits a polynomial of degree 4 to each window of 2m + 1 samples and takes
 // its value and derivatives at the centre (m samples at each end of a file are dropped). The
-// half-width m is given, or chosen from the data: the m whose derivatives explain the
-// measured torques best (the smallest residual of the fit below over a geometric ladder of m),
-// but no wider than the acceleration filter stays exact to 0.1 % up to twice the motion's
-// effective frequency rms(qdd) / rms(qd). A wider window removes more noise from the
-// accelerations and attenuates more of their signal, which the torques alone do not see: the
-// fit absorbs it into biased inertias (cross-validating the smoothed angles chose windows half
-// a period of the highest harmonic wide and biased J1 by 0.4 %). Noise-free data get the
-// narrowest window.
+// half-width m is given, or chosen from the data in two steps. First a cap: the widest window
+// whose acceleration filter stays exact to 0.1 % up to twice the motion's effective frequency
+// rms(qdd) / rms(qd), that frequency measured at the widest window and again at the cap until
+// the cap stays (narrow windows would count their noise as motion). A wider window removes
+// more noise from the accelerations and attenuates more of their signal, which the torques
+// alone do not see: the fit would absorb it into biased inertias. Then, up to the cap, the m
+// whose derivatives explain the measured torques best (the smallest residual of the fit below
+// over a geometric ladder of m): noise-free data get the narrowest window.
+//
+// The equations are averaged over blocks of consecutive samples, the regressor's rows and the
+// torques alike (the same linear filter on both sides keeps tau = Y pi exact), a block as long
+// as the motion's effective frequency turns by 1 rad: this removes most of the torque noise a
+// tracking controller puts in (its feedback on the noisy encoders, correlated with the noise in
+// the accelerations, which biases a fit sample by sample) and leaves nearly independent
+// equations. A torque row is taken as acting at its sample's instant: a log of torques each
+// held over the period after its sample is better given as the mean of consecutive ones.
 //
 // The fit is two-stage: ordinary least squares gives each joint's residual variance, and the
 // final fit weights each joint's equations by its inverse. The covariance of the estimate is
@@ -68,6 +76,7 @@ struct Identification {
   Eigen::Vector2d residual_rms = Eigen::Vector2d::Zero();  ///< N m, per joint
   long samples = 0;                                        ///< the samples fitted (all files)
   std::vector<int> half_windows;                           ///< per file
+  long block = 1;  ///< consecutive samples averaged into one equation (regressor and torque)
   /// The data do not determine every parameter (condition number or a parameter's std).
   bool ill_conditioned = false;
   /// One line per problem: ill conditioning, a parameter not distinguished from zero, a

@@ -69,6 +69,16 @@ class OutputFolder {
   bool committed_ = false;
 };
 
+/// Writes `content` to a new file at `path` (armctl excite --out FILE): staged beside it under
+/// a temporary name and renamed into place only if nothing is at `path` by then, so an existing
+/// file (or folder, or link) is never replaced and an interrupted run leaves no half file. The
+/// parent folder must exist. @throws FilesystemError naming the path and the reason.
+void WriteNewFile(const std::filesystem::path& path, std::string_view content);
+
+/// Why WriteNewFile would refuse `path` now (something is there, no parent folder), or an
+/// empty string.
+std::string NewFileRefusal(const std::filesystem::path& path);
+
 /// The whole content of a regular file (a figure, a log). @throws FilesystemError when it
 /// cannot be read.
 std::string ReadFile(const std::filesystem::path& path);

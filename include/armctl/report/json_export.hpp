@@ -5,7 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "armctl/ident/identification.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/identification.hpp"
 #include "armctl/study/roa.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
@@ -52,5 +54,18 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& options
 ///  "worst_case": {"parameters", "status", "success", "settling_time", "final_error_norm",
 ///  "runs", "method"} or null (study::WorstCase)}.
 nlohmann::json ToJson(const study::RobustnessStudy& study);
+
+/// The `armctl identify --json` object: {"identification": {"base_parameters": {NAME: {"value",
+///  "std" (null when infinite), "unit"}}, "plant": {base parameters, "l2", "g"}, "arm": {full
+///  set} or null, "condition_number", "residual_rms", "residual_rms_per_joint", "samples",
+///  "half_window", "ill_conditioned", "flags"}}; `like` gives l2 and g.
+nlohmann::json ToJson(const ident::Identification& id, const model::ArmParameters& like);
+
+/// {"true_arm": {full set}, "truth": {NAME: value}, "error_in_std": {NAME: z or null},
+///  "within_3_std": bool, "tracking_error": [q1, q2], "samples", "excitation":
+///  {"condition_number", "duration", "periods", "harmonics", "sample_time"}, "skipped" (null or
+///  why), "simulations": {NAME: {"nominal" | "identified" | "truth": RUN}}}, RUN as for a
+///  simulation (ToJson(SimulationRun)) plus "succeeded".
+nlohmann::json ToJson(const study::IdentificationStudy& study);
 
 }  // namespace armctl::report

@@ -16,6 +16,7 @@
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/fuzzy/uncertain_model.hpp"
+#include "armctl/ident/excitation.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario_error.hpp"
@@ -168,6 +169,34 @@ struct UncertaintySpec {
   int line = 0;
 };
 
+/// The digital controller of an identification run by default: 1 ms, 16-bit encoders
+/// (2 pi / 65536 rad), velocities by difference.
+sim::Sampling DefaultIdentificationSampling();
+
+/// The [identification] table: identification in the loop (armctl identify --validate, and the
+/// report's identification section). An excitation trajectory (ident::DesignExcitation on
+/// [plant]) is followed on the true arm's plant by a computed-torque tracking controller that
+/// runs as a digital controller (sampled, quantised and noisy encoders); its recorded angles
+/// and torques are identified, the estimate compared with the true arm, and every
+/// [[simulation]] run on the true arm with the designs made on [plant] and on the identified
+/// arm.
+struct IdentificationSpec {
+  /// [identification.arm]: the true arm ([plant] keys or base parameters, the rest from
+  /// [plant]); nullopt: [plant] itself.
+  std::optional<model::ArmParameters> arm;
+  PlantKind plant = PlantKind::kMujoco;  ///< "mujoco" or "nonlinear"
+  double mujoco_timestep = 1e-4;         ///< s, the physics step (the RK4 step of "nonlinear")
+  ident::ExcitationLimits limits;        ///< limits = { q1 = [lo, hi], dq1 = v, u1 = t, ... }
+  double duration = 10.0;                ///< s, one period of the excitation
+  int harmonics = 5;
+  int periods = 1;  ///< the reference is followed this many times (more data)
+  /// sample_time (1 ms) and [identification.sensor]: by default 16-bit encoders, no other
+  /// noise, velocities by difference.
+  sim::Sampling sampling = DefaultIdentificationSampling();
+  double tracking_bandwidth = 20.0;  ///< rad/s, of the tracking loop's error dynamics
+  int line = 0;
+};
+
 struct Scenario;
 
 /// The ranges of the dynamics' constants over the [uncertainty] box about `nominal` (the arm
@@ -178,16 +207,17 @@ fuzzy::ArmRanges RangesOf(const model::ArmParameters& nominal, const Uncertainty
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec);
 
 struct Scenario {
-  std::string name = "unnamed";                ///< short identifier, used in reports
-  std::string description;                     ///< free text
-  model::ArmParameters plant;                  ///< the [plant] table, defaults from Table 2.2
-  std::vector<ControllerSpec> controllers;     ///< [[controller]] tables, in file order
-  std::vector<ObserverSpec> observers;         ///< [[observer]] tables, in file order
-  std::vector<SimulationSpec> simulations;     ///< [[simulation]] tables, in file order
-  std::optional<SweepSpec> sweep;              ///< the [sweep] table
-  std::optional<RoaSpec> roa;                  ///< the [roa] table
-  std::optional<UncertaintySpec> uncertainty;  ///< the [uncertainty] table
-  std::string source;                          ///< where it was read from, for messages
+  std::string name = "unnamed";                      ///< short identifier, used in reports
+  std::string description;                           ///< free text
+  model::ArmParameters plant;                        ///< the [plant] table, defaults from Table 2.2
+  std::vector<ControllerSpec> controllers;           ///< [[controller]] tables, in file order
+  std::vector<ObserverSpec> observers;               ///< [[observer]] tables, in file order
+  std::vector<SimulationSpec> simulations;           ///< [[simulation]] tables, in file order
+  std::optional<SweepSpec> sweep;                    ///< the [sweep] table
+  std::optional<RoaSpec> roa;                        ///< the [roa] table
+  std::optional<UncertaintySpec> uncertainty;        ///< the [uncertainty] table
+  std::optional<IdentificationSpec> identification;  ///< the [identification] table
+  std::string source;                                ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.
   const ControllerSpec* FindController(std::string_view name) const;

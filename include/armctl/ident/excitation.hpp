@@ -1,0 +1,89 @@
+#pragma once
+
+// An excitation trajectory for identifying an arm (armctl excite): a finite Fourier series per
+// joint (Swevers et al. 1997),
+//
+//   q_j(t) = c_j + sum_k a_jk / (k wf) sin(k wf t) - b_jk / (k wf) cos(k wf t),  k = 1..N,
+//
+// periodic with wf = 2 pi / duration, so that a test can repeat it and average. Each joint's
+// coefficients satisfy qd_j(0) = sum_k a_jk = 0 and qdd_j(0) = wf sum_k k b_jk = 0: the arm
+// starts from rest at q(0) (and returns there at the end of each period).
+//
+// How it is optimised. The coefficients' shape is searched for the smallest condition number of
+// the regressor Y(q, qd, qdd) (model/base_parameters.hpp) stacked over a grid of the period,
+// with its columns scaled to unit norm (the number armctl identify reports, units do not
+// count). The limits are met by construction, not by penalties: each joint's motion is centred
+// in its joint range and scaled to the largest amplitude that keeps it inside the range and
+// under its velocity limit; then both joints' motions are scaled down together, by bisection,
+// until the nominal arm's inverse dynamics stays under the torque limits. The search is
+// Nelder-Mead from several starts (a fixed seed: the result is reproducible), and the final
+// trajectory is checked at every output sample.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "armctl/model/arm_parameters.hpp"
+
+namespace armctl::ident {
+
+/// What the trajectory must stay within, per joint.
+struct ExcitationLimits {
+  Eigen::Vector2d q_min{-1.0, -1.0};   ///< rad, from upright (q2 relative to link 1)
+  Eigen::Vector2d q_max{1.0, 1.0};     ///< rad
+  Eigen::Vector2d qd_max{3.0, 3.0};    ///< rad/s, |qd_j|
+  Eigen::Vector2d u_max{100.0, 30.0};  ///< N m, |tau_j| of the nominal arm's inverse dynamics
+  /// Empty when valid, else one line naming the bad field.
+  std::string Validate() const;
+};
+
+struct ExcitationOptions {
+  double duration = 10.0;     ///< s, one period of the series
+  int harmonics = 5;          ///< N, per joint (>= 2: two are spent on starting at rest)
+  double sample_time = 1e-3;  ///< s, between the rows of the written reference
+  int starts = 4;             ///< Nelder-Mead starts
+  int evaluations = 3000;     ///< per start, at most
+  std::uint64_t seed = 1;     ///< of the starts
+  /// Empty when valid, else one line naming the bad field.
+  std::string Validate() const;
+};
+
+/// One joint-space Fourier trajectory (see the header).
+struct FourierTrajectory {
+  double wf = 0.0;                              ///< rad/s, base frequency
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();  ///< rad, offsets
+  Eigen::Matrix2Xd a, b;                        ///< rad/s, 2 x N coefficients
+
+  struct Point {
+    Eigen::Vector2d q, qd, qdd;
+  };
+  Point At(double t) const;
+};
+
+struct Excitation {
+  FourierTrajectory trajectory;
+  double duration = 0.0;          ///< s
+  double sample_time = 0.0;       ///< s
+  double condition_number = 0.0;  ///< of the scaled regressor over the output samples
+  /// Over the output samples: the joint range used, the largest |qd| and |tau| (nominal arm).
+  Eigen::Vector2d q_low = Eigen::Vector2d::Zero(), q_high = Eigen::Vector2d::Zero();
+  Eigen::Vector2d qd_peak = Eigen::Vector2d::Zero(), u_peak = Eigen::Vector2d::Zero();
+  int evaluations = 0;  ///< of the objective, over all starts
+};
+
+/// The best-conditioned trajectory found within `limits` for the arm `nominal`.
+/// @throws std::invalid_argument naming the bad field of `limits` or `options`, or when the
+///         nominal arm cannot even hold still inside the joint range under the torque limits.
+Excitation DesignExcitation(const model::ArmParameters& nominal, const ExcitationLimits& limits,
+                            const ExcitationOptions& options = {});
+
+/// The reference to follow, as CSV: header t,q1,q2,dq1,dq2,ddq1,ddq2,u1,u2 (s, rad, rad/s,
+/// rad/s^2, N m: the feedforward torque of `nominal`), one row per sample over one period, the
+/// last row at t = duration (back at the start).
+std::string ExcitationCsv(const Excitation& excitation, const model::ArmParameters& nominal);
+
+/// The header line of ExcitationCsv (without the newline).
+inline constexpr std::string_view kExcitationCsvHeader = "t,q1,q2,dq1,dq2,ddq1,ddq2,u1,u2";
+
+}  // namespace armctl::ident

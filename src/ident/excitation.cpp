@@ -1,0 +1,350 @@
+#include "armctl/ident/excitation.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "armctl/model/arm_dynamics.hpp"
+#include "armctl/model/base_parameters.hpp"
+
+namespace armctl::ident {
+
+namespace {
+
+constexpr double kInfeasible = std::numeric_limits<double>::infinity();
+constexpr int kBisections = 24;        // of the common torque scale: 6e-8 of the amplitude
+constexpr long kMaxRows = 10'000'000;  // of a written reference
+
+using Grid = std::vector<double>;
+
+Grid UniformGrid(double duration, long points, bool closed) {
+  Grid t(static_cast<size_t>(points));
+  const double dt = duration / static_cast<double>(closed ? points - 1 : points);
+  for (long i = 0; i < points; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) * dt;
+  return t;
+}
+
+// The coefficients of both joints from the free vector: per joint a_1..a_{N-1}, then
+// b_2..b_N; a_N and b_1 make qd(0) = qdd(0) = 0.
+void Unpack(const Eigen::VectorXd& x, int n, Eigen::Matrix2Xd* a, Eigen::Matrix2Xd* b) {
+  a->setZero(2, n);
+  b->setZero(2, n);
+  const int per_joint = 2 * (n - 1);
+  for (int j = 0; j < 2; ++j) {
+    const auto v = x.segment(j * per_joint, per_joint);
+    for (int k = 0; k < n - 1; ++k) (*a)(j, k) = v(k);
+    for (int k = 1; k < n; ++k) (*b)(j, k) = v(n - 1 + k - 1);
+    (*a)(j, n - 1) = -a->row(j).head(n - 1).sum();
+    double weighted = 0.0;
+    for (int k = 1; k < n; ++k) weighted += (k + 1) * (*b)(j, k);
+    (*b)(j, 0) = -weighted;
+  }
+}
+
+// The trajectory's values over a grid.
+struct Samples {
+  Eigen::Matrix2Xd q, qd, qdd;
+};
+
+Samples Sample(const FourierTrajectory& f, const Grid& t) {
+  Samples s{Eigen::Matrix2Xd(2, static_cast<long>(t.size())),
+            Eigen::Matrix2Xd(2, static_cast<long>(t.size())),
+            Eigen::Matrix2Xd(2, static_cast<long>(t.size()))};
+  for (size_t i = 0; i < t.size(); ++i) {
+    const FourierTrajectory::Point p = f.At(t[i]);
+    const long c = static_cast<long>(i);
+    s.q.col(c) = p.q;
+    s.qd.col(c) = p.qd;
+    s.qdd.col(c) = p.qdd;
+  }
+  return s;
+}
+
+// The condition number of the regressor stacked over the samples, columns scaled to unit norm:
+// the square root of that of its scaled Gram matrix.
+double ScaledCondition(const Samples& s) {
+  constexpr int n = model::kBaseParameterCount;
+  Eigen::Matrix<double, n, n> gram = Eigen::Matrix<double, n, n>::Zero();
+  for (long i = 0; i < s.q.cols(); ++i) {
+    const Eigen::Matrix<double, 2, n> Y = model::Regressor(s.q.col(i), s.qd.col(i), s.qdd.col(i));
+    gram.noalias() += Y.transpose() * Y;
+  }
+  const Eigen::Matrix<double, n, 1> d = gram.diagonal().cwiseSqrt();
+  if (!(d.minCoeff() > 0.0)) return kInfeasible;
+  const Eigen::Matrix<double, n, n> scaled =
+      d.cwiseInverse().asDiagonal() * gram * d.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, n, n>> eig(scaled,
+                                                                       Eigen::EigenvaluesOnly);
+  const double low = eig.eigenvalues()(0), high = eig.eigenvalues()(n - 1);
+  return low > high * 1e-28 ? std::sqrt(high / low) : kInfeasible;
+}
+
+// The largest |tau_j| / u_max_j of the nominal arm over the samples.
+double TorqueRatio(const model::ArmParameters& p, const Samples& s, const Eigen::Vector2d& u_max) {
+  double worst = 0.0;
+  for (long i = 0; i < s.q.cols(); ++i) {
+    const Eigen::Vector2d u = model::InverseDynamics(p, s.q.col(i), s.qd.col(i), s.qdd.col(i));
+    worst = std::max(worst, u.cwiseAbs().cwiseQuotient(u_max).maxCoeff());
+  }
+  return worst;
+}
+
+// A coefficient shape made a trajectory within the limits on the grid (see the header): each
+// joint centred and scaled to its range and velocity limit, then both scaled about their
+// centres until the torques fit. nullopt when even standing still at the centre needs more
+// torque than allowed.
+std::optional<FourierTrajectory> FitToLimits(const Eigen::Matrix2Xd& a, const Eigen::Matrix2Xd& b,
+                                             double wf, const model::ArmParameters& p,
+                                             const ExcitationLimits& limits, const Grid& t) {
+  FourierTrajectory shape{wf, Eigen::Vector2d::Zero(), a, b};
+  const Samples unit = Sample(shape, t);
+  Eigen::Vector2d scale, middle;
+  for (int j = 0; j < 2; ++j) {
+    const double high = unit.q.row(j).maxCoeff(), low = unit.q.row(j).minCoeff();
+    const double speed = unit.qd.row(j).cwiseAbs().maxCoeff();
+    if (!(high - low > 0.0) || !(speed > 0.0)) return std::nullopt;  // a joint that does not move
+    scale(j) =
+        std::min((limits.q_max(j) - limits.q_min(j)) / (high - low), limits.qd_max(j) / speed);
+    middle(j) = (high + low) / 2.0;
+  }
+  const Eigen::Vector2d centre = (limits.q_max + limits.q_min) / 2.0;
+  const auto scaled = [&](double lambda) {
+    const Eigen::Vector2d s = lambda * scale;
+    return FourierTrajectory{wf, centre - s.cwiseProduct(middle), s.asDiagonal() * a,
+                             s.asDiagonal() * b};
+  };
+  const auto fits = [&](double lambda) {
+    return TorqueRatio(p, Sample(scaled(lambda), t), limits.u_max) <= 1.0;
+  };
+  if (fits(1.0)) return scaled(1.0);
+  if (!fits(0.0)) return std::nullopt;
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < kBisections; ++i) {
+    const double mid = (lo + hi) / 2.0;
+    (fits(mid) ? lo : hi) = mid;
+  }
+  return scaled(lo);
+}
+
+// Nelder-Mead minimisation of f from x0 with an initial step, at most `budget` evaluations
+// (the standard coefficients: reflection 1, expansion 2, contraction 1/2, shrink 1/2).
+template <typename F>
+Eigen::VectorXd NelderMead(const F& f, const Eigen::VectorXd& x0, double step, int budget,
+                           int* evaluations) {
+  const long n = x0.size();
+  std::vector<Eigen::VectorXd> x(static_cast<size_t>(n + 1), x0);
+  std::vector<double> fx(static_cast<size_t>(n + 1));
+  const auto eval = [&](const Eigen::VectorXd& v) {
+    ++*evaluations;
+    return f(v);
+  };
+  for (long i = 0; i < n; ++i) x[static_cast<size_t>(i + 1)](i) += step;
+  for (size_t i = 0; i < x.size(); ++i) fx[i] = eval(x[i]);
+  std::vector<size_t> order(x.size());
+  int used = static_cast<int>(x.size());
+  while (used < budget) {
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t l, size_t r) { return fx[l] < fx[r]; });
+    const size_t best = order.front(), worst = order.back(), second = order[order.size() - 2];
+    if (std::isfinite(fx[best]) && fx[worst] - fx[best] <= 1e-10 * fx[best]) break;
+    Eigen::VectorXd centroid = Eigen::VectorXd::Zero(n);
+    for (size_t i = 0; i + 1 < order.size(); ++i) centroid += x[order[i]];
+    centroid /= static_cast<double>(n);
+    const Eigen::VectorXd reflected = centroid + (centroid - x[worst]);
+    const double fr = eval(reflected);
+    ++used;
+    if (fr < fx[best]) {
+      const Eigen::VectorXd expanded = centroid + 2.0 * (centroid - x[worst]);
+      const double fe = eval(expanded);
+      ++used;
+      if (fe < fr) {
+        x[worst] = expanded, fx[worst] = fe;
+      } else {
+        x[worst] = reflected, fx[worst] = fr;
+      }
+      continue;
+    }
+    if (fr < fx[second]) {
+      x[worst] = reflected, fx[worst] = fr;
+      continue;
+    }
+    const Eigen::VectorXd contracted = centroid + 0.5 * (x[worst] - centroid);
+    const double fc = eval(contracted);
+    ++used;
+    if (fc < fx[worst]) {
+      x[worst] = contracted, fx[worst] = fc;
+      continue;
+    }
+    for (size_t i = 0; i < x.size(); ++i) {  // shrink towards the best
+      if (i == best) continue;
+      x[i] = x[best] + 0.5 * (x[i] - x[best]);
+      fx[i] = eval(x[i]);
+      ++used;
+    }
+  }
+  return x[static_cast<size_t>(std::min_element(fx.begin(), fx.end()) - fx.begin())];
+}
+
+}  // namespace
+
+std::string ExcitationLimits::Validate() const {
+  for (int j = 0; j < 2; ++j) {
+    const int joint = j + 1;
+    if (!(std::isfinite(q_min(j)) && std::isfinite(q_max(j)) && q_min(j) < q_max(j))) {
+      return fmt::format("q{}: the joint range must be finite with min < max (got {} .. {})", joint,
+                         q_min(j), q_max(j));
+    }
+    if (!(q_min(j) >= -std::numbers::pi && q_max(j) <= std::numbers::pi)) {
+      return fmt::format("q{}: the joint range must lie in [-pi, pi] rad (got {} .. {})", joint,
+                         q_min(j), q_max(j));
+    }
+    if (!(qd_max(j) > 0.0 && qd_max(j) <= 1e3)) {
+      return fmt::format("dq{}: the velocity limit must be in (0, 1000] rad/s (got {})", joint,
+                         qd_max(j));
+    }
+    if (!(u_max(j) > 0.0 && u_max(j) <= 1e6)) {
+      return fmt::format("u{}: the torque limit must be in (0, 1e6] N m (got {})", joint, u_max(j));
+    }
+  }
+  return {};
+}
+
+std::string ExcitationOptions::Validate() const {
+  if (!(duration >= 0.1 && duration <= 1e4)) {
+    return fmt::format("duration: must be in [0.1, 10000] s (got {})", duration);
+  }
+  if (!(harmonics >= 2 && harmonics <= 20)) {
+    return fmt::format("harmonics: must be in [2, 20] (got {})", harmonics);
+  }
+  if (!(sample_time > 0.0 && duration / sample_time <= static_cast<double>(kMaxRows))) {
+    return fmt::format("sample_time: must be > 0 with at most {} samples per period (got {} s)",
+                       kMaxRows, sample_time);
+  }
+  // Ten samples per period of the highest harmonic, so that the reference is smooth.
+  if (!(harmonics * sample_time * 10.0 <= duration)) {
+    return fmt::format(
+        "sample_time: {} s gives fewer than 10 samples per period of the highest harmonic "
+        "({} s); use a longer duration, fewer harmonics or a shorter sample time",
+        sample_time, duration / harmonics);
+  }
+  if (!(starts >= 1 && starts <= 64)) {
+    return fmt::format("starts: must be in [1, 64] (got {})", starts);
+  }
+  if (!(evaluations >= 10 && evaluations <= 1'000'000)) {
+    return fmt::format("evaluations: must be in [10, 1000000] (got {})", evaluations);
+  }
+  return {};
+}
+
+FourierTrajectory::Point FourierTrajectory::At(double t) const {
+  Point p{c, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  for (long k = 0; k < a.cols(); ++k) {
+    const double w = wf * static_cast<double>(k + 1);
+    const double s = std::sin(w * t), co = std::cos(w * t);
+    p.q += (a.col(k) * s - b.col(k) * co) / w;
+    p.qd += a.col(k) * co + b.col(k) * s;
+    p.qdd += w * (b.col(k) * co - a.col(k) * s);
+  }
+  return p;
+}
+
+Excitation DesignExcitation(const model::ArmParameters& nominal, const ExcitationLimits& limits,
+                            const ExcitationOptions& options) {
+  if (std::string why = limits.Validate(); !why.empty()) throw std::invalid_argument(why);
+  if (std::string why = options.Validate(); !why.empty()) throw std::invalid_argument(why);
+  const int n = options.harmonics;
+  const double wf = 2.0 * std::numbers::pi / options.duration;
+  // The search grid: 40 points per period of the highest harmonic.
+  const Grid search = UniformGrid(options.duration, std::max<long>(200, 40L * n), false);
+
+  // Standing still at the centre of the range must be possible at all.
+  {
+    const Eigen::Vector2d centre = (limits.q_max + limits.q_min) / 2.0;
+    const Eigen::Vector2d hold =
+        model::InverseDynamics(nominal, centre, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
+    if ((hold.cwiseAbs() - limits.u_max).maxCoeff() > 0.0) {
+      throw std::invalid_argument(fmt::format(
+          "limits: holding the arm at the centre of the joint range ({:.3g}, {:.3g}) rad needs "
+          "{:.4g} / {:.4g} N m, more than the torque limits {:g} / {:g}",
+          centre(0), centre(1), hold(0), hold(1), limits.u_max(0), limits.u_max(1)));
+    }
+  }
+
+  // The objective: the scaled regressor's condition number of a shape fitted to the limits.
+  const auto objective = [&](const Eigen::VectorXd& x) {
+    Eigen::Matrix2Xd a, b;
+    Unpack(x, n, &a, &b);
+    const auto fitted = FitToLimits(a, b, wf, nominal, limits, search);
+    return fitted ? ScaledCondition(Sample(*fitted, search)) : kInfeasible;
+  };
+
+  // Nelder-Mead from several random starts (coefficients falling off as 1/k), the best kept.
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::VectorXd best_x;
+  double best_f = kInfeasible;
+  int evaluations = 0;
+  for (int start = 0; start < options.starts; ++start) {
+    Eigen::VectorXd x0(4 * (n - 1));
+    for (long i = 0; i < x0.size(); ++i) {
+      const long k = i % (n - 1);
+      x0(i) = normal(rng) / static_cast<double>(k + 1);
+    }
+    const Eigen::VectorXd x = NelderMead(objective, x0, 0.3, options.evaluations, &evaluations);
+    if (const double fx = objective(x); fx < best_f || best_x.size() == 0) {
+      best_f = fx;
+      best_x = x;
+    }
+  }
+
+  // The trajectory fitted to the limits at every output sample, and what it reaches there.
+  Eigen::Matrix2Xd a, b;
+  Unpack(best_x, n, &a, &b);
+  const long rows = std::lround(options.duration / options.sample_time) + 1;
+  const Grid output = UniformGrid(options.duration, rows, true);
+  const auto fitted = FitToLimits(a, b, wf, nominal, limits, output);
+  if (!fitted || !std::isfinite(best_f)) {
+    throw std::invalid_argument(
+        "limits: no trajectory found that moves both joints within the limits");
+  }
+  Excitation e;
+  e.trajectory = *fitted;
+  e.duration = options.duration;
+  e.sample_time = options.duration / static_cast<double>(rows - 1);
+  const Samples s = Sample(e.trajectory, output);
+  e.condition_number = ScaledCondition(s);
+  e.q_low = s.q.rowwise().minCoeff();
+  e.q_high = s.q.rowwise().maxCoeff();
+  e.qd_peak = s.qd.cwiseAbs().rowwise().maxCoeff();
+  for (long i = 0; i < s.q.cols(); ++i) {
+    e.u_peak = e.u_peak.cwiseMax(
+        model::InverseDynamics(nominal, s.q.col(i), s.qd.col(i), s.qdd.col(i)).cwiseAbs());
+  }
+  e.evaluations = evaluations;
+  return e;
+}
+
+std::string ExcitationCsv(const Excitation& e, const model::ArmParameters& nominal) {
+  const long rows = std::lround(e.duration / e.sample_time) + 1;
+  std::string out(kExcitationCsvHeader);
+  out += '\n';
+  out.reserve(out.size() + static_cast<size_t>(rows) * 160);
+  for (long i = 0; i < rows; ++i) {
+    const double t = static_cast<double>(i) * e.sample_time;
+    const FourierTrajectory::Point p = e.trajectory.At(t);
+    const Eigen::Vector2d u = model::InverseDynamics(nominal, p.q, p.qd, p.qdd);
+    fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{},{},{}\n", t, p.q(0), p.q(1),
+                   p.qd(0), p.qd(1), p.qdd(0), p.qdd(1), u(0), u(1));
+  }
+  return out;
+}
+
+}  // namespace armctl::ident
