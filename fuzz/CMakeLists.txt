@@ -27,6 +27,7 @@ add_executable(scenario_fuzzer
   ${top}/src/model/arm_parameters.cpp
   ${top}/src/model/arm_dynamics.cpp
   ${top}/src/model/base_parameters.cpp
+  ${top}/src/ident/excitation.cpp
   ${top}/src/linear/analysis.cpp
   ${top}/src/linear/discretization.cpp
   ${top}/src/linear/linearization.cpp

@@ -88,7 +88,7 @@ std::string IdentifiedToml(const ident::Identification& id, const model::ArmPara
 // IdentifiedToml, parsed before it is written: what is written must load as it is.
 std::string CheckedIdentifiedToml(const ident::Identification& id, const model::ArmParameters& like,
                                   const std::vector<std::string>& files) {
-  const std::string toml = IdentifiedToml(id, like, files);
+  std::string toml = IdentifiedToml(id, like, files);
   try {
     (void)scenario::ParseScenario(toml, "identified.toml");
   } catch (const scenario::ScenarioError& e) {

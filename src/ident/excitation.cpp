@@ -37,9 +37,9 @@ Grid UniformGrid(double duration, long points, bool closed) {
 void Unpack(const Eigen::VectorXd& x, int n, Eigen::Matrix2Xd* a, Eigen::Matrix2Xd* b) {
   a->setZero(2, n);
   b->setZero(2, n);
-  const int per_joint = 2 * (n - 1);
+  const long per_joint = 2L * (n - 1);
   for (int j = 0; j < 2; ++j) {
-    const auto v = x.segment(j * per_joint, per_joint);
+    const auto v = x.segment(static_cast<long>(j) * per_joint, per_joint);
     for (int k = 0; k < n - 1; ++k) (*a)(j, k) = v(k);
     for (int k = 1; k < n; ++k) (*b)(j, k) = v(n - 1 + k - 1);
     (*a)(j, n - 1) = -a->row(j).head(n - 1).sum();

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "armctl/io/output_folder.hpp"
+#include "armctl/model/base_parameters.hpp"
 
 extern char** environ;
 
@@ -766,6 +767,47 @@ void WriteFigures(const std::vector<Figure>& figures, const io::OutputFolder& ou
   }
   out.Write(fs::path("figures") / "all.gp", master);
   if (gnuplot) RenderFigures(*gnuplot, out.staging() / "figures", names, processes);
+}
+
+std::optional<Figure> IdentificationFit(const study::IdentificationStudy& st) {
+  const ident::Identification& id = st.identification;
+  if (id.half_windows.empty() || st.data.t.size() == 0) return std::nullopt;
+  const ident::Derivatives d = ident::Differentiate(st.data, id.half_windows.front());
+  const double first = st.data.t(0) + id.half_windows.front() * st.data.sample_time();
+  Figure f;
+  f.name = "identification_fit";
+  f.caption = fmt::format(
+      "The identification test's joint torques (measured: every 5th sample) and the identified "
+      "model's Y(q, qd, qdd) pi-hat over the first period; residual of the block-averaged "
+      "equations {:.3g} / {:.3g} N m rms",
+      id.residual_rms(0), id.residual_rms(1));
+  f.data_file = f.name + ".dat";
+  f.data = "# t u1 u2 fit1 fit2  (s, N m: measured, then the identified model's)\n";
+  double t_end = first;
+  for (Eigen::Index k = 0; k < d.q.rows(); k += 5) {
+    const double t = first + static_cast<double>(k) * st.data.sample_time();
+    if (t > st.excitation.duration) break;
+    const Eigen::Vector2d fit = model::Regressor(d.q.row(k).transpose(), d.qd.row(k).transpose(),
+                                                 d.qdd.row(k).transpose()) *
+                                id.value;
+    fmt::format_to(std::back_inserter(f.data), "{} {} {} {} {}\n", t, d.u(k, 0), d.u(k, 1), fit(0),
+                   fit(1));
+    t_end = t;
+  }
+  f.script =
+      Head(f.name, f.data_file,
+           {"Identification test: measured torques and the identified model",
+            fmt::format("{} samples, condition number {:.3g}", id.samples, id.condition_number)},
+           "time [s]", "torque [N m]");
+  f.script += TimeAxes(t_end);
+  f.script += fmt::format(
+      "plot '{0}' u 1:2 w p pt 7 ps 0.2 lc rgb '#9ecae1' t 'tau1 measured', "
+      "'' u 1:4 w l lw 2 lc rgb '#08519c' t 'tau1 identified model', "
+      "'' u 1:3 w p pt 7 ps 0.2 lc rgb '#fdae6b' t 'tau2 measured', "
+      "'' u 1:5 w l lw 2 lc rgb '#a63603' t 'tau2 identified model'\n",
+      f.data_file);
+  f.script += Tail(f.name);
+  return f;
 }
 
 }  // namespace armctl::report

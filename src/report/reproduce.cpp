@@ -13,6 +13,7 @@
 #include "armctl/io/json.hpp"
 #include "armctl/io/output_folder.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/model/base_parameters.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"
 #include "armctl/report/arm_player.hpp"
 #include "armctl/report/document.hpp"
@@ -21,6 +22,7 @@
 #include "armctl/report/verdict.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/identification.hpp"
 #include "armctl/study/roa.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
@@ -50,6 +52,7 @@ struct Results {
   study::RoaOptions roa_options;
   std::vector<study::RoaEntry> regions;
   std::optional<study::RobustnessStudy> robustness;
+  std::optional<study::IdentificationStudy> identification;
   std::vector<std::string> missing;
 };
 
@@ -137,6 +140,23 @@ void RunRobustness(const scenario::Scenario& s, const ReproduceOptions& o, const
   r->robustness = study::AnalyseRobustness(s, r->designs, ro);
 }
 
+// Stage 7b: identification in the loop, where the scenario has [identification].
+void RunIdentification(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say,
+                       Results* r) {
+  if (!s.identification) return;
+  say("[7/9] identification in the loop: the excitation, the test on the true arm, the designs "
+      "on each arm");
+  try {
+    r->identification = study::RunIdentificationStudy(s, o.threads);
+  } catch (const std::exception& e) {  // no excitation fits the limits, or the plant failed
+    r->missing.push_back(fmt::format("identification: {}", e.what()));
+    return;
+  }
+  if (r->identification->skipped) {
+    r->missing.push_back("identification: " + *r->identification->skipped);
+  }
+}
+
 // Stages 1-7: designs, simulations, the sweep, the MuJoCo validation, sampled-data control,
 // regions of attraction, robustness.
 Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say) {
@@ -177,6 +197,7 @@ Results RunStudies(const scenario::Scenario& s, const ReproduceOptions& o, const
   r.periods = study::RunAtSamplePeriods(s, r.designs, kReportPeriods, o.threads);
   RunRegions(s, o, say, &r);
   RunRobustness(s, o, say, &r);
+  RunIdentification(s, o, say, &r);
   return r;
 }
 
@@ -196,6 +217,9 @@ Verdict CompareStrategies(const scenario::Scenario& s, const Results& r) {
 std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r, const Verdict& v) {
   std::vector<Figure> figures;
   if (auto f = ParetoFigure(v)) figures.push_back(std::move(*f));
+  if (r.identification) {
+    if (auto f = IdentificationFit(*r.identification)) figures.push_back(std::move(*f));
+  }
   for (const auto& run : r.runs) {
     if (run.skipped || run.result.t.size() < 2) continue;
     const scenario::SimulationSpec& spec = *run.spec;
@@ -638,6 +662,77 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
   (*summary)["robustness"] = ToJson(st);
 }
 
+// A run's outcome in the identification table.
+std::string IdentifiedOutcome(const study::SimulationRun& run) {
+  return study::OutcomeText(
+      study::StatusOf(run), study::RunSucceeded(run),
+      run.metrics ? run.metrics->norm_settling_time : std::nullopt,
+      run.metrics ? std::optional<double>(run.metrics->final_error_norm) : std::nullopt);
+}
+
+void AddIdentification(Document& doc, const scenario::Scenario& s,
+                       const study::IdentificationStudy& st, const std::vector<Figure>& figures,
+                       const fs::path& figdir, nlohmann::json* summary) {
+  const scenario::IdentificationSpec& spec = *st.spec;
+  const ident::Identification& id = st.identification;
+  doc.Section("Identification: the arm's model from its measured motion");
+  doc.Paragraph(fmt::format(
+      "The thesis's first future work, run as a test would be run on the real arm. An excitation "
+      "of {} harmonics per joint over {:g} s (designed on [plant] for the smallest condition "
+      "number of the scaled regressor within the joint, velocity and torque limits: {:.3g}) is "
+      "followed {} time(s) on the true arm ({}) by a computed-torque controller at {:g} s with "
+      "encoders of {:.3g} rad and angle noise of {:.2g} rad; it stays within {:.3g} / {:.3g} rad "
+      "of the reference. The {} recorded samples are identified as `armctl identify` would: "
+      "Savitzky-Golay derivatives (window {}), the equations averaged over blocks of {} "
+      "samples on both sides, two-stage weighted least squares. Residual of those equations "
+      "{:.3g} / {:.3g} N m rms. "
+      "The 95 % intervals are the estimate +- 1.96 std; 'error / std' is (estimate - truth) / "
+      "std, which is within 3 for every parameter of a sound test.",
+      spec.harmonics, spec.duration, st.excitation.condition_number, spec.periods,
+      scenario::ToString(spec.plant), spec.sampling.sample_time, spec.sampling.sensor.q_resolution,
+      spec.sampling.sensor.noise_std(0), st.tracking_error(0), st.tracking_error(1), id.samples,
+      id.half_windows.empty() ? 0 : 2 * id.half_windows.front() + 1, id.block, id.residual_rms(0),
+      id.residual_rms(1)));
+  std::vector<std::vector<std::string>> rows;
+  const model::BaseParameters model_base = model::BaseOf(s.plant);
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
+    rows.push_back({std::string(info.name), std::string(info.unit),
+                    fmt::format("{:.6g}", model_base(i)), fmt::format("{:.6g}", st.truth(i)),
+                    fmt::format("{:.6g}", id.value(i)),
+                    fmt::format("{:.6g} .. {:.6g}", id.value(i) - 1.959964 * id.std(i),
+                                id.value(i) + 1.959964 * id.std(i)),
+                    fmt::format("{:+.2f}", st.error_in_std(i))});
+  }
+  doc.Table({"parameter", "unit", "[plant] (the model)", "true arm", "identified", "95 % interval",
+             "error / std"},
+            rows);
+  for (const auto& flag : id.flags) doc.Paragraph("Flag: " + flag);
+  for (const auto& f : figures) {
+    if (f.name != "identification_fit") continue;
+    if (const auto ref = Drawn(f, figdir)) doc.Figure(ref->path, ref->caption, ref->png);
+  }
+  if (st.skipped) {
+    doc.Paragraph("The designs were not compared: " + *st.skipped + ".");
+  } else {
+    std::vector<std::vector<std::string>> runs;
+    for (const auto& c : st.runs) {
+      runs.push_back({c.simulation, IdentifiedOutcome(c.nominal), IdentifiedOutcome(c.identified),
+                      IdentifiedOutcome(c.truth)});
+    }
+    doc.Paragraph(
+        "Each simulation on the true arm, with every controller and observer designed on the "
+        "model ([plant]), on the identified arm and on the true arm itself (the best an "
+        "identification can give). Settling: ||x - target|| inside 2 % of its peak.");
+    doc.Table({"run", "designed on [plant]", "designed on the identified arm",
+               "designed on the true arm"},
+              runs);
+  }
+  nlohmann::json j = ToJson(id, s.plant);
+  j["validation"] = ToJson(st);
+  (*summary)["identification"] = j;
+}
+
 // Stage 9: the document and the summary, from the scenario and the results only: the answer
 // first (the comparison, the thesis's claims, the animation), then the studies behind it.
 Document BuildDocument(const scenario::Scenario& s, const Results& r, const Verdict& verdict,
@@ -665,6 +760,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Verd
   AddSampling(doc, r, thesis, summary);
   AddRegions(doc, s, r, summary);
   if (r.robustness) AddRobustness(doc, s, *r.robustness, summary);
+  if (r.identification) AddIdentification(doc, s, *r.identification, figures, figdir, summary);
   if (const auto departures = internal::Departures(s); !departures.empty()) {
     doc.Section("Where armctl departs from the thesis, and why");
     doc.List(departures);

@@ -644,5 +644,49 @@ TEST(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
   fs::remove_all(dir);
 }
 
+// The identification section shows the study: the table's errors are summary.json's, and the
+// figure's fitted torques follow the measured ones over the first period of the excitation.
+TEST(ReproduceIdentificationTest, SectionAndFigureShowTheStudy) {
+  const auto dir = testing::MakeTempDir("reproduce-ident");
+  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/identification.toml";
+  const auto r =
+      testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string md = testing::ReadText(dir / "out" / "report.md");
+  const size_t at = md.find("## Identification");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  const nlohmann::json id =
+      nlohmann::json::parse(testing::ReadText(dir / "out" / "summary.json"))["identification"];
+  for (const auto& [name, z] : id["validation"]["error_in_std"].items()) {
+    EXPECT_LE(std::abs(z.get<double>()), 3.0) << name;
+    EXPECT_NE(section.find(fmt::format(" | {:+.2f} |", z.get<double>())), std::string::npos)
+        << name;
+  }
+  EXPECT_NE(section.find("| lqr_tilted_run | ends "), std::string::npos) << section;
+  // The figure: t over the first period, the fit within the measured torques' noise.
+  std::istringstream data(testing::ReadText(dir / "out" / "figures" / "identification_fit.dat"));
+  double t_min = 1e9, t_max = -1e9, sum = 0.0, scale = 0.0;
+  int rows = 0;
+  for (std::string line; std::getline(data, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    double t, u1, u2, f1, f2;
+    row >> t >> u1 >> u2 >> f1 >> f2;
+    t_min = std::min(t_min, t);
+    t_max = std::max(t_max, t);
+    sum += (u1 - f1) * (u1 - f1);
+    scale += u1 * u1;
+    ++rows;
+  }
+  EXPECT_LT(t_min, 0.2);
+  EXPECT_GT(t_max, 9.5);
+  EXPECT_LE(t_max, 10.0);
+  EXPECT_GT(rows, 1500);
+  EXPECT_LT(std::sqrt(sum / scale), 0.2);  // the fit explains the measured torque
+  EXPECT_GT(fs::file_size(dir / "out" / "figures" / "identification_fit.png"), 1000u);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace armctl

@@ -22,6 +22,7 @@
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/simulator.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/identification.hpp"
 #include "armctl/study/roa.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
@@ -103,6 +104,11 @@ std::optional<Figure> RobustnessSettling(const study::RobustnessStudy& study);
 /// strategies filled. Strategies that do not settle cannot be placed: the caption names them.
 /// nullopt when no strategy settles.
 std::optional<Figure> ParetoFigure(const Verdict& verdict);
+
+/// The identification test's torques against the identified model's over the first period of
+/// the excitation: measured (every 5th sample) and Y(q, qd, qdd) pi-hat from the same
+/// derivatives the fit used. nullopt when the test was not identified.
+std::optional<Figure> IdentificationFit(const study::IdentificationStudy& study);
 
 /// gnuplot's path on PATH, or nullopt.
 std::optional<std::filesystem::path> FindGnuplot();
