@@ -45,6 +45,21 @@ void Unregister(const fs::path& p) {
 
 std::string Errno() { return std::strerror(errno); }
 
+// Writes all of `content` to fd; on failure closes fd and throws naming `path`.
+void WriteAll(int fd, std::string_view content, const fs::path& path) {
+  size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = n < 0 ? Errno() : std::string("no progress");
+      ::close(fd);
+      throw FilesystemError(path, fmt::format("cannot write ({})", reason));
+    }
+    done += static_cast<size_t>(n);
+  }
+}
+
 // True when `p` is a regular file (not a symlink) whose content starts with kMarkerText.
 bool IsMarker(const fs::path& p) {
   std::error_code ec;
@@ -183,17 +198,7 @@ void OutputFolder::Write(const fs::path& relative, std::string_view content) con
     throw FilesystemError(path.parent_path(), fmt::format("cannot create ({})", ec.message()));
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd < 0) throw FilesystemError(path, fmt::format("cannot write ({})", Errno()));
-  size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = n < 0 ? Errno() : std::string("no progress");
-      ::close(fd);
-      throw FilesystemError(path, fmt::format("cannot write ({})", reason));
-    }
-    done += static_cast<size_t>(n);
-  }
+  WriteAll(fd, content, path);
   if (::close(fd) != 0) throw FilesystemError(path, fmt::format("cannot write ({})", Errno()));
 }
 
@@ -273,17 +278,7 @@ void WriteNewFile(const fs::path& path, std::string_view content) {
       Unregister(staging);
     }
   } cleanup{staging};
-  size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = n < 0 ? Errno() : std::string("no progress");
-      ::close(fd);
-      throw FilesystemError(path, fmt::format("cannot write ({})", reason));
-    }
-    done += static_cast<size_t>(n);
-  }
+  WriteAll(fd, content, path);
   const bool readable = ::fchmod(fd, 0644) == 0;  // mkstemp's 0600 is for the staging alone
   if (::close(fd) != 0 || !readable) {
     throw FilesystemError(path, fmt::format("cannot write ({})", Errno()));
