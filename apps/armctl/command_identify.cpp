@@ -108,14 +108,6 @@ std::string MotionCsv(const ident::MotionData& d) {
   return out;
 }
 
-// A run's outcome in a few words, for the comparison table.
-std::string Outcome(const study::SimulationRun& run) {
-  return study::OutcomeText(
-      study::StatusOf(run), study::RunSucceeded(run),
-      run.metrics ? run.metrics->norm_settling_time : std::nullopt,
-      run.metrics ? std::optional<double>(run.metrics->final_error_norm) : std::nullopt);
-}
-
 std::string ValidationText(const study::IdentificationStudy& st) {
   const auto& spec = *st.spec;
   std::string s = fmt::format(
@@ -135,8 +127,8 @@ std::string ValidationText(const study::IdentificationStudy& st) {
   s += "  each simulation on the true arm, designed on: [plant] | the identified arm | the "
        "true arm\n";
   for (const auto& c : st.runs) {
-    s += fmt::format("  {:<20} {} | {} | {}\n", c.simulation, Outcome(c.nominal),
-                     Outcome(c.identified), Outcome(c.truth));
+    s += fmt::format("  {:<20} {} | {} | {}\n", c.simulation, study::OutcomeText(c.nominal),
+                     study::OutcomeText(c.identified), study::OutcomeText(c.truth));
   }
   return s;
 }

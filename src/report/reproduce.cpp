@@ -662,14 +662,6 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
   (*summary)["robustness"] = ToJson(st);
 }
 
-// A run's outcome in the identification table.
-std::string IdentifiedOutcome(const study::SimulationRun& run) {
-  return study::OutcomeText(
-      study::StatusOf(run), study::RunSucceeded(run),
-      run.metrics ? run.metrics->norm_settling_time : std::nullopt,
-      run.metrics ? std::optional<double>(run.metrics->final_error_norm) : std::nullopt);
-}
-
 void AddIdentification(Document& doc, const scenario::Scenario& s,
                        const study::IdentificationStudy& st, const std::vector<Figure>& figures,
                        const fs::path& figdir, nlohmann::json* summary) {
@@ -717,8 +709,8 @@ void AddIdentification(Document& doc, const scenario::Scenario& s,
   } else {
     std::vector<std::vector<std::string>> runs;
     for (const auto& c : st.runs) {
-      runs.push_back({c.simulation, IdentifiedOutcome(c.nominal), IdentifiedOutcome(c.identified),
-                      IdentifiedOutcome(c.truth)});
+      runs.push_back({c.simulation, study::OutcomeText(c.nominal), study::OutcomeText(c.identified),
+                      study::OutcomeText(c.truth)});
     }
     doc.Paragraph(
         "Each simulation on the true arm, with every controller and observer designed on the "

@@ -357,6 +357,13 @@ std::string OutcomeText(RunStatus status, bool success, const std::optional<doub
   return fmt::format("ends {:.3g} away", *final_error_norm);
 }
 
+std::string OutcomeText(const SimulationRun& run) {
+  return OutcomeText(
+      StatusOf(run), RunSucceeded(run),
+      run.metrics ? run.metrics->norm_settling_time : std::nullopt,
+      run.metrics ? std::optional<double>(run.metrics->final_error_norm) : std::nullopt);
+}
+
 std::string CertificateText(const RobustCertificate& c) {
   if (!c.analysed) return "not analysed: " + c.reason;
   if (!c.found) return "not certified: " + c.reason;

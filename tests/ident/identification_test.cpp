@@ -42,9 +42,7 @@ TEST_P(IdentifyArmTest, NoiseFreeDataGiveTheBaseParametersTo1e6) {
 
 // With noise (angles 3e-5 rad, a 16-bit encoder's rounding; torques 0.05 N m), each parameter
 // is within 3 of its standard deviations of the truth, and the deviations shrink as the data
-// grow (about as 1/sqrt(samples): 4x the data, half the std). Angle noise several times
-// larger biases the estimate (noise in the regressor's accelerations: errors in variables),
-// which the deviations do not cover.
+// grow (about as 1/sqrt(samples): 4x the data, half the std).
 TEST_P(IdentifyArmTest, NoisyDataWithinThreeSigmasAndSigmasShrinkWithData) {
   const model::ArmParameters arm = GetParam();
   const model::BaseParameters truth = model::BaseOf(arm);
@@ -64,6 +62,28 @@ TEST_P(IdentifyArmTest, NoisyDataWithinThreeSigmasAndSigmasShrinkWithData) {
       }
     }
     previous_std = id.std;
+  }
+}
+
+// Angle noise far above an encoder's rounding (2e-4 and 5e-4 rad, at 500 Hz and 1 kHz): the
+// accelerations in the regressor are noisy (errors in variables), which biased J1, J2 and mg2
+// beyond 3 sigma in a fit sample by sample (2e-4 rad, 500 Hz); averaged over blocks, every
+// parameter stays within 3 standard deviations.
+TEST_P(IdentifyArmTest, NoisyAnglesDoNotBiasTheEstimateBeyondThreeSigmas) {
+  const model::ArmParameters arm = GetParam();
+  const model::BaseParameters truth = model::BaseOf(arm);
+  for (const double q_noise : {2e-4, 5e-4}) {
+    for (const double rate : {500.0, 1000.0}) {
+      SCOPED_TRACE(fmt::format("{} rad at {} Hz", q_noise, rate));
+      const Identification id = Identify(
+          {ParseMotionCsv(Csv(arm, 20.0, rate, q_noise, 0.05, 7), "noisy.csv")}, arm);
+      EXPECT_FALSE(id.ill_conditioned) << fmt::format("{}", fmt::join(id.flags, "; "));
+      for (int i = 0; i < model::kBaseParameterCount; ++i) {
+        EXPECT_LE(std::abs(id.value(i) - truth(i)), 3.0 * id.std(i))
+            << model::BaseParameterInfos()[static_cast<size_t>(i)].name << " = " << id.value(i)
+            << " +- " << id.std(i) << ", truth " << truth(i);
+      }
+    }
   }
 }
 

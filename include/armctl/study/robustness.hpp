@@ -97,6 +97,9 @@ struct MetricSummary {
 std::string OutcomeText(RunStatus status, bool success, const std::optional<double>& settling_time,
                         const std::optional<double>& final_error_norm);
 
+/// The same for a simulation run (its status, RunSucceeded, its settling time and final error).
+std::string OutcomeText(const SimulationRun& run);
+
 /// For people: "certified on every arm (region volume 9.91)", "not certified: <why>" or
 /// "not analysed: <why>".
 std::string CertificateText(const RobustCertificate& certificate);
