@@ -125,6 +125,40 @@ ArmRanges ArmRanges::Between(const model::ArmParameters& nominal,
   return r;
 }
 
+ArmRanges ArmRanges::FromBase(const model::ArmParameters& nominal,
+                              const model::BaseParameters& lowest,
+                              const model::BaseParameters& highest) {
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    if (!(lowest(i) <= highest(i))) {
+      throw std::invalid_argument(fmt::format(
+          "uncertainty: {} has min {:g} above max {:g}",
+          model::BaseParameterInfos()[static_cast<size_t>(i)].name, lowest(i), highest(i)));
+    }
+  }
+  ArmRanges r;
+  r.nominal = nominal;
+  r.a_minus_d = {lowest(0) - highest(2), highest(0) - lowest(2)};
+  r.b = {lowest(1), highest(1)};
+  r.d = {lowest(2), highest(2)};
+  r.g1 = {lowest(3), highest(3)};
+  r.g2 = {lowest(4), highest(4)};
+  r.d1 = {lowest(5), highest(5)};
+  r.d2 = {lowest(6), highest(6)};
+  r.l1 = nominal.l1;
+  r.l2 = nominal.l2;
+  // det M = J2 (J1 - J2) - J12^2 cos^2 q2: at its least at J1 lo, J12 hi and an end of J2's
+  // interval (concave in J2), with cos^2 q2 = 1.
+  const auto det = [&](double j2) { return j2 * (lowest(0) - j2) - highest(1) * highest(1); };
+  r.det_lower_bound = std::min(det(lowest(2)), det(highest(2)));
+  if (!(r.det_lower_bound > 0.0 && r.a_minus_d.lo > 0.0 && lowest(2) > 0.0)) {
+    throw std::invalid_argument(
+        fmt::format("uncertainty: the box of base parameters holds arms whose mass matrix is "
+                    "singular (det M down to {:.3g} kg^2 m^4): narrow it",
+                    r.det_lower_bound));
+  }
+  return r;
+}
+
 ArmRanges ArmRanges::Nominal(const model::ArmParameters& nominal) {
   return Between(nominal, nominal, nominal);
 }

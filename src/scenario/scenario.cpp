@@ -972,17 +972,6 @@ void RequireRobustDesignsHaveTheirBox(const Scenario& s) {
       throw ScenarioError(s.source, c.line, "robust",
                           fmt::format("controller '{}': needs an [uncertainty] table", c.name));
     }
-    for (const UncertainParameter& p : s.uncertainty->parameters) {
-      for (const auto& base : BaseUncertaintyFields()) {
-        if (p.name == base.name) {
-          throw ScenarioError(s.source, c.line, "robust",
-                              fmt::format("controller '{}': a robust PDC over base-parameter "
-                                          "uncertainty ({}) is not supported: give the box by "
-                                          "[plant] keys",
-                                          c.name, p.name));
-        }
-      }
-    }
     try {
       fuzzy::UncertainArmModel(RangesOf(s.plant, *s.uncertainty), ts->ts.box,
                                fuzzy::GravityCompensation::kNominal);
@@ -996,6 +985,28 @@ void RequireRobustDesignsHaveTheirBox(const Scenario& s) {
 }  // namespace
 
 fuzzy::ArmRanges RangesOf(const model::ArmParameters& nominal, const UncertaintySpec& spec) {
+  // A box of base parameters (d1, d2 among them when they vary).
+  const auto base_index = [](std::string_view name) {
+    for (int i = 0; i < model::kBaseParameterCount; ++i) {
+      if (model::BaseParameterInfos()[static_cast<size_t>(i)].name == name) return i;
+    }
+    return -1;
+  };
+  bool by_base = false;
+  for (const UncertainParameter& p : spec.parameters) {
+    const int i = base_index(p.name);
+    by_base = by_base || (i >= 0 && i < 5);
+  }
+  if (by_base) {
+    model::BaseParameters lowest = model::BaseOf(nominal), highest = lowest;
+    for (const UncertainParameter& p : spec.parameters) {
+      const int i = base_index(p.name);
+      if (i < 0) continue;
+      lowest(i) = p.min;
+      highest(i) = p.max;
+    }
+    return fuzzy::ArmRanges::FromBase(nominal, lowest, highest);
+  }
   model::ArmParameters lowest = nominal, highest = nominal;
   fuzzy::Interval payload;
   for (const UncertainParameter& p : spec.parameters) {

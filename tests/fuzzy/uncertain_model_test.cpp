@@ -106,6 +106,70 @@ TEST(UncertainModelTest, VerticesReproduceEveryArmsDynamics) {
   }
 }
 
+// A box of base parameters (an identified arm's intervals): every arm realised from a point of
+// the box lies in its ranges, the embedding reproduces its dynamics exactly, det M's bound holds;
+// a box reaching singular mass matrices is refused.
+TEST(UncertainModelTest, BaseParameterBoxHoldsEveryArmItRealises) {
+  const ArmParameters p;
+  const model::BaseParameters nominal = model::BaseOf(p);
+  model::BaseParameters lo = nominal, hi = nominal;
+  for (int i = 0; i < model::kBaseParameterCount; ++i) {
+    lo(i) *= 0.95;
+    hi(i) *= 1.05;
+  }
+  const ArmRanges r = ArmRanges::FromBase(p, lo, hi);
+  const Vector4d box(0.6, 0.5, 3.0, 4.0);
+  const UncertainArmModel m(r, box, GravityCompensation::kNominal);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), share(0.0, 1.0);
+  int realised = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    model::BaseParameters pi;
+    for (int i = 0; i < model::kBaseParameterCount; ++i)
+      pi(i) = lo(i) + share(rng) * (hi(i) - lo(i));
+    const auto arm = model::Realize(pi, p);
+    if (!arm) continue;
+    ++realised;
+    EXPECT_TRUE(r.Contains(*arm, 0.0)) << trial;
+    const double q2 = 3.1 * unit(rng);
+    EXPECT_GE(model::MassMatrix(*arm, {0.0, q2}).determinant(), r.det_lower_bound);
+    Vector4d x;
+    for (int k = 0; k < 4; ++k) x(k) = box(k) * unit(rng);
+    const Eigen::Vector2d v(40.0 * unit(rng), 40.0 * unit(rng));
+    double shared[4];
+    std::vector<double> unshared;
+    m.Weights(x, *arm, 0.0, shared, &unshared);
+    Vector4d blended = Vector4d::Zero();
+    for (int s = 0; s < 4; ++s) {
+      for (int u = 0; u < m.unshared_corners(); ++u) {
+        const double w = shared[s] * unshared[static_cast<size_t>(u)];
+        blended += w * (m.vertex(s, u).A * x + m.vertex(s, u).B * v);
+      }
+    }
+    const Vector4d truth = model::ForwardDynamics(*arm, x, m.Compensation(x.head<2>()) + v);
+    EXPECT_LT((blended - truth).norm(), 1e-9 * (1.0 + truth.norm())) << trial;
+  }
+  EXPECT_GT(realised, 250);
+  model::BaseParameters outside = nominal;
+  outside(1) *= 1.2;
+  EXPECT_FALSE(r.Contains(*model::Realize(outside, p), 0.0));
+  // The bound is reached: at J1 lo, J12 hi and an end of J2's interval, cos q2 = 1.
+  double reached = 1e9;
+  for (const double j2 : {lo(2), hi(2)}) {
+    model::BaseParameters corner = lo;
+    corner(1) = hi(1);
+    corner(2) = j2;
+    reached =
+        std::min(reached, model::MassMatrix(*model::Realize(corner, p), {0.0, 0.0}).determinant());
+  }
+  EXPECT_NEAR(reached, r.det_lower_bound, 1e-12);
+  // J12 so large that J2 (J1 - J2) - J12^2 vanishes.
+  model::BaseParameters wide = hi;
+  wide(1) = 1.0;
+  EXPECT_THROW(ArmRanges::FromBase(p, lo, wide), std::invalid_argument);
+  EXPECT_THROW(ArmRanges::FromBase(p, hi, lo), std::invalid_argument);
+}
+
 // Certain parameters add no vertices: the nominal arm alone has the premises of q alone
 // (1/det M and cos q2, and gravity when it is not compensated). A payload that varies with an
 // uncertain lever arm is refused.

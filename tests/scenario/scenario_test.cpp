@@ -119,6 +119,26 @@ TEST(ScenarioTest, BadIdentificationKeysAreNamed) {
       << message("[identification.arm]\nm1 = -1\n");
 }
 
+// An identified arm's box (base parameters) bounds the robust PDC and the robustness study's
+// certificate: RangesOf gives its intervals, not the nominal arm's.
+TEST(ScenarioTest, RangesOfABaseParameterBoxAreItsIntervals) {
+  const Scenario s = ParseScenario(
+      "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\nrobust = true\n"
+      "[uncertainty]\nJ1 = { min = 2.3, max = 2.4 }\nmg2 = { rel = 0.1 }\nd2 = { min = 4, max = 6 "
+      "}\n",
+      "robust_base.toml");
+  const fuzzy::ArmRanges r = RangesOf(s.plant, *s.uncertainty);
+  const model::BaseParameters nominal = model::BaseOf(s.plant);
+  EXPECT_DOUBLE_EQ(r.a_minus_d.lo, 2.3 - nominal(2));
+  EXPECT_DOUBLE_EQ(r.a_minus_d.hi, 2.4 - nominal(2));
+  EXPECT_DOUBLE_EQ(r.g2.lo, 0.9 * nominal(4));
+  EXPECT_DOUBLE_EQ(r.g2.hi, 1.1 * nominal(4));
+  EXPECT_DOUBLE_EQ(r.b.lo, nominal(1));
+  EXPECT_EQ(r.d2.lo, 4.0);
+  EXPECT_EQ(r.d2.hi, 6.0);
+  EXPECT_EQ(r.d1.lo, s.plant.d1);
+}
+
 TEST(ScenarioTest, IntegersAreAcceptedAsNumbers) {
   const Scenario s = ParseScenario("[plant]\nm1 = 20\nd1 = 0\n", "int.toml");
   EXPECT_EQ(s.plant.m1, 20.0);
@@ -174,10 +194,6 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"a base box reaching no physical arm",
                  "[uncertainty]\nJ1 = { min = 0.1, max = 2.5 }\n",
                  "uncertainty.J1: the box reaches base parameters of no physical arm"},
-        BadInput{"a robust PDC over base parameters",
-                 "[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\nmodel = \"exact\"\n"
-                 "robust = true\n[uncertainty]\nJ1 = { rel = 0.01 }\n",
-                 "a robust PDC over base-parameter uncertainty (J1) is not supported"},
         BadInput{"a negative base parameter",
                  "[plant]\nJ1 = 2.4\nJ12 = -0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
                  "plant.J1: J12 = -0.08: a physical arm has J12 > 0"},

@@ -39,6 +39,7 @@
 
 #include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/model/arm_parameters.hpp"
+#include "armctl/model/base_parameters.hpp"
 
 namespace armctl::fuzzy {
 
@@ -69,6 +70,15 @@ struct ArmRanges {
   /// a bad payload interval, or a payload that varies with an uncertain l1 or l2.
   static ArmRanges Between(const model::ArmParameters& nominal, const model::ArmParameters& lowest,
                            const model::ArmParameters& highest, Interval payload = {});
+  /// The ranges over a box of base parameters [lowest, highest] (model/base_parameters.hpp:
+  /// a = J1, b = J12, d = J2, g = mg1, mg2, d1, d2; a - d in [J1 lo - J2 hi, J1 hi - J2 lo]),
+  /// without payload; det M >= min over J2 in {lo, hi} of J2 (J1 lo - J2) - J12 hi^2 over every
+  /// q2 and arm (exact: an arm of the box reaches it).
+  /// @throws std::invalid_argument when lowest exceeds highest somewhere, or when that bound on
+  /// det M is not positive (the box holds arms with a singular mass matrix).
+  static ArmRanges FromBase(const model::ArmParameters& nominal,
+                            const model::BaseParameters& lowest,
+                            const model::BaseParameters& highest);
   /// The nominal arm alone (every interval a point).
   static ArmRanges Nominal(const model::ArmParameters& nominal);
   /// True when the arm of `link` (without payload) carrying `payload` lies in the ranges (to a
