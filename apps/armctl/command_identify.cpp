@@ -143,7 +143,13 @@ int RunValidation(const scenario::Scenario& s, const IdentifyArgs& args) {
   if (args.window) throw std::invalid_argument("--window: not used with --validate");
   std::optional<io::OutputFolder> folder;
   if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the work
-  const study::IdentificationStudy st = study::RunIdentificationStudy(s, args.threads);
+  const study::IdentificationStudy st = [&] {
+    try {
+      return study::RunIdentificationStudy(s, args.threads);
+    } catch (const std::runtime_error& e) {  // the true arm's plant failed during the test
+      throw NumericalRefusal(fmt::format("identify --validate: {}", e.what()));
+    }
+  }();
   const ident::Identification& id = st.identification;
   if (args.json) {
     nlohmann::json j = report::ToJson(id, s.plant);

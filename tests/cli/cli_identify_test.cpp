@@ -170,6 +170,15 @@ TEST(CliIdentifyTest, ValidateInTheLoopWritesTheTestAndItsIdentification) {
   r = RunCliArgs({"identify", "--validate"}, dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("[identification]"), std::string::npos) << r.err;
+  // Limits no excitation fits (holding the arm tilted needs more torque): exit 2, one line,
+  // nothing written.
+  testing::WriteText(dir / "tight.toml",
+                     "[identification]\nlimits = { q1 = [0.9, 1.1], u1 = 10.0 }\n");
+  r = RunCliArgs({"--scenario", "tight.toml", "identify", "--validate", "--out", "w"}, dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("limits: holding the arm"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "w"));
   std::filesystem::remove_all(dir);
 }
 
