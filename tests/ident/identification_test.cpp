@@ -75,8 +75,8 @@ TEST_P(IdentifyArmTest, NoisyAnglesDoNotBiasTheEstimateBeyondThreeSigmas) {
   for (const double q_noise : {2e-4, 5e-4}) {
     for (const double rate : {500.0, 1000.0}) {
       SCOPED_TRACE(fmt::format("{} rad at {} Hz", q_noise, rate));
-      const Identification id = Identify(
-          {ParseMotionCsv(Csv(arm, 20.0, rate, q_noise, 0.05, 7), "noisy.csv")}, arm);
+      const Identification id =
+          Identify({ParseMotionCsv(Csv(arm, 20.0, rate, q_noise, 0.05, 7), "noisy.csv")}, arm);
       EXPECT_FALSE(id.ill_conditioned) << fmt::format("{}", fmt::join(id.flags, "; "));
       for (int i = 0; i < model::kBaseParameterCount; ++i) {
         EXPECT_LE(std::abs(id.value(i) - truth(i)), 3.0 * id.std(i))
