@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace armctl::ident {
 
@@ -223,7 +224,7 @@ long BlockLength(double w, double T, long interior) {
 // See ChooseHalfWindow. The cap first: from the widest window (the least noisy), the motion's
 // effective frequency and the widest window exact to 0.1 % at twice it, repeated at that
 // window until it stays; then the window of the smallest residual up to the cap.
-WindowChoice ChooseWindow(const std::vector<MotionData>& data) {
+WindowChoice ChooseWindow(const std::vector<MotionData>& data, std::optional<int> given) {
   long shortest = std::numeric_limits<long>::max(), total = 0;
   for (const MotionData& file : data) {
     shortest = std::min<long>(shortest, file.t.size());
@@ -252,6 +253,10 @@ WindowChoice ChooseWindow(const std::vector<MotionData>& data) {
   }
   WindowChoice choice;
   choice.block = BlockLength(w, h, total / static_cast<long>(data.size()));
+  if (given) {
+    choice.half_window = *given;
+    return choice;
+  }
   // The smallest residual up to the cap.
   const long strided_block = std::max<long>(1, choice.block / stride);
   double best_rms = std::numeric_limits<double>::infinity();
@@ -272,7 +277,9 @@ WindowChoice ChooseWindow(const std::vector<MotionData>& data) {
 
 }  // namespace
 
-int ChooseHalfWindow(const std::vector<MotionData>& data) { return ChooseWindow(data).half_window; }
+int ChooseHalfWindow(const std::vector<MotionData>& data) {
+  return ChooseWindow(data, std::nullopt).half_window;
+}
 
 Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
                         const IdentifyOptions& options) {
@@ -289,8 +296,8 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   }
   long shortest = std::numeric_limits<long>::max();
   for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
-  const WindowChoice choice = ChooseWindow(data);
-  const int m = options.half_window ? *options.half_window : choice.half_window;
+  const WindowChoice choice = ChooseWindow(data, options.half_window);  // a given m is kept
+  const int m = choice.half_window;
   if (m < kMinHalfWindow || 2L * m + 1 + model::kBaseParameterCount > shortest) {
     throw DataError(fmt::format("{} samples are too few for a differentiator window of {}",
                                 shortest, 2 * m + 1));
