@@ -833,18 +833,9 @@ ident::ExcitationLimits ReadExcitationLimits(TableReader& reader) {
 // The [identification] table.
 IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParameters& plant) {
   IdentificationSpec spec;
-  const auto plant_kind = reader.String("plant");
-  if (plant_kind) {
-    if (*plant_kind == "mujoco") {
-      spec.plant = PlantKind::kMujoco;
-    } else if (*plant_kind == "nonlinear") {
-      spec.plant = PlantKind::kNonlinear;
-    } else {
-      reader.Fail("plant", fmt::format("unknown plant \"{}\" (expected \"mujoco\" or "
-                                       "\"nonlinear\")",
-                                       *plant_kind));
-    }
-  }
+  spec.plant = ReadWord<PlantKind>(
+      reader, "plant", {{"mujoco", PlantKind::kMujoco}, {"nonlinear", PlantKind::kNonlinear}},
+      PlantKind::kMujoco);
   if (auto dt = reader.Number("mujoco_timestep")) {
     if (!(*dt >= kMinMujocoTimestep && *dt <= kMaxMujocoTimestep)) {
       reader.Fail("mujoco_timestep", fmt::format("must be in [{:g}, {:g}] s (got {:g})",
