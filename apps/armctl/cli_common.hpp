@@ -130,12 +130,6 @@ void RegisterValidateCommands(CLI::App& app, const GlobalOptions& global,
 /// and does nothing otherwise.
 std::function<void(size_t, size_t)> TerminalProgressBar(std::string label);
 
-/// "a+bj" / "a" with 6 significant digits.
-std::string FormatComplex(const std::complex<double>& z);
-
-/// Comma-separated FormatComplex of each entry.
-std::string FormatComplexList(const Eigen::VectorXcd& v);
-
 /// Right-aligned matrix rows with a label line, for the readable reports.
 std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
                          int precision = 4);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "armctl/linear/analysis.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/design.hpp"
 #include "cli_common.hpp"
@@ -59,7 +60,8 @@ std::string ControllerText(const study::ControllerDesign& d) {
                   d.linearization.x0(0), d.linearization.x0(1), DiscreteNote(d.sample_time));
   out += FormatMatrix("  K", *d.K(), 4);
   out += fmt::format("  closed-loop poles{}: {} ({})\n", d.sample_time ? " (z-plane)" : "",
-                     FormatComplexList(*d.closed_loop_poles()), d.stable ? "stable" : "UNSTABLE");
+                     linear::FormatComplexList(*d.closed_loop_poles()),
+                     d.stable ? "stable" : "UNSTABLE");
   if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
     out += fmt::format("  relative Riccati residual: {:.2e}\n", r->relative_residual);
   } else if (const auto* p = std::get_if<control::PlacementResult>(&d.result)) {
@@ -82,7 +84,7 @@ std::string ObserverText(const study::ObserverDesign& d) {
           : std::string());
   out += FormatMatrix("  L", l.L, 4);
   out += fmt::format("  error poles {}: {} ({})\n", d.sample_time ? "(z-plane)" : "eig(A - LC)",
-                     FormatComplexList(l.poles), d.stable ? "stable" : "UNSTABLE");
+                     linear::FormatComplexList(l.poles), d.stable ? "stable" : "UNSTABLE");
   if (std::string(d.type()) == "lqr") {
     out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", l.relative_residual);
   }

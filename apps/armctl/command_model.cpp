@@ -45,7 +45,8 @@ std::string StructuralText(const char* name, const linear::StructuralTest& t, in
   }
   out += "\n  PBH sigma_min/||[A B]||_F per eigenvalue:";
   for (const auto& e : t.pbh) {
-    out += fmt::format(" {}: {:.3g}", FormatComplex(e.eigenvalue), e.relative_min_singular_value);
+    out += fmt::format(" {}: {:.3g}", linear::FormatComplex(e.eigenvalue),
+                       e.relative_min_singular_value);
   }
   out += "\n";
   for (const auto& w : t.warnings) out += fmt::format("  warning: {}\n", w);
@@ -76,9 +77,9 @@ int RunEquilibria(const GlobalOptions& global, bool json) {
   }
   std::string text = "Zero-input equilibria of (2.12) (q in rad, velocities zero):\n";
   for (const auto& e : set.points) {
-    text +=
-        fmt::format("  q = [{:.4f}, {:.4f}]  {:<36} {}\n    eigenvalues: {}\n", e.x(0), e.x(1),
-                    e.description, linear::ToString(e.stability), FormatComplexList(e.eigenvalues));
+    text += fmt::format("  q = [{:.4f}, {:.4f}]  {:<36} {}\n    eigenvalues: {}\n", e.x(0), e.x(1),
+                        e.description, linear::ToString(e.stability),
+                        linear::FormatComplexList(e.eigenvalues));
   }
   if (!set.note.empty()) text += fmt::format("note: {}\n", set.note);
   fmt::print("{}", text);
@@ -126,7 +127,7 @@ int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, boo
       s.name, lin.x0(0), lin.x0(1), lin.u0(0) + 0.0, lin.u0(1) + 0.0);
   text += FormatMatrix("A", sys.A) + "\n" + FormatMatrix("B", sys.B) + "\n" +
           FormatMatrix("C", sys.C, 0) + "\n";
-  text += fmt::format("eigenvalues of A: {}\n\n", FormatComplexList(eig));
+  text += fmt::format("eigenvalues of A: {}\n\n", linear::FormatComplexList(eig));
   text += FormatMatrix("controllability matrix Pc = [B AB A^2B A^3B]", ctrb.matrix, 2) + "\n";
   text += StructuralText("controllability", ctrb, sys.states()) + "\n";
   text += FormatMatrix("observability matrix Oo = [C; CA; CA^2; CA^3]", obsv.matrix, 2) + "\n";
@@ -174,17 +175,6 @@ int RunReproduce(const GlobalOptions& global, const ReproduceArgs& args) {
 }
 
 }  // namespace
-
-std::string FormatComplex(const std::complex<double>& z) {
-  if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
-  return fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
-}
-
-std::string FormatComplexList(const Eigen::VectorXcd& v) {
-  std::string out;
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i > 0 ? ", " : "") + FormatComplex(v(i));
-  return out;
-}
 
 const cluster::Cluster& ClusterOf(const GlobalOptions& options) {
   return options.cluster != nullptr ? *options.cluster : cluster::LocalCluster();

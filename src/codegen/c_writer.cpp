@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "armctl/codegen/c_export.hpp"
+#include "armctl/linear/analysis.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 
@@ -111,16 +112,6 @@ std::string MatrixText(const Eigen::Ref<const Eigen::MatrixXd>& M) {
     for (Eigen::Index c = 0; c < M.cols(); ++c)
       s += fmt::format("{}{:>13.6g}", c ? " " : "", M(r, c));
     s += "]\n";
-  }
-  return s;
-}
-
-std::string PolesText(const Eigen::VectorXcd& p) {
-  std::string s;
-  for (Eigen::Index i = 0; i < p.size(); ++i) {
-    const auto z = p(i);
-    s += (i ? ", " : "") + (z.imag() == 0.0 ? fmt::format("{:.6g}", z.real())
-                                            : fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag()));
   }
   return s;
 }
@@ -531,7 +522,7 @@ std::string ControllerText(const ControllerDesign& c, const std::string& toml) {
                    fmt::join(c.linearization.u0.data(), c.linearization.u0.data() + 2, ", "));
   s += fmt::format("Closed-loop poles of the design ({}): {}\n",
                    c.sample_time ? "z-plane, direct discrete design" : "s-plane, continuous design",
-                   PolesText(*c.closed_loop_poles()));
+                   linear::FormatComplexList(*c.closed_loop_poles()));
   return s;
 }
 
@@ -544,7 +535,7 @@ std::string ObserverText(const ObserverDesign& o, const std::string& toml,
     s += CertificateText(f->fuzzy);
   } else {
     s += fmt::format("Gain L:\n{}Error poles of the design: {}\n", MatrixText(o.luenberger()->L),
-                     PolesText(o.luenberger()->poles));
+                     linear::FormatComplexList(o.luenberger()->poles));
   }
   return s + "Run as " + form + "\n";
 }

@@ -79,11 +79,6 @@ LqrResult Refuse(LqrStatus status, std::string message) {
   return r;
 }
 
-std::string FormatPole(const std::complex<double>& z) {
-  return z.imag() == 0.0 ? fmt::format("{:.6g}", z.real())
-                         : fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
-}
-
 bool IsUnstable(const std::complex<double>& z, Time time) {
   const double margin = 1e-10;
   return time == Time::kContinuous ? z.real() >= -margin * std::max(1.0, std::abs(z))
@@ -124,10 +119,11 @@ std::optional<LqrResult> CheckWeights(const MatrixXd& Q, const MatrixXd& R, cons
 LqrResult Diagnose(const MatrixXd& A, const MatrixXd& B, Time time, LqrResult refusal) {
   for (const linear::PbhEigenvalueTest& t : linear::PbhControllabilityTests(A, B)) {
     if (!t.passes && IsUnstable(t.eigenvalue, time)) {
-      return Refuse(LqrStatus::kNotStabilizable,
-                    fmt::format("(A, B) is not stabilisable: the mode at {} is uncontrollable "
-                                "(PBH sigma_min/||[A B]||_F = {:.2g})",
-                                FormatPole(t.eigenvalue), t.relative_min_singular_value));
+      return Refuse(
+          LqrStatus::kNotStabilizable,
+          fmt::format("(A, B) is not stabilisable: the mode at {} is uncontrollable "
+                      "(PBH sigma_min/||[A B]||_F = {:.2g})",
+                      linear::FormatComplex(t.eigenvalue), t.relative_min_singular_value));
     }
   }
   return refusal;
@@ -289,7 +285,7 @@ LqrResult Solve(const Eigen::Ref<const MatrixXd>& A_in, const Eigen::Ref<const M
   for (Eigen::Index i = 0; i < r.closed_loop_poles.size(); ++i) {
     if (IsUnstable(r.closed_loop_poles(i), time)) {
       return fail(fmt::format("the computed gain leaves the closed-loop pole {} unstable",
-                              FormatPole(r.closed_loop_poles(i))));
+                              linear::FormatComplex(r.closed_loop_poles(i))));
     }
   }
   r.status = LqrStatus::kSuccess;

@@ -25,11 +25,6 @@ bool SamePole(const cplx& a, const cplx& b) {
   return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(a));
 }
 
-std::string FormatPole(const cplx& z) {
-  return z.imag() == 0.0 ? fmt::format("{:.6g}", z.real())
-                         : fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
-}
-
 PlacementResult Refuse(PlacementStatus status, std::string message, const VectorXcd& poles) {
   PlacementResult r;
   r.status = status;
@@ -68,14 +63,15 @@ std::optional<PlacementResult> CheckRequest(const MatrixXd& A, const MatrixXd& B
       conjugates += SamePole(std::conj(poles(i)), poles(j));
     }
     if (poles(i).imag() != 0.0 && conjugates != multiplicity) {
-      return Refuse(PlacementStatus::kUnpairedComplexPole,
-                    fmt::format("complex pole {} has no conjugate partner", FormatPole(poles(i))),
-                    poles);
+      return Refuse(
+          PlacementStatus::kUnpairedComplexPole,
+          fmt::format("complex pole {} has no conjugate partner", linear::FormatComplex(poles(i))),
+          poles);
     }
     if (multiplicity > rank_b) {
       return Refuse(PlacementStatus::kMultiplicityTooHigh,
                     fmt::format("pole {} is repeated {} times, more than rank(B) = {}",
-                                FormatPole(poles(i)), multiplicity, rank_b),
+                                linear::FormatComplex(poles(i)), multiplicity, rank_b),
                     poles);
     }
   }
@@ -84,7 +80,7 @@ std::optional<PlacementResult> CheckRequest(const MatrixXd& A, const MatrixXd& B
       return Refuse(PlacementStatus::kNotControllable,
                     fmt::format("(A, B) is not controllable: the mode at {} is uncontrollable "
                                 "(PBH sigma_min/||[A B]||_F = {:.2g})",
-                                FormatPole(t.eigenvalue), t.relative_min_singular_value),
+                                linear::FormatComplex(t.eigenvalue), t.relative_min_singular_value),
                     poles);
     }
   }
@@ -101,9 +97,9 @@ void Finish(const MatrixXd& A, const MatrixXd& B, const PlacementOptions& option
         std::abs(r->achieved(i) - r->requested(i)) / std::max(1.0, std::abs(r->requested(i)));
     r->max_relative_error = std::max(r->max_relative_error, err);
     if (err > options.warn_relative_error) {
-      r->warnings.push_back(fmt::format("pole {} placed at {}, more than {:.0f}% away",
-                                        FormatPole(r->requested(i)), FormatPole(r->achieved(i)),
-                                        100.0 * options.warn_relative_error));
+      r->warnings.push_back(fmt::format(
+          "pole {} placed at {}, more than {:.0f}% away", linear::FormatComplex(r->requested(i)),
+          linear::FormatComplex(r->achieved(i)), 100.0 * options.warn_relative_error));
     }
   }
   r->status = PlacementStatus::kSuccess;

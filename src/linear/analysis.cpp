@@ -140,4 +140,15 @@ StructuralTest AnalyzeObservability(const Eigen::Ref<const Eigen::MatrixXd>& A,
   return Analyze(A.transpose(), C.transpose(), std::move(kalman), options, "observability");
 }
 
+std::string FormatComplex(const std::complex<double>& z) {
+  if (z.imag() == 0.0) return fmt::format("{:.6g}", z.real());
+  return fmt::format("{:.6g}{:+.6g}j", z.real(), z.imag());
+}
+
+std::string FormatComplexList(const Eigen::Ref<const Eigen::VectorXcd>& v) {
+  std::string out;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i > 0 ? ", " : "") + FormatComplex(v(i));
+  return out;
+}
+
 }  // namespace armctl::linear

@@ -63,13 +63,13 @@ const CsdpApi& Csdp() {
 }
 
 // The early-exit test of the solve running on this thread (CSDP calls user_exit below).
-struct EarlyExit {
+struct CsdpEarlyExit {
   const AcceptIterate* accept = nullptr;
   int k = 0;
   int iterations = 0;
   bool stopped = false;
 };
-thread_local EarlyExit t_early_exit;
+thread_local CsdpEarlyExit t_early_exit;
 
 // CSDP is not reentrant: concurrent solves crashed inside op_o (seen in a parallel sweep), so
 // every solve holds this lock. Simulations and DSDP solves still run in parallel.
@@ -357,7 +357,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
   {
     Workspace w(C, constraints, n, k);
     // The solve, with feasp's early exit through user_exit (below).
-    t_early_exit = EarlyExit{accept ? &accept : nullptr, k, 0, false};
+    t_early_exit = CsdpEarlyExit{accept ? &accept : nullptr, k, 0, false};
     ret = Csdp().sdp(n, k, C, a, 0.0, constraints, byblocks, w.fill, X, y, Z, w.cholxinv,
                      w.cholzinv, &pobj, &dobj, w.work1, w.work2, w.work3, w.workvecs[0],
                      w.workvecs[1], w.workvecs[2], w.workvecs[3], w.workvecs[4], w.workvecs[5],
@@ -376,7 +376,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
   sol.iterations = t_early_exit.iterations;
   sol.stopped_early = t_early_exit.stopped;
   if (sol.stopped_early) sol.message += " (stopped early: the iterate is certified)";
-  t_early_exit = EarlyExit{};
+  t_early_exit = CsdpEarlyExit{};
 
   // The problem and its start go back to CSDP's allocator.
   std::free(byblocks);

@@ -119,14 +119,14 @@ const char* StopMeaning(DSDPTerminationReason reason) {
 
 // feasp's early exit, as a DSDP monitor (called once per iteration): the first y that
 // `accept` takes ends the solve as a user termination.
-struct EarlyExit {
+struct DsdpEarlyExit {
   const AcceptIterate* accept = nullptr;
   Eigen::VectorXd y;
   bool stopped = false;
 };
 
-int EarlyExitMonitor(DSDP dsdp, void* context) {
-  auto* exit = static_cast<EarlyExit*>(context);
+int DsdpEarlyExitMonitor(DSDP dsdp, void* context) {
+  auto* exit = static_cast<DsdpEarlyExit*>(context);
   if (exit->stopped ||
       Dsdp().DSDPGetY(dsdp, exit->y.data(), static_cast<int>(exit->y.size())) != 0) {
     return 0;
@@ -180,8 +180,8 @@ SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
     info = Dsdp().DSDPSetY0(dsdp, i + 1, data.start_y(i));
   }
   if (info == 0 && warm_start) info = Dsdp().DSDPSetR0(dsdp, 0.0);
-  EarlyExit early_exit{accept ? &accept : nullptr, Eigen::VectorXd::Zero(m), false};
-  if (info == 0 && accept) info = Dsdp().DSDPSetMonitor(dsdp, EarlyExitMonitor, &early_exit);
+  DsdpEarlyExit early_exit{accept ? &accept : nullptr, Eigen::VectorXd::Zero(m), false};
+  if (info == 0 && accept) info = Dsdp().DSDPSetMonitor(dsdp, DsdpEarlyExitMonitor, &early_exit);
   if (info == 0) info = Dsdp().DSDPSetup(dsdp);
   if (info == 0) info = Dsdp().DSDPSolve(dsdp);
   if (info != 0) {

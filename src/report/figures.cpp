@@ -29,7 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr const char* kSize = "size 900,600";
 constexpr const char* kFont = "font 'Sans,11'";
 
@@ -377,6 +376,7 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
   f.name = "pareto";
   f.data_file = "pareto.dat";
   f.data = "# strategy settling_time[s] peak_torque[N_m] point_size pareto(1/0)\n";
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   double x_lo = kInf, x_hi = -kInf, y_lo = kInf, y_hi = -kInf;
   std::vector<std::string> unplaced;
   for (const auto& s : v.strategies) {

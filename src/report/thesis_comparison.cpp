@@ -222,7 +222,6 @@ std::string MultibodyComparison(const scenario::Scenario& s) {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // The words' thresholds: "much faster" is a settling-time ratio of at least 1.5, "slightly"
 // below it, "similar" (or "not remarkable") within 20 % of each other.
 constexpr double kMuch = 1.5;
@@ -241,7 +240,8 @@ class RunBook {
   std::optional<double> Settling(const std::string& name) const {
     const study::SimulationRun* run = Find(name);
     if (run == nullptr || !study::Finished(*run) || !run->metrics) return std::nullopt;
-    return study::RunSucceeded(*run) ? *run->metrics->norm_settling_time : kInf;
+    return study::RunSucceeded(*run) ? *run->metrics->norm_settling_time
+                                     : std::numeric_limits<double>::infinity();
   }
   double EndTime(const std::string& name) const {
     const study::SimulationRun* run = Find(name);
@@ -291,7 +291,8 @@ std::optional<Comparison> Compare(const RunBook& book, const Pair& p) {
   if (std::isinf(*ta) && std::isinf(*tb)) {
     if (book.EndTime(p.a) != book.EndTime(p.b)) return std::nullopt;  // different horizons
     const double ea = *book.FinalError(p.a), eb = *book.FinalError(p.b);
-    const double ratio = ea > 0.0 ? eb / ea : (eb > 0.0 ? kInf : 1.0);
+    const double ratio =
+        ea > 0.0 ? eb / ea : (eb > 0.0 ? std::numeric_limits<double>::infinity() : 1.0);
     return Comparison{ratio, fmt::format("neither settles; final error {} {:.3g}, {} {:.3g} "
                                          "(ratio {:.2f})",
                                          p.a, ea, p.b, eb, ratio)};

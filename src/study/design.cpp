@@ -274,6 +274,12 @@ ObserverDesign DesignObserver(const model::ArmParameters& plant,
   return d;
 }
 
+std::optional<double> DesignPeriod(const ControllerDesign& controller,
+                                   const ObserverDesign* observer) {
+  if (controller.sample_time) return controller.sample_time;
+  return observer != nullptr ? observer->sample_time : std::nullopt;
+}
+
 const ControllerDesign* DesignSet::FindController(std::string_view name) const {
   for (const auto& d : controllers) {
     if (d.name == name) return &d;

@@ -21,7 +21,7 @@ using model::Vector4d;
 
 // The box of a linear design's samples and certificate: the thesis's TS box.
 const Vector4d kLinearBox(0.5, 0.5, 3.5, 3.5);
-constexpr int kMaxSamples = 1'000'000;
+constexpr int kMaxRegionSamples = 1'000'000;
 constexpr int kMaxGrid = 1001;
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -110,9 +110,9 @@ void DesignStrategies(const scenario::Scenario& s, const std::vector<RoaCandidat
 }
 
 void RequireOptions(const RoaOptions& o) {
-  if (!(o.samples >= 0 && o.samples <= kMaxSamples)) {
+  if (!(o.samples >= 0 && o.samples <= kMaxRegionSamples)) {
     throw std::invalid_argument(
-        fmt::format("samples: must be in [0, {}] (got {})", kMaxSamples, o.samples));
+        fmt::format("samples: must be in [0, {}] (got {})", kMaxRegionSamples, o.samples));
   }
   if (!(o.grid == 0 || (o.grid >= 2 && o.grid <= kMaxGrid))) {
     throw std::invalid_argument(
@@ -229,13 +229,6 @@ void Classify(const sim::SimulationResult& r, const Vector4d& center, double rad
   }
   s->outcome = RoaOutcome::kConverged;
   s->time_to_converge = last_outside < 0 ? 0.0 : r.t(last_outside + 1);
-}
-
-// The period a strategy's digital parts fix, if any (a direct discrete design runs only at its
-// own period; the scenario keeps a pair's two periods equal).
-std::optional<double> DesignPeriod(const ControllerDesign& c, const ObserverDesign* o) {
-  if (c.sample_time) return c.sample_time;
-  return o != nullptr ? o->sample_time : std::nullopt;
 }
 
 // Stage 2: this rank's share of the samples simulated (their initial states already in

@@ -20,7 +20,7 @@ namespace armctl::study {
 
 namespace {
 
-constexpr int kMaxSamples = 1'000'000;
+constexpr int kMaxArmSamples = 1'000'000;
 constexpr int kMaxSearchRuns = 100'000;
 
 // SplitMix64's finaliser: decorrelates neighbouring (seed, index) pairs.
@@ -432,9 +432,9 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
   study.spec = &*s.uncertainty;
   study.samples = o.samples.value_or(s.uncertainty->samples);
   study.seed = o.seed.value_or(s.uncertainty->seed);
-  if (!(study.samples >= 1 && study.samples <= kMaxSamples)) {
+  if (!(study.samples >= 1 && study.samples <= kMaxArmSamples)) {
     throw std::invalid_argument(
-        fmt::format("samples: must be in [1, {}] (got {})", kMaxSamples, study.samples));
+        fmt::format("samples: must be in [1, {}] (got {})", kMaxArmSamples, study.samples));
   }
   if (!(o.worst_case_runs >= 0 && o.worst_case_runs <= kMaxSearchRuns)) {
     throw std::invalid_argument(fmt::format("worst-case runs: must be in [0, {}] (got {})",

@@ -128,12 +128,6 @@ linear::MaxSampleTime AtDesignPeriod(double T, bool stable, const char* what) {
   return a;
 }
 
-// The period an entry's design fixes, when its controller or observer is a discrete design.
-std::optional<double> DesignPeriod(const ControllerDesign& c, const ObserverDesign* obs) {
-  if (c.sample_time) return c.sample_time;
-  return obs != nullptr ? obs->sample_time : std::nullopt;
-}
-
 // The stability analysis of an entry: the spectral radius of a linear controller (with its
 // observer's gain), the vertex LMIs of a TS-PDC.
 void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {

@@ -10,7 +10,6 @@ namespace armctl::sim {
 namespace {
 
 using Eigen::MatrixXd;
-constexpr double kPi = std::numbers::pi;
 
 TEST(MetricsTest, SettlingTimeOfAnExponential) {
   const int n = 10001;
@@ -30,7 +29,7 @@ TEST(MetricsTest, OvershootIaeAndEnergyOfKnownSignals) {
   r.t = Eigen::VectorXd::LinSpaced(n, 0.0, 10.0);
   r.x = MatrixXd::Zero(n, 4);
   r.u = MatrixXd::Zero(n, 2);
-  r.x.col(0) = (-r.t.array()).exp() * (2 * kPi * r.t.array()).cos();
+  r.x.col(0) = (-r.t.array()).exp() * (2 * std::numbers::pi * r.t.array()).cos();
   r.x.col(1) = (-r.t.array()).exp();
   r.u.col(0).setConstant(2.0);
   const RunMetrics m = ComputeMetrics(r, model::Vector4d::Zero());

@@ -20,7 +20,7 @@ namespace {
 // An LQR and a pole placement on the thesis arm, each on the linear plant with and without the
 // LQR observer, plus an LQR with no stabilising solution (the arm without gravity and damping
 // is two double integrators; Q = 0 leaves their poles on the axis).
-constexpr const char* kScenario = R"(
+constexpr const char* kClosedLoopScenario = R"(
 [[controller]]
 name = "k_lqr"
 type = "lqr"
@@ -62,7 +62,9 @@ xhat0 = [0.0, 0.0, 0.0, 0.0]
 t_end = 1.5
 )";
 
-scenario::Scenario TestScenario() { return scenario::ParseScenario(kScenario, "study test"); }
+scenario::Scenario TestScenario() {
+  return scenario::ParseScenario(kClosedLoopScenario, "study test");
+}
 
 // x(t) = expm((A - B K) t) x0: the state-feedback loop on the linear plant, exactly.
 TEST(ClosedLoopTest, StateFeedbackOnTheLinearPlantIsTheMatrixExponential) {

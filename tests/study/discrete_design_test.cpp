@@ -27,7 +27,7 @@ using model::Vector4d;
 
 constexpr double kT = 0.01;
 
-constexpr const char* kScenario = R"(
+constexpr const char* kDiscreteScenario = R"(
 [[controller]]
 name = "dlqr"
 type = "lqr"
@@ -85,7 +85,8 @@ sample_time = 0.01
 )";
 
 const scenario::Scenario& Scenario() {
-  static const scenario::Scenario s = scenario::ParseScenario(kScenario, "discrete designs");
+  static const scenario::Scenario s =
+      scenario::ParseScenario(kDiscreteScenario, "discrete designs");
   return s;
 }
 

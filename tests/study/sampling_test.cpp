@@ -14,7 +14,7 @@
 namespace armctl::study {
 namespace {
 
-constexpr const char* kScenario = R"(
+constexpr const char* kSamplingScenario = R"(
 [[controller]]
 name = "fast"
 type = "place"
@@ -68,7 +68,7 @@ double TailAmplitude(const scenario::Scenario& s, const DesignSet& designs,
 }
 
 TEST(SamplingAnalysisTest, TStarSeparatesDecayingFromGrowingSampledRuns) {
-  const scenario::Scenario s = scenario::ParseScenario(kScenario, "sampling test");
+  const scenario::Scenario s = scenario::ParseScenario(kSamplingScenario, "sampling test");
   DesignSet designs;
   const std::vector<SamplingEntry> entries = AnalyseSampling(s, {}, &designs);
   ASSERT_EQ(entries.size(), 3u);  // fast, fast+obs, fuzzy
@@ -91,7 +91,7 @@ TEST(SamplingAnalysisTest, TStarSeparatesDecayingFromGrowingSampledRuns) {
 }
 
 TEST(SamplingAnalysisTest, BadSelectionsAreInputErrors) {
-  const scenario::Scenario s = scenario::ParseScenario(kScenario, "sampling test");
+  const scenario::Scenario s = scenario::ParseScenario(kSamplingScenario, "sampling test");
   DesignSet designs;
   EXPECT_THROW(AnalyseSampling(s, {{"nope"}, std::nullopt, 0}, &designs), std::invalid_argument);
   EXPECT_THROW(AnalyseSampling(s, {{}, -1.0, 0}, &designs), std::invalid_argument);

@@ -75,4 +75,11 @@ StructuralTest AnalyzeObservability(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                     const Eigen::Ref<const Eigen::MatrixXd>& C,
                                     const StructuralOptions& options = {});
 
+/// An eigenvalue as messages and reports print it: 6 significant digits, "a+bj", or "a" alone
+/// when it is real.
+std::string FormatComplex(const std::complex<double>& z);
+
+/// Comma-separated FormatComplex of each entry.
+std::string FormatComplexList(const Eigen::Ref<const Eigen::VectorXcd>& v);
+
 }  // namespace armctl::linear

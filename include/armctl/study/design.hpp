@@ -119,6 +119,12 @@ fuzzy::FuzzyDesign DesignFuzzyObserverFor(const fuzzy::TsModel& model,
                                           std::optional<double> decay = std::nullopt,
                                           std::optional<double> sample_time = std::nullopt);
 
+/// The period a strategy's digital parts fix, if any: the controller's when it is a discrete
+/// design, else its observer's (`observer` may be null). A direct discrete design runs only at
+/// its own period; the scenario keeps a pair's two periods equal.
+std::optional<double> DesignPeriod(const ControllerDesign& controller,
+                                   const ObserverDesign* observer);
+
 /// Every design of the scenario, in file order, each timed (`seconds`).
 struct DesignSet {
   std::vector<ControllerDesign> controllers;
