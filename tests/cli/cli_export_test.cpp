@@ -72,7 +72,7 @@ TEST(CliExportTest, WritesEachUnitAsAHeaderAndASourceThatCompile) {
 TEST(CliExportTest, BadInputIsOneLineExitTwoAndNothingWritten) {
   const auto dir = testing::MakeTempDir("cli-export-bad");
   const std::filesystem::path digital =
-      std::filesystem::path(ARMCTL_SOURCE_DIR) / "scenarios/digital.toml";
+      std::filesystem::path(testing::SourceDir()) / "scenarios/digital.toml";
   struct Case {
     std::vector<std::string> args;
     std::string message;

@@ -140,7 +140,7 @@ TEST(CliExciteTest, ReferenceWithinTheLimitsAndNeverReplaced) {
 // estimate.
 TEST(CliIdentifyTest, ValidateInTheLoopWritesTheTestAndItsIdentification) {
   const auto dir = testing::MakeTempDir("cli-identify-validate");
-  const std::string scenario = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/identification.toml";
+  const std::string scenario = testing::SourceDir() + "/scenarios/identification.toml";
   auto r =
       RunCliArgs({"--scenario", scenario, "identify", "--validate", "--json", "--out", "v"}, dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;

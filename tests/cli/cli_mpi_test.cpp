@@ -25,7 +25,7 @@ using testing::WithoutTimings;
 // tests/data/scenarios/cluster.toml: a linear and a fuzzy controller, an observer pair, an arm
 // of uncertain mass and damping (23 arms).
 std::string ClusterScenario() {
-  return testing::ReadText(fs::path(ARMCTL_SOURCE_DIR) / "tests/data/scenarios/cluster.toml");
+  return testing::ReadText(fs::path(testing::SourceDir()) / "tests/data/scenarios/cluster.toml");
 }
 
 // mpirun with two ranks on this machine, over loopback and shared memory only.
@@ -33,7 +33,7 @@ std::vector<std::string> MpiRun(const std::vector<std::string>& args) {
   std::vector<std::string> out = {"-np",        "2",     "--oversubscribe",    "--mca", "btl",
                                   "self,vader", "--mca", "oob_tcp_if_include", "lo"};
   if (::geteuid() == 0) out.push_back("--allow-run-as-root");
-  out.push_back(ARMCTL_CLI_PATH);
+  out.push_back(testing::CliPath());
   out.insert(out.end(), args.begin(), args.end());
   return out;
 }

@@ -177,6 +177,7 @@ TEST_F(OutputSafetyTest, ConcurrentRunsLeaveOneCompleteReport) {
 // SIGINT and SIGTERM: the run removes its staging folder. SIGKILL cannot be caught: the next run
 // removes the stale folder of the dead process.
 TEST_F(OutputSafetyTest, SignalsLeaveNoTemporaryFolders) {
+  const std::string cli = testing::CliPath();  // before the fork: the child only execs
   for (const int sig : {SIGINT, SIGTERM, SIGKILL}) {
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
@@ -184,8 +185,7 @@ TEST_F(OutputSafetyTest, SignalsLeaveNoTemporaryFolders) {
       ::chdir(dir_.c_str());
       ::freopen("/dev/null", "w", stdout);
       ::freopen("/dev/null", "w", stderr);
-      ::execl(ARMCTL_CLI_PATH, "armctl", "reproduce", "--out", "killed",
-              static_cast<char*>(nullptr));
+      ::execl(cli.c_str(), "armctl", "reproduce", "--out", "killed", static_cast<char*>(nullptr));
       ::_exit(127);
     }
     // Wait until the staging folder exists, then signal.

@@ -241,7 +241,7 @@ TEST(CliRoaTest, OutDrawsTheBasinMapsWithTheCertifiedSlice) {
 // the re-check by the solver's accuracy and is solved again with more room), every certificate
 // passes the re-check and no sampled run breaks it.
 TEST(CliRoaTest, TheRegionsScenarioCertifiesEveryStateFeedbackLoop) {
-  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/regions.toml";
+  const std::string file = testing::SourceDir() + "/scenarios/regions.toml";
   const auto r =
       testing::RunCliArgs({"--scenario", file, "roa", "--json", "--samples", "100", "--grid", "5"},
                           std::filesystem::temp_directory_path());

@@ -204,7 +204,7 @@ TEST(CliSimulateTest, LeavingTheTsBoxIsReported) {
 // comment makes: the stiff designs' emulations need short periods (T* below 10 ms), their direct
 // discrete designs at 100 Hz are stable and every run settles.
 TEST(CliSimulateTest, ShippedScenariosDesignAndRun) {
-  const std::filesystem::path dir = std::filesystem::path(ARMCTL_SOURCE_DIR) / "scenarios";
+  const std::filesystem::path dir = std::filesystem::path(testing::SourceDir()) / "scenarios";
   const std::filesystem::path cwd = testing::MakeTempDir("shipped");
   int scenarios = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {

@@ -31,8 +31,7 @@ using testing::WithoutTimings;
 
 // A linear and a fuzzy controller, an observer pair, an arm of uncertain mass and damping.
 scenario::Scenario ClusterScenario() {
-  return scenario::LoadScenarioFile(std::string(ARMCTL_SOURCE_DIR) +
-                                    "/tests/data/scenarios/cluster.toml");
+  return scenario::LoadScenarioFile(testing::SourceDir() + "/tests/data/scenarios/cluster.toml");
 }
 
 nlohmann::json DesignsJson(const study::DesignSet& d) {
@@ -140,7 +139,7 @@ TEST(ClusterTest, DesignsMadeOnceEachEqualTheOneProcessDesigns) {
 TEST(ClusterTest, EveryScenarioDesignCrossesRanksWhole) {
   for (const char* name : {"thesis.toml", "digital.toml", "regions.toml"}) {
     const scenario::Scenario s =
-        scenario::LoadScenarioFile(std::string(ARMCTL_SOURCE_DIR) + "/scenarios/" + name);
+        scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/" + name);
     const nlohmann::json reference = DesignsJson(study::DesignAll(s));
     RunRanks(2, [&](const cluster::Cluster& c) {
       EXPECT_EQ(DesignsJson(study::DesignAll(s, c)), reference) << name << ", rank " << c.rank();

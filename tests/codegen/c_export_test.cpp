@@ -37,8 +37,8 @@ struct ExportedScenario {
 
 std::filesystem::path ScenarioPath(const std::string& file) {
   return file == "export.toml"
-             ? std::filesystem::path(ARMCTL_SOURCE_DIR) / "tests/data/scenarios" / file
-             : std::filesystem::path(ARMCTL_SOURCE_DIR) / "scenarios" / file;
+             ? std::filesystem::path(testing::SourceDir()) / "tests/data/scenarios" / file
+             : std::filesystem::path(testing::SourceDir()) / "scenarios" / file;
 }
 
 const ExportedScenario& Exported(const std::string& file) {

@@ -20,7 +20,7 @@ std::vector<std::string> Names(const std::vector<codegen::ExportUnit>& units) {
 }
 
 scenario::Scenario Digital() {
-  return scenario::LoadScenarioFile(std::filesystem::path(ARMCTL_SOURCE_DIR) /
+  return scenario::LoadScenarioFile(std::filesystem::path(testing::SourceDir()) /
                                     "scenarios/digital.toml");
 }
 
@@ -115,7 +115,7 @@ TEST(ExportPlanTest, PeriodOfADiscreteDesignASimulationOrTheOption) {
 }
 
 TEST(ExportPlanTest, TorqueLimitOfASimulationOrTheOption) {
-  const auto s = scenario::LoadScenarioFile(std::filesystem::path(ARMCTL_SOURCE_DIR) /
+  const auto s = scenario::LoadScenarioFile(std::filesystem::path(testing::SourceDir()) /
                                             "tests/data/scenarios/export.toml");
   ExportRequest request;
   request.only = {"lqr-tilted+obs_tilted", "lqr-tilted"};

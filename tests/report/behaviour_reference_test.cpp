@@ -74,7 +74,7 @@ void ExpectSame(const json& got, const json& want, const std::string& path, int*
 
 TEST(BehaviourReferenceTest, ThesisDesignsAndRunsAreUnchanged) {
   const json want = json::parse(testing::ReadText(
-      std::string(ARMCTL_SOURCE_DIR) + "/tests/data/reference/thesis_design_simulate.json"));
+      testing::SourceDir() + "/tests/data/reference/thesis_design_simulate.json"));
   const auto design = testing::RunCli("design --json");
   const auto simulate = testing::RunCli("simulate --json");
   ASSERT_EQ(design.exit_code, 0) << design.err;

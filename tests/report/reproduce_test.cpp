@@ -501,13 +501,14 @@ TEST(ReproduceRefusalTest, ForeignFolderIsRefused) {
 // Killed midway, the run leaves no DIR (only its temporary folder, which the next run removes).
 TEST(ReproduceRefusalTest, KilledRunLeavesNoFolder) {
   const auto dir = testing::MakeTempDir("reproduce-kill");
+  const std::string cli = testing::CliPath();  // before the fork: the child only execs
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     ::chdir(dir.c_str());
     ::freopen("/dev/null", "w", stdout);
     ::freopen("/dev/null", "w", stderr);
-    ::execl(ARMCTL_CLI_PATH, "armctl", "reproduce", "--out", "killed", static_cast<char*>(nullptr));
+    ::execl(cli.c_str(), "armctl", "reproduce", "--out", "killed", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
@@ -573,7 +574,7 @@ namespace fs = std::filesystem;
 // row has as many unescaped separators as the header.
 TEST(ReproduceMarkdownTest, EveryTableRowHasTheHeadersColumns) {
   const auto dir = testing::MakeTempDir("reproduce-md");
-  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/robustness.toml";
+  const std::string file = testing::SourceDir() + "/scenarios/robustness.toml";
   const auto r = testing::RunCliArgs(
       {"--scenario", file, "reproduce", "--quick", "--no-figures", "--out", "out"}, dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -604,7 +605,7 @@ TEST(ReproduceMarkdownTest, EveryTableRowHasTheHeadersColumns) {
 // summary.json (the `robustness --json` entries), and the settling figure's curve ending at it.
 TEST(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
   const auto dir = testing::MakeTempDir("reproduce-robust");
-  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/robustness.toml";
+  const std::string file = testing::SourceDir() + "/scenarios/robustness.toml";
   const auto r =
       testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -648,7 +649,7 @@ TEST(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
 // figure's fitted torques follow the measured ones over the first period of the excitation.
 TEST(ReproduceIdentificationTest, SectionAndFigureShowTheStudy) {
   const auto dir = testing::MakeTempDir("reproduce-ident");
-  const std::string file = std::string(ARMCTL_SOURCE_DIR) + "/scenarios/identification.toml";
+  const std::string file = testing::SourceDir() + "/scenarios/identification.toml";
   const auto r =
       testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -16,7 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kRegressions = fs::path(ARMCTL_SOURCE_DIR) / "tests/data/regressions";
+const fs::path kRegressions = fs::path(testing::SourceDir()) / "tests/data/regressions";
 
 std::string Refusal(const std::string& text) {
   try {

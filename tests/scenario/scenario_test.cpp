@@ -34,7 +34,7 @@ TEST(ScenarioTest, EmbeddedThesisIsTable22) {
 }
 
 TEST(ScenarioTest, EmbeddedTextIsTheRepositoryFile) {
-  const Scenario file = LoadScenarioFile(ARMCTL_SOURCE_DIR "/scenarios/thesis.toml");
+  const Scenario file = LoadScenarioFile(testing::SourceDir() + "/scenarios/thesis.toml");
   ExpectSameParameters(file.plant, ThesisScenario().plant);
 }
 

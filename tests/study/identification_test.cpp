@@ -11,6 +11,7 @@
 #include <string>
 
 #include "armctl/model/base_parameters.hpp"
+#include "support/test_support.hpp"
 
 namespace armctl::study {
 namespace {
@@ -99,7 +100,7 @@ INSTANTIATE_TEST_SUITE_P(Arms, IdentificationLoopTest, ::testing::Values(HeavyTi
 // tilted LQR is left away from its target: its gravity torque is the model's).
 TEST(IdentificationStudyTest, DesignsOnTheIdentifiedArmBehaveAsOnTheTrueArm) {
   const scenario::Scenario s =
-      scenario::LoadScenarioFile(std::string(ARMCTL_SOURCE_DIR) + "/scenarios/identification.toml");
+      scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/identification.toml");
   const IdentificationStudy st = RunIdentificationStudy(s, 2);
   ASSERT_FALSE(st.skipped) << *st.skipped;
   EXPECT_LE(st.error_in_std.cwiseAbs().maxCoeff(), 3.0) << st.error_in_std.transpose();

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <numbers>
@@ -110,13 +111,60 @@ CliResult Collect(int status, const std::filesystem::path& out_path,
 
 }  // namespace
 
+namespace {
+
+// The folder of this test program (build/bin).
+std::filesystem::path ProgramFolder() {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : self.parent_path();
+}
+
+[[noreturn]] void NoPath(const std::string& what) {
+  std::fprintf(stderr, "test support: %s\n", what.c_str());
+  std::abort();
+}
+
+}  // namespace
+
+const std::string& SourceDir() {
+  static const std::string dir = [] {
+    if (const char* env = std::getenv("ARMCTL_SOURCE_DIR"); env != nullptr && *env != '\0') {
+      return std::string(env);
+    }
+    // The build's cache: "armctl_SOURCE_DIR:STATIC=/path".
+    const std::filesystem::path cache = ProgramFolder().parent_path() / "CMakeCache.txt";
+    std::ifstream in(cache);
+    const std::string key = "armctl_SOURCE_DIR:STATIC=";
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind(key, 0) == 0) return line.substr(key.size());
+    }
+    NoPath("ARMCTL_SOURCE_DIR is not set and " + cache.string() + " does not name the source tree");
+  }();
+  return dir;
+}
+
+const std::string& CliPath() {
+  static const std::string path = [] {
+    if (const char* env = std::getenv("ARMCTL_CLI"); env != nullptr && *env != '\0') {
+      return std::string(env);
+    }
+    const std::filesystem::path beside = ProgramFolder() / "armctl";
+    if (::access(beside.c_str(), X_OK) != 0) {
+      NoPath("ARMCTL_CLI is not set and there is no " + beside.string());
+    }
+    return beside.string();
+  }();
+  return path;
+}
+
 CliResult RunCli(const std::string& args, const std::filesystem::path& cwd) {
   const std::filesystem::path dir = cwd.empty() ? MakeTempDir("cli") : cwd;
   const auto out_path = dir / ".stdout";
   const auto err_path = dir / ".stderr";
   const std::string command =
-      fmt::format("cd '{}' && '{}' {} > '{}' 2> '{}' < /dev/null", dir.string(), ARMCTL_CLI_PATH,
-                  args, out_path.string(), err_path.string());
+      fmt::format("cd '{}' && '{}' {} > '{}' 2> '{}' < /dev/null", dir.string(), CliPath(), args,
+                  out_path.string(), err_path.string());
   const CliResult r = Collect(std::system(command.c_str()), out_path, err_path);
   if (cwd.empty()) std::filesystem::remove_all(dir);
   return r;
@@ -154,7 +202,7 @@ CliResult WaitProgram(const StartedProgram& p) {
 
 CliResult RunCliArgs(const std::vector<std::string>& args, const std::filesystem::path& cwd,
                      const std::vector<std::string>& env) {
-  return WaitProgram(StartProgram(ARMCTL_CLI_PATH, args, cwd, env));
+  return WaitProgram(StartProgram(CliPath(), args, cwd, env));
 }
 
 nlohmann::json WithoutTimings(nlohmann::json j) {

@@ -32,6 +32,16 @@ Eigen::MatrixXd NumericJacobian(const std::function<Eigen::VectorXd(const Eigen:
 Eigen::VectorXd Rk4(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
                     Eigen::VectorXd x0, double t_end, double dt);
 
+/// The armctl source tree: ARMCTL_SOURCE_DIR from the environment when set, else the source
+/// folder recorded in the CMakeCache.txt of the build this test program belongs to.
+/// Found at run time, not compiled in, so that a test's object file does not depend on where
+/// the clone is (the compiler cache then serves every clone). Aborts when neither says.
+const std::string& SourceDir();
+
+/// build/bin/armctl: ARMCTL_CLI from the environment when set, else `armctl` beside this test
+/// program (both are in the build's bin/ folder).
+const std::string& CliPath();
+
 /// Result of running the armctl binary.
 struct CliResult {
   int exit_code = -1;
