@@ -31,7 +31,9 @@ if(ARMCTL_SANITIZE)
   add_compile_options(-UNDEBUG)
 endif()
 
+include(cmake/CompilerCache.cmake)
 include(cmake/Dependencies.cmake)
+include(cmake/Unity.cmake)
 
 # MPI for the studies beyond one machine (robustness, roa, sweep under mpirun or srun): on by
 # default when Open MPI's development package is installed, except in the sanitizer build (an

@@ -35,6 +35,7 @@ add_executable(armctl_cli
 )
 add_dependencies(armctl_cli armctl_build_info)
 set_target_properties(armctl_cli PROPERTIES OUTPUT_NAME armctl)
+armctl_unity(armctl_cli)
 target_include_directories(armctl_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armctl_cli PRIVATE armctl fmt::fmt CLI11::CLI11)
 

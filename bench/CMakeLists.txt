@@ -8,6 +8,7 @@ add_executable(armctl_bench
   sim_bench.cpp
 )
 target_link_libraries(armctl_bench PRIVATE armctl benchmark::benchmark_main)
+armctl_unity(armctl_bench)
 
 # The units BM_ExportedStep* time, exported by the CLI at build time and compiled as C (the way a
 # controller board's build would take them).

@@ -1,6 +1,8 @@
 # The libFuzzer harness of scenario loading and linear design (clang only). It compiles just
-# the modules it exercises, instrumented with -fsanitize=fuzzer,address,undefined. Built and run
-# by the ctest entry fuzz.scenario (tests/fuzz/run_fuzzer.cmake); see README.md to run it longer.
+# the modules it exercises, instrumented with -fsanitize=fuzzer,address,undefined. Built by the
+# main build (target armctl_fuzz_harness, tests/CMakeLists.txt) through the same compiler cache
+# and unity files, run by the ctest entry fuzz.scenario (tests/fuzz/run_fuzzer.cmake); see
+# docs/development.md to run it longer.
 cmake_minimum_required(VERSION 3.25)
 project(armctl_fuzz LANGUAGES C CXX)
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -8,7 +10,10 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(top ${CMAKE_CURRENT_SOURCE_DIR}/..)
+cmake_path(GET CMAKE_CURRENT_SOURCE_DIR PARENT_PATH top)
+set(ARMCTL_SOURCE_TOP ${top})
+include(${top}/cmake/CompilerCache.cmake)
+include(${top}/cmake/Unity.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -20,8 +25,9 @@ file(READ ${top}/scenarios/thesis.toml ARMCTL_THESIS_TOML)
 configure_file(${top}/src/scenario/embedded_scenarios.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
 
+# Line tables are all a finding's stack trace needs; full debug information costs build time.
 set(flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-          -fno-omit-frame-pointer -g -O1)
+          -fno-omit-frame-pointer -gline-tables-only -O1)
 add_executable(scenario_fuzzer
   scenario_fuzzer.cpp
   ${top}/src/model/arm_parameters.cpp
@@ -47,6 +53,7 @@ add_executable(scenario_fuzzer
   ${top}/src/sim/sampling.cpp
   ${top}/src/sim/simulator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
+armctl_unity(scenario_fuzzer)
 target_include_directories(scenario_fuzzer PRIVATE ${top}/include)
 target_compile_options(scenario_fuzzer PRIVATE ${flags})
 target_link_options(scenario_fuzzer PRIVATE ${flags})

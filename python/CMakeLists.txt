@@ -19,6 +19,7 @@ pybind11_add_module(armctl_python MODULE NO_EXTRAS
   src/fuzzy_bindings.cpp
   src/study_bindings.cpp)
 target_link_libraries(armctl_python PRIVATE armctl fmt::fmt)
+armctl_unity(armctl_python)
 set_target_properties(armctl_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armctl)

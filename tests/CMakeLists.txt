@@ -8,10 +8,11 @@ include(GoogleTest)
 function(armctl_add_test name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "ONE_ENTRY")
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  armctl_unity(${name})
   target_link_libraries(${name} PRIVATE armctl armctl_test_support GTest::gtest_main fmt::fmt)
-  target_compile_definitions(${name} PRIVATE
-    ARMCTL_CLI_PATH="$<TARGET_FILE:armctl_cli>"
-    ARMCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The tests find the CLI and the source tree at run time (support/test_support.hpp: beside the
+  # test program, and in the build's CMakeCache.txt), not as compiled-in paths: an object file
+  # that names no folder of the clone is served from the compiler cache to every clone.
   set(discovered "*")
   if(arg_ONE_ENTRY)
     list(TRANSFORM arg_ONE_ENTRY APPEND ".*" OUTPUT_VARIABLE patterns)
@@ -29,7 +30,6 @@ endfunction()
 add_library(armctl_test_support STATIC support/test_support.cpp)
 target_include_directories(armctl_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(armctl_test_support PUBLIC armctl GTest::gtest fmt::fmt)
-target_compile_definitions(armctl_test_support PRIVATE ARMCTL_CLI_PATH="$<TARGET_FILE:armctl_cli>")
 
 armctl_add_test(model_test
   model/arm_parameters_test.cpp
@@ -142,15 +142,24 @@ else()
   set_tests_properties(peer.robustness_scipy PROPERTIES TIMEOUT 300)
 endif()
 
-# The libFuzzer harness (fuzz/): built with clang and run for 60 s on the scenario corpus. Not
-# under the sanitizer build (the harness carries its own sanitizers).
+# The libFuzzer harness (fuzz/): a project of its own, built with clang by this build (so that
+# the test suite only runs it) and run for 60 s on the scenario corpus. Not under the sanitizer
+# build (the harness carries its own sanitizers).
 if(NOT ARMCTL_SANITIZE)
   find_program(ARMCTL_CLANGXX NAMES clang++ clang++-14)
   if(ARMCTL_CLANGXX)
+    set(fuzz_build ${PROJECT_BINARY_DIR}/fuzz/build)
+    add_custom_target(armctl_fuzz_harness ALL
+      COMMAND ${CMAKE_COMMAND} --log-level=WARNING -S ${PROJECT_SOURCE_DIR}/fuzz -B ${fuzz_build}
+              -G Ninja -DCMAKE_CXX_COMPILER=${ARMCTL_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+              -DARMCTL_CCACHE=${ARMCTL_CCACHE} -DARMCTL_UNITY_BUILD=${ARMCTL_UNITY_BUILD}
+      COMMAND ${CMAKE_COMMAND} --build ${fuzz_build} --parallel 2
+      COMMENT "fuzz/: the libFuzzer harness, built with clang"
+      VERBATIM)
     add_test(NAME fuzz.scenario
              COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                     -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz -DSECONDS=60
-                     -DCLANGXX=${ARMCTL_CLANGXX} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+                     -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz -DHARNESS=${fuzz_build}/scenario_fuzzer
+                     -DSECONDS=60 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
     set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 900)
   else()
     message(WARNING "clang++ not found: the fuzz.scenario test is not built (scripts/install-deps "
