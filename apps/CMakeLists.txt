@@ -20,6 +20,7 @@ add_custom_target(armctl_build_info ALL
 
 add_executable(armctl_cli
   armctl/main.cpp
+  armctl/build_info.cpp
   armctl/command_design.cpp
   armctl/command_export.cpp
   armctl/command_excite.cpp
@@ -35,6 +36,8 @@ add_executable(armctl_cli
 )
 add_dependencies(armctl_cli armctl_build_info)
 set_target_properties(armctl_cli PROPERTIES OUTPUT_NAME armctl)
+# The one reader of the generated build info, which changes with every commit: on its own.
+set_source_files_properties(armctl/build_info.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 armctl_unity(armctl_cli)
 target_include_directories(armctl_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armctl_cli PRIVATE armctl fmt::fmt CLI11::CLI11)

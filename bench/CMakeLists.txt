@@ -27,5 +27,10 @@ add_custom_command(
 target_sources(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16/pdc16_tso16.c
                                     ${ARMCTL_EXPORTED}/thesis/ts_tso.c)
 target_include_directories(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16 ${ARMCTL_EXPORTED}/thesis)
-target_compile_definitions(armctl_bench PRIVATE
-  ARMCTL_EXPORT_SCENARIO="${PROJECT_SOURCE_DIR}/tests/data/scenarios/export.toml")
+# The scenario of the library-side peers, compiled in as text (export_scenario.hpp.in).
+set(ARMCTL_EXPORT_SCENARIO ${PROJECT_SOURCE_DIR}/tests/data/scenarios/export.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARMCTL_EXPORT_SCENARIO})
+file(READ ${ARMCTL_EXPORT_SCENARIO} ARMCTL_EXPORT_TOML)
+configure_file(export_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/export_scenario.hpp
+               @ONLY)
+target_include_directories(armctl_bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

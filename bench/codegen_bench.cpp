@@ -9,6 +9,7 @@
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
+#include "export_scenario.hpp"
 #include "pdc16_tso16.h"
 #include "ts_tso.h"
 
@@ -53,7 +54,8 @@ BENCHMARK(BM_ExportedStep32RuleThesisPdcWithFuzzyObserver)->Unit(benchmark::kNan
 // the exported C follows operation by operation: the peer of the first benchmark.
 void BM_LibraryStep16RulePdcWithFuzzyObserver(benchmark::State& state) {
   using namespace armctl;
-  const scenario::Scenario s = scenario::LoadScenarioFile(ARMCTL_EXPORT_SCENARIO);
+  const scenario::Scenario s =
+      scenario::ParseScenario(bench::kExportScenarioText, bench::kExportScenarioName);
   const study::ControllerDesign c = study::DesignController(s.plant, *s.FindController("pdc16"));
   const study::ObserverDesign o = study::DesignObserver(s.plant, *s.FindObserver("tso16"));
   const fuzzy::PdcController controller(c.fuzzy()->ts_model, c.fuzzy()->fuzzy.F);

@@ -47,6 +47,18 @@ void RequireDesigned(const Design& d) {
   }
 }
 
+/// What this armctl was built from (apps/armctl/build_info.cpp).
+struct BuildInfo {
+  std::string version;  ///< armctl's, as project() gives it
+  std::string
+      git_commit;  ///< 12 hex digits, "-dirty" after them for a changed tree; "" outside git
+  std::string csdp_version, dsdp_version;  ///< the Debian packages' versions
+};
+const BuildInfo& TheBuildInfo();
+
+/// "armctl 0.1.0 (git 0123456789ab)", or without the commit outside a git checkout.
+std::string ArmctlVersionText();
+
 /// Options every command shares.
 struct GlobalOptions {
   std::string scenario_path;  ///< empty: the embedded thesis scenario

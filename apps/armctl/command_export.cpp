@@ -7,7 +7,6 @@
 
 #include "armctl/codegen/c_export.hpp"
 #include "armctl/io/output_folder.hpp"
-#include "armctl_build_info.hpp"
 #include "cli_common.hpp"
 
 namespace armctl::cli {
@@ -33,11 +32,9 @@ codegen::ExportRequest RequestOf(const ExportArgs& args) {
 }
 
 codegen::Provenance ProvenanceOf(const GlobalOptions& global) {
-  const std::string commit = ARMCTL_GIT_COMMIT;
-  return {fmt::format("armctl {}{}", ARMCTL_VERSION,
-                      commit.empty() ? "" : fmt::format(" (git {})", commit)),
-          global.scenario_path.empty() ? std::string("the embedded thesis scenario")
-                                       : global.scenario_path};
+  return {ArmctlVersionText(), global.scenario_path.empty()
+                                   ? std::string("the embedded thesis scenario")
+                                   : global.scenario_path};
 }
 
 // The designs the units need, each made once, in the order the units name them.

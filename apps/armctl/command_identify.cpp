@@ -11,7 +11,6 @@
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/identification.hpp"
 #include "armctl/study/robustness.hpp"
-#include "armctl_build_info.hpp"
 #include "cli_common.hpp"
 
 namespace armctl::cli {
@@ -51,13 +50,13 @@ std::string Text(const ident::Identification& id) {
 // The identified arm as a scenario that loads as it is: [plant] by its base parameters.
 std::string IdentifiedToml(const ident::Identification& id, const model::ArmParameters& like,
                            const std::vector<std::string>& files) {
-  const std::string commit = ARMCTL_GIT_COMMIT;
+  const BuildInfo& build = TheBuildInfo();
   std::string s = fmt::format(
       "# The arm identified by armctl identify (armctl {}{}):\n# {} samples, condition number "
       "{:.3g}, torque residual {:.4g} / {:.4g} N m.\n# Beside each base parameter, its 95 % "
       "interval (value +- 1.96 std).\n",
-      ARMCTL_VERSION, commit.empty() ? "" : ", git " + commit, id.samples, id.condition_number,
-      id.residual_rms(0), id.residual_rms(1));
+      build.version, build.git_commit.empty() ? "" : ", git " + build.git_commit, id.samples,
+      id.condition_number, id.residual_rms(0), id.residual_rms(1));
   s += "name = \"identified\"\n";
   // JSON's string escapes are TOML's: the file names arrive quoted and escaped.
   s += "description = " +

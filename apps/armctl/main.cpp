@@ -15,7 +15,6 @@
 #include "armctl/io/output_folder.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"
 #include "armctl/report/figures.hpp"
-#include "armctl_build_info.hpp"
 #include "cli_common.hpp"
 #include "mpi_cluster.hpp"
 
@@ -40,11 +39,11 @@ void StartSignalThread() {
 }
 
 std::string VersionText() {
-  const std::string commit = ARMCTL_GIT_COMMIT;
-  return fmt::format("armctl {}{}\nMuJoCo {}, CSDP {}, DSDP {}, Eigen {}.{}.{} (Debian packages)\n",
-                     ARMCTL_VERSION, commit.empty() ? "" : fmt::format(" (git {})", commit),
-                     armctl::mujoco::MujocoVersion(), ARMCTL_CSDP_VERSION, ARMCTL_DSDP_VERSION,
-                     EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
+  const armctl::cli::BuildInfo& build = armctl::cli::TheBuildInfo();
+  return fmt::format("{}\nMuJoCo {}, CSDP {}, DSDP {}, Eigen {}.{}.{} (Debian packages)\n",
+                     armctl::cli::ArmctlVersionText(), armctl::mujoco::MujocoVersion(),
+                     build.csdp_version, build.dsdp_version, EIGEN_WORLD_VERSION,
+                     EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
 }
 
 // The commands whose studies are shared over the ranks of an MPI job.
