@@ -24,6 +24,10 @@ if(ARMCTL_WERROR)
   add_compile_options(-Werror)
 endif()
 if(ARMCTL_SANITIZE)
+  # RelWithDebInfo of the sanitizer build (make asan-test): -O1 with line tables, which is all a
+  # sanitizer report's stack trace needs (docs/development.md: what -O2 -g cost, and -O1 saved).
+  set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O1 -g1 -DNDEBUG")
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1 -DNDEBUG")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

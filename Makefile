@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 # ON in CI (.ci/run): a compiler warning fails the release build.
 WERROR ?= OFF
 
-.PHONY: deps configure build test reproduce asan-test bench format format-check tidy clean
+.PHONY: deps configure build test reproduce asan-build asan-test bench format format-check tidy clean
 
 deps:
 	scripts/install-deps
@@ -22,11 +22,14 @@ test: build
 reproduce: build
 	$(BUILD_DIR)/bin/armctl reproduce
 
-# AddressSanitizer + UndefinedBehaviorSanitizer build of the library and its tests.
-asan-test: deps
+# AddressSanitizer + UndefinedBehaviorSanitizer build of the library and its tests (-O1, line
+# tables, assertions kept: CMakeLists.txt).
+asan-build: deps
 	cmake -S . -B $(ASAN_BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DARMCTL_SANITIZE=ON -DARMCTL_BUILD_BENCHMARKS=OFF
 	cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
+
+asan-test: asan-build
 	ctest --test-dir $(ASAN_BUILD_DIR) --output-on-failure -j $(JOBS)
 
 bench: build
@@ -39,12 +42,11 @@ format:
 format-check: deps
 	git ls-files '*.cpp' '*.hpp' '*.h' | xargs clang-format --dry-run --Werror
 
-# clang-tidy (.clang-tidy) on every source of src/ and apps/, with the build's compile commands;
-# any finding fails.
+# clang-tidy (.clang-tidy) on every source of src/ and apps/, over the build's own translation
+# units and compile commands (scripts/tidy: a unit unchanged since a clean run is skipped); any
+# finding fails.
 tidy: build
-	run-clang-tidy-14 -p $(BUILD_DIR) -j $(JOBS) -quiet '$(CURDIR)/(src|apps)/.*\.cpp$$' > $(BUILD_DIR)/tidy.log 2>&1 \
-	  || { grep -E 'error:|warning:' $(BUILD_DIR)/tidy.log | sort -u; exit 1; }
-	@echo "tidy: clean"
+	scripts/tidy $(BUILD_DIR) --jobs $(JOBS)
 
 clean:
 	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR)

@@ -17,7 +17,8 @@ set(ARMCTL_UNITY_BATCH 8 CACHE STRING "At most this many sources per unity trans
 
 # armctl_unity(TARGET): replaces the C++ sources of TARGET (those ending in .cpp) by unity files
 # of at most ARMCTL_UNITY_BATCH sources each, split evenly, in the order the target lists them.
-# The sources stay in the target (for IDEs) as header-only files.
+# The sources stay in the target (for IDEs) as header-only files. A source with CMake's
+# SKIP_UNITY_BUILD_INCLUSION property is compiled on its own.
 function(armctl_unity target)
   if(NOT ARMCTL_UNITY_BUILD)
     return()
@@ -26,7 +27,8 @@ function(armctl_unity target)
   get_target_property(source_dir ${target} SOURCE_DIR)
   set(cxx)
   foreach(s IN LISTS sources)
-    if(s MATCHES "\\.cpp$")
+    get_source_file_property(skip "${s}" SKIP_UNITY_BUILD_INCLUSION)
+    if(s MATCHES "\\.cpp$" AND NOT skip)
       cmake_path(ABSOLUTE_PATH s BASE_DIRECTORY "${source_dir}" NORMALIZE OUTPUT_VARIABLE abs)
       list(APPEND cxx "${abs}")
     endif()
