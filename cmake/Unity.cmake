@@ -18,7 +18,9 @@ set(ARMCTL_UNITY_BATCH 8 CACHE STRING "At most this many sources per unity trans
 # armctl_unity(TARGET): replaces the C++ sources of TARGET (those ending in .cpp) by unity files
 # of at most ARMCTL_UNITY_BATCH sources each, split evenly, in the order the target lists them.
 # The sources stay in the target (for IDEs) as header-only files. A source with CMake's
-# SKIP_UNITY_BUILD_INCLUSION property is compiled on its own.
+# SKIP_UNITY_BUILD_INCLUSION property is compiled on its own. A target's ARMCTL_UNITY_BATCH
+# property, when set, is its own batch size (smaller for the heaviest sources, so that an edit
+# to one recompiles less).
 function(armctl_unity target)
   if(NOT ARMCTL_UNITY_BUILD)
     return()
@@ -38,7 +40,11 @@ function(armctl_unity target)
     return()
   endif()
   # Batches of (nearly) equal size.
-  math(EXPR batches "(${n} + ${ARMCTL_UNITY_BATCH} - 1) / ${ARMCTL_UNITY_BATCH}")
+  get_target_property(batch_size ${target} ARMCTL_UNITY_BATCH)
+  if(NOT batch_size)
+    set(batch_size ${ARMCTL_UNITY_BATCH})
+  endif()
+  math(EXPR batches "(${n} + ${batch_size} - 1) / ${batch_size}")
   math(EXPR per_batch "(${n} + ${batches} - 1) / ${batches}")
   set(unity_dir "${CMAKE_CURRENT_BINARY_DIR}/unity")
   set(unity_files)

@@ -30,6 +30,7 @@ set(flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
           -fno-omit-frame-pointer -gline-tables-only -O1)
 add_executable(scenario_fuzzer
   scenario_fuzzer.cpp
+  ${top}/src/linalg/decompositions.cpp
   ${top}/src/model/arm_parameters.cpp
   ${top}/src/model/arm_dynamics.cpp
   ${top}/src/model/base_parameters.cpp
@@ -53,6 +54,9 @@ add_executable(scenario_fuzzer
   ${top}/src/sim/sampling.cpp
   ${top}/src/sim/simulator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
+# Four sources per unity file: an edit to one recompiles a quarter of the harness's sources at
+# most (the edit-build loop, docs/development.md).
+set_target_properties(scenario_fuzzer PROPERTIES ARMCTL_UNITY_BATCH 4)
 armctl_unity(scenario_fuzzer)
 target_include_directories(scenario_fuzzer PRIVATE ${top}/include)
 target_compile_options(scenario_fuzzer PRIVATE ${flags})

@@ -11,10 +11,14 @@ file(READ ${ARMCTL_THESIS_SCENARIO} ARMCTL_THESIS_TOML)
 configure_file(scenario/embedded_scenarios.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
 
-# armctl_module(NAME SOURCES ... MODULES <armctl modules it uses> PUBLIC ... PRIVATE ...)
+# armctl_module(NAME SOURCES ... MODULES <armctl modules it uses> PUBLIC ... PRIVATE ...
+#               [UNITY_BATCH N]): UNITY_BATCH, sources per unity file (cmake/Unity.cmake).
 function(armctl_module name)
-  cmake_parse_arguments(M "" "" "SOURCES;MODULES;PUBLIC;PRIVATE" ${ARGN})
+  cmake_parse_arguments(M "" "UNITY_BATCH" "SOURCES;MODULES;PUBLIC;PRIVATE" ${ARGN})
   add_library(armctl_${name} STATIC ${M_SOURCES})
+  if(M_UNITY_BATCH)
+    set_target_properties(armctl_${name} PROPERTIES ARMCTL_UNITY_BATCH ${M_UNITY_BATCH})
+  endif()
   add_library(armctl::armctl_${name} ALIAS armctl_${name})
   target_include_directories(armctl_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -36,6 +40,10 @@ armctl_module(cluster
 armctl_module(platform
   SOURCES platform/shared_library.cpp
   PRIVATE ${CMAKE_DL_LIBS})
+# Eigen's dense decompositions compiled once (include/armctl/linalg/decompositions.hpp).
+armctl_module(linalg
+  SOURCES linalg/decompositions.cpp
+  PUBLIC Eigen3::Eigen)
 armctl_module(io
   SOURCES io/json.cpp io/output_folder.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
@@ -44,18 +52,21 @@ armctl_module(model
   PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 armctl_module(ident
   SOURCES ident/excitation.cpp ident/identification.cpp ident/motion_data.cpp
-  MODULES model PRIVATE fmt::fmt)
+  MODULES linalg model PRIVATE fmt::fmt)
 armctl_module(linear
   SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp
           linear/linearization.cpp linear/sampled_loop.cpp
-  MODULES model PRIVATE fmt::fmt)
+  MODULES linalg model PRIVATE fmt::fmt)
+# The heaviest sources of the tree, two per unity file: an edit to lqr.cpp recompiles it with
+# ordered_qz.cpp only (docs/development.md: the edit-build loop).
 armctl_module(control
-  SOURCES control/lqr.cpp control/observer_design.cpp control/ordered_qz.cpp
+  SOURCES control/lqr.cpp control/ordered_qz.cpp control/observer_design.cpp
           control/pole_placement.cpp
-  MODULES linear platform PRIVATE fmt::fmt armctl::dep_lapacke)
+  MODULES linear platform PRIVATE fmt::fmt armctl::dep_lapacke
+  UNITY_BATCH 2)
 armctl_module(lmi
   SOURCES lmi/csdp_backend.cpp lmi/dsdp_backend.cpp lmi/expression.cpp lmi/problem.cpp
-  MODULES platform PUBLIC Eigen3::Eigen PRIVATE fmt::fmt armctl::dep_sdp Threads::Threads)
+  MODULES linalg platform PUBLIC Eigen3::Eigen PRIVATE fmt::fmt armctl::dep_sdp Threads::Threads)
 # CSDP, opened at run time, finds armctl's user_exit hook by name in the global scope: every
 # executable that links armctl_lmi exports it.
 target_link_options(armctl_lmi INTERFACE "LINKER:--export-dynamic-symbol=user_exit")
@@ -133,5 +144,28 @@ function(armctl_check_layers)
   endforeach()
 endfunction()
 armctl_check_layers()
+
+# Eigen's decompositions come through armctl/linalg/decompositions.hpp, which declares the
+# instances compiled once in src/linalg: a file that includes Eigen's own headers for them
+# compiles its own copy of each (correct, but the cost the header removes).
+function(armctl_check_decomposition_includes)
+  file(GLOB_RECURSE files LIST_DIRECTORIES false
+       ${PROJECT_SOURCE_DIR}/src/*.[ch]pp ${PROJECT_SOURCE_DIR}/include/*.hpp
+       ${PROJECT_SOURCE_DIR}/apps/*.[ch]pp ${PROJECT_SOURCE_DIR}/tests/*.[ch]pp
+       ${PROJECT_SOURCE_DIR}/python/*.[ch]pp ${PROJECT_SOURCE_DIR}/bench/*.[ch]pp
+       ${PROJECT_SOURCE_DIR}/fuzz/*.[ch]pp)
+  foreach(f IN LISTS files)
+    if(f MATCHES "/linalg/decompositions\\.hpp$")
+      continue()
+    endif()
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
+    file(STRINGS ${f} direct REGEX "^#include <Eigen/(Dense|Eigenvalues|LU|QR|SVD|Cholesky)>")
+    if(direct)
+      message(FATAL_ERROR "${f}: ${direct}: include \"armctl/linalg/decompositions.hpp\" instead "
+                          "(it declares the decompositions compiled once in src/linalg)")
+    endif()
+  endforeach()
+endfunction()
+armctl_check_decomposition_includes()
 
 set(ARMCTL_MODULE_TARGETS ${ARMCTL_MODULE_TARGETS} PARENT_SCOPE)

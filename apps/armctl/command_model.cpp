@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -10,6 +9,7 @@
 
 #include "armctl/io/json.hpp"
 #include "armctl/io/output_folder.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/equilibria.hpp"
 #include "armctl/linear/linearization.hpp"

@@ -1,7 +1,6 @@
 #include "armctl/control/observer_design.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
+#include "armctl/linalg/decompositions.hpp"
 
 namespace armctl::control {
 

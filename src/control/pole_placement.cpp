@@ -2,14 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/QR>
-#include <Eigen/SVD>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/analysis.hpp"
 
 namespace armctl::control {

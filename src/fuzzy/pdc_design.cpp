@@ -2,11 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/SVD>
 #include <cmath>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 
 namespace armctl::fuzzy {

@@ -2,12 +2,12 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 
 namespace armctl::fuzzy {

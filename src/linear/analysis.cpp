@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <limits>
 #include <stdexcept>
+
+#include "armctl/linalg/decompositions.hpp"
 
 namespace armctl::linear {
 

@@ -1,8 +1,8 @@
 #include "armctl/linear/equilibria.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <numbers>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 
 namespace armctl::linear {

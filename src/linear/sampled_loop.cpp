@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <cassert>
 #include <cmath>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/linear/limit_scan.hpp"
 

@@ -22,11 +22,11 @@ extern "C" {
 
 #include <fmt/format.h>
 
-#include <Eigen/Cholesky>
 #include <cstdlib>
 #include <mutex>
 #include <new>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/platform/shared_library.hpp"
 #include "sdp_data.hpp"
 

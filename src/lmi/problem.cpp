@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "sdp_data.hpp"
 
 namespace armctl::lmi {

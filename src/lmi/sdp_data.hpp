@@ -5,11 +5,12 @@
 //                             -bound <= y_i <= bound.
 // Only this module's backend files include solver headers.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "armctl/linalg/decompositions.hpp"
 
 namespace armctl::lmi::internal {
 

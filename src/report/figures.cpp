@@ -7,7 +7,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -19,6 +18,7 @@
 #include <sstream>
 
 #include "armctl/io/output_folder.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/base_parameters.hpp"
 
 extern char** environ;

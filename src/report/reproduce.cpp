@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <map>
@@ -12,6 +11,7 @@
 
 #include "armctl/io/json.hpp"
 #include "armctl/io/output_folder.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/base_parameters.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +9,7 @@
 #include <type_traits>
 
 #include "armctl/io/json.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 
 namespace armctl::roa {

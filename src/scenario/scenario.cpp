@@ -6,7 +6,6 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -16,6 +15,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
 #include "table_reader.hpp"

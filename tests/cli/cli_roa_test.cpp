@@ -5,13 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "armctl/io/json.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl {

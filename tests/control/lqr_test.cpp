@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <random>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
 

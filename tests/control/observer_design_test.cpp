@@ -2,8 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
-
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 
 namespace armctl::control {

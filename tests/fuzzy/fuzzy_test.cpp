@@ -1,8 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -10,6 +7,7 @@
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/sim/simulator.hpp"
 #include "support/test_support.hpp"
 

@@ -7,8 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/closed_loop.hpp"

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/LU>
 #include <random>
 #include <stdexcept>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 
 namespace armctl::fuzzy {

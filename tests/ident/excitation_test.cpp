@@ -8,13 +8,13 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <vector>
 
 #include "armctl/ident/identification.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
 

@@ -2,8 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <stdexcept>
+
+#include "armctl/linalg/decompositions.hpp"
 
 namespace armctl::linear {
 namespace {

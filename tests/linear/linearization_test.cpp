@@ -2,8 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/analysis.hpp"
 #include "support/test_support.hpp"
 

@@ -6,10 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/limit_scan.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/sim/controller.hpp"

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/lmi/problem.hpp"
 

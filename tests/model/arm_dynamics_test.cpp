@@ -2,11 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <numbers>
 #include <random>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl::model {

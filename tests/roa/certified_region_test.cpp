@@ -7,13 +7,12 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "armctl/fuzzy/fuzzy_loop.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/scenario/scenario.hpp"

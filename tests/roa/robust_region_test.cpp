@@ -5,9 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -16,6 +13,7 @@
 #include "armctl/control/pole_placement.hpp"
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/roa/certified_region.hpp"

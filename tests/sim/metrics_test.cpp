@@ -2,9 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
+
+#include "armctl/linalg/decompositions.hpp"
 
 namespace armctl::sim {
 namespace {

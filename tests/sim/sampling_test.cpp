@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "armctl/control/lqr.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/sim/controller.hpp"
 #include "armctl/sim/plant.hpp"

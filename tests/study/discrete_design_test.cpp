@@ -6,13 +6,12 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <array>
 #include <cmath>
 #include <complex>
 
 #include "armctl/control/pole_placement.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/closed_loop.hpp"

@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <numeric>
 #include <vector>
 
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/base_parameters.hpp"
 #include "armctl/scenario/scenario.hpp"
