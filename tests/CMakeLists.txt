@@ -103,7 +103,8 @@ target_compile_definitions(cli_test PRIVATE ARMCTL_TEST_GCC="${ARMCTL_TEST_GCC}"
 if(NOT ARMCTL_SANITIZE)
   add_test(NAME browser.report_page
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_report_page_test.sh
-                   $<TARGET_FILE:armctl_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser ${PROJECT_SOURCE_DIR})
+                   $<TARGET_FILE:armctl_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/reports/thesis)
   set_tests_properties(browser.report_page PROPERTIES TIMEOUT 600)
 endif()
 
@@ -194,5 +195,19 @@ armctl_add_test(report_test
   report/behaviour_reference_test.cpp
   report/document_test.cpp
   report/verdict_test.cpp
-  ONE_ENTRY ReproduceTest)
+  ONE_ENTRY ReproduceTest ReproduceRobustnessTest)
 add_dependencies(report_test armctl_cli)
+
+# One `reproduce --quick` of the thesis for every test that reads its report (ReproduceTest,
+# browser.report_page), instead of one each.
+set(ARMCTL_THESIS_REPORT ${CMAKE_CURRENT_BINARY_DIR}/reports/thesis)
+add_test(NAME reproduce.thesis_report
+         COMMAND ${CMAKE_COMMAND} -DARMCTL=$<TARGET_FILE:armctl_cli>
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/reports -DNAME=thesis
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/report/write_report.cmake)
+set_tests_properties(reproduce.thesis_report PROPERTIES FIXTURES_SETUP thesis_report TIMEOUT 900)
+set_tests_properties(ReproduceTest PROPERTIES FIXTURES_REQUIRED thesis_report
+                     ENVIRONMENT "ARMCTL_THESIS_REPORT=${ARMCTL_THESIS_REPORT}")
+if(TEST browser.report_page)
+  set_tests_properties(browser.report_page PROPERTIES FIXTURES_REQUIRED thesis_report)
+endif()

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# ctest entry browser.report_page: writes two reports with `armctl reproduce --quick` (the
-# thesis, and scenarios/digital.toml: a scenario that is not the thesis) and opens each in
-# headless Chromium (report_page_test.mjs). The reports' folders are armctl's own, replaced by
-# armctl on the next run.
-# usage: run_report_page_test.sh ARMCTL WORK_DIR SOURCE_DIR
+# ctest entry browser.report_page: opens two reports of `armctl reproduce --quick` in headless
+# Chromium (report_page_test.mjs): the thesis's, which the fixture reproduce.thesis_report wrote
+# (THESIS_REPORT; tests/report/write_report.cmake), and one it writes of scenarios/digital.toml
+# (a scenario that is not the thesis), in an armctl folder the next run replaces.
+# usage: run_report_page_test.sh ARMCTL WORK_DIR SOURCE_DIR THESIS_REPORT
 set -euo pipefail
 armctl=$1
 work=$2
 src=$3
+thesis=$4
 here="$src/tests/browser"
 
 if ! command -v node > /dev/null; then
@@ -23,9 +24,13 @@ if [ ! -d "$here/node_modules/playwright-core" ]; then
   exit 1
 fi
 
+if [ "$(cat "$thesis.exit" 2> /dev/null)" != "0" ]; then
+  echo "browser.report_page: the thesis report's run failed (exit $(cat "$thesis.exit" 2> /dev/null)): $thesis.err" >&2
+  exit 1
+fi
+
 mkdir -p "$work"
-"$armctl" reproduce --quick --threads 2 --out "$work/thesis" > "$work/thesis.log"
 "$armctl" reproduce --quick --threads 2 --scenario "$src/scenarios/digital.toml" \
   --out "$work/digital" > "$work/digital.log"
-node "$here/report_page_test.mjs" "$work/thesis" --thesis --screenshot "$work/thesis-animation.png"
+node "$here/report_page_test.mjs" "$thesis" --thesis --screenshot "$work/thesis-animation.png"
 node "$here/report_page_test.mjs" "$work/digital"

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -25,26 +26,47 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The thesis's report of `reproduce --quick`: the one the ctest fixture reproduce.thesis_report
+// wrote (tests/report/write_report.cmake; ARMCTL_THESIS_REPORT names its folder, which the
+// browser test reads too), else one this suite writes. dir_ is the suite's own scratch folder.
 class ReproduceTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(testing::MakeTempDir("reproduce"));
-    result_ = new testing::CliResult(testing::RunCli("reproduce --quick --out report", *dir_));
+    if (const char* shared = std::getenv("ARMCTL_THESIS_REPORT"); shared != nullptr) {
+      report_ = new fs::path(shared);
+      result_ = new testing::CliResult(RecordedRun(*report_));
+    } else {
+      report_ = new fs::path(*dir_ / "report");
+      result_ = new testing::CliResult(testing::RunCli("reproduce --quick --out report", *dir_));
+    }
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
+    delete report_;
     delete result_;
   }
+  // The run the fixture recorded beside its report (REPORT.exit, .out, .err).
+  static testing::CliResult RecordedRun(const fs::path& report) {
+    testing::CliResult r;
+    const std::string code = testing::ReadText(report.string() + ".exit");
+    r.exit_code = code.empty() ? -1 : std::stoi(code);
+    r.out = testing::ReadText(report.string() + ".out");
+    r.err = testing::ReadText(report.string() + ".err");
+    return r;
+  }
   static fs::path* dir_;
+  static fs::path* report_;
   static testing::CliResult* result_;
 };
 fs::path* ReproduceTest::dir_ = nullptr;
+fs::path* ReproduceTest::report_ = nullptr;
 testing::CliResult* ReproduceTest::result_ = nullptr;
 
 TEST_F(ReproduceTest, WritesEveryPanelAsPngAndSvg) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const fs::path figures = *dir_ / "report" / "figures";
+  const fs::path figures = *report_ / "figures";
   std::vector<std::string> panels = {"fig2_5a", "fig2_5b",     "fig2_5b_text",  "fig4_3a",
                                      "fig4_3b", "fig5_6a",     "fig5_6b",       "poles",
                                      "sweep",   "mujoco_diff", "fig3_8a_error", "fig3_6a_torque"};
@@ -104,7 +126,7 @@ std::vector<std::string> FigureNames(const fs::path& figures) {
 // every torque plot was clipped to the previous figure's range.)
 TEST_F(ReproduceTest, EveryFigureAloneEqualsTheBatchAndShowsAllItsData) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const fs::path shipped = *dir_ / "report" / "figures";
+  const fs::path shipped = *report_ / "figures";
   const fs::path alone = *dir_ / "alone";
   fs::copy(shipped, alone, fs::copy_options::recursive);
   testing::WriteText(alone / "check.gp",
@@ -156,7 +178,7 @@ TEST_F(ReproduceTest, EveryFigureAloneEqualsTheBatchAndShowsAllItsData) {
 // all.gp redraws everything in one process: the same pictures again.
 TEST_F(ReproduceTest, AllGpRedrawsTheSameFigures) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const fs::path shipped = *dir_ / "report" / "figures";
+  const fs::path shipped = *report_ / "figures";
   const fs::path batch = *dir_ / "batch";
   fs::copy(shipped, batch, fs::copy_options::recursive);
   for (const std::string& name : FigureNames(shipped)) fs::remove(batch / (name + ".png"));
@@ -171,10 +193,9 @@ TEST_F(ReproduceTest, AllGpRedrawsTheSameFigures) {
 // The pole map shows every pole of every linear design, named as the scenario names them.
 TEST_F(ReproduceTest, PoleMapHasEveryPoleAndTheScenariosNames) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const nlohmann::json j =
-      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
-  const std::string data = testing::ReadText(*dir_ / "report" / "figures" / "poles.dat");
-  const std::string script = testing::ReadText(*dir_ / "report" / "figures" / "poles.gp");
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*report_ / "summary.json"));
+  const std::string data = testing::ReadText(*report_ / "figures" / "poles.dat");
+  const std::string script = testing::ReadText(*report_ / "figures" / "poles.gp");
   int designs = 0;
   for (const auto& [name, c] : j["controllers"].items()) {
     if (!c.contains("closed_loop_poles")) continue;
@@ -192,7 +213,7 @@ TEST_F(ReproduceTest, PoleMapHasEveryPoleAndTheScenariosNames) {
 
 TEST_F(ReproduceTest, HtmlIsSelfContained) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const std::string html = testing::ReadText(*dir_ / "report" / "report.html");
+  const std::string html = testing::ReadText(*report_ / "report.html");
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   // No address but the SVG namespace's name (an identifier, never fetched; the browser test
   // checks that the page makes no request at all).
@@ -211,8 +232,7 @@ TEST_F(ReproduceTest, HtmlIsSelfContained) {
   EXPECT_NE(html.find("id=\"comparison\""), std::string::npos);
   EXPECT_NE(html.find("id=\"arm-player\""), std::string::npos);
   EXPECT_NE(html.find("id=\"claims\""), std::string::npos);
-  EXPECT_NE(testing::ReadText(*dir_ / "report" / "report.md")
-                .find("Where armctl departs from the thesis"),
+  EXPECT_NE(testing::ReadText(*report_ / "report.md").find("Where armctl departs from the thesis"),
             std::string::npos);
 }
 
@@ -220,7 +240,7 @@ TEST_F(ReproduceTest, HtmlIsSelfContained) {
 // gains of an unbounded design are the solver's, so they are printed, never assumed).
 TEST_F(ReproduceTest, ListsEveryTsDesignWithItsGainNorm) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const std::string md = testing::ReadText(*dir_ / "report" / "report.md");
+  const std::string md = testing::ReadText(*report_ / "report.md");
   const size_t at = md.find("## TS-fuzzy designs");
   ASSERT_NE(at, std::string::npos);
   const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
@@ -238,12 +258,11 @@ TEST_F(ReproduceTest, ListsEveryTsDesignWithItsGainNorm) {
 // from the runs in summary.json, and those runs converging to the continuous one as T -> 0.
 TEST_F(ReproduceTest, SamplingSectionTabulatesItsRuns) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const std::string md = testing::ReadText(*dir_ / "report" / "report.md");
+  const std::string md = testing::ReadText(*report_ / "report.md");
   const size_t at = md.find("## Sampled-data control");
   ASSERT_NE(at, std::string::npos);
   const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
-  const nlohmann::json j =
-      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*report_ / "summary.json"));
   ASSERT_GE(j["sampling"].size(), 8u);
   for (const auto& [name, e] : j["sampling"].items()) {
     const size_t row = section.find("\n| " + name + " |");
@@ -286,8 +305,7 @@ TEST_F(ReproduceTest, SamplingSectionTabulatesItsRuns) {
   }
   EXPECT_GE(compared, 8);
   for (const char* figure : {"sampling_settling", "sampling_torque"}) {
-    EXPECT_TRUE(fs::exists(*dir_ / "report" / "figures" / (std::string(figure) + ".png")))
-        << figure;
+    EXPECT_TRUE(fs::exists(*report_ / "figures" / (std::string(figure) + ".png"))) << figure;
   }
 }
 
@@ -295,12 +313,11 @@ TEST_F(ReproduceTest, SamplingSectionTabulatesItsRuns) {
 // the certified ones by volume, each basin drawn, and no certificate broken by a sampled run.
 TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const std::string md = testing::ReadText(*dir_ / "report" / "report.md");
+  const std::string md = testing::ReadText(*report_ / "report.md");
   const size_t at = md.find("## Regions of attraction");
   ASSERT_NE(at, std::string::npos);
   const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
-  const nlohmann::json j =
-      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*report_ / "summary.json"));
   const nlohmann::json& roa = j["roa"];
   for (const char* name : {"lqr1", "lqr2", "pp1", "pp2", "ts", "lqr1+obs", "ts+tso"}) {
     ASSERT_TRUE(roa.contains(name)) << name;
@@ -325,7 +342,7 @@ TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
                 std::string::npos)
           << name;
     }
-    EXPECT_TRUE(fs::exists(*dir_ / "report" / "figures" / ("roa_" + name + ".png"))) << name;
+    EXPECT_TRUE(fs::exists(*report_ / "figures" / ("roa_" + name + ".png"))) << name;
   }
   ASSERT_GE(certified.size(), 4u);
   std::sort(certified.begin(), certified.end(),
@@ -336,7 +353,7 @@ TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
         << certified[k].first << " (volume " << certified[k].second << ") is ranked below "
         << certified[k + 1].first;
   }
-  EXPECT_TRUE(fs::exists(*dir_ / "report" / "figures" / "roa_certified.png"));
+  EXPECT_TRUE(fs::exists(*report_ / "figures" / "roa_certified.png"));
 }
 
 // docs/thesis-notes.md: every printed gain reproduced (2 printed decimals, some truncated).
@@ -345,7 +362,7 @@ TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
 // time is the worst of its common runs' CSVs (re-measured from runs/common/).
 TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const fs::path rep = *dir_ / "report";
+  const fs::path rep = *report_;
   const nlohmann::json j = nlohmann::json::parse(testing::ReadText(rep / "summary.json"));
   const nlohmann::json& c = j["comparison"];
   const size_t starts = c["initial_states"].size();
@@ -440,7 +457,7 @@ TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
 // re-derived from the runs' own metrics in summary.json.
 TEST_F(ReproduceTest, ClaimsChecklistFollowsTheRuns) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const fs::path rep = *dir_ / "report";
+  const fs::path rep = *report_;
   const nlohmann::json j = nlohmann::json::parse(testing::ReadText(rep / "summary.json"));
   const nlohmann::json& claims = j["comparison"]["thesis_claims"];
   ASSERT_GE(claims.size(), 12u);
@@ -476,8 +493,7 @@ TEST_F(ReproduceTest, ClaimsChecklistFollowsTheRuns) {
 
 TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  const nlohmann::json j =
-      nlohmann::json::parse(testing::ReadText(*dir_ / "report" / "summary.json"));
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*report_ / "summary.json"));
   for (const auto& [label, entry] : j["thesis_gain_comparison"].items()) {
     EXPECT_LT(entry["largest_entry_difference"].get<double>(), 0.011) << label;
   }
@@ -570,15 +586,31 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The report of scenarios/robustness.toml (reproduce --quick), written once for the suite.
+class ReproduceRobustnessTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing::MakeTempDir("reproduce-robust"));
+    const std::string file = testing::SourceDir() + "/scenarios/robustness.toml";
+    result_ = new testing::CliResult(
+        testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, *dir_));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete result_;
+  }
+  static fs::path* dir_;
+  static testing::CliResult* result_;
+};
+fs::path* ReproduceRobustnessTest::dir_ = nullptr;
+testing::CliResult* ReproduceRobustnessTest::result_ = nullptr;
+
 // Every Markdown table keeps its columns: a '|' inside a cell ("peak |u|") is escaped, so each
 // row has as many unescaped separators as the header.
-TEST(ReproduceMarkdownTest, EveryTableRowHasTheHeadersColumns) {
-  const auto dir = testing::MakeTempDir("reproduce-md");
-  const std::string file = testing::SourceDir() + "/scenarios/robustness.toml";
-  const auto r = testing::RunCliArgs(
-      {"--scenario", file, "reproduce", "--quick", "--no-figures", "--out", "out"}, dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::istringstream md(testing::ReadText(dir / "out" / "report.md"));
+TEST_F(ReproduceRobustnessTest, EveryTableRowHasTheHeadersColumns) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  std::istringstream md(testing::ReadText(*dir_ / "out" / "report.md"));
   const auto separators = [](const std::string& line) {
     int n = 0;
     for (size_t k = 0; k < line.size(); ++k) n += line[k] == '|' && (k == 0 || line[k - 1] != '\\');
@@ -598,17 +630,13 @@ TEST(ReproduceMarkdownTest, EveryTableRowHasTheHeadersColumns) {
     }
   }
   EXPECT_GE(tables, 3);
-  fs::remove_all(dir);
 }
 
 // The robustness section shows what the study computed: each run's success rate as in
 // summary.json (the `robustness --json` entries), and the settling figure's curve ending at it.
-TEST(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
-  const auto dir = testing::MakeTempDir("reproduce-robust");
-  const std::string file = testing::SourceDir() + "/scenarios/robustness.toml";
-  const auto r =
-      testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+TEST_F(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const fs::path dir = *dir_;
   const std::string md = testing::ReadText(dir / "out" / "report.md");
   const size_t at = md.find("## Robustness");
   ASSERT_NE(at, std::string::npos);
@@ -642,7 +670,6 @@ TEST(ReproduceRobustnessTest, SectionAndFigureShowTheStudy) {
     }
   }
   EXPECT_GT(fs::file_size(dir / "out" / "figures" / "robustness_settling.png"), 1000u);
-  fs::remove_all(dir);
 }
 
 // The identification section shows the study: the table's errors are summary.json's, and the
