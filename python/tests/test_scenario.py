@@ -83,7 +83,7 @@ def test_bad_scenarios_raise_the_clis_message(tmp_path, other_arm):
 
 
 def test_simulate_releases_the_gil(other_arm):
-    s = armctl.load_scenario(scenario_text(other_arm).replace("t_end = 3.0", "t_end = 300.0"))
+    s = armctl.load_scenario(scenario_text(other_arm).replace("t_end = 3.0", "t_end = 900.0"))
     ticks = []
     done = threading.Event()
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -72,11 +73,21 @@ void ExpectSame(const json& got, const json& want, const std::string& path, int*
   if (got != want) fail("differs");
 }
 
+// The reference was made with OpenBLAS's Haswell kernels (its choice on the AMD EPYC of the
+// time). Another CPU's kernels (SkylakeX on an AVX-512 Xeon) round differently: the LQR gains
+// move in the 16th digit, which changes the integrator's step choices and so its counts, and
+// the LMI solutions move by up to 18 % in a gain (the feasible set of an LMI is a set; CSDP's
+// point in it depends on rounding), every certificate holding either way. The kernels are fixed
+// here so that the comparison to 1e-9 tests armctl's code, not the machine's BLAS.
+constexpr const char* kReferenceKernels = "OPENBLAS_CORETYPE=Haswell";
+
 TEST(BehaviourReferenceTest, ThesisDesignsAndRunsAreUnchanged) {
   const json want = json::parse(testing::ReadText(
       testing::SourceDir() + "/tests/data/reference/thesis_design_simulate.json"));
-  const auto design = testing::RunCli("design --json");
-  const auto simulate = testing::RunCli("simulate --json");
+  const auto dir = testing::MakeTempDir("behaviour");
+  const auto design = testing::RunCliArgs({"design", "--json"}, dir, {kReferenceKernels});
+  const auto simulate = testing::RunCliArgs({"simulate", "--json"}, dir, {kReferenceKernels});
+  std::filesystem::remove_all(dir);
   ASSERT_EQ(design.exit_code, 0) << design.err;
   ASSERT_EQ(simulate.exit_code, 0) << simulate.err;
   int failures = 0;
