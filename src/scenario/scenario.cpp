@@ -10,7 +10,10 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
+#include <limits>
+#include <numbers>
 #include <set>
 #include <type_traits>
 #include <variant>
@@ -28,10 +31,13 @@ using internal::TableReader;
 
 constexpr std::string_view kThesisSourceName = "scenarios/thesis.toml (embedded)";
 
-// The MuJoCo physics step: below 1e-6 s a run of seconds takes millions of steps, above 1e-2 s
-// RK4 on the arm is far from the model.
-constexpr double kMinMujocoTimestep = 1e-6;
-constexpr double kMaxMujocoTimestep = 1e-2;
+// An encoder's angle step: 0 is no quantisation; below 1e-12 rad the angle divided by it
+// approaches the doubles' integer range (2^53), above pi it is no longer an angle sensor.
+constexpr double kMinAngleResolution = 1e-12;
+constexpr double kMaxAngleResolution = std::numbers::pi;
+
+// A seed in a scenario file: a TOML integer (int64), so that the scenario written back loads.
+constexpr std::int64_t kMaxScenarioSeed = std::numeric_limits<std::int64_t>::max();
 
 // Each value in its own range can still make an arm nobody can compute with: masses of 1e300
 // overflow M, masses and inertias of 1e-300 make it singular. The mass matrix must be finite
@@ -116,9 +122,9 @@ void ReadBaseParameters(TableReader& reader, const std::vector<std::string_view>
   }
   pi(5) = p->d1;
   pi(6) = p->d2;
-  std::string why;
-  const auto realized = model::Realize(pi, *p, &why);
-  if (!realized) reader.Fail("J1", why);
+  std::string why, key;
+  const auto realized = model::Realize(pi, *p, &why, &key);
+  if (!realized) reader.Fail(key, why);
   *p = *realized;
 }
 
@@ -490,20 +496,34 @@ void ReadSensor(TableReader& reader, sim::SensorModel* out) {
     TableReader sensor(RequireTable(reader, "sensor", *node), reader.Dotted("sensor"),
                        reader.file());
     sim::SensorModel& m = *out;
-    if (auto v = sensor.Number("q_resolution")) m.q_resolution = *v;
+    if (auto v = sensor.Number("q_resolution")) {
+      if (!(*v == 0.0 || (*v >= kMinAngleResolution && *v <= kMaxAngleResolution))) {
+        sensor.Fail("q_resolution",
+                    fmt::format("must be 0 (no quantisation) or in [{:g}, {:g}] rad (got {:g})",
+                                kMinAngleResolution, kMaxAngleResolution, *v));
+      }
+      m.q_resolution = *v;
+    }
     if (auto v = sensor.NumberList("noise_std", 4)) {
+      for (size_t i = 0; i < v->size(); ++i) {
+        if (!((*v)[i] >= 0.0)) {
+          sensor.Fail("noise_std", fmt::format("entry {} must be >= 0 (got {:g})", i + 1, (*v)[i]));
+        }
+      }
       m.noise_std = Eigen::Map<const model::Vector4d>(v->data());
     }
-    if (auto v = sensor.Number("seed")) {
-      if (!(*v >= 0.0 && std::floor(*v) == *v)) {
-        sensor.Fail("seed", fmt::format("must be a whole number >= 0 (got {})", *v));
-      }
+    if (auto v = sensor.Integer("seed", 0, kMaxScenarioSeed)) {
       m.seed = static_cast<std::uint64_t>(*v);
     }
     m.velocity = ReadWord<sim::VelocitySource>(sensor, "velocity",
                                                {{"measured", sim::VelocitySource::kMeasured},
                                                 {"difference", sim::VelocitySource::kDifference}},
                                                m.velocity);
+    if (m.velocity == sim::VelocitySource::kDifference && m.noise_std.tail<2>().norm() > 0.0) {
+      sensor.Fail(sensor.Get("noise_std") != nullptr ? "noise_std" : "velocity",
+                  "velocities differenced from the angles have no noise of their own: the last "
+                  "two entries of noise_std must be 0");
+    }
     sensor.RejectUnknownKeys();
   }
 }
@@ -845,17 +865,8 @@ IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParam
   }
   spec.limits = ReadExcitationLimits(reader);
   if (auto v = reader.Number("duration")) spec.duration = *v;
-  const auto whole = [&reader](std::string_view key, double lo, double hi, int* out) {
-    if (auto v = reader.Number(key)) {
-      if (!(*v >= lo && *v <= hi && std::floor(*v) == *v)) {
-        reader.Fail(key,
-                    fmt::format("must be a whole number in [{:g}, {:g}] (got {})", lo, hi, *v));
-      }
-      *out = static_cast<int>(*v);
-    }
-  };
-  whole("harmonics", 2, 20, &spec.harmonics);
-  whole("periods", 1, 100, &spec.periods);
+  if (auto v = reader.Integer("harmonics", 2, 20)) spec.harmonics = static_cast<int>(*v);
+  if (auto v = reader.Integer("periods", 1, 100)) spec.periods = static_cast<int>(*v);
   if (auto v = reader.Number("sample_time")) spec.sampling.sample_time = *v;
   ReadSensor(reader, &spec.sampling.sensor);
   {
@@ -916,16 +927,8 @@ UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters&
       reader, "distribution",
       {{"uniform", Distribution::kUniform}, {"normal", Distribution::kNormal}},
       Distribution::kUniform);
-  if (auto v = reader.Number("samples")) {
-    if (!(*v >= 1.0 && *v <= 1e6 && std::floor(*v) == *v)) {
-      reader.Fail("samples", fmt::format("must be a whole number in [1, 1000000] (got {})", *v));
-    }
-    spec.samples = static_cast<int>(*v);
-  }
-  if (auto v = reader.Number("seed")) {
-    if (!(*v >= 0.0 && *v <= 9007199254740992.0 && std::floor(*v) == *v)) {
-      reader.Fail("seed", fmt::format("must be a whole number >= 0 (got {})", *v));
-    }
+  if (auto v = reader.Integer("samples", 1, 1000000)) spec.samples = static_cast<int>(*v);
+  if (auto v = reader.Integer("seed", 0, kMaxScenarioSeed)) {
     spec.seed = static_cast<std::uint64_t>(*v);
   }
   reader.RejectUnknownKeys();

@@ -76,6 +76,22 @@ double TableReader::FiniteNumber(std::string_view key, const toml::node& node) c
   return *value;
 }
 
+std::optional<std::int64_t> TableReader::Integer(std::string_view key, std::int64_t min,
+                                                 std::int64_t max) {
+  const toml::node* node = Get(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* integer = node->as_integer();
+  if (integer == nullptr) {
+    Fail(key, fmt::format("expected an integer in [{}, {}], got {}", min, max,
+                          node->is_floating_point()
+                              ? fmt::format("the float {}", node->as_floating_point()->get())
+                              : std::string(TypeName(*node))));
+  }
+  const std::int64_t v = integer->get();
+  if (v < min || v > max) Fail(key, fmt::format("must be in [{}, {}] (got {})", min, max, v));
+  return v;
+}
+
 std::optional<double> TableReader::Number(std::string_view key) {
   const toml::node* node = Get(key);
   if (node == nullptr) return std::nullopt;

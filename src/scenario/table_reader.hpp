@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -28,6 +29,9 @@ class TableReader {
 
   /// A finite number (TOML integer or float). nullopt when absent.
   std::optional<double> Number(std::string_view key);
+  /// A TOML integer in [min, max] (a float, even a whole one, is refused: an integer key
+  /// takes integers only, so that what is read is what is written back). nullopt when absent.
+  std::optional<std::int64_t> Integer(std::string_view key, std::int64_t min, std::int64_t max);
   /// A string. nullopt when absent.
   std::optional<std::string> String(std::string_view key);
   /// A boolean. nullopt when absent.

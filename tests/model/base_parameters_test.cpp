@@ -74,5 +74,32 @@ TEST(BaseParametersRealizeTest, BaseSetsOfNoPhysicalArmAreRefused) {
   refused(4, std::nan(""), "mg2");
 }
 
+// The refusal names the parameter it is about, in the user's terms.
+TEST(BaseParametersRealizeTest, TheRefusalNamesItsParameter) {
+  const BaseParameters thesis = BaseOf(ArmParameters{});
+  const auto key_of = [](const BaseParameters& b, const ArmParameters& like) {
+    std::string why, key;
+    EXPECT_FALSE(Realize(b, like, &why, &key));
+    return key + ": " + why;
+  };
+  BaseParameters b = thesis;
+  b(1) = -0.08;
+  EXPECT_EQ(key_of(b, ArmParameters{}).rfind("J12: ", 0), 0u) << key_of(b, ArmParameters{});
+  b = thesis;
+  b(0) = 0.15;
+  EXPECT_EQ(key_of(b, ArmParameters{}).rfind("J1: J1 = 0.15 is not above", 0), 0u);
+  b = thesis;
+  b(3) = 0.5;
+  EXPECT_EQ(key_of(b, ArmParameters{}).rfind("mg1: ", 0), 0u);
+  b = thesis;
+  b(4) = 1e-300;  // link 2's mass underflows to 0
+  EXPECT_NE(key_of(b, ArmParameters{}).find("mg2: mg2 = 1e-300 N m gives no arm"),
+            std::string::npos)
+      << key_of(b, ArmParameters{});
+  ArmParameters flat;
+  flat.g = 0.0;  // gravity moments give no mass without gravity
+  EXPECT_EQ(key_of(thesis, flat).rfind("g: g = 0", 0), 0u) << key_of(thesis, flat);
+}
+
 }  // namespace
 }  // namespace armctl::model

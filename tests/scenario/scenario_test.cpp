@@ -187,7 +187,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "plant.m2: cannot be given with the base parameters"},
         BadInput{"base parameters of no physical arm",
                  "[plant]\nJ1 = 0.1\nJ12 = 0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
-                 "plant.J1: J1 = 0.1 is below what link 2 alone gives joint 1"},
+                 "plant.J1: J1 = 0.1 is not above what link 2 alone gives joint 1"},
         BadInput{"base parameters varied beside physical ones",
                  "[uncertainty]\nJ1 = { rel = 0.1 }\nm2 = { rel = 0.1 }\n",
                  "uncertainty.m2: cannot vary beside base parameters"},
@@ -196,7 +196,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "uncertainty.J1: the box reaches base parameters of no physical arm"},
         BadInput{"a negative base parameter",
                  "[plant]\nJ1 = 2.4\nJ12 = -0.08\nJ2 = 0.1\nmg1 = 38\nmg2 = 1.8\n",
-                 "plant.J1: J12 = -0.08: a physical arm has J12 > 0"},
+                 "plant.J12: J12 = -0.08: a physical arm has J12 > 0"},
         BadInput{"delay beyond the period",
                  "[[simulation]]\nname = \"s\"\nsample_time = 0.001\ndelay = 0.002\n",
                  "simulation[1].delay: must be in [0, sample_time = 0.001]"},
@@ -273,7 +273,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "[uncertainty]\nm1 = { rel = 0.1 }\ndistribution = \"cauchy\"\n",
                  "uncertainty.distribution: unknown"},
         BadInput{"fractional samples", "[uncertainty]\nm1 = { rel = 0.1 }\nsamples = 2.5\n",
-                 "uncertainty.samples: must be a whole number in [1, 1000000] (got 2.5)"},
+                 "uncertainty.samples: expected an integer in [1, 1000000], got the float 2.5"},
         BadInput{"no parameter", "[uncertainty]\nsamples = 10\n",
                  "uncertainty: names no parameter"},
         BadInput{"robust PDC without uncertainty",
@@ -323,10 +323,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
                  "bias = 1\n",
                  "bad.toml:5: simulation[1].sensor.bias: unknown key"},
-        BadInput{"fractional seed",
-                 "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
-                 "seed = 1.5\n",
-                 "simulation[1].sensor.seed: must be a whole number"},
+        BadInput{
+            "fractional seed",
+            "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
+            "seed = 1.5\n",
+            "simulation[1].sensor.seed: expected an integer in [0, 9223372036854775807], got the "
+            "float 1.5"},
         BadInput{"unknown velocity source",
                  "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n[simulation.sensor]\n"
                  "velocity = \"tacho\"\n",

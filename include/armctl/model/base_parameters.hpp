@@ -56,8 +56,10 @@ Eigen::Matrix<double, 2, kBaseParameterCount> Regressor(const Eigen::Vector2d& q
 /// g and l2 from `like`, l1 = J12 g / mg2 (fixed by the base set), lc2 and lc1 as in `like` when
 /// they give positive masses and inertias, else moved inside the range that does.
 /// nullopt, with *why naming the reason, when no physical arm has these base parameters
-/// (a non-positive inertia or moment, a negative damping, or J1 < J2 + m2 l1^2 + ...).
+/// (a non-positive inertia or moment, a negative damping, or J1 < J2 + m2 l1^2 + ...), and
+/// *key naming the parameter the reason is about: a base parameter's name, or "g" (the base
+/// set's gravity moments fix masses only with g > 0).
 std::optional<ArmParameters> Realize(const BaseParameters& base, const ArmParameters& like,
-                                     std::string* why = nullptr);
+                                     std::string* why = nullptr, std::string* key = nullptr);
 
 }  // namespace armctl::model

@@ -31,6 +31,11 @@ enum class PlantKind {
   kMujoco,     ///< the MuJoCo multibody plant
 };
 
+/// The MuJoCo physics step a scenario or `armctl mjcf` may give [s]: below 1e-6 s a run of
+/// seconds takes millions of steps, above 1e-2 s RK4 on the arm is far from the model.
+inline constexpr double kMinMujocoTimestep = 1e-6;
+inline constexpr double kMaxMujocoTimestep = 1e-2;
+
 /// "linear", "nonlinear", "mujoco" (the scenario's spelling).
 const char* ToString(PlantKind kind);
 
