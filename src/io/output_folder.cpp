@@ -7,14 +7,17 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <vector>
 
 namespace armctl::io {
 
@@ -25,6 +28,12 @@ namespace {
 // The marker names armctl has written: the current one and that of earlier reports.
 constexpr const char* kLegacyMarker = ".armctl-report";
 constexpr std::string_view kMarkerText = "written by armctl";
+// The marker's list of the files armctl wrote follows this line.
+constexpr std::string_view kMarkerFiles = "\nfiles:\n";
+// In a marker's list: the marker lists nothing (an earlier armctl's). Not a file name.
+constexpr std::string_view kUnlisted = "\n";
+// A marker longer than this is not armctl's (its lists are of figures and tables: kilobytes).
+constexpr size_t kMaxMarkerBytes = size_t{1} << 20;
 
 // Staging folders of this process not yet committed (for the signal thread).
 std::mutex g_registry_mutex;
@@ -60,20 +69,62 @@ void WriteAll(int fd, std::string_view content, const fs::path& path) {
   }
 }
 
-// True when `p` is a regular file (not a symlink) whose content starts with kMarkerText.
-bool IsMarker(const fs::path& p) {
+// The files a marker lists (one relative path per line after kMarkerFiles), or nullopt when
+// `p` is no marker of armctl's.
+std::optional<std::set<std::string>> MarkerFiles(const fs::path& p) {
   std::error_code ec;
-  if (!fs::is_regular_file(fs::symlink_status(p, ec))) return false;
+  if (!fs::is_regular_file(fs::symlink_status(p, ec))) return std::nullopt;
   const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
-  if (fd < 0) return false;
-  char buffer[64] = {0};
-  const ssize_t n = ::read(fd, buffer, sizeof(buffer) - 1);
+  if (fd < 0) return std::nullopt;
+  std::string text;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(fd, buffer, sizeof(buffer))) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 || text.size() > kMaxMarkerBytes) {
+      ::close(fd);
+      return std::nullopt;
+    }
+    text.append(buffer, static_cast<size_t>(n));
+  }
   ::close(fd);
-  return n >= static_cast<ssize_t>(kMarkerText.size()) &&
-         std::string_view(buffer, kMarkerText.size()) == kMarkerText;
+  if (!text.starts_with(kMarkerText)) return std::nullopt;
+  std::set<std::string> files;
+  const size_t list = text.find(kMarkerFiles);
+  if (list == std::string::npos) files.insert(std::string(kUnlisted));  // an earlier armctl's
+  std::istringstream lines(text.substr(list + kMarkerFiles.size()));
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty()) files.insert(line);
+  }
+  return files;
 }
 
-// An existing folder that armctl may replace: empty, or holding its marker.
+// The first entry under `dir` that is not among `files` (regular files, relative paths) nor a
+// folder on the way to one of them, or "" when there is none.
+std::string ForeignEntry(const fs::path& dir, const std::set<std::string>& files) {
+  std::set<std::string> folders;
+  for (const std::string& f : files) {
+    for (fs::path up = fs::path(f).parent_path(); !up.empty(); up = up.parent_path()) {
+      folders.insert(up.string());
+    }
+  }
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    std::string relative = it->path().lexically_relative(dir).string();
+    if (relative == kOutputMarker || relative == kLegacyMarker) continue;
+    std::error_code type_ec;
+    const fs::file_status status = it->symlink_status(type_ec);
+    const bool listed = fs::is_directory(status)
+                            ? folders.contains(relative)
+                            : fs::is_regular_file(status) && files.contains(relative);
+    if (!listed) return relative;
+  }
+  if (ec) return fmt::format("(a folder that cannot be read: {})", ec.message());
+  return {};
+}
+
+// An existing folder that armctl may replace: empty, or holding its marker and nothing but the
+// files the marker lists.
 bool IsReplaceable(const fs::path& dir, std::string* why) {
   std::error_code ec;
   const bool empty = fs::is_empty(dir, ec);
@@ -81,12 +132,61 @@ bool IsReplaceable(const fs::path& dir, std::string* why) {
     *why = fmt::format("cannot be read ({})", ec.message());
     return false;
   }
-  if (empty || IsMarker(dir / kOutputMarker) || IsMarker(dir / kLegacyMarker)) return true;
-  *why = fmt::format(
-      "exists and was not written by armctl (no {} marker): armctl replaces only its own or "
-      "empty folders",
-      kOutputMarker);
-  return false;
+  if (empty) return true;
+  std::optional<std::set<std::string>> files = MarkerFiles(dir / kOutputMarker);
+  if (!files) files = MarkerFiles(dir / kLegacyMarker);
+  if (!files) {
+    *why = fmt::format(
+        "exists and was not written by armctl (no {} marker): armctl replaces only its own or "
+        "empty folders",
+        kOutputMarker);
+    return false;
+  }
+  if (files->contains(std::string(kUnlisted))) {
+    *why =
+        "was written by an earlier armctl, whose marker does not list its files: armctl "
+        "cannot tell them from yours (move or remove the folder)";
+    return false;
+  }
+  if (const std::string foreign = ForeignEntry(dir, *files); !foreign.empty()) {
+    *why = fmt::format(
+        "holds {}, which armctl did not write: armctl replaces a folder of its own only when it "
+        "holds nothing else (move it, or choose another folder)",
+        foreign);
+    return false;
+  }
+  return true;
+}
+
+// The regular files under `dir`, relative, one per line (the marker's list).
+std::string FileList(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    std::error_code type_ec;
+    if (fs::is_regular_file(it->symlink_status(type_ec))) {
+      files.push_back(it->path().lexically_relative(dir).string());
+    }
+  }
+  if (ec) throw FilesystemError(dir, fmt::format("cannot be listed ({})", ec.message()));
+  std::sort(files.begin(), files.end());
+  std::string out;
+  for (const std::string& f : files) out += f + "\n";
+  return out;
+}
+
+// The permissions the umask gives a new folder (mkdtemp's are 0700). The umask is read from
+// /proc (reading it with umask() would change it for a moment, for every thread).
+fs::perms NewFolderPermissions() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.starts_with("Umask:")) {
+      const unsigned long mask = std::strtoul(line.c_str() + 6, nullptr, 8);
+      return static_cast<fs::perms>(0777UL & ~mask);
+    }
+  }
+  return static_cast<fs::perms>(0755);
 }
 
 // True when `p` is `of` or one of its ancestors (both absolute and normalised).
@@ -128,8 +228,15 @@ void RemoveStale(const fs::path& parent, const std::string& name) {
 FilesystemError::FilesystemError(const fs::path& path, const std::string& reason)
     : std::runtime_error(fmt::format("{}: {}", path.string(), reason)), path_(path) {}
 
-std::string OutputFolderRefusal(const fs::path& target) {
-  if (target.empty()) return "the output folder is empty";
+fs::path NormalizedOutputPath(const fs::path& path) {
+  fs::path p = path.lexically_normal();
+  while (!p.has_filename() && p.has_relative_path()) p = p.parent_path();
+  return p;
+}
+
+std::string OutputFolderRefusal(const fs::path& given) {
+  if (given.empty()) return "the output folder is empty";
+  const fs::path target = NormalizedOutputPath(given);
   std::error_code ec;
   const fs::file_status status = fs::symlink_status(target, ec);
   if (ec && ec != std::errc::no_such_file_or_directory) {
@@ -160,27 +267,37 @@ std::string OutputFolderRefusal(const fs::path& target) {
   return {};
 }
 
-OutputFolder::OutputFolder(fs::path target, std::string what)
-    : target_(std::move(target)), what_(std::move(what)) {
+OutputFolder::OutputFolder(const fs::path& target, std::string what)
+    : target_(NormalizedOutputPath(target)), what_(std::move(what)) {
   if (std::string why = OutputFolderRefusal(target_); !why.empty()) {
     throw FilesystemError(target_, why);
   }
   const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw FilesystemError(parent, fmt::format("cannot create it ({})", ec.message()));
+  CreateParents(parent);
   if (::access(parent.c_str(), W_OK | X_OK) != 0) {
-    throw FilesystemError(parent, fmt::format("not writable ({})", Errno()));
+    const std::string reason = Errno();
+    RemoveCreatedParents();
+    throw FilesystemError(parent, fmt::format("not writable ({})", reason));
   }
   const std::string name = target_.filename().string();
   RemoveStale(parent, name);
   std::string pattern =
       (parent / fmt::format(".{}.tmp-{}-XXXXXX", name, static_cast<long>(::getpid()))).string();
   if (::mkdtemp(pattern.data()) == nullptr) {
-    throw FilesystemError(parent, fmt::format("cannot create a folder in it ({})", Errno()));
+    const std::string reason = Errno();
+    RemoveCreatedParents();
+    throw FilesystemError(parent, fmt::format("cannot create a folder in it ({})", reason));
   }
   staging_ = pattern;
   Register(staging_);
+  std::error_code ec;
+  fs::permissions(staging_, NewFolderPermissions(), ec);
+  if (ec) {
+    fs::remove(staging_, ec);
+    Unregister(staging_);
+    RemoveCreatedParents();
+    throw FilesystemError(staging_, fmt::format("cannot set its permissions ({})", ec.message()));
+  }
 }
 
 OutputFolder::~OutputFolder() {
@@ -188,6 +305,30 @@ OutputFolder::~OutputFolder() {
   std::error_code ec;
   fs::remove_all(staging_, ec);  // our own staging folder; nothing else is touched
   Unregister(staging_);
+  RemoveCreatedParents();
+}
+
+void OutputFolder::CreateParents(const fs::path& parent) {
+  // The missing ancestors, outermost last, so that they can be removed innermost first.
+  std::error_code ec;
+  for (fs::path up = parent; !up.empty() && up != up.root_path(); up = up.parent_path()) {
+    if (fs::exists(fs::symlink_status(up, ec))) break;
+    created_parents_.push_back(up);
+  }
+  fs::create_directories(parent, ec);
+  if (ec) {
+    const std::string reason = ec.message();
+    RemoveCreatedParents();
+    throw FilesystemError(parent, fmt::format("cannot create it ({})", reason));
+  }
+}
+
+void OutputFolder::RemoveCreatedParents() {
+  // rmdir removes a folder only when it is empty: never anything another process put there.
+  for (const fs::path& p : created_parents_) {
+    if (::rmdir(p.c_str()) != 0) break;
+  }
+  created_parents_.clear();
 }
 
 void OutputFolder::Write(const fs::path& relative, std::string_view content) const {
@@ -203,7 +344,8 @@ void OutputFolder::Write(const fs::path& relative, std::string_view content) con
 }
 
 void OutputFolder::Commit() {
-  Write(kOutputMarker, fmt::format("{} {}\n", kMarkerText, what_));
+  const std::string files = FileList(staging_);
+  Write(kOutputMarker, fmt::format("{} {}{}{}", kMarkerText, what_, kMarkerFiles, files));
   // The target is checked again: it may have changed while the work ran.
   if (std::string why = OutputFolderRefusal(target_); !why.empty()) {
     throw FilesystemError(target_, why);
@@ -211,6 +353,7 @@ void OutputFolder::Commit() {
   // Nothing there yet: a plain rename that never replaces.
   if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) == 0) {
     committed_ = true;
+    created_parents_.clear();
     Unregister(staging_);
     return;
   }
@@ -249,12 +392,18 @@ void OutputFolder::Commit() {
 std::string NewFileRefusal(const fs::path& path) {
   std::error_code ec;
   if (path.empty() || !path.has_filename()) return "names no file";
-  if (fs::symlink_status(path, ec).type() != fs::file_type::not_found) {
+  const fs::file_type type = fs::symlink_status(path, ec).type();
+  if (ec && ec != std::errc::no_such_file_or_directory) {
+    return fmt::format("cannot be written ({})", ec.message());  // too long, a loop, a file
+  }
+  if (type != fs::file_type::not_found) {
     return "exists; armctl writes a new file and never replaces one";
   }
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(parent, ec)) {
-    return fmt::format("its folder {} does not exist", parent.string());
+    return ec && ec != std::errc::no_such_file_or_directory
+               ? fmt::format("its folder {} cannot be used ({})", parent.string(), ec.message())
+               : fmt::format("its folder {} does not exist", parent.string());
   }
   return {};
 }

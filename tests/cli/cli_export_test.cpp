@@ -57,11 +57,12 @@ TEST(CliExportTest, WritesEachUnitAsAHeaderAndASourceThatCompile) {
     const auto compiled = testing::WaitProgram(
         testing::StartProgram(ARMCTL_TEST_GCC,
                               {"-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-c",
-                               fmt::format("{}.c", unit), "-o", fmt::format("{}.o", unit)},
+                               fmt::format("{}.c", unit), "-o", fmt::format("../{}.o", unit)},
                               dir / "c"));
     EXPECT_EQ(compiled.exit_code, 0) << compiled.err;
   }
-  // Again into the same folder: armctl's own, replaced whole.
+  // Again into the same folder: armctl's own, replaced whole (the objects went beside it: a
+  // file armctl did not write makes the folder foreign).
   const auto again = RunCliArgs({"export", "--only", "pp1", "--out", "c"}, dir);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_TRUE(std::filesystem::exists(dir / "c/pp1.h"));

@@ -21,6 +21,19 @@ class OutputFolderTest : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST(NormalizedOutputPathTest, ATrailingSeparatorNamesTheSameFolder) {
+  EXPECT_EQ(NormalizedOutputPath("out/"), fs::path("out"));
+  EXPECT_EQ(NormalizedOutputPath("out//"), fs::path("out"));
+  EXPECT_EQ(NormalizedOutputPath("out/."), fs::path("out"));
+  EXPECT_EQ(NormalizedOutputPath("./a/../out/"), fs::path("out"));
+  EXPECT_EQ(NormalizedOutputPath("/tmp/x/"), fs::path("/tmp/x"));
+  EXPECT_EQ(NormalizedOutputPath("/"), fs::path("/"));
+  // What names no folder of its own stays what it is, and is refused as such.
+  EXPECT_EQ(NormalizedOutputPath("."), fs::path("."));
+  EXPECT_NE(OutputFolderRefusal("./").find("working folder"), std::string::npos);
+  EXPECT_NE(OutputFolderRefusal("a/..").find("working folder"), std::string::npos);
+}
+
 TEST_F(OutputFolderTest, NewFolderAppearsOnlyAtCommit) {
   {
     OutputFolder out(dir_ / "a" / "b", "test");
@@ -62,6 +75,15 @@ TEST_F(OutputFolderTest, ReplacesOnlyItsOwnOrEmptyFolders) {
   EXPECT_THROW(OutputFolder(dir_ / "foreign", "test"), FilesystemError);
   testing::WriteText(dir_ / "foreign" / kOutputMarker, "forged but not armctl's text");
   EXPECT_THROW(OutputFolder(dir_ / "foreign", "test"), FilesystemError);
+  EXPECT_EQ(testing::ReadText(dir_ / "foreign" / "keep"), "k");
+  // An earlier armctl's marker lists no files: its folder cannot be told from the user's.
+  testing::WriteText(dir_ / "foreign" / kOutputMarker, "written by armctl reproduce\n");
+  try {
+    OutputFolder refused(dir_ / "foreign", "test");
+    ADD_FAILURE() << "a folder whose marker lists nothing was accepted";
+  } catch (const FilesystemError& e) {
+    EXPECT_NE(std::string(e.what()).find("earlier armctl"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(testing::ReadText(dir_ / "foreign" / "keep"), "k");
 }
 

@@ -9,13 +9,17 @@
 // processes.
 //
 // What may be replaced: only an empty folder, or a folder holding armctl's marker file
-// (kOutputMarker). A file, a symlink, a foreign folder, "/", the working folder, the home folder
-// and every ancestor of either are refused before any work starts, and nothing is touched.
+// (kOutputMarker, which lists the files armctl wrote) and nothing else: a file the user added
+// in it makes it foreign. A file, a symlink, a foreign folder, "/", the working folder, the home
+// folder and every ancestor of either are refused before any work starts, and nothing is
+// touched. The folders armctl creates on the way to the target are removed again when nothing
+// is written; the target gets the permissions the umask gives a new folder.
 
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace armctl::io {
 
@@ -34,6 +38,10 @@ class FilesystemError : public std::runtime_error {
 /// Name of the marker file that identifies a folder written by armctl.
 inline constexpr const char* kOutputMarker = ".armctl-output";
 
+/// The folder a path names, the one form every check and write uses: lexically normal, without
+/// a trailing separator ("out/" and "out/." are "out").
+std::filesystem::path NormalizedOutputPath(const std::filesystem::path& path);
+
 /// Why `target` may not be written as an output folder, or an empty string when it may.
 /// Checks the rules above without changing anything.
 std::string OutputFolderRefusal(const std::filesystem::path& target);
@@ -44,7 +52,7 @@ class OutputFolder {
   /// it, creates the parent folders if needed and the staging folder.
   /// `what` names the command in the marker file ("reproduce").
   /// @throws FilesystemError naming the path and the reason; nothing is changed then.
-  OutputFolder(std::filesystem::path target, std::string what);
+  OutputFolder(const std::filesystem::path& target, std::string what);
   /// Removes the staging folder unless Commit() succeeded.
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
@@ -63,9 +71,13 @@ class OutputFolder {
   void Commit();
 
  private:
+  void CreateParents(const std::filesystem::path& parent);
+  void RemoveCreatedParents();
+
   std::filesystem::path target_;
   std::filesystem::path staging_;
   std::string what_;
+  std::vector<std::filesystem::path> created_parents_;  ///< innermost first
   bool committed_ = false;
 };
 
