@@ -20,8 +20,7 @@ namespace armctl::ident {
 namespace {
 
 constexpr double kInfeasible = std::numeric_limits<double>::infinity();
-constexpr int kBisections = 24;        // of the common torque scale: 6e-8 of the amplitude
-constexpr long kMaxRows = 10'000'000;  // of a written reference
+constexpr int kBisections = 24;  // of the common torque scale: 6e-8 of the amplitude
 
 using Grid = std::vector<double>;
 
@@ -68,6 +67,42 @@ Samples Sample(const FourierTrajectory& f, const Grid& t) {
   return s;
 }
 
+// The sine and cosine of each harmonic at each time of a grid, computed once: a trajectory's
+// samples on the grid are then matrix products (the search evaluates thousands of shapes on
+// one grid; the sines were 90 % of its time).
+struct GridBasis {
+  Eigen::RowVectorXd w;      ///< rad/s, the harmonics' angular frequencies
+  Eigen::MatrixXd sin, cos;  ///< harmonics x times
+};
+
+GridBasis BasisOn(double wf, int harmonics, const Grid& t) {
+  GridBasis g;
+  g.w = Eigen::RowVectorXd::LinSpaced(harmonics, 1.0, harmonics) * wf;
+  g.sin.resize(harmonics, static_cast<long>(t.size()));
+  g.cos.resize(harmonics, static_cast<long>(t.size()));
+  for (long i = 0; i < static_cast<long>(t.size()); ++i) {
+    for (int k = 0; k < harmonics; ++k) {
+      g.sin(k, i) = std::sin(g.w(k) * t[static_cast<size_t>(i)]);
+      g.cos(k, i) = std::cos(g.w(k) * t[static_cast<size_t>(i)]);
+    }
+  }
+  return g;
+}
+
+// As Sample, on a grid's basis: q = c + (a/w) S - (b/w) C, qd = a C + b S,
+// qdd = (b w) C - (a w) S.
+Samples Sample(const FourierTrajectory& f, const GridBasis& g) {
+  const Eigen::Matrix2Xd a_w = f.a.array().rowwise() / g.w.array();
+  const Eigen::Matrix2Xd b_w = f.b.array().rowwise() / g.w.array();
+  const Eigen::Matrix2Xd aw = f.a.array().rowwise() * g.w.array();
+  const Eigen::Matrix2Xd bw = f.b.array().rowwise() * g.w.array();
+  Samples s;
+  s.q = (a_w * g.sin - b_w * g.cos).colwise() + f.c;
+  s.qd = f.a * g.cos + f.b * g.sin;
+  s.qdd = bw * g.cos - aw * g.sin;
+  return s;
+}
+
 // The condition number of the regressor stacked over the samples, columns scaled to unit norm:
 // the square root of that of its scaled Gram matrix.
 double ScaledCondition(const Samples& s) {
@@ -97,15 +132,19 @@ double TorqueRatio(const model::ArmParameters& p, const Samples& s, const Eigen:
   return worst;
 }
 
-// A coefficient shape made a trajectory within the limits on the grid (see the header): each
-// joint centred and scaled to its range and velocity limit, then both scaled about their
-// centres until the torques fit. nullopt when even standing still at the centre needs more
-// torque than allowed.
-std::optional<FourierTrajectory> FitToLimits(const Eigen::Matrix2Xd& a, const Eigen::Matrix2Xd& b,
-                                             double wf, const model::ArmParameters& p,
-                                             const ExcitationLimits& limits, const Grid& t) {
-  FourierTrajectory shape{wf, Eigen::Vector2d::Zero(), a, b};
-  const Samples unit = Sample(shape, t);
+// A trajectory fitted to the limits, with its samples on the grid it was fitted on.
+struct Fitted {
+  FourierTrajectory trajectory;
+  Samples samples;
+};
+
+// A coefficient shape made a trajectory within the limits on a grid (see the header), from the
+// shape's samples there (`unit`: offsets zero): each joint centred and scaled to its range and
+// velocity limit, then both scaled about their centres until the torques fit. nullopt when
+// even standing still at the centre needs more torque than allowed.
+std::optional<Fitted> FitToLimits(const Eigen::Matrix2Xd& a, const Eigen::Matrix2Xd& b, double wf,
+                                  const model::ArmParameters& p, const ExcitationLimits& limits,
+                                  const Samples& unit) {
   Eigen::Vector2d scale, middle;
   for (int j = 0; j < 2; ++j) {
     const double high = unit.q.row(j).maxCoeff(), low = unit.q.row(j).minCoeff();
@@ -116,13 +155,20 @@ std::optional<FourierTrajectory> FitToLimits(const Eigen::Matrix2Xd& a, const Ei
     middle(j) = (high + low) / 2.0;
   }
   const Eigen::Vector2d centre = (limits.q_max + limits.q_min) / 2.0;
+  // The scaled trajectory's samples are the shape's, scaled about the centre: linear in the
+  // scale, so the bisection evaluates no sine.
   const auto scaled = [&](double lambda) {
     const Eigen::Vector2d s = lambda * scale;
-    return FourierTrajectory{wf, centre - s.cwiseProduct(middle), s.asDiagonal() * a,
-                             s.asDiagonal() * b};
+    Fitted f{FourierTrajectory{wf, centre - s.cwiseProduct(middle), s.asDiagonal() * a,
+                               s.asDiagonal() * b},
+             Samples{}};
+    f.samples.q = (s.asDiagonal() * (unit.q.colwise() - middle)).colwise() + centre;
+    f.samples.qd = s.asDiagonal() * unit.qd;
+    f.samples.qdd = s.asDiagonal() * unit.qdd;
+    return f;
   };
   const auto fits = [&](double lambda) {
-    return TorqueRatio(p, Sample(scaled(lambda), t), limits.u_max) <= 1.0;
+    return TorqueRatio(p, scaled(lambda).samples, limits.u_max) <= 1.0;
   };
   if (fits(1.0)) return scaled(1.0);
   if (!fits(0.0)) return std::nullopt;
@@ -224,9 +270,9 @@ std::string ExcitationOptions::Validate() const {
   if (!(harmonics >= 2 && harmonics <= 20)) {
     return fmt::format("harmonics: must be in [2, 20] (got {})", harmonics);
   }
-  if (!(sample_time > 0.0 && duration / sample_time <= static_cast<double>(kMaxRows))) {
+  if (!(sample_time > 0.0 && duration / sample_time <= static_cast<double>(kMaxExcitationRows))) {
     return fmt::format("sample_time: must be > 0 with at most {} samples per period (got {} s)",
-                       kMaxRows, sample_time);
+                       kMaxExcitationRows, sample_time);
   }
   // Ten samples per period of the highest harmonic, so that the reference is smooth.
   if (!(harmonics * sample_time * 10.0 <= duration)) {
@@ -264,6 +310,7 @@ Excitation DesignExcitation(const model::ArmParameters& nominal, const Excitatio
   const double wf = 2.0 * std::numbers::pi / options.duration;
   // The search grid: 40 points per period of the highest harmonic.
   const Grid search = UniformGrid(options.duration, std::max<long>(200, 40L * n), false);
+  const GridBasis basis = BasisOn(wf, n, search);
 
   // Standing still at the centre of the range must be possible at all.
   {
@@ -282,8 +329,9 @@ Excitation DesignExcitation(const model::ArmParameters& nominal, const Excitatio
   const auto objective = [&](const Eigen::VectorXd& x) {
     Eigen::Matrix2Xd a, b;
     Unpack(x, n, &a, &b);
-    const auto fitted = FitToLimits(a, b, wf, nominal, limits, search);
-    return fitted ? ScaledCondition(Sample(*fitted, search)) : kInfeasible;
+    const Samples unit = Sample(FourierTrajectory{wf, Eigen::Vector2d::Zero(), a, b}, basis);
+    const auto fitted = FitToLimits(a, b, wf, nominal, limits, unit);
+    return fitted ? ScaledCondition(fitted->samples) : kInfeasible;
   };
 
   // Nelder-Mead from several random starts (coefficients falling off as 1/k), the best kept.
@@ -303,6 +351,7 @@ Excitation DesignExcitation(const model::ArmParameters& nominal, const Excitatio
       best_f = fx;
       best_x = x;
     }
+    if (options.progress) options.progress(start + 1, options.starts, best_f);
   }
 
   // The trajectory fitted to the limits at every output sample, and what it reaches there.
@@ -310,16 +359,18 @@ Excitation DesignExcitation(const model::ArmParameters& nominal, const Excitatio
   Unpack(best_x, n, &a, &b);
   const long rows = std::lround(options.duration / options.sample_time) + 1;
   const Grid output = UniformGrid(options.duration, rows, true);
-  const auto fitted = FitToLimits(a, b, wf, nominal, limits, output);
+  const auto fitted =
+      FitToLimits(a, b, wf, nominal, limits,
+                  Sample(FourierTrajectory{wf, Eigen::Vector2d::Zero(), a, b}, output));
   if (!fitted || !std::isfinite(best_f)) {
     throw std::invalid_argument(
         "limits: no trajectory found that moves both joints within the limits");
   }
   Excitation e;
-  e.trajectory = *fitted;
+  e.trajectory = fitted->trajectory;
   e.duration = options.duration;
   e.sample_time = options.duration / static_cast<double>(rows - 1);
-  const Samples s = Sample(e.trajectory, output);
+  const Samples& s = fitted->samples;
   e.condition_number = ScaledCondition(s);
   e.q_low = s.q.rowwise().minCoeff();
   e.q_high = s.q.rowwise().maxCoeff();

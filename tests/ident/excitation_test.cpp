@@ -163,6 +163,26 @@ TEST(ExcitationTest, ItsMotionIdentifiesEveryBaseParameter) {
   EXPECT_FALSE(id.ill_conditioned);
 }
 
+// A long search reports its progress: once per start, the best so far never growing.
+TEST(ExcitationTest, ProgressAfterEveryStart) {
+  ExcitationOptions o = Quick();
+  std::vector<std::pair<int, double>> seen;
+  o.progress = [&](int done, int starts, double best) {
+    EXPECT_EQ(starts, o.starts);
+    seen.emplace_back(done, best);
+  };
+  const Excitation e = DesignExcitation(model::ArmParameters{}, ExcitationLimits{}, o);
+  ASSERT_EQ(seen.size(), static_cast<size_t>(o.starts));
+  for (size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].first, static_cast<int>(i) + 1);
+    if (i > 0) {
+      EXPECT_LE(seen[i].second, seen[i - 1].second);
+    }
+  }
+  EXPECT_TRUE(std::isfinite(seen.back().second));
+  EXPECT_GT(e.condition_number, 1.0);
+}
+
 TEST(ExcitationTest, BadLimitsAndOptionsNameTheField) {
   const model::ArmParameters arm;
   const auto message = [&](const ExcitationLimits& l, const ExcitationOptions& o) {

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -45,9 +46,15 @@ struct ExcitationOptions {
   int starts = 4;             ///< Nelder-Mead starts
   int evaluations = 3000;     ///< per start, at most
   std::uint64_t seed = 1;     ///< of the starts
+  /// Called after each start with the starts done and the best condition number so far
+  /// (infinite while none fits the limits): a caller's progress line. May be empty.
+  std::function<void(int done, int starts, double best)> progress;
   /// Empty when valid, else one line naming the bad field.
   std::string Validate() const;
 };
+
+/// The most rows a written reference has (about 170 MB of CSV, and as much again in memory).
+inline constexpr long kMaxExcitationRows = 1'000'000;
 
 /// One joint-space Fourier trajectory (see the header).
 struct FourierTrajectory {
