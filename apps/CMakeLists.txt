@@ -21,6 +21,7 @@ add_custom_target(armctl_build_info ALL
 add_executable(armctl_cli
   armctl/main.cpp
   armctl/build_info.cpp
+  armctl/cli_options.cpp
   armctl/command_design.cpp
   armctl/command_export.cpp
   armctl/command_excite.cpp

@@ -16,8 +16,11 @@ def main():
     designs = armctl.design(scenario)
     for name in ("lqr1", "pp1"):
         K = np.array(designs["controllers"][name]["K"])
+        # Each pole comes as [re, im]: print the complex ones as complex numbers.
+        poles = np.array(designs["controllers"][name]["closed_loop_poles"])
+        poles = np.round(poles[:, 0] + 1j * poles[:, 1], 2)
         print(f"{name}: |K| = {np.linalg.norm(K, 2):.4g}, closed-loop poles "
-              f"{np.round(np.array(designs['controllers'][name]['closed_loop_poles'])[:, 0], 2)}")
+              f"{', '.join(f'{p.real:g}{p.imag:+g}j' if p.imag else f'{p.real:g}' for p in poles)}")
     runs = armctl.simulate(scenario, ["fig3_6a", "fig3_7a"])  # LQR1 and Kpp1, nonlinear plant
     for name, run in runs.items():
         m = run["metrics"]

@@ -8,9 +8,13 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -73,6 +77,40 @@ const cluster::Cluster& ClusterOf(const GlobalOptions& options);
 /// The --threads help of the commands that run studies.
 inline constexpr const char* kThreadsHelp =
     "worker threads per process (default: the cores, shared among the MPI ranks of a node)";
+
+/// Adds `--threads` to `cmd`: 0 (the default: the cores) to study::kMaxThreads; beyond that,
+/// or not a number, the parse fails naming the flag (exit 2).
+CLI::Option* AddThreadsOption(CLI::App* cmd, unsigned* threads, const std::string& help);
+
+/// Adds the seed option `name` to `cmd`: a decimal integer in [0, 2^64 - 1] exactly, without
+/// sign; anything else (-1, 2^64, 1e3) fails the parse naming the flag (exit 2). `seed` is set
+/// only when the option is given.
+CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name,
+                           std::optional<std::uint64_t>* seed, const std::string& help);
+
+/// A seed as AddSeedOption reads it, or nullopt.
+std::optional<std::uint64_t> ParseSeed(std::string_view text);
+
+/// The library's message "field: reason" with the field named as the command-line flag that
+/// sets it ("sample_time" -> "--sample-time"), for the fields in `flags`; others unchanged.
+std::string WithFlagName(std::string_view message, const std::vector<std::string_view>& flags);
+
+/// Progress lines on stderr for work that may take long: a line is printed only once
+/// `quiet_seconds` have passed since construction, so that quick runs stay silent.
+class ProgressLines {
+ public:
+  explicit ProgressLines(std::string command, double quiet_seconds = 2.0);
+  /// Prints "armctl COMMAND: line" when the quiet time is over.
+  void operator()(const std::string& line) const;
+
+ private:
+  std::string command_;
+  double quiet_seconds_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+/// `text` for a one-line message: at most 40 characters, each non-printable one as '?'.
+std::string Printable(std::string_view text);
 
 /// Loads the selected scenario. Over several ranks rank 0 reads the file and sends its text
 /// (the others may not see the file), and a file it cannot read is reported by rank 0 alone.

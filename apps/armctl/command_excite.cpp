@@ -18,7 +18,7 @@ struct ExciteArgs {
   double duration = ident::ExcitationOptions{}.duration;
   int harmonics = ident::ExcitationOptions{}.harmonics;
   double sample_time = ident::ExcitationOptions{}.sample_time;
-  std::uint64_t seed = ident::ExcitationOptions{}.seed;
+  std::optional<std::uint64_t> seed;
   std::vector<std::string> limits;
   std::string out;
   bool json = false;
@@ -144,9 +144,14 @@ int RunExcite(const GlobalOptions& global, const ExciteArgs& args) {
   options.duration = args.duration;
   options.harmonics = args.harmonics;
   options.sample_time = args.sample_time;
-  options.seed = args.seed;
+  if (args.seed) options.seed = *args.seed;
+  const ProgressLines progress("excite");
+  options.progress = [&progress](int done, int starts, double best) {
+    progress(fmt::format("start {} of {} done, best condition number {}", done, starts,
+                         std::isfinite(best) ? fmt::format("{:.4g}", best) : "none yet"));
+  };
   if (std::string why = options.Validate(); !why.empty()) {
-    throw std::invalid_argument("--" + why);
+    throw std::invalid_argument(WithFlagName(why, {"duration", "harmonics", "sample_time"}));
   }
   // Checked before the search, and again when the file is written (which never replaces).
   if (std::string why = io::NewFileRefusal(args.out); !why.empty()) {
@@ -177,7 +182,8 @@ void RegisterExciteCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--harmonics", args->harmonics, "harmonics per joint")->capture_default_str();
   cmd->add_option("--sample-time", args->sample_time, "between the written rows, s")
       ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "of the optimiser's starts")->capture_default_str();
+  AddSeedOption(cmd, "--seed", &args->seed,
+                fmt::format("of the optimiser's starts ({})", ident::ExcitationOptions{}.seed));
   cmd->add_option("--out", args->out, "the reference to write (a new file)")->required();
   cmd->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(cmd, [&global, args] { return RunExcite(global, *args); });

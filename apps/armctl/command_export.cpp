@@ -65,7 +65,13 @@ UnitDesigns DesignUnits(const scenario::Scenario& s,
 
 int RunExport(const GlobalOptions& global, const ExportArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
-  const std::vector<codegen::ExportUnit> units = codegen::PlanExport(s, RequestOf(args));
+  const std::vector<codegen::ExportUnit> units = [&] {
+    try {
+      return codegen::PlanExport(s, RequestOf(args));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(WithFlagName(e.what(), {"only", "sample_time", "torque_limit"}));
+    }
+  }();
   io::OutputFolder folder(args.out, "export");  // checked and staged before any design
   const UnitDesigns designs = DesignUnits(s, units);
   const codegen::Provenance provenance = ProvenanceOf(global);

@@ -35,7 +35,10 @@ nlohmann::json StructuralJson(const linear::StructuralTest& t) {
           {"warnings", t.warnings}};
 }
 
-std::string StructuralText(const char* name, const linear::StructuralTest& t, int n) {
+// `stacked` names the matrix of the PBH test's norm: "[A B]" for controllability, "[A; C]"
+// for observability.
+std::string StructuralText(const char* name, const linear::StructuralTest& t, int n,
+                           const char* stacked) {
   std::string out =
       fmt::format("{}: Kalman rank {} of {} (tolerance {:.3g}), PBH {}\n", name, t.rank.rank, n,
                   t.rank.tolerance, t.pbh_passes ? "passes at every eigenvalue" : "FAILS");
@@ -43,7 +46,7 @@ std::string StructuralText(const char* name, const linear::StructuralTest& t, in
   for (Eigen::Index i = 0; i < t.rank.singular_values.size(); ++i) {
     out += fmt::format(" {:.6g}", t.rank.singular_values(i));
   }
-  out += "\n  PBH sigma_min/||[A B]||_F per eigenvalue:";
+  out += fmt::format("\n  PBH sigma_min/||{}||_F per eigenvalue:", stacked);
   for (const auto& e : t.pbh) {
     out += fmt::format(" {}: {:.3g}", linear::FormatComplex(e.eigenvalue),
                        e.relative_min_singular_value);
@@ -129,9 +132,9 @@ int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, boo
           FormatMatrix("C", sys.C, 0) + "\n";
   text += fmt::format("eigenvalues of A: {}\n\n", linear::FormatComplexList(eig));
   text += FormatMatrix("controllability matrix Pc = [B AB A^2B A^3B]", ctrb.matrix, 2) + "\n";
-  text += StructuralText("controllability", ctrb, sys.states()) + "\n";
+  text += StructuralText("controllability", ctrb, sys.states(), "[A B]") + "\n";
   text += FormatMatrix("observability matrix Oo = [C; CA; CA^2; CA^3]", obsv.matrix, 2) + "\n";
-  text += StructuralText("observability", obsv, sys.states());
+  text += StructuralText("observability", obsv, sys.states(), "[A; C]");
   fmt::print("{}", text);
   return kOk;
 }
@@ -270,7 +273,7 @@ void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
   reproduce->add_flag("--no-figures", rargs->no_figures,
                       "write the figures' data and gnuplot scripts but draw nothing (no gnuplot)");
   reproduce->add_flag("--quick", rargs->quick, "a 10 times coarser sweep");
-  reproduce->add_option("--threads", rargs->threads, "worker threads (default: all cores)");
+  AddThreadsOption(reproduce, &rargs->threads, "worker threads (default: all cores)");
   commands.emplace_back(reproduce, [&global, rargs] { return RunReproduce(global, *rargs); });
 }
 

@@ -21,7 +21,7 @@ struct RoaArgs {
   std::vector<std::string> only;
   int samples = 1000;
   int grid = 21;
-  std::int64_t seed = 1;  // signed: an unsigned option would wrap -1 silently
+  std::optional<std::uint64_t> seed;
   std::string plant = "nonlinear";
   unsigned threads = 0;
   std::string out;
@@ -48,10 +48,7 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   o.only = args.only;
   o.samples = args.samples;
   o.grid = args.grid;
-  if (args.seed < 0) {
-    throw std::invalid_argument(fmt::format("--seed: must be >= 0 (got {})", args.seed));
-  }
-  o.seed = static_cast<std::uint64_t>(args.seed);
+  o.seed = args.seed.value_or(1);
   o.threads = cluster::ThreadsPerRank(args.threads);
   if (args.plant == "nonlinear") {
     o.plant = scenario::PlantKind::kNonlinear;
@@ -118,9 +115,9 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
                   "simulation runs (repeatable)");
   roa->add_option("--samples", args->samples, "seeded random initial states in the box (1000)");
   roa->add_option("--grid", args->grid, "grid x grid states on (q1, q2) at rest (21; 0: none)");
-  roa->add_option("--seed", args->seed, "seed of the random states (1)");
+  AddSeedOption(roa, "--seed", &args->seed, "seed of the random states (1)");
   roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
-  roa->add_option("--threads", args->threads, kThreadsHelp);
+  AddThreadsOption(roa, &args->threads, kThreadsHelp);
   roa->add_option("--out", args->out,
                   "write the samples as CSV (samples.csv) and the basin maps (figures/) into "
                   "this folder (a new, empty or armctl-written folder, replaced whole)");

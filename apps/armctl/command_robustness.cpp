@@ -18,7 +18,7 @@ namespace {
 struct RobustnessArgs {
   std::vector<std::string> only;
   std::optional<int> samples;
-  std::optional<std::int64_t> seed;  // signed: an unsigned option would wrap -1 silently
+  std::optional<std::uint64_t> seed;
   unsigned threads = 0;
   int search_runs = 200;
   bool no_certify = false;
@@ -54,12 +54,7 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
   study::RobustnessOptions o;
   o.only = args.only;
   o.samples = args.samples;
-  if (args.seed) {
-    if (*args.seed < 0) {
-      throw std::invalid_argument(fmt::format("--seed: must be >= 0 (got {})", *args.seed));
-    }
-    o.seed = static_cast<std::uint64_t>(*args.seed);
-  }
+  if (args.seed) o.seed = *args.seed;
   o.threads = cluster::ThreadsPerRank(args.threads);
   o.worst_case_runs = args.search_runs;
   o.certify = !args.no_certify;
@@ -118,8 +113,9 @@ void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
       "robustness", "every simulation on arms sampled from the scenario's [uncertainty] table");
   cmd->add_option("--only", args->only, "run only these simulations (repeatable)");
   cmd->add_option("--samples", args->samples, "sampled arms (default: [uncertainty] samples)");
-  cmd->add_option("--seed", args->seed, "seed of the sampled arms (default: [uncertainty] seed)");
-  cmd->add_option("--threads", args->threads, kThreadsHelp);
+  AddSeedOption(cmd, "--seed", &args->seed,
+                "seed of the sampled arms (default: [uncertainty] seed)");
+  AddThreadsOption(cmd, &args->threads, kThreadsHelp);
   cmd->add_option("--search-runs", args->search_runs,
                   "runs of the worst-case search per simulation (200; 0: no search)");
   cmd->add_flag("--no-certify", args->no_certify,

@@ -120,7 +120,7 @@ void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
   simulate->add_option("--out", args->out,
                        "write one CSV per run into this folder (a new, empty or armctl-written "
                        "folder, replaced whole; nothing is written when a run fails)");
-  simulate->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  AddThreadsOption(simulate, &args->threads, "worker threads (default: all cores)");
   simulate->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(simulate, [&global, args] { return RunSimulate(global, *args); });
 }

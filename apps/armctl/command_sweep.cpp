@@ -119,7 +119,7 @@ void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
   sweep->add_option("--out", args->out,
                     "write sweep.csv (the whole grid) into this folder (a new, empty or "
                     "armctl-written folder, replaced whole)");
-  sweep->add_option("--threads", args->threads, kThreadsHelp);
+  AddThreadsOption(sweep, &args->threads, kThreadsHelp);
   sweep->add_flag("--quick", args->quick, "a 10 times coarser grid");
   sweep->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(sweep, [&global, args] { return RunSweepCommand(global, *args); });

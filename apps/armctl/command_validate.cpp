@@ -15,7 +15,11 @@ namespace {
 
 int RunMjcf(const GlobalOptions& global, double timestep) {
   const scenario::Scenario s = LoadSelectedScenario(global);
-  if (!(timestep > 0.0)) throw std::invalid_argument("--timestep: must be > 0");
+  if (!(timestep >= scenario::kMinMujocoTimestep && timestep <= scenario::kMaxMujocoTimestep)) {
+    throw std::invalid_argument(fmt::format("--timestep: must be in [{:g}, {:g}] s (got {:g})",
+                                            scenario::kMinMujocoTimestep,
+                                            scenario::kMaxMujocoTimestep, timestep));
+  }
   const std::string xml = mujoco::ArmMjcf(s.plant, timestep);
   mujoco::MujocoModel check(s.plant, timestep);  // it must compile before it is printed
   fmt::print("{}", xml);

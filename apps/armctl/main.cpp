@@ -20,13 +20,16 @@
 
 namespace {
 
-// SIGINT and SIGTERM are blocked in every thread and taken by one thread that removes the
-// staging folders of this run before the process ends: an interrupted run leaves nothing.
+// The signals that end a process by default (SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1,
+// SIGUSR2) are blocked in every thread and taken by one thread that removes the staging folders
+// of this run before the process ends: an interrupted run leaves nothing. A blocked signal is
+// taken even where the shell ignores it (SIGINT and SIGQUIT of a background job).
 void StartSignalThread() {
   sigset_t set;
   sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2}) {
+    sigaddset(&set, signal);
+  }
   if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) return;  // then the default: no cleanup
   std::thread([set] {
     int signal = 0;

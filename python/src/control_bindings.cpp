@@ -73,6 +73,10 @@ void BindControl(py::module_& m) {
   m.def(
       "place",
       [](const Matrix& A, const Matrix& B, const Eigen::VectorXcd& poles) {
+        if (poles.size() != A.rows()) {  // a wrong request, not a numerical refusal
+          throw std::invalid_argument(fmt::format(
+              "place: poles: {} given for a system of {} states", poles.size(), A.rows()));
+        }
         control::PlacementResult r;
         {
           py::gil_scoped_release release;

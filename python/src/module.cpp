@@ -29,7 +29,11 @@ Eigen::VectorXd VectorArg(const Array& a, pybind11::ssize_t n, const char* name)
     throw std::invalid_argument(
         fmt::format("{}: expected an array of shape ({},), got shape {}", name, n, ShapeOf(a)));
   }
-  return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
+  Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(a.data(), n);
+  if (!v.allFinite()) {
+    throw std::invalid_argument(fmt::format("{}: every entry must be finite", name));
+  }
+  return v;
 }
 
 }  // namespace armctl::python

@@ -91,6 +91,24 @@ def test_place_refuses_a_pole_more_often_than_rank_b():
         armctl.place(A, B, [-1.0, -1.0])
 
 
+def test_place_with_a_wrong_pole_count_is_a_value_error():
+    A = np.array([[0.0, 1.0], [2.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    for poles in ([-1.0], [-1.0, -2.0, -3.0]):
+        with pytest.raises(ValueError, match="place: poles: .* for a system of 2 states"):
+            armctl.place(A, B, poles)
+
+
+def test_c2d_refuses_an_exponential_that_overflows():
+    # exp(A T) beyond double precision: NaN matrices were returned as a result.
+    A = np.array([[800.0, 0.0], [0.0, -1.0]])
+    B = np.array([[1.0], [0.0]])
+    with pytest.raises(ValueError, match="overflows"):
+        armctl.c2d(A, B, 1.0)
+    Ad, _ = armctl.c2d(A, B, 0.5)  # exp(400) is finite
+    assert np.isfinite(Ad).all()
+
+
 @pytest.mark.parametrize("T", [1e-3, 0.05, 0.5])
 def test_c2d_matches_scipy_zoh(T):
     rng = np.random.default_rng(3)

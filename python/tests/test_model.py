@@ -37,6 +37,15 @@ def test_mass_matrix_is_symmetric_positive_and_gives_the_accelerations(other_arm
     np.testing.assert_allclose(M @ dqdd, du, rtol=1e-12, atol=1e-12)
 
 
+def test_a_non_finite_configuration_is_a_value_error(other_arm):
+    p = armctl.ArmParameters(**other_arm)
+    for q in ([np.nan, 0.0], [0.0, np.inf]):
+        with pytest.raises(ValueError, match="q0: every entry must be finite"):
+            armctl.linearize(p, q)
+        with pytest.raises(ValueError, match="q: every entry must be finite"):
+            armctl.mass_matrix(p, q)
+
+
 def test_linearize_is_the_jacobian(other_arm):
     p = armctl.ArmParameters(**other_arm)
     A, B = armctl.linearize(p)

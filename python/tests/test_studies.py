@@ -3,6 +3,8 @@
 import json
 import subprocess
 
+import pytest
+
 import armctl
 from conftest import plant_table
 from test_scenario import CLI
@@ -57,3 +59,10 @@ def test_sampling_is_the_clis(tmp_path, other_arm):
     theirs = cli_json(path, "sampling")["sampling"]
     assert without_timings(ours) == without_timings(theirs)
     assert ours["k"]["max_stable_sample_time"] > 0
+
+
+def test_threads_beyond_the_bound_are_a_value_error(tmp_path, other_arm):
+    # A million threads ended in a bare RuntimeError ("Resource temporarily unavailable").
+    _, s = write(tmp_path, other_arm)
+    with pytest.raises(ValueError, match="threads: at most 256"):
+        armctl.roa(s, samples=3, grid=0, threads=1000000)

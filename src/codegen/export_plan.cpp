@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -87,9 +88,12 @@ std::vector<Candidate> Select(const std::vector<Candidate>& all,
     if (it == all.end()) {
       std::string names;
       for (const auto& u : all) names += (names.empty() ? "" : ", ") + u.name;
-      throw std::invalid_argument(
-          fmt::format("--only: no controller or controller+observer pair '{}' (units: {})",
-                      want.substr(0, 64), names));
+      std::string shown;  // one line, whatever the name holds
+      for (const char c : want.substr(0, 64)) {
+        shown += std::isprint(static_cast<unsigned char>(c)) != 0 ? c : '?';
+      }
+      throw std::invalid_argument(fmt::format(
+          "only: no controller or controller+observer pair '{}' (units: {})", shown, names));
     }
     const bool twice = std::any_of(chosen.begin(), chosen.end(),
                                    [&](const Candidate& u) { return u.name == it->name; });
@@ -120,8 +124,8 @@ void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* u
   if (designed) {
     if (request.sample_time && !SamePeriod(*request.sample_time, *designed)) {
       throw std::invalid_argument(fmt::format(
-          "--sample-time: '{}' is a direct discrete design at {} s and runs at no other period "
-          "(leave it out with --only, or drop --sample-time)",
+          "sample_time: '{}' is a direct discrete design at {} s and runs at no other period "
+          "(leave it out of the units, or request no sample time)",
           unit->name, *designed));
     }
     unit->sample_time = *designed;
@@ -130,7 +134,7 @@ void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* u
   }
   if (request.sample_time) {
     unit->sample_time = *request.sample_time;
-    unit->sample_time_from = "--sample-time";
+    unit->sample_time_from = "as requested";
     return;
   }
   for (const auto& sim : s.simulations) {
@@ -147,7 +151,7 @@ void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* u
 void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUnit* unit) {
   if (request.torque_limit) {
     unit->torque_limit = request.torque_limit;
-    unit->torque_limit_from = "--torque-limit";
+    unit->torque_limit_from = "as requested";
     return;
   }
   for (const auto& sim : s.simulations) {
@@ -169,14 +173,14 @@ int Readings(const Scenario& s, const ExportUnit& unit) {
 void CheckRequest(const ExportRequest& request) {
   if (request.sample_time && !(*request.sample_time > 0.0 && *request.sample_time <= 10.0)) {
     throw std::invalid_argument(
-        fmt::format("--sample-time: must be in (0, 10] s (got {})", *request.sample_time));
+        fmt::format("sample_time: must be in (0, 10] s (got {})", *request.sample_time));
   }
   if (request.torque_limit) {
     for (int i = 0; i < 2; ++i) {
       const double limit = (*request.torque_limit)(i);
       if (!(limit > 0.0) || !std::isfinite(limit)) {
         throw std::invalid_argument(
-            fmt::format("--torque-limit: joint {} must be > 0 and finite (got {})", i + 1, limit));
+            fmt::format("torque_limit: joint {} must be > 0 and finite (got {})", i + 1, limit));
       }
     }
   }

@@ -25,6 +25,12 @@ DiscreteModel ZeroOrderHold(const Eigen::Ref<const Eigen::MatrixXd>& A,
   aug.topLeftCorner(n, n) = A * T;
   aug.topRightCorner(n, m) = B * T;
   const Eigen::MatrixXd e = aug.exp();
+  if (!e.allFinite()) {
+    throw std::invalid_argument(fmt::format(
+        "ZeroOrderHold: exp([[A, B], [0, 0]] T) overflows at T = {:g} s (||A T||_1 = {:.3g}): "
+        "the model grows beyond double precision within one sample",
+        T, (A * T).cwiseAbs().colwise().sum().maxCoeff()));
+  }
   return {e.topLeftCorner(n, n), e.topRightCorner(n, m), T};
 }
 

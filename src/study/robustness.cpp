@@ -441,6 +441,11 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
                                             kMaxSearchRuns, o.worst_case_runs));
   }
   const std::vector<const scenario::SimulationSpec*> selected = Selected(s, o);
+  if (selected.empty()) {
+    throw std::invalid_argument(
+        "simulation: the scenario has none to run: the study runs each [[simulation]] on the "
+        "sampled arms");
+  }
   // Stage 1: the sampled values, one set per sample index.
   for (int i = 0; i < study.samples; ++i) {
     study.parameters.push_back(SampleParameters(*study.spec, study.seed, i));

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "armctl/study/closed_loop.hpp"
@@ -16,6 +17,10 @@
 namespace armctl::study {
 
 void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t)>& body) {
+  if (threads > kMaxThreads) {
+    throw std::invalid_argument(
+        fmt::format("threads: at most {} worker threads (got {})", kMaxThreads, threads));
+  }
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<size_t>(threads, count));
   std::atomic<size_t> next{0};
@@ -34,8 +39,17 @@ void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t
   if (threads <= 1) {
     worker();
   } else {
+    // A machine that gives fewer threads than asked (its limits, its memory) runs the work on
+    // those it gave, the same work with the same results.
     std::vector<std::jthread> pool;
-    for (unsigned k = 0; k < threads; ++k) pool.emplace_back(worker);
+    for (unsigned k = 0; k < threads; ++k) {
+      try {
+        pool.emplace_back(worker);
+      } catch (const std::system_error&) {
+        break;
+      }
+    }
+    if (pool.empty()) worker();
   }
   if (failure) std::rethrow_exception(failure);
 }

@@ -174,14 +174,17 @@ TEST_F(OutputSafetyTest, ConcurrentRunsLeaveOneCompleteReport) {
   EXPECT_TRUE(StagingLeftovers(dir_).empty());
 }
 
-// SIGINT and SIGTERM: the run removes its staging folder. SIGKILL cannot be caught: the next run
-// removes the stale folder of the dead process.
+// Every signal that ends a process by default (INT, TERM, HUP, QUIT, USR1, USR2): the run
+// removes its staging folder, also where the shell ignores INT and QUIT (a background job's).
+// SIGKILL cannot be caught: the next run removes the stale folder of the dead process.
 TEST_F(OutputSafetyTest, SignalsLeaveNoTemporaryFolders) {
   const std::string cli = testing::CliPath();  // before the fork: the child only execs
-  for (const int sig : {SIGINT, SIGTERM, SIGKILL}) {
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGKILL}) {
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
+      ::signal(SIGINT, SIG_IGN);  // as `armctl ... &` from a script
+      ::signal(SIGQUIT, SIG_IGN);
       ::chdir(dir_.c_str());
       ::freopen("/dev/null", "w", stdout);
       ::freopen("/dev/null", "w", stderr);

@@ -55,10 +55,11 @@ TEST(ExportPlanTest, OnlyNamesUnitsThreeWays) {
     PlanExport(s, request);
     FAIL() << "an unknown name was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("--only: no controller or controller+observer pair 'lqr9'"),
-        std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("only: no controller or controller+observer pair 'lqr9'"),
+              std::string::npos)
         << e.what();
+    // The library names its field; the CLI says which flag sets it.
+    EXPECT_EQ(std::string(e.what()).rfind("only: ", 0), 0u) << e.what();
   }
 }
 

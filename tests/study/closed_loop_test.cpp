@@ -186,6 +186,17 @@ TEST(ParallelForTest, EveryIndexRunsExactlyOnce) {
   }
 }
 
+// One bound for every study: beyond it a request is refused, not attempted until the machine
+// runs out of threads.
+TEST(ParallelForTest, MoreThreadsThanTheBoundAreRefused) {
+  int runs = 0;
+  EXPECT_THROW(ParallelFor(3, kMaxThreads + 1, [&](size_t) { ++runs; }), std::invalid_argument);
+  EXPECT_EQ(runs, 0);
+  std::vector<std::atomic<int>> hits(3);
+  ParallelFor(3, kMaxThreads, [&](size_t i) { hits[i].fetch_add(1); });
+  for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
+}
+
 TEST(UprightConfigurationTest, IsTheOperatingPointTheLinearDesignsUse) {
   const scenario::Scenario s = TestScenario();
   const DesignSet designs = DesignAll(s);

@@ -72,6 +72,10 @@ std::string StatusText(const SimulationRun& run);
 /// row per output time, numbers in shortest round-trip form.
 std::string ToCsv(const sim::SimulationResult& result);
 
+/// The most worker threads a study runs per process: a machine has fewer cores, and each
+/// thread reserves its stack (a million threads end in "Resource temporarily unavailable").
+inline constexpr unsigned kMaxThreads = 256;
+
 /// Runs body(i) for i in [0, count) on `threads` threads (0: all cores), each index once.
 void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t)>& body);
 

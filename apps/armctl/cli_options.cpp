@@ -1,0 +1,74 @@
+// The options several commands share, read one way everywhere (--threads, the seeds), and the
+// progress lines of long runs.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+
+#include "armctl/study/simulate.hpp"
+#include "cli_common.hpp"
+
+namespace armctl::cli {
+
+std::string Printable(std::string_view text) {
+  constexpr size_t kShown = 40;
+  std::string shown;
+  for (const char c : text.substr(0, kShown)) {
+    shown += std::isprint(static_cast<unsigned char>(c)) != 0 ? c : '?';
+  }
+  if (text.size() > kShown) shown += "...";
+  return shown;
+}
+
+std::string WithFlagName(std::string_view message, const std::vector<std::string_view>& flags) {
+  const size_t colon = message.find(": ");
+  if (colon == std::string_view::npos) return std::string(message);
+  const std::string_view field = message.substr(0, colon);
+  if (std::find(flags.begin(), flags.end(), field) == flags.end()) return std::string(message);
+  std::string flag = "--" + std::string(field);
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag + std::string(message.substr(colon));
+}
+
+ProgressLines::ProgressLines(std::string command, double quiet_seconds)
+    : command_(std::move(command)),
+      quiet_seconds_(quiet_seconds),
+      start_(std::chrono::steady_clock::now()) {}
+
+void ProgressLines::operator()(const std::string& line) const {
+  const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
+  if (elapsed.count() >= quiet_seconds_) fmt::print(stderr, "armctl {}: {}\n", command_, line);
+}
+
+CLI::Option* AddThreadsOption(CLI::App* cmd, unsigned* threads, const std::string& help) {
+  return cmd->add_option("--threads", *threads, help)
+      ->check(CLI::Range(0U, study::kMaxThreads, "0 (the cores) to the bound"));
+}
+
+std::optional<std::uint64_t> ParseSeed(std::string_view text) {
+  std::uint64_t value = 0;
+  if (text.empty() || text.front() < '0' || text.front() > '9') return std::nullopt;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name,
+                           std::optional<std::uint64_t>* seed, const std::string& help) {
+  return cmd->add_option_function<std::string>(
+      name,
+      [name, seed](const std::string& text) {
+        const std::optional<std::uint64_t> value = ParseSeed(text);
+        if (!value) {
+          throw CLI::ValidationError(
+              name, fmt::format("must be an integer in [0, 18446744073709551615] (got \"{}\")",
+                                Printable(text)));
+        }
+        *seed = value;
+      },
+      help);
+}
+
+}  // namespace armctl::cli
