@@ -39,6 +39,13 @@ std::string Text(const ident::Identification& id) {
       id.residual_rms(0), id.residual_rms(1));
   for (int i = 0; i < model::kBaseParameterCount; ++i) {
     const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
+    // A standard deviation of 0 (torques fitted exactly: no noise level, as with no torque at
+    // all) or infinity (a singular regressor) says nothing about the value.
+    if (!(id.std(i) > 0.0 && std::isfinite(id.std(i)))) {
+      s += fmt::format("  {:<4} = not identifiable from these data (std {})\n", info.name,
+                       id.std(i) > 0.0 ? "infinite" : "0: the torques are fitted exactly");
+      continue;
+    }
     s += fmt::format("  {:<4} = {:>12.6g} +- {:<10.3g} {:<10} (95 %: {:.6g} .. {:.6g})\n",
                      info.name, id.value(i), id.std(i), info.unit, id.value(i) - kZ95 * id.std(i),
                      id.value(i) + kZ95 * id.std(i));
@@ -188,8 +195,17 @@ int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
   options.half_window = args.window;
   const ident::Identification id = ident::Identify(data, s.plant, options);
   if (args.json) {
-    fmt::print("{}\n", report::ToJson(id, s.plant).dump(2));
+    nlohmann::json j = report::ToJson(id, s.plant);
+    nlohmann::json ignored = nlohmann::json::object();
+    for (const auto& file : data) ignored[file.source] = file.ignored_columns;
+    j["ignored_columns"] = ignored;
+    fmt::print("{}\n", j.dump(2));
   } else {
+    for (const auto& file : data) {
+      if (!file.ignored_columns.empty()) {
+        fmt::print("{}: columns not used: {}\n", file.source, fmt::join(file.ignored_columns, ","));
+      }
+    }
     fmt::print("{}", Text(id));
   }
   if (id.ill_conditioned || !id.arm) {
@@ -214,7 +230,7 @@ void RegisterIdentifyCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_flag("--validate", args->validate,
                 "simulate the scenario's [identification] test on its true arm, identify it, "
                 "compare with the truth and the designs on each arm");
-  cmd->add_option("--threads", args->threads, kThreadsHelp);
+  AddThreadsOption(cmd, &args->threads, kThreadsHelp);
   cmd->add_option("--window", args->window,
                   "the differentiator's half-width in samples (default: chosen from the data)");
   cmd->add_option("--out", args->out,

@@ -16,7 +16,8 @@ namespace {
 constexpr int kDegree = 4;         // of the Savitzky-Golay polynomial
 constexpr int kMinHalfWindow = 3;  // 2m + 1 > kDegree + 1: a smoother, not an interpolant
 constexpr int kMaxHalfWindow = 200;
-constexpr long kChoiceSamples = 20000;  // the window is chosen on about this many samples
+constexpr long kChoiceSamples = 20000;      // the window is chosen on about this many samples
+constexpr long kEquationsPerParameter = 5;  // stacked equations per base parameter, at least
 
 // The Savitzky-Golay weights: row d gives the d-th coefficient of the polynomial fitted to a
 // window, in the window's own unit (the offset divided by m), at its centre.
@@ -26,8 +27,12 @@ Eigen::MatrixXd SavitzkyGolayWeights(int m) {
     const double x = static_cast<double>(j) / m;
     for (int k = 0; k <= kDegree; ++k) V(j + m, k) = std::pow(x, k);
   }
-  // (V'V)^-1 V' by QR: the least-squares solution for every window at once.
-  return V.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(2 * m + 1, 2 * m + 1));
+  // (V'V)^-1 V' = R^-1 Q1' by a thin QR (V = Q1 R): the least-squares solution for every
+  // window at once, in memory linear in the window.
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(V);
+  const Eigen::MatrixXd Q1 = qr.householderQ() * Eigen::MatrixXd::Identity(2 * m + 1, kDegree + 1);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(kDegree + 1).triangularView<Eigen::Upper>();
+  return R.triangularView<Eigen::Upper>().solve(Q1.transpose());
 }
 
 // sum_j w_j x(k - m + j), for each column of x.
@@ -140,11 +145,18 @@ void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Ide
   for (int i = 0; i < model::kBaseParameterCount; ++i) {
     const auto& info = infos[static_cast<size_t>(i)];
     const double v = id->value(i), s = id->std(i);
-    if (!(3.0 * s < std::abs(v))) {
+    if (!(s > 0.0 && std::isfinite(s))) {
+      // No noise level to judge it by (torques fitted exactly, as with none at all) or a
+      // singular regressor: the value means nothing.
       id->ill_conditioned = true;
-      id->flags.push_back(fmt::format("{} = {:.4g} +- {}: not distinguished from zero at 3 sigma",
-                                      info.name, v,
-                                      std::isfinite(s) ? fmt::format("{:.2g}", s) : "inf"));
+      id->flags.push_back(fmt::format("{}: not identifiable from these data (std {})", info.name,
+                                      s > 0.0 ? "infinite" : "0"));
+    } else if (!(3.0 * s < std::abs(v))) {
+      id->ill_conditioned = true;
+      id->flags.push_back(
+          fmt::format("{} = {:.4g} +- {:.2g}: not distinguished from zero at 3 "
+                      "sigma",
+                      info.name, v, s));
     }
   }
   std::string why;
@@ -209,7 +221,8 @@ namespace {
 
 struct WindowChoice {
   int half_window = kMinHalfWindow;
-  long block = 1;  ///< samples averaged per equation
+  long block = 1;        ///< samples averaged per equation, in the search
+  double frequency = 0;  ///< the motion's effective angular frequency [rad/s]
 };
 
 // The samples of a block: the motion's effective frequency w moves by at most about 1 rad
@@ -252,6 +265,7 @@ WindowChoice ChooseWindow(const std::vector<MotionData>& data, std::optional<int
     cap = next;
   }
   WindowChoice choice;
+  choice.frequency = w;
   choice.block = BlockLength(w, h, total / static_cast<long>(data.size()));
   if (given) {
     choice.half_window = *given;
@@ -273,6 +287,34 @@ WindowChoice ChooseWindow(const std::vector<MotionData>& data, std::optional<int
     }
   }
   return choice;
+}
+
+// Derivatives of finite data can still overflow (a sample time of 1e-300 s, angles of 1e300):
+// bad data, not an estimate.
+void RequireFiniteDerivatives(const std::vector<MotionData>& data,
+                              const std::vector<Derivatives>& files) {
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Derivatives& d = files[i];
+    if (!(d.q.allFinite() && d.qd.allFinite() && d.qdd.allFinite())) {
+      throw DataError(fmt::format(
+          "{}: the angles' derivatives overflow (sampled every {:.3g} s): the times or angles "
+          "are not those of a motion (seconds and radians)",
+          data[i].source, data[i].sample_time()));
+    }
+  }
+}
+
+// At least kEquationsPerParameter stacked equations per base parameter.
+void RequireEquations(const std::vector<Derivatives>& files, long block, long shortest, int m) {
+  long equations = 0;
+  for (const auto& d : files) equations += 2 * (d.q.rows() / block);
+  const long needed = kEquationsPerParameter * model::kBaseParameterCount;
+  if (equations < needed) {
+    throw DataError(fmt::format(
+        "a differentiator window of {} samples leaves {} equations in files of {} samples or "
+        "more, fewer than the {} that {} parameters need: use a narrower window or more samples",
+        2 * m + 1, equations, shortest, needed, model::kBaseParameterCount));
+  }
 }
 
 }  // namespace
@@ -303,21 +345,27 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
                                 shortest, 2 * m + 1));
   }
   const std::vector<Derivatives> files = DifferentiateAll(data, m, 1);
+  RequireFiniteDerivatives(data, files);
   Identification id;
+  long fewest = std::numeric_limits<long>::max();
   for (const auto& d : files) {
     id.half_windows.push_back(m);
     id.samples += d.q.rows();
+    fewest = std::min<long>(fewest, d.q.rows());
   }
-  id.block = choice.block;
+  // The block from the samples the window leaves (fewer than the file's), and enough equations
+  // for every parameter.
+  id.block = BlockLength(choice.frequency, data.front().sample_time(), fewest);
+  RequireEquations(files, id.block, shortest, m);
   // Stage 2: ordinary least squares, for each joint's residual level.
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
-  Stack(files, Eigen::Vector2d::Ones(), choice.block, &A, &b);
+  Stack(files, Eigen::Vector2d::Ones(), id.block, &A, &b);
   const Eigen::Vector2d ols_rms = JointRms(LeastSquares(A, b).residual);
   // Stage 3: each joint weighted by its residual level (a floor keeps noise-free data finite).
   const double floor = 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
   const Eigen::Vector2d joint_scale = ols_rms.cwiseMax(floor);
-  Stack(files, joint_scale, choice.block, &A, &b);
+  Stack(files, joint_scale, id.block, &A, &b);
   const Fit fit = LeastSquares(A, b);
   id.value = fit.value;
   id.covariance = fit.covariance;

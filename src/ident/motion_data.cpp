@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -45,18 +46,26 @@ std::vector<std::string_view> Fields(std::string_view line) {
   return fields;
 }
 
-// Where each of kColumns is in the header (-1: absent).
-std::array<int, kColumns.size()> HeaderColumns(std::string_view header, const std::string& source) {
+// Where each of kColumns is in the header (-1: absent); the other columns' names go to
+// *ignored (a file armctl wrote has more: excite's accelerations, simulate's estimates).
+std::array<int, kColumns.size()> HeaderColumns(std::string_view header, const std::string& source,
+                                               std::vector<std::string>* ignored) {
   std::array<int, kColumns.size()> where;
   where.fill(-1);
   const std::vector<std::string_view> names = Fields(header);
+  std::vector<std::string> unknown;
   for (size_t i = 0; i < names.size(); ++i) {
     const auto it = std::find(kColumns.begin(), kColumns.end(), names[i]);
     if (it == kColumns.end()) {
-      throw DataError(
-          fmt::format("{}:1: column {}: unknown column '{}' (expected t,q1,q2,u1,u2 "
-                      "and optionally dq1,dq2)",
-                      source, i + 1, Shown(names[i])));
+      if (names[i].empty()) {
+        throw DataError(fmt::format("{}:1: column {}: a column without a name", source, i + 1));
+      }
+      if (std::find(unknown.begin(), unknown.end(), names[i]) != unknown.end()) {
+        throw DataError(
+            fmt::format("{}:1: column {}: '{}' appears twice", source, i + 1, Shown(names[i])));
+      }
+      unknown.emplace_back(names[i]);
+      continue;
     }
     int& slot = where[static_cast<size_t>(it - kColumns.begin())];
     if (slot >= 0) {
@@ -66,13 +75,18 @@ std::array<int, kColumns.size()> HeaderColumns(std::string_view header, const st
   }
   for (int c = 0; c < kRequired; ++c) {
     if (where[static_cast<size_t>(c)] < 0) {
-      throw DataError(fmt::format("{}:1: missing column '{}' (the header needs t,q1,q2,u1,u2)",
-                                  source, kColumns[static_cast<size_t>(c)]));
+      throw DataError(fmt::format("{}:1: missing column '{}' (the header needs t,q1,q2,u1,u2{})",
+                                  source, kColumns[static_cast<size_t>(c)],
+                                  unknown.empty()
+                                      ? std::string()
+                                      : fmt::format("; it has {} other, first '{}'", unknown.size(),
+                                                    Shown(unknown.front()))));
     }
   }
   if ((where[5] < 0) != (where[6] < 0)) {
     throw DataError(fmt::format("{}:1: give both dq1 and dq2, or neither", source));
   }
+  for (const std::string& name : unknown) ignored->push_back(Shown(name));
   return where;
 }
 
@@ -121,7 +135,8 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
   }
   while (!lines.empty() && Trim(lines.back()).empty()) lines.pop_back();
   if (lines.empty()) throw DataError(fmt::format("{}: empty: no header t,q1,q2,u1,u2", source));
-  const auto where = HeaderColumns(lines[0], source);
+  MotionData data;
+  const auto where = HeaderColumns(lines[0], source, &data.ignored_columns);
   const size_t width = Fields(lines[0]).size();
   const long n = static_cast<long>(lines.size()) - 1;
   if (n < kMinMotionSamples) {
@@ -129,7 +144,6 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
                                 source, n, kMinMotionSamples));
   }
   const bool velocities = where[5] >= 0;
-  MotionData data;
   data.source = source;
   data.t.resize(n);
   data.q.resize(n, 2);

@@ -109,13 +109,35 @@ TEST(IdentifyTest, AConstantTorqueIsIllConditioned) {
   // The inertias and dampings multiply nothing but noise: none is told from zero.
   int undetermined = 0;
   for (const auto& flag : id.flags) {
-    undetermined += flag.find("not distinguished from zero") != std::string::npos;
+    undetermined += flag.find("not distinguished from zero") != std::string::npos ||
+                    flag.find("not identifiable") != std::string::npos;
   }
   EXPECT_GE(undetermined, 3) << fmt::format("{}", fmt::join(id.flags, "; "));
   for (int i = 0; i < model::kBaseParameterCount; ++i) {
     EXPECT_FALSE(std::isnan(id.value(i)));
     EXPECT_FALSE(std::isnan(id.std(i)));
   }
+}
+
+// A window that leaves fewer equations than the parameters need is bad input, named as such,
+// never a fit of stacked rows that are not there.
+TEST(IdentifyTest, AWindowTooWideForTheDataIsRefused) {
+  const model::ArmParameters arm;
+  const MotionData data = ParseMotionCsv(Csv(arm, 1.0, 1000.0, 0.0, 0.0, 5), "short.csv");
+  const long n = data.t.size();
+  IdentifyOptions options;
+  for (const long m : {(n - 10) / 2, (n - 14) / 2, (n - 16) / 2}) {  // 20, 28, 32 equations
+    options.half_window = static_cast<int>(m);
+    try {
+      (void)Identify({data}, arm, options);
+      ADD_FAILURE() << "half window " << m << " of " << n << " samples was accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("use a narrower window"), std::string::npos) << e.what();
+    }
+  }
+  // A window that leaves enough equations fits.
+  options.half_window = 20;
+  EXPECT_NO_THROW((void)Identify({data}, arm, options));
 }
 
 // Two files identify one arm together: the samples add up and the estimate holds.
@@ -179,8 +201,12 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadCsv{"empty", "", "run.csv: empty"},
         BadCsv{"missing column", "t,q1,q2,u1\n0,0,0,0\n", "run.csv:1: missing column 'u2'"},
-        BadCsv{"unknown column", "t,q1,q2,u1,u2,tau\n",
-               "run.csv:1: column 6: unknown column 'tau'"},
+        BadCsv{"unknown column without a required one", "t,q1,q2,u1,tau\n",
+               "run.csv:1: missing column 'u2' (the header needs t,q1,q2,u1,u2; it has 1 other, "
+               "first 'tau')"},
+        BadCsv{"unnamed column", "t,q1,,u1,u2\n", "run.csv:1: column 3: a column without a name"},
+        BadCsv{"repeated unknown column", "t,q1,q2,u1,u2,x,x\n",
+               "run.csv:1: column 7: 'x' appears twice"},
         BadCsv{"repeated column", "t,q1,q1,u1,u2\n", "run.csv:1: column 3: 'q1' appears twice"},
         BadCsv{"one velocity", "t,q1,q2,u1,u2,dq1\n", "give both dq1 and dq2"},
         BadCsv{"a single row", Rows(1), "run.csv: 1 samples: at least 50"},

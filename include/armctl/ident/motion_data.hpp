@@ -1,8 +1,9 @@
 #pragma once
 
 // Measured motion of an arm, as armctl identify reads it: a CSV with the header
-// t,q1,q2,u1,u2 (s, rad, N m; columns in any order, dq1,dq2 in rad/s optional), one row per
-// sample at a fixed rate.
+// t,q1,q2,u1,u2 (s, rad, N m; columns in any order, dq1,dq2 in rad/s optional, other columns
+// ignored, as those of the files armctl excite and armctl simulate write), one row per sample
+// at a fixed rate.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -11,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace armctl::ident {
 
@@ -27,6 +29,7 @@ struct MotionData {
   Eigen::MatrixX2d q;                  ///< rad, q measured from upright, q2 relative to link 1
   Eigen::MatrixX2d u;                  ///< N m, the joint torques
   std::optional<Eigen::MatrixX2d> qd;  ///< rad/s, when the file has dq1, dq2
+  std::vector<std::string> ignored_columns;  ///< the header's other columns, not read
   double sample_time() const {
     return (t(t.size() - 1) - t(0)) / static_cast<double>(t.size() - 1);
   }
@@ -38,9 +41,9 @@ inline constexpr long kMinMotionSamples = 50;  ///< fewer cannot fit 7 parameter
 /// The spacing of the times may vary by this much (relative) about its mean: a fixed rate.
 inline constexpr double kRateTolerance = 0.01;
 
-/// Parses CSV text. @throws DataError for a missing or repeated column, a field that is not a
-/// finite number, a row of the wrong width, times that do not increase or are not at a fixed
-/// rate, or fewer than kMinMotionSamples rows.
+/// Parses CSV text. @throws DataError for a missing or repeated column, a column without a name, a
+/// field that is not a finite number, a row of the wrong width, times that do not increase or are
+/// not at a fixed rate, or fewer than kMinMotionSamples rows.
 MotionData ParseMotionCsv(std::string_view text, const std::string& source);
 
 /// Reads and parses a regular file of at most kMaxMotionBytes. @throws DataError.
