@@ -1,4 +1,5 @@
-# The libFuzzer harness of scenario loading and linear design (clang only). It compiles just
+# The libFuzzer harnesses (clang only): scenario loading and linear design (scenario_fuzzer), and
+# the motion files of armctl identify with their identification (motion_csv_fuzzer). It compiles just
 # the modules it exercises, instrumented with -fsanitize=fuzzer,address,undefined. Built by the
 # main build (target armctl_fuzz_harness, tests/CMakeLists.txt) through the same compiler cache
 # and unity files, run by the ctest entry fuzz.scenario (tests/fuzz/run_fuzzer.cmake); see
@@ -63,3 +64,18 @@ target_compile_options(scenario_fuzzer PRIVATE ${flags})
 target_link_options(scenario_fuzzer PRIVATE ${flags})
 target_link_libraries(scenario_fuzzer PRIVATE Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
                       Boost::headers armctl::dep_lapacke ${CMAKE_DL_LIBS})
+
+# The motion files armctl identify reads, and their identification.
+add_executable(motion_csv_fuzzer
+  motion_csv_fuzzer.cpp
+  ${top}/src/linalg/decompositions.cpp
+  ${top}/src/model/arm_parameters.cpp
+  ${top}/src/model/arm_dynamics.cpp
+  ${top}/src/model/base_parameters.cpp
+  ${top}/src/ident/identification.cpp
+  ${top}/src/ident/motion_data.cpp)
+armctl_unity(motion_csv_fuzzer)
+target_include_directories(motion_csv_fuzzer PRIVATE ${top}/include)
+target_compile_options(motion_csv_fuzzer PRIVATE ${flags})
+target_link_options(motion_csv_fuzzer PRIVATE ${flags})
+target_link_libraries(motion_csv_fuzzer PRIVATE Eigen3::Eigen fmt::fmt)

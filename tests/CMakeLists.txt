@@ -87,6 +87,7 @@ target_compile_definitions(codegen_test PRIVATE
 armctl_add_test(cli_test
   cli/cli_design_test.cpp
   cli/cli_export_test.cpp
+  cli/cli_hardening_test.cpp
   cli/cli_identify_test.cpp
   cli/cli_model_test.cpp
   cli/cli_simulate_test.cpp
@@ -160,8 +161,19 @@ if(NOT ARMCTL_SANITIZE)
     add_test(NAME fuzz.scenario
              COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                      -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz -DHARNESS=${fuzz_build}/scenario_fuzzer
+                     -DDICT=fuzz/scenario.dict
+                     "-DSEEDS=scenarios/*.toml;tests/data/regressions/scenarios/*;tests/data/regressions/roundtrip/*;tests/data/regressions/newer-commands/*.toml"
                      -DSECONDS=60 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
-    set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 900)
+    # COST: the two 60 s runs start first, beside the rest of the suite, not after it.
+    set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 900 COST 1000)
+    # identify's motion files (the regressions' CSVs as seeds; libFuzzer reads their first 64 KiB).
+    add_test(NAME fuzz.motion_csv
+             COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz-motion
+                     -DHARNESS=${fuzz_build}/motion_csv_fuzzer -DDICT=fuzz/motion_csv.dict
+                     "-DSEEDS=tests/data/regressions/newer-commands/*.csv"
+                     -DSECONDS=60 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+    set_tests_properties(fuzz.motion_csv PROPERTIES TIMEOUT 900 COST 1000)
   else()
     message(WARNING "clang++ not found: the fuzz.scenario test is not built (scripts/install-deps "
                     "installs clang and libclang-rt-dev)")

@@ -158,8 +158,9 @@ TEST(ScenarioDecayTest, MaxIsForControllersOnly) {
 // the same scenario, and prints the same TOML again (a fixed point).
 TEST(ScenarioRegressionTest, CorpusIsRefusedOrRoundTrips) {
   int loaded = 0, refused = 0;
-  for (const auto& folder : {"scenarios", "roundtrip"}) {
+  for (const auto& folder : {"scenarios", "roundtrip", "newer-commands"}) {
     for (const auto& entry : fs::directory_iterator(kRegressions / folder)) {
+      if (entry.path().extension() == ".csv" || entry.path().extension() == ".md") continue;
       Scenario s;
       try {
         s = LoadScenarioFile(entry.path());
@@ -178,8 +179,27 @@ TEST(ScenarioRegressionTest, CorpusIsRefusedOrRoundTrips) {
       EXPECT_EQ(ToToml(back), once) << entry.path();
     }
   }
-  EXPECT_GE(loaded, 20);  // the round-trip corpus loads
-  EXPECT_GE(refused, 9);  // the hostile scenarios do not
+  EXPECT_GE(loaded, 20);   // the round-trip corpus loads
+  EXPECT_GE(refused, 19);  // the hostile scenarios do not (newer-commands/: all ten)
+}
+
+// Integer keys take TOML integers in their range: the largest seed loads and is written back
+// as it was; a float, even a whole one, is refused (1e19 printed an integer that did not load).
+TEST(ScenarioNumbersTest, SeedsAreIntegersInRange) {
+  const std::string sampled =
+      "[[simulation]]\nname = \"s\"\nsample_time = 0.01\n"
+      "[simulation.sensor]\nseed = ";
+  const Scenario max = ParseScenario(sampled + "9223372036854775807\n", "max.toml");
+  EXPECT_EQ(max.simulations[0].options.sampling->sensor.seed, 9223372036854775807ULL);
+  EXPECT_EQ(ToToml(ParseScenario(ToToml(max), "rt")), ToToml(max));
+  for (const char* bad : {"-1", "1e19", "1e300", "9007199254740994.0", "3.0", "\"7\""}) {
+    const std::string why = Refusal(sampled + bad + "\n");
+    EXPECT_NE(why.find("bad.toml:5: simulation[1].sensor.seed: "), std::string::npos)
+        << bad << ": " << why;
+  }
+  EXPECT_NE(Refusal("[uncertainty]\nm1 = { rel = 0.1 }\nsamples = 0\n")
+                .find("uncertainty.samples: must be in [1, 1000000] (got 0)"),
+            std::string::npos);
 }
 
 TEST(ScenarioRegressionTest, StringsWithQuotesAndNewlinesRoundTrip) {

@@ -1,0 +1,56 @@
+// libFuzzer harness: a motion file as armctl identify reads it (ident::ParseMotionCsv), then
+// the identification of what parses. A crash, a sanitizer report, a hang, an exception other
+// than the documented DataError, or an estimate that claims to be trustworthy while a value or
+// standard deviation is not finite, is a finding.
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+
+#include "armctl/ident/identification.hpp"
+#include "armctl/ident/motion_data.hpp"
+#include "armctl/model/arm_parameters.hpp"
+
+namespace {
+
+void Abort(const char* what) {
+  std::fprintf(stderr, "finding: %s\n", what);
+  std::abort();
+}
+
+// Identification costs about the samples times the window search: a bound keeps each input
+// within the run's timeout.
+constexpr long kMaxIdentifiedSamples = 20000;
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  armctl::ident::MotionData motion;
+  try {
+    motion = armctl::ident::ParseMotionCsv(text, "fuzz.csv");
+  } catch (const armctl::ident::DataError& e) {
+    if (std::string_view(e.what()).find('\n') != std::string_view::npos) {
+      Abort("a refusal of more than one line");
+    }
+    return 0;
+  }
+  if (!motion.t.allFinite() || !motion.q.allFinite() || !motion.u.allFinite()) {
+    Abort("a non-finite value was read as data");
+  }
+  if (motion.t.size() > kMaxIdentifiedSamples) return 0;
+  try {
+    const armctl::ident::Identification id =
+        armctl::ident::Identify({motion}, armctl::model::ArmParameters{});
+    if (!id.ill_conditioned && (!id.value.allFinite() || !id.std.allFinite())) {
+      Abort("a trusted estimate with a value or a standard deviation that is not finite");
+    }
+    if (id.value.hasNaN()) Abort("a NaN estimate");
+  } catch (const armctl::ident::DataError&) {
+    // bad data, named: the documented refusal
+  }
+  return 0;
+}
