@@ -109,6 +109,10 @@ class ProgressLines {
   std::chrono::steady_clock::time_point start_;
 };
 
+/// Installs the LMI solves' progress hook (lmi::SetSolveProgressHook) of this process: once a
+/// run has passed 2 s, a line on stderr at most every 5 s while LMIs are being solved.
+void ReportLongLmiSolves();
+
 /// `text` for a one-line message: at most 40 characters, each non-printable one as '?'.
 std::string Printable(std::string_view text);
 

@@ -1,12 +1,15 @@
 // The options several commands share, read one way everywhere (--threads, the seeds), and the
-// progress lines of long runs.
+// progress lines of long runs (excite's search, LMI solves).
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <chrono>
+#include <mutex>
 
+#include "armctl/lmi/problem.hpp"
 #include "armctl/study/simulate.hpp"
 #include "cli_common.hpp"
 
@@ -40,6 +43,21 @@ ProgressLines::ProgressLines(std::string command, double quiet_seconds)
 void ProgressLines::operator()(const std::string& line) const {
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
   if (elapsed.count() >= quiet_seconds_) fmt::print(stderr, "armctl {}: {}\n", command_, line);
+}
+
+void ReportLongLmiSolves() {
+  using Clock = std::chrono::steady_clock;
+  static const Clock::time_point start = Clock::now();
+  static std::mutex mutex;
+  static Clock::time_point last = start;
+  lmi::SetSolveProgressHook([](int variables, int iteration) {
+    const Clock::time_point now = Clock::now();
+    const std::lock_guard lock(mutex);
+    if (now - start < std::chrono::seconds(2) || now - last < std::chrono::seconds(5)) return;
+    last = now;
+    fmt::print(stderr, "armctl: solving LMIs ({} variables): iteration {}, {:.0f} s into the run\n",
+               variables, iteration, std::chrono::duration<double>(now - start).count());
+  });
 }
 
 CLI::Option* AddThreadsOption(CLI::App* cmd, unsigned* threads, const std::string& help) {

@@ -100,6 +100,7 @@ int RunCommand(const std::string& name, const armctl::cli::CommandBody& body,
 int Run(int argc, char** argv) {
   using namespace armctl::cli;
   StartSignalThread();
+  ReportLongLmiSolves();
   CLI::App app{
       "armctl: model, design, simulate and compare controllers for a two-link robot arm.\n"
       "Every command works on the embedded thesis scenario unless --scenario names a file.\n"

@@ -395,6 +395,7 @@ extern "C" int user_exit(int /*n*/, int k, blockmatrix /*C*/, double* /*a*/, dou
                          blockmatrix /*Z*/, paramstruc /*params*/) {
   using armctl::lmi::internal::t_early_exit;
   ++t_early_exit.iterations;
+  armctl::lmi::internal::ReportSolveProgress(k, t_early_exit.iterations);
   if (t_early_exit.accept == nullptr || k != t_early_exit.k) return 0;
   const Eigen::VectorXd current = Eigen::Map<const Eigen::VectorXd>(y + 1, k);
   if (!(*t_early_exit.accept)(current)) return 0;

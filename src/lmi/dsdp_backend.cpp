@@ -118,16 +118,18 @@ const char* StopMeaning(DSDPTerminationReason reason) {
 }
 
 // feasp's early exit, as a DSDP monitor (called once per iteration): the first y that
-// `accept` takes ends the solve as a user termination.
+// `accept` takes ends the solve as a user termination. It reports each iteration's progress.
 struct DsdpEarlyExit {
   const AcceptIterate* accept = nullptr;
   Eigen::VectorXd y;
   bool stopped = false;
+  int iterations = 0;
 };
 
 int DsdpEarlyExitMonitor(DSDP dsdp, void* context) {
   auto* exit = static_cast<DsdpEarlyExit*>(context);
-  if (exit->stopped ||
+  ReportSolveProgress(static_cast<int>(exit->y.size()), ++exit->iterations);
+  if (exit->accept == nullptr || exit->stopped ||
       Dsdp().DSDPGetY(dsdp, exit->y.data(), static_cast<int>(exit->y.size())) != 0) {
     return 0;
   }
@@ -180,8 +182,9 @@ SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
     info = Dsdp().DSDPSetY0(dsdp, i + 1, data.start_y(i));
   }
   if (info == 0 && warm_start) info = Dsdp().DSDPSetR0(dsdp, 0.0);
-  DsdpEarlyExit early_exit{accept ? &accept : nullptr, Eigen::VectorXd::Zero(m), false};
-  if (info == 0 && accept) info = Dsdp().DSDPSetMonitor(dsdp, DsdpEarlyExitMonitor, &early_exit);
+  // The monitor: feasp's early exit, and the progress of the solve.
+  DsdpEarlyExit early_exit{accept ? &accept : nullptr, Eigen::VectorXd::Zero(m), false, 0};
+  if (info == 0) info = Dsdp().DSDPSetMonitor(dsdp, DsdpEarlyExitMonitor, &early_exit);
   if (info == 0) info = Dsdp().DSDPSetup(dsdp);
   if (info == 0) info = Dsdp().DSDPSolve(dsdp);
   if (info != 0) {

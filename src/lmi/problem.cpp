@@ -295,6 +295,25 @@ LmiResult SolveAs(const LmiProblem& problem, const LmiOptions& options, const Fo
 
 }  // namespace
 
+namespace {
+
+SolveProgressHook& ProgressHook() {
+  static SolveProgressHook hook;
+  return hook;
+}
+
+}  // namespace
+
+void SetSolveProgressHook(SolveProgressHook hook) { ProgressHook() = std::move(hook); }
+
+namespace internal {
+
+void ReportSolveProgress(int variables, int iteration) {
+  if (const SolveProgressHook& hook = ProgressHook()) hook(variables, iteration);
+}
+
+}  // namespace internal
+
 LmiResult Solve(const LmiProblem& problem, const LmiOptions& options) {
   if (problem.constraints().empty())
     throw std::invalid_argument("the LMI problem has no constraints");

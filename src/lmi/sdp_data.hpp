@@ -74,4 +74,7 @@ SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
 SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
                           const AcceptIterate& accept = {});
 
+/// Reports an iteration of a solve to the hook SetSolveProgressHook set, if any.
+void ReportSolveProgress(int variables, int iteration);
+
 }  // namespace armctl::lmi::internal

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/linearization.hpp"
@@ -210,6 +212,27 @@ TEST(LmiTest, BackendsAgreeOnTheDecayRateAndNorm) {
   const auto b = MaximizeByBisection(make, 0.0, 5.0, 1e-4, dsdp);
   ASSERT_TRUE(a.best && b.best);
   EXPECT_NEAR(*a.best, *b.best, 3e-4);
+}
+
+// Each backend reports every iteration of a solve to the progress hook, with the solve's size.
+TEST(LmiTest, EverySolveReportsItsIterations) {
+  for (const SdpBackend backend : {SdpBackend::kCsdp, SdpBackend::kDsdp}) {
+    std::vector<std::pair<int, int>> seen;
+    SetSolveProgressHook(
+        [&](int variables, int iteration) { seen.emplace_back(variables, iteration); });
+    LmiOptions o;
+    o.backend = backend;
+    const LmiResult r = Solve(Lyapunov(StableA()), o);
+    SetSolveProgressHook({});
+    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_FALSE(seen.empty()) << ToString(backend);
+    EXPECT_GE(static_cast<int>(seen.size()), r.iterations - 2) << ToString(backend);
+    for (size_t i = 1; i < seen.size(); ++i) {
+      // Within a pass the count grows by one; a second pass starts again at 1.
+      EXPECT_TRUE(seen[i].second == seen[i - 1].second + 1 || seen[i].second == 1);
+      EXPECT_GT(seen[i].first, 0);
+    }
+  }
 }
 
 TEST(LmiExpressionTest, AlgebraMatchesMatrices) {

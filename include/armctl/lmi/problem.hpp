@@ -105,6 +105,14 @@ struct LmiResult {
   Eigen::MatrixXd Value(const AffineExpr& e) const { return e.Evaluate(values); }
 };
 
+/// The progress of this process's LMI solves, for a caller's progress line (a robust PDC on a
+/// light arm takes over a minute): called on the solving thread at every interior-point
+/// iteration with the solve's scalar variables and its iterations so far. Empty by default.
+/// Set it before any solve starts; it must be safe to call from several threads at once (DSDP
+/// solves run in parallel).
+using SolveProgressHook = std::function<void(int variables, int iteration)>;
+void SetSolveProgressHook(SolveProgressHook hook);
+
 /// Feasibility as lmilab's feasp: minimise t subject to F_j(v) + t I >= margin I for the
 /// strict constraints and F_j(v) >= 0 for the others, |v| <= bound; feasible when
 /// t* < -margin and the certificate holds, infeasible when t* >= -margin. Solved in up to two
