@@ -42,21 +42,26 @@ ProgressLines::ProgressLines(std::string command, double quiet_seconds)
 
 void ProgressLines::operator()(const std::string& line) const {
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
-  if (elapsed.count() >= quiet_seconds_) fmt::print(stderr, "armctl {}: {}\n", command_, line);
+  if (elapsed.count() < quiet_seconds_) return;
+  // A progress line that cannot be written (stderr closed, a full disk) fails nothing.
+  const std::string text = fmt::format("armctl {}: {}\n", command_, line);
+  (void)std::fputs(text.c_str(), stderr);
 }
 
 void ReportLongLmiSolves() {
   using Clock = std::chrono::steady_clock;
   static const Clock::time_point start = Clock::now();
   static std::mutex mutex;
-  static Clock::time_point last = start;
+  static Clock::time_point last = start - std::chrono::seconds(5);  // the first line at 2 s
   lmi::SetSolveProgressHook([](int variables, int iteration) {
     const Clock::time_point now = Clock::now();
     const std::lock_guard lock(mutex);
     if (now - start < std::chrono::seconds(2) || now - last < std::chrono::seconds(5)) return;
     last = now;
-    fmt::print(stderr, "armctl: solving LMIs ({} variables): iteration {}, {:.0f} s into the run\n",
-               variables, iteration, std::chrono::duration<double>(now - start).count());
+    const std::string text =
+        fmt::format("armctl: solving LMIs ({} variables): iteration {}, {:.0f} s into the run\n",
+                    variables, iteration, std::chrono::duration<double>(now - start).count());
+    (void)std::fputs(text.c_str(), stderr);
   });
 }
 

@@ -43,7 +43,9 @@ std::string Text(const ident::Identification& id) {
     // all) or infinity (a singular regressor) says nothing about the value.
     if (!(id.std(i) > 0.0 && std::isfinite(id.std(i)))) {
       s += fmt::format("  {:<4} = not identifiable from these data (std {})\n", info.name,
-                       id.std(i) > 0.0 ? "infinite" : "0: the torques are fitted exactly");
+                       std::isnan(id.std(i)) ? "undefined"
+                       : id.std(i) > 0.0     ? "infinite"
+                                             : "0: the torques are fitted exactly");
       continue;
     }
     s += fmt::format("  {:<4} = {:>12.6g} +- {:<10.3g} {:<10} (95 %: {:.6g} .. {:.6g})\n",

@@ -23,11 +23,18 @@ namespace {
 // The signals that end a process by default (SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1,
 // SIGUSR2) are blocked in every thread and taken by one thread that removes the staging folders
 // of this run before the process ends: an interrupted run leaves nothing. A blocked signal is
-// taken even where the shell ignores it (SIGINT and SIGQUIT of a background job).
+// taken even where the shell ignores it (SIGINT and SIGQUIT of a background job); SIGHUP that
+// nohup ignores is left ignored.
 void StartSignalThread() {
   sigset_t set;
   sigemptyset(&set);
   for (const int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2}) {
+    // A hangup that the parent ignores (nohup) stays ignored: the run goes on.
+    struct sigaction current {};
+    if (signal == SIGHUP && ::sigaction(SIGHUP, nullptr, &current) == 0 &&
+        current.sa_handler == SIG_IGN) {
+      continue;
+    }
     sigaddset(&set, signal);
   }
   if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) return;  // then the default: no cleanup

@@ -150,7 +150,8 @@ int LaunchedRanksOnNode() {
 unsigned ThreadsPerRank(unsigned requested) {
   if (requested > 0) return requested;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  return std::max(1u, cores / static_cast<unsigned>(LaunchedRanksOnNode()));
+  // The default never exceeds what a study may run (a machine of 512 hardware threads).
+  return std::clamp(cores / static_cast<unsigned>(LaunchedRanksOnNode()), 1u, kMaxDefaultThreads);
 }
 
 }  // namespace armctl::cluster

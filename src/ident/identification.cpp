@@ -150,7 +150,9 @@ void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Ide
       // singular regressor: the value means nothing.
       id->ill_conditioned = true;
       id->flags.push_back(fmt::format("{}: not identifiable from these data (std {})", info.name,
-                                      s > 0.0 ? "infinite" : "0"));
+                                      std::isnan(s) ? "undefined"
+                                      : s > 0.0     ? "infinite"
+                                                    : "0"));
     } else if (!(3.0 * s < std::abs(v))) {
       id->ill_conditioned = true;
       id->flags.push_back(

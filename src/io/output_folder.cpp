@@ -90,7 +90,10 @@ std::optional<std::set<std::string>> MarkerFiles(const fs::path& p) {
   if (!text.starts_with(kMarkerText)) return std::nullopt;
   std::set<std::string> files;
   const size_t list = text.find(kMarkerFiles);
-  if (list == std::string::npos) files.insert(std::string(kUnlisted));  // an earlier armctl's
+  if (list == std::string::npos) {
+    files.insert(std::string(kUnlisted));  // an earlier armctl's
+    return files;
+  }
   std::istringstream lines(text.substr(list + kMarkerFiles.size()));
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty()) files.insert(line);
@@ -99,8 +102,10 @@ std::optional<std::set<std::string>> MarkerFiles(const fs::path& p) {
 }
 
 // The first entry under `dir` that is not among `files` (regular files, relative paths) nor a
-// folder on the way to one of them, or "" when there is none.
-std::string ForeignEntry(const fs::path& dir, const std::set<std::string>& files) {
+// folder on the way to one of them, or "" when there is none; *unreadable says why `dir` could
+// not be read through (then nothing may be replaced either).
+std::string ForeignEntry(const fs::path& dir, const std::set<std::string>& files,
+                         std::string* unreadable) {
   std::set<std::string> folders;
   for (const std::string& f : files) {
     for (fs::path up = fs::path(f).parent_path(); !up.empty(); up = up.parent_path()) {
@@ -119,7 +124,7 @@ std::string ForeignEntry(const fs::path& dir, const std::set<std::string>& files
                             : fs::is_regular_file(status) && files.contains(relative);
     if (!listed) return relative;
   }
-  if (ec) return fmt::format("(a folder that cannot be read: {})", ec.message());
+  if (ec) *unreadable = ec.message();
   return {};
 }
 
@@ -148,7 +153,14 @@ bool IsReplaceable(const fs::path& dir, std::string* why) {
         "cannot tell them from yours (move or remove the folder)";
     return false;
   }
-  if (const std::string foreign = ForeignEntry(dir, *files); !foreign.empty()) {
+  std::string unreadable;
+  const std::string foreign = ForeignEntry(dir, *files, &unreadable);
+  if (!unreadable.empty()) {
+    *why = fmt::format("cannot be read through ({}): armctl replaces only what it can see",
+                       unreadable);
+    return false;
+  }
+  if (!foreign.empty()) {
     *why = fmt::format(
         "holds {}, which armctl did not write: armctl replaces a folder of its own only when it "
         "holds nothing else (move it, or choose another folder)",
@@ -293,7 +305,8 @@ OutputFolder::OutputFolder(const fs::path& target, std::string what)
   std::error_code ec;
   fs::permissions(staging_, NewFolderPermissions(), ec);
   if (ec) {
-    fs::remove(staging_, ec);
+    std::error_code cleanup;
+    fs::remove(staging_, cleanup);  // our own, empty staging folder
     Unregister(staging_);
     RemoveCreatedParents();
     throw FilesystemError(staging_, fmt::format("cannot set its permissions ({})", ec.message()));
@@ -362,9 +375,13 @@ void OutputFolder::Commit() {
                           fmt::format("cannot move the new folder into place ({})", Errno()));
   }
   // An armctl folder (or an empty one) is there: swap atomically, then remove what came out,
-  // after checking once more that it is armctl's.
+  // after checking once more that it is armctl's. From the swap on, the staging path holds
+  // the folder that was at the target: the signal thread must not remove it.
+  Unregister(staging_);
   if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
-    throw FilesystemError(target_, fmt::format("cannot replace it ({})", Errno()));
+    const std::string reason = Errno();
+    Register(staging_);  // still our staging folder
+    throw FilesystemError(target_, fmt::format("cannot replace it ({})", reason));
   }
   std::string why;
   if (!IsReplaceable(staging_, &why)) {
@@ -376,6 +393,7 @@ void OutputFolder::Commit() {
                                                  "which is now at {} ({})",
                                                  staging_.string(), Errno()));
     }
+    Register(staging_);  // ours again
     throw FilesystemError(target_, why);
   }
   committed_ = true;

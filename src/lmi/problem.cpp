@@ -308,8 +308,13 @@ void SetSolveProgressHook(SolveProgressHook hook) { ProgressHook() = std::move(h
 
 namespace internal {
 
-void ReportSolveProgress(int variables, int iteration) {
-  if (const SolveProgressHook& hook = ProgressHook()) hook(variables, iteration);
+void ReportSolveProgress(int variables, int iteration) noexcept {
+  // Called from the solvers' C code: nothing may unwind through it (a progress line that
+  // cannot be written is not the solve's failure).
+  try {
+    if (const SolveProgressHook& hook = ProgressHook()) hook(variables, iteration);
+  } catch (...) {  // NOLINT(bugprone-empty-catch)
+  }
 }
 
 }  // namespace internal

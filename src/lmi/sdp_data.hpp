@@ -75,6 +75,6 @@ SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
                           const AcceptIterate& accept = {});
 
 /// Reports an iteration of a solve to the hook SetSolveProgressHook set, if any.
-void ReportSolveProgress(int variables, int iteration);
+void ReportSolveProgress(int variables, int iteration) noexcept;
 
 }  // namespace armctl::lmi::internal

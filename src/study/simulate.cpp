@@ -21,7 +21,7 @@ void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t
     throw std::invalid_argument(
         fmt::format("threads: at most {} worker threads (got {})", kMaxThreads, threads));
   }
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  if (threads == 0) threads = std::clamp(std::thread::hardware_concurrency(), 1u, kMaxThreads);
   threads = static_cast<unsigned>(std::min<size_t>(threads, count));
   std::atomic<size_t> next{0};
   std::exception_ptr failure;

@@ -212,6 +212,32 @@ TEST_F(OutputSafetyTest, SignalsLeaveNoTemporaryFolders) {
   }
 }
 
+// nohup's meaning holds: a hangup the parent ignores does not end the run.
+TEST_F(OutputSafetyTest, AnIgnoredHangupIsIgnored) {
+  const std::string cli = testing::CliPath();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::signal(SIGHUP, SIG_IGN);  // as nohup does
+    ::chdir(dir_.c_str());
+    ::freopen("/dev/null", "w", stdout);
+    ::freopen("/dev/null", "w", stderr);
+    ::execl(cli.c_str(), "armctl", "reproduce", "--out", "kept", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 200 && StagingLeftovers(dir_).empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGHUP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  int status = 0;
+  EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the run ended on an ignored SIGHUP";
+  ::kill(pid, SIGTERM);
+  ::waitpid(pid, &status, 0);
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  EXPECT_TRUE(StagingLeftovers(dir_).empty());
+}
+
 TEST_F(OutputSafetyTest, MissingGnuplotIsFoundBeforeAnyWork) {
   const fs::path bin = dir_ / "bin";  // a PATH without gnuplot
   fs::create_directories(bin);

@@ -96,7 +96,11 @@ bool LaunchedByMpi();
 /// cores divided by this, so that ranks on one node do not oversubscribe it.
 int LaunchedRanksOnNode();
 
-/// The worker threads of a rank when the user gave `requested` (0: the default above).
+/// The most threads the default gives a rank: study::kMaxThreads, the bound of every study.
+inline constexpr unsigned kMaxDefaultThreads = 256;
+
+/// The worker threads of a rank when the user gave `requested` (0: the default above, at most
+/// kMaxDefaultThreads).
 unsigned ThreadsPerRank(unsigned requested);
 
 }  // namespace armctl::cluster

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/metrics.hpp"
 #include "armctl/study/closed_loop.hpp"
@@ -75,6 +76,7 @@ std::string ToCsv(const sim::SimulationResult& result);
 /// The most worker threads a study runs per process: a machine has fewer cores, and each
 /// thread reserves its stack (a million threads end in "Resource temporarily unavailable").
 inline constexpr unsigned kMaxThreads = 256;
+static_assert(kMaxThreads == cluster::kMaxDefaultThreads);
 
 /// Runs body(i) for i in [0, count) on `threads` threads (0: all cores), each index once.
 void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t)>& body);
