@@ -29,6 +29,14 @@ configure_file(${top}/src/scenario/embedded_scenarios.cpp.in
 # Line tables are all a finding's stack trace needs; full debug information costs build time.
 set(flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
           -fno-omit-frame-pointer -gline-tables-only -O1)
+
+# What every harness shares: unity files, armctl's headers, the instrumentation.
+function(armctl_fuzz_harness target)
+  armctl_unity(${target})
+  target_include_directories(${target} PRIVATE ${top}/include)
+  target_compile_options(${target} PRIVATE ${flags})
+  target_link_options(${target} PRIVATE ${flags})
+endfunction()
 add_executable(scenario_fuzzer
   scenario_fuzzer.cpp
   ${top}/src/linalg/decompositions.cpp
@@ -58,10 +66,7 @@ add_executable(scenario_fuzzer
 # Four sources per unity file: an edit to one recompiles a quarter of the harness's sources at
 # most (the edit-build loop, docs/development.md).
 set_target_properties(scenario_fuzzer PROPERTIES ARMCTL_UNITY_BATCH 4)
-armctl_unity(scenario_fuzzer)
-target_include_directories(scenario_fuzzer PRIVATE ${top}/include)
-target_compile_options(scenario_fuzzer PRIVATE ${flags})
-target_link_options(scenario_fuzzer PRIVATE ${flags})
+armctl_fuzz_harness(scenario_fuzzer)
 target_link_libraries(scenario_fuzzer PRIVATE Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
                       Boost::headers armctl::dep_lapacke ${CMAKE_DL_LIBS})
 
@@ -74,8 +79,5 @@ add_executable(motion_csv_fuzzer
   ${top}/src/model/base_parameters.cpp
   ${top}/src/ident/identification.cpp
   ${top}/src/ident/motion_data.cpp)
-armctl_unity(motion_csv_fuzzer)
-target_include_directories(motion_csv_fuzzer PRIVATE ${top}/include)
-target_compile_options(motion_csv_fuzzer PRIVATE ${flags})
-target_link_options(motion_csv_fuzzer PRIVATE ${flags})
+armctl_fuzz_harness(motion_csv_fuzzer)
 target_link_libraries(motion_csv_fuzzer PRIVATE Eigen3::Eigen fmt::fmt)

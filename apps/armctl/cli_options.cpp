@@ -35,6 +35,14 @@ std::string WithFlagName(std::string_view message, const std::vector<std::string
   return flag + std::string(message.substr(colon));
 }
 
+namespace {
+
+// A progress line that cannot be written (stderr closed, a full disk) fails nothing: no
+// exception, no error (it may run inside the LMI solvers' C callbacks).
+void WriteProgressLine(const std::string& text) noexcept { (void)std::fputs(text.c_str(), stderr); }
+
+}  // namespace
+
 ProgressLines::ProgressLines(std::string command, double quiet_seconds)
     : command_(std::move(command)),
       quiet_seconds_(quiet_seconds),
@@ -43,9 +51,7 @@ ProgressLines::ProgressLines(std::string command, double quiet_seconds)
 void ProgressLines::operator()(const std::string& line) const {
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
   if (elapsed.count() < quiet_seconds_) return;
-  // A progress line that cannot be written (stderr closed, a full disk) fails nothing.
-  const std::string text = fmt::format("armctl {}: {}\n", command_, line);
-  (void)std::fputs(text.c_str(), stderr);
+  WriteProgressLine(fmt::format("armctl {}: {}\n", command_, line));
 }
 
 void ReportLongLmiSolves() {
@@ -58,10 +64,9 @@ void ReportLongLmiSolves() {
     const std::lock_guard lock(mutex);
     if (now - start < std::chrono::seconds(2) || now - last < std::chrono::seconds(5)) return;
     last = now;
-    const std::string text =
+    WriteProgressLine(
         fmt::format("armctl: solving LMIs ({} variables): iteration {}, {:.0f} s into the run\n",
-                    variables, iteration, std::chrono::duration<double>(now - start).count());
-    (void)std::fputs(text.c_str(), stderr);
+                    variables, iteration, std::chrono::duration<double>(now - start).count()));
   });
 }
 

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -174,27 +175,35 @@ TEST_F(OutputSafetyTest, ConcurrentRunsLeaveOneCompleteReport) {
   EXPECT_TRUE(StagingLeftovers(dir_).empty());
 }
 
+// Starts `armctl reproduce --out OUT` in `dir` with the `ignored` signals ignored (as a shell
+// leaves INT and QUIT for a background job, or nohup HUP) and returns once its staging folder
+// exists. `cli` is read before the fork: the child only execs.
+pid_t StartReproduce(const std::string& cli, const fs::path& dir, const char* out,
+                     std::initializer_list<int> ignored) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    for (const int sig : ignored) ::signal(sig, SIG_IGN);
+    ::chdir(dir.c_str());
+    ::freopen("/dev/null", "w", stdout);
+    ::freopen("/dev/null", "w", stderr);
+    ::execl(cli.c_str(), "armctl", "reproduce", "--out", out, static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; pid > 0 && i < 200 && StagingLeftovers(dir).empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return pid;
+}
+
 // Every signal that ends a process by default (INT, TERM, HUP, QUIT, USR1, USR2): the run
 // removes its staging folder, also where the shell ignores INT and QUIT (a background job's).
 // SIGKILL cannot be caught: the next run removes the stale folder of the dead process.
 TEST_F(OutputSafetyTest, SignalsLeaveNoTemporaryFolders) {
   const std::string cli = testing::CliPath();  // before the fork: the child only execs
   for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGKILL}) {
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      ::signal(SIGINT, SIG_IGN);  // as `armctl ... &` from a script
-      ::signal(SIGQUIT, SIG_IGN);
-      ::chdir(dir_.c_str());
-      ::freopen("/dev/null", "w", stdout);
-      ::freopen("/dev/null", "w", stderr);
-      ::execl(cli.c_str(), "armctl", "reproduce", "--out", "killed", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    // Wait until the staging folder exists, then signal.
-    for (int i = 0; i < 200 && StagingLeftovers(dir_).empty(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    // INT and QUIT ignored, as for `armctl ... &` from a script.
+    const pid_t pid = StartReproduce(cli, dir_, "killed", {SIGINT, SIGQUIT});
+    ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     ::kill(pid, sig);
     int status = 0;
@@ -215,19 +224,8 @@ TEST_F(OutputSafetyTest, SignalsLeaveNoTemporaryFolders) {
 // nohup's meaning holds: a hangup the parent ignores does not end the run.
 TEST_F(OutputSafetyTest, AnIgnoredHangupIsIgnored) {
   const std::string cli = testing::CliPath();
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::signal(SIGHUP, SIG_IGN);  // as nohup does
-    ::chdir(dir_.c_str());
-    ::freopen("/dev/null", "w", stdout);
-    ::freopen("/dev/null", "w", stderr);
-    ::execl(cli.c_str(), "armctl", "reproduce", "--out", "kept", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 200 && StagingLeftovers(dir_).empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const pid_t pid = StartReproduce(cli, dir_, "kept", {SIGHUP});  // as nohup does
+  ASSERT_GT(pid, 0);
   ::kill(pid, SIGHUP);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   int status = 0;
