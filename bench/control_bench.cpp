@@ -1,6 +1,8 @@
 // Benchmarks of the linear design algorithms on the thesis arm (4 states, 2 inputs).
 #include <benchmark/benchmark.h>
 
+#include <random>
+
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/pole_placement.hpp"
 #include "armctl/linear/linearization.hpp"
@@ -49,5 +51,25 @@ void BM_PlacePolesComplex(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlacePolesComplex)->Unit(benchmark::kMicrosecond);
+
+// DARE + gain for n = 100 states, m = 10 inputs: a random system with eigenvalues up to about
+// 1.5 (some unstable), Q = I, R = I; scipy's solve_discrete_are on the same matrices is timed by
+// bench/python/riccati_bench.py.
+void BM_DiscreteLqrN100(benchmark::State& state) {
+  const Eigen::Index n = 100, m = 10;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd A(n, n), B(n, m);
+  for (Eigen::Index k = 0; k < A.size(); ++k) A.data()[k] = normal(rng) * 1.5 / 10.0;
+  for (Eigen::Index k = 0; k < B.size(); ++k) B.data()[k] = normal(rng);
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(m, m);
+  for (auto _ : state) {
+    auto r = armctl::control::DiscreteLqr(A, B, Q, R);
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.K.data());
+  }
+}
+BENCHMARK(BM_DiscreteLqrN100)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -25,32 +25,14 @@ void CheckPair(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
 }
 
-// PBH rank test of [A - lambda I, B] at each eigenvalue of A. Real eigenvalues are tested in
-// real arithmetic (several times cheaper than the complex SVD).
+// PBH rank test of [A - lambda I, B] at each eigenvalue of A.
 std::vector<PbhEigenvalueTest> PbhTests(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                         double relative_tolerance) {
-  const Eigen::Index n = A.rows();
-  Eigen::MatrixXd AB(n, n + B.cols());
-  AB << A, B;
-  const double scale = std::max(AB.norm(), std::numeric_limits<double>::min());
   const Eigen::VectorXcd eig = A.eigenvalues();
   std::vector<PbhEigenvalueTest> tests;
-  tests.reserve(static_cast<size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    PbhEigenvalueTest t;
-    t.eigenvalue = eig(i);
-    if (eig(i).imag() == 0.0) {
-      Eigen::MatrixXd pencil = AB;
-      pencil.leftCols(n).diagonal().array() -= eig(i).real();
-      t.min_singular_value = pencil.jacobiSvd().singularValues()(n - 1);
-    } else {
-      Eigen::MatrixXcd pencil = AB.cast<std::complex<double>>();
-      pencil.leftCols(n).diagonal().array() -= eig(i);
-      t.min_singular_value = pencil.jacobiSvd().singularValues()(n - 1);
-    }
-    t.relative_min_singular_value = t.min_singular_value / scale;
-    t.passes = t.relative_min_singular_value > relative_tolerance;
-    tests.push_back(t);
+  tests.reserve(static_cast<size_t>(A.rows()));
+  for (Eigen::Index i = 0; i < eig.size(); ++i) {
+    tests.push_back(PbhTestAt(A, B, eig(i), relative_tolerance));
   }
   return tests;
 }
@@ -82,6 +64,30 @@ StructuralTest Analyze(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen
 }
 
 }  // namespace
+
+PbhEigenvalueTest PbhTestAt(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                            const Eigen::Ref<const Eigen::MatrixXd>& B,
+                            const std::complex<double>& lambda, double relative_tolerance) {
+  // Real eigenvalues are tested in real arithmetic (several times cheaper than the complex SVD).
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd AB(n, n + B.cols());
+  AB << A, B;
+  const double scale = std::max(AB.norm(), std::numeric_limits<double>::min());
+  PbhEigenvalueTest t;
+  t.eigenvalue = lambda;
+  if (lambda.imag() == 0.0) {
+    Eigen::MatrixXd pencil = AB;
+    pencil.leftCols(n).diagonal().array() -= lambda.real();
+    t.min_singular_value = pencil.jacobiSvd().singularValues()(n - 1);
+  } else {
+    Eigen::MatrixXcd pencil = AB.cast<std::complex<double>>();
+    pencil.leftCols(n).diagonal().array() -= lambda;
+    t.min_singular_value = pencil.jacobiSvd().singularValues()(n - 1);
+  }
+  t.relative_min_singular_value = t.min_singular_value / scale;
+  t.passes = t.relative_min_singular_value > relative_tolerance;
+  return t;
+}
 
 std::vector<PbhEigenvalueTest> PbhControllabilityTests(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                                        const Eigen::Ref<const Eigen::MatrixXd>& B,

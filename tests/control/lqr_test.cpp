@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "armctl/linalg/decompositions.hpp"
@@ -95,7 +96,10 @@ TEST_F(LqrThesisTest, Klqr2) {
   EXPECT_NEAR(re[3], -0.3459, 1e-3);
 }
 
-TEST_F(LqrThesisTest, BalancingIsWhatMakesKlqr1Accurate) {
+// Klqr1's Q spans 1e9 .. 1e3: balanced, the Schur solution alone is accurate; unbalanced, it
+// is not, and the Newton steps that a residual above 10 n eps triggers repair it. Either way
+// the gain returned is accurate.
+TEST_F(LqrThesisTest, Klqr1IsAccurateBalancedOrNot) {
   const MatrixXd Q = (1e9 * Eigen::Vector4d(1, 1, 1e-6, 1e-6)).asDiagonal();
   LqrOptions plain;
   plain.balance = false;
@@ -103,7 +107,9 @@ TEST_F(LqrThesisTest, BalancingIsWhatMakesKlqr1Accurate) {
   const LqrResult balanced = Lqr(sys.A, sys.B, Q, R);
   ASSERT_TRUE(unbalanced.ok() && balanced.ok());
   const MatrixXd ref = RefinedGain(sys.A, sys.B, Q, R, balanced.K);
-  EXPECT_LT(MaxRelativeEntryError(balanced.K, ref), MaxRelativeEntryError(unbalanced.K, ref));
+  EXPECT_LT(MaxRelativeEntryError(balanced.K, ref), 1e-9);
+  EXPECT_LT(MaxRelativeEntryError(unbalanced.K, ref), 1e-9);
+  EXPECT_LT(balanced.relative_residual, 10.0 * 4 * std::numeric_limits<double>::epsilon());
 }
 
 TEST(LqrTest, DoubleIntegratorClosedForm) {

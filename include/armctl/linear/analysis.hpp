@@ -41,6 +41,11 @@ struct PbhEigenvalueTest {
   bool passes = false;                       ///< relative value above the tolerance
 };
 
+/// The PBH test of (A, B) at one eigenvalue `lambda` of A (shapes as below, not checked).
+PbhEigenvalueTest PbhTestAt(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                            const Eigen::Ref<const Eigen::MatrixXd>& B,
+                            const std::complex<double>& lambda, double relative_tolerance = 1e-10);
+
 /// The PBH test of (A, B) at every eigenvalue of A, with sigma_min relative to ||[A B]||_F.
 /// @throws std::invalid_argument on shapes.
 std::vector<PbhEigenvalueTest> PbhControllabilityTests(const Eigen::Ref<const Eigen::MatrixXd>& A,
