@@ -184,6 +184,7 @@ armctl_add_test(control_test
   control/lqr_test.cpp
   control/riccati_benchmarks_test.cpp
   control/pole_placement_test.cpp
+  control/placement_benchmarks_test.cpp
   control/observer_design_test.cpp)
 
 armctl_add_test(sim_test

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -118,6 +119,127 @@ MatrixXcd AdmissibleSubspace(const MatrixXd& A, const MatrixXd& U1, const cplx& 
   return MatrixXcd(qr.householderQ()).rightCols(m);
 }
 
+// The poles in a canonical order, and each one's conjugate partner (itself when real): complex
+// pairs first, each as (a + ib, a - ib) with b > 0, by real part then imaginary part; then the
+// real poles in increasing order. The placement sees only this order, so any permutation of
+// the same poles gives the same gain, to the bit.
+struct CanonicalPoles {
+  VectorXcd poles;
+  std::vector<Eigen::Index> pair_of;
+};
+
+CanonicalPoles Canonicalize(const VectorXcd& given) {
+  std::vector<cplx> upper, real;
+  for (Eigen::Index i = 0; i < given.size(); ++i) {
+    if (given(i).imag() > 0.0) upper.push_back(given(i));
+    if (given(i).imag() == 0.0) real.push_back(given(i));
+  }
+  const auto by_parts = [](const cplx& a, const cplx& b) {
+    return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
+  };
+  std::sort(upper.begin(), upper.end(), by_parts);
+  std::sort(real.begin(), real.end(), by_parts);
+  CanonicalPoles c;
+  c.poles.resize(given.size());
+  Eigen::Index k = 0;
+  for (const cplx& p : upper) {
+    c.pair_of.push_back(k + 1);
+    c.pair_of.push_back(k);
+    c.poles(k++) = p;
+    c.poles(k++) = std::conj(p);  // CheckRequest made sure the conjugate was given
+  }
+  for (const cplx& p : real) {
+    c.pair_of.push_back(k);
+    c.poles(k++) = p;
+  }
+  return c;
+}
+
+// Eigenvectors in real form: a pair lambda = a + ib with x = u + iv gives the columns (u, v).
+MatrixXd RealForm(const MatrixXcd& X, const std::vector<Eigen::Index>& pair_of) {
+  MatrixXd Xr = X.real();
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    const Eigen::Index k = pair_of[static_cast<size_t>(j)];
+    if (k > j) Xr.col(k) = X.col(j).imag();
+  }
+  return Xr;
+}
+
+// The real block diagonal with the poles as eigenvalues: a, or [[a, b], [-b, a]] for a pair
+// a +- ib, matching RealForm's columns.
+MatrixXd RealBlockDiagonal(const VectorXcd& poles, const std::vector<Eigen::Index>& pair_of) {
+  const auto n = poles.size();
+  MatrixXd L = MatrixXd::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index k = pair_of[static_cast<size_t>(j)];
+    L(j, j) = poles(j).real();
+    if (k > j) {
+      L(j, k) = poles(j).imag();
+      L(k, j) = -poles(j).imag();
+    }
+  }
+  return L;
+}
+
+// The real unit vector of span(S) (S real, orthonormal columns) most aligned with a complex
+// y = yr + i yi, whose phase is arbitrary: x = S c maximising (yr'x)^2 + (yi'x)^2, i.e. c the
+// top eigenvector of cr cr' + ci ci' (cr = S'yr, ci = S'yi), which is [cr ci] w for w the top
+// eigenvector of the 2 x 2 Gram matrix of cr and ci, w = (cos t, sin t) in closed form. Taking
+// Re(S'y) alone vanishes when y is nearly imaginary.
+Eigen::VectorXcd BestRealVector(const MatrixXd& S, const Eigen::VectorXcd& y) {
+  const Eigen::VectorXd cr = S.transpose() * y.real();
+  const Eigen::VectorXd ci = S.transpose() * y.imag();
+  const double t = 0.5 * std::atan2(2.0 * cr.dot(ci), cr.squaredNorm() - ci.squaredNorm());
+  return (S * (std::cos(t) * cr + std::sin(t) * ci)).cast<cplx>();
+}
+
+// KNV method 0: the eigenvector of each (leading) pole in its admissible subspace, replaced in
+// turn by the projection onto that subspace of the direction orthogonal to all the others,
+// until |det X| (unit columns) stops growing. Repeated poles start from different basis
+// vectors of their common subspace.
+MatrixXcd SweepEigenvectors(const MatrixXd& A, const MatrixXd& U1, const VectorXcd& poles,
+                            const std::vector<Eigen::Index>& pair_of, int m,
+                            const PlacementOptions& options, int* iterations) {
+  const auto n = A.rows();
+  const auto leads = [&](Eigen::Index j) { return pair_of[static_cast<size_t>(j)] >= j; };
+  const auto set = [&](MatrixXcd* X, Eigen::Index j, const Eigen::VectorXcd& x) {
+    X->col(j) = x / x.norm();
+    if (pair_of[static_cast<size_t>(j)] != j) {
+      X->col(pair_of[static_cast<size_t>(j)]) = X->col(j).conjugate();
+    }
+  };
+  std::vector<MatrixXcd> S(static_cast<size_t>(n));
+  MatrixXcd X(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (!leads(j)) continue;
+    S[static_cast<size_t>(j)] = AdmissibleSubspace(A, U1, poles(j), m);
+    int earlier = 0;
+    for (Eigen::Index k = 0; k < j; ++k) earlier += SamePole(poles(k), poles(j));
+    set(&X, j, S[static_cast<size_t>(j)].col(earlier % m));
+  }
+  double det = std::abs(X.determinant());
+  for (*iterations = 0; *iterations < options.max_iterations;) {
+    ++*iterations;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (!leads(j)) continue;
+      MatrixXcd others(n, n - 1);
+      others << X.leftCols(j), X.rightCols(n - j - 1);
+      const Eigen::HouseholderQR<MatrixXcd> qr(others);
+      const Eigen::VectorXcd y = MatrixXcd(qr.householderQ()).col(n - 1);
+      const MatrixXcd& Sj = S[static_cast<size_t>(j)];
+      const Eigen::VectorXcd x = poles(j).imag() == 0.0 ? BestRealVector(Sj.real(), y)
+                                                        : Eigen::VectorXcd(Sj * (Sj.adjoint() * y));
+      if (x.norm() > 1e-12) set(&X, j, x);
+    }
+    // Converged once |det X| is positive and grows by less than the tolerance.
+    const double new_det = std::abs(X.determinant());
+    const bool converged = new_det > 0.0 && new_det - det <= options.tolerance * new_det;
+    det = new_det;
+    if (converged) break;
+  }
+  return X;
+}
+
 }  // namespace
 
 const char* ToString(PlacementStatus status) {
@@ -165,7 +287,6 @@ PlacementResult PlacePoles(const Eigen::Ref<const MatrixXd>& A_in,
                            const PlacementOptions& options) {
   CheckShapes(A_in, B_in, poles_in);
   const MatrixXd A = A_in, B = B_in;
-  const VectorXcd poles = poles_in;
   const auto n = A.rows();
   const int m = static_cast<int>(B.cols());
 
@@ -176,98 +297,40 @@ PlacementResult PlacePoles(const Eigen::Ref<const MatrixXd>& A_in,
   const int rank_b = linear::NumericalRank(B).rank;
   if (rank_b < m) {
     return Refuse(PlacementStatus::kRankDeficientB,
-                  fmt::format("B must have full column rank (rank {} of {})", rank_b, m), poles);
+                  fmt::format("B must have full column rank (rank {} of {})", rank_b, m), poles_in);
   }
-  if (auto refusal = CheckRequest(A, B, poles, rank_b)) return *refusal;
+  if (auto refusal = CheckRequest(A, B, poles_in, rank_b)) return *refusal;
   const MatrixXd U0 = U.leftCols(m);
   const MatrixXd U1 = U.rightCols(n - m);
 
-  // Pole j's partner: its conjugate (the next unused one), or itself when real. Each complex
-  // pair is handled through its first member; the second stays the conjugate.
-  std::vector<Eigen::Index> partner(static_cast<size_t>(n), -1);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (partner[static_cast<size_t>(j)] >= 0) continue;
-    partner[static_cast<size_t>(j)] = j;
-    if (poles(j).imag() == 0.0) continue;
-    for (Eigen::Index k = j + 1; k < n; ++k) {
-      if (partner[static_cast<size_t>(k)] < 0 && SamePole(std::conj(poles(j)), poles(k))) {
-        partner[static_cast<size_t>(j)] = k;
-        partner[static_cast<size_t>(k)] = j;
-        break;
-      }
-    }
-  }
-  auto leads = [&](Eigen::Index j) { return partner[static_cast<size_t>(j)] >= j; };
+  // The poles in one canonical order, so that the gain does not depend on the order given.
+  const CanonicalPoles canonical = Canonicalize(poles_in);
+  const VectorXcd& poles = canonical.poles;
 
-  // Admissible subspaces, and a first eigenvector per pole: repeated poles start from
-  // different basis vectors of their (common) subspace.
-  std::vector<MatrixXcd> S(static_cast<size_t>(n));
-  MatrixXcd X(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (!leads(j)) continue;
-    S[static_cast<size_t>(j)] = AdmissibleSubspace(A, U1, poles(j), m);
-    int earlier = 0;
-    for (Eigen::Index k = 0; k < j; ++k) earlier += SamePole(poles(k), poles(j));
-    X.col(j) = S[static_cast<size_t>(j)].col(earlier % m);
-    if (partner[static_cast<size_t>(j)] != j)
-      X.col(partner[static_cast<size_t>(j)]) = X.col(j).conjugate();
-  }
-
-  // KNV method 0: replace each eigenvector by the projection onto S_j of the direction
-  // orthogonal to all the others, until |det X| stops growing.
+  // Closed-loop eigenvectors in real form: any basis when B is square (one solution:
+  // K = B^-1 (A - M)), else KNV's sweeps in the admissible subspaces.
   PlacementResult r;
-  r.requested = poles;
-  double det = std::abs(X.determinant());
-  for (r.iterations = 0; r.iterations < options.max_iterations;) {
-    ++r.iterations;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      if (!leads(j) || m == 0) continue;
-      MatrixXcd others(n, n - 1);
-      others << X.leftCols(j), X.rightCols(n - j - 1);
-      const Eigen::HouseholderQR<MatrixXcd> qr(others);
-      const Eigen::VectorXcd y = MatrixXcd(qr.householderQ()).col(n - 1);
-      const MatrixXcd& Sj = S[static_cast<size_t>(j)];
-      Eigen::VectorXcd coeff = Sj.adjoint() * y;
-      if (poles(j).imag() == 0.0) coeff = coeff.real().cast<cplx>();  // keep x_j real
-      const Eigen::VectorXcd x = Sj * coeff;
-      if (x.norm() < 1e-12) continue;
-      X.col(j) = x / x.norm();
-      if (partner[static_cast<size_t>(j)] != j)
-        X.col(partner[static_cast<size_t>(j)]) = X.col(j).conjugate();
-    }
-    const double new_det = std::abs(X.determinant());
-    const bool converged = new_det - det <= options.tolerance * std::max(new_det, 1e-300);
-    det = new_det;
-    if (converged) break;
-  }
+  r.requested = poles_in;
+  const MatrixXd Xr =
+      m == n
+          ? MatrixXd::Identity(n, n)
+          : RealForm(SweepEigenvectors(A, U1, poles, canonical.pair_of, m, options, &r.iterations),
+                     canonical.pair_of);
+  const MatrixXd Lr = RealBlockDiagonal(poles, canonical.pair_of);
 
-  // Real form: a pair lambda = a + ib with x = u + iv gives columns (u, v) and the block
-  // [[a, b], [-b, a]]; then the closed loop M = X Lambda X^-1 and K = Z^-1 U0' (A - M).
-  MatrixXd Xr(n, n), Lr = MatrixXd::Zero(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index k = partner[static_cast<size_t>(j)];
-    if (k == j) {
-      Xr.col(j) = X.col(j).real();
-      Lr(j, j) = poles(j).real();
-    } else if (k > j) {
-      const double a = poles(j).real(), b = poles(j).imag();
-      Xr.col(j) = X.col(j).real();
-      Xr.col(k) = X.col(j).imag();
-      Lr(j, j) = a;
-      Lr(j, k) = b;
-      Lr(k, j) = -b;
-      Lr(k, k) = a;
-    }
-  }
+  // The closed loop M = Xr Lr Xr^-1, then K = Z^-1 U0' (A - M).
   const Eigen::PartialPivLU<MatrixXd> lu(Xr.transpose());
-  if (!(lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
+  if (!Xr.allFinite() || !(lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
     return Refuse(
         PlacementStatus::kFailed,
         fmt::format("closed-loop eigenvectors are linearly dependent (rcond {:.2g})", lu.rcond()),
-        poles);
+        poles_in);
   }
   const MatrixXd M = lu.solve((Xr * Lr).transpose()).transpose();  // M Xr = Xr Lr
   r.K = Z.triangularView<Eigen::Upper>().solve(U0.transpose() * (A - M));
+  if (!r.K.allFinite()) {
+    return Refuse(PlacementStatus::kFailed, "the gain has non-finite entries", poles_in);
+  }
   const Eigen::JacobiSVD<MatrixXd> svd(Xr);
   r.eigenvector_condition =
       svd.singularValues()(0) / svd.singularValues()(svd.singularValues().size() - 1);
