@@ -44,7 +44,10 @@ struct PlacementResult {
 /// the family of MATLAB's place and scipy's place_poles: closed-loop eigenvectors are chosen in
 /// the admissible subspaces S_j = ker U1'(A - lambda_j I) to make the eigenvector matrix as
 /// well conditioned as the sweeps achieve, then K = Z^-1 U0' (A - X Lambda X^-1).
-/// Real poles and complex-conjugate pairs; each pole at most rank(B) times.
+/// Real poles and complex-conjugate pairs in any order: they are sorted into one canonical order
+/// first, so every permutation of the same poles gives the same gain, to the bit. Each pole at
+/// most rank(B) times. A square B (m = n) has one solution, K = B^-1 (A - M). A returned gain
+/// is finite; its achieved poles are reported (max_relative_error, warnings).
 /// @throws std::invalid_argument on wrong shapes or non-finite entries; the refusals of
 ///         PlacementStatus are returned.
 PlacementResult PlacePoles(const Eigen::Ref<const Eigen::MatrixXd>& A,
