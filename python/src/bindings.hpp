@@ -30,6 +30,16 @@ std::string ShapeOf(const Array& a);
 /// `name` and the shapes otherwise.
 Eigen::VectorXd VectorArg(const Array& a, pybind11::ssize_t n, const char* name);
 
+/// A real matrix argument: an array-like of booleans, integers or floats (a scalar is 1 x 1, a
+/// vector a column). @throws pybind11::type_error (TypeError) naming `name` for complex, object
+/// or non-numeric data (numpy's own cast would drop an imaginary part with only a warning), and
+/// std::invalid_argument (ValueError) for more than 2 dimensions.
+Eigen::MatrixXd RealMatrixArg(const pybind11::handle& obj, const char* name);
+
+/// A vector of real or complex numbers (a scalar is one entry). @throws pybind11::type_error
+/// naming `name` for object or non-numeric data, std::invalid_argument for more than 1 dimension.
+Eigen::VectorXcd ComplexVectorArg(const pybind11::handle& obj, const char* name);
+
 /// A JSON value as the Python object json.loads would give (dict, list, float, int, str, None).
 pybind11::object ToPython(const nlohmann::json& j);
 

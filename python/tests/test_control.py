@@ -85,9 +85,10 @@ def test_place_puts_the_poles_where_asked(seed):
 
 
 def test_place_refuses_a_pole_more_often_than_rank_b():
+    # An impossible request, not a numerical failure: ValueError with the reason.
     A = np.array([[0.0, 1.0], [2.0, 0.0]])
     B = np.array([[0.0], [1.0]])
-    with pytest.raises(armctl.NumericalError):
+    with pytest.raises(ValueError, match="repeated 2 times, more than rank"):
         armctl.place(A, B, [-1.0, -1.0])
 
 
