@@ -137,7 +137,8 @@ void BindControl(py::module_& m) {
       "at most rank(B) times. Raises TypeError for complex or non-numeric A or B, ValueError\n"
       "on wrong shapes or an impossible request (pole count, unpaired complex pole, a pole\n"
       "repeated more than rank(B) times, B rank deficient), NumericalError when the poles\n"
-      "cannot be placed ((A, B) not controllable, eigenvectors dependent).");
+      "cannot be placed ((A, B) not controllable, eigenvectors dependent, an achieved pole\n"
+      "farther than 1e-6 relative from its target).");
   m.def(
       "ctrb",
       [](const py::object& A, const py::object& B) {

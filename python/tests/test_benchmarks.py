@@ -59,6 +59,22 @@ def residual(kind, a, b, q, r, x):
     return np.abs(a.T @ xa - x + q - a.T @ xb @ np.linalg.solve(r + b.T @ xb, xb.T @ a)).max()
 
 
+def relative_residual(kind, a, b, q, r, x):
+    """||Riccati(x)||_F over the sum of its terms' norms (lqr.hpp's measure)."""
+    if kind == "c":
+        atx = a.T @ x
+        quad = (x @ b) @ np.linalg.solve(r, b.T @ x)
+        res = atx + atx.T - quad + q
+        scale = 2 * np.linalg.norm(atx) + np.linalg.norm(quad) + np.linalg.norm(q)
+    else:
+        atxa = a.T @ x @ a
+        quad = (a.T @ x @ b) @ np.linalg.solve(r + b.T @ x @ b, b.T @ x @ a)
+        res = atxa - x - quad + q
+        scale = (np.linalg.norm(atxa) + np.linalg.norm(x) + np.linalg.norm(quad)
+                 + np.linalg.norm(q))
+    return np.linalg.norm(res) / scale
+
+
 @pytest.mark.parametrize("kind, case", real_cases(),
                          ids=lambda v: v["name"] if isinstance(v, dict) else v)
 def test_a_riccati_success_meets_scipys_bar(kind, case):
@@ -73,6 +89,9 @@ def test_a_riccati_success_meets_scipys_bar(kind, case):
         if not result.ok:
             return
     assert result.ok, (case["name"], result.status, result.message)
+    # The relative residual, recomputed here, is under armctl's bar on every success (scipy's
+    # test has no bar on carex7, 12, 17, 19).
+    assert relative_residual(kind, a, b, q, r, result.P) <= 1e-10, case["name"]
     ours = residual(kind, a, b, q, r, result.P)
     if case["bar"] is not None:
         assert ours <= case["bar"], (case["name"], ours, case["bar"])
@@ -96,6 +115,17 @@ def test_complex_object_and_text_arrays_are_a_type_error_naming_the_argument(fun
         args[argument].flat[0] = bad
     with pytest.raises(TypeError, match=f": {argument}: expected a real matrix"):
         function(**args)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda z: armctl.place(np.eye(2), np.ones((2, 1)) * z, [-1, -2]), "place: B"),
+    (lambda z: armctl.ctrb(np.eye(2) * z, np.ones((2, 1))), "ctrb: A"),
+    (lambda z: armctl.obsv(np.eye(2), np.ones((1, 2)) * z), "obsv: C"),
+    (lambda z: armctl.c2d(np.eye(2) * z, np.ones((2, 1)), 0.1), "c2d: A"),
+])
+def test_the_other_control_functions_refuse_complex_matrices(call, name):
+    with pytest.raises(TypeError, match=f"{name}: expected a real matrix"):
+        call(1 + 1j)
 
 
 def test_place_takes_complex_poles_but_not_a_complex_system():

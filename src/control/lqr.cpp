@@ -163,11 +163,13 @@ LqrResult Diagnose(const MatrixXd& A, const MatrixXd& B, Time time, LqrResult re
   for (Eigen::Index i = 0; i < eig.size(); ++i) {
     if (Classify(eig(i), time) == PoleRegion::kStable) continue;
     if (const linear::PbhEigenvalueTest t = linear::PbhTestAt(A, B, eig(i)); !t.passes) {
-      return Refuse(
-          LqrStatus::kNotStabilizable,
-          fmt::format("(A, B) is not stabilisable: the mode at {} is uncontrollable "
-                      "(PBH sigma_min/||[A B]||_F = {:.2g})",
-                      linear::FormatComplex(t.eigenvalue), t.relative_min_singular_value));
+      LqrResult r =
+          Refuse(LqrStatus::kNotStabilizable,
+                 fmt::format("(A, B) is not stabilisable: the mode at {} is uncontrollable "
+                             "(PBH sigma_min/||[A B]||_F = {:.2g})",
+                             linear::FormatComplex(t.eigenvalue), t.relative_min_singular_value));
+      r.relative_residual = refusal.relative_residual;
+      return r;
     }
   }
   return refusal;
@@ -184,9 +186,12 @@ struct Weights {
 };
 
 Weights ScaleWeights(const MatrixXd& Q, const MatrixXd& R, const MatrixXd& N, bool enabled) {
-  const double q = Q.norm(), r = R.norm();
+  const double q = Q.stableNorm(), r = R.stableNorm();
   double s = 1.0;
-  if (enabled && q > 0.0 && r > 0.0) s = std::exp2(std::round(0.5 * std::log2(q * r)));
+  // log2 of each (q * r could overflow or underflow).
+  if (enabled && q > 0.0 && r > 0.0) {
+    s = std::exp2(std::round(0.5 * (std::log2(q) + std::log2(r))));
+  }
   return {Q / s, R / s, N / s, s};
 }
 
@@ -242,7 +247,7 @@ Eigen::VectorXd Balance(Eigen::Index n, MatrixXd* H, MatrixXd* J) {
     E(i) = std::exp2(std::round(0.5 * (std::log2(d(n + i)) - std::log2(d(i)))));
   }
   Eigen::VectorXd T(H->rows());
-  T << E, E.cwiseInverse(), d.tail(H->rows() - 2 * n);
+  T << E, E.cwiseInverse(), d.tail(H->rows() - 2 * n).cwiseInverse();
   const MatrixXd scale = T * T.cwiseInverse().transpose();  // T_i / T_j
   *H = H->cwiseProduct(scale);
   if (J->size() > 0) *J = J->cwiseProduct(scale);
@@ -287,8 +292,14 @@ ReducedPencil Reduce(const MatrixXd& A, const MatrixXd& B, const Weights& w, Tim
 
 // eig(A - BK): Eigen's EigenSolver on small matrices (the thesis's 4 x 4: a LAPACK call's
 // workspace queries cost more than the solve), LAPACK from 32 states (several times faster).
+// NaN entries when the eigenvalue iteration fails (CheckSolution refuses them).
 Eigen::VectorXcd ClosedLoopPoles(const MatrixXd& Ac) {
-  return Ac.rows() < 32 ? Eigen::VectorXcd(Ac.eigenvalues()) : internal::Eigenvalues(Ac);
+  if (Ac.rows() >= 32) return internal::Eigenvalues(Ac);
+  const Eigen::EigenSolver<MatrixXd> eig(Ac, false);
+  if (eig.info() != Eigen::Success) {
+    return Eigen::VectorXcd::Constant(Ac.rows(), std::numeric_limits<double>::quiet_NaN());
+  }
+  return eig.eigenvalues();
 }
 
 // The gain of a solution P and the Riccati residual's relative size.
@@ -390,7 +401,11 @@ std::optional<LqrResult> CheckSolution(const LqrResult& r, Time time, double max
     const std::complex<double> z = r.closed_loop_poles(i);
     const BoundaryDistance d = DistanceToBoundary(z, time);
     const char* boundary = time == Time::kContinuous ? "imaginary axis" : "unit circle";
-    if (d.distance <= -d.margin) {
+    if (!std::isfinite(d.distance)) {
+      return Refuse(LqrStatus::kNoStabilizingSolution,
+                    "the closed-loop eigenvalues could not be computed (non-finite)");
+    }
+    if (!(d.distance > -d.margin)) {
       return Refuse(LqrStatus::kNoStabilizingSolution,
                     fmt::format("the computed gain leaves the closed-loop pole {} unstable "
                                 "({:.2g} outside the {})",
@@ -409,7 +424,7 @@ std::optional<LqrResult> CheckSolution(const LqrResult& r, Time time, double max
       }
     }
     margin = std::max(margin, bound);
-    if (d.distance <= margin) {
+    if (!(d.distance > margin)) {
       return Refuse(LqrStatus::kMarginal,
                     fmt::format("the closed loop is marginal: pole {} lies {:.2g} from the {} "
                                 "(inside by less than the margin {:.2g})",
@@ -474,7 +489,8 @@ LqrResult Solve(const Eigen::Ref<const MatrixXd>& A_in, const Eigen::Ref<const M
   // The gain, the residual and the closed loop, then the acceptance check.
   GainAndResidual g = GainOf(A, B, Q, R, N, P, time);
   if (!g.gain_defined) {
-    return Refuse(LqrStatus::kRNotPositiveDefinite, "R + B'PB is not positive definite");
+    return Diagnose(A, B, time,
+                    Refuse(LqrStatus::kRNotPositiveDefinite, "R + B'PB is not positive definite"));
   }
   if (!g.K.allFinite()) return fail("the gain has non-finite entries");
   if (g.relative_residual > RefineAbove(n)) Refine(A, B, Q, R, N, time, 3, &P, &g);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "armctl/linalg/decompositions.hpp"
@@ -85,20 +86,35 @@ std::optional<PlacementResult> CheckRequest(const MatrixXd& A, const MatrixXd& B
   return std::nullopt;
 }
 
-// Fills in achieved poles, errors and warnings; the status becomes success.
+// Fills in achieved poles, errors and warnings; the status becomes success when every pole is
+// within the acceptance bar, else kInaccurate naming the worst one.
 void Finish(const MatrixXd& A, const MatrixXd& B, const PlacementOptions& options,
             PlacementResult* r) {
   r->achieved = MatchPoles(r->requested, (A - B * r->K).eigenvalues());
   r->max_relative_error = 0.0;
+  Eigen::Index worst = 0;
   for (Eigen::Index i = 0; i < r->requested.size(); ++i) {
     const double err =
         std::abs(r->achieved(i) - r->requested(i)) / std::max(1.0, std::abs(r->requested(i)));
-    r->max_relative_error = std::max(r->max_relative_error, err);
+    // A NaN error is the worst there is.
+    if (!(err <= r->max_relative_error)) {
+      r->max_relative_error = std::isnan(err) ? std::numeric_limits<double>::infinity() : err;
+      worst = i;
+    }
     if (err > options.warn_relative_error) {
       r->warnings.push_back(fmt::format(
           "pole {} placed at {}, more than {:.0f}% away", linear::FormatComplex(r->requested(i)),
           linear::FormatComplex(r->achieved(i)), 100.0 * options.warn_relative_error));
     }
+  }
+  if (!(r->max_relative_error <= options.max_relative_error)) {
+    r->status = PlacementStatus::kInaccurate;
+    r->message = fmt::format(
+        "pole {} is placed at {}: relative error {:.2g}, above the bar {:.2g} (eigenvector "
+        "condition {:.2g})",
+        linear::FormatComplex(r->requested(worst)), linear::FormatComplex(r->achieved(worst)),
+        r->max_relative_error, options.max_relative_error, r->eigenvector_condition);
+    return;
   }
   r->status = PlacementStatus::kSuccess;
 }
@@ -128,11 +144,14 @@ struct CanonicalPoles {
   std::vector<Eigen::Index> pair_of;
 };
 
-CanonicalPoles Canonicalize(const VectorXcd& given) {
-  std::vector<cplx> upper, real;
+// nullopt when a pole with a positive imaginary part has no partner among the ones with a
+// negative imaginary part (SamePole of its conjugate), or the other way round: a pole with a
+// tiny imaginary part is its own conjugate to CheckRequest's tolerance, but not a pair.
+std::optional<CanonicalPoles> Canonicalize(const VectorXcd& given) {
+  std::vector<cplx> upper, lower, real;
   for (Eigen::Index i = 0; i < given.size(); ++i) {
-    if (given(i).imag() > 0.0) upper.push_back(given(i));
-    if (given(i).imag() == 0.0) real.push_back(given(i));
+    const cplx p = given(i);
+    (p.imag() > 0.0 ? upper : p.imag() < 0.0 ? lower : real).push_back(p);
   }
   const auto by_parts = [](const cplx& a, const cplx& b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
@@ -141,17 +160,26 @@ CanonicalPoles Canonicalize(const VectorXcd& given) {
   std::sort(real.begin(), real.end(), by_parts);
   CanonicalPoles c;
   c.poles.resize(given.size());
+  std::vector<bool> used(lower.size(), false);
   Eigen::Index k = 0;
   for (const cplx& p : upper) {
+    size_t partner = lower.size();
+    for (size_t j = 0; j < lower.size() && partner == lower.size(); ++j) {
+      if (!used[j] && SamePole(std::conj(p), lower[j])) partner = j;
+    }
+    if (partner == lower.size()) return std::nullopt;
+    used[partner] = true;
     c.pair_of.push_back(k + 1);
     c.pair_of.push_back(k);
     c.poles(k++) = p;
-    c.poles(k++) = std::conj(p);  // CheckRequest made sure the conjugate was given
+    c.poles(k++) = std::conj(p);
   }
+  if (upper.size() != lower.size()) return std::nullopt;
   for (const cplx& p : real) {
     c.pair_of.push_back(k);
     c.poles(k++) = p;
   }
+  if (k != given.size()) return std::nullopt;
   return c;
 }
 
@@ -258,6 +286,8 @@ const char* ToString(PlacementStatus status) {
       return "not controllable";
     case PlacementStatus::kFailed:
       return "placement failed";
+    case PlacementStatus::kInaccurate:
+      return "poles not placed accurately";
   }
   return "?";
 }
@@ -304,7 +334,14 @@ PlacementResult PlacePoles(const Eigen::Ref<const MatrixXd>& A_in,
   const MatrixXd U1 = U.rightCols(n - m);
 
   // The poles in one canonical order, so that the gain does not depend on the order given.
-  const CanonicalPoles canonical = Canonicalize(poles_in);
+  const std::optional<CanonicalPoles> sorted = Canonicalize(poles_in);
+  if (!sorted) {
+    return Refuse(PlacementStatus::kUnpairedComplexPole,
+                  "a complex pole has no exact conjugate partner (poles with an imaginary part "
+                  "below 1e-10 relative must be given as real)",
+                  poles_in);
+  }
+  const CanonicalPoles& canonical = *sorted;
   const VectorXcd& poles = canonical.poles;
 
   // Closed-loop eigenvectors in real form: any basis when B is square (one solution:

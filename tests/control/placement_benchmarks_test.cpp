@@ -57,9 +57,9 @@ std::vector<Request> LoadRequests() {
   return out;
 }
 
-// The largest relative distance between the requested poles and eig(A - BK), matched one to
-// one by trying every assignment (n <= 11: greedy matching by nearest first, then checked both
-// ways so that a wrong match cannot hide an error).
+// The largest relative distance between the requested poles and eig(A - BK): matched one to one
+// greedily (MatchPoles), and each achieved pole's distance to its nearest requested one too, so
+// that a wrong match cannot hide an error.
 double PlacementError(const Request& r, const MatrixXd& K) {
   const VectorXcd achieved = (r.A - r.B * K).eigenvalues();
   const VectorXcd matched = MatchPoles(r.poles, achieved);
@@ -87,7 +87,8 @@ TEST(PlacementBenchmarksTest, EveryPlaceableRequestIsPlacedWithAFiniteGain) {
       continue;
     }
     ++placeable;
-    ASSERT_TRUE(p.ok()) << r.name << ": " << p.message;
+    EXPECT_TRUE(p.ok()) << r.name << ": " << p.message;
+    if (!p.ok()) continue;
     ASSERT_TRUE(p.K.allFinite()) << r.name;
     // car-near-axis asks for poles 1e-6 apart on a 7e6-conditioned eigenvector basis.
     EXPECT_LE(PlacementError(r, p.K), r.name == "car-near-axis" ? 1e-8 : 1e-11) << r.name;
@@ -98,8 +99,8 @@ TEST(PlacementBenchmarksTest, EveryPlaceableRequestIsPlacedWithAFiniteGain) {
   EXPECT_GE(placed, 16);
 }
 
-// The same poles in any order give the same gain, to the bit: every permutation for n <= 5,
-// 30 random ones above.
+// The same poles in any order give the same gain, to the bit: every permutation for n <= 5
+// (up to 120), 30 random ones above.
 TEST(PlacementBenchmarksTest, TheGainDoesNotDependOnThePolesOrder) {
   std::mt19937 rng(5);
   for (const Request& r : LoadRequests()) {
@@ -109,7 +110,7 @@ TEST(PlacementBenchmarksTest, TheGainDoesNotDependOnThePolesOrder) {
     std::vector<Eigen::Index> order(static_cast<size_t>(r.poles.size()));
     std::iota(order.begin(), order.end(), 0);
     const bool all = r.poles.size() <= 5;
-    for (int trial = 0; trial < 30; ++trial) {
+    for (int trial = 0; trial < (all ? 120 : 30); ++trial) {
       if (all ? !std::next_permutation(order.begin(), order.end()) : false) break;
       if (!all) std::shuffle(order.begin(), order.end(), rng);
       VectorXcd permuted(r.poles.size());
@@ -120,6 +121,30 @@ TEST(PlacementBenchmarksTest, TheGainDoesNotDependOnThePolesOrder) {
       EXPECT_EQ(p.K, base.K) << r.name << " trial " << trial;
     }
   }
+}
+
+// A pole with an imaginary part below CheckRequest's tolerance is its own conjugate there but
+// not a pair: refused as unpaired, never read past the end (it was, before the canonical order
+// paired poles by the sign of their imaginary part).
+TEST(PlacementBenchmarksTest, NearlyRealPolesAreRefusedNotMisread) {
+  const MatrixXd A = MatrixXd::Identity(2, 2), B = MatrixXd::Identity(2, 2);
+  VectorXcd twice_upper(2), lower_and_real(2);
+  twice_upper << std::complex<double>(-1, 1e-11), std::complex<double>(-1, 1e-11);
+  lower_and_real << std::complex<double>(-1, -1e-12), -1.0;
+  for (const VectorXcd& poles : {twice_upper, lower_and_real}) {
+    const PlacementResult p = PlacePoles(A, B, poles);
+    EXPECT_EQ(p.status, PlacementStatus::kUnpairedComplexPole) << p.message;
+  }
+}
+
+// An achieved pole farther than the bar from its target is kInaccurate, never a success.
+TEST(PlacementBenchmarksTest, APoleOffTheBarIsRefused) {
+  const Request r = LoadRequests().front();
+  PlacementOptions strict;
+  strict.max_relative_error = 1e-300;
+  const PlacementResult p = PlacePoles(r.A, r.B, r.poles, strict);
+  EXPECT_EQ(p.status, PlacementStatus::kInaccurate) << p.message;
+  EXPECT_NE(p.message.find("above the bar"), std::string::npos) << p.message;
 }
 
 }  // namespace

@@ -90,15 +90,19 @@ Matrix Residual(const Matrix& A, const Matrix& B, const Matrix& Q, const Matrix&
 
 double LargestEntry(const MatrixXcd& M) { return M.cwiseAbs().maxCoeff(); }
 
-// Newton's iteration in long double from a stabilising P0: each step solves the Lyapunov
-// (continuous) or Stein (discrete) equation of the closed loop by its Kronecker form, and is
-// kept only while it lowers the long-double residual.
+// Newton's iteration in long double: each step solves the Lyapunov (continuous) or Stein
+// (discrete) equation of the closed loop by its Kronecker form, and is kept only while it
+// lowers the long-double residual. It starts from P0 * (1 + 1e-6), away from the solution under
+// test (Newton converges to the stabilising solution from any stabilising start), so the
+// reference is the iteration's, not P0's digits; `steps_taken` says how many steps it kept.
 MatrixXld NewtonReference(const MatrixXd& A_in, const MatrixXd& B_in, const MatrixXd& Q_in,
-                          const MatrixXd& R_in, const MatrixXd& P0, Time time, int steps = 8) {
+                          const MatrixXd& R_in, const MatrixXd& P0, Time time,
+                          int* steps_taken = nullptr, int steps = 10) {
   const MatrixXld A = A_in.cast<long double>(), B = B_in.cast<long double>();
   const MatrixXld Q = Q_in.cast<long double>(), R = R_in.cast<long double>();
   const auto n = A.rows();
-  MatrixXld P = P0.cast<long double>();
+  MatrixXld P = P0.cast<long double>() * (1.0L + 1e-6L);
+  if (steps_taken) *steps_taken = 0;
   for (int s = 0; s < steps; ++s) {
     const MatrixXld K =
         time == Time::kContinuous
@@ -130,6 +134,7 @@ MatrixXld NewtonReference(const MatrixXd& A_in, const MatrixXd& B_in, const Matr
     };
     if (!next.allFinite() || !(size(next) < size(P))) break;
     P = next;
+    if (steps_taken) ++*steps_taken;
   }
   return P;
 }
@@ -206,14 +211,27 @@ TEST_P(CollectionTest, IndefiniteWeightsAreRefusedByDefault) {
   }
 }
 
-// Forward error of P against the long-double Newton reference, for n <= 9.
+// Forward error of P against the long-double Newton reference, for n <= 9; DAREX 12 against its
+// closed form instead (with A = [0 a; 0 0], B = e2, Q = I, R = 1 the equation gives p12 = 0,
+// p11 = 1, p22 = 1 + a^2; Newton's Stein operator there, with a = 1e6, is too ill conditioned
+// even in long double to improve on a start 1e-6 away).
 TEST_P(CollectionTest, ForwardErrorAgainstLongDoubleNewton) {
   for (const Case& c : cases) {
     if (c.complex || c.A.rows() > 9) continue;
     const LqrResult r = Solve(c);
     if (!r.ok()) continue;
-    const MatrixXld ref =
-        NewtonReference(c.A.real(), c.B.real(), c.Q.real(), c.R.real(), r.P, GetParam());
+    MatrixXld ref;
+    if (c.name == "darex12") {
+      const long double a = c.A(0, 1).real();
+      ref = MatrixXld::Zero(2, 2);
+      ref(0, 0) = 1.0L;
+      ref(1, 1) = 1.0L + a * a;
+    } else {
+      int steps = 0;
+      ref =
+          NewtonReference(c.A.real(), c.B.real(), c.Q.real(), c.R.real(), r.P, GetParam(), &steps);
+      EXPECT_GE(steps, 1) << c.name << ": the reference did not move from its start";
+    }
     const double err = static_cast<double>((r.P.cast<long double>() - ref).norm() / ref.norm());
     // DAREX 14 (B = 1e-8 e1, P ~ 3e7) is ill conditioned: SciPy's error there is 1.8e-8 too.
     const double bound = c.name == "darex14" ? 1e-7 : 1e-11;

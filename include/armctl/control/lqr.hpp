@@ -5,9 +5,10 @@
 // (continuous time, R well conditioned: Laub's Schur method) or of the extended
 // Hamiltonian/symplectic pencil (Arnold & Laub 1984), which tolerates a singular or
 // ill-conditioned R and a cross term N. Before the ordered Schur/QZ (LAPACK dgees/dgges): the
-// weights are scaled by a power of 2 that balances ||Q|| against ||B R^-1 B'|| (the solution
-// scales with them, the gain does not), and the pencil is balanced by a diagonal similarity that
-// keeps its structure, before its input columns are compressed by a QR (as SciPy does).
+// weights are divided by a power of 2 near sqrt(||Q|| ||R||) (the solution scales with them,
+// the gain does not), and the pencil is balanced by a diagonal similarity that keeps its
+// structure, before its input columns are compressed by Householder reflections. Newton steps
+// follow when the residual is above 10 n eps. docs/numerical-core.md has the benchmarks.
 //
 // The check every result passes (documented once here, enforced in lqr.cpp):
 //   - relative residual ||Riccati(P)||_F / (sum of the Frobenius norms of its terms)
@@ -41,7 +42,8 @@ enum class LqrStatus {
   kNotStabilizable,           ///< an unstable mode of A is uncontrollable from B
   kNoStabilizingSolution,     ///< the pencil has eigenvalues on the stability boundary, or the
                               ///< stable subspace is not a graph (e.g. (Q, A) not detectable)
-  kMarginal,                  ///< a closed-loop pole lies within kStabilityMargin of the
+  kMarginal,                  ///< a closed-loop pole lies within its margin (kStabilityMargin or
+                              ///< its own eigenvalue error bound, see above) of the
                               ///< stability boundary: not asymptotically stable to working accuracy
   kInaccurate,                ///< the relative residual is above max_relative_residual
 };
@@ -68,7 +70,8 @@ struct LqrResult {
   LqrStatus status = LqrStatus::kNoStabilizingSolution;
   std::string message;                 ///< empty on success, else one line
   Eigen::MatrixXd K;                   ///< m x n gain, u = -K x
-  Eigen::MatrixXd P;                   ///< n x n stabilising solution, symmetric PSD
+  Eigen::MatrixXd P;                   ///< n x n stabilising solution, symmetric (PSD
+                                       ///< unless allow_indefinite_weights let Q be indefinite)
   Eigen::VectorXcd closed_loop_poles;  ///< eig(A - B K)
   double relative_residual = 0.0;      ///< ||Riccati(P)||_F / sum of the terms' norms
   bool ok() const { return status == LqrStatus::kSuccess; }
@@ -109,7 +112,7 @@ struct ComplexLqrResult {
 /// Lqr and DiscreteLqr for complex A, B, Q, R (and N): Q and R Hermitian, the costs
 /// x^H Q x + 2 Re(x^H N u) + u^H R u. Solved as the real problem of twice the size on
 /// [Re x; Im x] (M = Mr + i Mi becomes [Mr -Mi; Mi Mr]), whose stabilising solution has that
-/// structure; the same checks, on the real problem.
+/// structure; the same checks, on the real problem. options.N, when given, is a real cross term.
 /// @throws std::invalid_argument as the real versions.
 ComplexLqrResult ComplexLqr(const Eigen::Ref<const Eigen::MatrixXcd>& A,
                             const Eigen::Ref<const Eigen::MatrixXcd>& B,

@@ -16,6 +16,7 @@ enum class PlacementStatus {
   kRankDeficientB,       ///< B does not have full column rank
   kNotControllable,      ///< (A, B) not controllable
   kFailed,               ///< the closed loop could not be formed (singular eigenvectors)
+  kInaccurate,           ///< a pole of A - BK is farther than max_relative_error from its target
 };
 
 const char* ToString(PlacementStatus status);
@@ -24,6 +25,9 @@ struct PlacementOptions {
   int max_iterations = 30;           ///< sweeps of the eigenvector update
   double tolerance = 1e-3;           ///< stop when |det X| grows by less than this, relatively
   double warn_relative_error = 0.1;  ///< warn when an achieved pole is farther (as MATLAB)
+  /// The acceptance bar: a gain whose achieved poles are farther than this from the requested
+  /// ones (|achieved - requested| / max(1, |requested|)) is kInaccurate, not a success.
+  double max_relative_error = 1e-6;
 };
 
 struct PlacementResult {
@@ -47,7 +51,7 @@ struct PlacementResult {
 /// Real poles and complex-conjugate pairs in any order: they are sorted into one canonical order
 /// first, so every permutation of the same poles gives the same gain, to the bit. Each pole at
 /// most rank(B) times. A square B (m = n) has one solution, K = B^-1 (A - M). A returned gain
-/// is finite; its achieved poles are reported (max_relative_error, warnings).
+/// is finite and places every pole within options.max_relative_error (else kInaccurate).
 /// @throws std::invalid_argument on wrong shapes or non-finite entries; the refusals of
 ///         PlacementStatus are returned.
 PlacementResult PlacePoles(const Eigen::Ref<const Eigen::MatrixXd>& A,

@@ -6,7 +6,7 @@ DAREX: the discrete-time companion, SPC 95_23 (Abels & Benner's DAREX for the SL
 Both with their default parameters, in the order and selection of SciPy's own test suite
 (scipy/linalg/tests/test_solvers.py), together with SciPy's accuracy bar for each case: the
 largest absolute entry of the residual that SciPy's test accepts (None where SciPy's test marks
-the case as a known failure). The four CAREX cases that SciPy reads from .npz files (6, 15, 18,
+the case as a known failure). The five CAREX cases that SciPy reads from .npz files (6, 15, 18,
 19, 20) are not written out here: tests load them from the installed SciPy package.
 
 Running this file writes benchmarks.json beside it (read by the C++ tests); the Python tests check
