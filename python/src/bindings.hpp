@@ -26,6 +26,11 @@ using Array = pybind11::array_t<double, pybind11::array::c_style | pybind11::arr
 /// "(4,)", "(5, 3)": an array's shape as numpy prints it.
 std::string ShapeOf(const Array& a);
 
+/// An array argument of real numbers as float64 (C order): numpy's bool, integer and float
+/// data. @throws pybind11::type_error (TypeError) naming `name` for complex, object or
+/// non-numeric data, which numpy's own cast would truncate with only a warning.
+Array RealArrayArg(const pybind11::handle& obj, const char* name);
+
 /// A vector argument of exactly n entries. @throws std::invalid_argument (ValueError) naming
 /// `name` and the shapes otherwise.
 Eigen::VectorXd VectorArg(const Array& a, pybind11::ssize_t n, const char* name);

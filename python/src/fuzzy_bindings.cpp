@@ -57,9 +57,9 @@ void BindFuzzy(py::module_& m) {
           })
       .def(
           "weights",
-          [](const TsModel& t, const Array& x) {
+          [](const TsModel& t, const py::object& x) {
             Eigen::VectorXd h(t.rules());
-            t.Weights(Eigen::Vector4d(VectorArg(x, 4, "x")), h.data());
+            t.Weights(Eigen::Vector4d(VectorArg(RealArrayArg(x, "x"), 4, "x")), h.data());
             return h;
           },
           py::arg("x"), "h(x): the rules' normalised weights at the state x (4,).")
@@ -68,9 +68,9 @@ void BindFuzzy(py::module_& m) {
       });
   m.def(
       "ts_model",
-      [](const model::ArmParameters& p, const Array& box, const std::string& kind) {
-        return std::make_shared<TsModel>(p, KindOf(kind),
-                                         Eigen::Vector4d(VectorArg(box, 4, "box")));
+      [](const model::ArmParameters& p, const py::object& box, const std::string& kind) {
+        return std::make_shared<TsModel>(
+            p, KindOf(kind), Eigen::Vector4d(VectorArg(RealArrayArg(box, "box"), 4, "box")));
       },
       py::arg("p"), py::arg("box"), py::arg("kind") = "exact",
       "The TS model of the arm over |q1| <= box[0], |q2| <= box[1] (< pi/2), |dq1| <= box[2],\n"
@@ -103,8 +103,8 @@ void BindFuzzy(py::module_& m) {
   m.def(
       "pdc_design",
       [](const TsModel& model, double decay, const std::string& conditions,
-         std::optional<double> input_bound, const std::optional<Array>& x0,
-         std::optional<double> gain_bound, bool state_bounds) {
+         std::optional<double> input_bound, const py::object& x0, std::optional<double> gain_bound,
+         bool state_bounds) {
         if (!(decay >= 0.0) || !std::isfinite(decay)) {
           throw std::invalid_argument(fmt::format("decay: must be >= 0 (got {})", decay));
         }
@@ -112,7 +112,7 @@ void BindFuzzy(py::module_& m) {
         o.decay = decay;
         o.conditions = ConditionsOf(conditions);
         o.input_bound = input_bound;
-        if (x0) o.x0 = Eigen::Vector4d(VectorArg(*x0, 4, "x0"));
+        if (!x0.is_none()) o.x0 = Eigen::Vector4d(VectorArg(RealArrayArg(x0, "x0"), 4, "x0"));
         o.gain_bound = gain_bound;
         o.state_bounds = state_bounds;
         o.lmi = study::FuzzyLmiOptions();

@@ -19,7 +19,9 @@ namespace {
 
 // f(p, x, u) for one state (x (4,), u (2,)) or a batch (x (N, 4), u (N, 2) or (2,)): (4,) or
 // (N, 4). The batch loop runs without the GIL.
-py::array ForwardDynamicsPy(const model::ArmParameters& p, const Array& x, const Array& u) {
+py::array ForwardDynamicsPy(const model::ArmParameters& p, const py::object& x_in,
+                            const py::object& u_in) {
+  const Array x = RealArrayArg(x_in, "x"), u = RealArrayArg(u_in, "u");
   if (x.ndim() == 1) {
     if (x.shape(0) != 4) {
       throw std::invalid_argument("x: expected shape (4,) or (N, 4), got " + ShapeOf(x));
@@ -103,8 +105,8 @@ void BindModel(py::module_& m) {
 
   m.def(
       "mass_matrix",
-      [](const model::ArmParameters& p, const Array& q) {
-        const Eigen::VectorXd qv = VectorArg(q, 2, "q");
+      [](const model::ArmParameters& p, const py::object& q) {
+        const Eigen::VectorXd qv = VectorArg(RealArrayArg(q, "q"), 2, "q");
         return Eigen::MatrixXd(model::MassMatrix(p, Eigen::Vector2d(qv)));
       },
       py::arg("p"), py::arg("q"),
@@ -115,9 +117,10 @@ void BindModel(py::module_& m) {
         "u (N, 2) or (2,) for all -> (N, 4), computed without the GIL.");
   m.def(
       "linearize",
-      [](const model::ArmParameters& p, const std::optional<Array>& q0) {
-        const Eigen::Vector2d q =
-            q0 ? Eigen::Vector2d(VectorArg(*q0, 2, "q0")) : Eigen::Vector2d::Zero();
+      [](const model::ArmParameters& p, const py::object& q0) {
+        const Eigen::Vector2d q = q0.is_none()
+                                      ? Eigen::Vector2d::Zero()
+                                      : Eigen::Vector2d(VectorArg(RealArrayArg(q0, "q0"), 2, "q0"));
         const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(p, q);
         return py::make_tuple(lin.sys.A, lin.sys.B);
       },

@@ -56,6 +56,10 @@ pybind11::array NumericArray(const pybind11::handle& obj, const char* name, cons
 
 }  // namespace
 
+Array RealArrayArg(const pybind11::handle& obj, const char* name) {
+  return Array::ensure(NumericArray(obj, name, "biuf", "real numbers"));
+}
+
 Eigen::MatrixXd RealMatrixArg(const pybind11::handle& obj, const char* name) {
   const pybind11::array a = NumericArray(obj, name, "biuf", "a real matrix");
   if (a.ndim() > 2) {

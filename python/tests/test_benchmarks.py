@@ -168,3 +168,19 @@ def test_placement_places_what_scipys_yt_places(request_):
     yt = scipy.signal.place_poles(A, B, poles, method="YT", maxiter=1000)
     # As robust as YT's to a small factor (KNV's method 0 and YT optimise different measures).
     assert eigenvector_condition(A, B, K) <= 4 * eigenvector_condition(A, B, yt.gain_matrix)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda z: armctl.forward_dynamics(armctl.ArmParameters(), np.zeros(4) * z, np.zeros(2)),
+     "x"),
+    (lambda z: armctl.forward_dynamics(armctl.ArmParameters(), np.zeros(4), np.zeros(2) * z),
+     "u"),
+    (lambda z: armctl.mass_matrix(armctl.ArmParameters(), np.zeros(2) * z), "q"),
+    (lambda z: armctl.linearize(armctl.ArmParameters(), np.zeros(2) * z), "q0"),
+    (lambda z: armctl.ts_model(armctl.ArmParameters(), np.full(4, 0.5) * z), "box"),
+])
+def test_the_model_functions_refuse_complex_states(call, name):
+    # numpy's float64 cast would drop the imaginary part with only a ComplexWarning.
+    with pytest.raises(TypeError, match=f"^{name}: expected real numbers"):
+        call(1 + 1j)
+    call(1.0)  # the same call with real data works
