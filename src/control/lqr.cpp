@@ -305,7 +305,6 @@ Eigen::VectorXcd ClosedLoopPoles(const MatrixXd& Ac) {
 // The gain of a solution P and the Riccati residual's relative size.
 struct GainAndResidual {
   MatrixXd K;
-  MatrixXd residual;  // the Riccati residual matrix of P (the Newton steps' right-hand side)
   double relative_residual = 0.0;
   bool gain_defined = true;  // false: R + B'PB is not positive definite (discrete)
 };
@@ -313,7 +312,7 @@ struct GainAndResidual {
 GainAndResidual GainOf(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                        const MatrixXd& N, const MatrixXd& P, Time time) {
   GainAndResidual g;
-  MatrixXd& residual = g.residual;
+  MatrixXd residual;
   double scale = 0.0;
   if (time == Time::kContinuous) {
     // K = R^-1 (B'P + N'); residual A'P + PA - (PB + N) K + Q.
@@ -355,7 +354,11 @@ void Refine(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Matri
   const MatrixXd I = MatrixXd::Identity(n, n);
   for (int step = 0; step < steps; ++step) {
     const MatrixXd Ac = A - B * g->K;
-    const MatrixXd E = 0.5 * (g->residual + g->residual.transpose());
+    MatrixXd E =
+        time == Time::kContinuous
+            ? MatrixXd(A.transpose() * *P + *P * A - (*P * B + N) * g->K + Q)
+            : MatrixXd(A.transpose() * *P * A - *P - (A.transpose() * *P * B + N) * g->K + Q);
+    E = (0.5 * (E + E.transpose())).eval();
     MatrixXd D;
     bool solved = false;
     if (time == Time::kContinuous) {
