@@ -19,6 +19,10 @@ namespace {
 using Eigen::MatrixXd;
 using model::Vector4d;
 
+// A Lyapunov matrix whose eigenvalues span more than this ratio is singular to working
+// precision for CertifyLevel (a margin of 1e4 over 1 / eps, not a tuning knob).
+constexpr double kMinRelativeEigenvalue = 1e-12;
+
 // The fraction of each bound's square the LMIs leave unused.
 constexpr double kBoundRoom = 1e-3;
 // The solver's own re-check of the bounds: they need only hold to its accuracy there, since the
@@ -295,6 +299,20 @@ Certificate CertifyStateFeedback(const model::ArmParameters& arm,
 
 Certificate CertifyLevel(const model::ArmParameters& arm, const Eigen::Matrix<double, 2, 4>& K,
                          const Eigen::Matrix4d& P, const ArmLimits& limits, double tolerance) {
+  // A P singular to working precision (an LQR with Q ~ 0 has a rank-deficient Riccati P) has
+  // level sets that are not bounded, and an inverse of rounding noise: no estimate.
+  const Eigen::VectorXd lambda =
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(MatrixXd(P), Eigen::EigenvaluesOnly).eigenvalues();
+  if (!(lambda.minCoeff() > kMinRelativeEigenvalue * lambda.maxCoeff())) {
+    Certificate out;
+    out.status = lmi::LmiStatus::kNumericalTrouble;
+    out.method = "the given P (an LQR's Riccati solution)";
+    out.message = fmt::format(
+        "the given P is not positive definite to working precision (eigenvalues {:.3g} to "
+        "{:.3g}): its level sets are not bounded",
+        lambda.minCoeff(), lambda.maxCoeff());
+    return out;
+  }
   const MatrixXd Pinv = MatrixXd(P).inverse();  // the inverse CheckEllipsoid uses
   // The level set's bounding box at level c (a hair wider, so that the set is inside it to
   // rounding; the vertices over a wider box are conservative), clipped to the limits' box.

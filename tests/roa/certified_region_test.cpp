@@ -250,5 +250,17 @@ TEST(CertifiedRegionTest, PdcRegionHoldsOnTheArmAndTheThesisModelIsRefused) {
   EXPECT_NE(refused.message.find("exact"), std::string::npos) << refused.message;
 }
 
+
+TEST(CertifiedRegionTest, RiccatiLevelRefusesASingularP) {
+  // An LQR with Q ~ 0 (the thesis's lqr2): its Riccati P has two eigenvalues of rounding size,
+  // its level sets are unbounded cylinders. A status, never a NaN box or a throw.
+  const study::ControllerDesign d = Designed("weak");
+  Eigen::Matrix4d P = Eigen::Vector4d(1e3, 20.0, 1e-15, 1e-17).asDiagonal();
+  const Certificate c = CertifyLevel(model::ArmParameters{}, *d.K(), P, ArmLimits{});
+  EXPECT_FALSE(c.ok());
+  EXPECT_NE(c.message.find("not positive definite to working precision"), std::string::npos)
+      << c.message;
+}
+
 }  // namespace
 }  // namespace armctl::roa
