@@ -363,6 +363,14 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
   Stack(files, Eigen::Vector2d::Ones(), id.block, &A, &b);
+  // Finite derivatives can still overflow in the regressor (squared velocities of angles of
+  // 1e300): bad data, not an estimate.
+  if (!A.allFinite() || !b.allFinite()) {
+    throw DataError(fmt::format(
+        "{}: the dynamics' regressor overflows: the angles, velocities or torques are not those "
+        "of a motion (radians, N m)",
+        data.front().source));
+  }
   const Eigen::Vector2d ols_rms = JointRms(LeastSquares(A, b).residual);
   // Stage 3: each joint weighted by its residual level (a floor keeps noise-free data finite).
   const double floor = 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
