@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "armctl/demand.hpp"
 #include "armctl/io/output_folder.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"
 #include "armctl/report/figures.hpp"
@@ -167,6 +168,8 @@ namespace armctl::cli {
 Failure FailureOf(const std::exception_ptr& error) {
   try {
     std::rethrow_exception(error);
+  } catch (const armctl::InternalError& e) {
+    return {kInternalError, fmt::format("internal error: please report it: {}", e.what()), true};
   } catch (const std::invalid_argument& e) {
     return {kBadInput, fmt::format("error: {}", e.what()), false};
   } catch (const armctl::io::FilesystemError& e) {
