@@ -58,7 +58,7 @@ void BM_LibraryStep16RulePdcWithFuzzyObserver(benchmark::State& state) {
       scenario::ParseScenario(bench::kExportScenarioText, bench::kExportScenarioName);
   const study::ControllerDesign c = study::DesignController(s.plant, *s.FindController("pdc16"));
   const study::ObserverDesign o = study::DesignObserver(s.plant, *s.FindObserver("tso16"));
-  const fuzzy::PdcController controller(c.fuzzy()->ts_model, c.fuzzy()->fuzzy.F);
+  const fuzzy::PdcController controller(c.pdc()->ts_model, c.pdc()->fuzzy.F);
   const auto observer = study::DigitalObserver(o, 1e-3);
   model::Vector4d xhat = model::Vector4d::Zero(), previous = model::Vector4d::Zero();
   Eigen::Vector2d u = Eigen::Vector2d::Zero();

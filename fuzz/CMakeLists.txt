@@ -51,6 +51,7 @@ add_executable(scenario_fuzzer
   ${top}/src/control/lqr.cpp
   ${top}/src/control/ordered_qz.cpp
   ${top}/src/control/pole_placement.cpp
+  ${top}/src/control/pd_gravity.cpp
   ${top}/src/control/observer_design.cpp
   ${top}/src/fuzzy/names.cpp
   ${top}/src/fuzzy/ts_model.cpp

@@ -13,9 +13,11 @@
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
+#include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/overloaded.hpp"
 #include "armctl/scenario/scenario.hpp"
 
 namespace {
@@ -42,35 +44,51 @@ Eigen::VectorXcd Poles(const armctl::scenario::PlaceSpec& k, std::optional<doubl
   return (k.poles * *T).array().exp().matrix();
 }
 
+// Every design but the LMI ones (slow: the fuzzer would test the SDP solver's time), by one
+// visit over each spec's kind: a kind added to the scenario without a case here does not build.
 void DesignLinear(const armctl::scenario::Scenario& s) {
   namespace sc = armctl::scenario;
   namespace ctl = armctl::control;
+  using armctl::Overloaded;
   for (const sc::ControllerSpec& spec : s.controllers) {
-    if (spec.kind.index() == 2) continue;  // the fuzzy kind: not linear
     const auto lin = armctl::linear::LinearizeAtConfiguration(s.plant, spec.at);
     if (!lin.sys.A.allFinite() || !lin.sys.B.allFinite()) Abort("non-finite linearisation");
     const Model m = DesignModel(lin, spec.sample_time);
-    if (const auto* lqr = std::get_if<sc::LqrSpec>(&spec.kind)) {
-      ctl::LqrOptions o;
-      o.N = lqr->N;
-      (void)(spec.sample_time ? ctl::DiscreteLqr(m.A, m.B, lqr->Q, lqr->R, o)
-                              : ctl::Lqr(m.A, m.B, lqr->Q, lqr->R, o));
-    } else {
-      (void)ctl::PlacePoles(m.A, m.B, Poles(std::get<sc::PlaceSpec>(spec.kind), spec.sample_time));
-    }
+    std::visit(Overloaded{[&](const sc::LqrSpec& lqr) {
+                            ctl::LqrOptions o;
+                            o.N = lqr.N;
+                            (void)(spec.sample_time ? ctl::DiscreteLqr(m.A, m.B, lqr.Q, lqr.R, o)
+                                                    : ctl::Lqr(m.A, m.B, lqr.Q, lqr.R, o));
+                          },
+                          [&](const sc::PlaceSpec& place) {
+                            (void)ctl::PlacePoles(m.A, m.B, Poles(place, spec.sample_time));
+                          },
+                          [&](const sc::PdGravitySpec& pd) {
+                            const ctl::PdGains g =
+                                pd.gains ? *pd.gains
+                                         : ctl::PdGainsFromBandwidth(s.plant, spec.at, pd.bandwidth,
+                                                                     pd.damping);
+                            (void)ctl::DesignPdGravity(lin, g);
+                          },
+                          [](const sc::TsPdcSpec&) {}},
+               spec.kind);
   }
   for (const sc::ObserverSpec& spec : s.observers) {
-    if (spec.kind.index() == 2) continue;
     const auto lin = armctl::linear::LinearizeAtConfiguration(s.plant, spec.at);
     const Model m = DesignModel(lin, spec.sample_time);
-    if (const auto* lqr = std::get_if<sc::LqrSpec>(&spec.kind)) {
-      (void)(spec.sample_time ? ctl::DiscreteLqrObserver(m.A, m.C, lqr->Q, lqr->R, spec.form)
-                              : ctl::LqrObserver(m.A, m.C, lqr->Q, lqr->R));
-    } else {
-      const Eigen::VectorXcd poles = Poles(std::get<sc::PlaceSpec>(spec.kind), spec.sample_time);
-      (void)(spec.sample_time ? ctl::DiscretePlaceObserver(m.A, m.C, poles, spec.form)
-                              : ctl::PlaceObserver(m.A, m.C, poles));
-    }
+    std::visit(Overloaded{[&](const sc::LqrSpec& lqr) {
+                            (void)(spec.sample_time
+                                       ? ctl::DiscreteLqrObserver(m.A, m.C, lqr.Q, lqr.R, spec.form)
+                                       : ctl::LqrObserver(m.A, m.C, lqr.Q, lqr.R));
+                          },
+                          [&](const sc::PlaceSpec& place) {
+                            const Eigen::VectorXcd poles = Poles(place, spec.sample_time);
+                            (void)(spec.sample_time
+                                       ? ctl::DiscretePlaceObserver(m.A, m.C, poles, spec.form)
+                                       : ctl::PlaceObserver(m.A, m.C, poles));
+                          },
+                          [](const sc::TsObserverSpec&) {}},
+               spec.kind);
   }
 }
 

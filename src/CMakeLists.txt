@@ -61,7 +61,7 @@ armctl_module(linear
 # ordered_qz.cpp only (docs/development.md: the edit-build loop).
 armctl_module(control
   SOURCES control/lqr.cpp control/ordered_qz.cpp control/observer_design.cpp
-          control/pole_placement.cpp
+          control/pd_gravity.cpp control/pole_placement.cpp
   MODULES linear platform PRIVATE fmt::fmt armctl::dep_lapacke
   UNITY_BATCH 2)
 armctl_module(lmi
@@ -87,12 +87,15 @@ armctl_module(roa
 armctl_module(scenario
   SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
           scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-  MODULES fuzzy ident model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+  MODULES control fuzzy ident model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
           study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
+          # The strategy kinds, one file each (study/strategies/kinds.hpp).
+          study/strategies/linear_design.cpp study/strategies/lqr.cpp study/strategies/place.cpp
+          study/strategies/pd_gravity.cpp study/strategies/ts_pdc.cpp
   MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(codegen
   SOURCES codegen/c_writer.cpp codegen/export_plan.cpp
@@ -128,8 +131,8 @@ function(armctl_check_layers)
         endif()
       endforeach()
     endwhile()
-    file(GLOB files ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.hpp
-         ${PROJECT_SOURCE_DIR}/include/armctl/${module}/*.hpp)
+    file(GLOB_RECURSE files ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
+         ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.hpp ${PROJECT_SOURCE_DIR}/include/armctl/${module}/*.hpp)
     foreach(f IN LISTS files)
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
       file(STRINGS ${f} includes REGEX "^#include \"armctl/[a-z_]+/")

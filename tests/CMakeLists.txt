@@ -53,6 +53,7 @@ armctl_add_test(study_test
   study/sampling_test.cpp
   study/discrete_design_test.cpp
   study/identification_test.cpp
+  study/pd_gravity_strategy_test.cpp
   study/robustness_test.cpp)
 armctl_add_test(roa_test
   roa/certified_region_test.cpp
@@ -182,6 +183,7 @@ endif()
 
 armctl_add_test(control_test
   control/lqr_test.cpp
+  control/pd_gravity_test.cpp
   control/riccati_benchmarks_test.cpp
   control/pole_placement_test.cpp
   control/placement_benchmarks_test.cpp

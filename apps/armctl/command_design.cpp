@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "armctl/linear/analysis.hpp"
+#include "armctl/overloaded.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/design.hpp"
 #include "cli_common.hpp"
@@ -52,43 +53,70 @@ std::string Warnings(const std::vector<std::string>& warnings) {
 }
 
 std::string ControllerText(const study::ControllerDesign& d) {
-  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
-    return FuzzyText("controller", d.name, d.type(), *f->ts_model, f->fuzzy) + Warnings(d.warnings);
-  }
-  std::string out =
+  // The linear gain's lines (the gain about the operating point and its poles).
+  const auto linear = [&](const std::string& heading) {
+    std::string out = heading;
+    out += FormatMatrix("  K", *d.K(), 4);
+    out += fmt::format("  closed-loop poles{}: {} ({})\n", d.sample_time ? " (z-plane)" : "",
+                       linear::FormatComplexList(*d.closed_loop_poles()),
+                       d.stable ? "stable" : "UNSTABLE");
+    return out;
+  };
+  const std::string linearised =
       fmt::format("controller '{}' ({}, linearised at q = [{}, {}]{})\n", d.name, d.type(),
                   d.linearization.x0(0), d.linearization.x0(1), DiscreteNote(d.sample_time));
-  out += FormatMatrix("  K", *d.K(), 4);
-  out += fmt::format("  closed-loop poles{}: {} ({})\n", d.sample_time ? " (z-plane)" : "",
-                     linear::FormatComplexList(*d.closed_loop_poles()),
-                     d.stable ? "stable" : "UNSTABLE");
-  if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
-    out += fmt::format("  relative Riccati residual: {:.2e}\n", r->relative_residual);
-  } else if (const auto* p = std::get_if<control::PlacementResult>(&d.result)) {
-    out += fmt::format("  eigenvector condition number: {:.4g}, largest pole error: {:.2e}\n",
-                       p->eigenvector_condition, p->max_relative_error);
-  }
-  return out + Warnings(d.warnings);
+  const std::string text = std::visit(
+      Overloaded{[&](const control::LqrResult& r) {
+                   return linear(linearised) +
+                          fmt::format("  relative Riccati residual: {:.2e}\n", r.relative_residual);
+                 },
+                 [&](const control::PlacementResult& p) {
+                   return linear(linearised) +
+                          fmt::format(
+                              "  eigenvector condition number: {:.4g}, largest pole error: "
+                              "{:.2e}\n",
+                              p.eigenvector_condition, p.max_relative_error);
+                 },
+                 [&](const study::FuzzyDesignOn& f) {
+                   return FuzzyText("controller", d.name, d.type(), *f.ts_model, f.fuzzy);
+                 },
+                 [&](const study::PdGravityDesignOn& p) {
+                   const control::PdGains& g = p.pd.gains;
+                   return linear(fmt::format(
+                       "controller '{}' ({}, u = G(q) - Kp (q - q*) - Kd dq, q* = [{}, {}])\n"
+                       "  Kp = diag({:.6g}, {:.6g}) N m/rad, Kd = diag({:.6g}, {:.6g}) N m s/rad\n"
+                       "  the law linearised at q*:\n",
+                       d.name, d.type(), p.pd.target(0), p.pd.target(1), g.kp(0), g.kp(1), g.kd(0),
+                       g.kd(1)));
+                 }},
+      d.result);
+  return text + Warnings(d.warnings);
 }
 
 std::string ObserverText(const study::ObserverDesign& d) {
-  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
-    return FuzzyText("observer", d.name, d.type(), *f->ts_model, f->fuzzy);
-  }
-  const control::ObserverDesign& l = *d.luenberger();
-  std::string out = fmt::format(
-      "observer '{}' ({}, linearised at q = [{}, {}]{})\n", d.name, d.type(), d.linearization.x0(0),
-      d.linearization.x0(1),
-      d.sample_time
-          ? fmt::format("{}, {} form", DiscreteNote(d.sample_time), linear::ToString(d.form))
-          : std::string());
-  out += FormatMatrix("  L", l.L, 4);
-  out += fmt::format("  error poles {}: {} ({})\n", d.sample_time ? "(z-plane)" : "eig(A - LC)",
-                     linear::FormatComplexList(l.poles), d.stable ? "stable" : "UNSTABLE");
-  if (std::string(d.type()) == "lqr") {
-    out += fmt::format("  relative Riccati residual (dual): {:.2e}\n", l.relative_residual);
-  }
-  return out + Warnings(d.warnings);
+  return std::visit(
+      Overloaded{[&](const control::ObserverDesign& l) {
+                   std::string out = fmt::format(
+                       "observer '{}' ({}, linearised at q = [{}, {}]{})\n", d.name, d.type(),
+                       d.linearization.x0(0), d.linearization.x0(1),
+                       d.sample_time ? fmt::format("{}, {} form", DiscreteNote(d.sample_time),
+                                                   linear::ToString(d.form))
+                                     : std::string());
+                   out += FormatMatrix("  L", l.L, 4);
+                   out += fmt::format(
+                       "  error poles {}: {} ({})\n", d.sample_time ? "(z-plane)" : "eig(A - LC)",
+                       linear::FormatComplexList(l.poles), d.stable ? "stable" : "UNSTABLE");
+                   // A Riccati design (lqr) has a residual; a placement (place) has none.
+                   if (std::holds_alternative<control::LqrStatus>(l.status)) {
+                     out += fmt::format("  relative Riccati residual (dual): {:.2e}\n",
+                                        l.relative_residual);
+                   }
+                   return out + Warnings(d.warnings);
+                 },
+                 [&](const study::FuzzyDesignOn& f) {
+                   return FuzzyText("observer", d.name, d.type(), *f.ts_model, f.fuzzy);
+                 }},
+      d.result);
 }
 
 int RunDesign(const GlobalOptions& global, const std::string& only, bool json) {

@@ -30,15 +30,14 @@ struct RoaArgs {
 
 std::string EntryText(const study::RoaEntry& e) {
   const int n = static_cast<int>(e.samples.size());
-  const std::string certified = e.certified
-                                    ? fmt::format("volume {:.4g}", e.certified->region->volume)
-                                    : "none (" + e.reason + ")";
-  return fmt::format(
-      "{:<18} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.name, certified,
-      e.converged, n, n > 0 ? 100.0 * e.converged / n : 0.0,
-      e.riccati_level ? fmt::format("; Riccati level {:.4g}, volume {:.4g}",
-                                    e.riccati_level->region->level, e.riccati_level->region->volume)
-                      : "");
+  const std::string certified =
+      e.certified ? fmt::format("volume {:.4g}", e.certified->Volume()) : "none (" + e.reason + ")";
+  return fmt::format("{:<18} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.name,
+                     certified, e.converged, n, n > 0 ? 100.0 * e.converged / n : 0.0,
+                     e.riccati_level
+                         ? fmt::format("; Riccati level {:.4g}, volume {:.4g}",
+                                       e.riccati_level->Level(), e.riccati_level->Volume())
+                         : "");
 }
 
 int RunRoa(const GlobalOptions& global, const RoaArgs& args) {

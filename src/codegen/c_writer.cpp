@@ -12,14 +12,20 @@
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
+#include "armctl/overloaded.hpp"
 
 namespace armctl::codegen {
 
 namespace {
 
+using study::AffineLaw;
 using study::ControllerDesign;
 using study::FuzzyDesignOn;
+using study::LuenbergerLaw;
 using study::ObserverDesign;
+using study::PdcLaw;
+using study::PdGravityLaw;
+using study::TsObserverLaw;
 
 // ---- text helpers ------------------------------------------------------------------------
 
@@ -233,39 +239,14 @@ const char* const kGravityFunction =
 struct Code {
   std::string tables;
   std::string functions;
+  bool gravity = false;  ///< uses @N@_gravity_torque
 };
 
-Code FeedbackCode(const ControllerDesign& c) {
+// u = u0 - K (x - x0).
+Code AffineCode(const AffineLaw& law) {
   Code code;
-  if (const FuzzyDesignOn* f = c.fuzzy()) {
-    code.tables = TsModelCode(*f->ts_model, "ctrl") + RuleTable("F", f->fuzzy.F);
-    code.functions =
-        "/* The PDC: u = G(q) - sum h_i F_i x (fuzzy::PdcController). */\n"
-        "static void @N@_feedback(const @N@_real x[4], @N@_real u[2]) {\n"
-        "  @N@_real h[" +
-        std::to_string(f->ts_model->rules()) +
-        "];\n"
-        "  int i;\n"
-        "  @N@_ctrl_weights(x, h);\n"
-        "  @N@_gravity_torque(@N@_ctrl_gravity, x[0], x[1], u);\n"
-        "  for (i = 0; i < " +
-        std::to_string(f->ts_model->rules()) +
-        "; ++i) {\n"
-        "    if (h[i] != @N@_R(0.0)) {\n"
-        "      const @N@_real (*F)[4] = @N@_F[i];\n"
-        "      const @N@_real f0 = F[0][0] * x[0] + F[0][1] * x[1] + F[0][2] * x[2] + F[0][3] * "
-        "x[3];\n"
-        "      const @N@_real f1 = F[1][0] * x[0] + F[1][1] * x[1] + F[1][2] * x[2] + F[1][3] * "
-        "x[3];\n"
-        "      u[0] -= h[i] * f0;\n"
-        "      u[1] -= h[i] * f1;\n"
-        "    }\n"
-        "  }\n"
-        "}\n";
-    return code;
-  }
-  code.tables = Table("K", "[2][4]", *c.K()) + Table("x0", "[4]", c.linearization.x0) +
-                Table("u0", "[2]", c.linearization.u0);
+  code.tables =
+      Table("K", "[2][4]", *law.K) + Table("x0", "[4]", law.x0) + Table("u0", "[2]", law.u0);
   code.functions =
       "/* Linear state feedback about the operating point: u = u0 - K (x - x0)\n"
       " * (sim::StateFeedbackController). */\n"
@@ -278,6 +259,64 @@ Code FeedbackCode(const ControllerDesign& c) {
       "@N@_K[1][3] * e3);\n"
       "}\n";
   return code;
+}
+
+// u = G(q) - Kp (q - q*) - Kd dq.
+Code PdGravityCode(const PdGravityLaw& law) {
+  const control::PdGravityResult& pd = law.design->pd;
+  Code code;
+  code.gravity = true;
+  code.tables = Table("ctrl_gravity", "[2]", model::GravityCoefficients(law.design->arm)) +
+                Table("kp", "[2]", pd.gains.kp) + Table("kd", "[2]", pd.gains.kd) +
+                Table("target", "[2]", pd.target);
+  code.functions =
+      "/* PD plus gravity compensation: u = G(q) - Kp (q - q*) - Kd dq\n"
+      " * (sim::StateFeedbackController with gravity). */\n"
+      "static void @N@_feedback(const @N@_real x[4], @N@_real u[2]) {\n"
+      "  @N@_gravity_torque(@N@_ctrl_gravity, x[0], x[1], u);\n"
+      "  u[0] -= @N@_kp[0] * (x[0] - @N@_target[0]) + @N@_kd[0] * x[2];\n"
+      "  u[1] -= @N@_kp[1] * (x[1] - @N@_target[1]) + @N@_kd[1] * x[3];\n"
+      "}\n";
+  return code;
+}
+
+// u = G(q) - sum h_i F_i x.
+Code PdcCode(const PdcLaw& law) {
+  const FuzzyDesignOn* f = law.design;
+  Code code;
+  code.gravity = true;
+  code.tables = TsModelCode(*f->ts_model, "ctrl") + RuleTable("F", f->fuzzy.F);
+  code.functions =
+      "/* The PDC: u = G(q) - sum h_i F_i x (fuzzy::PdcController). */\n"
+      "static void @N@_feedback(const @N@_real x[4], @N@_real u[2]) {\n"
+      "  @N@_real h[" +
+      std::to_string(f->ts_model->rules()) +
+      "];\n"
+      "  int i;\n"
+      "  @N@_ctrl_weights(x, h);\n"
+      "  @N@_gravity_torque(@N@_ctrl_gravity, x[0], x[1], u);\n"
+      "  for (i = 0; i < " +
+      std::to_string(f->ts_model->rules()) +
+      "; ++i) {\n"
+      "    if (h[i] != @N@_R(0.0)) {\n"
+      "      const @N@_real (*F)[4] = @N@_F[i];\n"
+      "      const @N@_real f0 = F[0][0] * x[0] + F[0][1] * x[1] + F[0][2] * x[2] + F[0][3] * "
+      "x[3];\n"
+      "      const @N@_real f1 = F[1][0] * x[0] + F[1][1] * x[1] + F[1][2] * x[2] + F[1][3] * "
+      "x[3];\n"
+      "      u[0] -= h[i] * f0;\n"
+      "      u[1] -= h[i] * f1;\n"
+      "    }\n"
+      "  }\n"
+      "}\n";
+  return code;
+}
+
+Code FeedbackCode(const ControllerDesign& c) {
+  return std::visit(Overloaded{[](const AffineLaw& l) { return AffineCode(l); },
+                               [](const PdGravityLaw& l) { return PdGravityCode(l); },
+                               [](const PdcLaw& l) { return PdcCode(l); }},
+                    c.law());
 }
 
 // ---- the observer ----------------------------------------------------------------------------
@@ -483,8 +522,10 @@ ObserverCode FuzzyObserverCode(const ObserverDesign& o, const FuzzyDesignOn& f, 
 }
 
 ObserverCode ObserverCodeOf(const ObserverDesign& o, double T) {
-  if (const FuzzyDesignOn* f = o.fuzzy()) return FuzzyObserverCode(o, *f, T);
-  return LuenbergerCode(o, T);
+  return std::visit(
+      Overloaded{[&](const LuenbergerLaw&) { return LuenbergerCode(o, T); },
+                 [&](const TsObserverLaw& l) { return FuzzyObserverCode(o, *l.design, T); }},
+      o.law());
 }
 
 // ---- the provenance comment ------------------------------------------------------------------
@@ -506,24 +547,48 @@ std::string ControllerText(const ControllerDesign& c, const std::string& toml) {
   std::string s =
       fmt::format("Controller '{}' ({}), as the scenario resolves it:\n", c.name, c.type());
   s += SpecToml(toml, "[[controller]]", c.name);
-  if (const FuzzyDesignOn* f = c.fuzzy()) {
-    const Eigen::Vector4d& box = f->ts_model->box();
-    s += fmt::format(
-        "TS model: {} ({} rules) of the gravity-compensated arm over |q1| <= {:g}, |q2| <= {:g} "
-        "rad,\n|dq1| <= {:g}, |dq2| <= {:g} rad/s: the law is the certified one inside this "
-        "box only.\n",
-        fuzzy::ToString(f->ts_model->kind()), f->ts_model->rules(), box(0), box(1), box(2), box(3));
-    s += CertificateText(f->fuzzy);
-    return s;
-  }
-  s += fmt::format("Gain K (u = u0 - K (x - x0)):\n{}", MatrixText(*c.K()));
-  s += fmt::format("Operating point x0 = [{}], u0 = [{}]\n",
-                   fmt::join(c.linearization.x0.data(), c.linearization.x0.data() + 4, ", "),
-                   fmt::join(c.linearization.u0.data(), c.linearization.u0.data() + 2, ", "));
-  s += fmt::format("Closed-loop poles of the design ({}): {}\n",
-                   c.sample_time ? "z-plane, direct discrete design" : "s-plane, continuous design",
-                   linear::FormatComplexList(*c.closed_loop_poles()));
-  return s;
+  const auto poles = [&](const char* what) {
+    return fmt::format(
+        "Closed-loop poles {} ({}): {}\n", what,
+        c.sample_time ? "z-plane, direct discrete design" : "s-plane, continuous design",
+        linear::FormatComplexList(*c.closed_loop_poles()));
+  };
+  return s +
+         std::visit(
+             Overloaded{
+                 [&](const AffineLaw& l) {
+                   std::string t =
+                       fmt::format("Gain K (u = u0 - K (x - x0)):\n{}", MatrixText(*l.K));
+                   t += fmt::format("Operating point x0 = [{}], u0 = [{}]\n",
+                                    fmt::join(l.x0.data(), l.x0.data() + 4, ", "),
+                                    fmt::join(l.u0.data(), l.u0.data() + 2, ", "));
+                   return t + poles("of the design");
+                 },
+                 [&](const PdGravityLaw& l) {
+                   const control::PdGravityResult& pd = l.design->pd;
+                   std::string t = fmt::format(
+                       "PD plus gravity compensation: u = G(q) - Kp (q - q*) - Kd dq, globally\n"
+                       "asymptotically stable on the exact model (Takegaki-Arimoto).\n"
+                       "Kp = diag({}, {}) N m/rad, Kd = diag({}, {}) N m s/rad, q* = [{}, {}] "
+                       "rad\n",
+                       pd.gains.kp(0), pd.gains.kp(1), pd.gains.kd(0), pd.gains.kd(1), pd.target(0),
+                       pd.target(1));
+                   return t + poles("of its linearisation at q*");
+                 },
+                 [&](const PdcLaw& l) {
+                   const FuzzyDesignOn& f = *l.design;
+                   const Eigen::Vector4d& box = f.ts_model->box();
+                   std::string t = fmt::format(
+                       "TS model: {} ({} rules) of the gravity-compensated arm over |q1| <= {:g}, "
+                       "|q2| "
+                       "<= {:g} rad,\n|dq1| <= {:g}, |dq2| <= {:g} rad/s: the law is the certified "
+                       "one "
+                       "inside this box only.\n",
+                       fuzzy::ToString(f.ts_model->kind()), f.ts_model->rules(), box(0), box(1),
+                       box(2), box(3));
+                   return t + CertificateText(f.fuzzy);
+                 }},
+             c.law());
 }
 
 std::string ObserverText(const ObserverDesign& o, const std::string& toml,
@@ -531,12 +596,14 @@ std::string ObserverText(const ObserverDesign& o, const std::string& toml,
   std::string s =
       fmt::format("Observer '{}' ({}), as the scenario resolves it:\n", o.name, o.type());
   s += SpecToml(toml, "[[observer]]", o.name);
-  if (const FuzzyDesignOn* f = o.fuzzy()) {
-    s += CertificateText(f->fuzzy);
-  } else {
-    s += fmt::format("Gain L:\n{}Error poles of the design: {}\n", MatrixText(o.luenberger()->L),
-                     linear::FormatComplexList(o.luenberger()->poles));
-  }
+  s += std::visit(
+      Overloaded{[&](const LuenbergerLaw& l) {
+                   return fmt::format("Gain L:\n{}Error poles of the design: {}\n",
+                                      MatrixText(*l.L),
+                                      linear::FormatComplexList(o.luenberger()->poles));
+                 },
+                 [&](const TsObserverLaw& l) { return CertificateText(l.design->fuzzy); }},
+      o.law());
   return s + "Run as " + form + "\n";
 }
 
@@ -556,8 +623,7 @@ std::string ProvenanceText(const ExportUnit& unit, const scenario::Scenario& sce
   s += "\n" + ControllerText(c, toml);
   if (o != nullptr) s += "\n" + ObserverText(*o, toml, observer_form);
   s += "\nThe arm it was designed for:\n" + TableToml(toml, "[plant]");
-  const auto* pdc = std::get_if<scenario::TsPdcSpec>(&scenario.FindController(c.name)->kind);
-  if (pdc != nullptr && pdc->robust) {
+  if (c.pdc() != nullptr && c.pdc()->fuzzy.robust_vertices > 0) {
     s += "\nand every arm of the box it is robust over:\n" + TableToml(toml, "[uncertainty]");
   }
   return s;
@@ -577,12 +643,18 @@ std::string HeaderFile(const ExportUnit& unit, const ControllerDesign& c,
                            : "y: the state [q1, q2, dq1, dq2] (rad, rad/s), q measured from "
                              "upright,\n   q2 relative to link 1")
           : "y: the measured output y = C x = [q1, q2] (rad)";
-  const Eigen::Vector4d x0 =
-      c.fuzzy() ? Eigen::Vector4d::Zero() : Eigen::Vector4d(c.linearization.x0);
-  const Eigen::Vector2d u0 = c.fuzzy()
-                                 ? Eigen::Vector2d(model::GravityVector(
-                                       c.fuzzy()->ts_model->parameters(), Eigen::Vector2d::Zero()))
-                                 : Eigen::Vector2d(c.linearization.u0);
+  // The operating point the unit starts its estimate at, and the torque that holds it there.
+  const Eigen::Vector4d x0 = c.operating_point();
+  const Eigen::Vector2d u0 = std::visit(
+      Overloaded{[](const AffineLaw& l) { return Eigen::Vector2d(l.u0); },
+                 [&](const PdGravityLaw& l) {
+                   return Eigen::Vector2d(model::GravityVector(l.design->arm, x0.head<2>()));
+                 },
+                 [](const PdcLaw& l) {
+                   return Eigen::Vector2d(model::GravityVector(l.design->ts_model->parameters(),
+                                                               Eigen::Vector2d::Zero()));
+                 }},
+      c.law());
   std::string h = "/* " + unit.name + ".h: " + CommentSafe(what) + ", as C99.\n *\n";
   h += CommentLines(provenance);
   h += Expand(
@@ -666,8 +738,7 @@ std::string HeaderFile(const ExportUnit& unit, const ControllerDesign& c,
   return h;
 }
 
-std::string SourceFile(const ExportUnit& unit, const ControllerDesign& c, const Code& feedback,
-                       const ObserverCode* observer) {
+std::string SourceFile(const ExportUnit& unit, const Code& feedback, const ObserverCode* observer) {
   std::string s = Expand(
       "/* @N@.c: generated by armctl export; see @N@.h for what it is and where it came from. */\n"
       "#include \"@N@.h\"\n"
@@ -688,7 +759,7 @@ std::string SourceFile(const ExportUnit& unit, const ControllerDesign& c, const 
   std::string tables = feedback.tables + (observer ? observer->code.tables : "");
   if (unit.torque_limit) tables += Table("torque_limit", "[2]", *unit.torque_limit);
   s += Expand(tables, unit.name) + "\n";
-  const bool gravity = c.fuzzy() != nullptr ||
+  const bool gravity = feedback.gravity ||
                        (observer && observer->code.tables.find("obs_gravity") != std::string::npos);
   if (gravity) s += Expand(kGravityFunction, unit.name) + "\n";
   if (observer) s += Expand(observer->code.functions, unit.name) + "\n";
@@ -753,7 +824,7 @@ CFiles ExportC(const ExportUnit& unit, const scenario::Scenario& scenario,
                                           observer_code ? observer_code->form : "", provenance);
   CFiles files;
   files.header = HeaderFile(unit, controller, from);
-  files.source = SourceFile(unit, controller, feedback, observer_code ? &*observer_code : nullptr);
+  files.source = SourceFile(unit, feedback, observer_code ? &*observer_code : nullptr);
   return files;
 }
 

@@ -448,20 +448,6 @@ std::vector<RoaMark> RoaMarks(const scenario::Scenario& s, const study::RoaEntry
   return marks;
 }
 
-std::vector<std::pair<double, double>> CertifiedSlice(const roa::Ellipsoid& E, int points) {
-  // q = sqrt(level) L^-T (cos t, sin t) with P_qq = L L' lies on q' P_qq q = level.
-  const Eigen::LLT<Eigen::Matrix2d> llt(E.P.topLeftCorner<2, 2>());
-  const Eigen::Matrix2d Linv_t = llt.matrixU().solve(Eigen::Matrix2d::Identity());
-  std::vector<std::pair<double, double>> out;
-  for (int k = 0; k <= points; ++k) {
-    const double t = 2.0 * M_PI * (k % points) / points;
-    const Eigen::Vector2d q =
-        std::sqrt(E.level) * Linv_t * Eigen::Vector2d(std::cos(t), std::sin(t));
-    out.emplace_back(q(0), q(1));
-  }
-  return out;
-}
-
 namespace {
 
 // The span of every point drawn, widened by 5 %; both axes at the same scale (size ratio -1).
@@ -512,7 +498,8 @@ std::optional<Figure> RoaBasinMap(const study::RoaEntry& e, const std::vector<Ro
   if (plot.empty()) return std::nullopt;
   if (e.certified) {
     std::string points;
-    for (const auto& [q1, q2] : CertifiedSlice(*e.certified->region, 120)) {
+    for (const Eigen::Vector2d& q : e.certified->SliceAtRest(120)) {
+      const double q1 = q(0), q2 = q(1);
       points += fmt::format("{} {}\n", e.center(0) + q1, e.center(1) + q2);
       range.Add(e.center(0) + q1, e.center(1) + q2);
     }
@@ -547,7 +534,7 @@ std::optional<Figure> RoaBasinMap(const study::RoaEntry& e, const std::vector<Ro
       strategy, e.certified ? "; the black ellipse bounds the certified set's slice at dq = 0" : "",
       marks.empty() ? "" : "; crosses: the initial states of the scenario's runs (their angles)");
   const std::string certified =
-      e.certified  ? fmt::format("certified volume {:.3g}", e.certified->region->volume)
+      e.certified  ? fmt::format("certified volume {:.3g}", e.certified->Volume())
       : e.observer ? fmt::format("not certified (only {}'s state feedback is)", e.controller)
                    : std::string("no certified set");
   const double fraction =
@@ -575,7 +562,8 @@ std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& ent
   for (const study::RoaEntry& e : entries) {
     if (!e.certified) continue;
     std::string points;
-    for (const auto& [q1, q2] : CertifiedSlice(*e.certified->region, 120)) {
+    for (const Eigen::Vector2d& q : e.certified->SliceAtRest(120)) {
+      const double q1 = q(0), q2 = q(1);
       points += fmt::format("{} {}\n", e.center(0) + q1, e.center(1) + q2);
       range.Add(e.center(0) + q1, e.center(1) + q2);
     }
@@ -586,7 +574,7 @@ std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& ent
     plot.push_back(fmt::format(
         "'{}' index {} w l lw 2 lc rgb '{}' dt {} t {}", f.data_file, plot.size(),
         kColours[plot.size() % 8], 1 + static_cast<int>(plot.size() / 8),
-        GnuplotString(fmt::format("{} (volume {:.3g})", e.name, e.certified->region->volume))));
+        GnuplotString(fmt::format("{} (volume {:.3g})", e.name, e.certified->Volume()))));
   }
   if (plot.empty()) return std::nullopt;
   f.script = Head(f.name, f.data_file, {"Certified regions of attraction at zero velocity"},

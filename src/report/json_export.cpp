@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "armctl/io/json.hpp"
+#include "armctl/overloaded.hpp"
 
 namespace armctl::report {
 
@@ -57,56 +58,75 @@ void AddSampleTime(const std::optional<double>& T, nlohmann::json* j) {
 }  // namespace
 
 nlohmann::json ToJson(const study::ControllerDesign& d) {
-  nlohmann::json j;
-  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
-    j = FuzzyJson(*f->ts_model, f->fuzzy, true);
-    j["robust_vertices"] = f->fuzzy.robust_vertices;  // 0: designed on the nominal arm
-  } else {
-    j = {{"K", io::MatrixToJson(*d.K())},
-         {"closed_loop_poles", io::ComplexVectorToJson(*d.closed_loop_poles())},
-         {"at", io::VectorToJson(d.linearization.x0.head<2>())}};
-  }
+  // Each kind's own fields, then those every design has.
+  const auto linear = [&]() -> nlohmann::json {
+    return {{"K", io::MatrixToJson(*d.K())},
+            {"closed_loop_poles", io::ComplexVectorToJson(*d.closed_loop_poles())},
+            {"at", io::VectorToJson(d.linearization.x0.head<2>())}};
+  };
+  nlohmann::json j = std::visit(
+      Overloaded{[&](const control::LqrResult& r) {
+                   nlohmann::json k = linear();
+                   k["P"] = io::MatrixToJson(r.P);
+                   k["riccati_residual"] = r.relative_residual;
+                   return k;
+                 },
+                 [&](const control::PlacementResult& r) {
+                   nlohmann::json k = linear();
+                   k["requested_poles"] = io::ComplexVectorToJson(r.requested);
+                   k["eigenvector_condition"] = r.eigenvector_condition;
+                   k["max_relative_pole_error"] = r.max_relative_error;
+                   return k;
+                 },
+                 [&](const study::FuzzyDesignOn& f) {
+                   nlohmann::json k = FuzzyJson(*f.ts_model, f.fuzzy, true);
+                   k["robust_vertices"] = f.fuzzy.robust_vertices;  // 0: on the nominal arm
+                   return k;
+                 },
+                 [&](const study::PdGravityDesignOn& p) {
+                   // K is the law's linearisation at the target (what the poles are of).
+                   nlohmann::json k = linear();
+                   k["kp"] = io::VectorToJson(p.pd.gains.kp);
+                   k["kd"] = io::VectorToJson(p.pd.gains.kd);
+                   k["target"] = io::VectorToJson(p.pd.target);
+                   return k;
+                 }},
+      d.result);
   j["type"] = d.type();
   j["stable"] = d.stable;
   j["warnings"] = d.warnings;
   AddSampleTime(d.sample_time, &j);
-  if (const auto* r = std::get_if<control::LqrResult>(&d.result)) {
-    j["P"] = io::MatrixToJson(r->P);
-    j["riccati_residual"] = r->relative_residual;
-  } else if (const auto* r = std::get_if<control::PlacementResult>(&d.result)) {
-    j["requested_poles"] = io::ComplexVectorToJson(r->requested);
-    j["eigenvector_condition"] = r->eigenvector_condition;
-    j["max_relative_pole_error"] = r->max_relative_error;
-  }
   return j;
 }
 
 nlohmann::json ToJson(const study::ObserverDesign& d) {
-  nlohmann::json j;
-  if (const study::FuzzyDesignOn* f = d.fuzzy()) {
-    j = FuzzyJson(*f->ts_model, f->fuzzy, false);
-    j["type"] = d.type();
-    j["stable"] = d.stable;
-    AddSampleTime(d.sample_time, &j);
-    if (d.sample_time) j["form"] = linear::ToString(d.form);
-    return j;
-  }
-  const control::ObserverDesign& l = *d.luenberger();
-  j = {{"type", d.type()},
-       {"L", io::MatrixToJson(l.L)},
-       {"poles", io::ComplexVectorToJson(l.poles)},
-       {"stable", d.stable},
-       {"at", io::VectorToJson(d.linearization.x0.head<2>())},
-       {"warnings", d.warnings}};
+  nlohmann::json j = std::visit(
+      Overloaded{[&](const control::ObserverDesign& l) {
+                   nlohmann::json k = {{"type", d.type()},
+                                       {"L", io::MatrixToJson(l.L)},
+                                       {"poles", io::ComplexVectorToJson(l.poles)},
+                                       {"stable", d.stable},
+                                       {"at", io::VectorToJson(d.linearization.x0.head<2>())},
+                                       {"warnings", d.warnings}};
+                   // Riccati (lqr) or placement (place), as the dual design's status says.
+                   if (std::holds_alternative<control::LqrStatus>(l.status)) {
+                     k["P"] = io::MatrixToJson(l.P);
+                     k["riccati_residual"] = l.relative_residual;
+                   } else {
+                     k["requested_poles"] = io::ComplexVectorToJson(d.requested_poles);
+                     k["eigenvector_condition"] = l.eigenvector_condition;
+                   }
+                   return k;
+                 },
+                 [&](const study::FuzzyDesignOn& f) {
+                   nlohmann::json k = FuzzyJson(*f.ts_model, f.fuzzy, false);
+                   k["type"] = d.type();
+                   k["stable"] = d.stable;
+                   return k;
+                 }},
+      d.result);
   AddSampleTime(d.sample_time, &j);
   if (d.sample_time) j["form"] = linear::ToString(d.form);
-  if (std::string(d.type()) == "lqr") {
-    j["P"] = io::MatrixToJson(l.P);
-    j["riccati_residual"] = l.relative_residual;
-  } else {
-    j["requested_poles"] = io::ComplexVectorToJson(d.requested_poles);
-    j["eigenvector_condition"] = l.eigenvector_condition;
-  }
   return j;
 }
 
@@ -203,14 +223,23 @@ nlohmann::json ToJson(const study::PeriodStudy& st) {
 
 namespace {
 
+// An ellipsoid {x' P x <= level}, or an energy sublevel set (P null, level null when it is
+// every state); "region" says which.
 nlohmann::json CertifiedJson(const roa::Certificate& c, const model::Vector4d& box) {
-  const roa::Ellipsoid& E = *c.region;
-  return {{"P", io::MatrixToJson(E.P)},
-          {"level", E.level},
-          {"box", io::VectorToJson(box)},
-          {"volume", E.volume},
-          {"method", c.method},
-          {"certificate", {{"min_eigenvalue", c.min_eigenvalue}, {"solves", c.solves}}}};
+  const double level = c.Level();
+  nlohmann::json j = {
+      {"region", c.region ? "ellipsoid" : "energy"},
+      {"P", c.region ? io::MatrixToJson(c.region->P) : nlohmann::json(nullptr)},
+      {"level", std::isfinite(level) ? nlohmann::json(level) : nlohmann::json(nullptr)},
+      {"box", io::VectorToJson(box)},
+      {"volume", c.Volume()},
+      {"method", c.method},
+      {"certificate", {{"min_eigenvalue", c.min_eigenvalue}, {"solves", c.solves}}}};
+  if (c.energy) {
+    j["whole_box"] = c.energy->whole_box;
+    j["kp"] = io::VectorToJson(c.energy->V.kp);
+  }
+  return j;
 }
 
 }  // namespace

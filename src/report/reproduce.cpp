@@ -284,7 +284,7 @@ void AddStrategies(Document& doc, const Results& r) {
 void AddFuzzyDesigns(Document& doc, const scenario::Scenario& s, const Results& r) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& d : r.designs.controllers) {
-    const study::FuzzyDesignOn* f = d.fuzzy();
+    const study::FuzzyDesignOn* f = d.pdc();
     if (f == nullptr || !d.ok()) continue;
     const auto& spec = std::get<scenario::TsPdcSpec>(s.FindController(d.name)->kind);
     rows.push_back({d.name, fuzzy::ToString(f->ts_model->kind()),
@@ -533,7 +533,7 @@ void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r,
     return e.samples.empty() ? 0.0 : static_cast<double>(e.converged) / e.samples.size();
   };
   const auto volume = [](const study::RoaEntry& e) {
-    return e.certified ? e.certified->region->volume : -1.0;
+    return e.certified ? e.certified->Volume() : -1.0;
   };
   std::vector<const study::RoaEntry*> by_volume;
   for (const auto& e : r.regions) by_volume.push_back(&e);
@@ -553,16 +553,11 @@ void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r,
     for (const auto& spec : s.simulations) {
       if (spec.controller != e.controller || spec.observer != e.observer) continue;
       ++runs;
-      if (e.certified) {
-        const roa::Ellipsoid& E = *e.certified->region;
-        const model::Vector4d dx = spec.x0 - e.center;
-        inside += dx.dot(E.P * dx) <= E.level;
-      }
+      if (e.certified) inside += e.certified->Contains(spec.x0 - e.center);
     }
     rows.push_back({e.certified ? fmt::format("{}", i + 1) : "-", fmt::format("{}", rank_of(&e)),
-                    e.name,
-                    e.certified ? fmt::format("{:.3g}", e.certified->region->volume) : "none",
-                    e.riccati_level ? fmt::format("{:.3g}", e.riccati_level->region->volume) : "-",
+                    e.name, e.certified ? fmt::format("{:.3g}", e.certified->Volume()) : "none",
+                    e.riccati_level ? fmt::format("{:.3g}", e.riccati_level->Volume()) : "-",
                     fmt::format("{:.1f} % of {}", 100.0 * fraction(e), e.samples.size()),
                     fmt::format("{}", e.certified_violations),
                     e.certified ? fmt::format("{} of {}", inside, runs)

@@ -96,7 +96,7 @@ void AddRegionAxes(const std::vector<study::Strategy>& strategies,
        [region](size_t i) -> std::optional<double> {
          const study::RoaEntry* e = region(i);
          if (e == nullptr || e->observer) return std::nullopt;
-         return e->certified ? e->certified->region->volume : 0.0;
+         return e->certified ? e->certified->Volume() : 0.0;
        }});
   out->push_back({{"measured_fraction", "region of attraction", "measured fraction", "%",
                    "share of the sampled initial states (grid at rest and random states in the "

@@ -493,4 +493,193 @@ Certificate CertifyRobustPdc(const fuzzy::TsModel& model,
   return out;
 }
 
+// ---- the certificate's region ---------------------------------------------------------------
+
+double EnergyFunction::operator()(const model::Vector4d& dx) const {
+  const Eigen::Vector2d e = dx.head<2>();
+  model::Vector4d x;
+  x << target + e, dx.tail<2>();
+  return model::KineticEnergy(arm, x) + 0.5 * e.dot(kp.asDiagonal() * e);
+}
+
+double Certificate::Value(const Eigen::VectorXd& dx) const {
+  if (region) return dx.dot(region->P * dx);
+  return energy->V(model::Vector4d(dx));
+}
+
+double Certificate::Level() const { return region ? region->level : energy->level; }
+
+double Certificate::Volume() const { return region ? region->volume : energy->volume; }
+
+namespace {
+
+// The distance from the centre to the edge of a box of half-widths (b1, b2) along (c, s).
+double BoxRadius(double b1, double b2, double c, double s) {
+  double r = std::numeric_limits<double>::infinity();
+  if (std::abs(c) > 0.0) r = std::min(r, b1 / std::abs(c));
+  if (std::abs(s) > 0.0) r = std::min(r, b2 / std::abs(s));
+  return r;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> Certificate::SliceAtRest(int points) const {
+  std::vector<Eigen::Vector2d> out;
+  for (int k = 0; k <= points; ++k) {
+    const double t = 2.0 * std::numbers::pi * (k % points) / points;
+    const Eigen::Vector2d u(std::cos(t), std::sin(t));
+    if (region) {
+      // q = sqrt(level) L^-T u with P_qq = L L' lies on q' P_qq q = level: the ellipsoid's
+      // section by dq = 0.
+      const Eigen::LLT<Eigen::Matrix2d> llt(Eigen::Matrix2d(region->P.topLeftCorner(2, 2)));
+      const Eigen::Matrix2d Linv_t = llt.matrixU().solve(Eigen::Matrix2d::Identity());
+      out.push_back(std::sqrt(region->level) * Linv_t * u);
+    } else {
+      // At rest V = 1/2 e' Kp e: that ellipse, clipped to the box the set is measured in.
+      const double quad = 0.5 * u.dot(energy->V.kp.asDiagonal() * u);
+      const double r = std::min(std::sqrt(energy->level / quad),
+                                BoxRadius(energy->box(0), energy->box(1), u(0), u(1)));
+      out.push_back(r * u);
+    }
+  }
+  return out;
+}
+
+// ---- the PD-plus-gravity loop -----------------------------------------------------------------
+
+namespace {
+
+// min over every q of lambda_min(M(q)). M depends on q2 through cos q2 alone and affinely, so
+// lambda_min, concave on an affine family, is least at cos q2 = 1 or -1.
+double LeastInertia(const model::ArmParameters& arm) {
+  double least = std::numeric_limits<double>::infinity();
+  for (const double q2 : {0.0, std::numbers::pi}) {
+    const Eigen::Matrix2d M = model::MassMatrix(arm, Eigen::Vector2d(0.0, q2));
+    least = std::min(least, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(M),
+                                                                           Eigen::EigenvaluesOnly)
+                                .eigenvalues()
+                                .minCoeff());
+  }
+  return least;
+}
+
+// The range of cos q over q in [lo, hi].
+std::pair<double, double> CosineRange(double lo, double hi) {
+  double c_lo = std::min(std::cos(lo), std::cos(hi)), c_hi = std::max(std::cos(lo), std::cos(hi));
+  const double two_pi = 2.0 * std::numbers::pi;
+  if (std::floor(hi / two_pi) * two_pi >= lo) c_hi = 1.0;  // a multiple of 2 pi inside
+  if (std::floor((hi - std::numbers::pi) / two_pi) * two_pi + std::numbers::pi >= lo) c_lo = -1.0;
+  return {c_lo, c_hi};
+}
+
+// An upper bound of V over the box about x*: the kinetic term at the velocity box's corners and
+// the ends of cos q2's range (dq' M dq is convex in dq and affine in cos q2), plus the spring's
+// largest value at the position box's corners.
+double MaxOverBox(const EnergyFunction& V, const model::Vector4d& box) {
+  const auto [c_lo, c_hi] = CosineRange(V.target(1) - box(1), V.target(1) + box(1));
+  double kinetic = 0.0;
+  for (const double c : {c_lo, c_hi}) {
+    const Eigen::Matrix2d M = model::MassMatrix(V.arm, Eigen::Vector2d(0.0, std::acos(c)));
+    for (const double s1 : {-1.0, 1.0}) {
+      for (const double s2 : {-1.0, 1.0}) {
+        const Eigen::Vector2d dq(s1 * box(2), s2 * box(3));
+        kinetic = std::max(kinetic, 0.5 * dq.dot(M * dq));
+      }
+    }
+  }
+  const Eigen::Vector2d e = box.head<2>();
+  return kinetic + 0.5 * e.dot(V.kp.asDiagonal() * e);
+}
+
+// The largest level whose sublevel set keeps every limit unreached, with the reason of the
+// tightest one; +inf without limits, <= 0 when a limit cannot be kept at all.
+std::pair<double, std::string> LevelWithinLimits(const model::ArmParameters& arm,
+                                                 const Eigen::Vector2d& kp,
+                                                 const Eigen::Vector2d& kd,
+                                                 const ArmLimits& limits) {
+  const double lambda = LeastInertia(arm);
+  double level = std::numeric_limits<double>::infinity();
+  std::string why = "no torque or velocity limit";
+  if (limits.velocity_limit) {
+    // |dq|^2 <= 2 V / lambda_min.
+    level = 0.5 * lambda * *limits.velocity_limit * *limits.velocity_limit;
+    why = fmt::format("|dq| <= {:g} rad/s", *limits.velocity_limit);
+  }
+  if (limits.torque_limit) {
+    const Eigen::Vector2d gc = model::GravityCoefficients(arm).cwiseAbs();
+    const Eigen::Vector2d gravity_max(gc(0) + gc(1), gc(1));
+    for (int j = 0; j < 2; ++j) {
+      // |u_j| <= max |G_j| + sqrt(2 c) (sqrt(Kp_j) + Kd_j / sqrt(lambda_min)).
+      const double room = (*limits.torque_limit)(j)-gravity_max(j);
+      if (room <= 0.0) {
+        return {0.0, fmt::format("the torque limit of joint {} ({:g} N m) does not exceed the "
+                                 "largest gravity torque ({:.4g} N m)",
+                                 j + 1, (*limits.torque_limit)(j), gravity_max(j))};
+      }
+      const double slope = std::sqrt(kp(j)) + kd(j) / std::sqrt(lambda);
+      const double c = 0.5 * (room / slope) * (room / slope);
+      if (c < level) {
+        level = c;
+        why = fmt::format("|u{}| <= {:g} N m", j + 1, (*limits.torque_limit)(j));
+      }
+    }
+  }
+  return {level, why};
+}
+
+}  // namespace
+
+double EnergyRegionVolume(const EnergyFunction& V, double level, const model::Vector4d& box,
+                          int cells) {
+  long inside = 0;
+  model::Vector4d dx;
+  const auto mid = [&](int k, int i) { return box(k) * (-1.0 + (2.0 * i + 1.0) / cells); };
+  for (int a = 0; a < cells; ++a) {
+    dx(0) = mid(0, a);
+    for (int b = 0; b < cells; ++b) {
+      dx(1) = mid(1, b);
+      for (int c = 0; c < cells; ++c) {
+        dx(2) = mid(2, c);
+        for (int d = 0; d < cells; ++d) {
+          dx(3) = mid(3, d);
+          inside += V(dx) <= level;
+        }
+      }
+    }
+  }
+  return 16.0 * box.prod() * static_cast<double>(inside) / std::pow(cells, 4);
+}
+
+Certificate CertifyPdGravity(const model::ArmParameters& arm, const Eigen::Vector2d& kp,
+                             const Eigen::Vector2d& kd, const Eigen::Vector2d& target,
+                             const ArmLimits& limits) {
+  Certificate out;
+  out.method =
+      "the Takegaki-Arimoto energy V = 1/2 dq' M(q) dq + 1/2 e' Kp e, dV/dt = -dq' (Kd + D) dq "
+      "<= 0 on the exact model, LaSalle";
+  if (!(kp.array() > 0.0).all() || !(kd.array() > 0.0).all()) {
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = "the gains are not positive: no energy certificate";
+    return out;
+  }
+  const auto [level, why] = LevelWithinLimits(arm, kp, kd, limits);
+  if (!(level > 0.0)) {
+    out.status = lmi::LmiStatus::kInfeasible;
+    out.message = why;
+    return out;
+  }
+  EnergyRegion region{{arm, kp, target}, level, limits.box, false, 0.0};
+  region.whole_box = MaxOverBox(region.V, limits.box) <= level;
+  region.volume =
+      region.whole_box ? 16.0 * limits.box.prod() : EnergyRegionVolume(region.V, level, limits.box);
+  out.method += std::isinf(level)
+                    ? ": every state (no limit can be reached)"
+                    : fmt::format(": the sublevel set V <= {:.4g} J, where {} holds", level, why);
+  if (region.whole_box) out.method += "; it holds the whole box";
+  out.status = lmi::LmiStatus::kFeasible;
+  out.min_eigenvalue = std::min(kp.minCoeff(), kd.minCoeff() + std::min(arm.d1, arm.d2));
+  out.energy = std::move(region);
+  return out;
+}
+
 }  // namespace armctl::roa

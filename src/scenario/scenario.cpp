@@ -21,6 +21,7 @@
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
+#include "armctl/overloaded.hpp"
 #include "table_reader.hpp"
 
 namespace armctl::scenario {
@@ -295,6 +296,51 @@ TsPdcSpec ReadTsPdc(TableReader& reader) {
   return spec;
 }
 
+// The largest PD gain, bandwidth and damping ratio a scenario may give: far beyond any arm's
+// actuators, finite (a gain of 1e300 would overflow the loop's arithmetic).
+constexpr double kMaxPdGain = 1e6;       // N m/rad, N m s/rad
+constexpr double kMaxPdBandwidth = 1e4;  // rad/s
+constexpr double kMaxPdDamping = 100.0;
+
+// The keys of a "pd-gravity" controller: kp and kd, or bandwidth (and damping).
+PdGravitySpec ReadPdGravity(TableReader& reader) {
+  PdGravitySpec spec;
+  const auto gain = [&](const char* key) -> std::optional<Eigen::Vector2d> {
+    const auto v = reader.NumberList(key, 2);
+    if (!v) return std::nullopt;
+    for (const double k : *v) {
+      if (!(k > 0.0 && k <= kMaxPdGain)) {
+        reader.Fail(key, fmt::format("each gain must be in (0, {:g}] (got {})", kMaxPdGain, k));
+      }
+    }
+    return Eigen::Vector2d((*v)[0], (*v)[1]);
+  };
+  const auto kp = gain("kp");
+  const auto kd = gain("kd");
+  const auto bandwidth = reader.Number("bandwidth");
+  if (bandwidth && (kp || kd)) reader.Fail("bandwidth", "give kp and kd, or bandwidth, not both");
+  if (bandwidth) {
+    if (!(*bandwidth > 0.0 && *bandwidth <= kMaxPdBandwidth)) {
+      reader.Fail("bandwidth",
+                  fmt::format("must be in (0, {:g}] rad/s (got {})", kMaxPdBandwidth, *bandwidth));
+    }
+    spec.bandwidth = *bandwidth;
+    if (const auto zeta = reader.Number("damping")) {
+      if (!(*zeta > 0.0 && *zeta <= kMaxPdDamping)) {
+        reader.Fail("damping", fmt::format("must be in (0, {:g}] (got {})", kMaxPdDamping, *zeta));
+      }
+      spec.damping = *zeta;
+    }
+    return spec;
+  }
+  if (!kp || !kd) {
+    reader.Fail(kp ? "kd" : "kp", "required for type \"pd-gravity\" (or bandwidth)");
+  }
+  reader.Forbid("damping", "kp and kd (it goes with bandwidth)");
+  spec.gains = control::PdGains{*kp, *kd};
+  return spec;
+}
+
 // The keys of a "ts" observer.
 TsObserverSpec ReadTsObserver(TableReader& reader) {
   TsObserverSpec spec;
@@ -386,7 +432,9 @@ Spec ReadDesignSpec(TableReader& reader) {
   RequireIdentifier(reader, "name", *name);
   spec.name = *name;
   const auto type = reader.String("type");
-  const std::string types = fmt::format("\"lqr\", \"place\" or \"{}\"", fuzzy_type);
+  const std::string types = kind == SpecKind::kController
+                                ? std::string("\"lqr\", \"place\", \"ts-pdc\" or \"pd-gravity\"")
+                                : std::string("\"lqr\", \"place\" or \"ts\"");
   if (!type) reader.Fail("type", fmt::format("required: {}", types));
   spec.sample_time = ReadDesignSampleTime(reader);
   const bool discrete = spec.sample_time.has_value();
@@ -413,6 +461,23 @@ Spec ReadDesignSpec(TableReader& reader) {
     }
     reader.RejectUnknownKeys();
     return spec;
+  }
+  if constexpr (kind == SpecKind::kController) {
+    if (*type == "pd-gravity") {
+      if (discrete) {
+        reader.Fail("sample_time",
+                    "\"pd-gravity\" is a continuous law: a simulation's sample_time runs it "
+                    "digitally");
+      }
+      for (const char* key : {"Q", "R", "N", "poles", "poles_z", "model", "box", "decay",
+                              "input_bound", "gain_bound", "x0", "conditions", "robust"}) {
+        reader.Forbid(key, "type \"pd-gravity\"");
+      }
+      if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
+      spec.kind = ReadPdGravity(reader);
+      reader.RejectUnknownKeys();
+      return spec;
+    }
   }
   if (*type != "lqr" && *type != "place") {
     reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, types));
@@ -1158,13 +1223,18 @@ const char* ToString(PlantKind kind) {
 }
 
 const char* ControllerSpec::type() const {
-  constexpr const char* kNames[] = {"lqr", "place", "ts-pdc"};
-  return kNames[kind.index()];
+  return std::visit(
+      Overloaded{[](const LqrSpec&) { return "lqr"; }, [](const PlaceSpec&) { return "place"; },
+                 [](const TsPdcSpec&) { return "ts-pdc"; },
+                 [](const PdGravitySpec&) { return "pd-gravity"; }},
+      kind);
 }
 
 const char* ObserverSpec::type() const {
-  constexpr const char* kNames[] = {"lqr", "place", "ts"};
-  return kNames[kind.index()];
+  return std::visit(
+      Overloaded{[](const LqrSpec&) { return "lqr"; }, [](const PlaceSpec&) { return "place"; },
+                 [](const TsObserverSpec&) { return "ts"; }},
+      kind);
 }
 
 }  // namespace armctl::scenario

@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "armctl/overloaded.hpp"
 #include "armctl/scenario/scenario.hpp"
 
 namespace armctl::scenario {
@@ -114,6 +115,15 @@ std::string KindToToml(const TsPdcSpec& k) {
   return out + fmt::format("conditions = {}\n", TomlValue(fuzzy::ToString(k.conditions)));
 }
 
+std::string KindToToml(const PdGravitySpec& k) {
+  if (k.gains) {
+    return fmt::format("kp = {}  # N m/rad\nkd = {}  # N m s/rad\n", VectorToToml(k.gains->kp),
+                       VectorToToml(k.gains->kd));
+  }
+  return fmt::format("bandwidth = {}  # rad/s\ndamping = {}\n", TomlValue(k.bandwidth),
+                     TomlValue(k.damping));
+}
+
 std::string KindToToml(const TsObserverSpec& k) {
   return TsModelToToml(k.ts) + fmt::format("decay = {}\npremises_from = {}\n", TomlValue(k.decay),
                                            TomlValue(fuzzy::ToString(k.premises_from)));
@@ -123,8 +133,13 @@ template <typename Spec>
 std::string SpecToToml(std::string_view table, const Spec& spec) {
   std::string out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\n", table, TomlValue(spec.name),
                                 TomlValue(spec.type()));
-  const bool fuzzy = spec.kind.index() == 2;  // ts-pdc / ts: the fuzzy kind, last of both
-  if (!fuzzy) {
+  // The TS kinds are designed on their model's box, the others at a configuration `at`.
+  const bool at = std::visit(
+      Overloaded{[](const LqrSpec&) { return true; }, [](const PlaceSpec&) { return true; },
+                 [](const PdGravitySpec&) { return true; }, [](const TsPdcSpec&) { return false; },
+                 [](const TsObserverSpec&) { return false; }},
+      spec.kind);
+  if (at) {
     out += fmt::format("at = [{}, {}]  # rad\n", TomlValue(spec.at(0)), TomlValue(spec.at(1)));
   }
   if (spec.sample_time) {

@@ -2,10 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <cassert>
 #include <cmath>
 
+#include "armctl/demand.hpp"
 #include "armctl/fuzzy/fuzzy_loop.hpp"
+#include "armctl/overloaded.hpp"
 
 namespace armctl::study {
 
@@ -36,18 +37,44 @@ namespace {
 // The observer block of a design: continuous, or run at the samples of a discrete design.
 std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& o) {
   if (o.sample_time) return DigitalObserver(o, *o.sample_time);
-  if (const FuzzyDesignOn* f = o.fuzzy()) {
-    return std::make_unique<fuzzy::TsObserver>(f->ts_model, f->fuzzy.K, o.premises_from);
-  }
-  return std::make_unique<sim::LuenbergerObserver>(o.linearization, o.luenberger()->L);
+  return std::visit(Overloaded{[&](const LuenbergerLaw& l) -> std::unique_ptr<sim::Observer> {
+                                 return std::make_unique<sim::LuenbergerObserver>(o.linearization,
+                                                                                  *l.L);
+                               },
+                               [&](const TsObserverLaw& t) -> std::unique_ptr<sim::Observer> {
+                                 return std::make_unique<fuzzy::TsObserver>(
+                                     t.design->ts_model, t.design->fuzzy.K, o.premises_from);
+                               }},
+                    o.law());
+}
+
+// The controller block of a design's law.
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& c) {
+  return std::visit(
+      Overloaded{
+          [](const AffineLaw& l) -> std::unique_ptr<sim::Controller> {
+            return std::make_unique<sim::StateFeedbackController>(*l.K, l.x0, l.u0);
+          },
+          [](const PdGravityLaw& l) -> std::unique_ptr<sim::Controller> {
+            const control::PdGravityResult& pd = l.design->pd;
+            model::Vector4d target;
+            target << pd.target, 0.0, 0.0;
+            return std::make_unique<sim::StateFeedbackController>(pd.K, target, l.design->arm);
+          },
+          [](const PdcLaw& l) -> std::unique_ptr<sim::Controller> {
+            return std::make_unique<fuzzy::PdcController>(l.design->ts_model, l.design->fuzzy.F);
+          }},
+      c.law());
 }
 
 }  // namespace
 
 BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
                     MujocoModelCache* mujoco) {
-  assert(!request.controller || request.controller->ok());
-  assert(!request.observer || request.observer->ok());
+  ARMCTL_DEMAND(!request.controller || request.controller->ok(),
+                "BuildLoop: the controller's design failed");
+  ARMCTL_DEMAND(!request.observer || request.observer->ok(),
+                "BuildLoop: the observer's design failed");
   BuiltLoop loop;
   // The plant. The linear one is linearised where the controller was designed (upright
   // without one).
@@ -69,15 +96,9 @@ BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
   }
   // The controller and the reference its metrics are measured against.
   if (const ControllerDesign* c = request.controller) {
-    if (const FuzzyDesignOn* f = c->fuzzy()) {
-      loop.controller = std::make_unique<fuzzy::PdcController>(f->ts_model, f->fuzzy.F);
-      loop.target = model::Vector4d::Zero();  // the TS model is of the arm about upright
-      loop.validity_box = f->ts_model->box();
-    } else {
-      loop.controller = std::make_unique<sim::StateFeedbackController>(*c->K(), c->linearization.x0,
-                                                                       c->linearization.u0);
-      loop.target = c->linearization.x0;
-    }
+    loop.controller = MakeController(*c);
+    loop.target = c->operating_point();
+    loop.validity_box = c->validity_box();
   }
   // The observer.
   if (const ObserverDesign* o = request.observer) loop.observer = MakeObserver(*o);
@@ -86,23 +107,32 @@ BuiltLoop BuildLoop(const model::ArmParameters& arm, const LoopRequest& request,
 
 std::unique_ptr<sim::DiscreteObserver> DigitalObserver(const ObserverDesign& design,
                                                        double sample_time) {
-  assert(design.ok());
-  const FuzzyDesignOn* f = design.fuzzy();
+  ARMCTL_DEMAND(design.ok(), "DigitalObserver: the observer's design failed");
   if (design.sample_time) {
-    assert(std::abs(*design.sample_time - sample_time) <= 1e-12 * sample_time);
-    if (f != nullptr) {
-      return std::make_unique<fuzzy::DiscreteTsObserver>(f->ts_model, *design.sample_time,
-                                                         f->fuzzy.K, design.premises_from);
-    }
-    return std::make_unique<sim::DiscreteLuenbergerObserver>(
-        design.linearization, *design.sample_time, design.luenberger()->L, design.form);
+    ARMCTL_DEMAND(std::abs(*design.sample_time - sample_time) <= 1e-12 * sample_time,
+                  fmt::format("observer '{}' is designed for T = {} s, run at {} s", design.name,
+                              *design.sample_time, sample_time));
   }
-  if (f != nullptr) {
-    return std::make_unique<fuzzy::ZohTsObserver>(f->ts_model, f->fuzzy.K, design.premises_from,
-                                                  sample_time);
-  }
-  return std::make_unique<sim::ZohLuenbergerObserver>(design.linearization, design.luenberger()->L,
-                                                      sample_time);
+  const std::optional<double>& direct = design.sample_time;
+  return std::visit(
+      Overloaded{[&](const LuenbergerLaw& l) -> std::unique_ptr<sim::DiscreteObserver> {
+                   if (direct) {
+                     return std::make_unique<sim::DiscreteLuenbergerObserver>(
+                         design.linearization, *direct, *l.L, design.form);
+                   }
+                   return std::make_unique<sim::ZohLuenbergerObserver>(design.linearization, *l.L,
+                                                                       sample_time);
+                 },
+                 [&](const TsObserverLaw& t) -> std::unique_ptr<sim::DiscreteObserver> {
+                   const FuzzyDesignOn& f = *t.design;
+                   if (direct) {
+                     return std::make_unique<fuzzy::DiscreteTsObserver>(
+                         f.ts_model, *direct, f.fuzzy.K, design.premises_from);
+                   }
+                   return std::make_unique<fuzzy::ZohTsObserver>(f.ts_model, f.fuzzy.K,
+                                                                 design.premises_from, sample_time);
+                 }},
+      design.law());
 }
 
 std::optional<std::string> MissingDesign(const DesignSet& designs,

@@ -10,6 +10,7 @@
 #include "armctl/cluster/archive.hpp"
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
+#include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
@@ -50,6 +51,14 @@ void Fields(A& a, PlacementResult& r) {
     r.eigenvector_condition, r.iterations, r.warnings);
 }
 template <class A>
+void Fields(A& a, PdGains& g) {
+  a(g.kp, g.kd);
+}
+template <class A>
+void Fields(A& a, PdGravityResult& r) {
+  a(r.status, r.message, r.gains, r.target, r.K, r.linearised_K, r.closed_loop_poles);
+}
+template <class A>
 void Fields(A& a, ObserverDesign& o) {
   a(o.status, o.message, o.L, o.poles, o.P, o.relative_residual, o.eigenvector_condition,
     o.warnings);
@@ -70,8 +79,16 @@ void Fields(A& a, Ellipsoid& e) {
   a(e.P, e.level, e.volume);
 }
 template <class A>
+void Fields(A& a, EnergyFunction& v) {
+  a(v.arm, v.kp, v.target);
+}
+template <class A>
+void Fields(A& a, EnergyRegion& r) {
+  a(r.V, r.level, r.box, r.whole_box, r.volume);
+}
+template <class A>
 void Fields(A& a, Certificate& c) {
-  a(c.status, c.message, c.region, c.min_eigenvalue, c.method, c.solves);
+  a(c.status, c.message, c.region, c.energy, c.min_eigenvalue, c.method, c.solves);
 }
 }  // namespace armctl::roa
 
@@ -91,6 +108,10 @@ void Fields(A& a, FuzzyDesignOn& d) {
   }
   a(arm, kind, box, d.fuzzy);
   if constexpr (A::kReading) d.ts_model = std::make_shared<const fuzzy::TsModel>(arm, kind, box);
+}
+template <class A>
+void Fields(A& a, PdGravityDesignOn& d) {
+  a(d.arm, d.pd);
 }
 template <class A>
 void Fields(A& a, ControllerDesign& d) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "armctl/cluster/archive.hpp"
+#include "armctl/overloaded.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/strategies.hpp"
 #include "messages.hpp"
@@ -140,22 +141,35 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
     return;
   }
   limits.box = e->certified_box;
-  roa::Certificate cert;
-  if (const FuzzyDesignOn* f = c.fuzzy()) {
-    cert = roa::CertifyPdc(*f->ts_model, f->fuzzy.F, limits, FuzzyLmiOptions());
-  } else {
-    if (!c.linearization.x0.isZero()) {
-      e->reason =
-          fmt::format("designed at q = [{:g}, {:g}]: regions are certified about upright only",
-                      c.linearization.x0(0), c.linearization.x0(1));
-      return;
-    }
-    cert = roa::CertifyStateFeedback(arm, *c.K(), limits, {});
-    if (const auto* lqr = std::get_if<control::LqrResult>(&c.result)) {
-      roa::Certificate level = roa::CertifyLevel(arm, *c.K(), lqr->P, limits);
-      if (level.ok()) e->riccati_level = std::move(level);
-    }
-  }
+  // The certificate each law has: vertex LMIs of a PDC or of linear feedback on the arm's
+  // polytope (with the Riccati level set when there is a Riccati P), the energy function of PD
+  // plus gravity.
+  const std::optional<roa::Certificate> found = std::visit(
+      Overloaded{[&](const AffineLaw& l) -> std::optional<roa::Certificate> {
+                   if (!l.x0.isZero()) {
+                     e->reason = fmt::format(
+                         "designed at q = [{:g}, {:g}]: regions are certified about upright only",
+                         l.x0(0), l.x0(1));
+                     return std::nullopt;
+                   }
+                   if (const Eigen::MatrixXd* P = c.riccati_P()) {
+                     roa::Certificate level = roa::CertifyLevel(arm, *l.K, *P, limits);
+                     if (level.ok()) e->riccati_level = std::move(level);
+                   }
+                   return roa::CertifyStateFeedback(arm, *l.K, limits, {});
+                 },
+                 [&](const PdGravityLaw& l) -> std::optional<roa::Certificate> {
+                   const control::PdGravityResult& pd = l.design->pd;
+                   return roa::CertifyPdGravity(l.design->arm, pd.gains.kp, pd.gains.kd, pd.target,
+                                                limits);
+                 },
+                 [&](const PdcLaw& l) -> std::optional<roa::Certificate> {
+                   return roa::CertifyPdc(*l.design->ts_model, l.design->fuzzy.F, limits,
+                                          FuzzyLmiOptions());
+                 }},
+      c.law());
+  if (!found) return;
+  roa::Certificate cert = *found;
   if (cert.ok()) {
     e->certified = std::move(cert);
   } else {
@@ -200,13 +214,14 @@ std::vector<RoaSample> InitialStates(const Vector4d& center, const Vector4d& box
 
 // Whether a run from inside the certified set did what the certificate promises: V = x' P x
 // never above its start (to rounding) and lower at the end.
-bool KeptCertificate(const sim::SimulationResult& r, const roa::Ellipsoid& E) {
+bool KeptCertificate(const sim::SimulationResult& r, const roa::Certificate& certificate,
+                     const Vector4d& center) {
   if (!r.ok() || r.t.size() < 2) return false;
   const auto V = [&](Eigen::Index k) {
-    const Vector4d x = r.x.row(k).transpose();
-    return x.dot(E.P * x);
+    return certificate.Value(Vector4d(r.x.row(k).transpose() - center));
   };
-  const double v0 = V(0), slack = 1e-9 * std::max(v0, E.level) + 1e-15;
+  const double level = std::isfinite(certificate.Level()) ? certificate.Level() : 0.0;
+  const double v0 = V(0), slack = 1e-9 * std::max(v0, level) + 1e-15;
   for (Eigen::Index k = 1; k < r.t.size(); ++k) {
     if (V(k) > v0 + slack) return false;
   }
@@ -256,9 +271,10 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
       const sim::SimulationResult r = sim::Simulate(loop.View(sample.x0, e->center), so);
       Classify(r, e->center, o.converged_radius, &sample);
       if (e->certified) {
-        const roa::Ellipsoid& E = *e->certified->region;
-        sample.inside_certified = sample.x0.dot(E.P * sample.x0) <= E.level;
-        if (sample.inside_certified) sample.kept_certificate = KeptCertificate(r, E);
+        sample.inside_certified = e->certified->Contains(sample.x0 - e->center);
+        if (sample.inside_certified) {
+          sample.kept_certificate = KeptCertificate(r, *e->certified, e->center);
+        }
       }
     };
     if (shared) {
@@ -339,11 +355,10 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
     e.name = st.name;
     e.controller = c.name;
     if (found[i].observer != nullptr) e.observer = found[i].observer->name;
-    // The TS model is of the arm about upright; a linear design about its linearisation point.
-    const FuzzyDesignOn* f = c.fuzzy();
-    e.center = f != nullptr ? Vector4d::Zero() : c.linearization.x0;
-    e.box = SampledBox(s, f);
-    e.certified_box = CertifiedBox(s, f);
+    // About the state the law brings the arm to, in the box where the law is valid.
+    e.center = c.operating_point();
+    e.box = SampledBox(s, c.validity_box());
+    e.certified_box = CertifiedBox(s, c.validity_box());
     if (st.first != nullptr) {
       limits[i].torque_limit = st.first->options.torque_limit;
       limits[i].velocity_limit = st.first->options.velocity_limit;
@@ -404,13 +419,13 @@ std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptio
   return Analyse(s, o, Candidates(s, o), designs, cluster);
 }
 
-Vector4d SampledBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {
-  return s.roa ? s.roa->box : f != nullptr ? f->ts_model->box() : kLinearBox;
+Vector4d SampledBox(const scenario::Scenario& s, const std::optional<Vector4d>& validity_box) {
+  return s.roa ? s.roa->box : validity_box.value_or(kLinearBox);
 }
 
-Vector4d CertifiedBox(const scenario::Scenario& s, const FuzzyDesignOn* f) {
-  const Vector4d box = SampledBox(s, f);
-  return f != nullptr ? Vector4d(box.cwiseMin(f->ts_model->box())) : box;
+Vector4d CertifiedBox(const scenario::Scenario& s, const std::optional<Vector4d>& validity_box) {
+  const Vector4d box = SampledBox(s, validity_box);
+  return validity_box ? Vector4d(box.cwiseMin(*validity_box)) : box;
 }
 
 std::string RoaCsv(const std::vector<RoaEntry>& entries) {

@@ -11,7 +11,9 @@
 #include <tuple>
 
 #include "armctl/cluster/archive.hpp"
+#include "armctl/demand.hpp"
 #include "armctl/model/base_parameters.hpp"
+#include "armctl/overloaded.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/roa.hpp"
 #include "messages.hpp"
@@ -198,14 +200,33 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
     out.reason = "a sampled controller: the certificate is of continuous-time loops";
     return out;
   }
-  const FuzzyDesignOn* f = c->fuzzy();
-  if (f == nullptr && !c->linearization.x0.isZero()) {
-    out.reason = "designed away from upright: certified about upright only";
+  if (!c->ok()) {
+    out.reason = "no design: " + c->message();
+    return out;
+  }
+  // Which laws have a certificate over the box: linear feedback about upright and a PDC (one P
+  // for every arm of the box). PD plus gravity compensates the nominal arm's gravity: on another
+  // arm its equilibrium moves away from the target, so no region about the target exists.
+  const ControlLaw law = c->law();
+  const std::optional<std::string> why_not = std::visit(
+      Overloaded{[](const AffineLaw& l) -> std::optional<std::string> {
+                   if (l.x0.isZero()) return std::nullopt;
+                   return "designed away from upright: certified about upright only";
+                 },
+                 [](const PdGravityLaw&) -> std::optional<std::string> {
+                   return "PD plus gravity compensates the nominal arm's gravity: on another arm "
+                          "the equilibrium moves off the target, so no region about it is "
+                          "certified";
+                 },
+                 [](const PdcLaw&) -> std::optional<std::string> { return std::nullopt; }},
+      law);
+  if (why_not) {
+    out.reason = *why_not;
     return out;
   }
   const auto t0 = std::chrono::steady_clock::now();
   out.analysed = true;
-  out.box = CertifiedBox(s, f);  // the regions study's box
+  out.box = CertifiedBox(s, c->validity_box());  // the regions study's box
   roa::ArmLimits limits;
   limits.box = out.box;
   limits.torque_limit = spec.options.torque_limit;
@@ -214,14 +235,24 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
   try {
     fuzzy::ArmRanges ranges = scenario::RangesOf(scenario::PlantOf(s, spec), *s.uncertainty);
     ranges.nominal = s.plant;  // the arm whose gravity the PDC compensates
-    if (f != nullptr) {
-      const fuzzy::UncertainArmModel arm(ranges, f->ts_model->box(),
-                                         fuzzy::GravityCompensation::kNominal);
-      cert = roa::CertifyRobustPdc(*f->ts_model, f->fuzzy.F, arm, limits, FuzzyLmiOptions());
-    } else {
-      const fuzzy::UncertainArmModel arm(ranges, out.box, fuzzy::GravityCompensation::kNone);
-      cert = roa::CertifyRobustStateFeedback(arm, *c->K(), limits, {});
-    }
+    cert = std::visit(
+        Overloaded{[&](const AffineLaw& l) {
+                     const fuzzy::UncertainArmModel arm(ranges, out.box,
+                                                        fuzzy::GravityCompensation::kNone);
+                     return roa::CertifyRobustStateFeedback(arm, *l.K, limits, {});
+                   },
+                   [&](const PdGravityLaw&) -> roa::Certificate {
+                     armctl::internal::DemandFailed(__FILE__, __LINE__, "PdGravityLaw",
+                                                    "refused above: no robust certificate");
+                   },
+                   [&](const PdcLaw& l) {
+                     const FuzzyDesignOn& f = *l.design;
+                     const fuzzy::UncertainArmModel arm(ranges, f.ts_model->box(),
+                                                        fuzzy::GravityCompensation::kNominal);
+                     return roa::CertifyRobustPdc(*f.ts_model, f.fuzzy.F, arm, limits,
+                                                  FuzzyLmiOptions());
+                   }},
+        law);
   } catch (const std::invalid_argument& e) {
     cert.message = e.what();
   }
@@ -367,7 +398,7 @@ std::string OutcomeText(const SimulationRun& run) {
 std::string CertificateText(const RobustCertificate& c) {
   if (!c.analysed) return "not analysed: " + c.reason;
   if (!c.found) return "not certified: " + c.reason;
-  return fmt::format("certified on every arm (region volume {:.3g})", c.found->region->volume);
+  return fmt::format("certified on every arm (region volume {:.3g})", c.found->Volume());
 }
 
 std::vector<double> SampleParameters(const scenario::UncertaintySpec& spec, std::uint64_t seed,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "armctl/demand.hpp"
 #include "armctl/fuzzy/sampled_pdc.hpp"
 #include "armctl/linear/limit_scan.hpp"
 #include "armctl/sim/metrics.hpp"
@@ -98,8 +99,7 @@ DesignSet Designs(const scenario::Scenario& s, const std::vector<SamplingEntry>&
 }
 
 // A TS-PDC controller: the largest period its discretised vertices are certified at.
-void AnalyseFuzzy(const ControllerDesign& c, SamplingEntry* e) {
-  const FuzzyDesignOn& f = *c.fuzzy();
+void AnalysePdc(const FuzzyDesignOn& f, SamplingEntry* e) {
   const fuzzy::SampledPdcLimit limit = fuzzy::FindMaxCertifiedSampleTime(
       *f.ts_model, f.fuzzy.F, kShortestFuzzyPeriod, kLongestPeriod, kFuzzyScanPoints,
       kFuzzyTolerance, FuzzyLmiOptions());
@@ -139,27 +139,35 @@ void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* 
   }
   e->design_sample_time = DesignPeriod(*c, obs);
   const std::optional<double>& T = e->design_sample_time;
-  if (c->fuzzy() != nullptr) {
+  // A polytopic gain set: its vertex LMIs; a linear gain (the law's own, or its
+  // linearisation): the sampled loop's spectral radius.
+  if (const FuzzyDesignOn* f = c->pdc()) {
     if (!T) {
-      AnalyseFuzzy(*c, e);
+      AnalysePdc(*f, e);
       return;
     }
-    const FuzzyDesignOn& f = *c->fuzzy();
     const bool certified =
-        fuzzy::CertifySampledPdc(*f.ts_model, f.fuzzy.F, *T, FuzzyLmiOptions()).ok();
+        fuzzy::CertifySampledPdc(*f->ts_model, f->fuzzy.F, *T, FuzzyLmiOptions()).ok();
     e->analysis =
         AtDesignPeriod(*T, certified, "the discrete vertex LMIs (Tanaka-Wang, no decay radius)");
     e->certified_scan = {{*T, certified}};
     return;
   }
-  if (obs != nullptr && obs->luenberger() == nullptr) {
-    e->skipped = "a linear controller with a TS-fuzzy observer: not analysed";
-    return;
+  ARMCTL_DEMAND(c->K() != nullptr, fmt::format("controller '{}': no linear gain", c->name));
+  const LuenbergerLaw* luenberger = nullptr;
+  ObserverLaw observer_law;
+  if (obs != nullptr) {
+    observer_law = obs->law();
+    luenberger = std::get_if<LuenbergerLaw>(&observer_law);
+    if (luenberger == nullptr) {
+      e->skipped = "a linear controller with a TS-fuzzy observer: not analysed";
+      return;
+    }
   }
   linear::SampledLoop loop{c->linearization.sys.A, c->linearization.sys.B, *c->K(), {}, {}, {}};
-  if (obs != nullptr) {
+  if (luenberger != nullptr) {
     loop.C = obs->linearization.sys.C;
-    loop.L = obs->luenberger()->L;
+    loop.L = *luenberger->L;
     if (obs->sample_time) loop.discrete_observer = obs->form;
   }
   if (T) {
@@ -316,7 +324,7 @@ void AnalyseEntries(const scenario::Scenario& s, const SamplingOptions& o, const
   const auto shares_certificate = [&](const SamplingEntry& e) {
     const ControllerDesign* c = designs.FindController(e.controller);
     const ObserverDesign* obs = e.observer ? designs.FindObserver(*e.observer) : nullptr;
-    return obs != nullptr && c != nullptr && c->ok() && c->fuzzy() != nullptr &&
+    return obs != nullptr && c != nullptr && c->ok() && c->pdc() != nullptr &&
            DesignPeriod(*c, obs) == c->sample_time;
   };
   ParallelFor(entries.size(), o.threads, [&](size_t i) {

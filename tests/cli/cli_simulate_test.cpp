@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "armctl/scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl {
@@ -19,7 +20,7 @@ TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
   const auto r = RunCli("simulate --json --out runs", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j["simulations"].size(), 31u);
+  ASSERT_EQ(j["simulations"].size(), scenario::ThesisScenario().simulations.size());
   for (const auto& [name, run] : j["simulations"].items()) {
     EXPECT_EQ(run["status"], "ok") << name;
     ASSERT_TRUE(run["csv"].is_string()) << name;

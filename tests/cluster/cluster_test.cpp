@@ -127,7 +127,7 @@ TEST(ClusterTest, DesignsMadeOnceEachEqualTheOneProcessDesigns) {
       const study::DesignSet d = study::DesignAll(s, c);
       // Every rank holds every design, each a copy of what one rank made.
       EXPECT_EQ(DesignsJson(d), reference) << "rank " << c.rank() << " of " << ranks;
-      const study::FuzzyDesignOn* f = d.FindController("pdc")->fuzzy();
+      const study::FuzzyDesignOn* f = d.FindController("pdc")->pdc();
       ASSERT_NE(f, nullptr);
       EXPECT_EQ(f->ts_model->rules(), 16);
     });

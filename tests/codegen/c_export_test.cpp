@@ -86,9 +86,7 @@ const study::ControllerDesign& ControllerOf(const ExportedScenario& e, const Exp
 
 // The operating point the unit regulates to (its NAME_OPERATING_STATE), and a start off it
 // inside every TS model's box.
-model::Vector4d OperatingState(const study::ControllerDesign& c) {
-  return c.fuzzy() ? model::Vector4d::Zero() : model::Vector4d(c.linearization.x0);
-}
+model::Vector4d OperatingState(const study::ControllerDesign& c) { return c.operating_point(); }
 model::Vector4d StartOf(const study::ControllerDesign& c) {
   return OperatingState(c) + model::Vector4d(0.3, 0.2, 0.0, 0.0);
 }

@@ -32,9 +32,10 @@ TEST(ExportPlanTest, CIdentifiersOfScenarioNames) {
 
 TEST(ExportPlanTest, EveryControllerThenEveryPairTheSimulationsRun) {
   const auto units = PlanExport(scenario::ThesisScenario(), {});
-  EXPECT_EQ(Names(units), (std::vector<std::string>{"lqr1", "lqr2", "pp1", "pp2", "ts", "ts_sweep",
-                                                    "ts_mb", "lqr1_obs", "lqr2_obs", "pp1_obs",
-                                                    "pp2_obs", "ts_tso", "ts_mb_tso_mb"}));
+  EXPECT_EQ(Names(units),
+            (std::vector<std::string>{"lqr1", "lqr2", "pp1", "pp2", "ts", "ts_sweep", "ts_mb",
+                                      "pdg", "lqr1_obs", "lqr2_obs", "pp1_obs", "pp2_obs", "ts_tso",
+                                      "ts_mb_tso_mb"}));
   for (const auto& u : units) {
     // Alone: the full state; with the Luenberger observer: y = [q1, q2]; with the thesis's
     // fuzzy observers, whose premises come from the plant: the four numbers.

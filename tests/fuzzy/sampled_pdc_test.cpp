@@ -44,7 +44,7 @@ double LargestVertexRadius(const TsModel& m, const std::vector<Eigen::Matrix<dou
 }
 
 TEST(SampledPdcTest, CertifiedLimitRespectsTheVertexEigenvalues) {
-  const study::FuzzyDesignOn& f = *Designs().FindController("pdc")->fuzzy();
+  const study::FuzzyDesignOn& f = *Designs().FindController("pdc")->pdc();
   ASSERT_TRUE(f.fuzzy.ok());
   const TsModel& m = *f.ts_model;
   EXPECT_TRUE(CertifySampledPdc(m, f.fuzzy.F, 1e-3).ok());
@@ -65,7 +65,7 @@ TEST(SampledPdcTest, CertifiedLimitRespectsTheVertexEigenvalues) {
 
 TEST(SampledPdcTest, TheNonlinearArmConvergesWhenSampledBelowTheLimit) {
   const study::ControllerDesign& c = *Designs().FindController("pdc");
-  const study::FuzzyDesignOn& f = *c.fuzzy();
+  const study::FuzzyDesignOn& f = *c.pdc();
   const SampledPdcLimit limit =
       FindMaxCertifiedSampleTime(*f.ts_model, f.fuzzy.F, 1e-4, 1.0, 10, 1e-3);
   ASSERT_TRUE(limit.max_certified_sample_time.has_value());

@@ -208,7 +208,8 @@ TEST_F(ReproduceTest, PoleMapHasEveryPoleAndTheScenariosNames) {
           << name;
     }
   }
-  EXPECT_EQ(designs, 4);
+  // Every design with a linear gain: the thesis's four and PD plus gravity's linearisation.
+  EXPECT_EQ(designs, 5);
 }
 
 TEST_F(ReproduceTest, HtmlIsSelfContained) {

@@ -238,7 +238,7 @@ TEST(CertifiedRegionTest, RiccatiLevelIsTheLargestCertifiedLevel) {
 TEST(CertifiedRegionTest, PdcRegionHoldsOnTheArmAndTheThesisModelIsRefused) {
   const study::ControllerDesign d = Designed("pdc");
   ASSERT_TRUE(d.ok()) << d.message();
-  const study::FuzzyDesignOn& f = *d.fuzzy();
+  const study::FuzzyDesignOn& f = *d.pdc();
   const Certificate c = CertifyPdc(*f.ts_model, f.fuzzy.F, {}, {});
   const fuzzy::PdcController controller(f.ts_model, f.fuzzy.F);
   ASSERT_TRUE(c.ok()) << c.message;
@@ -250,7 +250,6 @@ TEST(CertifiedRegionTest, PdcRegionHoldsOnTheArmAndTheThesisModelIsRefused) {
   EXPECT_NE(refused.message.find("exact"), std::string::npos) << refused.message;
 }
 
-
 TEST(CertifiedRegionTest, RiccatiLevelRefusesASingularP) {
   // An LQR with Q ~ 0 (the thesis's lqr2): its Riccati P has two eigenvalues of rounding size,
   // its level sets are unbounded cylinders. A status, never a NaN box or a throw.
@@ -260,6 +259,120 @@ TEST(CertifiedRegionTest, RiccatiLevelRefusesASingularP) {
   EXPECT_FALSE(c.ok());
   EXPECT_NE(c.message.find("not positive definite to working precision"), std::string::npos)
       << c.message;
+}
+
+// ---- PD plus gravity: the energy certificate ---------------------------------------------------
+
+// u = G(q) - Kp (q - q*) - Kd dq as the simulator runs it.
+sim::StateFeedbackController PdGravityController(const model::ArmParameters& arm,
+                                                 const Eigen::Vector2d& kp,
+                                                 const Eigen::Vector2d& kd,
+                                                 const Eigen::Vector2d& target) {
+  Eigen::Matrix<double, 2, 4> K = Eigen::Matrix<double, 2, 4>::Zero();
+  K.leftCols<2>() = kp.asDiagonal();
+  K.rightCols<2>() = kd.asDiagonal();
+  Vector4d x0;
+  x0 << target, 0.0, 0.0;
+  return sim::StateFeedbackController(K, x0, arm);
+}
+
+TEST(CertifiedRegionTest, PdGravityWithoutLimitsIsCertifiedEverywhereAndItsEnergyFalls) {
+  const model::ArmParameters arm;
+  const Eigen::Vector2d kp(80.0, 15.0), kd(20.0, 3.0), target(0.6, -0.4);
+  ArmLimits limits;
+  limits.box = Vector4d(1.5, 1.5, 4.0, 4.0);
+  const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
+  ASSERT_TRUE(c.ok()) << c.message;
+  ASSERT_TRUE(c.energy.has_value());
+  EXPECT_TRUE(std::isinf(c.Level()));
+  EXPECT_TRUE(c.energy->whole_box);
+  EXPECT_DOUBLE_EQ(c.Volume(), 16.0 * limits.box.prod());
+  // The promise on the nonlinear arm, from random states of a box far wider than the linear
+  // designs': V never rises along the run, and the run ends at the target.
+  const auto controller = PdGravityController(arm, kp, kd, target);
+  const sim::NonlinearPlant plant(arm);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Vector4d x_star;
+  x_star << target, 0.0, 0.0;
+  for (int n = 0; n < 12; ++n) {
+    Vector4d dx;
+    for (int k = 0; k < 4; ++k) dx(k) = 2.0 * limits.box(k) * unit(rng);  // beyond the box too
+    sim::ClosedLoop loop;
+    loop.plant = static_cast<const sim::OdePlant*>(&plant);
+    loop.controller = &controller;
+    loop.x0 = x_star + dx;
+    sim::SimulationOptions o;
+    o.t_end = 20.0;
+    o.output_dt = 0.01;
+    const sim::SimulationResult r = sim::Simulate(loop, o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    double previous = c.Value(dx);
+    for (Eigen::Index k = 1; k < r.t.size(); ++k) {
+      const double v = c.Value(Vector4d(r.x.row(k).transpose() - x_star));
+      EXPECT_LE(v, previous * (1.0 + 1e-7) + 1e-12) << "V rose at t = " << r.t(k);
+      previous = v;
+    }
+    EXPECT_LT((r.x.bottomRows(1).transpose() - x_star).norm(), 1e-3) << "from " << dx.transpose();
+  }
+}
+
+TEST(CertifiedRegionTest, PdGravityUnderLimitsKeepsThemInsideItsSet) {
+  const model::ArmParameters arm;
+  const Eigen::Vector2d kp(80.0, 15.0), kd(20.0, 3.0), target(0.2, 0.1);
+  ArmLimits limits;
+  limits.box = Vector4d(0.5, 0.5, 3.5, 3.5);
+  limits.velocity_limit = 2.0;
+  limits.torque_limit = Eigen::Vector2d(250.0, 60.0);
+  const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
+  ASSERT_TRUE(c.ok()) << c.message;
+  ASSERT_TRUE(std::isfinite(c.Level()));
+  // Every state of the set, sampled by rejection from a wide box: the law's torque and the
+  // velocities within the limits (what keeps the law and the model the argument's).
+  const auto controller = PdGravityController(arm, kp, kd, target);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Vector4d x_star;
+  x_star << target, 0.0, 0.0;
+  // The set lies in |e_j| <= sqrt(2 c / Kp_j) (V >= 1/2 e' Kp e): sampled there, and at every
+  // velocity up to twice the limit (so that a set that let them through would show it).
+  const Vector4d span(std::sqrt(2.0 * c.Level() / kp(0)), std::sqrt(2.0 * c.Level() / kp(1)),
+                      2.0 * *limits.velocity_limit, 2.0 * *limits.velocity_limit);
+  int inside = 0;
+  for (int n = 0; n < 200000 && inside < 2000; ++n) {
+    Vector4d dx;
+    for (int k = 0; k < 4; ++k) dx(k) = span(k) * unit(rng);
+    if (!c.Contains(dx)) continue;
+    ++inside;
+    EXPECT_LE(dx.tail<2>().cwiseAbs().maxCoeff(), *limits.velocity_limit) << dx.transpose();
+    const Eigen::Vector2d u = controller.Control(x_star + dx);
+    EXPECT_LE(std::abs(u(0)), (*limits.torque_limit)(0)) << dx.transpose();
+    EXPECT_LE(std::abs(u(1)), (*limits.torque_limit)(1)) << dx.transpose();
+  }
+  EXPECT_GT(inside, 100);
+  // The volume inside the box: of the set, not more than the box, and the whole box only when
+  // the set holds it.
+  EXPECT_GT(c.Volume(), 0.0);
+  EXPECT_LE(c.Volume(), 16.0 * limits.box.prod());
+  EXPECT_EQ(c.energy->whole_box, c.Volume() == 16.0 * limits.box.prod());
+  // A torque limit below the largest gravity torque leaves no set.
+  limits.torque_limit = Eigen::Vector2d(1.0, 60.0);
+  const Certificate none = CertifyPdGravity(arm, kp, kd, target, limits);
+  EXPECT_FALSE(none.ok());
+  EXPECT_NE(none.message.find("largest gravity torque"), std::string::npos) << none.message;
+}
+
+TEST(CertifiedRegionTest, EnergyRegionVolumeIsTheFractionOfGridCellsInside) {
+  const model::ArmParameters arm;
+  const EnergyFunction V{arm, Eigen::Vector2d(50.0, 10.0), Eigen::Vector2d::Zero()};
+  const Vector4d box(0.5, 0.5, 2.0, 2.0);
+  const double whole = 16.0 * box.prod();
+  EXPECT_DOUBLE_EQ(EnergyRegionVolume(V, std::numeric_limits<double>::infinity(), box), whole);
+  EXPECT_DOUBLE_EQ(EnergyRegionVolume(V, 0.0, box), 0.0);
+  // Monotone in the level, and on a finer grid within a few cells' worth of the coarse one.
+  const double a = EnergyRegionVolume(V, 2.0, box, 16), b = EnergyRegionVolume(V, 4.0, box, 16);
+  EXPECT_LT(a, b);
+  EXPECT_NEAR(EnergyRegionVolume(V, 2.0, box, 32), a, 0.1 * a);
 }
 
 }  // namespace

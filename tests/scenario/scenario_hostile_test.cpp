@@ -141,7 +141,8 @@ TEST(ScenarioRunBoundsTest, RunsThatCannotFitOrFinishAreRefused) {
 
 TEST(ScenarioTypesTest, UnknownTypeListsEveryKind) {
   EXPECT_NE(Refusal("[[controller]]\nname = \"c\"\ntype = \"pid\"\n")
-                .find("unknown type \"pid\" (expected \"lqr\", \"place\" or \"ts-pdc\")"),
+                .find("unknown type \"pid\" (expected \"lqr\", \"place\", \"ts-pdc\" or "
+                      "\"pd-gravity\")"),
             std::string::npos);
   EXPECT_NE(Refusal("[[observer]]\nname = \"o\"\ntype = \"kalman\"\n")
                 .find("unknown type \"kalman\" (expected \"lqr\", \"place\" or \"ts\")"),

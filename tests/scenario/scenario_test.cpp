@@ -244,6 +244,38 @@ INSTANTIATE_TEST_SUITE_P(
                  "robust = true\n[sweep]\ncontroller = \"k\"\n"
                  "[uncertainty]\nd1 = { min = 2.0, max = 8.0 }\n",
                  "sweep.controller: \"k\" is robust: the sweep designs nominal PDCs"},
+        BadInput{"pd-gravity without gains",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\n",
+                 "controller[1].kp: required for type \"pd-gravity\" (or bandwidth)"},
+        BadInput{"pd-gravity with kp alone",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nkp = [1, 2]\n",
+                 "controller[1].kd: required for type \"pd-gravity\""},
+        BadInput{"pd-gravity with a zero gain",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nkp = [1, 0]\n"
+                 "kd = [1, 1]\n",
+                 "controller[1].kp: each gain must be in (0, 1e+06] (got 0)"},
+        BadInput{"pd-gravity with gains and a bandwidth",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nkp = [1, 2]\n"
+                 "kd = [1, 1]\nbandwidth = 5\n",
+                 "controller[1].bandwidth: give kp and kd, or bandwidth, not both"},
+        BadInput{"pd-gravity with a damping ratio beside gains",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nkp = [1, 2]\n"
+                 "kd = [1, 1]\ndamping = 0.7\n",
+                 "controller[1].damping: not used by kp and kd (it goes with bandwidth)"},
+        BadInput{"pd-gravity with an infinite bandwidth",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nbandwidth = 1e300\n",
+                 "controller[1].bandwidth: must be in (0, 10000] rad/s"},
+        BadInput{"pd-gravity as a discrete design",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nbandwidth = 5\n"
+                 "sample_time = 0.01\n",
+                 "controller[1].sample_time: \"pd-gravity\" is a continuous law"},
+        BadInput{"pd-gravity with an LQR weight",
+                 "[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nbandwidth = 5\n"
+                 "Q = [1, 1, 1, 1]\n",
+                 "controller[1].Q: not used by type \"pd-gravity\""},
+        BadInput{"pd-gravity as an observer",
+                 "[[observer]]\nname = \"o\"\ntype = \"pd-gravity\"\nbandwidth = 5\n",
+                 "observer[1].type: unknown type \"pd-gravity\""},
         BadInput{"roa box of three entries", "[roa]\nbox = [0.5, 0.5, 3]\n",
                  "bad.toml:2: roa.box: expected 4 numbers, got 3"},
         BadInput{"roa box with a zero", "[roa]\nbox = [0.5, 0, 3, 3]\n",
@@ -442,9 +474,41 @@ INSTANTIATE_TEST_SUITE_P(
       return s;
     });
 
+TEST(ScenarioTest, PdGravityRoundTripsByGainsAndByBandwidth) {
+  const Scenario s = ParseScenario(R"(
+[[controller]]
+name = "given"
+type = "pd-gravity"
+at = [0.3, -0.2]
+kp = [90, 40.5]
+kd = [25, 1]
+
+[[controller]]
+name = "chosen"
+type = "pd-gravity"
+bandwidth = 30
+damping = 0.8
+)",
+                                   "pd.toml");
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  for (const Scenario* t : {&s, &back}) {
+    const ControllerSpec& given = *t->FindController("given");
+    EXPECT_STREQ(given.type(), "pd-gravity");
+    EXPECT_EQ(given.at, Eigen::Vector2d(0.3, -0.2));
+    const auto& g = std::get<PdGravitySpec>(given.kind);
+    ASSERT_TRUE(g.gains.has_value());
+    EXPECT_EQ(g.gains->kp, Eigen::Vector2d(90.0, 40.5));
+    EXPECT_EQ(g.gains->kd, Eigen::Vector2d(25.0, 1.0));
+    const auto& c = std::get<PdGravitySpec>(t->FindController("chosen")->kind);
+    EXPECT_FALSE(c.gains.has_value());
+    EXPECT_EQ(c.bandwidth, 30.0);
+    EXPECT_EQ(c.damping, 0.8);
+  }
+}
+
 TEST(ScenarioTest, ThesisDefinesTheFiveLinearDesigns) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.controllers.size(), 7u);
+  ASSERT_EQ(s.controllers.size(), 8u);  // the thesis's seven and PD plus gravity
   ASSERT_EQ(s.observers.size(), 4u);
   ASSERT_TRUE(s.sweep.has_value());
   EXPECT_EQ(s.sweep->controller, "ts_sweep");
@@ -484,7 +548,7 @@ TEST(ScenarioTest, ComplexPolesFullMatricesAndCrossTermsRoundTrip) {
 
 TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
   const Scenario s = ThesisScenario();
-  ASSERT_EQ(s.simulations.size(), 31u);
+  ASSERT_EQ(s.simulations.size(), 32u);  // 31 panels and the run of PD plus gravity
   EXPECT_EQ(s.FindSimulation("fig5_5b")->plant, PlantKind::kMujoco);
   EXPECT_EQ(*s.FindSimulation("fig5_5b")->observer, "obs");
   const SimulationSpec* fig = s.FindSimulation("fig3_8b");

@@ -297,10 +297,10 @@ double LargestEigenvalue(const MatrixXd& S) {
 TEST(DiscreteDesignTest, DiscretePdcCertificateHoldsByEigenvalues) {
   const ControllerDesign& c = *FuzzyDesigns().FindController("dpdc");
   ASSERT_TRUE(c.ok()) << c.message();
-  const fuzzy::FuzzyDesign& f = c.fuzzy()->fuzzy;
+  const fuzzy::FuzzyDesign& f = c.pdc()->fuzzy;
   ASSERT_EQ(f.sample_time, kT);
   const double rho2 = std::exp(-2.0 * f.decay * kT);
-  const auto& v = c.fuzzy()->ts_model->vertices();
+  const auto& v = c.pdc()->ts_model->vertices();
   std::vector<linear::DiscreteModel> zoh;
   for (const auto& vertex : v) zoh.push_back(linear::ZeroOrderHold(vertex.A, vertex.B, kT));
   const auto G = [&](size_t i, size_t j) -> MatrixXd { return zoh[i].Ad - zoh[i].Bd * f.F[j]; };
@@ -321,9 +321,9 @@ TEST(DiscreteDesignTest, DiscreteFuzzyLoopsDecayAtTheCertifiedRadius) {
   const ControllerDesign& c = *FuzzyDesigns().FindController("dpdc");
   const ObserverDesign& o = *FuzzyDesigns().FindObserver("dts");
   ASSERT_TRUE(c.ok() && o.ok());
-  const fuzzy::TsModel& m = *c.fuzzy()->ts_model;
-  const fuzzy::FuzzyDesign& f = c.fuzzy()->fuzzy;
-  const fuzzy::FuzzyDesign& g = o.fuzzy()->fuzzy;
+  const fuzzy::TsModel& m = *c.pdc()->ts_model;
+  const fuzzy::FuzzyDesign& f = c.pdc()->fuzzy;
+  const fuzzy::FuzzyDesign& g = o.ts_observer()->fuzzy;
   std::vector<linear::DiscreteModel> zoh;
   for (const auto& vertex : m.vertices()) {
     zoh.push_back(linear::ZeroOrderHold(vertex.A, vertex.B, kT));

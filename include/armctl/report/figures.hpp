@@ -89,9 +89,6 @@ std::vector<RoaMark> RoaMarks(const scenario::Scenario& s, const study::RoaEntry
 std::optional<Figure> RoaBasinMap(const study::RoaEntry& e, const std::vector<RoaMark>& marks);
 /// Every certified set's slice at dq = 0 in one figure. nullopt when nothing is certified.
 std::optional<Figure> RoaCertifiedSlices(const std::vector<study::RoaEntry>& entries);
-/// The points of a certified set's slice at dq = 0, {q : q' P_qq q = level} about the origin,
-/// as a closed polygon of `points` + 1 vertices (the first repeated).
-std::vector<std::pair<double, double>> CertifiedSlice(const roa::Ellipsoid& E, int points);
 
 /// The robustness study's settling times as empirical distributions: per simulation, the
 /// percentage of all sampled arms on which the run has succeeded (settled and converged) by a

@@ -56,16 +56,51 @@ struct Ellipsoid {
   double volume = 0.0;  ///< of E, in the state's units (rad^2 rad^2/s^2 for the arm)
 };
 
+/// The energy of the PD-plus-gravity loop (control/pd_gravity.hpp) about x* = (q*, 0), as a
+/// function of dx = x - x*: V(dx) = 1/2 dq' M(q* + e) dq + 1/2 e' Kp e, the arm's kinetic energy
+/// plus the PD spring's. Along the exact model's loop dV/dt = -dq' (Kd + D) dq <= 0.
+struct EnergyFunction {
+  model::ArmParameters arm;
+  Eigen::Vector2d kp = Eigen::Vector2d::Zero();      ///< N m/rad
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();  ///< q*, rad
+  double operator()(const model::Vector4d& dx) const;
+};
+
+/// A sublevel set {dx : V(dx) <= level} of an energy function; an infinite level is every
+/// state (global asymptotic stability).
+struct EnergyRegion {
+  EnergyFunction V;
+  double level = 0.0;  ///< J (kg m^2 rad^2/s^2); +inf: unbounded
+  /// The half-widths of the box about x* the set is measured in (the study's certified box).
+  model::Vector4d box = model::Vector4d::Zero();
+  bool whole_box = false;  ///< every state of `box` is in the set (max of V over it <= level)
+  /// The volume of the set inside `box` (rad^2 rad^2/s^2): the box's own when whole_box, else
+  /// a midpoint-rule estimate on a grid of the box (EnergyRegionVolume).
+  double volume = 0.0;
+};
+
 struct Certificate {
   lmi::LmiStatus status = lmi::LmiStatus::kNumericalTrouble;
-  std::string message;              ///< one line when there is no region
-  std::optional<Ellipsoid> region;  ///< set only when certified
+  std::string message;                 ///< one line when there is no region
+  std::optional<Ellipsoid> region;     ///< an ellipsoidal region, set only when certified
+  std::optional<EnergyRegion> energy;  ///< or an energy sublevel set, set only when certified
   /// The certificate's margin: the smallest eigenvalue of P and of every -(A_v' P + P A_v) / ||P||
   /// (the strict conditions); > 0 when certified. (The bounds are met exactly, by the level.)
   double min_eigenvalue = 0.0;
   std::string method;
   int solves = 0;
-  bool ok() const { return region.has_value(); }
+  bool ok() const { return region.has_value() || energy.has_value(); }
+
+  /// The certificate's Lyapunov function at dx = x - centre (x' P x, or the energy); a
+  /// certified region is {dx : Value(dx) <= Level()}. Only when ok().
+  double Value(const Eigen::VectorXd& dx) const;
+  double Level() const;
+  bool Contains(const Eigen::VectorXd& dx) const { return Value(dx) <= Level(); }
+  /// The region's volume in the state's units. Only when ok().
+  double Volume() const;
+  /// The region's boundary at rest (dq = 0) in the (q1, q2) plane, about the centre: `points` + 1
+  /// points, the last equal to the first. Only when ok().
+  std::vector<Eigen::Vector2d> SliceAtRest(int points) const;
 };
 
 /// The volume of {x : x' P x <= level} in dimension n = rows(P).
@@ -124,6 +159,22 @@ Certificate CertifyLevel(const model::ArmParameters& arm, const Eigen::Matrix<do
 Certificate CertifyPdc(const fuzzy::TsModel& model,
                        const std::vector<Eigen::Matrix<double, 2, 4>>& F, const ArmLimits& limits,
                        const lmi::LmiOptions& options);
+
+/// The certified region of the PD-plus-gravity loop u = G(q) - Kp (q - q*) - Kd dq on `arm` (the
+/// exact model; Takegaki & Arimoto): the largest sublevel set of its energy function in which
+/// no torque or velocity limit of `limits` is reached (none given: every state), so that the
+/// law and the model are the ones the argument is about; its volume is measured in `limits.box`
+/// about x*. The level is from bounds that hold for every q: |e_j| <= sqrt(2 c / Kp_j),
+/// |dq|^2 <= 2 c / min_q lambda_min(M(q)), |G_j(q)| <= its largest value. No solver, so
+/// `solves` is 0 and the status kFeasible when certified.
+Certificate CertifyPdGravity(const model::ArmParameters& arm, const Eigen::Vector2d& kp,
+                             const Eigen::Vector2d& kd, const Eigen::Vector2d& target,
+                             const ArmLimits& limits);
+
+/// The volume of {dx : V(dx) <= level} inside the box of half-widths `box` about x*, by the
+/// midpoint rule on `cells` cells per axis.
+double EnergyRegionVolume(const EnergyFunction& V, double level, const model::Vector4d& box,
+                          int cells = 24);
 
 // Certified robust stability (issue 16): one P for every arm of a parameter box at once. The
 // loop is embedded in the uncertain arm's polytope (fuzzy/uncertain_model.hpp), whose vertices

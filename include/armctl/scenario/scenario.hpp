@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "armctl/control/pd_gravity.hpp"
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
@@ -74,6 +75,15 @@ struct TsPdcSpec {
   bool robust = false;
 };
 
+/// PD plus gravity compensation (type "pd-gravity", control/pd_gravity.hpp):
+/// u = G(q) - Kp (q - q*) - Kd dq, the target q* the controller's `at`. The gains are given
+/// (kp and kd) or chosen from a bandwidth and damping ratio (control::PdGainsFromBandwidth).
+struct PdGravitySpec {
+  std::optional<control::PdGains> gains;  ///< kp, kd: N m/rad, N m s/rad, diagonal, > 0
+  double bandwidth = 0.0;                 ///< rad/s, when `gains` is not given
+  double damping = 1.0;                   ///< the damping ratio, with `bandwidth`
+};
+
 /// A TS-fuzzy observer by LMIs (type "ts").
 struct TsObserverSpec {
   TsModelSpec ts;
@@ -86,13 +96,13 @@ struct TsObserverSpec {
 struct ControllerSpec {
   std::string name;
   Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
-  std::variant<LqrSpec, PlaceSpec, TsPdcSpec> kind;
+  std::variant<LqrSpec, PlaceSpec, TsPdcSpec, PdGravitySpec> kind;
   /// s: a direct discrete design at this period (ZOH model; DARE, z-plane placement, discrete
   /// LMIs); its simulations must sample at it. nullopt: a continuous design.
   std::optional<double> sample_time;
   int line = 0;  ///< where the table starts, for messages
 
-  /// "lqr", "place" or "ts-pdc".
+  /// The kind's name: "lqr", "place", "ts-pdc" or "pd-gravity".
   const char* type() const;
 };
 

@@ -14,6 +14,7 @@
 #include "armctl/cluster/cluster.hpp"
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
+#include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
@@ -23,7 +24,8 @@
 namespace armctl::study {
 
 /// The status of a design, as the algorithm that made it reports it.
-using DesignStatus = std::variant<control::LqrStatus, control::PlacementStatus, lmi::LmiStatus>;
+using DesignStatus = std::variant<control::LqrStatus, control::PlacementStatus, lmi::LmiStatus,
+                                  control::PdGravityStatus>;
 
 /// True for LqrStatus::kSuccess, PlacementStatus::kSuccess and LmiStatus::kFeasible.
 bool Succeeded(const DesignStatus& status);
@@ -35,12 +37,53 @@ struct FuzzyDesignOn {
   fuzzy::FuzzyDesign fuzzy;
 };
 
-/// A designed controller: u = u0 - K (x - x0) about its operating point (linear kinds), or the
-/// PDC u = G(q) - sum h_i F_i x (fuzzy).
+/// A PD-plus-gravity design and the arm whose gravity it compensates.
+struct PdGravityDesignOn {
+  model::ArmParameters arm;
+  control::PdGravityResult pd;
+};
+
+// The laws a controller runs: what a closed loop, an export or a certificate is built from.
+// Each kind's design offers one (ControllerDesign::law); a consumer visits the variant with
+// one case per law (armctl/overloaded.hpp), so a new law it does not handle does not compile.
+
+/// u = u0 - K (x - x0): linear state feedback about the operating point (lqr, place).
+struct AffineLaw {
+  const Eigen::MatrixXd* K = nullptr;  ///< 2 x 4
+  model::Vector4d x0 = model::Vector4d::Zero();
+  Eigen::Vector2d u0 = Eigen::Vector2d::Zero();
+};
+
+/// u = G(q) - Kp (q - q*) - Kd dq on `arm` (pd-gravity).
+struct PdGravityLaw {
+  const PdGravityDesignOn* design = nullptr;
+};
+
+/// u = G(q) - sum h_i(x) F_i x: a polytopic gain set on a TS model (ts-pdc).
+struct PdcLaw {
+  const FuzzyDesignOn* design = nullptr;
+};
+
+using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw>;
+
+/// The laws an observer runs.
+/// xhat' = A xhat + B u + L (y - C xhat) on the linearisation (lqr, place).
+struct LuenbergerLaw {
+  const Eigen::MatrixXd* L = nullptr;  ///< 4 x 2
+};
+/// The TS-fuzzy observer with gains K_i (ts).
+struct TsObserverLaw {
+  const FuzzyDesignOn* design = nullptr;
+};
+using ObserverLaw = std::variant<LuenbergerLaw, TsObserverLaw>;
+
+/// A designed controller of any kind (scenario::ControllerSpec::kind): its result mirrors the
+/// spec, and the studies use it through the capabilities below, never by its kind.
 struct ControllerDesign {
   std::string name;
   linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
-  using Result = std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn>;
+  using Result =
+      std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn, PdGravityDesignOn>;
   Result result;
   /// s: a direct discrete design on the ZOH model at this period (its poles are then z-plane
   /// poles, eig(Ad - Bd K)); nullopt: continuous.
@@ -55,11 +98,25 @@ struct ControllerDesign {
   DesignStatus status() const;
   bool ok() const { return Succeeded(status()); }
   const std::string& message() const;  ///< empty on success, else one line
-  const char* type() const;            ///< "lqr", "place" or "ts-pdc"
-  /// Linear kinds: the 2 x 4 gain and eig(A - B K); nullptr for the fuzzy kind.
+  const char* type() const;            ///< the kind's name (scenario::ControllerSpec::type)
+
+  // Capabilities.
+  /// The law the controller runs. Only when ok().
+  ControlLaw law() const;
+  /// A linear gain: u = u0 - K (x - x0) + O(|x - x0|^2) about the operating point, exactly for
+  /// the linear kinds, the law's linearisation for pd-gravity; 2 x 4, with eig(A - B K) (z-plane
+  /// poles of a direct discrete design). nullptr when the law has none (a PDC).
   const Eigen::MatrixXd* K() const;
   const Eigen::VectorXcd* closed_loop_poles() const;
-  const FuzzyDesignOn* fuzzy() const { return std::get_if<FuzzyDesignOn>(&result); }
+  /// The state the loop is brought to and its torque there: x0 of the linearisation, except a
+  /// PDC's (its TS model is of the arm about upright: x = 0).
+  model::Vector4d operating_point() const;
+  /// Where the law is the certified one: a PDC's TS-model box; nullopt: everywhere.
+  std::optional<model::Vector4d> validity_box() const;
+  /// The Riccati solution of an LQR (a Lyapunov matrix of its linear loop), or nullptr.
+  const Eigen::MatrixXd* riccati_P() const;
+  /// A PDC's TS model and LMI design, or nullptr.
+  const FuzzyDesignOn* pdc() const { return std::get_if<FuzzyDesignOn>(&result); }
 };
 
 /// A designed observer: Luenberger xhat' = A xhat + B u + L (y - C xhat) (linear kinds), or the
@@ -80,11 +137,17 @@ struct ObserverDesign {
   DesignStatus status() const;
   bool ok() const { return Succeeded(status()); }
   const std::string& message() const;
-  const char* type() const;  ///< "lqr", "place" or "ts"
+  const char* type() const;  ///< the kind's name (scenario::ObserverSpec::type)
+
+  // Capabilities.
+  /// The law the observer runs. Only when ok().
+  ObserverLaw law() const;
+  /// A Luenberger design (its gain L, error poles and Riccati P or placement data), or nullptr.
   const control::ObserverDesign* luenberger() const {
     return std::get_if<control::ObserverDesign>(&result);
   }
-  const FuzzyDesignOn* fuzzy() const { return std::get_if<FuzzyDesignOn>(&result); }
+  /// A TS-fuzzy observer's model and LMI design, or nullptr.
+  const FuzzyDesignOn* ts_observer() const { return std::get_if<FuzzyDesignOn>(&result); }
 };
 
 /// A controller designed on `plant`; a robust PDC (robust = true) on every arm of

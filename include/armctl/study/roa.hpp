@@ -44,9 +44,10 @@ struct RoaSample {
   bool on_grid = false;
   RoaOutcome outcome = RoaOutcome::kDiverged;
   std::optional<double> time_to_converge;  ///< s: when ||x|| last entered the radius
-  bool inside_certified = false;           ///< x0' P x0 <= level of the certified set
-  /// Inside the certified set: V = x' P x never rose above V(x0) along the run (so it stayed in
-  /// the set) and fell by the end. What the certificate promises, checked on the plant.
+  bool inside_certified = false;           ///< V(x0 - centre) <= level of the certified set
+  /// Inside the certified set: the certificate's V (x' P x, or an energy) never rose above V(x0)
+  /// along the run (so it stayed in the set) and fell by the end. What the certificate
+  /// promises, checked on the plant.
   bool kept_certificate = true;
 };
 
@@ -77,12 +78,15 @@ struct RoaEntry {
   double sample_seconds = 0.0;
 };
 
-/// The state box a controller's regions are sampled in: [roa] box, else a PDC's model box, else
-/// [0.5, 0.5, 3.5, 3.5] (the thesis's TS box) for a linear design (f null).
-model::Vector4d SampledBox(const scenario::Scenario& scenario, const FuzzyDesignOn* f);
-/// The box its certificates lie in: SampledBox clipped to a PDC's model box (where its vertices
-/// hold). The robustness study certifies in the same box.
-model::Vector4d CertifiedBox(const scenario::Scenario& scenario, const FuzzyDesignOn* f);
+/// The state box a controller's regions are sampled in: [roa] box, else the box where its law
+/// is valid (a PDC's model box: ControllerDesign::validity_box), else [0.5, 0.5, 3.5, 3.5] (the
+/// thesis's TS box).
+model::Vector4d SampledBox(const scenario::Scenario& scenario,
+                           const std::optional<model::Vector4d>& validity_box);
+/// The box its certificates lie in: SampledBox clipped to the law's validity box (where a PDC's
+/// vertices hold). The robustness study certifies in the same box.
+model::Vector4d CertifiedBox(const scenario::Scenario& scenario,
+                             const std::optional<model::Vector4d>& validity_box);
 
 /// The analysis of every selected entry: controllers in scenario order, then the pairs in the
 /// order simulations first run them. The designs are made here (into `designs`). Torque and

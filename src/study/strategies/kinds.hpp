@@ -1,0 +1,94 @@
+#pragma once
+
+// The strategy kinds, one file each: lqr.cpp, place.cpp, ts_pdc.cpp (with the "ts" observer)
+// and pd_gravity.cpp. A kind's file holds its design (from its scenario spec) and what the
+// design offers the studies (its capabilities); design.cpp reaches each kind through one
+// exhaustive visit over the spec or result variant, so a kind added to a variant without its
+// functions here does not compile. docs/adding-a-strategy.md walks through adding one.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/model/arm_parameters.hpp"
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+
+namespace armctl::study::kinds {
+
+/// What a controller design offers (the capabilities of ControllerDesign, one struct per
+/// kind's result).
+struct ControllerCapabilities {
+  DesignStatus status;
+  const std::string* message = nullptr;
+  const char* type = "";
+  ControlLaw law;
+  const Eigen::MatrixXd* K = nullptr;  ///< a linear gain about the operating point
+  const Eigen::VectorXcd* poles = nullptr;
+  model::Vector4d operating_point = model::Vector4d::Zero();
+  std::optional<model::Vector4d> validity_box;
+  const Eigen::MatrixXd* riccati_P = nullptr;
+};
+
+/// What an observer design offers.
+struct ObserverCapabilities {
+  DesignStatus status;
+  const std::string* message = nullptr;
+  const char* type = "";
+  ObserverLaw law;
+};
+
+/// What every kind's design starts from: the arm, the spec and the [uncertainty] table (a
+/// robust design's), and the design with its name, linearisation and period filled in.
+struct DesignInput {
+  const model::ArmParameters& plant;
+  const scenario::UncertaintySpec* uncertainty = nullptr;
+};
+
+// ---- shared by the linear kinds (linear_design.cpp) -------------------------------------------
+
+/// The model a linear kind is designed on: the linearisation, or its ZOH discretisation.
+struct DesignModel {
+  Eigen::MatrixXd A, B, C;
+  std::optional<double> sample_time;
+};
+DesignModel ModelFor(const linear::StateSpace& sys, std::optional<double> sample_time);
+
+/// Every pole in the open left half plane, or inside the unit circle when `discrete`.
+bool Stable(const Eigen::VectorXcd& poles, bool discrete);
+
+/// A warning for poles that leave the loop unstable (a placement does what it is asked).
+void WarnUnstable(const Eigen::VectorXcd& poles, bool observer, bool discrete,
+                  std::vector<std::string>* out);
+
+// ---- lqr (lqr.cpp) -----------------------------------------------------------------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::LqrSpec& spec);
+ObserverDesign Design(ObserverDesign d, const DesignInput& in, const scenario::LqrSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::LqrResult& r);
+
+// ---- place (place.cpp) -------------------------------------------------------------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::PlaceSpec& spec);
+ObserverDesign Design(ObserverDesign d, const DesignInput& in, const scenario::PlaceSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::PlacementResult& r);
+
+/// Both linear observer kinds (lqr and place) give a control::ObserverDesign.
+ObserverCapabilities CapabilitiesOf(const ObserverDesign& d, const control::ObserverDesign& r);
+
+// ---- ts-pdc and the "ts" observer (ts_pdc.cpp) -------------------------------------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::TsPdcSpec& spec);
+ObserverDesign Design(ObserverDesign d, const DesignInput& in,
+                      const scenario::TsObserverSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const FuzzyDesignOn& r);
+ObserverCapabilities CapabilitiesOf(const ObserverDesign& d, const FuzzyDesignOn& r);
+
+// ---- pd-gravity (pd_gravity.cpp) ---------------------------------------------------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::PdGravitySpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const PdGravityDesignOn& r);
+
+}  // namespace armctl::study::kinds
