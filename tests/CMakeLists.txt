@@ -45,7 +45,8 @@ armctl_add_test(linear_test
   linear/sampled_loop_test.cpp)
 armctl_add_test(scenario_test
   scenario/scenario_test.cpp
-  scenario/scenario_hostile_test.cpp)
+  scenario/scenario_hostile_test.cpp
+  scenario/scenario_reference_test.cpp)
 armctl_add_test(io_test
   io/output_folder_test.cpp)
 armctl_add_test(study_test

@@ -30,8 +30,13 @@ struct RoaArgs {
 
 std::string EntryText(const study::RoaEntry& e) {
   const int n = static_cast<int>(e.samples.size());
-  const std::string certified =
+  std::string certified =
       e.certified ? fmt::format("volume {:.4g}", e.certified->Volume()) : "none (" + e.reason + ")";
+  if (e.certified && e.certified->energy) {
+    const roa::EnergyRegion& r = *e.certified->energy;
+    certified += r.whole_box ? " (energy function: the whole box)"
+                             : fmt::format(" (energy V <= {:.4g} J inside the box)", r.level);
+  }
   return fmt::format("{:<18} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.name,
                      certified, e.converged, n, n > 0 ? 100.0 * e.converged / n : 0.0,
                      e.riccati_level
@@ -81,8 +86,8 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     fmt::print("{}\n", out.dump(2));
   } else {
     std::string text = fmt::format(
-        "regions of attraction about upright: certified ellipsoids (volume in rad^2 (rad/s)^2) "
-        "and {} sampled initial states on the {} plant, {:g} s each\n",
+        "regions of attraction about each design's operating point: certified sets (volume in "
+        "rad^2 (rad/s)^2) and {} sampled initial states on the {} plant, {:g} s each\n",
         entries.empty() ? 0 : entries.front().samples.size(), scenario::ToString(o.plant), o.t_end);
     for (const auto& e : entries) text += EntryText(e);
     fmt::print("{}", text);

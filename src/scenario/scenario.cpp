@@ -1187,6 +1187,12 @@ std::string ReadScenarioFile(const std::filesystem::path& path) {
   return text;
 }
 
+std::map<std::string, bool> KeysRead(std::string_view text, std::string_view source_name) {
+  internal::KeyRecorder recorder;
+  (void)ParseScenario(text, source_name);
+  return std::move(recorder.keys);
+}
+
 Scenario ThesisScenario() { return ParseScenario(ThesisScenarioText(), kThesisSourceName); }
 
 const ControllerSpec* Scenario::FindController(std::string_view wanted) const {

@@ -65,7 +65,36 @@ void TableReader::Fail(std::string_view key, const std::string& reason) const {
 
 const toml::node* TableReader::Get(std::string_view key) {
   known_.emplace(key);
-  return table_.get(key);
+  const toml::node* node = table_.get(key);
+  if (KeyRecorder* recorder = KeyRecorder::Active()) recorder->Record(Dotted(key), node != nullptr);
+  return node;
+}
+
+namespace {
+
+thread_local KeyRecorder* active_recorder = nullptr;
+
+}  // namespace
+
+KeyRecorder::KeyRecorder() : previous_(active_recorder) { active_recorder = this; }
+
+KeyRecorder::~KeyRecorder() { active_recorder = previous_; }
+
+KeyRecorder* KeyRecorder::Active() { return active_recorder; }
+
+void KeyRecorder::Record(const std::string& dotted, bool present) {
+  // "controller[2].kp" -> "controller.kp": the vocabulary, not the instance.
+  std::string path;
+  for (size_t i = 0; i < dotted.size(); ++i) {
+    if (dotted[i] == '[') {
+      i = dotted.find(']', i);
+      if (i == std::string::npos) break;
+      continue;
+    }
+    path += dotted[i];
+  }
+  bool& seen = keys[path];
+  seen = seen || present;
 }
 
 double TableReader::FiniteNumber(std::string_view key, const toml::node& node) const {
@@ -217,7 +246,9 @@ std::optional<Eigen::VectorXcd> TableReader::ComplexList(std::string_view key, s
 }
 
 void TableReader::Forbid(std::string_view key, std::string_view why) {
-  if (Get(key) != nullptr) Fail(key, fmt::format("not used by {}", why));
+  // Not Get: a forbidden key is not part of this table's vocabulary (KeyRecorder).
+  known_.emplace(key);
+  if (table_.get(key) != nullptr) Fail(key, fmt::format("not used by {}", why));
 }
 
 std::optional<std::complex<double>> ParseComplex(std::string_view text) {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -68,6 +69,24 @@ class TableReader {
   std::string prefix_;
   std::string file_;
   std::set<std::string, std::less<>> known_;
+};
+
+/// While one is alive on a thread, every key a TableReader of that thread is asked for is
+/// recorded: its dotted path without array indices ("controller.kp"), and whether the table
+/// had it. What KeysRead reports.
+class KeyRecorder {
+ public:
+  KeyRecorder();
+  ~KeyRecorder();
+  KeyRecorder(const KeyRecorder&) = delete;
+  KeyRecorder& operator=(const KeyRecorder&) = delete;
+  /// The recorder alive on this thread, or nullptr.
+  static KeyRecorder* Active();
+  void Record(const std::string& dotted, bool present);
+  std::map<std::string, bool> keys;
+
+ private:
+  KeyRecorder* previous_;
 };
 
 /// Parses "a", "a+bj", "a-bi", "bj" (j or i); nullopt when malformed.

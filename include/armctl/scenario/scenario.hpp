@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -264,6 +265,12 @@ std::string_view ThesisScenarioText();
 
 /// ParseScenario(ThesisScenarioText(), ...).
 Scenario ThesisScenario();
+
+/// The loader's vocabulary as it reads `text`: every key it looked for, as a dotted path
+/// without array indices ("controller.kp", "simulation.sensor.noise_std"), true where `text`
+/// gives it. docs/scenario-reference.md is checked against it (tests/scenario).
+/// @throws ScenarioError as ParseScenario.
+std::map<std::string, bool> KeysRead(std::string_view text, std::string_view source_name);
 
 /// The resolved scenario, every default filled in, as TOML that ParseScenario reads back to
 /// the same study.
