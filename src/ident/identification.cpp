@@ -377,6 +377,14 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   const Eigen::Vector2d joint_scale = ols_rms.cwiseMax(floor);
   Stack(files, joint_scale, id.block, &A, &b);
   const Fit fit = LeastSquares(A, b);
+  // Data of an absurd scale (torques of 1e300 N m) overflow in the fit's sums of squares even
+  // with a finite regressor: bad data, never a NaN estimate.
+  if (!fit.value.allFinite() || !ols_rms.allFinite()) {
+    throw DataError(fmt::format(
+        "{}: the least-squares fit overflows: the angles, times or torques are not those of a "
+        "motion (radians, seconds, N m)",
+        data.front().source));
+  }
   id.value = fit.value;
   id.covariance = fit.covariance;
   id.std = fit.covariance.diagonal().cwiseSqrt();

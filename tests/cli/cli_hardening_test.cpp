@@ -268,9 +268,11 @@ TEST_F(HardeningTest, IdentifyOnDataThatDeterminesNothing) {
       "the angles' derivatives overflow", "tiny step");
   // An angle of -7.6e299 rad in one row (found by fuzz.motion_csv): finite derivatives whose
   // squares overflow in the regressor; a NaN estimate before.
-  ExpectRefused(
-      RunCliArgs({"identify", "--data", Regression("ident_q_1e300.csv").string()}, dir_), 2,
-      "the dynamics' regressor overflows", "an angle of 1e300");
+  ExpectRefused(RunCliArgs({"identify", "--data", Regression("ident_q_1e300.csv").string()}, dir_),
+                2, "the dynamics' regressor overflows", "an angle of 1e300");
+  // A torque of 1.8e300 N m (the same fuzzer): a finite regressor, an overflowing fit.
+  ExpectRefused(RunCliArgs({"identify", "--data", Regression("ident_u_1e300.csv").string()}, dir_),
+                2, "the least-squares fit overflows", "a torque of 1e300");
   // The torques of a real motion set to zero: the fit is exact (0 = Y * 0) and says nothing.
   std::string text = testing::ReadText(Regression("ident_rows1000.csv"));
   std::string zero = "t,q1,q2,u1,u2\n";
