@@ -36,6 +36,15 @@ std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
   return t(last) + s * (t(last + 1) - t(last));
 }
 
+double NormIntegral(const SimulationResult& result, const model::Vector4d& target) {
+  const Eigen::VectorXd norm = (result.x.rowwise() - target.transpose()).rowwise().norm();
+  double integral = 0.0;
+  for (Eigen::Index q = 1; q < result.t.size(); ++q) {
+    integral += 0.5 * (result.t(q) - result.t(q - 1)) * (norm(q) + norm(q - 1));
+  }
+  return integral;
+}
+
 RunMetrics ComputeMetrics(const SimulationResult& result,
                           const std::optional<model::Vector4d>& target,
                           const MetricsOptions& options) {

@@ -44,100 +44,122 @@ std::vector<double> GridValues(const Eigen::Vector3d& g) {
   return v;
 }
 
-SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
-                     const std::function<void(size_t, size_t)>& progress, double coarsening,
-                     const cluster::Cluster& cluster) {
-  if (!s.sweep) throw std::invalid_argument("the scenario has no [sweep] table");
-  const scenario::SweepSpec& sw = *s.sweep;
-  SweepResult result;
+namespace {
+
+// Stage 1: the grids of rates (`coarsening` times coarser steps).
+void MakeGrids(const scenario::SweepSpec& sw, double coarsening, SweepResult* result) {
   Eigen::Vector3d cg = sw.controller_decay, og = sw.observer_decay;
   cg(2) *= coarsening;
   og(2) *= coarsening;
-  result.controller_decays = GridValues(cg);
-  if (sw.observer) result.observer_decays = GridValues(og);
+  result->controller_decays = GridValues(cg);
+  if (sw.observer) result->observer_decays = GridValues(og);
+}
 
-  // Designs: one TS model each, every rate designed in parallel, each wrapped as the study's
-  // design so that the runs are built as every other run is.
-  const auto& cspec = *s.FindController(sw.controller);
-  const auto& cts = std::get<scenario::TsPdcSpec>(cspec.kind);
-  if (cts.robust) {
+// Stage 2: every controller rate, then every observer rate, each made by DesignController /
+// DesignObserver from the spec with its decay replaced (so that `stable` and `warnings` are
+// those of any design); this rank's share, then every rank has all.
+DesignSet DesignRates(const scenario::Scenario& s, const SweepResult& result, unsigned threads,
+                      const cluster::Cluster& cluster) {
+  const scenario::SweepSpec& sw = *s.sweep;
+  const scenario::ControllerSpec& cspec = *s.FindController(sw.controller);
+  if (std::get<scenario::TsPdcSpec>(cspec.kind).robust) {
     throw std::invalid_argument(
         fmt::format("sweep: controller '{}' is robust; the sweep designs nominal PDCs at each rate",
                     cspec.name));
   }
-  const auto cmodel = MakeTsModel(s.plant, cts.ts);
+  const scenario::ObserverSpec* ospec = sw.observer ? s.FindObserver(*sw.observer) : nullptr;
   const size_t nc = result.controller_decays.size(), no = result.observer_decays.size();
-  DesignSet designs;  // every controller rate, then every observer rate
+  DesignSet designs;
   designs.controllers.resize(nc);
   designs.observers.resize(no);
-  std::vector<ControllerDesign>& cdesigns = designs.controllers;
-  std::vector<ObserverDesign>& odesigns = designs.observers;
-  const scenario::ObserverSpec* ospec = sw.observer ? s.FindObserver(*sw.observer) : nullptr;
-  const scenario::TsObserverSpec* ots =
-      ospec ? &std::get<scenario::TsObserverSpec>(ospec->kind) : nullptr;
-  const auto omodel = ots ? MakeTsModel(s.plant, ots->ts) : nullptr;
-  const linear::ArmLinearization upright =
-      linear::LinearizeAtConfiguration(s.plant, UprightConfiguration());
-  const auto t0 = Clock::now();
-  const std::vector<size_t> my_designs = cluster::JobsOf(nc + no, cluster);
+  const std::vector<size_t> mine = cluster::JobsOf(nc + no, cluster);
   cluster::Phase(cluster, [&] {
-    ParallelFor(my_designs.size(), threads, [&](size_t j) {
-      const size_t i = my_designs[j];
+    ParallelFor(mine.size(), threads, [&](size_t j) {
+      const size_t i = mine[j];
       if (i < nc) {
-        cdesigns[i].name = cspec.name;
-        cdesigns[i].linearization = upright;
-        cdesigns[i].result =
-            FuzzyDesignOn{cmodel, DesignPdcFor(*cmodel, cts, result.controller_decays[i])};
+        scenario::ControllerSpec at_rate = cspec;
+        std::get<scenario::TsPdcSpec>(at_rate.kind).decay = result.controller_decays[i];
+        designs.controllers[i] = DesignController(s.plant, at_rate);
       } else {
-        ObserverDesign& o = odesigns[i - nc];
-        o.name = ospec->name;
-        o.linearization = upright;
-        o.premises_from = ots->premises_from;
-        o.result = FuzzyDesignOn{
-            omodel, DesignFuzzyObserverFor(*omodel, *ots, result.observer_decays[i - nc])};
+        scenario::ObserverSpec at_rate = *ospec;
+        std::get<scenario::TsObserverSpec>(at_rate.kind).decay = result.observer_decays[i - nc];
+        designs.observers[i - nc] = DesignObserver(s.plant, at_rate);
       }
     });
   });
   ShareDesigns(cluster, &designs);
-  result.design_seconds = Since(t0);
-  for (const auto& d : cdesigns) result.controller_ok.push_back(d.ok());
-  for (const auto& d : odesigns) result.observer_ok.push_back(d.ok());
+  return designs;
+}
 
-  // Runs: every controller alone, then with every observer.
-  for (size_t i = 0; i < nc; ++i)
-    result.runs.push_back({static_cast<int>(i), -1, RunStatus::kNoDesign, {}, 0.0, 0.0});
-  for (size_t i = 0; i < nc; ++i) {
-    for (size_t j = 0; j < no; ++j) {
-      result.runs.push_back(
+// Stage 3's runs: every controller alone, then with every observer.
+std::vector<SweepRun> PairRuns(size_t controllers, size_t observers) {
+  std::vector<SweepRun> runs;
+  for (size_t i = 0; i < controllers; ++i)
+    runs.push_back({static_cast<int>(i), -1, RunStatus::kNoDesign, {}, 0.0, 0.0});
+  for (size_t i = 0; i < controllers; ++i) {
+    for (size_t j = 0; j < observers; ++j) {
+      runs.push_back(
           {static_cast<int>(i), static_cast<int>(j), RunStatus::kNoDesign, {}, 0.0, 0.0});
     }
   }
+  return runs;
+}
+
+// Stage 3, one run: the loop built as every other run's, simulated and measured.
+void RunPair(const scenario::Scenario& s, const DesignSet& designs, SweepRun* run) {
+  const scenario::SweepSpec& sw = *s.sweep;
+  const ControllerDesign& cd = designs.controllers[static_cast<size_t>(run->controller)];
+  const ObserverDesign* od =
+      run->observer >= 0 ? &designs.observers[static_cast<size_t>(run->observer)] : nullptr;
+  if (!cd.ok() || (od && !od->ok())) {
+    run->status = RunStatus::kNoDesign;
+    return;
+  }
+  const BuiltLoop loop = BuildLoop(s.plant, {sw.plant, 1e-4, &cd, od}, nullptr);
+  const sim::SimulationResult r = sim::Simulate(loop.View(sw.x0, sw.xhat0), sw.options);
+  run->status = StatusOf(r.status);
+  if (r.ok() && r.t.size() >= 2) {
+    const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());
+    run->settling_time = m.norm_settling_time;
+    run->iae_norm = sim::NormIntegral(r, model::Vector4d::Zero());
+    run->peak_torque = m.peak_torque.maxCoeff();
+  }
+}
+
+// Stage 4: the best run without an observer and the best pair.
+void Rank(SweepResult* result) {
+  for (size_t k = 0; k < result->runs.size(); ++k) {
+    const bool paired = result->runs[k].observer >= 0;
+    std::optional<size_t>& best = paired ? result->best_pair : result->best_without_observer;
+    if (result->runs[k].status == RunStatus::kOk &&
+        (!best || Better(result->runs[k], result->runs[*best])))
+      best = k;
+  }
+}
+
+}  // namespace
+
+SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
+                     const std::function<void(size_t, size_t)>& progress, double coarsening,
+                     const cluster::Cluster& cluster) {
+  if (!s.sweep) throw std::invalid_argument("the scenario has no [sweep] table");
+  SweepResult result;
+  MakeGrids(*s.sweep, coarsening, &result);
+  // Designs.
+  const auto t0 = Clock::now();
+  const DesignSet designs = DesignRates(s, result, threads, cluster);
+  result.design_seconds = Since(t0);
+  for (const auto& d : designs.controllers) result.controller_ok.push_back(d.ok());
+  for (const auto& d : designs.observers) result.observer_ok.push_back(d.ok());
+  // Runs, this rank's share, gathered on rank 0.
+  result.runs = PairRuns(designs.controllers.size(), designs.observers.size());
   std::mutex progress_mutex;
   size_t done = 0;
   const auto t1 = Clock::now();
   const std::vector<size_t> my_runs = cluster::JobsOf(result.runs.size(), cluster);
   cluster::Phase(cluster, [&] {
     ParallelFor(my_runs.size(), threads, [&](size_t j) {
-      SweepRun& run = result.runs[my_runs[j]];
-      const ControllerDesign& cd = cdesigns[static_cast<size_t>(run.controller)];
-      const ObserverDesign* od =
-          run.observer >= 0 ? &odesigns[static_cast<size_t>(run.observer)] : nullptr;
-      if (!cd.ok() || (od && !od->ok())) {
-        run.status = RunStatus::kNoDesign;
-      } else {
-        const BuiltLoop loop = BuildLoop(s.plant, {sw.plant, 1e-4, &cd, od}, nullptr);
-        const sim::SimulationResult r = sim::Simulate(loop.View(sw.x0, sw.xhat0), sw.options);
-        run.status = StatusOf(r.status);
-        if (r.ok() && r.t.size() >= 2) {
-          const sim::RunMetrics m = sim::ComputeMetrics(r, model::Vector4d::Zero());
-          run.settling_time = m.norm_settling_time;
-          const Eigen::VectorXd norm = r.x.rowwise().norm();
-          for (Eigen::Index q = 1; q < r.t.size(); ++q) {
-            run.iae_norm += 0.5 * (r.t(q) - r.t(q - 1)) * (norm(q) + norm(q - 1));
-          }
-          run.peak_torque = m.peak_torque.maxCoeff();
-        }
-      }
+      RunPair(s, designs, &result.runs[my_runs[j]]);
       if (progress) {
         const std::lock_guard lock(progress_mutex);
         progress(++done, my_runs.size());
@@ -146,16 +168,7 @@ SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
   });
   cluster::GatherJobs(cluster, &result.runs);
   result.simulation_seconds = Since(t1);
-  if (!cluster.root()) return result;
-
-  // Ranking.
-  for (size_t k = 0; k < result.runs.size(); ++k) {
-    const bool paired = result.runs[k].observer >= 0;
-    std::optional<size_t>& best = paired ? result.best_pair : result.best_without_observer;
-    if (result.runs[k].status == RunStatus::kOk &&
-        (!best || Better(result.runs[k], result.runs[*best])))
-      best = k;
-  }
+  if (cluster.root()) Rank(&result);
   return result;
 }
 

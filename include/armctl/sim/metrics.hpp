@@ -56,6 +56,10 @@ struct MetricsOptions {
 std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
                                    const Eigen::Ref<const Eigen::VectorXd>& error, double band);
 
+/// The integral of ||x - target|| over the run, by the trapezoidal rule on its output grid
+/// (rad s; the sweep ranks the runs that do not settle by it).
+double NormIntegral(const SimulationResult& result, const model::Vector4d& target);
+
 /// Metrics of a finished run (precondition: result.ok() and at least 2 samples). `target` of
 /// nullopt means the final sample.
 RunMetrics ComputeMetrics(const SimulationResult& result,
