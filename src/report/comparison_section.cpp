@@ -54,7 +54,7 @@ std::vector<std::string> BestItems(const Verdict& v) {
 }  // namespace
 
 void AddComparison(Document& doc, const Verdict& v,
-                   const std::optional<Document::FigureRef>& pareto, nlohmann::json* summary) {
+                   const std::optional<Document::FigureRef>& pareto) {
   doc.Section("Comparison: which strategy is better, for what, and by how much", "comparison");
   std::vector<std::string> starts;
   for (const auto& x0 : v.initial_states) starts.push_back(StateText(x0));
@@ -64,7 +64,6 @@ void AddComparison(Document& doc, const Verdict& v,
   }
   if (v.strategies.empty()) {
     doc.Paragraph("The scenario runs no controller, so there is nothing to compare.");
-    (*summary)["comparison"] = ToJson(v);
     return;
   }
   doc.Paragraph(fmt::format(
@@ -99,22 +98,27 @@ void AddComparison(Document& doc, const Verdict& v,
   for (const auto& s : v.strategies) sentences.push_back(s.summary);
   doc.List(sentences);
   if (pareto) doc.Figure(pareto->path, pareto->caption, pareto->png);
-  (*summary)["comparison"] = ToJson(v);
 }
 
-void AddClaims(Document& doc, const std::vector<Claim>& claims, nlohmann::json* summary) {
-  if (claims.empty()) return;
-  int count[3] = {0, 0, 0};
-  std::vector<std::vector<std::string>> rows;
+nlohmann::json ClaimsJson(const std::vector<Claim>& claims) {
   nlohmann::json j = nlohmann::json::array();
   for (const Claim& c : claims) {
-    ++count[static_cast<int>(c.verdict)];
-    rows.push_back({c.where, c.words, c.test, ToString(c.verdict), c.numbers});
     j.push_back({{"where", c.where},
                  {"words", c.words},
                  {"test", c.test},
                  {"verdict", ToString(c.verdict)},
                  {"numbers", c.numbers}});
+  }
+  return j;
+}
+
+void AddClaims(Document& doc, const std::vector<Claim>& claims) {
+  if (claims.empty()) return;
+  int count[3] = {0, 0, 0};
+  std::vector<std::vector<std::string>> rows;
+  for (const Claim& c : claims) {
+    ++count[static_cast<int>(c.verdict)];
+    rows.push_back({c.where, c.words, c.test, ToString(c.verdict), c.numbers});
   }
   doc.Section("The thesis's claims, checked", "claims");
   doc.Paragraph(fmt::format(
@@ -127,7 +131,6 @@ void AddClaims(Document& doc, const std::vector<Claim>& claims, nlohmann::json* 
       "claim. {} reproduced, {} contradicted, {} not reproducible.",
       count[0], count[1], count[2]));
   doc.Table({"where", "the thesis says", "armctl checks", "verdict", "armctl's numbers"}, rows);
-  (*summary)["comparison"]["thesis_claims"] = std::move(j);
 }
 
 std::string RunCsvPath(const study::SimulationRun& run, bool common) {

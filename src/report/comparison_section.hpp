@@ -18,13 +18,15 @@
 namespace armctl::report::internal {
 
 /// The section with id "comparison"; `pareto` the drawn Pareto figure, when there is one.
-/// Writes `comparison` into the summary.
 void AddComparison(Document& doc, const Verdict& verdict,
-                   const std::optional<Document::FigureRef>& pareto, nlohmann::json* summary);
+                   const std::optional<Document::FigureRef>& pareto);
 
 /// The claims checklist (section id "claims"), each claim marked with its verdict's word.
-/// Writes `comparison.thesis_claims` into the summary. Nothing without claims.
-void AddClaims(Document& doc, const std::vector<Claim>& claims, nlohmann::json* summary);
+/// Nothing without claims.
+void AddClaims(Document& doc, const std::vector<Claim>& claims);
+
+/// The claims as the summary's `comparison.thesis_claims`.
+nlohmann::json ClaimsJson(const std::vector<Claim>& claims);
 
 /// The CSV path of a run in the report folder: runs/NAME.csv for the scenario's simulations,
 /// runs/common/NAME.csv for the comparison's runs (no simulation name holds a '/').

@@ -356,8 +356,7 @@ void AddFigures(Document& doc, const scenario::Scenario& s, const std::vector<Fi
 }
 
 // The sweep, described from its own spec and results.
-void AddSweep(Document& doc, const scenario::Scenario& s, const study::SweepResult& sweep,
-              nlohmann::json* summary) {
+void AddSweep(Document& doc, const scenario::Scenario& s, const study::SweepResult& sweep) {
   const scenario::SweepSpec& sw = *s.sweep;
   const auto& cts = std::get<scenario::TsPdcSpec>(s.FindController(sw.controller)->kind);
   const auto best = [&](const std::optional<size_t>& k) -> std::string {
@@ -387,16 +386,11 @@ void AddSweep(Document& doc, const scenario::Scenario& s, const study::SweepResu
                       : " without an input bound",
       best(sweep.best_without_observer), best(sweep.best_pair),
       internal::SweepComparison(s, sweep)));
-  (*summary)["sweep"] = {{"controller_decays", sweep.controller_decays},
-                         {"observer_decays", sweep.observer_decays},
-                         {"runs", sweep.runs.size()}};
 }
 
-void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
-                   nlohmann::json* summary) {
+void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r) {
   doc.Section("Validation on MuJoCo");
   std::vector<std::vector<std::string>> rows;
-  nlohmann::json v = nlohmann::json::object();
   double natural = 0.0;
   std::vector<std::string> failed;
   for (const auto& e : r.validation) {
@@ -408,17 +402,10 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r,
                     e.sampling_diff  ? fmt::format("{:.3g}", zoh)
                     : e.max_abs_diff ? "- (a discrete design: no continuous run)"
                                      : ""});
-    v[e.name] = {{"status", study::ToString(e.status)},
-                 {"sample_time", e.sample_time},
-                 {"max_abs_diff",
-                  e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)},
-                 {"sampling_diff",
-                  e.sampling_diff ? nlohmann::json(*e.sampling_diff) : nlohmann::json(nullptr)}};
     if (e.status != study::RunStatus::kOk)
       failed.push_back(fmt::format("{} ({})", e.name, study::ToString(e.status)));
     if (!s.FindSimulation(e.name)->controller) natural = std::max(natural, diff);
   }
-  (*summary)["validation"] = v;
   doc.Paragraph(fmt::format(
       "Largest |q_mujoco - q_model| over each run, MuJoCo {} against the Euler-Lagrange model, "
       "both plants under the same digital controller (zero-order hold at the MuJoCo step unless "
@@ -492,7 +479,7 @@ std::vector<std::vector<std::string>> PeriodRows(const Results& r) {
   return rows;
 }
 
-void AddSampling(Document& doc, const Results& r, bool thesis, nlohmann::json* summary) {
+void AddSampling(Document& doc, const Results& r, bool thesis) {
   doc.Section("Sampled-data control");
   doc.Paragraph(
       "Every strategy as a digital controller would run it: the sensors read at each sample, the "
@@ -518,16 +505,10 @@ void AddSampling(Document& doc, const Results& r, bool thesis, nlohmann::json* s
                "peak |u|, continuous [N m]", "at 1 kHz", "at 100 Hz"},
               PeriodRows(r));
   }
-  nlohmann::json sampling = nlohmann::json::object(), periods = nlohmann::json::object();
-  for (const auto& e : r.sampling) sampling[e.name] = ToJson(e);
-  for (const auto& st : r.periods) periods[st.simulation] = ToJson(st);
-  (*summary)["sampling"] = std::move(sampling);
-  (*summary)["sample_periods"] = std::move(periods);
 }
 
 // The regions of attraction, ranked by certified volume (then by measured fraction).
-void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r,
-                nlohmann::json* summary) {
+void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r) {
   if (r.regions.empty()) return;
   const auto fraction = [](const study::RoaEntry& e) {
     return e.samples.empty() ? 0.0 : static_cast<double>(e.converged) / e.samples.size();
@@ -589,14 +570,10 @@ void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r,
              "certified volume", "Riccati-level volume", "converged (measured)", "violations",
              "runs starting inside", "method or reason"},
             rows);
-  nlohmann::json roa = nlohmann::json::object();
-  for (const auto& e : r.regions) roa[e.name] = ToJson(e, o);
-  (*summary)["roa"] = std::move(roa);
 }
 
 // The robustness study: per run its success rate, settling distribution and worst arm.
-void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st,
-                   nlohmann::json* summary) {
+void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st) {
   const auto summary_text = [](const study::MetricSummary& m, const char* format) {
     return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
                        : std::string("-");
@@ -654,12 +631,11 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
   doc.Table({"run", "controller", "observer", "succeeded", "settling [s]", "peak |u| [N m]",
              "certified robust stability", "worst sampled arm", "worst arm of a local search"},
             rows);
-  (*summary)["robustness"] = ToJson(st);
 }
 
 void AddIdentification(Document& doc, const scenario::Scenario& s,
                        const study::IdentificationStudy& st, const std::vector<Figure>& figures,
-                       const fs::path& figdir, nlohmann::json* summary) {
+                       const fs::path& figdir) {
   const scenario::IdentificationSpec& spec = *st.spec;
   const ident::Identification& id = st.identification;
   doc.Section("Identification: the arm's model from its measured motion");
@@ -715,16 +691,20 @@ void AddIdentification(Document& doc, const scenario::Scenario& s,
                "designed on the true arm"},
               runs);
   }
-  nlohmann::json j = ToJson(id, s.plant);
-  j["validation"] = ToJson(st);
-  (*summary)["identification"] = j;
 }
 
-// Stage 9: the document and the summary, from the scenario and the results only: the answer
-// first (the comparison, the thesis's claims, the animation), then the studies behind it.
-Document BuildDocument(const scenario::Scenario& s, const Results& r, const Verdict& verdict,
-                       const std::vector<Figure>& figures, const fs::path& figdir,
-                       nlohmann::json* summary) {
+// What the document and the summary both show, derived once from the results.
+struct Findings {
+  Verdict verdict;
+  std::vector<internal::Claim> claims;
+  std::vector<internal::GainComparison> gains;
+};
+
+// Stage 9: the document, drawn from the scenario, the results and the findings only: the
+// answer first (the comparison, the thesis's claims, the animation), then the studies behind
+// it. It writes no data: Summary holds it.
+Document BuildDocument(const scenario::Scenario& s, const Results& r, const Findings& findings,
+                       const std::vector<Figure>& figures, const fs::path& figdir) {
   const bool thesis = internal::IsThesisScenario(s);
   Document doc(thesis ? "armctl: the thesis recomputed" : fmt::format("armctl: {}", s.name));
   doc.Paragraph(fmt::format("Scenario `{}`{}. MuJoCo {}.", s.name,
@@ -734,20 +714,20 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Verd
   for (const auto& f : figures) {
     if (f.name == "pareto") pareto = Drawn(f, figdir);
   }
-  internal::AddComparison(doc, verdict, pareto, summary);
-  internal::AddClaims(doc, internal::ThesisClaims(s, r.runs, r.validation), summary);
+  internal::AddComparison(doc, findings.verdict, pareto);
+  internal::AddClaims(doc, findings.claims);
   internal::AddArmPlayer(doc, s, r.runs, r.starts);
   internal::AddModelSection(doc, s);
-  internal::AddGainComparison(doc, s, r.designs, summary);
+  internal::AddGainComparison(doc, findings.gains);
   AddStrategies(doc, r);
   AddFuzzyDesigns(doc, s, r);
   AddFigures(doc, s, figures, r, figdir);
-  if (r.sweep) AddSweep(doc, s, *r.sweep, summary);
-  if (!r.validation.empty()) AddValidation(doc, s, r, summary);
-  AddSampling(doc, r, thesis, summary);
-  AddRegions(doc, s, r, summary);
-  if (r.robustness) AddRobustness(doc, s, *r.robustness, summary);
-  if (r.identification) AddIdentification(doc, s, *r.identification, figures, figdir, summary);
+  if (r.sweep) AddSweep(doc, s, *r.sweep);
+  if (!r.validation.empty()) AddValidation(doc, s, r);
+  AddSampling(doc, r, thesis);
+  AddRegions(doc, s, r);
+  if (r.robustness) AddRobustness(doc, s, *r.robustness);
+  if (r.identification) AddIdentification(doc, s, *r.identification, figures, figdir);
   if (const auto departures = internal::Departures(s); !departures.empty()) {
     doc.Section("Where armctl departs from the thesis, and why");
     doc.List(departures);
@@ -773,7 +753,9 @@ void WriteRunCsvs(const Results& r, const io::OutputFolder& out) {
   }
 }
 
-nlohmann::json Summary(const scenario::Scenario& s, const Results& r) {
+// summary.json: every study's data, from the results and the findings alone (the document is
+// drawn from the same data, never the other way round).
+nlohmann::json Summary(const scenario::Scenario& s, const Results& r, const Findings& findings) {
   nlohmann::json summary = {{"scenario", s.name}, {"mujoco_version", mujoco::MujocoVersion()}};
   const linear::ArmLinearization lin =
       linear::LinearizeAtConfiguration(s.plant, study::UprightConfiguration());
@@ -790,6 +772,46 @@ nlohmann::json Summary(const scenario::Scenario& s, const Results& r) {
   }
   summary["simulations"] = nlohmann::json::object();
   for (const auto& run : r.runs) summary["simulations"][run.spec->name] = ToJson(run);
+  summary["comparison"] = ToJson(findings.verdict);
+  if (!findings.claims.empty()) {
+    summary["comparison"]["thesis_claims"] = internal::ClaimsJson(findings.claims);
+  }
+  if (!findings.gains.empty()) {
+    summary["thesis_gain_comparison"] = internal::GainComparisonJson(findings.gains);
+  }
+  if (r.sweep) {
+    summary["sweep"] = {{"controller_decays", r.sweep->controller_decays},
+                        {"observer_decays", r.sweep->observer_decays},
+                        {"runs", r.sweep->runs.size()}};
+  }
+  if (!r.validation.empty()) {
+    nlohmann::json v = nlohmann::json::object();
+    for (const auto& e : r.validation) {
+      v[e.name] = {{"status", study::ToString(e.status)},
+                   {"sample_time", e.sample_time},
+                   {"max_abs_diff",
+                    e.max_abs_diff ? nlohmann::json(*e.max_abs_diff) : nlohmann::json(nullptr)},
+                   {"sampling_diff",
+                    e.sampling_diff ? nlohmann::json(*e.sampling_diff) : nlohmann::json(nullptr)}};
+    }
+    summary["validation"] = std::move(v);
+  }
+  nlohmann::json sampling = nlohmann::json::object(), periods = nlohmann::json::object();
+  for (const auto& e : r.sampling) sampling[e.name] = ToJson(e);
+  for (const auto& st : r.periods) periods[st.simulation] = ToJson(st);
+  summary["sampling"] = std::move(sampling);
+  summary["sample_periods"] = std::move(periods);
+  if (!r.regions.empty()) {
+    nlohmann::json roa = nlohmann::json::object();
+    for (const auto& e : r.regions) roa[e.name] = ToJson(e, r.roa_options);
+    summary["roa"] = std::move(roa);
+  }
+  if (r.robustness) summary["robustness"] = ToJson(*r.robustness);
+  if (r.identification) {
+    summary["identification"] = ToJson(r.identification->identification, s.plant);
+    summary["identification"]["validation"] = ToJson(*r.identification);
+  }
+  summary["missing"] = r.missing;
   return summary;
 }
 
@@ -809,8 +831,9 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
 
   say(o.gnuplot ? "[8/9] comparing, drawing figures"
                 : "[8/9] comparing; figures written, not drawn (no gnuplot)");
-  const Verdict verdict = CompareStrategies(s, r);
-  const std::vector<Figure> figures = BuildFigures(s, r, verdict);
+  const Findings findings{CompareStrategies(s, r), internal::ThesisClaims(s, r.runs, r.validation),
+                          internal::CompareGains(s, r.designs)};
+  const std::vector<Figure> figures = BuildFigures(s, r, findings.verdict);
   const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
   WriteFigures(figures, out, o.gnuplot, std::clamp(cores, 1u, 8u));
   if (!o.gnuplot) {
@@ -818,9 +841,8 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   }
 
   say("[9/9] writing report.md, report.html, summary.json");
-  nlohmann::json summary = Summary(s, r);
-  const Document doc = BuildDocument(s, r, verdict, figures, out.staging() / "figures", &summary);
-  summary["missing"] = r.missing;
+  const nlohmann::json summary = Summary(s, r, findings);
+  const Document doc = BuildDocument(s, r, findings, figures, out.staging() / "figures");
   if (r.sweep) out.Write("sweep.csv", study::SweepCsv(*r.sweep));
   WriteRunCsvs(r, out);
   out.Write("report.md", doc.Markdown());

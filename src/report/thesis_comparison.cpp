@@ -153,27 +153,40 @@ void AddModelSection(Document& doc, const scenario::Scenario& s) {
       obsv.pbh_passes ? "passes at every eigenvalue" : "fails at some eigenvalue"));
 }
 
-void AddGainComparison(Document& doc, const scenario::Scenario& s, const study::DesignSet& designs,
-                       nlohmann::json* summary) {
-  if (!HasThesisArm(s)) return;
-  std::vector<std::vector<std::string>> rows;
-  nlohmann::json cmp = nlohmann::json::object();
+std::vector<GainComparison> CompareGains(const scenario::Scenario& s,
+                                         const study::DesignSet& designs) {
+  std::vector<GainComparison> out;
+  if (!HasThesisArm(s)) return out;
   for (const auto& g : PrintedGains()) {
     const Eigen::MatrixXd ours = ComparableGain(s, designs, g.name);
     if (ours.size() != g.value.size()) continue;
-    const double worst_abs = (ours - g.value).cwiseAbs().maxCoeff();
-    const double rel = (ours - g.value).norm() / g.value.norm();
+    out.push_back({g.label, g.value, ours, (ours - g.value).norm() / g.value.norm(),
+                   (ours - g.value).cwiseAbs().maxCoeff()});
+  }
+  return out;
+}
+
+nlohmann::json GainComparisonJson(const std::vector<GainComparison>& gains) {
+  nlohmann::json cmp = nlohmann::json::object();
+  for (const GainComparison& g : gains) {
+    cmp[g.label] = {{"relative_difference", g.relative_difference},
+                    {"largest_entry_difference", g.largest_entry_difference},
+                    {"printed", io::MatrixToJson(g.printed)}};
+  }
+  return cmp;
+}
+
+void AddGainComparison(Document& doc, const std::vector<GainComparison>& gains) {
+  std::vector<std::vector<std::string>> rows;
+  for (const GainComparison& g : gains) {
     std::string vals;
-    for (Eigen::Index i = 0; i < ours.size(); ++i) {
-      vals += fmt::format("{}{:.6g}", i ? " " : "", ours(i % ours.rows(), i / ours.rows()));
+    for (Eigen::Index i = 0; i < g.ours.size(); ++i) {
+      vals += fmt::format("{}{:.6g}", i ? " " : "", g.ours(i % g.ours.rows(), i / g.ours.rows()));
     }
-    rows.push_back({g.label, fmt::format("{:.3g}", rel), fmt::format("{:.3g}", worst_abs), vals});
-    cmp[g.label] = {{"relative_difference", rel},
-                    {"largest_entry_difference", worst_abs},
-                    {"printed", io::MatrixToJson(g.value)}};
+    rows.push_back({g.label, fmt::format("{:.3g}", g.relative_difference),
+                    fmt::format("{:.3g}", g.largest_entry_difference), vals});
   }
   if (rows.empty()) return;
-  (*summary)["thesis_gain_comparison"] = cmp;
   doc.Section("Gains next to the thesis's printed ones (3.5)");
   doc.Paragraph(
       "Relative difference ||ours - printed||_F / ||printed||_F; the printed values have 2 "

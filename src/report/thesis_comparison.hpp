@@ -38,10 +38,23 @@ Panel PanelOf(const scenario::Scenario& s, const scenario::SimulationSpec& spec)
 /// (3.6) on Table 2.2's arm.
 void AddModelSection(Document& doc, const scenario::Scenario& s);
 
-/// The printed gains next to armctl's, for each design specified as the thesis specifies it.
-/// Writes `thesis_gain_comparison` into the summary. Nothing when no design compares.
-void AddGainComparison(Document& doc, const scenario::Scenario& s, const study::DesignSet& designs,
-                       nlohmann::json* summary);
+/// A printed gain next to armctl's, for a design specified as the thesis specifies it.
+struct GainComparison {
+  std::string label;
+  Eigen::MatrixXd printed, ours;
+  double relative_difference = 0.0;       ///< ||ours - printed||_F / ||printed||_F
+  double largest_entry_difference = 0.0;  ///< max |ours - printed|
+};
+
+/// Every design that compares with a printed gain (none off the thesis's arm).
+std::vector<GainComparison> CompareGains(const scenario::Scenario& s,
+                                         const study::DesignSet& designs);
+
+/// The summary's `thesis_gain_comparison`.
+nlohmann::json GainComparisonJson(const std::vector<GainComparison>& gains);
+
+/// The section of the comparisons. Nothing when no design compares.
+void AddGainComparison(Document& doc, const std::vector<GainComparison>& gains);
 
 /// What the thesis says of its sweep, beside armctl's (thesis scenario only), or empty.
 std::string SweepComparison(const scenario::Scenario& s, const study::SweepResult& sweep);

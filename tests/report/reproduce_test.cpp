@@ -504,6 +504,28 @@ TEST_F(ReproduceTest, SummaryHasTheThesisGains) {
   EXPECT_TRUE(j["missing"].empty()) << j["missing"].dump();
 }
 
+// summary.json is the studies' data, built by one function: a key per study the thesis
+// scenario runs (no [uncertainty] or [identification] table: no robustness, no identification),
+// and nothing else.
+TEST_F(ReproduceTest, SummaryHoldsEveryStudyOfTheScenarioAndNothingElse) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*report_ / "summary.json"));
+  std::set<std::string> keys;
+  for (const auto& [key, value] : j.items()) keys.insert(key);
+  EXPECT_EQ(keys, (std::set<std::string>{"comparison", "controllers", "linearization", "missing",
+                                         "mujoco_version", "observers", "roa", "sample_periods",
+                                         "sampling", "scenario", "simulations", "sweep",
+                                         "thesis_gain_comparison", "validation"}));
+  EXPECT_TRUE(j["comparison"].contains("thesis_claims"));
+  // Every strategy of the comparison is a region entry, PD plus gravity's an energy set.
+  for (const auto& [name, entry] : j["comparison"]["strategies"].items()) {
+    EXPECT_TRUE(j["roa"].contains(name)) << name;
+  }
+  ASSERT_TRUE(j["roa"]["pdg"]["certified"].is_object()) << j["roa"]["pdg"].dump();
+  EXPECT_EQ(j["roa"]["pdg"]["certified"]["region"], "energy");
+  EXPECT_EQ(j["roa"]["lqr1"]["certified"]["region"], "ellipsoid");
+}
+
 TEST(ReproduceRefusalTest, ForeignFolderIsRefused) {
   const auto dir = testing::MakeTempDir("reproduce-foreign");
   fs::create_directories(dir / "mine");
