@@ -128,3 +128,44 @@ def test_pdc_design_certificate_holds_at_every_vertex(other_arm):
         armctl.pdc_design(model, decay=0.5, input_bound=200.0, x0=[0.3, 0.3])
     with pytest.raises(ValueError, match=r"box\[1\]|q2|pi/2"):
         armctl.ts_model(p, [0.4, 1.6, 2.0, 2.0])
+
+
+def pd_gravity_text(arm):
+    return (f'name = "pd"\n{plant_table(arm)}'
+            '[[controller]]\nname = "pd"\ntype = "pd-gravity"\nat = [0.4, -0.3]\n'
+            'kp = [60, 20]\nkd = [15, 2]\n'
+            '[[simulation]]\nname = "run"\ncontroller = "pd"\nx0 = [1.2, 0.5, 0, 0]\n'
+            't_end = 3.0\nrel_tol = 1e-11\nabs_tol = 1e-12\n')
+
+
+def test_pd_gravity_runs_its_law_and_reports_its_linearisation(other_arm):
+    # u = G(q) - Kp (q - q*) - Kd dq, with G of the peer's own constants: the run against
+    # solve_ivp, and the reported gain against K - [dG/dq(q*) 0] formed here.
+    p = other_arm
+    g1 = (p["m1"] * p["lc1"] + p["m2"] * p["l1"]) * p["g"]
+    g2 = p["m2"] * p["lc2"] * p["g"]
+    kp, kd, target = np.array([60.0, 20.0]), np.array([15.0, 2.0]), np.array([0.4, -0.3])
+
+    def law(x):
+        s12 = np.sin(x[0] + x[1])
+        gravity = np.array([-g1 * np.sin(x[0]) - g2 * s12, -g2 * s12])
+        return gravity - kp * (x[:2] - target) - kd * x[2:]
+
+    s = armctl.load_scenario(pd_gravity_text(p))
+    d = armctl.design(s)["controllers"]["pd"]
+    assert d["type"] == "pd-gravity" and d["stable"]
+    np.testing.assert_array_equal(d["kp"], kp)
+    c1, c12 = np.cos(target[0]), np.cos(target.sum())
+    dG = np.array([[-g1 * c1 - g2 * c12, -g2 * c12], [-g2 * c12, -g2 * c12]])
+    expected = np.hstack([np.diag(kp) - dG, np.diag(kd)])
+    np.testing.assert_allclose(d["K"], expected, rtol=1e-12, atol=1e-12)
+    r = armctl.simulate(s, "run")["run"]
+    assert r["status"] == "ok"
+    t, x = r["t"], r["x"]
+    ref = scipy.integrate.solve_ivp(lambda _, y: arm_peer.forward_dynamics(p, y, law(y)),
+                                    (0, 3.0), x[0], t_eval=t, rtol=1e-10, atol=1e-12,
+                                    method="DOP853")
+    assert ref.success
+    assert np.max(np.abs(ref.y.T - x)) <= 1e-6, np.max(np.abs(ref.y.T - x))
+    np.testing.assert_allclose(r["u"], np.array([law(xi) for xi in x]), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(x[-1], np.concatenate([target, [0, 0]]), atol=1e-2)  # 3 s in

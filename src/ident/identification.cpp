@@ -372,6 +372,12 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
         data.front().source));
   }
   const Eigen::Vector2d ols_rms = JointRms(LeastSquares(A, b).residual);
+  if (!ols_rms.allFinite()) {
+    throw DataError(fmt::format(
+        "{}: the least-squares fit overflows: the angles, times or torques are not those of a "
+        "motion (radians, seconds, N m)",
+        data.front().source));
+  }
   // Stage 3: each joint weighted by its residual level (a floor keeps noise-free data finite).
   const double floor = 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
   const Eigen::Vector2d joint_scale = ols_rms.cwiseMax(floor);
@@ -379,7 +385,7 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   const Fit fit = LeastSquares(A, b);
   // Data of an absurd scale (torques of 1e300 N m) overflow in the fit's sums of squares even
   // with a finite regressor: bad data, never a NaN estimate.
-  if (!fit.value.allFinite() || !ols_rms.allFinite()) {
+  if (!fit.value.allFinite()) {
     throw DataError(fmt::format(
         "{}: the least-squares fit overflows: the angles, times or torques are not those of a "
         "motion (radians, seconds, N m)",

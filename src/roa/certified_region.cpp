@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 
@@ -503,13 +504,20 @@ double EnergyFunction::operator()(const model::Vector4d& dx) const {
 }
 
 double Certificate::Value(const Eigen::VectorXd& dx) const {
+  ARMCTL_DEMAND(ok(), "Certificate::Value of a certificate without a region");
   if (region) return dx.dot(region->P * dx);
   return energy->V(model::Vector4d(dx));
 }
 
-double Certificate::Level() const { return region ? region->level : energy->level; }
+double Certificate::Level() const {
+  ARMCTL_DEMAND(ok(), "Certificate::Level of a certificate without a region");
+  return region ? region->level : energy->level;
+}
 
-double Certificate::Volume() const { return region ? region->volume : energy->volume; }
+double Certificate::Volume() const {
+  ARMCTL_DEMAND(ok(), "Certificate::Volume of a certificate without a region");
+  return region ? region->volume : energy->volume;
+}
 
 namespace {
 
@@ -524,6 +532,7 @@ double BoxRadius(double b1, double b2, double c, double s) {
 }  // namespace
 
 std::vector<Eigen::Vector2d> Certificate::SliceAtRest(int points) const {
+  ARMCTL_DEMAND(ok() && points > 0, "Certificate::SliceAtRest of a certificate without a region");
   std::vector<Eigen::Vector2d> out;
   for (int k = 0; k <= points; ++k) {
     const double t = 2.0 * std::numbers::pi * (k % points) / points;

@@ -362,6 +362,54 @@ TEST(CertifiedRegionTest, PdGravityUnderLimitsKeepsThemInsideItsSet) {
   EXPECT_NE(none.message.find("largest gravity torque"), std::string::npos) << none.message;
 }
 
+TEST(CertifiedRegionTest, PdGravityWholeBoxOnlyWhenEveryStateOfTheBoxIsInTheSet) {
+  // "whole_box" rests on an upper bound of V over the box (its corners in dq, the ends of cos q2's
+  // range): at the smallest velocity limit (so level) for which it is claimed, a dense grid of
+  // the box must lie in the set. Targets near q2 = +-pi, where cos q2's range has an interior
+  // extreme.
+  const model::ArmParameters arm;
+  const Eigen::Vector2d kp(80.0, 15.0), kd(20.0, 3.0);
+  for (const Eigen::Vector2d& target :
+       {Eigen::Vector2d(0.3, 3.0), Eigen::Vector2d(-0.2, -3.1), Eigen::Vector2d(0.1, 0.05)}) {
+    ArmLimits limits;
+    limits.box = Vector4d(0.4, 0.5, 2.0, 3.0);
+    double lo = 0.1, hi = 100.0;  // whole_box false at lo, true at hi
+    const auto whole = [&](double v) {
+      limits.velocity_limit = v;
+      const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
+      return c.ok() && c.energy->whole_box;
+    };
+    ASSERT_FALSE(whole(lo));
+    ASSERT_TRUE(whole(hi));
+    for (int k = 0; k < 16; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      if (whole(mid)) {
+        hi = mid;
+      } else {
+        lo = mid;
+      }
+    }
+    limits.velocity_limit = hi;
+    const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
+    ASSERT_TRUE(c.energy->whole_box);
+    const int n = 13;
+    double largest = 0.0;
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) {
+        for (int d = 0; d < n; ++d) {
+          for (int e = 0; e < n; ++e) {
+            const Vector4d u(a, b, d, e);
+            const Vector4d unit = (2.0 * u / (n - 1)).array() - 1.0;  // in [-1, 1]
+            const Vector4d dx = limits.box.cwiseProduct(unit);
+            largest = std::max(largest, c.Value(dx));
+          }
+        }
+      }
+    }
+    EXPECT_LE(largest, c.Level()) << "q* = " << target.transpose();
+  }
+}
+
 TEST(CertifiedRegionTest, EnergyRegionVolumeIsTheFractionOfGridCellsInside) {
   const model::ArmParameters arm;
   const EnergyFunction V{arm, Eigen::Vector2d(50.0, 10.0), Eigen::Vector2d::Zero()};

@@ -86,6 +86,8 @@ struct Certificate {
   std::optional<EnergyRegion> energy;  ///< or an energy sublevel set, set only when certified
   /// The certificate's margin: the smallest eigenvalue of P and of every -(A_v' P + P A_v) / ||P||
   /// (the strict conditions); > 0 when certified. (The bounds are met exactly, by the level.)
+  /// An energy certificate's: the least of Kp's and (Kd + D)'s diagonals, the margins of V's
+  /// definiteness and of its decrease (N m/rad and N m s/rad: a sign, not a comparable size).
   double min_eigenvalue = 0.0;
   std::string method;
   int solves = 0;
