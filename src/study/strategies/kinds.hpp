@@ -55,12 +55,20 @@ struct DesignModel {
 };
 DesignModel ModelFor(const linear::StateSpace& sys, std::optional<double> sample_time);
 
-/// Every pole in the open left half plane, or inside the unit circle when `discrete`.
-bool Stable(const Eigen::VectorXcd& poles, bool discrete);
+/// A successful design's poles judged: *stable when every pole is in the open left half plane
+/// (inside the unit circle when `discrete`), and a warning appended when some are not (a
+/// placement does what it is asked).
+void JudgePoles(const Eigen::VectorXcd& poles, bool observer, bool discrete, bool* stable,
+                std::vector<std::string>* warnings);
 
-/// A warning for poles that leave the loop unstable (a placement does what it is asked).
-void WarnUnstable(const Eigen::VectorXcd& poles, bool observer, bool discrete,
-                  std::vector<std::string>* out);
+/// A Luenberger observer (either linear kind) into its design: the dual design's warnings, its
+/// error poles judged when it succeeded, and the result.
+ObserverDesign WithLuenberger(ObserverDesign d, control::ObserverDesign r);
+
+/// What a linear controller offers: u = u0 - K (x - x0) about its linearisation, with its poles.
+ControllerCapabilities AffineCapabilities(const ControllerDesign& d, DesignStatus status,
+                                          const std::string& message, const char* type,
+                                          const Eigen::MatrixXd& K, const Eigen::VectorXcd& poles);
 
 // ---- lqr (lqr.cpp) -----------------------------------------------------------------------------
 

@@ -23,14 +23,6 @@ int UnstablePoles(const Eigen::VectorXcd& poles, bool discrete) {
   return unstable;
 }
 
-}  // namespace
-
-DesignModel ModelFor(const linear::StateSpace& sys, std::optional<double> sample_time) {
-  if (!sample_time) return {sys.A, sys.B, sys.C, std::nullopt};
-  linear::DiscreteModel d = linear::ZeroOrderHold(sys.A, sys.B, *sample_time);
-  return {std::move(d.Ad), std::move(d.Bd), sys.C, sample_time};
-}
-
 bool Stable(const Eigen::VectorXcd& poles, bool discrete) {
   return poles.size() > 0 && UnstablePoles(poles, discrete) == 0;
 }
@@ -43,6 +35,41 @@ void WarnUnstable(const Eigen::VectorXcd& poles, bool observer, bool discrete,
                                discrete ? "|z| >= 1" : "Re >= 0",
                                observer ? "estimation error" : "closed loop"));
   }
+}
+
+}  // namespace
+
+DesignModel ModelFor(const linear::StateSpace& sys, std::optional<double> sample_time) {
+  if (!sample_time) return {sys.A, sys.B, sys.C, std::nullopt};
+  linear::DiscreteModel d = linear::ZeroOrderHold(sys.A, sys.B, *sample_time);
+  return {std::move(d.Ad), std::move(d.Bd), sys.C, sample_time};
+}
+
+void JudgePoles(const Eigen::VectorXcd& poles, bool observer, bool discrete, bool* stable,
+                std::vector<std::string>* warnings) {
+  *stable = Stable(poles, discrete);
+  WarnUnstable(poles, observer, discrete, warnings);
+}
+
+ObserverDesign WithLuenberger(ObserverDesign d, control::ObserverDesign r) {
+  d.warnings = r.warnings;
+  if (r.ok()) JudgePoles(r.poles, true, d.sample_time.has_value(), &d.stable, &d.warnings);
+  d.result = std::move(r);
+  return d;
+}
+
+ControllerCapabilities AffineCapabilities(const ControllerDesign& d, DesignStatus status,
+                                          const std::string& message, const char* type,
+                                          const Eigen::MatrixXd& K, const Eigen::VectorXcd& poles) {
+  ControllerCapabilities c;
+  c.status = status;
+  c.message = &message;
+  c.type = type;
+  c.law = AffineLaw{&K, d.linearization.x0, d.linearization.u0};
+  c.K = &K;
+  c.poles = &poles;
+  c.operating_point = d.linearization.x0;
+  return c;
 }
 
 ObserverCapabilities CapabilitiesOf(const ObserverDesign& /*d*/, const control::ObserverDesign& r) {

@@ -13,9 +13,7 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
   control::LqrResult r = m.sample_time ? control::DiscreteLqr(m.A, m.B, spec.Q, spec.R, options)
                                        : control::Lqr(m.A, m.B, spec.Q, spec.R, options);
   if (r.status == control::LqrStatus::kSuccess) {
-    const bool discrete = d.sample_time.has_value();
-    d.stable = Stable(r.closed_loop_poles, discrete);
-    WarnUnstable(r.closed_loop_poles, false, discrete, &d.warnings);
+    JudgePoles(r.closed_loop_poles, false, d.sample_time.has_value(), &d.stable, &d.warnings);
   }
   d.result = std::move(r);
   return d;
@@ -23,28 +21,15 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
 
 ObserverDesign Design(ObserverDesign d, const DesignInput& /*in*/, const scenario::LqrSpec& spec) {
   const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
-  const bool discrete = d.sample_time.has_value();
-  control::ObserverDesign r = discrete
+  control::ObserverDesign r = d.sample_time
                                   ? control::DiscreteLqrObserver(m.A, m.C, spec.Q, spec.R, d.form)
                                   : control::LqrObserver(m.A, m.C, spec.Q, spec.R);
-  d.warnings = r.warnings;
-  if (r.ok()) {
-    d.stable = Stable(r.poles, discrete);
-    WarnUnstable(r.poles, true, discrete, &d.warnings);
-  }
-  d.result = std::move(r);
-  return d;
+  return WithLuenberger(std::move(d), std::move(r));
 }
 
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::LqrResult& r) {
-  ControllerCapabilities c;
-  c.status = r.status;
-  c.message = &r.message;
-  c.type = "lqr";
-  c.law = AffineLaw{&r.K, d.linearization.x0, d.linearization.u0};
-  c.K = &r.K;
-  c.poles = &r.closed_loop_poles;
-  c.operating_point = d.linearization.x0;
+  ControllerCapabilities c =
+      AffineCapabilities(d, r.status, r.message, "lqr", r.K, r.closed_loop_poles);
   c.riccati_P = &r.P;
   return c;
 }

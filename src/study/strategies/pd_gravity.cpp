@@ -14,10 +14,7 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in,
       spec.gains ? *spec.gains
                  : control::PdGainsFromBandwidth(in.plant, target, spec.bandwidth, spec.damping);
   PdGravityDesignOn r{in.plant, control::DesignPdGravity(d.linearization, gains)};
-  if (r.pd.ok()) {
-    d.stable = Stable(r.pd.closed_loop_poles, false);
-    WarnUnstable(r.pd.closed_loop_poles, false, false, &d.warnings);
-  }
+  if (r.pd.ok()) JudgePoles(r.pd.closed_loop_poles, false, false, &d.stable, &d.warnings);
   d.result = std::move(r);
   return d;
 }

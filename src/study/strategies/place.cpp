@@ -23,9 +23,7 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
   control::PlacementResult r = control::PlacePoles(m.A, m.B, PolesFor(m, spec));
   d.warnings = r.warnings;
   if (r.status == control::PlacementStatus::kSuccess) {
-    const bool discrete = d.sample_time.has_value();
-    d.stable = Stable(r.achieved, discrete);
-    WarnUnstable(r.achieved, false, discrete, &d.warnings);
+    JudgePoles(r.achieved, false, d.sample_time.has_value(), &d.stable, &d.warnings);
   }
   d.result = std::move(r);
   return d;
@@ -39,26 +37,12 @@ ObserverDesign Design(ObserverDesign d, const DesignInput& /*in*/,
   control::ObserverDesign r =
       discrete ? control::DiscretePlaceObserver(m.A, m.C, d.requested_poles, d.form)
                : control::PlaceObserver(m.A, m.C, d.requested_poles);
-  d.warnings = r.warnings;
-  if (r.ok()) {
-    d.stable = Stable(r.poles, discrete);
-    WarnUnstable(r.poles, true, discrete, &d.warnings);
-  }
-  d.result = std::move(r);
-  return d;
+  return WithLuenberger(std::move(d), std::move(r));
 }
 
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d,
                                       const control::PlacementResult& r) {
-  ControllerCapabilities c;
-  c.status = r.status;
-  c.message = &r.message;
-  c.type = "place";
-  c.law = AffineLaw{&r.K, d.linearization.x0, d.linearization.u0};
-  c.K = &r.K;
-  c.poles = &r.achieved;
-  c.operating_point = d.linearization.x0;
-  return c;
+  return AffineCapabilities(d, r.status, r.message, "place", r.K, r.achieved);
 }
 
 }  // namespace armctl::study::kinds
