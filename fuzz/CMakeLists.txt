@@ -33,12 +33,15 @@ set(flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
 # What every harness shares: unity files, armctl's headers, the instrumentation.
 function(armctl_fuzz_harness target)
   armctl_unity(${target})
-  target_include_directories(${target} PRIVATE ${top}/include)
+  target_include_directories(${target} PRIVATE ${top}/include ${top}/src)
   target_compile_options(${target} PRIVATE ${flags})
   target_link_options(${target} PRIVATE ${flags})
 endfunction()
+include(${top}/src/strategies/kinds.cmake)
+armctl_strategy_files(scenario ${top}/src kind_scenario_files)
 add_executable(scenario_fuzzer
   scenario_fuzzer.cpp
+  ${kind_scenario_files}
   ${top}/src/linalg/decompositions.cpp
   ${top}/src/model/arm_parameters.cpp
   ${top}/src/model/arm_dynamics.cpp

@@ -11,10 +11,16 @@ file(READ ${ARMCTL_THESIS_SCENARIO} ARMCTL_THESIS_TOML)
 configure_file(scenario/embedded_scenarios.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
 
+# The strategy kinds' registration: the list of their folders.
+include(strategies/kinds.cmake)
+
 # armctl_module(NAME SOURCES ... MODULES <armctl modules it uses> PUBLIC ... PRIVATE ...
 #               [UNITY_BATCH N]): UNITY_BATCH, sources per unity file (cmake/Unity.cmake).
 function(armctl_module name)
   cmake_parse_arguments(M "" "UNITY_BATCH" "SOURCES;MODULES;PUBLIC;PRIVATE" ${ARGN})
+  # The module's files of the strategy kinds.
+  armctl_strategy_files(${name} ${CMAKE_CURRENT_SOURCE_DIR} kind_files)
+  list(APPEND M_SOURCES ${kind_files})
   add_library(armctl_${name} STATIC ${M_SOURCES})
   if(M_UNITY_BATCH)
     set_target_properties(armctl_${name} PROPERTIES ARMCTL_UNITY_BATCH ${M_UNITY_BATCH})
@@ -23,6 +29,9 @@ function(armctl_module name)
   target_include_directories(armctl_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # A module's private headers by their folder: "scenario/table_reader.hpp", and the kinds'
+  # declarations of one layer, "strategies/scenario.hpp" (checked by armctl_check_layers too).
+  target_include_directories(armctl_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   set(modules)
   foreach(m IN LISTS M_MODULES)
     list(APPEND modules armctl_${m})
@@ -93,15 +102,13 @@ armctl_module(study
           study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
-          # The strategy kinds, one file each (study/strategies/kinds.hpp).
-          study/strategies/linear_design.cpp study/strategies/lqr.cpp study/strategies/place.cpp
-          study/strategies/pd_gravity.cpp study/strategies/ts_pdc.cpp
   MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 armctl_module(codegen
   SOURCES codegen/c_writer.cpp codegen/export_plan.cpp
   MODULES fuzzy linear model scenario study PRIVATE fmt::fmt)
 armctl_module(report
-  SOURCES report/arm_player.cpp report/comparison_section.cpp report/document.cpp
+  SOURCES report/arm_player.cpp report/brief_report.cpp report/comparison_section.cpp
+          report/document.cpp
           report/figures.cpp report/json_export.cpp report/reproduce.cpp
           report/thesis_comparison.cpp report/verdict.cpp
   MODULES io linear mujoco scenario sim study PRIVATE fmt::fmt)
@@ -112,8 +119,10 @@ add_library(armctl::armctl ALIAS armctl)
 get_property(ARMCTL_MODULE_TARGETS GLOBAL PROPERTY ARMCTL_MODULE_TARGETS)
 target_link_libraries(armctl INTERFACE ${ARMCTL_MODULE_TARGETS})
 
-# The layering check: every `#include "armctl/<m>/..."` of a module's files names the module
-# itself or one of its declared dependencies (transitively).
+# The layering check: every `#include "armctl/<m>/..."` or private `#include "<m>/..."` of a
+# module's files names the module itself or one of its declared dependencies (transitively); a
+# kind's file strategies/<kind>/<m>.cpp and the declarations strategies/<m>.hpp are the module
+# <m>'s.
 function(armctl_check_layers)
   get_property(targets GLOBAL PROPERTY ARMCTL_MODULE_TARGETS)
   foreach(target IN LISTS targets)
@@ -132,14 +141,24 @@ function(armctl_check_layers)
       endforeach()
     endwhile()
     file(GLOB_RECURSE files ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp
-         ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.hpp ${PROJECT_SOURCE_DIR}/include/armctl/${module}/*.hpp)
+         ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.hpp ${PROJECT_SOURCE_DIR}/include/armctl/${module}/*.hpp
+         ${CMAKE_CURRENT_SOURCE_DIR}/strategies/*/${module}.cpp
+         ${CMAKE_CURRENT_SOURCE_DIR}/strategies/${module}.hpp)
     foreach(f IN LISTS files)
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
-      file(STRINGS ${f} includes REGEX "^#include \"armctl/[a-z_]+/")
+      file(STRINGS ${f} includes REGEX "^#include \"(armctl/)?[a-z_]+/")
       foreach(line IN LISTS includes)
-        string(REGEX REPLACE "^#include \"armctl/([a-z_]+)/.*" "\\1" used "${line}")
+        if(line MATCHES "^#include \"strategies/([a-z_]+)\\.hpp\"")
+          set(used ${CMAKE_MATCH_1})
+        elseif(line MATCHES "^#include \"armctl/([a-z_]+)/")
+          set(used ${CMAKE_MATCH_1})
+        elseif(line MATCHES "^#include \"([a-z_]+)/" AND NOT CMAKE_MATCH_1 STREQUAL "armctl")
+          set(used ${CMAKE_MATCH_1})
+        else()
+          continue()  # armctl/demand.hpp and the like: below every module
+        endif()
         if(NOT used IN_LIST allowed)
-          message(FATAL_ERROR "layering: ${f} includes armctl/${used}/, but module '${module}' "
+          message(FATAL_ERROR "layering: ${f} includes ${used}/, but module '${module}' "
                               "may use only: ${allowed}")
         endif()
       endforeach()

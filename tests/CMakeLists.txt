@@ -208,6 +208,7 @@ armctl_add_test(mujoco_test
 add_dependencies(mujoco_test armctl_cli)
 
 armctl_add_test(report_test
+  report/brief_report_test.cpp
   report/reproduce_test.cpp
   report/behaviour_reference_test.cpp
   report/document_test.cpp

@@ -184,8 +184,4 @@ void RegisterValidateCommands(CLI::App& app, const GlobalOptions& global,
 /// and does nothing otherwise.
 std::function<void(size_t, size_t)> TerminalProgressBar(std::string label);
 
-/// Right-aligned matrix rows with a label line, for the readable reports.
-std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
-                         int precision = 4);
-
 }  // namespace armctl::cli

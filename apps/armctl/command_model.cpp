@@ -128,12 +128,14 @@ int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, boo
       "Linearisation of scenario '{}' about x0 = [{:.6g}, {:.6g}, 0, 0], u0 = G(q0) = [{:.6g}, "
       "{:.6g}] N m\n(deviation model dxdot = A dx + B du, y = C dx; thesis (3.5)-(3.8))\n\n",
       s.name, lin.x0(0), lin.x0(1), lin.u0(0) + 0.0, lin.u0(1) + 0.0);
-  text += FormatMatrix("A", sys.A) + "\n" + FormatMatrix("B", sys.B) + "\n" +
-          FormatMatrix("C", sys.C, 0) + "\n";
+  text += linear::FormatMatrix("A", sys.A) + "\n" + linear::FormatMatrix("B", sys.B) + "\n" +
+          linear::FormatMatrix("C", sys.C, 0) + "\n";
   text += fmt::format("eigenvalues of A: {}\n\n", linear::FormatComplexList(eig));
-  text += FormatMatrix("controllability matrix Pc = [B AB A^2B A^3B]", ctrb.matrix, 2) + "\n";
+  text +=
+      linear::FormatMatrix("controllability matrix Pc = [B AB A^2B A^3B]", ctrb.matrix, 2) + "\n";
   text += StructuralText("controllability", ctrb, sys.states(), "[A B]") + "\n";
-  text += FormatMatrix("observability matrix Oo = [C; CA; CA^2; CA^3]", obsv.matrix, 2) + "\n";
+  text +=
+      linear::FormatMatrix("observability matrix Oo = [C; CA; CA^2; CA^3]", obsv.matrix, 2) + "\n";
   text += StructuralText("observability", obsv, sys.states(), "[A; C]");
   fmt::print("{}", text);
   return kOk;
@@ -211,31 +213,6 @@ void OnRoot(const cluster::Cluster& cluster, const std::function<void()>& stage)
   cluster.Broadcast(&code);
   if (failure) std::rethrow_exception(failure);
   if (code != "0") throw cluster::RootFailed(std::stoi(code));
-}
-
-std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
-                         int precision) {
-  std::vector<std::string> cells(static_cast<size_t>(M.size()));
-  size_t width = 1;
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    for (Eigen::Index j = 0; j < M.cols(); ++j) {
-      std::string& c = cells[static_cast<size_t>(i * M.cols() + j)];
-      const double v = M(i, j);
-      c = std::abs(v) >= 1e7 || (v != 0.0 && std::abs(v) < std::pow(10.0, -precision))
-              ? fmt::format("{:.{}e}", v, std::max(precision, 3))
-              : fmt::format("{:.{}f}", v, precision);
-      width = std::max(width, c.size());
-    }
-  }
-  std::string out = fmt::format("{} ({}x{}):\n", label, M.rows(), M.cols());
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    out += " ";
-    for (Eigen::Index j = 0; j < M.cols(); ++j) {
-      out += fmt::format(" {:>{}}", cells[static_cast<size_t>(i * M.cols() + j)], width);
-    }
-    out += "\n";
-  }
-  return out;
 }
 
 void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -154,6 +156,31 @@ std::string FormatComplex(const std::complex<double>& z) {
 std::string FormatComplexList(const Eigen::Ref<const Eigen::VectorXcd>& v) {
   std::string out;
   for (Eigen::Index i = 0; i < v.size(); ++i) out += (i > 0 ? ", " : "") + FormatComplex(v(i));
+  return out;
+}
+
+std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
+                         int precision) {
+  std::vector<std::string> cells(static_cast<size_t>(M.size()));
+  size_t width = 1;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      std::string& c = cells[static_cast<size_t>(i * M.cols() + j)];
+      const double v = M(i, j);
+      c = std::abs(v) >= 1e7 || (v != 0.0 && std::abs(v) < std::pow(10.0, -precision))
+              ? fmt::format("{:.{}e}", v, std::max(precision, 3))
+              : fmt::format("{:.{}f}", v, precision);
+      width = std::max(width, c.size());
+    }
+  }
+  std::string out = fmt::format("{} ({}x{}):\n", label, M.rows(), M.cols());
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    out += " ";
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      out += fmt::format(" {:>{}}", cells[static_cast<size_t>(i * M.cols() + j)], width);
+    }
+    out += "\n";
+  }
   return out;
 }
 

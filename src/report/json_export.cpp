@@ -4,6 +4,7 @@
 
 #include "armctl/io/json.hpp"
 #include "armctl/overloaded.hpp"
+#include "armctl/report/brief_report.hpp"
 
 namespace armctl::report {
 
@@ -12,123 +13,11 @@ namespace {
 // A number, or null where it is not finite (an unexcited parameter's deviation).
 nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
-// The TS model and a fuzzy design's figures (the JSON of ts-pdc controllers and ts observers).
-nlohmann::json FuzzyJson(const fuzzy::TsModel& m, const fuzzy::FuzzyDesign& d, bool controller) {
-  nlohmann::json bounds = nlohmann::json::array(), names = nlohmann::json::array(),
-                 vertices = nlohmann::json::array(), gains = nlohmann::json::array();
-  for (const auto& b : m.premise_bounds()) {
-    bounds.push_back({b.lo, b.hi});
-    names.push_back(b.name);
-  }
-  for (const auto& v : m.vertices()) {
-    vertices.push_back({{"A", io::MatrixToJson(v.A)}, {"B", io::MatrixToJson(v.B)}});
-  }
-  if (controller) {
-    for (const auto& F : d.F) gains.push_back(io::MatrixToJson(F));
-  } else {
-    for (const auto& K : d.K) gains.push_back(io::MatrixToJson(K));
-  }
-  return {{"model", fuzzy::ToString(m.kind())},
-          {"rules", m.rules()},
-          {"premises", names},
-          {"premise_bounds", bounds},
-          {"vertices", vertices},
-          {controller ? "F" : "K", gains},
-          {"P", io::MatrixToJson(d.P)},
-          {"decay", d.decay},
-          {"certified", d.ok()},
-          {"lmi_max_eigenvalue", d.lmi_max_eigenvalue},
-          {"max_gain_norm", d.max_gain_norm},
-          {"cond_X", d.cond_X},
-          {"solver", d.solver},
-          {"solve_time_s", d.solve_time_s},
-          {"lmi_solves", d.solves},
-          {"gain_bound", d.gain_bound ? nlohmann::json(*d.gain_bound) : nlohmann::json(nullptr)},
-          {"decay_radius", d.sample_time ? nlohmann::json(std::exp(-d.decay * *d.sample_time))
-                                         : nlohmann::json(nullptr)}};
-}
-
-// A design's period: the sample_time of a direct discrete design (its poles are in the
-// z-plane), null for a continuous one.
-void AddSampleTime(const std::optional<double>& T, nlohmann::json* j) {
-  (*j)["sample_time"] = T ? nlohmann::json(*T) : nlohmann::json(nullptr);
-  (*j)["pole_plane"] = T ? "z" : "s";
-}
-
 }  // namespace
 
-nlohmann::json ToJson(const study::ControllerDesign& d) {
-  // Each kind's own fields, then those every design has.
-  const auto linear = [&]() -> nlohmann::json {
-    return {{"K", io::MatrixToJson(*d.K())},
-            {"closed_loop_poles", io::ComplexVectorToJson(*d.closed_loop_poles())},
-            {"at", io::VectorToJson(d.linearization.x0.head<2>())}};
-  };
-  nlohmann::json j = std::visit(
-      Overloaded{[&](const control::LqrResult& r) {
-                   nlohmann::json k = linear();
-                   k["P"] = io::MatrixToJson(r.P);
-                   k["riccati_residual"] = r.relative_residual;
-                   return k;
-                 },
-                 [&](const control::PlacementResult& r) {
-                   nlohmann::json k = linear();
-                   k["requested_poles"] = io::ComplexVectorToJson(r.requested);
-                   k["eigenvector_condition"] = r.eigenvector_condition;
-                   k["max_relative_pole_error"] = r.max_relative_error;
-                   return k;
-                 },
-                 [&](const study::FuzzyDesignOn& f) {
-                   nlohmann::json k = FuzzyJson(*f.ts_model, f.fuzzy, true);
-                   k["robust_vertices"] = f.fuzzy.robust_vertices;  // 0: on the nominal arm
-                   return k;
-                 },
-                 [&](const study::PdGravityDesignOn& p) {
-                   // K is the law's linearisation at the target (what the poles are of).
-                   nlohmann::json k = linear();
-                   k["kp"] = io::VectorToJson(p.pd.gains.kp);
-                   k["kd"] = io::VectorToJson(p.pd.gains.kd);
-                   k["target"] = io::VectorToJson(p.pd.target);
-                   return k;
-                 }},
-      d.result);
-  j["type"] = d.type();
-  j["stable"] = d.stable;
-  j["warnings"] = d.warnings;
-  AddSampleTime(d.sample_time, &j);
-  return j;
-}
+nlohmann::json ToJson(const study::ControllerDesign& d) { return ToJson(study::Brief(d)); }
 
-nlohmann::json ToJson(const study::ObserverDesign& d) {
-  nlohmann::json j = std::visit(
-      Overloaded{[&](const control::ObserverDesign& l) {
-                   nlohmann::json k = {{"type", d.type()},
-                                       {"L", io::MatrixToJson(l.L)},
-                                       {"poles", io::ComplexVectorToJson(l.poles)},
-                                       {"stable", d.stable},
-                                       {"at", io::VectorToJson(d.linearization.x0.head<2>())},
-                                       {"warnings", d.warnings}};
-                   // Riccati (lqr) or placement (place), as the dual design's status says.
-                   if (std::holds_alternative<control::LqrStatus>(l.status)) {
-                     k["P"] = io::MatrixToJson(l.P);
-                     k["riccati_residual"] = l.relative_residual;
-                   } else {
-                     k["requested_poles"] = io::ComplexVectorToJson(d.requested_poles);
-                     k["eigenvector_condition"] = l.eigenvector_condition;
-                   }
-                   return k;
-                 },
-                 [&](const study::FuzzyDesignOn& f) {
-                   nlohmann::json k = FuzzyJson(*f.ts_model, f.fuzzy, false);
-                   k["type"] = d.type();
-                   k["stable"] = d.stable;
-                   return k;
-                 }},
-      d.result);
-  AddSampleTime(d.sample_time, &j);
-  if (d.sample_time) j["form"] = linear::ToString(d.form);
-  return j;
-}
+nlohmann::json ToJson(const study::ObserverDesign& d) { return ToJson(study::Brief(d)); }
 
 namespace {
 

@@ -16,18 +16,22 @@
 #include <numbers>
 #include <set>
 #include <type_traits>
+#include <utility>
 #include <variant>
 
+#include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
 #include "armctl/overloaded.hpp"
+#include "strategies/scenario.hpp"
 #include "table_reader.hpp"
 
 namespace armctl::scenario {
 
 namespace {
 
+using internal::ReadWord;
 using internal::TableReader;
 
 constexpr std::string_view kThesisSourceName = "scenarios/thesis.toml (embedded)";
@@ -156,243 +160,6 @@ model::ArmParameters ReadPlant(const toml::table& table, const std::string& pref
   return p;
 }
 
-constexpr int kStates = 4;   // x = [q1, q2, q1dot, q2dot]
-constexpr int kInputs = 2;   // u = [tau1, tau2]
-constexpr int kOutputs = 2;  // y = [q1, q2]
-
-enum class SpecKind { kController, kObserver };
-
-// Symmetric positive (semi)definite, checked at load time so a bad weight is a bad input.
-void RequireSymmetricDefinite(TableReader& reader, std::string_view key, const Eigen::MatrixXd& M,
-                              bool strictly) {
-  const double scale = std::max(1.0, M.cwiseAbs().maxCoeff());
-  if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
-    reader.Fail(key, "must be symmetric");
-  }
-  const double lo =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  if (strictly ? !(lo > 0.0) : lo < -1e-12 * scale) {
-    reader.Fail(key, fmt::format("must be positive {}definite (smallest eigenvalue {:.3g})",
-                                 strictly ? "" : "semi", lo));
-  }
-}
-
-// Poles for placement: conjugate pairs, each at most `max_multiplicity` times.
-void RequireAdmissiblePoles(TableReader& reader, std::string_view key,
-                            const Eigen::VectorXcd& poles, int max_multiplicity) {
-  const auto same = [](std::complex<double> a, std::complex<double> b) {
-    return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(a));
-  };
-  for (Eigen::Index i = 0; i < poles.size(); ++i) {
-    int copies = 0, conjugates = 0;
-    for (Eigen::Index j = 0; j < poles.size(); ++j) {
-      copies += same(poles(i), poles(j));
-      conjugates += same(std::conj(poles(i)), poles(j));
-    }
-    const std::string pole = poles(i).imag() == 0.0
-                                 ? fmt::format("{}", poles(i).real())
-                                 : fmt::format("{}{:+}j", poles(i).real(), poles(i).imag());
-    if (poles(i).imag() != 0.0 && copies != conjugates) {
-      reader.Fail(key, fmt::format("complex pole {} has no conjugate partner", pole));
-    }
-    if (copies > max_multiplicity) {
-      reader.Fail(key, fmt::format("pole {} is repeated {} times; at most {} (the number of "
-                                   "{}) is possible",
-                                   pole, copies, max_multiplicity,
-                                   max_multiplicity == kInputs ? "inputs" : "outputs"));
-    }
-  }
-}
-
-// One of a fixed set of words, decoded once into its enum.
-template <typename Enum>
-Enum ReadWord(TableReader& reader, std::string_view key,
-              const std::vector<std::pair<std::string_view, Enum>>& words, Enum fallback) {
-  const auto word = reader.String(key);
-  if (!word) return fallback;
-  std::string expected;
-  for (size_t i = 0; i < words.size(); ++i) {
-    if (words[i].first == *word) return words[i].second;
-    expected += fmt::format("{}\"{}\"",
-                            i == 0                  ? ""
-                            : i + 1 == words.size() ? " or "
-                                                    : ", ",
-                            words[i].first);
-  }
-  reader.Fail(key, fmt::format("unknown {} \"{}\" (expected {})", key, *word, expected));
-}
-
-// The keys both fuzzy kinds share: the TS model and its box.
-TsModelSpec ReadTsModel(TableReader& reader) {
-  TsModelSpec ts;
-  ts.model = ReadWord<fuzzy::TsModelKind>(reader, "model",
-                                          {{"thesis", fuzzy::TsModelKind::kThesis},
-                                           {"exact", fuzzy::TsModelKind::kExact},
-                                           {"naive", fuzzy::TsModelKind::kNaive}},
-                                          fuzzy::TsModelKind::kThesis);
-  if (auto b = reader.NumberList("box", 4)) {
-    for (int k = 0; k < 4; ++k) {
-      if (!((*b)[static_cast<size_t>(k)] > 0.0)) reader.Fail("box", "every entry must be > 0");
-    }
-    if (!((*b)[1] < 1.5707963267948966)) reader.Fail("box", "the |q2| bound must be < pi/2");
-    ts.box = Eigen::Map<const model::Vector4d>(b->data());
-  }
-  return ts;
-}
-
-// decay: a rate >= 0, or "max" where `max_allowed`.
-std::optional<double> ReadDecay(TableReader& reader, bool max_allowed) {
-  const toml::node* d = reader.Get("decay");
-  if (d == nullptr) return 0.0;
-  if (d->is_string()) {
-    if (d->as_string()->get() != "max") reader.Fail("decay", "expected a number >= 0 or \"max\"");
-    if (!max_allowed) {
-      reader.Fail("decay", "\"max\" is for controllers: give an observer its decay rate");
-    }
-    return std::nullopt;
-  }
-  const auto v = reader.Number("decay");
-  if (!(*v >= 0.0)) reader.Fail("decay", fmt::format("must be >= 0 (got {})", *v));
-  return *v;
-}
-
-// The keys of a "ts-pdc" controller.
-TsPdcSpec ReadTsPdc(TableReader& reader) {
-  TsPdcSpec spec;
-  spec.ts = ReadTsModel(reader);
-  spec.decay = ReadDecay(reader, true);
-  if (auto mu = reader.Number("input_bound")) {
-    if (!(*mu > 0.0)) reader.Fail("input_bound", fmt::format("must be > 0 (got {})", *mu));
-    spec.input_bound = *mu;
-  }
-  if (const toml::node* g = reader.Get("gain_bound")) {
-    if (g->is_string()) {
-      if (g->as_string()->get() != "min") {
-        reader.Fail("gain_bound", "expected a number > 0 or \"min\"");
-      }
-      if (!spec.decay) {
-        reader.Fail("gain_bound", "\"min\" needs a fixed decay rate (decay is \"max\")");
-      }
-      spec.minimize_gain = true;
-    } else {
-      const auto k = reader.Number("gain_bound");
-      if (!(*k > 0.0)) reader.Fail("gain_bound", fmt::format("must be > 0 (got {})", *k));
-      spec.gain_bound = *k;
-    }
-  }
-  if (auto x0 = reader.NumberList("x0", 4)) spec.x0 = Eigen::Map<const model::Vector4d>(x0->data());
-  spec.conditions = ReadWord<fuzzy::PdcConditions>(
-      reader, "conditions",
-      {{"thesis", fuzzy::PdcConditions::kThesis}, {"tuan2001", fuzzy::PdcConditions::kTuan2001}},
-      fuzzy::PdcConditions::kThesis);
-  spec.robust = reader.Bool("robust").value_or(false);
-  if (spec.robust && spec.ts.model != fuzzy::TsModelKind::kExact) {
-    reader.Fail("robust", "needs model = \"exact\" (its rules share the arm's p and r premises)");
-  }
-  if (spec.robust && spec.conditions != fuzzy::PdcConditions::kThesis) {
-    reader.Fail("robust", "uses the thesis's pair conditions: conditions = \"thesis\"");
-  }
-  reader.Forbid("premises_from", "controllers");
-  return spec;
-}
-
-// The largest PD gain, bandwidth and damping ratio a scenario may give: far beyond any arm's
-// actuators, finite (a gain of 1e300 would overflow the loop's arithmetic).
-constexpr double kMaxPdGain = 1e6;       // N m/rad, N m s/rad
-constexpr double kMaxPdBandwidth = 1e4;  // rad/s
-constexpr double kMaxPdDamping = 100.0;
-
-// The keys of a "pd-gravity" controller: kp and kd, or bandwidth (and damping).
-PdGravitySpec ReadPdGravity(TableReader& reader) {
-  PdGravitySpec spec;
-  const auto gain = [&](const char* key) -> std::optional<Eigen::Vector2d> {
-    const auto v = reader.NumberList(key, 2);
-    if (!v) return std::nullopt;
-    for (const double k : *v) {
-      if (!(k > 0.0 && k <= kMaxPdGain)) {
-        reader.Fail(key, fmt::format("each gain must be in (0, {:g}] (got {})", kMaxPdGain, k));
-      }
-    }
-    return Eigen::Vector2d((*v)[0], (*v)[1]);
-  };
-  const auto kp = gain("kp");
-  const auto kd = gain("kd");
-  const auto bandwidth = reader.Number("bandwidth");
-  if (bandwidth && (kp || kd)) reader.Fail("bandwidth", "give kp and kd, or bandwidth, not both");
-  if (bandwidth) {
-    if (!(*bandwidth > 0.0 && *bandwidth <= kMaxPdBandwidth)) {
-      reader.Fail("bandwidth",
-                  fmt::format("must be in (0, {:g}] rad/s (got {})", kMaxPdBandwidth, *bandwidth));
-    }
-    spec.bandwidth = *bandwidth;
-    if (const auto zeta = reader.Number("damping")) {
-      if (!(*zeta > 0.0 && *zeta <= kMaxPdDamping)) {
-        reader.Fail("damping", fmt::format("must be in (0, {:g}] (got {})", kMaxPdDamping, *zeta));
-      }
-      spec.damping = *zeta;
-    }
-    return spec;
-  }
-  if (!kp || !kd) {
-    reader.Fail(kp ? "kd" : "kp", "required for type \"pd-gravity\" (or bandwidth)");
-  }
-  reader.Forbid("damping", "kp and kd (it goes with bandwidth)");
-  spec.gains = control::PdGains{*kp, *kd};
-  return spec;
-}
-
-// The keys of a "ts" observer.
-TsObserverSpec ReadTsObserver(TableReader& reader) {
-  TsObserverSpec spec;
-  spec.ts = ReadTsModel(reader);
-  spec.decay = *ReadDecay(reader, false);
-  spec.premises_from = ReadWord<fuzzy::PremiseSource>(
-      reader, "premises_from",
-      {{"estimate", fuzzy::PremiseSource::kEstimate}, {"plant", fuzzy::PremiseSource::kPlant}},
-      fuzzy::PremiseSource::kEstimate);
-  for (const char* key : {"input_bound", "gain_bound", "x0", "conditions", "robust"}) {
-    reader.Forbid(key, "observers");
-  }
-  return spec;
-}
-
-// The keys of a linear kind: "lqr" (Q, R, and N for controllers) or "place" (poles).
-LqrSpec ReadLqr(TableReader& reader, SpecKind kind) {
-  const int weight_size = kind == SpecKind::kController ? kInputs : kOutputs;
-  LqrSpec spec;
-  auto Q = reader.SquareOrDiagonal("Q", kStates);
-  if (!Q) reader.Fail("Q", "required for type \"lqr\"");
-  RequireSymmetricDefinite(reader, "Q", *Q, false);
-  auto R = reader.SquareOrDiagonal("R", weight_size);
-  if (!R) reader.Fail("R", "required for type \"lqr\"");
-  RequireSymmetricDefinite(reader, "R", *R, true);
-  spec.Q = *Q;
-  spec.R = *R;
-  if (kind == SpecKind::kController) {
-    spec.N = reader.Matrix("N", kStates, kInputs);
-  } else {
-    reader.Forbid("N", "observers");
-  }
-  reader.Forbid("poles", "type \"lqr\"");
-  reader.Forbid("poles_z", "type \"lqr\"");
-  return spec;
-}
-
-// "place": poles (s-plane), or for a discrete design poles_z (z-plane) instead.
-PlaceSpec ReadPlace(TableReader& reader, SpecKind kind, bool discrete) {
-  const bool z_plane = reader.Get("poles_z") != nullptr;
-  if (z_plane && !discrete) reader.Fail("poles_z", "only for a discrete design (sample_time)");
-  if (z_plane && reader.Get("poles") != nullptr) {
-    reader.Fail("poles_z", "give poles (s-plane) or poles_z (z-plane), not both");
-  }
-  const char* key = z_plane ? "poles_z" : "poles";
-  auto poles = reader.ComplexList(key, kStates);
-  if (!poles) reader.Fail("poles", "required for type \"place\" (or poles_z)");
-  RequireAdmissiblePoles(reader, key, *poles, kind == SpecKind::kController ? kInputs : kOutputs);
-  for (const char* k : {"Q", "R", "N"}) reader.Forbid(k, "type \"place\"");
-  return {*poles, z_plane};
-}
-
 // A direct discrete design's period: sample_time in (0, 1] s.
 std::optional<double> ReadDesignSampleTime(TableReader& reader) {
   const auto T = reader.Number("sample_time");
@@ -402,11 +169,12 @@ std::optional<double> ReadDesignSampleTime(TableReader& reader) {
   return T;
 }
 
-// A discrete observer's form: "predictor" or "current"; only with sample_time, and "ts"
-// observers are predictors.
-linear::DiscreteObserverForm ReadObserverForm(TableReader& reader, bool discrete, bool fuzzy) {
-  const auto fallback =
-      fuzzy ? linear::DiscreteObserverForm::kPredictor : linear::DiscreteObserverForm::kCurrent;
+// A discrete observer's form: "predictor" or "current"; only with sample_time, and a
+// predictor for the kinds that are one ("ts").
+linear::DiscreteObserverForm ReadObserverForm(TableReader& reader, bool discrete,
+                                              bool predictor_only) {
+  const auto fallback = predictor_only ? linear::DiscreteObserverForm::kPredictor
+                                       : linear::DiscreteObserverForm::kCurrent;
   if (reader.Get("form") == nullptr) return fallback;
   if (!discrete) reader.Fail("form", "only for a discrete design (sample_time)");
   const auto form = ReadWord<linear::DiscreteObserverForm>(
@@ -414,84 +182,110 @@ linear::DiscreteObserverForm ReadObserverForm(TableReader& reader, bool discrete
       {{"predictor", linear::DiscreteObserverForm::kPredictor},
        {"current", linear::DiscreteObserverForm::kCurrent}},
       fallback);
-  if (fuzzy && form != linear::DiscreteObserverForm::kPredictor) {
+  if (predictor_only && form != linear::DiscreteObserverForm::kPredictor) {
     reader.Fail("form", "a discrete \"ts\" observer is a predictor");
   }
   return form;
 }
 
-// One [[controller]] or [[observer]] table: the name, the type, then the keys of that type.
+// The kinds a spec variant holds, found by their `type` (strategies/scenario.hpp).
+template <typename Variant, size_t... I>
+std::vector<kinds::KindRules> RulesOf(kinds::Role role, std::index_sequence<I...>) {
+  return {kinds::Rules(kinds::Tag<std::variant_alternative_t<I, Variant>>{}, role)...};
+}
+
+template <typename Variant>
+std::vector<kinds::KindRules> RulesOf(kinds::Role role) {
+  return RulesOf<Variant>(role, std::make_index_sequence<std::variant_size_v<Variant>>{});
+}
+
+// The kind named `type`, read by its own reader: the alternative I of Variant or a later one.
+template <typename Variant, size_t I = 0>
+Variant ReadKind(TableReader& reader, std::string_view type, const kinds::ReadContext& context) {
+  if constexpr (I < std::variant_size_v<Variant>) {
+    using Kind = std::variant_alternative_t<I, Variant>;
+    if (kinds::Rules(kinds::Tag<Kind>{}, context.role).type == type) {
+      return kinds::Read(reader, kinds::Tag<Kind>{}, context);
+    }
+    return ReadKind<Variant, I + 1>(reader, type, context);
+  } else {
+    ARMCTL_DEMAND(false, fmt::format("ReadKind: no kind \"{}\"", type));
+  }
+}
+
+// "\"lqr\", \"place\" or \"ts\"".
+std::string TypeList(const std::vector<kinds::KindRules>& rules) {
+  std::string out;
+  for (size_t i = 0; i < rules.size(); ++i) {
+    out += fmt::format("{}\"{}\"",
+                       i == 0                  ? ""
+                       : i + 1 == rules.size() ? " or "
+                                               : ", ",
+                       rules[i].type);
+  }
+  return out;
+}
+
+bool HasKey(const kinds::KindRules& rules, std::string_view key) {
+  return std::find(rules.keys.begin(), rules.keys.end(), key) != rules.keys.end();
+}
+
+// Refuses the keys of the other kinds: "not used by type \"place\"" for another kind's key of
+// this role, "not used by observers" for a key only the other role's kinds have.
+void ForbidOtherKindsKeys(TableReader& reader, const kinds::KindRules& own,
+                          const std::vector<kinds::KindRules>& same_role,
+                          const std::vector<kinds::KindRules>& other_role, kinds::Role role) {
+  std::set<std::string_view> done(own.keys.begin(), own.keys.end());
+  for (const auto& kind : same_role) {
+    for (const std::string_view key : kind.keys) {
+      if (done.insert(key).second) reader.Forbid(key, fmt::format("type \"{}\"", own.type));
+    }
+  }
+  for (const auto& kind : other_role) {
+    for (const std::string_view key : kind.keys) {
+      if (done.insert(key).second) {
+        reader.Forbid(key, role == kinds::Role::kController ? "controllers" : "observers");
+      }
+    }
+  }
+}
+
+// One [[controller]] or [[observer]] table: the keys every design has (name, type,
+// sample_time, form for observers, at where the kind is designed at a configuration), then the
+// kind's own keys, read by the kind (src/strategies/<kind>/scenario.cpp).
 template <typename Spec>
 Spec ReadDesignSpec(TableReader& reader) {
-  constexpr SpecKind kind =
-      std::is_same_v<Spec, ControllerSpec> ? SpecKind::kController : SpecKind::kObserver;
-  constexpr std::string_view fuzzy_type = kind == SpecKind::kController ? "ts-pdc" : "ts";
+  constexpr bool controller = std::is_same_v<Spec, ControllerSpec>;
+  constexpr kinds::Role role = controller ? kinds::Role::kController : kinds::Role::kObserver;
+  using Kind = decltype(Spec::kind);
+  using OtherKind = decltype(std::conditional_t<controller, ObserverSpec, ControllerSpec>::kind);
+  const std::vector<kinds::KindRules> rules = RulesOf<Kind>(role);
   Spec spec;
   const auto name = reader.String("name");
   if (!name || name->empty()) reader.Fail("name", "a non-empty name is required");
   RequireIdentifier(reader, "name", *name);
   spec.name = *name;
   const auto type = reader.String("type");
-  const std::string types = kind == SpecKind::kController
-                                ? std::string("\"lqr\", \"place\", \"ts-pdc\" or \"pd-gravity\"")
-                                : std::string("\"lqr\", \"place\" or \"ts\"");
-  if (!type) reader.Fail("type", fmt::format("required: {}", types));
+  if (!type) reader.Fail("type", fmt::format("required: {}", TypeList(rules)));
+  const auto own = std::find_if(rules.begin(), rules.end(),
+                                [&](const kinds::KindRules& r) { return r.type == *type; });
+  if (own == rules.end()) {
+    reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, TypeList(rules)));
+  }
   spec.sample_time = ReadDesignSampleTime(reader);
-  const bool discrete = spec.sample_time.has_value();
-  if constexpr (kind == SpecKind::kObserver) {
-    spec.form = ReadObserverForm(reader, discrete, *type == fuzzy_type);
-  } else {
+  const kinds::ReadContext context{role, spec.sample_time.has_value()};
+  if constexpr (controller) {
     reader.Forbid("form", "controllers");
-  }
-  if (*type == fuzzy_type) {
-    if constexpr (kind == SpecKind::kController) {
-      spec.kind = ReadTsPdc(reader);
-      if (discrete && std::get<TsPdcSpec>(spec.kind).conditions != fuzzy::PdcConditions::kThesis) {
-        reader.Fail("conditions",
-                    "a discrete design (sample_time) uses Tanaka & Wang's conditions: \"thesis\"");
-      }
-      if (discrete && std::get<TsPdcSpec>(spec.kind).robust) {
-        reader.Fail("robust", "a continuous design only (no sample_time)");
-      }
-    } else {
-      spec.kind = ReadTsObserver(reader);
-    }
-    for (const char* key : {"Q", "R", "N", "poles", "poles_z", "at"}) {
-      reader.Forbid(key, fmt::format("type \"{}\"", *type));
-    }
-    reader.RejectUnknownKeys();
-    return spec;
-  }
-  if constexpr (kind == SpecKind::kController) {
-    if (*type == "pd-gravity") {
-      if (discrete) {
-        reader.Fail("sample_time",
-                    "\"pd-gravity\" is a continuous law: a simulation's sample_time runs it "
-                    "digitally");
-      }
-      for (const char* key : {"Q", "R", "N", "poles", "poles_z", "model", "box", "decay",
-                              "input_bound", "gain_bound", "x0", "conditions", "robust"}) {
-        reader.Forbid(key, "type \"pd-gravity\"");
-      }
-      if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
-      spec.kind = ReadPdGravity(reader);
-      reader.RejectUnknownKeys();
-      return spec;
-    }
-  }
-  if (*type != "lqr" && *type != "place") {
-    reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, types));
-  }
-  for (const char* key : {"model", "box", "decay", "input_bound", "gain_bound", "x0", "conditions",
-                          "premises_from", "robust"}) {
-    reader.Forbid(key, fmt::format("type \"{}\"", *type));
-  }
-  if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
-  if (*type == "lqr") {
-    spec.kind = ReadLqr(reader, kind);
   } else {
-    spec.kind = ReadPlace(reader, kind, discrete);
+    spec.form = ReadObserverForm(reader, context.discrete, own->predictor_only);
   }
+  ForbidOtherKindsKeys(
+      reader, *own, rules,
+      RulesOf<OtherKind>(controller ? kinds::Role::kObserver : kinds::Role::kController), role);
+  if (HasKey(*own, "at")) {
+    if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
+  }
+  spec.kind = ReadKind<Kind>(reader, *type, context);
   reader.RejectUnknownKeys();
   return spec;
 }
@@ -1228,18 +1022,22 @@ const char* ToString(PlantKind kind) {
   return "?";
 }
 
+// The kinds' type strings are literals (strategies/<kind>/scenario.cpp): data() ends in '\0'.
 const char* ControllerSpec::type() const {
   return std::visit(
-      Overloaded{[](const LqrSpec&) { return "lqr"; }, [](const PlaceSpec&) { return "place"; },
-                 [](const TsPdcSpec&) { return "ts-pdc"; },
-                 [](const PdGravitySpec&) { return "pd-gravity"; }},
+      [](const auto& k) {
+        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kController)
+            .type.data();
+      },
       kind);
 }
 
 const char* ObserverSpec::type() const {
   return std::visit(
-      Overloaded{[](const LqrSpec&) { return "lqr"; }, [](const PlaceSpec&) { return "place"; },
-                 [](const TsObserverSpec&) { return "ts"; }},
+      [](const auto& k) {
+        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kObserver)
+            .type.data();
+      },
       kind);
 }
 

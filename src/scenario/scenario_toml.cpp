@@ -3,16 +3,19 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <string>
 #include <type_traits>
 #include <variant>
 
 #include "armctl/overloaded.hpp"
 #include "armctl/scenario/scenario.hpp"
+#include "strategies/scenario.hpp"
+#include "toml_text.hpp"
 
 namespace armctl::scenario {
 
-namespace {
+namespace internal {
 // A string as a TOML basic string: quotes, backslashes and every control character escaped,
 // so no content can end the string or start a table (toml++ prints some strings as ''' literals,
 // which a ''' inside ends).
@@ -88,58 +91,26 @@ std::string PolesToToml(const Eigen::VectorXcd& poles) {
   return out + "]";
 }
 
-std::string TsModelToToml(const TsModelSpec& ts) {
-  return fmt::format("model = {}\nbox = {}\n", TomlValue(fuzzy::ToString(ts.model)),
-                     VectorToToml(ts.box));
-}
+}  // namespace internal
 
-// The keys of each kind, as ReadDesignSpec reads them.
-std::string KindToToml(const LqrSpec& k) {
-  std::string out = fmt::format("Q = {}\nR = {}\n", MatrixToToml(k.Q), MatrixToToml(k.R));
-  if (k.N) out += fmt::format("N = {}\n", MatrixToToml(*k.N));
-  return out;
-}
+namespace {
 
-std::string KindToToml(const PlaceSpec& k) {
-  return fmt::format("{} = {}\n", k.z_plane ? "poles_z" : "poles", PolesToToml(k.poles));
-}
-
-std::string KindToToml(const TsPdcSpec& k) {
-  std::string out =
-      TsModelToToml(k.ts) + fmt::format("decay = {}\n", k.decay ? TomlValue(*k.decay) : "\"max\"");
-  if (k.input_bound) out += fmt::format("input_bound = {}\n", TomlValue(*k.input_bound));
-  if (k.gain_bound) out += fmt::format("gain_bound = {}\n", TomlValue(*k.gain_bound));
-  if (k.minimize_gain) out += "gain_bound = \"min\"\n";
-  if (k.x0) out += fmt::format("x0 = {}\n", VectorToToml(*k.x0));
-  if (k.robust) out += "robust = true\n";
-  return out + fmt::format("conditions = {}\n", TomlValue(fuzzy::ToString(k.conditions)));
-}
-
-std::string KindToToml(const PdGravitySpec& k) {
-  if (k.gains) {
-    return fmt::format("kp = {}  # N m/rad\nkd = {}  # N m s/rad\n", VectorToToml(k.gains->kp),
-                       VectorToToml(k.gains->kd));
-  }
-  return fmt::format("bandwidth = {}  # rad/s\ndamping = {}\n", TomlValue(k.bandwidth),
-                     TomlValue(k.damping));
-}
-
-std::string KindToToml(const TsObserverSpec& k) {
-  return TsModelToToml(k.ts) + fmt::format("decay = {}\npremises_from = {}\n", TomlValue(k.decay),
-                                           TomlValue(fuzzy::ToString(k.premises_from)));
-}
+using internal::MatrixToToml;
+using internal::TomlValue;
+using internal::VectorToToml;
 
 template <typename Spec>
 std::string SpecToToml(std::string_view table, const Spec& spec) {
+  constexpr kinds::Role role =
+      std::is_same_v<Spec, ControllerSpec> ? kinds::Role::kController : kinds::Role::kObserver;
   std::string out = fmt::format("\n[[{}]]\nname = {}\ntype = {}\n", table, TomlValue(spec.name),
                                 TomlValue(spec.type()));
-  // The TS kinds are designed on their model's box, the others at a configuration `at`.
-  const bool at = std::visit(
-      Overloaded{[](const LqrSpec&) { return true; }, [](const PlaceSpec&) { return true; },
-                 [](const PdGravitySpec&) { return true; }, [](const TsPdcSpec&) { return false; },
-                 [](const TsObserverSpec&) { return false; }},
+  // A kind designed at a configuration has `at` among its keys (its rules); the TS kinds are
+  // designed on their model's box.
+  const kinds::KindRules rules = std::visit(
+      [](const auto& k) { return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, role); },
       spec.kind);
-  if (at) {
+  if (std::find(rules.keys.begin(), rules.keys.end(), "at") != rules.keys.end()) {
     out += fmt::format("at = [{}, {}]  # rad\n", TomlValue(spec.at(0)), TomlValue(spec.at(1)));
   }
   if (spec.sample_time) {
@@ -149,7 +120,7 @@ std::string SpecToToml(std::string_view table, const Spec& spec) {
       out += fmt::format("form = {}\n", TomlValue(linear::ToString(spec.form)));
     }
   }
-  return out + std::visit([](const auto& k) { return KindToToml(k); }, spec.kind);
+  return out + std::visit([](const auto& k) { return kinds::ToToml(k); }, spec.kind);
 }
 
 // A digital controller's keys, after the simulation's own (the sensor table closes it).

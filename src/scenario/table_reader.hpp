@@ -4,6 +4,7 @@
 // RejectUnknownKeys() can refuse a typo instead of silently ignoring it. Every failure throws
 // ScenarioError with the file, the line of the offending node and the dotted key.
 
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include <Eigen/Core>
@@ -14,6 +15,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "armctl/scenario/scenario_error.hpp"
@@ -88,6 +90,24 @@ class KeyRecorder {
  private:
   KeyRecorder* previous_;
 };
+
+/// One of a fixed set of words at `key`, decoded into its enum; `fallback` when absent.
+template <typename Enum>
+Enum ReadWord(TableReader& reader, std::string_view key,
+              const std::vector<std::pair<std::string_view, Enum>>& words, Enum fallback) {
+  const auto word = reader.String(key);
+  if (!word) return fallback;
+  std::string expected;
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (words[i].first == *word) return words[i].second;
+    expected += fmt::format("{}\"{}\"",
+                            i == 0                  ? ""
+                            : i + 1 == words.size() ? " or "
+                                                    : ", ",
+                            words[i].first);
+  }
+  reader.Fail(key, fmt::format("unknown {} \"{}\" (expected {})", key, *word, expected));
+}
 
 /// Parses "a", "a+bj", "a-bi", "bj" (j or i); nullopt when malformed.
 std::optional<std::complex<double>> ParseComplex(std::string_view text);

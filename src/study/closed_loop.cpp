@@ -5,8 +5,7 @@
 #include <cmath>
 
 #include "armctl/demand.hpp"
-#include "armctl/fuzzy/fuzzy_loop.hpp"
-#include "armctl/overloaded.hpp"
+#include "strategies/study.hpp"
 
 namespace armctl::study {
 
@@ -34,37 +33,16 @@ sim::ClosedLoop BuiltLoop::View(const model::Vector4d& x0, const model::Vector4d
 
 namespace {
 
-// The observer block of a design: continuous, or run at the samples of a discrete design.
+// The observer block of a design (its kind's, strategies/study.hpp): continuous, or run at the
+// samples of a discrete design.
 std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& o) {
   if (o.sample_time) return DigitalObserver(o, *o.sample_time);
-  return std::visit(Overloaded{[&](const LuenbergerLaw& l) -> std::unique_ptr<sim::Observer> {
-                                 return std::make_unique<sim::LuenbergerObserver>(o.linearization,
-                                                                                  *l.L);
-                               },
-                               [&](const TsObserverLaw& t) -> std::unique_ptr<sim::Observer> {
-                                 return std::make_unique<fuzzy::TsObserver>(
-                                     t.design->ts_model, t.design->fuzzy.K, o.premises_from);
-                               }},
-                    o.law());
+  return std::visit([&](const auto& r) { return kinds::MakeObserver(o, r); }, o.result);
 }
 
-// The controller block of a design's law.
+// The controller block of a design: its kind's.
 std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& c) {
-  return std::visit(
-      Overloaded{
-          [](const AffineLaw& l) -> std::unique_ptr<sim::Controller> {
-            return std::make_unique<sim::StateFeedbackController>(*l.K, l.x0, l.u0);
-          },
-          [](const PdGravityLaw& l) -> std::unique_ptr<sim::Controller> {
-            const control::PdGravityResult& pd = l.design->pd;
-            model::Vector4d target;
-            target << pd.target, 0.0, 0.0;
-            return std::make_unique<sim::StateFeedbackController>(pd.K, target, l.design->arm);
-          },
-          [](const PdcLaw& l) -> std::unique_ptr<sim::Controller> {
-            return std::make_unique<fuzzy::PdcController>(l.design->ts_model, l.design->fuzzy.F);
-          }},
-      c.law());
+  return std::visit([&](const auto& r) { return kinds::MakeController(c, r); }, c.result);
 }
 
 }  // namespace
@@ -113,26 +91,9 @@ std::unique_ptr<sim::DiscreteObserver> DigitalObserver(const ObserverDesign& des
                   fmt::format("observer '{}' is designed for T = {} s, run at {} s", design.name,
                               *design.sample_time, sample_time));
   }
-  const std::optional<double>& direct = design.sample_time;
   return std::visit(
-      Overloaded{[&](const LuenbergerLaw& l) -> std::unique_ptr<sim::DiscreteObserver> {
-                   if (direct) {
-                     return std::make_unique<sim::DiscreteLuenbergerObserver>(
-                         design.linearization, *direct, *l.L, design.form);
-                   }
-                   return std::make_unique<sim::ZohLuenbergerObserver>(design.linearization, *l.L,
-                                                                       sample_time);
-                 },
-                 [&](const TsObserverLaw& t) -> std::unique_ptr<sim::DiscreteObserver> {
-                   const FuzzyDesignOn& f = *t.design;
-                   if (direct) {
-                     return std::make_unique<fuzzy::DiscreteTsObserver>(
-                         f.ts_model, *direct, f.fuzzy.K, design.premises_from);
-                   }
-                   return std::make_unique<fuzzy::ZohTsObserver>(f.ts_model, f.fuzzy.K,
-                                                                 design.premises_from, sample_time);
-                 }},
-      design.law());
+      [&](const auto& r) { return kinds::MakeDigitalObserver(design, r, sample_time); },
+      design.result);
 }
 
 std::optional<std::string> MissingDesign(const DesignSet& designs,

@@ -8,7 +8,7 @@
 #include "armctl/demand.hpp"
 #include "armctl/overloaded.hpp"
 #include "messages.hpp"
-#include "strategies/kinds.hpp"
+#include "strategies/study.hpp"
 
 namespace armctl::study {
 
@@ -98,6 +98,43 @@ ObserverDesign DesignObserver(const model::ArmParameters& plant,
   d.form = spec.form;
   const kinds::DesignInput in{plant, nullptr};
   return std::visit([&](const auto& k) { return kinds::Design(std::move(d), in, k); }, spec.kind);
+}
+
+namespace {
+
+// The facts of every design, after its kind's: its period and plane, and whether it is stable.
+template <typename Design>
+BriefReport WithCommonFacts(BriefReport b, const Design& d, const char* role) {
+  b.role = role;
+  b.name = d.name;
+  b.type = d.type();
+  b.warnings = d.warnings;
+  if (d.sample_time) b.summary += fmt::format(", discrete at T = {:g} s", *d.sample_time);
+  b.Add("stable", "", d.stable);
+  b.Add("sample_time", "", d.sample_time ? BriefValue(*d.sample_time) : BriefValue());
+  b.Add("pole_plane", "", std::string(d.sample_time ? "z" : "s"));
+  return b;
+}
+
+}  // namespace
+
+BriefReport Brief(const ControllerDesign& d) {
+  ARMCTL_DEMAND(d.ok(),
+                fmt::format("controller '{}': the brief report of a failed design", d.name));
+  return WithCommonFacts(std::visit([&](const auto& r) { return kinds::BriefOf(d, r); }, d.result),
+                         d, "controller");
+}
+
+BriefReport Brief(const ObserverDesign& d) {
+  ARMCTL_DEMAND(d.ok(), fmt::format("observer '{}': the brief report of a failed design", d.name));
+  BriefReport b = WithCommonFacts(
+      std::visit([&](const auto& r) { return kinds::BriefOf(d, r); }, d.result), d, "observer");
+  if (d.sample_time) {
+    const std::string form = linear::ToString(d.form);
+    b.summary += fmt::format(", {} form", form);
+    b.Add("form", "", form);
+  }
+  return b;
 }
 
 std::optional<double> DesignPeriod(const ControllerDesign& controller,

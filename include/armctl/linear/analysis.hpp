@@ -87,4 +87,9 @@ std::string FormatComplex(const std::complex<double>& z);
 /// Comma-separated FormatComplex of each entry.
 std::string FormatComplexList(const Eigen::Ref<const Eigen::VectorXcd>& v);
 
+/// Right-aligned matrix rows under a line "label (rows x cols):", for the readable reports:
+/// `precision` decimals, scientific beyond 1e7 or below 10^-precision.
+std::string FormatMatrix(const std::string& label, const Eigen::Ref<const Eigen::MatrixXd>& M,
+                         int precision = 4);
+
 }  // namespace armctl::linear

@@ -20,6 +20,7 @@
 #include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/scenario/scenario.hpp"
+#include "armctl/study/brief_report.hpp"
 
 namespace armctl::study {
 
@@ -157,6 +158,12 @@ ControllerDesign DesignController(const model::ArmParameters& plant,
                                   const scenario::UncertaintySpec* uncertainty = nullptr);
 ObserverDesign DesignObserver(const model::ArmParameters& plant,
                               const scenario::ObserverSpec& spec);
+
+/// A design's brief report (study/brief_report.hpp): its kind's facts, then those of every
+/// design (stable; sample_time and pole_plane, "s" or "z"; an observer's discrete form) and the
+/// warnings. report/brief_report.hpp renders it.
+BriefReport Brief(const ControllerDesign& d);
+BriefReport Brief(const ObserverDesign& d);
 
 /// The TS model of a fuzzy spec.
 std::shared_ptr<const fuzzy::TsModel> MakeTsModel(const model::ArmParameters& plant,

@@ -1,7 +1,7 @@
 // The "lqr" kind: a controller by lqr(A, B, Q, R, N) (dlqr on the ZOH model of a direct
 // discrete design), an observer by duality with C (thesis sections 3.3 and 3.5).
 
-#include "kinds.hpp"
+#include "strategies/study.hpp"
 
 namespace armctl::study::kinds {
 
@@ -32,6 +32,18 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::
       AffineCapabilities(d, r.status, r.message, "lqr", r.K, r.closed_loop_poles);
   c.riccati_P = &r.P;
   return c;
+}
+
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::LqrResult& r) {
+  return AffineController(d, r.K);
+}
+
+BriefReport BriefOf(const ControllerDesign& d, const control::LqrResult& r) {
+  BriefReport b = LinearBrief(d, r.K, r.closed_loop_poles);
+  b.Add("P", "", r.P);
+  b.Add("riccati_residual", "relative Riccati residual", r.relative_residual, 3);
+  return b;
 }
 
 }  // namespace armctl::study::kinds

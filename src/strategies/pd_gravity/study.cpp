@@ -3,7 +3,9 @@
 // on the exact model; its region of attraction is certified by its energy function
 // (roa::CertifyPdGravity).
 
-#include "kinds.hpp"
+#include "strategies/study.hpp"
+
+#include <fmt/format.h>
 
 namespace armctl::study::kinds {
 
@@ -29,6 +31,28 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const PdGravity
   c.poles = &r.pd.closed_loop_poles;
   c.operating_point = d.linearization.x0;
   return c;
+}
+
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& /*d*/,
+                                                const PdGravityDesignOn& r) {
+  model::Vector4d target;
+  target << r.pd.target, 0.0, 0.0;
+  return std::make_unique<sim::StateFeedbackController>(r.pd.K, target, r.arm);
+}
+
+BriefReport BriefOf(const ControllerDesign& d, const PdGravityDesignOn& r) {
+  BriefReport b;
+  b.Add("kp", "Kp (diagonal)", Eigen::VectorXd(r.pd.gains.kp)).unit = "N m/rad";
+  b.Add("kd", "Kd (diagonal)", Eigen::VectorXd(r.pd.gains.kd)).unit = "N m s/rad";
+  b.Add("target", "", Eigen::VectorXd(r.pd.target));
+  // K is the law's linearisation at the target (what the poles are of).
+  for (BriefFact& f : LinearBrief(d, r.pd.linearised_K, r.pd.closed_loop_poles).facts) {
+    if (f.key == "K") f.label = "K, the law linearised at q*";
+    b.facts.push_back(std::move(f));
+  }
+  b.summary =
+      fmt::format("u = G(q) - Kp (q - q*) - Kd dq, q* = [{}, {}]", r.pd.target(0), r.pd.target(1));
+  return b;
 }
 
 }  // namespace armctl::study::kinds

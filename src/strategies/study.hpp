@@ -1,18 +1,24 @@
 #pragma once
 
-// The strategy kinds, one file each: lqr.cpp, place.cpp, ts_pdc.cpp (with the "ts" observer)
-// and pd_gravity.cpp. A kind's file holds its design (from its scenario spec) and what the
-// design offers the studies (its capabilities); design.cpp reaches each kind through one
-// exhaustive visit over the spec or result variant, so a kind added to a variant without its
-// functions here does not compile. docs/adding-a-strategy.md walks through adding one.
+// The strategy kinds in the study layer, one folder each (src/strategies/<kind>/study.cpp):
+// lqr, place, ts_pdc (with the "ts" observer) and pd_gravity, with what lqr and place share in
+// linear/. A kind's study.cpp holds its design (from its scenario spec), what the design offers
+// the studies (its capabilities) and the blocks it puts in a closed loop. design.cpp and
+// closed_loop.cpp reach each kind through one visit over the spec or result variant that calls
+// the kind's overload, so a kind added to a variant without its functions here does not
+// compile. docs/adding-a-strategy.md walks through adding one.
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/scenario/scenario.hpp"
+#include "armctl/sim/controller.hpp"
+#include "armctl/sim/observer.hpp"
+#include "armctl/study/brief_report.hpp"
 #include "armctl/study/design.hpp"
 
 namespace armctl::study::kinds {
@@ -46,7 +52,7 @@ struct DesignInput {
   const scenario::UncertaintySpec* uncertainty = nullptr;
 };
 
-// ---- shared by the linear kinds (linear_design.cpp) -------------------------------------------
+// ---- shared by the linear kinds (linear/study.cpp) --------------------------------------------
 
 /// The model a linear kind is designed on: the linearisation, or its ZOH discretisation.
 struct DesignModel {
@@ -75,15 +81,38 @@ ControllerCapabilities AffineCapabilities(const ControllerDesign& d, DesignStatu
 ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::LqrSpec& spec);
 ObserverDesign Design(ObserverDesign d, const DesignInput& in, const scenario::LqrSpec& spec);
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::LqrResult& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::LqrResult& r);
+BriefReport BriefOf(const ControllerDesign& d, const control::LqrResult& r);
 
 // ---- place (place.cpp) -------------------------------------------------------------------------
 
 ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::PlaceSpec& spec);
 ObserverDesign Design(ObserverDesign d, const DesignInput& in, const scenario::PlaceSpec& spec);
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::PlacementResult& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::PlacementResult& r);
+BriefReport BriefOf(const ControllerDesign& d, const control::PlacementResult& r);
 
-/// Both linear observer kinds (lqr and place) give a control::ObserverDesign.
+/// The brief report of a linear gain (K, its poles, the linearisation point), `summary` set.
+BriefReport LinearBrief(const ControllerDesign& d, const Eigen::MatrixXd& K,
+                        const Eigen::VectorXcd& poles);
+
+/// The block of u = u0 - K (x - x0) about the design's linearisation.
+std::unique_ptr<sim::Controller> AffineController(const ControllerDesign& d,
+                                                  const Eigen::MatrixXd& K);
+
+/// Both linear observer kinds (lqr and place) give a control::ObserverDesign: a Luenberger
+/// observer on the linearisation.
 ObserverCapabilities CapabilitiesOf(const ObserverDesign& d, const control::ObserverDesign& r);
+std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& d,
+                                            const control::ObserverDesign& r);
+BriefReport BriefOf(const ObserverDesign& d, const control::ObserverDesign& r);
+/// The observer run at the samples of period `sample_time` (its own, for a direct discrete
+/// design; else the ZOH of the continuous one).
+std::unique_ptr<sim::DiscreteObserver> MakeDigitalObserver(const ObserverDesign& d,
+                                                           const control::ObserverDesign& r,
+                                                           double sample_time);
 
 // ---- ts-pdc and the "ts" observer (ts_pdc.cpp) -------------------------------------------------
 
@@ -92,11 +121,21 @@ ObserverDesign Design(ObserverDesign d, const DesignInput& in,
                       const scenario::TsObserverSpec& spec);
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const FuzzyDesignOn& r);
 ObserverCapabilities CapabilitiesOf(const ObserverDesign& d, const FuzzyDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d, const FuzzyDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const FuzzyDesignOn& r);
+BriefReport BriefOf(const ObserverDesign& d, const FuzzyDesignOn& r);
+std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& d, const FuzzyDesignOn& r);
+std::unique_ptr<sim::DiscreteObserver> MakeDigitalObserver(const ObserverDesign& d,
+                                                           const FuzzyDesignOn& r,
+                                                           double sample_time);
 
 // ---- pd-gravity (pd_gravity.cpp) ---------------------------------------------------------------
 
 ControllerDesign Design(ControllerDesign d, const DesignInput& in,
                         const scenario::PdGravitySpec& spec);
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const PdGravityDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const PdGravityDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const PdGravityDesignOn& r);
 
 }  // namespace armctl::study::kinds

@@ -2,7 +2,7 @@
 // direct discrete design), an observer by placement of the error poles (thesis sections 3.2
 // and 3.4).
 
-#include "kinds.hpp"
+#include "strategies/study.hpp"
 
 namespace armctl::study::kinds {
 
@@ -43,6 +43,19 @@ ObserverDesign Design(ObserverDesign d, const DesignInput& /*in*/,
 ControllerCapabilities CapabilitiesOf(const ControllerDesign& d,
                                       const control::PlacementResult& r) {
   return AffineCapabilities(d, r.status, r.message, "place", r.K, r.achieved);
+}
+
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::PlacementResult& r) {
+  return AffineController(d, r.K);
+}
+
+BriefReport BriefOf(const ControllerDesign& d, const control::PlacementResult& r) {
+  BriefReport b = LinearBrief(d, r.K, r.achieved);
+  b.Add("requested_poles", "", r.requested);
+  b.Add("eigenvector_condition", "eigenvector condition number", r.eigenvector_condition, 4);
+  b.Add("max_relative_pole_error", "largest relative pole error", r.max_relative_error, 3);
+  return b;
 }
 
 }  // namespace armctl::study::kinds

@@ -1,12 +1,13 @@
 // What the linear kinds (lqr.cpp, place.cpp) share: their design model and stability checks.
 
+#include "strategies/study.hpp"
+
 #include <fmt/format.h>
 
 #include <complex>
 #include <variant>
 
 #include "armctl/linear/discretization.hpp"
-#include "kinds.hpp"
 
 namespace armctl::study::kinds {
 
@@ -77,6 +78,65 @@ ObserverCapabilities CapabilitiesOf(const ObserverDesign& /*d*/, const control::
   const bool placed = std::holds_alternative<control::PlacementStatus>(r.status);
   return {std::visit([](auto s) -> DesignStatus { return s; }, r.status), &r.message,
           placed ? "place" : "lqr", LuenbergerLaw{&r.L}};
+}
+
+std::unique_ptr<sim::Controller> AffineController(const ControllerDesign& d,
+                                                  const Eigen::MatrixXd& K) {
+  return std::make_unique<sim::StateFeedbackController>(K, d.linearization.x0, d.linearization.u0);
+}
+
+std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& d,
+                                            const control::ObserverDesign& r) {
+  return std::make_unique<sim::LuenbergerObserver>(d.linearization, r.L);
+}
+
+std::unique_ptr<sim::DiscreteObserver> MakeDigitalObserver(const ObserverDesign& d,
+                                                           const control::ObserverDesign& r,
+                                                           double sample_time) {
+  if (d.sample_time) {
+    return std::make_unique<sim::DiscreteLuenbergerObserver>(d.linearization, *d.sample_time, r.L,
+                                                             d.form);
+  }
+  return std::make_unique<sim::ZohLuenbergerObserver>(d.linearization, r.L, sample_time);
+}
+
+namespace {
+
+// "[0, 0]": a configuration as the brief reports print it.
+std::string ConfigurationText(const model::Vector4d& x) {
+  return fmt::format("[{}, {}]", x(0), x(1));
+}
+
+}  // namespace
+
+BriefReport LinearBrief(const ControllerDesign& d, const Eigen::MatrixXd& K,
+                        const Eigen::VectorXcd& poles) {
+  BriefReport b;
+  b.summary = "linearised at q = " + ConfigurationText(d.linearization.x0);
+  b.Add("K", "K", K, 4);
+  b.Add("closed_loop_poles", d.sample_time ? "closed-loop poles (z-plane)" : "closed-loop poles",
+        poles)
+      .note = d.stable ? "stable" : "UNSTABLE";
+  b.Add("at", "", Eigen::VectorXd(d.linearization.x0.head<2>()));
+  return b;
+}
+
+BriefReport BriefOf(const ObserverDesign& d, const control::ObserverDesign& r) {
+  BriefReport b;
+  b.summary = "linearised at q = " + ConfigurationText(d.linearization.x0);
+  b.Add("L", "L", r.L, 4);
+  b.Add("poles", d.sample_time ? "error poles (z-plane)" : "error poles eig(A - LC)", r.poles)
+      .note = d.stable ? "stable" : "UNSTABLE";
+  b.Add("at", "", Eigen::VectorXd(d.linearization.x0.head<2>()));
+  // Riccati (lqr) or placement (place), as the dual design's status says.
+  if (std::holds_alternative<control::LqrStatus>(r.status)) {
+    b.Add("P", "", r.P);
+    b.Add("riccati_residual", "relative Riccati residual (dual)", r.relative_residual, 3);
+  } else {
+    b.Add("requested_poles", "", d.requested_poles);
+    b.Add("eigenvector_condition", "eigenvector condition number", r.eigenvector_condition, 4);
+  }
+  return b;
 }
 
 }  // namespace armctl::study::kinds

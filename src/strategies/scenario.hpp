@@ -1,0 +1,71 @@
+#pragma once
+
+// The strategy kinds in the scenario layer: each kind's keys, its reader and its writer, in
+// src/strategies/<kind>/scenario.cpp. scenario.cpp's [[controller]] and [[observer]] readers
+// read the keys every design has (name, type, sample_time, form, at), find the kind by its
+// `type` among the alternatives of ControllerSpec::kind or ObserverSpec::kind, refuse the keys
+// of other kinds, and call the kind's Read; scenario_toml.cpp calls its ToToml. A kind added
+// to a variant without these functions does not compile (docs/adding-a-strategy.md).
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+#include "scenario/table_reader.hpp"
+
+namespace armctl::scenario::kinds {
+
+using internal::TableReader;
+
+inline constexpr int kStates = 4;   // x = [q1, q2, q1dot, q2dot]
+inline constexpr int kInputs = 2;   // u = [tau1, tau2]
+inline constexpr int kOutputs = 2;  // y = [q1, q2]
+
+/// Which table a spec is read from.
+enum class Role { kController, kObserver };
+
+/// The overload tag of a kind's functions: Read(reader, Tag<LqrSpec>{}, ...).
+template <typename Kind>
+struct Tag {};
+
+/// What the generic reader needs to know of a kind in a role.
+struct KindRules {
+  std::string_view type;  ///< the scenario's `type` string
+  /// The kind's own keys besides name, type, sample_time and form; "at" when it is designed at
+  /// a configuration (the generic reader reads it). Another kind's key is refused for it.
+  std::vector<std::string_view> keys;
+  bool predictor_only = false;  ///< observers: a discrete design is a predictor
+};
+
+/// The context a kind's reader gets: its role, and whether it is a direct discrete design
+/// (the table has sample_time).
+struct ReadContext {
+  Role role;
+  bool discrete;
+};
+
+// ---- lqr (lqr/scenario.cpp) --------------------------------------------------------------------
+KindRules Rules(Tag<LqrSpec>, Role role);
+LqrSpec Read(TableReader& reader, Tag<LqrSpec>, const ReadContext& context);
+std::string ToToml(const LqrSpec& spec);
+
+// ---- place (place/scenario.cpp) ----------------------------------------------------------------
+KindRules Rules(Tag<PlaceSpec>, Role role);
+PlaceSpec Read(TableReader& reader, Tag<PlaceSpec>, const ReadContext& context);
+std::string ToToml(const PlaceSpec& spec);
+
+// ---- ts-pdc and the "ts" observer (ts_pdc/scenario.cpp) ----------------------------------------
+KindRules Rules(Tag<TsPdcSpec>, Role role);
+TsPdcSpec Read(TableReader& reader, Tag<TsPdcSpec>, const ReadContext& context);
+std::string ToToml(const TsPdcSpec& spec);
+KindRules Rules(Tag<TsObserverSpec>, Role role);
+TsObserverSpec Read(TableReader& reader, Tag<TsObserverSpec>, const ReadContext& context);
+std::string ToToml(const TsObserverSpec& spec);
+
+// ---- pd-gravity (pd_gravity/scenario.cpp) ------------------------------------------------------
+KindRules Rules(Tag<PdGravitySpec>, Role role);
+PdGravitySpec Read(TableReader& reader, Tag<PdGravitySpec>, const ReadContext& context);
+std::string ToToml(const PdGravitySpec& spec);
+
+}  // namespace armctl::scenario::kinds
