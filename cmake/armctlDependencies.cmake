@@ -2,6 +2,8 @@
 # a path written into armctl's package) and wrapped as imported targets. Included by the build
 # and, installed beside armctlConfig.cmake, by every project that uses an installed armctl.
 #
+# kainjow's mustache (libkainjow-mustache-dev, the templates of the exported C) is header-only.
+#
 # LAPACKE, CSDP, DSDP and MuJoCo are not linked: armctl opens them on first use by their soname
 # (include/armctl/platform/shared_library.hpp), so that a command that needs none of them does
 # not pay for loading them (BENCHMARKS.md: start-up). Each target gives its headers and, as
@@ -45,4 +47,11 @@ if(NOT TARGET armctl::dep_lapacke)
   # MuJoCo (libmujoco-dev): by header and library, since the Debian package's CMake config
   # names /usr/include/libqhull_r/, which it does not install.
   armctl_opened_library(dep_mujoco MUJOCO mujoco/mujoco.h mujoco)
+endif()
+
+if(NOT TARGET armctl::dep_mustache)
+  find_path(ARMCTL_MUSTACHE_INCLUDE_DIR kainjow/mustache.hpp REQUIRED)
+  add_library(armctl::dep_mustache INTERFACE IMPORTED)
+  set_property(TARGET armctl::dep_mustache PROPERTY
+    INTERFACE_INCLUDE_DIRECTORIES "${ARMCTL_MUSTACHE_INCLUDE_DIR}")
 endif()

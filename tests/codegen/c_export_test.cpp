@@ -12,6 +12,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <regex>
 #include <sstream>
 
 #include "armctl/fuzzy/fuzzy_loop.hpp"
@@ -145,6 +146,13 @@ TEST_P(ExportedUnitTest, EveryUnitRunsAsTheLibrarysOwnDigitalController) {
   ASSERT_FALSE(e.units.empty());
   for (const ExportUnit& u : e.units) {
     SCOPED_TRACE(u.name);
+    // The templates left nothing of themselves: no tag ({{ then a name; a C initializer's {{
+    // is followed by a number) and no blank line doubled by a section not rendered.
+    for (const char* ext : {".h", ".c"}) {
+      const std::string text = testing::ReadText(e.dir / (u.name + ext));
+      EXPECT_FALSE(std::regex_search(text, std::regex(R"(\{\{[#^/A-Za-z_])"))) << ext;
+      EXPECT_EQ(text.find("\n\n\n"), std::string::npos) << ext;
+    }
     CompiledUnit unit(e.dir, u.name, GetParam().compiler, false);
     unit.Init();
     EXPECT_EQ(unit.readings(), u.readings);
