@@ -81,9 +81,9 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
       obs_w = std::max(obs_w, run.spec->observer.value_or("-").size());
     }
     std::string text =
-        fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26} {:>8} {:>8} {:>8} {:>11} {:>11} {:>9}\n",
-                    "simulation", name_w, "plant", "ctrl", ctrl_w, "obs", obs_w, "status", "ts_q1",
-                    "ts_q2", "ts_|x|", "peak|u1|", "peak|u2|", "energy");
+        fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26} {:>8} {:>10} {:>11} {:>11} {:>9}\n",
+                    "simulation", name_w, "plant", "ctrl", ctrl_w, "obs", obs_w, "status", "ts_q",
+                    "|q-q*|(T)", "peak|u1|", "peak|u2|", "energy");
     for (const auto& run : runs) {
       const std::string head =
           fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26}", run.spec->name, name_w,
@@ -94,14 +94,15 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
         continue;
       }
       const auto& m = *run.metrics;
-      text += fmt::format(
-          "{} {:>8} {:>8} {:>8} {:>11.4g} {:>11.4g} {:>9.3g}\n", head,
-          OptionalTime(m.states[0].settling_time), OptionalTime(m.states[1].settling_time),
-          OptionalTime(m.norm_settling_time), m.peak_torque(0), m.peak_torque(1), m.control_energy);
+      text += fmt::format("{} {:>8} {:>10.3g} {:>11.4g} {:>11.4g} {:>9.3g}\n", head,
+                          OptionalTime(m.position_settling_time),
+                          m.final_position_error.cwiseAbs().maxCoeff(), m.peak_torque(0),
+                          m.peak_torque(1), m.control_energy);
     }
     text +=
-        "settling times in s (2% of the peak error, MATLAB lsiminfo); torques N m; energy "
-        "integral |u|^2 dt\n";
+        "ts_q: settling of the joint positions, s (each within 2 % of its initial error, at "
+        "least 1e-3 rad);\n|q-q*|(T): the larger joint error at the end, rad; torques N m; "
+        "energy integral |u|^2 dt, N^2 m^2 s\n";
     fmt::print("{}", text);
   }
   if (!failures.empty()) {

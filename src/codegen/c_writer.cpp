@@ -80,6 +80,12 @@ std::string ProvenanceText(const ExportUnit& unit, const scenario::Scenario& sce
            ? fmt::format("Torque limit |u1| <= {} N m, |u2| <= {} N m ({}).\n",
                          (*unit.torque_limit)(0), (*unit.torque_limit)(1), unit.torque_limit_from)
            : "No torque limit (none of the scenario's simulations of it has one).\n";
+  if (unit.rate_limit) {
+    s += fmt::format("Torque rate limit {} and {} N m/s ({}): per sample at most {} and {} N m.\n",
+                     (*unit.rate_limit)(0), (*unit.rate_limit)(1), unit.rate_limit_from,
+                     (*unit.rate_limit)(0) * unit.sample_time,
+                     (*unit.rate_limit)(1) * unit.sample_time);
+  }
   s += "\n" + ControllerText(c, feedback, toml);
   if (o != nullptr) s += "\n" + ObserverText(*o, *observer, toml);
   s += "\nThe arm it was designed for:\n" + TableToml(toml, "[plant]");
@@ -126,6 +132,10 @@ std::string SourceFile(const UnitText& text, const ExportUnit& unit,
                        const kinds::FeedbackC& feedback, const kinds::ObserverC* observer) {
   std::string tables = feedback.tables + (observer ? observer->tables : "");
   if (unit.torque_limit) tables += text.Table("torque_limit", "[2]", *unit.torque_limit);
+  // The largest change of the torque per sample, as the library forms it (rate T, in double).
+  if (unit.rate_limit) {
+    tables += text.Table("rate_step", "[2]", *unit.rate_limit * unit.sample_time);
+  }
   TemplateData data;
   data.set("tables", tables);
   data.set("gravity", feedback.gravity || (observer && observer->gravity));
@@ -133,6 +143,7 @@ std::string SourceFile(const UnitText& text, const ExportUnit& unit,
   data.set("observer_functions", observer ? observer->functions : "");
   data.set("feedback_functions", feedback.functions);
   data.set("torque_limit", unit.torque_limit.has_value());
+  data.set("rate_limit", unit.rate_limit.has_value());
   return text.Render("unit.c", data);
 }
 

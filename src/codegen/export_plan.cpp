@@ -149,6 +149,13 @@ void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* u
 }
 
 void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUnit* unit) {
+  for (const auto& sim : s.simulations) {
+    if (Runs(sim, *unit) && sim.options.rate_limit) {
+      unit->rate_limit = sim.options.rate_limit;
+      unit->rate_limit_from = fmt::format("simulation '{}'", sim.name);
+      break;
+    }
+  }
   if (request.torque_limit) {
     unit->torque_limit = request.torque_limit;
     unit->torque_limit_from = "as requested";

@@ -71,15 +71,16 @@ const MujocoApi& Mujoco() {
 // force f = M da (on both joints: the arm's inertia couples them). Uses mj_forward's qacc and M.
 // Returns which joints are held; their velocities stay at the limit over the step (the
 // integrator is frozen), which the caller restores after it.
-std::array<bool, 2> HoldSaturatedJoints(const mjModel* m, mjData* d, double limit) {
+std::array<bool, 2> HoldSaturatedJoints(const mjModel* m, mjData* d, const Eigen::Vector2d& limit) {
   d->qfrc_applied[0] = d->qfrc_applied[1] = 0.0;
   std::array<bool, 2> held = {false, false};
   // Only a joint at the limit can be held: the extra mj_forward is paid only then.
-  if (std::abs(d->qvel[0]) < limit && std::abs(d->qvel[1]) < limit) return held;
+  if (std::abs(d->qvel[0]) < limit(0) && std::abs(d->qvel[1]) < limit(1)) return held;
   Mujoco().mj_forward(m, d);
   double da[2] = {0.0, 0.0};
   for (int i = 0; i < 2; ++i) {
-    held[static_cast<size_t>(i)] = std::abs(d->qvel[i]) >= limit && d->qacc[i] * d->qvel[i] > 0.0;
+    held[static_cast<size_t>(i)] =
+        std::abs(d->qvel[i]) >= limit(i) && d->qacc[i] * d->qvel[i] > 0.0;
     if (held[static_cast<size_t>(i)]) da[i] = -d->qacc[i];
   }
   if (held[0] || held[1]) Mujoco().mj_mulM(m, d, d->qfrc_applied, da);
@@ -88,7 +89,7 @@ std::array<bool, 2> HoldSaturatedJoints(const mjModel* m, mjData* d, double limi
 
 // mj_step under the guard (with the velocity limit's holding force first, when there is a
 // limit): false when MuJoCo raised an error.
-bool GuardedStep(const mjModel* m, mjData* d, const std::optional<double>& velocity_limit,
+bool GuardedStep(const mjModel* m, mjData* d, const std::optional<Eigen::Vector2d>& velocity_limit,
                  std::array<bool, 2>* held) {
   std::jmp_buf env;
   t_guard = &env;
@@ -200,8 +201,8 @@ bool MujocoPlant::Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* 
     }
   }
   if (velocity_limit_) {
-    const double v = *velocity_limit_;
     for (int i = 0; i < 2; ++i) {
+      const double v = (*velocity_limit_)(i);
       d->qvel[i] = held[static_cast<size_t>(i)] ? std::copysign(v, d->qvel[i])
                                                 : std::clamp(d->qvel[i], -v, v);
     }

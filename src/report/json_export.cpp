@@ -36,7 +36,10 @@ nlohmann::json ToJson(const sim::RunMetrics& m) {
     ise.push_back(m.states[i].ise);
     if (i < 2) overshoot.push_back(Optional(m.states[i].overshoot_percent));
   }
-  return {{"settling_time", settling},
+  return {{"position_settling_time", Optional(m.position_settling_time)},
+          {"position_band", io::VectorToJson(m.position_band)},
+          {"final_position_error", io::VectorToJson(m.final_position_error)},
+          {"settling_time", settling},
           {"overshoot_percent", overshoot},
           {"iae", iae},
           {"ise", ise},
@@ -64,6 +67,14 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
                       {"velocity_limit_switches", r.velocity_limit_switches},
                       {"final_state", nullptr},
                       {"metrics", nullptr}};
+  // The limits the run had: its own or [actuators]'s (null: none).
+  const sim::SimulationOptions& o = run.spec->options;
+  const auto limit = [](const std::optional<Eigen::Vector2d>& v) {
+    return v ? io::VectorToJson(*v) : nlohmann::json(nullptr);
+  };
+  j["limits"] = {{"torque_limit", limit(o.torque_limit)},
+                 {"velocity_limit", limit(o.velocity_limit)},
+                 {"rate_limit", limit(o.rate_limit)}};
   if (study::Finished(run) && r.x.rows() > 0) {
     j["final_state"] = io::VectorToJson(r.x.bottomRows(1).transpose());
     if (run.metrics) j["metrics"] = ToJson(*run.metrics);

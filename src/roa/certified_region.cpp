@@ -177,12 +177,13 @@ Certificate CheckEllipsoid(const PolytopicLoop& loop, const MatrixXd& P, double 
   return out;
 }
 
-std::vector<Bound> StateBounds(const Vector4d& box, std::optional<double> velocity_limit) {
+std::vector<Bound> StateBounds(const Vector4d& box,
+                               const std::optional<Eigen::Vector2d>& velocity_limit) {
   static const char* kNames[] = {"|q1|", "|q2|", "|q1dot|", "|q2dot|"};
   std::vector<Bound> out;
   for (int k = 0; k < 4; ++k) {
     double limit = box(k);
-    if (k >= 2 && velocity_limit) limit = std::min(limit, *velocity_limit);
+    if (k >= 2 && velocity_limit) limit = std::min(limit, (*velocity_limit)(k - 2));
     out.push_back(
         {Eigen::RowVector4d::Unit(k), limit, fmt::format("{} <= {:g}", kNames[k], limit)});
   }
@@ -610,9 +611,10 @@ std::pair<double, std::string> LevelWithinLimits(const model::ArmParameters& arm
   double level = std::numeric_limits<double>::infinity();
   std::string why = "no torque or velocity limit";
   if (limits.velocity_limit) {
-    // |dq|^2 <= 2 V / lambda_min.
-    level = 0.5 * lambda * *limits.velocity_limit * *limits.velocity_limit;
-    why = fmt::format("|dq| <= {:g} rad/s", *limits.velocity_limit);
+    // |dq_i| <= |dq| and |dq|^2 <= 2 V / lambda_min: the smaller joint limit bounds both.
+    const double v = limits.velocity_limit->minCoeff();
+    level = 0.5 * lambda * v * v;
+    why = fmt::format("|dq| <= {:g} rad/s", v);
   }
   if (limits.torque_limit) {
     const Eigen::Vector2d gc = model::GravityCoefficients(arm).cwiseAbs();

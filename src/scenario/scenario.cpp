@@ -408,6 +408,69 @@ void RequireDesignPeriods(const TableReader& reader, const Scenario& scenario,
   }
 }
 
+// A per-joint limit: a number (both joints) or [joint 1, joint 2]; where `none_allowed` (a
+// [[simulation]] or [sweep]), "none" too: no limit, whatever [actuators] gives.
+struct JointLimit {
+  bool given = false;
+  std::optional<Eigen::Vector2d> value;
+};
+
+JointLimit ReadJointLimit(TableReader& reader, std::string_view key, bool none_allowed) {
+  const toml::node* node = reader.Get(key);
+  if (node == nullptr) return {};
+  if (node->is_string()) {
+    if (!none_allowed || node->as_string()->get() != "none") {
+      reader.Fail(key, none_allowed ? "expected a number, [joint 1, joint 2] or \"none\""
+                                    : "expected a number or [joint 1, joint 2]");
+    }
+    return {true, std::nullopt};
+  }
+  if (node->is_array()) {
+    const auto v = reader.NumberList(key, 2);
+    return {true, Eigen::Vector2d((*v)[0], (*v)[1])};
+  }
+  return {true, Eigen::Vector2d::Constant(*reader.Number(key))};
+}
+
+// The [actuators] table: torque_limit (required), velocity_limit and rate_limit, each > 0.
+ActuatorSpec ReadActuators(TableReader& reader) {
+  ActuatorSpec spec;
+  const auto positive = [&reader](std::string_view key) {
+    const std::optional<Eigen::Vector2d> v = ReadJointLimit(reader, key, false).value;
+    if (v && !((*v)(0) > 0.0 && (*v)(1) > 0.0)) {
+      reader.Fail(key, fmt::format("both must be > 0 (got [{}, {}])", (*v)(0), (*v)(1)));
+    }
+    return v;
+  };
+  const auto torque = positive("torque_limit");
+  if (!torque) reader.Fail("torque_limit", "required: the motors' torque per joint, N m");
+  spec.torque_limit = *torque;
+  spec.velocity_limit = positive("velocity_limit");
+  spec.rate_limit = positive("rate_limit");
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
+// A run's limits: its own (a number, a pair or "none"), else [actuators]'s. A rate limit
+// belongs to a digital controller: a continuous run given one by [actuators] must say "none".
+void ApplyLimits(TableReader& reader, const std::optional<ActuatorSpec>& actuators,
+                 sim::SimulationOptions* o) {
+  const auto limit = [&](std::string_view key, const std::optional<Eigen::Vector2d>& inherited) {
+    const JointLimit own = ReadJointLimit(reader, key, true);
+    return own.given ? own.value : inherited;
+  };
+  const bool rate_given = reader.Get("rate_limit") != nullptr;
+  o->torque_limit =
+      limit("torque_limit", actuators ? std::optional(actuators->torque_limit) : std::nullopt);
+  o->velocity_limit = limit("velocity_limit", actuators ? actuators->velocity_limit : std::nullopt);
+  o->rate_limit = limit("rate_limit", actuators ? actuators->rate_limit : std::nullopt);
+  if (o->rate_limit && !o->sampling && !rate_given) {
+    reader.Fail("rate_limit",
+                "[actuators] gives a rate_limit, which only a digital controller has: give this "
+                "run a sample_time, or rate_limit = \"none\"");
+  }
+}
+
 // One [[simulation]] table; controller and observer names must exist in the scenario.
 SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   SimulationSpec spec;
@@ -451,9 +514,6 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   if (auto v = reader.Number("abs_tol")) o.abs_tol = *v;
   if (auto v = reader.Number("max_step")) o.max_step = *v;
   if (auto v = reader.Number("dt")) o.dt = *v;
-  if (auto v = reader.Number("velocity_limit")) o.velocity_limit = *v;
-  if (auto v = reader.NumberList("torque_limit", 2))
-    o.torque_limit = Eigen::Vector2d((*v)[0], (*v)[1]);
   if (auto integrator = reader.String("integrator")) {
     if (*integrator == "dopri5") {
       o.integrator = sim::Integrator::kDopri5;
@@ -469,6 +529,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
   }
   o.sampling = ReadSampling(reader);
+  ApplyLimits(reader, scenario.actuators, &o);
   RequireDesignPeriods(reader, scenario, spec);
   if (const toml::node* arm = reader.Get("arm")) {
     spec.arm = ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(),
@@ -576,7 +637,7 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   if (auto v = reader.NumberList("xhat0", 4))
     spec.xhat0 = Eigen::Map<const model::Vector4d>(v->data());
   if (auto v = reader.Number("t_end")) spec.options.t_end = *v;
-  if (auto v = reader.Number("velocity_limit")) spec.options.velocity_limit = *v;
+  ApplyLimits(reader, scenario.actuators, &spec.options);
   if (const auto bad = spec.options.Check()) reader.Fail(bad->field, bad->reason);
   reader.RejectUnknownKeys();
   return spec;
@@ -904,6 +965,11 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   if (auto description = reader.String("description")) scenario.description = *description;
   if (const toml::node* plant = reader.Get("plant")) {
     scenario.plant = ReadPlant(RequireTable(reader, "plant", *plant), "plant", file, {});
+  }
+  if (const toml::node* a = reader.Get("actuators")) {
+    TableReader a_reader(RequireTable(reader, "actuators", *a), "actuators", file);
+    scenario.actuators = ReadActuators(a_reader);
+    scenario.actuators->line = static_cast<int>(a->source().begin.line);
   }
   scenario.controllers = ReadSpecs<ControllerSpec>(reader, "controller");
   scenario.observers = ReadSpecs<ObserverSpec>(reader, "observer");

@@ -147,7 +147,25 @@ std::string ParametersToToml(const model::ArmParameters& p) {
   return out;
 }
 
-std::string SimulationToToml(const SimulationSpec& spec) {
+// A run's limits as it has them: its values, or "none" where [actuators] gives one it does not
+// have (its way out of the table).
+std::string LimitsToToml(const sim::SimulationOptions& o, const std::optional<ActuatorSpec>& a) {
+  std::string out;
+  const auto limit = [&](const char* key, const std::optional<Eigen::Vector2d>& value,
+                         bool inherited, const char* unit) {
+    if (value) {
+      out += fmt::format("{} = {}  # {}\n", key, VectorToToml(*value), unit);
+    } else if (inherited) {
+      out += fmt::format("{} = \"none\"\n", key);
+    }
+  };
+  limit("torque_limit", o.torque_limit, a.has_value(), "N m");
+  limit("velocity_limit", o.velocity_limit, a && a->velocity_limit, "rad/s");
+  limit("rate_limit", o.rate_limit, a && a->rate_limit, "N m/s");
+  return out;
+}
+
+std::string SimulationToToml(const SimulationSpec& spec, const std::optional<ActuatorSpec>& a) {
   const sim::SimulationOptions& o = spec.options;
   std::string out = fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
                                 TomlValue(spec.name), TomlValue(ToString(spec.plant)),
@@ -167,10 +185,7 @@ std::string SimulationToToml(const SimulationSpec& spec) {
   } else {
     out += fmt::format("integrator = \"rk4\"\ndt = {}  # s\n", TomlValue(o.dt));
   }
-  if (o.velocity_limit)
-    out += fmt::format("velocity_limit = {}  # rad/s\n", TomlValue(*o.velocity_limit));
-  if (o.torque_limit)
-    out += fmt::format("torque_limit = {}  # N m\n", VectorToToml(*o.torque_limit));
+  out += LimitsToToml(o, a);
   if (o.sampling) out += SamplingToToml(*o.sampling);
   if (spec.arm) out += "[simulation.arm]\n" + ParametersToToml(*spec.arm);
   return out;
@@ -202,7 +217,18 @@ std::string ToToml(const Scenario& scenario) {
   out += "\n[plant]\n" + ParametersToToml(scenario.plant);
   for (const ControllerSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
   for (const ObserverSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
-  for (const SimulationSpec& spec : scenario.simulations) out += SimulationToToml(spec);
+  if (const auto& a = scenario.actuators) {
+    out += fmt::format("\n[actuators]\ntorque_limit = {}  # N m\n", VectorToToml(a->torque_limit));
+    if (a->velocity_limit) {
+      out += fmt::format("velocity_limit = {}  # rad/s\n", VectorToToml(*a->velocity_limit));
+    }
+    if (a->rate_limit) {
+      out += fmt::format("rate_limit = {}  # N m/s\n", VectorToToml(*a->rate_limit));
+    }
+  }
+  for (const SimulationSpec& spec : scenario.simulations) {
+    out += SimulationToToml(spec, scenario.actuators);
+  }
   if (const auto& sw = scenario.sweep) {
     out += fmt::format("\n[sweep]\ncontroller = {}\n", TomlValue(sw->controller));
     if (sw->observer) out += fmt::format("observer = {}\n", TomlValue(*sw->observer));
@@ -212,9 +238,7 @@ std::string ToToml(const Scenario& scenario) {
         VectorToToml(sw->controller_decay), VectorToToml(sw->observer_decay),
         TomlValue(ToString(sw->plant)), VectorToToml(sw->x0), VectorToToml(sw->xhat0),
         TomlValue(sw->options.t_end));
-    if (sw->options.velocity_limit) {
-      out += fmt::format("velocity_limit = {}\n", TomlValue(*sw->options.velocity_limit));
-    }
+    out += LimitsToToml(sw->options, scenario.actuators);
   }
   if (const auto& u = scenario.uncertainty) {
     out += "\n[uncertainty]\n";

@@ -1,5 +1,6 @@
 #include "armctl/sim/metrics.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -17,10 +18,14 @@ double Trapezoid(const Eigen::VectorXd& t, const Eigen::VectorXd& f) {
 
 std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
                                    const Eigen::Ref<const Eigen::VectorXd>& error, double band) {
-  const Eigen::VectorXd magnitude = error.cwiseAbs();
-  const double peak = magnitude.maxCoeff();
+  const double peak = error.cwiseAbs().maxCoeff();
   if (peak == 0.0) return 0.0;
-  const double limit = band * peak;
+  return TimeWithin(t, error, band * peak);
+}
+
+std::optional<double> TimeWithin(const Eigen::Ref<const Eigen::VectorXd>& t,
+                                 const Eigen::Ref<const Eigen::VectorXd>& error, double limit) {
+  const Eigen::VectorXd magnitude = error.cwiseAbs();
   Eigen::Index last = -1;  // last sample outside the band
   for (Eigen::Index k = magnitude.size(); k-- > 0;) {
     if (magnitude(k) > limit) {
@@ -64,6 +69,18 @@ RunMetrics ComputeMetrics(const SimulationResult& result,
       const double beyond = (-std::copysign(1.0, ei(0)) * ei.array()).maxCoeff();
       s.overshoot_percent = std::max(0.0, beyond) / std::abs(ei(0)) * 100.0;
     }
+  }
+  // Settling on position: every joint within its band, from the time the last one enters it.
+  m.position_settling_time = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double band =
+        std::max(options.position_band * std::abs(e(0, i)), options.position_band_floor);
+    m.position_band(i) = band;
+    m.final_position_error(i) = e(n - 1, i);
+    const std::optional<double> within = TimeWithin(result.t, e.col(i), band);
+    m.position_settling_time = within && m.position_settling_time
+                                   ? std::optional(std::max(*within, *m.position_settling_time))
+                                   : std::nullopt;
   }
   m.norm_settling_time = SettlingTime(result.t, e.rowwise().norm(), options.settling_band);
   m.control_energy = Trapezoid(result.t, result.u.rowwise().squaredNorm());

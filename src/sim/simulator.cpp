@@ -116,8 +116,14 @@ void DigitalController::Fire(const Loop& loop, State* z) {
                           : discrete_observer->Start(xhat, reading);
     }
     measured = reading;
-    u = loop.Command(measured, xhat);
-    commanded = *u;
+    Eigen::Vector2d command = loop.Command(measured, xhat);
+    if (const auto& rate = loop.options.rate_limit) {
+      // The actuator's slew: at most rate_i T away from the previous command (0 at first).
+      const Eigen::Vector2d step = *rate * loop.options.sampling->sample_time;
+      command = command.cwiseMax(commanded - step).cwiseMin(commanded + step);
+    }
+    u = command;
+    commanded = command;
     sampled_once = true;
   }
   clock.Fire(u);
@@ -128,9 +134,9 @@ void DigitalController::Fire(const Loop& loop, State* z) {
 // positive when the switch is due.
 struct VelocityLimit {
   const Loop& loop;
-  double limit;
+  Eigen::Vector2d limit;  // rad/s per joint
 
-  double EnterFunction(const State& z, int i) const { return std::abs(z[2 + i]) - limit; }
+  double EnterFunction(const State& z, int i) const { return std::abs(z[2 + i]) - limit(i); }
   double LeaveFunction(const State& z, int i) const {
     return -static_cast<double>(loop.mode[static_cast<size_t>(i)]) * loop.FreeDerivative(z)(2 + i);
   }
@@ -149,7 +155,7 @@ struct VelocityLimit {
     auto& m = mutable_loop->mode[static_cast<size_t>(i)];
     if (m == 0) {
       m = (*z)[2 + i] > 0.0 ? 1 : -1;
-      (*z)[2 + i] = m * limit;
+      (*z)[2 + i] = m * limit(i);
     } else {
       m = 0;
     }
@@ -158,8 +164,8 @@ struct VelocityLimit {
   // held when it pushes outward.
   void Start(State* z, Loop* mutable_loop) const {
     for (int i = 0; i < 2; ++i) {
-      if (std::abs((*z)[2 + i]) >= limit) {
-        (*z)[2 + i] = std::copysign(limit, (*z)[2 + i]);
+      if (std::abs((*z)[2 + i]) >= limit(i)) {
+        (*z)[2 + i] = std::copysign(limit(i), (*z)[2 + i]);
         if (loop.FreeDerivative(*z)(2 + i) * (*z)[2 + i] > 0.0) Switch(z, i, mutable_loop);
       }
     }
@@ -209,7 +215,7 @@ class Recorder {
     Vector4d x = Eigen::Map<const Vector4d>(z.data());
     const Vector4d xhat = Eigen::Map<const Vector4d>(z.data() + 4);
     if (options_.velocity_limit) {
-      const double v = *options_.velocity_limit;
+      const Eigen::Vector2d& v = *options_.velocity_limit;
       x.tail<2>() = x.tail<2>().cwiseMax(-v).cwiseMin(v);
     }
     t_(recorded_) = next_time();
@@ -446,9 +452,10 @@ SimulationResult RunStepped(SteppedPlant& plant, Loop& loop, const ClosedLoop& c
             *evals);
       }
       if (o.velocity_limit) {
-        const double v = *o.velocity_limit;
+        const Eigen::Vector2d& v = *o.velocity_limit;
         for (int i = 0; i < 2; ++i) {
-          loop.mode[static_cast<size_t>(i)] = std::abs(x(2 + i)) >= v ? (x(2 + i) > 0 ? 1 : -1) : 0;
+          loop.mode[static_cast<size_t>(i)] =
+              std::abs(x(2 + i)) >= v(i) ? (x(2 + i) > 0 ? 1 : -1) : 0;
         }
       }
       rec.Held(static_cast<double>(steps) * h, static_cast<double>(steps + 1) * h);
@@ -519,12 +526,22 @@ std::optional<InvalidOption> SimulationOptions::Check() const {
                                    t_end / dt, max_steps));
     }
   }
-  if (velocity_limit && !positive(*velocity_limit)) {
-    return bad("velocity_limit", fmt::format("must be > 0 (got {})", *velocity_limit));
+  if (velocity_limit && !(positive((*velocity_limit)(0)) && positive((*velocity_limit)(1)))) {
+    return bad("velocity_limit", fmt::format("both must be > 0 (got [{}, {}])",
+                                             (*velocity_limit)(0), (*velocity_limit)(1)));
   }
   if (torque_limit && !(positive((*torque_limit)(0)) && positive((*torque_limit)(1)))) {
     return bad("torque_limit", fmt::format("both must be > 0 (got [{}, {}])", (*torque_limit)(0),
                                            (*torque_limit)(1)));
+  }
+  if (rate_limit && !(positive((*rate_limit)(0)) && positive((*rate_limit)(1)))) {
+    return bad("rate_limit",
+               fmt::format("both must be > 0 (got [{}, {}])", (*rate_limit)(0), (*rate_limit)(1)));
+  }
+  if (rate_limit && !sampling) {
+    return bad("rate_limit",
+               "limits the torque's change per sample: only a digital controller (sample_time) "
+               "has one");
   }
   if (!positive(state_bound)) {
     return bad("state_bound", fmt::format("must be > 0 (got {})", state_bound));

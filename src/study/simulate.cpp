@@ -141,6 +141,12 @@ std::string StatusText(const SimulationRun& run) {
   if (run.metrics && run.metrics->left_box_time) {
     return fmt::format("ok, left TS box at {:.3g} s", *run.metrics->left_box_time);
   }
+  // A controlled run whose joints are not within their bands at the end (a natural response's
+  // target is its own final sample).
+  if (run.metrics && !run.target_is_final_sample && !run.metrics->position_settling_time) {
+    return fmt::format("ok, ends {:.3g} rad off",
+                       run.metrics->final_position_error.cwiseAbs().maxCoeff());
+  }
   return "ok";
 }
 

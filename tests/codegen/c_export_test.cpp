@@ -72,6 +72,7 @@ sim::SimulationOptions SampledOptions(const ExportUnit& unit) {
   o.dt = 1e-4;
   o.output_dt = 1e-3;
   o.torque_limit = unit.torque_limit;
+  o.rate_limit = unit.rate_limit;
   sim::Sampling s;
   s.sample_time = unit.sample_time;
   s.sensor.q_resolution = 2 * M_PI / 65536;  // a 16-bit encoder

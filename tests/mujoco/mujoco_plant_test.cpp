@@ -83,7 +83,7 @@ TEST(MujocoPlantTest, VelocityLimitConvergesToTheSaturatedIntegrator) {
   sim::NonlinearPlant analytic(p);
   sim::SimulationOptions o;
   o.t_end = 1.0;
-  o.velocity_limit = 5.0;
+  o.velocity_limit = Eigen::Vector2d::Constant(5.0);
   const model::Vector4d x0(1.5707963267948966, 1.5707963267948966, 0, 0);
   const sim::SimulationResult ref = sim::Simulate({&analytic, &ctrl, nullptr, x0}, o);
   ASSERT_TRUE(ref.ok()) << ref.message;

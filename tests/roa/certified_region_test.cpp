@@ -322,7 +322,7 @@ TEST(CertifiedRegionTest, PdGravityUnderLimitsKeepsThemInsideItsSet) {
   const Eigen::Vector2d kp(80.0, 15.0), kd(20.0, 3.0), target(0.2, 0.1);
   ArmLimits limits;
   limits.box = Vector4d(0.5, 0.5, 3.5, 3.5);
-  limits.velocity_limit = 2.0;
+  limits.velocity_limit = Eigen::Vector2d::Constant(2.0);
   limits.torque_limit = Eigen::Vector2d(250.0, 60.0);
   const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
   ASSERT_TRUE(c.ok()) << c.message;
@@ -337,14 +337,15 @@ TEST(CertifiedRegionTest, PdGravityUnderLimitsKeepsThemInsideItsSet) {
   // The set lies in |e_j| <= sqrt(2 c / Kp_j) (V >= 1/2 e' Kp e): sampled there, and at every
   // velocity up to twice the limit (so that a set that let them through would show it).
   const Vector4d span(std::sqrt(2.0 * c.Level() / kp(0)), std::sqrt(2.0 * c.Level() / kp(1)),
-                      2.0 * *limits.velocity_limit, 2.0 * *limits.velocity_limit);
+                      2.0 * (*limits.velocity_limit)(0), 2.0 * (*limits.velocity_limit)(1));
   int inside = 0;
   for (int n = 0; n < 200000 && inside < 2000; ++n) {
     Vector4d dx;
     for (int k = 0; k < 4; ++k) dx(k) = span(k) * unit(rng);
     if (!c.Contains(dx)) continue;
     ++inside;
-    EXPECT_LE(dx.tail<2>().cwiseAbs().maxCoeff(), *limits.velocity_limit) << dx.transpose();
+    EXPECT_LE(dx.tail<2>().cwiseAbs().maxCoeff(), limits.velocity_limit->minCoeff())
+        << dx.transpose();
     const Eigen::Vector2d u = controller.Control(x_star + dx);
     EXPECT_LE(std::abs(u(0)), (*limits.torque_limit)(0)) << dx.transpose();
     EXPECT_LE(std::abs(u(1)), (*limits.torque_limit)(1)) << dx.transpose();
@@ -375,7 +376,7 @@ TEST(CertifiedRegionTest, PdGravityWholeBoxOnlyWhenEveryStateOfTheBoxIsInTheSet)
     limits.box = Vector4d(0.4, 0.5, 2.0, 3.0);
     double lo = 0.1, hi = 100.0;  // whole_box false at lo, true at hi
     const auto whole = [&](double v) {
-      limits.velocity_limit = v;
+      limits.velocity_limit = Eigen::Vector2d::Constant(v);
       const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
       return c.ok() && c.energy->whole_box;
     };
@@ -389,7 +390,7 @@ TEST(CertifiedRegionTest, PdGravityWholeBoxOnlyWhenEveryStateOfTheBoxIsInTheSet)
         lo = mid;
       }
     }
-    limits.velocity_limit = hi;
+    limits.velocity_limit = Eigen::Vector2d::Constant(hi);
     const Certificate c = CertifyPdGravity(arm, kp, kd, target, limits);
     ASSERT_TRUE(c.energy->whole_box);
     const int n = 13;

@@ -139,6 +139,33 @@ TEST(ScenarioTest, RangesOfABaseParameterBoxAreItsIntervals) {
   EXPECT_EQ(r.d1.lo, s.plant.d1);
 }
 
+// [actuators] is every run's limits unless the run gives its own or "none", and the resolved
+// TOML says which each has, loading back to the same limits.
+TEST(ScenarioTest, ActuatorLimitsApplyUnlessARunSaysOtherwise) {
+  const Scenario s = ParseScenario(
+      "[actuators]\ntorque_limit = [300, 80]\nvelocity_limit = 6\nrate_limit = [1e4, 2e3]\n"
+      "[[simulation]]\nname = \"inherits\"\nsample_time = 0.01\n"
+      "[[simulation]]\nname = \"own\"\ntorque_limit = 50\nrate_limit = \"none\"\n"
+      "[[simulation]]\nname = \"free\"\ntorque_limit = \"none\"\nvelocity_limit = \"none\"\n"
+      "rate_limit = \"none\"\n",
+      "actuators.toml");
+  ASSERT_TRUE(s.actuators.has_value());
+  const auto expect = [&](const Scenario& sc) {
+    const sim::SimulationOptions& inherits = sc.FindSimulation("inherits")->options;
+    EXPECT_EQ(*inherits.torque_limit, Eigen::Vector2d(300, 80));
+    EXPECT_EQ(*inherits.velocity_limit, Eigen::Vector2d(6, 6));
+    EXPECT_EQ(*inherits.rate_limit, Eigen::Vector2d(1e4, 2e3));
+    const sim::SimulationOptions& own = sc.FindSimulation("own")->options;
+    EXPECT_EQ(*own.torque_limit, Eigen::Vector2d(50, 50));
+    EXPECT_EQ(*own.velocity_limit, Eigen::Vector2d(6, 6));
+    EXPECT_FALSE(own.rate_limit.has_value());
+    const sim::SimulationOptions& free = sc.FindSimulation("free")->options;
+    EXPECT_FALSE(free.torque_limit || free.velocity_limit || free.rate_limit);
+  };
+  expect(s);
+  expect(ParseScenario(ToToml(s), "back.toml"));
+}
+
 TEST(ScenarioTest, IntegersAreAcceptedAsNumbers) {
   const Scenario s = ParseScenario("[plant]\nm1 = 20\nd1 = 0\n", "int.toml");
   EXPECT_EQ(s.plant.m1, 20.0);
@@ -276,6 +303,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"pd-gravity as an observer",
                  "[[observer]]\nname = \"o\"\ntype = \"pd-gravity\"\nbandwidth = 5\n",
                  "observer[1].type: unknown type \"pd-gravity\""},
+        BadInput{"actuators without a torque limit", "[actuators]\nvelocity_limit = 5\n",
+                 "actuators.torque_limit: required"},
+        BadInput{"actuators with a negative limit", "[actuators]\ntorque_limit = [100, -1]\n",
+                 "actuators.torque_limit: both must be > 0"},
+        BadInput{"actuators' limit none", "[actuators]\ntorque_limit = \"none\"\n",
+                 "actuators.torque_limit: expected a number or [joint 1, joint 2]"},
+        BadInput{
+            "actuators' rate limit on a continuous run",
+            "[actuators]\ntorque_limit = 100\nrate_limit = 1000\n[[simulation]]\nname = \"s\"\n",
+            "simulation[1].rate_limit: [actuators] gives a rate_limit, which only a digital "
+            "controller has"},
+        BadInput{"a rate limit on a continuous run",
+                 "[[simulation]]\nname = \"s\"\nrate_limit = 1000\n",
+                 "simulation[1].rate_limit: limits the torque's change per sample"},
+        BadInput{"a limit that is a word", "[[simulation]]\nname = \"s\"\ntorque_limit = \"max\"\n",
+                 "simulation[1].torque_limit: expected a number, [joint 1, joint 2] or \"none\""},
         BadInput{"roa box of three entries", "[roa]\nbox = [0.5, 0.5, 3]\n",
                  "bad.toml:2: roa.box: expected 4 numbers, got 3"},
         BadInput{"roa box with a zero", "[roa]\nbox = [0.5, 0, 3, 3]\n",
@@ -556,7 +599,7 @@ TEST(ScenarioTest, ThesisSimulationsAreTheFiguresPanels) {
   EXPECT_EQ(fig->plant, PlantKind::kNonlinear);
   EXPECT_EQ(*fig->controller, "lqr2");
   EXPECT_EQ(*fig->observer, "obs");
-  EXPECT_EQ(*fig->options.velocity_limit, 5.0);
+  EXPECT_EQ(*fig->options.velocity_limit, Eigen::Vector2d::Constant(5.0));
   EXPECT_EQ(fig->options.t_end, 2.0);
   EXPECT_EQ(s.FindSimulation("fig2_5a")->options.t_end, 8.0);
   EXPECT_EQ(s.FindSimulation("fig3_2a")->plant, PlantKind::kLinear);

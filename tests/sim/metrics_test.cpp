@@ -44,6 +44,55 @@ TEST(MetricsTest, OvershootIaeAndEnergyOfKnownSignals) {
   EXPECT_FALSE(m.states[2].overshoot_percent.has_value());
 }
 
+// Settling on position where the velocity dominates ||x||: q1 = 0.1 exp(-5 t) while dq1 swings
+// to 10 rad/s and back within 0.3 s. ||x|| is within 2 % of its peak (0.2) long before q1 is
+// within 2 % of its initial error (0.002 rad, at t = ln(50) / 5); q2 = 0 throughout, inside its
+// absolute band (1e-3 rad) from the start.
+TEST(MetricsTest, PositionSettlingIsOfTheJointsNotOfTheStateNorm) {
+  SimulationResult r;
+  const int n = 4001;
+  r.t = Eigen::VectorXd::LinSpaced(n, 0.0, 2.0);
+  r.x = MatrixXd::Zero(n, 4);
+  r.u = MatrixXd::Zero(n, 2);
+  r.x.col(0) = 0.1 * (-5.0 * r.t.array()).exp();
+  for (int k = 0; k < n; ++k) {
+    const double t = r.t(k);
+    r.x(k, 2) = t < 0.3 ? 10.0 * std::sin(std::numbers::pi * t / 0.3) : 0.0;
+  }
+  const RunMetrics m = ComputeMetrics(r, model::Vector4d::Zero());
+  ASSERT_TRUE(m.position_settling_time.has_value());
+  EXPECT_NEAR(*m.position_settling_time, std::log(50.0) / 5.0, 1e-6);
+  EXPECT_DOUBLE_EQ(m.position_band(0), 0.002);
+  EXPECT_DOUBLE_EQ(m.position_band(1), 1e-3);
+  EXPECT_NEAR(m.final_position_error(0), 0.1 * std::exp(-10.0), 1e-15);
+  // The thesis's measure says "settled" while q1 is still 0.03 rad from its target.
+  ASSERT_TRUE(m.norm_settling_time.has_value());
+  EXPECT_LT(*m.norm_settling_time, 0.31);
+  EXPECT_GT(0.1 * std::exp(-5.0 * *m.norm_settling_time), 10 * 0.002);
+}
+
+// A start near the target (q1 off by 1e-4 rad) has the absolute band, 1e-3 rad: a transient of
+// 4e-3 rad, q1 = 1e-4 + 4e-3 sin(pi t) over the first second, settles when it is back within the
+// band, at t = 1 - asin(0.225) / pi. A joint still outside at the end does not settle.
+TEST(MetricsTest, PositionSettlingNearTheTargetAndNever) {
+  SimulationResult r;
+  const int n = 20001;
+  r.t = Eigen::VectorXd::LinSpaced(n, 0.0, 2.0);
+  r.x = MatrixXd::Zero(n, 4);
+  r.u = MatrixXd::Zero(n, 2);
+  for (int k = 0; k < n; ++k) {
+    const double t = r.t(k);
+    r.x(k, 0) = 1e-4 + (t < 1.0 ? 4e-3 * std::sin(std::numbers::pi * t) : 0.0);
+  }
+  const RunMetrics near = ComputeMetrics(r, model::Vector4d::Zero());
+  EXPECT_DOUBLE_EQ(near.position_band(0), 1e-3);
+  EXPECT_NEAR(*near.position_settling_time, 1.0 - std::asin(0.225) / std::numbers::pi, 1e-6);
+  r.x.col(1).setConstant(0.3);  // q2 never moves from 0.3 rad off its target
+  const RunMetrics never = ComputeMetrics(r, model::Vector4d::Zero());
+  EXPECT_FALSE(never.position_settling_time.has_value());
+  EXPECT_DOUBLE_EQ(never.final_position_error(1), 0.3);
+}
+
 // The validity box's exit: the first output time at which some |x_i| exceeds its bound, none
 // when the run stays inside, and a start on the boundary is not yet outside.
 TEST(MetricsTest, ValidityBoxExitIsTheFirstSampleOutside) {

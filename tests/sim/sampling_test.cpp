@@ -84,6 +84,39 @@ TEST(SampledLoopTest, LinearPlantEqualsTheExactDiscreteRecursion) {
   }
 }
 
+// A rate-limited actuator: u_k = clamp(-K x_k, u_k-1 - r T, u_k-1 + r T), from u_-1 = 0, on the
+// linear plant is the exact discrete recursion with that clamp; the limit binds at the start
+// (the unlimited first torque is far beyond r T) and every step keeps to it.
+TEST(SampledLoopTest, RateLimitIsTheClampedDiscreteRecursion) {
+  const Arm arm;
+  const LinearPlant plant(arm.lin);
+  const StateFeedbackController controller(arm.K, model::Vector4d::Zero(), Eigen::Vector2d::Zero());
+  const double T = 0.02;
+  const Eigen::Vector2d rate(400.0, 100.0);  // N m/s: 8 and 2 N m per sample
+  SimulationOptions o = SampledRk4(1.0, T, 0.0);
+  o.rate_limit = rate;
+  const model::Vector4d x0(0.3, -0.2, 0.1, 0.0);
+  const SimulationResult r = Simulate({&plant, &controller, nullptr, x0, {}}, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const auto [Phi, Gamma] = Zoh(arm.lin.sys.A, arm.lin.sys.B, T);
+  model::Vector4d x = x0;
+  Eigen::Vector2d u_previous = Eigen::Vector2d::Zero();
+  double worst = 0.0, clamped = 0.0;
+  const auto every = static_cast<Eigen::Index>(std::round(T / o.output_dt));
+  for (Eigen::Index k = 0; k * every < r.t.size(); ++k) {
+    worst = std::max(worst, (r.x.row(k * every).transpose() - x).cwiseAbs().maxCoeff());
+    const Eigen::Vector2d free = -arm.K * x;
+    const Eigen::Vector2d u = free.cwiseMax(u_previous - rate * T).cwiseMin(u_previous + rate * T);
+    clamped = std::max(clamped, (free - u).cwiseAbs().maxCoeff());
+    EXPECT_LT((r.u.row(k * every).transpose() - u).norm(), 1e-9 * (1.0 + u.norm())) << k;
+    EXPECT_LE(((u - u_previous).cwiseAbs() - rate * T).maxCoeff(), 1e-12) << k;
+    x = Phi * x + Gamma * u;
+    u_previous = u;
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(clamped, 10.0);  // the limit did act
+}
+
 // Emulating a continuous controller by sampling it is first-order accurate: halving T halves
 // the largest deviation from the continuous run (nonlinear arm, LQR).
 TEST(SampledLoopTest, EmulationConvergesToTheContinuousLoopAtFirstOrder) {

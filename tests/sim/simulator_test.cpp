@@ -127,7 +127,7 @@ TEST(SimulatorTest, VelocityLimitIsExactAndNeverExceeded) {
   StateFeedbackController ctrl(th.K_lqr1, th.lin.x0, th.lin.u0);
   const model::Vector4d x0(kPi / 2, kPi / 2, 0.0, 0.0);
   SimulationOptions limited;
-  limited.velocity_limit = 5.0;
+  limited.velocity_limit = Eigen::Vector2d::Constant(5.0);
   SimulationOptions fine = limited;
   fine.integrator = Integrator::kRk4;
   fine.dt = 1e-5;
@@ -197,7 +197,7 @@ class SteppedArm final : public SteppedPlant {
     *x = x_;
     return true;
   }
-  void SetVelocityLimit(std::optional<double> v) override {
+  void SetVelocityLimit(std::optional<Eigen::Vector2d> v) override {
     if (v) throw std::logic_error("not used by these tests");
   }
 
@@ -249,7 +249,7 @@ TEST(SimulatorTest, OptionsAreValidatedByName) {
   o.dt = 3e-4;
   refuse(o, "dt");
   o = {};
-  o.velocity_limit = 0.0;
+  o.velocity_limit = Eigen::Vector2d::Zero();
   refuse(o, "velocity_limit");
   o = {};
   o.torque_limit = Eigen::Vector2d(1.0, -1.0);

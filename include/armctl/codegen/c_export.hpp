@@ -13,7 +13,8 @@
 //      is, a continuous one by the zero-order hold its digital controller gives it);
 //   2. u_k = u0 - K (x - x0) (linear kinds) or u_k = G(q) - sum h_i(z(x)) F_i x (PDC), x the
 //      estimate or the reading, the memberships as fuzzy::TsModel::Weights computes them;
-//   3. u_k clamped to the torque limit, when there is one.
+//   3. u_k clamped to the torque limit, when there is one, then to u_{k-1} +- rate_limit T (from
+//      0 at the first sample), when there is a rate limit.
 // This is what the sampled-data simulator does with the library's own blocks (sim/sampling.hpp:
 // an ideal converter, the torque applied until the next sample), so the two agree to rounding.
 
@@ -50,6 +51,10 @@ struct ExportUnit {
   std::string sample_time_from;             ///< where the period comes from, for the header
   std::optional<Eigen::Vector2d> torque_limit;
   std::string torque_limit_from;
+  /// N m/s per joint: the torque changes by at most rate_limit_i * sample_time per sample (from
+  /// the simulations that run the unit, [actuators]'s unless they say otherwise).
+  std::optional<Eigen::Vector2d> rate_limit;
+  std::string rate_limit_from;
   /// The readings NAME_step takes: 4 (the state [q1, q2, dq1, dq2]) without an observer and
   /// for a fuzzy observer whose premises come from the plant (its measured velocities); 2
   /// (y = C x = [q1, q2]) with any other observer.

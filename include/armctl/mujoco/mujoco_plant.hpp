@@ -48,12 +48,12 @@ class MujocoPlant final : public sim::SteppedPlant {
   double step_size() const override { return model_->timestep(); }
   void Reset(const sim::Vector4d& x0) override;
   bool Step(const Eigen::Vector2d& u, sim::Vector4d* x, std::string* error) override;
-  void SetVelocityLimit(std::optional<double> limit) override { velocity_limit_ = limit; }
+  void SetVelocityLimit(std::optional<Eigen::Vector2d> limit) override { velocity_limit_ = limit; }
 
  private:
   std::shared_ptr<const MujocoModel> model_;
   void* data_ = nullptr;  // mjData*
-  std::optional<double> velocity_limit_;
+  std::optional<Eigen::Vector2d> velocity_limit_;
 };
 
 /// "2.2.2" etc.

@@ -120,9 +120,10 @@ Certificate LargestInvariantEllipsoid(const PolytopicLoop& loop, const lmi::LmiO
 /// level c P^-1 c' <= limit^2 for every bound.
 Certificate CheckEllipsoid(const PolytopicLoop& loop, const Eigen::MatrixXd& P, double level);
 
-/// The box and limits an arm's region must lie in: |x_k| <= box_k, |qdot_i| <= velocity_limit
+/// The box and limits an arm's region must lie in: |x_k| <= box_k, |qdot_i| <= velocity_limit_i
 /// when set.
-std::vector<Bound> StateBounds(const model::Vector4d& box, std::optional<double> velocity_limit);
+std::vector<Bound> StateBounds(const model::Vector4d& box,
+                               const std::optional<Eigen::Vector2d>& velocity_limit);
 
 /// The 64 vertex matrices of u = -K x on the arm over `box` (about upright). Order: exact-model
 /// rule i (fuzzy/ts_model.hpp's order) times gravity corner g = 2 * (s1 at max) + (s12 at max).
@@ -137,8 +138,8 @@ std::array<double, 4> GravityWeights(const model::Vector4d& box, const model::Ve
 /// What limits an arm's region besides its vertices.
 struct ArmLimits {
   model::Vector4d box{0.5, 0.5, 3.5, 3.5};
-  std::optional<Eigen::Vector2d> torque_limit;  ///< |u_j| <= limit_j, N m
-  std::optional<double> velocity_limit;         ///< rad/s
+  std::optional<Eigen::Vector2d> torque_limit;    ///< |u_j| <= limit_j, N m
+  std::optional<Eigen::Vector2d> velocity_limit;  ///< rad/s per joint
 };
 
 /// The certified region of u = -K x (a linear design about upright) by the LMIs above.

@@ -121,6 +121,17 @@ struct ObserverSpec {
   const char* type() const;
 };
 
+/// The [actuators] table: the arm's motors. Every [[simulation]] and the [sweep] run under these
+/// limits unless they give their own (a number, [joint 1, joint 2] or "none"), and so does every
+/// study, which runs its strategies under their simulations' limits.
+struct ActuatorSpec {
+  Eigen::Vector2d torque_limit = Eigen::Vector2d::Zero();  ///< N m per joint, > 0 (required)
+  std::optional<Eigen::Vector2d> velocity_limit;           ///< rad/s per joint, > 0
+  /// N m/s per joint, > 0: a digital controller's torque changes by at most rate T per sample.
+  std::optional<Eigen::Vector2d> rate_limit;
+  int line = 0;
+};
+
 /// A [[simulation]] table: one closed-loop run.
 struct SimulationSpec {
   std::string name;
@@ -229,6 +240,7 @@ struct Scenario {
   std::vector<ControllerSpec> controllers;           ///< [[controller]] tables, in file order
   std::vector<ObserverSpec> observers;               ///< [[observer]] tables, in file order
   std::vector<SimulationSpec> simulations;           ///< [[simulation]] tables, in file order
+  std::optional<ActuatorSpec> actuators;             ///< the [actuators] table
   std::optional<SweepSpec> sweep;                    ///< the [sweep] table
   std::optional<RoaSpec> roa;                        ///< the [roa] table
   std::optional<UncertaintySpec> uncertainty;        ///< the [uncertainty] table

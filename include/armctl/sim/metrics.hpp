@@ -5,9 +5,15 @@
 //
 // With the error e(t) = x(t) - target (target: the controller's operating point; for a
 // natural response, the final sample, as MATLAB's lsiminfo uses by default):
-// - settling time (lsiminfo's definition): the time after which |e(t)| stays within 2% of its
-//   peak max |e|, linearly interpolated between the last sample outside the band and the
-//   next; none when the last sample is still outside; 0 when e is identically 0.
+// - position settling time, the settling time an engineer means: the time after which every
+//   joint's |q_i(t) - q_i*| stays within its band, 2 % of the joint's initial error |e_i(0)| or
+//   an absolute position_band_floor (1e-3 rad) where that is larger (a start at or near the
+//   target), interpolated as below; none when a joint is still outside at the end. Velocities
+//   and torques are separate axes.
+// - settling time (lsiminfo's definition, what the thesis's figures show): the time after which
+//   |e(t)| stays within 2% of its peak max |e|, linearly interpolated between the last sample
+//   outside the band and the next; none when the last sample is still outside; 0 when e is
+//   identically 0. Of ||x - target|| (norm_settling_time) it mixes rad and rad/s.
 // - overshoot (positions only): how far q_i goes past the target on the side opposite to
 //   where it started, in % of the initial error |e_i(0)|; none when e_i(0) = 0.
 // - IAE = integral |e_i| dt, ISE = integral e_i^2 dt (trapezoidal rule).
@@ -35,6 +41,9 @@ struct StateMetrics {
 
 struct RunMetrics {
   std::array<StateMetrics, 4> states;
+  std::optional<double> position_settling_time;                      ///< s, both joints
+  Eigen::Vector2d position_band = Eigen::Vector2d::Zero();           ///< rad, per joint
+  Eigen::Vector2d final_position_error = Eigen::Vector2d::Zero();    ///< q(t_end) - q*, rad
   std::optional<double> norm_settling_time;                          ///< of ||x - target||
   double control_energy = 0.0;                                       ///< N^2 m^2 s
   Eigen::Vector2d peak_torque = Eigen::Vector2d::Zero();             ///< N m
@@ -49,12 +58,19 @@ struct RunMetrics {
 
 struct MetricsOptions {
   double settling_band = 0.02;                  ///< fraction of the peak error
+  double position_band = 0.02;                  ///< fraction of each joint's initial error
+  double position_band_floor = 1e-3;            ///< rad: the band of a start near the target
   std::optional<model::Vector4d> validity_box;  ///< |x_i| <= box_i where a model holds
 };
 
 /// Settling time of a sampled error signal (lsiminfo's definition, see above).
 std::optional<double> SettlingTime(const Eigen::Ref<const Eigen::VectorXd>& t,
                                    const Eigen::Ref<const Eigen::VectorXd>& error, double band);
+
+/// The time after which |error| stays within `limit` (> 0), interpolated between the last
+/// sample outside and the next; t(0) when no sample is outside, none when the last one is.
+std::optional<double> TimeWithin(const Eigen::Ref<const Eigen::VectorXd>& t,
+                                 const Eigen::Ref<const Eigen::VectorXd>& error, double limit);
 
 /// The integral of ||x - target|| over the run, by the trapezoidal rule on its output grid
 /// (rad s; the sweep ranks the runs that do not settle by it).

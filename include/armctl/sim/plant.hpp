@@ -44,11 +44,11 @@ class SteppedPlant {
   virtual void Reset(const Vector4d& x0) = 0;
   /// Advances one step with u held; false (with *error) when the engine fails.
   virtual bool Step(const Eigen::Vector2d& u, Vector4d* x, std::string* error) = 0;
-  /// The velocity limit for the steps that follow (nullopt: none). A joint at +-limit whose
-  /// free acceleration pushes outward is held there (zero acceleration), as the ODE plants'
+  /// The velocity limit per joint for the steps that follow (nullopt: none). A joint at +-limit
+  /// whose free acceleration pushes outward is held there (zero acceleration), as the ODE plants'
   /// saturated integrator holds it; a velocity crossing the limit within a step ends the step
   /// at the limit.
-  virtual void SetVelocityLimit(std::optional<double> limit) = 0;
+  virtual void SetVelocityLimit(std::optional<Eigen::Vector2d> limit) = 0;
 };
 
 /// The plant of a closed loop: one of the two kinds (a stepped plant has state, so it is

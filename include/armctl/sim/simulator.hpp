@@ -28,13 +28,16 @@ struct SimulationOptions {
   double t_end = 2.0;       ///< s, > 0
   double output_dt = 1e-3;  ///< s, uniform output grid
   Integrator integrator = Integrator::kDopri5;
-  double rel_tol = 1e-8;                        ///< dopri5
-  double abs_tol = 1e-10;                       ///< dopri5
-  double max_step = 0.0;                        ///< s, dopri5; 0 means no limit
-  double dt = 1e-4;                             ///< s, rk4 step; output_dt must be a multiple of it
-  std::optional<double> velocity_limit;         ///< rad/s, both joints: saturated integrator
-  std::optional<Eigen::Vector2d> torque_limit;  ///< N m per joint: |u_i| <= limit_i
-  double state_bound = 1e6;                     ///< |x_i| beyond this ends the run as diverged
+  double rel_tol = 1e-8;   ///< dopri5
+  double abs_tol = 1e-10;  ///< dopri5
+  double max_step = 0.0;   ///< s, dopri5; 0 means no limit
+  double dt = 1e-4;        ///< s, rk4 step; output_dt must be a multiple of it
+  std::optional<Eigen::Vector2d> velocity_limit;  ///< rad/s per joint: saturated integrator
+  std::optional<Eigen::Vector2d> torque_limit;    ///< N m per joint: |u_i| <= limit_i
+  /// N m/s per joint: a digital controller's torque changes by at most rate_i T from one sample
+  /// to the next (from 0 before the first); needs `sampling`.
+  std::optional<Eigen::Vector2d> rate_limit;
+  double state_bound = 1e6;  ///< |x_i| beyond this ends the run as diverged
   long max_steps = 5'000'000;
   /// A digital controller (sampling.hpp): the controller and observer act at the sample
   /// instants and the torque is held. nullopt: a continuous loop.

@@ -66,7 +66,9 @@ bool RunSucceeded(const SimulationRun& run);
 /// The run's outcome: kNoDesign when it was skipped, else the simulator's status.
 RunStatus StatusOf(const SimulationRun& run);
 
-/// The run's status for people: "ok", "ok, left TS box at 0.3 s", "diverged", "no design".
+/// The run's status for people: "ok", "ok, left TS box at 0.3 s", "ok, ends 1.57 rad off" (a
+/// controlled run whose joints have not settled on their target by the end), "diverged",
+/// "no design".
 std::string StatusText(const SimulationRun& run);
 
 /// The run's CSV: header t,q1,q2,dq1,dq2,u1,u2 (then qh1,qh2,dqh1,dqh2 with an observer), one
