@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "armctl/codegen/c_export.hpp"
+#include "armctl/fuzzy/sampled_pdc.hpp"
 #include "armctl/io/output_folder.hpp"
+#include "armctl/study/sampling.hpp"
 #include "cli_common.hpp"
 
 namespace armctl::cli {
@@ -63,6 +65,57 @@ UnitDesigns DesignUnits(const scenario::Scenario& s,
   return designs;
 }
 
+// A unit's period against its strategy's largest stable (or certified) period T*
+// (study::AnalyseStability, what `armctl sampling` reports): refused above it (exit 3), a warning
+// within 20 % of it, a warning when the strategy has no T* to check against.
+void CheckPeriod(const codegen::ExportUnit& unit, const study::ControllerDesign& controller,
+                 const study::ObserverDesign* observer) {
+  const double T = unit.sample_time;
+  // A continuous PDC alone: its vertex LMIs at T and at 1.25 T (two solves, not the search for
+  // T* that `armctl sampling` makes).
+  if (const study::FuzzyDesignOn* f = controller.pdc();
+      f != nullptr && observer == nullptr && !controller.sample_time) {
+    const auto certified = [&](double period) {
+      return fuzzy::CertifySampledPdc(*f->ts_model, f->fuzzy.F, period, study::FuzzyLmiOptions())
+          .ok();
+    };
+    if (!certified(T)) {
+      throw NumericalRefusal(fmt::format(
+          "unit '{}': at T = {:g} s the discrete vertex LMIs do not certify the PDC (armctl "
+          "sampling gives its largest certified period); export it at a shorter --sample-time",
+          unit.name, T));
+    }
+    if (!certified(1.25 * T)) {
+      fmt::print(stderr,
+                 "warning: unit '{}': T = {:g} s is within 20 % of its largest certified "
+                 "period\n",
+                 unit.name, T);
+    }
+    return;
+  }
+  const study::SamplingEntry e = study::AnalyseStability(controller, observer);
+  if (e.design_sample_time) return;  // a direct discrete design: PlanExport runs it at its own
+  if (!e.analysis) {
+    fmt::print(stderr, "warning: unit '{}': its period is not checked: {}\n", unit.name,
+               e.skipped.value_or("no analysis"));
+    return;
+  }
+  const std::optional<double>& t_star = e.analysis->max_stable_sample_time;
+  if (!t_star || T > *t_star) {
+    throw NumericalRefusal(fmt::format(
+        "unit '{}': at T = {:g} s its sampled loop is unstable: T* = {} ({}); export it at a "
+        "shorter --sample-time",
+        unit.name, T, t_star ? fmt::format("{:.4g} s", *t_star) : "none in the periods scanned",
+        e.analysis->method));
+  }
+  if (!e.analysis->stable_over_scan && T > 0.8 * *t_star) {
+    fmt::print(stderr,
+               "warning: unit '{}': T = {:g} s is within 20 % of its largest stable period "
+               "T* = {:.4g} s\n",
+               unit.name, T, *t_star);
+  }
+}
+
 int RunExport(const GlobalOptions& global, const ExportArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   const std::vector<codegen::ExportUnit> units = [&] {
@@ -74,6 +127,10 @@ int RunExport(const GlobalOptions& global, const ExportArgs& args) {
   }();
   io::OutputFolder folder(args.out, "export");  // checked and staged before any design
   const UnitDesigns designs = DesignUnits(s, units);
+  for (const auto& unit : units) {  // every unit checked before any file is written
+    CheckPeriod(unit, designs.controllers.at(unit.controller),
+                unit.observer ? &designs.observers.at(*unit.observer) : nullptr);
+  }
   const codegen::Provenance provenance = ProvenanceOf(global);
   nlohmann::json listed = nlohmann::json::object();
   std::string text;

@@ -71,7 +71,10 @@ void RegisterSamplingCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<SamplingArgs>();
   CLI::App* sampling = app.add_subcommand(
       "sampling", "the largest stable sample period of each controller (and observer pair)");
-  sampling->add_option("--only", args->only, "analyse only these controllers (repeatable)");
+  sampling->add_option(
+      "--only", args->only,
+      "analyse only these controllers (each with its pairs) or pairs, as controller+observer "
+      "(repeatable)");
   sampling->add_option("--delay", args->delay,
                        "s: every torque applies this long after its sample (default 0)");
   sampling->add_flag("--json", args->json, "one JSON object on stdout");

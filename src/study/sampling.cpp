@@ -34,18 +34,11 @@ constexpr double kShortestFuzzyPeriod = 1e-4;
 constexpr int kFuzzyScanPoints = 10;
 constexpr double kFuzzyTolerance = 1e-3;
 
-// The entries asked for: every selected controller, then each pair a simulation runs.
+// The entries asked for: every selected controller, then each pair a simulation runs. `only`
+// names a controller (its entry and its pairs) or a pair as the entries name it ("c+o").
 std::vector<SamplingEntry> Entries(const scenario::Scenario& s, const SamplingOptions& o) {
-  for (const auto& name : o.only) {
-    if (s.FindController(name) == nullptr) {
-      throw std::invalid_argument(fmt::format("no controller named '{}'", name));
-    }
-  }
-  std::vector<SamplingEntry> entries;
+  std::vector<SamplingEntry> all;
   for (const scenario::ControllerSpec& c : s.controllers) {
-    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), c.name) == o.only.end()) {
-      continue;
-    }
     const auto entry = [&](std::string name, std::optional<std::string> observer) {
       SamplingEntry e;
       e.name = std::move(name);
@@ -53,14 +46,33 @@ std::vector<SamplingEntry> Entries(const scenario::Scenario& s, const SamplingOp
       e.observer = std::move(observer);
       return e;
     };
-    entries.push_back(entry(c.name, std::nullopt));
+    all.push_back(entry(c.name, std::nullopt));
     std::vector<std::string> observers;
     for (const scenario::SimulationSpec& sim : s.simulations) {
       if (sim.controller == c.name && sim.observer &&
           std::find(observers.begin(), observers.end(), *sim.observer) == observers.end()) {
         observers.push_back(*sim.observer);
-        entries.push_back(entry(StrategyName(c.name, sim.observer), *sim.observer));
+        all.push_back(entry(StrategyName(c.name, sim.observer), *sim.observer));
       }
+    }
+  }
+  const auto named = [](const std::vector<std::string>& names, const std::string& name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  for (const auto& name : o.only) {
+    if (std::none_of(all.begin(), all.end(), [&](const SamplingEntry& e) {
+          return e.controller == name || e.name == name;
+        })) {
+      throw std::invalid_argument(fmt::format(
+          "no controller or controller+observer pair named '{}' (the pairs are those the "
+          "simulations run)",
+          name));
+    }
+  }
+  std::vector<SamplingEntry> entries;
+  for (SamplingEntry& e : all) {
+    if (o.only.empty() || named(o.only, e.controller) || named(o.only, e.name)) {
+      entries.push_back(std::move(e));
     }
   }
   return entries;
@@ -128,20 +140,23 @@ linear::MaxSampleTime AtDesignPeriod(double T, bool stable, const char* what) {
   return a;
 }
 
-// The stability analysis of an entry: the spectral radius of a linear controller (with its
+// The stability analysis of a loop: the spectral radius of a linear controller (with its
 // observer's gain), the vertex LMIs of a TS-PDC.
-void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {
-  const ControllerDesign* c = designs.FindController(e->controller);
-  const ObserverDesign* obs = e->observer ? designs.FindObserver(*e->observer) : nullptr;
-  if (const auto why = MissingDesign(designs, e->controller, e->observer)) {
-    e->skipped = *why;
-    return;
-  }
+void AnalyseLoop(const ControllerDesign* c, const ObserverDesign* obs, std::optional<double> delay,
+                 SamplingEntry* e) {
   e->design_sample_time = DesignPeriod(*c, obs);
   const std::optional<double>& T = e->design_sample_time;
   // A polytopic gain set: its vertex LMIs; a linear gain (the law's own, or its
   // linearisation): the sampled loop's spectral radius.
   if (const FuzzyDesignOn* f = c->pdc()) {
+    // The vertex LMIs certify the PDC's state-feedback loop: a pair's T* would ignore its
+    // observer, so a pair has none (the controller's own entry has the PDC's).
+    if (obs != nullptr) {
+      e->skipped =
+          "a PDC with an observer: the vertex LMIs certify the state-feedback loop alone, so the "
+          "pair has no T* (see the controller's own entry)";
+      return;
+    }
     if (!T) {
       AnalysePdc(*f, e);
       return;
@@ -171,14 +186,24 @@ void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* 
     if (obs->sample_time) loop.discrete_observer = obs->form;
   }
   if (T) {
-    const double delay = std::min(o.delay.value_or(0.0), *T);
-    const double radius = linear::SampledSpectralRadius(loop, *T, delay);
+    const double held = std::min(delay.value_or(0.0), *T);
+    const double radius = linear::SampledSpectralRadius(loop, *T, held);
     e->analysis = AtDesignPeriod(*T, radius < 1.0, "the spectral radius of the exact sampled loop");
     e->analysis->scan = {{*T, radius}};
     return;
   }
   e->analysis =
-      linear::FindMaxStableSampleTime(loop, kShortestPeriod, kLongestPeriod, kScanPoints, o.delay);
+      linear::FindMaxStableSampleTime(loop, kShortestPeriod, kLongestPeriod, kScanPoints, delay);
+}
+
+// The stability analysis of an entry, once its designs are known to exist.
+void Analyse(const DesignSet& designs, const SamplingOptions& o, SamplingEntry* e) {
+  if (const auto why = MissingDesign(designs, e->controller, e->observer)) {
+    e->skipped = *why;
+    return;
+  }
+  AnalyseLoop(designs.FindController(e->controller),
+              e->observer ? designs.FindObserver(*e->observer) : nullptr, o.delay, e);
 }
 
 // The simulation the degradation is measured on, moved to the nonlinear plant.
@@ -318,29 +343,7 @@ void RequireDelay(const SamplingOptions& o) {
 void AnalyseEntries(const scenario::Scenario& s, const SamplingOptions& o, const DesignSet& designs,
                     std::vector<SamplingEntry>* entries_out) {
   std::vector<SamplingEntry>& entries = *entries_out;
-  // A TS-PDC's certificate does not involve its observer: solved once per controller, on the
-  // entry without observer (listed first), and copied to its pairs, unless a discrete observer
-  // fixes the pair's period.
-  const auto shares_certificate = [&](const SamplingEntry& e) {
-    const ControllerDesign* c = designs.FindController(e.controller);
-    const ObserverDesign* obs = e.observer ? designs.FindObserver(*e.observer) : nullptr;
-    return obs != nullptr && c != nullptr && c->ok() && c->pdc() != nullptr &&
-           DesignPeriod(*c, obs) == c->sample_time;
-  };
-  ParallelFor(entries.size(), o.threads, [&](size_t i) {
-    if (!shares_certificate(entries[i])) Analyse(designs, o, &entries[i]);
-  });
-  for (SamplingEntry& e : entries) {
-    if (!shares_certificate(e)) continue;
-    const auto own = std::find_if(entries.begin(), entries.end(), [&](const SamplingEntry& x) {
-      return x.controller == e.controller && !x.observer;
-    });
-    e.analysis = own->analysis;
-    e.certified_scan = own->certified_scan;
-    e.skipped = own->skipped;
-    e.design_sample_time = own->design_sample_time;
-    if (e.analysis) e.analysis->method += "; the observer is not part of the certificate";
-  }
+  ParallelFor(entries.size(), o.threads, [&](size_t i) { Analyse(designs, o, &entries[i]); });
   ParallelFor(entries.size(), o.threads,
               [&](size_t i) { MeasureDegradation(s, designs, o, &entries[i]); });
 }
@@ -362,6 +365,18 @@ std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const Sa
   std::vector<SamplingEntry> entries = Entries(s, o);
   AnalyseEntries(s, o, designs, &entries);
   return entries;
+}
+
+SamplingEntry AnalyseStability(const ControllerDesign& controller, const ObserverDesign* observer,
+                               std::optional<double> delay) {
+  ARMCTL_DEMAND(controller.ok() && (observer == nullptr || observer->ok()),
+                "AnalyseStability: a design failed");
+  SamplingEntry e;
+  e.controller = controller.name;
+  if (observer != nullptr) e.observer = observer->name;
+  e.name = StrategyName(controller.name, e.observer);
+  AnalyseLoop(&controller, observer, delay, &e);
+  return e;
 }
 
 }  // namespace armctl::study

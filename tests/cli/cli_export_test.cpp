@@ -108,5 +108,32 @@ TEST(CliExportTest, BadInputIsOneLineExitTwoAndNothingWritten) {
   std::filesystem::remove_all(dir);
 }
 
+// A continuous design exported at a period its sampled loop is unstable at is refused (exit 3,
+// one line naming T*, nothing written); within 20 % of T* it is written with a warning. T* is
+// what `armctl sampling` reports for the same controller.
+TEST(CliExportTest, APeriodAboveTheLoopsLargestStableOneIsRefused) {
+  const auto dir = testing::MakeTempDir("cli-export-tstar");
+  const auto sampling = RunCliArgs({"sampling", "--json", "--only", "lqr1"}, dir);
+  ASSERT_EQ(sampling.exit_code, 0) << sampling.err;
+  const double t_star =
+      nlohmann::json::parse(sampling.out)["sampling"]["lqr1"]["max_stable_sample_time"];
+  const auto above = RunCliArgs(
+      {"export", "--only", "lqr1", "--out", "c", "--sample-time", fmt::format("{}", 1.05 * t_star)},
+      dir);
+  EXPECT_EQ(above.exit_code, 3) << above.err;
+  EXPECT_NE(above.err.find("unit 'lqr1'"), std::string::npos) << above.err;
+  EXPECT_NE(above.err.find(fmt::format("T* = {:.4g} s", t_star)), std::string::npos) << above.err;
+  EXPECT_EQ(testing::CountLines(above.err), 1) << above.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "c"));
+  const auto near = RunCliArgs(
+      {"export", "--only", "lqr1", "--out", "c", "--sample-time", fmt::format("{}", 0.9 * t_star)},
+      dir);
+  EXPECT_EQ(near.exit_code, 0) << near.err;
+  EXPECT_NE(near.err.find("within 20 % of its largest stable period"), std::string::npos)
+      << near.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "c/lqr1.c"));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace armctl

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "support/test_support.hpp"
 
@@ -47,6 +48,25 @@ TEST(CliSamplingTest, JsonContractOnTheThesis) {
   for (const auto& point : all["ts"]["scan"]) {
     EXPECT_EQ(point[1].get<bool>(), point[0].get<double>() <= ts_limit) << point.dump();
   }
+}
+
+// --only takes the pair names the analysis prints; a PDC with its fuzzy observer has no T*
+// (its vertex LMIs certify the state-feedback loop alone), with the reason, while the PDC's
+// own entry keeps its certified period.
+TEST(CliSamplingTest, PairsByNameAndNoPairTStarThatIgnoresItsObserver) {
+  const auto r = RunCli("sampling --json --only lqr1+obs --only ts+tso");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json all = nlohmann::json::parse(r.out)["sampling"];
+  std::set<std::string> names;
+  for (const auto& [name, entry] : all.items()) names.insert(name);
+  EXPECT_EQ(names, (std::set<std::string>{"lqr1+obs", "ts+tso"}));
+  EXPECT_GT(all["lqr1+obs"]["max_stable_sample_time"].get<double>(), 0.0);
+  EXPECT_TRUE(all["ts+tso"]["max_stable_sample_time"].is_null());
+  EXPECT_NE(all["ts+tso"]["method"].get<std::string>().find("observer"), std::string::npos)
+      << all["ts+tso"].dump();
+  const auto ts = nlohmann::json::parse(RunCli("sampling --json --only ts").out)["sampling"];
+  EXPECT_GT(ts["ts"]["max_stable_sample_time"].get<double>(), 0.0);
+  EXPECT_TRUE(ts["ts+tso"]["max_stable_sample_time"].is_null());
 }
 
 // With a delay, T* moves (for pp1's fast poles it grows: the delay's phase happens to help at

@@ -41,9 +41,10 @@ struct SamplingEntry {
 };
 
 struct SamplingOptions {
-  std::vector<std::string> only;  ///< controller names; empty: all
-  std::optional<double> delay;    ///< s: a fixed delay of every torque (default: none)
-  unsigned threads = 0;           ///< 0: all cores
+  /// Controller names (each with its pairs) or pair names "controller+observer"; empty: all.
+  std::vector<std::string> only;
+  std::optional<double> delay;  ///< s: a fixed delay of every torque (default: none)
+  unsigned threads = 0;         ///< 0: all cores
 };
 
 /// One run sampled at one period (or continuous).
@@ -74,10 +75,17 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& scenario,
 
 /// The analysis of every selected controller, in scenario order, each followed by its pairs.
 /// The controllers and observers of the entries are designed (into `designs`); a pair with a
-/// TS-fuzzy observer is analysed as its controller's state-feedback loop, saying so.
+/// TS-fuzzy observer, or a PDC with any observer, has no T* (`skipped` says why: no analysis of
+/// the pair exists here, and the state-feedback loop's would ignore the observer).
 /// @throws std::invalid_argument for an unknown name in `only` or a delay out of [0, 1) s.
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& scenario,
                                            const SamplingOptions& options, DesignSet* designs);
+
+/// The stability analysis alone of one strategy (a controller, with its observer or not): the
+/// entry AnalyseSampling gives it, without the simulated degradation. What `armctl export`
+/// checks a unit's period against.
+SamplingEntry AnalyseStability(const ControllerDesign& controller, const ObserverDesign* observer,
+                               std::optional<double> delay = std::nullopt);
 
 /// The same from designs already made (DesignAll of the scenario).
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& scenario,
