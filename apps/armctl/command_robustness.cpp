@@ -83,7 +83,7 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
     std::string text = fmt::format(
         "{} arms sampled ({}, seed {}) over {}; each simulation's controllers and observers "
         "designed on the nominal arm. Succeeded: settled within t_end and ended within 2 % of "
-        "the initial error. Metrics: median / p95 / max\n",
+        "the initial error. Metrics: median / p95 / max over the arms that succeeded\n",
         study.samples, scenario::ToString(study.spec->distribution), study.seed,
         fmt::join(
             [&] {

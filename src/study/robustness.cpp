@@ -271,9 +271,13 @@ void Reduce(RobustnessEntry* e) {
   std::vector<double> settling, iae, peak;
   for (const RobustnessSample& s : e->samples) {
     e->succeeded += s.success;
-    if (s.settling_time) settling.push_back(*s.settling_time);
-    if (s.iae) iae.push_back(*s.iae);
-    if (s.peak_torque) peak.push_back(*s.peak_torque);
+    // The statistics are of the arms that succeeded: a run that settled late on an arm where
+    // it never converged says nothing of how the strategy performs where it works.
+    if (s.success) {
+      if (s.settling_time) settling.push_back(*s.settling_time);
+      if (s.iae) iae.push_back(*s.iae);
+      if (s.peak_torque) peak.push_back(*s.peak_torque);
+    }
     if (e->worst < 0 || Badness(s) > Badness(e->samples[static_cast<size_t>(e->worst)])) {
       e->worst = s.index;
     }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -125,20 +126,38 @@ TEST(CliRobustnessTest, JsonAndCsvContract) {
   ASSERT_EQ(rows.size(), 120u);
   // The same arm for sample i in every simulation; the distribution and reduction agree with
   // the rows.
-  int succeeded = 0;
-  double max_settling = 0.0;
   for (size_t i = 0; i < 60; ++i) {
     EXPECT_EQ(rows[i]["m1"], rows[60 + i]["m1"]);
     EXPECT_EQ(rows[i]["payload"], rows[60 + i]["payload"]);
     EXPECT_GE(std::stod(rows[i]["m1"]), 23.902 * 0.9 - 1e-12);
     EXPECT_LE(std::stod(rows[i]["payload"]), 2.0);
-    succeeded += rows[i]["success"] == "1";
-    if (!rows[i]["settling_time"].empty()) {
-      max_settling = std::max(max_settling, std::stod(rows[i]["settling_time"]));
+  }
+  // Each simulation's statistics are those of its successful rows (nearest rank), and no
+  // failed row counts.
+  for (const auto& [first, name] :
+       {std::pair<size_t, const char*>{0, "pp1_run"}, {60, "lqr_run"}}) {
+    int succeeded = 0;
+    std::map<std::string, std::vector<double>> values;
+    for (size_t i = first; i < first + 60; ++i) {
+      EXPECT_EQ(rows[i]["simulation"], name);
+      if (rows[i]["success"] != "1") continue;
+      ++succeeded;
+      for (const char* metric : {"settling_time", "iae", "peak_torque"}) {
+        values[metric].push_back(std::stod(rows[i][metric]));
+      }
+    }
+    EXPECT_EQ(succeeded, all[name]["succeeded"].get<int>()) << name;
+    for (auto& [metric, v] : values) {
+      std::sort(v.begin(), v.end());
+      const auto rank = [&](double p) {
+        return v[static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1];
+      };
+      const nlohmann::json& m = all[name]["metrics"][metric];
+      EXPECT_EQ(m["median"].get<double>(), rank(0.5)) << name << " " << metric;
+      EXPECT_EQ(m["p95"].get<double>(), rank(0.95)) << name << " " << metric;
+      EXPECT_EQ(m["max"].get<double>(), v.back()) << name << " " << metric;
     }
   }
-  EXPECT_EQ(succeeded, all["pp1_run"]["succeeded"].get<int>());
-  EXPECT_EQ(max_settling, all["pp1_run"]["metrics"]["settling_time"]["max"].get<double>());
   std::filesystem::remove_all(dir);
 }
 

@@ -86,7 +86,8 @@ struct RobustnessSample {
   std::optional<double> final_error_norm;  ///< ||x(t_end) - target|| (finished runs)
 };
 
-/// Median, 95th percentile (nearest rank) and maximum of a metric over the runs that have it.
+/// Median, 95th percentile (nearest rank) and maximum of a metric over the arms that succeeded
+/// (RobustnessSample::success); `count` of them.
 struct MetricSummary {
   int count = 0;
   double median = 0.0, p95 = 0.0, max = 0.0;
