@@ -27,7 +27,7 @@ std::vector<std::vector<std::string>> ScoreRows(const Verdict& v) {
       row.push_back(FormatValue(s.values[k]) + (best ? " (best)" : ""));
     }
     row.push_back(fmt::format("{} of {}", s.settled_starts, v.initial_states.size()));
-    row.push_back(s.pareto ? "yes" : "no");
+    row.push_back(s.excluded ? "not compared" : s.pareto ? "yes" : "no");
     rows.push_back(std::move(row));
   }
   return rows;
@@ -73,9 +73,13 @@ void AddComparison(Document& doc, const Verdict& v,
       "scenario's own runs start each strategy where its figure does, which does not compare "
       "them. The other axes come from the studies of the sections below; an axis the scenario "
       "did not compute is absent, and '-' marks a strategy a study did not cover. "
-      "Pareto-optimal: no other strategy is at least as good on every compared axis and better "
-      "on one (values within 1e-9 relative are ties); wall times are shown but not compared, "
-      "since they change from run to run.",
+      "Only the strategies that work compete: one that does not settle from a common start, "
+      "leaves its model's box, reaches its torque limit, or is started outside the box its "
+      "model holds in ('outside its model', not a failure of the others) is listed with the "
+      "reason and left out of the best and the Pareto set. Pareto-optimal: no other working "
+      "strategy is at least as good on every compared axis and better on one (values within "
+      "1e-9 relative are ties); wall times are shown but not compared, since they change from "
+      "run to run.",
       v.strategies.size(), v.initial_states.size(), v.initial_states.size() == 1 ? "" : "s",
       fmt::join(starts, ", "), v.t_end));
   std::vector<std::vector<std::string>> axes;

@@ -375,7 +375,9 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
   Figure f;
   f.name = "pareto";
   f.data_file = "pareto.dat";
-  f.data = "# strategy settling_time[s] peak_torque[N_m] point_size pareto(1/0)\n";
+  f.data =
+      "# strategy settling_time[s] peak_torque[N_m] point_size class(1 Pareto-optimal, 0 "
+      "dominated, 2 not compared)\n";
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double x_lo = kInf, x_hi = -kInf, y_lo = kInf, y_hi = -kInf;
   std::vector<std::string> unplaced;
@@ -389,7 +391,10 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
     // Area proportional to the measure: the point size (a length) goes with its square root.
     const double size =
         size_axis ? 0.8 + 3.2 * std::sqrt(s.values[*size_axis].value_or(0.0) / largest) : 1.8;
-    f.data += fmt::format("\"{}\" {} {} {} {}\n", s.strategy.name, *x, *y, size, s.pareto ? 1 : 0);
+    f.data += fmt::format("\"{}\" {} {} {} {}\n", s.strategy.name, *x, *y, size,
+                          s.excluded ? 2
+                          : s.pareto ? 1
+                                     : 0);
     x_lo = std::min(x_lo, *x), x_hi = std::max(x_hi, *x);
     y_lo = std::min(y_lo, *y), y_hi = std::max(y_hi, *y);
   }
@@ -397,7 +402,8 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
   f.caption = fmt::format(
       "Trade-off of the strategies from the common initial states: settling time against peak "
       "torque (the worst over the initial states; an axis spanning more than a decade is "
-      "logarithmic), {}{}; filled: Pareto-optimal{}",
+      "logarithmic), {}{}; filled: Pareto-optimal; crosses: not compared (the comparison says "
+      "why){}",
       size_name, size_axis ? " (smallest: none)" : "",
       unplaced.empty()
           ? std::string()
@@ -414,15 +420,17 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
     return fmt::format("set logscale {0}\nset {0}range [{1}:{2}]\n", name, std::pow(10.0, a - pad),
                        std::pow(10.0, b + pad));
   };
-  f.script =
-      Head(f.name, f.data_file, {"Strategies: settling time against peak torque", size_name},
-           "settling time of ||x|| [s] (worst over the common initial states)", "peak |u| [N m]");
+  f.script = Head(f.name, f.data_file, {"Strategies: settling time against peak torque", size_name},
+                  "settling time of the joint positions [s] (worst over the common initial states)",
+                  "peak |u| [N m]");
   f.script += fmt::format(
       "{}{}set key outside right top\n"
       "plot '{}' u ($5 == 1 ? $2 : NaN):3:4 w p pt 7 ps variable lc rgb '#1f5fbf' "
       "t 'Pareto-optimal', \\\n"
       "     '' u ($5 == 0 ? $2 : NaN):3:4 w p pt 6 ps variable lw 2 lc rgb '#888888' "
       "t 'dominated', \\\n"
+      "     '' u ($5 == 2 ? $2 : NaN):3 w p pt 2 ps 1.5 lw 2 lc rgb '#c05a00' "
+      "t 'not compared', \\\n"
       "     '' u 2:3:1 w labels offset char 1.2, char 0.8 left notitle\n",
       axis("x", x_lo, x_hi), axis("y", y_lo, y_hi), f.data_file);
   f.script += Tail(f.name);

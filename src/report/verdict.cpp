@@ -57,11 +57,11 @@ void AddRunAxes(const study::CommonStartRuns& st, std::vector<Candidate>* out) {
       fmt::format("the largest over the {} common initial state{} (nonlinear model, {:g} s)",
                   starts, starts == 1 ? "" : "s", st.t_end);
   out->push_back({{"settling_time", "performance", "settling time", "s",
-                   "time for ||x - x*|| to stay within 2 % of its peak (lsiminfo), counted only "
-                   "when the run also ends within 2 % of its initial error; " +
+                   "time for both joint positions to stay within 2 % of their initial errors "
+                   "(at least 1e-3 rad; sim/metrics.hpp: position settling time); " +
                        over + "; a run that does not settle counts as infinitely slow"},
                   worst([](const study::SimulationRun& r) {
-                    return study::RunSucceeded(r) ? *r.metrics->norm_settling_time : kInf;
+                    return r.metrics->position_settling_time.value_or(kInf);
                   })});
   out->push_back({{"iae", "performance", "IAE", "rad s",
                    "integral of |q1| + |q2| (their errors from the operating point); " + over},
@@ -231,13 +231,15 @@ std::vector<size_t> BestOn(const Verdict& v, size_t axis) {
   std::optional<double> best;
   for (const auto& s : v.strategies) {
     const auto& x = s.values[axis];
-    if (x && std::isfinite(*x) && (!best || Better(v.axes[axis], *x, *best))) best = x;
+    if (!s.excluded && x && std::isfinite(*x) && (!best || Better(v.axes[axis], *x, *best))) {
+      best = x;
+    }
   }
   std::vector<size_t> out;
   if (!best) return out;
   for (size_t i = 0; i < v.strategies.size(); ++i) {
     const auto& x = v.strategies[i].values[axis];
-    if (x && Tie(*x, *best)) out.push_back(i);
+    if (!v.strategies[i].excluded && x && Tie(*x, *best)) out.push_back(i);
   }
   return out;
 }
@@ -255,16 +257,82 @@ bool Dominates(const Verdict& v, const StrategyScore& a, const StrategyScore& b)
   return better_somewhere;
 }
 
+// Over the working strategies: an excluded one neither dominates nor is in the set.
 void MarkPareto(Verdict* v) {
   for (size_t i = 0; i < v->strategies.size(); ++i) {
     StrategyScore& s = v->strategies[i];
+    if (s.excluded) continue;
     const bool scored =
         std::any_of(s.values.begin(), s.values.end(), [](const auto& x) { return x.has_value(); });
     for (size_t j = 0; j < v->strategies.size(); ++j) {
-      if (j != i && Dominates(*v, v->strategies[j], s)) s.dominated_by.push_back(j);
+      if (j != i && !v->strategies[j].excluded && Dominates(*v, v->strategies[j], s)) {
+        s.dominated_by.push_back(j);
+      }
     }
     s.pareto = scored && s.dominated_by.empty();
   }
+}
+
+// --- Stage 1b: which strategies work. --------------------------------------------------------
+
+std::string StartText(const model::Vector4d& x0) {
+  return fmt::format("[{:.3g}, {:.3g}, {:.3g}, {:.3g}]", x0(0), x0(1), x0(2), x0(3));
+}
+
+// Why strategy i does not compete, from its common runs: the first reason over the starts, in
+// this order: a start outside its model's box, a run that leaves it, that does not settle, or
+// that reaches its torque limit. A strategy whose design failed is not scored, not excluded.
+std::optional<std::string> Exclusion(const VerdictInputs& in, size_t i) {
+  const study::CommonStartRuns& st = *in.starts;
+  const study::Strategy& strategy = st.strategies[i];
+  std::optional<model::Vector4d> box;
+  if (in.designs != nullptr) {
+    const study::ControllerDesign* c = in.designs->FindController(strategy.controller);
+    if (c != nullptr && c->ok()) box = c->validity_box();
+  }
+  std::vector<std::string> outside, leaves, unsettled, saturated;
+  for (size_t k = 0; k < st.initial_states.size(); ++k) {
+    const study::SimulationRun& run = st.At(i, k);
+    if (run.skipped) return std::nullopt;
+    const model::Vector4d& x0 = st.initial_states[k];
+    if (box && (x0.cwiseAbs().array() > box->array()).any()) {
+      outside.push_back(StartText(x0));
+      continue;
+    }
+    if (!study::Finished(run) || !run.metrics) {
+      unsettled.push_back(StartText(x0) + " (the run did not finish)");
+      continue;
+    }
+    const sim::RunMetrics& m = *run.metrics;
+    if (m.left_box_time) {
+      leaves.push_back(fmt::format("{} at {:.3g} s", StartText(x0), *m.left_box_time));
+    }
+    if (!m.position_settling_time) {
+      unsettled.push_back(fmt::format("{} (ends {:.3g} rad off)", StartText(x0),
+                                      m.final_position_error.cwiseAbs().maxCoeff()));
+    }
+    if (const auto& limit = run.spec->options.torque_limit) {
+      for (int j = 0; j < 2; ++j) {
+        if (m.peak_torque(j) >= (*limit)(j) * (1.0 - 1e-9)) {
+          saturated.push_back(
+              fmt::format("joint {} at {:g} N m from {}", j + 1, (*limit)(j), StartText(x0)));
+        }
+      }
+    }
+  }
+  const auto join = [](const std::vector<std::string>& v) {
+    return fmt::format("{}", fmt::join(v, ", "));
+  };
+  if (!outside.empty()) {
+    return fmt::format(
+        "outside its model: the common start {} lies outside its TS box "
+        "|x| <= [{:g}, {:g}, {:g}, {:g}]",
+        join(outside), (*box)(0), (*box)(1), (*box)(2), (*box)(3));
+  }
+  if (!leaves.empty()) return "leaves its TS box from " + join(leaves);
+  if (!unsettled.empty()) return "does not settle from " + join(unsettled);
+  if (!saturated.empty()) return "reaches its torque limit: " + join(saturated);
+  return std::nullopt;
 }
 
 // --- Stage 4: a sentence per strategy. -------------------------------------------------------
@@ -276,6 +344,10 @@ std::string WithUnit(const Axis& a, double x) {
 
 std::string Summarise(const Verdict& v, size_t i) {
   const StrategyScore& s = v.strategies[i];
+  if (s.excluded) {
+    return fmt::format("{}: not compared (left out of best and the Pareto set): {}.",
+                       s.strategy.name, *s.excluded);
+  }
   std::vector<std::string> best, worst;
   for (size_t k = 0; k < v.axes.size(); ++k) {
     const Axis& a = v.axes[k];
@@ -283,7 +355,7 @@ std::string Summarise(const Verdict& v, size_t i) {
     const double x = *s.values[k];
     int valued = 0, better = 0, worse = 0;
     for (const auto& o : v.strategies) {
-      if (!o.values[k]) continue;
+      if (o.excluded || !o.values[k]) continue;
       ++valued;
       better += Better(a, *o.values[k], x);
       worse += Better(a, x, *o.values[k]);
@@ -355,8 +427,11 @@ Verdict Compare(const VerdictInputs& in) {
   }
   for (size_t i = 0; i < st.strategies.size(); ++i) {
     for (size_t k = 0; k < st.initial_states.size(); ++k) {
-      v.strategies[i].settled_starts += study::RunSucceeded(st.At(i, k));
+      const study::SimulationRun& run = st.At(i, k);
+      v.strategies[i].settled_starts +=
+          study::Finished(run) && run.metrics && run.metrics->position_settling_time;
     }
+    v.strategies[i].excluded = Exclusion(in, i);
   }
   // Stages 2-4.
   for (size_t k = 0; k < v.axes.size(); ++k) v.best.push_back(BestOn(v, k));
@@ -403,6 +478,7 @@ nlohmann::json ToJson(const Verdict& v) {
         {"observer", s.strategy.observer ? nlohmann::json(*s.strategy.observer) : nlohmann::json()},
         {"values", values},
         {"settled_starts", s.settled_starts},
+        {"excluded", s.excluded ? nlohmann::json(*s.excluded) : nlohmann::json()},
         {"pareto", s.pareto},
         {"dominated_by", dominated_by},
         {"summary", s.summary}};

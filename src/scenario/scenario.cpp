@@ -436,7 +436,7 @@ JointLimit ReadJointLimit(TableReader& reader, std::string_view key, bool none_a
 ActuatorSpec ReadActuators(TableReader& reader) {
   ActuatorSpec spec;
   const auto positive = [&reader](std::string_view key) {
-    const std::optional<Eigen::Vector2d> v = ReadJointLimit(reader, key, false).value;
+    std::optional<Eigen::Vector2d> v = ReadJointLimit(reader, key, false).value;
     if (v && !((*v)(0) > 0.0 && (*v)(1) > 0.0)) {
       reader.Fail(key, fmt::format("both must be > 0 (got [{}, {}])", (*v)(0), (*v)(1)));
     }

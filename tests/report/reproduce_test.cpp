@@ -359,8 +359,9 @@ TEST_F(ReproduceTest, RegionsSectionRanksEveryStrategyByCertifiedVolume) {
 
 // docs/thesis-notes.md: every printed gain reproduced (2 printed decimals, some truncated).
 // The comparison in summary.json re-checked from its own values: the best on each axis is the
-// extreme of the values, the Pareto set is the brute-force one, and each strategy's settling
-// time is the worst of its common runs' CSVs (re-measured from runs/common/).
+// extreme of the working strategies' values, the Pareto set is the brute-force one over them,
+// a strategy that does not settle from every start does not compete, and each strategy's
+// settling time is the worst of its common runs' CSVs (re-measured from runs/common/).
 TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   const fs::path rep = *report_;
@@ -386,22 +387,31 @@ TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
     }
     return std::nullopt;
   };
+  const auto works = [](const nlohmann::json& s) { return s["excluded"].is_null(); };
+  for (const auto& [name, s] : c["strategies"].items()) {
+    if (s["settled_starts"] < starts) EXPECT_FALSE(works(s)) << name;
+    if (!works(s)) EXPECT_FALSE(s["pareto"].get<bool>()) << name;
+  }
   for (const auto& axis : c["axes"]) {
     const bool higher = axis["better"] == "higher";
     std::optional<double> best;
     for (const auto& [name, s] : c["strategies"].items()) {
+      if (!works(s)) continue;
       const auto x = value(s, axis);
       if (x && std::isfinite(*x) && (!best || (higher ? *x > *best : *x < *best))) best = x;
     }
     for (const auto& name : c["best"][axis["key"].get<std::string>()]) {
+      EXPECT_TRUE(works(c["strategies"][name.get<std::string>()])) << name;
       EXPECT_DOUBLE_EQ(*value(c["strategies"][name.get<std::string>()], axis), *best)
           << axis["key"] << " " << name;
     }
   }
   std::set<std::string> pareto;
   for (const auto& [name, s] : c["strategies"].items()) {
+    if (!works(s)) continue;
     bool dominated = false;
     for (const auto& [other, o] : c["strategies"].items()) {
+      if (!works(o)) continue;
       bool no_worse = true, better = false;
       for (const auto& axis : c["axes"]) {
         const auto a = value(o, axis), b = value(s, axis);
@@ -420,33 +430,37 @@ TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
     EXPECT_EQ(s["pareto"].get<bool>(), !dominated) << name;
   }
   EXPECT_FALSE(pareto.empty());
-  // lqr1's settling time from the common starts, re-measured from its CSVs: ||x|| stays
-  // within 2 % of its peak from the settling time on, and not from the sample before.
+  // lqr1's settling time from the common starts, re-measured from its CSVs: both joints stay
+  // within 2 % of their initial errors (at least 1e-3 rad) from the settling time on, and not
+  // from the sample before.
   double worst = 0.0;
   for (size_t k = 1; k <= starts; ++k) {
     std::istringstream csv(
         testing::ReadText(rep / "runs" / "common" / fmt::format("lqr1_x{}.csv", k)));
     std::string line;
     std::getline(csv, line);
-    std::vector<double> t, norm;
+    std::vector<double> t, q1, q2;
     while (std::getline(csv, line)) {
       std::istringstream row(line);
       std::string cell;
       std::vector<double> v;
       while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
       t.push_back(v[0]);
-      norm.push_back(std::hypot(std::hypot(v[1], v[2]), std::hypot(v[3], v[4])));
+      q1.push_back(v[1]);  // lqr1's target is upright: q* = 0
+      q2.push_back(v[2]);
     }
-    const double band = 0.02 * *std::max_element(norm.begin(), norm.end());
-    size_t last_out = 0;
-    for (size_t i = 0; i < norm.size(); ++i) {
-      if (norm[i] > band) last_out = i;
+    for (const std::vector<double>* q : {&q1, &q2}) {
+      const double band = std::max(0.02 * std::abs(q->front()), 1e-3);
+      size_t last_out = 0;
+      for (size_t i = 0; i < q->size(); ++i) {
+        if (std::abs((*q)[i]) > band) last_out = i;
+      }
+      ASSERT_LT(last_out + 1, t.size()) << "lqr1 does not settle from start " << k;
+      worst = std::max(worst, t[last_out + 1]);
     }
-    ASSERT_LT(last_out + 1, t.size()) << "lqr1 does not settle from start " << k;
-    worst = std::max(worst, t[last_out + 1]);
   }
   const double reported = c["strategies"]["lqr1"]["values"]["settling_time"].get<double>();
-  EXPECT_GE(reported, worst - 1e-3) << "lsiminfo interpolates inside the last sample interval";
+  EXPECT_GE(reported, worst - 1e-3) << "interpolated inside the last sample interval";
   EXPECT_LE(reported, worst + 1e-12);
   // Every strategy has its sentence, naming it first.
   for (const auto& [name, s] : c["strategies"].items()) {

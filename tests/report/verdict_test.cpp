@@ -46,6 +46,8 @@ study::CommonStartRuns MadeRuns(const std::vector<Made>& made, int starts) {
       run.result.t = Eigen::VectorXd::LinSpaced(3, 0.0, 2.0);
       sim::RunMetrics metrics;
       metrics.norm_settling_time = m.settling;
+      metrics.position_settling_time = m.settling;
+      metrics.final_position_error = Eigen::Vector2d::Constant(m.settling ? 0.0 : 0.1);
       metrics.states[0].iae = 0.5 * m.iae;
       metrics.states[1].iae = 0.5 * m.iae;
       metrics.peak_torque = Eigen::Vector2d(m.peak, 0.5 * m.peak);
@@ -96,10 +98,14 @@ TEST(VerdictTest, DominatedStrategyIsNotParetoAndTiesAreNotDomination) {
   EXPECT_TRUE(twin.pareto) << "equal on every axis is not dominated";
   EXPECT_TRUE(cheap.pareto);
   EXPECT_FALSE(slow.pareto);
+  // A strategy that does not settle does not compete: not in the set, dominated by none.
   EXPECT_FALSE(never.pareto);
+  ASSERT_TRUE(never.excluded.has_value());
+  EXPECT_EQ(never.excluded->rfind("does not settle from", 0), 0u) << *never.excluded;
+  EXPECT_TRUE(never.dominated_by.empty());
   EXPECT_EQ(slow.dominated_by, (std::vector<size_t>{IndexOf(v, "fast"), IndexOf(v, "twin")}));
-  // The best settling time is shared by the twins; a run that does not settle is +inf, never
-  // best, counted as settling from none of the starts.
+  // The best settling time is shared by the twins; a run that does not settle is +inf,
+  // counted as settling from none of the starts.
   EXPECT_EQ(v.best[settling], (std::vector<size_t>{IndexOf(v, "fast"), IndexOf(v, "twin")}));
   EXPECT_EQ(*never.values[settling], kInf);
   EXPECT_EQ(never.settled_starts, 0);
@@ -109,12 +115,13 @@ TEST(VerdictTest, DominatedStrategyIsNotParetoAndTiesAreNotDomination) {
   EXPECT_DOUBLE_EQ(*slow.values[*v.AxisIndex("iae")], 2.0);
   // The sentences say it from the numbers.
   EXPECT_NE(cheap.summary.find("best on peak torque (20 N m)"), std::string::npos) << cheap.summary;
-  EXPECT_NE(never.summary.find("worst on settling time (does not settle)"), std::string::npos)
+  EXPECT_NE(never.summary.find("not compared (left out of best and the Pareto set): does not "
+                               "settle from"),
+            std::string::npos)
       << never.summary;
-  EXPECT_NE(never.summary.find("settles from 0 of the 2"), std::string::npos) << never.summary;
   EXPECT_NE(slow.summary.find("dominated by fast, twin"), std::string::npos) << slow.summary;
-  EXPECT_NE(never.summary.find("IAE (9 rad s, 9x the best)"), std::string::npos) << never.summary;
-  EXPECT_EQ(never.dominated_by.size(), 4u);
+  // "worst" is among the strategies that compete: never's 9 rad s does not count.
+  EXPECT_NE(cheap.summary.find("IAE (3 rad s, 3x the best)"), std::string::npos) << cheap.summary;
   // JSON: a value that does not settle is null; the Pareto list is the set.
   const nlohmann::json j = ToJson(v);
   EXPECT_TRUE(j["strategies"]["never"]["values"]["settling_time"].is_null());
@@ -127,7 +134,7 @@ TEST(VerdictTest, DominatedStrategyIsNotParetoAndTiesAreNotDomination) {
 // The worst over the starts: a strategy that settles from one start only does not settle.
 TEST(VerdictTest, AStrategyIsAsGoodAsItsWorstStart) {
   auto st = MadeRuns({{"a", 0.5, 1.0, 100.0, 10.0}, {"b", 0.7, 1.0, 100.0, 10.0}}, 2);
-  st.runs[1].metrics->norm_settling_time = std::nullopt;  // "a" from the second start
+  st.runs[1].metrics->position_settling_time = std::nullopt;  // "a" from the second start
   st.runs[1].metrics->peak_torque(0) = 300.0;
   VerdictInputs in;
   in.starts = &st;
@@ -136,7 +143,48 @@ TEST(VerdictTest, AStrategyIsAsGoodAsItsWorstStart) {
   EXPECT_DOUBLE_EQ(*v.strategies[0].values[*v.AxisIndex("peak_torque")], 300.0);
   EXPECT_EQ(v.strategies[0].settled_starts, 1);
   EXPECT_FALSE(v.strategies[0].pareto);
+  EXPECT_TRUE(v.strategies[0].excluded.has_value());
   EXPECT_TRUE(v.strategies[1].pareto);
+}
+
+// The other reasons not to compete, each named: a run that reaches the torque limit it was run
+// with, one that leaves its model's box; the strategies that work make the best and the set.
+TEST(VerdictTest, StrategiesThatSaturateOrLeaveTheirBoxDoNotCompete) {
+  auto st = MadeRuns({{"ok", 0.9, 2.0, 100.0, 10.0},
+                      {"saturates", 0.4, 1.0, 300.0, 30.0},
+                      {"leaves", 0.3, 0.5, 80.0, 5.0}},
+                     2);
+  for (size_t k = 0; k < 2; ++k) {
+    // The runs of "saturates" had a 300 N m limit on joint 1 and reached it.
+    auto spec = std::make_unique<scenario::SimulationSpec>(*st.runs[2 + k].spec);
+    spec->options.torque_limit = Eigen::Vector2d(300.0, 500.0);
+    st.runs[2 + k].spec = spec.get();
+    st.specs.push_back(std::move(spec));
+  }
+  st.runs[5].metrics->left_box_time = 0.25;  // "leaves", second start
+  VerdictInputs in;
+  in.starts = &st;
+  const Verdict v = Compare(in);
+  const auto& ok = v.strategies[IndexOf(v, "ok")];
+  const auto& saturates = v.strategies[IndexOf(v, "saturates")];
+  const auto& leaves = v.strategies[IndexOf(v, "leaves")];
+  EXPECT_FALSE(ok.excluded.has_value());
+  ASSERT_TRUE(saturates.excluded && leaves.excluded);
+  EXPECT_NE(saturates.excluded->find("reaches its torque limit: joint 1 at 300 N m"),
+            std::string::npos)
+      << *saturates.excluded;
+  EXPECT_NE(leaves.excluded->find("leaves its TS box from"), std::string::npos) << *leaves.excluded;
+  EXPECT_NE(leaves.excluded->find("at 0.25 s"), std::string::npos) << *leaves.excluded;
+  // Faster on everything, both would have beaten "ok": they do not, as they do not compete.
+  for (size_t k = 0; k < v.axes.size(); ++k) {
+    EXPECT_EQ(v.best[k], std::vector<size_t>{IndexOf(v, "ok")}) << v.axes[k].key;
+  }
+  EXPECT_TRUE(ok.pareto);
+  EXPECT_FALSE(saturates.pareto || leaves.pareto);
+  const nlohmann::json j = ToJson(v);
+  EXPECT_EQ(j["pareto"], nlohmann::json{"ok"});
+  EXPECT_TRUE(j["strategies"]["ok"]["excluded"].is_null());
+  EXPECT_EQ(j["strategies"]["leaves"]["excluded"], *leaves.excluded);
 }
 
 // A real scenario: the strategies are the simulations' (controller, observer) pairs, each run

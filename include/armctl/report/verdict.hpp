@@ -39,7 +39,12 @@ struct StrategyScore {
   /// (e.g. no robustness run of it). +infinity on the settling axes means "does not settle".
   std::vector<std::optional<double>> values;
   int settled_starts = 0;  ///< of the common initial states, those its run settles from
-  bool pareto = false;     ///< no other strategy is at least as good everywhere, better somewhere
+  /// Why it does not compete (left out of "best" and of the Pareto set): a common start outside
+  /// its model's validity box ("outside its model"), a run that leaves that box, does not
+  /// settle, or reaches the torque limit it was run with. nullopt: it works.
+  std::optional<std::string> excluded;
+  /// No other working strategy is at least as good everywhere and better somewhere.
+  bool pareto = false;
   std::vector<size_t> dominated_by;  ///< indices of the strategies that dominate it
   std::string summary;               ///< what it is good and bad at, from the numbers
 };
@@ -73,9 +78,10 @@ std::string FormatValue(const std::optional<double>& value, int digits = 4);
 
 /// {"initial_states", "t_end", "axes": [{"key", "group", "name", "unit", "definition",
 ///  "better": "lower" | "higher", "in_pareto"}], "strategies": {NAME: {"controller", "observer",
-///  "values": {KEY: number | null}, "settled_starts", "pareto", "dominated_by", "summary"}},
-///  "best": {KEY: [NAME, ...]}, "pareto": [NAME, ...]}. A value that does not settle is null
-///  with settled_starts below the number of initial states.
+///  "values": {KEY: number | null}, "settled_starts", "excluded": REASON | null, "pareto",
+///  "dominated_by", "summary"}}, "best": {KEY: [NAME, ...]}, "pareto": [NAME, ...]}, best and
+///  pareto over the working strategies only. A value that does not settle is null with
+///  settled_starts below the number of initial states.
 nlohmann::json ToJson(const Verdict& v);
 
 }  // namespace armctl::report
