@@ -94,13 +94,30 @@ void CheckPeriod(const codegen::ExportUnit& unit, const study::ControllerDesign&
     return;
   }
   const study::SamplingEntry e = study::AnalyseStability(controller, observer);
-  if (e.design_sample_time) return;  // a direct discrete design: PlanExport runs it at its own
+  if (e.design_sample_time) {
+    // A direct discrete design (or a continuous controller at a discrete observer's period):
+    // PlanExport runs it at that period; refused when its loop is unstable there.
+    if (e.analysis && !e.analysis->max_stable_sample_time) {
+      throw NumericalRefusal(
+          fmt::format("unit '{}': its sampled loop is unstable at its design period {:g} s ({})",
+                      unit.name, *e.design_sample_time, e.analysis->method));
+    }
+    return;
+  }
   if (!e.analysis) {
     fmt::print(stderr, "warning: unit '{}': its period is not checked: {}\n", unit.name,
                e.skipped.value_or("no analysis"));
     return;
   }
   const std::optional<double>& t_star = e.analysis->max_stable_sample_time;
+  if (t_star && T > *t_star && e.analysis->stable_over_scan) {
+    // Stable at every period scanned: T* is a lower bound, and T beyond the scan unexamined.
+    fmt::print(stderr,
+               "warning: unit '{}': T = {:g} s is beyond the periods analysed (stable up to "
+               "{:g} s)\n",
+               unit.name, T, *t_star);
+    return;
+  }
   if (!t_star || T > *t_star) {
     throw NumericalRefusal(fmt::format(
         "unit '{}': at T = {:g} s its sampled loop is unstable: T* = {} ({}); export it at a "

@@ -454,7 +454,7 @@ ActuatorSpec ReadActuators(TableReader& reader) {
 // A run's limits: its own (a number, a pair or "none"), else [actuators]'s. A rate limit
 // belongs to a digital controller: a continuous run given one by [actuators] must say "none".
 void ApplyLimits(TableReader& reader, const std::optional<ActuatorSpec>& actuators,
-                 sim::SimulationOptions* o) {
+                 sim::SimulationOptions* o, bool can_sample) {
   const auto limit = [&](std::string_view key, const std::optional<Eigen::Vector2d>& inherited) {
     const JointLimit own = ReadJointLimit(reader, key, true);
     return own.given ? own.value : inherited;
@@ -466,8 +466,10 @@ void ApplyLimits(TableReader& reader, const std::optional<ActuatorSpec>& actuato
   o->rate_limit = limit("rate_limit", actuators ? actuators->rate_limit : std::nullopt);
   if (o->rate_limit && !o->sampling && !rate_given) {
     reader.Fail("rate_limit",
-                "[actuators] gives a rate_limit, which only a digital controller has: give this "
-                "run a sample_time, or rate_limit = \"none\"");
+                can_sample ? "[actuators] gives a rate_limit, which only a digital controller "
+                             "has: give this run a sample_time, or rate_limit = \"none\""
+                           : "[actuators] gives a rate_limit, which only a digital controller "
+                             "has, and these runs are continuous: rate_limit = \"none\"");
   }
 }
 
@@ -529,7 +531,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
     reader.Fail("dt", "only used by integrator \"rk4\"");
   }
   o.sampling = ReadSampling(reader);
-  ApplyLimits(reader, scenario.actuators, &o);
+  ApplyLimits(reader, scenario.actuators, &o, true);
   RequireDesignPeriods(reader, scenario, spec);
   if (const toml::node* arm = reader.Get("arm")) {
     spec.arm = ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(),
@@ -637,7 +639,7 @@ SweepSpec ReadSweep(TableReader& reader, const Scenario& scenario) {
   if (auto v = reader.NumberList("xhat0", 4))
     spec.xhat0 = Eigen::Map<const model::Vector4d>(v->data());
   if (auto v = reader.Number("t_end")) spec.options.t_end = *v;
-  ApplyLimits(reader, scenario.actuators, &spec.options);
+  ApplyLimits(reader, scenario.actuators, &spec.options, false);
   if (const auto bad = spec.options.Check()) reader.Fail(bad->field, bad->reason);
   reader.RejectUnknownKeys();
   return spec;

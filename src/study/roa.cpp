@@ -260,7 +260,10 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
     so.velocity_limit = first->options.velocity_limit;
     so.torque_limit = first->options.torque_limit;
   }
-  if (const auto T = DesignPeriod(c, obs)) so.sampling = sim::Sampling{*T, 0.0, {}};
+  if (const auto T = DesignPeriod(c, obs)) {
+    so.sampling = sim::Sampling{*T, 0.0, {}};
+    if (first != nullptr) so.rate_limit = first->options.rate_limit;
+  }
   const LoopRequest request{o.plant, 1e-4, &c, obs};
   MujocoModelCache mujoco;
   std::optional<BuiltLoop> shared;

@@ -214,6 +214,7 @@ std::optional<scenario::SimulationSpec> DegradationRun(const scenario::Scenario&
       scenario::SimulationSpec run = sim;
       run.plant = scenario::PlantKind::kNonlinear;
       run.options.sampling.reset();
+      run.options.rate_limit.reset();  // a digital controller's: SettlingAt's sampled runs keep it
       return run;
     }
   }
@@ -273,8 +274,8 @@ bool SameRun(const scenario::SimulationSpec& a, const scenario::SimulationSpec& 
   return a.plant == b.plant && a.controller == b.controller && a.observer == b.observer &&
          a.x0 == b.x0 && a.xhat0 == b.xhat0 && x.t_end == y.t_end &&
          x.velocity_limit == y.velocity_limit && x.torque_limit == y.torque_limit &&
-         x.integrator == y.integrator && x.dt == y.dt && x.rel_tol == y.rel_tol &&
-         x.abs_tol == y.abs_tol && x.output_dt == y.output_dt;
+         x.rate_limit == y.rate_limit && x.integrator == y.integrator && x.dt == y.dt &&
+         x.rel_tol == y.rel_tol && x.abs_tol == y.abs_tol && x.output_dt == y.output_dt;
 }
 
 }  // namespace
@@ -294,6 +295,7 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const D
     scenario::SimulationSpec run = spec;
     if (run.plant == scenario::PlantKind::kMujoco) run.plant = scenario::PlantKind::kNonlinear;
     run.options.sampling.reset();
+    run.options.rate_limit.reset();  // the continuous run has no digital controller to slew
     if (std::none_of(distinct.begin(), distinct.end(),
                      [&](const scenario::SimulationSpec& d) { return SameRun(d, run); })) {
       distinct.push_back(std::move(run));

@@ -41,6 +41,7 @@ void AddRuns(const scenario::SimulationSpec& spec, bool continuous_needed,
     twin.name = Twin(spec.name, "model");
     twin.plant = PlantKind::kNonlinear;
     twin.options.sampling.reset();
+    twin.options.rate_limit.reset();  // a digital controller's, and the twin is continuous
     runs->push_back(std::move(twin));
   }
 }

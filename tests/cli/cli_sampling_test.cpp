@@ -69,6 +69,25 @@ TEST(CliSamplingTest, PairsByNameAndNoPairTStarThatIgnoresItsObserver) {
   EXPECT_TRUE(ts["ts+tso"]["max_stable_sample_time"].is_null());
 }
 
+// A sampled run of a continuous design with a rate limit ([actuators]'s): the study's
+// continuous twins drop the rate limit with the sampling (a continuous loop has none) and the
+// sampled ones keep it, so the analysis and the +10 % search run.
+TEST(CliSamplingTest, ARateLimitedDigitalRunIsAnalysed) {
+  const auto dir = testing::MakeTempDir("sampling-rate");
+  testing::WriteText(dir / "s.toml",
+                     "[actuators]\ntorque_limit = [2000, 500]\nrate_limit = [1e5, 3e4]\n"
+                     "[[controller]]\nname = \"pp\"\ntype = \"place\"\n"
+                     "poles = [-8, -9, -10, -11]\n"
+                     "[[simulation]]\nname = \"digital\"\ncontroller = \"pp\"\n"
+                     "x0 = [0.2, 0.1, 0, 0]\nt_end = 2.0\nsample_time = 0.005\n");
+  const auto r = RunCli("sampling --json --scenario s.toml", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json pp = nlohmann::json::parse(r.out)["sampling"]["pp"];
+  EXPECT_GT(pp["max_stable_sample_time"].get<double>(), 0.005);
+  EXPECT_EQ(pp["simulation"], "digital");
+  std::filesystem::remove_all(dir);
+}
+
 // With a delay, T* moves (for pp1's fast poles it grows: the delay's phase happens to help at
 // these periods), and the sampled simulation on the linear plant confirms it: stable just
 // below T*, diverging just above.

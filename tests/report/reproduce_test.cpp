@@ -389,8 +389,12 @@ TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
   };
   const auto works = [](const nlohmann::json& s) { return s["excluded"].is_null(); };
   for (const auto& [name, s] : c["strategies"].items()) {
-    if (s["settled_starts"] < starts) EXPECT_FALSE(works(s)) << name;
-    if (!works(s)) EXPECT_FALSE(s["pareto"].get<bool>()) << name;
+    if (s["settled_starts"] < starts) {
+      EXPECT_FALSE(works(s)) << name;
+    }
+    if (!works(s)) {
+      EXPECT_FALSE(s["pareto"].get<bool>()) << name;
+    }
   }
   for (const auto& axis : c["axes"]) {
     const bool higher = axis["better"] == "higher";

@@ -143,7 +143,7 @@ TEST(ScenarioTest, RangesOfABaseParameterBoxAreItsIntervals) {
 // TOML says which each has, loading back to the same limits.
 TEST(ScenarioTest, ActuatorLimitsApplyUnlessARunSaysOtherwise) {
   const Scenario s = ParseScenario(
-      "[actuators]\ntorque_limit = [300, 80]\nvelocity_limit = 6\nrate_limit = [1e4, 2e3]\n"
+      "[actuators]\ntorque_limit = [300, 80]\nvelocity_limit = [6, 8]\nrate_limit = [1e4, 2e3]\n"
       "[[simulation]]\nname = \"inherits\"\nsample_time = 0.01\n"
       "[[simulation]]\nname = \"own\"\ntorque_limit = 50\nrate_limit = \"none\"\n"
       "[[simulation]]\nname = \"free\"\ntorque_limit = \"none\"\nvelocity_limit = \"none\"\n"
@@ -153,11 +153,11 @@ TEST(ScenarioTest, ActuatorLimitsApplyUnlessARunSaysOtherwise) {
   const auto expect = [&](const Scenario& sc) {
     const sim::SimulationOptions& inherits = sc.FindSimulation("inherits")->options;
     EXPECT_EQ(*inherits.torque_limit, Eigen::Vector2d(300, 80));
-    EXPECT_EQ(*inherits.velocity_limit, Eigen::Vector2d(6, 6));
+    EXPECT_EQ(*inherits.velocity_limit, Eigen::Vector2d(6, 8));
     EXPECT_EQ(*inherits.rate_limit, Eigen::Vector2d(1e4, 2e3));
     const sim::SimulationOptions& own = sc.FindSimulation("own")->options;
     EXPECT_EQ(*own.torque_limit, Eigen::Vector2d(50, 50));
-    EXPECT_EQ(*own.velocity_limit, Eigen::Vector2d(6, 6));
+    EXPECT_EQ(*own.velocity_limit, Eigen::Vector2d(6, 8));
     EXPECT_FALSE(own.rate_limit.has_value());
     const sim::SimulationOptions& free = sc.FindSimulation("free")->options;
     EXPECT_FALSE(free.torque_limit || free.velocity_limit || free.rate_limit);

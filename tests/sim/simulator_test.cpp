@@ -127,7 +127,7 @@ TEST(SimulatorTest, VelocityLimitIsExactAndNeverExceeded) {
   StateFeedbackController ctrl(th.K_lqr1, th.lin.x0, th.lin.u0);
   const model::Vector4d x0(kPi / 2, kPi / 2, 0.0, 0.0);
   SimulationOptions limited;
-  limited.velocity_limit = Eigen::Vector2d::Constant(5.0);
+  limited.velocity_limit = Eigen::Vector2d(5.0, 6.0);  // per joint: an index swap shows
   SimulationOptions fine = limited;
   fine.integrator = Integrator::kRk4;
   fine.dt = 1e-5;
@@ -135,8 +135,11 @@ TEST(SimulatorTest, VelocityLimitIsExactAndNeverExceeded) {
   const SimulationResult b = Simulate({&plant, &ctrl, nullptr, x0}, fine);
   const SimulationResult free_run = Simulate({&plant, &ctrl, nullptr, x0}, SimulationOptions{});
   ASSERT_TRUE(a.ok() && b.ok() && free_run.ok());
-  EXPECT_LE(a.x.rightCols(2).cwiseAbs().maxCoeff(), 5.0);
-  EXPECT_LE(b.x.rightCols(2).cwiseAbs().maxCoeff(), 5.0);
+  for (const SimulationResult* r : {&a, &b}) {
+    EXPECT_LE(r->x.col(2).cwiseAbs().maxCoeff(), 5.0);
+    EXPECT_LE(r->x.col(3).cwiseAbs().maxCoeff(), 6.0);
+  }
+  EXPECT_GT(a.x.col(3).cwiseAbs().maxCoeff(), 5.5);  // joint 2 uses its own, larger limit
   EXPECT_GE(a.velocity_limit_switches, 3);
   EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(a.time_at_velocity_limit(0), b.time_at_velocity_limit(0), 1e-6);

@@ -21,14 +21,17 @@ nlohmann::json ToJson(const study::ControllerDesign& d);
 /// {"type", "L", "poles", "at", ...type-specific keys}.
 nlohmann::json ToJson(const study::ObserverDesign& d);
 
-/// {"settling_time": [4, null when not settled], "overshoot_percent": [q1, q2], "iae", "ise",
-///  "norm_settling_time", "control_energy", "peak_torque", "peak_velocity",
-///  "time_at_velocity_limit", "estimation_settling_time", "final_error_norm"}.
+/// {"position_settling_time" (null when not settled), "position_band": [2],
+///  "final_position_error": [2], "settling_time": [4, null when not settled],
+///  "overshoot_percent": [q1, q2], "iae", "ise", "norm_settling_time", "control_energy",
+///  "peak_torque", "peak_velocity", "time_at_velocity_limit", "estimation_settling_time",
+///  "final_error_norm", "left_box_time"}.
 nlohmann::json ToJson(const sim::RunMetrics& m);
 
 /// {"status", "message", "end_time", "plant", "controller", "observer", "final_state",
-///  "metrics", "steps", "rhs_evaluations", "velocity_limit_switches"}; final_state and metrics
-/// are null for a run that did not finish.
+///  "metrics", "steps", "rhs_evaluations", "velocity_limit_switches", "limits":
+///  {"torque_limit", "velocity_limit", "rate_limit"} (each [2] or null)}; final_state and
+/// metrics are null for a run that did not finish.
 nlohmann::json ToJson(const study::SimulationRun& run);
 
 /// The `armctl sampling --json` entry: {"controller", "observer", "max_stable_sample_time",
