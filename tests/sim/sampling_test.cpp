@@ -62,7 +62,7 @@ TEST(SampledLoopTest, LinearPlantEqualsTheExactDiscreteRecursion) {
   const double T = 0.02;
   for (double delay : {0.0, 0.35 * T, T}) {
     const SimulationResult r =
-        Simulate({&plant, &controller, nullptr, model::Vector4d(0.3, -0.2, 0.1, 0.0), {}},
+        Simulate({&plant, &controller, nullptr, model::Vector4d(0.3, -0.2, 0.1, 0.0)},
                  SampledRk4(1.0, T, delay));
     ASSERT_TRUE(r.ok()) << r.message;
     const auto [Phi_d, Gamma_d] = Zoh(A, B, delay);
@@ -96,7 +96,7 @@ TEST(SampledLoopTest, RateLimitIsTheClampedDiscreteRecursion) {
   SimulationOptions o = SampledRk4(1.0, T, 0.0);
   o.rate_limit = rate;
   const model::Vector4d x0(0.3, -0.2, 0.1, 0.0);
-  const SimulationResult r = Simulate({&plant, &controller, nullptr, x0, {}}, o);
+  const SimulationResult r = Simulate({&plant, &controller, nullptr, x0}, o);
   ASSERT_TRUE(r.ok()) << r.message;
   const auto [Phi, Gamma] = Zoh(arm.lin.sys.A, arm.lin.sys.B, T);
   model::Vector4d x = x0;
@@ -123,7 +123,7 @@ TEST(SampledLoopTest, EmulationConvergesToTheContinuousLoopAtFirstOrder) {
   const Arm arm;
   const NonlinearPlant plant(arm.p);
   const StateFeedbackController controller(arm.K, model::Vector4d::Zero(), Eigen::Vector2d::Zero());
-  const ClosedLoop loop{&plant, &controller, nullptr, model::Vector4d(0.4, 0.3, 0.0, 0.0), {}};
+  const ClosedLoop loop{&plant, &controller, nullptr, model::Vector4d(0.4, 0.3, 0.0, 0.0)};
   SimulationOptions continuous;
   continuous.t_end = 2.0;
   continuous.output_dt = 4e-3;
