@@ -2,11 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-#include <cstdio>
-
-#include "armctl/linear/analysis.hpp"
-#include "armctl/overloaded.hpp"
 #include "armctl/report/brief_report.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/design.hpp"

@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "armctl/io/json.hpp"
-#include "armctl/overloaded.hpp"
 #include "armctl/report/brief_report.hpp"
 
 namespace armctl::report {

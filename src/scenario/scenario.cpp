@@ -23,7 +23,6 @@
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
-#include "armctl/overloaded.hpp"
 #include "strategies/scenario.hpp"
 #include "table_reader.hpp"
 

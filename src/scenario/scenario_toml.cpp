@@ -8,7 +8,6 @@
 #include <type_traits>
 #include <variant>
 
-#include "armctl/overloaded.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "strategies/scenario.hpp"
 #include "toml_text.hpp"

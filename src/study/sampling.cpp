@@ -213,8 +213,7 @@ std::optional<scenario::SimulationSpec> DegradationRun(const scenario::Scenario&
     if (sim.controller == e.controller && sim.observer == e.observer) {
       scenario::SimulationSpec run = sim;
       run.plant = scenario::PlantKind::kNonlinear;
-      run.options.sampling.reset();
-      run.options.rate_limit.reset();  // a digital controller's: SettlingAt's sampled runs keep it
+      run.options.DropSampling();  // SettlingAt samples it again, without the rate limit
       return run;
     }
   }
@@ -294,8 +293,7 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const D
     if (!spec.controller || discrete(spec)) continue;
     scenario::SimulationSpec run = spec;
     if (run.plant == scenario::PlantKind::kMujoco) run.plant = scenario::PlantKind::kNonlinear;
-    run.options.sampling.reset();
-    run.options.rate_limit.reset();  // the continuous run has no digital controller to slew
+    run.options.DropSampling();
     if (std::none_of(distinct.begin(), distinct.end(),
                      [&](const scenario::SimulationSpec& d) { return SameRun(d, run); })) {
       distinct.push_back(std::move(run));

@@ -40,8 +40,7 @@ void AddRuns(const scenario::SimulationSpec& spec, bool continuous_needed,
     scenario::SimulationSpec twin = spec;
     twin.name = Twin(spec.name, "model");
     twin.plant = PlantKind::kNonlinear;
-    twin.options.sampling.reset();
-    twin.options.rate_limit.reset();  // a digital controller's, and the twin is continuous
+    twin.options.DropSampling();
     runs->push_back(std::move(twin));
   }
 }

@@ -47,6 +47,13 @@ struct SimulationOptions {
   /// with an observer) are refused by Validate: about 80 MB, never an out-of-memory.
   static constexpr double kMaxOutputSamples = 1e6;
 
+  /// The same run as a continuous loop: no sampling, and so no rate limit (a digital
+  /// controller's slew).
+  void DropSampling() {
+    sampling.reset();
+    rate_limit.reset();
+  }
+
   /// The first option out of its range, or nullopt.
   std::optional<InvalidOption> Check() const;
   /// The sampling's fields (part of Check).
