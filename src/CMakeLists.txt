@@ -141,7 +141,7 @@ armctl_module(report
   SOURCES report/arm_player.cpp report/brief_report.cpp report/comparison_section.cpp
           report/document.cpp
           report/figures.cpp report/json_export.cpp report/reproduce.cpp
-          report/thesis_comparison.cpp report/verdict.cpp
+          report/recommendation.cpp report/thesis_comparison.cpp report/verdict.cpp
   MODULES io linear mujoco scenario sim study PRIVATE fmt::fmt)
 
 # The umbrella: every module.

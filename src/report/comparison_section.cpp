@@ -53,6 +53,56 @@ std::vector<std::string> BestItems(const Verdict& v) {
 
 }  // namespace
 
+void AddRecommendation(Document& doc, const Verdict& v) {
+  const Recommendation& r = v.recommendation;
+  doc.Section("Recommendation", "recommendation");
+  doc.Paragraph(r.sentence);
+  const scenario::ComparisonSpec& c = r.applied;
+  std::vector<std::string> constraints;
+  if (c.peak_torque) {
+    constraints.push_back(fmt::format("peak torque at most [{:g}, {:g}] N m", (*c.peak_torque)(0),
+                                      (*c.peak_torque)(1)));
+  }
+  if (c.sample_time) {
+    constraints.push_back(fmt::format("stable on a board running at {:.3g} ms (T* at least that)",
+                                      1e3 * *c.sample_time));
+  }
+  if (c.min_success_rate) {
+    constraints.push_back(
+        fmt::format("success rate over [uncertainty] at least {:g} %", *c.min_success_rate));
+  }
+  if (c.min_region_fraction) {
+    constraints.push_back(
+        fmt::format("measured region fraction at least {:g} %", *c.min_region_fraction));
+  }
+  const std::string source =
+      r.from_scenario
+          ? (r.defaulted.empty() ? std::string("the scenario's [comparison] table")
+                                 : fmt::format("the scenario's [comparison] table, with the "
+                                               "defaults for {}",
+                                               fmt::join(r.defaulted, ", ")))
+          : std::string("the defaults (the scenario has no [comparison] table)");
+  doc.Paragraph(fmt::format(
+      "How it is chosen, from {}: of the strategies that work (the comparison below), those "
+      "that meet {}; ranked {}. The common runs' limits: {}.",
+      source,
+      constraints.empty() ? std::string("every constraint (none is set)")
+                          : fmt::format("every constraint: {}", fmt::join(constraints, "; ")),
+      r.rule, v.limits));
+  std::vector<std::string> excluded;
+  for (const auto& e : r.excluded) {
+    excluded.push_back(fmt::format("{}: {}", v.strategies[e.strategy].strategy.name, e.reason));
+  }
+  if (!excluded.empty()) {
+    doc.Paragraph("Left out, and why:");
+    doc.List(excluded);
+  }
+  if (!r.notes.empty()) {
+    doc.Paragraph("Not applied:");
+    doc.List(r.notes);
+  }
+}
+
 void AddComparison(Document& doc, const Verdict& v,
                    const std::optional<Document::FigureRef>& pareto) {
   doc.Section("Comparison: which strategy is better, for what, and by how much", "comparison");
@@ -69,19 +119,20 @@ void AddComparison(Document& doc, const Verdict& v,
   doc.Paragraph(fmt::format(
       "{} strategies (a controller, with the observer a simulation pairs it with), each run from "
       "the same {} initial state{} ({}) on the nonlinear model of the scenario's arm for {:g} s, "
-      "with the options (limits, sampling, observer start) of its first simulation: the "
+      "with the sampling and observer start of its first simulation, under {}: the "
       "scenario's own runs start each strategy where its figure does, which does not compare "
       "them. The other axes come from the studies of the sections below; an axis the scenario "
       "did not compute is absent, and '-' marks a strategy a study did not cover. "
       "Only the strategies that work compete: one that does not settle from a common start, "
-      "leaves its model's box, reaches its torque limit, or is started outside the box its "
+      "leaves its model's box, is held at its torque limit when its run ends (it saturates: a "
+      "transient at the limit is allowed), or is started outside the box its "
       "model holds in ('outside its model', not a failure of the others) is listed with the "
       "reason and left out of the best and the Pareto set. Pareto-optimal: no other working "
       "strategy is at least as good on every compared axis and better on one (values within "
       "1e-9 relative are ties); wall times are shown but not compared, since they change from "
       "run to run.",
       v.strategies.size(), v.initial_states.size(), v.initial_states.size() == 1 ? "" : "s",
-      fmt::join(starts, ", "), v.t_end));
+      fmt::join(starts, ", "), v.t_end, v.limits));
   std::vector<std::vector<std::string>> axes;
   for (const Axis& a : v.axes) {
     axes.push_back({a.name, a.group, a.unit.empty() ? "-" : a.unit,

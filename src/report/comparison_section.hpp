@@ -17,6 +17,10 @@
 
 namespace armctl::report::internal {
 
+/// The section with id "recommendation": the strategy to use, how it was chosen (the
+/// constraints and their source), and why each other one was left out.
+void AddRecommendation(Document& doc, const Verdict& verdict);
+
 /// The section with id "comparison"; `pareto` the drawn Pareto figure, when there is one.
 void AddComparison(Document& doc, const Verdict& verdict,
                    const std::optional<Document::FigureRef>& pareto);

@@ -646,7 +646,7 @@ void AddIdentification(Document& doc, const scenario::Scenario& s,
       "number of the scaled regressor within the joint, velocity and torque limits: {:.3g}) is "
       "followed {} time(s) on the true arm ({}) by a computed-torque controller at {:g} s with "
       "encoders of {:.3g} rad and angle noise of {:.2g} rad; it stays within {:.3g} / {:.3g} rad "
-      "of the reference. The {} recorded samples are identified as `armctl identify` would: "
+      "of the reference. The {} recorded samples are identified as armctl identify would: "
       "Savitzky-Golay derivatives (window {}), the equations averaged over blocks of {} "
       "samples on both sides, two-stage weighted least squares. Residual of those equations "
       "{:.3g} / {:.3g} N m rms. "
@@ -708,7 +708,8 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Find
                        const std::vector<Figure>& figures, const fs::path& figdir) {
   const bool thesis = internal::IsThesisScenario(s);
   Document doc(thesis ? "armctl: the thesis recomputed" : fmt::format("armctl: {}", s.name));
-  doc.Paragraph(fmt::format("Scenario `{}`{}. MuJoCo {}.", s.name,
+  internal::AddRecommendation(doc, findings.verdict);
+  doc.Paragraph(fmt::format("Scenario '{}'{}. MuJoCo {}.", s.name,
                             s.description.empty() ? "" : " (" + s.description + ")",
                             mujoco::MujocoVersion()));
   std::optional<Document::FigureRef> pareto;

@@ -279,10 +279,27 @@ std::string StartText(const model::Vector4d& x0) {
   return fmt::format("[{:.3g}, {:.3g}, {:.3g}, {:.3g}]", x0(0), x0(1), x0(2), x0(3));
 }
 
+// The joint whose torque is at its limit at the end of the run (the motors are not enough to
+// bring the arm back: a transient at the limit is normal under real motors, this is not).
+std::optional<int> HeldAtLimit(const study::SimulationRun& run) {
+  const auto& limit = run.spec->options.torque_limit;
+  const Eigen::MatrixXd& u = run.result.u;
+  if (!limit || u.rows() == 0 || u.cols() != 2) return std::nullopt;
+  for (int j = 0; j < 2; ++j) {
+    if (std::abs(u(u.rows() - 1, j)) >= (*limit)(j) * (1.0 - 1e-9)) return j;
+  }
+  return std::nullopt;
+}
+
 // Why strategy i does not compete, from its common runs: the first reason over the starts, in
-// this order: a start outside its model's box, a run that leaves it, that does not settle, or
-// that reaches its torque limit. A strategy whose design failed is not scored, not excluded.
-std::optional<std::string> Exclusion(const VerdictInputs& in, size_t i) {
+// this order: a start outside its model's box, a run that leaves it, one held at its torque
+// limit at the end (it saturates), or one that does not settle. A strategy whose design failed
+// is not scored, not excluded.
+struct Excluded {
+  std::string kind, reason;
+};
+
+std::optional<Excluded> Exclusion(const VerdictInputs& in, size_t i) {
   const study::CommonStartRuns& st = *in.starts;
   const study::Strategy& strategy = st.strategies[i];
   std::optional<model::Vector4d> box;
@@ -307,32 +324,131 @@ std::optional<std::string> Exclusion(const VerdictInputs& in, size_t i) {
     if (m.left_box_time) {
       leaves.push_back(fmt::format("{} at {:.3g} s", StartText(x0), *m.left_box_time));
     }
-    if (!m.position_settling_time) {
+    if (const auto held = HeldAtLimit(run)) {
+      saturated.push_back(fmt::format("joint {} at its {:g} N m from {}", *held + 1,
+                                      (*run.spec->options.torque_limit)(*held), StartText(x0)));
+    } else if (!m.position_settling_time) {
       unsettled.push_back(fmt::format("{} (ends {:.3g} rad off)", StartText(x0),
                                       m.final_position_error.cwiseAbs().maxCoeff()));
-    }
-    if (const auto& limit = run.spec->options.torque_limit) {
-      for (int j = 0; j < 2; ++j) {
-        if (m.peak_torque(j) >= (*limit)(j) * (1.0 - 1e-9)) {
-          saturated.push_back(
-              fmt::format("joint {} at {:g} N m from {}", j + 1, (*limit)(j), StartText(x0)));
-        }
-      }
     }
   }
   const auto join = [](const std::vector<std::string>& v) {
     return fmt::format("{}", fmt::join(v, ", "));
   };
   if (!outside.empty()) {
-    return fmt::format(
-        "outside its model: the common start {} lies outside its TS box "
-        "|x| <= [{:g}, {:g}, {:g}, {:g}]",
-        join(outside), (*box)(0), (*box)(1), (*box)(2), (*box)(3));
+    return Excluded{"outside its model",
+                    fmt::format("outside its model: the common start {} lies outside its TS box "
+                                "|x| <= [{:g}, {:g}, {:g}, {:g}]",
+                                join(outside), (*box)(0), (*box)(1), (*box)(2), (*box)(3))};
   }
-  if (!leaves.empty()) return "leaves its TS box from " + join(leaves);
-  if (!unsettled.empty()) return "does not settle from " + join(unsettled);
-  if (!saturated.empty()) return "reaches its torque limit: " + join(saturated);
+  if (!leaves.empty())
+    return Excluded{"leaves its TS box", "leaves its TS box from " + join(leaves)};
+  if (!saturated.empty()) {
+    return Excluded{"saturates",
+                    "saturates: the motors cannot bring it back, held at the torque "
+                    "limit at the end of its run (" +
+                        join(saturated) + ")"};
+  }
+  if (!unsettled.empty()) {
+    return Excluded{"does not settle", "does not settle from " + join(unsettled)};
+  }
   return std::nullopt;
+}
+
+// --- Stage 1c: the causes the numbers show. ---------------------------------------------------
+
+double SlowestRealPart(const Eigen::VectorXcd& poles) { return poles.real().maxCoeff(); }
+
+// A continuous observer whose slowest error pole is slower than the controller's slowest
+// closed-loop pole: the estimate, not the controller, sets the pace.
+std::optional<std::string> SlowObserver(const VerdictInputs& in, const study::Strategy& st) {
+  if (in.designs == nullptr || !st.observer) return std::nullopt;
+  const study::ControllerDesign* c = in.designs->FindController(st.controller);
+  const study::ObserverDesign* o = in.designs->FindObserver(*st.observer);
+  if (c == nullptr || o == nullptr || !c->ok() || !o->ok() || c->sample_time || o->sample_time) {
+    return std::nullopt;
+  }
+  const Eigen::VectorXcd* cp = c->closed_loop_poles();
+  const control::ObserverDesign* l = o->luenberger();
+  if (cp == nullptr || l == nullptr || cp->size() == 0 || l->poles.size() == 0) return std::nullopt;
+  const double slow_c = SlowestRealPart(*cp), slow_o = SlowestRealPart(l->poles);
+  if (!(slow_o > slow_c)) return std::nullopt;
+  return fmt::format(
+      "its observer's slowest error pole ({:.3g} rad/s) is slower than the controller's slowest "
+      "closed-loop pole ({:.3g} rad/s): the estimate sets its settling",
+      slow_o, slow_c);
+}
+
+// The longest time a run of strategy i spends with a torque at its limit, from its samples.
+std::optional<std::string> AtTorqueLimit(const study::CommonStartRuns& st, size_t i) {
+  double longest = 0.0;
+  size_t where = 0;
+  int joint = 0;
+  for (size_t k = 0; k < st.initial_states.size(); ++k) {
+    const study::SimulationRun& run = st.At(i, k);
+    const auto& limit = run.skipped ? std::nullopt : run.spec->options.torque_limit;
+    const sim::SimulationResult& r = run.result;
+    if (!limit || r.u.rows() != r.t.size() || r.t.size() < 2) continue;
+    for (int j = 0; j < 2; ++j) {
+      double time = 0.0;
+      for (Eigen::Index n = 0; n + 1 < r.t.size(); ++n) {
+        if (std::abs(r.u(n, j)) >= (*limit)(j) * (1.0 - 1e-9)) time += r.t(n + 1) - r.t(n);
+      }
+      if (time > longest) {
+        longest = time;
+        where = k;
+        joint = j;
+      }
+    }
+  }
+  if (longest <= 0.0) return std::nullopt;
+  return fmt::format("joint {} is at its torque limit for {:.3g} s of the run from {}", joint + 1,
+                     longest, StartText(st.initial_states[where]));
+}
+
+// The common starts a strategy does not settle from that lie outside its certified region.
+std::optional<std::string> OutsideRegion(const VerdictInputs& in, size_t i) {
+  if (in.regions == nullptr) return std::nullopt;
+  const study::CommonStartRuns& st = *in.starts;
+  const study::RoaEntry* e = FindRegion(*in.regions, st.strategies[i].name);
+  if (e == nullptr || !e->certified || !e->certified->ok()) return std::nullopt;
+  std::vector<std::string> outside;
+  for (size_t k = 0; k < st.initial_states.size(); ++k) {
+    const study::SimulationRun& run = st.At(i, k);
+    if (run.skipped || (run.metrics && run.metrics->position_settling_time)) continue;
+    const Eigen::VectorXd dx = st.initial_states[k] - e->center;
+    if (!e->certified->Contains(dx)) outside.push_back(StartText(st.initial_states[k]));
+  }
+  if (outside.empty()) return std::nullopt;
+  return fmt::format("{} lie{} outside its certified region of attraction",
+                     fmt::join(outside, ", "), outside.size() == 1 ? "s" : "");
+}
+
+std::vector<std::string> Causes(const VerdictInputs& in, size_t i) {
+  std::vector<std::string> out;
+  for (auto cause : {SlowObserver(in, in.starts->strategies[i]), AtTorqueLimit(*in.starts, i),
+                     OutsideRegion(in, i)}) {
+    if (cause) out.push_back(std::move(*cause));
+  }
+  return out;
+}
+
+// The common runs' limits in words.
+std::string LimitText(const char* what, const std::optional<Eigen::Vector2d>& v, const char* unit) {
+  return v ? fmt::format("{} [{:g}, {:g}] {}", what, (*v)(0), (*v)(1), unit)
+           : fmt::format("no {}", what);
+}
+
+std::string LimitsText(const VerdictInputs& in) {
+  if (in.scenario == nullptr || !in.scenario->actuators) {
+    return "the limits of each strategy's first simulation (the scenario has no [actuators]: "
+           "the strategies may not have run on the same motors)";
+  }
+  const scenario::ActuatorSpec& a = *in.scenario->actuators;
+  return fmt::format("the motors of [actuators]: {}, {}, {} (digital controllers only)",
+                     LimitText("torque limit", a.torque_limit, "N m"),
+                     LimitText("velocity limit", a.velocity_limit, "rad/s"),
+                     LimitText("rate limit", a.rate_limit, "N m/s"));
 }
 
 // --- Stage 4: a sentence per strategy. -------------------------------------------------------
@@ -344,9 +460,11 @@ std::string WithUnit(const Axis& a, double x) {
 
 std::string Summarise(const Verdict& v, size_t i) {
   const StrategyScore& s = v.strategies[i];
+  const std::string causes =
+      s.causes.empty() ? std::string() : fmt::format("; {}", fmt::join(s.causes, "; "));
   if (s.excluded) {
-    return fmt::format("{}: not compared (left out of best and the Pareto set): {}.",
-                       s.strategy.name, *s.excluded);
+    return fmt::format("{}: not compared (left out of best and the Pareto set): {}{}.",
+                       s.strategy.name, *s.excluded, causes);
   }
   std::vector<std::string> best, worst;
   for (size_t k = 0; k < v.axes.size(); ++k) {
@@ -393,7 +511,7 @@ std::string Summarise(const Verdict& v, size_t i) {
   }
   if (best.empty() && worst.empty())
     parts.insert(parts.begin(), "neither best nor worst on any axis");
-  return fmt::format("{}: {}.", s.strategy.name, fmt::join(parts, "; "));
+  return fmt::format("{}: {}{}.", s.strategy.name, fmt::join(parts, "; "), causes);
 }
 
 }  // namespace
@@ -431,12 +549,24 @@ Verdict Compare(const VerdictInputs& in) {
       v.strategies[i].settled_starts +=
           study::Finished(run) && run.metrics && run.metrics->position_settling_time;
     }
-    v.strategies[i].excluded = Exclusion(in, i);
+    if (auto e = Exclusion(in, i)) {
+      v.strategies[i].excluded = e->reason;
+      v.strategies[i].exclusion_kind = e->kind;
+    }
+    v.strategies[i].causes = Causes(in, i);
+    if (!st.initial_states.empty()) {
+      const sim::SimulationOptions& o = st.At(i, 0).spec->options;
+      v.strategies[i].torque_limit = o.torque_limit;
+      v.strategies[i].velocity_limit = o.velocity_limit;
+      v.strategies[i].rate_limit = o.rate_limit;
+    }
   }
   // Stages 2-4.
   for (size_t k = 0; k < v.axes.size(); ++k) v.best.push_back(BestOn(v, k));
   MarkPareto(&v);
   for (size_t i = 0; i < v.strategies.size(); ++i) v.strategies[i].summary = Summarise(v, i);
+  v.limits = LimitsText(in);
+  v.recommendation = Recommend(in, v);
   return v;
 }
 
@@ -445,6 +575,52 @@ std::string FormatValue(const std::optional<double>& value, int digits) {
   if (std::isinf(*value)) return "does not settle";
   return fmt::format("{:.{}g}", *value, digits);
 }
+
+namespace {
+
+nlohmann::json VectorJson(const std::optional<Eigen::Vector2d>& v) {
+  return v ? nlohmann::json({(*v)(0), (*v)(1)}) : nlohmann::json();
+}
+
+nlohmann::json OptionalJson(const std::optional<double>& x) {
+  return x ? nlohmann::json(*x) : nlohmann::json();
+}
+
+nlohmann::json RecommendationJson(const Verdict& v) {
+  const Recommendation& r = v.recommendation;
+  const auto name = [&v](const std::optional<size_t>& i) {
+    return i ? nlohmann::json(v.strategies[*i].strategy.name) : nlohmann::json();
+  };
+  nlohmann::json excluded = nlohmann::json::object();
+  for (const auto& e : r.excluded) excluded[v.strategies[e.strategy].strategy.name] = e.reason;
+  const scenario::ComparisonSpec& c = r.applied;
+  nlohmann::json out = {{"strategy", name(r.strategy)},
+                        {"reason", r.reason},
+                        {"runner_up", name(r.runner_up)},
+                        {"cost", r.cost},
+                        {"excluded", excluded},
+                        {"constraints",
+                         {{"peak_torque", VectorJson(c.peak_torque)},
+                          {"sample_time", OptionalJson(c.sample_time)},
+                          {"min_success_rate", OptionalJson(c.min_success_rate)},
+                          {"min_region_fraction", OptionalJson(c.min_region_fraction)},
+                          {"source", r.from_scenario ? "scenario" : "defaults"}}},
+                        {"rule", r.rule},
+                        {"defaulted", r.defaulted},
+                        {"notes", r.notes},
+                        {"sentence", r.sentence}};
+  if (c.weights.empty()) {
+    out["priority"] = c.priority;
+    out["tolerance"] = c.tolerance;
+  } else {
+    nlohmann::json w = nlohmann::json::object();
+    for (const auto& [key, weight] : c.weights) w[key] = weight;
+    out["weights"] = w;
+  }
+  return out;
+}
+
+}  // namespace
 
 nlohmann::json ToJson(const Verdict& v) {
   nlohmann::json out;
@@ -471,6 +647,9 @@ nlohmann::json ToJson(const Verdict& v) {
       const auto& x = s.values[k];
       values[v.axes[k].key] = x && std::isfinite(*x) ? nlohmann::json(*x) : nlohmann::json();
     }
+    const nlohmann::json limits = {{"torque_limit", VectorJson(s.torque_limit)},
+                                   {"velocity_limit", VectorJson(s.velocity_limit)},
+                                   {"rate_limit", VectorJson(s.rate_limit)}};
     std::vector<std::string> dominated_by;
     for (size_t j : s.dominated_by) dominated_by.push_back(v.strategies[j].strategy.name);
     out["strategies"][s.strategy.name] = {
@@ -479,11 +658,15 @@ nlohmann::json ToJson(const Verdict& v) {
         {"values", values},
         {"settled_starts", s.settled_starts},
         {"excluded", s.excluded ? nlohmann::json(*s.excluded) : nlohmann::json()},
+        {"causes", s.causes},
+        {"limits", limits},
         {"pareto", s.pareto},
         {"dominated_by", dominated_by},
         {"summary", s.summary}};
     if (s.pareto) out["pareto"].push_back(s.strategy.name);
   }
+  out["limits"] = v.limits;
+  out["recommendation"] = RecommendationJson(v);
   out["best"] = nlohmann::json::object();
   for (size_t k = 0; k < v.axes.size(); ++k) {
     std::vector<std::string> names;

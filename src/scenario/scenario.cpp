@@ -10,6 +10,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -470,6 +471,102 @@ void ApplyLimits(TableReader& reader, const std::optional<ActuatorSpec>& actuato
                            : "[actuators] gives a rate_limit, which only a digital controller "
                              "has, and these runs are continuous: rate_limit = \"none\"");
   }
+}
+
+// An axis key of a [comparison] ranking.
+void RequireComparisonAxis(TableReader& reader, std::string_view key, const std::string& axis) {
+  if (std::find(kComparisonAxes.begin(), kComparisonAxes.end(), axis) == kComparisonAxes.end()) {
+    reader.Fail(
+        key, fmt::format("unknown axis '{}' (one of: {})", axis, fmt::join(kComparisonAxes, ", ")));
+  }
+}
+
+std::vector<std::string> ReadPriority(TableReader& reader) {
+  std::vector<std::string> out;
+  const toml::node* node = reader.Get("priority");
+  if (node == nullptr) return out;
+  const toml::array* list = node->as_array();
+  if (list == nullptr || list->empty()) reader.Fail("priority", "expected a list of axis keys");
+  for (const toml::node& item : *list) {
+    if (!item.is_string()) reader.Fail("priority", "expected a list of axis keys (strings)");
+    const std::string axis = item.as_string()->get();
+    RequireComparisonAxis(reader, "priority", axis);
+    if (std::find(out.begin(), out.end(), axis) != out.end()) {
+      reader.Fail("priority", fmt::format("'{}' is listed twice", axis));
+    }
+    out.push_back(axis);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, double>> ReadWeights(TableReader& reader) {
+  std::vector<std::pair<std::string, double>> out;
+  const toml::node* node = reader.Get("weights");
+  if (node == nullptr) return out;
+  const toml::table* table = node->as_table();
+  if (table == nullptr || table->empty()) {
+    reader.Fail("weights", "expected a table of axis keys and weights, e.g. { settling_time = 1 }");
+  }
+  bool any_positive = false;
+  for (const auto& [key, value] : *table) {
+    const std::string axis(key.str());
+    RequireComparisonAxis(reader, "weights", axis);
+    const std::optional<double> w = internal::ExactNumber(value);
+    if (!w || !std::isfinite(*w) || *w < 0.0) {
+      reader.Fail("weights", fmt::format("the weight of '{}' must be a number >= 0", axis));
+    }
+    any_positive = any_positive || *w > 0.0;
+    out.emplace_back(axis, *w);
+  }
+  if (!any_positive) reader.Fail("weights", "every weight is 0: give one > 0");
+  // In the report's order of the axes, whatever the file's.
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    const auto rank = [](const std::string& k) {
+      return std::find(kComparisonAxes.begin(), kComparisonAxes.end(), k) - kComparisonAxes.begin();
+    };
+    return rank(a.first) < rank(b.first);
+  });
+  return out;
+}
+
+// The [comparison] table; the constraints on robustness need the [uncertainty] it is run on.
+ComparisonSpec ReadComparison(TableReader& reader, const Scenario& scenario) {
+  ComparisonSpec spec;
+  spec.peak_torque = ReadJointLimit(reader, "peak_torque", false).value;
+  if (spec.peak_torque && !((*spec.peak_torque)(0) > 0.0 && (*spec.peak_torque)(1) > 0.0)) {
+    reader.Fail("peak_torque", "both must be > 0 (N m)");
+  }
+  spec.sample_time = reader.Number("sample_time");
+  if (spec.sample_time && !(*spec.sample_time > 0.0)) {
+    reader.Fail("sample_time", "must be > 0 (s, the controller board's period)");
+  }
+  const auto percent = [&reader](std::string_view key) {
+    const std::optional<double> v = reader.Number(key);
+    if (v && !(*v >= 0.0 && *v <= 100.0)) {
+      reader.Fail(key, fmt::format("a percentage in [0, 100] (got {})", *v));
+    }
+    return v;
+  };
+  spec.min_success_rate = percent("min_success_rate");
+  if (spec.min_success_rate && !scenario.uncertainty) {
+    reader.Fail("min_success_rate",
+                "needs an [uncertainty] table: the robustness study it is checked on");
+  }
+  spec.min_region_fraction = percent("min_region_fraction");
+  spec.priority = ReadPriority(reader);
+  spec.weights = ReadWeights(reader);
+  if (!spec.priority.empty() && !spec.weights.empty()) {
+    reader.Fail("weights", "give priority or weights, not both");
+  }
+  if (const auto tolerance = reader.Number("tolerance")) {
+    if (!(*tolerance >= 0.0 && *tolerance < 1.0)) {
+      reader.Fail("tolerance", "a relative tolerance in [0, 1) (0.1: within 10 % of the best)");
+    }
+    if (!spec.weights.empty()) reader.Fail("tolerance", "belongs to priority, not to weights");
+    spec.tolerance = *tolerance;
+  }
+  reader.RejectUnknownKeys();
+  return spec;
 }
 
 // One [[simulation]] table; controller and observer names must exist in the scenario.
@@ -997,6 +1094,11 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     TableReader id_reader(RequireTable(reader, "identification", *id), "identification", file);
     scenario.identification = ReadIdentification(id_reader, scenario.plant);
     scenario.identification->line = static_cast<int>(id->source().begin.line);
+  }
+  if (const toml::node* c = reader.Get("comparison")) {
+    TableReader c_reader(RequireTable(reader, "comparison", *c), "comparison", file);
+    scenario.comparison = ReadComparison(c_reader, scenario);
+    scenario.comparison->line = static_cast<int>(c->source().begin.line);
   }
   RequireRobustDesignsHaveTheirBox(scenario);
   reader.RejectUnknownKeys();

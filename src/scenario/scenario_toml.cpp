@@ -206,6 +206,31 @@ std::string IdentificationToToml(const IdentificationSpec& id) {
   return out;
 }
 
+// The [comparison] table as it was read (its defaults are the report's, not the table's).
+std::string ComparisonToToml(const ComparisonSpec& c) {
+  std::string out = "\n[comparison]\n";
+  if (c.peak_torque) out += fmt::format("peak_torque = {}  # N m\n", VectorToToml(*c.peak_torque));
+  if (c.sample_time) out += fmt::format("sample_time = {}  # s\n", TomlValue(*c.sample_time));
+  if (c.min_success_rate) {
+    out += fmt::format("min_success_rate = {}  # %\n", TomlValue(*c.min_success_rate));
+  }
+  if (c.min_region_fraction) {
+    out += fmt::format("min_region_fraction = {}  # %\n", TomlValue(*c.min_region_fraction));
+  }
+  if (!c.priority.empty()) {
+    std::vector<std::string> keys;
+    for (const auto& k : c.priority) keys.push_back(TomlValue(k));
+    out += fmt::format("priority = [{}]\ntolerance = {}\n", fmt::join(keys, ", "),
+                       TomlValue(c.tolerance));
+  }
+  if (!c.weights.empty()) {
+    std::vector<std::string> entries;
+    for (const auto& [k, w] : c.weights) entries.push_back(fmt::format("{} = {}", k, TomlValue(w)));
+    out += fmt::format("weights = {{ {} }}\n", fmt::join(entries, ", "));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ToToml(const Scenario& scenario) {
@@ -253,6 +278,7 @@ std::string ToToml(const Scenario& scenario) {
     out += fmt::format("\n[roa]\nbox = {}  # q1, q2 [rad], dq1, dq2 [rad/s]\n",
                        VectorToToml(roa->box));
   }
+  if (const auto& c = scenario.comparison) out += ComparisonToToml(*c);
   return out;
 }
 

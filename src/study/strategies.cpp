@@ -38,6 +38,12 @@ std::vector<model::Vector4d> CommonInitialStates(const scenario::Scenario& s) {
   return out;
 }
 
+void UnderActuators(const scenario::ActuatorSpec& a, sim::SimulationOptions* o) {
+  o->torque_limit = a.torque_limit;
+  o->velocity_limit = a.velocity_limit;
+  o->rate_limit = o->sampling ? a.rate_limit : std::nullopt;
+}
+
 CommonStartRuns RunFromCommonStarts(const scenario::Scenario& s, const DesignSet& designs,
                                     unsigned threads) {
   CommonStartRuns out;
@@ -47,7 +53,7 @@ CommonStartRuns RunFromCommonStarts(const scenario::Scenario& s, const DesignSet
     if (spec.controller) out.t_end = std::max(out.t_end, spec.options.t_end);
   }
   // The specs: each strategy's first simulation moved to the nonlinear model of [plant], from
-  // each common initial state, for the common duration.
+  // each common initial state, for the common duration, under [actuators] when it is given.
   for (const Strategy& st : out.strategies) {
     for (size_t k = 0; k < out.initial_states.size(); ++k) {
       auto spec = std::make_unique<scenario::SimulationSpec>(*st.first);
@@ -56,6 +62,7 @@ CommonStartRuns RunFromCommonStarts(const scenario::Scenario& s, const DesignSet
       spec->arm.reset();
       spec->x0 = out.initial_states[k];
       spec->options.t_end = out.t_end;
+      if (s.actuators) UnderActuators(*s.actuators, &spec->options);
       out.specs.push_back(std::move(spec));
     }
   }

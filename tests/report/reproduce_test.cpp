@@ -472,6 +472,123 @@ TEST_F(ReproduceTest, ComparisonIsConsistentWithItsValuesAndRuns) {
   }
 }
 
+// The recommendation of a report re-derived from its own summary.json: which strategies
+// qualify (they work and meet every constraint, the values against the constraints), the
+// winner and the runner-up by the stated priority order and tolerance, the numbers the sentence
+// cites, and the report opening with it. `expected` is the strategy the test's scenario
+// recommends, re-derived here and pinned so that a change of the answer is seen.
+void ExpectRecommendationFollowsItsNumbers(const fs::path& report, const std::string& expected) {
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(report / "summary.json"));
+  const nlohmann::json& c = j["comparison"];
+  const nlohmann::json& r = c["recommendation"];
+  ASSERT_TRUE(r["strategy"].is_string()) << r.dump(1);
+  const nlohmann::json& k = r["constraints"];
+  std::map<std::string, bool> higher;
+  for (const auto& axis : c["axes"]) higher[axis["key"]] = axis["better"] == "higher";
+  const auto value = [&](const std::string& name, const std::string& key) -> std::optional<double> {
+    const auto& x = c["strategies"][name]["values"][key];
+    return x.is_null() ? std::nullopt : std::optional(x.get<double>());
+  };
+  std::vector<std::string> ranked;
+  for (const auto& key : r["priority"]) {
+    if (higher.count(key)) ranked.push_back(key);
+  }
+  ASSERT_FALSE(ranked.empty());
+  // Which qualify, from the values.
+  std::vector<std::string> qualify;
+  for (const auto& [name, s] : c["strategies"].items()) {
+    bool ok = s["excluded"].is_null();
+    if (!k["peak_torque"].is_null()) {
+      const double most =
+          std::max(k["peak_torque"][0].get<double>(), k["peak_torque"][1].get<double>());
+      ok = ok && value(name, "peak_torque") && *value(name, "peak_torque") <= most * (1 + 1e-9);
+    }
+    if (!k["sample_time"].is_null()) {
+      const auto t = value(name, "max_sample_period");
+      ok = ok && t && *t >= k["sample_time"].get<double>() * (1 - 1e-9);
+    }
+    for (const auto& [constraint, key] : {std::pair{"min_success_rate", "success_rate"},
+                                          std::pair{"min_region_fraction", "measured_fraction"}}) {
+      if (k[constraint].is_null()) continue;
+      const auto x = value(name, key);
+      ok = ok && x && *x >= k[constraint].get<double>() * (1 - 1e-9);
+    }
+    for (const auto& key : ranked) ok = ok && value(name, key).has_value();
+    EXPECT_EQ(ok, !r["excluded"].contains(name)) << name << ": " << r["excluded"].dump();
+    if (ok) qualify.push_back(name);
+  }
+  // The ranking, by the priority order and tolerance the recommendation states.
+  const double tolerance = r["tolerance"].get<double>();
+  const auto pick = [&](std::vector<std::string> in) -> std::optional<std::string> {
+    if (in.empty()) return std::nullopt;
+    for (size_t n = 0; n < ranked.size(); ++n) {
+      const std::string& key = ranked[n];
+      const bool up = higher[key];
+      std::string best = in.front();
+      for (const auto& name : in) {
+        if (up ? *value(name, key) > *value(best, key) : *value(name, key) < *value(best, key)) {
+          best = name;
+        }
+      }
+      if (n + 1 == ranked.size()) return best;
+      const double b = *value(best, key), slack = std::max(tolerance, 1e-9) * std::abs(b);
+      std::erase_if(in, [&](const std::string& name) {
+        return up ? *value(name, key) < b - slack : *value(name, key) > b + slack;
+      });
+    }
+    return std::nullopt;
+  };
+  const auto winner = pick(qualify);
+  ASSERT_TRUE(winner.has_value());
+  EXPECT_EQ(r["strategy"], *winner);
+  EXPECT_EQ(*winner, expected);
+  std::erase(qualify, *winner);
+  const auto runner_up = pick(qualify);
+  EXPECT_EQ(r["runner_up"], runner_up ? nlohmann::json(*runner_up) : nlohmann::json());
+  // The numbers it cites: the winner's on the first ranked axis in the reason, both strategies'
+  // on every ranked axis in the cost; the sentence holds both.
+  const auto cited = [&](const std::string& name, const std::string& key) {
+    const double x = *value(name, key);
+    return fmt::format("{:.3g}", key == "max_sample_period" ? 1e3 * x : x);
+  };
+  const std::string reason = r["reason"], cost = r["cost"], sentence = r["sentence"];
+  EXPECT_NE(reason.find(cited(*winner, ranked.front())), std::string::npos) << reason;
+  for (const auto& key : ranked) {
+    if (!runner_up) break;
+    EXPECT_NE(cost.find(cited(*winner, key) + " "), std::string::npos) << key << ": " << cost;
+    EXPECT_NE(cost.find("against " + cited(*runner_up, key)), std::string::npos)
+        << key << ": " << cost;
+  }
+  EXPECT_EQ(sentence.rfind("Use " + *winner + ": " + reason, 0), 0u) << sentence;
+  for (const auto& [name, why] : r["excluded"].items()) {
+    EXPECT_NE(sentence.find(name), std::string::npos) << name << " left out without a word";
+  }
+  // The report opens with it: the first section of report.html, its sentence escaped as text.
+  const std::string html = testing::ReadText(report / "report.html");
+  const size_t first = html.find("class=\"section\"");
+  ASSERT_NE(first, std::string::npos);
+  EXPECT_EQ(html.find("class=\"section\" id=\"recommendation\""), first);
+  EXPECT_NE(html.find("Use " + *winner + ":"), std::string::npos);
+}
+
+// The thesis under the motors of scenarios/thesis.toml ([80, 15] N m), by the defaults.
+TEST_F(ReproduceTest, OpensWithARecommendationUnderTheArmsMotors) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*report_ / "summary.json"));
+  const nlohmann::json& c = j["comparison"];
+  EXPECT_EQ(c["recommendation"]["constraints"]["source"], "defaults");
+  for (const auto& [name, s] : c["strategies"].items()) {
+    EXPECT_EQ(s["limits"]["torque_limit"], nlohmann::json({80.0, 15.0})) << name;
+    // Under those motors no run's torque exceeds them.
+    EXPECT_LE(s["values"]["peak_torque"].get<double>(), 80.0 * (1 + 1e-12)) << name;
+  }
+  // Its figures keep the thesis's unlimited input.
+  EXPECT_TRUE(j["simulations"]["fig3_6a"]["limits"]["torque_limit"].is_null());
+  // The TS-PDCs are outside their model at [pi/2, pi/2, 0, 0], not failures.
+  EXPECT_EQ(c["strategies"]["ts"]["excluded"].get<std::string>().rfind("outside its model", 0), 0u);
+  ExpectRecommendationFollowsItsNumbers(*report_, "pp2");
+}
+
 // The claims checklist: every claim marked with one of the three words, and two verdicts
 // re-derived from the runs' own metrics in summary.json.
 TEST_F(ReproduceTest, ClaimsChecklistFollowsTheRuns) {
@@ -647,6 +764,21 @@ class ReproduceRobustnessTest : public ::testing::Test {
 fs::path* ReproduceRobustnessTest::dir_ = nullptr;
 testing::CliResult* ReproduceRobustnessTest::result_ = nullptr;
 
+// Its [comparison]: a 500 Hz board, 95 % of the sampled arms.
+TEST_F(ReproduceRobustnessTest, OpensWithARecommendationUnderItsConstraints) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(*dir_ / "out" / "summary.json"));
+  const nlohmann::json& r = j["comparison"]["recommendation"];
+  EXPECT_EQ(r["constraints"]["source"], "scenario");
+  EXPECT_EQ(r["constraints"]["sample_time"], 0.002);
+  EXPECT_EQ(r["constraints"]["min_success_rate"], 95.0);
+  // The PDC compensates the nominal arm's gravity only: it misses the band on most arms.
+  ASSERT_TRUE(r["excluded"].contains("pdc"));
+  EXPECT_NE(r["excluded"]["pdc"].get<std::string>().find("below the constraint's 95 %"),
+            std::string::npos);
+  ExpectRecommendationFollowsItsNumbers(*dir_ / "out", "pp2");
+}
+
 // Every Markdown table keeps its columns: a '|' inside a cell ("peak |u|") is escaped, so each
 // row has as many unescaped separators as the header.
 TEST_F(ReproduceRobustnessTest, EveryTableRowHasTheHeadersColumns) {
@@ -754,6 +886,33 @@ TEST(ReproduceIdentificationTest, SectionAndFigureShowTheStudy) {
   EXPECT_GT(rows, 1500);
   EXPECT_LT(std::sqrt(sum / scale), 0.2);  // the fit explains the measured torque
   EXPECT_GT(fs::file_size(dir / "out" / "figures" / "identification_fit.png"), 1000u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace armctl
+
+namespace armctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// scenarios/light_arm.toml: a light arm on small motors, a 1 kHz board, 98 % of the arms.
+TEST(ReproduceLightArmTest, OpensWithARecommendationUnderItsConstraints) {
+  const fs::path dir = testing::MakeTempDir("reproduce-light");
+  const std::string file = testing::SourceDir() + "/scenarios/light_arm.toml";
+  const testing::CliResult run =
+      testing::RunCliArgs({"--scenario", file, "reproduce", "--quick", "--out", "out"}, dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(dir / "out" / "summary.json"));
+  const nlohmann::json& c = j["comparison"];
+  EXPECT_EQ(c["recommendation"]["constraints"]["sample_time"], 0.001);
+  EXPECT_EQ(c["recommendation"]["priority"], nlohmann::json({"settling_time", "control_energy"}));
+  for (const auto& [name, s] : c["strategies"].items()) {
+    EXPECT_EQ(s["limits"]["torque_limit"], nlohmann::json({20.0, 3.0})) << name;
+    EXPECT_EQ(s["limits"]["velocity_limit"], nlohmann::json({6.0, 6.0})) << name;
+  }
+  ExpectRecommendationFollowsItsNumbers(dir / "out", "lqr");
   fs::remove_all(dir);
 }
 

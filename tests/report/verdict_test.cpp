@@ -147,19 +147,33 @@ TEST(VerdictTest, AStrategyIsAsGoodAsItsWorstStart) {
   EXPECT_TRUE(v.strategies[1].pareto);
 }
 
-// The other reasons not to compete, each named: a run that reaches the torque limit it was run
-// with, one that leaves its model's box; the strategies that work make the best and the set.
+// A run's applied torques: 3 samples, joint 1 at `u1` in the middle and `end1` at the end.
+void SetTorques(study::SimulationRun* run, double u1, double end1) {
+  run->result.u = Eigen::MatrixXd::Zero(3, 2);
+  run->result.u(1, 0) = u1;
+  run->result.u(2, 0) = end1;
+}
+
+// The other reasons not to compete, each named: a run held at the torque limit it was run with
+// when it ends (it saturates), one that leaves its model's box; a transient at the limit is
+// allowed, and said. The strategies that work make the best and the set.
 TEST(VerdictTest, StrategiesThatSaturateOrLeaveTheirBoxDoNotCompete) {
   auto st = MadeRuns({{"ok", 0.9, 2.0, 100.0, 10.0},
                       {"saturates", 0.4, 1.0, 300.0, 30.0},
-                      {"leaves", 0.3, 0.5, 80.0, 5.0}},
+                      {"leaves", 0.3, 0.5, 80.0, 5.0},
+                      {"transient", 0.95, 2.5, 300.0, 40.0}},
                      2);
   for (size_t k = 0; k < 2; ++k) {
-    // The runs of "saturates" had a 300 N m limit on joint 1 and reached it.
-    auto spec = std::make_unique<scenario::SimulationSpec>(*st.runs[2 + k].spec);
-    spec->options.torque_limit = Eigen::Vector2d(300.0, 500.0);
-    st.runs[2 + k].spec = spec.get();
-    st.specs.push_back(std::move(spec));
+    // "saturates" and "transient" ran with a 300 N m limit on joint 1 and reached it; the
+    // first is still at it when its runs end.
+    for (size_t i : {size_t{1}, size_t{3}}) {
+      auto spec = std::make_unique<scenario::SimulationSpec>(*st.runs[2 * i + k].spec);
+      spec->options.torque_limit = Eigen::Vector2d(300.0, 500.0);
+      st.runs[2 * i + k].spec = spec.get();
+      st.specs.push_back(std::move(spec));
+    }
+    SetTorques(&st.runs[2 + k], 300.0, -300.0);
+    SetTorques(&st.runs[6 + k], -300.0, 12.0);
   }
   st.runs[5].metrics->left_box_time = 0.25;  // "leaves", second start
   VerdictInputs in;
@@ -168,23 +182,146 @@ TEST(VerdictTest, StrategiesThatSaturateOrLeaveTheirBoxDoNotCompete) {
   const auto& ok = v.strategies[IndexOf(v, "ok")];
   const auto& saturates = v.strategies[IndexOf(v, "saturates")];
   const auto& leaves = v.strategies[IndexOf(v, "leaves")];
+  const auto& transient = v.strategies[IndexOf(v, "transient")];
   EXPECT_FALSE(ok.excluded.has_value());
+  EXPECT_FALSE(transient.excluded.has_value()) << *transient.excluded;
   ASSERT_TRUE(saturates.excluded && leaves.excluded);
-  EXPECT_NE(saturates.excluded->find("reaches its torque limit: joint 1 at 300 N m"),
+  EXPECT_EQ(saturates.exclusion_kind, "saturates");
+  EXPECT_NE(saturates.excluded->find("joint 1 at its 300 N m from [0.1, 0.1, 0.1, 0.1]"),
             std::string::npos)
       << *saturates.excluded;
+  EXPECT_EQ(leaves.exclusion_kind, "leaves its TS box");
   EXPECT_NE(leaves.excluded->find("leaves its TS box from"), std::string::npos) << *leaves.excluded;
   EXPECT_NE(leaves.excluded->find("at 0.25 s"), std::string::npos) << *leaves.excluded;
+  // The transient's time at the limit, from its samples: 1 s (the sample at t = 1 of the grid
+  // 0, 1, 2 s held over its interval), said as a cause.
+  ASSERT_EQ(transient.causes.size(), 1u);
+  EXPECT_NE(transient.causes[0].find("joint 1 is at its torque limit for 1 s"), std::string::npos)
+      << transient.causes[0];
+  EXPECT_NE(transient.summary.find(transient.causes[0]), std::string::npos);
   // Faster on everything, both would have beaten "ok": they do not, as they do not compete.
   for (size_t k = 0; k < v.axes.size(); ++k) {
-    EXPECT_EQ(v.best[k], std::vector<size_t>{IndexOf(v, "ok")}) << v.axes[k].key;
+    if (v.axes[k].in_pareto) {
+      EXPECT_EQ(v.best[k], std::vector<size_t>{IndexOf(v, "ok")}) << v.axes[k].key;
+    }
   }
   EXPECT_TRUE(ok.pareto);
-  EXPECT_FALSE(saturates.pareto || leaves.pareto);
+  EXPECT_FALSE(saturates.pareto || leaves.pareto || transient.pareto);
   const nlohmann::json j = ToJson(v);
   EXPECT_EQ(j["pareto"], nlohmann::json{"ok"});
   EXPECT_TRUE(j["strategies"]["ok"]["excluded"].is_null());
   EXPECT_EQ(j["strategies"]["leaves"]["excluded"], *leaves.excluded);
+  EXPECT_EQ(j["strategies"]["transient"]["limits"]["torque_limit"], nlohmann::json({300.0, 500.0}));
+  EXPECT_TRUE(j["strategies"]["ok"]["limits"]["torque_limit"].is_null());
+}
+
+// --- The recommendation, on strategies whose numbers are made by hand. ------------------------
+
+struct Recommended {
+  std::optional<std::string> strategy, runner_up;
+  Recommendation r;
+  Verdict v;
+};
+
+Recommended RecommendOn(const std::vector<Made>& made, const scenario::Scenario* s) {
+  auto st = MadeRuns(made, 1);
+  VerdictInputs in;
+  in.starts = &st;
+  in.scenario = s;
+  Recommended out;
+  out.v = Compare(in);
+  out.r = out.v.recommendation;
+  if (out.r.strategy) out.strategy = out.v.strategies[*out.r.strategy].strategy.name;
+  if (out.r.runner_up) out.runner_up = out.v.strategies[*out.r.runner_up].strategy.name;
+  return out;
+}
+
+const std::vector<Made> kFour = {{"a", 0.50, 1.0, 100.0, 10.0},
+                                 {"b", 0.54, 1.0, 60.0, 20.0},
+                                 {"c", 0.70, 1.0, 30.0, 5.0},
+                                 {"d", std::nullopt, 1.0, 10.0, 1.0}};
+
+// The defaults: settling time, then peak torque, then energy, each keeping those within 10 %
+// of the best. a and b settle within 10 % of a's 0.50 s (0.54 <= 0.55); of those, b's peak
+// torque 60 N m is the least and nothing else is within 10 % of it: b. Without b, a.
+TEST(RecommendationTest, DefaultsRankBySettlingThenTorqueWithinTenPercent) {
+  const Recommended got = RecommendOn(kFour, nullptr);
+  EXPECT_EQ(got.strategy, "b");
+  EXPECT_EQ(got.runner_up, "a");
+  EXPECT_FALSE(got.r.from_scenario);
+  EXPECT_EQ(got.r.applied.priority,
+            (std::vector<std::string>{"settling_time", "peak_torque", "control_energy"}));
+  ASSERT_EQ(got.r.excluded.size(), 1u);
+  EXPECT_EQ(got.v.strategies[got.r.excluded[0].strategy].strategy.name, "d");
+  EXPECT_EQ(got.r.excluded[0].kind, "does not settle");
+  // The sentence cites the numbers it chose by.
+  for (const char* cited : {"Use b:", "settling time 0.54 s", "a's 0.5 s", "60 N m",
+                            "Against the runner-up a", "100 N m", "d (does not settle)"}) {
+    EXPECT_NE(got.r.sentence.find(cited), std::string::npos) << cited << " in " << got.r.sentence;
+  }
+  const nlohmann::json j = ToJson(got.v)["recommendation"];
+  EXPECT_EQ(j["strategy"], "b");
+  EXPECT_EQ(j["runner_up"], "a");
+  EXPECT_EQ(j["constraints"]["source"], "defaults");
+  EXPECT_TRUE(j["constraints"]["peak_torque"].is_null());
+  EXPECT_EQ(j["excluded"].size(), 1u);
+  EXPECT_TRUE(j["excluded"].contains("d"));
+}
+
+// A zero tolerance is a strict priority order: the fastest wins whatever its torque.
+TEST(RecommendationTest, ZeroToleranceIsAStrictOrder) {
+  scenario::Scenario s;
+  s.comparison = scenario::ComparisonSpec{};
+  s.comparison->priority = {"settling_time", "peak_torque"};
+  s.comparison->tolerance = 0.0;
+  const Recommended got = RecommendOn(kFour, &s);
+  EXPECT_EQ(got.strategy, "a");
+  EXPECT_EQ(got.runner_up, "b");
+  EXPECT_TRUE(got.r.from_scenario);
+  EXPECT_TRUE(got.r.defaulted.empty());
+}
+
+// A hard constraint leaves out what breaks it, whatever its rank, and says by how much.
+TEST(RecommendationTest, AConstraintExcludesWithItsNumbers) {
+  scenario::Scenario s;
+  s.comparison = scenario::ComparisonSpec{};
+  s.comparison->peak_torque = Eigen::Vector2d(80.0, 80.0);
+  const Recommended got = RecommendOn(kFour, &s);
+  // a (100 N m at joint 1) is out: b is still first; the runner-up is now c.
+  EXPECT_EQ(got.strategy, "b");
+  EXPECT_EQ(got.runner_up, "c");
+  EXPECT_EQ(got.r.defaulted, std::vector<std::string>{"priority"});
+  bool found = false;
+  for (const auto& e : got.r.excluded) {
+    if (got.v.strategies[e.strategy].strategy.name != "a") continue;
+    found = true;
+    EXPECT_EQ(e.kind, "peak torque above the constraint");
+    EXPECT_NE(e.reason.find("peak torque 100 N m at joint 1, above the constraint's 80 N m"),
+              std::string::npos)
+        << e.reason;
+  }
+  EXPECT_TRUE(found);
+  // Every strategy out: no recommendation, and the sentence says why.
+  s.comparison->peak_torque = Eigen::Vector2d(5.0, 5.0);
+  const Recommended none = RecommendOn(kFour, &s);
+  EXPECT_FALSE(none.strategy.has_value());
+  EXPECT_NE(none.r.sentence.find("No strategy can be recommended"), std::string::npos);
+  EXPECT_TRUE(ToJson(none.v)["recommendation"]["strategy"].is_null());
+}
+
+// Weights: each axis relative to the best that qualifies. With settling and energy weighted 1
+// each: a 1 + 2 = 3, b 1.08 + 4 = 5.08, c 1.4 + 1 = 2.4: c.
+TEST(RecommendationTest, WeightsSumValuesRelativeToTheBest) {
+  scenario::Scenario s;
+  s.comparison = scenario::ComparisonSpec{};
+  s.comparison->weights = {{"settling_time", 1.0}, {"control_energy", 1.0}};
+  const Recommended got = RecommendOn(kFour, &s);
+  EXPECT_EQ(got.strategy, "c");
+  EXPECT_EQ(got.runner_up, "a");
+  EXPECT_NE(got.r.reason.find("2.4"), std::string::npos) << got.r.reason;
+  const nlohmann::json j = ToJson(got.v)["recommendation"];
+  EXPECT_EQ(j["weights"]["control_energy"], 1.0);
+  EXPECT_FALSE(j.contains("priority"));
 }
 
 // A real scenario: the strategies are the simulations' (controller, observer) pairs, each run

@@ -166,6 +166,33 @@ TEST(ScenarioTest, ActuatorLimitsApplyUnlessARunSaysOtherwise) {
   expect(ParseScenario(ToToml(s), "back.toml"));
 }
 
+// [comparison] as written, and back from the resolved TOML; weights in the report's axis order.
+TEST(ScenarioTest, ComparisonTableLoadsBackTheSame) {
+  const Scenario s = ParseScenario(
+      "[uncertainty]\npayload = { min = 0, max = 1 }\n"
+      "[comparison]\npeak_torque = [80, 15]\nsample_time = 0.002\nmin_success_rate = 95\n"
+      "min_region_fraction = 50\nweights = { control_energy = 0.5, settling_time = 2 }\n",
+      "comparison.toml");
+  const auto expect = [](const Scenario& sc) {
+    ASSERT_TRUE(sc.comparison.has_value());
+    const ComparisonSpec& c = *sc.comparison;
+    EXPECT_EQ(*c.peak_torque, Eigen::Vector2d(80, 15));
+    EXPECT_EQ(*c.sample_time, 0.002);
+    EXPECT_EQ(*c.min_success_rate, 95.0);
+    EXPECT_EQ(*c.min_region_fraction, 50.0);
+    EXPECT_TRUE(c.priority.empty());
+    EXPECT_EQ(c.weights, (std::vector<std::pair<std::string, double>>{{"settling_time", 2.0},
+                                                                      {"control_energy", 0.5}}));
+  };
+  expect(s);
+  expect(ParseScenario(ToToml(s), "back.toml"));
+  const Scenario p = ParseScenario(
+      "[comparison]\npriority = [\"p95_settling\", \"iae\"]\ntolerance = 0\n", "p.toml");
+  const Scenario back = ParseScenario(ToToml(p), "back.toml");
+  EXPECT_EQ(back.comparison->priority, (std::vector<std::string>{"p95_settling", "iae"}));
+  EXPECT_EQ(back.comparison->tolerance, 0.0);
+}
+
 TEST(ScenarioTest, IntegersAreAcceptedAsNumbers) {
   const Scenario s = ParseScenario("[plant]\nm1 = 20\nd1 = 0\n", "int.toml");
   EXPECT_EQ(s.plant.m1, 20.0);
@@ -303,6 +330,37 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"pd-gravity as an observer",
                  "[[observer]]\nname = \"o\"\ntype = \"pd-gravity\"\nbandwidth = 5\n",
                  "observer[1].type: unknown type \"pd-gravity\""},
+        BadInput{"comparison on an unknown axis", "[comparison]\npriority = [\"speed\"]\n",
+                 "comparison.priority: unknown axis 'speed' (one of: settling_time, iae,"},
+        BadInput{"comparison axis twice",
+                 "[comparison]\npriority = [\"iae\", \"peak_torque\", \"iae\"]\n",
+                 "comparison.priority: 'iae' is listed twice"},
+        BadInput{"comparison priority empty", "[comparison]\npriority = []\n",
+                 "comparison.priority: expected a list of axis keys"},
+        BadInput{"comparison priority and weights",
+                 "[comparison]\npriority = [\"iae\"]\nweights = { iae = 1 }\n",
+                 "comparison.weights: give priority or weights, not both"},
+        BadInput{"comparison weights all zero", "[comparison]\nweights = { iae = 0 }\n",
+                 "comparison.weights: every weight is 0"},
+        BadInput{"comparison weight negative", "[comparison]\nweights = { iae = -1 }\n",
+                 "comparison.weights: the weight of 'iae' must be a number >= 0"},
+        BadInput{"comparison weight on an unknown axis", "[comparison]\nweights = { cost = 1 }\n",
+                 "comparison.weights: unknown axis 'cost'"},
+        BadInput{"comparison tolerance of one", "[comparison]\ntolerance = 1\n",
+                 "comparison.tolerance: a relative tolerance in [0, 1)"},
+        BadInput{"comparison tolerance with weights",
+                 "[comparison]\nweights = { iae = 1 }\ntolerance = 0.1\n",
+                 "comparison.tolerance: belongs to priority, not to weights"},
+        BadInput{"comparison success rate without uncertainty",
+                 "[comparison]\nmin_success_rate = 90\n",
+                 "comparison.min_success_rate: needs an [uncertainty] table"},
+        BadInput{"comparison rate above 100", "[comparison]\nmin_region_fraction = 120\n",
+                 "comparison.min_region_fraction: a percentage in [0, 100] (got 120)"},
+        BadInput{"comparison board period zero", "[comparison]\nsample_time = 0\n",
+                 "comparison.sample_time: must be > 0"},
+        BadInput{"comparison peak torque negative", "[comparison]\npeak_torque = [10, -1]\n",
+                 "comparison.peak_torque: both must be > 0"},
+        BadInput{"comparison unknown key", "[comparison]\nbest = \"lqr\"\n", "comparison.best"},
         BadInput{"actuators without a torque limit", "[actuators]\nvelocity_limit = 5\n",
                  "actuators.torque_limit: required"},
         BadInput{"actuators with a negative limit", "[actuators]\ntorque_limit = [100, -1]\n",

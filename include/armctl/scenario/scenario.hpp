@@ -4,6 +4,7 @@
 // controllers, observers and simulations run on it. See README.md for the format.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -224,6 +225,33 @@ struct IdentificationSpec {
   int line = 0;
 };
 
+/// The axes a [comparison] may constrain or rank by: the keys of the comparison's axes
+/// (report/verdict.hpp), in the order the report lists them.
+inline constexpr std::array<std::string_view, 9> kComparisonAxes = {
+    "settling_time",     "iae",          "peak_torque",  "control_energy",   "certified_volume",
+    "measured_fraction", "success_rate", "p95_settling", "max_sample_period"};
+
+/// The [comparison] table: what the report's recommendation asks of a strategy, and how it
+/// ranks the ones that qualify. Every key is optional; without the table (or without priority
+/// and weights) the report states the defaults it used (report::DefaultComparison).
+struct ComparisonSpec {
+  /// Hard constraints. N m per joint: the largest |u_i| of the common runs at most this.
+  std::optional<Eigen::Vector2d> peak_torque;
+  /// s: the period the controller board runs at; a continuous design's T* must reach it, a
+  /// direct discrete design must be designed at a whole multiple of it and stable there.
+  std::optional<double> sample_time;
+  std::optional<double> min_success_rate;     ///< %, over [uncertainty]: needs that table
+  std::optional<double> min_region_fraction;  ///< %, of the sampled initial states that converge
+  /// The ranking, one of: axis keys (kComparisonAxes), most important first. Each one keeps the
+  /// strategies within `tolerance` (relative) of the best on it; the best on the last wins.
+  std::vector<std::string> priority;
+  /// Or weights per axis key (>= 0, one > 0): the lowest sum of weight x value relative to the
+  /// best wins (best / value where higher is better).
+  std::vector<std::pair<std::string, double>> weights;
+  double tolerance = 0.1;  ///< in [0, 1)
+  int line = 0;
+};
+
 struct Scenario;
 
 /// The ranges of the dynamics' constants over the [uncertainty] box about `nominal` (the arm
@@ -245,6 +273,7 @@ struct Scenario {
   std::optional<RoaSpec> roa;                        ///< the [roa] table
   std::optional<UncertaintySpec> uncertainty;        ///< the [uncertainty] table
   std::optional<IdentificationSpec> identification;  ///< the [identification] table
+  std::optional<ComparisonSpec> comparison;          ///< the [comparison] table
   std::string source;                                ///< where it was read from, for messages
 
   /// The controller or observer called `name`, or nullptr.
