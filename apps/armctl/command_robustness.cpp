@@ -82,8 +82,9 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
   } else {
     std::string text = fmt::format(
         "{} arms sampled ({}, seed {}) over {}; each simulation's controllers and observers "
-        "designed on the nominal arm. Succeeded: settled within t_end and ended within 2 % of "
-        "the initial error. Metrics: median / p95 / max over the arms that succeeded\n",
+        "designed on the nominal arm. Succeeded: the joint positions settled, each within 2 % of "
+        "its initial error (at least 1e-3 rad) to t_end. Metrics: median / p95 / max over the arms "
+        "that succeeded\n",
         study.samples, scenario::ToString(study.spec->distribution), study.seed,
         fmt::join(
             [&] {

@@ -158,11 +158,16 @@ void AddComparison(Document& doc, const Verdict& v,
 nlohmann::json ClaimsJson(const std::vector<Claim>& claims) {
   nlohmann::json j = nlohmann::json::array();
   for (const Claim& c : claims) {
-    j.push_back({{"where", c.where},
-                 {"words", c.words},
-                 {"test", c.test},
-                 {"verdict", ToString(c.verdict)},
-                 {"numbers", c.numbers}});
+    j.push_back(
+        {{"where", c.where},
+         {"words", c.words},
+         {"test", c.test},
+         {"verdict", ToString(c.verdict)},
+         {"verdict_on_norm_settling",
+          c.verdict_on_norm ? nlohmann::json(ToString(*c.verdict_on_norm)) : nlohmann::json()},
+         {"numbers_on_norm_settling", c.numbers_on_norm},
+         {"note", c.note},
+         {"numbers", c.numbers}});
   }
   return j;
 }
@@ -170,21 +175,35 @@ nlohmann::json ClaimsJson(const std::vector<Claim>& claims) {
 void AddClaims(Document& doc, const std::vector<Claim>& claims) {
   if (claims.empty()) return;
   int count[3] = {0, 0, 0};
+  int changed = 0;
   std::vector<std::vector<std::string>> rows;
   for (const Claim& c : claims) {
     ++count[static_cast<int>(c.verdict)];
-    rows.push_back({c.where, c.words, c.test, ToString(c.verdict), c.numbers});
+    changed += c.verdict_on_norm.has_value();
+    std::string verdict = ToString(c.verdict);
+    if (!c.note.empty()) verdict += fmt::format(" ({})", c.note);
+    std::string numbers = c.numbers;
+    if (c.verdict_on_norm) {
+      numbers += fmt::format(". On the thesis's lsiminfo settling of ||x|| it would be {}: {}",
+                             ToString(*c.verdict_on_norm), c.numbers_on_norm);
+    }
+    rows.push_back({c.where, c.words, c.test, verdict, numbers});
   }
   doc.Section("The thesis's claims, checked", "claims");
   doc.Paragraph(fmt::format(
       "Each comparison the thesis draws in chapters 3-5 and its conclusions, checked against "
-      "armctl's runs of the same figures. Settling: of ||x||, 2 % of its peak (lsiminfo), "
-      "counted when the run also ends within 2 % of its initial error; where neither run of a "
-      "pair settles, their final errors ||x(t_end)|| are compared instead (the decay over the "
-      "same horizon). 'Much faster': a ratio of at least 1.5; 'slightly': between 1 and 1.5; "
-      "'similar' or 'not remarkable': within 20 %. One pair against the words contradicts the "
-      "claim. {} reproduced, {} contradicted, {} not reproducible.",
-      count[0], count[1], count[2]));
+      "armctl's runs of the same figures. Settling: of the joint positions, the report's one "
+      "definition (each |q_i - q_i*| stays within 2 % of its initial error, at least 1e-3 rad); "
+      "where neither run of a pair settles, their final position errors ||q(t_end) - q*|| are "
+      "compared instead (the decay over the same horizon). 'Much faster': a ratio of at least "
+      "1.5; 'slightly': between 1 and 1.5; 'similar' or 'not remarkable': within 20 %. One pair "
+      "against the words contradicts the claim. {} reproduced, {} contradicted, {} not "
+      "reproducible. Each claim is also checked on the thesis's own settling, lsiminfo's 2 % of "
+      "the peak of ||x|| (counted when the run ends within 2 % of its initial error): {} "
+      "verdict{} differ{} on it, and the row says how. ||x|| adds rad to rad/s, so its band is "
+      "2 % of a peak that the velocities set, and a run can be inside it while a joint is still "
+      "several times its own 2 % away (or outside it while the joints are in theirs).",
+      count[0], count[1], count[2], changed, changed == 1 ? "" : "s", changed == 1 ? "s" : ""));
   doc.Table({"where", "the thesis says", "armctl checks", "verdict", "armctl's numbers"}, rows);
 }
 

@@ -115,6 +115,7 @@ constexpr const char* kPageScript = R"JS(
 constexpr const char* kPageStyle =
     "body{font-family:sans-serif;max-width:1100px;margin:auto;padding:0 1em}"
     "table{border-collapse:collapse;font-size:85%;margin:0.5em 0}"
+    ".table-scroll{overflow-x:auto;max-width:100%}"
     "td,th{border:1px solid #ccc;padding:2px 6px;vertical-align:top}"
     "th{background:#f3f3f3}table.sortable th{cursor:pointer}"
     "th[aria-sort=ascending]::after{content:' \\25B2'}"
@@ -189,7 +190,8 @@ std::string Document::Html() const {
           } else if constexpr (std::is_same_v<B, ParagraphBlock>) {
             body += fmt::format("<p>{}</p>\n", HtmlEscape(b.text));
           } else if constexpr (std::is_same_v<B, TableBlock>) {
-            body += "<table class=\"sortable\"><thead><tr>";
+            // A wide table scrolls inside its box, never the page.
+            body += "<div class=\"table-scroll\"><table class=\"sortable\"><thead><tr>";
             for (const auto& h : b.header) body += "<th>" + HtmlEscape(h) + "</th>";
             body += "</tr></thead><tbody>\n";
             for (const auto& row : b.rows) {
@@ -197,7 +199,7 @@ std::string Document::Html() const {
               for (const auto& c : row) body += "<td>" + HtmlEscape(c) + "</td>";
               body += "</tr>\n";
             }
-            body += "</tbody></table>\n";
+            body += "</tbody></table></div>\n";
           } else if constexpr (std::is_same_v<B, ListBlock>) {
             body += "<ul>\n";
             for (const auto& item : b.items) body += fmt::format("<li>{}</li>\n", HtmlEscape(item));

@@ -15,6 +15,8 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "armctl/io/output_folder.hpp"
@@ -232,27 +234,32 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
   Figure f;
   f.name = name;
   f.data_file = name + ".dat";
-  f.data = fmt::format("# T [s] {}, one block per simulation (finished runs only)\n", ylabel);
+  f.data = fmt::format(
+      "# T [s] {}, one block per simulation (periods at which the run settles only)\n", ylabel);
   std::vector<std::string> names;
   double t_lo = std::numeric_limits<double>::infinity(), t_hi = 0.0;
   for (const auto& st : studies) {
     std::string block;
     for (const auto& run : st.sampled) {
       const std::optional<double> v = value(run);
-      if (run.status != study::RunStatus::kOk || !v || !run.sample_time) continue;
+      // A period at which the loop does not settle (unstable, or too slow) is not a value.
+      if (run.status != study::RunStatus::kOk || !run.settling_time || !v || !run.sample_time) {
+        continue;
+      }
       block += fmt::format("{} {}\n", *run.sample_time, *v);
       t_lo = std::min(t_lo, *run.sample_time);
       t_hi = std::max(t_hi, *run.sample_time);
     }
     if (block.empty()) continue;
     f.data += fmt::format("{}# {}\n{}", names.empty() ? "" : "\n\n", st.simulation, block);
-    names.push_back(st.simulation);
+    names.push_back(fmt::format("{} ({})", st.strategy, st.simulation));
   }
   if (names.empty()) return std::nullopt;
   f.caption = fmt::format(
       "{} against the sample period: each distinct run on its plant (MuJoCo's on the analytic "
-      "model) under an ideal digital controller (ZOH, no delay or sensor error); continuous "
-      "values in the table",
+      "model) under an ideal digital controller (ZOH, no delay or sensor error), labelled by "
+      "strategy (and the simulation it is run as); a period at which the run does not settle "
+      "(unstable, or slower than its run) is not drawn; continuous values in the table",
       what);
   f.script = Head(f.name, f.data_file, {what + " against the sample period"}, "sample period T [s]",
                   ylabel);
@@ -272,8 +279,9 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
 }  // namespace
 
 std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies) {
-  return SamplePeriodFigure(studies, "sampling_settling", "Settling time of ||x||",
-                            "settling time of ||x|| [s]", false,
+  return SamplePeriodFigure(studies, "sampling_settling",
+                            "Settling time of the joint positions against the sample period",
+                            "position settling time [s]", false,
                             [](const study::PeriodRun& r) { return r.settling_time; });
 }
 
@@ -351,9 +359,42 @@ std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>
   return f;
 }
 
+namespace {
+
+// The Pareto figure's y axis: peak torque, unless every strategy's peak is within 1 % of the
+// others (all at the motors' limit): then control energy, which still separates them.
+size_t ParetoEffortAxis(const Verdict& v, size_t torque) {
+  const auto energy = v.AxisIndex("control_energy");
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const auto& s : v.strategies) {
+    if (const auto& y = s.values[torque]; y && std::isfinite(*y)) {
+      lo = std::min(lo, *y), hi = std::max(hi, *y);
+    }
+  }
+  return energy && hi > 0.0 && hi <= 1.01 * lo ? *energy : torque;
+}
+
+// A gnuplot range for [lo, hi]: logarithmic beyond a decade, padded by a tenth of its decades
+// (a quarter decade when all points share a value), with plain numbers as tick labels; a
+// shorter one linear, padded by 8 %.
+std::string ParetoRange(const char* name, double lo, double hi) {
+  if (hi <= 10.0 * lo) {
+    const auto [a, b] = Padded(lo, hi, 0.08);
+    return fmt::format("set {}range [{}:{}]\n", name, std::max(a, 0.0), b);
+  }
+  const double a = std::log10(lo), b = std::log10(hi);
+  const double pad = 0.1 * (b - a) + 0.05;
+  return fmt::format("set logscale {0}\nset {0}range [{1}:{2}]\nset format {0} '%g'\n", name,
+                     std::pow(10.0, a - pad), std::pow(10.0, b + pad));
+}
+
+}  // namespace
+
 std::optional<Figure> ParetoFigure(const Verdict& v) {
   const auto settling = v.AxisIndex("settling_time"), torque = v.AxisIndex("peak_torque");
   if (!settling || !torque) return std::nullopt;
+  const size_t effort = ParetoEffortAxis(v, *torque);
+  const Axis& y_axis = v.axes[effort];
   // The marker's measure: the certified volume where some strategy has one, else the fraction.
   std::optional<size_t> size_axis;
   std::string size_name = "equal markers";
@@ -372,67 +413,113 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
     for (const auto& s : v.strategies)
       largest = std::max(largest, s.values[*size_axis].value_or(0.0));
   }
-  Figure f;
-  f.name = "pareto";
-  f.data_file = "pareto.dat";
-  f.data =
-      "# strategy settling_time[s] peak_torque[N_m] point_size class(1 Pareto-optimal, 0 "
-      "dominated, 2 not compared)\n";
+  // The points: settled strategies where they are; those that do not settle in a band at the
+  // right edge, at their effort; those without an effort value are listed.
+  struct Point {
+    const StrategyScore* s;
+    double x, y;
+  };
+  std::vector<Point> points;
+  std::vector<std::string> unplaced;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double x_lo = kInf, x_hi = -kInf, y_lo = kInf, y_hi = -kInf;
-  std::vector<std::string> unplaced;
+  bool unsettled = false;
   for (const auto& s : v.strategies) {
     const auto& x = s.values[*settling];
-    const auto& y = s.values[*torque];
-    if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y) || *x <= 0.0 || *y <= 0.0) {
+    const auto& y = s.values[effort];
+    if (!x || !y || !std::isfinite(*y) || *y <= 0.0 || *x <= 0.0) {
       unplaced.push_back(s.strategy.name);
       continue;
     }
+    points.push_back({&s, *x, *y});
+    y_lo = std::min(y_lo, *y), y_hi = std::max(y_hi, *y);
+    if (std::isinf(*x)) {
+      unsettled = true;
+    } else {
+      x_lo = std::min(x_lo, *x), x_hi = std::max(x_hi, *x);
+    }
+  }
+  if (points.empty()) return std::nullopt;
+  if (x_lo > x_hi) x_lo = x_hi = 1.0;  // none settles: the band alone
+  const bool x_log = x_hi > 10.0 * x_lo;
+  // The band: past the largest settling time by an eighth of the axis (a decade fraction on a
+  // log axis), the axis extended to hold it.
+  const double band_x = x_log ? x_hi * std::pow(10.0, 0.25 * std::log10(x_hi / x_lo) + 0.1)
+                              : x_hi + 0.25 * std::max(x_hi - x_lo, 0.1 * x_hi);
+  if (unsettled) x_hi = band_x;
+  // Labels alternate above and below along the settling axis, so that neighbours do not
+  // overlap.
+  std::sort(points.begin(), points.end(),
+            [](const Point& a, const Point& b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+  Figure f;
+  f.name = "pareto";
+  f.data_file = "pareto.dat";
+  f.data = fmt::format(
+      "# strategy settling_time[s] {}[{}] point_size class(1 Pareto-optimal, 0 dominated, 2 not "
+      "compared) label_row (3, 4: in the band at settling {} s, does not settle)\n",
+      y_axis.key, y_axis.unit == "" ? "-" : y_axis.unit, band_x);
+  size_t band_n = 0;
+  std::set<int> classes, rows;
+  for (size_t n = 0; n < points.size(); ++n) {
+    const Point& p = points[n];
+    const StrategyScore& s = *p.s;
     // Area proportional to the measure: the point size (a length) goes with its square root.
     const double size =
         size_axis ? 0.8 + 3.2 * std::sqrt(s.values[*size_axis].value_or(0.0) / largest) : 1.8;
-    f.data += fmt::format("\"{}\" {} {} {} {}\n", s.strategy.name, *x, *y, size,
-                          s.excluded ? 2
-                          : s.pareto ? 1
-                                     : 0);
-    x_lo = std::min(x_lo, *x), x_hi = std::max(x_hi, *x);
-    y_lo = std::min(y_lo, *y), y_hi = std::max(y_hi, *y);
+    const int cls = s.excluded ? 2 : s.pareto ? 1 : 0;
+    const int row = std::isinf(p.x) ? 3 + static_cast<int>(band_n++ % 2) : static_cast<int>(n % 3);
+    classes.insert(cls);
+    rows.insert(row);
+    f.data += fmt::format("\"{}\" {} {} {} {} {}\n", s.strategy.name,
+                          std::isinf(p.x) ? band_x : p.x, p.y, size, cls, row);
   }
-  if (x_lo > x_hi) return std::nullopt;
   f.caption = fmt::format(
-      "Trade-off of the strategies from the common initial states: settling time against peak "
-      "torque (the worst over the initial states; an axis spanning more than a decade is "
-      "logarithmic), {}{}; filled: Pareto-optimal; crosses: not compared (the comparison says "
-      "why){}",
-      size_name, size_axis ? " (smallest: none)" : "",
-      unplaced.empty()
-          ? std::string()
-          : fmt::format("; not drawn (no settling time): {}", fmt::join(unplaced, ", ")));
-  // An axis spanning more than a decade is logarithmic, padded by a tenth of its decades (a
-  // quarter decade when all points share a value); a shorter one linear, padded by 8 %.
-  const auto axis = [](const char* name, double lo, double hi) {
-    if (hi <= 10.0 * lo) {
-      const auto [a, b] = Padded(lo, hi, 0.08);
-      return fmt::format("set {}range [{}:{}]\n", name, std::max(a, 0.0), b);
-    }
-    const double a = std::log10(lo), b = std::log10(hi);
-    const double pad = 0.1 * (b - a) + 0.05;
-    return fmt::format("set logscale {0}\nset {0}range [{1}:{2}]\n", name, std::pow(10.0, a - pad),
-                       std::pow(10.0, b + pad));
-  };
-  f.script = Head(f.name, f.data_file, {"Strategies: settling time against peak torque", size_name},
-                  "settling time of the joint positions [s] (worst over the common initial states)",
-                  "peak |u| [N m]");
-  f.script += fmt::format(
-      "{}{}set key outside right top\n"
-      "plot '{}' u ($5 == 1 ? $2 : NaN):3:4 w p pt 7 ps variable lc rgb '#1f5fbf' "
-      "t 'Pareto-optimal', \\\n"
-      "     '' u ($5 == 0 ? $2 : NaN):3:4 w p pt 6 ps variable lw 2 lc rgb '#888888' "
-      "t 'dominated', \\\n"
-      "     '' u ($5 == 2 ? $2 : NaN):3 w p pt 2 ps 1.5 lw 2 lc rgb '#c05a00' "
-      "t 'not compared', \\\n"
-      "     '' u 2:3:1 w labels offset char 1.2, char 0.8 left notitle\n",
-      axis("x", x_lo, x_hi), axis("y", y_lo, y_hi), f.data_file);
+      "Trade-off of the strategies from the common initial states: settling time of the joint "
+      "positions against {} (the worst over the initial states; an axis spanning more than a "
+      "decade is logarithmic), {}{}; filled: Pareto-optimal; crosses: not compared (the "
+      "comparison says why){}{}{}",
+      y_axis.name, size_name, size_axis ? " (smallest: none)" : "",
+      unsettled ? "; in the grey band at the right edge: strategies that do not settle" : "",
+      effort != *torque ? "; control energy, as every peak torque is the same (the motors' limit)"
+                        : "",
+      unplaced.empty() ? std::string()
+                       : fmt::format("; not drawn (no value): {}", fmt::join(unplaced, ", ")));
+  const std::string y_label =
+      y_axis.unit.empty() ? y_axis.name : fmt::format("{} [{}]", y_axis.name, y_axis.unit);
+  f.script = Head(
+      f.name, f.data_file, {"Strategies: settling time against " + y_axis.name, size_name},
+      "settling time of the joint positions [s] (worst over the common initial states)", y_label);
+  if (unsettled) {
+    const double band_lo = x_log ? band_x / std::pow(10.0, 0.06 * std::log10(x_hi / x_lo))
+                                 : band_x - 0.06 * (band_x - x_lo);
+    f.script += fmt::format(
+        "set object 1 rect from {0}, graph 0 to graph 1, graph 1 fc rgb '#eeeeee' fs solid "
+        "noborder behind\n"
+        "set label 1 'does not settle' at {1}, graph 1.03 center front tc rgb '#666666'\n",
+        band_lo, x_log ? std::sqrt(band_lo * band_x) : 0.5 * (band_lo + band_x));
+  }
+  // Only the classes and label rows that have points: gnuplot 5.4 crashes on a labels plot
+  // whose every point is undefined.
+  const std::map<int, std::string> class_plot = {
+      {1, "u ($5 == 1 ? $2 : NaN):3:4 w p pt 7 ps variable lc rgb '#1f5fbf' t 'Pareto-optimal'"},
+      {0, "u ($5 == 0 ? $2 : NaN):3:4 w p pt 6 ps variable lw 2 lc rgb '#888888' t 'dominated'"},
+      {2, "u ($5 == 2 ? $2 : NaN):3 w p pt 2 ps 1.5 lw 2 lc rgb '#c05a00' t 'not compared'"}};
+  const std::map<int, std::string> label_offset = {{0, "char 1, char 0.9 left"},
+                                                   {1, "char 1, char -0.9 left"},
+                                                   {2, "char 1, char 1.9 left"},
+                                                   {3, "char -1.2, char 0.5 right"},
+                                                   {4, "char -1.2, char -0.5 right"}};
+  std::vector<std::string> plots;
+  for (int c : {1, 0, 2}) {
+    if (classes.count(c)) plots.push_back(class_plot.at(c));
+  }
+  for (int r : rows) {
+    plots.push_back(fmt::format("u ($6 == {} ? $2 : NaN):3:1 w labels offset {} notitle", r,
+                                label_offset.at(r)));
+  }
+  f.script +=
+      fmt::format("{}{}set key outside right top\nplot '{}' {}\n", ParetoRange("x", x_lo, x_hi),
+                  ParetoRange("y", y_lo, y_hi), f.data_file, fmt::join(plots, ", \\\n     '' "));
   f.script += Tail(f.name);
   return f;
 }

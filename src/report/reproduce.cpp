@@ -248,8 +248,15 @@ std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r, 
 }
 
 // The strategies table: one row per run.
-void AddStrategies(Document& doc, const Results& r) {
-  doc.Section("Strategies compared (settling: 2% of the peak error, lsiminfo)");
+void AddStrategies(Document& doc, const Results& r, bool thesis) {
+  doc.Section("The scenario's runs");
+  doc.Paragraph(fmt::format(
+      "Every [[simulation]] as the scenario gives it (its own start, plant and limits{}). "
+      "Settling: of the joint positions, each within 2 % of its initial error (at least 1e-3 "
+      "rad), the report's one definition; beside it, {}: lsiminfo's 2 % of the peak of ||x||, "
+      "which adds rad to rad/s. Limits: the run's torque limit (N m).",
+      thesis ? "; the thesis's figures are these" : "",
+      thesis ? "the thesis's own, for the figures it reproduces" : "MATLAB's, for reference"));
   const auto opt = [](const std::optional<double>& v, const char* f) {
     return v ? fmt::format(fmt::runtime(f), *v) : std::string("-");
   };
@@ -259,24 +266,27 @@ void AddStrategies(Document& doc, const Results& r) {
                                     run.spec->controller.value_or("none"),
                                     run.spec->observer.value_or("-")};
     if (const auto& m = run.metrics) {
-      row.insert(row.end(), {opt(m->norm_settling_time, "{:.3f}"),
-                             opt(m->states[0].overshoot_percent, "{:.1f}"),
-                             opt(m->states[1].overshoot_percent, "{:.1f}"),
-                             fmt::format("{:.3g}", m->states[0].iae + m->states[1].iae),
-                             fmt::format("{:.4g}", m->peak_torque.maxCoeff()),
-                             fmt::format("{:.3g}", m->control_energy),
-                             fmt::format("{:.3f} / {:.3f}", m->time_at_velocity_limit(0),
-                                         m->time_at_velocity_limit(1))});
+      row.insert(row.end(),
+                 {opt(m->position_settling_time, "{:.3f}"), opt(m->norm_settling_time, "{:.3f}"),
+                  opt(m->states[0].overshoot_percent, "{:.1f}"),
+                  opt(m->states[1].overshoot_percent, "{:.1f}"),
+                  fmt::format("{:.3g}", m->states[0].iae + m->states[1].iae),
+                  fmt::format("{:.4g}", m->peak_torque.maxCoeff()),
+                  fmt::format("{:.3g}", m->control_energy),
+                  fmt::format("{:.3f} / {:.3f}", m->time_at_velocity_limit(0),
+                              m->time_at_velocity_limit(1))});
     } else {
-      row.insert(row.end(), {"-", "", "", "", "", "", ""});
+      row.insert(row.end(), {"-", "-", "", "", "", "", "", ""});
     }
+    const auto& limit = run.spec->options.torque_limit;
+    row.push_back(limit ? fmt::format("[{:g}, {:g}]", (*limit)(0), (*limit)(1)) : "none");
     row.push_back(study::StatusText(run));
     rows.push_back(std::move(row));
   }
-  doc.Table(
-      {"run", "plant", "controller", "observer", "settling [s]", "overshoot q1 [%]",
-       "overshoot q2 [%]", "IAE q1+q2", "peak |u| [N m]", "energy", "at limit q1/q2 [s]", "status"},
-      rows);
+  doc.Table({"run", "plant", "controller", "observer", "settling q [s]", "||x|| lsiminfo [s]",
+             "overshoot q1 [%]", "overshoot q2 [%]", "IAE q1+q2", "peak |u| [N m]", "energy",
+             "at velocity limit q1/q2 [s]", "torque limit", "status"},
+            rows);
 }
 
 // The TS-fuzzy designs: a feasibility design fixes no gain magnitude, so the gains are
@@ -499,8 +509,8 @@ void AddSampling(Document& doc, const Results& r, bool thesis) {
         "Each distinct run with a continuous design, on its plant (MuJoCo's on the analytic "
         "model), continuous and sampled at 1 kHz and 100 Hz (ideal sensors, no delay); the "
         "figures sampling_settling and sampling_torque draw the whole range from 5 kHz to "
-        "20 Hz. Settling of ||x||, 2% of its peak; a run repeated for another figure is listed "
-        "once, under its first simulation.");
+        "20 Hz. Settling of the joint positions (each within 2 % of its initial error); a run "
+        "repeated for another figure is listed once, under its first simulation.");
     doc.Table({"run", "plant", "settling, continuous [s]", "at 1 kHz", "at 100 Hz",
                "peak |u|, continuous [N m]", "at 1 kHz", "at 100 Hz"},
               PeriodRows(r));
@@ -721,7 +731,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Find
   internal::AddArmPlayer(doc, s, r.runs, r.starts);
   internal::AddModelSection(doc, s);
   internal::AddGainComparison(doc, findings.gains);
-  AddStrategies(doc, r);
+  AddStrategies(doc, r, thesis);
   AddFuzzyDesigns(doc, s, r);
   AddFigures(doc, s, figures, r, figdir);
   if (r.sweep) AddSweep(doc, s, *r.sweep);

@@ -244,26 +244,41 @@ constexpr double kSamePlantRad = 0.01;
 
 enum class Relation { kMuchFaster, kSlightlyFaster, kFaster, kSimilar };
 
-// The thesis scenario's runs by name: settling time of ||x|| (+infinity when the run does not
-// settle and converge; nullopt when it is absent or did not finish) and peak torque.
+// Which settling time a claim is checked on: the report's (the joint positions, each within
+// 2 % of its initial error) or the thesis's (lsiminfo's 2 % of the peak of ||x||).
+enum class SettlingOn { kPosition, kNorm };
+
+// The thesis scenario's runs by name: settling time (+infinity when the run does not settle;
+// nullopt when it is absent or did not finish), final error and peak torque.
 class RunBook {
  public:
-  explicit RunBook(const std::vector<study::SimulationRun>& runs) : runs_(runs) {}
+  RunBook(const std::vector<study::SimulationRun>& runs, SettlingOn settling)
+      : runs_(runs), settling_(settling) {}
 
   std::optional<double> Settling(const std::string& name) const {
     const study::SimulationRun* run = Find(name);
     if (run == nullptr || !study::Finished(*run) || !run->metrics) return std::nullopt;
-    return study::RunSucceeded(*run) ? *run->metrics->norm_settling_time
-                                     : std::numeric_limits<double>::infinity();
+    constexpr double kNever = std::numeric_limits<double>::infinity();
+    if (settling_ == SettlingOn::kPosition) {
+      return run->metrics->position_settling_time.value_or(kNever);
+    }
+    // lsiminfo's, counted when the run also ends within 2 % of its initial error.
+    constexpr double kBand = 0.02;
+    const bool ends_near =
+        run->metrics->final_error_norm <= kBand * (run->spec->x0 - run->target).norm();
+    return run->metrics->norm_settling_time && ends_near ? *run->metrics->norm_settling_time
+                                                         : kNever;
   }
   double EndTime(const std::string& name) const {
     const study::SimulationRun* run = Find(name);
     return run == nullptr ? 0.0 : run->spec->options.t_end;
   }
+  // ||q(t_end) - q*|| on positions, ||x(t_end) - x*|| on lsiminfo's norm.
   std::optional<double> FinalError(const std::string& name) const {
     const study::SimulationRun* run = Find(name);
     if (run == nullptr || !run->metrics) return std::nullopt;
-    return run->metrics->final_error_norm;
+    return settling_ == SettlingOn::kPosition ? run->metrics->final_position_error.norm()
+                                              : run->metrics->final_error_norm;
   }
   std::optional<double> Peak(const std::string& name) const {
     const study::SimulationRun* run = Find(name);
@@ -279,6 +294,7 @@ class RunBook {
     return nullptr;
   }
   const std::vector<study::SimulationRun>& runs_;
+  SettlingOn settling_;
 };
 
 std::string Seconds(double t) {
@@ -433,11 +449,11 @@ const char* ToString(ClaimVerdict v) {
   return "not reproducible";
 }
 
-std::vector<Claim> ThesisClaims(const scenario::Scenario& s,
-                                const std::vector<study::SimulationRun>& runs,
-                                const std::vector<study::ValidationEntry>& validation) {
-  if (!IsThesisScenario(s)) return {};
-  const RunBook book(runs);
+namespace {
+
+// Every claim checked on one settling definition.
+std::vector<Claim> ClaimsOn(const RunBook& book,
+                            const std::vector<study::ValidationEntry>& validation) {
   const std::string much = fmt::format("settling-time ratio of at least {:g}", kMuch);
   const std::string slightly = fmt::format("settling-time ratio between 1 and {:g}", kMuch);
   const std::string similar =
@@ -525,6 +541,38 @@ std::vector<Claim> ThesisClaims(const scenario::Scenario& s,
                     "stability at a pair depends on the gains the unbounded LMIs return (see "
                     "Section 4.6); armctl's MuJoCo runs use bounded designs"});
   claims.push_back(SameOnMultibody(validation));
+  return claims;
+}
+
+// The claims that armctl's reading of the thesis decides: which printed gain is Kpp1 (the pole
+// pairing) makes the placement's panels (a) and (b).
+std::string PairingNote(const std::string& where) {
+  if (where == "Figure 3.3") {
+    return "decided by armctl's pole pairing (docs/thesis-notes.md item 1): with the text's "
+           "pairing panels (a) and (b) swap";
+  }
+  if (where == "Figures 5.2, 5.4") {
+    return "half decided by armctl's pole pairing (docs/thesis-notes.md item 1): Figure 5.4's "
+           "panels (a) and (b) swap with the text's pairing; Figure 5.2's (LQR) do not";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::vector<Claim> ThesisClaims(const scenario::Scenario& s,
+                                const std::vector<study::SimulationRun>& runs,
+                                const std::vector<study::ValidationEntry>& validation) {
+  if (!IsThesisScenario(s)) return {};
+  std::vector<Claim> claims = ClaimsOn(RunBook(runs, SettlingOn::kPosition), validation);
+  const std::vector<Claim> on_norm = ClaimsOn(RunBook(runs, SettlingOn::kNorm), validation);
+  for (size_t i = 0; i < claims.size(); ++i) {
+    claims[i].note = PairingNote(claims[i].where);
+    if (on_norm[i].verdict != claims[i].verdict) {
+      claims[i].verdict_on_norm = on_norm[i].verdict;
+      claims[i].numbers_on_norm = on_norm[i].numbers;
+    }
+  }
   return claims;
 }
 

@@ -74,12 +74,19 @@ struct Claim {
   std::string test;   ///< what armctl checks, with its threshold
   ClaimVerdict verdict = ClaimVerdict::kNotReproducible;
   std::string numbers;  ///< armctl's numbers beside them
+  /// The verdict on the thesis's settling (lsiminfo's 2 % of the peak of ||x||), where it
+  /// differs from the one on the joint positions, with its numbers.
+  std::optional<ClaimVerdict> verdict_on_norm = std::nullopt;
+  std::string numbers_on_norm = {};
+  /// Where armctl's own reading of the thesis decides the verdict (the pole pairing), or "".
+  std::string note = {};
 };
 
 /// The thesis's claims (its conclusions and the comparisons of chapters 3-5), each checked
-/// against the runs of the thesis scenario (settling of ||x||, lsiminfo's 2 % band, counted when
-/// the run also ends within 2 % of its initial error; the final errors where neither run of a
-/// pair settles). Empty for any other scenario.
+/// against the runs of the thesis scenario on the settling of the joint positions (the
+/// report's definition; the final position errors where neither run of a pair settles), and
+/// again on the thesis's lsiminfo settling of ||x|| (counted when the run also ends within 2 %
+/// of its initial error), kept where the verdict differs. Empty for any other scenario.
 std::vector<Claim> ThesisClaims(const scenario::Scenario& s,
                                 const std::vector<study::SimulationRun>& runs,
                                 const std::vector<study::ValidationEntry>& validation);

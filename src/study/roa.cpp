@@ -360,7 +360,7 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
     if (found[i].observer != nullptr) e.observer = found[i].observer->name;
     // About the state the law brings the arm to, in the box where the law is valid.
     e.center = c.operating_point();
-    e.box = SampledBox(s, c.validity_box());
+    e.box = SampledBoxCoveringStarts(s, c.validity_box(), e.center);
     e.certified_box = CertifiedBox(s, c.validity_box());
     if (st.first != nullptr) {
       limits[i].torque_limit = st.first->options.torque_limit;
@@ -424,6 +424,17 @@ std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptio
 
 Vector4d SampledBox(const scenario::Scenario& s, const std::optional<Vector4d>& validity_box) {
   return s.roa ? s.roa->box : validity_box.value_or(kLinearBox);
+}
+
+Vector4d SampledBoxCoveringStarts(const scenario::Scenario& s,
+                                  const std::optional<Vector4d>& validity_box,
+                                  const Vector4d& center) {
+  Vector4d box = SampledBox(s, validity_box);
+  if (s.roa || validity_box) return box;
+  for (const Vector4d& x0 : CommonInitialStates(s)) {
+    box = box.cwiseMax(1.1 * (x0 - center).cwiseAbs());
+  }
+  return box;
 }
 
 Vector4d CertifiedBox(const scenario::Scenario& s, const std::optional<Vector4d>& validity_box) {

@@ -65,16 +65,14 @@ std::vector<const scenario::SimulationSpec*> Selected(const scenario::Scenario& 
   return out;
 }
 
-// A run measured for the study: what succeeded, and the metrics that exist. Settled alone is
-// not enough: lsiminfo's band is 2 % of the peak error, which a run that swings far out and is
-// still 2.6 rad away at the end can pass (a 400 kg payload did); the final error must also be
-// within 2 % of the initial one.
+// A run measured for the study: what succeeded (its joint positions settled: RunSucceeded), and
+// the metrics that exist.
 RobustnessSample Measure(int index, const SimulationRun& run) {
   RobustnessSample out;
   out.index = index;
   out.status = StatusOf(run);
   if (const auto& m = run.metrics) {
-    out.settling_time = m->norm_settling_time;
+    out.settling_time = m->position_settling_time;
     out.iae = m->states[0].iae + m->states[1].iae;
     out.peak_torque = m->peak_torque.maxCoeff();
     out.final_error_norm = m->final_error_norm;
@@ -395,7 +393,7 @@ std::string OutcomeText(RunStatus status, bool success, const std::optional<doub
 std::string OutcomeText(const SimulationRun& run) {
   return OutcomeText(
       StatusOf(run), RunSucceeded(run),
-      run.metrics ? run.metrics->norm_settling_time : std::nullopt,
+      run.metrics ? run.metrics->position_settling_time : std::nullopt,
       run.metrics ? std::optional<double>(run.metrics->final_error_norm) : std::nullopt);
 }
 

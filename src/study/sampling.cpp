@@ -220,8 +220,8 @@ std::optional<scenario::SimulationSpec> DegradationRun(const scenario::Scenario&
   return std::nullopt;
 }
 
-// The settling time of ||x|| of `spec` sampled at T (continuous without T); nullopt when the
-// run does not finish or does not settle.
+// The settling time of the joint positions of `spec` sampled at T (continuous without T); nullopt
+// when the run does not finish or does not settle.
 std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& designs,
                                  const scenario::SimulationSpec& spec, std::optional<double> T,
                                  std::optional<double> delay) {
@@ -234,7 +234,7 @@ std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& d
                 nullptr);
   const sim::SimulationResult r = sim::Simulate(loop.View(run.x0, run.xhat0), run.options);
   if (!r.ok() || r.t.size() < 2) return std::nullopt;
-  return sim::ComputeMetrics(r, loop.target).norm_settling_time;
+  return sim::ComputeMetrics(r, loop.target).position_settling_time;
 }
 
 // The smallest simulated period (up to T*) whose settling time is 10 % beyond the continuous.
@@ -304,7 +304,7 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const D
   variants.simulations.clear();
   std::vector<PeriodStudy> out;
   for (scenario::SimulationSpec& run : distinct) {
-    out.push_back({run.name, run.plant, {}, {}});
+    out.push_back({run.name, StrategyName(*run.controller, run.observer), run.plant, {}, {}});
     variants.simulations.push_back(run);
     for (const double T : periods) {
       run.options.sampling = sim::Sampling{T, 0.0, {}};
@@ -317,7 +317,7 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const D
     if (run.spec->options.sampling) p.sample_time = run.spec->options.sampling->sample_time;
     p.status = StatusOf(run);
     if (run.metrics) {
-      p.settling_time = run.metrics->norm_settling_time;
+      p.settling_time = run.metrics->position_settling_time;
       p.peak_torque = run.metrics->peak_torque.maxCoeff();
     }
     return p;

@@ -90,9 +90,7 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
 }
 
 bool RunSucceeded(const SimulationRun& run) {
-  constexpr double kBand = 0.02;
-  if (!Finished(run) || !run.metrics || !run.metrics->norm_settling_time) return false;
-  return run.metrics->final_error_norm <= kBand * (run.spec->x0 - run.target).norm();
+  return Finished(run) && run.metrics && run.metrics->position_settling_time.has_value();
 }
 
 void RunOn(const BuiltLoop& loop, SimulationRun* run) {

@@ -79,6 +79,25 @@ try {
   await page.goto(page_url, { waitUntil: 'load' });
 
   check(await page.locator('#comparison').count() === 1, 'no element with id="comparison"');
+  // The report opens with its recommendation: the first section, a sentence naming a strategy
+  // (or saying why none).
+  const firstSection = await page.locator('details.section').first().getAttribute('id');
+  check(firstSection === 'recommendation', `the first section is "${firstSection}", not the recommendation`);
+  const recommendation = await page.locator('#recommendation').innerText();
+  check(/Use \S+:|No strategy can be recommended/.test(recommendation),
+        'the recommendation names no strategy');
+  // No literal Markdown in the page's text.
+  const bodyText = await page.locator('body').innerText();
+  check(!/`/.test(bodyText), 'a Markdown backtick in the page text');
+  check(!/\*\*/.test(bodyText), 'Markdown bold (**) in the page text');
+  // At 1024 px wide, nothing scrolls the page sideways: a wide table scrolls in its box.
+  await page.setViewportSize({ width: 1024, height: 800 });
+  const widths = await page.evaluate(() => ({
+    page: document.documentElement.scrollWidth, window: document.documentElement.clientWidth,
+  }));
+  check(widths.page <= widths.window,
+        `at 1024 px the page scrolls sideways (${widths.page} px wide in ${widths.window})`);
+  await page.setViewportSize({ width: 1280, height: 900 });
   check(await page.locator('#arm-player').count() === 1, 'no element with id="arm-player"');
   const comparisonText = await page.locator('#comparison').innerText();
   check(/Pareto-optimal/.test(comparisonText), 'the comparison names no Pareto-optimal set');

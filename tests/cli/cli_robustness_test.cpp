@@ -181,7 +181,7 @@ TEST(CliRobustnessTest, ARowReRunByHandReproducesItsMetrics) {
     const auto near = [](double a, double b) {
       return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
     };
-    EXPECT_TRUE(near(m["norm_settling_time"].get<double>(), std::stod(row["settling_time"])))
+    EXPECT_TRUE(near(m["position_settling_time"].get<double>(), std::stod(row["settling_time"])))
         << row["simulation"];
     EXPECT_TRUE(near(m["final_error_norm"].get<double>(), std::stod(row["final_error_norm"])))
         << row["simulation"];

@@ -139,7 +139,7 @@ TEST(RobustnessTest, AZeroWidthUncertaintyIsTheNominalRunForEverySample) {
     ASSERT_EQ(e.samples.size(), 20u) << e.simulation;
     EXPECT_EQ(e.succeeded, 20) << e.simulation;
     for (const RobustnessSample& r : e.samples) {
-      EXPECT_EQ(r.settling_time, m.norm_settling_time) << e.simulation;
+      EXPECT_EQ(r.settling_time, m.position_settling_time) << e.simulation;
       EXPECT_EQ(*r.iae, m.states[0].iae + m.states[1].iae) << e.simulation;
       EXPECT_EQ(*r.peak_torque, m.peak_torque.maxCoeff()) << e.simulation;
       EXPECT_EQ(*r.final_error_norm, m.final_error_norm) << e.simulation;
@@ -225,7 +225,7 @@ TEST(RobustnessTest, TheWorstCaseSearchFindsAnArmNoBetterThanTheWorstSample) {
   by_hand.plant = SampledArm(s.plant, *study.spec, w.parameters);
   const std::vector<SimulationRun> run = RunSimulations(by_hand, designs, {"nonlinear"});
   ASSERT_TRUE(run[0].metrics.has_value());
-  EXPECT_EQ(run[0].metrics->norm_settling_time, w.settling_time);
+  EXPECT_EQ(run[0].metrics->position_settling_time, w.settling_time);
   EXPECT_EQ(run[0].metrics->final_error_norm, *w.final_error_norm);
   // No search when asked for none.
   o.worst_case_runs = 0;

@@ -83,6 +83,12 @@ struct RoaEntry {
 /// thesis's TS box).
 model::Vector4d SampledBox(const scenario::Scenario& scenario,
                            const std::optional<model::Vector4d>& validity_box);
+/// SampledBox widened, for a law valid everywhere and a scenario without a [roa] box, to hold
+/// every start of the scenario's controlled simulations about `center` (with 10 % to spare),
+/// so that the grid and the random states cover where the scenario starts its runs.
+model::Vector4d SampledBoxCoveringStarts(const scenario::Scenario& scenario,
+                                         const std::optional<model::Vector4d>& validity_box,
+                                         const model::Vector4d& center);
 /// The box its certificates lie in: SampledBox clipped to the law's validity box (where a PDC's
 /// vertices hold). The robustness study certifies in the same box.
 model::Vector4d CertifiedBox(const scenario::Scenario& scenario,

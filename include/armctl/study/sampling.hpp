@@ -34,7 +34,7 @@ struct SamplingEntry {
   /// The simulation the degradation is measured on (the first that runs this controller and
   /// observer, moved to the nonlinear plant), or nullopt when none runs them.
   std::optional<std::string> simulation;
-  std::optional<double> continuous_settling_time;  ///< s, of ||x|| on that simulation
+  std::optional<double> continuous_settling_time;  ///< s, of the joint positions there
   /// The smallest period found at which the sampled run settles 10 % later than the continuous
   /// one (or does not settle); nullopt when no period up to T* degrades it that much.
   std::optional<double> degraded_10pct_sample_time;
@@ -51,7 +51,7 @@ struct SamplingOptions {
 struct PeriodRun {
   std::optional<double> sample_time;  ///< s; nullopt: the continuous run
   RunStatus status = RunStatus::kOk;
-  std::optional<double> settling_time;  ///< s, of ||x||; nullopt when it does not settle
+  std::optional<double> settling_time;  ///< s, of the joint positions; nullopt: never
   double peak_torque = 0.0;             ///< N m, the larger of max |u_1|, max |u_2|
 };
 
@@ -59,6 +59,7 @@ struct PeriodRun {
 /// sampling dropped), run continuously and as an ideal digital controller at each period.
 struct PeriodStudy {
   std::string simulation;  ///< the first simulation of the scenario that makes this run
+  std::string strategy;    ///< its controller, or "controller+observer"
   scenario::PlantKind plant = scenario::PlantKind::kNonlinear;
   PeriodRun continuous;
   std::vector<PeriodRun> sampled;  ///< in the order of the periods asked for

@@ -58,9 +58,9 @@ void RunOn(const BuiltLoop& loop, SimulationRun* run);
 /// True when the run was made and finished.
 inline bool Finished(const SimulationRun& run) { return !run.skipped && run.result.ok(); }
 
-/// The run succeeded: it finished, ||x - target|| settled inside 2 % of its peak (lsiminfo) and
-/// the final error is within 2 % of the initial one (a run that swings far out can pass the
-/// first test while still far away at the end).
+/// The run succeeded: it finished and its joint positions settled (sim::RunMetrics::
+/// position_settling_time: each |q_i - q_i*| stays within 2 % of its initial error, at least
+/// 1e-3 rad, to the end of the run), the one settling definition of every study.
 bool RunSucceeded(const SimulationRun& run);
 
 /// The run's outcome: kNoDesign when it was skipped, else the simulator's status.
