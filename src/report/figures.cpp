@@ -228,6 +228,7 @@ namespace {
 // number for, drawn on a log T axis.
 template <typename Value>
 std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& studies,
+                                         const std::vector<study::SamplingEntry>& sampling,
                                          const std::string& name, const std::string& what,
                                          const std::string& ylabel, bool log_y,
                                          const Value& value) {
@@ -239,11 +240,17 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
   std::vector<std::string> names;
   double t_lo = std::numeric_limits<double>::infinity(), t_hi = 0.0;
   for (const auto& st : studies) {
+    // The strategy's T*, when its analysis made one (a PDC's certified one included).
+    std::optional<double> t_star;
+    for (const auto& e : sampling) {
+      if (e.name == st.strategy && e.analysis) t_star = e.analysis->max_stable_sample_time;
+    }
     std::string block;
     for (const auto& run : st.sampled) {
       const std::optional<double> v = value(run);
-      // A period at which the loop does not settle (unstable, or too slow) is not a value.
-      if (run.status != study::RunStatus::kOk || !run.settling_time || !v || !run.sample_time) {
+      // A period above T*, or at which the run does not settle, is not a value.
+      if (run.status != study::RunStatus::kOk || !run.settling_time || !v || !run.sample_time ||
+          (t_star && *run.sample_time > *t_star)) {
         continue;
       }
       block += fmt::format("{} {}\n", *run.sample_time, *v);
@@ -258,8 +265,8 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
   f.caption = fmt::format(
       "{} against the sample period: each distinct run on its plant (MuJoCo's on the analytic "
       "model) under an ideal digital controller (ZOH, no delay or sensor error), labelled by "
-      "strategy (and the simulation it is run as); a period at which the run does not settle "
-      "(unstable, or slower than its run) is not drawn; continuous values in the table",
+      "strategy (and the simulation it is run as); a period above the strategy's T* (unstable) "
+      "or at which the run does not settle is not drawn; continuous values in the table",
       what);
   f.script = Head(f.name, f.data_file, {what + " against the sample period"}, "sample period T [s]",
                   ylabel);
@@ -278,15 +285,17 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
 
 }  // namespace
 
-std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies) {
-  return SamplePeriodFigure(studies, "sampling_settling",
-                            "Settling time of the joint positions against the sample period",
-                            "position settling time [s]", false,
+std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies,
+                                           const std::vector<study::SamplingEntry>& sampling) {
+  return SamplePeriodFigure(studies, sampling, "sampling_settling",
+                            "Settling time of the joint positions", "position settling time [s]",
+                            false,
                             [](const study::PeriodRun& r) { return r.settling_time; });
 }
 
-std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies) {
-  return SamplePeriodFigure(studies, "sampling_torque", "Peak torque", "peak |u| [N m] (log scale)",
+std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies,
+                                         const std::vector<study::SamplingEntry>& sampling) {
+  return SamplePeriodFigure(studies, sampling, "sampling_torque", "Peak torque", "peak |u| [N m] (log scale)",
                             true, [](const study::PeriodRun& r) {
                               return r.peak_torque > 0.0 ? std::optional<double>(r.peak_torque)
                                                          : std::nullopt;

@@ -235,8 +235,8 @@ std::vector<Figure> BuildFigures(const scenario::Scenario& s, const Results& r, 
     if (auto f = SweepHeatmap(*r.sweep)) figures.push_back(std::move(*f));
   }
   if (auto f = MujocoDifference(r.validation)) figures.push_back(std::move(*f));
-  if (auto f = SamplePeriodSettling(r.periods)) figures.push_back(std::move(*f));
-  if (auto f = SamplePeriodTorque(r.periods)) figures.push_back(std::move(*f));
+  if (auto f = SamplePeriodSettling(r.periods, r.sampling)) figures.push_back(std::move(*f));
+  if (auto f = SamplePeriodTorque(r.periods, r.sampling)) figures.push_back(std::move(*f));
   for (const auto& e : r.regions) {
     if (auto f = RoaBasinMap(e, RoaMarks(s, e))) figures.push_back(std::move(*f));
   }

@@ -61,11 +61,15 @@ Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
 /// stable or not; a discrete design's z-plane poles mapped to s = ln(z) / T, its equivalent
 /// continuous poles, and named so in the key). nullopt when no linear design succeeded.
 std::optional<Figure> PoleMap(const std::vector<study::ControllerDesign>& designs);
-/// What a digital implementation costs: each simulation's settling time of ||x|| and its peak
-/// torque against the sample period (log axis), one line per simulation, finished runs only
-/// (a run that does not settle has no settling point). nullopt when nothing is left to draw.
-std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies);
-std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies);
+/// What a digital implementation costs: each simulation's settling time of the joint positions
+/// and its peak torque against the sample period (log axis), one line per simulation labelled
+/// by its strategy, at the periods where the run settles. nullopt when nothing is left to draw.
+/// `sampling` gives each strategy's T*: a period above it is not drawn (the loop is unstable
+/// there, whatever the run's finite horizon shows).
+std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>& studies,
+                                           const std::vector<study::SamplingEntry>& sampling);
+std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies,
+                                         const std::vector<study::SamplingEntry>& sampling);
 /// The sweep's integral of ||x|| over (alpha_cl, alpha_obs). nullopt without observer grid.
 std::optional<Figure> SweepHeatmap(const study::SweepResult& sweep);
 /// The largest position difference MuJoCo - model per run, on a log axis. nullopt when no
