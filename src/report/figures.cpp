@@ -242,9 +242,13 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
   for (const auto& st : studies) {
     // The strategy's T*, when its analysis made one (a PDC's certified one included).
     std::optional<double> t_star;
+    bool unstable_everywhere = false;
     for (const auto& e : sampling) {
-      if (e.name == st.strategy && e.analysis) t_star = e.analysis->max_stable_sample_time;
+      if (e.name != st.strategy || !e.analysis) continue;
+      t_star = e.analysis->max_stable_sample_time;
+      unstable_everywhere = !t_star;
     }
+    if (unstable_everywhere) continue;  // no period it is stable at
     std::string block;
     for (const auto& run : st.sampled) {
       const std::optional<double> v = value(run);
@@ -265,8 +269,9 @@ std::optional<Figure> SamplePeriodFigure(const std::vector<study::PeriodStudy>& 
   f.caption = fmt::format(
       "{} against the sample period: each distinct run on its plant (MuJoCo's on the analytic "
       "model) under an ideal digital controller (ZOH, no delay or sensor error), labelled by "
-      "strategy (and the simulation it is run as); a period above the strategy's T* (unstable) "
-      "or at which the run does not settle is not drawn; continuous values in the table",
+      "strategy (and the simulation it is run as); a period above the strategy's T* (unstable; "
+      "for a PDC, not certified) or at which the run does not settle is not drawn; continuous "
+      "values in the table",
       what);
   f.script = Head(f.name, f.data_file, {what + " against the sample period"}, "sample period T [s]",
                   ylabel);
@@ -289,14 +294,13 @@ std::optional<Figure> SamplePeriodSettling(const std::vector<study::PeriodStudy>
                                            const std::vector<study::SamplingEntry>& sampling) {
   return SamplePeriodFigure(studies, sampling, "sampling_settling",
                             "Settling time of the joint positions", "position settling time [s]",
-                            false,
-                            [](const study::PeriodRun& r) { return r.settling_time; });
+                            false, [](const study::PeriodRun& r) { return r.settling_time; });
 }
 
 std::optional<Figure> SamplePeriodTorque(const std::vector<study::PeriodStudy>& studies,
                                          const std::vector<study::SamplingEntry>& sampling) {
-  return SamplePeriodFigure(studies, sampling, "sampling_torque", "Peak torque", "peak |u| [N m] (log scale)",
-                            true, [](const study::PeriodRun& r) {
+  return SamplePeriodFigure(studies, sampling, "sampling_torque", "Peak torque",
+                            "peak |u| [N m] (log scale)", true, [](const study::PeriodRun& r) {
                               return r.peak_torque > 0.0 ? std::optional<double>(r.peak_torque)
                                                          : std::nullopt;
                             });
@@ -370,24 +374,29 @@ std::optional<Figure> MujocoDifference(const std::vector<study::ValidationEntry>
 
 namespace {
 
-// The Pareto figure's y axis: peak torque, unless every strategy's peak is within 1 % of the
-// others (all at the motors' limit): then control energy, which still separates them.
+// The Pareto figure's y axis: peak torque, unless every strategy's peak is its torque limit
+// (the motors saturate in every comparison run): then control energy, which still separates
+// them.
 size_t ParetoEffortAxis(const Verdict& v, size_t torque) {
   const auto energy = v.AxisIndex("control_energy");
-  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  if (!energy) return torque;
+  int drawn = 0;
   for (const auto& s : v.strategies) {
-    if (const auto& y = s.values[torque]; y && std::isfinite(*y)) {
-      lo = std::min(lo, *y), hi = std::max(hi, *y);
-    }
+    const auto& y = s.values[torque];
+    if (!y || !std::isfinite(*y)) continue;
+    if (!s.torque_limit || *y < s.torque_limit->maxCoeff() * (1.0 - 1e-9)) return torque;
+    ++drawn;
   }
-  return energy && hi > 0.0 && hi <= 1.01 * lo ? *energy : torque;
+  return drawn > 1 ? *energy : torque;
 }
 
 // A gnuplot range for [lo, hi]: logarithmic beyond a decade, padded by a tenth of its decades
 // (a quarter decade when all points share a value), with plain numbers as tick labels; a
 // shorter one linear, padded by 8 %.
-std::string ParetoRange(const char* name, double lo, double hi) {
-  if (hi <= 10.0 * lo) {
+bool ParetoLog(double lo, double hi) { return hi > 10.0 * lo; }
+
+std::string ParetoRange(const char* name, double lo, double hi, bool log) {
+  if (!log) {
     const auto [a, b] = Padded(lo, hi, 0.08);
     return fmt::format("set {}range [{}:{}]\n", name, std::max(a, 0.0), b);
   }
@@ -450,7 +459,7 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
   }
   if (points.empty()) return std::nullopt;
   if (x_lo > x_hi) x_lo = x_hi = 1.0;  // none settles: the band alone
-  const bool x_log = x_hi > 10.0 * x_lo;
+  const bool x_log = ParetoLog(x_lo, x_hi);
   // The band: past the largest settling time by an eighth of the axis (a decade fraction on a
   // log axis), the axis extended to hold it.
   const double band_x = x_log ? x_hi * std::pow(10.0, 0.25 * std::log10(x_hi / x_lo) + 0.1)
@@ -489,8 +498,7 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
       "comparison says why){}{}{}",
       y_axis.name, size_name, size_axis ? " (smallest: none)" : "",
       unsettled ? "; in the grey band at the right edge: strategies that do not settle" : "",
-      effort != *torque ? "; control energy, as every peak torque is the same (the motors' limit)"
-                        : "",
+      effort != *torque ? "; control energy, as every peak torque is its motors' limit" : "",
       unplaced.empty() ? std::string()
                        : fmt::format("; not drawn (no value): {}", fmt::join(unplaced, ", ")));
   const std::string y_label =
@@ -526,9 +534,10 @@ std::optional<Figure> ParetoFigure(const Verdict& v) {
     plots.push_back(fmt::format("u ($6 == {} ? $2 : NaN):3:1 w labels offset {} notitle", r,
                                 label_offset.at(r)));
   }
-  f.script +=
-      fmt::format("{}{}set key outside right top\nplot '{}' {}\n", ParetoRange("x", x_lo, x_hi),
-                  ParetoRange("y", y_lo, y_hi), f.data_file, fmt::join(plots, ", \\\n     '' "));
+  f.script += fmt::format("{}{}set key outside right top\nplot '{}' {}\n",
+                          ParetoRange("x", x_lo, x_hi, x_log),
+                          ParetoRange("y", y_lo, y_hi, ParetoLog(y_lo, y_hi)), f.data_file,
+                          fmt::join(plots, ", \\\n     '' "));
   f.script += Tail(f.name);
   return f;
 }

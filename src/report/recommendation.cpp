@@ -54,9 +54,12 @@ Applied ConstraintsOf(const scenario::Scenario* s) {
   }
   a.spec = *s->comparison;
   a.from_scenario = true;
+  if (!a.spec.min_success_rate && defaults.min_success_rate) {
+    a.spec.min_success_rate = defaults.min_success_rate;
+    a.defaulted.push_back("min_success_rate");
+  }
   if (a.spec.priority.empty() && a.spec.weights.empty()) {
-    a.spec.priority = defaults.priority;
-    a.spec.tolerance = defaults.tolerance;
+    a.spec.priority = defaults.priority;  // with the table's tolerance (0.1 unless it says)
     a.defaulted.push_back("priority");
   }
   return a;
@@ -138,9 +141,13 @@ std::optional<Left> Check(const VerdictInputs& in, const Verdict& v,
                           size_t i) {
   const StrategyScore& s = v.strategies[i];
   if (s.excluded) return Left{i, s.exclusion_kind, *s.excluded};
-  if (std::none_of(s.values.begin(), s.values.end(), [](const auto& x) { return x.has_value(); })) {
-    return Left{i, "its design failed", "its design failed, so it was not run"};
+  const study::CommonStartRuns& st = *in.starts;
+  if (st.initial_states.empty() || st.At(i, 0).skipped) {
+    return Left{i, "not run",
+                st.initial_states.empty() ? std::string("the scenario runs it from no start")
+                                          : "not run: " + *st.At(i, 0).skipped};
   }
+
   if (c.peak_torque) {
     if (auto why = CheckPeakTorque(in, i, *c.peak_torque)) {
       return Left{i, "peak torque above the constraint", *why};
@@ -227,9 +234,10 @@ double Score(const Verdict& v, const std::vector<std::pair<size_t, double>>& wei
   for (const auto& [k, w] : weights) {
     const double b = *v.strategies[BestOf(v, k, in)].values[k];
     const double x = *v.strategies[i].values[k];
-    const double relative = v.axes[k].higher_is_better
-                                ? (x > 0.0 ? b / x : kInfinite)
-                                : (b > 0.0 ? x / b : (x > 0.0 ? kInfinite : 1.0));
+    // Equal to the best (0 and 0 included) is 1; else the ratio, infinite against a zero.
+    const double relative = x == b                       ? 1.0
+                            : v.axes[k].higher_is_better ? (x > 0.0 ? b / x : kInfinite)
+                                                         : (b > 0.0 ? x / b : kInfinite);
     score += w * relative;
   }
   return score;
@@ -283,6 +291,7 @@ std::string PriorityReason(const Verdict& v, const std::vector<size_t>& axes, do
 std::string WeightsReason(const Verdict& v, const std::vector<std::pair<size_t, double>>& weights,
                           const Pick& p) {
   std::vector<std::string> parts;
+  parts.reserve(weights.size());
   for (const auto& [k, w] : weights) {
     parts.push_back(fmt::format("{} {}", v.axes[k].name, Value(v, *p.winner, k)));
   }
@@ -325,7 +334,8 @@ std::string Cost(const Verdict& v, const std::vector<size_t>& ranked, size_t w, 
   std::vector<std::string> parts;
   for (size_t k : ranked) {
     const double x = *v.strategies[w].values[k], y = *v.strategies[r].values[k];
-    const char* word = x == y ? "equal" : Outranks(v.axes[k], x, y) ? "better" : "worse";
+    const bool tie = x == y || std::abs(x - y) <= kSlack * std::max(std::abs(x), std::abs(y));
+    const char* word = tie ? "equal" : Outranks(v.axes[k], x, y) ? "better" : "worse";
     parts.push_back(
         fmt::format("{} {} against {} ({})", v.axes[k].name, Value(v, w, k), Value(v, r, k), word));
   }
@@ -345,6 +355,7 @@ std::string ExcludedText(const Verdict& v, const std::vector<Left>& excluded) {
     it->second.push_back(NameOf(v, e.strategy));
   }
   std::vector<std::string> parts;
+  parts.reserve(groups.size());
   for (const auto& [kind, names] : groups) {
     parts.push_back(fmt::format("{} ({})", fmt::join(names, ", "), kind));
   }
@@ -411,8 +422,21 @@ Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
       ranked_keys.push_back(key);
     }
   }
+  // A constraint on an axis the scenario did not compute cannot be checked: it is not applied,
+  // and the notes say so (it would otherwise leave every strategy out for a missing study).
   if (c.min_region_fraction && !v.AxisIndex("measured_fraction")) {
     r.notes.push_back("min_region_fraction: no region of attraction was sampled");
+    c.min_region_fraction.reset();
+  }
+  if (c.min_success_rate && !v.AxisIndex("success_rate")) {
+    r.notes.push_back(
+        "min_success_rate: no run of the robustness study (every simulation on "
+        "MuJoCo, or no [uncertainty])");
+    c.min_success_rate.reset();
+  }
+  if (c.sample_time && !v.AxisIndex("max_sample_period")) {
+    r.notes.push_back("sample_time: no sampled-data analysis was made");
+    c.sample_time.reset();
   }
   r.rule = RuleText(v, c);
   r.applied = c;
@@ -450,15 +474,20 @@ Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
   const Pick second = pick(rest);
   r.runner_up = second.winner;
   const std::string met = ConstraintsMet(in, v, c, *first.winner);
-  r.reason = ranked_axes.empty() ? std::string("it is the only ranking left")
-             : weights.empty()   ? PriorityReason(v, priority, c.tolerance, first)
-                                 : WeightsReason(v, weights, first);
+  r.reason = ranked_axes.empty() ? std::string(
+                                       "no ranked axis is computed, so it is the first "
+                                       "strategy, in the scenario's order, that "
+                                       "qualifies")
+             : weights.empty() ? PriorityReason(v, priority, c.tolerance, first)
+                               : WeightsReason(v, weights, first);
   if (!met.empty()) r.reason += "; " + met;
   if (r.runner_up && !ranked_axes.empty()) r.cost = Cost(v, ranked_axes, *r.strategy, *r.runner_up);
-  r.sentence = fmt::format("Use {}: {}.{}{}", NameOf(v, *r.strategy), r.reason,
-                           r.cost.empty() ? std::string(" No other strategy qualifies.")
-                                          : fmt::format(" Against the runner-up {}: {}.",
-                                                        NameOf(v, *r.runner_up), r.cost),
+  const std::string against =
+      !r.runner_up ? std::string(" No other strategy qualifies.")
+      : r.cost.empty()
+          ? fmt::format(" The runner-up is {}.", NameOf(v, *r.runner_up))
+          : fmt::format(" Against the runner-up {}: {}.", NameOf(v, *r.runner_up), r.cost);
+  r.sentence = fmt::format("Use {}: {}.{}{}", NameOf(v, *r.strategy), r.reason, against,
                            excluded.empty() ? "" : " Left out: " + excluded + ".");
   return r;
 }

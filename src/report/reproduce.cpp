@@ -718,10 +718,10 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Find
                        const std::vector<Figure>& figures, const fs::path& figdir) {
   const bool thesis = internal::IsThesisScenario(s);
   Document doc(thesis ? "armctl: the thesis recomputed" : fmt::format("armctl: {}", s.name));
-  internal::AddRecommendation(doc, findings.verdict);
   doc.Paragraph(fmt::format("Scenario '{}'{}. MuJoCo {}.", s.name,
                             s.description.empty() ? "" : " (" + s.description + ")",
                             mujoco::MujocoVersion()));
+  internal::AddRecommendation(doc, findings.verdict);
   std::optional<Document::FigureRef> pareto;
   for (const auto& f : figures) {
     if (f.name == "pareto") pareto = Drawn(f, figdir);

@@ -220,9 +220,9 @@ std::string ComparisonToToml(const ComparisonSpec& c) {
   if (!c.priority.empty()) {
     std::vector<std::string> keys;
     for (const auto& k : c.priority) keys.push_back(TomlValue(k));
-    out += fmt::format("priority = [{}]\ntolerance = {}\n", fmt::join(keys, ", "),
-                       TomlValue(c.tolerance));
+    out += fmt::format("priority = [{}]\n", fmt::join(keys, ", "));
   }
+  if (c.weights.empty()) out += fmt::format("tolerance = {}\n", TomlValue(c.tolerance));
   if (!c.weights.empty()) {
     std::vector<std::string> entries;
     for (const auto& [k, w] : c.weights) entries.push_back(fmt::format("{} = {}", k, TomlValue(w)));

@@ -309,6 +309,57 @@ TEST(RecommendationTest, AConstraintExcludesWithItsNumbers) {
   EXPECT_TRUE(ToJson(none.v)["recommendation"]["strategy"].is_null());
 }
 
+// A strategy whose design failed is not run: left out as such, never recommended, whatever
+// values its other axes have.
+TEST(RecommendationTest, AStrategyNotRunIsLeftOutAsSuch) {
+  auto st = MadeRuns(kFour, 1);
+  st.runs[1].skipped = "no design: controller 'b': LMIs infeasible";
+  st.runs[1].metrics.reset();
+  VerdictInputs in;
+  in.starts = &st;
+  const Verdict v = Compare(in);
+  const Recommendation& r = v.recommendation;
+  ASSERT_TRUE(r.strategy.has_value());
+  EXPECT_EQ(v.strategies[*r.strategy].strategy.name, "a");
+  bool found = false;
+  for (const auto& e : r.excluded) {
+    if (v.strategies[e.strategy].strategy.name != "b") continue;
+    found = true;
+    EXPECT_EQ(e.kind, "not run");
+    EXPECT_NE(e.reason.find("LMIs infeasible"), std::string::npos) << e.reason;
+  }
+  EXPECT_TRUE(found);
+}
+
+// Weights on an axis where every strategy that qualifies has 0 (and higher is better): each is
+// as good as the best there, so the other weights decide.
+TEST(RecommendationTest, WeightsOnAnAxisOfZerosLeaveTheOthersToDecide) {
+  std::vector<Made> made = kFour;
+  auto st = MadeRuns(made, 1);
+  VerdictInputs in;
+  in.starts = &st;
+  std::vector<study::RoaEntry> regions;
+  for (const Made& m : made) {
+    study::RoaEntry e;
+    e.name = m.name;
+    e.controller = m.name;
+    e.samples.resize(10);
+    e.converged = 0;  // measured fraction 0 for all
+    regions.push_back(std::move(e));
+  }
+  in.regions = &regions;
+  scenario::Scenario s;
+  s.comparison = scenario::ComparisonSpec{};
+  s.comparison->weights = {{"control_energy", 1.0}, {"measured_fraction", 1.0}};
+  in.scenario = &s;
+  const Verdict v = Compare(in);
+  ASSERT_TRUE(v.recommendation.strategy.has_value());
+  // Energy alone decides among a, b, c (d does not settle): c's 5 is the least.
+  EXPECT_EQ(v.strategies[*v.recommendation.strategy].strategy.name, "c");
+  EXPECT_NE(v.recommendation.reason.find("score, 2 "), std::string::npos)
+      << v.recommendation.reason;
+}
+
 // Weights: each axis relative to the best that qualifies. With settling and energy weighted 1
 // each: a 1 + 2 = 3, b 1.08 + 4 = 5.08, c 1.4 + 1 = 2.4: c.
 TEST(RecommendationTest, WeightsSumValuesRelativeToTheBest) {
