@@ -845,9 +845,15 @@ void RequireRealisableBaseBox(TableReader& reader, const UncertaintySpec& spec,
   }
 }
 
-// [identification]'s limits = { q1 = [lo, hi], q2 = [lo, hi], dq1, dq2, u1, u2 }.
-ident::ExcitationLimits ReadExcitationLimits(TableReader& reader) {
+// [identification]'s limits = { q1 = [lo, hi], q2 = [lo, hi], dq1, dq2, u1, u2 }; the torques
+// and velocities not given are the motors' of [actuators], where the scenario has it.
+ident::ExcitationLimits ReadExcitationLimits(TableReader& reader,
+                                             const std::optional<ActuatorSpec>& actuators) {
   ident::ExcitationLimits limits;
+  if (actuators) {
+    limits.u_max = actuators->torque_limit;
+    if (actuators->velocity_limit) limits.qd_max = *actuators->velocity_limit;
+  }
   const toml::node* node = reader.Get("limits");
   if (node == nullptr) return limits;
   TableReader table(RequireTable(reader, "limits", *node), reader.Dotted("limits"), reader.file());
@@ -869,7 +875,8 @@ ident::ExcitationLimits ReadExcitationLimits(TableReader& reader) {
 }
 
 // The [identification] table.
-IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParameters& plant) {
+IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParameters& plant,
+                                      const std::optional<ActuatorSpec>& actuators) {
   IdentificationSpec spec;
   spec.plant = ReadWord<PlantKind>(
       reader, "plant", {{"mujoco", PlantKind::kMujoco}, {"nonlinear", PlantKind::kNonlinear}},
@@ -881,7 +888,7 @@ IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParam
     }
     spec.mujoco_timestep = *dt;
   }
-  spec.limits = ReadExcitationLimits(reader);
+  spec.limits = ReadExcitationLimits(reader, actuators);
   if (auto v = reader.Number("duration")) spec.duration = *v;
   if (auto v = reader.Integer("harmonics", 2, 20)) spec.harmonics = static_cast<int>(*v);
   if (auto v = reader.Integer("periods", 1, 100)) spec.periods = static_cast<int>(*v);
@@ -1092,7 +1099,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   }
   if (const toml::node* id = reader.Get("identification")) {
     TableReader id_reader(RequireTable(reader, "identification", *id), "identification", file);
-    scenario.identification = ReadIdentification(id_reader, scenario.plant);
+    scenario.identification = ReadIdentification(id_reader, scenario.plant, scenario.actuators);
     scenario.identification->line = static_cast<int>(id->source().begin.line);
   }
   if (const toml::node* c = reader.Get("comparison")) {

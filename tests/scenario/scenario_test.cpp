@@ -166,6 +166,23 @@ TEST(ScenarioTest, ActuatorLimitsApplyUnlessARunSaysOtherwise) {
   expect(ParseScenario(ToToml(s), "back.toml"));
 }
 
+// Identification's excitation stays within the motors of [actuators] unless its own limits
+// say otherwise, joint by joint.
+TEST(ScenarioTest, IdentificationExcitesWithinTheActuatorsUnlessItsLimitsSay) {
+  const Scenario s = ParseScenario(
+      "[actuators]\ntorque_limit = [50, 20]\nvelocity_limit = [2, 4]\n"
+      "[identification]\nlimits = { u1 = 10.0, dq2 = 1.5 }\n",
+      "ident.toml");
+  ASSERT_TRUE(s.identification.has_value());
+  EXPECT_EQ(s.identification->limits.u_max, Eigen::Vector2d(10, 20));
+  EXPECT_EQ(s.identification->limits.qd_max, Eigen::Vector2d(2, 1.5));
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  EXPECT_EQ(back.identification->limits.u_max, Eigen::Vector2d(10, 20));
+  // Without [actuators], the excitation's own defaults.
+  const Scenario free = ParseScenario("[identification]\n", "free.toml");
+  EXPECT_EQ(free.identification->limits.u_max, ident::ExcitationLimits{}.u_max);
+}
+
 // [comparison] as written, and back from the resolved TOML; weights in the report's axis order.
 TEST(ScenarioTest, ComparisonTableLoadsBackTheSame) {
   const Scenario s = ParseScenario(
