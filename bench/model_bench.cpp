@@ -1,8 +1,11 @@
 // Benchmarks of the arm model. Run: build/bin/armctl_bench --benchmark_filter=Model
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
+
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
+#include "armctl/model/serial_chain.hpp"
 
 namespace {
 
@@ -34,5 +37,59 @@ void BM_ModelAnalyticJacobian(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ModelAnalyticJacobian);
+
+// A 7-axis spatial arm for the serial-chain algorithms (issue 37's targets are for 7 axes):
+// alternating axes, links of 0.3 m, masses and inertias of an industrial arm's order.
+armctl::model::SerialChain SevenAxisArm() {
+  using armctl::model::ChainJoint;
+  armctl::model::SerialChain chain;
+  for (int i = 0; i < 7; ++i) {
+    ChainJoint j;
+    j.axis = i % 2 == 0 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY();
+    j.origin = Eigen::Vector3d(0.0, 0.0, i == 0 ? 0.0 : 0.3);
+    j.rotation = Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    j.damping = 0.5;
+    j.link.mass = 8.0 - i;
+    j.link.com = Eigen::Vector3d(0.01, 0.02, 0.15);
+    j.link.inertia = Eigen::Vector3d(0.05, 0.06, 0.03).asDiagonal();
+    chain.joints.push_back(j);
+  }
+  return chain;
+}
+
+Eigen::VectorXd Ramp(double scale) { return Eigen::VectorXd::LinSpaced(7, -scale, scale); }
+
+void BM_ChainInverseDynamics7(benchmark::State& state) {
+  const auto chain = SevenAxisArm();
+  Eigen::VectorXd q = Ramp(1.0), qd = Ramp(2.0), qdd = Ramp(3.0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q);
+    Eigen::VectorXd tau = armctl::model::InverseDynamics(chain, q, qd, qdd);
+    benchmark::DoNotOptimize(tau);
+  }
+}
+BENCHMARK(BM_ChainInverseDynamics7);
+
+void BM_ChainMassMatrix7(benchmark::State& state) {
+  const auto chain = SevenAxisArm();
+  Eigen::VectorXd q = Ramp(1.0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q);
+    Eigen::MatrixXd M = armctl::model::MassMatrix(chain, q);
+    benchmark::DoNotOptimize(M);
+  }
+}
+BENCHMARK(BM_ChainMassMatrix7);
+
+void BM_ChainForwardDynamics7(benchmark::State& state) {
+  const auto chain = SevenAxisArm();
+  Eigen::VectorXd q = Ramp(1.0), qd = Ramp(2.0), tau = Ramp(10.0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q);
+    Eigen::VectorXd qdd = armctl::model::ForwardDynamics(chain, q, qd, tau);
+    benchmark::DoNotOptimize(qdd);
+  }
+}
+BENCHMARK(BM_ChainForwardDynamics7);
 
 }  // namespace

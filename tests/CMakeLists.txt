@@ -34,7 +34,8 @@ target_link_libraries(armctl_test_support PUBLIC armctl GTest::gtest fmt::fmt)
 armctl_add_test(model_test
   model/arm_parameters_test.cpp
   model/arm_dynamics_test.cpp
-  model/base_parameters_test.cpp)
+  model/base_parameters_test.cpp
+  model/serial_chain_test.cpp)
 armctl_add_test(ident_test
   ident/excitation_test.cpp ident/identification_test.cpp)
 armctl_add_test(linear_test

@@ -44,7 +44,7 @@ std::optional<ArmParameters> Realize(const BaseParameters& base, const ArmParame
   const auto refuse = [&](std::string_view about,
                           std::string reason) -> std::optional<ArmParameters> {
     if (why != nullptr) *why = std::move(reason);
-    if (key != nullptr) *key = about;
+    if (key != nullptr) *key = std::string(about);
     return std::nullopt;
   };
   for (int i = 0; i < kBaseParameterCount; ++i) {

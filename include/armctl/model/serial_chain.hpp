@@ -1,0 +1,90 @@
+#pragma once
+
+// Rigid-body dynamics of a serial chain with a fixed base and n revolute or prismatic joints
+// (issue 37: any serial arm, planar or spatial), in spatial-vector algebra (Featherstone,
+// "Rigid Body Dynamics Algorithms", 2008): the recursive Newton-Euler algorithm for inverse
+// dynamics, the composite-rigid-body algorithm for M(q), and forward dynamics by a Cholesky
+// factorisation of M. The closed-form model of the thesis arm (model/arm_dynamics.hpp) is one
+// instance: ThesisChain builds it, and the two agree to rounding.
+//
+// Conventions: a spatial motion vector is [angular; linear], a force [moment; force], both in
+// the link's own frame. Joint i moves link i relative to link i-1 (link 0 is the fixed base).
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "armctl/model/arm_parameters.hpp"
+
+namespace armctl::model {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+enum class JointType { kRevolute, kPrismatic };
+
+/// A link's mass properties, in its own frame.
+struct LinkInertia {
+  double mass = 0.0;                                  ///< kg, > 0
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< m, the centre of mass
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< kg m^2, about the centre of mass
+};
+
+/// Joint i with the link it moves.
+struct ChainJoint {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  /// The joint frame in the parent link's frame at q = 0: the rotation of its axes
+  /// (parent <- joint) and its origin.
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit, in the joint frame
+  double damping = 0.0;                             ///< viscous, N m s/rad (N s/m)
+  LinkInertia link;                                 ///< of the link it moves, in the joint frame
+};
+
+/// A serial chain on a fixed base.
+struct SerialChain {
+  std::vector<ChainJoint> joints;
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< m/s^2, in the base frame
+
+  int dof() const { return static_cast<int>(joints.size()); }
+};
+
+/// The thesis arm (model/arm_dynamics.hpp's conventions) as a chain: the plane of motion is the
+/// base's (x, y) with gravity along -y, both joints about z, each link along its +y, so that
+/// q = 0 is upright and a positive angle is counter-clockwise.
+SerialChain ThesisChain(const ArmParameters& p);
+
+/// tau = M(q) qdd + C(q, qd) qd + D qd + G(q), by the recursive Newton-Euler algorithm, N m
+/// (N for a prismatic joint). q, qd, qdd of size dof().
+Eigen::VectorXd InverseDynamics(const SerialChain& chain, const Eigen::VectorXd& q,
+                                const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd);
+
+/// M(q), dof x dof, symmetric positive definite, by the composite-rigid-body algorithm.
+Eigen::MatrixXd MassMatrix(const SerialChain& chain, const Eigen::VectorXd& q);
+
+/// The bias torques C(q, qd) qd + D qd + G(q): InverseDynamics at qdd = 0.
+Eigen::VectorXd BiasTorques(const SerialChain& chain, const Eigen::VectorXd& q,
+                            const Eigen::VectorXd& qd);
+
+/// G(q): InverseDynamics at rest with no acceleration.
+Eigen::VectorXd GravityTorques(const SerialChain& chain, const Eigen::VectorXd& q);
+
+/// qdd = M(q)^-1 (tau - C qd - D qd - G), by a Cholesky factorisation of M.
+Eigen::VectorXd ForwardDynamics(const SerialChain& chain, const Eigen::VectorXd& q,
+                                const Eigen::VectorXd& qd, const Eigen::VectorXd& tau);
+
+/// The pose of every link's frame in the base frame at q: rotations (base <- link) and origins.
+struct ChainPoses {
+  std::vector<Eigen::Matrix3d> rotation;
+  std::vector<Eigen::Vector3d> origin;
+};
+ChainPoses ForwardKinematics(const SerialChain& chain, const Eigen::VectorXd& q);
+
+/// Kinetic energy 0.5 qd' M qd and potential energy -sum m_i g . c_i (zero with every centre
+/// of mass at the base's origin), J.
+double KineticEnergy(const SerialChain& chain, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+double PotentialEnergy(const SerialChain& chain, const Eigen::VectorXd& q);
+
+}  // namespace armctl::model
