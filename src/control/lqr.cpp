@@ -456,14 +456,27 @@ LqrResult Solve(const Eigen::Ref<const MatrixXd>& A_in, const Eigen::Ref<const M
 
   // The stable subspace of the scaled, balanced pencil, from an ordered (generalized) real
   // Schur form.
+  // When LAPACK cannot order the balanced pencil (dgges's info n + 2 or n + 3: roundoff moved an
+  // eigenvalue across the boundary while reordering, which was seen once in many runs on an
+  // ill-conditioned discrete design), the unscaled, unbalanced pencil is ordered instead; the
+  // residual and stability checks below accept or refuse whichever was used.
   const bool hamiltonian = time == Time::kContinuous && RIsWellConditioned(R);
-  const Weights w = ScaleWeights(Q, R, N, options.balance);
-  ReducedPencil pencil = Reduce(A, B, w, time, hamiltonian, options.balance);
   const EigenvalueRegion region = time == Time::kContinuous ? EigenvalueRegion::kOpenLeftHalfPlane
                                                             : EigenvalueRegion::kOpenUnitDisk;
-  const internal::OrderedQzResult schur =
-      pencil.J.size() == 0 ? internal::OrderedSchur(std::move(pencil.H), region)
-                           : internal::OrderedQz(std::move(pencil.H), std::move(pencil.J), region);
+  const auto order = [&region](ReducedPencil* p) {
+    return p->J.size() == 0 ? internal::OrderedSchur(std::move(p->H), region)
+                            : internal::OrderedQz(std::move(p->H), std::move(p->J), region);
+  };
+  bool balance = options.balance;
+  Weights w = ScaleWeights(Q, R, N, balance);
+  ReducedPencil pencil = Reduce(A, B, w, time, hamiltonian, balance);
+  internal::OrderedQzResult schur = order(&pencil);
+  if (schur.info != 0 && balance) {
+    balance = false;
+    w = ScaleWeights(Q, R, N, balance);
+    pencil = Reduce(A, B, w, time, hamiltonian, balance);
+    schur = order(&pencil);
+  }
   if (schur.info != 0) {
     return fail(fmt::format("ordered Schur/QZ failed (LAPACK info {})", schur.info));
   }
@@ -499,7 +512,7 @@ LqrResult Solve(const Eigen::Ref<const MatrixXd>& A_in, const Eigen::Ref<const M
   r.P = std::move(P);
   r.relative_residual = g.relative_residual;
   r.closed_loop_poles = ClosedLoopPoles(A - B * r.K);
-  const auto solved_pencil = [&] { return Reduce(A, B, w, time, hamiltonian, options.balance); };
+  const auto solved_pencil = [&] { return Reduce(A, B, w, time, hamiltonian, balance); };
   if (auto refusal = CheckSolution(r, time, options.max_relative_residual, solved_pencil)) {
     refusal->relative_residual = r.relative_residual;
     return Diagnose(A, B, time, *refusal);
