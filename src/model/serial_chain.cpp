@@ -36,13 +36,6 @@ struct Transform {
     out.tail<3>() = force;
     return out;
   }
-  Matrix6d Matrix() const {
-    Matrix6d X = Matrix6d::Zero();
-    X.topLeftCorner<3, 3>() = E;
-    X.bottomRightCorner<3, 3>() = E;
-    X.bottomLeftCorner<3, 3>() = -E * Skew(r);
-    return X;
-  }
   // this then `next` (A -> B -> C).
   Transform Then(const Transform& next) const { return {next.E * E, r + E.transpose() * next.r}; }
 };
@@ -61,15 +54,39 @@ Vector6d CrossForce(const Vector6d& v, const Vector6d& f) {
   return out;
 }
 
-// The spatial inertia of a link about its frame's origin.
-Matrix6d SpatialInertia(const LinkInertia& l) {
+// A rigid body's spatial inertia about its frame's origin, by its 10 numbers: the mass, the
+// first moment h = m c and the rotational inertia about the origin, Ibar = I_c + m c x c x^T.
+// As a matrix it is [Ibar, h x; h x^T, m 1].
+struct RigidInertia {
+  double m = 0.0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d Ibar = Eigen::Matrix3d::Zero();
+
+  Vector6d Times(const Vector6d& motion) const {  // I [w; v] = [Ibar w + h x v; m v + w x h]
+    const Eigen::Vector3d w = motion.head<3>(), v = motion.tail<3>();
+    Vector6d f;
+    f.head<3>() = Ibar * w + h.cross(v);
+    f.tail<3>() = m * v + w.cross(h);
+    return f;
+  }
+  // X^T I X: this inertia, given in B, expressed in A (X: A -> B, E and r):
+  // h_A = E^T h + m r, Ibar_A = E^T Ibar E - h' x r x - r x h' x - m r x r x with h' = E^T h.
+  RigidInertia InParent(const Transform& X) const {
+    const Eigen::Vector3d hr = X.E.transpose() * h;
+    const Eigen::Matrix3d rx = Skew(X.r), hx = Skew(hr);
+    return {m, hr + m * X.r, X.E.transpose() * Ibar * X.E - hx * rx - rx * hx - m * rx * rx};
+  }
+  RigidInertia& operator+=(const RigidInertia& o) {
+    m += o.m;
+    h += o.h;
+    Ibar += o.Ibar;
+    return *this;
+  }
+};
+
+RigidInertia SpatialInertia(const LinkInertia& l) {
   const Eigen::Matrix3d c = Skew(l.com);
-  Matrix6d I;
-  I.topLeftCorner<3, 3>() = l.inertia + l.mass * c * c.transpose();
-  I.topRightCorner<3, 3>() = l.mass * c;
-  I.bottomLeftCorner<3, 3>() = l.mass * c.transpose();
-  I.bottomRightCorner<3, 3>() = l.mass * Eigen::Matrix3d::Identity();
-  return I;
+  return {l.mass, l.mass * l.com, l.inertia + l.mass * c * c.transpose()};
 }
 
 Vector6d MotionSubspace(const ChainJoint& j) {
@@ -139,8 +156,8 @@ Eigen::VectorXd InverseDynamics(const SerialChain& chain, const Eigen::VectorXd&
     s[i] = MotionSubspace(j);
     v[i] = up[i].Motion(v_parent) + s[i] * qd(i);
     const Vector6d a = up[i].Motion(a_parent) + s[i] * qdd(i) + CrossMotion(v[i], s[i]) * qd(i);
-    const Matrix6d I = SpatialInertia(j.link);
-    f[i] = I * a + CrossForce(v[i], I * v[i]);
+    const RigidInertia I = SpatialInertia(j.link);
+    f[i] = I.Times(a) + CrossForce(v[i], I.Times(v[i]));
     v_parent = v[i];
     a_parent = a;
   }
@@ -156,21 +173,22 @@ Eigen::VectorXd InverseDynamics(const SerialChain& chain, const Eigen::VectorXd&
 Eigen::MatrixXd MassMatrix(const SerialChain& chain, const Eigen::VectorXd& q) {
   RequireSizes(chain, {&q});
   const int n = chain.dof();
-  std::vector<Matrix6d> X(n), Ic(n);
+  std::vector<Transform> X(n);
+  std::vector<RigidInertia> Ic(n);
   std::vector<Vector6d> s(n);
   for (int i = 0; i < n; ++i) {
-    X[i] = LinkTransform(chain.joints[i], q(i)).Matrix();
+    X[i] = LinkTransform(chain.joints[i], q(i));
     Ic[i] = SpatialInertia(chain.joints[i].link);
     s[i] = MotionSubspace(chain.joints[i]);
   }
   // Composite inertias, outermost first.
-  for (int i = n - 1; i > 0; --i) Ic[i - 1] += X[i].transpose() * Ic[i] * X[i];
+  for (int i = n - 1; i > 0; --i) Ic[i - 1] += Ic[i].InParent(X[i]);
   Eigen::MatrixXd M(n, n);
   for (int i = 0; i < n; ++i) {
-    Vector6d F = Ic[i] * s[i];
+    Vector6d F = Ic[i].Times(s[i]);
     M(i, i) = s[i].dot(F);
     for (int j = i; j > 0; --j) {
-      F = X[j].transpose() * F;
+      F = X[j].ForceBack(F);
       M(i, j - 1) = M(j - 1, i) = s[j - 1].dot(F);
     }
   }
