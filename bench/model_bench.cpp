@@ -59,36 +59,37 @@ armctl::model::SerialChain SevenAxisArm() {
 
 Eigen::VectorXd Ramp(double scale) { return Eigen::VectorXd::LinSpaced(7, -scale, scale); }
 
-void BM_ChainInverseDynamics7(benchmark::State& state) {
+// One evaluation of `f` on the 7-axis arm per iteration; its inputs kept opaque to the
+// optimiser.
+template <typename F>
+void OnSevenAxisArm(benchmark::State& state, const F& f) {
   const auto chain = SevenAxisArm();
-  Eigen::VectorXd q = Ramp(1.0), qd = Ramp(2.0), qdd = Ramp(3.0);
+  Eigen::VectorXd q = Ramp(1.0), qd = Ramp(2.0), w = Ramp(3.0);
   for (auto _ : state) {
     benchmark::DoNotOptimize(q);
-    Eigen::VectorXd tau = armctl::model::InverseDynamics(chain, q, qd, qdd);
-    benchmark::DoNotOptimize(tau);
+    auto out = f(chain, q, qd, w);
+    benchmark::DoNotOptimize(out);
   }
+}
+
+void BM_ChainInverseDynamics7(benchmark::State& state) {
+  OnSevenAxisArm(state, [](const auto& c, const auto& q, const auto& qd, const auto& qdd) {
+    return armctl::model::InverseDynamics(c, q, qd, qdd);
+  });
 }
 BENCHMARK(BM_ChainInverseDynamics7);
 
 void BM_ChainMassMatrix7(benchmark::State& state) {
-  const auto chain = SevenAxisArm();
-  Eigen::VectorXd q = Ramp(1.0);
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(q);
-    Eigen::MatrixXd M = armctl::model::MassMatrix(chain, q);
-    benchmark::DoNotOptimize(M);
-  }
+  OnSevenAxisArm(state, [](const auto& c, const auto& q, const auto&, const auto&) {
+    return armctl::model::MassMatrix(c, q);
+  });
 }
 BENCHMARK(BM_ChainMassMatrix7);
 
 void BM_ChainForwardDynamics7(benchmark::State& state) {
-  const auto chain = SevenAxisArm();
-  Eigen::VectorXd q = Ramp(1.0), qd = Ramp(2.0), tau = Ramp(10.0);
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(q);
-    Eigen::VectorXd qdd = armctl::model::ForwardDynamics(chain, q, qd, tau);
-    benchmark::DoNotOptimize(qdd);
-  }
+  OnSevenAxisArm(state, [](const auto& c, const auto& q, const auto& qd, const auto& tau) {
+    return armctl::model::ForwardDynamics(c, q, qd, tau);
+  });
 }
 BENCHMARK(BM_ChainForwardDynamics7);
 

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "armctl/report/verdict.hpp"
+#include "axis_order.hpp"
 
 namespace armctl::report {
 
@@ -183,8 +184,6 @@ std::optional<Left> Check(const VerdictInputs& in, const Verdict& v,
 
 // --- Stage 3: the ranking. --------------------------------------------------------------------
 
-bool Outranks(const Axis& a, double x, double y) { return a.higher_is_better ? x > y : x < y; }
-
 // x is within `tolerance` (relative) of the best value b.
 bool Within(const Axis& a, double x, double b, double tolerance) {
   const double slack = std::max(tolerance, kSlack) * std::abs(b);
@@ -201,7 +200,8 @@ struct Pick {
 size_t BestOf(const Verdict& v, size_t axis, const std::vector<size_t>& in) {
   size_t best = in.front();
   for (size_t i : in) {
-    if (Outranks(v.axes[axis], *v.strategies[i].values[axis], *v.strategies[best].values[axis])) {
+    if (internal::Better(v.axes[axis], *v.strategies[i].values[axis],
+                         *v.strategies[best].values[axis])) {
       best = i;
     }
   }
@@ -334,8 +334,9 @@ std::string Cost(const Verdict& v, const std::vector<size_t>& ranked, size_t w, 
   std::vector<std::string> parts;
   for (size_t k : ranked) {
     const double x = *v.strategies[w].values[k], y = *v.strategies[r].values[k];
-    const bool tie = x == y || std::abs(x - y) <= kSlack * std::max(std::abs(x), std::abs(y));
-    const char* word = tie ? "equal" : Outranks(v.axes[k], x, y) ? "better" : "worse";
+    const char* word = internal::Tie(x, y)                 ? "equal"
+                       : internal::Better(v.axes[k], x, y) ? "better"
+                                                           : "worse";
     parts.push_back(
         fmt::format("{} {} against {} ({})", v.axes[k].name, Value(v, w, k), Value(v, r, k), word));
   }

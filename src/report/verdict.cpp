@@ -7,12 +7,13 @@
 #include <functional>
 #include <limits>
 
+#include "axis_order.hpp"
+
 namespace armctl::report {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTieTolerance = 1e-9;
 
 using Values = std::vector<std::optional<double>>;
 
@@ -22,17 +23,8 @@ struct Candidate {
   std::function<std::optional<double>(size_t strategy)> value;
 };
 
-bool Tie(double a, double b) {
-  if (a == b) return true;  // also both infinite
-  if (std::isinf(a) || std::isinf(b)) return false;
-  return std::abs(a - b) <= kTieTolerance * std::max(std::abs(a), std::abs(b));
-}
-
-// a is strictly better than b on the axis.
-bool Better(const Axis& axis, double a, double b) {
-  if (Tie(a, b)) return false;
-  return axis.higher_is_better ? a > b : a < b;
-}
+using internal::Better;
+using internal::Tie;
 
 // --- Stage 1: the axes the scenario computed, and every strategy's value on each. ----------
 
