@@ -48,6 +48,10 @@ add_executable(scenario_fuzzer
   ${top}/src/model/arm_parameters.cpp
   ${top}/src/model/arm_dynamics.cpp
   ${top}/src/model/base_parameters.cpp
+  ${top}/src/model/serial_chain.cpp
+  ${top}/src/model/chain_dynamics.cpp
+  ${top}/src/model/urdf.cpp
+  robot_file_urdf_only.cpp
   ${top}/src/ident/excitation.cpp
   ${top}/src/linear/analysis.cpp
   ${top}/src/linear/discretization.cpp
@@ -74,7 +78,7 @@ add_executable(scenario_fuzzer
 set_target_properties(scenario_fuzzer PROPERTIES ARMCTL_UNITY_BATCH 4)
 armctl_fuzz_harness(scenario_fuzzer)
 target_link_libraries(scenario_fuzzer PRIVATE Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
-                      Boost::headers armctl::dep_lapacke ${CMAKE_DL_LIBS})
+                      Boost::headers armctl::dep_lapacke urdfdom::urdfdom_model ${CMAKE_DL_LIBS})
 
 # The motion files armctl identify reads, and their identification.
 add_executable(motion_csv_fuzzer

@@ -97,11 +97,12 @@ armctl_module(roa
   MODULES fuzzy lmi linear model PRIVATE fmt::fmt)
 armctl_module(scenario
   SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
+          scenario/robot_file.cpp
           scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-  MODULES control fuzzy ident model sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+  MODULES control fuzzy ident model mujoco sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
-          study/robustness.cpp
+          study/robot_runs.cpp study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
   MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
@@ -140,7 +141,8 @@ armctl_module(codegen
           ${CMAKE_CURRENT_BINARY_DIR}/c_templates.cpp
   MODULES fuzzy linear model scenario study PRIVATE fmt::fmt armctl::dep_mustache)
 armctl_module(report
-  SOURCES report/arm_player.cpp report/brief_report.cpp report/comparison_section.cpp
+  SOURCES report/arm_player.cpp report/brief_report.cpp report/chain_player.cpp
+          report/comparison_section.cpp report/player_common.cpp report/robot_report.cpp
           report/document.cpp
           report/figures.cpp report/json_export.cpp report/reproduce.cpp
           report/recommendation.cpp report/thesis_comparison.cpp report/verdict.cpp

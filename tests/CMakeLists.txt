@@ -50,7 +50,8 @@ armctl_add_test(linear_test
 armctl_add_test(scenario_test
   scenario/scenario_test.cpp
   scenario/scenario_hostile_test.cpp
-  scenario/scenario_reference_test.cpp)
+  scenario/scenario_reference_test.cpp
+  scenario/robot_scenario_test.cpp)
 armctl_add_test(io_test
   io/output_folder_test.cpp)
 armctl_add_test(study_test
@@ -59,7 +60,8 @@ armctl_add_test(study_test
   study/discrete_design_test.cpp
   study/identification_test.cpp
   study/pd_gravity_strategy_test.cpp
-  study/robustness_test.cpp)
+  study/robustness_test.cpp
+  study/robot_study_test.cpp)
 armctl_add_test(roa_test
   roa/certified_region_test.cpp
   roa/robust_region_test.cpp)
@@ -101,7 +103,8 @@ armctl_add_test(cli_test
   cli/cli_output_safety_test.cpp
   cli/cli_sampling_test.cpp
   cli/cli_roa_test.cpp
-  cli/cli_robustness_test.cpp)
+  cli/cli_robustness_test.cpp
+  cli/cli_robot_scenario_test.cpp)
 add_dependencies(cli_test armctl_cli)
 target_compile_definitions(cli_test PRIVATE ARMCTL_TEST_GCC="${ARMCTL_TEST_GCC}")
 
@@ -225,6 +228,7 @@ add_dependencies(mujoco_test armctl_cli)
 armctl_add_test(report_test
   report/brief_report_test.cpp
   report/reproduce_test.cpp
+  report/robot_report_test.cpp
   report/behaviour_reference_test.cpp
   report/document_test.cpp
   report/verdict_test.cpp

@@ -121,6 +121,10 @@ std::string Printable(std::string_view text);
 /// @throws scenario::ScenarioError; cluster::RootFailed on the other ranks.
 scenario::Scenario LoadSelectedScenario(const GlobalOptions& options);
 
+/// LoadSelectedScenario for a command of the 2-link [plant] only (`command`: "armctl roa"):
+/// a [robot] scenario is refused as bad input, naming the command.
+scenario::Scenario LoadTwoLinkScenario(const GlobalOptions& options, std::string_view command);
+
 /// Runs `stage` on rank 0 only (checking and staging the output folder, say) and tells every
 /// rank how it ended: rank 0 rethrows its failure, the others throw cluster::RootFailed with
 /// the exit code of that failure. Collective; on one process just stage().

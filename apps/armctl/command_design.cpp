@@ -24,13 +24,12 @@ int RunDesign(const GlobalOptions& global, const std::string& only, bool json) {
   std::vector<study::ObserverDesign> observers;
   for (const auto& spec : s.controllers) {
     if (!wanted(spec.name)) continue;
-    controllers.push_back(
-        study::DesignController(s.plant, spec, s.uncertainty ? &*s.uncertainty : nullptr));
+    controllers.push_back(study::DesignController(s, spec));
     RequireDesigned(controllers.back());
   }
   for (const auto& spec : s.observers) {
     if (!wanted(spec.name)) continue;
-    observers.push_back(study::DesignObserver(s.plant, spec));
+    observers.push_back(study::DesignObserver(s, spec));
     RequireDesigned(observers.back());
   }
 

@@ -138,7 +138,7 @@ std::string Text(const ident::Excitation& e, const ident::ExcitationLimits& limi
 }
 
 int RunExcite(const GlobalOptions& global, const ExciteArgs& args) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl excite");
   const ident::ExcitationLimits limits = ParseLimits(args.limits);
   ident::ExcitationOptions options;
   options.duration = args.duration;

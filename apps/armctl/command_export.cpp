@@ -134,7 +134,7 @@ void CheckPeriod(const codegen::ExportUnit& unit, const study::ControllerDesign&
 }
 
 int RunExport(const GlobalOptions& global, const ExportArgs& args) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl export");
   const std::vector<codegen::ExportUnit> units = [&] {
     try {
       return codegen::PlanExport(s, RequestOf(args));

@@ -182,7 +182,7 @@ int RunValidation(const scenario::Scenario& s, const IdentifyArgs& args) {
 }
 
 int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl identify");
   if (args.validate) return RunValidation(s, args);
   if (args.data.empty()) throw std::invalid_argument("--data: give at least one motion file");
   if (args.window && !(*args.window >= 3 && *args.window <= 10000)) {

@@ -63,7 +63,7 @@ int RunScenario(const GlobalOptions& global) {
 }
 
 int RunEquilibria(const GlobalOptions& global, bool json) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl equilibria");
   const linear::EquilibriumSet set = linear::ZeroInputEquilibria(s.plant);
   if (json) {
     nlohmann::json points = nlohmann::json::array();
@@ -90,7 +90,7 @@ int RunEquilibria(const GlobalOptions& global, bool json) {
 }
 
 int RunLinearize(const GlobalOptions& global, const std::vector<double>& at, bool json) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl linearize");
   if (at.size() != 2 || !std::isfinite(at[0]) || !std::isfinite(at[1])) {
     throw std::invalid_argument("--at: expected two finite angles q1,q2 in rad");
   }
@@ -193,6 +193,17 @@ scenario::Scenario LoadSelectedScenario(const GlobalOptions& options) {
   OnRoot(cluster, [&] { text = scenario::ReadScenarioFile(options.scenario_path); });
   cluster.Broadcast(&text);
   return scenario::ParseScenario(text, options.scenario_path);
+}
+
+scenario::Scenario LoadTwoLinkScenario(const GlobalOptions& options, std::string_view command) {
+  scenario::Scenario s = LoadSelectedScenario(options);
+  if (s.robot) {
+    throw std::invalid_argument(fmt::format(
+        "{}: works on the 2-link [plant] only for now; {} names a [robot] ({} joints): its "
+        "designs and runs are armctl design and simulate, its model armctl robot FILE",
+        command, s.source, s.joints()));
+  }
+  return s;
 }
 
 void OnRoot(const cluster::Cluster& cluster, const std::function<void()>& stage) {

@@ -47,7 +47,7 @@ std::string EntryText(const study::RoaEntry& e) {
 
 int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   const cluster::Cluster& cluster = ClusterOf(global);
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl roa");
   study::RoaOptions o;
   o.only = args.only;
   o.samples = args.samples;

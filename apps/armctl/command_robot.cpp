@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct RobotArgs {
   std::string file;
   std::vector<double> at;  // empty: q = 0
   bool json = false;
+  std::optional<double> mjcf;  // print the arm as MJCF at this physics step instead
 };
 
 nlohmann::json Optional(const std::optional<double>& v) {
@@ -51,6 +53,14 @@ std::string HoldingShortfall(const model::SerialChain& chain, const Eigen::Vecto
 
 int RunRobot(const RobotArgs& args) {
   const model::SerialChain chain = mujoco::LoadArmFile(args.file);
+  if (args.mjcf) {
+    if (!(*args.mjcf >= 1e-6 && *args.mjcf <= 1e-2)) {
+      throw std::invalid_argument(
+          fmt::format("--mjcf: a physics step in [1e-6, 1e-2] s (got {})", *args.mjcf));
+    }
+    fmt::print("{}", mujoco::ChainMjcf(chain, *args.mjcf));
+    return kOk;
+  }
   const int n = chain.dof();
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(n);
   if (!args.at.empty()) {
@@ -162,6 +172,12 @@ void RegisterRobotCommands(CLI::App& app, const GlobalOptions&,
   robot->add_option("--at", args->at, "configuration q1,...,qn in rad (m) (default: all 0)")
       ->delimiter(',');
   robot->add_flag("--json", args->json, "one JSON object on stdout");
+  robot
+      ->add_option("--mjcf", args->mjcf,
+                   "print the arm as a MuJoCo MJCF model at this physics step (s) instead: "
+                   "the model armctl's MuJoCo runs of a [robot] use")
+      ->excludes("--json")
+      ->excludes("--at");
   commands.emplace_back(robot, [args] { return RunRobot(*args); });
 }
 

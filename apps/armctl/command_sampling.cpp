@@ -43,7 +43,7 @@ std::string EntryText(const study::SamplingEntry& e) {
 }
 
 int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl sampling");
   study::DesignSet designs;
   const std::vector<study::SamplingEntry> entries =
       study::AnalyseSampling(s, {args.only, args.delay, 0}, &designs);

@@ -80,10 +80,13 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
       ctrl_w = std::max(ctrl_w, run.spec->controller.value_or("none").size());
       obs_w = std::max(obs_w, run.spec->observer.value_or("-").size());
     }
-    std::string text =
-        fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26} {:>8} {:>10} {:>11} {:>11} {:>9}\n",
-                    "simulation", name_w, "plant", "ctrl", ctrl_w, "obs", obs_w, "status", "ts_q",
-                    "|q-q*|(T)", "peak|u1|", "peak|u2|", "energy");
+    // A peak-torque column per joint.
+    std::string peaks;
+    for (int i = 1; i <= s.joints(); ++i)
+      peaks += fmt::format(" {:>11}", fmt::format("peak|u{}|", i));
+    std::string text = fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26} {:>8} {:>10}{} {:>9}\n",
+                                   "simulation", name_w, "plant", "ctrl", ctrl_w, "obs", obs_w,
+                                   "status", "ts_q", "|q-q*|(T)", peaks, "energy");
     for (const auto& run : runs) {
       const std::string head =
           fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26}", run.spec->name, name_w,
@@ -94,10 +97,13 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
         continue;
       }
       const auto& m = *run.metrics;
-      text += fmt::format("{} {:>8} {:>10.3g} {:>11.4g} {:>11.4g} {:>9.3g}\n", head,
-                          OptionalTime(m.position_settling_time),
-                          m.final_position_error.cwiseAbs().maxCoeff(), m.peak_torque(0),
-                          m.peak_torque(1), m.control_energy);
+      std::string peak_values;
+      for (Eigen::Index i = 0; i < m.peak_torque.size(); ++i) {
+        peak_values += fmt::format(" {:>11.4g}", m.peak_torque(i));
+      }
+      text += fmt::format(
+          "{} {:>8} {:>10.3g}{} {:>9.3g}\n", head, OptionalTime(m.position_settling_time),
+          m.final_position_error.cwiseAbs().maxCoeff(), peak_values, m.control_energy);
     }
     text +=
         "ts_q: settling of the joint positions, s (each within 2 % of its initial error, at "

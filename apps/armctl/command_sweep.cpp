@@ -38,7 +38,7 @@ nlohmann::json RunJson(const study::SweepResult& r, const std::optional<size_t>&
 
 int RunSweepCommand(const GlobalOptions& global, const SweepArgs& args) {
   const cluster::Cluster& cluster = ClusterOf(global);
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl sweep");
   if (!s.sweep)
     throw std::invalid_argument(fmt::format("{}: the scenario has no [sweep] table", s.source));
   std::optional<io::OutputFolder> folder;

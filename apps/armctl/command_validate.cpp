@@ -14,7 +14,7 @@ namespace armctl::cli {
 namespace {
 
 int RunMjcf(const GlobalOptions& global, double timestep) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl mjcf");
   if (!(timestep >= scenario::kMinMujocoTimestep && timestep <= scenario::kMaxMujocoTimestep)) {
     throw std::invalid_argument(fmt::format("--timestep: must be in [{:g}, {:g}] s (got {:g})",
                                             scenario::kMinMujocoTimestep,
@@ -27,7 +27,7 @@ int RunMjcf(const GlobalOptions& global, double timestep) {
 }
 
 int RunValidate(const GlobalOptions& global, bool json) {
-  const scenario::Scenario s = LoadSelectedScenario(global);
+  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl validate");
   const study::DesignSet designs = study::DesignAll(s);
   for (const auto& d : designs.controllers) RequireDesigned(d);
   for (const auto& d : designs.observers) RequireDesigned(d);

@@ -204,6 +204,7 @@ std::string CIdentifier(const std::string& name) {
 }
 
 std::vector<ExportUnit> PlanExport(const Scenario& scenario, const ExportRequest& request) {
+  scenario::RequireTwoLinkArm(scenario, "the C export");
   CheckRequest(request);
   const std::vector<Candidate> all = Candidates(scenario);
   RequireDistinctNames(all);

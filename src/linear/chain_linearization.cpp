@@ -24,4 +24,15 @@ ChainLinearization LinearizeChain(model::ChainDynamics& dynamics, const Eigen::V
   return out;
 }
 
+ArmLinearization AsArmLinearization(const ChainLinearization& lin) {
+  const Eigen::Index n = lin.q0.size();
+  ArmLinearization out;
+  out.sys = lin.sys;
+  out.x0 = Eigen::VectorXd::Zero(2 * n);
+  out.x0.head(n) = lin.q0;
+  out.u0 = lin.u0;
+  out.residual = Eigen::VectorXd::Zero(2 * n);
+  return out;
+}
+
 }  // namespace armctl::linear

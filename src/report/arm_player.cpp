@@ -6,25 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "armctl/report/document.hpp"
+#include "player_common.hpp"
 
 namespace armctl::report {
 
 namespace {
-
-// A number rounded to 1e-9 (the angles), written shortest.
-double Rounded(double x) { return std::round(x * 1e9) / 1e9; }
-
-// t as {t0, dt, n} when the grid is uniform (the simulator's output grid), else the samples.
-nlohmann::json TimeOf(const Eigen::VectorXd& t) {
-  const Eigen::Index n = t.size();
-  const double dt = (t(n - 1) - t(0)) / static_cast<double>(n - 1);
-  bool uniform = dt > 0.0;
-  for (Eigen::Index k = 0; uniform && k < n; ++k) {
-    uniform = std::abs(t(k) - (t(0) + static_cast<double>(k) * dt)) <= 1e-9 * std::abs(t(n - 1));
-  }
-  if (uniform) return {{"t0", t(0)}, {"dt", dt}, {"n", n}};
-  return {{"t", std::vector<double>(t.data(), t.data() + n)}};
-}
 
 nlohmann::json DataOf(const model::ArmParameters& arm, const std::vector<PlayerRun>& runs) {
   nlohmann::json data = {{"l1", arm.l1}, {"l2", arm.l2}, {"runs", nlohmann::json::array()}};
@@ -32,10 +18,10 @@ nlohmann::json DataOf(const model::ArmParameters& arm, const std::vector<PlayerR
     const sim::SimulationResult& res = *r.result;
     std::vector<double> q1, q2;
     for (Eigen::Index k = 0; k < res.t.size(); ++k) {
-      q1.push_back(Rounded(res.x(k, 0)));
-      q2.push_back(Rounded(res.x(k, 1)));
+      q1.push_back(internal::Rounded(res.x(k, 0), 1e9));
+      q2.push_back(internal::Rounded(res.x(k, 1), 1e9));
     }
-    nlohmann::json run = TimeOf(res.t);
+    nlohmann::json run = internal::TimeOf(res.t);
     run["name"] = r.name;
     run["label"] = r.label;
     run["q1"] = q1;
@@ -44,20 +30,6 @@ nlohmann::json DataOf(const model::ArmParameters& arm, const std::vector<PlayerR
     data["runs"].push_back(std::move(run));
   }
   return data;
-}
-
-// JSON inside <script type="application/json">: "</" would end the element, so '<' is written
-// as \u003c (the same string to a JSON parser).
-std::string ScriptSafe(const std::string& json) {
-  std::string out;
-  for (const char c : json) {
-    if (c == '<') {
-      out += "\\u003c";
-    } else {
-      out += c;
-    }
-  }
-  return out;
 }
 
 constexpr const char* kPlayerScript = R"JS(
@@ -226,19 +198,14 @@ std::string ArmPlayerHtml(const model::ArmParameters& arm, const std::vector<Pla
       "<div id=\"arm-player\">\n"
       "<noscript><p>The animation needs JavaScript; every run's states are in the figures and "
       "in runs/NAME.csv beside this page.</p></noscript>\n"
-      "<div class=\"arm-controls\" hidden><button id=\"arm-play\" type=\"button\">play</button> "
-      "<label>speed <select id=\"arm-speed\"><option value=\"0.1\">0.1x</option>"
-      "<option value=\"0.25\">0.25x</option><option value=\"0.5\">0.5x</option>"
-      "<option value=\"1\" selected>1x</option><option value=\"2\">2x</option>"
-      "<option value=\"4\">4x</option></select></label> "
-      "<input id=\"arm-time\" type=\"range\" min=\"0\" max=\"1\" step=\"any\" value=\"0\" "
-      "aria-label=\"time\" style=\"width:50%\"> <output id=\"arm-time-text\"></output></div>\n"
+      "{}"
       "<details class=\"arm-runs\" hidden><summary>runs shown ({} available)</summary>"
       "<div style=\"columns:3\"></div></details>\n"
       "<div id=\"arm-panels\" style=\"display:flex;flex-wrap:wrap;gap:8px\"></div>\n"
       "<script type=\"application/json\" id=\"arm-data\">{}</script>\n"
       "<script>{}</script>\n</div>",
-      runs.size(), ScriptSafe(DataOf(arm, runs).dump()), kPlayerScript);
+      internal::PlayerControlsHtml("arm"), runs.size(),
+      internal::ScriptSafe(DataOf(arm, runs).dump()), kPlayerScript);
 }
 
 }  // namespace armctl::report

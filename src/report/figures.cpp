@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -82,9 +83,27 @@ std::pair<double, double> Padded(double lo, double hi, double fraction) {
 
 }  // namespace
 
-std::string StateText(const model::Vector4d& x) {
-  return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}]", x(0), x(1), x(2), x(3));
+std::string StateText(const Eigen::VectorXd& x) {
+  std::vector<std::string> entries;
+  for (Eigen::Index i = 0; i < x.size(); ++i) entries.push_back(fmt::format("{:.4g}", x(i)));
+  return fmt::format("[{}]", fmt::join(entries, ", "));
 }
+
+namespace {
+
+// The plot clauses of `columns` curves of one data file, the first from column `first`:
+// "'FILE' u 1:2 w l lw 2 t 'TITLE1', '' u 1:3 ...", each title from its index (1-based).
+template <typename Title>
+std::string Curves(const std::string& file, int first, int columns, Title title) {
+  std::vector<std::string> clauses;
+  for (int i = 0; i < columns; ++i) {
+    clauses.push_back(fmt::format("{} u 1:{} w l lw 2 t {}", i == 0 ? "'" + file + "'" : "''",
+                                  first + i, GnuplotString(title(i + 1))));
+  }
+  return "plot " + fmt::format("{}", fmt::join(clauses, ", ")) + "\n";
+}
+
+}  // namespace
 
 std::string GnuplotString(std::string_view text) {
   std::string out = "'";
@@ -107,14 +126,24 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
   f.name = spec.name;
   f.caption = caption;
   f.data_file = spec.name + ".dat";
-  f.data = "# t q1 q2 dq1 dq2 u1 u2  (s, rad, rad, rad/s, rad/s, N m, N m)\n";
+  const Eigen::Index n = r.u.cols();
+  if (n == 2) {
+    f.data = "# t q1 q2 dq1 dq2 u1 u2  (s, rad, rad, rad/s, rad/s, N m, N m)\n";
+  } else {
+    f.data = fmt::format("# t q1..q{0} dq1..dq{0} u1..u{0}  (s, rad, rad/s, N m)\n", n);
+  }
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    fmt::format_to(std::back_inserter(f.data), "{} {} {} {} {} {} {}\n", r.t(k), r.x(k, 0),
-                   r.x(k, 1), r.x(k, 2), r.x(k, 3), r.u(k, 0), r.u(k, 1));
+    fmt::format_to(std::back_inserter(f.data), "{}", r.t(k));
+    for (Eigen::Index i = 0; i < 2 * n; ++i)
+      fmt::format_to(std::back_inserter(f.data), " {}", r.x(k, i));
+    for (Eigen::Index i = 0; i < n; ++i)
+      fmt::format_to(std::back_inserter(f.data), " {}", r.u(k, i));
+    f.data += '\n';
   }
   f.script = Head(f.name, f.data_file,
                   {fmt::format("{}: initial state {}", spec.name, StateText(spec.x0)), label},
-                  "time [s]", "angle [rad], angular velocity [rad/s]");
+                  "time [s]", n == 2 ? "angle [rad], angular velocity [rad/s]" : "angle [rad]");
+  if (n != 2) f.script += "set key outside right top\n";
   f.script += TimeAxes(spec.options.t_end);
   if (left_box_time) {
     f.script += fmt::format(
@@ -123,10 +152,16 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
         *left_box_time,
         GnuplotString(fmt::format("leaves the TS model's box at t = {:.3g} s", *left_box_time)));
   }
-  f.script += fmt::format(
-      "plot '{0}' u 1:2 w l lw 2 t 'q1 [rad]', '' u 1:3 w l lw 2 t 'q2 [rad]', "
-      "'' u 1:4 w l lw 2 t 'dq1/dt [rad/s]', '' u 1:5 w l lw 2 t 'dq2/dt [rad/s]'\n",
-      f.data_file);
+  if (n == 2) {
+    f.script += fmt::format(
+        "plot '{0}' u 1:2 w l lw 2 t 'q1 [rad]', '' u 1:3 w l lw 2 t 'q2 [rad]', "
+        "'' u 1:4 w l lw 2 t 'dq1/dt [rad/s]', '' u 1:5 w l lw 2 t 'dq2/dt [rad/s]'\n",
+        f.data_file);
+  } else {
+    // An arm of n joints: the angles (its velocities are in the data and the run's CSV).
+    f.script += Curves(f.data_file, 2, static_cast<int>(n),
+                       [](int i) { return fmt::format("q{} [rad]", i); });
+  }
   f.script += Tail(f.name);
   return f;
 }
@@ -138,9 +173,16 @@ Figure TorqueFigure(const scenario::SimulationSpec& spec, const std::string& lab
   f.data_file = spec.name + ".dat";
   f.script = Head(f.name, f.data_file, {fmt::format("Control torques, {}", spec.name), label},
                   "time [s]", "torque [N m]");
+  if (spec.x0.size() != 4) f.script += "set key outside right top\n";
   f.script += TimeAxes(spec.options.t_end);
-  f.script += fmt::format(
-      "plot '{}' u 1:6 w l lw 2 t 'tau1 [N m]', '' u 1:7 w l lw 2 t 'tau2 [N m]'\n", f.data_file);
+  const int n = static_cast<int>(spec.x0.size() / 2);
+  if (n == 2) {
+    f.script += fmt::format(
+        "plot '{}' u 1:6 w l lw 2 t 'tau1 [N m]', '' u 1:7 w l lw 2 t 'tau2 [N m]'\n", f.data_file);
+  } else {
+    f.script +=
+        Curves(f.data_file, 2 + 2 * n, n, [](int i) { return fmt::format("tau{} [N m]", i); });
+  }
   f.script += Tail(f.name);
   return f;
 }
@@ -150,18 +192,29 @@ Figure ErrorFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
   f.name = spec.name + "_error";
   f.caption = "Estimation error of " + spec.name;
   f.data_file = f.name + ".dat";
-  f.data = "# t e1 e2 e3 e4  (x - xhat: rad, rad, rad/s, rad/s)\n";
+  const Eigen::Index states = r.x.cols();
+  f.data = states == 4 ? "# t e1 e2 e3 e4  (x - xhat: rad, rad, rad/s, rad/s)\n"
+                       : fmt::format("# t e1..e{}  (x - xhat: rad, then rad/s)\n", states);
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    fmt::format_to(std::back_inserter(f.data), "{} {} {} {} {}\n", r.t(k), r.x(k, 0) - r.xhat(k, 0),
-                   r.x(k, 1) - r.xhat(k, 1), r.x(k, 2) - r.xhat(k, 2), r.x(k, 3) - r.xhat(k, 3));
+    fmt::format_to(std::back_inserter(f.data), "{}", r.t(k));
+    for (Eigen::Index i = 0; i < states; ++i) {
+      fmt::format_to(std::back_inserter(f.data), " {}", r.x(k, i) - r.xhat(k, i));
+    }
+    f.data += '\n';
   }
   f.script = Head(f.name, f.data_file, {fmt::format("Estimation error x - xhat, {}", spec.name)},
-                  "time [s]", "error [rad], [rad/s]");
+                  "time [s]", states == 4 ? "error [rad], [rad/s]" : "error [rad]");
   f.script += TimeAxes(spec.options.t_end);
-  f.script += fmt::format(
-      "plot '{}' u 1:2 w l lw 2 t 'q1 - qh1 [rad]', '' u 1:3 w l lw 2 t 'q2 - qh2 [rad]', "
-      "'' u 1:4 w l lw 2 t 'dq1 - dqh1 [rad/s]', '' u 1:5 w l lw 2 t 'dq2 - dqh2 [rad/s]'\n",
-      f.data_file);
+  if (states == 4) {
+    f.script += fmt::format(
+        "plot '{}' u 1:2 w l lw 2 t 'q1 - qh1 [rad]', '' u 1:3 w l lw 2 t 'q2 - qh2 [rad]', "
+        "'' u 1:4 w l lw 2 t 'dq1 - dqh1 [rad/s]', '' u 1:5 w l lw 2 t 'dq2 - dqh2 [rad/s]'\n",
+        f.data_file);
+  } else {
+    // An arm of n joints: the angles' errors (the velocities' are in the data).
+    f.script += Curves(f.data_file, 2, static_cast<int>(states / 2),
+                       [](int i) { return fmt::format("q{0} - qh{0} [rad]", i); });
+  }
   f.script += Tail(f.name);
   return f;
 }
@@ -909,6 +962,14 @@ std::optional<Figure> IdentificationFit(const study::IdentificationStudy& st) {
       f.data_file);
   f.script += Tail(f.name);
   return f;
+}
+
+std::optional<Document::FigureRef> DrawnFigure(const Figure& f,
+                                               const std::filesystem::path& figdir) {
+  const std::filesystem::path png = figdir / (f.name + ".png");
+  std::error_code ec;
+  if (!std::filesystem::exists(png, ec)) return std::nullopt;
+  return Document::FigureRef{"figures/" + f.name + ".png", f.caption, io::ReadFile(png)};
 }
 
 }  // namespace armctl::report

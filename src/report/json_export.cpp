@@ -71,7 +71,9 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
   const auto limit = [](const std::optional<Eigen::Vector2d>& v) {
     return v ? io::VectorToJson(*v) : nlohmann::json(nullptr);
   };
-  j["limits"] = {{"torque_limit", limit(o.torque_limit)},
+  const auto torque = run.spec->joint_torque_limit ? io::VectorToJson(*run.spec->joint_torque_limit)
+                                                   : limit(o.torque_limit);
+  j["limits"] = {{"torque_limit", torque},
                  {"velocity_limit", limit(o.velocity_limit)},
                  {"rate_limit", limit(o.rate_limit)}};
   if (study::Finished(run) && r.x.rows() > 0) {

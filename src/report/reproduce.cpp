@@ -31,6 +31,7 @@
 #include "armctl/study/sweep.hpp"
 #include "armctl/study/validate.hpp"
 #include "comparison_section.hpp"
+#include "robot_report.hpp"
 #include "thesis_comparison.hpp"
 
 namespace armctl::report {
@@ -317,14 +318,6 @@ void AddFuzzyDesigns(Document& doc, const scenario::Scenario& s, const Results& 
             rows);
 }
 
-// A drawn figure for the document, or nullopt when it was not drawn (no gnuplot).
-std::optional<Document::FigureRef> Drawn(const Figure& f, const fs::path& figdir) {
-  const fs::path png = figdir / (f.name + ".png");
-  std::error_code ec;
-  if (!fs::exists(png, ec)) return std::nullopt;
-  return Document::FigureRef{"figures/" + f.name + ".png", f.caption, io::ReadFile(png)};
-}
-
 // The runs' figures grouped by the figure they belong to (a thesis figure's panels with their
 // torques and estimation errors, else a group per run), then the studies' figures.
 void AddFigures(Document& doc, const scenario::Scenario& s, const std::vector<Figure>& figures,
@@ -341,7 +334,7 @@ void AddFigures(Document& doc, const scenario::Scenario& s, const std::vector<Fi
       const auto it = by_name.find(name);
       if (it == by_name.end()) continue;
       grouped.insert(name);
-      const auto ref = Drawn(*it->second, figdir);
+      const auto ref = DrawnFigure(*it->second, figdir);
       if (!ref) continue;
       if (groups.empty() || groups.back().first != p.group) groups.push_back({p.group, {}});
       groups.back().second.push_back(*ref);
@@ -350,7 +343,7 @@ void AddFigures(Document& doc, const scenario::Scenario& s, const std::vector<Fi
   for (auto& [title, refs] : groups) doc.FigureGroup(title, std::move(refs));
   for (const auto& f : figures) {
     if (grouped.count(f.name) > 0) continue;
-    if (const auto ref = Drawn(f, figdir)) doc.Figure(ref->path, ref->caption, ref->png);
+    if (const auto ref = DrawnFigure(f, figdir)) doc.Figure(ref->path, ref->caption, ref->png);
   }
   std::vector<std::string> left;
   for (const auto& run : r.runs) {
@@ -684,7 +677,7 @@ void AddIdentification(Document& doc, const scenario::Scenario& s,
   for (const auto& flag : id.flags) doc.Paragraph("Flag: " + flag);
   for (const auto& f : figures) {
     if (f.name != "identification_fit") continue;
-    if (const auto ref = Drawn(f, figdir)) doc.Figure(ref->path, ref->caption, ref->png);
+    if (const auto ref = DrawnFigure(f, figdir)) doc.Figure(ref->path, ref->caption, ref->png);
   }
   if (st.skipped) {
     doc.Paragraph("The designs were not compared: " + *st.skipped + ".");
@@ -724,7 +717,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Find
   internal::AddRecommendation(doc, findings.verdict);
   std::optional<Document::FigureRef> pareto;
   for (const auto& f : figures) {
-    if (f.name == "pareto") pareto = Drawn(f, figdir);
+    if (f.name == "pareto") pareto = DrawnFigure(f, figdir);
   }
   internal::AddComparison(doc, findings.verdict, pareto);
   internal::AddClaims(doc, findings.claims);
@@ -835,6 +828,7 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   const Progress say = [&](const std::string& line) {
     if (progress) progress(line);
   };
+  if (s.robot) return internal::ReproduceRobot(s, o, say);
   // Preflight: names, then the output folder (checked and staged before any work).
   RequireDistinctFigureNames(s);
   io::OutputFolder out(o.out, "reproduce");

@@ -24,6 +24,7 @@
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
+#include "scenario/robot_file.hpp"
 #include "strategies/scenario.hpp"
 #include "table_reader.hpp"
 
@@ -254,7 +255,7 @@ void ForbidOtherKindsKeys(TableReader& reader, const kinds::KindRules& own,
 // sample_time, form for observers, at where the kind is designed at a configuration), then the
 // kind's own keys, read by the kind (src/strategies/<kind>/scenario.cpp).
 template <typename Spec>
-Spec ReadDesignSpec(TableReader& reader) {
+Spec ReadDesignSpec(TableReader& reader, int joints, bool robot) {
   constexpr bool controller = std::is_same_v<Spec, ControllerSpec>;
   constexpr kinds::Role role = controller ? kinds::Role::kController : kinds::Role::kObserver;
   using Kind = decltype(Spec::kind);
@@ -272,8 +273,13 @@ Spec ReadDesignSpec(TableReader& reader) {
   if (own == rules.end()) {
     reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, TypeList(rules)));
   }
+  if (robot && !own->any_arm) {
+    reader.Fail("type", fmt::format("\"{}\" is designed on the 2-link [plant] only (its model "
+                                    "is the 2-link arm's); on a [robot] use lqr or place",
+                                    *type));
+  }
   spec.sample_time = ReadDesignSampleTime(reader);
-  const kinds::ReadContext context{role, spec.sample_time.has_value()};
+  const kinds::ReadContext context{role, spec.sample_time.has_value(), joints};
   if constexpr (controller) {
     reader.Forbid("form", "controllers");
   } else {
@@ -282,8 +288,11 @@ Spec ReadDesignSpec(TableReader& reader) {
   ForbidOtherKindsKeys(
       reader, *own, rules,
       RulesOf<OtherKind>(controller ? kinds::Role::kObserver : kinds::Role::kController), role);
+  spec.at = Eigen::VectorXd::Zero(joints);
   if (HasKey(*own, "at")) {
-    if (auto at = reader.NumberList("at", 2)) spec.at = Eigen::Vector2d((*at)[0], (*at)[1]);
+    if (auto at = reader.NumberList("at", static_cast<size_t>(joints))) {
+      spec.at = Eigen::Map<const Eigen::VectorXd>(at->data(), joints);
+    }
   }
   spec.kind = ReadKind<Kind>(reader, *type, context);
   reader.RejectUnknownKeys();
@@ -292,7 +301,7 @@ Spec ReadDesignSpec(TableReader& reader) {
 
 // An array of tables ([[controller]], [[observer]]); names must be unique within it.
 template <typename Spec>
-std::vector<Spec> ReadSpecs(TableReader& root, std::string_view key) {
+std::vector<Spec> ReadSpecs(TableReader& root, std::string_view key, const Scenario& scenario) {
   std::vector<Spec> specs;
   const toml::node* node = root.Get(key);
   if (node == nullptr) return specs;
@@ -304,7 +313,7 @@ std::vector<Spec> ReadSpecs(TableReader& root, std::string_view key) {
   for (size_t i = 0; i < array->size(); ++i) {
     const toml::table& table = *array->get(i)->as_table();
     TableReader reader(table, fmt::format("{}[{}]", key, i + 1), root.file());
-    Spec spec = ReadDesignSpec<Spec>(reader);
+    Spec spec = ReadDesignSpec<Spec>(reader, scenario.joints(), scenario.robot.has_value());
     spec.line = static_cast<int>(table.source().begin.line);
     if (!names.insert(spec.name).second) {
       reader.Fail("name", fmt::format("duplicate {} name \"{}\"", key, spec.name));
@@ -569,6 +578,145 @@ ComparisonSpec ReadComparison(TableReader& reader, const Scenario& scenario) {
   return spec;
 }
 
+// The [robot] table: urdf = FILE or mjcf = FILE, relative to the scenario's folder, and
+// gravity = [gx, gy, gz] where the file's (URDF: none, so [0, 0, -9.81]) is not the one wanted.
+RobotSpec ReadRobot(TableReader& reader) {
+  RobotSpec spec;
+  const bool urdf = reader.Get("urdf") != nullptr, mjcf = reader.Get("mjcf") != nullptr;
+  if (urdf == mjcf) {
+    reader.Fail(urdf ? "mjcf" : "urdf",
+                urdf ? "give urdf or mjcf, not both"
+                     : "required: urdf = \"arm.urdf\" or mjcf = \"arm.xml\", relative to the "
+                       "scenario's folder");
+  }
+  spec.format = urdf ? "urdf" : "mjcf";
+  const std::string file = *reader.String(spec.format);
+  if (file.empty()) reader.Fail(spec.format, "must name a file");
+  if (std::any_of(file.begin(), file.end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20; })) {
+    reader.Fail(spec.format, "a file name has no control characters");
+  }
+  spec.path = std::filesystem::path(reader.file()).parent_path() / file;
+  try {
+    spec.chain = internal::ReadRobotFile(spec.format, spec.path);
+  } catch (const std::exception& e) {
+    reader.Fail(spec.format, e.what());
+  }
+  if (auto g = reader.NumberList("gravity", 3)) {
+    const Eigen::Vector3d gravity((*g)[0], (*g)[1], (*g)[2]);
+    if (!(gravity.norm() <= 1e3)) reader.Fail("gravity", "at most 1e3 m/s^2");
+    spec.chain.gravity = gravity;
+  }
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
+// The torque limit of a [robot]'s run: a number (every joint), n entries, or "none"; by
+// default the file's efforts (none when a joint has none: an MJCF motor without a range).
+std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const RobotSpec& robot) {
+  const int n = robot.dof();
+  std::optional<Eigen::VectorXd> efforts = Eigen::VectorXd(n);
+  for (int i = 0; i < n && efforts; ++i) {
+    const std::optional<double> effort = robot.chain.joints[static_cast<size_t>(i)].limits.effort;
+    if (effort) {
+      (*efforts)(i) = *effort;
+    } else {
+      efforts.reset();
+    }
+  }
+  const toml::node* node = reader.Get("torque_limit");
+  if (node == nullptr) return efforts;
+  if (node->is_string()) {
+    if (node->as_string()->get() != "none") {
+      reader.Fail("torque_limit", fmt::format("expected a number, {} entries or \"none\"", n));
+    }
+    return std::nullopt;
+  }
+  Eigen::VectorXd limit;
+  if (node->is_array()) {
+    const auto v = reader.NumberList("torque_limit", static_cast<size_t>(n));
+    limit = Eigen::Map<const Eigen::VectorXd>(v->data(), n);
+  } else {
+    limit = Eigen::VectorXd::Constant(n, *reader.Number("torque_limit"));
+  }
+  if (!(limit.array() > 0.0).all()) reader.Fail("torque_limit", "every entry must be > 0");
+  return limit;
+}
+
+// What a run on a [robot] has of a [[simulation]] table: x0 and xhat0 of 2n entries, the
+// tolerances, a digital controller's sample_time, and the torque limit; the 2-link simulator's
+// other options are refused by name. MuJoCo runs a digital controller; an observer runs
+// continuous on the chain's own plants.
+void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec* spec) {
+  const RobotSpec& robot = *scenario.robot;
+  const size_t states = static_cast<size_t>(2 * robot.dof());
+  for (const char* key :
+       {"integrator", "dt", "max_step", "delay", "sensor", "velocity_limit", "rate_limit", "arm"}) {
+    reader.Forbid(key, "a run on a [robot] yet (dopri5 or MuJoCo, exact sensors, torque limits)");
+  }
+  spec->x0 = spec->xhat0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(states));
+  if (auto v = reader.NumberList("x0", states))
+    spec->x0 = Eigen::Map<const Eigen::VectorXd>(v->data(), v->size());
+  if (auto v = reader.NumberList("xhat0", states))
+    spec->xhat0 = Eigen::Map<const Eigen::VectorXd>(v->data(), v->size());
+  sim::SimulationOptions& o = spec->options;
+  if (auto v = reader.Number("t_end")) o.t_end = *v;
+  if (auto v = reader.Number("output_dt")) o.output_dt = *v;
+  if (auto v = reader.Number("rel_tol")) o.rel_tol = *v;
+  if (auto v = reader.Number("abs_tol")) o.abs_tol = *v;
+  if (auto T = reader.Number("sample_time")) {
+    o.sampling.emplace();
+    o.sampling->sample_time = *T;
+  }
+  o.torque_limit.reset();
+  spec->joint_torque_limit = ReadRobotTorqueLimit(reader, robot);
+  if (spec->plant == PlantKind::kMujoco && !o.sampling) {
+    reader.Fail("sample_time", "required: MuJoCo runs a [robot]'s controller as a digital one");
+  }
+  if (spec->observer && (o.sampling || spec->plant == PlantKind::kMujoco)) {
+    reader.Fail("observer",
+                "on a [robot], an observer runs in a continuous loop on the "
+                "\"nonlinear\" or \"linear\" plant only (no sample_time) yet");
+  }
+}
+
+// What a run on the 2-link [plant] has of a [[simulation]] table besides the common keys: x0
+// and xhat0 of 4 entries, the integrator, the digital controller, the limits and the arm.
+void ReadArmRun(TableReader& reader, const Scenario& scenario, SimulationSpec* spec) {
+  const auto vector4 = [&reader](std::string_view key, Eigen::VectorXd* out) {
+    if (auto v = reader.NumberList(key, 4)) *out = Eigen::Map<const model::Vector4d>(v->data());
+  };
+  vector4("x0", &spec->x0);
+  vector4("xhat0", &spec->xhat0);
+  sim::SimulationOptions& o = spec->options;
+  if (auto v = reader.Number("t_end")) o.t_end = *v;
+  if (auto v = reader.Number("output_dt")) o.output_dt = *v;
+  if (auto v = reader.Number("rel_tol")) o.rel_tol = *v;
+  if (auto v = reader.Number("abs_tol")) o.abs_tol = *v;
+  if (auto v = reader.Number("max_step")) o.max_step = *v;
+  if (auto v = reader.Number("dt")) o.dt = *v;
+  if (auto integrator = reader.String("integrator")) {
+    if (*integrator == "dopri5") {
+      o.integrator = sim::Integrator::kDopri5;
+    } else if (*integrator == "rk4") {
+      o.integrator = sim::Integrator::kRk4;
+    } else {
+      reader.Fail("integrator", fmt::format("unknown integrator \"{}\" (expected \"dopri5\" or "
+                                            "\"rk4\")",
+                                            *integrator));
+    }
+  }
+  if (reader.Get("dt") != nullptr && o.integrator != sim::Integrator::kRk4) {
+    reader.Fail("dt", "only used by integrator \"rk4\"");
+  }
+  o.sampling = ReadSampling(reader);
+  ApplyLimits(reader, scenario.actuators, &o, true);
+  if (const toml::node* arm = reader.Get("arm")) {
+    spec->arm = ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(),
+                          scenario.plant);
+  }
+}
+
 // One [[simulation]] table; controller and observer names must exist in the scenario.
 SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   SimulationSpec spec;
@@ -597,42 +745,16 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   if (spec.observer && scenario.FindObserver(*spec.observer) == nullptr) {
     reader.Fail("observer", fmt::format("no observer named \"{}\"", *spec.observer));
   }
-  const auto vector4 = [&reader](std::string_view key, model::Vector4d* out) {
-    if (auto v = reader.NumberList(key, 4)) *out = Eigen::Map<const model::Vector4d>(v->data());
-  };
-  vector4("x0", &spec.x0);
-  vector4("xhat0", &spec.xhat0);
   if (reader.Get("xhat0") != nullptr && !spec.observer) {
     reader.Fail("xhat0", "given without an observer");
   }
   sim::SimulationOptions& o = spec.options;
-  if (auto v = reader.Number("t_end")) o.t_end = *v;
-  if (auto v = reader.Number("output_dt")) o.output_dt = *v;
-  if (auto v = reader.Number("rel_tol")) o.rel_tol = *v;
-  if (auto v = reader.Number("abs_tol")) o.abs_tol = *v;
-  if (auto v = reader.Number("max_step")) o.max_step = *v;
-  if (auto v = reader.Number("dt")) o.dt = *v;
-  if (auto integrator = reader.String("integrator")) {
-    if (*integrator == "dopri5") {
-      o.integrator = sim::Integrator::kDopri5;
-    } else if (*integrator == "rk4") {
-      o.integrator = sim::Integrator::kRk4;
-    } else {
-      reader.Fail("integrator", fmt::format("unknown integrator \"{}\" (expected \"dopri5\" or "
-                                            "\"rk4\")",
-                                            *integrator));
-    }
+  if (scenario.robot) {
+    ReadRobotRun(reader, scenario, &spec);
+  } else {
+    ReadArmRun(reader, scenario, &spec);
   }
-  if (reader.Get("dt") != nullptr && o.integrator != sim::Integrator::kRk4) {
-    reader.Fail("dt", "only used by integrator \"rk4\"");
-  }
-  o.sampling = ReadSampling(reader);
-  ApplyLimits(reader, scenario.actuators, &o, true);
   RequireDesignPeriods(reader, scenario, spec);
-  if (const toml::node* arm = reader.Get("arm")) {
-    spec.arm = ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(),
-                         scenario.plant);
-  }
   if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",
@@ -1068,6 +1190,20 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     scenario.name = *name;
   }
   if (auto description = reader.String("description")) scenario.description = *description;
+  if (const toml::node* robot = reader.Get("robot")) {
+    TableReader robot_reader(RequireTable(reader, "robot", *robot), "robot", file);
+    scenario.robot = ReadRobot(robot_reader);
+    scenario.robot->line = static_cast<int>(robot->source().begin.line);
+    // What is made for the 2-link arm only, by its mathematics or not yet on n joints.
+    reader.Forbid("plant", "a [robot] scenario: its arm is the robot's file");
+    reader.Forbid("actuators",
+                  "a [robot] scenario: its motors are the file's <limit effort> (a run's "
+                  "torque_limit overrides them)");
+    reader.Forbid("sweep", "a [robot] scenario: the sweep is of TS-fuzzy designs, 2-link only");
+    for (const char* table : {"roa", "uncertainty", "identification", "comparison"}) {
+      reader.Forbid(table, "a [robot] scenario yet (a study of the 2-link [plant] for now)");
+    }
+  }
   if (const toml::node* plant = reader.Get("plant")) {
     scenario.plant = ReadPlant(RequireTable(reader, "plant", *plant), "plant", file, {});
   }
@@ -1076,8 +1212,8 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     scenario.actuators = ReadActuators(a_reader);
     scenario.actuators->line = static_cast<int>(a->source().begin.line);
   }
-  scenario.controllers = ReadSpecs<ControllerSpec>(reader, "controller");
-  scenario.observers = ReadSpecs<ObserverSpec>(reader, "observer");
+  scenario.controllers = ReadSpecs<ControllerSpec>(reader, "controller", scenario);
+  scenario.observers = ReadSpecs<ObserverSpec>(reader, "observer", scenario);
   scenario.simulations = ReadSimulations(reader, scenario);
   if (const toml::node* sweep = reader.Get("sweep")) {
     TableReader sweep_reader(RequireTable(reader, "sweep", *sweep), "sweep", file);
@@ -1110,6 +1246,14 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   RequireRobustDesignsHaveTheirBox(scenario);
   reader.RejectUnknownKeys();
   return scenario;
+}
+
+void RequireTwoLinkArm(const Scenario& scenario, std::string_view what) {
+  if (!scenario.robot) return;
+  throw std::invalid_argument(
+      fmt::format("{}: made for the 2-link [plant] only for now; {} names a [robot] of {} joints "
+                  "(its designs and runs are armctl design and simulate)",
+                  what, scenario.source, scenario.joints()));
 }
 
 Scenario LoadScenarioFile(const std::filesystem::path& path) {

@@ -110,7 +110,7 @@ std::string SpecToToml(std::string_view table, const Spec& spec) {
       [](const auto& k) { return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, role); },
       spec.kind);
   if (std::find(rules.keys.begin(), rules.keys.end(), "at") != rules.keys.end()) {
-    out += fmt::format("at = [{}, {}]  # rad\n", TomlValue(spec.at(0)), TomlValue(spec.at(1)));
+    out += fmt::format("at = {}  # rad\n", VectorToToml(spec.at));
   }
   if (spec.sample_time) {
     out += fmt::format("sample_time = {}  # s: a direct discrete design\n",
@@ -164,7 +164,8 @@ std::string LimitsToToml(const sim::SimulationOptions& o, const std::optional<Ac
   return out;
 }
 
-std::string SimulationToToml(const SimulationSpec& spec, const std::optional<ActuatorSpec>& a) {
+std::string SimulationToToml(const SimulationSpec& spec, const std::optional<ActuatorSpec>& a,
+                             bool robot) {
   const sim::SimulationOptions& o = spec.options;
   std::string out = fmt::format("\n[[simulation]]\nname = {}\nplant = {}\ncontroller = {}\n",
                                 TomlValue(spec.name), TomlValue(ToString(spec.plant)),
@@ -176,6 +177,15 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
   if (spec.observer) out += fmt::format("xhat0 = {}\n", VectorToToml(spec.xhat0));
   out += fmt::format("t_end = {}  # s\noutput_dt = {}  # s\n", TomlValue(o.t_end),
                      TomlValue(o.output_dt));
+  if (robot) {
+    out += fmt::format("rel_tol = {}\nabs_tol = {}\ntorque_limit = {}\n", TomlValue(o.rel_tol),
+                       TomlValue(o.abs_tol),
+                       spec.joint_torque_limit ? VectorToToml(*spec.joint_torque_limit)
+                                               : TomlValue(std::string("none")));
+    if (o.sampling)
+      out += fmt::format("sample_time = {}  # s\n", TomlValue(o.sampling->sample_time));
+    return out;
+  }
   if (o.integrator == sim::Integrator::kDopri5) {
     out += fmt::format(
         "integrator = \"dopri5\"\nrel_tol = {}\nabs_tol = {}\nmax_step = {}  # s, 0: "
@@ -238,7 +248,18 @@ std::string ToToml(const Scenario& scenario) {
   out += fmt::format("# armctl scenario, resolved (every default filled in)\n");
   out += fmt::format("name = {}\n", TomlValue(scenario.name));
   out += fmt::format("description = {}\n", TomlValue(scenario.description));
-  out += "\n[plant]\n" + ParametersToToml(scenario.plant);
+  if (const auto& r = scenario.robot) {
+    // The file by its full path, so that the text read back from anywhere finds it.
+    const Eigen::Vector3d& g = r->chain.gravity;
+    std::error_code error;
+    std::filesystem::path full = std::filesystem::absolute(r->path, error);
+    if (error) full = r->path;
+    out += fmt::format("\n[robot]\n{} = {}\ngravity = [{}, {}, {}]  # m/s^2\n", r->format,
+                       TomlValue(full.lexically_normal().string()), TomlValue(g(0)),
+                       TomlValue(g(1)), TomlValue(g(2)));
+  } else {
+    out += "\n[plant]\n" + ParametersToToml(scenario.plant);
+  }
   for (const ControllerSpec& spec : scenario.controllers) out += SpecToToml("controller", spec);
   for (const ObserverSpec& spec : scenario.observers) out += SpecToToml("observer", spec);
   if (const auto& a = scenario.actuators) {
@@ -251,7 +272,7 @@ std::string ToToml(const Scenario& scenario) {
     }
   }
   for (const SimulationSpec& spec : scenario.simulations) {
-    out += SimulationToToml(spec, scenario.actuators);
+    out += SimulationToToml(spec, scenario.actuators, scenario.robot.has_value());
   }
   if (const auto& sw = scenario.sweep) {
     out += fmt::format("\n[sweep]\ncontroller = {}\n", TomlValue(sw->controller));

@@ -55,6 +55,7 @@ ChainSimulationResult& ChainSimulationResult::Finish(SimulationStatus end, std::
   t.conservativeResize(recorded);
   x.conservativeResize(recorded, Eigen::NoChange);
   u.conservativeResize(recorded, Eigen::NoChange);
+  if (xhat.size() > 0) xhat.conservativeResize(recorded, Eigen::NoChange);
   return *this;
 }
 
@@ -62,14 +63,38 @@ namespace {
 
 using ChainState = std::vector<double>;
 
-// The right-hand side, with its working vectors.
+// The parts' sizes against the chain's n.
+void RequireParts(const ChainLoopParts& parts, Eigen::Index n, const ChainSimulationOptions& o) {
+  const auto fits = [n](const linear::ArmLinearization& lin) {
+    return lin.sys.A.rows() == 2 * n && lin.sys.A.cols() == 2 * n && lin.sys.B.rows() == 2 * n &&
+           lin.sys.B.cols() == n && lin.x0.size() == 2 * n && lin.u0.size() == n;
+  };
+  if (parts.linear != nullptr && !fits(*parts.linear)) {
+    throw std::invalid_argument(fmt::format("linear plant: not of the chain's {} joints", n));
+  }
+  if (const auto& obs = parts.observer) {
+    if (obs->model == nullptr || obs->L == nullptr || !fits(*obs->model) ||
+        obs->L->rows() != 2 * n || obs->L->cols() != n || obs->xhat0.size() != 2 * n) {
+      throw std::invalid_argument(fmt::format("observer: not of the chain's {} joints", n));
+    }
+    if (o.sample_time) {
+      throw std::invalid_argument("observer: the chain's observer runs in a continuous loop");
+    }
+  }
+}
+
+// The right-hand side, with its working vectors. The state is [x] or [x; xhat].
 class ChainLoop {
  public:
   ChainLoop(model::ChainDynamics& dynamics, const ChainLaw& law,
-            const std::optional<Eigen::VectorXd>& limit)
-      : dyn_(dynamics), law_(law), limit_(limit), n_(dynamics.dof()) {
+            const std::optional<Eigen::VectorXd>& limit, const ChainLoopParts& parts)
+      : dyn_(dynamics), law_(law), limit_(limit), parts_(parts), n_(dynamics.dof()) {
     x_.resize(2 * n_), u_.resize(n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
+    xhat_.resize(2 * n_);
   }
+
+  // The size of the integrated state.
+  Eigen::Index size() const { return parts_.observer ? 4 * n_ : 2 * n_; }
 
   // A digital controller's instant: the law's torque at (t, x), clamped, held from now on.
   void Sample(double t, const Eigen::VectorXd& x) {
@@ -90,50 +115,81 @@ class ChainLoop {
     return u_;
   }
 
+  // The torque at the integrated state z: the law on x, or on xhat with an observer.
+  const Eigen::VectorXd& TorqueAt(double t, const double* z) {
+    if (parts_.observer) {
+      xhat_ = Eigen::Map<const Eigen::VectorXd>(z + 2 * n_, 2 * n_);
+      return Torque(t, xhat_);
+    }
+    x_ = Eigen::Map<const Eigen::VectorXd>(z, 2 * n_);
+    return Torque(t, x_);
+  }
+
   void operator()(const ChainState& z, ChainState& dz, double t) {
     x_ = Eigen::Map<const Eigen::VectorXd>(z.data(), 2 * n_);
-    q_ = x_.head(n_);
-    qd_ = x_.tail(n_);
-    Torque(t, x_);
-    dyn_.ForwardDynamics(q_, qd_, u_, qdd_);
+    TorqueAt(t, z.data());
     Eigen::Map<Eigen::VectorXd> out(dz.data(), 2 * n_);
-    out.head(n_) = qd_;
-    out.tail(n_) = qdd_;
+    if (const linear::ArmLinearization* lin = parts_.linear) {
+      out.noalias() = lin->sys.A * (x_ - lin->x0);
+      out.noalias() += lin->sys.B * (u_ - lin->u0);
+    } else {
+      q_ = x_.head(n_);
+      qd_ = x_.tail(n_);
+      dyn_.ForwardDynamics(q_, qd_, u_, qdd_);
+      out.head(n_) = qd_;
+      out.tail(n_) = qdd_;
+    }
+    if (const auto& obs = parts_.observer) {
+      // xhat' = A (xhat - x0) + B (u - u0) + L (q - qhat).
+      const linear::ArmLinearization& m = *obs->model;
+      Eigen::Map<Eigen::VectorXd> dxhat(dz.data() + 2 * n_, 2 * n_);
+      dxhat.noalias() = m.sys.A * (xhat_ - m.x0);
+      dxhat.noalias() += m.sys.B * (u_ - m.u0);
+      dxhat.noalias() += *obs->L * (x_.head(n_) - xhat_.head(n_));
+    }
   }
 
  private:
   model::ChainDynamics& dyn_;
   const ChainLaw& law_;
   const std::optional<Eigen::VectorXd>& limit_;
+  const ChainLoopParts& parts_;
   Eigen::Index n_;
-  Eigen::VectorXd x_, u_, q_, qd_, qdd_;
+  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_;
   bool held_ = false;
 };
 
 }  // namespace
 
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
-                                    const Eigen::VectorXd& x0, const ChainSimulationOptions& o) {
+                                    const Eigen::VectorXd& x0, const ChainSimulationOptions& o,
+                                    const ChainLoopParts& parts) {
   const Eigen::Index n = dynamics.dof();
   if (x0.size() != 2 * n) {
     throw std::invalid_argument(
         fmt::format("x0: needs {} entries (q then dq), got {}", 2 * n, x0.size()));
   }
   if (std::string why; !o.Validate(n, &why)) throw std::invalid_argument(why);
-  ChainLoop loop(dynamics, law, o.torque_limit);
+  RequireParts(parts, n, o);
+  ChainLoop loop(dynamics, law, o.torque_limit, parts);
+  const Eigen::Index size = loop.size();
   const int samples = static_cast<int>(std::floor(o.t_end / o.output_dt + 1e-9)) + 1;
   ChainSimulationResult out;
   out.t.resize(samples);
   out.x.resize(samples, 2 * n);
   out.u.resize(samples, n);
+  if (parts.observer) out.xhat.resize(samples, 2 * n);
   int recorded = 0;
-  Eigen::VectorXd x(2 * n);
-  ChainState z(x0.data(), x0.data() + 2 * n), at(static_cast<size_t>(2 * n));
+  ChainState z(x0.data(), x0.data() + 2 * n), at(static_cast<size_t>(size));
+  if (parts.observer)
+    z.insert(z.end(), parts.observer->xhat0.data(), parts.observer->xhat0.data() + 2 * n);
   const auto record = [&](double t, const ChainState& s) {
-    x = Eigen::Map<const Eigen::VectorXd>(s.data(), 2 * n);
     out.t(recorded) = t;
-    out.x.row(recorded) = x.transpose();
-    out.u.row(recorded) = loop.Torque(t, x).transpose();
+    out.x.row(recorded) = Eigen::Map<const Eigen::RowVectorXd>(s.data(), 2 * n);
+    if (parts.observer) {
+      out.xhat.row(recorded) = Eigen::Map<const Eigen::RowVectorXd>(s.data() + 2 * n, 2 * n);
+    }
+    out.u.row(recorded) = loop.TorqueAt(t, s.data()).transpose();
     ++recorded;
   };
   const auto finish = [&](SimulationStatus status, std::string message) {
@@ -146,7 +202,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
       odeint::make_dense_output(o.abs_tol, o.rel_tol, odeint::runge_kutta_dopri5<ChainState>());
   long instant = 0;  // the next instant is instant * T
   if (o.sample_time) {
-    loop.Sample(0.0, x0);
+    loop.Sample(0.0, x0);  // no observer in a digital loop (RequireParts)
     instant = 1;
   }
   const double first_step = std::min(1e-4, o.sample_time.value_or(o.t_end));

@@ -41,7 +41,7 @@ std::optional<double> TimeWithin(const Eigen::Ref<const Eigen::VectorXd>& t,
   return t(last) + s * (t(last + 1) - t(last));
 }
 
-double NormIntegral(const SimulationResult& result, const model::Vector4d& target) {
+double NormIntegral(const SimulationResult& result, const Eigen::VectorXd& target) {
   const Eigen::VectorXd norm = (result.x.rowwise() - target.transpose()).rowwise().norm();
   double integral = 0.0;
   for (Eigen::Index q = 1; q < result.t.size(); ++q) {
@@ -51,28 +51,35 @@ double NormIntegral(const SimulationResult& result, const model::Vector4d& targe
 }
 
 RunMetrics ComputeMetrics(const SimulationResult& result,
-                          const std::optional<model::Vector4d>& target,
+                          const std::optional<Eigen::VectorXd>& target,
                           const MetricsOptions& options) {
-  assert(result.ok() && result.t.size() >= 2);  // the caller's contract (metrics.hpp)
   const Eigen::Index n = result.t.size();
-  const model::Vector4d ref = target.value_or(model::Vector4d(result.x.row(n - 1).transpose()));
+  const Eigen::Index joints = result.u.cols();
+  // The caller's contract (metrics.hpp).
+  assert(result.ok() && n >= 2 && result.x.cols() == 2 * joints);
+  assert(!target || target->size() == 2 * joints);
+  assert(!options.validity_box || joints == 2);
+  const Eigen::VectorXd ref = target.value_or(Eigen::VectorXd(result.x.row(n - 1).transpose()));
   const Eigen::MatrixXd e = result.x.rowwise() - ref.transpose();
   RunMetrics m;
-  for (int i = 0; i < 4; ++i) {
+  m.states.assign(static_cast<size_t>(2 * joints), StateMetrics{});
+  m.position_band.resize(joints);
+  m.final_position_error.resize(joints);
+  for (Eigen::Index i = 0; i < 2 * joints; ++i) {
     StateMetrics& s = m.states[static_cast<size_t>(i)];
     const Eigen::VectorXd ei = e.col(i);
     s.settling_time = SettlingTime(result.t, ei, options.settling_band);
     s.iae = Trapezoid(result.t, ei.cwiseAbs());
     s.ise = Trapezoid(result.t, ei.cwiseAbs2());
     s.peak_abs_error = ei.cwiseAbs().maxCoeff();
-    if (i < 2 && ei(0) != 0.0) {
+    if (i < joints && ei(0) != 0.0) {
       const double beyond = (-std::copysign(1.0, ei(0)) * ei.array()).maxCoeff();
       s.overshoot_percent = std::max(0.0, beyond) / std::abs(ei(0)) * 100.0;
     }
   }
   // Settling on position: every joint within its band, from the time the last one enters it.
   m.position_settling_time = 0.0;
-  for (int i = 0; i < 2; ++i) {
+  for (Eigen::Index i = 0; i < joints; ++i) {
     const double band =
         std::max(options.position_band * std::abs(e(0, i)), options.position_band_floor);
     m.position_band(i) = band;
@@ -85,8 +92,9 @@ RunMetrics ComputeMetrics(const SimulationResult& result,
   m.norm_settling_time = SettlingTime(result.t, e.rowwise().norm(), options.settling_band);
   m.control_energy = Trapezoid(result.t, result.u.rowwise().squaredNorm());
   m.peak_torque = result.u.cwiseAbs().colwise().maxCoeff().transpose();
-  m.peak_velocity = result.x.rightCols(2).cwiseAbs().colwise().maxCoeff().transpose();
-  m.time_at_velocity_limit = result.time_at_velocity_limit;
+  m.peak_velocity = result.x.rightCols(joints).cwiseAbs().colwise().maxCoeff().transpose();
+  m.time_at_velocity_limit =
+      joints == 2 ? Eigen::VectorXd(result.time_at_velocity_limit) : Eigen::VectorXd::Zero(joints);
   if (result.xhat.rows() == n) {
     m.estimation_settling_time =
         SettlingTime(result.t, (result.x - result.xhat).rowwise().norm(), options.settling_band);

@@ -18,10 +18,6 @@ namespace armctl::scenario::kinds {
 
 using internal::TableReader;
 
-inline constexpr int kStates = 4;   // x = [q1, q2, q1dot, q2dot]
-inline constexpr int kInputs = 2;   // u = [tau1, tau2]
-inline constexpr int kOutputs = 2;  // y = [q1, q2]
-
 /// Which table a spec is read from.
 enum class Role { kController, kObserver };
 
@@ -36,6 +32,8 @@ struct KindRules {
   /// a configuration (the generic reader reads it). Another kind's key is refused for it.
   std::vector<std::string_view> keys;
   bool predictor_only = false;  ///< observers: a discrete design is a predictor
+  /// Designed on any serial arm (a [robot] of n joints), not only on the 2-link [plant].
+  bool any_arm = false;
 };
 
 /// The context a kind's reader gets: its role, and whether it is a direct discrete design
@@ -43,6 +41,11 @@ struct KindRules {
 struct ReadContext {
   Role role;
   bool discrete;
+  int joints = 2;  ///< the arm's n: x = [q; qdot] has 2n states, u and y = q have n
+
+  int states() const { return 2 * joints; }
+  int inputs() const { return joints; }
+  int outputs() const { return joints; }
 };
 
 // ---- lqr (lqr/scenario.cpp) --------------------------------------------------------------------

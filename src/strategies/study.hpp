@@ -32,7 +32,7 @@ struct ControllerCapabilities {
   ControlLaw law;
   const Eigen::MatrixXd* K = nullptr;  ///< a linear gain about the operating point
   const Eigen::VectorXcd* poles = nullptr;
-  model::Vector4d operating_point = model::Vector4d::Zero();
+  Eigen::VectorXd operating_point = Eigen::VectorXd::Zero(4);  ///< 2n
   std::optional<model::Vector4d> validity_box;
   const Eigen::MatrixXd* riccati_P = nullptr;
 };

@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <optional>
 
 #include "armctl/cluster/cluster.hpp"
 #include "armctl/demand.hpp"
+#include "armctl/linear/chain_linearization.hpp"
 #include "armctl/overloaded.hpp"
 #include "messages.hpp"
 #include "strategies/study.hpp"
@@ -57,7 +59,7 @@ const Eigen::VectorXcd* ControllerDesign::closed_loop_poles() const {
   return Capabilities(*this).poles;
 }
 
-model::Vector4d ControllerDesign::operating_point() const {
+Eigen::VectorXd ControllerDesign::operating_point() const {
   return Capabilities(*this).operating_point;
 }
 
@@ -98,6 +100,69 @@ ObserverDesign DesignObserver(const model::ArmParameters& plant,
   d.form = spec.form;
   const kinds::DesignInput in{plant, nullptr};
   return std::visit([&](const auto& k) { return kinds::Design(std::move(d), in, k); }, spec.kind);
+}
+
+namespace {
+
+// The kinds designed on any arm use their linearisation only; the 2-link [plant] they are
+// handed on a robot is none of its business.
+const kinds::DesignInput& AnyArmInput() {
+  static const model::ArmParameters unused;
+  static const kinds::DesignInput input{unused, nullptr};
+  return input;
+}
+
+template <typename Kind>
+bool DesignedOnAnyArm(const Kind& kind) {
+  return std::holds_alternative<scenario::LqrSpec>(kind) ||
+         std::holds_alternative<scenario::PlaceSpec>(kind);
+}
+
+}  // namespace
+
+ControllerDesign DesignController(model::ChainDynamics& robot,
+                                  const scenario::ControllerSpec& spec) {
+  ARMCTL_DEMAND(
+      DesignedOnAnyArm(spec.kind),
+      fmt::format("controller '{}': a {} is not designed on a robot", spec.name, spec.type()));
+  ControllerDesign d;
+  d.name = spec.name;
+  d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
+  d.sample_time = spec.sample_time;
+  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); },
+                    spec.kind);
+}
+
+ObserverDesign DesignObserver(model::ChainDynamics& robot, const scenario::ObserverSpec& spec) {
+  ARMCTL_DEMAND(
+      DesignedOnAnyArm(spec.kind),
+      fmt::format("observer '{}': a {} is not designed on a robot", spec.name, spec.type()));
+  ObserverDesign d;
+  d.name = spec.name;
+  d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
+  d.sample_time = spec.sample_time;
+  d.form = spec.form;
+  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); },
+                    spec.kind);
+}
+
+ControllerDesign DesignController(const scenario::Scenario& scenario,
+                                  const scenario::ControllerSpec& spec) {
+  if (scenario.robot) {
+    model::ChainDynamics robot(scenario.robot->chain);
+    return DesignController(robot, spec);
+  }
+  return DesignController(scenario.plant, spec,
+                          scenario.uncertainty ? &*scenario.uncertainty : nullptr);
+}
+
+ObserverDesign DesignObserver(const scenario::Scenario& scenario,
+                              const scenario::ObserverSpec& spec) {
+  if (scenario.robot) {
+    model::ChainDynamics robot(scenario.robot->chain);
+    return DesignObserver(robot, spec);
+  }
+  return DesignObserver(scenario.plant, spec);
 }
 
 namespace {
@@ -189,13 +254,11 @@ DesignSet DesignAll(const scenario::Scenario& scenario, const cluster::Cluster& 
   cluster::Phase(cluster, [&] {
     for (const size_t job : cluster::JobsOf(nc + set.observers.size(), cluster)) {
       if (job < nc) {
-        set.controllers[job] = timed([&] {
-          return DesignController(scenario.plant, scenario.controllers[job],
-                                  scenario.uncertainty ? &*scenario.uncertainty : nullptr);
-        });
+        set.controllers[job] =
+            timed([&] { return DesignController(scenario, scenario.controllers[job]); });
       } else {
         set.observers[job - nc] =
-            timed([&] { return DesignObserver(scenario.plant, scenario.observers[job - nc]); });
+            timed([&] { return DesignObserver(scenario, scenario.observers[job - nc]); });
       }
     }
   });

@@ -129,6 +129,7 @@ scenario::Scenario DesignedOn(const scenario::Scenario& s, const model::ArmParam
 }
 
 IdentificationStudy RunIdentificationStudy(const scenario::Scenario& s, unsigned threads) {
+  scenario::RequireTwoLinkArm(s, "the identification study");
   IdentificationStudy st;
   st.spec = &*s.identification;
   const scenario::IdentificationSpec& spec = *st.spec;

@@ -410,6 +410,7 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
 
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
                                      DesignSet* designs, const cluster::Cluster& cluster) {
+  scenario::RequireTwoLinkArm(s, "regions of attraction");
   RequireOptions(o);
   const std::vector<RoaCandidate> strategies = Candidates(s, o);
   DesignStrategies(s, strategies, o.threads, cluster, designs);
@@ -418,6 +419,7 @@ std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptio
 
 std::vector<RoaEntry> AnalyseRegions(const scenario::Scenario& s, const RoaOptions& o,
                                      const DesignSet& designs, const cluster::Cluster& cluster) {
+  scenario::RequireTwoLinkArm(s, "regions of attraction");
   RequireOptions(o);
   return Analyse(s, o, Candidates(s, o), designs, cluster);
 }

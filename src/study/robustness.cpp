@@ -458,6 +458,7 @@ model::ArmParameters SampledArm(const model::ArmParameters& nominal,
 
 RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& designs,
                                   const RobustnessOptions& o, const cluster::Cluster& cluster) {
+  scenario::RequireTwoLinkArm(s, "the robustness study");
   if (!s.uncertainty) {
     throw std::invalid_argument("the scenario has no [uncertainty] table: nothing to sample");
   }

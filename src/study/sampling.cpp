@@ -234,7 +234,9 @@ std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& d
                 nullptr);
   const sim::SimulationResult r = sim::Simulate(loop.View(run.x0, run.xhat0), run.options);
   if (!r.ok() || r.t.size() < 2) return std::nullopt;
-  return sim::ComputeMetrics(r, loop.target).position_settling_time;
+  const std::optional<Eigen::VectorXd> target =
+      loop.target ? std::optional<Eigen::VectorXd>(*loop.target) : std::nullopt;
+  return sim::ComputeMetrics(r, target).position_settling_time;
 }
 
 // The smallest simulated period (up to T*) whose settling time is 10 % beyond the continuous.
@@ -352,6 +354,7 @@ void AnalyseEntries(const scenario::Scenario& s, const SamplingOptions& o, const
 
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
                                            DesignSet* designs_out) {
+  scenario::RequireTwoLinkArm(s, "the sample-period study");
   RequireDelay(o);
   std::vector<SamplingEntry> entries = Entries(s, o);
   *designs_out = Designs(s, entries, o.threads);
@@ -361,6 +364,7 @@ std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const Sa
 
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
                                            const DesignSet& designs) {
+  scenario::RequireTwoLinkArm(s, "the sample-period study");
   RequireDelay(o);
   std::vector<SamplingEntry> entries = Entries(s, o);
   AnalyseEntries(s, o, designs, &entries);

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "armctl/study/closed_loop.hpp"
+#include "robot_runs.hpp"
 
 namespace armctl::study {
 
@@ -54,6 +55,27 @@ void ParallelFor(size_t count, unsigned threads, const std::function<void(size_t
   if (failure) std::rethrow_exception(failure);
 }
 
+namespace {
+
+// A [robot]'s runs: their plants built first, serially, then run in parallel.
+std::vector<SimulationRun> RunOnRobot(const scenario::Scenario& s, const DesignSet& designs,
+                                      const std::vector<const scenario::SimulationSpec*>& selected,
+                                      unsigned threads) {
+  std::vector<SimulationRun> runs(selected.size());
+  std::vector<std::shared_ptr<internal::RobotPlant>> plants(selected.size());
+  for (size_t i = 0; i < selected.size(); ++i) {
+    runs[i].spec = selected[i];
+    runs[i].skipped = MissingDesign(designs, selected[i]->controller, selected[i]->observer);
+    if (!runs[i].skipped) plants[i] = internal::BuildRobotPlant(s, *selected[i]);
+  }
+  ParallelFor(selected.size(), threads, [&](size_t i) {
+    if (!runs[i].skipped) internal::RunOnRobot(s, designs, *plants[i], &runs[i]);
+  });
+  return runs;
+}
+
+}  // namespace
+
 std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const DesignSet& designs,
                                           const std::vector<std::string>& only, unsigned threads) {
   std::vector<const scenario::SimulationSpec*> selected;
@@ -70,6 +92,7 @@ std::vector<SimulationRun> RunSimulations(const scenario::Scenario& s, const Des
   }
   // Build every loop first, serially (MuJoCo compiles its model here); a run whose design
   // failed is skipped with the reason.
+  if (s.robot) return RunOnRobot(s, designs, selected, threads);
   std::vector<SimulationRun> runs(selected.size());
   std::vector<BuiltLoop> loops(selected.size());
   MujocoModelCache mujoco;
@@ -99,8 +122,8 @@ void RunOn(const BuiltLoop& loop, SimulationRun* run) {
   if (run->result.ok() && run->result.t.size() >= 2) {
     sim::MetricsOptions mo;
     mo.validity_box = loop.validity_box;
-    run->metrics = sim::ComputeMetrics(run->result, loop.target, mo);
     run->target = loop.target.value_or(model::Vector4d(run->result.x.bottomRows(1).transpose()));
+    run->metrics = sim::ComputeMetrics(run->result, run->target, mo);
   }
 }
 
@@ -150,15 +173,31 @@ std::string StatusText(const SimulationRun& run) {
 
 std::string ToCsv(const sim::SimulationResult& r) {
   const bool observer = r.xhat.rows() == r.t.size() && r.t.size() > 0;
-  std::string out =
-      observer ? "t,q1,q2,dq1,dq2,u1,u2,qh1,qh2,dqh1,dqh2\n" : "t,q1,q2,dq1,dq2,u1,u2\n";
-  out.reserve(out.size() + static_cast<size_t>(r.t.size()) * (observer ? 200 : 130));
+  const Eigen::Index n = r.u.cols();
+  std::string out = "t";
+  const auto columns = [&](const char* prefix) {
+    for (Eigen::Index i = 1; i <= n; ++i)
+      fmt::format_to(std::back_inserter(out), ",{}{}", prefix, i);
+  };
+  columns("q");
+  columns("dq");
+  columns("u");
+  if (observer) {
+    columns("qh");
+    columns("dqh");
+  }
+  out += '\n';
+  out.reserve(out.size() +
+              static_cast<size_t>(r.t.size() * (observer ? 5 * n + 1 : 3 * n + 1)) * 20);
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{}", r.t(k), r.x(k, 0), r.x(k, 1),
-                   r.x(k, 2), r.x(k, 3), r.u(k, 0), r.u(k, 1));
+    fmt::format_to(std::back_inserter(out), "{}", r.t(k));
+    for (Eigen::Index i = 0; i < 2 * n; ++i)
+      fmt::format_to(std::back_inserter(out), ",{}", r.x(k, i));
+    for (Eigen::Index i = 0; i < n; ++i) fmt::format_to(std::back_inserter(out), ",{}", r.u(k, i));
     if (observer) {
-      fmt::format_to(std::back_inserter(out), ",{},{},{},{}", r.xhat(k, 0), r.xhat(k, 1),
-                     r.xhat(k, 2), r.xhat(k, 3));
+      for (Eigen::Index i = 0; i < 2 * n; ++i) {
+        fmt::format_to(std::back_inserter(out), ",{}", r.xhat(k, i));
+      }
     }
     out += '\n';
   }

@@ -46,6 +46,7 @@ void UnderActuators(const scenario::ActuatorSpec& a, sim::SimulationOptions* o) 
 
 CommonStartRuns RunFromCommonStarts(const scenario::Scenario& s, const DesignSet& designs,
                                     unsigned threads) {
+  scenario::RequireTwoLinkArm(s, "the comparison from common starts");
   CommonStartRuns out;
   out.strategies = Strategies(s);
   out.initial_states = CommonInitialStates(s);

@@ -142,6 +142,7 @@ void Rank(SweepResult* result) {
 SweepResult RunSweep(const scenario::Scenario& s, unsigned threads,
                      const std::function<void(size_t, size_t)>& progress, double coarsening,
                      const cluster::Cluster& cluster) {
+  scenario::RequireTwoLinkArm(s, "the decay-rate sweep");
   if (!s.sweep) throw std::invalid_argument("the scenario has no [sweep] table");
   SweepResult result;
   MakeGrids(*s.sweep, coarsening, &result);

@@ -84,6 +84,7 @@ ValidationEntry Compare(const scenario::SimulationSpec& spec, const SimulationRu
 std::vector<ValidationEntry> RunValidation(const scenario::Scenario& s, const DesignSet& designs,
                                            unsigned threads,
                                            const std::vector<SimulationRun>* done) {
+  scenario::RequireTwoLinkArm(s, "the MuJoCo validation");
   // Runs already made, by name: a continuous run on the analytic plant is reused.
   std::map<std::string, const SimulationRun*> known;
   if (done != nullptr) {

@@ -2,7 +2,8 @@
 # ctest entry browser.report_page: opens two reports of `armctl reproduce --quick` in headless
 # Chromium (report_page_test.mjs): the thesis's, which the fixture reproduce.thesis_report wrote
 # (THESIS_REPORT; tests/report/write_report.cmake), and one it writes of scenarios/digital.toml
-# (a scenario that is not the thesis), in an armctl folder the next run replaces.
+# (a scenario that is not the thesis), and one of scenarios/panda.toml (a [robot]: the 3-D
+# player, robot_page_test.mjs), in armctl folders the next run replaces.
 # usage: run_report_page_test.sh ARMCTL WORK_DIR SOURCE_DIR THESIS_REPORT
 set -euo pipefail
 armctl=$1
@@ -34,3 +35,6 @@ mkdir -p "$work"
   --out "$work/digital" > "$work/digital.log"
 node "$here/report_page_test.mjs" "$thesis" --thesis --screenshot "$work/thesis-animation.png"
 node "$here/report_page_test.mjs" "$work/digital"
+# A [robot]'s report: the 7-axis arm in the 3-D player.
+"$armctl" reproduce --scenario "$src/scenarios/panda.toml" --out "$work/panda" > "$work/panda.log"
+node "$here/robot_page_test.mjs" "$work/panda" 7 --screenshot "$work/panda-animation.png"

@@ -110,7 +110,9 @@ TEST(ScenarioReferenceTest, ListsExactlyTheKeysTheLoaderReads) {
   std::map<std::string, bool> read;
   for (size_t i = 0; i < ref.examples.size(); ++i) {
     try {
-      Merge(KeysRead(ref.examples[i], "example " + std::to_string(i + 1)), &read);
+      Merge(KeysRead(ref.examples[i],
+                     testing::SourceDir() + "/docs/example " + std::to_string(i + 1)),
+            &read);
     } catch (const ScenarioError& e) {
       ADD_FAILURE() << "the reference's example " << i + 1 << " does not load: " << e.what();
     }
@@ -134,7 +136,7 @@ TEST(ScenarioReferenceTest, ShippedScenariosUseOnlyListedKeys) {
        std::filesystem::directory_iterator(testing::SourceDir() + "/scenarios")) {
     if (entry.path().extension() != ".toml") continue;
     const std::string text = testing::ReadText(entry.path().string());
-    for (const auto& [key, present] : KeysRead(text, entry.path().filename().string())) {
+    for (const auto& [key, present] : KeysRead(text, entry.path().string())) {
       EXPECT_TRUE(ref.keys.count(key))
           << entry.path().filename() << ": " << key << " is read but not in the reference";
     }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "armctl/linear/linearization.hpp"
 #include "armctl/linear/state_space.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 
@@ -21,5 +22,9 @@ struct ChainLinearization {
 
 /// @throws std::invalid_argument when q0 has not dof() entries.
 ChainLinearization LinearizeChain(model::ChainDynamics& dynamics, const Eigen::VectorXd& q0);
+
+/// The same model as the designs and simulators of every arm take it: x0 = [q0; 0], u0, and
+/// the residual 0 (G(q0) holds q0: an equilibrium by construction).
+ArmLinearization AsArmLinearization(const ChainLinearization& lin);
 
 }  // namespace armctl::linear

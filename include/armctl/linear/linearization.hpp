@@ -12,9 +12,10 @@ namespace armctl::linear {
 /// The output is the joint angles, C = [I 0], D = 0 (thesis (3.7), (3.8)).
 struct ArmLinearization {
   StateSpace sys;
-  model::Vector4d x0;        ///< operating state [rad, rad, rad/s, rad/s]
-  Eigen::Vector2d u0;        ///< operating torque, N m
-  model::Vector4d residual;  ///< f(x0, u0); zero at an equilibrium
+  /// Sized by the arm: 2n states, n torques (the 2-link arm's 4 and 2; a [robot]'s n joints).
+  Eigen::VectorXd x0;        ///< operating state [q; qdot], rad and rad/s
+  Eigen::VectorXd u0;        ///< operating torque, N m
+  Eigen::VectorXd residual;  ///< f(x0, u0); zero at an equilibrium
 };
 
 /// Linearises the full nonlinear model (gravity included, thesis section 3.1) about any state

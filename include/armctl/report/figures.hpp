@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "armctl/io/output_folder.hpp"
+#include "armctl/report/document.hpp"
 #include "armctl/report/verdict.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/sim/simulator.hpp"
@@ -45,11 +46,12 @@ struct Figure {
 /// characters of gnuplot's substitutions (backquote, @) replaced by '?'.
 std::string GnuplotString(std::string_view text);
 
-/// A state for people, as captions print it: "[q1, q2, dq1, dq2]" to 4 significant digits.
-std::string StateText(const model::Vector4d& x);
+/// A state for people, as captions print it: "[q1, q2, dq1, dq2]" to 4 significant digits
+/// (2n entries on an arm of n joints).
+std::string StateText(const Eigen::VectorXd& x);
 
-/// The states of a run over time. `left_box_time`: when a TS-fuzzy loop first left its model's
-/// validity box (drawn as a dashed line).
+/// The states of a run over time (on an arm of n != 2 joints, its angles). `left_box_time`: when a
+/// TS-fuzzy loop first left its model's validity box (drawn as a dashed line).
 Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& result,
                    const std::string& caption, const std::string& label,
                    std::optional<double> left_box_time);
@@ -110,6 +112,11 @@ std::optional<Figure> ParetoFigure(const Verdict& verdict);
 /// the excitation: measured (every 5th sample) and Y(q, qd, qdd) pi-hat from the same
 /// derivatives the fit used. nullopt when the test was not identified.
 std::optional<Figure> IdentificationFit(const study::IdentificationStudy& study);
+
+/// A drawn figure as the document shows it (figures/NAME.png, its caption and bytes), or
+/// nullopt when it was not drawn (no gnuplot).
+std::optional<Document::FigureRef> DrawnFigure(const Figure& f,
+                                               const std::filesystem::path& figdir);
 
 /// gnuplot's path on PATH, or nullopt.
 std::optional<std::filesystem::path> FindGnuplot();

@@ -22,6 +22,7 @@
 #include "armctl/ident/excitation.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_parameters.hpp"
+#include "armctl/model/serial_chain.hpp"
 #include "armctl/scenario/scenario_error.hpp"
 #include "armctl/sim/simulator.hpp"
 
@@ -97,7 +98,8 @@ struct TsObserverSpec {
 /// configuration held by gravity torque), the fuzzy kind on a TS model over its box.
 struct ControllerSpec {
   std::string name;
-  Eigen::Vector2d at = Eigen::Vector2d::Zero();  ///< rad, linearisation configuration
+  /// rad, the linearisation configuration: 2 entries, or a [robot]'s n (zeros by default).
+  Eigen::VectorXd at = Eigen::VectorXd::Zero(2);
   std::variant<LqrSpec, PlaceSpec, TsPdcSpec, PdGravitySpec> kind;
   /// s: a direct discrete design at this period (ZOH model; DARE, z-plane placement, discrete
   /// LMIs); its simulations must sample at it. nullopt: a continuous design.
@@ -111,7 +113,7 @@ struct ControllerSpec {
 /// An [[observer]] table.
 struct ObserverSpec {
   std::string name;
-  Eigen::Vector2d at = Eigen::Vector2d::Zero();
+  Eigen::VectorXd at = Eigen::VectorXd::Zero(2);  ///< as a controller's
   std::variant<LqrSpec, PlaceSpec, TsObserverSpec> kind;
   std::optional<double> sample_time;  ///< s: a direct discrete design, as for controllers
   /// Discrete Luenberger observers: predictor or current (the default); "ts" is predictor.
@@ -133,16 +135,35 @@ struct ActuatorSpec {
   int line = 0;
 };
 
+/// The [robot] table (issue 37): the arm as a serial chain of n joints, read from a URDF
+/// (urdf = FILE) or an MJCF model (mjcf = FILE), FILE relative to the scenario's folder; in
+/// place of [plant]. Its joints' <limit effort> are the motors' torques. The kinds designed on
+/// any arm (lqr and place, controllers and observers, on the linearisation at `at`) and its
+/// simulations run on it; the rest stays with the 2-link [plant] for now and is refused at load
+/// with that reason.
+struct RobotSpec {
+  std::string format;          ///< "urdf" or "mjcf": the key that named the file
+  std::filesystem::path path;  ///< the file, resolved against the scenario's folder
+  model::SerialChain chain;    ///< as read (its gravity replaced by `gravity` where given)
+  int line = 0;
+
+  int dof() const { return static_cast<int>(chain.joints.size()); }
+};
+
 /// A [[simulation]] table: one closed-loop run.
 struct SimulationSpec {
   std::string name;
   PlantKind plant = PlantKind::kNonlinear;
-  double mujoco_timestep = 1e-4;                    ///< s, the physics step of "mujoco"
-  std::optional<std::string> controller;            ///< a controller's name; none: natural response
-  std::optional<std::string> observer;              ///< an observer's name
-  model::Vector4d x0 = model::Vector4d::Zero();     ///< [rad, rad, rad/s, rad/s]
-  model::Vector4d xhat0 = model::Vector4d::Zero();  ///< observer's initial estimate
-  sim::SimulationOptions options;                   ///< t_end, integrator, limits, tolerances
+  double mujoco_timestep = 1e-4;          ///< s, the physics step of "mujoco"
+  std::optional<std::string> controller;  ///< a controller's name; none: natural response
+  std::optional<std::string> observer;    ///< an observer's name
+  /// [q; qdot], rad and rad/s: 4 entries, or 2n on a [robot] (zeros by default).
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(4);
+  Eigen::VectorXd xhat0 = Eigen::VectorXd::Zero(4);  ///< observer's initial estimate
+  sim::SimulationOptions options;                    ///< t_end, integrator, limits, tolerances
+  /// On a [robot]: N m (N) per joint, its file's efforts unless the run gives torque_limit
+  /// (a number, n entries or "none": nullopt). options' limits are the 2-link arm's.
+  std::optional<Eigen::VectorXd> joint_torque_limit;
   /// [simulation.arm]: the arm this run's plant is, where it differs from the one the designs
   /// were made for ([plant] keys and payload, the rest from [plant]). nullopt: [plant].
   std::optional<model::ArmParameters> arm;
@@ -265,6 +286,7 @@ struct Scenario {
   std::string name = "unnamed";                      ///< short identifier, used in reports
   std::string description;                           ///< free text
   model::ArmParameters plant;                        ///< the [plant] table, defaults from Table 2.2
+  std::optional<RobotSpec> robot;                    ///< the [robot] table, in place of [plant]
   std::vector<ControllerSpec> controllers;           ///< [[controller]] tables, in file order
   std::vector<ObserverSpec> observers;               ///< [[observer]] tables, in file order
   std::vector<SimulationSpec> simulations;           ///< [[simulation]] tables, in file order
@@ -276,11 +298,18 @@ struct Scenario {
   std::optional<ComparisonSpec> comparison;          ///< the [comparison] table
   std::string source;                                ///< where it was read from, for messages
 
+  /// The arm's joints: the [robot]'s, or the 2-link [plant]'s 2.
+  int joints() const { return robot ? robot->dof() : 2; }
+
   /// The controller or observer called `name`, or nullptr.
   const ControllerSpec* FindController(std::string_view name) const;
   const ObserverSpec* FindObserver(std::string_view name) const;
   const SimulationSpec* FindSimulation(std::string_view name) const;
 };
+
+/// Refuses a [robot] scenario for what is made for the 2-link [plant] only (`what`: "regions of
+/// attraction"). @throws std::invalid_argument naming it, the scenario and its arm.
+void RequireTwoLinkArm(const Scenario& scenario, std::string_view what);
 
 /// Bounds on scenario text, checked before it is parsed: a scenario is a small file.
 inline constexpr size_t kMaxScenarioBytes = 1 << 20;  ///< 1 MiB

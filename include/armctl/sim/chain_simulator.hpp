@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "armctl/linear/linearization.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 #include "armctl/sim/simulator.hpp"
 
@@ -37,24 +38,44 @@ struct ChainSimulationOptions {
 /// place).
 using ChainLaw = std::function<void(double t, const Eigen::VectorXd& x, Eigen::VectorXd& u)>;
 
+/// A Luenberger observer of the chain's joint angles (a continuous loop): xhat' = A (xhat - x0)
+/// + B (u - u0) + L (q - qhat) on `model`'s linearisation, integrated with the plant; the law
+/// then acts on xhat, not on x.
+struct ChainObserver {
+  const linear::ArmLinearization* model = nullptr;  ///< 2n states, n inputs
+  const Eigen::MatrixXd* L = nullptr;               ///< 2n x n
+  Eigen::VectorXd xhat0;                            ///< 2n
+};
+
+/// What a chain's loop has besides the law: the plant is the nonlinear chain unless `linear`
+/// gives its linearisation (x' = A (x - x0) + B (u - u0)); an observer where given.
+struct ChainLoopParts {
+  const linear::ArmLinearization* linear = nullptr;
+  std::optional<ChainObserver> observer;
+};
+
 struct ChainSimulationResult {
   SimulationStatus status = SimulationStatus::kOk;
-  std::string message;  ///< empty when kOk, else one line
-  Eigen::VectorXd t;    ///< s, the output grid (to where the run ended)
-  Eigen::MatrixXd x;    ///< samples x 2n: q then qd
-  Eigen::MatrixXd u;    ///< samples x n: the applied (clamped) torque
-  long steps = 0;       ///< accepted integrator steps
+  std::string message;   ///< empty when kOk, else one line
+  Eigen::VectorXd t;     ///< s, the output grid (to where the run ended)
+  Eigen::MatrixXd x;     ///< samples x 2n: q then qd
+  Eigen::MatrixXd u;     ///< samples x n: the applied (clamped) torque
+  Eigen::MatrixXd xhat;  ///< samples x 2n: the observer's estimate; empty without one
+  long steps = 0;        ///< accepted integrator steps
   bool ok() const { return status == SimulationStatus::kOk; }
   /// The run's end: its status and message, the output cut to the `recorded` samples written.
   ChainSimulationResult& Finish(SimulationStatus end, std::string why, Eigen::Index recorded);
 };
 
-/// Simulates xdot = [qd; FD(q, qd, clamp(law(t, x)))] from x0 over [0, t_end].
-/// @throws std::invalid_argument when x0 has not 2 dof() entries, an option is invalid or the
-/// law writes other than dof() torques; std::domain_error when M(q) becomes singular to
-/// working precision on the way (ChainDynamics::ForwardDynamics).
+/// Simulates xdot = [qd; FD(q, qd, clamp(law(t, x)))] from x0 over [0, t_end] (the linear plant
+/// and the observer of `parts` where given).
+/// @throws std::invalid_argument when x0 has not 2 dof() entries, an option is invalid, the
+/// law writes other than dof() torques, or a part is not of the chain's size, or an observer is
+/// given to a digital controller; std::domain_error when M(q) becomes singular to working
+/// precision on the way (ChainDynamics::ForwardDynamics).
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
                                     const Eigen::VectorXd& x0,
-                                    const ChainSimulationOptions& options = {});
+                                    const ChainSimulationOptions& options = {},
+                                    const ChainLoopParts& parts = {});
 
 }  // namespace armctl::sim

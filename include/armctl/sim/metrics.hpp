@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <optional>
+#include <vector>
 
 #include "armctl/sim/simulator.hpp"
 
@@ -39,18 +40,20 @@ struct StateMetrics {
   double peak_abs_error = 0.0;
 };
 
+/// Sized by the run (ComputeMetrics): n joints, 2n states (q then qdot); the 2-link arm's
+/// sizes when default-constructed.
 struct RunMetrics {
-  std::array<StateMetrics, 4> states;
-  std::optional<double> position_settling_time;                      ///< s, both joints
-  Eigen::Vector2d position_band = Eigen::Vector2d::Zero();           ///< rad, per joint
-  Eigen::Vector2d final_position_error = Eigen::Vector2d::Zero();    ///< q(t_end) - q*, rad
-  std::optional<double> norm_settling_time;                          ///< of ||x - target||
-  double control_energy = 0.0;                                       ///< N^2 m^2 s
-  Eigen::Vector2d peak_torque = Eigen::Vector2d::Zero();             ///< N m
-  Eigen::Vector2d peak_velocity = Eigen::Vector2d::Zero();           ///< rad/s
-  Eigen::Vector2d time_at_velocity_limit = Eigen::Vector2d::Zero();  ///< s
-  std::optional<double> estimation_settling_time;                    ///< s, with an observer
-  double final_error_norm = 0.0;                                     ///< ||x(t_end) - target||
+  std::vector<StateMetrics> states = std::vector<StateMetrics>(4);    ///< one per state
+  std::optional<double> position_settling_time;                       ///< s, every joint
+  Eigen::VectorXd position_band = Eigen::VectorXd::Zero(2);           ///< rad, per joint
+  Eigen::VectorXd final_position_error = Eigen::VectorXd::Zero(2);    ///< q(t_end) - q*, rad
+  std::optional<double> norm_settling_time;                           ///< of ||x - target||
+  double control_energy = 0.0;                                        ///< N^2 m^2 s
+  Eigen::VectorXd peak_torque = Eigen::VectorXd::Zero(2);             ///< N m
+  Eigen::VectorXd peak_velocity = Eigen::VectorXd::Zero(2);           ///< rad/s
+  Eigen::VectorXd time_at_velocity_limit = Eigen::VectorXd::Zero(2);  ///< s
+  std::optional<double> estimation_settling_time;                     ///< s, with an observer
+  double final_error_norm = 0.0;                                      ///< ||x(t_end) - target||
   /// With a validity box: the first output time at which some |x_i| exceeds box_i (a TS-fuzzy
   /// loop outside the box its model is exact in, where the design guarantees nothing).
   std::optional<double> left_box_time;
@@ -74,12 +77,13 @@ std::optional<double> TimeWithin(const Eigen::Ref<const Eigen::VectorXd>& t,
 
 /// The integral of ||x - target|| over the run, by the trapezoidal rule on its output grid
 /// (rad s; the sweep ranks the runs that do not settle by it).
-double NormIntegral(const SimulationResult& result, const model::Vector4d& target);
+double NormIntegral(const SimulationResult& result, const Eigen::VectorXd& target);
 
-/// Metrics of a finished run (precondition: result.ok() and at least 2 samples). `target` of
-/// nullopt means the final sample.
+/// Metrics of a finished run of n joints (precondition: result.ok(), at least 2 samples, x of
+/// 2n columns and u of n, `target` and a validity box of 2n entries). `target` of nullopt means
+/// the final sample.
 RunMetrics ComputeMetrics(const SimulationResult& result,
-                          const std::optional<model::Vector4d>& target,
+                          const std::optional<Eigen::VectorXd>& target,
                           const MetricsOptions& options = {});
 
 }  // namespace armctl::sim

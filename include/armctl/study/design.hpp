@@ -19,6 +19,7 @@
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/model/chain_dynamics.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/brief_report.hpp"
 
@@ -50,9 +51,9 @@ struct PdGravityDesignOn {
 
 /// u = u0 - K (x - x0): linear state feedback about the operating point (lqr, place).
 struct AffineLaw {
-  const Eigen::MatrixXd* K = nullptr;  ///< 2 x 4
-  model::Vector4d x0 = model::Vector4d::Zero();
-  Eigen::Vector2d u0 = Eigen::Vector2d::Zero();
+  const Eigen::MatrixXd* K = nullptr;  ///< n x 2n (2 x 4 on the 2-link arm)
+  Eigen::VectorXd x0;                  ///< 2n
+  Eigen::VectorXd u0;                  ///< n
 };
 
 /// u = G(q) - Kp (q - q*) - Kd dq on `arm` (pd-gravity).
@@ -111,7 +112,7 @@ struct ControllerDesign {
   const Eigen::VectorXcd* closed_loop_poles() const;
   /// The state the loop is brought to and its torque there: x0 of the linearisation, except a
   /// PDC's (its TS model is of the arm about upright: x = 0).
-  model::Vector4d operating_point() const;
+  Eigen::VectorXd operating_point() const;  ///< 2n entries
   /// Where the law is the certified one: a PDC's TS-model box; nullopt: everywhere.
   std::optional<model::Vector4d> validity_box() const;
   /// The Riccati solution of an LQR (a Lyapunov matrix of its linear loop), or nullptr.
@@ -157,6 +158,20 @@ ControllerDesign DesignController(const model::ArmParameters& plant,
                                   const scenario::ControllerSpec& spec,
                                   const scenario::UncertaintySpec* uncertainty = nullptr);
 ObserverDesign DesignObserver(const model::ArmParameters& plant,
+                              const scenario::ObserverSpec& spec);
+
+/// A design on a [robot]: of a kind designed on any arm (lqr or place), on the chain's
+/// linearisation about spec.at (linear::LinearizeChain). The scenario refuses the other kinds
+/// on a robot; given one here, a contract violation (ARMCTL_DEMAND).
+ControllerDesign DesignController(model::ChainDynamics& robot,
+                                  const scenario::ControllerSpec& spec);
+ObserverDesign DesignObserver(model::ChainDynamics& robot, const scenario::ObserverSpec& spec);
+
+/// The design of a scenario's spec on its arm: its [robot] where it has one, else its [plant]
+/// (and [uncertainty], for a robust PDC).
+ControllerDesign DesignController(const scenario::Scenario& scenario,
+                                  const scenario::ControllerSpec& spec);
+ObserverDesign DesignObserver(const scenario::Scenario& scenario,
                               const scenario::ObserverSpec& spec);
 
 /// A design's brief report (study/brief_report.hpp): its kind's facts, then those of every

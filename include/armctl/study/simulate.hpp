@@ -37,9 +37,9 @@ struct SimulationRun {
   /// Why the run was not made (a design it needs failed), or nullopt: then `result` holds it.
   std::optional<std::string> skipped;
   sim::SimulationResult result;
-  std::optional<sim::RunMetrics> metrics;            ///< when the run finished
-  model::Vector4d target = model::Vector4d::Zero();  ///< the metrics' reference state
-  bool target_is_final_sample = false;               ///< natural responses: lsiminfo's default
+  std::optional<sim::RunMetrics> metrics;             ///< when the run finished
+  Eigen::VectorXd target = Eigen::VectorXd::Zero(4);  ///< the metrics' reference state (2n)
+  bool target_is_final_sample = false;                ///< natural responses: lsiminfo's default
 };
 
 /// Runs the named simulations (all when `only` is empty) on `threads` threads (0: all cores).
@@ -71,8 +71,9 @@ RunStatus StatusOf(const SimulationRun& run);
 /// "no design".
 std::string StatusText(const SimulationRun& run);
 
-/// The run's CSV: header t,q1,q2,dq1,dq2,u1,u2 (then qh1,qh2,dqh1,dqh2 with an observer), one
-/// row per output time, numbers in shortest round-trip form.
+/// The run's CSV: header t,q1..qn,dq1..dqn,u1..un (t,q1,q2,dq1,dq2,u1,u2 on the 2-link arm),
+/// then qh1..qhn,dqh1..dqhn with an observer, one row per output time, numbers in shortest
+/// round-trip form.
 std::string ToCsv(const sim::SimulationResult& result);
 
 /// The most worker threads a study runs per process: a machine has fewer cores, and each

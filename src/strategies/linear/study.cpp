@@ -3,6 +3,7 @@
 #include "strategies/study.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <complex>
 #include <variant>
@@ -102,9 +103,15 @@ std::unique_ptr<sim::DiscreteObserver> MakeDigitalObserver(const ObserverDesign&
 
 namespace {
 
+// The configuration q0 of a linearisation (x0 = [q0; 0]).
+Eigen::VectorXd Configuration(const linear::ArmLinearization& lin) {
+  return lin.x0.head(lin.u0.size());
+}
+
 // "[0, 0]": a configuration as the brief reports print it.
-std::string ConfigurationText(const model::Vector4d& x) {
-  return fmt::format("[{}, {}]", x(0), x(1));
+std::string ConfigurationText(const linear::ArmLinearization& lin) {
+  const Eigen::VectorXd q = Configuration(lin);
+  return fmt::format("[{}]", fmt::join(q.data(), q.data() + q.size(), ", "));
 }
 
 }  // namespace
@@ -112,22 +119,22 @@ std::string ConfigurationText(const model::Vector4d& x) {
 BriefReport LinearBrief(const ControllerDesign& d, const Eigen::MatrixXd& K,
                         const Eigen::VectorXcd& poles) {
   BriefReport b;
-  b.summary = "linearised at q = " + ConfigurationText(d.linearization.x0);
+  b.summary = "linearised at q = " + ConfigurationText(d.linearization);
   b.Add("K", "K", K, 4);
   b.Add("closed_loop_poles", d.sample_time ? "closed-loop poles (z-plane)" : "closed-loop poles",
         poles)
       .note = d.stable ? "stable" : "UNSTABLE";
-  b.Add("at", "", Eigen::VectorXd(d.linearization.x0.head<2>()));
+  b.Add("at", "", Configuration(d.linearization));
   return b;
 }
 
 BriefReport BriefOf(const ObserverDesign& d, const control::ObserverDesign& r) {
   BriefReport b;
-  b.summary = "linearised at q = " + ConfigurationText(d.linearization.x0);
+  b.summary = "linearised at q = " + ConfigurationText(d.linearization);
   b.Add("L", "L", r.L, 4);
   b.Add("poles", d.sample_time ? "error poles (z-plane)" : "error poles eig(A - LC)", r.poles)
       .note = d.stable ? "stable" : "UNSTABLE";
-  b.Add("at", "", Eigen::VectorXd(d.linearization.x0.head<2>()));
+  b.Add("at", "", Configuration(d.linearization));
   // Riccati (lqr) or placement (place), as the dual design's status says.
   if (std::holds_alternative<control::LqrStatus>(r.status)) {
     b.Add("P", "", r.P);

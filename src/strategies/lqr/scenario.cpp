@@ -30,14 +30,14 @@ void RequireSymmetricDefinite(TableReader& reader, std::string_view key, const E
 }  // namespace
 
 KindRules Rules(Tag<LqrSpec>, Role role) {
-  if (role == Role::kController) return {"lqr", {"at", "Q", "R", "N"}};
-  return {"lqr", {"at", "Q", "R"}};
+  if (role == Role::kController) return {"lqr", {"at", "Q", "R", "N"}, false, true};
+  return {"lqr", {"at", "Q", "R"}, false, true};
 }
 
 LqrSpec Read(TableReader& reader, Tag<LqrSpec>, const ReadContext& context) {
-  const int weight_size = context.role == Role::kController ? kInputs : kOutputs;
+  const int weight_size = context.role == Role::kController ? context.inputs() : context.outputs();
   LqrSpec spec;
-  auto Q = reader.SquareOrDiagonal("Q", kStates);
+  auto Q = reader.SquareOrDiagonal("Q", context.states());
   if (!Q) reader.Fail("Q", "required for type \"lqr\"");
   RequireSymmetricDefinite(reader, "Q", *Q, false);
   auto R = reader.SquareOrDiagonal("R", weight_size);
@@ -45,7 +45,8 @@ LqrSpec Read(TableReader& reader, Tag<LqrSpec>, const ReadContext& context) {
   RequireSymmetricDefinite(reader, "R", *R, true);
   spec.Q = *Q;
   spec.R = *R;
-  if (context.role == Role::kController) spec.N = reader.Matrix("N", kStates, kInputs);
+  if (context.role == Role::kController)
+    spec.N = reader.Matrix("N", context.states(), context.inputs());
   return spec;
 }
 

@@ -13,7 +13,7 @@ namespace {
 // Poles for placement: conjugate pairs, each at most `max_multiplicity` times (the number of
 // inputs, or of outputs for an observer).
 void RequireAdmissiblePoles(TableReader& reader, std::string_view key,
-                            const Eigen::VectorXcd& poles, int max_multiplicity) {
+                            const Eigen::VectorXcd& poles, int max_multiplicity, const char* what) {
   const auto same = [](std::complex<double> a, std::complex<double> b) {
     return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(a));
   };
@@ -32,15 +32,16 @@ void RequireAdmissiblePoles(TableReader& reader, std::string_view key,
     if (copies > max_multiplicity) {
       reader.Fail(key, fmt::format("pole {} is repeated {} times; at most {} (the number of "
                                    "{}) is possible",
-                                   pole, copies, max_multiplicity,
-                                   max_multiplicity == kInputs ? "inputs" : "outputs"));
+                                   pole, copies, max_multiplicity, what));
     }
   }
 }
 
 }  // namespace
 
-KindRules Rules(Tag<PlaceSpec>, Role /*role*/) { return {"place", {"at", "poles", "poles_z"}}; }
+KindRules Rules(Tag<PlaceSpec>, Role /*role*/) {
+  return {"place", {"at", "poles", "poles_z"}, false, true};
+}
 
 PlaceSpec Read(TableReader& reader, Tag<PlaceSpec>, const ReadContext& context) {
   const bool z_plane = reader.Get("poles_z") != nullptr;
@@ -51,10 +52,11 @@ PlaceSpec Read(TableReader& reader, Tag<PlaceSpec>, const ReadContext& context) 
     reader.Fail("poles_z", "give poles (s-plane) or poles_z (z-plane), not both");
   }
   const char* key = z_plane ? "poles_z" : "poles";
-  auto poles = reader.ComplexList(key, kStates);
+  auto poles = reader.ComplexList(key, static_cast<size_t>(context.states()));
   if (!poles) reader.Fail("poles", "required for type \"place\" (or poles_z)");
   RequireAdmissiblePoles(reader, key, *poles,
-                         context.role == Role::kController ? kInputs : kOutputs);
+                         context.role == Role::kController ? context.inputs() : context.outputs(),
+                         context.role == Role::kController ? "inputs" : "outputs");
   return {*poles, z_plane};
 }
 

@@ -1,0 +1,128 @@
+#include "robot_runs.hpp"
+
+#include <fmt/format.h>
+
+#include <optional>
+#include <stdexcept>
+#include <variant>
+
+#include "armctl/demand.hpp"
+#include "armctl/linear/chain_linearization.hpp"
+#include "armctl/model/chain_dynamics.hpp"
+#include "armctl/mujoco/mujoco_chain.hpp"
+#include "armctl/sim/chain_simulator.hpp"
+#include "armctl/sim/metrics.hpp"
+
+namespace armctl::study::internal {
+
+struct RobotPlant {
+  std::optional<mujoco::MujocoChain> mujoco;
+};
+
+std::shared_ptr<RobotPlant> BuildRobotPlant(const scenario::Scenario& scenario,
+                                            const scenario::SimulationSpec& spec) {
+  auto plant = std::make_shared<RobotPlant>();
+  if (spec.plant == scenario::PlantKind::kMujoco) {
+    plant->mujoco.emplace(mujoco::ChainMjcf(scenario.robot->chain, spec.mujoco_timestep),
+                          scenario.robot->chain.name);
+  }
+  return plant;
+}
+
+namespace {
+
+// The run's options as the chain's simulators take them.
+sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec) {
+  const sim::SimulationOptions& o = spec.options;
+  sim::ChainSimulationOptions c;
+  c.t_end = o.t_end;
+  c.output_dt = o.output_dt;
+  c.rel_tol = o.rel_tol;
+  c.abs_tol = o.abs_tol;
+  c.torque_limit = spec.joint_torque_limit;
+  if (o.sampling) c.sample_time = o.sampling->sample_time;
+  c.state_bound = o.state_bound;
+  c.max_steps = o.max_steps;
+  return c;
+}
+
+// u = u0 - K (x - x0), or no torque without a controller; its scratch its own.
+sim::ChainLaw AffineChainLaw(const ControllerDesign* controller, Eigen::Index n) {
+  if (controller == nullptr) {
+    return [n](double, const Eigen::VectorXd&, Eigen::VectorXd& u) { u.setZero(n); };
+  }
+  const ControlLaw law = controller->law();
+  const auto* affine = std::get_if<AffineLaw>(&law);
+  ARMCTL_DEMAND(affine != nullptr,
+                fmt::format("controller '{}': a robot runs affine laws", controller->name));
+  return [K = *affine->K, x0 = affine->x0, u0 = affine->u0, dx = Eigen::VectorXd(2 * n)](
+             double, const Eigen::VectorXd& x, Eigen::VectorXd& u) mutable {
+    dx = x - x0;
+    u = u0;
+    u.noalias() -= K * dx;
+  };
+}
+
+// The chain's result as every run's: the output grid, the state, torque and estimate.
+sim::SimulationResult AsSimulationResult(sim::ChainSimulationResult r) {
+  sim::SimulationResult out;
+  out.status = r.status;
+  out.message = std::move(r.message);
+  out.end_time = r.t.size() > 0 ? r.t(r.t.size() - 1) : 0.0;
+  out.t = std::move(r.t);
+  out.x = std::move(r.x);
+  out.u = std::move(r.u);
+  out.xhat = std::move(r.xhat);
+  out.steps = r.steps;
+  return out;
+}
+
+}  // namespace
+
+void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, RobotPlant& plant,
+                SimulationRun* run) {
+  const scenario::SimulationSpec& spec = *run->spec;
+  model::ChainDynamics dynamics(scenario.robot->chain);
+  const Eigen::Index n = dynamics.dof();
+  const ControllerDesign* controller =
+      spec.controller ? designs.FindController(*spec.controller) : nullptr;
+  const ObserverDesign* observer = spec.observer ? designs.FindObserver(*spec.observer) : nullptr;
+  const sim::ChainLaw law = AffineChainLaw(controller, n);
+  const sim::ChainSimulationOptions options = ChainOptions(spec);
+  sim::ChainLoopParts parts;
+  // The linear plant is the controller's linearisation (a natural response's: at q = 0).
+  std::optional<linear::ArmLinearization> at_rest;
+  if (spec.plant == scenario::PlantKind::kLinear) {
+    if (controller != nullptr) {
+      parts.linear = &controller->linearization;
+    } else {
+      at_rest = linear::AsArmLinearization(linear::LinearizeChain(dynamics, Eigen::VectorXd::Zero(n)));
+      parts.linear = &*at_rest;
+    }
+  }
+  if (observer != nullptr) {
+    const control::ObserverDesign* luenberger = observer->luenberger();
+    ARMCTL_DEMAND(luenberger != nullptr,
+                  fmt::format("observer '{}': a robot runs Luenberger observers", observer->name));
+    parts.observer = sim::ChainObserver{&observer->linearization, &luenberger->L, spec.xhat0};
+  }
+  try {
+    run->result = AsSimulationResult(
+        plant.mujoco ? plant.mujoco->Simulate(law, spec.x0, options)
+                     : sim::SimulateChain(dynamics, law, spec.x0, options, parts));
+  } catch (const std::domain_error& e) {
+    run->result = {};
+    run->result.status = sim::SimulationStatus::kFailed;
+    run->result.message = e.what();
+    return;
+  }
+  run->target_is_final_sample = controller == nullptr;
+  if (run->result.ok() && run->result.t.size() >= 2) {
+    run->target = controller != nullptr
+                      ? controller->linearization.x0
+                      : Eigen::VectorXd(run->result.x.bottomRows(1).transpose());
+    run->metrics = sim::ComputeMetrics(run->result, run->target);
+  }
+}
+
+}  // namespace armctl::study::internal

@@ -1,0 +1,92 @@
+// The shipped robot scenarios (scenarios/planar3.toml, scenarios/panda.toml) through the built
+// binary: design --json gives K as n rows of 2n, simulate writes CSV columns t, q1..qn, dq1..dqn,
+// u1..un whose rows are the JSON's final state, the Python module and the CLI agree, and the
+// commands of the 2-link arm's studies refuse a robot with exit 2 on one line, writing nothing.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "armctl/io/json.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Shipped(const char* name) { return testing::SourceDir() + "/scenarios/" + name; }
+
+TEST(CliRobotScenarioTest, DesignJsonGivesKAsNRowsOf2N) {
+  for (const auto& [file, n] : {std::pair{"planar3.toml", 3}, std::pair{"panda.toml", 7}}) {
+    SCOPED_TRACE(file);
+    const auto r =
+        testing::RunCliArgs({"--scenario", Shipped(file), "design", "--json"}, ::testing::TempDir());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    for (const char* name : {"lqr", "place"}) {
+      const Eigen::MatrixXd K = io::MatrixFromJson(j["controllers"][name]["K"]);
+      EXPECT_EQ(K.rows(), n);
+      EXPECT_EQ(K.cols(), 2 * n);
+      EXPECT_TRUE(j["controllers"][name]["stable"].get<bool>());
+    }
+    EXPECT_EQ(io::MatrixFromJson(j["observers"]["luenberger"]["L"]).rows(), 2 * n);
+  }
+}
+
+TEST(CliRobotScenarioTest, SimulateWritesTheNJointColumns) {
+  const fs::path out = fs::path(::testing::TempDir()) / "robot_csv";
+  fs::remove_all(out);
+  const auto r = testing::RunCliArgs(
+      {"--scenario", Shipped("panda.toml"), "simulate", "--json", "--out", out.string()},
+      ::testing::TempDir());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["simulations"].size(), 6u);
+  for (const auto& [name, run] : j["simulations"].items()) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(run["status"], "ok");
+    EXPECT_EQ(run["limits"]["torque_limit"].size(), 7u);
+    const std::string csv = testing::ReadText(run["csv"].get<std::string>());
+    std::istringstream lines(csv);
+    std::string header, row, last;
+    std::getline(lines, header);
+    const bool observed = !run["observer"].is_null();
+    EXPECT_EQ(std::count(header.begin(), header.end(), ','), observed ? 35 : 21) << header;
+    EXPECT_EQ(header.substr(0, 23), "t,q1,q2,q3,q4,q5,q6,q7,");
+    while (std::getline(lines, row)) last = row;
+    // The last row's state is the JSON's final state.
+    std::vector<double> values;
+    std::istringstream cells(last);
+    for (std::string cell; std::getline(cells, cell, ',');) values.push_back(std::stod(cell));
+    const std::vector<double> final_state = run["final_state"].get<std::vector<double>>();
+    ASSERT_EQ(final_state.size(), 14u);
+    for (int i = 0; i < 14; ++i) EXPECT_EQ(values[static_cast<size_t>(i) + 1], final_state[static_cast<size_t>(i)]);
+  }
+}
+
+TEST(CliRobotScenarioTest, TwoLinkStudiesRefuseARobotWritingNothing) {
+  const fs::path cwd = fs::path(::testing::TempDir()) / "robot_refusals";
+  fs::remove_all(cwd);
+  fs::create_directories(cwd);
+  for (const std::vector<std::string>& command :
+       {std::vector<std::string>{"roa"}, {"robustness"}, {"sampling"}, {"validate"},
+        {"export", "--out", "c"}, {"equilibria"}, {"linearize"}, {"mjcf"}}) {
+    std::vector<std::string> args = {"--scenario", Shipped("planar3.toml")};
+    args.insert(args.end(), command.begin(), command.end());
+    const auto r = testing::RunCliArgs(args, cwd);
+    EXPECT_EQ(r.exit_code, 2) << command[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("[robot]"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_TRUE(fs::is_empty(cwd));
+}
+
+}  // namespace
+}  // namespace armctl

@@ -1,0 +1,101 @@
+// The report of a [robot] scenario (issue 37): the folder contract of armctl reproduce on the
+// 7-axis arm, summary.json against the runs' CSVs, the engines' agreement under one digital
+// controller, and the 3-D player's embedded frames against the arm's forward kinematics at
+// the runs' own angles.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "armctl/model/chain_dynamics.hpp"
+#include "armctl/report/chain_player.hpp"
+#include "armctl/report/reproduce.hpp"
+#include "armctl/scenario/scenario.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The embedded JSON of the page's element `id`.
+nlohmann::json EmbeddedJson(const std::string& html, const std::string& id) {
+  const std::string open = "<script type=\"application/json\" id=\"" + id + "\">";
+  const size_t a = html.find(open);
+  if (a == std::string::npos) return nullptr;
+  const size_t b = html.find("</script>", a);
+  return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
+}
+
+// The last row of a CSV as numbers.
+std::vector<double> LastRow(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string row, last;
+  while (std::getline(lines, row)) last = row;
+  std::vector<double> values;
+  std::istringstream cells(last);
+  for (std::string cell; std::getline(cells, cell, ',');) values.push_back(std::stod(cell));
+  return values;
+}
+
+TEST(RobotReportTest, ThePandaReportHoldsItsRunsAndTheirFrames) {
+  const scenario::Scenario s =
+      scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/panda.toml");
+  ReproduceOptions o;
+  o.out = fs::path(::testing::TempDir()) / "panda_report";
+  fs::remove_all(o.out);
+  const ReproduceResult r = Reproduce(s, o);  // no gnuplot: scripts and data only
+  for (const char* file : {"report.md", "report.html", "summary.json"}) {
+    EXPECT_TRUE(fs::is_regular_file(o.out / file)) << file;
+  }
+  const nlohmann::json summary =
+      nlohmann::json::parse(testing::ReadText((o.out / "summary.json").string()));
+  EXPECT_EQ(summary["robot"]["nq"], 7);
+  EXPECT_EQ(summary["controllers"]["lqr"]["K"].size(), 7u);
+  EXPECT_EQ(summary["controllers"]["lqr"]["K"][0].size(), 14u);
+  ASSERT_EQ(summary["simulations"].size(), s.simulations.size());
+  for (const auto& [name, run] : summary["simulations"].items()) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(run["status"], "ok");
+    const std::vector<double> last =
+        LastRow(testing::ReadText((o.out / run["csv"].get<std::string>()).string()));
+    const std::vector<double> final_state = run["final_state"].get<std::vector<double>>();
+    ASSERT_EQ(final_state.size(), 14u);
+    for (size_t i = 0; i < 14; ++i) EXPECT_EQ(last[i + 1], final_state[i]);
+  }
+  // One digital controller, two engines: the same final state to their integration errors.
+  const auto final_of = [&](const char* name) {
+    return summary["simulations"][name]["final_state"].get<std::vector<double>>();
+  };
+  const std::vector<double> chain = final_of("lqr_digital"), mujoco = final_of("lqr_mujoco");
+  for (size_t i = 0; i < 7; ++i) EXPECT_NEAR(chain[i], mujoco[i], 1e-9);
+
+  // The player's frames: each the base, the 7 joint origins and the tip, at the run's angles.
+  const std::string html = testing::ReadText((o.out / "report.html").string());
+  const nlohmann::json data = EmbeddedJson(html, "chain-data");
+  ASSERT_TRUE(data.is_object());
+  ASSERT_EQ(data["runs"].size(), s.simulations.size());
+  model::ChainDynamics dynamics(s.robot->chain);
+  for (const auto& run : data["runs"]) {
+    SCOPED_TRACE(run["name"].get<std::string>());
+    ASSERT_LE(run["points"].size(), static_cast<size_t>(kMaxPlayerFrames));
+    const scenario::SimulationSpec* spec = s.FindSimulation(run["name"].get<std::string>());
+    ASSERT_NE(spec, nullptr);
+    const std::vector<double> first = run["points"][0].get<std::vector<double>>();
+    ASSERT_EQ(first.size(), 3u * 9);
+    const model::ChainPoses poses = dynamics.ForwardKinematics(spec->x0.head(7));
+    for (size_t j = 0; j < 7; ++j) {
+      for (size_t k = 0; k < 3; ++k) {
+        EXPECT_NEAR(first[3 * (j + 1) + k], poses.origin[j](static_cast<Eigen::Index>(k)), 1e-6);
+      }
+    }
+  }
+  EXPECT_EQ(r.figures, 0);
+  EXPECT_FALSE(r.missing.empty());  // "figures: not drawn"
+}
+
+}  // namespace
+}  // namespace armctl::report

@@ -1,0 +1,132 @@
+// The [robot] table (issue 37): what a scenario of an n-joint arm accepts, and every refusal
+// with file, line, key and reason: a missing or bad arm file, sizes that are not the arm's, and
+// what is made for the 2-link [plant] only.
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <string>
+
+#include "armctl/scenario/scenario.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The scenario text read as if it were scenarios/robot.toml (arms/ beside it).
+const std::string kSource = (fs::path(testing::SourceDir()) / "scenarios/robot.toml").string();
+
+std::string RobotRefusal(const std::string& text) {
+  try {
+    ParseScenario(text, kSource);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+constexpr const char* kPlanar3 = "[robot]\nurdf = \"arms/planar3.urdf\"\n";
+constexpr const char* kLqr3 =
+    "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n";
+
+std::string Planar3(const std::string& tables) { return std::string(kPlanar3) + tables; }
+
+std::string RobotRun(const std::string& keys) {
+  return Planar3(std::string(kLqr3) + "[[simulation]]\nname = \"r\"\ncontroller = \"k\"\n" + keys);
+}
+
+TEST(RobotScenarioTest, TheArmSizesEveryTable) {
+  const Scenario s = ParseScenario(RobotRun("x0 = [0.1, 0, 0, 0, 0, 0]\n"), kSource);
+  ASSERT_TRUE(s.robot);
+  EXPECT_EQ(s.joints(), 3);
+  EXPECT_EQ(s.robot->format, "urdf");
+  EXPECT_EQ(s.controllers[0].at, Eigen::VectorXd::Zero(3));
+  EXPECT_EQ(s.simulations[0].x0.size(), 6);
+  // The file's efforts are the run's torque limits.
+  ASSERT_TRUE(s.simulations[0].joint_torque_limit);
+  EXPECT_EQ(*s.simulations[0].joint_torque_limit, Eigen::Vector3d(120, 40, 10));
+  EXPECT_FALSE(s.simulations[0].options.torque_limit);
+  const Scenario none = ParseScenario(RobotRun("torque_limit = \"none\"\n"), kSource);
+  EXPECT_FALSE(none.simulations[0].joint_torque_limit);
+  const Scenario one = ParseScenario(RobotRun("torque_limit = 5\n"), kSource);
+  EXPECT_EQ(*one.simulations[0].joint_torque_limit, Eigen::Vector3d::Constant(5));
+  const Scenario g =
+      ParseScenario("[robot]\nurdf = \"arms/planar3.urdf\"\ngravity = [0, -9.81, 0]\n", kSource);
+  EXPECT_EQ(g.robot->chain.gravity, Eigen::Vector3d(0, -9.81, 0));
+}
+
+TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
+  const std::string robot_line = fmt::format("{}:", kSource);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"[robot]\n", "robot.urdf: required: urdf = \"arm.urdf\" or mjcf"},
+      {"[robot]\nurdf = \"arms/planar3.urdf\"\nmjcf = \"a.xml\"\n", "give urdf or mjcf, not both"},
+      {"[robot]\nurdf = \"arms/missing.urdf\"\n", "robot.urdf:"},
+      {"[robot]\nurdf = \"\"\n", "robot.urdf: must name a file"},
+      {"[robot]\nurdf = \"a\\u0007b\"\n", "no control characters"},
+      {"[robot]\nurdf = \"arms/planar3.urdf\"\ngravity = [0, 0, 1e9]\n", "robot.gravity"},
+      {"[robot]\nurdf = \"arms/planar3.urdf\"\nmass = 3\n", "robot.mass"},
+      {Planar3("[plant]\nm1 = 1\n"), "plant: not used by a [robot] scenario"},
+      {Planar3("[actuators]\ntorque_limit = 1\n"), "actuators: not used by a [robot]"},
+      {Planar3("[roa]\n"), "roa: not used by a [robot] scenario yet"},
+      {Planar3("[uncertainty]\nm1 = { rel = 0.1 }\n"), "uncertainty: not used by a [robot]"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"),
+       "controller[1].Q"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"lqr\"\nat = [0, 0]\nQ = [1, 1, 1, 1, 1, "
+               "1]\nR = [1, 1, 1]\n"),
+       "controller[1].at"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"),
+       "controller[1].poles"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\n"),
+       "controller[1].type: \"ts-pdc\" is designed on the 2-link [plant] only"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nbandwidth = 5\n"),
+       "\"pd-gravity\" is designed on the 2-link [plant] only"},
+      {Planar3("[[observer]]\nname = \"o\"\ntype = \"ts\"\n"), "observer[1].type"},
+      {RobotRun("x0 = [0.1, 0, 0, 0]\n"), "simulation[1].x0"},
+      {RobotRun("integrator = \"rk4\"\n"), "simulation[1].integrator: not used by a run on a [robot]"},
+      {RobotRun("velocity_limit = 2\n"), "simulation[1].velocity_limit"},
+      {RobotRun("sample_time = 1e-3\ndelay = 1e-3\n"), "simulation[1].delay"},
+      {RobotRun("torque_limit = [1, 2]\n"), "simulation[1].torque_limit"},
+      {RobotRun("torque_limit = [1, 0, 2]\n"), "every entry must be > 0"},
+      {RobotRun("torque_limit = \"off\"\n"), "expected a number, 3 entries or \"none\""},
+      {RobotRun("plant = \"mujoco\"\n"), "simulation[1].sample_time: required: MuJoCo runs"},
+      {RobotRun("[simulation.arm]\nm1 = 1\n"), "simulation[1].arm"},
+      {RobotRun("t_end = -1\n"), "simulation[1].t_end"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const std::string why = RobotRefusal(text);
+    EXPECT_NE(why.find(expected), std::string::npos) << text << "\n-> " << why;
+    EXPECT_EQ(why.rfind(robot_line, 0), 0u) << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+}
+
+TEST(RobotScenarioTest, AnObserverRunsInAContinuousLoop) {
+  const std::string observer =
+      "[[observer]]\nname = \"o\"\ntype = \"place\"\npoles = [-10, -11, -12, -13, -14, -15]\n";
+  const std::string run = std::string(kLqr3) + observer +
+                          "[[simulation]]\nname = \"r\"\ncontroller = \"k\"\nobserver = \"o\"\n";
+  EXPECT_EQ(RobotRefusal(Planar3(run)), "accepted");
+  EXPECT_NE(RobotRefusal(Planar3(run + "sample_time = 1e-3\n")).find("simulation[1].observer"),
+            std::string::npos);
+}
+
+TEST(RobotScenarioTest, StudiesOfTheTwoLinkArmOnlyRefuseARobot) {
+  const Scenario s = ParseScenario(Planar3(kLqr3), kSource);
+  try {
+    RequireTwoLinkArm(s, "regions of attraction");
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("regions of attraction: made for the 2-link [plant] "
+                                         "only for now"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(RequireTwoLinkArm(ThesisScenario(), "regions of attraction"));
+}
+
+}  // namespace
+}  // namespace armctl::scenario
