@@ -54,6 +54,9 @@ void BindStudy(py::module_& m) {
       .def_readonly("name", &scenario::Scenario::name)
       .def_readonly("description", &scenario::Scenario::description)
       .def_readonly("plant", &scenario::Scenario::plant)
+      .def_property_readonly("joints", &scenario::Scenario::joints,
+                             "the arm's joints: a [robot]'s n, or the 2-link [plant]'s 2 (whose "
+                             "parameters `plant` holds)")
       .def_property_readonly("controllers",
                              [](const scenario::Scenario& s) {
                                std::vector<std::string> names;
@@ -134,8 +137,8 @@ void BindStudy(py::module_& m) {
       },
       py::arg("scenario"), py::arg("name") = py::none(), py::kw_only(), py::arg("threads") = 0,
       "Runs the scenario's simulations (all, or `name`: one name or a list), without the GIL,\n"
-      "on `threads` threads (0: all cores). Returns {NAME: {'t' (N,) [s], 'x' (N, 4) [rad,\n"
-      "rad/s], 'u' (N, 2) [N m], 'xhat' (N, 4) with an observer, 'status', 'message',\n"
+      "on `threads` threads (0: all cores). Returns {NAME: {'t' (N,) [s], 'x' (N, 2n) [rad,\n"
+      "rad/s], 'u' (N, n) [N m], 'xhat' (N, 2n) with an observer, 'status', 'message',\n"
       "'metrics', ...}} as `armctl simulate --json`. A run whose design failed has status\n"
       "'no design' and no samples.");
 

@@ -184,3 +184,32 @@ def test_the_cli_gives_the_same_numbers():
                                    rng.uniform(-5, 5, 7)) for _ in range(200)])
     s = np.linalg.svd(W, compute_uv=False)
     assert cli["base_parameters"]["count"] == int(np.sum(s > 1e-9 * s[0])) == 50
+
+
+def test_a_robot_scenario_designs_and_runs_as_the_cli():
+    """scenarios/panda.toml through Python: K of 7 rows and 14 columns, the same as `armctl
+    design --json`; its runs with x of 14 columns, the linear gain's law u = u0 - K (x - x0) at
+    the first sample; the 2-link arm's studies refuse it."""
+    import json
+    import subprocess
+    from test_scenario import CLI
+    path = os.path.join(SOURCE_DIR, "scenarios", "panda.toml")
+    scenario = armctl.load_scenario(path)
+    designs = armctl.design(scenario)
+    out = subprocess.run([CLI, "--scenario", path, "design", "--json"], capture_output=True,
+                         text=True, check=True)
+    cli = json.loads(out.stdout)
+    K = np.array(designs["controllers"]["lqr"]["K"])
+    assert K.shape == (7, 14)
+    np.testing.assert_array_equal(K, np.array(cli["controllers"]["lqr"]["K"]))
+    runs = armctl.simulate(scenario, "lqr_nonlinear")
+    run = runs["lqr_nonlinear"]
+    assert run["status"] == "ok"
+    assert run["x"].shape[1] == 14 and run["u"].shape[1] == 7
+    robot = armctl.load_robot(os.path.join(ARMS, "panda.urdf"))
+    q_star = np.array(designs["controllers"]["lqr"]["at"])
+    x_star = np.concatenate([q_star, np.zeros(7)])
+    u0 = robot.gravity(q_star) - K @ (run["x"][0] - x_star)
+    np.testing.assert_allclose(run["u"][0], u0, rtol=1e-12, atol=1e-9)
+    with pytest.raises(ValueError, match="2-link"):
+        armctl.roa(scenario)

@@ -358,7 +358,7 @@ void MujocoChain::ForwardDynamics(const Eigen::VectorXd& q, const Eigen::VectorX
   qdd = Eigen::Map<const Eigen::VectorXd>(d->qacc, dof());
 }
 
-std::string ChainMjcf(const model::SerialChain& chain, double timestep) {
+std::string ChainMjcf(const model::SerialChain& chain, double timestep, bool travel_limits) {
   const auto vec = [](const Eigen::Vector3d& v) {
     return fmt::format("{:.17g} {:.17g} {:.17g}", v(0), v(1), v(2));
   };
@@ -373,7 +373,7 @@ std::string ChainMjcf(const model::SerialChain& chain, double timestep) {
     Eigen::Matrix3d axes = eig.eigenvectors();
     if (axes.determinant() < 0.0) axes.col(2) = -axes.col(2);
     std::string range = R"(limited="false")";
-    if (j.limits.lower && j.limits.upper) {
+    if (travel_limits && j.limits.lower && j.limits.upper) {
       range = fmt::format(R"(limited="true" range="{:.17g} {:.17g}")", *j.limits.lower,
                           *j.limits.upper);
     }

@@ -36,8 +36,8 @@ nlohmann::json ChainDataOf(const model::SerialChain& chain, const std::vector<Pl
   double reach = 0.0;
   for (const PlayerRun& r : runs) {
     const sim::SimulationResult& res = *r.result;
-    const Eigen::Index stride = std::max<Eigen::Index>(1, (res.t.size() + kMaxPlayerFrames - 2) /
-                                                              (kMaxPlayerFrames - 1));
+    const Eigen::Index stride =
+        std::max<Eigen::Index>(1, (res.t.size() + kMaxPlayerFrames - 2) / (kMaxPlayerFrames - 1));
     nlohmann::json run = internal::TimeOf(res.t, stride);
     nlohmann::json points = nlohmann::json::array(), angles = nlohmann::json::array();
     for (const Eigen::Index k : internal::StridedSamples(res.t.size(), stride)) {
@@ -124,14 +124,17 @@ constexpr const char* kChainPlayerScript = R"JS(
     var arm = el('svg', {'class': 'arm', viewBox: (-r) + ' ' + (-1.3 * r) + ' ' + 2 * r + ' ' + 2 * r,
                          width: 260, height: 260}, fig);
     arm.style.cursor = 'grab';
+    arm.style.touchAction = 'none';
     var world = el('g', {transform: 'scale(1,-1)'}, arm);
     var floor = el('g', {'class': 'floor'}, world);
     var links = [], joints = [];
     var segments = run.points[0].length / 3 - 1;
+    // Segment 0 is the base up to joint 1 (no joint moves it): grey; segment k is moved by
+    // joint k and has q_k's colour in the trace.
     for (var i = 0; i < segments; i++) {
       links.push(el('line', {'class': 'link', 'data-link': i + 1,
-                             stroke: colours[i % colours.length], 'stroke-width': reach / 40,
-                             'stroke-linecap': 'round'}, world));
+                             stroke: i === 0 ? '#999999' : colours[(i - 1) % colours.length],
+                             'stroke-width': reach / 40, 'stroke-linecap': 'round'}, world));
     }
     for (var j = 0; j <= segments; j++) {
       joints.push(el('circle', {'class': j === 0 ? 'base' : (j === segments ? 'tip' : 'joint'),
@@ -152,7 +155,7 @@ constexpr const char* kChainPlayerScript = R"JS(
                       'stroke-width': 1.2}, trace);
     }
     var legend = el('text', {x: 32, y: 10, 'font-size': 9}, trace);
-    legend.textContent = 'q1..q' + dof + ' (link colours) from ' + lo.toPrecision(3) + ' to ' +
+    legend.textContent = 'q1..q' + dof + ' (the colours of the links they move) from ' + lo.toPrecision(3) + ' to ' +
                          hi.toPrecision(3) + ' rad';
     var axis = el('text', {x: 32, y: 198, 'font-size': 9}, trace);
     axis.textContent = 't from ' + t0 + ' to ' + tEnd.toPrecision(4) + ' s';
@@ -217,7 +220,9 @@ constexpr const char* kChainPlayerScript = R"JS(
       view.elevation = Math.max(-1.5, Math.min(1.5, from[3] + (e.clientY - from[1]) / 100));
       redrawView();
     });
-    svg.addEventListener('pointerup', function () { from = null; });
+    ['pointerup', 'pointercancel', 'lostpointercapture'].forEach(function (type) {
+      svg.addEventListener(type, function () { from = null; });
+    });
   }
   root.querySelectorAll('.chain-views button').forEach(function (b) {
     b.addEventListener('click', function () {

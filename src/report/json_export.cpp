@@ -29,11 +29,13 @@ nlohmann::json Optional(const std::optional<double>& v) {
 nlohmann::json ToJson(const sim::RunMetrics& m) {
   nlohmann::json settling = nlohmann::json::array(), iae = nlohmann::json::array(),
                  ise = nlohmann::json::array(), overshoot = nlohmann::json::array();
-  for (size_t i = 0; i < 4; ++i) {
+  // Every state (2n), the overshoot of the n positions.
+  const size_t joints = static_cast<size_t>(m.peak_torque.size());
+  for (size_t i = 0; i < m.states.size(); ++i) {
     settling.push_back(Optional(m.states[i].settling_time));
     iae.push_back(m.states[i].iae);
     ise.push_back(m.states[i].ise);
-    if (i < 2) overshoot.push_back(Optional(m.states[i].overshoot_percent));
+    if (i < joints) overshoot.push_back(Optional(m.states[i].overshoot_percent));
   }
   return {{"position_settling_time", Optional(m.position_settling_time)},
           {"position_band", io::VectorToJson(m.position_band)},
@@ -73,6 +75,9 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
   };
   const auto torque = run.spec->joint_torque_limit ? io::VectorToJson(*run.spec->joint_torque_limit)
                                                    : limit(o.torque_limit);
+  j["left_travel"] = run.left_travel ? nlohmann::json{{"joint", run.left_travel->first},
+                                                      {"time", run.left_travel->second}}
+                                     : nlohmann::json(nullptr);
   j["limits"] = {{"torque_limit", torque},
                  {"velocity_limit", limit(o.velocity_limit)},
                  {"rate_limit", limit(o.rate_limit)}};

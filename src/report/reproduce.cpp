@@ -828,9 +828,9 @@ ReproduceResult Reproduce(const scenario::Scenario& s, const ReproduceOptions& o
   const Progress say = [&](const std::string& line) {
     if (progress) progress(line);
   };
-  if (s.robot) return internal::ReproduceRobot(s, o, say);
   // Preflight: names, then the output folder (checked and staged before any work).
   RequireDistinctFigureNames(s);
+  if (s.robot) return internal::ReproduceRobot(s, o, say);
   io::OutputFolder out(o.out, "reproduce");
 
   Results r = RunStudies(s, o, say);

@@ -102,8 +102,8 @@ void AddDesigns(Document& doc, const study::DesignSet& designs) {
     }
     const control::ObserverDesign& l = *d.luenberger();
     rows.push_back({d.name, "observer", d.type(),
-                    Numbers(d.linearization.x0.head(d.linearization.u0.size())),
-                    slowest(l.poles), d.stable ? "yes" : "NO",
+                    Numbers(d.linearization.x0.head(d.linearization.u0.size())), slowest(l.poles),
+                    d.stable ? "yes" : "NO",
                     fmt::format("L {}x{}, largest |L_ij| {:.4g}", l.L.rows(), l.L.cols(),
                                 l.L.cwiseAbs().maxCoeff())});
   }
@@ -113,24 +113,33 @@ void AddDesigns(Document& doc, const study::DesignSet& designs) {
   doc.Table({"design", "role", "type", "at [rad]", "slowest pole [1/s]", "stable", "gain"}, rows);
 }
 
-void AddRuns(Document& doc, const scenario::Scenario& s, const std::vector<study::SimulationRun>& runs) {
+void AddRuns(Document& doc, const scenario::Scenario& s,
+             const std::vector<study::SimulationRun>& runs) {
   doc.Section("Runs", "runs");
   std::vector<std::vector<std::string>> rows;
   for (const study::SimulationRun& run : runs) {
     const scenario::SimulationSpec& spec = *run.spec;
-    std::vector<std::string> row = {spec.name, scenario::ToString(spec.plant), LoopOf(spec),
-                                    spec.controller.value_or("none"), spec.observer.value_or("-"),
+    std::vector<std::string> row = {spec.name,
+                                    scenario::ToString(spec.plant),
+                                    LoopOf(spec),
+                                    spec.controller.value_or("none"),
+                                    spec.observer.value_or("-"),
                                     study::StatusText(run)};
     if (run.metrics) {
       const sim::RunMetrics& m = *run.metrics;
+      // The joint nearest its limit (the largest |u| where the run has none).
       Eigen::Index joint = 0;
-      const double peak = m.peak_torque.maxCoeff(&joint);
-      const std::string share =
-          spec.joint_torque_limit
-              ? fmt::format(" ({:.0f} % of joint {}'s {:.4g})",
-                            100.0 * peak / (*spec.joint_torque_limit)(joint), joint + 1,
-                            (*spec.joint_torque_limit)(joint))
-              : std::string();
+      if (spec.joint_torque_limit) {
+        m.peak_torque.cwiseQuotient(*spec.joint_torque_limit).maxCoeff(&joint);
+      } else {
+        m.peak_torque.maxCoeff(&joint);
+      }
+      const double peak = m.peak_torque(joint);
+      const std::string share = spec.joint_torque_limit
+                                    ? fmt::format(" ({:.0f} % of its {:.4g})",
+                                                  100.0 * peak / (*spec.joint_torque_limit)(joint),
+                                                  (*spec.joint_torque_limit)(joint))
+                                    : std::string();
       row.push_back(Optional(m.position_settling_time));
       row.push_back(fmt::format("{:.3g}", m.final_position_error.cwiseAbs().maxCoeff()));
       row.push_back(fmt::format("{:.4g}, joint {}{}", peak, joint + 1, share));
@@ -142,7 +151,7 @@ void AddRuns(Document& doc, const scenario::Scenario& s, const std::vector<study
   }
   doc.Paragraph(fmt::format(
       "Settling: every joint within 2 % of its initial error (at least 1e-3 rad) to the end; "
-      "peak torque: the largest |u_i| of any joint, against that joint's limit; energy: the "
+      "peak torque: of the joint nearest its limit (the largest |u_i| / limit_i); energy: the "
       "integral of |u|^2 (the holding torque G included). Each run's samples are in "
       "runs/NAME.csv (t, q1..q{0}, dq1..dq{0}, u1..u{0}).",
       s.joints()));
@@ -163,7 +172,8 @@ void AddEngines(Document& doc, const std::vector<study::SimulationRun>& runs) {
       if (!study::Finished(a) || !study::Finished(b) || sa.plant == sb.plant ||
           sa.controller != sb.controller || sa.observer != sb.observer || sa.x0 != sb.x0 ||
           a.result.t.size() != b.result.t.size() ||
-          (a.result.t - b.result.t).cwiseAbs().maxCoeff() > 1e-9 * a.result.t.cwiseAbs().maxCoeff()) {
+          (a.result.t - b.result.t).cwiseAbs().maxCoeff() >
+              1e-9 * a.result.t.cwiseAbs().maxCoeff()) {
         continue;
       }
       const Eigen::Index n = a.result.u.cols();
@@ -214,10 +224,11 @@ std::vector<Figure> RunFigures(const std::vector<study::SimulationRun>& runs) {
     const scenario::SimulationSpec& spec = *run.spec;
     const std::string label = fmt::format("{}, {} plant, {}", spec.controller.value_or("none"),
                                           scenario::ToString(spec.plant), LoopOf(spec));
-    figures.push_back(StateFigure(spec, run.result, "Joint angles of " + spec.name, label,
-                                  std::nullopt));
+    figures.push_back(
+        StateFigure(spec, run.result, "Joint angles of " + spec.name, label, std::nullopt));
     figures.push_back(TorqueFigure(spec, label));
-    if (run.result.xhat.rows() == run.result.t.size()) figures.push_back(ErrorFigure(spec, run.result));
+    if (run.result.xhat.rows() == run.result.t.size())
+      figures.push_back(ErrorFigure(spec, run.result));
   }
   return figures;
 }
@@ -260,24 +271,25 @@ nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r) {
                       {"link", j.link},
                       {"effort", j.limits.effort ? nlohmann::json(*j.limits.effort) : nullptr}});
   }
-  nlohmann::json out = {
-      {"scenario", s.name},
-      {"robot",
-       {{"name", chain.name},
-        {"file", s.robot->path.string()},
-        {"format", s.robot->format},
-        {"nq", s.joints()},
-        {"gravity", io::VectorToJson(chain.gravity)},
-        {"joints", joints}}},
-      {"controllers", nlohmann::json::object()},
-      {"observers", nlohmann::json::object()},
-      {"simulations", nlohmann::json::object()},
-      {"missing", r.missing}};
+  nlohmann::json out = {{"scenario", s.name},
+                        {"robot",
+                         {{"name", chain.name},
+                          {"file", s.robot->path.string()},
+                          {"format", s.robot->format},
+                          {"nq", s.joints()},
+                          {"gravity", io::VectorToJson(chain.gravity)},
+                          {"joints", joints}}},
+                        {"controllers", nlohmann::json::object()},
+                        {"observers", nlohmann::json::object()},
+                        {"simulations", nlohmann::json::object()},
+                        {"missing", r.missing}};
   for (const auto& d : r.designs.controllers) {
-    out["controllers"][d.name] = d.ok() ? ToJson(d) : nlohmann::json{{"status", "failed"}, {"message", d.message()}};
+    out["controllers"][d.name] =
+        d.ok() ? ToJson(d) : nlohmann::json{{"status", "failed"}, {"message", d.message()}};
   }
   for (const auto& d : r.designs.observers) {
-    out["observers"][d.name] = d.ok() ? ToJson(d) : nlohmann::json{{"status", "failed"}, {"message", d.message()}};
+    out["observers"][d.name] =
+        d.ok() ? ToJson(d) : nlohmann::json{{"status", "failed"}, {"message", d.message()}};
   }
   for (const auto& run : r.runs) {
     nlohmann::json j = ToJson(run);

@@ -24,6 +24,7 @@
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
+#include "armctl/model/chain_dynamics.hpp"
 #include "scenario/robot_file.hpp"
 #include "strategies/scenario.hpp"
 #include "table_reader.hpp"
@@ -254,8 +255,40 @@ void ForbidOtherKindsKeys(TableReader& reader, const kinds::KindRules& own,
 // One [[controller]] or [[observer]] table: the keys every design has (name, type,
 // sample_time, form for observers, at where the kind is designed at a configuration), then the
 // kind's own keys, read by the kind (src/strategies/<kind>/scenario.cpp).
+// A [robot]'s design configuration: where its mass matrix can be factorised (the arm was
+// checked at five configurations when read; `at` may still be a singular one).
+// The first joint (1-based) of q outside its travel, with the reason; nullopt when none is.
+std::optional<std::string> OutsideTravel(const RobotSpec& robot, const Eigen::VectorXd& q) {
+  for (int i = 0; i < robot.dof(); ++i) {
+    const model::JointLimits& l = robot.chain.joints[static_cast<size_t>(i)].limits;
+    if ((l.lower && q(i) < *l.lower) || (l.upper && q(i) > *l.upper)) {
+      return fmt::format("joint {} ({}) at {} is outside its travel [{}, {}]", i + 1,
+                         model::PrintableText(robot.chain.joints[static_cast<size_t>(i)].name, 64),
+                         q(i), l.lower.value_or(-INFINITY), l.upper.value_or(INFINITY));
+    }
+  }
+  return std::nullopt;
+}
+
+void RequireRegularConfiguration(TableReader& reader, const RobotSpec& robot,
+                                 const Eigen::VectorXd& at) {
+  if (const auto why = OutsideTravel(robot, at)) reader.Fail("at", *why);
+  model::ChainDynamics dynamics(robot.chain);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(robot.dof());
+  Eigen::VectorXd g, qdd;
+  try {
+    dynamics.InverseDynamics(at, zero, zero, g);
+    dynamics.ForwardDynamics(at, zero, g, qdd);
+  } catch (const std::domain_error& e) {
+    reader.Fail("at", fmt::format("the arm cannot be linearised there: {}", e.what()));
+  }
+  if (!g.allFinite()) reader.Fail("at", "the holding torque G(at) is not finite");
+}
+
 template <typename Spec>
-Spec ReadDesignSpec(TableReader& reader, int joints, bool robot) {
+Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
+  const int joints = scenario.joints();
+  const bool robot = scenario.robot.has_value();
   constexpr bool controller = std::is_same_v<Spec, ControllerSpec>;
   constexpr kinds::Role role = controller ? kinds::Role::kController : kinds::Role::kObserver;
   using Kind = decltype(Spec::kind);
@@ -272,6 +305,11 @@ Spec ReadDesignSpec(TableReader& reader, int joints, bool robot) {
                                 [&](const kinds::KindRules& r) { return r.type == *type; });
   if (own == rules.end()) {
     reader.Fail("type", fmt::format("unknown type \"{}\" (expected {})", *type, TypeList(rules)));
+  }
+  if (robot && !controller && reader.Get("sample_time") != nullptr) {
+    reader.Fail("sample_time",
+                "an observer on a [robot] is a continuous design for now (its runs are "
+                "continuous loops)");
   }
   if (robot && !own->any_arm) {
     reader.Fail("type", fmt::format("\"{}\" is designed on the 2-link [plant] only (its model "
@@ -293,6 +331,7 @@ Spec ReadDesignSpec(TableReader& reader, int joints, bool robot) {
     if (auto at = reader.NumberList("at", static_cast<size_t>(joints))) {
       spec.at = Eigen::Map<const Eigen::VectorXd>(at->data(), joints);
     }
+    if (robot) RequireRegularConfiguration(reader, *scenario.robot, spec.at);
   }
   spec.kind = ReadKind<Kind>(reader, *type, context);
   reader.RejectUnknownKeys();
@@ -313,7 +352,7 @@ std::vector<Spec> ReadSpecs(TableReader& root, std::string_view key, const Scena
   for (size_t i = 0; i < array->size(); ++i) {
     const toml::table& table = *array->get(i)->as_table();
     TableReader reader(table, fmt::format("{}[{}]", key, i + 1), root.file());
-    Spec spec = ReadDesignSpec<Spec>(reader, scenario.joints(), scenario.robot.has_value());
+    Spec spec = ReadDesignSpec<Spec>(reader, scenario);
     spec.line = static_cast<int>(table.source().begin.line);
     if (!names.insert(spec.name).second) {
       reader.Fail("name", fmt::format("duplicate {} name \"{}\"", key, spec.name));
@@ -659,6 +698,7 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
     spec->x0 = Eigen::Map<const Eigen::VectorXd>(v->data(), v->size());
   if (auto v = reader.NumberList("xhat0", states))
     spec->xhat0 = Eigen::Map<const Eigen::VectorXd>(v->data(), v->size());
+  if (const auto why = OutsideTravel(robot, spec->x0.head(robot.dof()))) reader.Fail("x0", *why);
   sim::SimulationOptions& o = spec->options;
   if (auto v = reader.Number("t_end")) o.t_end = *v;
   if (auto v = reader.Number("output_dt")) o.output_dt = *v;

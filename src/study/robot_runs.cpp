@@ -23,8 +23,10 @@ std::shared_ptr<RobotPlant> BuildRobotPlant(const scenario::Scenario& scenario,
                                             const scenario::SimulationSpec& spec) {
   auto plant = std::make_shared<RobotPlant>();
   if (spec.plant == scenario::PlantKind::kMujoco) {
-    plant->mujoco.emplace(mujoco::ChainMjcf(scenario.robot->chain, spec.mujoco_timestep),
-                          scenario.robot->chain.name);
+    // Without end stops, as the chain's own plants: the same arm on every plant.
+    plant->mujoco.emplace(
+        mujoco::ChainMjcf(scenario.robot->chain, spec.mujoco_timestep, /*travel_limits=*/false),
+        scenario.robot->chain.name);
   }
   return plant;
 }
@@ -63,6 +65,21 @@ sim::ChainLaw AffineChainLaw(const ControllerDesign* controller, Eigen::Index n)
   };
 }
 
+// The first joint outside its travel and when, over the output grid.
+std::optional<std::pair<int, double>> LeftTravel(const model::SerialChain& chain,
+                                                 const sim::SimulationResult& r) {
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    for (size_t i = 0; i < chain.joints.size(); ++i) {
+      const model::JointLimits& l = chain.joints[i].limits;
+      const double q = r.x(k, static_cast<Eigen::Index>(i));
+      if ((l.lower && q < *l.lower) || (l.upper && q > *l.upper)) {
+        return std::pair{static_cast<int>(i) + 1, r.t(k)};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 // The chain's result as every run's: the output grid, the state, torque and estimate.
 sim::SimulationResult AsSimulationResult(sim::ChainSimulationResult r) {
   sim::SimulationResult out;
@@ -90,16 +107,7 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
   const sim::ChainLaw law = AffineChainLaw(controller, n);
   const sim::ChainSimulationOptions options = ChainOptions(spec);
   sim::ChainLoopParts parts;
-  // The linear plant is the controller's linearisation (a natural response's: at q = 0).
   std::optional<linear::ArmLinearization> at_rest;
-  if (spec.plant == scenario::PlantKind::kLinear) {
-    if (controller != nullptr) {
-      parts.linear = &controller->linearization;
-    } else {
-      at_rest = linear::AsArmLinearization(linear::LinearizeChain(dynamics, Eigen::VectorXd::Zero(n)));
-      parts.linear = &*at_rest;
-    }
-  }
   if (observer != nullptr) {
     const control::ObserverDesign* luenberger = observer->luenberger();
     ARMCTL_DEMAND(luenberger != nullptr,
@@ -107,6 +115,16 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
     parts.observer = sim::ChainObserver{&observer->linearization, &luenberger->L, spec.xhat0};
   }
   try {
+    // The linear plant is the controller's linearisation (a natural response's: at q = 0).
+    if (spec.plant == scenario::PlantKind::kLinear) {
+      if (controller != nullptr) {
+        parts.linear = &controller->linearization;
+      } else {
+        at_rest =
+            linear::AsArmLinearization(linear::LinearizeChain(dynamics, Eigen::VectorXd::Zero(n)));
+        parts.linear = &*at_rest;
+      }
+    }
     run->result = AsSimulationResult(
         plant.mujoco ? plant.mujoco->Simulate(law, spec.x0, options)
                      : sim::SimulateChain(dynamics, law, spec.x0, options, parts));
@@ -117,10 +135,10 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
     return;
   }
   run->target_is_final_sample = controller == nullptr;
+  run->left_travel = LeftTravel(scenario.robot->chain, run->result);
   if (run->result.ok() && run->result.t.size() >= 2) {
-    run->target = controller != nullptr
-                      ? controller->linearization.x0
-                      : Eigen::VectorXd(run->result.x.bottomRows(1).transpose());
+    run->target = controller != nullptr ? controller->linearization.x0
+                                        : Eigen::VectorXd(run->result.x.bottomRows(1).transpose());
     run->metrics = sim::ComputeMetrics(run->result, run->target);
   }
 }

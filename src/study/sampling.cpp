@@ -283,6 +283,7 @@ bool SameRun(const scenario::SimulationSpec& a, const scenario::SimulationSpec& 
 
 std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const DesignSet& designs,
                                             const std::vector<double>& periods, unsigned threads) {
+  scenario::RequireTwoLinkArm(s, "the runs at sample periods");
   const auto discrete = [&](const scenario::SimulationSpec& spec) {
     const scenario::ControllerSpec* c = s.FindController(*spec.controller);
     const scenario::ObserverSpec* o = spec.observer ? s.FindObserver(*spec.observer) : nullptr;

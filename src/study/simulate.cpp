@@ -162,6 +162,10 @@ std::string StatusText(const SimulationRun& run) {
   if (run.metrics && run.metrics->left_box_time) {
     return fmt::format("ok, left TS box at {:.3g} s", *run.metrics->left_box_time);
   }
+  if (run.left_travel) {
+    return fmt::format("ok, joint {} leaves its travel at {:.3g} s", run.left_travel->first,
+                       run.left_travel->second);
+  }
   // A controlled run whose joints are not within their bands at the end (a natural response's
   // target is its own final sample).
   if (run.metrics && !run.target_is_final_sample && !run.metrics->position_settling_time) {

@@ -26,8 +26,8 @@ std::string Shipped(const char* name) { return testing::SourceDir() + "/scenario
 TEST(CliRobotScenarioTest, DesignJsonGivesKAsNRowsOf2N) {
   for (const auto& [file, n] : {std::pair{"planar3.toml", 3}, std::pair{"panda.toml", 7}}) {
     SCOPED_TRACE(file);
-    const auto r =
-        testing::RunCliArgs({"--scenario", Shipped(file), "design", "--json"}, ::testing::TempDir());
+    const auto r = testing::RunCliArgs({"--scenario", Shipped(file), "design", "--json"},
+                                       ::testing::TempDir());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     for (const char* name : {"lqr", "place"}) {
@@ -53,6 +53,10 @@ TEST(CliRobotScenarioTest, SimulateWritesTheNJointColumns) {
     SCOPED_TRACE(name);
     EXPECT_EQ(run["status"], "ok");
     EXPECT_EQ(run["limits"]["torque_limit"].size(), 7u);
+    // The metrics of every state and joint.
+    EXPECT_EQ(run["metrics"]["settling_time"].size(), 14u);
+    EXPECT_EQ(run["metrics"]["overshoot_percent"].size(), 7u);
+    EXPECT_EQ(run["metrics"]["peak_torque"].size(), 7u);
     const std::string csv = testing::ReadText(run["csv"].get<std::string>());
     std::istringstream lines(csv);
     std::string header, row, last;
@@ -67,7 +71,8 @@ TEST(CliRobotScenarioTest, SimulateWritesTheNJointColumns) {
     for (std::string cell; std::getline(cells, cell, ',');) values.push_back(std::stod(cell));
     const std::vector<double> final_state = run["final_state"].get<std::vector<double>>();
     ASSERT_EQ(final_state.size(), 14u);
-    for (int i = 0; i < 14; ++i) EXPECT_EQ(values[static_cast<size_t>(i) + 1], final_state[static_cast<size_t>(i)]);
+    for (int i = 0; i < 14; ++i)
+      EXPECT_EQ(values[static_cast<size_t>(i) + 1], final_state[static_cast<size_t>(i)]);
   }
 }
 
@@ -75,9 +80,14 @@ TEST(CliRobotScenarioTest, TwoLinkStudiesRefuseARobotWritingNothing) {
   const fs::path cwd = fs::path(::testing::TempDir()) / "robot_refusals";
   fs::remove_all(cwd);
   fs::create_directories(cwd);
-  for (const std::vector<std::string>& command :
-       {std::vector<std::string>{"roa"}, {"robustness"}, {"sampling"}, {"validate"},
-        {"export", "--out", "c"}, {"equilibria"}, {"linearize"}, {"mjcf"}}) {
+  for (const std::vector<std::string>& command : {std::vector<std::string>{"roa"},
+                                                  {"robustness"},
+                                                  {"sampling"},
+                                                  {"validate"},
+                                                  {"export", "--out", "c"},
+                                                  {"equilibria"},
+                                                  {"linearize"},
+                                                  {"mjcf"}}) {
     std::vector<std::string> args = {"--scenario", Shipped("planar3.toml")};
     args.insert(args.end(), command.begin(), command.end());
     const auto r = testing::RunCliArgs(args, cwd);

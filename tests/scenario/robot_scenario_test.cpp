@@ -2,9 +2,8 @@
 // with file, line, key and reason: a missing or bad arm file, sizes that are not the arm's, and
 // what is made for the 2-link [plant] only.
 
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
@@ -86,7 +85,8 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
        "\"pd-gravity\" is designed on the 2-link [plant] only"},
       {Planar3("[[observer]]\nname = \"o\"\ntype = \"ts\"\n"), "observer[1].type"},
       {RobotRun("x0 = [0.1, 0, 0, 0]\n"), "simulation[1].x0"},
-      {RobotRun("integrator = \"rk4\"\n"), "simulation[1].integrator: not used by a run on a [robot]"},
+      {RobotRun("integrator = \"rk4\"\n"),
+       "simulation[1].integrator: not used by a run on a [robot]"},
       {RobotRun("velocity_limit = 2\n"), "simulation[1].velocity_limit"},
       {RobotRun("sample_time = 1e-3\ndelay = 1e-3\n"), "simulation[1].delay"},
       {RobotRun("torque_limit = [1, 2]\n"), "simulation[1].torque_limit"},
@@ -95,6 +95,15 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
       {RobotRun("plant = \"mujoco\"\n"), "simulation[1].sample_time: required: MuJoCo runs"},
       {RobotRun("[simulation.arm]\nm1 = 1\n"), "simulation[1].arm"},
       {RobotRun("t_end = -1\n"), "simulation[1].t_end"},
+      {Planar3("[[observer]]\nname = \"o\"\ntype = \"place\"\nsample_time = 1e-3\n"
+               "poles_z = [0.5, 0.5, 0.6, 0.6, 0.7, 0.7]\n"),
+       "observer[1].sample_time: an observer on a [robot] is a continuous design"},
+      {"[robot]\nurdf = \"arms/panda.urdf\"\n[[controller]]\nname = \"k\"\ntype = \"place\"\n"
+       "poles = [-1, -2, -3, -4, -5, -6, -7, -8, -9, -10, -11, -12, -13, -14]\n",
+       "controller[1].at: joint 4 (panda_joint4) at 0 is outside its travel"},
+      {"[robot]\nurdf = \"arms/panda.urdf\"\n[[simulation]]\nname = \"r\"\n"
+       "x0 = [0, 0, 0, 0.5, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n",
+       "simulation[1].x0: joint 4 (panda_joint4) at 0.5 is outside its travel"},
   };
   for (const auto& [text, expected] : cases) {
     const std::string why = RobotRefusal(text);

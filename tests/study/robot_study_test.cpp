@@ -5,9 +5,8 @@
 // equation), MuJoCo against the chain under one digital controller, and the observer's
 // estimate against the true state.
 
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -89,8 +88,8 @@ torque_limit = "none"
 scenario::Scenario RobotScenario(const char* arm, const std::string& tables,
                                  const char* format = "urdf") {
   const std::filesystem::path source = ArmFile(arm).parent_path().parent_path() / "robot.toml";
-  return scenario::ParseScenario(
-      fmt::format("[robot]\n{} = \"arms/{}\"\n{}", format, arm, tables), source.string());
+  return scenario::ParseScenario(fmt::format("[robot]\n{} = \"arms/{}\"\n{}", format, arm, tables),
+                                 source.string());
 }
 
 TEST(RobotScenario, AnArmFromItsUrdfOrItsMjcfIsOneArm) {
@@ -126,9 +125,9 @@ TEST(RobotScenario, TheThesisArmAsARobotDesignsAndRunsAsThePlantDoes) {
                             b.FindController(name)->linearization.u0),
               1e-12);
   }
-  EXPECT_LT(RelativeError(a.FindObserver("obs")->luenberger()->L,
-                          b.FindObserver("obs")->luenberger()->L),
-            1e-9);
+  EXPECT_LT(
+      RelativeError(a.FindObserver("obs")->luenberger()->L, b.FindObserver("obs")->luenberger()->L),
+      1e-9);
   const std::vector<SimulationRun> ra = RunSimulations(plant, a), rb = RunSimulations(robot, b);
   ASSERT_EQ(ra.size(), rb.size());
   for (size_t i = 0; i < ra.size(); ++i) {
@@ -261,6 +260,39 @@ TEST(RobotScenario, PandaRunsAgreeInMujocoAndTheObserverConverges) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,q1,q2,q3,q4,q5,q6,q7,dq1,dq2,dq3,dq4,dq5,dq6,dq7,u1,u2,u3,u4,u5,u6,u7,qh1,qh2,qh3,"
             "qh4,qh5,qh6,qh7,dqh1,dqh2,dqh3,dqh4,dqh5,dqh6,dqh7");
+}
+
+TEST(RobotScenario, WithoutEndStopsTheArmFallsAlikeOnBothEnginesAndSaysItLeftItsTravel) {
+  // The Panda let go at its ready pose, no controller: gravity swings it out of its travel.
+  constexpr const char* kFall = R"(
+[[simulation]]
+name = "chain"
+plant = "nonlinear"
+sample_time = 1e-3
+x0 = [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0, 0, 0, 0, 0, 0, 0]
+t_end = 0.8
+output_dt = 0.01
+
+[[simulation]]
+name = "mujoco"
+plant = "mujoco"
+mujoco_timestep = 1e-4
+sample_time = 1e-3
+x0 = [0, -0.785, 0, -2.356, 0, 1.571, 0.785, 0, 0, 0, 0, 0, 0, 0]
+t_end = 0.8
+output_dt = 0.01
+)";
+  const scenario::Scenario s = RobotScenario("panda.urdf", kFall);
+  const std::vector<SimulationRun> runs = RunSimulations(s, DesignAll(s));
+  for (const SimulationRun& run : runs) {
+    SCOPED_TRACE(run.spec->name);
+    ASSERT_TRUE(Finished(run)) << run.result.message;
+    ASSERT_TRUE(run.left_travel);
+    EXPECT_NE(StatusText(run).find("leaves its travel"), std::string::npos) << StatusText(run);
+  }
+  EXPECT_EQ(runs[0].left_travel->first, runs[1].left_travel->first);
+  // No end stop in MuJoCo either: the same fall.
+  EXPECT_LT((runs[0].result.x - runs[1].result.x).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 TEST(RobotScenario, TheResolvedTomlReadsBackToTheSameStudy) {

@@ -76,7 +76,9 @@ class MujocoChain {
 /// per joint (unlimited), gravity, and MuJoCo's RK4 at `timestep`; no Coulomb friction (the
 /// chain's algorithms have none either). MuJoCo then simulates the arm armctl models, up to
 /// its joint limits (which armctl's algorithms do not enforce).
-std::string ChainMjcf(const model::SerialChain& chain, double timestep = 1e-3);
+/// `travel_limits` false: the joints without end stops (limited="false"), as armctl's plants.
+std::string ChainMjcf(const model::SerialChain& chain, double timestep = 1e-3,
+                      bool travel_limits = true);
 
 /// The chain of an MJCF (or URDF) file, as MujocoChain reads it.
 model::SerialChain LoadMjcf(const std::filesystem::path& file);

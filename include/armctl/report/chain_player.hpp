@@ -7,7 +7,9 @@
 // slider) and each run's joint-angle trace. Self-contained: the frames are computed here by
 // forward kinematics and embedded; the page makes no request. The container has
 // id="chain-player"; every joint's circle carries its world position (data-x, data-y, data-z,
-// metres, z up) so that a script can check what is drawn against the kinematics.
+// metres, z up) so that a script can check what is drawn against the kinematics: exact at the
+// embedded frames, interpolated linearly between them (which shortens a turning link by
+// O(angle step ^ 2): 1e-6 m at 600 frames of the Panda's runs).
 
 #include <string>
 #include <vector>

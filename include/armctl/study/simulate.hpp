@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "armctl/cluster/cluster.hpp"
@@ -40,6 +41,9 @@ struct SimulationRun {
   std::optional<sim::RunMetrics> metrics;             ///< when the run finished
   Eigen::VectorXd target = Eigen::VectorXd::Zero(4);  ///< the metrics' reference state (2n)
   bool target_is_final_sample = false;                ///< natural responses: lsiminfo's default
+  /// A [robot]'s run: the first joint (1-based) found outside its travel [lower, upper] and
+  /// the first output time it is (the plants model no end stops: the run goes on).
+  std::optional<std::pair<int, double>> left_travel;
 };
 
 /// Runs the named simulations (all when `only` is empty) on `threads` threads (0: all cores).
@@ -66,7 +70,8 @@ bool RunSucceeded(const SimulationRun& run);
 /// The run's outcome: kNoDesign when it was skipped, else the simulator's status.
 RunStatus StatusOf(const SimulationRun& run);
 
-/// The run's status for people: "ok", "ok, left TS box at 0.3 s", "ok, ends 1.57 rad off" (a
+/// The run's status for people: "ok", "ok, left TS box at 0.3 s", "ok, joint 4 leaves its
+/// travel at 0.2 s" (a [robot]'s), "ok, ends 1.57 rad off" (a
 /// controlled run whose joints have not settled on their target by the end), "diverged",
 /// "no design".
 std::string StatusText(const SimulationRun& run);

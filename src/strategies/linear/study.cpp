@@ -8,6 +8,7 @@
 #include <complex>
 #include <variant>
 
+#include "armctl/demand.hpp"
 #include "armctl/linear/discretization.hpp"
 
 namespace armctl::study::kinds {
@@ -81,19 +82,30 @@ ObserverCapabilities CapabilitiesOf(const ObserverDesign& /*d*/, const control::
           placed ? "place" : "lqr", LuenbergerLaw{&r.L}};
 }
 
+// The 2-link simulator's blocks are of fixed sizes: a design of another arm is a caller's bug
+// (its runs are study/robot_runs.cpp's).
+void RequireTwoLinkDesign(const linear::ArmLinearization& lin, const std::string& name) {
+  ARMCTL_DEMAND(
+      lin.x0.size() == 4 && lin.u0.size() == 2,
+      fmt::format("'{}': a design of {} joints in the 2-link simulator", name, lin.u0.size()));
+}
+
 std::unique_ptr<sim::Controller> AffineController(const ControllerDesign& d,
                                                   const Eigen::MatrixXd& K) {
+  RequireTwoLinkDesign(d.linearization, d.name);
   return std::make_unique<sim::StateFeedbackController>(K, d.linearization.x0, d.linearization.u0);
 }
 
 std::unique_ptr<sim::Observer> MakeObserver(const ObserverDesign& d,
                                             const control::ObserverDesign& r) {
+  RequireTwoLinkDesign(d.linearization, d.name);
   return std::make_unique<sim::LuenbergerObserver>(d.linearization, r.L);
 }
 
 std::unique_ptr<sim::DiscreteObserver> MakeDigitalObserver(const ObserverDesign& d,
                                                            const control::ObserverDesign& r,
                                                            double sample_time) {
+  RequireTwoLinkDesign(d.linearization, d.name);
   if (d.sample_time) {
     return std::make_unique<sim::DiscreteLuenbergerObserver>(d.linearization, *d.sample_time, r.L,
                                                              d.form);
