@@ -102,7 +102,7 @@ armctl_module(scenario
   MODULES control fuzzy ident model mujoco sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
-          study/robot_runs.cpp study/robustness.cpp
+          study/robot_regions.cpp study/robot_runs.cpp study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
           study/validate.cpp
   MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)

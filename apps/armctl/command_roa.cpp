@@ -2,6 +2,7 @@
 // (study/roa.hpp).
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "armctl/report/figures.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "cli_common.hpp"
 
 namespace armctl::cli {
@@ -45,9 +47,43 @@ std::string EntryText(const study::RoaEntry& e) {
                          : "");
 }
 
+// A [robot]'s regions: sampled only (study/robot_regions.hpp), in one process.
+int RunRobotRoa(const scenario::Scenario& s, const study::RoaOptions& o, const RoaArgs& args) {
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "roa");
+  const study::DesignSet designs = study::DesignAll(s);
+  const std::vector<study::RobotRegion> regions = study::SampleRobotRegions(s, o, designs);
+  if (args.json) {
+    nlohmann::json out = {{"roa", nlohmann::json::object()}};
+    for (const auto& r : regions) out["roa"][r.name] = report::ToJson(r, o);
+    fmt::print("{}\n", out.dump(2));
+  } else {
+    std::string text = fmt::format(
+        "regions of attraction of a [robot] ({} joints) about each design's operating point: {} "
+        "random initial states on the nonlinear chain, {:g} s each (no (q1, q2) grid: that is "
+        "the 2-link arm's); {}\n",
+        s.joints(), o.samples, o.t_end,
+        regions.empty() ? std::string() : regions.front().certified_reason);
+    for (const auto& r : regions) {
+      const int n = static_cast<int>(r.samples.size());
+      std::vector<std::string> box;
+      for (Eigen::Index i = 0; i < r.box.size(); ++i)
+        box.push_back(fmt::format("{:.3g}", r.box(i)));
+      text += fmt::format("{:<18} sampled: {}/{} converge ({:.1f} %) in the box +-[{}]\n", r.name,
+                          r.converged, n, 100.0 * r.converged / n, fmt::join(box, ", "));
+    }
+    fmt::print("{}", text);
+  }
+  if (folder) {
+    folder->Write("samples.csv", study::RobotRegionsCsv(regions));
+    folder->Commit();
+  }
+  return kOk;
+}
+
 int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   const cluster::Cluster& cluster = ClusterOf(global);
-  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl roa");
+  const scenario::Scenario s = LoadSelectedScenario(global);
   study::RoaOptions o;
   o.only = args.only;
   o.samples = args.samples;
@@ -61,6 +97,13 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   } else {
     throw std::invalid_argument(
         fmt::format("--plant: \"nonlinear\" or \"mujoco\" (got \"{}\")", args.plant));
+  }
+  if (s.robot) {
+    if (cluster.size() > 1) {
+      throw std::invalid_argument(
+          "armctl roa: a [robot]'s regions run in one process (no MPI yet)");
+    }
+    return RunRobotRoa(s, o, args);
   }
   // The output folder is checked (and staged) before any work, by the rank that writes it.
   std::optional<io::OutputFolder> folder;

@@ -11,6 +11,7 @@
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
@@ -155,9 +156,17 @@ void BindStudy(py::module_& m) {
         nlohmann::json out = nlohmann::json::object();
         {
           py::gil_scoped_release release;
-          study::DesignSet designs;
-          for (const auto& e : study::AnalyseRegions(s, o, &designs)) {
-            out[e.name] = report::ToJson(e, o);
+          if (s.robot) {
+            // A [robot]'s regions: sampled only (study/robot_regions.hpp).
+            const study::DesignSet designs = study::DesignAll(s);
+            for (const auto& r : study::SampleRobotRegions(s, o, designs)) {
+              out[r.name] = report::ToJson(r, o);
+            }
+          } else {
+            study::DesignSet designs;
+            for (const auto& e : study::AnalyseRegions(s, o, &designs)) {
+              out[e.name] = report::ToJson(e, o);
+            }
           }
         }
         return ToPython(out);
@@ -165,7 +174,8 @@ void BindStudy(py::module_& m) {
       py::arg("scenario"), py::kw_only(), py::arg("only") = py::none(), py::arg("samples") = 1000,
       py::arg("grid") = 21, py::arg("seed") = 1, py::arg("threads") = 0,
       "Regions of attraction of every strategy (or those in `only`), as `armctl roa --json`'s\n"
-      "'roa' object: certified ellipsoids and sampled initial states.");
+      "'roa' object: certified ellipsoids and sampled initial states (on a [robot]: sampled\n"
+      "only, 'certified' None with the reason).");
 
   m.def(
       "robustness",

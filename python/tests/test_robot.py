@@ -211,5 +211,8 @@ def test_a_robot_scenario_designs_and_runs_as_the_cli():
     x_star = np.concatenate([q_star, np.zeros(7)])
     u0 = robot.gravity(q_star) - K @ (run["x"][0] - x_star)
     np.testing.assert_allclose(run["u"][0], u0, rtol=1e-12, atol=1e-9)
+    regions = armctl.roa(scenario, samples=20, only="lqr")
+    assert regions["lqr"]["certified"] is None and "2-link" in regions["lqr"]["reason"]
+    assert regions["lqr"]["sampled"]["samples"] == 20 and len(regions["lqr"]["center"]) == 14
     with pytest.raises(ValueError, match="2-link"):
-        armctl.roa(scenario)
+        armctl.robustness(scenario)

@@ -84,6 +84,11 @@ class TreeReader {
   }
 
   model::SerialChain Read() {
+    if (m_->neq > 0) {
+      Refuse(
+          "it has equality constraints (<equality>), which couple its joints: coupled or "
+          "underactuated arms are not supported yet");
+    }
     model::SerialChain chain;
     chain.name = model::PrintableText(source_, 200);
     chain.gravity = Vec3(m_->opt.gravity);
@@ -214,16 +219,33 @@ class TreeReader {
     for (const auto& [joint, a] : motor_of_) {
       if (joint != j) continue;
       const double gear = std::abs(*Row(m_->actuator_gear, 6, a));
-      const auto peak = [](const mjtNum* range) {
-        return std::max(std::abs(range[0]), std::abs(range[1]));
+      // armctl's motors are symmetric, |u| <= effort: a range that is not is refused.
+      const auto peak = [&](const mjtNum* range, const char* what) {
+        if (std::abs(range[0] + range[1]) >
+            1e-12 * std::max(std::abs(range[0]), std::abs(range[1]))) {
+          Refuse(
+              fmt::format("the motor of joint '{}' has the {} [{}, {}]: only symmetric ranges "
+                          "(|u| <= effort) are supported",
+                          name, what, range[0], range[1]));
+        }
+        return std::abs(range[1]);
       };
+      const bool motor = m_->actuator_gaintype[a] == mjGAIN_FIXED &&
+                         m_->actuator_biastype[a] == mjBIAS_NONE &&
+                         m_->actuator_dyntype[a] == mjDYN_NONE;
+      if (!motor) {
+        Refuse(
+            fmt::format("the actuator of joint '{}' is not a torque motor (a servo, a bias or "
+                        "actuator dynamics): armctl applies the joints' torques directly",
+                        name));
+      }
       std::optional<double> effort;
-      if (m_->actuator_forcelimited[a]) effort = gear * peak(Row(m_->actuator_forcerange, 2, a));
-      const bool motor =
-          m_->actuator_gaintype[a] == mjGAIN_FIXED && m_->actuator_biastype[a] == mjBIAS_NONE;
-      if (motor && m_->actuator_ctrllimited[a]) {
+      if (m_->actuator_forcelimited[a]) {
+        effort = gear * peak(Row(m_->actuator_forcerange, 2, a), "forcerange");
+      }
+      if (m_->actuator_ctrllimited[a]) {
         const double by_control = gear * std::abs(*Row(m_->actuator_gainprm, mjNGAIN, a)) *
-                                  peak(Row(m_->actuator_ctrlrange, 2, a));
+                                  peak(Row(m_->actuator_ctrlrange, 2, a), "ctrlrange");
         effort = effort ? std::min(*effort, by_control) : by_control;
       }
       return effort;

@@ -75,9 +75,11 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
   };
   const auto torque = run.spec->joint_torque_limit ? io::VectorToJson(*run.spec->joint_torque_limit)
                                                    : limit(o.torque_limit);
-  j["left_travel"] = run.left_travel ? nlohmann::json{{"joint", run.left_travel->first},
-                                                      {"time", run.left_travel->second}}
-                                     : nlohmann::json(nullptr);
+  if (run.robot) {
+    j["left_travel"] = run.left_travel ? nlohmann::json{{"joint", run.left_travel->first},
+                                                        {"time", run.left_travel->second}}
+                                       : nlohmann::json(nullptr);
+  }
   j["limits"] = {{"torque_limit", torque},
                  {"velocity_limit", limit(o.velocity_limit)},
                  {"rate_limit", limit(o.rate_limit)}};
@@ -173,6 +175,28 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
           {"certified_violations", e.certified_violations},
           {"certify_seconds", e.certify_seconds},
           {"sample_seconds", e.sample_seconds}};
+}
+
+nlohmann::json ToJson(const study::RobotRegion& r, const study::RoaOptions& o) {
+  const int n = static_cast<int>(r.samples.size());
+  return {{"controller", r.name},
+          {"observer", nullptr},
+          {"center", io::VectorToJson(r.center)},
+          {"certified", nullptr},
+          {"reason", r.certified_reason},
+          {"riccati_level", nullptr},
+          {"sampled",
+           {{"samples", n},
+            {"grid", 0},
+            {"converged", r.converged},
+            {"fraction", n > 0 ? static_cast<double>(r.converged) / n : 0.0},
+            {"seed", o.seed},
+            {"t_end", o.t_end},
+            {"plant", scenario::ToString(o.plant)},
+            {"box", io::VectorToJson(r.box)}}},
+          {"certified_violations", 0},
+          {"certify_seconds", 0.0},
+          {"sample_seconds", r.sample_seconds}};
 }
 
 nlohmann::json ToJson(const study::RobustnessStudy& study) {

@@ -17,6 +17,7 @@
 #include "armctl/report/figures.hpp"
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "armctl/study/simulate.hpp"
 #include "comparison_section.hpp"
 
@@ -29,8 +30,13 @@ namespace fs = std::filesystem;
 struct RobotResults {
   study::DesignSet designs;
   std::vector<study::SimulationRun> runs;
+  study::RoaOptions region_options;
+  std::vector<study::RobotRegion> regions;
   std::vector<std::string> missing;
 };
+
+// The report's regions: 200 seeded samples per controller (armctl roa samples 1000 by default).
+constexpr int kReportRegionSamples = 200;
 
 std::string Optional(const std::optional<double>& v, const char* format = "{:.3g}") {
   return v ? fmt::format(fmt::runtime(format), *v) : std::string("-");
@@ -194,6 +200,27 @@ void AddEngines(Document& doc, const std::vector<study::SimulationRun>& runs) {
   doc.Table({"run", "against", "same loop", "max |q_a - q_b| [rad]"}, rows);
 }
 
+void AddRegions(Document& doc, const RobotResults& r) {
+  if (r.regions.empty()) return;
+  doc.Section("Regions of attraction (sampled)", "regions");
+  doc.Paragraph(fmt::format(
+      "From how far off its operating point each controller brings the arm back: {} initial "
+      "states drawn uniformly (seed {}) from a box about it, each run {:g} s on the nonlinear "
+      "chain under the limits of the controller's first run; converged: within {:g} of the "
+      "operating point at the end (rad and rad/s together). {}. armctl roa samples more.",
+      r.region_options.samples, r.region_options.seed, r.region_options.t_end,
+      r.region_options.converged_radius, r.regions.front().certified_reason));
+  std::vector<std::vector<std::string>> rows;
+  for (const study::RobotRegion& g : r.regions) {
+    const Eigen::Index n = g.center.size() / 2;
+    const int count = static_cast<int>(g.samples.size());
+    rows.push_back({g.name, Numbers(g.box.head(n)), Numbers(g.box.tail(n)),
+                    fmt::format("{} of {} ({:.1f} %)", g.converged, count,
+                                100.0 * g.converged / std::max(count, 1))});
+  }
+  doc.Table({"controller", "box: angles [rad]", "box: velocities [rad/s]", "converged"}, rows);
+}
+
 void AddPlayer(Document& doc, const scenario::Scenario& s,
                const std::vector<study::SimulationRun>& runs) {
   std::vector<PlayerRun> shown;
@@ -257,7 +284,8 @@ void AddNotMade(Document& doc) {
   doc.Section("Not made on a robot yet", "not-made");
   doc.Paragraph(
       "The 2-link arm's studies are not made on an arm of n joints yet: the decay-rate sweep and "
-      "the TS-fuzzy designs (their model is the 2-link arm's), regions of attraction, robustness "
+      "the TS-fuzzy designs (their model is the 2-link arm's), certified regions of attraction "
+      "(the sampled ones are above), robustness "
       "over [uncertainty], the largest stable sample period, the comparison and its "
       "recommendation, the MuJoCo validation of the thesis's figures, identification and the C "
       "export. A scenario with [robot] refuses their tables, and the commands refuse it.");
@@ -282,7 +310,9 @@ nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r) {
                         {"controllers", nlohmann::json::object()},
                         {"observers", nlohmann::json::object()},
                         {"simulations", nlohmann::json::object()},
-                        {"missing", r.missing}};
+                        {"missing", r.missing},
+                        {"roa", nlohmann::json::object()}};
+  for (const auto& g : r.regions) out["roa"][g.name] = ToJson(g, r.region_options);
   for (const auto& d : r.designs.controllers) {
     out["controllers"][d.name] =
         d.ok() ? ToJson(d) : nlohmann::json{{"status", "failed"}, {"message", d.message()}};
@@ -308,13 +338,25 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   RobotResults r;
   say(fmt::format("[1/3] designing on the {}-joint arm '{}'", s.joints(), s.robot->chain.name));
   r.designs = study::DesignAll(s);
-  say(fmt::format("[2/3] running {} simulations", s.simulations.size()));
+  say(fmt::format("[2/3] running {} simulations and sampling the regions", s.simulations.size()));
   r.runs = study::RunSimulations(s, r.designs, {}, o.threads);
   for (const study::SimulationRun& run : r.runs) {
     if (!study::Finished(run)) {
       r.missing.push_back(fmt::format("simulation {}: {}", run.spec->name,
                                       run.skipped ? *run.skipped : run.result.message));
     }
+  }
+  r.region_options.samples = kReportRegionSamples;
+  r.region_options.threads = o.threads;
+  for (const study::ControllerDesign& d : r.designs.controllers) {
+    if (d.ok()) {
+      r.region_options.only.push_back(d.name);
+    } else {
+      r.missing.push_back(fmt::format("regions of {}: its design failed", d.name));
+    }
+  }
+  if (!r.region_options.only.empty()) {
+    r.regions = study::SampleRobotRegions(s, r.region_options, r.designs);
   }
   say(o.gnuplot ? "[3/3] drawing figures, writing report.md, report.html, summary.json"
                 : "[3/3] writing report.md, report.html, summary.json (figures not drawn)");
@@ -330,6 +372,7 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   AddDesigns(doc, r.designs);
   AddRuns(doc, s, r.runs);
   AddEngines(doc, r.runs);
+  AddRegions(doc, r);
   AddPlayer(doc, s, r.runs);
   AddFigures(doc, r.runs, figures, out.staging() / "figures");
   AddNotMade(doc);

@@ -636,6 +636,11 @@ RobotSpec ReadRobot(TableReader& reader) {
     reader.Fail(spec.format, "a file name has no control characters");
   }
   spec.path = std::filesystem::path(reader.file()).parent_path() / file;
+  if (!urdf && spec.path.extension() == ".urdf") {
+    reader.Fail("mjcf",
+                "names a .urdf file: give it as urdf = (MuJoCo's own reading of a URDF "
+                "drops its motors' efforts)");
+  }
   try {
     spec.chain = internal::ReadRobotFile(spec.format, spec.path);
   } catch (const std::exception& e) {
@@ -704,6 +709,14 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   if (auto v = reader.Number("output_dt")) o.output_dt = *v;
   if (auto v = reader.Number("rel_tol")) o.rel_tol = *v;
   if (auto v = reader.Number("abs_tol")) o.abs_tol = *v;
+  // Below about 1e-13 dopri5 cannot meet a relative tolerance in doubles: it takes its step
+  // bound's steps and never ends (the 2-link integrator's bounds are its own).
+  if (!(o.rel_tol >= 1e-13 && o.rel_tol <= 1e-1)) {
+    reader.Fail("rel_tol", fmt::format("must be in [1e-13, 0.1] (got {})", o.rel_tol));
+  }
+  if (!(o.abs_tol >= 1e-16 && o.abs_tol <= 1.0)) {
+    reader.Fail("abs_tol", fmt::format("must be in [1e-16, 1] (got {})", o.abs_tol));
+  }
   if (auto T = reader.Number("sample_time")) {
     o.sampling.emplace();
     o.sampling->sample_time = *T;

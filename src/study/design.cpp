@@ -112,6 +112,22 @@ const kinds::DesignInput& AnyArmInput() {
   return input;
 }
 
+// A configuration the motors cannot hold: G(at) beyond a joint's effort (the design is made, the
+// loop saturates there).
+void WarnBeyondEfforts(const model::SerialChain& chain, const linear::ArmLinearization& lin,
+                       std::vector<std::string>* warnings) {
+  for (size_t i = 0; i < chain.joints.size(); ++i) {
+    const std::optional<double> effort = chain.joints[i].limits.effort;
+    const double hold = lin.u0(static_cast<Eigen::Index>(i));
+    if (effort && std::abs(hold) > *effort) {
+      warnings->push_back(fmt::format(
+          "joint {} needs {:.4g} N m to hold `at`, beyond its effort {:.4g} N m: the motors "
+          "cannot hold it",
+          i + 1, hold, *effort));
+    }
+  }
+}
+
 template <typename Kind>
 bool DesignedOnAnyArm(const Kind& kind) {
   return std::holds_alternative<scenario::LqrSpec>(kind) ||
@@ -129,8 +145,10 @@ ControllerDesign DesignController(model::ChainDynamics& robot,
   d.name = spec.name;
   d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
   d.sample_time = spec.sample_time;
-  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); },
-                    spec.kind);
+  ControllerDesign out = std::visit(
+      [&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); }, spec.kind);
+  WarnBeyondEfforts(robot.chain(), out.linearization, &out.warnings);
+  return out;
 }
 
 ObserverDesign DesignObserver(model::ChainDynamics& robot, const scenario::ObserverSpec& spec) {

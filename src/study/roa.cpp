@@ -228,22 +228,10 @@ bool KeptCertificate(const sim::SimulationResult& r, const roa::Certificate& cer
   return v0 <= slack || V(r.t.size() - 1) < v0;
 }
 
-// Where a finished run ended, and when ||x - center|| last entered the radius.
 void Classify(const sim::SimulationResult& r, const Vector4d& center, double radius, RoaSample* s) {
-  if (!r.ok() || r.t.size() < 2) {
-    s->outcome = RoaOutcome::kDiverged;
-    return;
-  }
-  Eigen::Index last_outside = -1;
-  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    if ((r.x.row(k).transpose() - center).norm() > radius) last_outside = k;
-  }
-  if (last_outside + 1 >= r.t.size()) {
-    s->outcome = RoaOutcome::kNotConverged;
-    return;
-  }
-  s->outcome = RoaOutcome::kConverged;
-  s->time_to_converge = last_outside < 0 ? 0.0 : r.t(last_outside + 1);
+  const RunEnd end = ClassifyRun(r, center, radius);
+  s->outcome = end.outcome;
+  s->time_to_converge = end.time_to_converge;
 }
 
 // Stage 2: this rank's share of the samples simulated (their initial states already in
@@ -303,6 +291,16 @@ bool Runs(const ControllerDesign& c, const ObserverDesign* obs) {
 }
 
 }  // namespace
+
+RunEnd ClassifyRun(const sim::SimulationResult& r, const Eigen::VectorXd& center, double radius) {
+  if (!r.ok() || r.t.size() < 2) return {RoaOutcome::kDiverged, std::nullopt};
+  Eigen::Index last_outside = -1;
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    if ((r.x.row(k).transpose() - center).norm() > radius) last_outside = k;
+  }
+  if (last_outside + 1 >= r.t.size()) return {RoaOutcome::kNotConverged, std::nullopt};
+  return {RoaOutcome::kConverged, last_outside < 0 ? 0.0 : r.t(last_outside + 1)};
+}
 
 const char* ToString(RoaOutcome outcome) {
   switch (outcome) {

@@ -135,6 +135,7 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
     return;
   }
   run->target_is_final_sample = controller == nullptr;
+  run->robot = true;
   run->left_travel = LeftTravel(scenario.robot->chain, run->result);
   if (run->result.ok() && run->result.t.size() >= 2) {
     run->target = controller != nullptr ? controller->linearization.x0

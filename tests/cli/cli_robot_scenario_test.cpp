@@ -76,12 +76,41 @@ TEST(CliRobotScenarioTest, SimulateWritesTheNJointColumns) {
   }
 }
 
+TEST(CliRobotScenarioTest, RoaSamplesARobotsRegions) {
+  const fs::path out = fs::path(::testing::TempDir()) / "robot_roa";
+  fs::remove_all(out);
+  const auto r = testing::RunCliArgs({"--scenario", Shipped("planar3.toml"), "roa", "--json",
+                                      "--samples", "30", "--out", out.string()},
+                                     ::testing::TempDir());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out)["roa"];
+  ASSERT_EQ(j.size(), 2u);  // lqr and place: controllers only
+  for (const auto& [name, e] : j.items()) {
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(e["certified"].is_null());
+    EXPECT_NE(e["reason"].get<std::string>().find("2-link"), std::string::npos);
+    EXPECT_EQ(e["sampled"]["samples"], 30);
+    EXPECT_EQ(e["sampled"]["box"].size(), 6u);
+    EXPECT_LE(e["sampled"]["converged"].get<int>(), 30);
+  }
+  const std::string csv = testing::ReadText((out / "samples.csv").string());
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "entry,q1,q2,q3,dq1,dq2,dq3,outcome,time_to_converge");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--plant", "mujoco"},
+                                              {"--only", "lqr+luenberger"},
+                                              {"--samples", "0"}}) {
+    std::vector<std::string> args = {"--scenario", Shipped("planar3.toml"), "roa"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const auto refused = testing::RunCliArgs(args, ::testing::TempDir());
+    EXPECT_EQ(refused.exit_code, 2) << bad[0] << ": " << refused.err;
+  }
+}
+
 TEST(CliRobotScenarioTest, TwoLinkStudiesRefuseARobotWritingNothing) {
   const fs::path cwd = fs::path(::testing::TempDir()) / "robot_refusals";
   fs::remove_all(cwd);
   fs::create_directories(cwd);
-  for (const std::vector<std::string>& command : {std::vector<std::string>{"roa"},
-                                                  {"robustness"},
+  for (const std::vector<std::string>& command : {std::vector<std::string>{"robustness"},
                                                   {"sampling"},
                                                   {"validate"},
                                                   {"export", "--out", "c"},

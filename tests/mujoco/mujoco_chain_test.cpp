@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <tuple>
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/linear/chain_linearization.hpp"
@@ -231,6 +232,35 @@ TEST(MujocoChainTest, ModelsThatAreNotOneSerialArmAreRefused) {
   EXPECT_NE(refusal("broken.xml", "<mujoco><worldbody>").find("MuJoCo cannot load it"),
             std::string::npos);
   EXPECT_NE(refusal("missing.xml", "").find("MuJoCo"), std::string::npos);
+  // What armctl cannot model of an actuated joint: a one-sided motor, a servo, coupled joints.
+  const auto actuated = [](const char* actuators, const char* extra = "") {
+    return std::string(R"(<mujoco><worldbody><body name="b1"><joint name="j1" axis="1 0 0"/>)"
+                       R"(<inertial pos="0 0 0.1" mass="1" diaginertia="0.01 0.01 0.01"/>)"
+                       R"(<body name="b2" pos="0 0 0.3"><joint name="j2" axis="1 0 0"/>)"
+                       R"(<inertial pos="0 0 0.1" mass="1" diaginertia="0.01 0.01 0.01"/>)"
+                       R"(</body></body></worldbody><actuator>)") +
+           actuators + "</actuator>" + extra + "</mujoco>";
+  };
+  const char* motors = R"(<motor joint="j1" ctrllimited="true" ctrlrange="-5 5"/>)"
+                       R"(<motor joint="j2" ctrllimited="true" ctrlrange="-5 5"/>)";
+  EXPECT_EQ(refusal("fine.xml", actuated(motors)), "accepted");
+  for (const auto& [name, xml, expected] :
+       {std::tuple{"onesided.xml",
+                   actuated(R"(<motor joint="j1" ctrllimited="true" ctrlrange="5 40"/>)"
+                            R"(<motor joint="j2"/>)"),
+                   "ctrlrange [5, 40]: only symmetric ranges"},
+        std::tuple{"asym_force.xml",
+                   actuated(R"(<motor joint="j1" forcelimited="true" forcerange="-5 40"/>)"
+                            R"(<motor joint="j2"/>)"),
+                   "forcerange [-5, 40]"},
+        std::tuple{"servo.xml", actuated(R"(<motor joint="j1"/><position joint="j2" kp="50"/>)"),
+                   "the actuator of joint 'j2' is not a torque motor"},
+        std::tuple{"coupled.xml",
+                   actuated(motors, R"(<equality><joint joint1="j1" joint2="j2"/></equality>)"),
+                   "equality constraints"}}) {
+    const std::string why = refusal(name, xml);
+    EXPECT_NE(why.find(expected), std::string::npos) << name << ": " << why;
+  }
 }
 
 }  // namespace

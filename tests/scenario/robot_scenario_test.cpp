@@ -95,6 +95,9 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
       {RobotRun("plant = \"mujoco\"\n"), "simulation[1].sample_time: required: MuJoCo runs"},
       {RobotRun("[simulation.arm]\nm1 = 1\n"), "simulation[1].arm"},
       {RobotRun("t_end = -1\n"), "simulation[1].t_end"},
+      {RobotRun("rel_tol = 1e-300\n"), "simulation[1].rel_tol: must be in [1e-13, 0.1]"},
+      {RobotRun("abs_tol = 1e-300\n"), "simulation[1].abs_tol"},
+      {"[robot]\nmjcf = \"arms/planar3.urdf\"\n", "robot.mjcf: names a .urdf file"},
       {Planar3("[[observer]]\nname = \"o\"\ntype = \"place\"\nsample_time = 1e-3\n"
                "poles_z = [0.5, 0.5, 0.6, 0.6, 0.7, 0.7]\n"),
        "observer[1].sample_time: an observer on a [robot] is a continuous design"},

@@ -6,6 +6,7 @@
 // estimate against the true state.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "armctl/study/simulate.hpp"
 #include "support/random_chain.hpp"
 
@@ -293,6 +295,86 @@ output_dt = 0.01
   EXPECT_EQ(runs[0].left_travel->first, runs[1].left_travel->first);
   // No end stop in MuJoCo either: the same fall.
   EXPECT_LT((runs[0].result.x - runs[1].result.x).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+constexpr const char* kPlanar3Regions = R"(
+[[controller]]
+name = "lqr"
+type = "lqr"
+at = [0.1, -0.1, 0.05]
+Q = [100, 100, 100, 1, 1, 1]
+R = [1, 1, 1]
+
+[[controller]]
+name = "unstable"
+type = "place"
+poles = [1, 2, 3, 4, 5, 6]
+
+[[simulation]]
+name = "start"
+controller = "lqr"
+x0 = [0.6, -0.3, 0.2, 0, 0, 0]
+)";
+
+TEST(RobotScenario, SampledRegionsAreTheRunsFromTheirSamples) {
+  const scenario::Scenario s = RobotScenario("planar3.urdf", kPlanar3Regions);
+  const DesignSet designs = DesignAll(s);
+  RoaOptions o;
+  o.samples = 40;
+  o.seed = 7;
+  o.threads = 2;
+  const std::vector<RobotRegion> regions = SampleRobotRegions(s, o, designs);
+  ASSERT_EQ(regions.size(), 2u);
+  const RobotRegion& lqr = regions[0];
+  // The box: about the operating point, the start and half as far again, the floors.
+  EXPECT_LT((lqr.center.head(3) - Eigen::Vector3d(0.1, -0.1, 0.05)).norm(), 1e-15);
+  EXPECT_NEAR(lqr.box(0), 1.5 * 0.5, 1e-12);
+  EXPECT_EQ(lqr.box(1), 0.5);
+  EXPECT_EQ(lqr.box(3), 2.0);
+  for (const RobotRegionSample& sample : lqr.samples) {
+    EXPECT_TRUE(((sample.x0 - lqr.center).cwiseAbs().array() <= lqr.box.array() + 1e-12).all());
+  }
+  // An unstable placement brings nothing back; the LQR does, from states it was not designed at.
+  EXPECT_EQ(regions[1].converged, 0);
+  EXPECT_GT(lqr.converged, 0);
+  // One sample again, as a simulation of its own: the same end.
+  const RobotRegionSample& first = lqr.samples.front();
+  const std::string again = fmt::format(
+      "{}\n[[simulation]]\nname = \"again\"\ncontroller = \"lqr\"\nx0 = [{}]\nt_end = 3\n"
+      "output_dt = 0.01\n",
+      kPlanar3Regions, fmt::join(first.x0.data(), first.x0.data() + 6, ", "));
+  const scenario::Scenario s2 = RobotScenario("planar3.urdf", again);
+  const std::vector<SimulationRun> runs = RunSimulations(s2, DesignAll(s2), {"again"});
+  const RunEnd end = ClassifyRun(runs[0].result, lqr.center, o.converged_radius);
+  EXPECT_EQ(end.outcome, first.outcome);
+  // Seeded and independent of the threads.
+  o.threads = 1;
+  const std::vector<RobotRegion> serial = SampleRobotRegions(s, o, designs);
+  for (size_t k = 0; k < lqr.samples.size(); ++k) {
+    EXPECT_EQ(serial[0].samples[k].x0, lqr.samples[k].x0);
+    EXPECT_EQ(serial[0].samples[k].outcome, lqr.samples[k].outcome);
+  }
+  EXPECT_THROW(SampleRobotRegions(scenario::ThesisScenario(), o, designs), std::invalid_argument);
+  o.plant = scenario::PlantKind::kMujoco;
+  EXPECT_THROW(SampleRobotRegions(s, o, designs), std::invalid_argument);
+}
+
+TEST(RobotScenario, ADesignWhereTheMotorsCannotHoldTheArmSaysSo) {
+  const std::string tables = R"(gravity = [0, 0, -100]
+[[controller]]
+name = "lqr"
+type = "lqr"
+at = [1.5, 0, 0]
+Q = [100, 100, 100, 1, 1, 1]
+R = [1, 1, 1]
+)";
+  const scenario::Scenario s = RobotScenario("planar3.urdf", tables);
+  const ControllerDesign d = DesignController(s, s.controllers[0]);
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(std::any_of(d.warnings.begin(), d.warnings.end(), [](const std::string& w) {
+    return w.find("joint 1 needs") != std::string::npos &&
+           w.find("beyond its effort 120") != std::string::npos;
+  })) << fmt::format("{}", fmt::join(d.warnings, "; "));
 }
 
 TEST(RobotScenario, TheResolvedTomlReadsBackToTheSameStudy) {

@@ -9,6 +9,7 @@
 #include "armctl/study/design.hpp"
 #include "armctl/study/identification.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
@@ -49,6 +50,10 @@ nlohmann::json ToJson(const study::PeriodStudy& study);
 ///  certified, or null), "sampled": {"samples", "grid", "converged", "fraction", "seed", "t_end",
 ///  "plant", "box"}, "certified_violations", "certify_seconds", "sample_seconds"}.
 nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& options);
+
+/// A [robot]'s entry, in the same shape: "certified" and "riccati_level" null with the
+/// "reason", "sampled" with "grid" 0, "certified_violations" 0.
+nlohmann::json ToJson(const study::RobotRegion& r, const study::RoaOptions& options);
 
 /// The `armctl robustness --json` entries, keyed by simulation: {"samples", "succeeded",
 ///  "success_rate", "seed", "skipped" (null or why), "metrics": {"settling_time" | "iae" |

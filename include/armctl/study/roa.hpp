@@ -39,6 +39,16 @@ enum class RoaOutcome { kConverged, kNotConverged, kDiverged };
 /// "converged", "not converged", "diverged".
 const char* ToString(RoaOutcome outcome);
 
+/// Where a run ended: converged when ||x - center|| stays within `radius` from some output time
+/// to the end (that time), not converged when its last sample is outside, diverged when it did
+/// not finish.
+struct RunEnd {
+  RoaOutcome outcome = RoaOutcome::kDiverged;
+  std::optional<double> time_to_converge;  ///< s, when converged
+};
+RunEnd ClassifyRun(const sim::SimulationResult& result, const Eigen::VectorXd& center,
+                   double radius);
+
 struct RoaSample {
   model::Vector4d x0 = model::Vector4d::Zero();
   bool on_grid = false;

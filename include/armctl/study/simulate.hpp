@@ -41,6 +41,8 @@ struct SimulationRun {
   std::optional<sim::RunMetrics> metrics;             ///< when the run finished
   Eigen::VectorXd target = Eigen::VectorXd::Zero(4);  ///< the metrics' reference state (2n)
   bool target_is_final_sample = false;                ///< natural responses: lsiminfo's default
+  /// A [robot]'s run (its JSON adds "left_travel"; the 2-link arm's is as it was).
+  bool robot = false;
   /// A [robot]'s run: the first joint (1-based) found outside its travel [lower, upper] and
   /// the first output time it is (the plants model no end stops: the run goes on).
   std::optional<std::pair<int, double>> left_travel;

@@ -1,0 +1,55 @@
+#pragma once
+
+// Regions of attraction of a [robot]'s controllers (issue 37), measured by sampling: from how
+// far off its operating point does each controller bring the arm of n joints back? The certified
+// estimates of study/roa.hpp rest on the 2-link arm's exact TS embedding (an LQR's Riccati level
+// set included: its level is certified on that embedding), so on a robot there is none, and each
+// entry says so.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/roa.hpp"
+
+namespace armctl::study {
+
+struct RobotRegionSample {
+  Eigen::VectorXd x0;  ///< 2n: q then dq
+  RoaOutcome outcome = RoaOutcome::kDiverged;
+  std::optional<double> time_to_converge;  ///< s: when ||x - centre|| last entered the radius
+};
+
+/// One controller's measured region.
+struct RobotRegion {
+  std::string name;     ///< the controller's
+  Eigen::VectorXd center;  ///< 2n: its operating point [at; 0]
+  /// 2n half-widths of the box about `center` the samples are drawn from: 1.5 times the
+  /// largest offset of the scenario's starts of this controller, at least 0.5 rad and 2 rad/s;
+  /// the angles drawn are clipped to the joints' travel.
+  Eigen::VectorXd box;
+  std::vector<RobotRegionSample> samples;
+  int converged = 0;
+  std::string certified_reason;  ///< why no certified set is given
+  double sample_seconds = 0.0;
+};
+
+/// Samples options.samples initial states (seeded, uniform in each box) for every selected
+/// controller (options.only: controller names; empty: all), runs each options.t_end s on the
+/// nonlinear chain with the torque limits and controller period of the controller's first
+/// simulation (the file's efforts and a continuous loop without one), and counts those that end
+/// within options.converged_radius of the operating point. The grid of RoaOptions is the
+/// 2-link arm's (q1, q2) plane and is not used; options.plant must be nonlinear.
+/// @throws std::invalid_argument for a scenario without [robot], an unknown or failed
+/// controller in `only`, a pair "CONTROLLER+OBSERVER" (observers are not sampled yet), the
+/// MuJoCo plant, or options out of range.
+std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& scenario,
+                                            const RoaOptions& options, const DesignSet& designs);
+
+/// The samples as CSV: entry, q1..qn, dq1..dqn, outcome, time_to_converge (empty when none).
+std::string RobotRegionsCsv(const std::vector<RobotRegion>& regions);
+
+}  // namespace armctl::study
