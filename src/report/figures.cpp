@@ -96,6 +96,7 @@ namespace {
 template <typename Title>
 std::string Curves(const std::string& file, int first, int columns, Title title) {
   std::vector<std::string> clauses;
+  clauses.reserve(static_cast<size_t>(columns));
   for (int i = 0; i < columns; ++i) {
     clauses.push_back(fmt::format("{} u 1:{} w l lw 2 t {}", i == 0 ? "'" + file + "'" : "''",
                                   first + i, GnuplotString(title(i + 1))));

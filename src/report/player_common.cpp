@@ -26,6 +26,7 @@ nlohmann::json TimeOf(const Eigen::VectorXd& t, Eigen::Index stride) {
   }
   if (uniform) return {{"t0", t0}, {"dt", dt}, {"n", n}};
   std::vector<double> samples;
+  samples.reserve(kept.size());
   for (const Eigen::Index k : kept) samples.push_back(t(k));
   return {{"t", samples}};
 }

@@ -693,7 +693,7 @@ std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const R
 // continuous on the chain's own plants.
 void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec* spec) {
   const RobotSpec& robot = *scenario.robot;
-  const size_t states = static_cast<size_t>(2 * robot.dof());
+  const size_t states = 2 * static_cast<size_t>(robot.dof());
   for (const char* key :
        {"integrator", "dt", "max_step", "delay", "sensor", "velocity_limit", "rate_limit", "arm"}) {
     reader.Forbid(key, "a run on a [robot] yet (dopri5 or MuJoCo, exact sensors, torque limits)");
