@@ -106,8 +106,7 @@ Eigen::VectorXd Draw(const model::SerialChain& chain, const Eigen::VectorXd& cen
 
 // The sample's run: the first simulation's limits and period (or none), from x0, t_end long.
 scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const ControllerDesign& c,
-                                    const scenario::SimulationSpec* first,
-                                    const RoaOptions& o) {
+                                    const scenario::SimulationSpec* first, const RoaOptions& o) {
   scenario::SimulationSpec spec;
   if (first != nullptr) {
     spec.options.sampling = first->options.sampling;
@@ -147,7 +146,8 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
     r.certified_reason = kNoCertificate;
     std::mt19937_64 rng(o.seed);
     r.samples.resize(static_cast<size_t>(o.samples));
-    for (RobotRegionSample& sample : r.samples) sample.x0 = Draw(s.robot->chain, r.center, r.box, rng);
+    for (RobotRegionSample& sample : r.samples)
+      sample.x0 = Draw(s.robot->chain, r.center, r.box, rng);
     const scenario::SimulationSpec base = SampleSpec(s, *design, first, o);
     const auto plant = internal::BuildRobotPlant(s, base);  // the chain's own: nothing to share
     ParallelFor(r.samples.size(), o.threads, [&](size_t k) {
@@ -164,8 +164,7 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
     r.converged = static_cast<int>(std::count_if(
         r.samples.begin(), r.samples.end(),
         [](const RobotRegionSample& x) { return x.outcome == RoaOutcome::kConverged; }));
-    r.sample_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.sample_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     regions.push_back(std::move(r));
   }
   return regions;
@@ -181,9 +180,9 @@ std::string RobotRegionsCsv(const std::vector<RobotRegion>& regions) {
     for (const RobotRegionSample& sample : r.samples) {
       out += r.name;
       for (Eigen::Index i = 0; i < sample.x0.size(); ++i) out += fmt::format(",{}", sample.x0(i));
-      out += fmt::format(",{},{}\n", ToString(sample.outcome),
-                         sample.time_to_converge ? fmt::format("{}", *sample.time_to_converge)
-                                                 : std::string());
+      out += fmt::format(
+          ",{},{}\n", ToString(sample.outcome),
+          sample.time_to_converge ? fmt::format("{}", *sample.time_to_converge) : std::string());
     }
   }
   return out;

@@ -25,7 +25,7 @@ struct RobotRegionSample {
 
 /// One controller's measured region.
 struct RobotRegion {
-  std::string name;     ///< the controller's
+  std::string name;        ///< the controller's
   Eigen::VectorXd center;  ///< 2n: its operating point [at; 0]
   /// 2n half-widths of the box about `center` the samples are drawn from: 1.5 times the
   /// largest offset of the scenario's starts of this controller, at least 0.5 rad and 2 rad/s;
