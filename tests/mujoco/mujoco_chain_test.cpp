@@ -112,8 +112,8 @@ constexpr const char* kMjcfArm = R"(<mujoco model="mjcf arm">
   </worldbody>
   <actuator>
     <motor joint="j1" ctrllimited="true" ctrlrange="-1 1" gear="50"/>
-    <motor joint="j2" forcelimited="true" forcerange="-0.3 0.2" gear="100"/>
-    <position joint="j3" ctrllimited="true" ctrlrange="-0.5 0.5" kp="10"/>
+    <motor joint="j2" forcelimited="true" forcerange="-0.3 0.3" gear="100"/>
+    <motor joint="j3"/>
   </actuator>
 </mujoco>
 )";
@@ -133,13 +133,12 @@ TEST(MujocoChainTest, AnMjcfArmIsReadIntoTheChainMujocoSimulates) {
   EXPECT_EQ(chain.joints[2].type, model::JointType::kPrismatic);
   EXPECT_EQ(chain.joints[0].limits.effort, 50.0);
   EXPECT_EQ(chain.joints[1].limits.effort, 30.0);
-  EXPECT_FALSE(chain.joints[2].limits.effort.has_value());  // a servo: its range is positions
+  EXPECT_FALSE(chain.joints[2].limits.effort.has_value());  // a motor without a range
   EXPECT_EQ(chain.joints[0].limits.lower, -2.0);
   EXPECT_EQ(chain.joints[0].damping, 0.4);
   ExpectAgreement(chain, mujoco, 300);
   // With damping, MuJoCo's forward dynamics.
   model::ChainDynamics dyn(chain);
-  // q3 = 0: the servo on j3 (ctrl 0) pushes with kp (ctrl - q3).
   const Eigen::VectorXd q = Eigen::Vector3d(0.3, -0.7, 0.0), qd = Eigen::Vector3d(1, -2, 0.5),
                         tau = Eigen::Vector3d(5, -2, 1);
   Eigen::VectorXd qdd, qdd_mj;

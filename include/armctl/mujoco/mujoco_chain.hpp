@@ -14,7 +14,10 @@
 // gain and gear) its effort; gravity is the
 // model's. Refused, naming the body or joint and the reason: a branched tree, a ball or free
 // joint, a body with more than one joint, a joint reference (qpos0) other than 0, armature or
-// a joint spring (not modelled), and a joint without a motor when the model has motors.
+// a joint spring (not modelled), a joint without a motor when the model has motors, an
+// actuator that is not a plain torque motor (a servo, a bias or actuator dynamics), a force or
+// control range that is not symmetric (armctl's motors are |u| <= effort), and equality
+// constraints (coupled joints).
 
 #include <Eigen/Core>
 #include <filesystem>
