@@ -63,7 +63,8 @@ void AddArm(Document& doc, const scenario::Scenario& s) {
   doc.Paragraph(fmt::format(
       "{}: a serial arm of {} joints read from {} ({}), {:.4g} kg moving, gravity {} m/s^2. Its "
       "motors are the file's efforts: every run's torque limit unless the run gives its own. The "
-      "designs are made on its 2n-state linearisation about their `at`, held there by the "
+      "designs are made on its 2n-state linearisation about their configuration (at), held there "
+      "by the "
       "gravity torque G(at) (an equilibrium for any configuration); the runs integrate its "
       "dynamics by the recursive Newton-Euler and composite-rigid-body algorithms (nonlinear), "
       "the linearisation (linear), or run in MuJoCo on the same arm written as MJCF.",
@@ -207,7 +208,8 @@ void AddRegions(Document& doc, const RobotResults& r) {
       "From how far off its operating point each controller brings the arm back: {} initial "
       "states drawn uniformly (seed {}) from a box about it, each run {:g} s on the nonlinear "
       "chain under the limits of the controller's first run; converged: within {:g} of the "
-      "operating point at the end (rad and rad/s together). {}. armctl roa samples more.",
+      "operating point at the end (rad and rad/s together). Certified sets: none ({}). armctl "
+      "roa samples more.",
       r.region_options.samples, r.region_options.seed, r.region_options.t_end,
       r.region_options.converged_radius, r.regions.front().certified_reason));
   std::vector<std::vector<std::string>> rows;

@@ -120,10 +120,11 @@ void WarnBeyondEfforts(const model::SerialChain& chain, const linear::ArmLineari
     const std::optional<double> effort = chain.joints[i].limits.effort;
     const double hold = lin.u0(static_cast<Eigen::Index>(i));
     if (effort && std::abs(hold) > *effort) {
-      warnings->push_back(fmt::format(
-          "joint {} needs {:.4g} N m to hold `at`, beyond its effort {:.4g} N m: the motors "
-          "cannot hold it",
-          i + 1, hold, *effort));
+      warnings->push_back(
+          fmt::format("joint {} needs {:.4g} N m to hold the design's configuration, beyond its "
+                      "effort {:.4g} N m: the motors "
+                      "cannot hold it",
+                      i + 1, hold, *effort));
     }
   }
 }

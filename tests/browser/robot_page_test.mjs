@@ -77,6 +77,8 @@ try {
   check(widths.page <= widths.window,
         `at 1024 px the page scrolls sideways (${widths.page} px wide in ${widths.window})`);
   check(await page.locator('#chain-player').count() === 1, 'no element with id="chain-player"');
+  const bodyText = await page.locator('body').innerText();
+  check(!/`/.test(bodyText), 'a Markdown backtick in the page text');
   const panels = await page.locator('#chain-player figure.chain-panel').count();
   check(panels >= 1, 'no run is animated');
   const links = await page.locator('#chain-player figure.chain-panel').first().locator('line.link').count();
