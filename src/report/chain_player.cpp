@@ -245,44 +245,6 @@ constexpr const char* kChainPlayerScript = R"JS(
     redrawView();
   }
   var list = root.querySelector('.chain-runs div');
-  data.runs.forEach(function (run, i) {
-    var label = document.createElement('label');
-    var box = document.createElement('input');
-    box.type = 'checkbox';
-    box.value = i;
-    box.checked = run.selected;
-    box.addEventListener('change', rebuild);
-    label.appendChild(box);
-    label.style.display = 'block';
-    label.title = run.label;
-    label.appendChild(document.createTextNode(' ' + run.name));
-    list.appendChild(label);
-  });
-  var playing = false, last = null;
-  function frame(now) {
-    if (!playing) return;
-    if (last !== null) {
-      var t = Math.min(+slider.max, +slider.value + (now - last) / 1000 * +speed.value);
-      slider.value = t;
-      draw(t);
-      if (t >= +slider.max) setPlaying(false);
-    }
-    last = now;
-    if (playing) requestAnimationFrame(frame);
-  }
-  function setPlaying(on) {
-    playing = on;
-    last = null;
-    playButton.textContent = on ? 'pause' : 'play';
-    if (on) {
-      if (+slider.value >= +slider.max) slider.value = 0;
-      requestAnimationFrame(frame);
-    }
-  }
-  playButton.addEventListener('click', function () { setPlaying(!playing); });
-  slider.addEventListener('input', function () { draw(+slider.value); });
-  rebuild();
-})();
 )JS";
 
 }  // namespace
@@ -305,9 +267,10 @@ std::string ChainPlayerHtml(const model::SerialChain& chain, const std::vector<P
       "<div style=\"columns:3\"></div></details>\n"
       "<div id=\"chain-panels\" style=\"display:flex;flex-wrap:wrap;gap:8px\"></div>\n"
       "<script type=\"application/json\" id=\"chain-data\">{}</script>\n"
-      "<script>{}</script>\n</div>",
+      "<script>{}{}</script>\n</div>",
       internal::PlayerControlsHtml("chain"), runs.size(),
-      internal::ScriptSafe(ChainDataOf(chain, runs).dump()), kChainPlayerScript);
+      internal::ScriptSafe(ChainDataOf(chain, runs).dump()), kChainPlayerScript,
+      internal::PlayerControlsScript());
 }
 
 }  // namespace armctl::report

@@ -43,6 +43,48 @@ std::string ScriptSafe(const std::string& json) {
   return out;
 }
 
+const char* PlayerControlsScript() {
+  return R"JS(  data.runs.forEach(function (run, i) {
+    var label = document.createElement('label');
+    var box = document.createElement('input');
+    box.type = 'checkbox';
+    box.value = i;
+    box.checked = run.selected;
+    box.addEventListener('change', rebuild);
+    label.appendChild(box);
+    label.style.display = 'block';
+    label.title = run.label;
+    label.appendChild(document.createTextNode(' ' + run.name));
+    list.appendChild(label);
+  });
+  var playing = false, last = null;
+  function frame(now) {
+    if (!playing) return;
+    if (last !== null) {
+      var t = Math.min(+slider.max, +slider.value + (now - last) / 1000 * +speed.value);
+      slider.value = t;
+      draw(t);
+      if (t >= +slider.max) setPlaying(false);
+    }
+    last = now;
+    if (playing) requestAnimationFrame(frame);
+  }
+  function setPlaying(on) {
+    playing = on;
+    last = null;
+    playButton.textContent = on ? 'pause' : 'play';
+    if (on) {
+      if (+slider.value >= +slider.max) slider.value = 0;
+      requestAnimationFrame(frame);
+    }
+  }
+  playButton.addEventListener('click', function () { setPlaying(!playing); });
+  slider.addEventListener('input', function () { draw(+slider.value); });
+  rebuild();
+})();
+)JS";
+}
+
 std::string PlayerControlsHtml(const std::string& prefix) {
   return fmt::format(
       "<div class=\"{0}-controls\" hidden><button id=\"{0}-play\" type=\"button\">play</button> "

@@ -27,4 +27,11 @@ std::string ScriptSafe(const std::string& json);
 /// them, with ids PREFIX-play, PREFIX-speed, PREFIX-time and PREFIX-time-text.
 std::string PlayerControlsHtml(const std::string& prefix);
 
+/// The end of both players' scripts: the run list's check boxes (in the element `list`, one
+/// per data.runs entry, each calling rebuild() when changed), play/pause at `speed` driving
+/// `slider` and draw(t), the slider's input, the first rebuild(), and the closing of the
+/// script's function. The script before it defines data, list, slider, speed, playButton,
+/// draw and rebuild.
+const char* PlayerControlsScript();
+
 }  // namespace armctl::report::internal

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <optional>
+#include <type_traits>
 
 #include "armctl/cluster/cluster.hpp"
 #include "armctl/demand.hpp"
@@ -137,32 +138,33 @@ bool DesignedOnAnyArm(const Kind& kind) {
 
 }  // namespace
 
-ControllerDesign DesignController(model::ChainDynamics& robot,
-                                  const scenario::ControllerSpec& spec) {
-  ARMCTL_DEMAND(
-      DesignedOnAnyArm(spec.kind),
-      fmt::format("controller '{}': a {} is not designed on a robot", spec.name, spec.type()));
-  ControllerDesign d;
+namespace {
+
+// A design of either role on a robot's linearisation about spec.at, by its kind.
+template <typename Design, typename Spec>
+Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* role) {
+  ARMCTL_DEMAND(DesignedOnAnyArm(spec.kind), fmt::format("{} '{}': a {} is not designed on a robot",
+                                                         role, spec.name, spec.type()));
+  Design d;
   d.name = spec.name;
   d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
   d.sample_time = spec.sample_time;
-  ControllerDesign out = std::visit(
-      [&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); }, spec.kind);
+  if constexpr (std::is_same_v<Design, ObserverDesign>) d.form = spec.form;
+  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); },
+                    spec.kind);
+}
+
+}  // namespace
+
+ControllerDesign DesignController(model::ChainDynamics& robot,
+                                  const scenario::ControllerSpec& spec) {
+  ControllerDesign out = DesignOnRobot<ControllerDesign>(robot, spec, "controller");
   WarnBeyondEfforts(robot.chain(), out.linearization, &out.warnings);
   return out;
 }
 
 ObserverDesign DesignObserver(model::ChainDynamics& robot, const scenario::ObserverSpec& spec) {
-  ARMCTL_DEMAND(
-      DesignedOnAnyArm(spec.kind),
-      fmt::format("observer '{}': a {} is not designed on a robot", spec.name, spec.type()));
-  ObserverDesign d;
-  d.name = spec.name;
-  d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
-  d.sample_time = spec.sample_time;
-  d.form = spec.form;
-  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); },
-                    spec.kind);
+  return DesignOnRobot<ObserverDesign>(robot, spec, "observer");
 }
 
 ControllerDesign DesignController(const scenario::Scenario& scenario,
