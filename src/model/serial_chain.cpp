@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 
@@ -156,6 +157,9 @@ std::string ChainProblem(const SerialChain& chain) {
   if (!chain.gravity.allFinite() || chain.gravity.norm() > 1e3) {
     return "gravity is not finite within 1e3 m/s^2";
   }
+  if (chain.tip && !(chain.tip->allFinite() && chain.tip->norm() <= 1e3)) {
+    return "the tip is not finite within 1e3 m of the last joint";
+  }
   for (const ChainJoint& j : chain.joints) {
     if (std::string why = PlacementProblem(j); !why.empty()) {
       return fmt::format("joint '{}': {}", j.name, why);
@@ -188,6 +192,20 @@ LinkInertia MovedInertia(const LinkInertia& l, const Eigen::Matrix3d& R, const E
   return {l.mass, R * l.com + p, R * l.inertia * R.transpose()};
 }
 
+Eigen::Vector3d TipPoint(const SerialChain& chain) {
+  ARMCTL_DEMAND(!chain.joints.empty(), "a chain with a last link");
+  return chain.tip.value_or(chain.joints.back().inertia.com);
+}
+
+SerialChain WithPayload(const SerialChain& chain, double mass) {
+  ARMCTL_DEMAND(std::isfinite(mass) && mass >= 0.0, "a payload of a finite, non-negative mass");
+  if (mass == 0.0) return chain;
+  SerialChain out = chain;
+  LinkInertia& last = out.joints.back().inertia;
+  last = CombinedInertia(last, LinkInertia{mass, TipPoint(chain), Eigen::Matrix3d::Zero()});
+  return out;
+}
+
 SerialChain ThesisChain(const ArmParameters& p) {
   SerialChain chain;
   chain.gravity = Eigen::Vector3d(0.0, -p.g, 0.0);
@@ -205,6 +223,7 @@ SerialChain ThesisChain(const ArmParameters& p) {
   };
   chain.joints.push_back(joint("joint1", 0.0, p.m1, p.lc1, p.I1, p.d1));
   chain.joints.push_back(joint("joint2", p.l1, p.m2, p.lc2, p.I2, p.d2));
+  chain.tip = Eigen::Vector3d(0.0, p.l2, 0.0);
   return chain;
 }
 

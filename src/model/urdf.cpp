@@ -161,13 +161,33 @@ std::set<const urdf::Link*> LinksAboveMovingJoints(const urdf::ModelInterface& m
   return marked;
 }
 
-// The links of a subtree held by fixed joints only, with their poses in the subtree's frame.
+// The farthest frame fixed to a body: the deepest below it, of two as deep the farther away.
+struct FarthestFrame {
+  int depth = 0;  ///< fixed joints from the body; 0: none yet
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+
+  void Offer(int at_depth, const Eigen::Vector3d& p) {
+    if (at_depth > depth || (at_depth == depth && p.norm() > origin.norm())) {
+      depth = at_depth;
+      origin = p;
+    }
+  }
+};
+
+// The links of a subtree held by fixed joints only, with their poses in the subtree's frame:
+// their mass properties join the body, their frames are offered as its farthest.
 void AddFixedSubtree(const urdf::Link& top, const Pose& top_pose, std::string_view source,
-                     std::optional<LinkInertia>& body) {
-  std::vector<std::pair<const urdf::Link*, Pose>> pending{{&top, top_pose}};
+                     std::optional<LinkInertia>& body, FarthestFrame& farthest) {
+  struct Pending {
+    const urdf::Link* link;
+    Pose pose;
+    int depth;
+  };
+  std::vector<Pending> pending{{&top, top_pose, 1}};
   while (!pending.empty()) {
-    auto [l, pose] = pending.back();
+    auto [l, pose, depth] = pending.back();
     pending.pop_back();
+    farthest.Offer(depth, pose.p);
     if (l->inertial) {
       const LinkInertia part =
           Moved(FromInertial(*l->inertial, source, "link '" + l->name + "'"), pose);
@@ -177,7 +197,7 @@ void AddFixedSubtree(const urdf::Link& top, const Pose& top_pose, std::string_vi
       const Pose joint_pose = pose.Then(
           FromUrdf(j->parent_to_joint_origin_transform, source, "joint '" + j->name + "'"));
       for (const auto& c : l->child_links) {
-        if (c->name == j->child_link_name) pending.emplace_back(c.get(), joint_pose);
+        if (c->name == j->child_link_name) pending.push_back({c.get(), joint_pose, depth + 1});
       }
     }
   }
@@ -307,7 +327,8 @@ SerialChain Walk(const urdf::ModelInterface& model, std::string_view source) {
   const urdf::Link* link = model.getRoot().get();
   Pose offset;  // the current link's frame in the current body's frame
   std::optional<LinkInertia> body;
-  bool base = true;  // the current body is the fixed base
+  FarthestFrame farthest;  // of the current body
+  bool base = true;        // the current body is the fixed base
   const auto close_body = [&] {
     if (!base) chain.joints.back().inertia = *body;
   };
@@ -320,7 +341,7 @@ SerialChain Walk(const urdf::ModelInterface& model, std::string_view source) {
         if (!base) {
           const Pose pose = offset.Then(
               FromUrdf(j->parent_to_joint_origin_transform, source, "joint '" + j->name + "'"));
-          AddFixedSubtree(child, pose, source, body);
+          AddFixedSubtree(child, pose, source, body, farthest);
         }
         continue;
       }
@@ -356,6 +377,7 @@ SerialChain Walk(const urdf::ModelInterface& model, std::string_view source) {
                                  child.name, next->name));
     }
     body = FromInertial(*child.inertial, source, "link '" + child.name + "'");
+    farthest = {};
     chain.joints.push_back(joint);
     base = false;
     offset = Pose{};
@@ -363,6 +385,7 @@ SerialChain Walk(const urdf::ModelInterface& model, std::string_view source) {
   }
   close_body();
   if (chain.joints.empty()) Refuse(source, "no moving joint: the robot has nothing to control");
+  if (farthest.depth > 0) chain.tip = farthest.origin;
   return chain;
 }
 

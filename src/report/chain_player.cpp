@@ -13,8 +13,8 @@ namespace armctl::report {
 
 namespace {
 
-// The points drawn at q: the base's origin, each joint frame's origin, and the last link's
-// centre of mass (the arm has no frame beyond its last joint).
+// The points drawn at q: the base's origin, each joint frame's origin, and the arm's end
+// (model::TipPoint: the file's last fixed frame, else the last link's centre of mass).
 std::vector<double> PointsAt(model::ChainDynamics& dynamics, const Eigen::VectorXd& q) {
   const model::ChainPoses poses = dynamics.ForwardKinematics(q);
   const model::SerialChain& chain = dynamics.chain();
@@ -23,7 +23,7 @@ std::vector<double> PointsAt(model::ChainDynamics& dynamics, const Eigen::Vector
     for (int i = 0; i < 3; ++i) out.push_back(internal::Rounded(p(i), 1e6));
   };
   for (const Eigen::Vector3d& origin : poses.origin) add(origin);
-  add(poses.origin.back() + poses.rotation.back() * chain.joints.back().inertia.com);
+  add(poses.origin.back() + poses.rotation.back() * model::TipPoint(chain));
   return out;
 }
 

@@ -73,6 +73,10 @@ struct SerialChain {
   std::string name;  ///< the robot's, e.g. from URDF <robot name>
   std::vector<ChainJoint> joints;
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< m/s^2, in the base frame
+  /// The end of the arm, in the last link's (the last joint's) frame: the origin of the farthest
+  /// frame fixed to that link (URDF: the deepest link below it held by fixed joints, such as a
+  /// flange or a tool; the thesis arm: link 2's tip), or nullopt where the file gives none.
+  std::optional<Eigen::Vector3d> tip;
 
   int dof() const { return static_cast<int>(joints.size()); }
 };
@@ -102,9 +106,19 @@ std::string PrintableText(std::string_view text, size_t longest);
 /// PrintableText(message, 400): one line, for a refusal.
 std::string OneLineMessage(std::string_view message);
 
+/// The end of the arm in the last link's frame: `tip`, or the last link's centre of mass where
+/// the file gives no frame beyond the last joint. Precondition: dof() >= 1.
+Eigen::Vector3d TipPoint(const SerialChain& chain);
+
+/// The chain carrying a point mass of `mass` kg at TipPoint (a payload): the last link's mass
+/// properties become those of link and payload together (CombinedInertia). `mass` = 0 returns
+/// `chain` unchanged. Preconditions: dof() >= 1, mass >= 0 and finite.
+SerialChain WithPayload(const SerialChain& chain, double mass);
+
 /// The thesis arm (model/arm_dynamics.hpp's conventions) as a chain: the plane of motion is the
 /// base's (x, y) with gravity along -y, both joints about z, each link along its +y, so that
-/// q = 0 is upright and a positive angle is counter-clockwise.
+/// q = 0 is upright and a positive angle is counter-clockwise; its tip is link 2's end (l2 along
+/// it), where model::WithPayload puts a payload.
 SerialChain ThesisChain(const ArmParameters& p);
 
 /// tau = M(q) qdd + C(q, qd) qd + D qd + G(q), by the recursive Newton-Euler algorithm, N m
