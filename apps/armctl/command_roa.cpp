@@ -47,12 +47,17 @@ std::string EntryText(const study::RoaEntry& e) {
                          : "");
 }
 
-// A [robot]'s regions: sampled only (study/robot_regions.hpp), in one process.
-int RunRobotRoa(const scenario::Scenario& s, const study::RoaOptions& o, const RoaArgs& args) {
+// A [robot]'s regions: sampled only (study/robot_regions.hpp), the runs shared over the ranks.
+int RunRobotRoa(const cluster::Cluster& cluster, const scenario::Scenario& s,
+                const study::RoaOptions& o, const RoaArgs& args) {
+  // The output folder is checked (and staged) before any work, by the rank that writes it.
   std::optional<io::OutputFolder> folder;
-  if (!args.out.empty()) folder.emplace(args.out, "roa");
-  const study::DesignSet designs = study::DesignAll(s);
-  const std::vector<study::RobotRegion> regions = study::SampleRobotRegions(s, o, designs);
+  OnRoot(cluster, [&] {
+    if (!args.out.empty()) folder.emplace(args.out, "roa");
+  });
+  const study::DesignSet designs = study::DesignAll(s, cluster);
+  const std::vector<study::RobotRegion> regions = study::SampleRobotRegions(s, o, designs, cluster);
+  if (!cluster.root()) return kOk;  // rank 0 holds every region and writes them
   if (args.json) {
     nlohmann::json out = {{"roa", nlohmann::json::object()}};
     for (const auto& r : regions) out["roa"][r.name] = report::ToJson(r, o);
@@ -98,13 +103,7 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     throw std::invalid_argument(
         fmt::format("--plant: \"nonlinear\" or \"mujoco\" (got \"{}\")", args.plant));
   }
-  if (s.robot) {
-    if (cluster.size() > 1) {
-      throw std::invalid_argument(
-          "armctl roa: a [robot]'s regions run in one process (no MPI yet)");
-    }
-    return RunRobotRoa(s, o, args);
-  }
+  if (s.robot) return RunRobotRoa(cluster, s, o, args);
   // The output folder is checked (and staged) before any work, by the rank that writes it.
   std::optional<io::OutputFolder> folder;
   OnRoot(cluster, [&] {

@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "armctl/cluster/archive.hpp"
 #include "armctl/study/simulate.hpp"
 #include "robot_runs.hpp"
 
@@ -134,7 +135,8 @@ scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const Controlle
 }  // namespace
 
 std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const RoaOptions& o,
-                                            const DesignSet& designs) {
+                                            const DesignSet& designs,
+                                            const cluster::Cluster& cluster) {
   RequireOptions(s, o);
   std::vector<RobotRegion> regions;
   for (const auto& [design, first] : Selected(s, o, designs)) {
@@ -150,16 +152,25 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
       sample.x0 = Draw(s.robot->chain, r.center, r.box, rng);
     const scenario::SimulationSpec base = SampleSpec(s, *design, first, o);
     const auto plant = internal::BuildRobotPlant(s, base);  // the chain's own: nothing to share
-    ParallelFor(r.samples.size(), o.threads, [&](size_t k) {
-      scenario::SimulationSpec spec = base;
-      spec.x0 = r.samples[k].x0;
-      SimulationRun run;
-      run.spec = &spec;
-      internal::RobotPlant& own = *plant;
-      internal::RunOnRobot(s, designs, own, &run);
-      const RunEnd end = ClassifyRun(run.result, r.center, o.converged_radius);
-      r.samples[k].outcome = end.outcome;
-      r.samples[k].time_to_converge = end.time_to_converge;
+    const std::vector<size_t> mine = cluster::JobsOf(r.samples.size(), cluster);
+    cluster::Phase(cluster, [&] {
+      ParallelFor(mine.size(), o.threads, [&](size_t j) {
+        const size_t k = mine[j];
+        scenario::SimulationSpec spec = base;
+        spec.x0 = r.samples[k].x0;
+        SimulationRun run;
+        run.spec = &spec;
+        internal::RobotPlant& own = *plant;
+        internal::RunOnRobot(designs, own, &run);
+        const RunEnd end = ClassifyRun(run.result, r.center, o.converged_radius);
+        r.samples[k].outcome = end.outcome;
+        r.samples[k].time_to_converge = end.time_to_converge;
+      });
+    });
+    cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
+      for (const size_t k : cluster::JobsOf(r.samples.size(), rank, cluster.size())) {
+        archive(r.samples[k].outcome, r.samples[k].time_to_converge);
+      }
     });
     r.converged = static_cast<int>(std::count_if(
         r.samples.begin(), r.samples.end(),

@@ -1,6 +1,7 @@
 // armctl robustness, roa and sweep under `mpirun -np 2` (loopback only) against the same
-// commands as one process: JSON and CSV outputs equal byte for byte apart from the wall times;
-// a rank killed mid-run ends the job with no output folder; bad input reported once.
+// commands as one process, on the 2-link arm and on a [robot]: JSON and CSV outputs equal byte for
+// byte apart from the wall times; a rank killed mid-run ends the job with no output folder; bad
+// input reported once.
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -95,6 +96,24 @@ TEST_F(CliMpiTest, RegionsOverTwoRanksEqualOneProcess) {
       {"--scenario", "s.toml", "roa", "--samples", "60", "--grid", "4", "--json", "--out", "out"});
   // The three controllers and the pair, each with its 76 samples.
   EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 4 * 76);
+}
+
+TEST_F(CliMpiTest, ARobotsStudiesOverTwoRanksEqualOneProcess) {
+  // scenarios/planar3.toml with its arm beside it: every rank reads the URDF (and MuJoCo's
+  // runs, the MJCF written from it) from the scenario's folder.
+  const fs::path shipped = fs::path(testing::SourceDir()) / "scenarios";
+  for (const fs::path& d : {alone_, ranks_}) {
+    fs::create_directories(d / "arms");
+    fs::copy_file(shipped / "planar3.toml", d / "robot.toml");
+    fs::copy_file(shipped / "arms" / "planar3.urdf", d / "arms" / "planar3.urdf");
+  }
+  ExpectSameOutputs({"--scenario", "robot.toml", "robustness", "--search-runs", "10", "--samples",
+                     "9", "--json", "--out", "out"});
+  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 6 * 9);
+  fs::remove_all(alone_ / "out");
+  fs::remove_all(ranks_ / "out");
+  ExpectSameOutputs(
+      {"--scenario", "robot.toml", "roa", "--samples", "30", "--json", "--out", "out"});
 }
 
 TEST_F(CliMpiTest, SweepOverTwoRanksEqualsOneProcess) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/cluster/cluster.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
@@ -45,9 +46,12 @@ struct RobotRegion {
 /// 2-link arm's (q1, q2) plane and is not used; options.plant must be nonlinear.
 /// @throws std::invalid_argument for a scenario without [robot], an unknown or failed
 /// controller in `only`, a pair "CONTROLLER+OBSERVER" (observers are not sampled yet), the
-/// MuJoCo plant, or options out of range.
-std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& scenario,
-                                            const RoaOptions& options, const DesignSet& designs);
+/// MuJoCo plant, or options out of range. With a cluster of several ranks (every rank calls it
+/// with the same arguments) the runs are shared over the ranks and rank 0 returns every region,
+/// bit-identical to the one-process one (timings aside); the other ranks only their share.
+std::vector<RobotRegion> SampleRobotRegions(
+    const scenario::Scenario& scenario, const RoaOptions& options, const DesignSet& designs,
+    const cluster::Cluster& cluster = cluster::LocalCluster());
 
 /// The samples as CSV: entry, q1..qn, dq1..dqn, outcome, time_to_converge (empty when none).
 std::string RobotRegionsCsv(const std::vector<RobotRegion>& regions);
