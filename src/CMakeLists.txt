@@ -143,6 +143,7 @@ armctl_module(codegen
 armctl_module(report
   SOURCES report/arm_player.cpp report/brief_report.cpp report/chain_player.cpp
           report/comparison_section.cpp report/player_common.cpp report/robot_report.cpp
+          report/study_sections.cpp
           report/document.cpp
           report/figures.cpp report/json_export.cpp report/reproduce.cpp
           report/recommendation.cpp report/thesis_comparison.cpp report/verdict.cpp

@@ -50,7 +50,7 @@ std::string EntryText(const study::RobustnessEntry& e) {
 
 int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
   const cluster::Cluster& cluster = ClusterOf(global);
-  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl robustness");
+  const scenario::Scenario s = LoadSelectedScenario(global);
   study::RobustnessOptions o;
   o.only = args.only;
   o.samples = args.samples;

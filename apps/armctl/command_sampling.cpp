@@ -18,7 +18,8 @@ struct SamplingArgs {
   bool json = false;
 };
 
-std::string EntryText(const study::SamplingEntry& e) {
+// `robot`: the scenario's arm is a [robot], whose observers run in continuous loops only.
+std::string EntryText(const study::SamplingEntry& e, bool robot) {
   if (e.skipped) return fmt::format("{:<18} not analysed: {}\n", e.name, *e.skipped);
   const auto& a = *e.analysis;
   if (e.design_sample_time) {
@@ -34,7 +35,9 @@ std::string EntryText(const study::SamplingEntry& e) {
           ? fmt::format(">= {:.4g} s (stable over the scan)", *a.max_stable_sample_time)
           : fmt::format("{:.6g} s", *a.max_stable_sample_time);
   const std::string degraded =
-      !e.simulation                 ? std::string("no simulation runs it")
+      !e.simulation && robot && e.observer
+          ? std::string("not simulated (a robot's observer runs in a continuous loop only)")
+      : !e.simulation               ? std::string("no simulation runs it")
       : !e.continuous_settling_time ? fmt::format("{}: does not settle continuously", *e.simulation)
       : e.degraded_10pct_sample_time
           ? fmt::format("{:.4g} s on {}", *e.degraded_10pct_sample_time, *e.simulation)
@@ -43,7 +46,7 @@ std::string EntryText(const study::SamplingEntry& e) {
 }
 
 int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {
-  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl sampling");
+  const scenario::Scenario s = LoadSelectedScenario(global);
   study::DesignSet designs;
   const std::vector<study::SamplingEntry> entries =
       study::AnalyseSampling(s, {args.only, args.delay, 0}, &designs);
@@ -59,7 +62,7 @@ int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {
       "largest stable sample period T* of each sampled linearised loop{}, and the period at "
       "which the settling time on the nonlinear arm is 10 % longer\n",
       args.delay ? fmt::format(" (torques {} s after their sample)", *args.delay) : "");
-  for (const auto& e : entries) text += EntryText(e);
+  for (const auto& e : entries) text += EntryText(e, s.robot.has_value());
   fmt::print("{}", text);
   return kOk;
 }

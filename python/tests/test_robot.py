@@ -189,7 +189,7 @@ def test_the_cli_gives_the_same_numbers():
 def test_a_robot_scenario_designs_and_runs_as_the_cli():
     """scenarios/panda.toml through Python: K of 7 rows and 14 columns, the same as `armctl
     design --json`; its runs with x of 14 columns, the linear gain's law u = u0 - K (x - x0) at
-    the first sample; the 2-link arm's studies refuse it."""
+    the first sample; its regions, robustness and sample periods as the CLI's."""
     import json
     import subprocess
     from test_scenario import CLI
@@ -214,5 +214,18 @@ def test_a_robot_scenario_designs_and_runs_as_the_cli():
     regions = armctl.roa(scenario, samples=20, only="lqr")
     assert regions["lqr"]["certified"] is None and "2-link" in regions["lqr"]["reason"]
     assert regions["lqr"]["sampled"]["samples"] == 20 and len(regions["lqr"]["center"]) == 14
-    with pytest.raises(ValueError, match="2-link"):
-        armctl.robustness(scenario)
+    ours = armctl.robustness(scenario, only="lqr_nonlinear", samples=3, search_runs=0)
+    theirs = json.loads(subprocess.run(
+        [CLI, "--scenario", path, "robustness", "--only", "lqr_nonlinear", "--samples", "3",
+         "--search-runs", "0", "--json"], capture_output=True, text=True, check=True).stdout)
+    from test_studies import without_timings
+    assert without_timings(ours) == without_timings(theirs["robustness"])
+    assert ours["lqr_nonlinear"]["samples"] == 3
+    assert set(ours["lqr_nonlinear"]["worst"]["parameters"]) == {
+        "link2.mass", "link4.mass", "link6.mass", "link7.mass", "payload"}
+    periods = armctl.sampling(scenario, only="lqr")
+    theirs = json.loads(subprocess.run(
+        [CLI, "--scenario", path, "sampling", "--only", "lqr", "--json"], capture_output=True,
+        text=True, check=True).stdout)
+    assert without_timings(periods) == without_timings(theirs["sampling"])
+    assert periods["lqr"]["max_stable_sample_time"] > 0

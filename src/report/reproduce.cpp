@@ -32,6 +32,7 @@
 #include "armctl/study/validate.hpp"
 #include "comparison_section.hpp"
 #include "robot_report.hpp"
+#include "study_sections.hpp"
 #include "thesis_comparison.hpp"
 
 namespace armctl::report {
@@ -66,8 +67,6 @@ constexpr double kSlow = 1e-2;
 // takes a tenth as many.
 constexpr int kRoaSamples = 500, kRoaGrid = 21;
 constexpr int kQuickRoaSamples = 60, kQuickRoaGrid = 7;
-// --quick samples at most this many arms of [uncertainty].
-constexpr int kQuickRobustnessSamples = 100;
 
 // Figure names must not collide: a simulation called "poles" or "x_torque" next to "x" would
 // overwrite another figure's files.
@@ -118,27 +117,14 @@ void RunRegions(const scenario::Scenario& s, const ReproduceOptions& o, const Pr
   }
 }
 
-// Stage 7: the runs on sampled arms, where the scenario has [uncertainty]. MuJoCo runs are left
-// to `armctl robustness` (a model compile per arm).
+// Stage 7: the runs on sampled arms, where the scenario has [uncertainty].
 void RunRobustness(const scenario::Scenario& s, const ReproduceOptions& o, const Progress& say,
                    Results* r) {
   if (!s.uncertainty) {
     say("[7/9] robustness: no [uncertainty] table, skipped");
     return;
   }
-  study::RobustnessOptions ro;
-  for (const auto& spec : s.simulations) {
-    if (spec.plant != scenario::PlantKind::kMujoco) ro.only.push_back(spec.name);
-  }
-  if (ro.only.empty()) {
-    r->missing.push_back("robustness: every simulation runs on MuJoCo (see armctl robustness)");
-    return;
-  }
-  ro.samples =
-      o.quick ? std::min(s.uncertainty->samples, kQuickRobustnessSamples) : s.uncertainty->samples;
-  ro.threads = o.threads;
-  say(fmt::format("[7/9] robustness: {} runs on {} sampled arms", ro.only.size(), *ro.samples));
-  r->robustness = study::AnalyseRobustness(s, r->designs, ro);
+  r->robustness = internal::ReportRobustness(s, r->designs, o, "[7/9] ", say, &r->missing);
 }
 
 // Stage 7b: identification in the loop, where the scenario has [identification].
@@ -426,34 +412,6 @@ void AddValidation(Document& doc, const scenario::Scenario& s, const Results& r)
   doc.Table({"run", "status", "max position difference [rad]", "sampling alone [rad]"}, rows);
 }
 
-// The T* table: how slowly each strategy may sample.
-std::vector<std::vector<std::string>> SampleTimeRows(const Results& r) {
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& e : r.sampling) {
-    std::string t_star, how;
-    if (e.skipped) {
-      t_star = "-";
-      how = "not analysed: " + *e.skipped;
-    } else if (e.design_sample_time) {
-      t_star = fmt::format("{:g} ({})", *e.design_sample_time,
-                           e.analysis->max_stable_sample_time ? "stable" : "UNSTABLE");
-      how = "direct discrete design: its own period only";
-    } else {
-      const auto& a = *e.analysis;
-      t_star = !a.max_stable_sample_time ? std::string("unstable at 1e-05")
-               : a.stable_over_scan      ? fmt::format(">= {:.4g}", *a.max_stable_sample_time)
-                                         : fmt::format("{:.4g}", *a.max_stable_sample_time);
-      how = e.certified_scan.empty() ? "spectral radius of the exact sampled loop"
-                                     : "discrete vertex LMIs (certificate)";
-    }
-    rows.push_back({e.name, t_star, how,
-                    e.degraded_10pct_sample_time
-                        ? fmt::format("{:.3g} on {}", *e.degraded_10pct_sample_time, *e.simulation)
-                        : (e.simulation ? "not up to T*" : "-")});
-  }
-  return rows;
-}
-
 // The runs at 1 kHz and 100 Hz beside the continuous ones.
 std::vector<std::vector<std::string>> PeriodRows(const Results& r) {
   const auto at = [](const study::PeriodStudy& st, double T) -> const study::PeriodRun* {
@@ -496,7 +454,8 @@ void AddSampling(Document& doc, const Results& r, bool thesis) {
       std::string(thesis ? " The thesis simulates every controller in continuous time and does "
                            "not ask this question."
                          : ""));
-  doc.Table({"strategy", "T* [s]", "how", "settling +10 % at T [s]"}, SampleTimeRows(r));
+  doc.Table({"strategy", "T* [s]", "how", "settling +10 % at T [s]"},
+            internal::SampleTimeRows(r.sampling));
   if (!r.periods.empty()) {
     doc.Paragraph(
         "Each distinct run with a continuous design, on its plant (MuJoCo's on the analytic "
@@ -572,68 +531,6 @@ void AddRegions(Document& doc, const scenario::Scenario& s, const Results& r) {
   doc.Table({"rank by certified volume", "rank by measured fraction", "strategy",
              "certified volume", "Riccati-level volume", "converged (measured)", "violations",
              "runs starting inside", "method or reason"},
-            rows);
-}
-
-// The robustness study: per run its success rate, settling distribution and worst arm.
-void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st) {
-  const auto summary_text = [](const study::MetricSummary& m, const char* format) {
-    return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
-                       : std::string("-");
-  };
-  std::vector<std::vector<std::string>> rows;
-  for (const study::RobustnessEntry& e : st.entries) {
-    const scenario::SimulationSpec& spec = *s.FindSimulation(e.simulation);
-    const auto arm = [&](const std::vector<double>& values) {
-      std::vector<std::string> named;
-      for (size_t k = 0; k < st.spec->parameters.size(); ++k) {
-        named.push_back(fmt::format("{} = {:.4g}", st.spec->parameters[k].name, values[k]));
-      }
-      return fmt::format("{}", fmt::join(named, ", "));
-    };
-    std::string worst = "-", searched = "-";
-    if (e.worst >= 0) {
-      const study::RobustnessSample& w = e.samples[static_cast<size_t>(e.worst)];
-      worst =
-          fmt::format("#{} ({}): {}", e.worst,
-                      study::OutcomeText(w.status, w.success, w.settling_time, w.final_error_norm),
-                      arm(st.parameters[static_cast<size_t>(e.worst)]));
-    }
-    if (const auto& w = e.worst_case) {
-      searched = fmt::format(
-          "{} after {} runs: {}",
-          study::OutcomeText(w->status, w->success, w->settling_time, w->final_error_norm), w->runs,
-          arm(w->parameters));
-    }
-    const int n = static_cast<int>(e.samples.size());
-    rows.push_back({e.simulation, spec.controller.value_or("none"), spec.observer.value_or("-"),
-                    e.skipped ? "not run: " + *e.skipped
-                              : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
-                    summary_text(e.settling_time, "{:.3f} / {:.3f} / {:.3f}"),
-                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"),
-                    e.certificate ? study::CertificateText(*e.certificate) : "-", worst, searched});
-  }
-  std::vector<std::string> intervals;
-  for (const auto& p : st.spec->parameters) {
-    intervals.push_back(fmt::format("{} in [{:g}, {:g}]", p.name, p.min, p.max));
-  }
-  doc.Section("Robustness: each strategy on arms that are not quite the model");
-  doc.Paragraph(fmt::format(
-      "{} arms sampled ({}, seed {}) over {}; every run's controller and observer designed on "
-      "the nominal arm, sample i the same arm in every run. A run succeeds when it settles "
-      "(||x - target|| inside 2 % of its peak by t_end) and ends within 2 % of its initial "
-      "error. Settling time [s] and peak torque [N m]: median / p95 / max over the arms on "
-      "which the run succeeded. The local search is a compass search over the parameter box from "
-      "the three "
-      "worst samples: an arm at least as bad as each, not the proven worst. Certified robust "
-      "stability: one Lyapunov matrix for every arm of the box at once, by LMIs on an exact "
-      "polytopic embedding of the uncertain arm over the state box (sufficient conditions: "
-      "'not certified' is not 'unstable'; the region volume is in rad^2 rad^2/s^2). The figure "
-      "robustness_settling draws the settling times' distributions. "
-      "MuJoCo runs are not repeated here (armctl robustness runs them).",
-      st.samples, scenario::ToString(st.spec->distribution), st.seed, fmt::join(intervals, ", ")));
-  doc.Table({"run", "controller", "observer", "succeeded", "settling [s]", "peak |u| [N m]",
-             "certified robust stability", "worst sampled arm", "worst arm of a local search"},
             rows);
 }
 
@@ -731,7 +628,7 @@ Document BuildDocument(const scenario::Scenario& s, const Results& r, const Find
   if (!r.validation.empty()) AddValidation(doc, s, r);
   AddSampling(doc, r, thesis);
   AddRegions(doc, s, r);
-  if (r.robustness) AddRobustness(doc, s, *r.robustness);
+  if (r.robustness) internal::AddRobustness(doc, s, *r.robustness);
   if (r.identification) AddIdentification(doc, s, *r.identification, figures, figdir);
   if (const auto departures = internal::Departures(s); !departures.empty()) {
     doc.Section("Where armctl departs from the thesis, and why");

@@ -18,8 +18,10 @@
 #include "armctl/report/json_export.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/robot_regions.hpp"
+#include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 #include "comparison_section.hpp"
+#include "study_sections.hpp"
 
 namespace armctl::report::internal {
 
@@ -32,6 +34,8 @@ struct RobotResults {
   std::vector<study::SimulationRun> runs;
   study::RoaOptions region_options;
   std::vector<study::RobotRegion> regions;
+  std::optional<study::RobustnessStudy> robustness;
+  std::vector<study::SamplingEntry> sampling;
   std::vector<std::string> missing;
 };
 
@@ -280,6 +284,29 @@ void AddFigures(Document& doc, const std::vector<study::SimulationRun>& runs,
     any = true;
     doc.FigureGroup(run.spec->name, std::move(refs));
   }
+  if (const auto it = by_name.find("robustness_settling"); it != by_name.end()) {
+    if (auto ref = DrawnFigure(*it->second, figdir)) {
+      if (!any) doc.Section("Figures", "figures");
+      doc.FigureGroup("robustness", {std::move(*ref)});
+    }
+  }
+}
+
+// How slowly each design may sample: T* of its sampled linearised loop, and the period at which
+// its run on the nonlinear chain settles 10 % later.
+void AddSampling(Document& doc, const std::vector<study::SamplingEntry>& entries) {
+  if (entries.empty()) return;
+  doc.Section("Sample periods", "sampling");
+  doc.Paragraph(
+      "Every design as a digital controller would run it: the angles and velocities read at each "
+      "sample, the torque held until the next (zero-order hold). T* is the largest sample "
+      "period for which the sampled linearised loop is stable at every shorter period (the "
+      "spectral radius of the exact discrete loop crossing 1); with an observer, the observer "
+      "runs continuously on the held measurements. The last column is the shortest period, up "
+      "to T*, at which the controller's first run, moved to the nonlinear chain, settles 10 % "
+      "later than in continuous time; a pair has none on a robot (its observer runs in a "
+      "continuous loop only).");
+  doc.Table({"strategy", "T* [s]", "how", "settling +10 % at T [s]"}, SampleTimeRows(entries));
 }
 
 void AddNotMade(Document& doc) {
@@ -287,10 +314,10 @@ void AddNotMade(Document& doc) {
   doc.Paragraph(
       "The 2-link arm's studies are not made on an arm of n joints yet: the decay-rate sweep and "
       "the TS-fuzzy designs (their model is the 2-link arm's), certified regions of attraction "
-      "(the sampled ones are above), robustness "
-      "over [uncertainty], the largest stable sample period, the comparison and its "
-      "recommendation, the MuJoCo validation of the thesis's figures, identification and the C "
-      "export. A scenario with [robot] refuses their tables, and the commands refuse it.");
+      "and certified robust stability (the sampled regions and arms are above), the runs at "
+      "the sample periods, the comparison and its recommendation, the MuJoCo validation of "
+      "the thesis's figures, identification and the C export. A scenario with [robot] refuses "
+      "their tables, and the commands refuse it.");
 }
 
 nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r) {
@@ -315,6 +342,9 @@ nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r) {
                         {"missing", r.missing},
                         {"roa", nlohmann::json::object()}};
   for (const auto& g : r.regions) out["roa"][g.name] = ToJson(g, r.region_options);
+  if (r.robustness) out["robustness"] = ToJson(*r.robustness);
+  out["sampling"] = nlohmann::json::object();
+  for (const auto& e : r.sampling) out["sampling"][e.name] = ToJson(e);
   for (const auto& d : r.designs.controllers) {
     out["controllers"][d.name] =
         d.ok() ? ToJson(d) : nlohmann::json{{"status", "failed"}, {"message", d.message()}};
@@ -360,9 +390,19 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   if (!r.region_options.only.empty()) {
     r.regions = study::SampleRobotRegions(s, r.region_options, r.designs);
   }
+  if (s.uncertainty) r.robustness = ReportRobustness(s, r.designs, o, "[2/3] ", say, &r.missing);
+  if (!r.region_options.only.empty()) {
+    study::SamplingOptions so;
+    so.only = r.region_options.only;  // the controllers designed, each with its pairs
+    so.threads = o.threads;
+    r.sampling = study::AnalyseSampling(s, so, r.designs);
+  }
   say(o.gnuplot ? "[3/3] drawing figures, writing report.md, report.html, summary.json"
                 : "[3/3] writing report.md, report.html, summary.json (figures not drawn)");
-  const std::vector<Figure> figures = RunFigures(r.runs);
+  std::vector<Figure> figures = RunFigures(r.runs);
+  if (r.robustness) {
+    if (auto f = RobustnessSettling(*r.robustness)) figures.push_back(std::move(*f));
+  }
   const unsigned cores = o.threads == 0 ? std::thread::hardware_concurrency() : o.threads;
   WriteFigures(figures, out, o.gnuplot, std::clamp(cores, 1u, 8u));
   if (!o.gnuplot) {
@@ -375,6 +415,8 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   AddRuns(doc, s, r.runs);
   AddEngines(doc, r.runs);
   AddRegions(doc, r);
+  if (r.robustness) AddRobustness(doc, s, *r.robustness);
+  AddSampling(doc, r.sampling);
   AddPlayer(doc, s, r.runs);
   AddFigures(doc, r.runs, figures, out.staging() / "figures");
   AddNotMade(doc);

@@ -1,8 +1,9 @@
 #pragma once
 
 // The report of a [robot] scenario (issue 37): what armctl reproduce writes for an arm of n
-// joints. Its designs and runs, with the arm's table, a figure per run, the engines' agreement
-// and the 3-D animation; the 2-link arm's studies (sweep, regions, robustness, comparison,
+// joints. Its designs and runs, with the arm's table, a figure per run, the engines' agreement,
+// the sampled regions of attraction, robustness over [uncertainty], the sample periods and the
+// 3-D animation; the 2-link arm's other studies (sweep, certified regions, the comparison,
 // identification) are not made on a robot yet, and the report says so.
 
 #include <functional>

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <set>
@@ -935,20 +936,28 @@ RoaSpec ReadRoa(TableReader& reader) {
   return spec;
 }
 
-// One entry of [uncertainty]: { rel = r } about the nominal value, or { min = a, max = b }.
-UncertainParameter ReadUncertainParameter(TableReader& reader, std::string_view key,
-                                          const model::ParameterField* field, double nominal) {
+// What an interval of [uncertainty] may be: `rel` about a nominal value unless `no_rel` says
+// why not, below `rel_top`; each end checked by `check` (its reason, or nullopt).
+struct IntervalRule {
+  std::optional<std::string> no_rel;
+  double rel_top = 1.0;
+  std::function<std::optional<std::string>(double)> check;
+};
+
+// One entry of [uncertainty] at `key` of `reader`: { rel = r } about the nominal value, or
+// { min = a, max = b }; the parameter called `name`.
+UncertainParameter ReadUncertainInterval(TableReader& reader, std::string_view key,
+                                         std::string name, double nominal,
+                                         const IntervalRule& rule) {
   TableReader entry(RequireTable(reader, key, *reader.Get(key)), reader.Dotted(key), reader.file());
-  UncertainParameter u{std::string(key), nominal, nominal};
+  UncertainParameter u{std::move(name), nominal, nominal};
   const auto rel = entry.Number("rel");
   const auto min = entry.Number("min"), max = entry.Number("max");
   if (rel) {
     if (min || max) entry.Fail("rel", "give rel or min and max, not both");
-    if (field == nullptr) entry.Fail("rel", "the payload is nominally 0 kg: give min and max");
-    // Positive parameters stay positive: rel < 1.
-    const double top = field->bound == model::ParameterBound::kPositive ? 1.0 : 1e6;
-    if (!(*rel >= 0.0 && *rel < top)) {
-      entry.Fail("rel", fmt::format("must be in [0, {:g}) (got {})", top, *rel));
+    if (rule.no_rel) entry.Fail("rel", *rule.no_rel);
+    if (!(*rel >= 0.0 && *rel < rule.rel_top)) {
+      entry.Fail("rel", fmt::format("must be in [0, {:g}) (got {})", rule.rel_top, *rel));
     }
     u.min = nominal - *rel * std::abs(nominal);
     u.max = nominal + *rel * std::abs(nominal);
@@ -960,17 +969,39 @@ UncertainParameter ReadUncertainParameter(TableReader& reader, std::string_view 
       entry.Fail("min", fmt::format("must be <= max (got {} > {})", u.min, u.max));
     }
   }
-  for (const auto& [name, value] : {std::pair{"min", u.min}, std::pair{"max", u.max}}) {
-    std::optional<std::string> reason;
-    if (field != nullptr) {
-      reason = model::CheckParameterValue(*field, value);
-    } else if (!(value >= 0.0 && value <= kMaxPayload)) {
-      reason = fmt::format("must be in [0, {:g}] kg (got {})", kMaxPayload, value);
+  for (const auto& [end, value] : {std::pair{"min", u.min}, std::pair{"max", u.max}}) {
+    if (const auto reason = rule.check(value)) {
+      entry.Fail(rel ? "rel" : end, fmt::format("{} bound {}", end, *reason));
     }
-    if (reason) entry.Fail(rel ? "rel" : name, fmt::format("{} bound {}", name, *reason));
   }
   entry.RejectUnknownKeys();
   return u;
+}
+
+// The rule of a value in [lo, hi] `unit`.
+std::function<std::optional<std::string>(double)> WithinRule(double lo, double hi,
+                                                             std::string unit) {
+  return [lo, hi, unit = std::move(unit)](double v) -> std::optional<std::string> {
+    if (v >= lo && v <= hi) return std::nullopt;
+    return fmt::format("must be in [{:g}, {:g}] {} (got {})", lo, hi, unit, v);
+  };
+}
+
+// The payload's interval: a point mass, nominally none.
+UncertainParameter ReadPayloadInterval(TableReader& reader) {
+  return ReadUncertainInterval(
+      reader, "payload", "payload", 0.0,
+      {"the payload is nominally 0 kg: give min and max", 1.0, WithinRule(0.0, kMaxPayload, "kg")});
+}
+
+// One [plant] key (or base parameter) of [uncertainty].
+UncertainParameter ReadUncertainParameter(TableReader& reader, const model::ParameterField& field,
+                                          double nominal) {
+  // Positive parameters stay positive: rel < 1.
+  const double top = field.bound == model::ParameterBound::kPositive ? 1.0 : 1e6;
+  return ReadUncertainInterval(
+      reader, field.name, std::string(field.name), nominal,
+      {std::nullopt, top, [&field](double v) { return model::CheckParameterValue(field, v); }});
 }
 
 // The base parameters an [uncertainty] table may vary instead of the physical ones (an
@@ -1103,26 +1134,9 @@ IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParam
   return spec;
 }
 
-// The [uncertainty] table.
-UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters& plant) {
-  UncertaintySpec spec;
-  for (const model::ParameterField& field : model::ArmParameterFields()) {
-    if (reader.Get(field.name) != nullptr) {
-      spec.parameters.push_back(
-          ReadUncertainParameter(reader, field.name, &field, plant.*field.member));
-    }
-  }
-  const model::BaseParameters nominal_base = model::BaseOf(plant);
-  for (size_t i = 0; i < BaseUncertaintyFields().size(); ++i) {
-    const model::ParameterField& field = BaseUncertaintyFields()[i];
-    if (reader.Get(field.name) != nullptr) {
-      spec.parameters.push_back(
-          ReadUncertainParameter(reader, field.name, &field, nominal_base(static_cast<int>(i))));
-    }
-  }
-  if (reader.Get("payload") != nullptr) {
-    spec.parameters.push_back(ReadUncertainParameter(reader, "payload", nullptr, 0.0));
-  }
+// The keys of [uncertainty] that say how arms are drawn: distribution, samples, seed.
+void ReadDrawKeys(TableReader& reader, UncertaintySpec* out) {
+  UncertaintySpec& spec = *out;
   spec.distribution = ReadWord<Distribution>(
       reader, "distribution",
       {{"uniform", Distribution::kUniform}, {"normal", Distribution::kNormal}},
@@ -1131,6 +1145,107 @@ UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters&
   if (auto v = reader.Integer("seed", 0, kMaxScenarioSeed)) {
     spec.seed = static_cast<std::uint64_t>(*v);
   }
+}
+
+// The uncertain parameters of a [robot]'s arm, each read from its link or joint table.
+void ReadRobotLinkParameters(TableReader& reader, const model::SerialChain& chain,
+                             UncertaintySpec* spec) {
+  std::vector<UncertainParameter> damping;
+  for (int k = 1; k <= chain.dof(); ++k) {
+    const model::ChainJoint& joint = chain.joints[static_cast<size_t>(k - 1)];
+    if (const std::string key = fmt::format("link{}", k); reader.Get(key) != nullptr) {
+      TableReader link(RequireTable(reader, key, *reader.Get(key)), reader.Dotted(key),
+                       reader.file());
+      if (link.Get("mass") != nullptr) {
+        spec->parameters.push_back(
+            ReadUncertainInterval(link, "mass", key + ".mass", joint.inertia.mass,
+                                  {std::nullopt, 1.0, WithinRule(1e-6, 1e6, "kg")}));
+        spec->parameters.back().index = k;
+      }
+      if (link.Get("com") != nullptr) {
+        const double distance = joint.inertia.com.norm();
+        if (!(distance > 1e-9)) {
+          link.Fail("com", fmt::format("link {}'s centre of mass is at its frame's origin: no "
+                                       "direction to move it along",
+                                       k));
+        }
+        spec->parameters.push_back(ReadUncertainInterval(
+            link, "com", key + ".com", distance, {std::nullopt, 1.0, WithinRule(0.0, 1e3, "m")}));
+        spec->parameters.back().index = k;
+      }
+      link.RejectUnknownKeys();
+    }
+    if (const std::string key = fmt::format("joint{}", k); reader.Get(key) != nullptr) {
+      TableReader table(RequireTable(reader, key, *reader.Get(key)), reader.Dotted(key),
+                        reader.file());
+      if (table.Get("damping") != nullptr) {
+        std::optional<std::string> no_rel;
+        if (joint.damping == 0.0) {
+          no_rel = fmt::format("joint {}'s damping is nominally 0: give min and max", k);
+        }
+        damping.push_back(ReadUncertainInterval(table, "damping", key + ".damping", joint.damping,
+                                                {no_rel, 1.0, WithinRule(0.0, 1e6, "N m s/rad")}));
+        damping.back().index = k;
+      }
+      table.RejectUnknownKeys();
+    }
+  }
+  for (UncertainParameter& p : damping) spec->parameters.push_back(std::move(p));
+}
+
+// The [uncertainty] table of a [robot] scenario: the links' masses and centres of mass, the
+// joints' damping, a payload at the tip.
+UncertaintySpec ReadRobotUncertainty(TableReader& reader, const toml::table& table,
+                                     const model::SerialChain& chain) {
+  // A key no arm of n joints has, named with what it may be instead.
+  for (const auto& [key, node] : table) {
+    const std::string_view k = key.str();
+    int index = 0;
+    bool known = k == "payload" || k == "distribution" || k == "samples" || k == "seed";
+    for (const std::string_view prefix : {"link", "joint"}) {
+      if (!k.starts_with(prefix) || k.size() == prefix.size() || k.size() > prefix.size() + 2) {
+        continue;
+      }
+      const std::string_view digits = k.substr(prefix.size());
+      if (std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        index = std::stoi(std::string(digits));
+        known = index >= 1 && index <= chain.dof();
+      }
+    }
+    if (!known) {
+      reader.Fail(k, fmt::format("not a parameter of this arm: a [robot]'s are link1..link{0} "
+                                 "(mass, com), joint1..joint{0} (damping) and payload",
+                                 chain.dof()));
+    }
+  }
+  UncertaintySpec spec;
+  ReadRobotLinkParameters(reader, chain, &spec);
+  if (reader.Get("payload") != nullptr) spec.parameters.push_back(ReadPayloadInterval(reader));
+  ReadDrawKeys(reader, &spec);
+  reader.RejectUnknownKeys();
+  return spec;
+}
+
+// The [uncertainty] table.
+UncertaintySpec ReadUncertainty(TableReader& reader, const model::ArmParameters& plant) {
+  UncertaintySpec spec;
+  for (const model::ParameterField& field : model::ArmParameterFields()) {
+    if (reader.Get(field.name) != nullptr) {
+      spec.parameters.push_back(ReadUncertainParameter(reader, field, plant.*field.member));
+    }
+  }
+  const model::BaseParameters nominal_base = model::BaseOf(plant);
+  for (size_t i = 0; i < BaseUncertaintyFields().size(); ++i) {
+    const model::ParameterField& field = BaseUncertaintyFields()[i];
+    if (reader.Get(field.name) != nullptr) {
+      spec.parameters.push_back(
+          ReadUncertainParameter(reader, field, nominal_base(static_cast<int>(i))));
+    }
+  }
+  if (reader.Get("payload") != nullptr) {
+    spec.parameters.push_back(ReadPayloadInterval(reader));
+  }
+  ReadDrawKeys(reader, &spec);
   reader.RejectUnknownKeys();
   RequireRealisableBaseBox(reader, spec, plant);
   return spec;
@@ -1253,7 +1368,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
                   "a [robot] scenario: its motors are the file's <limit effort> (a run's "
                   "torque_limit overrides them)");
     reader.Forbid("sweep", "a [robot] scenario: the sweep is of TS-fuzzy designs, 2-link only");
-    for (const char* table : {"roa", "uncertainty", "identification", "comparison"}) {
+    for (const char* table : {"roa", "identification", "comparison"}) {
       reader.Forbid(table, "a [robot] scenario yet (a study of the 2-link [plant] for now)");
     }
   }
@@ -1279,11 +1394,17 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     scenario.roa->line = static_cast<int>(roa->source().begin.line);
   }
   if (const toml::node* u = reader.Get("uncertainty")) {
-    TableReader u_reader(RequireTable(reader, "uncertainty", *u), "uncertainty", file);
-    scenario.uncertainty = ReadUncertainty(u_reader, scenario.plant);
+    const toml::table& table = RequireTable(reader, "uncertainty", *u);
+    TableReader u_reader(table, "uncertainty", file);
+    scenario.uncertainty = scenario.robot
+                               ? ReadRobotUncertainty(u_reader, table, scenario.robot->chain)
+                               : ReadUncertainty(u_reader, scenario.plant);
     scenario.uncertainty->line = static_cast<int>(u->source().begin.line);
     if (scenario.uncertainty->parameters.empty()) {
-      reader.Fail("uncertainty", "names no parameter: give at least one [plant] key or payload");
+      reader.Fail("uncertainty", scenario.robot ? "names no parameter: give at least one of "
+                                                  "linkK.mass, linkK.com, jointK.damping, payload"
+                                                : "names no parameter: give at least one [plant] "
+                                                  "key or payload");
     }
   }
   if (const toml::node* id = reader.Get("identification")) {

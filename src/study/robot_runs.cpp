@@ -16,19 +16,25 @@
 namespace armctl::study::internal {
 
 struct RobotPlant {
+  model::SerialChain arm;
   std::optional<mujoco::MujocoChain> mujoco;
 };
 
-std::shared_ptr<RobotPlant> BuildRobotPlant(const scenario::Scenario& scenario,
+std::shared_ptr<RobotPlant> BuildRobotPlant(const model::SerialChain& arm,
                                             const scenario::SimulationSpec& spec) {
   auto plant = std::make_shared<RobotPlant>();
+  plant->arm = arm;
   if (spec.plant == scenario::PlantKind::kMujoco) {
     // Without end stops, as the chain's own plants: the same arm on every plant.
-    plant->mujoco.emplace(
-        mujoco::ChainMjcf(scenario.robot->chain, spec.mujoco_timestep, /*travel_limits=*/false),
-        scenario.robot->chain.name);
+    plant->mujoco.emplace(mujoco::ChainMjcf(arm, spec.mujoco_timestep, /*travel_limits=*/false),
+                          arm.name);
   }
   return plant;
+}
+
+std::shared_ptr<RobotPlant> BuildRobotPlant(const scenario::Scenario& scenario,
+                                            const scenario::SimulationSpec& spec) {
+  return BuildRobotPlant(scenario.robot->chain, spec);
 }
 
 namespace {
@@ -96,10 +102,9 @@ sim::SimulationResult AsSimulationResult(sim::ChainSimulationResult r) {
 
 }  // namespace
 
-void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, RobotPlant& plant,
-                SimulationRun* run) {
+void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run) {
   const scenario::SimulationSpec& spec = *run->spec;
-  model::ChainDynamics dynamics(scenario.robot->chain);
+  model::ChainDynamics dynamics(plant.arm);
   const Eigen::Index n = dynamics.dof();
   const ControllerDesign* controller =
       spec.controller ? designs.FindController(*spec.controller) : nullptr;
@@ -107,7 +112,7 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
   const sim::ChainLaw law = AffineChainLaw(controller, n);
   const sim::ChainSimulationOptions options = ChainOptions(spec);
   sim::ChainLoopParts parts;
-  std::optional<linear::ArmLinearization> at_rest;
+  std::optional<linear::ArmLinearization> linear_plant;
   if (observer != nullptr) {
     const control::ObserverDesign* luenberger = observer->luenberger();
     ARMCTL_DEMAND(luenberger != nullptr,
@@ -115,15 +120,14 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
     parts.observer = sim::ChainObserver{&observer->linearization, &luenberger->L, spec.xhat0};
   }
   try {
-    // The linear plant is the controller's linearisation (a natural response's: at q = 0).
+    // The linear plant: the plant's arm about the controller's configuration (a natural
+    // response's: q = 0), held there by its own gravity.
     if (spec.plant == scenario::PlantKind::kLinear) {
-      if (controller != nullptr) {
-        parts.linear = &controller->linearization;
-      } else {
-        at_rest =
-            linear::AsArmLinearization(linear::LinearizeChain(dynamics, Eigen::VectorXd::Zero(n)));
-        parts.linear = &*at_rest;
-      }
+      const Eigen::VectorXd at = controller != nullptr
+                                     ? Eigen::VectorXd(controller->linearization.x0.head(n))
+                                     : Eigen::VectorXd::Zero(n);
+      linear_plant = linear::AsArmLinearization(linear::LinearizeChain(dynamics, at));
+      parts.linear = &*linear_plant;
     }
     run->result = AsSimulationResult(
         plant.mujoco ? plant.mujoco->Simulate(law, spec.x0, options)
@@ -136,7 +140,7 @@ void RunOnRobot(const scenario::Scenario& scenario, const DesignSet& designs, Ro
   }
   run->target_is_final_sample = controller == nullptr;
   run->robot = true;
-  run->left_travel = LeftTravel(scenario.robot->chain, run->result);
+  run->left_travel = LeftTravel(plant.arm, run->result);
   if (run->result.ok() && run->result.t.size() >= 2) {
     run->target = controller != nullptr ? controller->linearization.x0
                                         : Eigen::VectorXd(run->result.x.bottomRows(1).transpose());

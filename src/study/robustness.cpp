@@ -17,6 +17,7 @@
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/roa.hpp"
 #include "messages.hpp"
+#include "robot_runs.hpp"
 
 namespace armctl::study {
 
@@ -73,7 +74,9 @@ RobustnessSample Measure(int index, const SimulationRun& run) {
   out.status = StatusOf(run);
   if (const auto& m = run.metrics) {
     out.settling_time = m->position_settling_time;
-    out.iae = m->states[0].iae + m->states[1].iae;
+    double iae = 0.0;
+    for (size_t i = 0; i < m->states.size() / 2; ++i) iae += m->states[i].iae;
+    out.iae = iae;
     out.peak_torque = m->peak_torque.maxCoeff();
     out.final_error_norm = m->final_error_norm;
     out.success = RunSucceeded(run);
@@ -108,6 +111,13 @@ std::tuple<int, double, double> Badness(const RobustnessSample& s) {
 RobustnessSample RunArm(const scenario::Scenario& s, const DesignSet& designs,
                         const scenario::SimulationSpec& spec, const scenario::UncertaintySpec& u,
                         const std::vector<double>& values, int index) {
+  if (s.robot) {
+    SimulationRun run;
+    run.spec = &spec;
+    const auto plant = internal::BuildRobotPlant(SampledChain(s.robot->chain, u, values), spec);
+    internal::RunOnRobot(designs, *plant, &run);
+    return Measure(index, run);
+  }
   const LoopRequest request{spec.plant, spec.mujoco_timestep,
                             spec.controller ? designs.FindController(*spec.controller) : nullptr,
                             spec.observer ? designs.FindObserver(*spec.observer) : nullptr};
@@ -188,6 +198,12 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
   const ControllerDesign* c = spec.controller ? designs.FindController(*spec.controller) : nullptr;
   if (c == nullptr) {
     out.reason = "no controller runs";
+    return out;
+  }
+  if (s.robot) {
+    out.reason =
+        "the robust certificate is of the 2-link arm's polytopic model: a [robot]'s arms are "
+        "sampled only";
     return out;
   }
   if (spec.observer) {
@@ -456,9 +472,37 @@ model::ArmParameters SampledArm(const model::ArmParameters& nominal,
   return model::WithPayload(arm, payload);
 }
 
+model::SerialChain SampledChain(const model::SerialChain& nominal,
+                                const scenario::UncertaintySpec& spec,
+                                const std::vector<double>& values) {
+  ARMCTL_DEMAND(values.size() == spec.parameters.size(), "a value per uncertain parameter");
+  model::SerialChain arm = nominal;
+  double payload = 0.0;
+  for (size_t k = 0; k < spec.parameters.size(); ++k) {
+    const scenario::UncertainParameter& p = spec.parameters[k];
+    if (p.name == "payload") {
+      payload = values[k];
+      continue;
+    }
+    ARMCTL_DEMAND(p.index >= 1 && p.index <= arm.dof(), "a [robot]'s link or joint parameter");
+    const size_t i = static_cast<size_t>(p.index - 1);
+    model::LinkInertia& link = arm.joints[i].inertia;
+    const model::LinkInertia& was = nominal.joints[i].inertia;
+    if (p.name.ends_with(".mass")) {
+      link.mass = values[k];
+      link.inertia = was.inertia * (values[k] / was.mass);
+    } else if (p.name.ends_with(".com")) {
+      link.com = was.com * (values[k] / was.com.norm());
+    } else {
+      ARMCTL_DEMAND(p.name.ends_with(".damping"), "linkK.mass, linkK.com or jointK.damping");
+      arm.joints[i].damping = values[k];
+    }
+  }
+  return model::WithPayload(arm, payload);
+}
+
 RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& designs,
                                   const RobustnessOptions& o, const cluster::Cluster& cluster) {
-  scenario::RequireTwoLinkArm(s, "the robustness study");
   if (!s.uncertainty) {
     throw std::invalid_argument("the scenario has no [uncertainty] table: nothing to sample");
   }

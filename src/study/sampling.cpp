@@ -13,6 +13,7 @@
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/simulate.hpp"
 #include "armctl/study/strategies.hpp"
+#include "robot_runs.hpp"
 
 namespace armctl::study {
 
@@ -100,11 +101,10 @@ DesignSet Designs(const scenario::Scenario& s, const std::vector<SamplingEntry>&
   designs.observers.resize(observers.size());
   ParallelFor(controllers.size() + observers.size(), threads, [&](size_t i) {
     if (i < controllers.size()) {
-      designs.controllers[i] =
-          DesignController(s.plant, *controllers[i], s.uncertainty ? &*s.uncertainty : nullptr);
+      designs.controllers[i] = DesignController(s, *controllers[i]);
     } else {
-      const size_t k = i - controllers.size();
-      designs.observers[k] = DesignObserver(s.plant, *observers[k]);
+      designs.observers[i - controllers.size()] =
+          DesignObserver(s, *observers[i - controllers.size()]);
     }
   });
   return designs;
@@ -227,6 +227,13 @@ std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& d
                                  std::optional<double> delay) {
   scenario::SimulationSpec run = spec;
   if (T) run.options.sampling = sim::Sampling{*T, std::min(delay.value_or(0.0), *T), {}};
+  if (s.robot) {  // the chain's own plant, its digital controller without delay
+    SimulationRun measured;
+    measured.spec = &run;
+    internal::RunOnRobot(designs, *internal::BuildRobotPlant(s, run), &measured);
+    if (!Finished(measured) || !measured.metrics) return std::nullopt;
+    return measured.metrics->position_settling_time;
+  }
   const BuiltLoop loop =
       BuildLoop(scenario::PlantOf(s, spec),
                 {run.plant, run.mujoco_timestep, designs.FindController(*run.controller),
@@ -245,6 +252,8 @@ void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
   if (e->skipped || !e->analysis || !e->analysis->max_stable_sample_time || e->design_sample_time) {
     return;
   }
+  // A robot's observer runs in a continuous loop only: no sampled run of a pair to measure.
+  if (s.robot && e->observer) return;
   const auto spec = DegradationRun(s, *e);
   if (!spec) return;
   e->simulation = spec->name;
@@ -335,10 +344,14 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const D
 
 namespace {
 
-void RequireDelay(const SamplingOptions& o) {
+void RequireDelay(const scenario::Scenario& s, const SamplingOptions& o) {
   if (o.delay && !(std::isfinite(*o.delay) && *o.delay >= 0.0 && *o.delay < kLongestPeriod)) {
     throw std::invalid_argument(
         fmt::format("delay: must be in [0, {:g}) s (got {})", kLongestPeriod, *o.delay));
+  }
+  if (o.delay && s.robot) {
+    throw std::invalid_argument(
+        "delay: a [robot]'s digital controller has no delay yet (its runs refuse one too)");
   }
 }
 
@@ -355,8 +368,7 @@ void AnalyseEntries(const scenario::Scenario& s, const SamplingOptions& o, const
 
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
                                            DesignSet* designs_out) {
-  scenario::RequireTwoLinkArm(s, "the sample-period study");
-  RequireDelay(o);
+  RequireDelay(s, o);
   std::vector<SamplingEntry> entries = Entries(s, o);
   *designs_out = Designs(s, entries, o.threads);
   AnalyseEntries(s, o, *designs_out, &entries);
@@ -365,8 +377,7 @@ std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const Sa
 
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
                                            const DesignSet& designs) {
-  scenario::RequireTwoLinkArm(s, "the sample-period study");
-  RequireDelay(o);
+  RequireDelay(s, o);
   std::vector<SamplingEntry> entries = Entries(s, o);
   AnalyseEntries(s, o, designs, &entries);
   return entries;

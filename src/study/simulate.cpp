@@ -69,7 +69,7 @@ std::vector<SimulationRun> RunOnRobot(const scenario::Scenario& s, const DesignS
     if (!runs[i].skipped) plants[i] = internal::BuildRobotPlant(s, *selected[i]);
   }
   ParallelFor(selected.size(), threads, [&](size_t i) {
-    if (!runs[i].skipped) internal::RunOnRobot(s, designs, *plants[i], &runs[i]);
+    if (!runs[i].skipped) internal::RunOnRobot(designs, *plants[i], &runs[i]);
   });
   return runs;
 }

@@ -106,13 +106,54 @@ TEST(CliRobotScenarioTest, RoaSamplesARobotsRegions) {
   }
 }
 
+TEST(CliRobotScenarioTest, RobustnessSamplesTheArmsOfTheRobotsUncertainty) {
+  const fs::path out = fs::path(::testing::TempDir()) / "robot_robustness";
+  fs::remove_all(out);
+  const auto r = testing::RunCliArgs(
+      {"--scenario", Shipped("planar3.toml"), "robustness", "--samples", "4", "--search-runs", "0",
+       "--only", "lqr_nonlinear", "--only", "lqr_mujoco", "--json", "--out", out.string()},
+      ::testing::TempDir());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out)["robustness"];
+  ASSERT_EQ(j.size(), 2u);
+  // One digital controller's arms in MuJoCo and the chain's continuous loop: each finishes.
+  for (const char* name : {"lqr_nonlinear", "lqr_mujoco"}) {
+    EXPECT_EQ(j[name]["samples"], 4) << name;
+    EXPECT_EQ(j[name]["certified_robust"], nullptr) << name;
+    EXPECT_NE(j[name]["certificate_reason"].get<std::string>().find("2-link"), std::string::npos);
+  }
+  const std::string csv = testing::ReadText((out / "samples.csv").string());
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "simulation,sample,link1.mass,link2.mass,link2.com,link3.mass,link3.com,"
+            "joint2.damping,payload,status,success,settling_time,iae,peak_torque,"
+            "final_error_norm");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+  const auto refused =
+      testing::RunCliArgs({"--scenario", Shipped("planar3.toml"), "robustness", "--samples", "0"},
+                          ::testing::TempDir());
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+}
+
+TEST(CliRobotScenarioTest, SamplingGivesEachLoopsPeriod) {
+  const auto r = testing::RunCliArgs(
+      {"--scenario", Shipped("planar3.toml"), "sampling", "--only", "lqr", "--json"},
+      ::testing::TempDir());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out)["sampling"];
+  ASSERT_TRUE(j.contains("lqr") && j.contains("lqr+luenberger")) << r.out;
+  EXPECT_GT(j["lqr"]["max_stable_sample_time"].get<double>(), 0.0);
+  EXPECT_EQ(j["lqr+luenberger"]["simulation"], nullptr);
+  const auto refused = testing::RunCliArgs(
+      {"--scenario", Shipped("planar3.toml"), "sampling", "--delay", "1e-3"}, ::testing::TempDir());
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("delay"), std::string::npos) << refused.err;
+}
+
 TEST(CliRobotScenarioTest, TwoLinkStudiesRefuseARobotWritingNothing) {
   const fs::path cwd = fs::path(::testing::TempDir()) / "robot_refusals";
   fs::remove_all(cwd);
   fs::create_directories(cwd);
-  for (const std::vector<std::string>& command : {std::vector<std::string>{"robustness"},
-                                                  {"sampling"},
-                                                  {"validate"},
+  for (const std::vector<std::string>& command : {std::vector<std::string>{"validate"},
                                                   {"export", "--out", "c"},
                                                   {"equilibria"},
                                                   {"linearize"},

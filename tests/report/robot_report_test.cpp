@@ -93,6 +93,26 @@ TEST(RobotReportTest, ThePandaReportHoldsItsRunsAndTheirFrames) {
       }
     }
   }
+  // The robustness study: every run but MuJoCo's on the [uncertainty]'s arms, each arm's
+  // parameters inside its interval, the table in the report.
+  const nlohmann::json& robustness = summary["robustness"];
+  ASSERT_TRUE(robustness.is_object());
+  EXPECT_EQ(robustness.size(), s.simulations.size() - 1);
+  EXPECT_FALSE(robustness.contains("lqr_mujoco"));
+  for (const auto& [name, entry] : robustness.items()) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(entry["samples"], s.uncertainty->samples);
+    EXPECT_EQ(entry["certified_robust"], nullptr);
+    for (const scenario::UncertainParameter& p : s.uncertainty->parameters) {
+      const double v = entry["worst"]["parameters"][p.name].get<double>();
+      EXPECT_GE(v, p.min);
+      EXPECT_LE(v, p.max);
+    }
+  }
+  const std::string md = testing::ReadText((o.out / "report.md").string());
+  EXPECT_NE(md.find("## Robustness: each strategy on arms that are not quite the model"),
+            std::string::npos);
+  EXPECT_NE(md.find("| lqr_observer_nonlinear | lqr | luenberger |"), std::string::npos);
   EXPECT_EQ(r.figures, 0);
   EXPECT_FALSE(r.missing.empty());  // "figures: not drawn"
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/model/serial_chain.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
@@ -77,6 +78,18 @@ Reference ReadReference() {
         const std::string dotted = paths[i].empty() ? key : paths[i] + "." + key;
         if (key.rfind("PARAM", 0) == 0) {
           param_rows.push_back(dotted);
+          continue;
+        }
+        // A [robot]'s linkK and jointK rows stand for every link and joint an arm may have.
+        const bool link = key.rfind("linkK", 0) == 0, joint = key.rfind("jointK", 0) == 0;
+        if (link || joint) {
+          const size_t k = dotted.size() - key.size() + (link ? 4 : 5);
+          for (int index = 1; index <= model::kMaxChainJoints; ++index) {
+            std::string numbered = dotted;
+            numbered.replace(k, 1, std::to_string(index));
+            r.keys.insert(numbered);
+            r.repeated.insert(numbered);
+          }
           continue;
         }
         r.keys.insert(dotted);

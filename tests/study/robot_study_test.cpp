@@ -19,12 +19,14 @@
 #include "armctl/study/robot_regions.hpp"
 #include "armctl/study/simulate.hpp"
 #include "support/random_chain.hpp"
+#include "support/robot_scenario.hpp"
 
 namespace armctl::study {
 namespace {
 
 using testing::ArmFile;
 using testing::RelativeError;
+using testing::RobotScenario;
 
 // The tables both forms of the thesis arm share: the thesis's lqr1, pp1 and its observer, and
 // runs from its initial state on the nonlinear model, the linearisation, with the observer.
@@ -85,14 +87,6 @@ t_end = 1.5
 output_dt = 0.01
 torque_limit = "none"
 )";
-
-// A scenario whose [robot] names `arm` (scenarios/arms/), read as if from scenarios/.
-scenario::Scenario RobotScenario(const char* arm, const std::string& tables,
-                                 const char* format = "urdf") {
-  const std::filesystem::path source = ArmFile(arm).parent_path().parent_path() / "robot.toml";
-  return scenario::ParseScenario(fmt::format("[robot]\n{} = \"arms/{}\"\n{}", format, arm, tables),
-                                 source.string());
-}
 
 TEST(RobotScenario, AnArmFromItsUrdfOrItsMjcfIsOneArm) {
   // urdfdom and MuJoCo's compiler read the two files; the designs on them agree.

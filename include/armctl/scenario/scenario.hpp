@@ -194,10 +194,14 @@ struct RoaSpec {
 };
 
 /// One uncertain parameter of [uncertainty]: a [plant] key, or "payload" (a point mass in kg at
-/// the tip of link 2, model::WithPayload; nominally none).
+/// the tip of link 2, model::WithPayload; nominally none). On a [robot]: "linkK.mass" (kg, the
+/// link's inertia scaled with it), "linkK.com" (m: its centre of mass's distance from the joint
+/// frame's origin, moved along the nominal direction), "jointK.damping" (N m s/rad), "payload"
+/// (at the arm's tip, model::TipPoint).
 struct UncertainParameter {
   std::string name;
   double min = 0.0, max = 0.0;  ///< the interval; `rel` gives nominal * (1 -+ rel)
+  int index = 0;                ///< on a [robot]: K of linkK.* and jointK.* (1-based); else 0
 };
 
 enum class Distribution {
@@ -210,7 +214,8 @@ const char* ToString(Distribution distribution);
 
 /// The [uncertainty] table: the arms a robustness study samples (armctl robustness).
 struct UncertaintySpec {
-  /// In the order of [plant]'s keys (model::ArmParameterFields), then payload.
+  /// In the order of [plant]'s keys (model::ArmParameterFields), then payload; on a [robot]
+  /// by link (mass, com), then by joint (damping), then payload.
   std::vector<UncertainParameter> parameters;
   Distribution distribution = Distribution::kUniform;
   int samples = 1000;

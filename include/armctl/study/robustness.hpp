@@ -71,6 +71,15 @@ model::ArmParameters SampledArm(const model::ArmParameters& nominal,
                                 const scenario::UncertaintySpec& spec,
                                 const std::vector<double>& values);
 
+/// The robot's arm `nominal` with `values` (SampleParameters' order of a [robot]'s
+/// [uncertainty]) set: each linkK.mass with the link's inertia about its centre of mass scaled
+/// by the same factor (the same shape, denser or lighter), each linkK.com moving the centre of
+/// mass along its direction from the joint frame's origin to that distance, each
+/// jointK.damping, and the payload (model::WithPayload at the tip) last.
+model::SerialChain SampledChain(const model::SerialChain& nominal,
+                                const scenario::UncertaintySpec& spec,
+                                const std::vector<double>& values);
+
 /// One run on one sampled arm.
 struct RobustnessSample {
   int index = 0;
@@ -81,7 +90,7 @@ struct RobustnessSample {
   /// more settles late or not at all.
   bool success = false;
   std::optional<double> settling_time;     ///< s, of ||x - target||
-  std::optional<double> iae;               ///< IAE of q1 plus q2, rad s (finished runs)
+  std::optional<double> iae;               ///< IAE summed over q1..qn, rad s (finished runs)
   std::optional<double> peak_torque;       ///< max |u_j|, N m (finished runs)
   std::optional<double> final_error_norm;  ///< ||x(t_end) - target|| (finished runs)
 };

@@ -1,0 +1,136 @@
+#include "study_sections.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+
+namespace armctl::report::internal {
+
+namespace {
+
+// --quick samples at most this many arms of [uncertainty].
+constexpr int kQuickRobustnessSamples = 100;
+
+}  // namespace
+
+std::optional<study::RobustnessStudy> ReportRobustness(
+    const scenario::Scenario& s, const study::DesignSet& designs, const ReproduceOptions& o,
+    const std::string& step, const std::function<void(const std::string&)>& say,
+    std::vector<std::string>* missing) {
+  study::RobustnessOptions ro;
+  for (const auto& spec : s.simulations) {
+    if (spec.plant != scenario::PlantKind::kMujoco) ro.only.push_back(spec.name);
+  }
+  if (ro.only.empty()) {
+    missing->push_back("robustness: every simulation runs on MuJoCo (see armctl robustness)");
+    return std::nullopt;
+  }
+  ro.samples =
+      o.quick ? std::min(s.uncertainty->samples, kQuickRobustnessSamples) : s.uncertainty->samples;
+  ro.threads = o.threads;
+  say(fmt::format("{}robustness: {} runs on {} sampled arms", step, ro.only.size(), *ro.samples));
+  return study::AnalyseRobustness(s, designs, ro);
+}
+
+// The robustness study: per run its success rate, settling distribution and worst arm.
+void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st) {
+  const auto summary_text = [](const study::MetricSummary& m, const char* format) {
+    return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
+                       : std::string("-");
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (const study::RobustnessEntry& e : st.entries) {
+    const scenario::SimulationSpec& spec = *s.FindSimulation(e.simulation);
+    const auto arm = [&](const std::vector<double>& values) {
+      std::vector<std::string> named;
+      for (size_t k = 0; k < st.spec->parameters.size(); ++k) {
+        named.push_back(fmt::format("{} = {:.4g}", st.spec->parameters[k].name, values[k]));
+      }
+      return fmt::format("{}", fmt::join(named, ", "));
+    };
+    std::string worst = "-", searched = "-";
+    if (e.worst >= 0) {
+      const study::RobustnessSample& w = e.samples[static_cast<size_t>(e.worst)];
+      worst =
+          fmt::format("#{} ({}): {}", e.worst,
+                      study::OutcomeText(w.status, w.success, w.settling_time, w.final_error_norm),
+                      arm(st.parameters[static_cast<size_t>(e.worst)]));
+    }
+    if (const auto& w = e.worst_case) {
+      searched = fmt::format(
+          "{} after {} runs: {}",
+          study::OutcomeText(w->status, w->success, w->settling_time, w->final_error_norm), w->runs,
+          arm(w->parameters));
+    }
+    const int n = static_cast<int>(e.samples.size());
+    rows.push_back({e.simulation, spec.controller.value_or("none"), spec.observer.value_or("-"),
+                    e.skipped ? "not run: " + *e.skipped
+                              : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
+                    summary_text(e.settling_time, "{:.3f} / {:.3f} / {:.3f}"),
+                    summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"),
+                    e.certificate ? study::CertificateText(*e.certificate) : "-", worst, searched});
+    if (s.robot) rows.back().erase(rows.back().begin() + 6);  // no certificate on a robot
+  }
+  std::vector<std::string> intervals;
+  for (const auto& p : st.spec->parameters) {
+    intervals.push_back(fmt::format("{} in [{:g}, {:g}]", p.name, p.min, p.max));
+  }
+  doc.Section("Robustness: each strategy on arms that are not quite the model");
+  // What the certificate column means: the 2-link arm's polytopic model, or not made.
+  const std::string certified =
+      s.robot ? "Certified robust stability is of the 2-link arm's polytopic model: not made on "
+                "an arm of n joints. "
+              : "Certified robust stability: one Lyapunov matrix for every arm of the box at "
+                "once, by LMIs on an exact polytopic embedding of the uncertain arm over the "
+                "state box (sufficient conditions: 'not certified' is not 'unstable'; the region "
+                "volume is in rad^2 rad^2/s^2). ";
+  doc.Paragraph(fmt::format(
+      "{} arms sampled ({}, seed {}) over {}; every run's controller and observer designed on "
+      "the nominal arm, sample i the same arm in every run. A run succeeds when it settles "
+      "(||x - target|| inside 2 % of its peak by t_end) and ends within 2 % of its initial "
+      "error. Settling time [s] and peak torque [N m]: median / p95 / max over the arms on "
+      "which the run succeeded. The local search is a compass search over the parameter box from "
+      "the three worst samples: an arm at least as bad as each, not the proven worst. {}The "
+      "figure robustness_settling draws the settling times' distributions. MuJoCo runs are not "
+      "repeated here (armctl robustness runs them).",
+      st.samples, scenario::ToString(st.spec->distribution), st.seed, fmt::join(intervals, ", "),
+      certified));
+  std::vector<std::string> header = {"run",           "controller",
+                                     "observer",      "succeeded",
+                                     "settling [s]",  "peak |u| [N m]",
+                                     "certified robust stability", "worst sampled arm",
+                                     "worst arm of a local search"};
+  if (s.robot) header.erase(header.begin() + 6);
+  doc.Table(header, rows);
+}
+
+// The T* table: how slowly each strategy may sample.
+std::vector<std::vector<std::string>> SampleTimeRows(const std::vector<study::SamplingEntry>& entries) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : entries) {
+    std::string t_star, how;
+    if (e.skipped) {
+      t_star = "-";
+      how = "not analysed: " + *e.skipped;
+    } else if (e.design_sample_time) {
+      t_star = fmt::format("{:g} ({})", *e.design_sample_time,
+                           e.analysis->max_stable_sample_time ? "stable" : "UNSTABLE");
+      how = "direct discrete design: its own period only";
+    } else {
+      const auto& a = *e.analysis;
+      t_star = !a.max_stable_sample_time ? std::string("unstable at 1e-05")
+               : a.stable_over_scan      ? fmt::format(">= {:.4g}", *a.max_stable_sample_time)
+                                         : fmt::format("{:.4g}", *a.max_stable_sample_time);
+      how = e.certified_scan.empty() ? "spectral radius of the exact sampled loop"
+                                     : "discrete vertex LMIs (certificate)";
+    }
+    rows.push_back({e.name, t_star, how,
+                    e.degraded_10pct_sample_time
+                        ? fmt::format("{:.3g} on {}", *e.degraded_10pct_sample_time, *e.simulation)
+                        : (e.simulation ? "not up to T*" : "-")});
+  }
+  return rows;
+}
+
+}  // namespace armctl::report::internal
