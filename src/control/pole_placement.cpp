@@ -86,16 +86,48 @@ std::optional<PlacementResult> CheckRequest(const MatrixXd& A, const MatrixXd& B
   return std::nullopt;
 }
 
+// For each achieved pole (an eigenvalue of `closed`, matched to its request), the size below
+// which its relative error is not checked: rounding moves a computed simple eigenvalue by about
+// eps ||closed||_2 kappa_i, kappa_i = ||w_i|| ||v_i|| its condition (v_i its right, w_i its left
+// eigenvector, w_i' v_i = 1), so a pole smaller than 16 n times that over the bar is judged
+// against that floor instead of its own size. At most 1 (the floor before, in the poles' own
+// unit): the check is never laxer than that, and an eigenvalue whose condition is not finite
+// gets it.
+Eigen::VectorXd CheckFloors(const MatrixXd& closed, const Eigen::EigenSolver<MatrixXd>& eig,
+                            const VectorXcd& achieved, double bar) {
+  const Eigen::Index n = closed.rows();
+  const double norm = Eigen::JacobiSVD<MatrixXd>(closed).singularValues()(0);
+  const MatrixXcd V = eig.eigenvectors();
+  const Eigen::PartialPivLU<MatrixXcd> lu(V);
+  const MatrixXcd W = lu.solve(MatrixXcd::Identity(n, n));  // rows: the left eigenvectors
+  const VectorXcd values = eig.eigenvalues();
+  Eigen::VectorXd floors = Eigen::VectorXd::Ones(achieved.size());
+  for (Eigen::Index i = 0; i < achieved.size(); ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (values(j) != achieved(i)) continue;
+      const double kappa = W.row(j).norm() * V.col(j).norm();
+      const double floor = 16.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon() *
+                           norm * kappa / bar;
+      if (std::isfinite(floor)) floors(i) = std::min(floor, 1.0);
+      break;
+    }
+  }
+  return floors;
+}
+
 // Fills in achieved poles, errors and warnings; the status becomes success when every pole is
 // within the acceptance bar, else kInaccurate naming the worst one.
 void Finish(const MatrixXd& A, const MatrixXd& B, const PlacementOptions& options,
             PlacementResult* r) {
-  r->achieved = MatchPoles(r->requested, (A - B * r->K).eigenvalues());
+  const MatrixXd closed = A - B * r->K;
+  const Eigen::EigenSolver<MatrixXd> eig(closed);
+  r->achieved = MatchPoles(r->requested, eig.eigenvalues());
+  r->check_floor = CheckFloors(closed, eig, r->achieved, options.max_relative_error);
   r->max_relative_error = 0.0;
   Eigen::Index worst = 0;
   for (Eigen::Index i = 0; i < r->requested.size(); ++i) {
-    const double err =
-        std::abs(r->achieved(i) - r->requested(i)) / std::max(1.0, std::abs(r->requested(i)));
+    const double err = std::abs(r->achieved(i) - r->requested(i)) /
+                       std::max(r->check_floor(i), std::abs(r->requested(i)));
     // A NaN error is the worst there is.
     if (!(err <= r->max_relative_error)) {
       r->max_relative_error = std::isnan(err) ? std::numeric_limits<double>::infinity() : err;

@@ -47,7 +47,7 @@ void Fields(A& a, LqrResult& r) {
 }
 template <class A>
 void Fields(A& a, PlacementResult& r) {
-  a(r.status, r.message, r.K, r.requested, r.achieved, r.max_relative_error,
+  a(r.status, r.message, r.K, r.requested, r.achieved, r.max_relative_error, r.check_floor,
     r.eigenvector_condition, r.iterations, r.warnings);
 }
 template <class A>

@@ -156,5 +156,68 @@ TEST(PlacePolesTest, WarnsWhenAPoleIsFarFromItsTarget) {
   EXPECT_EQ(r.warnings.size(), 4u);
 }
 
+// The closed loop's eigenvalues in extended precision (an independent check of the double
+// one), each matched to the nearest requested pole not yet taken.
+Eigen::VectorXcd ExtendedPrecisionPoles(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K,
+                                        const VectorXcd& requested) {
+  using MatrixXl = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const MatrixXl closed = A.cast<long double>() - B.cast<long double>() * K.cast<long double>();
+  const Eigen::EigenSolver<MatrixXl> eig(closed);
+  const auto found = eig.eigenvalues();
+  VectorXcd out(requested.size());
+  std::vector<bool> taken(static_cast<size_t>(found.size()), false);
+  for (Eigen::Index i = 0; i < requested.size(); ++i) {
+    Eigen::Index best = -1;
+    for (Eigen::Index j = 0; j < found.size(); ++j) {
+      const cplx f(static_cast<double>(found(j).real()), static_cast<double>(found(j).imag()));
+      if (!taken[static_cast<size_t>(j)] &&
+          (best < 0 ||
+           std::abs(f - requested(i)) < std::abs(cplx(static_cast<double>(found(best).real()),
+                                                      static_cast<double>(found(best).imag())) -
+                                                 requested(i)))) {
+        best = j;
+      }
+    }
+    taken[static_cast<size_t>(best)] = true;
+    out(i) = cplx(static_cast<double>(found(best).real()), static_cast<double>(found(best).imag()));
+  }
+  return out;
+}
+
+// A placement reported as a success places every pole, however small beside the others: a
+// pole of 1e-9 among poles of order 1 is judged against the accuracy the eigenvalue check
+// resolves (PlacementResult::check_floor), not against 1 (which let it land 100 times too far
+// and still be a success). The reference is the closed loop's spectrum in extended precision.
+TEST(PlacePolesTest, ASuccessPlacesEvenATinyPoleToTheBar) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  int successes = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 3 + trial % 4, m = 1 + trial % 2;
+    MatrixXd A(n, n), B(n, m);
+    for (double& v : A.reshaped()) v = normal(rng);
+    for (double& v : B.reshaped()) v = normal(rng);
+    VectorXcd poles(n);
+    for (int i = 0; i < n; ++i) poles(i) = -1.0 - i - 0.5 * normal(rng) * normal(rng);
+    poles(0) = -std::pow(10.0, -8.0 - (trial % 3));  // 1e-8, 1e-9 or 1e-10
+    for (const bool ackermann : {false, true}) {
+      if (ackermann && m != 1) continue;
+      const PlacementResult r = ackermann ? Ackermann(A, B, poles) : PlacePoles(A, B, poles);
+      if (!r.ok()) continue;
+      ++successes;
+      const VectorXcd exact = ExtendedPrecisionPoles(A, B, r.K, poles);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double allowed = 1e-6 * std::max(std::abs(poles(i)), r.check_floor(i));
+        EXPECT_LE(std::abs(exact(i) - poles(i)), 2.0 * allowed)
+            << "trial " << trial << (ackermann ? " (Ackermann)" : "") << ": pole " << poles(i)
+            << " at " << exact(i) << ", floor " << r.check_floor(i);
+      }
+      // The tiny pole's floor is its check's resolution, far below the other poles.
+      EXPECT_LT(r.check_floor(0), 0.1) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(successes, 150);
+}
+
 }  // namespace
 }  // namespace armctl::control

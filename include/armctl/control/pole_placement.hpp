@@ -26,17 +26,24 @@ struct PlacementOptions {
   double tolerance = 1e-3;           ///< stop when |det X| grows by less than this, relatively
   double warn_relative_error = 0.1;  ///< warn when an achieved pole is farther (as MATLAB)
   /// The acceptance bar: a gain whose achieved poles are farther than this from the requested
-  /// ones (|achieved - requested| / max(1, |requested|)) is kInaccurate, not a success.
+  /// ones (|achieved - requested| / max(|requested|, PlacementResult::check_floor)) is
+  /// kInaccurate, not a success.
   double max_relative_error = 1e-6;
 };
 
 struct PlacementResult {
   PlacementStatus status = PlacementStatus::kFailed;
-  std::string message;                 ///< empty on success
-  Eigen::MatrixXd K;                   ///< m x n, eig(A - B K) = requested poles
-  Eigen::VectorXcd requested;          ///< as given
-  Eigen::VectorXcd achieved;           ///< eig(A - BK), matched to `requested` one to one
-  double max_relative_error = 0.0;     ///< max |achieved - requested| / max(1, |requested|)
+  std::string message;         ///< empty on success
+  Eigen::MatrixXd K;           ///< m x n, eig(A - B K) = requested poles
+  Eigen::VectorXcd requested;  ///< as given
+  Eigen::VectorXcd achieved;   ///< eig(A - BK), matched to `requested` one to one
+  /// max_i |achieved_i - requested_i| / max(|requested_i|, check_floor_i)
+  double max_relative_error = 0.0;
+  /// Per requested pole, the size below which its error is judged absolutely: the resolution
+  /// of the eigenvalue check (16 n eps ||A - B K||_2 times the achieved eigenvalue's condition
+  /// number) over the bar, at most 1. A pole far smaller than the others is checked to the
+  /// accuracy the arithmetic allows, not to the unit of the poles (1 rad/s) as before.
+  Eigen::VectorXd check_floor;
   double eigenvector_condition = 0.0;  ///< 2-norm condition number of the closed-loop
                                        ///< eigenvector matrix (robustness: smaller is better)
   int iterations = 0;
