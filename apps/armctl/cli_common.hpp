@@ -82,6 +82,10 @@ inline constexpr const char* kThreadsHelp =
 /// or not a number, the parse fails naming the flag (exit 2).
 CLI::Option* AddThreadsOption(CLI::App* cmd, unsigned* threads, const std::string& help);
 
+/// The optional --out FOLDER of a command (none given: nothing written); an empty name is
+/// refused as bad input, not taken for "none".
+CLI::Option* AddOutOption(CLI::App* cmd, std::string* out, const std::string& help);
+
 /// Adds the seed option `name` to `cmd`: a decimal integer in [0, 2^64 - 1] exactly, without
 /// sign; anything else (-1, 2^64, 1e3) fails the parse naming the flag (exit 2). `seed` is set
 /// only when the option is given.

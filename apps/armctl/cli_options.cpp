@@ -75,6 +75,15 @@ CLI::Option* AddThreadsOption(CLI::App* cmd, unsigned* threads, const std::strin
       ->check(CLI::Range(0U, study::kMaxThreads, "0 (the cores) to the bound"));
 }
 
+CLI::Option* AddOutOption(CLI::App* cmd, std::string* out, const std::string& help) {
+  return cmd->add_option("--out", *out, help)
+      ->check(CLI::Validator(
+          [](const std::string& folder) {
+            return folder.empty() ? std::string("the output folder is empty") : std::string();
+          },
+          "FOLDER"));
+}
+
 std::optional<std::uint64_t> ParseSeed(std::string_view text) {
   std::uint64_t value = 0;
   if (text.empty() || text.front() < '0' || text.front() > '9') return std::nullopt;

@@ -164,9 +164,9 @@ void RegisterRoaCommands(CLI::App& app, const GlobalOptions& global,
   AddSeedOption(roa, "--seed", &args->seed, "seed of the random states (1)");
   roa->add_option("--plant", args->plant, "\"nonlinear\" (default) or \"mujoco\"");
   AddThreadsOption(roa, &args->threads, kThreadsHelp);
-  roa->add_option("--out", args->out,
-                  "write the samples as CSV (samples.csv) and the basin maps (figures/) into "
-                  "this folder (a new, empty or armctl-written folder, replaced whole)");
+  AddOutOption(roa, &args->out,
+               "write the samples as CSV (samples.csv) and the basin maps (figures/) into "
+               "this folder (a new, empty or armctl-written folder, replaced whole)");
   roa->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(roa, [&global, args] { return RunRoa(global, *args); });
 }

@@ -121,9 +121,9 @@ void RegisterRobustnessCommands(CLI::App& app, const GlobalOptions& global,
                   "runs of the worst-case search per simulation (200; 0: no search)");
   cmd->add_flag("--no-certify", args->no_certify,
                 "skip certified robust stability (one LMI problem per controller)");
-  cmd->add_option("--out", args->out,
-                  "write samples.csv (one row per simulation and arm) into this folder (a new, "
-                  "empty or armctl-written folder, replaced whole)");
+  AddOutOption(cmd, &args->out,
+               "write samples.csv (one row per simulation and arm) into this folder (a new, "
+               "empty or armctl-written folder, replaced whole)");
   cmd->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(cmd, [&global, args] { return RunRobustness(global, *args); });
 }

@@ -35,14 +35,15 @@ std::string EntryText(const study::SamplingEntry& e, bool robot) {
           ? fmt::format(">= {:.4g} s (stable over the scan)", *a.max_stable_sample_time)
           : fmt::format("{:.6g} s", *a.max_stable_sample_time);
   const std::string degraded =
-      !e.simulation && robot && e.observer
+      !a.max_stable_sample_time ? std::string("not measured (no stable period)")
+      : !e.simulation && robot && e.observer
           ? std::string("not simulated (a robot's observer runs in a continuous loop only)")
       : !e.simulation               ? std::string("no simulation runs it")
       : !e.continuous_settling_time ? fmt::format("{}: does not settle continuously", *e.simulation)
       : e.degraded_10pct_sample_time
           ? fmt::format("{:.4g} s on {}", *e.degraded_10pct_sample_time, *e.simulation)
           : fmt::format("not up to T* on {}", *e.simulation);
-  return fmt::format("{:<18} T* = {:<28} settling +10 %: {}\n", e.name, t_max, degraded);
+  return fmt::format("{:<18} T* = {:<28}  settling +10 %: {}\n", e.name, t_max, degraded);
 }
 
 int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {

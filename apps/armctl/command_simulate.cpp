@@ -124,9 +124,9 @@ void RegisterSimulateCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* simulate = app.add_subcommand("simulate", "run the scenario's closed-loop simulations");
   simulate->add_option("--only", args->only, "run only these simulations (repeatable)");
-  simulate->add_option("--out", args->out,
-                       "write one CSV per run into this folder (a new, empty or armctl-written "
-                       "folder, replaced whole; nothing is written when a run fails)");
+  AddOutOption(simulate, &args->out,
+               "write one CSV per run into this folder (a new, empty or armctl-written "
+               "folder, replaced whole; nothing is written when a run fails)");
   AddThreadsOption(simulate, &args->threads, "worker threads (default: all cores)");
   simulate->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(simulate, [&global, args] { return RunSimulate(global, *args); });

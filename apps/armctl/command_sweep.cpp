@@ -116,9 +116,9 @@ void RegisterSweepCommands(CLI::App& app, const GlobalOptions& global,
   auto args = std::make_shared<SweepArgs>();
   CLI::App* sweep =
       app.add_subcommand("sweep", "the decay-rate sweep of section 4.6 ([sweep] table)");
-  sweep->add_option("--out", args->out,
-                    "write sweep.csv (the whole grid) into this folder (a new, empty or "
-                    "armctl-written folder, replaced whole)");
+  AddOutOption(sweep, &args->out,
+               "write sweep.csv (the whole grid) into this folder (a new, empty or "
+               "armctl-written folder, replaced whole)");
   AddThreadsOption(sweep, &args->threads, kThreadsHelp);
   sweep->add_flag("--quick", args->quick, "a 10 times coarser grid");
   sweep->add_flag("--json", args->json, "one JSON object on stdout");

@@ -23,7 +23,10 @@ std::optional<study::RobustnessStudy> ReportRobustness(
     if (spec.plant != scenario::PlantKind::kMujoco) ro.only.push_back(spec.name);
   }
   if (ro.only.empty()) {
-    missing->push_back("robustness: every simulation runs on MuJoCo (see armctl robustness)");
+    missing->push_back(s.simulations.empty()
+                           ? "robustness: the scenario has no [[simulation]] to repeat"
+                           : "robustness: every simulation runs on MuJoCo (see armctl "
+                             "robustness)");
     return std::nullopt;
   }
   ro.samples =
@@ -87,26 +90,32 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
                 "volume is in rad^2 rad^2/s^2). ";
   doc.Paragraph(fmt::format(
       "{} arms sampled ({}, seed {}) over {}; every run's controller and observer designed on "
-      "the nominal arm, sample i the same arm in every run. A run succeeds when it settles "
-      "(||x - target|| inside 2 % of its peak by t_end) and ends within 2 % of its initial "
-      "error. Settling time [s] and peak torque [N m]: median / p95 / max over the arms on "
-      "which the run succeeded. The local search is a compass search over the parameter box from "
+      "the nominal arm, sample i the same arm in every run. A run succeeds when it finishes and "
+      "its joint positions settle: each within 2 % of its initial error (at least 1e-3 rad) "
+      "from some time to t_end; a natural response (no controller) is not sampled. Settling "
+      "time [s] and peak torque [N m]: median / p95 / max over the arms on which the run "
+      "succeeded. The local search is a compass search over the parameter box from "
       "the three worst samples: an arm at least as bad as each, not the proven worst. {}The "
       "figure robustness_settling draws the settling times' distributions. MuJoCo runs are not "
       "repeated here (armctl robustness runs them).",
       st.samples, scenario::ToString(st.spec->distribution), st.seed, fmt::join(intervals, ", "),
       certified));
-  std::vector<std::string> header = {"run",           "controller",
-                                     "observer",      "succeeded",
-                                     "settling [s]",  "peak |u| [N m]",
-                                     "certified robust stability", "worst sampled arm",
+  std::vector<std::string> header = {"run",
+                                     "controller",
+                                     "observer",
+                                     "succeeded",
+                                     "settling [s]",
+                                     "peak |u| [N m]",
+                                     "certified robust stability",
+                                     "worst sampled arm",
                                      "worst arm of a local search"};
   if (s.robot) header.erase(header.begin() + 6);
   doc.Table(header, rows);
 }
 
 // The T* table: how slowly each strategy may sample.
-std::vector<std::vector<std::string>> SampleTimeRows(const std::vector<study::SamplingEntry>& entries) {
+std::vector<std::vector<std::string>> SampleTimeRows(
+    const std::vector<study::SamplingEntry>& entries) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& e : entries) {
     std::string t_star, how;

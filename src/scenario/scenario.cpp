@@ -1212,6 +1212,11 @@ UncertaintySpec ReadRobotUncertainty(TableReader& reader, const toml::table& tab
         known = index >= 1 && index <= chain.dof();
       }
     }
+    if (!known && k.find('.') != std::string_view::npos) {
+      reader.Fail(k,
+                  "one quoted key with a dot in its name: write the key unquoted "
+                  "(link2.mass = { ... }) or as a table ([uncertainty.link2] mass = { ... })");
+    }
     if (!known) {
       reader.Fail(k, fmt::format("not a parameter of this arm: a [robot]'s are link1..link{0} "
                                  "(mass, com), joint1..joint{0} (damping) and payload",

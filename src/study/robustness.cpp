@@ -533,7 +533,13 @@ RobustnessStudy AnalyseRobustness(const scenario::Scenario& s, const DesignSet& 
   for (size_t k = 0; k < selected.size(); ++k) {
     RobustnessEntry& e = study.entries[k];
     e.simulation = selected[k]->name;
-    e.skipped = MissingDesign(designs, selected[k]->controller, selected[k]->observer);
+    // A natural response has no target of its own (its final sample stands in for one), so
+    // it cannot succeed or fail at regulating: it is not sampled.
+    e.skipped = selected[k]->controller
+                    ? MissingDesign(designs, selected[k]->controller, selected[k]->observer)
+                    : std::optional<std::string>(
+                          "a natural response (no controller): nothing to regulate, so no "
+                          "success to count");
     if (!e.skipped) e.samples.resize(static_cast<size_t>(study.samples));
   }
   const auto t0 = std::chrono::steady_clock::now();

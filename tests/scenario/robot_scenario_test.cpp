@@ -75,6 +75,8 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
        "uncertainty.m1: not a parameter of this arm: a [robot]'s are link1..link3 (mass, com), "
        "joint1..joint3 (damping) and payload"},
       {Planar3("[uncertainty]\nlink4.mass = { rel = 0.1 }\n"), "uncertainty.link4: not a"},
+      {Planar3("[uncertainty]\n\"link2.mass\" = { rel = 0.1 }\n"),
+       "one quoted key with a dot in its name"},
       {Planar3("[uncertainty]\nlink0.mass = { rel = 0.1 }\n"), "uncertainty.link0: not a"},
       {Planar3("[uncertainty]\nlink2.inertia = { rel = 0.1 }\n"), "uncertainty.link2.inertia"},
       {Planar3("[uncertainty]\nlink2.mass = { rel = 1 }\n"),

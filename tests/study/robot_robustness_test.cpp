@@ -69,7 +69,8 @@ TEST(RobotRobustness, TheThesisArmAsARobotSamplesTheArmsThePlantDoes) {
       "plant.toml");
   const scenario::Scenario robot = RobotScenario(
       "thesis_arm.urdf",
-      ThesisTables("joint2.damping = { min = 0.01, max = 0.4 }\npayload = { min = 0, max = 0.5 }\n"));
+      ThesisTables(
+          "joint2.damping = { min = 0.01, max = 0.4 }\npayload = { min = 0, max = 0.5 }\n"));
   RobustnessOptions o;
   o.worst_case_runs = 0;
   o.certify = false;
@@ -99,8 +100,8 @@ TEST(RobotRobustness, APayloadAtTheTipIsTheThesisArmsPayload) {
   for (int k = 0; k < 20; ++k) {
     const Eigen::VectorXd q = testing::RandomVector(rng, 2, 3.0);
     EXPECT_LT(RelativeError(model::MassMatrix(loaded, q), model::MassMatrix(thesis, q)), 1e-12);
-    EXPECT_LT(
-        RelativeError(model::GravityTorques(loaded, q), model::GravityTorques(thesis, q)), 1e-12);
+    EXPECT_LT(RelativeError(model::GravityTorques(loaded, q), model::GravityTorques(thesis, q)),
+              1e-12);
   }
   EXPECT_EQ(model::WithPayload(model::ThesisChain(p), 0.0).joints[1].inertia.mass, p.m2);
 }
@@ -133,10 +134,10 @@ joint3.damping = { rel = 0.5 }
   EXPECT_DOUBLE_EQ(u.parameters[0].min, 0.8 * nominal.joints[0].inertia.mass);
   EXPECT_DOUBLE_EQ(u.parameters[1].max, 1.1 * nominal.joints[1].inertia.com.norm());
   // The nominal values give the nominal arm.
-  const model::SerialChain same = SampledChain(
-      nominal, u,
-      {nominal.joints[0].inertia.mass, nominal.joints[1].inertia.com.norm(),
-       nominal.joints[2].damping});
+  const model::SerialChain same =
+      SampledChain(nominal, u,
+                   {nominal.joints[0].inertia.mass, nominal.joints[1].inertia.com.norm(),
+                    nominal.joints[2].damping});
   std::mt19937 rng(3);
   for (int k = 0; k < 10; ++k) {
     const Eigen::VectorXd q = testing::RandomVector(rng, 3, 3.0),
@@ -147,11 +148,11 @@ joint3.damping = { rel = 0.5 }
   }
   // Twice the mass is twice the inertia about the same centre of mass; the centre of mass keeps
   // its direction.
-  const model::SerialChain changed = SampledChain(
-      nominal, u, {2.0 * nominal.joints[0].inertia.mass, 0.2, 7.0});
-  EXPECT_LT(RelativeError(changed.joints[0].inertia.inertia,
-                          2.0 * nominal.joints[0].inertia.inertia),
-            1e-15);
+  const model::SerialChain changed =
+      SampledChain(nominal, u, {2.0 * nominal.joints[0].inertia.mass, 0.2, 7.0});
+  EXPECT_LT(
+      RelativeError(changed.joints[0].inertia.inertia, 2.0 * nominal.joints[0].inertia.inertia),
+      1e-15);
   EXPECT_EQ(changed.joints[0].inertia.com, nominal.joints[0].inertia.com);
   EXPECT_DOUBLE_EQ(changed.joints[1].inertia.com.norm(), 0.2);
   EXPECT_LT(changed.joints[1].inertia.com.normalized().cross(nominal.joints[1].inertia.com).norm(),
@@ -212,6 +213,26 @@ TEST(RobotRobustness, ResultsDoNotDependOnTheThreadCountAndTheLinearPlantIsTheSa
     ASSERT_TRUE(r.iae);
     EXPECT_GT(std::abs(*r.iae - nominal_iae), 1e-6);
   }
+}
+
+// A natural response's target is its own final sample: it would "settle" by construction, on
+// a falling arm too. It is not counted as a success, nor sampled.
+TEST(RobotRobustness, ANaturalResponseIsNotCountedAsASuccess) {
+  const scenario::Scenario s = RobotScenario("planar3.urdf", std::string(kPlanar3Runs) + R"(
+[[simulation]]
+name = "falling"
+x0 = [0.2, -0.1, 0.1, 0, 0, 0]
+t_end = 0.5
+)");
+  RobustnessOptions o;
+  o.only = {"falling"};
+  o.worst_case_runs = 0;
+  const RobustnessStudy study = AnalyseRobustness(s, DesignAll(s), o);
+  ASSERT_EQ(study.entries.size(), 1u);
+  ASSERT_TRUE(study.entries[0].skipped);
+  EXPECT_NE(study.entries[0].skipped->find("natural response"), std::string::npos);
+  EXPECT_EQ(study.entries[0].succeeded, 0);
+  EXPECT_TRUE(study.entries[0].samples.empty());
 }
 
 TEST(RobotRobustness, TheUncertaintyIsWrittenBackAndReadAgain) {
