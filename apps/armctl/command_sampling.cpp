@@ -43,7 +43,7 @@ std::string EntryText(const study::SamplingEntry& e, bool robot) {
       : e.degraded_10pct_sample_time
           ? fmt::format("{:.4g} s on {}", *e.degraded_10pct_sample_time, *e.simulation)
           : fmt::format("not up to T* on {}", *e.simulation);
-  return fmt::format("{:<18} T* = {:<28}  settling +10 %: {}\n", e.name, t_max, degraded);
+  return fmt::format("{:<18} T* = {:<32} settling +10 %: {}\n", e.name, t_max, degraded);
 }
 
 int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {

@@ -86,21 +86,27 @@ std::optional<PlacementResult> CheckRequest(const MatrixXd& A, const MatrixXd& B
   return std::nullopt;
 }
 
-// For each achieved pole (an eigenvalue of `closed`, matched to its request), the size below
+// For each achieved pole (an eigenvalue of A - B K, matched to its request), the size below
 // which its relative error is not checked: rounding moves a computed simple eigenvalue by about
-// eps ||closed||_2 kappa_i, kappa_i = ||w_i|| ||v_i|| its condition (v_i its right, w_i its left
-// eigenvector, w_i' v_i = 1), so a pole smaller than 16 n times that over the bar is judged
-// against that floor instead of its own size. At most 1 (the floor before, in the poles' own
+// eps (||A|| + ||B|| ||K||) kappa_i, kappa_i = ||w_i|| ||v_i|| its condition (v_i its right, w_i
+// its left eigenvector, w_i' v_i = 1), so a pole smaller than 16 n times that over the bar is
+// judged against that floor instead of its own size. At most 1 (the floor before, in the poles' own
 // unit): the check is never laxer than that, and an eigenvalue whose condition is not finite
 // gets it.
-Eigen::VectorXd CheckFloors(const MatrixXd& closed, const Eigen::EigenSolver<MatrixXd>& eig,
-                            const VectorXcd& achieved, double bar) {
-  const Eigen::Index n = closed.rows();
-  const double norm = Eigen::JacobiSVD<MatrixXd>(closed).singularValues()(0);
+Eigen::VectorXd CheckFloors(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K,
+                            const Eigen::EigenSolver<MatrixXd>& eig, const VectorXcd& achieved,
+                            double bar) {
+  const Eigen::Index n = A.rows();
+  // The scale of A - B K as it was formed: a large gain cancelling a large A rounds at the
+  // size of its terms, not of the difference.
+  const auto norm2 = [](const MatrixXd& M) {
+    return M.size() > 0 ? Eigen::JacobiSVD<MatrixXd>(M).singularValues()(0) : 0.0;
+  };
+  const double norm = norm2(A) + norm2(B) * norm2(K);
   const MatrixXcd V = eig.eigenvectors();
   const Eigen::PartialPivLU<MatrixXcd> lu(V);
   const MatrixXcd W = lu.solve(MatrixXcd::Identity(n, n));  // rows: the left eigenvectors
-  const VectorXcd values = eig.eigenvalues();
+  const VectorXcd& values = eig.eigenvalues();
   Eigen::VectorXd floors = Eigen::VectorXd::Ones(achieved.size());
   for (Eigen::Index i = 0; i < achieved.size(); ++i) {
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -122,7 +128,7 @@ void Finish(const MatrixXd& A, const MatrixXd& B, const PlacementOptions& option
   const MatrixXd closed = A - B * r->K;
   const Eigen::EigenSolver<MatrixXd> eig(closed);
   r->achieved = MatchPoles(r->requested, eig.eigenvalues());
-  r->check_floor = CheckFloors(closed, eig, r->achieved, options.max_relative_error);
+  r->check_floor = CheckFloors(A, B, r->K, eig, r->achieved, options.max_relative_error);
   r->max_relative_error = 0.0;
   Eigen::Index worst = 0;
   for (Eigen::Index i = 0; i < r->requested.size(); ++i) {

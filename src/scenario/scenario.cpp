@@ -1207,7 +1207,8 @@ UncertaintySpec ReadRobotUncertainty(TableReader& reader, const toml::table& tab
         continue;
       }
       const std::string_view digits = k.substr(prefix.size());
-      if (std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      if (digits[0] != '0' &&
+          std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
         index = std::stoi(std::string(digits));
         known = index >= 1 && index <= chain.dof();
       }

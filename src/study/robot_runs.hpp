@@ -11,7 +11,8 @@
 
 namespace armctl::study::internal {
 
-/// A run's plant, built before the runs are (MuJoCo compiles its model there, serially).
+/// A run's plant: for MuJoCo its compiled model (BuildRobotPlant compiles it; the robustness
+/// study builds one per sampled arm, on its worker threads).
 struct RobotPlant;
 
 /// The plant of `spec` on the arm `arm` (the scenario's robot, or one sampled about it): for

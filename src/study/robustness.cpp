@@ -498,6 +498,7 @@ model::SerialChain SampledChain(const model::SerialChain& nominal,
       arm.joints[i].damping = values[k];
     }
   }
+  arm.tip = model::TipPoint(nominal);  // the payload where the nominal arm holds it
   return model::WithPayload(arm, payload);
 }
 

@@ -40,9 +40,9 @@ struct PlacementResult {
   /// max_i |achieved_i - requested_i| / max(|requested_i|, check_floor_i)
   double max_relative_error = 0.0;
   /// Per requested pole, the size below which its error is judged absolutely: the resolution
-  /// of the eigenvalue check (16 n eps ||A - B K||_2 times the achieved eigenvalue's condition
-  /// number) over the bar, at most 1. A pole far smaller than the others is checked to the
-  /// accuracy the arithmetic allows, not to the unit of the poles (1 rad/s) as before.
+  /// of the eigenvalue check (16 n eps (||A|| + ||B|| ||K||) times the achieved eigenvalue's
+  /// condition number) over the bar, at most 1. A pole far smaller than the others is checked to
+  /// the accuracy the arithmetic allows, not to the unit of the poles (1 rad/s) as before.
   Eigen::VectorXd check_floor;
   double eigenvector_condition = 0.0;  ///< 2-norm condition number of the closed-loop
                                        ///< eigenvector matrix (robustness: smaller is better)
