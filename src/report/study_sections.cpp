@@ -9,8 +9,10 @@ namespace armctl::report::internal {
 
 namespace {
 
-// --quick samples at most this many arms of [uncertainty].
+// --quick samples at most this many arms of [uncertainty], and searches with this many runs
+// for a worse arm per simulation (armctl robustness's default is 200).
 constexpr int kQuickRobustnessSamples = 100;
+constexpr int kQuickSearchRuns = 20;
 
 }  // namespace
 
@@ -32,6 +34,7 @@ std::optional<study::RobustnessStudy> ReportRobustness(
   ro.samples =
       o.quick ? std::min(s.uncertainty->samples, kQuickRobustnessSamples) : s.uncertainty->samples;
   ro.threads = o.threads;
+  if (o.quick) ro.worst_case_runs = kQuickSearchRuns;
   say(fmt::format("{}robustness: {} runs on {} sampled arms", step, ro.only.size(), *ro.samples));
   return study::AnalyseRobustness(s, designs, ro);
 }

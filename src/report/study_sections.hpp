@@ -20,8 +20,9 @@ namespace armctl::report::internal {
 
 /// The robustness study of the report on `scenario` (which has [uncertainty]): every simulation
 /// not on MuJoCo (a model compile per arm: `armctl robustness` runs those), on its samples (at
-/// most 100 with options.quick). nullopt, with the reason added to `missing`, when every
-/// simulation runs on MuJoCo. `say` gets the progress line, after `step` ("[7/9] ").
+/// most 100 with options.quick, and 20 runs of the worst-case search instead of 200). nullopt, with
+/// the reason added to `missing`, when every simulation runs on MuJoCo. `say` gets the progress
+/// line, after `step` ("[7/9] ").
 std::optional<study::RobustnessStudy> ReportRobustness(
     const scenario::Scenario& scenario, const study::DesignSet& designs,
     const ReproduceOptions& options, const std::string& step,

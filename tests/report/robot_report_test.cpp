@@ -42,9 +42,16 @@ std::vector<double> LastRow(const std::string& csv) {
 }
 
 TEST(RobotReportTest, ThePandaReportHoldsItsRunsAndTheirFrames) {
-  const scenario::Scenario s =
-      scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/panda.toml");
+  // The shipped scenario with 8 sampled arms (a robustness run of the Panda costs 5 ms, some
+  // 60 under the sanitizers), and --quick's short worst-case search.
+  const std::string path = testing::SourceDir() + "/scenarios/panda.toml";
+  std::string text = testing::ReadText(path);
+  const size_t samples = text.find("samples = 100");
+  ASSERT_NE(samples, std::string::npos);
+  text.replace(samples, 13, "samples = 8");
+  const scenario::Scenario s = scenario::ParseScenario(text, path);
   ReproduceOptions o;
+  o.quick = true;
   o.out = fs::path(::testing::TempDir()) / "panda_report";
   fs::remove_all(o.out);
   const ReproduceResult r = Reproduce(s, o);  // no gnuplot: scripts and data only

@@ -20,7 +20,7 @@ struct ReproduceOptions {
   std::filesystem::path out = "out/thesis";
   /// gnuplot's path (report::FindGnuplot); nullopt: write the scripts and data, draw nothing.
   std::optional<std::filesystem::path> gnuplot;
-  bool quick = false;    ///< a 10x coarser sweep grid
+  bool quick = false;    ///< a 10x coarser sweep grid, fewer sampled arms and searches
   unsigned threads = 0;  ///< 0: all cores
   /// Called as sweep runs finish (done, total), e.g. for a progress bar.
   std::function<void(size_t, size_t)> sweep_progress;
