@@ -147,6 +147,16 @@ std::string PrintableText(std::string_view text, size_t longest) {
   return out;
 }
 
+std::optional<size_t> FirstNonTextByte(std::string_view text) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const size_t length = Utf8Length(text, i);
+    if (length == 0 || text[i] == '\0') return i;
+    i += length;
+  }
+  return std::nullopt;
+}
+
 std::string OneLineMessage(std::string_view message) { return PrintableText(message, 400); }
 
 std::string ChainProblem(const SerialChain& chain) {

@@ -393,6 +393,10 @@ SerialChain Walk(const urdf::ModelInterface& model, std::string_view source) {
 
 SerialChain ParseUrdf(std::string_view xml, std::string_view source) {
   constexpr int kDeepest = 100;  // a URDF nests 4 levels
+  if (const std::optional<size_t> at = FirstNonTextByte(xml)) {
+    Refuse(source,
+           fmt::format("the byte at offset {} is not UTF-8 text (or is a NUL): not a URDF", *at));
+  }
   if (NestingDepth(xml) > kDeepest) {
     Refuse(source, fmt::format("elements nested more than {} deep: not a URDF", kDeepest));
   }

@@ -275,11 +275,27 @@ TEST(UrdfTest, DeepFilesBadNamesAndLongFixedChainsAreHandled) {
       },
       std::invalid_argument);
   const std::string names =
-      Replace(Replace(ThreeJointArm("revolute"), R"(name="b")", "name=\"b\xff\x1b[31m\""),
-              R"(<robot name="r">)", "<robot name=\"r\xc3\">");
+      Replace(Replace(ThreeJointArm("revolute"), R"(name="b")", "name=\"b\x1b[31m\x7f\""),
+              R"(<robot name="r">)", "<robot name=\"r\xc3\xa9\">");
   const SerialChain chain = ParseUrdf(names);
-  EXPECT_EQ(chain.name, "r?");
-  EXPECT_EQ(chain.joints[1].name, "b??[31m");
+  EXPECT_EQ(chain.name, "r\xc3\xa9");
+  EXPECT_EQ(chain.joints[1].name, "b?[31m?");
+  // Bytes that are not UTF-8 text are refused before the XML parser reads them (TinyXML reads
+  // past the end of a multi-byte character cut short): the fuzzer's finding, and a NUL.
+  const std::string truncated = ThreeJointArm("revolute") + "<!-- \xea";
+  const std::string latin1 = Replace(ThreeJointArm("revolute"), R"(name="b")", "name=\"b\xff\"");
+  const std::string nul =
+      Replace(ThreeJointArm("revolute"), R"(name="b")", std::string("name=\"b\0\"", 9));
+  for (const std::string& text : {truncated, latin1, nul}) {
+    try {
+      ParseUrdf(text, "bytes.urdf");
+      ADD_FAILURE() << "accepted bytes that are not text";
+    } catch (const std::invalid_argument& e) {
+      const std::string at = fmt::format("offset {} is not UTF-8 text",
+                                         text.find_first_of(std::string("\xea\xff\0", 3)));
+      EXPECT_NE(std::string(e.what()).find(at), std::string::npos) << e.what();
+    }
+  }
   // 20,000 fixed links, then one moving joint.
   std::string chain_text = "<robot name=\"r\"><link name=\"l0\"/>";
   for (int i = 1; i <= 20000; ++i) {

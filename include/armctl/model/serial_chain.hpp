@@ -103,6 +103,11 @@ std::string InertiaProblem(const Eigen::Matrix3d& inertia);
 /// character). For the names a file gives and the messages that quote them.
 std::string PrintableText(std::string_view text, size_t longest);
 
+/// The offset of the first byte of `text` that is not well-formed UTF-8 text (RFC 3629), or
+/// is a NUL; nullopt when there is none. A file's readers refuse such a text before a parser
+/// sees it (TinyXML, under urdfdom, reads past the end of a truncated multi-byte character).
+std::optional<size_t> FirstNonTextByte(std::string_view text);
+
 /// PrintableText(message, 400): one line, for a refusal.
 std::string OneLineMessage(std::string_view message);
 
