@@ -231,6 +231,7 @@ armctl_add_test(report_test
   report/brief_report_test.cpp
   report/reproduce_test.cpp
   report/robot_report_test.cpp
+  report/robot_verdict_test.cpp
   report/behaviour_reference_test.cpp
   report/document_test.cpp
   report/verdict_test.cpp

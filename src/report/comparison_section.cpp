@@ -1,6 +1,7 @@
 #include "comparison_section.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 
@@ -60,8 +61,8 @@ void AddRecommendation(Document& doc, const Verdict& v) {
   const scenario::ComparisonSpec& c = r.applied;
   std::vector<std::string> constraints;
   if (c.peak_torque) {
-    constraints.push_back(fmt::format("peak torque at most [{:g}, {:g}] N m", (*c.peak_torque)(0),
-                                      (*c.peak_torque)(1)));
+    constraints.push_back(
+        fmt::format("peak torque at most [{:g}] N m", fmt::join(*c.peak_torque, ", ")));
   }
   if (c.sample_time) {
     constraints.push_back(fmt::format("stable on a board running at {:.3g} ms (T* at least that)",

@@ -3,6 +3,7 @@
 // with. Every number a sentence quotes is a value of the verdict or of the runs behind it.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -68,20 +69,22 @@ Applied ConstraintsOf(const scenario::Scenario* s) {
 
 // --- Stage 2: the constraints, strategy by strategy. -----------------------------------------
 
-// The largest |u_j| of strategy i over its common runs.
-Eigen::Vector2d PeakTorque(const study::CommonStartRuns& st, size_t i) {
-  Eigen::Vector2d peak = Eigen::Vector2d::Zero();
+// The largest |u_j| of strategy i over its common runs (a joint per entry, as the constraint).
+Eigen::VectorXd PeakTorque(const study::CommonStartRuns& st, size_t i, Eigen::Index joints) {
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(joints);
   for (size_t k = 0; k < st.initial_states.size(); ++k) {
     const study::SimulationRun& run = st.At(i, k);
-    if (run.metrics) peak = peak.cwiseMax(run.metrics->peak_torque);
+    if (run.metrics && run.metrics->peak_torque.size() == joints) {
+      peak = peak.cwiseMax(run.metrics->peak_torque);
+    }
   }
   return peak;
 }
 
 std::optional<std::string> CheckPeakTorque(const VerdictInputs& in, size_t i,
-                                           const Eigen::Vector2d& limit) {
-  const Eigen::Vector2d peak = PeakTorque(*in.starts, i);
-  for (int j = 0; j < 2; ++j) {
+                                           const Eigen::VectorXd& limit) {
+  const Eigen::VectorXd peak = PeakTorque(*in.starts, i, limit.size());
+  for (Eigen::Index j = 0; j < limit.size(); ++j) {
     if (peak(j) > limit(j) * (1.0 + kSlack)) {
       return fmt::format("peak torque {:.4g} N m at joint {}, above the constraint's {:g} N m",
                          peak(j), j + 1, limit(j));
@@ -306,9 +309,9 @@ std::string ConstraintsMet(const VerdictInputs& in, const Verdict& v,
                            const scenario::ComparisonSpec& c, size_t w) {
   std::vector<std::string> met;
   if (c.peak_torque) {
-    const Eigen::Vector2d peak = PeakTorque(*in.starts, w);
-    met.push_back(fmt::format("peak torque [{:.3g}, {:.3g}] N m within [{:g}, {:g}]", peak(0),
-                              peak(1), (*c.peak_torque)(0), (*c.peak_torque)(1)));
+    const Eigen::VectorXd peak = PeakTorque(*in.starts, w, c.peak_torque->size());
+    met.push_back(fmt::format("peak torque [{:.3g}] N m within [{:g}]", fmt::join(peak, ", "),
+                              fmt::join(*c.peak_torque, ", ")));
   }
   if (c.sample_time) {
     if (const auto k = v.AxisIndex("max_sample_period"); k && v.strategies[w].values[*k]) {

@@ -16,10 +16,12 @@
 #include "armctl/report/document.hpp"
 #include "armctl/report/figures.hpp"
 #include "armctl/report/json_export.hpp"
+#include "armctl/report/verdict.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/robot_regions.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
+#include "armctl/study/strategies.hpp"
 #include "comparison_section.hpp"
 #include "study_sections.hpp"
 
@@ -36,6 +38,7 @@ struct RobotResults {
   std::vector<study::RobotRegion> regions;
   std::optional<study::RobustnessStudy> robustness;
   std::vector<study::SamplingEntry> sampling;
+  study::CommonStartRuns starts;
   std::vector<std::string> missing;
 };
 
@@ -315,12 +318,25 @@ void AddNotMade(Document& doc) {
       "The 2-link arm's studies are not made on an arm of n joints yet: the decay-rate sweep and "
       "the TS-fuzzy designs (their model is the 2-link arm's), certified regions of attraction "
       "and certified robust stability (the sampled regions and arms are above), the runs at "
-      "the sample periods, the comparison and its recommendation, the MuJoCo validation of "
-      "the thesis's figures, identification and the C export. A scenario with [robot] refuses "
-      "their tables, and the commands refuse it.");
+      "the thesis's sample periods, the MuJoCo validation of the thesis's figures, "
+      "identification and the C export. A scenario with [robot] refuses their tables, and the "
+      "commands refuse it.");
 }
 
-nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r) {
+// The comparison: every strategy from the common starts on the nonlinear chain under the
+// file's motors, scored with the regions, the sampled arms and the sample periods.
+Verdict CompareOnRobot(const scenario::Scenario& s, const RobotResults& r) {
+  VerdictInputs in;
+  in.starts = &r.starts;
+  in.designs = &r.designs;
+  in.robot_regions = &r.regions;
+  in.sampling = &r.sampling;
+  in.robustness = r.robustness ? &*r.robustness : nullptr;
+  in.scenario = &s;
+  return Compare(in);
+}
+
+nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r, const Verdict& v) {
   const model::SerialChain& chain = s.robot->chain;
   nlohmann::json joints = nlohmann::json::array();
   for (const model::ChainJoint& j : chain.joints) {
@@ -342,6 +358,7 @@ nlohmann::json Summary(const scenario::Scenario& s, const RobotResults& r) {
                         {"missing", r.missing},
                         {"roa", nlohmann::json::object()}};
   for (const auto& g : r.regions) out["roa"][g.name] = ToJson(g, r.region_options);
+  out["comparison"] = ToJson(v);
   if (r.robustness) out["robustness"] = ToJson(*r.robustness);
   out["sampling"] = nlohmann::json::object();
   for (const auto& e : r.sampling) out["sampling"][e.name] = ToJson(e);
@@ -397,9 +414,14 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
     so.threads = o.threads;
     r.sampling = study::AnalyseSampling(s, so, r.designs);
   }
+  say(fmt::format("[2/3] comparing {} strategies from the common starts",
+                  study::Strategies(s).size()));
+  r.starts = study::RunFromCommonStarts(s, r.designs, o.threads);
+  const Verdict verdict = CompareOnRobot(s, r);
   say(o.gnuplot ? "[3/3] drawing figures, writing report.md, report.html, summary.json"
                 : "[3/3] writing report.md, report.html, summary.json (figures not drawn)");
   std::vector<Figure> figures = RunFigures(r.runs);
+  if (auto f = ParetoFigure(verdict)) figures.push_back(std::move(*f));
   if (r.robustness) {
     if (auto f = RobustnessSettling(*r.robustness)) figures.push_back(std::move(*f));
   }
@@ -410,6 +432,12 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   }
   Document doc(fmt::format("armctl report: {}", s.name));
   if (!s.description.empty()) doc.Paragraph(s.description);
+  AddRecommendation(doc, verdict);
+  std::optional<Document::FigureRef> pareto;
+  for (const Figure& f : figures) {
+    if (f.name == "pareto") pareto = DrawnFigure(f, out.staging() / "figures");
+  }
+  AddComparison(doc, verdict, pareto);
   AddArm(doc, s);
   AddDesigns(doc, r.designs);
   AddRuns(doc, s, r.runs);
@@ -423,9 +451,12 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   for (const study::SimulationRun& run : r.runs) {
     if (study::Finished(run)) out.Write(RunCsvPath(run, false), study::ToCsv(run.result));
   }
+  for (const study::SimulationRun& run : r.starts.runs) {
+    if (study::Finished(run)) out.Write(RunCsvPath(run, true), study::ToCsv(run.result));
+  }
   out.Write("report.md", doc.Markdown());
   out.Write("report.html", doc.Html());
-  out.Write("summary.json", Summary(s, r).dump(2));
+  out.Write("summary.json", Summary(s, r, verdict).dump(2));
   out.Commit();
   ReproduceResult result;
   result.out = o.out;

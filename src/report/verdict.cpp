@@ -1,6 +1,7 @@
 #include "armctl/report/verdict.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -49,19 +50,26 @@ void AddRunAxes(const study::CommonStartRuns& st, std::vector<Candidate>* out) {
       fmt::format("the largest over the {} common initial state{} (nonlinear model, {:g} s)",
                   starts, starts == 1 ? "" : "s", st.t_end);
   out->push_back({{"settling_time", "performance", "settling time", "s",
-                   "time for both joint positions to stay within 2 % of their initial errors "
+                   "time for every joint position to stay within 2 % of its initial error "
                    "(at least 1e-3 rad; sim/metrics.hpp: position settling time); " +
                        over + "; a run that does not settle counts as infinitely slow"},
                   worst([](const study::SimulationRun& r) {
                     return r.metrics->position_settling_time.value_or(kInf);
                   })});
+  const Eigen::Index joints = st.initial_states.front().size() / 2;
   out->push_back({{"iae", "performance", "IAE", "rad s",
-                   "integral of |q1| + |q2| (their errors from the operating point); " + over},
-                  worst([](const study::SimulationRun& r) {
-                    return r.metrics->states[0].iae + r.metrics->states[1].iae;
+                   fmt::format("integral of {} (the joints' errors from the operating point); ",
+                               joints == 2 ? "|q1| + |q2|" : "|q1| + ... + |qn|") +
+                       over},
+                  worst([joints](const study::SimulationRun& r) {
+                    double iae = 0.0;
+                    for (Eigen::Index j = 0; j < joints; ++j) {
+                      iae += r.metrics->states[static_cast<size_t>(j)].iae;
+                    }
+                    return iae;
                   })});
   out->push_back(
-      {{"peak_torque", "effort", "peak torque", "N m", "largest |u_i| of either joint; " + over},
+      {{"peak_torque", "effort", "peak torque", "N m", "largest |u_i| of any joint; " + over},
        worst([](const study::SimulationRun& r) { return r.metrics->peak_torque.maxCoeff(); })});
   out->push_back(
       {{"control_energy", "effort", "control energy", "N^2 m^2 s", "integral of u' u; " + over},
@@ -98,6 +106,23 @@ void AddRegionAxes(const std::vector<study::Strategy>& strategies,
                     const study::RoaEntry* e = region(i);
                     if (e == nullptr || e->samples.empty()) return std::nullopt;
                     return 100.0 * e->converged / static_cast<double>(e->samples.size());
+                  }});
+}
+
+// On a [robot]: the measured fraction alone (no certified set yet), of a controller's region.
+void AddRobotRegionAxis(const std::vector<study::Strategy>& strategies,
+                        const std::vector<study::RobotRegion>& regions,
+                        std::vector<Candidate>* out) {
+  out->push_back({{"measured_fraction", "region of attraction", "measured fraction", "%",
+                   "share of the random initial states in the box about the operating point "
+                   "from which the run converges (state feedback only: a pair has no value)",
+                   true},
+                  [&strategies, &regions](size_t i) -> std::optional<double> {
+                    for (const study::RobotRegion& g : regions) {
+                      if (g.name != strategies[i].name || g.samples.empty()) continue;
+                      return 100.0 * g.converged / static_cast<double>(g.samples.size());
+                    }
+                    return std::nullopt;
                   }});
 }
 
@@ -207,6 +232,9 @@ std::vector<Candidate> Candidates(const VerdictInputs& in) {
   if (in.regions != nullptr && !in.regions->empty()) {
     AddRegionAxes(in.starts->strategies, *in.regions, &out);
   }
+  if (in.robot_regions != nullptr && !in.robot_regions->empty()) {
+    AddRobotRegionAxis(in.starts->strategies, *in.robot_regions, &out);
+  }
   if (in.robustness != nullptr && in.scenario != nullptr) {
     AddRobustnessAxes(in.starts->strategies, *in.robustness, *in.scenario, &out);
   }
@@ -267,17 +295,24 @@ void MarkPareto(Verdict* v) {
 
 // --- Stage 1b: which strategies work. --------------------------------------------------------
 
-std::string StartText(const model::Vector4d& x0) {
-  return fmt::format("[{:.3g}, {:.3g}, {:.3g}, {:.3g}]", x0(0), x0(1), x0(2), x0(3));
+std::string StartText(const Eigen::VectorXd& x0) {
+  return fmt::format("[{:.3g}]", fmt::join(x0, ", "));
+}
+
+// The torque limit a run had: a robot's per joint, else the 2-link simulator's.
+std::optional<Eigen::VectorXd> TorqueLimitOf(const scenario::SimulationSpec& spec) {
+  if (spec.joint_torque_limit) return spec.joint_torque_limit;
+  if (spec.options.torque_limit) return Eigen::VectorXd(*spec.options.torque_limit);
+  return std::nullopt;
 }
 
 // The joint whose torque is at its limit at the end of the run (the motors are not enough to
 // bring the arm back: a transient at the limit is normal under real motors, this is not).
 std::optional<int> HeldAtLimit(const study::SimulationRun& run) {
-  const auto& limit = run.spec->options.torque_limit;
+  const std::optional<Eigen::VectorXd> limit = TorqueLimitOf(*run.spec);
   const Eigen::MatrixXd& u = run.result.u;
-  if (!limit || u.rows() == 0 || u.cols() != 2) return std::nullopt;
-  for (int j = 0; j < 2; ++j) {
+  if (!limit || u.rows() == 0 || u.cols() != limit->size()) return std::nullopt;
+  for (int j = 0; j < u.cols(); ++j) {
     if (std::abs(u(u.rows() - 1, j)) >= (*limit)(j) * (1.0 - 1e-9)) return j;
   }
   return std::nullopt;
@@ -303,8 +338,8 @@ std::optional<Excluded> Exclusion(const VerdictInputs& in, size_t i) {
   for (size_t k = 0; k < st.initial_states.size(); ++k) {
     const study::SimulationRun& run = st.At(i, k);
     if (run.skipped) return std::nullopt;
-    const model::Vector4d& x0 = st.initial_states[k];
-    if (box && (x0.cwiseAbs().array() > box->array()).any()) {
+    const Eigen::VectorXd& x0 = st.initial_states[k];
+    if (box && x0.size() == box->size() && (x0.cwiseAbs().array() > box->array()).any()) {
       outside.push_back(StartText(x0));
       continue;
     }
@@ -318,7 +353,7 @@ std::optional<Excluded> Exclusion(const VerdictInputs& in, size_t i) {
     }
     if (const auto held = HeldAtLimit(run)) {
       saturated.push_back(fmt::format("joint {} at its {:g} N m from {}", *held + 1,
-                                      (*run.spec->options.torque_limit)(*held), StartText(x0)));
+                                      (*TorqueLimitOf(*run.spec))(*held), StartText(x0)));
     } else if (!m.position_settling_time) {
       unsettled.push_back(fmt::format("{} (ends {:.3g} rad off)", StartText(x0),
                                       m.final_position_error.cwiseAbs().maxCoeff()));
@@ -378,10 +413,12 @@ std::optional<std::string> AtTorqueLimit(const study::CommonStartRuns& st, size_
   int joint = 0;
   for (size_t k = 0; k < st.initial_states.size(); ++k) {
     const study::SimulationRun& run = st.At(i, k);
-    const auto& limit = run.skipped ? std::nullopt : run.spec->options.torque_limit;
+    const auto limit = run.skipped ? std::nullopt : TorqueLimitOf(*run.spec);
     const sim::SimulationResult& r = run.result;
-    if (!limit || r.u.rows() != r.t.size() || r.t.size() < 2) continue;
-    for (int j = 0; j < 2; ++j) {
+    if (!limit || r.u.rows() != r.t.size() || r.t.size() < 2 || r.u.cols() != limit->size()) {
+      continue;
+    }
+    for (int j = 0; j < r.u.cols(); ++j) {
       double time = 0.0;
       for (Eigen::Index n = 0; n + 1 < r.t.size(); ++n) {
         if (std::abs(r.u(n, j)) >= (*limit)(j) * (1.0 - 1e-9)) time += r.t(n + 1) - r.t(n);
@@ -426,19 +463,27 @@ std::vector<std::string> Causes(const VerdictInputs& in, size_t i) {
 }
 
 // The common runs' limits in words.
-std::string LimitText(const char* what, const std::optional<Eigen::Vector2d>& v, const char* unit) {
-  return v ? fmt::format("{} [{:g}, {:g}] {}", what, (*v)(0), (*v)(1), unit)
+template <typename Vector>
+std::string LimitText(const char* what, const std::optional<Vector>& v, const char* unit) {
+  return v ? fmt::format("{} [{:g}] {}", what, fmt::join(*v, ", "), unit)
            : fmt::format("no {}", what);
 }
 
 std::string LimitsText(const VerdictInputs& in) {
+  if (in.scenario != nullptr && in.scenario->robot) {
+    const std::optional<Eigen::VectorXd> efforts = in.scenario->robot->efforts();
+    return efforts ? fmt::format("the motors of the arm's file: {} (its <limit effort>)",
+                                 LimitText("torque limit", efforts, "N m"))
+                   : "the limits of each strategy's first simulation (a joint of the arm's "
+                     "file gives no effort)";
+  }
   if (in.scenario == nullptr || !in.scenario->actuators) {
     return "the limits of each strategy's first simulation (the scenario has no [actuators]: "
            "the strategies may not have run on the same motors)";
   }
   const scenario::ActuatorSpec& a = *in.scenario->actuators;
   return fmt::format("the motors of [actuators]: {}, {}, {} (digital controllers only)",
-                     LimitText("torque limit", a.torque_limit, "N m"),
+                     LimitText("torque limit", std::optional(a.torque_limit), "N m"),
                      LimitText("velocity limit", a.velocity_limit, "rad/s"),
                      LimitText("rate limit", a.rate_limit, "N m/s"));
 }
@@ -547,10 +592,13 @@ Verdict Compare(const VerdictInputs& in) {
     }
     v.strategies[i].causes = Causes(in, i);
     if (!st.initial_states.empty()) {
-      const sim::SimulationOptions& o = st.At(i, 0).spec->options;
-      v.strategies[i].torque_limit = o.torque_limit;
-      v.strategies[i].velocity_limit = o.velocity_limit;
-      v.strategies[i].rate_limit = o.rate_limit;
+      const scenario::SimulationSpec& spec = *st.At(i, 0).spec;
+      const auto dynamic = [](const std::optional<Eigen::Vector2d>& x) {
+        return x ? std::optional<Eigen::VectorXd>(*x) : std::nullopt;
+      };
+      v.strategies[i].torque_limit = TorqueLimitOf(spec);
+      v.strategies[i].velocity_limit = dynamic(spec.options.velocity_limit);
+      v.strategies[i].rate_limit = dynamic(spec.options.rate_limit);
     }
   }
   // Stages 2-4.
@@ -570,8 +618,9 @@ std::string FormatValue(const std::optional<double>& value, int digits) {
 
 namespace {
 
-nlohmann::json VectorJson(const std::optional<Eigen::Vector2d>& v) {
-  return v ? nlohmann::json({(*v)(0), (*v)(1)}) : nlohmann::json();
+nlohmann::json VectorJson(const std::optional<Eigen::VectorXd>& v) {
+  return v ? nlohmann::json(std::vector<double>(v->data(), v->data() + v->size()))
+           : nlohmann::json();
 }
 
 nlohmann::json OptionalJson(const std::optional<double>& x) {

@@ -578,13 +578,28 @@ std::vector<std::pair<std::string, double>> ReadWeights(TableReader& reader) {
   return out;
 }
 
+// The [comparison] table's peak_torque: a number (every joint) or one per joint, each > 0.
+std::optional<Eigen::VectorXd> ReadPeakTorque(TableReader& reader, const Scenario& scenario) {
+  const toml::node* node = reader.Get("peak_torque");
+  if (node == nullptr) return std::nullopt;
+  const size_t n = static_cast<size_t>(scenario.joints());
+  Eigen::VectorXd limit;
+  if (node->is_array()) {
+    const auto v = reader.NumberList("peak_torque", n);
+    limit = Eigen::Map<const Eigen::VectorXd>(v->data(), static_cast<Eigen::Index>(n));
+  } else if (node->is_number()) {
+    limit = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), *reader.Number("peak_torque"));
+  } else {
+    reader.Fail("peak_torque", fmt::format("expected a number or {} entries (N m per joint)", n));
+  }
+  if (!(limit.array() > 0.0).all()) reader.Fail("peak_torque", "every entry must be > 0 (N m)");
+  return limit;
+}
+
 // The [comparison] table; the constraints on robustness need the [uncertainty] it is run on.
 ComparisonSpec ReadComparison(TableReader& reader, const Scenario& scenario) {
   ComparisonSpec spec;
-  spec.peak_torque = ReadJointLimit(reader, "peak_torque", false).value;
-  if (spec.peak_torque && !((*spec.peak_torque)(0) > 0.0 && (*spec.peak_torque)(1) > 0.0)) {
-    reader.Fail("peak_torque", "both must be > 0 (N m)");
-  }
+  spec.peak_torque = ReadPeakTorque(reader, scenario);
   spec.sample_time = reader.Number("sample_time");
   if (spec.sample_time && !(*spec.sample_time > 0.0)) {
     reader.Fail("sample_time", "must be > 0 (s, the controller board's period)");
@@ -660,17 +675,8 @@ RobotSpec ReadRobot(TableReader& reader) {
 // default the file's efforts (none when a joint has none: an MJCF motor without a range).
 std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const RobotSpec& robot) {
   const int n = robot.dof();
-  std::optional<Eigen::VectorXd> efforts = Eigen::VectorXd(n);
-  for (int i = 0; i < n && efforts; ++i) {
-    const std::optional<double> effort = robot.chain.joints[static_cast<size_t>(i)].limits.effort;
-    if (effort) {
-      (*efforts)(i) = *effort;
-    } else {
-      efforts.reset();
-    }
-  }
   const toml::node* node = reader.Get("torque_limit");
-  if (node == nullptr) return efforts;
+  if (node == nullptr) return robot.efforts();
   if (node->is_string()) {
     if (node->as_string()->get() != "none") {
       reader.Fail("torque_limit", fmt::format("expected a number, {} entries or \"none\"", n));
@@ -1374,7 +1380,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
                   "a [robot] scenario: its motors are the file's <limit effort> (a run's "
                   "torque_limit overrides them)");
     reader.Forbid("sweep", "a [robot] scenario: the sweep is of TS-fuzzy designs, 2-link only");
-    for (const char* table : {"roa", "identification", "comparison"}) {
+    for (const char* table : {"roa", "identification"}) {
       reader.Forbid(table, "a [robot] scenario yet (a study of the 2-link [plant] for now)");
     }
   }
@@ -1426,6 +1432,16 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   RequireRobustDesignsHaveTheirBox(scenario);
   reader.RejectUnknownKeys();
   return scenario;
+}
+
+std::optional<Eigen::VectorXd> RobotSpec::efforts() const {
+  Eigen::VectorXd out(dof());
+  for (int i = 0; i < dof(); ++i) {
+    const std::optional<double> effort = chain.joints[static_cast<size_t>(i)].limits.effort;
+    if (!effort) return std::nullopt;
+    out(i) = *effort;
+  }
+  return out;
 }
 
 void RequireTwoLinkArm(const Scenario& scenario, std::string_view what) {

@@ -431,7 +431,7 @@ Vector4d SampledBoxCoveringStarts(const scenario::Scenario& s,
                                   const Vector4d& center) {
   Vector4d box = SampledBox(s, validity_box);
   if (s.roa || validity_box) return box;
-  for (const Vector4d& x0 : CommonInitialStates(s)) {
+  for (const Eigen::VectorXd& x0 : CommonInitialStates(s)) {
     box = box.cwiseMax(1.1 * (x0 - center).cwiseAbs());
   }
   return box;

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "armctl/study/closed_loop.hpp"
+#include "robot_runs.hpp"
 
 namespace armctl::study {
 
@@ -26,12 +27,12 @@ std::vector<Strategy> Strategies(const scenario::Scenario& s) {
   return out;
 }
 
-std::vector<model::Vector4d> CommonInitialStates(const scenario::Scenario& s) {
-  std::vector<model::Vector4d> out;
+std::vector<Eigen::VectorXd> CommonInitialStates(const scenario::Scenario& s) {
+  std::vector<Eigen::VectorXd> out;
   for (const auto& spec : s.simulations) {
     if (!spec.controller) continue;
     if (std::none_of(out.begin(), out.end(),
-                     [&](const model::Vector4d& x0) { return x0 == spec.x0; })) {
+                     [&](const Eigen::VectorXd& x0) { return x0 == spec.x0; })) {
       out.push_back(spec.x0);
     }
   }
@@ -44,38 +45,74 @@ void UnderActuators(const scenario::ActuatorSpec& a, sim::SimulationOptions* o) 
   o->rate_limit = o->sampling ? a.rate_limit : std::nullopt;
 }
 
+namespace {
+
+// Stage 1: the specs, each strategy's first simulation moved to the nonlinear model of the arm
+// the designs were made for, from each common initial state, for the common duration, under
+// the motors ([actuators], a robot's efforts) when the scenario gives them.
+void CommonSpecs(const scenario::Scenario& s, CommonStartRuns* out) {
+  for (const Strategy& st : out->strategies) {
+    for (size_t k = 0; k < out->initial_states.size(); ++k) {
+      auto spec = std::make_unique<scenario::SimulationSpec>(*st.first);
+      spec->name = fmt::format("{}_x{}", st.name, k + 1);
+      spec->plant = scenario::PlantKind::kNonlinear;
+      spec->arm.reset();
+      spec->x0 = out->initial_states[k];
+      spec->options.t_end = out->t_end;
+      if (s.robot) {
+        if (const auto efforts = s.robot->efforts()) spec->joint_torque_limit = efforts;
+      } else if (s.actuators) {
+        UnderActuators(*s.actuators, &spec->options);
+      }
+      out->specs.push_back(std::move(spec));
+    }
+  }
+}
+
+// Stage 2 on a [robot]: the runs on its chain, in parallel, each timed.
+void RunOnRobotFromStarts(const scenario::Scenario& s, const DesignSet& designs, unsigned threads,
+                          CommonStartRuns* out) {
+  const size_t n = out->specs.size();
+  std::vector<std::shared_ptr<internal::RobotPlant>> plants(n);
+  for (size_t i = 0; i < n; ++i) {
+    const scenario::SimulationSpec& spec = *out->specs[i];
+    if (!out->runs[i].skipped) plants[i] = internal::BuildRobotPlant(s, spec);
+  }
+  ParallelFor(n, threads, [&](size_t i) {
+    if (out->runs[i].skipped) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    internal::RunOnRobot(designs, *plants[i], &out->runs[i]);
+    out->seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+}
+
+}  // namespace
+
 CommonStartRuns RunFromCommonStarts(const scenario::Scenario& s, const DesignSet& designs,
                                     unsigned threads) {
-  scenario::RequireTwoLinkArm(s, "the comparison from common starts");
   CommonStartRuns out;
   out.strategies = Strategies(s);
   out.initial_states = CommonInitialStates(s);
   for (const auto& spec : s.simulations) {
     if (spec.controller) out.t_end = std::max(out.t_end, spec.options.t_end);
   }
-  // The specs: each strategy's first simulation moved to the nonlinear model of [plant], from
-  // each common initial state, for the common duration, under [actuators] when it is given.
-  for (const Strategy& st : out.strategies) {
-    for (size_t k = 0; k < out.initial_states.size(); ++k) {
-      auto spec = std::make_unique<scenario::SimulationSpec>(*st.first);
-      spec->name = fmt::format("{}_x{}", st.name, k + 1);
-      spec->plant = scenario::PlantKind::kNonlinear;
-      spec->arm.reset();
-      spec->x0 = out.initial_states[k];
-      spec->options.t_end = out.t_end;
-      if (s.actuators) UnderActuators(*s.actuators, &spec->options);
-      out.specs.push_back(std::move(spec));
-    }
-  }
-  // The loops, built serially; then the runs in parallel, each timed.
+  CommonSpecs(s, &out);
   const size_t n = out.specs.size();
   out.runs.resize(n);
   out.seconds.assign(n, 0.0);
-  std::vector<BuiltLoop> loops(n);
   for (size_t i = 0; i < n; ++i) {
     const scenario::SimulationSpec& spec = *out.specs[i];
     out.runs[i].spec = &spec;
     out.runs[i].skipped = MissingDesign(designs, spec.controller, spec.observer);
+  }
+  if (s.robot) {
+    RunOnRobotFromStarts(s, designs, threads, &out);
+    return out;
+  }
+  // Stage 2 on the 2-link arm: the loops, built serially; then the runs in parallel, timed.
+  std::vector<BuiltLoop> loops(n);
+  for (size_t i = 0; i < n; ++i) {
+    const scenario::SimulationSpec& spec = *out.specs[i];
     if (out.runs[i].skipped) continue;
     const LoopRequest request{spec.plant, spec.mujoco_timestep,
                               designs.FindController(*spec.controller),

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -116,7 +117,36 @@ TEST(RobotReportTest, ThePandaReportHoldsItsRunsAndTheirFrames) {
       EXPECT_LE(v, p.max);
     }
   }
+  // The comparison: every strategy from the common start under the file's efforts, its peak
+  // torque that of its run's CSV (runs/common/), and a recommendation that says why.
+  const nlohmann::json& comparison = summary["comparison"];
+  ASSERT_EQ(comparison["initial_states"].size(), 1u);
+  EXPECT_EQ(comparison["initial_states"][0].size(), 14u);
+  ASSERT_EQ(comparison["strategies"].size(), 3u);
+  for (const auto& [name, strategy] : comparison["strategies"].items()) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(strategy["limits"]["torque_limit"],
+              nlohmann::json::parse("[87, 87, 87, 87, 12, 12, 12]"));
+    std::istringstream csv(
+        testing::ReadText((o.out / "runs" / "common" / (name + "_x1.csv")).string()));
+    std::string row;
+    std::getline(csv, row);  // the header: t, q1..q7, dq1..dq7, u1..u7, then an estimate's
+    ASSERT_EQ(row.rfind("t,q1,", 0), 0u);
+    ASSERT_NE(row.find(",u1,u2,u3,u4,u5,u6,u7"), std::string::npos);
+    double peak = 0.0;
+    while (std::getline(csv, row)) {
+      std::istringstream cells(row);
+      std::vector<double> v;
+      for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+      ASSERT_GE(v.size(), 22u);
+      for (size_t j = 15; j < 22; ++j) peak = std::max(peak, std::abs(v[j]));
+    }
+    EXPECT_NEAR(strategy["values"]["peak_torque"].get<double>(), peak, 1e-12 * peak);
+  }
+  EXPECT_FALSE(comparison["recommendation"]["sentence"].get<std::string>().empty());
   const std::string md = testing::ReadText((o.out / "report.md").string());
+  EXPECT_NE(md.find("## Recommendation"), std::string::npos);
+  EXPECT_NE(md.find("## Comparison: which strategy is better"), std::string::npos);
   EXPECT_NE(md.find("## Robustness: each strategy on arms that are not quite the model"),
             std::string::npos);
   EXPECT_NE(md.find("| lqr_observer_nonlinear | lqr | luenberger |"), std::string::npos);

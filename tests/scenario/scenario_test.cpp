@@ -376,7 +376,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"comparison board period zero", "[comparison]\nsample_time = 0\n",
                  "comparison.sample_time: must be > 0"},
         BadInput{"comparison peak torque negative", "[comparison]\npeak_torque = [10, -1]\n",
-                 "comparison.peak_torque: both must be > 0"},
+                 "comparison.peak_torque: every entry must be > 0"},
         BadInput{"comparison unknown key", "[comparison]\nbest = \"lqr\"\n", "comparison.best"},
         BadInput{"actuators without a torque limit", "[actuators]\nvelocity_limit = 5\n",
                  "actuators.torque_limit: required"},

@@ -13,6 +13,7 @@
 
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/strategies.hpp"
@@ -50,7 +51,7 @@ struct StrategyScore {
   /// a start outside its certified region, time at the torque limit); one clause each.
   std::vector<std::string> causes;
   /// The limits its common runs had (N m, rad/s, N m/s per joint; nullopt: none).
-  std::optional<Eigen::Vector2d> torque_limit, velocity_limit, rate_limit;
+  std::optional<Eigen::VectorXd> torque_limit, velocity_limit, rate_limit;
   /// No other working strategy is at least as good everywhere and better somewhere.
   bool pareto = false;
   std::vector<size_t> dominated_by;  ///< indices of the strategies that dominate it
@@ -83,7 +84,7 @@ struct Verdict {
   std::vector<Axis> axes;  ///< only those the scenario computed
   std::vector<StrategyScore> strategies;
   std::vector<std::vector<size_t>> best;  ///< per axis, the strategies best on it (ties share)
-  std::vector<model::Vector4d> initial_states;
+  std::vector<Eigen::VectorXd> initial_states;
   double t_end = 0.0;  ///< s, of the common runs
   /// The limits of the common runs in words: "[actuators]: ..." or each strategy's own.
   std::string limits;
@@ -98,6 +99,8 @@ struct VerdictInputs {
   const study::CommonStartRuns* starts = nullptr;
   const study::DesignSet* designs = nullptr;
   const std::vector<study::RoaEntry>* regions = nullptr;
+  /// On a [robot]: its controllers' sampled regions (no certified set), in place of `regions`.
+  const std::vector<study::RobotRegion>* robot_regions = nullptr;
   const std::vector<study::SamplingEntry>* sampling = nullptr;
   const study::RobustnessStudy* robustness = nullptr;
   const scenario::Scenario* scenario = nullptr;  ///< maps robustness runs to strategies

@@ -148,6 +148,9 @@ struct RobotSpec {
   int line = 0;
 
   int dof() const { return static_cast<int>(chain.joints.size()); }
+  /// The motors: the file's efforts (N m, or N for a prismatic joint), nullopt when a joint has
+  /// none (an MJCF motor without a range).
+  std::optional<Eigen::VectorXd> efforts() const;
 };
 
 /// A [[simulation]] table: one closed-loop run.
@@ -261,8 +264,9 @@ inline constexpr std::array<std::string_view, 9> kComparisonAxes = {
 /// ranks the ones that qualify. Every key is optional; without the table (or without priority
 /// and weights) the report states the defaults it used (report::DefaultComparison).
 struct ComparisonSpec {
-  /// Hard constraints. N m per joint: the largest |u_i| of the common runs at most this.
-  std::optional<Eigen::Vector2d> peak_torque;
+  /// Hard constraints. N m per joint (2 entries, or n on a [robot]): the largest |u_i| of the
+  /// common runs at most this.
+  std::optional<Eigen::VectorXd> peak_torque;
   /// s: the period the controller board runs at; a continuous design's T* must reach it, a
   /// direct discrete design must be designed at a whole multiple of it and stable there.
   std::optional<double> sample_time;

@@ -31,22 +31,24 @@ std::string StrategyName(const std::string& controller, const std::optional<std:
 /// appearance. Natural responses (no controller) are not strategies.
 std::vector<Strategy> Strategies(const scenario::Scenario& scenario);
 
-/// The distinct initial states x0 of the scenario's controlled simulations, in file order.
-std::vector<model::Vector4d> CommonInitialStates(const scenario::Scenario& scenario);
+/// The distinct initial states x0 of the scenario's controlled simulations, in file order
+/// (4 entries each, 2n on a [robot]).
+std::vector<Eigen::VectorXd> CommonInitialStates(const scenario::Scenario& scenario);
 
 /// A run's limits replaced by the arm's motors: the torque and velocity limits of [actuators]
 /// (or none where it gives none), and its rate limit where the run has a digital controller.
 void UnderActuators(const scenario::ActuatorSpec& actuators, sim::SimulationOptions* options);
 
 /// Every strategy from every common initial state, on the nonlinear model of [plant] (the arm
-/// the designs were made for), each with its first simulation's options (sampling, observer
-/// start) and the longest t_end of the scenario's controlled simulations. Their limits are
-/// those of [actuators] where the scenario has it, whatever a strategy's own simulations say
-/// (a figure may run unlimited; the strategies are compared on the same motors), else those
-/// of the strategy's first simulation.
+/// the designs were made for; on a [robot], its chain), each with its first simulation's
+/// options (sampling, observer start) and the longest t_end of the scenario's controlled
+/// simulations. Their limits are those of [actuators] where the scenario has it (on a [robot],
+/// its file's efforts), whatever a strategy's own simulations say (a figure may run unlimited;
+/// the strategies are compared on the same motors), else those of the strategy's first
+/// simulation.
 struct CommonStartRuns {
   std::vector<Strategy> strategies;
-  std::vector<model::Vector4d> initial_states;
+  std::vector<Eigen::VectorXd> initial_states;
   double t_end = 0.0;  ///< s
   /// The runs' specs (named "STRATEGY_xK", K from 1), owned here: runs point at them.
   std::vector<std::unique_ptr<const scenario::SimulationSpec>> specs;
