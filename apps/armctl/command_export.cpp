@@ -1,13 +1,16 @@
 // armctl export: every controller (and controller-observer pair) as C99 (codegen/c_export.hpp).
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "armctl/codegen/c_export.hpp"
 #include "armctl/fuzzy/sampled_pdc.hpp"
+#include "armctl/io/json.hpp"
 #include "armctl/io/output_folder.hpp"
+#include "armctl/model/serial_chain.hpp"
 #include "armctl/study/sampling.hpp"
 #include "cli_common.hpp"
 
@@ -28,7 +31,8 @@ codegen::ExportRequest RequestOf(const ExportArgs& args) {
   request.only = args.only;
   request.sample_time = args.sample_time;
   if (!args.torque_limit.empty()) {
-    request.torque_limit = Eigen::Vector2d(args.torque_limit[0], args.torque_limit[1]);
+    request.torque_limit = Eigen::Map<const Eigen::VectorXd>(
+        args.torque_limit.data(), static_cast<Eigen::Index>(args.torque_limit.size()));
   }
   return request;
 }
@@ -50,14 +54,13 @@ UnitDesigns DesignUnits(const scenario::Scenario& s,
   UnitDesigns designs;
   for (const auto& unit : units) {
     if (!designs.controllers.contains(unit.controller)) {
-      const study::ControllerDesign d = study::DesignController(
-          s.plant, *s.FindController(unit.controller), s.uncertainty ? &*s.uncertainty : nullptr);
+      const study::ControllerDesign d =
+          study::DesignController(s, *s.FindController(unit.controller));
       RequireDesigned(d);
       designs.controllers.emplace(unit.controller, d);
     }
     if (unit.observer && !designs.observers.contains(*unit.observer)) {
-      const study::ObserverDesign d =
-          study::DesignObserver(s.plant, *s.FindObserver(*unit.observer));
+      const study::ObserverDesign d = study::DesignObserver(s, *s.FindObserver(*unit.observer));
       RequireDesigned(d);
       designs.observers.emplace(*unit.observer, d);
     }
@@ -134,7 +137,7 @@ void CheckPeriod(const codegen::ExportUnit& unit, const study::ControllerDesign&
 }
 
 int RunExport(const GlobalOptions& global, const ExportArgs& args) {
-  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl export");
+  const scenario::Scenario s = LoadSelectedScenario(global);
   const std::vector<codegen::ExportUnit> units = [&] {
     try {
       return codegen::PlanExport(s, RequestOf(args));
@@ -163,17 +166,15 @@ int RunExport(const GlobalOptions& global, const ExportArgs& args) {
         {"observer", unit.observer ? nlohmann::json(*unit.observer) : nlohmann::json(nullptr)},
         {"sample_time", unit.sample_time},
         {"readings", unit.readings},
-        {"torque_limit", unit.torque_limit
-                             ? nlohmann::json({(*unit.torque_limit)(0), (*unit.torque_limit)(1)})
-                             : nlohmann::json(nullptr)},
+        {"torque_limit",
+         unit.torque_limit ? io::VectorToJson(*unit.torque_limit) : nlohmann::json(nullptr)},
         {"files", {unit.name + ".h", unit.name + ".c"}}};
-    text += fmt::format("{:<20} {:<28} T = {:g} s, {} readings{}\n", unit.name,
-                        unit.observer ? unit.controller + " + " + *unit.observer : unit.controller,
-                        unit.sample_time, unit.readings,
-                        unit.torque_limit
-                            ? fmt::format(", |u| <= [{:g}, {:g}] N m", (*unit.torque_limit)(0),
-                                          (*unit.torque_limit)(1))
-                            : "");
+    text += fmt::format(
+        "{:<20} {:<28} T = {:g} s, {} readings{}\n", unit.name,
+        unit.observer ? unit.controller + " + " + *unit.observer : unit.controller,
+        unit.sample_time, unit.readings,
+        unit.torque_limit ? fmt::format(", |u| <= [{:g}] N m", fmt::join(*unit.torque_limit, ", "))
+                          : "");
   }
   folder.Commit();
   if (args.json) {
@@ -198,8 +199,9 @@ void RegisterExportCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--sample-time", args->sample_time,
                   "s: the period of continuous designs (default: a simulation's, else 0.001)");
   cmd->add_option("--torque-limit", args->torque_limit,
-                  "N m per joint: clamp the torques (default: the simulations' limit)")
-      ->expected(2);
+                  "N m per joint, one per joint of the arm: clamp the torques (default: the "
+                  "simulations' limit)")
+      ->expected(1, model::kMaxChainJoints);
   cmd->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(cmd, [&global, args] { return RunExport(global, *args); });
 }

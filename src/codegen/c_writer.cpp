@@ -6,6 +6,7 @@
 // (src/strategies/<kind>/codegen.cpp, strategies/codegen.hpp).
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "armctl/codegen/c_export.hpp"
 #include "c_text.hpp"
@@ -53,6 +54,17 @@ kinds::ObserverC ObserverOf(const UnitText& unit, const ObserverDesign& o, doubl
 
 // ---- the provenance comment ------------------------------------------------------------------
 
+// A robot's joints in the order of the state and the torques, with their motors.
+std::string RobotJoints(const scenario::RobotSpec& robot) {
+  std::string s = "Its joints, in the order of the state and the torques:\n";
+  for (const model::ChainJoint& j : robot.chain.joints) {
+    s += fmt::format("  {} ({}, effort {})\n", j.name,
+                     j.type == model::JointType::kPrismatic ? "prismatic" : "revolute",
+                     j.limits.effort ? fmt::format("{}", *j.limits.effort) : "none");
+  }
+  return s;
+}
+
 std::string ControllerText(const ControllerDesign& c, const kinds::FeedbackC& feedback,
                            const std::string& toml) {
   return fmt::format("Controller '{}' ({}), as the scenario resolves it:\n", c.name, c.type()) +
@@ -76,19 +88,20 @@ std::string ProvenanceText(const ExportUnit& unit, const scenario::Scenario& sce
       "after changing the scenario.\n\n",
       from.tool, scenario.name, from.scenario_source);
   s += fmt::format("Sample time {} s ({}).\n", unit.sample_time, unit.sample_time_from);
-  s += unit.torque_limit
-           ? fmt::format("Torque limit |u1| <= {} N m, |u2| <= {} N m ({}).\n",
-                         (*unit.torque_limit)(0), (*unit.torque_limit)(1), unit.torque_limit_from)
-           : "No torque limit (none of the scenario's simulations of it has one).\n";
+  s += unit.torque_limit ? fmt::format("Torque limit |u_i| <= [{}] N m ({}).\n",
+                                       fmt::join(*unit.torque_limit, ", "), unit.torque_limit_from)
+                         : "No torque limit (none of the scenario's simulations of it has one).\n";
   if (unit.rate_limit) {
-    s += fmt::format("Torque rate limit {} and {} N m/s ({}): per sample at most {} and {} N m.\n",
-                     (*unit.rate_limit)(0), (*unit.rate_limit)(1), unit.rate_limit_from,
-                     (*unit.rate_limit)(0) * unit.sample_time,
-                     (*unit.rate_limit)(1) * unit.sample_time);
+    const Eigen::VectorXd step = *unit.rate_limit * unit.sample_time;
+    s +=
+        fmt::format("Torque rate limit [{}] N m/s ({}): per sample at most [{}] N m.\n",
+                    fmt::join(*unit.rate_limit, ", "), unit.rate_limit_from, fmt::join(step, ", "));
   }
   s += "\n" + ControllerText(c, feedback, toml);
   if (o != nullptr) s += "\n" + ObserverText(*o, *observer, toml);
-  s += "\nThe arm it was designed for:\n" + TableToml(toml, "[plant]");
+  s += "\nThe arm it was designed for:\n" +
+       (scenario.robot ? TableToml(toml, "[robot]") + RobotJoints(*scenario.robot)
+                       : TableToml(toml, "[plant]"));
   if (c.pdc() != nullptr && c.pdc()->fuzzy.robust_vertices > 0) {
     s += "\nand every arm of the box it is robust over:\n" + TableToml(toml, "[uncertainty]");
   }
@@ -97,19 +110,45 @@ std::string ProvenanceText(const ExportUnit& unit, const scenario::Scenario& sce
 
 // ---- the files -------------------------------------------------------------------------------
 
-std::string HeaderFile(const UnitText& text, const ExportUnit& unit, const ControllerDesign& c,
-                       const kinds::FeedbackC& feedback, const std::string& provenance) {
+// "[q1, q2, dq1, dq2] (rad, rad/s)", or the robot's "[q1..q7, dq1..dq7] (rad or m, per s)".
+std::string StateDoc(const ExportUnit& unit, bool robot) {
+  if (!robot) return "[q1, q2, dq1, dq2] (rad, rad/s)";
+  return fmt::format("[q1..q{0}, dq1..dq{0}] (rad, or m for a prismatic joint; per s)",
+                     unit.joints);
+}
+
+std::string ReadingsDoc(const ExportUnit& unit, bool robot) {
+  const int n = unit.joints;
+  if (robot) {
+    return unit.readings == 2 * n
+               ? fmt::format(
+                     "y: the state [q1..q{0}, dq1..dq{0}], the joints in the arm file's "
+                     "order\n   (rad or m, per s)",
+                     n)
+               : fmt::format(
+                     "y: the measured output y = C x = [q1..q{}] (rad or m), the joints "
+                     "in the\n   arm file's order",
+                     n);
+  }
+  return unit.readings == 4
+             ? (unit.observer
+                    ? "y: [q1, q2, dq1, dq2] (rad, rad/s): the encoders' angles feed the\n"
+                      "   observer, the four numbers its premises (measured velocities)"
+                    : "y: the state [q1, q2, dq1, dq2] (rad, rad/s), q measured from "
+                      "upright,\n   q2 relative to link 1")
+             : "y: the measured output y = C x = [q1, q2] (rad)";
+}
+
+std::string HeaderFile(const UnitText& text, const ExportUnit& unit, bool robot,
+                       const ControllerDesign& c, const kinds::FeedbackC& feedback,
+                       const std::string& provenance) {
   const std::string what =
       unit.observer ? fmt::format("controller '{}' with observer '{}'", c.name, *unit.observer)
                     : fmt::format("controller '{}'", c.name);
-  const std::string y_doc =
-      unit.readings == 4
-          ? (unit.observer ? "y: [q1, q2, dq1, dq2] (rad, rad/s): the encoders' angles feed the\n"
-                             "   observer, the four numbers its premises (measured velocities)"
-                           : "y: the state [q1, q2, dq1, dq2] (rad, rad/s), q measured from "
-                             "upright,\n   q2 relative to link 1")
-          : "y: the measured output y = C x = [q1, q2] (rad)";
   TemplateData data;
+  data.set("states", std::to_string(2 * unit.joints));
+  data.set("torques", std::to_string(unit.joints));
+  data.set("state_doc", CommentSafe(StateDoc(unit, robot)));
   data.set("what", CommentSafe(what));
   data.set("provenance", CommentLines(provenance));
   data.set("sample_time", Literal(unit.sample_time));
@@ -124,17 +163,18 @@ std::string HeaderFile(const UnitText& text, const ExportUnit& unit, const Contr
   }
   data.set("float_torque_rel", Literal(kFloatTorqueRel));
   data.set("float_torque_abs", Literal(kFloatTorqueAbs));
-  data.set("readings_doc", CommentLines(y_doc));
+  data.set("readings_doc", CommentLines(ReadingsDoc(unit, robot)));
   return text.Render("unit.h", data);
 }
 
 std::string SourceFile(const UnitText& text, const ExportUnit& unit,
                        const kinds::FeedbackC& feedback, const kinds::ObserverC* observer) {
   std::string tables = feedback.tables + (observer ? observer->tables : "");
-  if (unit.torque_limit) tables += text.Table("torque_limit", "[2]", *unit.torque_limit);
+  const std::string nu = fmt::format("[{}]", unit.joints);
+  if (unit.torque_limit) tables += text.Table("torque_limit", nu, *unit.torque_limit);
   // The largest change of the torque per sample, as the library forms it (rate T, in double).
   if (unit.rate_limit) {
-    tables += text.Table("rate_step", "[2]", *unit.rate_limit * unit.sample_time);
+    tables += text.Table("rate_step", nu, *unit.rate_limit * unit.sample_time);
   }
   TemplateData data;
   data.set("tables", tables);
@@ -160,7 +200,7 @@ CFiles ExportC(const ExportUnit& unit, const scenario::Scenario& scenario,
   const std::string from =
       ProvenanceText(unit, scenario, controller, feedback, observer, o, provenance);
   CFiles files;
-  files.header = HeaderFile(text, unit, controller, feedback, from);
+  files.header = HeaderFile(text, unit, scenario.robot.has_value(), controller, feedback, from);
   files.source = SourceFile(text, unit, feedback, o);
   return files;
 }

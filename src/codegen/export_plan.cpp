@@ -148,10 +148,17 @@ void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* u
   unit->sample_time_from = "armctl's default for a continuous design (1 kHz)";
 }
 
+// A run's torque limit: a robot's per joint, else the 2-link simulator's.
+std::optional<Eigen::VectorXd> TorqueLimitOf(const SimulationSpec& sim) {
+  if (sim.joint_torque_limit) return sim.joint_torque_limit;
+  if (sim.options.torque_limit) return Eigen::VectorXd(*sim.options.torque_limit);
+  return std::nullopt;
+}
+
 void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUnit* unit) {
   for (const auto& sim : s.simulations) {
     if (Runs(sim, *unit) && sim.options.rate_limit) {
-      unit->rate_limit = sim.options.rate_limit;
+      unit->rate_limit = Eigen::VectorXd(*sim.options.rate_limit);
       unit->rate_limit_from = fmt::format("simulation '{}'", sim.name);
       break;
     }
@@ -162,8 +169,9 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
     return;
   }
   for (const auto& sim : s.simulations) {
-    if (Runs(sim, *unit) && sim.options.torque_limit) {
-      unit->torque_limit = sim.options.torque_limit;
+    if (!Runs(sim, *unit)) continue;
+    if (auto limit = TorqueLimitOf(sim)) {
+      unit->torque_limit = std::move(limit);
       unit->torque_limit_from = fmt::format("simulation '{}'", sim.name);
       return;
     }
@@ -171,19 +179,24 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
 }
 
 int Readings(const Scenario& s, const ExportUnit& unit) {
-  if (!unit.observer) return 4;
+  const int n = s.joints();
+  if (!unit.observer) return 2 * n;
   const scenario::ObserverSpec& o = *s.FindObserver(*unit.observer);
   const auto* ts = std::get_if<scenario::TsObserverSpec>(&o.kind);
-  return ts != nullptr && ts->premises_from == fuzzy::PremiseSource::kPlant ? 4 : 2;
+  return ts != nullptr && ts->premises_from == fuzzy::PremiseSource::kPlant ? 2 * n : n;
 }
 
-void CheckRequest(const ExportRequest& request) {
+void CheckRequest(const ExportRequest& request, int joints) {
   if (request.sample_time && !(*request.sample_time > 0.0 && *request.sample_time <= 10.0)) {
     throw std::invalid_argument(
         fmt::format("sample_time: must be in (0, 10] s (got {})", *request.sample_time));
   }
   if (request.torque_limit) {
-    for (int i = 0; i < 2; ++i) {
+    if (request.torque_limit->size() != joints) {
+      throw std::invalid_argument(fmt::format("torque_limit: {} entries for an arm of {} joints",
+                                              request.torque_limit->size(), joints));
+    }
+    for (int i = 0; i < joints; ++i) {
       const double limit = (*request.torque_limit)(i);
       if (!(limit > 0.0) || !std::isfinite(limit)) {
         throw std::invalid_argument(
@@ -204,8 +217,7 @@ std::string CIdentifier(const std::string& name) {
 }
 
 std::vector<ExportUnit> PlanExport(const Scenario& scenario, const ExportRequest& request) {
-  scenario::RequireTwoLinkArm(scenario, "the C export");
-  CheckRequest(request);
+  CheckRequest(request, scenario.joints());
   const std::vector<Candidate> all = Candidates(scenario);
   RequireDistinctNames(all);
   std::vector<ExportUnit> units;
@@ -214,6 +226,7 @@ std::vector<ExportUnit> PlanExport(const Scenario& scenario, const ExportRequest
     unit.name = c.name;
     unit.controller = c.controller;
     unit.observer = c.observer;
+    unit.joints = scenario.joints();
     ChoosePeriod(scenario, request, &unit);
     ChooseTorqueLimit(scenario, request, &unit);
     unit.readings = Readings(scenario, unit);

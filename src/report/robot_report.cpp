@@ -318,9 +318,9 @@ void AddNotMade(Document& doc) {
       "The 2-link arm's studies are not made on an arm of n joints yet: the decay-rate sweep and "
       "the TS-fuzzy designs (their model is the 2-link arm's), certified regions of attraction "
       "and certified robust stability (the sampled regions and arms are above), the runs at "
-      "the thesis's sample periods, the MuJoCo validation of the thesis's figures, "
-      "identification and the C export. A scenario with [robot] refuses their tables, and the "
-      "commands refuse it.");
+      "the thesis's sample periods, the MuJoCo validation of the thesis's figures, and "
+      "identification. A scenario with [robot] refuses their tables, and the commands refuse "
+      "it. armctl export writes the designs as C for the controller board (n-state units).");
 }
 
 // The comparison: every strategy from the common starts on the nonlinear chain under the

@@ -24,7 +24,7 @@ struct FeedbackC {
   /// The header's account of the law, after the controller's scenario table.
   std::string provenance;
   /// The torque that holds the arm at the operating point (NAME_OPERATING_TORQUE), N m.
-  Eigen::Vector2d operating_torque = Eigen::Vector2d::Zero();
+  Eigen::VectorXd operating_torque = Eigen::VectorXd::Zero(2);
 };
 
 /// An observer's part of a unit: NAME_observer_start and NAME_observer_update, their tables.

@@ -42,8 +42,10 @@ TEST(CliExportTest, WritesEachUnitAsAHeaderAndASourceThatCompile) {
   const std::string header = testing::ReadText(dir / "c/lqr1_obs.h");
   EXPECT_NE(header.find("#define lqr1_obs_SAMPLE_TIME 0.002"), std::string::npos);
   EXPECT_NE(header.find("#define lqr1_obs_NY 2"), std::string::npos);
+  EXPECT_NE(header.find("#define lqr1_obs_NX 4"), std::string::npos);
+  EXPECT_NE(header.find("#define lqr1_obs_NU 2"), std::string::npos);
   EXPECT_NE(header.find("void lqr1_obs_step(lqr1_obs_state* s, const lqr1_obs_real y[lqr1_obs_NY], "
-                        "lqr1_obs_real u[2]);"),
+                        "lqr1_obs_real u[lqr1_obs_NU]);"),
             std::string::npos);
   // Where it came from: the version line armctl --version prints, and the scenario.
   const std::string version = RunCliArgs({"--version"}, dir).out;

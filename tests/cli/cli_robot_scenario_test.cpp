@@ -149,15 +149,38 @@ TEST(CliRobotScenarioTest, SamplingGivesEachLoopsPeriod) {
   EXPECT_NE(refused.err.find("delay"), std::string::npos) << refused.err;
 }
 
+TEST(CliRobotScenarioTest, ExportWritesNStateUnits) {
+  const fs::path cwd = fs::path(::testing::TempDir()) / "robot_export";
+  fs::remove_all(cwd);
+  fs::create_directories(cwd);
+  const auto r = testing::RunCliArgs(
+      {"--scenario", Shipped("planar3.toml"), "export", "--out", "c", "--json"}, cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json units = nlohmann::json::parse(r.out)["export"]["units"];
+  ASSERT_EQ(units.size(), 3u);
+  EXPECT_EQ(units["lqr"]["readings"], 6);
+  EXPECT_EQ(units["lqr_luenberger"]["readings"], 3);
+  EXPECT_EQ(units["lqr"]["torque_limit"], nlohmann::json::parse("[120, 40, 10]"));
+  const std::string header = testing::ReadText((cwd / "c" / "lqr.h").string());
+  EXPECT_NE(header.find("#define lqr_NX 6"), std::string::npos);
+  EXPECT_NE(header.find("#define lqr_NU 3"), std::string::npos);
+  EXPECT_NE(header.find("joint3 (revolute, effort 10)"), std::string::npos);
+  // A limit per joint of the arm, else refused on one line, nothing written.
+  const auto refused = testing::RunCliArgs(
+      {"--scenario", Shipped("planar3.toml"), "export", "--out", "d", "--torque-limit", "10", "10"},
+      cwd);
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--torque-limit: 2 entries for an arm of 3 joints"), std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(cwd / "d"));
+}
+
 TEST(CliRobotScenarioTest, TwoLinkStudiesRefuseARobotWritingNothing) {
   const fs::path cwd = fs::path(::testing::TempDir()) / "robot_refusals";
   fs::remove_all(cwd);
   fs::create_directories(cwd);
-  for (const std::vector<std::string>& command : {std::vector<std::string>{"validate"},
-                                                  {"export", "--out", "c"},
-                                                  {"equilibria"},
-                                                  {"linearize"},
-                                                  {"mjcf"}}) {
+  for (const std::vector<std::string>& command :
+       {std::vector<std::string>{"validate"}, {"equilibria"}, {"linearize"}, {"mjcf"}}) {
     std::vector<std::string> args = {"--scenario", Shipped("planar3.toml")};
     args.insert(args.end(), command.begin(), command.end());
     const auto r = testing::RunCliArgs(args, cwd);

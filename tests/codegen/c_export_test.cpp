@@ -71,8 +71,12 @@ sim::SimulationOptions SampledOptions(const ExportUnit& unit) {
   o.integrator = sim::Integrator::kRk4;
   o.dt = 1e-4;
   o.output_dt = 1e-3;
-  o.torque_limit = unit.torque_limit;
-  o.rate_limit = unit.rate_limit;
+  // The 2-link simulator's limits (the scenarios of this test are the 2-link arm's).
+  const auto pair = [](const std::optional<Eigen::VectorXd>& v) {
+    return v ? std::optional<Eigen::Vector2d>(*v) : std::nullopt;
+  };
+  o.torque_limit = pair(unit.torque_limit);
+  o.rate_limit = pair(unit.rate_limit);
   sim::Sampling s;
   s.sample_time = unit.sample_time;
   s.sensor.q_resolution = 2 * M_PI / 65536;  // a 16-bit encoder

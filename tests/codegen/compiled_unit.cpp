@@ -31,25 +31,28 @@ std::string Wrapper(const std::string& name) {
       "#include \"{0}.h\"\n"
       "size_t unit_state_size(void);\n"
       "int unit_readings(void);\n"
+      "int unit_states(void);\n"
+      "int unit_torques(void);\n"
       "void unit_init(void* s);\n"
       "void unit_init_estimate(void* s, const double* x);\n"
       "void unit_step(void* s, const double* y, double* u);\n"
       "size_t unit_state_size(void) {{ return sizeof({0}_state); }}\n"
       "int unit_readings(void) {{ return {0}_NY; }}\n"
+      "int unit_states(void) {{ return {0}_NX; }}\n"
+      "int unit_torques(void) {{ return {0}_NU; }}\n"
       "void unit_init(void* s) {{ {0}_init(({0}_state*)s); }}\n"
       "void unit_init_estimate(void* s, const double* x) {{\n"
-      "  {0}_real xr[4];\n"
+      "  {0}_real xr[{0}_NX];\n"
       "  int i;\n"
-      "  for (i = 0; i < 4; ++i) xr[i] = ({0}_real)x[i];\n"
+      "  for (i = 0; i < {0}_NX; ++i) xr[i] = ({0}_real)x[i];\n"
       "  {0}_init_estimate(({0}_state*)s, xr);\n"
       "}}\n"
       "void unit_step(void* s, const double* y, double* u) {{\n"
-      "  {0}_real yr[{0}_NY], ur[2];\n"
+      "  {0}_real yr[{0}_NY], ur[{0}_NU];\n"
       "  int i;\n"
       "  for (i = 0; i < {0}_NY; ++i) yr[i] = ({0}_real)y[i];\n"
       "  {0}_step(({0}_state*)s, yr, ur);\n"
-      "  u[0] = ur[0];\n"
-      "  u[1] = ur[1];\n"
+      "  for (i = 0; i < {0}_NU; ++i) u[i] = ur[i];\n"
       "}}\n",
       name);
 }
@@ -70,6 +73,8 @@ CompiledUnit::CompiledUnit(const std::filesystem::path& dir, const std::string& 
   library_ = std::make_unique<platform::SharedLibrary>((dir / ("lib" + tag + ".so")).string());
   const auto size = library_->Get<size_t()>("unit_state_size")();
   readings_ = library_->Get<int()>("unit_readings")();
+  states_ = library_->Get<int()>("unit_states")();
+  torques_ = library_->Get<int()>("unit_torques")();
   init_ = library_->Get<void(void*)>("unit_init");
   init_estimate_ = library_->Get<void(void*, const double*)>("unit_init_estimate");
   step_ = library_->Get<void(void*, const double*, double*)>("unit_step");
@@ -78,12 +83,14 @@ CompiledUnit::CompiledUnit(const std::filesystem::path& dir, const std::string& 
 
 void CompiledUnit::Init() { init_(state_.data()); }
 
-void CompiledUnit::InitEstimate(const Eigen::Vector4d& xhat0) {
+void CompiledUnit::InitEstimate(const Eigen::VectorXd& xhat0) {
+  if (xhat0.size() != states_) throw std::invalid_argument("InitEstimate: not NX entries");
   init_estimate_(state_.data(), xhat0.data());
 }
 
-Eigen::Vector2d CompiledUnit::Step(const Eigen::Vector4d& reading) {
-  Eigen::Vector2d u;
+Eigen::VectorXd CompiledUnit::Step(const Eigen::VectorXd& reading) {
+  if (reading.size() < readings_) throw std::invalid_argument("Step: fewer than NY entries");
+  Eigen::VectorXd u(torques_);
   step_(state_.data(), reading.data(), u.data());
   return u;
 }

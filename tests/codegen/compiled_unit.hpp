@@ -34,18 +34,20 @@ class CompiledUnit {
   CompiledUnit(const std::filesystem::path& dir, const std::string& name,
                const std::string& compiler, bool use_float);
 
-  int readings() const { return readings_; }
+  int readings() const { return readings_; }  ///< NAME_NY
+  int states() const { return states_; }      ///< NAME_NX
+  int torques() const { return torques_; }    ///< NAME_NU
   /// NAME_init.
   void Init();
-  /// NAME_init_estimate.
-  void InitEstimate(const Eigen::Vector4d& xhat0);
-  /// NAME_step on the first readings() entries of `reading`.
-  Eigen::Vector2d Step(const Eigen::Vector4d& reading);
+  /// NAME_init_estimate, from states() entries.
+  void InitEstimate(const Eigen::VectorXd& xhat0);
+  /// NAME_step on the first readings() entries of `reading`: torques() torques.
+  Eigen::VectorXd Step(const Eigen::VectorXd& reading);
 
  private:
   std::unique_ptr<platform::SharedLibrary> library_;
   std::vector<double> state_;  // the NAME_state, as opaque aligned storage
-  int readings_ = 4;
+  int readings_ = 4, states_ = 4, torques_ = 2;
   void (*init_)(void*) = nullptr;
   void (*init_estimate_)(void*, const double*) = nullptr;
   void (*step_)(void*, const double*, double*) = nullptr;

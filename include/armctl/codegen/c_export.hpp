@@ -11,7 +11,8 @@
 //      estimate; then the observer's update from xhat_{k-1}, u_{k-1}, y_{k-1} and y_k, in its
 //      discrete form at the sample time (study::DigitalObserver: a direct discrete design as it
 //      is, a continuous one by the zero-order hold its digital controller gives it);
-//   2. u_k = u0 - K (x - x0) (linear kinds) or u_k = G(q) - sum h_i(z(x)) F_i x (PDC), x the
+//   2. u_k = u0 - K (x - x0) (linear kinds, on any arm: 2n states, n torques) or
+//      u_k = G(q) - sum h_i(z(x)) F_i x (PDC, the 2-link arm's), x the
 //      estimate or the reading, the memberships as fuzzy::TsModel::Weights computes them;
 //   3. u_k clamped to the torque limit, when there is one, then to u_{k-1} +- rate_limit T (from
 //      0 at the first sample), when there is a rate limit.
@@ -35,8 +36,9 @@ struct ExportRequest {
   /// s: the period of the units whose designs are continuous. nullopt: the first simulation
   /// that samples the unit, else kDefaultSampleTime.
   std::optional<double> sample_time;
-  /// N m per joint: overrides the torque limit of the simulations that run a unit.
-  std::optional<Eigen::Vector2d> torque_limit;
+  /// N m per joint (2 entries, or n on a [robot]): overrides the torque limit of the
+  /// simulations that run a unit.
+  std::optional<Eigen::VectorXd> torque_limit;
 };
 
 /// The period of a continuous design that no simulation samples: 1 kHz.
@@ -49,15 +51,16 @@ struct ExportUnit {
   std::optional<std::string> observer;
   double sample_time = kDefaultSampleTime;  ///< s
   std::string sample_time_from;             ///< where the period comes from, for the header
-  std::optional<Eigen::Vector2d> torque_limit;
+  int joints = 2;                           ///< n: the torques per sample, half the states
+  std::optional<Eigen::VectorXd> torque_limit;
   std::string torque_limit_from;
   /// N m/s per joint: the torque changes by at most rate_limit_i * sample_time per sample (from
   /// the simulations that run the unit, [actuators]'s unless they say otherwise).
-  std::optional<Eigen::Vector2d> rate_limit;
+  std::optional<Eigen::VectorXd> rate_limit;
   std::string rate_limit_from;
-  /// The readings NAME_step takes: 4 (the state [q1, q2, dq1, dq2]) without an observer and
-  /// for a fuzzy observer whose premises come from the plant (its measured velocities); 2
-  /// (y = C x = [q1, q2]) with any other observer.
+  /// The readings NAME_step takes: 2n (the state [q1..qn, dq1..dqn]) without an observer and
+  /// for a fuzzy observer whose premises come from the plant (its measured velocities); n
+  /// (y = C x = [q1..qn]) with any other observer.
   int readings = 4;
 };
 

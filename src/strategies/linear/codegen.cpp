@@ -4,6 +4,7 @@
 #include "strategies/codegen.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "armctl/linear/analysis.hpp"
 #include "armctl/linear/discretization.hpp"
@@ -16,14 +17,14 @@ FeedbackC AffineFeedback(const UnitText& unit, const study::ControllerDesign& d,
                          const Eigen::MatrixXd& K) {
   const linear::ArmLinearization& lin = d.linearization;
   FeedbackC c;
-  c.tables = unit.Table("K", "[2][4]", K) + unit.Table("x0", "[4]", lin.x0) +
-             unit.Table("u0", "[2]", lin.u0);
+  const std::string nu = fmt::format("[{}]", K.rows()), nx = fmt::format("[{}]", K.cols());
+  c.tables =
+      unit.Table("K", nu + nx, K) + unit.Table("x0", nx, lin.x0) + unit.Table("u0", nu, lin.u0);
   c.functions = unit.Render("linear/feedback.c", {});
   c.operating_torque = lin.u0;
   c.provenance = fmt::format("Gain K (u = u0 - K (x - x0)):\n{}", MatrixText(K));
-  c.provenance += fmt::format("Operating point x0 = [{}], u0 = [{}]\n",
-                              fmt::join(lin.x0.data(), lin.x0.data() + 4, ", "),
-                              fmt::join(lin.u0.data(), lin.u0.data() + 2, ", "));
+  c.provenance += fmt::format("Operating point x0 = [{}], u0 = [{}]\n", fmt::join(lin.x0, ", "),
+                              fmt::join(lin.u0, ", "));
   c.provenance += PolesText(d, "of the design");
   return c;
 }
@@ -38,21 +39,23 @@ std::string PolesText(const study::ControllerDesign& d, const char* what) {
 ObserverC ObserverOf(const UnitText& unit, const study::ObserverDesign& d,
                      const control::ObserverDesign& r, double sample_time) {
   const linear::ArmLinearization& lin = d.linearization;
-  const Eigen::Matrix<double, 4, 2> L = r.L;
+  const Eigen::MatrixXd& L = r.L;
+  const Eigen::Index n = lin.sys.B.cols(), states = lin.sys.A.rows();
+  const std::string nx = fmt::format("[{}]", states), nu = fmt::format("[{}]", n);
   const bool direct = d.sample_time.has_value();
   const bool current = direct && d.form == linear::DiscreteObserverForm::kCurrent;
   ObserverC o;
-  o.tables = unit.Table("obs_x0", "[4]", lin.x0) + unit.Table("obs_u0", "[2]", lin.u0);
+  o.tables = unit.Table("obs_x0", nx, lin.x0) + unit.Table("obs_u0", nu, lin.u0);
   if (!direct) {
     // The zero-order hold of (A - L C, [B L]): exact with u and y held over each period.
-    const Eigen::Matrix4d A_obs = lin.sys.A - L * lin.sys.C;
-    Eigen::Matrix<double, 4, 4> inputs;
+    const Eigen::MatrixXd A_obs = lin.sys.A - L * lin.sys.C;
+    Eigen::MatrixXd inputs(states, n + L.cols());
     inputs << lin.sys.B, L;
     const linear::DiscreteModel z = linear::ZeroOrderHold(A_obs, inputs, sample_time);
-    o.tables += unit.Table("obs_A", "[4][4]", z.Ad) +
-                unit.Table("obs_B", "[4][2]", z.Bd.leftCols<2>()) +
-                unit.Table("obs_L", "[4][2]", z.Bd.rightCols<2>()) +
-                unit.Table("obs_y0", "[2]", lin.sys.C * lin.x0);
+    o.tables += unit.Table("obs_A", nx + nx, z.Ad) +
+                unit.Table("obs_B", nx + nu, z.Bd.leftCols(n)) +
+                unit.Table("obs_L", nx + nu, z.Bd.rightCols(L.cols())) +
+                unit.Table("obs_y0", nu, lin.sys.C * lin.x0);
     o.form =
         "a continuous design, discretised at the sample time: its equation with u and y held\n"
         "over each period solved exactly (the zero-order hold of (A - L C, [B L]);\n"
@@ -61,8 +64,8 @@ ObserverC ObserverOf(const UnitText& unit, const study::ObserverDesign& d,
         "whole period.";
   } else {
     const linear::DiscreteModel z = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, sample_time);
-    o.tables += unit.Table("obs_A", "[4][4]", z.Ad) + unit.Table("obs_B", "[4][2]", z.Bd) +
-                unit.Table("obs_L", "[4][2]", L);
+    o.tables += unit.Table("obs_A", nx + nx, z.Ad) + unit.Table("obs_B", nx + nu, z.Bd) +
+                unit.Table("obs_L", nx + nu, L);
     o.form = current
                  ? "a direct discrete design, current form (sim::DiscreteLuenbergerObserver):\n"
                    "xbar_k = x0 + Ad (xhat_{k-1} - x0) + Bd (u_{k-1} - u0),\n"
