@@ -1,7 +1,8 @@
-// libFuzzer harness: a motion file as armctl identify reads it (ident::ParseMotionCsv), then
-// the identification of what parses. A crash, a sanitizer report, a hang, an exception other
-// than the documented DataError, or an estimate that claims to be trustworthy while a value or
-// standard deviation is not finite, is a finding.
+// libFuzzer harness: a motion file as armctl identify reads it (ident::ParseMotionCsv, as the
+// 2-link arm's and as a 3-joint robot's), then the identification of what parses as the
+// first. A crash, a sanitizer report, a hang, an exception other than the documented
+// DataError, or an estimate that claims to be trustworthy while a value or standard deviation
+// is not finite, is a finding.
 
 #include <cmath>
 #include <cstdint>
@@ -29,6 +30,17 @@ constexpr long kMaxIdentifiedSamples = 20000;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
+  // As a robot's file of three joints (t, q1..q3, u1..u3): read, or refused on one line.
+  try {
+    const armctl::ident::MotionData three = armctl::ident::ParseMotionCsv(text, "fuzz.csv", 3);
+    if (three.q.cols() != 3 || !three.q.allFinite() || !three.u.allFinite()) {
+      Abort("a robot's file read with other columns or values that are not finite");
+    }
+  } catch (const armctl::ident::DataError& e) {
+    if (std::string_view(e.what()).find('\n') != std::string_view::npos) {
+      Abort("a refusal of more than one line");
+    }
+  }
   armctl::ident::MotionData motion;
   try {
     motion = armctl::ident::ParseMotionCsv(text, "fuzz.csv");

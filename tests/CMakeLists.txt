@@ -39,7 +39,8 @@ armctl_add_test(model_test
   model/chain_dynamics_test.cpp
   model/urdf_test.cpp)
 armctl_add_test(ident_test
-  ident/excitation_test.cpp ident/identification_test.cpp ident/chain_base_parameters_test.cpp)
+  ident/excitation_test.cpp ident/identification_test.cpp ident/chain_base_parameters_test.cpp
+  ident/chain_identification_test.cpp)
 armctl_add_test(linear_test
   linear/linearization_test.cpp
   linear/analysis_test.cpp

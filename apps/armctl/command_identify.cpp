@@ -1,10 +1,12 @@
 // armctl identify: the base parameters of an arm from its measured motion (ident/).
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/ident/excitation.hpp"
 #include "armctl/ident/identification.hpp"
 #include "armctl/io/output_folder.hpp"
@@ -181,16 +183,102 @@ int RunValidation(const scenario::Scenario& s, const IdentifyArgs& args) {
   return kOk;
 }
 
+// A robot's base parameters, one line each, with the fit's numbers.
+std::string RobotText(const ident::Identification& id) {
+  std::vector<std::string> rms;
+  for (Eigen::Index j = 0; j < id.residual_rms.size(); ++j) {
+    rms.push_back(fmt::format("{:.4g}", id.residual_rms(j)));
+  }
+  std::string s = fmt::format(
+      "{} samples, differentiator window {}, condition number {}, residual [{}] N m per joint\n"
+      "{} base parameters (the chain's, found numerically; each a parameter plus the "
+      "combination of those it absorbs):\n",
+      id.samples, 2 * id.half_windows.front() + 1,
+      std::isfinite(id.condition_number) ? fmt::format("{:.3g}", id.condition_number)
+                                         : std::string("infinite"),
+      fmt::join(rms, ", "), id.names.size());
+  for (size_t i = 0; i < id.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    if (!(id.std(k) > 0.0 && std::isfinite(id.std(k)))) {
+      s += fmt::format("  {:<16} = not identifiable from these data\n", id.names[i]);
+      continue;
+    }
+    s += fmt::format("  {:<16} = {:>12.6g} +- {:<10.3g} (95 %: {:.6g} .. {:.6g})\n", id.names[i],
+                     id.value(k), id.std(k), id.value(k) - kZ95 * id.std(k),
+                     id.value(k) + kZ95 * id.std(k));
+  }
+  for (const auto& flag : id.flags) s += "  ! " + flag + "\n";
+  return s;
+}
+
+// The base parameters as CSV: name, value, std, the 95 % interval.
+std::string BaseParametersCsv(const ident::Identification& id) {
+  std::string out = "name,value,std,low95,high95\n";
+  for (size_t i = 0; i < id.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    fmt::format_to(std::back_inserter(out), "{},{},{},{},{}\n", id.names[i], id.value(k), id.std(k),
+                   id.value(k) - kZ95 * id.std(k), id.value(k) + kZ95 * id.std(k));
+  }
+  return out;
+}
+
+// On a [robot]: its base parameters (ident::FindBaseParameters) from motion files of its n
+// joints; --out writes DIR/base_parameters.csv.
+int RunRobotIdentify(const scenario::Scenario& s, const IdentifyArgs& args,
+                     std::vector<ident::MotionData> data) {
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the fit
+  model::ChainDynamics dynamics(s.robot->chain);
+  const ident::ChainBaseParameters base = ident::FindBaseParameters(dynamics);
+  ident::IdentifyOptions options;
+  options.half_window = args.window;
+  const ident::Identification id =
+      ident::IdentifyBase(data, ident::ChainRegressorModel(dynamics, base), options);
+  if (args.json) {
+    nlohmann::json j = report::ToJson(id);
+    nlohmann::json ignored = nlohmann::json::object();
+    for (const auto& file : data) ignored[file.source] = file.ignored_columns;
+    j["ignored_columns"] = ignored;
+    fmt::print("{}\n", j.dump(2));
+  } else {
+    for (const auto& file : data) {
+      if (!file.ignored_columns.empty()) {
+        fmt::print("{}: columns not used: {}\n", file.source, fmt::join(file.ignored_columns, ","));
+      }
+    }
+    fmt::print("{}", RobotText(id));
+  }
+  if (id.ill_conditioned) {
+    throw NumericalRefusal(
+        fmt::format("identify: the data do not determine the base parameters "
+                    "({}){}",
+                    id.flags.front(), folder ? ": nothing written" : ""));
+  }
+  if (folder) {
+    folder->Write("base_parameters.csv", BaseParametersCsv(id));
+    folder->Commit();
+  }
+  return kOk;
+}
+
 int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
-  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl identify");
-  if (args.validate) return RunValidation(s, args);
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  if (args.validate) {
+    if (s.robot) {
+      throw std::invalid_argument(
+          "--validate: the identification test ([identification]) is the 2-link [plant]'s only "
+          "for now; a [robot] identifies from --data files");
+    }
+    return RunValidation(s, args);
+  }
   if (args.data.empty()) throw std::invalid_argument("--data: give at least one motion file");
   if (args.window && !(*args.window >= 3 && *args.window <= 10000)) {
     throw std::invalid_argument(fmt::format(
         "--window: the half-width must be in [3, 10000] samples (got {})", *args.window));
   }
   std::vector<ident::MotionData> data;
-  for (const auto& file : args.data) data.push_back(ident::ReadMotionCsv(file));
+  for (const auto& file : args.data) data.push_back(ident::ReadMotionCsv(file, s.joints()));
+  if (s.robot) return RunRobotIdentify(s, args, std::move(data));
   std::optional<io::OutputFolder> folder;
   if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the fit
   ident::IdentifyOptions options;
@@ -227,7 +315,7 @@ void RegisterIdentifyCommands(CLI::App& app, const GlobalOptions& global,
                               std::vector<std::pair<CLI::App*, CommandBody>>& commands) {
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "identify", "the arm's base parameters from measured motion (CSV t,q1,q2,u1,u2)");
+      "identify", "the arm's base parameters from measured motion (CSV t,q1..qn,u1..un)");
   cmd->add_option("--data", args->data, "a motion file (repeatable: identified together)");
   cmd->add_flag("--validate", args->validate,
                 "simulate the scenario's [identification] test on its true arm, identify it, "

@@ -87,4 +87,18 @@ ChainBaseParameters FindBaseParameters(model::ChainDynamics& dynamics,
   return out;
 }
 
+RegressorModel ChainRegressorModel(model::ChainDynamics& dynamics,
+                                   const ChainBaseParameters& base) {
+  RegressorModel m;
+  m.joints = dynamics.dof();
+  m.names = base.names;
+  m.regressor = [&dynamics, base, full = Eigen::MatrixXd()](
+                    const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                    Eigen::MatrixXd& Y) mutable {
+    dynamics.InverseDynamicsRegressor(q, qd, qdd, full);
+    Y = base.Columns(full);
+  };
+  return m;
+}
+
 }  // namespace armctl::ident

@@ -36,39 +36,37 @@ Eigen::MatrixXd SavitzkyGolayWeights(int m) {
 }
 
 // sum_j w_j x(k - m + j), for each column of x.
-Eigen::RowVector2d Apply(const Eigen::RowVectorXd& w, const Eigen::MatrixX2d& x, long k, int m) {
+Eigen::RowVectorXd Apply(const Eigen::RowVectorXd& w, const Eigen::MatrixXd& x, long k, int m) {
   return w * x.middleRows(k - m, 2 * m + 1);
 }
 
 struct Fit {
-  model::BaseParameters value;
-  Eigen::Matrix<double, model::kBaseParameterCount, model::kBaseParameterCount> covariance;
-  double condition_number;
+  Eigen::VectorXd value;
+  Eigen::MatrixXd covariance;
+  double condition_number = 0.0;
   Eigen::VectorXd residual;
 };
 
 // Least squares A x = b with the columns scaled to unit norm; the covariance is s^2 (A'A)^-1
 // with s^2 the residual variance. A singular regressor gives infinite variances, never NaN.
 Fit LeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
-  constexpr int n = model::kBaseParameterCount;
-  Eigen::Matrix<double, n, 1> scale = A.colwise().norm().transpose();
+  const Eigen::Index n = A.cols();
+  Eigen::VectorXd scale = A.colwise().norm().transpose();
   for (int i = 0; i < n; ++i) {
     if (!(scale(i) > 0.0)) scale(i) = 1.0;  // a column of zeros: not excited at all
   }
   const Eigen::MatrixXd As = A * scale.cwiseInverse().asDiagonal();
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(As);
-  const Eigen::Matrix<double, n, n> R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
   const Eigen::VectorXd qtb = (qr.householderQ().transpose() * b).head(n);
-  const Eigen::JacobiSVD<Eigen::Matrix<double, n, n>> svd(
-      R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Matrix<double, n, 1>& sigma = svd.singularValues();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
   const double tolerance = sigma(0) * 1e-14;
-  Eigen::Matrix<double, n, 1> inverse;
+  Eigen::VectorXd inverse(n);
   for (int i = 0; i < n; ++i) {
     inverse(i) = sigma(i) > tolerance ? 1.0 / sigma(i) : 0.0;
   }
-  const Eigen::Matrix<double, n, 1> xs =
-      svd.matrixV() * inverse.asDiagonal() * svd.matrixU().transpose() * qtb;
+  const Eigen::VectorXd xs = svd.matrixV() * inverse.asDiagonal() * svd.matrixU().transpose() * qtb;
   Fit fit;
   fit.value = xs.cwiseQuotient(scale);
   fit.residual = b - A * fit.value;
@@ -76,12 +74,12 @@ Fit LeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
   const double s2 = fit.residual.squaredNorm() / dof;
   fit.condition_number =
       sigma(n - 1) > tolerance ? sigma(0) / sigma(n - 1) : std::numeric_limits<double>::infinity();
-  Eigen::Matrix<double, n, 1> variance_scale;
+  Eigen::VectorXd variance_scale(n);
   for (int i = 0; i < n; ++i) {
     variance_scale(i) = sigma(i) > tolerance ? 1.0 / (sigma(i) * sigma(i))
                                              : std::numeric_limits<double>::infinity();
   }
-  const Eigen::Matrix<double, n, n> cov_scaled =
+  const Eigen::MatrixXd cov_scaled =
       svd.matrixV() * variance_scale.asDiagonal() * svd.matrixV().transpose();
   fit.covariance =
       s2 * scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal();
@@ -93,46 +91,53 @@ Fit LeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
 
 // The stacked regressor and torques of every file's interior samples, both averaged over
 // blocks of `block` consecutive samples (the same linear filter on both sides keeps
-// tau = Y pi exact): joint 1's equation, then joint 2's, per block; each joint's rows divided
-// by `joint_scale`.
-void Stack(const std::vector<Derivatives>& files, const Eigen::Vector2d& joint_scale, long block,
-           Eigen::MatrixXd* A, Eigen::VectorXd* b) {
-  constexpr int n = model::kBaseParameterCount;
+// tau = Y pi exact): joint 1's equation, then joint 2's and so on, per block; each joint's rows
+// divided by `joint_scale`.
+void Stack(const RegressorModel& model, const std::vector<Derivatives>& files,
+           const Eigen::VectorXd& joint_scale, long block, Eigen::MatrixXd* A, Eigen::VectorXd* b) {
+  const Eigen::Index n = model.joints, p = model.parameters();
   long rows = 0;
-  for (const auto& d : files) rows += 2 * (d.q.rows() / block);
-  A->resize(rows, n);
+  for (const auto& d : files) rows += n * (d.q.rows() / block);
+  A->resize(rows, p);
   b->resize(rows);
+  Eigen::MatrixXd Y(n, p), Ysum(n, p);
+  Eigen::VectorXd u(n), q(n), qd(n), qdd(n);
   long r = 0;
   for (const auto& d : files) {
-    for (long start = 0; start + block <= d.q.rows(); start += block, r += 2) {
-      Eigen::Matrix<double, 2, n> Y = Eigen::Matrix<double, 2, n>::Zero();
-      Eigen::Vector2d u = Eigen::Vector2d::Zero();
+    for (long start = 0; start + block <= d.q.rows(); start += block, r += n) {
+      Ysum.setZero();
+      u.setZero();
       for (long k = start; k < start + block; ++k) {
-        Y += model::Regressor(d.q.row(k).transpose(), d.qd.row(k).transpose(),
-                              d.qdd.row(k).transpose());
+        q = d.q.row(k).transpose();
+        qd = d.qd.row(k).transpose();
+        qdd = d.qdd.row(k).transpose();
+        model.regressor(q, qd, qdd, Y);
+        Ysum += Y;
         u += d.u.row(k).transpose();
       }
-      A->row(r) = Y.row(0) / (joint_scale(0) * static_cast<double>(block));
-      A->row(r + 1) = Y.row(1) / (joint_scale(1) * static_cast<double>(block));
-      (*b)(r) = u(0) / (joint_scale(0) * static_cast<double>(block));
-      (*b)(r + 1) = u(1) / (joint_scale(1) * static_cast<double>(block));
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const double scale = joint_scale(j) * static_cast<double>(block);
+        A->row(r + j) = Ysum.row(j) / scale;
+        (*b)(r + j) = u(j) / scale;
+      }
     }
   }
 }
 
-Eigen::Vector2d JointRms(const Eigen::VectorXd& residual) {
-  const long n = residual.size() / 2;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  for (long k = 0; k < n; ++k) {
-    sum(0) += residual(2 * k) * residual(2 * k);
-    sum(1) += residual(2 * k + 1) * residual(2 * k + 1);
+// Each joint's root-mean-square residual, the rows interleaved by joint.
+Eigen::VectorXd JointRms(const Eigen::VectorXd& residual, Eigen::Index joints) {
+  const long rows = residual.size() / joints;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(joints);
+  for (long k = 0; k < rows; ++k) {
+    for (Eigen::Index j = 0; j < joints; ++j) {
+      sum(j) += residual(joints * k + j) * residual(joints * k + j);
+    }
   }
-  return (sum / static_cast<double>(std::max<long>(1, n))).cwiseSqrt();
+  return (sum / static_cast<double>(std::max<long>(1, rows))).cwiseSqrt();
 }
 
-// The problems of an estimate, one line each.
-void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Identification* id) {
-  const auto& infos = model::BaseParameterInfos();
+// The problems of an estimate, one line each (a 2-link arm's physical realisation apart).
+void Judge(const IdentifyOptions& options, const RegressorModel& model, Identification* id) {
   if (!(id->condition_number <= options.max_condition)) {
     id->ill_conditioned = true;
     id->flags.push_back(fmt::format(
@@ -142,28 +147,25 @@ void Judge(const IdentifyOptions& options, const model::ArmParameters& like, Ide
                                             : std::string("infinite"),
         options.max_condition));
   }
-  for (int i = 0; i < model::kBaseParameterCount; ++i) {
-    const auto& info = infos[static_cast<size_t>(i)];
+  for (int i = 0; i < model.parameters(); ++i) {
+    const std::string& name = model.names[static_cast<size_t>(i)];
     const double v = id->value(i), s = id->std(i);
     if (!(s > 0.0 && std::isfinite(s))) {
       // No noise level to judge it by (torques fitted exactly, as with none at all) or a
       // singular regressor: the value means nothing.
       id->ill_conditioned = true;
-      id->flags.push_back(fmt::format("{}: not identifiable from these data (std {})", info.name,
+      id->flags.push_back(fmt::format("{}: not identifiable from these data (std {})", name,
                                       std::isnan(s) ? "undefined"
                                       : s > 0.0     ? "infinite"
                                                     : "0"));
-    } else if (!(3.0 * s < std::abs(v))) {
+    } else if (model.nonzero_parameters && !(3.0 * s < std::abs(v))) {
       id->ill_conditioned = true;
       id->flags.push_back(
           fmt::format("{} = {:.4g} +- {:.2g}: not distinguished from zero at 3 "
                       "sigma",
-                      info.name, v, s));
+                      name, v, s));
     }
   }
-  std::string why;
-  id->arm = model::Realize(id->value, like, &why);
-  if (!id->arm) id->flags.push_back("physically impossible: " + why);
 }
 
 }  // namespace
@@ -173,12 +175,13 @@ Derivatives Differentiate(const MotionData& data, int m, long stride) {
   const Eigen::MatrixXd W = SavitzkyGolayWeights(m);
   const double h = data.sample_time() * m;  // the window's unit of time
   const long interior = (n - 2L * m + stride - 1) / stride;
+  const Eigen::Index joints = data.q.cols();
   Derivatives d;
   d.half_window = m;
-  d.q.resize(interior, 2);
-  d.qd.resize(interior, 2);
-  d.qdd.resize(interior, 2);
-  d.u.resize(interior, 2);
+  d.q.resize(interior, joints);
+  d.qd.resize(interior, joints);
+  d.qdd.resize(interior, joints);
+  d.u.resize(interior, joints);
   for (long i = 0; i < interior; ++i) {
     const long k = m + i * stride;
     d.u.row(i) = data.u.row(k);
@@ -230,16 +233,17 @@ struct WindowChoice {
 // The samples of a block: the motion's effective frequency w moves by at most about 1 rad
 // over it (the average attenuates it by 4 % at most; both sides alike, so the fit is not
 // biased by it), and at least 10 equations per parameter remain.
-long BlockLength(double w, double T, long interior) {
+long BlockLength(double w, double T, long interior, int parameters) {
   const double by_motion = w > 0.0 ? 1.0 / (w * T) : 1.0;
-  const double by_count = static_cast<double>(interior) / (10.0 * model::kBaseParameterCount);
+  const double by_count = static_cast<double>(interior) / (10.0 * parameters);
   return std::max<long>(1, static_cast<long>(std::min(by_motion, by_count)));
 }
 
 // See ChooseHalfWindow. The cap first: from the widest window (the least noisy), the motion's
 // effective frequency and the widest window exact to 0.1 % at twice it, repeated at that
 // window until it stays; then the window of the smallest residual up to the cap.
-WindowChoice ChooseWindow(const std::vector<MotionData>& data, std::optional<int> given) {
+WindowChoice ChooseWindow(const RegressorModel& model, const std::vector<MotionData>& data,
+                          std::optional<int> given) {
   long shortest = std::numeric_limits<long>::max(), total = 0;
   for (const MotionData& file : data) {
     shortest = std::min<long>(shortest, file.t.size());
@@ -268,7 +272,7 @@ WindowChoice ChooseWindow(const std::vector<MotionData>& data, std::optional<int
   }
   WindowChoice choice;
   choice.frequency = w;
-  choice.block = BlockLength(w, h, total / static_cast<long>(data.size()));
+  choice.block = BlockLength(w, h, total / static_cast<long>(data.size()), model.parameters());
   if (given) {
     choice.half_window = *given;
     return choice;
@@ -279,8 +283,8 @@ WindowChoice ChooseWindow(const std::vector<MotionData>& data, std::optional<int
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
   for (size_t i = 0; i <= cap; ++i) {
-    Stack(DifferentiateAll(data, ladder[i], stride), Eigen::Vector2d::Ones(), strided_block, &A,
-          &b);
+    Stack(model, DifferentiateAll(data, ladder[i], stride), Eigen::VectorXd::Ones(model.joints),
+          strided_block, &A, &b);
     const double rms =
         LeastSquares(A, b).residual.norm() / std::sqrt(static_cast<double>(b.size()));
     if (rms < best_rms) {
@@ -307,26 +311,59 @@ void RequireFiniteDerivatives(const std::vector<MotionData>& data,
 }
 
 // At least kEquationsPerParameter stacked equations per base parameter.
-void RequireEquations(const std::vector<Derivatives>& files, long block, long shortest, int m) {
+void RequireEquations(const RegressorModel& model, const std::vector<Derivatives>& files,
+                      long block, long shortest, int m) {
   long equations = 0;
-  for (const auto& d : files) equations += 2 * (d.q.rows() / block);
-  const long needed = kEquationsPerParameter * model::kBaseParameterCount;
+  for (const auto& d : files) equations += model.joints * (d.q.rows() / block);
+  const long needed = kEquationsPerParameter * model.parameters();
   if (equations < needed) {
     throw DataError(fmt::format(
         "a differentiator window of {} samples leaves {} equations in files of {} samples or "
         "more, fewer than the {} that {} parameters need: use a narrower window or more samples",
-        2 * m + 1, equations, shortest, needed, model::kBaseParameterCount));
+        2 * m + 1, equations, shortest, needed, model.parameters()));
+  }
+}
+
+// Every file has the model's joints.
+void RequireJoints(const RegressorModel& model, const std::vector<MotionData>& data) {
+  for (const MotionData& file : data) {
+    if (file.q.cols() != model.joints) {
+      throw DataError(fmt::format("{}: a motion of {} joints for an arm of {}", file.source,
+                                  file.q.cols(), model.joints));
+    }
   }
 }
 
 }  // namespace
 
+RegressorModel TwoLinkRegressorModel() {
+  RegressorModel m;
+  m.joints = 2;
+  m.nonzero_parameters = true;
+  for (const auto& info : model::BaseParameterInfos()) m.names.emplace_back(info.name);
+  m.regressor = [](const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                   Eigen::MatrixXd& Y) {
+    Y = model::Regressor(Eigen::Vector2d(q), Eigen::Vector2d(qd), Eigen::Vector2d(qdd));
+  };
+  return m;
+}
+
 int ChooseHalfWindow(const std::vector<MotionData>& data) {
-  return ChooseWindow(data, std::nullopt).half_window;
+  return ChooseWindow(TwoLinkRegressorModel(), data, std::nullopt).half_window;
 }
 
 Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
                         const IdentifyOptions& options) {
+  Identification id = IdentifyBase(data, TwoLinkRegressorModel(), options);
+  std::string why;
+  id.arm = model::Realize(id.value, like, &why);
+  if (!id.arm) id.flags.push_back("physically impossible: " + why);
+  return id;
+}
+
+Identification IdentifyBase(const std::vector<MotionData>& data, const RegressorModel& model,
+                            const IdentifyOptions& options) {
+  RequireJoints(model, data);
   // Stage 1: the differentiator's window (one, in samples, for files of one rate), and the
   // derivatives of each file.
   for (const MotionData& file : data) {
@@ -340,15 +377,16 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   }
   long shortest = std::numeric_limits<long>::max();
   for (const MotionData& file : data) shortest = std::min<long>(shortest, file.t.size());
-  const WindowChoice choice = ChooseWindow(data, options.half_window);  // a given m is kept
+  const WindowChoice choice = ChooseWindow(model, data, options.half_window);  // given m kept
   const int m = choice.half_window;
-  if (m < kMinHalfWindow || 2L * m + 1 + model::kBaseParameterCount > shortest) {
+  if (m < kMinHalfWindow || 2L * m + 1 + model.parameters() > shortest) {
     throw DataError(fmt::format("{} samples are too few for a differentiator window of {}",
                                 shortest, 2 * m + 1));
   }
   const std::vector<Derivatives> files = DifferentiateAll(data, m, 1);
   RequireFiniteDerivatives(data, files);
   Identification id;
+  id.names = model.names;
   long fewest = std::numeric_limits<long>::max();
   for (const auto& d : files) {
     id.half_windows.push_back(m);
@@ -357,12 +395,12 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   }
   // The block from the samples the window leaves (fewer than the file's), and enough equations
   // for every parameter.
-  id.block = BlockLength(choice.frequency, data.front().sample_time(), fewest);
-  RequireEquations(files, id.block, shortest, m);
+  id.block = BlockLength(choice.frequency, data.front().sample_time(), fewest, model.parameters());
+  RequireEquations(model, files, id.block, shortest, m);
   // Stage 2: ordinary least squares, for each joint's residual level.
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
-  Stack(files, Eigen::Vector2d::Ones(), id.block, &A, &b);
+  Stack(model, files, Eigen::VectorXd::Ones(model.joints), id.block, &A, &b);
   // Finite derivatives can still overflow in the regressor (squared velocities of angles of
   // 1e300): bad data, not an estimate.
   if (!A.allFinite() || !b.allFinite()) {
@@ -371,7 +409,7 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
         "of a motion (radians, N m)",
         data.front().source));
   }
-  const Eigen::Vector2d ols_rms = JointRms(LeastSquares(A, b).residual);
+  const Eigen::VectorXd ols_rms = JointRms(LeastSquares(A, b).residual, model.joints);
   if (!ols_rms.allFinite()) {
     throw DataError(fmt::format(
         "{}: the least-squares fit overflows: the angles, times or torques are not those of a "
@@ -380,8 +418,8 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   }
   // Stage 3: each joint weighted by its residual level (a floor keeps noise-free data finite).
   const double floor = 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
-  const Eigen::Vector2d joint_scale = ols_rms.cwiseMax(floor);
-  Stack(files, joint_scale, id.block, &A, &b);
+  const Eigen::VectorXd joint_scale = ols_rms.cwiseMax(floor);
+  Stack(model, files, joint_scale, id.block, &A, &b);
   const Fit fit = LeastSquares(A, b);
   // Data of an absurd scale (torques of 1e300 N m) overflow in the fit's sums of squares even
   // with a finite regressor: bad data, never a NaN estimate.
@@ -395,9 +433,9 @@ Identification Identify(const std::vector<MotionData>& data, const model::ArmPar
   id.covariance = fit.covariance;
   id.std = fit.covariance.diagonal().cwiseSqrt();
   id.condition_number = fit.condition_number;
-  id.residual_rms = JointRms(fit.residual).cwiseProduct(joint_scale);
+  id.residual_rms = JointRms(fit.residual, model.joints).cwiseProduct(joint_scale);
   // Stage 4: what the estimate can be trusted for.
-  Judge(options, like, &id);
+  Judge(options, model, &id);
   return id;
 }
 

@@ -15,9 +15,20 @@ namespace armctl::ident {
 
 namespace {
 
-// The columns a motion file has, in the order MotionData holds them.
-constexpr std::array<std::string_view, 7> kColumns = {"t", "q1", "q2", "u1", "u2", "dq1", "dq2"};
-constexpr int kRequired = 5;  // t .. u2
+// The columns a motion file of n joints has, in the order MotionData holds them: t, q1..qn,
+// u1..un (required), dq1..dqn (optional, all or none).
+std::vector<std::string> Columns(int joints) {
+  std::vector<std::string> out = {"t"};
+  for (const char* prefix : {"q", "u", "dq"}) {
+    for (int j = 1; j <= joints; ++j) out.push_back(fmt::format("{}{}", prefix, j));
+  }
+  return out;
+}
+
+// "t,q1,q2,u1,u2", or "t,q1..q7,u1..u7".
+std::string RequiredHeader(int joints) {
+  return joints == 2 ? std::string("t,q1,q2,u1,u2") : fmt::format("t,q1..q{0},u1..u{0}", joints);
+}
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -46,17 +57,18 @@ std::vector<std::string_view> Fields(std::string_view line) {
   return fields;
 }
 
-// Where each of kColumns is in the header (-1: absent); the other columns' names go to
+// Where each of Columns(joints) is in the header (-1: absent); the other columns' names go to
 // *ignored (a file armctl wrote has more: excite's accelerations, simulate's estimates).
-std::array<int, kColumns.size()> HeaderColumns(std::string_view header, const std::string& source,
-                                               std::vector<std::string>* ignored) {
-  std::array<int, kColumns.size()> where;
-  where.fill(-1);
+std::vector<int> HeaderColumns(std::string_view header, const std::string& source, int joints,
+                               std::vector<std::string>* ignored) {
+  const std::vector<std::string> columns = Columns(joints);
+  const size_t required = 1 + 2 * static_cast<size_t>(joints);  // t, q, u
+  std::vector<int> where(columns.size(), -1);
   const std::vector<std::string_view> names = Fields(header);
   std::vector<std::string> unknown;
   for (size_t i = 0; i < names.size(); ++i) {
-    const auto it = std::find(kColumns.begin(), kColumns.end(), names[i]);
-    if (it == kColumns.end()) {
+    const auto it = std::find(columns.begin(), columns.end(), names[i]);
+    if (it == columns.end()) {
       if (names[i].empty()) {
         throw DataError(fmt::format("{}:1: column {}: a column without a name", source, i + 1));
       }
@@ -67,24 +79,28 @@ std::array<int, kColumns.size()> HeaderColumns(std::string_view header, const st
       unknown.emplace_back(names[i]);
       continue;
     }
-    int& slot = where[static_cast<size_t>(it - kColumns.begin())];
+    int& slot = where[static_cast<size_t>(it - columns.begin())];
     if (slot >= 0) {
       throw DataError(fmt::format("{}:1: column {}: '{}' appears twice", source, i + 1, *it));
     }
     slot = static_cast<int>(i);
   }
-  for (int c = 0; c < kRequired; ++c) {
-    if (where[static_cast<size_t>(c)] < 0) {
-      throw DataError(fmt::format("{}:1: missing column '{}' (the header needs t,q1,q2,u1,u2{})",
-                                  source, kColumns[static_cast<size_t>(c)],
+  for (size_t c = 0; c < required; ++c) {
+    if (where[c] < 0) {
+      throw DataError(fmt::format("{}:1: missing column '{}' (the header needs {}{})", source,
+                                  columns[c], RequiredHeader(joints),
                                   unknown.empty()
                                       ? std::string()
                                       : fmt::format("; it has {} other, first '{}'", unknown.size(),
                                                     Shown(unknown.front()))));
     }
   }
-  if ((where[5] < 0) != (where[6] < 0)) {
-    throw DataError(fmt::format("{}:1: give both dq1 and dq2, or neither", source));
+  const long velocities = std::count_if(where.begin() + static_cast<long>(required), where.end(),
+                                        [](int w) { return w >= 0; });
+  if (velocities != 0 && velocities != joints) {
+    throw DataError(joints == 2
+                        ? fmt::format("{}:1: give both dq1 and dq2, or neither", source)
+                        : fmt::format("{}:1: give every dq1..dq{}, or none", source, joints));
   }
   for (const std::string& name : unknown) ignored->push_back(Shown(name));
   return where;
@@ -126,7 +142,11 @@ void RequireFixedRate(const Eigen::VectorXd& t, const std::string& source) {
 
 }  // namespace
 
-MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
+MotionData ParseMotionCsv(std::string_view text, const std::string& source, int joints) {
+  if (joints < 1 || joints > kMaxMotionJoints) {
+    throw DataError(
+        fmt::format("{}: an arm of {} joints (1 to {})", source, joints, kMaxMotionJoints));
+  }
   std::vector<std::string_view> lines;
   for (size_t start = 0; start < text.size();) {
     const size_t end = std::min(text.find('\n', start), text.size());
@@ -134,21 +154,24 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
     start = end + 1;
   }
   while (!lines.empty() && Trim(lines.back()).empty()) lines.pop_back();
-  if (lines.empty()) throw DataError(fmt::format("{}: empty: no header t,q1,q2,u1,u2", source));
+  if (lines.empty()) {
+    throw DataError(fmt::format("{}: empty: no header {}", source, RequiredHeader(joints)));
+  }
   MotionData data;
-  const auto where = HeaderColumns(lines[0], source, &data.ignored_columns);
+  const std::vector<int> where = HeaderColumns(lines[0], source, joints, &data.ignored_columns);
+  const std::vector<std::string> columns = Columns(joints);
   const size_t width = Fields(lines[0]).size();
   const long n = static_cast<long>(lines.size()) - 1;
   if (n < kMinMotionSamples) {
     throw DataError(fmt::format("{}: {} samples: at least {} are needed to identify the arm",
                                 source, n, kMinMotionSamples));
   }
-  const bool velocities = where[5] >= 0;
+  const bool velocities = where.back() >= 0;
   data.source = source;
   data.t.resize(n);
-  data.q.resize(n, 2);
-  data.u.resize(n, 2);
-  if (velocities) data.qd = Eigen::MatrixX2d(n, 2);
+  data.q.resize(n, joints);
+  data.u.resize(n, joints);
+  if (velocities) data.qd = Eigen::MatrixXd(n, joints);
   for (long k = 0; k < n; ++k) {
     const long line = k + 2;
     const std::vector<std::string_view> fields = Fields(lines[static_cast<size_t>(k + 1)]);
@@ -158,24 +181,20 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source) {
     }
     const auto value = [&](int c) {
       return Number(fields[static_cast<size_t>(where[static_cast<size_t>(c)])], source, line,
-                    kColumns[static_cast<size_t>(c)]);
+                    columns[static_cast<size_t>(c)]);
     };
-    // Each value read before it is stored: a field that throws must not leave an Eigen comma
-    // initializer half-filled (its destructor asserts).
     data.t(k) = value(0);
-    const double q1 = value(1), q2 = value(2), u1 = value(3), u2 = value(4);
-    data.q.row(k) = Eigen::RowVector2d(q1, q2);
-    data.u.row(k) = Eigen::RowVector2d(u1, u2);
-    if (velocities) {
-      const double dq1 = value(5), dq2 = value(6);
-      data.qd->row(k) = Eigen::RowVector2d(dq1, dq2);
+    for (int j = 0; j < joints; ++j) {
+      data.q(k, j) = value(1 + j);
+      data.u(k, j) = value(1 + joints + j);
+      if (velocities) (*data.qd)(k, j) = value(1 + 2 * joints + j);
     }
   }
   RequireFixedRate(data.t, source);
   return data;
 }
 
-MotionData ReadMotionCsv(const std::filesystem::path& path) {
+MotionData ReadMotionCsv(const std::filesystem::path& path, int joints) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::is_regular_file(status)) {
@@ -193,7 +212,7 @@ MotionData ReadMotionCsv(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (!in.good() && !in.eof()) throw DataError(fmt::format("{}: cannot be read", path.string()));
-  return ParseMotionCsv(text.str(), path.string());
+  return ParseMotionCsv(text.str(), path.string(), joints);
 }
 
 }  // namespace armctl::ident

@@ -270,12 +270,31 @@ nlohmann::json ToJson(const study::RobustnessStudy& study) {
   return out;
 }
 
+nlohmann::json ToJson(const ident::Identification& id) {
+  nlohmann::json base = nlohmann::json::object();
+  for (size_t i = 0; i < id.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    base[id.names[i]] = {{"value", id.value(k)}, {"std", Finite(id.std(k))}};
+  }
+  const auto joints = static_cast<double>(std::max<Eigen::Index>(1, id.residual_rms.size()));
+  return {{"identification",
+           {{"base_parameters", base},
+            {"condition_number", Finite(id.condition_number)},
+            {"residual_rms", std::sqrt(id.residual_rms.squaredNorm() / joints)},
+            {"residual_rms_per_joint", io::VectorToJson(id.residual_rms)},
+            {"samples", id.samples},
+            {"half_window", id.half_windows.empty() ? 0 : id.half_windows.front()},
+            {"ill_conditioned", id.ill_conditioned},
+            {"flags", id.flags}}}};
+}
+
 nlohmann::json ToJson(const ident::Identification& id, const model::ArmParameters& like) {
-  nlohmann::json base = nlohmann::json::object(), plant = nlohmann::json::object();
+  nlohmann::json out = ToJson(id);
+  nlohmann::json& j = out["identification"];
+  nlohmann::json plant = nlohmann::json::object();
   for (int i = 0; i < model::kBaseParameterCount; ++i) {
     const auto& info = model::BaseParameterInfos()[static_cast<size_t>(i)];
-    base[std::string(info.name)] = {
-        {"value", id.value(i)}, {"std", Finite(id.std(i))}, {"unit", info.unit}};
+    j["base_parameters"][std::string(info.name)]["unit"] = info.unit;
     plant[std::string(info.name)] = id.value(i);
   }
   plant["l2"] = like.l2;
@@ -286,17 +305,9 @@ nlohmann::json ToJson(const ident::Identification& id, const model::ArmParameter
     for (const auto& f : model::ArmParameterFields())
       arm[std::string(f.name)] = (*id.arm).*f.member;
   }
-  return {{"identification",
-           {{"base_parameters", base},
-            {"plant", plant},
-            {"arm", arm},
-            {"condition_number", Finite(id.condition_number)},
-            {"residual_rms", std::sqrt(id.residual_rms.squaredNorm() / 2.0)},
-            {"residual_rms_per_joint", {id.residual_rms(0), id.residual_rms(1)}},
-            {"samples", id.samples},
-            {"half_window", id.half_windows.empty() ? 0 : id.half_windows.front()},
-            {"ill_conditioned", id.ill_conditioned},
-            {"flags", id.flags}}}};
+  j["plant"] = plant;
+  j["arm"] = arm;
+  return out;
 }
 
 nlohmann::json ToJson(const study::IdentificationStudy& st) {

@@ -7,13 +7,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/io/json.hpp"
+#include "armctl/model/chain_dynamics.hpp"
+#include "armctl/model/urdf.hpp"
+#include "support/random_chain.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl {
@@ -173,6 +179,59 @@ TEST(CliRobotScenarioTest, ExportWritesNStateUnits) {
   EXPECT_NE(refused.err.find("--torque-limit: 2 entries for an arm of 3 joints"), std::string::npos)
       << refused.err;
   EXPECT_FALSE(fs::exists(cwd / "d"));
+}
+
+// A motion of planar3 (three sines per joint, 15 s at 1 kHz), its torques from the chain's
+// inverse dynamics plus N(0, 0.05 N m): identify gives the base parameters of the arm's file.
+TEST(CliRobotScenarioTest, IdentifyGivesTheRobotsBaseParameters) {
+  const fs::path cwd = fs::path(::testing::TempDir()) / "robot_identify";
+  fs::remove_all(cwd);
+  fs::create_directories(cwd);
+  const model::SerialChain chain = model::LoadUrdf(testing::ArmFile("planar3.urdf"));
+  model::ChainDynamics dynamics(chain);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::string csv = "t,q1,q2,q3,u1,u2,u3\n";
+  Eigen::VectorXd q(3), qd(3), qdd(3), tau;
+  for (int k = 0; k <= 15000; ++k) {
+    const double t = 1e-3 * k;
+    for (int j = 0; j < 3; ++j) {
+      q(j) = qd(j) = qdd(j) = 0.0;
+      for (int h = 1; h <= 3; ++h) {
+        const double w = 0.8 * h + 0.3 * j, a = 0.4 / h, phase = 1.7 * j + h;
+        q(j) += a * std::sin(w * t + phase);
+        qd(j) += a * w * std::cos(w * t + phase);
+        qdd(j) -= a * w * w * std::sin(w * t + phase);
+      }
+    }
+    dynamics.InverseDynamics(q, qd, qdd, tau);
+    csv += fmt::format("{},{},{},{},{},{},{}\n", t, q(0), q(1), q(2), tau(0) + noise(rng),
+                       tau(1) + noise(rng), tau(2) + noise(rng));
+  }
+  testing::WriteText(cwd / "motion.csv", csv);
+  const auto r = testing::RunCliArgs({"--scenario", Shipped("planar3.toml"), "identify", "--data",
+                                      "motion.csv", "--json", "--out", "id"},
+                                     cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json id = nlohmann::json::parse(r.out)["identification"];
+  const ident::ChainBaseParameters base = ident::FindBaseParameters(dynamics);
+  const Eigen::VectorXd truth = base.Of(model::ChainDynamicParameters(chain));
+  ASSERT_EQ(id["base_parameters"].size(), static_cast<size_t>(base.rank));
+  for (int i = 0; i < base.rank; ++i) {
+    const std::string& name = base.names[static_cast<size_t>(i)];
+    const nlohmann::json& p = id["base_parameters"][name];
+    EXPECT_LT(std::abs(p["value"].get<double>() - truth(i)),
+              4.0 * p["std"].get<double>() + 1e-6 * std::abs(truth(i)))
+        << name;
+  }
+  EXPECT_EQ(id["residual_rms_per_joint"].size(), 3u);
+  const std::string table = testing::ReadText((cwd / "id" / "base_parameters.csv").string());
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), base.rank + 1);
+  // A file of the 2-link arm's columns is refused naming the missing one.
+  const auto refused = testing::RunCliArgs(
+      {"--scenario", Shipped("panda.toml"), "identify", "--data", "motion.csv"}, cwd);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("missing column 'q4'"), std::string::npos) << refused.err;
 }
 
 TEST(CliRobotScenarioTest, TwoLinkStudiesRefuseARobotWritingNothing) {

@@ -38,10 +38,10 @@ const ExportedRobot& Planar3() {
     for (const auto& unit : r.units) {
       const study::ObserverDesign* o =
           unit.observer ? r.designs.FindObserver(*unit.observer) : nullptr;
-      testing::WriteUnit(r.dir, unit.name,
-                         codegen::ExportC(unit, r.scenario,
-                                          *r.designs.FindController(unit.controller), o,
-                                          {"armctl (test)", "planar3.toml"}));
+      testing::WriteUnit(
+          r.dir, unit.name,
+          codegen::ExportC(unit, r.scenario, *r.designs.FindController(unit.controller), o,
+                           {"armctl (test)", "planar3.toml"}));
     }
     return r;
   }();
@@ -103,7 +103,9 @@ TEST(ExportedRobotTest, AControllerRunsAsTheLibrarysAffineLawOnTheChain) {
     const sim::ChainSimulationOptions o = DigitalOptions(unit);
     const sim::ChainSimulationResult library = sim::SimulateChain(
         dynamics,
-        [&](double, const Eigen::VectorXd& x, Eigen::VectorXd& u) { u = lin.u0 - K * (x - lin.x0); },
+        [&](double, const Eigen::VectorXd& x, Eigen::VectorXd& u) {
+          u = lin.u0 - K * (x - lin.x0);
+        },
         RobotStartOf(c), o);
     CompiledUnit compiled(e.dir, unit.name, ARMCTL_TEST_GCC, false);
     compiled.Init();

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/ident/identification.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 
 namespace armctl::ident {
@@ -44,5 +45,10 @@ struct BaseParameterOptions {
 /// travel (or [-pi, pi] without one).
 ChainBaseParameters FindBaseParameters(model::ChainDynamics& dynamics,
                                        const BaseParameterOptions& options = {});
+
+/// What identification fits on the chain (ident::IdentifyBase): the base regressor
+/// base.Columns(Y) of `dynamics`' regressor, named by base.names. It refers to `dynamics`,
+/// which must outlive it (one thread at a time).
+RegressorModel ChainRegressorModel(model::ChainDynamics& dynamics, const ChainBaseParameters& base);
 
 }  // namespace armctl::ident

@@ -28,9 +28,11 @@
 // sigma^2 (A' W A)^-1, the standard deviations its diagonal's roots; the condition number is
 // that of the weighted regressor with its columns scaled to unit norm (so that units do not
 // count). An estimate whose regressor is ill conditioned, or any of whose parameters is not
-// distinguished from zero (3 std at least its value), is reported as not identified.
+// distinguished from zero (3 std at least its value; on the thesis arm, whose seven are all
+// nonzero), is reported as not identified.
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,11 +50,29 @@ struct IdentifyOptions {
   double max_condition = 1e3;
 };
 
-/// The velocities and accelerations of one file's interior samples.
+/// The velocities and accelerations of one file's interior samples (samples x n).
 struct Derivatives {
-  Eigen::MatrixX2d q, qd, qdd, u;
+  Eigen::MatrixXd q, qd, qdd, u;
   int half_window = 0;
 };
+
+/// What the fit is of: tau = Y(q, qd, qdd) pi with n torques and p base parameters.
+struct RegressorModel {
+  int joints = 2;                  ///< n
+  std::vector<std::string> names;  ///< the base parameters' names, p of them
+  /// Y (n x p) at one sample; it may keep scratch of its own (one thread at a time).
+  std::function<void(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                     const Eigen::VectorXd& qdd, Eigen::MatrixXd& Y)>
+      regressor;
+  /// Every base parameter of a physical arm is nonzero (the thesis arm's seven): one not
+  /// distinguished from zero is not identified. False for a chain's base set, in which a
+  /// parameter may be zero on the arm (a centre of mass on a link's line).
+  bool nonzero_parameters = false;
+  int parameters() const { return static_cast<int>(names.size()); }
+};
+
+/// The thesis arm's: model::Regressor and its seven base parameters (model/base_parameters.hpp).
+RegressorModel TwoLinkRegressorModel();
 
 /// Savitzky-Golay derivatives of `data` with half-width m (see the header) at every
 /// stride-th interior sample: velocities from the angles, or from the measured velocities when
@@ -69,13 +89,13 @@ std::vector<Derivatives> DifferentiateAll(const std::vector<MotionData>& data, i
 int ChooseHalfWindow(const std::vector<MotionData>& data);
 
 struct Identification {
-  model::BaseParameters value = model::BaseParameters::Zero();
-  model::BaseParameters std = model::BaseParameters::Zero();
-  Eigen::Matrix<double, model::kBaseParameterCount, model::kBaseParameterCount> covariance;
+  std::vector<std::string> names;  ///< the base parameters' (RegressorModel::names)
+  Eigen::VectorXd value, std;      ///< per base parameter
+  Eigen::MatrixXd covariance;
   double condition_number = 0.0;
-  Eigen::Vector2d residual_rms = Eigen::Vector2d::Zero();  ///< N m, per joint
-  long samples = 0;                                        ///< the samples fitted (all files)
-  std::vector<int> half_windows;                           ///< per file
+  Eigen::VectorXd residual_rms;   ///< N m, per joint
+  long samples = 0;               ///< the samples fitted (all files)
+  std::vector<int> half_windows;  ///< per file
   long block = 1;  ///< consecutive samples averaged into one equation (regressor and torque)
   /// The data do not determine every parameter (condition number or a parameter's std).
   bool ill_conditioned = false;
@@ -83,11 +103,18 @@ struct Identification {
   /// physically impossible value (a negative inertia or damping, no arm with these values).
   std::vector<std::string> flags;
   /// A full arm with the identified dynamics (model::Realize), like `like`; nullopt when no
-  /// physical arm has them.
+  /// physical arm has them, and always from IdentifyBase (a base set alone).
   std::optional<model::ArmParameters> arm;
 };
 
-/// Identifies the base parameters from every file of `data` together.
+/// Identifies `model`'s base parameters from every file of `data` together (stages 1 to 4 of
+/// the header; no physical realisation). @throws DataError when a file is too short for the
+/// differentiator's window or has another number of joints than the model.
+Identification IdentifyBase(const std::vector<MotionData>& data, const RegressorModel& model,
+                            const IdentifyOptions& options = {});
+
+/// Identifies the thesis arm's base parameters from every file of `data` together, and the
+/// physical arm like `like` that has them (model::Realize), or a flag saying none does.
 /// @throws DataError when a file is too short for the differentiator's window.
 Identification Identify(const std::vector<MotionData>& data, const model::ArmParameters& like,
                         const IdentifyOptions& options = {});

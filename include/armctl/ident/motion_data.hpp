@@ -3,7 +3,7 @@
 // Measured motion of an arm, as armctl identify reads it: a CSV with the header
 // t,q1,q2,u1,u2 (s, rad, N m; columns in any order, dq1,dq2 in rad/s optional, other columns
 // ignored, as those of the files armctl excite and armctl simulate write), one row per sample
-// at a fixed rate.
+// at a fixed rate. An arm of n joints: t, q1..qn, u1..un, and dq1..dqn or none of them.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -24,11 +24,11 @@ class DataError : public std::invalid_argument {
 };
 
 struct MotionData {
-  std::string source;                  ///< the file, for messages
-  Eigen::VectorXd t;                   ///< s, strictly increasing at a fixed rate
-  Eigen::MatrixX2d q;                  ///< rad, q measured from upright, q2 relative to link 1
-  Eigen::MatrixX2d u;                  ///< N m, the joint torques
-  std::optional<Eigen::MatrixX2d> qd;  ///< rad/s, when the file has dq1, dq2
+  std::string source;                        ///< the file, for messages
+  Eigen::VectorXd t;                         ///< s, strictly increasing at a fixed rate
+  Eigen::MatrixXd q;                         ///< rad, samples x n (the 2-link arm's from upright)
+  Eigen::MatrixXd u;                         ///< N m, the joint torques, samples x n
+  std::optional<Eigen::MatrixXd> qd;         ///< rad/s, when the file has dq1..dqn
   std::vector<std::string> ignored_columns;  ///< the header's other columns, not read
   double sample_time() const {
     return (t(t.size() - 1) - t(0)) / static_cast<double>(t.size() - 1);
@@ -41,12 +41,15 @@ inline constexpr long kMinMotionSamples = 50;  ///< fewer cannot fit 7 parameter
 /// The spacing of the times may vary by this much (relative) about its mean: a fixed rate.
 inline constexpr double kRateTolerance = 0.01;
 
-/// Parses CSV text. @throws DataError for a missing or repeated column, a column without a name, a
-/// field that is not a finite number, a row of the wrong width, times that do not increase or are
-/// not at a fixed rate, or fewer than kMinMotionSamples rows.
-MotionData ParseMotionCsv(std::string_view text, const std::string& source);
+/// The most joints a motion file has (model::kMaxChainJoints).
+inline constexpr int kMaxMotionJoints = 64;
+
+/// Parses CSV text of an arm of `joints` joints. @throws DataError for a missing or repeated
+/// column, a column without a name, a field that is not a finite number, a row of the wrong width,
+/// times that do not increase or are not at a fixed rate, or fewer than kMinMotionSamples rows.
+MotionData ParseMotionCsv(std::string_view text, const std::string& source, int joints = 2);
 
 /// Reads and parses a regular file of at most kMaxMotionBytes. @throws DataError.
-MotionData ReadMotionCsv(const std::filesystem::path& path);
+MotionData ReadMotionCsv(const std::filesystem::path& path, int joints = 2);
 
 }  // namespace armctl::ident

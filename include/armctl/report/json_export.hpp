@@ -69,6 +69,10 @@ nlohmann::json ToJson(const study::RobustnessStudy& study);
 ///  "half_window", "ill_conditioned", "flags"}}; `like` gives l2 and g.
 nlohmann::json ToJson(const ident::Identification& id, const model::ArmParameters& like);
 
+/// The same without "plant", "arm" and the units: a robot's base set (its parameters named as
+/// ident::ChainBaseParameters names them), n entries in "residual_rms_per_joint".
+nlohmann::json ToJson(const ident::Identification& id);
+
 /// {"true_arm": {full set}, "truth": {NAME: value}, "error_in_std": {NAME: z or null},
 ///  "within_3_std": bool, "tracking_error": [q1, q2], "samples", "excitation":
 ///  {"condition_number", "duration", "periods", "harmonics", "sample_time"}, "skipped" (null or
