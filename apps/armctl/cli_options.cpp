@@ -79,7 +79,8 @@ CLI::Option* AddOutOption(CLI::App* cmd, std::string* out, const std::string& he
   return cmd->add_option("--out", *out, help)
       ->check(CLI::Validator(
           [](const std::string& folder) {
-            return folder.empty() ? std::string("the output folder is empty") : std::string();
+            return folder.empty() ? std::string("an empty path: name the folder to write into")
+                                  : std::string();
           },
           "FOLDER"));
 }

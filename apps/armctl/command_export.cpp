@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -136,6 +137,23 @@ void CheckPeriod(const codegen::ExportUnit& unit, const study::ControllerDesign&
   }
 }
 
+// A torque limit below the torque that holds the operating point: the unit could not hold the
+// arm where it regulates to (exit 3, naming the joint).
+void CheckHoldingTorque(const codegen::ExportUnit& unit,
+                        const study::ControllerDesign& controller) {
+  if (!unit.torque_limit) return;
+  const Eigen::VectorXd& u0 = controller.linearization.u0;
+  if (u0.size() != unit.torque_limit->size()) return;
+  for (Eigen::Index j = 0; j < u0.size(); ++j) {
+    if (std::abs(u0(j)) > (*unit.torque_limit)(j)) {
+      throw NumericalRefusal(fmt::format(
+          "unit '{}': joint {}'s torque limit {:g} N m is below the {:.4g} N m that holds its "
+          "operating point: it could not hold the arm there (raise --torque-limit)",
+          unit.name, j + 1, (*unit.torque_limit)(j), std::abs(u0(j))));
+    }
+  }
+}
+
 int RunExport(const GlobalOptions& global, const ExportArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   const std::vector<codegen::ExportUnit> units = [&] {
@@ -148,6 +166,7 @@ int RunExport(const GlobalOptions& global, const ExportArgs& args) {
   io::OutputFolder folder(args.out, "export");  // checked and staged before any design
   const UnitDesigns designs = DesignUnits(s, units);
   for (const auto& unit : units) {  // every unit checked before any file is written
+    CheckHoldingTorque(unit, designs.controllers.at(unit.controller));
     CheckPeriod(unit, designs.controllers.at(unit.controller),
                 unit.observer ? &designs.observers.at(*unit.observer) : nullptr);
   }
@@ -195,7 +214,7 @@ void RegisterExportCommands(CLI::App& app, const GlobalOptions& global,
       "export", "every controller (and controller+observer pair) as dependency-free C99");
   cmd->add_option("--only", args->only,
                   "export only these units: a controller, or controller+observer (repeatable)");
-  cmd->add_option("--out", args->out, "the folder to write NAME.h and NAME.c into")->required();
+  AddOutOption(cmd, &args->out, "the folder to write NAME.h and NAME.c into")->required();
   cmd->add_option("--sample-time", args->sample_time,
                   "s: the period of continuous designs (default: a simulation's, else 0.001)");
   cmd->add_option("--torque-limit", args->torque_limit,

@@ -323,8 +323,9 @@ void RegisterIdentifyCommands(CLI::App& app, const GlobalOptions& global,
   AddThreadsOption(cmd, &args->threads, kThreadsHelp);
   cmd->add_option("--window", args->window,
                   "the differentiator's half-width in samples (default: chosen from the data)");
-  cmd->add_option("--out", args->out,
-                  "write DIR/identified.toml, a scenario of the identified arm");
+  AddOutOption(cmd, &args->out,
+               "write DIR/identified.toml, a scenario of the identified arm (a [robot]'s: "
+               "DIR/base_parameters.csv)");
   cmd->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(cmd, [&global, args] { return RunIdentify(global, *args); });
 }

@@ -254,7 +254,7 @@ void RegisterModelCommands(CLI::App& app, const GlobalOptions& global,
   auto rargs = std::make_shared<ReproduceArgs>();
   CLI::App* reproduce = app.add_subcommand(
       "reproduce", "recompute the whole thesis: figures, report.md, report.html, summary.json");
-  reproduce->add_option("--out", rargs->out, "output folder (default out/thesis)");
+  AddOutOption(reproduce, &rargs->out, "output folder (default out/thesis)");
   reproduce->add_flag("--force", rargs->force,
                       "accepted for old scripts; armctl replaces only a folder it wrote (its "
                       ".armctl-output marker) or an empty one, with or without --force");

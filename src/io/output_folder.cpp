@@ -247,7 +247,7 @@ fs::path NormalizedOutputPath(const fs::path& path) {
 }
 
 std::string OutputFolderRefusal(const fs::path& given) {
-  if (given.empty()) return "the output folder is empty";
+  if (given.empty()) return "an empty path: name the folder to write into";
   const fs::path target = NormalizedOutputPath(given);
   std::error_code ec;
   const fs::file_status status = fs::symlink_status(target, ec);

@@ -530,6 +530,22 @@ void RequireComparisonAxis(TableReader& reader, std::string_view key, const std:
   }
 }
 
+// An axis the scenario's studies compute: robustness needs [uncertainty]; a robot has no
+// certified region.
+void RequireComputedAxis(TableReader& reader, std::string_view key, const std::string& axis,
+                         const Scenario& scenario) {
+  if ((axis == "success_rate" || axis == "p95_settling") && !scenario.uncertainty) {
+    reader.Fail(key, fmt::format("'{}' needs an [uncertainty] table: the robustness study it "
+                                 "comes from",
+                                 axis));
+  }
+  if (axis == "certified_volume" && scenario.robot) {
+    reader.Fail(key,
+                "'certified_volume': a [robot] has no certified region yet (its regions "
+                "are sampled: measured_fraction)");
+  }
+}
+
 std::vector<std::string> ReadPriority(TableReader& reader) {
   std::vector<std::string> out;
   const toml::node* node = reader.Get("priority");
@@ -561,8 +577,10 @@ std::vector<std::pair<std::string, double>> ReadWeights(TableReader& reader) {
     const std::string axis(key.str());
     RequireComparisonAxis(reader, "weights", axis);
     const std::optional<double> w = internal::ExactNumber(value);
-    if (!w || !std::isfinite(*w) || *w < 0.0) {
-      reader.Fail("weights", fmt::format("the weight of '{}' must be a number >= 0", axis));
+    if (!w || !std::isfinite(*w) || *w < 0.0 || *w > kMaxComparisonWeight) {
+      reader.Fail("weights", fmt::format("the weight of '{}' must be a number in [0, {:g}] "
+                                         "(weights are relative: only their ratios count)",
+                                         axis, kMaxComparisonWeight));
     }
     any_positive = any_positive || *w > 0.0;
     out.emplace_back(axis, *w);
@@ -601,8 +619,8 @@ ComparisonSpec ReadComparison(TableReader& reader, const Scenario& scenario) {
   ComparisonSpec spec;
   spec.peak_torque = ReadPeakTorque(reader, scenario);
   spec.sample_time = reader.Number("sample_time");
-  if (spec.sample_time && !(*spec.sample_time > 0.0)) {
-    reader.Fail("sample_time", "must be > 0 (s, the controller board's period)");
+  if (spec.sample_time && !(*spec.sample_time > 0.0 && *spec.sample_time <= 10.0)) {
+    reader.Fail("sample_time", "must be in (0, 10] s (the controller board's period)");
   }
   const auto percent = [&reader](std::string_view key) {
     const std::optional<double> v = reader.Number(key);
@@ -619,6 +637,9 @@ ComparisonSpec ReadComparison(TableReader& reader, const Scenario& scenario) {
   spec.min_region_fraction = percent("min_region_fraction");
   spec.priority = ReadPriority(reader);
   spec.weights = ReadWeights(reader);
+  for (const std::string& axis : spec.priority)
+    RequireComputedAxis(reader, "priority", axis, scenario);
+  for (const auto& [axis, w] : spec.weights) RequireComputedAxis(reader, "weights", axis, scenario);
   if (!spec.priority.empty() && !spec.weights.empty()) {
     reader.Fail("weights", "give priority or weights, not both");
   }

@@ -217,12 +217,16 @@ std::string IdentificationToToml(const IdentificationSpec& id) {
 }
 
 // The [comparison] table as it was read (its defaults are the report's, not the table's).
-std::string ComparisonToToml(const ComparisonSpec& c) {
+std::string ComparisonToToml(const ComparisonSpec& c, bool uncertainty) {
   std::string out = "\n[comparison]\n";
   if (c.peak_torque) out += fmt::format("peak_torque = {}  # N m\n", VectorToToml(*c.peak_torque));
   if (c.sample_time) out += fmt::format("sample_time = {}  # s\n", TomlValue(*c.sample_time));
   if (c.min_success_rate) {
     out += fmt::format("min_success_rate = {}  # %\n", TomlValue(*c.min_success_rate));
+  } else if (uncertainty) {
+    out +=
+        "# min_success_rate: not given, so the report applies 90 % (the default with "
+        "[uncertainty])\n";
   }
   if (c.min_region_fraction) {
     out += fmt::format("min_region_fraction = {}  # %\n", TomlValue(*c.min_region_fraction));
@@ -299,7 +303,9 @@ std::string ToToml(const Scenario& scenario) {
     out += fmt::format("\n[roa]\nbox = {}  # q1, q2 [rad], dq1, dq2 [rad/s]\n",
                        VectorToToml(roa->box));
   }
-  if (const auto& c = scenario.comparison) out += ComparisonToToml(*c);
+  if (const auto& c = scenario.comparison) {
+    out += ComparisonToToml(*c, scenario.uncertainty.has_value());
+  }
   return out;
 }
 

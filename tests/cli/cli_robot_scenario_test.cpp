@@ -179,6 +179,15 @@ TEST(CliRobotScenarioTest, ExportWritesNStateUnits) {
   EXPECT_NE(refused.err.find("--torque-limit: 2 entries for an arm of 3 joints"), std::string::npos)
       << refused.err;
   EXPECT_FALSE(fs::exists(cwd / "d"));
+  // A limit below the torque that holds the operating point (the Panda's joint 2 needs 1.77 N m
+  // where placement holds it): exit 3 naming the joint, nothing written.
+  const auto weak =
+      testing::RunCliArgs({"--scenario", Shipped("panda.toml"), "export", "--out", "e", "--only",
+                           "place", "--torque-limit", "1", "1", "1", "1", "1", "1", "1"},
+                          cwd);
+  EXPECT_EQ(weak.exit_code, 3) << weak.err;
+  EXPECT_NE(weak.err.find("joint 2's torque limit 1 N m is below"), std::string::npos) << weak.err;
+  EXPECT_FALSE(fs::exists(cwd / "e"));
 }
 
 // A motion of planar3 (three sines per joint, 15 s at 1 kHz), its torques from the chain's

@@ -5,13 +5,12 @@
 // within its stated uncertainty and reproduce the torques of a motion it was not fitted to; on
 // the thesis arm the chain's base set and the hand-derived seven fit the same torques.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/ident/identification.hpp"

@@ -156,6 +156,16 @@ TEST(RobotVerdict, APerJointPeakTorqueConstraintIsAppliedJointByJoint) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("comparison.peak_torque"), std::string::npos) << e.what();
   }
+  // No certified region on a robot: its volume cannot rank.
+  try {
+    RobotScenario("planar3.urdf",
+                  std::string(kPlanarTables) + "[comparison]\npriority = [\"certified_volume\"]\n");
+    ADD_FAILURE() << "a robot ranked by a certified volume it has not";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("comparison.priority: 'certified_volume'"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

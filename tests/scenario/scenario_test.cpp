@@ -204,7 +204,9 @@ TEST(ScenarioTest, ComparisonTableLoadsBackTheSame) {
   expect(s);
   expect(ParseScenario(ToToml(s), "back.toml"));
   const Scenario p = ParseScenario(
-      "[comparison]\npriority = [\"p95_settling\", \"iae\"]\ntolerance = 0\n", "p.toml");
+      "[uncertainty]\npayload = { min = 0, max = 1 }\n"
+      "[comparison]\npriority = [\"p95_settling\", \"iae\"]\ntolerance = 0\n",
+      "p.toml");
   const Scenario back = ParseScenario(ToToml(p), "back.toml");
   EXPECT_EQ(back.comparison->priority, (std::vector<std::string>{"p95_settling", "iae"}));
   EXPECT_EQ(back.comparison->tolerance, 0.0);
@@ -360,7 +362,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"comparison weights all zero", "[comparison]\nweights = { iae = 0 }\n",
                  "comparison.weights: every weight is 0"},
         BadInput{"comparison weight negative", "[comparison]\nweights = { iae = -1 }\n",
-                 "comparison.weights: the weight of 'iae' must be a number >= 0"},
+                 "comparison.weights: the weight of 'iae' must be a number in [0, 1e+06]"},
+        BadInput{
+            "comparison weight that overflows a score",
+            "[comparison]\nweights = { settling_time = 1e308, iae = 1e308 }\n",
+            "comparison.weights: the weight of 'iae' must be a number in [0, 1e+06]"},
+        BadInput{"comparison ranked by robustness without uncertainty",
+                 "[comparison]\npriority = [\"p95_settling\"]\n",
+                 "comparison.priority: 'p95_settling' needs an [uncertainty] table"},
+        BadInput{"comparison weighted by robustness without uncertainty",
+                 "[comparison]\nweights = { success_rate = 1 }\n",
+                 "comparison.weights: 'success_rate' needs an [uncertainty] table"},
+        BadInput{"comparison board period of a billion seconds",
+                 "[comparison]\nsample_time = 1e9\n",
+                 "comparison.sample_time: must be in (0, 10] s"},
         BadInput{"comparison weight on an unknown axis", "[comparison]\nweights = { cost = 1 }\n",
                  "comparison.weights: unknown axis 'cost'"},
         BadInput{"comparison tolerance of one", "[comparison]\ntolerance = 1\n",
@@ -374,7 +389,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"comparison rate above 100", "[comparison]\nmin_region_fraction = 120\n",
                  "comparison.min_region_fraction: a percentage in [0, 100] (got 120)"},
         BadInput{"comparison board period zero", "[comparison]\nsample_time = 0\n",
-                 "comparison.sample_time: must be > 0"},
+                 "comparison.sample_time: must be in (0, 10] s"},
         BadInput{"comparison peak torque negative", "[comparison]\npeak_torque = [10, -1]\n",
                  "comparison.peak_torque: every entry must be > 0"},
         BadInput{"comparison unknown key", "[comparison]\nbest = \"lqr\"\n", "comparison.best"},

@@ -254,6 +254,9 @@ struct IdentificationSpec {
   int line = 0;
 };
 
+/// The largest weight of [comparison]'s weights (they are relative: only their ratios count).
+inline constexpr double kMaxComparisonWeight = 1e6;
+
 /// The axes a [comparison] may constrain or rank by: the keys of the comparison's axes
 /// (report/verdict.hpp), in the order the report lists them.
 inline constexpr std::array<std::string_view, 9> kComparisonAxes = {
