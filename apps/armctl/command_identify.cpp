@@ -225,7 +225,7 @@ std::string BaseParametersCsv(const ident::Identification& id) {
 // On a [robot]: its base parameters (ident::FindBaseParameters) from motion files of its n
 // joints; --out writes DIR/base_parameters.csv.
 int RunRobotIdentify(const scenario::Scenario& s, const IdentifyArgs& args,
-                     std::vector<ident::MotionData> data) {
+                     const std::vector<ident::MotionData>& data) {
   std::optional<io::OutputFolder> folder;
   if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the fit
   model::ChainDynamics dynamics(s.robot->chain);
@@ -278,7 +278,7 @@ int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
   }
   std::vector<ident::MotionData> data;
   for (const auto& file : args.data) data.push_back(ident::ReadMotionCsv(file, s.joints()));
-  if (s.robot) return RunRobotIdentify(s, args, std::move(data));
+  if (s.robot) return RunRobotIdentify(s, args, data);
   std::optional<io::OutputFolder> folder;
   if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the fit
   ident::IdentifyOptions options;

@@ -363,10 +363,9 @@ INSTANTIATE_TEST_SUITE_P(
                  "comparison.weights: every weight is 0"},
         BadInput{"comparison weight negative", "[comparison]\nweights = { iae = -1 }\n",
                  "comparison.weights: the weight of 'iae' must be a number in [0, 1e+06]"},
-        BadInput{
-            "comparison weight that overflows a score",
-            "[comparison]\nweights = { settling_time = 1e308, iae = 1e308 }\n",
-            "comparison.weights: the weight of 'iae' must be a number in [0, 1e+06]"},
+        BadInput{"comparison weight that overflows a score",
+                 "[comparison]\nweights = { settling_time = 1e308, iae = 1e308 }\n",
+                 "comparison.weights: the weight of 'iae' must be a number in [0, 1e+06]"},
         BadInput{"comparison ranked by robustness without uncertainty",
                  "[comparison]\npriority = [\"p95_settling\"]\n",
                  "comparison.priority: 'p95_settling' needs an [uncertainty] table"},
