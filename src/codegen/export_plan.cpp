@@ -176,6 +176,13 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
       return;
     }
   }
+  // A robot's motors, where no simulation of the unit says otherwise.
+  if (s.robot) {
+    if (auto efforts = s.robot->efforts()) {
+      unit->torque_limit = std::move(efforts);
+      unit->torque_limit_from = "the arm file's efforts";
+    }
+  }
 }
 
 int Readings(const Scenario& s, const ExportUnit& unit) {

@@ -183,12 +183,11 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source, int 
       return Number(fields[static_cast<size_t>(where[static_cast<size_t>(c)])], source, line,
                     columns[static_cast<size_t>(c)]);
     };
+    // In the order of Columns: t, every q, every u, every dq (the first bad field is named).
     data.t(k) = value(0);
-    for (int j = 0; j < joints; ++j) {
-      data.q(k, j) = value(1 + j);
-      data.u(k, j) = value(1 + joints + j);
-      if (velocities) (*data.qd)(k, j) = value(1 + 2 * joints + j);
-    }
+    for (int j = 0; j < joints; ++j) data.q(k, j) = value(1 + j);
+    for (int j = 0; j < joints; ++j) data.u(k, j) = value(1 + joints + j);
+    for (int j = 0; velocities && j < joints; ++j) (*data.qd)(k, j) = value(1 + 2 * joints + j);
   }
   RequireFixedRate(data.t, source);
   return data;

@@ -2,7 +2,8 @@
 // C99 flags and run as the digital controller of the planar 3-link arm's chain: a controller
 // alone against the library's own affine law in the same loop; a controller with its observer
 // against a second implementation of the observer's discrete form, the continuous observer
-// integrated over each period by fine RK4 steps with its torque and reading held.
+// integrated over each period by fine RK4 steps with its torque and reading held; the float
+// build within its stated bound of the double's torques on the same readings.
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include "armctl/sim/chain_simulator.hpp"
 #include "armctl/study/design.hpp"
 #include "codegen/compiled_unit.hpp"
+#include "support/robot_scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl {
@@ -78,6 +80,15 @@ TEST(ExportedRobotTest, UnitsHaveTheArmsSizesAndLimits) {
     EXPECT_EQ(compiled.torques(), 3);
     EXPECT_EQ(compiled.readings(), unit.readings);
   }
+  // A controller no simulation runs: the arm file's efforts, saying so.
+  const scenario::Scenario solo = testing::RobotScenario(
+      "planar3.urdf",
+      "[[controller]]\nname = \"solo\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n");
+  const std::vector<codegen::ExportUnit> alone = codegen::PlanExport(solo, {});
+  ASSERT_EQ(alone.size(), 1u);
+  ASSERT_TRUE(alone[0].torque_limit);
+  EXPECT_EQ(*alone[0].torque_limit, *solo.robot->efforts());
+  EXPECT_EQ(alone[0].torque_limit_from, "the arm file's efforts");
   // A torque limit of the wrong length is refused naming the field.
   codegen::ExportRequest request;
   request.torque_limit = Eigen::Vector2d(10, 10);
@@ -110,10 +121,13 @@ TEST(ExportedRobotTest, AControllerRunsAsTheLibrarysAffineLawOnTheChain) {
     CompiledUnit compiled(e.dir, unit.name, ARMCTL_TEST_GCC, false);
     compiled.Init();
     int calls = 0;
+    std::vector<Eigen::VectorXd> readings, torques;
     const sim::ChainSimulationResult exported = sim::SimulateChain(
         dynamics,
         [&](double, const Eigen::VectorXd& x, Eigen::VectorXd& u) {
           u = compiled.Step(x);
+          readings.push_back(x);
+          torques.push_back(u);
           ++calls;
         },
         RobotStartOf(c), o);
@@ -131,6 +145,17 @@ TEST(ExportedRobotTest, AControllerRunsAsTheLibrarysAffineLawOnTheChain) {
     for (Eigen::Index j = 0; j < 3; ++j) {
       EXPECT_LE(exported.u.col(j).cwiseAbs().maxCoeff(), (*unit.torque_limit)(j));
     }
+    // The float build on the same readings: within its stated bound of the double's torques.
+    CompiledUnit single(e.dir, unit.name, ARMCTL_TEST_GCC, true);
+    single.Init();
+    double excess = -1.0;
+    for (size_t k = 0; k < readings.size(); ++k) {
+      const Eigen::VectorXd u = single.Step(readings[k]);
+      const Eigen::ArrayXd bound =
+          codegen::kFloatTorqueAbs + codegen::kFloatTorqueRel * torques[k].array().abs();
+      excess = std::max(excess, ((u - torques[k]).array().abs() - bound).maxCoeff());
+    }
+    EXPECT_LT(excess, 0.0) << "the float build beyond its bound by " << excess << " N m";
   }
 }
 
