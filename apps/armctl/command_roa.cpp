@@ -22,7 +22,7 @@ namespace {
 struct RoaArgs {
   std::vector<std::string> only;
   int samples = 1000;
-  int grid = 21;
+  std::optional<int> grid;  ///< nullopt: RoaOptions' 21
   std::optional<std::uint64_t> seed;
   std::string plant = "nonlinear";
   unsigned threads = 0;
@@ -92,7 +92,7 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
   study::RoaOptions o;
   o.only = args.only;
   o.samples = args.samples;
-  o.grid = args.grid;
+  if (args.grid) o.grid = *args.grid;
   o.seed = args.seed.value_or(1);
   o.threads = cluster::ThreadsPerRank(args.threads);
   if (args.plant == "nonlinear") {
@@ -103,7 +103,14 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     throw std::invalid_argument(
         fmt::format("--plant: \"nonlinear\" or \"mujoco\" (got \"{}\")", args.plant));
   }
-  if (s.robot) return RunRobotRoa(cluster, s, o, args);
+  if (s.robot) {
+    if (args.grid) {
+      throw std::invalid_argument(
+          "--grid: the (q1, q2) grid at rest is the 2-link arm's; a [robot]'s regions are "
+          "random states only (--samples)");
+    }
+    return RunRobotRoa(cluster, s, o, args);
+  }
   // The output folder is checked (and staged) before any work, by the rank that writes it.
   std::optional<io::OutputFolder> folder;
   OnRoot(cluster, [&] {

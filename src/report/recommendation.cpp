@@ -466,10 +466,17 @@ Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
   const Pick first = pick(qualify);
   const std::string excluded = ExcludedText(v, r.excluded);
   if (!first.winner) {
-    r.sentence = fmt::format(
-        "No strategy can be recommended: none works and meets the "
-        "constraints{}.",
-        excluded.empty() ? "" : " (" + excluded + ")");
+    const auto working =
+        static_cast<size_t>(std::count_if(v.strategies.begin(), v.strategies.end(),
+                                          [](const StrategyScore& x) { return !x.excluded; }));
+    const std::string why =
+        working == 0 ? std::string("none of the strategies works")
+        : working == v.strategies.size()
+            ? std::string("every strategy works, but none meets every constraint")
+            : fmt::format("{} of the {} strategies work, and none of them meets every constraint",
+                          working, v.strategies.size());
+    r.sentence = fmt::format("No strategy can be recommended: {}{}.", why,
+                             excluded.empty() ? "" : " (" + excluded + ")");
     return r;
   }
   r.strategy = first.winner;

@@ -104,7 +104,8 @@ TEST(CliRobotScenarioTest, RoaSamplesARobotsRegions) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
   for (const std::vector<std::string>& bad : {std::vector<std::string>{"--plant", "mujoco"},
                                               {"--only", "lqr+luenberger"},
-                                              {"--samples", "0"}}) {
+                                              {"--samples", "0"},
+                                              {"--grid", "5"}}) {
     std::vector<std::string> args = {"--scenario", Shipped("planar3.toml"), "roa"};
     args.insert(args.end(), bad.begin(), bad.end());
     const auto refused = testing::RunCliArgs(args, ::testing::TempDir());

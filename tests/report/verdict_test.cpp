@@ -306,6 +306,13 @@ TEST(RecommendationTest, AConstraintExcludesWithItsNumbers) {
   const Recommended none = RecommendOn(kFour, &s);
   EXPECT_FALSE(none.strategy.has_value());
   EXPECT_NE(none.r.sentence.find("No strategy can be recommended"), std::string::npos);
+  // Those that work are out by the constraint, and the sentence says that, not "none works".
+  ASSERT_TRUE(std::any_of(none.v.strategies.begin(), none.v.strategies.end(),
+                          [](const StrategyScore& x) { return !x.excluded; }));
+  EXPECT_NE(none.r.sentence.find("3 of the 4 strategies work, and none of them meets every "
+                                 "constraint"),
+            std::string::npos)
+      << none.r.sentence;
   EXPECT_TRUE(ToJson(none.v)["recommendation"]["strategy"].is_null());
 }
 
