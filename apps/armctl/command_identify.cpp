@@ -222,6 +222,25 @@ std::string BaseParametersCsv(const ident::Identification& id) {
   return out;
 }
 
+// A fit of the files `data` on stdout: its JSON with each file's ignored columns, or the
+// columns not used and its text.
+void PrintFit(bool json, const std::vector<ident::MotionData>& data, nlohmann::json j,
+              const std::string& text) {
+  if (json) {
+    nlohmann::json ignored = nlohmann::json::object();
+    for (const auto& file : data) ignored[file.source] = file.ignored_columns;
+    j["ignored_columns"] = ignored;
+    fmt::print("{}\n", j.dump(2));
+    return;
+  }
+  for (const auto& file : data) {
+    if (!file.ignored_columns.empty()) {
+      fmt::print("{}: columns not used: {}\n", file.source, fmt::join(file.ignored_columns, ","));
+    }
+  }
+  fmt::print("{}", text);
+}
+
 // On a [robot]: its base parameters (ident::FindBaseParameters) from motion files of its n
 // joints; --out writes DIR/base_parameters.csv.
 int RunRobotIdentify(const scenario::Scenario& s, const IdentifyArgs& args,
@@ -234,20 +253,7 @@ int RunRobotIdentify(const scenario::Scenario& s, const IdentifyArgs& args,
   options.half_window = args.window;
   const ident::Identification id =
       ident::IdentifyBase(data, ident::ChainRegressorModel(dynamics, base), options);
-  if (args.json) {
-    nlohmann::json j = report::ToJson(id);
-    nlohmann::json ignored = nlohmann::json::object();
-    for (const auto& file : data) ignored[file.source] = file.ignored_columns;
-    j["ignored_columns"] = ignored;
-    fmt::print("{}\n", j.dump(2));
-  } else {
-    for (const auto& file : data) {
-      if (!file.ignored_columns.empty()) {
-        fmt::print("{}: columns not used: {}\n", file.source, fmt::join(file.ignored_columns, ","));
-      }
-    }
-    fmt::print("{}", RobotText(id));
-  }
+  PrintFit(args.json, data, report::ToJson(id), RobotText(id));
   if (id.ill_conditioned) {
     throw NumericalRefusal(
         fmt::format("identify: the data do not determine the base parameters "
@@ -284,20 +290,7 @@ int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
   ident::IdentifyOptions options;
   options.half_window = args.window;
   const ident::Identification id = ident::Identify(data, s.plant, options);
-  if (args.json) {
-    nlohmann::json j = report::ToJson(id, s.plant);
-    nlohmann::json ignored = nlohmann::json::object();
-    for (const auto& file : data) ignored[file.source] = file.ignored_columns;
-    j["ignored_columns"] = ignored;
-    fmt::print("{}\n", j.dump(2));
-  } else {
-    for (const auto& file : data) {
-      if (!file.ignored_columns.empty()) {
-        fmt::print("{}: columns not used: {}\n", file.source, fmt::join(file.ignored_columns, ","));
-      }
-    }
-    fmt::print("{}", Text(id));
-  }
+  PrintFit(args.json, data, report::ToJson(id, s.plant), Text(id));
   if (id.ill_conditioned || !id.arm) {
     throw NumericalRefusal(fmt::format("identify: the data do not determine a physical arm ({}){}",
                                        id.flags.front(), folder ? ": nothing written" : ""));

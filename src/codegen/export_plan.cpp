@@ -148,13 +148,6 @@ void ChoosePeriod(const Scenario& s, const ExportRequest& request, ExportUnit* u
   unit->sample_time_from = "armctl's default for a continuous design (1 kHz)";
 }
 
-// A run's torque limit: a robot's per joint, else the 2-link simulator's.
-std::optional<Eigen::VectorXd> TorqueLimitOf(const SimulationSpec& sim) {
-  if (sim.joint_torque_limit) return sim.joint_torque_limit;
-  if (sim.options.torque_limit) return Eigen::VectorXd(*sim.options.torque_limit);
-  return std::nullopt;
-}
-
 void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUnit* unit) {
   for (const auto& sim : s.simulations) {
     if (Runs(sim, *unit) && sim.options.rate_limit) {
@@ -170,7 +163,7 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
   }
   for (const auto& sim : s.simulations) {
     if (!Runs(sim, *unit)) continue;
-    if (auto limit = TorqueLimitOf(sim)) {
+    if (auto limit = scenario::TorqueLimitOf(sim)) {
       unit->torque_limit = std::move(limit);
       unit->torque_limit_from = fmt::format("simulation '{}'", sim.name);
       return;

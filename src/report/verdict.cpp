@@ -299,12 +299,7 @@ std::string StartText(const Eigen::VectorXd& x0) {
   return fmt::format("[{:.3g}]", fmt::join(x0, ", "));
 }
 
-// The torque limit a run had: a robot's per joint, else the 2-link simulator's.
-std::optional<Eigen::VectorXd> TorqueLimitOf(const scenario::SimulationSpec& spec) {
-  if (spec.joint_torque_limit) return spec.joint_torque_limit;
-  if (spec.options.torque_limit) return Eigen::VectorXd(*spec.options.torque_limit);
-  return std::nullopt;
-}
+using scenario::TorqueLimitOf;
 
 // The joint whose torque is at its limit at the end of the run (the motors are not enough to
 // bring the arm back: a transient at the limit is normal under real motors, this is not).

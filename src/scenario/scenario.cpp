@@ -1294,6 +1294,12 @@ sim::Sampling DefaultIdentificationSampling() {
   return sampling;
 }
 
+std::optional<Eigen::VectorXd> TorqueLimitOf(const SimulationSpec& spec) {
+  if (spec.joint_torque_limit) return spec.joint_torque_limit;
+  if (spec.options.torque_limit) return Eigen::VectorXd(*spec.options.torque_limit);
+  return std::nullopt;
+}
+
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec) {
   return spec.arm ? *spec.arm : scenario.plant;
 }

@@ -294,6 +294,10 @@ fuzzy::ArmRanges RangesOf(const model::ArmParameters& nominal, const Uncertainty
 /// The arm a simulation's plant is: its own [simulation.arm], else [plant].
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec);
 
+/// The torque limit a run has, N m per joint: a [robot] run's joint_torque_limit, else the
+/// 2-link simulator's options.torque_limit; nullopt: unlimited.
+std::optional<Eigen::VectorXd> TorqueLimitOf(const SimulationSpec& spec);
+
 struct Scenario {
   std::string name = "unnamed";                      ///< short identifier, used in reports
   std::string description;                           ///< free text
