@@ -18,8 +18,7 @@ struct SamplingArgs {
   bool json = false;
 };
 
-// `robot`: the scenario's arm is a [robot], whose observers run in continuous loops only.
-std::string EntryText(const study::SamplingEntry& e, bool robot) {
+std::string EntryText(const study::SamplingEntry& e) {
   if (e.skipped) return fmt::format("{:<18} not analysed: {}\n", e.name, *e.skipped);
   const auto& a = *e.analysis;
   if (e.design_sample_time) {
@@ -36,8 +35,6 @@ std::string EntryText(const study::SamplingEntry& e, bool robot) {
           : fmt::format("{:.6g} s", *a.max_stable_sample_time);
   const std::string degraded =
       !a.max_stable_sample_time ? std::string("not measured (no stable period)")
-      : !e.simulation && robot && e.observer
-          ? std::string("not simulated (a robot's observer runs in a continuous loop only)")
       : !e.simulation               ? std::string("no simulation runs it")
       : !e.continuous_settling_time ? fmt::format("{}: does not settle continuously", *e.simulation)
       : e.degraded_10pct_sample_time
@@ -63,7 +60,7 @@ int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {
       "largest stable sample period T* of each sampled linearised loop{}, and the period at "
       "which the settling time on the nonlinear arm is 10 % longer\n",
       args.delay ? fmt::format(" (torques {} s after their sample)", *args.delay) : "");
-  for (const auto& e : entries) text += EntryText(e, s.robot.has_value());
+  for (const auto& e : entries) text += EntryText(e);
   fmt::print("{}", text);
   return kOk;
 }

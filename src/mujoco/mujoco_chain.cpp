@@ -458,7 +458,8 @@ long StepsIn(double period, double timestep) {
 
 sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
                                                  const Eigen::VectorXd& x0,
-                                                 const sim::ChainSimulationOptions& o) {
+                                                 const sim::ChainSimulationOptions& o,
+                                                 const sim::ChainObserver* observer) {
   const auto* m = static_cast<const mjModel*>(model_);
   auto* d = static_cast<mjData*>(data_);
   const Eigen::Index n = dof();
@@ -476,10 +477,18 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
   }
   const long steps = std::lround(o.t_end / dt);
   const long samples = steps / per_output + 1;
+  std::optional<sim::HeldObserverStep> held_observer;
+  if (observer != nullptr) {
+    if (observer->model == nullptr || observer->model->u0.size() != n) {
+      throw std::invalid_argument(fmt::format("observer: not of the chain's {} joints", n));
+    }
+    held_observer.emplace(*observer, dt);
+  }
   sim::ChainSimulationResult out;
   out.t.resize(samples);
   out.x.resize(samples, 2 * n);
   out.u.resize(samples, n);
+  if (observer != nullptr) out.xhat.resize(samples, 2 * n);
   Eigen::Index recorded = 0;
   const auto finish = [&](sim::SimulationStatus status, const std::string& message) {
     return out.Finish(status, model::OneLineMessage(message), recorded);
@@ -488,7 +497,10 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
   Mujoco().mj_resetData(m, d);
   std::copy(x0.data(), x0.data() + n, d->qpos);
   std::copy(x0.data() + n, x0.data() + 2 * n, d->qvel);
-  Eigen::VectorXd x(2 * n), u(n);
+  // With an observer the law acts on its estimate, which follows the held torque and reading
+  // over each physics step.
+  Eigen::VectorXd x(2 * n), u(n), reading(n);
+  Eigen::VectorXd xhat = observer != nullptr ? observer->xhat0 : Eigen::VectorXd();
   for (long k = 0; k <= steps; ++k) {
     x << Eigen::Map<const Eigen::VectorXd>(d->qpos, n),
         Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
@@ -498,7 +510,8 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
                                 o.state_bound));
     }
     if (k % per_sample == 0) {
-      law(k * dt, x, u);
+      reading = x.head(n);
+      law(k * dt, observer != nullptr ? xhat : x, u);
       if (u.size() != n) {
         throw std::invalid_argument(
             fmt::format("law: wrote {} torques, the chain has {} joints", u.size(), n));
@@ -510,6 +523,7 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
       out.t(recorded) = k * dt;
       out.x.row(recorded) = x.transpose();
       out.u.row(recorded) = u.transpose();
+      if (observer != nullptr) out.xhat.row(recorded) = xhat.transpose();
       ++recorded;
     }
     if (k == steps) break;
@@ -524,6 +538,7 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
                       fmt::format("MuJoCo warning: {}", detail::t_message));
       }
     }
+    if (held_observer) held_observer->Advance(u, reading, xhat);
     ++out.steps;
   }
   return finish(sim::SimulationStatus::kOk, "");

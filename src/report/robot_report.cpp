@@ -306,9 +306,8 @@ void AddSampling(Document& doc, const std::vector<study::SamplingEntry>& entries
       "period for which the sampled linearised loop is stable at every shorter period (the "
       "spectral radius of the exact discrete loop crossing 1); with an observer, the observer "
       "runs continuously on the held measurements. The last column is the shortest period, up "
-      "to T*, at which the controller's first run, moved to the nonlinear chain, settles 10 % "
-      "later than in continuous time; a pair has none on a robot (its observer runs in a "
-      "continuous loop only).");
+      "to T*, at which the strategy's first run, moved to the nonlinear chain, settles 10 % "
+      "later than in continuous time.");
   doc.Table({"strategy", "T* [s]", "how", "settling +10 % at T [s]"}, SampleTimeRows(entries));
 }
 

@@ -309,8 +309,8 @@ Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
   }
   if (robot && !controller && reader.Get("sample_time") != nullptr) {
     reader.Fail("sample_time",
-                "an observer on a [robot] is a continuous design for now (its runs are "
-                "continuous loops)");
+                "an observer on a [robot] is a continuous design for now (in a digital loop "
+                "it runs on the held readings)");
   }
   if (robot && !own->any_arm) {
     reader.Fail("type", fmt::format("\"{}\" is designed on the 2-link [plant] only (its model "
@@ -718,7 +718,7 @@ std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const R
 // What a run on a [robot] has of a [[simulation]] table: x0 and xhat0 of 2n entries, the
 // tolerances, a digital controller's sample_time, and the torque limit; the 2-link simulator's
 // other options are refused by name. MuJoCo runs a digital controller; an observer runs
-// continuous on the chain's own plants.
+// continuously, on the held readings in a digital loop.
 void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec* spec) {
   const RobotSpec& robot = *scenario.robot;
   const size_t states = 2 * static_cast<size_t>(robot.dof());
@@ -753,11 +753,6 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   spec->joint_torque_limit = ReadRobotTorqueLimit(reader, robot);
   if (spec->plant == PlantKind::kMujoco && !o.sampling) {
     reader.Fail("sample_time", "required: MuJoCo runs a [robot]'s controller as a digital one");
-  }
-  if (spec->observer && (o.sampling || spec->plant == PlantKind::kMujoco)) {
-    reader.Fail("observer",
-                "on a [robot], an observer runs in a continuous loop on the "
-                "\"nonlinear\" or \"linear\" plant only (no sample_time) yet");
   }
 }
 

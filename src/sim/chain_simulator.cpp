@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "armctl/linear/discretization.hpp"
+
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <stdexcept>
@@ -63,24 +65,25 @@ namespace {
 
 using ChainState = std::vector<double>;
 
+// True when `lin` is a linearisation of a chain of n joints.
+bool Fits(const linear::ArmLinearization& lin, Eigen::Index n) {
+  return lin.sys.A.rows() == 2 * n && lin.sys.A.cols() == 2 * n && lin.sys.B.rows() == 2 * n &&
+         lin.sys.B.cols() == n && lin.x0.size() == 2 * n && lin.u0.size() == n;
+}
+
+void RequireObserver(const ChainObserver& obs, Eigen::Index n) {
+  if (obs.model == nullptr || obs.L == nullptr || !Fits(*obs.model, n) || obs.L->rows() != 2 * n ||
+      obs.L->cols() != n || obs.xhat0.size() != 2 * n) {
+    throw std::invalid_argument(fmt::format("observer: not of the chain's {} joints", n));
+  }
+}
+
 // The parts' sizes against the chain's n.
-void RequireParts(const ChainLoopParts& parts, Eigen::Index n, const ChainSimulationOptions& o) {
-  const auto fits = [n](const linear::ArmLinearization& lin) {
-    return lin.sys.A.rows() == 2 * n && lin.sys.A.cols() == 2 * n && lin.sys.B.rows() == 2 * n &&
-           lin.sys.B.cols() == n && lin.x0.size() == 2 * n && lin.u0.size() == n;
-  };
-  if (parts.linear != nullptr && !fits(*parts.linear)) {
+void RequireParts(const ChainLoopParts& parts, Eigen::Index n) {
+  if (parts.linear != nullptr && !Fits(*parts.linear, n)) {
     throw std::invalid_argument(fmt::format("linear plant: not of the chain's {} joints", n));
   }
-  if (const auto& obs = parts.observer) {
-    if (obs->model == nullptr || obs->L == nullptr || !fits(*obs->model) ||
-        obs->L->rows() != 2 * n || obs->L->cols() != n || obs->xhat0.size() != 2 * n) {
-      throw std::invalid_argument(fmt::format("observer: not of the chain's {} joints", n));
-    }
-    if (o.sample_time) {
-      throw std::invalid_argument("observer: the chain's observer runs in a continuous loop");
-    }
-  }
+  if (parts.observer) RequireObserver(*parts.observer, n);
 }
 
 // The right-hand side, with its working vectors. The state is [x] or [x; xhat].
@@ -90,16 +93,20 @@ class ChainLoop {
             const std::optional<Eigen::VectorXd>& limit, const ChainLoopParts& parts)
       : dyn_(dynamics), law_(law), limit_(limit), parts_(parts), n_(dynamics.dof()) {
     x_.resize(2 * n_), u_.resize(n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
-    xhat_.resize(2 * n_);
+    xhat_.resize(2 * n_), reading_.resize(n_);
   }
 
   // The size of the integrated state.
   Eigen::Index size() const { return parts_.observer ? 4 * n_ : 2 * n_; }
 
-  // A digital controller's instant: the law's torque at (t, x), clamped, held from now on.
-  void Sample(double t, const Eigen::VectorXd& x) {
+  // A digital controller's instant, the loop's state z there: the angles read (the observer's
+  // measurement until the next instant), the law's torque on x (or xhat), clamped, held from
+  // now on.
+  void Sample(double t, const double* z) {
     held_ = false;
-    Torque(t, x);
+    sampled_ = true;
+    reading_ = Eigen::Map<const Eigen::VectorXd>(z, n_);
+    TorqueAt(t, z);
     held_ = true;
   }
 
@@ -140,12 +147,17 @@ class ChainLoop {
       out.tail(n_) = qdd_;
     }
     if (const auto& obs = parts_.observer) {
-      // xhat' = A (xhat - x0) + B (u - u0) + L (q - qhat).
+      // xhat' = A (xhat - x0) + B (u - u0) + L (q - qhat), q the plant's own or, in a digital
+      // loop, the last sample's reading.
       const linear::ArmLinearization& m = *obs->model;
       Eigen::Map<Eigen::VectorXd> dxhat(dz.data() + 2 * n_, 2 * n_);
       dxhat.noalias() = m.sys.A * (xhat_ - m.x0);
       dxhat.noalias() += m.sys.B * (u_ - m.u0);
-      dxhat.noalias() += *obs->L * (x_.head(n_) - xhat_.head(n_));
+      if (sampled_) {
+        dxhat.noalias() += *obs->L * (reading_ - xhat_.head(n_));
+      } else {
+        dxhat.noalias() += *obs->L * (x_.head(n_) - xhat_.head(n_));
+      }
     }
   }
 
@@ -155,11 +167,40 @@ class ChainLoop {
   const std::optional<Eigen::VectorXd>& limit_;
   const ChainLoopParts& parts_;
   Eigen::Index n_;
-  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_;
+  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_;
   bool held_ = false;
+  bool sampled_ = false;  // a digital loop: the observer reads reading_
 };
 
 }  // namespace
+
+HeldObserverStep::HeldObserverStep(const ChainObserver& observer, double h) {
+  if (observer.model == nullptr) throw std::invalid_argument("observer: no model");
+  const Eigen::Index n = observer.model->u0.size();
+  RequireObserver(observer, n);
+  const linear::StateSpace& sys = observer.model->sys;
+  Eigen::MatrixXd inputs(2 * n, 2 * n);
+  inputs << sys.B, *observer.L;
+  Eigen::MatrixXd closed = sys.A;  // A - L C, C = [I 0] reading the angles
+  closed.leftCols(n) -= *observer.L;
+  const linear::DiscreteModel held = linear::ZeroOrderHold(closed, inputs, h);
+  phi_ = held.Ad;
+  gamma_ = held.Bd;
+  x0_ = observer.model->x0;
+  u0_ = observer.model->u0;
+  e_.resize(2 * n);
+  w_.resize(2 * n);
+}
+
+void HeldObserverStep::Advance(const Eigen::VectorXd& u, const Eigen::VectorXd& y,
+                               Eigen::VectorXd& xhat) {
+  const Eigen::Index n = u0_.size();
+  e_ = xhat - x0_;
+  w_ << u - u0_, y - x0_.head(n);
+  xhat = x0_;
+  xhat.noalias() += phi_ * e_;
+  xhat.noalias() += gamma_ * w_;
+}
 
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
                                     const Eigen::VectorXd& x0, const ChainSimulationOptions& o,
@@ -170,7 +211,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
         fmt::format("x0: needs {} entries (q then dq), got {}", 2 * n, x0.size()));
   }
   if (std::string why; !o.Validate(n, &why)) throw std::invalid_argument(why);
-  RequireParts(parts, n, o);
+  RequireParts(parts, n);
   ChainLoop loop(dynamics, law, o.torque_limit, parts);
   const Eigen::Index size = loop.size();
   const int samples = static_cast<int>(std::floor(o.t_end / o.output_dt + 1e-9)) + 1;
@@ -202,7 +243,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
       odeint::make_dense_output(o.abs_tol, o.rel_tol, odeint::runge_kutta_dopri5<ChainState>());
   long instant = 0;  // the next instant is instant * T
   if (o.sample_time) {
-    loop.Sample(0.0, x0);  // no observer in a digital loop (RequireParts)
+    loop.Sample(0.0, z.data());
     instant = 1;
   }
   const double first_step = std::min(1e-4, o.sample_time.value_or(o.t_end));
@@ -233,7 +274,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
     }
     if (sampled) {
       stepper.calc_state(t_stop, at);
-      loop.Sample(t_stop, Eigen::Map<const Eigen::VectorXd>(at.data(), 2 * n));
+      loop.Sample(t_stop, at.data());
       ++instant;
       stepper.initialize(at, t_stop,
                          std::max(std::min(stepper.current_time_step(), *o.sample_time), 1e-12));

@@ -130,7 +130,8 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
       parts.linear = &*linear_plant;
     }
     run->result = AsSimulationResult(
-        plant.mujoco ? plant.mujoco->Simulate(law, spec.x0, options)
+        plant.mujoco ? plant.mujoco->Simulate(law, spec.x0, options,
+                                              parts.observer ? &*parts.observer : nullptr)
                      : sim::SimulateChain(dynamics, law, spec.x0, options, parts));
   } catch (const std::domain_error& e) {
     run->result = {};

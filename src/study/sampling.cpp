@@ -252,8 +252,6 @@ void MeasureDegradation(const scenario::Scenario& s, const DesignSet& designs,
   if (e->skipped || !e->analysis || !e->analysis->max_stable_sample_time || e->design_sample_time) {
     return;
   }
-  // A robot's observer runs in a continuous loop only: no sampled run of a pair to measure.
-  if (s.robot && e->observer) return;
   const auto spec = DegradationRun(s, *e);
   if (!spec) return;
   e->simulation = spec->name;

@@ -109,7 +109,7 @@ TEST_F(CliMpiTest, ARobotsStudiesOverTwoRanksEqualOneProcess) {
   }
   ExpectSameOutputs({"--scenario", "robot.toml", "robustness", "--search-runs", "10", "--samples",
                      "9", "--json", "--out", "out"});
-  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 6 * 9);
+  EXPECT_EQ(testing::CountLines(testing::ReadText(ranks_ / "out" / "samples.csv")), 1 + 8 * 9);
   fs::remove_all(alone_ / "out");
   fs::remove_all(ranks_ / "out");
   ExpectSameOutputs(

@@ -149,7 +149,9 @@ TEST(CliRobotScenarioTest, SamplingGivesEachLoopsPeriod) {
   const nlohmann::json j = nlohmann::json::parse(r.out)["sampling"];
   ASSERT_TRUE(j.contains("lqr") && j.contains("lqr+luenberger")) << r.out;
   EXPECT_GT(j["lqr"]["max_stable_sample_time"].get<double>(), 0.0);
-  EXPECT_EQ(j["lqr+luenberger"]["simulation"], nullptr);
+  // The pair's degradation is measured on its run, the observer on the held angles.
+  EXPECT_EQ(j["lqr+luenberger"]["simulation"], "lqr_observer_nonlinear");
+  EXPECT_GT(j["lqr+luenberger"]["continuous_settling_time"].get<double>(), 0.0);
   const auto refused = testing::RunCliArgs(
       {"--scenario", Shipped("planar3.toml"), "sampling", "--delay", "1e-3"}, ::testing::TempDir());
   EXPECT_EQ(refused.exit_code, 2) << refused.err;

@@ -189,6 +189,57 @@ TEST(MujocoChainTest, UnderOneDigitalControllerMujocoAndTheChainAgree) {
   EXPECT_THROW(mujoco.Simulate(law, x0, sim::ChainSimulationOptions{}), std::invalid_argument);
 }
 
+// The same digital loop with an observer of the angles: the chain's simulator integrates the
+// estimate with the plant (dopri5) on the held reading, MuJoCo advances it exactly over each
+// physics step; the two loops agree as the state-feedback ones do.
+TEST(MujocoChainTest, AnObserverRunsInMujocoAsOnTheChain) {
+  const model::SerialChain chain = model::LoadUrdf(ArmFile("planar3.urdf"));
+  model::ChainDynamics dyn(chain);
+  const int n = 3;
+  const linear::ArmLinearization lin =
+      linear::AsArmLinearization(linear::LinearizeChain(dyn, Eigen::VectorXd::Zero(n)));
+  const control::LqrResult lqr = control::Lqr(lin.sys.A, lin.sys.B,
+                                              Eigen::MatrixXd::Identity(2 * n, 2 * n) * 10.0,
+                                              Eigen::MatrixXd::Identity(n, n));
+  const control::LqrResult dual = control::Lqr(
+      lin.sys.A.transpose(), Eigen::MatrixXd::Identity(n, 2 * n).transpose(),
+      Eigen::MatrixXd::Identity(2 * n, 2 * n) * 100.0, Eigen::MatrixXd::Identity(n, n));
+  ASSERT_TRUE(lqr.ok() && dual.ok());
+  const Eigen::MatrixXd L = dual.K.transpose();
+  const sim::ChainLaw law = [&](double, const Eigen::VectorXd& xhat, Eigen::VectorXd& u) {
+    u = lin.u0 - lqr.K * (xhat - lin.x0);
+  };
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n), xhat0 = Eigen::VectorXd::Zero(2 * n);
+  x0.head(n) << 0.3, -0.3, 0.2;
+  sim::ChainSimulationOptions o;
+  o.t_end = 2.0;
+  o.output_dt = 0.01;
+  o.sample_time = 2e-3;
+  o.rel_tol = 1e-11;
+  o.abs_tol = 1e-12;
+  const sim::ChainObserver observer{&lin, &L, xhat0};
+  sim::ChainLoopParts parts;
+  parts.observer = observer;
+  const sim::ChainSimulationResult ours = sim::SimulateChain(dyn, law, x0, o, parts);
+  MujocoChain mujoco(ChainMjcf(chain, 1e-4, /*travel_limits=*/false), "planar3.xml");
+  const sim::ChainSimulationResult mj = mujoco.Simulate(law, x0, o, &observer);
+  ASSERT_TRUE(ours.ok()) << ours.message;
+  ASSERT_TRUE(mj.ok()) << mj.message;
+  ASSERT_EQ(ours.t.size(), mj.t.size());
+  ASSERT_EQ(mj.xhat.rows(), mj.t.size());
+  const double dx = (ours.x - mj.x).cwiseAbs().maxCoeff();
+  const double dxhat = (ours.xhat - mj.xhat).cwiseAbs().maxCoeff();
+  ::testing::Test::RecordProperty("max_abs_diff", fmt::format("{:.3g} {:.3g}", dx, dxhat));
+  EXPECT_LT(dx, 1e-6);
+  EXPECT_LT(dxhat, 1e-6);
+  EXPECT_LT((ours.u - mj.u).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_GT(ours.x.row(0).norm(), 0.4);
+  EXPECT_LT(ours.x.bottomRows(1).norm(), 0.2 * ours.x.row(0).norm());  // on the estimate's torque
+  Eigen::MatrixXd L2 = L.topRows(2);
+  const sim::ChainObserver wrong{&lin, &L2, xhat0};
+  EXPECT_THROW(mujoco.Simulate(law, x0, o, &wrong), std::invalid_argument);
+}
+
 // ChainMjcf writes names as XML: a joint named with markup still loads.
 TEST(MujocoChainTest, ChainMjcfEscapesNames) {
   model::SerialChain chain = model::LoadUrdf(ArmFile("planar3.urdf"));

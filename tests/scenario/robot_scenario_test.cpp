@@ -134,14 +134,19 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
   }
 }
 
-TEST(RobotScenarioTest, AnObserverRunsInAContinuousLoop) {
+// A continuous observer runs in every loop of a robot: continuous, under a digital controller
+// and in MuJoCo (on the held readings); a discrete observer design is not made on a robot yet.
+TEST(RobotScenarioTest, AnObserverRunsInEveryLoop) {
   const std::string observer =
       "[[observer]]\nname = \"o\"\ntype = \"place\"\npoles = [-10, -11, -12, -13, -14, -15]\n";
   const std::string run = std::string(kLqr3) + observer +
                           "[[simulation]]\nname = \"r\"\ncontroller = \"k\"\nobserver = \"o\"\n";
   EXPECT_EQ(RobotRefusal(Planar3(run)), "accepted");
-  EXPECT_NE(RobotRefusal(Planar3(run + "sample_time = 1e-3\n")).find("simulation[1].observer"),
-            std::string::npos);
+  EXPECT_EQ(RobotRefusal(Planar3(run + "sample_time = 1e-3\n")), "accepted");
+  EXPECT_EQ(RobotRefusal(Planar3(run + "plant = \"mujoco\"\nsample_time = 1e-3\n")), "accepted");
+  const std::string discrete = std::string(kLqr3) + observer + "sample_time = 1e-3\n";
+  EXPECT_NE(RobotRefusal(Planar3(discrete)).find("observer[1].sample_time"), std::string::npos)
+      << RobotRefusal(Planar3(discrete));
 }
 
 TEST(RobotScenarioTest, StudiesOfTheTwoLinkArmOnlyRefuseARobot) {

@@ -1,6 +1,7 @@
 // The n-joint simulation against independent references: energy conserved by the free Panda
 // (no damping, no torque), the thesis arm's closed form integrated by the tests' own RK4, an
-// LQR on the Panda's linearisation bringing it back within its motors' limits, and bad input.
+// LQR on the Panda's linearisation bringing it back within its motors' limits, a digital loop
+// with an observer against its exact discretisation, and bad input.
 
 #include "armctl/sim/chain_simulator.hpp"
 
@@ -11,6 +12,7 @@
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/linear/chain_linearization.hpp"
+#include "armctl/linear/discretization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/urdf.hpp"
 #include "support/random_chain.hpp"
@@ -131,6 +133,71 @@ TEST(ChainSimulatorTest, ADigitalControllerHoldsItsTorqueBetweenInstants) {
     }
   }
   EXPECT_NE(r.u.row(4), r.u.row(5));
+}
+
+// A digital LQR on planar3's linear plant with a continuous observer of the angles read at each
+// sample: over a period the plant and the estimate obey one linear ODE with the torque and the
+// reading held, whose exact map (the zero-order hold of the 4n-state system) gives the reference
+// at every instant, to the integrator's tolerance.
+TEST(ChainSimulatorTest, ADigitalLoopsObserverReadsTheHeldAngles) {
+  model::ChainDynamics dyn(model::LoadUrdf(ArmFile("planar3.urdf")));
+  const int n = 3;
+  const Eigen::VectorXd up = Eigen::VectorXd::Zero(n);
+  const linear::ArmLinearization lin = linear::AsArmLinearization(linear::LinearizeChain(dyn, up));
+  const Eigen::MatrixXd& A = lin.sys.A;
+  const Eigen::MatrixXd& B = lin.sys.B;
+  const Eigen::MatrixXd C = Eigen::MatrixXd::Identity(n, 2 * n);
+  const control::LqrResult lqr =
+      control::Lqr(A, B, Eigen::MatrixXd::Identity(2 * n, 2 * n), Eigen::MatrixXd::Identity(n, n));
+  const control::LqrResult dual = control::Lqr(A.transpose(), C.transpose(),
+                                               100.0 * Eigen::MatrixXd::Identity(2 * n, 2 * n),
+                                               Eigen::MatrixXd::Identity(n, n));
+  ASSERT_TRUE(lqr.ok() && dual.ok());
+  const Eigen::MatrixXd K = lqr.K, L = dual.K.transpose();
+  const ChainLaw law = [&](double, const Eigen::VectorXd& xhat, Eigen::VectorXd& u) {
+    u = lin.u0 - K * (xhat - lin.x0);
+  };
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n), xhat0 = Eigen::VectorXd::Zero(2 * n);
+  x0.head(n) << 0.3, -0.2, 0.1;
+  xhat0.tail(n) << 0.5, 0.0, -0.5;
+  const double T = 0.02;
+  ChainSimulationOptions o;
+  o.t_end = 1.0;
+  o.output_dt = T;
+  o.sample_time = T;
+  o.rel_tol = 1e-12;
+  o.abs_tol = 1e-13;
+  ChainLoopParts parts;
+  parts.linear = &lin;
+  parts.observer = ChainObserver{&lin, &L, xhat0};
+  const ChainSimulationResult r = SimulateChain(dyn, law, x0, o, parts);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.t.size(), 51);
+  // d/dt [x - x0; xhat - x0] = F [..] + G [u - u0; y - q0], the torque and the reading y held.
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(4 * n, 4 * n), G = Eigen::MatrixXd::Zero(4 * n, 2 * n);
+  F.topLeftCorner(2 * n, 2 * n) = A;
+  F.bottomRightCorner(2 * n, 2 * n) = A - L * C;
+  G.topLeftCorner(2 * n, n) = B;
+  G.bottomLeftCorner(2 * n, n) = B;
+  G.bottomRightCorner(2 * n, n) = L;
+  const linear::DiscreteModel period = linear::ZeroOrderHold(F, G, T);
+  Eigen::VectorXd z(4 * n), w(2 * n);
+  z << x0 - lin.x0, xhat0 - lin.x0;
+  double moved = 0.0;
+  for (int k = 0; k < r.t.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_LT((r.x.row(k).transpose() - lin.x0 - z.head(2 * n)).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((r.xhat.row(k).transpose() - lin.x0 - z.tail(2 * n)).cwiseAbs().maxCoeff(), 1e-9);
+    const Eigen::VectorXd u = -K * z.tail(2 * n);
+    EXPECT_LT((r.u.row(k).transpose() - lin.u0 - u).cwiseAbs().maxCoeff(), 1e-8);
+    w << u, z.head(n);
+    z = period.Ad * z + period.Bd * w;
+    moved = std::max(moved, z.head(2 * n).norm());
+  }
+  EXPECT_GT(moved, 0.3);
+  // The estimate approached the state on the held readings (under a quarter of its first error;
+  // the held reading lags the moving arm by up to a period).
+  EXPECT_LT((r.x.bottomRows(1) - r.xhat.bottomRows(1)).norm(), 0.25 * (x0 - xhat0).norm());
 }
 
 TEST(ChainSimulatorTest, BadInputIsRefusedNamingTheField) {

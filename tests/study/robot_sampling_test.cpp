@@ -75,11 +75,12 @@ TEST(RobotSampling, TheThesisArmAsARobotHasThePlantsSamplePeriods) {
     EXPECT_NEAR(*y[k].analysis->max_stable_sample_time, *x[k].analysis->max_stable_sample_time,
                 1e-6 * *x[k].analysis->max_stable_sample_time);
   }
-  // The degradation on the nonlinear chain: the plant's to its search's tolerance (2e-3
-  // relative); a robot's pair has none (its observer runs in a continuous loop only).
+  // The degradation on the nonlinear chain, the pair's observer on the held angles: the
+  // plant's to its search's tolerance (2e-3 relative).
   ASSERT_EQ(x[1].name, "lqr1+obs");
-  for (const size_t k : {0, 2}) {
+  for (size_t k = 0; k < x.size(); ++k) {
     SCOPED_TRACE(x[k].name);
+    EXPECT_EQ(x[k].simulation, y[k].simulation);
     ASSERT_TRUE(x[k].continuous_settling_time && y[k].continuous_settling_time);
     EXPECT_NEAR(*y[k].continuous_settling_time, *x[k].continuous_settling_time, 1e-3);
     ASSERT_EQ(x[k].degraded_10pct_sample_time.has_value(),
@@ -89,9 +90,6 @@ TEST(RobotSampling, TheThesisArmAsARobotHasThePlantsSamplePeriods) {
                   5e-3 * *x[k].degraded_10pct_sample_time);
     }
   }
-  EXPECT_TRUE(x[1].simulation.has_value());
-  EXPECT_FALSE(y[1].simulation.has_value());
-  EXPECT_FALSE(y[1].degraded_10pct_sample_time.has_value());
 }
 
 TEST(RobotSampling, ThePandasPeriodIsWhereTheSampledLoopLosesStability) {

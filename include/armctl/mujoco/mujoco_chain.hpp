@@ -59,10 +59,14 @@ class MujocoChain {
   /// options.output_dt. Both periods must be whole numbers of time steps (to 1e-9). An engine
   /// error or an instability warning ends the run as kFailed with MuJoCo's message; the state
   /// leaving options.state_bound as kDiverged. The tolerances are not used (MuJoCo's step).
+  /// With an `observer` the law acts on its estimate, which follows the held torque and the
+  /// last sample's angles over each physics step (sim::HeldObserverStep: exactly).
   /// @throws std::invalid_argument for a continuous loop (no sample_time), periods that are not
-  /// whole steps, x0 of other than 2 dof() entries, or an invalid option.
+  /// whole steps, x0 of other than 2 dof() entries, an observer not of the chain's size, or an
+  /// invalid option.
   sim::ChainSimulationResult Simulate(const sim::ChainLaw& law, const Eigen::VectorXd& x0,
-                                      const sim::ChainSimulationOptions& options);
+                                      const sim::ChainSimulationOptions& options,
+                                      const sim::ChainObserver* observer = nullptr);
 
  private:
   void Adopt(void* model, const std::string& name);

@@ -38,13 +38,31 @@ struct ChainSimulationOptions {
 /// place).
 using ChainLaw = std::function<void(double t, const Eigen::VectorXd& x, Eigen::VectorXd& u)>;
 
-/// A Luenberger observer of the chain's joint angles (a continuous loop): xhat' = A (xhat - x0)
-/// + B (u - u0) + L (q - qhat) on `model`'s linearisation, integrated with the plant; the law
-/// then acts on xhat, not on x.
+/// A Luenberger observer of the chain's joint angles: xhat' = A (xhat - x0) + B (u - u0)
+/// + L (q - qhat) on `model`'s linearisation, integrated with the plant; the law then acts on
+/// xhat, not on x. In a digital loop q is the last sample's reading, held as the torque is (the
+/// 2-link simulator's continuous observer on held measurements).
 struct ChainObserver {
   const linear::ArmLinearization* model = nullptr;  ///< 2n states, n inputs
   const Eigen::MatrixXd* L = nullptr;               ///< 2n x n
   Eigen::VectorXd xhat0;                            ///< 2n
+};
+
+/// A chain's observer over one step h of a stepped plant (MuJoCo's), its torque and reading
+/// held: the exact solution of its linear ODE, e = xhat - x0 under e' = (A - L C) e + B (u - u0)
+/// + L (y - q0), by the zero-order hold of that system.
+class HeldObserverStep {
+ public:
+  /// @throws std::invalid_argument when the observer's parts are missing or not of one chain's
+  /// sizes, or h <= 0.
+  HeldObserverStep(const ChainObserver& observer, double h);
+
+  /// xhat after h from xhat, the torque u (n) and the angles read y (n) held over the step.
+  void Advance(const Eigen::VectorXd& u, const Eigen::VectorXd& y, Eigen::VectorXd& xhat);
+
+ private:
+  Eigen::MatrixXd phi_, gamma_;
+  Eigen::VectorXd x0_, u0_, e_, w_;
 };
 
 /// What a chain's loop has besides the law: the plant is the nonlinear chain unless `linear`
@@ -70,8 +88,7 @@ struct ChainSimulationResult {
 /// Simulates xdot = [qd; FD(q, qd, clamp(law(t, x)))] from x0 over [0, t_end] (the linear plant
 /// and the observer of `parts` where given).
 /// @throws std::invalid_argument when x0 has not 2 dof() entries, an option is invalid, the
-/// law writes other than dof() torques, or a part is not of the chain's size, or an observer is
-/// given to a digital controller; std::domain_error when M(q) becomes singular to working
+/// law writes other than dof() torques, or a part is not of the chain's size; std::domain_error when M(q) becomes singular to working
 /// precision on the way (ChainDynamics::ForwardDynamics).
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
                                     const Eigen::VectorXd& x0,
