@@ -53,6 +53,8 @@ add_executable(scenario_fuzzer
   ${top}/src/model/urdf.cpp
   robot_file_urdf_only.cpp
   ${top}/src/ident/excitation.cpp
+  ${top}/src/ident/identification.cpp
+  ${top}/src/ident/motion_data.cpp
   ${top}/src/linear/analysis.cpp
   ${top}/src/linear/discretization.cpp
   ${top}/src/linear/linearization.cpp

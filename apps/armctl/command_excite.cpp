@@ -4,8 +4,11 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/ident/excitation.hpp"
 #include "armctl/io/output_folder.hpp"
 #include "cli_common.hpp"
@@ -18,6 +21,8 @@ struct ExciteArgs {
   double duration = ident::ExcitationOptions{}.duration;
   int harmonics = ident::ExcitationOptions{}.harmonics;
   double sample_time = ident::ExcitationOptions{}.sample_time;
+  int starts = ident::ExcitationOptions{}.starts;
+  int evaluations = ident::ExcitationOptions{}.evaluations;
   std::optional<std::uint64_t> seed;
   std::vector<std::string> limits;
   std::string out;
@@ -34,20 +39,35 @@ std::optional<double> Number(std::string_view text) {
   return v;
 }
 
-// --limits NAME=VALUE ...: q1, q2 as LO:HI or A (meaning -A:A) in rad; dq1, dq2 in rad/s; u1, u2
-// in N m. What is not given keeps its default.
-ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items) {
-  ident::ExcitationLimits limits;
+// The joint a limit's name gives after its prefix ("q3" -> 2 of n), or -1.
+int JointOf(std::string_view name, std::string_view prefix, int joints) {
+  if (name.substr(0, prefix.size()) != prefix) return -1;
+  const std::string_view digits = name.substr(prefix.size());
+  int j = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), j);
+  if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty() ||
+      digits[0] == '0' || j < 1 || j > joints) {
+    return -1;
+  }
+  return j - 1;
+}
+
+// --limits NAME=VALUE ...: qJ as LO:HI or A (meaning -A:A) in rad; dqJ in rad/s; uJ in N m, for
+// J = 1..n. What is not given keeps its default (`defaults`: the arm's).
+ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items,
+                                    ident::ExcitationLimits limits) {
+  const int n = limits.joints();
+  const std::string names = n == 2 ? "q1, q2, dq1, dq2, u1, u2"
+                                   : fmt::format("q1..q{0}, dq1..dq{0}, u1..u{0}", n);
   const auto fail = [](const std::string& item, std::string_view why) {
     throw std::invalid_argument(fmt::format("--limits {}: {}", item, why));
   };
   for (const std::string& item : items) {
     const size_t eq = item.find('=');
-    if (eq == std::string::npos) fail(item, "expected NAME=VALUE (q1, q2, dq1, dq2, u1, u2)");
+    if (eq == std::string::npos) fail(item, fmt::format("expected NAME=VALUE ({})", names));
     const std::string name = item.substr(0, eq);
     const std::string value = item.substr(eq + 1);
-    if (name == "q1" || name == "q2") {
-      const int j = name == "q1" ? 0 : 1;
+    if (const int j = JointOf(name, "q", n); j >= 0) {
       const size_t colon = value.find(':');
       if (colon == std::string::npos) {
         const auto a = Number(value);
@@ -65,12 +85,18 @@ ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items) {
     }
     const auto v = Number(value);
     if (!v) fail(item, "not a finite number");
-    if (name == "dq1" || name == "dq2") {
-      limits.qd_max(name == "dq1" ? 0 : 1) = *v;
-    } else if (name == "u1" || name == "u2") {
-      limits.u_max(name == "u1" ? 0 : 1) = *v;
+    if (const int j = JointOf(name, "dq", n); j >= 0) {
+      limits.qd_max(j) = *v;
+    } else if (const int k = JointOf(name, "u", n); k >= 0) {
+      limits.u_max(k) = *v;
     } else {
-      fail(item, "unknown limit (expected q1, q2, dq1, dq2, u1 or u2)");
+      fail(item, fmt::format("unknown limit (expected {})", names));
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (std::isnan(limits.u_max(j))) {
+      throw std::invalid_argument(fmt::format(
+          "--limits u{0}: the arm's file gives joint {0} no effort: give its torque limit", j + 1));
     }
   }
   if (std::string why = limits.Validate(); !why.empty()) {
@@ -79,12 +105,21 @@ ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items) {
   return limits;
 }
 
+// [[low, high] per joint] of the range used.
+nlohmann::json QRange(const ident::Excitation& e) {
+  nlohmann::json range = nlohmann::json::array();
+  for (long j = 0; j < e.q_low.size(); ++j) range.push_back({e.q_low(j), e.q_high(j)});
+  return range;
+}
+
 nlohmann::json ToJson(const ident::Excitation& e, const ident::ExcitationLimits& limits,
                       const std::string& file) {
-  const auto pair = [](const Eigen::Vector2d& v) { return nlohmann::json{v(0), v(1)}; };
-  const auto matrix = [](const Eigen::Matrix2Xd& m) {
+  const auto pair = [](const Eigen::VectorXd& v) {
+    return nlohmann::json(std::vector<double>(v.data(), v.data() + v.size()));
+  };
+  const auto matrix = [](const Eigen::MatrixXd& m) {
     nlohmann::json rows = nlohmann::json::array();
-    for (int j = 0; j < 2; ++j) {
+    for (long j = 0; j < m.rows(); ++j) {
       nlohmann::json row = nlohmann::json::array();
       for (long k = 0; k < m.cols(); ++k) row.push_back(m(j, k));
       rows.push_back(row);
@@ -100,7 +135,7 @@ nlohmann::json ToJson(const ident::Excitation& e, const ident::ExcitationLimits&
             {"samples", std::lround(e.duration / e.sample_time) + 1},
             {"harmonics", e.trajectory.a.cols()},
             {"start", pair(start.q)},
-            {"q_range", {pair({e.q_low(0), e.q_high(0)}), pair({e.q_low(1), e.q_high(1)})}},
+            {"q_range", QRange(e)},
             {"qd_peak", pair(e.qd_peak)},
             {"u_peak", pair(e.u_peak)},
             {"limits",
@@ -123,27 +158,51 @@ std::string Text(const ident::Excitation& e, const ident::ExcitationLimits& limi
       "{}: {} harmonics over {:g} s at {:g} s, condition number {:.4g} (scaled regressor; "
       "Nelder-Mead, {} evaluations)\n",
       file, e.trajectory.a.cols(), e.duration, e.sample_time, e.condition_number, e.evaluations);
-  for (int j = 0; j < 2; ++j) {
+  for (long j = 0; j < e.q_low.size(); ++j) {
     s += fmt::format(
         "  joint {}: q {:.4g} .. {:.4g} rad (limit {:g} .. {:g}), |dq| <= {:.4g} rad/s (limit "
         "{:g}), |u| <= {:.4g} N m (limit {:g})\n",
         j + 1, e.q_low(j), e.q_high(j), limits.q_min(j), limits.q_max(j), e.qd_peak(j),
         limits.qd_max(j), e.u_peak(j), limits.u_max(j));
   }
+  std::string at;
+  for (long j = 0; j < start.q.size(); ++j) at += fmt::format("{}{:.6g}", j > 0 ? ", " : "", start.q(j));
   s += fmt::format(
-      "  start at rest at q = ({:.6g}, {:.6g}) rad; the torques are the scenario "
-      "arm's feedforward\n",
-      start.q(0), start.q(1));
+      "  start at rest at q = ({}) rad; the torques are the scenario arm's feedforward\n", at);
   return s;
 }
 
+// What the excitation is designed for: the thesis arm's model, or a robot's chain with its base
+// parameters found numerically (its dynamics kept alive here), and the arm's default limits.
+struct ExcitedArm {
+  std::optional<model::ChainDynamics> dynamics;
+  ident::ExcitationModel model;
+  ident::ExcitationLimits defaults;
+};
+
+void Describe(const scenario::Scenario& s, ExcitedArm* arm) {
+  if (!s.robot) {
+    arm->model = ident::TwoLinkExcitationModel(s.plant);
+    return;
+  }
+  const Eigen::VectorXd efforts = s.robot->efforts().value_or(
+      Eigen::VectorXd::Constant(s.robot->dof(), std::numeric_limits<double>::quiet_NaN()));
+  arm->defaults = ident::ChainExcitationLimits(s.robot->chain, efforts);
+  arm->dynamics.emplace(s.robot->chain);
+  arm->model = ident::ChainExcitationModel(*arm->dynamics, ident::FindBaseParameters(*arm->dynamics));
+}
+
 int RunExcite(const GlobalOptions& global, const ExciteArgs& args) {
-  const scenario::Scenario s = LoadTwoLinkScenario(global, "armctl excite");
-  const ident::ExcitationLimits limits = ParseLimits(args.limits);
+  const scenario::Scenario s = LoadSelectedScenario(global);
+  ExcitedArm arm;
+  Describe(s, &arm);
+  const ident::ExcitationLimits limits = ParseLimits(args.limits, arm.defaults);
   ident::ExcitationOptions options;
   options.duration = args.duration;
   options.harmonics = args.harmonics;
   options.sample_time = args.sample_time;
+  options.starts = args.starts;
+  options.evaluations = args.evaluations;
   if (args.seed) options.seed = *args.seed;
   const ProgressLines progress("excite");
   options.progress = [&progress](int done, int starts, double best) {
@@ -151,14 +210,14 @@ int RunExcite(const GlobalOptions& global, const ExciteArgs& args) {
                          std::isfinite(best) ? fmt::format("{:.4g}", best) : "none yet"));
   };
   if (std::string why = options.Validate(); !why.empty()) {
-    throw std::invalid_argument(WithFlagName(why, {"duration", "harmonics", "sample_time"}));
+    throw std::invalid_argument(WithFlagName(why, {"duration", "harmonics", "sample_time", "starts", "evaluations"}));
   }
   // Checked before the search, and again when the file is written (which never replaces).
   if (std::string why = io::NewFileRefusal(args.out); !why.empty()) {
     throw io::FilesystemError(args.out, why);
   }
-  const ident::Excitation e = ident::DesignExcitation(s.plant, limits, options);
-  io::WriteNewFile(args.out, ident::ExcitationCsv(e, s.plant));
+  const ident::Excitation e = ident::DesignExcitation(arm.model, limits, options);
+  io::WriteNewFile(args.out, ident::ExcitationCsv(e, arm.model));
   if (args.json) {
     fmt::print("{}\n", ToJson(e, limits, args.out).dump(2));
   } else {
@@ -177,10 +236,15 @@ void RegisterExciteCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--duration", args->duration, "one period of the Fourier series, s")
       ->capture_default_str();
   cmd->add_option("--limits", args->limits,
-                  "NAME=VALUE ...: q1, q2 as LO:HI or A (rad, -A:A), dq1, dq2 (rad/s), u1, u2 "
-                  "(N m); defaults q -1:1, dq 3, u1 100, u2 30");
+                  "NAME=VALUE ...: qJ as LO:HI or A (rad, -A:A), dqJ (rad/s), uJ (N m) for "
+                  "joint J; defaults q -1:1, dq 3, u1 100, u2 30 (a [robot]: its file's travel, "
+                  "velocities and efforts)");
   cmd->add_option("--harmonics", args->harmonics, "harmonics per joint")->capture_default_str();
   cmd->add_option("--sample-time", args->sample_time, "between the written rows, s")
+      ->capture_default_str();
+  cmd->add_option("--starts", args->starts, "the optimiser's random starts")->capture_default_str();
+  cmd->add_option("--evaluations", args->evaluations,
+                  "the most evaluations of the condition number per start")
       ->capture_default_str();
   AddSeedOption(cmd, "--seed", &args->seed,
                 fmt::format("of the optimiser's starts ({})", ident::ExcitationOptions{}.seed));

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 
@@ -99,6 +101,36 @@ RegressorModel ChainRegressorModel(model::ChainDynamics& dynamics,
     Y = base.Columns(full);
   };
   return m;
+}
+
+ExcitationModel ChainExcitationModel(model::ChainDynamics& dynamics,
+                                     const ChainBaseParameters& base) {
+  ExcitationModel m;
+  m.regressor = ChainRegressorModel(dynamics, base);
+  m.inverse_dynamics = [&dynamics](const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                   const Eigen::VectorXd& qdd, Eigen::VectorXd& tau) {
+    dynamics.InverseDynamics(q, qd, qdd, tau);
+  };
+  return m;
+}
+
+ExcitationLimits ChainExcitationLimits(const model::SerialChain& chain,
+                                       const Eigen::VectorXd& efforts) {
+  const auto n = static_cast<Eigen::Index>(chain.joints.size());
+  ExcitationLimits limits;
+  limits.q_min = Eigen::VectorXd::Constant(n, -1.0);
+  limits.q_max = Eigen::VectorXd::Constant(n, 1.0);
+  limits.qd_max = Eigen::VectorXd::Constant(n, 3.0);
+  limits.u_max = efforts;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const model::JointLimits& l = chain.joints[static_cast<size_t>(j)].limits;
+    if (l.lower && l.upper) {
+      limits.q_min(j) = std::max(*l.lower, -std::numbers::pi);
+      limits.q_max(j) = std::min(*l.upper, std::numbers::pi);
+    }
+    if (l.velocity) limits.qd_max(j) = *l.velocity;
+  }
+  return limits;
 }
 
 }  // namespace armctl::ident

@@ -31,13 +31,13 @@ Grid UniformGrid(double duration, long points, bool closed) {
   return t;
 }
 
-// The coefficients of both joints from the free vector: per joint a_1..a_{N-1}, then
+// The coefficients of every joint from the free vector: per joint a_1..a_{N-1}, then
 // b_2..b_N; a_N and b_1 make qd(0) = qdd(0) = 0.
-void Unpack(const Eigen::VectorXd& x, int n, Eigen::Matrix2Xd* a, Eigen::Matrix2Xd* b) {
-  a->setZero(2, n);
-  b->setZero(2, n);
+void Unpack(const Eigen::VectorXd& x, int n, int joints, Eigen::MatrixXd* a, Eigen::MatrixXd* b) {
+  a->setZero(joints, n);
+  b->setZero(joints, n);
   const long per_joint = 2L * (n - 1);
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < joints; ++j) {
     const auto v = x.segment(static_cast<long>(j) * per_joint, per_joint);
     for (int k = 0; k < n - 1; ++k) (*a)(j, k) = v(k);
     for (int k = 1; k < n; ++k) (*b)(j, k) = v(n - 1 + k - 1);
@@ -50,13 +50,12 @@ void Unpack(const Eigen::VectorXd& x, int n, Eigen::Matrix2Xd* a, Eigen::Matrix2
 
 // The trajectory's values over a grid.
 struct Samples {
-  Eigen::Matrix2Xd q, qd, qdd;
+  Eigen::MatrixXd q, qd, qdd;  // joints x times
 };
 
 Samples Sample(const FourierTrajectory& f, const Grid& t) {
-  Samples s{Eigen::Matrix2Xd(2, static_cast<long>(t.size())),
-            Eigen::Matrix2Xd(2, static_cast<long>(t.size())),
-            Eigen::Matrix2Xd(2, static_cast<long>(t.size()))};
+  const long n = f.joints(), m = static_cast<long>(t.size());
+  Samples s{Eigen::MatrixXd(n, m), Eigen::MatrixXd(n, m), Eigen::MatrixXd(n, m)};
   for (size_t i = 0; i < t.size(); ++i) {
     const FourierTrajectory::Point p = f.At(t[i]);
     const long c = static_cast<long>(i);
@@ -92,10 +91,10 @@ GridBasis BasisOn(double wf, int harmonics, const Grid& t) {
 // As Sample, on a grid's basis: q = c + (a/w) S - (b/w) C, qd = a C + b S,
 // qdd = (b w) C - (a w) S.
 Samples Sample(const FourierTrajectory& f, const GridBasis& g) {
-  const Eigen::Matrix2Xd a_w = f.a.array().rowwise() / g.w.array();
-  const Eigen::Matrix2Xd b_w = f.b.array().rowwise() / g.w.array();
-  const Eigen::Matrix2Xd aw = f.a.array().rowwise() * g.w.array();
-  const Eigen::Matrix2Xd bw = f.b.array().rowwise() * g.w.array();
+  const Eigen::MatrixXd a_w = f.a.array().rowwise() / g.w.array();
+  const Eigen::MatrixXd b_w = f.b.array().rowwise() / g.w.array();
+  const Eigen::MatrixXd aw = f.a.array().rowwise() * g.w.array();
+  const Eigen::MatrixXd bw = f.b.array().rowwise() * g.w.array();
   Samples s;
   s.q = (a_w * g.sin - b_w * g.cos).colwise() + f.c;
   s.qd = f.a * g.cos + f.b * g.sin;
@@ -105,31 +104,38 @@ Samples Sample(const FourierTrajectory& f, const GridBasis& g) {
 
 // The condition number of the regressor stacked over the samples, columns scaled to unit norm:
 // the square root of that of its scaled Gram matrix.
-double ScaledCondition(const Samples& s) {
-  constexpr int n = model::kBaseParameterCount;
-  Eigen::Matrix<double, n, n> gram = Eigen::Matrix<double, n, n>::Zero();
+double ScaledCondition(const ExcitationModel& model, const Samples& s) {
+  const long p = model.regressor.parameters();
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(p, p), Y;
+  Eigen::VectorXd q, qd, qdd;
   for (long i = 0; i < s.q.cols(); ++i) {
-    const Eigen::Matrix<double, 2, n> Y = model::Regressor(s.q.col(i), s.qd.col(i), s.qdd.col(i));
+    q = s.q.col(i), qd = s.qd.col(i), qdd = s.qdd.col(i);
+    model.regressor.regressor(q, qd, qdd, Y);
     gram.noalias() += Y.transpose() * Y;
   }
-  const Eigen::Matrix<double, n, 1> d = gram.diagonal().cwiseSqrt();
+  const Eigen::VectorXd d = gram.diagonal().cwiseSqrt();
   if (!(d.minCoeff() > 0.0)) return kInfeasible;
-  const Eigen::Matrix<double, n, n> scaled =
+  const Eigen::MatrixXd scaled =
       d.cwiseInverse().asDiagonal() * gram * d.cwiseInverse().asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, n, n>> eig(scaled,
-                                                                       Eigen::EigenvaluesOnly);
-  const double low = eig.eigenvalues()(0), high = eig.eigenvalues()(n - 1);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled, Eigen::EigenvaluesOnly);
+  const double low = eig.eigenvalues()(0), high = eig.eigenvalues()(p - 1);
   return low > high * 1e-28 ? std::sqrt(high / low) : kInfeasible;
 }
 
-// The largest |tau_j| / u_max_j of the nominal arm over the samples.
-double TorqueRatio(const model::ArmParameters& p, const Samples& s, const Eigen::Vector2d& u_max) {
-  double worst = 0.0;
+// The largest |tau| of the nominal arm over the samples, per joint.
+Eigen::VectorXd PeakTorque(const ExcitationModel& model, const Samples& s) {
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(s.q.rows()), q, qd, qdd, u;
   for (long i = 0; i < s.q.cols(); ++i) {
-    const Eigen::Vector2d u = model::InverseDynamics(p, s.q.col(i), s.qd.col(i), s.qdd.col(i));
-    worst = std::max(worst, u.cwiseAbs().cwiseQuotient(u_max).maxCoeff());
+    q = s.q.col(i), qd = s.qd.col(i), qdd = s.qdd.col(i);
+    model.inverse_dynamics(q, qd, qdd, u);
+    peak = peak.cwiseMax(u.cwiseAbs());
   }
-  return worst;
+  return peak;
+}
+
+// The largest |tau_j| / u_max_j of the nominal arm over the samples.
+double TorqueRatio(const ExcitationModel& model, const Samples& s, const Eigen::VectorXd& u_max) {
+  return PeakTorque(model, s).cwiseQuotient(u_max).maxCoeff();
 }
 
 // A trajectory fitted to the limits, with its samples on the grid it was fitted on.
@@ -140,13 +146,14 @@ struct Fitted {
 
 // A coefficient shape made a trajectory within the limits on a grid (see the header), from the
 // shape's samples there (`unit`: offsets zero): each joint centred and scaled to its range and
-// velocity limit, then both scaled about their centres until the torques fit. nullopt when
+// velocity limit, then all scaled about their centres until the torques fit. nullopt when
 // even standing still at the centre needs more torque than allowed.
-std::optional<Fitted> FitToLimits(const Eigen::Matrix2Xd& a, const Eigen::Matrix2Xd& b, double wf,
-                                  const model::ArmParameters& p, const ExcitationLimits& limits,
+std::optional<Fitted> FitToLimits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double wf,
+                                  const ExcitationModel& model, const ExcitationLimits& limits,
                                   const Samples& unit) {
-  Eigen::Vector2d scale, middle;
-  for (int j = 0; j < 2; ++j) {
+  const int joints = limits.joints();
+  Eigen::VectorXd scale(joints), middle(joints);
+  for (int j = 0; j < joints; ++j) {
     const double high = unit.q.row(j).maxCoeff(), low = unit.q.row(j).minCoeff();
     const double speed = unit.qd.row(j).cwiseAbs().maxCoeff();
     if (!(high - low > 0.0) || !(speed > 0.0)) return std::nullopt;  // a joint that does not move
@@ -154,11 +161,11 @@ std::optional<Fitted> FitToLimits(const Eigen::Matrix2Xd& a, const Eigen::Matrix
         std::min((limits.q_max(j) - limits.q_min(j)) / (high - low), limits.qd_max(j) / speed);
     middle(j) = (high + low) / 2.0;
   }
-  const Eigen::Vector2d centre = (limits.q_max + limits.q_min) / 2.0;
+  const Eigen::VectorXd centre = (limits.q_max + limits.q_min) / 2.0;
   // The scaled trajectory's samples are the shape's, scaled about the centre: linear in the
   // scale, so the bisection evaluates no sine.
   const auto scaled = [&](double lambda) {
-    const Eigen::Vector2d s = lambda * scale;
+    const Eigen::VectorXd s = lambda * scale;
     Fitted f{FourierTrajectory{wf, centre - s.cwiseProduct(middle), s.asDiagonal() * a,
                                s.asDiagonal() * b},
              Samples{}};
@@ -168,7 +175,7 @@ std::optional<Fitted> FitToLimits(const Eigen::Matrix2Xd& a, const Eigen::Matrix
     return f;
   };
   const auto fits = [&](double lambda) {
-    return TorqueRatio(p, scaled(lambda).samples, limits.u_max) <= 1.0;
+    return TorqueRatio(model, scaled(lambda).samples, limits.u_max) <= 1.0;
   };
   if (fits(1.0)) return scaled(1.0);
   if (!fits(0.0)) return std::nullopt;
@@ -239,10 +246,39 @@ Eigen::VectorXd NelderMead(const F& f, const Eigen::VectorXd& x0, double step, i
   return x[static_cast<size_t>(std::min_element(fx.begin(), fx.end()) - fx.begin())];
 }
 
+// Standing still at the centre of the joint ranges must be possible at all.
+void RequireHoldingAtTheCentre(const ExcitationModel& model, const ExcitationLimits& limits) {
+  const Eigen::VectorXd centre = (limits.q_max + limits.q_min) / 2.0;
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(centre.size());
+  Eigen::VectorXd hold;
+  model.inverse_dynamics(centre, rest, rest, hold);
+  Eigen::Index j = 0;
+  if ((hold.cwiseAbs() - limits.u_max).maxCoeff(&j) <= 0.0) return;
+  const auto list = [](const Eigen::VectorXd& v, const char* spec) {
+    std::string text;
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      text += (i > 0 ? ", " : "") + fmt::format(fmt::runtime(spec), v(i));
+    }
+    return text;
+  };
+  throw std::invalid_argument(fmt::format(
+      "limits: holding the arm at the centre of the joint ranges ({}) rad needs {:.4g} N m at "
+      "joint {}, more than its torque limit {:g} (the holding torques: {} N m)",
+      list(centre, "{:.3g}"), std::abs(hold(j)), j + 1, limits.u_max(j), list(hold, "{:.4g}")));
+}
+
 }  // namespace
 
 std::string ExcitationLimits::Validate() const {
-  for (int j = 0; j < 2; ++j) {
+  const long n = q_min.size();
+  if (n < 1 || n > kMaxMotionJoints || q_max.size() != n || qd_max.size() != n ||
+      u_max.size() != n) {
+    return fmt::format(
+        "limits: q_min, q_max, qd_max and u_max need one entry per joint, 1 to {} (got {}, {}, "
+        "{}, {})",
+        kMaxMotionJoints, q_min.size(), q_max.size(), qd_max.size(), u_max.size());
+  }
+  for (int j = 0; j < n; ++j) {
     const int joint = j + 1;
     if (!(std::isfinite(q_min(j)) && std::isfinite(q_max(j)) && q_min(j) < q_max(j))) {
       return fmt::format("q{}: the joint range must be finite with min < max (got {} .. {})", joint,
@@ -291,7 +327,7 @@ std::string ExcitationOptions::Validate() const {
 }
 
 FourierTrajectory::Point FourierTrajectory::At(double t) const {
-  Point p{c, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  Point p{c, Eigen::VectorXd::Zero(c.size()), Eigen::VectorXd::Zero(c.size())};
   for (long k = 0; k < a.cols(); ++k) {
     const double w = wf * static_cast<double>(k + 1);
     const double s = std::sin(w * t), co = std::cos(w * t);
@@ -302,36 +338,45 @@ FourierTrajectory::Point FourierTrajectory::At(double t) const {
   return p;
 }
 
+ExcitationModel TwoLinkExcitationModel(const model::ArmParameters& nominal) {
+  ExcitationModel m;
+  m.regressor = TwoLinkRegressorModel();
+  m.inverse_dynamics = [nominal](const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                 const Eigen::VectorXd& qdd, Eigen::VectorXd& tau) {
+    tau = model::InverseDynamics(nominal, q, qd, qdd);
+  };
+  return m;
+}
+
 Excitation DesignExcitation(const model::ArmParameters& nominal, const ExcitationLimits& limits,
                             const ExcitationOptions& options) {
+  return DesignExcitation(TwoLinkExcitationModel(nominal), limits, options);
+}
+
+Excitation DesignExcitation(const ExcitationModel& model, const ExcitationLimits& limits,
+                            const ExcitationOptions& options) {
   if (std::string why = limits.Validate(); !why.empty()) throw std::invalid_argument(why);
+  if (limits.joints() != model.joints()) {
+    throw std::invalid_argument(fmt::format("limits: {} joints given, the arm has {}",
+                                            limits.joints(), model.joints()));
+  }
   if (std::string why = options.Validate(); !why.empty()) throw std::invalid_argument(why);
   const int n = options.harmonics;
+  const int joints = model.joints();
   const double wf = 2.0 * std::numbers::pi / options.duration;
   // The search grid: 40 points per period of the highest harmonic.
   const Grid search = UniformGrid(options.duration, std::max<long>(200, 40L * n), false);
   const GridBasis basis = BasisOn(wf, n, search);
 
-  // Standing still at the centre of the range must be possible at all.
-  {
-    const Eigen::Vector2d centre = (limits.q_max + limits.q_min) / 2.0;
-    const Eigen::Vector2d hold =
-        model::InverseDynamics(nominal, centre, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero());
-    if ((hold.cwiseAbs() - limits.u_max).maxCoeff() > 0.0) {
-      throw std::invalid_argument(fmt::format(
-          "limits: holding the arm at the centre of the joint range ({:.3g}, {:.3g}) rad needs "
-          "{:.4g} / {:.4g} N m, more than the torque limits {:g} / {:g}",
-          centre(0), centre(1), hold(0), hold(1), limits.u_max(0), limits.u_max(1)));
-    }
-  }
+  RequireHoldingAtTheCentre(model, limits);
 
   // The objective: the scaled regressor's condition number of a shape fitted to the limits.
   const auto objective = [&](const Eigen::VectorXd& x) {
-    Eigen::Matrix2Xd a, b;
-    Unpack(x, n, &a, &b);
-    const Samples unit = Sample(FourierTrajectory{wf, Eigen::Vector2d::Zero(), a, b}, basis);
-    const auto fitted = FitToLimits(a, b, wf, nominal, limits, unit);
-    return fitted ? ScaledCondition(fitted->samples) : kInfeasible;
+    Eigen::MatrixXd a, b;
+    Unpack(x, n, joints, &a, &b);
+    const Samples unit = Sample(FourierTrajectory{wf, Eigen::VectorXd::Zero(joints), a, b}, basis);
+    const auto fitted = FitToLimits(a, b, wf, model, limits, unit);
+    return fitted ? ScaledCondition(model, fitted->samples) : kInfeasible;
   };
 
   // Nelder-Mead from several random starts (coefficients falling off as 1/k), the best kept.
@@ -341,7 +386,7 @@ Excitation DesignExcitation(const model::ArmParameters& nominal, const Excitatio
   double best_f = kInfeasible;
   int evaluations = 0;
   for (int start = 0; start < options.starts; ++start) {
-    Eigen::VectorXd x0(4 * (n - 1));
+    Eigen::VectorXd x0(2L * joints * (n - 1));
     for (long i = 0; i < x0.size(); ++i) {
       const long k = i % (n - 1);
       x0(i) = normal(rng) / static_cast<double>(k + 1);
@@ -355,45 +400,60 @@ Excitation DesignExcitation(const model::ArmParameters& nominal, const Excitatio
   }
 
   // The trajectory fitted to the limits at every output sample, and what it reaches there.
-  Eigen::Matrix2Xd a, b;
-  Unpack(best_x, n, &a, &b);
+  Eigen::MatrixXd a, b;
+  Unpack(best_x, n, joints, &a, &b);
   const long rows = std::lround(options.duration / options.sample_time) + 1;
   const Grid output = UniformGrid(options.duration, rows, true);
   const auto fitted =
-      FitToLimits(a, b, wf, nominal, limits,
-                  Sample(FourierTrajectory{wf, Eigen::Vector2d::Zero(), a, b}, output));
+      FitToLimits(a, b, wf, model, limits,
+                  Sample(FourierTrajectory{wf, Eigen::VectorXd::Zero(joints), a, b}, output));
   if (!fitted || !std::isfinite(best_f)) {
     throw std::invalid_argument(
-        "limits: no trajectory found that moves both joints within the limits");
+        "limits: no trajectory found that moves every joint within the limits");
   }
   Excitation e;
   e.trajectory = fitted->trajectory;
   e.duration = options.duration;
   e.sample_time = options.duration / static_cast<double>(rows - 1);
   const Samples& s = fitted->samples;
-  e.condition_number = ScaledCondition(s);
+  e.condition_number = ScaledCondition(model, s);
   e.q_low = s.q.rowwise().minCoeff();
   e.q_high = s.q.rowwise().maxCoeff();
   e.qd_peak = s.qd.cwiseAbs().rowwise().maxCoeff();
-  for (long i = 0; i < s.q.cols(); ++i) {
-    e.u_peak = e.u_peak.cwiseMax(
-        model::InverseDynamics(nominal, s.q.col(i), s.qd.col(i), s.qdd.col(i)).cwiseAbs());
-  }
+  e.u_peak = PeakTorque(model, s);
   e.evaluations = evaluations;
   return e;
 }
 
+std::string ExcitationCsvHeader(int joints) {
+  std::string header = "t";
+  for (const char* prefix : {"q", "dq", "ddq", "u"}) {
+    for (int j = 1; j <= joints; ++j) header += fmt::format(",{}{}", prefix, j);
+  }
+  return header;
+}
+
 std::string ExcitationCsv(const Excitation& e, const model::ArmParameters& nominal) {
+  return ExcitationCsv(e, TwoLinkExcitationModel(nominal));
+}
+
+std::string ExcitationCsv(const Excitation& e, const ExcitationModel& model) {
   const long rows = std::lround(e.duration / e.sample_time) + 1;
-  std::string out(kExcitationCsvHeader);
+  const int n = e.trajectory.joints();
+  std::string out = ExcitationCsvHeader(n);
   out += '\n';
-  out.reserve(out.size() + static_cast<size_t>(rows) * 160);
+  out.reserve(out.size() + static_cast<size_t>(rows) * 80 * static_cast<size_t>(n));
+  Eigen::VectorXd u;
+  const auto row = std::back_inserter(out);
   for (long i = 0; i < rows; ++i) {
     const double t = static_cast<double>(i) * e.sample_time;
     const FourierTrajectory::Point p = e.trajectory.At(t);
-    const Eigen::Vector2d u = model::InverseDynamics(nominal, p.q, p.qd, p.qdd);
-    fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{},{},{}\n", t, p.q(0), p.q(1),
-                   p.qd(0), p.qd(1), p.qdd(0), p.qdd(1), u(0), u(1));
+    model.inverse_dynamics(p.q, p.qd, p.qdd, u);
+    fmt::format_to(row, "{}", t);
+    for (const Eigen::VectorXd* v : {&p.q, &p.qd, &p.qdd, static_cast<const Eigen::VectorXd*>(&u)}) {
+      for (int j = 0; j < n; ++j) fmt::format_to(row, ",{}", (*v)(j));
+    }
+    out += '\n';
   }
   return out;
 }

@@ -193,6 +193,43 @@ TEST(CliRobotScenarioTest, ExportWritesNStateUnits) {
   EXPECT_FALSE(fs::exists(cwd / "e"));
 }
 
+// An excitation for planar3's three joints: within the file's limits (its motors; -1 .. 1 rad
+// for its joints without travel), limits named per joint, a joint it has not refused.
+TEST(CliRobotScenarioTest, ExciteDesignsForEveryJointOfTheRobot) {
+  const fs::path cwd = fs::path(::testing::TempDir()) / "robot_excite";
+  fs::remove_all(cwd);
+  fs::create_directories(cwd);
+  const std::vector<std::string> quick = {"--scenario", Shipped("planar3.toml"), "excite",
+                                          "--harmonics", "3", "--duration", "4", "--sample-time",
+                                          "0.01", "--starts", "1", "--evaluations", "100"};
+  auto args = quick;
+  for (const char* a : {"--out", "ref.csv", "--json", "--limits", "u3=2", "q2=-0.5:0.8"}) {
+    args.emplace_back(a);
+  }
+  const auto r = testing::RunCliArgs(args, cwd.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out)["excitation"];
+  ASSERT_EQ(j["start"].size(), 3u);
+  ASSERT_EQ(j["q_range"].size(), 3u);
+  EXPECT_EQ(j["limits"]["u_max"][2], 2.0);
+  EXPECT_EQ(j["limits"]["q_min"][1], -0.5);
+  EXPECT_EQ(j["limits"]["q_max"][0], 1.0);
+  EXPECT_LE(j["u_peak"][2].get<double>(), 2.0);
+  EXPECT_GE(j["q_range"][1][0].get<double>(), -0.5 - 1e-12);
+  EXPECT_LE(j["q_range"][1][1].get<double>(), 0.8 + 1e-12);
+  EXPECT_EQ(j["fourier"]["a"].size(), 3u);
+  const std::string csv = testing::ReadText(cwd / "ref.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,q1,q2,q3,dq1,dq2,dq3,ddq1,ddq2,ddq3,u1,u2,u3");
+  EXPECT_EQ(testing::CountLines(csv), 1 + 401);
+  args = quick;
+  for (const char* a : {"--out", "bad.csv", "--limits", "q4=1"}) args.emplace_back(a);
+  const auto refused = testing::RunCliArgs(args, cwd.string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--limits q4=1: unknown limit (expected q1..q3"), std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(cwd / "bad.csv"));
+}
+
 // A motion of planar3 (three sines per joint, 15 s at 1 kHz), its torques from the chain's
 // inverse dynamics plus N(0, 0.05 N m): identify gives the base parameters of the arm's file.
 TEST(CliRobotScenarioTest, IdentifyGivesTheRobotsBaseParameters) {

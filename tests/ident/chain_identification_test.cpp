@@ -3,13 +3,17 @@
 // algorithm, not the regressor the fit uses) with noise, identified through the Savitzky-Golay
 // differentiator as armctl identify does. The estimate must hold the true base parameters
 // within its stated uncertainty and reproduce the torques of a motion it was not fitted to; on
-// the thesis arm the chain's base set and the hand-derived seven fit the same torques.
+// the thesis arm the chain's base set and the hand-derived seven fit the same torques. An
+// excitation designed for the planar arm stays within its file's limits, its torques realise its
+// accelerations (the forward dynamics, a Cholesky of M, against the RNEA that wrote them), its
+// condition number is an SVD's, and following it identifies the arm.
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "armctl/ident/chain_base_parameters.hpp"
@@ -142,6 +146,110 @@ TEST(ChainIdentificationTest, OnTheThesisArmTheChainsBaseSetFitsTheHandDerivedOn
   model::ChainDynamics planar(model::LoadUrdf(testing::ArmFile("planar3.urdf")));
   const ChainBaseParameters planar_base = FindBaseParameters(planar);
   EXPECT_THROW(IdentifyBase(data, ChainRegressorModel(planar, planar_base), options), DataError);
+}
+
+// The rows of an ExcitationCsv of n joints, its header checked.
+Eigen::MatrixXd ExcitationRows(const std::string& csv, int n) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, ExcitationCsvHeader(n));
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream fields(line);
+    std::string field;
+    while (std::getline(fields, field, ',')) row.push_back(std::stod(field));
+    EXPECT_EQ(row.size(), static_cast<size_t>(1 + 4 * n));
+    rows.push_back(row);
+  }
+  Eigen::MatrixXd out(static_cast<long>(rows.size()), 1 + 4 * n);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (int c = 0; c < 1 + 4 * n; ++c) out(static_cast<long>(i), c) = rows[i][static_cast<size_t>(c)];
+  }
+  return out;
+}
+
+TEST(ChainIdentificationTest, AnExcitationOfThePlanarArmStaysInItsLimitsAndIdentifiesIt) {
+  const model::SerialChain chain = model::LoadUrdf(testing::ArmFile("planar3.urdf"));
+  const int n = 3;
+  model::ChainDynamics dynamics(chain);
+  const ChainBaseParameters base = FindBaseParameters(dynamics);
+  const ExcitationModel model = ChainExcitationModel(dynamics, base);
+  Eigen::VectorXd efforts(n);
+  for (int j = 0; j < n; ++j) efforts(j) = *chain.joints[static_cast<size_t>(j)].limits.effort;
+  ExcitationLimits limits = ChainExcitationLimits(chain, efforts);
+  limits.u_max(1) = 10.0;  // binding: the elbow's motor at a quarter of its effort
+  ExcitationOptions options;
+  options.duration = 10.0;
+  options.harmonics = 4;
+  options.starts = 1;
+  options.evaluations = 300;
+  const Excitation e = DesignExcitation(model, limits, options);
+  const Eigen::MatrixXd rows = ExcitationRows(ExcitationCsv(e, model), n);
+  ASSERT_EQ(rows.rows(), 10001);
+  const auto col = [&](int block, int j) { return rows.col(1 + block * n + j); };
+  // At rest at the start, back there at the end of the period.
+  EXPECT_LT(rows.row(0).segment(1 + n, 2 * n).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((rows.row(0).segment(1, n) - rows.row(rows.rows() - 1).segment(1, n)).cwiseAbs().maxCoeff(),
+            1e-9);
+  double used_torque = 0.0;
+  for (int j = 0; j < n; ++j) {
+    SCOPED_TRACE(j + 1);
+    EXPECT_GE(col(0, j).minCoeff(), limits.q_min(j) - 1e-12);
+    EXPECT_LE(col(0, j).maxCoeff(), limits.q_max(j) + 1e-12);
+    EXPECT_LE(col(1, j).cwiseAbs().maxCoeff(), limits.qd_max(j) * (1.0 + 1e-12));
+    EXPECT_LE(col(3, j).cwiseAbs().maxCoeff(), limits.u_max(j) * (1.0 + 1e-12));
+    EXPECT_GT(col(0, j).maxCoeff() - col(0, j).minCoeff(), 0.1);  // every joint moves
+    used_torque = std::max(used_torque, col(3, j).cwiseAbs().maxCoeff() / limits.u_max(j));
+    EXPECT_NEAR(e.u_peak(j), col(3, j).cwiseAbs().maxCoeff(), 1e-9 * limits.u_max(j));
+  }
+  // Some limit binds: the torque bisection, a range or a speed.
+  EXPECT_GT(used_torque, 0.5);
+  // The written torques realise the written accelerations on the arm.
+  Eigen::VectorXd q(n), qd(n), qdd(n), u(n), a;
+  Eigen::MatrixXd stacked(n * rows.rows(), base.rank), Y;
+  for (long i = 0; i < rows.rows(); ++i) {
+    for (int j = 0; j < n; ++j) q(j) = col(0, j)(i), qd(j) = col(1, j)(i), qdd(j) = col(2, j)(i),
+                                u(j) = col(3, j)(i);
+    dynamics.ForwardDynamics(q, qd, u, a);
+    ASSERT_LT((a - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff())) << i;
+    model.regressor.regressor(q, qd, qdd, Y);
+    stacked.middleRows(n * i, n) = Y;
+  }
+  // The condition number reported is the scaled stacked regressor's, by an SVD.
+  const Eigen::RowVectorXd norms = stacked.colwise().norm();
+  const Eigen::VectorXd sv =
+      Eigen::JacobiSVD<Eigen::MatrixXd>(stacked * norms.cwiseInverse().asDiagonal()).singularValues();
+  EXPECT_NEAR(e.condition_number, sv(0) / sv(sv.size() - 1), 1e-6 * e.condition_number);
+  // Following it (the angles and the torques measured with 0.05 N m of noise) identifies the arm.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss(0.0, 0.05);
+  MotionData d;
+  d.source = "excitation.csv";
+  d.t = rows.col(0);
+  d.q = rows.middleCols(1, n);
+  d.u = rows.middleCols(1 + 3 * n, n);
+  for (long i = 0; i < d.u.size(); ++i) d.u.data()[i] += gauss(rng);
+  const Identification id = IdentifyBase({d}, model.regressor, {});
+  const Eigen::VectorXd truth = base.Of(model::ChainDynamicParameters(chain));
+  ASSERT_EQ(id.value.size(), base.rank);
+  for (int i = 0; i < base.rank; ++i) {
+    SCOPED_TRACE(base.names[static_cast<size_t>(i)]);
+    EXPECT_LT(std::abs(id.value(i) - truth(i)), 4.0 * id.std(i) + 1e-6 * std::abs(truth(i)));
+  }
+  // Limits of another arm's joints, or a motor that cannot hold the arm, are refused by name.
+  EXPECT_THROW(DesignExcitation(model, ExcitationLimits{}, options), std::invalid_argument);
+  ExcitationLimits weak = limits;
+  weak.q_min(1) = 0.5;
+  weak.q_max(1) = 1.0;
+  weak.u_max(1) = 1.0;
+  try {
+    DesignExcitation(model, weak, options);
+    ADD_FAILURE() << "a motor too weak to hold the arm";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("at joint 2"), std::string::npos) << error.what();
+  }
 }
 
 // A motion file of n joints: t, q1..qn, u1..un and all or none of dq1..dqn.

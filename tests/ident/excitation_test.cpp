@@ -65,10 +65,10 @@ ExcitationOptions Quick() {
 TEST(ExcitationTest, StaysWithinEveryLimitAtEveryWrittenSample) {
   const model::ArmParameters arm;  // the thesis's Table 2.2
   ExcitationLimits limits;
-  limits.q_min = {-0.8, -1.2};
-  limits.q_max = {0.6, 1.0};
-  limits.qd_max = {2.0, 4.0};
-  limits.u_max = {60.0, 20.0};
+  limits.q_min = Eigen::Vector2d{-0.8, -1.2};
+  limits.q_max = Eigen::Vector2d{0.6, 1.0};
+  limits.qd_max = Eigen::Vector2d{2.0, 4.0};
+  limits.u_max = Eigen::Vector2d{60.0, 20.0};
   const Excitation e = DesignExcitation(arm, limits, Quick());
   const auto rows = Rows(ExcitationCsv(e, arm));
   ASSERT_EQ(rows.size(), 10001u);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "armctl/ident/excitation.hpp"
 #include "armctl/ident/identification.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 
@@ -50,5 +51,17 @@ ChainBaseParameters FindBaseParameters(model::ChainDynamics& dynamics,
 /// base.Columns(Y) of `dynamics`' regressor, named by base.names. It refers to `dynamics`,
 /// which must outlive it (one thread at a time).
 RegressorModel ChainRegressorModel(model::ChainDynamics& dynamics, const ChainBaseParameters& base);
+
+/// What an excitation of the chain is designed for (ident::DesignExcitation): its base
+/// regressor (ChainRegressorModel) and its inverse dynamics, damping included. It refers to
+/// `dynamics`, which must outlive it (one thread at a time).
+ExcitationModel ChainExcitationModel(model::ChainDynamics& dynamics,
+                                     const ChainBaseParameters& base);
+
+/// The excitation limits of the chain's file: each joint's travel (within [-pi, pi] rad; a
+/// joint without travel limits moves within -1 .. 1 rad), its velocity limit (3 rad/s without
+/// one) and its effort (`efforts`: the scenario's motors).
+ExcitationLimits ChainExcitationLimits(const model::SerialChain& chain,
+                                       const Eigen::VectorXd& efforts);
 
 }  // namespace armctl::ident

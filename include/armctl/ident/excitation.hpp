@@ -1,7 +1,7 @@
 #pragma once
 
-// An excitation trajectory for identifying an arm (armctl excite): a finite Fourier series per
-// joint (Swevers et al. 1997),
+// An excitation trajectory for identifying an arm of n joints (armctl excite): a finite Fourier
+// series per joint (Swevers et al. 1997),
 //
 //   q_j(t) = c_j + sum_k a_jk / (k wf) sin(k wf t) - b_jk / (k wf) cos(k wf t),  k = 1..N,
 //
@@ -10,11 +10,12 @@
 // starts from rest at q(0) (and returns there at the end of each period).
 //
 // How it is optimised. The coefficients' shape is searched for the smallest condition number of
-// the regressor Y(q, qd, qdd) (model/base_parameters.hpp) stacked over a grid of the period,
+// the base regressor Y(q, qd, qdd) (the thesis arm's of model/base_parameters.hpp, a chain's of
+// ident/chain_base_parameters.hpp) stacked over a grid of the period,
 // with its columns scaled to unit norm (the number armctl identify reports, units do not
 // count). The limits are met by construction, not by penalties: each joint's motion is centred
 // in its joint range and scaled to the largest amplitude that keeps it inside the range and
-// under its velocity limit; then both joints' motions are scaled down together, by bisection,
+// under its velocity limit; then all joints' motions are scaled down together, by bisection,
 // until the nominal arm's inverse dynamics stays under the torque limits. The search is
 // Nelder-Mead from several starts (a fixed seed: the result is reproducible), and the final
 // trajectory is checked at every output sample.
@@ -25,19 +26,37 @@
 #include <string>
 #include <string_view>
 
+#include "armctl/ident/identification.hpp"
 #include "armctl/model/arm_parameters.hpp"
 
 namespace armctl::ident {
 
-/// What the trajectory must stay within, per joint.
+/// What the trajectory must stay within, per joint (n entries each; the defaults are the
+/// thesis arm's two).
 struct ExcitationLimits {
-  Eigen::Vector2d q_min{-1.0, -1.0};   ///< rad, from upright (q2 relative to link 1)
-  Eigen::Vector2d q_max{1.0, 1.0};     ///< rad
-  Eigen::Vector2d qd_max{3.0, 3.0};    ///< rad/s, |qd_j|
-  Eigen::Vector2d u_max{100.0, 30.0};  ///< N m, |tau_j| of the nominal arm's inverse dynamics
+  Eigen::VectorXd q_min = Eigen::Vector2d{-1.0, -1.0};  ///< rad (q2 relative to link 1)
+  Eigen::VectorXd q_max = Eigen::Vector2d{1.0, 1.0};    ///< rad
+  Eigen::VectorXd qd_max = Eigen::Vector2d{3.0, 3.0};   ///< rad/s, |qd_j|
+  /// N m, |tau_j| of the nominal arm's inverse dynamics
+  Eigen::VectorXd u_max = Eigen::Vector2d{100.0, 30.0};
+  int joints() const { return static_cast<int>(q_min.size()); }
   /// Empty when valid, else one line naming the bad field.
   std::string Validate() const;
 };
+
+/// The arm a trajectory is designed for: the regressor of its base parameters, whose condition
+/// number is minimised, and the nominal arm's inverse dynamics, whose torques are held within
+/// the limits. Both may keep scratch of their own (one thread at a time).
+struct ExcitationModel {
+  RegressorModel regressor;
+  std::function<void(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                     const Eigen::VectorXd& qdd, Eigen::VectorXd& tau)>
+      inverse_dynamics;
+  int joints() const { return regressor.joints; }
+};
+
+/// The thesis arm's: its seven base parameters and closed-form inverse dynamics.
+ExcitationModel TwoLinkExcitationModel(const model::ArmParameters& nominal);
 
 struct ExcitationOptions {
   double duration = 10.0;     ///< s, one period of the series
@@ -58,14 +77,15 @@ inline constexpr long kMaxExcitationRows = 1'000'000;
 
 /// One joint-space Fourier trajectory (see the header).
 struct FourierTrajectory {
-  double wf = 0.0;                              ///< rad/s, base frequency
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();  ///< rad, offsets
-  Eigen::Matrix2Xd a, b;                        ///< rad/s, 2 x N coefficients
+  double wf = 0.0;    ///< rad/s, base frequency
+  Eigen::VectorXd c;  ///< rad, offsets (n)
+  Eigen::MatrixXd a, b;  ///< rad/s, n x N coefficients
 
   struct Point {
-    Eigen::Vector2d q, qd, qdd;
+    Eigen::VectorXd q, qd, qdd;
   };
   Point At(double t) const;
+  int joints() const { return static_cast<int>(c.size()); }
 };
 
 struct Excitation {
@@ -73,24 +93,32 @@ struct Excitation {
   double duration = 0.0;          ///< s
   double sample_time = 0.0;       ///< s
   double condition_number = 0.0;  ///< of the scaled regressor over the output samples
-  /// Over the output samples: the joint range used, the largest |qd| and |tau| (nominal arm).
-  Eigen::Vector2d q_low = Eigen::Vector2d::Zero(), q_high = Eigen::Vector2d::Zero();
-  Eigen::Vector2d qd_peak = Eigen::Vector2d::Zero(), u_peak = Eigen::Vector2d::Zero();
+  /// Over the output samples, per joint: the range used, the largest |qd| and |tau| (nominal).
+  Eigen::VectorXd q_low, q_high, qd_peak, u_peak;
   int evaluations = 0;  ///< of the objective, over all starts
 };
 
-/// The best-conditioned trajectory found within `limits` for the arm `nominal`.
-/// @throws std::invalid_argument naming the bad field of `limits` or `options`, or when the
-///         nominal arm cannot even hold still inside the joint range under the torque limits.
+/// The best-conditioned trajectory found within `limits` for the arm `model`.
+/// @throws std::invalid_argument naming the bad field of `limits` or `options` (limits not of
+///         the model's joints among them), or when the nominal arm cannot even hold still at
+///         the centre of the joint ranges under the torque limits.
+Excitation DesignExcitation(const ExcitationModel& model, const ExcitationLimits& limits,
+                            const ExcitationOptions& options = {});
+/// The thesis arm's (TwoLinkExcitationModel).
 Excitation DesignExcitation(const model::ArmParameters& nominal, const ExcitationLimits& limits,
                             const ExcitationOptions& options = {});
 
-/// The reference to follow, as CSV: header t,q1,q2,dq1,dq2,ddq1,ddq2,u1,u2 (s, rad, rad/s,
-/// rad/s^2, N m: the feedforward torque of `nominal`), one row per sample over one period, the
-/// last row at t = duration (back at the start).
+/// The reference to follow, as CSV: header t,q1..qn,dq1..dqn,ddq1..ddqn,u1..un (s, rad, rad/s,
+/// rad/s^2, N m: the feedforward torque of the model's nominal arm), one row per sample over
+/// one period, the last row at t = duration (back at the start).
+std::string ExcitationCsv(const Excitation& excitation, const ExcitationModel& model);
+/// The thesis arm's.
 std::string ExcitationCsv(const Excitation& excitation, const model::ArmParameters& nominal);
 
-/// The header line of ExcitationCsv (without the newline).
+/// The header line of ExcitationCsv for n joints (without the newline).
+std::string ExcitationCsvHeader(int joints);
+
+/// The thesis arm's header line.
 inline constexpr std::string_view kExcitationCsvHeader = "t,q1,q2,dq1,dq2,ddq1,ddq2,u1,u2";
 
 }  // namespace armctl::ident
