@@ -401,14 +401,14 @@ std::string ChainMjcf(const model::SerialChain& chain, double timestep, bool tra
     }
     bodies += fmt::format(
         R"(<body name="{link}" pos="{pos}" quat="{quat}">
-<joint name="{name}" type="{type}" axis="{axis}" damping="{damping:.17g}" {range}/>
+<joint name="{name}" type="{type}" axis="{axis}" damping="{damping:.17g}" frictionloss="{friction:.17g}" {range}/>
 <inertial pos="{com}" quat="{iquat}" mass="{mass:.17g}" diaginertia="{moments}"/>
 )",
         fmt::arg("link", io::MarkupEscape(j.link.empty() ? j.name + "_link" : j.link)),
         fmt::arg("pos", vec(j.origin)), fmt::arg("quat", quat(j.rotation)),
         fmt::arg("name", io::MarkupEscape(j.name)),
         fmt::arg("type", j.type == model::JointType::kRevolute ? "hinge" : "slide"),
-        fmt::arg("axis", vec(j.axis.normalized())), fmt::arg("damping", j.damping),
+        fmt::arg("axis", vec(j.axis.normalized())), fmt::arg("damping", j.damping), fmt::arg("friction", j.friction),
         fmt::arg("range", range), fmt::arg("com", vec(j.inertia.com)),
         fmt::arg("iquat", quat(axes)), fmt::arg("mass", j.inertia.mass),
         fmt::arg("moments", vec(eig.eigenvalues())));

@@ -93,7 +93,12 @@ class ChainLoop {
             const std::optional<Eigen::VectorXd>& limit, const ChainLoopParts& parts)
       : dyn_(dynamics), law_(law), limit_(limit), parts_(parts), n_(dynamics.dof()) {
     x_.resize(2 * n_), u_.resize(n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
-    xhat_.resize(2 * n_), reading_.resize(n_);
+    xhat_.resize(2 * n_), reading_.resize(n_), net_.resize(n_);
+    coulomb_.resize(n_);
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      coulomb_(i) = dynamics.chain().joints[static_cast<size_t>(i)].friction;
+    }
+    has_coulomb_ = (coulomb_.array() > 0.0).any();
   }
 
   // The size of the integrated state.
@@ -142,7 +147,12 @@ class ChainLoop {
     } else {
       q_ = x_.head(n_);
       qd_ = x_.tail(n_);
-      dyn_.ForwardDynamics(q_, qd_, u_, qdd_);
+      if (has_coulomb_) {
+        net_ = u_ - coulomb_.cwiseProduct((qd_ / kCoulombVelocityScale).array().tanh().matrix());
+        dyn_.ForwardDynamics(q_, qd_, net_, qdd_);
+      } else {
+        dyn_.ForwardDynamics(q_, qd_, u_, qdd_);
+      }
       out.head(n_) = qd_;
       out.tail(n_) = qdd_;
     }
@@ -167,7 +177,9 @@ class ChainLoop {
   const std::optional<Eigen::VectorXd>& limit_;
   const ChainLoopParts& parts_;
   Eigen::Index n_;
-  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_;
+  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_, net_;
+  Eigen::VectorXd coulomb_;  // each joint's Coulomb friction, N m (N)
+  bool has_coulomb_ = false;
   bool held_ = false;
   bool sampled_ = false;  // a digital loop: the observer reads reading_
 };

@@ -240,6 +240,19 @@ TEST(MujocoChainTest, AnObserverRunsInMujocoAsOnTheChain) {
   EXPECT_THROW(mujoco.Simulate(law, x0, o, &wrong), std::invalid_argument);
 }
 
+// ChainMjcf carries each joint's Coulomb friction as MuJoCo's frictionloss (read back as the
+// chain's friction), with its damping.
+TEST(MujocoChainTest, ChainMjcfCarriesCoulombFriction) {
+  model::SerialChain chain = model::LoadUrdf(ArmFile("planar3.urdf"));
+  chain.joints[0].friction = 0.75;
+  chain.joints[2].friction = 0.125;
+  MujocoChain mujoco(ChainMjcf(chain), "friction.xml");
+  for (size_t j = 0; j < chain.joints.size(); ++j) {
+    EXPECT_EQ(mujoco.chain().joints[j].friction, chain.joints[j].friction) << j;
+    EXPECT_EQ(mujoco.chain().joints[j].damping, chain.joints[j].damping) << j;
+  }
+}
+
 // ChainMjcf writes names as XML: a joint named with markup still loads.
 TEST(MujocoChainTest, ChainMjcfEscapesNames) {
   model::SerialChain chain = model::LoadUrdf(ArmFile("planar3.urdf"));

@@ -200,6 +200,56 @@ TEST(ChainSimulatorTest, ADigitalLoopsObserverReadsTheHeldAngles) {
   EXPECT_LT((r.x.bottomRows(1) - r.xhat.bottomRows(1)).norm(), 0.25 * (x0 - xhat0).norm());
 }
 
+// A turntable (one link turning about the vertical: gravity loads nothing) with Coulomb friction
+// F = 1 N m and inertia 0.5 kg m^2 about its axis: under a constant torque its speed obeys
+// I w' = tau - F tanh(w / v), integrated here by the tests' own RK4. Above F it accelerates at
+// (tau - F) / I; below F it creeps at v atanh(tau / F), where a stuck joint would not move.
+TEST(ChainSimulatorTest, CoulombFrictionOpposesTheJointsMotion) {
+  const model::SerialChain turntable = model::ParseUrdf(R"(<robot name="turntable">
+  <link name="base"/>
+  <link name="table">
+    <inertial><origin xyz="0 0 0"/><mass value="2"/>
+      <inertia ixx="0.3" ixy="0" ixz="0" iyy="0.3" iyz="0" izz="0.5"/></inertial>
+  </link>
+  <joint name="spin" type="continuous">
+    <parent link="base"/><child link="table"/><axis xyz="0 0 1"/>
+    <dynamics damping="0" friction="1"/><limit effort="10" velocity="10"/>
+  </joint>
+</robot>)");
+  ASSERT_EQ(turntable.joints[0].friction, 1.0);
+  model::ChainDynamics dyn(turntable);
+  const double inertia = 0.5, friction = 1.0, v = kCoulombVelocityScale;
+  for (const double tau : {3.0, 0.5, -0.5}) {
+    SCOPED_TRACE(tau);
+    const ChainLaw law = [tau](double, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+      u = Eigen::VectorXd::Constant(1, tau);
+    };
+    ChainSimulationOptions o;
+    o.t_end = 1.0;
+    o.output_dt = 0.25;
+    o.rel_tol = 1e-10;
+    o.abs_tol = 1e-12;
+    const ChainSimulationResult r = SimulateChain(dyn, law, Eigen::VectorXd::Zero(2), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const auto f = [&](const Eigen::VectorXd& x) {
+      Eigen::VectorXd dx(2);
+      dx << x(1), (tau - friction * std::tanh(x(1) / v)) / inertia;
+      return dx;
+    };
+    for (int k = 1; k < r.t.size(); ++k) {
+      const Eigen::VectorXd ref = armctl::testing::Rk4(f, Eigen::VectorXd::Zero(2), r.t(k), 1e-5);
+      EXPECT_NEAR(r.x(k, 1), ref(1), 1e-8 * (1.0 + std::abs(ref(1)))) << "t = " << r.t(k);
+      EXPECT_NEAR(r.x(k, 0), ref(0), 1e-8 * (1.0 + std::abs(ref(0)))) << "t = " << r.t(k);
+    }
+    const double end_speed = r.x(r.t.size() - 1, 1);
+    if (std::abs(tau) > friction) {
+      EXPECT_NEAR(end_speed, (tau - friction) / inertia * 1.0, 1e-3);
+    } else {
+      EXPECT_NEAR(end_speed, v * std::atanh(tau / friction), 1e-9);
+    }
+  }
+}
+
 TEST(ChainSimulatorTest, BadInputIsRefusedNamingTheField) {
   model::ChainDynamics dyn(model::LoadUrdf(ArmFile("thesis_arm.urdf")));
   EXPECT_THROW(SimulateChain(dyn, kNoTorque, Eigen::VectorXd::Zero(3)), std::invalid_argument);

@@ -80,9 +80,10 @@ class MujocoChain {
 /// `chain` as MJCF: one body per link in its joint's frame (the joint at the body's origin),
 /// the inertia by its principal axes (computed in double precision here: MuJoCo's compiler
 /// diagonalises a full inertia to about 1e-8 only), damping, travel as range, a torque motor
-/// per joint (unlimited), gravity, and MuJoCo's RK4 at `timestep`; no Coulomb friction (the
-/// chain's algorithms have none either). MuJoCo then simulates the arm armctl models, up to
-/// its joint limits (which armctl's algorithms do not enforce).
+/// per joint (unlimited), gravity, and MuJoCo's RK4 at `timestep`; Coulomb friction as the
+/// joint's frictionloss (MuJoCo's friction constraint, which sticks; the chain's nonlinear plant
+/// smooths the sign instead, sim::kCoulombVelocityScale). MuJoCo then simulates the arm armctl
+/// models, up to its joint limits (which armctl's algorithms do not enforce).
 /// `travel_limits` false: the joints without end stops (limited="false"), as armctl's plants.
 std::string ChainMjcf(const model::SerialChain& chain, double timestep = 1e-3,
                       bool travel_limits = true);
