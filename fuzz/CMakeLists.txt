@@ -55,6 +55,7 @@ add_executable(scenario_fuzzer
   ${top}/src/ident/excitation.cpp
   ${top}/src/ident/identification.cpp
   ${top}/src/ident/motion_data.cpp
+  ${top}/src/ident/chain_base_parameters.cpp
   ${top}/src/linear/analysis.cpp
   ${top}/src/linear/discretization.cpp
   ${top}/src/linear/linearization.cpp

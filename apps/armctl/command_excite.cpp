@@ -57,8 +57,8 @@ int JointOf(std::string_view name, std::string_view prefix, int joints) {
 ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items,
                                     ident::ExcitationLimits limits) {
   const int n = limits.joints();
-  const std::string names = n == 2 ? "q1, q2, dq1, dq2, u1, u2"
-                                   : fmt::format("q1..q{0}, dq1..dq{0}, u1..u{0}", n);
+  const std::string names =
+      n == 2 ? "q1, q2, dq1, dq2, u1, u2" : fmt::format("q1..q{0}, dq1..dq{0}, u1..u{0}", n);
   const auto fail = [](const std::string& item, std::string_view why) {
     throw std::invalid_argument(fmt::format("--limits {}: {}", item, why));
   };
@@ -166,7 +166,8 @@ std::string Text(const ident::Excitation& e, const ident::ExcitationLimits& limi
         limits.qd_max(j), e.u_peak(j), limits.u_max(j));
   }
   std::string at;
-  for (long j = 0; j < start.q.size(); ++j) at += fmt::format("{}{:.6g}", j > 0 ? ", " : "", start.q(j));
+  for (long j = 0; j < start.q.size(); ++j)
+    at += fmt::format("{}{:.6g}", j > 0 ? ", " : "", start.q(j));
   s += fmt::format(
       "  start at rest at q = ({}) rad; the torques are the scenario arm's feedforward\n", at);
   return s;
@@ -189,7 +190,8 @@ void Describe(const scenario::Scenario& s, ExcitedArm* arm) {
       Eigen::VectorXd::Constant(s.robot->dof(), std::numeric_limits<double>::quiet_NaN()));
   arm->defaults = ident::ChainExcitationLimits(s.robot->chain, efforts);
   arm->dynamics.emplace(s.robot->chain);
-  arm->model = ident::ChainExcitationModel(*arm->dynamics, ident::FindBaseParameters(*arm->dynamics));
+  arm->model =
+      ident::ChainExcitationModel(*arm->dynamics, ident::FindBaseParameters(*arm->dynamics));
 }
 
 int RunExcite(const GlobalOptions& global, const ExciteArgs& args) {
@@ -210,7 +212,8 @@ int RunExcite(const GlobalOptions& global, const ExciteArgs& args) {
                          std::isfinite(best) ? fmt::format("{:.4g}", best) : "none yet"));
   };
   if (std::string why = options.Validate(); !why.empty()) {
-    throw std::invalid_argument(WithFlagName(why, {"duration", "harmonics", "sample_time", "starts", "evaluations"}));
+    throw std::invalid_argument(
+        WithFlagName(why, {"duration", "harmonics", "sample_time", "starts", "evaluations"}));
   }
   // Checked before the search, and again when the file is written (which never replaces).
   if (std::string why = io::NewFileRefusal(args.out); !why.empty()) {

@@ -267,13 +267,118 @@ int RunRobotIdentify(const scenario::Scenario& s, const IdentifyArgs& args,
   return kOk;
 }
 
+// The recorded test of n joints as identify reads it (t,q1..qn,u1..un).
+std::string RobotMotionCsv(const ident::MotionData& d) {
+  const auto n = d.q.cols();
+  std::string out = "t";
+  for (const char* prefix : {"q", "u"}) {
+    for (Eigen::Index j = 1; j <= n; ++j) out += fmt::format(",{}{}", prefix, j);
+  }
+  out += '\n';
+  for (Eigen::Index k = 0; k < d.t.size(); ++k) {
+    fmt::format_to(std::back_inserter(out), "{}", d.t(k));
+    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(out), ",{}", d.q(k, j));
+    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(out), ",{}", d.u(k, j));
+    out += '\n';
+  }
+  return out;
+}
+
+std::string RobotValidationText(const study::RobotIdentificationStudy& st) {
+  const auto& spec = *st.spec;
+  std::vector<std::string> tracking;
+  for (Eigen::Index j = 0; j < st.tracking_error.size(); ++j) {
+    tracking.push_back(fmt::format("{:.3g}", st.tracking_error(j)));
+  }
+  std::string s = fmt::format(
+      "identification test on the arm's file ({}): excitation of {} harmonics, {:g} s x {}, "
+      "condition number {:.3g}; {} samples at {:g} s, encoders of {:.3g} rad; tracking error "
+      "<= [{}] rad\n",
+      scenario::ToString(spec.plant), spec.harmonics, spec.duration, spec.periods,
+      st.excitation.condition_number, st.data.t.size(), spec.sampling.sample_time,
+      spec.sampling.sensor.q_resolution, fmt::join(tracking, ", "));
+  s += "  parameter                  truth      estimate  error / std\n";
+  for (size_t i = 0; i < st.base.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    s += fmt::format("  {:<16} {:>14.6g} {:>13.6g} {:>+12.2f}\n", st.base.names[i], st.truth(k),
+                     st.identification.value(k), st.error_in_std(k));
+  }
+  return s + "  closed loops not compared: a base set alone is not an arm to design on\n";
+}
+
+nlohmann::json RobotValidationJson(const study::RobotIdentificationStudy& st) {
+  const auto list = [](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  const auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  };
+  nlohmann::json parameters = nlohmann::json::array();
+  for (size_t i = 0; i < st.base.names.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    parameters.push_back({{"name", st.base.names[i]},
+                          {"truth", st.truth(k)},
+                          {"estimate", st.identification.value(k)},
+                          {"std", finite(st.identification.std(k))},
+                          {"error_in_std", finite(st.error_in_std(k))}});
+  }
+  return {{"plant", scenario::ToString(st.spec->plant)},
+          {"condition_number", st.excitation.condition_number},
+          {"samples", st.data.t.size()},
+          {"tracking_error", list(st.tracking_error)},
+          {"parameters", parameters},
+          {"within_3_std", st.error_in_std.cwiseAbs().maxCoeff() <= 3.0},
+          {"closed_loops", nullptr},
+          {"closed_loops_reason", "a base set alone is not an arm to design on"}};
+}
+
+// --validate on a [robot]: the test on the file's arm, identified against its base parameters.
+int RunRobotValidation(const scenario::Scenario& s, const IdentifyArgs& args) {
+  std::optional<io::OutputFolder> folder;
+  if (!args.out.empty()) folder.emplace(args.out, "identify");  // checked before the work
+  const study::RobotIdentificationStudy st = [&] {
+    try {
+      return study::RunRobotIdentificationStudy(s);
+    } catch (const std::runtime_error& e) {
+      throw NumericalRefusal(fmt::format("identify --validate: {}", e.what()));
+    }
+  }();
+  const ident::Identification& id = st.identification;
+  if (args.json) {
+    nlohmann::json j = report::ToJson(id);
+    j["validation"] = RobotValidationJson(st);
+    fmt::print("{}\n", j.dump(2));
+  } else {
+    fmt::print("{}{}", RobotText(id), RobotValidationText(st));
+  }
+  if (id.ill_conditioned) {
+    throw NumericalRefusal(
+        fmt::format("identify: the test does not determine the base "
+                    "parameters ({}){}",
+                    id.flags.front(), folder ? ": nothing written" : ""));
+  }
+  if (folder) {
+    model::ChainDynamics dynamics(s.robot->chain);
+    folder->Write("base_parameters.csv", BaseParametersCsv(id));
+    folder->Write("excitation.csv", ident::ExcitationCsv(st.excitation, ident::ChainExcitationModel(
+                                                                            dynamics, st.base)));
+    folder->Write("motion.csv", RobotMotionCsv(st.data));
+    folder->Commit();
+  }
+  return kOk;
+}
+
 int RunIdentify(const GlobalOptions& global, const IdentifyArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   if (args.validate) {
     if (s.robot) {
-      throw std::invalid_argument(
-          "--validate: the identification test ([identification]) is the 2-link [plant]'s only "
-          "for now; a [robot] identifies from --data files");
+      if (!s.identification) {
+        throw std::invalid_argument(
+            "--validate: the scenario has no [identification] table (the test)");
+      }
+      if (!args.data.empty()) throw std::invalid_argument("--validate: not used with --data");
+      if (args.window) throw std::invalid_argument("--window: not used with --validate");
+      return RunRobotValidation(s, args);
     }
     return RunValidation(s, args);
   }

@@ -34,7 +34,7 @@ std::string EntryText(const study::SamplingEntry& e) {
           ? fmt::format(">= {:.4g} s (stable over the scan)", *a.max_stable_sample_time)
           : fmt::format("{:.6g} s", *a.max_stable_sample_time);
   const std::string degraded =
-      !a.max_stable_sample_time ? std::string("not measured (no stable period)")
+      !a.max_stable_sample_time     ? std::string("not measured (no stable period)")
       : !e.simulation               ? std::string("no simulation runs it")
       : !e.continuous_settling_time ? fmt::format("{}: does not settle continuously", *e.simulation)
       : e.degraded_10pct_sample_time

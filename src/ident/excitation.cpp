@@ -357,8 +357,8 @@ Excitation DesignExcitation(const ExcitationModel& model, const ExcitationLimits
                             const ExcitationOptions& options) {
   if (std::string why = limits.Validate(); !why.empty()) throw std::invalid_argument(why);
   if (limits.joints() != model.joints()) {
-    throw std::invalid_argument(fmt::format("limits: {} joints given, the arm has {}",
-                                            limits.joints(), model.joints()));
+    throw std::invalid_argument(
+        fmt::format("limits: {} joints given, the arm has {}", limits.joints(), model.joints()));
   }
   if (std::string why = options.Validate(); !why.empty()) throw std::invalid_argument(why);
   const int n = options.harmonics;
@@ -450,7 +450,8 @@ std::string ExcitationCsv(const Excitation& e, const ExcitationModel& model) {
     const FourierTrajectory::Point p = e.trajectory.At(t);
     model.inverse_dynamics(p.q, p.qd, p.qdd, u);
     fmt::format_to(row, "{}", t);
-    for (const Eigen::VectorXd* v : {&p.q, &p.qd, &p.qdd, static_cast<const Eigen::VectorXd*>(&u)}) {
+    for (const Eigen::VectorXd* v :
+         {&p.q, &p.qd, &p.qdd, static_cast<const Eigen::VectorXd*>(&u)}) {
       for (int j = 0; j < n; ++j) fmt::format_to(row, ",{}", (*v)(j));
     }
     out += '\n';

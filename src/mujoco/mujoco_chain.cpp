@@ -408,10 +408,10 @@ std::string ChainMjcf(const model::SerialChain& chain, double timestep, bool tra
         fmt::arg("pos", vec(j.origin)), fmt::arg("quat", quat(j.rotation)),
         fmt::arg("name", io::MarkupEscape(j.name)),
         fmt::arg("type", j.type == model::JointType::kRevolute ? "hinge" : "slide"),
-        fmt::arg("axis", vec(j.axis.normalized())), fmt::arg("damping", j.damping), fmt::arg("friction", j.friction),
-        fmt::arg("range", range), fmt::arg("com", vec(j.inertia.com)),
-        fmt::arg("iquat", quat(axes)), fmt::arg("mass", j.inertia.mass),
-        fmt::arg("moments", vec(eig.eigenvalues())));
+        fmt::arg("axis", vec(j.axis.normalized())), fmt::arg("damping", j.damping),
+        fmt::arg("friction", j.friction), fmt::arg("range", range),
+        fmt::arg("com", vec(j.inertia.com)), fmt::arg("iquat", quat(axes)),
+        fmt::arg("mass", j.inertia.mass), fmt::arg("moments", vec(eig.eigenvalues())));
     closing += "</body>\n";
     motors += fmt::format(R"(<motor joint="{}" gear="1" ctrllimited="false"/>
 )",

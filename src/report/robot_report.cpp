@@ -318,11 +318,11 @@ void AddNotMade(Document& doc) {
       "the TS-fuzzy designs (their model is the 2-link arm's), certified regions of attraction "
       "and certified robust stability (the sampled regions and arms are above), the runs at "
       "the thesis's sample periods, the MuJoCo validation of the thesis's figures, and "
-      "the identification test in the loop ([identification]). A scenario with [robot] "
-      "refuses their tables, and the commands refuse it. armctl export writes the designs as "
-      "C for the controller board (n-state units), armctl excite designs an excitation "
-      "trajectory for the arm's joints, and armctl identify fits the arm's base parameters to "
-      "measured motion.");
+      "the report's section of the identification test. A scenario with [robot] refuses "
+      "their tables, and the commands refuse it. armctl export writes the designs as C for the "
+      "controller board (n-state units), armctl excite designs an excitation trajectory for the "
+      "arm's joints, armctl identify fits the arm's base parameters to measured motion, and "
+      "armctl identify --validate runs the [identification] test on the arm's file.");
 }
 
 // The comparison: every strategy from the common starts on the nonlinear chain under the

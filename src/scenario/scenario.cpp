@@ -22,6 +22,7 @@
 #include <variant>
 
 #include "armctl/demand.hpp"
+#include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
@@ -1073,19 +1074,44 @@ void RequireRealisableBaseBox(TableReader& reader, const UncertaintySpec& spec,
   }
 }
 
-// [identification]'s limits = { q1 = [lo, hi], q2 = [lo, hi], dq1, dq2, u1, u2 }; the torques
-// and velocities not given are the motors' of [actuators], where the scenario has it.
-ident::ExcitationLimits ReadExcitationLimits(TableReader& reader,
-                                             const std::optional<ActuatorSpec>& actuators) {
+// The limits an [identification] starts from: the 2-link arm's defaults with the motors of
+// [actuators] where the scenario has them; a robot's file's travel, velocities and efforts.
+ident::ExcitationLimits DefaultExcitationLimits(const Scenario& scenario) {
   ident::ExcitationLimits limits;
-  if (actuators) {
+  if (scenario.robot) {
+    const RobotSpec& robot = *scenario.robot;
+    return ident::ChainExcitationLimits(
+        robot.chain, robot.efforts().value_or(Eigen::VectorXd::Constant(
+                         robot.dof(), std::numeric_limits<double>::quiet_NaN())));
+  }
+  if (const auto& actuators = scenario.actuators) {
     limits.u_max = actuators->torque_limit;
     if (actuators->velocity_limit) limits.qd_max = *actuators->velocity_limit;
   }
+  return limits;
+}
+
+// [identification]'s limits = { q1 = [lo, hi], ..., dq1, ..., u1, ... } per joint; what is not
+// given is DefaultExcitationLimits'.
+ident::ExcitationLimits ReadExcitationLimits(TableReader& reader, const Scenario& scenario) {
+  ident::ExcitationLimits limits = DefaultExcitationLimits(scenario);
+  const int joints = limits.joints();
+  const auto require_torques = [&] {
+    for (int j = 0; j < joints; ++j) {
+      if (std::isnan(limits.u_max(j))) {
+        reader.Fail("limits", fmt::format("u{0}: the arm's file gives joint {0} no effort: give "
+                                          "its torque limit",
+                                          j + 1));
+      }
+    }
+  };
   const toml::node* node = reader.Get("limits");
-  if (node == nullptr) return limits;
+  if (node == nullptr) {
+    require_torques();
+    return limits;
+  }
   TableReader table(RequireTable(reader, "limits", *node), reader.Dotted("limits"), reader.file());
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < joints; ++j) {
     const std::string joint = std::to_string(j + 1);
     if (auto range = table.NumberList("q" + joint, 2)) {
       limits.q_min(j) = (*range)[0];
@@ -1095,6 +1121,7 @@ ident::ExcitationLimits ReadExcitationLimits(TableReader& reader,
     if (auto v = table.Number("u" + joint)) limits.u_max(j) = *v;
   }
   table.RejectUnknownKeys();
+  require_torques();
   if (std::string why = limits.Validate(); !why.empty()) {
     const std::string key = why.substr(0, why.find(':'));
     table.Fail(key, why.substr(why.find(':') + 2));
@@ -1103,9 +1130,13 @@ ident::ExcitationLimits ReadExcitationLimits(TableReader& reader,
 }
 
 // The [identification] table.
-IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParameters& plant,
-                                      const std::optional<ActuatorSpec>& actuators) {
+IdentificationSpec ReadIdentification(TableReader& reader, const Scenario& scenario) {
   IdentificationSpec spec;
+  if (scenario.robot) {
+    reader.Forbid("arm",
+                  "a [robot]'s identification test (its true arm is the robot's file; no "
+                  "other yet)");
+  }
   spec.plant = ReadWord<PlantKind>(
       reader, "plant", {{"mujoco", PlantKind::kMujoco}, {"nonlinear", PlantKind::kNonlinear}},
       PlantKind::kMujoco);
@@ -1116,12 +1147,21 @@ IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParam
     }
     spec.mujoco_timestep = *dt;
   }
-  spec.limits = ReadExcitationLimits(reader, actuators);
+  spec.limits = ReadExcitationLimits(reader, scenario);
   if (auto v = reader.Number("duration")) spec.duration = *v;
   if (auto v = reader.Integer("harmonics", 2, 20)) spec.harmonics = static_cast<int>(*v);
   if (auto v = reader.Integer("periods", 1, 100)) spec.periods = static_cast<int>(*v);
+  if (auto v = reader.Integer("starts", 1, 64)) spec.starts = static_cast<int>(*v);
+  if (auto v = reader.Integer("evaluations", 10, 1'000'000)) {
+    spec.evaluations = static_cast<int>(*v);
+  }
   if (auto v = reader.Number("sample_time")) spec.sampling.sample_time = *v;
   ReadSensor(reader, &spec.sampling.sensor);
+  if (scenario.robot && spec.sampling.sensor.noise_std.norm() > 0.0) {
+    reader.Fail("sensor",
+                "noise_std: a [robot]'s test reads quantised angles without noise for "
+                "now (noise_std has the 2-link arm's 4 entries): give zeros or none");
+  }
   {
     ident::ExcitationOptions o;
     o.duration = spec.duration;
@@ -1149,8 +1189,8 @@ IdentificationSpec ReadIdentification(TableReader& reader, const model::ArmParam
     spec.tracking_bandwidth = *v;
   }
   if (const toml::node* arm = reader.Get("arm")) {
-    spec.arm =
-        ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(), plant);
+    spec.arm = ReadPlant(RequireTable(reader, "arm", *arm), reader.Dotted("arm"), reader.file(),
+                         scenario.plant);
   }
   reader.RejectUnknownKeys();
   return spec;
@@ -1402,9 +1442,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
                   "a [robot] scenario: its motors are the file's <limit effort> (a run's "
                   "torque_limit overrides them)");
     reader.Forbid("sweep", "a [robot] scenario: the sweep is of TS-fuzzy designs, 2-link only");
-    for (const char* table : {"roa", "identification"}) {
-      reader.Forbid(table, "a [robot] scenario yet (a study of the 2-link [plant] for now)");
-    }
+    reader.Forbid("roa", "a [robot] scenario yet (a study of the 2-link [plant] for now)");
   }
   if (const toml::node* plant = reader.Get("plant")) {
     scenario.plant = ReadPlant(RequireTable(reader, "plant", *plant), "plant", file, {});
@@ -1443,7 +1481,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
   }
   if (const toml::node* id = reader.Get("identification")) {
     TableReader id_reader(RequireTable(reader, "identification", *id), "identification", file);
-    scenario.identification = ReadIdentification(id_reader, scenario.plant, scenario.actuators);
+    scenario.identification = ReadIdentification(id_reader, scenario);
     scenario.identification->line = static_cast<int>(id->source().begin.line);
   }
   if (const toml::node* c = reader.Get("comparison")) {

@@ -202,15 +202,24 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
 
 std::string IdentificationToToml(const IdentificationSpec& id) {
   const ident::ExcitationLimits& l = id.limits;
+  std::vector<std::string> limits;
+  for (int j = 0; j < l.joints(); ++j) {
+    limits.push_back(
+        fmt::format("q{} = [{}, {}]", j + 1, TomlValue(l.q_min(j)), TomlValue(l.q_max(j))));
+  }
+  for (int j = 0; j < l.joints(); ++j) {
+    limits.push_back(fmt::format("dq{} = {}", j + 1, TomlValue(l.qd_max(j))));
+  }
+  for (int j = 0; j < l.joints(); ++j) {
+    limits.push_back(fmt::format("u{} = {}", j + 1, TomlValue(l.u_max(j))));
+  }
   std::string out = fmt::format(
       "\n[identification]\nplant = {}\nmujoco_timestep = {}  # s\nduration = {}  # s\n"
-      "harmonics = {}\nperiods = {}\nsample_time = {}  # s\ntracking_bandwidth = {}  # rad/s\n"
-      "limits = {{ q1 = [{}, {}], q2 = [{}, {}], dq1 = {}, dq2 = {}, u1 = {}, u2 = {} }}\n",
+      "harmonics = {}\nperiods = {}\nstarts = {}\nevaluations = {}\nsample_time = {}  # s\n"
+      "tracking_bandwidth = {}  # rad/s\nlimits = {{ {} }}\n",
       TomlValue(ToString(id.plant)), TomlValue(id.mujoco_timestep), TomlValue(id.duration),
-      id.harmonics, id.periods, TomlValue(id.sampling.sample_time),
-      TomlValue(id.tracking_bandwidth), TomlValue(l.q_min(0)), TomlValue(l.q_max(0)),
-      TomlValue(l.q_min(1)), TomlValue(l.q_max(1)), TomlValue(l.qd_max(0)), TomlValue(l.qd_max(1)),
-      TomlValue(l.u_max(0)), TomlValue(l.u_max(1)));
+      id.harmonics, id.periods, id.starts, id.evaluations, TomlValue(id.sampling.sample_time),
+      TomlValue(id.tracking_bandwidth), fmt::join(limits, ", "));
   out += SensorToToml(id.sampling.sensor, "identification");
   if (id.arm) out += "[identification.arm]\n" + ParametersToToml(*id.arm);
   return out;

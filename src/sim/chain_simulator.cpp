@@ -2,12 +2,12 @@
 
 #include <fmt/format.h>
 
-#include "armctl/linear/discretization.hpp"
-
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
+
+#include "armctl/linear/discretization.hpp"
 
 namespace armctl::sim {
 

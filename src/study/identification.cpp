@@ -6,9 +6,13 @@
 #include <limits>
 #include <stdexcept>
 
+#include "armctl/demand.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
+#include "armctl/model/chain_dynamics.hpp"
+#include "armctl/mujoco/mujoco_chain.hpp"
 #include "armctl/mujoco/mujoco_plant.hpp"
+#include "armctl/sim/chain_simulator.hpp"
 #include "armctl/sim/sampling.hpp"
 #include "armctl/study/design.hpp"
 
@@ -78,7 +82,129 @@ void CompareDesigns(const scenario::Scenario& s, IdentificationStudy* st, unsign
   }
 }
 
+// What the robot's test recorded at each sample: the angles read and the torque computed.
+struct RobotTestLog {
+  std::vector<Eigen::VectorXd> read, torque;
+  Eigen::VectorXd tracking_error;
+};
+
+// The test's digital computed-torque law on the chain's model: the reference at t, the angles
+// quantised to the sensor's resolution, velocities measured or differenced from the last
+// reading (zero at the first sample, as sim::Sensor).
+sim::ChainLaw RobotTestLaw(const scenario::IdentificationSpec& spec,
+                           const ident::FourierTrajectory& reference, model::ChainDynamics& model,
+                           RobotTestLog* log) {
+  const double T = spec.sampling.sample_time, wn = spec.tracking_bandwidth;
+  const sim::SensorModel sensor = spec.sampling.sensor;
+  return [=, &model, previous = std::optional<Eigen::VectorXd>(), M = Eigen::MatrixXd(),
+          tau = Eigen::VectorXd()](double t, const Eigen::VectorXd& x, Eigen::VectorXd& u) mutable {
+    const Eigen::Index n = x.size() / 2;
+    const ident::FourierTrajectory::Point ref = reference.At(t);
+    Eigen::VectorXd q = x.head(n);
+    if (sensor.q_resolution > 0.0) {
+      q = (q.array() / sensor.q_resolution).round().matrix() * sensor.q_resolution;
+    }
+    Eigen::VectorXd qd = x.tail(n);
+    if (sensor.velocity == sim::VelocitySource::kDifference) {
+      qd = previous ? Eigen::VectorXd((q - *previous) / T) : Eigen::VectorXd::Zero(n);
+    }
+    previous = q;
+    model.InverseDynamics(ref.q, ref.qd, ref.qdd, tau);
+    model.MassMatrix(ref.q, M);
+    u = tau + M * (wn * wn * (ref.q - q) + 2.0 * wn * (ref.qd - qd));
+    log->read.push_back(q);
+    log->torque.push_back(u);
+    log->tracking_error = log->tracking_error.cwiseMax((ref.q - x.head(n)).cwiseAbs());
+  };
+}
+
+// Step 2 on a robot: the test on the file's arm in MuJoCo or on its nonlinear chain, one row per
+// sample (the angles read, the torque averaged over the period centred on the sample).
+ident::MotionData RecordRobotTest(const scenario::IdentificationSpec& spec,
+                                  const model::SerialChain& chain,
+                                  const ident::Excitation& excitation,
+                                  Eigen::VectorXd* tracking_error) {
+  const double T = spec.sampling.sample_time;
+  const long samples = std::lround(spec.periods * excitation.duration / T);
+  const auto n = static_cast<Eigen::Index>(chain.joints.size());
+  model::ChainDynamics model(chain), plant(chain);
+  RobotTestLog log;
+  log.tracking_error = Eigen::VectorXd::Zero(n);
+  const sim::ChainLaw law = RobotTestLaw(spec, excitation.trajectory, model, &log);
+  sim::ChainSimulationOptions o;
+  o.t_end = static_cast<double>(samples - 1) * T;
+  o.output_dt = T;
+  o.sample_time = T;
+  o.rel_tol = 1e-10;
+  o.abs_tol = 1e-12;
+  const ident::FourierTrajectory::Point start = excitation.trajectory.At(0.0);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n);
+  x0.head(n) = start.q;  // at rest at the start
+  sim::ChainSimulationResult r;
+  try {
+    if (spec.plant == scenario::PlantKind::kMujoco) {
+      mujoco::MujocoChain mj(mujoco::ChainMjcf(chain, spec.mujoco_timestep, false), chain.name);
+      r = mj.Simulate(law, x0, o);
+    } else {
+      r = sim::SimulateChain(plant, law, x0, o);
+    }
+  } catch (const std::domain_error& e) {
+    throw std::runtime_error(fmt::format("identification test: the plant failed ({})", e.what()));
+  }
+  if (!r.ok() || static_cast<long>(log.read.size()) < samples) {
+    throw std::runtime_error(fmt::format("identification test: the plant failed ({})",
+                                         r.ok() ? "fewer samples than the test" : r.message));
+  }
+  ident::MotionData data;
+  data.source = "the identification test";
+  data.t.resize(samples);
+  data.q.resize(samples, n);
+  data.u.resize(samples, n);
+  for (long k = 0; k < samples; ++k) {
+    const auto i = static_cast<size_t>(k);
+    data.t(k) = static_cast<double>(k) * T;
+    data.q.row(k) = log.read[i].transpose();
+    data.u.row(k) =
+        (k == 0 ? log.torque[i] : Eigen::VectorXd((log.torque[i - 1] + log.torque[i]) / 2.0))
+            .transpose();
+  }
+  *tracking_error = log.tracking_error;
+  return data;
+}
+
 }  // namespace
+
+RobotIdentificationStudy RunRobotIdentificationStudy(const scenario::Scenario& s) {
+  ARMCTL_DEMAND(s.robot && s.identification, "a [robot] scenario with [identification]");
+  RobotIdentificationStudy st;
+  st.spec = &*s.identification;
+  const scenario::IdentificationSpec& spec = *st.spec;
+  const model::SerialChain& chain = s.robot->chain;
+  model::ChainDynamics dynamics(chain);
+  st.base = ident::FindBaseParameters(dynamics);
+  const ident::ExcitationModel model = ident::ChainExcitationModel(dynamics, st.base);
+
+  // 1. The excitation, designed for the chain's base regressor within the limits.
+  ident::ExcitationOptions options;
+  options.duration = spec.duration;
+  options.harmonics = spec.harmonics;
+  options.sample_time = spec.sampling.sample_time;
+  options.starts = spec.starts;
+  options.evaluations = spec.evaluations;
+  st.excitation = ident::DesignExcitation(model, spec.limits, options);
+
+  // 2, 3. The test, and its identification against the file's base parameters.
+  st.data = RecordRobotTest(spec, chain, st.excitation, &st.tracking_error);
+  st.identification = ident::IdentifyBase({st.data}, model.regressor, {});
+  st.truth = st.base.Of(model::ChainDynamicParameters(chain));
+  st.error_in_std.resize(st.truth.size());
+  for (Eigen::Index i = 0; i < st.truth.size(); ++i) {
+    const double sd = st.identification.std(i);
+    const double error = st.identification.value(i) - st.truth(i);
+    st.error_in_std(i) = sd > 0.0 ? error / sd : std::numeric_limits<double>::infinity();
+  }
+  return st;
+}
 
 ident::MotionData RecordTest(const scenario::IdentificationSpec& spec,
                              const model::ArmParameters& plant, const model::ArmParameters& arm,
@@ -140,6 +266,8 @@ IdentificationStudy RunIdentificationStudy(const scenario::Scenario& s, unsigned
   options.duration = spec.duration;
   options.harmonics = spec.harmonics;
   options.sample_time = spec.sampling.sample_time;
+  options.starts = spec.starts;
+  options.evaluations = spec.evaluations;
   st.excitation = ident::DesignExcitation(s.plant, spec.limits, options);
 
   // 2, 3. The test on the true arm, and its identification against the truth.

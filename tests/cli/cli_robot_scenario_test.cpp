@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -199,9 +200,10 @@ TEST(CliRobotScenarioTest, ExciteDesignsForEveryJointOfTheRobot) {
   const fs::path cwd = fs::path(::testing::TempDir()) / "robot_excite";
   fs::remove_all(cwd);
   fs::create_directories(cwd);
-  const std::vector<std::string> quick = {"--scenario", Shipped("planar3.toml"), "excite",
-                                          "--harmonics", "3", "--duration", "4", "--sample-time",
-                                          "0.01", "--starts", "1", "--evaluations", "100"};
+  const std::vector<std::string> quick = {
+      "--scenario", Shipped("planar3.toml"), "excite", "--harmonics", "3", "--duration",
+      "4",          "--sample-time",         "0.01",   "--starts",    "1", "--evaluations",
+      "100"};
   auto args = quick;
   for (const char* a : {"--out", "ref.csv", "--json", "--limits", "u3=2", "q2=-0.5:0.8"}) {
     args.emplace_back(a);
@@ -228,6 +230,57 @@ TEST(CliRobotScenarioTest, ExciteDesignsForEveryJointOfTheRobot) {
   EXPECT_NE(refused.err.find("--limits q4=1: unknown limit (expected q1..q3"), std::string::npos)
       << refused.err;
   EXPECT_FALSE(fs::exists(cwd / "bad.csv"));
+}
+
+// identify --validate on a robot: the [identification] test on planar3's chain, its base
+// parameters against the file's, the files it writes; the 2-link arm's true-arm table refused.
+TEST(CliRobotScenarioTest, ValidateRunsTheIdentificationTestOnTheArmsFile) {
+  const fs::path cwd = fs::path(::testing::TempDir()) / "robot_validate";
+  fs::remove_all(cwd);
+  fs::create_directories(cwd);
+  const std::string robot =
+      fmt::format("[robot]\nurdf = \"{}/scenarios/arms/planar3.urdf\"\n", testing::SourceDir());
+  const std::string test =
+      "[identification]\nplant = \"nonlinear\"\nduration = 4.0\nharmonics = 3\nstarts = 1\n"
+      "evaluations = 100\n";
+  {
+    std::ofstream(cwd / "robot.toml") << robot << test;
+    std::ofstream(cwd / "other.toml") << robot << test << "[identification.arm]\nm1 = 2\n";
+  }
+  const auto r = testing::RunCliArgs(
+      {"--scenario", "robot.toml", "identify", "--validate", "--json", "--out", "out"},
+      cwd.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& v = j["validation"];
+  ASSERT_EQ(v["parameters"].size(), 12u);
+  ASSERT_EQ(v["tracking_error"].size(), 3u);
+  EXPECT_EQ(v["samples"], 4000);
+  EXPECT_TRUE(v["within_3_std"].get<bool>()) << v.dump();
+  EXPECT_EQ(v["closed_loops"], nullptr);
+  for (const auto& p : v["parameters"]) {
+    EXPECT_LE(std::abs(p["error_in_std"].get<double>()), 3.0) << p.dump();
+  }
+  const std::string motion = testing::ReadText(cwd / "out" / "motion.csv");
+  EXPECT_EQ(motion.substr(0, motion.find('\n')), "t,q1,q2,q3,u1,u2,u3");
+  EXPECT_EQ(testing::CountLines(motion), 1 + 4000);
+  EXPECT_TRUE(fs::exists(cwd / "out" / "base_parameters.csv"));
+  EXPECT_TRUE(fs::exists(cwd / "out" / "excitation.csv"));
+  // The motion it wrote is a file identify --data reads, to the same estimate.
+  const auto again = testing::RunCliArgs(
+      {"--scenario", "robot.toml", "identify", "--data", "out/motion.csv", "--json"}, cwd.string());
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const nlohmann::json parsed = nlohmann::json::parse(again.out);
+  const nlohmann::json& fitted = parsed["identification"];
+  ASSERT_EQ(fitted["base_parameters"].size(), 12u);
+  for (const auto& [name, p] : j["identification"]["base_parameters"].items()) {
+    const double a = p["value"].get<double>(), b = fitted["base_parameters"][name]["value"];
+    EXPECT_NEAR(a, b, 1e-9 * (1.0 + std::abs(a))) << name;
+  }
+  const auto refused =
+      testing::RunCliArgs({"--scenario", "other.toml", "identify", "--validate"}, cwd.string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("identification.arm"), std::string::npos) << refused.err;
 }
 
 // A motion of planar3 (three sines per joint, 15 s at 1 kHz), its torques from the chain's

@@ -165,7 +165,8 @@ Eigen::MatrixXd ExcitationRows(const std::string& csv, int n) {
   }
   Eigen::MatrixXd out(static_cast<long>(rows.size()), 1 + 4 * n);
   for (size_t i = 0; i < rows.size(); ++i) {
-    for (int c = 0; c < 1 + 4 * n; ++c) out(static_cast<long>(i), c) = rows[i][static_cast<size_t>(c)];
+    for (int c = 0; c < 1 + 4 * n; ++c)
+      out(static_cast<long>(i), c) = rows[i][static_cast<size_t>(c)];
   }
   return out;
 }
@@ -191,8 +192,9 @@ TEST(ChainIdentificationTest, AnExcitationOfThePlanarArmStaysInItsLimitsAndIdent
   const auto col = [&](int block, int j) { return rows.col(1 + block * n + j); };
   // At rest at the start, back there at the end of the period.
   EXPECT_LT(rows.row(0).segment(1 + n, 2 * n).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((rows.row(0).segment(1, n) - rows.row(rows.rows() - 1).segment(1, n)).cwiseAbs().maxCoeff(),
-            1e-9);
+  EXPECT_LT(
+      (rows.row(0).segment(1, n) - rows.row(rows.rows() - 1).segment(1, n)).cwiseAbs().maxCoeff(),
+      1e-9);
   double used_torque = 0.0;
   for (int j = 0; j < n; ++j) {
     SCOPED_TRACE(j + 1);
@@ -210,8 +212,8 @@ TEST(ChainIdentificationTest, AnExcitationOfThePlanarArmStaysInItsLimitsAndIdent
   Eigen::VectorXd q(n), qd(n), qdd(n), u(n), a;
   Eigen::MatrixXd stacked(n * rows.rows(), base.rank), Y;
   for (long i = 0; i < rows.rows(); ++i) {
-    for (int j = 0; j < n; ++j) q(j) = col(0, j)(i), qd(j) = col(1, j)(i), qdd(j) = col(2, j)(i),
-                                u(j) = col(3, j)(i);
+    for (int j = 0; j < n; ++j)
+      q(j) = col(0, j)(i), qd(j) = col(1, j)(i), qdd(j) = col(2, j)(i), u(j) = col(3, j)(i);
     dynamics.ForwardDynamics(q, qd, u, a);
     ASSERT_LT((a - qdd).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + qdd.cwiseAbs().maxCoeff())) << i;
     model.regressor.regressor(q, qd, qdd, Y);
@@ -220,7 +222,8 @@ TEST(ChainIdentificationTest, AnExcitationOfThePlanarArmStaysInItsLimitsAndIdent
   // The condition number reported is the scaled stacked regressor's, by an SVD.
   const Eigen::RowVectorXd norms = stacked.colwise().norm();
   const Eigen::VectorXd sv =
-      Eigen::JacobiSVD<Eigen::MatrixXd>(stacked * norms.cwiseInverse().asDiagonal()).singularValues();
+      Eigen::JacobiSVD<Eigen::MatrixXd>(stacked * norms.cwiseInverse().asDiagonal())
+          .singularValues();
   EXPECT_NEAR(e.condition_number, sv(0) / sv(sv.size() - 1), 1e-6 * e.condition_number);
   // Following it (the angles and the torques measured with 0.05 N m of noise) identifies the arm.
   std::mt19937 rng(5);

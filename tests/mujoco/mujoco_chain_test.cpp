@@ -198,9 +198,9 @@ TEST(MujocoChainTest, AnObserverRunsInMujocoAsOnTheChain) {
   const int n = 3;
   const linear::ArmLinearization lin =
       linear::AsArmLinearization(linear::LinearizeChain(dyn, Eigen::VectorXd::Zero(n)));
-  const control::LqrResult lqr = control::Lqr(lin.sys.A, lin.sys.B,
-                                              Eigen::MatrixXd::Identity(2 * n, 2 * n) * 10.0,
-                                              Eigen::MatrixXd::Identity(n, n));
+  const control::LqrResult lqr =
+      control::Lqr(lin.sys.A, lin.sys.B, Eigen::MatrixXd::Identity(2 * n, 2 * n) * 10.0,
+                   Eigen::MatrixXd::Identity(n, n));
   const control::LqrResult dual = control::Lqr(
       lin.sys.A.transpose(), Eigen::MatrixXd::Identity(n, 2 * n).transpose(),
       Eigen::MatrixXd::Identity(2 * n, 2 * n) * 100.0, Eigen::MatrixXd::Identity(n, n));

@@ -149,9 +149,9 @@ TEST(ChainSimulatorTest, ADigitalLoopsObserverReadsTheHeldAngles) {
   const Eigen::MatrixXd C = Eigen::MatrixXd::Identity(n, 2 * n);
   const control::LqrResult lqr =
       control::Lqr(A, B, Eigen::MatrixXd::Identity(2 * n, 2 * n), Eigen::MatrixXd::Identity(n, n));
-  const control::LqrResult dual = control::Lqr(A.transpose(), C.transpose(),
-                                               100.0 * Eigen::MatrixXd::Identity(2 * n, 2 * n),
-                                               Eigen::MatrixXd::Identity(n, n));
+  const control::LqrResult dual =
+      control::Lqr(A.transpose(), C.transpose(), 100.0 * Eigen::MatrixXd::Identity(2 * n, 2 * n),
+                   Eigen::MatrixXd::Identity(n, n));
   ASSERT_TRUE(lqr.ok() && dual.ok());
   const Eigen::MatrixXd K = lqr.K, L = dual.K.transpose();
   const ChainLaw law = [&](double, const Eigen::VectorXd& xhat, Eigen::VectorXd& u) {

@@ -1,7 +1,9 @@
 // Identification in the loop against the truth it is run on: a test on MuJoCo arms (16-bit
 // encoders, angle noise, a 1 kHz computed-torque controller) identified to within 3 standard
 // deviations of each arm's base parameters, deviations that shrink as the test grows; and the
-// designs made on the identified arm behave on the true arm as those made on the true arm.
+// designs made on the identified arm behave on the true arm as those made on the true arm. On a
+// robot (planar3 in MuJoCo, the same encoders and law), the chain's numerical base parameters
+// identified to within 3 standard deviations of its file's.
 
 #include "armctl/study/identification.hpp"
 
@@ -11,6 +13,8 @@
 #include <string>
 
 #include "armctl/model/base_parameters.hpp"
+#include "armctl/model/chain_dynamics.hpp"
+#include "support/robot_scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl::study {
@@ -119,6 +123,43 @@ TEST(IdentificationStudyTest, DesignsOnTheIdentifiedArmBehaveAsOnTheTrueArm) {
   EXPECT_FALSE(RunSucceeded(tilted.nominal));
   EXPECT_GT(tilted.nominal.metrics->final_error_norm,
             10.0 * tilted.identified.metrics->final_error_norm);
+}
+
+// planar3 in MuJoCo, its excitation within its motors and travel, 16-bit encoders and
+// differenced velocities under the chain's computed-torque law at 1 kHz: the 12 base
+// parameters within 3 standard deviations of the file's, and the recorded rows those of the
+// test (angles on the encoders' grid, torques that track the reference).
+TEST(IdentificationStudyTest, ARobotsTestIdentifiesItsBaseParameters) {
+  const scenario::Scenario s = testing::RobotScenario("planar3.urdf", R"(
+[identification]
+plant = "mujoco"
+duration = 6.0
+harmonics = 4
+periods = 2
+starts = 1
+evaluations = 300
+limits = { u2 = 20 }
+)");
+  ASSERT_TRUE(s.identification);
+  EXPECT_EQ(s.identification->limits.u_max(1), 20.0);
+  EXPECT_EQ(s.identification->limits.u_max(0), *s.robot->chain.joints[0].limits.effort);
+  const RobotIdentificationStudy st = RunRobotIdentificationStudy(s);
+  ASSERT_EQ(st.truth.size(), st.base.rank);
+  EXPECT_EQ(st.truth, st.base.Of(model::ChainDynamicParameters(s.robot->chain)));
+  ASSERT_EQ(st.data.t.size(), 12000);
+  ASSERT_EQ(st.data.q.cols(), 3);
+  const double resolution = s.identification->sampling.sensor.q_resolution;
+  for (Eigen::Index k = 0; k < st.data.q.size(); k += 97) {
+    const double counts = st.data.q.data()[k] / resolution;
+    EXPECT_NEAR(counts, std::round(counts), 1e-6) << k;
+  }
+  EXPECT_LT(st.tracking_error.maxCoeff(), 0.01) << st.tracking_error.transpose();
+  EXPECT_FALSE(st.identification.ill_conditioned);
+  EXPECT_LE(st.error_in_std.cwiseAbs().maxCoeff(), 3.0) << st.error_in_std.transpose();
+  // The excitation's limits held on the test: the peak torque applied within the motors'.
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LE(st.excitation.u_peak(j), s.identification->limits.u_max(j) * (1 + 1e-12)) << j;
+  }
 }
 
 }  // namespace

@@ -77,8 +77,8 @@ inline constexpr long kMaxExcitationRows = 1'000'000;
 
 /// One joint-space Fourier trajectory (see the header).
 struct FourierTrajectory {
-  double wf = 0.0;    ///< rad/s, base frequency
-  Eigen::VectorXd c;  ///< rad, offsets (n)
+  double wf = 0.0;       ///< rad/s, base frequency
+  Eigen::VectorXd c;     ///< rad, offsets (n)
   Eigen::MatrixXd a, b;  ///< rad/s, n x N coefficients
 
   struct Point {

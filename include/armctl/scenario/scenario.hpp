@@ -246,7 +246,9 @@ struct IdentificationSpec {
   ident::ExcitationLimits limits;        ///< limits = { q1 = [lo, hi], dq1 = v, u1 = t, ... }
   double duration = 10.0;                ///< s, one period of the excitation
   int harmonics = 5;
-  int periods = 1;  ///< the reference is followed this many times (more data)
+  int periods = 1;         ///< the reference is followed this many times (more data)
+  int starts = 4;          ///< the excitation search's Nelder-Mead starts
+  int evaluations = 3000;  ///< and its evaluations per start, at most
   /// sample_time (1 ms) and [identification.sensor]: by default 16-bit encoders, no other
   /// noise, velocities by difference.
   sim::Sampling sampling = DefaultIdentificationSampling();

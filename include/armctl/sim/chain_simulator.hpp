@@ -95,8 +95,8 @@ struct ChainSimulationResult {
 /// (F the joints' Coulomb friction, v kCoulombVelocityScale; the linear plant, which has no
 /// Coulomb friction, and the observer of `parts` where given).
 /// @throws std::invalid_argument when x0 has not 2 dof() entries, an option is invalid, the
-/// law writes other than dof() torques, or a part is not of the chain's size; std::domain_error when M(q) becomes singular to working
-/// precision on the way (ChainDynamics::ForwardDynamics).
+/// law writes other than dof() torques, or a part is not of the chain's size; std::domain_error
+/// when M(q) becomes singular to working precision on the way (ChainDynamics::ForwardDynamics).
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
                                     const Eigen::VectorXd& x0,
                                     const ChainSimulationOptions& options = {},

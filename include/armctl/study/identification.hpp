@@ -15,12 +15,19 @@
 //   4. Every [[simulation]] runs on the true arm twice: with the designs made on [plant] and
 //      with the designs made on the identified arm (and a third time with designs on the true
 //      arm itself, the best the identification can give).
+//
+// On a [robot] (RunRobotIdentificationStudy) the steps are 1 to 3 on the arm of the robot's file:
+// the excitation designed for its numerical base parameters, the test on its MuJoCo model or its
+// nonlinear chain under the same computed-torque law (the chain's M and inverse dynamics), the
+// angles quantised, and the chain's base parameters identified against the file's. Step 4 needs
+// an arm realising the identified base set, which a base set alone does not give.
 
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/ident/excitation.hpp"
 #include "armctl/ident/identification.hpp"
 #include "armctl/ident/motion_data.hpp"
@@ -69,6 +76,25 @@ ident::MotionData RecordTest(const scenario::IdentificationSpec& spec,
 ///         std::invalid_argument when no excitation fits the limits.
 IdentificationStudy RunIdentificationStudy(const scenario::Scenario& scenario,
                                            unsigned threads = 0);
+
+/// Steps 1 to 3 on a [robot] (see the header).
+struct RobotIdentificationStudy {
+  const scenario::IdentificationSpec* spec = nullptr;
+  ident::ChainBaseParameters base;  ///< the chain's base parameters (names, combinations)
+  ident::Excitation excitation;
+  ident::MotionData data;  ///< the recorded test: encoder angles and applied torques
+  /// Tracking: the largest |q_ref - q| over the test (rad, per joint).
+  Eigen::VectorXd tracking_error;
+  ident::Identification identification;
+  Eigen::VectorXd truth;  ///< the file's base parameters
+  /// (estimate - truth) / std per parameter (infinite where std is 0).
+  Eigen::VectorXd error_in_std;
+};
+
+/// Steps 1 to 3 for a [robot] scenario's [identification] table (precondition: it has both).
+/// @throws std::runtime_error when the plant fails during the test; std::invalid_argument when
+///         no excitation fits the limits.
+RobotIdentificationStudy RunRobotIdentificationStudy(const scenario::Scenario& scenario);
 
 /// The scenario with [plant] replaced by `arm` and every simulation run on `true_arm`.
 scenario::Scenario DesignedOn(const scenario::Scenario& scenario, const model::ArmParameters& arm,
