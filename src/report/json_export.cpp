@@ -179,8 +179,8 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
 
 nlohmann::json ToJson(const study::RobotRegion& r, const study::RoaOptions& o) {
   const int n = static_cast<int>(r.samples.size());
-  return {{"controller", r.name},
-          {"observer", nullptr},
+  return {{"controller", r.controller},
+          {"observer", r.observer ? nlohmann::json(*r.observer) : nlohmann::json()},
           {"center", io::VectorToJson(r.center)},
           {"certified", nullptr},
           {"reason", r.certified_reason},

@@ -212,9 +212,10 @@ void AddRegions(Document& doc, const RobotResults& r) {
   if (r.regions.empty()) return;
   doc.Section("Regions of attraction (sampled)", "regions");
   doc.Paragraph(fmt::format(
-      "From how far off its operating point each controller brings the arm back: {} initial "
+      "From how far off its operating point each strategy brings the arm back: {} initial "
       "states drawn uniformly (seed {}) from a box about it, each run {:g} s on the nonlinear "
-      "chain under the limits of the controller's first run; converged: within {:g} of the "
+      "chain under the limits of the strategy's first run (a pair's estimate starting at the "
+      "operating point, the box its controller's); converged: within {:g} of the "
       "operating point at the end (rad and rad/s together). Certified sets: none ({}). armctl "
       "roa samples more.",
       r.region_options.samples, r.region_options.seed, r.region_options.t_end,
@@ -227,7 +228,7 @@ void AddRegions(Document& doc, const RobotResults& r) {
                     fmt::format("{} of {} ({:.1f} %)", g.converged, count,
                                 100.0 * g.converged / std::max(count, 1))});
   }
-  doc.Table({"controller", "box: angles [rad]", "box: velocities [rad/s]", "converged"}, rows);
+  doc.Table({"strategy", "box: angles [rad]", "box: velocities [rad/s]", "converged"}, rows);
 }
 
 void AddPlayer(Document& doc, const scenario::Scenario& s,
@@ -406,13 +407,24 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
       r.missing.push_back(fmt::format("regions of {}: its design failed", d.name));
     }
   }
-  if (!r.region_options.only.empty()) {
+  std::vector<std::string> pairs;  // the pairs whose designs exist, sampled after the controllers
+  for (const study::Strategy& st : study::Strategies(s)) {
+    if (!st.observer) continue;
+    if (const auto why = study::MissingDesign(r.designs, st.controller, st.observer)) {
+      r.missing.push_back(fmt::format("regions of {}: {}", st.name, *why));
+    } else {
+      pairs.push_back(st.name);
+    }
+  }
+  const std::vector<std::string> controllers = r.region_options.only;
+  if (!controllers.empty()) {
+    r.region_options.only.insert(r.region_options.only.end(), pairs.begin(), pairs.end());
     r.regions = study::SampleRobotRegions(s, r.region_options, r.designs);
   }
   if (s.uncertainty) r.robustness = ReportRobustness(s, r.designs, o, "[2/3] ", say, &r.missing);
-  if (!r.region_options.only.empty()) {
+  if (!controllers.empty()) {
     study::SamplingOptions so;
-    so.only = r.region_options.only;  // the controllers designed, each with its pairs
+    so.only = controllers;  // the controllers designed, each with its pairs
     so.threads = o.threads;
     r.sampling = study::AnalyseSampling(s, so, r.designs);
   }

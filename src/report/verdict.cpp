@@ -109,13 +109,14 @@ void AddRegionAxes(const std::vector<study::Strategy>& strategies,
                   }});
 }
 
-// On a [robot]: the measured fraction alone (no certified set yet), of a controller's region.
+// On a [robot]: the measured fraction alone (no certified set yet), of a strategy's region.
 void AddRobotRegionAxis(const std::vector<study::Strategy>& strategies,
                         const std::vector<study::RobotRegion>& regions,
                         std::vector<Candidate>* out) {
   out->push_back({{"measured_fraction", "region of attraction", "measured fraction", "%",
                    "share of the random initial states in the box about the operating point "
-                   "from which the run converges (state feedback only: a pair has no value)",
+                   "from which the run converges (a pair's estimate starting at the operating "
+                   "point)",
                    true},
                   [&strategies, &regions](size_t i) -> std::optional<double> {
                     for (const study::RobotRegion& g : regions) {

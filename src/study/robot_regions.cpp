@@ -10,7 +10,9 @@
 #include <stdexcept>
 
 #include "armctl/cluster/archive.hpp"
+#include "armctl/study/closed_loop.hpp"
 #include "armctl/study/simulate.hpp"
+#include "armctl/study/strategies.hpp"
 #include "robot_runs.hpp"
 
 namespace armctl::study {
@@ -44,33 +46,53 @@ void RequireOptions(const scenario::Scenario& s, const RoaOptions& o) {
   }
 }
 
-// The controllers asked for, each with the first simulation that runs it (or none).
-std::vector<std::pair<const ControllerDesign*, const scenario::SimulationSpec*>> Selected(
-    const scenario::Scenario& s, const RoaOptions& o, const DesignSet& designs) {
-  std::vector<std::string> names = o.only;
-  if (names.empty()) {
-    for (const auto& c : s.controllers) names.push_back(c.name);
-  }
-  std::vector<std::pair<const ControllerDesign*, const scenario::SimulationSpec*>> out;
-  for (const std::string& name : names) {
-    if (name.find('+') != std::string::npos) {
-      throw std::invalid_argument(fmt::format(
-          "only: \"{}\": a [robot]'s regions are of its controllers (observers not yet)", name));
-    }
-    const ControllerDesign* d = designs.FindController(name);
-    if (d == nullptr) throw std::invalid_argument(fmt::format("only: no controller \"{}\"", name));
-    if (!d->ok()) {
-      throw std::invalid_argument(
-          fmt::format("only: controller \"{}\" was not designed: {}", name, d->message()));
-    }
-    const scenario::SimulationSpec* first = nullptr;
-    for (const auto& spec : s.simulations) {
-      if (spec.controller == name) {
-        first = &spec;
+// A strategy whose region is sampled: its designs and its first simulation (or none).
+struct Selection {
+  std::string name, controller_name;
+  std::optional<std::string> observer_name;
+  const scenario::SimulationSpec* first = nullptr;
+  const ControllerDesign* controller = nullptr;  // set once the designs are checked
+  const ObserverDesign* observer = nullptr;
+};
+
+// Every controller, then every pair in the order simulations first run them; those named in
+// `only` when it is not empty, each designed.
+std::vector<Selection> Selected(const scenario::Scenario& s, const RoaOptions& o,
+                                const DesignSet& designs) {
+  std::vector<Selection> all;
+  for (const auto& c : s.controllers) {
+    Selection st{c.name, c.name, std::nullopt, nullptr};
+    for (const auto& sim : s.simulations) {
+      if (sim.controller == c.name && !sim.observer) {
+        st.first = &sim;
         break;
       }
     }
-    out.emplace_back(d, first);
+    all.push_back(st);
+  }
+  for (const auto& sim : s.simulations) {
+    if (!sim.controller || !sim.observer) continue;
+    const std::string name = StrategyName(*sim.controller, sim.observer);
+    if (std::none_of(all.begin(), all.end(), [&](const Selection& x) { return x.name == name; })) {
+      all.push_back({name, *sim.controller, sim.observer, &sim});
+    }
+  }
+  std::vector<Selection> out;
+  const std::vector<std::string>& only = o.only;
+  for (const std::string& name : only) {
+    if (std::none_of(all.begin(), all.end(), [&](const Selection& x) { return x.name == name; })) {
+      throw std::invalid_argument(fmt::format(
+          "only: no controller or simulated controller+observer pair named \"{}\"", name));
+    }
+  }
+  for (Selection st : all) {
+    if (!only.empty() && std::find(only.begin(), only.end(), st.name) == only.end()) continue;
+    if (const auto why = MissingDesign(designs, st.controller_name, st.observer_name)) {
+      throw std::invalid_argument(fmt::format("only: \"{}\" was not designed: {}", st.name, *why));
+    }
+    st.controller = designs.FindController(st.controller_name);
+    if (st.observer_name) st.observer = designs.FindObserver(*st.observer_name);
+    out.push_back(st);
   }
   return out;
 }
@@ -105,9 +127,12 @@ Eigen::VectorXd Draw(const model::SerialChain& chain, const Eigen::VectorXd& cen
   return x;
 }
 
-// The sample's run: the first simulation's limits and period (or none), from x0, t_end long.
-scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const ControllerDesign& c,
-                                    const scenario::SimulationSpec* first, const RoaOptions& o) {
+// The sample's run: the first simulation's limits and period (or none), from x0, t_end long; a
+// pair's estimate from the operating point.
+scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const Selection& st,
+                                    const RoaOptions& o) {
+  const ControllerDesign& c = *st.controller;
+  const scenario::SimulationSpec* first = st.first;
   scenario::SimulationSpec spec;
   if (first != nullptr) {
     spec.options.sampling = first->options.sampling;
@@ -127,6 +152,10 @@ scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const Controlle
   spec.name = c.name + "_region";
   spec.plant = scenario::PlantKind::kNonlinear;
   spec.controller = c.name;
+  if (st.observer != nullptr) {
+    spec.observer = st.observer->name;
+    spec.xhat0 = c.linearization.x0;
+  }
   spec.options.t_end = o.t_end;
   spec.options.output_dt = std::min(1e-2, o.t_end);
   return spec;
@@ -139,18 +168,20 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
                                             const cluster::Cluster& cluster) {
   RequireOptions(s, o);
   std::vector<RobotRegion> regions;
-  for (const auto& [design, first] : Selected(s, o, designs)) {
+  for (const Selection& st : Selected(s, o, designs)) {
     const auto t0 = std::chrono::steady_clock::now();
     RobotRegion r;
-    r.name = design->name;
-    r.center = design->linearization.x0;
-    r.box = BoxAbout(s, r.name, r.center);
+    r.name = st.name;
+    r.controller = st.controller->name;
+    if (st.observer != nullptr) r.observer = st.observer->name;
+    r.center = st.controller->linearization.x0;
+    r.box = BoxAbout(s, r.controller, r.center);
     r.certified_reason = kNoCertificate;
     std::mt19937_64 rng(o.seed);
     r.samples.resize(static_cast<size_t>(o.samples));
     for (RobotRegionSample& sample : r.samples)
       sample.x0 = Draw(s.robot->chain, r.center, r.box, rng);
-    const scenario::SimulationSpec base = SampleSpec(s, *design, first, o);
+    const scenario::SimulationSpec base = SampleSpec(s, st, o);
     const auto plant = internal::BuildRobotPlant(s, base);  // the chain's own: nothing to share
     const std::vector<size_t> mine = cluster::JobsOf(r.samples.size(), cluster);
     cluster::Phase(cluster, [&] {

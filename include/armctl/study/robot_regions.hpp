@@ -24,10 +24,12 @@ struct RobotRegionSample {
   std::optional<double> time_to_converge;  ///< s: when ||x - centre|| last entered the radius
 };
 
-/// One controller's measured region.
+/// One strategy's measured region: a controller's, or a controller+observer pair's.
 struct RobotRegion {
-  std::string name;        ///< the controller's
-  Eigen::VectorXd center;  ///< 2n: its operating point [at; 0]
+  std::string name;  ///< the strategy's: "CONTROLLER" or "CONTROLLER+OBSERVER"
+  std::string controller;
+  std::optional<std::string> observer;  ///< a pair's, its estimate started at the centre
+  Eigen::VectorXd center;               ///< 2n: the controller's operating point [at; 0]
   /// 2n half-widths of the box about `center` the samples are drawn from: 1.5 times the
   /// largest offset of the scenario's starts of this controller, at least 0.5 rad and 2 rad/s;
   /// the angles drawn are clipped to the joints' travel.
@@ -39,14 +41,17 @@ struct RobotRegion {
 };
 
 /// Samples options.samples initial states (seeded, uniform in each box) for every selected
-/// controller (options.only: controller names; empty: all), runs each options.t_end s on the
-/// nonlinear chain with the torque limits and controller period of the controller's first
-/// simulation (the file's efforts and a continuous loop without one), and counts those that end
-/// within options.converged_radius of the operating point. The grid of RoaOptions is the
-/// 2-link arm's (q1, q2) plane and is not used; options.plant must be nonlinear.
+/// strategy (options.only: controller names and simulated "CONTROLLER+OBSERVER" pairs; empty:
+/// every controller, then every pair a simulation runs, as the 2-link arm's regions), runs each
+/// options.t_end s on the nonlinear chain with the torque limits and controller period of the
+/// strategy's first simulation (the file's efforts and a continuous loop without one; a pair's
+/// estimate starting at the operating point), and counts those that end within
+/// options.converged_radius of the operating point. A pair's box is its controller's. The grid
+/// of RoaOptions is the 2-link arm's (q1, q2) plane and is not used; options.plant must be
+/// nonlinear.
 /// @throws std::invalid_argument for a scenario without [robot], an unknown or failed
-/// controller in `only`, a pair "CONTROLLER+OBSERVER" (observers are not sampled yet), the
-/// MuJoCo plant, or options out of range. With a cluster of several ranks (every rank calls it
+/// controller or observer in `only`, a pair no simulation runs, the MuJoCo plant, or options out
+/// of range. With a cluster of several ranks (every rank calls it
 /// with the same arguments) the runs are shared over the ranks and rank 0 returns every region,
 /// bit-identical to the one-process one (timings aside); the other ranks only their share.
 std::vector<RobotRegion> SampleRobotRegions(
