@@ -475,6 +475,12 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
     throw std::invalid_argument(fmt::format(
         "sample_time, output_dt: must be whole numbers of MuJoCo's time step {:g} s", dt));
   }
+  const double delay_steps = o.delay / dt;
+  if (std::abs(delay_steps - std::round(delay_steps)) > 1e-9 * std::max(1.0, delay_steps)) {
+    throw std::invalid_argument(
+        fmt::format("delay: must be a whole number of MuJoCo's time step {:g} s", dt));
+  }
+  const long delay = std::lround(delay_steps);  // in physics steps
   const long steps = std::lround(o.t_end / dt);
   const long samples = steps / per_output + 1;
   std::optional<sim::HeldObserverStep> held_observer;
@@ -498,8 +504,12 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
   std::copy(x0.data(), x0.data() + n, d->qpos);
   std::copy(x0.data() + n, x0.data() + 2 * n, d->qvel);
   // With an observer the law acts on its estimate, which follows the held torque and reading
-  // over each physics step.
-  Eigen::VectorXd x(2 * n), u(n), reading(n);
+  // over each physics step. The sensors read at each sample; a delayed torque arrives `delay`
+  // steps after its sample (zero before the first).
+  sim::StateSensor sensor(o.sensor, *o.sample_time, n);
+  Eigen::VectorXd x(2 * n), u = Eigen::VectorXd::Zero(n), reading(n), measured(2 * n), command(n),
+                            pending(n);
+  long arrival = -1;  // the step the pending torque applies at; -1: none pending
   Eigen::VectorXd xhat = observer != nullptr ? observer->xhat0 : Eigen::VectorXd();
   for (long k = 0; k <= steps; ++k) {
     x << Eigen::Map<const Eigen::VectorXd>(d->qpos, n),
@@ -509,16 +519,27 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
                     fmt::format("diverged at t = {:.6g} s: the state left |x| <= {:g}", k * dt,
                                 o.state_bound));
     }
-    if (k % per_sample == 0) {
-      reading = x.head(n);
-      law(k * dt, observer != nullptr ? xhat : x, u);
-      if (u.size() != n) {
-        throw std::invalid_argument(
-            fmt::format("law: wrote {} torques, the chain has {} joints", u.size(), n));
-      }
-      if (o.torque_limit) u = u.cwiseMax(-*o.torque_limit).cwiseMin(*o.torque_limit);
-      std::copy(u.data(), u.data() + n, d->qfrc_applied);
+    if (arrival == k) {
+      u = pending;
+      arrival = -1;
     }
+    if (k % per_sample == 0) {
+      sensor.Measure(x, measured);
+      reading = measured.head(n);
+      law(k * dt, observer != nullptr ? xhat : measured, command);
+      if (command.size() != n) {
+        throw std::invalid_argument(
+            fmt::format("law: wrote {} torques, the chain has {} joints", command.size(), n));
+      }
+      if (o.torque_limit) command = command.cwiseMax(-*o.torque_limit).cwiseMin(*o.torque_limit);
+      if (delay > 0) {
+        pending = command;
+        arrival = k + delay;
+      } else {
+        u = command;
+      }
+    }
+    std::copy(u.data(), u.data() + n, d->qfrc_applied);
     if (k % per_output == 0 && recorded < samples) {
       out.t(recorded) = k * dt;
       out.x.row(recorded) = x.transpose();

@@ -380,7 +380,7 @@ const toml::table& RequireTable(TableReader& reader, std::string_view key, const
   return *t;
 }
 
-void ReadSensor(TableReader& reader, sim::SensorModel* out);
+void ReadSensor(TableReader& reader, sim::SensorModel* out, int states = 4);
 
 // A simulation's digital controller: sample_time, delay and the [simulation.sensor] table
 // (none of them without sample_time).
@@ -399,8 +399,9 @@ std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
   return sampling;
 }
 
-// The [*.sensor] table of a digital controller: the keys given replace those of *m.
-void ReadSensor(TableReader& reader, sim::SensorModel* out) {
+// The [*.sensor] table of a digital controller: the keys given replace those of *m; noise_std
+// has one entry per state (4 on the 2-link arm, 2n on a robot).
+void ReadSensor(TableReader& reader, sim::SensorModel* out, int states) {
   if (const toml::node* node = reader.Get("sensor")) {
     TableReader sensor(RequireTable(reader, "sensor", *node), reader.Dotted("sensor"),
                        reader.file());
@@ -413,13 +414,13 @@ void ReadSensor(TableReader& reader, sim::SensorModel* out) {
       }
       m.q_resolution = *v;
     }
-    if (auto v = sensor.NumberList("noise_std", 4)) {
+    if (auto v = sensor.NumberList("noise_std", static_cast<size_t>(states))) {
       for (size_t i = 0; i < v->size(); ++i) {
         if (!((*v)[i] >= 0.0)) {
           sensor.Fail("noise_std", fmt::format("entry {} must be >= 0 (got {:g})", i + 1, (*v)[i]));
         }
       }
-      m.noise_std = Eigen::Map<const model::Vector4d>(v->data());
+      m.noise_std = Eigen::Map<const Eigen::VectorXd>(v->data(), states);
     }
     if (auto v = sensor.Integer("seed", 0, kMaxScenarioSeed)) {
       m.seed = static_cast<std::uint64_t>(*v);
@@ -428,10 +429,12 @@ void ReadSensor(TableReader& reader, sim::SensorModel* out) {
                                                {{"measured", sim::VelocitySource::kMeasured},
                                                 {"difference", sim::VelocitySource::kDifference}},
                                                m.velocity);
-    if (m.velocity == sim::VelocitySource::kDifference && m.noise_std.tail<2>().norm() > 0.0) {
+    if (m.velocity == sim::VelocitySource::kDifference && m.noise_std.size() == states &&
+        m.noise_std.tail(states / 2).norm() > 0.0) {
       sensor.Fail(sensor.Get("noise_std") != nullptr ? "noise_std" : "velocity",
-                  "velocities differenced from the angles have no noise of their own: the last "
-                  "two entries of noise_std must be 0");
+                  fmt::format("velocities differenced from the angles have no noise of their "
+                              "own: the last {} entries of noise_std must be 0",
+                              states == 4 ? std::string("two") : std::to_string(states / 2)));
     }
     sensor.RejectUnknownKeys();
   }
@@ -723,9 +726,8 @@ std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const R
 void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec* spec) {
   const RobotSpec& robot = *scenario.robot;
   const size_t states = 2 * static_cast<size_t>(robot.dof());
-  for (const char* key :
-       {"integrator", "dt", "max_step", "delay", "sensor", "velocity_limit", "rate_limit", "arm"}) {
-    reader.Forbid(key, "a run on a [robot] yet (dopri5 or MuJoCo, exact sensors, torque limits)");
+  for (const char* key : {"integrator", "dt", "max_step", "velocity_limit", "rate_limit", "arm"}) {
+    reader.Forbid(key, "a run on a [robot] yet (dopri5 or MuJoCo, torque limits)");
   }
   spec->x0 = spec->xhat0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(states));
   if (auto v = reader.NumberList("x0", states))
@@ -749,6 +751,18 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   if (auto T = reader.Number("sample_time")) {
     o.sampling.emplace();
     o.sampling->sample_time = *T;
+    if (auto v = reader.Number("delay")) {
+      if (!(*v >= 0.0 && *v <= *T)) {
+        reader.Fail("delay", fmt::format("must be in [0, sample_time = {}] (got {})", *T, *v));
+      }
+      o.sampling->delay = *v;
+    }
+    o.sampling->sensor.noise_std = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(states));
+    ReadSensor(reader, &o.sampling->sensor, static_cast<int>(states));
+  } else {
+    for (const char* key : {"delay", "sensor"}) {
+      if (reader.Get(key) != nullptr) reader.Fail(key, "only used with sample_time");
+    }
   }
   o.torque_limit.reset();
   spec->joint_torque_limit = ReadRobotTorqueLimit(reader, robot);

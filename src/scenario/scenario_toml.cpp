@@ -203,6 +203,7 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
 std::string IdentificationToToml(const IdentificationSpec& id) {
   const ident::ExcitationLimits& l = id.limits;
   std::vector<std::string> limits;
+  limits.reserve(3 * static_cast<size_t>(l.joints()));
   for (int j = 0; j < l.joints(); ++j) {
     limits.push_back(
         fmt::format("q{} = [{}, {}]", j + 1, TomlValue(l.q_min(j)), TomlValue(l.q_max(j))));

@@ -35,6 +35,29 @@ bool ChainSimulationOptions::Validate(int dof, std::string* why) const {
   if (sample_time && !(positive(*sample_time) && *sample_time <= t_end)) {
     return fail("sample_time", fmt::format("must be in (0, t_end] (got {})", *sample_time));
   }
+  if (!(std::isfinite(delay) && delay >= 0.0 && delay <= sample_time.value_or(0.0))) {
+    return fail("delay", sample_time ? fmt::format("must be in [0, sample_time = {}] (got {})",
+                                                   *sample_time, delay)
+                                     : std::string("only a digital controller (sample_time) has "
+                                                   "one"));
+  }
+  if (!(std::isfinite(sensor.q_resolution) && sensor.q_resolution >= 0.0)) {
+    return fail("sensor.q_resolution", fmt::format("must be >= 0 (got {})", sensor.q_resolution));
+  }
+  const Eigen::VectorXd& noise = sensor.noise_std;
+  const bool noisy = noise.size() > 0 && noise.cwiseAbs().maxCoeff() > 0.0;
+  if (noise.size() > 0 && !(noise.allFinite() && noise.minCoeff() >= 0.0)) {
+    return fail("sensor.noise_std", "every entry must be >= 0 and finite");
+  }
+  if (noisy && noise.size() != 2L * dof) {
+    return fail("sensor.noise_std",
+                fmt::format("needs {} entries, one per state (got {})", 2 * dof, noise.size()));
+  }
+  if (noisy && sensor.velocity == VelocitySource::kDifference && noise.tail(dof).norm() > 0.0) {
+    return fail("sensor.noise_std",
+                "velocities differenced from the angles have no noise of their own: the last "
+                "n entries must be 0");
+  }
   if (torque_limit) {
     if (torque_limit->size() != dof) {
       return fail("torque_limit",
@@ -89,11 +112,19 @@ void RequireParts(const ChainLoopParts& parts, Eigen::Index n) {
 // The right-hand side, with its working vectors. The state is [x] or [x; xhat].
 class ChainLoop {
  public:
-  ChainLoop(model::ChainDynamics& dynamics, const ChainLaw& law,
-            const std::optional<Eigen::VectorXd>& limit, const ChainLoopParts& parts)
-      : dyn_(dynamics), law_(law), limit_(limit), parts_(parts), n_(dynamics.dof()) {
-    x_.resize(2 * n_), u_.resize(n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
-    xhat_.resize(2 * n_), reading_.resize(n_), net_.resize(n_);
+  ChainLoop(model::ChainDynamics& dynamics, const ChainLaw& law, const ChainSimulationOptions& o,
+            const ChainLoopParts& parts)
+      : dyn_(dynamics),
+        law_(law),
+        limit_(o.torque_limit),
+        parts_(parts),
+        n_(dynamics.dof()),
+        delay_(o.delay),
+        sample_time_(o.sample_time.value_or(0.0)) {
+    x_.resize(2 * n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
+    xhat_.resize(2 * n_), reading_.resize(n_), net_.resize(n_), measured_.resize(2 * n_);
+    u_ = Eigen::VectorXd::Zero(n_);  // a digital loop applies none until its first torque
+    if (o.sample_time) sensor_.emplace(o.sensor, *o.sample_time, n_);
     coulomb_.resize(n_);
     for (Eigen::Index i = 0; i < n_; ++i) {
       coulomb_(i) = dynamics.chain().joints[static_cast<size_t>(i)].friction;
@@ -104,26 +135,40 @@ class ChainLoop {
   // The size of the integrated state.
   Eigen::Index size() const { return parts_.observer ? 4 * n_ : 2 * n_; }
 
-  // A digital controller's instant, the loop's state z there: the angles read (the observer's
-  // measurement until the next instant), the law's torque on x (or xhat), clamped, held from
-  // now on.
+  // A digital controller's sample at t, the loop's state z there: the sensors read (the angles
+  // read are the observer's measurement until the next sample), the law's torque on the reading
+  // (or xhat), clamped, applied now or, with a delay, at t + delay.
   void Sample(double t, const double* z) {
-    held_ = false;
     sampled_ = true;
-    reading_ = Eigen::Map<const Eigen::VectorXd>(z, n_);
-    TorqueAt(t, z);
-    held_ = true;
+    x_ = Eigen::Map<const Eigen::VectorXd>(z, 2 * n_);
+    sensor_->Measure(x_, measured_);
+    reading_ = measured_.head(n_);
+    if (parts_.observer) {
+      xhat_ = Eigen::Map<const Eigen::VectorXd>(z + 2 * n_, 2 * n_);
+      Compute(t, xhat_, command_);
+    } else {
+      Compute(t, measured_, command_);
+    }
+    if (delay_ > 0.0) {
+      pending_ = command_;
+      arrival_ = t + delay_;
+    } else {
+      u_ = command_;
+    }
   }
 
-  // The clamped torque at (t, x); the held one between a digital controller's instants.
+  // When the pending torque arrives (a delayed digital controller's), or none.
+  std::optional<double> arrival() const { return arrival_; }
+  // The pending torque becomes the applied one.
+  void Arrive() {
+    u_ = pending_;
+    arrival_.reset();
+  }
+
+  // The clamped torque at (t, x); the applied one in a digital loop.
   const Eigen::VectorXd& Torque(double t, const Eigen::VectorXd& x) {
-    if (held_) return u_;
-    law_(t, x, u_);
-    if (u_.size() != n_) {
-      throw std::invalid_argument(
-          fmt::format("law: wrote {} torques, the chain has {} joints", u_.size(), n_));
-    }
-    if (limit_) u_ = u_.cwiseMax(-*limit_).cwiseMin(*limit_);
+    if (sample_time_ > 0.0) return u_;
+    Compute(t, x, u_);
     return u_;
   }
 
@@ -177,10 +222,22 @@ class ChainLoop {
   const std::optional<Eigen::VectorXd>& limit_;
   const ChainLoopParts& parts_;
   Eigen::Index n_;
-  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_, net_;
+  // The law's torque at (t, x), of the chain's size, clamped to the limits.
+  void Compute(double t, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+    law_(t, x, out);
+    if (out.size() != n_) {
+      throw std::invalid_argument(
+          fmt::format("law: wrote {} torques, the chain has {} joints", out.size(), n_));
+    }
+    if (limit_) out = out.cwiseMax(-*limit_).cwiseMin(*limit_);
+  }
+
+  Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_, net_, measured_, command_, pending_;
+  double delay_, sample_time_;  // sample_time_ 0: a continuous loop
+  std::optional<StateSensor> sensor_;
+  std::optional<double> arrival_;
   Eigen::VectorXd coulomb_;  // each joint's Coulomb friction, N m (N)
   bool has_coulomb_ = false;
-  bool held_ = false;
   bool sampled_ = false;  // a digital loop: the observer reads reading_
 };
 
@@ -224,7 +281,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
   }
   if (std::string why; !o.Validate(n, &why)) throw std::invalid_argument(why);
   RequireParts(parts, n);
-  ChainLoop loop(dynamics, law, o.torque_limit, parts);
+  ChainLoop loop(dynamics, law, o, parts);
   const Eigen::Index size = loop.size();
   const int samples = static_cast<int>(std::floor(o.t_end / o.output_dt + 1e-9)) + 1;
   ChainSimulationResult out;
@@ -249,11 +306,19 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
     return out.Finish(status, std::move(message), recorded);
   };
   // Integrate, sampling the dense output on the grid; guard every accepted step. A digital
-  // controller's instant ends a step: the state there from the dense output, the law sampled,
-  // the stepper restarted (the grid's points before the instant recorded under the old torque).
+  // controller's instant (a sample, or a delayed torque's arrival) ends a step: the state there
+  // from the dense output, the torque changed, the stepper restarted (the grid's points before
+  // the instant recorded under the old torque).
   auto stepper =
       odeint::make_dense_output(o.abs_tol, o.rel_tol, odeint::runge_kutta_dopri5<ChainState>());
-  long instant = 0;  // the next instant is instant * T
+  const double T = o.sample_time.value_or(0.0);
+  const double same = 1e-9 * T;  // instants this close are one (a delay of T lands on a sample)
+  long instant = 0;              // the next sample is instant * T
+  const auto next_instant = [&] {
+    const double sample = static_cast<double>(instant) * T;
+    const std::optional<double> arrival = loop.arrival();
+    return arrival && *arrival < sample - same ? *arrival : sample;
+  };
   if (o.sample_time) {
     loop.Sample(0.0, z.data());
     instant = 1;
@@ -275,7 +340,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
       return finish(SimulationStatus::kDiverged,
                     fmt::format("diverged at t = {:.6g} s: more than {} steps", t1, o.max_steps));
     }
-    const double t_instant = o.sample_time ? static_cast<double>(instant) * *o.sample_time : 0.0;
+    const double t_instant = o.sample_time ? next_instant() : 0.0;
     const bool sampled = o.sample_time && t_instant <= t1;
     const double t_stop = sampled ? t_instant : t1;
     while (recorded < samples && (sampled ? recorded * o.output_dt < t_stop - 1e-12 * t_stop
@@ -286,8 +351,11 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
     }
     if (sampled) {
       stepper.calc_state(t_stop, at);
-      loop.Sample(t_stop, at.data());
-      ++instant;
+      if (const auto arrival = loop.arrival(); arrival && *arrival <= t_stop + same) loop.Arrive();
+      if (static_cast<double>(instant) * T <= t_stop + same) {
+        loop.Sample(t_stop, at.data());
+        ++instant;
+      }
       stepper.initialize(at, t_stop,
                          std::max(std::min(stepper.current_time_step(), *o.sample_time), 1e-12));
     }

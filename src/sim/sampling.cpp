@@ -1,7 +1,10 @@
 #include "armctl/sim/sampling.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace armctl::sim {
 
@@ -18,8 +21,14 @@ const char* ToString(VelocitySource source) {
 Sensor::Sensor(const SensorModel& model, double sample_time)
     : model_(model),
       sample_time_(sample_time),
-      noisy_(model.noise_std.cwiseAbs().maxCoeff() > 0.0),
-      rng_(model.seed) {}
+      noisy_(model.noise_std.size() > 0 && model.noise_std.cwiseAbs().maxCoeff() > 0.0),
+      rng_(model.seed) {
+  if (noisy_ && model.noise_std.size() != 4) {
+    throw std::invalid_argument(
+        fmt::format("sensor.noise_std: the 2-link arm's sensor has 4 entries (got {})",
+                    model.noise_std.size()));
+  }
+}
 
 model::Vector4d Sensor::Measure(const model::Vector4d& x) {
   // Four draws per sample whatever the deviations, so that the stream depends on the seed
@@ -41,6 +50,34 @@ model::Vector4d Sensor::Measure(const model::Vector4d& x) {
     previous_q_ = q;
   }
   return y;
+}
+
+StateSensor::StateSensor(const SensorModel& model, double sample_time, Eigen::Index joints)
+    : model_(model),
+      sample_time_(sample_time),
+      n_(joints),
+      noisy_(model.noise_std.size() > 0 && model.noise_std.cwiseAbs().maxCoeff() > 0.0),
+      rng_(model.seed) {}
+
+void StateSensor::Measure(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  // As Sensor::Measure: 2n draws per sample when noisy, none otherwise.
+  y = x;
+  if (noisy_) {
+    for (Eigen::Index i = 0; i < 2 * n_; ++i) y(i) += model_.noise_std(i) * normal_(rng_);
+  }
+  if (model_.q_resolution > 0.0) {
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      y(i) = std::round(y(i) / model_.q_resolution) * model_.q_resolution;
+    }
+  }
+  if (model_.velocity == VelocitySource::kDifference) {
+    if (previous_q_) {
+      y.tail(n_) = (y.head(n_) - *previous_q_) / sample_time_;
+    } else {
+      y.tail(n_).setZero();
+    }
+    previous_q_ = y.head(n_);
+  }
 }
 
 namespace {

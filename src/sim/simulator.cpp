@@ -575,10 +575,11 @@ std::optional<InvalidOption> SimulationOptions::CheckSampling(const Sampling& s)
   if (!(m.noise_std.allFinite() && m.noise_std.minCoeff() >= 0.0)) {
     return bad("sensor.noise_std", "every entry must be >= 0 and finite");
   }
-  if (m.velocity == VelocitySource::kDifference && m.noise_std.tail<2>().norm() > 0.0) {
+  if (m.velocity == VelocitySource::kDifference &&
+      m.noise_std.tail(m.noise_std.size() / 2).norm() > 0.0) {
     return bad("sensor.noise_std",
                "velocities differenced from the angles have no noise of "
-               "their own: the last two entries must be 0");
+               "their own: the velocities' entries must be 0");
   }
   return std::nullopt;
 }

@@ -48,7 +48,11 @@ sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec) {
   c.rel_tol = o.rel_tol;
   c.abs_tol = o.abs_tol;
   c.torque_limit = spec.joint_torque_limit;
-  if (o.sampling) c.sample_time = o.sampling->sample_time;
+  if (o.sampling) {
+    c.sample_time = o.sampling->sample_time;
+    c.delay = o.sampling->delay;
+    c.sensor = o.sampling->sensor;
+  }
   c.state_bound = o.state_bound;
   c.max_steps = o.max_steps;
   return c;

@@ -227,7 +227,7 @@ std::optional<double> SettlingAt(const scenario::Scenario& s, const DesignSet& d
                                  std::optional<double> delay) {
   scenario::SimulationSpec run = spec;
   if (T) run.options.sampling = sim::Sampling{*T, std::min(delay.value_or(0.0), *T), {}};
-  if (s.robot) {  // the chain's own plant, its digital controller without delay
+  if (s.robot) {  // the chain's own plant, its digital controller with the delay
     SimulationRun measured;
     measured.spec = &run;
     internal::RunOnRobot(designs, *internal::BuildRobotPlant(s, run), &measured);
@@ -342,14 +342,10 @@ std::vector<PeriodStudy> RunAtSamplePeriods(const scenario::Scenario& s, const D
 
 namespace {
 
-void RequireDelay(const scenario::Scenario& s, const SamplingOptions& o) {
+void RequireDelay(const SamplingOptions& o) {
   if (o.delay && !(std::isfinite(*o.delay) && *o.delay >= 0.0 && *o.delay < kLongestPeriod)) {
     throw std::invalid_argument(
         fmt::format("delay: must be in [0, {:g}) s (got {})", kLongestPeriod, *o.delay));
-  }
-  if (o.delay && s.robot) {
-    throw std::invalid_argument(
-        "delay: a [robot]'s digital controller has no delay yet (its runs refuse one too)");
   }
 }
 
@@ -366,7 +362,7 @@ void AnalyseEntries(const scenario::Scenario& s, const SamplingOptions& o, const
 
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
                                            DesignSet* designs_out) {
-  RequireDelay(s, o);
+  RequireDelay(o);
   std::vector<SamplingEntry> entries = Entries(s, o);
   *designs_out = Designs(s, entries, o.threads);
   AnalyseEntries(s, o, *designs_out, &entries);
@@ -375,7 +371,7 @@ std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const Sa
 
 std::vector<SamplingEntry> AnalyseSampling(const scenario::Scenario& s, const SamplingOptions& o,
                                            const DesignSet& designs) {
-  RequireDelay(s, o);
+  RequireDelay(o);
   std::vector<SamplingEntry> entries = Entries(s, o);
   AnalyseEntries(s, o, designs, &entries);
   return entries;

@@ -91,7 +91,11 @@ TEST(CliRobotScenarioTest, RoaSamplesARobotsRegions) {
                                      ::testing::TempDir());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out)["roa"];
-  ASSERT_EQ(j.size(), 2u);  // lqr and place: controllers only
+  ASSERT_EQ(j.size(), 3u);  // lqr and place, then the pair its runs make
+  ASSERT_TRUE(j.contains("lqr+luenberger"));
+  EXPECT_EQ(j["lqr+luenberger"]["controller"], "lqr");
+  EXPECT_EQ(j["lqr+luenberger"]["observer"], "luenberger");
+  EXPECT_EQ(j["lqr+luenberger"]["sampled"]["box"], j["lqr"]["sampled"]["box"]);
   for (const auto& [name, e] : j.items()) {
     SCOPED_TRACE(name);
     EXPECT_TRUE(e["certified"].is_null());
@@ -102,9 +106,9 @@ TEST(CliRobotScenarioTest, RoaSamplesARobotsRegions) {
   }
   const std::string csv = testing::ReadText((out / "samples.csv").string());
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "entry,q1,q2,q3,dq1,dq2,dq3,outcome,time_to_converge");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 61);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 91);
   for (const std::vector<std::string>& bad : {std::vector<std::string>{"--plant", "mujoco"},
-                                              {"--only", "lqr+luenberger"},
+                                              {"--only", "lqr+place"},
                                               {"--samples", "0"},
                                               {"--grid", "5"}}) {
     std::vector<std::string> args = {"--scenario", Shipped("planar3.toml"), "roa"};
@@ -153,10 +157,19 @@ TEST(CliRobotScenarioTest, SamplingGivesEachLoopsPeriod) {
   // The pair's degradation is measured on its run, the observer on the held angles.
   EXPECT_EQ(j["lqr+luenberger"]["simulation"], "lqr_observer_nonlinear");
   EXPECT_GT(j["lqr+luenberger"]["continuous_settling_time"].get<double>(), 0.0);
-  const auto refused = testing::RunCliArgs(
-      {"--scenario", Shipped("planar3.toml"), "sampling", "--delay", "1e-3"}, ::testing::TempDir());
-  EXPECT_EQ(refused.exit_code, 2) << refused.err;
-  EXPECT_NE(refused.err.find("delay"), std::string::npos) << refused.err;
+  // A computation delay of 5 ms changes the period the loop tolerates (the analysis is checked
+  // against the delayed loop's spectral radius in robot_sampling_test), and the degradation is
+  // measured on the chain with it.
+  const auto delayed = testing::RunCliArgs({"--scenario", Shipped("planar3.toml"), "sampling",
+                                            "--only", "lqr", "--delay", "5e-3", "--json"},
+                                           ::testing::TempDir());
+  ASSERT_EQ(delayed.exit_code, 0) << delayed.err;
+  const nlohmann::json k = nlohmann::json::parse(delayed.out)["sampling"];
+  EXPECT_NE(k["lqr"]["max_stable_sample_time"].get<double>(),
+            j["lqr"]["max_stable_sample_time"].get<double>());
+  ASSERT_TRUE(k["lqr"]["degraded_10pct_sample_time"].is_number()) << k.dump();
+  EXPECT_LE(k["lqr"]["degraded_10pct_sample_time"].get<double>(),
+            k["lqr"]["max_stable_sample_time"].get<double>());
 }
 
 TEST(CliRobotScenarioTest, ExportWritesNStateUnits) {

@@ -200,6 +200,72 @@ TEST(ChainSimulatorTest, ADigitalLoopsObserverReadsTheHeldAngles) {
   EXPECT_LT((r.x.bottomRows(1) - r.xhat.bottomRows(1)).norm(), 0.25 * (x0 - xhat0).norm());
 }
 
+// A delayed digital LQR on planar3's linear plant: the torque computed at t_k applies from
+// t_k + d, so over a period x(t_k + d) = Ad(d) x_k + Bd(d) u_{k-1} and x_{k+1} = Ad(T - d)
+// x(t_k + d) + Bd(T - d) u_k (zero-order holds of the linear plant), the reference at every
+// sample; with encoders of 1e-3 rad the law reads each angle on their grid.
+TEST(ChainSimulatorTest, ADelayedDigitalLoopIsItsExactDiscretisation) {
+  model::ChainDynamics dyn(model::LoadUrdf(ArmFile("planar3.urdf")));
+  const int n = 3;
+  const linear::ArmLinearization lin =
+      linear::AsArmLinearization(linear::LinearizeChain(dyn, Eigen::VectorXd::Zero(n)));
+  const control::LqrResult lqr =
+      control::Lqr(lin.sys.A, lin.sys.B, Eigen::MatrixXd::Identity(2 * n, 2 * n) * 10.0,
+                   Eigen::MatrixXd::Identity(n, n));
+  ASSERT_TRUE(lqr.ok());
+  std::vector<Eigen::VectorXd> read;
+  const ChainLaw law = [&](double, const Eigen::VectorXd& x, Eigen::VectorXd& u) {
+    read.push_back(x);
+    u = lin.u0 - lqr.K * (x - lin.x0);
+  };
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n);
+  x0.head(n) << 0.3, -0.2, 0.1;
+  const double T = 0.005, d = 0.002;  // T* = 6.9 ms without the delay
+  ChainSimulationOptions o;
+  o.t_end = 1.0;
+  o.output_dt = T;
+  o.sample_time = T;
+  o.delay = d;
+  o.rel_tol = 1e-12;
+  o.abs_tol = 1e-13;
+  ChainLoopParts parts;
+  parts.linear = &lin;
+  const ChainSimulationResult r = SimulateChain(dyn, law, x0, o, parts);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.t.size(), 201);
+  const linear::DiscreteModel first = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, d);
+  const linear::DiscreteModel rest = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, T - d);
+  Eigen::VectorXd x = x0 - lin.x0, previous = -lin.u0;  // no torque before the first arrives
+  for (int k = 0; k < r.t.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_LT((r.x.row(k).transpose() - lin.x0 - x).cwiseAbs().maxCoeff(), 1e-9);
+    // The torque recorded at t_k is the one applied there: u_{k-1}, not yet u_k.
+    EXPECT_LT((r.u.row(k).transpose() - lin.u0 - previous).cwiseAbs().maxCoeff(), 1e-8);
+    const Eigen::VectorXd u = -lqr.K * x;
+    x = rest.Ad * (first.Ad * x + first.Bd * previous) + rest.Bd * u;
+    previous = u;
+  }
+  // Quantised encoders: every angle the law read is a whole number of counts.
+  read.clear();
+  o.sensor.q_resolution = 1e-3;
+  o.delay = 0.0;
+  const ChainSimulationResult q = SimulateChain(dyn, law, x0, o, parts);
+  ASSERT_TRUE(q.ok()) << q.message;
+  ASSERT_EQ(read.size(), 201u);
+  for (const Eigen::VectorXd& y : read) {
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(y(i) / 1e-3, std::round(y(i) / 1e-3), 1e-9);
+  }
+  EXPECT_GT((q.x - r.x).cwiseAbs().maxCoeff(), 1e-6);  // and the loop felt it
+  o.delay = 2.0 * T;
+  std::string why;
+  EXPECT_FALSE(o.Validate(n, &why));
+  EXPECT_EQ(why.rfind("delay:", 0), 0u) << why;
+  o.delay = 0.0;
+  o.sensor.noise_std = Eigen::VectorXd::Constant(4, 1e-3);
+  EXPECT_FALSE(o.Validate(n, &why));
+  EXPECT_EQ(why.rfind("sensor.noise_std:", 0), 0u) << why;
+}
+
 // A turntable (one link turning about the vertical: gravity loads nothing) with Coulomb friction
 // F = 1 N m and inertia 0.5 kg m^2 about its axis: under a constant torque its speed obeys
 // I w' = tau - F tanh(w / v), integrated here by the tests' own RK4. Above F it accelerates at

@@ -111,7 +111,12 @@ R = [1, 1, 1, 1, 1, 1, 1]
   ASSERT_EQ(loop.A.rows(), 14);
   EXPECT_LT(linear::SampledSpectralRadius(loop, 0.99 * T, 0.0), 1.0);
   EXPECT_GT(linear::SampledSpectralRadius(loop, 1.01 * T, 0.0), 1.0);
-  EXPECT_THROW(AnalyseSampling(s, {{}, 1e-3, 0}, &designs), std::invalid_argument);
+  // A computation delay: the sampled loop with the torque held back is the analysis's.
+  const std::vector<SamplingEntry> delayed = AnalyseSampling(s, {{}, 0.2 * T, 0}, &designs);
+  ASSERT_TRUE(delayed[0].analysis && delayed[0].analysis->max_stable_sample_time);
+  const double Td = *delayed[0].analysis->max_stable_sample_time;
+  EXPECT_LT(linear::SampledSpectralRadius(loop, 0.99 * Td, std::min(0.2 * T, 0.99 * Td)), 1.0);
+  EXPECT_GT(linear::SampledSpectralRadius(loop, 1.01 * Td, std::min(0.2 * T, 1.01 * Td)), 1.0);
 }
 
 }  // namespace

@@ -86,6 +86,34 @@ xhat0 = [0, 0, 0, 0]
 t_end = 1.5
 output_dt = 0.01
 torque_limit = "none"
+
+# A digital controller with a delay and noisy sensors (one noise stream, draw for draw), and
+# the pair on the held noisy readings with a full period's delay.
+[[simulation]]
+name = "sensed"
+plant = "nonlinear"
+controller = "pp1"
+x0 = [0.3, -0.1, 0, 0]
+t_end = 1.5
+output_dt = 0.01
+torque_limit = "none"
+sample_time = 5e-3
+delay = 2e-3
+sensor = { noise_std = [1e-4, 1e-4, 1e-3, 1e-3], velocity = "measured", seed = 5 }
+
+[[simulation]]
+name = "observed_sensed"
+plant = "nonlinear"
+controller = "pp1"
+observer = "obs"
+x0 = [0.3, -0.1, 0, 0]
+xhat0 = [0.1, -0.2, 0, 0]
+t_end = 1.5
+output_dt = 0.01
+torque_limit = "none"
+sample_time = 5e-3
+delay = 5e-3
+sensor = { noise_std = [1e-4, 1e-4, 0, 0], velocity = "difference", seed = 6 }
 )";
 
 TEST(RobotScenario, AnArmFromItsUrdfOrItsMjcfIsOneArm) {
@@ -350,6 +378,54 @@ TEST(RobotScenario, SampledRegionsAreTheRunsFromTheirSamples) {
   }
   EXPECT_THROW(SampleRobotRegions(scenario::ThesisScenario(), o, designs), std::invalid_argument);
   o.plant = scenario::PlantKind::kMujoco;
+  EXPECT_THROW(SampleRobotRegions(s, o, designs), std::invalid_argument);
+}
+
+// A controller+observer pair's region: the runs from its samples with the estimate starting at
+// the operating point, each the run of a simulation of its own; the box is its controller's.
+TEST(RobotScenario, APairsRegionIsItsRunsFromTheOperatingPointsEstimate) {
+  const std::string tables = std::string(kPlanar3Regions) + R"(
+[[observer]]
+name = "obs"
+type = "place"
+poles = [-20, -21, -22, -23, -24, -25]
+
+[[simulation]]
+name = "pair_start"
+controller = "lqr"
+observer = "obs"
+x0 = [0.6, -0.3, 0.2, 0, 0, 0]
+xhat0 = [0.1, -0.1, 0.05, 0, 0, 0]
+)";
+  const scenario::Scenario s = RobotScenario("planar3.urdf", tables);
+  const DesignSet designs = DesignAll(s);
+  RoaOptions o;
+  o.samples = 12;
+  o.seed = 3;
+  o.threads = 2;
+  o.only = {"lqr", "lqr+obs"};
+  const std::vector<RobotRegion> regions = SampleRobotRegions(s, o, designs);
+  ASSERT_EQ(regions.size(), 2u);
+  const RobotRegion& pair = regions[1];
+  EXPECT_EQ(pair.name, "lqr+obs");
+  EXPECT_EQ(pair.controller, "lqr");
+  EXPECT_EQ(pair.observer, std::optional<std::string>("obs"));
+  EXPECT_EQ(pair.box, regions[0].box);
+  EXPECT_EQ(pair.samples.front().x0, regions[0].samples.front().x0);  // one seed, one draw
+  EXPECT_GT(pair.converged, 0);
+  for (const size_t k : {size_t{0}, pair.samples.size() - 1}) {
+    const RobotRegionSample& sample = pair.samples[k];
+    const std::string again = fmt::format(
+        "{}\n[[simulation]]\nname = \"again\"\ncontroller = \"lqr\"\nobserver = \"obs\"\n"
+        "x0 = [{}]\nxhat0 = [{}]\nt_end = 3\noutput_dt = 0.01\n",
+        tables, fmt::join(sample.x0.data(), sample.x0.data() + 6, ", "),
+        fmt::join(pair.center.data(), pair.center.data() + 6, ", "));
+    const scenario::Scenario s2 = RobotScenario("planar3.urdf", again);
+    const std::vector<SimulationRun> runs = RunSimulations(s2, DesignAll(s2), {"again"});
+    EXPECT_EQ(ClassifyRun(runs[0].result, pair.center, o.converged_radius).outcome, sample.outcome)
+        << k;
+  }
+  o.only = {"lqr+nothing"};
   EXPECT_THROW(SampleRobotRegions(s, o, designs), std::invalid_argument);
 }
 

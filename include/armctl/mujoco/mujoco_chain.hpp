@@ -60,7 +60,9 @@ class MujocoChain {
   /// error or an instability warning ends the run as kFailed with MuJoCo's message; the state
   /// leaving options.state_bound as kDiverged. The tolerances are not used (MuJoCo's step).
   /// With an `observer` the law acts on its estimate, which follows the held torque and the
-  /// last sample's angles over each physics step (sim::HeldObserverStep: exactly).
+  /// last sample's angles over each physics step (sim::HeldObserverStep: exactly). The law (and
+  /// the observer) read options.sensor; options.delay, a whole number of steps, delays each
+  /// torque as sim::SimulateChain does.
   /// @throws std::invalid_argument for a continuous loop (no sample_time), periods that are not
   /// whole steps, x0 of other than 2 dof() entries, an observer not of the chain's size, or an
   /// invalid option.

@@ -13,6 +13,7 @@
 
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/chain_dynamics.hpp"
+#include "armctl/sim/sampling.hpp"
 #include "armctl/sim/simulator.hpp"
 
 namespace armctl::sim {
@@ -33,6 +34,13 @@ struct ChainSimulationOptions {
   /// s, > 0: a digital controller. The law is evaluated at t = k T on the state there and its
   /// (clamped) torque held until the next instant (zero-order hold). nullopt: a continuous loop.
   std::optional<double> sample_time;
+  /// s, in [0, sample_time], a digital controller's only: the torque computed at t_k applies
+  /// from t_k + delay (the previous one held until then; zero before the first).
+  double delay = 0.0;
+  /// A digital controller's sensors (sim/sampling.hpp): the angles quantised, noise on every
+  /// state (noise_std 2n entries, or all zero), velocities measured or differenced. The law
+  /// and the observer read the sensor, not the state. Default: exact.
+  SensorModel sensor;
   double state_bound = 1e6;  ///< |x_i| beyond this ends the run as diverged
   long max_steps = 5'000'000;
 

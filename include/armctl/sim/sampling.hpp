@@ -26,8 +26,10 @@ const char* ToString(VelocitySource source);
 
 /// The sensors a digital controller reads at each sample.
 struct SensorModel {
-  double q_resolution = 0.0;  ///< rad: q1, q2 rounded to the nearest count; 0: exact
-  model::Vector4d noise_std = model::Vector4d::Zero();  ///< Gaussian noise per state (rad, rad/s)
+  double q_resolution = 0.0;  ///< rad: each angle rounded to the nearest count; 0: exact
+  /// Gaussian noise per state (rad, rad/s): 4 entries on the 2-link arm, 2n on a robot's chain
+  /// (all zero, of any size: none).
+  Eigen::VectorXd noise_std = Eigen::VectorXd::Zero(4);
   std::uint64_t seed = 1;  ///< the noise of a run depends on this alone
   VelocitySource velocity = VelocitySource::kMeasured;
 };
@@ -55,6 +57,26 @@ class Sensor {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::optional<Eigen::Vector2d> previous_q_;
+};
+
+/// Sensor for a state of any size (2n: q then qd, a robot's chain): the same readings as Sensor
+/// for n = 2, draw for draw.
+class StateSensor {
+ public:
+  /// Precondition: model.noise_std has 2n entries or is all zero.
+  StateSensor(const SensorModel& model, double sample_time, Eigen::Index joints);
+
+  /// y (2n) read from the true state x (2n).
+  void Measure(const Eigen::VectorXd& x, Eigen::VectorXd& y);
+
+ private:
+  SensorModel model_;
+  double sample_time_;
+  Eigen::Index n_;
+  bool noisy_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::optional<Eigen::VectorXd> previous_q_;
 };
 
 /// The sample and torque-arrival instants of a run, and what the controller computed at them.
