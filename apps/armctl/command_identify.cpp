@@ -108,12 +108,19 @@ std::string CheckedIdentifiedToml(const ident::Identification& id, const model::
   return toml;
 }
 
-// The recorded test as identify reads it (t,q1,q2,u1,u2), shortest round-trip numbers.
+// The recorded test as identify reads it (t,q1..qn,u1..un), shortest round-trip numbers.
 std::string MotionCsv(const ident::MotionData& d) {
-  std::string out = "t,q1,q2,u1,u2\n";
-  for (long k = 0; k < d.t.size(); ++k) {
-    fmt::format_to(std::back_inserter(out), "{},{},{},{},{}\n", d.t(k), d.q(k, 0), d.q(k, 1),
-                   d.u(k, 0), d.u(k, 1));
+  const auto n = d.q.cols();
+  std::string out = "t";
+  for (const char* prefix : {"q", "u"}) {
+    for (Eigen::Index j = 1; j <= n; ++j) out += fmt::format(",{}{}", prefix, j);
+  }
+  out += '\n';
+  for (Eigen::Index k = 0; k < d.t.size(); ++k) {
+    fmt::format_to(std::back_inserter(out), "{}", d.t(k));
+    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(out), ",{}", d.q(k, j));
+    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(out), ",{}", d.u(k, j));
+    out += '\n';
   }
   return out;
 }
@@ -267,23 +274,6 @@ int RunRobotIdentify(const scenario::Scenario& s, const IdentifyArgs& args,
   return kOk;
 }
 
-// The recorded test of n joints as identify reads it (t,q1..qn,u1..un).
-std::string RobotMotionCsv(const ident::MotionData& d) {
-  const auto n = d.q.cols();
-  std::string out = "t";
-  for (const char* prefix : {"q", "u"}) {
-    for (Eigen::Index j = 1; j <= n; ++j) out += fmt::format(",{}{}", prefix, j);
-  }
-  out += '\n';
-  for (Eigen::Index k = 0; k < d.t.size(); ++k) {
-    fmt::format_to(std::back_inserter(out), "{}", d.t(k));
-    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(out), ",{}", d.q(k, j));
-    for (Eigen::Index j = 0; j < n; ++j) fmt::format_to(std::back_inserter(out), ",{}", d.u(k, j));
-    out += '\n';
-  }
-  return out;
-}
-
 std::string RobotValidationText(const study::RobotIdentificationStudy& st) {
   const auto& spec = *st.spec;
   std::vector<std::string> tracking;
@@ -293,7 +283,7 @@ std::string RobotValidationText(const study::RobotIdentificationStudy& st) {
   std::string s = fmt::format(
       "identification test on the arm's file ({}): excitation of {} harmonics, {:g} s x {}, "
       "condition number {:.3g}; {} samples at {:g} s, encoders of {:.3g} rad; tracking error "
-      "<= [{}] rad\n",
+      "(of the angles read) <= [{}] rad\n",
       scenario::ToString(spec.plant), spec.harmonics, spec.duration, spec.periods,
       st.excitation.condition_number, st.data.t.size(), spec.sampling.sample_time,
       spec.sampling.sensor.q_resolution, fmt::join(tracking, ", "));
@@ -362,7 +352,7 @@ int RunRobotValidation(const scenario::Scenario& s, const IdentifyArgs& args) {
     folder->Write("base_parameters.csv", BaseParametersCsv(id));
     folder->Write("excitation.csv", ident::ExcitationCsv(st.excitation, ident::ChainExcitationModel(
                                                                             dynamics, st.base)));
-    folder->Write("motion.csv", RobotMotionCsv(st.data));
+    folder->Write("motion.csv", MotionCsv(st.data));
     folder->Commit();
   }
   return kOk;

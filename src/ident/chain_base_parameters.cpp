@@ -107,9 +107,17 @@ ExcitationModel ChainExcitationModel(model::ChainDynamics& dynamics,
                                      const ChainBaseParameters& base) {
   ExcitationModel m;
   m.regressor = ChainRegressorModel(dynamics, base);
-  m.inverse_dynamics = [&dynamics](const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                                   const Eigen::VectorXd& qdd, Eigen::VectorXd& tau) {
+  // The feedforward a drive must give: the chain's inverse dynamics and its joints' Coulomb
+  // friction (as the nonlinear plant smooths it; the regressor does not model it).
+  Eigen::VectorXd friction(dynamics.dof());
+  for (Eigen::Index j = 0; j < friction.size(); ++j) {
+    friction(j) = dynamics.chain().joints[static_cast<size_t>(j)].friction;
+  }
+  m.inverse_dynamics = [&dynamics, friction, scale = model::CoulombVelocityScales(dynamics)](
+                           const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                           const Eigen::VectorXd& qdd, Eigen::VectorXd& tau) {
     dynamics.InverseDynamics(q, qd, qdd, tau);
+    tau += friction.cwiseProduct(qd.cwiseQuotient(scale).array().tanh().matrix());
   };
   return m;
 }
@@ -124,9 +132,9 @@ ExcitationLimits ChainExcitationLimits(const model::SerialChain& chain,
   limits.u_max = efforts;
   for (Eigen::Index j = 0; j < n; ++j) {
     const model::JointLimits& l = chain.joints[static_cast<size_t>(j)].limits;
-    if (l.lower && l.upper) {
-      limits.q_min(j) = std::max(*l.lower, -std::numbers::pi);
-      limits.q_max(j) = std::min(*l.upper, std::numbers::pi);
+    if (l.lower && l.upper) {  // within [-2 pi, 2 pi]: a joint of more travel turns freely
+      limits.q_min(j) = std::max(*l.lower, -2.0 * std::numbers::pi);
+      limits.q_max(j) = std::min(*l.upper, 2.0 * std::numbers::pi);
     }
     if (l.velocity) limits.qd_max(j) = *l.velocity;
   }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
@@ -128,6 +129,7 @@ Eigen::VectorXd PeakTorque(const ExcitationModel& model, const Samples& s) {
   for (long i = 0; i < s.q.cols(); ++i) {
     q = s.q.col(i), qd = s.qd.col(i), qdd = s.qdd.col(i);
     model.inverse_dynamics(q, qd, qdd, u);
+    ARMCTL_DEMAND(u.size() == peak.size(), "ExcitationModel: n torques");
     peak = peak.cwiseMax(u.cwiseAbs());
   }
   return peak;
@@ -252,6 +254,7 @@ void RequireHoldingAtTheCentre(const ExcitationModel& model, const ExcitationLim
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(centre.size());
   Eigen::VectorXd hold;
   model.inverse_dynamics(centre, rest, rest, hold);
+  ARMCTL_DEMAND(hold.size() == centre.size(), "ExcitationModel: n torques");
   Eigen::Index j = 0;
   if ((hold.cwiseAbs() - limits.u_max).maxCoeff(&j) <= 0.0) return;
   const auto list = [](const Eigen::VectorXd& v, const char* spec) {
@@ -284,8 +287,8 @@ std::string ExcitationLimits::Validate() const {
       return fmt::format("q{}: the joint range must be finite with min < max (got {} .. {})", joint,
                          q_min(j), q_max(j));
     }
-    if (!(q_min(j) >= -std::numbers::pi && q_max(j) <= std::numbers::pi)) {
-      return fmt::format("q{}: the joint range must lie in [-pi, pi] rad (got {} .. {})", joint,
+    if (!(q_min(j) >= -2.0 * std::numbers::pi && q_max(j) <= 2.0 * std::numbers::pi)) {
+      return fmt::format("q{}: the joint range must lie in [-2 pi, 2 pi] rad (got {} .. {})", joint,
                          q_min(j), q_max(j));
     }
     if (!(qd_max(j) > 0.0 && qd_max(j) <= 1e3)) {
@@ -440,6 +443,7 @@ std::string ExcitationCsv(const Excitation& e, const model::ArmParameters& nomin
 std::string ExcitationCsv(const Excitation& e, const ExcitationModel& model) {
   const long rows = std::lround(e.duration / e.sample_time) + 1;
   const int n = e.trajectory.joints();
+  ARMCTL_DEMAND(n == model.joints(), "ExcitationCsv: an excitation of the model's joints");
   std::string out = ExcitationCsvHeader(n);
   out += '\n';
   out.reserve(out.size() + static_cast<size_t>(rows) * 80 * static_cast<size_t>(n));

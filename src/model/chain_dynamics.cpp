@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -460,6 +461,18 @@ ChainPoses ChainDynamics::ForwardKinematics(const Eigen::VectorXd& q) {
     out.origin.push_back(p);
   }
   return out;
+}
+
+Eigen::VectorXd CoulombVelocityScales(ChainDynamics& dynamics) {
+  const Eigen::Index n = dynamics.dof();
+  Eigen::MatrixXd M;
+  dynamics.MassMatrix(Eigen::VectorXd::Zero(n), M);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double friction = dynamics.chain().joints[static_cast<size_t>(j)].friction;
+    v(j) = std::max(kCoulombVelocityScale, friction / (kCoulombMaxRate * M(j, j)));
+  }
+  return v;
 }
 
 }  // namespace armctl::model

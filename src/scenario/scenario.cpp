@@ -1170,12 +1170,9 @@ IdentificationSpec ReadIdentification(TableReader& reader, const Scenario& scena
     spec.evaluations = static_cast<int>(*v);
   }
   if (auto v = reader.Number("sample_time")) spec.sampling.sample_time = *v;
-  ReadSensor(reader, &spec.sampling.sensor);
-  if (scenario.robot && spec.sampling.sensor.noise_std.norm() > 0.0) {
-    reader.Fail("sensor",
-                "noise_std: a [robot]'s test reads quantised angles without noise for "
-                "now (noise_std has the 2-link arm's 4 entries): give zeros or none");
-  }
+  const int states = 2 * scenario.joints();
+  spec.sampling.sensor.noise_std = Eigen::VectorXd::Zero(states);
+  ReadSensor(reader, &spec.sampling.sensor, states);
   {
     ident::ExcitationOptions o;
     o.duration = spec.duration;

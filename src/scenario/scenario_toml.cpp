@@ -182,8 +182,7 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
                        TomlValue(o.abs_tol),
                        spec.joint_torque_limit ? VectorToToml(*spec.joint_torque_limit)
                                                : TomlValue(std::string("none")));
-    if (o.sampling)
-      out += fmt::format("sample_time = {}  # s\n", TomlValue(o.sampling->sample_time));
+    if (o.sampling) out += SamplingToToml(*o.sampling);  // its sensor table closes the run
     return out;
   }
   if (o.integrator == sim::Integrator::kDopri5) {

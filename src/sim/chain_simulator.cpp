@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
+#include "armctl/demand.hpp"
 #include "armctl/linear/discretization.hpp"
 
 namespace armctl::sim {
@@ -124,12 +126,15 @@ class ChainLoop {
     x_.resize(2 * n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
     xhat_.resize(2 * n_), reading_.resize(n_), net_.resize(n_), measured_.resize(2 * n_);
     u_ = Eigen::VectorXd::Zero(n_);  // a digital loop applies none until its first torque
+    command_.setZero(n_);
+    pending_.setZero(n_);
     if (o.sample_time) sensor_.emplace(o.sensor, *o.sample_time, n_);
     coulomb_.resize(n_);
     for (Eigen::Index i = 0; i < n_; ++i) {
       coulomb_(i) = dynamics.chain().joints[static_cast<size_t>(i)].friction;
     }
     has_coulomb_ = (coulomb_.array() > 0.0).any();
+    if (has_coulomb_) coulomb_scale_ = model::CoulombVelocityScales(dynamics);
   }
 
   // The size of the integrated state.
@@ -193,7 +198,8 @@ class ChainLoop {
       q_ = x_.head(n_);
       qd_ = x_.tail(n_);
       if (has_coulomb_) {
-        net_ = u_ - coulomb_.cwiseProduct((qd_ / kCoulombVelocityScale).array().tanh().matrix());
+        net_ =
+            u_ - coulomb_.cwiseProduct(qd_.cwiseQuotient(coulomb_scale_).array().tanh().matrix());
         dyn_.ForwardDynamics(q_, qd_, net_, qdd_);
       } else {
         dyn_.ForwardDynamics(q_, qd_, u_, qdd_);
@@ -236,7 +242,8 @@ class ChainLoop {
   double delay_, sample_time_;  // sample_time_ 0: a continuous loop
   std::optional<StateSensor> sensor_;
   std::optional<double> arrival_;
-  Eigen::VectorXd coulomb_;  // each joint's Coulomb friction, N m (N)
+  Eigen::VectorXd coulomb_;        // each joint's Coulomb friction, N m (N)
+  Eigen::VectorXd coulomb_scale_;  // and its velocity scale (CoulombVelocityScales)
   bool has_coulomb_ = false;
   bool sampled_ = false;  // a digital loop: the observer reads reading_
 };
@@ -264,6 +271,8 @@ HeldObserverStep::HeldObserverStep(const ChainObserver& observer, double h) {
 void HeldObserverStep::Advance(const Eigen::VectorXd& u, const Eigen::VectorXd& y,
                                Eigen::VectorXd& xhat) {
   const Eigen::Index n = u0_.size();
+  ARMCTL_DEMAND(u.size() == n && y.size() == n && xhat.size() == 2 * n,
+                "HeldObserverStep: u, y and xhat of the observer's chain");
   e_ = xhat - x0_;
   w_ << u - u0_, y - x0_.head(n);
   xhat = x0_;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "armctl/demand.hpp"
+
 namespace armctl::sim {
 
 const char* ToString(VelocitySource source) {
@@ -57,7 +59,10 @@ StateSensor::StateSensor(const SensorModel& model, double sample_time, Eigen::In
       sample_time_(sample_time),
       n_(joints),
       noisy_(model.noise_std.size() > 0 && model.noise_std.cwiseAbs().maxCoeff() > 0.0),
-      rng_(model.seed) {}
+      rng_(model.seed) {
+  ARMCTL_DEMAND(!noisy_ || model.noise_std.size() == 2 * joints,
+                "StateSensor: noise_std of 2n entries (ChainSimulationOptions::Validate)");
+}
 
 void StateSensor::Measure(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   // As Sensor::Measure: 2n draws per sample when noisy, none otherwise.

@@ -572,10 +572,10 @@ std::optional<InvalidOption> SimulationOptions::CheckSampling(const Sampling& s)
   if (!(std::isfinite(m.q_resolution) && m.q_resolution >= 0.0)) {
     return bad("sensor.q_resolution", fmt::format("must be >= 0 (got {})", m.q_resolution));
   }
-  if (!(m.noise_std.allFinite() && m.noise_std.minCoeff() >= 0.0)) {
+  if (m.noise_std.size() > 0 && !(m.noise_std.allFinite() && m.noise_std.minCoeff() >= 0.0)) {
     return bad("sensor.noise_std", "every entry must be >= 0 and finite");
   }
-  if (m.velocity == VelocitySource::kDifference &&
+  if (m.velocity == VelocitySource::kDifference && m.noise_std.size() > 0 &&
       m.noise_std.tail(m.noise_std.size() / 2).norm() > 0.0) {
     return bad("sensor.noise_std",
                "velocities differenced from the angles have no noise of "

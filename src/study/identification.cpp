@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -82,61 +83,72 @@ void CompareDesigns(const scenario::Scenario& s, IdentificationStudy* st, unsign
   }
 }
 
+// The excitation search the table asks for.
+ident::ExcitationOptions ExcitationOptionsOf(const scenario::IdentificationSpec& spec) {
+  ident::ExcitationOptions options;
+  options.duration = spec.duration;
+  options.harmonics = spec.harmonics;
+  options.sample_time = spec.sampling.sample_time;
+  options.starts = spec.starts;
+  options.evaluations = spec.evaluations;
+  return options;
+}
+
 // What the robot's test recorded at each sample: the angles read and the torque computed.
 struct RobotTestLog {
-  std::vector<Eigen::VectorXd> read, torque;
-  Eigen::VectorXd tracking_error;
+  std::vector<Eigen::VectorXd> read, torque, reference;
+  long saturated = 0;  // samples at which a motor was at its effort
 };
 
-// The test's digital computed-torque law on the chain's model: the reference at t, the angles
-// quantised to the sensor's resolution, velocities measured or differenced from the last
-// reading (zero at the first sample, as sim::Sensor).
+// The test's digital computed-torque law on the chain's model at the reference of t, on the
+// state y the simulator's sensor read (spec.sampling.sensor: quantised, noisy, velocities
+// measured or differenced), within the motors' efforts where the file gives them (a drive
+// saturates; the torque it applied is the one recorded); each sample's reading, torque and
+// reference logged.
 sim::ChainLaw RobotTestLaw(const scenario::IdentificationSpec& spec,
                            const ident::FourierTrajectory& reference, model::ChainDynamics& model,
-                           RobotTestLog* log) {
-  const double T = spec.sampling.sample_time, wn = spec.tracking_bandwidth;
-  const sim::SensorModel sensor = spec.sampling.sensor;
-  return [=, &model, previous = std::optional<Eigen::VectorXd>(), M = Eigen::MatrixXd(),
-          tau = Eigen::VectorXd()](double t, const Eigen::VectorXd& x, Eigen::VectorXd& u) mutable {
-    const Eigen::Index n = x.size() / 2;
+                           const std::optional<Eigen::VectorXd>& efforts, RobotTestLog* log) {
+  const double wn = spec.tracking_bandwidth;
+  return [wn, &reference, &model, efforts, log, M = Eigen::MatrixXd(), tau = Eigen::VectorXd()](
+             double t, const Eigen::VectorXd& y, Eigen::VectorXd& u) mutable {
+    const Eigen::Index n = y.size() / 2;
     const ident::FourierTrajectory::Point ref = reference.At(t);
-    Eigen::VectorXd q = x.head(n);
-    if (sensor.q_resolution > 0.0) {
-      q = (q.array() / sensor.q_resolution).round().matrix() * sensor.q_resolution;
-    }
-    Eigen::VectorXd qd = x.tail(n);
-    if (sensor.velocity == sim::VelocitySource::kDifference) {
-      qd = previous ? Eigen::VectorXd((q - *previous) / T) : Eigen::VectorXd::Zero(n);
-    }
-    previous = q;
     model.InverseDynamics(ref.q, ref.qd, ref.qdd, tau);
     model.MassMatrix(ref.q, M);
-    u = tau + M * (wn * wn * (ref.q - q) + 2.0 * wn * (ref.qd - qd));
-    log->read.push_back(q);
+    u = tau + M * (wn * wn * (ref.q - y.head(n)) + 2.0 * wn * (ref.qd - y.tail(n)));
+    if (efforts) {
+      if ((u.cwiseAbs() - *efforts).maxCoeff() > 0.0) ++log->saturated;
+      u = u.cwiseMax(-*efforts).cwiseMin(*efforts);
+    }
+    log->read.push_back(y.head(n));
     log->torque.push_back(u);
-    log->tracking_error = log->tracking_error.cwiseMax((ref.q - x.head(n)).cwiseAbs());
+    log->reference.push_back(ref.q);
   };
 }
 
 // Step 2 on a robot: the test on the file's arm in MuJoCo or on its nonlinear chain, one row per
 // sample (the angles read, the torque averaged over the period centred on the sample).
 ident::MotionData RecordRobotTest(const scenario::IdentificationSpec& spec,
-                                  const model::SerialChain& chain,
+                                  const scenario::RobotSpec& robot,
                                   const ident::Excitation& excitation,
-                                  Eigen::VectorXd* tracking_error) {
+                                  Eigen::VectorXd* tracking_error, long* saturated) {
+  const model::SerialChain& chain = robot.chain;
   const double T = spec.sampling.sample_time;
   const long samples = std::lround(spec.periods * excitation.duration / T);
   const auto n = static_cast<Eigen::Index>(chain.joints.size());
   model::ChainDynamics model(chain), plant(chain);
   RobotTestLog log;
-  log.tracking_error = Eigen::VectorXd::Zero(n);
-  const sim::ChainLaw law = RobotTestLaw(spec, excitation.trajectory, model, &log);
+  const sim::ChainLaw law = RobotTestLaw(spec, excitation.trajectory, model, robot.efforts(), &log);
+  // The rows are the law's own log; the run's output is its two ends only (a test may have
+  // more samples than a run's output grid). Every sample restarts the integrator.
   sim::ChainSimulationOptions o;
   o.t_end = static_cast<double>(samples - 1) * T;
-  o.output_dt = T;
+  o.output_dt = o.t_end;
   o.sample_time = T;
+  o.sensor = spec.sampling.sensor;
   o.rel_tol = 1e-10;
   o.abs_tol = 1e-12;
+  o.max_steps = std::max(o.max_steps, 100 * samples);
   const ident::FourierTrajectory::Point start = excitation.trajectory.At(0.0);
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n);
   x0.head(n) = start.q;  // at rest at the start
@@ -160,6 +172,7 @@ ident::MotionData RecordRobotTest(const scenario::IdentificationSpec& spec,
   data.t.resize(samples);
   data.q.resize(samples, n);
   data.u.resize(samples, n);
+  *tracking_error = Eigen::VectorXd::Zero(n);
   for (long k = 0; k < samples; ++k) {
     const auto i = static_cast<size_t>(k);
     data.t(k) = static_cast<double>(k) * T;
@@ -167,9 +180,33 @@ ident::MotionData RecordRobotTest(const scenario::IdentificationSpec& spec,
     data.u.row(k) =
         (k == 0 ? log.torque[i] : Eigen::VectorXd((log.torque[i - 1] + log.torque[i]) / 2.0))
             .transpose();
+    *tracking_error = tracking_error->cwiseMax((log.reference[i] - log.read[i]).cwiseAbs());
   }
-  *tracking_error = log.tracking_error;
+  *saturated = log.saturated;
   return data;
+}
+
+}  // namespace
+
+namespace {
+
+// What the fit cannot see, said with its flags: motors at their efforts during the test, and
+// Coulomb friction the base parameters do not model.
+void AddRobotTestFlags(const model::SerialChain& chain, const RobotIdentificationStudy& st,
+                       std::vector<std::string>* flags) {
+  if (st.saturated > 0) {
+    flags->push_back(fmt::format(
+        "a motor was at its effort at {} of {} samples: the tracking was poor there (the "
+        "torques recorded are the ones applied)",
+        st.saturated, st.data.t.size()));
+  }
+  const bool friction = std::any_of(chain.joints.begin(), chain.joints.end(),
+                                    [](const model::ChainJoint& j) { return j.friction > 0.0; });
+  if (friction) {
+    flags->push_back(
+        "the arm's file has Coulomb friction, which the base parameters do not model: the "
+        "estimate absorbs it (biased)");
+  }
 }
 
 }  // namespace
@@ -185,17 +222,13 @@ RobotIdentificationStudy RunRobotIdentificationStudy(const scenario::Scenario& s
   const ident::ExcitationModel model = ident::ChainExcitationModel(dynamics, st.base);
 
   // 1. The excitation, designed for the chain's base regressor within the limits.
-  ident::ExcitationOptions options;
-  options.duration = spec.duration;
-  options.harmonics = spec.harmonics;
-  options.sample_time = spec.sampling.sample_time;
-  options.starts = spec.starts;
-  options.evaluations = spec.evaluations;
+  const ident::ExcitationOptions options = ExcitationOptionsOf(spec);
   st.excitation = ident::DesignExcitation(model, spec.limits, options);
 
   // 2, 3. The test, and its identification against the file's base parameters.
-  st.data = RecordRobotTest(spec, chain, st.excitation, &st.tracking_error);
+  st.data = RecordRobotTest(spec, *s.robot, st.excitation, &st.tracking_error, &st.saturated);
   st.identification = ident::IdentifyBase({st.data}, model.regressor, {});
+  AddRobotTestFlags(chain, st, &st.identification.flags);
   st.truth = st.base.Of(model::ChainDynamicParameters(chain));
   st.error_in_std.resize(st.truth.size());
   for (Eigen::Index i = 0; i < st.truth.size(); ++i) {
@@ -262,12 +295,7 @@ IdentificationStudy RunIdentificationStudy(const scenario::Scenario& s, unsigned
   st.true_arm = spec.arm.value_or(s.plant);
 
   // 1. The excitation, designed on the model the test starts from.
-  ident::ExcitationOptions options;
-  options.duration = spec.duration;
-  options.harmonics = spec.harmonics;
-  options.sample_time = spec.sampling.sample_time;
-  options.starts = spec.starts;
-  options.evaluations = spec.evaluations;
+  const ident::ExcitationOptions options = ExcitationOptionsOf(spec);
   st.excitation = ident::DesignExcitation(s.plant, spec.limits, options);
 
   // 2, 3. The test on the true arm, and its identification against the truth.

@@ -63,7 +63,7 @@ std::vector<Selection> Selected(const scenario::Scenario& s, const RoaOptions& o
   for (const auto& c : s.controllers) {
     Selection st{c.name, c.name, std::nullopt, nullptr};
     for (const auto& sim : s.simulations) {
-      if (sim.controller == c.name && !sim.observer) {
+      if (sim.controller == c.name) {
         st.first = &sim;
         break;
       }

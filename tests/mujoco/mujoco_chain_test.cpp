@@ -235,6 +235,26 @@ TEST(MujocoChainTest, AnObserverRunsInMujocoAsOnTheChain) {
   EXPECT_LT((ours.u - mj.u).cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_GT(ours.x.row(0).norm(), 0.4);
   EXPECT_LT(ours.x.bottomRows(1).norm(), 0.2 * ours.x.row(0).norm());  // on the estimate's torque
+  // The same loop with a delay of half a period and noisy angles, velocities differenced: one
+  // noise stream on both engines, and with a full period's delay as well.
+  for (const double delay : {1e-3, 2e-3}) {
+    SCOPED_TRACE(delay);
+    sim::ChainSimulationOptions d = o;
+    d.delay = delay;
+    d.sensor.noise_std = Eigen::VectorXd::Zero(2 * n);
+    d.sensor.noise_std.head(n).setConstant(1e-4);
+    d.sensor.velocity = sim::VelocitySource::kDifference;
+    d.sensor.seed = 3;
+    const sim::ChainSimulationResult a = sim::SimulateChain(dyn, law, x0, d, parts);
+    const sim::ChainSimulationResult b = mujoco.Simulate(law, x0, d, &observer);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+    EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-6);
+    EXPECT_LT((a.xhat - b.xhat).cwiseAbs().maxCoeff(), 1e-6);
+    EXPECT_GT((a.x - ours.x).cwiseAbs().maxCoeff(), 1e-5);  // the delay and the noise tell
+  }
+  sim::ChainSimulationOptions off = o;
+  off.delay = 1.5e-4;  // not a whole number of MuJoCo's steps
+  EXPECT_THROW(mujoco.Simulate(law, x0, off, &observer), std::invalid_argument);
   Eigen::MatrixXd L2 = L.topRows(2);
   const sim::ChainObserver wrong{&lin, &L2, xhat0};
   EXPECT_THROW(mujoco.Simulate(law, x0, o, &wrong), std::invalid_argument);

@@ -246,16 +246,18 @@ TEST(ChainSimulatorTest, ADelayedDigitalLoopIsItsExactDiscretisation) {
     previous = u;
   }
   // Quantised encoders: every angle the law read is a whole number of counts.
+  o.delay = 0.0;
+  const ChainSimulationResult exact = SimulateChain(dyn, law, x0, o, parts);
   read.clear();
   o.sensor.q_resolution = 1e-3;
-  o.delay = 0.0;
   const ChainSimulationResult q = SimulateChain(dyn, law, x0, o, parts);
   ASSERT_TRUE(q.ok()) << q.message;
   ASSERT_EQ(read.size(), 201u);
   for (const Eigen::VectorXd& y : read) {
     for (int i = 0; i < n; ++i) EXPECT_NEAR(y(i) / 1e-3, std::round(y(i) / 1e-3), 1e-9);
   }
-  EXPECT_GT((q.x - r.x).cwiseAbs().maxCoeff(), 1e-6);  // and the loop felt it
+  ASSERT_TRUE(exact.ok()) << exact.message;
+  EXPECT_GT((q.x - exact.x).cwiseAbs().maxCoeff(), 1e-6);  // and the loop felt it
   o.delay = 2.0 * T;
   std::string why;
   EXPECT_FALSE(o.Validate(n, &why));
@@ -284,7 +286,7 @@ TEST(ChainSimulatorTest, CoulombFrictionOpposesTheJointsMotion) {
 </robot>)");
   ASSERT_EQ(turntable.joints[0].friction, 1.0);
   model::ChainDynamics dyn(turntable);
-  const double inertia = 0.5, friction = 1.0, v = kCoulombVelocityScale;
+  const double inertia = 0.5, friction = 1.0, v = model::kCoulombVelocityScale;
   for (const double tau : {3.0, 0.5, -0.5}) {
     SCOPED_TRACE(tau);
     const ChainLaw law = [tau](double, const Eigen::VectorXd&, Eigen::VectorXd& u) {
@@ -314,6 +316,23 @@ TEST(ChainSimulatorTest, CoulombFrictionOpposesTheJointsMotion) {
       EXPECT_NEAR(end_speed, v * std::atanh(tau / friction), 1e-9);
     }
   }
+  // A friction of 1e5 N m would make the equations stiff (F / (I v) = 2e8 1/s): its velocity
+  // scale is raised to F / (1e4 I), so the table barely creeps and the run takes few steps.
+  model::SerialChain stiff = turntable;
+  stiff.joints[0].friction = 1e5;
+  model::ChainDynamics stiff_dyn(stiff);
+  const double scale = model::CoulombVelocityScales(stiff_dyn)(0);
+  EXPECT_NEAR(scale, 1e5 / (model::kCoulombMaxRate * inertia), 1e-9);
+  EXPECT_EQ(model::CoulombVelocityScales(dyn)(0), v);  // the light friction keeps 1e-3
+  const ChainLaw push = [](double, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::VectorXd::Constant(1, 3.0);
+  };
+  ChainSimulationOptions o;
+  o.t_end = 1.0;
+  const ChainSimulationResult r = SimulateChain(stiff_dyn, push, Eigen::VectorXd::Zero(2), o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_LT(r.steps, 20000);
+  EXPECT_NEAR(r.x(r.t.size() - 1, 1), scale * std::atanh(3.0 / 1e5), 1e-9);
 }
 
 TEST(ChainSimulatorTest, BadInputIsRefusedNamingTheField) {

@@ -457,6 +457,32 @@ TEST(RobotScenario, TheResolvedTomlReadsBackToTheSameStudy) {
   EXPECT_EQ(*back.simulations[0].joint_torque_limit, *s.simulations[0].joint_torque_limit);
   EXPECT_EQ(back.simulations[1].options.sampling->sample_time, 1e-3);
   EXPECT_EQ(scenario::ToToml(back), scenario::ToToml(s));
+  // A digital run's delay and sensors, and an [identification] test, read back as they were.
+  const scenario::Scenario t = RobotScenario("thesis_arm.urdf", std::string(kThesisTables) + R"(
+[identification]
+plant = "nonlinear"
+limits = { u2 = 12 }
+sensor = { noise_std = [1e-4, 2e-4, 0, 0], velocity = "difference", seed = 9 }
+)");
+  const scenario::Scenario t2 = scenario::ParseScenario(scenario::ToToml(t), "elsewhere.toml");
+  ASSERT_EQ(t2.simulations.size(), t.simulations.size());
+  for (size_t k = 0; k < t.simulations.size(); ++k) {
+    SCOPED_TRACE(t.simulations[k].name);
+    const auto& a = t.simulations[k].options.sampling;
+    const auto& b = t2.simulations[k].options.sampling;
+    ASSERT_EQ(a.has_value(), b.has_value());
+    if (!a) continue;
+    EXPECT_EQ(a->delay, b->delay);
+    EXPECT_EQ(a->sensor.noise_std, b->sensor.noise_std);
+    EXPECT_EQ(a->sensor.velocity, b->sensor.velocity);
+    EXPECT_EQ(a->sensor.seed, b->sensor.seed);
+  }
+  EXPECT_EQ(t.simulations[4].options.sampling->delay, 2e-3);
+  ASSERT_TRUE(t2.identification);
+  EXPECT_EQ(t2.identification->limits.u_max, t.identification->limits.u_max);
+  EXPECT_EQ(t2.identification->sampling.sensor.noise_std,
+            t.identification->sampling.sensor.noise_std);
+  EXPECT_EQ(scenario::ToToml(t2), scenario::ToToml(t));
 }
 
 }  // namespace

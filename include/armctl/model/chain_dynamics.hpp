@@ -113,4 +113,17 @@ class ChainDynamics {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Coulomb friction as the nonlinear plant applies it (sim/chain_simulator.hpp): a joint with
+/// friction F feels -F tanh(qd / v), the sign smoothed over a few v so that the integrator meets
+/// a continuous right-hand side (a joint held below F creeps at about v atanh(|tau| / F) instead
+/// of sticking). v is kCoulombVelocityScale, rad/s (m/s), raised to F / (kCoulombMaxRate M_jj)
+/// where friction F on a joint of inertia M_jj (at q = 0) would make the equations stiffer than
+/// kCoulombMaxRate 1/s near rest: a joint of large friction then barely creeps, and its run
+/// stays fast instead of the integrator's steps shrinking to M_jj v / F.
+inline constexpr double kCoulombVelocityScale = 1e-3;
+inline constexpr double kCoulombMaxRate = 1e4;
+
+/// The velocity scale v_j of each joint's Coulomb friction on `dynamics`' chain (see above).
+Eigen::VectorXd CoulombVelocityScales(ChainDynamics& dynamics);
+
 }  // namespace armctl::model

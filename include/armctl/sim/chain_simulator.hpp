@@ -18,12 +18,6 @@
 
 namespace armctl::sim {
 
-/// The velocity scale of the nonlinear plant's Coulomb friction, rad/s (m/s): a joint with
-/// friction F feels -F tanh(qd / v) (the sign function smoothed over a few v, so that the
-/// integrator meets a continuous right-hand side; a joint held below F creeps at about
-/// v atanh(|tau| / F) instead of sticking).
-inline constexpr double kCoulombVelocityScale = 1e-3;
-
 struct ChainSimulationOptions {
   double t_end = 3.0;       ///< s, > 0
   double output_dt = 1e-2;  ///< s, > 0: the uniform output grid
@@ -100,7 +94,7 @@ struct ChainSimulationResult {
 };
 
 /// Simulates xdot = [qd; FD(q, qd, clamp(law(t, x)) - F tanh(qd / v))] from x0 over [0, t_end]
-/// (F the joints' Coulomb friction, v kCoulombVelocityScale; the linear plant, which has no
+/// (F the joints' Coulomb friction, v model::CoulombVelocityScales; the linear plant, which has no
 /// Coulomb friction, and the observer of `parts` where given).
 /// @throws std::invalid_argument when x0 has not 2 dof() entries, an option is invalid, the
 /// law writes other than dof() torques, or a part is not of the chain's size; std::domain_error

@@ -83,12 +83,14 @@ struct RobotIdentificationStudy {
   ident::ChainBaseParameters base;  ///< the chain's base parameters (names, combinations)
   ident::Excitation excitation;
   ident::MotionData data;  ///< the recorded test: encoder angles and applied torques
-  /// Tracking: the largest |q_ref - q| over the test (rad, per joint).
+  /// Tracking: the largest |q_ref - q| over the test, q as the encoders read it (rad, per
+  /// joint).
   Eigen::VectorXd tracking_error;
   ident::Identification identification;
   Eigen::VectorXd truth;  ///< the file's base parameters
   /// (estimate - truth) / std per parameter (infinite where std is 0).
   Eigen::VectorXd error_in_std;
+  long saturated = 0;  ///< samples of the test at which a motor was at its effort
 };
 
 /// Steps 1 to 3 for a [robot] scenario's [identification] table (precondition: it has both).
