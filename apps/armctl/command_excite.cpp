@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 
 #include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/ident/excitation.hpp"
@@ -62,10 +63,12 @@ ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items,
   const auto fail = [](const std::string& item, std::string_view why) {
     throw std::invalid_argument(fmt::format("--limits {}: {}", item, why));
   };
+  std::set<std::string> given;
   for (const std::string& item : items) {
     const size_t eq = item.find('=');
     if (eq == std::string::npos) fail(item, fmt::format("expected NAME=VALUE ({})", names));
     const std::string name = item.substr(0, eq);
+    if (!given.insert(name).second) fail(item, fmt::format("{} is given twice", name));
     const std::string value = item.substr(eq + 1);
     if (const int j = JointOf(name, "q", n); j >= 0) {
       const size_t colon = value.find(':');
@@ -247,7 +250,8 @@ void RegisterExciteCommands(CLI::App& app, const GlobalOptions& global,
       ->capture_default_str();
   cmd->add_option("--starts", args->starts, "the optimiser's random starts")->capture_default_str();
   cmd->add_option("--evaluations", args->evaluations,
-                  "the most evaluations of the condition number per start")
+                  "evaluations of the condition number per start (the search stops at the end "
+                  "of the iteration that reaches them)")
       ->capture_default_str();
   AddSeedOption(cmd, "--seed", &args->seed,
                 fmt::format("of the optimiser's starts ({})", ident::ExcitationOptions{}.seed));

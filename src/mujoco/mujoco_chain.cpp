@@ -497,6 +497,7 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
   if (observer != nullptr) out.xhat.resize(samples, 2 * n);
   Eigen::Index recorded = 0;
   const auto finish = [&](sim::SimulationStatus status, const std::string& message) {
+    out.rhs_evaluations = 4 * out.steps;  // RK4's stages (ChainMjcf's integrator)
     return out.Finish(status, model::OneLineMessage(message), recorded);
   };
   // From x0 at rest in MuJoCo's sense (no controls), then per step: sample, record, step.

@@ -382,6 +382,9 @@ const toml::table& RequireTable(TableReader& reader, std::string_view key, const
 
 void ReadSensor(TableReader& reader, sim::SensorModel* out, int states = 4);
 
+// A sensor's noise beyond this (rad, rad/s) reads nothing of the arm.
+constexpr double kMaxSensorNoise = 100.0;
+
 // A simulation's digital controller: sample_time, delay and the [simulation.sensor] table
 // (none of them without sample_time).
 std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
@@ -416,8 +419,9 @@ void ReadSensor(TableReader& reader, sim::SensorModel* out, int states) {
     }
     if (auto v = sensor.NumberList("noise_std", static_cast<size_t>(states))) {
       for (size_t i = 0; i < v->size(); ++i) {
-        if (!((*v)[i] >= 0.0)) {
-          sensor.Fail("noise_std", fmt::format("entry {} must be >= 0 (got {:g})", i + 1, (*v)[i]));
+        if (!((*v)[i] >= 0.0 && (*v)[i] <= kMaxSensorNoise)) {
+          sensor.Fail("noise_std", fmt::format("entry {} must be in [0, {:g}] (got {:g})", i + 1,
+                                               kMaxSensorNoise, (*v)[i]));
         }
       }
       m.noise_std = Eigen::Map<const Eigen::VectorXd>(v->data(), states);

@@ -187,7 +187,10 @@ class ChainLoop {
     return Torque(t, x_);
   }
 
+  long evaluations() const { return evaluations_; }
+
   void operator()(const ChainState& z, ChainState& dz, double t) {
+    ++evaluations_;
     x_ = Eigen::Map<const Eigen::VectorXd>(z.data(), 2 * n_);
     TorqueAt(t, z.data());
     Eigen::Map<Eigen::VectorXd> out(dz.data(), 2 * n_);
@@ -246,6 +249,7 @@ class ChainLoop {
   Eigen::VectorXd coulomb_scale_;  // and its velocity scale (CoulombVelocityScales)
   bool has_coulomb_ = false;
   bool sampled_ = false;  // a digital loop: the observer reads reading_
+  long evaluations_ = 0;
 };
 
 }  // namespace
@@ -312,6 +316,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
     ++recorded;
   };
   const auto finish = [&](SimulationStatus status, std::string message) {
+    out.rhs_evaluations = loop.evaluations();
     return out.Finish(status, std::move(message), recorded);
   };
   // Integrate, sampling the dense output on the grid; guard every accepted step. A digital

@@ -101,6 +101,7 @@ sim::SimulationResult AsSimulationResult(sim::ChainSimulationResult r) {
   out.u = std::move(r.u);
   out.xhat = std::move(r.xhat);
   out.steps = r.steps;
+  out.rhs_evaluations = r.rhs_evaluations;
   return out;
 }
 

@@ -119,7 +119,7 @@ TEST_F(HardeningTest, ScenarioValuesRefusedAtTheirKey) {
       {"sensor_seed_1e300.toml", ":21: simulation[1].sensor.seed: expected an integer"},
       {"sensor_seed_1e19.toml", ":21: simulation[1].sensor.seed: expected an integer"},
       {"idsensor_qres_neg.toml", "identification.sensor.q_resolution: must be 0"},
-      {"idsensor_noise_neg.toml", "identification.sensor.noise_std: entry 1 must be >= 0"},
+      {"idsensor_noise_neg.toml", "identification.sensor.noise_std: entry 1 must be in [0, 100]"},
       {"idsensor_vel_noise.toml", "identification.sensor.noise_std: velocities differenced"},
       {"sensor_noise_neg_lineno.toml", ":21: simulation[1].sensor.noise_std: entry 1"},
       {"sensor_qres_denormal.toml", "simulation[1].sensor.q_resolution: must be 0"},

@@ -237,6 +237,12 @@ TEST(CliRobotScenarioTest, ExciteDesignsForEveryJointOfTheRobot) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,q1,q2,q3,dq1,dq2,dq3,ddq1,ddq2,ddq3,u1,u2,u3");
   EXPECT_EQ(testing::CountLines(csv), 1 + 401);
   args = quick;
+  for (const char* a : {"--out", "twice.csv", "--limits", "q1=1", "q1=0.5"}) args.emplace_back(a);
+  const auto twice = testing::RunCliArgs(args, cwd.string());
+  EXPECT_EQ(twice.exit_code, 2) << twice.err;
+  EXPECT_NE(twice.err.find("--limits q1=0.5: q1 is given twice"), std::string::npos) << twice.err;
+  EXPECT_FALSE(fs::exists(cwd / "twice.csv"));
+  args = quick;
   for (const char* a : {"--out", "bad.csv", "--limits", "q4=1"}) args.emplace_back(a);
   const auto refused = testing::RunCliArgs(args, cwd.string());
   EXPECT_EQ(refused.exit_code, 2) << refused.err;

@@ -111,6 +111,8 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
       {RobotRun("delay = 1e-3\n"), "simulation[1].delay: only used with sample_time"},
       {RobotRun("sample_time = 1e-3\nsensor = { noise_std = [1, 1, 1, 1] }\n"),
        "simulation[1].sensor.noise_std"},
+      {RobotRun("sample_time = 1e-3\nsensor = { noise_std = [1e300, 0, 0, 0, 0, 0] }\n"),
+       "simulation[1].sensor.noise_std: entry 1 must be in [0, 100]"},
       {RobotRun("sample_time = 1e-3\nsensor = { noise_std = [0, 0, 0, 1, 1, 1], velocity = "
                 "\"difference\" }\n"),
        "the last 3 entries of noise_std must be 0"},

@@ -125,6 +125,8 @@ TEST(ChainSimulatorTest, ADigitalControllerHoldsItsTorqueBetweenInstants) {
   const ChainSimulationResult r = SimulateChain(dyn, law, x0, o);
   ASSERT_TRUE(r.ok()) << r.message;
   ASSERT_EQ(calls.size(), 11u);  // t = 0, 0.01, ..., 0.1
+  // dopri5's six stages per step at least (its first-same-as-last saves one, not on restarts).
+  EXPECT_GE(r.rhs_evaluations, 6 * r.steps) << r.steps;
   for (size_t k = 0; k < calls.size(); ++k) EXPECT_NEAR(calls[k], 0.01 * k, 1e-12);
   // Five output samples per period share their torque.
   for (int k = 0; k + 1 < r.t.size(); ++k) {

@@ -88,6 +88,9 @@ struct ChainSimulationResult {
   Eigen::MatrixXd u;     ///< samples x n: the applied (clamped) torque
   Eigen::MatrixXd xhat;  ///< samples x 2n: the observer's estimate; empty without one
   long steps = 0;        ///< accepted integrator steps
+  /// Right-hand side evaluations: dopri5's (its rejected steps included); MuJoCo's RK4, 4 per
+  /// physics step.
+  long rhs_evaluations = 0;
   bool ok() const { return status == SimulationStatus::kOk; }
   /// The run's end: its status and message, the output cut to the `recorded` samples written.
   ChainSimulationResult& Finish(SimulationStatus end, std::string why, Eigen::Index recorded);
