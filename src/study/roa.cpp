@@ -37,42 +37,12 @@ struct RoaCandidate {
   const scenario::SimulationSpec* first = nullptr;   ///< the first simulation that runs it
 };
 
-// Every controller in scenario order, then every pair in the order simulations first run them;
-// only those named in `only` when it is not empty.
+// The strategies of RegionStrategies, with their specs.
 std::vector<RoaCandidate> Candidates(const scenario::Scenario& s, const RoaOptions& o) {
-  std::vector<RoaCandidate> all;
-  for (const auto& c : s.controllers) {
-    RoaCandidate st{c.name, &c, nullptr, nullptr};
-    for (const auto& sim : s.simulations) {
-      if (sim.controller == c.name) {
-        st.first = &sim;
-        break;
-      }
-    }
-    all.push_back(st);
-  }
-  for (const auto& sim : s.simulations) {
-    if (!sim.controller || !sim.observer) continue;
-    const std::string name = StrategyName(*sim.controller, sim.observer);
-    const bool seen = std::any_of(all.begin(), all.end(),
-                                  [&](const RoaCandidate& st) { return st.name == name; });
-    if (!seen) {
-      all.push_back({name, s.FindController(*sim.controller), s.FindObserver(*sim.observer), &sim});
-    }
-  }
-  const auto named = [&](const std::string& name) {
-    return std::find(o.only.begin(), o.only.end(), name) != o.only.end();
-  };
-  for (const auto& name : o.only) {
-    if (std::none_of(all.begin(), all.end(),
-                     [&](const RoaCandidate& st) { return st.name == name; })) {
-      throw std::invalid_argument(fmt::format(
-          "only: no controller or simulated controller+observer pair named '{}'", name));
-    }
-  }
   std::vector<RoaCandidate> out;
-  for (const RoaCandidate& st : all) {
-    if (o.only.empty() || named(st.name)) out.push_back(st);
+  for (const Strategy& st : RegionStrategies(s, o.only)) {
+    out.push_back({st.name, s.FindController(st.controller),
+                   st.observer ? s.FindObserver(*st.observer) : nullptr, st.first});
   }
   return out;
 }

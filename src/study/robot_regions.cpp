@@ -46,53 +46,23 @@ void RequireOptions(const scenario::Scenario& s, const RoaOptions& o) {
   }
 }
 
-// A strategy whose region is sampled: its designs and its first simulation (or none).
+// A strategy whose region is sampled, with its designs.
 struct Selection {
-  std::string name, controller_name;
-  std::optional<std::string> observer_name;
-  const scenario::SimulationSpec* first = nullptr;
-  const ControllerDesign* controller = nullptr;  // set once the designs are checked
+  Strategy strategy;
+  const ControllerDesign* controller = nullptr;
   const ObserverDesign* observer = nullptr;
 };
 
-// Every controller, then every pair in the order simulations first run them; those named in
-// `only` when it is not empty, each designed.
+// The strategies of RegionStrategies, each designed.
 std::vector<Selection> Selected(const scenario::Scenario& s, const RoaOptions& o,
                                 const DesignSet& designs) {
-  std::vector<Selection> all;
-  for (const auto& c : s.controllers) {
-    Selection st{c.name, c.name, std::nullopt, nullptr};
-    for (const auto& sim : s.simulations) {
-      if (sim.controller == c.name) {
-        st.first = &sim;
-        break;
-      }
-    }
-    all.push_back(st);
-  }
-  for (const auto& sim : s.simulations) {
-    if (!sim.controller || !sim.observer) continue;
-    const std::string name = StrategyName(*sim.controller, sim.observer);
-    if (std::none_of(all.begin(), all.end(), [&](const Selection& x) { return x.name == name; })) {
-      all.push_back({name, *sim.controller, sim.observer, &sim});
-    }
-  }
   std::vector<Selection> out;
-  const std::vector<std::string>& only = o.only;
-  for (const std::string& name : only) {
-    if (std::none_of(all.begin(), all.end(), [&](const Selection& x) { return x.name == name; })) {
-      throw std::invalid_argument(fmt::format(
-          "only: no controller or simulated controller+observer pair named \"{}\"", name));
-    }
-  }
-  for (Selection st : all) {
-    if (!only.empty() && std::find(only.begin(), only.end(), st.name) == only.end()) continue;
-    if (const auto why = MissingDesign(designs, st.controller_name, st.observer_name)) {
+  for (const Strategy& st : RegionStrategies(s, o.only)) {
+    if (const auto why = MissingDesign(designs, st.controller, st.observer)) {
       throw std::invalid_argument(fmt::format("only: \"{}\" was not designed: {}", st.name, *why));
     }
-    st.controller = designs.FindController(st.controller_name);
-    if (st.observer_name) st.observer = designs.FindObserver(*st.observer_name);
-    out.push_back(st);
+    out.push_back({st, designs.FindController(st.controller),
+                   st.observer ? designs.FindObserver(*st.observer) : nullptr});
   }
   return out;
 }
@@ -132,7 +102,7 @@ Eigen::VectorXd Draw(const model::SerialChain& chain, const Eigen::VectorXd& cen
 scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const Selection& st,
                                     const RoaOptions& o) {
   const ControllerDesign& c = *st.controller;
-  const scenario::SimulationSpec* first = st.first;
+  const scenario::SimulationSpec* first = st.strategy.first;
   scenario::SimulationSpec spec;
   if (first != nullptr) {
     spec.options.sampling = first->options.sampling;
@@ -171,7 +141,7 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
   for (const Selection& st : Selected(s, o, designs)) {
     const auto t0 = std::chrono::steady_clock::now();
     RobotRegion r;
-    r.name = st.name;
+    r.name = st.strategy.name;
     r.controller = st.controller->name;
     if (st.observer != nullptr) r.observer = st.observer->name;
     r.center = st.controller->linearization.x0;

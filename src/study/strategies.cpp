@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include "armctl/study/closed_loop.hpp"
 #include "robot_runs.hpp"
@@ -23,6 +24,40 @@ std::vector<Strategy> Strategies(const scenario::Scenario& s) {
     const bool seen =
         std::any_of(out.begin(), out.end(), [&](const Strategy& st) { return st.name == name; });
     if (!seen) out.push_back({name, *spec.controller, spec.observer, &spec});
+  }
+  return out;
+}
+
+std::vector<Strategy> RegionStrategies(const scenario::Scenario& s,
+                                       const std::vector<std::string>& only) {
+  std::vector<Strategy> all;
+  for (const auto& c : s.controllers) {
+    Strategy st{c.name, c.name, std::nullopt, nullptr};
+    for (const auto& sim : s.simulations) {
+      if (sim.controller == c.name) {
+        st.first = &sim;
+        break;
+      }
+    }
+    all.push_back(st);
+  }
+  for (const Strategy& pair : Strategies(s)) {
+    if (pair.observer) all.push_back(pair);
+  }
+  const auto known = [&](const std::string& name) {
+    return std::any_of(all.begin(), all.end(), [&](const Strategy& st) { return st.name == name; });
+  };
+  for (const auto& name : only) {
+    if (!known(name)) {
+      throw std::invalid_argument(fmt::format(
+          "only: no controller or simulated controller+observer pair named '{}'", name));
+    }
+  }
+  std::vector<Strategy> out;
+  for (const Strategy& st : all) {
+    if (only.empty() || std::find(only.begin(), only.end(), st.name) != only.end()) {
+      out.push_back(st);
+    }
   }
   return out;
 }

@@ -31,6 +31,13 @@ std::string StrategyName(const std::string& controller, const std::optional<std:
 /// appearance. Natural responses (no controller) are not strategies.
 std::vector<Strategy> Strategies(const scenario::Scenario& scenario);
 
+/// The strategies whose regions of attraction are analysed (either arm's): every controller in
+/// scenario order, with the first simulation that runs it (or none), then every pair in the
+/// order simulations first run them; only those named in `only` when it is not empty.
+/// @throws std::invalid_argument for a name in `only` that is neither.
+std::vector<Strategy> RegionStrategies(const scenario::Scenario& scenario,
+                                       const std::vector<std::string>& only);
+
 /// The distinct initial states x0 of the scenario's controlled simulations, in file order
 /// (4 entries each, 2n on a [robot]).
 std::vector<Eigen::VectorXd> CommonInitialStates(const scenario::Scenario& scenario);
