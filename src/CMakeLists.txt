@@ -72,8 +72,10 @@ armctl_module(linear
 # ordered_qz.cpp only (docs/development.md: the edit-build loop).
 armctl_module(control
   SOURCES control/lqr.cpp control/ordered_qz.cpp control/observer_design.cpp
-          control/pd_gravity.cpp control/pole_placement.cpp
-  MODULES linear platform PRIVATE fmt::fmt armctl::dep_lapacke
+          control/pd_gravity.cpp control/pole_placement.cpp control/tracking_law.cpp
+          control/computed_torque.cpp control/sliding_mode.cpp control/slotine_li.cpp
+          control/reference.cpp
+  MODULES ident linear model platform PRIVATE fmt::fmt armctl::dep_lapacke
   UNITY_BATCH 2)
 armctl_module(lmi
   SOURCES lmi/csdp_backend.cpp lmi/dsdp_backend.cpp lmi/expression.cpp lmi/problem.cpp
@@ -104,6 +106,7 @@ armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
           study/robot_regions.cpp study/robot_runs.cpp study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
+          study/tracking_controller.cpp
           study/validate.cpp
   MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 # The C templates of armctl export, src/codegen/templates/*.mustache and each kind's

@@ -460,6 +460,14 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
                                                  const Eigen::VectorXd& x0,
                                                  const sim::ChainSimulationOptions& o,
                                                  const sim::ChainObserver* observer) {
+  sim::LawController controller(law);
+  return Simulate(controller, x0, o, observer);
+}
+
+sim::ChainSimulationResult MujocoChain::Simulate(sim::ChainController& controller,
+                                                 const Eigen::VectorXd& x0,
+                                                 const sim::ChainSimulationOptions& o,
+                                                 const sim::ChainObserver* observer) {
   const auto* m = static_cast<const mjModel*>(model_);
   auto* d = static_cast<mjData*>(data_);
   const Eigen::Index n = dof();
@@ -495,6 +503,13 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
   out.x.resize(samples, 2 * n);
   out.u.resize(samples, n);
   if (observer != nullptr) out.xhat.resize(samples, 2 * n);
+  const Eigen::Index states = controller.state_size();
+  Eigen::VectorXd w = controller.InitialState(), wdot(states);
+  if (w.size() != states) {
+    throw std::invalid_argument(
+        fmt::format("controller: its initial state has {} entries, not its {}", w.size(), states));
+  }
+  if (states > 0) out.w.resize(samples, states);
   Eigen::Index recorded = 0;
   const auto finish = [&](sim::SimulationStatus status, const std::string& message) {
     out.rhs_evaluations = 4 * out.steps;  // RK4's stages (ChainMjcf's integrator)
@@ -527,10 +542,20 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
     if (k % per_sample == 0) {
       sensor.Measure(x, measured);
       reading = measured.head(n);
-      law(k * dt, observer != nullptr ? xhat : measured, command);
+      const Eigen::VectorXd& seen = observer != nullptr ? xhat : measured;
+      controller.Torque(k * dt, seen, w, command);
       if (command.size() != n) {
         throw std::invalid_argument(
             fmt::format("law: wrote {} torques, the chain has {} joints", command.size(), n));
+      }
+      if (states > 0) {
+        // w_{k+1} = w_k + T w'(t_k), as sim::SimulateChain's digital controller.
+        controller.Rate(k * dt, seen, w, wdot);
+        if (wdot.size() != states) {
+          throw std::invalid_argument(fmt::format(
+              "controller: wrote {} state rates, its state has {}", wdot.size(), states));
+        }
+        w += *o.sample_time * wdot;
       }
       if (o.torque_limit) command = command.cwiseMax(-*o.torque_limit).cwiseMin(*o.torque_limit);
       if (delay > 0) {
@@ -546,6 +571,7 @@ sim::ChainSimulationResult MujocoChain::Simulate(const sim::ChainLaw& law,
       out.x.row(recorded) = x.transpose();
       out.u.row(recorded) = u.transpose();
       if (observer != nullptr) out.xhat.row(recorded) = xhat.transpose();
+      if (states > 0) out.w.row(recorded) = w.transpose();
       ++recorded;
     }
     if (k == steps) break;

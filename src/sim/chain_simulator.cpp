@@ -83,6 +83,7 @@ ChainSimulationResult& ChainSimulationResult::Finish(SimulationStatus end, std::
   x.conservativeResize(recorded, Eigen::NoChange);
   u.conservativeResize(recorded, Eigen::NoChange);
   if (xhat.size() > 0) xhat.conservativeResize(recorded, Eigen::NoChange);
+  if (w.size() > 0) w.conservativeResize(recorded, Eigen::NoChange);
   return *this;
 }
 
@@ -111,13 +112,15 @@ void RequireParts(const ChainLoopParts& parts, Eigen::Index n) {
   if (parts.observer) RequireObserver(*parts.observer, n);
 }
 
-// The right-hand side, with its working vectors. The state is [x] or [x; xhat].
+// The right-hand side, with its working vectors. The state is [x], [x; xhat] with an observer,
+// and the controller's own state w after them in a continuous loop (a digital controller holds
+// its w between samples).
 class ChainLoop {
  public:
-  ChainLoop(model::ChainDynamics& dynamics, const ChainLaw& law, const ChainSimulationOptions& o,
-            const ChainLoopParts& parts)
+  ChainLoop(model::ChainDynamics& dynamics, ChainController& controller,
+            const ChainSimulationOptions& o, const ChainLoopParts& parts)
       : dyn_(dynamics),
-        law_(law),
+        ctl_(controller),
         limit_(o.torque_limit),
         parts_(parts),
         n_(dynamics.dof()),
@@ -135,10 +138,37 @@ class ChainLoop {
     }
     has_coulomb_ = (coulomb_.array() > 0.0).any();
     if (has_coulomb_) coulomb_scale_ = model::CoulombVelocityScales(dynamics);
+    m_ = controller.state_size();
+    w_ = controller.InitialState();
+    if (w_.size() != m_) {
+      throw std::invalid_argument(
+          fmt::format("controller: its initial state has {} entries, not its {}", w_.size(), m_));
+    }
+    wdot_.resize(m_);
   }
 
   // The size of the integrated state.
-  Eigen::Index size() const { return parts_.observer ? 4 * n_ : 2 * n_; }
+  Eigen::Index size() const { return observer_size() + (sample_time_ > 0.0 ? 0 : m_); }
+  // Where w starts in the integrated state (a continuous loop's).
+  Eigen::Index observer_size() const { return parts_.observer ? 4 * n_ : 2 * n_; }
+  // The controller's state: integrated, or held by a digital controller.
+  Eigen::Index law_state_size() const { return m_; }
+  const Eigen::VectorXd& law_state() const { return w_; }
+  // The integrated state's start: x0, xhat0, w0.
+  std::vector<double> Start(const Eigen::VectorXd& x0) const {
+    std::vector<double> z(x0.data(), x0.data() + 2 * n_);
+    if (parts_.observer) {
+      z.insert(z.end(), parts_.observer->xhat0.data(), parts_.observer->xhat0.data() + 2 * n_);
+    }
+    if (sample_time_ == 0.0) z.insert(z.end(), w_.data(), w_.data() + m_);
+    return z;
+  }
+  // The law's state at the integrated state z (a continuous loop's part of z, else the held w).
+  const Eigen::VectorXd& LawStateAt(const double* z) {
+    if (sample_time_ == 0.0 && m_ > 0)
+      w_ = Eigen::Map<const Eigen::VectorXd>(z + observer_size(), m_);
+    return w_;
+  }
 
   // A digital controller's sample at t, the loop's state z there: the sensors read (the angles
   // read are the observer's measurement until the next sample), the law's torque on the reading
@@ -148,11 +178,15 @@ class ChainLoop {
     x_ = Eigen::Map<const Eigen::VectorXd>(z, 2 * n_);
     sensor_->Measure(x_, measured_);
     reading_ = measured_.head(n_);
-    if (parts_.observer) {
-      xhat_ = Eigen::Map<const Eigen::VectorXd>(z + 2 * n_, 2 * n_);
-      Compute(t, xhat_, command_);
-    } else {
-      Compute(t, measured_, command_);
+    const Eigen::VectorXd& seen =
+        parts_.observer ? (xhat_ = Eigen::Map<const Eigen::VectorXd>(z + 2 * n_, 2 * n_))
+                        : measured_;
+    Compute(t, seen, command_);
+    if (m_ > 0) {
+      // w_{k+1} = w_k + T w'(t_k): forward Euler at the controller's period.
+      ctl_.Rate(t, seen, w_, wdot_);
+      RequireRateSize();
+      w_ += sample_time_ * wdot_;
     }
     if (delay_ > 0.0) {
       pending_ = command_;
@@ -179,6 +213,7 @@ class ChainLoop {
 
   // The torque at the integrated state z: the law on x, or on xhat with an observer.
   const Eigen::VectorXd& TorqueAt(double t, const double* z) {
+    LawStateAt(z);
     if (parts_.observer) {
       xhat_ = Eigen::Map<const Eigen::VectorXd>(z + 2 * n_, 2 * n_);
       return Torque(t, xhat_);
@@ -223,17 +258,23 @@ class ChainLoop {
         dxhat.noalias() += *obs->L * (x_.head(n_) - xhat_.head(n_));
       }
     }
+    if (m_ > 0 && sample_time_ == 0.0) {
+      // The controller's own state, integrated with the plant: on xhat with an observer.
+      ctl_.Rate(t, parts_.observer ? xhat_ : x_, w_, wdot_);
+      RequireRateSize();
+      Eigen::Map<Eigen::VectorXd>(dz.data() + observer_size(), m_) = wdot_;
+    }
   }
 
  private:
   model::ChainDynamics& dyn_;
-  const ChainLaw& law_;
+  ChainController& ctl_;
   const std::optional<Eigen::VectorXd>& limit_;
   const ChainLoopParts& parts_;
   Eigen::Index n_;
   // The law's torque at (t, x), of the chain's size, clamped to the limits.
   void Compute(double t, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
-    law_(t, x, out);
+    ctl_.Torque(t, x, w_, out);
     if (out.size() != n_) {
       throw std::invalid_argument(
           fmt::format("law: wrote {} torques, the chain has {} joints", out.size(), n_));
@@ -241,7 +282,16 @@ class ChainLoop {
     if (limit_) out = out.cwiseMax(-*limit_).cwiseMin(*limit_);
   }
 
+  void RequireRateSize() const {
+    if (wdot_.size() != m_) {
+      throw std::invalid_argument(
+          fmt::format("controller: wrote {} state rates, its state has {}", wdot_.size(), m_));
+    }
+  }
+
   Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_, net_, measured_, command_, pending_;
+  Eigen::Index m_ = 0;          // the controller's state size
+  Eigen::VectorXd w_, wdot_;    // its state and rate
   double delay_, sample_time_;  // sample_time_ 0: a continuous loop
   std::optional<StateSensor> sensor_;
   std::optional<double> arrival_;
@@ -284,7 +334,19 @@ void HeldObserverStep::Advance(const Eigen::VectorXd& u, const Eigen::VectorXd& 
   xhat.noalias() += gamma_ * w_;
 }
 
+void ChainController::Rate(double /*t*/, const Eigen::VectorXd& /*x*/, const Eigen::VectorXd& /*w*/,
+                           Eigen::VectorXd& wdot) {
+  wdot.resize(0);
+}
+
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
+                                    const Eigen::VectorXd& x0, const ChainSimulationOptions& o,
+                                    const ChainLoopParts& parts) {
+  LawController controller(law);
+  return SimulateChain(dynamics, controller, x0, o, parts);
+}
+
+ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainController& controller,
                                     const Eigen::VectorXd& x0, const ChainSimulationOptions& o,
                                     const ChainLoopParts& parts) {
   const Eigen::Index n = dynamics.dof();
@@ -294,7 +356,8 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
   }
   if (std::string why; !o.Validate(n, &why)) throw std::invalid_argument(why);
   RequireParts(parts, n);
-  ChainLoop loop(dynamics, law, o, parts);
+  ChainLoop loop(dynamics, controller, o, parts);
+  const Eigen::Index m = loop.law_state_size();
   const Eigen::Index size = loop.size();
   const int samples = static_cast<int>(std::floor(o.t_end / o.output_dt + 1e-9)) + 1;
   ChainSimulationResult out;
@@ -302,10 +365,9 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
   out.x.resize(samples, 2 * n);
   out.u.resize(samples, n);
   if (parts.observer) out.xhat.resize(samples, 2 * n);
+  if (m > 0) out.w.resize(samples, m);
   int recorded = 0;
-  ChainState z(x0.data(), x0.data() + 2 * n), at(static_cast<size_t>(size));
-  if (parts.observer)
-    z.insert(z.end(), parts.observer->xhat0.data(), parts.observer->xhat0.data() + 2 * n);
+  ChainState z = loop.Start(x0), at(static_cast<size_t>(size));
   const auto record = [&](double t, const ChainState& s) {
     out.t(recorded) = t;
     out.x.row(recorded) = Eigen::Map<const Eigen::RowVectorXd>(s.data(), 2 * n);
@@ -313,6 +375,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainL
       out.xhat.row(recorded) = Eigen::Map<const Eigen::RowVectorXd>(s.data() + 2 * n, 2 * n);
     }
     out.u.row(recorded) = loop.TorqueAt(t, s.data()).transpose();
+    if (m > 0) out.w.row(recorded) = loop.law_state().transpose();
     ++recorded;
   };
   const auto finish = [&](SimulationStatus status, std::string message) {

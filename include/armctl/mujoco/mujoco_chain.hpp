@@ -69,6 +69,11 @@ class MujocoChain {
   sim::ChainSimulationResult Simulate(const sim::ChainLaw& law, const Eigen::VectorXd& x0,
                                       const sim::ChainSimulationOptions& options,
                                       const sim::ChainObserver* observer = nullptr);
+  /// As above under a controller with a state of its own, advanced at its samples
+  /// (sim::ChainController); its state's rows in the result's w.
+  sim::ChainSimulationResult Simulate(sim::ChainController& controller, const Eigen::VectorXd& x0,
+                                      const sim::ChainSimulationOptions& options,
+                                      const sim::ChainObserver* observer = nullptr);
 
  private:
   void Adopt(void* model, const std::string& name);

@@ -46,6 +46,39 @@ struct ChainSimulationOptions {
 /// place).
 using ChainLaw = std::function<void(double t, const Eigen::VectorXd& x, Eigen::VectorXd& u)>;
 
+/// A controller of the chain with a state of its own w (an integral action, an adaptive law's
+/// estimates; none for most): u = Torque(t, x, w), w' = Rate(t, x, w). A continuous loop
+/// integrates w with the plant. A digital controller computes u_k = Torque(t_k, y_k, w_k) on its
+/// reading y_k and then advances w_{k+1} = w_k + T Rate(t_k, y_k, w_k) (forward Euler, what a
+/// board runs). Not for concurrent use: a run has its own.
+class ChainController {
+ public:
+  virtual ~ChainController() = default;
+  /// The size of w; 0 without one.
+  virtual Eigen::Index state_size() const { return 0; }
+  /// w at the start of the run (state_size() entries).
+  virtual Eigen::VectorXd InitialState() const { return Eigen::VectorXd(); }
+  /// u (n, written in place) at time t and state x (2n: the state, the reading or the estimate).
+  virtual void Torque(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
+                      Eigen::VectorXd& u) = 0;
+  /// w' (state_size() entries, written in place).
+  virtual void Rate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
+                    Eigen::VectorXd& wdot);
+};
+
+/// A ChainLaw as a controller without a state of its own.
+class LawController final : public ChainController {
+ public:
+  explicit LawController(const ChainLaw& law) : law_(law) {}
+  void Torque(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& /*w*/,
+              Eigen::VectorXd& u) override {
+    law_(t, x, u);
+  }
+
+ private:
+  const ChainLaw& law_;
+};
+
 /// A Luenberger observer of the chain's joint angles: xhat' = A (xhat - x0) + B (u - u0)
 /// + L (q - qhat) on `model`'s linearisation, integrated with the plant; the law then acts on
 /// xhat, not on x. In a digital loop q is the last sample's reading, held as the torque is (the
@@ -87,7 +120,10 @@ struct ChainSimulationResult {
   Eigen::MatrixXd x;     ///< samples x 2n: q then qd
   Eigen::MatrixXd u;     ///< samples x n: the applied (clamped) torque
   Eigen::MatrixXd xhat;  ///< samples x 2n: the observer's estimate; empty without one
-  long steps = 0;        ///< accepted integrator steps
+  /// samples x state_size(): the controller's own state (ChainController), in a digital loop
+  /// as its last sample left it; empty without one.
+  Eigen::MatrixXd w;
+  long steps = 0;  ///< accepted integrator steps
   /// Right-hand side evaluations: dopri5's (its rejected steps included); MuJoCo's RK4, 4 per
   /// physics step.
   long rhs_evaluations = 0;
@@ -103,6 +139,13 @@ struct ChainSimulationResult {
 /// law writes other than dof() torques, or a part is not of the chain's size; std::domain_error
 /// when M(q) becomes singular to working precision on the way (ChainDynamics::ForwardDynamics).
 ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, const ChainLaw& law,
+                                    const Eigen::VectorXd& x0,
+                                    const ChainSimulationOptions& options = {},
+                                    const ChainLoopParts& parts = {});
+
+/// As above under a controller with a state of its own (ChainController; its state's rows in
+/// the result's w). @throws also when its InitialState is not of state_size() entries.
+ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainController& controller,
                                     const Eigen::VectorXd& x0,
                                     const ChainSimulationOptions& options = {},
                                     const ChainLoopParts& parts = {});
