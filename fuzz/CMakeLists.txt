@@ -65,6 +65,11 @@ add_executable(scenario_fuzzer
   ${top}/src/control/pole_placement.cpp
   ${top}/src/control/pd_gravity.cpp
   ${top}/src/control/observer_design.cpp
+  ${top}/src/control/tracking_law.cpp
+  ${top}/src/control/computed_torque.cpp
+  ${top}/src/control/sliding_mode.cpp
+  ${top}/src/control/slotine_li.cpp
+  ${top}/src/control/reference.cpp
   ${top}/src/fuzzy/names.cpp
   ${top}/src/fuzzy/ts_model.cpp
   ${top}/src/fuzzy/uncertain_model.cpp

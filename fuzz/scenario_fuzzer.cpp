@@ -70,7 +70,10 @@ void DesignLinear(const armctl::scenario::Scenario& s) {
                                                                      pd.damping);
                             (void)ctl::DesignPdGravity(lin, g);
                           },
-                          [](const sc::TsPdcSpec&) {}},
+                          [](const sc::TsPdcSpec&) {},
+                          // The tracking kinds are a [robot]'s; their gains checked by the reader.
+                          [](const sc::ComputedTorqueSpec&) {}, [](const sc::SlidingModeSpec&) {},
+                          [](const sc::AdaptiveSpec&) {}, [](const sc::PassivitySpec&) {}},
                spec.kind);
   }
   for (const sc::ObserverSpec& spec : s.observers) {

@@ -112,8 +112,8 @@ const Eigen::MatrixXd& AdaptiveLaw::Regressor(const DesiredMotion& d, const Eige
   return Yb_;
 }
 
-void AdaptiveLaw::Torque(const DesiredMotion& d, const Eigen::VectorXd& x,
-                         const Eigen::VectorXd& w, Eigen::VectorXd& u) {
+void AdaptiveLaw::Torque(const DesiredMotion& d, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
+                         Eigen::VectorXd& u) {
   const Eigen::MatrixXd& Y = Regressor(d, x);
   const Eigen::VectorXd s = ReferenceMotion(gains_.lambda, d, x).s;
   // u = Y theta^ + F(qd) - Kd s.

@@ -51,7 +51,11 @@ nlohmann::json ToJson(const sim::RunMetrics& m) {
           {"time_at_velocity_limit", io::VectorToJson(m.time_at_velocity_limit)},
           {"estimation_settling_time", Optional(m.estimation_settling_time)},
           {"final_error_norm", m.final_error_norm},
-          {"left_box_time", Optional(m.left_box_time)}};
+          {"left_box_time", Optional(m.left_box_time)},
+          {"rms_tracking_error", io::VectorToJson(m.rms_tracking_error)},
+          {"peak_tracking_error", io::VectorToJson(m.peak_tracking_error)},
+          {"saturation_fraction", m.saturation_fraction},
+          {"torque_variation", io::VectorToJson(m.torque_variation)}};
 }
 
 nlohmann::json ToJson(const study::SimulationRun& run) {
@@ -76,6 +80,8 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
   const auto torque = run.spec->joint_torque_limit ? io::VectorToJson(*run.spec->joint_torque_limit)
                                                    : limit(o.torque_limit);
   if (run.robot) {
+    j["reference"] = run.spec->reference ? nlohmann::json(control::ToString(*run.spec->reference))
+                                         : nlohmann::json(nullptr);
     j["left_travel"] = run.left_travel ? nlohmann::json{{"joint", run.left_travel->first},
                                                         {"time", run.left_travel->second}}
                                        : nlohmann::json(nullptr);

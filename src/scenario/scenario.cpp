@@ -318,8 +318,14 @@ Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
                                     "is the 2-link arm's); on a [robot] use lqr or place",
                                     *type));
   }
+  if (!robot && own->robot_only) {
+    reader.Fail("type", fmt::format("\"{}\" is designed on a [robot]'s chain: write the 2-link "
+                                    "arm as [robot] urdf = \"arms/thesis_arm.urdf\"",
+                                    *type));
+  }
   spec.sample_time = ReadDesignSampleTime(reader);
-  const kinds::ReadContext context{role, spec.sample_time.has_value(), joints};
+  const kinds::ReadContext context{role, spec.sample_time.has_value(), joints,
+                                   robot ? &scenario.robot->chain : nullptr};
   if constexpr (controller) {
     reader.Forbid("form", "controllers");
   } else {
@@ -723,6 +729,66 @@ std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const R
   return limit;
 }
 
+// The largest reference amplitude (rad) and frequency (Hz) a run may ask for, and the longest
+// quintic move (s): beyond any arm's travel and bandwidth, finite.
+constexpr double kMaxReferenceAmplitude = 2.0 * std::numbers::pi;
+constexpr double kMaxReferenceFrequency = 1e3;
+constexpr double kMaxReferenceDuration = 1e6;
+
+// A [[simulation]]'s reference = { type = "quintic", to, duration } or { type = "sinusoid",
+// amplitude, frequency, offset }: from (or about) x0's angles, every desired angle within the
+// joints' travel.
+control::JointReference ReadReference(TableReader& parent, const toml::node& node,
+                                      const RobotSpec& robot, const Eigen::VectorXd& q0) {
+  TableReader reader(RequireTable(parent, "reference", node), parent.Dotted("reference"),
+                     parent.file());
+  const Eigen::Index n = robot.dof();
+  const auto type = reader.String("type");
+  if (!type) reader.Fail("type", "required: \"quintic\" or \"sinusoid\"");
+  const auto within_travel = [&](const char* key, const Eigen::VectorXd& q) {
+    if (const auto why = OutsideTravel(robot, q)) reader.Fail(key, *why);
+  };
+  if (*type == "quintic") {
+    control::QuinticReference r;
+    r.from = q0;
+    r.to = kinds::RequirePerJoint(reader, "to", n, "quintic");
+    within_travel("to", r.to);
+    const auto T = reader.Number("duration");
+    if (!T) reader.Fail("duration", "required for a \"quintic\" reference (s)");
+    if (!(*T > 0.0 && *T <= kMaxReferenceDuration)) {
+      reader.Fail("duration",
+                  fmt::format("must be in (0, {:g}] s (got {})", kMaxReferenceDuration, *T));
+    }
+    r.duration = *T;
+    reader.RejectUnknownKeys();
+    return r;
+  }
+  if (*type == "sinusoid") {
+    control::SinusoidReference r;
+    r.amplitude = kinds::RequirePerJoint(reader, "amplitude", n, "sinusoid");
+    r.frequency = kinds::RequirePerJoint(reader, "frequency", n, "sinusoid");
+    r.offset = kinds::ReadPerJoint(reader, "offset", n).value_or(q0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!(std::abs(r.amplitude(i)) <= kMaxReferenceAmplitude)) {
+        reader.Fail("amplitude", fmt::format("entry {} must be within +-{:.6g} rad (got {})", i + 1,
+                                             kMaxReferenceAmplitude, r.amplitude(i)));
+      }
+      if (!(r.frequency(i) >= 0.0 && r.frequency(i) <= kMaxReferenceFrequency)) {
+        reader.Fail("frequency", fmt::format("entry {} must be in [0, {:g}] Hz (got {})", i + 1,
+                                             kMaxReferenceFrequency, r.frequency(i)));
+      }
+    }
+    within_travel("offset", r.offset);
+    within_travel("amplitude", r.offset + r.amplitude.cwiseAbs());
+    within_travel("amplitude", r.offset - r.amplitude.cwiseAbs());
+    reader.RejectUnknownKeys();
+    return r;
+  }
+  reader.Fail("type", fmt::format("unknown reference type \"{}\" (expected \"quintic\" or "
+                                  "\"sinusoid\")",
+                                  *type));
+}
+
 // What a run on a [robot] has of a [[simulation]] table: x0 and xhat0 of 2n entries, the
 // tolerances, a digital controller's sample_time, and the torque limit; the 2-link simulator's
 // other options are refused by name. MuJoCo runs a digital controller; an observer runs
@@ -739,6 +805,10 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   if (auto v = reader.NumberList("xhat0", states))
     spec->xhat0 = Eigen::Map<const Eigen::VectorXd>(v->data(), v->size());
   if (const auto why = OutsideTravel(robot, spec->x0.head(robot.dof()))) reader.Fail("x0", *why);
+  if (const toml::node* reference = reader.Get("reference")) {
+    if (!spec->controller) reader.Fail("reference", "a reference needs a controller to follow it");
+    spec->reference = ReadReference(reader, *reference, robot, spec->x0.head(robot.dof()));
+  }
   sim::SimulationOptions& o = spec->options;
   if (auto v = reader.Number("t_end")) o.t_end = *v;
   if (auto v = reader.Number("output_dt")) o.output_dt = *v;
@@ -781,6 +851,7 @@ void ReadArmRun(TableReader& reader, const Scenario& scenario, SimulationSpec* s
   const auto vector4 = [&reader](std::string_view key, Eigen::VectorXd* out) {
     if (auto v = reader.NumberList(key, 4)) *out = Eigen::Map<const model::Vector4d>(v->data());
   };
+  reader.Forbid("reference", "a run on the 2-link [plant] yet (write the arm as a [robot])");
   vector4("x0", &spec->x0);
   vector4("xhat0", &spec->xhat0);
   sim::SimulationOptions& o = spec->options;

@@ -8,6 +8,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "armctl/overloaded.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "strategies/scenario.hpp"
 #include "toml_text.hpp"
@@ -164,6 +165,24 @@ std::string LimitsToToml(const sim::SimulationOptions& o, const std::optional<Ac
   return out;
 }
 
+// reference = { type = "quintic", to = [...], duration = T } (its start is x0's angles) or
+// { type = "sinusoid", ... } with its offset.
+std::string ReferenceToToml(const control::JointReference& reference) {
+  return std::visit(
+      Overloaded{
+          [](const control::QuinticReference& r) {
+            return fmt::format("reference = {{ type = \"quintic\", to = {}, duration = {} }}\n",
+                               VectorToToml(r.to), TomlValue(r.duration));
+          },
+          [](const control::SinusoidReference& r) {
+            return fmt::format(
+                "reference = {{ type = \"sinusoid\", amplitude = {}, frequency = {}, "
+                "offset = {} }}\n",
+                VectorToToml(r.amplitude), VectorToToml(r.frequency), VectorToToml(r.offset));
+          }},
+      reference);
+}
+
 std::string SimulationToToml(const SimulationSpec& spec, const std::optional<ActuatorSpec>& a,
                              bool robot) {
   const sim::SimulationOptions& o = spec.options;
@@ -182,6 +201,7 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
                        TomlValue(o.abs_tol),
                        spec.joint_torque_limit ? VectorToToml(*spec.joint_torque_limit)
                                                : TomlValue(std::string("none")));
+    if (spec.reference) out += ReferenceToToml(*spec.reference);
     if (o.sampling) out += SamplingToToml(*o.sampling);  // its sensor table closes the run
     return out;
   }

@@ -50,6 +50,43 @@ double NormIntegral(const SimulationResult& result, const Eigen::VectorXd& targe
   return integral;
 }
 
+namespace {
+
+// The tracking axes (metrics.hpp): against the reference's rows, or the target's angles.
+void AddTrackingMetrics(const SimulationResult& r, const Eigen::VectorXd& target_q,
+                        const MetricsOptions& options, RunMetrics* m) {
+  const Eigen::Index n = r.t.size(), joints = r.u.cols();
+  const double duration = r.t(n - 1) - r.t(0);
+  Eigen::MatrixXd e = r.x.leftCols(joints);
+  if (r.reference.rows() == n && r.reference.cols() == joints) {
+    e -= r.reference;
+  } else {
+    e.rowwise() -= target_q.transpose();
+  }
+  m->rms_tracking_error.resize(joints);
+  m->peak_tracking_error = e.cwiseAbs().colwise().maxCoeff().transpose();
+  for (Eigen::Index i = 0; i < joints; ++i) {
+    const Eigen::VectorXd ei2 = e.col(i).cwiseAbs2();
+    m->rms_tracking_error(i) = duration > 0.0 ? std::sqrt(Trapezoid(r.t, ei2) / duration) : 0.0;
+  }
+  m->torque_variation = Eigen::VectorXd::Zero(joints);
+  double saturated = 0.0;
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    m->torque_variation += (r.u.row(k + 1) - r.u.row(k)).cwiseAbs().transpose();
+    if (options.torque_limit && options.torque_limit->size() == joints &&
+        (r.u.row(k).cwiseAbs().transpose().array() >= options.torque_limit->array() * (1.0 - 1e-9))
+            .any()) {
+      saturated += r.t(k + 1) - r.t(k);
+    }
+  }
+  if (duration > 0.0) {
+    m->torque_variation /= duration;
+    m->saturation_fraction = saturated / duration;
+  }
+}
+
+}  // namespace
+
 RunMetrics ComputeMetrics(const SimulationResult& result,
                           const std::optional<Eigen::VectorXd>& target,
                           const MetricsOptions& options) {
@@ -100,6 +137,7 @@ RunMetrics ComputeMetrics(const SimulationResult& result,
         SettlingTime(result.t, (result.x - result.xhat).rowwise().norm(), options.settling_band);
   }
   m.final_error_norm = e.row(n - 1).norm();
+  AddTrackingMetrics(result, ref.head(joints), options, &m);
   if (options.validity_box) {
     for (Eigen::Index k = 0; k < n && !m.left_box_time; ++k) {
       if ((result.x.row(k).cwiseAbs().transpose().array() > options.validity_box->array()).any()) {

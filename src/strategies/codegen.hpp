@@ -60,4 +60,17 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
 ObserverC ObserverOf(const UnitText& unit, const study::ObserverDesign& d,
                      const study::FuzzyDesignOn& r, double sample_time);
 
+// ---- the model-based tracking kinds (tracking/codegen.cpp) -------------------------------------
+
+/// Their C is not generated yet: @throws std::invalid_argument naming the controller and kind.
+FeedbackC TrackingFeedback(const study::ControllerDesign& d);
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const study::ComputedTorqueDesignOn& r);
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const study::SlidingModeDesignOn& r);
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const study::AdaptiveDesignOn& r);
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const study::PassivityDesignOn& r);
+
 }  // namespace armctl::codegen::kinds

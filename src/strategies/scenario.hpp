@@ -34,6 +34,8 @@ struct KindRules {
   bool predictor_only = false;  ///< observers: a discrete design is a predictor
   /// Designed on any serial arm (a [robot] of n joints), not only on the 2-link [plant].
   bool any_arm = false;
+  /// Designed on a [robot]'s chain only (the model-based tracking kinds).
+  bool robot_only = false;
 };
 
 /// The context a kind's reader gets: its role, and whether it is a direct discrete design
@@ -42,6 +44,7 @@ struct ReadContext {
   Role role;
   bool discrete;
   int joints = 2;  ///< the arm's n: x = [q; qdot] has 2n states, u and y = q have n
+  const model::SerialChain* robot = nullptr;  ///< the [robot]'s chain, or none
 
   int states() const { return 2 * joints; }
   int inputs() const { return joints; }
@@ -70,5 +73,42 @@ std::string ToToml(const TsObserverSpec& spec);
 KindRules Rules(Tag<PdGravitySpec>, Role role);
 PdGravitySpec Read(TableReader& reader, Tag<PdGravitySpec>, const ReadContext& context);
 std::string ToToml(const PdGravitySpec& spec);
+
+// ---- shared by the model-based tracking kinds (tracking/scenario.cpp) ------------------------
+
+/// A per-joint key: a number (every joint) or context.joints numbers, each finite; nullopt when
+/// absent.
+std::optional<Eigen::VectorXd> ReadPerJoint(TableReader& reader, std::string_view key,
+                                            Eigen::Index n);
+/// As ReadPerJoint, required.
+Eigen::VectorXd RequirePerJoint(TableReader& reader, std::string_view key, Eigen::Index n,
+                                std::string_view type);
+/// Refuses a tracking kind's table as a discrete design (they are continuous laws, run digitally
+/// by a simulation's sample_time).
+void RequireContinuousLaw(TableReader& reader, const ReadContext& context, std::string_view type);
+/// A failed gain check (control::Check...Gains' "key: reason") as the reader's refusal of that key.
+[[noreturn]] void FailGains(TableReader& reader, const std::string& why);
+/// "key = [v1, v2]  # unit\n".
+std::string PerJointToml(std::string_view key, const Eigen::VectorXd& v, std::string_view unit);
+
+// ---- computed-torque (computed_torque/scenario.cpp) --------------------------------------------
+KindRules Rules(Tag<ComputedTorqueSpec>, Role role);
+ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>, const ReadContext& context);
+std::string ToToml(const ComputedTorqueSpec& spec);
+
+// ---- sliding-mode (sliding_mode/scenario.cpp) --------------------------------------------------
+KindRules Rules(Tag<SlidingModeSpec>, Role role);
+SlidingModeSpec Read(TableReader& reader, Tag<SlidingModeSpec>, const ReadContext& context);
+std::string ToToml(const SlidingModeSpec& spec);
+
+// ---- adaptive (adaptive/scenario.cpp) ----------------------------------------------------------
+KindRules Rules(Tag<AdaptiveSpec>, Role role);
+AdaptiveSpec Read(TableReader& reader, Tag<AdaptiveSpec>, const ReadContext& context);
+std::string ToToml(const AdaptiveSpec& spec);
+
+// ---- passivity (passivity/scenario.cpp) --------------------------------------------------------
+KindRules Rules(Tag<PassivitySpec>, Role role);
+PassivitySpec Read(TableReader& reader, Tag<PassivitySpec>, const ReadContext& context);
+std::string ToToml(const PassivitySpec& spec);
 
 }  // namespace armctl::scenario::kinds

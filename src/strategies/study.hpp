@@ -9,6 +9,7 @@
 // compile. docs/adding-a-strategy.md walks through adding one.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,6 +51,7 @@ struct ObserverCapabilities {
 struct DesignInput {
   const model::ArmParameters& plant;
   const scenario::UncertaintySpec* uncertainty = nullptr;
+  const model::SerialChain* robot = nullptr;  ///< the [robot]'s chain, on a robot
 };
 
 // ---- shared by the linear kinds (linear/study.cpp) --------------------------------------------
@@ -137,5 +139,53 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const PdGravity
 std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
                                                 const PdGravityDesignOn& r);
 BriefReport BriefOf(const ControllerDesign& d, const PdGravityDesignOn& r);
+
+// ---- shared by the model-based tracking kinds (tracking/study.cpp) ---------------------------
+
+/// The design every tracking kind makes of its gains' check and its law: the chain, the target
+/// (the design's `at`), the law's linearised gain and its poles on the chain's linearisation;
+/// `stable` from the poles (a warning when some are not in the open left half plane).
+ControllerDesign TrackingDesign(ControllerDesign d, const DesignInput& in,
+                                control::TrackingLawStatus status, const std::string& why,
+                                const std::function<std::unique_ptr<control::TrackingLaw>()>& make,
+                                TrackingDesignOn* on);
+/// What a tracking design offers: its status, the law `make` builds, K and poles, the target.
+ControllerCapabilities TrackingCapabilities(
+    const ControllerDesign& d, const TrackingDesignOn& on, const char* type,
+    std::function<std::unique_ptr<control::TrackingLaw>()> make);
+/// Its block in a 2-link closed loop: a contract violation (the kinds are designed on a robot).
+std::unique_ptr<sim::Controller> TrackingOnTwoLinkLoop(const ControllerDesign& d);
+/// The facts every tracking design reports after its gains: the target, K and its poles.
+void AddTrackingFacts(BriefReport& b, const ControllerDesign& d, const TrackingDesignOn& on);
+
+// ---- computed-torque, sliding-mode, adaptive, passivity (their study.cpp) ---------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::ComputedTorqueSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const ComputedTorqueDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const ComputedTorqueDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const ComputedTorqueDesignOn& r);
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::SlidingModeSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const SlidingModeDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const SlidingModeDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const SlidingModeDesignOn& r);
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::AdaptiveSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const AdaptiveDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const AdaptiveDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const AdaptiveDesignOn& r);
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::PassivitySpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const PassivityDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const PassivityDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const PassivityDesignOn& r);
 
 }  // namespace armctl::study::kinds

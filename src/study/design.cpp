@@ -35,7 +35,8 @@ bool Succeeded(const DesignStatus& status) {
           [](lmi::LmiStatus s) { return s == lmi::LmiStatus::kFeasible; },
           [](control::LqrStatus s) { return s == control::LqrStatus::kSuccess; },
           [](control::PlacementStatus s) { return s == control::PlacementStatus::kSuccess; },
-          [](control::PdGravityStatus s) { return s == control::PdGravityStatus::kSuccess; }},
+          [](control::PdGravityStatus s) { return s == control::PdGravityStatus::kSuccess; },
+          [](control::TrackingLawStatus s) { return s == control::TrackingLawStatus::kSuccess; }},
       status);
 }
 
@@ -132,8 +133,16 @@ void WarnBeyondEfforts(const model::SerialChain& chain, const linear::ArmLineari
 
 template <typename Kind>
 bool DesignedOnAnyArm(const Kind& kind) {
-  return std::holds_alternative<scenario::LqrSpec>(kind) ||
-         std::holds_alternative<scenario::PlaceSpec>(kind);
+  return std::visit(
+      [](const auto& k) {
+        using K = std::decay_t<decltype(k)>;
+        return std::is_same_v<K, scenario::LqrSpec> || std::is_same_v<K, scenario::PlaceSpec> ||
+               std::is_same_v<K, scenario::ComputedTorqueSpec> ||
+               std::is_same_v<K, scenario::SlidingModeSpec> ||
+               std::is_same_v<K, scenario::AdaptiveSpec> ||
+               std::is_same_v<K, scenario::PassivitySpec>;
+      },
+      kind);
 }
 
 }  // namespace
@@ -150,8 +159,9 @@ Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* 
   d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
   d.sample_time = spec.sample_time;
   if constexpr (std::is_same_v<Design, ObserverDesign>) d.form = spec.form;
-  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), AnyArmInput(), k); },
-                    spec.kind);
+  kinds::DesignInput in = AnyArmInput();
+  in.robot = &robot.chain();
+  return std::visit([&](const auto& k) { return kinds::Design(std::move(d), in, k); }, spec.kind);
 }
 
 }  // namespace

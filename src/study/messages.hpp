@@ -59,11 +59,54 @@ void Fields(A& a, PdGravityResult& r) {
   a(r.status, r.message, r.gains, r.target, r.K, r.linearised_K, r.closed_loop_poles);
 }
 template <class A>
+void Fields(A& a, ComputedTorqueGains& g) {
+  a(g.Kp, g.Kd, g.Ki);
+}
+template <class A>
+void Fields(A& a, SlidingModeGains& g) {
+  a(g.lambda, g.eta, g.boundary_layer);
+}
+template <class A>
+void Fields(A& a, PassivityGains& g) {
+  a(g.lambda, g.Kd);
+}
+template <class A>
+void Fields(A& a, AdaptiveGains& g) {
+  a(g.lambda, g.Kd, g.gamma, g.theta0);
+}
+template <class A>
 void Fields(A& a, ObserverDesign& o) {
   a(o.status, o.message, o.L, o.poles, o.P, o.relative_residual, o.eigenvector_condition,
     o.warnings);
 }
 }  // namespace armctl::control
+
+namespace armctl::model {
+template <class A>
+void Fields(A& a, LinkInertia& l) {
+  a(l.mass, l.com, l.inertia);
+}
+template <class A>
+void Fields(A& a, JointLimits& l) {
+  a(l.effort, l.velocity, l.lower, l.upper);
+}
+template <class A>
+void Fields(A& a, ChainJoint& j) {
+  a(j.name, j.link, j.type, j.rotation, j.origin, j.axis, j.damping, j.friction, j.limits,
+    j.inertia);
+}
+template <class A>
+void Fields(A& a, SerialChain& c) {
+  a(c.name, c.joints, c.gravity, c.tip);
+}
+}  // namespace armctl::model
+
+namespace armctl::ident {
+template <class A>
+void Fields(A& a, ChainBaseParameters& b) {
+  a(b.rank, b.independent, b.dependent, b.beta, b.names);
+}
+}  // namespace armctl::ident
 
 namespace armctl::fuzzy {
 template <class A>
@@ -112,6 +155,26 @@ void Fields(A& a, FuzzyDesignOn& d) {
 template <class A>
 void Fields(A& a, PdGravityDesignOn& d) {
   a(d.arm, d.pd);
+}
+template <class A>
+void Fields(A& a, TrackingDesignOn& d) {
+  a(d.arm, d.status, d.message, d.target, d.linearised_K, d.closed_loop_poles);
+}
+template <class A>
+void Fields(A& a, ComputedTorqueDesignOn& d) {
+  a(d.gains, d.on);
+}
+template <class A>
+void Fields(A& a, SlidingModeDesignOn& d) {
+  a(d.gains, d.on);
+}
+template <class A>
+void Fields(A& a, AdaptiveDesignOn& d) {
+  a(d.gains, d.base, d.on);
+}
+template <class A>
+void Fields(A& a, PassivityDesignOn& d) {
+  a(d.gains, d.on);
 }
 template <class A>
 void Fields(A& a, ControllerDesign& d) {

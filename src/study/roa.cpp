@@ -136,6 +136,12 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
                  [&](const PdcLaw& l) -> std::optional<roa::Certificate> {
                    return roa::CertifyPdc(*l.design->ts_model, l.design->fuzzy.F, limits,
                                           FuzzyLmiOptions());
+                 },
+                 [&](const TrackingLawOf&) -> std::optional<roa::Certificate> {
+                   e->reason =
+                       "a model-based tracking law: no certified region (its region is "
+                       "sampled)";
+                   return std::nullopt;
                  }},
       c.law());
   if (!found) return;

@@ -10,8 +10,10 @@
 #include "armctl/linear/chain_linearization.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 #include "armctl/mujoco/mujoco_chain.hpp"
+#include "armctl/overloaded.hpp"
 #include "armctl/sim/chain_simulator.hpp"
 #include "armctl/sim/metrics.hpp"
+#include "armctl/study/tracking_controller.hpp"
 
 namespace armctl::study::internal {
 
@@ -58,21 +60,34 @@ sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec) {
   return c;
 }
 
-// u = u0 - K (x - x0), or no torque without a controller; its scratch its own.
-sim::ChainLaw AffineChainLaw(const ControllerDesign* controller, Eigen::Index n) {
+// The run's controller: the design's law (linear feedback in error coordinates, or a model-based
+// tracking law) following the run's reference or holding the design's target; no torque without
+// a controller. Its working memory is its own.
+std::unique_ptr<TrackingController> ControllerOf(const ControllerDesign* controller,
+                                                 const scenario::SimulationSpec& spec,
+                                                 Eigen::Index n) {
   if (controller == nullptr) {
-    return [n](double, const Eigen::VectorXd&, Eigen::VectorXd& u) { u.setZero(n); };
+    return std::make_unique<TrackingController>(
+        std::make_unique<control::AffineTrackingLaw>(Eigen::MatrixXd::Zero(n, 2 * n),
+                                                     Eigen::VectorXd::Zero(2 * n),
+                                                     Eigen::VectorXd::Zero(n)),
+        std::nullopt, Eigen::VectorXd::Zero(n));
   }
   const ControlLaw law = controller->law();
-  const auto* affine = std::get_if<AffineLaw>(&law);
-  ARMCTL_DEMAND(affine != nullptr,
-                fmt::format("controller '{}': a robot runs affine laws", controller->name));
-  return [K = *affine->K, x0 = affine->x0, u0 = affine->u0, dx = Eigen::VectorXd(2 * n)](
-             double, const Eigen::VectorXd& x, Eigen::VectorXd& u) mutable {
-    dx = x - x0;
-    u = u0;
-    u.noalias() -= K * dx;
-  };
+  std::unique_ptr<control::TrackingLaw> made = std::visit(
+      Overloaded{[](const AffineLaw& l) -> std::unique_ptr<control::TrackingLaw> {
+                   return std::make_unique<control::AffineTrackingLaw>(*l.K, l.x0, l.u0);
+                 },
+                 [](const TrackingLawOf& l) { return l.make(); },
+                 [&](const auto&) -> std::unique_ptr<control::TrackingLaw> {
+                   ARMCTL_DEMAND(false, fmt::format("controller '{}': a robot runs affine or "
+                                                    "tracking laws",
+                                                    controller->name));
+                   return nullptr;
+                 }},
+      law);
+  return std::make_unique<TrackingController>(std::move(made), spec.reference,
+                                              controller->linearization.x0.head(n));
 }
 
 // The first joint outside its travel and when, over the output grid.
@@ -100,6 +115,7 @@ sim::SimulationResult AsSimulationResult(sim::ChainSimulationResult r) {
   out.x = std::move(r.x);
   out.u = std::move(r.u);
   out.xhat = std::move(r.xhat);
+  out.law_state = std::move(r.w);
   out.steps = r.steps;
   out.rhs_evaluations = r.rhs_evaluations;
   return out;
@@ -114,7 +130,7 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
   const ControllerDesign* controller =
       spec.controller ? designs.FindController(*spec.controller) : nullptr;
   const ObserverDesign* observer = spec.observer ? designs.FindObserver(*spec.observer) : nullptr;
-  const sim::ChainLaw law = AffineChainLaw(controller, n);
+  const std::unique_ptr<TrackingController> law = ControllerOf(controller, spec, n);
   const sim::ChainSimulationOptions options = ChainOptions(spec);
   sim::ChainLoopParts parts;
   std::optional<linear::ArmLinearization> linear_plant;
@@ -135,9 +151,9 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
       parts.linear = &*linear_plant;
     }
     run->result = AsSimulationResult(
-        plant.mujoco ? plant.mujoco->Simulate(law, spec.x0, options,
+        plant.mujoco ? plant.mujoco->Simulate(*law, spec.x0, options,
                                               parts.observer ? &*parts.observer : nullptr)
-                     : sim::SimulateChain(dynamics, law, spec.x0, options, parts));
+                     : sim::SimulateChain(dynamics, *law, spec.x0, options, parts));
   } catch (const std::domain_error& e) {
     run->result = {};
     run->result.status = sim::SimulationStatus::kFailed;
@@ -147,10 +163,24 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
   run->target_is_final_sample = controller == nullptr;
   run->robot = true;
   run->left_travel = LeftTravel(plant.arm, run->result);
+  if (run->result.law_state.size() > 0) run->result.law_state_name = law->law().state_name();
+  if (spec.reference) {
+    // The desired angles on the output grid; the metrics' target is the reference's end.
+    run->result.reference.resize(run->result.t.size(), n);
+    for (Eigen::Index k = 0; k < run->result.t.size(); ++k) {
+      run->result.reference.row(k) = law->DesiredAt(run->result.t(k)).q.transpose();
+    }
+  }
   if (run->result.ok() && run->result.t.size() >= 2) {
     run->target = controller != nullptr ? controller->linearization.x0
                                         : Eigen::VectorXd(run->result.x.bottomRows(1).transpose());
-    run->metrics = sim::ComputeMetrics(run->result, run->target);
+    if (spec.reference) {
+      const control::DesiredMotion end = law->DesiredAt(run->result.t(run->result.t.size() - 1));
+      run->target << end.q, end.qd;
+    }
+    sim::MetricsOptions mo;
+    mo.torque_limit = spec.joint_torque_limit;
+    run->metrics = sim::ComputeMetrics(run->result, run->target, mo);
   }
 }
 

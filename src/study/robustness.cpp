@@ -232,7 +232,11 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
                           "the equilibrium moves off the target, so no region about it is "
                           "certified";
                  },
-                 [](const PdcLaw&) -> std::optional<std::string> { return std::nullopt; }},
+                 [](const PdcLaw&) -> std::optional<std::string> { return std::nullopt; },
+                 [](const TrackingLawOf&) -> std::optional<std::string> {
+                   return "a model-based tracking law: no certificate (its degradation is "
+                          "measured by the sampled arms' runs)";
+                 }},
       law);
   if (why_not) {
     out.reason = *why_not;
@@ -265,6 +269,10 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
                                                         fuzzy::GravityCompensation::kNominal);
                      return roa::CertifyRobustPdc(*f.ts_model, f.fuzzy.F, arm, limits,
                                                   FuzzyLmiOptions());
+                   },
+                   [&](const TrackingLawOf&) -> roa::Certificate {
+                     armctl::internal::DemandFailed(__FILE__, __LINE__, "TrackingLawOf",
+                                                    "refused above: no robust certificate");
                    }},
         law);
   } catch (const std::invalid_argument& e) {

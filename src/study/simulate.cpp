@@ -122,6 +122,7 @@ void RunOn(const BuiltLoop& loop, SimulationRun* run) {
   if (run->result.ok() && run->result.t.size() >= 2) {
     sim::MetricsOptions mo;
     mo.validity_box = loop.validity_box;
+    if (run->spec->options.torque_limit) mo.torque_limit = *run->spec->options.torque_limit;
     run->target = loop.target.value_or(model::Vector4d(run->result.x.bottomRows(1).transpose()));
     run->metrics = sim::ComputeMetrics(run->result, run->target, mo);
   }
@@ -190,6 +191,14 @@ std::string ToCsv(const sim::SimulationResult& r) {
     columns("qh");
     columns("dqh");
   }
+  const bool reference = r.reference.rows() == r.t.size() && r.t.size() > 0;
+  const bool law_state = r.law_state.rows() == r.t.size() && r.t.size() > 0;
+  if (reference) columns("qd");
+  if (law_state) {
+    for (Eigen::Index i = 1; i <= r.law_state.cols(); ++i) {
+      fmt::format_to(std::back_inserter(out), ",{}{}", r.law_state_name, i);
+    }
+  }
   out += '\n';
   out.reserve(out.size() +
               static_cast<size_t>(r.t.size() * (observer ? 5 * n + 1 : 3 * n + 1)) * 20);
@@ -201,6 +210,16 @@ std::string ToCsv(const sim::SimulationResult& r) {
     if (observer) {
       for (Eigen::Index i = 0; i < 2 * n; ++i) {
         fmt::format_to(std::back_inserter(out), ",{}", r.xhat(k, i));
+      }
+    }
+    if (reference) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        fmt::format_to(std::back_inserter(out), ",{}", r.reference(k, i));
+      }
+    }
+    if (law_state) {
+      for (Eigen::Index i = 0; i < r.law_state.cols(); ++i) {
+        fmt::format_to(std::back_inserter(out), ",{}", r.law_state(k, i));
       }
     }
     out += '\n';

@@ -223,7 +223,12 @@ TEST(CliSimulateTest, ShippedScenariosDesignAndRun) {
     const nlohmann::json runs = nlohmann::json::parse(run.out);
     for (const auto& [name, r] : runs["simulations"].items()) {
       EXPECT_EQ(r["status"], "ok") << file << ": " << name;
-      EXPECT_TRUE(r["metrics"]["norm_settling_time"].is_number()) << file << ": " << name;
+      // A regulation settles; a run that follows a reference is measured by its tracking error.
+      if (r.contains("reference") && !r["reference"].is_null()) {
+        EXPECT_LT(r["metrics"]["rms_tracking_error"][0].get<double>(), 0.5) << file << ": " << name;
+      } else {
+        EXPECT_TRUE(r["metrics"]["norm_settling_time"].is_number()) << file << ": " << name;
+      }
     }
   }
   EXPECT_GE(scenarios, 1);

@@ -46,8 +46,8 @@ SinusoidReference Wave(Eigen::Index n) {
 
 // The run of `law` on the exact model `arm` following `reference` from x0.
 sim::ChainSimulationResult RunLaw(const model::SerialChain& arm, std::unique_ptr<TrackingLaw> law,
-                               const JointReference& reference, const Eigen::VectorXd& x0,
-                               const sim::ChainSimulationOptions& o) {
+                                  const JointReference& reference, const Eigen::VectorXd& x0,
+                                  const sim::ChainSimulationOptions& o) {
   model::ChainDynamics plant(arm);
   study::TrackingController controller(std::move(law), reference,
                                        Eigen::VectorXd::Zero(plant.dof()));
@@ -79,8 +79,7 @@ TEST(ReferenceTorqueTest, IsTheChristoffelFormOfTheManipulatorEquation) {
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index k = 0; k < n; ++k) {
         const auto& d = dM;
-        C(i, j) += 0.5 *
-                   (d[size_t(k)](i, j) + d[size_t(j)](i, k) - d[size_t(i)](j, k)) * qd(k);
+        C(i, j) += 0.5 * (d[size_t(k)](i, j) + d[size_t(j)](i, k) - d[size_t(i)](j, k)) * qd(k);
       }
     }
   }
@@ -140,8 +139,7 @@ Eigen::VectorXd ErrorOdeSolution(const ComputedTorqueGains& g, Eigen::Index join
     A.row(1) << -g.Kp(joint), -g.Kd(joint);
   }
   if (t == 0.0) return e0;
-  const linear::DiscreteModel held =
-      linear::ZeroOrderHold(A, Eigen::MatrixXd::Zero(order, 1), t);
+  const linear::DiscreteModel held = linear::ZeroOrderHold(A, Eigen::MatrixXd::Zero(order, 1), t);
   return held.Ad * e0;
 }
 
@@ -150,8 +148,8 @@ TEST(ComputedTorqueTest, ErrorFollowsItsLinearOdeOnTheExactModel) {
   const Eigen::Index n = 3;
   const SinusoidReference wave = Wave(n);
   for (const bool pid : {false, true}) {
-    ComputedTorqueGains g = ComputedTorqueGainsFrom(Eigen::Vector3d(8.0, 10.0, 12.0),
-                                                    Eigen::Vector3d(0.7, 1.0, 1.3));
+    ComputedTorqueGains g =
+        ComputedTorqueGainsFrom(Eigen::Vector3d(8.0, 10.0, 12.0), Eigen::Vector3d(0.7, 1.0, 1.3));
     if (pid) g.Ki = Eigen::Vector3d(50.0, 100.0, 150.0);
     std::string why;
     ASSERT_EQ(CheckComputedTorqueGains(g, n, &why), TrackingLawStatus::kSuccess) << why;
@@ -271,8 +269,8 @@ TEST(PassivityTest, StorageFunctionDecreasesAlongTrackingRuns) {
   model::ChainDynamics dyn(arm);
   double previous = INFINITY, first = 0.0, last = 0.0;
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    const double V = PassivityStorage(dyn, g, DesiredAt(JointReference(wave), r.t(k)),
-                                      r.x.row(k).transpose());
+    const double V =
+        PassivityStorage(dyn, g, DesiredAt(JointReference(wave), r.t(k)), r.x.row(k).transpose());
     if (k == 0) first = V;
     EXPECT_LE(V, previous * (1.0 + 1e-7) + 1e-12) << "V rose at t = " << r.t(k);
     previous = last = V;
@@ -308,8 +306,7 @@ TEST(AdaptiveTest, TracksFromAZeroEstimateWithANonIncreasingLyapunovFunction) {
     const DesiredMotion d = DesiredAt(JointReference(wave), run.t(k));
     const Eigen::VectorXd x = run.x.row(k).transpose();
     const Eigen::VectorXd miss = run.w.row(k).transpose() - theta;
-    const double V =
-        PassivityStorage(dyn, pg, d, x) + 0.5 * miss.dot(miss.cwiseQuotient(g.gamma));
+    const double V = PassivityStorage(dyn, pg, d, x) + 0.5 * miss.dot(miss.cwiseQuotient(g.gamma));
     EXPECT_LE(V, previous * (1.0 + 1e-7) + 1e-12) << "V rose at t = " << run.t(k);
     previous = V;
     if (run.t(k) >= converged_by) {

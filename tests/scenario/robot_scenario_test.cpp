@@ -103,6 +103,50 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
        "\"pd-gravity\" is designed on the 2-link [plant] only"},
       {Planar3("[[observer]]\nname = \"o\"\ntype = \"ts\"\n"), "observer[1].type"},
       {RobotRun("x0 = [0.1, 0, 0, 0]\n"), "simulation[1].x0"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"computed-torque\"\nKp = 4\n"),
+       "controller[1].Kd: required for type \"computed-torque\""},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"computed-torque\"\nKp = [4, 4]\nKd = 1\n"),
+       "controller[1].Kp"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"computed-torque\"\nKp = 4\nKd = 1\n"
+               "Ki = [1, 1, 9]\n"),
+       "controller[1].Ki: joint 3's error polynomial"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"computed-torque\"\nKp = 4\nKd = 1\n"
+               "natural_frequency = 3\n"),
+       "controller[1].natural_frequency: give Kp and Kd"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"computed-torque\"\nKp = 4\nKd = 1\n"
+               "sample_time = 1e-3\n"),
+       "controller[1].sample_time: \"computed-torque\" is a continuous law"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"sliding-mode\"\nlambda = 1\neta = 1\n"
+               "boundary_layer = 0\n"),
+       "controller[1].boundary_layer: entry 1 must be in (0, 1e+08]"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"passivity\"\nlambda = 1\nKd = nan\n"),
+       "controller[1].Kd"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"adaptive\"\nlambda = 1\nKd = 1\n"),
+       "controller[1].gamma: required for type \"adaptive\""},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"adaptive\"\nlambda = 1\nKd = 1\n"
+               "gamma = [1, 2]\n"),
+       "controller[1].gamma"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"adaptive\"\nlambda = 1\nKd = 1\n"
+               "gamma = 1\ntheta0 = 1e300\n"),
+       "controller[1].theta0"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"passivity\"\nlambda = 1\nKd = 1\n"
+               "eta = 1\n"),
+       "controller[1].eta"},
+      {RobotRun("reference = { type = \"quintic\", to = 0.5 }\n"),
+       "simulation[1].reference.duration: required"},
+      {RobotRun("reference = { type = \"quintic\", to = 0.5, duration = -1 }\n"),
+       "simulation[1].reference.duration: must be in (0, 1e+06]"},
+      {RobotRun("reference = { type = \"sinusoid\", amplitude = 0.1, frequency = -1 }\n"),
+       "simulation[1].reference.frequency: entry 1 must be in [0, 1000] Hz"},
+      {RobotRun("reference = { type = \"sinusoid\", amplitude = 1e9, frequency = 1 }\n"),
+       "simulation[1].reference.amplitude"},
+      {RobotRun("reference = { type = \"ramp\" }\n"),
+       "simulation[1].reference.type: unknown reference type \"ramp\""},
+      {RobotRun("reference = { type = \"quintic\", to = 0.5, duration = 1, speed = 2 }\n"),
+       "simulation[1].reference.speed"},
+      {Planar3("[[simulation]]\nname = \"r\"\nreference = { type = \"quintic\", to = 0.5, "
+               "duration = 1 }\n"),
+       "simulation[1].reference: a reference needs a controller"},
       {RobotRun("integrator = \"rk4\"\n"),
        "simulation[1].integrator: not used by a run on a [robot]"},
       {RobotRun("velocity_limit = 2\n"), "simulation[1].velocity_limit"},
@@ -140,6 +184,31 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
     EXPECT_NE(why.find(expected), std::string::npos) << text << "\n-> " << why;
     EXPECT_EQ(why.rfind(robot_line, 0), 0u) << why;
     EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+}
+
+// The tracking kinds and a run's reference load back from what `armctl scenario` prints, and are
+// refused on the 2-link [plant].
+TEST(RobotScenarioTest, TrackingKindsAndReferencesRoundTrip) {
+  const Scenario s =
+      LoadScenarioFile(fs::path(testing::SourceDir()) / "scenarios/manipulators.toml");
+  const Scenario back = ParseScenario(
+      ToToml(s), (fs::path(testing::SourceDir()) / "scenarios/manipulators.toml").string());
+  EXPECT_EQ(ToToml(back), ToToml(s));
+  ASSERT_EQ(back.controllers.size(), s.controllers.size());
+  int references = 0;
+  for (size_t i = 0; i < s.simulations.size(); ++i) {
+    EXPECT_EQ(back.simulations[i].reference.has_value(), s.simulations[i].reference.has_value());
+    references += s.simulations[i].reference ? 1 : 0;
+  }
+  EXPECT_GT(references, 0);
+  try {
+    ParseScenario("[[controller]]\nname = \"k\"\ntype = \"passivity\"\nlambda = 1\nKd = 1\n",
+                  "plant.toml");
+    ADD_FAILURE() << "a tracking kind accepted on the 2-link [plant]";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("designed on a [robot]'s chain"), std::string::npos)
+        << e.what();
   }
 }
 

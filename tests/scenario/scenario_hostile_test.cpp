@@ -141,8 +141,9 @@ TEST(ScenarioRunBoundsTest, RunsThatCannotFitOrFinishAreRefused) {
 
 TEST(ScenarioTypesTest, UnknownTypeListsEveryKind) {
   EXPECT_NE(Refusal("[[controller]]\nname = \"c\"\ntype = \"pid\"\n")
-                .find("unknown type \"pid\" (expected \"lqr\", \"place\", \"ts-pdc\" or "
-                      "\"pd-gravity\")"),
+                .find("unknown type \"pid\" (expected \"lqr\", \"place\", \"ts-pdc\", "
+                      "\"pd-gravity\", \"computed-torque\", \"sliding-mode\", \"adaptive\" "
+                      "or \"passivity\")"),
             std::string::npos);
   EXPECT_NE(Refusal("[[observer]]\nname = \"o\"\ntype = \"kalman\"\n")
                 .find("unknown type \"kalman\" (expected \"lqr\", \"place\" or \"ts\")"),

@@ -33,7 +33,8 @@ struct DesiredMotion {
 
 enum class TrackingLawStatus {
   kSuccess,
-  kInvalidGains,  ///< a gain not finite, of the wrong size or out of its range (the message names it)
+  kInvalidGains,  ///< a gain not finite, of the wrong size or out of its range (the message names
+                  ///< it)
 };
 
 const char* ToString(TrackingLawStatus status);

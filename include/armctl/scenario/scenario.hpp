@@ -14,7 +14,11 @@
 #include <variant>
 #include <vector>
 
+#include "armctl/control/computed_torque.hpp"
 #include "armctl/control/pd_gravity.hpp"
+#include "armctl/control/reference.hpp"
+#include "armctl/control/sliding_mode.hpp"
+#include "armctl/control/slotine_li.hpp"
 #include "armctl/fuzzy/fuzzy_loop.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
@@ -87,6 +91,34 @@ struct PdGravitySpec {
   double damping = 1.0;                   ///< the damping ratio, with `bandwidth`
 };
 
+// The model-based tracking kinds (issue 38, control/tracking_law.hpp), designed on a [robot]'s
+// chain; their regulation target q* is the controller's `at`. Their per-joint keys are a number
+// (every joint) or n numbers.
+
+/// Computed torque (type "computed-torque", control/computed_torque.hpp): Kp and Kd (and Ki), or
+/// natural_frequency and damping_ratio (control::ComputedTorqueGainsFrom).
+struct ComputedTorqueSpec {
+  control::ComputedTorqueGains gains;
+  /// rad/s and 1, when the gains were given so (what `armctl scenario` prints back).
+  std::optional<Eigen::VectorXd> natural_frequency, damping_ratio;
+};
+
+/// Sliding mode with a boundary layer (type "sliding-mode", control/sliding_mode.hpp).
+struct SlidingModeSpec {
+  control::SlidingModeGains gains;
+};
+
+/// Slotine-Li passivity-based control (type "passivity", control/slotine_li.hpp).
+struct PassivitySpec {
+  control::PassivityGains gains;
+};
+
+/// Slotine-Li adaptive control (type "adaptive", control/slotine_li.hpp): gamma and theta0 one
+/// per base parameter of the robot (ident::FindBaseParameters), theta0 zero by default.
+struct AdaptiveSpec {
+  control::AdaptiveGains gains;
+};
+
 /// A TS-fuzzy observer by LMIs (type "ts").
 struct TsObserverSpec {
   TsModelSpec ts;
@@ -100,13 +132,16 @@ struct ControllerSpec {
   std::string name;
   /// rad, the linearisation configuration: 2 entries, or a [robot]'s n (zeros by default).
   Eigen::VectorXd at = Eigen::VectorXd::Zero(2);
-  std::variant<LqrSpec, PlaceSpec, TsPdcSpec, PdGravitySpec> kind;
+  std::variant<LqrSpec, PlaceSpec, TsPdcSpec, PdGravitySpec, ComputedTorqueSpec, SlidingModeSpec,
+               AdaptiveSpec, PassivitySpec>
+      kind;
   /// s: a direct discrete design at this period (ZOH model; DARE, z-plane placement, discrete
   /// LMIs); its simulations must sample at it. nullopt: a continuous design.
   std::optional<double> sample_time;
   int line = 0;  ///< where the table starts, for messages
 
-  /// The kind's name: "lqr", "place", "ts-pdc" or "pd-gravity".
+  /// The kind's name: "lqr", "place", "ts-pdc", "pd-gravity", "computed-torque",
+  /// "sliding-mode", "adaptive" or "passivity".
   const char* type() const;
 };
 
@@ -167,6 +202,11 @@ struct SimulationSpec {
   /// On a [robot]: N m (N) per joint, its file's efforts unless the run gives torque_limit
   /// (a number, n entries or "none": nullopt). options' limits are the 2-link arm's.
   std::optional<Eigen::VectorXd> joint_torque_limit;
+  /// The desired motion the controller follows (reference = { type = "quintic", to, duration }
+  /// or { type = "sinusoid", amplitude, frequency, offset }; the quintic starts, and the
+  /// sinusoid's offset defaults to, x0's angles). nullopt: a regulation to the controller's
+  /// target.
+  std::optional<control::JointReference> reference;
   /// [simulation.arm]: the arm this run's plant is, where it differs from the one the designs
   /// were made for ([plant] keys and payload, the rest from [plant]). nullopt: [plant].
   std::optional<model::ArmParameters> arm;

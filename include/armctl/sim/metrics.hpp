@@ -22,6 +22,12 @@
 //   between the located switches (exact, not sampled).
 // - with an observer, the estimation error's settling time: of ||x - xhat||, 2% of its peak.
 // - with a validity box (a TS model's), the first time the state leaves it.
+// - tracking (issue 38), of the position error q_i - q_d,i against the run's reference (the
+//   target's angles without one): its RMS, sqrt(integral e^2 dt / duration), and its peak; the
+//   share of the run's duration at a torque limit (some |u_i| >= limit_i (1 - 1e-9) at the start
+//   of an output interval); the total variation of each u_i per second, sum |u_i(t_k+1) -
+//   u_i(t_k)| / duration, on the output grid (chattering: a digital controller's steps counted
+//   when the grid is at least as fine as its period).
 
 #include <Eigen/Core>
 #include <array>
@@ -57,6 +63,10 @@ struct RunMetrics {
   /// With a validity box: the first output time at which some |x_i| exceeds box_i (a TS-fuzzy
   /// loop outside the box its model is exact in, where the design guarantees nothing).
   std::optional<double> left_box_time;
+  Eigen::VectorXd rms_tracking_error = Eigen::VectorXd::Zero(2);   ///< rad, per joint
+  Eigen::VectorXd peak_tracking_error = Eigen::VectorXd::Zero(2);  ///< rad, per joint
+  double saturation_fraction = 0.0;                                ///< of the duration, [0, 1]
+  Eigen::VectorXd torque_variation = Eigen::VectorXd::Zero(2);     ///< N m/s, per joint
 };
 
 struct MetricsOptions {
@@ -64,6 +74,8 @@ struct MetricsOptions {
   double position_band = 0.02;                  ///< fraction of each joint's initial error
   double position_band_floor = 1e-3;            ///< rad: the band of a start near the target
   std::optional<model::Vector4d> validity_box;  ///< |x_i| <= box_i where a model holds
+  /// N m per joint: the run's torque limit (saturation_fraction); nullopt: none.
+  std::optional<Eigen::VectorXd> torque_limit;
 };
 
 /// Settling time of a sampled error signal (lsiminfo's definition, see above).

@@ -88,7 +88,13 @@ struct SimulationResult {
   Eigen::MatrixXd x;      ///< rows of [q1, q2, q1dot, q2dot]
   Eigen::MatrixXd u;      ///< rows of [tau1, tau2] as applied (after saturation; held when sampled)
   Eigen::MatrixXd xhat;   ///< rows of the estimate; empty without observer
-  long steps = 0;         ///< accepted integrator (or physics) steps
+  /// Rows of the desired angles q_d (n) when the run follows a reference; empty otherwise.
+  Eigen::MatrixXd reference;
+  /// Rows of the controller's own state (an adaptive law's estimates), named law_state_name
+  /// (CSV columns law_state_name1, ...); empty without one.
+  Eigen::MatrixXd law_state;
+  std::string law_state_name;
+  long steps = 0;  ///< accepted integrator (or physics) steps
   long rhs_evaluations = 0;
   Eigen::Vector2d time_at_velocity_limit = Eigen::Vector2d::Zero();  ///< s, per joint
   long velocity_limit_switches = 0;  ///< located entries into and exits from the limit

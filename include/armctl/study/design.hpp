@@ -5,6 +5,7 @@
 // with that algorithm's own result struct and status.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,12 +13,17 @@
 #include <vector>
 
 #include "armctl/cluster/cluster.hpp"
+#include "armctl/control/computed_torque.hpp"
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
+#include "armctl/control/sliding_mode.hpp"
+#include "armctl/control/slotine_li.hpp"
+#include "armctl/control/tracking_law.hpp"
 #include "armctl/fuzzy/pdc_design.hpp"
 #include "armctl/fuzzy/ts_model.hpp"
+#include "armctl/ident/chain_base_parameters.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/chain_dynamics.hpp"
 #include "armctl/scenario/scenario.hpp"
@@ -27,7 +33,7 @@ namespace armctl::study {
 
 /// The status of a design, as the algorithm that made it reports it.
 using DesignStatus = std::variant<control::LqrStatus, control::PlacementStatus, lmi::LmiStatus,
-                                  control::PdGravityStatus>;
+                                  control::PdGravityStatus, control::TrackingLawStatus>;
 
 /// True for LqrStatus::kSuccess, PlacementStatus::kSuccess and LmiStatus::kFeasible.
 bool Succeeded(const DesignStatus& status);
@@ -43,6 +49,37 @@ struct FuzzyDesignOn {
 struct PdGravityDesignOn {
   model::ArmParameters arm;
   control::PdGravityResult pd;
+};
+
+/// What every model-based tracking design (computed-torque, sliding-mode, adaptive, passivity)
+/// has: the [robot]'s chain its law is built on, the check of its gains, its regulation target
+/// and the law's linearisation there.
+struct TrackingDesignOn {
+  model::SerialChain arm;
+  control::TrackingLawStatus status = control::TrackingLawStatus::kInvalidGains;
+  std::string message;     ///< empty on success
+  Eigen::VectorXd target;  ///< q*, rad (n)
+  /// K = -du/dx at (q*, 0) with the desired motion (q*, 0, 0) (control::LinearisedGain), n x 2n.
+  Eigen::MatrixXd linearised_K;
+  /// eig(A - B K) of the chain's linearisation at q*.
+  Eigen::VectorXcd closed_loop_poles;
+};
+struct ComputedTorqueDesignOn {
+  control::ComputedTorqueGains gains;
+  TrackingDesignOn on;
+};
+struct SlidingModeDesignOn {
+  control::SlidingModeGains gains;
+  TrackingDesignOn on;
+};
+struct AdaptiveDesignOn {
+  control::AdaptiveGains gains;
+  ident::ChainBaseParameters base;  ///< what theta estimates
+  TrackingDesignOn on;
+};
+struct PassivityDesignOn {
+  control::PassivityGains gains;
+  TrackingDesignOn on;
 };
 
 // The laws a controller runs: what a closed loop, an export or a certificate is built from.
@@ -66,7 +103,13 @@ struct PdcLaw {
   const FuzzyDesignOn* design = nullptr;
 };
 
-using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw>;
+/// A model-based tracking law on a [robot] (control/tracking_law.hpp): `make` builds a run's own
+/// law (its working memory its own) on the design's chain.
+struct TrackingLawOf {
+  const TrackingDesignOn* design = nullptr;
+  std::function<std::unique_ptr<control::TrackingLaw>()> make;
+};
+using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw, TrackingLawOf>;
 
 /// The laws an observer runs.
 /// xhat' = A xhat + B u + L (y - C xhat) on the linearisation (lqr, place).
@@ -84,8 +127,9 @@ using ObserverLaw = std::variant<LuenbergerLaw, TsObserverLaw>;
 struct ControllerDesign {
   std::string name;
   linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
-  using Result =
-      std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn, PdGravityDesignOn>;
+  using Result = std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn,
+                              PdGravityDesignOn, ComputedTorqueDesignOn, SlidingModeDesignOn,
+                              AdaptiveDesignOn, PassivityDesignOn>;
   Result result;
   /// s: a direct discrete design on the ZOH model at this period (its poles are then z-plane
   /// poles, eig(Ad - Bd K)); nullopt: continuous.

@@ -1,0 +1,12 @@
+// The C of a "adaptive" controller: not generated yet (tracking/codegen.cpp).
+
+#include "strategies/codegen.hpp"
+
+namespace armctl::codegen::kinds {
+
+FeedbackC FeedbackOf(const UnitText& /*unit*/, const study::ControllerDesign& d,
+                     const study::AdaptiveDesignOn& /*r*/) {
+  return TrackingFeedback(d);
+}
+
+}  // namespace armctl::codegen::kinds

@@ -1,0 +1,50 @@
+// What the model-based tracking kinds' readers share: per-joint keys, the refusal of a discrete
+// design, and a failed gain check as the refusal of its key.
+
+#include <fmt/format.h>
+
+#include "scenario/toml_text.hpp"
+#include "strategies/scenario.hpp"
+
+namespace armctl::scenario::kinds {
+
+std::optional<Eigen::VectorXd> ReadPerJoint(TableReader& reader, std::string_view key,
+                                            Eigen::Index n) {
+  const toml::node* node = reader.Get(key);
+  if (node == nullptr) return std::nullopt;
+  if (node->is_number()) {
+    return Eigen::VectorXd::Constant(n, reader.Number(key).value());
+  }
+  const auto list = reader.NumberList(key, static_cast<size_t>(n));
+  return Eigen::Map<const Eigen::VectorXd>(list->data(), n);
+}
+
+Eigen::VectorXd RequirePerJoint(TableReader& reader, std::string_view key, Eigen::Index n,
+                                std::string_view type) {
+  auto v = ReadPerJoint(reader, key, n);
+  if (!v) reader.Fail(key, fmt::format("required for type \"{}\" (a number, or {} numbers)", type, n));
+  return *v;
+}
+
+void RequireContinuousLaw(TableReader& reader, const ReadContext& context,
+                          std::string_view type) {
+  if (context.discrete) {
+    reader.Fail("sample_time", fmt::format("\"{}\" is a continuous law: a simulation's "
+                                           "sample_time runs it digitally",
+                                           type));
+  }
+}
+
+void FailGains(TableReader& reader, const std::string& why) {
+  const size_t colon = why.find(':');
+  if (colon == std::string::npos) reader.Fail("type", why);
+  const size_t start = why.find_first_not_of(' ', colon + 1);
+  reader.Fail(why.substr(0, colon), why.substr(start == std::string::npos ? colon + 1 : start));
+}
+
+std::string PerJointToml(std::string_view key, const Eigen::VectorXd& v, std::string_view unit) {
+  return fmt::format("{} = {}{}\n", key, internal::VectorToToml(v),
+                     unit.empty() ? std::string() : fmt::format("  # {}", unit));
+}
+
+}  // namespace armctl::scenario::kinds
