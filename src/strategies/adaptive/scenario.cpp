@@ -1,12 +1,13 @@
 // The "adaptive" kind's keys: lambda and Kd per joint, gamma and theta0 per base parameter of the
 // robot (a number: every one); its target q* the controller's `at`.
 
+#include "strategies/scenario.hpp"
+
 #include <fmt/format.h>
 
 #include "armctl/demand.hpp"
 #include "armctl/ident/chain_base_parameters.hpp"
 #include "scenario/toml_text.hpp"
-#include "strategies/scenario.hpp"
 
 namespace armctl::scenario::kinds {
 

@@ -1,11 +1,12 @@
-// The "adaptive" kind: u = Y theta^ - Kd s, theta^' = -Gamma Y' s (control/slotine_li.hpp), designed on a [robot]'s chain, its target q* the
-// controller's `at`.
+// The "adaptive" kind: u = Y theta^ - Kd s, theta^' = -Gamma Y' s (control/slotine_li.hpp),
+// designed on a [robot]'s chain, its target q* the controller's `at`.
+
+#include "strategies/study.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "armctl/demand.hpp"
-#include "strategies/study.hpp"
 
 namespace armctl::study::kinds {
 
@@ -19,14 +20,16 @@ std::function<std::unique_ptr<control::TrackingLaw>()> LawOf(const AdaptiveDesig
 
 }  // namespace
 
-ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::AdaptiveSpec& spec) {
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::AdaptiveSpec& spec) {
   ARMCTL_DEMAND(in.robot != nullptr, "adaptive: designed on a robot");
   AdaptiveDesignOn r;
   r.gains = spec.gains;
   model::ChainDynamics dynamics(*in.robot);
   r.base = ident::FindBaseParameters(dynamics);
   std::string why;
-  const control::TrackingLawStatus status = control::CheckAdaptiveGains(r.gains, in.robot->dof(), r.base.rank, &why);
+  const control::TrackingLawStatus status =
+      control::CheckAdaptiveGains(r.gains, in.robot->dof(), r.base.rank, &why);
   d = TrackingDesign(std::move(d), in, status, why, LawOf(r), &r.on);
   d.result = std::move(r);
   return d;
@@ -36,7 +39,8 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const AdaptiveD
   return TrackingCapabilities(d, r.on, "adaptive", LawOf(r));
 }
 
-std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d, const AdaptiveDesignOn& /*r*/) {
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const AdaptiveDesignOn& /*r*/) {
   return TrackingOnTwoLinkLoop(d);
 }
 
@@ -48,7 +52,8 @@ BriefReport BriefOf(const ControllerDesign& d, const AdaptiveDesignOn& r) {
   b.Add("theta0", "initial estimates", r.gains.theta0);
   b.Add("base_parameters", "base parameters", fmt::format("{}", fmt::join(r.base.names, ", ")));
   AddTrackingFacts(b, d, r.on);
-  b.summary = fmt::format("u = Y theta^ - Kd s, theta^' = -Gamma Y' s, q* = [{}]", fmt::join(r.on.target, ", "));
+  b.summary = fmt::format("u = Y theta^ - Kd s, theta^' = -Gamma Y' s, q* = [{}]",
+                          fmt::join(r.on.target, ", "));
   return b;
 }
 

@@ -1,9 +1,9 @@
 // The "computed-torque" kind's keys: Kp and Kd (and Ki) per joint, or natural_frequency and
 // damping_ratio; its target q* the controller's `at`.
 
-#include <fmt/format.h>
-
 #include "strategies/scenario.hpp"
+
+#include <fmt/format.h>
 
 namespace armctl::scenario::kinds {
 
@@ -13,8 +13,7 @@ KindRules Rules(Tag<ComputedTorqueSpec>, Role /*role*/) {
   return r;
 }
 
-ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>,
-                        const ReadContext& context) {
+ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>, const ReadContext& context) {
   constexpr std::string_view type = "computed-torque";
   RequireContinuousLaw(reader, context, type);
   const Eigen::Index n = context.joints;
@@ -26,7 +25,8 @@ ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>,
   }
   if (wn) {
     spec.natural_frequency = *wn;
-    spec.damping_ratio = ReadPerJoint(reader, "damping_ratio", n).value_or(Eigen::VectorXd::Ones(n));
+    spec.damping_ratio =
+        ReadPerJoint(reader, "damping_ratio", n).value_or(Eigen::VectorXd::Ones(n));
     std::string why;
     if (!control::ValidGains(*spec.natural_frequency, n, 1e4, "natural_frequency", &why) ||
         !control::ValidGains(*spec.damping_ratio, n, 100.0, "damping_ratio", &why)) {
@@ -40,7 +40,8 @@ ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>,
   }
   if (auto ki = ReadPerJoint(reader, "Ki", n)) spec.gains.Ki = *ki;
   std::string why;
-  if (control::CheckComputedTorqueGains(spec.gains, n, &why) != control::TrackingLawStatus::kSuccess) {
+  if (control::CheckComputedTorqueGains(spec.gains, n, &why) !=
+      control::TrackingLawStatus::kSuccess) {
     FailGains(reader, why);
   }
   return spec;

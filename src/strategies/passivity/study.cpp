@@ -1,11 +1,12 @@
-// The "passivity" kind: u = M qr'' + C qr' + D qr' + G - Kd s (control/slotine_li.hpp), designed on a [robot]'s chain, its target q* the
-// controller's `at`.
+// The "passivity" kind: u = M qr'' + C qr' + D qr' + G - Kd s (control/slotine_li.hpp), designed on
+// a [robot]'s chain, its target q* the controller's `at`.
+
+#include "strategies/study.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "armctl/demand.hpp"
-#include "strategies/study.hpp"
 
 namespace armctl::study::kinds {
 
@@ -19,13 +20,15 @@ std::function<std::unique_ptr<control::TrackingLaw>()> LawOf(const PassivityDesi
 
 }  // namespace
 
-ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::PassivitySpec& spec) {
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::PassivitySpec& spec) {
   ARMCTL_DEMAND(in.robot != nullptr, "passivity: designed on a robot");
   PassivityDesignOn r;
   r.gains = spec.gains;
 
   std::string why;
-  const control::TrackingLawStatus status = control::CheckPassivityGains(r.gains, in.robot->dof(), &why);
+  const control::TrackingLawStatus status =
+      control::CheckPassivityGains(r.gains, in.robot->dof(), &why);
   d = TrackingDesign(std::move(d), in, status, why, LawOf(r), &r.on);
   d.result = std::move(r);
   return d;
@@ -35,7 +38,8 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const Passivity
   return TrackingCapabilities(d, r.on, "passivity", LawOf(r));
 }
 
-std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d, const PassivityDesignOn& /*r*/) {
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const PassivityDesignOn& /*r*/) {
   return TrackingOnTwoLinkLoop(d);
 }
 
@@ -44,7 +48,8 @@ BriefReport BriefOf(const ControllerDesign& d, const PassivityDesignOn& r) {
   b.Add("lambda", "lambda", r.gains.lambda).unit = "1/s";
   b.Add("Kd", "Kd", r.gains.Kd).unit = "N m s/rad";
   AddTrackingFacts(b, d, r.on);
-  b.summary = fmt::format("u = M qr'' + C qr' + D qr' + G - Kd s, q* = [{}]", fmt::join(r.on.target, ", "));
+  b.summary =
+      fmt::format("u = M qr'' + C qr' + D qr' + G - Kd s, q* = [{}]", fmt::join(r.on.target, ", "));
   return b;
 }
 

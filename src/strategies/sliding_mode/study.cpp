@@ -1,11 +1,12 @@
-// The "sliding-mode" kind: u = ID(q, qd, qdd_d - Lambda e' - eta sat(s / phi)) (control/sliding_mode.hpp), designed on a [robot]'s chain, its target q* the
-// controller's `at`.
+// The "sliding-mode" kind: u = ID(q, qd, qdd_d - Lambda e' - eta sat(s / phi))
+// (control/sliding_mode.hpp), designed on a [robot]'s chain, its target q* the controller's `at`.
+
+#include "strategies/study.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "armctl/demand.hpp"
-#include "strategies/study.hpp"
 
 namespace armctl::study::kinds {
 
@@ -19,13 +20,15 @@ std::function<std::unique_ptr<control::TrackingLaw>()> LawOf(const SlidingModeDe
 
 }  // namespace
 
-ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::SlidingModeSpec& spec) {
+ControllerDesign Design(ControllerDesign d, const DesignInput& in,
+                        const scenario::SlidingModeSpec& spec) {
   ARMCTL_DEMAND(in.robot != nullptr, "sliding-mode: designed on a robot");
   SlidingModeDesignOn r;
   r.gains = spec.gains;
 
   std::string why;
-  const control::TrackingLawStatus status = control::CheckSlidingModeGains(r.gains, in.robot->dof(), &why);
+  const control::TrackingLawStatus status =
+      control::CheckSlidingModeGains(r.gains, in.robot->dof(), &why);
   d = TrackingDesign(std::move(d), in, status, why, LawOf(r), &r.on);
   d.result = std::move(r);
   return d;
@@ -35,7 +38,8 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const SlidingMo
   return TrackingCapabilities(d, r.on, "sliding-mode", LawOf(r));
 }
 
-std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d, const SlidingModeDesignOn& /*r*/) {
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const SlidingModeDesignOn& /*r*/) {
   return TrackingOnTwoLinkLoop(d);
 }
 
@@ -45,7 +49,8 @@ BriefReport BriefOf(const ControllerDesign& d, const SlidingModeDesignOn& r) {
   b.Add("eta", "eta", r.gains.eta).unit = "rad/s^2";
   b.Add("boundary_layer", "boundary layer phi", r.gains.boundary_layer).unit = "rad/s";
   AddTrackingFacts(b, d, r.on);
-  b.summary = fmt::format("u = ID(q, qd, qdd_d - Lambda e' - eta sat(s / phi)), q* = [{}]", fmt::join(r.on.target, ", "));
+  b.summary = fmt::format("u = ID(q, qd, qdd_d - Lambda e' - eta sat(s / phi)), q* = [{}]",
+                          fmt::join(r.on.target, ", "));
   return b;
 }
 

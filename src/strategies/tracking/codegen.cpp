@@ -2,11 +2,11 @@
 // inverse dynamics generated into the unit), so armctl export refuses them by name rather than
 // write a unit that computes something else.
 
+#include "strategies/codegen.hpp"
+
 #include <fmt/format.h>
 
 #include <stdexcept>
-
-#include "strategies/codegen.hpp"
 
 namespace armctl::codegen::kinds {
 

@@ -1,10 +1,11 @@
 // What the model-based tracking kinds' readers share: per-joint keys, the refusal of a discrete
 // design, and a failed gain check as the refusal of its key.
 
+#include "strategies/scenario.hpp"
+
 #include <fmt/format.h>
 
 #include "scenario/toml_text.hpp"
-#include "strategies/scenario.hpp"
 
 namespace armctl::scenario::kinds {
 
@@ -22,12 +23,12 @@ std::optional<Eigen::VectorXd> ReadPerJoint(TableReader& reader, std::string_vie
 Eigen::VectorXd RequirePerJoint(TableReader& reader, std::string_view key, Eigen::Index n,
                                 std::string_view type) {
   auto v = ReadPerJoint(reader, key, n);
-  if (!v) reader.Fail(key, fmt::format("required for type \"{}\" (a number, or {} numbers)", type, n));
+  if (!v)
+    reader.Fail(key, fmt::format("required for type \"{}\" (a number, or {} numbers)", type, n));
   return *v;
 }
 
-void RequireContinuousLaw(TableReader& reader, const ReadContext& context,
-                          std::string_view type) {
+void RequireContinuousLaw(TableReader& reader, const ReadContext& context, std::string_view type) {
   if (context.discrete) {
     reader.Fail("sample_time", fmt::format("\"{}\" is a continuous law: a simulation's "
                                            "sample_time runs it digitally",

@@ -2,11 +2,12 @@
 // and a law, their capabilities (a TrackingLawOf: each run builds its own law) and the facts of
 // their brief reports.
 
+#include "strategies/study.hpp"
+
 #include <fmt/format.h>
 
 #include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
-#include "strategies/study.hpp"
 
 namespace armctl::study::kinds {
 
