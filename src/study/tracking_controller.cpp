@@ -4,7 +4,7 @@ namespace armctl::study {
 
 TrackingController::TrackingController(std::unique_ptr<control::TrackingLaw> law,
                                        std::optional<control::JointReference> reference,
-                                       Eigen::VectorXd target)
+                                       const Eigen::VectorXd& target)
     : law_(std::move(law)),
       reference_(std::move(reference)),
       rest_(control::DesiredMotion::RestAt(target)) {}

@@ -18,7 +18,8 @@ class TrackingController final : public sim::ChainController {
  public:
   /// `law` follows `reference`, or holds (target, 0) without one (target: n entries).
   TrackingController(std::unique_ptr<control::TrackingLaw> law,
-                     std::optional<control::JointReference> reference, Eigen::VectorXd target);
+                     std::optional<control::JointReference> reference,
+                     const Eigen::VectorXd& target);
 
   Eigen::Index state_size() const override { return law_->state_size(); }
   Eigen::VectorXd InitialState() const override { return law_->InitialState(); }
