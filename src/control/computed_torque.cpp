@@ -18,8 +18,8 @@ ComputedTorqueGains ComputedTorqueGainsFrom(const Eigen::VectorXd& natural_frequ
 
 TrackingLawStatus CheckComputedTorqueGains(const ComputedTorqueGains& gains, Eigen::Index n,
                                            std::string* why) {
-  if (!ValidGains(gains.Kp, n, kMaxComputedTorqueGain, "Kp", why) ||
-      !ValidGains(gains.Kd, n, kMaxComputedTorqueGain, "Kd", why)) {
+  if (!ValidGains(gains.Kp, n, kMaxTrackingGain, "Kp", why) ||
+      !ValidGains(gains.Kd, n, kMaxTrackingGain, "Kd", why)) {
     return TrackingLawStatus::kInvalidGains;
   }
   if (gains.Ki.size() == 0) return TrackingLawStatus::kSuccess;
@@ -29,9 +29,8 @@ TrackingLawStatus CheckComputedTorqueGains(const ComputedTorqueGains& gains, Eig
   }
   for (Eigen::Index i = 0; i < n; ++i) {
     const double ki = gains.Ki(i);
-    if (!(std::isfinite(ki) && ki >= 0.0 && ki <= kMaxComputedTorqueGain)) {
-      *why = fmt::format("Ki: entry {} must be in [0, {:g}] (got {})", i + 1,
-                         kMaxComputedTorqueGain, ki);
+    if (!(std::isfinite(ki) && ki >= 0.0 && ki <= kMaxTrackingGain)) {
+      *why = fmt::format("Ki: entry {} must be in [0, {:g}] (got {})", i + 1, kMaxTrackingGain, ki);
       return TrackingLawStatus::kInvalidGains;
     }
     // Routh-Hurwitz of s^3 + Kd s^2 + Kp s + Ki.

@@ -43,8 +43,8 @@ const char* ToString(const JointReference& reference) {
                     reference);
 }
 
-AffineTrackingLaw::AffineTrackingLaw(Eigen::MatrixXd K, Eigen::VectorXd x0, Eigen::VectorXd u0)
-    : K_(std::move(K)), x0_(std::move(x0)), u0_(std::move(u0)), dx_(x0_.size()) {}
+AffineTrackingLaw::AffineTrackingLaw(Eigen::MatrixXd K, Eigen::VectorXd u0)
+    : K_(std::move(K)), u0_(std::move(u0)), dx_(2 * u0_.size()) {}
 
 void AffineTrackingLaw::Torque(const DesiredMotion& d, const Eigen::VectorXd& x,
                                const Eigen::VectorXd& /*w*/, Eigen::VectorXd& u) {

@@ -1,15 +1,25 @@
 #include "armctl/control/sliding_mode.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 namespace armctl::control {
 
 TrackingLawStatus CheckSlidingModeGains(const SlidingModeGains& gains, Eigen::Index n,
                                         std::string* why) {
-  const bool ok = ValidGains(gains.lambda, n, kMaxSlidingModeGain, "lambda", why) &&
-                  ValidGains(gains.eta, n, kMaxSlidingModeGain, "eta", why) &&
-                  ValidGains(gains.boundary_layer, n, kMaxSlidingModeGain, "boundary_layer", why);
-  return ok ? TrackingLawStatus::kSuccess : TrackingLawStatus::kInvalidGains;
+  const bool ok = ValidGains(gains.lambda, n, kMaxTrackingGain, "lambda", why) &&
+                  ValidGains(gains.eta, n, kMaxTrackingGain, "eta", why) &&
+                  ValidGains(gains.boundary_layer, n, kMaxTrackingGain, "boundary_layer", why);
+  if (!ok) return TrackingLawStatus::kInvalidGains;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (gains.boundary_layer(i) < kMinBoundaryLayer) {
+      *why = fmt::format("boundary_layer: entry {} must be at least {:g} rad/s (got {})", i + 1,
+                         kMinBoundaryLayer, gains.boundary_layer(i));
+      return TrackingLawStatus::kInvalidGains;
+    }
+  }
+  return TrackingLawStatus::kSuccess;
 }
 
 Eigen::VectorXd SlidingSurface(const Eigen::VectorXd& lambda, const DesiredMotion& d,
@@ -30,11 +40,10 @@ void SlidingModeLaw::Torque(const DesiredMotion& d, const Eigen::VectorXd& x,
   q_ = x.head(n);
   qd_ = x.tail(n);
   // a = qdd_d - Lambda e' - eta sat(s / phi), s = e' + Lambda e.
+  s_ = SlidingSurface(gains_.lambda, d, x);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double de = qd_(i) - d.qd(i);
-    const double s = de + gains_.lambda(i) * (q_(i) - d.q(i));
-    const double sat = std::clamp(s / gains_.boundary_layer(i), -1.0, 1.0);
-    a_(i) = d.qdd(i) - gains_.lambda(i) * de - gains_.eta(i) * sat;
+    const double sat = std::clamp(s_(i) / gains_.boundary_layer(i), -1.0, 1.0);
+    a_(i) = d.qdd(i) - gains_.lambda(i) * (qd_(i) - d.qd(i)) - gains_.eta(i) * sat;
   }
   model_.InverseDynamics(q_, qd_, a_, u);
 }

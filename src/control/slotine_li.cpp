@@ -8,15 +8,15 @@ namespace armctl::control {
 
 TrackingLawStatus CheckPassivityGains(const PassivityGains& gains, Eigen::Index n,
                                       std::string* why) {
-  const bool ok = ValidGains(gains.lambda, n, kMaxSlotineLiGain, "lambda", why) &&
-                  ValidGains(gains.Kd, n, kMaxSlotineLiGain, "Kd", why);
+  const bool ok = ValidGains(gains.lambda, n, kMaxTrackingGain, "lambda", why) &&
+                  ValidGains(gains.Kd, n, kMaxTrackingGain, "Kd", why);
   return ok ? TrackingLawStatus::kSuccess : TrackingLawStatus::kInvalidGains;
 }
 
 TrackingLawStatus CheckAdaptiveGains(const AdaptiveGains& gains, Eigen::Index n,
                                      Eigen::Index parameters, std::string* why) {
   if (CheckPassivityGains({gains.lambda, gains.Kd}, n, why) != TrackingLawStatus::kSuccess ||
-      !ValidGains(gains.gamma, parameters, kMaxSlotineLiGain, "gamma", why)) {
+      !ValidGains(gains.gamma, parameters, kMaxTrackingGain, "gamma", why)) {
     if (gains.gamma.size() != parameters && why->starts_with("gamma")) {
       *why = fmt::format("gamma: needs {} entries, one per base parameter (got {})", parameters,
                          gains.gamma.size());
@@ -29,9 +29,9 @@ TrackingLawStatus CheckAdaptiveGains(const AdaptiveGains& gains, Eigen::Index n,
     return TrackingLawStatus::kInvalidGains;
   }
   for (Eigen::Index i = 0; i < parameters; ++i) {
-    if (!(std::isfinite(gains.theta0(i)) && std::abs(gains.theta0(i)) <= kMaxSlotineLiGain)) {
+    if (!(std::isfinite(gains.theta0(i)) && std::abs(gains.theta0(i)) <= kMaxTrackingGain)) {
       *why = fmt::format("theta0: entry {} must be finite, |theta0| <= {:g} (got {})", i + 1,
-                         kMaxSlotineLiGain, gains.theta0(i));
+                         kMaxTrackingGain, gains.theta0(i));
       return TrackingLawStatus::kInvalidGains;
     }
   }
@@ -102,31 +102,40 @@ AdaptiveLaw::AdaptiveLaw(const model::SerialChain& arm, ident::ChainBaseParamete
   q_.resize(n), qd_.resize(n), coulomb_.resize(n);
 }
 
-const Eigen::MatrixXd& AdaptiveLaw::Regressor(const DesiredMotion& d, const Eigen::VectorXd& x) {
+void AdaptiveLaw::Prepare(const DesiredMotion& d, const Eigen::VectorXd& x) {
+  if (prepared_x_.size() == x.size() && prepared_x_ == x && prepared_d_.q == d.q &&
+      prepared_d_.qd == d.qd && prepared_d_.qdd == d.qdd) {
+    return;
+  }
   const Eigen::Index n = model_.dof();
   q_ = x.head(n);
   qd_ = x.tail(n);
-  const SlotineLiReference r = ReferenceMotion(gains_.lambda, d, x);
-  SlotineLiRegressor(model_.dynamics(), q_, qd_, r.v, r.a, Y_);
+  reference_ = ReferenceMotion(gains_.lambda, d, x);
+  SlotineLiRegressor(model_.dynamics(), q_, qd_, reference_.v, reference_.a, Y_);
   Yb_ = base_.Columns(Y_);
+  prepared_d_ = d;
+  prepared_x_ = x;
+}
+
+const Eigen::MatrixXd& AdaptiveLaw::Regressor(const DesiredMotion& d, const Eigen::VectorXd& x) {
+  Prepare(d, x);
   return Yb_;
 }
 
 void AdaptiveLaw::Torque(const DesiredMotion& d, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
                          Eigen::VectorXd& u) {
-  const Eigen::MatrixXd& Y = Regressor(d, x);
-  const Eigen::VectorXd s = ReferenceMotion(gains_.lambda, d, x).s;
+  Prepare(d, x);
   // u = Y theta^ + F(qd) - Kd s.
   model_.CoulombTorque(qd_, coulomb_);
-  u.noalias() = Y * w;
-  u += coulomb_ - gains_.Kd.cwiseProduct(s);
+  u.noalias() = Yb_ * w;
+  u += coulomb_ - gains_.Kd.cwiseProduct(reference_.s);
 }
 
 void AdaptiveLaw::Rate(const DesiredMotion& d, const Eigen::VectorXd& x,
                        const Eigen::VectorXd& /*w*/, Eigen::VectorXd& wdot) {
-  const Eigen::MatrixXd& Y = Regressor(d, x);
+  Prepare(d, x);
   // theta^' = -Gamma Y' s.
-  wdot.noalias() = -(Y.transpose() * ReferenceMotion(gains_.lambda, d, x).s);
+  wdot.noalias() = -(Yb_.transpose() * reference_.s);
   wdot = wdot.cwiseProduct(gains_.gamma);
 }
 

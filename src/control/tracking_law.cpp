@@ -69,24 +69,56 @@ void ModelTorques::ReferenceTorque(const Eigen::VectorXd& q, const Eigen::Vector
   tau += 0.5 * damping_.cwiseProduct(v);
 }
 
-Eigen::MatrixXd LinearisedGain(TrackingLaw& law, const Eigen::VectorXd& q_star) {
+LinearisedLaw Linearise(TrackingLaw& law, const Eigen::VectorXd& q_star) {
   const Eigen::Index n = q_star.size();
   const DesiredMotion rest = DesiredMotion::RestAt(q_star);
-  const Eigen::VectorXd w = law.InitialState();
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n), up(n), um(n);
+  Eigen::VectorXd w = law.InitialState();
+  const Eigen::Index m = w.size();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n), up(n), um(n), rp(m), rm(m);
   x.head(n) = q_star;
   constexpr double h = 1e-6;
-  Eigen::MatrixXd K(n, 2 * n);
-  for (Eigen::Index j = 0; j < 2 * n; ++j) {
-    const double xj = x(j);
-    x(j) = xj + h;
+  LinearisedLaw out;
+  law.Torque(rest, x, w, out.u_star);
+  law.Rate(rest, x, w, out.r_star);
+  out.r_star.resize(m);  // a law without a state writes none
+  out.K.resize(n, 2 * n);
+  out.Wx.resize(m, 2 * n);
+  // Central differences in each coordinate z_j of x (or of w): -du/dz_j and dw'/dz_j.
+  const auto column = [&](Eigen::VectorXd& z, Eigen::Index j, auto&& store) {
+    const double zj = z(j);
+    z(j) = zj + h;
     law.Torque(rest, x, w, up);
-    x(j) = xj - h;
+    if (m > 0) law.Rate(rest, x, w, rp);
+    z(j) = zj - h;
     law.Torque(rest, x, w, um);
-    x(j) = xj;
-    K.col(j) = -(up - um) / (2.0 * h);
+    if (m > 0) law.Rate(rest, x, w, rm);
+    z(j) = zj;
+    store(j);
+  };
+  for (Eigen::Index j = 0; j < 2 * n; ++j) {
+    column(x, j, [&](Eigen::Index k) {
+      out.K.col(k) = -(up - um) / (2.0 * h);
+      if (m > 0) out.Wx.col(k) = (rp - rm) / (2.0 * h);
+    });
   }
-  return K;
+  out.Kw.resize(n, m);
+  out.Ww.resize(m, m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    column(w, j, [&](Eigen::Index k) {
+      out.Kw.col(k) = -(up - um) / (2.0 * h);
+      out.Ww.col(k) = (rp - rm) / (2.0 * h);
+    });
+  }
+  return out;
+}
+
+Eigen::MatrixXd LinearisedGain(TrackingLaw& law, const Eigen::VectorXd& q_star) {
+  return Linearise(law, q_star).K;
+}
+
+model::SerialChain WithoutCoulombFriction(model::SerialChain arm) {
+  for (model::ChainJoint& j : arm.joints) j.friction = 0.0;
+  return arm;
 }
 
 bool ValidGains(const Eigen::VectorXd& v, Eigen::Index n, double max, const char* key,

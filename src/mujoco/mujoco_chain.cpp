@@ -543,19 +543,27 @@ sim::ChainSimulationResult MujocoChain::Simulate(sim::ChainController& controlle
       sensor.Measure(x, measured);
       reading = measured.head(n);
       const Eigen::VectorXd& seen = observer != nullptr ? xhat : measured;
+      if (states > 0 && k > 0) {
+        // w_k = w_{k-1} + T w'(t_{k-1}), as sim::SimulateChain's digital controller.
+        w += *o.sample_time * wdot;
+        if (!w.allFinite()) {
+          return finish(sim::SimulationStatus::kDiverged,
+                        fmt::format("diverged at t = {:.6g} s: the controller's own state is no "
+                                    "longer finite",
+                                    k * dt));
+        }
+      }
       controller.Torque(k * dt, seen, w, command);
       if (command.size() != n) {
         throw std::invalid_argument(
             fmt::format("law: wrote {} torques, the chain has {} joints", command.size(), n));
       }
       if (states > 0) {
-        // w_{k+1} = w_k + T w'(t_k), as sim::SimulateChain's digital controller.
         controller.Rate(k * dt, seen, w, wdot);
         if (wdot.size() != states) {
           throw std::invalid_argument(fmt::format(
               "controller: wrote {} state rates, its state has {}", wdot.size(), states));
         }
-        w += *o.sample_time * wdot;
       }
       if (o.torque_limit) command = command.cwiseMax(-*o.torque_limit).cwiseMin(*o.torque_limit);
       if (delay > 0) {

@@ -315,7 +315,8 @@ Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
   }
   if (robot && !own->any_arm) {
     reader.Fail("type", fmt::format("\"{}\" is designed on the 2-link [plant] only (its model "
-                                    "is the 2-link arm's); on a [robot] use lqr or place",
+                                    "is the 2-link arm's); on a [robot] use lqr, place, "
+                                    "computed-torque, sliding-mode, passivity or adaptive",
                                     *type));
   }
   if (!robot && own->robot_only) {
@@ -614,16 +615,8 @@ std::vector<std::pair<std::string, double>> ReadWeights(TableReader& reader) {
 std::optional<Eigen::VectorXd> ReadPeakTorque(TableReader& reader, const Scenario& scenario) {
   const toml::node* node = reader.Get("peak_torque");
   if (node == nullptr) return std::nullopt;
-  const size_t n = static_cast<size_t>(scenario.joints());
-  Eigen::VectorXd limit;
-  if (node->is_array()) {
-    const auto v = reader.NumberList("peak_torque", n);
-    limit = Eigen::Map<const Eigen::VectorXd>(v->data(), static_cast<Eigen::Index>(n));
-  } else if (node->is_number()) {
-    limit = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), *reader.Number("peak_torque"));
-  } else {
-    reader.Fail("peak_torque", fmt::format("expected a number or {} entries (N m per joint)", n));
-  }
+  const Eigen::VectorXd limit =
+      *reader.NumberOrList("peak_torque", scenario.joints(), "N m per joint");
   if (!(limit.array() > 0.0).all()) reader.Fail("peak_torque", "every entry must be > 0 (N m)");
   return limit;
 }
@@ -718,13 +711,7 @@ std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const R
     }
     return std::nullopt;
   }
-  Eigen::VectorXd limit;
-  if (node->is_array()) {
-    const auto v = reader.NumberList("torque_limit", static_cast<size_t>(n));
-    limit = Eigen::Map<const Eigen::VectorXd>(v->data(), n);
-  } else {
-    limit = Eigen::VectorXd::Constant(n, *reader.Number("torque_limit"));
-  }
+  const Eigen::VectorXd limit = *reader.NumberOrList("torque_limit", n, "N m (N) per joint");
   if (!(limit.array() > 0.0).all()) reader.Fail("torque_limit", "every entry must be > 0");
   return limit;
 }
@@ -733,7 +720,13 @@ std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const R
 // quintic move (s): beyond any arm's travel and bandwidth, finite.
 constexpr double kMaxReferenceAmplitude = 2.0 * std::numbers::pi;
 constexpr double kMaxReferenceFrequency = 1e3;
+constexpr double kMinReferenceDuration = 1e-3;
+// rad/s^2: the largest desired acceleration (a quintic's 10 / sqrt(3) |to - from| / T^2, a
+// sinusoid's amplitude (2 pi f)^2), beyond any arm's.
+constexpr double kMaxReferenceAcceleration = 1e6;
 constexpr double kMaxReferenceDuration = 1e6;
+// rad (m): where a desired angle may lie on a joint without travel limits.
+constexpr double kMaxReferenceAngle = 1e3;
 
 // A [[simulation]]'s reference = { type = "quintic", to, duration } or { type = "sinusoid",
 // amplitude, frequency, offset }: from (or about) x0's angles, every desired angle within the
@@ -745,29 +738,46 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
   const Eigen::Index n = robot.dof();
   const auto type = reader.String("type");
   if (!type) reader.Fail("type", "required: \"quintic\" or \"sinusoid\"");
+  const auto required = [&](const char* key) {
+    auto v = reader.NumberOrList(key, n, "rad per joint");
+    if (!v) reader.Fail(key, fmt::format("required for a \"{}\" reference", *type));
+    return *v;
+  };
   const auto within_travel = [&](const char* key, const Eigen::VectorXd& q) {
     if (const auto why = OutsideTravel(robot, q)) reader.Fail(key, *why);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!(std::abs(q(i)) <= kMaxReferenceAngle)) {
+        reader.Fail(key, fmt::format("joint {}'s desired angle {} is beyond +-{:g}", i + 1, q(i),
+                                     kMaxReferenceAngle));
+      }
+    }
   };
   if (*type == "quintic") {
     control::QuinticReference r;
     r.from = q0;
-    r.to = kinds::RequirePerJoint(reader, "to", n, "quintic");
+    r.to = required("to");
     within_travel("to", r.to);
     const auto T = reader.Number("duration");
     if (!T) reader.Fail("duration", "required for a \"quintic\" reference (s)");
-    if (!(*T > 0.0 && *T <= kMaxReferenceDuration)) {
-      reader.Fail("duration",
-                  fmt::format("must be in (0, {:g}] s (got {})", kMaxReferenceDuration, *T));
+    if (!(*T >= kMinReferenceDuration && *T <= kMaxReferenceDuration)) {
+      reader.Fail("duration", fmt::format("must be in [{:g}, {:g}] s (got {})",
+                                          kMinReferenceDuration, kMaxReferenceDuration, *T));
     }
     r.duration = *T;
+    const double peak = 10.0 / std::sqrt(3.0) * (r.to - r.from).cwiseAbs().maxCoeff() / (*T * *T);
+    if (!(peak <= kMaxReferenceAcceleration)) {
+      reader.Fail("duration", fmt::format("the move's peak acceleration {:.3g} rad/s^2 is beyond "
+                                          "{:g}: a longer duration",
+                                          peak, kMaxReferenceAcceleration));
+    }
     reader.RejectUnknownKeys();
     return r;
   }
   if (*type == "sinusoid") {
     control::SinusoidReference r;
-    r.amplitude = kinds::RequirePerJoint(reader, "amplitude", n, "sinusoid");
-    r.frequency = kinds::RequirePerJoint(reader, "frequency", n, "sinusoid");
-    r.offset = kinds::ReadPerJoint(reader, "offset", n).value_or(q0);
+    r.amplitude = required("amplitude");
+    r.frequency = required("frequency");
+    r.offset = reader.NumberOrList("offset", n, "rad per joint").value_or(q0);
     for (Eigen::Index i = 0; i < n; ++i) {
       if (!(std::abs(r.amplitude(i)) <= kMaxReferenceAmplitude)) {
         reader.Fail("amplitude", fmt::format("entry {} must be within +-{:.6g} rad (got {})", i + 1,
@@ -776,6 +786,15 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
       if (!(r.frequency(i) >= 0.0 && r.frequency(i) <= kMaxReferenceFrequency)) {
         reader.Fail("frequency", fmt::format("entry {} must be in [0, {:g}] Hz (got {})", i + 1,
                                              kMaxReferenceFrequency, r.frequency(i)));
+      }
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double w = 2.0 * std::numbers::pi * r.frequency(i);
+      if (!(std::abs(r.amplitude(i)) * w * w <= kMaxReferenceAcceleration)) {
+        reader.Fail("frequency", fmt::format("joint {}'s peak acceleration amplitude (2 pi f)^2 = "
+                                             "{:.3g} rad/s^2 is beyond {:g}",
+                                             i + 1, std::abs(r.amplitude(i)) * w * w,
+                                             kMaxReferenceAcceleration));
       }
     }
     within_travel("offset", r.offset);

@@ -143,6 +143,16 @@ std::optional<bool> TableReader::Bool(std::string_view key) {
   return b->get();
 }
 
+std::optional<Eigen::VectorXd> TableReader::NumberOrList(std::string_view key, Eigen::Index n,
+                                                         std::string_view what) {
+  const toml::node* node = Get(key);
+  if (node == nullptr) return std::nullopt;
+  if (node->is_number()) return Eigen::VectorXd::Constant(n, *Number(key));
+  if (!node->is_array()) Fail(key, fmt::format("expected a number or {} numbers ({})", n, what));
+  const auto list = NumberList(key, static_cast<size_t>(n));
+  return Eigen::Map<const Eigen::VectorXd>(list->data(), n);
+}
+
 std::optional<std::vector<double>> TableReader::NumberList(std::string_view key, size_t size) {
   const toml::node* node = Get(key);
   if (node == nullptr) return std::nullopt;

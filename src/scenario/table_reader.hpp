@@ -41,6 +41,10 @@ class TableReader {
   std::optional<bool> Bool(std::string_view key);
   /// An array of finite numbers; `size` > 0 demands that length. nullopt when absent.
   std::optional<std::vector<double>> NumberList(std::string_view key, size_t size = 0);
+  /// A number (every one of n entries) or a list of n numbers, each finite; nullopt when absent.
+  /// Anything else fails: "expected a number or n numbers (`what`)".
+  std::optional<Eigen::VectorXd> NumberOrList(std::string_view key, Eigen::Index n,
+                                              std::string_view what);
 
   /// An n x n matrix given as a list of n numbers (its diagonal) or as n rows of n numbers.
   std::optional<Eigen::MatrixXd> SquareOrDiagonal(std::string_view key, int n);

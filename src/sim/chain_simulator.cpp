@@ -91,6 +91,16 @@ namespace {
 
 using ChainState = std::vector<double>;
 
+// A digital controller's own state became NaN or infinite at a sample (SimulateChain ends the
+// run as diverged).
+struct NonFiniteLawState {
+  double t;
+};
+
+std::string LawStateDiverged(double t) {
+  return fmt::format("diverged at t = {:.6g} s: the controller's own state is no longer finite", t);
+}
+
 // True when `lin` is a linearisation of a chain of n joints.
 bool Fits(const linear::ArmLinearization& lin, Eigen::Index n) {
   return lin.sys.A.rows() == 2 * n && lin.sys.A.cols() == 2 * n && lin.sys.B.rows() == 2 * n &&
@@ -181,13 +191,17 @@ class ChainLoop {
     const Eigen::VectorXd& seen =
         parts_.observer ? (xhat_ = Eigen::Map<const Eigen::VectorXd>(z + 2 * n_, 2 * n_))
                         : measured_;
+    if (m_ > 0 && sampled_before_) {
+      // w_k = w_{k-1} + T w'(t_{k-1}): forward Euler at the controller's period.
+      w_ += sample_time_ * wdot_;
+      if (!w_.allFinite()) throw NonFiniteLawState{t};
+    }
     Compute(t, seen, command_);
     if (m_ > 0) {
-      // w_{k+1} = w_k + T w'(t_k): forward Euler at the controller's period.
       ctl_.Rate(t, seen, w_, wdot_);
       RequireRateSize();
-      w_ += sample_time_ * wdot_;
     }
+    sampled_before_ = true;
     if (delay_ > 0.0) {
       pending_ = command_;
       arrival_ = t + delay_;
@@ -290,9 +304,10 @@ class ChainLoop {
   }
 
   Eigen::VectorXd x_, u_, q_, qd_, qdd_, xhat_, reading_, net_, measured_, command_, pending_;
-  Eigen::Index m_ = 0;          // the controller's state size
-  Eigen::VectorXd w_, wdot_;    // its state and rate
-  double delay_, sample_time_;  // sample_time_ 0: a continuous loop
+  bool sampled_before_ = false;  // a digital loop: w'(t_{k-1}) is in wdot_
+  Eigen::Index m_ = 0;           // the controller's state size
+  Eigen::VectorXd w_, wdot_;     // its state and rate
+  double delay_, sample_time_;   // sample_time_ 0: a continuous loop
   std::optional<StateSensor> sensor_;
   std::optional<double> arrival_;
   Eigen::VectorXd coulomb_;        // each joint's Coulomb friction, N m (N)
@@ -406,11 +421,16 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
   while (recorded < samples) {
     const double t1 = stepper.do_step(std::ref(loop)).second;
     ++out.steps;
-    for (double v : stepper.current_state()) {
-      if (!std::isfinite(v) || std::abs(v) > o.state_bound) {
-        return finish(
-            SimulationStatus::kDiverged,
-            fmt::format("diverged at t = {:.6g} s: the state left |x| <= {:g}", t1, o.state_bound));
+    // The plant's (and observer's) state within its bound; the controller's own, finite.
+    const ChainState& now = stepper.current_state();
+    for (size_t i = 0; i < now.size(); ++i) {
+      const bool law_state = static_cast<Eigen::Index>(i) >= loop.observer_size();
+      if (!std::isfinite(now[i]) || (!law_state && std::abs(now[i]) > o.state_bound)) {
+        return finish(SimulationStatus::kDiverged,
+                      law_state
+                          ? LawStateDiverged(t1)
+                          : fmt::format("diverged at t = {:.6g} s: the state left |x| <= {:g}", t1,
+                                        o.state_bound));
       }
     }
     if (out.steps > o.max_steps) {
@@ -430,7 +450,11 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
       stepper.calc_state(t_stop, at);
       if (const auto arrival = loop.arrival(); arrival && *arrival <= t_stop + same) loop.Arrive();
       if (static_cast<double>(instant) * T <= t_stop + same) {
-        loop.Sample(t_stop, at.data());
+        try {
+          loop.Sample(t_stop, at.data());
+        } catch (const NonFiniteLawState& e) {
+          return finish(SimulationStatus::kDiverged, LawStateDiverged(e.t));
+        }
         ++instant;
       }
       stepper.initialize(at, t_stop,

@@ -76,11 +76,7 @@ std::string ToToml(const PdGravitySpec& spec);
 
 // ---- shared by the model-based tracking kinds (tracking/scenario.cpp) ------------------------
 
-/// A per-joint key: a number (every joint) or context.joints numbers, each finite; nullopt when
-/// absent.
-std::optional<Eigen::VectorXd> ReadPerJoint(TableReader& reader, std::string_view key,
-                                            Eigen::Index n);
-/// As ReadPerJoint, required.
+/// A per-joint key (TableReader::NumberOrList), required.
 Eigen::VectorXd RequirePerJoint(TableReader& reader, std::string_view key, Eigen::Index n,
                                 std::string_view type);
 /// Refuses a tracking kind's table as a discrete design (they are continuous laws, run digitally

@@ -36,6 +36,7 @@ struct ControllerCapabilities {
   Eigen::VectorXd operating_point = Eigen::VectorXd::Zero(4);  ///< 2n
   std::optional<model::Vector4d> validity_box;
   const Eigen::MatrixXd* riccati_P = nullptr;
+  bool own_state = false;  ///< the law has a state of its own (an integral, estimates)
 };
 
 /// What an observer design offers.
@@ -142,17 +143,25 @@ BriefReport BriefOf(const ControllerDesign& d, const PdGravityDesignOn& r);
 
 // ---- shared by the model-based tracking kinds (tracking/study.cpp) ---------------------------
 
+/// A tracking kind's law on an arm (its gains bound in by value).
+using TrackingLawMaker =
+    std::function<std::unique_ptr<control::TrackingLaw>(const model::SerialChain&)>;
+
 /// The design every tracking kind makes of its gains' check and its law: the chain, the target
-/// (the design's `at`), the law's linearised gain and its poles on the chain's linearisation;
-/// `stable` from the poles (a warning when some are not in the open left half plane).
+/// (the design's `at`), the law linearised at rest there (without the model's Coulomb friction,
+/// as the chain's linearisation has none) and the poles of the loop with the law's own state:
+/// eig([A - B K, -B Kw; Wx, Ww]). `judged_by_poles`: `stable` from those poles (a warning when
+/// some are not in the open left half plane); else the kind's stability is a Lyapunov argument
+/// (the adaptive law's estimates are neutral directions of its linearisation) and `stable` is
+/// its gains' check. A warning when the law's initial state does not hold the target.
 ControllerDesign TrackingDesign(ControllerDesign d, const DesignInput& in,
                                 control::TrackingLawStatus status, const std::string& why,
-                                const std::function<std::unique_ptr<control::TrackingLaw>()>& make,
+                                const TrackingLawMaker& make, bool judged_by_poles,
                                 TrackingDesignOn* on);
-/// What a tracking design offers: its status, the law `make` builds, K and poles, the target.
-ControllerCapabilities TrackingCapabilities(
-    const ControllerDesign& d, const TrackingDesignOn& on, const char* type,
-    std::function<std::unique_ptr<control::TrackingLaw>()> make);
+/// What a tracking design offers: its status, its law on the design's chain, K and poles, the
+/// target, and whether the law has a state of its own.
+ControllerCapabilities TrackingCapabilities(const ControllerDesign& d, const TrackingDesignOn& on,
+                                            const char* type, const TrackingLawMaker& make);
 /// Its block in a 2-link closed loop: a contract violation (the kinds are designed on a robot).
 std::unique_ptr<sim::Controller> TrackingOnTwoLinkLoop(const ControllerDesign& d);
 /// The facts every tracking design reports after its gains: the target, K and its poles.

@@ -71,6 +71,8 @@ std::optional<model::Vector4d> ControllerDesign::validity_box() const {
 
 const Eigen::MatrixXd* ControllerDesign::riccati_P() const { return Capabilities(*this).riccati_P; }
 
+bool ControllerDesign::has_own_state() const { return Capabilities(*this).own_state; }
+
 DesignStatus ObserverDesign::status() const { return Capabilities(*this).status; }
 
 const std::string& ObserverDesign::message() const { return *Capabilities(*this).message; }

@@ -158,7 +158,7 @@ void Fields(A& a, PdGravityDesignOn& d) {
 }
 template <class A>
 void Fields(A& a, TrackingDesignOn& d) {
-  a(d.arm, d.status, d.message, d.target, d.linearised_K, d.closed_loop_poles);
+  a(d.arm, d.status, d.message, d.target, d.linearised_K, d.closed_loop_poles, d.law_states);
 }
 template <class A>
 void Fields(A& a, ComputedTorqueDesignOn& d) {

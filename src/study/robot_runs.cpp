@@ -69,23 +69,24 @@ std::unique_ptr<TrackingController> ControllerOf(const ControllerDesign* control
   if (controller == nullptr) {
     return std::make_unique<TrackingController>(
         std::make_unique<control::AffineTrackingLaw>(Eigen::MatrixXd::Zero(n, 2 * n),
-                                                     Eigen::VectorXd::Zero(2 * n),
                                                      Eigen::VectorXd::Zero(n)),
         std::nullopt, Eigen::VectorXd::Zero(n));
   }
   const ControlLaw law = controller->law();
-  std::unique_ptr<control::TrackingLaw> made = std::visit(
-      Overloaded{[](const AffineLaw& l) -> std::unique_ptr<control::TrackingLaw> {
-                   return std::make_unique<control::AffineTrackingLaw>(*l.K, l.x0, l.u0);
-                 },
-                 [](const TrackingLawOf& l) { return l.make(); },
-                 [&](const auto&) -> std::unique_ptr<control::TrackingLaw> {
-                   ARMCTL_DEMAND(false, fmt::format("controller '{}': a robot runs affine or "
-                                                    "tracking laws",
-                                                    controller->name));
-                   return nullptr;
-                 }},
-      law);
+  const auto not_on_a_robot = [&]() -> std::unique_ptr<control::TrackingLaw> {
+    ARMCTL_DEMAND(false, fmt::format("controller '{}': its law is the 2-link arm's (the scenario "
+                                     "refuses it on a robot)",
+                                     controller->name));
+    return nullptr;
+  };
+  std::unique_ptr<control::TrackingLaw> made =
+      std::visit(Overloaded{[](const AffineLaw& l) -> std::unique_ptr<control::TrackingLaw> {
+                              return std::make_unique<control::AffineTrackingLaw>(*l.K, l.u0);
+                            },
+                            [](const TrackingLawOf& l) { return l.make(); },
+                            [&](const PdGravityLaw&) { return not_on_a_robot(); },
+                            [&](const PdcLaw&) { return not_on_a_robot(); }},
+                 law);
   return std::make_unique<TrackingController>(std::move(made), spec.reference,
                                               controller->linearization.x0.head(n));
 }

@@ -168,6 +168,12 @@ void AnalyseLoop(const ControllerDesign* c, const ObserverDesign* obs, std::opti
     e->certified_scan = {{*T, certified}};
     return;
   }
+  if (c->has_own_state()) {
+    e->skipped =
+        "a law with a state of its own (an integral action, adaptive estimates): the sampled-loop "
+        "analysis is of static state feedback";
+    return;
+  }
   ARMCTL_DEMAND(c->K() != nullptr, fmt::format("controller '{}': no linear gain", c->name));
   const LuenbergerLaw* luenberger = nullptr;
   ObserverLaw observer_law;

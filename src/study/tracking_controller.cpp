@@ -13,22 +13,23 @@ control::DesiredMotion TrackingController::DesiredAt(double t) const {
   return reference_ ? control::DesiredAt(*reference_, t) : rest_;
 }
 
+const control::DesiredMotion& TrackingController::At(double t) {
+  if (!reference_) return rest_;
+  if (!at_ || at_t_ != t) {
+    at_ = control::DesiredAt(*reference_, t);
+    at_t_ = t;
+  }
+  return *at_;
+}
+
 void TrackingController::Torque(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
                                 Eigen::VectorXd& u) {
-  if (reference_) {
-    law_->Torque(control::DesiredAt(*reference_, t), x, w, u);
-  } else {
-    law_->Torque(rest_, x, w, u);
-  }
+  law_->Torque(At(t), x, w, u);
 }
 
 void TrackingController::Rate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
                               Eigen::VectorXd& wdot) {
-  if (reference_) {
-    law_->Rate(control::DesiredAt(*reference_, t), x, w, wdot);
-  } else {
-    law_->Rate(rest_, x, w, wdot);
-  }
+  law_->Rate(At(t), x, w, wdot);
 }
 
 }  // namespace armctl::study

@@ -32,6 +32,9 @@ constexpr const char* kPlanar3 = "[robot]\nurdf = \"arms/planar3.urdf\"\n";
 constexpr const char* kLqr3 =
     "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n";
 
+constexpr const char* kLqr2 =
+    "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, 1]\n";
+
 std::string Planar3(const std::string& tables) { return std::string(kPlanar3) + tables; }
 
 std::string RobotRun(const std::string& keys) {
@@ -135,11 +138,24 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
       {RobotRun("reference = { type = \"quintic\", to = 0.5 }\n"),
        "simulation[1].reference.duration: required"},
       {RobotRun("reference = { type = \"quintic\", to = 0.5, duration = -1 }\n"),
-       "simulation[1].reference.duration: must be in (0, 1e+06]"},
+       "simulation[1].reference.duration: must be in [0.001, 1e+06]"},
+      {RobotRun("reference = { type = \"quintic\", to = 0.5, duration = 1e-300 }\n"),
+       "simulation[1].reference.duration: must be in [0.001, 1e+06]"},
+      {"[robot]\nurdf = \"arms/thesis_arm.urdf\"\n" + std::string(kLqr2) +
+           "[[simulation]]\nname = \"r\"\ncontroller = \"k\"\nreference = { type = "
+           "\"quintic\", to = [1e308, 0], duration = 1 }\n",
+       "simulation[1].reference.to: joint 1's desired angle 1e+308 is beyond +-1000"},
       {RobotRun("reference = { type = \"sinusoid\", amplitude = 0.1, frequency = -1 }\n"),
        "simulation[1].reference.frequency: entry 1 must be in [0, 1000] Hz"},
       {RobotRun("reference = { type = \"sinusoid\", amplitude = 1e9, frequency = 1 }\n"),
        "simulation[1].reference.amplitude"},
+      {Planar3("[[controller]]\nname = \"k\"\ntype = \"sliding-mode\"\nlambda = 1\neta = 1\n"
+               "boundary_layer = 1e-9\n"),
+       "controller[1].boundary_layer: entry 1 must be at least 0.0001 rad/s"},
+      {RobotRun("reference = { type = \"sinusoid\", amplitude = 0.5, frequency = 1000 }\n"),
+       "simulation[1].reference.frequency: joint 1's peak acceleration"},
+      {RobotRun("reference = { type = \"quintic\", to = 0.5, duration = 1e-3 }\n"),
+       "simulation[1].reference.duration: the move's peak acceleration"},
       {RobotRun("reference = { type = \"ramp\" }\n"),
        "simulation[1].reference.type: unknown reference type \"ramp\""},
       {RobotRun("reference = { type = \"quintic\", to = 0.5, duration = 1, speed = 2 }\n"),

@@ -8,8 +8,10 @@
 
 #include <filesystem>
 
+#include "armctl/control/computed_torque.hpp"
 #include "armctl/control/reference.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
 #include "support/test_support.hpp"
 
@@ -102,6 +104,69 @@ TEST_F(TrackingStrategyTest, ADigitalLoopsTorquesAreTheLawsAtTheSamples) {
     worst = std::max(worst, (u - r.result.u.row(k).transpose()).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst, 1e-9);
+}
+
+TEST_F(TrackingStrategyTest, ADigitalAdaptiveRunStartsFromItsInitialEstimate) {
+  // The estimate is held between samples as the torque is: the first row is theta0.
+  const SimulationRun& r = Run("adaptive_quintic");
+  ASSERT_GT(r.result.law_state.rows(), 1);
+  EXPECT_TRUE(r.result.law_state.row(0).isZero()) << r.result.law_state.row(0);
+  EXPECT_FALSE(r.result.law_state.row(10).isZero());
+}
+
+// Computed torque designed on an arm with Coulomb friction: its linearisation is of the arm the
+// chain's linearisation models (no Coulomb term), so its poles are the error poles; a PID's
+// include its integrators (3 per joint).
+TEST(TrackingDesignTest, PolesAreTheErrorPolesWithFrictionAndIntegrators) {
+  model::SerialChain arm = model::ThesisChain(model::ArmParameters{});
+  for (model::ChainJoint& j : arm.joints) j.friction = 2.0;
+  model::ChainDynamics robot(arm);
+  scenario::ControllerSpec spec;
+  spec.name = "ct";
+  spec.at = Eigen::Vector2d(0.2, -0.1);
+  scenario::ComputedTorqueSpec ct;
+  ct.gains = control::ComputedTorqueGainsFrom(Eigen::Vector2d(6.0, 9.0), Eigen::Vector2d(0.8, 1.3));
+  ct.gains.Ki = Eigen::Vector2d(20.0, 60.0);
+  spec.kind = ct;
+  const ControllerDesign d = DesignController(robot, spec);
+  ASSERT_TRUE(d.ok()) << d.message();
+  EXPECT_TRUE(d.stable);
+  EXPECT_TRUE(d.has_own_state());
+  Eigen::VectorXcd poles = *d.closed_loop_poles(),
+                   expected = control::ComputedTorqueErrorPoles(ct.gains);
+  ASSERT_EQ(poles.size(), 6);
+  const auto by_real = [](std::complex<double> a, std::complex<double> b) {
+    return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
+  };
+  std::sort(poles.begin(), poles.end(), by_real);
+  std::sort(expected.begin(), expected.end(), by_real);
+  EXPECT_LT((poles - expected).cwiseAbs().maxCoeff(), 1e-4)
+      << poles.transpose() << "\nexpected " << expected.transpose();
+}
+
+TEST_F(TrackingStrategyTest, LawsWithAStateOfTheirOwnAreNotGivenAStaticGainsTStar) {
+  const ControllerDesign* adaptive = designs_->FindController("adaptive");
+  ASSERT_NE(adaptive, nullptr);
+  EXPECT_TRUE(adaptive->has_own_state());
+  // Upright the arm needs no holding torque, so a zero estimate holds q* = 0; away from it, it
+  // does not, and the design says so.
+  const auto holds_warning = [](const ControllerDesign& d) {
+    bool warned = false;
+    for (const std::string& w : d.warnings)
+      warned |= w.find("does not hold q*") != std::string::npos;
+    return warned;
+  };
+  EXPECT_FALSE(holds_warning(*adaptive));
+  scenario::ControllerSpec tilted = *scenario_->FindController("adaptive");
+  tilted.at = Eigen::Vector2d(0.3, 0.0);
+  model::ChainDynamics robot(scenario_->robot->chain);
+  const ControllerDesign away = DesignController(robot, tilted);
+  ASSERT_TRUE(away.ok()) << away.message();
+  EXPECT_TRUE(holds_warning(away));
+  EXPECT_FALSE(designs_->FindController("ct")->has_own_state());
+  const SamplingEntry e = AnalyseStability(*adaptive, nullptr);
+  ASSERT_TRUE(e.skipped);
+  EXPECT_NE(e.skipped->find("a state of its own"), std::string::npos) << *e.skipped;
 }
 
 }  // namespace

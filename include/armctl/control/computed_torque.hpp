@@ -29,11 +29,8 @@ struct ComputedTorqueGains {
 ComputedTorqueGains ComputedTorqueGainsFrom(const Eigen::VectorXd& natural_frequency,
                                             const Eigen::VectorXd& damping_ratio);
 
-/// The largest gain a scenario may give (finite arithmetic, far beyond any arm's actuators).
-inline constexpr double kMaxComputedTorqueGain = 1e8;
-
-/// kSuccess when the gains have n entries, Kp and Kd in (0, kMax], Ki in [0, kMax] and each
-/// joint's PID error polynomial s^3 + Kd s^2 + Kp s + Ki Hurwitz (Kd Kp > Ki); else
+/// kSuccess when the gains have n entries, Kp and Kd in (0, kMaxTrackingGain], Ki in [0, kMax] and
+/// each joint's PID error polynomial s^3 + Kd s^2 + Kp s + Ki Hurwitz (Kd Kp > Ki); else
 /// kInvalidGains, *why naming the gain and the joint.
 TrackingLawStatus CheckComputedTorqueGains(const ComputedTorqueGains& gains, Eigen::Index n,
                                            std::string* why);

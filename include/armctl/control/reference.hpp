@@ -37,15 +37,16 @@ const char* ToString(const JointReference& reference);
 /// motion's: away from x0 the law relies on its gain alone.
 class AffineTrackingLaw final : public TrackingLaw {
  public:
-  /// K n x 2n, x0 2n, u0 n.
-  AffineTrackingLaw(Eigen::MatrixXd K, Eigen::VectorXd x0, Eigen::VectorXd u0);
+  /// K n x 2n, u0 n (the operating point x0 is the caller's regulation target: the desired
+  /// motion (x0's angles, 0, 0)).
+  AffineTrackingLaw(Eigen::MatrixXd K, Eigen::VectorXd u0);
   void Torque(const DesiredMotion& d, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
               Eigen::VectorXd& u) override;
   std::unique_ptr<TrackingLaw> Clone() const override;
 
  private:
   Eigen::MatrixXd K_;
-  Eigen::VectorXd x0_, u0_, dx_;
+  Eigen::VectorXd u0_, dx_;
 };
 
 }  // namespace armctl::control

@@ -25,10 +25,13 @@ struct SlidingModeGains {
   Eigen::VectorXd boundary_layer;  ///< rad/s, > 0: phi, the layer's half-width in s
 };
 
-inline constexpr double kMaxSlidingModeGain = 1e8;
+/// The thinnest boundary layer, rad/s: thinner, the law is a sign function to working precision
+/// (a continuous loop chatters at the integrator's steps, and the linearised gain's differences
+/// of 1e-6 cross the layer).
+inline constexpr double kMinBoundaryLayer = 1e-4;
 
-/// kSuccess when every gain has n entries, finite and in (0, kMaxSlidingModeGain]; else
-/// kInvalidGains, *why naming it.
+/// kSuccess when every gain has n entries, finite and in (0, kMaxTrackingGain], the boundary
+/// layer at least kMinBoundaryLayer; else kInvalidGains, *why naming it.
 TrackingLawStatus CheckSlidingModeGains(const SlidingModeGains& gains, Eigen::Index n,
                                         std::string* why);
 
@@ -48,7 +51,7 @@ class SlidingModeLaw final : public TrackingLaw {
  private:
   ModelTorques model_;
   SlidingModeGains gains_;
-  Eigen::VectorXd q_, qd_, a_;
+  Eigen::VectorXd q_, qd_, a_, s_;
 };
 
 }  // namespace armctl::control

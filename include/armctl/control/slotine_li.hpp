@@ -24,8 +24,6 @@
 
 namespace armctl::control {
 
-inline constexpr double kMaxSlotineLiGain = 1e8;
-
 struct PassivityGains {
   Eigen::VectorXd lambda;  ///< 1/s, > 0
   Eigen::VectorXd Kd;      ///< N m s/rad, > 0
@@ -38,7 +36,7 @@ struct AdaptiveGains {
   Eigen::VectorXd theta0;  ///< the initial estimate, one per base parameter
 };
 
-/// kSuccess when lambda and Kd have n entries, each finite and in (0, kMaxSlotineLiGain].
+/// kSuccess when lambda and Kd have n entries, each finite and in (0, kMaxTrackingGain].
 TrackingLawStatus CheckPassivityGains(const PassivityGains& gains, Eigen::Index n,
                                       std::string* why);
 /// As CheckPassivityGains, and gamma (in (0, kMax]) and theta0 (finite, |.| <= kMax) of
@@ -102,11 +100,17 @@ class AdaptiveLaw final : public TrackingLaw {
   const Eigen::MatrixXd& Regressor(const DesiredMotion& d, const Eigen::VectorXd& x);
 
  private:
+  // Y_b and s at (d, x), computed once for a Torque and the Rate that follows it.
+  void Prepare(const DesiredMotion& d, const Eigen::VectorXd& x);
+
   ModelTorques model_;
   ident::ChainBaseParameters base_;
   AdaptiveGains gains_;
   Eigen::VectorXd q_, qd_, coulomb_;
   Eigen::MatrixXd Y_, Yb_;
+  SlotineLiReference reference_;
+  DesiredMotion prepared_d_;  // the (d, x) Yb_ and reference_ are of
+  Eigen::VectorXd prepared_x_;
 };
 
 }  // namespace armctl::control

@@ -93,11 +93,29 @@ class ModelTorques {
   Eigen::VectorXd zero_, b_, t1_, t2_;
 };
 
-/// The law's gain about the rest state x* = (q*, 0) with the desired motion (q*, 0, 0) and the
-/// law's initial state: K = -du/dx by central differences (steps of 1e-6 in rad and rad/s), so
-/// that u = u(x*) - K (x - x*) + O(|x - x*|^2). n x 2n. What the studies that need a linear gain
-/// (the sampled loop's spectral radius, the pole map) analyse of a nonlinear law.
+/// A law linearised about the rest state x* = (q*, 0) with the desired motion (q*, 0, 0) and its
+/// own state at w0 = InitialState(), by central differences (steps of 1e-6):
+///   u = u* - K (x - x*) - Kw (w - w0),   w' = r* + Wx (x - x*) + Ww (w - w0)   (+ second order).
+/// Build the law on the arm without Coulomb friction (WithoutCoulombFriction) to linearise it as
+/// linear::LinearizeChain models the plant (without it).
+struct LinearisedLaw {
+  Eigen::MatrixXd K;       ///< n x 2n
+  Eigen::MatrixXd Kw;      ///< n x m (m = state_size())
+  Eigen::MatrixXd Wx, Ww;  ///< m x 2n, m x m
+  Eigen::VectorXd u_star;  ///< u(x*, w0), n
+  Eigen::VectorXd r_star;  ///< w'(x*, w0), m
+};
+LinearisedLaw Linearise(TrackingLaw& law, const Eigen::VectorXd& q_star);
+
+/// Linearise(law, q_star).K.
 Eigen::MatrixXd LinearisedGain(TrackingLaw& law, const Eigen::VectorXd& q_star);
+
+/// The arm with every joint's Coulomb friction removed: the model the linearisation sees.
+model::SerialChain WithoutCoulombFriction(model::SerialChain arm);
+
+/// The largest gain a scenario may give a tracking law (finite arithmetic, far beyond any arm's
+/// actuators).
+inline constexpr double kMaxTrackingGain = 1e8;
 
 /// True, with *why = "key: reason", when `v` has n entries each finite and in (0, max].
 bool ValidGains(const Eigen::VectorXd& v, Eigen::Index n, double max, const char* key,

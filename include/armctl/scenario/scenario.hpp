@@ -117,6 +117,7 @@ struct PassivitySpec {
 /// per base parameter of the robot (ident::FindBaseParameters), theta0 zero by default.
 struct AdaptiveSpec {
   control::AdaptiveGains gains;
+  ident::ChainBaseParameters base;  ///< the robot's, found once by the reader
 };
 
 /// A TS-fuzzy observer by LMIs (type "ts").

@@ -49,8 +49,9 @@ using ChainLaw = std::function<void(double t, const Eigen::VectorXd& x, Eigen::V
 /// A controller of the chain with a state of its own w (an integral action, an adaptive law's
 /// estimates; none for most): u = Torque(t, x, w), w' = Rate(t, x, w). A continuous loop
 /// integrates w with the plant. A digital controller computes u_k = Torque(t_k, y_k, w_k) on its
-/// reading y_k and then advances w_{k+1} = w_k + T Rate(t_k, y_k, w_k) (forward Euler, what a
-/// board runs). Not for concurrent use: a run has its own.
+/// reading y_k and its rate r_k = Rate(t_k, y_k, w_k); at the next sample w_{k+1} = w_k + T r_k
+/// (forward Euler, what a board runs), so that w is held, as the torque is, between samples.
+/// Not for concurrent use: a run has its own.
 class ChainController {
  public:
   virtual ~ChainController() = default;
@@ -69,14 +70,14 @@ class ChainController {
 /// A ChainLaw as a controller without a state of its own.
 class LawController final : public ChainController {
  public:
-  explicit LawController(const ChainLaw& law) : law_(law) {}
+  explicit LawController(ChainLaw law) : law_(std::move(law)) {}
   void Torque(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& /*w*/,
               Eigen::VectorXd& u) override {
     law_(t, x, u);
   }
 
  private:
-  const ChainLaw& law_;
+  ChainLaw law_;
 };
 
 /// A Luenberger observer of the chain's joint angles: xhat' = A (xhat - x0) + B (u - u0)
@@ -121,7 +122,7 @@ struct ChainSimulationResult {
   Eigen::MatrixXd u;     ///< samples x n: the applied (clamped) torque
   Eigen::MatrixXd xhat;  ///< samples x 2n: the observer's estimate; empty without one
   /// samples x state_size(): the controller's own state (ChainController), in a digital loop
-  /// as its last sample left it; empty without one.
+  /// the one the last sample's torque was computed with; empty without one.
   Eigen::MatrixXd w;
   long steps = 0;  ///< accepted integrator steps
   /// Right-hand side evaluations: dopri5's (its rejected steps included); MuJoCo's RK4, 4 per

@@ -61,8 +61,10 @@ struct TrackingDesignOn {
   Eigen::VectorXd target;  ///< q*, rad (n)
   /// K = -du/dx at (q*, 0) with the desired motion (q*, 0, 0) (control::LinearisedGain), n x 2n.
   Eigen::MatrixXd linearised_K;
-  /// eig(A - B K) of the chain's linearisation at q*.
+  /// The poles of the chain's linearisation at q* under the law's linearisation, its own state
+  /// (m entries: an integral, estimates) included: eig([A - B K, -B Kw; Wx, Ww]), 2n + m.
   Eigen::VectorXcd closed_loop_poles;
+  Eigen::Index law_states = 0;  ///< m, the size of the law's own state
 };
 struct ComputedTorqueDesignOn {
   control::ComputedTorqueGains gains;
@@ -106,7 +108,6 @@ struct PdcLaw {
 /// A model-based tracking law on a [robot] (control/tracking_law.hpp): `make` builds a run's own
 /// law (its working memory its own) on the design's chain.
 struct TrackingLawOf {
-  const TrackingDesignOn* design = nullptr;
   std::function<std::unique_ptr<control::TrackingLaw>()> make;
 };
 using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw, TrackingLawOf>;
@@ -159,6 +160,9 @@ struct ControllerDesign {
   Eigen::VectorXd operating_point() const;  ///< 2n entries
   /// Where the law is the certified one: a PDC's TS-model box; nullopt: everywhere.
   std::optional<model::Vector4d> validity_box() const;
+  /// The law has a state of its own (a PID's integral, an adaptive law's estimates): K() is its
+  /// gain on x alone, and the sampled-loop analysis of static gains does not apply.
+  bool has_own_state() const;
   /// The Riccati solution of an LQR (a Lyapunov matrix of its linear loop), or nullptr.
   const Eigen::MatrixXd* riccati_P() const;
   /// A PDC's TS model and LMI design, or nullptr.

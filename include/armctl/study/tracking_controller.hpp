@@ -33,9 +33,14 @@ class TrackingController final : public sim::ChainController {
   control::TrackingLaw& law() { return *law_; }
 
  private:
+  // The desired motion at t, evaluated once for a Torque and the Rate that follows it.
+  const control::DesiredMotion& At(double t);
+
   std::unique_ptr<control::TrackingLaw> law_;
   std::optional<control::JointReference> reference_;
   control::DesiredMotion rest_;
+  double at_t_ = 0.0;
+  std::optional<control::DesiredMotion> at_;
 };
 
 }  // namespace armctl::study

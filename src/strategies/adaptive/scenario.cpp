@@ -24,8 +24,9 @@ AdaptiveSpec Read(TableReader& reader, Tag<AdaptiveSpec>, const ReadContext& con
   const Eigen::Index n = context.joints;
   // The robot's base parameters, the estimates' count (the design finds the same set).
   model::ChainDynamics dynamics(*context.robot);
-  const Eigen::Index r = ident::FindBaseParameters(dynamics).rank;
   AdaptiveSpec spec;
+  spec.base = ident::FindBaseParameters(dynamics);
+  const Eigen::Index r = spec.base.rank;
   spec.gains.lambda = RequirePerJoint(reader, "lambda", n, type);
   spec.gains.Kd = RequirePerJoint(reader, "Kd", n, type);
   if (reader.Get("gamma") == nullptr) {
@@ -33,8 +34,9 @@ AdaptiveSpec Read(TableReader& reader, Tag<AdaptiveSpec>, const ReadContext& con
                                      "per base parameter of the robot)",
                                      r));
   }
-  spec.gains.gamma = *ReadPerJoint(reader, "gamma", r);
-  spec.gains.theta0 = ReadPerJoint(reader, "theta0", r).value_or(Eigen::VectorXd::Zero(r));
+  spec.gains.gamma = *reader.NumberOrList("gamma", r, "one per base parameter");
+  spec.gains.theta0 =
+      reader.NumberOrList("theta0", r, "one per base parameter").value_or(Eigen::VectorXd::Zero(r));
   std::string why;
   if (control::CheckAdaptiveGains(spec.gains, n, r, &why) != control::TrackingLawStatus::kSuccess) {
     FailGains(reader, why);

@@ -12,9 +12,10 @@ namespace armctl::study::kinds {
 
 namespace {
 
-std::function<std::unique_ptr<control::TrackingLaw>()> LawOf(const AdaptiveDesignOn& r) {
-  return [&r]() -> std::unique_ptr<control::TrackingLaw> {
-    return std::make_unique<control::AdaptiveLaw>(r.on.arm, r.base, r.gains);
+TrackingLawMaker LawOf(const AdaptiveDesignOn& r) {
+  return [gains = r.gains,
+          base = r.base](const model::SerialChain& arm) -> std::unique_ptr<control::TrackingLaw> {
+    return std::make_unique<control::AdaptiveLaw>(arm, base, gains);
   };
 }
 
@@ -25,12 +26,11 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in,
   ARMCTL_DEMAND(in.robot != nullptr, "adaptive: designed on a robot");
   AdaptiveDesignOn r;
   r.gains = spec.gains;
-  model::ChainDynamics dynamics(*in.robot);
-  r.base = ident::FindBaseParameters(dynamics);
+  r.base = spec.base;  // the reader's, of the same robot
   std::string why;
   const control::TrackingLawStatus status =
       control::CheckAdaptiveGains(r.gains, in.robot->dof(), r.base.rank, &why);
-  d = TrackingDesign(std::move(d), in, status, why, LawOf(r), &r.on);
+  d = TrackingDesign(std::move(d), in, status, why, LawOf(r), /*judged_by_poles=*/false, &r.on);
   d.result = std::move(r);
   return d;
 }

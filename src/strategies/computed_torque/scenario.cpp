@@ -18,15 +18,16 @@ ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>, const Read
   RequireContinuousLaw(reader, context, type);
   const Eigen::Index n = context.joints;
   ComputedTorqueSpec spec;
-  const auto kp = ReadPerJoint(reader, "Kp", n), kd = ReadPerJoint(reader, "Kd", n);
-  const auto wn = ReadPerJoint(reader, "natural_frequency", n);
+  const auto kp = reader.NumberOrList("Kp", n, "1/s^2 per joint"),
+             kd = reader.NumberOrList("Kd", n, "1/s per joint");
+  const auto wn = reader.NumberOrList("natural_frequency", n, "rad/s per joint");
   if (wn && (kp || kd)) {
     reader.Fail("natural_frequency", "give Kp and Kd, or natural_frequency, not both");
   }
   if (wn) {
     spec.natural_frequency = *wn;
     spec.damping_ratio =
-        ReadPerJoint(reader, "damping_ratio", n).value_or(Eigen::VectorXd::Ones(n));
+        reader.NumberOrList("damping_ratio", n, "per joint").value_or(Eigen::VectorXd::Ones(n));
     std::string why;
     if (!control::ValidGains(*spec.natural_frequency, n, 1e4, "natural_frequency", &why) ||
         !control::ValidGains(*spec.damping_ratio, n, 100.0, "damping_ratio", &why)) {
@@ -38,7 +39,7 @@ ComputedTorqueSpec Read(TableReader& reader, Tag<ComputedTorqueSpec>, const Read
     spec.gains.Kp = RequirePerJoint(reader, "Kp", n, type);
     spec.gains.Kd = RequirePerJoint(reader, "Kd", n, type);
   }
-  if (auto ki = ReadPerJoint(reader, "Ki", n)) spec.gains.Ki = *ki;
+  if (auto ki = reader.NumberOrList("Ki", n, "1/s^3 per joint")) spec.gains.Ki = *ki;
   std::string why;
   if (control::CheckComputedTorqueGains(spec.gains, n, &why) !=
       control::TrackingLawStatus::kSuccess) {

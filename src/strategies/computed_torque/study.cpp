@@ -1,5 +1,6 @@
-// The "computed-torque" kind: u = ID(q, qd, qdd_d - Kd e' - Kp e) (control/computed_torque.hpp),
-// designed on a [robot]'s chain, its target q* the controller's `at`.
+// The "computed-torque" kind: u = ID(q, qd, qdd_d - Kd e' - Kp e - Ki z)
+// (control/computed_torque.hpp), designed on a [robot]'s chain, its target q* the controller's
+// `at`.
 
 #include "strategies/study.hpp"
 
@@ -12,9 +13,9 @@ namespace armctl::study::kinds {
 
 namespace {
 
-std::function<std::unique_ptr<control::TrackingLaw>()> LawOf(const ComputedTorqueDesignOn& r) {
-  return [&r]() -> std::unique_ptr<control::TrackingLaw> {
-    return std::make_unique<control::ComputedTorqueLaw>(r.on.arm, r.gains);
+TrackingLawMaker LawOf(const ComputedTorqueDesignOn& r) {
+  return [gains = r.gains](const model::SerialChain& arm) -> std::unique_ptr<control::TrackingLaw> {
+    return std::make_unique<control::ComputedTorqueLaw>(arm, gains);
   };
 }
 
@@ -29,7 +30,7 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in,
   std::string why;
   const control::TrackingLawStatus status =
       control::CheckComputedTorqueGains(r.gains, in.robot->dof(), &why);
-  d = TrackingDesign(std::move(d), in, status, why, LawOf(r), &r.on);
+  d = TrackingDesign(std::move(d), in, status, why, LawOf(r), /*judged_by_poles=*/true, &r.on);
   d.result = std::move(r);
   return d;
 }
@@ -51,8 +52,8 @@ BriefReport BriefOf(const ControllerDesign& d, const ComputedTorqueDesignOn& r) 
   b.Add("error_poles", "error poles on the exact model",
         control::ComputedTorqueErrorPoles(r.gains));
   AddTrackingFacts(b, d, r.on);
-  b.summary =
-      fmt::format("u = ID(q, qd, qdd_d - Kd e' - Kp e), q* = [{}]", fmt::join(r.on.target, ", "));
+  b.summary = fmt::format("u = ID(q, qd, qdd_d - Kd e' - Kp e - Ki z), q* = [{}]",
+                          fmt::join(r.on.target, ", "));
   return b;
 }
 

@@ -12,9 +12,9 @@ namespace armctl::study::kinds {
 
 namespace {
 
-std::function<std::unique_ptr<control::TrackingLaw>()> LawOf(const SlidingModeDesignOn& r) {
-  return [&r]() -> std::unique_ptr<control::TrackingLaw> {
-    return std::make_unique<control::SlidingModeLaw>(r.on.arm, r.gains);
+TrackingLawMaker LawOf(const SlidingModeDesignOn& r) {
+  return [gains = r.gains](const model::SerialChain& arm) -> std::unique_ptr<control::TrackingLaw> {
+    return std::make_unique<control::SlidingModeLaw>(arm, gains);
   };
 }
 
@@ -29,7 +29,7 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in,
   std::string why;
   const control::TrackingLawStatus status =
       control::CheckSlidingModeGains(r.gains, in.robot->dof(), &why);
-  d = TrackingDesign(std::move(d), in, status, why, LawOf(r), &r.on);
+  d = TrackingDesign(std::move(d), in, status, why, LawOf(r), /*judged_by_poles=*/true, &r.on);
   d.result = std::move(r);
   return d;
 }

@@ -9,20 +9,9 @@
 
 namespace armctl::scenario::kinds {
 
-std::optional<Eigen::VectorXd> ReadPerJoint(TableReader& reader, std::string_view key,
-                                            Eigen::Index n) {
-  const toml::node* node = reader.Get(key);
-  if (node == nullptr) return std::nullopt;
-  if (node->is_number()) {
-    return Eigen::VectorXd::Constant(n, reader.Number(key).value());
-  }
-  const auto list = reader.NumberList(key, static_cast<size_t>(n));
-  return Eigen::Map<const Eigen::VectorXd>(list->data(), n);
-}
-
 Eigen::VectorXd RequirePerJoint(TableReader& reader, std::string_view key, Eigen::Index n,
                                 std::string_view type) {
-  auto v = ReadPerJoint(reader, key, n);
+  auto v = reader.NumberOrList(key, n, "per joint");
   if (!v)
     reader.Fail(key, fmt::format("required for type \"{}\" (a number, or {} numbers)", type, n));
   return *v;
