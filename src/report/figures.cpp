@@ -133,12 +133,23 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
   } else {
     f.data = fmt::format("# t q1..q{0} dq1..dq{0} u1..u{0}  (s, rad, rad/s, N m)\n", n);
   }
+  // A run that follows a reference: its desired angles after the torques, drawn dashed in
+  // their joint's colour.
+  const bool reference = r.reference.rows() == r.t.size() && r.reference.cols() == n;
+  if (reference) {
+    f.data.pop_back();
+    f.data += fmt::format("; then the reference q1_d..q{}_d (rad)\n", n);
+  }
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     fmt::format_to(std::back_inserter(f.data), "{}", r.t(k));
     for (Eigen::Index i = 0; i < 2 * n; ++i)
       fmt::format_to(std::back_inserter(f.data), " {}", r.x(k, i));
     for (Eigen::Index i = 0; i < n; ++i)
       fmt::format_to(std::back_inserter(f.data), " {}", r.u(k, i));
+    if (reference) {
+      for (Eigen::Index i = 0; i < n; ++i)
+        fmt::format_to(std::back_inserter(f.data), " {}", r.reference(k, i));
+    }
     f.data += '\n';
   }
   f.script = Head(f.name, f.data_file,
@@ -162,6 +173,15 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
     // An arm of n joints: the angles (its velocities are in the data and the run's CSV).
     f.script += Curves(f.data_file, 2, static_cast<int>(n),
                        [](int i) { return fmt::format("q{} [rad]", i); });
+  }
+  if (reference) {
+    f.script.pop_back();  // the plot line's newline: the reference's curves join it
+    for (Eigen::Index i = 0; i < n; ++i) {
+      fmt::format_to(std::back_inserter(f.script),
+                     ", '' u 1:{} w l lw 1.5 dt 2 lt {} t 'q{}_d [rad]'", 3 * n + 2 + i, i + 1,
+                     i + 1);
+    }
+    f.script += '\n';
   }
   f.script += Tail(f.name);
   return f;

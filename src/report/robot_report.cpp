@@ -154,23 +154,31 @@ void AddRuns(Document& doc, const scenario::Scenario& s,
                                                   100.0 * peak / (*spec.joint_torque_limit)(joint),
                                                   (*spec.joint_torque_limit)(joint))
                                     : std::string();
-      row.push_back(Optional(m.position_settling_time));
+      // A sinusoid never comes to rest: its run's settling is not a figure.
+      const bool wave =
+          spec.reference && std::holds_alternative<control::SinusoidReference>(*spec.reference);
+      row.push_back(wave ? std::string("-") : Optional(m.position_settling_time));
       row.push_back(fmt::format("{:.3g}", m.final_position_error.cwiseAbs().maxCoeff()));
+      row.push_back(fmt::format("{:.3g}", m.peak_tracking_error.maxCoeff()));
       row.push_back(fmt::format("{:.4g}, joint {}{}", peak, joint + 1, share));
       row.push_back(fmt::format("{:.4g}", m.control_energy));
     } else {
-      row.insert(row.end(), {"-", "-", "-", "-"});
+      row.insert(row.end(), {"-", "-", "-", "-", "-"});
     }
     rows.push_back(std::move(row));
   }
   doc.Paragraph(fmt::format(
       "Settling: every joint within 2 % of its initial error (at least 1e-3 rad) to the end; "
       "peak torque: of the joint nearest its limit (the largest |u_i| / limit_i); energy: the "
-      "integral of |u|^2 (the holding torque G included). Each run's samples are in "
-      "runs/NAME.csv (t, q1..q{0}, dq1..dq{0}, u1..u{0}).",
+      "integral of |u|^2 (the holding torque G included); tracking: the largest |q_i - q_d,i| "
+      "over the run, of the reference a run follows (q* without one: then it includes the "
+      "initial error), and q* of a run that follows one is where its reference ends (a "
+      "sinusoid's end is a point on the wave, and it has no settling). Each run's samples are in "
+      "runs/NAME.csv (t, q1..q{0}, dq1..dq{0}, u1..u{0}, then qd1..qd{0}, the reference, where "
+      "a run follows one, and the controller's own state where it has one).",
       s.joints()));
   doc.Table({"run", "plant", "loop", "controller", "observer", "status", "settling [s]",
-             "|q - q*| at the end [rad]", "peak |u| [N m]", "energy [N^2 m^2 s]"},
+             "|q - q*| at the end [rad]", "tracking [rad]", "peak |u| [N m]", "energy [N^2 m^2 s]"},
             rows);
 }
 

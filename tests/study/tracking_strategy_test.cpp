@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "armctl/control/computed_torque.hpp"
 #include "armctl/control/reference.hpp"
+#include "armctl/report/figures.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/sampling.hpp"
 #include "armctl/study/simulate.hpp"
@@ -167,6 +169,30 @@ TEST_F(TrackingStrategyTest, LawsWithAStateOfTheirOwnAreNotGivenAStaticGainsTSta
   const SamplingEntry e = AnalyseStability(*adaptive, nullptr);
   ASSERT_TRUE(e.skipped);
   EXPECT_NE(e.skipped->find("a state of its own"), std::string::npos) << *e.skipped;
+}
+
+TEST_F(TrackingStrategyTest, ARunsFigureDrawsItsReferenceFromTheRunsRows) {
+  const SimulationRun& r = Run("smc_sinusoid");
+  const report::Figure f = report::StateFigure(*r.spec, r.result, "angles", "label", std::nullopt);
+  // Columns 3n + 2 .. 4n + 1 of the data are q_d, and the plot draws each.
+  std::istringstream data(f.data);
+  std::string line;
+  std::getline(data, line);  // the header
+  Eigen::Index k = 0;
+  double worst = 0.0;
+  while (std::getline(data, line) && k < r.result.t.size()) {
+    std::istringstream row(line);
+    std::vector<double> v;
+    for (double x; row >> x;) v.push_back(x);
+    ASSERT_EQ(v.size(), 9u) << line;
+    worst = std::max({worst, std::abs(v[7] - r.result.reference(k, 0)),
+                      std::abs(v[8] - r.result.reference(k, 1))});
+    ++k;
+  }
+  EXPECT_EQ(k, r.result.t.size());
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_NE(f.script.find("u 1:8 w l lw 1.5 dt 2 lt 1 t 'q1_d [rad]'"), std::string::npos);
+  EXPECT_NE(f.script.find("u 1:9 w l lw 1.5 dt 2 lt 2 t 'q2_d [rad]'"), std::string::npos);
 }
 
 }  // namespace

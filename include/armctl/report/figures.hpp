@@ -50,7 +50,8 @@ std::string GnuplotString(std::string_view text);
 /// (2n entries on an arm of n joints).
 std::string StateText(const Eigen::VectorXd& x);
 
-/// The states of a run over time (on an arm of n != 2 joints, its angles). `left_box_time`: when a
+/// The states of a run over time (on an arm of n != 2 joints, its angles), and the desired angles
+/// (dashed, in their joint's colour) of a run that follows a reference. `left_box_time`: when a
 /// TS-fuzzy loop first left its model's validity box (drawn as a dashed line).
 Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationResult& result,
                    const std::string& caption, const std::string& label,
