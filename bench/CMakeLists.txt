@@ -29,9 +29,40 @@ add_custom_command(
           ${ARMCTL_EXPORTED}/staging/thesis/ts_tso.h ${ARMCTL_EXPORTED}/thesis/
   DEPENDS armctl_cli
   COMMENT "armctl export: the thesis's 32-rule PDC and fuzzy observer")
+# The model-based tracking laws, with the arm's dynamics generated into each unit: on the thesis
+# arm (scenarios/manipulators.toml) and on the 7-axis Panda (tests/data/scenarios).
+set(ARMCTL_TRACKING_UNITS ct smc passivity adaptive)
+set(ARMCTL_TRACKING_SOURCES)
+foreach(arm thesis_arm panda)
+  if(arm STREQUAL "panda")
+    set(scenario ${PROJECT_SOURCE_DIR}/tests/data/scenarios/panda_tracking.toml)
+    set(prefix panda_)
+  else()
+    set(scenario ${PROJECT_SOURCE_DIR}/scenarios/manipulators.toml)
+    set(prefix "")
+  endif()
+  set(outputs)
+  set(only)
+  set(staged)
+  foreach(unit ${ARMCTL_TRACKING_UNITS})
+    list(APPEND outputs ${ARMCTL_EXPORTED}/${arm}/${prefix}${unit}.c
+                        ${ARMCTL_EXPORTED}/${arm}/${prefix}${unit}.h)
+    list(APPEND staged ${ARMCTL_EXPORTED}/staging/${arm}/${prefix}${unit}.c
+                       ${ARMCTL_EXPORTED}/staging/${arm}/${prefix}${unit}.h)
+    list(APPEND only --only ${prefix}${unit})
+    list(APPEND ARMCTL_TRACKING_SOURCES ${ARMCTL_EXPORTED}/${arm}/${prefix}${unit}.c)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND armctl_cli --scenario ${scenario} export ${only} --out ${ARMCTL_EXPORTED}/staging/${arm}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${staged} ${ARMCTL_EXPORTED}/${arm}/
+    DEPENDS armctl_cli ${scenario}
+    COMMENT "armctl export: the tracking laws on ${arm}")
+endforeach()
 target_sources(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16/pdc16_tso16.c
-                                    ${ARMCTL_EXPORTED}/thesis/ts_tso.c)
-target_include_directories(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16 ${ARMCTL_EXPORTED}/thesis)
+                                    ${ARMCTL_EXPORTED}/thesis/ts_tso.c ${ARMCTL_TRACKING_SOURCES})
+target_include_directories(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16 ${ARMCTL_EXPORTED}/thesis
+                                                ${ARMCTL_EXPORTED}/thesis_arm ${ARMCTL_EXPORTED}/panda)
 # The scenario of the library-side peers, compiled in as text (export_scenario.hpp.in).
 set(ARMCTL_EXPORT_SCENARIO ${PROJECT_SOURCE_DIR}/tests/data/scenarios/export.toml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARMCTL_EXPORT_SCENARIO})

@@ -88,6 +88,7 @@ armctl_add_test(codegen_test
   codegen/c_export_test.cpp
   codegen/export_plan_test.cpp
   codegen/robot_export_test.cpp
+  codegen/tracking_export_test.cpp
   codegen/compiled_unit.cpp)
 find_program(ARMCTL_TEST_GCC gcc REQUIRED)
 find_program(ARMCTL_TEST_CLANG clang REQUIRED)

@@ -139,6 +139,15 @@ std::string ReadingsDoc(const ExportUnit& unit, bool robot) {
              : "y: the measured output y = C x = [q1, q2] (rad)";
 }
 
+// A tracking law's parts of the frame: the desired motion, the law's own state.
+void SetLawState(const kinds::FeedbackC& feedback, TemplateData& data) {
+  data.set("tracking", feedback.tracking);
+  const Eigen::Index m = feedback.initial_law_state.size();
+  data.set("law_state", m > 0);
+  data.set("law_states", std::to_string(m));
+  data.set("law_state_doc", CommentSafe(feedback.law_state_doc));
+}
+
 std::string HeaderFile(const UnitText& text, const ExportUnit& unit, bool robot,
                        const ControllerDesign& c, const kinds::FeedbackC& feedback,
                        const std::string& provenance) {
@@ -164,6 +173,7 @@ std::string HeaderFile(const UnitText& text, const ExportUnit& unit, bool robot,
   data.set("float_torque_rel", Literal(kFloatTorqueRel));
   data.set("float_torque_abs", Literal(kFloatTorqueAbs));
   data.set("readings_doc", CommentLines(ReadingsDoc(unit, robot)));
+  SetLawState(feedback, data);
   return text.Render("unit.h", data);
 }
 
@@ -184,6 +194,7 @@ std::string SourceFile(const UnitText& text, const ExportUnit& unit,
   data.set("feedback_functions", feedback.functions);
   data.set("torque_limit", unit.torque_limit.has_value());
   data.set("rate_limit", unit.rate_limit.has_value());
+  SetLawState(feedback, data);
   return text.Render("unit.c", data);
 }
 

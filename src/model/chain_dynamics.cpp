@@ -70,9 +70,10 @@ Eigen::Matrix3d ZToAxis(const Eigen::Vector3d& axis) {
 
 }  // namespace
 
-ChainDynamics::Impl::Impl(const SerialChain& c) : chain(c), n(c.dof()) {
-  // Compile: each joint's frame turned so that its axis is z; the previous turn carried into
-  // this joint's placement, and this turn into the link's inertia.
+std::vector<CompiledJoint> CompileChain(const SerialChain& chain) {
+  // Each joint's frame turned so that its axis is z; the previous turn carried into this
+  // joint's placement, and this turn into the link's inertia.
+  std::vector<CompiledJoint> out;
   Eigen::Matrix3d previous = Eigen::Matrix3d::Identity();
   for (const ChainJoint& cj : chain.joints) {
     const double length = cj.axis.norm();
@@ -80,9 +81,8 @@ ChainDynamics::Impl::Impl(const SerialChain& c) : chain(c), n(c.dof()) {
       throw std::invalid_argument("serial chain: joint '" + cj.name +
                                   "' has an axis of zero length");
     }
-    Joint j;
+    CompiledJoint j;
     j.type = cj.type;
-    j.axis_index = cj.type == JointType::kRevolute ? 2 : 5;
     j.to_chain = ZToAxis(cj.axis / length);
     j.placement_E = (previous.transpose() * cj.rotation * j.to_chain).transpose();
     j.origin = previous.transpose() * cj.origin;
@@ -90,9 +90,27 @@ ChainDynamics::Impl::Impl(const SerialChain& c) : chain(c), n(c.dof()) {
     LinkInertia link = cj.inertia;
     link.com = j.to_chain.transpose() * cj.inertia.com;
     link.inertia = j.to_chain.transpose() * cj.inertia.inertia * j.to_chain;
-    j.inertia = spatial::SpatialInertia(link);
-    joints.push_back(j);
+    const RigidInertia spatial_inertia = spatial::SpatialInertia(link);
+    j.mass = spatial_inertia.m;
+    j.first_moment = spatial_inertia.h;
+    j.origin_inertia = spatial_inertia.Ibar;
+    out.push_back(j);
     previous = j.to_chain;
+  }
+  return out;
+}
+
+ChainDynamics::Impl::Impl(const SerialChain& c) : chain(c), n(c.dof()) {
+  for (const CompiledJoint& cj : CompileChain(chain)) {
+    Joint j;
+    j.type = cj.type;
+    j.axis_index = cj.axis_index();
+    j.to_chain = cj.to_chain;
+    j.placement_E = cj.placement_E;
+    j.origin = cj.origin;
+    j.damping = cj.damping;
+    j.inertia = {cj.mass, cj.first_moment, cj.origin_inertia};
+    joints.push_back(j);
   }
   X.resize(n);
   v.resize(n);

@@ -14,6 +14,7 @@
 
 namespace armctl::codegen::kinds {
 
+using internal::TemplateData;
 using internal::UnitText;
 
 /// A controller's part of a unit: NAME_feedback(x, u) and its tables.
@@ -25,6 +26,12 @@ struct FeedbackC {
   std::string provenance;
   /// The torque that holds the arm at the operating point (NAME_OPERATING_TORQUE), N m.
   Eigen::VectorXd operating_torque = Eigen::VectorXd::Zero(2);
+  /// A model-based tracking law: NAME_law(s, x, u) reads the desired motion of the unit's state
+  /// (NAME_set_desired; the tables hold NAME_target, where NAME_init puts it).
+  bool tracking = false;
+  /// Its own state's initial value w0 (NAME_w0 in the tables), or empty: it has none.
+  Eigen::VectorXd initial_law_state;
+  std::string law_state_doc;  ///< what w is, for the header
 };
 
 /// An observer's part of a unit: NAME_observer_start and NAME_observer_update, their tables.
@@ -62,8 +69,24 @@ ObserverC ObserverOf(const UnitText& unit, const study::ObserverDesign& d,
 
 // ---- the model-based tracking kinds (tracking/codegen.cpp) -------------------------------------
 
-/// Their C is not generated yet: @throws std::invalid_argument naming the controller and kind.
-FeedbackC TrackingFeedback(const study::ControllerDesign& d);
+/// A tracking law's own part of its unit: its template NAME_law and what that reads.
+struct TrackingLawC {
+  std::string law_template;  ///< "computed_torque/law.c"
+  std::string tables;        ///< its gains
+  TemplateData data;         ///< its template's flags
+  /// What of the arm's generated dynamics it calls (tracking/chain.c): Newton-Euler (NAME_rnea),
+  /// inverse dynamics with friction (NAME_inverse_dynamics), Slotine-Li's reference motion,
+  /// the links' regressors (the adaptive law's).
+  bool rnea = true, inverse_dynamics = false, slotine_li = false, regressor = false;
+  std::string provenance;  ///< the header's account of the law and its gains
+  std::string state_doc;   ///< what its own state is (the header's), when it has one
+};
+
+/// The unit's part of a tracking law on `on.arm`: the arm's dynamics as tables and C (the
+/// compiled chain of model::ChainDynamics, its Coulomb friction as control::ModelTorques
+/// has it), the target, the law's initial state (from a law `d` makes), and the law's own C.
+FeedbackC TrackingFeedback(const UnitText& unit, const study::ControllerDesign& d,
+                           const study::TrackingDesignOn& on, TrackingLawC law);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::ComputedTorqueDesignOn& r);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,

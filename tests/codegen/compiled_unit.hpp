@@ -43,6 +43,10 @@ class CompiledUnit {
   void InitEstimate(const Eigen::VectorXd& xhat0);
   /// NAME_step on the first readings() entries of `reading`: torques() torques.
   Eigen::VectorXd Step(const Eigen::VectorXd& reading);
+  /// NAME_set_desired (a tracking law's unit; nothing for another), torques() entries each.
+  void SetDesired(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd);
+  /// The law's own state w (NAME_NW entries), or none.
+  Eigen::VectorXd LawState() const;
 
  private:
   std::unique_ptr<platform::SharedLibrary> library_;
@@ -51,6 +55,8 @@ class CompiledUnit {
   void (*init_)(void*) = nullptr;
   void (*init_estimate_)(void*, const double*) = nullptr;
   void (*step_)(void*, const double*, double*) = nullptr;
+  void (*set_desired_)(void*, const double*, const double*, const double*) = nullptr;
+  int (*law_state_)(const void*, double*) = nullptr;
 };
 
 /// The unit as the sampled loop's controller, in place of the library's controller and

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "armctl/model/serial_chain.hpp"
 
@@ -55,6 +56,26 @@ inline constexpr int kParametersPerLink = 10;
 /// theta: every link's kParametersPerLink parameters in joint order, then every joint's viscous
 /// damping. Inverse dynamics is Y theta (ChainDynamics::InverseDynamicsRegressor).
 Eigen::VectorXd ChainDynamicParameters(const SerialChain& chain);
+
+/// A joint as ChainDynamics computes with it (the compiled form of this header's account):
+/// turned so that its axis is z of its own frame. What the exported C of a model-based law
+/// (codegen) runs its Newton-Euler passes on, so that it follows the library's arithmetic.
+struct CompiledJoint {
+  JointType type = JointType::kRevolute;
+  Eigen::Matrix3d placement_E;  ///< parent -> joint coordinates at q = 0 (compiled frames)
+  Eigen::Vector3d origin;       ///< the joint's origin in the parent's compiled frame
+  Eigen::Matrix3d to_chain;     ///< the chain's joint frame <- the compiled frame
+  double damping = 0.0;
+  double mass = 0.0;               ///< kg
+  Eigen::Vector3d first_moment;    ///< h = m c, in the compiled frame
+  Eigen::Matrix3d origin_inertia;  ///< Ibar, about the joint's origin, compiled frame
+  /// The spatial-vector index of the joint's motion: 2 (revolute, angular z), 5 (prismatic).
+  int axis_index() const { return type == JointType::kRevolute ? 2 : 5; }
+};
+
+/// `chain` compiled (ChainDynamics does this once). @throws std::invalid_argument when a
+/// joint's axis has zero length.
+std::vector<CompiledJoint> CompileChain(const SerialChain& chain);
 
 /// The smallest reciprocal condition number of M(q) ForwardDynamics accepts.
 inline constexpr double kMinMassMatrixRcond = 1e-12;
