@@ -66,6 +66,7 @@ add_executable(scenario_fuzzer
   ${top}/src/control/pd_gravity.cpp
   ${top}/src/control/observer_design.cpp
   ${top}/src/control/tracking_law.cpp
+  ${top}/src/control/chain_pd_gravity.cpp
   ${top}/src/control/computed_torque.cpp
   ${top}/src/control/sliding_mode.cpp
   ${top}/src/control/slotine_li.cpp

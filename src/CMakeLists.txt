@@ -73,8 +73,8 @@ armctl_module(linear
 armctl_module(control
   SOURCES control/lqr.cpp control/ordered_qz.cpp control/observer_design.cpp
           control/pd_gravity.cpp control/pole_placement.cpp control/tracking_law.cpp
-          control/computed_torque.cpp control/sliding_mode.cpp control/slotine_li.cpp
-          control/reference.cpp
+          control/chain_pd_gravity.cpp control/computed_torque.cpp control/sliding_mode.cpp
+          control/slotine_li.cpp control/reference.cpp
   MODULES ident linear model platform PRIVATE fmt::fmt armctl::dep_lapacke
   UNITY_BATCH 2)
 armctl_module(lmi

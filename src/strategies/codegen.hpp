@@ -95,5 +95,7 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::AdaptiveDesignOn& r);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::PassivityDesignOn& r);
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const study::ChainPdGravityDesignOn& r);
 
 }  // namespace armctl::codegen::kinds

@@ -140,6 +140,11 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const PdGravity
 std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
                                                 const PdGravityDesignOn& r);
 BriefReport BriefOf(const ControllerDesign& d, const PdGravityDesignOn& r);
+// On a [robot]'s chain (the same spec; pd_gravity/study.cpp).
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const ChainPdGravityDesignOn& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const ChainPdGravityDesignOn& r);
+BriefReport BriefOf(const ControllerDesign& d, const ChainPdGravityDesignOn& r);
 
 // ---- shared by the model-based tracking kinds (tracking/study.cpp) ---------------------------
 

@@ -142,7 +142,8 @@ bool DesignedOnAnyArm(const Kind& kind) {
                std::is_same_v<K, scenario::ComputedTorqueSpec> ||
                std::is_same_v<K, scenario::SlidingModeSpec> ||
                std::is_same_v<K, scenario::AdaptiveSpec> ||
-               std::is_same_v<K, scenario::PassivitySpec>;
+               std::is_same_v<K, scenario::PassivitySpec> ||
+               std::is_same_v<K, scenario::PdGravitySpec>;
       },
       kind);
 }

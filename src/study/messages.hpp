@@ -71,6 +71,10 @@ void Fields(A& a, PassivityGains& g) {
   a(g.lambda, g.Kd);
 }
 template <class A>
+void Fields(A& a, ChainPdGains& g) {
+  a(g.kp, g.kd);
+}
+template <class A>
 void Fields(A& a, AdaptiveGains& g) {
   a(g.lambda, g.Kd, g.gamma, g.theta0);
 }
@@ -174,6 +178,10 @@ void Fields(A& a, AdaptiveDesignOn& d) {
 }
 template <class A>
 void Fields(A& a, PassivityDesignOn& d) {
+  a(d.gains, d.on);
+}
+template <class A>
+void Fields(A& a, ChainPdGravityDesignOn& d) {
   a(d.gains, d.on);
 }
 template <class A>

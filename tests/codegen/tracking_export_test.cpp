@@ -1,12 +1,12 @@
 // The exported C of the model-based tracking kinds (computed-torque, sliding-mode, passivity,
-// adaptive): the arm's dynamics generated into the unit, compiled by gcc and clang with the
-// strict C99 flags, against the library's laws in its sampled simulator. Each law follows a
-// sinusoid as a 1 kHz digital controller under the arm's effort limits; at every sample the C is
-// given the reading and the desired motion the library's law saw, and must give its torque (then
-// clamped) to 1e-12 relative, and, for a law with a state of its own (the adaptive estimates,
-// the computed torque's integral), that state; the float build (by gcc) within its stated
-// bound of the double's torques. Arms: the thesis arm (manipulators.toml), a
-// spatial 3-joint arm with a prismatic joint and Coulomb friction, and the 7-axis Panda.
+// adaptive) and of pd-gravity on a [robot]: the arm's dynamics generated into the unit, compiled by
+// gcc and clang with the strict C99 flags, against the library's laws in its sampled simulator.
+// Each law follows a sinusoid as a 1 kHz digital controller under the arm's effort limits; at every
+// sample the C is given the reading and the desired motion the library's law saw, and must give its
+// torque (then clamped) to 1e-12 relative, and, for a law with a state of its own (the adaptive
+// estimates, the computed torque's integral), that state; the float build (by gcc) within its
+// stated bound of the double's torques. Arms: the thesis arm (manipulators.toml), a spatial 3-joint
+// arm with a prismatic joint and Coulomb friction, and the 7-axis Panda.
 
 #include <gtest/gtest.h>
 
@@ -165,14 +165,14 @@ TEST(ExportedTrackingTest, TheThesisArmsLawsAreTheLibrarysToRounding) {
   TrackingUnits e = ExportTracking(
       scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/manipulators.toml"),
       "codegen-tracking-thesis");
-  // The lqr unit is another test's; the four model-based laws here.
+  // The lqr unit is another test's; the model-based laws and PD plus gravity here.
   std::erase_if(e.units, [](const codegen::ExportUnit& u) { return u.controller == "lqr"; });
   const control::SinusoidReference sinusoid{Eigen::Vector2d(0.1, -0.2), Eigen::Vector2d(0.3, 0.2),
                                             Eigen::Vector2d(0.5, 0.8)};
   // Off the reference at the start, so that the first samples saturate joint 2's 15 N m.
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(4);
   x0.head(2) << 0.4, -0.6;
-  ExpectEveryUnitAgrees(e, sinusoid, x0, 3.0, 4);
+  ExpectEveryUnitAgrees(e, sinusoid, x0, 3.0, 5);
 }
 
 TEST(ExportedTrackingTest, ASpatialArmWithAPrismaticJointAndFriction) {
@@ -190,6 +190,13 @@ at = [0.3, 0.05, 0.2]
 natural_frequency = 10
 damping_ratio = 1
 Ki = [50, 50, 50]
+
+[[controller]]
+name = "pdg"
+type = "pd-gravity"
+at = [0.3, 0.05, 0.2]
+kp = [60, 60, 2]
+kd = [8, 8, 0.05]
 
 [[controller]]
 name = "smc"
@@ -226,7 +233,7 @@ gamma = 0.05
                                             Eigen::Vector3d(0.5, 0.7, 0.9)};
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(6);
   x0.head(3) << 0.1, 0.0, -0.3;
-  ExpectEveryUnitAgrees(e, sinusoid, x0, 2.0, 4);
+  ExpectEveryUnitAgrees(e, sinusoid, x0, 2.0, 5);
 }
 
 TEST(ExportedTrackingTest, ThePandasSevenJoints) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "armctl/control/chain_pd_gravity.hpp"
 #include "armctl/control/computed_torque.hpp"
 #include "armctl/control/reference.hpp"
 #include "armctl/control/sliding_mode.hpp"
@@ -180,7 +181,7 @@ TEST(ComputedTorqueTest, LinearisedLoopHasTheErrorPoles) {
   const ComputedTorqueGains g =
       ComputedTorqueGainsFrom(Eigen::Vector2d(6.0, 9.0), Eigen::Vector2d(0.8, 1.3));
   ComputedTorqueLaw law(arm, g);
-  const Eigen::Vector2d q_star(0.3, -0.2);
+  const Eigen::VectorXd q_star = Eigen::Vector2d(0.3, -0.2);
   const Eigen::MatrixXd K = LinearisedGain(law, q_star);
   // The plant's linearisation at rest at q*, formed here by central differences of FD.
   model::ChainDynamics dyn(arm);
@@ -276,6 +277,40 @@ TEST(PassivityTest, StorageFunctionDecreasesAlongTrackingRuns) {
     previous = last = V;
   }
   EXPECT_LT(last, 1e-3 * first);
+}
+
+// Takegaki-Arimoto: V = 1/2 qd' M qd + 1/2 e' Kp e has V' = -qd' (Kd + D) qd on the exact model
+// (dM/dt - 2C skew), so from hanging down (q1 = pi, at rest) V never rises and the arm comes up
+// to its target, for the 2-link thesis arm and the planar 3-link arm.
+TEST(ChainPdGravityTest, ComesUpFromHangingDownWithItsEnergyNeverRising) {
+  for (const model::SerialChain& arm : {ThesisArm(), Planar3()}) {
+    const Eigen::Index n = arm.dof();
+    SCOPED_TRACE(n);
+    const ChainPdGains g{Eigen::VectorXd::LinSpaced(n, 150.0, 40.0),
+                         Eigen::VectorXd::LinSpaced(n, 30.0, 8.0)};
+    std::string why;
+    ASSERT_EQ(CheckChainPdGains(g, n, &why), TrackingLawStatus::kSuccess) << why;
+    const Eigen::VectorXd target = Eigen::VectorXd::LinSpaced(n, 0.2, -0.1);
+    model::ChainDynamics plant(arm);
+    study::TrackingController controller(std::make_unique<ChainPdGravityLaw>(arm, g), std::nullopt,
+                                         target);
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n);
+    x0(0) = std::numbers::pi;
+    const sim::ChainSimulationResult r = sim::SimulateChain(plant, controller, x0, Exact(20.0));
+    ASSERT_TRUE(r.ok()) << r.message;
+    double previous = INFINITY, first = 0.0, last = 0.0;
+    Eigen::MatrixXd M;
+    for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+      const Eigen::VectorXd x = r.x.row(k).transpose(), e = x.head(n) - target;
+      plant.MassMatrix(x.head(n), M);
+      const double V = 0.5 * x.tail(n).dot(M * x.tail(n)) + 0.5 * e.dot(g.kp.cwiseProduct(e));
+      if (k == 0) first = V;
+      EXPECT_LE(V, previous * (1.0 + 1e-7) + 1e-12) << "V rose at t = " << r.t(k);
+      previous = last = V;
+    }
+    EXPECT_LT(last, 1e-10 * first);
+    EXPECT_LT((r.x.bottomRows(1).leftCols(n).transpose() - target).cwiseAbs().maxCoeff(), 1e-5);
+  }
 }
 
 TEST(AdaptiveTest, TracksFromAZeroEstimateWithANonIncreasingLyapunovFunction) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <numbers>
 #include <sstream>
 
 #include "armctl/control/computed_torque.hpp"
@@ -87,6 +88,41 @@ TEST_F(TrackingStrategyTest, MujocoAndTheChainAgreeUnderTheAdaptiveLaw) {
   const std::string csv = ToCsv(chain.result);
   EXPECT_NE(csv.substr(0, csv.find('\n')).find(",qd1,qd2,theta1,"), std::string::npos)
       << csv.substr(0, csv.find('\n'));
+}
+
+// From hanging down to upright with joint 1 at its 80 N m for part of the way: PD plus gravity
+// (Takegaki-Arimoto, global on the exact model) and computed torque come up, and the digital
+// loop's torques are the law's at the samples (pd-gravity's G(q) - Kp e - Kd qd, recomputed).
+TEST_F(TrackingStrategyTest, PdPlusGravityAndComputedTorqueComeUpFromHangingDown) {
+  for (const char* name : {"pdg_swing_up", "ct_swing_up"}) {
+    SCOPED_TRACE(name);
+    const SimulationRun& r = Run(name);
+    ASSERT_TRUE(Finished(r)) << r.result.message;
+    EXPECT_NEAR(r.result.x(0, 0), std::numbers::pi, 1e-9);
+    EXPECT_LT(r.result.x.bottomRows(1).cwiseAbs().maxCoeff(), 1e-6);
+    ASSERT_TRUE(r.metrics);
+    EXPECT_GT(r.metrics->saturation_fraction, 0.0);  // the motor's limit bound on the way up
+  }
+  const SimulationRun& pdg = Run("pdg_swing_up");
+  const ControllerDesign& d = *designs_->FindController("pdg");
+  const auto* on = std::get_if<ChainPdGravityDesignOn>(&d.result);
+  ASSERT_NE(on, nullptr);
+  model::ChainDynamics dyn(scenario_->robot->chain);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(2), limit = *pdg.spec->joint_torque_limit;
+  Eigen::VectorXd G;
+  int checked = 0;
+  for (Eigen::Index k = 0; k + 1 < pdg.result.t.size(); k += 50) {
+    // The row at a sample instant holds the torque computed from that row's state.
+    const Eigen::VectorXd x = pdg.result.x.row(k).transpose();
+    dyn.InverseDynamics(x.head(2), zero, zero, G);
+    const Eigen::VectorXd u =
+        (G - on->gains.kp.cwiseProduct(x.head(2)) - on->gains.kd.cwiseProduct(x.tail(2)))
+            .cwiseMax(-limit)
+            .cwiseMin(limit);
+    EXPECT_LT((pdg.result.u.row(k).transpose() - u).cwiseAbs().maxCoeff(), 1e-9) << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
 }
 
 TEST_F(TrackingStrategyTest, ADigitalLoopsTorquesAreTheLawsAtTheSamples) {

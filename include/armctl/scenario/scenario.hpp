@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "armctl/control/chain_pd_gravity.hpp"
 #include "armctl/control/computed_torque.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/reference.hpp"
@@ -85,10 +86,13 @@ struct TsPdcSpec {
 /// PD plus gravity compensation (type "pd-gravity", control/pd_gravity.hpp):
 /// u = G(q) - Kp (q - q*) - Kd dq, the target q* the controller's `at`. The gains are given
 /// (kp and kd) or chosen from a bandwidth and damping ratio (control::PdGainsFromBandwidth).
+/// On a [robot] (control/chain_pd_gravity.hpp) kp and kd are a number (every joint) or n.
 struct PdGravitySpec {
   std::optional<control::PdGains> gains;  ///< kp, kd: N m/rad, N m s/rad, diagonal, > 0
-  double bandwidth = 0.0;                 ///< rad/s, when `gains` is not given
-  double damping = 1.0;                   ///< the damping ratio, with `bandwidth`
+  /// A [robot]'s kp and kd (n each), in place of `gains`.
+  std::optional<control::ChainPdGains> chain_gains;
+  double bandwidth = 0.0;  ///< rad/s, when no gains are given
+  double damping = 1.0;    ///< the damping ratio, with `bandwidth`
 };
 
 // The model-based tracking kinds (issue 38, control/tracking_law.hpp), designed on a [robot]'s

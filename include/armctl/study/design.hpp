@@ -83,6 +83,11 @@ struct PassivityDesignOn {
   control::PassivityGains gains;
   TrackingDesignOn on;
 };
+/// pd-gravity on a [robot]'s chain (control/chain_pd_gravity.hpp), the tracking kinds' frame.
+struct ChainPdGravityDesignOn {
+  control::ChainPdGains gains;
+  TrackingDesignOn on;
+};
 
 // The laws a controller runs: what a closed loop, an export or a certificate is built from.
 // Each kind's design offers one (ControllerDesign::law); a consumer visits the variant with
@@ -129,8 +134,8 @@ struct ControllerDesign {
   std::string name;
   linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
   using Result = std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn,
-                              PdGravityDesignOn, ComputedTorqueDesignOn, SlidingModeDesignOn,
-                              AdaptiveDesignOn, PassivityDesignOn>;
+                              PdGravityDesignOn, ChainPdGravityDesignOn, ComputedTorqueDesignOn,
+                              SlidingModeDesignOn, AdaptiveDesignOn, PassivityDesignOn>;
   Result result;
   /// s: a direct discrete design on the ZOH model at this period (its poles are then z-plane
   /// poles, eig(Ad - Bd K)); nullopt: continuous.

@@ -3,6 +3,7 @@
 #include "strategies/codegen.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "armctl/model/arm_dynamics.hpp"
 
@@ -25,6 +26,20 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
       pd.gains.kp(0), pd.gains.kp(1), pd.gains.kd(0), pd.gains.kd(1), pd.target(0), pd.target(1));
   c.provenance += PolesText(d, "of its linearisation at q*");
   return c;
+}
+
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const study::ChainPdGravityDesignOn& r) {
+  const std::string dim = fmt::format("[{}]", r.gains.kp.size());
+  TrackingLawC law;
+  law.law_template = "pd_gravity/chain_law.c";
+  law.tables = unit.Table("kp", dim, r.gains.kp) + unit.Table("kd", dim, r.gains.kd);
+  law.provenance = fmt::format(
+      "PD plus gravity compensation on the arm's chain: u = G(q) - Kp (q - q_d) - Kd (qd - qd_d),\n"
+      "globally asymptotically stable at a fixed target on the exact model (Takegaki-Arimoto).\n"
+      "Kp = [{}] N m/rad, Kd = [{}] N m s/rad\n",
+      fmt::join(r.gains.kp, ", "), fmt::join(r.gains.kd, ", "));
+  return TrackingFeedback(unit, d, r.on, std::move(law));
 }
 
 }  // namespace armctl::codegen::kinds

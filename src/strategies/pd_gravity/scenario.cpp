@@ -1,5 +1,5 @@
-// The "pd-gravity" kind's keys: kp and kd (diagonal gains), or bandwidth (and damping), with
-// the target q* its `at`.
+// The "pd-gravity" kind's keys: kp and kd (diagonal gains; on a [robot] a number or one per
+// joint), or bandwidth (and damping), with the target q* its `at`.
 
 #include "strategies/scenario.hpp"
 
@@ -26,10 +26,25 @@ std::optional<Eigen::Vector2d> ReadPdGain(TableReader& reader, const char* key) 
   return Eigen::Vector2d((*v)[0], (*v)[1]);
 }
 
+// A [robot]'s gains: a number (every joint) or one per joint.
+std::optional<Eigen::VectorXd> ReadChainPdGain(TableReader& reader, const char* key,
+                                               Eigen::Index n) {
+  const auto v = reader.NumberOrList(key, n, "one per joint");
+  if (!v) return std::nullopt;
+  for (const double k : *v) {
+    if (!(k > 0.0 && k <= kMaxPdGain)) {
+      reader.Fail(key, fmt::format("each gain must be in (0, {:g}] (got {})", kMaxPdGain, k));
+    }
+  }
+  return v;
+}
+
 }  // namespace
 
 KindRules Rules(Tag<PdGravitySpec>, Role /*role*/) {
-  return {"pd-gravity", {"at", "kp", "kd", "bandwidth", "damping"}};
+  KindRules r{"pd-gravity", {"at", "kp", "kd", "bandwidth", "damping"}};
+  r.any_arm = true;
+  return r;
 }
 
 PdGravitySpec Read(TableReader& reader, Tag<PdGravitySpec>, const ReadContext& context) {
@@ -39,8 +54,14 @@ PdGravitySpec Read(TableReader& reader, Tag<PdGravitySpec>, const ReadContext& c
                 "digitally");
   }
   PdGravitySpec spec;
-  const auto kp = ReadPdGain(reader, "kp");
-  const auto kd = ReadPdGain(reader, "kd");
+  std::optional<Eigen::VectorXd> kp, kd;
+  if (context.robot != nullptr) {
+    kp = ReadChainPdGain(reader, "kp", context.joints);
+    kd = ReadChainPdGain(reader, "kd", context.joints);
+  } else {
+    if (const auto g = ReadPdGain(reader, "kp")) kp = *g;
+    if (const auto g = ReadPdGain(reader, "kd")) kd = *g;
+  }
   const auto bandwidth = reader.Number("bandwidth");
   if (bandwidth && (kp || kd)) reader.Fail("bandwidth", "give kp and kd, or bandwidth, not both");
   if (bandwidth) {
@@ -61,7 +82,11 @@ PdGravitySpec Read(TableReader& reader, Tag<PdGravitySpec>, const ReadContext& c
     reader.Fail(kp ? "kd" : "kp", "required for type \"pd-gravity\" (or bandwidth)");
   }
   reader.Forbid("damping", "kp and kd (it goes with bandwidth)");
-  spec.gains = control::PdGains{*kp, *kd};
+  if (context.robot != nullptr) {
+    spec.chain_gains = control::ChainPdGains{*kp, *kd};
+  } else {
+    spec.gains = control::PdGains{Eigen::Vector2d(*kp), Eigen::Vector2d(*kd)};
+  }
   return spec;
 }
 
@@ -71,6 +96,10 @@ std::string ToToml(const PdGravitySpec& spec) {
   if (spec.gains) {
     return fmt::format("kp = {}  # N m/rad\nkd = {}  # N m s/rad\n", VectorToToml(spec.gains->kp),
                        VectorToToml(spec.gains->kd));
+  }
+  if (spec.chain_gains) {
+    return PerJointToml("kp", spec.chain_gains->kp, "N m/rad") +
+           PerJointToml("kd", spec.chain_gains->kd, "N m s/rad");
   }
   return fmt::format("bandwidth = {}  # rad/s\ndamping = {}\n", TomlValue(spec.bandwidth),
                      TomlValue(spec.damping));

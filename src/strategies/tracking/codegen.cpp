@@ -79,7 +79,8 @@ std::string CoulombTables(const UnitText& unit, const model::SerialChain& arm) {
 
 FeedbackC TrackingFeedback(const UnitText& unit, const study::ControllerDesign& d,
                            const study::TrackingDesignOn& on, TrackingLawC law) {
-  const bool coulomb = HasCoulomb(on.arm);
+  // The model's friction where the law compensates it (not pd-gravity's G(q)).
+  const bool coulomb = HasCoulomb(on.arm) && (law.inverse_dynamics || law.slotine_li);
   FeedbackC c;
   c.tracking = true;
   c.tables = ChainTables(unit, on.arm, law) + (coulomb ? CoulombTables(unit, on.arm) : "") +
