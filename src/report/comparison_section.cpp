@@ -102,6 +102,15 @@ void AddRecommendation(Document& doc, const Verdict& v) {
     doc.Paragraph("Not applied:");
     doc.List(r.notes);
   }
+  if (v.tracking_recommendation) {
+    // The tracking task's: the same constraints, ranked by the tracking axes.
+    const Recommendation& t = *v.tracking_recommendation;
+    doc.Paragraph(t.sentence);
+    doc.Paragraph(fmt::format(
+        "How it is chosen: of the strategies run on every tracking task (the runs that follow a "
+        "reference), those that meet the same constraints; ranked {}.",
+        t.rule));
+  }
 }
 
 void AddComparison(Document& doc, const Verdict& v,

@@ -152,9 +152,22 @@ Figure StateFigure(const scenario::SimulationSpec& spec, const sim::SimulationRe
     }
     f.data += '\n';
   }
-  f.script = Head(f.name, f.data_file,
-                  {fmt::format("{}: initial state {}", spec.name, StateText(spec.x0)), label},
-                  "time [s]", n == 2 ? "angle [rad], angular velocity [rad/s]" : "angle [rad]");
+  // What disturbs the run, in its subtitle.
+  std::string events;
+  for (const sim::JointDisturbance& d : spec.disturbances) {
+    events +=
+        std::isfinite(d.duration)
+            ? fmt::format(", {:g} N m on joint {} at {:g}-{:g} s", d.torque, d.joint + 1, d.start,
+                          d.start + d.duration)
+            : fmt::format(", {:g} N m on joint {} from {:g} s", d.torque, d.joint + 1, d.start);
+  }
+  if (spec.payload) {
+    events += fmt::format(", {:g} kg payload from {:g} s", spec.payload->mass, spec.payload->start);
+  }
+  f.script =
+      Head(f.name, f.data_file,
+           {fmt::format("{}: initial state {}", spec.name, StateText(spec.x0)), label + events},
+           "time [s]", n == 2 ? "angle [rad], angular velocity [rad/s]" : "angle [rad]");
   if (n != 2) f.script += "set key outside right top\n";
   f.script += TimeAxes(spec.options.t_end);
   if (left_box_time) {

@@ -140,11 +140,13 @@ std::optional<std::string> CheckMinimum(const Verdict& v, size_t i, const std::s
 
 // Why strategy i cannot be recommended, or nullopt. The first failed constraint, in the order
 // of the table; a strategy that does not work, or has no value on a ranked axis, is out too.
+// `regulation`: the common runs' exclusions apply (the tracking recommendation ranks by its own
+// tasks' runs, whose failures are infinite values on its ranked axes).
 std::optional<Left> Check(const VerdictInputs& in, const Verdict& v,
                           const scenario::ComparisonSpec& c, const std::vector<std::string>& ranked,
-                          size_t i) {
+                          size_t i, bool regulation) {
   const StrategyScore& s = v.strategies[i];
-  if (s.excluded) return Left{i, s.exclusion_kind, *s.excluded};
+  if (regulation && s.excluded) return Left{i, s.exclusion_kind, *s.excluded};
   const study::CommonStartRuns& st = *in.starts;
   if (st.initial_states.empty() || st.At(i, 0).skipped) {
     return Left{i, "not run",
@@ -398,9 +400,13 @@ scenario::ComparisonSpec DefaultComparison(const scenario::Scenario* s) {
   return c;
 }
 
-Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
+namespace {
+
+// The recommendation under `applied`, among the strategies that have a value on `required`
+// (every one when it is empty); `task` names the task in the sentence ("" for the common runs).
+Recommendation RecommendWith(const VerdictInputs& in, const Verdict& v, Applied applied,
+                             const std::string& required, const std::string& task) {
   Recommendation r;
-  Applied applied = ConstraintsOf(in.scenario);
   r.from_scenario = applied.from_scenario;
   r.defaulted = applied.defaulted;
   scenario::ComparisonSpec& c = applied.spec;
@@ -446,7 +452,8 @@ Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
   r.applied = c;
   std::vector<size_t> qualify;
   for (size_t i = 0; i < v.strategies.size(); ++i) {
-    if (auto e = Check(in, v, c, ranked_keys, i)) {
+    if (!required.empty() && !ValueOn(v, i, required)) continue;  // not run on these tasks
+    if (auto e = Check(in, v, c, ranked_keys, i, required.empty())) {
       r.excluded.push_back(std::move(*e));
     } else {
       qualify.push_back(i);
@@ -475,7 +482,8 @@ Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
             ? std::string("every strategy works, but none meets every constraint")
             : fmt::format("{} of the {} strategies work, and none of them meets every constraint",
                           working, v.strategies.size());
-    r.sentence = fmt::format("No strategy can be recommended: {}{}.", why,
+    r.sentence = fmt::format("{}o strategy can be recommended: {}{}.",
+                             task.empty() ? "N" : "For " + task + ", n", why,
                              excluded.empty() ? "" : " (" + excluded + ")");
     return r;
   }
@@ -498,9 +506,31 @@ Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
       : r.cost.empty()
           ? fmt::format(" The runner-up is {}.", NameOf(v, *r.runner_up))
           : fmt::format(" Against the runner-up {}: {}.", NameOf(v, *r.runner_up), r.cost);
-  r.sentence = fmt::format("Use {}: {}.{}{}", NameOf(v, *r.strategy), r.reason, against,
+  r.sentence = fmt::format("{}se {}: {}.{}{}", task.empty() ? "U" : "For " + task + ", u",
+                           NameOf(v, *r.strategy), r.reason, against,
                            excluded.empty() ? "" : " Left out: " + excluded + ".");
+  if (const StrategyScore& w = v.strategies[*r.strategy]; !task.empty() && w.excluded) {
+    r.sentence +=
+        fmt::format(" It is left out of the regulation recommendation ({}).", *w.excluded);
+  }
   return r;
+}
+
+}  // namespace
+
+Recommendation Recommend(const VerdictInputs& in, const Verdict& v) {
+  return RecommendWith(in, v, ConstraintsOf(in.scenario), "", "");
+}
+
+std::optional<Recommendation> RecommendTracking(const VerdictInputs& in, const Verdict& v) {
+  if (!v.AxisIndex("tracking_rms")) return std::nullopt;
+  // The scenario's constraints, ranked by the tracking axes (weights and priority set aside).
+  Applied applied = ConstraintsOf(in.scenario);
+  applied.spec.priority = {"tracking_rms", "tracking_peak"};
+  if (v.AxisIndex("disturbed_tracking")) applied.spec.priority.push_back("disturbed_tracking");
+  applied.spec.weights.clear();
+  std::erase(applied.defaulted, std::string("priority"));
+  return RecommendWith(in, v, std::move(applied), "tracking_rms", "the tracking tasks");
 }
 
 }  // namespace armctl::report

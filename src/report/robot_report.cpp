@@ -344,6 +344,7 @@ Verdict CompareOnRobot(const scenario::Scenario& s, const RobotResults& r) {
   in.sampling = &r.sampling;
   in.robustness = r.robustness ? &*r.robustness : nullptr;
   in.scenario = &s;
+  in.runs = &r.runs;
   return Compare(in);
 }
 

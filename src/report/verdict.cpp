@@ -7,7 +7,10 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
+#include <set>
 
+#include "armctl/overloaded.hpp"
 #include "axis_order.hpp"
 
 namespace armctl::report {
@@ -227,6 +230,84 @@ void AddCostAxes(const study::CommonStartRuns& st, const study::DesignSet& desig
                   }});
 }
 
+// A tracking task: the reference a run follows from its start, and what disturbs it.
+std::string TaskOf(const scenario::SimulationSpec& spec) {
+  std::string task = std::visit(
+      Overloaded{[](const control::QuinticReference& r) {
+                   return fmt::format("quintic to [{}] in {} s", fmt::join(r.to, ", "), r.duration);
+                 },
+                 [](const control::SinusoidReference& r) {
+                   return fmt::format("sinusoid [{}] at [{}] Hz about [{}]",
+                                      fmt::join(r.amplitude, ", "), fmt::join(r.frequency, ", "),
+                                      fmt::join(r.offset, ", "));
+                 }},
+      *spec.reference);
+  task += fmt::format(" from [{}]", fmt::join(spec.x0, ", "));
+  for (const sim::JointDisturbance& d : spec.disturbances) {
+    task += fmt::format(", {} N m on joint {} from {} s for {} s", d.torque, d.joint + 1, d.start,
+                        d.duration);
+  }
+  if (spec.payload)
+    task += fmt::format(", {} kg from {} s", spec.payload->mass, spec.payload->start);
+  return task;
+}
+
+bool Disturbed(const scenario::SimulationSpec& spec) {
+  return !spec.disturbances.empty() || spec.payload.has_value();
+}
+
+// Tracking, from the scenario's own runs on the nonlinear plant that follow a reference: per
+// strategy the worst, over the tasks, of each run's largest joint error; a strategy not run on
+// every task has no value (it cannot be compared on the others' tasks).
+void AddTrackingAxes(const std::vector<study::Strategy>& strategies,
+                     const std::vector<study::SimulationRun>& runs, std::vector<Candidate>* out) {
+  const auto tracking = [](const study::SimulationRun& r) {
+    return r.spec != nullptr && r.spec->reference && r.spec->controller &&
+           r.spec->plant == scenario::PlantKind::kNonlinear;
+  };
+  const auto add = [&](bool disturbed, const char* key, const char* name, const char* what,
+                       bool peak) {
+    std::set<std::string> tasks;
+    for (const study::SimulationRun& r : runs) {
+      if (tracking(r) && Disturbed(*r.spec) == disturbed) tasks.insert(TaskOf(*r.spec));
+    }
+    if (tasks.empty()) return;
+    const std::string definition = fmt::format(
+        "{}: the worst over the {} {}task{} the scenario's runs follow (nonlinear plant; a "
+        "strategy not run on each has none)",
+        what, tasks.size(), disturbed ? "disturbed " : "", tasks.size() == 1 ? "" : "s");
+    out->push_back(
+        {{key, "tracking", name, "rad", definition},
+         [&runs, &strategies, tracking, tasks, disturbed, peak](size_t i) -> std::optional<double> {
+           const study::Strategy& st = strategies[i];
+           std::map<std::string, double> worst;
+           for (const study::SimulationRun& r : runs) {
+             if (!tracking(r) || Disturbed(*r.spec) != disturbed ||
+                 *r.spec->controller != st.controller || r.spec->observer != st.observer) {
+               continue;
+             }
+             if (r.skipped) return std::nullopt;
+             const double e = study::Finished(r) && r.metrics
+                                  ? (peak ? r.metrics->peak_tracking_error.maxCoeff()
+                                          : r.metrics->rms_tracking_error.maxCoeff())
+                                  : kInf;
+             double& w = worst.try_emplace(TaskOf(*r.spec), -kInf).first->second;
+             w = std::max(w, e);
+           }
+           if (worst.size() != tasks.size()) return std::nullopt;
+           double w = -kInf;
+           for (const auto& [task, e] : worst) w = std::max(w, e);
+           return w;
+         }});
+  };
+  add(false, "tracking_rms", "tracking error (RMS)",
+      "the largest joint's RMS of q - q_d over a run", false);
+  add(false, "tracking_peak", "tracking error (peak)",
+      "the largest |q_i - q_d,i| of any joint over a run", true);
+  add(true, "disturbed_tracking", "error under disturbance",
+      "the largest |q_i - q_d,i| over a run with a push or a payload change", true);
+}
+
 std::vector<Candidate> Candidates(const VerdictInputs& in) {
   std::vector<Candidate> out;
   AddRunAxes(*in.starts, &out);
@@ -242,6 +323,7 @@ std::vector<Candidate> Candidates(const VerdictInputs& in) {
   if (in.sampling != nullptr && !in.sampling->empty()) {
     AddSamplingAxis(in.starts->strategies, *in.sampling, &out);
   }
+  if (in.runs != nullptr) AddTrackingAxes(in.starts->strategies, *in.runs, &out);
   if (in.designs != nullptr) AddCostAxes(*in.starts, *in.designs, &out);
   return out;
 }
@@ -603,6 +685,7 @@ Verdict Compare(const VerdictInputs& in) {
   for (size_t i = 0; i < v.strategies.size(); ++i) v.strategies[i].summary = Summarise(v, i);
   v.limits = LimitsText(in);
   v.recommendation = Recommend(in, v);
+  v.tracking_recommendation = RecommendTracking(in, v);
   return v;
 }
 
@@ -623,8 +706,7 @@ nlohmann::json OptionalJson(const std::optional<double>& x) {
   return x ? nlohmann::json(*x) : nlohmann::json();
 }
 
-nlohmann::json RecommendationJson(const Verdict& v) {
-  const Recommendation& r = v.recommendation;
+nlohmann::json RecommendationJson(const Verdict& v, const Recommendation& r) {
   const auto name = [&v](const std::optional<size_t>& i) {
     return i ? nlohmann::json(v.strategies[*i].strategy.name) : nlohmann::json();
   };
@@ -703,7 +785,10 @@ nlohmann::json ToJson(const Verdict& v) {
     if (s.pareto) out["pareto"].push_back(s.strategy.name);
   }
   out["limits"] = v.limits;
-  out["recommendation"] = RecommendationJson(v);
+  out["recommendation"] = RecommendationJson(v, v.recommendation);
+  out["tracking_recommendation"] = v.tracking_recommendation
+                                       ? RecommendationJson(v, *v.tracking_recommendation)
+                                       : nlohmann::json();
   out["best"] = nlohmann::json::object();
   for (size_t k = 0; k < v.axes.size(); ++k) {
     std::vector<std::string> names;

@@ -559,6 +559,12 @@ void RequireComputedAxis(TableReader& reader, std::string_view key, const std::s
                 "'certified_volume': a [robot] has no certified region yet (its regions "
                 "are sampled: measured_fraction)");
   }
+  if ((axis == "tracking_rms" || axis == "tracking_peak" || axis == "disturbed_tracking") &&
+      !scenario.robot) {
+    reader.Fail(key, fmt::format("'{}' comes from runs that follow a reference, which only a "
+                                 "[robot]'s runs do yet",
+                                 axis));
+  }
 }
 
 std::vector<std::string> ReadPriority(TableReader& reader) {
@@ -808,6 +814,92 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
                                   *type));
 }
 
+// A disturbance's torque beyond this (N m, N) is no arm's.
+constexpr double kMaxDisturbanceTorque = 1e5;
+// disturbance = { joint, start, duration, torque }: joint by number (1-based) or name; without
+// duration a step to the run's end.
+sim::JointDisturbance ReadDisturbance(TableReader& parent, const toml::node& node,
+                                      const std::string& key, const RobotSpec& robot,
+                                      double t_end) {
+  TableReader reader(RequireTable(parent, key, node), parent.Dotted(key), parent.file());
+  sim::JointDisturbance d;
+  const toml::node* joint = reader.Get("joint");
+  if (joint == nullptr) reader.Fail("joint", "required: the joint's number (1-based) or name");
+  if (joint->is_string()) {
+    const std::string name = joint->as_string()->get();
+    const auto& joints = robot.chain.joints;
+    const auto it = std::find_if(joints.begin(), joints.end(),
+                                 [&](const model::ChainJoint& j) { return j.name == name; });
+    if (it == joints.end()) {
+      reader.Fail("joint", fmt::format("the arm has no joint named '{}'",
+                                       model::OneLineMessage(name.substr(0, 64))));
+    }
+    d.joint = static_cast<int>(it - joints.begin());
+  } else {
+    d.joint = static_cast<int>(*reader.Integer("joint", 1, robot.dof())) - 1;
+  }
+  const auto start = reader.Number("start");
+  if (!start) reader.Fail("start", "required (s)");
+  if (!(*start >= 0.0 && *start < t_end)) {
+    reader.Fail("start", fmt::format("must be in [0, t_end = {}) s (got {})", t_end, *start));
+  }
+  d.start = *start;
+  d.duration = std::numeric_limits<double>::infinity();
+  if (const auto duration = reader.Number("duration")) {
+    if (!(*duration > 0.0)) {
+      reader.Fail("duration", fmt::format("must be > 0 s (got {})", *duration));
+    }
+    d.duration = *duration;
+  }
+  const auto torque = reader.Number("torque");
+  if (!torque) reader.Fail("torque", "required (N m, N for a prismatic joint)");
+  if (!(std::abs(*torque) <= kMaxDisturbanceTorque)) {
+    reader.Fail("torque",
+                fmt::format("must be within +-{:g} (got {})", kMaxDisturbanceTorque, *torque));
+  }
+  d.torque = *torque;
+  reader.RejectUnknownKeys();
+  return d;
+}
+
+// A run's disturbances: one table or a list of them.
+std::vector<sim::JointDisturbance> ReadDisturbances(TableReader& reader, const toml::node& node,
+                                                    const RobotSpec& robot, double t_end) {
+  std::vector<sim::JointDisturbance> out;
+  if (const toml::array* list = node.as_array()) {
+    if (list->empty()) reader.Fail("disturbance", "expected a table or a list of tables");
+    for (size_t i = 0; i < list->size(); ++i) {
+      out.push_back(ReadDisturbance(reader, *list->get(i), fmt::format("disturbance[{}]", i + 1),
+                                    robot, t_end));
+    }
+    return out;
+  }
+  out.push_back(ReadDisturbance(reader, node, "disturbance", robot, t_end));
+  return out;
+}
+
+// payload = { mass, start }.
+SimulationSpec::PayloadChange ReadPayloadChange(TableReader& parent, const toml::node& node,
+                                                double t_end) {
+  TableReader reader(RequireTable(parent, "payload", node), parent.Dotted("payload"),
+                     parent.file());
+  SimulationSpec::PayloadChange p;
+  const auto mass = reader.Number("mass");
+  if (!mass) reader.Fail("mass", "required (kg)");
+  if (!(*mass > 0.0 && *mass <= kMaxPayload)) {
+    reader.Fail("mass", fmt::format("must be in (0, {:g}] kg (got {})", kMaxPayload, *mass));
+  }
+  const auto start = reader.Number("start");
+  if (!start) reader.Fail("start", "required (s)");
+  if (!(*start >= 0.0 && *start <= t_end)) {
+    reader.Fail("start", fmt::format("must be in [0, t_end = {}] s (got {})", t_end, *start));
+  }
+  p.mass = *mass;
+  p.start = *start;
+  reader.RejectUnknownKeys();
+  return p;
+}
+
 // What a run on a [robot] has of a [[simulation]] table: x0 and xhat0 of 2n entries, the
 // tolerances, a digital controller's sample_time, and the torque limit; the 2-link simulator's
 // other options are refused by name. MuJoCo runs a digital controller; an observer runs
@@ -859,6 +951,22 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   }
   o.torque_limit.reset();
   spec->joint_torque_limit = ReadRobotTorqueLimit(reader, robot);
+  const bool has_events = reader.Get("disturbance") != nullptr || reader.Get("payload") != nullptr;
+  if (has_events && !(std::isfinite(o.t_end) && o.t_end > 0.0)) {
+    reader.Fail("t_end", fmt::format("must be > 0 (got {})", o.t_end));
+  }
+  if (const toml::node* d = reader.Get("disturbance")) {
+    if (spec->plant == PlantKind::kMujoco) {
+      reader.Fail("disturbance", "a MuJoCo run yet (the nonlinear or linear plant)");
+    }
+    spec->disturbances = ReadDisturbances(reader, *d, robot, o.t_end);
+  }
+  if (const toml::node* p = reader.Get("payload")) {
+    if (spec->plant != PlantKind::kNonlinear) {
+      reader.Fail("payload", "a run on the nonlinear plant only (the plant whose arm it changes)");
+    }
+    spec->payload = ReadPayloadChange(reader, *p, o.t_end);
+  }
   if (spec->plant == PlantKind::kMujoco && !o.sampling) {
     reader.Fail("sample_time", "required: MuJoCo runs a [robot]'s controller as a digital one");
   }
@@ -870,7 +978,9 @@ void ReadArmRun(TableReader& reader, const Scenario& scenario, SimulationSpec* s
   const auto vector4 = [&reader](std::string_view key, Eigen::VectorXd* out) {
     if (auto v = reader.NumberList(key, 4)) *out = Eigen::Map<const model::Vector4d>(v->data());
   };
-  reader.Forbid("reference", "a run on the 2-link [plant] yet (write the arm as a [robot])");
+  for (const char* key : {"reference", "disturbance", "payload"}) {
+    reader.Forbid(key, "a run on the 2-link [plant] yet (write the arm as a [robot])");
+  }
   vector4("x0", &spec->x0);
   vector4("xhat0", &spec->xhat0);
   sim::SimulationOptions& o = spec->options;

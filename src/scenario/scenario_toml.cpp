@@ -183,6 +183,29 @@ std::string ReferenceToToml(const control::JointReference& reference) {
       reference);
 }
 
+// disturbance = [{ joint = 1, start = S, duration = S, torque = T }, ...] (joint 1-based; a
+// step has no duration), payload = { mass = M, start = S }.
+std::string EventsToToml(const SimulationSpec& spec) {
+  std::string out;
+  if (!spec.disturbances.empty()) {
+    std::string items;
+    for (const sim::JointDisturbance& d : spec.disturbances) {
+      items += fmt::format("{}{{ joint = {}, start = {}, {}torque = {} }}",
+                           items.empty() ? "" : ", ", d.joint + 1, TomlValue(d.start),
+                           std::isfinite(d.duration)
+                               ? fmt::format("duration = {}, ", TomlValue(d.duration))
+                               : std::string(),
+                           TomlValue(d.torque));
+    }
+    out += fmt::format("disturbance = [{}]\n", items);
+  }
+  if (spec.payload) {
+    out += fmt::format("payload = {{ mass = {}, start = {} }}\n", TomlValue(spec.payload->mass),
+                       TomlValue(spec.payload->start));
+  }
+  return out;
+}
+
 std::string SimulationToToml(const SimulationSpec& spec, const std::optional<ActuatorSpec>& a,
                              bool robot) {
   const sim::SimulationOptions& o = spec.options;
@@ -202,6 +225,7 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
                        spec.joint_torque_limit ? VectorToToml(*spec.joint_torque_limit)
                                                : TomlValue(std::string("none")));
     if (spec.reference) out += ReferenceToToml(*spec.reference);
+    out += EventsToToml(spec);
     if (o.sampling) out += SamplingToToml(*o.sampling);  // its sensor table closes the run
     return out;
   }

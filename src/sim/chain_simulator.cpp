@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -42,6 +43,35 @@ bool ChainSimulationOptions::Validate(int dof, std::string* why) const {
                                                    *sample_time, delay)
                                      : std::string("only a digital controller (sample_time) has "
                                                    "one"));
+  }
+  for (size_t i = 0; i < disturbances.size(); ++i) {
+    const JointDisturbance& d = disturbances[i];
+    const std::string field = fmt::format("disturbance[{}]", i + 1);
+    if (d.joint < 0 || d.joint >= dof) {
+      return fail(field.c_str(),
+                  fmt::format("joint {} is not one of the arm's {} joints", d.joint + 1, dof));
+    }
+    if (!(std::isfinite(d.start) && d.start >= 0.0)) {
+      return fail(field.c_str(), fmt::format("start must be >= 0 s (got {})", d.start));
+    }
+    if (!(d.duration > 0.0)) {
+      return fail(field.c_str(), fmt::format("duration must be > 0 s (got {})", d.duration));
+    }
+    if (!(std::isfinite(d.torque) && std::abs(d.torque) <= kMaxDisturbance)) {
+      return fail(field.c_str(), fmt::format("torque must be finite, |torque| <= {:g} (got {})",
+                                             kMaxDisturbance, d.torque));
+    }
+  }
+  if (plant_change) {
+    if (!(std::isfinite(plant_change->start) && plant_change->start >= 0.0 &&
+          plant_change->start <= t_end)) {
+      return fail("plant_change",
+                  fmt::format("start must be in [0, t_end] (got {})", plant_change->start));
+    }
+    if (plant_change->arm.dof() != dof) {
+      return fail("plant_change",
+                  fmt::format("the arm has {} joints, the plant {}", plant_change->arm.dof(), dof));
+    }
   }
   if (!(std::isfinite(sensor.q_resolution) && sensor.q_resolution >= 0.0)) {
     return fail("sensor.q_resolution", fmt::format("must be >= 0 (got {})", sensor.q_resolution));
@@ -129,8 +159,9 @@ class ChainLoop {
  public:
   ChainLoop(model::ChainDynamics& dynamics, ChainController& controller,
             const ChainSimulationOptions& o, const ChainLoopParts& parts)
-      : dyn_(dynamics),
+      : dyn_(&dynamics),
         ctl_(controller),
+        disturbances_(o.disturbances),
         limit_(o.torque_limit),
         parts_(parts),
         n_(dynamics.dof()),
@@ -142,12 +173,8 @@ class ChainLoop {
     command_.setZero(n_);
     pending_.setZero(n_);
     if (o.sample_time) sensor_.emplace(o.sensor, *o.sample_time, n_);
-    coulomb_.resize(n_);
-    for (Eigen::Index i = 0; i < n_; ++i) {
-      coulomb_(i) = dynamics.chain().joints[static_cast<size_t>(i)].friction;
-    }
-    has_coulomb_ = (coulomb_.array() > 0.0).any();
-    if (has_coulomb_) coulomb_scale_ = model::CoulombVelocityScales(dynamics);
+    ReadFriction();
+    disturbance_.setZero(n_);
     m_ = controller.state_size();
     w_ = controller.InitialState();
     if (w_.size() != m_) {
@@ -238,23 +265,32 @@ class ChainLoop {
 
   long evaluations() const { return evaluations_; }
 
+  // From now on the plant is `changed` (PlantChange), its friction its own.
+  void ChangePlant(model::ChainDynamics& changed) {
+    dyn_ = &changed;
+    ReadFriction();
+  }
+
   void operator()(const ChainState& z, ChainState& dz, double t) {
     ++evaluations_;
     x_ = Eigen::Map<const Eigen::VectorXd>(z.data(), 2 * n_);
     TorqueAt(t, z.data());
     Eigen::Map<Eigen::VectorXd> out(dz.data(), 2 * n_);
+    // The torque on the joints: the motor's, and any disturbance's at t.
+    const bool disturbed = DisturbanceAt(t);
+    const Eigen::VectorXd& applied = disturbed ? (net_ = u_ + disturbance_) : u_;
     if (const linear::ArmLinearization* lin = parts_.linear) {
       out.noalias() = lin->sys.A * (x_ - lin->x0);
-      out.noalias() += lin->sys.B * (u_ - lin->u0);
+      out.noalias() += lin->sys.B * (applied - lin->u0);
     } else {
       q_ = x_.head(n_);
       qd_ = x_.tail(n_);
       if (has_coulomb_) {
-        net_ =
-            u_ - coulomb_.cwiseProduct(qd_.cwiseQuotient(coulomb_scale_).array().tanh().matrix());
-        dyn_.ForwardDynamics(q_, qd_, net_, qdd_);
+        net_ = applied -
+               coulomb_.cwiseProduct(qd_.cwiseQuotient(coulomb_scale_).array().tanh().matrix());
+        dyn_->ForwardDynamics(q_, qd_, net_, qdd_);
       } else {
-        dyn_.ForwardDynamics(q_, qd_, u_, qdd_);
+        dyn_->ForwardDynamics(q_, qd_, applied, qdd_);
       }
       out.head(n_) = qd_;
       out.tail(n_) = qdd_;
@@ -281,8 +317,34 @@ class ChainLoop {
   }
 
  private:
-  model::ChainDynamics& dyn_;
+  // The plant's Coulomb friction, from its chain.
+  void ReadFriction() {
+    coulomb_.resize(n_);
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      coulomb_(i) = dyn_->chain().joints[static_cast<size_t>(i)].friction;
+    }
+    has_coulomb_ = (coulomb_.array() > 0.0).any();
+    if (has_coulomb_) coulomb_scale_ = model::CoulombVelocityScales(*dyn_);
+  }
+
+  // The disturbances' torques at t into disturbance_; false when none acts.
+  bool DisturbanceAt(double t) {
+    if (disturbances_.empty()) return false;
+    disturbance_.setZero();
+    bool any = false;
+    for (const JointDisturbance& d : disturbances_) {
+      if (t >= d.start && t - d.start < d.duration) {
+        disturbance_(d.joint) += d.torque;
+        any = true;
+      }
+    }
+    return any;
+  }
+
+  model::ChainDynamics* dyn_;
   ChainController& ctl_;
+  const std::vector<JointDisturbance>& disturbances_;
+  Eigen::VectorXd disturbance_;
   const std::optional<Eigen::VectorXd>& limit_;
   const ChainLoopParts& parts_;
   Eigen::Index n_;
@@ -411,6 +473,21 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
     const std::optional<double> arrival = loop.arrival();
     return arrival && *arrival < sample - same ? *arrival : sample;
   };
+  // The disturbances' edges and the plant's change: the integrator stops at each.
+  std::vector<double> events;
+  for (const JointDisturbance& d : o.disturbances) {
+    events.push_back(d.start);
+    if (std::isfinite(d.duration)) events.push_back(d.start + d.duration);
+  }
+  std::optional<model::ChainDynamics> changed;
+  if (o.plant_change) {
+    changed.emplace(o.plant_change->arm);
+    if (o.plant_change->start <= 0.0) loop.ChangePlant(*changed);
+    events.push_back(o.plant_change->start);
+  }
+  std::erase_if(events, [&](double e) { return !(e > 0.0 && e < o.t_end); });
+  std::sort(events.begin(), events.end());
+  size_t next_event = 0;
   if (o.sample_time) {
     loop.Sample(0.0, z.data());
     instant = 1;
@@ -437,28 +514,40 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
       return finish(SimulationStatus::kDiverged,
                     fmt::format("diverged at t = {:.6g} s: more than {} steps", t1, o.max_steps));
     }
-    const double t_instant = o.sample_time ? next_instant() : 0.0;
-    const bool sampled = o.sample_time && t_instant <= t1;
-    const double t_stop = sampled ? t_instant : t1;
-    while (recorded < samples && (sampled ? recorded * o.output_dt < t_stop - 1e-12 * t_stop
-                                          : recorded * o.output_dt <= t_stop)) {
+    // The next instant the step must end at: a sample, a delayed torque's arrival, an event.
+    constexpr double kNever = std::numeric_limits<double>::infinity();
+    const double t_instant = o.sample_time ? next_instant() : kNever;
+    const double t_event = next_event < events.size() ? events[next_event] : kNever;
+    const double t_next = std::min(t_instant, t_event);
+    const bool stop = t_next <= t1;
+    const double t_stop = stop ? t_next : t1;
+    while (recorded < samples && (stop ? recorded * o.output_dt < t_stop - 1e-12 * t_stop
+                                       : recorded * o.output_dt <= t_stop)) {
       const double t = recorded * o.output_dt;
       stepper.calc_state(t, at);
       record(t, at);
     }
-    if (sampled) {
+    if (stop) {
       stepper.calc_state(t_stop, at);
-      if (const auto arrival = loop.arrival(); arrival && *arrival <= t_stop + same) loop.Arrive();
-      if (static_cast<double>(instant) * T <= t_stop + same) {
-        try {
-          loop.Sample(t_stop, at.data());
-        } catch (const NonFiniteLawState& e) {
-          return finish(SimulationStatus::kDiverged, LawStateDiverged(e.t));
-        }
-        ++instant;
+      for (; next_event < events.size() && events[next_event] <= t_stop * (1.0 + 1e-12);
+           ++next_event) {
+        if (changed && events[next_event] == o.plant_change->start) loop.ChangePlant(*changed);
       }
-      stepper.initialize(at, t_stop,
-                         std::max(std::min(stepper.current_time_step(), *o.sample_time), 1e-12));
+      if (o.sample_time) {
+        if (const auto arrival = loop.arrival(); arrival && *arrival <= t_stop + same) {
+          loop.Arrive();
+        }
+        if (static_cast<double>(instant) * T <= t_stop + same) {
+          try {
+            loop.Sample(t_stop, at.data());
+          } catch (const NonFiniteLawState& e) {
+            return finish(SimulationStatus::kDiverged, LawStateDiverged(e.t));
+          }
+          ++instant;
+        }
+      }
+      const double step = std::min(stepper.current_time_step(), o.sample_time.value_or(kNever));
+      stepper.initialize(at, t_stop, std::max(step, 1e-12));
     }
   }
   return finish(SimulationStatus::kOk, "");

@@ -41,8 +41,9 @@ std::shared_ptr<RobotPlant> BuildRobotPlant(const scenario::Scenario& scenario,
 
 namespace {
 
-// The run's options as the chain's simulators take them.
-sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec) {
+// The run's options as the chain's simulators take them, on the plant's `arm`.
+sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec,
+                                         const model::SerialChain& arm) {
   const sim::SimulationOptions& o = spec.options;
   sim::ChainSimulationOptions c;
   c.t_end = o.t_end;
@@ -57,6 +58,11 @@ sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec) {
   }
   c.state_bound = o.state_bound;
   c.max_steps = o.max_steps;
+  c.disturbances = spec.disturbances;
+  if (spec.payload) {
+    c.plant_change =
+        sim::PlantChange{spec.payload->start, model::WithPayload(arm, spec.payload->mass)};
+  }
   return c;
 }
 
@@ -132,7 +138,7 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
       spec.controller ? designs.FindController(*spec.controller) : nullptr;
   const ObserverDesign* observer = spec.observer ? designs.FindObserver(*spec.observer) : nullptr;
   const std::unique_ptr<TrackingController> law = ControllerOf(controller, spec, n);
-  const sim::ChainSimulationOptions options = ChainOptions(spec);
+  const sim::ChainSimulationOptions options = ChainOptions(spec, plant.arm);
   sim::ChainLoopParts parts;
   std::optional<linear::ArmLinearization> linear_plant;
   if (observer != nullptr) {

@@ -3,13 +3,16 @@
 // planar 3-link arm, a per-joint peak-torque constraint is checked joint by joint, and what is
 // recommended meets every constraint it was given.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <string>
 
+#include "armctl/control/reference.hpp"
 #include "armctl/report/verdict.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
 #include "armctl/study/strategies.hpp"
 #include "support/robot_scenario.hpp"
 
@@ -166,6 +169,114 @@ TEST(RobotVerdict, APerJointPeakTorqueConstraintIsAppliedJointByJoint) {
               std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace armctl::report
+
+namespace armctl::report {
+namespace {
+
+// The tracking axes from the scenario's own runs that follow a reference: LQR and computed
+// torque on two tasks, passivity on one of them only (so it has no tracking value and is not
+// ranked), and a push on each.
+TEST(RobotVerdict, TheTrackingAxesAndRecommendationComeFromTheReferenceRuns) {
+  const scenario::Scenario s = testing::RobotScenario(
+      "thesis_arm.urdf", R"(
+[[controller]]
+name = "lqr"
+type = "lqr"
+Q = [100, 100, 1, 1]
+R = [1, 1]
+
+[[controller]]
+name = "ct"
+type = "computed-torque"
+natural_frequency = 8
+damping_ratio = 1
+
+[[controller]]
+name = "passivity"
+type = "passivity"
+lambda = 8
+Kd = [20, 4]
+)" + [] {
+        std::string runs;
+        for (const char* c : {"lqr", "ct", "passivity"}) {
+          runs += fmt::format(
+              "[[simulation]]\nname = \"{0}_wave\"\ncontroller = \"{0}\"\nsample_time = 1e-3\n"
+              "reference = {{ type = \"sinusoid\", amplitude = [0.3, 0.2], frequency = [0.5, 0.8] "
+              "}}\nt_end = 3\n\n"
+              "[[simulation]]\nname = \"{0}_push\"\ncontroller = \"{0}\"\nsample_time = 1e-3\n"
+              "reference = {{ type = \"sinusoid\", amplitude = 0.1, frequency = 0.5 }}\n"
+              "disturbance = {{ joint = 2, start = 1, duration = 0.1, torque = 3 }}\nt_end = 3\n\n",
+              c);
+          if (std::string(c) != "passivity") {
+            runs += fmt::format(
+                "[[simulation]]\nname = \"{0}_move\"\ncontroller = \"{0}\"\nsample_time = 1e-3\n"
+                "reference = {{ type = \"quintic\", to = [0.5, -0.5], duration = 1 }}\nt_end = "
+                "2\n\n",
+                c);
+          }
+        }
+        return runs;
+      }());
+  const study::DesignSet designs = study::DesignAll(s);
+  const study::CommonStartRuns starts = study::RunFromCommonStarts(s, designs, 1);
+  const std::vector<study::SimulationRun> runs = study::RunSimulations(s, designs);
+  VerdictInputs in;
+  in.starts = &starts;
+  in.designs = &designs;
+  in.scenario = &s;
+  in.runs = &runs;
+  const Verdict v = Compare(in);
+  const auto rms = v.AxisIndex("tracking_rms"), peak = v.AxisIndex("tracking_peak"),
+             disturbed = v.AxisIndex("disturbed_tracking");
+  ASSERT_TRUE(rms && peak && disturbed);
+  // Each value recomputed from the runs: the largest joint's RMS (peak) of q - q_d on the
+  // output grid, the worst over the strategy's undisturbed (disturbed) tasks.
+  const auto recomputed = [&](const std::string& controller, bool with_push, bool rms_not_peak) {
+    double worst = 0.0;
+    for (const study::SimulationRun& r : runs) {
+      if (*r.spec->controller != controller || r.spec->disturbances.empty() == with_push) continue;
+      Eigen::ArrayXd sum = Eigen::ArrayXd::Zero(2), top = Eigen::ArrayXd::Zero(2);
+      for (Eigen::Index k = 0; k < r.result.t.size(); ++k) {
+        const Eigen::ArrayXd e = r.result.x.row(k).head(2).transpose().array() -
+                                 control::DesiredAt(*r.spec->reference, r.result.t(k)).q.array();
+        sum += e.square();
+        top = top.max(e.abs());
+      }
+      const double value = rms_not_peak
+                               ? (sum / static_cast<double>(r.result.t.size())).sqrt().maxCoeff()
+                               : top.maxCoeff();
+      worst = std::max(worst, value);
+    }
+    return worst;
+  };
+  for (size_t i = 0; i < v.strategies.size(); ++i) {
+    const std::string& name = v.strategies[i].strategy.name;
+    SCOPED_TRACE(name);
+    const auto& values = v.strategies[i].values;
+    if (name == "passivity") {
+      EXPECT_FALSE(values[*rms]);  // not run on the quintic task
+      EXPECT_FALSE(values[*peak]);
+      EXPECT_NEAR(*values[*disturbed], recomputed(name, true, false), 1e-6);
+      continue;
+    }
+    ASSERT_TRUE(values[*rms] && values[*peak]);
+    EXPECT_NEAR(*values[*rms], recomputed(name, false, true), 1e-3 * *values[*rms]);
+    EXPECT_NEAR(*values[*peak], recomputed(name, false, false), 1e-6);
+    EXPECT_NEAR(*values[*disturbed], recomputed(name, true, false), 1e-6);
+  }
+  // Ranked by tracking error among those run on every task: computed torque over LQR.
+  ASSERT_TRUE(v.tracking_recommendation && v.tracking_recommendation->strategy);
+  EXPECT_EQ(v.strategies[*v.tracking_recommendation->strategy].strategy.name, "ct");
+  EXPECT_EQ(v.strategies[*v.tracking_recommendation->runner_up].strategy.name, "lqr");
+  EXPECT_EQ(v.tracking_recommendation->sentence.rfind("For the tracking tasks, use ct: ", 0), 0u)
+      << v.tracking_recommendation->sentence;
+  const nlohmann::json json = ToJson(v);
+  EXPECT_EQ(json["tracking_recommendation"]["strategy"], "ct");
+  EXPECT_EQ(json["tracking_recommendation"]["priority"][0], "tracking_rms");
 }
 
 }  // namespace

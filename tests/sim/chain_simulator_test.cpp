@@ -361,3 +361,71 @@ TEST(ChainSimulatorTest, BadInputIsRefusedNamingTheField) {
 
 }  // namespace
 }  // namespace armctl::sim
+
+namespace armctl::sim {
+namespace {
+
+// One joint about z with gravity along -z (no gravity torque) and its mass on the axis: inertia J,
+// damping b. Under a torque tau its rate obeys J w' = tau - b w.
+model::SerialChain Flywheel(double J, double b) {
+  model::SerialChain c;
+  model::ChainJoint j;
+  j.name = "spin";
+  j.damping = b;
+  j.inertia.mass = 1.0;
+  j.inertia.inertia = Eigen::Vector3d(J, J, J).asDiagonal();
+  c.joints.push_back(j);
+  return c;
+}
+
+// w(t) from w0 under a constant tau for a time s: tau / b + (w0 - tau / b) exp(-b s / J).
+double Rate(double w0, double tau, double J, double b, double s) {
+  return tau / b + (w0 - tau / b) * std::exp(-b * s / J);
+}
+
+TEST(ChainDisturbanceTest, APulseAndAPayloadChangeFollowTheirClosedForms) {
+  const double J = 0.5, b = 2.0, J2 = 2.0;
+  model::ChainDynamics dyn(Flywheel(J, b));
+  ChainSimulationOptions o;
+  o.t_end = 3.0;
+  o.output_dt = 1e-2;
+  o.rel_tol = 1e-11;
+  o.abs_tol = 1e-12;
+  // A pulse of 3 N m from 0.5 s for 0.3 s; a step of -1 N m from 1.5 s on; from 2 s on the
+  // inertia is J2 (a payload on the axis).
+  o.disturbances = {{0, 0.5, 0.3, 3.0}, {0, 1.5, std::numeric_limits<double>::infinity(), -1.0}};
+  o.plant_change = PlantChange{2.0, Flywheel(J2, b)};
+  const ChainSimulationResult r = SimulateChain(
+      dyn, [](double, const Eigen::VectorXd&, Eigen::VectorXd& u) { u.setZero(1); },
+      Eigen::Vector2d::Zero(), o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const double w_08 = Rate(0.0, 3.0, J, b, 0.3), w_15 = Rate(w_08, 0.0, J, b, 0.7),
+               w_20 = Rate(w_15, -1.0, J, b, 0.5);
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    const double t = r.t(k);
+    const double w = t < 0.5   ? 0.0
+                     : t < 0.8 ? Rate(0.0, 3.0, J, b, t - 0.5)
+                     : t < 1.5 ? Rate(w_08, 0.0, J, b, t - 0.8)
+                     : t < 2.0 ? Rate(w_15, -1.0, J, b, t - 1.5)
+                               : Rate(w_20, -1.0, J2, b, t - 2.0);
+    worst = std::max(worst, std::abs(r.x(k, 1) - w));
+  }
+  EXPECT_LT(worst, 1e-8);
+  // The motor's torque is what the run records: the disturbance is the plant's.
+  EXPECT_EQ(r.u.cwiseAbs().maxCoeff(), 0.0);
+  // Refused, naming the field: a joint the arm does not have, a change to another arm's size.
+  std::string why;
+  o.disturbances = {{1, 0.5, 0.3, 3.0}};
+  EXPECT_FALSE(o.Validate(1, &why));
+  EXPECT_EQ(why, "disturbance[1]: joint 2 is not one of the arm's 1 joints");
+  o.disturbances.clear();
+  model::SerialChain two = Flywheel(J, b);
+  two.joints.push_back(two.joints[0]);
+  o.plant_change = PlantChange{1.0, two};
+  EXPECT_FALSE(o.Validate(1, &why));
+  EXPECT_EQ(why, "plant_change: the arm has 2 joints, the plant 1");
+}
+
+}  // namespace
+}  // namespace armctl::sim

@@ -89,6 +89,10 @@ struct Verdict {
   /// The limits of the common runs in words: "[actuators]: ..." or each strategy's own.
   std::string limits;
   Recommendation recommendation;
+  /// The same constraints ranked by the tracking axes (tracking_rms, then tracking_peak, then
+  /// disturbed_tracking) among the strategies run on every tracking task, when the scenario has
+  /// tracking tasks: the report's second opening sentence.
+  std::optional<Recommendation> tracking_recommendation;
 
   /// The axis's index, or nullopt when the scenario did not compute it.
   std::optional<size_t> AxisIndex(const std::string& key) const;
@@ -104,6 +108,10 @@ struct VerdictInputs {
   const std::vector<study::SamplingEntry>* sampling = nullptr;
   const study::RobustnessStudy* robustness = nullptr;
   const scenario::Scenario* scenario = nullptr;  ///< maps robustness runs to strategies
+  /// The scenario's own runs: those that follow a reference (on the nonlinear plant) are the
+  /// tracking tasks of the tracking axes (tracking_rms, tracking_peak, and disturbed_tracking
+  /// over the runs with a disturbance or a payload change).
+  const std::vector<study::SimulationRun>* runs = nullptr;
 };
 
 /// What the recommendation applies without a [comparison] table, or where the table is
@@ -115,6 +123,9 @@ scenario::ComparisonSpec DefaultComparison(const scenario::Scenario* scenario);
 /// The recommendation from a verdict whose axes and exclusions are filled in (Compare calls
 /// it last).
 Recommendation Recommend(const VerdictInputs& in, const Verdict& v);
+/// The tracking recommendation (Verdict::tracking_recommendation), or nullopt without tracking
+/// axes.
+std::optional<Recommendation> RecommendTracking(const VerdictInputs& in, const Verdict& v);
 
 /// Scores every strategy of `in.starts` (required). Values equal to 1e-9 relative are ties.
 Verdict Compare(const VerdictInputs& in);
@@ -130,7 +141,8 @@ std::string FormatValue(const std::optional<double>& value, int digits = 4);
 ///  {"strategy": NAME | null, "reason", "runner_up": NAME | null, "cost", "excluded": {NAME:
 ///  REASON}, "constraints": {"peak_torque", "sample_time", "min_success_rate",
 ///  "min_region_fraction" (null when not applied), "source": "scenario" | "defaults"},
-///  "priority" or "weights", "tolerance", "rule", "defaulted", "notes", "sentence"}. A value that
+///  "priority" or "weights", "tolerance", "rule", "defaulted", "notes", "sentence"}, and
+///  "tracking_recommendation" (the same, or null). A value that
 ///  does not settle is null with settled_starts below the number of initial states.
 nlohmann::json ToJson(const Verdict& v);
 

@@ -29,6 +29,7 @@
 #include "armctl/model/arm_parameters.hpp"
 #include "armctl/model/serial_chain.hpp"
 #include "armctl/scenario/scenario_error.hpp"
+#include "armctl/sim/chain_simulator.hpp"
 #include "armctl/sim/simulator.hpp"
 
 namespace armctl::scenario {
@@ -212,6 +213,17 @@ struct SimulationSpec {
   /// sinusoid's offset defaults to, x0's angles). nullopt: a regulation to the controller's
   /// target.
   std::optional<control::JointReference> reference;
+  /// On a [robot]: disturbance = { joint, start, duration, torque } (or a list of them): a
+  /// torque on a joint (1-based in the file, 0-based here) from outside the controller, a pulse
+  /// or, without duration, a step. The nonlinear and linear plants.
+  std::vector<sim::JointDisturbance> disturbances;
+  /// On a [robot]: payload = { mass, start }: from `start` s the plant carries `mass` kg at the
+  /// arm's tip (model::WithPayload); the designs keep the arm without it. The nonlinear plant.
+  struct PayloadChange {
+    double mass = 0.0;   ///< kg, > 0
+    double start = 0.0;  ///< s, in [0, t_end]
+  };
+  std::optional<PayloadChange> payload;
   /// [simulation.arm]: the arm this run's plant is, where it differs from the one the designs
   /// were made for ([plant] keys and payload, the rest from [plant]). nullopt: [plant].
   std::optional<model::ArmParameters> arm;
@@ -306,9 +318,13 @@ inline constexpr double kMaxComparisonWeight = 1e6;
 
 /// The axes a [comparison] may constrain or rank by: the keys of the comparison's axes
 /// (report/verdict.hpp), in the order the report lists them.
-inline constexpr std::array<std::string_view, 9> kComparisonAxes = {
-    "settling_time",     "iae",          "peak_torque",  "control_energy",   "certified_volume",
-    "measured_fraction", "success_rate", "p95_settling", "max_sample_period"};
+inline constexpr std::array<std::string_view, 12> kComparisonAxes = {
+    "settling_time",     "iae",
+    "peak_torque",       "control_energy",
+    "certified_volume",  "measured_fraction",
+    "success_rate",      "p95_settling",
+    "max_sample_period", "tracking_rms",
+    "tracking_peak",     "disturbed_tracking"};
 
 /// The [comparison] table: what the report's recommendation asks of a strategy, and how it
 /// ranks the ones that qualify. Every key is optional; without the table (or without priority

@@ -10,6 +10,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/chain_dynamics.hpp"
@@ -17,6 +18,24 @@
 #include "armctl/sim/simulator.hpp"
 
 namespace armctl::sim {
+
+/// A torque on one joint from outside the controller (a push, a contact, a tool's reaction):
+/// `torque` N m (N) on joint `joint` (0-based) for t in [start, start + duration), added to the
+/// motor's; duration infinity makes it a step to the run's end.
+struct JointDisturbance {
+  int joint = 0;
+  double start = 0.0;     ///< s, >= 0
+  double duration = 0.0;  ///< s, > 0
+  double torque = 0.0;    ///< N m (N), |torque| <= kMaxDisturbance
+};
+inline constexpr double kMaxDisturbance = 1e6;
+
+/// From `start` on, the plant is `arm` (the same joints with other masses: a payload picked up
+/// or put down during the run).
+struct PlantChange {
+  double start = 0.0;  ///< s, in [0, t_end]
+  model::SerialChain arm;
+};
 
 struct ChainSimulationOptions {
   double t_end = 3.0;       ///< s, > 0
@@ -37,6 +56,12 @@ struct ChainSimulationOptions {
   SensorModel sensor;
   double state_bound = 1e6;  ///< |x_i| beyond this ends the run as diverged
   long max_steps = 5'000'000;
+  /// External torques during the run. The integrator stops at each one's start and end, so that
+  /// no step straddles an edge. On the linear plant they enter through B.
+  std::vector<JointDisturbance> disturbances;
+  /// The plant's arm changing during the run (the nonlinear plant's only); the integrator stops
+  /// at the change.
+  std::optional<PlantChange> plant_change;
 
   /// False, with *why = "field: reason", when an option is out of range (`dof`: the chain's).
   bool Validate(int dof, std::string* why = nullptr) const;
