@@ -59,6 +59,7 @@ add_executable(scenario_fuzzer
   ${top}/src/linear/analysis.cpp
   ${top}/src/linear/discretization.cpp
   ${top}/src/linear/linearization.cpp
+  ${top}/src/platform/blas_lock.cpp
   ${top}/src/platform/shared_library.cpp
   ${top}/src/control/lqr.cpp
   ${top}/src/control/ordered_qz.cpp

@@ -47,7 +47,7 @@ armctl_module(cluster
   SOURCES cluster/cluster.cpp
   PUBLIC Eigen3::Eigen)
 armctl_module(platform
-  SOURCES platform/shared_library.cpp
+  SOURCES platform/blas_lock.cpp platform/shared_library.cpp
   PRIVATE ${CMAKE_DL_LIBS})
 # Eigen's dense decompositions compiled once (include/armctl/linalg/decompositions.hpp).
 armctl_module(linalg

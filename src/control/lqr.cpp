@@ -502,6 +502,11 @@ LqrResult Solve(const Eigen::Ref<const MatrixXd>& A_in, const Eigen::Ref<const M
   // The gain, the residual and the closed loop, then the acceptance check.
   GainAndResidual g = GainOf(A, B, Q, R, N, P, time);
   if (!g.gain_defined) {
+    // With R positive definite and P >= 0, R + B'PB is too: then P is not the solution (a failed
+    // solve), not a property of the weights.
+    if (Eigen::LLT<Eigen::MatrixXd>(R).info() == Eigen::Success) {
+      return fail("R + B'PB is not positive definite: the computed P is not the Riccati solution");
+    }
     return Diagnose(A, B, time,
                     Refuse(LqrStatus::kRNotPositiveDefinite, "R + B'PB is not positive definite"));
   }

@@ -3,7 +3,9 @@
 #include <lapacke.h>
 
 #include <limits>
+#include <mutex>
 
+#include "armctl/platform/blas_lock.hpp"
 #include "armctl/platform/shared_library.hpp"
 
 namespace armctl::control::internal {
@@ -30,6 +32,14 @@ const Lapacke& LoadLapacke() {
   return api;
 }
 
+// A LAPACKE routine called under the process's BLAS lock (platform/blas_lock.hpp: the serial
+// OpenBLAS below it is not safe for two threads at once).
+template <typename Routine, typename... Args>
+lapack_int Locked(Routine routine, Args... args) {
+  const std::lock_guard lock(platform::BlasMutex());
+  return routine(args...);
+}
+
 lapack_logical InLeftHalfPlane(const double* alphar, const double* /*alphai*/, const double* beta) {
   // beta >= 0 in dgges, so Re(alpha / beta) < 0 <=> alphar < 0 for finite eigenvalues.
   return *beta > 0.0 && *alphar < 0.0;
@@ -53,10 +63,9 @@ OrderedQzResult OrderedSchur(Eigen::MatrixXd H, EigenvalueRegion region) {
   r.Z.resize(n, n);
   Eigen::VectorXd wr(n), wi(n);
   lapack_int sdim = 0;
-  r.info = LoadLapacke().dgees(
-      LAPACK_COL_MAJOR, 'V', 'S',
-      region == EigenvalueRegion::kOpenLeftHalfPlane ? LeftHalfPlane2 : UnitDisk2, n, H.data(), n,
-      &sdim, wr.data(), wi.data(), r.Z.data(), n);
+  r.info = Locked(LoadLapacke().dgees, LAPACK_COL_MAJOR, 'V', 'S',
+                  region == EigenvalueRegion::kOpenLeftHalfPlane ? LeftHalfPlane2 : UnitDisk2, n,
+                  H.data(), n, &sdim, wr.data(), wi.data(), r.Z.data(), n);
   r.selected = static_cast<int>(sdim);
   r.eigenvalues.resize(n);
   for (lapack_int i = 0; i < n; ++i) r.eigenvalues(i) = {wr(i), wi(i)};
@@ -70,10 +79,10 @@ OrderedQzResult OrderedQz(Eigen::MatrixXd H, Eigen::MatrixXd J, EigenvalueRegion
   Eigen::MatrixXd Q(n, n);
   Eigen::VectorXd alphar(n), alphai(n), beta(n);
   lapack_int sdim = 0;
-  r.info = LoadLapacke().dgges(
-      LAPACK_COL_MAJOR, 'N', 'V', 'S',
-      region == EigenvalueRegion::kOpenLeftHalfPlane ? InLeftHalfPlane : InUnitDisk, n, H.data(), n,
-      J.data(), n, &sdim, alphar.data(), alphai.data(), beta.data(), Q.data(), n, r.Z.data(), n);
+  r.info = Locked(LoadLapacke().dgges, LAPACK_COL_MAJOR, 'N', 'V', 'S',
+                  region == EigenvalueRegion::kOpenLeftHalfPlane ? InLeftHalfPlane : InUnitDisk, n,
+                  H.data(), n, J.data(), n, &sdim, alphar.data(), alphai.data(), beta.data(),
+                  Q.data(), n, r.Z.data(), n);
   r.selected = static_cast<int>(sdim);
   r.eigenvalues.resize(n);
   for (lapack_int i = 0; i < n; ++i) {
@@ -110,8 +119,8 @@ EigenvalueBounds PencilEigenvalueBounds(Eigen::MatrixXd H, Eigen::MatrixXd J) {
   Eigen::VectorXd alphar(n), alphai(n), beta(n);
   Eigen::MatrixXd VL(n, n), VR(n, n);
   EigenvalueBounds b;
-  if (LoadLapacke().dggev(LAPACK_COL_MAJOR, 'V', 'V', n, H.data(), n, J.data(), n, alphar.data(),
-                          alphai.data(), beta.data(), VL.data(), n, VR.data(), n) != 0) {
+  if (Locked(LoadLapacke().dggev, LAPACK_COL_MAJOR, 'V', 'V', n, H.data(), n, J.data(), n,
+             alphar.data(), alphai.data(), beta.data(), VL.data(), n, VR.data(), n) != 0) {
     return b;
   }
   b.eigenvalues.resize(n);
@@ -137,8 +146,8 @@ Eigen::VectorXcd Eigenvalues(Eigen::MatrixXd M) {
   lapack_int sdim = 0;
   double unused = 0.0;
   Eigen::VectorXcd eig(n);
-  if (LoadLapacke().dgees(LAPACK_COL_MAJOR, 'N', 'N', nullptr, n, M.data(), n, &sdim, wr.data(),
-                          wi.data(), &unused, 1) != 0) {
+  if (Locked(LoadLapacke().dgees, LAPACK_COL_MAJOR, 'N', 'N', nullptr, n, M.data(), n, &sdim,
+             wr.data(), wi.data(), &unused, 1) != 0) {
     eig.setConstant(std::numeric_limits<double>::quiet_NaN());
     return eig;
   }
@@ -152,14 +161,14 @@ bool SolveLyapunov(const Eigen::MatrixXd& F, const Eigen::MatrixXd& C, Eigen::Ma
   Eigen::MatrixXd T = F, U(n, n);
   Eigen::VectorXd wr(n), wi(n);
   lapack_int sdim = 0;
-  if (LoadLapacke().dgees(LAPACK_COL_MAJOR, 'V', 'N', nullptr, n, T.data(), n, &sdim, wr.data(),
-                          wi.data(), U.data(), n) != 0) {
+  if (Locked(LoadLapacke().dgees, LAPACK_COL_MAJOR, 'V', 'N', nullptr, n, T.data(), n, &sdim,
+             wr.data(), wi.data(), U.data(), n) != 0) {
     return false;
   }
   Eigen::MatrixXd Y = U.transpose() * C * U;
   double scale = 1.0;
-  if (LoadLapacke().dtrsyl(LAPACK_COL_MAJOR, 'T', 'N', 1, n, n, T.data(), n, T.data(), n, Y.data(),
-                           n, &scale) != 0 ||
+  if (Locked(LoadLapacke().dtrsyl, LAPACK_COL_MAJOR, 'T', 'N', 1, n, n, T.data(), n, T.data(), n,
+             Y.data(), n, &scale) != 0 ||
       !(scale > 0.0)) {
     return false;
   }
@@ -171,7 +180,8 @@ Eigen::VectorXd BalancingScales(Eigen::MatrixXd M) {
   const lapack_int n = static_cast<lapack_int>(M.rows());
   Eigen::VectorXd scale(n);
   lapack_int ilo = 0, ihi = 0;
-  if (LoadLapacke().dgebal(LAPACK_COL_MAJOR, 'S', n, M.data(), n, &ilo, &ihi, scale.data()) != 0) {
+  if (Locked(LoadLapacke().dgebal, LAPACK_COL_MAJOR, 'S', n, M.data(), n, &ilo, &ihi,
+             scale.data()) != 0) {
     return Eigen::VectorXd::Ones(n);
   }
   return scale;

@@ -27,6 +27,7 @@ extern "C" {
 #include <new>
 
 #include "armctl/linalg/decompositions.hpp"
+#include "armctl/platform/blas_lock.hpp"
 #include "armctl/platform/shared_library.hpp"
 #include "sdp_data.hpp"
 
@@ -70,10 +71,6 @@ struct CsdpEarlyExit {
   bool stopped = false;
 };
 thread_local CsdpEarlyExit t_early_exit;
-
-// CSDP is not reentrant: concurrent solves crashed inside op_o (seen in a parallel sweep), so
-// every solve holds this lock. Simulations and DSDP solves still run in parallel.
-std::mutex g_csdp_mutex;
 
 template <typename T>
 T* Allocate(size_t count) {
@@ -336,7 +333,9 @@ SdpOutcome OutcomeOf(int code) {
 
 SdpSolution SolveWithCsdp(const SdpData& data, int max_iterations, bool verbose,
                           const AcceptIterate& accept) {
-  const std::lock_guard lock(g_csdp_mutex);
+  // CSDP's BLAS is the serial OpenBLAS, not safe for two threads at once (concurrent solves
+  // crashed inside op_o in a parallel sweep): every solve holds the process's BLAS lock.
+  const std::lock_guard lock(platform::BlasMutex());
   const int k = data.num_vars;
   int n = 2 * k;  // the bound block
   for (const SdpBlock& b : data.blocks) n += b.size;

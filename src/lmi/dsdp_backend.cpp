@@ -10,8 +10,10 @@ extern "C" {
 
 #include <algorithm>
 #include <deque>
+#include <mutex>
 #include <vector>
 
+#include "armctl/platform/blas_lock.hpp"
 #include "armctl/platform/shared_library.hpp"
 #include "sdp_data.hpp"
 
@@ -144,6 +146,8 @@ int DsdpEarlyExitMonitor(DSDP dsdp, void* context) {
 
 SdpSolution SolveWithDsdp(const SdpData& data, int max_iterations, bool verbose,
                           const AcceptIterate& accept) {
+  // DSDP's BLAS is the serial OpenBLAS: one solve at a time (platform/blas_lock.hpp).
+  const std::lock_guard lock(platform::BlasMutex());
   SdpSolution sol;
   const int m = data.num_vars;
   const int nblocks = static_cast<int>(data.blocks.size());

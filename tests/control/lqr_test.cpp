@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <limits>
 #include <random>
+#include <thread>
 
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
@@ -264,6 +266,38 @@ TEST(DiscreteLqrTest, ConvergesToContinuousAsSampleTimeShrinks) {
     previous = err;
   }
   EXPECT_LT(previous, 1e-3);
+}
+
+}  // namespace
+}  // namespace armctl::control
+
+namespace armctl::control {
+namespace {
+
+// Solves on two threads at once are the solve alone, bit for bit: the LAPACK below the ordered
+// QZ is a serial OpenBLAS that is not safe for two threads (platform/blas_lock.hpp), and an
+// unguarded pair of Riccati solves once failed its own checks in a parallel sampling study.
+TEST(LqrThreadsTest, ConcurrentDiscreteSolvesAreTheSolveAlone) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd A(6, 6), B(6, 2);
+  for (Eigen::Index i = 0; i < A.size(); ++i) A(i) = 0.4 * normal(rng);
+  for (Eigen::Index i = 0; i < B.size(); ++i) B(i) = normal(rng);
+  const Eigen::MatrixXd Q = Eigen::VectorXd::LinSpaced(6, 1e3, 1.0).asDiagonal();
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(2, 2);
+  const LqrResult alone = DiscreteLqr(A, B, Q, R);
+  ASSERT_TRUE(alone.ok()) << alone.message;
+  std::atomic<int> differ{0};
+  const auto hammer = [&] {
+    for (int k = 0; k < 400; ++k) {
+      const LqrResult r = DiscreteLqr(A, B, Q, R);
+      if (!r.ok() || r.P != alone.P || r.K != alone.K) ++differ;
+    }
+  };
+  std::thread one(hammer), two(hammer);
+  one.join();
+  two.join();
+  EXPECT_EQ(differ.load(), 0);
 }
 
 }  // namespace

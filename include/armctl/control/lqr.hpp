@@ -37,7 +37,7 @@ namespace armctl::control {
 /// Why a Riccati solve did not give a design.
 enum class LqrStatus {
   kSuccess,
-  kRNotPositiveDefinite,      ///< R not symmetric positive definite (or R + B'PB in discrete)
+  kRNotPositiveDefinite,      ///< R not symmetric positive definite (or, R singular, R + B'PB)
   kQNotPositiveSemidefinite,  ///< Q (or [Q N; N' R]) not symmetric positive semidefinite
   kNotStabilizable,           ///< an unstable mode of A is uncontrollable from B
   kNoStabilizingSolution,     ///< the pencil has eigenvalues on the stability boundary, or the
