@@ -466,7 +466,7 @@ ReproduceResult ReproduceRobot(const scenario::Scenario& s, const ReproduceOptio
   AddRuns(doc, s, r.runs);
   AddEngines(doc, r.runs);
   AddRegions(doc, r);
-  if (r.robustness) AddRobustness(doc, s, *r.robustness);
+  if (r.robustness) AddRobustness(doc, s, *r.robustness, &r.runs);
   AddSampling(doc, r.sampling);
   AddPlayer(doc, s, r.runs);
   AddFigures(doc, r.runs, figures, out.staging() / "figures");

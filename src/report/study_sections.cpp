@@ -39,8 +39,40 @@ std::optional<study::RobustnessStudy> ReportRobustness(
   return study::AnalyseRobustness(s, designs, ro);
 }
 
+// The runs that follow a reference: their tracking error on the nominal arm (the report's own
+// run) against its distribution over the sampled arms.
+void AddTrackingDegradation(Document& doc, const study::RobustnessStudy& st,
+                            const std::vector<study::SimulationRun>* nominal) {
+  std::vector<std::vector<std::string>> rows;
+  for (const study::RobustnessEntry& e : st.entries) {
+    const study::MetricSummary& m = e.tracking_error;
+    if (m.count == 0) continue;
+    std::optional<double> own;
+    if (nominal != nullptr) {
+      for (const study::SimulationRun& r : *nominal) {
+        if (r.spec->name == e.simulation && study::Finished(r) && r.metrics) {
+          own = r.metrics->rms_tracking_error.maxCoeff();
+        }
+      }
+    }
+    const std::string ratio =
+        own && *own > 0.0 ? fmt::format("{:.3g}x", m.p95 / *own) : std::string("-");
+    rows.push_back({e.simulation, own ? fmt::format("{:.3g}", *own) : "-",
+                    fmt::format("{:.3g} / {:.3g} / {:.3g}", m.median, m.p95, m.max),
+                    fmt::format("{} of {}", m.count, e.samples.size()), ratio});
+  }
+  if (rows.empty()) return;
+  doc.Paragraph(
+      "Tracking under model error: the runs that follow a reference, their tracking error (the "
+      "largest joint's RMS of q - q_d, rad) on the nominal arm (the run above) and its median / "
+      "p95 / max over the sampled arms on which the run finished (a sinusoid never settles, so "
+      "not over the successes); the degradation is p95 over nominal.");
+  doc.Table({"run", "nominal [rad]", "sampled arms [rad]", "finished", "p95 / nominal"}, rows);
+}
+
 // The robustness study: per run its success rate, settling distribution and worst arm.
-void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st) {
+void AddRobustness(Document& doc, const scenario::Scenario& s, const study::RobustnessStudy& st,
+                   const std::vector<study::SimulationRun>* nominal) {
   const auto summary_text = [](const study::MetricSummary& m, const char* format) {
     return m.count > 0 ? fmt::format(fmt::runtime(format), m.median, m.p95, m.max)
                        : std::string("-");
@@ -114,6 +146,7 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
                                      "worst arm of a local search"};
   if (s.robot) header.erase(header.begin() + 6);
   doc.Table(header, rows);
+  AddTrackingDegradation(doc, st, nominal);
 }
 
 // The T* table: how slowly each strategy may sample.

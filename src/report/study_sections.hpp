@@ -30,7 +30,8 @@ std::optional<study::RobustnessStudy> ReportRobustness(
 
 /// The section: per run its success rate, settling distribution, certificate and worst arm.
 void AddRobustness(Document& doc, const scenario::Scenario& scenario,
-                   const study::RobustnessStudy& study);
+                   const study::RobustnessStudy& study,
+                   const std::vector<study::SimulationRun>* nominal = nullptr);
 
 /// The sample-period table's rows, an entry each: strategy, T* [s], how it was found, the
 /// period at which the settling time is 10 % longer (and on which run).

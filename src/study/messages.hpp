@@ -199,7 +199,8 @@ void Fields(A& a, DesignSet& d) {
 }
 template <class A>
 void Fields(A& a, RobustnessSample& s) {
-  a(s.index, s.status, s.success, s.settling_time, s.iae, s.peak_torque, s.final_error_norm);
+  a(s.index, s.status, s.success, s.settling_time, s.iae, s.peak_torque, s.final_error_norm,
+    s.tracking_error);
 }
 template <class A>
 void Fields(A& a, WorstCase& w) {

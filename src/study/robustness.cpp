@@ -80,6 +80,9 @@ RobustnessSample Measure(int index, const SimulationRun& run) {
     out.peak_torque = m->peak_torque.maxCoeff();
     out.final_error_norm = m->final_error_norm;
     out.success = RunSucceeded(run);
+    if (run.spec != nullptr && run.spec->reference && out.status == RunStatus::kOk) {
+      out.tracking_error = m->rms_tracking_error.maxCoeff();
+    }
   }
   return out;
 }
@@ -290,8 +293,9 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
 
 // Stage 3: the entry's success count, metric distributions and worst sample.
 void Reduce(RobustnessEntry* e) {
-  std::vector<double> settling, iae, peak;
+  std::vector<double> settling, iae, peak, tracking;
   for (const RobustnessSample& s : e->samples) {
+    if (s.tracking_error) tracking.push_back(*s.tracking_error);
     e->succeeded += s.success;
     // The statistics are of the arms that succeeded: a run that settled late on an arm where
     // it never converged says nothing of how the strategy performs where it works.
@@ -307,6 +311,7 @@ void Reduce(RobustnessEntry* e) {
   e->settling_time = Summarise(std::move(settling));
   e->iae = Summarise(std::move(iae));
   e->peak_torque = Summarise(std::move(peak));
+  e->tracking_error = Summarise(std::move(tracking));
 }
 
 // Stage 2: every (simulation, arm) run of this rank's share, each into its own slot; the

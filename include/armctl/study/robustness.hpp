@@ -93,6 +93,8 @@ struct RobustnessSample {
   std::optional<double> iae;               ///< IAE summed over q1..qn, rad s (finished runs)
   std::optional<double> peak_torque;       ///< max |u_j|, N m (finished runs)
   std::optional<double> final_error_norm;  ///< ||x(t_end) - target|| (finished runs)
+  /// A run that follows a reference (finished): the largest joint's RMS of q - q_d, rad.
+  std::optional<double> tracking_error;
 };
 
 /// Median, 95th percentile (nearest rank) and maximum of a metric over the arms that succeeded
@@ -122,6 +124,9 @@ struct RobustnessEntry {
   std::vector<RobustnessSample> samples;
   int succeeded = 0;
   MetricSummary settling_time, iae, peak_torque;
+  /// A run that follows a reference: its tracking error (RobustnessSample::tracking_error) over
+  /// the arms on which it finished (a sinusoid's run never settles, so not over the successes).
+  MetricSummary tracking_error;
   /// The worst sample: a run that did not finish before one that finished without settling,
   /// before the latest to settle; ties by the larger final error. -1 without samples.
   int worst = -1;
