@@ -104,7 +104,9 @@ void AddRobustness(Document& doc, const scenario::Scenario& s, const study::Robu
     const int n = static_cast<int>(e.samples.size());
     rows.push_back({e.simulation, spec.controller.value_or("none"), spec.observer.value_or("-"),
                     e.skipped ? "not run: " + *e.skipped
-                              : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
+                    : spec.reference
+                        ? std::string("- (follows a reference: below)")
+                        : fmt::format("{:.1f} %", n > 0 ? 100.0 * e.succeeded / n : 0.0),
                     summary_text(e.settling_time, "{:.3f} / {:.3f} / {:.3f}"),
                     summary_text(e.peak_torque, "{:.4g} / {:.4g} / {:.4g}"),
                     e.certificate ? study::CertificateText(*e.certificate) : "-", worst, searched});

@@ -137,8 +137,10 @@ std::vector<const study::RobustnessEntry*> EntriesOf(const study::RobustnessStud
   std::vector<const study::RobustnessEntry*> out;
   for (const auto& e : rs.entries) {
     const scenario::SimulationSpec* spec = s.FindSimulation(e.simulation);
+    // A run that follows a reference never settles on a sinusoid: its success and settling say
+    // nothing (its tracking error under the sampled arms is the report's robustness table).
     if (spec != nullptr && !e.skipped && !e.samples.empty() && spec->controller == st.controller &&
-        spec->observer == st.observer) {
+        spec->observer == st.observer && !spec->reference) {
       out.push_back(&e);
     }
   }

@@ -540,8 +540,9 @@ void ApplyLimits(TableReader& reader, const std::optional<ActuatorSpec>& actuato
 // An axis key of a [comparison] ranking.
 void RequireComparisonAxis(TableReader& reader, std::string_view key, const std::string& axis) {
   if (std::find(kComparisonAxes.begin(), kComparisonAxes.end(), axis) == kComparisonAxes.end()) {
-    reader.Fail(
-        key, fmt::format("unknown axis '{}' (one of: {})", axis, fmt::join(kComparisonAxes, ", ")));
+    reader.Fail(key, fmt::format("unknown axis '{}' (one of: {})",
+                                 model::OneLineMessage(axis.substr(0, 64)),
+                                 fmt::join(kComparisonAxes, ", ")));
   }
 }
 
@@ -814,8 +815,6 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
                                   *type));
 }
 
-// A disturbance's torque beyond this (N m, N) is no arm's.
-constexpr double kMaxDisturbanceTorque = 1e5;
 // disturbance = { joint, start, duration, torque }: joint by number (1-based) or name; without
 // duration a step to the run's end.
 sim::JointDisturbance ReadDisturbance(TableReader& parent, const toml::node& node,
@@ -831,7 +830,8 @@ sim::JointDisturbance ReadDisturbance(TableReader& parent, const toml::node& nod
     const auto it = std::find_if(joints.begin(), joints.end(),
                                  [&](const model::ChainJoint& j) { return j.name == name; });
     if (it == joints.end()) {
-      reader.Fail("joint", fmt::format("the arm has no joint named '{}'",
+      reader.Fail("joint", fmt::format("the arm has no moving joint named '{}' (its joints: "
+                                       "the arm file's revolute and prismatic ones)",
                                        model::OneLineMessage(name.substr(0, 64))));
     }
     d.joint = static_cast<int>(it - joints.begin());
@@ -846,16 +846,17 @@ sim::JointDisturbance ReadDisturbance(TableReader& parent, const toml::node& nod
   d.start = *start;
   d.duration = std::numeric_limits<double>::infinity();
   if (const auto duration = reader.Number("duration")) {
-    if (!(*duration > 0.0)) {
-      reader.Fail("duration", fmt::format("must be > 0 s (got {})", *duration));
+    if (!(*duration >= sim::kMinDisturbanceDuration)) {
+      reader.Fail("duration", fmt::format("must be at least {:g} s (got {})",
+                                          sim::kMinDisturbanceDuration, *duration));
     }
     d.duration = *duration;
   }
   const auto torque = reader.Number("torque");
   if (!torque) reader.Fail("torque", "required (N m, N for a prismatic joint)");
-  if (!(std::abs(*torque) <= kMaxDisturbanceTorque)) {
+  if (!(std::abs(*torque) <= sim::kMaxDisturbance)) {
     reader.Fail("torque",
-                fmt::format("must be within +-{:g} (got {})", kMaxDisturbanceTorque, *torque));
+                fmt::format("must be within +-{:g} (got {})", sim::kMaxDisturbance, *torque));
   }
   d.torque = *torque;
   reader.RejectUnknownKeys();
@@ -868,6 +869,10 @@ std::vector<sim::JointDisturbance> ReadDisturbances(TableReader& reader, const t
   std::vector<sim::JointDisturbance> out;
   if (const toml::array* list = node.as_array()) {
     if (list->empty()) reader.Fail("disturbance", "expected a table or a list of tables");
+    if (list->size() > sim::kMaxDisturbances) {
+      reader.Fail("disturbance",
+                  fmt::format("at most {} per run (got {})", sim::kMaxDisturbances, list->size()));
+    }
     for (size_t i = 0; i < list->size(); ++i) {
       out.push_back(ReadDisturbance(reader, *list->get(i), fmt::format("disturbance[{}]", i + 1),
                                     robot, t_end));
@@ -957,13 +962,13 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   }
   if (const toml::node* d = reader.Get("disturbance")) {
     if (spec->plant == PlantKind::kMujoco) {
-      reader.Fail("disturbance", "a MuJoCo run yet (the nonlinear or linear plant)");
+      reader.Fail("disturbance", "not used by a MuJoCo run yet (the nonlinear or linear plant)");
     }
     spec->disturbances = ReadDisturbances(reader, *d, robot, o.t_end);
   }
   if (const toml::node* p = reader.Get("payload")) {
     if (spec->plant != PlantKind::kNonlinear) {
-      reader.Fail("payload", "a run on the nonlinear plant only (the plant whose arm it changes)");
+      reader.Fail("payload", "only on the nonlinear plant (the plant whose arm it changes)");
     }
     spec->payload = ReadPayloadChange(reader, *p, o.t_end);
   }

@@ -44,6 +44,10 @@ bool ChainSimulationOptions::Validate(int dof, std::string* why) const {
                                      : std::string("only a digital controller (sample_time) has "
                                                    "one"));
   }
+  if (disturbances.size() > kMaxDisturbances) {
+    return fail("disturbances",
+                fmt::format("at most {} per run (got {})", kMaxDisturbances, disturbances.size()));
+  }
   for (size_t i = 0; i < disturbances.size(); ++i) {
     const JointDisturbance& d = disturbances[i];
     const std::string field = fmt::format("disturbance[{}]", i + 1);
@@ -265,10 +269,22 @@ class ChainLoop {
 
   long evaluations() const { return evaluations_; }
 
-  // From now on the plant is `changed` (PlantChange), its friction its own.
-  void ChangePlant(model::ChainDynamics& changed) {
-    dyn_ = &changed;
-    ReadFriction();
+  // From now on the plant is `changed` (PlantChange). Its friction stays the joints' (a payload
+  // changes the masses, not the bearings), velocity scales included.
+  void ChangePlant(model::ChainDynamics& changed) { dyn_ = &changed; }
+
+  // The disturbances acting from t on (the run's loop calls it at t = 0 and at every edge, so
+  // that the right-hand side never switches within a step).
+  void SetDisturbances(double t) {
+    disturbed_ = false;
+    disturbance_.setZero();
+    for (const JointDisturbance& d : disturbances_) {
+      const double end = d.start + d.duration;
+      if (t >= d.start * (1.0 - 1e-12) && t < end * (1.0 - 1e-12)) {
+        disturbance_(d.joint) += d.torque;
+        disturbed_ = true;
+      }
+    }
   }
 
   void operator()(const ChainState& z, ChainState& dz, double t) {
@@ -276,9 +292,8 @@ class ChainLoop {
     x_ = Eigen::Map<const Eigen::VectorXd>(z.data(), 2 * n_);
     TorqueAt(t, z.data());
     Eigen::Map<Eigen::VectorXd> out(dz.data(), 2 * n_);
-    // The torque on the joints: the motor's, and any disturbance's at t.
-    const bool disturbed = DisturbanceAt(t);
-    const Eigen::VectorXd& applied = disturbed ? (net_ = u_ + disturbance_) : u_;
+    // The torque on the joints: the motor's, and the disturbances acting since the last edge.
+    const Eigen::VectorXd& applied = disturbed_ ? (net_ = u_ + disturbance_) : u_;
     if (const linear::ArmLinearization* lin = parts_.linear) {
       out.noalias() = lin->sys.A * (x_ - lin->x0);
       out.noalias() += lin->sys.B * (applied - lin->u0);
@@ -327,24 +342,11 @@ class ChainLoop {
     if (has_coulomb_) coulomb_scale_ = model::CoulombVelocityScales(*dyn_);
   }
 
-  // The disturbances' torques at t into disturbance_; false when none acts.
-  bool DisturbanceAt(double t) {
-    if (disturbances_.empty()) return false;
-    disturbance_.setZero();
-    bool any = false;
-    for (const JointDisturbance& d : disturbances_) {
-      if (t >= d.start && t - d.start < d.duration) {
-        disturbance_(d.joint) += d.torque;
-        any = true;
-      }
-    }
-    return any;
-  }
-
   model::ChainDynamics* dyn_;
   ChainController& ctl_;
   const std::vector<JointDisturbance>& disturbances_;
   Eigen::VectorXd disturbance_;
+  bool disturbed_ = false;
   const std::optional<Eigen::VectorXd>& limit_;
   const ChainLoopParts& parts_;
   Eigen::Index n_;
@@ -433,6 +435,9 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
   }
   if (std::string why; !o.Validate(n, &why)) throw std::invalid_argument(why);
   RequireParts(parts, n);
+  if (o.plant_change && parts.linear != nullptr) {
+    throw std::invalid_argument("plant_change: the linear plant's arm does not change");
+  }
   ChainLoop loop(dynamics, controller, o, parts);
   const Eigen::Index m = loop.law_state_size();
   const Eigen::Index size = loop.size();
@@ -488,6 +493,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
   std::erase_if(events, [&](double e) { return !(e > 0.0 && e < o.t_end); });
   std::sort(events.begin(), events.end());
   size_t next_event = 0;
+  loop.SetDisturbances(0.0);
   if (o.sample_time) {
     loop.Sample(0.0, z.data());
     instant = 1;
@@ -529,10 +535,13 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
     }
     if (stop) {
       stepper.calc_state(t_stop, at);
+      bool edge = false;
       for (; next_event < events.size() && events[next_event] <= t_stop * (1.0 + 1e-12);
            ++next_event) {
         if (changed && events[next_event] == o.plant_change->start) loop.ChangePlant(*changed);
+        edge = true;
       }
+      if (edge) loop.SetDisturbances(t_stop);
       if (o.sample_time) {
         if (const auto arrival = loop.arrival(); arrival && *arrival <= t_stop + same) {
           loop.Arrive();
@@ -546,7 +555,10 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
           ++instant;
         }
       }
-      const double step = std::min(stepper.current_time_step(), o.sample_time.value_or(kNever));
+      // The restart's first step: the last one's, within the period and the run (a step whose
+      // error estimate is exactly zero, at rest, would otherwise grow at every restart).
+      const double step =
+          std::min({stepper.current_time_step(), o.sample_time.value_or(kNever), o.t_end});
       stepper.initialize(at, t_stop, std::max(step, 1e-12));
     }
   }

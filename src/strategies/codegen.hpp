@@ -86,7 +86,7 @@ struct TrackingLawC {
 /// compiled chain of model::ChainDynamics, its Coulomb friction as control::ModelTorques
 /// has it), the target, the law's initial state (from a law `d` makes), and the law's own C.
 FeedbackC TrackingFeedback(const UnitText& unit, const study::ControllerDesign& d,
-                           const study::TrackingDesignOn& on, TrackingLawC law);
+                           const study::TrackingDesignOn& on, const TrackingLawC& law);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::ComputedTorqueDesignOn& r);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,

@@ -92,6 +92,11 @@ void CommonSpecs(const scenario::Scenario& s, CommonStartRuns* out) {
       spec->name = fmt::format("{}_x{}", st.name, k + 1);
       spec->plant = scenario::PlantKind::kNonlinear;
       spec->arm.reset();
+      // A regulation of the arm the designs were made for: no reference, no push, no payload
+      // (whatever the strategy's first simulation does).
+      spec->reference.reset();
+      spec->disturbances.clear();
+      spec->payload.reset();
       spec->x0 = out->initial_states[k];
       spec->options.t_end = out->t_end;
       if (s.robot) {

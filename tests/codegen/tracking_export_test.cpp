@@ -173,6 +173,12 @@ TEST(ExportedTrackingTest, TheThesisArmsLawsAreTheLibrarysToRounding) {
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(4);
   x0.head(2) << 0.4, -0.6;
   ExpectEveryUnitAgrees(e, sinusoid, x0, 3.0, 5);
+  // The clamp is exercised: the start saturates joint 2's 15 N m under some of the laws.
+  int saturating = 0;
+  for (const auto& unit : e.units) {
+    saturating += ReplayOnUnit(e, unit, sinusoid, x0, 0.2, ARMCTL_TEST_GCC, false).saturated > 0;
+  }
+  EXPECT_GT(saturating, 0);
 }
 
 TEST(ExportedTrackingTest, ASpatialArmWithAPrismaticJointAndFriction) {

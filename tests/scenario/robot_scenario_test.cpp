@@ -116,12 +116,12 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
       {RobotRun("disturbance = { joint = 4, start = 0, torque = 1 }\n"),
        "simulation[1].disturbance.joint"},
       {RobotRun("disturbance = { joint = \"elbow\", start = 0, torque = 1 }\n"),
-       "simulation[1].disturbance.joint: the arm has no joint named 'elbow'"},
+       "simulation[1].disturbance.joint: the arm has no moving joint named 'elbow'"},
       {RobotRun("disturbance = [{ joint = 1, start = 0, torque = 1 }, { joint = 1, start = 99, "
                 "torque = 1 }]\n"),
        "simulation[1].disturbance[2].start: must be in [0, t_end = 2) s (got 99)"},
       {RobotRun("disturbance = { joint = 1, start = 0, duration = 0, torque = 1 }\n"),
-       "simulation[1].disturbance.duration: must be > 0 s"},
+       "simulation[1].disturbance.duration: must be at least 1e-06 s"},
       {RobotRun("disturbance = { joint = 1, start = 0, torque = 1e300 }\n"),
        "simulation[1].disturbance.torque"},
       {RobotRun("disturbance = { joint = 1, start = 0, torque = 1, force = 2 }\n"),
@@ -129,7 +129,7 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
       {RobotRun("payload = { mass = -1, start = 0 }\n"), "simulation[1].payload.mass"},
       {RobotRun("payload = { mass = 1 }\n"), "simulation[1].payload.start: required"},
       {RobotRun("plant = \"linear\"\npayload = { mass = 1, start = 1 }\n"),
-       "simulation[1].payload: a run on the nonlinear plant only"},
+       "simulation[1].payload: only on the nonlinear plant"},
 
       {Planar3("[[controller]]\nname = \"k\"\ntype = \"computed-torque\"\nKp = 4\n"),
        "controller[1].Kd: required for type \"computed-torque\""},

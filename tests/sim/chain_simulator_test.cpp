@@ -425,6 +425,21 @@ TEST(ChainDisturbanceTest, APulseAndAPayloadChangeFollowTheirClosedForms) {
   o.plant_change = PlantChange{1.0, two};
   EXPECT_FALSE(o.Validate(1, &why));
   EXPECT_EQ(why, "plant_change: the arm has 2 joints, the plant 1");
+  // Many edges on an arm at rest (a hostile scenario's 600 pulses of zero torque): every
+  // restart's first step stays within the run, where it once grew to infinity and the run
+  // failed with a NaN mass matrix.
+  o.plant_change.reset();
+  o.t_end = 1.0;
+  o.rel_tol = 1e-8;
+  o.abs_tol = 1e-10;
+  o.disturbances.clear();
+  for (int k = 0; k < 600; ++k) o.disturbances.push_back({0, 1.5e-3 * k, 1e-4, 0.0});
+  model::ChainDynamics thesis(model::ThesisChain(model::ArmParameters{}));  // upright, at rest
+  const ChainSimulationResult rest = SimulateChain(
+      thesis, [](double, const Eigen::VectorXd&, Eigen::VectorXd& u) { u.setZero(2); },
+      Eigen::Vector4d::Zero(), o);
+  ASSERT_TRUE(rest.ok()) << rest.message;
+  EXPECT_EQ(rest.x.cwiseAbs().maxCoeff(), 0.0);
 }
 
 }  // namespace

@@ -21,14 +21,18 @@ namespace armctl::sim {
 
 /// A torque on one joint from outside the controller (a push, a contact, a tool's reaction):
 /// `torque` N m (N) on joint `joint` (0-based) for t in [start, start + duration), added to the
-/// motor's; duration infinity makes it a step to the run's end.
+/// motor's; duration infinity makes it a step to the run's end. The run switches it on and off
+/// at its edges only (the integrator stops there), never within a step.
 struct JointDisturbance {
   int joint = 0;
   double start = 0.0;     ///< s, >= 0
   double duration = 0.0;  ///< s, > 0
   double torque = 0.0;    ///< N m (N), |torque| <= kMaxDisturbance
 };
-inline constexpr double kMaxDisturbance = 1e6;
+inline constexpr size_t kMaxDisturbances = 1000;  ///< per run: each edge restarts the integrator
+/// The shortest pulse, s: shorter, its end would round onto its start.
+inline constexpr double kMinDisturbanceDuration = 1e-6;
+inline constexpr double kMaxDisturbance = 1e5;  ///< N m (N): beyond any arm's
 
 /// From `start` on, the plant is `arm` (the same joints with other masses: a payload picked up
 /// or put down during the run).

@@ -30,7 +30,7 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
       r.base.rank, fmt::join(r.base.names, ", "), fmt::join(g.lambda, ", "), fmt::join(g.Kd, ", "),
       fmt::join(g.gamma, ", "));
   law.state_doc = "the base parameters' estimates, in the order above";
-  return TrackingFeedback(unit, d, r.on, std::move(law));
+  return TrackingFeedback(unit, d, r.on, law);
 }
 
 }  // namespace armctl::codegen::kinds

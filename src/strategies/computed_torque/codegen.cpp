@@ -26,7 +26,7 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
       fmt::join(g.Kp, ", "), fmt::join(g.Kd, ", "),
       integral ? fmt::format(", Ki = [{}] 1/s^3", fmt::join(g.Ki, ", ")) : "");
   law.state_doc = "the integral of q - q_d per joint, rad s";
-  return TrackingFeedback(unit, d, r.on, std::move(law));
+  return TrackingFeedback(unit, d, r.on, law);
 }
 
 }  // namespace armctl::codegen::kinds

@@ -21,7 +21,7 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
       "v = qd_d - Lambda e, a = qdd_d - Lambda e', s = e' + Lambda e, e = q - q_d\n"
       "lambda = [{}] 1/s, Kd = [{}] N m s/rad\n",
       fmt::join(g.lambda, ", "), fmt::join(g.Kd, ", "));
-  return TrackingFeedback(unit, d, r.on, std::move(law));
+  return TrackingFeedback(unit, d, r.on, law);
 }
 
 }  // namespace armctl::codegen::kinds

@@ -39,7 +39,7 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
       "globally asymptotically stable at a fixed target on the exact model (Takegaki-Arimoto).\n"
       "Kp = [{}] N m/rad, Kd = [{}] N m s/rad\n",
       fmt::join(r.gains.kp, ", "), fmt::join(r.gains.kd, ", "));
-  return TrackingFeedback(unit, d, r.on, std::move(law));
+  return TrackingFeedback(unit, d, r.on, law);
 }
 
 }  // namespace armctl::codegen::kinds

@@ -29,7 +29,7 @@ std::optional<Eigen::Vector2d> ReadPdGain(TableReader& reader, const char* key) 
 // A [robot]'s gains: a number (every joint) or one per joint.
 std::optional<Eigen::VectorXd> ReadChainPdGain(TableReader& reader, const char* key,
                                                Eigen::Index n) {
-  const auto v = reader.NumberOrList(key, n, "one per joint");
+  auto v = reader.NumberOrList(key, n, "one per joint");
   if (!v) return std::nullopt;
   for (const double k : *v) {
     if (!(k > 0.0 && k <= kMaxPdGain)) {

@@ -31,7 +31,8 @@ ControllerDesign DesignOnChain(ControllerDesign d, const DesignInput& in,
   }
   std::string why;
   control::TrackingLawStatus status = control::CheckChainPdGains(r.gains, in.robot->dof(), &why);
-  if (status != control::TrackingLawStatus::kSuccess && !spec.chain_gains) {
+  if (status != control::TrackingLawStatus::kSuccess && !spec.chain_gains &&
+      why.starts_with("kd") && r.gains.kd.minCoeff() <= 0.0) {
     why +=
         " (from the bandwidth: kd <= 0 means a joint's damping alone damps it more than "
         "asked: raise the bandwidth or give kp and kd)";

@@ -22,7 +22,7 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
       "a = qdd_d - Lambda (qd - qd_d) - eta sat(s / phi)\n"
       "lambda = [{}] 1/s, eta = [{}] rad/s^2, phi = [{}] rad/s\n",
       fmt::join(g.lambda, ", "), fmt::join(g.eta, ", "), fmt::join(g.boundary_layer, ", "));
-  return TrackingFeedback(unit, d, r.on, std::move(law));
+  return TrackingFeedback(unit, d, r.on, law);
 }
 
 }  // namespace armctl::codegen::kinds

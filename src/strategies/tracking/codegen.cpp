@@ -78,7 +78,7 @@ std::string CoulombTables(const UnitText& unit, const model::SerialChain& arm) {
 }  // namespace
 
 FeedbackC TrackingFeedback(const UnitText& unit, const study::ControllerDesign& d,
-                           const study::TrackingDesignOn& on, TrackingLawC law) {
+                           const study::TrackingDesignOn& on, const TrackingLawC& law) {
   // The model's friction where the law compensates it (not pd-gravity's G(q)).
   const bool coulomb = HasCoulomb(on.arm) && (law.inverse_dynamics || law.slotine_li);
   FeedbackC c;
