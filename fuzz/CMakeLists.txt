@@ -45,6 +45,7 @@ add_executable(scenario_fuzzer
   scenario_fuzzer.cpp
   ${kind_scenario_files}
   ${top}/src/linalg/decompositions.cpp
+  ${top}/src/io/csv.cpp
   ${top}/src/model/arm_parameters.cpp
   ${top}/src/model/arm_dynamics.cpp
   ${top}/src/model/base_parameters.cpp
@@ -78,6 +79,7 @@ add_executable(scenario_fuzzer
   ${top}/src/scenario/scenario.cpp
   ${top}/src/scenario/scenario_error.cpp
   ${top}/src/scenario/scenario_toml.cpp
+  ${top}/src/scenario/reference_file.cpp
   ${top}/src/scenario/table_reader.cpp
   ${top}/src/sim/plant.cpp
   ${top}/src/sim/sampling.cpp
@@ -90,16 +92,24 @@ armctl_fuzz_harness(scenario_fuzzer)
 target_link_libraries(scenario_fuzzer PRIVATE Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
                       Boost::headers armctl::dep_lapacke urdfdom::urdfdom_model ${CMAKE_DL_LIBS})
 
-# The motion files armctl identify reads, and their identification.
+# The motion files armctl identify reads, and their identification; the same text as a
+# simulation's sampled reference (reference = { type = "csv" }) and its spline.
 add_executable(motion_csv_fuzzer
   motion_csv_fuzzer.cpp
   ${top}/src/linalg/decompositions.cpp
+  ${top}/src/io/csv.cpp
   ${top}/src/model/arm_parameters.cpp
   ${top}/src/model/arm_dynamics.cpp
   ${top}/src/model/base_parameters.cpp
   ${top}/src/ident/identification.cpp
-  ${top}/src/ident/motion_data.cpp)
+  ${top}/src/ident/motion_data.cpp
+  ${top}/src/model/serial_chain.cpp
+  ${top}/src/model/chain_dynamics.cpp
+  ${top}/src/control/tracking_law.cpp
+  ${top}/src/control/reference.cpp
+  ${top}/src/scenario/reference_file.cpp)
 armctl_fuzz_harness(motion_csv_fuzzer)
+target_include_directories(motion_csv_fuzzer PRIVATE ${top}/src)
 target_link_libraries(motion_csv_fuzzer PRIVATE Eigen3::Eigen fmt::fmt)
 
 # An arm's URDF (urdfdom, not instrumented: the harness covers armctl's reading of its tree) and

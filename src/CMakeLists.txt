@@ -54,7 +54,7 @@ armctl_module(linalg
   SOURCES linalg/decompositions.cpp
   PUBLIC Eigen3::Eigen)
 armctl_module(io
-  SOURCES io/json.cpp io/markup.cpp io/output_folder.cpp
+  SOURCES io/csv.cpp io/json.cpp io/markup.cpp io/output_folder.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 armctl_module(model
   SOURCES model/arm_parameters.cpp model/arm_dynamics.cpp model/base_parameters.cpp
@@ -63,7 +63,7 @@ armctl_module(model
 armctl_module(ident
   SOURCES ident/excitation.cpp ident/identification.cpp ident/motion_data.cpp
           ident/chain_base_parameters.cpp
-  MODULES linalg model PRIVATE fmt::fmt)
+  MODULES io linalg model PRIVATE fmt::fmt)
 armctl_module(linear
   SOURCES linear/analysis.cpp linear/discretization.cpp linear/equilibria.cpp
           linear/linearization.cpp linear/sampled_loop.cpp linear/chain_linearization.cpp
@@ -99,9 +99,9 @@ armctl_module(roa
   MODULES fuzzy lmi linear model PRIVATE fmt::fmt)
 armctl_module(scenario
   SOURCES scenario/scenario.cpp scenario/scenario_error.cpp scenario/scenario_toml.cpp
-          scenario/robot_file.cpp
+          scenario/robot_file.cpp scenario/reference_file.cpp
           scenario/table_reader.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-  MODULES control fuzzy ident model mujoco sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+  MODULES control fuzzy ident io model mujoco sim PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
           study/robot_regions.cpp study/robot_runs.cpp study/robustness.cpp

@@ -211,6 +211,7 @@ armctl_add_test(control_test
   control/pole_placement_test.cpp
   control/placement_benchmarks_test.cpp
   control/observer_design_test.cpp
+  control/reference_test.cpp
   control/tracking_law_test.cpp)
 
 armctl_add_test(sim_test

@@ -3,13 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <array>
-#include <charconv>
-#include <cmath>
-#include <fstream>
-#include <sstream>
-#include <system_error>
 #include <vector>
+
+#include "armctl/io/csv.hpp"
 
 namespace armctl::ident {
 
@@ -30,69 +26,21 @@ std::string RequiredHeader(int joints) {
   return joints == 2 ? std::string("t,q1,q2,u1,u2") : fmt::format("t,q1..q{0},u1..u{0}", joints);
 }
 
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
-// Printable, bounded: a field of the user's in a message.
-std::string Shown(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 32)) out += (c >= ' ' && c <= '~') ? c : '?';
-  return out;
-}
-
-// The fields of one line.
-std::vector<std::string_view> Fields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  size_t start = 0;
-  for (size_t comma = line.find(',');; comma = line.find(',', start)) {
-    fields.push_back(
-        Trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
-}
-
 // Where each of Columns(joints) is in the header (-1: absent); the other columns' names go to
 // *ignored (a file armctl wrote has more: excite's accelerations, simulate's estimates).
 std::vector<int> HeaderColumns(std::string_view header, const std::string& source, int joints,
                                std::vector<std::string>* ignored) {
   const std::vector<std::string> columns = Columns(joints);
   const size_t required = 1 + 2 * static_cast<size_t>(joints);  // t, q, u
-  std::vector<int> where(columns.size(), -1);
-  const std::vector<std::string_view> names = Fields(header);
   std::vector<std::string> unknown;
-  for (size_t i = 0; i < names.size(); ++i) {
-    const auto it = std::find(columns.begin(), columns.end(), names[i]);
-    if (it == columns.end()) {
-      if (names[i].empty()) {
-        throw DataError(fmt::format("{}:1: column {}: a column without a name", source, i + 1));
-      }
-      if (std::find(unknown.begin(), unknown.end(), names[i]) != unknown.end()) {
-        throw DataError(
-            fmt::format("{}:1: column {}: '{}' appears twice", source, i + 1, Shown(names[i])));
-      }
-      unknown.emplace_back(names[i]);
-      continue;
-    }
-    int& slot = where[static_cast<size_t>(it - columns.begin())];
-    if (slot >= 0) {
-      throw DataError(fmt::format("{}:1: column {}: '{}' appears twice", source, i + 1, *it));
-    }
-    slot = static_cast<int>(i);
-  }
+  const std::vector<int> where = io::CsvHeaderColumns(header, source, columns, &unknown);
   for (size_t c = 0; c < required; ++c) {
     if (where[c] < 0) {
       throw DataError(fmt::format("{}:1: missing column '{}' (the header needs {}{})", source,
                                   columns[c], RequiredHeader(joints),
-                                  unknown.empty()
-                                      ? std::string()
-                                      : fmt::format("; it has {} other, first '{}'", unknown.size(),
-                                                    Shown(unknown.front()))));
+                                  unknown.empty() ? std::string()
+                                                  : fmt::format("; it has {} other, first '{}'",
+                                                                unknown.size(), unknown.front())));
     }
   }
   const long velocities = std::count_if(where.begin() + static_cast<long>(required), where.end(),
@@ -102,23 +50,8 @@ std::vector<int> HeaderColumns(std::string_view header, const std::string& sourc
                         ? fmt::format("{}:1: give both dq1 and dq2, or neither", source)
                         : fmt::format("{}:1: give every dq1..dq{}, or none", source, joints));
   }
-  for (const std::string& name : unknown) ignored->push_back(Shown(name));
+  *ignored = std::move(unknown);
   return where;
-}
-
-double Number(std::string_view field, const std::string& source, long line,
-              std::string_view column) {
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-  if (ec != std::errc() || end != field.data() + field.size() || field.empty()) {
-    throw DataError(
-        fmt::format("{}:{}: column {}: '{}' is not a number", source, line, column, Shown(field)));
-  }
-  if (!std::isfinite(v)) {
-    throw DataError(
-        fmt::format("{}:{}: column {}: {} is not finite", source, line, column, Shown(field)));
-  }
-  return v;
 }
 
 // The times increase at one rate.
@@ -147,20 +80,14 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source, int 
     throw DataError(
         fmt::format("{}: an arm of {} joints (1 to {})", source, joints, kMaxMotionJoints));
   }
-  std::vector<std::string_view> lines;
-  for (size_t start = 0; start < text.size();) {
-    const size_t end = std::min(text.find('\n', start), text.size());
-    lines.push_back(text.substr(start, end - start));
-    start = end + 1;
-  }
-  while (!lines.empty() && Trim(lines.back()).empty()) lines.pop_back();
+  const std::vector<std::string_view> lines = io::CsvLines(text);
   if (lines.empty()) {
     throw DataError(fmt::format("{}: empty: no header {}", source, RequiredHeader(joints)));
   }
   MotionData data;
   const std::vector<int> where = HeaderColumns(lines[0], source, joints, &data.ignored_columns);
   const std::vector<std::string> columns = Columns(joints);
-  const size_t width = Fields(lines[0]).size();
+  const size_t width = io::CsvFields(lines[0]).size();
   const long n = static_cast<long>(lines.size()) - 1;
   if (n < kMinMotionSamples) {
     throw DataError(fmt::format("{}: {} samples: at least {} are needed to identify the arm",
@@ -174,14 +101,14 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source, int 
   if (velocities) data.qd = Eigen::MatrixXd(n, joints);
   for (long k = 0; k < n; ++k) {
     const long line = k + 2;
-    const std::vector<std::string_view> fields = Fields(lines[static_cast<size_t>(k + 1)]);
+    const std::vector<std::string_view> fields = io::CsvFields(lines[static_cast<size_t>(k + 1)]);
     if (fields.size() != width) {
       throw DataError(fmt::format("{}:{}: {} fields where the header has {}", source, line,
                                   fields.size(), width));
     }
     const auto value = [&](int c) {
-      return Number(fields[static_cast<size_t>(where[static_cast<size_t>(c)])], source, line,
-                    columns[static_cast<size_t>(c)]);
+      return io::CsvNumber(fields[static_cast<size_t>(where[static_cast<size_t>(c)])], source, line,
+                           columns[static_cast<size_t>(c)]);
     };
     // In the order of Columns: t, every q, every u, every dq (the first bad field is named).
     data.t(k) = value(0);
@@ -194,24 +121,7 @@ MotionData ParseMotionCsv(std::string_view text, const std::string& source, int 
 }
 
 MotionData ReadMotionCsv(const std::filesystem::path& path, int joints) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::is_regular_file(status)) {
-    throw DataError(
-        fmt::format("{}: {}", path.string(),
-                    ec ? "cannot be read (" + ec.message() + ")" : "not a regular file"));
-  }
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size > kMaxMotionBytes) {
-    throw DataError(fmt::format(
-        "{}: {}", path.string(),
-        ec ? "cannot be read" : fmt::format("larger than {} MiB", kMaxMotionBytes >> 20)));
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.good() && !in.eof()) throw DataError(fmt::format("{}: cannot be read", path.string()));
-  return ParseMotionCsv(text.str(), path.string(), joints);
+  return ParseMotionCsv(io::ReadBoundedFile(path, kMaxMotionBytes), path.string(), joints);
 }
 
 }  // namespace armctl::ident

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
@@ -242,6 +243,11 @@ std::string TaskOf(const scenario::SimulationSpec& spec) {
                    return fmt::format("sinusoid [{}] at [{}] Hz about [{}]",
                                       fmt::join(r.amplitude, ", "), fmt::join(r.frequency, ", "),
                                       fmt::join(r.offset, ", "));
+                 },
+                 [](const control::SplineReference& r) {
+                   return fmt::format("the {} samples of {} over [{}, {}] s", r.knots.size(),
+                                      std::filesystem::path(r.source).filename().string(),
+                                      r.knots(0), r.knots(r.knots.size() - 1));
                  }},
       *spec.reference);
   task += fmt::format(" from [{}]", fmt::join(spec.x0, ", "));

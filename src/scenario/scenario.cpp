@@ -23,10 +23,12 @@
 
 #include "armctl/demand.hpp"
 #include "armctl/ident/chain_base_parameters.hpp"
+#include "armctl/io/csv.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/base_parameters.hpp"
 #include "armctl/model/chain_dynamics.hpp"
+#include "scenario/reference_file.hpp"
 #include "scenario/robot_file.hpp"
 #include "strategies/scenario.hpp"
 #include "table_reader.hpp"
@@ -735,16 +737,50 @@ constexpr double kMaxReferenceDuration = 1e6;
 // rad (m): where a desired angle may lie on a joint without travel limits.
 constexpr double kMaxReferenceAngle = 1e3;
 
-// A [[simulation]]'s reference = { type = "quintic", to, duration } or { type = "sinusoid",
-// amplitude, frequency, offset }: from (or about) x0's angles, every desired angle within the
-// joints' travel.
+// reference = { type = "csv", file = "..." }: the spline through the file's samples (relative to
+// the scenario's folder; scenario/reference_file.hpp), every sampled angle within the joints'
+// travel, its accelerations bounded.
+template <typename WithinTravel>
+control::JointReference ReadCsvReference(TableReader& reader, const RobotSpec& robot,
+                                         const WithinTravel& within_travel) {
+  const auto file = reader.String("file");
+  if (!file || file->empty()) reader.Fail("file", "required for a \"csv\" reference: a CSV file");
+  if (std::any_of(file->begin(), file->end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20; })) {
+    reader.Fail("file", "a file name has no control characters");
+  }
+  control::SplineReference r;
+  try {
+    r = internal::ReadReferenceFile(std::filesystem::path(reader.file()).parent_path() / *file,
+                                    robot.dof());
+  } catch (const io::CsvError& e) {
+    reader.Fail("file", e.what());
+  }
+  const control::ReferenceRange range = control::RangeOf(r);
+  within_travel("file", range.q_min);
+  within_travel("file", range.q_max);
+  for (Eigen::Index i = 0; i < r.joints(); ++i) {
+    if (!(range.peak_acceleration(i) <= kMaxReferenceAcceleration)) {
+      reader.Fail("file",
+                  fmt::format("joint {}'s spline reaches an acceleration of {:.3g} rad/s^2, "
+                              "beyond {:g}: samples closer to a smooth motion",
+                              i + 1, range.peak_acceleration(i), kMaxReferenceAcceleration));
+    }
+  }
+  reader.RejectUnknownKeys();
+  return r;
+}
+
+// A [[simulation]]'s reference = { type = "quintic", to, duration }, { type = "sinusoid",
+// amplitude, frequency, offset } or { type = "csv", file }: from (or about) x0's angles, every
+// desired angle within the joints' travel.
 control::JointReference ReadReference(TableReader& parent, const toml::node& node,
                                       const RobotSpec& robot, const Eigen::VectorXd& q0) {
   TableReader reader(RequireTable(parent, "reference", node), parent.Dotted("reference"),
                      parent.file());
   const Eigen::Index n = robot.dof();
   const auto type = reader.String("type");
-  if (!type) reader.Fail("type", "required: \"quintic\" or \"sinusoid\"");
+  if (!type) reader.Fail("type", "required: \"quintic\", \"sinusoid\" or \"csv\"");
   const auto required = [&](const char* key) {
     auto v = reader.NumberOrList(key, n, "rad per joint");
     if (!v) reader.Fail(key, fmt::format("required for a \"{}\" reference", *type));
@@ -810,8 +846,9 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
     reader.RejectUnknownKeys();
     return r;
   }
-  reader.Fail("type", fmt::format("unknown reference type \"{}\" (expected \"quintic\" or "
-                                  "\"sinusoid\")",
+  if (*type == "csv") return ReadCsvReference(reader, robot, within_travel);
+  reader.Fail("type", fmt::format("unknown reference type \"{}\" (expected \"quintic\", "
+                                  "\"sinusoid\" or \"csv\")",
                                   *type));
 }
 

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -165,8 +166,16 @@ std::string LimitsToToml(const sim::SimulationOptions& o, const std::optional<Ac
   return out;
 }
 
-// reference = { type = "quintic", to = [...], duration = T } (its start is x0's angles) or
-// { type = "sinusoid", ... } with its offset.
+// A file by its full path, so that the text read back from anywhere finds it.
+std::string FullPath(const std::filesystem::path& path) {
+  std::error_code error;
+  std::filesystem::path full = std::filesystem::absolute(path, error);
+  if (error) full = path;
+  return full.lexically_normal().string();
+}
+
+// reference = { type = "quintic", to = [...], duration = T } (its start is x0's angles),
+// { type = "sinusoid", ... } with its offset, or { type = "csv", file = "..." }.
 std::string ReferenceToToml(const control::JointReference& reference) {
   return std::visit(
       Overloaded{
@@ -179,6 +188,10 @@ std::string ReferenceToToml(const control::JointReference& reference) {
                 "reference = {{ type = \"sinusoid\", amplitude = {}, frequency = {}, "
                 "offset = {} }}\n",
                 VectorToToml(r.amplitude), VectorToToml(r.frequency), VectorToToml(r.offset));
+          },
+          [](const control::SplineReference& r) {
+            return fmt::format("reference = {{ type = \"csv\", file = {} }}\n",
+                               TomlValue(FullPath(r.source)));
           }},
       reference);
 }
@@ -306,14 +319,10 @@ std::string ToToml(const Scenario& scenario) {
   out += fmt::format("name = {}\n", TomlValue(scenario.name));
   out += fmt::format("description = {}\n", TomlValue(scenario.description));
   if (const auto& r = scenario.robot) {
-    // The file by its full path, so that the text read back from anywhere finds it.
     const Eigen::Vector3d& g = r->chain.gravity;
-    std::error_code error;
-    std::filesystem::path full = std::filesystem::absolute(r->path, error);
-    if (error) full = r->path;
     out += fmt::format("\n[robot]\n{} = {}\ngravity = [{}, {}, {}]  # m/s^2\n", r->format,
-                       TomlValue(full.lexically_normal().string()), TomlValue(g(0)),
-                       TomlValue(g(1)), TomlValue(g(2)));
+                       TomlValue(FullPath(r->path)), TomlValue(g(0)), TomlValue(g(1)),
+                       TomlValue(g(2)));
   } else {
     out += "\n[plant]\n" + ParametersToToml(scenario.plant);
   }

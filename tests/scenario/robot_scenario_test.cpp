@@ -6,8 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "armctl/control/reference.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
@@ -251,6 +255,78 @@ TEST(RobotScenarioTest, TrackingKindsAndReferencesRoundTrip) {
     EXPECT_NE(std::string(e.what()).find("designed on a [robot]'s chain"), std::string::npos)
         << e.what();
   }
+}
+
+// reference = { type = "csv" }: a file beside the scenario, read and fitted, printed back by its
+// full path; every bad file is refused on one line naming the key, the file, its line and column.
+TEST(RobotScenarioTest, ACsvReferenceIsReadBesideTheScenarioAndEveryBadFileRefused) {
+  const fs::path dir = testing::MakeTempDir("csv_reference");
+  const std::string scenario = (dir / "s.toml").string();
+  const std::string arm = fs::path(testing::SourceDir()) / "scenarios/arms/planar3.urdf";
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+  };
+  const auto text = [&](const std::string& file) {
+    return fmt::format(
+        "[robot]\nurdf = \"{}\"\n{}[[simulation]]\nname = \"r\"\ncontroller = "
+        "\"k\"\nreference = {{ type = \"csv\", file = \"{}\" }}\n",
+        arm, kLqr3, file);
+  };
+  const auto refusal = [&](const std::string& toml) {
+    try {
+      ParseScenario(toml, scenario);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  write("wave.csv", "t,q1,q2,q3,u1\n0,0,0,0,9\n0.5,0.1,0.2,0.3,9\n1,0.2,0.1,0,9\n2,0,0,0,9\n");
+  const Scenario s = ParseScenario(text("wave.csv"), scenario);
+  const auto& r = std::get<control::SplineReference>(*s.simulations[0].reference);
+  EXPECT_EQ(r.knots.size(), 4);
+  EXPECT_NEAR(control::DesiredAt(*s.simulations[0].reference, 0.5).q(2), 0.3, 1e-14);
+  // Printed by its full path, read back from anywhere to the same spline.
+  const Scenario back = ParseScenario(ToToml(s), "/elsewhere/s.toml");
+  EXPECT_EQ(std::get<control::SplineReference>(*back.simulations[0].reference).coefficients,
+            r.coefficients);
+  EXPECT_EQ(ToToml(back), ToToml(s));
+
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"t,q1,q2\n0,0,0\n1,0,0\n", "bad.csv:1: missing column 'q3'"},
+      {"t,q1,q2,q3,q1\n0,0,0,0,0\n1,0,0,0,0\n", "bad.csv:1: column 5: 'q1' appears twice"},
+      {"t,q1,q2,q3,dq1\n0,0,0,0,0\n1,0,0,0,0\n", "give every dq1..dq3, or none"},
+      {"t,q1,q2,q3,ddq1,ddq2,ddq3\n0,0,0,0,0,0,0\n1,0,0,0,0,0,0\n",
+       "accelerations ddq need the velocities dq"},
+      {"t,q1,q2,q3\n0,0,0,0\n", "1 samples: a reference has 2 to"},
+      {"t,q1,q2,q3\n0,0,0,0\n0,0,0,0\n", "bad.csv:3: column t: 0 does not increase"},
+      {"t,q1,q2,q3\n0,0,0,0\n1,x,0,0\n", "bad.csv:3: column q1: 'x' is not a number"},
+      {"t,q1,q2,q3\n0,0,0,0\n1,nan,0,0\n", "bad.csv:3: column q1: nan is not finite"},
+      {"t,q1,q2,q3\n0,0,0,0\n1,0,0\n", "bad.csv:3: 3 fields where the header has 4"},
+      {"t,,q1,q2,q3\n", "bad.csv:1: column 2: a column without a name"},
+      {"", "bad.csv: empty"},
+      {"t,q1,q2,q3\n0,0,0,0\n1e-300,1,0,0\n2e-300,0,0,0\n", "not finite in doubles"},
+      {"t,q1,q2,q3\n0,0,0,0\n0.001,1,0,0\n0.002,0,0,0\n", "beyond 1e+06"},
+      {"t,q1,q2,q3\n0,0,0,0\n1,0,2000,0\n", "joint 2's desired angle 2000 is beyond"},
+  };
+  for (const auto& [csv, expected] : files) {
+    write("bad.csv", csv);
+    const std::string why = refusal(text("bad.csv"));
+    EXPECT_NE(why.find("simulation[1].reference.file: "), std::string::npos) << csv << "->" << why;
+    EXPECT_NE(why.find(expected), std::string::npos) << csv << "\n-> " << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+  fs::create_directory(dir / "folder.csv");
+  for (const auto& [file, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"missing.csv", "cannot be read (No such file"},
+           {"folder.csv", "not a regular file"},
+           {"", "required for a \"csv\" reference"}}) {
+    const std::string why = refusal(text(file));
+    EXPECT_NE(why.find(expected), std::string::npos) << file << " -> " << why;
+  }
+  // RobotRefusal reads as scenarios/robot.toml: the file is looked for beside the scenario.
+  EXPECT_NE(RobotRefusal(text("wave.csv")).find("scenarios/wave.csv: cannot be read"),
+            std::string::npos);
+  fs::remove_all(dir);
 }
 
 // A continuous observer runs in every loop of a robot: continuous, under a digital controller

@@ -4,9 +4,11 @@
 // engines), the adaptive estimates are the run's CSV columns, and the digital loop's torques
 // are the law's own at the samples.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -155,6 +157,59 @@ TEST_F(TrackingStrategyTest, ADigitalAdaptiveRunStartsFromItsInitialEstimate) {
 // Computed torque designed on an arm with Coulomb friction: its linearisation is of the arm the
 // chain's linearisation models (no Coulomb term), so its poles are the error poles; a PID's
 // include its integrators (3 per joint).
+// A csv reference of a sinusoid's samples (positions only, every 20 ms) is the sinusoid to its
+// spline's accuracy, and computed torque follows both alike.
+TEST(CsvReferenceRunTest, ComputedTorqueFollowsTheSamplesOfASinusoidAsTheSinusoid) {
+  const std::filesystem::path dir = testing::MakeTempDir("csv_run");
+  {
+    std::ofstream csv(dir / "wave.csv");
+    csv.precision(17);
+    csv << "t,q1,q2\n";
+    for (int k = 0; k <= 300; ++k) {
+      const double t = 0.02 * k;
+      csv << t << "," << 0.3 * std::sin(std::numbers::pi * t) << ","
+          << 0.2 * std::sin(1.6 * std::numbers::pi * t) << "\n";
+    }
+  }
+  const std::string text = fmt::format(
+      "[robot]\nurdf = \"{}\"\n[[controller]]\nname = \"ct\"\ntype = \"computed-torque\"\n"
+      "natural_frequency = 8\ndamping_ratio = 1\n"
+      "[[simulation]]\nname = \"wave\"\ncontroller = \"ct\"\nt_end = 6\n"
+      "reference = {{ type = \"sinusoid\", amplitude = [0.3, 0.2], frequency = [0.5, 0.8] }}\n"
+      "[[simulation]]\nname = \"samples\"\ncontroller = \"ct\"\nt_end = 6\n"
+      "reference = {{ type = \"csv\", file = \"wave.csv\" }}\n",
+      (std::filesystem::path(testing::SourceDir()) / "scenarios/arms/thesis_arm.urdf").string());
+  const scenario::Scenario s = scenario::ParseScenario(text, (dir / "s.toml").string());
+  const control::JointReference& wave = *s.simulations[0].reference;
+  const control::JointReference& samples = *s.simulations[1].reference;
+  for (double t = 0.0; t <= 6.0; t += 0.013) {
+    const control::DesiredMotion a = control::DesiredAt(wave, t),
+                                 b = control::DesiredAt(samples, t);
+    EXPECT_LT((a.q - b.q).cwiseAbs().maxCoeff(), 2e-6) << t;
+    EXPECT_LT((a.qd - b.qd).cwiseAbs().maxCoeff(), 2e-4) << t;
+    // A cubic spline's curvature error is at most 3/8 h^2 max|q''''| (Hall and Meyer, 1976, for
+    // known end slopes); the not-a-knot ends guess theirs: 3e-2 within 0.2 s of them.
+    const double fourth = 0.2 * std::pow(1.6 * std::numbers::pi, 4);
+    EXPECT_LT((a.qdd - b.qdd).cwiseAbs().maxCoeff(),
+              t > 0.2 && t < 5.8 ? 3.0 / 8.0 * 0.02 * 0.02 * fourth : 3e-2)
+        << t;
+  }
+  const DesignSet designs = DesignAll(s);
+  const std::vector<SimulationRun> runs = RunSimulations(s, designs);
+  ASSERT_EQ(runs.size(), 2u);
+  ASSERT_TRUE(runs[0].metrics && runs[1].metrics);
+  ASSERT_EQ(runs[0].result.t.size(), runs[1].result.t.size());
+  // The end's acceleration error through the error dynamics (omega_n = 8 rad/s): 3e-2 / 64.
+  EXPECT_LT((runs[0].result.x - runs[1].result.x).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((runs[0].metrics->rms_tracking_error - runs[1].metrics->rms_tracking_error)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-5);
+  // Held at the last sample after it: the run ends at rest at the file's last angles.
+  EXPECT_EQ(runs[1].target.tail(2), Eigen::Vector2d::Zero());
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrackingDesignTest, PolesAreTheErrorPolesWithFrictionAndIntegrators) {
   model::SerialChain arm = model::ThesisChain(model::ArmParameters{});
   for (model::ChainJoint& j : arm.joints) j.friction = 2.0;

@@ -14,14 +14,13 @@
 #include <string_view>
 #include <vector>
 
+#include "armctl/io/csv.hpp"
+
 namespace armctl::ident {
 
 /// A motion file that cannot be used: what() is one line naming the file, and the line and
 /// column where there is one ("run.csv:12: column u2: not a number").
-class DataError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+using DataError = io::CsvError;
 
 struct MotionData {
   std::string source;                        ///< the file, for messages
