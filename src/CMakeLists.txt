@@ -75,7 +75,7 @@ armctl_module(control
           control/pd_gravity.cpp control/pole_placement.cpp control/tracking_law.cpp
           control/chain_pd_gravity.cpp control/computed_torque.cpp control/sliding_mode.cpp
           control/slotine_li.cpp control/reference.cpp
-  MODULES ident linear model platform PRIVATE fmt::fmt armctl::dep_lapacke
+  MODULES ident linalg linear model platform PRIVATE fmt::fmt armctl::dep_lapacke
   UNITY_BATCH 2)
 armctl_module(lmi
   SOURCES lmi/csdp_backend.cpp lmi/dsdp_backend.cpp lmi/expression.cpp lmi/problem.cpp

@@ -16,6 +16,8 @@ const char* ToString(TrackingLawStatus status) {
       return "success";
     case TrackingLawStatus::kInvalidGains:
       return "invalid gains";
+    case TrackingLawStatus::kNoSwitchingGain:
+      return "no switching gain";
   }
   return "unknown";
 }

@@ -1603,8 +1603,17 @@ const char* ToString(Distribution distribution) {
 namespace {
 
 // A robust PDC is designed on the [uncertainty] box: it needs one, narrow enough to bound the
-// inverse mass matrix.
-void RequireRobustDesignsHaveTheirBox(const Scenario& s) {
+// inverse mass matrix. A sliding-mode law without eta derives it from the table.
+void RequireUncertaintyOfDesigns(const Scenario& s) {
+  for (const ControllerSpec& c : s.controllers) {
+    const auto* smc = std::get_if<SlidingModeSpec>(&c.kind);
+    if (smc != nullptr && smc->derived_eta && !s.uncertainty) {
+      throw ScenarioError(s.source, c.line, "eta",
+                          fmt::format("controller '{}': required without an [uncertainty] table "
+                                      "(from one, eta is derived when omitted)",
+                                      c.name));
+    }
+  }
   for (const ControllerSpec& c : s.controllers) {
     const auto* ts = std::get_if<TsPdcSpec>(&c.kind);
     if (ts == nullptr || !ts->robust) continue;
@@ -1746,7 +1755,7 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
     scenario.comparison = ReadComparison(c_reader, scenario);
     scenario.comparison->line = static_cast<int>(c->source().begin.line);
   }
-  RequireRobustDesignsHaveTheirBox(scenario);
+  RequireUncertaintyOfDesigns(scenario);
   reader.RejectUnknownKeys();
   return scenario;
 }

@@ -154,7 +154,8 @@ namespace {
 
 // A design of either role on a robot's linearisation about spec.at, by its kind.
 template <typename Design, typename Spec>
-Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* role) {
+Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* role,
+                     const scenario::UncertaintySpec* uncertainty) {
   ARMCTL_DEMAND(DesignedOnAnyArm(spec.kind), fmt::format("{} '{}': a {} is not designed on a robot",
                                                          role, spec.name, spec.type()));
   Design d;
@@ -164,27 +165,28 @@ Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* 
   if constexpr (std::is_same_v<Design, ObserverDesign>) d.form = spec.form;
   kinds::DesignInput in = AnyArmInput();
   in.robot = &robot.chain();
+  in.uncertainty = uncertainty;
   return std::visit([&](const auto& k) { return kinds::Design(std::move(d), in, k); }, spec.kind);
 }
 
 }  // namespace
 
-ControllerDesign DesignController(model::ChainDynamics& robot,
-                                  const scenario::ControllerSpec& spec) {
-  ControllerDesign out = DesignOnRobot<ControllerDesign>(robot, spec, "controller");
+ControllerDesign DesignController(model::ChainDynamics& robot, const scenario::ControllerSpec& spec,
+                                  const scenario::UncertaintySpec* uncertainty) {
+  ControllerDesign out = DesignOnRobot<ControllerDesign>(robot, spec, "controller", uncertainty);
   WarnBeyondEfforts(robot.chain(), out.linearization, &out.warnings);
   return out;
 }
 
 ObserverDesign DesignObserver(model::ChainDynamics& robot, const scenario::ObserverSpec& spec) {
-  return DesignOnRobot<ObserverDesign>(robot, spec, "observer");
+  return DesignOnRobot<ObserverDesign>(robot, spec, "observer", nullptr);
 }
 
 ControllerDesign DesignController(const scenario::Scenario& scenario,
                                   const scenario::ControllerSpec& spec) {
   if (scenario.robot) {
     model::ChainDynamics robot(scenario.robot->chain);
-    return DesignController(robot, spec);
+    return DesignController(robot, spec, scenario.uncertainty ? &*scenario.uncertainty : nullptr);
   }
   return DesignController(scenario.plant, spec,
                           scenario.uncertainty ? &*scenario.uncertainty : nullptr);

@@ -255,6 +255,76 @@ TEST(SlidingModeTest, ReachesItsBoundaryLayerWithinThePredictedTimeAndStays) {
   }
 }
 
+// The arm with every link's mass (and inertia about its centre of mass) scaled.
+model::SerialChain Heavier(model::SerialChain arm, const Eigen::VectorXd& factor) {
+  for (size_t i = 0; i < arm.joints.size(); ++i) {
+    arm.joints[i].inertia.mass *= factor(static_cast<Eigen::Index>(i));
+    arm.joints[i].inertia.inertia *= factor(static_cast<Eigen::Index>(i));
+  }
+  return arm;
+}
+
+// eta derived from the links' masses 20 % off (control::DeriveSwitchingGain) makes |s| fall at
+// least at (1 - 1 / margin) eta on each of those arms, so the layer is reached in the time that
+// rate predicts; a far lighter arm, or none that differs, has no such gain.
+TEST(SlidingModeTest, AGainDerivedFromTheModelErrorReachesTheLayerOnEveryArm) {
+  const model::SerialChain model = Planar3();
+  const Eigen::Index n = 3;
+  std::vector<model::SerialChain> arms = {model};
+  for (const Eigen::Vector3d& f :
+       {Eigen::Vector3d(1.2, 1.2, 1.2), Eigen::Vector3d(0.8, 0.8, 0.8),
+        Eigen::Vector3d(1.2, 0.8, 1.2), Eigen::Vector3d(0.8, 1.2, 0.8)}) {
+    arms.push_back(Heavier(model, f));
+  }
+  const Eigen::Vector3d lambda(5.0, 5.0, 5.0), speed(5.0, 5.0, 5.0);
+  // Regulation (q_d constant): the law's acceleration before switching is -Lambda qd.
+  const SwitchingRegion region{Eigen::VectorXd::Constant(n, -std::numbers::pi),
+                               Eigen::VectorXd::Constant(n, std::numbers::pi), speed,
+                               lambda.cwiseProduct(speed)};
+  const SwitchingGainDesign derived = DeriveSwitchingGain(model, arms, region);
+  ASSERT_EQ(derived.status, TrackingLawStatus::kSuccess) << derived.message;
+  EXPECT_GT(derived.inertia_error, 0.0);
+  EXPECT_LT(derived.inertia_error, 1.0);
+  EXPECT_EQ(derived.arms * derived.states, 5 * kSwitchingStates);
+  // The fixed point: eta is the margin times the bound at eta.
+  EXPECT_LT((derived.eta - kSwitchingMargin * derived.bound).norm(), 1e-9 * derived.eta.norm());
+
+  const SlidingModeGains g{lambda, derived.eta, Eigen::Vector3d::Constant(0.05)};
+  Eigen::VectorXd x0(2 * n);
+  x0 << 0.6, -0.5, 0.4, 0.0, 0.0, 0.0;
+  const QuinticReference hold{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), 1.0};
+  sim::ChainSimulationOptions o = Exact(4.0);
+  o.output_dt = 1e-3;
+  for (size_t a = 1; a < arms.size(); ++a) {
+    const sim::ChainSimulationResult r =
+        RunLaw(arms[a], std::make_unique<SlidingModeLaw>(model, g), hold, x0, o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const Eigen::VectorXd s0 = SlidingSurface(lambda, DesiredAt(JointReference(hold), 0.0), x0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double worst = (std::abs(s0(i)) - g.boundary_layer(i)) /
+                           ((1.0 - 1.0 / kSwitchingMargin) * derived.eta(i));
+      std::optional<double> reached;
+      for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+        EXPECT_LE(r.x.row(k).tail(n).cwiseAbs().maxCoeff(), speed.maxCoeff())
+            << "arm " << a << " left the region's speeds at t = " << r.t(k);
+        const double s = SlidingSurface(lambda, DesiredAt(JointReference(hold), r.t(k)),
+                                        r.x.row(k).transpose())(i);
+        if (!reached && std::abs(s) <= g.boundary_layer(i)) reached = r.t(k);
+      }
+      ASSERT_TRUE(reached) << "arm " << a << ", joint " << i + 1;
+      EXPECT_LE(*reached, worst + o.output_dt) << "arm " << a << ", joint " << i + 1;
+    }
+  }
+
+  const SwitchingGainDesign light =
+      DeriveSwitchingGain(model, {Heavier(model, Eigen::Vector3d::Constant(0.3))}, region);
+  EXPECT_EQ(light.status, TrackingLawStatus::kNoSwitchingGain);
+  EXPECT_NE(light.message.find("inertia error"), std::string::npos) << light.message;
+  const SwitchingGainDesign same = DeriveSwitchingGain(model, {model}, region);
+  EXPECT_EQ(same.status, TrackingLawStatus::kNoSwitchingGain);
+  EXPECT_NE(same.message.find("adds nothing"), std::string::npos) << same.message;
+}
+
 TEST(PassivityTest, StorageFunctionDecreasesAlongTrackingRuns) {
   const model::SerialChain arm = Planar3();
   const Eigen::Index n = 3;

@@ -329,6 +329,39 @@ TEST(RobotScenarioTest, ACsvReferenceIsReadBesideTheScenarioAndEveryBadFileRefus
   fs::remove_all(dir);
 }
 
+// A sliding-mode law without eta derives it from [uncertainty] over a stated region: the keys
+// are read, printed back and refused where they make no sense.
+TEST(RobotScenarioTest, ASlidingModeEtaFromTheUncertaintyTableHasItsRegion) {
+  const std::string smc =
+      "[[controller]]\nname = \"smc\"\ntype = \"sliding-mode\"\nlambda = 5\nboundary_layer = "
+      "0.05\n";
+  const std::string uncertainty = "[uncertainty]\nlink1.mass = { rel = 0.2 }\n";
+  const Scenario s =
+      ParseScenario(Planar3(smc + "acceleration = [10, 20, 30]\n" + uncertainty), kSource);
+  const auto& spec = std::get<SlidingModeSpec>(s.controllers[0].kind);
+  ASSERT_TRUE(spec.derived_eta);
+  EXPECT_EQ(spec.derived_eta->speed, Eigen::Vector3d(3, 4, 5));  // the file's velocity limits
+  EXPECT_EQ(spec.derived_eta->acceleration, Eigen::Vector3d(10, 20, 30));
+  const Scenario back = ParseScenario(ToToml(s), kSource);
+  EXPECT_EQ(ToToml(back), ToToml(s));
+  EXPECT_EQ(std::get<SlidingModeSpec>(back.controllers[0].kind).derived_eta->speed,
+            spec.derived_eta->speed);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {Planar3(smc + "acceleration = 10\n"),
+       "eta: controller 'smc': required without an [uncertainty] table"},
+      {Planar3(smc + uncertainty), "controller[1].acceleration: required where eta is derived"},
+      {Planar3(smc + "eta = 4\nspeed = 2\n"),
+       "controller[1].speed: not used by a sliding-mode law with a given eta"},
+      {Planar3(smc + "acceleration = -1\n" + uncertainty),
+       "controller[1].acceleration: entry 1 must be in [0, "},
+  };
+  for (const auto& [text, expected] : cases) {
+    const std::string why = RobotRefusal(text);
+    EXPECT_NE(why.find(expected), std::string::npos) << text << "\n-> " << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+}
+
 // A continuous observer runs in every loop of a robot: continuous, under a digital controller
 // and in MuJoCo (on the held readings); a discrete observer design is not made on a robot yet.
 TEST(RobotScenarioTest, AnObserverRunsInEveryLoop) {

@@ -210,6 +210,33 @@ TEST(CsvReferenceRunTest, ComputedTorqueFollowsTheSamplesOfASinusoidAsTheSinusoi
   std::filesystem::remove_all(dir);
 }
 
+// Without eta a sliding-mode law derives it from [uncertainty]: the design reports its bound, and
+// a wider uncertainty asks for a larger gain.
+TEST(DerivedSwitchingGainTest, TheDesignDerivesEtaFromTheUncertaintyTable) {
+  const auto design = [](double rel) {
+    const std::string text = fmt::format(
+        "[robot]\nurdf = \"{}\"\n[[controller]]\nname = \"smc\"\ntype = \"sliding-mode\"\n"
+        "lambda = 8\nboundary_layer = 0.05\nacceleration = 20\n"
+        "[uncertainty]\nlink1.mass = {{ rel = {} }}\nlink2.mass = {{ rel = {} }}\n",
+        (std::filesystem::path(testing::SourceDir()) / "scenarios/arms/thesis_arm.urdf").string(),
+        rel, rel);
+    const scenario::Scenario s = scenario::ParseScenario(text, "derived.toml");
+    return DesignController(s, s.controllers[0]);
+  };
+  const ControllerDesign narrow = design(0.1), wide = design(0.3);
+  ASSERT_TRUE(narrow.ok()) << narrow.message();
+  ASSERT_TRUE(wide.ok()) << wide.message();
+  const auto& n = std::get<SlidingModeDesignOn>(narrow.result);
+  const auto& w = std::get<SlidingModeDesignOn>(wide.result);
+  ASSERT_TRUE(n.derived && w.derived);
+  EXPECT_EQ(n.gains.eta, n.derived->eta);
+  // Nominal arm and 4 vertices of the two masses, at every sampled state.
+  EXPECT_EQ(n.derived->arms, 5);
+  EXPECT_TRUE((w.derived->eta.array() > n.derived->eta.array()).all())
+      << n.derived->eta.transpose() << " vs " << w.derived->eta.transpose();
+  EXPECT_LT(n.derived->inertia_error, w.derived->inertia_error);
+}
+
 TEST(TrackingDesignTest, PolesAreTheErrorPolesWithFrictionAndIntegrators) {
   model::SerialChain arm = model::ThesisChain(model::ArmParameters{});
   for (model::ChainJoint& j : arm.joints) j.friction = 2.0;

@@ -35,6 +35,8 @@ enum class TrackingLawStatus {
   kSuccess,
   kInvalidGains,  ///< a gain not finite, of the wrong size or out of its range (the message names
                   ///< it)
+  kNoSwitchingGain,  ///< no sliding-mode gain dominates the model error (its inertia error is
+                     ///< too large, or there is none to switch against)
 };
 
 const char* ToString(TrackingLawStatus status);

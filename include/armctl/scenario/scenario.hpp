@@ -110,7 +110,15 @@ struct ComputedTorqueSpec {
 
 /// Sliding mode with a boundary layer (type "sliding-mode", control/sliding_mode.hpp).
 struct SlidingModeSpec {
-  control::SlidingModeGains gains;
+  control::SlidingModeGains gains;  ///< eta empty where it is derived
+  /// Where `eta` is omitted: it is derived from [uncertainty] (control::DeriveSwitchingGain)
+  /// over the joints' travel (a full turn about `at` where a revolute joint has none), the speeds
+  /// within +-speed and the law's accelerations within +-acceleration.
+  struct DerivedEta {
+    Eigen::VectorXd speed;         ///< rad/s per joint: `speed`, or the file's velocity limits
+    Eigen::VectorXd acceleration;  ///< rad/s^2 per joint: `acceleration`
+  };
+  std::optional<DerivedEta> derived_eta;
 };
 
 /// Slotine-Li passivity-based control (type "passivity", control/slotine_li.hpp).

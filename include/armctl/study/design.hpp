@@ -72,6 +72,7 @@ struct ComputedTorqueDesignOn {
 };
 struct SlidingModeDesignOn {
   control::SlidingModeGains gains;
+  std::optional<control::SwitchingGainDesign> derived;  ///< where eta came from [uncertainty]
   TrackingDesignOn on;
 };
 struct AdaptiveDesignOn {
@@ -213,11 +214,12 @@ ControllerDesign DesignController(const model::ArmParameters& plant,
 ObserverDesign DesignObserver(const model::ArmParameters& plant,
                               const scenario::ObserverSpec& spec);
 
-/// A design on a [robot]: of a kind designed on any arm (lqr or place), on the chain's
-/// linearisation about spec.at (linear::LinearizeChain). The scenario refuses the other kinds
-/// on a robot; given one here, a contract violation (ARMCTL_DEMAND).
-ControllerDesign DesignController(model::ChainDynamics& robot,
-                                  const scenario::ControllerSpec& spec);
+/// A design on a [robot]: of a kind designed on any arm, on the chain's linearisation about
+/// spec.at (linear::LinearizeChain); `uncertainty` for a sliding-mode law that derives its eta
+/// from it. The scenario refuses the other kinds on a robot; given one here, a contract
+/// violation (ARMCTL_DEMAND).
+ControllerDesign DesignController(model::ChainDynamics& robot, const scenario::ControllerSpec& spec,
+                                  const scenario::UncertaintySpec* uncertainty = nullptr);
 ObserverDesign DesignObserver(model::ChainDynamics& robot, const scenario::ObserverSpec& spec);
 
 /// The design of a scenario's spec on its arm: its [robot] where it has one, else its [plant]
