@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -39,6 +40,20 @@ void RequireIncreasing(const Eigen::VectorXd& t, const std::string& source) {
     if (!(t(k) > t(k - 1))) {
       throw io::CsvError(fmt::format("{}:{}: column t: {} does not increase (after {})", source,
                                      k + 2, t(k), t(k - 1)));
+    }
+  }
+}
+
+// Every value within +-kMaxReferenceValue: the spline's sums stay finite in doubles.
+void RequireBounded(const Eigen::MatrixXd& values, const std::string& source,
+                    const std::vector<std::string>& columns) {
+  for (Eigen::Index k = 0; k < values.rows(); ++k) {
+    for (Eigen::Index c = 0; c < values.cols(); ++c) {
+      if (!(std::abs(values(k, c)) <= kMaxReferenceValue)) {
+        throw io::CsvError(fmt::format("{}:{}: column {}: {} is beyond +-{:g}", source, k + 2,
+                                       columns[static_cast<size_t>(c)], values(k, c),
+                                       kMaxReferenceValue));
+      }
     }
   }
 }
@@ -86,6 +101,7 @@ control::SplineReference ParseReferenceCsv(std::string_view text, const std::str
           io::CsvNumber(fields[static_cast<size_t>(where[column])], source, line, columns[column]);
     }
   }
+  RequireBounded(values, source, columns);
   const Eigen::VectorXd t = values.col(0);
   RequireIncreasing(t, source);
   std::optional<Eigen::MatrixXd> qd, qdd;

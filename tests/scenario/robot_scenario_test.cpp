@@ -305,6 +305,9 @@ TEST(RobotScenarioTest, ACsvReferenceIsReadBesideTheScenarioAndEveryBadFileRefus
       {"t,,q1,q2,q3\n", "bad.csv:1: column 2: a column without a name"},
       {"", "bad.csv: empty"},
       {"t,q1,q2,q3\n0,0,0,0\n1e-300,1,0,0\n2e-300,0,0,0\n", "not finite in doubles"},
+      // Found by fuzz.motion_csv: finite samples whose spline overflows between them.
+      {"t,q1,q2,q3\n0,-0.7e300,0,0\n0.001,-0.7,0,0\n0.002,-0.7,0,0\n",
+       "bad.csv:2: column q1: -7e+299 is beyond +-1e+09"},
       {"t,q1,q2,q3\n0,0,0,0\n0.001,1,0,0\n0.002,0,0,0\n", "beyond 1e+06"},
       {"t,q1,q2,q3\n0,0,0,0\n1,0,2000,0\n", "joint 2's desired angle 2000 is beyond"},
   };
