@@ -33,7 +33,7 @@ std::vector<int> HeaderColumns(std::string_view header, const std::string& sourc
   const std::vector<std::string> columns = Columns(joints);
   const size_t required = 1 + 2 * static_cast<size_t>(joints);  // t, q, u
   std::vector<std::string> unknown;
-  const std::vector<int> where = io::CsvHeaderColumns(header, source, columns, &unknown);
+  std::vector<int> where = io::CsvHeaderColumns(header, source, columns, &unknown);
   for (size_t c = 0; c < required; ++c) {
     if (where[c] < 0) {
       throw DataError(fmt::format("{}:1: missing column '{}' (the header needs {}{})", source,
