@@ -73,8 +73,11 @@ Eigen::MatrixXd NotAKnotSlopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& 
   Eigen::SparseMatrix<double> A(m, m);
   A.setFromTriplets(entries.begin(), entries.end());
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(A);
-  ARMCTL_DEMAND(lu.info() == Eigen::Success,
-                "the not-a-knot system of increasing times is regular");
+  // Regular in exact arithmetic for increasing times; spacings apart by hundreds of orders of
+  // magnitude make it singular in doubles: NaN slopes, which the caller sees as not finite.
+  if (lu.info() != Eigen::Success) {
+    return Eigen::MatrixXd::Constant(m, q.cols(), std::numeric_limits<double>::quiet_NaN());
+  }
   return lu.solve(b);
 }
 
@@ -165,9 +168,11 @@ ReferenceRange RangeOf(const SplineReference& r) {
         double q = 0.0, qdd = 0.0;
         for (int p = 5; p >= 0; --p) q = q * tau + c(p, j);
         for (int p = 5; p >= 2; --p) qdd = qdd * tau + p * (p - 1) * c(p, j);
-        range.q_min(j) = std::min(range.q_min(j), q);
-        range.q_max(j) = std::max(range.q_max(j), q);
-        range.peak_acceleration(j) = std::max(range.peak_acceleration(j), std::abs(qdd));
+        // NaN wins: a spline that is not finite somewhere has no range.
+        range.q_min(j) = std::isnan(q) ? q : std::min(range.q_min(j), q);
+        range.q_max(j) = std::isnan(q) ? q : std::max(range.q_max(j), q);
+        range.peak_acceleration(j) =
+            std::isnan(qdd) ? qdd : std::max(range.peak_acceleration(j), std::abs(qdd));
       }
     }
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "armctl/linalg/decompositions.hpp"
@@ -86,6 +87,11 @@ std::vector<ErrorSample> ErrorSamples(const model::SerialChain& model,
       plant.MassMatrix(q, M);
       plant.InverseDynamics(q, qd, zero, h);
       const Eigen::LLT<Eigen::MatrixXd> llt(M);
+      if (llt.info() != Eigen::Success) {  // not positive definite: no finite error to bound
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        out.push_back({Eigen::MatrixXd::Constant(n, n, nan), Eigen::VectorXd::Constant(n, nan)});
+        continue;
+      }
       out.push_back({llt.solve(M_hat - M).cwiseAbs(), llt.solve(h_hat - h).cwiseAbs()});
     }
   }
@@ -106,7 +112,9 @@ SwitchingGainDesign DeriveSwitchingGain(const model::SerialChain& model,
   d.status = TrackingLawStatus::kNoSwitchingGain;
   for (const ErrorSample& e : samples) {
     if (!e.A.allFinite() || !e.beta.allFinite()) {
-      d.message = "the model error is not finite at a sampled state (a singular mass matrix)";
+      d.message =
+          "the model error is not finite at a sampled state (an arm's mass matrix is not positive "
+          "definite there)";
       return d;
     }
     // The Perron root of margin A: below 1 at every sample for a gain to exist.
@@ -123,21 +131,28 @@ SwitchingGainDesign DeriveSwitchingGain(const model::SerialChain& model,
   // The least fixed point, by iteration from 0: the map is monotone, so the iterates increase
   // to it where it exists and grow without bound where it does not.
   Eigen::VectorXd eta = Eigen::VectorXd::Zero(n), bound(n);
-  bool converged = false;
-  for (int iteration = 0; iteration < kSwitchingIterations && !converged; ++iteration) {
+  bool converged = false, beyond = false;
+  for (int iteration = 0; iteration < kSwitchingIterations && !converged && !beyond; ++iteration) {
     bound.setZero();
     const Eigen::VectorXd a = region.acceleration + eta;
     for (const ErrorSample& e : samples) bound = bound.cwiseMax(e.beta + e.A * a);
     const Eigen::VectorXd next = kSwitchingMargin * bound;
     converged = (next - eta).cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + next.cwiseAbs().maxCoeff());
     eta = next;
-    if (!(eta.cwiseAbs().maxCoeff() <= kMaxTrackingGain)) break;
+    beyond = !(eta.cwiseAbs().maxCoeff() <= kMaxTrackingGain);
+  }
+  if (beyond) {
+    d.message = fmt::format(
+        "the bound on the model error grows with the gain itself (the inertia error {:.3g} with "
+        "the margin {:g}): no switching gain up to {:g} dominates it",
+        d.inertia_error, kSwitchingMargin, kMaxTrackingGain);
+    return d;
   }
   if (!converged) {
     d.message = fmt::format(
-        "the bound on the model error grows with the gain itself (its inertia error {:.3g} with "
-        "the margin {:g}): no switching gain up to {:g} dominates it",
-        d.inertia_error, kSwitchingMargin, kMaxTrackingGain);
+        "the gain did not settle in {} iterations (the inertia error {:.3g} with the margin {:g} "
+        "is close to 1): a narrower [uncertainty] or region",
+        kSwitchingIterations, d.inertia_error, kSwitchingMargin);
     return d;
   }
   d.eta = eta;

@@ -28,9 +28,10 @@ std::string Shown(std::string_view s) {
   return out;
 }
 
-std::vector<std::string_view> CsvLines(std::string_view text) {
+std::vector<std::string_view> CsvLines(std::string_view text, size_t max_lines) {
   std::vector<std::string_view> lines;
-  for (size_t start = 0; start < text.size();) {
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte-order mark
+  for (size_t start = 0; start < text.size() && lines.size() <= max_lines;) {
     const size_t end = std::min(text.find('\n', start), text.size());
     lines.push_back(text.substr(start, end - start));
     start = end + 1;
@@ -55,6 +56,10 @@ double CsvNumber(std::string_view field, const std::string& source, long line,
                  std::string_view column) {
   double v = 0.0;
   const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
+  if (ec == std::errc::result_out_of_range && end == field.data() + field.size()) {
+    throw CsvError(fmt::format("{}:{}: column {}: {} is beyond the range of a double", source, line,
+                               column, Shown(field)));
+  }
   if (ec != std::errc() || end != field.data() + field.size() || field.empty()) {
     throw CsvError(
         fmt::format("{}:{}: column {}: '{}' is not a number", source, line, column, Shown(field)));

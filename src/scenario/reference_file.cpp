@@ -63,7 +63,8 @@ void RequireBounded(const Eigen::MatrixXd& values, const std::string& source,
 control::SplineReference ParseReferenceCsv(std::string_view text, const std::string& source,
                                            int joints) {
   const std::vector<std::string> columns = Columns(joints);
-  const std::vector<std::string_view> lines = io::CsvLines(text);
+  const std::vector<std::string_view> lines =
+      io::CsvLines(text, static_cast<size_t>(control::kMaxReferenceSamples) + 1);
   if (lines.empty())
     throw io::CsvError(fmt::format("{}: empty: no header t,q1..q{}", source, joints));
   std::vector<std::string> others;
@@ -81,7 +82,10 @@ control::SplineReference ParseReferenceCsv(std::string_view text, const std::str
   }
   const auto rows = static_cast<Eigen::Index>(lines.size()) - 1;
   if (rows < 2 || rows > control::kMaxReferenceSamples) {
-    throw io::CsvError(fmt::format("{}: {} samples: a reference has 2 to {}", source, rows,
+    throw io::CsvError(fmt::format("{}: {} samples: a reference has 2 to {}", source,
+                                   rows > control::kMaxReferenceSamples
+                                       ? fmt::format("more than {}", control::kMaxReferenceSamples)
+                                       : std::to_string(rows),
                                    control::kMaxReferenceSamples));
   }
   const size_t width = io::CsvFields(lines[0]).size();
@@ -111,8 +115,8 @@ control::SplineReference ParseReferenceCsv(std::string_view text, const std::str
       control::FitSplineReference(source, t, values.middleCols(1, joints), qd, qdd);
   if (!r.coefficients.allFinite()) {
     throw io::CsvError(
-        fmt::format("{}: the spline through the samples is not finite in doubles "
-                    "(times too close for the angles' differences)",
+        fmt::format("{}: the spline through the samples is not finite in doubles (times too "
+                    "close, or their spacings too far apart)",
                     source));
   }
   return r;

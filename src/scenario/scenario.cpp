@@ -737,12 +737,56 @@ constexpr double kMaxReferenceDuration = 1e6;
 // rad (m): where a desired angle may lie on a joint without travel limits.
 constexpr double kMaxReferenceAngle = 1e3;
 
+// Why a desired angle vector cannot be asked of the arm: outside a joint's travel or beyond
+// kMaxReferenceAngle.
+std::optional<std::string> OutsideReference(const RobotSpec& robot, const Eigen::VectorXd& q) {
+  if (auto why = OutsideTravel(robot, q)) return why;
+  for (Eigen::Index i = 0; i < q.size(); ++i) {
+    if (!(std::abs(q(i)) <= kMaxReferenceAngle)) {
+      return fmt::format("joint {}'s desired angle {} is beyond +-{:g}", i + 1, q(i),
+                         kMaxReferenceAngle);
+    }
+  }
+  return std::nullopt;
+}
+
+// Every sample of a csv reference, and its spline between them, within the travel; its
+// accelerations bounded. The file's line where a sample is at fault.
+void RequireReachable(TableReader& reader, const RobotSpec& robot,
+                      const control::SplineReference& r) {
+  const Eigen::Index m = r.knots.size();
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::VectorXd q = k + 1 < m ? Eigen::VectorXd(r.coefficients.row(6 * k).transpose())
+                                        : control::DesiredAt(r, r.knots(m - 1)).q;
+    if (const auto why = OutsideReference(robot, q)) {
+      reader.Fail("file", fmt::format("{}:{}: {}", r.source, k + 2, *why));
+    }
+  }
+  const control::ReferenceRange range = control::RangeOf(r);
+  if (!range.q_min.allFinite() || !range.q_max.allFinite() ||
+      !range.peak_acceleration.allFinite()) {
+    reader.Fail("file", fmt::format("{}: the spline through the samples is not finite in doubles",
+                                    r.source));
+  }
+  for (const Eigen::VectorXd* q : {&range.q_min, &range.q_max}) {
+    if (const auto why = OutsideReference(robot, *q)) {
+      reader.Fail("file", fmt::format("{}: between its samples the spline goes too far: {}",
+                                      r.source, *why));
+    }
+  }
+  for (Eigen::Index i = 0; i < r.joints(); ++i) {
+    if (!(range.peak_acceleration(i) <= kMaxReferenceAcceleration)) {
+      reader.Fail("file", fmt::format("{}: joint {}'s spline reaches an acceleration of {:.3g} "
+                                      "rad/s^2, beyond {:g}: samples closer to a smooth motion",
+                                      r.source, i + 1, range.peak_acceleration(i),
+                                      kMaxReferenceAcceleration));
+    }
+  }
+}
+
 // reference = { type = "csv", file = "..." }: the spline through the file's samples (relative to
-// the scenario's folder; scenario/reference_file.hpp), every sampled angle within the joints'
-// travel, its accelerations bounded.
-template <typename WithinTravel>
-control::JointReference ReadCsvReference(TableReader& reader, const RobotSpec& robot,
-                                         const WithinTravel& within_travel) {
+// the scenario's folder; scenario/reference_file.hpp), reachable by the arm.
+control::JointReference ReadCsvReference(TableReader& reader, const RobotSpec& robot) {
   const auto file = reader.String("file");
   if (!file || file->empty()) reader.Fail("file", "required for a \"csv\" reference: a CSV file");
   if (std::any_of(file->begin(), file->end(),
@@ -756,17 +800,7 @@ control::JointReference ReadCsvReference(TableReader& reader, const RobotSpec& r
   } catch (const io::CsvError& e) {
     reader.Fail("file", e.what());
   }
-  const control::ReferenceRange range = control::RangeOf(r);
-  within_travel("file", range.q_min);
-  within_travel("file", range.q_max);
-  for (Eigen::Index i = 0; i < r.joints(); ++i) {
-    if (!(range.peak_acceleration(i) <= kMaxReferenceAcceleration)) {
-      reader.Fail("file",
-                  fmt::format("joint {}'s spline reaches an acceleration of {:.3g} rad/s^2, "
-                              "beyond {:g}: samples closer to a smooth motion",
-                              i + 1, range.peak_acceleration(i), kMaxReferenceAcceleration));
-    }
-  }
+  RequireReachable(reader, robot, r);
   reader.RejectUnknownKeys();
   return r;
 }
@@ -787,13 +821,7 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
     return *v;
   };
   const auto within_travel = [&](const char* key, const Eigen::VectorXd& q) {
-    if (const auto why = OutsideTravel(robot, q)) reader.Fail(key, *why);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (!(std::abs(q(i)) <= kMaxReferenceAngle)) {
-        reader.Fail(key, fmt::format("joint {}'s desired angle {} is beyond +-{:g}", i + 1, q(i),
-                                     kMaxReferenceAngle));
-      }
-    }
+    if (const auto why = OutsideReference(robot, q)) reader.Fail(key, *why);
   };
   if (*type == "quintic") {
     control::QuinticReference r;
@@ -846,7 +874,7 @@ control::JointReference ReadReference(TableReader& parent, const toml::node& nod
     reader.RejectUnknownKeys();
     return r;
   }
-  if (*type == "csv") return ReadCsvReference(reader, robot, within_travel);
+  if (*type == "csv") return ReadCsvReference(reader, robot);
   reader.Fail("type", fmt::format("unknown reference type \"{}\" (expected \"quintic\", "
                                   "\"sinusoid\" or \"csv\")",
                                   *type));
@@ -1870,6 +1898,24 @@ const char* ControllerSpec::type() const {
       [](const auto& k) {
         return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kController)
             .type.data();
+      },
+      kind);
+}
+
+bool ControllerSpec::designed_on_any_arm() const {
+  return std::visit(
+      [](const auto& k) {
+        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kController)
+            .any_arm;
+      },
+      kind);
+}
+
+bool ObserverSpec::designed_on_any_arm() const {
+  return std::visit(
+      [](const auto& k) {
+        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kObserver)
+            .any_arm;
       },
       kind);
 }

@@ -109,7 +109,7 @@ RunMetrics ComputeMetrics(const SimulationResult& result,
     s.iae = Trapezoid(result.t, ei.cwiseAbs());
     s.ise = Trapezoid(result.t, ei.cwiseAbs2());
     s.peak_abs_error = ei.cwiseAbs().maxCoeff();
-    if (i < joints && ei(0) != 0.0) {
+    if (i < joints && std::abs(ei(0)) >= options.position_band_floor) {
       const double beyond = (-std::copysign(1.0, ei(0)) * ei.array()).maxCoeff();
       s.overshoot_percent = std::max(0.0, beyond) / std::abs(ei(0)) * 100.0;
     }

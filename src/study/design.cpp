@@ -133,21 +133,6 @@ void WarnBeyondEfforts(const model::SerialChain& chain, const linear::ArmLineari
   }
 }
 
-template <typename Kind>
-bool DesignedOnAnyArm(const Kind& kind) {
-  return std::visit(
-      [](const auto& k) {
-        using K = std::decay_t<decltype(k)>;
-        return std::is_same_v<K, scenario::LqrSpec> || std::is_same_v<K, scenario::PlaceSpec> ||
-               std::is_same_v<K, scenario::ComputedTorqueSpec> ||
-               std::is_same_v<K, scenario::SlidingModeSpec> ||
-               std::is_same_v<K, scenario::AdaptiveSpec> ||
-               std::is_same_v<K, scenario::PassivitySpec> ||
-               std::is_same_v<K, scenario::PdGravitySpec>;
-      },
-      kind);
-}
-
 }  // namespace
 
 namespace {
@@ -156,8 +141,8 @@ namespace {
 template <typename Design, typename Spec>
 Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* role,
                      const scenario::UncertaintySpec* uncertainty) {
-  ARMCTL_DEMAND(DesignedOnAnyArm(spec.kind), fmt::format("{} '{}': a {} is not designed on a robot",
-                                                         role, spec.name, spec.type()));
+  ARMCTL_DEMAND(spec.designed_on_any_arm(), fmt::format("{} '{}': a {} is not designed on a robot",
+                                                        role, spec.name, spec.type()));
   Design d;
   d.name = spec.name;
   d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));

@@ -67,6 +67,10 @@ void Fields(A& a, SlidingModeGains& g) {
   a(g.lambda, g.eta, g.boundary_layer);
 }
 template <class A>
+void Fields(A& a, SwitchingGainDesign& d) {
+  a(d.status, d.eta, d.bound, d.inertia_error, d.arms, d.states, d.message);
+}
+template <class A>
 void Fields(A& a, PassivityGains& g) {
   a(g.lambda, g.Kd);
 }
@@ -170,7 +174,7 @@ void Fields(A& a, ComputedTorqueDesignOn& d) {
 }
 template <class A>
 void Fields(A& a, SlidingModeDesignOn& d) {
-  a(d.gains, d.on);
+  a(d.gains, d.derived, d.on);
 }
 template <class A>
 void Fields(A& a, AdaptiveDesignOn& d) {

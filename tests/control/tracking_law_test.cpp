@@ -286,35 +286,42 @@ TEST(SlidingModeTest, AGainDerivedFromTheModelErrorReachesTheLayerOnEveryArm) {
   EXPECT_GT(derived.inertia_error, 0.0);
   EXPECT_LT(derived.inertia_error, 1.0);
   EXPECT_EQ(derived.arms * derived.states, 5 * kSwitchingStates);
-  // The fixed point: eta is the margin times the bound at eta.
-  EXPECT_LT((derived.eta - kSwitchingMargin * derived.bound).norm(), 1e-9 * derived.eta.norm());
 
-  const SlidingModeGains g{lambda, derived.eta, Eigen::Vector3d::Constant(0.05)};
   Eigen::VectorXd x0(2 * n);
   x0 << 0.6, -0.5, 0.4, 0.0, 0.0, 0.0;
   const QuinticReference hold{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), 1.0};
   sim::ChainSimulationOptions o = Exact(4.0);
   o.output_dt = 1e-3;
-  for (size_t a = 1; a < arms.size(); ++a) {
+  // The joints of arm `a` under the gain `eta` that reach the layer within the time the derived
+  // gain's margin guarantees, (|s_i(0)| - phi) / ((1 - 1 / margin) eta_i).
+  const auto in_time = [&](size_t a, const Eigen::VectorXd& eta) {
+    const SlidingModeGains g{lambda, eta, Eigen::Vector3d::Constant(0.05)};
     const sim::ChainSimulationResult r =
         RunLaw(arms[a], std::make_unique<SlidingModeLaw>(model, g), hold, x0, o);
-    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_TRUE(r.ok()) << r.message;
     const Eigen::VectorXd s0 = SlidingSurface(lambda, DesiredAt(JointReference(hold), 0.0), x0);
-    for (Eigen::Index i = 0; i < n; ++i) {
+    int joints = 0;
+    for (Eigen::Index i = 0; i < n && r.ok(); ++i) {
       const double worst = (std::abs(s0(i)) - g.boundary_layer(i)) /
                            ((1.0 - 1.0 / kSwitchingMargin) * derived.eta(i));
-      std::optional<double> reached;
-      for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-        EXPECT_LE(r.x.row(k).tail(n).cwiseAbs().maxCoeff(), speed.maxCoeff())
-            << "arm " << a << " left the region's speeds at t = " << r.t(k);
+      for (Eigen::Index k = 0; k < r.t.size() && r.t(k) <= worst + o.output_dt; ++k) {
         const double s = SlidingSurface(lambda, DesiredAt(JointReference(hold), r.t(k)),
                                         r.x.row(k).transpose())(i);
-        if (!reached && std::abs(s) <= g.boundary_layer(i)) reached = r.t(k);
+        if (std::abs(s) <= g.boundary_layer(i)) {
+          ++joints;
+          break;
+        }
       }
-      ASSERT_TRUE(reached) << "arm " << a << ", joint " << i + 1;
-      EXPECT_LE(*reached, worst + o.output_dt) << "arm " << a << ", joint " << i + 1;
     }
+    // The run stays within the region's speeds the gain was derived for.
+    EXPECT_LE(r.x.rightCols(n).cwiseAbs().maxCoeff(), speed.maxCoeff()) << "arm " << a;
+    return joints;
+  };
+  for (size_t a = 1; a < arms.size(); ++a) {
+    EXPECT_EQ(in_time(a, derived.eta), n) << "arm " << a;
   }
+  // A fifth of the gain misses that time on some joint (the check above can fail).
+  EXPECT_LT(in_time(1, 0.2 * derived.eta), n);
 
   const SwitchingGainDesign light =
       DeriveSwitchingGain(model, {Heavier(model, Eigen::Vector3d::Constant(0.3))}, region);

@@ -281,6 +281,9 @@ TEST(RobotScenarioTest, ACsvReferenceIsReadBesideTheScenarioAndEveryBadFileRefus
     return std::string("accepted");
   };
   write("wave.csv", "t,q1,q2,q3,u1\n0,0,0,0,9\n0.5,0.1,0.2,0.3,9\n1,0.2,0.1,0,9\n2,0,0,0,9\n");
+  // A byte-order mark before the header (a spreadsheet's export) is not part of the name t.
+  write("bom.csv", "\xEF\xBB\xBFt,q1,q2,q3\n0,0,0,0\n1,0.1,0,0\n");
+  EXPECT_EQ(refusal(text("bom.csv")), "accepted");
   const Scenario s = ParseScenario(text("wave.csv"), scenario);
   const auto& r = std::get<control::SplineReference>(*s.simulations[0].reference);
   EXPECT_EQ(r.knots.size(), 4);
@@ -309,7 +312,11 @@ TEST(RobotScenarioTest, ACsvReferenceIsReadBesideTheScenarioAndEveryBadFileRefus
       {"t,q1,q2,q3\n0,-0.7e300,0,0\n0.001,-0.7,0,0\n0.002,-0.7,0,0\n",
        "bad.csv:2: column q1: -7e+299 is beyond +-1e+09"},
       {"t,q1,q2,q3\n0,0,0,0\n0.001,1,0,0\n0.002,0,0,0\n", "beyond 1e+06"},
-      {"t,q1,q2,q3\n0,0,0,0\n1,0,2000,0\n", "joint 2's desired angle 2000 is beyond"},
+      {"t,q1,q2,q3\n0,0,0,0\n1,0,2000,0\n", "bad.csv:3: joint 2's desired angle 2000 is beyond"},
+      {"t,q1,q2,q3\n0,0,0,0\n1,1e400,0,0\n", "bad.csv:3: column q1: 1e400 is beyond the range"},
+      // Spacings 160 orders of magnitude apart: the not-a-knot system is singular in doubles.
+      {"t,q1,q2,q3\n0,0.5,0,0\n1e-165,-0.3,0,0\n1.0000000000000001e-165,-0.3,0,0\n1e-6,-1,0,0\n",
+       "not finite in doubles"},
   };
   for (const auto& [csv, expected] : files) {
     write("bad.csv", csv);
@@ -352,7 +359,7 @@ TEST(RobotScenarioTest, ASlidingModeEtaFromTheUncertaintyTableHasItsRegion) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {Planar3(smc + "acceleration = 10\n"),
        "eta: controller 'smc': required without an [uncertainty] table"},
-      {Planar3(smc + uncertainty), "controller[1].acceleration: required where eta is derived"},
+      {Planar3(smc + uncertainty), "controller[1].acceleration: required without eta"},
       {Planar3(smc + "eta = 4\nspeed = 2\n"),
        "controller[1].speed: not used by a sliding-mode law with a given eta"},
       {Planar3(smc + "acceleration = -1\n" + uncertainty),

@@ -44,6 +44,24 @@ TEST(MetricsTest, OvershootIaeAndEnergyOfKnownSignals) {
   EXPECT_FALSE(m.states[2].overshoot_percent.has_value());
 }
 
+// A start within the position band's floor of the target has no overshoot percentage: a rounding
+// of 1e-19 rad off a reference's end would make any swing 1e19 %.
+TEST(MetricsTest, NoOvershootOfAStartOnTheTarget) {
+  SimulationResult r;
+  const int n = 1001;
+  r.t = Eigen::VectorXd::LinSpaced(n, 0.0, 1.0);
+  r.x = MatrixXd::Zero(n, 4);
+  r.u = MatrixXd::Zero(n, 2);
+  r.x.col(0) = 0.1 * (2 * std::numbers::pi * r.t.array()).sin();
+  r.x(0, 0) = -2.7e-19;
+  r.x.col(1) = -2e-3 * (2 * std::numbers::pi * r.t.array()).cos();
+  const RunMetrics m = ComputeMetrics(r, model::Vector4d::Zero());
+  EXPECT_FALSE(m.states[0].overshoot_percent.has_value());
+  // 2e-3 rad is beyond the 1e-3 rad floor: its swing to +2e-3 is 100 %.
+  ASSERT_TRUE(m.states[1].overshoot_percent.has_value());
+  EXPECT_NEAR(*m.states[1].overshoot_percent, 100.0, 1e-6);
+}
+
 // Settling on position where the velocity dominates ||x||: q1 = 0.1 exp(-5 t) while dq1 swings
 // to 10 rad/s and back within 0.3 s. ||x|| is within 2 % of its peak (0.2) long before q1 is
 // within 2 % of its initial error (0.002 rad, at t = ln(50) / 5); q2 = 0 throughout, inside its

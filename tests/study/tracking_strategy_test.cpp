@@ -154,9 +154,6 @@ TEST_F(TrackingStrategyTest, ADigitalAdaptiveRunStartsFromItsInitialEstimate) {
   EXPECT_FALSE(r.result.law_state.row(10).isZero());
 }
 
-// Computed torque designed on an arm with Coulomb friction: its linearisation is of the arm the
-// chain's linearisation models (no Coulomb term), so its poles are the error poles; a PID's
-// include its integrators (3 per joint).
 // A csv reference of a sinusoid's samples (positions only, every 20 ms) is the sinusoid to its
 // spline's accuracy, and computed torque follows both alike.
 TEST(CsvReferenceRunTest, ComputedTorqueFollowsTheSamplesOfASinusoidAsTheSinusoid) {
@@ -237,6 +234,9 @@ TEST(DerivedSwitchingGainTest, TheDesignDerivesEtaFromTheUncertaintyTable) {
   EXPECT_LT(n.derived->inertia_error, w.derived->inertia_error);
 }
 
+// Computed torque designed on an arm with Coulomb friction: its linearisation is of the arm the
+// chain's linearisation models (no Coulomb term), so its poles are the error poles; a PID's
+// include its integrators (3 per joint).
 TEST(TrackingDesignTest, PolesAreTheErrorPolesWithFrictionAndIntegrators) {
   model::SerialChain arm = model::ThesisChain(model::ArmParameters{});
   for (model::ChainJoint& j : arm.joints) j.friction = 2.0;

@@ -46,14 +46,16 @@ inline constexpr Eigen::Index kMaxReferenceSamples = 1000000;
 /// - with velocities qd (m x n): the cubic Hermite through positions and velocities (C1);
 /// - with velocities and accelerations qdd: the quintic Hermite through all three (C2).
 /// Precondition: t strictly increasing, 2 <= m <= kMaxReferenceSamples, the matrices' shapes
-/// agree, every value finite; qdd only with qd.
+/// agree, every value finite; qdd only with qd. Coefficients that are not finite (times too close,
+/// or their spacings too far apart, for doubles) are the caller's to refuse.
 SplineReference FitSplineReference(std::string source, const Eigen::VectorXd& t,
                                    const Eigen::MatrixXd& q,
                                    const std::optional<Eigen::MatrixXd>& qd = std::nullopt,
                                    const std::optional<Eigen::MatrixXd>& qdd = std::nullopt);
 
 /// Where a spline reference goes: per joint the least and largest angle and the largest |q_d''|,
-/// sampled at every knot and at kRangePoints points inside each segment.
+/// sampled at every knot and at kRangePoints points inside each segment (NaN where the spline is
+/// not finite at one of them).
 struct ReferenceRange {
   Eigen::VectorXd q_min, q_max, peak_acceleration;
 };

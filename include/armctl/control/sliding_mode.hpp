@@ -73,7 +73,7 @@ inline constexpr double kSwitchingMargin = 1.25;
 /// The states (uniform in the region, a fixed seed) a derived switching gain is sampled at.
 inline constexpr int kSwitchingStates = 200;
 /// The fixed-point iterations a derived switching gain may take.
-inline constexpr int kSwitchingIterations = 100000;
+inline constexpr int kSwitchingIterations = 5000;
 
 /// eta for the law on `model` against every arm of `arms` (the model itself may be one) over
 /// the region. kNoSwitchingGain when rho >= 1, the iteration does not converge below

@@ -23,8 +23,10 @@ class CsvError : public std::invalid_argument {
 /// A field of the user's as a message shows it: printable, at most 32 characters.
 std::string Shown(std::string_view s);
 
-/// The text's lines (without their '\n'), trailing blank lines dropped.
-std::vector<std::string_view> CsvLines(std::string_view text);
+/// The text's lines (without their '\n', after a UTF-8 byte-order mark), trailing blank lines
+/// dropped; at most max_lines + 1 of them (more: the caller's "too many", in bounded memory).
+std::vector<std::string_view> CsvLines(std::string_view text,
+                                       std::size_t max_lines = std::size_t(-1) - 1);
 
 /// The comma-separated fields of one line, each trimmed of blanks and a trailing '\r'.
 std::vector<std::string_view> CsvFields(std::string_view line);

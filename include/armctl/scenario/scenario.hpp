@@ -157,6 +157,8 @@ struct ControllerSpec {
   /// The kind's name: "lqr", "place", "ts-pdc", "pd-gravity", "computed-torque",
   /// "sliding-mode", "adaptive" or "passivity".
   const char* type() const;
+  /// Whether the kind is designed on any serial arm (a [robot]), not only the 2-link [plant].
+  bool designed_on_any_arm() const;
 };
 
 /// An [[observer]] table.
@@ -171,6 +173,7 @@ struct ObserverSpec {
 
   /// "lqr", "place" or "ts".
   const char* type() const;
+  bool designed_on_any_arm() const;  ///< as a controller's
 };
 
 /// The [actuators] table: the arm's motors. Every [[simulation]] and the [sweep] run under these

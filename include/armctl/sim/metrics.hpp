@@ -15,7 +15,9 @@
 //   outside the band and the next; none when the last sample is still outside; 0 when e is
 //   identically 0. Of ||x - target|| (norm_settling_time) it mixes rad and rad/s.
 // - overshoot (positions only): how far q_i goes past the target on the side opposite to
-//   where it started, in % of the initial error |e_i(0)|; none when e_i(0) = 0.
+//   where it started, in % of the initial error |e_i(0)|; none when |e_i(0)| is below
+//   position_band_floor (a start on the target, or a reference's rounding off it: a percentage
+//   of nothing).
 // - IAE = integral |e_i| dt, ISE = integral e_i^2 dt (trapezoidal rule).
 // - control energy = integral |u|^2 dt, N^2 m^2 s; peak |u_i|; peak |qdot_i|.
 // - time at the velocity limit per joint: the time held by the saturated integrator, summed

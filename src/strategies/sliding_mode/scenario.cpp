@@ -22,8 +22,8 @@ SlidingModeSpec::DerivedEta ReadDerivedEta(TableReader& reader, const ReadContex
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto& limit = context.robot->joints[static_cast<size_t>(i)].limits.velocity;
       if (!limit) {
-        reader.Fail("speed", fmt::format("required where eta is derived: joint {} has no velocity "
-                                         "limit in the file (rad/s per joint the gain covers)",
+        reader.Fail("speed", fmt::format("required without eta: joint {} has no velocity limit in "
+                                         "the file (rad/s per joint the derived gain covers)",
                                          i + 1));
       }
       d.speed(i) = *limit;
@@ -32,8 +32,8 @@ SlidingModeSpec::DerivedEta ReadDerivedEta(TableReader& reader, const ReadContex
   const auto acceleration = reader.NumberOrList("acceleration", n, "rad/s^2 per joint");
   if (!acceleration) {
     reader.Fail("acceleration",
-                "required where eta is derived from [uncertainty]: the largest |qdd_d - lambda "
-                "e'| (rad/s^2 per joint) the gain covers");
+                "required without eta (eta is then derived from [uncertainty]): the largest "
+                "|qdd_d - lambda e'| (rad/s^2 per joint) the gain covers");
   }
   d.acceleration = *acceleration;
   for (const auto& [key, v] :
