@@ -13,13 +13,7 @@ namespace {
 
 // The columns a motion file of n joints has, in the order MotionData holds them: t, q1..qn,
 // u1..un (required), dq1..dqn (optional, all or none).
-std::vector<std::string> Columns(int joints) {
-  std::vector<std::string> out = {"t"};
-  for (const char* prefix : {"q", "u", "dq"}) {
-    for (int j = 1; j <= joints; ++j) out.push_back(fmt::format("{}{}", prefix, j));
-  }
-  return out;
-}
+std::vector<std::string> Columns(int joints) { return io::JointColumns({"q", "u", "dq"}, joints); }
 
 // "t,q1,q2,u1,u2", or "t,q1..q7,u1..u7".
 std::string RequiredHeader(int joints) {

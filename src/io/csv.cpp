@@ -28,6 +28,14 @@ std::string Shown(std::string_view s) {
   return out;
 }
 
+std::vector<std::string> JointColumns(std::initializer_list<const char*> prefixes, int joints) {
+  std::vector<std::string> out = {"t"};
+  for (const char* prefix : prefixes) {
+    for (int j = 1; j <= joints; ++j) out.push_back(fmt::format("{}{}", prefix, j));
+  }
+  return out;
+}
+
 std::vector<std::string_view> CsvLines(std::string_view text, size_t max_lines) {
   std::vector<std::string_view> lines;
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte-order mark

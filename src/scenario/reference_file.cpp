@@ -13,15 +13,6 @@ namespace armctl::scenario::internal {
 
 namespace {
 
-// t, q1..qn, dq1..dqn, ddq1..ddqn: the columns in the order the reader holds them.
-std::vector<std::string> Columns(int joints) {
-  std::vector<std::string> out = {"t"};
-  for (const char* prefix : {"q", "dq", "ddq"}) {
-    for (int j = 1; j <= joints; ++j) out.push_back(fmt::format("{}{}", prefix, j));
-  }
-  return out;
-}
-
 // How many of the n columns from `first` the header has: all, none, or a CsvError.
 bool AllOrNone(const std::vector<int>& where, int first, int joints, const std::string& source,
                const char* prefix) {
@@ -62,7 +53,8 @@ void RequireBounded(const Eigen::MatrixXd& values, const std::string& source,
 
 control::SplineReference ParseReferenceCsv(std::string_view text, const std::string& source,
                                            int joints) {
-  const std::vector<std::string> columns = Columns(joints);
+  // t, q1..qn, dq1..dqn, ddq1..ddqn: the columns in the order the reader holds them.
+  const std::vector<std::string> columns = io::JointColumns({"q", "dq", "ddq"}, joints);
   const std::vector<std::string_view> lines =
       io::CsvLines(text, static_cast<size_t>(control::kMaxReferenceSamples) + 1);
   if (lines.empty())

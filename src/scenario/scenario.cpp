@@ -1892,41 +1892,31 @@ const char* ToString(PlantKind kind) {
   return "?";
 }
 
+namespace {
+
+// The rules of a spec's kind in its role.
+template <typename Variant>
+kinds::KindRules RulesOf(const Variant& kind, kinds::Role role) {
+  return std::visit(
+      [role](const auto& k) { return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, role); },
+      kind);
+}
+
+}  // namespace
+
 // The kinds' type strings are literals (strategies/<kind>/scenario.cpp): data() ends in '\0'.
 const char* ControllerSpec::type() const {
-  return std::visit(
-      [](const auto& k) {
-        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kController)
-            .type.data();
-      },
-      kind);
+  return RulesOf(kind, kinds::Role::kController).type.data();
 }
 
 bool ControllerSpec::designed_on_any_arm() const {
-  return std::visit(
-      [](const auto& k) {
-        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kController)
-            .any_arm;
-      },
-      kind);
+  return RulesOf(kind, kinds::Role::kController).any_arm;
 }
+
+const char* ObserverSpec::type() const { return RulesOf(kind, kinds::Role::kObserver).type.data(); }
 
 bool ObserverSpec::designed_on_any_arm() const {
-  return std::visit(
-      [](const auto& k) {
-        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kObserver)
-            .any_arm;
-      },
-      kind);
-}
-
-const char* ObserverSpec::type() const {
-  return std::visit(
-      [](const auto& k) {
-        return kinds::Rules(kinds::Tag<std::decay_t<decltype(k)>>{}, kinds::Role::kObserver)
-            .type.data();
-      },
-      kind);
+  return RulesOf(kind, kinds::Role::kObserver).any_arm;
 }
 
 }  // namespace armctl::scenario

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -34,6 +35,10 @@ std::vector<std::string_view> CsvFields(std::string_view line);
 /// The field as a finite number. @throws CsvError "source:line: column C: 'x' is not a number".
 double CsvNumber(std::string_view field, const std::string& source, long line,
                  std::string_view column);
+
+/// "t" then prefix1..prefixn for each prefix in turn: {"q", "u"} and 2 joints give
+/// t, q1, q2, u1, u2.
+std::vector<std::string> JointColumns(std::initializer_list<const char*> prefixes, int joints);
 
 /// Where each of `columns` is among the header's fields (-1: absent). The header's other names
 /// go to *others. @throws CsvError for a field without a name or a name that appears twice.
