@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "armctl/control/lqr.hpp"
+#include "armctl/control/mpc.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
@@ -73,7 +74,23 @@ void DesignLinear(const armctl::scenario::Scenario& s) {
                           [](const sc::TsPdcSpec&) {},
                           // The tracking kinds are a [robot]'s; their gains checked by the reader.
                           [](const sc::ComputedTorqueSpec&) {}, [](const sc::SlidingModeSpec&) {},
-                          [](const sc::AdaptiveSpec&) {}, [](const sc::PassivitySpec&) {}},
+                          [](const sc::AdaptiveSpec&) {}, [](const sc::PassivitySpec&) {},
+                          // An MPC: its design, and one solve from a disturbed state.
+                          [&](const sc::MpcSpec& mpc) {
+                            ctl::MpcOptions o;
+                            o.horizon = mpc.horizon;
+                            o.torque_limit = mpc.torque_limit;
+                            o.state_box = mpc.state_box;
+                            o.soft_penalty = mpc.soft_penalty;
+                            o.max_iterations = mpc.max_iterations;
+                            const ctl::MpcResult d =
+                                ctl::DesignMpc(m.A, m.B, mpc.Q, mpc.R, lin.x0, lin.u0, o);
+                            if (!d.ok()) return;
+                            ctl::MpcController c(d);
+                            Eigen::VectorXd u(d.inputs());
+                            c.Step(lin.x0 + Eigen::VectorXd::Constant(lin.x0.size(), 0.1), u);
+                            if (!u.allFinite()) Abort("non-finite MPC torque");
+                          }},
                spec.kind);
   }
   for (const sc::ObserverSpec& spec : s.observers) {

@@ -168,7 +168,8 @@ if(NOT ARMCTL_SANITIZE)
     set(fuzz_build ${PROJECT_BINARY_DIR}/fuzz/build)
     add_custom_target(armctl_fuzz_harness ALL
       COMMAND ${CMAKE_COMMAND} --log-level=WARNING -S ${PROJECT_SOURCE_DIR}/fuzz -B ${fuzz_build}
-              -G Ninja -DCMAKE_CXX_COMPILER=${ARMCTL_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+              -G Ninja -DCMAKE_CXX_COMPILER=${ARMCTL_CLANGXX} -DCMAKE_C_COMPILER=${ARMCTL_TEST_CLANG}
+              -DCMAKE_BUILD_TYPE=RelWithDebInfo
               -DARMCTL_CCACHE=${ARMCTL_CCACHE} -DARMCTL_UNITY_BUILD=${ARMCTL_UNITY_BUILD}
       COMMAND ${CMAKE_COMMAND} --build ${fuzz_build} --parallel 2
       COMMENT "fuzz/: the libFuzzer harness, built with clang"
@@ -212,7 +213,8 @@ armctl_add_test(control_test
   control/placement_benchmarks_test.cpp
   control/observer_design_test.cpp
   control/reference_test.cpp
-  control/tracking_law_test.cpp)
+  control/tracking_law_test.cpp
+  control/mpc_test.cpp)
 
 armctl_add_test(sim_test
   sim/simulator_test.cpp

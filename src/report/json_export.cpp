@@ -86,6 +86,15 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
                                                         {"time", run.left_travel->second}}
                                        : nlohmann::json(nullptr);
   }
+  // An optimising controller's solver over the run (an MPC's QP per sample).
+  if (const std::optional<sim::SolverReport>& q = r.solver) {
+    j["solver"] = {{"steps", q->steps},
+                   {"max_iterations", q->max_iterations},
+                   {"max_solve_seconds", q->max_solve_seconds},
+                   {"steps_at_iteration_limit", q->steps_at_iteration_limit},
+                   {"steps_softened", q->steps_softened},
+                   {"steps_stalled", q->steps_stalled}};
+  }
   j["limits"] = {{"torque_limit", torque},
                  {"velocity_limit", limit(o.velocity_limit)},
                  {"rate_limit", limit(o.rate_limit)}};

@@ -328,7 +328,8 @@ Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
   }
   spec.sample_time = ReadDesignSampleTime(reader);
   const kinds::ReadContext context{role, spec.sample_time.has_value(), joints,
-                                   robot ? &scenario.robot->chain : nullptr};
+                                   robot ? &scenario.robot->chain : nullptr,
+                                   scenario.actuators ? &*scenario.actuators : nullptr};
   if constexpr (controller) {
     reader.Forbid("form", "controllers");
   } else {

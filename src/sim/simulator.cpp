@@ -620,6 +620,23 @@ SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& optio
           options.sampling ? fmt::format(" (got {})", options.sampling->sample_time) : ""));
     }
   }
+  // A controller with a state of its own runs as a fresh copy (Controller::ForRun).
+  const std::unique_ptr<Controller> own =
+      loop.controller != nullptr ? loop.controller->ForRun() : nullptr;
+  const Controller* controller = own ? own.get() : loop.controller;
+  if (controller != nullptr) {
+    if (const auto T = controller->sample_time()) {
+      if (!options.sampling || !(std::abs(options.sampling->sample_time - *T) <= 1e-12 * *T)) {
+        throw std::invalid_argument(fmt::format(
+            "sample_time: the controller is digital at {} s and runs at no other period{}", *T,
+            options.sampling ? fmt::format(" (got {})", options.sampling->sample_time) : ""));
+      }
+    }
+  }
+  const auto with_report = [&](SimulationResult r) {
+    if (controller != nullptr) r.solver = controller->solver_report();
+    return r;
+  };
   std::optional<DigitalController> digital;
   if (options.sampling) digital.emplace(*options.sampling, loop.observer);
   if (SteppedPlant* const* stepped = std::get_if<SteppedPlant*>(&loop.plant)) {
@@ -636,18 +653,17 @@ SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& optio
           "sample_time, delay: must be multiples of the plant's physics step {} (got {}, {})", h,
           options.sampling->sample_time, options.sampling->delay));
     }
-    Loop rhs{nullptr, loop.controller, loop.observer, options, &evaluations};
+    Loop rhs{nullptr, controller, loop.observer, options, &evaluations};
     if (digital) rhs.digital = &*digital;
     Recorder recorder(rhs, options, loop.observer != nullptr);
-    return RunStepped(**stepped, rhs, loop, options, recorder, &evaluations);
+    return with_report(RunStepped(**stepped, rhs, loop, options, recorder, &evaluations));
   }
-  Loop rhs{std::get<const OdePlant*>(loop.plant), loop.controller, loop.observer, options,
-           &evaluations};
+  Loop rhs{std::get<const OdePlant*>(loop.plant), controller, loop.observer, options, &evaluations};
   if (digital) rhs.digital = &*digital;
   Recorder recorder(rhs, options, loop.observer != nullptr);
-  return options.integrator == Integrator::kDopri5
-             ? RunDopri5(rhs, loop, options, recorder, &evaluations)
-             : RunRk4(rhs, loop, options, recorder, &evaluations);
+  return with_report(options.integrator == Integrator::kDopri5
+                         ? RunDopri5(rhs, loop, options, recorder, &evaluations)
+                         : RunRk4(rhs, loop, options, recorder, &evaluations));
 }
 
 }  // namespace armctl::sim

@@ -97,5 +97,8 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::PassivityDesignOn& r);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::ChainPdGravityDesignOn& r);
+/// An MPC: refused for now (mpc/codegen.cpp says why).
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const control::MpcResult& r);
 
 }  // namespace armctl::codegen::kinds

@@ -45,11 +45,17 @@ struct ReadContext {
   bool discrete;
   int joints = 2;  ///< the arm's n: x = [q; qdot] has 2n states, u and y = q have n
   const model::SerialChain* robot = nullptr;  ///< the [robot]'s chain, or none
+  const ActuatorSpec* actuators = nullptr;    ///< the [actuators] table, or none
 
   int states() const { return 2 * joints; }
   int inputs() const { return joints; }
   int outputs() const { return joints; }
 };
+
+/// A weight's check at load time: symmetric, and positive definite (`strictly`) or
+/// semidefinite; the failure names `key` (lqr/scenario.cpp).
+void RequireSymmetricDefinite(TableReader& reader, std::string_view key, const Eigen::MatrixXd& M,
+                              bool strictly);
 
 // ---- lqr (lqr/scenario.cpp) --------------------------------------------------------------------
 KindRules Rules(Tag<LqrSpec>, Role role);
@@ -106,5 +112,10 @@ std::string ToToml(const AdaptiveSpec& spec);
 KindRules Rules(Tag<PassivitySpec>, Role role);
 PassivitySpec Read(TableReader& reader, Tag<PassivitySpec>, const ReadContext& context);
 std::string ToToml(const PassivitySpec& spec);
+
+// ---- mpc (mpc/scenario.cpp) --------------------------------------------------------------------
+KindRules Rules(Tag<MpcSpec>, Role role);
+MpcSpec Read(TableReader& reader, Tag<MpcSpec>, const ReadContext& context);
+std::string ToToml(const MpcSpec& spec);
 
 }  // namespace armctl::scenario::kinds

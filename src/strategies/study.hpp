@@ -202,4 +202,12 @@ std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
                                                 const PassivityDesignOn& r);
 BriefReport BriefOf(const ControllerDesign& d, const PassivityDesignOn& r);
 
+// ---- mpc (mpc/study.cpp) ----------------------------------------------------------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::MpcSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::MpcResult& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::MpcResult& r);
+BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r);
+
 }  // namespace armctl::study::kinds

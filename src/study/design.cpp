@@ -36,7 +36,8 @@ bool Succeeded(const DesignStatus& status) {
           [](control::LqrStatus s) { return s == control::LqrStatus::kSuccess; },
           [](control::PlacementStatus s) { return s == control::PlacementStatus::kSuccess; },
           [](control::PdGravityStatus s) { return s == control::PdGravityStatus::kSuccess; },
-          [](control::TrackingLawStatus s) { return s == control::TrackingLawStatus::kSuccess; }},
+          [](control::TrackingLawStatus s) { return s == control::TrackingLawStatus::kSuccess; },
+          [](control::MpcStatus s) { return s == control::MpcStatus::kSuccess; }},
       status);
 }
 

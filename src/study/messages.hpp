@@ -46,6 +46,11 @@ void Fields(A& a, LqrResult& r) {
   a(r.status, r.message, r.K, r.P, r.closed_loop_poles, r.relative_residual);
 }
 template <class A>
+void Fields(A& a, MpcResult& r) {
+  a(r.status, r.message, r.horizon, r.A, r.B, r.Q, r.R, r.P, r.riccati_residual, r.x0, r.u0, r.H,
+    r.F, r.lo, r.hi, r.G, r.h0, r.S, r.w, r.max_iterations, r.tolerance, r.K, r.closed_loop_poles);
+}
+template <class A>
 void Fields(A& a, PlacementResult& r) {
   a(r.status, r.message, r.K, r.requested, r.achieved, r.max_relative_error, r.check_floor,
     r.eigenvector_condition, r.iterations, r.warnings);

@@ -142,6 +142,10 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
                        "a model-based tracking law: no certified region (its region is "
                        "sampled)";
                    return std::nullopt;
+                 },
+                 [&](const MpcLaw&) -> std::optional<roa::Certificate> {
+                   e->reason = "an MPC: no certified region yet (its region is sampled)";
+                   return std::nullopt;
                  }},
       c.law());
   if (!found) return;

@@ -91,7 +91,8 @@ std::unique_ptr<TrackingController> ControllerOf(const ControllerDesign* control
                             },
                             [](const TrackingLawOf& l) { return l.make(); },
                             [&](const PdGravityLaw&) { return not_on_a_robot(); },
-                            [&](const PdcLaw&) { return not_on_a_robot(); }},
+                            [&](const PdcLaw&) { return not_on_a_robot(); },
+                            [&](const MpcLaw&) { return not_on_a_robot(); }},
                  law);
   return std::make_unique<TrackingController>(std::move(made), spec.reference,
                                               controller->linearization.x0.head(n));

@@ -239,6 +239,10 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
                  [](const TrackingLawOf&) -> std::optional<std::string> {
                    return "a model-based tracking law: no certificate (its degradation is "
                           "measured by the sampled arms' runs)";
+                 },
+                 [](const MpcLaw&) -> std::optional<std::string> {
+                   return "an MPC: no certificate yet (its degradation is measured by the "
+                          "sampled arms' runs)";
                  }},
       law);
   if (why_not) {
@@ -275,6 +279,10 @@ RobustCertificate CertifyRobust(const scenario::Scenario& s, const DesignSet& de
                    },
                    [&](const TrackingLawOf&) -> roa::Certificate {
                      armctl::internal::DemandFailed(__FILE__, __LINE__, "TrackingLawOf",
+                                                    "refused above: no robust certificate");
+                   },
+                   [&](const MpcLaw&) -> roa::Certificate {
+                     armctl::internal::DemandFailed(__FILE__, __LINE__, "MpcLaw",
                                                     "refused above: no robust certificate");
                    }},
         law);

@@ -142,8 +142,8 @@ TEST(ScenarioRunBoundsTest, RunsThatCannotFitOrFinishAreRefused) {
 TEST(ScenarioTypesTest, UnknownTypeListsEveryKind) {
   EXPECT_NE(Refusal("[[controller]]\nname = \"c\"\ntype = \"pid\"\n")
                 .find("unknown type \"pid\" (expected \"lqr\", \"place\", \"ts-pdc\", "
-                      "\"pd-gravity\", \"computed-torque\", \"sliding-mode\", \"adaptive\" "
-                      "or \"passivity\")"),
+                      "\"pd-gravity\", \"computed-torque\", \"sliding-mode\", \"adaptive\", "
+                      "\"passivity\" or \"mpc\")"),
             std::string::npos);
   EXPECT_NE(Refusal("[[observer]]\nname = \"o\"\ntype = \"kalman\"\n")
                 .find("unknown type \"kalman\" (expected \"lqr\", \"place\" or \"ts\")"),

@@ -228,6 +228,31 @@ TEST(ScenarioTest, ResolvedTomlLoadsBackToTheSameStudy) {
   ExpectSameParameters(ParseScenario(ToToml(ThesisScenario()), "c").plant, model::ArmParameters{});
 }
 
+// An mpc's keys load as given, take [actuators]'s torque limit, and print back to the same spec.
+TEST(ScenarioTest, MpcKeysRoundTrip) {
+  const Scenario s = ParseScenario(
+      "[actuators]\ntorque_limit = [40.0, 5.0]\n[[controller]]\nname = \"m\"\ntype = "
+      "\"mpc\"\nsample_time = 0.01\nhorizon = 12\nQ = [10, 10, 1, 1]\nR = [0.1, 0.1]\n"
+      "state_box = [1.0, 1.0, 3.0, 3.0]\nsoft_penalty = 500\nmax_iterations = 7\n",
+      "m.toml");
+  const auto& m = std::get<MpcSpec>(s.controllers[0].kind);
+  EXPECT_EQ(m.horizon, 12);
+  EXPECT_EQ(m.max_iterations, 7);
+  EXPECT_DOUBLE_EQ(m.soft_penalty, 500.0);
+  ASSERT_TRUE(m.torque_limit && m.state_box);
+  EXPECT_EQ(*m.torque_limit, Eigen::Vector2d(40.0, 5.0));
+  const Scenario back = ParseScenario(ToToml(s), "back.toml");
+  const auto& b = std::get<MpcSpec>(back.controllers[0].kind);
+  EXPECT_EQ(b.horizon, m.horizon);
+  EXPECT_EQ(b.max_iterations, m.max_iterations);
+  EXPECT_EQ(b.Q, m.Q);
+  EXPECT_EQ(b.R, m.R);
+  EXPECT_EQ(*b.state_box, *m.state_box);
+  EXPECT_EQ(b.soft_penalty, m.soft_penalty);
+  EXPECT_EQ(*b.torque_limit, *m.torque_limit);
+  EXPECT_EQ(back.controllers[0].sample_time, s.controllers[0].sample_time);
+}
+
 struct BadInput {
   const char* label;
   const char* text;
@@ -522,6 +547,30 @@ INSTANTIATE_TEST_SUITE_P(
                  "bad.toml:3: controller[1].type: unknown type \"pid\""},
         BadInput{"controller no type", "[[controller]]\nname = \"a\"\n",
                  "controller[1].type: required"},
+        BadInput{"mpc without sample_time",
+                 "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nhorizon = 10\nQ = [1, 1, 1, "
+                 "1]\nR = [1, 1]\n",
+                 "controller[1].sample_time: required for type \"mpc\""},
+        BadInput{"mpc without horizon",
+                 "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nsample_time = 0.01\nQ = [1, 1, "
+                 "1, 1]\nR = [1, 1]\n",
+                 "controller[1].horizon: required for type \"mpc\""},
+        BadInput{"mpc horizon not whole",
+                 "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nsample_time = 0.01\nhorizon = "
+                 "2.5\nQ = [1, 1, 1, 1]\nR = [1, 1]\n",
+                 "controller[1].horizon: must be a whole number in [1, 200] (got 2.5)"},
+        BadInput{"mpc state_box without its price",
+                 "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nsample_time = 0.01\nhorizon = "
+                 "5\nQ = [1, 1, 1, 1]\nR = [1, 1]\nstate_box = [1, 1, 2, 2]\n",
+                 "controller[1].state_box: needs soft_penalty"},
+        BadInput{"mpc soft_penalty without a box",
+                 "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nsample_time = 0.01\nhorizon = "
+                 "5\nQ = [1, 1, 1, 1]\nR = [1, 1]\nsoft_penalty = 10\n",
+                 "controller[1].soft_penalty: only with a state_box"},
+        BadInput{"mpc key on an lqr",
+                 "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, "
+                 "1]\nhorizon = 5\n",
+                 "controller[1].horizon: not used by type \"lqr\""},
         BadInput{"controller no name", "[[controller]]\ntype = \"lqr\"\n",
                  "controller[1].name: a non-empty name is required"},
         BadInput{"lqr without Q", "[[controller]]\nname = \"a\"\ntype = \"lqr\"\nR = [1, 1]\n",

@@ -56,6 +56,21 @@ struct LqrSpec {
   std::optional<Eigen::MatrixXd> N;  ///< controllers only: cross weight, n x m
 };
 
+/// Linear model predictive control (type "mpc", control/mpc.hpp): a direct discrete design at
+/// its sample_time on the ZOH model of the linearisation at `at`.
+struct MpcSpec {
+  Eigen::MatrixXd Q;  ///< state weight, 2n x 2n symmetric PSD (as an LQR's)
+  Eigen::MatrixXd R;  ///< torque weight, n x n SPD
+  int horizon = 20;   ///< N samples
+  /// |q_i| <= b_i, |dq_i| <= b_{n+i} (rad, rad/s; 2n), soft; nullopt: none.
+  std::optional<Eigen::VectorXd> state_box;
+  double soft_penalty = 0.0;  ///< the price of a squared violation of the box (with it)
+  int max_iterations = 50;    ///< the QP's iterations per sample
+  /// The torque limits it plans within: [actuators]'s (filled by the reader, not a key of its
+  /// own); nullopt: none.
+  std::optional<Eigen::VectorXd> torque_limit;
+};
+
 /// Pole placement (conjugate pairs, each pole at most 2 times).
 struct PlaceSpec {
   Eigen::VectorXcd poles;
@@ -147,7 +162,7 @@ struct ControllerSpec {
   /// rad, the linearisation configuration: 2 entries, or a [robot]'s n (zeros by default).
   Eigen::VectorXd at = Eigen::VectorXd::Zero(2);
   std::variant<LqrSpec, PlaceSpec, TsPdcSpec, PdGravitySpec, ComputedTorqueSpec, SlidingModeSpec,
-               AdaptiveSpec, PassivitySpec>
+               AdaptiveSpec, PassivitySpec, MpcSpec>
       kind;
   /// s: a direct discrete design at this period (ZOH model; DARE, z-plane placement, discrete
   /// LMIs); its simulations must sample at it. nullopt: a continuous design.
@@ -155,7 +170,7 @@ struct ControllerSpec {
   int line = 0;  ///< where the table starts, for messages
 
   /// The kind's name: "lqr", "place", "ts-pdc", "pd-gravity", "computed-torque",
-  /// "sliding-mode", "adaptive" or "passivity".
+  /// "sliding-mode", "adaptive", "passivity" or "mpc".
   const char* type() const;
   /// Whether the kind is designed on any serial arm (a [robot]), not only the 2-link [plant].
   bool designed_on_any_arm() const;

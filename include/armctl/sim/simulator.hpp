@@ -94,6 +94,8 @@ struct SimulationResult {
   /// (CSV columns law_state_name1, ...); empty without one.
   Eigen::MatrixXd law_state;
   std::string law_state_name;
+  /// An optimising controller's solver over the run (an MPC's); nullopt for the others.
+  std::optional<SolverReport> solver;
   long steps = 0;  ///< accepted integrator (or physics) steps
   long rhs_evaluations = 0;
   Eigen::Vector2d time_at_velocity_limit = Eigen::Vector2d::Zero();  ///< s, per joint

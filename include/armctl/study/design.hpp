@@ -15,6 +15,7 @@
 #include "armctl/cluster/cluster.hpp"
 #include "armctl/control/computed_torque.hpp"
 #include "armctl/control/lqr.hpp"
+#include "armctl/control/mpc.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
@@ -32,8 +33,9 @@
 namespace armctl::study {
 
 /// The status of a design, as the algorithm that made it reports it.
-using DesignStatus = std::variant<control::LqrStatus, control::PlacementStatus, lmi::LmiStatus,
-                                  control::PdGravityStatus, control::TrackingLawStatus>;
+using DesignStatus =
+    std::variant<control::LqrStatus, control::PlacementStatus, lmi::LmiStatus,
+                 control::PdGravityStatus, control::TrackingLawStatus, control::MpcStatus>;
 
 /// True for LqrStatus::kSuccess, PlacementStatus::kSuccess and LmiStatus::kFeasible.
 bool Succeeded(const DesignStatus& status);
@@ -116,7 +118,12 @@ struct PdcLaw {
 struct TrackingLawOf {
   std::function<std::unique_ptr<control::TrackingLaw>()> make;
 };
-using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw, TrackingLawOf>;
+/// One quadratic program per sample under the torque limits (mpc, control/mpc.hpp): a digital
+/// law with a state of its own (its warm start), run at its design's period only.
+struct MpcLaw {
+  const control::MpcResult* design = nullptr;
+};
+using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw, TrackingLawOf, MpcLaw>;
 
 /// The laws an observer runs.
 /// xhat' = A xhat + B u + L (y - C xhat) on the linearisation (lqr, place).
@@ -134,9 +141,10 @@ using ObserverLaw = std::variant<LuenbergerLaw, TsObserverLaw>;
 struct ControllerDesign {
   std::string name;
   linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
-  using Result = std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn,
-                              PdGravityDesignOn, ChainPdGravityDesignOn, ComputedTorqueDesignOn,
-                              SlidingModeDesignOn, AdaptiveDesignOn, PassivityDesignOn>;
+  using Result =
+      std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn, PdGravityDesignOn,
+                   ChainPdGravityDesignOn, ComputedTorqueDesignOn, SlidingModeDesignOn,
+                   AdaptiveDesignOn, PassivityDesignOn, control::MpcResult>;
   Result result;
   /// s: a direct discrete design on the ZOH model at this period (its poles are then z-plane
   /// poles, eig(Ad - Bd K)); nullopt: continuous.

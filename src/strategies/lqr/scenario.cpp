@@ -10,8 +10,6 @@
 
 namespace armctl::scenario::kinds {
 
-namespace {
-
 // Symmetric positive (semi)definite, checked at load time so a bad weight is a bad input.
 void RequireSymmetricDefinite(TableReader& reader, std::string_view key, const Eigen::MatrixXd& M,
                               bool strictly) {
@@ -26,8 +24,6 @@ void RequireSymmetricDefinite(TableReader& reader, std::string_view key, const E
                                  strictly ? "" : "semi", lo));
   }
 }
-
-}  // namespace
 
 KindRules Rules(Tag<LqrSpec>, Role role) {
   if (role == Role::kController) return {"lqr", {"at", "Q", "R", "N"}, false, true};

@@ -1,0 +1,93 @@
+// The "mpc" kind's keys: sample_time (required: the MPC is digital by nature), horizon, Q and R
+// (as an LQR's), an optional soft state_box with its soft_penalty, and max_iterations. Its
+// torque limits are [actuators]'s.
+
+#include "strategies/scenario.hpp"
+
+#include <cmath>
+
+#include "scenario/toml_text.hpp"
+
+namespace armctl::scenario::kinds {
+
+namespace {
+
+constexpr int kMaxHorizon = 200;          // samples: a 400 x 400 condensed Hessian on 2 joints
+constexpr int kMaxQpIterations = 1000;    // per sample
+constexpr double kMaxSoftPenalty = 1e12;  // a price of a squared violation, in Q's units
+constexpr double kMaxBox = 1e3;           // rad, rad/s
+
+// A whole number in [lo, hi] at `key`, or nullopt when absent.
+std::optional<int> ReadCount(TableReader& reader, std::string_view key, int lo, int hi) {
+  const auto v = reader.Number(key);
+  if (!v) return std::nullopt;
+  if (!(*v >= lo && *v <= hi && std::floor(*v) == *v)) {
+    reader.Fail(key, fmt::format("must be a whole number in [{}, {}] (got {})", lo, hi, *v));
+  }
+  return static_cast<int>(*v);
+}
+
+}  // namespace
+
+KindRules Rules(Tag<MpcSpec>, Role /*role*/) {
+  return {"mpc", {"at", "Q", "R", "horizon", "state_box", "soft_penalty", "max_iterations"}};
+}
+
+MpcSpec Read(TableReader& reader, Tag<MpcSpec>, const ReadContext& context) {
+  if (!context.discrete) {
+    reader.Fail("sample_time",
+                "required for type \"mpc\": the controller is digital, its period the "
+                "simulation's");
+  }
+  MpcSpec spec;
+  const auto horizon = ReadCount(reader, "horizon", 1, kMaxHorizon);
+  if (!horizon) reader.Fail("horizon", "required for type \"mpc\" (samples, e.g. 20)");
+  spec.horizon = *horizon;
+  auto Q = reader.SquareOrDiagonal("Q", context.states());
+  if (!Q) reader.Fail("Q", "required for type \"mpc\"");
+  RequireSymmetricDefinite(reader, "Q", *Q, false);
+  auto R = reader.SquareOrDiagonal("R", context.inputs());
+  if (!R) reader.Fail("R", "required for type \"mpc\"");
+  RequireSymmetricDefinite(reader, "R", *R, true);
+  spec.Q = std::move(*Q);
+  spec.R = std::move(*R);
+  if (const auto box = reader.NumberList("state_box", static_cast<size_t>(context.states()))) {
+    for (const double b : *box) {
+      if (!(b > 0.0 && b <= kMaxBox)) {
+        reader.Fail("state_box",
+                    fmt::format("every bound must be in (0, {:g}] (got {})", kMaxBox, b));
+      }
+    }
+    spec.state_box = Eigen::Map<const Eigen::VectorXd>(box->data(), context.states());
+  }
+  if (const auto w = reader.Number("soft_penalty")) {
+    if (!spec.state_box) reader.Fail("soft_penalty", "only with a state_box (the box it prices)");
+    if (!(*w > 0.0 && *w <= kMaxSoftPenalty)) {
+      reader.Fail("soft_penalty",
+                  fmt::format("must be in (0, {:g}] (got {})", kMaxSoftPenalty, *w));
+    }
+    spec.soft_penalty = *w;
+  } else if (spec.state_box) {
+    reader.Fail("state_box",
+                "needs soft_penalty: the price of a squared violation, in the units of Q");
+  }
+  if (const auto n = ReadCount(reader, "max_iterations", 1, kMaxQpIterations)) {
+    spec.max_iterations = *n;
+  }
+  if (context.actuators != nullptr) spec.torque_limit = context.actuators->torque_limit;
+  return spec;
+}
+
+std::string ToToml(const MpcSpec& spec) {
+  using internal::MatrixToToml;
+  using internal::VectorToToml;
+  std::string out = fmt::format("horizon = {}\nQ = {}\nR = {}\nmax_iterations = {}\n", spec.horizon,
+                                MatrixToToml(spec.Q), MatrixToToml(spec.R), spec.max_iterations);
+  if (spec.state_box) {
+    out += fmt::format("state_box = {}\nsoft_penalty = {}\n", VectorToToml(*spec.state_box),
+                       internal::TomlValue(spec.soft_penalty));
+  }
+  return out;
+}
+
+}  // namespace armctl::scenario::kinds

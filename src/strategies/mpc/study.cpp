@@ -1,0 +1,108 @@
+// The "mpc" kind: linear MPC on the ZOH model of the linearisation at `at` (control/mpc.hpp),
+// planning within [actuators]'s torque limits; its block in a 2-link loop solves one QP per
+// sample.
+
+#include "strategies/study.hpp"
+
+#include <fmt/format.h>
+
+#include "armctl/demand.hpp"
+
+namespace armctl::study::kinds {
+
+namespace {
+
+// An MPC in the 2-link simulator: a fresh controller per run (Controller::ForRun), whose
+// solver counts the run reports.
+class MpcLoopController final : public sim::Controller {
+ public:
+  MpcLoopController(const control::MpcResult& design, double sample_time)
+      : design_(&design), sample_time_(sample_time), mpc_(design), u_(2) {}
+
+  Eigen::Vector2d Control(const model::Vector4d& x) const override {
+    mpc_.Step(x, u_);
+    return u_;
+  }
+  std::unique_ptr<sim::Controller> ForRun() const override {
+    return std::make_unique<MpcLoopController>(*design_, sample_time_);
+  }
+  std::optional<double> sample_time() const override { return sample_time_; }
+  std::optional<sim::SolverReport> solver_report() const override {
+    const control::MpcSolverReport& r = mpc_.solver_report();
+    return sim::SolverReport{
+        r.steps,          r.max_iterations, r.max_solve_seconds, r.steps_at_iteration_limit,
+        r.steps_softened, r.steps_stalled};
+  }
+
+ private:
+  const control::MpcResult* design_;
+  double sample_time_;
+  // A run's solver state: Control is called once per sample of that run alone (ForRun).
+  mutable control::MpcController mpc_;
+  mutable Eigen::VectorXd u_;
+};
+
+}  // namespace
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
+                        const scenario::MpcSpec& spec) {
+  ARMCTL_DEMAND(d.sample_time.has_value(), "mpc: the scenario requires its sample_time");
+  const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
+  control::MpcOptions o;
+  o.horizon = spec.horizon;
+  o.torque_limit = spec.torque_limit;
+  o.state_box = spec.state_box;
+  o.soft_penalty = spec.soft_penalty;
+  o.max_iterations = spec.max_iterations;
+  control::MpcResult r =
+      control::DesignMpc(m.A, m.B, spec.Q, spec.R, d.linearization.x0, d.linearization.u0, o);
+  if (r.ok()) {
+    JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
+    if (!spec.torque_limit) {
+      d.warnings.emplace_back(
+          "no [actuators]: the MPC plans without torque limits, and is then the discrete LQR");
+    }
+  }
+  d.result = std::move(r);
+  return d;
+}
+
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::MpcResult& r) {
+  ControllerCapabilities c;
+  c.status = r.status;
+  c.message = &r.message;
+  c.type = "mpc";
+  c.law = MpcLaw{&r};
+  c.K = &r.K;
+  c.poles = &r.closed_loop_poles;
+  c.operating_point = d.linearization.x0;
+  c.riccati_P = &r.P;
+  return c;
+}
+
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::MpcResult& r) {
+  ARMCTL_DEMAND(d.linearization.x0.size() == 4,
+                fmt::format("'{}': an MPC of {} joints in the 2-link simulator", d.name,
+                            d.linearization.u0.size()));
+  return std::make_unique<MpcLoopController>(r, *d.sample_time);
+}
+
+BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r) {
+  BriefReport b = LinearBrief(d, r.K, r.closed_loop_poles);
+  b.summary += fmt::format("; horizon {} samples, {} QP variables", r.horizon, r.variables());
+  b.facts[0].label = "K (unconstrained first move)";
+  b.Add("horizon", "horizon", r.horizon).unit = "samples";
+  b.Add("torque_limit", "torque limit",
+        r.hi.size() > 0 && std::isfinite(r.hi(0))
+            ? BriefValue(Eigen::VectorXd(r.u0 + r.hi.head(r.inputs())))
+            : BriefValue())
+      .unit = "N m";
+  b.Add("soft_rows", "soft state-box rows", r.soft_rows());
+  b.Add("max_iterations", "QP iterations per sample at most", r.max_iterations);
+  b.Add("P", "", r.P);
+  b.Add("riccati_residual", "relative Riccati residual (terminal cost)", r.riccati_residual, 3);
+  return b;
+}
+
+}  // namespace armctl::study::kinds

@@ -1,0 +1,303 @@
+// The MPC's quadratic program (control/box_qp.h) against an independent solver, a primal-dual
+// interior-point method on the problem with explicit slacks written here, and the MPC design's
+// properties: its unconstrained first move is the DARE's gain, its bounds are the torque limit.
+
+#include "armctl/control/mpc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Sparse>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "armctl/control/lqr.hpp"
+#include "armctl/linalg/decompositions.hpp"
+#include "armctl/linear/discretization.hpp"
+#include "armctl/linear/linearization.hpp"
+#include "armctl/model/arm_parameters.hpp"
+
+namespace armctl::control {
+namespace {
+
+// ---- the independent solver ---------------------------------------------------------------
+
+// min 1/2 y' P y + q' y subject to A y <= b, by a primal-dual path-following interior-point
+// method (Nocedal & Wright 16.6, centring sigma = 0.1, fraction to the boundary 0.995). A is
+// sparse: the bounds' rows are unit vectors.
+Eigen::VectorXd InteriorPoint(const Eigen::MatrixXd& P, const Eigen::VectorXd& q,
+                              const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b) {
+  const Eigen::Index n = P.rows();
+  const Eigen::Index m = A.rows();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd s = (b - A * y).cwiseMax(1.0);
+  Eigen::VectorXd lambda = Eigen::VectorXd::Ones(m);
+  for (int iteration = 0; iteration < 500; ++iteration) {
+    const Eigen::VectorXd rd = P * y + q + A.transpose() * lambda;
+    const Eigen::VectorXd rp = A * y + s - b;
+    const double mu = s.dot(lambda) / static_cast<double>(m);
+    if (rd.lpNorm<Eigen::Infinity>() < 1e-11 * (1.0 + q.lpNorm<Eigen::Infinity>()) &&
+        rp.lpNorm<Eigen::Infinity>() < 1e-11 && mu < 1e-13) {
+      break;
+    }
+    const Eigen::VectorXd rc = (s.array() * lambda.array() - 0.1 * mu).matrix();
+    const Eigen::VectorXd D = lambda.cwiseQuotient(s);
+    const Eigen::SparseMatrix<double> ADA = A.transpose() * D.asDiagonal() * A;
+    const Eigen::MatrixXd M = P + Eigen::MatrixXd(ADA);
+    const Eigen::VectorXd rhs = -rd - A.transpose() * (D.cwiseProduct(rp) - rc.cwiseQuotient(s));
+    const Eigen::VectorXd dy = M.ldlt().solve(rhs);
+    const Eigen::VectorXd dlambda = D.cwiseProduct(A * dy + rp) - rc.cwiseQuotient(s);
+    const Eigen::VectorXd ds = -(rc + s.cwiseProduct(dlambda)).cwiseQuotient(lambda);
+    double alpha = 1.0;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (ds(i) < 0.0) alpha = std::min(alpha, -0.995 * s(i) / ds(i));
+      if (dlambda(i) < 0.0) alpha = std::min(alpha, -0.995 * lambda(i) / dlambda(i));
+    }
+    y += alpha * dy;
+    s += alpha * ds;
+    lambda += alpha * dlambda;
+  }
+  return y;
+}
+
+// The MPC's QP written with explicit slacks: y = [U; sigma], cost 1/2 U'HU + c'U + 1/2 w
+// |sigma|^2, rows G U - sigma <= h and the finite bounds of U.
+Eigen::VectorXd ReferenceSolve(const MpcResult& d, const Eigen::VectorXd& c,
+                               const Eigen::VectorXd& h) {
+  const Eigen::Index n = d.variables();
+  const Eigen::Index m = d.soft_rows();
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n + m, n + m);
+  P.topLeftCorner(n, n) = d.H;
+  P.bottomRightCorner(m, m) = d.w * Eigen::MatrixXd::Identity(m, m);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n + m);
+  q.head(n) = c;
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<double> bounds;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const auto row = static_cast<Eigen::Index>(bounds.size());
+    for (Eigen::Index j = 0; j < n; ++j) entries.emplace_back(row, j, d.G(i, j));
+    entries.emplace_back(row, n + i, -1.0);
+    bounds.push_back(h(i));
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (std::isfinite(d.hi(i))) {
+      entries.emplace_back(static_cast<Eigen::Index>(bounds.size()), i, 1.0);
+      bounds.push_back(d.hi(i));
+    }
+    if (std::isfinite(d.lo(i))) {
+      entries.emplace_back(static_cast<Eigen::Index>(bounds.size()), i, -1.0);
+      bounds.push_back(-d.lo(i));
+    }
+  }
+  Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(bounds.size()), n + m);
+  A.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::VectorXd b =
+      Eigen::Map<const Eigen::VectorXd>(bounds.data(), static_cast<Eigen::Index>(bounds.size()));
+  return InteriorPoint(P, q, A, b).head(n);
+}
+
+// ---- the problems ---------------------------------------------------------------------------
+
+// The thesis arm (Table 2.2) upright, at 100 Hz, with 80 and 15 N m motors.
+MpcResult DesignOnThesisArm(int horizon, bool state_box, double T = 0.01) {
+  const model::ArmParameters arm;
+  const linear::ArmLinearization lin =
+      linear::LinearizeAtConfiguration(arm, Eigen::Vector2d::Zero());
+  const linear::DiscreteModel zoh = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, T);
+  MpcOptions o;
+  o.horizon = horizon;
+  o.torque_limit = Eigen::Vector2d(80.0, 15.0);
+  if (state_box) {
+    o.state_box = Eigen::Vector4d(1.0, 1.0, 2.0, 2.0);
+    o.soft_penalty = 1e3;
+  }
+  o.max_iterations = 100;  // a cold start with the box can take 40 (a run's warm starts, a few)
+  const Eigen::Vector4d q(100.0, 100.0, 1.0, 1.0);
+  const Eigen::Vector2d r(0.01, 0.01);
+  return DesignMpc(zoh.Ad, zoh.Bd, q.asDiagonal().toDenseMatrix(), r.asDiagonal().toDenseMatrix(),
+                   lin.x0, lin.u0, o);
+}
+
+// States about upright, within +-[1.2, 1.2, 3, 3].
+std::vector<Eigen::VectorXd> SampledStates(int count, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Eigen::Vector4d span(1.2, 1.2, 3.0, 3.0);
+  std::vector<Eigen::VectorXd> states;
+  for (int i = 0; i < count; ++i) {
+    Eigen::Vector4d x;
+    for (int j = 0; j < 4; ++j) x(j) = span(j) * unit(rng);
+    states.emplace_back(x);
+  }
+  return states;
+}
+
+struct Solved {
+  Eigen::VectorXd U;
+  armctl_qp_report report;
+};
+
+Solved SolveAt(const MpcResult& d, const Eigen::VectorXd& x, Eigen::VectorXd start) {
+  const Eigen::VectorXd dx = x - d.x0;
+  const Eigen::VectorXd c = d.F * dx;
+  const Eigen::VectorXd h =
+      d.soft_rows() > 0 ? Eigen::VectorXd(d.h0 + d.S * dx) : Eigen::VectorXd();
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H = d.H, G = d.G;
+  armctl_qp_problem p{
+      d.variables(), d.soft_rows(), H.data(),    d.soft_rows() > 0 ? G.data() : nullptr,
+      d.w,           d.lo.data(),   d.hi.data(), d.max_iterations,
+      d.tolerance};
+  std::vector<double> work(armctl_qp_work_doubles(p.n, p.m));
+  std::vector<int> iwork(armctl_qp_work_ints(p.n));
+  Solved out{std::move(start), {}};
+  armctl_qp_solve(&p, c.data(), d.soft_rows() > 0 ? h.data() : nullptr, out.U.data(), work.data(),
+                  iwork.data(), &out.report);
+  return out;
+}
+
+// ---- the tests --------------------------------------------------------------------------------
+
+// At 100 sampled states, with and without the soft state box, the projected Newton solution
+// equals the interior-point solution of the slack formulation to 1e-6 (relative to its size),
+// reports solved, and saturates: the sample spans states where the limits bind.
+TEST(BoxQpTest, EqualsAnInteriorPointSolverAtSampledStates) {
+  for (const bool box : {false, true}) {
+    const MpcResult d = DesignOnThesisArm(20, box);
+    ASSERT_TRUE(d.ok()) << d.message;
+    int saturated = 0, softened = 0;
+    double worst = 0.0;
+    for (const Eigen::VectorXd& x : SampledStates(100, box ? 7 : 3)) {
+      const Solved s = SolveAt(d, x, Eigen::VectorXd::Zero(d.variables()));
+      ASSERT_EQ(s.report.status, ARMCTL_QP_SOLVED) << "box " << box << " x " << x.transpose();
+      const Eigen::VectorXd dx = x - d.x0;
+      const Eigen::VectorXd h =
+          d.soft_rows() > 0 ? Eigen::VectorXd(d.h0 + d.S * dx) : Eigen::VectorXd();
+      const Eigen::VectorXd reference = ReferenceSolve(d, d.F * dx, h);
+      const double error =
+          (s.U - reference).lpNorm<Eigen::Infinity>() / (1.0 + reference.lpNorm<Eigen::Infinity>());
+      worst = std::max(worst, error);
+      EXPECT_LT(error, 1e-6) << "box " << box << " x " << x.transpose();
+      EXPECT_TRUE((s.U.array() >= d.lo.array()).all() && (s.U.array() <= d.hi.array()).all());
+      saturated += s.report.active_bounds > 0;
+      softened += s.report.violated_rows > 0;
+    }
+    EXPECT_GT(saturated, 50) << "the sample should reach the torque limits";
+    if (box) {
+      EXPECT_GT(softened, 10) << "the sample should leave the state box";
+    }
+    RecordProperty(box ? "worst_error_box" : "worst_error", std::to_string(worst));
+  }
+}
+
+// Without active limits the MPC's first move is the DARE's: the terminal cost P is the
+// infinite horizon's cost-to-go, so K equals DiscreteLqr's gain at every horizon.
+TEST(MpcDesignTest, UnconstrainedFirstMoveIsTheDiscreteLqr) {
+  for (const int N : {1, 5, 20}) {
+    const MpcResult d = DesignOnThesisArm(N, false);
+    ASSERT_TRUE(d.ok()) << d.message;
+    const LqrResult lqr = DiscreteLqr(d.A, d.B, d.Q, d.R);
+    ASSERT_TRUE(lqr.ok());
+    EXPECT_LT((d.K - lqr.K).norm() / lqr.K.norm(), 1e-9) << "N = " << N;
+    // A state near the target: no bound binds and the solve returns -K dx exactly.
+    Eigen::VectorXd x = d.x0;
+    x(0) += 1e-3;
+    x(3) -= 2e-3;
+    const Solved s = SolveAt(d, x, Eigen::VectorXd::Zero(d.variables()));
+    EXPECT_EQ(s.report.active_bounds, 0);
+    EXPECT_LT((s.U.head(2) + d.K * (x - d.x0)).norm(), 1e-9 * (d.K * (x - d.x0)).norm());
+  }
+}
+
+// The bounds are the torque limit about the operating torque, and a horizon's shape is nN.
+TEST(MpcDesignTest, BoundsAreTheTorqueLimitAboutTheOperatingTorque) {
+  const MpcResult d = DesignOnThesisArm(7, true);
+  ASSERT_TRUE(d.ok());
+  ASSERT_EQ(d.variables(), 14);
+  ASSERT_EQ(d.soft_rows(), 2 * 4 * 7);
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_DOUBLE_EQ(d.u0(0) + d.hi(2 * k), 80.0);
+    EXPECT_DOUBLE_EQ(d.u0(1) + d.lo(2 * k + 1), -15.0);
+  }
+  // The prediction: G's upper rows times U plus the free response equal the simulated states.
+  const Eigen::VectorXd U = Eigen::VectorXd::LinSpaced(14, -3.0, 4.0);
+  Eigen::VectorXd dx = Eigen::Vector4d(0.2, -0.1, 0.5, 0.3);
+  const Eigen::VectorXd dx0 = dx;
+  for (int k = 0; k < 7; ++k) {
+    dx = d.A * dx + d.B * U.segment(2 * k, 2);
+    // Upper rows: G U - h <= 0 reads x_k <= b; so G_k U - (h0 + S dx0)_k = x_k - b.
+    const Eigen::VectorXd upper =
+        d.G.middleRows(4 * k, 4) * U - (d.h0 + d.S * dx0).segment(4 * k, 4);
+    EXPECT_LT((upper - (d.x0 + dx - Eigen::Vector4d(1.0, 1.0, 2.0, 2.0))).norm(), 1e-10);
+  }
+}
+
+// A warm start changes the work, not the answer; an iteration budget that runs out says so
+// and still returns torques within the limits.
+TEST(BoxQpTest, WarmStartAndIterationLimitAreHonest) {
+  MpcResult d = DesignOnThesisArm(20, true);
+  ASSERT_TRUE(d.ok());
+  const Eigen::Vector4d x(1.1, -0.9, 2.0, 0.0);
+  const Solved cold = SolveAt(d, x, Eigen::VectorXd::Zero(d.variables()));
+  ASSERT_EQ(cold.report.status, ARMCTL_QP_SOLVED);
+  const Solved warm = SolveAt(d, x, cold.U + 0.01 * Eigen::VectorXd::Ones(d.variables()));
+  ASSERT_EQ(warm.report.status, ARMCTL_QP_SOLVED);
+  EXPECT_LT((warm.U - cold.U).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_LT(warm.report.iterations, cold.report.iterations);
+  d.max_iterations = 1;
+  const Solved limited = SolveAt(d, x, Eigen::VectorXd::Zero(d.variables()));
+  EXPECT_EQ(limited.report.status, ARMCTL_QP_ITERATION_LIMIT);
+  EXPECT_TRUE((limited.U.array() >= d.lo.array()).all() &&
+              (limited.U.array() <= d.hi.array()).all());
+}
+
+// An indefinite Hessian is refused, not "solved".
+TEST(BoxQpTest, IndefiniteHessianIsNotConvex) {
+  const double H[4] = {1.0, 2.0, 2.0, 1.0};
+  const double lo[2] = {-1.0, -1.0}, hi[2] = {1.0, 1.0}, c[2] = {0.1, 0.0};
+  armctl_qp_problem p{2, 0, H, nullptr, 0.0, lo, hi, 10, 1e-10};
+  double z[2] = {0.0, 0.0};
+  std::vector<double> work(armctl_qp_work_doubles(2, 0));
+  std::vector<int> iwork(armctl_qp_work_ints(2));
+  armctl_qp_report r;
+  EXPECT_EQ(armctl_qp_solve(&p, c, nullptr, z, work.data(), iwork.data(), &r),
+            ARMCTL_QP_NOT_CONVEX);
+}
+
+// The operating point's torque beyond the limit is a design status, not a QP without a
+// feasible point.
+TEST(MpcDesignTest, OperatingTorqueBeyondTheLimitIsRefused) {
+  const model::ArmParameters arm;
+  const linear::ArmLinearization lin =
+      linear::LinearizeAtConfiguration(arm, Eigen::Vector2d(1.5, 0.0));
+  const linear::DiscreteModel zoh = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 0.01);
+  MpcOptions o;
+  o.torque_limit = Eigen::Vector2d(5.0, 5.0);
+  const MpcResult d = DesignMpc(zoh.Ad, zoh.Bd, Eigen::MatrixXd::Identity(4, 4),
+                                Eigen::MatrixXd::Identity(2, 2), lin.x0, lin.u0, o);
+  EXPECT_EQ(d.status, MpcStatus::kInfeasibleOperatingPoint);
+  EXPECT_NE(d.message.find("joint 1"), std::string::npos) << d.message;
+}
+
+// The controller: torques within the limit, a run's counts, and a restart that forgets.
+TEST(MpcControllerTest, StepsWithinTheLimitAndCountsItsSolves) {
+  const MpcResult d = DesignOnThesisArm(20, false);
+  ASSERT_TRUE(d.ok());
+  MpcController mpc(d);
+  Eigen::VectorXd x = Eigen::Vector4d(1.0, -1.0, 0.0, 0.0);
+  Eigen::VectorXd u(2);
+  for (int k = 0; k < 300; ++k) {
+    mpc.Step(x, u);
+    ASSERT_LE(std::abs(u(0)), 80.0 * (1.0 + 1e-15));
+    ASSERT_LE(std::abs(u(1)), 15.0 * (1.0 + 1e-15));
+    x = d.x0 + d.A * (x - d.x0) + d.B * (u - d.u0);  // the linear model itself
+  }
+  EXPECT_LT((x - d.x0).norm(), 1e-3);
+  EXPECT_EQ(mpc.solver_report().steps, 300);
+  EXPECT_EQ(mpc.solver_report().steps_at_iteration_limit, 0);
+  EXPECT_GE(mpc.solver_report().max_iterations, 1);
+  mpc.Restart();
+  EXPECT_EQ(mpc.solver_report().steps, 0);
+}
+
+}  // namespace
+}  // namespace armctl::control
