@@ -117,12 +117,16 @@ foreach(kind IN LISTS ARMCTL_STRATEGY_KINDS)
   file(GLOB kind_templates ${CMAKE_CURRENT_SOURCE_DIR}/strategies/${kind}/*.mustache)
   list(APPEND ARMCTL_C_TEMPLATES ${kind_templates})
 endforeach()
+# The MPC's QP solver, which the exported units copy as the library compiles it: "control/box_qp.c"
+# and "control/box_qp.h".
+list(APPEND ARMCTL_C_TEMPLATES ${CMAKE_CURRENT_SOURCE_DIR}/control/box_qp.c
+     ${PROJECT_SOURCE_DIR}/include/armctl/control/box_qp.h)
 set(entries "")
 foreach(t IN LISTS ARMCTL_C_TEMPLATES)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${t})
   file(READ ${t} text)
   file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR} ${t})
-  string(REGEX REPLACE "^(codegen/templates|strategies)/" "" name "${name}")
+  string(REGEX REPLACE "^(codegen/templates|strategies|\\.\\./include/armctl)/" "" name "${name}")
   string(REGEX REPLACE "\\.mustache$" "" name "${name}")
   string(APPEND entries "    {\"${name}\", R\"armctl_template(${text})armctl_template\"},\n")
 endforeach()

@@ -73,6 +73,12 @@ std::string UnitText::Table(const std::string& table, const std::string& dims,
                      Initializer(M, "  "));
 }
 
+std::string UnitText::DoubleTable(const std::string& table, const std::string& dims,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& M) const {
+  return fmt::format("static const double {0}_{1}{2} = {3};\n", name_, table, dims,
+                     Initializer(M, "  "));
+}
+
 std::string UnitText::RuleTable(const std::string& table,
                                 const std::vector<Eigen::MatrixXd>& mats) const {
   ARMCTL_DEMAND(!mats.empty(), "RuleTable: no rules");

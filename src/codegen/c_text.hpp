@@ -42,6 +42,10 @@ class UnitText {
   std::string Table(const std::string& table, const std::string& dims,
                     const Eigen::Ref<const Eigen::MatrixXd>& M) const;
 
+  /// The same in double whatever the unit's precision (an MPC's QP data: its solver is double).
+  std::string DoubleTable(const std::string& table, const std::string& dims,
+                          const Eigen::Ref<const Eigen::MatrixXd>& M) const;
+
   /// One table of per-rule matrices: NAME_table[R][rows][cols].
   std::string RuleTable(const std::string& table, const std::vector<Eigen::MatrixXd>& mats) const;
 

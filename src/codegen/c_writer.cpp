@@ -146,6 +146,9 @@ void SetLawState(const kinds::FeedbackC& feedback, TemplateData& data) {
   data.set("law_state", m > 0);
   data.set("law_states", std::to_string(m));
   data.set("law_state_doc", CommentSafe(feedback.law_state_doc));
+  data.set("mpc", feedback.mpc);
+  data.set("mpc_variables", std::to_string(feedback.mpc_variables));
+  data.set("mpc_work", std::to_string(feedback.mpc_work));
 }
 
 std::string HeaderFile(const UnitText& text, const ExportUnit& unit, bool robot,

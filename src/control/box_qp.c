@@ -5,19 +5,13 @@
 
 #include <math.h>
 
+/* armctl export: the solver begins (an exported unit copies it, renamed and static). */
 /* The Armijo search's sufficient decrease and step reduction (Bertsekas 1982, section 2). */
 #define ARMCTL_QP_ARMIJO 1e-4
 #define ARMCTL_QP_SHRINK 0.5
 #define ARMCTL_QP_ARC_STEPS 60
 /* The widest band about a bound within which a variable pushed outwards is held (eps). */
 #define ARMCTL_QP_BAND 1e-3
-
-size_t armctl_qp_work_doubles(int n, int m) {
-  const size_t nn = (size_t)n;
-  return 7 * nn + 2 * (size_t)m + nn * nn;
-}
-
-size_t armctl_qp_work_ints(int n) { return (size_t)n; }
 
 static double Clamp(double v, double lo, double hi) {
   if (v < lo) return lo;
@@ -245,3 +239,12 @@ armctl_qp_status armctl_qp_solve(const armctl_qp_problem* p, const double* c, co
     f = ft;
   }
 }
+
+/* armctl export: the solver ends. An exported unit's workspace sizes are constants. */
+
+size_t armctl_qp_work_doubles(int n, int m) {
+  const size_t nn = (size_t)n;
+  return 7 * nn + 2 * (size_t)m + nn * nn;
+}
+
+size_t armctl_qp_work_ints(int n) { return (size_t)n; }

@@ -215,6 +215,8 @@ MpcController::MpcController(const MpcResult& design)
     : design_(&design),
       H_(design.H),
       G_(design.G),
+      F_(design.F),
+      S_(design.S),
       U_(Eigen::VectorXd::Zero(design.variables())),
       c_(design.variables()),
       h_(design.soft_rows()),
@@ -244,11 +246,18 @@ void MpcController::Step(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<
   const MpcResult& d = *design_;
   const Eigen::Index nu = d.inputs();
   // The problem of this sample: its gradient term and the soft rows' bounds.
+  // Each row's sum from the first column on, as the exported C forms it (mpc/control.c).
   dx_ = x - d.x0;
-  c_.noalias() = d.F * dx_;
-  if (d.soft_rows() > 0) {
-    h_ = d.h0;
-    h_.noalias() += d.S * dx_;
+  const Eigen::Index nx = dx_.size();
+  for (Eigen::Index i = 0; i < c_.size(); ++i) {
+    double sum = F_(i, 0) * dx_(0);
+    for (Eigen::Index j = 1; j < nx; ++j) sum = sum + F_(i, j) * dx_(j);
+    c_(i) = sum;
+  }
+  for (Eigen::Index i = 0; i < h_.size(); ++i) {
+    double sum = S_(i, 0) * dx_(0);
+    for (Eigen::Index j = 1; j < nx; ++j) sum = sum + S_(i, j) * dx_(j);
+    h_(i) = d.h0(i) + sum;
   }
   // The warm start: the previous plan shifted by one move, the last move zero.
   if (warm_) {
@@ -256,11 +265,12 @@ void MpcController::Step(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<
     for (Eigen::Index i = 0; i < tail; ++i) U_(i) = U_(i + nu);
     U_.tail(nu).setZero();
   }
+  // u0 + du_0 (the C's order: u0[i] + z[i]).
   armctl_qp_report r;
   armctl_qp_solve(&problem_, c_.data(), d.soft_rows() > 0 ? h_.data() : nullptr, U_.data(),
                   work_.data(), iwork_.data(), &r);
   warm_ = true;
-  u = d.u0 + U_.head(nu);
+  for (Eigen::Index i = 0; i < nu; ++i) u(i) = d.u0(i) + U_(i);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // The run's counts.

@@ -32,6 +32,11 @@ struct FeedbackC {
   /// Its own state's initial value w0 (NAME_w0 in the tables), or empty: it has none.
   Eigen::VectorXd initial_law_state;
   std::string law_state_doc;  ///< what w is, for the header
+  /// An MPC: NAME_control(s, x, u) solves its QP with the unit state's plan and workspace
+  /// (NAME_NV variables, NAME_QP_WORK doubles), and NAME_step returns the QP's status.
+  bool mpc = false;
+  int mpc_variables = 0;
+  size_t mpc_work = 0;
 };
 
 /// An observer's part of a unit: NAME_observer_start and NAME_observer_update, their tables.

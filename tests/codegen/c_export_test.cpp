@@ -37,7 +37,7 @@ struct ExportedScenario {
 };
 
 std::filesystem::path ScenarioPath(const std::string& file) {
-  return file == "export.toml"
+  return file.rfind("export", 0) == 0
              ? std::filesystem::path(testing::SourceDir()) / "tests/data/scenarios" / file
              : std::filesystem::path(testing::SourceDir()) / "scenarios" / file;
 }
@@ -188,7 +188,9 @@ INSTANTIATE_TEST_SUITE_P(Compilers, ExportedUnitTest,
                                            CompilerCase{"digital.toml", ARMCTL_TEST_GCC},
                                            CompilerCase{"digital.toml", ARMCTL_TEST_CLANG},
                                            CompilerCase{"export.toml", ARMCTL_TEST_GCC},
-                                           CompilerCase{"export.toml", ARMCTL_TEST_CLANG}),
+                                           CompilerCase{"export.toml", ARMCTL_TEST_CLANG},
+                                           CompilerCase{"export_mpc.toml", ARMCTL_TEST_GCC},
+                                           CompilerCase{"export_mpc.toml", ARMCTL_TEST_CLANG}),
                          [](const ::testing::TestParamInfo<CompilerCase>& info) {
                            std::string name =
                                info.param.scenario_file.substr(0,
@@ -368,7 +370,8 @@ TEST(ExportedArmTest, CortexM4BuildUnderQemuGivesTheNativeTorques) {
   }
   for (const auto& [file, name] :
        {std::pair{"export.toml", "pdc16_tso16"}, std::pair{"thesis.toml", "lqr1_obs"},
-        std::pair{"digital.toml", "pdc_100hz_tso_100hz"}}) {
+        std::pair{"digital.toml", "pdc_100hz_tso_100hz"},
+        std::pair{"export_mpc.toml", "mpc_10ms"}}) {
     SCOPED_TRACE(name);
     const ExportedScenario& e = Exported(file);
     const ExportUnit& u = UnitNamed(e, name);

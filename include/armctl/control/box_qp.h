@@ -26,6 +26,7 @@
 extern "C" {
 #endif
 
+/* armctl export: the types begin (an exported unit copies them, renamed). */
 /* What a solve reports. */
 typedef enum {
   ARMCTL_QP_SOLVED = 0,          /* the projected gradient is within the tolerance */
@@ -56,6 +57,7 @@ typedef struct {
   double max_violation; /* max_i (G_i z - h_i), 0 when none is violated */
   double projected_gradient; /* ||z - P(z - grad f(z))||_inf at the end */
 } armctl_qp_report;
+/* armctl export: the types end. */
 
 /* The workspace a solve needs, in doubles and in ints. */
 size_t armctl_qp_work_doubles(int n, int m);

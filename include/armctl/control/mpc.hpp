@@ -122,7 +122,7 @@ class MpcController {
  private:
   const MpcResult* design_;
   armctl_qp_problem problem_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H_, G_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H_, G_, F_, S_;
   Eigen::VectorXd U_, c_, h_, dx_;
   std::vector<double> work_;
   std::vector<int> iwork_;

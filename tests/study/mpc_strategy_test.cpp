@@ -1,0 +1,127 @@
+// Linear MPC as a strategy of the studies (scenarios/mpc.toml): its torques within the limits at
+// every sample of every run, on the analytic arm and on MuJoCo; the discrete LQR of the same
+// weights wherever no limit binds; a soft speed box that the runs keep to within its price; one
+// solver count per sample in each run; and runs that share a loop not sharing its plan.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/closed_loop.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl::study {
+namespace {
+
+const scenario::Scenario& MpcScenario() {
+  static const scenario::Scenario s =
+      scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/mpc.toml");
+  return s;
+}
+
+const DesignSet& MpcDesigns() {
+  static const DesignSet d = DesignAll(MpcScenario());
+  return d;
+}
+
+// The scenario's runs and a copy of each on MuJoCo: every sample's torque within [actuators]'s
+// limit (the applied torque is the MPC's own: its QP bounds it, the simulator's clamp is
+// not needed), one solve per sample, every solve optimal without the box.
+TEST(MpcStrategyTest, TorquesWithinTheLimitAtEverySampleOfEveryRun) {
+  scenario::Scenario s = MpcScenario();
+  const size_t shipped = s.simulations.size();
+  for (size_t i = 0; i < shipped; ++i) {
+    scenario::SimulationSpec twin = s.simulations[i];
+    twin.name += "_mujoco";
+    twin.plant = scenario::PlantKind::kMujoco;
+    s.simulations.push_back(twin);
+  }
+  const DesignSet designs = DesignAll(s);
+  const Eigen::Vector2d limit = s.actuators->torque_limit;
+  int runs = 0;
+  for (const SimulationRun& run : RunSimulations(s, designs)) {
+    SCOPED_TRACE(run.spec->name);
+    ASSERT_TRUE(Finished(run)) << StatusText(run);
+    const bool mpc = run.spec->controller->rfind("mpc", 0) == 0;
+    if (!mpc) continue;
+    ++runs;
+    for (Eigen::Index k = 0; k < run.result.u.rows(); ++k) {
+      ASSERT_LE(std::abs(run.result.u(k, 0)), limit(0) * (1 + 1e-15)) << "t = " << run.result.t(k);
+      ASSERT_LE(std::abs(run.result.u(k, 1)), limit(1) * (1 + 1e-15)) << "t = " << run.result.t(k);
+    }
+    ASSERT_TRUE(run.result.solver.has_value());
+    const sim::SolverReport& q = *run.result.solver;
+    // One solve per sample instant of [0, t_end].
+    const double T = *MpcScenario().FindController(*run.spec->controller)->sample_time;
+    EXPECT_NEAR(static_cast<double>(q.steps), run.spec->options.t_end / T + 1, 1.0);
+    EXPECT_EQ(q.steps_stalled, 0);
+    if (*run.spec->controller == "mpc_100hz") {
+      EXPECT_EQ(q.steps_at_iteration_limit, 0);
+      EXPECT_EQ(q.steps_softened, 0);
+    }
+    // The start saturates: the limits are reached, so the bound is what held the torque.
+    EXPECT_NEAR(run.result.u.col(0).cwiseAbs().maxCoeff(), limit(0), 1e-9);
+    // And the run settles on the target.
+    EXPECT_LT(run.result.x.bottomRows(1).norm(), 1e-3);
+  }
+  EXPECT_EQ(runs, 4);
+}
+
+// From a start where no limit binds, the MPC is the discrete LQR of its weights (its terminal
+// cost is the LQR's cost-to-go): the two runs agree to rounding.
+TEST(MpcStrategyTest, IsTheDiscreteLqrWhereNoLimitBinds) {
+  scenario::Scenario s = MpcScenario();
+  s.simulations.resize(2);
+  for (auto& run : s.simulations) run.x0 << 0.05, -0.04, 0.0, 0.0;
+  const std::vector<SimulationRun> runs = RunSimulations(s, MpcDesigns());
+  ASSERT_TRUE(Finished(runs[0]) && Finished(runs[1]));
+  ASSERT_EQ(*runs[0].spec->controller, "lqr_100hz");
+  ASSERT_EQ(*runs[1].spec->controller, "mpc_100hz");
+  const Eigen::MatrixXd& lqr = runs[0].result.u;
+  const Eigen::MatrixXd& mpc = runs[1].result.u;
+  ASSERT_EQ(lqr.rows(), mpc.rows());
+  EXPECT_LT(lqr.cwiseAbs().maxCoeff(), 15.0) << "the start should leave the limits alone";
+  EXPECT_LT((lqr - mpc).cwiseAbs().maxCoeff(), 1e-8 * lqr.cwiseAbs().maxCoeff());
+  EXPECT_LT((runs[0].result.x - runs[1].result.x).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The soft box |dq| <= 2 rad/s holds the boxed MPC's speeds near 2 where the same MPC without
+// it reaches 3: the box is planned for, within the price of its violation (2 % here).
+TEST(MpcStrategyTest, TheSoftSpeedBoxIsPlannedFor) {
+  const std::vector<SimulationRun> runs =
+      RunSimulations(MpcScenario(), MpcDesigns(), {"mpc_from_the_side", "mpc_boxed_from_the_side"});
+  ASSERT_TRUE(Finished(runs[0]) && Finished(runs[1]));
+  const double free_speed = runs[0].result.x.rightCols(2).cwiseAbs().maxCoeff();
+  const double boxed_speed = runs[1].result.x.rightCols(2).cwiseAbs().maxCoeff();
+  EXPECT_GT(free_speed, 3.0);
+  EXPECT_LT(boxed_speed, 2.0 * 1.05);
+  EXPECT_GT(runs[1].result.solver->steps_softened, 0);
+}
+
+// One built loop, two runs: the second's plan does not start from the first's (each run gets its
+// own controller), so both runs are the same, sample for sample.
+TEST(MpcStrategyTest, RunsSharingALoopDoNotShareAPlan) {
+  const scenario::Scenario& s = MpcScenario();
+  const ControllerDesign* mpc = MpcDesigns().FindController("mpc_100hz");
+  ASSERT_NE(mpc, nullptr);
+  LoopRequest request;
+  request.controller = mpc;
+  const BuiltLoop loop = BuildLoop(s.plant, request, nullptr);
+  const sim::SimulationOptions& o = s.FindSimulation("mpc_from_the_side")->options;
+  const model::Vector4d x0(1.2, -1.2, 0.0, 0.0);
+  const sim::SimulationResult first = sim::Simulate(loop.View(x0, x0), o);
+  const sim::SimulationResult second = sim::Simulate(loop.View(x0, x0), o);
+  ASSERT_TRUE(first.ok() && second.ok());
+  EXPECT_EQ((first.u - second.u).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(first.solver->steps, second.solver->steps);
+  // And it runs at its own period only.
+  sim::SimulationOptions continuous = o;
+  continuous.DropSampling();
+  EXPECT_THROW(sim::Simulate(loop.View(x0, x0), continuous), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace armctl::study
