@@ -5,6 +5,7 @@ add_executable(armctl_bench
   fuzzy_bench.cpp
   lmi_bench.cpp
   model_bench.cpp
+  mpc_bench.cpp
   sim_bench.cpp
 )
 target_link_libraries(armctl_bench PRIVATE armctl benchmark::benchmark_main)
@@ -59,6 +60,28 @@ foreach(arm thesis_arm panda)
     DEPENDS armctl_cli ${scenario}
     COMMENT "armctl export: the tracking laws on ${arm}")
 endforeach()
+# The linear MPC of scenarios/mpc.toml, as the board would build it (BM_MpcStep*).
+add_custom_command(
+  OUTPUT ${ARMCTL_EXPORTED}/mpc/mpc_100hz.c ${ARMCTL_EXPORTED}/mpc/mpc_100hz.h
+  COMMAND armctl_cli --scenario ${PROJECT_SOURCE_DIR}/scenarios/mpc.toml export --only mpc_100hz
+          --out ${ARMCTL_EXPORTED}/staging/mpc
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${ARMCTL_EXPORTED}/staging/mpc/mpc_100hz.c
+          ${ARMCTL_EXPORTED}/staging/mpc/mpc_100hz.h ${ARMCTL_EXPORTED}/mpc/
+  DEPENDS armctl_cli ${PROJECT_SOURCE_DIR}/scenarios/mpc.toml
+  COMMENT "armctl export: the linear MPC of the benchmark")
+target_sources(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/mpc/mpc_100hz.c)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/mpc.toml)
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/mpc.toml ARMCTL_MPC_TOML)
+configure_file(mpc_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/mpc_scenario.hpp @ONLY)
+target_include_directories(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/mpc)
+# dlib's linear MPC, the peer (header-only; scripts/install-deps installs libdlib-dev).
+find_path(ARMCTL_DLIB_INCLUDE dlib/control.h)
+if(ARMCTL_DLIB_INCLUDE)
+  target_compile_definitions(armctl_bench PRIVATE ARMCTL_HAVE_DLIB=1)
+  set_source_files_properties(mpc_bench.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+else()
+  message(WARNING "dlib/control.h not found: the MPC benchmark runs without its dlib peer")
+endif()
 target_sources(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16/pdc16_tso16.c
                                     ${ARMCTL_EXPORTED}/thesis/ts_tso.c ${ARMCTL_TRACKING_SOURCES})
 target_include_directories(armctl_bench PRIVATE ${ARMCTL_EXPORTED}/pdc16 ${ARMCTL_EXPORTED}/thesis
