@@ -11,10 +11,15 @@
 #include <Eigen/Core>
 
 #include "armctl/control/mpc.hpp"
+#include "armctl/control/nmpc.hpp"
+#include "armctl/linear/chain_linearization.hpp"
+#include "armctl/linear/discretization.hpp"
+#include "armctl/model/urdf.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "mpc_100hz.h"
 #include "mpc_scenario.hpp"
+#include "panda_urdf.hpp"
 
 #ifdef ARMCTL_HAVE_DLIB
 #include <dlib/control.h>
@@ -81,6 +86,76 @@ void BM_MpcStepExported(benchmark::State& state) {
   state.SetLabel("the exported unit mpc_100hz (C99, the same solver)");
 }
 BENCHMARK(BM_MpcStepExported)->Unit(benchmark::kMicrosecond);
+
+// The NMPC of the same scenario (nmpc_100hz: N = 20), one real-time iteration per sample on the
+// arm's nonlinear model: 20 RK4 intervals of 4 substeps with their sensitivities, the condensing
+// and the QP. The arm follows its own model (the shooting map) from the same start. Issue 39
+// target: <= 1 ms.
+void BM_NmpcStepLibrary(benchmark::State& state) {
+  static const armctl::scenario::Scenario s = armctl::scenario::ParseScenario(
+      armctl::bench::kMpcScenarioText, armctl::bench::kMpcScenarioName);
+  static const armctl::study::ControllerDesign c =
+      armctl::study::DesignController(s, *s.FindController("nmpc_100hz"));
+  const auto& d = std::get<armctl::control::NmpcResult>(c.result);
+  armctl::control::NmpcController nmpc(d);
+  Eigen::Vector4d x = Start();
+  long k = 0;
+  for (auto _ : state) {
+    if (k++ % kRunSamples == 0) {
+      x = Start();
+      nmpc.Restart();
+    }
+    const Eigen::Vector2d u = nmpc.Step(x);
+    benchmark::DoNotOptimize(u.data());
+    x = armctl::control::Shoot(d, x, u).x_next;
+  }
+  state.SetLabel("control::NmpcController, N = 20, 4 RK4 substeps");
+}
+BENCHMARK(BM_NmpcStepLibrary)->Unit(benchmark::kMicrosecond);
+
+// The linear MPC on the 7-axis Panda (scenarios/arms/panda.urdf) about its ready pose, N = 20
+// (140 QP variables), at 1 kHz under its URDF efforts, from 0.3 rad off on every joint.
+void BM_MpcStepPanda(benchmark::State& state) {
+  const armctl::model::SerialChain chain =
+      armctl::model::ParseUrdf(armctl::bench::kPandaUrdf, "panda.urdf");
+  armctl::model::ChainDynamics dynamics(chain);
+  Eigen::VectorXd ready(7);
+  ready << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  const armctl::linear::ArmLinearization lin =
+      armctl::linear::AsArmLinearization(armctl::linear::LinearizeChain(dynamics, ready));
+  const armctl::linear::DiscreteModel zoh =
+      armctl::linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 1e-3);
+  Eigen::VectorXd weights(14);
+  weights << Eigen::VectorXd::Constant(7, 100.0), Eigen::VectorXd::Constant(7, 1.0);
+  armctl::control::MpcOptions o;
+  o.horizon = 20;
+  Eigen::VectorXd effort(7);
+  for (int i = 0; i < 7; ++i) effort(i) = *chain.joints[static_cast<size_t>(i)].limits.effort;
+  o.torque_limit = effort;
+  const armctl::control::MpcResult d =
+      armctl::control::DesignMpc(zoh.Ad, zoh.Bd, weights.asDiagonal().toDenseMatrix(),
+                                 1e-4 * Eigen::MatrixXd::Identity(7, 7), lin.x0, lin.u0, o);
+  if (!d.ok()) {
+    state.SkipWithError(d.message.c_str());
+    return;
+  }
+  armctl::control::MpcController mpc(d);
+  Eigen::VectorXd start = lin.x0;
+  start.head(7).array() += 0.3;
+  Eigen::VectorXd x = start, u(7);
+  long k = 0;
+  for (auto _ : state) {
+    if (k++ % kRunSamples == 0) {
+      x = start;
+      mpc.Restart();
+    }
+    mpc.Step(x, u);
+    benchmark::DoNotOptimize(u.data());
+    x = d.x0 + d.A * (x - d.x0) + d.B * (u - d.u0);
+  }
+  state.SetLabel("control::MpcController on the Panda, N = 20, 140 variables");
+}
+BENCHMARK(BM_MpcStepPanda)->Unit(benchmark::kMicrosecond);
 
 #ifdef ARMCTL_HAVE_DLIB
 // dlib's MPC on the same model, diagonal weights and bounds. Its problem has no terminal cost

@@ -74,6 +74,7 @@ add_executable(scenario_fuzzer
   ${top}/src/control/slotine_li.cpp
   ${top}/src/control/reference.cpp
   ${top}/src/control/mpc.cpp
+  ${top}/src/control/nmpc.cpp
   ${top}/src/control/box_qp.c
   ${top}/src/fuzzy/names.cpp
   ${top}/src/fuzzy/ts_model.cpp

@@ -3,6 +3,7 @@
 // an exception other than the documented ScenarioError, or a round trip that does not reproduce
 // its TOML is a finding.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/mpc.hpp"
+#include "armctl/control/nmpc.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
@@ -90,6 +92,23 @@ void DesignLinear(const armctl::scenario::Scenario& s) {
                             Eigen::VectorXd u(d.inputs());
                             c.Step(lin.x0 + Eigen::VectorXd::Constant(lin.x0.size(), 0.1), u);
                             if (!u.allFinite()) Abort("non-finite MPC torque");
+                          },
+                          // An NMPC: its design, and one real-time iteration.
+                          [&](const sc::NmpcSpec& mpc) {
+                            ctl::MpcOptions o;
+                            o.horizon = std::min(mpc.horizon, 50);  // the fuzzer's time
+                            o.torque_limit = mpc.torque_limit;
+                            o.state_box = mpc.state_box;
+                            o.soft_penalty = mpc.soft_penalty;
+                            o.max_iterations = mpc.max_iterations;
+                            const ctl::NmpcResult d =
+                                ctl::DesignNmpc(s.plant, lin.x0, lin.u0, m.A, m.B,
+                                                spec.sample_time.value_or(0.01), mpc.Q, mpc.R, o);
+                            if (!d.ok()) return;
+                            ctl::NmpcController c(d);
+                            const Eigen::Vector2d u =
+                                c.Step(lin.x0 + Eigen::Vector4d::Constant(0.1));
+                            if (!u.allFinite()) Abort("non-finite NMPC torque");
                           }},
                spec.kind);
   }

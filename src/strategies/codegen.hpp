@@ -102,8 +102,11 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::PassivityDesignOn& r);
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const study::ChainPdGravityDesignOn& r);
-/// An MPC: refused for now (mpc/codegen.cpp says why).
+/// A linear MPC: its QP's tables, the solver and NAME_control (mpc/codegen.cpp).
 FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
                      const control::MpcResult& r);
+/// A nonlinear MPC: refused for now (nmpc/codegen.cpp says why).
+FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
+                     const control::NmpcResult& r);
 
 }  // namespace armctl::codegen::kinds

@@ -4,7 +4,7 @@
 # against that module's layer. "linear" holds what the lqr and place kinds share, "tracking" what the model-based tracking
 # kinds (computed_torque, sliding_mode, adaptive, passivity) share.
 set(ARMCTL_STRATEGY_KINDS linear lqr place ts_pdc pd_gravity tracking computed_torque sliding_mode
-    adaptive passivity mpc)
+    adaptive passivity mpc nmpc)
 
 # armctl_strategy_files(MODULE ROOT OUT): the kinds' files of MODULE under ROOT (src/), in OUT.
 function(armctl_strategy_files module root out)

@@ -117,5 +117,12 @@ std::string ToToml(const PassivitySpec& spec);
 KindRules Rules(Tag<MpcSpec>, Role role);
 MpcSpec Read(TableReader& reader, Tag<MpcSpec>, const ReadContext& context);
 std::string ToToml(const MpcSpec& spec);
+/// The keys of either MPC kind, the messages naming `type`.
+MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string_view type);
+
+// ---- nmpc (nmpc/scenario.cpp): the mpc's keys ------------------------------------------------
+KindRules Rules(Tag<NmpcSpec>, Role role);
+NmpcSpec Read(TableReader& reader, Tag<NmpcSpec>, const ReadContext& context);
+std::string ToToml(const NmpcSpec& spec);
 
 }  // namespace armctl::scenario::kinds

@@ -210,4 +210,12 @@ std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
                                                 const control::MpcResult& r);
 BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r);
 
+// ---- nmpc (nmpc/study.cpp) --------------------------------------------------------------------
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::NmpcSpec& spec);
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::NmpcResult& r);
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::NmpcResult& r);
+BriefReport BriefOf(const ControllerDesign& d, const control::NmpcResult& r);
+
 }  // namespace armctl::study::kinds

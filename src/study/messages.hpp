@@ -51,6 +51,12 @@ void Fields(A& a, MpcResult& r) {
     r.F, r.lo, r.hi, r.G, r.h0, r.S, r.w, r.max_iterations, r.tolerance, r.K, r.closed_loop_poles);
 }
 template <class A>
+void Fields(A& a, NmpcResult& r) {
+  a(r.status, r.message, r.arm, r.sample_time, r.horizon, r.substeps, r.x_target, r.u_target, r.Q,
+    r.R, r.P, r.riccati_residual, r.torque_limit, r.state_box, r.w, r.max_iterations, r.tolerance,
+    r.K, r.closed_loop_poles);
+}
+template <class A>
 void Fields(A& a, PlacementResult& r) {
   a(r.status, r.message, r.K, r.requested, r.achieved, r.max_relative_error, r.check_floor,
     r.eigenvector_condition, r.iterations, r.warnings);

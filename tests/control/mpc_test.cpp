@@ -12,9 +12,11 @@
 #include <random>
 
 #include "armctl/control/lqr.hpp"
+#include "armctl/control/nmpc.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
+#include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/arm_parameters.hpp"
 
 namespace armctl::control {
@@ -297,6 +299,95 @@ TEST(MpcControllerTest, StepsWithinTheLimitAndCountsItsSolves) {
   EXPECT_GE(mpc.solver_report().max_iterations, 1);
   mpc.Restart();
   EXPECT_EQ(mpc.solver_report().steps, 0);
+}
+
+}  // namespace
+}  // namespace armctl::control
+
+namespace armctl::control {
+namespace {
+
+NmpcResult NmpcOnThesisArm(int horizon, double T = 0.01) {
+  const model::ArmParameters arm;
+  const linear::ArmLinearization lin =
+      linear::LinearizeAtConfiguration(arm, Eigen::Vector2d::Zero());
+  const linear::DiscreteModel zoh = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, T);
+  MpcOptions o;
+  o.horizon = horizon;
+  o.torque_limit = Eigen::Vector2d(80.0, 15.0);
+  const Eigen::Vector4d q(100.0, 100.0, 1.0, 1.0);
+  const Eigen::Vector2d r(0.01, 0.01);
+  return DesignNmpc(arm, lin.x0, lin.u0, zoh.Ad, zoh.Bd, T, q.asDiagonal().toDenseMatrix(),
+                    r.asDiagonal().toDenseMatrix(), o);
+}
+
+// The shooting's sensitivities are the derivatives of its RK4 map: central differences of
+// Shoot itself agree to the differences' own error, away from the target.
+TEST(NmpcTest, ShootingSensitivitiesAreTheMapsDerivatives) {
+  const NmpcResult d = NmpcOnThesisArm(10);
+  ASSERT_TRUE(d.ok()) << d.message;
+  EXPECT_EQ(d.substeps, 4);
+  const Eigen::Vector4d x(0.9, -1.3, 2.0, -1.5);
+  const Eigen::Vector2d u(30.0, -4.0);
+  const ShootingInterval s = Shoot(d, x, u);
+  const double step = 1e-6;
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::Vector4d e = step * Eigen::Vector4d::Unit(j);
+    const Eigen::Vector4d column =
+        (Shoot(d, x + e, u).x_next - Shoot(d, x - e, u).x_next) / (2 * step);
+    EXPECT_LT((column - s.A.col(j)).norm(), 1e-7 * (1.0 + s.A.col(j).norm())) << "x" << j;
+  }
+  for (int j = 0; j < 2; ++j) {
+    const Eigen::Vector2d e = step * Eigen::Vector2d::Unit(j);
+    const Eigen::Vector4d column =
+        (Shoot(d, x, u + e).x_next - Shoot(d, x, u - e).x_next) / (2 * step);
+    EXPECT_LT((column - s.B.col(j)).norm(), 1e-7 * (1.0 + s.B.col(j).norm())) << "u" << j;
+  }
+  // And the interval is the arm's motion: a 100-step RK4 of the same sample agrees to 1e-7.
+  Eigen::Vector4d fine = x;
+  const double h = d.sample_time / 100;
+  for (int k = 0; k < 100; ++k) {
+    const auto f = [&](const Eigen::Vector4d& z) { return model::ForwardDynamics(d.arm, z, u); };
+    const Eigen::Vector4d k1 = f(fine), k2 = f(fine + 0.5 * h * k1), k3 = f(fine + 0.5 * h * k2),
+                          k4 = f(fine + h * k3);
+    fine += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  EXPECT_LT((fine - s.x_next).norm(), 1e-7);
+}
+
+// Near the target the nonlinear model is its linearisation: once its trajectory has converged
+// (a few samples), the NMPC's torque is the linear MPC's to second order in the distance.
+TEST(NmpcTest, NearTheTargetItIsTheLinearMpc) {
+  const NmpcResult nd = NmpcOnThesisArm(20);
+  const MpcResult ld = DesignOnThesisArm(20, false);
+  ASSERT_TRUE(nd.ok() && ld.ok());
+  NmpcController nmpc(nd);
+  MpcController mpc(ld);
+  const Eigen::Vector4d x(2e-3, -1e-3, 0.0, 0.0);
+  Eigen::Vector2d un;
+  Eigen::VectorXd ul(2);
+  for (int k = 0; k < 5; ++k) un = nmpc.Step(x);  // the same state: the iterations converge
+  mpc.Step(x, ul);
+  const double du = (ul - ld.u0).norm();
+  EXPECT_LT((un - ul).norm(), 1e-2 * du) << "NMPC " << un.transpose() << " MPC " << ul.transpose();
+}
+
+// From a start far from upright the NMPC's torques stay within the limits and the arm (its own
+// nonlinear model, integrated finely) settles on the target.
+TEST(NmpcTest, SettlesWithinTheLimitsFromAFarStart) {
+  const NmpcResult d = NmpcOnThesisArm(20);
+  ASSERT_TRUE(d.ok());
+  NmpcController nmpc(d);
+  Eigen::Vector4d x(1.2, -1.2, 0.0, 0.0);
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::Vector2d u = nmpc.Step(x);
+    ASSERT_LE(std::abs(u(0)), 80.0 * (1 + 1e-15));
+    ASSERT_LE(std::abs(u(1)), 15.0 * (1 + 1e-15));
+    x = Shoot(d, x, u).x_next;
+  }
+  EXPECT_LT(x.norm(), 1e-6);
+  EXPECT_EQ(nmpc.solver_report().steps, 400);
+  EXPECT_EQ(nmpc.solver_report().steps_at_iteration_limit, 0);
 }
 
 }  // namespace

@@ -143,7 +143,7 @@ TEST(ScenarioTypesTest, UnknownTypeListsEveryKind) {
   EXPECT_NE(Refusal("[[controller]]\nname = \"c\"\ntype = \"pid\"\n")
                 .find("unknown type \"pid\" (expected \"lqr\", \"place\", \"ts-pdc\", "
                       "\"pd-gravity\", \"computed-torque\", \"sliding-mode\", \"adaptive\", "
-                      "\"passivity\" or \"mpc\")"),
+                      "\"passivity\", \"mpc\" or \"nmpc\")"),
             std::string::npos);
   EXPECT_NE(Refusal("[[observer]]\nname = \"o\"\ntype = \"kalman\"\n")
                 .find("unknown type \"kalman\" (expected \"lqr\", \"place\" or \"ts\")"),

@@ -45,7 +45,7 @@ TEST(MpcStrategyTest, TorquesWithinTheLimitAtEverySampleOfEveryRun) {
   for (const SimulationRun& run : RunSimulations(s, designs)) {
     SCOPED_TRACE(run.spec->name);
     ASSERT_TRUE(Finished(run)) << StatusText(run);
-    const bool mpc = run.spec->controller->rfind("mpc", 0) == 0;
+    const bool mpc = run.spec->controller->find("mpc") != std::string::npos;
     if (!mpc) continue;
     ++runs;
     for (Eigen::Index k = 0; k < run.result.u.rows(); ++k) {
@@ -58,7 +58,7 @@ TEST(MpcStrategyTest, TorquesWithinTheLimitAtEverySampleOfEveryRun) {
     const double T = *MpcScenario().FindController(*run.spec->controller)->sample_time;
     EXPECT_NEAR(static_cast<double>(q.steps), run.spec->options.t_end / T + 1, 1.0);
     EXPECT_EQ(q.steps_stalled, 0);
-    if (*run.spec->controller == "mpc_100hz") {
+    if (*run.spec->controller != "mpc_boxed") {
       EXPECT_EQ(q.steps_at_iteration_limit, 0);
       EXPECT_EQ(q.steps_softened, 0);
     }
@@ -67,7 +67,7 @@ TEST(MpcStrategyTest, TorquesWithinTheLimitAtEverySampleOfEveryRun) {
     // And the run settles on the target.
     EXPECT_LT(run.result.x.bottomRows(1).norm(), 1e-3);
   }
-  EXPECT_EQ(runs, 4);
+  EXPECT_EQ(runs, 6);  // mpc, its boxed form and nmpc, on each plant
 }
 
 // From a start where no limit binds, the MPC is the discrete LQR of its weights (its terminal

@@ -71,6 +71,10 @@ struct MpcSpec {
   std::optional<Eigen::VectorXd> torque_limit;
 };
 
+/// Nonlinear MPC by real-time iterations (type "nmpc", control/nmpc.hpp): the same keys as
+/// "mpc", on the 2-link arm's nonlinear model over the horizon.
+struct NmpcSpec : MpcSpec {};
+
 /// Pole placement (conjugate pairs, each pole at most 2 times).
 struct PlaceSpec {
   Eigen::VectorXcd poles;
@@ -162,7 +166,7 @@ struct ControllerSpec {
   /// rad, the linearisation configuration: 2 entries, or a [robot]'s n (zeros by default).
   Eigen::VectorXd at = Eigen::VectorXd::Zero(2);
   std::variant<LqrSpec, PlaceSpec, TsPdcSpec, PdGravitySpec, ComputedTorqueSpec, SlidingModeSpec,
-               AdaptiveSpec, PassivitySpec, MpcSpec>
+               AdaptiveSpec, PassivitySpec, MpcSpec, NmpcSpec>
       kind;
   /// s: a direct discrete design at this period (ZOH model; DARE, z-plane placement, discrete
   /// LMIs); its simulations must sample at it. nullopt: a continuous design.
@@ -170,7 +174,7 @@ struct ControllerSpec {
   int line = 0;  ///< where the table starts, for messages
 
   /// The kind's name: "lqr", "place", "ts-pdc", "pd-gravity", "computed-torque",
-  /// "sliding-mode", "adaptive", "passivity" or "mpc".
+  /// "sliding-mode", "adaptive", "passivity", "mpc" or "nmpc".
   const char* type() const;
   /// Whether the kind is designed on any serial arm (a [robot]), not only the 2-link [plant].
   bool designed_on_any_arm() const;

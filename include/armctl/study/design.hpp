@@ -16,6 +16,7 @@
 #include "armctl/control/computed_torque.hpp"
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/mpc.hpp"
+#include "armctl/control/nmpc.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
@@ -118,10 +119,12 @@ struct PdcLaw {
 struct TrackingLawOf {
   std::function<std::unique_ptr<control::TrackingLaw>()> make;
 };
-/// One quadratic program per sample under the torque limits (mpc, control/mpc.hpp): a digital
-/// law with a state of its own (its warm start), run at its design's period only.
+/// One quadratic program per sample under the torque limits: a digital law with a state of its
+/// own (its warm start, its trajectory), run at its design's period only. One of the two is set:
+/// a linear MPC (mpc, control/mpc.hpp) or a nonlinear one (nmpc, control/nmpc.hpp).
 struct MpcLaw {
-  const control::MpcResult* design = nullptr;
+  const control::MpcResult* linear = nullptr;
+  const control::NmpcResult* nonlinear = nullptr;
 };
 using ControlLaw = std::variant<AffineLaw, PdGravityLaw, PdcLaw, TrackingLawOf, MpcLaw>;
 
@@ -144,7 +147,7 @@ struct ControllerDesign {
   using Result =
       std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn, PdGravityDesignOn,
                    ChainPdGravityDesignOn, ComputedTorqueDesignOn, SlidingModeDesignOn,
-                   AdaptiveDesignOn, PassivityDesignOn, control::MpcResult>;
+                   AdaptiveDesignOn, PassivityDesignOn, control::MpcResult, control::NmpcResult>;
   Result result;
   /// s: a direct discrete design on the ZOH model at this period (its poles are then z-plane
   /// poles, eig(Ad - Bd K)); nullopt: continuous.

@@ -34,20 +34,27 @@ KindRules Rules(Tag<MpcSpec>, Role /*role*/) {
 }
 
 MpcSpec Read(TableReader& reader, Tag<MpcSpec>, const ReadContext& context) {
+  return ReadMpcKeys(reader, context, "mpc");
+}
+
+MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string_view type) {
   if (!context.discrete) {
     reader.Fail("sample_time",
-                "required for type \"mpc\": the controller is digital, its period the "
-                "simulation's");
+                fmt::format("required for type \"{}\": the controller is digital, its period the "
+                            "simulation's",
+                            type));
   }
   MpcSpec spec;
   const auto horizon = ReadCount(reader, "horizon", 1, kMaxHorizon);
-  if (!horizon) reader.Fail("horizon", "required for type \"mpc\" (samples, e.g. 20)");
+  if (!horizon) {
+    reader.Fail("horizon", fmt::format("required for type \"{}\" (samples, e.g. 20)", type));
+  }
   spec.horizon = *horizon;
   auto Q = reader.SquareOrDiagonal("Q", context.states());
-  if (!Q) reader.Fail("Q", "required for type \"mpc\"");
+  if (!Q) reader.Fail("Q", fmt::format("required for type \"{}\"", type));
   RequireSymmetricDefinite(reader, "Q", *Q, false);
   auto R = reader.SquareOrDiagonal("R", context.inputs());
-  if (!R) reader.Fail("R", "required for type \"mpc\"");
+  if (!R) reader.Fail("R", fmt::format("required for type \"{}\"", type));
   RequireSymmetricDefinite(reader, "R", *R, true);
   spec.Q = std::move(*Q);
   spec.R = std::move(*R);

@@ -72,7 +72,7 @@ ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::
   c.status = r.status;
   c.message = &r.message;
   c.type = "mpc";
-  c.law = MpcLaw{&r};
+  c.law = MpcLaw{&r, nullptr};
   c.K = &r.K;
   c.poles = &r.closed_loop_poles;
   c.operating_point = d.linearization.x0;

@@ -1,0 +1,99 @@
+// The "nmpc" kind: nonlinear MPC of the 2-link arm by real-time iterations (control/nmpc.hpp),
+// at the target `at` with the terminal cost of its ZOH linearisation there, within
+// [actuators]'s torque limits; its block in a 2-link loop makes one Gauss-Newton QP per sample.
+
+#include "strategies/study.hpp"
+
+#include <fmt/format.h>
+
+#include "armctl/demand.hpp"
+
+namespace armctl::study::kinds {
+
+namespace {
+
+// An NMPC in the 2-link simulator: a fresh controller (its trajectory) per run.
+class NmpcLoopController final : public sim::Controller {
+ public:
+  explicit NmpcLoopController(const control::NmpcResult& design)
+      : design_(&design), nmpc_(design) {}
+
+  Eigen::Vector2d Control(const model::Vector4d& x) const override { return nmpc_.Step(x); }
+  std::unique_ptr<sim::Controller> ForRun() const override {
+    return std::make_unique<NmpcLoopController>(*design_);
+  }
+  std::optional<double> sample_time() const override { return design_->sample_time; }
+  std::optional<sim::SolverReport> solver_report() const override {
+    const control::MpcSolverReport& r = nmpc_.solver_report();
+    return sim::SolverReport{
+        r.steps,          r.max_iterations, r.max_solve_seconds, r.steps_at_iteration_limit,
+        r.steps_softened, r.steps_stalled};
+  }
+
+ private:
+  const control::NmpcResult* design_;
+  // A run's trajectory: Control is called once per sample of that run alone (ForRun).
+  mutable control::NmpcController nmpc_;
+};
+
+}  // namespace
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::NmpcSpec& spec) {
+  ARMCTL_DEMAND(d.sample_time.has_value(), "nmpc: the scenario requires its sample_time");
+  const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
+  control::MpcOptions o;
+  o.horizon = spec.horizon;
+  o.torque_limit = spec.torque_limit;
+  o.state_box = spec.state_box;
+  o.soft_penalty = spec.soft_penalty;
+  o.max_iterations = spec.max_iterations;
+  control::NmpcResult r = control::DesignNmpc(in.plant, d.linearization.x0, d.linearization.u0, m.A,
+                                              m.B, *d.sample_time, spec.Q, spec.R, o);
+  if (r.ok()) {
+    JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
+    if (!spec.torque_limit) {
+      d.warnings.emplace_back("no [actuators]: the NMPC plans without torque limits");
+    }
+  }
+  d.result = std::move(r);
+  return d;
+}
+
+ControllerCapabilities CapabilitiesOf(const ControllerDesign& d, const control::NmpcResult& r) {
+  ControllerCapabilities c;
+  c.status = r.status;
+  c.message = &r.message;
+  c.type = "nmpc";
+  c.law = MpcLaw{nullptr, &r};
+  c.K = &r.K;
+  c.poles = &r.closed_loop_poles;
+  c.operating_point = d.linearization.x0;
+  c.riccati_P = nullptr;  // P is the terminal cost of the linearisation, not of this loop
+  return c;
+}
+
+std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
+                                                const control::NmpcResult& r) {
+  ARMCTL_DEMAND(d.linearization.x0.size() == 4,
+                fmt::format("'{}': an NMPC of {} joints in the 2-link simulator", d.name,
+                            d.linearization.u0.size()));
+  return std::make_unique<NmpcLoopController>(r);
+}
+
+BriefReport BriefOf(const ControllerDesign& d, const control::NmpcResult& r) {
+  BriefReport b = LinearBrief(d, r.K, r.closed_loop_poles);
+  b.summary +=
+      fmt::format("; horizon {} samples, RK4 with {} substeps per sample", r.horizon, r.substeps);
+  b.facts[0].label = "K (its linearisation at the target)";
+  b.Add("horizon", "horizon", r.horizon).unit = "samples";
+  b.Add("substeps", "RK4 substeps per sample", r.substeps);
+  b.Add("torque_limit", "torque limit",
+        r.torque_limit ? BriefValue(Eigen::VectorXd(*r.torque_limit)) : BriefValue())
+      .unit = "N m";
+  b.Add("max_iterations", "QP iterations per sample at most", r.max_iterations);
+  b.Add("P", "", Eigen::MatrixXd(r.P));
+  b.Add("riccati_residual", "relative Riccati residual (terminal cost)", r.riccati_residual, 3);
+  return b;
+}
+
+}  // namespace armctl::study::kinds
