@@ -3,6 +3,7 @@
 
 #include "armctl/control/box_qp.h"
 
+#include <float.h>
 #include <math.h>
 
 /* armctl export: the solver begins (an exported unit copies it, renamed and static). */
@@ -57,15 +58,52 @@ static void Gradient(const armctl_qp_problem* p, const double* c, const double* 
   }
 }
 
-/* ||z - P(z - g)||_inf: zero exactly at a minimiser. */
-static double ProjectedGradient(const armctl_qp_problem* p, const double* z, const double* g) {
+/* ||z - P(z - g)||_inf, in z's units: the width of the band of held bounds. */
+static double ProjectedStep(const armctl_qp_problem* p, const double* z, const double* g) {
   double worst = 0.0;
   int i;
   for (i = 0; i < p->n; ++i) {
     const double e = fabs(z[i] - Clamp(z[i] - g[i], p->lo[i], p->hi[i]));
-    if (e > worst) worst = e;
+    if (!(e <= worst)) worst = e;
   }
   return worst;
+}
+
+/* The projected gradient's largest entry, in g's units: g_i where z_i is inside its bounds, and
+ * at a bound only the part pushing inwards. Zero exactly at a minimiser; NaN propagates. */
+static double ProjectedGradient(const armctl_qp_problem* p, const double* z, const double* g) {
+  double worst = 0.0;
+  int i;
+  for (i = 0; i < p->n; ++i) {
+    double e = g[i];
+    if (z[i] <= p->lo[i] && e > 0.0) e = 0.0;
+    if (z[i] >= p->hi[i] && e < 0.0) e = 0.0;
+    e = fabs(e);
+    if (!(e <= worst)) worst = e;
+  }
+  return worst;
+}
+
+/* The size of f's terms at z, sum |c_i z_i| + 1/2 |z_i (H z)_i| + 1/2 w r_i^2: what its rounding
+ * is relative to. */
+static double Magnitude(const armctl_qp_problem* p, const double* c, const double* z,
+                        const double* hz, const double* r) {
+  double s = 0.0;
+  int i;
+  for (i = 0; i < p->n; ++i) s += fabs(c[i] * z[i]) + 0.5 * fabs(z[i] * hz[i]);
+  for (i = 0; i < p->m; ++i) {
+    if (r[i] > 0.0) s += 0.5 * p->w * r[i] * r[i];
+  }
+  return s;
+}
+
+/* 1 when every entry of v (k of them) is finite. */
+static int AllFinite(const double* v, int k) {
+  int i;
+  for (i = 0; i < k; ++i) {
+    if (!(fabs(v[i]) <= DBL_MAX)) return 0;
+  }
+  return 1;
 }
 
 /* The generalised Hessian on the free variables (lower triangle of the nf x nf matrix L):
@@ -164,36 +202,42 @@ armctl_qp_status armctl_qp_solve(const armctl_qp_problem* p, const double* c, co
   double* rt = r + p->m;
   double* L = rt + p->m;
   int* free_set = iwork;
-  double f, pg = INFINITY, scale;
+  double f, pg = INFINITY, scale, step_width;
   int iteration, i;
 
-  /* Start: the warm start projected onto the box. */
+  /* Start: the warm start projected onto the box; inputs that are not finite refused. */
   for (i = 0; i < n; ++i) z[i] = Clamp(z[i], p->lo[i], p->hi[i]);
+  if (!AllFinite(c, n) || (p->m > 0 && !AllFinite(h, p->m)) || !AllFinite(z, n)) {
+    for (i = 0; i < p->m; ++i) r[i] = 0.0;
+    return Report(p, z, r, NAN, 0, ARMCTL_QP_INVALID_INPUT, report);
+  }
   f = Objective(p, c, h, z, hz, r);
-  scale = 1.0;
+  scale = 0.0;
   for (i = 0; i < n; ++i) {
-    if (fabs(c[i]) + 1.0 > scale) scale = fabs(c[i]) + 1.0;
+    if (fabs(c[i]) > scale) scale = fabs(c[i]);
   }
 
   for (iteration = 0;; ++iteration) {
     double eps, predicted_free = 0.0, alpha = 1.0, ft = 0.0, hz_size = 0.0;
     int nf = 0, step, accepted = 0;
 
-    /* Optimality: the projected gradient within the tolerance of the problem's scale. */
+    /* Optimality: the projected gradient within the tolerance of the gradient's scale. */
     Gradient(p, c, hz, r, g);
     pg = ProjectedGradient(p, z, g);
     for (i = 0; i < n; ++i) {
       if (fabs(g[i] - c[i]) > hz_size) hz_size = fabs(g[i] - c[i]);
     }
-    if (!(pg > p->tolerance * (scale + hz_size))) {
+    if (pg <= p->tolerance * (scale + hz_size)) {
       return Report(p, z, r, pg, iteration, ARMCTL_QP_SOLVED, report);
     }
+    if (!(pg <= DBL_MAX)) return Report(p, z, r, pg, iteration, ARMCTL_QP_INVALID_INPUT, report);
     if (iteration >= p->max_iterations) {
       return Report(p, z, r, pg, iteration, ARMCTL_QP_ITERATION_LIMIT, report);
     }
+    step_width = ProjectedStep(p, z, g);
 
     /* The bounds held this iteration: within eps of the bound, the gradient pushing out. */
-    eps = pg < ARMCTL_QP_BAND ? pg : ARMCTL_QP_BAND;
+    eps = step_width < ARMCTL_QP_BAND ? step_width : ARMCTL_QP_BAND;
     for (i = 0; i < n; ++i) {
       const int held = (z[i] <= p->lo[i] + eps && g[i] > 0.0) ||
                        (z[i] >= p->hi[i] - eps && g[i] < 0.0);
@@ -228,7 +272,15 @@ armctl_qp_status armctl_qp_solve(const armctl_qp_problem* p, const double* c, co
       }
       alpha *= ARMCTL_QP_SHRINK;
     }
-    if (!accepted) return Report(p, z, r, pg, iteration, ARMCTL_QP_STALLED, report);
+    if (!accepted) {
+      /* No decrease to find: optimal to working precision when the Newton step promised less
+       * than the rounding of f itself, else stalled. */
+      const armctl_qp_status why =
+          predicted_free <= 64.0 * DBL_EPSILON * (Magnitude(p, c, z, hz, r) + 1.0)
+              ? ARMCTL_QP_SOLVED
+              : ARMCTL_QP_STALLED;
+      return Report(p, z, r, pg, iteration, why, report);
+    }
 
     /* The accepted point becomes the iterate. */
     for (i = 0; i < n; ++i) {

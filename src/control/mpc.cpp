@@ -41,9 +41,12 @@ void RequireShapes(const Eigen::Ref<const Eigen::MatrixXd>& A,
                       !o.state_box->allFinite())) {
     throw std::invalid_argument("state_box: one finite bound > 0 per state");
   }
-  if (!(o.soft_penalty >= 0.0) || !std::isfinite(o.soft_penalty)) {
-    throw std::invalid_argument("soft_penalty: must be finite and >= 0");
+  if (!(o.soft_penalty >= 0.0) || !std::isfinite(o.soft_penalty) ||
+      (o.state_box && !(o.soft_penalty > 0.0))) {
+    throw std::invalid_argument(
+        "soft_penalty: must be finite, > 0 with a state_box (the price of its violation)");
   }
+  if (!(o.tolerance < 1.0)) throw std::invalid_argument("tolerance: must be in (0, 1)");
   if (o.max_iterations < 1 || !(o.tolerance > 0.0)) {
     throw std::invalid_argument("max_iterations >= 1 and tolerance > 0 are required");
   }
@@ -152,7 +155,7 @@ const char* ToString(MpcStatus status) {
     case MpcStatus::kNoTerminalCost:
       return "no terminal cost";
     case MpcStatus::kNotConvex:
-      return "not convex";
+      return "ill-conditioned";
     case MpcStatus::kInfeasibleOperatingPoint:
       return "infeasible operating point";
   }
@@ -199,10 +202,19 @@ MpcResult DesignMpc(const Eigen::Ref<const Eigen::MatrixXd>& A,
   SoftRows(options, Phi, Gamma, &r);
 
   // The unconstrained first move, -K dx_0: the first n rows of H^-1 F.
+  // The condensed Hessian must be positive definite to working accuracy: its Cholesky factor's
+  // diagonal spread squared (a lower bound of its condition number) below 1e14.
   const Eigen::LLT<Eigen::MatrixXd> llt(r.H);
-  if (llt.info() != Eigen::Success) {
+  const Eigen::VectorXd diagonal = llt.matrixLLT().diagonal();
+  const double spread = llt.info() == Eigen::Success ? diagonal.maxCoeff() / diagonal.minCoeff()
+                                                     : std::numeric_limits<double>::infinity();
+  if (!(spread * spread < 1e14)) {
     r.status = MpcStatus::kNotConvex;
-    r.message = "the condensed Hessian is not positive definite";
+    r.message = fmt::format(
+        "the condensed Hessian is not positive definite to working accuracy (condition >= {:.2g}): "
+        "over {} samples the model's prediction grows beyond double precision (shorten horizon "
+        "or sample_time, or weigh R up)",
+        spread * spread, r.horizon);
     return r;
   }
   r.K = llt.solve(r.F).topRows(B.cols());
@@ -278,7 +290,8 @@ void MpcController::Step(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<
   counts_.max_iterations = std::max(counts_.max_iterations, r.iterations);
   counts_.max_solve_seconds = std::max(counts_.max_solve_seconds, seconds);
   counts_.steps_at_iteration_limit += r.status == ARMCTL_QP_ITERATION_LIMIT;
-  counts_.steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX;
+  counts_.steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX ||
+                           r.status == ARMCTL_QP_INVALID_INPUT;
   counts_.steps_softened += r.violated_rows > 0;
   if (report != nullptr) *report = r;
 }

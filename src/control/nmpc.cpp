@@ -14,7 +14,7 @@ namespace armctl::control {
 
 namespace {
 
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kUnlimited = std::numeric_limits<double>::infinity();
 constexpr double kMaxSubstep = 2.5e-3;  // s: RK4's step within a sample
 
 using Matrix42d = Eigen::Matrix<double, 4, 2>;
@@ -179,13 +179,20 @@ void NmpcController::Condense(const Eigen::Vector4d& x) {
     H_.block<2, 2>(2 * k, 2 * k) += 2.0 * d.R;
     c_.segment<2>(2 * k) += 2.0 * d.R * (ubar_[static_cast<size_t>(k)] - d.u_target);
   }
-  H_ = 0.5 * (H_ + H_.transpose()).eval();
+  // Symmetric to the last bit, in place (no temporary).
+  for (Eigen::Index i = 0; i < H_.rows(); ++i) {
+    for (Eigen::Index j = i + 1; j < H_.cols(); ++j) {
+      const double mean = 0.5 * (H_(i, j) + H_(j, i));
+      H_(i, j) = mean;
+      H_(j, i) = mean;
+    }
+  }
   // The torque bounds about the trajectory's torques.
   for (int k = 0; k < N_; ++k) {
     const Eigen::Vector2d& u = ubar_[static_cast<size_t>(k)];
     for (int i = 0; i < 2; ++i) {
-      lo_(2 * k + i) = d.torque_limit ? -(*d.torque_limit)(i)-u(i) : -kInfinity;
-      hi_(2 * k + i) = d.torque_limit ? (*d.torque_limit)(i)-u(i) : kInfinity;
+      lo_(2 * k + i) = d.torque_limit ? -(*d.torque_limit)(i)-u(i) : -kUnlimited;
+      hi_(2 * k + i) = d.torque_limit ? (*d.torque_limit)(i)-u(i) : kUnlimited;
     }
   }
   // The soft box about the prediction at dU = 0: Gamma dU <= b - xpred, -Gamma dU <= b + xpred.
@@ -203,6 +210,18 @@ void NmpcController::Condense(const Eigen::Vector4d& x) {
 
 Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report* report) {
   const auto t0 = std::chrono::steady_clock::now();
+  // A state that is not finite: no iteration on it (it would poison the trajectory); the torque
+  // that holds the target, within the limits, and a fresh start at the next sample.
+  if (!x.allFinite()) {
+    started_ = false;
+    ++counts_.steps;
+    ++counts_.steps_stalled;
+    if (report != nullptr) *report = armctl_qp_report{ARMCTL_QP_INVALID_INPUT, 0, 0, 0, 0.0, NAN};
+    Eigen::Vector2d u = design_->u_target;
+    if (design_->torque_limit)
+      u = u.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
+    return u;
+  }
   // The trajectory: the previous sample's shifted, or the measured state held at the start.
   if (started_) {
     Shift();
@@ -232,7 +251,8 @@ Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report*
   counts_.max_iterations = std::max(counts_.max_iterations, r.iterations);
   counts_.max_solve_seconds = std::max(counts_.max_solve_seconds, seconds);
   counts_.steps_at_iteration_limit += r.status == ARMCTL_QP_ITERATION_LIMIT;
-  counts_.steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX;
+  counts_.steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX ||
+                           r.status == ARMCTL_QP_INVALID_INPUT;
   counts_.steps_softened += r.violated_rows > 0;
   if (report != nullptr) *report = r;
   return u;

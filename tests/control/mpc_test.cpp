@@ -8,6 +8,7 @@
 
 #include <Eigen/Sparse>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -187,7 +188,10 @@ TEST(BoxQpTest, EqualsAnInteriorPointSolverAtSampledStates) {
     if (box) {
       EXPECT_GT(softened, 10) << "the sample should leave the state box";
     }
-    RecordProperty(box ? "worst_error_box" : "worst_error", std::to_string(worst));
+    char text[64];
+    std::snprintf(text, sizeof text, "%.3g (%d of 100 saturated, %d softened)", worst, saturated,
+                  softened);
+    RecordProperty(box ? "worst_error_box" : "worst_error", text);
   }
 }
 
@@ -388,6 +392,77 @@ TEST(NmpcTest, SettlesWithinTheLimitsFromAFarStart) {
   EXPECT_LT(x.norm(), 1e-6);
   EXPECT_EQ(nmpc.solver_report().steps, 400);
   EXPECT_EQ(nmpc.solver_report().steps_at_iteration_limit, 0);
+}
+
+}  // namespace
+}  // namespace armctl::control
+
+namespace armctl::control {
+namespace {
+
+// The cost's scale does not change its minimiser: the same weights times 1e-12 and 1e12 give the
+// same moves at sampled states (the optimality test is in the gradient's own units; an absolute
+// floor in it once stopped the scaled-down problem at its start, with zero torque: a hostile
+// trial's R/Q = 1e10 did the same).
+TEST(BoxQpTest, TheSolutionDoesNotDependOnTheCostsScale) {
+  const model::ArmParameters arm;
+  const linear::ArmLinearization lin =
+      linear::LinearizeAtConfiguration(arm, Eigen::Vector2d::Zero());
+  const linear::DiscreteModel zoh = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 0.01);
+  MpcOptions o;
+  o.torque_limit = Eigen::Vector2d(80.0, 15.0);
+  const Eigen::Matrix4d Q = Eigen::Vector4d(100.0, 100.0, 1.0, 1.0).asDiagonal();
+  const Eigen::Matrix2d R = Eigen::Vector2d(0.01, 0.01).asDiagonal();
+  const MpcResult unit = DesignMpc(zoh.Ad, zoh.Bd, Q, R, lin.x0, lin.u0, o);
+  ASSERT_TRUE(unit.ok());
+  for (const double scale : {1e-12, 1e12}) {
+    const MpcResult scaled = DesignMpc(zoh.Ad, zoh.Bd, scale * Q, scale * R, lin.x0, lin.u0, o);
+    ASSERT_TRUE(scaled.ok()) << scaled.message;
+    for (const Eigen::VectorXd& x : SampledStates(30, 11)) {
+      const Solved a = SolveAt(unit, x, Eigen::VectorXd::Zero(unit.variables()));
+      const Solved b = SolveAt(scaled, x, Eigen::VectorXd::Zero(scaled.variables()));
+      ASSERT_EQ(b.report.status, ARMCTL_QP_SOLVED);
+      EXPECT_LT((a.U - b.U).lpNorm<Eigen::Infinity>(), 1e-8 * (1.0 + a.U.lpNorm<Eigen::Infinity>()))
+          << "scale " << scale;
+    }
+  }
+  // And a torque weight 1e12 times the state's: still the discrete LQR where no limit binds.
+  const MpcResult heavy = DesignMpc(zoh.Ad, zoh.Bd, Q, 1e12 * R, lin.x0, lin.u0, o);
+  ASSERT_TRUE(heavy.ok()) << heavy.message;
+  const Eigen::Vector4d x(0.3, -0.3, 0.0, 0.0);
+  const Solved s = SolveAt(heavy, x, Eigen::VectorXd::Zero(heavy.variables()));
+  ASSERT_EQ(s.report.status, ARMCTL_QP_SOLVED);
+  const Eigen::Vector2d lqr = -heavy.K * (x - heavy.x0);
+  EXPECT_GT(lqr.norm(), 1.0);
+  EXPECT_LT((s.U.head(2) - lqr).norm(), 1e-8 * lqr.norm());
+}
+
+// A reading that is not finite is refused, not "solved"; the controller keeps a finite plan.
+TEST(BoxQpTest, InputsThatAreNotFiniteAreRefused) {
+  const MpcResult d = DesignOnThesisArm(10, true);
+  ASSERT_TRUE(d.ok());
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    Eigen::Vector4d x(0.3, bad, 0.0, 0.0);
+    const Solved s = SolveAt(d, x, Eigen::VectorXd::Zero(d.variables()));
+    EXPECT_EQ(s.report.status, ARMCTL_QP_INVALID_INPUT);
+    EXPECT_TRUE(s.U.allFinite());
+    MpcController mpc(d);
+    Eigen::VectorXd u(2);
+    armctl_qp_report r;
+    mpc.Step(x, u, &r);
+    EXPECT_EQ(r.status, ARMCTL_QP_INVALID_INPUT);
+    EXPECT_TRUE(u.allFinite());
+    EXPECT_EQ(mpc.solver_report().steps_stalled, 1);
+  }
+  const NmpcResult nd = NmpcOnThesisArm(10);
+  NmpcController nmpc(nd);
+  armctl_qp_report r;
+  const Eigen::Vector2d u = nmpc.Step(Eigen::Vector4d(std::nan(""), 0, 0, 0), &r);
+  EXPECT_EQ(r.status, ARMCTL_QP_INVALID_INPUT);
+  EXPECT_TRUE(u.allFinite());
+  // The next finite reading starts afresh and is solved.
+  nmpc.Step(Eigen::Vector4d(0.1, 0.0, 0.0, 0.0), &r);
+  EXPECT_EQ(r.status, ARMCTL_QP_SOLVED);
 }
 
 }  // namespace

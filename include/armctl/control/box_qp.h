@@ -17,8 +17,14 @@
  * taken in the free variables, and an Armijo search along the projection arc
  * z(a) = P(z + a d) accepts it. Once the active bounds and the violated rows are those of the
  * solution, the full step lands on it, so a warm start from the previous sample's solution
- * (shifted) usually ends in one to three iterations. The result is optimal when its projected
- * gradient ||z - P(z - grad f(z))||_inf is at most `tolerance` times the problem's scale. */
+ * (shifted) usually ends in one to three iterations.
+ *
+ * The result is optimal (ARMCTL_QP_SOLVED) when its projected gradient (grad f, its entries at a
+ * bound that push outwards dropped) is at most `tolerance` times the gradient's scale
+ * ||c||_inf + ||grad f - c||_inf, a test in the gradient's units that no scaling of the problem
+ * changes; or when the arc search can find no decrease and the Newton step's predicted decrease
+ * is below the rounding of f itself (64 eps times the size of its terms): optimal to working
+ * precision. */
 
 #include <stddef.h>
 
@@ -32,7 +38,8 @@ typedef enum {
   ARMCTL_QP_SOLVED = 0,          /* the projected gradient is within the tolerance */
   ARMCTL_QP_ITERATION_LIMIT = 1, /* max_iterations done: z is feasible (in the box), not optimal */
   ARMCTL_QP_NOT_CONVEX = 2,      /* a Cholesky factorisation failed: H is not positive definite */
-  ARMCTL_QP_STALLED = 3          /* the arc search found no decrease: z is feasible, not optimal */
+  ARMCTL_QP_STALLED = 3,         /* the arc search found no decrease: z is feasible, not optimal */
+  ARMCTL_QP_INVALID_INPUT = 4    /* c, h or the start is not finite: z is the start, projected */
 } armctl_qp_status;
 
 /* A problem's fixed data (every array row-major; the arrays are read, never written). */
@@ -55,7 +62,7 @@ typedef struct {
   int active_bounds;   /* entries of z on a bound at the end */
   int violated_rows;   /* soft rows with G_i z > h_i at the end: the problem was softened */
   double max_violation; /* max_i (G_i z - h_i), 0 when none is violated */
-  double projected_gradient; /* ||z - P(z - grad f(z))||_inf at the end */
+  double projected_gradient; /* ||projected grad f||_inf at the end (see above) */
 } armctl_qp_report;
 /* armctl export: the types end. */
 

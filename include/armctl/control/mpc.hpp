@@ -37,7 +37,8 @@ namespace armctl::control {
 enum class MpcStatus {
   kSuccess,
   kNoTerminalCost,  ///< the DARE of (A, B, Q, R) gave no stabilising solution (message: why)
-  kNotConvex,       ///< the condensed Hessian is not positive definite to working accuracy
+  kNotConvex,       ///< the condensed Hessian is not positive definite to working accuracy (cond >=
+                    ///< 1e14)
   /// The operating point cannot be held within the limits: its torque u0 beyond the torque
   /// limit, or its state outside the state box.
   kInfeasibleOperatingPoint,
@@ -109,6 +110,9 @@ struct MpcSolverReport {
 class MpcController {
  public:
   explicit MpcController(const MpcResult& design);
+  // Its QP problem points into its own matrices: a copy would solve with another's.
+  MpcController(const MpcController&) = delete;
+  MpcController& operator=(const MpcController&) = delete;
   /// The torque u0 + du_0 for the state x (2n) into u (n), within the torque limit; the
   /// solve's report in *report when given. Allocation-free.
   void Step(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> u,

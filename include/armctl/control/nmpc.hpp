@@ -79,6 +79,9 @@ ShootingInterval Shoot(const NmpcResult& design, const Eigen::Vector4d& x,
 class NmpcController {
  public:
   explicit NmpcController(const NmpcResult& design);
+  // Its QP problem points into its own matrices: a copy would solve with another's.
+  NmpcController(const NmpcController&) = delete;
+  NmpcController& operator=(const NmpcController&) = delete;
   /// The torque for the measured state x, within the torque limit; the QP's report in *report.
   Eigen::Vector2d Step(const Eigen::Vector4d& x, armctl_qp_report* report = nullptr);
   void Restart();

@@ -52,7 +52,7 @@ std::string SolverText(const std::string& name) {
   return text + "\n";
 }
 
-// A bound as C: +-HUGE_VAL for an unlimited torque.
+// A bound as C: +-DBL_MAX for an unlimited torque.
 Eigen::VectorXd FiniteOr(const Eigen::VectorXd& v, double big) {
   return v.unaryExpr([big](double x) { return std::isfinite(x) ? x : (x > 0 ? big : -big); });
 }
