@@ -26,6 +26,9 @@ struct Stage {
   Matrix42d dSu;
 };
 
+// The horizon as an index (the controller's sizes are products of it).
+Eigen::Index Horizon(const NmpcResult& d) { return d.horizon; }
+
 Stage Derivative(const model::ArmParameters& arm, const Eigen::Vector4d& x,
                  const Eigen::Vector2d& u, const Eigen::Matrix4d& Sx, const Matrix42d& Su) {
   const model::DynamicsJacobian J = model::ForwardDynamicsJacobian(arm, x, u);
@@ -98,21 +101,22 @@ NmpcController::NmpcController(const NmpcResult& design)
       xbar_(static_cast<size_t>(design.horizon) + 1, Eigen::Vector4d::Zero()),
       ubar_(static_cast<size_t>(design.horizon), Eigen::Vector2d::Zero()),
       intervals_(static_cast<size_t>(design.horizon)),
-      Gamma_(Eigen::MatrixXd::Zero(4 * design.horizon, 2 * design.horizon)),
-      e_(4 * design.horizon),
-      WGamma_(4 * design.horizon, 2 * design.horizon),
-      H_(2 * design.horizon, 2 * design.horizon),
-      G_(design.state_box ? 8 * design.horizon : 0, 2 * design.horizon),
-      c_(2 * design.horizon),
-      h_(design.state_box ? 8 * design.horizon : 0),
-      lo_(2 * design.horizon),
-      hi_(2 * design.horizon),
-      dU_(2 * design.horizon),
-      residual_(4 * design.horizon),
-      dX_(4 * design.horizon),
-      work_(armctl_qp_work_doubles(2 * design.horizon, design.state_box ? 8 * design.horizon : 0)),
-      iwork_(armctl_qp_work_ints(2 * design.horizon)) {
-  problem_.n = 2 * N_;
+      Gamma_(Eigen::MatrixXd::Zero(4 * Horizon(design), 2 * Horizon(design))),
+      e_(4 * Horizon(design)),
+      WGamma_(4 * Horizon(design), 2 * Horizon(design)),
+      H_(2 * Horizon(design), 2 * Horizon(design)),
+      G_(design.state_box ? 8 * Horizon(design) : 0, 2 * Horizon(design)),
+      c_(2 * Horizon(design)),
+      h_(design.state_box ? 8 * Horizon(design) : 0),
+      lo_(2 * Horizon(design)),
+      hi_(2 * Horizon(design)),
+      dU_(2 * Horizon(design)),
+      residual_(4 * Horizon(design)),
+      dX_(4 * Horizon(design)),
+      work_(
+          armctl_qp_work_doubles(2 * Horizon(design), design.state_box ? 8 * Horizon(design) : 0)),
+      iwork_(armctl_qp_work_ints(2 * Horizon(design))) {
+  problem_.n = static_cast<int>(2 * N_);
   problem_.m = static_cast<int>(G_.rows());
   problem_.H = H_.data();
   problem_.G = G_.rows() > 0 ? G_.data() : nullptr;
@@ -134,8 +138,9 @@ void NmpcController::Initialise(const Eigen::Vector4d& x) {
 }
 
 void NmpcController::Shift() {
-  for (int k = 0; k < N_; ++k) xbar_[static_cast<size_t>(k)] = xbar_[static_cast<size_t>(k) + 1];
-  for (int k = 0; k + 1 < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k)
+    xbar_[static_cast<size_t>(k)] = xbar_[static_cast<size_t>(k) + 1];
+  for (Eigen::Index k = 0; k + 1 < N_; ++k) {
     ubar_[static_cast<size_t>(k)] = ubar_[static_cast<size_t>(k) + 1];
   }
 }
@@ -145,29 +150,29 @@ void NmpcController::Shift() {
 // soft rows.
 void NmpcController::Condense(const Eigen::Vector4d& x) {
   const NmpcResult& d = *design_;
-  for (int k = 0; k < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k) {
     intervals_[static_cast<size_t>(k)] =
         Shoot(d, xbar_[static_cast<size_t>(k)], ubar_[static_cast<size_t>(k)]);
   }
   // The free response with the defects: e_{k+1} = A_k e_k + F_k - xbar_{k+1}, e_0 = x - xbar_0.
   Eigen::Vector4d e = x - xbar_[0];
-  for (int k = 0; k < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k) {
     const ShootingInterval& s = intervals_[static_cast<size_t>(k)];
     e = s.A * e + (s.x_next - xbar_[static_cast<size_t>(k) + 1]);
     e_.segment<4>(4 * k) = e;
   }
   // Gamma's block (k, j): B_j at k = j, A_k times the block above for k > j.
   Gamma_.setZero();
-  for (int j = 0; j < N_; ++j) {
+  for (Eigen::Index j = 0; j < N_; ++j) {
     Gamma_.block<4, 2>(4 * j, 2 * j) = intervals_[static_cast<size_t>(j)].B;
-    for (int k = j + 1; k < N_; ++k) {
+    for (Eigen::Index k = j + 1; k < N_; ++k) {
       Gamma_.block<4, 2>(4 * k, 2 * j).noalias() =
           intervals_[static_cast<size_t>(k)].A * Gamma_.block<4, 2>(4 * (k - 1), 2 * j);
     }
   }
   // H = 2 (Gamma' W Gamma + Rbar), c = 2 Gamma' W (Xbar + e - X*) + 2 Rbar (Ubar - U*).
   Eigen::VectorXd& residual = residual_;
-  for (int k = 0; k < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k) {
     const Eigen::Matrix4d& W = k + 1 < N_ ? d.Q : d.P;
     WGamma_.middleRows<4>(4 * k).noalias() = W * Gamma_.middleRows<4>(4 * k);
     residual.segment<4>(4 * k) =
@@ -175,7 +180,7 @@ void NmpcController::Condense(const Eigen::Vector4d& x) {
   }
   H_.noalias() = 2.0 * Gamma_.transpose() * WGamma_;
   c_.noalias() = 2.0 * Gamma_.transpose() * residual;
-  for (int k = 0; k < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k) {
     H_.block<2, 2>(2 * k, 2 * k) += 2.0 * d.R;
     c_.segment<2>(2 * k) += 2.0 * d.R * (ubar_[static_cast<size_t>(k)] - d.u_target);
   }
@@ -188,7 +193,7 @@ void NmpcController::Condense(const Eigen::Vector4d& x) {
     }
   }
   // The torque bounds about the trajectory's torques.
-  for (int k = 0; k < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k) {
     const Eigen::Vector2d& u = ubar_[static_cast<size_t>(k)];
     for (int i = 0; i < 2; ++i) {
       lo_(2 * k + i) = d.torque_limit ? -(*d.torque_limit)(i)-u(i) : -kUnlimited;
@@ -200,7 +205,7 @@ void NmpcController::Condense(const Eigen::Vector4d& x) {
     const Eigen::Index rows = 4 * N_;
     G_.topRows(rows) = Gamma_;
     G_.bottomRows(rows) = -Gamma_;
-    for (int k = 0; k < N_; ++k) {
+    for (Eigen::Index k = 0; k < N_; ++k) {
       const Eigen::Vector4d prediction = xbar_[static_cast<size_t>(k) + 1] + e_.segment<4>(4 * k);
       h_.segment<4>(4 * k) = *d.state_box - prediction;
       h_.segment<4>(rows + 4 * k) = *d.state_box + prediction;
@@ -240,11 +245,11 @@ Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report*
   dX = e_;
   dX.noalias() += Gamma_ * dU_;
   xbar_[0] = x;
-  for (int k = 0; k < N_; ++k) {
+  for (Eigen::Index k = 0; k < N_; ++k) {
     ubar_[static_cast<size_t>(k)] += dU_.segment<2>(2 * k);
     xbar_[static_cast<size_t>(k) + 1] += dX.segment<4>(4 * k);
   }
-  const Eigen::Vector2d u = ubar_[0];
+  Eigen::Vector2d u = ubar_[0];
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++counts_.steps;

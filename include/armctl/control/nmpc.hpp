@@ -96,7 +96,7 @@ class NmpcController {
   void Condense(const Eigen::Vector4d& x);
 
   const NmpcResult* design_;
-  int N_;
+  Eigen::Index N_;
   std::vector<Eigen::Vector4d> xbar_;
   std::vector<Eigen::Vector2d> ubar_;
   std::vector<ShootingInterval> intervals_;
