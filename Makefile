@@ -36,7 +36,7 @@ bench: build
 	$(BUILD_DIR)/bin/armctl_bench --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
 
 format:
-	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+	git ls-files '*.cpp' '*.hpp' '*.h' | xargs clang-format -i
 
 # Fails when a tracked C++ file is not formatted as .clang-format says (CI runs it).
 format-check: deps

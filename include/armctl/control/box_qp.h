@@ -44,13 +44,13 @@ typedef enum {
 
 /* A problem's fixed data (every array row-major; the arrays are read, never written). */
 typedef struct {
-  int n;            /* variables, >= 1 */
-  int m;            /* soft rows, >= 0 */
-  const double* H;  /* n x n, symmetric positive definite */
-  const double* G;  /* m x n; may be NULL when m = 0 */
-  double w;         /* >= 0: the price of a squared violation of a soft row */
-  const double* lo; /* n, lo[i] <= hi[i] */
-  const double* hi; /* n */
+  int n;              /* variables, >= 1 */
+  int m;              /* soft rows, >= 0 */
+  const double* H;    /* n x n, symmetric positive definite */
+  const double* G;    /* m x n; may be NULL when m = 0 */
+  double w;           /* >= 0: the price of a squared violation of a soft row */
+  const double* lo;   /* n, lo[i] <= hi[i] */
+  const double* hi;   /* n */
   int max_iterations; /* >= 1 */
   double tolerance;   /* relative, e.g. 1e-10 */
 } armctl_qp_problem;
@@ -58,10 +58,10 @@ typedef struct {
 /* What a solve did. */
 typedef struct {
   armctl_qp_status status;
-  int iterations;      /* Newton iterations taken */
-  int active_bounds;   /* entries of z on a bound at the end */
-  int violated_rows;   /* soft rows with G_i z > h_i at the end: the problem was softened */
-  double max_violation; /* max_i (G_i z - h_i), 0 when none is violated */
+  int iterations;            /* Newton iterations taken */
+  int active_bounds;         /* entries of z on a bound at the end */
+  int violated_rows;         /* soft rows with G_i z > h_i at the end: the problem was softened */
+  double max_violation;      /* max_i (G_i z - h_i), 0 when none is violated */
   double projected_gradient; /* ||projected grad f||_inf at the end (see above) */
 } armctl_qp_report;
 /* armctl export: the types end. */
