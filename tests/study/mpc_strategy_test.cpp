@@ -123,5 +123,81 @@ TEST(MpcStrategyTest, RunsSharingALoopDoNotShareAPlan) {
   EXPECT_THROW(sim::Simulate(loop.View(x0, x0), continuous), std::invalid_argument);
 }
 
+// Where the MPC settles and the saturated LQR of the same weights does not: a light arm (2.0 and
+// 1.2 kg links, 0.05 N m s/rad of friction: scenarios/light_arm.toml's) on motors that barely
+// hold it ([6, 1] N m; gravity needs up to 6.5 and 1.5), at 100 Hz. Both laws are the same near
+// upright (from 0.05 rad the LQR settles, unsaturated); from the starts named here the clipped
+// LQR saturates for the whole run and the arm falls, while the MPC plans within the limits and
+// brings it up. (On the thesis arm, damped and on strong motors, the saturated LQR settles from
+// every start sampled: docs/mpc.md.)
+constexpr const char* kLightArmOnWeakMotors = R"(
+[plant]
+m1 = 2.0
+m2 = 1.2
+l1 = 0.30
+l2 = 0.25
+lc1 = 0.15
+lc2 = 0.125
+I1 = 0.015
+I2 = 0.00625
+g = 9.81
+d1 = 0.05
+d2 = 0.05
+
+[actuators]
+torque_limit = [6.0, 1.0]
+
+[[controller]]
+name = "lqr"
+type = "lqr"
+Q = [1e4, 1e4, 1, 1]
+R = [1e-4, 1e-4]
+sample_time = 0.01
+
+[[controller]]
+name = "mpc"
+type = "mpc"
+sample_time = 0.01
+horizon = 30
+Q = [1e4, 1e4, 1, 1]
+R = [1e-4, 1e-4]
+)";
+
+TEST(MpcStrategyTest, SettlesWhereTheSaturatedLqrDoesNot) {
+  scenario::Scenario s = scenario::ParseScenario(kLightArmOnWeakMotors, "light_arm_weak.toml");
+  const std::vector<Eigen::Vector4d> starts = {{0.340, -0.123, -0.375, -0.060},
+                                               {-0.739, 0.992, -3.283, -3.190},
+                                               {-0.388, 0.574, -0.019, 1.797}};
+  const auto run_spec = [&](const std::string& controller, const Eigen::Vector4d& x0) {
+    scenario::SimulationSpec spec;
+    spec.name = controller + "_" + std::to_string(s.simulations.size());
+    spec.controller = controller;
+    spec.x0 = x0;
+    spec.options.t_end = 6.0;
+    spec.options.torque_limit = s.actuators->torque_limit;
+    spec.options.sampling = sim::Sampling{0.01, 0.0, {}};
+    s.simulations.push_back(spec);
+  };
+  for (const Eigen::Vector4d& x0 : starts) {
+    run_spec("lqr", x0);
+    run_spec("mpc", x0);
+  }
+  run_spec("lqr", Eigen::Vector4d(0.05, -0.05, 0.0, 0.0));  // the same law near upright
+  const std::vector<SimulationRun> runs = RunSimulations(s, DesignAll(s));
+  ASSERT_EQ(runs.size(), 2 * starts.size() + 1);
+  for (size_t i = 0; i < starts.size(); ++i) {
+    SCOPED_TRACE(::testing::Message() << "start " << starts[i].transpose());
+    const SimulationRun& lqr = runs[2 * i];
+    const SimulationRun& mpc = runs[2 * i + 1];
+    ASSERT_TRUE(Finished(lqr) && Finished(mpc));
+    EXPECT_GT(lqr.result.x.bottomRows(1).norm(), 0.5) << "the saturated LQR should not settle";
+    EXPECT_LT(mpc.result.x.bottomRows(1).norm(), 1e-3) << "the MPC should settle";
+    EXPECT_TRUE(mpc.metrics && mpc.metrics->position_settling_time.has_value());
+    EXPECT_LE(mpc.result.u.col(0).cwiseAbs().maxCoeff(), 6.0 * (1 + 1e-15));
+    EXPECT_LE(mpc.result.u.col(1).cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-15));
+  }
+  EXPECT_LT(runs.back().result.x.bottomRows(1).norm(), 1e-3) << "the LQR near upright";
+}
+
 }  // namespace
 }  // namespace armctl::study
