@@ -246,6 +246,16 @@ MpcController::MpcController(const MpcResult& design)
   problem_.tolerance = design.tolerance;
 }
 
+void MpcSolverReport::Add(const armctl_qp_report& r, double seconds) {
+  ++steps;
+  max_iterations = std::max(max_iterations, r.iterations);
+  max_solve_seconds = std::max(max_solve_seconds, seconds);
+  steps_at_iteration_limit += r.status == ARMCTL_QP_ITERATION_LIMIT;
+  steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX ||
+                   r.status == ARMCTL_QP_INVALID_INPUT;
+  steps_softened += r.violated_rows > 0;
+}
+
 void MpcController::Restart() {
   U_.setZero();
   warm_ = false;
@@ -286,13 +296,7 @@ void MpcController::Step(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // The run's counts.
-  ++counts_.steps;
-  counts_.max_iterations = std::max(counts_.max_iterations, r.iterations);
-  counts_.max_solve_seconds = std::max(counts_.max_solve_seconds, seconds);
-  counts_.steps_at_iteration_limit += r.status == ARMCTL_QP_ITERATION_LIMIT;
-  counts_.steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX ||
-                           r.status == ARMCTL_QP_INVALID_INPUT;
-  counts_.steps_softened += r.violated_rows > 0;
+  counts_.Add(r, seconds);
   if (report != nullptr) *report = r;
 }
 

@@ -219,9 +219,9 @@ Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report*
   // that holds the target, within the limits, and a fresh start at the next sample.
   if (!x.allFinite()) {
     started_ = false;
-    ++counts_.steps;
-    ++counts_.steps_stalled;
-    if (report != nullptr) *report = armctl_qp_report{ARMCTL_QP_INVALID_INPUT, 0, 0, 0, 0.0, NAN};
+    const armctl_qp_report invalid{ARMCTL_QP_INVALID_INPUT, 0, 0, 0, 0.0, NAN};
+    counts_.Add(invalid, 0.0);
+    if (report != nullptr) *report = invalid;
     Eigen::Vector2d u = design_->u_target;
     if (design_->torque_limit)
       u = u.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
@@ -252,13 +252,7 @@ Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report*
   Eigen::Vector2d u = ubar_[0];
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ++counts_.steps;
-  counts_.max_iterations = std::max(counts_.max_iterations, r.iterations);
-  counts_.max_solve_seconds = std::max(counts_.max_solve_seconds, seconds);
-  counts_.steps_at_iteration_limit += r.status == ARMCTL_QP_ITERATION_LIMIT;
-  counts_.steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX ||
-                           r.status == ARMCTL_QP_INVALID_INPUT;
-  counts_.steps_softened += r.violated_rows > 0;
+  counts_.Add(r, seconds);
   if (report != nullptr) *report = r;
   return u;
 }

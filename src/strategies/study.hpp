@@ -210,6 +210,11 @@ std::unique_ptr<sim::Controller> MakeController(const ControllerDesign& d,
                                                 const control::MpcResult& r);
 BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r);
 
+/// What both MPC kinds share (mpc/study.cpp): the options of a spec, and their solver's counts
+/// as a run reports them.
+control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec);
+sim::SolverReport SolverReportOf(const control::MpcSolverReport& r);
+
 // ---- nmpc (nmpc/study.cpp) --------------------------------------------------------------------
 
 ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::NmpcSpec& spec);

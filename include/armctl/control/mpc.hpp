@@ -103,6 +103,9 @@ struct MpcSolverReport {
   long steps_at_iteration_limit = 0;  ///< samples that ended at max_iterations (not optimal)
   long steps_softened = 0;            ///< samples whose solution violates the state box
   long steps_stalled = 0;             ///< samples whose search found no decrease (not optimal)
+
+  /// Counts one solve that took `seconds`.
+  void Add(const armctl_qp_report& r, double seconds);
 };
 
 /// The controller an MPC design runs: one QP per sample, warm-started from the previous

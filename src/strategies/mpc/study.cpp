@@ -28,10 +28,7 @@ class MpcLoopController final : public sim::Controller {
   }
   std::optional<double> sample_time() const override { return sample_time_; }
   std::optional<sim::SolverReport> solver_report() const override {
-    const control::MpcSolverReport& r = mpc_.solver_report();
-    return sim::SolverReport{
-        r.steps,          r.max_iterations, r.max_solve_seconds, r.steps_at_iteration_limit,
-        r.steps_softened, r.steps_stalled};
+    return SolverReportOf(mpc_.solver_report());
   }
 
  private:
@@ -44,16 +41,26 @@ class MpcLoopController final : public sim::Controller {
 
 }  // namespace
 
-ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
-                        const scenario::MpcSpec& spec) {
-  ARMCTL_DEMAND(d.sample_time.has_value(), "mpc: the scenario requires its sample_time");
-  const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
+control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec) {
   control::MpcOptions o;
   o.horizon = spec.horizon;
   o.torque_limit = spec.torque_limit;
   o.state_box = spec.state_box;
   o.soft_penalty = spec.soft_penalty;
   o.max_iterations = spec.max_iterations;
+  return o;
+}
+
+sim::SolverReport SolverReportOf(const control::MpcSolverReport& r) {
+  return {r.steps,          r.max_iterations, r.max_solve_seconds, r.steps_at_iteration_limit,
+          r.steps_softened, r.steps_stalled};
+}
+
+ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
+                        const scenario::MpcSpec& spec) {
+  ARMCTL_DEMAND(d.sample_time.has_value(), "mpc: the scenario requires its sample_time");
+  const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
+  const control::MpcOptions o = MpcOptionsOf(spec);
   control::MpcResult r =
       control::DesignMpc(m.A, m.B, spec.Q, spec.R, d.linearization.x0, d.linearization.u0, o);
   if (r.ok()) {

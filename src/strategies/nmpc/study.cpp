@@ -24,10 +24,7 @@ class NmpcLoopController final : public sim::Controller {
   }
   std::optional<double> sample_time() const override { return design_->sample_time; }
   std::optional<sim::SolverReport> solver_report() const override {
-    const control::MpcSolverReport& r = nmpc_.solver_report();
-    return sim::SolverReport{
-        r.steps,          r.max_iterations, r.max_solve_seconds, r.steps_at_iteration_limit,
-        r.steps_softened, r.steps_stalled};
+    return SolverReportOf(nmpc_.solver_report());
   }
 
  private:
@@ -41,12 +38,7 @@ class NmpcLoopController final : public sim::Controller {
 ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::NmpcSpec& spec) {
   ARMCTL_DEMAND(d.sample_time.has_value(), "nmpc: the scenario requires its sample_time");
   const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
-  control::MpcOptions o;
-  o.horizon = spec.horizon;
-  o.torque_limit = spec.torque_limit;
-  o.state_box = spec.state_box;
-  o.soft_penalty = spec.soft_penalty;
-  o.max_iterations = spec.max_iterations;
+  const control::MpcOptions o = MpcOptionsOf(spec);
   control::NmpcResult r = control::DesignNmpc(in.plant, d.linearization.x0, d.linearization.u0, m.A,
                                               m.B, *d.sample_time, spec.Q, spec.R, o);
   if (r.ok()) {
