@@ -161,8 +161,10 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
     unit->torque_limit_from = "as requested";
     return;
   }
+  bool run = false;
   for (const auto& sim : s.simulations) {
     if (!Runs(sim, *unit)) continue;
+    run = true;
     if (auto limit = scenario::TorqueLimitOf(sim)) {
       unit->torque_limit = std::move(limit);
       unit->torque_limit_from = fmt::format("simulation '{}'", sim.name);
@@ -175,6 +177,13 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
       unit->torque_limit = std::move(efforts);
       unit->torque_limit_from = "the arm file's efforts";
     }
+    return;
+  }
+  // The 2-link arm's motors for a unit no simulation runs (a pair only the export names): a
+  // simulation that runs it without a limit ("none") is the scenario's word, kept above.
+  if (!run && s.actuators) {
+    unit->torque_limit = Eigen::VectorXd(s.actuators->torque_limit);
+    unit->torque_limit_from = "the scenario's [actuators]; no simulation runs it";
   }
 }
 

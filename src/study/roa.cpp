@@ -214,6 +214,21 @@ void Classify(const sim::SimulationResult& r, const Vector4d& center, double rad
   s->time_to_converge = end.time_to_converge;
 }
 
+// The motors a strategy's samples run under: its first simulation's limits, else the scenario's
+// [actuators] (every study runs a strategy no simulation runs under them), else none.
+struct SampleLimits {
+  std::optional<Eigen::Vector2d> torque, velocity, rate;
+};
+SampleLimits LimitsOf(const scenario::Scenario& s, const scenario::SimulationSpec* first) {
+  if (first != nullptr) {
+    return {first->options.torque_limit, first->options.velocity_limit, first->options.rate_limit};
+  }
+  if (s.actuators) {
+    return {s.actuators->torque_limit, s.actuators->velocity_limit, s.actuators->rate_limit};
+  }
+  return {};
+}
+
 // Stage 2: this rank's share of the samples simulated (their initial states already in
 // e->samples), the observer (for a pair) started at the operating point. One shared loop on
 // the analytic plant; MuJoCo's plant has state, so one loop per sample there.
@@ -224,13 +239,12 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
   sim::SimulationOptions so;
   so.t_end = o.t_end;
   so.output_dt = o.t_end / 300.0;
-  if (first != nullptr) {
-    so.velocity_limit = first->options.velocity_limit;
-    so.torque_limit = first->options.torque_limit;
-  }
+  const SampleLimits limits = LimitsOf(s, first);
+  so.velocity_limit = limits.velocity;
+  so.torque_limit = limits.torque;
   if (const auto T = DesignPeriod(c, obs)) {
     so.sampling = sim::Sampling{*T, 0.0, {}};
-    if (first != nullptr) so.rate_limit = first->options.rate_limit;
+    so.rate_limit = limits.rate;
   }
   const LoopRequest request{o.plant, 1e-4, &c, obs};
   MujocoModelCache mujoco;
@@ -340,10 +354,9 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
     e.center = c.operating_point();
     e.box = SampledBoxCoveringStarts(s, c.validity_box(), e.center);
     e.certified_box = CertifiedBox(s, c.validity_box());
-    if (st.first != nullptr) {
-      limits[i].torque_limit = st.first->options.torque_limit;
-      limits[i].velocity_limit = st.first->options.velocity_limit;
-    }
+    const SampleLimits motors = LimitsOf(s, st.first);
+    limits[i].torque_limit = motors.torque;
+    limits[i].velocity_limit = motors.velocity;
     if (found[i].observer != nullptr) {
       e.reason = c.ok() ? PairReason(st, *found[i].observer) : "no design: " + c.message();
     }

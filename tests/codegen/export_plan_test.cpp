@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "armctl/codegen/c_export.hpp"
 #include "codegen/compiled_unit.hpp"
 #include "support/test_support.hpp"
@@ -31,7 +33,8 @@ TEST(ExportPlanTest, CIdentifiersOfScenarioNames) {
 }
 
 TEST(ExportPlanTest, EveryControllerThenEveryPairTheSimulationsRun) {
-  const auto units = PlanExport(scenario::ThesisScenario(), {});
+  const scenario::Scenario thesis = scenario::ThesisScenario();
+  const auto units = PlanExport(thesis, {});
   EXPECT_EQ(Names(units),
             (std::vector<std::string>{"lqr1", "lqr2", "pp1", "pp2", "ts", "ts_sweep", "ts_mb",
                                       "pdg", "lqr1_obs", "lqr2_obs", "pp1_obs", "pp2_obs", "ts_tso",
@@ -42,7 +45,20 @@ TEST(ExportPlanTest, EveryControllerThenEveryPairTheSimulationsRun) {
     const bool fuzzy_observer = u.observer && u.observer->rfind("tso", 0) == 0;
     EXPECT_EQ(u.readings, !u.observer || fuzzy_observer ? 4 : 2) << u.name;
     EXPECT_DOUBLE_EQ(u.sample_time, codegen::kDefaultSampleTime) << u.name;
-    EXPECT_FALSE(u.torque_limit) << u.name;
+    // The thesis's simulations run without a motor limit ("none"), and so do the units they
+    // run; a unit no simulation runs clips at the scenario's [actuators].
+    const bool run =
+        std::any_of(thesis.simulations.begin(), thesis.simulations.end(),
+                    [&](const scenario::SimulationSpec& sim) {
+                      return sim.controller == u.controller && sim.observer == u.observer;
+                    });
+    if (run) {
+      EXPECT_FALSE(u.torque_limit) << u.name;
+    } else {
+      ASSERT_TRUE(u.torque_limit) << u.name;
+      EXPECT_EQ(*u.torque_limit, Eigen::VectorXd(thesis.actuators->torque_limit)) << u.name;
+      EXPECT_NE(u.torque_limit_from.find("[actuators]"), std::string::npos) << u.name;
+    }
   }
 }
 

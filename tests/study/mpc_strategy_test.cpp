@@ -10,6 +10,7 @@
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/roa.hpp"
 #include "armctl/study/simulate.hpp"
 #include "support/test_support.hpp"
 
@@ -197,6 +198,43 @@ TEST(MpcStrategyTest, SettlesWhereTheSaturatedLqrDoesNot) {
     EXPECT_LE(mpc.result.u.col(1).cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-15));
   }
   EXPECT_LT(runs.back().result.x.bottomRows(1).norm(), 1e-3) << "the LQR near upright";
+}
+
+// The region study of a strategy no simulation runs: its samples run under [actuators]'s motors,
+// as its design plans with them. The same outcomes, sample by sample, as under a simulation that
+// names those limits; more samples converge on motors without a limit.
+TEST(MpcStrategyTest, RegionsOfAStrategyNoSimulationRunsAreUnderTheActuators) {
+  const scenario::Scenario bare =
+      scenario::ParseScenario(kLightArmOnWeakMotors, "light_arm_weak.toml");
+  RoaOptions o;
+  o.only = {"lqr"};
+  o.samples = 40;
+  o.grid = 0;
+  const auto regions = [&](const scenario::Scenario& s) {
+    DesignSet designs;
+    const std::vector<RoaEntry> entries = AnalyseRegions(s, o, &designs);
+    EXPECT_EQ(entries.size(), 1u);
+    return entries.at(0);
+  };
+  scenario::Scenario named = bare;
+  scenario::SimulationSpec spec;
+  spec.name = "lqr_run";
+  spec.controller = "lqr";
+  spec.options.torque_limit = bare.actuators->torque_limit;
+  spec.options.sampling = sim::Sampling{0.01, 0.0, {}};
+  named.simulations.push_back(spec);
+  scenario::Scenario unlimited = bare;
+  unlimited.actuators.reset();
+
+  const RoaEntry under_actuators = regions(bare);
+  const RoaEntry under_simulation = regions(named);
+  const RoaEntry without_limits = regions(unlimited);
+  ASSERT_EQ(under_actuators.samples.size(), under_simulation.samples.size());
+  for (size_t i = 0; i < under_actuators.samples.size(); ++i) {
+    EXPECT_EQ(under_actuators.samples[i].outcome, under_simulation.samples[i].outcome)
+        << under_actuators.samples[i].x0.transpose();
+  }
+  EXPECT_LT(under_actuators.converged, without_limits.converged);
 }
 
 }  // namespace
