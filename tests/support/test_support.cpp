@@ -8,10 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <numbers>
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "armctl/model/arm_dynamics.hpp"
 
@@ -74,11 +76,44 @@ Eigen::VectorXd Rk4(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>
   return x;
 }
 
+namespace {
+
+// The directories MakeTempDir made, removed when the test program exits: a test that stops at a
+// failed ASSERT, or keeps its directory for the whole program, leaves nothing in the temp dir.
+class TempDirs {
+ public:
+  TempDirs() = default;
+  TempDirs(const TempDirs&) = delete;
+  TempDirs& operator=(const TempDirs&) = delete;
+  ~TempDirs() {
+    for (const auto& dir : dirs_) {
+      std::error_code ignored;  // removed by its test already, or not removable: nothing to do
+      std::filesystem::remove_all(dir, ignored);
+    }
+  }
+  void Add(const std::filesystem::path& dir) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    dirs_.push_back(dir);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::filesystem::path> dirs_;
+};
+
+TempDirs& MadeTempDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+}  // namespace
+
 std::filesystem::path MakeTempDir(const std::string& tag) {
   std::random_device rd;
   const auto dir = std::filesystem::temp_directory_path() /
                    fmt::format("armctl-test-{}-{}-{:x}", tag, ::getpid(), rd());
   std::filesystem::create_directories(dir);
+  MadeTempDirs().Add(dir);
   return dir;
 }
 
