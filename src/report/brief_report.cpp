@@ -43,9 +43,11 @@ nlohmann::json ValueToJson(const study::BriefValue& value) {
       value);
 }
 
-// One labelled fact: "  label: value unit (note)", or a matrix's rows under "  label (r x c):".
+// One labelled fact: "  label: value unit (note)", or a matrix's rows under "  label (r x c):";
+// a fact with no value is "none", without a unit.
 std::string FactText(const study::BriefFact& f) {
-  const std::string tail = (f.unit.empty() ? "" : " " + f.unit) +
+  const bool none = std::holds_alternative<std::monostate>(f.value);
+  const std::string tail = (f.unit.empty() || none ? "" : " " + f.unit) +
                            (f.note.empty() ? "" : fmt::format(" ({})", f.note)) + "\n";
   const auto line = [&](const std::string& value) {
     return fmt::format("  {}: {}{}", f.label, value, tail);

@@ -97,8 +97,8 @@ TEST(BriefReportTest, EveryDiscreteDesign) {
       scenario::LoadScenarioFile(testing::SourceDir() + "/scenarios/digital.toml"));
 }
 
-// A null fact (a bound not asked for) is JSON null and, unlabelled, not in the text; a
-// labelled matrix is its rows.
+// A null fact (a bound not asked for) is JSON null and, unlabelled, not in the text, labelled
+// "none" without its unit; a labelled matrix is its rows.
 TEST(BriefReportTest, NullAndMatrixFacts) {
   study::BriefReport b;
   b.role = "controller";
@@ -107,6 +107,7 @@ TEST(BriefReportTest, NullAndMatrixFacts) {
   b.Add("bound", "", study::BriefValue());
   b.Add("M", "M", Eigen::MatrixXd(Eigen::MatrixXd::Identity(3, 2)), 2);
   b.Add("gain", "gain", 2.5).unit = "N m/rad";
+  b.Add("limit", "torque limit", study::BriefValue()).unit = "N m";  // no value: no unit
   b.warnings = {"w"};
   const nlohmann::json j = ToJson(b);
   EXPECT_TRUE(j["bound"].is_null());
@@ -118,6 +119,7 @@ TEST(BriefReportTest, NullAndMatrixFacts) {
             "  0.00 1.00\n"
             "  0.00 0.00\n"
             "  gain: 2.5 N m/rad\n"
+            "  torque limit: none\n"
             "  warning: w\n");
 }
 
