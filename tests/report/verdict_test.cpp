@@ -11,6 +11,7 @@
 
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/strategies.hpp"
+#include "support/test_support.hpp"
 
 namespace armctl::report {
 namespace {
@@ -489,6 +490,48 @@ x0 = [0.05, 0, 0, 0]
     }
     EXPECT_EQ(v.strategies[i].pareto, !dominated) << v.strategies[i].strategy.name;
   }
+}
+
+}  // namespace
+}  // namespace armctl::report
+
+namespace armctl::report {
+namespace {
+
+// scenarios/mpc_weak_motors.toml: on motors that barely hold the arm, the comparison leaves the
+// clipped LQR out (held at its limit from the MPCs' starts, settling only near upright) and
+// recommends an MPC of the same weights, which settles from every common start within the
+// motors.
+TEST(VerdictTest, OnWeakMotorsTheComparisonRecommendsAnMpcOverTheClippedLqr) {
+  const scenario::Scenario s = scenario::LoadScenarioFile(std::string(testing::SourceDir()) +
+                                                          "/scenarios/mpc_weak_motors.toml");
+  const study::DesignSet designs = study::DesignAll(s);
+  const study::CommonStartRuns starts = study::RunFromCommonStarts(s, designs, 2);
+  VerdictInputs in;
+  in.starts = &starts;
+  in.designs = &designs;
+  in.scenario = &s;
+  const Verdict v = Compare(in);
+  ASSERT_EQ(v.initial_states.size(), 4u);
+  const StrategyScore& lqr = v.strategies[IndexOf(v, "lqr")];
+  EXPECT_EQ(lqr.settled_starts, 1);
+  ASSERT_TRUE(lqr.excluded.has_value());
+  for (const char* mpc : {"mpc", "nmpc"}) {
+    const StrategyScore& m = v.strategies[IndexOf(v, mpc)];
+    EXPECT_EQ(m.settled_starts, 4) << mpc;
+    EXPECT_FALSE(m.excluded.has_value()) << mpc << ": " << m.excluded.value_or("");
+    for (size_t i = 0; i < starts.strategies.size(); ++i) {
+      if (starts.strategies[i].name != mpc) continue;
+      for (size_t k = 0; k < starts.initial_states.size(); ++k) {
+        const Eigen::MatrixXd& u = starts.At(i, k).result.u;
+        EXPECT_LE(u.col(0).cwiseAbs().maxCoeff(), 6.0 * (1 + 1e-15)) << mpc << " start " << k;
+        EXPECT_LE(u.col(1).cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-15)) << mpc << " start " << k;
+      }
+    }
+  }
+  ASSERT_TRUE(v.recommendation.strategy.has_value()) << v.recommendation.sentence;
+  const std::string chosen = v.strategies[*v.recommendation.strategy].strategy.name;
+  EXPECT_TRUE(chosen == "mpc" || chosen == "nmpc") << v.recommendation.sentence;
 }
 
 }  // namespace
