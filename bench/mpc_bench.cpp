@@ -157,6 +157,54 @@ void BM_MpcStepPanda(benchmark::State& state) {
 }
 BENCHMARK(BM_MpcStepPanda)->Unit(benchmark::kMicrosecond);
 
+// The NMPC on the same Panda, target and weights: one real-time iteration per 1 ms sample, the
+// shooting by the chain's exact derivatives (one RK4 step per sample), the QP re-condensed each
+// sample (Gamma 280 x 140). The arm advances on the NMPC's own model.
+void BM_NmpcStepPanda(benchmark::State& state) {
+  const armctl::model::SerialChain chain =
+      armctl::model::ParseUrdf(armctl::bench::kPandaUrdf, "panda.urdf");
+  armctl::model::ChainDynamics dynamics(chain);
+  Eigen::VectorXd ready(7);
+  ready << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  const armctl::linear::ArmLinearization lin =
+      armctl::linear::AsArmLinearization(armctl::linear::LinearizeChain(dynamics, ready));
+  const armctl::linear::DiscreteModel zoh =
+      armctl::linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 1e-3);
+  Eigen::VectorXd weights(14);
+  weights << Eigen::VectorXd::Constant(7, 100.0), Eigen::VectorXd::Constant(7, 1.0);
+  armctl::control::MpcOptions o;
+  o.horizon = 20;
+  Eigen::VectorXd effort(7);
+  for (int i = 0; i < 7; ++i) effort(i) = *chain.joints[static_cast<size_t>(i)].limits.effort;
+  o.torque_limit = effort;
+  const armctl::control::NmpcResult d = armctl::control::DesignNmpc(
+      chain, lin.x0, lin.u0, zoh.Ad, zoh.Bd, 1e-3, weights.asDiagonal().toDenseMatrix(),
+      1e-4 * Eigen::MatrixXd::Identity(7, 7), o);
+  if (!d.ok()) {
+    state.SkipWithError(d.message.c_str());
+    return;
+  }
+  armctl::control::NmpcController nmpc(d);
+  armctl::control::NmpcShooter plant(d);
+  armctl::control::ShootingInterval next;
+  Eigen::VectorXd start = lin.x0;
+  start.head(7).array() += 0.3;
+  Eigen::VectorXd x = start;
+  long k = 0;
+  for (auto _ : state) {
+    if (k++ % kRunSamples == 0) {
+      x = start;
+      nmpc.Restart();
+    }
+    const Eigen::VectorXd& u = nmpc.Step(x);
+    benchmark::DoNotOptimize(u.data());
+    plant.Shoot(x, u, &next);
+    x = next.x_next;
+  }
+  state.SetLabel("control::NmpcController on the Panda, N = 20, 140 variables");
+}
+BENCHMARK(BM_NmpcStepPanda)->Unit(benchmark::kMicrosecond);
+
 #ifdef ARMCTL_HAVE_DLIB
 // dlib's MPC on the same model, diagonal weights and bounds. Its problem has no terminal cost
 // (x_N weighted by Q, not the DARE's P) and its solver stops at a relative tolerance: `epsilon`

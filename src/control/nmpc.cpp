@@ -17,34 +17,26 @@ namespace {
 constexpr double kUnlimited = std::numeric_limits<double>::infinity();
 constexpr double kMaxSubstep = 2.5e-3;  // s: RK4's step within a sample
 
-using Matrix42d = Eigen::Matrix<double, 4, 2>;
-
-// The augmented right-hand side of RK4 on (x, Sx, Su): f, A Sx, A Su + B at the held torque.
-struct Stage {
-  Eigen::Vector4d dx;
-  Eigen::Matrix4d dSx;
-  Matrix42d dSu;
-};
-
-// The horizon as an index (the controller's sizes are products of it).
-Eigen::Index Horizon(const NmpcResult& d) { return d.horizon; }
-
-Stage Derivative(const model::ArmParameters& arm, const Eigen::Vector4d& x,
-                 const Eigen::Vector2d& u, const Eigen::Matrix4d& Sx, const Matrix42d& Su) {
-  const model::DynamicsJacobian J = model::ForwardDynamicsJacobian(arm, x, u);
-  return {model::ForwardDynamics(arm, x, u), J.A * Sx, J.A * Su + J.B};
+int JointsOf(const NmpcArm& arm) {
+  return std::holds_alternative<model::ArmParameters>(arm)
+             ? 2
+             : std::get<model::SerialChain>(arm).dof();
 }
 
 }  // namespace
 
-NmpcResult DesignNmpc(const model::ArmParameters& arm, const Eigen::Vector4d& x_target,
-                      const Eigen::Vector2d& u_target, const Eigen::MatrixXd& A_zoh,
+NmpcResult DesignNmpc(const NmpcArm& arm, const Eigen::VectorXd& x_target,
+                      const Eigen::VectorXd& u_target, const Eigen::MatrixXd& A_zoh,
                       const Eigen::MatrixXd& B_zoh, double sample_time,
                       const Eigen::Ref<const Eigen::MatrixXd>& Q,
                       const Eigen::Ref<const Eigen::MatrixXd>& R, const MpcOptions& options) {
-  if (Q.rows() != 4 || Q.cols() != 4 || R.rows() != 2 || R.cols() != 2 || A_zoh.rows() != 4 ||
-      A_zoh.cols() != 4 || B_zoh.rows() != 4 || B_zoh.cols() != 2) {
-    throw std::invalid_argument("DesignNmpc: the 2-link arm's shapes (Q 4 x 4, R 2 x 2)");
+  const Eigen::Index n = JointsOf(arm);
+  if (n < 1 || x_target.size() != 2 * n || u_target.size() != n || Q.rows() != 2 * n ||
+      Q.cols() != 2 * n || R.rows() != n || R.cols() != n || A_zoh.rows() != 2 * n ||
+      A_zoh.cols() != 2 * n || B_zoh.rows() != 2 * n || B_zoh.cols() != n) {
+    throw std::invalid_argument(fmt::format(
+        "DesignNmpc: the shapes of an arm of {} joints (x* and Q of {}, u* and R of {})", n, 2 * n,
+        n));
   }
   if (!(sample_time > 0.0) || !std::isfinite(sample_time)) {
     throw std::invalid_argument("sample_time: must be > 0");
@@ -62,8 +54,8 @@ NmpcResult DesignNmpc(const model::ArmParameters& arm, const Eigen::Vector4d& x_
   r.u_target = u_target;
   r.Q = Q;
   r.R = R;
-  if (options.torque_limit) r.torque_limit = Eigen::Vector2d(*options.torque_limit);
-  if (options.state_box) r.state_box = Eigen::Vector4d(*options.state_box);
+  r.torque_limit = options.torque_limit;
+  r.state_box = options.state_box;
   r.w = 2.0 * options.soft_penalty;
   r.max_iterations = options.max_iterations;
   r.tolerance = options.tolerance;
@@ -75,48 +67,134 @@ NmpcResult DesignNmpc(const model::ArmParameters& arm, const Eigen::Vector4d& x_
   return r;
 }
 
-ShootingInterval Shoot(const NmpcResult& d, const Eigen::Vector4d& x, const Eigen::Vector2d& u) {
-  // RK4 on the state and its sensitivities together: the exact derivative of the RK4 map.
-  const double h = d.sample_time / d.substeps;
-  Eigen::Vector4d xs = x;
-  Eigen::Matrix4d Sx = Eigen::Matrix4d::Identity();
-  Matrix42d Su = Matrix42d::Zero();
-  for (int s = 0; s < d.substeps; ++s) {
-    const Stage k1 = Derivative(d.arm, xs, u, Sx, Su);
-    const Stage k2 =
-        Derivative(d.arm, xs + 0.5 * h * k1.dx, u, Sx + 0.5 * h * k1.dSx, Su + 0.5 * h * k1.dSu);
-    const Stage k3 =
-        Derivative(d.arm, xs + 0.5 * h * k2.dx, u, Sx + 0.5 * h * k2.dSx, Su + 0.5 * h * k2.dSu);
-    const Stage k4 = Derivative(d.arm, xs + h * k3.dx, u, Sx + h * k3.dSx, Su + h * k3.dSu);
-    xs += (h / 6.0) * (k1.dx + 2.0 * k2.dx + 2.0 * k3.dx + k4.dx);
-    Sx += (h / 6.0) * (k1.dSx + 2.0 * k2.dSx + 2.0 * k3.dSx + k4.dSx);
-    Su += (h / 6.0) * (k1.dSu + 2.0 * k2.dSu + 2.0 * k3.dSu + k4.dSu);
+NmpcShooter::NmpcShooter(const NmpcResult& design) : design_(&design) {
+  const Eigen::Index nx = design.states();
+  const Eigen::Index nu = design.inputs();
+  const Eigen::Index n = nx / 2;
+  if (const auto* chain = std::get_if<model::SerialChain>(&design.arm)) chain_.emplace(*chain);
+  q_.resize(n);
+  qd_.resize(n);
+  qdd_.resize(n);
+  f_.resize(nx);
+  xs_.resize(nx);
+  xt_.resize(nx);
+  A_ = Eigen::MatrixXd::Zero(nx, nx);
+  B_ = Eigen::MatrixXd::Zero(nx, nu);
+  Sx_.resize(nx, nx);
+  Su_.resize(nx, nu);
+  Sxt_.resize(nx, nx);
+  Sut_.resize(nx, nu);
+  for (Stage& k : k_) {
+    k.dx.resize(nx);
+    k.dSx.resize(nx, nx);
+    k.dSu.resize(nx, nu);
   }
-  return {xs, Sx, Su};
+}
+
+void NmpcShooter::Evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& u) {
+  if (!chain_) {
+    const auto& arm = std::get<model::ArmParameters>(design_->arm);
+    const model::Vector4d x4 = x;
+    const Eigen::Vector2d u2 = u;
+    const model::DynamicsJacobian J = model::ForwardDynamicsJacobian(arm, x4, u2);
+    f_ = model::ForwardDynamics(arm, x4, u2);
+    A_ = J.A;
+    B_ = J.B;
+    return;
+  }
+  // x = [q; qd]: f = [qd; qdd], A = [0 I; dqdd/dq dqdd/dqd], B = [0; dqdd/dtau].
+  const Eigen::Index n = q_.size();
+  q_ = x.head(n);
+  qd_ = x.tail(n);
+  chain_->ForwardDynamicsDerivatives(q_, qd_, u, qdd_, jacobians_);
+  f_.head(n) = qd_;
+  f_.tail(n) = qdd_;
+  A_.topRightCorner(n, n).setIdentity();
+  A_.bottomLeftCorner(n, n) = jacobians_.dqdd_dq;
+  A_.bottomRightCorner(n, n) = jacobians_.dqdd_dqd;
+  B_.bottomRows(n) = jacobians_.dqdd_dtau;
+}
+
+void NmpcShooter::Shoot(const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& u, ShootingInterval* out) {
+  // RK4 on the state and its sensitivities together: the exact derivative of the RK4 map. Stage
+  // i is the augmented right-hand side (f, A Sx, A Su + B) at the state of the stage before.
+  const double h = design_->sample_time / design_->substeps;
+  static constexpr double kAt[4] = {0.0, 0.5, 0.5, 1.0};
+  static constexpr double kWeight[4] = {1.0, 2.0, 2.0, 1.0};
+  xs_ = x;
+  Sx_.setIdentity();
+  Su_.setZero();
+  for (int s = 0; s < design_->substeps; ++s) {
+    for (int i = 0; i < 4; ++i) {
+      if (i == 0) {
+        xt_ = xs_;
+        Sxt_ = Sx_;
+        Sut_ = Su_;
+      } else {
+        const double a = kAt[i] * h;
+        xt_ = xs_ + a * k_[i - 1].dx;
+        Sxt_ = Sx_ + a * k_[i - 1].dSx;
+        Sut_ = Su_ + a * k_[i - 1].dSu;
+      }
+      Evaluate(xt_, u);
+      k_[i].dx = f_;
+      k_[i].dSx.noalias() = A_ * Sxt_;
+      k_[i].dSu.noalias() = A_ * Sut_;
+      k_[i].dSu += B_;
+    }
+    for (int i = 0; i < 4; ++i) {
+      const double b = kWeight[i] * h / 6.0;
+      xs_ += b * k_[i].dx;
+      Sx_ += b * k_[i].dSx;
+      Su_ += b * k_[i].dSu;
+    }
+  }
+  out->x_next = xs_;
+  out->A = Sx_;
+  out->B = Su_;
+}
+
+ShootingInterval Shoot(const NmpcResult& design, const Eigen::Ref<const Eigen::VectorXd>& x,
+                       const Eigen::Ref<const Eigen::VectorXd>& u) {
+  NmpcShooter shooter(design);
+  ShootingInterval out;
+  shooter.Shoot(x, u, &out);
+  return out;
 }
 
 NmpcController::NmpcController(const NmpcResult& design)
     : design_(&design),
+      nx_(design.states()),
+      nu_(design.inputs()),
       N_(design.horizon),
-      xbar_(static_cast<size_t>(design.horizon) + 1, Eigen::Vector4d::Zero()),
-      ubar_(static_cast<size_t>(design.horizon), Eigen::Vector2d::Zero()),
+      shooter_(design),
+      xbar_(static_cast<size_t>(design.horizon) + 1, Eigen::VectorXd::Zero(design.states())),
+      ubar_(static_cast<size_t>(design.horizon), Eigen::VectorXd::Zero(design.inputs())),
       intervals_(static_cast<size_t>(design.horizon)),
-      Gamma_(Eigen::MatrixXd::Zero(4 * Horizon(design), 2 * Horizon(design))),
-      e_(4 * Horizon(design)),
-      WGamma_(4 * Horizon(design), 2 * Horizon(design)),
-      H_(2 * Horizon(design), 2 * Horizon(design)),
-      G_(design.state_box ? 8 * Horizon(design) : 0, 2 * Horizon(design)),
-      c_(2 * Horizon(design)),
-      h_(design.state_box ? 8 * Horizon(design) : 0),
-      lo_(2 * Horizon(design)),
-      hi_(2 * Horizon(design)),
-      dU_(2 * Horizon(design)),
-      residual_(4 * Horizon(design)),
-      dX_(4 * Horizon(design)),
-      work_(
-          armctl_qp_work_doubles(2 * Horizon(design), design.state_box ? 8 * Horizon(design) : 0)),
-      iwork_(armctl_qp_work_ints(2 * Horizon(design))) {
-  problem_.n = static_cast<int>(2 * N_);
+      Gamma_(Eigen::MatrixXd::Zero(nx_ * N_, nu_ * N_)),
+      e_(nx_ * N_),
+      ek_(nx_),
+      WGamma_(nx_ * N_, nu_ * N_),
+      H_(nu_ * N_, nu_ * N_),
+      G_(design.state_box ? 2 * nx_ * N_ : 0, nu_ * N_),
+      c_(nu_ * N_),
+      h_(design.state_box ? 2 * nx_ * N_ : 0),
+      lo_(nu_ * N_),
+      hi_(nu_ * N_),
+      dU_(nu_ * N_),
+      residual_(nx_ * N_),
+      dX_(nx_ * N_),
+      u_(nu_),
+      work_(armctl_qp_work_doubles(static_cast<int>(nu_ * N_), static_cast<int>(G_.rows()))),
+      iwork_(armctl_qp_work_ints(static_cast<int>(nu_ * N_))) {
+  for (ShootingInterval& s : intervals_) {
+    s.x_next.resize(nx_);
+    s.A.resize(nx_, nx_);
+    s.B.resize(nx_, nu_);
+  }
+  problem_.n = static_cast<int>(nu_ * N_);
   problem_.m = static_cast<int>(G_.rows());
   problem_.H = H_.data();
   problem_.G = G_.rows() > 0 ? G_.data() : nullptr;
@@ -132,7 +210,7 @@ void NmpcController::Restart() {
   counts_ = {};
 }
 
-void NmpcController::Initialise(const Eigen::Vector4d& x) {
+void NmpcController::Initialise(const Eigen::Ref<const Eigen::VectorXd>& x) {
   for (auto& xk : xbar_) xk = x;
   for (auto& uk : ubar_) uk = design_->u_target;
 }
@@ -148,72 +226,77 @@ void NmpcController::Shift() {
 // The Gauss-Newton QP about the trajectory: the intervals and their sensitivities, the
 // condensed prediction dX = e + Gamma dU, the cost's Hessian and gradient, the bounds and the
 // soft rows.
-void NmpcController::Condense(const Eigen::Vector4d& x) {
+void NmpcController::Condense(const Eigen::Ref<const Eigen::VectorXd>& x) {
   const NmpcResult& d = *design_;
-  for (Eigen::Index k = 0; k < N_; ++k) {
-    intervals_[static_cast<size_t>(k)] =
-        Shoot(d, xbar_[static_cast<size_t>(k)], ubar_[static_cast<size_t>(k)]);
-  }
+  const auto at = [](Eigen::Index k) { return static_cast<size_t>(k); };
+  for (Eigen::Index k = 0; k < N_; ++k)
+    shooter_.Shoot(xbar_[at(k)], ubar_[at(k)], &intervals_[at(k)]);
   // The free response with the defects: e_{k+1} = A_k e_k + F_k - xbar_{k+1}, e_0 = x - xbar_0.
-  Eigen::Vector4d e = x - xbar_[0];
+  ek_ = x - xbar_[0];
   for (Eigen::Index k = 0; k < N_; ++k) {
-    const ShootingInterval& s = intervals_[static_cast<size_t>(k)];
-    e = s.A * e + (s.x_next - xbar_[static_cast<size_t>(k) + 1]);
-    e_.segment<4>(4 * k) = e;
+    const ShootingInterval& s = intervals_[at(k)];
+    e_.segment(nx_ * k, nx_).noalias() = s.A * ek_;
+    e_.segment(nx_ * k, nx_) += s.x_next - xbar_[at(k) + 1];
+    ek_ = e_.segment(nx_ * k, nx_);
   }
   // Gamma's block (k, j): B_j at k = j, A_k times the block above for k > j.
   Gamma_.setZero();
   for (Eigen::Index j = 0; j < N_; ++j) {
-    Gamma_.block<4, 2>(4 * j, 2 * j) = intervals_[static_cast<size_t>(j)].B;
+    Gamma_.block(nx_ * j, nu_ * j, nx_, nu_) = intervals_[at(j)].B;
     for (Eigen::Index k = j + 1; k < N_; ++k) {
-      Gamma_.block<4, 2>(4 * k, 2 * j).noalias() =
-          intervals_[static_cast<size_t>(k)].A * Gamma_.block<4, 2>(4 * (k - 1), 2 * j);
+      Gamma_.block(nx_ * k, nu_ * j, nx_, nu_).noalias() =
+          intervals_[at(k)].A * Gamma_.block(nx_ * (k - 1), nu_ * j, nx_, nu_);
     }
   }
-  // H = 2 (Gamma' W Gamma + Rbar), c = 2 Gamma' W (Xbar + e - X*) + 2 Rbar (Ubar - U*).
-  Eigen::VectorXd& residual = residual_;
+  // H = 2 (Gamma' W Gamma + Rbar), c = 2 Gamma' W (Xbar + e - X*) + 2 Rbar (Ubar - U*). Gamma is
+  // block lower triangular: row block k of W Gamma has k + 1 column blocks, and H's block (i, j)
+  // for i <= j sums over the row blocks k >= j only (a sixth of the dense product's work); the
+  // lower triangle is the upper's mirror, so H is symmetric to the last bit.
   for (Eigen::Index k = 0; k < N_; ++k) {
-    const Eigen::Matrix4d& W = k + 1 < N_ ? d.Q : d.P;
-    WGamma_.middleRows<4>(4 * k).noalias() = W * Gamma_.middleRows<4>(4 * k);
-    residual.segment<4>(4 * k) =
-        W * (xbar_[static_cast<size_t>(k) + 1] + e_.segment<4>(4 * k) - d.x_target);
+    const Eigen::MatrixXd& W = k + 1 < N_ ? d.Q : d.P;
+    WGamma_.block(nx_ * k, 0, nx_, nu_ * (k + 1)).noalias() =
+        W * Gamma_.block(nx_ * k, 0, nx_, nu_ * (k + 1));
+    dX_.segment(nx_ * k, nx_) = xbar_[at(k) + 1] + e_.segment(nx_ * k, nx_) - d.x_target;
+    residual_.segment(nx_ * k, nx_).noalias() = W * dX_.segment(nx_ * k, nx_);
   }
-  H_.noalias() = 2.0 * Gamma_.transpose() * WGamma_;
-  c_.noalias() = 2.0 * Gamma_.transpose() * residual;
+  for (Eigen::Index j = 0; j < N_; ++j) {
+    const Eigen::Index rows = nx_ * (N_ - j);
+    H_.block(0, nu_ * j, nu_ * (j + 1), nu_).noalias() =
+        2.0 * Gamma_.block(nx_ * j, 0, rows, nu_ * (j + 1)).transpose() *
+        WGamma_.block(nx_ * j, nu_ * j, rows, nu_);
+  }
+  c_.noalias() = 2.0 * Gamma_.transpose() * residual_;
   for (Eigen::Index k = 0; k < N_; ++k) {
-    H_.block<2, 2>(2 * k, 2 * k) += 2.0 * d.R;
-    c_.segment<2>(2 * k) += 2.0 * d.R * (ubar_[static_cast<size_t>(k)] - d.u_target);
+    H_.block(nu_ * k, nu_ * k, nu_, nu_) += 2.0 * d.R;
+    u_ = ubar_[at(k)] - d.u_target;
+    c_.segment(nu_ * k, nu_).noalias() += 2.0 * d.R * u_;
   }
-  // Symmetric to the last bit, in place (no temporary).
   for (Eigen::Index i = 0; i < H_.rows(); ++i) {
-    for (Eigen::Index j = i + 1; j < H_.cols(); ++j) {
-      const double mean = 0.5 * (H_(i, j) + H_(j, i));
-      H_(i, j) = mean;
-      H_(j, i) = mean;
-    }
+    for (Eigen::Index j = i + 1; j < H_.cols(); ++j) H_(j, i) = H_(i, j);
   }
   // The torque bounds about the trajectory's torques.
   for (Eigen::Index k = 0; k < N_; ++k) {
-    const Eigen::Vector2d& u = ubar_[static_cast<size_t>(k)];
-    for (int i = 0; i < 2; ++i) {
-      lo_(2 * k + i) = d.torque_limit ? -(*d.torque_limit)(i)-u(i) : -kUnlimited;
-      hi_(2 * k + i) = d.torque_limit ? (*d.torque_limit)(i)-u(i) : kUnlimited;
+    const Eigen::VectorXd& u = ubar_[at(k)];
+    for (Eigen::Index i = 0; i < nu_; ++i) {
+      lo_(nu_ * k + i) = d.torque_limit ? -(*d.torque_limit)(i)-u(i) : -kUnlimited;
+      hi_(nu_ * k + i) = d.torque_limit ? (*d.torque_limit)(i)-u(i) : kUnlimited;
     }
   }
   // The soft box about the prediction at dU = 0: Gamma dU <= b - xpred, -Gamma dU <= b + xpred.
   if (d.state_box) {
-    const Eigen::Index rows = 4 * N_;
+    const Eigen::Index rows = nx_ * N_;
     G_.topRows(rows) = Gamma_;
     G_.bottomRows(rows) = -Gamma_;
     for (Eigen::Index k = 0; k < N_; ++k) {
-      const Eigen::Vector4d prediction = xbar_[static_cast<size_t>(k) + 1] + e_.segment<4>(4 * k);
-      h_.segment<4>(4 * k) = *d.state_box - prediction;
-      h_.segment<4>(rows + 4 * k) = *d.state_box + prediction;
+      dX_.segment(nx_ * k, nx_) = xbar_[at(k) + 1] + e_.segment(nx_ * k, nx_);
+      h_.segment(nx_ * k, nx_) = *d.state_box - dX_.segment(nx_ * k, nx_);
+      h_.segment(rows + nx_ * k, nx_) = *d.state_box + dX_.segment(nx_ * k, nx_);
     }
   }
 }
 
-Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report* report) {
+const Eigen::VectorXd& NmpcController::Step(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                            armctl_qp_report* report) {
   const auto t0 = std::chrono::steady_clock::now();
   // A state that is not finite: no iteration on it (it would poison the trajectory); the torque
   // that holds the target, within the limits, and a fresh start at the next sample.
@@ -222,10 +305,10 @@ Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report*
     const armctl_qp_report invalid{ARMCTL_QP_INVALID_INPUT, 0, 0, 0, 0.0, NAN};
     counts_.Add(invalid, 0.0);
     if (report != nullptr) *report = invalid;
-    Eigen::Vector2d u = design_->u_target;
+    u_ = design_->u_target;
     if (design_->torque_limit)
-      u = u.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
-    return u;
+      u_ = u_.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
+    return u_;
   }
   // The trajectory: the previous sample's shifted, or the measured state held at the start.
   if (started_) {
@@ -241,20 +324,19 @@ Eigen::Vector2d NmpcController::Step(const Eigen::Vector4d& x, armctl_qp_report*
   armctl_qp_solve(&problem_, c_.data(), h_.size() > 0 ? h_.data() : nullptr, dU_.data(),
                   work_.data(), iwork_.data(), &r);
   // The full step on the trajectory: its torques and the states the QP predicts.
-  Eigen::VectorXd& dX = dX_;
-  dX = e_;
-  dX.noalias() += Gamma_ * dU_;
+  dX_ = e_;
+  dX_.noalias() += Gamma_ * dU_;
   xbar_[0] = x;
   for (Eigen::Index k = 0; k < N_; ++k) {
-    ubar_[static_cast<size_t>(k)] += dU_.segment<2>(2 * k);
-    xbar_[static_cast<size_t>(k) + 1] += dX.segment<4>(4 * k);
+    ubar_[static_cast<size_t>(k)] += dU_.segment(nu_ * k, nu_);
+    xbar_[static_cast<size_t>(k) + 1] += dX_.segment(nx_ * k, nx_);
   }
-  Eigen::Vector2d u = ubar_[0];
+  u_ = ubar_[0];
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   counts_.Add(r, seconds);
   if (report != nullptr) *report = r;
-  return u;
+  return u_;
 }
 
 }  // namespace armctl::control

@@ -15,10 +15,14 @@
 #include "armctl/control/lqr.hpp"
 #include "armctl/control/nmpc.hpp"
 #include "armctl/linalg/decompositions.hpp"
+#include "armctl/linear/chain_linearization.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
 #include "armctl/model/arm_dynamics.hpp"
 #include "armctl/model/arm_parameters.hpp"
+#include "armctl/model/chain_dynamics.hpp"
+#include "armctl/model/urdf.hpp"
+#include "support/random_chain.hpp"
 
 namespace armctl::control {
 namespace {
@@ -351,12 +355,95 @@ TEST(NmpcTest, ShootingSensitivitiesAreTheMapsDerivatives) {
   Eigen::Vector4d fine = x;
   const double h = d.sample_time / 100;
   for (int k = 0; k < 100; ++k) {
-    const auto f = [&](const Eigen::Vector4d& z) { return model::ForwardDynamics(d.arm, z, u); };
+    const auto f = [&](const Eigen::Vector4d& z) {
+      return model::ForwardDynamics(std::get<model::ArmParameters>(d.arm), z, u);
+    };
     const Eigen::Vector4d k1 = f(fine), k2 = f(fine + 0.5 * h * k1), k3 = f(fine + 0.5 * h * k2),
                           k4 = f(fine + h * k3);
     fine += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   EXPECT_LT((fine - s.x_next).norm(), 1e-7);
+}
+
+// The NMPC of a serial chain (arms/*.urdf) about q0, at period T: Q 100 on the angles and 1 on the
+// speeds, R 1e-4, the file's efforts as the torque limits.
+NmpcResult NmpcOnChain(const char* urdf, const Eigen::VectorXd& q0, int horizon, double T) {
+  const model::SerialChain chain = model::LoadUrdf(testing::ArmFile(urdf));
+  model::ChainDynamics dynamics(chain);
+  const linear::ArmLinearization lin =
+      linear::AsArmLinearization(linear::LinearizeChain(dynamics, q0));
+  const linear::DiscreteModel zoh = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, T);
+  const Eigen::Index n = chain.dof();
+  Eigen::VectorXd q(2 * n);
+  q << Eigen::VectorXd::Constant(n, 100.0), Eigen::VectorXd::Constant(n, 1.0);
+  MpcOptions o;
+  o.horizon = horizon;
+  Eigen::VectorXd effort(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    effort(i) = *chain.joints[static_cast<size_t>(i)].limits.effort;
+  o.torque_limit = effort;
+  return DesignNmpc(chain, lin.x0, lin.u0, zoh.Ad, zoh.Bd, T, q.asDiagonal().toDenseMatrix(),
+                    1e-4 * Eigen::MatrixXd::Identity(n, n), o);
+}
+
+// On a chain, the shooting comes from the chain's own derivatives (recursive Newton-Euler):
+// central differences of its map agree, as on the 2-link arm.
+TEST(NmpcTest, OnAChainTheSensitivitiesAreTheMapsDerivatives) {
+  const NmpcResult d = NmpcOnChain("planar3.urdf", Eigen::VectorXd::Zero(3), 10, 0.01);
+  ASSERT_TRUE(d.ok()) << d.message;
+  Eigen::VectorXd x(6), u(3);
+  x << 0.4, -0.7, 0.9, 1.5, -2.0, 0.5;
+  u << 3.0, -1.0, 0.5;
+  const ShootingInterval s = Shoot(d, x, u);
+  ASSERT_EQ(s.A.rows(), 6);
+  ASSERT_EQ(s.B.cols(), 3);
+  const double step = 1e-6;
+  for (int j = 0; j < 6; ++j) {
+    const Eigen::VectorXd e = step * Eigen::VectorXd::Unit(6, j);
+    const Eigen::VectorXd column =
+        (Shoot(d, x + e, u).x_next - Shoot(d, x - e, u).x_next) / (2 * step);
+    EXPECT_LT((column - s.A.col(j)).norm(), 1e-7 * (1.0 + s.A.col(j).norm())) << "x" << j;
+  }
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::VectorXd e = step * Eigen::VectorXd::Unit(3, j);
+    const Eigen::VectorXd column =
+        (Shoot(d, x, u + e).x_next - Shoot(d, x, u - e).x_next) / (2 * step);
+    EXPECT_LT((column - s.B.col(j)).norm(), 1e-7 * (1.0 + s.B.col(j).norm())) << "u" << j;
+  }
+}
+
+// The thesis arm as a chain (arms/thesis_arm.urdf) and as the 2-link [plant]: two implementations
+// of its dynamics (the chain's recursive algorithms, the closed form) give the same interval and
+// sensitivities, and the same NMPC torques from the same start.
+TEST(NmpcTest, TheThesisArmAsAChainIsTheTwoLinkArm) {
+  const NmpcResult chain = NmpcOnChain("thesis_arm.urdf", Eigen::VectorXd::Zero(2), 20, 0.01);
+  const NmpcResult plant = NmpcOnThesisArm(20);
+  ASSERT_TRUE(chain.ok() && plant.ok());
+  const Eigen::Vector4d x(0.9, -1.3, 2.0, -1.5);
+  const Eigen::Vector2d u(30.0, -4.0);
+  const ShootingInterval a = Shoot(chain, x, u);
+  const ShootingInterval b = Shoot(plant, x, u);
+  EXPECT_LT((a.x_next - b.x_next).norm(), 1e-10 * (1.0 + b.x_next.norm()));
+  EXPECT_LT((a.A - b.A).norm(), 1e-9 * (1.0 + b.A.norm()));
+  EXPECT_LT((a.B - b.B).norm(), 1e-9 * (1.0 + b.B.norm()));
+}
+
+// A 3-joint chain's NMPC brings it from 0.3 rad off on every joint to its target on its own
+// model, every torque within the file's efforts.
+TEST(NmpcTest, OnAChainItSettlesWithinTheEfforts) {
+  const NmpcResult d = NmpcOnChain("planar3.urdf", Eigen::VectorXd::Zero(3), 20, 0.01);
+  ASSERT_TRUE(d.ok()) << d.message;
+  NmpcController nmpc(d);
+  Eigen::VectorXd x = d.x_target;
+  x.head(3).array() += 0.3;
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::VectorXd u = nmpc.Step(x);
+    ASSERT_EQ(u.size(), 3);
+    for (int i = 0; i < 3; ++i) ASSERT_LE(std::abs(u(i)), (*d.torque_limit)(i) * (1 + 1e-15));
+    x = Shoot(d, x, u).x_next;
+  }
+  EXPECT_LT((x - d.x_target).norm(), 1e-6);
+  EXPECT_EQ(nmpc.solver_report().steps_at_iteration_limit, 0);
 }
 
 // Near the target the nonlinear model is its linearisation: once its trajectory has converged

@@ -1,11 +1,12 @@
 #pragma once
 
-// Nonlinear model predictive control of the 2-link arm by real-time iterations (issue 39; Diehl,
-// Bock & Schloeder 2005): the arm's nonlinear model over the horizon by multiple shooting, each
+// Nonlinear model predictive control of an arm by real-time iterations (issue 39; Diehl, Bock &
+// Schloeder 2005): the arm's nonlinear model over the horizon by multiple shooting, each
 // interval integrated by RK4 (the sample split into substeps of at most 2.5 ms) together with
-// its exact sensitivities A_k = dF/dx, B_k = dF/du from the model's analytic Jacobian
-// (model::ForwardDynamicsJacobian), and at each sample one Gauss-Newton QP about the previous
-// sample's trajectory shifted by one sample:
+// its exact sensitivities A_k = dF/dx, B_k = dF/du from the model's exact first derivatives (the
+// 2-link arm's analytic Jacobian, model::ForwardDynamicsJacobian, or a serial chain's,
+// model::ChainDynamics::ForwardDynamicsDerivatives), and at each sample one Gauss-Newton QP about
+// the previous sample's trajectory shifted by one sample:
 //
 //   minimise   sum_{k=0}^{N-1} (x_k - x*)' Q (x_k - x*) + (u_k - u*)' R (u_k - u*)
 //              + (x_N - x*)' P (x_N - x*) + soft_penalty sum |violation of the state box|^2
@@ -19,32 +20,37 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "armctl/control/box_qp.h"
 #include "armctl/control/mpc.hpp"
 #include "armctl/model/arm_dynamics.hpp"
+#include "armctl/model/chain_dynamics.hpp"
+#include "armctl/model/serial_chain.hpp"
 
 namespace armctl::control {
+
+/// The arm an NMPC predicts with: the 2-link arm, or a serial chain of n joints (its Coulomb
+/// friction left out, as its linearisation leaves it out). The state is [q; qd].
+using NmpcArm = std::variant<model::ArmParameters, model::SerialChain>;
 
 /// A designed NMPC: its arm, target, weights, terminal cost and limits (the QP is formed per
 /// sample). Its status is an MpcStatus (the terminal cost's DARE, the target's holdability).
 struct NmpcResult {
   MpcStatus status = MpcStatus::kNoTerminalCost;
   std::string message;
-  model::ArmParameters arm;
+  NmpcArm arm;
   double sample_time = 0.0;  ///< s
   int horizon = 0;
-  int substeps = 1;  ///< RK4 steps per sample
-  Eigen::Vector4d x_target = Eigen::Vector4d::Zero();
-  Eigen::Vector2d u_target = Eigen::Vector2d::Zero();
-  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
-  Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
-  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+  int substeps = 1;          ///< RK4 steps per sample
+  Eigen::VectorXd x_target;  ///< 2n
+  Eigen::VectorXd u_target;  ///< n
+  Eigen::MatrixXd Q, R, P;   ///< 2n x 2n, n x n, 2n x 2n
   double riccati_residual = 0.0;
-  std::optional<Eigen::Vector2d> torque_limit;
-  std::optional<Eigen::Vector4d> state_box;
-  double w = 0.0;  ///< 2 soft_penalty
+  std::optional<Eigen::VectorXd> torque_limit;  ///< n
+  std::optional<Eigen::VectorXd> state_box;     ///< 2n
+  double w = 0.0;                               ///< 2 soft_penalty
   int max_iterations = 50;
   double tolerance = 1e-10;
   /// The law's linearisation at the target (the DARE's gain, as the linear MPC's without active
@@ -53,26 +59,56 @@ struct NmpcResult {
   Eigen::VectorXcd closed_loop_poles;
 
   bool ok() const { return status == MpcStatus::kSuccess; }
+  Eigen::Index states() const { return x_target.size(); }
+  Eigen::Index inputs() const { return u_target.size(); }
 };
 
-/// The NMPC of `arm` at the target (x*, u*) of `lin` (a linearisation at an equilibrium), its
-/// ZOH model at `sample_time` giving the terminal cost. Q 4 x 4 PSD, R 2 x 2 PD.
+/// The NMPC of `arm` at the target (x*, u*) of a linearisation at an equilibrium, its ZOH model
+/// (A_zoh, B_zoh) at `sample_time` giving the terminal cost. With n the arm's joints: x* and Q
+/// of 2n, u* and R of n; Q PSD, R PD.
 /// @throws std::invalid_argument on shapes, non-finite entries or options out of range.
-NmpcResult DesignNmpc(const model::ArmParameters& arm, const Eigen::Vector4d& x_target,
-                      const Eigen::Vector2d& u_target, const Eigen::MatrixXd& A_zoh,
+NmpcResult DesignNmpc(const NmpcArm& arm, const Eigen::VectorXd& x_target,
+                      const Eigen::VectorXd& u_target, const Eigen::MatrixXd& A_zoh,
                       const Eigen::MatrixXd& B_zoh, double sample_time,
                       const Eigen::Ref<const Eigen::MatrixXd>& Q,
                       const Eigen::Ref<const Eigen::MatrixXd>& R, const MpcOptions& options);
 
-/// One interval of the shooting: F(x, u) over the sample by RK4 with the design's substeps, and
-/// its exact sensitivities A = dF/dx (4 x 4), B = dF/du (4 x 2).
+/// One interval of the shooting: F(x, u) over the sample, and its exact sensitivities
+/// A = dF/dx (2n x 2n), B = dF/du (2n x n).
 struct ShootingInterval {
-  Eigen::Vector4d x_next;
-  Eigen::Matrix4d A;
-  Eigen::Matrix<double, 4, 2> B;
+  Eigen::VectorXd x_next;
+  Eigen::MatrixXd A, B;
 };
-ShootingInterval Shoot(const NmpcResult& design, const Eigen::Vector4d& x,
-                       const Eigen::Vector2d& u);
+
+/// The shooting of a design's arm: F(x, u) by RK4 with the design's substeps, together with its
+/// sensitivities (the exact derivative of the RK4 map). Its working memory (and a chain's
+/// dynamics) is its own, allocated once: not for concurrent use.
+class NmpcShooter {
+ public:
+  explicit NmpcShooter(const NmpcResult& design);
+  void Shoot(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+             ShootingInterval* out);
+
+ private:
+  // x' = f(x, u) and its Jacobians A, B into f_, A_, B_.
+  void Evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
+                const Eigen::Ref<const Eigen::VectorXd>& u);
+
+  struct Stage {
+    Eigen::VectorXd dx;
+    Eigen::MatrixXd dSx, dSu;
+  };
+  const NmpcResult* design_;
+  std::optional<model::ChainDynamics> chain_;
+  model::ForwardDynamicsJacobians jacobians_;
+  Eigen::VectorXd q_, qd_, qdd_, f_, xs_, xt_;
+  Eigen::MatrixXd A_, B_, Sx_, Su_, Sxt_, Sut_;
+  Stage k_[4];
+};
+
+/// One interval of `design`'s shooting from a shooter of its own (tests, benchmarks).
+ShootingInterval Shoot(const NmpcResult& design, const Eigen::Ref<const Eigen::VectorXd>& x,
+                       const Eigen::Ref<const Eigen::VectorXd>& u);
 
 /// The controller an NMPC design runs: one real-time iteration per sample. Its working memory is
 /// allocated once, here.
@@ -82,30 +118,34 @@ class NmpcController {
   // Its QP problem points into its own matrices: a copy would solve with another's.
   NmpcController(const NmpcController&) = delete;
   NmpcController& operator=(const NmpcController&) = delete;
-  /// The torque for the measured state x, within the torque limit; the QP's report in *report.
-  Eigen::Vector2d Step(const Eigen::Vector4d& x, armctl_qp_report* report = nullptr);
+  /// The torque for the measured state x (2n), within the torque limit; the QP's report in
+  /// *report. The reference is valid until the next Step.
+  const Eigen::VectorXd& Step(const Eigen::Ref<const Eigen::VectorXd>& x,
+                              armctl_qp_report* report = nullptr);
   void Restart();
   const MpcSolverReport& solver_report() const { return counts_; }
   /// The current plan: the predicted states (N + 1) and torques (N), after the last Step.
-  const std::vector<Eigen::Vector4d>& predicted_states() const { return xbar_; }
-  const std::vector<Eigen::Vector2d>& planned_torques() const { return ubar_; }
+  const std::vector<Eigen::VectorXd>& predicted_states() const { return xbar_; }
+  const std::vector<Eigen::VectorXd>& planned_torques() const { return ubar_; }
 
  private:
-  void Initialise(const Eigen::Vector4d& x);
+  void Initialise(const Eigen::Ref<const Eigen::VectorXd>& x);
   void Shift();
-  void Condense(const Eigen::Vector4d& x);
+  void Condense(const Eigen::Ref<const Eigen::VectorXd>& x);
 
   const NmpcResult* design_;
-  Eigen::Index N_;
-  std::vector<Eigen::Vector4d> xbar_;
-  std::vector<Eigen::Vector2d> ubar_;
+  Eigen::Index nx_, nu_, N_;
+  NmpcShooter shooter_;
+  std::vector<Eigen::VectorXd> xbar_;
+  std::vector<Eigen::VectorXd> ubar_;
   std::vector<ShootingInterval> intervals_;
-  Eigen::MatrixXd Gamma_;  // 4N x 2N
-  Eigen::VectorXd e_;      // 4N: the free response with the defects
+  Eigen::MatrixXd Gamma_;  // nx N x nu N
+  Eigen::VectorXd e_;      // nx N: the free response with the defects
+  Eigen::VectorXd ek_;     // nx: one step of it
   Eigen::MatrixXd WGamma_;
-  Eigen::MatrixXd H_;  // 2N x 2N, symmetric (its storage order is the C's row-major)
+  Eigen::MatrixXd H_;  // nu N x nu N, symmetric (its storage order is the C's row-major)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G_;
-  Eigen::VectorXd c_, h_, lo_, hi_, dU_, residual_, dX_;
+  Eigen::VectorXd c_, h_, lo_, hi_, dU_, residual_, dX_, u_;
   std::vector<double> work_;
   std::vector<int> iwork_;
   armctl_qp_problem problem_;
