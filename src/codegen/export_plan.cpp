@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "armctl/codegen/c_export.hpp"
+#include "armctl/study/strategies.hpp"
 
 namespace armctl::codegen {
 
@@ -179,11 +180,25 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
     }
     return;
   }
-  // The 2-link arm's motors for a unit no simulation runs (a pair only the export names): a
-  // simulation that runs it without a limit ("none") is the scenario's word, kept above.
-  if (!run && s.actuators) {
-    unit->torque_limit = Eigen::VectorXd(s.actuators->torque_limit);
-    unit->torque_limit_from = "the scenario's [actuators]; no simulation runs it";
+  // A unit no simulation runs: the motors a study running it alone takes (study::MotorsOf: a
+  // simulation of its controller with an observer, the [sweep], [actuators]), so that its
+  // clip is its regions' and its MPC's. A run without a limit ("none") is the scenario's word.
+  if (run) return;
+  study::Strategy alone{unit->name, unit->controller, unit->observer, nullptr};
+  for (const auto& sim : s.simulations) {
+    if (sim.controller == unit->controller && (!unit->observer || sim.observer == unit->observer)) {
+      alone.first = &sim;
+      break;
+    }
+  }
+  const study::StrategyMotors motors = study::MotorsOf(s, alone);
+  if (motors.torque_limit) {
+    unit->torque_limit = Eigen::VectorXd(*motors.torque_limit);
+    unit->torque_limit_from = motors.from + ", as a study running the unit alone takes them";
+  }
+  if (!unit->rate_limit && motors.rate_limit) {
+    unit->rate_limit = Eigen::VectorXd(*motors.rate_limit);
+    unit->rate_limit_from = motors.from + ", as a study running the unit alone takes them";
   }
 }
 

@@ -34,7 +34,7 @@ struct RoaCandidate {
   std::string name;
   const scenario::ControllerSpec* controller = nullptr;
   const scenario::ObserverSpec* observer = nullptr;  ///< null: feedback of the true state
-  const scenario::SimulationSpec* first = nullptr;   ///< the first simulation that runs it
+  StrategyMotors motors;  ///< what its samples and certificate run under (MotorsOf)
 };
 
 // The strategies of RegionStrategies, with their specs.
@@ -42,7 +42,7 @@ std::vector<RoaCandidate> Candidates(const scenario::Scenario& s, const RoaOptio
   std::vector<RoaCandidate> out;
   for (const Strategy& st : RegionStrategies(s, o.only)) {
     out.push_back({st.name, s.FindController(st.controller),
-                   st.observer ? s.FindObserver(*st.observer) : nullptr, st.first});
+                   st.observer ? s.FindObserver(*st.observer) : nullptr, MotorsOf(s, st)});
   }
   return out;
 }
@@ -214,37 +214,21 @@ void Classify(const sim::SimulationResult& r, const Vector4d& center, double rad
   s->time_to_converge = end.time_to_converge;
 }
 
-// The motors a strategy's samples run under: its first simulation's limits, else the scenario's
-// [actuators] (every study runs a strategy no simulation runs under them), else none.
-struct SampleLimits {
-  std::optional<Eigen::Vector2d> torque, velocity, rate;
-};
-SampleLimits LimitsOf(const scenario::Scenario& s, const scenario::SimulationSpec* first) {
-  if (first != nullptr) {
-    return {first->options.torque_limit, first->options.velocity_limit, first->options.rate_limit};
-  }
-  if (s.actuators) {
-    return {s.actuators->torque_limit, s.actuators->velocity_limit, s.actuators->rate_limit};
-  }
-  return {};
-}
-
 // Stage 2: this rank's share of the samples simulated (their initial states already in
 // e->samples), the observer (for a pair) started at the operating point. One shared loop on
 // the analytic plant; MuJoCo's plant has state, so one loop per sample there.
 void Sample(const scenario::Scenario& s, const ControllerDesign& c, const ObserverDesign* obs,
-            const scenario::SimulationSpec* first, const RoaOptions& o,
-            const std::vector<size_t>& mine, RoaEntry* e) {
+            const StrategyMotors& motors, const RoaOptions& o, const std::vector<size_t>& mine,
+            RoaEntry* e) {
   const auto t0 = std::chrono::steady_clock::now();
   sim::SimulationOptions so;
   so.t_end = o.t_end;
   so.output_dt = o.t_end / 300.0;
-  const SampleLimits limits = LimitsOf(s, first);
-  so.velocity_limit = limits.velocity;
-  so.torque_limit = limits.torque;
+  so.velocity_limit = motors.velocity_limit;
+  so.torque_limit = motors.torque_limit;
   if (const auto T = DesignPeriod(c, obs)) {
     so.sampling = sim::Sampling{*T, 0.0, {}};
-    so.rate_limit = limits.rate;
+    so.rate_limit = motors.rate_limit;
   }
   const LoopRequest request{o.plant, 1e-4, &c, obs};
   MujocoModelCache mujoco;
@@ -354,9 +338,8 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
     e.center = c.operating_point();
     e.box = SampledBoxCoveringStarts(s, c.validity_box(), e.center);
     e.certified_box = CertifiedBox(s, c.validity_box());
-    const SampleLimits motors = LimitsOf(s, st.first);
-    limits[i].torque_limit = motors.torque;
-    limits[i].velocity_limit = motors.velocity;
+    limits[i].torque_limit = st.motors.torque_limit;
+    limits[i].velocity_limit = st.motors.velocity_limit;
     if (found[i].observer != nullptr) {
       e.reason = c.ok() ? PairReason(st, *found[i].observer) : "no design: " + c.message();
     }
@@ -385,7 +368,7 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
   cluster::Phase(cluster, [&] {
     for (size_t i = 0; i < entries.size(); ++i) {
       if (entries[i].samples.empty()) continue;
-      Sample(s, *found[i].controller, found[i].observer, strategies[i].first, o,
+      Sample(s, *found[i].controller, found[i].observer, strategies[i].motors, o,
              cluster::JobsOf(entries[i].samples.size(), cluster), &entries[i]);
     }
   });

@@ -80,6 +80,24 @@ void UnderActuators(const scenario::ActuatorSpec& a, sim::SimulationOptions* o) 
   o->rate_limit = o->sampling ? a.rate_limit : std::nullopt;
 }
 
+StrategyMotors MotorsOf(const scenario::Scenario& s, const Strategy& st) {
+  const auto of = [](const sim::SimulationOptions& o, std::string from) {
+    return StrategyMotors{o.torque_limit, o.velocity_limit, o.rate_limit, std::move(from)};
+  };
+  if (st.first != nullptr) {
+    return of(st.first->options, fmt::format("simulation '{}'", st.first->name));
+  }
+  if (s.sweep && s.sweep->controller == st.controller &&
+      (!st.observer || st.observer == s.sweep->observer)) {
+    return of(s.sweep->options, "the [sweep]");
+  }
+  if (s.actuators) {
+    const scenario::ActuatorSpec& a = *s.actuators;
+    return {a.torque_limit, a.velocity_limit, a.rate_limit, "the scenario's [actuators]"};
+  }
+  return {};
+}
+
 namespace {
 
 // Stage 1: the specs, each strategy's first simulation moved to the nonlinear model of the arm

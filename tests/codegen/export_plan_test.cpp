@@ -3,8 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
-
 #include "armctl/codegen/c_export.hpp"
 #include "codegen/compiled_unit.hpp"
 #include "support/test_support.hpp"
@@ -33,8 +31,7 @@ TEST(ExportPlanTest, CIdentifiersOfScenarioNames) {
 }
 
 TEST(ExportPlanTest, EveryControllerThenEveryPairTheSimulationsRun) {
-  const scenario::Scenario thesis = scenario::ThesisScenario();
-  const auto units = PlanExport(thesis, {});
+  const auto units = PlanExport(scenario::ThesisScenario(), {});
   EXPECT_EQ(Names(units),
             (std::vector<std::string>{"lqr1", "lqr2", "pp1", "pp2", "ts", "ts_sweep", "ts_mb",
                                       "pdg", "lqr1_obs", "lqr2_obs", "pp1_obs", "pp2_obs", "ts_tso",
@@ -45,20 +42,9 @@ TEST(ExportPlanTest, EveryControllerThenEveryPairTheSimulationsRun) {
     const bool fuzzy_observer = u.observer && u.observer->rfind("tso", 0) == 0;
     EXPECT_EQ(u.readings, !u.observer || fuzzy_observer ? 4 : 2) << u.name;
     EXPECT_DOUBLE_EQ(u.sample_time, codegen::kDefaultSampleTime) << u.name;
-    // The thesis's simulations run without a motor limit ("none"), and so do the units they
-    // run; a unit no simulation runs clips at the scenario's [actuators].
-    const bool run =
-        std::any_of(thesis.simulations.begin(), thesis.simulations.end(),
-                    [&](const scenario::SimulationSpec& sim) {
-                      return sim.controller == u.controller && sim.observer == u.observer;
-                    });
-    if (run) {
-      EXPECT_FALSE(u.torque_limit) << u.name;
-    } else {
-      ASSERT_TRUE(u.torque_limit) << u.name;
-      EXPECT_EQ(*u.torque_limit, Eigen::VectorXd(thesis.actuators->torque_limit)) << u.name;
-      EXPECT_NE(u.torque_limit_from.find("[actuators]"), std::string::npos) << u.name;
-    }
+    // The thesis's simulations and its [sweep] (ts_sweep's only run) say torque_limit =
+    // "none", and so the units they run, alone or paired, have no limit.
+    EXPECT_FALSE(u.torque_limit) << u.name;
   }
 }
 
@@ -140,12 +126,39 @@ TEST(ExportPlanTest, TorqueLimitOfASimulationOrTheOption) {
   auto units = PlanExport(s, request);
   ASSERT_TRUE(units[0].torque_limit);
   EXPECT_EQ(*units[0].torque_limit, Eigen::Vector2d(150.0, 60.0));
-  EXPECT_FALSE(units[1].torque_limit);  // no simulation runs it alone
+  // No simulation runs it alone: the limits of its controller's first simulation (the pair's),
+  // as the regions study runs it.
+  ASSERT_TRUE(units[1].torque_limit);
+  EXPECT_EQ(*units[1].torque_limit, Eigen::Vector2d(150.0, 60.0));
+  EXPECT_NE(units[1].torque_limit_from.find("as a study running the unit alone"), std::string::npos)
+      << units[1].torque_limit_from;
   request.torque_limit = Eigen::Vector2d(10.0, 20.0);
   units = PlanExport(s, request);
   EXPECT_EQ(*units[1].torque_limit, Eigen::Vector2d(10.0, 20.0));
   request.torque_limit = Eigen::Vector2d(10.0, std::numeric_limits<double>::infinity());
   EXPECT_THROW(PlanExport(s, request), std::invalid_argument);
+}
+
+// A controller nothing runs clips at the scenario's [actuators], torque and rate, as the regions
+// study runs it (study::MotorsOf).
+TEST(ExportPlanTest, AControllerNothingRunsHasTheActuatorsLimits) {
+  const auto s = scenario::ParseScenario(R"(
+[actuators]
+torque_limit = [30.0, 4.0]
+rate_limit = [1000.0, 200.0]
+[[controller]]
+name = "k"
+type = "lqr"
+Q = [10, 10, 1, 1]
+R = [1, 1]
+)",
+                                         "export test");
+  const auto units = PlanExport(s, {});
+  ASSERT_EQ(units.size(), 1u);
+  ASSERT_TRUE(units[0].torque_limit && units[0].rate_limit);
+  EXPECT_EQ(*units[0].torque_limit, Eigen::Vector2d(30.0, 4.0));
+  EXPECT_EQ(*units[0].rate_limit, Eigen::Vector2d(1000.0, 200.0));
+  EXPECT_NE(units[0].torque_limit_from.find("[actuators]"), std::string::npos);
 }
 
 // The scenario's path and its text reach the header's comment: a path holding a comment's end,

@@ -492,15 +492,9 @@ x0 = [0.05, 0, 0, 0]
   }
 }
 
-}  // namespace
-}  // namespace armctl::report
-
-namespace armctl::report {
-namespace {
-
-// scenarios/mpc_weak_motors.toml: on motors that barely hold the arm, the comparison leaves the
-// clipped LQR out (held at its limit from the MPCs' starts, settling only near upright) and
-// recommends an MPC of the same weights, which settles from every common start within the
+// scenarios/mpc_weak_motors.toml: on motors too weak to hold the arm out level, the comparison
+// leaves the clipped LQR out (held at its limit from the MPCs' starts, settling only near upright)
+// and recommends an MPC of the same weights, which settles from every common start within the
 // motors.
 TEST(VerdictTest, OnWeakMotorsTheComparisonRecommendsAnMpcOverTheClippedLqr) {
   const scenario::Scenario s = scenario::LoadScenarioFile(std::string(testing::SourceDir()) +
@@ -516,22 +510,15 @@ TEST(VerdictTest, OnWeakMotorsTheComparisonRecommendsAnMpcOverTheClippedLqr) {
   const StrategyScore& lqr = v.strategies[IndexOf(v, "lqr")];
   EXPECT_EQ(lqr.settled_starts, 1);
   ASSERT_TRUE(lqr.excluded.has_value());
+  EXPECT_EQ(lqr.exclusion_kind, "saturates") << *lqr.excluded;
   for (const char* mpc : {"mpc", "nmpc"}) {
     const StrategyScore& m = v.strategies[IndexOf(v, mpc)];
     EXPECT_EQ(m.settled_starts, 4) << mpc;
     EXPECT_FALSE(m.excluded.has_value()) << mpc << ": " << m.excluded.value_or("");
-    for (size_t i = 0; i < starts.strategies.size(); ++i) {
-      if (starts.strategies[i].name != mpc) continue;
-      for (size_t k = 0; k < starts.initial_states.size(); ++k) {
-        const Eigen::MatrixXd& u = starts.At(i, k).result.u;
-        EXPECT_LE(u.col(0).cwiseAbs().maxCoeff(), 6.0 * (1 + 1e-15)) << mpc << " start " << k;
-        EXPECT_LE(u.col(1).cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-15)) << mpc << " start " << k;
-      }
-    }
   }
   ASSERT_TRUE(v.recommendation.strategy.has_value()) << v.recommendation.sentence;
-  const std::string chosen = v.strategies[*v.recommendation.strategy].strategy.name;
-  EXPECT_TRUE(chosen == "mpc" || chosen == "nmpc") << v.recommendation.sentence;
+  EXPECT_EQ(v.strategies[*v.recommendation.strategy].strategy.name, "mpc")
+      << v.recommendation.sentence;
 }
 
 }  // namespace

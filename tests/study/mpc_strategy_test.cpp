@@ -125,11 +125,11 @@ TEST(MpcStrategyTest, RunsSharingALoopDoNotShareAPlan) {
 }
 
 // Where the MPC settles and the saturated LQR of the same weights does not: a light arm (2.0 and
-// 1.2 kg links, 0.05 N m s/rad of friction: scenarios/light_arm.toml's) on motors that barely
-// hold it ([6, 1] N m; gravity needs up to 6.5 and 1.5), at 100 Hz. Both laws are the same near
-// upright (from 0.05 rad the LQR settles, unsaturated); from the starts named here the clipped
-// LQR saturates for the whole run and the arm falls, while the MPC plans within the limits and
-// brings it up. (On the thesis arm, damped and on strong motors, the saturated LQR settles from
+// 1.2 kg links, 0.05 N m s/rad of friction: scenarios/light_arm.toml's) on motors too weak
+// to hold it out level ([6, 1] N m; gravity needs up to 7.9 and 1.5), at 100 Hz. Both laws are the
+// same near upright (from 0.05 rad the LQR settles, unsaturated); from the starts named here the
+// clipped LQR saturates for the whole run and the arm falls, while the MPC plans within the limits
+// and brings it up. (On the thesis arm, damped and on strong motors, the saturated LQR settles from
 // every start sampled: docs/mpc.md.)
 constexpr const char* kLightArmOnWeakMotors = R"(
 [plant]

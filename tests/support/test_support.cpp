@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <vector>
 
 #include "armctl/model/arm_dynamics.hpp"
@@ -79,7 +80,7 @@ Eigen::VectorXd Rk4(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>
 namespace {
 
 // The directories MakeTempDir made, removed when the test program exits: a test that stops at a
-// failed ASSERT, or keeps its directory for the whole program, leaves nothing in the temp dir.
+// failed ASSERT, or keeps its directory for the whole program, leaves no directory behind.
 class TempDirs {
  public:
   TempDirs() = default;

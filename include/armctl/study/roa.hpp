@@ -105,9 +105,9 @@ model::Vector4d CertifiedBox(const scenario::Scenario& scenario,
                              const std::optional<model::Vector4d>& validity_box);
 
 /// The analysis of every selected entry: controllers in scenario order, then the pairs in the
-/// order simulations first run them. The designs are made here (into `designs`). Torque and
-/// velocity limits come from the first simulation that runs the controller (or the pair; none
-/// without one); linear designs are certified about upright only.
+/// order simulations first run them. The designs are made here (into `designs`). Torque,
+/// velocity and rate limits are the strategy's motors (study::MotorsOf: its first simulation's,
+/// else the [sweep]'s, else [actuators]'s); linear designs are certified about upright only.
 /// With a cluster of several ranks (every rank calls it with the same arguments) the designs,
 /// certificates and samples are shared over the ranks: every rank gets every design, rank 0
 /// every entry whole, bit-identical to the one-process result (timings aside); the other

@@ -46,6 +46,20 @@ std::vector<Eigen::VectorXd> CommonInitialStates(const scenario::Scenario& scena
 /// (or none where it gives none), and its rate limit where the run has a digital controller.
 void UnderActuators(const scenario::ActuatorSpec& actuators, sim::SimulationOptions* options);
 
+/// The motors a study runs a strategy under when it runs the strategy on its own (the regions
+/// study's samples, an exported unit's clip): its first simulation's limits; without one, the
+/// [sweep]'s when the sweep runs its controller (and observer); else [actuators]'s; else none.
+/// On the 2-link arm.
+struct StrategyMotors {
+  std::optional<Eigen::Vector2d> torque_limit;    ///< N m per joint
+  std::optional<Eigen::Vector2d> velocity_limit;  ///< rad/s per joint
+  std::optional<Eigen::Vector2d> rate_limit;      ///< N m/s per joint; digital runs only
+  /// Where they come from: "simulation 'NAME'", "the [sweep]", "the scenario's [actuators]",
+  /// or "" (nothing runs it and there is no [actuators]).
+  std::string from;
+};
+StrategyMotors MotorsOf(const scenario::Scenario& scenario, const Strategy& strategy);
+
 /// Every strategy from every common initial state, on the nonlinear model of [plant] (the arm
 /// the designs were made for; on a [robot], its chain), each with its first simulation's
 /// options (sampling, observer start) and the longest t_end of the scenario's controlled
