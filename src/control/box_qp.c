@@ -188,6 +188,125 @@ static armctl_qp_status Report(const armctl_qp_problem* p, const double* z, cons
   return status;
 }
 
+/* 1 when every one of the n variables is fixed at a bound (side[i] != 0). */
+static int AllFixed(const double* side, int n) {
+  int i;
+  for (i = 0; i < n; ++i) {
+    if (side[i] == 0.0) return 0;
+  }
+  return 1;
+}
+
+/* The box alone (no soft rows): a primal active-set method (Nocedal & Wright, Numerical
+ * Optimization, 2nd ed., algorithm 16.3, on bounds). The working set holds variables fixed at a
+ * bound (side[i] -1 at lo, +1 at hi, 0 free); each iteration minimises f over the free ones
+ * exactly (a Cholesky solve on H_FF), steps towards that minimiser as far as the box allows and
+ * fixes the variable it stops at, or, at the minimiser of the face, frees the bound whose
+ * multiplier has the wrong sign (its gradient pointing into the box). f never rises, so the
+ * working sets do not repeat: it ends in finitely many iterations, and from a warm start whose
+ * active bounds are the solution's, in one. */
+static armctl_qp_status SolveBox(const armctl_qp_problem* p, const double* c, double* z, double* g,
+                                 double* hz, double* side, double* step, double* L, int* free_set,
+                                 double* r, armctl_qp_report* report) {
+  const int n = p->n;
+  double pg = INFINITY, scale = 0.0;
+  int iteration, i, at_face_minimum = 0;
+  (void)Objective(p, c, NULL, z, hz, r);
+  for (i = 0; i < n; ++i) {
+    g[i] = hz[i] + c[i];
+    if (fabs(c[i]) > scale) scale = fabs(c[i]);
+    side[i] = (z[i] <= p->lo[i] && g[i] > 0.0) ? -1.0 : (z[i] >= p->hi[i] && g[i] < 0.0) ? 1.0 : 0.0;
+  }
+  for (iteration = 0;; ++iteration) {
+    double hz_size = 0.0, reach = 1.0, blocking_side = 0.0;
+    int nf = 0, a, blocking = -1;
+
+    /* Optimality: the projected gradient within the tolerance of the gradient's scale. */
+    for (i = 0; i < n; ++i) {
+      g[i] = hz[i] + c[i];
+      if (fabs(hz[i]) > hz_size) hz_size = fabs(hz[i]);
+    }
+    pg = ProjectedGradient(p, z, g);
+    if (pg <= p->tolerance * (scale + hz_size)) {
+      return Report(p, z, r, pg, iteration, ARMCTL_QP_SOLVED, report);
+    }
+    if (!(pg <= DBL_MAX)) return Report(p, z, r, pg, iteration, ARMCTL_QP_INVALID_INPUT, report);
+    if (iteration >= p->max_iterations) {
+      return Report(p, z, r, pg, iteration, ARMCTL_QP_ITERATION_LIMIT, report);
+    }
+
+    /* At the face's minimiser (a face of every variable fixed is a point): free the fixed
+     * variable whose multiplier is the most negative. */
+    if (at_face_minimum || AllFixed(side, n)) {
+      double worst = 0.0;
+      int k = -1;
+      for (i = 0; i < n; ++i) {
+        const double multiplier = side[i] < 0.0 ? g[i] : side[i] > 0.0 ? -g[i] : 0.0;
+        if (multiplier < worst) {
+          worst = multiplier;
+          k = i;
+        }
+      }
+      if (k >= 0) side[k] = 0.0;
+    }
+
+    /* The minimiser of f over the free variables, the fixed ones where they are. */
+    for (i = 0; i < n; ++i) {
+      if (side[i] == 0.0) free_set[nf++] = i;
+    }
+    if (nf == 0) return Report(p, z, r, pg, iteration, ARMCTL_QP_STALLED, report);
+    ReducedHessian(p, r, free_set, nf, L);
+    if (!Cholesky(L, nf)) return Report(p, z, r, pg, iteration, ARMCTL_QP_NOT_CONVEX, report);
+    for (a = 0; a < nf; ++a) step[a] = -g[free_set[a]];
+    CholeskySolve(L, nf, step);
+
+    /* The free variables at a bound that the step would push out of the box: all fixed at
+     * once, without a move (each would stop the step where it is). */
+    {
+      int fixed = 0;
+      for (a = 0; a < nf; ++a) {
+        const int k = free_set[a];
+        if (step[a] < 0.0 && z[k] <= p->lo[k]) {
+          side[k] = -1.0;
+          fixed = 1;
+        } else if (step[a] > 0.0 && z[k] >= p->hi[k]) {
+          side[k] = 1.0;
+          fixed = 1;
+        }
+      }
+      if (fixed) {
+        at_face_minimum = 0;
+        continue;
+      }
+    }
+
+    /* Towards it as far as the first bound in the way, which is then fixed. */
+    for (a = 0; a < nf; ++a) {
+      const int k = free_set[a];
+      if (step[a] > 0.0 && z[k] + reach * step[a] > p->hi[k]) {
+        reach = (p->hi[k] - z[k]) / step[a];
+        blocking = k;
+        blocking_side = 1.0;
+      } else if (step[a] < 0.0 && z[k] + reach * step[a] < p->lo[k]) {
+        reach = (p->lo[k] - z[k]) / step[a];
+        blocking = k;
+        blocking_side = -1.0;
+      }
+    }
+    if (!(reach >= 0.0)) reach = 0.0;
+    for (a = 0; a < nf; ++a) {
+      const int k = free_set[a];
+      z[k] = Clamp(z[k] + reach * step[a], p->lo[k], p->hi[k]);
+    }
+    at_face_minimum = blocking < 0;
+    if (blocking >= 0) {
+      z[blocking] = blocking_side > 0.0 ? p->hi[blocking] : p->lo[blocking];
+      side[blocking] = blocking_side;
+    }
+    (void)Objective(p, c, NULL, z, hz, r);
+  }
+}
+
 armctl_qp_status armctl_qp_solve(const armctl_qp_problem* p, const double* c, const double* h,
                                  double* z, double* work, int* iwork, armctl_qp_report* report) {
   const int n = p->n;
@@ -211,6 +330,7 @@ armctl_qp_status armctl_qp_solve(const armctl_qp_problem* p, const double* c, co
     for (i = 0; i < p->m; ++i) r[i] = 0.0;
     return Report(p, z, r, NAN, 0, ARMCTL_QP_INVALID_INPUT, report);
   }
+  if (p->m == 0) return SolveBox(p, c, z, g, hz, diag, rhs, L, free_set, r, report);
   f = Objective(p, c, h, z, hz, r);
   scale = 0.0;
   for (i = 0; i < n; ++i) {

@@ -11,20 +11,28 @@
  * violated at a price, so that the problem always has a solution) and w >= 0 is their
  * penalty. f is convex and continuously differentiable with a piecewise constant Hessian.
  *
- * The method is Bertsekas's projected Newton method (SIAM J. Control Optim. 20(2), 1982): at
- * each iteration the bounds that are active (within eps of the bound, the gradient pushing
- * out) are held, a Newton step on the generalised Hessian H + w sum_{G_i z > h_i} G_i' G_i is
- * taken in the free variables, and an Armijo search along the projection arc
- * z(a) = P(z + a d) accepts it. Once the active bounds and the violated rows are those of the
- * solution, the full step lands on it, so a warm start from the previous sample's solution
- * (shifted) usually ends in one to three iterations.
+ * Without soft rows (m = 0) the method is a primal active-set method on the bounds (Nocedal &
+ * Wright, Numerical Optimization, 2nd ed., algorithm 16.3): a working set of variables fixed at
+ * a bound; each iteration minimises f exactly over the others (a Cholesky solve), steps towards
+ * that minimiser as far as the box allows and fixes the variable it stops at (every free
+ * variable at a bound that the step would push out, at once), or, at the face's minimiser,
+ * frees the bound whose multiplier has the wrong sign. It ends in finitely many iterations:
+ * from a warm start whose active bounds are the solution's, in one; from a cold start, in about
+ * one per active bound.
+ *
+ * With soft rows it is Bertsekas's projected Newton method (SIAM J. Control Optim. 20(2),
+ * 1982), f being only piecewise quadratic: at each iteration the bounds that are active (within
+ * eps of the bound, the gradient pushing out) are held, a Newton step on the generalised Hessian
+ * H + w sum_{G_i z > h_i} G_i' G_i is taken in the free variables, and an Armijo search along
+ * the projection arc z(a) = P(z + a d) accepts it. Once the active bounds and the violated rows
+ * are those of the solution, the full step lands on it.
  *
  * The result is optimal (ARMCTL_QP_SOLVED) when its projected gradient (grad f, its entries at a
  * bound that push outwards dropped) is at most `tolerance` times the gradient's scale
  * ||c||_inf + ||grad f - c||_inf, a test in the gradient's units that no scaling of the problem
- * changes; or when the arc search can find no decrease and the Newton step's predicted decrease
- * is below the rounding of f itself (64 eps times the size of its terms): optimal to working
- * precision. */
+ * changes; or, with soft rows, when the arc search can find no decrease and the Newton step's
+ * predicted decrease is below the rounding of f itself (64 eps times the size of its terms):
+ * optimal to working precision. */
 
 #include <stddef.h>
 
@@ -38,7 +46,8 @@ typedef enum {
   ARMCTL_QP_SOLVED = 0,          /* the projected gradient is within the tolerance */
   ARMCTL_QP_ITERATION_LIMIT = 1, /* max_iterations done: z is feasible (in the box), not optimal */
   ARMCTL_QP_NOT_CONVEX = 2,      /* a Cholesky factorisation failed: H is not positive definite */
-  ARMCTL_QP_STALLED = 3,         /* the arc search found no decrease: z is feasible, not optimal */
+  ARMCTL_QP_STALLED = 3,         /* no decrease found (the arc search; every bound fixed and none to
+                                    free): z is feasible, not optimal */
   ARMCTL_QP_INVALID_INPUT = 4    /* c, h or the start is not finite: z is the start, projected */
 } armctl_qp_status;
 
