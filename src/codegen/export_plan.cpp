@@ -158,6 +158,14 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
     }
   }
   if (request.torque_limit) {
+    const scenario::ControllerSpec& c = *s.FindController(unit->controller);
+    if (const scenario::MpcSpec* mpc = scenario::PlanningSpec(c);
+        mpc != nullptr && !scenario::SameLimit(request.torque_limit, mpc->torque_limit)) {
+      throw std::invalid_argument(fmt::format(
+          "torque_limit: '{}' is an {} that plans within [actuators]'s torque limit ({}): export "
+          "it without a torque limit of its own, or change [actuators]",
+          unit->name, c.type(), scenario::TorqueLimitText(mpc->torque_limit)));
+    }
     unit->torque_limit = request.torque_limit;
     unit->torque_limit_from = "as requested";
     return;

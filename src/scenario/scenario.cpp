@@ -475,6 +475,23 @@ void RequireDesignPeriods(const TableReader& reader, const Scenario& scenario,
   }
 }
 
+// An MPC plans within [actuators]'s torque limits: a run of it under other limits would clip
+// the plan it made for those.
+void RequirePlannedLimits(const TableReader& reader, const Scenario& scenario,
+                          const SimulationSpec& spec) {
+  if (!spec.controller) return;
+  const ControllerSpec& c = *scenario.FindController(*spec.controller);
+  const MpcSpec* mpc = PlanningSpec(c);
+  if (mpc == nullptr) return;
+  const std::optional<Eigen::VectorXd> run = TorqueLimitOf(spec);
+  if (SameLimit(run, mpc->torque_limit)) return;
+  reader.Fail(
+      "torque_limit",
+      fmt::format("controller \"{}\" ({}) plans within [actuators]'s torque limit ({}): "
+                  "its runs must have that limit (got {}); change [actuators] instead",
+                  c.name, c.type(), TorqueLimitText(mpc->torque_limit), TorqueLimitText(run)));
+}
+
 // A per-joint limit: a number (both joints) or [joint 1, joint 2]; where `none_allowed` (a
 // [[simulation]] or [sweep]), "none" too: no limit, whatever [actuators] gives.
 struct JointLimit {
@@ -1121,6 +1138,7 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
     ReadArmRun(reader, scenario, &spec);
   }
   RequireDesignPeriods(reader, scenario, spec);
+  RequirePlannedLimits(reader, scenario, spec);
   if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",
@@ -1619,6 +1637,26 @@ std::optional<Eigen::VectorXd> TorqueLimitOf(const SimulationSpec& spec) {
   if (spec.joint_torque_limit) return spec.joint_torque_limit;
   if (spec.options.torque_limit) return Eigen::VectorXd(*spec.options.torque_limit);
   return std::nullopt;
+}
+
+const MpcSpec* PlanningSpec(const ControllerSpec& controller) {
+  return std::visit(
+      [](const auto& kind) -> const MpcSpec* {
+        if constexpr (std::is_base_of_v<MpcSpec, std::decay_t<decltype(kind)>>) {
+          return &kind;
+        } else {
+          return nullptr;
+        }
+      },
+      controller.kind);
+}
+
+bool SameLimit(const std::optional<Eigen::VectorXd>& a, const std::optional<Eigen::VectorXd>& b) {
+  return a.has_value() == b.has_value() && (!a || (a->size() == b->size() && *a == *b));
+}
+
+std::string TorqueLimitText(const std::optional<Eigen::VectorXd>& limit) {
+  return limit ? fmt::format("[{}] N m", fmt::join(*limit, ", ")) : std::string("none");
 }
 
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec) {

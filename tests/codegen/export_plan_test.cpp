@@ -161,6 +161,27 @@ R = [1, 1]
   EXPECT_NE(units[0].torque_limit_from.find("[actuators]"), std::string::npos);
 }
 
+// An MPC's QP is bounded by the limits it was designed with ([actuators]): a unit clipped at
+// other limits would not be the design, and is refused with the reason.
+TEST(ExportPlanTest, AnMpcIsNotExportedUnderAnotherTorqueLimit) {
+  const auto s = scenario::LoadScenarioFile(std::filesystem::path(testing::SourceDir()) /
+                                            "scenarios/mpc.toml");
+  ExportRequest request;
+  request.only = {"mpc_100hz"};
+  ASSERT_EQ(PlanExport(s, request).at(0).torque_limit, Eigen::VectorXd(s.actuators->torque_limit));
+  request.torque_limit = Eigen::Vector2d(10.0, 1.0);
+  try {
+    PlanExport(s, request);
+    FAIL() << "an mpc unit under another limit was planned";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plans within [actuators]'s torque limit ([80, 15] N m)"),
+              std::string::npos)
+        << e.what();
+  }
+  request.torque_limit = Eigen::VectorXd(s.actuators->torque_limit);  // the same: accepted
+  EXPECT_NO_THROW(PlanExport(s, request));
+}
+
 // The scenario's path and its text reach the header's comment: a path holding a comment's end,
 // a trigraph and bytes that are not ASCII leaves C that still compiles under -Werror.
 TEST(ExportPlanTest, NoUserTextEndsTheHeaderComment) {

@@ -567,6 +567,19 @@ INSTANTIATE_TEST_SUITE_P(
                  "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nsample_time = 0.01\nhorizon = "
                  "5\nQ = [1, 1, 1, 1]\nR = [1, 1]\nsoft_penalty = 10\n",
                  "controller[1].soft_penalty: only with a state_box"},
+        BadInput{"mpc run under another torque limit",
+                 "[actuators]\ntorque_limit = [80, 15]\n[[controller]]\nname = \"m\"\ntype = "
+                 "\"mpc\"\nsample_time = 0.01\nhorizon = 5\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"
+                 "[[simulation]]\nname = \"r\"\ncontroller = \"m\"\nsample_time = "
+                 "0.01\ntorque_limit = [20, 2]\n",
+                 "simulation[1].torque_limit: controller \"m\" (mpc) plans within [actuators]'s "
+                 "torque limit ([80, 15] N m): its runs must have that limit (got [20, 2] N m)"},
+        BadInput{"nmpc run without a limit",
+                 "[actuators]\ntorque_limit = [80, 15]\n[[controller]]\nname = \"m\"\ntype = "
+                 "\"nmpc\"\nsample_time = 0.01\nhorizon = 5\nQ = [1, 1, 1, 1]\nR = [1, 1]\n"
+                 "[[simulation]]\nname = \"r\"\ncontroller = \"m\"\nsample_time = "
+                 "0.01\ntorque_limit = \"none\"\n",
+                 "(got none)"},
         BadInput{"mpc key on an lqr",
                  "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, "
                  "1]\nhorizon = 5\n",

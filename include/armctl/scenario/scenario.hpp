@@ -391,6 +391,16 @@ const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSp
 /// 2-link simulator's options.torque_limit; nullopt: unlimited.
 std::optional<Eigen::VectorXd> TorqueLimitOf(const SimulationSpec& spec);
 
+/// The MPC keys of an "mpc" or "nmpc" controller (a controller that plans within its torque
+/// limits), else null.
+const MpcSpec* PlanningSpec(const ControllerSpec& controller);
+
+/// Whether two torque limits are the same (both none, or equal entry by entry).
+bool SameLimit(const std::optional<Eigen::VectorXd>& a, const std::optional<Eigen::VectorXd>& b);
+
+/// "[a, b] N m", or "none": a torque limit in words.
+std::string TorqueLimitText(const std::optional<Eigen::VectorXd>& limit);
+
 struct Scenario {
   std::string name = "unnamed";                      ///< short identifier, used in reports
   std::string description;                           ///< free text
