@@ -61,6 +61,7 @@ nlohmann::json ToJson(const sim::RunMetrics& m) {
 nlohmann::json ToJson(const study::SimulationRun& run) {
   const sim::SimulationResult& r = run.result;
   nlohmann::json j = {{"status", study::ToString(study::StatusOf(run))},
+                      {"status_text", study::StatusText(run)},
                       {"message", run.skipped ? *run.skipped : r.message},
                       {"end_time", r.end_time},
                       {"plant", scenario::ToString(run.spec->plant)},

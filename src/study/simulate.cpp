@@ -158,22 +158,45 @@ RunStatus StatusOf(const SimulationRun& run) {
   return run.skipped ? RunStatus::kNoDesign : StatusOf(run.result.status);
 }
 
-std::string StatusText(const SimulationRun& run) {
-  if (!Finished(run)) return ToString(StatusOf(run));
+namespace {
+
+// What a finished run did that its status "ok" does not say, or "".
+std::string RunQualifier(const SimulationRun& run) {
   if (run.metrics && run.metrics->left_box_time) {
-    return fmt::format("ok, left TS box at {:.3g} s", *run.metrics->left_box_time);
+    return fmt::format("left TS box at {:.3g} s", *run.metrics->left_box_time);
   }
   if (run.left_travel) {
-    return fmt::format("ok, joint {} leaves its travel at {:.3g} s", run.left_travel->first,
+    return fmt::format("joint {} leaves its travel at {:.3g} s", run.left_travel->first,
                        run.left_travel->second);
   }
   // A controlled run whose joints are not within their bands at the end (a natural response's
   // target is its own final sample).
   if (run.metrics && !run.target_is_final_sample && !run.metrics->position_settling_time) {
-    return fmt::format("ok, ends {:.3g} rad off",
+    return fmt::format("ends {:.3g} rad off",
                        run.metrics->final_position_error.cwiseAbs().maxCoeff());
   }
-  return "ok";
+  return "";
+}
+
+// An MPC's solves that applied a plan short of the optimum (the iteration limit, a stall, a
+// reading that was not finite), or "".
+std::string SolverQualifier(const SimulationRun& run) {
+  if (!run.result.solver) return "";
+  const sim::SolverReport& q = *run.result.solver;
+  const long short_of_optimal = q.steps_at_iteration_limit + q.steps_stalled;
+  if (short_of_optimal == 0) return "";
+  return fmt::format("{} of {} QP solves not optimal", short_of_optimal, q.steps);
+}
+
+}  // namespace
+
+std::string StatusText(const SimulationRun& run) {
+  if (!Finished(run)) return ToString(StatusOf(run));
+  std::string text = "ok";
+  for (const std::string& q : {RunQualifier(run), SolverQualifier(run)}) {
+    if (!q.empty()) text += (text == "ok" ? ", " : "; ") + q;
+  }
+  return text;
 }
 
 std::string ToCsv(const sim::SimulationResult& r) {

@@ -3,6 +3,7 @@
 // weights wherever no limit binds; a soft speed box that the runs keep to within its price; one
 // solver count per sample in each run; and runs that share a loop not sharing its plan.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -198,6 +199,32 @@ TEST(MpcStrategyTest, SettlesWhereTheSaturatedLqrDoesNot) {
     EXPECT_LE(mpc.result.u.col(1).cwiseAbs().maxCoeff(), 1.0 * (1 + 1e-15));
   }
   EXPECT_LT(runs.back().result.x.bottomRows(1).norm(), 1e-3) << "the LQR near upright";
+}
+
+// A run whose solves stopped short of the optimum says so in its status ("ok" alone would hide
+// it): mpc_boxed held to one QP iteration a sample, against the same run at its own cap.
+TEST(MpcStrategyTest, ARunWithSolvesShortOfTheOptimumSaysSo) {
+  scenario::Scenario s = MpcScenario();
+  std::erase_if(s.simulations, [](const scenario::SimulationSpec& sim) {
+    return sim.controller != std::optional<std::string>("mpc_boxed");
+  });
+  ASSERT_EQ(s.simulations.size(), 1u);
+  const std::vector<SimulationRun> full = RunSimulations(s, DesignAll(s));
+  for (auto& c : s.controllers) {
+    if (c.name == "mpc_boxed") std::get<scenario::MpcSpec>(c.kind).max_iterations = 1;
+  }
+  const std::vector<SimulationRun> capped = RunSimulations(s, DesignAll(s));
+  ASSERT_TRUE(Finished(full[0]) && Finished(capped[0]));
+  ASSERT_TRUE(full[0].result.solver && capped[0].result.solver);
+  EXPECT_EQ(full[0].result.solver->steps_at_iteration_limit, 0);
+  EXPECT_EQ(StatusText(full[0]).find("QP solves"), std::string::npos) << StatusText(full[0]);
+  const sim::SolverReport& q = *capped[0].result.solver;
+  const long short_of_optimal = q.steps_at_iteration_limit + q.steps_stalled;
+  ASSERT_GT(short_of_optimal, 0);
+  EXPECT_NE(StatusText(capped[0]).find(
+                fmt::format("{} of {} QP solves not optimal", short_of_optimal, q.steps)),
+            std::string::npos)
+      << StatusText(capped[0]);
 }
 
 // The region study of a strategy no simulation runs: its samples run under [actuators]'s motors,

@@ -75,7 +75,8 @@ RunStatus StatusOf(const SimulationRun& run);
 /// The run's status for people: "ok", "ok, left TS box at 0.3 s", "ok, joint 4 leaves its
 /// travel at 0.2 s" (a [robot]'s), "ok, ends 1.57 rad off" (a
 /// controlled run whose joints have not settled on their target by the end), "diverged",
-/// "no design".
+/// "no design"; an MPC's run whose solves applied a plan short of the optimum adds "K of N QP
+/// solves not optimal" ("ok, 3 of 602 QP solves not optimal", "ok, ends 1.2 rad off; 3 of ...").
 std::string StatusText(const SimulationRun& run);
 
 /// The run's CSV: header t,q1..qn,dq1..dqn,u1..un (t,q1,q2,dq1,dq2,u1,u2 on the 2-link arm),
