@@ -391,10 +391,15 @@ constexpr double kNearBoundary = 1e-6;
 std::optional<LqrResult> CheckSolution(const LqrResult& r, Time time, double max_residual,
                                        const std::function<ReducedPencil()>& pencil) {
   if (!(r.relative_residual <= max_residual)) {
+    const std::string residual =
+        std::isfinite(r.relative_residual)
+            ? fmt::format("relative Riccati residual {:.2g} is above the bar {:.2g}",
+                          r.relative_residual, max_residual)
+            : std::string("Riccati residual is not a finite number (the solution overflowed)");
     return Refuse(LqrStatus::kInaccurate,
-                  fmt::format("the solution's relative Riccati residual {:.2g} is above the bar "
-                              "{:.2g}: the equation is too ill conditioned for this solver",
-                              r.relative_residual, max_residual));
+                  fmt::format("the solution's {}: the equation is too ill conditioned for this "
+                              "solver",
+                              residual));
   }
   std::optional<internal::EigenvalueBounds> bounds;
   for (Eigen::Index i = 0; i < r.closed_loop_poles.size(); ++i) {

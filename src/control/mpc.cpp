@@ -210,11 +210,14 @@ MpcResult DesignMpc(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                                      : std::numeric_limits<double>::infinity();
   if (!(spread * spread < 1e14)) {
     r.status = MpcStatus::kNotConvex;
+    const std::string condition = std::isfinite(spread * spread)
+                                      ? fmt::format("condition >= {:.2g}", spread * spread)
+                                      : std::string("its Cholesky factorisation fails");
     r.message = fmt::format(
-        "the condensed Hessian is not positive definite to working accuracy (condition >= {:.2g}): "
-        "over {} samples the model's prediction grows beyond double precision (shorten horizon "
-        "or sample_time, or weigh R up)",
-        spread * spread, r.horizon);
+        "the condensed Hessian is not positive definite to working accuracy ({}): over {} "
+        "samples the model's prediction grows beyond double precision (shorten horizon or "
+        "sample_time, or weigh R up)",
+        condition, r.horizon);
     return r;
   }
   r.K = llt.solve(r.F).topRows(B.cols());

@@ -79,9 +79,12 @@ BriefReport BriefOf(const ControllerDesign& d, const control::NmpcResult& r) {
   b.facts[0].label = "K (its linearisation at the target)";
   b.Add("horizon", "horizon", r.horizon).unit = "samples";
   b.Add("substeps", "RK4 substeps per sample", r.substeps);
-  b.Add("torque_limit", "torque limit",
-        r.torque_limit ? BriefValue(Eigen::VectorXd(*r.torque_limit)) : BriefValue())
+  b.Add("torque_limit", "torque limit", r.torque_limit ? BriefValue(*r.torque_limit) : BriefValue())
       .unit = "N m";
+  b.Add("soft_rows", "soft state-box rows",
+        r.state_box ? static_cast<int>(2 * r.states() * r.horizon) : 0);
+  b.Add("state_box", "soft state box", r.state_box ? BriefValue(*r.state_box) : BriefValue()).unit =
+      "rad, rad/s";
   b.Add("max_iterations", "QP iterations per sample at most", r.max_iterations);
   b.Add("P", "", Eigen::MatrixXd(r.P));
   b.Add("riccati_residual", "relative Riccati residual (terminal cost)", r.riccati_residual, 3);
