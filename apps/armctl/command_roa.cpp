@@ -39,8 +39,10 @@ std::string EntryText(const study::RoaEntry& e) {
     certified += r.whole_box ? " (energy function: the whole box)"
                              : fmt::format(" (energy V <= {:.4g} J inside the box)", r.level);
   }
-  return fmt::format("{:<18} certified: {}; sampled: {}/{} converge ({:.1f} %){}\n", e.name,
-                     certified, e.converged, n, n > 0 ? 100.0 * e.converged / n : 0.0,
+  const std::string sampled =
+      n > 0 ? fmt::format("{}/{} converge ({:.1f} %)", e.converged, n, 100.0 * e.converged / n)
+            : std::string("none");
+  return fmt::format("{:<18} certified: {}; sampled: {}{}\n", e.name, certified, sampled,
                      e.riccati_level
                          ? fmt::format("; Riccati level {:.4g}, volume {:.4g}",
                                        e.riccati_level->Level(), e.riccati_level->Volume())
@@ -142,6 +144,16 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     fmt::print("{}", text);
   }
   if (!violations.empty()) throw NumericalRefusal(violations);
+  // A strategy without a design has no region: the request has no valid answer for it.
+  std::string undesigned;
+  for (const auto& e : entries) {
+    const study::ControllerDesign* c = designs.FindController(e.controller);
+    const study::ObserverDesign* obs = e.observer ? designs.FindObserver(*e.observer) : nullptr;
+    if ((c != nullptr && !c->ok()) || (obs != nullptr && !obs->ok())) {
+      undesigned += fmt::format("{}{}: {}", undesigned.empty() ? "" : "; ", e.name, e.reason);
+    }
+  }
+  if (!undesigned.empty()) throw NumericalRefusal(undesigned);
   if (folder) {
     folder->Write("samples.csv", study::RoaCsv(entries));
     std::vector<report::Figure> figures;

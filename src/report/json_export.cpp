@@ -183,7 +183,8 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
            {{"samples", n},
             {"grid", o.grid},
             {"converged", e.converged},
-            {"fraction", n > 0 ? static_cast<double>(e.converged) / n : 0.0},
+            {"fraction", n > 0 ? nlohmann::json(static_cast<double>(e.converged) / n)
+                               : nlohmann::json(nullptr)},
             {"seed", o.seed},
             {"t_end", o.t_end},
             {"plant", scenario::ToString(o.plant)},
@@ -205,7 +206,8 @@ nlohmann::json ToJson(const study::RobotRegion& r, const study::RoaOptions& o) {
            {{"samples", n},
             {"grid", 0},
             {"converged", r.converged},
-            {"fraction", n > 0 ? static_cast<double>(r.converged) / n : 0.0},
+            {"fraction", n > 0 ? nlohmann::json(static_cast<double>(r.converged) / n)
+                               : nlohmann::json(nullptr)},
             {"seed", o.seed},
             {"t_end", o.t_end},
             {"plant", scenario::ToString(o.plant)},

@@ -70,6 +70,25 @@ TEST(CliRoaTest, JsonContractAndTheCertificatesPromise) {
   EXPECT_TRUE(all["lqr2"]["riccati_level"].is_null());
 }
 
+// A controller whose design failed has no region: exit 3 naming it and the design's reason,
+// its fraction null (not 0 of 0), nothing written.
+TEST(CliRoaTest, AFailedDesignIsNoAnswer) {
+  const auto dir = testing::MakeTempDir("roa-failed");
+  testing::WriteText(dir / "s.toml", R"([[controller]]
+name = "k"
+type = "lqr"
+Q = [1e300, 1e300, 1e300, 1e300]
+R = [1e300, 1e300]
+)");
+  const auto r = RunCli("--scenario s.toml roa --samples 5 --grid 2 --json --out out", dir);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(testing::CountLines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("k: no design: "), std::string::npos) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["roa"]["k"]["sampled"]["fraction"].is_null()) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliRoaTest, SamplesAreReproducibleBySeedOnAnyThreadCount) {
   const auto dir = testing::MakeTempDir("roa-seed");
   const std::string common = "roa --only pp2 --only ts_mb --samples 200 --grid 3 ";
