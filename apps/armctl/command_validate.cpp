@@ -32,6 +32,19 @@ int RunValidate(const GlobalOptions& global, bool json) {
   for (const auto& d : designs.controllers) RequireDesigned(d);
   for (const auto& d : designs.observers) RequireDesigned(d);
   const auto entries = study::RunValidation(s, designs);
+  // A run that did not finish on either plant makes the command a refusal (exit 3), as for
+  // simulate: every entry is still reported.
+  std::string failures;
+  for (const auto& e : entries) {
+    if (e.status != study::RunStatus::kOk) {
+      failures += fmt::format("{}simulation '{}' {}: {}", failures.empty() ? "" : "; ", e.name,
+                              study::ToString(e.status), e.message);
+    }
+  }
+  const auto finish = [&] {
+    if (!failures.empty()) throw NumericalRefusal(failures);
+    return kOk;
+  };
   if (json) {
     nlohmann::json out = {{"mujoco_version", mujoco::MujocoVersion()},
                           {"validation", nlohmann::json::object()}};
@@ -46,7 +59,7 @@ int RunValidate(const GlobalOptions& global, bool json) {
            e.sampling_diff ? nlohmann::json(*e.sampling_diff) : nlohmann::json(nullptr)}};
     }
     fmt::print("{}\n", out.dump(2));
-    return kOk;
+    return finish();
   }
   std::string text = fmt::format(
       "MuJoCo {} against the Euler-Lagrange model, both under the same sampled controller: "
@@ -71,7 +84,7 @@ int RunValidate(const GlobalOptions& global, bool json) {
     }
   }
   fmt::print("{}", text);
-  return kOk;
+  return finish();
 }
 
 }  // namespace

@@ -49,6 +49,30 @@ TEST(CliSimulateTest, ThesisSetAsJsonWithCsvFiles) {
   std::filesystem::remove_all(dir);
 }
 
+// A run that diverges makes validate a refusal (exit 3) as it makes simulate one, the run still
+// reported with its status.
+TEST(CliSimulateTest, ValidateWithADivergedRunIsNoAnswer) {
+  const auto dir = testing::MakeTempDir("validate-diverged");
+  testing::WriteText(dir / "s.toml", R"([[controller]]
+name = "k"
+type = "lqr"
+Q = [100, 100, 1, 1]
+R = [1, 1]
+[[simulation]]
+name = "run"
+controller = "k"
+x0 = [0, 0, 1e300, 0]
+t_end = 0.1
+)");
+  for (const char* command : {"validate", "validate --json", "simulate"}) {
+    const auto r = RunCli(fmt::format("--scenario s.toml {}", command), dir);
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("'run'"), std::string::npos) << command << ": " << r.err;
+    EXPECT_NE(r.out.find("diverged"), std::string::npos) << command << ": " << r.out;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliSimulateTest, ResultsDoNotDependOnThreadCount) {
   const auto one = RunCli("simulate --json --threads 1");
   const auto two = RunCli("simulate --json --threads 2");
