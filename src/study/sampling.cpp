@@ -192,8 +192,15 @@ void AnalyseLoop(const ControllerDesign* c, const ObserverDesign* obs, std::opti
     if (obs->sample_time) loop.discrete_observer = obs->form;
   }
   if (T) {
-    const double held = std::min(delay.value_or(0.0), *T);
-    const double radius = linear::SampledSpectralRadius(loop, *T, held);
+    // The exact sampled loop holds a delay of at most one period (linear/sampled_loop.hpp).
+    if (delay && *delay > *T) {
+      e->skipped = fmt::format(
+          "a discrete design at {:g} s: the delay {:g} s is longer than its period, which the "
+          "sampled-loop analysis does not cover (at most one period)",
+          *T, *delay);
+      return;
+    }
+    const double radius = linear::SampledSpectralRadius(loop, *T, delay.value_or(0.0));
     e->analysis = AtDesignPeriod(*T, radius < 1.0, "the spectral radius of the exact sampled loop");
     e->analysis->scan = {{*T, radius}};
     return;

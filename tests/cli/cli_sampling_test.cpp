@@ -153,6 +153,14 @@ x0 = [0.1, 0, 0, 0]
 t_end = 1
 sample_time = 0.005
 )");
+  // A delay beyond the period is not analysed (the sampled loop holds at most one period), and
+  // says so: not the spectral radius of a delay clamped to the period.
+  const auto late = RunCli("sampling --json --scenario ok.toml --only k --delay 0.02", dir);
+  ASSERT_EQ(late.exit_code, 0) << late.err;
+  const nlohmann::json k = nlohmann::json::parse(late.out)["sampling"]["k"];
+  EXPECT_TRUE(k["max_stable_sample_time"].is_null()) << late.out;
+  EXPECT_NE(k["method"].get<std::string>().find("longer than its period"), std::string::npos)
+      << late.out;
   const auto r = RunCli("sampling --json --scenario ok.toml", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json all = nlohmann::json::parse(r.out)["sampling"];
