@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "armctl/cluster/cluster.hpp"
@@ -48,6 +49,25 @@ void RequireDesigned(const Design& d) {
   if (!d.ok()) {
     throw NumericalRefusal(fmt::format("{} '{}': {} ({})", controller ? "controller" : "observer",
                                        d.name, d.message(), study::ToString(d.status())));
+  }
+}
+
+/// Runs `body`, and where the library refuses one of its options by the option's name ("samples:
+/// must be ..."), names the command-line flag that gave it instead ("--samples: must be ...").
+/// `flags` pairs each field with its flag, for the flags given on the command line.
+template <typename Body>
+auto NamingFlags(const std::vector<std::pair<std::string, std::string>>& flags, Body&& body)
+    -> decltype(body()) {
+  try {
+    return body();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    for (const auto& [field, flag] : flags) {
+      if (what.rfind(field + ":", 0) == 0) {
+        throw std::invalid_argument(flag + what.substr(field.size()));
+      }
+    }
+    throw;
   }
 }
 

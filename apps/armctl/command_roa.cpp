@@ -30,6 +30,10 @@ struct RoaArgs {
   bool json = false;
 };
 
+// The options the regions study refuses by name, and the flags that give them.
+const std::vector<std::pair<std::string, std::string>> kRoaFlags = {{"samples", "--samples"},
+                                                                    {"grid", "--grid"}};
+
 std::string EntryText(const study::RoaEntry& e) {
   const int n = static_cast<int>(e.samples.size());
   std::string certified =
@@ -58,7 +62,8 @@ int RunRobotRoa(const cluster::Cluster& cluster, const scenario::Scenario& s,
     if (!args.out.empty()) folder.emplace(args.out, "roa");
   });
   const study::DesignSet designs = study::DesignAll(s, cluster);
-  const std::vector<study::RobotRegion> regions = study::SampleRobotRegions(s, o, designs, cluster);
+  const std::vector<study::RobotRegion> regions =
+      NamingFlags(kRoaFlags, [&] { return study::SampleRobotRegions(s, o, designs, cluster); });
   if (!cluster.root()) return kOk;  // rank 0 holds every region and writes them
   if (args.json) {
     nlohmann::json out = {{"roa", nlohmann::json::object()}};
@@ -119,7 +124,8 @@ int RunRoa(const GlobalOptions& global, const RoaArgs& args) {
     if (!args.out.empty()) folder.emplace(args.out, "roa");
   });
   study::DesignSet designs;
-  const std::vector<study::RoaEntry> entries = study::AnalyseRegions(s, o, &designs, cluster);
+  const std::vector<study::RoaEntry> entries =
+      NamingFlags(kRoaFlags, [&] { return study::AnalyseRegions(s, o, &designs, cluster); });
   if (!cluster.root()) return kOk;  // rank 0 holds every entry and writes them
   // The promise that binds the two estimates: a violation is a refusal, loudly.
   std::string violations;

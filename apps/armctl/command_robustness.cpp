@@ -68,7 +68,10 @@ int RunRobustness(const GlobalOptions& global, const RobustnessArgs& args) {
     if (!args.out.empty()) folder.emplace(args.out, "robustness");
   });
   const study::DesignSet designs = study::DesignAll(s, cluster);
-  const study::RobustnessStudy study = study::AnalyseRobustness(s, designs, o, cluster);
+  std::vector<std::pair<std::string, std::string>> flags = {{"worst-case runs", "--search-runs"}};
+  if (args.samples) flags.emplace_back("samples", "--samples");
+  const study::RobustnessStudy study =
+      NamingFlags(flags, [&] { return study::AnalyseRobustness(s, designs, o, cluster); });
   // A design a selected run needs that failed is a refusal, as in simulate.
   for (const auto& e : study.entries) {
     if (!e.skipped) continue;

@@ -46,8 +46,9 @@ std::string EntryText(const study::SamplingEntry& e) {
 int RunSamplingCommand(const GlobalOptions& global, const SamplingArgs& args) {
   const scenario::Scenario s = LoadSelectedScenario(global);
   study::DesignSet designs;
-  const std::vector<study::SamplingEntry> entries =
-      study::AnalyseSampling(s, {args.only, args.delay, 0}, &designs);
+  const std::vector<study::SamplingEntry> entries = NamingFlags({{"delay", "--delay"}}, [&] {
+    return study::AnalyseSampling(s, {args.only, args.delay, 0}, &designs);
+  });
   for (const auto& d : designs.controllers) RequireDesigned(d);
   for (const auto& d : designs.observers) RequireDesigned(d);
   if (args.json) {

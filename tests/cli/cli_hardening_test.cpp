@@ -86,6 +86,22 @@ TEST_F(HardeningTest, ThreadsHaveOneBoundEverywhere) {
   EXPECT_TRUE(Entries(dir_).empty());
 }
 
+// A study option out of range named the library's field ("samples: ..."), not the flag the
+// user typed: the message names the flag.
+TEST_F(HardeningTest, StudyOptionsAreRefusedByTheirFlag) {
+  const std::string robustness = fs::path(testing::SourceDir()) / "scenarios/robustness.toml";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"roa", "--samples", "-1"}, "--samples: must be in [0, "},
+      {{"roa", "--grid", "1"}, "--grid: must be 0 or in [2, "},
+      {{"sampling", "--delay", "-1"}, "--delay: must be in [0, "},
+      {{"--scenario", robustness, "robustness", "--search-runs", "-1"}, "--search-runs: must be"},
+      {{"--scenario", robustness, "robustness", "--samples", "0"}, "--samples: must be in [1, "}};
+  for (const auto& [args, expect] : cases) {
+    ExpectRefused(RunCliArgs(args, dir_), 2, expect, expect);
+  }
+  EXPECT_TRUE(Entries(dir_).empty());
+}
+
 // F3: 2^64 ran with 2^63 - 1; excite took -1, 2^64 - 1 and 2^64 as one seed.
 TEST_F(HardeningTest, SeedsAreReadExactlyOrRefused) {
   for (const char* seed : {"18446744073709551616", "-1", "1e3", "+5", "0x10", ""}) {
