@@ -253,6 +253,7 @@ void MpcSolverReport::Add(const armctl_qp_report& r, double seconds) {
   ++steps;
   max_iterations = std::max(max_iterations, r.iterations);
   max_solve_seconds = std::max(max_solve_seconds, seconds);
+  last_solve_seconds = seconds;
   steps_at_iteration_limit += r.status == ARMCTL_QP_ITERATION_LIMIT;
   steps_stalled += r.status == ARMCTL_QP_STALLED || r.status == ARMCTL_QP_NOT_CONVEX ||
                    r.status == ARMCTL_QP_INVALID_INPUT;

@@ -94,7 +94,8 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
                    {"max_solve_seconds", q->max_solve_seconds},
                    {"steps_at_iteration_limit", q->steps_at_iteration_limit},
                    {"steps_softened", q->steps_softened},
-                   {"steps_stalled", q->steps_stalled}};
+                   {"steps_stalled", q->steps_stalled},
+                   {"steps_late", q->steps_late}};
   }
   j["limits"] = {{"torque_limit", torque},
                  {"velocity_limit", limit(o.velocity_limit)},

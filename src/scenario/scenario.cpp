@@ -407,7 +407,15 @@ std::optional<sim::Sampling> ReadSampling(TableReader& reader) {
   }
   sim::Sampling sampling;
   sampling.sample_time = *sample_time;
-  if (auto v = reader.Number("delay")) sampling.delay = *v;
+  const toml::node* delay = reader.Get("delay");
+  if (delay != nullptr && delay->is_string()) {
+    if (*reader.String("delay") != "solve") {
+      reader.Fail("delay", "a number of seconds, or \"solve\" (each sample's measured solve time)");
+    }
+    sampling.delay_is_solve_time = true;
+  } else if (auto v = reader.Number("delay")) {
+    sampling.delay = *v;
+  }
   ReadSensor(reader, &sampling.sensor);
   return sampling;
 }
@@ -1139,6 +1147,15 @@ SimulationSpec ReadSimulation(TableReader& reader, const Scenario& scenario) {
   }
   RequireDesignPeriods(reader, scenario, spec);
   RequirePlannedLimits(reader, scenario, spec);
+  if (spec.options.sampling && spec.options.sampling->delay_is_solve_time) {
+    const ControllerSpec* c = spec.controller ? scenario.FindController(*spec.controller) : nullptr;
+    if (c == nullptr || PlanningSpec(*c) == nullptr) {
+      reader.Fail("delay", fmt::format("\"solve\" is the measured solve time of an mpc or nmpc "
+                                       "(the controller {} solves nothing per sample)",
+                                       c != nullptr ? fmt::format("\"{}\" ({})", c->name, c->type())
+                                                    : std::string("none")));
+    }
+  }
   if (spec.plant == PlantKind::kMujoco) {
     if (o.t_end / spec.mujoco_timestep > static_cast<double>(o.max_steps)) {
       reader.Fail("mujoco_timestep",

@@ -133,8 +133,9 @@ std::string SensorToToml(const sim::SensorModel& m, std::string_view table) {
 }
 
 std::string SamplingToToml(const sim::Sampling& s) {
-  return fmt::format("sample_time = {}  # s\ndelay = {}  # s\n", TomlValue(s.sample_time),
-                     TomlValue(s.delay)) +
+  return fmt::format("sample_time = {}  # s\ndelay = {}\n", TomlValue(s.sample_time),
+                     s.delay_is_solve_time ? std::string("\"solve\"  # each sample's solve time")
+                                           : TomlValue(s.delay) + "  # s") +
          SensorToToml(s.sensor, "simulation");
 }
 

@@ -106,7 +106,8 @@ bool SampleClock::next_is_sample() const {
   return !(arrival_ && *arrival_ < sample - kSameInstant * sampling_.sample_time);
 }
 
-void SampleClock::Fire(const std::optional<Eigen::Vector2d>& u) {
+void SampleClock::Fire(const std::optional<Eigen::Vector2d>& u,
+                       std::optional<double> solve_seconds) {
   const bool sample = next_is_sample();
   const double t = next();
   // A torque that arrives now (before the sample of the same instant is taken).
@@ -116,11 +117,17 @@ void SampleClock::Fire(const std::optional<Eigen::Vector2d>& u) {
   }
   if (!sample) return;
   const Eigen::Vector2d computed = u.value_or(Eigen::Vector2d::Zero());
-  if (sampling_.delay <= 0.0) {
+  double delay = sampling_.delay;
+  if (sampling_.delay_is_solve_time) {
+    const double solve = solve_seconds.value_or(0.0);
+    if (solve > sampling_.sample_time) ++late_;
+    delay = std::clamp(solve, 0.0, sampling_.sample_time);
+  }
+  if (delay <= 0.0) {
     applied_ = computed;
   } else {
     pending_ = computed;
-    arrival_ = t + sampling_.delay;
+    arrival_ = t + delay;
   }
   ++next_sample_;
 }

@@ -126,7 +126,8 @@ void DigitalController::Fire(const Loop& loop, State* z) {
     commanded = command;
     sampled_once = true;
   }
-  clock.Fire(u);
+  clock.Fire(
+      u, u && loop.controller != nullptr ? loop.controller->last_solve_seconds() : std::nullopt);
 }
 
 // Switching of the saturated integrators. A free joint enters the limit when |qdot_i| reaches
@@ -568,6 +569,9 @@ std::optional<InvalidOption> SimulationOptions::CheckSampling(const Sampling& s)
   if (!(std::isfinite(s.delay) && s.delay >= 0.0 && s.delay <= T)) {
     return bad("delay", fmt::format("must be in [0, sample_time = {}] (got {})", T, s.delay));
   }
+  if (s.delay_is_solve_time && s.delay != 0.0) {
+    return bad("delay", "the solve time or a fixed delay, not both");
+  }
   const SensorModel& m = s.sensor;
   if (!(std::isfinite(m.q_resolution) && m.q_resolution >= 0.0)) {
     return bad("sensor.q_resolution", fmt::format("must be >= 0 (got {})", m.q_resolution));
@@ -633,12 +637,13 @@ SimulationResult Simulate(const ClosedLoop& loop, const SimulationOptions& optio
       }
     }
   }
-  const auto with_report = [&](SimulationResult r) {
-    if (controller != nullptr) r.solver = controller->solver_report();
-    return r;
-  };
   std::optional<DigitalController> digital;
   if (options.sampling) digital.emplace(*options.sampling, loop.observer);
+  const auto with_report = [&](SimulationResult r) {
+    if (controller != nullptr) r.solver = controller->solver_report();
+    if (r.solver && digital) r.solver->steps_late = digital->clock.late_samples();
+    return r;
+  };
   if (SteppedPlant* const* stepped = std::get_if<SteppedPlant*>(&loop.plant)) {
     const double h = (*stepped)->step_size();
     if (!IsMultiple(options.output_dt, h)) {

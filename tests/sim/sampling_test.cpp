@@ -210,6 +210,34 @@ TEST(SampleClockTest, ADelayOfOnePeriodAppliesEachTorqueAtTheNextSample) {
   EXPECT_DOUBLE_EQ(clock.next(), 0.2);
 }
 
+// delay = "solve": each torque arrives when its sample's solve ends; a solve longer than the
+// period is applied at the next sample and counted late.
+TEST(SampleClockTest, TheSolveTimeIsEachSamplesDelay) {
+  Sampling sampling{0.1, 0.0, {}};
+  sampling.delay_is_solve_time = true;
+  SampleClock clock(sampling);
+  clock.Fire(Eigen::Vector2d::Constant(1.0), 0.004);  // sample 0, solved in 4 ms
+  EXPECT_EQ(clock.applied(), Eigen::Vector2d::Zero());
+  EXPECT_DOUBLE_EQ(clock.next(), 0.004);
+  EXPECT_FALSE(clock.next_is_sample());
+  clock.Fire(std::nullopt);  // its arrival
+  EXPECT_EQ(clock.applied(), Eigen::Vector2d::Constant(1.0));
+  EXPECT_DOUBLE_EQ(clock.next(), 0.1);
+  clock.Fire(Eigen::Vector2d::Constant(2.0), 0.25);  // sample 1, longer than the period
+  EXPECT_EQ(clock.late_samples(), 1);
+  EXPECT_DOUBLE_EQ(clock.next(), 0.2);  // arrives with the next sample
+  EXPECT_TRUE(clock.next_is_sample());
+  clock.Fire(Eigen::Vector2d::Constant(3.0), 0.0);  // sample 2, at once
+  EXPECT_EQ(clock.applied(), Eigen::Vector2d::Constant(3.0));
+  EXPECT_EQ(clock.late_samples(), 1);
+  // A fixed delay with the solve time is refused by the options' check.
+  SimulationOptions o;
+  o.sampling = sampling;
+  o.sampling->delay = 0.01;
+  ASSERT_TRUE(o.Check().has_value());
+  EXPECT_EQ(o.Check()->field, "delay");
+}
+
 TEST(SampledLoopTest, OptionsOutOfRangeNameTheirField) {
   SimulationOptions o;
   o.sampling = Sampling{0.01, 0.02, {}};

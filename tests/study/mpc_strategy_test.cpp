@@ -227,6 +227,36 @@ TEST(MpcStrategyTest, ARunWithSolvesShortOfTheOptimumSaysSo) {
       << StatusText(capped[0]);
 }
 
+// delay = "solve": each torque applies when its solve ends (its measured wall time), so the
+// first is not there at t = 0, where without the delay it is; the run stays within the limits,
+// no solve of a few microseconds to milliseconds is late at 10 ms, and the arm ends where the
+// undelayed run ends to the delay's small effect.
+TEST(MpcStrategyTest, TheSolveTimeAsTheDelay) {
+  scenario::Scenario s = MpcScenario();
+  std::erase_if(s.simulations, [](const scenario::SimulationSpec& sim) {
+    return sim.controller != std::optional<std::string>("nmpc_100hz");
+  });
+  ASSERT_EQ(s.simulations.size(), 1u);
+  scenario::SimulationSpec solve = s.simulations[0];
+  solve.name += "_solve";
+  solve.options.sampling->delay_is_solve_time = true;
+  s.simulations.push_back(solve);
+  const std::vector<SimulationRun> runs = RunSimulations(s, DesignAll(s));
+  ASSERT_EQ(runs.size(), 2u);
+  ASSERT_TRUE(Finished(runs[0]) && Finished(runs[1]));
+  EXPECT_GT(runs[0].result.u.row(0).norm(), 1.0) << "the undelayed first torque";
+  EXPECT_EQ(runs[1].result.u.row(0).norm(), 0.0) << "the delayed first torque is not there yet";
+  ASSERT_TRUE(runs[1].result.solver.has_value());
+  EXPECT_EQ(runs[1].result.solver->steps_late, 0);
+  const Eigen::Vector2d limit = s.actuators->torque_limit;
+  for (Eigen::Index k = 0; k < runs[1].result.u.rows(); ++k) {
+    ASSERT_LE(std::abs(runs[1].result.u(k, 0)), limit(0) * (1 + 1e-15));
+    ASSERT_LE(std::abs(runs[1].result.u(k, 1)), limit(1) * (1 + 1e-15));
+  }
+  const Eigen::Index last = runs[0].result.x.rows() - 1;
+  EXPECT_LT((runs[1].result.x.row(last) - runs[0].result.x.row(last)).norm(), 1e-2);
+}
+
 // The region study of a strategy no simulation runs: its samples run under [actuators]'s motors,
 // as its design plans with them. The same outcomes, sample by sample, as under a simulation that
 // names those limits; more samples converge on motors without a limit.

@@ -98,8 +98,9 @@ MpcResult DesignMpc(const Eigen::Ref<const Eigen::MatrixXd>& A,
 /// What an MPC's solver did over a run.
 struct MpcSolverReport {
   long steps = 0;                     ///< samples solved
-  int max_iterations = 0;             ///< the most Newton iterations of one sample
+  int max_iterations = 0;             ///< the most iterations of one sample
   double max_solve_seconds = 0.0;     ///< the longest solve, wall time, s
+  double last_solve_seconds = 0.0;    ///< the last solve's wall time, s
   long steps_at_iteration_limit = 0;  ///< samples that ended at max_iterations (not optimal)
   long steps_softened = 0;            ///< samples whose solution violates the state box
   long steps_stalled = 0;             ///< samples whose search found no decrease (not optimal)

@@ -19,6 +19,9 @@ struct SolverReport {
   long steps_at_iteration_limit = 0;  ///< samples that ended at the iteration limit
   long steps_softened = 0;            ///< samples whose solution violates its soft constraints
   long steps_stalled = 0;             ///< samples whose solver stopped short of optimal otherwise
+  /// Samples whose solve took longer than the period, applied at the next sample (a run whose
+  /// delay is the solve time; 0 otherwise).
+  long steps_late = 0;
 };
 
 class Controller {
@@ -34,6 +37,9 @@ class Controller {
   virtual std::optional<double> sample_time() const { return std::nullopt; }
   /// Its solver's report over the run, or nullopt: it has none.
   virtual std::optional<SolverReport> solver_report() const { return std::nullopt; }
+  /// The wall-clock time of the last Control call's solve, s (a controller that solves an
+  /// optimisation per sample); nullopt for a law evaluated in negligible time.
+  virtual std::optional<double> last_solve_seconds() const { return std::nullopt; }
 };
 
 /// Linear state feedback about an operating point, u = u0 - K (x - x0), optionally with

@@ -39,6 +39,10 @@ struct Sampling {
   double sample_time = 1e-3;  ///< s, T > 0
   double delay = 0.0;         ///< s, 0 <= delay <= T: u_k applies from t_k + delay
   SensorModel sensor;
+  /// u_k applies when the controller's solve of sample k ends: the delay is then each sample's
+  /// measured wall-clock solve time (Controller::last_solve_seconds; `delay` stays 0), and a
+  /// solve longer than T applies at the next sample (counted late).
+  bool delay_is_solve_time = false;
 };
 
 /// The measurement a digital controller takes of the true state x at sample k: q quantised to
@@ -93,8 +97,12 @@ class SampleClock {
   bool next_is_sample() const;
   /// Advances past `next()`: at a torque arrival the pending torque becomes the applied one
   /// (first, when it coincides with a sample); at a sample `u` (what the controller computed
-  /// from that sample) is applied now or, with a delay, pending.
-  void Fire(const std::optional<Eigen::Vector2d>& u);
+  /// from that sample) is applied now or, with a delay, pending. With delay_is_solve_time the
+  /// delay is `solve_seconds` (0 when not given), at most T.
+  void Fire(const std::optional<Eigen::Vector2d>& u,
+            std::optional<double> solve_seconds = std::nullopt);
+  /// Samples whose solve took longer than T (delay_is_solve_time): applied at the next sample.
+  long late_samples() const { return late_; }
 
   /// The torque the plant sees now (zero until the first one arrives).
   const Eigen::Vector2d& applied() const { return applied_; }
@@ -102,6 +110,7 @@ class SampleClock {
  private:
   Sampling sampling_;
   long next_sample_ = 0;
+  long late_ = 0;
   std::optional<double> arrival_;
   Eigen::Vector2d pending_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d applied_ = Eigen::Vector2d::Zero();

@@ -30,6 +30,9 @@ class MpcLoopController final : public sim::Controller {
   std::optional<sim::SolverReport> solver_report() const override {
     return SolverReportOf(mpc_.solver_report());
   }
+  std::optional<double> last_solve_seconds() const override {
+    return mpc_.solver_report().last_solve_seconds;
+  }
 
  private:
   const control::MpcResult* design_;
@@ -52,8 +55,14 @@ control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec) {
 }
 
 sim::SolverReport SolverReportOf(const control::MpcSolverReport& r) {
-  return {r.steps,          r.max_iterations, r.max_solve_seconds, r.steps_at_iteration_limit,
-          r.steps_softened, r.steps_stalled};
+  sim::SolverReport q;
+  q.steps = r.steps;
+  q.max_iterations = r.max_iterations;
+  q.max_solve_seconds = r.max_solve_seconds;
+  q.steps_at_iteration_limit = r.steps_at_iteration_limit;
+  q.steps_softened = r.steps_softened;
+  q.steps_stalled = r.steps_stalled;
+  return q;
 }
 
 ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,

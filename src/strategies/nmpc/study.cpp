@@ -26,6 +26,9 @@ class NmpcLoopController final : public sim::Controller {
   std::optional<sim::SolverReport> solver_report() const override {
     return SolverReportOf(nmpc_.solver_report());
   }
+  std::optional<double> last_solve_seconds() const override {
+    return nmpc_.solver_report().last_solve_seconds;
+  }
 
  private:
   const control::NmpcResult* design_;
