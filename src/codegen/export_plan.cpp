@@ -163,7 +163,8 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
         mpc != nullptr && !scenario::SameLimit(request.torque_limit, mpc->torque_limit)) {
       throw std::invalid_argument(fmt::format(
           "torque_limit: '{}' is an {} that plans within [actuators]'s torque limit ({}): export "
-          "it without a torque limit of its own, or change [actuators]",
+          "it without a torque limit of its own (the other units with --only), or change "
+          "[actuators]",
           unit->name, c.type(), scenario::TorqueLimitText(mpc->torque_limit)));
     }
     unit->torque_limit = request.torque_limit;

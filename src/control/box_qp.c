@@ -210,7 +210,7 @@ static armctl_qp_status SolveBox(const armctl_qp_problem* p, const double* c, do
                                  double* r, armctl_qp_report* report) {
   const int n = p->n;
   double pg = INFINITY, scale = 0.0;
-  int iteration, i, at_face_minimum = 0;
+  int iteration, i, at_face_minimum = 0, refining = 0;
   (void)Objective(p, c, NULL, z, hz, r);
   for (i = 0; i < n; ++i) {
     g[i] = hz[i] + c[i];
@@ -237,6 +237,7 @@ static armctl_qp_status SolveBox(const armctl_qp_problem* p, const double* c, do
 
     /* At the face's minimiser (a face of every variable fixed is a point): free the fixed
      * variable whose multiplier is the most negative. */
+    refining = 0;
     if (at_face_minimum || AllFixed(side, n)) {
       double worst = 0.0;
       int k = -1;
@@ -247,7 +248,11 @@ static armctl_qp_status SolveBox(const armctl_qp_problem* p, const double* c, do
           k = i;
         }
       }
-      if (k >= 0) side[k] = 0.0;
+      if (k >= 0) {
+        side[k] = 0.0;
+      } else {
+        refining = 1; /* every multiplier right: the face's minimiser again, to rounding */
+      }
     }
 
     /* The minimiser of f over the free variables, the fixed ones where they are. */
@@ -259,6 +264,16 @@ static armctl_qp_status SolveBox(const armctl_qp_problem* p, const double* c, do
     if (!Cholesky(L, nf)) return Report(p, z, r, pg, iteration, ARMCTL_QP_NOT_CONVEX, report);
     for (a = 0; a < nf; ++a) step[a] = -g[free_set[a]];
     CholeskySolve(L, nf, step);
+    /* At the face's minimiser with every multiplier right, a step that promises less than the
+     * rounding of f: optimal to working precision (an ill-conditioned face's gradient stays
+     * above the tolerance by rounding alone). */
+    if (refining) {
+      double promised = 0.0;
+      for (a = 0; a < nf; ++a) promised -= 0.5 * g[free_set[a]] * step[a];
+      if (promised <= 64.0 * DBL_EPSILON * (Magnitude(p, c, z, hz, r) + 1.0)) {
+        return Report(p, z, r, pg, iteration, ARMCTL_QP_SOLVED, report);
+      }
+    }
 
     /* The free variables at a bound that the step would push out of the box: all fixed at
      * once, without a move (each would stop the step where it is). */

@@ -16,6 +16,7 @@
 #include "armctl/overloaded.hpp"
 #include "armctl/study/closed_loop.hpp"
 #include "armctl/study/roa.hpp"
+#include "armctl/study/strategies.hpp"
 #include "messages.hpp"
 #include "robot_runs.hpp"
 
@@ -127,8 +128,10 @@ RobustnessSample RunArm(const scenario::Scenario& s, const DesignSet& designs,
   // The run's own arm ([simulation.arm] or [plant]) with these values.
   const model::ArmParameters arm = SampledArm(scenario::PlantOf(s, spec), u, values);
   MujocoModelCache mujoco;  // per arm: a compiled model is of one arm
+  scenario::SimulationSpec repeatable = spec;
+  WithoutMeasuredDelay(&repeatable.options);
   SimulationRun run;
-  run.spec = &spec;
+  run.spec = &repeatable;
   RunOn(BuildLoop(arm, request, &mujoco), &run);
   return Measure(index, run);
 }

@@ -184,8 +184,15 @@ std::string SolverQualifier(const SimulationRun& run) {
   if (!run.result.solver) return "";
   const sim::SolverReport& q = *run.result.solver;
   const long short_of_optimal = q.steps_at_iteration_limit + q.steps_stalled;
-  if (short_of_optimal == 0) return "";
-  return fmt::format("{} of {} QP solves not optimal", short_of_optimal, q.steps);
+  std::string text;
+  if (short_of_optimal > 0) {
+    text = fmt::format("{} of {} QP solves not optimal", short_of_optimal, q.steps);
+  }
+  if (q.steps_late > 0) {
+    text += fmt::format("{}{} of {} solves longer than the period", text.empty() ? "" : "; ",
+                        q.steps_late, q.steps);
+  }
+  return text;
 }
 
 }  // namespace

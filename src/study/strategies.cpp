@@ -74,6 +74,10 @@ std::vector<Eigen::VectorXd> CommonInitialStates(const scenario::Scenario& s) {
   return out;
 }
 
+void WithoutMeasuredDelay(sim::SimulationOptions* o) {
+  if (o->sampling) o->sampling->delay_is_solve_time = false;
+}
+
 void UnderActuators(const scenario::ActuatorSpec& a, sim::SimulationOptions* o) {
   o->torque_limit = a.torque_limit;
   o->velocity_limit = a.velocity_limit;
@@ -117,6 +121,7 @@ void CommonSpecs(const scenario::Scenario& s, CommonStartRuns* out) {
       spec->payload.reset();
       spec->x0 = out->initial_states[k];
       spec->options.t_end = out->t_end;
+      WithoutMeasuredDelay(&spec->options);
       if (s.robot) {
         if (const auto efforts = s.robot->efforts()) spec->joint_torque_limit = efforts;
       } else if (s.actuators) {

@@ -11,7 +11,10 @@ using scenario::PlantKind;
 // The digital controller both plants run under: the spec's own, else a zero-order hold at the
 // MuJoCo step (what MuJoCo's stepped plant does with a continuous controller anyway).
 sim::Sampling CommonSampling(const scenario::SimulationSpec& spec) {
-  return spec.options.sampling.value_or(sim::Sampling{spec.mujoco_timestep, 0.0, {}});
+  sim::Sampling sampling =
+      spec.options.sampling.value_or(sim::Sampling{spec.mujoco_timestep, 0.0, {}});
+  sampling.delay_is_solve_time = false;  // the same delay on both plants: none, not two clocks
+  return sampling;
 }
 
 // The three runs a pair compares, named after the spec: each plant under the common sampled

@@ -261,6 +261,42 @@ TEST(BoxQpTest, WarmStartAndIterationLimitAreHonest) {
 }
 
 // An indefinite Hessian is refused, not "solved".
+// Ill-conditioned box QPs (condition 1e8, random rotations, bounds and costs, some bounds
+// infinite): every solve ends solved, within a few iterations per variable, its projected
+// gradient at the rounding such a Hessian allows. Rounding alone keeps some faces' gradients
+// above the 1e-10 tolerance: those are optimal to working precision, not an iteration limit.
+TEST(BoxQpTest, IllConditionedBoxesAreSolvedToWorkingPrecision) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 2 + trial % 7;
+    Eigen::MatrixXd A(n, n);
+    for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = unit(rng);
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ();
+    Eigen::VectorXd lambda(n);
+    for (int k = 0; k < n; ++k) lambda(k) = std::pow(1e8, -static_cast<double>(k) / (n - 1));
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H =
+        Q * lambda.asDiagonal() * Q.transpose();
+    Eigen::VectorXd c(n), lo(n), hi(n), z = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) {
+      c(i) = unit(rng);
+      lo(i) = trial % 3 == 0 ? -std::numeric_limits<double>::infinity() : -std::abs(unit(rng));
+      hi(i) = trial % 3 == 0 ? std::numeric_limits<double>::infinity() : std::abs(unit(rng));
+    }
+    armctl_qp_problem p{n, 0, H.data(), nullptr, 0.0, lo.data(), hi.data(), 1000, 1e-10};
+    std::vector<double> work(armctl_qp_work_doubles(n, 0));
+    std::vector<int> iwork(armctl_qp_work_ints(n));
+    armctl_qp_report r;
+    armctl_qp_solve(&p, c.data(), nullptr, z.data(), work.data(), iwork.data(), &r);
+    SCOPED_TRACE(::testing::Message() << "trial " << trial << ", n " << n);
+    EXPECT_EQ(r.status, ARMCTL_QP_SOLVED) << "after " << r.iterations << " iterations";
+    EXPECT_LE(r.iterations, 4 * n + 4);
+    const Eigen::VectorXd g = H * z + c;
+    EXPECT_LE(r.projected_gradient,
+              1e-6 * (c.lpNorm<Eigen::Infinity>() + g.lpNorm<Eigen::Infinity>()));
+  }
+}
+
 TEST(BoxQpTest, IndefiniteHessianIsNotConvex) {
   const double H[4] = {1.0, 2.0, 2.0, 1.0};
   const double lo[2] = {-1.0, -1.0}, hi[2] = {1.0, 1.0}, c[2] = {0.1, 0.0};

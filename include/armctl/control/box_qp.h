@@ -30,9 +30,10 @@
  * The result is optimal (ARMCTL_QP_SOLVED) when its projected gradient (grad f, its entries at a
  * bound that push outwards dropped) is at most `tolerance` times the gradient's scale
  * ||c||_inf + ||grad f - c||_inf, a test in the gradient's units that no scaling of the problem
- * changes; or, with soft rows, when the arc search can find no decrease and the Newton step's
- * predicted decrease is below the rounding of f itself (64 eps times the size of its terms):
- * optimal to working precision. */
+ * changes; or when the Newton step's predicted decrease is below the rounding of f itself (64
+ * eps times the size of its terms): optimal to working precision (with soft rows when the arc
+ * search finds no decrease; on the box alone at a face's minimiser whose multipliers are all
+ * right). */
 
 #include <stddef.h>
 
@@ -46,8 +47,7 @@ typedef enum {
   ARMCTL_QP_SOLVED = 0,          /* the projected gradient is within the tolerance */
   ARMCTL_QP_ITERATION_LIMIT = 1, /* max_iterations done: z is feasible (in the box), not optimal */
   ARMCTL_QP_NOT_CONVEX = 2,      /* a Cholesky factorisation failed: H is not positive definite */
-  ARMCTL_QP_STALLED = 3,         /* no decrease found (the arc search; every bound fixed and none to
-                                    free): z is feasible, not optimal */
+  ARMCTL_QP_STALLED = 3,         /* the arc search found no decrease: z is feasible, not optimal */
   ARMCTL_QP_INVALID_INPUT = 4    /* c, h or the start is not finite: z is the start, projected */
 } armctl_qp_status;
 
@@ -67,7 +67,7 @@ typedef struct {
 /* What a solve did. */
 typedef struct {
   armctl_qp_status status;
-  int iterations;            /* Newton iterations taken */
+  int iterations;            /* iterations taken (working-set changes, or Newton steps) */
   int active_bounds;         /* entries of z on a bound at the end */
   int violated_rows;         /* soft rows with G_i z > h_i at the end: the problem was softened */
   double max_violation;      /* max_i (G_i z - h_i), 0 when none is violated */

@@ -53,7 +53,7 @@ struct MpcOptions {
   /// The soft state box (2n, > 0): |q_i| <= b_i, |dq_i| <= b_{n+i}; nullopt: none.
   std::optional<Eigen::VectorXd> state_box;
   double soft_penalty = 0.0;  ///< the price of a squared violation of the box (with state_box)
-  int max_iterations = 50;    ///< the QP's Newton iterations per sample, >= 1
+  int max_iterations = 50;    ///< the QP's iterations per sample, >= 1
   double tolerance = 1e-10;   ///< the QP's relative projected-gradient tolerance
 };
 

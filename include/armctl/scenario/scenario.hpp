@@ -65,7 +65,9 @@ struct MpcSpec {
   /// |q_i| <= b_i, |dq_i| <= b_{n+i} (rad, rad/s; 2n), soft; nullopt: none.
   std::optional<Eigen::VectorXd> state_box;
   double soft_penalty = 0.0;  ///< the price of a squared violation of the box (with it)
-  int max_iterations = 50;    ///< the QP's iterations per sample
+  /// The QP's iterations per sample (working-set changes, or Newton steps with a state box);
+  /// without the key 3 per QP variable (horizon x joints), at least 50.
+  int max_iterations = 50;
   /// The torque limits it plans within: [actuators]'s (filled by the reader, not a key of its
   /// own); nullopt: none.
   std::optional<Eigen::VectorXd> torque_limit;

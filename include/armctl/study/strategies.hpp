@@ -42,6 +42,11 @@ std::vector<Strategy> RegionStrategies(const scenario::Scenario& scenario,
 /// (4 entries each, 2n on a [robot]).
 std::vector<Eigen::VectorXd> CommonInitialStates(const scenario::Scenario& scenario);
 
+/// A run made repeatable for a study that compares runs (validate, robustness, the comparison):
+/// a delay that is each sample's measured solve time (delay = "solve") becomes none, as the
+/// regions study runs it, so that the study is bit-identical over threads and ranks.
+void WithoutMeasuredDelay(sim::SimulationOptions* options);
+
 /// A run's limits replaced by the arm's motors: the torque and velocity limits of [actuators]
 /// (or none where it gives none), and its rate limit where the run has a digital controller.
 void UnderActuators(const scenario::ActuatorSpec& actuators, sim::SimulationOptions* options);

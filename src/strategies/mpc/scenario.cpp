@@ -4,6 +4,7 @@
 
 #include "strategies/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "scenario/toml_text.hpp"
@@ -14,6 +15,7 @@ namespace {
 
 constexpr int kMaxHorizon = 200;          // samples: a 400 x 400 condensed Hessian on 2 joints
 constexpr int kMaxQpIterations = 1000;    // per sample
+constexpr int kDefaultQpIterations = 50;  // at least, without the key
 constexpr double kMaxSoftPenalty = 1e12;  // a price of a squared violation, in Q's units
 constexpr double kMaxBox = 1e3;           // rad, rad/s
 
@@ -78,6 +80,10 @@ MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string
     reader.Fail("state_box",
                 "needs soft_penalty: the price of a squared violation, in the units of Q");
   }
+  // Without the key: room for a cold start, which fixes about one torque at its limit per
+  // iteration of the QP (3 per variable, at least 50, at most the key's bound).
+  const int variables = spec.horizon * context.joints;
+  spec.max_iterations = std::clamp(3 * variables, kDefaultQpIterations, kMaxQpIterations);
   if (const auto n = ReadCount(reader, "max_iterations", 1, kMaxQpIterations)) {
     spec.max_iterations = *n;
   }
