@@ -229,8 +229,8 @@ TEST(MpcStrategyTest, ARunWithSolvesShortOfTheOptimumSaysSo) {
 
 // delay = "solve": each torque applies when its solve ends (its measured wall time), so the
 // first is not there at t = 0, where without the delay it is; the run stays within the limits,
-// no solve of a few microseconds to milliseconds is late at 10 ms, and the arm ends where the
-// undelayed run ends to the delay's small effect.
+// its late solves are counted and named in its status, and the arm ends where the undelayed run
+// ends to the delay's small effect.
 TEST(MpcStrategyTest, TheSolveTimeAsTheDelay) {
   scenario::Scenario s = MpcScenario();
   std::erase_if(s.simulations, [](const scenario::SimulationSpec& sim) {
@@ -246,8 +246,14 @@ TEST(MpcStrategyTest, TheSolveTimeAsTheDelay) {
   ASSERT_TRUE(Finished(runs[0]) && Finished(runs[1]));
   EXPECT_GT(runs[0].result.u.row(0).norm(), 1.0) << "the undelayed first torque";
   EXPECT_EQ(runs[1].result.u.row(0).norm(), 0.0) << "the delayed first torque is not there yet";
+  // Late solves are wall time, which this test does not bound (a sanitiser build's cold solve
+  // can exceed the period): they are counted, and the status says so exactly when there are.
   ASSERT_TRUE(runs[1].result.solver.has_value());
-  EXPECT_EQ(runs[1].result.solver->steps_late, 0);
+  const sim::SolverReport& q = *runs[1].result.solver;
+  EXPECT_LE(q.steps_late, q.steps);
+  EXPECT_EQ(StatusText(runs[1]).find("longer than the period") != std::string::npos,
+            q.steps_late > 0)
+      << StatusText(runs[1]);
   const Eigen::Vector2d limit = s.actuators->torque_limit;
   for (Eigen::Index k = 0; k < runs[1].result.u.rows(); ++k) {
     ASSERT_LE(std::abs(runs[1].result.u(k, 0)), limit(0) * (1 + 1e-15));
