@@ -113,28 +113,43 @@ void BM_NmpcStepLibrary(benchmark::State& state) {
 }
 BENCHMARK(BM_NmpcStepLibrary)->Unit(benchmark::kMicrosecond);
 
+// The Panda problem both 7-axis benchmarks solve: its chain, the linearisation at the ready
+// pose, its ZOH model at 1 kHz, Q = 100 on the angles and 1 on the speeds, R = 1e-4, N = 20
+// and the URDF efforts as the torque limits.
+struct PandaProblem {
+  armctl::model::SerialChain chain;
+  armctl::linear::ArmLinearization lin;
+  armctl::linear::DiscreteModel zoh;
+  Eigen::MatrixXd Q, R;
+  armctl::control::MpcOptions options;
+};
+
+PandaProblem Panda() {
+  PandaProblem p;
+  p.chain = armctl::model::ParseUrdf(armctl::bench::kPandaUrdf, "panda.urdf");
+  armctl::model::ChainDynamics dynamics(p.chain);
+  Eigen::VectorXd ready(7);
+  ready << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  p.lin = armctl::linear::AsArmLinearization(armctl::linear::LinearizeChain(dynamics, ready));
+  p.zoh = armctl::linear::ZeroOrderHold(p.lin.sys.A, p.lin.sys.B, 1e-3);
+  Eigen::VectorXd weights(14);
+  weights << Eigen::VectorXd::Constant(7, 100.0), Eigen::VectorXd::Constant(7, 1.0);
+  p.Q = weights.asDiagonal().toDenseMatrix();
+  p.R = 1e-4 * Eigen::MatrixXd::Identity(7, 7);
+  p.options.horizon = 20;
+  Eigen::VectorXd effort(7);
+  for (int i = 0; i < 7; ++i) effort(i) = *p.chain.joints[static_cast<size_t>(i)].limits.effort;
+  p.options.torque_limit = effort;
+  return p;
+}
+
 // The linear MPC on the 7-axis Panda (scenarios/arms/panda.urdf) about its ready pose, N = 20
 // (140 QP variables), at 1 kHz under its URDF efforts, from 0.3 rad off on every joint.
 void BM_MpcStepPanda(benchmark::State& state) {
-  const armctl::model::SerialChain chain =
-      armctl::model::ParseUrdf(armctl::bench::kPandaUrdf, "panda.urdf");
-  armctl::model::ChainDynamics dynamics(chain);
-  Eigen::VectorXd ready(7);
-  ready << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  const armctl::linear::ArmLinearization lin =
-      armctl::linear::AsArmLinearization(armctl::linear::LinearizeChain(dynamics, ready));
-  const armctl::linear::DiscreteModel zoh =
-      armctl::linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 1e-3);
-  Eigen::VectorXd weights(14);
-  weights << Eigen::VectorXd::Constant(7, 100.0), Eigen::VectorXd::Constant(7, 1.0);
-  armctl::control::MpcOptions o;
-  o.horizon = 20;
-  Eigen::VectorXd effort(7);
-  for (int i = 0; i < 7; ++i) effort(i) = *chain.joints[static_cast<size_t>(i)].limits.effort;
-  o.torque_limit = effort;
+  const PandaProblem p = Panda();
+  const armctl::linear::ArmLinearization& lin = p.lin;
   const armctl::control::MpcResult d =
-      armctl::control::DesignMpc(zoh.Ad, zoh.Bd, weights.asDiagonal().toDenseMatrix(),
-                                 1e-4 * Eigen::MatrixXd::Identity(7, 7), lin.x0, lin.u0, o);
+      armctl::control::DesignMpc(p.zoh.Ad, p.zoh.Bd, p.Q, p.R, lin.x0, lin.u0, p.options);
   if (!d.ok()) {
     state.SkipWithError(d.message.c_str());
     return;
@@ -161,25 +176,10 @@ BENCHMARK(BM_MpcStepPanda)->Unit(benchmark::kMicrosecond);
 // shooting by the chain's exact derivatives (one RK4 step per sample), the QP re-condensed each
 // sample (Gamma 280 x 140). The arm advances on the NMPC's own model.
 void BM_NmpcStepPanda(benchmark::State& state) {
-  const armctl::model::SerialChain chain =
-      armctl::model::ParseUrdf(armctl::bench::kPandaUrdf, "panda.urdf");
-  armctl::model::ChainDynamics dynamics(chain);
-  Eigen::VectorXd ready(7);
-  ready << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  const armctl::linear::ArmLinearization lin =
-      armctl::linear::AsArmLinearization(armctl::linear::LinearizeChain(dynamics, ready));
-  const armctl::linear::DiscreteModel zoh =
-      armctl::linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 1e-3);
-  Eigen::VectorXd weights(14);
-  weights << Eigen::VectorXd::Constant(7, 100.0), Eigen::VectorXd::Constant(7, 1.0);
-  armctl::control::MpcOptions o;
-  o.horizon = 20;
-  Eigen::VectorXd effort(7);
-  for (int i = 0; i < 7; ++i) effort(i) = *chain.joints[static_cast<size_t>(i)].limits.effort;
-  o.torque_limit = effort;
+  const PandaProblem p = Panda();
+  const armctl::linear::ArmLinearization& lin = p.lin;
   const armctl::control::NmpcResult d = armctl::control::DesignNmpc(
-      chain, lin.x0, lin.u0, zoh.Ad, zoh.Bd, 1e-3, weights.asDiagonal().toDenseMatrix(),
-      1e-4 * Eigen::MatrixXd::Identity(7, 7), o);
+      p.chain, lin.x0, lin.u0, p.zoh.Ad, p.zoh.Bd, 1e-3, p.Q, p.R, p.options);
   if (!d.ok()) {
     state.SkipWithError(d.message.c_str());
     return;
