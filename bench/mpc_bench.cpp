@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <memory>
 
 #include "armctl/control/mpc.hpp"
 #include "armctl/control/nmpc.hpp"
@@ -17,6 +18,7 @@
 #include "armctl/model/urdf.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/mpc_chain_controller.hpp"
 #include "mpc_100hz.h"
 #include "mpc_scenario.hpp"
 #include "panda_urdf.hpp"
@@ -112,6 +114,42 @@ void BM_NmpcStepLibrary(benchmark::State& state) {
   state.SetLabel("control::NmpcController, N = 20, 4 RK4 substeps");
 }
 BENCHMARK(BM_NmpcStepLibrary)->Unit(benchmark::kMicrosecond);
+
+// The tracking MPC of mpc_100hz's weights on the thesis arm as a chain (model::ThesisChain), as
+// scenarios/mpc_tracking.toml's mpc runs: each sample takes the reference over the horizon (21
+// desired states, 20 inverse dynamics), linearises along it (20 RK4 intervals of 4 substeps
+// with their sensitivities) and solves the QP. The arm follows the RK4 map along the fast
+// quintic move (1.5 and -1.5 rad in 0.5 s), which saturates both motors; restarted every 150
+// samples (the restart untimed).
+void BM_MpcTrackingStep(benchmark::State& state) {
+  static const armctl::scenario::Scenario s = armctl::scenario::ParseScenario(
+      armctl::bench::kMpcScenarioText, armctl::bench::kMpcScenarioName);
+  const armctl::control::MpcResult& d = Mpc();
+  const armctl::model::SerialChain chain = armctl::model::ThesisChain(s.plant);
+  const armctl::control::JointReference move =
+      armctl::control::QuinticReference{Eigen::VectorXd::Zero(2), Eigen::Vector2d(1.5, -1.5), 0.5};
+  const armctl::control::NmpcResult arm = armctl::control::AlongTheReference(d, chain, 0.01);
+  armctl::control::NmpcShooter plant(arm);
+  armctl::control::ShootingInterval next;
+  std::unique_ptr<armctl::study::MpcChainController> mpc;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(4), w, u(2);
+  long k = 0;
+  for (auto _ : state) {
+    if (k % kRunSamples == 0) {
+      state.PauseTiming();
+      mpc = std::make_unique<armctl::study::MpcChainController>(d, chain, 0.01, move);
+      x.setZero();
+      state.ResumeTiming();
+    }
+    mpc->Torque(0.01 * static_cast<double>(k % kRunSamples), x, w, u);
+    benchmark::DoNotOptimize(u.data());
+    plant.Shoot(x, u, &next);
+    x = next.x_next;
+    ++k;
+  }
+  state.SetLabel("study::MpcChainController along a quintic, N = 20, 4 RK4 substeps");
+}
+BENCHMARK(BM_MpcTrackingStep)->Unit(benchmark::kMicrosecond);
 
 // The Panda problem both 7-axis benchmarks solve: its chain, the linearisation at the ready
 // pose, its ZOH model at 1 kHz, Q = 100 on the angles and 1 on the speeds, R = 1e-4, N = 20

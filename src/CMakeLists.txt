@@ -106,7 +106,7 @@ armctl_module(study
   SOURCES study/closed_loop.cpp study/design.cpp study/identification.cpp study/roa.cpp
           study/robot_regions.cpp study/robot_runs.cpp study/robustness.cpp
           study/sampling.cpp study/simulate.cpp study/strategies.cpp study/sweep.cpp
-          study/tracking_controller.cpp
+          study/mpc_chain_controller.cpp study/tracking_controller.cpp
           study/validate.cpp
   MODULES cluster control fuzzy ident linear mujoco roa scenario sim PRIVATE fmt::fmt Threads::Threads)
 # The C templates of armctl export, src/codegen/templates/*.mustache and each kind's

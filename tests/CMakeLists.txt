@@ -66,7 +66,8 @@ armctl_add_test(study_test
   study/robot_robustness_test.cpp
   study/robot_sampling_test.cpp
   study/tracking_strategy_test.cpp
-  study/mpc_strategy_test.cpp)
+  study/mpc_strategy_test.cpp
+  study/mpc_tracking_test.cpp)
 armctl_add_test(roa_test
   roa/certified_region_test.cpp
   roa/robust_region_test.cpp)

@@ -161,11 +161,11 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
     const scenario::ControllerSpec& c = *s.FindController(unit->controller);
     if (const scenario::MpcSpec* mpc = scenario::PlanningSpec(c);
         mpc != nullptr && !scenario::SameLimit(request.torque_limit, mpc->torque_limit)) {
+      const char* source = scenario::PlannedLimitSource(s);
       throw std::invalid_argument(fmt::format(
-          "torque_limit: '{}' is an {} that plans within [actuators]'s torque limit ({}): export "
-          "it without a torque limit of its own (the other units with --only), or change "
-          "[actuators]",
-          unit->name, c.type(), scenario::TorqueLimitText(mpc->torque_limit)));
+          "torque_limit: '{}' is an {} that plans within {} ({}): export it without a torque "
+          "limit of its own (the other units with --only), or change {}",
+          unit->name, c.type(), source, scenario::TorqueLimitText(mpc->torque_limit), source));
     }
     unit->torque_limit = request.torque_limit;
     unit->torque_limit_from = "as requested";

@@ -178,6 +178,9 @@ MpcResult DesignMpc(const Eigen::Ref<const Eigen::MatrixXd>& A,
   r.u0 = u0;
   r.max_iterations = options.max_iterations;
   r.tolerance = options.tolerance;
+  r.torque_limit = options.torque_limit;
+  r.state_box = options.state_box;
+  r.w = 2.0 * options.soft_penalty;
 
   // The terminal cost: the DARE's stabilising solution (its gain is the unconstrained law).
   const LqrResult lqr = DiscreteLqr(A, B, Q, R);

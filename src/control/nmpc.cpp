@@ -25,6 +25,46 @@ int JointsOf(const NmpcArm& arm) {
 
 }  // namespace
 
+HorizonReference HorizonReference::Hold(const Eigen::VectorXd& x_star,
+                                        const Eigen::VectorXd& u_star, int horizon) {
+  HorizonReference r;
+  r.x.assign(static_cast<size_t>(horizon) + 1, x_star);
+  r.u.assign(static_cast<size_t>(horizon), u_star);
+  return r;
+}
+
+namespace {
+
+// The NMPC on `arm` of a linear MPC's design: its horizon, weights, terminal cost and limits.
+NmpcResult OnArm(const MpcResult& linear, const NmpcArm& arm, double sample_time,
+                 Linearisation linearisation) {
+  NmpcResult r;
+  r.status = linear.status;
+  r.message = linear.message;
+  r.arm = arm;
+  r.sample_time = sample_time;
+  r.horizon = linear.horizon;
+  r.substeps = std::max(1, static_cast<int>(std::ceil(sample_time / kMaxSubstep - 1e-9)));
+  r.x_target = linear.x0;
+  r.u_target = linear.u0;
+  r.Q = linear.Q;
+  r.R = linear.R;
+  r.torque_limit = linear.torque_limit;
+  r.state_box = linear.state_box;
+  r.w = linear.w;
+  r.max_iterations = linear.max_iterations;
+  r.tolerance = linear.tolerance;
+  r.linearisation = linearisation;
+  if (!linear.ok()) return r;
+  r.P = linear.P;
+  r.riccati_residual = linear.riccati_residual;
+  r.K = linear.K;
+  r.closed_loop_poles = linear.closed_loop_poles;
+  return r;
+}
+
+}  // namespace
+
 NmpcResult DesignNmpc(const NmpcArm& arm, const Eigen::VectorXd& x_target,
                       const Eigen::VectorXd& u_target, const Eigen::MatrixXd& A_zoh,
                       const Eigen::MatrixXd& B_zoh, double sample_time,
@@ -42,29 +82,20 @@ NmpcResult DesignNmpc(const NmpcArm& arm, const Eigen::VectorXd& x_target,
     throw std::invalid_argument("sample_time: must be > 0");
   }
   // The limits and the terminal cost as the linear MPC has them (its checks and messages).
-  const MpcResult linear = DesignMpc(A_zoh, B_zoh, Q, R, x_target, u_target, options);
-  NmpcResult r;
-  r.status = linear.status;
-  r.message = linear.message;
-  r.arm = arm;
-  r.sample_time = sample_time;
-  r.horizon = options.horizon;
-  r.substeps = std::max(1, static_cast<int>(std::ceil(sample_time / kMaxSubstep - 1e-9)));
-  r.x_target = x_target;
-  r.u_target = u_target;
-  r.Q = Q;
-  r.R = R;
-  r.torque_limit = options.torque_limit;
-  r.state_box = options.state_box;
-  r.w = 2.0 * options.soft_penalty;
-  r.max_iterations = options.max_iterations;
-  r.tolerance = options.tolerance;
-  if (!linear.ok()) return r;
-  r.P = linear.P;
-  r.riccati_residual = linear.riccati_residual;
-  r.K = linear.K;
-  r.closed_loop_poles = linear.closed_loop_poles;
-  return r;
+  return OnArm(DesignMpc(A_zoh, B_zoh, Q, R, x_target, u_target, options), arm, sample_time,
+               Linearisation::kAlongThePlan);
+}
+
+NmpcResult AlongTheReference(const MpcResult& linear, const NmpcArm& arm, double sample_time) {
+  const Eigen::Index n = JointsOf(arm);
+  if (linear.x0.size() != 2 * n || linear.u0.size() != n) {
+    throw std::invalid_argument(
+        fmt::format("AlongTheReference: an MPC of {} joints on an arm of {}", linear.u0.size(), n));
+  }
+  if (!(sample_time > 0.0) || !std::isfinite(sample_time)) {
+    throw std::invalid_argument("sample_time: must be > 0");
+  }
+  return OnArm(linear, arm, sample_time, Linearisation::kAlongTheReference);
 }
 
 NmpcShooter::NmpcShooter(const NmpcResult& design) : design_(&design) {
@@ -172,6 +203,7 @@ NmpcController::NmpcController(const NmpcResult& design)
       shooter_(design),
       xbar_(static_cast<size_t>(design.horizon) + 1, Eigen::VectorXd::Zero(design.states())),
       ubar_(static_cast<size_t>(design.horizon), Eigen::VectorXd::Zero(design.inputs())),
+      reference_(HorizonReference::Hold(design.x_target, design.u_target, design.horizon)),
       intervals_(static_cast<size_t>(design.horizon)),
       Gamma_(Eigen::MatrixXd::Zero(nx_ * N_, nu_ * N_)),
       e_(nx_ * N_),
@@ -210,9 +242,31 @@ void NmpcController::Restart() {
   counts_ = {};
 }
 
+void NmpcController::Follow(const HorizonReference& reference) {
+  const auto fits = [](const std::vector<Eigen::VectorXd>& v, size_t count, Eigen::Index size) {
+    return v.size() == count && std::all_of(v.begin(), v.end(), [size](const Eigen::VectorXd& e) {
+             return e.size() == size && e.allFinite();
+           });
+  };
+  const auto N = static_cast<size_t>(N_);
+  if (!fits(reference.x, N + 1, nx_) || !fits(reference.u, N, nu_)) {
+    throw std::invalid_argument(fmt::format(
+        "NmpcController::Follow: {} finite states of {} and {} torques of {}", N + 1, nx_, N, nu_));
+  }
+  for (size_t k = 0; k <= N; ++k) reference_.x[k] = reference.x[k];
+  for (size_t k = 0; k < N; ++k) reference_.u[k] = reference.u[k];
+}
+
+void NmpcController::StopFollowing() {
+  for (auto& xk : reference_.x) xk = design_->x_target;
+  for (auto& uk : reference_.u) uk = design_->u_target;
+}
+
+// The trajectory a cold start linearises along: the measured state held, with the reference's
+// torques (the target's when regulating).
 void NmpcController::Initialise(const Eigen::Ref<const Eigen::VectorXd>& x) {
   for (auto& xk : xbar_) xk = x;
-  for (auto& uk : ubar_) uk = design_->u_target;
+  for (size_t k = 0; k < ubar_.size(); ++k) ubar_[k] = reference_.u[k];
 }
 
 void NmpcController::Shift() {
@@ -256,7 +310,8 @@ void NmpcController::Condense(const Eigen::Ref<const Eigen::VectorXd>& x) {
     const Eigen::MatrixXd& W = k + 1 < N_ ? d.Q : d.P;
     WGamma_.block(nx_ * k, 0, nx_, nu_ * (k + 1)).noalias() =
         W * Gamma_.block(nx_ * k, 0, nx_, nu_ * (k + 1));
-    dX_.segment(nx_ * k, nx_) = xbar_[at(k) + 1] + e_.segment(nx_ * k, nx_) - d.x_target;
+    dX_.segment(nx_ * k, nx_) =
+        xbar_[at(k) + 1] + e_.segment(nx_ * k, nx_) - reference_.x[at(k) + 1];
     residual_.segment(nx_ * k, nx_).noalias() = W * dX_.segment(nx_ * k, nx_);
   }
   for (Eigen::Index j = 0; j < N_; ++j) {
@@ -268,7 +323,7 @@ void NmpcController::Condense(const Eigen::Ref<const Eigen::VectorXd>& x) {
   c_.noalias() = 2.0 * Gamma_.transpose() * residual_;
   for (Eigen::Index k = 0; k < N_; ++k) {
     H_.block(nu_ * k, nu_ * k, nu_, nu_) += 2.0 * d.R;
-    u_ = ubar_[at(k)] - d.u_target;
+    u_ = ubar_[at(k)] - reference_.u[at(k)];
     c_.segment(nu_ * k, nu_).noalias() += 2.0 * d.R * u_;
   }
   for (Eigen::Index i = 0; i < H_.rows(); ++i) {
@@ -310,8 +365,12 @@ const Eigen::VectorXd& NmpcController::Step(const Eigen::Ref<const Eigen::Vector
       u_ = u_.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
     return u_;
   }
-  // The trajectory: the previous sample's shifted, or the measured state held at the start.
-  if (started_) {
+  // The trajectory: the reference itself; or the previous sample's shifted, or the measured
+  // state held at the start.
+  if (design_->linearisation == Linearisation::kAlongTheReference) {
+    for (size_t k = 0; k < xbar_.size(); ++k) xbar_[k] = reference_.x[k];
+    for (size_t k = 0; k < ubar_.size(); ++k) ubar_[k] = reference_.u[k];
+  } else if (started_) {
     Shift();
   } else {
     Initialise(x);

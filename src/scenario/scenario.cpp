@@ -317,7 +317,7 @@ Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
   }
   if (robot && !own->any_arm) {
     reader.Fail("type", fmt::format("\"{}\" is designed on the 2-link [plant] only (its model "
-                                    "is the 2-link arm's); on a [robot] use lqr, place, "
+                                    "is the 2-link arm's); on a [robot] use lqr, place, mpc, nmpc, "
                                     "computed-torque, sliding-mode, passivity or adaptive",
                                     *type));
   }
@@ -483,8 +483,8 @@ void RequireDesignPeriods(const TableReader& reader, const Scenario& scenario,
   }
 }
 
-// An MPC plans within [actuators]'s torque limits: a run of it under other limits would clip
-// the plan it made for those.
+// An MPC plans within [actuators]'s torque limits (on a [robot], the file's efforts): a run of it
+// under other limits would clip the plan it made for those.
 void RequirePlannedLimits(const TableReader& reader, const Scenario& scenario,
                           const SimulationSpec& spec) {
   if (!spec.controller) return;
@@ -493,11 +493,12 @@ void RequirePlannedLimits(const TableReader& reader, const Scenario& scenario,
   if (mpc == nullptr) return;
   const std::optional<Eigen::VectorXd> run = TorqueLimitOf(spec);
   if (SameLimit(run, mpc->torque_limit)) return;
-  reader.Fail(
-      "torque_limit",
-      fmt::format("controller \"{}\" ({}) plans within [actuators]'s torque limit ({}): "
-                  "its runs must have that limit (got {}); change [actuators] instead",
-                  c.name, c.type(), TorqueLimitText(mpc->torque_limit), TorqueLimitText(run)));
+  const char* source = PlannedLimitSource(scenario);
+  reader.Fail("torque_limit",
+              fmt::format("controller \"{}\" ({}) plans within {} ({}): its runs must have that "
+                          "limit (got {}); change {} instead",
+                          c.name, c.type(), source, TorqueLimitText(mpc->torque_limit),
+                          TorqueLimitText(run), source));
 }
 
 // A per-joint limit: a number (both joints) or [joint 1, joint 2]; where `none_allowed` (a
@@ -1674,6 +1675,10 @@ bool SameLimit(const std::optional<Eigen::VectorXd>& a, const std::optional<Eige
 
 std::string TorqueLimitText(const std::optional<Eigen::VectorXd>& limit) {
   return limit ? fmt::format("[{}] N m", fmt::join(*limit, ", ")) : std::string("none");
+}
+
+const char* PlannedLimitSource(const Scenario& scenario) {
+  return scenario.robot ? "the robot file's efforts" : "[actuators]'s torque limit";
 }
 
 const model::ArmParameters& PlantOf(const Scenario& scenario, const SimulationSpec& spec) {

@@ -148,7 +148,11 @@ Design DesignOnRobot(model::ChainDynamics& robot, const Spec& spec, const char* 
   d.name = spec.name;
   d.linearization = linear::AsArmLinearization(linear::LinearizeChain(robot, spec.at));
   d.sample_time = spec.sample_time;
-  if constexpr (std::is_same_v<Design, ObserverDesign>) d.form = spec.form;
+  if constexpr (std::is_same_v<Design, ObserverDesign>) {
+    d.form = spec.form;
+  } else {
+    d.chain = robot.chain();
+  }
   kinds::DesignInput in = AnyArmInput();
   in.robot = &robot.chain();
   in.uncertainty = uncertainty;

@@ -48,13 +48,14 @@ void Fields(A& a, LqrResult& r) {
 template <class A>
 void Fields(A& a, MpcResult& r) {
   a(r.status, r.message, r.horizon, r.A, r.B, r.Q, r.R, r.P, r.riccati_residual, r.x0, r.u0, r.H,
-    r.F, r.lo, r.hi, r.G, r.h0, r.S, r.w, r.max_iterations, r.tolerance, r.K, r.closed_loop_poles);
+    r.F, r.lo, r.hi, r.G, r.h0, r.S, r.w, r.max_iterations, r.tolerance, r.torque_limit,
+    r.state_box, r.K, r.closed_loop_poles);
 }
 template <class A>
 void Fields(A& a, NmpcResult& r) {
   a(r.status, r.message, r.arm, r.sample_time, r.horizon, r.substeps, r.x_target, r.u_target, r.Q,
     r.R, r.P, r.riccati_residual, r.torque_limit, r.state_box, r.w, r.max_iterations, r.tolerance,
-    r.K, r.closed_loop_poles);
+    r.linearisation, r.K, r.closed_loop_poles);
 }
 template <class A>
 void Fields(A& a, PlacementResult& r) {
@@ -201,7 +202,7 @@ void Fields(A& a, ChainPdGravityDesignOn& d) {
 }
 template <class A>
 void Fields(A& a, ControllerDesign& d) {
-  a(d.name, d.linearization, d.result, d.sample_time, d.stable, d.warnings, d.seconds);
+  a(d.name, d.linearization, d.chain, d.result, d.sample_time, d.stable, d.warnings, d.seconds);
 }
 template <class A>
 void Fields(A& a, ObserverDesign& d) {

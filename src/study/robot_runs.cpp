@@ -13,6 +13,7 @@
 #include "armctl/overloaded.hpp"
 #include "armctl/sim/chain_simulator.hpp"
 #include "armctl/sim/metrics.hpp"
+#include "armctl/study/mpc_chain_controller.hpp"
 #include "armctl/study/tracking_controller.hpp"
 
 namespace armctl::study::internal {
@@ -66,12 +67,12 @@ sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec,
   return c;
 }
 
-// The run's controller: the design's law (linear feedback in error coordinates, or a model-based
-// tracking law) following the run's reference or holding the design's target; no torque without
-// a controller. Its working memory is its own.
-std::unique_ptr<TrackingController> ControllerOf(const ControllerDesign* controller,
-                                                 const scenario::SimulationSpec& spec,
-                                                 Eigen::Index n) {
+// The run's controller: the design's law (linear feedback in error coordinates, a model-based
+// tracking law, or an MPC solving a QP per sample) following the run's reference or holding the
+// design's target; no torque without a controller. Its working memory is its own.
+std::unique_ptr<sim::ChainController> ControllerOf(const ControllerDesign* controller,
+                                                   const scenario::SimulationSpec& spec,
+                                                   Eigen::Index n) {
   if (controller == nullptr) {
     return std::make_unique<TrackingController>(
         std::make_unique<control::AffineTrackingLaw>(Eigen::MatrixXd::Zero(n, 2 * n),
@@ -79,23 +80,36 @@ std::unique_ptr<TrackingController> ControllerOf(const ControllerDesign* control
         std::nullopt, Eigen::VectorXd::Zero(n));
   }
   const ControlLaw law = controller->law();
-  const auto not_on_a_robot = [&]() -> std::unique_ptr<control::TrackingLaw> {
+  const auto following = [&](std::unique_ptr<control::TrackingLaw> made) {
+    return std::make_unique<TrackingController>(std::move(made), spec.reference,
+                                                controller->linearization.x0.head(n));
+  };
+  const auto not_on_a_robot = [&]() -> std::unique_ptr<sim::ChainController> {
     ARMCTL_DEMAND(false, fmt::format("controller '{}': its law is the 2-link arm's (the scenario "
                                      "refuses it on a robot)",
                                      controller->name));
     return nullptr;
   };
-  std::unique_ptr<control::TrackingLaw> made =
-      std::visit(Overloaded{[](const AffineLaw& l) -> std::unique_ptr<control::TrackingLaw> {
-                              return std::make_unique<control::AffineTrackingLaw>(*l.K, l.u0);
-                            },
-                            [](const TrackingLawOf& l) { return l.make(); },
-                            [&](const PdGravityLaw&) { return not_on_a_robot(); },
-                            [&](const PdcLaw&) { return not_on_a_robot(); },
-                            [&](const MpcLaw&) { return not_on_a_robot(); }},
-                 law);
-  return std::make_unique<TrackingController>(std::move(made), spec.reference,
-                                              controller->linearization.x0.head(n));
+  return std::visit(
+      Overloaded{[&](const AffineLaw& l) -> std::unique_ptr<sim::ChainController> {
+                   return following(std::make_unique<control::AffineTrackingLaw>(*l.K, l.u0));
+                 },
+                 [&](const TrackingLawOf& l) -> std::unique_ptr<sim::ChainController> {
+                   return following(l.make());
+                 },
+                 [&](const PdGravityLaw&) { return not_on_a_robot(); },
+                 [&](const PdcLaw&) { return not_on_a_robot(); },
+                 [&](const MpcLaw& l) -> std::unique_ptr<sim::ChainController> {
+                   // The design's arm predicts, whatever the plant's (a sampled arm, a payload).
+                   if (l.linear != nullptr) {
+                     ARMCTL_DEMAND(controller->chain && controller->sample_time,
+                                   "an MPC on a robot: designed on its chain, at a period");
+                     return std::make_unique<MpcChainController>(
+                         *l.linear, *controller->chain, *controller->sample_time, spec.reference);
+                   }
+                   return std::make_unique<MpcChainController>(*l.nonlinear, spec.reference);
+                 }},
+      law);
 }
 
 // The first joint outside its travel and when, over the output grid.
@@ -138,7 +152,7 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
   const ControllerDesign* controller =
       spec.controller ? designs.FindController(*spec.controller) : nullptr;
   const ObserverDesign* observer = spec.observer ? designs.FindObserver(*spec.observer) : nullptr;
-  const std::unique_ptr<TrackingController> law = ControllerOf(controller, spec, n);
+  const std::unique_ptr<sim::ChainController> law = ControllerOf(controller, spec, n);
   const sim::ChainSimulationOptions options = ChainOptions(spec, plant.arm);
   sim::ChainLoopParts parts;
   std::optional<linear::ArmLinearization> linear_plant;
@@ -171,19 +185,22 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
   run->target_is_final_sample = controller == nullptr;
   run->robot = true;
   run->left_travel = LeftTravel(plant.arm, run->result);
-  if (run->result.law_state.size() > 0) run->result.law_state_name = law->law().state_name();
+  if (run->result.law_state.size() > 0) run->result.law_state_name = law->state_name();
+  run->result.solver = law->solver_report();
   if (spec.reference) {
     // The desired angles on the output grid; the metrics' target is the reference's end.
     run->result.reference.resize(run->result.t.size(), n);
     for (Eigen::Index k = 0; k < run->result.t.size(); ++k) {
-      run->result.reference.row(k) = law->DesiredAt(run->result.t(k)).q.transpose();
+      run->result.reference.row(k) =
+          control::DesiredAt(*spec.reference, run->result.t(k)).q.transpose();
     }
   }
   if (run->result.ok() && run->result.t.size() >= 2) {
     run->target = controller != nullptr ? controller->linearization.x0
                                         : Eigen::VectorXd(run->result.x.bottomRows(1).transpose());
     if (spec.reference) {
-      const control::DesiredMotion end = law->DesiredAt(run->result.t(run->result.t.size() - 1));
+      const control::DesiredMotion end =
+          control::DesiredAt(*spec.reference, run->result.t(run->result.t.size() - 1));
       run->target << end.q, end.qd;
     }
     sim::MetricsOptions mo;

@@ -104,6 +104,18 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
        "controller[1].at"},
       {Planar3("[[controller]]\nname = \"k\"\ntype = \"place\"\npoles = [-1, -2, -3, -4]\n"),
        "controller[1].poles"},
+      {Planar3("[[controller]]\nname = \"m\"\ntype = \"mpc\"\nat = [0, 0, 0]\nsample_time = "
+               "0.01\nhorizon = 150\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n"),
+       "controller[1].horizon: horizon x joints = 150 x 3 QP variables, more than the bound 400"},
+      {Planar3("[[controller]]\nname = \"m\"\ntype = \"nmpc\"\nat = [0, 0, 0]\nsample_time = "
+               "0.01\nhorizon = 5\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n[[simulation]]\nname = "
+               "\"r\"\ncontroller = \"m\"\nsample_time = 0.01\ntorque_limit = 5\n"),
+       "simulation[1].torque_limit: controller \"m\" (nmpc) plans within the robot file's efforts "
+       "([120, 40, 10] N m): its runs must have that limit (got [5, 5, 5] N m)"},
+      {Planar3("[[controller]]\nname = \"m\"\ntype = \"mpc\"\nat = [0, 0, 0]\nsample_time = "
+               "0.01\nhorizon = 5\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n[[simulation]]\nname = "
+               "\"r\"\ncontroller = \"m\"\nsample_time = 0.01\ndelay = \"solve\"\n"),
+       "simulation[1].delay"},
       {Planar3("[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\n"),
        "controller[1].type: \"ts-pdc\" is designed on the 2-link [plant] only"},
       {Planar3("[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nkp = [4, 4]\nkd = 1\n"),

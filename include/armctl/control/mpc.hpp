@@ -75,6 +75,8 @@ struct MpcResult {
   double w = 0.0;          ///< 2 soft_penalty
   int max_iterations = 50;
   double tolerance = 1e-10;
+  /// The limits it plans within, as asked (MpcOptions): the torques' (n) and the soft box (2n).
+  std::optional<Eigen::VectorXd> torque_limit, state_box;
   /// The first move without active limits, du_0 = -K dx_0 (n x 2n): the first n rows of
   /// H^-1 F, which equal the DARE's gain; eig(A - B K) its poles.
   Eigen::MatrixXd K;

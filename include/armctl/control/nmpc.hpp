@@ -16,6 +16,11 @@
 // with (x*, u*) the target and the torque that holds it, P the DARE's solution at the target
 // (as control/mpc.hpp's), condensed onto du and solved by control/box_qp.h. The first torque is
 // applied; the trajectory takes the full step and shifts for the next sample.
+//
+// Following a desired trajectory (NmpcController::Follow), the cost weighs x_k and u_k against
+// its states and feed-forward torques in place of (x*, u*); linearised along the reference
+// (Linearisation::kAlongTheReference), the trajectory each QP is formed about is the reference
+// itself rather than the shifted plan: the linear time-varying MPC of tracking.
 
 #include <Eigen/Core>
 #include <optional>
@@ -30,6 +35,24 @@
 #include "armctl/model/serial_chain.hpp"
 
 namespace armctl::control {
+
+/// Where each sample's Gauss-Newton QP is linearised:
+/// - along the previous sample's plan shifted by one sample: the real-time iteration of the
+///   nonlinear MPC ("nmpc");
+/// - along the desired trajectory itself, each sample afresh: the linear time-varying MPC of
+///   tracking ("mpc" following a reference), whose model is the arm's linearisation along the
+///   reference and whose defects F(x_ref_k, u_ref_k) - x_ref_k+1 are kept, so that an
+///   inconsistent reference is predicted as the model moves it.
+enum class Linearisation { kAlongThePlan, kAlongTheReference };
+
+/// A desired trajectory over a horizon of N samples: the states x_k (k = 0..N, 2n entries) and
+/// the feed-forward torques u_k (k = 0..N-1, n entries) that the cost weighs the plan against.
+struct HorizonReference {
+  std::vector<Eigen::VectorXd> x, u;
+  /// N + 1 states of 2n and N torques of n, held at (x*, u*): a regulation's.
+  static HorizonReference Hold(const Eigen::VectorXd& x_star, const Eigen::VectorXd& u_star,
+                               int horizon);
+};
 
 /// The arm an NMPC predicts with: the 2-link arm, or a serial chain of n joints (its Coulomb
 /// friction left out, as its linearisation leaves it out). The state is [q; qd].
@@ -53,6 +76,7 @@ struct NmpcResult {
   double w = 0.0;                               ///< 2 soft_penalty
   int max_iterations = 50;
   double tolerance = 1e-10;
+  Linearisation linearisation = Linearisation::kAlongThePlan;
   /// The law's linearisation at the target (the DARE's gain, as the linear MPC's without active
   /// limits) and eig(A - B K) of the ZOH model there.
   Eigen::MatrixXd K;
@@ -62,6 +86,11 @@ struct NmpcResult {
   Eigen::Index states() const { return x_target.size(); }
   Eigen::Index inputs() const { return u_target.size(); }
 };
+
+/// A linear MPC's design as the time-varying MPC of tracking on `arm`: its horizon, weights,
+/// terminal cost, limits and box, linearised along the reference at each sample
+/// (Linearisation::kAlongTheReference). `arm` is the one the linear MPC's model linearises.
+NmpcResult AlongTheReference(const MpcResult& linear, const NmpcArm& arm, double sample_time);
 
 /// The NMPC of `arm` at the target (x*, u*) of a linearisation at an equilibrium, its ZOH model
 /// (A_zoh, B_zoh) at `sample_time` giving the terminal cost. With n the arm's joints: x* and Q
@@ -119,9 +148,16 @@ class NmpcController {
   NmpcController(const NmpcController&) = delete;
   NmpcController& operator=(const NmpcController&) = delete;
   /// The torque for the measured state x (2n), within the torque limit; the QP's report in
-  /// *report. The reference is valid until the next Step.
+  /// *report. The reference is valid until the next Step. The cost weighs the plan against the
+  /// trajectory of the last Follow, or against the target (x*, u*) without one.
   const Eigen::VectorXd& Step(const Eigen::Ref<const Eigen::VectorXd>& x,
                               armctl_qp_report* report = nullptr);
+  /// The desired trajectory from the next Step's sample on (copied into the controller's own
+  /// memory: no allocation after the first). @throws std::invalid_argument when it is not of
+  /// N + 1 states and N torques of the design's sizes, or not finite.
+  void Follow(const HorizonReference& reference);
+  /// The target again, as after construction.
+  void StopFollowing();
   void Restart();
   const MpcSolverReport& solver_report() const { return counts_; }
   /// The current plan: the predicted states (N + 1) and torques (N), after the last Step.
@@ -138,6 +174,7 @@ class NmpcController {
   NmpcShooter shooter_;
   std::vector<Eigen::VectorXd> xbar_;
   std::vector<Eigen::VectorXd> ubar_;
+  HorizonReference reference_;  // the target held, or the last Follow's
   std::vector<ShootingInterval> intervals_;
   Eigen::MatrixXd Gamma_;  // nx N x nu N
   Eigen::VectorXd e_;      // nx N: the free response with the defects

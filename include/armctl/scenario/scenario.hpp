@@ -403,6 +403,10 @@ bool SameLimit(const std::optional<Eigen::VectorXd>& a, const std::optional<Eige
 /// "[a, b] N m", or "none": a torque limit in words.
 std::string TorqueLimitText(const std::optional<Eigen::VectorXd>& limit);
 
+/// Where an MPC's torque limits come from, in words: "[actuators]'s torque limit", or on a [robot]
+/// "the robot file's efforts".
+const char* PlannedLimitSource(const Scenario& scenario);
+
 struct Scenario {
   std::string name = "unnamed";                      ///< short identifier, used in reports
   std::string description;                           ///< free text

@@ -94,6 +94,10 @@ class ChainController {
   /// w' (state_size() entries, written in place).
   virtual void Rate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
                     Eigen::VectorXd& wdot);
+  /// The prefix of w's CSV columns; empty without a state.
+  virtual std::string state_name() const { return ""; }
+  /// An optimising controller's solver over the run so far (an MPC's); nullopt for the others.
+  virtual std::optional<SolverReport> solver_report() const { return std::nullopt; }
 };
 
 /// A ChainLaw as a controller without a state of its own.

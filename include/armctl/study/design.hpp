@@ -144,6 +144,9 @@ using ObserverLaw = std::variant<LuenbergerLaw, TsObserverLaw>;
 struct ControllerDesign {
   std::string name;
   linear::ArmLinearization linearization;  ///< the model at `at` (the linear kinds' design model)
+  /// The [robot]'s chain it was designed on (the model a time-varying MPC linearises along a
+  /// reference); none on the 2-link [plant].
+  std::optional<model::SerialChain> chain;
   using Result =
       std::variant<control::LqrResult, control::PlacementResult, FuzzyDesignOn, PdGravityDesignOn,
                    ChainPdGravityDesignOn, ComputedTorqueDesignOn, SlidingModeDesignOn,

@@ -27,6 +27,7 @@ class TrackingController final : public sim::ChainController {
               Eigen::VectorXd& u) override;
   void Rate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
             Eigen::VectorXd& wdot) override;
+  std::string state_name() const override { return law_->state_name(); }
 
   /// The desired motion at t.
   control::DesiredMotion DesiredAt(double t) const;

@@ -1,6 +1,6 @@
 // The "mpc" kind's keys: sample_time (required: the MPC is digital by nature), horizon, Q and R
 // (as an LQR's), an optional soft state_box with its soft_penalty, and max_iterations. Its
-// torque limits are [actuators]'s.
+// torque limits are [actuators]'s, on a [robot] the file's efforts.
 
 #include "strategies/scenario.hpp"
 
@@ -13,7 +13,8 @@ namespace armctl::scenario::kinds {
 
 namespace {
 
-constexpr int kMaxHorizon = 200;          // samples: a 400 x 400 condensed Hessian on 2 joints
+constexpr int kMaxHorizon = 200;          // samples
+constexpr int kMaxVariables = 400;        // horizon x joints: a 400 x 400 condensed Hessian
 constexpr int kMaxQpIterations = 1000;    // per sample
 constexpr int kDefaultQpIterations = 50;  // at least, without the key
 constexpr double kMaxSoftPenalty = 1e12;  // a price of a squared violation, in Q's units
@@ -32,8 +33,31 @@ std::optional<int> ReadCount(TableReader& reader, std::string_view key, int lo, 
 }  // namespace
 
 KindRules Rules(Tag<MpcSpec>, Role /*role*/) {
-  return {"mpc", {"at", "Q", "R", "horizon", "state_box", "soft_penalty", "max_iterations"}};
+  KindRules r{"mpc", {"at", "Q", "R", "horizon", "state_box", "soft_penalty", "max_iterations"}};
+  r.any_arm = true;
+  return r;
 }
+
+namespace {
+
+// The motors an MPC plans within: [actuators]'s on the 2-link [plant]; on a [robot] the file's
+// efforts (as its runs take them without a torque_limit), none where a joint has none.
+std::optional<Eigen::VectorXd> PlannedLimit(const ReadContext& context) {
+  if (context.robot == nullptr) {
+    if (context.actuators == nullptr) return std::nullopt;
+    return context.actuators->torque_limit;
+  }
+  Eigen::VectorXd out(context.joints);
+  for (int i = 0; i < context.joints; ++i) {
+    const std::optional<double> effort =
+        context.robot->joints[static_cast<size_t>(i)].limits.effort;
+    if (!effort) return std::nullopt;
+    out(i) = *effort;
+  }
+  return out;
+}
+
+}  // namespace
 
 MpcSpec Read(TableReader& reader, Tag<MpcSpec>, const ReadContext& context) {
   return ReadMpcKeys(reader, context, "mpc");
@@ -52,6 +76,11 @@ MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string
     reader.Fail("horizon", fmt::format("required for type \"{}\" (samples, e.g. 20)", type));
   }
   spec.horizon = *horizon;
+  if (spec.horizon * context.joints > kMaxVariables) {
+    reader.Fail("horizon",
+                fmt::format("horizon x joints = {} x {} QP variables, more than the bound {}",
+                            spec.horizon, context.joints, kMaxVariables));
+  }
   auto Q = reader.SquareOrDiagonal("Q", context.states());
   if (!Q) reader.Fail("Q", fmt::format("required for type \"{}\"", type));
   RequireSymmetricDefinite(reader, "Q", *Q, false);
@@ -87,7 +116,7 @@ MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string
   if (const auto n = ReadCount(reader, "max_iterations", 1, kMaxQpIterations)) {
     spec.max_iterations = *n;
   }
-  if (context.actuators != nullptr) spec.torque_limit = context.actuators->torque_limit;
+  spec.torque_limit = PlannedLimit(context);
   return spec;
 }
 

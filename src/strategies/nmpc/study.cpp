@@ -1,4 +1,5 @@
-// The "nmpc" kind: nonlinear MPC of the 2-link arm by real-time iterations (control/nmpc.hpp),
+// The "nmpc" kind: nonlinear MPC of the arm (the 2-link [plant] or a [robot]'s chain) by
+// real-time iterations (control/nmpc.hpp),
 // at the target `at` with the terminal cost of its ZOH linearisation there, within
 // [actuators]'s torque limits; its block in a 2-link loop makes one Gauss-Newton QP per sample.
 
@@ -42,8 +43,13 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenari
   ARMCTL_DEMAND(d.sample_time.has_value(), "nmpc: the scenario requires its sample_time");
   const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
   const control::MpcOptions o = MpcOptionsOf(spec);
-  control::NmpcResult r = control::DesignNmpc(in.plant, d.linearization.x0, d.linearization.u0, m.A,
-                                              m.B, *d.sample_time, spec.Q, spec.R, o);
+  // The arm it predicts with: the [robot]'s chain without its Coulomb friction (as the chain's
+  // linearisation leaves it out), or the 2-link [plant].
+  const control::NmpcArm arm = in.robot != nullptr
+                                   ? control::NmpcArm(control::WithoutCoulombFriction(*in.robot))
+                                   : control::NmpcArm(in.plant);
+  control::NmpcResult r = control::DesignNmpc(arm, d.linearization.x0, d.linearization.u0, m.A, m.B,
+                                              *d.sample_time, spec.Q, spec.R, o);
   if (r.ok()) {
     JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
     if (!spec.torque_limit) {

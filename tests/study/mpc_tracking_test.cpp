@@ -1,0 +1,173 @@
+// MPC on a [robot] and tracking MPC (scenarios/mpc_tracking.toml: the thesis arm written as
+// arms/thesis_arm.urdf, 100 Hz): the chain's MPC plans as the 2-link arm's closed form does;
+// linearised along a reference held at its target it is the MPC about that target; following
+// references it keeps to the file's efforts at every sample, solves once per sample, and tracks
+// where the LQR of the same weights (designed for regulation) and computed torque do not.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "armctl/control/mpc.hpp"
+#include "armctl/control/nmpc.hpp"
+#include "armctl/scenario/scenario.hpp"
+#include "armctl/study/design.hpp"
+#include "armctl/study/simulate.hpp"
+#include "support/test_support.hpp"
+
+namespace armctl::study {
+namespace {
+
+const scenario::Scenario& TrackingScenario() {
+  static const scenario::Scenario s = scenario::LoadScenarioFile(
+      std::filesystem::path(testing::SourceDir()) / "scenarios/mpc_tracking.toml");
+  return s;
+}
+
+const DesignSet& TrackingDesigns() {
+  static const DesignSet d = DesignAll(TrackingScenario());
+  return d;
+}
+
+const std::vector<SimulationRun>& TrackingRuns() {
+  static const std::vector<SimulationRun> r = RunSimulations(TrackingScenario(), TrackingDesigns());
+  return r;
+}
+
+const SimulationRun& TrackingRun(const std::string& name) {
+  for (const SimulationRun& r : TrackingRuns()) {
+    if (r.spec->name == name) return r;
+  }
+  throw std::invalid_argument(name);
+}
+
+const control::MpcResult& LinearMpc() {
+  return std::get<control::MpcResult>(TrackingDesigns().FindController("mpc")->result);
+}
+
+// Seeded states about upright within the joints' reach: |q| <= 1 rad, |dq| <= 3 rad/s.
+std::vector<Eigen::VectorXd> SeededStates(int count) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Eigen::VectorXd> out;
+  for (int i = 0; i < count; ++i) {
+    Eigen::VectorXd x(4);
+    x << unit(rng), unit(rng), 3.0 * unit(rng), 3.0 * unit(rng);
+    out.push_back(x);
+  }
+  return out;
+}
+
+// The MPC designed on the chain (its linearisation by the chain's exact derivatives) and on the
+// 2-link [plant] of the thesis (the closed-form model) are one controller: at 100 states, most
+// at a torque limit, the first torques agree to 1e-9 N m (measured: 3e-13).
+TEST(MpcTrackingTest, TheThesisArmAsAChainPlansAsTheTwoLinkArm) {
+  const scenario::Scenario thesis = scenario::LoadScenarioFile(
+      std::filesystem::path(testing::SourceDir()) / "scenarios/thesis.toml");
+  const scenario::ControllerSpec& spec = *TrackingScenario().FindController("mpc");
+  const ControllerDesign two_link = DesignController(thesis.plant, spec);
+  ASSERT_TRUE(two_link.ok()) << two_link.message();
+  const auto& a = std::get<control::MpcResult>(two_link.result);
+  const control::MpcResult& b = LinearMpc();
+  control::MpcController on_plant(a);
+  control::MpcController on_chain(b);
+  Eigen::VectorXd ua(2), ub(2);
+  int limited = 0;
+  for (const Eigen::VectorXd& x : SeededStates(100)) {
+    on_plant.Step(x, ua);
+    on_chain.Step(x, ub);
+    EXPECT_LT((ua - ub).cwiseAbs().maxCoeff(), 1e-9) << x.transpose();
+    if (std::abs(ua(0)) > 80.0 - 1e-9 || std::abs(ua(1)) > 15.0 - 1e-9) ++limited;
+  }
+  EXPECT_GT(limited, 50);  // the limits are what the two plan around
+}
+
+// Linearised along a reference held at its target, the time-varying MPC's model is the ZOH
+// model there up to RK4's error (4 substeps of 2.5 ms): its torques are the MPC's about the
+// target to 1e-5 of the motors' limits (measured: 6.5e-7), over a run of 100 samples from each
+// of 10 states.
+TEST(MpcTrackingTest, AlongAReferenceAtRestIsTheMpcAboutItsTarget) {
+  const control::MpcResult& mpc = LinearMpc();
+  const model::SerialChain& arm = *TrackingDesigns().FindController("mpc")->chain;
+  const control::NmpcResult along = control::AlongTheReference(mpc, arm, 0.01);
+  ASSERT_TRUE(along.ok());
+  const Eigen::Vector2d limit(80.0, 15.0);
+  double worst = 0.0;
+  for (const Eigen::VectorXd& x0 : SeededStates(10)) {
+    control::MpcController regulating(mpc);
+    control::NmpcController tracking(along);
+    Eigen::VectorXd u(2);
+    Eigen::VectorXd x = x0;
+    for (int k = 0; k < 100; ++k) {
+      regulating.Step(x, u);
+      const Eigen::VectorXd& v = tracking.Step(x);
+      worst = std::max(worst, ((u - v).array() / limit.array()).abs().maxCoeff());
+      // The state moves on the ZOH model under the MPC's torque: a run's states.
+      x = mpc.x0 + mpc.A * (x - mpc.x0) + mpc.B * (u - mpc.u0);
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(worst, 0.0);  // two models, not one computation twice
+}
+
+// Every MPC run of the scenario: its torques within the file's efforts at every output sample,
+// one solve per sample instant of [0, t_end], each optimal.
+TEST(MpcTrackingTest, RunsKeepToTheEffortsAndSolveOncePerSample) {
+  const Eigen::VectorXd limit = *TrackingScenario().robot->efforts();
+  int runs = 0;
+  for (const SimulationRun& run : TrackingRuns()) {
+    SCOPED_TRACE(run.spec->name);
+    ASSERT_TRUE(Finished(run)) << StatusText(run);
+    if (run.spec->controller->find("mpc") == std::string::npos) {
+      EXPECT_FALSE(run.result.solver.has_value());
+      continue;
+    }
+    ++runs;
+    for (Eigen::Index k = 0; k < run.result.u.rows(); ++k) {
+      for (Eigen::Index i = 0; i < 2; ++i) {
+        ASSERT_LE(std::abs(run.result.u(k, i)), limit(i) * (1 + 1e-15))
+            << "t = " << run.result.t(k);
+      }
+    }
+    ASSERT_TRUE(run.result.solver.has_value());
+    const sim::SolverReport& q = *run.result.solver;
+    EXPECT_EQ(q.steps, 301);  // t = 0, 0.01, ..., 3
+    EXPECT_EQ(q.steps_at_iteration_limit, 0);
+    EXPECT_EQ(q.steps_stalled, 0);
+  }
+  EXPECT_EQ(runs, 6);
+}
+
+// The slow move limits no motor: the MPCs, with the reference ahead and its inverse dynamics as
+// feed-forward, follow it to 1e-3 rad, ten times closer than computed torque (its error
+// dynamics at 8 rad/s lag the move) and a hundred times closer than the LQR of the same weights,
+// which follows in its error coordinates with upright's holding torque only. On the fast move
+// every controller saturates, and the MPCs, which plan within the limits, have the least RMS
+// error.
+TEST(MpcTrackingTest, TracksWhereTheRegulatorsDoNot) {
+  const auto rms = [](const std::string& name) {
+    const SimulationRun& r = TrackingRun(name);
+    EXPECT_TRUE(r.metrics.has_value()) << name;
+    return r.metrics ? r.metrics->rms_tracking_error.maxCoeff() : 0.0;
+  };
+  const auto peak = [](const std::string& name) {
+    return TrackingRun(name).metrics->peak_tracking_error.maxCoeff();
+  };
+  for (const char* mpc : {"mpc", "nmpc"}) {
+    SCOPED_TRACE(mpc);
+    const std::string slow = fmt::format("{}_slow", mpc), fast = fmt::format("{}_fast", mpc);
+    EXPECT_LT(peak(slow), 1e-3);
+    EXPECT_LT(10.0 * peak(slow), peak("ct_slow"));
+    EXPECT_LT(100.0 * peak(slow), peak("lqr_slow"));
+    EXPECT_GT(TrackingRun(fast).metrics->saturation_fraction, 0.05);
+    EXPECT_LT(rms(fast), rms("ct_fast"));
+    EXPECT_LT(rms(fast), rms("lqr_fast"));
+  }
+  // Along the reference or along its own plan, the two MPCs converge on one plan.
+  EXPECT_NEAR(peak("mpc_slow"), peak("nmpc_slow"), 1e-6);
+}
+
+}  // namespace
+}  // namespace armctl::study
