@@ -180,7 +180,7 @@ if(NOT ARMCTL_SANITIZE)
              COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                      -DWORK_DIR=${PROJECT_BINARY_DIR}/fuzz -DHARNESS=${fuzz_build}/scenario_fuzzer
                      -DDICT=fuzz/scenario.dict
-                     "-DSEEDS=scenarios/*.toml;tests/data/regressions/scenarios/*;tests/data/regressions/roundtrip/*;tests/data/regressions/newer-commands/*.toml"
+                     "-DSEEDS=scenarios/*.toml;tests/data/regressions/scenarios/*;tests/data/regressions/roundtrip/*;tests/data/regressions/newer-commands/*.toml;tests/data/regressions/mpc/*.toml"
                      -DSECONDS=60 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
     # COST: the two 60 s runs start first, beside the rest of the suite, not after it.
     set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 900 COST 1000)

@@ -37,6 +37,10 @@ std::string EntryText(const study::RobustnessEntry& e) {
       "{:<16} {:>5}/{:<5} ({:5.1f} %)  settling {}  peak |u| {}\n", e.simulation, e.succeeded, n,
       n > 0 ? 100.0 * e.succeeded / n : 0.0, value(e.settling_time, "{:.3f} / {:.3f} / {:.3f} s"),
       value(e.peak_torque, "{:.4g} / {:.4g} / {:.4g} N m"));
+  if (e.runs_not_optimal > 0) {
+    text += fmt::format("{:<16} {} of {} runs with QP solves short of the optimum\n", "",
+                        e.runs_not_optimal, n);
+  }
   if (const auto& w = e.worst_case) {
     text += fmt::format(
         "{:<16} worst arm of the local search ({} runs): {}\n", "", w->runs,

@@ -74,9 +74,10 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
     fmt::print("{}\n", out.dump(2));
   } else {
     // The name columns as wide as their longest entry, so that long names keep the columns.
-    size_t name_w = 14, ctrl_w = 8, obs_w = 8;
+    size_t name_w = 14, ctrl_w = 8, obs_w = 8, status_w = 26;
     for (const auto& run : runs) {
       name_w = std::max(name_w, run.spec->name.size());
+      status_w = std::max(status_w, study::StatusText(run).size());
       ctrl_w = std::max(ctrl_w, run.spec->controller.value_or("none").size());
       obs_w = std::max(obs_w, run.spec->observer.value_or("-").size());
     }
@@ -84,14 +85,14 @@ int RunSimulate(const GlobalOptions& global, const SimulateArgs& args) {
     std::string peaks;
     for (int i = 1; i <= s.joints(); ++i)
       peaks += fmt::format(" {:>11}", fmt::format("peak|u{}|", i));
-    std::string text = fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26} {:>8} {:>10}{} {:>9}\n",
+    std::string text = fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<{}} {:>8} {:>10}{} {:>9}\n",
                                    "simulation", name_w, "plant", "ctrl", ctrl_w, "obs", obs_w,
-                                   "status", "ts_q", "|q-q*|(T)", peaks, "energy");
+                                   "status", status_w, "ts_q", "|q-q*|(T)", peaks, "energy");
     for (const auto& run : runs) {
-      const std::string head =
-          fmt::format("{:<{}} {:<9} {:<{}} {:<{}} {:<26}", run.spec->name, name_w,
-                      scenario::ToString(run.spec->plant), run.spec->controller.value_or("none"),
-                      ctrl_w, run.spec->observer.value_or("-"), obs_w, study::StatusText(run));
+      const std::string head = fmt::format(
+          "{:<{}} {:<9} {:<{}} {:<{}} {:<{}}", run.spec->name, name_w,
+          scenario::ToString(run.spec->plant), run.spec->controller.value_or("none"), ctrl_w,
+          run.spec->observer.value_or("-"), obs_w, study::StatusText(run), status_w);
       if (!run.metrics) {
         text += head + "\n";
         continue;

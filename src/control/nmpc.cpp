@@ -350,23 +350,40 @@ void NmpcController::Condense(const Eigen::Ref<const Eigen::VectorXd>& x) {
   }
 }
 
+bool NmpcController::TryCondense(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  try {
+    Condense(x);
+  } catch (const std::domain_error&) {
+    return false;  // the model's mass matrix not positive definite along the prediction
+  }
+  return H_.allFinite() && c_.allFinite() && e_.allFinite() && (h_.size() == 0 || h_.allFinite());
+}
+
+// No QP this sample: the reference's first torque (the target's holding torque when
+// regulating), within the limits; counted as a solve that was not optimal, and a fresh start
+// at the next sample.
+const Eigen::VectorXd& NmpcController::Unsolved(std::chrono::steady_clock::time_point t0,
+                                                armctl_qp_report* report) {
+  started_ = false;
+  const armctl_qp_report invalid{ARMCTL_QP_INVALID_INPUT, 0, 0, 0, 0.0, NAN};
+  counts_.Add(invalid,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (report != nullptr) *report = invalid;
+  u_ = reference_.u[0];
+  if (design_->torque_limit)
+    u_ = u_.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
+  return u_;
+}
+
 const Eigen::VectorXd& NmpcController::Step(const Eigen::Ref<const Eigen::VectorXd>& x,
                                             armctl_qp_report* report) {
   const auto t0 = std::chrono::steady_clock::now();
-  // A state that is not finite: no iteration on it (it would poison the trajectory); the torque
-  // that holds the target, within the limits, and a fresh start at the next sample.
-  if (!x.allFinite()) {
-    started_ = false;
-    const armctl_qp_report invalid{ARMCTL_QP_INVALID_INPUT, 0, 0, 0, 0.0, NAN};
-    counts_.Add(invalid, 0.0);
-    if (report != nullptr) *report = invalid;
-    u_ = design_->u_target;
-    if (design_->torque_limit)
-      u_ = u_.cwiseMax(-*design_->torque_limit).cwiseMin(*design_->torque_limit);
-    return u_;
-  }
+  // A state that is not finite: no iteration on it (it would poison the trajectory).
+  if (!x.allFinite()) return Unsolved(t0, report);
   // The trajectory: the reference itself; or the previous sample's shifted, or the measured
-  // state held at the start.
+  // state held at the start. A prediction that leaves the doubles (a plan along which the
+  // model's speeds overflow, its mass matrix then not finite) is formed again from the
+  // measured state held; failing that too, no QP this sample.
   if (design_->linearisation == Linearisation::kAlongTheReference) {
     for (size_t k = 0; k < xbar_.size(); ++k) xbar_[k] = reference_.x[k];
     for (size_t k = 0; k < ubar_.size(); ++k) ubar_[k] = reference_.u[k];
@@ -376,7 +393,11 @@ const Eigen::VectorXd& NmpcController::Step(const Eigen::Ref<const Eigen::Vector
     Initialise(x);
   }
   started_ = true;
-  Condense(x);
+  if (!TryCondense(x)) {
+    if (design_->linearisation == Linearisation::kAlongTheReference) return Unsolved(t0, report);
+    Initialise(x);
+    if (!TryCondense(x)) return Unsolved(t0, report);
+  }
   // One QP, from no correction.
   dU_.setZero();
   armctl_qp_report r;

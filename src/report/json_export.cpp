@@ -248,6 +248,7 @@ nlohmann::json ToJson(const study::RobustnessStudy& study) {
         {"samples", n},
         {"succeeded", e.succeeded},
         {"success_rate", n > 0 ? static_cast<double>(e.succeeded) / n : 0.0},
+        {"runs_not_optimal", e.runs_not_optimal},
         {"seed", study.seed},
         {"skipped", e.skipped ? nlohmann::json(*e.skipped) : nlohmann::json(nullptr)},
         {"metrics",

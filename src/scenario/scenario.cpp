@@ -274,6 +274,9 @@ std::optional<std::string> OutsideTravel(const RobotSpec& robot, const Eigen::Ve
   return std::nullopt;
 }
 
+// rad (m): the farthest a design's configuration `at` may lie, as a reference's angles.
+constexpr double kMaxDesignAngle = 1e3;
+
 void RequireRegularConfiguration(TableReader& reader, const RobotSpec& robot,
                                  const Eigen::VectorXd& at) {
   if (const auto why = OutsideTravel(robot, at)) reader.Fail("at", *why);
@@ -342,6 +345,14 @@ Spec ReadDesignSpec(TableReader& reader, const Scenario& scenario) {
   if (HasKey(*own, "at")) {
     if (auto at = reader.NumberList("at", static_cast<size_t>(joints))) {
       spec.at = Eigen::Map<const Eigen::VectorXd>(at->data(), joints);
+      // A configuration beyond any joint's reach: its errors (and their squares) would not stay
+      // finite in a run's metrics.
+      for (Eigen::Index i = 0; i < joints; ++i) {
+        if (!(std::abs(spec.at(i)) <= kMaxDesignAngle)) {
+          reader.Fail("at", fmt::format("entry {} must be within +-{:g} rad (got {})", i + 1,
+                                        kMaxDesignAngle, spec.at(i)));
+        }
+      }
     }
     if (robot) RequireRegularConfiguration(reader, *scenario.robot, spec.at);
   }
@@ -1033,6 +1044,11 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
   if (auto T = reader.Number("sample_time")) {
     o.sampling.emplace();
     o.sampling->sample_time = *T;
+    if (const toml::node* d = reader.Get("delay"); d != nullptr && d->is_string()) {
+      reader.Fail("delay",
+                  "\"solve\" (the measured solve time) is not read on a [robot] yet: give "
+                  "the delay in seconds");
+    }
     if (auto v = reader.Number("delay")) {
       if (!(*v >= 0.0 && *v <= *T)) {
         reader.Fail("delay", fmt::format("must be in [0, sample_time = {}] (got {})", *T, *v));

@@ -213,6 +213,8 @@ BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r);
 /// What both MPC kinds share (mpc/study.cpp): the options of a spec, and their solver's counts
 /// as a run reports them.
 control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec);
+/// A warning for each [actuators] limit the MPC's runs apply and its QP does not plan within.
+void WarnUnplannedLimits(const scenario::MpcSpec& spec, std::vector<std::string>* warnings);
 sim::SolverReport SolverReportOf(const control::MpcSolverReport& r);
 
 // ---- nmpc (nmpc/study.cpp) --------------------------------------------------------------------

@@ -216,7 +216,7 @@ void Fields(A& a, DesignSet& d) {
 template <class A>
 void Fields(A& a, RobustnessSample& s) {
   a(s.index, s.status, s.success, s.settling_time, s.iae, s.peak_torque, s.final_error_norm,
-    s.tracking_error);
+    s.tracking_error, s.solves_not_optimal);
 }
 template <class A>
 void Fields(A& a, WorstCase& w) {

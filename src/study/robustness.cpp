@@ -73,6 +73,9 @@ RobustnessSample Measure(int index, const SimulationRun& run) {
   RobustnessSample out;
   out.index = index;
   out.status = StatusOf(run);
+  if (const auto& q = run.result.solver) {
+    out.solves_not_optimal = q->steps_at_iteration_limit + q->steps_stalled;
+  }
   if (const auto& m = run.metrics) {
     out.settling_time = m->position_settling_time;
     double iae = 0.0;
@@ -308,6 +311,7 @@ void Reduce(RobustnessEntry* e) {
   for (const RobustnessSample& s : e->samples) {
     if (s.tracking_error) tracking.push_back(*s.tracking_error);
     e->succeeded += s.success;
+    e->runs_not_optimal += s.solves_not_optimal > 0;
     // The statistics are of the arms that succeeded: a run that settled late on an arm where
     // it never converged says nothing of how the strategy performs where it works.
     if (s.success) {

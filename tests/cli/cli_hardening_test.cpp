@@ -156,6 +156,24 @@ TEST_F(HardeningTest, ScenarioValuesRefusedAtTheirKey) {
   EXPECT_EQ(g0.err.find("is below"), std::string::npos) << g0.err;
 }
 
+// The project's own hostile MPC inputs (tests/data/regressions/mpc/README.md): refused at load,
+// at their key, before any run.
+TEST_F(HardeningTest, MpcInputsRefusedAtTheirKey) {
+  const fs::path dir = fs::path(testing::SourceDir()) / "tests/data/regressions/mpc";
+  const std::vector<std::pair<const char*, const char*>> cases = {
+      {"mpc_box_horizon200.toml",
+       ":14: controller[1].state_box: with a soft box, horizon x joints must be at most 100"},
+      {"mpc_at_1e300.toml", ":14: controller[1].at: entry 1 must be within +-1000 rad"},
+  };
+  for (const auto& [file, expect] : cases) {
+    for (const char* command : {"scenario", "simulate"}) {
+      const auto r = RunCliArgs({"--scenario", (dir / file).string(), command}, dir_);
+      ExpectRefused(r, 2, expect, std::string(file) + " " + command);
+      EXPECT_TRUE(r.out.empty()) << file;
+    }
+  }
+}
+
 TEST_F(HardeningTest, MjcfTimestepHasTheScenarioBounds) {
   for (const char* dt : {"1", "0.011", "1e-7", "0", "-1", "nan"}) {
     const auto r = RunCliArgs({"mjcf", "--timestep", dt}, dir_);

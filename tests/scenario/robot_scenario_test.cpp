@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -267,6 +268,45 @@ TEST(RobotScenarioTest, TrackingKindsAndReferencesRoundTrip) {
     EXPECT_NE(std::string(e.what()).find("designed on a [robot]'s chain"), std::string::npos)
         << e.what();
   }
+}
+
+// An MPC plans within the file's efforts: a file that gives one joint an effort and not the
+// other is refused (its runs would be unlimited on both joints), naming the joint; a file that
+// gives none plans without limits, as its runs run.
+TEST(RobotScenarioTest, AnMpcNeedsAnEffortOnEveryJointOrOnNone) {
+  const fs::path dir = testing::MakeTempDir("mpc_efforts");
+  std::ifstream in(fs::path(testing::SourceDir()) / "scenarios/arms/thesis_arm.urdf");
+  const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string elbow = "<limit effort=\"15\" velocity=\"10\"/>";
+  const std::string shoulder = "<limit effort=\"80\" velocity=\"10\"/>";
+  ASSERT_NE(urdf.find(elbow), std::string::npos);
+  ASSERT_NE(urdf.find(shoulder), std::string::npos);
+  std::string one = urdf;
+  one.replace(one.find(elbow), elbow.size(), "");
+  std::string none = one;
+  none.replace(none.find(shoulder), shoulder.size(), "");
+  std::ofstream(dir / "one.urdf") << one;
+  std::ofstream(dir / "none.urdf") << none;
+  const auto scenario = [&](const char* file) {
+    return fmt::format(
+        "[robot]\nurdf = \"{}\"\n[[controller]]\nname = \"m\"\ntype = \"mpc\"\nat = [0, "
+        "0]\nsample_time = 0.01\nhorizon = 10\nQ = [1, 1, 1, 1]\nR = [1, 1]\n",
+        (dir / file).string());
+  };
+  const std::string source = (dir / "s.toml").string();
+  try {
+    ParseScenario(scenario("one.urdf"), source);
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "controller[1].type: \"mpc\" plans within the robot file's efforts, and its "
+                  "joint 2 has none (1 of 2 joints without one)"),
+              std::string::npos)
+        << e.what();
+  }
+  const Scenario s = ParseScenario(scenario("none.urdf"), source);
+  const auto& mpc = std::get<MpcSpec>(s.controllers[0].kind);
+  EXPECT_FALSE(mpc.torque_limit.has_value());
 }
 
 // reference = { type = "csv" }: a file beside the scenario, read and fitted, printed back by its

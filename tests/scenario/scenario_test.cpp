@@ -580,6 +580,15 @@ INSTANTIATE_TEST_SUITE_P(
                  "[[simulation]]\nname = \"r\"\ncontroller = \"m\"\nsample_time = "
                  "0.01\ntorque_limit = \"none\"\n",
                  "(got none)"},
+        BadInput{"mpc soft box over too many variables",
+                 "[[controller]]\nname = \"m\"\ntype = \"mpc\"\nsample_time = 0.01\nhorizon = "
+                 "51\nQ = [1, 1, 1, 1]\nR = [1, 1]\nstate_box = [1, 1, 2, 2]\nsoft_penalty = 1\n",
+                 "controller[1].state_box: with a soft box, horizon x joints must be at most 100 "
+                 "(got 51 x 2)"},
+        BadInput{"design at beyond any reach",
+                 "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nat = [1e300, 0]\nQ = [1, 1, 1, "
+                 "1]\nR = [1, 1]\n",
+                 "controller[1].at: entry 1 must be within +-1000 rad (got 1e+300)"},
         BadInput{"mpc key on an lqr",
                  "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1]\nR = [1, "
                  "1]\nhorizon = 5\n",

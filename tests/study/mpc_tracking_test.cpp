@@ -14,7 +14,9 @@
 #include "armctl/control/nmpc.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/robustness.hpp"
 #include "armctl/study/simulate.hpp"
+#include "support/robot_scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace armctl::study {
@@ -137,7 +139,7 @@ TEST(MpcTrackingTest, RunsKeepToTheEffortsAndSolveOncePerSample) {
     EXPECT_EQ(q.steps_at_iteration_limit, 0);
     EXPECT_EQ(q.steps_stalled, 0);
   }
-  EXPECT_EQ(runs, 6);
+  EXPECT_EQ(runs, 8);
 }
 
 // The slow move limits no motor: the MPCs, with the reference ahead and its inverse dynamics as
@@ -167,6 +169,75 @@ TEST(MpcTrackingTest, TracksWhereTheRegulatorsDoNot) {
   }
   // Along the reference or along its own plan, the two MPCs converge on one plan.
   EXPECT_NEAR(peak("mpc_slow"), peak("nmpc_slow"), 1e-6);
+}
+
+// An NMPC started at 500 rad/s: its prediction along the held state leaves the doubles at one
+// sample. The run goes on (that sample's torque is the target's, within the limits), and its
+// status says that a solve was not made, instead of the run failing on the model's NaN.
+TEST(MpcTrackingTest, AnNmpcWhosePredictionOverflowsSaysSoAndRunsOn) {
+  const scenario::Scenario s = testing::RobotScenario("thesis_arm.urdf", R"(
+[[controller]]
+name = "c"
+type = "nmpc"
+at = [0, 0]
+Q = [100, 100, 1, 1]
+R = [0.01, 0.01]
+sample_time = 0.01
+horizon = 20
+
+[[simulation]]
+name = "s"
+controller = "c"
+sample_time = 0.01
+x0 = [0, 0, 0, 500]
+t_end = 1
+)");
+  const std::vector<SimulationRun> runs = RunSimulations(s, DesignAll(s));
+  ASSERT_EQ(runs.size(), 1u);
+  const SimulationRun& run = runs[0];
+  ASSERT_TRUE(Finished(run)) << run.result.message;
+  ASSERT_TRUE(run.result.solver.has_value());
+  EXPECT_GE(run.result.solver->steps_stalled, 1);
+  EXPECT_NE(StatusText(run).find("QP solves not optimal"), std::string::npos) << StatusText(run);
+  EXPECT_TRUE(run.result.u.allFinite());
+  EXPECT_LE(run.result.u.col(0).cwiseAbs().maxCoeff(), 80.0);
+  EXPECT_LE(run.result.u.col(1).cwiseAbs().maxCoeff(), 15.0);
+}
+
+// The robustness study counts the runs whose QP solves ended short of the optimum: an MPC
+// allowed one iteration per sample on the fast move stops short on every arm.
+TEST(MpcTrackingTest, RobustnessCountsTheRunsWithSolvesShortOfTheOptimum) {
+  const scenario::Scenario s = testing::RobotScenario("thesis_arm.urdf", R"(
+[[controller]]
+name = "c"
+type = "mpc"
+at = [0, 0]
+Q = [100, 100, 1, 1]
+R = [0.01, 0.01]
+sample_time = 0.01
+horizon = 20
+max_iterations = 1
+
+[[simulation]]
+name = "fast"
+controller = "c"
+sample_time = 0.01
+reference = { type = "quintic", to = [1.5, -1.5], duration = 0.5 }
+t_end = 1
+
+[uncertainty]
+samples = 3
+link2.mass = { rel = 0.1 }
+)");
+  const DesignSet designs = DesignAll(s);
+  RobustnessOptions o;
+  o.worst_case_runs = 0;
+  const RobustnessStudy study = AnalyseRobustness(s, designs, o);
+  ASSERT_EQ(study.entries.size(), 1u);
+  const RobustnessEntry& e = study.entries[0];
+  ASSERT_EQ(e.samples.size(), 3u);
+  EXPECT_EQ(e.runs_not_optimal, 3);
+  for (const RobustnessSample& sample : e.samples) EXPECT_GT(sample.solves_not_optimal, 0);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 // itself rather than the shifted plan: the linear time-varying MPC of tracking.
 
 #include <Eigen/Core>
+#include <chrono>
 #include <optional>
 #include <string>
 #include <variant>
@@ -168,6 +169,11 @@ class NmpcController {
   void Initialise(const Eigen::Ref<const Eigen::VectorXd>& x);
   void Shift();
   void Condense(const Eigen::Ref<const Eigen::VectorXd>& x);
+  // Condense, false when the prediction is not finite (or the model fails along it).
+  bool TryCondense(const Eigen::Ref<const Eigen::VectorXd>& x);
+  // The torque of a sample without a QP, counted as one not solved.
+  const Eigen::VectorXd& Unsolved(std::chrono::steady_clock::time_point t0,
+                                  armctl_qp_report* report);
 
   const NmpcResult* design_;
   Eigen::Index nx_, nu_, N_;

@@ -68,9 +68,12 @@ struct MpcSpec {
   /// The QP's iterations per sample (working-set changes, or Newton steps with a state box);
   /// without the key 3 per QP variable (horizon x joints), at least 50.
   int max_iterations = 50;
-  /// The torque limits it plans within: [actuators]'s (filled by the reader, not a key of its
-  /// own); nullopt: none.
+  /// The torque limits it plans within: [actuators]'s, on a [robot] the file's efforts (filled
+  /// by the reader, not a key of its own); nullopt: none.
   std::optional<Eigen::VectorXd> torque_limit;
+  /// The [actuators] keys it does not plan within, which its runs apply all the same
+  /// ("rate_limit", "velocity_limit"; filled by the reader): its design warns of them.
+  std::vector<std::string> unplanned_limits;
 };
 
 /// Nonlinear MPC by real-time iterations (type "nmpc", control/nmpc.hpp): the same keys as

@@ -95,6 +95,9 @@ struct RobustnessSample {
   std::optional<double> final_error_norm;  ///< ||x(t_end) - target|| (finished runs)
   /// A run that follows a reference (finished): the largest joint's RMS of q - q_d, rad.
   std::optional<double> tracking_error;
+  /// An MPC's QP solves that ended short of the optimum (at the iteration limit, stalled or
+  /// unsolved); 0 for the other controllers.
+  long solves_not_optimal = 0;
 };
 
 /// Median, 95th percentile (nearest rank) and maximum of a metric over the arms that succeeded
@@ -127,6 +130,8 @@ struct RobustnessEntry {
   /// A run that follows a reference: its tracking error (RobustnessSample::tracking_error) over
   /// the arms on which it finished (a sinusoid's run never settles, so not over the successes).
   MetricSummary tracking_error;
+  /// The samples with a QP solve short of the optimum (RobustnessSample::solves_not_optimal).
+  int runs_not_optimal = 0;
   /// The worst sample: a run that did not finish before one that finished without settling,
   /// before the latest to settle; ties by the larger final error. -1 without samples.
   int worst = -1;

@@ -92,7 +92,8 @@ FeedbackC FeedbackOf(const UnitText& unit, const study::ControllerDesign& d,
   c.provenance = fmt::format(
       "Linear MPC: horizon {} samples, {} QP variables, {} soft state-box rows, at most {} QP "
       "iterations per sample.\nUnconstrained first move (the DARE's gain), u = u0 - K (x - "
-      "x0):\n{}",
+      "x0):\n{}The unit regulates to x0: a run's reference (the time-varying MPC of tracking) is "
+      "not exported.\n",
       r.horizon, nv, ns, r.max_iterations, internal::MatrixText(r.K));
   c.provenance += PolesText(d, "without active limits");
   return c;

@@ -13,8 +13,11 @@ namespace armctl::scenario::kinds {
 
 namespace {
 
-constexpr int kMaxHorizon = 200;          // samples
-constexpr int kMaxVariables = 400;        // horizon x joints: a 400 x 400 condensed Hessian
+constexpr int kMaxHorizon = 200;    // samples
+constexpr int kMaxVariables = 400;  // horizon x joints: a 400 x 400 condensed Hessian
+// With a soft state box (4 N n rows), about 4 (N n)^3 flops per projected Newton iteration:
+// 100 variables keep a cold solve's ~100 iterations near 0.1 s, the 1000-iteration cap ~1 s.
+constexpr int kMaxBoxedVariables = 100;
 constexpr int kMaxQpIterations = 1000;    // per sample
 constexpr int kDefaultQpIterations = 50;  // at least, without the key
 constexpr double kMaxSoftPenalty = 1e12;  // a price of a squared violation, in Q's units
@@ -41,18 +44,30 @@ KindRules Rules(Tag<MpcSpec>, Role /*role*/) {
 namespace {
 
 // The motors an MPC plans within: [actuators]'s on the 2-link [plant]; on a [robot] the file's
-// efforts (as its runs take them without a torque_limit), none where a joint has none.
-std::optional<Eigen::VectorXd> PlannedLimit(const ReadContext& context) {
+// efforts (as its runs take them without a torque_limit), none where no joint has one. A file
+// that gives some joints an effort and not others is refused: its runs would be unlimited on
+// every joint, the plan on none.
+std::optional<Eigen::VectorXd> PlannedLimit(TableReader& reader, const ReadContext& context,
+                                            std::string_view type) {
   if (context.robot == nullptr) {
     if (context.actuators == nullptr) return std::nullopt;
     return context.actuators->torque_limit;
   }
   Eigen::VectorXd out(context.joints);
+  int without = 0, first_without = 0;
   for (int i = 0; i < context.joints; ++i) {
     const std::optional<double> effort =
         context.robot->joints[static_cast<size_t>(i)].limits.effort;
-    if (!effort) return std::nullopt;
-    out(i) = *effort;
+    out(i) = effort.value_or(0.0);
+    if (!effort && without++ == 0) first_without = i + 1;
+  }
+  if (without == context.joints) return std::nullopt;
+  if (without > 0) {
+    reader.Fail("type",
+                fmt::format("\"{}\" plans within the robot file's efforts, and its joint {} has "
+                            "none ({} of {} joints without one): give each joint its <limit "
+                            "effort>",
+                            type, first_without, without, context.joints));
   }
   return out;
 }
@@ -97,6 +112,13 @@ MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string
       }
     }
     spec.state_box = Eigen::Map<const Eigen::VectorXd>(box->data(), context.states());
+    if (spec.horizon * context.joints > kMaxBoxedVariables) {
+      reader.Fail("state_box",
+                  fmt::format("with a soft box, horizon x joints must be at most {} (got {} x "
+                              "{}): each Newton iteration of its QP costs about 4 (N n)^3 "
+                              "flops, and a solve beyond it takes seconds",
+                              kMaxBoxedVariables, spec.horizon, context.joints));
+    }
   }
   if (const auto w = reader.Number("soft_penalty")) {
     if (!spec.state_box) reader.Fail("soft_penalty", "only with a state_box (the box it prices)");
@@ -116,7 +138,11 @@ MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string
   if (const auto n = ReadCount(reader, "max_iterations", 1, kMaxQpIterations)) {
     spec.max_iterations = *n;
   }
-  spec.torque_limit = PlannedLimit(context);
+  spec.torque_limit = PlannedLimit(reader, context, type);
+  if (context.actuators != nullptr) {
+    if (context.actuators->rate_limit) spec.unplanned_limits.emplace_back("rate_limit");
+    if (context.actuators->velocity_limit) spec.unplanned_limits.emplace_back("velocity_limit");
+  }
   return spec;
 }
 

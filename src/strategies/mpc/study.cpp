@@ -54,6 +54,18 @@ control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec) {
   return o;
 }
 
+void WarnUnplannedLimits(const scenario::MpcSpec& spec, std::vector<std::string>* warnings) {
+  for (const std::string& key : spec.unplanned_limits) {
+    warnings->push_back(
+        key == "rate_limit"
+            ? "[actuators] rate_limit applies to its runs but is not planned for: the actuators "
+              "slew the planned torques (the QP bounds the torques only)"
+            : fmt::format("[actuators] {} applies to its runs but is not planned for (a "
+                          "state_box plans the speeds, softly)",
+                          key));
+  }
+}
+
 sim::SolverReport SolverReportOf(const control::MpcSolverReport& r) {
   sim::SolverReport q;
   q.steps = r.steps;
@@ -76,8 +88,10 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
     JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
     if (!spec.torque_limit) {
       d.warnings.emplace_back(
-          "no [actuators]: the MPC plans without torque limits, and is then the discrete LQR");
+          "no torque limits (no [actuators], or a robot joint without an effort): the MPC plans "
+          "without them, and is then the discrete LQR");
     }
+    WarnUnplannedLimits(spec, &d.warnings);
   }
   d.result = std::move(r);
   return d;

@@ -53,8 +53,11 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenari
   if (r.ok()) {
     JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
     if (!spec.torque_limit) {
-      d.warnings.emplace_back("no [actuators]: the NMPC plans without torque limits");
+      d.warnings.emplace_back(
+          "no torque limits (no [actuators], or a robot joint without an effort): the NMPC "
+          "plans without them");
     }
+    WarnUnplannedLimits(spec, &d.warnings);
   }
   d.result = std::move(r);
   return d;
