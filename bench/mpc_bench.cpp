@@ -126,7 +126,7 @@ void BM_MpcTrackingStep(benchmark::State& state) {
       armctl::bench::kMpcScenarioText, armctl::bench::kMpcScenarioName);
   const armctl::control::MpcResult& d = Mpc();
   const armctl::model::SerialChain chain = armctl::model::ThesisChain(s.plant);
-  const armctl::control::JointReference move =
+  const armctl::control::JointReference fast_move =
       armctl::control::QuinticReference{Eigen::VectorXd::Zero(2), Eigen::Vector2d(1.5, -1.5), 0.5};
   const armctl::control::NmpcResult arm = armctl::control::AlongTheReference(d, chain, 0.01);
   armctl::control::NmpcShooter plant(arm);
@@ -137,7 +137,7 @@ void BM_MpcTrackingStep(benchmark::State& state) {
   for (auto _ : state) {
     if (k % kRunSamples == 0) {
       state.PauseTiming();
-      mpc = std::make_unique<armctl::study::MpcChainController>(d, chain, 0.01, move);
+      mpc = std::make_unique<armctl::study::MpcChainController>(d, chain, 0.01, fast_move);
       x.setZero();
       state.ResumeTiming();
     }

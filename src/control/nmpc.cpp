@@ -257,11 +257,6 @@ void NmpcController::Follow(const HorizonReference& reference) {
   for (size_t k = 0; k < N; ++k) reference_.u[k] = reference.u[k];
 }
 
-void NmpcController::StopFollowing() {
-  for (auto& xk : reference_.x) xk = design_->x_target;
-  for (auto& uk : reference_.u) uk = design_->u_target;
-}
-
 // The trajectory a cold start linearises along: the measured state held, with the reference's
 // torques (the target's when regulating).
 void NmpcController::Initialise(const Eigen::Ref<const Eigen::VectorXd>& x) {

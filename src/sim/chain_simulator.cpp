@@ -546,10 +546,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
         if (const auto arrival = loop.arrival(); arrival && *arrival <= t_stop + same) {
           loop.Arrive();
         }
-        // No sample after the run's end: its torque would never apply (an MPC would count a
-        // solve the run does not use).
-        if (static_cast<double>(instant) * T <= t_stop + same &&
-            static_cast<double>(instant) * T <= o.t_end + same) {
+        if (static_cast<double>(instant) * T <= t_stop + same) {
           try {
             loop.Sample(t_stop, at.data());
           } catch (const NonFiniteLawState& e) {

@@ -213,8 +213,10 @@ BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r);
 /// What both MPC kinds share (mpc/study.cpp): the options of a spec, and their solver's counts
 /// as a run reports them.
 control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec);
-/// A warning for each [actuators] limit the MPC's runs apply and its QP does not plan within.
-void WarnUnplannedLimits(const scenario::MpcSpec& spec, std::vector<std::string>* warnings);
+/// A warning for each limit the MPC's runs apply and its QP does not plan within: every torque
+/// limit when it has none (`unlimited` says what that makes it), [actuators]'s rate and speed.
+void WarnUnplannedLimits(const DesignInput& in, const scenario::MpcSpec& spec,
+                         const char* unlimited, std::vector<std::string>* warnings);
 sim::SolverReport SolverReportOf(const control::MpcSolverReport& r);
 
 // ---- nmpc (nmpc/study.cpp) --------------------------------------------------------------------

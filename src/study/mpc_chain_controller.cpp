@@ -1,7 +1,6 @@
 #include "armctl/study/mpc_chain_controller.hpp"
 
-#include <stdexcept>
-
+#include "armctl/demand.hpp"
 #include "strategies/study.hpp"
 
 namespace armctl::study {
@@ -28,9 +27,7 @@ MpcChainController::MpcChainController(const control::NmpcResult& design,
       reference_(std::move(reference)),
       shooting_(std::make_unique<control::NmpcController>(design)) {
   const auto* arm = std::get_if<model::SerialChain>(&design.arm);
-  if (arm == nullptr) {
-    throw std::invalid_argument("MpcChainController: an NMPC of the 2-link [plant], not a chain");
-  }
+  ARMCTL_DEMAND(arm != nullptr, "MpcChainController: an NMPC designed on a chain");
   if (!reference_) return;
   model_ = std::make_unique<control::ModelTorques>(*arm);
   horizon_ = control::HorizonReference::Hold(design.x_target, design.u_target, design.horizon);

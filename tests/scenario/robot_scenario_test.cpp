@@ -300,7 +300,7 @@ TEST(RobotScenarioTest, AnMpcNeedsAnEffortOnEveryJointOrOnNone) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find(
                   "controller[1].type: \"mpc\" plans within the robot file's efforts, and its "
-                  "joint 2 has none (1 of 2 joints without one)"),
+                  "joint 2 ('joint2') has none (1 of 2 joints without one)"),
               std::string::npos)
         << e.what();
   }

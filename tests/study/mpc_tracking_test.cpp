@@ -14,6 +14,7 @@
 #include "armctl/control/nmpc.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
+#include "armctl/study/mpc_chain_controller.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/simulate.hpp"
 #include "support/robot_scenario.hpp"
@@ -114,8 +115,36 @@ TEST(MpcTrackingTest, AlongAReferenceAtRestIsTheMpcAboutItsTarget) {
   EXPECT_GT(worst, 0.0);  // two models, not one computation twice
 }
 
-// Every MPC run of the scenario: its torques within the file's efforts at every output sample,
-// one solve per sample instant of [0, t_end], each optimal.
+// A run's controller as the run made it: the design's on its chain, following the run's
+// reference.
+std::unique_ptr<MpcChainController> ControllerOfRun(const DesignSet& designs,
+                                                    const SimulationRun& run) {
+  const ControllerDesign& c = *designs.FindController(*run.spec->controller);
+  if (const auto* mpc = std::get_if<control::MpcResult>(&c.result)) {
+    return std::make_unique<MpcChainController>(*mpc, *c.chain, *c.sample_time,
+                                                run.spec->reference);
+  }
+  return std::make_unique<MpcChainController>(std::get<control::NmpcResult>(c.result),
+                                              run.spec->reference);
+}
+
+// The output rows at a run's sample instants (the 10 ms period on its 1 ms grid): there the
+// state is the one the controller read, and the torque the one it then computed.
+std::vector<Eigen::Index> SampleRows(const SimulationRun& run) {
+  const double T = run.spec->options.sampling->sample_time;
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index k = 0; k < run.result.t.size(); ++k) {
+    const double instants = run.result.t(k) / T;
+    if (std::abs(instants - std::round(instants)) < 1e-9) rows.push_back(k);
+  }
+  EXPECT_EQ(static_cast<double>(rows.size()), std::floor(run.spec->options.t_end / T) + 1);
+  return rows;
+}
+
+// Every MPC run of the scenario: the controller's own torques, replayed on the run's states at
+// its samples, are the torques the run applied, so that the
+// simulator's clamp did nothing, and are within the file's efforts; one solve per sample
+// instant of [0, t_end] (and one where the last rounds past it), each optimal.
 TEST(MpcTrackingTest, RunsKeepToTheEffortsAndSolveOncePerSample) {
   const Eigen::VectorXd limit = *TrackingScenario().robot->efforts();
   int runs = 0;
@@ -127,15 +156,20 @@ TEST(MpcTrackingTest, RunsKeepToTheEffortsAndSolveOncePerSample) {
       continue;
     }
     ++runs;
-    for (Eigen::Index k = 0; k < run.result.u.rows(); ++k) {
+    const std::unique_ptr<MpcChainController> replay = ControllerOfRun(TrackingDesigns(), run);
+    Eigen::VectorXd u(2), w, x;
+    for (const Eigen::Index k : SampleRows(run)) {
+      x = run.result.x.row(k).transpose();
+      replay->Torque(run.result.t(k), x, w, u);
+      ASSERT_LT((u - run.result.u.row(k).transpose()).cwiseAbs().maxCoeff(), 1e-9)
+          << "t = " << run.result.t(k);
       for (Eigen::Index i = 0; i < 2; ++i) {
-        ASSERT_LE(std::abs(run.result.u(k, i)), limit(i) * (1 + 1e-15))
-            << "t = " << run.result.t(k);
+        ASSERT_LE(std::abs(u(i)), limit(i) * (1 + 1e-15)) << "t = " << run.result.t(k);
       }
     }
     ASSERT_TRUE(run.result.solver.has_value());
     const sim::SolverReport& q = *run.result.solver;
-    EXPECT_EQ(q.steps, 301);  // t = 0, 0.01, ..., 3
+    EXPECT_NEAR(static_cast<double>(q.steps), 301.0, 1.0);  // t = 0, 0.01, ..., 3
     EXPECT_EQ(q.steps_at_iteration_limit, 0);
     EXPECT_EQ(q.steps_stalled, 0);
   }
@@ -167,8 +201,16 @@ TEST(MpcTrackingTest, TracksWhereTheRegulatorsDoNot) {
     EXPECT_LT(rms(fast), rms("ct_fast"));
     EXPECT_LT(rms(fast), rms("lqr_fast"));
   }
-  // Along the reference or along its own plan, the two MPCs converge on one plan.
-  EXPECT_NEAR(peak("mpc_slow"), peak("nmpc_slow"), 1e-6);
+}
+
+// On the slow move no limit binds: along the reference or along its own plan, the two MPCs make
+// one run (their states within 1e-6 of each other at every output sample).
+TEST(MpcTrackingTest, AlongTheReferenceOrAlongItsPlanTheSlowMoveIsOneRun) {
+  const sim::SimulationResult& a = TrackingRun("mpc_slow").result;
+  const sim::SimulationResult& b = TrackingRun("nmpc_slow").result;
+  ASSERT_EQ(a.x.rows(), b.x.rows());
+  EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_GT((a.x - b.x).cwiseAbs().maxCoeff(), 0.0);  // two controllers, not one twice
 }
 
 // An NMPC started at 500 rad/s: its prediction along the held state leaves the doubles at one
@@ -192,7 +234,8 @@ sample_time = 0.01
 x0 = [0, 0, 0, 500]
 t_end = 1
 )");
-  const std::vector<SimulationRun> runs = RunSimulations(s, DesignAll(s));
+  const DesignSet designs = DesignAll(s);
+  const std::vector<SimulationRun> runs = RunSimulations(s, designs);
   ASSERT_EQ(runs.size(), 1u);
   const SimulationRun& run = runs[0];
   ASSERT_TRUE(Finished(run)) << run.result.message;
@@ -200,8 +243,17 @@ t_end = 1
   EXPECT_GE(run.result.solver->steps_stalled, 1);
   EXPECT_NE(StatusText(run).find("QP solves not optimal"), std::string::npos) << StatusText(run);
   EXPECT_TRUE(run.result.u.allFinite());
-  EXPECT_LE(run.result.u.col(0).cwiseAbs().maxCoeff(), 80.0);
-  EXPECT_LE(run.result.u.col(1).cwiseAbs().maxCoeff(), 15.0);
+  // The controller's own torques (not the simulator's clamp), replayed on the run's states: the
+  // run's, within the efforts, the unsolved sample's included.
+  const std::unique_ptr<MpcChainController> replay = ControllerOfRun(designs, run);
+  Eigen::VectorXd u(2), w, x;
+  for (const Eigen::Index k : SampleRows(run)) {
+    x = run.result.x.row(k).transpose();
+    replay->Torque(run.result.t(k), x, w, u);
+    ASSERT_LT((u - run.result.u.row(k).transpose()).cwiseAbs().maxCoeff(), 1e-9);
+    ASSERT_LE(std::abs(u(0)), 80.0);
+    ASSERT_LE(std::abs(u(1)), 15.0);
+  }
 }
 
 // The robustness study counts the runs whose QP solves ended short of the optimum: an MPC

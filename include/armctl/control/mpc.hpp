@@ -105,7 +105,8 @@ struct MpcSolverReport {
   double last_solve_seconds = 0.0;    ///< the last solve's wall time, s
   long steps_at_iteration_limit = 0;  ///< samples that ended at max_iterations (not optimal)
   long steps_softened = 0;            ///< samples whose solution violates the state box
-  long steps_stalled = 0;             ///< samples whose search found no decrease (not optimal)
+  /// Samples whose search found no decrease, or with no QP (a state or prediction not finite).
+  long steps_stalled = 0;
 
   /// Counts one solve that took `seconds`.
   void Add(const armctl_qp_report& r, double seconds);

@@ -157,8 +157,6 @@ class NmpcController {
   /// memory: no allocation after the first). @throws std::invalid_argument when it is not of
   /// N + 1 states and N torques of the design's sizes, or not finite.
   void Follow(const HorizonReference& reference);
-  /// The target again, as after construction.
-  void StopFollowing();
   void Restart();
   const MpcSolverReport& solver_report() const { return counts_; }
   /// The current plan: the predicted states (N + 1) and torques (N), after the last Step.

@@ -71,9 +71,10 @@ struct MpcSpec {
   /// The torque limits it plans within: [actuators]'s, on a [robot] the file's efforts (filled
   /// by the reader, not a key of its own); nullopt: none.
   std::optional<Eigen::VectorXd> torque_limit;
-  /// The [actuators] keys it does not plan within, which its runs apply all the same
-  /// ("rate_limit", "velocity_limit"; filled by the reader): its design warns of them.
-  std::vector<std::string> unplanned_limits;
+  /// [actuators] limits it does not plan within, which its runs apply all the same (filled by
+  /// the reader): its design warns of them.
+  bool rate_limit_unplanned = false;
+  bool velocity_limit_unplanned = false;
 };
 
 /// Nonlinear MPC by real-time iterations (type "nmpc", control/nmpc.hpp): the same keys as

@@ -30,18 +30,14 @@ class MpcChainController final : public sim::ChainController {
   /// `reference` or regulating without one.
   MpcChainController(const control::MpcResult& design, const model::SerialChain& arm,
                      double sample_time, std::optional<control::JointReference> reference);
-  /// An NMPC designed on a chain, following `reference` or regulating without one.
-  /// @throws std::invalid_argument when its arm is the 2-link [plant]'s.
+  /// An NMPC designed on a chain (a contract: not the 2-link [plant]'s), following `reference`
+  /// or regulating without one.
   MpcChainController(const control::NmpcResult& design,
                      std::optional<control::JointReference> reference);
 
   void Torque(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
               Eigen::VectorXd& u) override;
   std::optional<sim::SolverReport> solver_report() const override;
-
-  /// The horizon's reference from t: the desired states at t + j T and the inverse dynamics'
-  /// torques there (what the last Torque followed).
-  const control::HorizonReference& horizon_reference() const { return horizon_; }
 
  private:
   // The desired states and feed-forward torques over the horizon from t.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "armctl/model/serial_chain.hpp"
 #include "scenario/toml_text.hpp"
 
 namespace armctl::scenario::kinds {
@@ -59,15 +60,18 @@ std::optional<Eigen::VectorXd> PlannedLimit(TableReader& reader, const ReadConte
     const std::optional<double> effort =
         context.robot->joints[static_cast<size_t>(i)].limits.effort;
     out(i) = effort.value_or(0.0);
-    if (!effort && without++ == 0) first_without = i + 1;
+    if (!effort && without++ == 0) first_without = i;
   }
   if (without == context.joints) return std::nullopt;
   if (without > 0) {
     reader.Fail("type",
-                fmt::format("\"{}\" plans within the robot file's efforts, and its joint {} has "
-                            "none ({} of {} joints without one): give each joint its <limit "
-                            "effort>",
-                            type, first_without, without, context.joints));
+                fmt::format("\"{}\" plans within the robot file's efforts, and its "
+                            "joint {} ('{}') has none ({} of {} joints without one): "
+                            "give each joint its <limit effort> in the robot file",
+                            type, first_without + 1,
+                            model::PrintableText(
+                                context.robot->joints[static_cast<size_t>(first_without)].name, 64),
+                            without, context.joints));
   }
   return out;
 }
@@ -140,8 +144,8 @@ MpcSpec ReadMpcKeys(TableReader& reader, const ReadContext& context, std::string
   }
   spec.torque_limit = PlannedLimit(reader, context, type);
   if (context.actuators != nullptr) {
-    if (context.actuators->rate_limit) spec.unplanned_limits.emplace_back("rate_limit");
-    if (context.actuators->velocity_limit) spec.unplanned_limits.emplace_back("velocity_limit");
+    spec.rate_limit_unplanned = context.actuators->rate_limit.has_value();
+    spec.velocity_limit_unplanned = context.actuators->velocity_limit.has_value();
   }
   return spec;
 }

@@ -1,6 +1,6 @@
 // The "mpc" kind: linear MPC on the ZOH model of the linearisation at `at` (control/mpc.hpp),
-// planning within [actuators]'s torque limits; its block in a 2-link loop solves one QP per
-// sample.
+// planning within [actuators]'s torque limits (a [robot]'s efforts); its block in a 2-link loop
+// solves one QP per sample (on a robot, study/mpc_chain_controller.hpp).
 
 #include "strategies/study.hpp"
 
@@ -54,15 +54,23 @@ control::MpcOptions MpcOptionsOf(const scenario::MpcSpec& spec) {
   return o;
 }
 
-void WarnUnplannedLimits(const scenario::MpcSpec& spec, std::vector<std::string>* warnings) {
-  for (const std::string& key : spec.unplanned_limits) {
-    warnings->push_back(
-        key == "rate_limit"
-            ? "[actuators] rate_limit applies to its runs but is not planned for: the actuators "
-              "slew the planned torques (the QP bounds the torques only)"
-            : fmt::format("[actuators] {} applies to its runs but is not planned for (a "
-                          "state_box plans the speeds, softly)",
-                          key));
+void WarnUnplannedLimits(const DesignInput& in, const scenario::MpcSpec& spec,
+                         const char* unlimited, std::vector<std::string>* warnings) {
+  if (!spec.torque_limit) {
+    warnings->push_back(fmt::format(
+        "{}: {}",
+        in.robot != nullptr ? "the robot file gives no joint an effort" : "no [actuators]",
+        unlimited));
+  }
+  if (spec.rate_limit_unplanned) {
+    warnings->emplace_back(
+        "[actuators] rate_limit applies to its runs but is not planned for: the actuators slew "
+        "the planned torques (the QP bounds the torques only)");
+  }
+  if (spec.velocity_limit_unplanned) {
+    warnings->emplace_back(
+        "[actuators] velocity_limit applies to its runs but is not planned for (a state_box "
+        "plans the speeds, softly)");
   }
 }
 
@@ -77,8 +85,7 @@ sim::SolverReport SolverReportOf(const control::MpcSolverReport& r) {
   return q;
 }
 
-ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
-                        const scenario::MpcSpec& spec) {
+ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenario::MpcSpec& spec) {
   ARMCTL_DEMAND(d.sample_time.has_value(), "mpc: the scenario requires its sample_time");
   const DesignModel m = ModelFor(d.linearization.sys, d.sample_time);
   const control::MpcOptions o = MpcOptionsOf(spec);
@@ -86,12 +93,8 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& /*in*/,
       control::DesignMpc(m.A, m.B, spec.Q, spec.R, d.linearization.x0, d.linearization.u0, o);
   if (r.ok()) {
     JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
-    if (!spec.torque_limit) {
-      d.warnings.emplace_back(
-          "no torque limits (no [actuators], or a robot joint without an effort): the MPC plans "
-          "without them, and is then the discrete LQR");
-    }
-    WarnUnplannedLimits(spec, &d.warnings);
+    WarnUnplannedLimits(
+        in, spec, "the MPC plans without torque limits, and is then the discrete LQR", &d.warnings);
   }
   d.result = std::move(r);
   return d;
@@ -123,10 +126,7 @@ BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r) {
   b.summary += fmt::format("; horizon {} samples, {} QP variables", r.horizon, r.variables());
   b.facts[0].label = "K (unconstrained first move)";
   b.Add("horizon", "horizon", r.horizon).unit = "samples";
-  b.Add("torque_limit", "torque limit",
-        r.hi.size() > 0 && std::isfinite(r.hi(0))
-            ? BriefValue(Eigen::VectorXd(r.u0 + r.hi.head(r.inputs())))
-            : BriefValue())
+  b.Add("torque_limit", "torque limit", r.torque_limit ? BriefValue(*r.torque_limit) : BriefValue())
       .unit = "N m";
   b.Add("soft_rows", "soft state-box rows", r.soft_rows());
   b.Add("max_iterations", "QP iterations per sample at most", r.max_iterations);

@@ -1,7 +1,8 @@
 // The "nmpc" kind: nonlinear MPC of the arm (the 2-link [plant] or a [robot]'s chain) by
-// real-time iterations (control/nmpc.hpp),
-// at the target `at` with the terminal cost of its ZOH linearisation there, within
-// [actuators]'s torque limits; its block in a 2-link loop makes one Gauss-Newton QP per sample.
+// real-time iterations (control/nmpc.hpp), at the target `at` with the terminal cost of its ZOH
+// linearisation there, within [actuators]'s torque limits (a [robot]'s efforts); its block in a
+// 2-link loop makes one Gauss-Newton QP per sample (on a robot,
+// study/mpc_chain_controller.hpp).
 
 #include "strategies/study.hpp"
 
@@ -52,12 +53,7 @@ ControllerDesign Design(ControllerDesign d, const DesignInput& in, const scenari
                                               *d.sample_time, spec.Q, spec.R, o);
   if (r.ok()) {
     JudgePoles(r.closed_loop_poles, false, true, &d.stable, &d.warnings);
-    if (!spec.torque_limit) {
-      d.warnings.emplace_back(
-          "no torque limits (no [actuators], or a robot joint without an effort): the NMPC "
-          "plans without them");
-    }
-    WarnUnplannedLimits(spec, &d.warnings);
+    WarnUnplannedLimits(in, spec, "the NMPC plans without torque limits", &d.warnings);
   }
   d.result = std::move(r);
   return d;
