@@ -566,9 +566,16 @@ sim::ChainSimulationResult MujocoChain::Simulate(sim::ChainController& controlle
         }
       }
       if (o.torque_limit) command = command.cwiseMax(-*o.torque_limit).cwiseMin(*o.torque_limit);
-      if (delay > 0) {
+      long after = delay;
+      if (o.delay_is_solve_time) {
+        // The measured solve time, at most one period, on the nearest physics step.
+        const double solve = controller.last_solve_seconds().value_or(0.0);
+        if (solve > *o.sample_time) ++out.late_samples;
+        after = std::lround(std::clamp(solve, 0.0, *o.sample_time) / dt);
+      }
+      if (after > 0) {
         pending = command;
-        arrival = k + delay;
+        arrival = k + after;
       } else {
         u = command;
       }

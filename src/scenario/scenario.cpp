@@ -1045,11 +1045,12 @@ void ReadRobotRun(TableReader& reader, const Scenario& scenario, SimulationSpec*
     o.sampling.emplace();
     o.sampling->sample_time = *T;
     if (const toml::node* d = reader.Get("delay"); d != nullptr && d->is_string()) {
-      reader.Fail("delay",
-                  "\"solve\" (the measured solve time) is not read on a [robot] yet: give "
-                  "the delay in seconds");
-    }
-    if (auto v = reader.Number("delay")) {
+      if (*reader.String("delay") != "solve") {
+        reader.Fail("delay",
+                    "a number of seconds, or \"solve\" (each sample's measured solve time)");
+      }
+      o.sampling->delay_is_solve_time = true;
+    } else if (auto v = reader.Number("delay")) {
       if (!(*v >= 0.0 && *v <= *T)) {
         reader.Fail("delay", fmt::format("must be in [0, sample_time = {}] (got {})", *T, *v));
       }

@@ -44,6 +44,9 @@ bool ChainSimulationOptions::Validate(int dof, std::string* why) const {
                                      : std::string("only a digital controller (sample_time) has "
                                                    "one"));
   }
+  if (delay_is_solve_time && (!sample_time || delay != 0.0)) {
+    return fail("delay_is_solve_time", "a digital controller's, without a fixed delay");
+  }
   if (disturbances.size() > kMaxDisturbances) {
     return fail("disturbances",
                 fmt::format("at most {} per run (got {})", kMaxDisturbances, disturbances.size()));
@@ -170,6 +173,7 @@ class ChainLoop {
         parts_(parts),
         n_(dynamics.dof()),
         delay_(o.delay),
+        delay_is_solve_time_(o.delay_is_solve_time),
         sample_time_(o.sample_time.value_or(0.0)) {
     x_.resize(2 * n_), q_.resize(n_), qd_.resize(n_), qdd_.resize(n_);
     xhat_.resize(2 * n_), reading_.resize(n_), net_.resize(n_), measured_.resize(2 * n_);
@@ -233,13 +237,21 @@ class ChainLoop {
       RequireRateSize();
     }
     sampled_before_ = true;
-    if (delay_ > 0.0) {
+    double delay = delay_;
+    if (delay_is_solve_time_) {
+      const double solve = ctl_.last_solve_seconds().value_or(0.0);
+      if (solve > sample_time_) ++late_;
+      delay = std::clamp(solve, 0.0, sample_time_);
+    }
+    if (delay > 0.0) {
       pending_ = command_;
-      arrival_ = t + delay_;
+      arrival_ = t + delay;
     } else {
       u_ = command_;
     }
   }
+  // Samples whose solve took longer than the period (delay_is_solve_time).
+  long late_samples() const { return late_; }
 
   // When the pending torque arrives (a delayed digital controller's), or none.
   std::optional<double> arrival() const { return arrival_; }
@@ -371,7 +383,10 @@ class ChainLoop {
   bool sampled_before_ = false;  // a digital loop: w'(t_{k-1}) is in wdot_
   Eigen::Index m_ = 0;           // the controller's state size
   Eigen::VectorXd w_, wdot_;     // its state and rate
-  double delay_, sample_time_;   // sample_time_ 0: a continuous loop
+  double delay_;
+  bool delay_is_solve_time_;
+  double sample_time_;  // 0: a continuous loop
+  long late_ = 0;
   std::optional<StateSensor> sensor_;
   std::optional<double> arrival_;
   Eigen::VectorXd coulomb_;        // each joint's Coulomb friction, N m (N)
@@ -462,6 +477,7 @@ ChainSimulationResult SimulateChain(model::ChainDynamics& dynamics, ChainControl
   };
   const auto finish = [&](SimulationStatus status, std::string message) {
     out.rhs_evaluations = loop.evaluations();
+    out.late_samples = loop.late_samples();
     return out.Finish(status, std::move(message), recorded);
   };
   // Integrate, sampling the dense output on the grid; guard every accepted step. A digital

@@ -57,6 +57,10 @@ void MpcChainController::Torque(double t, const Eigen::VectorXd& x, const Eigen:
   u = shooting_->Step(x);
 }
 
+std::optional<double> MpcChainController::last_solve_seconds() const {
+  return (linear_ ? linear_->solver_report() : shooting_->solver_report()).last_solve_seconds;
+}
+
 std::optional<sim::SolverReport> MpcChainController::solver_report() const {
   return kinds::SolverReportOf(linear_ ? linear_->solver_report() : shooting_->solver_report());
 }

@@ -55,6 +55,7 @@ sim::ChainSimulationOptions ChainOptions(const scenario::SimulationSpec& spec,
   if (o.sampling) {
     c.sample_time = o.sampling->sample_time;
     c.delay = o.sampling->delay;
+    c.delay_is_solve_time = o.sampling->delay_is_solve_time;
     c.sensor = o.sampling->sensor;
   }
   c.state_bound = o.state_bound;
@@ -156,6 +157,7 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
   const sim::ChainSimulationOptions options = ChainOptions(spec, plant.arm);
   sim::ChainLoopParts parts;
   std::optional<linear::ArmLinearization> linear_plant;
+  long late = 0;  // samples whose solve outlasted the period (a delay of the solve time)
   if (observer != nullptr) {
     const control::ObserverDesign* luenberger = observer->luenberger();
     ARMCTL_DEMAND(luenberger != nullptr,
@@ -172,10 +174,12 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
       linear_plant = linear::AsArmLinearization(linear::LinearizeChain(dynamics, at));
       parts.linear = &*linear_plant;
     }
-    run->result = AsSimulationResult(
+    sim::ChainSimulationResult chain =
         plant.mujoco ? plant.mujoco->Simulate(*law, spec.x0, options,
                                               parts.observer ? &*parts.observer : nullptr)
-                     : sim::SimulateChain(dynamics, *law, spec.x0, options, parts));
+                     : sim::SimulateChain(dynamics, *law, spec.x0, options, parts);
+    late = chain.late_samples;
+    run->result = AsSimulationResult(std::move(chain));
   } catch (const std::domain_error& e) {
     run->result = {};
     run->result.status = sim::SimulationStatus::kFailed;
@@ -187,6 +191,7 @@ void RunOnRobot(const DesignSet& designs, RobotPlant& plant, SimulationRun* run)
   run->left_travel = LeftTravel(plant.arm, run->result);
   if (run->result.law_state.size() > 0) run->result.law_state_name = law->state_name();
   run->result.solver = law->solver_report();
+  if (run->result.solver) run->result.solver->steps_late = late;
   if (spec.reference) {
     // The desired angles on the output grid; the metrics' target is the reference's end.
     run->result.reference.resize(run->result.t.size(), n);

@@ -115,8 +115,10 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
        "([120, 40, 10] N m): its runs must have that limit (got [5, 5, 5] N m)"},
       {Planar3("[[controller]]\nname = \"m\"\ntype = \"mpc\"\nat = [0, 0, 0]\nsample_time = "
                "0.01\nhorizon = 5\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n[[simulation]]\nname = "
-               "\"r\"\ncontroller = \"m\"\nsample_time = 0.01\ndelay = \"solve\"\n"),
-       "simulation[1].delay"},
+               "\"r\"\ncontroller = \"m\"\nsample_time = 0.01\ndelay = \"soon\"\n"),
+       "simulation[1].delay: a number of seconds, or \"solve\""},
+      {RobotRun("sample_time = 0.01\ndelay = \"solve\"\n"),
+       "simulation[1].delay: \"solve\" is the measured solve time of an mpc or nmpc"},
       {Planar3("[[controller]]\nname = \"k\"\ntype = \"ts-pdc\"\n"),
        "controller[1].type: \"ts-pdc\" is designed on the 2-link [plant] only"},
       {Planar3("[[controller]]\nname = \"k\"\ntype = \"pd-gravity\"\nkp = [4, 4]\nkd = 1\n"),

@@ -442,5 +442,52 @@ TEST(ChainDisturbanceTest, APulseAndAPayloadChangeFollowTheirClosedForms) {
   EXPECT_EQ(rest.x.cwiseAbs().maxCoeff(), 0.0);
 }
 
+// A controller whose every solve takes `seconds` (as measured): a constant torque of 1.
+class TimedController final : public ChainController {
+ public:
+  explicit TimedController(double seconds) : seconds_(seconds) {}
+  void Torque(double /*t*/, const Eigen::VectorXd& /*x*/, const Eigen::VectorXd& /*w*/,
+              Eigen::VectorXd& u) override {
+    u = Eigen::VectorXd::Ones(1);
+  }
+  std::optional<double> last_solve_seconds() const override { return seconds_; }
+
+ private:
+  double seconds_;
+};
+
+// With the solve time as the delay, each sample's torque arrives that long after it: at 4 ms
+// on the 1 ms grid for a 4 ms solve; a solve longer than the 10 ms period arrives at the next
+// sample and is counted late, every sample of the run.
+TEST(ChainSimulatorTest, TheSolveTimeIsEachSamplesDelay) {
+  model::ChainDynamics wheel(Flywheel(0.1, 0.0));
+  ChainSimulationOptions o;
+  o.t_end = 0.05;
+  o.output_dt = 1e-3;
+  o.sample_time = 0.01;
+  o.delay_is_solve_time = true;
+  for (const double solve : {0.004, 0.02}) {
+    SCOPED_TRACE(solve);
+    TimedController controller(solve);
+    const ChainSimulationResult r = SimulateChain(wheel, controller, Eigen::VectorXd::Zero(2), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const Eigen::Index arrives = solve < 0.01 ? 4 : 10;  // output rows
+    for (Eigen::Index k = 0; k < r.u.rows(); ++k) {
+      EXPECT_EQ(r.u(k, 0), k < arrives ? 0.0 : 1.0) << "t = " << r.t(k);
+    }
+    if (solve < 0.01) {
+      EXPECT_EQ(r.late_samples, 0);
+    } else {
+      EXPECT_GE(r.late_samples, 6);  // t = 0, 0.01, ..., 0.05
+      EXPECT_LE(r.late_samples, 7);  // and one where the last rounds past t_end
+    }
+  }
+  ChainSimulationOptions both = o;
+  both.delay = 0.001;
+  std::string why;
+  EXPECT_FALSE(both.Validate(1, &why));
+  EXPECT_NE(why.find("delay_is_solve_time"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace armctl::sim

@@ -213,27 +213,24 @@ TEST(MpcTrackingTest, AlongTheReferenceOrAlongItsPlanTheSlowMoveIsOneRun) {
   EXPECT_GT((a.x - b.x).cwiseAbs().maxCoeff(), 0.0);  // two controllers, not one twice
 }
 
+// The thesis arm as a robot with one controller "c" of `type` (the scenario's weights at
+// 100 Hz, N = 20, and `controller_keys`) and one run "s" of it with `run_keys` (and any tables
+// after them).
+scenario::Scenario OneRunOnTheThesisArm(const char* type, const std::string& controller_keys,
+                                        const std::string& run_keys) {
+  return testing::RobotScenario(
+      "thesis_arm.urdf",
+      fmt::format("[[controller]]\nname = \"c\"\ntype = \"{}\"\nat = [0, 0]\nQ = [100, 100, 1, "
+                  "1]\nR = [0.01, 0.01]\nsample_time = 0.01\nhorizon = 20\n{}\n[[simulation]]\n"
+                  "name = \"s\"\ncontroller = \"c\"\nsample_time = 0.01\n{}",
+                  type, controller_keys, run_keys));
+}
+
 // An NMPC started at 500 rad/s: its prediction along the held state leaves the doubles at one
 // sample. The run goes on (that sample's torque is the target's, within the limits), and its
 // status says that a solve was not made, instead of the run failing on the model's NaN.
 TEST(MpcTrackingTest, AnNmpcWhosePredictionOverflowsSaysSoAndRunsOn) {
-  const scenario::Scenario s = testing::RobotScenario("thesis_arm.urdf", R"(
-[[controller]]
-name = "c"
-type = "nmpc"
-at = [0, 0]
-Q = [100, 100, 1, 1]
-R = [0.01, 0.01]
-sample_time = 0.01
-horizon = 20
-
-[[simulation]]
-name = "s"
-controller = "c"
-sample_time = 0.01
-x0 = [0, 0, 0, 500]
-t_end = 1
-)");
+  const scenario::Scenario s = OneRunOnTheThesisArm("nmpc", "", "x0 = [0, 0, 0, 500]\nt_end = 1\n");
   const DesignSet designs = DesignAll(s);
   const std::vector<SimulationRun> runs = RunSimulations(s, designs);
   ASSERT_EQ(runs.size(), 1u);
@@ -259,28 +256,10 @@ t_end = 1
 // The robustness study counts the runs whose QP solves ended short of the optimum: an MPC
 // allowed one iteration per sample on the fast move stops short on every arm.
 TEST(MpcTrackingTest, RobustnessCountsTheRunsWithSolvesShortOfTheOptimum) {
-  const scenario::Scenario s = testing::RobotScenario("thesis_arm.urdf", R"(
-[[controller]]
-name = "c"
-type = "mpc"
-at = [0, 0]
-Q = [100, 100, 1, 1]
-R = [0.01, 0.01]
-sample_time = 0.01
-horizon = 20
-max_iterations = 1
-
-[[simulation]]
-name = "fast"
-controller = "c"
-sample_time = 0.01
-reference = { type = "quintic", to = [1.5, -1.5], duration = 0.5 }
-t_end = 1
-
-[uncertainty]
-samples = 3
-link2.mass = { rel = 0.1 }
-)");
+  const scenario::Scenario s = OneRunOnTheThesisArm(
+      "mpc", "max_iterations = 1\n",
+      "reference = { type = \"quintic\", to = [1.5, -1.5], duration = 0.5 }\nt_end = 1\n"
+      "[uncertainty]\nsamples = 3\nlink2.mass = { rel = 0.1 }\n");
   const DesignSet designs = DesignAll(s);
   RobustnessOptions o;
   o.worst_case_runs = 0;
@@ -290,6 +269,26 @@ link2.mass = { rel = 0.1 }
   ASSERT_EQ(e.samples.size(), 3u);
   EXPECT_EQ(e.runs_not_optimal, 3);
   for (const RobustnessSample& sample : e.samples) EXPECT_GT(sample.solves_not_optimal, 0);
+}
+
+// On a robot too, delay = "solve" applies each sample's torque after its measured solve: none at
+// t = 0, the first by the next sample whatever the wall time; late solves counted, and named
+// in the status exactly when there are (wall time, which a test does not bound).
+TEST(MpcTrackingTest, TheSolveTimeAsTheDelayOnARobot) {
+  const scenario::Scenario s =
+      OneRunOnTheThesisArm("mpc", "", "delay = \"solve\"\nx0 = [0.8, -0.8, 0, 0]\nt_end = 1\n");
+  ASSERT_TRUE(s.simulations[0].options.sampling->delay_is_solve_time);
+  const std::vector<SimulationRun> runs = RunSimulations(s, DesignAll(s));
+  const SimulationRun& run = runs[0];
+  ASSERT_TRUE(Finished(run)) << run.result.message;
+  ASSERT_DOUBLE_EQ(run.result.t(10), 0.01);
+  EXPECT_EQ(run.result.u.row(0).norm(), 0.0) << "the first torque is not there yet";
+  EXPECT_GT(run.result.u.row(10).norm(), 1.0) << "it is by the next sample";
+  ASSERT_TRUE(run.result.solver.has_value());
+  const sim::SolverReport& q = *run.result.solver;
+  EXPECT_LE(q.steps_late, q.steps);
+  EXPECT_EQ(StatusText(run).find("longer than the period") != std::string::npos, q.steps_late > 0)
+      << StatusText(run);
 }
 
 }  // namespace

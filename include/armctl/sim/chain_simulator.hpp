@@ -54,6 +54,11 @@ struct ChainSimulationOptions {
   /// s, in [0, sample_time], a digital controller's only: the torque computed at t_k applies
   /// from t_k + delay (the previous one held until then; zero before the first).
   double delay = 0.0;
+  /// A digital controller's only, with delay 0: each sample's torque applies after that
+  /// sample's measured solve time (ChainController::last_solve_seconds), at most one period; a
+  /// longer solve's at the next sample, counted in the result's late_samples. MuJoCo rounds the
+  /// arrival to its physics step.
+  bool delay_is_solve_time = false;
   /// A digital controller's sensors (sim/sampling.hpp): the angles quantised, noise on every
   /// state (noise_std 2n entries, or all zero), velocities measured or differenced. The law
   /// and the observer read the sensor, not the state. Default: exact.
@@ -98,6 +103,8 @@ class ChainController {
   virtual std::string state_name() const { return ""; }
   /// An optimising controller's solver over the run so far (an MPC's); nullopt for the others.
   virtual std::optional<SolverReport> solver_report() const { return std::nullopt; }
+  /// The wall time of the last Torque's solve, s (an MPC's); nullopt for the others.
+  virtual std::optional<double> last_solve_seconds() const { return std::nullopt; }
 };
 
 /// A ChainLaw as a controller without a state of its own.
@@ -158,6 +165,8 @@ struct ChainSimulationResult {
   /// the one the last sample's torque was computed with; empty without one.
   Eigen::MatrixXd w;
   long steps = 0;  ///< accepted integrator steps
+  /// Samples whose solve took longer than the period (delay_is_solve_time): applied at the next.
+  long late_samples = 0;
   /// Right-hand side evaluations: dopri5's (its rejected steps included); MuJoCo's RK4, 4 per
   /// physics step.
   long rhs_evaluations = 0;

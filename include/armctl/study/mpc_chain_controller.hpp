@@ -38,6 +38,7 @@ class MpcChainController final : public sim::ChainController {
   void Torque(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& w,
               Eigen::VectorXd& u) override;
   std::optional<sim::SolverReport> solver_report() const override;
+  std::optional<double> last_solve_seconds() const override;
 
  private:
   // The desired states and feed-forward torques over the horizon from t.
