@@ -185,15 +185,13 @@ int RunExport(const GlobalOptions& global, const ExportArgs& args) {
         {"observer", unit.observer ? nlohmann::json(*unit.observer) : nlohmann::json(nullptr)},
         {"sample_time", unit.sample_time},
         {"readings", unit.readings},
-        {"torque_limit",
-         unit.torque_limit ? io::VectorToJson(*unit.torque_limit) : nlohmann::json(nullptr)},
+        {"torque_limit", io::LimitToJson(unit.torque_limit)},
         {"files", {unit.name + ".h", unit.name + ".c"}}};
     text += fmt::format(
         "{:<20} {:<28} T = {:g} s, {} readings{}\n", unit.name,
         unit.observer ? unit.controller + " + " + *unit.observer : unit.controller,
         unit.sample_time, unit.readings,
-        unit.torque_limit ? fmt::format(", |u| <= [{:g}] N m", fmt::join(*unit.torque_limit, ", "))
-                          : "");
+        unit.torque_limit ? ", |u| <= " + scenario::TorqueLimitText(unit.torque_limit) : "");
   }
   folder.Commit();
   if (args.json) {

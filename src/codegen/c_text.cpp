@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "armctl/demand.hpp"
@@ -9,7 +10,8 @@
 namespace armctl::codegen::internal {
 
 std::string Literal(double v) {
-  if (v == 0.0) return "0.0";  // and not "-0.0"
+  if (v == 0.0) return "0.0";                                      // and not "-0.0"
+  if (std::isinf(v)) return v > 0.0 ? "HUGE_VAL" : "(-HUGE_VAL)";  // <math.h>: a joint unlimited
   std::string s = fmt::format("{:.17g}", v);
   if (s.find_first_of(".eE") == std::string::npos) s += ".0";
   return s;

@@ -88,9 +88,10 @@ std::string ProvenanceText(const ExportUnit& unit, const scenario::Scenario& sce
       "after changing the scenario.\n\n",
       from.tool, scenario.name, from.scenario_source);
   s += fmt::format("Sample time {} s ({}).\n", unit.sample_time, unit.sample_time_from);
-  s += unit.torque_limit ? fmt::format("Torque limit |u_i| <= [{}] N m ({}).\n",
-                                       fmt::join(*unit.torque_limit, ", "), unit.torque_limit_from)
-                         : "No torque limit (none of the scenario's simulations of it has one).\n";
+  s += unit.torque_limit
+           ? fmt::format("Torque limit |u_i| <= {} ({}).\n",
+                         scenario::TorqueLimitText(unit.torque_limit), unit.torque_limit_from)
+           : "No torque limit (none of the scenario's simulations of it has one).\n";
   if (unit.rate_limit) {
     const Eigen::VectorXd step = *unit.rate_limit * unit.sample_time;
     s +=
@@ -170,6 +171,7 @@ std::string HeaderFile(const UnitText& text, const ExportUnit& unit, bool robot,
   data.set("operating_torque", Initializer(feedback.operating_torque, ""));
   if (unit.torque_limit) {
     data.set("torque_limit", Initializer(*unit.torque_limit, ""));
+    data.set("free_joint", unit.torque_limit->array().isInf().any());
   } else {
     data.set("torque_limit", false);
   }

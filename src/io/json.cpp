@@ -1,6 +1,7 @@
 #include "armctl/io/json.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace armctl::io {
@@ -27,6 +28,16 @@ nlohmann::json MatrixToJson(const Eigen::Ref<const Eigen::MatrixXd>& M) {
 nlohmann::json VectorToJson(const Eigen::Ref<const Eigen::VectorXd>& v) {
   nlohmann::json out = nlohmann::json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(Finite(v(i)));
+  return out;
+}
+
+nlohmann::json LimitToJson(const std::optional<Eigen::VectorXd>& limit) {
+  if (!limit) return nullptr;
+  nlohmann::json out = nlohmann::json::array();
+  for (const double v : *limit) {
+    out.push_back(v == std::numeric_limits<double>::infinity() ? nlohmann::json(nullptr)
+                                                               : nlohmann::json(Finite(v)));
+  }
   return out;
 }
 

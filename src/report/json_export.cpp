@@ -78,8 +78,9 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
   const auto limit = [](const std::optional<Eigen::Vector2d>& v) {
     return v ? io::VectorToJson(*v) : nlohmann::json(nullptr);
   };
-  const auto torque = run.spec->joint_torque_limit ? io::VectorToJson(*run.spec->joint_torque_limit)
-                                                   : limit(o.torque_limit);
+  // On a [robot] null per free joint (a joint its file gives no effort).
+  const auto torque =
+      run.robot ? io::LimitToJson(run.spec->joint_torque_limit) : limit(o.torque_limit);
   if (run.robot) {
     j["reference"] = run.spec->reference ? nlohmann::json(control::ToString(*run.spec->reference))
                                          : nlohmann::json(nullptr);

@@ -149,7 +149,9 @@ void AddRuns(Document& doc, const scenario::Scenario& s,
         m.peak_torque.maxCoeff(&joint);
       }
       const double peak = m.peak_torque(joint);
-      const std::string share = spec.joint_torque_limit
+      const bool limited =
+          spec.joint_torque_limit && std::isfinite((*spec.joint_torque_limit)(joint));
+      const std::string share = limited
                                     ? fmt::format(" ({:.0f} % of its {:.4g})",
                                                   100.0 * peak / (*spec.joint_torque_limit)(joint),
                                                   (*spec.joint_torque_limit)(joint))

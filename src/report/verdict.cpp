@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 
+#include "armctl/io/json.hpp"
 #include "armctl/overloaded.hpp"
 #include "axis_order.hpp"
 
@@ -558,10 +559,13 @@ std::string LimitText(const char* what, const std::optional<Vector>& v, const ch
 std::string LimitsText(const VerdictInputs& in) {
   if (in.scenario != nullptr && in.scenario->robot) {
     const std::optional<Eigen::VectorXd> efforts = in.scenario->robot->efforts();
-    return efforts ? fmt::format("the motors of the arm's file: {} (its <limit effort>)",
-                                 LimitText("torque limit", efforts, "N m"))
-                   : "the limits of each strategy's first simulation (a joint of the arm's "
-                     "file gives no effort)";
+    if (!efforts) {
+      return "the limits of each strategy's first simulation (the arm's file gives no joint an "
+             "effort)";
+    }
+    return fmt::format("the motors of the arm's file: torque limit {} (its <limit effort>{})",
+                       scenario::TorqueLimitText(efforts),
+                       efforts->array().isInf().any() ? "; none: a joint it gives no effort" : "");
   }
   if (in.scenario == nullptr || !in.scenario->actuators) {
     return "the limits of each strategy's first simulation (the scenario has no [actuators]: "
@@ -774,7 +778,7 @@ nlohmann::json ToJson(const Verdict& v) {
       const auto& x = s.values[k];
       values[v.axes[k].key] = x && std::isfinite(*x) ? nlohmann::json(*x) : nlohmann::json();
     }
-    const nlohmann::json limits = {{"torque_limit", VectorJson(s.torque_limit)},
+    const nlohmann::json limits = {{"torque_limit", io::LimitToJson(s.torque_limit)},
                                    {"velocity_limit", VectorJson(s.velocity_limit)},
                                    {"rate_limit", VectorJson(s.rate_limit)}};
     std::vector<std::string> dominated_by;

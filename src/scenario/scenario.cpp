@@ -746,20 +746,40 @@ RobotSpec ReadRobot(TableReader& reader) {
   return spec;
 }
 
-// The torque limit of a [robot]'s run: a number (every joint), n entries, or "none"; by
-// default the file's efforts (none when a joint has none: an MJCF motor without a range).
+// The torque limit of a [robot]'s run: a number (every joint), n entries, or "none"; an entry
+// may be "none" too (that joint unlimited: +inf). By default the file's efforts, a joint without
+// one unlimited (an MJCF motor without a range).
 std::optional<Eigen::VectorXd> ReadRobotTorqueLimit(TableReader& reader, const RobotSpec& robot) {
   const int n = robot.dof();
   const toml::node* node = reader.Get("torque_limit");
   if (node == nullptr) return robot.efforts();
+  const std::string expected =
+      fmt::format("expected a number, {} entries (each a number or \"none\") or \"none\"", n);
   if (node->is_string()) {
-    if (node->as_string()->get() != "none") {
-      reader.Fail("torque_limit", fmt::format("expected a number, {} entries or \"none\"", n));
-    }
+    if (node->as_string()->get() != "none") reader.Fail("torque_limit", expected);
     return std::nullopt;
   }
-  const Eigen::VectorXd limit = *reader.NumberOrList("torque_limit", n, "N m (N) per joint");
-  if (!(limit.array() > 0.0).all()) reader.Fail("torque_limit", "every entry must be > 0");
+  if (node->is_number()) {
+    const Eigen::VectorXd limit = *reader.NumberOrList("torque_limit", n, "N m (N) per joint");
+    if (!(limit(0) > 0.0)) reader.Fail("torque_limit", "must be > 0");
+    return limit;
+  }
+  const toml::array* list = node->as_array();
+  if (list == nullptr || list->size() != static_cast<size_t>(n)) {
+    reader.Fail("torque_limit", expected);
+  }
+  Eigen::VectorXd limit(n);
+  for (int i = 0; i < n; ++i) {
+    const toml::node& entry = *list->get(static_cast<size_t>(i));
+    const std::optional<double> v = internal::ExactNumber(entry);
+    const bool none = entry.is_string() && entry.as_string()->get() == "none";
+    if (!none && !(v && std::isfinite(*v) && *v > 0.0)) {
+      reader.Fail("torque_limit",
+                  fmt::format("entry {} must be a finite number > 0 or \"none\"", i + 1));
+    }
+    limit(i) = none ? std::numeric_limits<double>::infinity() : *v;
+  }
+  if (limit.array().isInf().all()) return std::nullopt;
   return limit;
 }
 
@@ -1440,7 +1460,7 @@ ident::ExcitationLimits ReadExcitationLimits(TableReader& reader, const Scenario
   const int joints = limits.joints();
   const auto require_torques = [&] {
     for (int j = 0; j < joints; ++j) {
-      if (std::isnan(limits.u_max(j))) {
+      if (!std::isfinite(limits.u_max(j))) {
         reader.Fail("limits", fmt::format("u{0}: the arm's file gives joint {0} no effort: give "
                                           "its torque limit",
                                           j + 1));
@@ -1691,7 +1711,10 @@ bool SameLimit(const std::optional<Eigen::VectorXd>& a, const std::optional<Eige
 }
 
 std::string TorqueLimitText(const std::optional<Eigen::VectorXd>& limit) {
-  return limit ? fmt::format("[{}] N m", fmt::join(*limit, ", ")) : std::string("none");
+  if (!limit) return "none";
+  std::vector<std::string> entries;
+  for (const double v : *limit) entries.push_back(std::isinf(v) ? "none" : fmt::format("{}", v));
+  return fmt::format("[{}] N m", fmt::join(entries, ", "));
 }
 
 const char* PlannedLimitSource(const Scenario& scenario) {
@@ -1868,11 +1891,13 @@ Scenario ParseScenario(std::string_view text, std::string_view source_name) {
 
 std::optional<Eigen::VectorXd> RobotSpec::efforts() const {
   Eigen::VectorXd out(dof());
+  bool any = false;
   for (int i = 0; i < dof(); ++i) {
     const std::optional<double> effort = chain.joints[static_cast<size_t>(i)].limits.effort;
-    if (!effort) return std::nullopt;
-    out(i) = *effort;
+    out(i) = effort.value_or(std::numeric_limits<double>::infinity());
+    any = any || effort.has_value();
   }
+  if (!any) return std::nullopt;
   return out;
 }
 

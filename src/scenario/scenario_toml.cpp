@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <type_traits>
@@ -99,6 +100,17 @@ namespace {
 using internal::MatrixToToml;
 using internal::TomlValue;
 using internal::VectorToToml;
+
+// A [robot] run's torque limit as it is read: "none", or an entry per joint ("none" for +inf).
+std::string JointLimitToToml(const std::optional<Eigen::VectorXd>& limit) {
+  if (!limit) return TomlValue(std::string("none"));
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < limit->size(); ++i) {
+    const double v = (*limit)(i);
+    out += (i ? ", " : "") + (std::isinf(v) ? TomlValue(std::string("none")) : TomlValue(v));
+  }
+  return out + "]";
+}
 
 template <typename Spec>
 std::string SpecToToml(std::string_view table, const Spec& spec) {
@@ -235,9 +247,7 @@ std::string SimulationToToml(const SimulationSpec& spec, const std::optional<Act
                      TomlValue(o.output_dt));
   if (robot) {
     out += fmt::format("rel_tol = {}\nabs_tol = {}\ntorque_limit = {}\n", TomlValue(o.rel_tol),
-                       TomlValue(o.abs_tol),
-                       spec.joint_torque_limit ? VectorToToml(*spec.joint_torque_limit)
-                                               : TomlValue(std::string("none")));
+                       TomlValue(o.abs_tol), JointLimitToToml(spec.joint_torque_limit));
     if (spec.reference) out += ReferenceToToml(*spec.reference);
     out += EventsToToml(spec);
     if (o.sampling) out += SamplingToToml(*o.sampling);  // its sensor table closes the run

@@ -102,8 +102,8 @@ bool ChainSimulationOptions::Validate(int dof, std::string* why) const {
       return fail("torque_limit",
                   fmt::format("needs {} entries (got {})", dof, torque_limit->size()));
     }
-    for (int i = 0; i < dof; ++i) {
-      if (!positive((*torque_limit)(i))) {
+    for (int i = 0; i < dof; ++i) {  // +inf: that joint unlimited
+      if (!((*torque_limit)(i) > 0.0)) {
         return fail("torque_limit",
                     fmt::format("entry {} must be > 0 (got {})", i + 1, (*torque_limit)(i)));
       }

@@ -83,6 +83,32 @@ TEST(CliRobotScenarioTest, SimulateWritesTheNJointColumns) {
   }
 }
 
+// The thesis arm's file without the elbow's effort: simulate clips the shoulder at its 80 N m
+// and leaves the elbow free (its peak well past the 15 N m the file gave it), and the JSON's
+// limits say so with null for the free joint.
+TEST(CliRobotScenarioTest, AJointWithoutAnEffortRunsFreeBesideAClippedOne) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "free_elbow";
+  fs::create_directories(dir);
+  std::string urdf = testing::ReadText(Shipped("arms/thesis_arm.urdf"));
+  const std::string elbow = "<limit effort=\"15\" velocity=\"10\"/>";
+  ASSERT_NE(urdf.find(elbow), std::string::npos);
+  urdf.replace(urdf.find(elbow), elbow.size(), "");
+  std::ofstream(dir / "arm.urdf") << urdf;
+  std::ofstream(dir / "s.toml")
+      << "[robot]\nurdf = \"arm.urdf\"\n[[controller]]\nname = \"k\"\ntype = \"lqr\"\n"
+         "Q = [1e6, 1e6, 1, 1]\nR = [1e-4, 1e-4]\n[[simulation]]\nname = \"r\"\n"
+         "controller = \"k\"\nx0 = [0.8, -0.8, 0, 0]\nt_end = 1.0\noutput_dt = 0.001\n";
+  const auto r = testing::RunCliArgs(
+      {"--scenario", (dir / "s.toml").string(), "simulate", "--json"}, dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json run = nlohmann::json::parse(r.out)["simulations"]["r"];
+  EXPECT_EQ(run["limits"]["torque_limit"], nlohmann::json::parse("[80.0, null]"));
+  const std::vector<double> peak = run["metrics"]["peak_torque"].get<std::vector<double>>();
+  ASSERT_EQ(peak.size(), 2u);
+  EXPECT_NEAR(peak[0], 80.0, 1e-9);  // at the limit
+  EXPECT_GT(peak[1], 2.0 * 15.0);
+}
+
 TEST(CliRobotScenarioTest, RoaSamplesARobotsRegions) {
   const fs::path out = fs::path(::testing::TempDir()) / "robot_roa";
   fs::remove_all(out);

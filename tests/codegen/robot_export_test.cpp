@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <vector>
 
@@ -99,6 +100,42 @@ TEST(ExportedRobotTest, UnitsHaveTheArmsSizesAndLimits) {
     EXPECT_NE(std::string(error.what()).find("torque_limit: 2 entries for an arm of 3 joints"),
               std::string::npos)
         << error.what();
+  }
+}
+
+// A run that frees a joint (torque_limit = [120, "none", 10]): the unit's limit is HUGE_VAL
+// there, it compiles under the C99 flags, and its torque is the library's affine law clipped on
+// the other joints only, ten times the file's effort on the free one.
+TEST(ExportedRobotTest, AFreeJointIsUnlimitedInTheUnit) {
+  const scenario::Scenario s = testing::RobotScenario(
+      "planar3.urdf",
+      "[[controller]]\nname = \"k\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n"
+      "sample_time = 0.01\n[[simulation]]\nname = \"r\"\ncontroller = \"k\"\n"
+      "sample_time = 0.01\ntorque_limit = [120, \"none\", 10]\n");
+  const study::DesignSet designs = study::DesignAll(s);
+  const std::vector<codegen::ExportUnit> units = codegen::PlanExport(s, {});
+  ASSERT_EQ(units.size(), 1u);
+  const codegen::ExportUnit& unit = units[0];
+  ASSERT_TRUE(unit.torque_limit);
+  EXPECT_TRUE(std::isinf((*unit.torque_limit)(1)));
+  const study::ControllerDesign& c = *designs.FindController(unit.controller);
+  const std::filesystem::path dir = testing::MakeTempDir("codegen-free-joint");
+  const codegen::CFiles files =
+      codegen::ExportC(unit, s, c, nullptr, {"armctl (test)", "free joint"});
+  EXPECT_NE(files.header.find("_TORQUE_LIMIT {120.0, HUGE_VAL, 10.0}"), std::string::npos);
+  testing::WriteUnit(dir, unit.name, files);
+  CompiledUnit compiled(dir, unit.name, ARMCTL_TEST_GCC, false);
+  compiled.Init();
+  const linear::ArmLinearization& lin = c.linearization;
+  Eigen::VectorXd x = lin.x0;
+  x.head(3) += Eigen::Vector3d(40.0, -60.0, 30.0);  // far: every joint's law beyond its effort
+  const Eigen::VectorXd law = lin.u0 - *c.K() * (x - lin.x0);
+  const Eigen::VectorXd u = compiled.Step(x);
+  ASSERT_GT(std::abs(law(1)), 10.0 * (*s.robot->efforts())(1));  // ten times the file's effort
+  EXPECT_NEAR(u(1), law(1), 1e-9 * std::abs(law(1)));
+  for (const Eigen::Index j : {0, 2}) {
+    ASSERT_GT(std::abs(law(j)), (*unit.torque_limit)(j));
+    EXPECT_EQ(u(j), std::copysign((*unit.torque_limit)(j), law(j)));
   }
 }
 

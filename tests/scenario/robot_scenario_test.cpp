@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -61,6 +62,25 @@ TEST(RobotScenarioTest, TheArmSizesEveryTable) {
   EXPECT_FALSE(none.simulations[0].joint_torque_limit);
   const Scenario one = ParseScenario(RobotRun("torque_limit = 5\n"), kSource);
   EXPECT_EQ(*one.simulations[0].joint_torque_limit, Eigen::Vector3d::Constant(5));
+  // An entry "none" frees its joint (+inf), written back as it is read; all "none" is none.
+  const Scenario some = ParseScenario(RobotRun("torque_limit = [5, \"none\", 2]\n"), kSource);
+  const Eigen::Vector3d free_elbow(5, std::numeric_limits<double>::infinity(), 2);
+  EXPECT_EQ(*some.simulations[0].joint_torque_limit, free_elbow);
+  const std::string written = ToToml(some);
+  EXPECT_NE(written.find("torque_limit = [5.0, \"none\", 2.0]"), std::string::npos) << written;
+  EXPECT_EQ(*ParseScenario(written, kSource).simulations[0].joint_torque_limit, free_elbow);
+  const Scenario all =
+      ParseScenario(RobotRun("torque_limit = [\"none\", \"none\", \"none\"]\n"), kSource);
+  EXPECT_FALSE(all.simulations[0].joint_torque_limit);
+  for (const char* bad : {"[5, \"x\", 2]", "[5, -1, 2]", "[5, nan, 2]", "[5, inf, 2]"}) {
+    EXPECT_NE(RobotRefusal(RobotRun(fmt::format("torque_limit = {}\n", bad)))
+                  .find("simulation[1].torque_limit: entry 2 must be a finite number > 0 or "
+                        "\"none\""),
+              std::string::npos)
+        << bad;
+  }
+  EXPECT_NE(RobotRefusal(RobotRun("torque_limit = [5, 2]\n")).find("simulation[1].torque_limit: "),
+            std::string::npos);
   const Scenario g =
       ParseScenario("[robot]\nurdf = \"arms/planar3.urdf\"\ngravity = [0, -9.81, 0]\n", kSource);
   EXPECT_EQ(g.robot->chain.gravity, Eigen::Vector3d(0, -9.81, 0));
@@ -221,8 +241,10 @@ TEST(RobotScenarioTest, RefusalsNameTheKeyAndTheReason) {
                 "\"difference\" }\n"),
        "the last 3 entries of noise_std must be 0"},
       {RobotRun("torque_limit = [1, 2]\n"), "simulation[1].torque_limit"},
-      {RobotRun("torque_limit = [1, 0, 2]\n"), "every entry must be > 0"},
-      {RobotRun("torque_limit = \"off\"\n"), "expected a number, 3 entries or \"none\""},
+      {RobotRun("torque_limit = [1, 0, 2]\n"), "entry 2 must be a finite number > 0 or \"none\""},
+      {RobotRun("torque_limit = 0\n"), "simulation[1].torque_limit: must be > 0"},
+      {RobotRun("torque_limit = \"off\"\n"),
+       "expected a number, 3 entries (each a number or \"none\") or \"none\""},
       {RobotRun("plant = \"mujoco\"\n"), "simulation[1].sample_time: required: MuJoCo runs"},
       {RobotRun("[simulation.arm]\nm1 = 1\n"), "simulation[1].arm"},
       {RobotRun("t_end = -1\n"), "simulation[1].t_end"},
@@ -272,10 +294,10 @@ TEST(RobotScenarioTest, TrackingKindsAndReferencesRoundTrip) {
   }
 }
 
-// An MPC plans within the file's efforts: a file that gives one joint an effort and not the
-// other is refused (its runs would be unlimited on both joints), naming the joint; a file that
-// gives none plans without limits, as its runs run.
-TEST(RobotScenarioTest, AnMpcNeedsAnEffortOnEveryJointOrOnNone) {
+// A file that gives one joint an effort and not the other: its runs clip the one and leave the
+// other free (as the file says), and an MPC, whose QP bounds every torque or none, is refused
+// naming the joint; a file that gives none plans without limits, as its runs run.
+TEST(RobotScenarioTest, AJointWithoutAnEffortRunsFreeAndAnMpcIsRefused) {
   const fs::path dir = testing::MakeTempDir("mpc_efforts");
   std::ifstream in(fs::path(testing::SourceDir()) / "scenarios/arms/thesis_arm.urdf");
   const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -296,6 +318,13 @@ TEST(RobotScenarioTest, AnMpcNeedsAnEffortOnEveryJointOrOnNone) {
         (dir / file).string());
   };
   const std::string source = (dir / "s.toml").string();
+  const Scenario run =
+      ParseScenario(fmt::format("[robot]\nurdf = \"{}\"\n[[simulation]]\nname = \"r\"\n",
+                                (dir / "one.urdf").string()),
+                    source);
+  EXPECT_EQ(*run.simulations[0].joint_torque_limit,
+            Eigen::Vector2d(80, std::numeric_limits<double>::infinity()));
+  EXPECT_EQ(*run.robot->efforts(), *run.simulations[0].joint_torque_limit);
   try {
     ParseScenario(scenario("one.urdf"), source);
     ADD_FAILURE() << "accepted";

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <vector>
 
 #include "armctl/control/lqr.hpp"
@@ -135,6 +137,32 @@ TEST(ChainSimulatorTest, ADigitalControllerHoldsItsTorqueBetweenInstants) {
     }
   }
   EXPECT_NE(r.u.row(4), r.u.row(5));
+}
+
+// A limit of +inf leaves its joint free while the others are clipped: the torque applied is
+// the law's on that joint (beyond any finite bound) and the limit on the others; NaN and 0 are
+// refused.
+TEST(ChainSimulatorTest, AnInfiniteLimitLeavesItsJointFree) {
+  model::ChainDynamics dyn(model::LoadUrdf(ArmFile("planar3.urdf")));
+  const ChainLaw law = [](double, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::Vector3d(50.0, -400.0, 30.0);
+  };
+  ChainSimulationOptions o;
+  o.t_end = 0.02;
+  o.output_dt = 0.01;
+  o.sample_time = 0.01;
+  o.torque_limit = Eigen::Vector3d(5.0, std::numeric_limits<double>::infinity(), 2.0);
+  const ChainSimulationResult r = SimulateChain(dyn, law, Eigen::VectorXd::Zero(6), o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (Eigen::Index k = 0; k < r.u.rows(); ++k) {
+    EXPECT_EQ(r.u.row(k), Eigen::RowVector3d(5.0, -400.0, 2.0)) << "t = " << r.t(k);
+  }
+  std::string why;
+  for (const double bad : {std::nan(""), 0.0, -std::numeric_limits<double>::infinity()}) {
+    o.torque_limit = Eigen::Vector3d(5.0, bad, 2.0);
+    EXPECT_FALSE(o.Validate(3, &why)) << bad;
+    EXPECT_EQ(why.rfind("torque_limit: entry 2 must be > 0", 0), 0u) << why;
+  }
 }
 
 // A digital LQR on planar3's linear plant with a continuous observer of the angles read at each

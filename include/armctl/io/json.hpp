@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 namespace armctl::io {
 
@@ -15,6 +16,10 @@ nlohmann::json MatrixToJson(const Eigen::Ref<const Eigen::MatrixXd>& M);
 
 /// Flat array. @throws std::domain_error when an entry is not finite.
 nlohmann::json VectorToJson(const Eigen::Ref<const Eigen::VectorXd>& v);
+
+/// A per-joint limit: null for none, else an array with null for an unlimited (+inf) entry.
+/// @throws std::domain_error when an entry is NaN or -inf.
+nlohmann::json LimitToJson(const std::optional<Eigen::VectorXd>& limit);
 
 /// Array of [re, im] pairs. @throws std::domain_error when an entry is not finite.
 nlohmann::json ComplexVectorToJson(const Eigen::Ref<const Eigen::VectorXcd>& v);

@@ -225,8 +225,8 @@ struct RobotSpec {
   int line = 0;
 
   int dof() const { return static_cast<int>(chain.joints.size()); }
-  /// The motors: the file's efforts (N m, or N for a prismatic joint), nullopt when a joint has
-  /// none (an MJCF motor without a range).
+  /// The motors: the file's efforts (N m, or N for a prismatic joint), +inf for a joint without
+  /// one (an MJCF motor without a range: that joint unlimited); nullopt when no joint has one.
   std::optional<Eigen::VectorXd> efforts() const;
 };
 
@@ -241,8 +241,9 @@ struct SimulationSpec {
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(4);
   Eigen::VectorXd xhat0 = Eigen::VectorXd::Zero(4);  ///< observer's initial estimate
   sim::SimulationOptions options;                    ///< t_end, integrator, limits, tolerances
-  /// On a [robot]: N m (N) per joint, its file's efforts unless the run gives torque_limit
-  /// (a number, n entries or "none": nullopt). options' limits are the 2-link arm's.
+  /// On a [robot]: N m (N) per joint, +inf where a joint is unlimited; its file's efforts unless
+  /// the run gives torque_limit (a number, n entries each a number or "none", or "none":
+  /// nullopt). options' limits are the 2-link arm's.
   std::optional<Eigen::VectorXd> joint_torque_limit;
   /// The desired motion the controller follows (reference = { type = "quintic", to, duration }
   /// or { type = "sinusoid", amplitude, frequency, offset }; the quintic starts, and the

@@ -46,7 +46,7 @@ struct ChainSimulationOptions {
   double output_dt = 1e-2;  ///< s, > 0: the uniform output grid
   double rel_tol = 1e-8;    ///< dopri5, > 0
   double abs_tol = 1e-10;   ///< dopri5, > 0
-  /// N m (N) per joint, > 0: |u_i| <= limit_i. nullopt: unlimited.
+  /// N m (N) per joint, > 0: |u_i| <= limit_i (+inf: that joint unlimited). nullopt: unlimited.
   std::optional<Eigen::VectorXd> torque_limit;
   /// s, > 0: a digital controller. The law is evaluated at t = k T on the state there and its
   /// (clamped) torque held until the next instant (zero-order hold). nullopt: a continuous loop.

@@ -46,8 +46,8 @@ namespace {
 
 // The motors an MPC plans within: [actuators]'s on the 2-link [plant]; on a [robot] the file's
 // efforts (as its runs take them without a torque_limit), none where no joint has one. A file
-// that gives some joints an effort and not others is refused: its runs would be unlimited on
-// every joint, the plan on none.
+// that gives some joints an effort and not others is refused: the QP bounds every torque or
+// none (its runs would clip some joints and leave the others free).
 std::optional<Eigen::VectorXd> PlannedLimit(TableReader& reader, const ReadContext& context,
                                             std::string_view type) {
   if (context.robot == nullptr) {
