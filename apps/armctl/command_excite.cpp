@@ -97,7 +97,7 @@ ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items,
     }
   }
   for (int j = 0; j < n; ++j) {
-    if (std::isnan(limits.u_max(j))) {
+    if (!std::isfinite(limits.u_max(j))) {
       throw std::invalid_argument(fmt::format(
           "--limits u{0}: the arm's file gives joint {0} no effort: give its torque limit", j + 1));
     }
