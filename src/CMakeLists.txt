@@ -74,7 +74,7 @@ armctl_module(control
   SOURCES control/lqr.cpp control/ordered_qz.cpp control/observer_design.cpp
           control/pd_gravity.cpp control/pole_placement.cpp control/tracking_law.cpp
           control/chain_pd_gravity.cpp control/computed_torque.cpp control/sliding_mode.cpp
-          control/slotine_li.cpp control/reference.cpp control/mpc.cpp control/nmpc.cpp control/box_qp.c
+          control/slotine_li.cpp control/reference.cpp control/mpc.cpp control/mpc_terminal_set.cpp control/nmpc.cpp control/box_qp.c
   MODULES ident linalg linear model platform PRIVATE fmt::fmt armctl::dep_lapacke
   UNITY_BATCH 2)
 armctl_module(lmi

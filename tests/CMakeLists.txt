@@ -216,7 +216,8 @@ armctl_add_test(control_test
   control/observer_design_test.cpp
   control/reference_test.cpp
   control/tracking_law_test.cpp
-  control/mpc_test.cpp)
+  control/mpc_test.cpp
+  control/mpc_terminal_set_test.cpp)
 
 armctl_add_test(sim_test
   sim/simulator_test.cpp

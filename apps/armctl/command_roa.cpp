@@ -46,11 +46,19 @@ std::string EntryText(const study::RoaEntry& e) {
   const std::string sampled =
       n > 0 ? fmt::format("{}/{} converge ({:.1f} %)", e.converged, n, 100.0 * e.converged / n)
             : std::string("none");
-  return fmt::format("{:<18} certified: {}; sampled: {}{}\n", e.name, certified, sampled,
-                     e.riccati_level
-                         ? fmt::format("; Riccati level {:.4g}, volume {:.4g}",
-                                       e.riccati_level->Level(), e.riccati_level->Volume())
-                         : "");
+  std::string more;
+  if (e.riccati_level) {
+    more = fmt::format("; Riccati level {:.4g}, volume {:.4g}", e.riccati_level->Level(),
+                       e.riccati_level->Volume());
+  }
+  if (const auto& t = e.terminal_set) {
+    more += fmt::format(
+        "; on its model, the terminal set (dx' P dx <= {:.4g}{}) certifies {}/{} starts (plan cost "
+        "<= {:.4g}), {} of them not converging on the arm",
+        t->level, t->limited_by.empty() ? "" : ", at " + t->limited_by, e.model_certified, n,
+        t->certified_cost, e.model_certified_unconverged);
+  }
+  return fmt::format("{:<18} certified: {}; sampled: {}{}\n", e.name, certified, sampled, more);
 }
 
 // A [robot]'s regions: sampled only (study/robot_regions.hpp), the runs shared over the ranks.

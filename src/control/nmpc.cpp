@@ -38,6 +38,9 @@ namespace {
 // The NMPC on `arm` of a linear MPC's design: its horizon, weights, terminal cost and limits.
 NmpcResult OnArm(const MpcResult& linear, const NmpcArm& arm, double sample_time,
                  Linearisation linearisation) {
+  if (!(sample_time > 0.0) || !std::isfinite(sample_time)) {
+    throw std::invalid_argument("sample_time: must be > 0");
+  }
   NmpcResult r;
   r.status = linear.status;
   r.message = linear.message;
@@ -78,9 +81,6 @@ NmpcResult DesignNmpc(const NmpcArm& arm, const Eigen::VectorXd& x_target,
         "DesignNmpc: the shapes of an arm of {} joints (x* and Q of {}, u* and R of {})", n, 2 * n,
         n));
   }
-  if (!(sample_time > 0.0) || !std::isfinite(sample_time)) {
-    throw std::invalid_argument("sample_time: must be > 0");
-  }
   // The limits and the terminal cost as the linear MPC has them (its checks and messages).
   return OnArm(DesignMpc(A_zoh, B_zoh, Q, R, x_target, u_target, options), arm, sample_time,
                Linearisation::kAlongThePlan);
@@ -91,9 +91,6 @@ NmpcResult AlongTheReference(const MpcResult& linear, const NmpcArm& arm, double
   if (linear.x0.size() != 2 * n || linear.u0.size() != n) {
     throw std::invalid_argument(
         fmt::format("AlongTheReference: an MPC of {} joints on an arm of {}", linear.u0.size(), n));
-  }
-  if (!(sample_time > 0.0) || !std::isfinite(sample_time)) {
-    throw std::invalid_argument("sample_time: must be > 0");
   }
   return OnArm(linear, arm, sample_time, Linearisation::kAlongTheReference);
 }

@@ -168,6 +168,23 @@ nlohmann::json CertifiedJson(const roa::Certificate& c, const model::Vector4d& b
   return j;
 }
 
+// A linear MPC's terminal-set argument, of its prediction model (null: none; a level of null:
+// nothing limits the DARE's law, every state certified).
+nlohmann::json TerminalSetJson(const study::RoaEntry& e) {
+  if (!e.terminal_set) return nullptr;
+  const control::MpcTerminalSet& t = *e.terminal_set;
+  const auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  };
+  return {{"of", "the prediction model"},
+          {"level", finite(t.level)},
+          {"limited_by", t.limited_by},
+          {"stage_bound", t.stage_bound},
+          {"certified_cost", finite(t.certified_cost)},
+          {"samples_certified", e.model_certified},
+          {"certified_not_converged", e.model_certified_unconverged}};
+}
+
 }  // namespace
 
 nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
@@ -181,6 +198,7 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
           {"certified", certified(e.certified)},
           {"reason", e.certified ? nlohmann::json(nullptr) : nlohmann::json(e.reason)},
           {"riccati_level", certified(e.riccati_level)},
+          {"terminal_set", TerminalSetJson(e)},
           {"sampled",
            {{"samples", n},
             {"grid", o.grid},
@@ -204,6 +222,7 @@ nlohmann::json ToJson(const study::RobotRegion& r, const study::RoaOptions& o) {
           {"certified", nullptr},
           {"reason", r.certified_reason},
           {"riccati_level", nullptr},
+          {"terminal_set", nullptr},
           {"sampled",
            {{"samples", n},
             {"grid", 0},

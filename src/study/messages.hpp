@@ -9,6 +9,7 @@
 
 #include "armctl/cluster/archive.hpp"
 #include "armctl/control/lqr.hpp"
+#include "armctl/control/mpc_terminal_set.hpp"
 #include "armctl/control/observer_design.hpp"
 #include "armctl/control/pd_gravity.hpp"
 #include "armctl/control/pole_placement.hpp"
@@ -41,6 +42,10 @@ void Fields(A& a, ArmLinearization& l) {
 }  // namespace armctl::linear
 
 namespace armctl::control {
+template <class A>
+void Fields(A& a, MpcTerminalSet& t) {
+  a(t.level, t.limited_by, t.stage_bound, t.certified_cost);
+}
 template <class A>
 void Fields(A& a, LqrResult& r) {
   a(r.status, r.message, r.K, r.P, r.closed_loop_poles, r.relative_residual);
@@ -229,7 +234,7 @@ void Fields(A& a, RobustCertificate& c) {
 // A region sample's outcome (its initial state is known to every rank).
 template <class A>
 void Fields(A& a, RoaSample& s) {
-  a(s.outcome, s.time_to_converge, s.inside_certified, s.kept_certificate);
+  a(s.outcome, s.time_to_converge, s.inside_certified, s.kept_certificate, s.model_certified);
 }
 template <class A>
 void Fields(A& a, SweepRun& r) {

@@ -106,6 +106,17 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
     e->reason = "no design: " + c.message();
     return;
   }
+  const ControlLaw law = c.law();
+  if (const auto* mpc = std::get_if<MpcLaw>(&law); mpc != nullptr) {
+    e->reason = mpc->linear != nullptr
+                    ? "an MPC: the terminal-set argument certifies its prediction model, not the "
+                      "arm (terminal_set); its region on the arm is sampled"
+                    : "an NMPC: no certified region (the terminal-set argument is the linear "
+                      "MPC's); its region is sampled";
+    if (mpc->linear != nullptr) e->terminal_set = control::TerminalSetOf(*mpc->linear);
+    e->certify_seconds = Seconds(t0);
+    return;
+  }
   if (c.sample_time) {
     e->reason = "a direct discrete design: the certificate is of continuous-time loops";
     return;
@@ -144,8 +155,7 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
                    return std::nullopt;
                  },
                  [&](const MpcLaw&) -> std::optional<roa::Certificate> {
-                   e->reason = "an MPC: no certified region yet (its region is sampled)";
-                   return std::nullopt;
+                   return std::nullopt;  // above
                  }},
       c.law());
   if (!found) return;
@@ -214,6 +224,17 @@ void Classify(const sim::SimulationResult& r, const Vector4d& center, double rad
   s->time_to_converge = end.time_to_converge;
 }
 
+// Whether a linear MPC's plan at x0 costs at most its terminal set's certified cost: a cold
+// solve (any plan's cost bounds the optimum from above, so one short of it still certifies).
+bool ModelCertified(const ControllerDesign& c, const control::MpcTerminalSet& t,
+                    const Vector4d& x0) {
+  const control::MpcResult& design = *std::get<MpcLaw>(c.law()).linear;
+  control::MpcController mpc(design);
+  Eigen::VectorXd u(design.inputs());
+  mpc.Step(x0, u);
+  return control::PlanCost(design, x0 - design.x0, mpc.plan()) <= t.certified_cost;
+}
+
 // Stage 2: this rank's share of the samples simulated (their initial states already in
 // e->samples), the observer (for a pair) started at the operating point. One shared loop on
 // the analytic plant; MuJoCo's plant has state, so one loop per sample there.
@@ -245,6 +266,7 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
           sample.kept_certificate = KeptCertificate(r, *e->certified, e->center);
         }
       }
+      if (e->terminal_set) sample.model_certified = ModelCertified(c, *e->terminal_set, sample.x0);
     };
     if (shared) {
       run(*shared);
@@ -260,6 +282,9 @@ void Count(RoaEntry* e) {
   for (const RoaSample& sample : e->samples) {
     e->converged += sample.outcome == RoaOutcome::kConverged;
     e->certified_violations += !sample.kept_certificate;
+    e->model_certified += sample.model_certified;
+    e->model_certified_unconverged +=
+        sample.model_certified && sample.outcome != RoaOutcome::kConverged;
   }
 }
 
@@ -355,7 +380,7 @@ std::vector<RoaEntry> Analyse(const scenario::Scenario& s, const RoaOptions& o,
   cluster::AllGatherShares(cluster, [&](int rank, auto&& archive) {
     for (const size_t i : cluster::JobsOf(entries.size(), rank, cluster.size())) {
       RoaEntry& e = entries[i];
-      archive(e.certified, e.reason, e.riccati_level, e.certify_seconds);
+      archive(e.certified, e.reason, e.riccati_level, e.terminal_set, e.certify_seconds);
     }
   });
   // Stage 2: the samples of every loop that runs, each entry's shared over the ranks.

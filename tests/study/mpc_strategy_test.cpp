@@ -300,5 +300,51 @@ TEST(MpcStrategyTest, RegionsOfAStrategyNoSimulationRunsAreUnderTheActuators) {
   EXPECT_LT(under_actuators.converged, without_limits.converged);
 }
 
+// The regions study of a linear MPC gives its terminal set (of the prediction model) and marks
+// each sample its plan certifies; against the argument's own bounds: a sample inside X_f
+// (dx' P dx <= c_f) is certified, one past N d + c_f in dx' P dx is not (the plan costs at least
+// the LQR's dx' P dx). On the thesis arm at 100 Hz, in a box of the terminal set's scale, the
+// certified starts all converge on the arm.
+TEST(MpcStrategyTest, TheRegionsStudyMarksTheStartsTheTerminalSetCertifies) {
+  scenario::Scenario s = MpcScenario();
+  s.roa = scenario::RoaSpec{};
+  s.roa->box = Eigen::Vector4d(0.15, 0.15, 1.0, 1.0);
+  RoaOptions o;
+  o.only = {"mpc_100hz"};
+  o.samples = 120;
+  o.grid = 0;
+  DesignSet designs;
+  const std::vector<RoaEntry> entries = AnalyseRegions(s, o, &designs);
+  ASSERT_EQ(entries.size(), 1u);
+  const RoaEntry& mpc = entries[0];
+  ASSERT_TRUE(mpc.terminal_set) << mpc.reason;
+  const control::MpcResult& d =
+      std::get<control::MpcResult>(designs.FindController("mpc_100hz")->result);
+  const control::MpcTerminalSet& t = *mpc.terminal_set;
+  int inside = 0, certified = 0;
+  for (const RoaSample& sample : mpc.samples) {
+    const Eigen::Vector4d dx = sample.x0 - mpc.center;
+    const double v = dx.dot(d.P * dx);
+    if (v <= t.level) {
+      ++inside;
+      EXPECT_TRUE(sample.model_certified) << dx.transpose();
+    }
+    if (v > t.certified_cost) {
+      EXPECT_FALSE(sample.model_certified) << dx.transpose();
+    }
+    if (sample.model_certified) {
+      ++certified;
+      EXPECT_EQ(sample.outcome, RoaOutcome::kConverged) << dx.transpose();
+    }
+  }
+  EXPECT_EQ(mpc.model_certified, certified);
+  EXPECT_EQ(mpc.model_certified_unconverged, 0);
+  EXPECT_GE(inside, 10);
+  EXPECT_GT(certified, inside);  // beyond X_f
+  EXPECT_LT(certified, 120);
+  RecordProperty("inside", inside);
+  RecordProperty("certified", certified);
+}
+
 }  // namespace
 }  // namespace armctl::study

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "armctl/cluster/cluster.hpp"
+#include "armctl/control/mpc_terminal_set.hpp"
 #include "armctl/roa/certified_region.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
@@ -59,6 +60,9 @@ struct RoaSample {
   /// along the run (so it stayed in the set) and fell by the end. What the certificate
   /// promises, checked on the plant.
   bool kept_certificate = true;
+  /// A linear MPC's: its plan at x0 costs at most the terminal set's certified cost (of its
+  /// prediction model, not the arm: RoaEntry::terminal_set).
+  bool model_certified = false;
 };
 
 /// One strategy: a controller on the true state, or a controller with the observer a
@@ -84,6 +88,12 @@ struct RoaEntry {
   /// Samples inside the certified set whose run diverged, left the set (V above its start) or
   /// did not decrease V: each breaks the certificate's promise.
   int certified_violations = 0;
+  /// A linear MPC's terminal-set argument (control/mpc_terminal_set.hpp): of its prediction
+  /// model, the ZOH linearisation, not of the arm, so not `certified`. The samples it certifies
+  /// (RoaSample::model_certified), and of them the runs on the arm that did not converge.
+  std::optional<control::MpcTerminalSet> terminal_set;
+  int model_certified = 0;
+  int model_certified_unconverged = 0;
   double certify_seconds = 0.0;
   double sample_seconds = 0.0;
 };

@@ -6,6 +6,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
+#include "armctl/control/mpc_terminal_set.hpp"
 #include "armctl/demand.hpp"
 
 namespace armctl::study::kinds {
@@ -132,6 +135,16 @@ BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r) {
   b.Add("max_iterations", "QP iterations per sample at most", r.max_iterations);
   b.Add("P", "", r.P);
   b.Add("riccati_residual", "relative Riccati residual (terminal cost)", r.riccati_residual, 3);
+  // The terminal-set argument, of the prediction model (control/mpc_terminal_set.hpp).
+  if (r.ok()) {
+    const control::MpcTerminalSet t = control::TerminalSetOf(r);
+    const auto finite = [](double v) { return std::isfinite(v) ? BriefValue(v) : BriefValue(); };
+    b.Add("terminal_level", "terminal set X_f, dx' P dx at most", finite(t.level), 4).note =
+        t.limited_by.empty() ? "no limit: every state" : "at " + t.limited_by;
+    b.Add("terminal_certified_cost",
+          "certified on its model (not the arm) where the plan costs at most",
+          finite(t.certified_cost), 4);
+  }
   return b;
 }
 
