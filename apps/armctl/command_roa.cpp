@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,23 @@ struct RoaArgs {
 const std::vector<std::pair<std::string, std::string>> kRoaFlags = {{"samples", "--samples"},
                                                                     {"grid", "--grid"}};
 
+// A linear MPC's terminal set on an entry's line (empty for any other kind).
+std::string TerminalSetText(const std::optional<control::MpcTerminalSet>& t, int certified,
+                            int samples, int not_converged) {
+  if (!t) return "";
+  if (std::isinf(t->level)) {
+    return fmt::format(
+        "; on its model, nothing limits the DARE's law: every start is certified "
+        "({}/{}), {} of them not converging on the arm",
+        certified, samples, not_converged);
+  }
+  return fmt::format(
+      "; on its model, the terminal set (dx' P dx <= {:.4g}{}) certifies {}/{} starts (plan cost "
+      "<= {:.4g}), {} of them not converging on the arm",
+      t->level, t->limited_by.empty() ? "" : ", at " + t->limited_by, certified, samples,
+      t->certified_cost, not_converged);
+}
+
 std::string EntryText(const study::RoaEntry& e) {
   const int n = static_cast<int>(e.samples.size());
   std::string certified =
@@ -51,13 +69,7 @@ std::string EntryText(const study::RoaEntry& e) {
     more = fmt::format("; Riccati level {:.4g}, volume {:.4g}", e.riccati_level->Level(),
                        e.riccati_level->Volume());
   }
-  if (const auto& t = e.terminal_set) {
-    more += fmt::format(
-        "; on its model, the terminal set (dx' P dx <= {:.4g}{}) certifies {}/{} starts (plan cost "
-        "<= {:.4g}), {} of them not converging on the arm",
-        t->level, t->limited_by.empty() ? "" : ", at " + t->limited_by, e.model_certified, n,
-        t->certified_cost, e.model_certified_unconverged);
-  }
+  more += TerminalSetText(e.terminal_set, e.model_certified, n, e.model_certified_unconverged);
   return fmt::format("{:<18} certified: {}; sampled: {}{}\n", e.name, certified, sampled, more);
 }
 
@@ -89,8 +101,10 @@ int RunRobotRoa(const cluster::Cluster& cluster, const scenario::Scenario& s,
       std::vector<std::string> box;
       for (Eigen::Index i = 0; i < r.box.size(); ++i)
         box.push_back(fmt::format("{:.3g}", r.box(i)));
-      text += fmt::format("{:<18} sampled: {}/{} converge ({:.1f} %) in the box +-[{}]\n", r.name,
-                          r.converged, n, 100.0 * r.converged / n, fmt::join(box, ", "));
+      text += fmt::format(
+          "{:<18} sampled: {}/{} converge ({:.1f} %) in the box +-[{}]{}\n", r.name, r.converged, n,
+          100.0 * r.converged / n, fmt::join(box, ", "),
+          TerminalSetText(r.terminal_set, r.model_certified, n, r.model_certified_unconverged));
     }
     fmt::print("{}", text);
   }

@@ -181,9 +181,10 @@ void ChooseTorqueLimit(const Scenario& s, const ExportRequest& request, ExportUn
       return;
     }
   }
-  // A robot's motors, where no simulation of the unit says otherwise.
+  // A robot's motors, where no simulation runs the unit (one that runs it with "none" is the
+  // scenario's word, as on the 2-link arm).
   if (s.robot) {
-    if (auto efforts = s.robot->efforts()) {
+    if (auto efforts = s.robot->efforts(); efforts && !run) {
       unit->torque_limit = std::move(efforts);
       unit->torque_limit_from = "the arm file's efforts";
     }

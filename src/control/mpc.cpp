@@ -137,8 +137,8 @@ std::optional<std::string> OperatingPointOutside(const MpcOptions& o, const MpcR
     for (Eigen::Index i = 0; i < r.x0.size(); ++i) {
       if (std::abs(r.x0(i)) >= (*o.state_box)(i)) {
         return fmt::format(
-            "the operating point's state {} = {:.6g} is outside the state box "
-            "(+-{:.6g})",
+            "the operating point's state {} = {:.6g} is on or outside the state box "
+            "(+-{:.6g}): it must lie inside",
             i + 1, r.x0(i), (*o.state_box)(i));
       }
     }

@@ -4,8 +4,8 @@
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
+#include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
 
 namespace armctl::control {
@@ -40,29 +40,28 @@ double BoxPenalty(const MpcResult& d, const Eigen::VectorXd& dx) {
 }  // namespace
 
 MpcTerminalSet TerminalSetOf(const MpcResult& design) {
-  if (!design.ok()) {
-    throw std::invalid_argument("TerminalSetOf: the design is not a success: " + design.message);
-  }
+  ARMCTL_DEMAND(design.ok(), "TerminalSetOf: the design is not a success: " + design.message);
+  MpcTerminalSet t;
   const Eigen::LLT<Eigen::MatrixXd> P(design.P);
+  if (P.info() != Eigen::Success) {  // a semidefinite Q's P: no ellipsoid, nothing certified
+    t.limited_by = "the terminal cost P is not positive definite";
+    return t;
+  }
   const auto n = design.inputs();
   Touch touch;
-  if (design.torque_limit) {
-    for (int j = 0; j < n; ++j) {
-      touch.Row(P, design.K.row(j), (*design.torque_limit)(j)-std::abs(design.u0(j)),
-                fmt::format("|u{}| <= {:g} N m", j + 1, (*design.torque_limit)(j)));
-    }
+  for (int j = 0; design.torque_limit && j < n; ++j) {
+    const double limit = (*design.torque_limit)(j);
+    touch.Row(P, design.K.row(j), limit - std::abs(design.u0(j)),
+              fmt::format("|u{}| <= {:g}", j + 1, limit));
   }
-  if (design.state_box) {
-    for (Eigen::Index i = 0; i < design.state_box->size(); ++i) {
-      const Eigen::RowVectorXd e = Eigen::RowVectorXd::Unit(design.state_box->size(), i);
-      const bool angle = i < n;
-      touch.Row(
-          P, e, (*design.state_box)(i)-std::abs(design.x0(i)),
-          fmt::format("|{}{}| <= {:g} {} (state_box)", angle ? "q" : "dq", (angle ? i : i - n) + 1,
-                      (*design.state_box)(i), angle ? "rad" : "rad/s"));
-    }
+  for (Eigen::Index i = 0; design.state_box && i < design.state_box->size(); ++i) {
+    const double bound = (*design.state_box)(i);
+    const bool angle = i < n;
+    touch.Row(P, Eigen::RowVectorXd::Unit(design.state_box->size(), i),
+              bound - std::abs(design.x0(i)),
+              fmt::format("|{}{}| <= {:g} (state_box)", angle ? "q" : "dq", (angle ? i : i - n) + 1,
+                          bound));
   }
-  MpcTerminalSet t;
   t.level = touch.level;
   t.limited_by = touch.name;
   // The least of dx' Q dx / dx' P dx: with P = L L', the least eigenvalue of L^-1 Q L^-T.
@@ -80,11 +79,9 @@ MpcTerminalSet TerminalSetOf(const MpcResult& design) {
 double PlanCost(const MpcResult& design, const Eigen::Ref<const Eigen::VectorXd>& dx0,
                 const Eigen::Ref<const Eigen::VectorXd>& U) {
   const auto n = design.inputs();
-  if (dx0.size() != design.A.rows() || U.size() != design.variables()) {
-    throw std::invalid_argument(fmt::format("PlanCost: dx0 has {} entries (needs {}), U {} ({})",
-                                            dx0.size(), design.A.rows(), U.size(),
-                                            design.variables()));
-  }
+  ARMCTL_DEMAND(dx0.size() == design.A.rows() && U.size() == design.variables(),
+                fmt::format("PlanCost: dx0 has {} entries (needs {}), U {} ({})", dx0.size(),
+                            design.A.rows(), U.size(), design.variables()));
   double cost = 0.0;
   Eigen::VectorXd dx = dx0;
   for (int k = 0; k < design.horizon; ++k) {
@@ -94,6 +91,14 @@ double PlanCost(const MpcResult& design, const Eigen::Ref<const Eigen::VectorXd>
     cost += BoxPenalty(design, dx);  // on x_1..x_N
   }
   return cost + dx.dot(design.P * dx);
+}
+
+bool TerminalSetCertifies(const MpcResult& design, const MpcTerminalSet& t,
+                          const Eigen::Ref<const Eigen::VectorXd>& x) {
+  MpcController mpc(design);
+  Eigen::VectorXd u(design.inputs());
+  mpc.Step(x, u);
+  return PlanCost(design, x - design.x0, mpc.plan()) <= t.certified_cost;
 }
 
 }  // namespace armctl::control

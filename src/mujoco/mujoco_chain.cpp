@@ -216,6 +216,11 @@ class TreeReader {
   // gain and gear; nullopt for another actuator or an unlimited motor.
   std::optional<double> Effort(int j, const std::string& name) const {
     if (m_->nu == 0) return std::nullopt;  // a model without motors: torques applied directly
+    // Two motors on a joint add their torques; armctl's one torque per joint cannot say that.
+    if (std::count_if(motor_of_.begin(), motor_of_.end(),
+                      [j](const auto& entry) { return entry.first == j; }) > 1) {
+      Refuse(fmt::format("joint '{}' has more than one motor: give each joint one", name));
+    }
     for (const auto& [joint, a] : motor_of_) {
       if (joint != j) continue;
       const double gear = std::abs(*Row(m_->actuator_gear, 6, a));

@@ -471,7 +471,12 @@ size_t ParetoEffortAxis(const Verdict& v, size_t torque) {
   for (const auto& s : v.strategies) {
     const auto& y = s.values[torque];
     if (!y || !std::isfinite(*y)) continue;
-    if (!s.torque_limit || *y < s.torque_limit->maxCoeff() * (1.0 - 1e-9)) return torque;
+    // The largest finite motor (a free joint, +inf, never saturates).
+    const double largest =
+        s.torque_limit
+            ? s.torque_limit->unaryExpr([](double v) { return std::isinf(v) ? 0.0 : v; }).maxCoeff()
+            : 0.0;
+    if (!(largest > 0.0) || *y < largest * (1.0 - 1e-9)) return torque;
     ++drawn;
   }
   return drawn > 1 ? *energy : torque;

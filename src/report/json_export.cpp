@@ -79,8 +79,8 @@ nlohmann::json ToJson(const study::SimulationRun& run) {
     return v ? io::VectorToJson(*v) : nlohmann::json(nullptr);
   };
   // On a [robot] null per free joint (a joint its file gives no effort).
-  const auto torque =
-      run.robot ? io::LimitToJson(run.spec->joint_torque_limit) : limit(o.torque_limit);
+  const auto torque = run.spec->joint_torque_limit ? io::LimitToJson(run.spec->joint_torque_limit)
+                                                   : limit(o.torque_limit);
   if (run.robot) {
     j["reference"] = run.spec->reference ? nlohmann::json(control::ToString(*run.spec->reference))
                                          : nlohmann::json(nullptr);
@@ -168,21 +168,23 @@ nlohmann::json CertifiedJson(const roa::Certificate& c, const model::Vector4d& b
   return j;
 }
 
-// A linear MPC's terminal-set argument, of its prediction model (null: none; a level of null:
-// nothing limits the DARE's law, every state certified).
-nlohmann::json TerminalSetJson(const study::RoaEntry& e) {
-  if (!e.terminal_set) return nullptr;
-  const control::MpcTerminalSet& t = *e.terminal_set;
+// A linear MPC's terminal-set argument, of its prediction model (null: none; a level, bound and
+// limit of null: nothing limits the DARE's law, every state certified).
+nlohmann::json TerminalSetJson(const std::optional<control::MpcTerminalSet>& terminal_set,
+                               int certified, int not_converged) {
+  if (!terminal_set) return nullptr;
+  const control::MpcTerminalSet& t = *terminal_set;
   const auto finite = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
   };
+  const bool unbounded = std::isinf(t.level);
   return {{"of", "the prediction model"},
           {"level", finite(t.level)},
-          {"limited_by", t.limited_by},
-          {"stage_bound", t.stage_bound},
+          {"limited_by", unbounded ? nlohmann::json() : nlohmann::json(t.limited_by)},
+          {"stage_bound", unbounded ? nlohmann::json() : finite(t.stage_bound)},
           {"certified_cost", finite(t.certified_cost)},
-          {"samples_certified", e.model_certified},
-          {"certified_not_converged", e.model_certified_unconverged}};
+          {"samples_certified", certified},
+          {"certified_not_converged", not_converged}};
 }
 
 }  // namespace
@@ -198,7 +200,8 @@ nlohmann::json ToJson(const study::RoaEntry& e, const study::RoaOptions& o) {
           {"certified", certified(e.certified)},
           {"reason", e.certified ? nlohmann::json(nullptr) : nlohmann::json(e.reason)},
           {"riccati_level", certified(e.riccati_level)},
-          {"terminal_set", TerminalSetJson(e)},
+          {"terminal_set",
+           TerminalSetJson(e.terminal_set, e.model_certified, e.model_certified_unconverged)},
           {"sampled",
            {{"samples", n},
             {"grid", o.grid},
@@ -222,7 +225,8 @@ nlohmann::json ToJson(const study::RobotRegion& r, const study::RoaOptions& o) {
           {"certified", nullptr},
           {"reason", r.certified_reason},
           {"riccati_level", nullptr},
-          {"terminal_set", nullptr},
+          {"terminal_set",
+           TerminalSetJson(r.terminal_set, r.model_certified, r.model_certified_unconverged)},
           {"sampled",
            {{"samples", n},
             {"grid", 0},

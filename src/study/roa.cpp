@@ -224,17 +224,6 @@ void Classify(const sim::SimulationResult& r, const Vector4d& center, double rad
   s->time_to_converge = end.time_to_converge;
 }
 
-// Whether a linear MPC's plan at x0 costs at most its terminal set's certified cost: a cold
-// solve (any plan's cost bounds the optimum from above, so one short of it still certifies).
-bool ModelCertified(const ControllerDesign& c, const control::MpcTerminalSet& t,
-                    const Vector4d& x0) {
-  const control::MpcResult& design = *std::get<MpcLaw>(c.law()).linear;
-  control::MpcController mpc(design);
-  Eigen::VectorXd u(design.inputs());
-  mpc.Step(x0, u);
-  return control::PlanCost(design, x0 - design.x0, mpc.plan()) <= t.certified_cost;
-}
-
 // Stage 2: this rank's share of the samples simulated (their initial states already in
 // e->samples), the observer (for a pair) started at the operating point. One shared loop on
 // the analytic plant; MuJoCo's plant has state, so one loop per sample there.
@@ -266,7 +255,10 @@ void Sample(const scenario::Scenario& s, const ControllerDesign& c, const Observ
           sample.kept_certificate = KeptCertificate(r, *e->certified, e->center);
         }
       }
-      if (e->terminal_set) sample.model_certified = ModelCertified(c, *e->terminal_set, sample.x0);
+      if (e->terminal_set) {
+        sample.model_certified = control::TerminalSetCertifies(*std::get<MpcLaw>(c.law()).linear,
+                                                               *e->terminal_set, sample.x0);
+      }
     };
     if (shared) {
       run(*shared);

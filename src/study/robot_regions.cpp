@@ -110,14 +110,7 @@ scenario::SimulationSpec SampleSpec(const scenario::Scenario& s, const Selection
     spec.options.abs_tol = first->options.abs_tol;
     spec.joint_torque_limit = first->joint_torque_limit;
   } else {
-    Eigen::VectorXd efforts(s.joints());
-    bool all = true;
-    for (int i = 0; i < s.joints(); ++i) {
-      const auto effort = s.robot->chain.joints[static_cast<size_t>(i)].limits.effort;
-      all = all && effort.has_value();
-      efforts(i) = effort.value_or(0.0);
-    }
-    if (all) spec.joint_torque_limit = efforts;
+    spec.joint_torque_limit = s.robot->efforts();  // a joint without one free, as in every run
   }
   spec.name = c.name + "_region";
   spec.plant = scenario::PlantKind::kNonlinear;
@@ -147,6 +140,11 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
     r.center = st.controller->linearization.x0;
     r.box = BoxAbout(s, r.controller, r.center);
     r.certified_reason = kNoCertificate;
+    const ControlLaw law = st.controller->law();
+    const auto* mpc = std::get_if<MpcLaw>(&law);
+    const control::MpcResult* linear =
+        mpc != nullptr && st.observer == nullptr ? mpc->linear : nullptr;
+    if (linear != nullptr) r.terminal_set = control::TerminalSetOf(*linear);
     std::mt19937_64 rng(o.seed);
     r.samples.resize(static_cast<size_t>(o.samples));
     for (RobotRegionSample& sample : r.samples)
@@ -166,16 +164,22 @@ std::vector<RobotRegion> SampleRobotRegions(const scenario::Scenario& s, const R
         const RunEnd end = ClassifyRun(run.result, r.center, o.converged_radius);
         r.samples[k].outcome = end.outcome;
         r.samples[k].time_to_converge = end.time_to_converge;
+        if (linear != nullptr) {
+          r.samples[k].model_certified =
+              control::TerminalSetCertifies(*linear, *r.terminal_set, r.samples[k].x0);
+        }
       });
     });
     cluster::GatherShares(cluster, [&](int rank, auto&& archive) {
       for (const size_t k : cluster::JobsOf(r.samples.size(), rank, cluster.size())) {
-        archive(r.samples[k].outcome, r.samples[k].time_to_converge);
+        archive(r.samples[k].outcome, r.samples[k].time_to_converge, r.samples[k].model_certified);
       }
     });
-    r.converged = static_cast<int>(std::count_if(
-        r.samples.begin(), r.samples.end(),
-        [](const RobotRegionSample& x) { return x.outcome == RoaOutcome::kConverged; }));
+    for (const RobotRegionSample& x : r.samples) {
+      r.converged += x.outcome == RoaOutcome::kConverged;
+      r.model_certified += x.model_certified;
+      r.model_certified_unconverged += x.model_certified && x.outcome != RoaOutcome::kConverged;
+    }
     r.sample_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     regions.push_back(std::move(r));
   }

@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "armctl/codegen/c_export.hpp"
@@ -90,6 +92,14 @@ TEST(ExportedRobotTest, UnitsHaveTheArmsSizesAndLimits) {
   ASSERT_TRUE(alone[0].torque_limit);
   EXPECT_EQ(*alone[0].torque_limit, *solo.robot->efforts());
   EXPECT_EQ(alone[0].torque_limit_from, "the arm file's efforts");
+  // A controller a simulation runs with torque_limit = "none": unlimited, as on the 2-link arm.
+  const scenario::Scenario free = testing::RobotScenario(
+      "planar3.urdf",
+      "[[controller]]\nname = \"free\"\ntype = \"lqr\"\nQ = [1, 1, 1, 1, 1, 1]\nR = [1, 1, 1]\n"
+      "[[simulation]]\nname = \"r\"\ncontroller = \"free\"\ntorque_limit = \"none\"\n");
+  const std::vector<codegen::ExportUnit> unlimited = codegen::PlanExport(free, {});
+  ASSERT_EQ(unlimited.size(), 1u);
+  EXPECT_FALSE(unlimited[0].torque_limit);
   // A torque limit of the wrong length is refused naming the field.
   codegen::ExportRequest request;
   request.torque_limit = Eigen::Vector2d(10, 10);
@@ -124,6 +134,15 @@ TEST(ExportedRobotTest, AFreeJointIsUnlimitedInTheUnit) {
       codegen::ExportC(unit, s, c, nullptr, {"armctl (test)", "free joint"});
   EXPECT_NE(files.header.find("_TORQUE_LIMIT {120.0, HUGE_VAL, 10.0}"), std::string::npos);
   testing::WriteUnit(dir, unit.name, files);
+  // The header alone defines what its macro needs: a user's file of the limit compiles.
+  {
+    std::ofstream user(dir / "user.c");
+    user << "#include \"" << unit.name << ".h\"\nconst double limit[" << unit.name
+         << "_NU] = " << unit.name << "_TORQUE_LIMIT;\n";
+  }
+  std::vector<std::string> args = testing::kStrictC99;
+  args.insert(args.end(), {"-c", "user.c", "-o", "user.o"});
+  EXPECT_NO_THROW(testing::RunCompiler(ARMCTL_TEST_GCC, args, dir));
   CompiledUnit compiled(dir, unit.name, ARMCTL_TEST_GCC, false);
   compiled.Init();
   const linear::ArmLinearization& lin = c.linearization;

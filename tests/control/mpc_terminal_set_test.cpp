@@ -11,10 +11,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "armctl/control/mpc.hpp"
+#include "armctl/demand.hpp"
 #include "armctl/linalg/decompositions.hpp"
 #include "armctl/linear/discretization.hpp"
 #include "armctl/linear/linearization.hpp"
@@ -23,22 +25,43 @@
 namespace armctl::control {
 namespace {
 
-// The thesis arm upright at 100 Hz under `limit`, with or without a soft box on the speeds.
-MpcResult ThesisArmMpc(const Eigen::Vector2d& limit, bool speed_box) {
-  const linear::ArmLinearization lin =
-      linear::LinearizeAtConfiguration(model::ArmParameters{}, Eigen::Vector2d::Zero());
+// The thesis arm at 100 Hz under `limit`, linearised at q = `at` (away from upright its torque
+// u0 holds gravity), with an optional soft state box (absolute: centred on 0, not on x0).
+MpcResult ThesisArmMpc(const Eigen::Vector2d& limit, const std::optional<Eigen::Vector4d>& box,
+                       const Eigen::Vector2d& at = Eigen::Vector2d::Zero()) {
+  const linear::ArmLinearization lin = linear::LinearizeAtConfiguration(model::ArmParameters{}, at);
   const linear::DiscreteModel zoh = linear::ZeroOrderHold(lin.sys.A, lin.sys.B, 0.01);
   MpcOptions o;
   o.horizon = 20;
   o.torque_limit = limit;
-  if (speed_box) {
-    o.state_box = Eigen::Vector4d(3.0, 3.0, 1.5, 1.5);
+  if (box) {
+    o.state_box = *box;
     o.soft_penalty = 1e3;
   }
   o.max_iterations = 200;
   const Eigen::Vector4d q(100.0, 100.0, 1.0, 1.0);
   return DesignMpc(zoh.Ad, zoh.Bd, q.asDiagonal().toDenseMatrix(),
                    Eigen::Matrix2d::Identity() * 0.01, lin.x0, lin.u0, o);
+}
+
+const Eigen::Vector4d kSpeedBox(3.0, 3.0, 1.5, 1.5);
+
+// The designs the argument is checked on: upright under the motors alone and with a soft speed
+// box, and at q = [0.4, -0.3] (u0 = 19.6 and -1.0 N m) with a box on the angles whose centre is
+// not x0 (the margins are b - |x0| and limit - |u0|).
+struct Case {
+  const char* name;
+  MpcResult design;
+};
+std::vector<Case> Cases() {
+  const Eigen::Vector2d motors(80.0, 15.0);
+  std::vector<Case> cases;
+  cases.push_back({"upright", ThesisArmMpc(motors, std::nullopt)});
+  cases.push_back({"upright, speed box", ThesisArmMpc(motors, kSpeedBox)});
+  cases.push_back(
+      {"away from upright, angle box",
+       ThesisArmMpc(motors, Eigen::Vector4d(0.6, 0.6, 3.0, 3.0), Eigen::Vector2d(0.4, -0.3))});
+  return cases;
 }
 
 // Points of the boundary of {dx' P dx = level}: P^-1/2 times uniform directions.
@@ -58,9 +81,8 @@ std::vector<Eigen::VectorXd> OnTheBoundary(const Eigen::MatrixXd& P, double leve
 }
 
 TEST(MpcTerminalSetTest, TouchesItsTightestLimitAndIsInvariantUnderTheDaresLaw) {
-  for (const bool box : {false, true}) {
-    SCOPED_TRACE(box ? "speed box" : "torques only");
-    const MpcResult d = ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), box);
+  for (const auto& [name, d] : Cases()) {
+    SCOPED_TRACE(name);
     ASSERT_TRUE(d.ok()) << d.message;
     const MpcTerminalSet t = TerminalSetOf(d);
     ASSERT_TRUE(std::isfinite(t.level) && t.level > 0.0) << t.level;
@@ -71,23 +93,28 @@ TEST(MpcTerminalSetTest, TouchesItsTightestLimitAndIsInvariantUnderTheDaresLaw) 
     double tightest = 0.0;
     for (int j = 0; j < 2; ++j) {
       const double reach = std::sqrt(t.level * d.K.row(j).dot(Pinv * d.K.row(j).transpose()));
-      const double share = reach / ((*d.torque_limit)(j)-std::abs(d.u0(j)));
-      EXPECT_LE(share, 1.0 + 1e-12) << "u" << j + 1;
-      tightest = std::max(tightest, share);
+      const double margin = (*d.torque_limit)(j)-std::abs(d.u0(j));
+      EXPECT_LE(reach / margin, 1.0 + 1e-12) << "u" << j + 1;
+      tightest = std::max(tightest, reach / margin);
     }
-    for (int i = 0; box && i < 4; ++i) {
-      const double share = std::sqrt(t.level * Pinv(i, i)) / (*d.state_box)(i);
+    for (int i = 0; d.state_box && i < 4; ++i) {
+      const double margin = (*d.state_box)(i)-std::abs(d.x0(i));
+      const double share = std::sqrt(t.level * Pinv(i, i)) / margin;
       EXPECT_LE(share, 1.0 + 1e-12) << "x" << i + 1;
       tightest = std::max(tightest, share);
     }
     EXPECT_NEAR(tightest, 1.0, 1e-12) << t.limited_by;
-    // On 2000 boundary points: the law's torques within the limits, the next state inside, and
-    // V_f's decrease exactly the stage cost (the DARE).
+    // On 2000 boundary points: the law's torques within the limits, the states within the box,
+    // and V_f's decrease exactly the stage cost (the DARE).
     const Eigen::MatrixXd Acl = d.A - d.B * d.K;
     for (const Eigen::VectorXd& dx : OnTheBoundary(d.P, t.level, 2000)) {
       const Eigen::VectorXd u = d.u0 - d.K * dx;
       EXPECT_TRUE((u.cwiseAbs().array() <= d.torque_limit->array() * (1.0 + 1e-12)).all())
           << u.transpose();
+      if (d.state_box) {
+        EXPECT_TRUE(((d.x0 + dx).cwiseAbs().array() <= d.state_box->array() + 1e-12).all())
+            << (d.x0 + dx).transpose();
+      }
       const Eigen::VectorXd next = Acl * dx;
       const double stage = dx.dot(d.Q * dx) + (d.K * dx).dot(d.R * (d.K * dx));
       EXPECT_NEAR(next.dot(d.P * next), dx.dot(d.P * dx) - stage, 1e-9 * t.level);
@@ -97,10 +124,43 @@ TEST(MpcTerminalSetTest, TouchesItsTightestLimitAndIsInvariantUnderTheDaresLaw) 
   }
 }
 
+// PlanCost rolls the model forward; the QP the solver sees is the condensed objective
+// 1/2 U'HU + (F dx0)'U + 1/2 w sum max(0, G U - h)^2 (control/mpc.hpp), the same cost less a
+// term of dx0 alone. On plans that break the box and the limits, their differences agree.
+TEST(MpcTerminalSetTest, ThePlansCostIsTheCondensedObjective) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const auto& [name, d] : Cases()) {
+    SCOPED_TRACE(name);
+    const auto condensed = [&](const Eigen::VectorXd& dx0, const Eigen::VectorXd& U) {
+      double value = 0.5 * U.dot(d.H * U) + (d.F * dx0).dot(U);
+      if (d.soft_rows() > 0) {
+        const Eigen::VectorXd over = (d.G * U - d.h0 - d.S * dx0).cwiseMax(0.0);
+        value += 0.5 * d.w * over.squaredNorm();
+      }
+      return value;
+    };
+    int violating = 0;
+    for (int k = 0; k < 30; ++k) {
+      const Eigen::Vector4d dx0(unit(rng), unit(rng), 4.0 * unit(rng), 4.0 * unit(rng));
+      Eigen::VectorXd U(d.variables());
+      for (auto& v : U) v = 60.0 * unit(rng);
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.variables());
+      const double by_model = PlanCost(d, dx0, U) - PlanCost(d, dx0, zero);
+      const double by_qp = condensed(dx0, U) - condensed(dx0, zero);
+      EXPECT_NEAR(by_model, by_qp, 1e-9 * (std::abs(by_qp) + PlanCost(d, dx0, U)));
+      if (d.soft_rows() > 0) violating += ((d.G * U - d.h0 - d.S * dx0).array() > 0.0).any();
+    }
+    if (d.soft_rows() > 0) {
+      EXPECT_GE(violating, 25);  // the penalty is in the comparison
+    }
+  }
+}
+
 // Inside X_f the LQR's moves satisfy every limit over the whole horizon, so the QP's optimum is
 // the LQR's plan and its cost the DARE's dx' P dx: PlanCost against the Riccati solution.
 TEST(MpcTerminalSetTest, InsideTheTerminalSetThePlanIsTheLqrsAndCostsDxPDx) {
-  const MpcResult d = ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), true);
+  const MpcResult d = ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), kSpeedBox);
   ASSERT_TRUE(d.ok()) << d.message;
   const MpcTerminalSet t = TerminalSetOf(d);
   MpcController mpc(d);
@@ -116,14 +176,14 @@ TEST(MpcTerminalSetTest, InsideTheTerminalSetThePlanIsTheLqrsAndCostsDxPDx) {
 }
 
 TEST(MpcTerminalSetTest, WithoutLimitsEveryStateIsCertified) {
-  MpcResult d = ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), false);
+  MpcResult d = ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), std::nullopt);
   d.torque_limit.reset();
   const MpcTerminalSet t = TerminalSetOf(d);
   EXPECT_TRUE(std::isinf(t.level));
   EXPECT_TRUE(t.limited_by.empty());
   EXPECT_TRUE(std::isinf(t.certified_cost));
   d.status = MpcStatus::kNoTerminalCost;
-  EXPECT_THROW(TerminalSetOf(d), std::invalid_argument);
+  EXPECT_THROW(TerminalSetOf(d), InternalError);  // a precondition
 }
 
 // The promise, on the model: from each sampled state whose plan costs at most N d + c_f, the
@@ -133,7 +193,8 @@ TEST(MpcTerminalSetTest, WithoutLimitsEveryStateIsCertified) {
 TEST(MpcTerminalSetTest, FromEveryCertifiedStateTheModelsLoopKeepsThePromise) {
   for (const bool box : {false, true}) {
     SCOPED_TRACE(box ? "speed box" : "torques only");
-    const MpcResult d = ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), box);
+    const MpcResult d =
+        ThesisArmMpc(Eigen::Vector2d(80.0, 15.0), box ? std::optional(kSpeedBox) : std::nullopt);
     const MpcTerminalSet t = TerminalSetOf(d);
     MpcController mpc(d);
     // Starts on shells of the terminal cost from inside X_f to past N d + c_f (the certified

@@ -315,7 +315,8 @@ TEST(MujocoChainTest, ModelsThatAreNotOneSerialArmAreRefused) {
   EXPECT_NE(refusal("broken.xml", "<mujoco><worldbody>").find("MuJoCo cannot load it"),
             std::string::npos);
   EXPECT_NE(refusal("missing.xml", "").find("MuJoCo"), std::string::npos);
-  // What armctl cannot model of an actuated joint: a one-sided motor, a servo, coupled joints.
+  // What armctl cannot model of an actuated joint: a one-sided motor, a servo, two motors on a
+  // joint (their torques add, in either order), coupled joints.
   const auto actuated = [](const char* actuators, const char* extra = "") {
     return std::string(R"(<mujoco><worldbody><body name="b1"><joint name="j1" axis="1 0 0"/>)"
                        R"(<inertial pos="0 0 0.1" mass="1" diaginertia="0.01 0.01 0.01"/>)"
@@ -338,6 +339,10 @@ TEST(MujocoChainTest, ModelsThatAreNotOneSerialArmAreRefused) {
                    "forcerange [-5, 40]"},
         std::tuple{"servo.xml", actuated(R"(<motor joint="j1"/><position joint="j2" kp="50"/>)"),
                    "the actuator of joint 'j2' is not a torque motor"},
+        std::tuple{"two_motors.xml",
+                   actuated(R"(<motor joint="j1"/><motor joint="j2" ctrllimited="true")"
+                            R"( ctrlrange="-5 5"/><motor joint="j2"/>)"),
+                   "joint 'j2' has more than one motor"},
         std::tuple{"coupled.xml",
                    actuated(motors, R"(<equality><joint joint1="j1" joint2="j2"/></equality>)"),
                    "equality constraints"}}) {

@@ -11,10 +11,13 @@
 #include <random>
 
 #include "armctl/control/mpc.hpp"
+#include "armctl/control/mpc_terminal_set.hpp"
 #include "armctl/control/nmpc.hpp"
+#include "armctl/linalg/decompositions.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/mpc_chain_controller.hpp"
+#include "armctl/study/robot_regions.hpp"
 #include "armctl/study/robustness.hpp"
 #include "armctl/study/simulate.hpp"
 #include "support/robot_scenario.hpp"
@@ -50,6 +53,16 @@ const control::MpcResult& LinearMpc() {
   return std::get<control::MpcResult>(TrackingDesigns().FindController("mpc")->result);
 }
 
+// The same MPC designed on the 2-link [plant] of the thesis (the closed-form model).
+const control::MpcResult& TwoLinkMpc() {
+  static const ControllerDesign d = [] {
+    const scenario::Scenario thesis = scenario::LoadScenarioFile(
+        std::filesystem::path(testing::SourceDir()) / "scenarios/thesis.toml");
+    return DesignController(thesis.plant, *TrackingScenario().FindController("mpc"));
+  }();
+  return std::get<control::MpcResult>(d.result);
+}
+
 // Seeded states about upright within the joints' reach: |q| <= 1 rad, |dq| <= 3 rad/s.
 std::vector<Eigen::VectorXd> SeededStates(int count) {
   std::mt19937_64 rng(7);
@@ -67,12 +80,7 @@ std::vector<Eigen::VectorXd> SeededStates(int count) {
 // 2-link [plant] of the thesis (the closed-form model) are one controller: at 100 states, most
 // at a torque limit, the first torques agree to 1e-9 N m (measured: 3e-13).
 TEST(MpcTrackingTest, TheThesisArmAsAChainPlansAsTheTwoLinkArm) {
-  const scenario::Scenario thesis = scenario::LoadScenarioFile(
-      std::filesystem::path(testing::SourceDir()) / "scenarios/thesis.toml");
-  const scenario::ControllerSpec& spec = *TrackingScenario().FindController("mpc");
-  const ControllerDesign two_link = DesignController(thesis.plant, spec);
-  ASSERT_TRUE(two_link.ok()) << two_link.message();
-  const auto& a = std::get<control::MpcResult>(two_link.result);
+  const control::MpcResult& a = TwoLinkMpc();
   const control::MpcResult& b = LinearMpc();
   control::MpcController on_plant(a);
   control::MpcController on_chain(b);
@@ -85,6 +93,51 @@ TEST(MpcTrackingTest, TheThesisArmAsAChainPlansAsTheTwoLinkArm) {
     if (std::abs(ua(0)) > 80.0 - 1e-9 || std::abs(ua(1)) > 15.0 - 1e-9) ++limited;
   }
   EXPECT_GT(limited, 50);  // the limits are what the two plan around
+}
+
+// The robot regions study marks the starts the terminal set certifies as the 2-link design
+// does: the same X_f (to 1e-9) and, at every sample and at states about X_f's boundary, the
+// same verdict from the other model's MPC.
+TEST(MpcTrackingTest, TheRobotRegionsMarkWhatTheTwoLinkTerminalSetCertifies) {
+  const control::MpcResult& a = TwoLinkMpc();
+  const control::MpcResult& b = LinearMpc();
+  ASSERT_TRUE(a.ok() && b.ok());
+  const control::MpcTerminalSet ta = control::TerminalSetOf(a), tb = control::TerminalSetOf(b);
+  EXPECT_NEAR(tb.level, ta.level, 1e-9 * ta.level);
+  EXPECT_NEAR(tb.certified_cost, ta.certified_cost, 1e-9 * ta.certified_cost);
+  EXPECT_EQ(tb.limited_by, ta.limited_by);
+  RoaOptions o;
+  o.only = {"mpc"};
+  o.samples = 60;
+  const std::vector<RobotRegion> regions =
+      SampleRobotRegions(TrackingScenario(), o, TrackingDesigns());
+  ASSERT_EQ(regions.size(), 1u);
+  const RobotRegion& r = regions[0];
+  ASSERT_TRUE(r.terminal_set);
+  int certified = 0;
+  for (const RobotRegionSample& sample : r.samples) {
+    EXPECT_EQ(sample.model_certified, control::TerminalSetCertifies(a, ta, sample.x0))
+        << sample.x0.transpose();
+    certified += sample.model_certified;
+  }
+  EXPECT_EQ(r.model_certified, certified);
+  // About X_f's boundary, where the verdict changes: inside it both certify.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal;
+  int inside = 0;
+  for (int i = 0; i < 40; ++i) {
+    Eigen::Vector4d z(normal(rng), normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector4d dx = a.P.llt().matrixU().solve(z);
+    const double scale = (i % 2 == 0 ? 0.9 : 1.2) * ta.level / dx.dot(a.P * dx);
+    const Eigen::Vector4d x = a.x0 + std::sqrt(scale) * dx;
+    const bool on_plant = control::TerminalSetCertifies(a, ta, x);
+    EXPECT_EQ(control::TerminalSetCertifies(b, tb, x), on_plant) << x.transpose();
+    if (i % 2 == 0) {
+      EXPECT_TRUE(on_plant) << x.transpose();
+      ++inside;
+    }
+  }
+  EXPECT_EQ(inside, 20);
 }
 
 // Linearised along a reference held at its target, the time-varying MPC's model is the ZOH

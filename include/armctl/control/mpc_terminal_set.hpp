@@ -34,7 +34,8 @@ struct MpcTerminalSet {
   /// c_f, the level of X_f in dx' P dx; +inf when nothing limits the DARE's law (no torque
   /// limit, no box): then every state is certified.
   double level = 0.0;
-  /// The constraint X_f touches: "|u2| <= 15 N m", "|dq1| <= 2 (box)"; empty when level is +inf.
+  /// The constraint X_f touches: "|u2| <= 15", "|dq1| <= 2 (state_box)"; empty when level is
+  /// +inf. A level of 0 (nothing certified) when P is not positive definite, saying so.
   std::string limited_by;
   /// d: the least stage cost outside X_f, c_f times the least generalised eigenvalue of (Q, P).
   double stage_bound = 0.0;
@@ -42,14 +43,19 @@ struct MpcTerminalSet {
   double certified_cost = 0.0;
 };
 
-/// X_f and the certified cost of a successful design.
-/// @throws std::invalid_argument when the design is not ok().
+/// X_f and the certified cost of a successful design (a precondition).
 MpcTerminalSet TerminalSetOf(const MpcResult& design);
 
 /// The cost of the plan U (nN moves du_0..du_{N-1}) from dx_0 on the prediction model: the
 /// stage costs, the terminal cost and the soft box's penalties (control/mpc.hpp's objective,
-/// with its constant term), by rolling the model forward.
+/// with its constant term), by rolling the model forward. Precondition: the design's sizes.
 double PlanCost(const MpcResult& design, const Eigen::Ref<const Eigen::VectorXd>& dx0,
                 const Eigen::Ref<const Eigen::VectorXd>& U);
+
+/// Whether the plan of a cold solve at the state x (2n, absolute) costs at most t's certified
+/// cost: x is then certified on the prediction model (a plan short of the optimum still bounds
+/// V_N from above). Allocates its own controller.
+bool TerminalSetCertifies(const MpcResult& design, const MpcTerminalSet& t,
+                          const Eigen::Ref<const Eigen::VectorXd>& x);
 
 }  // namespace armctl::control

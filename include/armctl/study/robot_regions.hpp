@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "armctl/cluster/cluster.hpp"
+#include "armctl/control/mpc_terminal_set.hpp"
 #include "armctl/scenario/scenario.hpp"
 #include "armctl/study/design.hpp"
 #include "armctl/study/roa.hpp"
@@ -22,6 +23,7 @@ struct RobotRegionSample {
   Eigen::VectorXd x0;  ///< 2n: q then dq
   RoaOutcome outcome = RoaOutcome::kDiverged;
   std::optional<double> time_to_converge;  ///< s: when ||x - centre|| last entered the radius
+  bool model_certified = false;  ///< a linear MPC's terminal set certifies it (on its model)
 };
 
 /// One strategy's measured region: a controller's, or a controller+observer pair's.
@@ -37,6 +39,11 @@ struct RobotRegion {
   std::vector<RobotRegionSample> samples;
   int converged = 0;
   std::string certified_reason;  ///< why no certified set is given
+  /// A linear MPC's terminal set (of its prediction model, as RoaEntry::terminal_set), the
+  /// samples it certifies and of them the runs that did not converge.
+  std::optional<control::MpcTerminalSet> terminal_set;
+  int model_certified = 0;
+  int model_certified_unconverged = 0;
   double sample_seconds = 0.0;
 };
 

@@ -138,12 +138,19 @@ BriefReport BriefOf(const ControllerDesign& d, const control::MpcResult& r) {
   // The terminal-set argument, of the prediction model (control/mpc_terminal_set.hpp).
   if (r.ok()) {
     const control::MpcTerminalSet t = control::TerminalSetOf(r);
-    const auto finite = [](double v) { return std::isfinite(v) ? BriefValue(v) : BriefValue(); };
-    b.Add("terminal_level", "terminal set X_f, dx' P dx at most", finite(t.level), 4).note =
-        t.limited_by.empty() ? "no limit: every state" : "at " + t.limited_by;
-    b.Add("terminal_certified_cost",
-          "certified on its model (not the arm) where the plan costs at most",
-          finite(t.certified_cost), 4);
+    if (std::isinf(t.level)) {  // null in the JSON, words in the text
+      b.Add("terminal_level", "", BriefValue());
+      b.Add("terminal_certified_cost", "", BriefValue());
+      b.Add("", "terminal set X_f",
+            std::string("every state (nothing limits the DARE's law): its model is certified "
+                        "everywhere"));
+    } else {
+      b.Add("terminal_level", "terminal set X_f, dx' P dx at most", t.level, 4).note =
+          "at " + t.limited_by;
+      b.Add("terminal_certified_cost",
+            "certified on its model (not the arm) where the plan costs at most", t.certified_cost,
+            4);
+    }
   }
   return b;
 }
