@@ -35,12 +35,15 @@ HorizonReference HorizonReference::Hold(const Eigen::VectorXd& x_star,
 
 namespace {
 
-// The NMPC on `arm` of a linear MPC's design: its horizon, weights, terminal cost and limits.
-NmpcResult OnArm(const MpcResult& linear, const NmpcArm& arm, double sample_time,
-                 Linearisation linearisation) {
+void RequireSampleTime(double sample_time) {
   if (!(sample_time > 0.0) || !std::isfinite(sample_time)) {
     throw std::invalid_argument("sample_time: must be > 0");
   }
+}
+
+// The NMPC on `arm` of a linear MPC's design: its horizon, weights, terminal cost and limits.
+NmpcResult OnArm(const MpcResult& linear, const NmpcArm& arm, double sample_time,
+                 Linearisation linearisation) {
   NmpcResult r;
   r.status = linear.status;
   r.message = linear.message;
@@ -81,6 +84,7 @@ NmpcResult DesignNmpc(const NmpcArm& arm, const Eigen::VectorXd& x_target,
         "DesignNmpc: the shapes of an arm of {} joints (x* and Q of {}, u* and R of {})", n, 2 * n,
         n));
   }
+  RequireSampleTime(sample_time);
   // The limits and the terminal cost as the linear MPC has them (its checks and messages).
   return OnArm(DesignMpc(A_zoh, B_zoh, Q, R, x_target, u_target, options), arm, sample_time,
                Linearisation::kAlongThePlan);
@@ -92,6 +96,7 @@ NmpcResult AlongTheReference(const MpcResult& linear, const NmpcArm& arm, double
     throw std::invalid_argument(
         fmt::format("AlongTheReference: an MPC of {} joints on an arm of {}", linear.u0.size(), n));
   }
+  RequireSampleTime(sample_time);
   return OnArm(linear, arm, sample_time, Linearisation::kAlongTheReference);
 }
 

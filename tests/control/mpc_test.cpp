@@ -365,6 +365,27 @@ NmpcResult NmpcOnThesisArm(int horizon, double T = 0.01) {
                     r.asDiagonal().toDenseMatrix(), o);
 }
 
+// A period that is not a positive finite number is refused naming it, before any design (the
+// linear MPC's checks would otherwise name its non-finite model instead).
+TEST(NmpcTest, ABadSampleTimeIsRefusedByName) {
+  const NmpcResult good = NmpcOnThesisArm(10);
+  ASSERT_TRUE(good.ok()) << good.message;
+  const model::ArmParameters arm;
+  MpcOptions o;
+  o.horizon = 10;
+  for (const double T : {0.0, -0.01, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    try {
+      DesignNmpc(arm, good.x_target, good.u_target, Eigen::MatrixXd::Constant(4, 4, std::nan("")),
+                 Eigen::MatrixXd::Zero(4, 2), T, good.Q, good.R, o);
+      ADD_FAILURE() << T << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "sample_time: must be > 0") << T;
+    }
+    const MpcResult linear = DesignOnThesisArm(10, false);
+    EXPECT_THROW(AlongTheReference(linear, NmpcArm(arm), T), std::invalid_argument) << T;
+  }
+}
+
 // The shooting's sensitivities are the derivatives of its RK4 map: central differences of
 // Shoot itself agree to the differences' own error, away from the target.
 TEST(NmpcTest, ShootingSensitivitiesAreTheMapsDerivatives) {
