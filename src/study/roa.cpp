@@ -107,17 +107,8 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
     return;
   }
   const ControlLaw law = c.law();
-  if (const auto* mpc = std::get_if<MpcLaw>(&law); mpc != nullptr) {
-    e->reason = mpc->linear != nullptr
-                    ? "an MPC: the terminal-set argument certifies its prediction model, not the "
-                      "arm (terminal_set); its region on the arm is sampled"
-                    : "an NMPC: no certified region (the terminal-set argument is the linear "
-                      "MPC's); its region is sampled";
-    if (mpc->linear != nullptr) e->terminal_set = control::TerminalSetOf(*mpc->linear);
-    e->certify_seconds = Seconds(t0);
-    return;
-  }
-  if (c.sample_time) {
+  // An MPC is discrete by nature: its argument is the terminal set's (in the visit below).
+  if (c.sample_time && !std::holds_alternative<MpcLaw>(law)) {
     e->reason = "a direct discrete design: the certificate is of continuous-time loops";
     return;
   }
@@ -154,10 +145,18 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
                        "sampled)";
                    return std::nullopt;
                  },
-                 [&](const MpcLaw&) -> std::optional<roa::Certificate> {
-                   return std::nullopt;  // above
+                 [&](const MpcLaw& l) -> std::optional<roa::Certificate> {
+                   e->reason =
+                       l.linear != nullptr
+                           ? "an MPC: the terminal-set argument certifies its prediction model, "
+                             "not the arm (terminal_set); its region on the arm is sampled"
+                           : "an NMPC: no certified region (the terminal-set argument is the "
+                             "linear MPC's); its region is sampled";
+                   if (l.linear != nullptr) e->terminal_set = control::TerminalSetOf(*l.linear);
+                   return std::nullopt;
                  }},
-      c.law());
+      law);
+  e->certify_seconds = Seconds(t0);
   if (!found) return;
   roa::Certificate cert = *found;
   if (cert.ok()) {
@@ -165,7 +164,6 @@ void Certify(const model::ArmParameters& arm, const ControllerDesign& c, roa::Ar
   } else {
     e->reason = cert.message;
   }
-  e->certify_seconds = Seconds(t0);
 }
 
 // Why a pair has no certificate of its own, or why it cannot run at all.
