@@ -47,7 +47,7 @@ MpcTerminalSet TerminalSetOf(const MpcResult& design) {
     t.limited_by = "the terminal cost P is not positive definite";
     return t;
   }
-  const auto n = design.inputs();
+  const Eigen::Index n = design.inputs();
   Touch touch;
   for (int j = 0; design.torque_limit && j < n; ++j) {
     const double limit = (*design.torque_limit)(j);
@@ -78,7 +78,7 @@ MpcTerminalSet TerminalSetOf(const MpcResult& design) {
 
 double PlanCost(const MpcResult& design, const Eigen::Ref<const Eigen::VectorXd>& dx0,
                 const Eigen::Ref<const Eigen::VectorXd>& U) {
-  const auto n = design.inputs();
+  const Eigen::Index n = design.inputs();
   ARMCTL_DEMAND(dx0.size() == design.A.rows() && U.size() == design.variables(),
                 fmt::format("PlanCost: dx0 has {} entries (needs {}), U {} ({})", dx0.size(),
                             design.A.rows(), U.size(), design.variables()));
