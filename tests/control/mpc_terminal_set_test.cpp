@@ -254,7 +254,7 @@ TEST(MpcTerminalSetTest, FromEveryCertifiedStateTheModelsLoopKeepsThePromise) {
     EXPECT_GE(certified, 20);
     EXPECT_LT(certified, 150);  // the bound discriminates
     EXPECT_GE(beyond_terminal, 10);
-    // Under the torques alone some certified plans saturate (9 of 35 here); the soft box's
+    // Under the torques alone some certified plans saturate (about a quarter of 39); the box's
     // penalty grows past the certified cost before a plan meets it.
     EXPECT_GE(constrained, box ? 0 : 5);
   }
