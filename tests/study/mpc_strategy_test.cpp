@@ -201,6 +201,37 @@ TEST(MpcStrategyTest, SettlesWhereTheSaturatedLqrDoesNot) {
   EXPECT_LT(runs.back().result.x.bottomRows(1).norm(), 1e-3) << "the LQR near upright";
 }
 
+// The issue's other half, as found (docs/mpc.md, "On the thesis arm, the saturated LQR is as
+// good"): under the thesis arm's own motors (80 and 15 N m, where gravity needs at most 40.3
+// and 1.8) there is no start from which the MPC settles and the saturated LQR of the same
+// weights does not. Over 300 starts of a wide box (measured: 300 of 300 settle under each), the
+// LQR's outcome is at least the MPC's at every start, and both settle from nearly all.
+TEST(MpcStrategyTest, UnderTheThesisArmsMotorsTheSaturatedLqrSettlesWhereTheMpcDoes) {
+  scenario::Scenario s = MpcScenario();
+  s.roa = scenario::RoaSpec{};
+  s.roa->box = Eigen::Vector4d(1.8, 1.3, 6.0, 6.0);
+  RoaOptions o;
+  o.only = {"lqr_100hz", "mpc_100hz"};
+  o.samples = 300;
+  o.grid = 0;
+  DesignSet designs;
+  const std::vector<RoaEntry> entries = AnalyseRegions(s, o, &designs);
+  ASSERT_EQ(entries.size(), 2u);
+  const RoaEntry& lqr = entries[0];
+  const RoaEntry& mpc = entries[1];
+  ASSERT_EQ(lqr.samples.size(), mpc.samples.size());
+  for (size_t i = 0; i < lqr.samples.size(); ++i) {
+    ASSERT_EQ(lqr.samples[i].x0, mpc.samples[i].x0);
+    if (mpc.samples[i].outcome == RoaOutcome::kConverged) {
+      EXPECT_EQ(lqr.samples[i].outcome, RoaOutcome::kConverged) << lqr.samples[i].x0.transpose();
+    }
+  }
+  EXPECT_GE(mpc.converged, 285);
+  EXPECT_GE(lqr.converged, mpc.converged);
+  RecordProperty("lqr_converged", lqr.converged);
+  RecordProperty("mpc_converged", mpc.converged);
+}
+
 // A run whose solves stopped short of the optimum says so in its status ("ok" alone would hide
 // it): mpc_boxed held to one QP iteration a sample, against the same run at its own cap.
 TEST(MpcStrategyTest, ARunWithSolvesShortOfTheOptimumSaysSo) {
