@@ -115,6 +115,9 @@ CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name,
 /// A seed as AddSeedOption reads it, or nullopt.
 std::optional<std::uint64_t> ParseSeed(std::string_view text);
 
+/// A whole string as a finite number, or nullopt.
+std::optional<double> ParseFiniteNumber(std::string_view text);
+
 /// The library's message "field: reason" with the field named as the command-line flag that
 /// sets it ("sample_time" -> "--sample-time"), for the fields in `flags`; others unchanged.
 std::string WithFlagName(std::string_view message, const std::vector<std::string_view>& flags);

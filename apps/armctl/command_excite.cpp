@@ -30,16 +30,6 @@ struct ExciteArgs {
   bool json = false;
 };
 
-// A whole string as a finite number.
-std::optional<double> Number(std::string_view text) {
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
-    return std::nullopt;
-  }
-  return v;
-}
-
 // The joint a limit's name gives after its prefix ("q3" -> 2 of n), or -1.
 int JointOf(std::string_view name, std::string_view prefix, int joints) {
   if (name.substr(0, prefix.size()) != prefix) return -1;
@@ -73,20 +63,20 @@ ident::ExcitationLimits ParseLimits(const std::vector<std::string>& items,
     if (const int j = JointOf(name, "q", n); j >= 0) {
       const size_t colon = value.find(':');
       if (colon == std::string::npos) {
-        const auto a = Number(value);
+        const auto a = ParseFiniteNumber(value);
         if (!a || !(*a > 0.0)) fail(item, "expected LO:HI or a half-range A > 0 (rad)");
         limits.q_min(j) = -*a;
         limits.q_max(j) = *a;
       } else {
-        const auto lo = Number(std::string_view(value).substr(0, colon));
-        const auto hi = Number(std::string_view(value).substr(colon + 1));
+        const auto lo = ParseFiniteNumber(std::string_view(value).substr(0, colon));
+        const auto hi = ParseFiniteNumber(std::string_view(value).substr(colon + 1));
         if (!lo || !hi) fail(item, "expected LO:HI in rad, two numbers");
         limits.q_min(j) = *lo;
         limits.q_max(j) = *hi;
       }
       continue;
     }
-    const auto v = Number(value);
+    const auto v = ParseFiniteNumber(value);
     if (!v) fail(item, "not a finite number");
     if (const int j = JointOf(name, "dq", n); j >= 0) {
       limits.qd_max(j) = *v;

@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -23,7 +24,7 @@ struct ExportArgs {
   std::vector<std::string> only;
   std::string out;
   std::optional<double> sample_time;
-  std::vector<double> torque_limit;
+  std::vector<std::string> torque_limit;  ///< per joint, a number or "none" (that joint free)
   bool json = false;
 };
 
@@ -32,8 +33,18 @@ codegen::ExportRequest RequestOf(const ExportArgs& args) {
   request.only = args.only;
   request.sample_time = args.sample_time;
   if (!args.torque_limit.empty()) {
-    request.torque_limit = Eigen::Map<const Eigen::VectorXd>(
-        args.torque_limit.data(), static_cast<Eigen::Index>(args.torque_limit.size()));
+    Eigen::VectorXd limit(static_cast<Eigen::Index>(args.torque_limit.size()));
+    for (Eigen::Index j = 0; j < limit.size(); ++j) {
+      const std::string& entry = args.torque_limit[static_cast<size_t>(j)];
+      const std::optional<double> number = ParseFiniteNumber(entry);
+      if (entry != "none" && !number) {
+        throw std::invalid_argument(
+            fmt::format("torque_limit: joint {} must be a number or \"none\" (got '{}')", j + 1,
+                        model::PrintableText(entry, 32)));
+      }
+      limit(j) = number.value_or(std::numeric_limits<double>::infinity());
+    }
+    request.torque_limit = limit;
   }
   return request;
 }
@@ -216,8 +227,8 @@ void RegisterExportCommands(CLI::App& app, const GlobalOptions& global,
   cmd->add_option("--sample-time", args->sample_time,
                   "s: the period of continuous designs (default: a simulation's, else 0.001)");
   cmd->add_option("--torque-limit", args->torque_limit,
-                  "N m per joint, one per joint of the arm: clamp the torques (default: the "
-                  "simulations' limit)")
+                  "N m per joint, one per joint of the arm, or none (that joint free): clamp "
+                  "the torques (default: the simulations' limit)")
       ->expected(1, model::kMaxChainJoints);
   cmd->add_flag("--json", args->json, "one JSON object on stdout");
   commands.emplace_back(cmd, [&global, args] { return RunExport(global, *args); });

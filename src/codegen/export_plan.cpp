@@ -232,9 +232,9 @@ void CheckRequest(const ExportRequest& request, int joints) {
     }
     for (int i = 0; i < joints; ++i) {
       const double limit = (*request.torque_limit)(i);
-      if (!(limit > 0.0) || !std::isfinite(limit)) {
+      if (!(limit > 0.0)) {  // +inf: that joint free
         throw std::invalid_argument(
-            fmt::format("torque_limit: joint {} must be > 0 and finite (got {})", i + 1, limit));
+            fmt::format("torque_limit: joint {} must be > 0 (got {})", i + 1, limit));
       }
     }
   }

@@ -214,6 +214,25 @@ TEST(CliRobotScenarioTest, ExportWritesNStateUnits) {
   EXPECT_NE(header.find("#define lqr_NX 6"), std::string::npos);
   EXPECT_NE(header.find("#define lqr_NU 3"), std::string::npos);
   EXPECT_NE(header.find("joint3 (revolute, effort 10)"), std::string::npos);
+  // "none" frees a joint: null in the JSON, HUGE_VAL in the header; another word is refused.
+  const auto freed =
+      testing::RunCliArgs({"--scenario", Shipped("planar3.toml"), "export", "--out", "f", "--only",
+                           "lqr", "--torque-limit", "120", "none", "10", "--json"},
+                          cwd);
+  ASSERT_EQ(freed.exit_code, 0) << freed.err;
+  EXPECT_EQ(nlohmann::json::parse(freed.out)["export"]["units"]["lqr"]["torque_limit"],
+            nlohmann::json::parse("[120.0, null, 10.0]"));
+  EXPECT_NE(testing::ReadText((cwd / "f" / "lqr.h").string())
+                .find("#define lqr_TORQUE_LIMIT {120.0, HUGE_VAL, 10.0}"),
+            std::string::npos);
+  const auto word = testing::RunCliArgs({"--scenario", Shipped("planar3.toml"), "export", "--out",
+                                         "g", "--torque-limit", "120", "inf", "10"},
+                                        cwd);
+  EXPECT_EQ(word.exit_code, 2) << word.err;
+  EXPECT_NE(word.err.find("--torque-limit: joint 2 must be a number or \"none\" (got 'inf')"),
+            std::string::npos)
+      << word.err;
+  EXPECT_FALSE(fs::exists(cwd / "g"));
   // A limit per joint of the arm, else refused on one line, nothing written.
   const auto refused = testing::RunCliArgs(
       {"--scenario", Shipped("planar3.toml"), "export", "--out", "d", "--torque-limit", "10", "10"},

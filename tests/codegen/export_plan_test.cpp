@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "armctl/codegen/c_export.hpp"
 #include "codegen/compiled_unit.hpp"
 #include "support/test_support.hpp"
@@ -135,8 +138,13 @@ TEST(ExportPlanTest, TorqueLimitOfASimulationOrTheOption) {
   request.torque_limit = Eigen::Vector2d(10.0, 20.0);
   units = PlanExport(s, request);
   EXPECT_EQ(*units[1].torque_limit, Eigen::Vector2d(10.0, 20.0));
+  // +inf frees its joint (the CLI's "none"); NaN, -inf and 0 are refused.
   request.torque_limit = Eigen::Vector2d(10.0, std::numeric_limits<double>::infinity());
-  EXPECT_THROW(PlanExport(s, request), std::invalid_argument);
+  EXPECT_EQ(*PlanExport(s, request)[1].torque_limit, *request.torque_limit);
+  for (const double bad : {std::nan(""), -std::numeric_limits<double>::infinity(), 0.0}) {
+    request.torque_limit = Eigen::Vector2d(10.0, bad);
+    EXPECT_THROW(PlanExport(s, request), std::invalid_argument) << bad;
+  }
 }
 
 // A controller nothing runs clips at the scenario's [actuators], torque and rate, as the regions
