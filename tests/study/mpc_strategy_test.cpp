@@ -201,21 +201,28 @@ TEST(MpcStrategyTest, SettlesWhereTheSaturatedLqrDoesNot) {
   EXPECT_LT(runs.back().result.x.bottomRows(1).norm(), 1e-3) << "the LQR near upright";
 }
 
+// The regions study of scenarios/mpc.toml's `only` entries, `samples` random starts in `box`.
+std::vector<RoaEntry> MpcRegions(const std::vector<std::string>& only, const Eigen::Vector4d& box,
+                                 int samples, DesignSet* designs) {
+  scenario::Scenario s = MpcScenario();
+  s.roa = scenario::RoaSpec{};
+  s.roa->box = box;
+  RoaOptions o;
+  o.only = only;
+  o.samples = samples;
+  o.grid = 0;
+  return AnalyseRegions(s, o, designs);
+}
+
 // The issue's other half, as found (docs/mpc.md, "On the thesis arm, the saturated LQR is as
 // good"): under the thesis arm's own motors (80 and 15 N m, where gravity needs at most 40.3
 // and 1.8) there is no start from which the MPC settles and the saturated LQR of the same
 // weights does not. Over 300 starts of a wide box (measured: 300 of 300 settle under each), the
 // LQR's outcome is at least the MPC's at every start, and both settle from nearly all.
 TEST(MpcStrategyTest, UnderTheThesisArmsMotorsTheSaturatedLqrSettlesWhereTheMpcDoes) {
-  scenario::Scenario s = MpcScenario();
-  s.roa = scenario::RoaSpec{};
-  s.roa->box = Eigen::Vector4d(1.8, 1.3, 6.0, 6.0);
-  RoaOptions o;
-  o.only = {"lqr_100hz", "mpc_100hz"};
-  o.samples = 300;
-  o.grid = 0;
   DesignSet designs;
-  const std::vector<RoaEntry> entries = AnalyseRegions(s, o, &designs);
+  const std::vector<RoaEntry> entries =
+      MpcRegions({"lqr_100hz", "mpc_100hz"}, Eigen::Vector4d(1.8, 1.3, 6.0, 6.0), 300, &designs);
   ASSERT_EQ(entries.size(), 2u);
   const RoaEntry& lqr = entries[0];
   const RoaEntry& mpc = entries[1];
@@ -337,15 +344,9 @@ TEST(MpcStrategyTest, RegionsOfAStrategyNoSimulationRunsAreUnderTheActuators) {
 // the LQR's dx' P dx). On the thesis arm at 100 Hz, in a box of the terminal set's scale, the
 // certified starts all converge on the arm.
 TEST(MpcStrategyTest, TheRegionsStudyMarksTheStartsTheTerminalSetCertifies) {
-  scenario::Scenario s = MpcScenario();
-  s.roa = scenario::RoaSpec{};
-  s.roa->box = Eigen::Vector4d(0.15, 0.15, 1.0, 1.0);
-  RoaOptions o;
-  o.only = {"mpc_100hz"};
-  o.samples = 120;
-  o.grid = 0;
   DesignSet designs;
-  const std::vector<RoaEntry> entries = AnalyseRegions(s, o, &designs);
+  const std::vector<RoaEntry> entries =
+      MpcRegions({"mpc_100hz"}, Eigen::Vector4d(0.15, 0.15, 1.0, 1.0), 120, &designs);
   ASSERT_EQ(entries.size(), 1u);
   const RoaEntry& mpc = entries[0];
   ASSERT_TRUE(mpc.terminal_set) << mpc.reason;
